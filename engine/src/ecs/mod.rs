@@ -1,0 +1,276 @@
+//! Components: plain data attached to `hecs` entities. None of them holds a GPU object; the
+//! renderer keeps those in its caches, keyed by handle or entity.
+
+use glam::{Mat4, Quat, Vec3};
+
+/// Local transform relative to the parent (or the world when the entity has no [`Parent`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Transform {
+    pub translation: Vec3,
+    pub rotation: Quat,
+    pub scale: Vec3,
+}
+
+impl Default for Transform {
+    fn default() -> Self {
+        Self::IDENTITY
+    }
+}
+
+impl Transform {
+    pub const IDENTITY: Self = Self {
+        translation: Vec3::ZERO,
+        rotation: Quat::IDENTITY,
+        scale: Vec3::ONE,
+    };
+
+    pub fn from_translation(translation: Vec3) -> Self {
+        Self {
+            translation,
+            ..Self::IDENTITY
+        }
+    }
+
+    /// A transform at `eye` whose -Z axis points at `target` (glTF cameras and lights look down -Z).
+    pub fn looking_at(eye: Vec3, target: Vec3, up: Vec3) -> Self {
+        let view = Mat4::look_at_rh(eye, target, up);
+        let (_, rotation, _) = view.inverse().to_scale_rotation_translation();
+        Self {
+            translation: eye,
+            rotation,
+            scale: Vec3::ONE,
+        }
+    }
+
+    /// A transform whose -Z axis points along `direction` (for directional and spot lights).
+    pub fn looking_along(direction: Vec3) -> Self {
+        let rotation = Quat::from_rotation_arc(Vec3::NEG_Z, direction.normalize_or(Vec3::NEG_Z));
+        Self {
+            rotation,
+            ..Self::IDENTITY
+        }
+    }
+
+    pub fn matrix(&self) -> Mat4 {
+        Mat4::from_scale_rotation_translation(self.scale, self.rotation, self.translation)
+    }
+}
+
+/// World matrix, written by [`crate::systems::propagate_transforms`]; do not set it by hand.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GlobalTransform(pub Mat4);
+
+impl Default for GlobalTransform {
+    fn default() -> Self {
+        Self(Mat4::IDENTITY)
+    }
+}
+
+impl GlobalTransform {
+    pub fn translation(&self) -> Vec3 {
+        self.0.w_axis.truncate()
+    }
+
+    /// The direction of the local -Z axis in world space (where cameras and lights point).
+    pub fn forward(&self) -> Vec3 {
+        (-self.0.z_axis.truncate()).normalize_or(Vec3::NEG_Z)
+    }
+}
+
+/// Makes this entity's [`Transform`] relative to another entity's.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Parent(pub hecs::Entity);
+
+/// A human-readable name (glTF node or mesh names, UI labels).
+#[derive(Clone, Debug, PartialEq, Eq, Default)]
+pub struct Name(pub String);
+
+/// A handle into the renderer's mesh cache ([`crate::Renderer::add_mesh`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct MeshHandle {
+    pub(crate) index: u32,
+    pub(crate) generation: u32,
+}
+
+/// The mesh an entity draws.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Mesh(pub MeshHandle);
+
+/// A handle into the renderer's texture cache ([`crate::Renderer::add_texture`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct TextureHandle {
+    pub(crate) index: u32,
+    pub(crate) generation: u32,
+}
+
+/// glTF `alphaMode`.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum AlphaMode {
+    #[default]
+    Opaque,
+    /// Fragments with alpha below the cutoff are discarded; the rest are opaque.
+    Mask { cutoff: f32 },
+    /// Alpha-blended over what is behind.
+    Blend,
+}
+
+/// One texture slot of a material: which texture, read with which UV set.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct TextureSlot {
+    /// `None` reads as a neutral texel (white; flat normal for the normal slot).
+    pub texture: Option<TextureHandle>,
+    /// 0 = TEXCOORD_0, 1 = TEXCOORD_1.
+    pub uv_set: u32,
+}
+
+/// The glTF 2.0 metallic-roughness material. Factors multiply their textures.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PbrMaterial {
+    /// Linear RGB and alpha.
+    pub base_color: [f32; 4],
+    pub metallic: f32,
+    /// Perceptual roughness; the BRDF uses alpha = roughness².
+    pub roughness: f32,
+    /// Linear RGB.
+    pub emissive: [f32; 3],
+    /// `KHR_materials_emissive_strength` multiplier.
+    pub emissive_strength: f32,
+    pub normal_scale: f32,
+    pub occlusion_strength: f32,
+    pub alpha_mode: AlphaMode,
+    pub double_sided: bool,
+    /// sRGB-encoded texture, sampled through an sRGB format.
+    pub base_color_texture: TextureSlot,
+    /// Linear; G = roughness, B = metalness.
+    pub metallic_roughness_texture: TextureSlot,
+    /// Linear tangent-space normal map.
+    pub normal_texture: TextureSlot,
+    /// Linear; R = occlusion.
+    pub occlusion_texture: TextureSlot,
+    /// sRGB-encoded texture.
+    pub emissive_texture: TextureSlot,
+}
+
+impl Default for PbrMaterial {
+    /// The glTF defaults: white, fully metallic and rough, no emission.
+    fn default() -> Self {
+        Self {
+            base_color: [1.0; 4],
+            metallic: 1.0,
+            roughness: 1.0,
+            emissive: [0.0; 3],
+            emissive_strength: 1.0,
+            normal_scale: 1.0,
+            occlusion_strength: 1.0,
+            alpha_mode: AlphaMode::Opaque,
+            double_sided: false,
+            base_color_texture: TextureSlot::default(),
+            metallic_roughness_texture: TextureSlot::default(),
+            normal_texture: TextureSlot::default(),
+            occlusion_texture: TextureSlot::default(),
+            emissive_texture: TextureSlot::default(),
+        }
+    }
+}
+
+impl PbrMaterial {
+    /// An untextured material with the given factors.
+    pub fn with_factors(base_color: [f32; 3], metallic: f32, roughness: f32) -> Self {
+        Self {
+            base_color: [base_color[0], base_color[1], base_color[2], 1.0],
+            metallic,
+            roughness,
+            ..Self::default()
+        }
+    }
+
+    /// The textures this material reads, in binding order.
+    pub fn texture_slots(&self) -> [TextureSlot; 5] {
+        [
+            self.base_color_texture,
+            self.metallic_roughness_texture,
+            self.normal_texture,
+            self.occlusion_texture,
+            self.emissive_texture,
+        ]
+    }
+}
+
+/// The kind of a punctual light (`KHR_lights_punctual`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LightKind {
+    /// Parallel rays along the entity's -Z axis; intensity in lux.
+    Directional,
+    /// Emits in all directions from the entity's position; intensity in candela.
+    Point,
+    /// A cone along the entity's -Z axis; intensity in candela. Angles in radians from the axis.
+    Spot {
+        inner_cone_angle: f32,
+        outer_cone_angle: f32,
+    },
+}
+
+/// A punctual light. Position and direction come from the entity's transform.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Light {
+    pub kind: LightKind,
+    /// Linear RGB.
+    pub color: [f32; 3],
+    pub intensity: f32,
+    /// Point and spot lights: distance where the light's influence ends; `None` = infinite.
+    pub range: Option<f32>,
+}
+
+impl Light {
+    pub fn directional(color: [f32; 3], illuminance: f32) -> Self {
+        Self {
+            kind: LightKind::Directional,
+            color,
+            intensity: illuminance,
+            range: None,
+        }
+    }
+
+    pub fn point(color: [f32; 3], candela: f32, range: Option<f32>) -> Self {
+        Self {
+            kind: LightKind::Point,
+            color,
+            intensity: candela,
+            range,
+        }
+    }
+}
+
+/// A perspective camera looking down its entity's -Z axis. The aspect ratio is the target's.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    /// Vertical field of view in radians.
+    pub fov_y: f32,
+    pub near: f32,
+    /// `None` = infinite far plane.
+    pub far: Option<f32>,
+}
+
+impl Default for Camera {
+    fn default() -> Self {
+        Self {
+            fov_y: 45f32.to_radians(),
+            near: 0.05,
+            far: None,
+        }
+    }
+}
+
+impl Camera {
+    pub fn projection(&self, aspect: f32) -> Mat4 {
+        let aspect = if aspect.is_finite() && aspect > 0.0 {
+            aspect
+        } else {
+            1.0
+        };
+        match self.far {
+            Some(far) => Mat4::perspective_rh(self.fov_y, aspect, self.near, far),
+            None => Mat4::perspective_infinite_rh(self.fov_y, aspect, self.near),
+        }
+    }
+}

@@ -1,0 +1,51 @@
+//! The engine's error type: every failure a user can cause or meet is one of these variants.
+
+use std::path::PathBuf;
+
+/// Errors returned by the engine's public API.
+#[derive(Debug, thiserror::Error)]
+pub enum EngineError {
+    /// No adapter was found for the requested backends.
+    #[error(
+        "no GPU adapter found for backend(s) {backends} (install mesa-vulkan-drivers for software Vulkan, or set WGPU_BACKEND=gl)"
+    )]
+    NoAdapter { backends: String },
+    /// The adapter refused to create a device.
+    #[error("the GPU adapter '{adapter}' could not create a device: {source}")]
+    RequestDevice {
+        adapter: String,
+        #[source]
+        source: wgpu::RequestDeviceError,
+    },
+    /// A window surface could not be created or configured.
+    #[error("window surface: {0}")]
+    Surface(String),
+    /// wgpu reported a validation or out-of-memory error while doing `context`.
+    #[error("GPU error while {context}: {message}")]
+    Gpu { context: String, message: String },
+    /// The device was lost (driver reset, or destroyed).
+    #[error("the GPU device was lost: {0}")]
+    DeviceLost(String),
+    /// A size the GPU cannot provide (zero, or over the device's limits).
+    #[error("invalid render size {width}x{height} (must be 1..={max} in each dimension)")]
+    InvalidSize { width: u32, height: u32, max: u32 },
+    /// A handle that does not (or no longer) name a resource.
+    #[error("{0}")]
+    InvalidHandle(String),
+    /// Reading or writing a file failed.
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// Encoding an output image failed.
+    #[error("{}: {message}", path.display())]
+    Encode { path: PathBuf, message: String },
+    /// An output path whose extension names no supported format.
+    #[error("{}: unsupported output format (use .png or .exr)", path.display())]
+    UnsupportedFormat { path: PathBuf },
+}
+
+/// Shorthand for results with [`EngineError`].
+pub type Result<T, E = EngineError> = std::result::Result<T, E>;

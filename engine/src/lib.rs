@@ -1,0 +1,84 @@
+//! An ECS-structured physically based rendering engine on `wgpu` and `hecs`.
+//!
+//! # Architecture: from a world to a pixel
+//!
+//! ```text
+//!  hecs::World            systems::run_frame (one ordered list, every frame)
+//!  ───────────            ─────────────────────────────────────────────────
+//!  Transform, Parent ──▶ 1. propagate_transforms ──▶ GlobalTransform
+//!  PbrMaterial       ──▶ 2. upload_materials     ──▶ MaterialCache (one 256-byte slot per
+//!                                                     material, written only when changed)
+//!  Light             ──▶ 3. upload_lights        ──▶ light buffer (written only when changed),
+//!                                                     sun direction of the procedural sky
+//!  Mesh, Camera      ──▶ 4. render::graph::render_frame
+//!                           skybox  ─▶ HDR MSAA target (Rgba16Float), clears to the background
+//!                           pbr     ─▶ same target + depth, Cook-Torrance per light, resolved
+//!                           tonemap ─▶ output (exposure, tone curve, sRGB)
+//!                           ui      ─▶ egui over the output (viewer only)
+//! ```
+//!
+//! Components ([`ecs`]) are plain data; GPU objects live in the [`Renderer`]'s caches keyed by
+//! handle ([`MeshHandle`], [`TextureHandle`]) or entity. Bind groups are numbered once by how
+//! often they change ([`render::bindings`]): frame 0, environment 1, object 2, material 3.
+//! Shaders live in the workspace's `shaders/` folder; [`render::shaders`] holds every path to them.
+//! [`reference`] is the CPU ground truth the tests compare renders with.
+//!
+//! # Rendering headless
+//!
+//! ```
+//! use engine::{Camera, Gpu, Light, Mesh, OrbitCamera, PbrMaterial, Renderer, Transform, uv_sphere};
+//! use glam::Vec3;
+//!
+//! # fn main() -> Result<(), engine::EngineError> {
+//! # if std::env::var_os("CI").is_none() && Gpu::headless().is_err() { return Ok(()); }
+//! let gpu = Gpu::headless()?;
+//! let mut renderer = Renderer::new(&gpu, 64, 64)?;
+//! let mut world = hecs::World::new();
+//!
+//! let sphere = renderer.add_mesh(&uv_sphere(1.0, 32, 16))?;
+//! world.spawn((Mesh(sphere), PbrMaterial::with_factors([0.8, 0.1, 0.1], 0.0, 0.5), Transform::IDENTITY));
+//! world.spawn((Light::directional([1.0; 3], 3.0), Transform::looking_along(Vec3::new(-1.0, -1.0, -1.0))));
+//! world.spawn((Camera::default(), OrbitCamera::default().transform()));
+//!
+//! let image = renderer.render_image(&mut world)?;
+//! assert_eq!((image.width, image.height), (64, 64));
+//! // The sphere's centre faces the camera and the light: lit, opaque, red.
+//! let [r, g, _, a] = image.hdr_pixel(32, 32);
+//! assert!(r > g && a == 1.0);
+//! # Ok(())
+//! # }
+//! ```
+//!
+//! For a window, create the device with [`Gpu::for_window`], wrap the surface in a
+//! [`WindowSurface`] and call [`systems::run_frame`] with the swapchain texture each frame;
+//! `engine/examples/embed.rs` is the smallest such app.
+
+pub mod assets;
+pub mod camera;
+pub mod ecs;
+pub mod error;
+pub mod gpu;
+pub mod image_io;
+pub mod reference;
+pub mod render;
+pub mod surface;
+pub mod systems;
+
+pub use assets::{Background, MeshData, ProceduralSky, TextureData, uv_sphere};
+pub use camera::OrbitCamera;
+pub use ecs::{
+    AlphaMode, Camera, GlobalTransform, Light, LightKind, Mesh, MeshHandle, Name, Parent,
+    PbrMaterial, TextureHandle, TextureSlot, Transform,
+};
+pub use error::{EngineError, Result};
+pub use gpu::Gpu;
+pub use image_io::{ImageFormat, RenderedImage};
+pub use render::graph::FrameOutput;
+pub use render::passes::UiFrame;
+pub use render::settings::{RenderSettings, Tonemap, Visibility};
+pub use render::{RenderStats, Renderer};
+pub use surface::WindowSurface;
+pub use systems::run_frame;
+
+/// Re-exported so apps build [`UiFrame`]s with the same egui-wgpu the engine uses.
+pub use egui_wgpu;

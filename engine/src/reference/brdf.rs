@@ -1,0 +1,69 @@
+//! Cook-Torrance with GGX, Smith visibility and Schlick Fresnel, on the CPU in f64.
+
+use glam::DVec3;
+
+use crate::render::settings::Visibility;
+
+const PI: f64 = std::f64::consts::PI;
+/// Smallest perceptual roughness the shaders use (Filament's MIN_PERCEPTUAL_ROUGHNESS).
+pub const MIN_ROUGHNESS: f64 = 0.045;
+
+/// GGX normal distribution (Walter et al. 2007).
+pub fn d_ggx(n_dot_h: f64, alpha: f64) -> f64 {
+    let a2 = alpha * alpha;
+    let d = n_dot_h * n_dot_h * (a2 - 1.0) + 1.0;
+    a2 / (PI * d * d)
+}
+
+/// Height-correlated Smith visibility G2 / (4 N.L N.V) (Heitz 2014, eq. 99).
+pub fn v_smith_ggx_correlated(n_dot_v: f64, n_dot_l: f64, alpha: f64) -> f64 {
+    let a2 = alpha * alpha;
+    let lambda = |c: f64| 0.5 * (-1.0 + (1.0 + a2 * (1.0 - c * c) / (c * c)).sqrt());
+    let g2 = 1.0 / (1.0 + lambda(n_dot_v) + lambda(n_dot_l));
+    g2 / (4.0 * n_dot_v * n_dot_l)
+}
+
+/// Schlick-GGX with k = (roughness + 1)^2 / 8 (Karis 2013), as visibility G / (4 N.L N.V).
+pub fn v_schlick_ggx(n_dot_v: f64, n_dot_l: f64, roughness: f64) -> f64 {
+    let k = (roughness + 1.0).powi(2) / 8.0;
+    let g1 = |c: f64| c / (c * (1.0 - k) + k);
+    g1(n_dot_v) * g1(n_dot_l) / (4.0 * n_dot_v * n_dot_l)
+}
+
+/// Schlick Fresnel (Schlick 1994) with the angle between V and H.
+pub fn f_schlick(f0: DVec3, v_dot_h: f64) -> DVec3 {
+    f0 + (DVec3::ONE - f0) * (1.0 - v_dot_h).powi(5)
+}
+
+/// Outgoing radiance towards `v` for a light arriving from `l` with irradiance `irradiance`
+/// (measured perpendicular to the light), on a surface with normal `n`.
+#[allow(clippy::too_many_arguments)]
+pub fn cook_torrance(
+    n: DVec3,
+    v: DVec3,
+    l: DVec3,
+    base_color: DVec3,
+    metallic: f64,
+    perceptual_roughness: f64,
+    irradiance: DVec3,
+    visibility: Visibility,
+) -> DVec3 {
+    let (n, v, l) = (n.normalize(), v.normalize(), l.normalize());
+    let n_dot_l = n.dot(l);
+    if n_dot_l <= 0.0 {
+        return DVec3::ZERO;
+    }
+    let n_dot_v = n.dot(v).max(1e-4);
+    let h = (v + l).normalize();
+    let roughness = perceptual_roughness.clamp(MIN_ROUGHNESS, 1.0);
+    let alpha = roughness * roughness;
+    let f0 = DVec3::splat(0.04).lerp(base_color, metallic);
+    let f = f_schlick(f0, v.dot(h).clamp(0.0, 1.0));
+    let vis = match visibility {
+        Visibility::SmithCorrelated => v_smith_ggx_correlated(n_dot_v, n_dot_l, alpha),
+        Visibility::SchlickGgx => v_schlick_ggx(n_dot_v, n_dot_l, roughness),
+    };
+    let specular = f * d_ggx(n.dot(h).clamp(0.0, 1.0), alpha) * vis;
+    let diffuse = (DVec3::ONE - f) * (1.0 - metallic) * base_color / PI;
+    (diffuse + specular) * irradiance * n_dot_l
+}

@@ -1,0 +1,6 @@
+//! CPU ground truth: the same shading model as the WGSL shaders, written independently in Rust
+//! (f64 where precision matters), for tests and for comparing renders.
+
+pub mod brdf;
+pub mod color;
+pub mod sky;

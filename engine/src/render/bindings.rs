@@ -1,0 +1,108 @@
+//! Bind-group numbers, named once. Ordered by how often they change (Bevy's view / environment /
+//! mesh / material ordering): a pass binds group 0 once per frame and group 3 once per material.
+
+/// Camera and lights: `FrameUniforms` at binding 0, `LightsUniform` at binding 1.
+pub const FRAME: u32 = 0;
+/// Environment: `EnvironmentUniforms` at binding 0 (image-based lighting joins this group).
+pub const ENVIRONMENT: u32 = 1;
+/// Per-object data: `ObjectUniforms` at binding 0, one dynamic offset per draw.
+pub const OBJECT: u32 = 2;
+/// Material: `MaterialUniforms` at binding 0, then texture/sampler pairs at 1-10.
+pub const MATERIAL: u32 = 3;
+
+/// Tonemap pass inputs: HDR texture at binding 0, `TonemapUniforms` at binding 1.
+pub const TONEMAP_INPUT: u32 = 0;
+
+use std::num::NonZeroU64;
+
+use super::uniforms::{
+    EnvironmentUniforms, FrameUniforms, LightsUniform, MaterialUniforms, ObjectUniforms,
+};
+
+/// Number of texture/sampler pairs in the material group (base colour, metallic-roughness,
+/// normal, occlusion, emissive).
+pub const MATERIAL_TEXTURE_SLOTS: u32 = 5;
+
+/// The bind-group layouts of the scene passes, created once per renderer.
+#[derive(Debug)]
+pub struct SceneLayouts {
+    pub frame: wgpu::BindGroupLayout,
+    pub environment: wgpu::BindGroupLayout,
+    pub object: wgpu::BindGroupLayout,
+    pub material: wgpu::BindGroupLayout,
+}
+
+fn uniform_entry<T>(
+    binding: u32,
+    visibility: wgpu::ShaderStages,
+    dynamic: bool,
+) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: dynamic,
+            min_binding_size: NonZeroU64::new(std::mem::size_of::<T>() as u64),
+        },
+        count: None,
+    }
+}
+
+impl SceneLayouts {
+    pub fn new(device: &wgpu::Device) -> Self {
+        let all = wgpu::ShaderStages::VERTEX_FRAGMENT;
+        let frame = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("scene::frame_layout"),
+            entries: &[
+                uniform_entry::<FrameUniforms>(0, all, false),
+                uniform_entry::<LightsUniform>(1, all, false),
+            ],
+        });
+        let environment = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("scene::environment_layout"),
+            entries: &[uniform_entry::<EnvironmentUniforms>(0, all, false)],
+        });
+        let object = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("scene::object_layout"),
+            entries: &[uniform_entry::<ObjectUniforms>(
+                0,
+                wgpu::ShaderStages::VERTEX,
+                true,
+            )],
+        });
+        let mut material_entries = vec![uniform_entry::<MaterialUniforms>(
+            0,
+            wgpu::ShaderStages::FRAGMENT,
+            false,
+        )];
+        for slot in 0..MATERIAL_TEXTURE_SLOTS {
+            material_entries.push(wgpu::BindGroupLayoutEntry {
+                binding: 1 + slot * 2,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: false,
+                },
+                count: None,
+            });
+            material_entries.push(wgpu::BindGroupLayoutEntry {
+                binding: 2 + slot * 2,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                count: None,
+            });
+        }
+        let material = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("scene::material_layout"),
+            entries: &material_entries,
+        });
+        Self {
+            frame,
+            environment,
+            object,
+            material,
+        }
+    }
+}

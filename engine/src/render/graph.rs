@@ -1,0 +1,145 @@
+//! The frame, top to bottom. Every pass the engine runs is called from [`render_frame`], in order.
+
+use glam::{Mat4, Vec3};
+
+use super::Renderer;
+use super::passes::pbr::{Draw, PipelineKey};
+use super::passes::{PbrPass, UiFrame};
+use super::uniforms::{FrameUniforms, ObjectUniforms};
+use crate::camera::OrbitCamera;
+use crate::ecs::{AlphaMode, Camera, GlobalTransform, Mesh, PbrMaterial};
+use crate::error::Result;
+
+/// Where a frame goes: a swapchain texture or the offscreen target, and its format.
+pub struct FrameOutput<'a> {
+    pub view: &'a wgpu::TextureView,
+    pub format: wgpu::TextureFormat,
+    /// egui's output, drawn last (viewer only).
+    pub ui: Option<UiFrame<'a>>,
+}
+
+/// Records and submits one frame of `world` (after the systems in [`crate::systems::run_frame`]
+/// have propagated transforms and uploaded materials and lights).
+pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'_>) -> Result<()> {
+    let gpu = r.gpu.clone();
+    let (device, queue) = (&gpu.device, &gpu.queue);
+    gpu.scoped("rendering a frame", || {
+        let eye = upload_camera(world, r);
+        let mut draws = collect_draws(world, r, eye);
+        PbrPass::sort(&mut draws);
+        r.pbr.prepare(device, draws.iter().map(|d| d.key));
+        r.tonemap.prepare(
+            device,
+            queue,
+            output.format,
+            r.settings.tonemap,
+            r.settings.exposure_ev,
+        );
+
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("frame::encoder"),
+        });
+        // 1. Skybox: clear to the background and draw the environment behind everything.
+        encoder.push_debug_group("skybox");
+        r.skybox.record(
+            &mut encoder,
+            &r.targets,
+            r.settings.background,
+            &r.frame_bind_group,
+            &r.environment_bind_group,
+        );
+        encoder.pop_debug_group();
+        // 2. PBR: lit geometry into linear HDR with depth, MSAA-resolved into the HDR texture.
+        encoder.push_debug_group("pbr");
+        r.pbr.record(
+            &mut encoder,
+            &r.targets,
+            &r.frame_bind_group,
+            &r.environment_bind_group,
+            &r.objects.bind_group,
+            &draws,
+            &r.meshes,
+            &r.materials,
+        );
+        encoder.pop_debug_group();
+        // 3. Tonemap: exposure, tone curve and sRGB encoding into the output.
+        encoder.push_debug_group("tonemap");
+        r.tonemap.record(&mut encoder, output.view, output.format);
+        encoder.pop_debug_group();
+        // 4. UI: egui on top of the image (viewer only).
+        if let Some(ui) = &output.ui {
+            encoder.push_debug_group("ui");
+            r.ui_pass(output.format)
+                .record(device, queue, &mut encoder, output.view, ui);
+            encoder.pop_debug_group();
+        }
+        queue.submit([encoder.finish()]);
+        r.stats.frames += 1;
+        r.stats.draws = draws.len() as u32;
+    })
+}
+
+/// Writes the frame uniforms for the first entity with a [`Camera`] (or a default orbit camera)
+/// and returns the eye position.
+fn upload_camera(world: &hecs::World, r: &mut Renderer) -> Vec3 {
+    let mut query = world.query::<(&Camera, &GlobalTransform)>();
+    let (camera, world_from_camera) = match query.iter().next() {
+        Some((camera, global)) => (*camera, global.0),
+        None => (
+            Camera::default(),
+            OrbitCamera::default().transform().matrix(),
+        ),
+    };
+    let (w, h) = (r.targets.width as f32, r.targets.height as f32);
+    let view = world_from_camera.inverse();
+    let proj = camera.projection(w / h);
+    let view_proj = proj * view;
+    let eye = world_from_camera.w_axis.truncate();
+    let uniforms = FrameUniforms {
+        view: view.to_cols_array_2d(),
+        proj: proj.to_cols_array_2d(),
+        view_proj: view_proj.to_cols_array_2d(),
+        inv_view_proj: view_proj.inverse().to_cols_array_2d(),
+        camera_position: eye.extend(1.0).to_array(),
+        viewport: [w, h, 1.0 / w, 1.0 / h],
+        shading: [r.settings.visibility.shader_id(), 0, 0, 0],
+    };
+    r.frame_uniforms.update(&r.gpu.queue, uniforms);
+    eye
+}
+
+/// One draw per entity with a mesh, a material and a world transform; their object uniforms are
+/// written to the shared object buffer in one upload.
+fn collect_draws(world: &hecs::World, r: &mut Renderer, eye: Vec3) -> Vec<Draw> {
+    let mut query = world.query::<(hecs::Entity, &Mesh, &PbrMaterial, &GlobalTransform)>();
+    let count = query.iter().count() as u32;
+    r.objects.reserve(&r.gpu.device, &r.layouts, count);
+    let stride = r.objects.stride as usize;
+    r.objects.staging.clear();
+    r.objects.staging.resize(count as usize * stride, 0);
+    let mut draws = Vec::with_capacity(count as usize);
+    for (i, (entity, mesh, material, global)) in query.iter().enumerate() {
+        let matrix: Mat4 = global.0;
+        let offset = i * stride;
+        let object = ObjectUniforms::from_world(matrix);
+        r.objects.staging[offset..offset + std::mem::size_of::<ObjectUniforms>()]
+            .copy_from_slice(bytemuck::bytes_of(&object));
+        draws.push(Draw {
+            key: PipelineKey {
+                blend: material.alpha_mode == AlphaMode::Blend,
+                double_sided: material.double_sided,
+                mirrored: matrix.determinant() < 0.0,
+            },
+            material: entity,
+            mesh: mesh.0,
+            object_offset: offset as u32,
+            distance2: matrix.w_axis.truncate().distance_squared(eye),
+        });
+    }
+    if !r.objects.staging.is_empty() {
+        r.gpu
+            .queue
+            .write_buffer(&r.objects.buffer, 0, &r.objects.staging);
+    }
+    draws
+}

@@ -1,0 +1,376 @@
+//! The renderer: GPU caches, per-frame uniform buffers, render targets and passes. What a frame
+//! does, in order, is [`graph::render_frame`].
+
+pub mod bindings;
+pub mod caches;
+pub mod graph;
+pub mod passes;
+pub mod readback;
+pub mod settings;
+pub mod shaders;
+pub mod targets;
+pub mod uniforms;
+
+use glam::Vec3;
+
+use crate::assets::{MeshData, TextureData};
+use crate::ecs::{MeshHandle, PbrMaterial, TextureHandle};
+use crate::error::{EngineError, Result};
+use crate::gpu::Gpu;
+use crate::image_io::RenderedImage;
+use bindings::SceneLayouts;
+use caches::{MaterialCache, MeshCache, TextureCache};
+use passes::{PbrPass, SkyboxPass, TonemapPass, UiPass};
+use settings::RenderSettings;
+use targets::FrameTargets;
+use uniforms::{EnvironmentUniforms, FrameUniforms, LightsUniform, ObjectUniforms};
+
+/// Colour format of offscreen (headless) output: 8-bit sRGB with alpha.
+pub const OFFSCREEN_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+
+/// Counters describing the renderer's resources and the last frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RenderStats {
+    pub frames: u64,
+    /// Draw calls recorded in the last frame.
+    pub draws: u32,
+    pub meshes: usize,
+    pub textures: usize,
+    pub materials: usize,
+    /// Material uniform writes since creation (only added or changed materials cost one).
+    pub material_writes: u64,
+    /// Light buffer writes since creation (only frames where a light changed cost one).
+    pub light_writes: u64,
+    /// Bytes held in mesh buffers, textures, and the material and object buffers.
+    pub buffer_bytes: u64,
+    /// PBR pipeline variants built so far.
+    pub pbr_pipelines: usize,
+}
+
+/// The per-object uniform buffer: one 256-byte slot per drawn entity, bound with dynamic offsets.
+#[derive(Debug)]
+pub(crate) struct ObjectBuffer {
+    pub buffer: wgpu::Buffer,
+    pub bind_group: wgpu::BindGroup,
+    pub capacity: u32,
+    pub stride: u32,
+    /// CPU staging for this frame's slots, reused between frames.
+    pub staging: Vec<u8>,
+}
+
+impl ObjectBuffer {
+    fn new(device: &wgpu::Device, layouts: &SceneLayouts, capacity: u32) -> Self {
+        let stride = device
+            .limits()
+            .min_uniform_buffer_offset_alignment
+            .max(std::mem::size_of::<ObjectUniforms>() as u32);
+        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("object::uniforms"),
+            size: capacity as u64 * stride as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("object::bind_group"),
+            layout: &layouts.object,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    buffer: &buffer,
+                    offset: 0,
+                    size: wgpu::BufferSize::new(std::mem::size_of::<ObjectUniforms>() as u64),
+                }),
+            }],
+        });
+        Self {
+            buffer,
+            bind_group,
+            capacity,
+            stride,
+            staging: Vec::new(),
+        }
+    }
+
+    /// Makes room for `count` objects, reallocating (doubling) when needed.
+    pub fn reserve(&mut self, device: &wgpu::Device, layouts: &SceneLayouts, count: u32) {
+        if count > self.capacity {
+            let staging = std::mem::take(&mut self.staging);
+            *self = Self::new(device, layouts, count.next_power_of_two());
+            self.staging = staging;
+        }
+    }
+}
+
+/// A uniform buffer with the last value written, so unchanged values cost no upload.
+#[derive(Debug)]
+pub(crate) struct UniformSlot<T> {
+    pub buffer: wgpu::Buffer,
+    last: Option<T>,
+}
+
+impl<T: bytemuck::Pod + PartialEq> UniformSlot<T> {
+    fn new(device: &wgpu::Device, label: &str) -> Self {
+        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size: std::mem::size_of::<T>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        Self { buffer, last: None }
+    }
+
+    /// Writes `value` if it differs from the last one; returns whether it wrote.
+    pub fn update(&mut self, queue: &wgpu::Queue, value: T) -> bool {
+        if self.last.as_ref() == Some(&value) {
+            return false;
+        }
+        queue.write_buffer(&self.buffer, 0, bytemuck::bytes_of(&value));
+        self.last = Some(value);
+        true
+    }
+}
+
+/// Headless output texture, recreated when the size changes.
+#[derive(Debug)]
+pub(crate) struct Offscreen {
+    pub texture: wgpu::Texture,
+    pub view: wgpu::TextureView,
+}
+
+/// Owns everything on the GPU that frames need. Create one per device and output size.
+#[derive(Debug)]
+pub struct Renderer {
+    pub(crate) gpu: Gpu,
+    /// Tone mapping, exposure, background, sky and BRDF switches; read every frame.
+    pub settings: RenderSettings,
+    pub(crate) layouts: SceneLayouts,
+    pub(crate) targets: FrameTargets,
+    pub(crate) skybox: SkyboxPass,
+    pub(crate) pbr: PbrPass,
+    pub(crate) tonemap: TonemapPass,
+    pub(crate) ui: Option<UiPass>,
+    pub(crate) meshes: MeshCache,
+    pub(crate) textures: TextureCache,
+    pub(crate) materials: MaterialCache,
+    pub(crate) frame_uniforms: UniformSlot<FrameUniforms>,
+    pub(crate) lights: UniformSlot<LightsUniform>,
+    pub(crate) environment: UniformSlot<EnvironmentUniforms>,
+    pub(crate) frame_bind_group: wgpu::BindGroup,
+    pub(crate) environment_bind_group: wgpu::BindGroup,
+    pub(crate) objects: ObjectBuffer,
+    pub(crate) offscreen: Option<Offscreen>,
+    /// Direction towards the sun disc (opposite the first directional light), set by the light system.
+    pub(crate) sun_direction: Option<Vec3>,
+    pub(crate) stats: RenderStats,
+}
+
+impl Renderer {
+    /// A renderer drawing `width` x `height` frames on `gpu`.
+    pub fn new(gpu: &Gpu, width: u32, height: u32) -> Result<Self> {
+        let gpu = gpu.clone();
+        let device = &gpu.device;
+        gpu.scoped("creating the renderer", || -> Result<Self> {
+            let samples = targets::supported_samples(&gpu.adapter);
+            let layouts = SceneLayouts::new(device);
+            let targets = FrameTargets::new(device, width, height, samples)?;
+            let frame_uniforms = UniformSlot::new(device, "frame::uniforms");
+            let lights = UniformSlot::new(device, "frame::lights");
+            let environment = UniformSlot::new(device, "environment::uniforms");
+            let frame_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("frame::bind_group"),
+                layout: &layouts.frame,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: frame_uniforms.buffer.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: lights.buffer.as_entire_binding(),
+                    },
+                ],
+            });
+            let environment_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("environment::bind_group"),
+                layout: &layouts.environment,
+                entries: &[wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: environment.buffer.as_entire_binding(),
+                }],
+            });
+            let mut tonemap = TonemapPass::new(device);
+            tonemap.resize(device, &targets.hdr_view);
+            Ok(Self {
+                skybox: SkyboxPass::new(device, &layouts, samples),
+                pbr: PbrPass::new(device, &layouts, samples),
+                tonemap,
+                ui: None,
+                meshes: MeshCache::default(),
+                textures: TextureCache::new(device, &gpu.queue)?,
+                materials: MaterialCache::new(device),
+                objects: ObjectBuffer::new(device, &layouts, 64),
+                frame_uniforms,
+                lights,
+                environment,
+                frame_bind_group,
+                environment_bind_group,
+                offscreen: None,
+                sun_direction: None,
+                stats: RenderStats::default(),
+                settings: RenderSettings::default(),
+                layouts,
+                targets,
+                gpu: gpu.clone(),
+            })
+        })?
+    }
+
+    /// The device this renderer draws with.
+    pub fn gpu(&self) -> &Gpu {
+        &self.gpu
+    }
+
+    /// Current output size in pixels.
+    pub fn size(&self) -> (u32, u32) {
+        (self.targets.width, self.targets.height)
+    }
+
+    /// MSAA samples per pixel of the scene passes (4, or 1 where the adapter lacks it).
+    pub fn msaa_samples(&self) -> u32 {
+        self.targets.samples
+    }
+
+    /// Changes the output size; a zero or over-limit size is an error and keeps the old targets.
+    pub fn resize(&mut self, width: u32, height: u32) -> Result<()> {
+        if (width, height) == self.size() {
+            return Ok(());
+        }
+        let gpu = self.gpu.clone();
+        gpu.scoped("resizing render targets", || -> Result<()> {
+            self.targets = FrameTargets::new(&gpu.device, width, height, self.targets.samples)?;
+            self.tonemap.resize(&gpu.device, &self.targets.hdr_view);
+            Ok(())
+        })?
+    }
+
+    /// Uploads a mesh; the handle goes into a [`crate::Mesh`] component.
+    pub fn add_mesh(&mut self, data: &MeshData) -> Result<MeshHandle> {
+        let gpu = self.gpu.clone();
+        gpu.scoped("uploading a mesh", || self.meshes.add(&gpu.device, data))?
+    }
+
+    /// Frees a mesh's GPU buffers. Entities still naming it are skipped when drawing.
+    pub fn remove_mesh(&mut self, handle: MeshHandle) -> Result<()> {
+        if self.meshes.remove(handle) {
+            Ok(())
+        } else {
+            Err(EngineError::InvalidHandle(format!("no mesh {handle:?}")))
+        }
+    }
+
+    /// Uploads a texture with its full mip chain; the handle goes into a material's [`crate::TextureSlot`].
+    pub fn add_texture(&mut self, data: &TextureData) -> Result<TextureHandle> {
+        let gpu = self.gpu.clone();
+        gpu.scoped("uploading a texture", || {
+            self.textures.add(&gpu.device, &gpu.queue, data)
+        })?
+    }
+
+    /// Frees a texture. Materials still naming it read the slot's neutral default once rebuilt.
+    pub fn remove_texture(&mut self, handle: TextureHandle) -> Result<()> {
+        if self.textures.remove(handle) {
+            Ok(())
+        } else {
+            Err(EngineError::InvalidHandle(format!("no texture {handle:?}")))
+        }
+    }
+
+    /// The material the renderer last uploaded for `entity`.
+    pub fn uploaded_material(&self, entity: hecs::Entity) -> Option<&PbrMaterial> {
+        self.materials.material(entity)
+    }
+
+    /// Resource counts and the last frame's figures.
+    pub fn stats(&self) -> RenderStats {
+        RenderStats {
+            meshes: self.meshes.len(),
+            textures: self.textures.len(),
+            materials: self.materials.len(),
+            material_writes: self.materials.stats.writes,
+            buffer_bytes: self.meshes.bytes()
+                + self.textures.bytes()
+                + self.materials.buffer_bytes()
+                + self.objects.buffer.size(),
+            pbr_pipelines: self.pbr.pipeline_count(),
+            ..self.stats
+        }
+    }
+
+    /// Runs the frame's systems and renders `world` to an offscreen image, read back to the CPU:
+    /// the linear HDR radiance (before exposure and tone mapping) and the tonemapped sRGB image.
+    pub fn render_image(&mut self, world: &mut hecs::World) -> Result<RenderedImage> {
+        let (width, height) = self.size();
+        let gpu = self.gpu.clone();
+        let needs_new = self
+            .offscreen
+            .as_ref()
+            .is_none_or(|o| o.texture.width() != width || o.texture.height() != height);
+        if needs_new {
+            let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("offscreen::output"),
+                size: wgpu::Extent3d {
+                    width,
+                    height,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: OFFSCREEN_FORMAT,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+                view_formats: &[],
+            });
+            let view = texture.create_view(&Default::default());
+            self.offscreen = Some(Offscreen { texture, view });
+        }
+        let Some(offscreen) = self.offscreen.take() else {
+            return Err(EngineError::InvalidHandle(
+                "offscreen target missing".into(),
+            ));
+        };
+        let result = crate::systems::run_frame(
+            world,
+            self,
+            graph::FrameOutput {
+                view: &offscreen.view,
+                format: OFFSCREEN_FORMAT,
+                ui: None,
+            },
+        );
+        let image = result.and_then(|()| {
+            let ldr = readback::read_texture(&gpu, &offscreen.texture, 4)?;
+            let hdr_bytes = readback::read_texture(&gpu, &self.targets.hdr, 8)?;
+            let hdr = bytemuck::cast_slice::<u8, u16>(&hdr_bytes)
+                .iter()
+                .map(|&h| half::f16::from_bits(h).to_f32())
+                .collect();
+            Ok(RenderedImage {
+                width,
+                height,
+                hdr,
+                ldr,
+            })
+        });
+        self.offscreen = Some(offscreen);
+        image
+    }
+
+    /// The UI pass for `format`, created on first use.
+    pub(crate) fn ui_pass(&mut self, format: wgpu::TextureFormat) -> &mut UiPass {
+        if self.ui.as_ref().is_none_or(|ui| ui.format() != format) {
+            self.ui = Some(UiPass::new(&self.gpu.device, format));
+        }
+        self.ui
+            .get_or_insert_with(|| UiPass::new(&self.gpu.device, format))
+    }
+}

@@ -1,0 +1,229 @@
+//! PBR forward pass.
+//!
+//! - Inputs: group 0 (frame: camera, lights), group 1 (environment), group 2 (object: one
+//!   dynamic-offset slot of the shared object buffer per draw), group 3 (material uniforms and
+//!   five texture/sampler pairs); vertex buffer of [`Vertex`], u32 index buffer.
+//! - Output: loads the skybox's HDR colour (multisampled when MSAA is on), clears and uses a
+//!   `Depth32Float` depth buffer, and resolves into the single-sample `Rgba16Float` HDR texture.
+//! - Pipelines are variants keyed by [`PipelineKey`] (blending, culling, winding), built on first use.
+//!   Opaque and masked draws come first in material/mesh order, blended ones after, back to front.
+
+use std::collections::HashMap;
+
+use super::super::bindings::{ENVIRONMENT, FRAME, MATERIAL, OBJECT, SceneLayouts};
+use super::super::caches::{MaterialCache, MeshCache};
+use super::super::shaders;
+use super::super::targets::{DEPTH_FORMAT, FrameTargets, HDR_FORMAT};
+use super::super::uniforms::Vertex;
+use crate::ecs::MeshHandle;
+
+/// What distinguishes one PBR pipeline from another.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct PipelineKey {
+    /// Alpha blending, depth writes off.
+    pub blend: bool,
+    /// No back-face culling.
+    pub double_sided: bool,
+    /// Clockwise front faces: the world matrix mirrors (negative determinant).
+    pub mirrored: bool,
+}
+
+/// One mesh drawn with one material at one object slot.
+#[derive(Clone, Copy, Debug)]
+pub struct Draw {
+    pub key: PipelineKey,
+    pub material: hecs::Entity,
+    pub mesh: MeshHandle,
+    /// Byte offset of the object's uniforms in the object buffer.
+    pub object_offset: u32,
+    /// Squared distance from the camera, for sorting blended draws.
+    pub distance2: f32,
+}
+
+#[derive(Debug)]
+pub struct PbrPass {
+    module: wgpu::ShaderModule,
+    layout: wgpu::PipelineLayout,
+    samples: u32,
+    pipelines: HashMap<PipelineKey, wgpu::RenderPipeline>,
+}
+
+impl PbrPass {
+    pub fn new(device: &wgpu::Device, layouts: &SceneLayouts, samples: u32) -> Self {
+        let module = shaders::PBR.create(device);
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("pbr::pipeline_layout"),
+            bind_group_layouts: &[
+                Some(&layouts.frame),
+                Some(&layouts.environment),
+                Some(&layouts.object),
+                Some(&layouts.material),
+            ],
+            immediate_size: 0,
+        });
+        let mut pass = Self {
+            module,
+            layout,
+            samples,
+            pipelines: HashMap::new(),
+        };
+        // The common case is built up front so the first frame does not wait for it.
+        pass.prepare(
+            device,
+            [PipelineKey {
+                blend: false,
+                double_sided: false,
+                mirrored: false,
+            }],
+        );
+        pass
+    }
+
+    /// Number of pipeline variants built so far.
+    pub fn pipeline_count(&self) -> usize {
+        self.pipelines.len()
+    }
+
+    /// Builds the pipelines for `keys` that do not exist yet.
+    pub fn prepare(&mut self, device: &wgpu::Device, keys: impl IntoIterator<Item = PipelineKey>) {
+        for key in keys {
+            if self.pipelines.contains_key(&key) {
+                continue;
+            }
+            let pipeline = self.create_pipeline(device, key);
+            self.pipelines.insert(key, pipeline);
+        }
+    }
+
+    fn create_pipeline(&self, device: &wgpu::Device, key: PipelineKey) -> wgpu::RenderPipeline {
+        let label = format!(
+            "pbr::pipeline(blend={}, double_sided={}, mirrored={})",
+            key.blend, key.double_sided, key.mirrored
+        );
+        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some(&label),
+            layout: Some(&self.layout),
+            vertex: wgpu::VertexState {
+                module: &self.module,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[Some(Vertex::layout())],
+            },
+            primitive: wgpu::PrimitiveState {
+                topology: wgpu::PrimitiveTopology::TriangleList,
+                front_face: if key.mirrored {
+                    wgpu::FrontFace::Cw
+                } else {
+                    wgpu::FrontFace::Ccw
+                },
+                cull_mode: if key.double_sided {
+                    None
+                } else {
+                    Some(wgpu::Face::Back)
+                },
+                ..Default::default()
+            },
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(!key.blend),
+                depth_compare: Some(wgpu::CompareFunction::Less),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: wgpu::MultisampleState {
+                count: self.samples,
+                ..Default::default()
+            },
+            fragment: Some(wgpu::FragmentState {
+                module: &self.module,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: HDR_FORMAT,
+                    // Straight alpha: the shader outputs unpremultiplied radiance and coverage.
+                    blend: key.blend.then_some(wgpu::BlendState::ALPHA_BLENDING),
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        })
+    }
+
+    /// Sorts draws: opaque by (pipeline, material, mesh) to minimise state changes, then blended
+    /// back to front.
+    pub fn sort(draws: &mut [Draw]) {
+        draws.sort_by(|a, b| {
+            a.key.blend.cmp(&b.key.blend).then_with(|| {
+                if a.key.blend {
+                    b.distance2.total_cmp(&a.distance2)
+                } else {
+                    (a.key, a.material, a.mesh.index).cmp(&(b.key, b.material, b.mesh.index))
+                }
+            })
+        });
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    pub fn record(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        targets: &FrameTargets,
+        frame: &wgpu::BindGroup,
+        environment: &wgpu::BindGroup,
+        objects: &wgpu::BindGroup,
+        draws: &[Draw],
+        meshes: &MeshCache,
+        materials: &MaterialCache,
+    ) {
+        let (view, resolve_target) = targets.scene_color();
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("pbr::pass"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Load,
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &targets.depth,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Discard,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_bind_group(FRAME, frame, &[]);
+        pass.set_bind_group(ENVIRONMENT, environment, &[]);
+        let mut current_key = None;
+        let mut current_material = None;
+        for draw in draws {
+            let (Some(mesh), Some(material), Some(pipeline)) = (
+                meshes.get(draw.mesh),
+                materials.bind_group(draw.material),
+                self.pipelines.get(&draw.key),
+            ) else {
+                continue;
+            };
+            if current_key != Some(draw.key) {
+                pass.set_pipeline(pipeline);
+                current_key = Some(draw.key);
+            }
+            if current_material != Some(draw.material) {
+                pass.set_bind_group(MATERIAL, material, &[]);
+                current_material = Some(draw.material);
+            }
+            pass.set_bind_group(OBJECT, objects, &[draw.object_offset]);
+            pass.set_vertex_buffer(0, mesh.vertex_buffer.slice(..));
+            pass.set_index_buffer(mesh.index_buffer.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..mesh.index_count, 0, 0..1);
+        }
+    }
+}

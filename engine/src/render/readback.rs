@@ -1,0 +1,69 @@
+//! Copies a texture back to the CPU (tests, headless output).
+
+use crate::error::{EngineError, Result};
+use crate::gpu::Gpu;
+
+/// Reads mip 0 of a 2D texture with `bytes_per_pixel` bytes per texel, tightly packed row by row.
+pub fn read_texture(gpu: &Gpu, texture: &wgpu::Texture, bytes_per_pixel: u32) -> Result<Vec<u8>> {
+    let (width, height) = (texture.width(), texture.height());
+    let unpadded = width * bytes_per_pixel;
+    let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    let padded = unpadded.div_ceil(align) * align;
+    let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("readback::buffer"),
+        size: padded as u64 * height as u64,
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+        mapped_at_creation: false,
+    });
+    gpu.scoped("copying a texture to the CPU", || {
+        let mut encoder = gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("readback::encoder"),
+            });
+        encoder.copy_texture_to_buffer(
+            texture.as_image_copy(),
+            wgpu::TexelCopyBufferInfo {
+                buffer: &buffer,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(padded),
+                    rows_per_image: Some(height),
+                },
+            },
+            wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+        );
+        gpu.queue.submit([encoder.finish()]);
+    })?;
+    let (sender, receiver) = std::sync::mpsc::channel();
+    buffer.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+        let _ = sender.send(r);
+    });
+    gpu.wait_idle()?;
+    let mapped = receiver.recv().map_err(|e| EngineError::Gpu {
+        context: "reading back a texture".into(),
+        message: e.to_string(),
+    })?;
+    mapped.map_err(|e| EngineError::Gpu {
+        context: "mapping a readback buffer".into(),
+        message: e.to_string(),
+    })?;
+    let data = buffer
+        .slice(..)
+        .get_mapped_range()
+        .map_err(|e| EngineError::Gpu {
+            context: "mapping a readback buffer".into(),
+            message: e.to_string(),
+        })?;
+    let mut out = Vec::with_capacity((unpadded * height) as usize);
+    for row in data.chunks_exact(padded as usize) {
+        out.extend_from_slice(&row[..unpadded as usize]);
+    }
+    drop(data);
+    buffer.unmap();
+    Ok(out)
+}

@@ -1,0 +1,72 @@
+//! Every path into `shaders/` lives here. WGSL has no includes, so each pipeline's module is an
+//! ordered list of files concatenated into one source: shared definitions first, the pass last.
+
+/// One WGSL file, embedded at compile time.
+#[derive(Clone, Copy, Debug)]
+pub struct ShaderFile {
+    /// Path relative to `shaders/`.
+    pub path: &'static str,
+    pub source: &'static str,
+}
+
+macro_rules! shader_file {
+    ($path:literal) => {
+        ShaderFile {
+            path: $path,
+            source: include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/../shaders/", $path)),
+        }
+    };
+}
+
+const BINDINGS: ShaderFile = shader_file!("common/bindings.wgsl");
+const BRDF: ShaderFile = shader_file!("common/brdf.wgsl");
+const COLOR: ShaderFile = shader_file!("common/color.wgsl");
+const FULLSCREEN: ShaderFile = shader_file!("common/fullscreen.wgsl");
+const SKY: ShaderFile = shader_file!("common/sky.wgsl");
+
+/// A shader module made of several files.
+#[derive(Clone, Copy, Debug)]
+pub struct ShaderModuleSource {
+    pub name: &'static str,
+    pub files: &'static [ShaderFile],
+}
+
+impl ShaderModuleSource {
+    /// The concatenated WGSL, each file preceded by a comment naming it.
+    pub fn source(&self) -> String {
+        let mut out = String::new();
+        for file in self.files {
+            out.push_str("// ---- ");
+            out.push_str(file.path);
+            out.push_str(" ----\n");
+            out.push_str(file.source);
+            out.push('\n');
+        }
+        out
+    }
+
+    pub fn create(&self, device: &wgpu::Device) -> wgpu::ShaderModule {
+        device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(self.name),
+            source: wgpu::ShaderSource::Wgsl(self.source().into()),
+        })
+    }
+}
+
+pub const SKYBOX: ShaderModuleSource = ShaderModuleSource {
+    name: "skybox::shader",
+    files: &[BINDINGS, FULLSCREEN, SKY, shader_file!("skybox.wgsl")],
+};
+
+pub const PBR: ShaderModuleSource = ShaderModuleSource {
+    name: "pbr::shader",
+    files: &[BINDINGS, BRDF, shader_file!("pbr.wgsl")],
+};
+
+pub const TONEMAP: ShaderModuleSource = ShaderModuleSource {
+    name: "tonemap::shader",
+    files: &[FULLSCREEN, COLOR, shader_file!("tonemap.wgsl")],
+};
+
+/// Every module the engine builds (validated on the CPU by the test suite).
+pub const ALL: &[ShaderModuleSource] = &[SKYBOX, PBR, TONEMAP];

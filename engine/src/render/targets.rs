@@ -1,0 +1,112 @@
+//! The frame's intermediate render targets: multisampled HDR colour and depth, and the resolved
+//! single-sample HDR texture that the tonemap pass reads and EXR output copies.
+
+use crate::error::{EngineError, Result};
+
+/// Linear HDR colour format of the scene passes.
+pub const HDR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+/// Depth format of the PBR pass.
+pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+/// Preferred MSAA sample count.
+pub const MSAA_SAMPLES: u32 = 4;
+
+#[derive(Debug)]
+pub struct FrameTargets {
+    pub width: u32,
+    pub height: u32,
+    pub samples: u32,
+    /// Multisampled HDR colour (absent when `samples == 1`; the scene then draws into `hdr`).
+    pub msaa_color: Option<wgpu::TextureView>,
+    pub hdr: wgpu::Texture,
+    pub hdr_view: wgpu::TextureView,
+    pub depth: wgpu::TextureView,
+}
+
+/// The MSAA sample count the adapter supports for the HDR and depth formats (4, else 1).
+pub fn supported_samples(adapter: &wgpu::Adapter) -> u32 {
+    let ok = |f| {
+        adapter
+            .get_texture_format_features(f)
+            .flags
+            .sample_count_supported(MSAA_SAMPLES)
+    };
+    if ok(HDR_FORMAT) && ok(DEPTH_FORMAT) {
+        MSAA_SAMPLES
+    } else {
+        1
+    }
+}
+
+/// Checks a render size against the device's limits.
+pub fn validate_size(device: &wgpu::Device, width: u32, height: u32) -> Result<()> {
+    let max = device.limits().max_texture_dimension_2d;
+    if width == 0 || height == 0 || width > max || height > max {
+        return Err(EngineError::InvalidSize { width, height, max });
+    }
+    Ok(())
+}
+
+impl FrameTargets {
+    pub fn new(device: &wgpu::Device, width: u32, height: u32, samples: u32) -> Result<Self> {
+        validate_size(device, width, height)?;
+        let size = wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        };
+        let texture = |label, format, sample_count, usage| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size,
+                mip_level_count: 1,
+                sample_count,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let hdr = texture(
+            "targets::hdr",
+            HDR_FORMAT,
+            1,
+            wgpu::TextureUsages::RENDER_ATTACHMENT
+                | wgpu::TextureUsages::TEXTURE_BINDING
+                | wgpu::TextureUsages::COPY_SRC,
+        );
+        let msaa_color = (samples > 1).then(|| {
+            texture(
+                "targets::hdr_msaa",
+                HDR_FORMAT,
+                samples,
+                wgpu::TextureUsages::RENDER_ATTACHMENT,
+            )
+            .create_view(&Default::default())
+        });
+        let depth = texture(
+            "targets::depth",
+            DEPTH_FORMAT,
+            samples,
+            wgpu::TextureUsages::RENDER_ATTACHMENT,
+        )
+        .create_view(&Default::default());
+        let hdr_view = hdr.create_view(&Default::default());
+        Ok(Self {
+            width,
+            height,
+            samples,
+            msaa_color,
+            hdr,
+            hdr_view,
+            depth,
+        })
+    }
+
+    /// The view the scene passes draw into, and the one it resolves to (if multisampled).
+    pub fn scene_color(&self) -> (&wgpu::TextureView, Option<&wgpu::TextureView>) {
+        match &self.msaa_color {
+            Some(msaa) => (msaa, Some(&self.hdr_view)),
+            None => (&self.hdr_view, None),
+        }
+    }
+}

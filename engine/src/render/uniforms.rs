@@ -1,0 +1,150 @@
+//! GPU mirror types: one `#[repr(C)]` + bytemuck struct per WGSL struct, with explicit padding.
+//!
+//! Each type's size is checked against the layout naga computes for the WGSL struct of the same
+//! name (`tests/tests/shaders.rs`), so a field added on one side only fails a test.
+
+use bytemuck::{Pod, Zeroable};
+use glam::{Mat4, Vec3};
+
+/// Most lights the forward pass evaluates (`MAX_LIGHTS` in `common/bindings.wgsl`).
+pub const MAX_LIGHTS: usize = 16;
+
+/// WGSL `FrameUniforms` (group 0, binding 0).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
+pub struct FrameUniforms {
+    pub view: [[f32; 4]; 4],
+    pub proj: [[f32; 4]; 4],
+    pub view_proj: [[f32; 4]; 4],
+    pub inv_view_proj: [[f32; 4]; 4],
+    pub camera_position: [f32; 4],
+    pub viewport: [f32; 4],
+    pub shading: [u32; 4],
+}
+
+/// WGSL `GpuLight`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
+pub struct GpuLight {
+    pub position: [f32; 3],
+    pub range: f32,
+    pub direction: [f32; 3],
+    pub kind: u32,
+    pub color: [f32; 3],
+    pub intensity: f32,
+    pub cos_inner: f32,
+    pub cos_outer: f32,
+    pub _pad: [f32; 2],
+}
+
+/// WGSL `LightsUniform` (group 0, binding 1).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
+pub struct LightsUniform {
+    pub count: [u32; 4],
+    pub lights: [GpuLight; MAX_LIGHTS],
+}
+
+/// WGSL `EnvironmentUniforms` (group 1, binding 0).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
+pub struct EnvironmentUniforms {
+    pub zenith: [f32; 4],
+    pub horizon: [f32; 4],
+    pub ground: [f32; 4],
+    pub sun_direction: [f32; 4],
+    pub sun_radiance: [f32; 4],
+    pub background: [f32; 4],
+    pub mode: [u32; 4],
+}
+
+/// WGSL `ObjectUniforms` (group 2, binding 0, one dynamic-offset slot per drawn entity).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
+pub struct ObjectUniforms {
+    pub model: [[f32; 4]; 4],
+    pub normal_matrix: [[f32; 4]; 4],
+}
+
+impl ObjectUniforms {
+    pub fn from_world(world: Mat4) -> Self {
+        // Normals transform by the inverse transpose; a degenerate (zero-scale) matrix keeps identity.
+        let det = world.determinant();
+        let normal = if det.abs() > f32::MIN_POSITIVE && det.is_finite() {
+            world.inverse().transpose()
+        } else {
+            Mat4::IDENTITY
+        };
+        Self {
+            model: world.to_cols_array_2d(),
+            normal_matrix: normal.to_cols_array_2d(),
+        }
+    }
+}
+
+/// WGSL `MaterialUniforms` (group 3, binding 0).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
+pub struct MaterialUniforms {
+    pub base_color: [f32; 4],
+    pub emissive: [f32; 4],
+    pub metallic: f32,
+    pub roughness: f32,
+    pub normal_scale: f32,
+    pub occlusion_strength: f32,
+    pub alpha_cutoff: f32,
+    pub alpha_mode: u32,
+    pub double_sided: u32,
+    pub _pad0: u32,
+    pub uv_sets: [u32; 4],
+    pub uv_sets_emissive: [u32; 4],
+}
+
+/// WGSL `TonemapUniforms` (tonemap pass, group 0, binding 1).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
+pub struct TonemapUniforms {
+    pub exposure: f32,
+    pub curve: u32,
+    pub encode_srgb: u32,
+    pub _pad: u32,
+}
+
+/// One interleaved vertex as the PBR pipeline reads it (locations 0-5 in `pbr.wgsl`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
+pub struct Vertex {
+    pub position: [f32; 3],
+    pub normal: [f32; 3],
+    /// xyz = tangent, w = bitangent sign (glTF convention).
+    pub tangent: [f32; 4],
+    pub uv0: [f32; 2],
+    pub uv1: [f32; 2],
+    pub color: [f32; 4],
+}
+
+impl Vertex {
+    pub const ATTRIBUTES: [wgpu::VertexAttribute; 6] = wgpu::vertex_attr_array![
+        0 => Float32x3, 1 => Float32x3, 2 => Float32x4, 3 => Float32x2, 4 => Float32x2, 5 => Float32x4
+    ];
+
+    pub fn layout() -> wgpu::VertexBufferLayout<'static> {
+        wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<Vertex>() as wgpu::BufferAddress,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &Self::ATTRIBUTES,
+        }
+    }
+
+    /// A vertex with white colour, no tangent and the same UV in both sets.
+    pub fn new(position: Vec3, normal: Vec3, uv: [f32; 2]) -> Self {
+        Self {
+            position: position.to_array(),
+            normal: normal.to_array(),
+            tangent: [0.0; 4],
+            uv0: uv,
+            uv1: uv,
+            color: [1.0; 4],
+        }
+    }
+}

@@ -1,0 +1,241 @@
+//! Command-line interface: `game` (viewer) and `game render` (headless).
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use glam::Vec3;
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "game",
+    version,
+    about = "PBR material lab: an interactive viewer (the default) and a headless renderer",
+    long_about = "PBR material lab built on the engine crate.\n\n\
+        With no subcommand, opens the viewer window: left-drag rotates the camera, right-drag pans, \
+        the wheel zooms; the side panel shows frame time and the adapter, and sets tone mapping, \
+        exposure, the light and the material. The scene options below set the viewer's starting state.\n\n\
+        `game render --out FILE.png|FILE.exr` renders one frame without a display.\n\n\
+        The GPU backend comes from WGPU_BACKEND (vulkan or gl); Vulkan is preferred.",
+    args_conflicts_with_subcommands = true
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+    #[command(flatten)]
+    pub scene: SceneArgs,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Render one frame headless to a PNG (tonemapped sRGB with alpha) or EXR (linear HDR radiance,
+    /// before exposure and tone mapping).
+    Render(RenderArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// Output file; the extension (.png or .exr) picks the format.
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+    /// Image width in pixels.
+    #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(1..=16384))]
+    pub width: u32,
+    /// Image height in pixels.
+    #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(1..=16384))]
+    pub height: u32,
+    #[command(flatten)]
+    pub scene: SceneArgs,
+}
+
+/// The figure to show.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Model {
+    /// The built-in UV sphere of radius 1 at the origin.
+    Sphere,
+}
+
+/// The specular visibility (geometry) term.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum VisibilityArg {
+    /// Height-correlated Smith-GGX (Heitz 2014).
+    Smith,
+    /// Schlick-GGX with k = (roughness+1)^2/8 (Karis 2013).
+    Schlick,
+}
+
+/// Tone curve.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum TonemapArg {
+    /// Clamp linear radiance to [0, 1].
+    None,
+    /// x / (1 + x) per channel.
+    Reinhard,
+    /// ACES filmic (Stephen Hill's fit).
+    Aces,
+    /// Khronos PBR Neutral.
+    Neutral,
+}
+
+impl From<TonemapArg> for engine::Tonemap {
+    fn from(t: TonemapArg) -> Self {
+        match t {
+            TonemapArg::None => engine::Tonemap::None,
+            TonemapArg::Reinhard => engine::Tonemap::Reinhard,
+            TonemapArg::Aces => engine::Tonemap::AcesFitted,
+            TonemapArg::Neutral => engine::Tonemap::PbrNeutral,
+        }
+    }
+}
+
+/// What fills pixels no geometry covers.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum BackgroundArg {
+    Environment,
+    Transparent,
+    Color(Vec3),
+}
+
+/// Scene options shared by the viewer and `render`.
+#[derive(Debug, Args, Clone)]
+pub struct SceneArgs {
+    /// Model to show.
+    #[arg(long, value_enum, default_value_t = Model::Sphere)]
+    pub model: Model,
+    /// Base colour of the sphere's material, linear RGB in [0, 1].
+    #[arg(long, value_name = "R,G,B", default_value = "0.8,0.8,0.8", value_parser = parse_unit_color)]
+    pub base_color: Vec3,
+    /// Metalness of the sphere's material, in [0, 1].
+    #[arg(long, value_name = "M", default_value_t = 0.0, value_parser = parse_unit)]
+    pub metallic: f32,
+    /// Perceptual roughness of the sphere's material, in [0, 1] (the BRDF uses alpha = roughness^2).
+    #[arg(long, value_name = "R", default_value_t = 0.5, value_parser = parse_unit)]
+    pub roughness: f32,
+    /// Direction the directional light travels (from the light towards the scene), world space.
+    #[arg(long, value_name = "X,Y,Z", default_value = "-1,-1,-1", value_parser = parse_direction)]
+    pub light_dir: Vec3,
+    /// Light colour, linear RGB (non-negative).
+    #[arg(long, value_name = "R,G,B", default_value = "1,1,1", value_parser = parse_color)]
+    pub light_color: Vec3,
+    /// Light illuminance in lux (radiance = BRDF x intensity x N.L).
+    #[arg(long, value_name = "I", default_value_t = 3.0, value_parser = parse_non_negative)]
+    pub light_intensity: f32,
+    /// Tone curve applied after exposure.
+    #[arg(long, value_enum, default_value_t = TonemapArg::Neutral)]
+    pub tonemap: TonemapArg,
+    /// Exposure in EV stops (radiance is scaled by 2^EV before the tone curve).
+    #[arg(long, value_name = "EV", default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_finite)]
+    pub exposure: f32,
+    /// Orbit camera: azimuth THETA in degrees (0 = on +Z looking at -Z), polar PHI from +Y in
+    /// degrees (90 = level), RADIUS from the target (Khronos render-fidelity convention).
+    #[arg(long, value_name = "THETA,PHI,RADIUS", default_value = "0,90,3", allow_negative_numbers = true, value_parser = parse_orbit)]
+    pub camera_orbit: Vec3,
+    /// Point the camera orbits and looks at.
+    #[arg(long, value_name = "X,Y,Z", default_value = "0,0,0", allow_negative_numbers = true, value_parser = parse_vec3)]
+    pub target: Vec3,
+    /// Vertical field of view in degrees.
+    #[arg(long, value_name = "DEG", default_value_t = 45.0, value_parser = parse_fov)]
+    pub fov: f32,
+    /// Background: `env` (the procedural sky), `transparent` (alpha 0 in PNG output) or a linear R,G,B colour.
+    #[arg(long, value_name = "env|transparent|R,G,B", default_value = "env", value_parser = parse_background)]
+    pub background: BackgroundArg,
+    /// Specular visibility term.
+    #[arg(long, value_enum, default_value_t = VisibilityArg::Smith)]
+    pub visibility: VisibilityArg,
+}
+
+fn parse_finite(s: &str) -> Result<f32, String> {
+    let v: f32 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{s}' is not a number"))?;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(format!("'{s}' is not finite"))
+    }
+}
+
+fn parse_non_negative(s: &str) -> Result<f32, String> {
+    let v = parse_finite(s)?;
+    if v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("{v} is negative"))
+    }
+}
+
+fn parse_unit(s: &str) -> Result<f32, String> {
+    let v = parse_finite(s)?;
+    if (0.0..=1.0).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!("{v} is outside [0, 1]"))
+    }
+}
+
+fn parse_fov(s: &str) -> Result<f32, String> {
+    let v = parse_finite(s)?;
+    if v > 0.0 && v < 180.0 {
+        Ok(v)
+    } else {
+        Err(format!("{v} is outside (0, 180) degrees"))
+    }
+}
+
+pub fn parse_vec3(s: &str) -> Result<Vec3, String> {
+    let parts: Vec<&str> = s.split(',').collect();
+    if parts.len() != 3 {
+        return Err(format!("'{s}' is not three comma-separated numbers"));
+    }
+    let mut v = [0.0f32; 3];
+    for (slot, part) in v.iter_mut().zip(parts) {
+        *slot = parse_finite(part)?;
+    }
+    Ok(Vec3::from(v))
+}
+
+fn parse_color(s: &str) -> Result<Vec3, String> {
+    let v = parse_vec3(s)?;
+    if v.min_element() >= 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("'{s}' has a negative component"))
+    }
+}
+
+fn parse_unit_color(s: &str) -> Result<Vec3, String> {
+    let v = parse_color(s)?;
+    if v.max_element() <= 1.0 {
+        Ok(v)
+    } else {
+        Err(format!("'{s}' has a component above 1"))
+    }
+}
+
+fn parse_direction(s: &str) -> Result<Vec3, String> {
+    let v = parse_vec3(s)?;
+    if v.length_squared() > 1e-12 {
+        Ok(v.normalize())
+    } else {
+        Err(format!("'{s}' has zero length"))
+    }
+}
+
+fn parse_orbit(s: &str) -> Result<Vec3, String> {
+    let v = parse_vec3(s)?;
+    if v.z > 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("radius {} must be positive", v.z))
+    }
+}
+
+fn parse_background(s: &str) -> Result<BackgroundArg, String> {
+    match s.trim() {
+        "env" => Ok(BackgroundArg::Environment),
+        "transparent" => Ok(BackgroundArg::Transparent),
+        other => parse_color(other)
+            .map(BackgroundArg::Color)
+            .map_err(|e| format!("expected env, transparent or R,G,B: {e}")),
+    }
+}

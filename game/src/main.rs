@@ -1,0 +1,54 @@
+//! `game`: the PBR material lab. `game` opens the viewer; `game render` renders headless.
+
+mod cli;
+mod scene;
+mod viewer;
+
+use std::process::ExitCode;
+
+use clap::Parser;
+
+fn main() -> ExitCode {
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
+    let cli = cli::Cli::parse();
+    let result = match cli.command {
+        Some(cli::Command::Render(args)) => render(&args),
+        None => viewer::run(cli.scene),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// `game render`: one frame to a file.
+fn render(args: &cli::RenderArgs) -> anyhow::Result<()> {
+    // Refuse a bad output path before spending time on the GPU.
+    engine::ImageFormat::from_path(&args.out)?;
+    if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty())
+        && !dir.is_dir()
+    {
+        anyhow::bail!(
+            "{}: the folder {} does not exist",
+            args.out.display(),
+            dir.display()
+        );
+    }
+    let gpu = engine::Gpu::headless()?;
+    log::info!("rendering on {}", gpu.describe());
+    let mut renderer = engine::Renderer::new(&gpu, args.width, args.height)?;
+    let (mut world, _, _) = scene::build(&mut renderer, &args.scene)?;
+    let image = renderer.render_image(&mut world)?;
+    image.save(&args.out)?;
+    println!(
+        "wrote {} ({}x{}, {})",
+        args.out.display(),
+        args.width,
+        args.height,
+        gpu.describe()
+    );
+    Ok(())
+}

@@ -1,0 +1,90 @@
+//! The lab's scene: the figure, one directional light and an orbit camera, spawned into a world
+//! from the command-line options; the viewer edits the same entities.
+
+use engine::{
+    Background, Camera, Light, Mesh, OrbitCamera, PbrMaterial, Renderer, Transform, Visibility,
+};
+use glam::Vec3;
+
+use crate::cli::{BackgroundArg, Model, SceneArgs, VisibilityArg};
+
+/// Entities the app changes after spawning.
+#[derive(Clone, Copy, Debug)]
+pub struct SceneEntities {
+    pub figure: hecs::Entity,
+    pub light: hecs::Entity,
+    pub camera: hecs::Entity,
+}
+
+/// Spawns the scene `args` describe and applies its render settings.
+pub fn build(
+    renderer: &mut Renderer,
+    args: &SceneArgs,
+) -> engine::Result<(hecs::World, SceneEntities, OrbitCamera)> {
+    let mut world = hecs::World::new();
+    let mesh = match args.model {
+        Model::Sphere => renderer.add_mesh(&engine::uv_sphere(1.0, 128, 64))?,
+    };
+    let material =
+        PbrMaterial::with_factors(args.base_color.to_array(), args.metallic, args.roughness);
+    let figure = world.spawn((
+        Mesh(mesh),
+        material,
+        Transform::IDENTITY,
+        engine::Name("sphere".into()),
+    ));
+    let light = world.spawn((
+        Light::directional(args.light_color.to_array(), args.light_intensity),
+        Transform::looking_along(args.light_dir),
+        engine::Name("sun".into()),
+    ));
+    let orbit = OrbitCamera {
+        theta: args.camera_orbit.x,
+        phi: args.camera_orbit.y,
+        radius: args.camera_orbit.z,
+        target: args.target,
+    };
+    let camera = world.spawn((
+        Camera {
+            fov_y: args.fov.to_radians(),
+            ..Camera::default()
+        },
+        orbit.transform(),
+        engine::Name("camera".into()),
+    ));
+    let settings = &mut renderer.settings;
+    settings.tonemap = args.tonemap.into();
+    settings.exposure_ev = args.exposure;
+    settings.background = match args.background {
+        BackgroundArg::Environment => Background::Environment,
+        BackgroundArg::Transparent => Background::Transparent,
+        BackgroundArg::Color(c) => Background::Color(c.to_array()),
+    };
+    settings.visibility = match args.visibility {
+        VisibilityArg::Smith => Visibility::SmithCorrelated,
+        VisibilityArg::Schlick => Visibility::SchlickGgx,
+    };
+    Ok((
+        world,
+        SceneEntities {
+            figure,
+            light,
+            camera,
+        },
+        orbit,
+    ))
+}
+
+/// Direction of travel for a light at `azimuth` / `elevation` degrees (elevation 90 = overhead).
+pub fn light_direction(azimuth_deg: f32, elevation_deg: f32) -> Vec3 {
+    let (az, el) = (azimuth_deg.to_radians(), elevation_deg.to_radians());
+    -Vec3::new(el.cos() * az.sin(), el.sin(), el.cos() * az.cos())
+}
+
+/// Inverse of [`light_direction`].
+pub fn light_angles(direction: Vec3) -> (f32, f32) {
+    let towards = -direction.normalize_or(Vec3::NEG_Y);
+    let elevation = towards.y.clamp(-1.0, 1.0).asin().to_degrees();
+    let azimuth = towards.x.atan2(towards.z).to_degrees();
+    (azimuth, elevation)
+}

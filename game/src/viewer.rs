@@ -1,0 +1,367 @@
+//! The viewer window: winit event loop, orbit camera input and the egui side panel, drawing
+//! through the engine's frame (skybox -> PBR -> tonemap -> UI).
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use anyhow::Context as _;
+use engine::{
+    FrameOutput, Gpu, Light, OrbitCamera, PbrMaterial, Renderer, Tonemap, Transform, UiFrame,
+    Visibility, WindowSurface,
+};
+use winit::application::ApplicationHandler;
+use winit::dpi::PhysicalPosition;
+use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
+use winit::event_loop::{ActiveEventLoop, EventLoop};
+use winit::window::{Window, WindowId};
+
+use crate::cli::SceneArgs;
+use crate::scene::{self, SceneEntities};
+
+/// Opens the viewer and runs until the window closes.
+pub fn run(args: SceneArgs) -> anyhow::Result<()> {
+    let event_loop = EventLoop::new()
+        .context("cannot open a window (no display? try `game render --out FILE.png`)")?;
+    let mut app = App {
+        args,
+        viewer: None,
+        error: None,
+    };
+    event_loop.run_app(&mut app).context("event loop")?;
+    match app.error {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
+}
+
+struct App {
+    args: SceneArgs,
+    viewer: Option<Viewer>,
+    error: Option<anyhow::Error>,
+}
+
+/// Values the side panel edits, applied to the world and renderer each frame.
+struct Panel {
+    light_azimuth: f32,
+    light_elevation: f32,
+    light_color: [f32; 3],
+    light_intensity: f32,
+    base_color: [f32; 3],
+    metallic: f32,
+    roughness: f32,
+}
+
+struct Viewer {
+    window: Arc<Window>,
+    gpu: Gpu,
+    surface: WindowSurface,
+    renderer: Renderer,
+    world: hecs::World,
+    entities: SceneEntities,
+    orbit: OrbitCamera,
+    panel: Panel,
+    egui_ctx: egui::Context,
+    egui_state: egui_winit::State,
+    drag: Option<MouseButton>,
+    cursor: Option<PhysicalPosition<f64>>,
+    last_frame: Instant,
+    /// Exponentially smoothed frame time in milliseconds.
+    frame_ms: f32,
+}
+
+impl Viewer {
+    fn new(event_loop: &ActiveEventLoop, args: &SceneArgs) -> anyhow::Result<Self> {
+        let attributes = Window::default_attributes()
+            .with_title("PBR material lab")
+            .with_inner_size(winit::dpi::LogicalSize::new(1280.0, 800.0));
+        let window = Arc::new(
+            event_loop
+                .create_window(attributes)
+                .context("cannot create the window")?,
+        );
+        let (gpu, surface) = Gpu::for_window(window.clone(), event_loop.owned_display_handle())?;
+        let size = window.inner_size();
+        let surface = WindowSurface::new(&gpu, surface, size.width, size.height)?;
+        let mut renderer = Renderer::new(&gpu, size.width.max(1), size.height.max(1))?;
+        let (world, entities, orbit) = scene::build(&mut renderer, args)?;
+        let (light_azimuth, light_elevation) = scene::light_angles(args.light_dir);
+        let panel = Panel {
+            light_azimuth,
+            light_elevation,
+            light_color: args.light_color.to_array(),
+            light_intensity: args.light_intensity,
+            base_color: args.base_color.to_array(),
+            metallic: args.metallic,
+            roughness: args.roughness,
+        };
+        let egui_ctx = egui::Context::default();
+        let egui_state = egui_winit::State::new(
+            egui_ctx.clone(),
+            egui::ViewportId::ROOT,
+            &window,
+            Some(window.scale_factor() as f32),
+            None,
+            Some(gpu.max_texture_size() as usize),
+        );
+        log::info!("viewer on {}", gpu.describe());
+        Ok(Self {
+            window,
+            gpu,
+            surface,
+            renderer,
+            world,
+            entities,
+            orbit,
+            panel,
+            egui_ctx,
+            egui_state,
+            drag: None,
+            cursor: None,
+            last_frame: Instant::now(),
+            frame_ms: 0.0,
+        })
+    }
+
+    fn resize(&mut self, width: u32, height: u32) -> anyhow::Result<()> {
+        self.surface.resize(&self.gpu, width, height)?;
+        if self.surface.is_visible() {
+            let (w, h) = self.surface.size();
+            self.renderer.resize(w, h)?;
+        }
+        Ok(())
+    }
+
+    fn mouse_moved(&mut self, position: PhysicalPosition<f64>) {
+        if let (Some(button), Some(last)) = (self.drag, self.cursor) {
+            let (dx, dy) = ((position.x - last.x) as f32, (position.y - last.y) as f32);
+            let height = self.window.inner_size().height.max(1) as f32;
+            match button {
+                MouseButton::Left => self.orbit.rotate(-dx * 0.3, -dy * 0.3),
+                MouseButton::Right => self.orbit.pan(-dx / height, dy / height),
+                _ => {}
+            }
+        }
+        self.cursor = Some(position);
+    }
+
+    /// Copies the panel's values into the world and the renderer's settings.
+    fn apply_panel(&mut self) {
+        let p = &self.panel;
+        if let Ok(mut light) = self.world.get::<&mut Light>(self.entities.light) {
+            light.color = p.light_color;
+            light.intensity = p.light_intensity;
+        }
+        if let Ok(mut t) = self.world.get::<&mut Transform>(self.entities.light) {
+            *t = Transform::looking_along(scene::light_direction(
+                p.light_azimuth,
+                p.light_elevation,
+            ));
+        }
+        if let Ok(mut m) = self.world.get::<&mut PbrMaterial>(self.entities.figure) {
+            let new = PbrMaterial::with_factors(p.base_color, p.metallic, p.roughness);
+            if *m != new {
+                *m = new;
+            }
+        }
+        if let Ok(mut t) = self.world.get::<&mut Transform>(self.entities.camera) {
+            *t = self.orbit.transform();
+        }
+    }
+
+    fn ui(ui: &mut egui::Ui, panel: &mut Panel, renderer: &mut Renderer, gpu: &Gpu, frame_ms: f32) {
+        egui::Panel::left("lab_panel")
+            .resizable(false)
+            .default_size(260.0)
+            .show(ui, |ui| {
+                ui.heading("PBR material lab");
+                ui.label(format!(
+                    "frame: {frame_ms:.1} ms ({:.0} fps)",
+                    1000.0 / frame_ms.max(0.01)
+                ));
+                ui.label(format!("adapter: {}", gpu.info.name));
+                ui.label(format!("backend: {}", gpu.info.backend));
+                let (w, h) = renderer.size();
+                ui.label(format!("{w}x{h}, MSAA {}x", renderer.msaa_samples()));
+                ui.separator();
+
+                ui.strong("Tone mapping");
+                let settings = &mut renderer.settings;
+                egui::ComboBox::from_label("operator")
+                    .selected_text(settings.tonemap.name())
+                    .show_ui(ui, |ui| {
+                        for t in Tonemap::ALL {
+                            ui.selectable_value(&mut settings.tonemap, t, t.name());
+                        }
+                    });
+                ui.add(
+                    egui::Slider::new(&mut settings.exposure_ev, -8.0..=8.0).text("exposure (EV)"),
+                );
+                ui.separator();
+
+                ui.strong("Directional light");
+                ui.add(
+                    egui::Slider::new(&mut panel.light_azimuth, -180.0..=180.0)
+                        .text("azimuth (deg)"),
+                );
+                ui.add(
+                    egui::Slider::new(&mut panel.light_elevation, -89.0..=89.0)
+                        .text("elevation (deg)"),
+                );
+                ui.horizontal(|ui| {
+                    ui.color_edit_button_rgb(&mut panel.light_color);
+                    ui.label("colour");
+                });
+                ui.add(
+                    egui::Slider::new(&mut panel.light_intensity, 0.0..=20.0)
+                        .text("intensity (lux)"),
+                );
+                ui.separator();
+
+                ui.strong("Material");
+                ui.horizontal(|ui| {
+                    ui.color_edit_button_rgb(&mut panel.base_color);
+                    ui.label("base colour");
+                });
+                ui.add(egui::Slider::new(&mut panel.metallic, 0.0..=1.0).text("metallic"));
+                ui.add(egui::Slider::new(&mut panel.roughness, 0.0..=1.0).text("roughness"));
+                egui::ComboBox::from_label("visibility")
+                    .selected_text(match settings.visibility {
+                        Visibility::SmithCorrelated => "Smith height-correlated",
+                        Visibility::SchlickGgx => "Schlick-GGX",
+                    })
+                    .show_ui(ui, |ui| {
+                        ui.selectable_value(
+                            &mut settings.visibility,
+                            Visibility::SmithCorrelated,
+                            "Smith height-correlated",
+                        );
+                        ui.selectable_value(
+                            &mut settings.visibility,
+                            Visibility::SchlickGgx,
+                            "Schlick-GGX",
+                        );
+                    });
+                ui.separator();
+                ui.small("left-drag: rotate, right-drag: pan, wheel: zoom");
+            });
+    }
+
+    fn redraw(&mut self) -> anyhow::Result<()> {
+        let now = Instant::now();
+        let dt = now.duration_since(self.last_frame).as_secs_f32() * 1000.0;
+        self.last_frame = now;
+        self.frame_ms = if self.frame_ms == 0.0 {
+            dt
+        } else {
+            self.frame_ms * 0.9 + dt * 0.1
+        };
+
+        let raw_input = self.egui_state.take_egui_input(&self.window);
+        let (panel, renderer, gpu, frame_ms) = (
+            &mut self.panel,
+            &mut self.renderer,
+            &self.gpu,
+            self.frame_ms,
+        );
+        let output = self
+            .egui_ctx
+            .run_ui(raw_input, |ui| Self::ui(ui, panel, renderer, gpu, frame_ms));
+        self.egui_state
+            .handle_platform_output(&self.window, output.platform_output);
+        let primitives = self
+            .egui_ctx
+            .tessellate(output.shapes, output.pixels_per_point);
+        self.apply_panel();
+
+        let Some(frame) = self.surface.acquire(&self.gpu)? else {
+            return Ok(());
+        };
+        let view = frame.texture.create_view(&Default::default());
+        let (w, h) = self.surface.size();
+        let ui = UiFrame {
+            primitives: &primitives,
+            textures_delta: &output.textures_delta,
+            screen: engine::egui_wgpu::ScreenDescriptor {
+                size_in_pixels: [w, h],
+                pixels_per_point: output.pixels_per_point,
+            },
+        };
+        engine::run_frame(
+            &mut self.world,
+            &mut self.renderer,
+            FrameOutput {
+                view: &view,
+                format: self.surface.format(),
+                ui: Some(ui),
+            },
+        )?;
+        self.window.pre_present_notify();
+        self.gpu.queue.present(frame);
+        Ok(())
+    }
+}
+
+impl App {
+    fn fail(&mut self, event_loop: &ActiveEventLoop, error: anyhow::Error) {
+        self.error = Some(error);
+        event_loop.exit();
+    }
+}
+
+impl ApplicationHandler for App {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.viewer.is_some() {
+            return;
+        }
+        match Viewer::new(event_loop, &self.args) {
+            Ok(viewer) => {
+                viewer.window.request_redraw();
+                self.viewer = Some(viewer);
+            }
+            Err(e) => self.fail(event_loop, e),
+        }
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        let Some(viewer) = self.viewer.as_mut() else {
+            return;
+        };
+        let response = viewer.egui_state.on_window_event(&viewer.window, &event);
+        let ui_has_pointer = viewer.egui_ctx.egui_wants_pointer_input();
+        let result = match event {
+            WindowEvent::CloseRequested => {
+                event_loop.exit();
+                Ok(())
+            }
+            WindowEvent::Resized(size) => viewer.resize(size.width, size.height),
+            WindowEvent::MouseInput { state, button, .. } => {
+                viewer.drag = match state {
+                    ElementState::Pressed if !response.consumed && !ui_has_pointer => Some(button),
+                    _ => None,
+                };
+                Ok(())
+            }
+            WindowEvent::CursorMoved { position, .. } => {
+                viewer.mouse_moved(position);
+                Ok(())
+            }
+            WindowEvent::MouseWheel { delta, .. } if !response.consumed && !ui_has_pointer => {
+                let lines = match delta {
+                    MouseScrollDelta::LineDelta(_, y) => y,
+                    MouseScrollDelta::PixelDelta(p) => p.y as f32 / 40.0,
+                };
+                viewer.orbit.zoom(0.9f32.powf(lines));
+                Ok(())
+            }
+            WindowEvent::RedrawRequested => {
+                let r = viewer.redraw();
+                viewer.window.request_redraw();
+                r
+            }
+            _ => Ok(()),
+        };
+        if let Err(e) = result {
+            self.fail(event_loop, e);
+        }
+    }
+}

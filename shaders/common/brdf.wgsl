@@ -1,0 +1,73 @@
+// Cook-Torrance microfacet BRDF terms, named after their papers (as in Filament's brdf.fs).
+// alpha = roughness^2 throughout ("perceptual" roughness is what materials store).
+
+const PI: f32 = 3.14159265358979;
+// Filament's MIN_PERCEPTUAL_ROUGHNESS: keeps alpha^2 representable and the highlight finite.
+const MIN_ROUGHNESS: f32 = 0.045;
+
+// GGX / Trowbridge-Reitz normal distribution (Walter et al. 2007, "Microfacet Models for Refraction").
+fn D_GGX(n_dot_h: f32, alpha: f32) -> f32 {
+    let a2 = alpha * alpha;
+    let f = (n_dot_h * a2 - n_dot_h) * n_dot_h + 1.0;
+    return a2 / (PI * f * f);
+}
+
+// Height-correlated Smith visibility V = G2 / (4 N.L N.V) (Heitz 2014, "Understanding the Masking-Shadowing Function").
+fn V_SmithGGXCorrelated(n_dot_v: f32, n_dot_l: f32, alpha: f32) -> f32 {
+    let a2 = alpha * alpha;
+    let lambda_v = n_dot_l * sqrt((n_dot_v - a2 * n_dot_v) * n_dot_v + a2);
+    let lambda_l = n_dot_v * sqrt((n_dot_l - a2 * n_dot_l) * n_dot_l + a2);
+    return 0.5 / max(lambda_v + lambda_l, 1e-7);
+}
+
+// Separable Schlick-GGX geometry with k = (roughness + 1)^2 / 8 for analytic lights
+// (Karis 2013, "Real Shading in Unreal Engine 4"), returned as visibility G / (4 N.L N.V).
+fn V_SchlickGGX(n_dot_v: f32, n_dot_l: f32, roughness: f32) -> f32 {
+    let k = (roughness + 1.0) * (roughness + 1.0) / 8.0;
+    let g_v = n_dot_v / (n_dot_v * (1.0 - k) + k);
+    let g_l = n_dot_l / (n_dot_l * (1.0 - k) + k);
+    return g_v * g_l / max(4.0 * n_dot_v * n_dot_l, 1e-7);
+}
+
+// Schlick's Fresnel approximation (Schlick 1994), evaluated with V.H.
+fn F_Schlick(f0: vec3<f32>, v_dot_h: f32) -> vec3<f32> {
+    let f = pow(1.0 - v_dot_h, 5.0);
+    return f0 + (vec3<f32>(1.0) - f0) * f;
+}
+
+// Lambertian diffuse (Lambert 1760): albedo / pi.
+fn Fd_Lambert() -> f32 {
+    return 1.0 / PI;
+}
+
+// Visibility term selected by FrameUniforms.shading.x.
+fn visibility(n_dot_v: f32, n_dot_l: f32, roughness: f32, alpha: f32, variant: u32) -> f32 {
+    if (variant == VISIBILITY_SCHLICK_GGX) {
+        return V_SchlickGGX(n_dot_v, n_dot_l, roughness);
+    }
+    return V_SmithGGXCorrelated(n_dot_v, n_dot_l, alpha);
+}
+
+// Outgoing radiance towards v from light arriving along l with irradiance `irradiance` at normal incidence.
+// f = (1 - F)(1 - metallic) base / pi + D V F;  L = f * E * N.L
+fn cook_torrance(
+    n: vec3<f32>, v: vec3<f32>, l: vec3<f32>,
+    base_color: vec3<f32>, metallic: f32, perceptual_roughness: f32,
+    irradiance: vec3<f32>, variant: u32,
+) -> vec3<f32> {
+    let n_dot_l = dot(n, l);
+    if (n_dot_l <= 0.0) {
+        return vec3<f32>(0.0);
+    }
+    let h = normalize(v + l);
+    let n_dot_v = max(dot(n, v), 1e-4);
+    let n_dot_h = clamp(dot(n, h), 0.0, 1.0);
+    let v_dot_h = clamp(dot(v, h), 0.0, 1.0);
+    let roughness = clamp(perceptual_roughness, MIN_ROUGHNESS, 1.0);
+    let alpha = roughness * roughness;
+    let f0 = mix(vec3<f32>(0.04), base_color, metallic);
+    let F = F_Schlick(f0, v_dot_h);
+    let specular = D_GGX(n_dot_h, alpha) * visibility(n_dot_v, n_dot_l, roughness, alpha, variant) * F;
+    let diffuse = (vec3<f32>(1.0) - F) * (1.0 - metallic) * base_color * Fd_Lambert();
+    return (diffuse + specular) * irradiance * n_dot_l;
+}

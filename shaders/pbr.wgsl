@@ -1,0 +1,164 @@
+// PBR forward pass: glTF metallic-roughness materials lit by punctual lights with Cook-Torrance.
+// Output: linear HDR radiance (rgb) and coverage (a) into an Rgba16Float target.
+
+const ALPHA_OPAQUE: u32 = 0u;
+const ALPHA_MASK: u32 = 1u;
+const ALPHA_BLEND: u32 = 2u;
+
+struct ObjectUniforms {
+    model: mat4x4<f32>,
+    // Inverse transpose of the model matrix's upper 3x3, stored as columns of a mat4 for alignment.
+    normal_matrix: mat4x4<f32>,
+}
+
+struct MaterialUniforms {
+    base_color: vec4<f32>,
+    // rgb = emissive colour factor, a = emissive strength.
+    emissive: vec4<f32>,
+    metallic: f32,
+    roughness: f32,
+    normal_scale: f32,
+    occlusion_strength: f32,
+    alpha_cutoff: f32,
+    alpha_mode: u32,
+    double_sided: u32,
+    _pad0: u32,
+    // UV set used by each texture slot: base colour, metallic-roughness, normal, occlusion.
+    uv_sets: vec4<u32>,
+    // x = UV set of the emissive texture.
+    uv_sets_emissive: vec4<u32>,
+}
+
+@group(2) @binding(0) var<uniform> object: ObjectUniforms;
+
+@group(3) @binding(0) var<uniform> material: MaterialUniforms;
+@group(3) @binding(1) var base_color_texture: texture_2d<f32>;
+@group(3) @binding(2) var base_color_sampler: sampler;
+@group(3) @binding(3) var metallic_roughness_texture: texture_2d<f32>;
+@group(3) @binding(4) var metallic_roughness_sampler: sampler;
+@group(3) @binding(5) var normal_texture: texture_2d<f32>;
+@group(3) @binding(6) var normal_sampler: sampler;
+@group(3) @binding(7) var occlusion_texture: texture_2d<f32>;
+@group(3) @binding(8) var occlusion_sampler: sampler;
+@group(3) @binding(9) var emissive_texture: texture_2d<f32>;
+@group(3) @binding(10) var emissive_sampler: sampler;
+
+struct VertexInput {
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) tangent: vec4<f32>,
+    @location(3) uv0: vec2<f32>,
+    @location(4) uv1: vec2<f32>,
+    @location(5) color: vec4<f32>,
+}
+
+struct VertexOutput {
+    @builtin(position) clip_position: vec4<f32>,
+    @location(0) world_position: vec3<f32>,
+    @location(1) world_normal: vec3<f32>,
+    @location(2) world_tangent: vec4<f32>,
+    @location(3) uv0: vec2<f32>,
+    @location(4) uv1: vec2<f32>,
+    @location(5) color: vec4<f32>,
+}
+
+@vertex
+fn vs_main(in: VertexInput) -> VertexOutput {
+    let world = object.model * vec4<f32>(in.position, 1.0);
+    let normal_matrix = mat3x3<f32>(object.normal_matrix[0].xyz, object.normal_matrix[1].xyz, object.normal_matrix[2].xyz);
+    let model3 = mat3x3<f32>(object.model[0].xyz, object.model[1].xyz, object.model[2].xyz);
+    var out: VertexOutput;
+    out.clip_position = frame.view_proj * world;
+    out.world_position = world.xyz;
+    out.world_normal = normal_matrix * in.normal;
+    out.world_tangent = vec4<f32>(model3 * in.tangent.xyz, in.tangent.w);
+    out.uv0 = in.uv0;
+    out.uv1 = in.uv1;
+    out.color = in.color;
+    return out;
+}
+
+fn select_uv(in: VertexOutput, uv_set: u32) -> vec2<f32> {
+    return select(in.uv0, in.uv1, uv_set == 1u);
+}
+
+// Irradiance at the shaded point from light `i` (per unit area facing the light) and the unit vector towards it.
+struct LightSample {
+    l: vec3<f32>,
+    irradiance: vec3<f32>,
+}
+
+fn sample_light(light: GpuLight, position: vec3<f32>) -> LightSample {
+    var s: LightSample;
+    if (light.kind == LIGHT_DIRECTIONAL) {
+        s.l = -light.direction;
+        s.irradiance = light.color * light.intensity;
+        return s;
+    }
+    let to_light = light.position - position;
+    let d2 = max(dot(to_light, to_light), 1e-8);
+    s.l = to_light * inverseSqrt(d2);
+    // Inverse-square falloff with the smooth range window of KHR_lights_punctual.
+    var attenuation = 1.0 / d2;
+    if (light.range > 0.0) {
+        let r = d2 / (light.range * light.range);
+        attenuation = attenuation * clamp(1.0 - r * r, 0.0, 1.0);
+    }
+    if (light.kind == LIGHT_SPOT) {
+        let cd = dot(light.direction, -s.l);
+        let t = clamp((cd - light.cos_outer) / max(light.cos_inner - light.cos_outer, 1e-4), 0.0, 1.0);
+        attenuation = attenuation * t * t;
+    }
+    s.irradiance = light.color * light.intensity * attenuation;
+    return s;
+}
+
+@fragment
+fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
+    let base_sample = textureSample(base_color_texture, base_color_sampler, select_uv(in, material.uv_sets.x));
+    let base = material.base_color * base_sample * in.color;
+    if (material.alpha_mode == ALPHA_MASK && base.a < material.alpha_cutoff) {
+        discard;
+    }
+    let mr = textureSample(metallic_roughness_texture, metallic_roughness_sampler, select_uv(in, material.uv_sets.y));
+    // glTF packs roughness in G and metalness in B.
+    let metallic = clamp(material.metallic * mr.b, 0.0, 1.0);
+    let roughness = clamp(material.roughness * mr.g, 0.0, 1.0);
+
+    var n = normalize(in.world_normal);
+    var t = in.world_tangent.xyz;
+    if (material.double_sided == 1u && !front_facing) {
+        n = -n;
+        t = -t;
+    }
+    // Tangent-space normal map (glTF: +Y up in the texture, bitangent sign in tangent.w).
+    if (dot(t, t) > 1e-12) {
+        t = normalize(t - n * dot(n, t));
+        let b = cross(n, t) * in.world_tangent.w;
+        let tn = textureSample(normal_texture, normal_sampler, select_uv(in, material.uv_sets.z)).xyz * 2.0 - 1.0;
+        let scaled = vec3<f32>(tn.xy * material.normal_scale, tn.z);
+        let mapped = mat3x3<f32>(t, b, n) * scaled;
+        if (dot(mapped, mapped) > 1e-12) {
+            n = normalize(mapped);
+        }
+    }
+
+    let v = normalize(frame.camera_position.xyz - in.world_position);
+    var radiance = vec3<f32>(0.0);
+    let count = min(lights.count.x, MAX_LIGHTS);
+    for (var i = 0u; i < count; i = i + 1u) {
+        let s = sample_light(lights.lights[i], in.world_position);
+        radiance = radiance + cook_torrance(n, v, s.l, base.rgb, metallic, roughness, s.irradiance, frame.shading.x);
+    }
+
+    // The occlusion texture (group 3, bindings 7-8) attenuates indirect light only (glTF 2.0 spec, 3.9.3),
+    // so the direct-only shading here does not read it.
+    let emissive_sample = textureSample(emissive_texture, emissive_sampler, select_uv(in, material.uv_sets_emissive.x)).rgb;
+    radiance = radiance + material.emissive.rgb * material.emissive.a * emissive_sample;
+
+    var alpha = 1.0;
+    if (material.alpha_mode == ALPHA_BLEND) {
+        alpha = base.a;
+    }
+    return vec4<f32>(radiance, alpha);
+}

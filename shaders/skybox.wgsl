@@ -1,0 +1,14 @@
+// Skybox pass: the environment's radiance along each pixel's view ray, in linear HDR.
+
+@vertex
+fn vs_main(@builtin(vertex_index) vertex_index: u32) -> FullscreenOutput {
+    return fullscreen_vertex(vertex_index);
+}
+
+@fragment
+fn fs_main(in: FullscreenOutput) -> @location(0) vec4<f32> {
+    // Unproject a point on the far plane; the ray from the camera through it is the view direction.
+    let far = frame.inv_view_proj * vec4<f32>(in.ndc, 1.0, 1.0);
+    let direction = far.xyz / far.w - frame.camera_position.xyz;
+    return vec4<f32>(sky_radiance(direction), 1.0);
+}

@@ -1,0 +1,85 @@
+// Tonemap pass: exposure, a tone curve, then sRGB encoding (by the target format, or here when it is linear).
+
+const TONEMAP_NONE: u32 = 0u;
+const TONEMAP_REINHARD: u32 = 1u;
+const TONEMAP_ACES: u32 = 2u;
+const TONEMAP_NEUTRAL: u32 = 3u;
+
+struct TonemapUniforms {
+    // Linear scale 2^EV applied before the curve.
+    exposure: f32,
+    curve: u32,
+    // 1 when the output format stores encoded values (not an *Srgb format), so the shader encodes.
+    encode_srgb: u32,
+    _pad: u32,
+}
+
+@group(0) @binding(0) var hdr_texture: texture_2d<f32>;
+@group(0) @binding(1) var<uniform> params: TonemapUniforms;
+
+// Reinhard et al. 2002, "Photographic Tone Reproduction for Digital Images", simple operator per channel.
+fn tonemap_reinhard(c: vec3<f32>) -> vec3<f32> {
+    return c / (vec3<f32>(1.0) + c);
+}
+
+// ACES filmic fit by Stephen Hill (BakingLab, ACES.hlsl): sRGB -> AP1 -> RRT+ODT fit -> sRGB.
+fn tonemap_aces_fitted(c: vec3<f32>) -> vec3<f32> {
+    let aces_input = mat3x3<f32>(
+        vec3<f32>(0.59719, 0.07600, 0.02840),
+        vec3<f32>(0.35458, 0.90834, 0.13383),
+        vec3<f32>(0.04823, 0.01566, 0.83777),
+    );
+    let aces_output = mat3x3<f32>(
+        vec3<f32>(1.60475, -0.10208, -0.00327),
+        vec3<f32>(-0.53108, 1.10813, -0.07276),
+        vec3<f32>(-0.07367, -0.00605, 1.07602),
+    );
+    let v = aces_input * c;
+    let a = v * (v + 0.0245786) - 0.000090537;
+    let b = v * (0.983729 * v + 0.4329510) + 0.238081;
+    return clamp(aces_output * (a / b), vec3<f32>(0.0), vec3<f32>(1.0));
+}
+
+// Khronos PBR Neutral tone mapper (Khronos 3D Commerce, 2024).
+fn tonemap_pbr_neutral(color: vec3<f32>) -> vec3<f32> {
+    let start_compression = 0.8 - 0.04;
+    let desaturation = 0.15;
+    let x = min(color.r, min(color.g, color.b));
+    let offset = select(0.04, x - 6.25 * x * x, x < 0.08);
+    var c = color - offset;
+    let peak = max(c.r, max(c.g, c.b));
+    if (peak < start_compression) {
+        return c;
+    }
+    let d = 1.0 - start_compression;
+    let new_peak = 1.0 - d * d / (peak + d - start_compression);
+    c = c * (new_peak / peak);
+    let g = 1.0 - 1.0 / (desaturation * (peak - new_peak) + 1.0);
+    return mix(c, vec3<f32>(new_peak), g);
+}
+
+fn tonemap(c: vec3<f32>, curve: u32) -> vec3<f32> {
+    switch curve {
+        case 1u: { return tonemap_reinhard(c); }
+        case 2u: { return tonemap_aces_fitted(c); }
+        case 3u: { return tonemap_pbr_neutral(c); }
+        default: { return c; }
+    }
+}
+
+@vertex
+fn vs_main(@builtin(vertex_index) vertex_index: u32) -> FullscreenOutput {
+    return fullscreen_vertex(vertex_index);
+}
+
+@fragment
+fn fs_main(in: FullscreenOutput) -> @location(0) vec4<f32> {
+    let hdr = textureLoad(hdr_texture, vec2<i32>(in.position.xy), 0);
+    // Negative or non-finite radiance never reaches the curve.
+    let scene = max(hdr.rgb, vec3<f32>(0.0)) * params.exposure;
+    var mapped = clamp(tonemap(scene, params.curve), vec3<f32>(0.0), vec3<f32>(1.0));
+    if (params.encode_srgb == 1u) {
+        mapped = linear_to_srgb(mapped);
+    }
+    return vec4<f32>(mapped, clamp(hdr.a, 0.0, 1.0));
+}

@@ -1,0 +1,152 @@
+//! Shader tests on the CPU: every WGSL module parses and validates with naga, every file in
+//! `shaders/` is part of a module, and each GPU mirror struct has the size naga computes for the
+//! WGSL struct of the same name.
+
+use std::collections::BTreeSet;
+use std::path::Path;
+
+use engine::render::shaders;
+use engine::render::uniforms::*;
+
+fn validate(
+    source: &engine::render::shaders::ShaderModuleSource,
+) -> (naga::Module, naga::valid::ModuleInfo) {
+    let text = source.source();
+    let module = naga::front::wgsl::parse_str(&text).unwrap_or_else(|e| {
+        panic!(
+            "{} does not parse:\n{}",
+            source.name,
+            e.emit_to_string(&text)
+        )
+    });
+    let info = naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::default(),
+    )
+    .validate(&module)
+    .unwrap_or_else(|e| {
+        panic!(
+            "{} does not validate:\n{}",
+            source.name,
+            e.emit_to_string(&text)
+        )
+    });
+    (module, info)
+}
+
+#[test]
+fn every_shader_module_validates() {
+    for source in shaders::ALL {
+        let (module, _) = validate(source);
+        let entry_points: Vec<&str> = module
+            .entry_points
+            .iter()
+            .map(|e| e.name.as_str())
+            .collect();
+        assert!(
+            entry_points.contains(&"vs_main") && entry_points.contains(&"fs_main"),
+            "{}: {entry_points:?}",
+            source.name
+        );
+    }
+}
+
+#[test]
+fn every_wgsl_file_is_used() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shaders");
+    let mut on_disk = BTreeSet::new();
+    let mut stack = vec![root.clone()];
+    while let Some(dir) = stack.pop() {
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                stack.push(path);
+            } else if path.extension().is_some_and(|e| e == "wgsl") {
+                on_disk.insert(
+                    path.strip_prefix(&root)
+                        .unwrap()
+                        .to_string_lossy()
+                        .replace('\\', "/"),
+                );
+            }
+        }
+    }
+    let used: BTreeSet<String> = shaders::ALL
+        .iter()
+        .flat_map(|m| m.files.iter().map(|f| f.path.to_string()))
+        .collect();
+    assert_eq!(
+        on_disk, used,
+        "files in shaders/ vs files the engine composes"
+    );
+}
+
+/// Size naga computes for the WGSL struct `name` in `module`.
+fn wgsl_size(module: &naga::Module, name: &str) -> u32 {
+    let mut layouter = naga::proc::Layouter::default();
+    layouter.update(module.to_ctx()).unwrap();
+    let (handle, _) = module
+        .types
+        .iter()
+        .find(|(_, t)| t.name.as_deref() == Some(name))
+        .unwrap_or_else(|| panic!("no WGSL struct {name}"));
+    layouter[handle].size
+}
+
+#[test]
+fn rust_mirror_structs_match_wgsl_layouts() {
+    let (pbr, _) = validate(&shaders::PBR);
+    let (tonemap, _) = validate(&shaders::TONEMAP);
+    let cases: [(&naga::Module, &str, usize); 7] = [
+        (&pbr, "FrameUniforms", size_of::<FrameUniforms>()),
+        (&pbr, "GpuLight", size_of::<GpuLight>()),
+        (&pbr, "LightsUniform", size_of::<LightsUniform>()),
+        (
+            &pbr,
+            "EnvironmentUniforms",
+            size_of::<EnvironmentUniforms>(),
+        ),
+        (&pbr, "ObjectUniforms", size_of::<ObjectUniforms>()),
+        (&pbr, "MaterialUniforms", size_of::<MaterialUniforms>()),
+        (&tonemap, "TonemapUniforms", size_of::<TonemapUniforms>()),
+    ];
+    for (module, name, rust) in cases {
+        assert_eq!(
+            wgsl_size(module, name) as usize,
+            rust,
+            "{name}: WGSL size vs Rust size"
+        );
+    }
+    assert_eq!(
+        MAX_LIGHTS * size_of::<GpuLight>() + 16,
+        size_of::<LightsUniform>()
+    );
+}
+
+#[test]
+fn vertex_layout_matches_the_shader_inputs() {
+    let (pbr, _) = validate(&shaders::PBR);
+    let vs = pbr
+        .entry_points
+        .iter()
+        .find(|e| e.name == "vs_main")
+        .unwrap();
+    let locations = vs.function.arguments.len();
+    assert_eq!(locations, 1, "vs_main takes one VertexInput struct");
+    let naga::TypeInner::Struct { members, .. } = &pbr.types[vs.function.arguments[0].ty].inner
+    else {
+        panic!("VertexInput is not a struct")
+    };
+    assert_eq!(members.len(), Vertex::ATTRIBUTES.len());
+    for (member, attribute) in members.iter().zip(Vertex::ATTRIBUTES.iter()) {
+        let Some(naga::Binding::Location { location, .. }) = member.binding else {
+            panic!("{:?} has no location", member.name)
+        };
+        assert_eq!(location, attribute.shader_location, "{:?}", member.name);
+        let components = match pbr.types[member.ty].inner {
+            naga::TypeInner::Vector { size, .. } => size as u64,
+            ref other => panic!("unexpected vertex input type {other:?}"),
+        };
+        assert_eq!(components * 4, attribute.format.size(), "{:?}", member.name);
+    }
+}
