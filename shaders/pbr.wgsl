@@ -5,6 +5,12 @@ const ALPHA_OPAQUE: u32 = 0u;
 const ALPHA_MASK: u32 = 1u;
 const ALPHA_BLEND: u32 = 2u;
 
+const TEXTURE_BASE_COLOR: u32 = 1u;
+const TEXTURE_METALLIC_ROUGHNESS: u32 = 2u;
+const TEXTURE_NORMAL: u32 = 4u;
+const TEXTURE_OCCLUSION: u32 = 8u;
+const TEXTURE_EMISSIVE: u32 = 16u;
+
 struct ObjectUniforms {
     model: mat4x4<f32>,
     // Inverse transpose of the model matrix's upper 3x3, stored as columns of a mat4 for alignment.
@@ -22,7 +28,8 @@ struct MaterialUniforms {
     alpha_cutoff: f32,
     alpha_mode: u32,
     double_sided: u32,
-    _pad0: u32,
+    // Bit i set when texture slot i has a texture (TEXTURE_* below); empty slots read neutral defaults.
+    texture_mask: u32,
     // UV set used by each texture slot: base colour, metallic-roughness, normal, occlusion.
     uv_sets: vec4<u32>,
     // x = UV set of the emissive texture.
@@ -131,8 +138,9 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
         n = -n;
         t = -t;
     }
-    // Tangent-space normal map (glTF: +Y up in the texture, bitangent sign in tangent.w).
-    if (dot(t, t) > 1e-12) {
+    // Tangent-space normal map (glTF: +Y up in the texture, bitangent sign in tangent.w). Only with
+    // a texture: 8-bit encodings have no exact zero (128/255 tilts normals by 0.3 degrees).
+    if ((material.texture_mask & TEXTURE_NORMAL) != 0u && dot(t, t) > 1e-12) {
         t = normalize(t - n * dot(n, t));
         let b = cross(n, t) * in.world_tangent.w;
         let tn = textureSample(normal_texture, normal_sampler, select_uv(in, material.uv_sets.z)).xyz * 2.0 - 1.0;

@@ -16,12 +16,7 @@ pub struct OrbitCamera {
 
 impl Default for OrbitCamera {
     fn default() -> Self {
-        Self {
-            theta: 0.0,
-            phi: 90.0,
-            radius: 3.0,
-            target: Vec3::ZERO,
-        }
+        Self { theta: 0.0, phi: 90.0, radius: 3.0, target: Vec3::ZERO }
     }
 }
 
@@ -29,8 +24,7 @@ impl OrbitCamera {
     /// Camera position in world space.
     pub fn eye(&self) -> Vec3 {
         let (theta, phi) = (self.theta.to_radians(), self.phi.to_radians());
-        self.target
-            + self.radius * Vec3::new(phi.sin() * theta.sin(), phi.cos(), phi.sin() * theta.cos())
+        self.target + self.radius * Vec3::new(phi.sin() * theta.sin(), phi.cos(), phi.sin() * theta.cos())
     }
 
     /// The camera entity's transform: at [`Self::eye`], looking at the target, +Y up.

@@ -29,10 +29,7 @@ pub struct Gpu {
 
 impl std::fmt::Debug for Gpu {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Gpu")
-            .field("adapter", &self.info.name)
-            .field("backend", &self.info.backend)
-            .finish()
+        f.debug_struct("Gpu").field("adapter", &self.info.name).field("backend", &self.info.backend).finish()
     }
 }
 
@@ -81,11 +78,7 @@ fn pick_adapter(
     adapters.retain(|a| surface.is_none_or(|s| a.is_surface_supported(s)));
     adapters.sort_by_key(|a| {
         let info = a.get_info();
-        let backend_rank = if info.backend == wgpu::Backend::Gl {
-            1
-        } else {
-            0
-        };
+        let backend_rank = if info.backend == wgpu::Backend::Gl { 1 } else { 0 };
         let type_rank = match info.device_type {
             wgpu::DeviceType::DiscreteGpu => 0,
             wgpu::DeviceType::IntegratedGpu => 1,
@@ -106,9 +99,7 @@ impl Gpu {
                 return Self::with_adapter(instance, adapter);
             }
         }
-        Err(EngineError::NoAdapter {
-            backends: backend_names(requested_backends()),
-        })
+        Err(EngineError::NoAdapter { backends: backend_names(requested_backends()) })
     }
 
     /// A device able to present to `window`, plus the surface for it.
@@ -122,10 +113,7 @@ impl Gpu {
     {
         let mut surface_error = None;
         for backends in backend_tiers() {
-            let instance = wgpu::Instance::new(instance_descriptor(
-                backends,
-                Some(Box::new(display.clone())),
-            ));
+            let instance = wgpu::Instance::new(instance_descriptor(backends, Some(Box::new(display.clone()))));
             let surface = match instance.create_surface(window.clone()) {
                 Ok(surface) => surface,
                 Err(e) => {
@@ -139,20 +127,13 @@ impl Gpu {
         }
         Err(match surface_error {
             Some(e) => EngineError::Surface(e),
-            None => EngineError::NoAdapter {
-                backends: backend_names(requested_backends()),
-            },
+            None => EngineError::NoAdapter { backends: backend_names(requested_backends()) },
         })
     }
 
     fn with_adapter(instance: wgpu::Instance, adapter: wgpu::Adapter) -> Result<Self> {
         let info = adapter.get_info();
-        log::info!(
-            "adapter: {} ({:?}, {:?})",
-            info.name,
-            info.backend,
-            info.device_type
-        );
+        log::info!("adapter: {} ({:?}, {:?})", info.name, info.backend, info.device_type);
 
         // Ask for what the adapter has: the renderer checks limits itself where it matters.
         let required_limits = wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits());
@@ -164,10 +145,7 @@ impl Gpu {
             memory_hints: wgpu::MemoryHints::Performance,
             trace: wgpu::Trace::Off,
         }))
-        .map_err(|source| EngineError::RequestDevice {
-            adapter: info.name.clone(),
-            source,
-        })?;
+        .map_err(|source| EngineError::RequestDevice { adapter: info.name.clone(), source })?;
 
         let errors = Arc::new(ErrorSink::default());
         let sink = errors.clone();
@@ -186,14 +164,7 @@ impl Gpu {
                 *lost = Some(format!("{reason:?}: {message}"));
             }
         });
-        Ok(Self {
-            instance,
-            adapter,
-            device,
-            queue,
-            info,
-            errors,
-        })
+        Ok(Self { instance, adapter, device, queue, info, errors })
     }
 
     /// A one-line description: adapter name and backend.
@@ -211,10 +182,7 @@ impl Gpu {
         let validation = pollster::block_on(validation.pop());
         let oom = pollster::block_on(oom.pop());
         if let Some(error) = validation.or(oom) {
-            return Err(EngineError::Gpu {
-                context: context.to_string(),
-                message: error.to_string(),
-            });
+            return Err(EngineError::Gpu { context: context.to_string(), message: error.to_string() });
         }
         self.take_uncaptured(context)?;
         self.check_lost()?;
@@ -227,15 +195,9 @@ impl Gpu {
             .errors
             .uncaptured
             .lock()
-            .map_err(|_| EngineError::Gpu {
-                context: context.to_string(),
-                message: "error sink poisoned".into(),
-            })?;
+            .map_err(|_| EngineError::Gpu { context: context.to_string(), message: "error sink poisoned".into() })?;
         match list.drain(..).next() {
-            Some(message) => Err(EngineError::Gpu {
-                context: context.to_string(),
-                message,
-            }),
+            Some(message) => Err(EngineError::Gpu { context: context.to_string(), message }),
             None => Ok(()),
         }
     }
@@ -252,10 +214,7 @@ impl Gpu {
         self.device
             .poll(wgpu::PollType::wait_indefinitely())
             .map(|_| ())
-            .map_err(|e| EngineError::Gpu {
-                context: "waiting for the GPU".into(),
-                message: e.to_string(),
-            })
+            .map_err(|e| EngineError::Gpu { context: "waiting for the GPU".into(), message: e.to_string() })
     }
 
     /// Largest 2D texture side the device accepts.
@@ -276,9 +235,5 @@ fn backend_names(backends: wgpu::Backends) -> String {
     .filter(|(b, _)| backends.contains(*b))
     .map(|(_, n)| n)
     .collect();
-    if names.is_empty() {
-        "none".into()
-    } else {
-        names.join("+")
-    }
+    if names.is_empty() { "none".into() } else { names.join("+") }
 }

@@ -26,17 +26,10 @@ pub enum ImageFormat {
 impl ImageFormat {
     /// The format named by `path`'s extension (case-insensitive).
     pub fn from_path(path: &Path) -> Result<Self> {
-        match path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(|e| e.to_ascii_lowercase())
-            .as_deref()
-        {
+        match path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref() {
             Some("png") => Ok(Self::Png),
             Some("exr") => Ok(Self::Exr),
-            _ => Err(EngineError::UnsupportedFormat {
-                path: path.to_path_buf(),
-            }),
+            _ => Err(EngineError::UnsupportedFormat { path: path.to_path_buf() }),
         }
     }
 }
@@ -45,23 +38,13 @@ impl RenderedImage {
     /// Linear RGBA radiance at pixel (x, y).
     pub fn hdr_pixel(&self, x: u32, y: u32) -> [f32; 4] {
         let i = ((y * self.width + x) * 4) as usize;
-        [
-            self.hdr[i],
-            self.hdr[i + 1],
-            self.hdr[i + 2],
-            self.hdr[i + 3],
-        ]
+        [self.hdr[i], self.hdr[i + 1], self.hdr[i + 2], self.hdr[i + 3]]
     }
 
     /// sRGB-encoded RGBA8 at pixel (x, y).
     pub fn ldr_pixel(&self, x: u32, y: u32) -> [u8; 4] {
         let i = ((y * self.width + x) * 4) as usize;
-        [
-            self.ldr[i],
-            self.ldr[i + 1],
-            self.ldr[i + 2],
-            self.ldr[i + 3],
-        ]
+        [self.ldr[i], self.ldr[i + 1], self.ldr[i + 2], self.ldr[i + 3]]
     }
 
     /// Writes the image in the format `path`'s extension names.
@@ -73,43 +56,21 @@ impl RenderedImage {
     }
 
     pub fn save_png(&self, path: &Path) -> Result<()> {
-        let file = std::fs::File::create(path).map_err(|source| EngineError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let file =
+            std::fs::File::create(path).map_err(|source| EngineError::Io { path: path.to_path_buf(), source })?;
         let encoder = image::codecs::png::PngEncoder::new(std::io::BufWriter::new(file));
-        image::ImageEncoder::write_image(
-            encoder,
-            &self.ldr,
-            self.width,
-            self.height,
-            image::ExtendedColorType::Rgba8,
-        )
-        .map_err(|e| EngineError::Encode {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })
+        image::ImageEncoder::write_image(encoder, &self.ldr, self.width, self.height, image::ExtendedColorType::Rgba8)
+            .map_err(|e| EngineError::Encode { path: path.to_path_buf(), message: e.to_string() })
     }
 
     pub fn save_exr(&self, path: &Path) -> Result<()> {
         // Create the file first so a bad path reports the OS error, not the encoder's.
-        std::fs::File::create(path).map_err(|source| EngineError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        std::fs::File::create(path).map_err(|source| EngineError::Io { path: path.to_path_buf(), source })?;
         let width = self.width as usize;
         exr::prelude::write_rgba_file(path, width, self.height as usize, |x, y| {
             let i = (y * width + x) * 4;
-            (
-                self.hdr[i],
-                self.hdr[i + 1],
-                self.hdr[i + 2],
-                self.hdr[i + 3],
-            )
+            (self.hdr[i], self.hdr[i + 1], self.hdr[i + 2], self.hdr[i + 3])
         })
-        .map_err(|e| EngineError::Encode {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })
+        .map_err(|e| EngineError::Encode { path: path.to_path_buf(), message: e.to_string() })
     }
 }

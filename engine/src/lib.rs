@@ -67,8 +67,8 @@ pub mod systems;
 pub use assets::{Background, MeshData, ProceduralSky, TextureData, uv_sphere};
 pub use camera::OrbitCamera;
 pub use ecs::{
-    AlphaMode, Camera, GlobalTransform, Light, LightKind, Mesh, MeshHandle, Name, Parent,
-    PbrMaterial, TextureHandle, TextureSlot, Transform,
+    AlphaMode, Camera, GlobalTransform, Light, LightKind, Mesh, MeshHandle, Name, Parent, PbrMaterial, TextureHandle,
+    TextureSlot, Transform,
 };
 pub use error::{EngineError, Result};
 pub use gpu::Gpu;

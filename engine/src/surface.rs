@@ -13,44 +13,31 @@ pub struct WindowSurface {
 
 impl std::fmt::Debug for WindowSurface {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("WindowSurface")
-            .field("format", &self.config.format)
-            .field("size", &self.size())
-            .finish()
+        f.debug_struct("WindowSurface").field("format", &self.config.format).field("size", &self.size()).finish()
     }
 }
 
 impl WindowSurface {
-    /// Configures `surface` for `gpu` at `width` x `height`, preferring an sRGB format.
-    pub fn new(
-        gpu: &Gpu,
-        surface: wgpu::Surface<'static>,
-        width: u32,
-        height: u32,
-    ) -> Result<Self> {
+    /// Configures `surface` for `gpu` at `width` x `height`.
+    ///
+    /// An 8-bit format without hardware sRGB encoding is preferred, as egui blends in gamma space
+    /// and asks for one; the tonemap pass then applies the sRGB transfer function itself, so the
+    /// scene is encoded exactly as on an `*Srgb` target.
+    pub fn new(gpu: &Gpu, surface: wgpu::Surface<'static>, width: u32, height: u32) -> Result<Self> {
         let caps = surface.get_capabilities(&gpu.adapter);
         let format = caps
             .formats
             .iter()
             .copied()
-            .find(|f| f.is_srgb())
+            .find(|f| matches!(f, wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Rgba8Unorm))
             .or_else(|| caps.formats.first().copied())
-            .ok_or_else(|| {
-                EngineError::Surface("the adapter cannot present to this window".into())
-            })?;
+            .ok_or_else(|| EngineError::Surface("the adapter cannot present to this window".into()))?;
         let present_mode = if caps.present_modes.contains(&wgpu::PresentMode::AutoVsync) {
             wgpu::PresentMode::AutoVsync
         } else {
-            caps.present_modes
-                .first()
-                .copied()
-                .unwrap_or(wgpu::PresentMode::Fifo)
+            caps.present_modes.first().copied().unwrap_or(wgpu::PresentMode::Fifo)
         };
-        let alpha_mode = caps
-            .alpha_modes
-            .first()
-            .copied()
-            .unwrap_or(wgpu::CompositeAlphaMode::Auto);
+        let alpha_mode = caps.alpha_modes.first().copied().unwrap_or(wgpu::CompositeAlphaMode::Auto);
         let config = wgpu::SurfaceConfiguration {
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
             format,
@@ -62,11 +49,7 @@ impl WindowSurface {
             view_formats: vec![],
             color_space: Default::default(),
         };
-        let mut this = Self {
-            surface,
-            config,
-            visible: false,
-        };
+        let mut this = Self { surface, config, visible: false };
         this.resize(gpu, width, height)?;
         Ok(this)
     }
@@ -93,9 +76,7 @@ impl WindowSurface {
         let max = gpu.max_texture_size();
         self.config.width = width.min(max);
         self.config.height = height.min(max);
-        gpu.scoped("configuring the window surface", || {
-            self.surface.configure(&gpu.device, &self.config)
-        })?;
+        gpu.scoped("configuring the window surface", || self.surface.configure(&gpu.device, &self.config))?;
         self.visible = true;
         Ok(())
     }
@@ -119,12 +100,8 @@ impl WindowSurface {
                 self.resize(gpu, w, h)?;
                 Ok(None)
             }
-            wgpu::CurrentSurfaceTexture::Timeout | wgpu::CurrentSurfaceTexture::Occluded => {
-                Ok(None)
-            }
-            other => Err(EngineError::Surface(format!(
-                "could not acquire a frame: {other:?}"
-            ))),
+            wgpu::CurrentSurfaceTexture::Timeout | wgpu::CurrentSurfaceTexture::Occluded => Ok(None),
+            other => Err(EngineError::Surface(format!("could not acquire a frame: {other:?}"))),
         }
     }
 }

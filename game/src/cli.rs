@@ -144,42 +144,23 @@ pub struct SceneArgs {
 }
 
 fn parse_finite(s: &str) -> Result<f32, String> {
-    let v: f32 = s
-        .trim()
-        .parse()
-        .map_err(|_| format!("'{s}' is not a number"))?;
-    if v.is_finite() {
-        Ok(v)
-    } else {
-        Err(format!("'{s}' is not finite"))
-    }
+    let v: f32 = s.trim().parse().map_err(|_| format!("'{s}' is not a number"))?;
+    if v.is_finite() { Ok(v) } else { Err(format!("'{s}' is not finite")) }
 }
 
 fn parse_non_negative(s: &str) -> Result<f32, String> {
     let v = parse_finite(s)?;
-    if v >= 0.0 {
-        Ok(v)
-    } else {
-        Err(format!("{v} is negative"))
-    }
+    if v >= 0.0 { Ok(v) } else { Err(format!("{v} is negative")) }
 }
 
 fn parse_unit(s: &str) -> Result<f32, String> {
     let v = parse_finite(s)?;
-    if (0.0..=1.0).contains(&v) {
-        Ok(v)
-    } else {
-        Err(format!("{v} is outside [0, 1]"))
-    }
+    if (0.0..=1.0).contains(&v) { Ok(v) } else { Err(format!("{v} is outside [0, 1]")) }
 }
 
 fn parse_fov(s: &str) -> Result<f32, String> {
     let v = parse_finite(s)?;
-    if v > 0.0 && v < 180.0 {
-        Ok(v)
-    } else {
-        Err(format!("{v} is outside (0, 180) degrees"))
-    }
+    if v > 0.0 && v < 180.0 { Ok(v) } else { Err(format!("{v} is outside (0, 180) degrees")) }
 }
 
 pub fn parse_vec3(s: &str) -> Result<Vec3, String> {
@@ -196,46 +177,30 @@ pub fn parse_vec3(s: &str) -> Result<Vec3, String> {
 
 fn parse_color(s: &str) -> Result<Vec3, String> {
     let v = parse_vec3(s)?;
-    if v.min_element() >= 0.0 {
-        Ok(v)
-    } else {
-        Err(format!("'{s}' has a negative component"))
-    }
+    if v.min_element() >= 0.0 { Ok(v) } else { Err(format!("'{s}' has a negative component")) }
 }
 
 fn parse_unit_color(s: &str) -> Result<Vec3, String> {
     let v = parse_color(s)?;
-    if v.max_element() <= 1.0 {
-        Ok(v)
-    } else {
-        Err(format!("'{s}' has a component above 1"))
-    }
+    if v.max_element() <= 1.0 { Ok(v) } else { Err(format!("'{s}' has a component above 1")) }
 }
 
 fn parse_direction(s: &str) -> Result<Vec3, String> {
     let v = parse_vec3(s)?;
-    if v.length_squared() > 1e-12 {
-        Ok(v.normalize())
-    } else {
-        Err(format!("'{s}' has zero length"))
-    }
+    if v.length_squared() > 1e-12 { Ok(v.normalize()) } else { Err(format!("'{s}' has zero length")) }
 }
 
 fn parse_orbit(s: &str) -> Result<Vec3, String> {
     let v = parse_vec3(s)?;
-    if v.z > 0.0 {
-        Ok(v)
-    } else {
-        Err(format!("radius {} must be positive", v.z))
-    }
+    if v.z > 0.0 { Ok(v) } else { Err(format!("radius {} must be positive", v.z)) }
 }
 
 fn parse_background(s: &str) -> Result<BackgroundArg, String> {
     match s.trim() {
         "env" => Ok(BackgroundArg::Environment),
         "transparent" => Ok(BackgroundArg::Transparent),
-        other => parse_color(other)
-            .map(BackgroundArg::Color)
-            .map_err(|e| format!("expected env, transparent or R,G,B: {e}")),
+        other => {
+            parse_color(other).map(BackgroundArg::Color).map_err(|e| format!("expected env, transparent or R,G,B: {e}"))
+        }
     }
 }

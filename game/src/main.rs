@@ -31,11 +31,7 @@ fn render(args: &cli::RenderArgs) -> anyhow::Result<()> {
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty())
         && !dir.is_dir()
     {
-        anyhow::bail!(
-            "{}: the folder {} does not exist",
-            args.out.display(),
-            dir.display()
-        );
+        anyhow::bail!("{}: the folder {} does not exist", args.out.display(), dir.display());
     }
     let gpu = engine::Gpu::headless()?;
     log::info!("rendering on {}", gpu.describe());
@@ -43,12 +39,6 @@ fn render(args: &cli::RenderArgs) -> anyhow::Result<()> {
     let (mut world, _, _) = scene::build(&mut renderer, &args.scene)?;
     let image = renderer.render_image(&mut world)?;
     image.save(&args.out)?;
-    println!(
-        "wrote {} ({}x{}, {})",
-        args.out.display(),
-        args.width,
-        args.height,
-        gpu.describe()
-    );
+    println!("wrote {} ({}x{}, {})", args.out.display(), args.width, args.height, gpu.describe());
     Ok(())
 }

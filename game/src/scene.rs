@@ -1,9 +1,7 @@
 //! The lab's scene: the figure, one directional light and an orbit camera, spawned into a world
 //! from the command-line options; the viewer edits the same entities.
 
-use engine::{
-    Background, Camera, Light, Mesh, OrbitCamera, PbrMaterial, Renderer, Transform, Visibility,
-};
+use engine::{Background, Camera, Light, Mesh, OrbitCamera, PbrMaterial, Renderer, Transform, Visibility};
 use glam::Vec3;
 
 use crate::cli::{BackgroundArg, Model, SceneArgs, VisibilityArg};
@@ -17,22 +15,13 @@ pub struct SceneEntities {
 }
 
 /// Spawns the scene `args` describe and applies its render settings.
-pub fn build(
-    renderer: &mut Renderer,
-    args: &SceneArgs,
-) -> engine::Result<(hecs::World, SceneEntities, OrbitCamera)> {
+pub fn build(renderer: &mut Renderer, args: &SceneArgs) -> engine::Result<(hecs::World, SceneEntities, OrbitCamera)> {
     let mut world = hecs::World::new();
     let mesh = match args.model {
         Model::Sphere => renderer.add_mesh(&engine::uv_sphere(1.0, 128, 64))?,
     };
-    let material =
-        PbrMaterial::with_factors(args.base_color.to_array(), args.metallic, args.roughness);
-    let figure = world.spawn((
-        Mesh(mesh),
-        material,
-        Transform::IDENTITY,
-        engine::Name("sphere".into()),
-    ));
+    let material = PbrMaterial::with_factors(args.base_color.to_array(), args.metallic, args.roughness);
+    let figure = world.spawn((Mesh(mesh), material, Transform::IDENTITY, engine::Name("sphere".into())));
     let light = world.spawn((
         Light::directional(args.light_color.to_array(), args.light_intensity),
         Transform::looking_along(args.light_dir),
@@ -45,10 +34,7 @@ pub fn build(
         target: args.target,
     };
     let camera = world.spawn((
-        Camera {
-            fov_y: args.fov.to_radians(),
-            ..Camera::default()
-        },
+        Camera { fov_y: args.fov.to_radians(), ..Camera::default() },
         orbit.transform(),
         engine::Name("camera".into()),
     ));
@@ -64,15 +50,7 @@ pub fn build(
         VisibilityArg::Smith => Visibility::SmithCorrelated,
         VisibilityArg::Schlick => Visibility::SchlickGgx,
     };
-    Ok((
-        world,
-        SceneEntities {
-            figure,
-            light,
-            camera,
-        },
-        orbit,
-    ))
+    Ok((world, SceneEntities { figure, light, camera }, orbit))
 }
 
 /// Direction of travel for a light at `azimuth` / `elevation` degrees (elevation 90 = overhead).

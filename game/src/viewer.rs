@@ -6,8 +6,7 @@ use std::time::Instant;
 
 use anyhow::Context as _;
 use engine::{
-    FrameOutput, Gpu, Light, OrbitCamera, PbrMaterial, Renderer, Tonemap, Transform, UiFrame,
-    Visibility, WindowSurface,
+    FrameOutput, Gpu, Light, OrbitCamera, PbrMaterial, Renderer, Tonemap, Transform, UiFrame, Visibility, WindowSurface,
 };
 use winit::application::ApplicationHandler;
 use winit::dpi::PhysicalPosition;
@@ -20,13 +19,8 @@ use crate::scene::{self, SceneEntities};
 
 /// Opens the viewer and runs until the window closes.
 pub fn run(args: SceneArgs) -> anyhow::Result<()> {
-    let event_loop = EventLoop::new()
-        .context("cannot open a window (no display? try `game render --out FILE.png`)")?;
-    let mut app = App {
-        args,
-        viewer: None,
-        error: None,
-    };
+    let event_loop = EventLoop::new().context("cannot open a window (no display? try `game render --out FILE.png`)")?;
+    let mut app = App { args, viewer: None, error: None };
     event_loop.run_app(&mut app).context("event loop")?;
     match app.error {
         Some(e) => Err(e),
@@ -67,6 +61,15 @@ struct Viewer {
     last_frame: Instant,
     /// Exponentially smoothed frame time in milliseconds.
     frame_ms: f32,
+    /// egui texture changes not yet given to the GPU (frames can be skipped while minimised).
+    pending_textures: egui::TexturesDelta,
+}
+
+impl Drop for Viewer {
+    fn drop(&mut self) {
+        // The textures die with the renderer; nothing is left to apply them to.
+        self.pending_textures.clear();
+    }
 }
 
 impl Viewer {
@@ -74,11 +77,7 @@ impl Viewer {
         let attributes = Window::default_attributes()
             .with_title("PBR material lab")
             .with_inner_size(winit::dpi::LogicalSize::new(1280.0, 800.0));
-        let window = Arc::new(
-            event_loop
-                .create_window(attributes)
-                .context("cannot create the window")?,
-        );
+        let window = Arc::new(event_loop.create_window(attributes).context("cannot create the window")?);
         let (gpu, surface) = Gpu::for_window(window.clone(), event_loop.owned_display_handle())?;
         let size = window.inner_size();
         let surface = WindowSurface::new(&gpu, surface, size.width, size.height)?;
@@ -119,6 +118,7 @@ impl Viewer {
             cursor: None,
             last_frame: Instant::now(),
             frame_ms: 0.0,
+            pending_textures: egui::TexturesDelta::default(),
         })
     }
 
@@ -152,10 +152,7 @@ impl Viewer {
             light.intensity = p.light_intensity;
         }
         if let Ok(mut t) = self.world.get::<&mut Transform>(self.entities.light) {
-            *t = Transform::looking_along(scene::light_direction(
-                p.light_azimuth,
-                p.light_elevation,
-            ));
+            *t = Transform::looking_along(scene::light_direction(p.light_azimuth, p.light_elevation));
         }
         if let Ok(mut m) = self.world.get::<&mut PbrMaterial>(self.entities.figure) {
             let new = PbrMaterial::with_factors(p.base_color, p.metallic, p.roughness);
@@ -169,108 +166,72 @@ impl Viewer {
     }
 
     fn ui(ui: &mut egui::Ui, panel: &mut Panel, renderer: &mut Renderer, gpu: &Gpu, frame_ms: f32) {
-        egui::Panel::left("lab_panel")
-            .resizable(false)
-            .default_size(260.0)
-            .show(ui, |ui| {
-                ui.heading("PBR material lab");
-                ui.label(format!(
-                    "frame: {frame_ms:.1} ms ({:.0} fps)",
-                    1000.0 / frame_ms.max(0.01)
-                ));
-                ui.label(format!("adapter: {}", gpu.info.name));
-                ui.label(format!("backend: {}", gpu.info.backend));
-                let (w, h) = renderer.size();
-                ui.label(format!("{w}x{h}, MSAA {}x", renderer.msaa_samples()));
-                ui.separator();
+        egui::Panel::left("lab_panel").resizable(false).default_size(260.0).show(ui, |ui| {
+            ui.heading("PBR material lab");
+            ui.label(format!("frame: {frame_ms:.1} ms ({:.0} fps)", 1000.0 / frame_ms.max(0.01)));
+            ui.label(format!("adapter: {}", gpu.info.name));
+            ui.label(format!("backend: {}", gpu.info.backend));
+            let (w, h) = renderer.size();
+            ui.label(format!("{w}x{h}, MSAA {}x", renderer.msaa_samples()));
+            ui.separator();
 
-                ui.strong("Tone mapping");
-                let settings = &mut renderer.settings;
-                egui::ComboBox::from_label("operator")
-                    .selected_text(settings.tonemap.name())
-                    .show_ui(ui, |ui| {
-                        for t in Tonemap::ALL {
-                            ui.selectable_value(&mut settings.tonemap, t, t.name());
-                        }
-                    });
-                ui.add(
-                    egui::Slider::new(&mut settings.exposure_ev, -8.0..=8.0).text("exposure (EV)"),
-                );
-                ui.separator();
-
-                ui.strong("Directional light");
-                ui.add(
-                    egui::Slider::new(&mut panel.light_azimuth, -180.0..=180.0)
-                        .text("azimuth (deg)"),
-                );
-                ui.add(
-                    egui::Slider::new(&mut panel.light_elevation, -89.0..=89.0)
-                        .text("elevation (deg)"),
-                );
-                ui.horizontal(|ui| {
-                    ui.color_edit_button_rgb(&mut panel.light_color);
-                    ui.label("colour");
-                });
-                ui.add(
-                    egui::Slider::new(&mut panel.light_intensity, 0.0..=20.0)
-                        .text("intensity (lux)"),
-                );
-                ui.separator();
-
-                ui.strong("Material");
-                ui.horizontal(|ui| {
-                    ui.color_edit_button_rgb(&mut panel.base_color);
-                    ui.label("base colour");
-                });
-                ui.add(egui::Slider::new(&mut panel.metallic, 0.0..=1.0).text("metallic"));
-                ui.add(egui::Slider::new(&mut panel.roughness, 0.0..=1.0).text("roughness"));
-                egui::ComboBox::from_label("visibility")
-                    .selected_text(match settings.visibility {
-                        Visibility::SmithCorrelated => "Smith height-correlated",
-                        Visibility::SchlickGgx => "Schlick-GGX",
-                    })
-                    .show_ui(ui, |ui| {
-                        ui.selectable_value(
-                            &mut settings.visibility,
-                            Visibility::SmithCorrelated,
-                            "Smith height-correlated",
-                        );
-                        ui.selectable_value(
-                            &mut settings.visibility,
-                            Visibility::SchlickGgx,
-                            "Schlick-GGX",
-                        );
-                    });
-                ui.separator();
-                ui.small("left-drag: rotate, right-drag: pan, wheel: zoom");
+            ui.strong("Tone mapping");
+            let settings = &mut renderer.settings;
+            egui::ComboBox::from_label("operator").selected_text(settings.tonemap.name()).show_ui(ui, |ui| {
+                for t in Tonemap::ALL {
+                    ui.selectable_value(&mut settings.tonemap, t, t.name());
+                }
             });
+            ui.add(egui::Slider::new(&mut settings.exposure_ev, -8.0..=8.0).text("exposure (EV)"));
+            ui.separator();
+
+            ui.strong("Directional light");
+            ui.add(egui::Slider::new(&mut panel.light_azimuth, -180.0..=180.0).text("azimuth (deg)"));
+            ui.add(egui::Slider::new(&mut panel.light_elevation, -89.0..=89.0).text("elevation (deg)"));
+            ui.horizontal(|ui| {
+                ui.color_edit_button_rgb(&mut panel.light_color);
+                ui.label("colour");
+            });
+            ui.add(egui::Slider::new(&mut panel.light_intensity, 0.0..=20.0).text("intensity (lux)"));
+            ui.separator();
+
+            ui.strong("Material");
+            ui.horizontal(|ui| {
+                ui.color_edit_button_rgb(&mut panel.base_color);
+                ui.label("base colour");
+            });
+            ui.add(egui::Slider::new(&mut panel.metallic, 0.0..=1.0).text("metallic"));
+            ui.add(egui::Slider::new(&mut panel.roughness, 0.0..=1.0).text("roughness"));
+            egui::ComboBox::from_label("visibility")
+                .selected_text(match settings.visibility {
+                    Visibility::SmithCorrelated => "Smith height-correlated",
+                    Visibility::SchlickGgx => "Schlick-GGX",
+                })
+                .show_ui(ui, |ui| {
+                    ui.selectable_value(
+                        &mut settings.visibility,
+                        Visibility::SmithCorrelated,
+                        "Smith height-correlated",
+                    );
+                    ui.selectable_value(&mut settings.visibility, Visibility::SchlickGgx, "Schlick-GGX");
+                });
+            ui.separator();
+            ui.small("left-drag: rotate, right-drag: pan, wheel: zoom");
+        });
     }
 
     fn redraw(&mut self) -> anyhow::Result<()> {
         let now = Instant::now();
         let dt = now.duration_since(self.last_frame).as_secs_f32() * 1000.0;
         self.last_frame = now;
-        self.frame_ms = if self.frame_ms == 0.0 {
-            dt
-        } else {
-            self.frame_ms * 0.9 + dt * 0.1
-        };
+        self.frame_ms = if self.frame_ms == 0.0 { dt } else { self.frame_ms * 0.9 + dt * 0.1 };
 
         let raw_input = self.egui_state.take_egui_input(&self.window);
-        let (panel, renderer, gpu, frame_ms) = (
-            &mut self.panel,
-            &mut self.renderer,
-            &self.gpu,
-            self.frame_ms,
-        );
-        let output = self
-            .egui_ctx
-            .run_ui(raw_input, |ui| Self::ui(ui, panel, renderer, gpu, frame_ms));
-        self.egui_state
-            .handle_platform_output(&self.window, output.platform_output);
-        let primitives = self
-            .egui_ctx
-            .tessellate(output.shapes, output.pixels_per_point);
+        let (panel, renderer, gpu, frame_ms) = (&mut self.panel, &mut self.renderer, &self.gpu, self.frame_ms);
+        let output = self.egui_ctx.run_ui(raw_input, |ui| Self::ui(ui, panel, renderer, gpu, frame_ms));
+        self.egui_state.handle_platform_output(&self.window, output.platform_output);
+        let primitives = self.egui_ctx.tessellate(output.shapes, output.pixels_per_point);
+        self.pending_textures.append(output.textures_delta);
         self.apply_panel();
 
         let Some(frame) = self.surface.acquire(&self.gpu)? else {
@@ -280,7 +241,7 @@ impl Viewer {
         let (w, h) = self.surface.size();
         let ui = UiFrame {
             primitives: &primitives,
-            textures_delta: &output.textures_delta,
+            textures_delta: &self.pending_textures,
             screen: engine::egui_wgpu::ScreenDescriptor {
                 size_in_pixels: [w, h],
                 pixels_per_point: output.pixels_per_point,
@@ -289,12 +250,9 @@ impl Viewer {
         engine::run_frame(
             &mut self.world,
             &mut self.renderer,
-            FrameOutput {
-                view: &view,
-                format: self.surface.format(),
-                ui: Some(ui),
-            },
+            FrameOutput { view: &view, format: self.surface.format(), ui: Some(ui) },
         )?;
+        self.pending_textures.clear();
         self.window.pre_present_notify();
         self.gpu.queue.present(frame);
         Ok(())

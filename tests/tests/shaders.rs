@@ -8,29 +8,13 @@ use std::path::Path;
 use engine::render::shaders;
 use engine::render::uniforms::*;
 
-fn validate(
-    source: &engine::render::shaders::ShaderModuleSource,
-) -> (naga::Module, naga::valid::ModuleInfo) {
+fn validate(source: &engine::render::shaders::ShaderModuleSource) -> (naga::Module, naga::valid::ModuleInfo) {
     let text = source.source();
-    let module = naga::front::wgsl::parse_str(&text).unwrap_or_else(|e| {
-        panic!(
-            "{} does not parse:\n{}",
-            source.name,
-            e.emit_to_string(&text)
-        )
-    });
-    let info = naga::valid::Validator::new(
-        naga::valid::ValidationFlags::all(),
-        naga::valid::Capabilities::default(),
-    )
-    .validate(&module)
-    .unwrap_or_else(|e| {
-        panic!(
-            "{} does not validate:\n{}",
-            source.name,
-            e.emit_to_string(&text)
-        )
-    });
+    let module = naga::front::wgsl::parse_str(&text)
+        .unwrap_or_else(|e| panic!("{} does not parse:\n{}", source.name, e.emit_to_string(&text)));
+    let info = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::default())
+        .validate(&module)
+        .unwrap_or_else(|e| panic!("{} does not validate:\n{}", source.name, e.emit_to_string(&text)));
     (module, info)
 }
 
@@ -38,11 +22,7 @@ fn validate(
 fn every_shader_module_validates() {
     for source in shaders::ALL {
         let (module, _) = validate(source);
-        let entry_points: Vec<&str> = module
-            .entry_points
-            .iter()
-            .map(|e| e.name.as_str())
-            .collect();
+        let entry_points: Vec<&str> = module.entry_points.iter().map(|e| e.name.as_str()).collect();
         assert!(
             entry_points.contains(&"vs_main") && entry_points.contains(&"fs_main"),
             "{}: {entry_points:?}",
@@ -62,23 +42,12 @@ fn every_wgsl_file_is_used() {
             if path.is_dir() {
                 stack.push(path);
             } else if path.extension().is_some_and(|e| e == "wgsl") {
-                on_disk.insert(
-                    path.strip_prefix(&root)
-                        .unwrap()
-                        .to_string_lossy()
-                        .replace('\\', "/"),
-                );
+                on_disk.insert(path.strip_prefix(&root).unwrap().to_string_lossy().replace('\\', "/"));
             }
         }
     }
-    let used: BTreeSet<String> = shaders::ALL
-        .iter()
-        .flat_map(|m| m.files.iter().map(|f| f.path.to_string()))
-        .collect();
-    assert_eq!(
-        on_disk, used,
-        "files in shaders/ vs files the engine composes"
-    );
+    let used: BTreeSet<String> = shaders::ALL.iter().flat_map(|m| m.files.iter().map(|f| f.path.to_string())).collect();
+    assert_eq!(on_disk, used, "files in shaders/ vs files the engine composes");
 }
 
 /// Size naga computes for the WGSL struct `name` in `module`.
@@ -101,40 +70,24 @@ fn rust_mirror_structs_match_wgsl_layouts() {
         (&pbr, "FrameUniforms", size_of::<FrameUniforms>()),
         (&pbr, "GpuLight", size_of::<GpuLight>()),
         (&pbr, "LightsUniform", size_of::<LightsUniform>()),
-        (
-            &pbr,
-            "EnvironmentUniforms",
-            size_of::<EnvironmentUniforms>(),
-        ),
+        (&pbr, "EnvironmentUniforms", size_of::<EnvironmentUniforms>()),
         (&pbr, "ObjectUniforms", size_of::<ObjectUniforms>()),
         (&pbr, "MaterialUniforms", size_of::<MaterialUniforms>()),
         (&tonemap, "TonemapUniforms", size_of::<TonemapUniforms>()),
     ];
     for (module, name, rust) in cases {
-        assert_eq!(
-            wgsl_size(module, name) as usize,
-            rust,
-            "{name}: WGSL size vs Rust size"
-        );
+        assert_eq!(wgsl_size(module, name) as usize, rust, "{name}: WGSL size vs Rust size");
     }
-    assert_eq!(
-        MAX_LIGHTS * size_of::<GpuLight>() + 16,
-        size_of::<LightsUniform>()
-    );
+    assert_eq!(MAX_LIGHTS * size_of::<GpuLight>() + 16, size_of::<LightsUniform>());
 }
 
 #[test]
 fn vertex_layout_matches_the_shader_inputs() {
     let (pbr, _) = validate(&shaders::PBR);
-    let vs = pbr
-        .entry_points
-        .iter()
-        .find(|e| e.name == "vs_main")
-        .unwrap();
+    let vs = pbr.entry_points.iter().find(|e| e.name == "vs_main").unwrap();
     let locations = vs.function.arguments.len();
     assert_eq!(locations, 1, "vs_main takes one VertexInput struct");
-    let naga::TypeInner::Struct { members, .. } = &pbr.types[vs.function.arguments[0].ty].inner
-    else {
+    let naga::TypeInner::Struct { members, .. } = &pbr.types[vs.function.arguments[0].ty].inner else {
         panic!("VertexInput is not a struct")
     };
     assert_eq!(members.len(), Vertex::ATTRIBUTES.len());

@@ -34,11 +34,7 @@ pub fn uv_sphere(radius: f32, segments: u32, rings: u32) -> MeshData {
         for j in 0..=segments {
             let u = j as f32 / segments as f32;
             let azimuth = u * std::f32::consts::TAU;
-            let normal = Vec3::new(
-                polar.sin() * azimuth.sin(),
-                polar.cos(),
-                polar.sin() * azimuth.cos(),
-            );
+            let normal = Vec3::new(polar.sin() * azimuth.sin(), polar.cos(), polar.sin() * azimuth.cos());
             let tangent = Vec3::new(azimuth.cos(), 0.0, -azimuth.sin());
             let mut vertex = Vertex::new(normal * radius, normal, [u, v]);
             vertex.tangent = [tangent.x, tangent.y, tangent.z, 1.0];

@@ -56,13 +56,7 @@ pub struct TextureData {
 impl TextureData {
     /// A 1x1 texture of one texel.
     pub fn solid(rgba: [u8; 4], srgb: bool) -> Self {
-        Self {
-            width: 1,
-            height: 1,
-            rgba8: rgba.to_vec(),
-            srgb,
-            sampler: SamplerSettings::default(),
-        }
+        Self { width: 1, height: 1, rgba8: rgba.to_vec(), srgb, sampler: SamplerSettings::default() }
     }
 
     /// Number of levels in a full mip chain for this size.
@@ -85,24 +79,15 @@ impl TextureData {
                         let texel = |sx: u32, sy: u32| {
                             let (sx, sy) = (sx.min(w - 1), sy.min(h - 1));
                             let v = src[((sy * w + sx) * 4 + c) as usize];
-                            if self.srgb && c < 3 {
-                                SRGB_TO_LINEAR[v as usize]
-                            } else {
-                                v as f32 / 255.0
-                            }
+                            if self.srgb && c < 3 { SRGB_TO_LINEAR[v as usize] } else { v as f32 / 255.0 }
                         };
                         let avg = 0.25
                             * (texel(2 * x, 2 * y)
                                 + texel(2 * x + 1, 2 * y)
                                 + texel(2 * x, 2 * y + 1)
                                 + texel(2 * x + 1, 2 * y + 1));
-                        let encoded = if self.srgb && c < 3 {
-                            linear_to_srgb(avg)
-                        } else {
-                            avg
-                        };
-                        dst[((y * nw + x) * 4 + c) as usize] =
-                            (encoded * 255.0 + 0.5).clamp(0.0, 255.0) as u8;
+                        let encoded = if self.srgb && c < 3 { linear_to_srgb(avg) } else { avg };
+                        dst[((y * nw + x) * 4 + c) as usize] = (encoded * 255.0 + 0.5).clamp(0.0, 255.0) as u8;
                     }
                 }
             }
@@ -115,9 +100,8 @@ impl TextureData {
 }
 
 /// sRGB EOTF lookup for 8-bit values.
-static SRGB_TO_LINEAR: std::sync::LazyLock<[f32; 256]> = std::sync::LazyLock::new(|| {
-    std::array::from_fn(|i| crate::reference::color::srgb_to_linear(i as f32 / 255.0))
-});
+static SRGB_TO_LINEAR: std::sync::LazyLock<[f32; 256]> =
+    std::sync::LazyLock::new(|| std::array::from_fn(|i| crate::reference::color::srgb_to_linear(i as f32 / 255.0)));
 
 fn linear_to_srgb(v: f32) -> f32 {
     crate::reference::color::linear_to_srgb(v)

@@ -18,37 +18,23 @@ impl Default for Transform {
 }
 
 impl Transform {
-    pub const IDENTITY: Self = Self {
-        translation: Vec3::ZERO,
-        rotation: Quat::IDENTITY,
-        scale: Vec3::ONE,
-    };
+    pub const IDENTITY: Self = Self { translation: Vec3::ZERO, rotation: Quat::IDENTITY, scale: Vec3::ONE };
 
     pub fn from_translation(translation: Vec3) -> Self {
-        Self {
-            translation,
-            ..Self::IDENTITY
-        }
+        Self { translation, ..Self::IDENTITY }
     }
 
     /// A transform at `eye` whose -Z axis points at `target` (glTF cameras and lights look down -Z).
     pub fn looking_at(eye: Vec3, target: Vec3, up: Vec3) -> Self {
         let view = Mat4::look_at_rh(eye, target, up);
         let (_, rotation, _) = view.inverse().to_scale_rotation_translation();
-        Self {
-            translation: eye,
-            rotation,
-            scale: Vec3::ONE,
-        }
+        Self { translation: eye, rotation, scale: Vec3::ONE }
     }
 
     /// A transform whose -Z axis points along `direction` (for directional and spot lights).
     pub fn looking_along(direction: Vec3) -> Self {
         let rotation = Quat::from_rotation_arc(Vec3::NEG_Z, direction.normalize_or(Vec3::NEG_Z));
-        Self {
-            rotation,
-            ..Self::IDENTITY
-        }
+        Self { rotation, ..Self::IDENTITY }
     }
 
     pub fn matrix(&self) -> Mat4 {
@@ -176,12 +162,7 @@ impl Default for PbrMaterial {
 impl PbrMaterial {
     /// An untextured material with the given factors.
     pub fn with_factors(base_color: [f32; 3], metallic: f32, roughness: f32) -> Self {
-        Self {
-            base_color: [base_color[0], base_color[1], base_color[2], 1.0],
-            metallic,
-            roughness,
-            ..Self::default()
-        }
+        Self { base_color: [base_color[0], base_color[1], base_color[2], 1.0], metallic, roughness, ..Self::default() }
     }
 
     /// The textures this material reads, in binding order.
@@ -204,10 +185,7 @@ pub enum LightKind {
     /// Emits in all directions from the entity's position; intensity in candela.
     Point,
     /// A cone along the entity's -Z axis; intensity in candela. Angles in radians from the axis.
-    Spot {
-        inner_cone_angle: f32,
-        outer_cone_angle: f32,
-    },
+    Spot { inner_cone_angle: f32, outer_cone_angle: f32 },
 }
 
 /// A punctual light. Position and direction come from the entity's transform.
@@ -223,21 +201,11 @@ pub struct Light {
 
 impl Light {
     pub fn directional(color: [f32; 3], illuminance: f32) -> Self {
-        Self {
-            kind: LightKind::Directional,
-            color,
-            intensity: illuminance,
-            range: None,
-        }
+        Self { kind: LightKind::Directional, color, intensity: illuminance, range: None }
     }
 
     pub fn point(color: [f32; 3], candela: f32, range: Option<f32>) -> Self {
-        Self {
-            kind: LightKind::Point,
-            color,
-            intensity: candela,
-            range,
-        }
+        Self { kind: LightKind::Point, color, intensity: candela, range }
     }
 }
 
@@ -253,21 +221,13 @@ pub struct Camera {
 
 impl Default for Camera {
     fn default() -> Self {
-        Self {
-            fov_y: 45f32.to_radians(),
-            near: 0.05,
-            far: None,
-        }
+        Self { fov_y: 45f32.to_radians(), near: 0.05, far: None }
     }
 }
 
 impl Camera {
     pub fn projection(&self, aspect: f32) -> Mat4 {
-        let aspect = if aspect.is_finite() && aspect > 0.0 {
-            aspect
-        } else {
-            1.0
-        };
+        let aspect = if aspect.is_finite() && aspect > 0.0 { aspect } else { 1.0 };
         match self.far {
             Some(far) => Mat4::perspective_rh(self.fov_y, aspect, self.near, far),
             None => Mat4::perspective_infinite_rh(self.fov_y, aspect, self.near),

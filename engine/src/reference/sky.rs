@@ -7,11 +7,7 @@ use crate::assets::ProceduralSky;
 /// Radiance of `sky` along `direction`, with the sun disc centred on `towards_sun` when given.
 pub fn sky_radiance(sky: &ProceduralSky, towards_sun: Option<Vec3>, direction: Vec3) -> Vec3 {
     let d = direction.normalize();
-    let (zenith, horizon, ground) = (
-        Vec3::from(sky.zenith),
-        Vec3::from(sky.horizon),
-        Vec3::from(sky.ground),
-    );
+    let (zenith, horizon, ground) = (Vec3::from(sky.zenith), Vec3::from(sky.horizon), Vec3::from(sky.ground));
     let mut color = if d.y >= 0.0 {
         horizon.lerp(zenith, d.y.sqrt())
     } else {

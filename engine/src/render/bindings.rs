@@ -15,9 +15,7 @@ pub const TONEMAP_INPUT: u32 = 0;
 
 use std::num::NonZeroU64;
 
-use super::uniforms::{
-    EnvironmentUniforms, FrameUniforms, LightsUniform, MaterialUniforms, ObjectUniforms,
-};
+use super::uniforms::{EnvironmentUniforms, FrameUniforms, LightsUniform, MaterialUniforms, ObjectUniforms};
 
 /// Number of texture/sampler pairs in the material group (base colour, metallic-roughness,
 /// normal, occlusion, emissive).
@@ -32,11 +30,7 @@ pub struct SceneLayouts {
     pub material: wgpu::BindGroupLayout,
 }
 
-fn uniform_entry<T>(
-    binding: u32,
-    visibility: wgpu::ShaderStages,
-    dynamic: bool,
-) -> wgpu::BindGroupLayoutEntry {
+fn uniform_entry<T>(binding: u32, visibility: wgpu::ShaderStages, dynamic: bool) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility,
@@ -54,10 +48,7 @@ impl SceneLayouts {
         let all = wgpu::ShaderStages::VERTEX_FRAGMENT;
         let frame = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("scene::frame_layout"),
-            entries: &[
-                uniform_entry::<FrameUniforms>(0, all, false),
-                uniform_entry::<LightsUniform>(1, all, false),
-            ],
+            entries: &[uniform_entry::<FrameUniforms>(0, all, false), uniform_entry::<LightsUniform>(1, all, false)],
         });
         let environment = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("scene::environment_layout"),
@@ -65,17 +56,9 @@ impl SceneLayouts {
         });
         let object = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("scene::object_layout"),
-            entries: &[uniform_entry::<ObjectUniforms>(
-                0,
-                wgpu::ShaderStages::VERTEX,
-                true,
-            )],
+            entries: &[uniform_entry::<ObjectUniforms>(0, wgpu::ShaderStages::VERTEX, true)],
         });
-        let mut material_entries = vec![uniform_entry::<MaterialUniforms>(
-            0,
-            wgpu::ShaderStages::FRAGMENT,
-            false,
-        )];
+        let mut material_entries = vec![uniform_entry::<MaterialUniforms>(0, wgpu::ShaderStages::FRAGMENT, false)];
         for slot in 0..MATERIAL_TEXTURE_SLOTS {
             material_entries.push(wgpu::BindGroupLayoutEntry {
                 binding: 1 + slot * 2,
@@ -98,11 +81,6 @@ impl SceneLayouts {
             label: Some("scene::material_layout"),
             entries: &material_entries,
         });
-        Self {
-            frame,
-            environment,
-            object,
-            material,
-        }
+        Self { frame, environment, object, material }
     }
 }

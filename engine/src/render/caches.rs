@@ -19,10 +19,7 @@ pub struct Slab<T> {
 
 impl<T> Default for Slab<T> {
     fn default() -> Self {
-        Self {
-            entries: Vec::new(),
-            free: Vec::new(),
-        }
+        Self { entries: Vec::new(), free: Vec::new() }
     }
 }
 
@@ -97,11 +94,7 @@ impl MeshCache {
                 data.indices.len()
             )));
         }
-        if let Some(bad) = data
-            .indices
-            .iter()
-            .find(|&&i| i as usize >= data.vertices.len())
-        {
+        if let Some(bad) = data.indices.iter().find(|&&i| i as usize >= data.vertices.len()) {
             return Err(EngineError::InvalidHandle(format!(
                 "mesh index {bad} is past the vertex count {}",
                 data.vertices.len()
@@ -117,14 +110,9 @@ impl MeshCache {
             contents: bytemuck::cast_slice(&data.indices),
             usage: wgpu::BufferUsages::INDEX,
         });
-        let bytes =
-            (data.vertices.len() * std::mem::size_of::<Vertex>() + data.indices.len() * 4) as u64;
-        let (index, generation) = self.meshes.insert(GpuMesh {
-            vertex_buffer,
-            index_buffer,
-            index_count: data.indices.len() as u32,
-            bytes,
-        });
+        let bytes = (data.vertices.len() * std::mem::size_of::<Vertex>() + data.indices.len() * 4) as u64;
+        let (index, generation) =
+            self.meshes.insert(GpuMesh { vertex_buffer, index_buffer, index_count: data.indices.len() as u32, bytes });
         Ok(MeshHandle { index, generation })
     }
 
@@ -134,9 +122,7 @@ impl MeshCache {
 
     /// Frees the mesh's buffers; returns false for a stale handle.
     pub fn remove(&mut self, handle: MeshHandle) -> bool {
-        self.meshes
-            .remove(handle.index, handle.generation)
-            .is_some()
+        self.meshes.remove(handle.index, handle.generation).is_some()
     }
 
     pub fn len(&self) -> usize {
@@ -189,18 +175,10 @@ fn filter_mode(filter: Filter) -> wgpu::FilterMode {
     }
 }
 
-fn upload_texture(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    data: &TextureData,
-) -> Result<GpuTexture> {
+fn upload_texture(device: &wgpu::Device, queue: &wgpu::Queue, data: &TextureData) -> Result<GpuTexture> {
     let max = device.limits().max_texture_dimension_2d;
     if data.width == 0 || data.height == 0 || data.width > max || data.height > max {
-        return Err(EngineError::InvalidSize {
-            width: data.width,
-            height: data.height,
-            max,
-        });
+        return Err(EngineError::InvalidSize { width: data.width, height: data.height, max });
     }
     let expected = data.width as usize * data.height as usize * 4;
     if data.rgba8.len() != expected {
@@ -211,23 +189,11 @@ fn upload_texture(
             data.height
         )));
     }
-    let mips = if data.sampler.mipmap_filter.is_some() {
-        data.mip_chain()
-    } else {
-        Vec::new()
-    };
-    let format = if data.srgb {
-        wgpu::TextureFormat::Rgba8UnormSrgb
-    } else {
-        wgpu::TextureFormat::Rgba8Unorm
-    };
+    let mips = if data.sampler.mipmap_filter.is_some() { data.mip_chain() } else { Vec::new() };
+    let format = if data.srgb { wgpu::TextureFormat::Rgba8UnormSrgb } else { wgpu::TextureFormat::Rgba8Unorm };
     let texture = device.create_texture(&wgpu::TextureDescriptor {
         label: Some("texture::material"),
-        size: wgpu::Extent3d {
-            width: data.width,
-            height: data.height,
-            depth_or_array_layers: 1,
-        },
+        size: wgpu::Extent3d { width: data.width, height: data.height, depth_or_array_layers: 1 },
         mip_level_count: 1 + mips.len() as u32,
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,
@@ -247,16 +213,8 @@ fn upload_texture(
                 aspect: wgpu::TextureAspect::All,
             },
             pixels,
-            wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(w * 4),
-                rows_per_image: Some(h),
-            },
-            wgpu::Extent3d {
-                width: w,
-                height: h,
-                depth_or_array_layers: 1,
-            },
+            wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(w * 4), rows_per_image: Some(h) },
+            wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
         );
         bytes += pixels.len() as u64;
     }
@@ -275,22 +233,14 @@ fn upload_texture(
         ..Default::default()
     });
     let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-    Ok(GpuTexture {
-        texture,
-        view,
-        sampler,
-        bytes,
-    })
+    Ok(GpuTexture { texture, view, sampler, bytes })
 }
 
 impl TextureCache {
     pub fn new(device: &wgpu::Device, queue: &wgpu::Queue) -> Result<Self> {
         let solid = |rgba, srgb| {
             let mut data = TextureData::solid(rgba, srgb);
-            data.sampler = SamplerSettings {
-                mipmap_filter: None,
-                ..SamplerSettings::default()
-            };
+            data.sampler = SamplerSettings { mipmap_filter: None, ..SamplerSettings::default() };
             upload_texture(device, queue, &data)
         };
         Ok(Self {
@@ -301,12 +251,7 @@ impl TextureCache {
         })
     }
 
-    pub fn add(
-        &mut self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        data: &TextureData,
-    ) -> Result<TextureHandle> {
+    pub fn add(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, data: &TextureData) -> Result<TextureHandle> {
         let texture = upload_texture(device, queue, data)?;
         let (index, generation) = self.textures.insert(texture);
         Ok(TextureHandle { index, generation })
@@ -317,9 +262,7 @@ impl TextureCache {
     }
 
     pub fn remove(&mut self, handle: TextureHandle) -> bool {
-        self.textures
-            .remove(handle.index, handle.generation)
-            .is_some()
+        self.textures.remove(handle.index, handle.generation).is_some()
     }
 
     pub fn len(&self) -> usize {
@@ -360,12 +303,7 @@ impl MaterialUniforms {
         let slots = m.texture_slots();
         Self {
             base_color: m.base_color,
-            emissive: [
-                m.emissive[0],
-                m.emissive[1],
-                m.emissive[2],
-                m.emissive_strength,
-            ],
+            emissive: [m.emissive[0], m.emissive[1], m.emissive[2], m.emissive_strength],
             metallic: m.metallic,
             roughness: m.roughness,
             normal_scale: m.normal_scale,
@@ -373,13 +311,8 @@ impl MaterialUniforms {
             alpha_cutoff,
             alpha_mode,
             double_sided: m.double_sided as u32,
-            _pad0: 0,
-            uv_sets: [
-                slots[0].uv_set,
-                slots[1].uv_set,
-                slots[2].uv_set,
-                slots[3].uv_set,
-            ],
+            texture_mask: slots.iter().enumerate().filter(|(_, s)| s.texture.is_some()).map(|(i, _)| 1u32 << i).sum(),
+            uv_sets: [slots[0].uv_set, slots[1].uv_set, slots[2].uv_set, slots[3].uv_set],
             uv_sets_emissive: [slots[4].uv_set, 0, 0, 0],
         }
     }
@@ -469,11 +402,8 @@ impl MaterialCache {
     ) -> wgpu::BindGroup {
         self.stats.bind_groups_created += 1;
         let handles = material.texture_slots();
-        let resolved: Vec<&GpuTexture> = handles
-            .iter()
-            .enumerate()
-            .map(|(i, s)| textures.resolve(i, s.texture))
-            .collect();
+        let resolved: Vec<&GpuTexture> =
+            handles.iter().enumerate().map(|(i, s)| textures.resolve(i, s.texture)).collect();
         let mut entries = vec![wgpu::BindGroupEntry {
             binding: 0,
             resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
@@ -482,11 +412,7 @@ impl MaterialCache {
                 size: wgpu::BufferSize::new(std::mem::size_of::<MaterialUniforms>() as u64),
             }),
         }];
-        for (i, texture) in resolved
-            .iter()
-            .enumerate()
-            .take(MATERIAL_TEXTURE_SLOTS as usize)
-        {
+        for (i, texture) in resolved.iter().enumerate().take(MATERIAL_TEXTURE_SLOTS as usize) {
             entries.push(wgpu::BindGroupEntry {
                 binding: 1 + 2 * i as u32,
                 resource: wgpu::BindingResource::TextureView(&texture.view),
@@ -505,11 +431,7 @@ impl MaterialCache {
 
     fn write(&mut self, queue: &wgpu::Queue, slot: u32, material: &PbrMaterial) {
         let uniforms = MaterialUniforms::from_material(material);
-        queue.write_buffer(
-            &self.buffer,
-            slot as u64 * MATERIAL_STRIDE,
-            bytemuck::bytes_of(&uniforms),
-        );
+        queue.write_buffer(&self.buffer, slot as u64 * MATERIAL_STRIDE, bytemuck::bytes_of(&uniforms));
         self.stats.writes += 1;
     }
 
@@ -535,8 +457,7 @@ impl MaterialCache {
                 let slot = entry.slot;
                 entry.material = *material;
                 if textures_changed {
-                    let bind_group =
-                        self.create_bind_group(device, layouts, textures, slot, material);
+                    let bind_group = self.create_bind_group(device, layouts, textures, slot, material);
                     if let Some(entry) = self.entries.get_mut(&entity) {
                         entry.bind_group = bind_group;
                     }
@@ -547,22 +468,10 @@ impl MaterialCache {
             let slot = self.allocate(device, layouts, textures, queue);
             let bind_group = self.create_bind_group(device, layouts, textures, slot, material);
             self.write(queue, slot, material);
-            self.entries.insert(
-                entity,
-                MaterialEntry {
-                    slot,
-                    material: *material,
-                    bind_group,
-                    seen: frame,
-                },
-            );
+            self.entries.insert(entity, MaterialEntry { slot, material: *material, bind_group, seen: frame });
         }
-        let stale: Vec<hecs::Entity> = self
-            .entries
-            .iter()
-            .filter(|(_, e)| e.seen != frame)
-            .map(|(entity, _)| *entity)
-            .collect();
+        let stale: Vec<hecs::Entity> =
+            self.entries.iter().filter(|(_, e)| e.seen != frame).map(|(entity, _)| *entity).collect();
         for entity in stale {
             if let Some(entry) = self.entries.remove(&entity) {
                 self.free.push(entry.slot);

@@ -28,17 +28,10 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
         let mut draws = collect_draws(world, r, eye);
         PbrPass::sort(&mut draws);
         r.pbr.prepare(device, draws.iter().map(|d| d.key));
-        r.tonemap.prepare(
-            device,
-            queue,
-            output.format,
-            r.settings.tonemap,
-            r.settings.exposure_ev,
-        );
+        r.tonemap.prepare(device, queue, output.format, r.settings.tonemap, r.settings.exposure_ev);
 
-        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("frame::encoder"),
-        });
+        let mut encoder =
+            device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame::encoder") });
         // 1. Skybox: clear to the background and draw the environment behind everything.
         encoder.push_debug_group("skybox");
         r.skybox.record(
@@ -69,8 +62,7 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
         // 4. UI: egui on top of the image (viewer only).
         if let Some(ui) = &output.ui {
             encoder.push_debug_group("ui");
-            r.ui_pass(output.format)
-                .record(device, queue, &mut encoder, output.view, ui);
+            r.ui_pass(output.format).record(device, queue, &mut encoder, output.view, ui);
             encoder.pop_debug_group();
         }
         queue.submit([encoder.finish()]);
@@ -85,10 +77,7 @@ fn upload_camera(world: &hecs::World, r: &mut Renderer) -> Vec3 {
     let mut query = world.query::<(&Camera, &GlobalTransform)>();
     let (camera, world_from_camera) = match query.iter().next() {
         Some((camera, global)) => (*camera, global.0),
-        None => (
-            Camera::default(),
-            OrbitCamera::default().transform().matrix(),
-        ),
+        None => (Camera::default(), OrbitCamera::default().transform().matrix()),
     };
     let (w, h) = (r.targets.width as f32, r.targets.height as f32);
     let view = world_from_camera.inverse();
@@ -137,9 +126,7 @@ fn collect_draws(world: &hecs::World, r: &mut Renderer, eye: Vec3) -> Vec<Draw> 
         });
     }
     if !r.objects.staging.is_empty() {
-        r.gpu
-            .queue
-            .write_buffer(&r.objects.buffer, 0, &r.objects.staging);
+        r.gpu.queue.write_buffer(&r.objects.buffer, 0, &r.objects.staging);
     }
     draws
 }

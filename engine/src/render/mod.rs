@@ -60,10 +60,8 @@ pub(crate) struct ObjectBuffer {
 
 impl ObjectBuffer {
     fn new(device: &wgpu::Device, layouts: &SceneLayouts, capacity: u32) -> Self {
-        let stride = device
-            .limits()
-            .min_uniform_buffer_offset_alignment
-            .max(std::mem::size_of::<ObjectUniforms>() as u32);
+        let stride =
+            device.limits().min_uniform_buffer_offset_alignment.max(std::mem::size_of::<ObjectUniforms>() as u32);
         let buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("object::uniforms"),
             size: capacity as u64 * stride as u64,
@@ -82,13 +80,7 @@ impl ObjectBuffer {
                 }),
             }],
         });
-        Self {
-            buffer,
-            bind_group,
-            capacity,
-            stride,
-            staging: Vec::new(),
-        }
+        Self { buffer, bind_group, capacity, stride, staging: Vec::new() }
     }
 
     /// Makes room for `count` objects, reallocating (doubling) when needed.
@@ -180,23 +172,14 @@ impl Renderer {
                 label: Some("frame::bind_group"),
                 layout: &layouts.frame,
                 entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: frame_uniforms.buffer.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: lights.buffer.as_entire_binding(),
-                    },
+                    wgpu::BindGroupEntry { binding: 0, resource: frame_uniforms.buffer.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 1, resource: lights.buffer.as_entire_binding() },
                 ],
             });
             let environment_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("environment::bind_group"),
                 layout: &layouts.environment,
-                entries: &[wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: environment.buffer.as_entire_binding(),
-                }],
+                entries: &[wgpu::BindGroupEntry { binding: 0, resource: environment.buffer.as_entire_binding() }],
             });
             let mut tonemap = TonemapPass::new(device);
             tonemap.resize(device, &targets.hdr_view);
@@ -261,19 +244,13 @@ impl Renderer {
 
     /// Frees a mesh's GPU buffers. Entities still naming it are skipped when drawing.
     pub fn remove_mesh(&mut self, handle: MeshHandle) -> Result<()> {
-        if self.meshes.remove(handle) {
-            Ok(())
-        } else {
-            Err(EngineError::InvalidHandle(format!("no mesh {handle:?}")))
-        }
+        if self.meshes.remove(handle) { Ok(()) } else { Err(EngineError::InvalidHandle(format!("no mesh {handle:?}"))) }
     }
 
     /// Uploads a texture with its full mip chain; the handle goes into a material's [`crate::TextureSlot`].
     pub fn add_texture(&mut self, data: &TextureData) -> Result<TextureHandle> {
         let gpu = self.gpu.clone();
-        gpu.scoped("uploading a texture", || {
-            self.textures.add(&gpu.device, &gpu.queue, data)
-        })?
+        gpu.scoped("uploading a texture", || self.textures.add(&gpu.device, &gpu.queue, data))?
     }
 
     /// Frees a texture. Materials still naming it read the slot's neutral default once rebuilt.
@@ -311,18 +288,12 @@ impl Renderer {
     pub fn render_image(&mut self, world: &mut hecs::World) -> Result<RenderedImage> {
         let (width, height) = self.size();
         let gpu = self.gpu.clone();
-        let needs_new = self
-            .offscreen
-            .as_ref()
-            .is_none_or(|o| o.texture.width() != width || o.texture.height() != height);
+        let needs_new =
+            self.offscreen.as_ref().is_none_or(|o| o.texture.width() != width || o.texture.height() != height);
         if needs_new {
             let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
                 label: Some("offscreen::output"),
-                size: wgpu::Extent3d {
-                    width,
-                    height,
-                    depth_or_array_layers: 1,
-                },
+                size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
                 mip_level_count: 1,
                 sample_count: 1,
                 dimension: wgpu::TextureDimension::D2,
@@ -334,32 +305,19 @@ impl Renderer {
             self.offscreen = Some(Offscreen { texture, view });
         }
         let Some(offscreen) = self.offscreen.take() else {
-            return Err(EngineError::InvalidHandle(
-                "offscreen target missing".into(),
-            ));
+            return Err(EngineError::InvalidHandle("offscreen target missing".into()));
         };
         let result = crate::systems::run_frame(
             world,
             self,
-            graph::FrameOutput {
-                view: &offscreen.view,
-                format: OFFSCREEN_FORMAT,
-                ui: None,
-            },
+            graph::FrameOutput { view: &offscreen.view, format: OFFSCREEN_FORMAT, ui: None },
         );
         let image = result.and_then(|()| {
             let ldr = readback::read_texture(&gpu, &offscreen.texture, 4)?;
             let hdr_bytes = readback::read_texture(&gpu, &self.targets.hdr, 8)?;
-            let hdr = bytemuck::cast_slice::<u8, u16>(&hdr_bytes)
-                .iter()
-                .map(|&h| half::f16::from_bits(h).to_f32())
-                .collect();
-            Ok(RenderedImage {
-                width,
-                height,
-                hdr,
-                ldr,
-            })
+            let hdr =
+                bytemuck::cast_slice::<u8, u16>(&hdr_bytes).iter().map(|&h| half::f16::from_bits(h).to_f32()).collect();
+            Ok(RenderedImage { width, height, hdr, ldr })
         });
         self.offscreen = Some(offscreen);
         image
@@ -370,7 +328,6 @@ impl Renderer {
         if self.ui.as_ref().is_none_or(|ui| ui.format() != format) {
             self.ui = Some(UiPass::new(&self.gpu.device, format));
         }
-        self.ui
-            .get_or_insert_with(|| UiPass::new(&self.gpu.device, format))
+        self.ui.get_or_insert_with(|| UiPass::new(&self.gpu.device, format))
     }
 }

@@ -16,11 +16,8 @@ pub fn read_texture(gpu: &Gpu, texture: &wgpu::Texture, bytes_per_pixel: u32) ->
         mapped_at_creation: false,
     });
     gpu.scoped("copying a texture to the CPU", || {
-        let mut encoder = gpu
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("readback::encoder"),
-            });
+        let mut encoder =
+            gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback::encoder") });
         encoder.copy_texture_to_buffer(
             texture.as_image_copy(),
             wgpu::TexelCopyBufferInfo {
@@ -31,11 +28,7 @@ pub fn read_texture(gpu: &Gpu, texture: &wgpu::Texture, bytes_per_pixel: u32) ->
                     rows_per_image: Some(height),
                 },
             },
-            wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
+            wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
         );
         gpu.queue.submit([encoder.finish()]);
     })?;
@@ -44,21 +37,14 @@ pub fn read_texture(gpu: &Gpu, texture: &wgpu::Texture, bytes_per_pixel: u32) ->
         let _ = sender.send(r);
     });
     gpu.wait_idle()?;
-    let mapped = receiver.recv().map_err(|e| EngineError::Gpu {
-        context: "reading back a texture".into(),
-        message: e.to_string(),
-    })?;
-    mapped.map_err(|e| EngineError::Gpu {
-        context: "mapping a readback buffer".into(),
-        message: e.to_string(),
-    })?;
+    let mapped = receiver
+        .recv()
+        .map_err(|e| EngineError::Gpu { context: "reading back a texture".into(), message: e.to_string() })?;
+    mapped.map_err(|e| EngineError::Gpu { context: "mapping a readback buffer".into(), message: e.to_string() })?;
     let data = buffer
         .slice(..)
         .get_mapped_range()
-        .map_err(|e| EngineError::Gpu {
-            context: "mapping a readback buffer".into(),
-            message: e.to_string(),
-        })?;
+        .map_err(|e| EngineError::Gpu { context: "mapping a readback buffer".into(), message: e.to_string() })?;
     let mut out = Vec::with_capacity((unpadded * height) as usize);
     for row in data.chunks_exact(padded as usize) {
         out.extend_from_slice(&row[..unpadded as usize]);

@@ -18,12 +18,7 @@ pub enum Tonemap {
 }
 
 impl Tonemap {
-    pub const ALL: [Tonemap; 4] = [
-        Tonemap::None,
-        Tonemap::Reinhard,
-        Tonemap::AcesFitted,
-        Tonemap::PbrNeutral,
-    ];
+    pub const ALL: [Tonemap; 4] = [Tonemap::None, Tonemap::Reinhard, Tonemap::AcesFitted, Tonemap::PbrNeutral];
 
     /// The value of `TONEMAP_*` in `tonemap.wgsl`.
     pub fn shader_id(self) -> u32 {

@@ -11,10 +11,7 @@ pub struct ShaderFile {
 
 macro_rules! shader_file {
     ($path:literal) => {
-        ShaderFile {
-            path: $path,
-            source: include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/../shaders/", $path)),
-        }
+        ShaderFile { path: $path, source: include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/../shaders/", $path)) }
     };
 }
 
@@ -53,20 +50,14 @@ impl ShaderModuleSource {
     }
 }
 
-pub const SKYBOX: ShaderModuleSource = ShaderModuleSource {
-    name: "skybox::shader",
-    files: &[BINDINGS, FULLSCREEN, SKY, shader_file!("skybox.wgsl")],
-};
+pub const SKYBOX: ShaderModuleSource =
+    ShaderModuleSource { name: "skybox::shader", files: &[BINDINGS, FULLSCREEN, SKY, shader_file!("skybox.wgsl")] };
 
-pub const PBR: ShaderModuleSource = ShaderModuleSource {
-    name: "pbr::shader",
-    files: &[BINDINGS, BRDF, shader_file!("pbr.wgsl")],
-};
+pub const PBR: ShaderModuleSource =
+    ShaderModuleSource { name: "pbr::shader", files: &[BINDINGS, BRDF, shader_file!("pbr.wgsl")] };
 
-pub const TONEMAP: ShaderModuleSource = ShaderModuleSource {
-    name: "tonemap::shader",
-    files: &[FULLSCREEN, COLOR, shader_file!("tonemap.wgsl")],
-};
+pub const TONEMAP: ShaderModuleSource =
+    ShaderModuleSource { name: "tonemap::shader", files: &[FULLSCREEN, COLOR, shader_file!("tonemap.wgsl")] };
 
 /// Every module the engine builds (validated on the CPU by the test suite).
 pub const ALL: &[ShaderModuleSource] = &[SKYBOX, PBR, TONEMAP];

@@ -24,17 +24,8 @@ pub struct FrameTargets {
 
 /// The MSAA sample count the adapter supports for the HDR and depth formats (4, else 1).
 pub fn supported_samples(adapter: &wgpu::Adapter) -> u32 {
-    let ok = |f| {
-        adapter
-            .get_texture_format_features(f)
-            .flags
-            .sample_count_supported(MSAA_SAMPLES)
-    };
-    if ok(HDR_FORMAT) && ok(DEPTH_FORMAT) {
-        MSAA_SAMPLES
-    } else {
-        1
-    }
+    let ok = |f| adapter.get_texture_format_features(f).flags.sample_count_supported(MSAA_SAMPLES);
+    if ok(HDR_FORMAT) && ok(DEPTH_FORMAT) { MSAA_SAMPLES } else { 1 }
 }
 
 /// Checks a render size against the device's limits.
@@ -49,11 +40,7 @@ pub fn validate_size(device: &wgpu::Device, width: u32, height: u32) -> Result<(
 impl FrameTargets {
     pub fn new(device: &wgpu::Device, width: u32, height: u32, samples: u32) -> Result<Self> {
         validate_size(device, width, height)?;
-        let size = wgpu::Extent3d {
-            width,
-            height,
-            depth_or_array_layers: 1,
-        };
+        let size = wgpu::Extent3d { width, height, depth_or_array_layers: 1 };
         let texture = |label, format, sample_count, usage| {
             device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(label),
@@ -75,31 +62,13 @@ impl FrameTargets {
                 | wgpu::TextureUsages::COPY_SRC,
         );
         let msaa_color = (samples > 1).then(|| {
-            texture(
-                "targets::hdr_msaa",
-                HDR_FORMAT,
-                samples,
-                wgpu::TextureUsages::RENDER_ATTACHMENT,
-            )
-            .create_view(&Default::default())
+            texture("targets::hdr_msaa", HDR_FORMAT, samples, wgpu::TextureUsages::RENDER_ATTACHMENT)
+                .create_view(&Default::default())
         });
-        let depth = texture(
-            "targets::depth",
-            DEPTH_FORMAT,
-            samples,
-            wgpu::TextureUsages::RENDER_ATTACHMENT,
-        )
-        .create_view(&Default::default());
+        let depth = texture("targets::depth", DEPTH_FORMAT, samples, wgpu::TextureUsages::RENDER_ATTACHMENT)
+            .create_view(&Default::default());
         let hdr_view = hdr.create_view(&Default::default());
-        Ok(Self {
-            width,
-            height,
-            samples,
-            msaa_color,
-            hdr,
-            hdr_view,
-            depth,
-        })
+        Ok(Self { width, height, samples, msaa_color, hdr, hdr_view, depth })
     }
 
     /// The view the scene passes draw into, and the one it resolves to (if multisampled).

@@ -70,15 +70,9 @@ impl ObjectUniforms {
     pub fn from_world(world: Mat4) -> Self {
         // Normals transform by the inverse transpose; a degenerate (zero-scale) matrix keeps identity.
         let det = world.determinant();
-        let normal = if det.abs() > f32::MIN_POSITIVE && det.is_finite() {
-            world.inverse().transpose()
-        } else {
-            Mat4::IDENTITY
-        };
-        Self {
-            model: world.to_cols_array_2d(),
-            normal_matrix: normal.to_cols_array_2d(),
-        }
+        let normal =
+            if det.abs() > f32::MIN_POSITIVE && det.is_finite() { world.inverse().transpose() } else { Mat4::IDENTITY };
+        Self { model: world.to_cols_array_2d(), normal_matrix: normal.to_cols_array_2d() }
     }
 }
 
@@ -95,7 +89,8 @@ pub struct MaterialUniforms {
     pub alpha_cutoff: f32,
     pub alpha_mode: u32,
     pub double_sided: u32,
-    pub _pad0: u32,
+    /// Bit i set when texture slot i (base colour, metallic-roughness, normal, occlusion, emissive) has a texture.
+    pub texture_mask: u32,
     pub uv_sets: [u32; 4],
     pub uv_sets_emissive: [u32; 4],
 }

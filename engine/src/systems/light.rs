@@ -22,10 +22,7 @@ pub fn upload_lights(world: &mut hecs::World, renderer: &mut Renderer) {
         let (kind, cos_inner, cos_outer) = match light.kind {
             LightKind::Directional => (0, 1.0, 1.0),
             LightKind::Point => (1, 1.0, 1.0),
-            LightKind::Spot {
-                inner_cone_angle,
-                outer_cone_angle,
-            } => {
+            LightKind::Spot { inner_cone_angle, outer_cone_angle } => {
                 let outer = outer_cone_angle.clamp(0.0, std::f32::consts::FRAC_PI_2);
                 (2, inner_cone_angle.clamp(0.0, outer).cos(), outer.cos())
             }
@@ -35,18 +32,11 @@ pub fn upload_lights(world: &mut hecs::World, renderer: &mut Renderer) {
         }
         lights.lights[count] = GpuLight {
             position: global.translation().to_array(),
-            range: light
-                .range
-                .filter(|r| r.is_finite() && *r > 0.0)
-                .unwrap_or(0.0),
+            range: light.range.filter(|r| r.is_finite() && *r > 0.0).unwrap_or(0.0),
             direction: direction.to_array(),
             kind,
             color: light.color,
-            intensity: if light.intensity.is_finite() {
-                light.intensity.max(0.0)
-            } else {
-                0.0
-            },
+            intensity: if light.intensity.is_finite() { light.intensity.max(0.0) } else { 0.0 },
             cos_inner,
             cos_outer,
             _pad: [0.0; 2],
@@ -74,21 +64,12 @@ pub fn upload_lights(world: &mut hecs::World, renderer: &mut Renderer) {
         zenith: Vec3::from(sky.zenith).extend(1.0).to_array(),
         horizon: Vec3::from(sky.horizon).extend(1.0).to_array(),
         ground: Vec3::from(sky.ground).extend(1.0).to_array(),
-        sun_direction: sun_dir
-            .extend(sky.sun_angular_radius_deg.to_radians().cos())
-            .to_array(),
+        sun_direction: sun_dir.extend(sky.sun_angular_radius_deg.to_radians().cos()).to_array(),
         sun_radiance: Vec3::from(sky.sun_radiance).extend(0.0).to_array(),
         background,
-        mode: [
-            mode,
-            (sun.is_some() && sky.sun_angular_radius_deg > 0.0) as u32,
-            0,
-            0,
-        ],
+        mode: [mode, (sun.is_some() && sky.sun_angular_radius_deg > 0.0) as u32, 0, 0],
     };
-    renderer
-        .environment
-        .update(&renderer.gpu.queue, environment);
+    renderer.environment.update(&renderer.gpu.queue, environment);
 }
 
 impl LightsUniform {

@@ -13,11 +13,7 @@ use crate::render::Renderer;
 use crate::render::graph::{self, FrameOutput};
 
 /// One frame, in order: transforms, materials, lights, then the render graph.
-pub fn run_frame(
-    world: &mut hecs::World,
-    renderer: &mut Renderer,
-    output: FrameOutput<'_>,
-) -> Result<()> {
+pub fn run_frame(world: &mut hecs::World, renderer: &mut Renderer, output: FrameOutput<'_>) -> Result<()> {
     // 1. World matrices from local transforms and parents.
     propagate_transforms(world);
     // 2. Materials that were added or changed reach the GPU; removed ones free their slot.

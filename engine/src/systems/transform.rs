@@ -11,20 +11,14 @@ use crate::ecs::{GlobalTransform, Parent, Transform};
 
 pub fn propagate_transforms(world: &mut World) {
     // Entities with a transform but no global transform yet get one.
-    let missing: Vec<Entity> = world
-        .query::<hecs::Without<(Entity, &Transform), &GlobalTransform>>()
-        .iter()
-        .map(|(e, _)| e)
-        .collect();
+    let missing: Vec<Entity> =
+        world.query::<hecs::Without<(Entity, &Transform), &GlobalTransform>>().iter().map(|(e, _)| e).collect();
     for entity in missing {
         let _ = world.insert_one(entity, GlobalTransform::default());
     }
 
     let mut locals: HashMap<Entity, (Mat4, Option<Entity>)> = HashMap::new();
-    for (entity, transform, parent) in world
-        .query::<(Entity, &Transform, Option<&Parent>)>()
-        .iter()
-    {
+    for (entity, transform, parent) in world.query::<(Entity, &Transform, Option<&Parent>)>().iter() {
         locals.insert(entity, (transform.matrix(), parent.map(|p| p.0)));
     }
 
@@ -48,10 +42,7 @@ pub fn propagate_transforms(world: &mut World) {
                 break;
             }
             chain.push(entity);
-            current = locals
-                .get(&entity)
-                .and_then(|(_, p)| *p)
-                .filter(|p| locals.contains_key(p));
+            current = locals.get(&entity).and_then(|(_, p)| *p).filter(|p| locals.contains_key(p));
         }
         for entity in chain.iter().rev() {
             base *= locals[entity].0;

@@ -61,21 +61,9 @@ impl PbrPass {
             ],
             immediate_size: 0,
         });
-        let mut pass = Self {
-            module,
-            layout,
-            samples,
-            pipelines: HashMap::new(),
-        };
+        let mut pass = Self { module, layout, samples, pipelines: HashMap::new() };
         // The common case is built up front so the first frame does not wait for it.
-        pass.prepare(
-            device,
-            [PipelineKey {
-                blend: false,
-                double_sided: false,
-                mirrored: false,
-            }],
-        );
+        pass.prepare(device, [PipelineKey { blend: false, double_sided: false, mirrored: false }]);
         pass
     }
 
@@ -96,10 +84,8 @@ impl PbrPass {
     }
 
     fn create_pipeline(&self, device: &wgpu::Device, key: PipelineKey) -> wgpu::RenderPipeline {
-        let label = format!(
-            "pbr::pipeline(blend={}, double_sided={}, mirrored={})",
-            key.blend, key.double_sided, key.mirrored
-        );
+        let label =
+            format!("pbr::pipeline(blend={}, double_sided={}, mirrored={})", key.blend, key.double_sided, key.mirrored);
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some(&label),
             layout: Some(&self.layout),
@@ -111,16 +97,8 @@ impl PbrPass {
             },
             primitive: wgpu::PrimitiveState {
                 topology: wgpu::PrimitiveTopology::TriangleList,
-                front_face: if key.mirrored {
-                    wgpu::FrontFace::Cw
-                } else {
-                    wgpu::FrontFace::Ccw
-                },
-                cull_mode: if key.double_sided {
-                    None
-                } else {
-                    Some(wgpu::Face::Back)
-                },
+                front_face: if key.mirrored { wgpu::FrontFace::Cw } else { wgpu::FrontFace::Ccw },
+                cull_mode: if key.double_sided { None } else { Some(wgpu::Face::Back) },
                 ..Default::default()
             },
             depth_stencil: Some(wgpu::DepthStencilState {
@@ -130,10 +108,7 @@ impl PbrPass {
                 stencil: Default::default(),
                 bias: Default::default(),
             }),
-            multisample: wgpu::MultisampleState {
-                count: self.samples,
-                ..Default::default()
-            },
+            multisample: wgpu::MultisampleState { count: self.samples, ..Default::default() },
             fragment: Some(wgpu::FragmentState {
                 module: &self.module,
                 entry_point: Some("fs_main"),
@@ -183,17 +158,11 @@ impl PbrPass {
                 view,
                 depth_slice: None,
                 resolve_target,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Load,
-                    store: wgpu::StoreOp::Store,
-                },
+                ops: wgpu::Operations { load: wgpu::LoadOp::Load, store: wgpu::StoreOp::Store },
             })],
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                 view: &targets.depth,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(1.0),
-                    store: wgpu::StoreOp::Discard,
-                }),
+                depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Discard }),
                 stencil_ops: None,
             }),
             timestamp_writes: None,
@@ -205,11 +174,9 @@ impl PbrPass {
         let mut current_key = None;
         let mut current_material = None;
         for draw in draws {
-            let (Some(mesh), Some(material), Some(pipeline)) = (
-                meshes.get(draw.mesh),
-                materials.bind_group(draw.material),
-                self.pipelines.get(&draw.key),
-            ) else {
+            let (Some(mesh), Some(material), Some(pipeline)) =
+                (meshes.get(draw.mesh), materials.bind_group(draw.material), self.pipelines.get(&draw.key))
+            else {
                 continue;
             };
             if current_key != Some(draw.key) {

@@ -34,10 +34,7 @@ impl SkyboxPass {
             },
             primitive: wgpu::PrimitiveState::default(),
             depth_stencil: None,
-            multisample: wgpu::MultisampleState {
-                count: samples,
-                ..Default::default()
-            },
+            multisample: wgpu::MultisampleState { count: samples, ..Default::default() },
             fragment: Some(wgpu::FragmentState {
                 module: &module,
                 entry_point: Some("fs_main"),
@@ -59,12 +56,7 @@ impl SkyboxPass {
         environment: &wgpu::BindGroup,
     ) {
         let clear = match background {
-            Background::Color([r, g, b]) => wgpu::Color {
-                r: r as f64,
-                g: g as f64,
-                b: b as f64,
-                a: 1.0,
-            },
+            Background::Color([r, g, b]) => wgpu::Color { r: r as f64, g: g as f64, b: b as f64, a: 1.0 },
             Background::Environment | Background::Transparent => wgpu::Color::TRANSPARENT,
         };
         let (view, _) = targets.scene_color();
@@ -74,10 +66,7 @@ impl SkyboxPass {
                 view,
                 depth_slice: None,
                 resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(clear),
-                    store: wgpu::StoreOp::Store,
-                },
+                ops: wgpu::Operations { load: wgpu::LoadOp::Clear(clear), store: wgpu::StoreOp::Store },
             })],
             depth_stencil_attachment: None,
             timestamp_writes: None,

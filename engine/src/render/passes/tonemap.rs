@@ -46,9 +46,7 @@ impl TonemapPass {
                     ty: wgpu::BindingType::Buffer {
                         ty: wgpu::BufferBindingType::Uniform,
                         has_dynamic_offset: false,
-                        min_binding_size: wgpu::BufferSize::new(
-                            std::mem::size_of::<TonemapUniforms>() as u64,
-                        ),
+                        min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<TonemapUniforms>() as u64),
                     },
                     count: None,
                 },
@@ -82,14 +80,8 @@ impl TonemapPass {
             label: Some("tonemap::bind_group"),
             layout: &self.bind_group_layout,
             entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::TextureView(hdr),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: self.uniforms.as_entire_binding(),
-                },
+                wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(hdr) },
+                wgpu::BindGroupEntry { binding: 1, resource: self.uniforms.as_entire_binding() },
             ],
         }));
     }
@@ -127,17 +119,9 @@ impl TonemapPass {
             });
             self.pipelines.insert(format, pipeline);
         }
-        let exposure = if exposure_ev.is_finite() {
-            exposure_ev.clamp(-64.0, 64.0).exp2()
-        } else {
-            1.0
-        };
-        let uniforms = TonemapUniforms {
-            exposure,
-            curve: tonemap.shader_id(),
-            encode_srgb: (!format.is_srgb()) as u32,
-            _pad: 0,
-        };
+        let exposure = if exposure_ev.is_finite() { exposure_ev.clamp(-64.0, 64.0).exp2() } else { 1.0 };
+        let uniforms =
+            TonemapUniforms { exposure, curve: tonemap.shader_id(), encode_srgb: (!format.is_srgb()) as u32, _pad: 0 };
         if self.last_uniforms != Some(uniforms) {
             queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
             self.last_uniforms = Some(uniforms);
@@ -145,14 +129,8 @@ impl TonemapPass {
     }
 
     /// Draws the tonemapped image into `output` (call [`Self::resize`] and [`Self::prepare`] first).
-    pub fn record(
-        &self,
-        encoder: &mut wgpu::CommandEncoder,
-        output: &wgpu::TextureView,
-        format: wgpu::TextureFormat,
-    ) {
-        let (Some(pipeline), Some(bind_group)) = (self.pipelines.get(&format), &self.bind_group)
-        else {
+    pub fn record(&self, encoder: &mut wgpu::CommandEncoder, output: &wgpu::TextureView, format: wgpu::TextureFormat) {
+        let (Some(pipeline), Some(bind_group)) = (self.pipelines.get(&format), &self.bind_group) else {
             log::error!("tonemap pass recorded before prepare/resize; frame skipped");
             return;
         };

@@ -18,16 +18,13 @@ pub struct UiPass {
 
 impl std::fmt::Debug for UiPass {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("UiPass")
-            .field("format", &self.format)
-            .finish()
+        f.debug_struct("UiPass").field("format", &self.format).finish()
     }
 }
 
 impl UiPass {
     pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Self {
-        let renderer =
-            egui_wgpu::Renderer::new(device, format, egui_wgpu::RendererOptions::default());
+        let renderer = egui_wgpu::Renderer::new(device, format, egui_wgpu::RendererOptions::default());
         Self { renderer, format }
     }
 
@@ -48,9 +45,7 @@ impl UiPass {
                 self.renderer.update_texture(device, queue, *id, delta);
             }
         }
-        let extra = self
-            .renderer
-            .update_buffers(device, queue, encoder, ui.primitives, &ui.screen);
+        let extra = self.renderer.update_buffers(device, queue, encoder, ui.primitives, &ui.screen);
         if !extra.is_empty() {
             queue.submit(extra);
         }
@@ -61,10 +56,7 @@ impl UiPass {
                     view: output,
                     depth_slice: None,
                     resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Load,
-                        store: wgpu::StoreOp::Store,
-                    },
+                    ops: wgpu::Operations { load: wgpu::LoadOp::Load, store: wgpu::StoreOp::Store },
                 })],
                 depth_stencil_attachment: None,
                 timestamp_writes: None,

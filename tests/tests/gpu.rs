@@ -1,0 +1,409 @@
+//! GPU tests on the real render path (lavapipe or llvmpipe in CI), one device per binary:
+//! radiance against the CPU BRDF, tone curves against their formulas, upload counting, output files.
+
+use engine::reference::{brdf, sky};
+use engine::render::passes::TonemapPass;
+use engine::render::readback::read_texture;
+use engine::{
+    Background, Camera, Light, Mesh, OrbitCamera, PbrMaterial, Renderer, Tonemap, Transform, Visibility, uv_sphere,
+};
+use glam::{DVec3, Mat4, Vec3, Vec4};
+use tests::{gpu, relative_error, scratch_dir};
+
+const SIZE: u32 = 256;
+
+/// The lab scene: a unit sphere at the origin, one directional light, an orbit camera.
+struct SphereScene {
+    world: hecs::World,
+    sphere: hecs::Entity,
+    light: hecs::Entity,
+    orbit: OrbitCamera,
+    camera: Camera,
+    light_dir: Vec3,
+    light_irradiance: Vec3,
+}
+
+fn sphere_scene(renderer: &mut Renderer, material: PbrMaterial) -> SphereScene {
+    let mut world = hecs::World::new();
+    // Fine enough that the facets' offset from the true sphere (the sagitta) stays far below 2%.
+    let mesh = renderer.add_mesh(&uv_sphere(1.0, 256, 128)).unwrap();
+    let sphere = world.spawn((Mesh(mesh), material, Transform::IDENTITY));
+    let light_dir = Vec3::new(-1.0, -0.6, -0.8).normalize();
+    let (color, illuminance) = ([1.0, 0.9, 0.8], 3.0);
+    let light = world.spawn((Light::directional(color, illuminance), Transform::looking_along(light_dir)));
+    let orbit = OrbitCamera { theta: 20.0, phi: 80.0, radius: 3.2, target: Vec3::ZERO };
+    let camera = Camera { fov_y: 40f32.to_radians(), ..Camera::default() };
+    world.spawn((camera, orbit.transform()));
+    SphereScene { world, sphere, light, orbit, camera, light_dir, light_irradiance: Vec3::from(color) * illuminance }
+}
+
+/// The world-space ray through the centre of pixel (x, y).
+fn pixel_ray(scene: &SphereScene, x: u32, y: u32) -> (Vec3, Vec3) {
+    let view = scene.orbit.transform().matrix().inverse();
+    let inv = (scene.camera.projection(1.0) * view).inverse();
+    let ndc_x = (x as f32 + 0.5) / SIZE as f32 * 2.0 - 1.0;
+    let ndc_y = 1.0 - (y as f32 + 0.5) / SIZE as f32 * 2.0;
+    let p = inv * Vec4::new(ndc_x, ndc_y, 0.5, 1.0);
+    let eye = scene.orbit.eye();
+    (eye, (p.truncate() / p.w - eye).normalize())
+}
+
+/// Where the ray through pixel (x, y) meets the unit sphere, and N.V there.
+fn hit_unit_sphere(scene: &SphereScene, x: u32, y: u32) -> Option<(Vec3, f32)> {
+    let (o, d) = pixel_ray(scene, x, y);
+    let b = o.dot(d);
+    let disc = b * b - (o.length_squared() - 1.0);
+    if disc < 0.0 {
+        return None;
+    }
+    let p = o + d * (-b - disc.sqrt());
+    Some((p, p.dot(-d)))
+}
+
+/// Radiance the CPU BRDF gives for the pixel's hit point.
+fn expected_radiance(scene: &SphereScene, material: &PbrMaterial, visibility: Visibility, hit: Vec3) -> [f32; 3] {
+    let n = hit.as_dvec3().normalize();
+    let v = (scene.orbit.eye() - hit).as_dvec3();
+    let base = DVec3::new(material.base_color[0] as f64, material.base_color[1] as f64, material.base_color[2] as f64);
+    let l = -scene.light_dir.as_dvec3();
+    let radiance = brdf::cook_torrance(
+        n,
+        v,
+        l,
+        base,
+        material.metallic as f64,
+        material.roughness as f64,
+        scene.light_irradiance.as_dvec3(),
+        visibility,
+    );
+    radiance.as_vec3().to_array()
+}
+
+fn rgb(p: [f32; 4]) -> [f32; 3] {
+    [p[0], p[1], p[2]]
+}
+
+#[test]
+fn sphere_radiance_matches_the_cpu_brdf() {
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
+    renderer.settings.tonemap = Tonemap::None;
+    renderer.settings.background = Background::Color([0.25, 0.5, 0.75]);
+    let cases = [
+        (PbrMaterial::with_factors([0.8, 0.3, 0.2], 0.0, 0.5), Visibility::SmithCorrelated),
+        (PbrMaterial::with_factors([0.95, 0.64, 0.54], 1.0, 0.3), Visibility::SmithCorrelated),
+        (PbrMaterial::with_factors([0.2, 0.6, 0.9], 0.0, 0.25), Visibility::SchlickGgx),
+        (PbrMaterial::with_factors([0.9, 0.9, 0.9], 0.5, 0.8), Visibility::SchlickGgx),
+    ];
+    let mut scene = sphere_scene(&mut renderer, cases[0].0);
+    for (material, visibility) in cases {
+        *scene.world.get::<&mut PbrMaterial>(scene.sphere).unwrap() = material;
+        renderer.settings.visibility = visibility;
+        let image = renderer.render_image(&mut scene.world).unwrap();
+        let label = format!("{material:?} {visibility:?}");
+
+        // Chosen pixels: the centre, a point near the terminator (N.L about 0.1), the background.
+        let centre = (SIZE / 2, SIZE / 2);
+        let mut terminator = None;
+        let mut best = f32::MAX;
+        for x in 0..SIZE {
+            let y = SIZE / 2;
+            if let Some((hit, n_dot_v)) = hit_unit_sphere(&scene, x, y) {
+                let n_dot_l = hit.dot(-scene.light_dir);
+                if n_dot_v > 0.3 && (n_dot_l - 0.1).abs() < best {
+                    best = (n_dot_l - 0.1).abs();
+                    terminator = Some((x, y));
+                }
+            }
+        }
+        let terminator = terminator.expect("a terminator pixel on the centre row");
+        assert!(best < 0.02, "{label}: no pixel with N.L near 0.1 ({best})");
+        for (name, (x, y)) in [("centre", centre), ("terminator", terminator)] {
+            let (hit, _) = hit_unit_sphere(&scene, x, y).unwrap();
+            let expected = expected_radiance(&scene, &material, visibility, hit);
+            let actual = rgb(image.hdr_pixel(x, y));
+            let err = relative_error(actual, expected, 1e-3);
+            assert!(err < 0.02, "{label} {name} ({x},{y}): GPU {actual:?} vs CPU {expected:?} ({:.2}%)", err * 100.0);
+        }
+        let corner = image.hdr_pixel(3, 3);
+        assert_eq!(corner, [0.25, 0.5, 0.75, 1.0], "{label}: background");
+
+        // Every pixel well inside the silhouette agrees, too.
+        let (mut checked, mut worst, mut worst_at) = (0, 0.0f32, String::new());
+        for y in (0..SIZE).step_by(3) {
+            for x in (0..SIZE).step_by(3) {
+                let Some((hit, n_dot_v)) = hit_unit_sphere(&scene, x, y) else { continue };
+                if n_dot_v < 0.3 {
+                    continue;
+                }
+                let expected = expected_radiance(&scene, &material, visibility, hit);
+                let actual = rgb(image.hdr_pixel(x, y));
+                // Absolute floor: unlit pixels are 0 on both sides.
+                let err = relative_error(actual, expected, 0.01);
+                if err > worst {
+                    worst = err;
+                    worst_at = format!(
+                        "({x},{y}) N.V {n_dot_v:.3} N.L {:.3}: GPU {actual:?} CPU {expected:?}",
+                        hit.dot(-scene.light_dir)
+                    );
+                }
+                checked += 1;
+            }
+        }
+        assert!(checked > 2000, "{label}: only {checked} pixels checked");
+        assert!(worst < 0.02, "{label}: worst pixel differs by {:.2}% at {worst_at}", worst * 100.0);
+    }
+}
+
+#[test]
+fn procedural_sky_matches_its_cpu_mirror_and_follows_the_light() {
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
+    renderer.settings.tonemap = Tonemap::None;
+    let mut scene = sphere_scene(&mut renderer, PbrMaterial::default());
+    // Look from below the horizon so the view holds sky and ground.
+    scene.orbit.phi = 95.0;
+    let camera = scene.world.query::<(hecs::Entity, &Camera)>().iter().next().unwrap().0;
+    *scene.world.get::<&mut Transform>(camera).unwrap() = scene.orbit.transform();
+    // Put the sun in view: the light travels from a point of the sky towards the camera.
+    let (eye, sun_ray) = pixel_ray(&scene, 40, 30);
+    let _ = eye;
+    scene.light_dir = -sun_ray;
+    *scene.world.get::<&mut Transform>(scene.light).unwrap() = Transform::looking_along(scene.light_dir);
+    let image = renderer.render_image(&mut scene.world).unwrap();
+    let sky = renderer.settings.sky;
+    let mut checked = 0;
+    for (x, y) in [(40, 30), (5, 5), (250, 10), (5, 250), (128, 250), (250, 200)] {
+        if hit_unit_sphere(&scene, x, y).is_some() {
+            continue;
+        }
+        let (_, dir) = pixel_ray(&scene, x, y);
+        let expected = sky::sky_radiance(&sky, Some(sun_ray), dir).to_array();
+        let actual = rgb(image.hdr_pixel(x, y));
+        assert!(relative_error(actual, expected, 1e-3) < 0.02, "sky at ({x},{y}): {actual:?} vs {expected:?}");
+        checked += 1;
+    }
+    assert!(checked >= 5);
+    // The sun disc is drawn where the light comes from: far brighter than the sky around it.
+    assert!(image.hdr_pixel(40, 30)[0] > 10.0, "sun disc at (40,30): {:?}", image.hdr_pixel(40, 30));
+}
+
+/// Tone curves written here from their papers, independent of the shader.
+fn tonemap_reference(op: Tonemap, c: Vec3) -> Vec3 {
+    match op {
+        Tonemap::None => c,
+        Tonemap::Reinhard => c / (Vec3::ONE + c),
+        Tonemap::AcesFitted => {
+            // Hill's ACESFitted: row-major matrices as published.
+            let input = Mat4::from_cols_array_2d(&[
+                [0.59719, 0.07600, 0.02840, 0.0],
+                [0.35458, 0.90834, 0.13383, 0.0],
+                [0.04823, 0.01566, 0.83777, 0.0],
+                [0.0, 0.0, 0.0, 1.0],
+            ]);
+            let output = Mat4::from_cols_array_2d(&[
+                [1.60475, -0.10208, -0.00327, 0.0],
+                [-0.53108, 1.10813, -0.07276, 0.0],
+                [-0.07367, -0.00605, 1.07602, 0.0],
+                [0.0, 0.0, 0.0, 1.0],
+            ]);
+            let v = input.transform_vector3(c);
+            let rrt_odt = v.map(|x| (x * (x + 0.0245786) - 0.000090537) / (x * (0.983729 * x + 0.4329510) + 0.238081));
+            output.transform_vector3(rrt_odt)
+        }
+        Tonemap::PbrNeutral => {
+            // Khronos PBR Neutral reference implementation.
+            let start = 0.8 - 0.04;
+            let x = c.min_element();
+            let offset = if x < 0.08 { x - 6.25 * x * x } else { 0.04 };
+            let c = c - offset;
+            let peak = c.max_element();
+            if peak < start {
+                return c;
+            }
+            let d = 1.0 - start;
+            let new_peak = 1.0 - d * d / (peak + d - start);
+            let c = c * (new_peak / peak);
+            let g = 1.0 - 1.0 / (0.15 * (peak - new_peak) + 1.0);
+            c.lerp(Vec3::splat(new_peak), g)
+        }
+    }
+    .clamp(Vec3::ZERO, Vec3::ONE)
+}
+
+#[test]
+fn tonemap_pass_matches_the_operator_formulas() {
+    let Some(gpu) = gpu() else { return };
+    let (device, queue) = (&gpu.device, &gpu.queue);
+    // A row of test colours: greys from 0 to 16 and saturated colours, as f16.
+    let (w, h) = (32u32, 2u32);
+    let mut texels = Vec::new();
+    for y in 0..h {
+        for x in 0..w {
+            let v = (x as f32 / (w - 1) as f32).powi(2) * 16.0;
+            let c = if y == 0 { Vec3::splat(v) } else { Vec3::new(v, 0.4 * v, 0.05 + 0.1 * v) };
+            texels.extend([c.x, c.y, c.z, 1.0].map(half::f16::from_f32));
+        }
+    }
+    let input = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("test::hdr"),
+        size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba16Float,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    });
+    queue.write_texture(
+        input.as_image_copy(),
+        bytemuck::cast_slice(&texels),
+        wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(w * 8), rows_per_image: Some(h) },
+        input.size(),
+    );
+    let input_view = input.create_view(&Default::default());
+    let mut pass = TonemapPass::new(device);
+    pass.resize(device, &input_view);
+    for format in [wgpu::TextureFormat::Rgba8UnormSrgb, wgpu::TextureFormat::Rgba8Unorm] {
+        let output = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("test::ldr"),
+            size: input.size(),
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let output_view = output.create_view(&Default::default());
+        for op in Tonemap::ALL {
+            for ev in [0.0f32, -1.0, 1.5] {
+                pass.prepare(device, queue, format, op, ev);
+                let mut encoder = device.create_command_encoder(&Default::default());
+                pass.record(&mut encoder, &output_view, format);
+                queue.submit([encoder.finish()]);
+                let bytes = read_texture(gpu, &output, 4).unwrap();
+                for (i, texel) in texels.chunks_exact(4).enumerate() {
+                    let c = Vec3::new(texel[0].to_f32(), texel[1].to_f32(), texel[2].to_f32()) * ev.exp2();
+                    let expected = tonemap_reference(op, c).to_array().map(engine::reference::color::linear_to_srgb);
+                    for ch in 0..3 {
+                        let actual = bytes[i * 4 + ch] as f32 / 255.0;
+                        assert!(
+                            (actual - expected[ch]).abs() <= 1.5 / 255.0,
+                            "{op:?} EV {ev} {format:?} texel {i} channel {ch}: {actual} vs {}",
+                            expected[ch]
+                        );
+                    }
+                    assert_eq!(bytes[i * 4 + 3], 255, "alpha passes through");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn only_added_or_changed_materials_are_uploaded() {
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, 32, 32).unwrap();
+    let mut scene = sphere_scene(&mut renderer, PbrMaterial::with_factors([0.5; 3], 0.0, 0.5));
+    let mesh = *scene.world.get::<&Mesh>(scene.sphere).unwrap();
+    let others: Vec<hecs::Entity> = (0..2)
+        .map(|i| {
+            let m = PbrMaterial::with_factors([0.1 * i as f32; 3], 1.0, 0.2);
+            scene.world.spawn((mesh, m, Transform::from_translation(Vec3::X * (i as f32 + 2.0))))
+        })
+        .collect();
+    let frame = |renderer: &mut Renderer, world: &mut hecs::World| {
+        renderer.render_image(world).unwrap();
+        renderer.stats()
+    };
+    let first = frame(&mut renderer, &mut scene.world);
+    assert_eq!((first.materials, first.material_writes), (3, 3), "one write per new material");
+    assert_eq!(first.draws, 3);
+    let bytes = first.buffer_bytes;
+
+    let same = frame(&mut renderer, &mut scene.world);
+    assert_eq!(same.material_writes, 3, "an unchanged frame writes nothing");
+    assert_eq!(same.light_writes, first.light_writes, "unchanged lights are not rewritten");
+
+    scene.world.get::<&mut PbrMaterial>(others[0]).unwrap().roughness = 0.9;
+    let changed = frame(&mut renderer, &mut scene.world);
+    assert_eq!(changed.material_writes, 4, "one write for the one changed material");
+    assert_eq!(renderer.uploaded_material(others[0]).unwrap().roughness, 0.9);
+
+    scene.world.despawn(others[1]).unwrap();
+    let removed = frame(&mut renderer, &mut scene.world);
+    assert_eq!((removed.materials, removed.material_writes, removed.draws), (2, 4, 2));
+
+    // The freed slot is reused: a new material costs one write and no buffer growth.
+    scene.world.spawn((mesh, PbrMaterial::default(), Transform::IDENTITY));
+    let added = frame(&mut renderer, &mut scene.world);
+    assert_eq!((added.materials, added.material_writes), (3, 5));
+    assert_eq!(added.buffer_bytes, bytes);
+
+    scene.world.get::<&mut Light>(scene.light).unwrap().intensity = 1.0;
+    let relit = frame(&mut renderer, &mut scene.world);
+    assert_eq!(relit.light_writes, added.light_writes + 1, "a changed light is written once");
+}
+
+#[test]
+fn outputs_write_png_with_alpha_and_linear_exr() {
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, 64, 48).unwrap();
+    renderer.settings.background = Background::Transparent;
+    let mut scene = sphere_scene(&mut renderer, PbrMaterial::with_factors([0.8, 0.2, 0.1], 0.0, 0.4));
+    let image = renderer.render_image(&mut scene.world).unwrap();
+    let dir = scratch_dir("outputs");
+
+    let png_path = dir.join("sphere.png");
+    image.save(&png_path).unwrap();
+    let png = image::open(&png_path).unwrap().to_rgba8();
+    assert_eq!(png.dimensions(), (64, 48));
+    assert_eq!(png.get_pixel(0, 0)[3], 0, "transparent background");
+    assert_eq!(png.get_pixel(32, 24)[3], 255, "opaque sphere");
+    assert_eq!(png.as_raw(), &image.ldr);
+
+    let exr_path = dir.join("sphere.exr");
+    image.save(&exr_path).unwrap();
+    let exr = exr::prelude::read_first_rgba_layer_from_file(
+        &exr_path,
+        |res, _| vec![[0f32; 4]; res.width() * res.height()],
+        |px: &mut Vec<[f32; 4]>, pos, (r, g, b, a): (f32, f32, f32, f32)| px[pos.y() * 64 + pos.x()] = [r, g, b, a],
+    )
+    .unwrap();
+    let pixels = &exr.layer_data.channel_data.pixels;
+    assert_eq!(pixels.len(), 64 * 48);
+    assert_eq!(pixels[24 * 64 + 32], image.hdr_pixel(32, 24), "EXR holds the linear radiance");
+    assert!(pixels[24 * 64 + 32][0] > pixels[24 * 64 + 32][2], "a red sphere");
+
+    let bad = dir.join("no-such-folder").join("x.png");
+    let err = image.save(&bad).unwrap_err().to_string();
+    assert!(err.contains("no-such-folder"), "{err}");
+    let err = image.save(&dir.join("x.bmp")).unwrap_err().to_string();
+    assert!(err.contains("unsupported output format"), "{err}");
+}
+
+#[test]
+fn bad_sizes_and_meshes_are_errors_that_keep_the_renderer_usable() {
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, 16, 16).unwrap();
+    assert!(matches!(renderer.resize(0, 10), Err(engine::EngineError::InvalidSize { .. })));
+    assert!(matches!(renderer.resize(1 << 20, 4), Err(engine::EngineError::InvalidSize { .. })));
+    assert!(Renderer::new(gpu, 0, 0).is_err());
+    assert_eq!(renderer.size(), (16, 16));
+
+    let mut bad = uv_sphere(1.0, 8, 4);
+    bad.indices[0] = bad.vertices.len() as u32;
+    assert!(renderer.add_mesh(&bad).is_err());
+    assert!(renderer.add_mesh(&engine::MeshData::default()).is_err());
+    let sphere = renderer.add_mesh(&uv_sphere(1.0, 8, 4)).unwrap();
+    renderer.remove_mesh(sphere).unwrap();
+    assert!(renderer.remove_mesh(sphere).is_err(), "a stale handle is refused");
+
+    let mut world = hecs::World::new();
+    // An entity naming a freed mesh is skipped, not a crash.
+    world.spawn((Mesh(sphere), PbrMaterial::default(), Transform::IDENTITY));
+    let image = renderer.render_image(&mut world).unwrap();
+    assert_eq!((image.width, image.height), (16, 16));
+    assert_eq!(renderer.stats().meshes, 0);
+}

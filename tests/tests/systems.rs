@@ -1,0 +1,113 @@
+//! Systems on a bare world, no GPU: transform propagation.
+
+use engine::systems::propagate_transforms;
+use engine::{GlobalTransform, Parent, Transform};
+use glam::{Quat, Vec3};
+use hecs::World;
+
+fn global(world: &World, e: hecs::Entity) -> glam::Mat4 {
+    world.get::<&GlobalTransform>(e).expect("global transform").0
+}
+
+#[test]
+fn roots_get_their_local_matrix() {
+    let mut world = World::new();
+    let t = Transform {
+        translation: Vec3::new(1.0, 2.0, 3.0),
+        rotation: Quat::from_rotation_y(0.5),
+        scale: Vec3::splat(2.0),
+    };
+    let e = world.spawn((t,));
+    propagate_transforms(&mut world);
+    assert!(global(&world, e).abs_diff_eq(t.matrix(), 1e-6));
+}
+
+#[test]
+fn children_compose_with_parent_translation_rotation_and_scale() {
+    let mut world = World::new();
+    let parent = world.spawn((Transform {
+        translation: Vec3::new(10.0, 0.0, 0.0),
+        rotation: Quat::from_rotation_z(std::f32::consts::FRAC_PI_2),
+        scale: Vec3::splat(2.0),
+    },));
+    let child = world.spawn((Transform::from_translation(Vec3::new(1.0, 0.0, 0.0)), Parent(parent)));
+    let grandchild = world.spawn((
+        Transform { scale: Vec3::new(1.0, 3.0, 1.0), ..Transform::from_translation(Vec3::new(0.0, 1.0, 0.0)) },
+        Parent(child),
+    ));
+    propagate_transforms(&mut world);
+    // Child origin: parent scales (1,0,0) to (2,0,0), rotates it 90° about Z to (0,2,0), then translates.
+    let child_origin = global(&world, child).transform_point3(Vec3::ZERO);
+    assert!(child_origin.abs_diff_eq(Vec3::new(10.0, 2.0, 0.0), 1e-5), "{child_origin}");
+    // Grandchild origin: (0,1,0) in the child's frame is scaled by 2 and rotated: (-2,0,0) from the child.
+    let g = global(&world, grandchild);
+    assert!(g.transform_point3(Vec3::ZERO).abs_diff_eq(Vec3::new(8.0, 2.0, 0.0), 1e-5));
+    // Scales multiply: a unit Y vector in the grandchild is 3 (own) x 2 (parent) long.
+    assert!((g.transform_vector3(Vec3::Y).length() - 6.0).abs() < 1e-5);
+}
+
+#[test]
+fn moving_a_parent_moves_its_children_on_the_next_run() {
+    let mut world = World::new();
+    let parent = world.spawn((Transform::IDENTITY,));
+    let child = world.spawn((Transform::from_translation(Vec3::X), Parent(parent)));
+    propagate_transforms(&mut world);
+    world.get::<&mut Transform>(parent).unwrap().translation = Vec3::new(0.0, 5.0, 0.0);
+    propagate_transforms(&mut world);
+    assert!(global(&world, child).transform_point3(Vec3::ZERO).abs_diff_eq(Vec3::new(1.0, 5.0, 0.0), 1e-6));
+}
+
+#[test]
+fn despawned_parent_leaves_a_root_and_cycles_terminate() {
+    let mut world = World::new();
+    let parent = world.spawn((Transform::from_translation(Vec3::Y),));
+    let orphan = world.spawn((Transform::from_translation(Vec3::X), Parent(parent)));
+    world.despawn(parent).unwrap();
+    propagate_transforms(&mut world);
+    assert!(global(&world, orphan).transform_point3(Vec3::ZERO).abs_diff_eq(Vec3::X, 1e-6));
+
+    // a -> b -> a: both still get a finite world matrix, and the call returns.
+    let a = world.spawn((Transform::from_translation(Vec3::X),));
+    let b = world.spawn((Transform::from_translation(Vec3::Y), Parent(a)));
+    world.insert_one(a, Parent(b)).unwrap();
+    propagate_transforms(&mut world);
+    for e in [a, b] {
+        assert!(global(&world, e).is_finite());
+    }
+}
+
+#[test]
+fn orbit_camera_follows_the_render_fidelity_convention() {
+    // theta 0, phi 90: on +Z looking towards -Z.
+    let c = engine::OrbitCamera { theta: 0.0, phi: 90.0, radius: 3.0, target: Vec3::ZERO };
+    assert!(c.eye().abs_diff_eq(Vec3::new(0.0, 0.0, 3.0), 1e-5));
+    let t = c.transform();
+    assert!((t.rotation * Vec3::NEG_Z).abs_diff_eq(Vec3::NEG_Z, 1e-5));
+    // theta 90 puts the camera on +X; phi 0 on +Y (the pole still gives a valid rotation).
+    let c = engine::OrbitCamera { theta: 90.0, ..c };
+    assert!(c.eye().abs_diff_eq(Vec3::new(3.0, 0.0, 0.0), 1e-5));
+    let top = engine::OrbitCamera { phi: 0.0, ..c };
+    assert!(top.eye().abs_diff_eq(Vec3::new(0.0, 3.0, 0.0), 1e-5));
+    assert!((top.transform().rotation * Vec3::NEG_Z).abs_diff_eq(Vec3::NEG_Y, 1e-5));
+}
+
+#[test]
+fn uv_sphere_is_closed_outward_and_counter_clockwise() {
+    let mesh = engine::uv_sphere(1.0, 32, 16);
+    assert!(mesh.indices.iter().all(|&i| (i as usize) < mesh.vertices.len()));
+    let mut signed_volume = 0.0f64;
+    for tri in mesh.indices.chunks_exact(3) {
+        let [a, b, c] = [tri[0], tri[1], tri[2]].map(|i| Vec3::from(mesh.vertices[i as usize].position).as_dvec3());
+        // Counter-clockwise seen from outside: the face normal points away from the centre.
+        let n = (b - a).cross(c - a);
+        assert!(n.dot(a + b + c) > 0.0, "inward-facing triangle {tri:?}");
+        signed_volume += a.dot(b.cross(c)) / 6.0;
+    }
+    // The polyhedron's volume approaches 4/3 pi from below.
+    assert!(signed_volume > 0.95 * 4.0 / 3.0 * std::f64::consts::PI && signed_volume < 4.19, "{signed_volume}");
+    for v in &mesh.vertices {
+        let (p, n, t) = (Vec3::from(v.position), Vec3::from(v.normal), Vec3::from_slice(&v.tangent[..3]));
+        assert!(p.abs_diff_eq(n, 1e-5) && (n.length() - 1.0).abs() < 1e-5);
+        assert!(t.dot(n).abs() < 1e-5 && (t.length() - 1.0).abs() < 1e-5);
+    }
+}
