@@ -1,6 +1,7 @@
 // PBR forward pass: glTF metallic-roughness materials lit by punctual lights with Cook-Torrance.
 // Output: linear HDR radiance (rgb) and coverage (a) into an Rgba16Float target.
 
+const HALF_MAX: f32 = 65504.0;
 const ALPHA_OPAQUE: u32 = 0u;
 const ALPHA_MASK: u32 = 1u;
 const ALPHA_BLEND: u32 = 2u;
@@ -78,7 +79,9 @@ fn vs_main(in: VertexInput) -> VertexOutput {
     out.clip_position = frame.view_proj * world;
     out.world_position = world.xyz;
     out.world_normal = normal_matrix * in.normal;
-    out.world_tangent = vec4<f32>(model3 * in.tangent.xyz, in.tangent.w);
+    // A mirroring model matrix reverses the handedness of the tangent frame.
+    let handedness = select(1.0, -1.0, determinant(model3) < 0.0);
+    out.world_tangent = vec4<f32>(model3 * in.tangent.xyz, in.tangent.w * handedness);
     out.uv0 = in.uv0;
     out.uv1 = in.uv1;
     out.color = in.color;
@@ -133,19 +136,26 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
     let roughness = clamp(material.roughness * mr.g, 0.0, 1.0);
 
     var n = normalize(in.world_normal);
-    var t = in.world_tangent.xyz;
+    // Sampled unconditionally: implicit-derivative sampling must stay in uniform control flow.
+    let tn = textureSample(normal_texture, normal_sampler, select_uv(in, material.uv_sets.z)).xyz * 2.0 - 1.0;
+    // Tangent-space normal map (glTF: +Y up in the texture, bitangent sign in tangent.w), applied
+    // only with a texture: 8-bit encodings have no exact zero (128/255 tilts normals by 0.3 degrees).
+    let t_raw = in.world_tangent.xyz;
+    let has_frame = dot(t_raw, t_raw) > 1e-12;
+    var t = vec3<f32>(1.0, 0.0, 0.0);
+    var b = vec3<f32>(0.0, 1.0, 0.0);
+    if (has_frame) {
+        t = normalize(t_raw - n * dot(n, t_raw));
+        b = cross(n, t) * in.world_tangent.w;
+    }
+    // Back faces of double-sided materials: the whole frame flips (as the glTF Sample Viewer does).
     if (material.double_sided == 1u && !front_facing) {
         n = -n;
         t = -t;
+        b = -b;
     }
-    // Tangent-space normal map (glTF: +Y up in the texture, bitangent sign in tangent.w). Only with
-    // a texture: 8-bit encodings have no exact zero (128/255 tilts normals by 0.3 degrees).
-    if ((material.texture_mask & TEXTURE_NORMAL) != 0u && dot(t, t) > 1e-12) {
-        t = normalize(t - n * dot(n, t));
-        let b = cross(n, t) * in.world_tangent.w;
-        let tn = textureSample(normal_texture, normal_sampler, select_uv(in, material.uv_sets.z)).xyz * 2.0 - 1.0;
-        let scaled = vec3<f32>(tn.xy * material.normal_scale, tn.z);
-        let mapped = mat3x3<f32>(t, b, n) * scaled;
+    if ((material.texture_mask & TEXTURE_NORMAL) != 0u && has_frame) {
+        let mapped = mat3x3<f32>(t, b, n) * vec3<f32>(tn.xy * material.normal_scale, tn.z);
         if (dot(mapped, mapped) > 1e-12) {
             n = normalize(mapped);
         }
@@ -168,5 +178,6 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
     if (material.alpha_mode == ALPHA_BLEND) {
         alpha = base.a;
     }
-    return vec4<f32>(radiance, alpha);
+    // Rgba16Float saturates to +inf above 65504; keep highlights finite so tone curves stay defined.
+    return vec4<f32>(min(radiance, vec3<f32>(HALF_MAX)), alpha);
 }

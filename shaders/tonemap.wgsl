@@ -75,11 +75,15 @@ fn vs_main(@builtin(vertex_index) vertex_index: u32) -> FullscreenOutput {
 @fragment
 fn fs_main(in: FullscreenOutput) -> @location(0) vec4<f32> {
     let hdr = textureLoad(hdr_texture, vec2<i32>(in.position.xy), 0);
-    // Negative or non-finite radiance never reaches the curve.
-    let scene = max(hdr.rgb, vec3<f32>(0.0)) * params.exposure;
+    // The HDR target holds premultiplied colour where coverage is partial (MSAA edges and blending
+    // over a transparent background); curves act on the straight colour, and alpha passes through.
+    let coverage = clamp(hdr.a, 0.0, 1.0);
+    let straight = select(vec3<f32>(0.0), hdr.rgb / coverage, coverage > 0.0);
+    // Negative radiance never reaches the curve.
+    let scene = clamp(straight, vec3<f32>(0.0), vec3<f32>(65504.0)) * params.exposure;
     var mapped = clamp(tonemap(scene, params.curve), vec3<f32>(0.0), vec3<f32>(1.0));
     if (params.encode_srgb == 1u) {
         mapped = linear_to_srgb(mapped);
     }
-    return vec4<f32>(mapped, clamp(hdr.a, 0.0, 1.0));
+    return vec4<f32>(mapped, coverage);
 }

@@ -18,7 +18,7 @@ impl App {
         let (gpu, surface) = Gpu::for_window(window.clone(), event_loop.owned_display_handle())?;
         let size = window.inner_size();
         let surface = WindowSurface::new(&gpu, surface, size.width, size.height)?;
-        let mut renderer = Renderer::new(&gpu, size.width.max(1), size.height.max(1))?;
+        let mut renderer = Renderer::new(&gpu, surface.size().0, surface.size().1)?;
         let mut world = hecs::World::new();
         let sphere = renderer.add_mesh(&engine::uv_sphere(1.0, 64, 32))?;
         world.spawn((Mesh(sphere), PbrMaterial::with_factors([0.9, 0.5, 0.1], 0.0, 0.4), Transform::IDENTITY));

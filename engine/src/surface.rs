@@ -32,11 +32,8 @@ impl WindowSurface {
             .find(|f| matches!(f, wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Rgba8Unorm))
             .or_else(|| caps.formats.first().copied())
             .ok_or_else(|| EngineError::Surface("the adapter cannot present to this window".into()))?;
-        let present_mode = if caps.present_modes.contains(&wgpu::PresentMode::AutoVsync) {
-            wgpu::PresentMode::AutoVsync
-        } else {
-            caps.present_modes.first().copied().unwrap_or(wgpu::PresentMode::Fifo)
-        };
+        // Backends never list the automatic modes; wgpu resolves AutoVsync to FifoRelaxed or Fifo.
+        let present_mode = wgpu::PresentMode::AutoVsync;
         let alpha_mode = caps.alpha_modes.first().copied().unwrap_or(wgpu::CompositeAlphaMode::Auto);
         let config = wgpu::SurfaceConfiguration {
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT,

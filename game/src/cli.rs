@@ -111,7 +111,7 @@ pub struct SceneArgs {
     #[arg(long, value_name = "R", default_value_t = 0.5, value_parser = parse_unit)]
     pub roughness: f32,
     /// Direction the directional light travels (from the light towards the scene), world space.
-    #[arg(long, value_name = "X,Y,Z", default_value = "-1,-1,-1", value_parser = parse_direction)]
+    #[arg(long, value_name = "X,Y,Z", default_value = "-1,-1,-1", allow_hyphen_values = true, value_parser = parse_direction)]
     pub light_dir: Vec3,
     /// Light colour, linear RGB (non-negative).
     #[arg(long, value_name = "R,G,B", default_value = "1,1,1", value_parser = parse_color)]
@@ -123,14 +123,14 @@ pub struct SceneArgs {
     #[arg(long, value_enum, default_value_t = TonemapArg::Neutral)]
     pub tonemap: TonemapArg,
     /// Exposure in EV stops (radiance is scaled by 2^EV before the tone curve).
-    #[arg(long, value_name = "EV", default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_finite)]
+    #[arg(long, value_name = "EV", default_value_t = 0.0, allow_hyphen_values = true, value_parser = parse_finite)]
     pub exposure: f32,
     /// Orbit camera: azimuth THETA in degrees (0 = on +Z looking at -Z), polar PHI from +Y in
     /// degrees (90 = level), RADIUS from the target (Khronos render-fidelity convention).
-    #[arg(long, value_name = "THETA,PHI,RADIUS", default_value = "0,90,3", allow_negative_numbers = true, value_parser = parse_orbit)]
+    #[arg(long, value_name = "THETA,PHI,RADIUS", default_value = "0,90,3", allow_hyphen_values = true, value_parser = parse_orbit)]
     pub camera_orbit: Vec3,
     /// Point the camera orbits and looks at.
-    #[arg(long, value_name = "X,Y,Z", default_value = "0,0,0", allow_negative_numbers = true, value_parser = parse_vec3)]
+    #[arg(long, value_name = "X,Y,Z", default_value = "0,0,0", allow_hyphen_values = true, value_parser = parse_vec3)]
     pub target: Vec3,
     /// Vertical field of view in degrees.
     #[arg(long, value_name = "DEG", default_value_t = 45.0, value_parser = parse_fov)]

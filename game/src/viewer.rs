@@ -81,7 +81,8 @@ impl Viewer {
         let (gpu, surface) = Gpu::for_window(window.clone(), event_loop.owned_display_handle())?;
         let size = window.inner_size();
         let surface = WindowSurface::new(&gpu, surface, size.width, size.height)?;
-        let mut renderer = Renderer::new(&gpu, size.width.max(1), size.height.max(1))?;
+        let (width, height) = surface.size();
+        let mut renderer = Renderer::new(&gpu, width, height)?;
         let (world, entities, orbit) = scene::build(&mut renderer, args)?;
         let (light_azimuth, light_elevation) = scene::light_angles(args.light_dir);
         let panel = Panel {
@@ -182,17 +183,17 @@ impl Viewer {
                     ui.selectable_value(&mut settings.tonemap, t, t.name());
                 }
             });
-            ui.add(egui::Slider::new(&mut settings.exposure_ev, -8.0..=8.0).text("exposure (EV)"));
+            ui.add(slider(&mut settings.exposure_ev, -8.0..=8.0).text("exposure (EV)"));
             ui.separator();
 
             ui.strong("Directional light");
-            ui.add(egui::Slider::new(&mut panel.light_azimuth, -180.0..=180.0).text("azimuth (deg)"));
-            ui.add(egui::Slider::new(&mut panel.light_elevation, -89.0..=89.0).text("elevation (deg)"));
+            ui.add(slider(&mut panel.light_azimuth, -180.0..=180.0).text("azimuth (deg)"));
+            ui.add(slider(&mut panel.light_elevation, -89.0..=89.0).text("elevation (deg)"));
             ui.horizontal(|ui| {
                 ui.color_edit_button_rgb(&mut panel.light_color);
                 ui.label("colour");
             });
-            ui.add(egui::Slider::new(&mut panel.light_intensity, 0.0..=20.0).text("intensity (lux)"));
+            ui.add(slider(&mut panel.light_intensity, 0.0..=20.0).text("intensity (lux)"));
             ui.separator();
 
             ui.strong("Material");
@@ -200,8 +201,8 @@ impl Viewer {
                 ui.color_edit_button_rgb(&mut panel.base_color);
                 ui.label("base colour");
             });
-            ui.add(egui::Slider::new(&mut panel.metallic, 0.0..=1.0).text("metallic"));
-            ui.add(egui::Slider::new(&mut panel.roughness, 0.0..=1.0).text("roughness"));
+            ui.add(slider(&mut panel.metallic, 0.0..=1.0).text("metallic"));
+            ui.add(slider(&mut panel.roughness, 0.0..=1.0).text("roughness"));
             egui::ComboBox::from_label("visibility")
                 .selected_text(match settings.visibility {
                     Visibility::SmithCorrelated => "Smith height-correlated",
@@ -322,4 +323,9 @@ impl ApplicationHandler for App {
             self.fail(event_loop, e);
         }
     }
+}
+
+/// A slider whose range guides dragging but never rewrites a value set on the command line.
+fn slider(value: &mut f32, range: std::ops::RangeInclusive<f32>) -> egui::Slider<'_> {
+    egui::Slider::new(value, range).clamping(egui::SliderClamping::Edits)
 }

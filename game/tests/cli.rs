@@ -12,7 +12,12 @@ fn stderr(out: &std::process::Output) -> String {
 
 /// stderr without the noise Mesa prints on machines without a Wayland session.
 fn error_lines(out: &std::process::Output) -> Vec<String> {
-    stderr(out).lines().filter(|l| l.starts_with("error")).filter(|l| !l.contains("XDG_RUNTIME_DIR")).map(String::from).collect()
+    stderr(out)
+        .lines()
+        .filter(|l| l.starts_with("error"))
+        .filter(|l| !l.contains("XDG_RUNTIME_DIR"))
+        .map(String::from)
+        .collect()
 }
 
 #[test]
@@ -25,7 +30,8 @@ fn help_describes_the_viewer_and_the_render_subcommand() {
     }
     let out = game(&["render", "--help"]);
     let text = String::from_utf8_lossy(&out.stdout);
-    for needle in ["--out", "--width", "--height", "--background", "--exposure", "--fov", "--target", "neutral", "aces"] {
+    for needle in ["--out", "--width", "--height", "--background", "--exposure", "--fov", "--target", "neutral", "aces"]
+    {
         assert!(text.contains(needle), "render --help lacks {needle}:\n{text}");
     }
 }
@@ -104,4 +110,23 @@ fn render_writes_the_expected_png() {
     let centre = image.get_pixel(48, 32);
     assert_eq!(centre[3], 255);
     assert!(centre[0] > 100 && centre[1] < 60 && centre[2] < 60, "a lit red sphere: {centre:?}");
+}
+
+#[test]
+fn negative_comma_separated_values_parse() {
+    // The .bmp extension fails after parsing (exit 1), so exit 1 proves the values were accepted.
+    let out = game(&[
+        "render",
+        "--out",
+        "x.bmp",
+        "--light-dir",
+        "-1,-1,-1",
+        "--camera-orbit",
+        "-30,95,3",
+        "--target",
+        "-0.5,0,0",
+        "--exposure",
+        "-1.5",
+    ]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
 }

@@ -407,3 +407,118 @@ fn bad_sizes_and_meshes_are_errors_that_keep_the_renderer_usable() {
     assert_eq!((image.width, image.height), (16, 16));
     assert_eq!(renderer.stats().meshes, 0);
 }
+
+#[test]
+fn point_and_spot_lights_follow_the_inverse_square_law_and_their_cone() {
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
+    renderer.settings.tonemap = Tonemap::None;
+    renderer.settings.background = Background::Color([0.0; 3]);
+    let material = PbrMaterial::with_factors([0.7, 0.7, 0.7], 0.0, 0.6);
+    let mut scene = sphere_scene(&mut renderer, material);
+    scene.world.despawn(scene.light).unwrap();
+    let position = Vec3::new(1.5, 1.0, 2.5);
+    let (candela, range) = (20.0f32, 8.0f32);
+    let point =
+        scene.world.spawn((Light::point([1.0; 3], candela, Some(range)), Transform::from_translation(position)));
+    let image = renderer.render_image(&mut scene.world).unwrap();
+    // KHR_lights_punctual: E = I / d² × clamp(1 − (d / range)⁴, 0, 1).
+    let irradiance_at = |hit: Vec3| {
+        let d2 = position.distance_squared(hit);
+        candela / d2 * (1.0 - (d2 / (range * range)).powi(2)).clamp(0.0, 1.0)
+    };
+    let mut checked = 0;
+    for (x, y) in [(128, 128), (170, 90), (100, 150), (200, 128)] {
+        let (hit, _) = hit_unit_sphere(&scene, x, y).unwrap();
+        let l = (position - hit).as_dvec3();
+        let v = (scene.orbit.eye() - hit).as_dvec3();
+        let expected = brdf::cook_torrance(
+            hit.as_dvec3(),
+            v,
+            l,
+            DVec3::splat(0.7),
+            0.0,
+            0.6,
+            DVec3::splat(irradiance_at(hit) as f64),
+            Visibility::SmithCorrelated,
+        )
+        .as_vec3()
+        .to_array();
+        let actual = rgb(image.hdr_pixel(x, y));
+        assert!(relative_error(actual, expected, 1e-3) < 0.02, "point light at ({x},{y}): {actual:?} vs {expected:?}");
+        checked += 1;
+    }
+    assert_eq!(checked, 4);
+
+    // A narrow spot aimed at the sphere's centre lights the middle and leaves the rim dark.
+    scene.world.despawn(point).unwrap();
+    let eye = scene.orbit.eye();
+    let spot = Light {
+        kind: engine::LightKind::Spot { inner_cone_angle: 0.05, outer_cone_angle: 0.1 },
+        color: [1.0; 3],
+        intensity: 50.0,
+        range: None,
+    };
+    scene.world.spawn((spot, Transform { translation: eye, ..Transform::looking_along(-eye) }));
+    let image = renderer.render_image(&mut scene.world).unwrap();
+    let centre = image.hdr_pixel(SIZE / 2, SIZE / 2)[0];
+    // The centre is on the axis: full intensity, no cone attenuation.
+    let (hit, _) = hit_unit_sphere(&scene, SIZE / 2, SIZE / 2).unwrap();
+    let d2 = eye.distance_squared(hit);
+    let expected = brdf::cook_torrance(
+        hit.as_dvec3(),
+        (eye - hit).as_dvec3(),
+        (eye - hit).as_dvec3(),
+        DVec3::splat(0.7),
+        0.0,
+        0.6,
+        DVec3::splat((50.0 / d2) as f64),
+        Visibility::SmithCorrelated,
+    )
+    .x as f32;
+    assert!((centre - expected).abs() / expected < 0.02, "spot centre {centre} vs {expected}");
+    // 0.5 rad off-axis is far outside the 0.1 rad cone.
+    let (hit_edge, _) = hit_unit_sphere(&scene, 40, SIZE / 2).unwrap();
+    assert!((hit_edge - eye).normalize().angle_between(-eye.normalize()) > 0.2);
+    assert_eq!(image.hdr_pixel(40, SIZE / 2)[0], 0.0, "outside the cone");
+}
+
+#[test]
+fn mirrored_transforms_keep_front_faces_and_edges_keep_straight_alpha() {
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, 64, 64).unwrap();
+    renderer.settings.tonemap = Tonemap::None;
+    let material = PbrMaterial::with_factors([0.6, 0.5, 0.4], 0.0, 0.5);
+    let mut scene = sphere_scene(&mut renderer, material);
+    let plain = renderer.render_image(&mut scene.world).unwrap();
+    // Mirroring in X flips the winding; the pipeline's front face flips with it, so the same
+    // (symmetric) sphere is seen from outside, lit identically apart from the mirror.
+    scene.world.get::<&mut Transform>(scene.sphere).unwrap().scale = Vec3::new(-1.0, 1.0, 1.0);
+    let mirrored = renderer.render_image(&mut scene.world).unwrap();
+    assert_eq!(renderer.stats().pbr_pipelines, 2, "a mirrored pipeline variant was built");
+    let (a, b) = (rgb(plain.hdr_pixel(32, 32)), rgb(mirrored.hdr_pixel(32, 32)));
+    assert!(relative_error(b, a, 1e-3) < 0.01, "mirrored centre {b:?} vs plain {a:?}");
+
+    // An emissive-only sphere has one colour everywhere; over a transparent background its
+    // antialiased rim must keep that colour with partial alpha (straight, not premultiplied).
+    scene.world.get::<&mut Transform>(scene.sphere).unwrap().scale = Vec3::ONE;
+    *scene.world.get::<&mut PbrMaterial>(scene.sphere).unwrap() =
+        PbrMaterial { base_color: [0.0, 0.0, 0.0, 1.0], emissive: [0.5, 0.25, 0.0], ..PbrMaterial::default() };
+    renderer.settings.background = Background::Transparent;
+    let image = renderer.render_image(&mut scene.world).unwrap();
+    let inside = image.ldr_pixel(32, 32);
+    assert_eq!(inside[3], 255);
+    let mut rim = 0;
+    for y in 0..64 {
+        for x in 0..64 {
+            let p = image.ldr_pixel(x, y);
+            if p[3] > 0 && p[3] < 255 {
+                rim += 1;
+                for c in 0..3 {
+                    assert!(p[c].abs_diff(inside[c]) <= 2, "rim pixel ({x},{y}) {p:?} vs inside {inside:?}");
+                }
+            }
+        }
+    }
+    assert!(rim > 20, "only {rim} partially covered rim pixels");
+}

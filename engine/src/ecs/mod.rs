@@ -78,7 +78,8 @@ pub struct MeshHandle {
     pub(crate) generation: u32,
 }
 
-/// The mesh an entity draws.
+/// The mesh an entity draws; it is drawn when the entity also has a [`PbrMaterial`] and a
+/// [`Transform`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Mesh(pub MeshHandle);
 

@@ -315,19 +315,19 @@ impl Renderer {
         let image = result.and_then(|()| {
             let ldr = readback::read_texture(&gpu, &offscreen.texture, 4)?;
             let hdr_bytes = readback::read_texture(&gpu, &self.targets.hdr, 8)?;
-            let hdr =
-                bytemuck::cast_slice::<u8, u16>(&hdr_bytes).iter().map(|&h| half::f16::from_bits(h).to_f32()).collect();
+            let hdr = hdr_bytes.chunks_exact(2).map(|h| half::f16::from_le_bytes([h[0], h[1]]).to_f32()).collect();
             Ok(RenderedImage { width, height, hdr, ldr })
         });
         self.offscreen = Some(offscreen);
         image
     }
 
-    /// The UI pass for `format`, created on first use.
+    /// The UI pass for `format`, created on first use (and again if the format changes).
     pub(crate) fn ui_pass(&mut self, format: wgpu::TextureFormat) -> &mut UiPass {
         if self.ui.as_ref().is_none_or(|ui| ui.format() != format) {
-            self.ui = Some(UiPass::new(&self.gpu.device, format));
+            self.ui = None;
         }
         self.ui.get_or_insert_with(|| UiPass::new(&self.gpu.device, format))
     }
+
 }

@@ -4,7 +4,8 @@
 //!   same size as the output) and `TonemapUniforms` (exposure as 2^EV, operator, encode flag).
 //! - Output: display-referred colour in any 8-bit or float colour format. For `*Srgb` formats the
 //!   hardware encodes; for linear formats the shader applies the sRGB transfer function itself, so
-//!   the image is gamma-correct either way. Alpha passes through (transparent backgrounds).
+//!   the image is gamma-correct either way. The HDR input is premultiplied by coverage; the curve
+//!   acts on the straight colour and the output is straight (unassociated) alpha, as PNG expects.
 
 use std::collections::HashMap;
 
