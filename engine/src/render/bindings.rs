@@ -30,7 +30,12 @@ pub struct SceneLayouts {
     pub material: wgpu::BindGroupLayout,
 }
 
-fn uniform_entry<T>(binding: u32, visibility: wgpu::ShaderStages, dynamic: bool) -> wgpu::BindGroupLayoutEntry {
+/// A layout entry for a uniform buffer holding one `T`.
+pub(crate) fn uniform_entry<T>(
+    binding: u32,
+    visibility: wgpu::ShaderStages,
+    dynamic: bool,
+) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility,

@@ -329,5 +329,4 @@ impl Renderer {
         }
         self.ui.get_or_insert_with(|| UiPass::new(&self.gpu.device, format))
     }
-
 }

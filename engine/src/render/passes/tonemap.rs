@@ -9,7 +9,7 @@
 
 use std::collections::HashMap;
 
-use super::super::bindings::TONEMAP_INPUT;
+use super::super::bindings::{TONEMAP_INPUT, uniform_entry};
 use super::super::settings::Tonemap;
 use super::super::shaders;
 use super::super::uniforms::TonemapUniforms;
@@ -41,16 +41,7 @@ impl TonemapPass {
                     },
                     count: None,
                 },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<TonemapUniforms>() as u64),
-                    },
-                    count: None,
-                },
+                uniform_entry::<TonemapUniforms>(1, wgpu::ShaderStages::FRAGMENT, false),
             ],
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
