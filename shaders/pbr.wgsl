@@ -11,6 +11,7 @@ const TEXTURE_METALLIC_ROUGHNESS: u32 = 2u;
 const TEXTURE_NORMAL: u32 = 4u;
 const TEXTURE_OCCLUSION: u32 = 8u;
 const TEXTURE_EMISSIVE: u32 = 16u;
+const MATERIAL_UNLIT: u32 = 256u;
 
 struct ObjectUniforms {
     model: mat4x4<f32>,
@@ -29,12 +30,15 @@ struct MaterialUniforms {
     alpha_cutoff: f32,
     alpha_mode: u32,
     double_sided: u32,
-    // Bit i set when texture slot i has a texture (TEXTURE_* below); empty slots read neutral defaults.
-    texture_mask: u32,
+    // Bit i set when texture slot i has a texture (TEXTURE_* below; empty slots read neutral
+    // defaults), plus MATERIAL_UNLIT.
+    flags: u32,
     // UV set used by each texture slot: base colour, metallic-roughness, normal, occlusion.
     uv_sets: vec4<u32>,
     // x = UV set of the emissive texture.
     uv_sets_emissive: vec4<u32>,
+    // KHR_texture_transform per slot: rows 2i and 2i+1 of slot i's 2x3 matrix.
+    uv_transforms: array<vec4<f32>, 10>,
 }
 
 @group(2) @binding(0) var<uniform> object: ObjectUniforms;
@@ -88,8 +92,10 @@ fn vs_main(in: VertexInput) -> VertexOutput {
     return out;
 }
 
-fn select_uv(in: VertexOutput, uv_set: u32) -> vec2<f32> {
-    return select(in.uv0, in.uv1, uv_set == 1u);
+// Texture coordinates of texture slot `slot`: its UV set, then its KHR_texture_transform.
+fn slot_uv(in: VertexOutput, slot: u32, uv_set: u32) -> vec2<f32> {
+    let uv = vec3<f32>(select(in.uv0, in.uv1, uv_set == 1u), 1.0);
+    return vec2<f32>(dot(material.uv_transforms[slot * 2u].xyz, uv), dot(material.uv_transforms[slot * 2u + 1u].xyz, uv));
 }
 
 // Irradiance at the shaded point from light `i` (per unit area facing the light) and the unit vector towards it.
@@ -125,19 +131,19 @@ fn sample_light(light: GpuLight, position: vec3<f32>) -> LightSample {
 
 @fragment
 fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
-    let base_sample = textureSample(base_color_texture, base_color_sampler, select_uv(in, material.uv_sets.x));
+    let base_sample = textureSample(base_color_texture, base_color_sampler, slot_uv(in, 0u, material.uv_sets.x));
     let base = material.base_color * base_sample * in.color;
     if (material.alpha_mode == ALPHA_MASK && base.a < material.alpha_cutoff) {
         discard;
     }
-    let mr = textureSample(metallic_roughness_texture, metallic_roughness_sampler, select_uv(in, material.uv_sets.y));
+    let mr = textureSample(metallic_roughness_texture, metallic_roughness_sampler, slot_uv(in, 1u, material.uv_sets.y));
     // glTF packs roughness in G and metalness in B.
     let metallic = clamp(material.metallic * mr.b, 0.0, 1.0);
     let roughness = clamp(material.roughness * mr.g, 0.0, 1.0);
 
     var n = normalize(in.world_normal);
     // Sampled unconditionally: implicit-derivative sampling must stay in uniform control flow.
-    let tn = textureSample(normal_texture, normal_sampler, select_uv(in, material.uv_sets.z)).xyz * 2.0 - 1.0;
+    let tn = textureSample(normal_texture, normal_sampler, slot_uv(in, 2u, material.uv_sets.z)).xyz * 2.0 - 1.0;
     // Tangent-space normal map (glTF: +Y up in the texture, bitangent sign in tangent.w), applied
     // only with a texture: 8-bit encodings have no exact zero (128/255 tilts normals by 0.3 degrees).
     let t_raw = in.world_tangent.xyz;
@@ -154,7 +160,7 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
         t = -t;
         b = -b;
     }
-    if ((material.texture_mask & TEXTURE_NORMAL) != 0u && has_frame) {
+    if ((material.flags & TEXTURE_NORMAL) != 0u && has_frame) {
         let mapped = mat3x3<f32>(t, b, n) * vec3<f32>(tn.xy * material.normal_scale, tn.z);
         if (dot(mapped, mapped) > 1e-12) {
             n = normalize(mapped);
@@ -171,8 +177,12 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
 
     // The occlusion texture (group 3, bindings 7-8) attenuates indirect light only (glTF 2.0 spec, 3.9.3),
     // so the direct-only shading here does not read it.
-    let emissive_sample = textureSample(emissive_texture, emissive_sampler, select_uv(in, material.uv_sets_emissive.x)).rgb;
+    let emissive_sample = textureSample(emissive_texture, emissive_sampler, slot_uv(in, 4u, material.uv_sets_emissive.x)).rgb;
     radiance = radiance + material.emissive.rgb * material.emissive.a * emissive_sample;
+    // KHR_materials_unlit: the base colour is the radiance.
+    if ((material.flags & MATERIAL_UNLIT) != 0u) {
+        radiance = base.rgb;
+    }
 
     var alpha = 1.0;
     if (material.alpha_mode == ALPHA_BLEND) {

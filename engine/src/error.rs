@@ -42,6 +42,9 @@ pub enum EngineError {
     /// Encoding an output image failed.
     #[error("{}: {message}", path.display())]
     Encode { path: PathBuf, message: String },
+    /// A model file that cannot be loaded (names the file and the place in it).
+    #[error(transparent)]
+    Model(#[from] crate::assets::GltfError),
     /// An output path whose extension names no supported format.
     #[error("{}: unsupported output format (use .png or .exr)", path.display())]
     UnsupportedFormat { path: PathBuf },

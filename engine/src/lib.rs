@@ -64,11 +64,14 @@ pub mod render;
 pub mod surface;
 pub mod systems;
 
-pub use assets::{Background, MeshData, ProceduralSky, TextureData, uv_sphere};
+pub use assets::{
+    Background, GltfError, LoadTimings, MeshData, Model, ProceduralSky, TextureData, despawn_model, load_model,
+    uv_sphere,
+};
 pub use camera::OrbitCamera;
 pub use ecs::{
     AlphaMode, Camera, GlobalTransform, Light, LightKind, Mesh, MeshHandle, Name, Parent, PbrMaterial, TextureHandle,
-    TextureSlot, Transform,
+    TextureSlot, Transform, UvTransform,
 };
 pub use error::{EngineError, Result};
 pub use gpu::Gpu;

@@ -48,10 +48,20 @@ pub struct RenderArgs {
 }
 
 /// The figure to show.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Model {
     /// The built-in UV sphere of radius 1 at the origin.
     Sphere,
+    /// A glTF 2.0 file (`.gltf` or `.glb`).
+    File(PathBuf),
+}
+
+fn parse_model(s: &str) -> Result<Model, String> {
+    match s {
+        "sphere" => Ok(Model::Sphere),
+        "" => Err("empty model path".into()),
+        path => Ok(Model::File(PathBuf::from(path))),
+    }
 }
 
 /// The specular visibility (geometry) term.
@@ -98,8 +108,9 @@ pub enum BackgroundArg {
 /// Scene options shared by the viewer and `render`.
 #[derive(Debug, Args, Clone)]
 pub struct SceneArgs {
-    /// Model to show.
-    #[arg(long, value_enum, default_value_t = Model::Sphere)]
+    /// Model to show: `sphere` (built in) or a glTF 2.0 file (.gltf or .glb), framed from its
+    /// bounds unless --camera-orbit / --target say otherwise.
+    #[arg(long, value_name = "sphere|FILE", default_value = "sphere", value_parser = parse_model)]
     pub model: Model,
     /// Base colour of the sphere's material, linear RGB in [0, 1].
     #[arg(long, value_name = "R,G,B", default_value = "0.8,0.8,0.8", value_parser = parse_unit_color)]
@@ -127,11 +138,12 @@ pub struct SceneArgs {
     pub exposure: f32,
     /// Orbit camera: azimuth THETA in degrees (0 = on +Z looking at -Z), polar PHI from +Y in
     /// degrees (90 = level), RADIUS from the target (Khronos render-fidelity convention).
-    #[arg(long, value_name = "THETA,PHI,RADIUS", default_value = "0,90,3", allow_hyphen_values = true, value_parser = parse_orbit)]
-    pub camera_orbit: Vec3,
-    /// Point the camera orbits and looks at.
-    #[arg(long, value_name = "X,Y,Z", default_value = "0,0,0", allow_hyphen_values = true, value_parser = parse_vec3)]
-    pub target: Vec3,
+    /// Default: 0,90 and a radius that frames the model.
+    #[arg(long, value_name = "THETA,PHI,RADIUS", allow_hyphen_values = true, value_parser = parse_orbit)]
+    pub camera_orbit: Option<Vec3>,
+    /// Point the camera orbits and looks at. Default: the centre of the model's bounds.
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true, value_parser = parse_vec3)]
+    pub target: Option<Vec3>,
     /// Vertical field of view in degrees.
     #[arg(long, value_name = "DEG", default_value_t = 45.0, value_parser = parse_fov)]
     pub fov: f32,

@@ -17,22 +17,25 @@ pub struct SceneEntities {
 /// Spawns the scene `args` describe and applies its render settings.
 pub fn build(renderer: &mut Renderer, args: &SceneArgs) -> engine::Result<(hecs::World, SceneEntities, OrbitCamera)> {
     let mut world = hecs::World::new();
-    let mesh = match args.model {
-        Model::Sphere => renderer.add_mesh(&engine::uv_sphere(1.0, 128, 64))?,
+    let (figure, bounds) = match &args.model {
+        Model::Sphere => {
+            let mesh = renderer.add_mesh(&engine::uv_sphere(1.0, 128, 64))?;
+            let material = PbrMaterial::with_factors(args.base_color.to_array(), args.metallic, args.roughness);
+            let figure = world.spawn((Mesh(mesh), material, Transform::IDENTITY, engine::Name("sphere".into())));
+            (figure, Some((Vec3::ZERO, 1.0)))
+        }
+        Model::File(path) => {
+            let model = engine::load_model(renderer, &mut world, path)?;
+            let sphere = model.bounds.map(|(lo, hi)| ((lo + hi) * 0.5, ((hi - lo).length() * 0.5).max(1e-3)));
+            (model.root, sphere)
+        }
     };
-    let material = PbrMaterial::with_factors(args.base_color.to_array(), args.metallic, args.roughness);
-    let figure = world.spawn((Mesh(mesh), material, Transform::IDENTITY, engine::Name("sphere".into())));
     let light = world.spawn((
         Light::directional(args.light_color.to_array(), args.light_intensity),
         Transform::looking_along(args.light_dir),
         engine::Name("sun".into()),
     ));
-    let orbit = OrbitCamera {
-        theta: args.camera_orbit.x,
-        phi: args.camera_orbit.y,
-        radius: args.camera_orbit.z,
-        target: args.target,
-    };
+    let orbit = frame(bounds, args);
     let camera = world.spawn((
         Camera { fov_y: args.fov.to_radians(), ..Camera::default() },
         orbit.transform(),
@@ -51,6 +54,16 @@ pub fn build(renderer: &mut Renderer, args: &SceneArgs) -> engine::Result<(hecs:
         VisibilityArg::Schlick => Visibility::SchlickGgx,
     };
     Ok((world, SceneEntities { figure, light, camera }, orbit))
+}
+
+/// The orbit camera: from the options where given, else framing the bounding sphere
+/// (centre, radius) so it fills the view (theta 0, phi 90: looking at the model's front, down -Z).
+pub fn frame(bounding_sphere: Option<(Vec3, f32)>, args: &SceneArgs) -> OrbitCamera {
+    let (centre, radius) = bounding_sphere.unwrap_or((Vec3::ZERO, 1.0));
+    let half_fov = (args.fov.to_radians() * 0.5).min(1.5);
+    let distance = radius / half_fov.sin() * 1.1;
+    let [theta, phi, orbit_radius] = args.camera_orbit.map(|o| o.to_array()).unwrap_or([0.0, 90.0, distance]);
+    OrbitCamera { theta, phi, radius: orbit_radius, target: args.target.unwrap_or(centre) }
 }
 
 /// Direction of travel for a light at `azimuth` / `elevation` degrees (elevation 90 = overhead).

@@ -40,7 +40,7 @@ impl Default for SamplerSettings {
     }
 }
 
-/// An 8-bit RGBA image ready for upload.
+/// An 8-bit RGBA image ready for upload; the renderer adds its full mip chain.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TextureData {
     pub width: u32,
@@ -50,18 +50,22 @@ pub struct TextureData {
     /// True for colour data stored sRGB-encoded (base colour, emissive): sampled through an sRGB
     /// format so shaders read linear values.
     pub srgb: bool,
-    pub sampler: SamplerSettings,
 }
 
 impl TextureData {
     /// A 1x1 texture of one texel.
     pub fn solid(rgba: [u8; 4], srgb: bool) -> Self {
-        Self { width: 1, height: 1, rgba8: rgba.to_vec(), srgb, sampler: SamplerSettings::default() }
+        Self { width: 1, height: 1, rgba8: rgba.to_vec(), srgb }
     }
 
     /// Number of levels in a full mip chain for this size.
     pub fn full_mip_count(&self) -> u32 {
         32 - self.width.max(self.height).max(1).leading_zeros()
+    }
+
+    /// Level `level` (>= 1) of the mip chain, or `None` when the chain is shorter.
+    pub fn mip_chain_level(&self, level: usize) -> Option<(u32, u32, Vec<u8>)> {
+        self.mip_chain().into_iter().nth(level.checked_sub(1)?)
     }
 
     /// The mip chain below level 0, each level a 2x2 box filter of the one above (odd sizes

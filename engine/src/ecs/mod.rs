@@ -101,13 +101,40 @@ pub enum AlphaMode {
     Blend,
 }
 
-/// One texture slot of a material: which texture, read with which UV set.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+/// `KHR_texture_transform`: uv' = translate(offset) x rotate(rotation) x scale(scale) x uv.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UvTransform {
+    pub offset: [f32; 2],
+    /// Radians, counter-clockwise in UV space.
+    pub rotation: f32,
+    pub scale: [f32; 2],
+}
+
+impl Default for UvTransform {
+    fn default() -> Self {
+        Self { offset: [0.0; 2], rotation: 0.0, scale: [1.0; 2] }
+    }
+}
+
+impl UvTransform {
+    /// The two rows of the 2x3 affine matrix (the extension's translation x rotation x scale).
+    pub fn rows(&self) -> [[f32; 3]; 2] {
+        let (s, c) = self.rotation.sin_cos();
+        let [sx, sy] = self.scale;
+        let [ox, oy] = self.offset;
+        [[c * sx, s * sy, ox], [-s * sx, c * sy, oy]]
+    }
+}
+
+/// One texture slot of a material: which texture, read with which UV set, sampler and transform.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct TextureSlot {
     /// `None` reads as a neutral texel (white; flat normal for the normal slot).
     pub texture: Option<TextureHandle>,
     /// 0 = TEXCOORD_0, 1 = TEXCOORD_1.
     pub uv_set: u32,
+    pub sampler: crate::assets::SamplerSettings,
+    pub transform: UvTransform,
 }
 
 /// The glTF 2.0 metallic-roughness material. Factors multiply their textures.
@@ -126,6 +153,8 @@ pub struct PbrMaterial {
     pub occlusion_strength: f32,
     pub alpha_mode: AlphaMode,
     pub double_sided: bool,
+    /// `KHR_materials_unlit`: the base colour is the output radiance, no lighting.
+    pub unlit: bool,
     /// sRGB-encoded texture, sampled through an sRGB format.
     pub base_color_texture: TextureSlot,
     /// Linear; G = roughness, B = metalness.
@@ -151,6 +180,7 @@ impl Default for PbrMaterial {
             occlusion_strength: 1.0,
             alpha_mode: AlphaMode::Opaque,
             double_sided: false,
+            unlit: false,
             base_color_texture: TextureSlot::default(),
             metallic_roughness_texture: TextureSlot::default(),
             normal_texture: TextureSlot::default(),

@@ -138,12 +138,11 @@ impl MeshCache {
     }
 }
 
-/// A sampled texture with its sampler.
+/// A sampled texture with its full mip chain.
 #[derive(Debug)]
 pub struct GpuTexture {
     pub texture: wgpu::Texture,
     pub view: wgpu::TextureView,
-    pub sampler: wgpu::Sampler,
     pub bytes: u64,
 }
 
@@ -152,6 +151,8 @@ pub struct GpuTexture {
 #[derive(Debug)]
 pub struct TextureCache {
     textures: Slab<GpuTexture>,
+    /// One sampler per distinct setting, shared by every material that uses it.
+    samplers: HashMap<SamplerSettings, wgpu::Sampler>,
     /// White, sRGB (base colour, emissive).
     pub white_srgb: GpuTexture,
     /// White, linear (metallic-roughness, occlusion).
@@ -189,7 +190,7 @@ fn upload_texture(device: &wgpu::Device, queue: &wgpu::Queue, data: &TextureData
             data.height
         )));
     }
-    let mips = if data.sampler.mipmap_filter.is_some() { data.mip_chain() } else { Vec::new() };
+    let mips = data.mip_chain();
     let format = if data.srgb { wgpu::TextureFormat::Rgba8UnormSrgb } else { wgpu::TextureFormat::Rgba8Unorm };
     let texture = device.create_texture(&wgpu::TextureDescriptor {
         label: Some("texture::material"),
@@ -218,33 +219,16 @@ fn upload_texture(device: &wgpu::Device, queue: &wgpu::Queue, data: &TextureData
         );
         bytes += pixels.len() as u64;
     }
-    let s = data.sampler;
-    let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-        label: Some("texture::sampler"),
-        address_mode_u: address_mode(s.wrap_u),
-        address_mode_v: address_mode(s.wrap_v),
-        address_mode_w: wgpu::AddressMode::Repeat,
-        mag_filter: filter_mode(s.mag_filter),
-        min_filter: filter_mode(s.min_filter),
-        mipmap_filter: match s.mipmap_filter.unwrap_or(Filter::Nearest) {
-            Filter::Nearest => wgpu::MipmapFilterMode::Nearest,
-            Filter::Linear => wgpu::MipmapFilterMode::Linear,
-        },
-        ..Default::default()
-    });
     let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-    Ok(GpuTexture { texture, view, sampler, bytes })
+    Ok(GpuTexture { texture, view, bytes })
 }
 
 impl TextureCache {
     pub fn new(device: &wgpu::Device, queue: &wgpu::Queue) -> Result<Self> {
-        let solid = |rgba, srgb| {
-            let mut data = TextureData::solid(rgba, srgb);
-            data.sampler = SamplerSettings { mipmap_filter: None, ..SamplerSettings::default() };
-            upload_texture(device, queue, &data)
-        };
+        let solid = |rgba, srgb| upload_texture(device, queue, &TextureData::solid(rgba, srgb));
         Ok(Self {
             textures: Slab::default(),
+            samplers: HashMap::new(),
             white_srgb: solid([255; 4], true)?,
             white_linear: solid([255; 4], false)?,
             flat_normal: solid([128, 128, 255, 255], false)?,
@@ -275,6 +259,30 @@ impl TextureCache {
 
     pub fn bytes(&self) -> u64 {
         self.textures.values().map(|t| t.bytes).sum()
+    }
+
+    /// The sampler for `settings`, created on first use.
+    fn sampler(&mut self, device: &wgpu::Device, settings: SamplerSettings) -> wgpu::Sampler {
+        self.samplers
+            .entry(settings)
+            .or_insert_with(|| {
+                device.create_sampler(&wgpu::SamplerDescriptor {
+                    label: Some("texture::sampler"),
+                    address_mode_u: address_mode(settings.wrap_u),
+                    address_mode_v: address_mode(settings.wrap_v),
+                    address_mode_w: wgpu::AddressMode::Repeat,
+                    mag_filter: filter_mode(settings.mag_filter),
+                    min_filter: filter_mode(settings.min_filter),
+                    mipmap_filter: match settings.mipmap_filter.unwrap_or(Filter::Nearest) {
+                        Filter::Nearest => wgpu::MipmapFilterMode::Nearest,
+                        Filter::Linear => wgpu::MipmapFilterMode::Linear,
+                    },
+                    // No mipmap filter in glTF terms means the top level only.
+                    lod_max_clamp: if settings.mipmap_filter.is_some() { 32.0 } else { 0.0 },
+                    ..Default::default()
+                })
+            })
+            .clone()
     }
 
     /// The texture a material slot reads: its own, or the neutral default for that slot.
@@ -311,9 +319,14 @@ impl MaterialUniforms {
             alpha_cutoff,
             alpha_mode,
             double_sided: m.double_sided as u32,
-            texture_mask: slots.iter().enumerate().filter(|(_, s)| s.texture.is_some()).map(|(i, _)| 1u32 << i).sum(),
+            flags: slots.iter().enumerate().filter(|(_, s)| s.texture.is_some()).map(|(i, _)| 1u32 << i).sum::<u32>()
+                | if m.unlit { super::uniforms::MATERIAL_UNLIT } else { 0 },
             uv_sets: [slots[0].uv_set, slots[1].uv_set, slots[2].uv_set, slots[3].uv_set],
             uv_sets_emissive: [slots[4].uv_set, 0, 0, 0],
+            uv_transforms: std::array::from_fn(|i| {
+                let row = slots[i / 2].transform.rows()[i % 2];
+                [row[0], row[1], row[2], 0.0]
+            }),
         }
     }
 }
@@ -396,12 +409,13 @@ impl MaterialCache {
         &mut self,
         device: &wgpu::Device,
         layouts: &SceneLayouts,
-        textures: &TextureCache,
+        textures: &mut TextureCache,
         slot: u32,
         material: &PbrMaterial,
     ) -> wgpu::BindGroup {
         self.stats.bind_groups_created += 1;
         let handles = material.texture_slots();
+        let samplers: Vec<wgpu::Sampler> = handles.iter().map(|s| textures.sampler(device, s.sampler)).collect();
         let resolved: Vec<&GpuTexture> =
             handles.iter().enumerate().map(|(i, s)| textures.resolve(i, s.texture)).collect();
         let mut entries = vec![wgpu::BindGroupEntry {
@@ -419,7 +433,7 @@ impl MaterialCache {
             });
             entries.push(wgpu::BindGroupEntry {
                 binding: 2 + 2 * i as u32,
-                resource: wgpu::BindingResource::Sampler(&texture.sampler),
+                resource: wgpu::BindingResource::Sampler(&samplers[i]),
             });
         }
         device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -443,7 +457,7 @@ impl MaterialCache {
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         layouts: &SceneLayouts,
-        textures: &TextureCache,
+        textures: &mut TextureCache,
         frame: u64,
         materials: impl Iterator<Item = (hecs::Entity, &'a PbrMaterial)>,
     ) {
@@ -483,7 +497,7 @@ impl MaterialCache {
         &mut self,
         device: &wgpu::Device,
         layouts: &SceneLayouts,
-        textures: &TextureCache,
+        textures: &mut TextureCache,
         queue: &wgpu::Queue,
     ) -> u32 {
         if let Some(slot) = self.free.pop() {

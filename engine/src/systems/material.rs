@@ -14,7 +14,7 @@ pub fn upload_materials(world: &mut hecs::World, renderer: &mut Renderer) -> Res
             &gpu.device,
             &gpu.queue,
             &renderer.layouts,
-            &renderer.textures,
+            &mut renderer.textures,
             frame,
             query.iter().map(|(e, m)| (e, m)),
         );
