@@ -32,7 +32,44 @@ pub fn relative_error(actual: [f32; 3], expected: [f32; 3], floor: f32) -> f32 {
 
 /// A scratch folder for files a test writes (under `target/`, so `cargo clean` removes it).
 pub fn scratch_dir(name: &str) -> std::path::PathBuf {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/test-scratch").join(name);
+    let workspace = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("workspace root");
+    let dir = workspace.join("target/test-scratch").join(name);
     std::fs::create_dir_all(&dir).expect("create scratch dir");
     dir
+}
+
+/// The third-party test assets (`PBR_ASSETS`, else `../shared/assets` beside the project).
+/// Missing assets skip locally with a message and fail when `CI` is set.
+pub fn assets_dir() -> Option<std::path::PathBuf> {
+    let dir = std::env::var_os("PBR_ASSETS").map(std::path::PathBuf::from).unwrap_or_else(|| {
+        let workspace = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("workspace root");
+        workspace.parent().unwrap_or(workspace).join("shared/assets")
+    });
+    if dir.join("models").is_dir() {
+        return Some(dir);
+    }
+    if std::env::var_os("CI").is_some() {
+        panic!("CI is set but the test assets are missing at {} (set PBR_ASSETS)", dir.display());
+    }
+    eprintln!("skipping: no test assets at {}", dir.display());
+    None
+}
+
+/// Every `.gltf` and `.glb` file under `dir`, sorted.
+pub fn model_files(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        let Ok(entries) = std::fs::read_dir(&d) else { continue };
+        for entry in entries.flatten() {
+            let path = entry.path();
+            if path.is_dir() {
+                stack.push(path);
+            } else if path.extension().is_some_and(|e| e == "gltf" || e == "glb") {
+                out.push(path);
+            }
+        }
+    }
+    out.sort();
+    out
 }

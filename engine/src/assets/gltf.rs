@@ -830,10 +830,14 @@ fn primitive_data(
             mesh = unweld(&mesh);
         }
         if let Err(e) = bevy_mikktspace::generate_tangents(&mut MikkGeometry { vertices: &mut mesh.vertices }) {
-            log::warn!(
-                "{}: {loc}: MikkTSpace could not generate tangents ({e:?}); normal map ignored",
-                ctx.file.display()
-            );
+            log::warn!("{}: {loc}: MikkTSpace could not generate tangents ({e:?})", ctx.file.display());
+        }
+        // Corners with degenerate UVs get no tangent; any frame around the normal serves there.
+        for v in &mut mesh.vertices {
+            if Vec3::from_slice(&v.tangent[..3]).length_squared() < 1e-12 {
+                let n = Vec3::from(v.normal);
+                v.tangent = n.any_orthonormal_vector().extend(1.0).to_array();
+            }
         }
     }
     let bounds = mesh.bounds().unwrap_or((Vec3::ZERO, Vec3::ZERO));

@@ -1,0 +1,353 @@
+//! A corpus of malformed glTF files, generated here from one small valid model: each must give a
+//! clear error naming the file and the place in it, never a panic, a hang or a huge allocation.
+//! Runs in the debug profile, where the `gltf` crate's own debug assertions are live.
+
+use std::path::{Path, PathBuf};
+
+use base64::Engine as _;
+use engine::assets::gltf::parse_gltf;
+use serde_json::{Value, json};
+use tests::scratch_dir;
+
+/// Binary payload of the valid model: positions, normals, UVs of one triangle, then u16 indices.
+fn bin() -> Vec<u8> {
+    let mut b = Vec::new();
+    for p in [[0.0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]] {
+        p.iter().for_each(|v| b.extend(v.to_le_bytes()));
+    }
+    for _ in 0..3 {
+        [0.0f32, 0.0, 1.0].iter().for_each(|v| b.extend(v.to_le_bytes()));
+    }
+    for uv in [[0.0f32, 0.0], [1.0, 0.0], [0.0, 1.0]] {
+        uv.iter().for_each(|v| b.extend(v.to_le_bytes()));
+    }
+    for i in [0u16, 1, 2] {
+        b.extend(i.to_le_bytes());
+    }
+    b.extend([0, 0]);
+    b
+}
+
+fn png_2x2() -> Vec<u8> {
+    let mut out = Vec::new();
+    let img = image::RgbaImage::from_pixel(2, 2, image::Rgba([200, 100, 50, 255]));
+    img.write_to(&mut std::io::Cursor::new(&mut out), image::ImageFormat::Png).unwrap();
+    out
+}
+
+fn data_uri(mime: &str, bytes: &[u8]) -> String {
+    format!("data:{mime};base64,{}", base64::engine::general_purpose::STANDARD.encode(bytes))
+}
+
+/// The valid model, with its buffer as a data URI.
+fn valid() -> Value {
+    json!({
+        "asset": {"version": "2.0"},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0, "children": [1]}, {"translation": [1.0, 0.0, 0.0]}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2}, "indices": 3, "material": 0}]}],
+        "materials": [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}],
+        "textures": [{"source": 0, "sampler": 0}],
+        "samplers": [{"magFilter": 9729, "minFilter": 9987}],
+        "images": [{"uri": data_uri("image/png", &png_2x2())}],
+        "buffers": [{"byteLength": 104, "uri": data_uri("application/octet-stream", &bin())}],
+        "bufferViews": [
+            {"buffer": 0, "byteOffset": 0, "byteLength": 36},
+            {"buffer": 0, "byteOffset": 36, "byteLength": 36},
+            {"buffer": 0, "byteOffset": 72, "byteLength": 24},
+            {"buffer": 0, "byteOffset": 96, "byteLength": 6}
+        ],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0,0,0], "max": [1,1,0]},
+            {"bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC3"},
+            {"bufferView": 2, "componentType": 5126, "count": 3, "type": "VEC2"},
+            {"bufferView": 3, "componentType": 5123, "count": 3, "type": "SCALAR"}
+        ]
+    })
+}
+
+/// The valid model as a GLB: JSON chunk (buffer without uri) and BIN chunk.
+fn glb(model: &Value, bin: &[u8]) -> Vec<u8> {
+    let mut json_bytes = serde_json::to_vec(model).unwrap();
+    while json_bytes.len() % 4 != 0 {
+        json_bytes.push(b' ');
+    }
+    let mut bin = bin.to_vec();
+    while bin.len() % 4 != 0 {
+        bin.push(0);
+    }
+    let total = 12 + 8 + json_bytes.len() + 8 + bin.len();
+    let mut out = Vec::new();
+    out.extend(b"glTF");
+    out.extend(2u32.to_le_bytes());
+    out.extend((total as u32).to_le_bytes());
+    out.extend((json_bytes.len() as u32).to_le_bytes());
+    out.extend(0x4E4F534Au32.to_le_bytes());
+    out.extend(&json_bytes);
+    out.extend((bin.len() as u32).to_le_bytes());
+    out.extend(0x004E4942u32.to_le_bytes());
+    out.extend(&bin);
+    out
+}
+
+fn valid_glb() -> Vec<u8> {
+    let mut model = valid();
+    model["buffers"][0] = json!({"byteLength": 104});
+    glb(&model, &bin())
+}
+
+/// Sets `pointer` (a JSON pointer; the last key may be new) in a copy of the valid model.
+fn with(pointer: &str, value: Value) -> Value {
+    let mut model = valid();
+    let (parent, key) = pointer.rsplit_once('/').unwrap();
+    let target = if parent.is_empty() { &mut model } else { model.pointer_mut(parent).unwrap() };
+    match target {
+        Value::Object(map) => {
+            map.insert(key.to_string(), value);
+        }
+        Value::Array(items) => items[key.parse::<usize>().unwrap()] = value,
+        _ => panic!("{pointer}: parent is not a container"),
+    }
+    model
+}
+
+enum Case {
+    Json(Value),
+    Bytes(&'static str, Vec<u8>),
+}
+
+fn check(dir: &Path, name: &str, case: Case, expect: &str) {
+    let path: PathBuf = match case {
+        Case::Json(v) => {
+            let p = dir.join(format!("{name}.gltf"));
+            std::fs::write(&p, serde_json::to_vec(&v).unwrap()).unwrap();
+            p
+        }
+        Case::Bytes(ext, bytes) => {
+            let p = dir.join(format!("{name}.{ext}"));
+            std::fs::write(&p, bytes).unwrap();
+            p
+        }
+    };
+    let result = std::panic::catch_unwind(|| parse_gltf(&path, None));
+    match result {
+        Err(_) => panic!("{name}: the loader panicked"),
+        Ok(Ok(_)) => panic!("{name}: loaded without an error"),
+        Ok(Err(e)) => {
+            assert_eq!(e.file, path, "{name}: error names the file");
+            let text = e.to_string();
+            assert!(text.contains(expect), "{name}: expected '{expect}' in: {text}");
+            assert!(text.starts_with(&path.display().to_string()), "{name}: {text}");
+        }
+    }
+}
+
+#[test]
+fn the_valid_base_models_load() {
+    let dir = scratch_dir("gltf-valid");
+    let p = dir.join("valid.gltf");
+    std::fs::write(&p, serde_json::to_vec(&valid()).unwrap()).unwrap();
+    let data = parse_gltf(&p, None).unwrap();
+    assert_eq!((data.nodes.len(), data.primitives.len(), data.images.len()), (2, 1, 1));
+    assert_eq!(data.primitives[0].mesh.indices, vec![0, 1, 2]);
+    assert_eq!(data.images[0].texture.rgba8[..4], [200, 100, 50, 255]);
+    let g = dir.join("valid.glb");
+    std::fs::write(&g, valid_glb()).unwrap();
+    assert_eq!(parse_gltf(&g, None).unwrap().primitives.len(), 1);
+}
+
+#[test]
+fn truncated_and_corrupt_glb_files_are_errors() {
+    let dir = scratch_dir("gltf-malformed-glb");
+    let good = valid_glb();
+    let mut n = 0;
+    for cut in
+        [0, 3, 4, 8, 11, 12, 15, 19, 20, 21, 40, good.len() / 2, good.len() - 108, good.len() - 100, good.len() - 1]
+    {
+        check(&dir, &format!("truncated-{cut}"), Case::Bytes("glb", good[..cut].to_vec()), "");
+        n += 1;
+    }
+    let patch = |offset: usize, bytes: &[u8]| {
+        let mut g = good.clone();
+        g[offset..offset + bytes.len()].copy_from_slice(bytes);
+        g
+    };
+    let cases: Vec<(&str, Vec<u8>, &str)> = vec![
+        ("bad-magic", patch(0, b"glTX"), "JSON"),
+        ("version-1", patch(4, &1u32.to_le_bytes()), "version 1"),
+        ("length-past-end", patch(8, &(good.len() as u32 + 100).to_le_bytes()), "declares"),
+        ("chunk-length-overflow", patch(12, &u32::MAX.to_le_bytes()), "runs past the end"),
+        ("first-chunk-not-json", patch(16, &0x004E4942u32.to_le_bytes()), "not JSON"),
+        ("json-garbage", patch(20, b"#!garbage"), "JSON"),
+        ("bin-chunk-truncated-length", patch(good.len() - 112, &200u32.to_le_bytes()), "GLB chunk 1"),
+    ];
+    for (name, bytes, expect) in cases {
+        check(&dir, name, Case::Bytes("glb", bytes), expect);
+        n += 1;
+    }
+    // A GLB whose buffer has no BIN chunk to point at.
+    let mut model = valid();
+    model["buffers"][0] = json!({"byteLength": 104});
+    let mut json_only = glb(&model, &[]);
+    json_only.truncate(json_only.len() - 8);
+    let len = json_only.len() as u32;
+    json_only[8..12].copy_from_slice(&len.to_le_bytes());
+    check(&dir, "no-bin-chunk", Case::Bytes("glb", json_only), "no GLB BIN chunk");
+    n += 1;
+    assert!(n >= 20);
+}
+
+#[test]
+fn malformed_json_models_are_errors_naming_the_place() {
+    let dir = scratch_dir("gltf-malformed-json");
+    std::fs::write(dir.join("real.bin"), bin()).unwrap();
+    let png = png_2x2();
+    // A PNG whose header declares 100000 x 100000 pixels.
+    let mut huge_png = png.clone();
+    huge_png[16..20].copy_from_slice(&100_000u32.to_be_bytes());
+    huge_png[20..24].copy_from_slice(&100_000u32.to_be_bytes());
+    let mut sparse = valid();
+    sparse["accessors"][0]["sparse"] =
+        json!({"count": 5, "indices": {"bufferView": 3, "componentType": 5123}, "values": {"bufferView": 0}});
+    let mut sparse_index = valid();
+    sparse_index["accessors"][0]["sparse"] = json!({"count": 1, "indices": {"bufferView": 3, "byteOffset": 4, "componentType": 5123}, "values": {"bufferView": 0}});
+    let mut sparse_index_data = bin();
+    sparse_index_data[100..102].copy_from_slice(&7u16.to_le_bytes());
+    sparse_index["buffers"][0]["uri"] = json!(data_uri("application/octet-stream", &sparse_index_data));
+    let mut nan = bin();
+    nan[4..8].copy_from_slice(&f32::NAN.to_le_bytes());
+    let mut inf = bin();
+    inf[12..16].copy_from_slice(&f32::INFINITY.to_le_bytes());
+    let mut bad_index = bin();
+    bad_index[98..100].copy_from_slice(&3u16.to_le_bytes());
+    let with_bin = |data: &[u8]| with("/buffers/0/uri", json!(data_uri("application/octet-stream", data)));
+    let mut cycle = valid();
+    cycle["nodes"][1]["children"] = json!([0]);
+    let mut two_parents = valid();
+    two_parents["nodes"] = json!([{"mesh": 0, "children": [2]}, {"children": [2]}, {}]);
+    two_parents["scenes"][0]["nodes"] = json!([0, 1]);
+    let mut no_position = valid();
+    no_position["meshes"][0]["primitives"][0]["attributes"] = json!({"NORMAL": 1});
+    let mut light = valid();
+    light["extensionsUsed"] = json!(["KHR_lights_punctual"]);
+    light["nodes"][1]["extensions"] = json!({"KHR_lights_punctual": {"light": 3}});
+
+    let cases: Vec<(&str, Case, &str)> = vec![
+        ("empty", Case::Bytes("gltf", vec![]), "JSON"),
+        ("not-json", Case::Bytes("gltf", b"hello, world".to_vec()), "JSON"),
+        ("json-array", Case::Bytes("gltf", b"[1, 2, 3]".to_vec()), "JSON"),
+        ("truncated-json", Case::Bytes("gltf", serde_json::to_vec(&valid()).unwrap()[..200].to_vec()), "JSON"),
+        ("count-zero", Case::Json(with("/accessors/0/count", json!(0))), "accessors[0]: count is 0"),
+        ("count-huge", Case::Json(with("/accessors/0/count", json!(u64::MAX))), "accessors[0]"),
+        ("count-overflowing-stride", Case::Json(with("/accessors/1/count", json!(1u64 << 62))), "accessors[1]"),
+        ("count-past-view", Case::Json(with("/accessors/0/count", json!(4))), "exceeds bufferViews[0]"),
+        ("accessor-offset-past-view", Case::Json(with("/accessors/0/byteOffset", json!(32))), "exceeds bufferViews[0]"),
+        (
+            "accessor-missing-view",
+            Case::Json(with("/accessors/0/bufferView", json!(99))),
+            "bufferView 99 does not exist",
+        ),
+        (
+            "accessor-no-data",
+            Case::Json(with("/accessors/0", json!({"componentType": 5126, "count": 3, "type": "VEC3"}))),
+            "no data",
+        ),
+        ("component-type-invalid", Case::Json(with("/accessors/0/componentType", json!(5000))), ""),
+        ("type-invalid", Case::Json(with("/accessors/0/type", json!("VEC7"))), ""),
+        ("position-wrong-type", Case::Json(with("/accessors/0/type", json!("VEC2"))), "POSITION needs"),
+        ("indices-float", Case::Json(with("/accessors/3/componentType", json!(5126))), "unsigned"),
+        ("view-past-buffer", Case::Json(with("/bufferViews/0/byteLength", json!(1000))), "exceeds buffers[0]"),
+        ("view-offset-huge", Case::Json(with("/bufferViews/1/byteOffset", json!(u64::MAX - 4))), "bufferViews[1]"),
+        ("view-missing-buffer", Case::Json(with("/bufferViews/0/buffer", json!(5))), "buffer 5 does not exist"),
+        ("stride-too-small", Case::Json(with("/bufferViews/0/byteStride", json!(4))), "smaller than"),
+        ("stride-not-multiple-of-4", Case::Json(with("/bufferViews/0/byteStride", json!(14))), "multiple of 4"),
+        ("stride-too-large", Case::Json(with("/bufferViews/0/byteStride", json!(256))), ""),
+        ("buffer-shorter-than-declared", Case::Json(with("/buffers/0/byteLength", json!(100000))), "byteLength 100000"),
+        ("buffer-missing-file", Case::Json(with("/buffers/0/uri", json!("missing.bin"))), "missing.bin"),
+        ("buffer-parent-dir", Case::Json(with("/buffers/0/uri", json!("../real.bin"))), "leaves the model's folder"),
+        (
+            "buffer-nested-parent-dir",
+            Case::Json(with("/buffers/0/uri", json!("a/../../real.bin"))),
+            "leaves the model's folder",
+        ),
+        ("buffer-absolute", Case::Json(with("/buffers/0/uri", json!("/etc/passwd"))), "leaves the model's folder"),
+        ("buffer-file-scheme", Case::Json(with("/buffers/0/uri", json!("file:///etc/passwd"))), "scheme"),
+        ("buffer-http", Case::Json(with("/buffers/0/uri", json!("http://example.com/a.bin"))), "scheme"),
+        ("buffer-percent-garbage", Case::Json(with("/buffers/0/uri", json!("%FF%FE.bin"))), "UTF-8"),
+        (
+            "buffer-percent-escape",
+            Case::Json(with("/buffers/0/uri", json!("%2E%2E/real.bin"))),
+            "leaves the model's folder",
+        ),
+        ("buffer-empty-uri", Case::Json(with("/buffers/0/uri", json!(""))), "empty URI"),
+        ("buffer-folder", Case::Json(with("/buffers/0/uri", json!("."))), "not a file"),
+        (
+            "data-uri-bad-base64",
+            Case::Json(with("/buffers/0/uri", json!("data:application/octet-stream;base64,@@@@"))),
+            "base64",
+        ),
+        ("data-uri-not-base64", Case::Json(with("/buffers/0/uri", json!("data:text/plain,hello"))), "not base64"),
+        ("data-uri-no-comma", Case::Json(with("/buffers/0/uri", json!("data:application/octet-stream;base64"))), "','"),
+        ("node-cycle", Case::Json(cycle), "reached twice"),
+        ("node-two-parents", Case::Json(two_parents), "reached twice"),
+        ("node-self-child", Case::Json(with("/nodes/1/children", json!([1]))), "reached twice"),
+        ("scene-missing-node", Case::Json(with("/scenes/0/nodes", json!([7]))), "node 7 does not exist"),
+        ("scene-missing", Case::Json(with("/scene", json!(3))), "scene 3 does not exist"),
+        ("node-missing-mesh", Case::Json(with("/nodes/0/mesh", json!(4))), "mesh 4 does not exist"),
+        ("node-missing-camera", Case::Json(with("/nodes/1/camera", json!(2))), "camera 2 does not exist"),
+        ("node-missing-light", Case::Json(light), "light 3 does not exist"),
+        ("primitive-no-position", Case::Json(no_position), "no POSITION"),
+        ("index-past-vertices", Case::Json(with_bin(&bad_index)), "index 3 is past the 3 vertices"),
+        ("nan-position", Case::Json(with_bin(&nan)), "non-finite position"),
+        ("inf-position", Case::Json(with_bin(&inf)), "non-finite position"),
+        ("indices-not-triangles", Case::Json(with("/accessors/3/count", json!(2))), "multiple of 3"),
+        ("normal-count-mismatch", Case::Json(with("/accessors/1/count", json!(2))), "POSITION has 3"),
+        ("primitive-mode-invalid", Case::Json(with("/meshes/0/primitives/0/mode", json!(9))), ""),
+        (
+            "material-missing",
+            Case::Json(with("/meshes/0/primitives/0/material", json!(8))),
+            "material 8 does not exist",
+        ),
+        (
+            "texture-missing",
+            Case::Json(with("/materials/0/pbrMetallicRoughness/baseColorTexture/index", json!(6))),
+            "texture 6 does not exist",
+        ),
+        ("image-missing", Case::Json(with("/textures/0/source", json!(9))), "image 9 does not exist"),
+        ("image-file-missing", Case::Json(with("/images/0/uri", json!("nope.png"))), "nope.png"),
+        (
+            "image-garbage",
+            Case::Json(with("/images/0/uri", json!(data_uri("image/png", b"not an image at all")))),
+            "cannot decode image",
+        ),
+        (
+            "image-huge-dimensions",
+            Case::Json(with("/images/0/uri", json!(data_uri("image/png", &huge_png)))),
+            "cannot decode image",
+        ),
+        (
+            "image-truncated",
+            Case::Json(with("/images/0/uri", json!(data_uri("image/png", &png[..png.len() / 2])))),
+            "cannot decode image",
+        ),
+        (
+            "image-view-missing",
+            Case::Json(with("/images/0", json!({"bufferView": 40, "mimeType": "image/png"}))),
+            "bufferView 40",
+        ),
+        ("image-no-source", Case::Json(with("/images/0", json!({}))), "neither uri nor bufferView"),
+        (
+            "required-extension",
+            Case::Json(with("/extensionsRequired", json!(["KHR_draco_mesh_compression"]))),
+            "KHR_draco_mesh_compression",
+        ),
+        ("sparse-count-too-large", Case::Json(sparse), "sparse: count 5"),
+        ("sparse-index-past-count", Case::Json(sparse_index), "index 7 is past count 3"),
+    ];
+    let n = cases.len();
+    for (name, case, expect) in cases {
+        check(&dir, name, case, expect);
+    }
+    assert!(n >= 60, "{n} cases");
+}

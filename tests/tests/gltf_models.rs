@@ -1,0 +1,129 @@
+//! Real glTF models: every model in the shared assets loads and renders; loading and despawning
+//! DamagedHelmet returns the renderer to where it started.
+
+use engine::assets::gltf::parse_gltf;
+use engine::{Background, Renderer, Tonemap};
+use tests::{assets_dir, gpu, model_files};
+
+#[test]
+fn every_shared_model_parses_with_geometry_and_bounds() {
+    let Some(assets) = assets_dir() else { return };
+    let files = model_files(&assets.join("models"));
+    assert!(files.len() >= 9, "expected the shared models, found {files:?}");
+    for file in files {
+        let data = parse_gltf(&file, None).unwrap_or_else(|e| panic!("{e}"));
+        assert!(!data.primitives.is_empty(), "{}: no primitives", file.display());
+        let (lo, hi) = data.bounds.expect("bounds");
+        assert!(
+            lo.is_finite() && hi.is_finite() && (hi - lo).max_element() > 0.0,
+            "{}: bounds {lo} {hi}",
+            file.display()
+        );
+        for p in &data.primitives {
+            assert_eq!(p.mesh.indices.len() % 3, 0);
+            assert!(p.mesh.indices.iter().all(|&i| (i as usize) < p.mesh.vertices.len()));
+            for v in &p.mesh.vertices {
+                let n = glam::Vec3::from(v.normal);
+                assert!((n.length() - 1.0).abs() < 1e-3, "{}: normal {n}", file.display());
+            }
+        }
+    }
+}
+
+#[test]
+fn damaged_helmet_has_its_five_textures_and_generated_tangents() {
+    let Some(assets) = assets_dir() else { return };
+    let data = parse_gltf(&assets.join("models/DamagedHelmet/glTF/DamagedHelmet.gltf"), None).unwrap();
+    assert_eq!(data.images.len(), 5, "one texture per glTF image");
+    let m = &data.materials[0];
+    assert!(m.textures.iter().all(Option::is_some), "all five slots textured: {:?}", m.textures);
+    // Base colour and emissive are sRGB, the rest linear.
+    let srgb: Vec<bool> = m.textures.iter().map(|t| data.images[t.unwrap().image].texture.srgb).collect();
+    assert_eq!(srgb, [true, false, false, false, true]);
+    // The file has no TANGENT attribute; MikkTSpace fills one per vertex, orthogonal to the normal.
+    let p = &data.primitives[0];
+    let bad: Vec<&engine::render::uniforms::Vertex> = p
+        .mesh
+        .vertices
+        .iter()
+        .filter(|v| {
+            let t = glam::Vec3::from_slice(&v.tangent[..3]);
+            !((t.length() - 1.0).abs() < 1e-2
+                && t.dot(glam::Vec3::from(v.normal)).abs() < 1e-2
+                && v.tangent[3].abs() == 1.0)
+        })
+        .collect();
+    assert!(
+        bad.is_empty(),
+        "{} of {} tangents are not unit and orthogonal, e.g. {:?}",
+        bad.len(),
+        p.mesh.vertices.len(),
+        &bad[..bad.len().min(3)]
+    );
+}
+
+#[test]
+fn every_shared_model_renders_something_over_the_background() {
+    let Some(assets) = assets_dir() else { return };
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, 96, 96).unwrap();
+    renderer.settings.background = Background::Color([0.0, 0.0, 1.0]);
+    renderer.settings.tonemap = Tonemap::None;
+    for file in model_files(&assets.join("models")) {
+        let mut world = hecs::World::new();
+        let model = engine::load_model(&mut renderer, &mut world, &file).unwrap_or_else(|e| panic!("{e}"));
+        let (lo, hi) = model.bounds.unwrap();
+        let centre = (lo + hi) * 0.5;
+        let radius = (hi - lo).length() * 0.5;
+        // Look from both sides: some models face -Z.
+        let mut covered = 0;
+        for theta in [0.0f32, 180.0] {
+            let orbit = engine::OrbitCamera { theta, phi: 80.0, radius: radius * 2.8, target: centre };
+            world.spawn((engine::Camera::default(), orbit.transform()));
+            world.spawn((
+                engine::Light::directional([1.0; 3], 3.0),
+                engine::Transform::looking_along(-orbit.eye() + centre),
+            ));
+            let image = renderer.render_image(&mut world).unwrap();
+            covered += image.hdr.chunks_exact(4).filter(|p| p[2] < 0.99 || p[0] > 0.01 || p[1] > 0.01).count();
+            let cams: Vec<hecs::Entity> =
+                world.query::<(hecs::Entity, &engine::Camera)>().iter().map(|(e, _)| e).collect();
+            let lights: Vec<hecs::Entity> = world
+                .query::<(hecs::Entity, &engine::Light)>()
+                .iter()
+                .map(|(e, _)| e)
+                .filter(|e| !model.entities.contains(e))
+                .collect();
+            for e in cams.into_iter().chain(lights).filter(|e| !model.entities.contains(e)) {
+                world.despawn(e).unwrap();
+            }
+        }
+        assert!(covered > 200, "{}: only {covered} pixels show the model", file.display());
+        engine::despawn_model(&mut world, &mut renderer, &model);
+    }
+}
+
+#[test]
+fn loading_and_despawning_damaged_helmet_50_times_frees_everything() {
+    let Some(assets) = assets_dir() else { return };
+    let Some(gpu) = gpu() else { return };
+    let path = assets.join("models/DamagedHelmet/glTF/DamagedHelmet.gltf");
+    let mut renderer = Renderer::new(gpu, 32, 32).unwrap();
+    let mut world = hecs::World::new();
+    renderer.render_image(&mut world).unwrap();
+    let start = renderer.stats();
+    let data = parse_gltf(&path, None).unwrap();
+    for i in 0..50 {
+        let model = engine::assets::model::spawn_model(&mut renderer, &mut world, data.clone()).unwrap();
+        if i % 10 == 0 {
+            renderer.render_image(&mut world).unwrap();
+            assert!(renderer.stats().textures == start.textures + 5 && renderer.stats().draws >= 1);
+        }
+        engine::despawn_model(&mut world, &mut renderer, &model);
+    }
+    renderer.render_image(&mut world).unwrap();
+    let end = renderer.stats();
+    assert_eq!((end.meshes, end.textures, end.materials), (start.meshes, start.textures, start.materials));
+    assert_eq!(end.buffer_bytes, start.buffer_bytes, "buffer bytes back to the start");
+    assert_eq!(world.len(), 0, "every entity despawned");
+}
