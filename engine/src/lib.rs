@@ -17,6 +17,10 @@
 //!                           ui      ─▶ egui over the output (viewer only)
 //! ```
 //!
+//! Models enter through [`load_model`]: [`assets::gltf`] reads and validates a glTF file on the CPU
+//! (no GPU needed, so it can run while pipelines compile), [`assets::model`] uploads its meshes
+//! and textures and spawns one entity per node and per primitive; [`despawn_model`] undoes it.
+//!
 //! Components ([`ecs`]) are plain data; GPU objects live in the [`Renderer`]'s caches keyed by
 //! handle ([`MeshHandle`], [`TextureHandle`]) or entity. Bind groups are numbered once by how
 //! often they change ([`render::bindings`]): frame 0, environment 1, object 2, material 3.

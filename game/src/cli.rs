@@ -30,6 +30,9 @@ pub enum Command {
     /// Render one frame headless to a PNG (tonemapped sRGB with alpha) or EXR (linear HDR radiance,
     /// before exposure and tone mapping).
     Render(RenderArgs),
+    /// Benchmark a model from file to first rendered frame (device, pipelines, parse, decode,
+    /// mips, upload, first frame), median of several fresh starts, printed as JSON.
+    Bench(crate::bench::BenchArgs),
 }
 
 #[derive(Debug, Args)]

@@ -1,5 +1,6 @@
 //! `game`: the PBR material lab. `game` opens the viewer; `game render` renders headless.
 
+mod bench;
 mod cli;
 mod scene;
 mod viewer;
@@ -27,6 +28,7 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         Some(cli::Command::Render(args)) => render(&args),
+        Some(cli::Command::Bench(args)) => bench::run(&args),
         None => viewer::run(cli.scene),
     };
     match result {
@@ -47,10 +49,20 @@ fn render(args: &cli::RenderArgs) -> anyhow::Result<()> {
     {
         anyhow::bail!("{}: the folder {} does not exist", args.out.display(), dir.display());
     }
-    let gpu = engine::Gpu::headless()?;
+    // The model file is parsed and its images decoded while the device and pipelines are made.
+    let (gpu_and_renderer, parsed) = std::thread::scope(|s| {
+        let parse = s.spawn(|| scene::parse_model(&args.scene));
+        let made = engine::Gpu::headless().and_then(|gpu| {
+            let mut renderer = engine::Renderer::new(&gpu, args.width, args.height)?;
+            renderer.warm_up()?;
+            Ok((gpu, renderer))
+        });
+        (made, parse.join())
+    });
+    let (gpu, mut renderer) = gpu_and_renderer?;
+    let parsed = parsed.map_err(|_| anyhow::anyhow!("the model parser panicked"))??;
     log::info!("rendering on {}", gpu.describe());
-    let mut renderer = engine::Renderer::new(&gpu, args.width, args.height)?;
-    let (mut world, _, _) = scene::build(&mut renderer, &args.scene)?;
+    let (mut world, _, _) = scene::build(&mut renderer, &args.scene, parsed)?;
     let image = renderer.render_image(&mut world)?;
     image.save(&args.out)?;
     println!("wrote {} ({}x{}, {})", args.out.display(), args.width, args.height, gpu.describe());

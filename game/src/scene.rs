@@ -14,8 +14,22 @@ pub struct SceneEntities {
     pub camera: hecs::Entity,
 }
 
-/// Spawns the scene `args` describe and applies its render settings.
-pub fn build(renderer: &mut Renderer, args: &SceneArgs) -> engine::Result<(hecs::World, SceneEntities, OrbitCamera)> {
+/// Parses the model file `args` name, if any (on the CPU only, so it can overlap device and
+/// pipeline creation).
+pub fn parse_model(args: &SceneArgs) -> engine::Result<Option<engine::assets::gltf::ModelData>> {
+    match &args.model {
+        Model::Sphere => Ok(None),
+        Model::File(path) => Ok(Some(engine::assets::gltf::parse_gltf(path, None)?)),
+    }
+}
+
+/// Spawns the scene `args` describe and applies its render settings; `parsed` is the model file
+/// already parsed by [`parse_model`].
+pub fn build(
+    renderer: &mut Renderer,
+    args: &SceneArgs,
+    parsed: Option<engine::assets::gltf::ModelData>,
+) -> engine::Result<(hecs::World, SceneEntities, OrbitCamera)> {
     let mut world = hecs::World::new();
     let (figure, bounds) = match &args.model {
         Model::Sphere => {
@@ -25,7 +39,11 @@ pub fn build(renderer: &mut Renderer, args: &SceneArgs) -> engine::Result<(hecs:
             (figure, Some((Vec3::ZERO, 1.0)))
         }
         Model::File(path) => {
-            let model = engine::load_model(renderer, &mut world, path)?;
+            let data = match parsed {
+                Some(data) => data,
+                None => engine::assets::gltf::parse_gltf(path, None)?,
+            };
+            let model = engine::assets::model::spawn_model(renderer, &mut world, data)?;
             let sphere = model.bounds.map(|(lo, hi)| ((lo + hi) * 0.5, ((hi - lo).length() * 0.5).max(1e-3)));
             (model.root, sphere)
         }

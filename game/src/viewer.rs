@@ -83,7 +83,7 @@ impl Viewer {
         let surface = WindowSurface::new(&gpu, surface, size.width, size.height)?;
         let (width, height) = surface.size();
         let mut renderer = Renderer::new(&gpu, width, height)?;
-        let (world, entities, orbit) = scene::build(&mut renderer, args)?;
+        let (world, entities, orbit) = scene::build(&mut renderer, args, None)?;
         let (light_azimuth, light_elevation) = scene::light_angles(args.light_dir);
         let panel = Panel {
             light_azimuth,

@@ -130,3 +130,57 @@ fn negative_comma_separated_values_parse() {
     ]);
     assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
 }
+
+fn shared_model(rel: &str) -> Option<std::path::PathBuf> {
+    let assets = std::env::var_os("PBR_ASSETS")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/assets"));
+    let path = assets.join("models").join(rel);
+    if path.is_file() {
+        return Some(path);
+    }
+    assert!(std::env::var_os("CI").is_none(), "CI is set but {} is missing", path.display());
+    eprintln!("skipping: {} is missing", path.display());
+    None
+}
+
+#[test]
+fn render_frames_a_gltf_model_and_bench_reports_json() {
+    let Some(model) = shared_model("Box/glTF-Binary/Box.glb") else { return };
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("box.png");
+    let out = game(&[
+        "render",
+        "--out",
+        path.to_str().unwrap(),
+        "--model",
+        model.to_str().unwrap(),
+        "--width",
+        "64",
+        "--height",
+        "64",
+        "--light-dir",
+        "0,0,-1",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let image = image::open(&path).unwrap().to_rgba8();
+    let centre = image.get_pixel(32, 32);
+    assert!(centre[0] > 2 * centre[1].max(centre[2]) && centre[0] > 60, "the red box fills the centre: {centre:?}");
+
+    let out = game(&["bench", "--runs", "1", "--size", "32", "--model", model.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let json = String::from_utf8_lossy(&out.stdout);
+    for key in ["\"load_to_first_frame\":", "\"decode\":", "\"upload\":", "\"first_frame\":"] {
+        assert!(json.contains(key), "bench output lacks {key}: {json}");
+    }
+}
+
+#[test]
+fn a_broken_model_path_is_a_one_line_error() {
+    let out = game(&["render", "--out", "x.png", "--model", "/no/such/model.gltf"]);
+    assert_eq!(out.status.code(), Some(1));
+    let lines = error_lines(&out);
+    assert_eq!(lines.len(), 1, "{}", stderr(&out));
+    assert!(lines[0].contains("/no/such/model.gltf"), "{lines:?}");
+}

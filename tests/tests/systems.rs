@@ -111,3 +111,27 @@ fn uv_sphere_is_closed_outward_and_counter_clockwise() {
         assert!(t.dot(n).abs() < 1e-5 && (t.length() - 1.0).abs() < 1e-5);
     }
 }
+
+#[test]
+fn mip_chains_box_filter_in_the_right_colour_space() {
+    use engine::TextureData;
+    // Linear data averages as stored: (0 + 255 + 255 + 0) / 4 rounds to 128.
+    let linear = TextureData::new(2, 2, [[0u8, 0, 0, 0], [255; 4], [255; 4], [0; 4]].concat(), false);
+    let mips = linear.mip_chain();
+    assert_eq!(mips.len(), 1);
+    assert_eq!((mips[0].width, mips[0].height), (1, 1));
+    assert_eq!(mips[0].rgba8, vec![128, 128, 128, 128]);
+    // sRGB colour averages in linear light: half of white is sRGB 188, alpha stays linear.
+    let srgb = TextureData { srgb: true, ..linear.clone() };
+    assert_eq!(srgb.mip_chain()[0].rgba8, vec![188, 188, 188, 128]);
+    // Full chains down to 1x1, odd sizes clamping their last column.
+    let odd = TextureData::new(3, 1, [[30u8, 0, 0, 255], [90, 0, 0, 255], [200, 0, 0, 255]].concat(), false);
+    let chain = odd.mip_chain();
+    assert_eq!(chain.len(), 1);
+    assert_eq!(chain[0].rgba8[0], 60, "(30 + 90) / 2 from the first two columns");
+    let big = TextureData::new(2048, 1024, vec![77; 2048 * 1024 * 4], true);
+    let chain = big.mip_chain();
+    assert_eq!(chain.len() as u32 + 1, big.full_mip_count());
+    assert_eq!((chain.last().unwrap().width, chain.last().unwrap().height), (1, 1));
+    assert!(chain.iter().all(|l| l.rgba8.iter().all(|&v| v.abs_diff(77) <= 1)), "a flat image stays flat");
+}

@@ -126,7 +126,10 @@ pub struct ImageData {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ParseTimings {
     pub parse: f64,
+    /// Wall time of decoding the images and building their mip chains (in parallel).
     pub decode: f64,
+    /// CPU seconds of the mip chains within `decode`, summed over the decoding threads.
+    pub mips_cpu: f64,
 }
 
 /// Everything a glTF file's chosen scene contains, on the CPU.
@@ -889,7 +892,8 @@ fn light_desc(light: &json::extensions::scene::khr_lights_punctual::Light) -> cr
     }
 }
 
-fn decode_image(bytes: &[u8], srgb: bool) -> Result<TextureData, String> {
+/// Decodes one image and builds its mip chain; also returns the mip chain's CPU seconds.
+fn decode_image(bytes: &[u8], srgb: bool) -> Result<(TextureData, f64), String> {
     let mut reader =
         image::ImageReader::new(std::io::Cursor::new(bytes)).with_guessed_format().map_err(|e| e.to_string())?;
     let mut limits = image::Limits::default();
@@ -899,15 +903,19 @@ fn decode_image(bytes: &[u8], srgb: bool) -> Result<TextureData, String> {
     reader.limits(limits);
     let image = reader.decode().map_err(|e| e.to_string())?.into_rgba8();
     let (width, height) = image.dimensions();
-    Ok(TextureData { width, height, rgba8: image.into_raw(), srgb })
+    let mut texture = TextureData::new(width, height, image.into_raw(), srgb);
+    // The mip chain is built here, on the decoding threads, off the upload path.
+    let start = std::time::Instant::now();
+    texture.build_mips();
+    Ok((texture, start.elapsed().as_secs_f64()))
 }
 
 /// Decodes images on all cores (the work is split by image).
-fn decode_images(jobs: Vec<(String, Vec<u8>, bool)>, ctx: &Ctx) -> Result<Vec<TextureData>, GltfError> {
+fn decode_images(jobs: Vec<(String, Vec<u8>, bool)>, ctx: &Ctx) -> Result<Vec<(TextureData, f64)>, GltfError> {
     let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(2).min(jobs.len().max(1));
     let next = std::sync::atomic::AtomicUsize::new(0);
-    let mut results: Vec<Option<Result<TextureData, String>>> = (0..jobs.len()).map(|_| None).collect();
-    let slots: Vec<std::sync::Mutex<&mut Option<Result<TextureData, String>>>> =
+    let mut results: Vec<Option<Result<(TextureData, f64), String>>> = (0..jobs.len()).map(|_| None).collect();
+    let slots: Vec<std::sync::Mutex<&mut Option<Result<(TextureData, f64), String>>>> =
         results.iter_mut().map(std::sync::Mutex::new).collect();
     std::thread::scope(|scope| {
         for _ in 0..threads {
@@ -1116,7 +1124,9 @@ pub fn parse_gltf(path: &Path, scene: Option<usize>) -> Result<ModelData, GltfEr
         };
         jobs.push((loc, bytes, srgb));
     }
-    let images = decode_images(jobs, &ctx)?.into_iter().map(|texture| ImageData { texture }).collect();
+    let decoded = decode_images(jobs, &ctx)?;
+    let mips_cpu = decoded.iter().map(|(_, t)| t).sum();
+    let images = decoded.into_iter().map(|(texture, _)| ImageData { texture }).collect();
 
     Ok(ModelData {
         path: path.to_path_buf(),
@@ -1125,6 +1135,6 @@ pub fn parse_gltf(path: &Path, scene: Option<usize>) -> Result<ModelData, GltfEr
         materials,
         images,
         bounds,
-        timings: ParseTimings { parse: parse_time, decode: decode_start.elapsed().as_secs_f64() },
+        timings: ParseTimings { parse: parse_time, decode: decode_start.elapsed().as_secs_f64(), mips_cpu },
     })
 }

@@ -10,4 +10,4 @@ pub use environment::{Background, ProceduralSky};
 pub use gltf::GltfError;
 pub use model::{LoadTimings, Model, despawn_model, load_model};
 pub use shapes::{MeshData, uv_sphere};
-pub use texture::{Filter, SamplerSettings, TextureData, WrapMode};
+pub use texture::{Filter, MipLevel, SamplerSettings, TextureData, WrapMode};

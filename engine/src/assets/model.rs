@@ -18,6 +18,8 @@ pub struct LoadTimings {
     pub parse: f64,
     /// Decoding images (in parallel).
     pub decode: f64,
+    /// Mip generation (part of `upload`).
+    pub mips: f64,
     /// Mip generation and upload of textures and meshes.
     pub upload: f64,
 }
@@ -48,10 +50,14 @@ fn fit_to_device(mut texture: TextureData, max: u32, file: &Path) -> TextureData
         texture.width,
         texture.height
     );
+    texture.build_mips();
+    let srgb = texture.srgb;
+    let mut levels = std::mem::take(&mut texture.mips).into_iter();
     while texture.width > max || texture.height > max {
-        let Some((w, h, pixels)) = texture.mip_chain_level(1) else { break };
-        texture = TextureData { width: w, height: h, rgba8: pixels, srgb: texture.srgb };
+        let Some(level) = levels.next() else { break };
+        texture = TextureData::new(level.width, level.height, level.rgba8, srgb);
     }
+    texture.mips = levels.collect();
     texture
 }
 
@@ -74,8 +80,9 @@ pub fn spawn_model(renderer: &mut Renderer, world: &mut hecs::World, data: Model
         textures: Vec::new(),
         bounds: data.bounds,
         cameras: Vec::new(),
-        timings: LoadTimings { parse: data.timings.parse, decode: data.timings.decode, upload: 0.0 },
+        timings: LoadTimings { parse: data.timings.parse, decode: data.timings.decode, mips: 0.0, upload: 0.0 },
     };
+    let mips_before = renderer.mip_seconds();
     let result = upload_and_spawn(renderer, world, &data, &mut model);
     if let Err(e) = result {
         // Leave nothing behind from a half-loaded model.
@@ -83,6 +90,7 @@ pub fn spawn_model(renderer: &mut Renderer, world: &mut hecs::World, data: Model
         return Err(e);
     }
     model.timings.upload = upload_start.elapsed().as_secs_f64();
+    model.timings.mips = renderer.mip_seconds() - mips_before;
     Ok(model)
 }
 

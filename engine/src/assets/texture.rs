@@ -40,7 +40,16 @@ impl Default for SamplerSettings {
     }
 }
 
-/// An 8-bit RGBA image ready for upload; the renderer adds its full mip chain.
+/// One level of a mip chain: size and RGBA8 texels.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct MipLevel {
+    pub width: u32,
+    pub height: u32,
+    pub rgba8: Vec<u8>,
+}
+
+/// An 8-bit RGBA image ready for upload, with the levels below it when already built (else the
+/// renderer builds them at upload).
 #[derive(Clone, Debug, PartialEq)]
 pub struct TextureData {
     pub width: u32,
@@ -50,12 +59,19 @@ pub struct TextureData {
     /// True for colour data stored sRGB-encoded (base colour, emissive): sampled through an sRGB
     /// format so shaders read linear values.
     pub srgb: bool,
+    /// Levels 1.. of the mip chain ([`TextureData::mip_chain`]); empty = not built yet.
+    pub mips: Vec<MipLevel>,
 }
 
 impl TextureData {
     /// A 1x1 texture of one texel.
     pub fn solid(rgba: [u8; 4], srgb: bool) -> Self {
-        Self { width: 1, height: 1, rgba8: rgba.to_vec(), srgb }
+        Self { width: 1, height: 1, rgba8: rgba.to_vec(), srgb, mips: Vec::new() }
+    }
+
+    /// An image without its mip chain.
+    pub fn new(width: u32, height: u32, rgba8: Vec<u8>, srgb: bool) -> Self {
+        Self { width, height, rgba8, srgb, mips: Vec::new() }
     }
 
     /// Number of levels in a full mip chain for this size.
@@ -63,50 +79,60 @@ impl TextureData {
         32 - self.width.max(self.height).max(1).leading_zeros()
     }
 
-    /// Level `level` (>= 1) of the mip chain, or `None` when the chain is shorter.
-    pub fn mip_chain_level(&self, level: usize) -> Option<(u32, u32, Vec<u8>)> {
-        self.mip_chain().into_iter().nth(level.checked_sub(1)?)
+    /// Builds the mip chain into [`Self::mips`] unless it is there already.
+    pub fn build_mips(&mut self) {
+        if self.mips.len() + 1 != self.full_mip_count() as usize {
+            self.mips = self.mip_chain();
+        }
     }
 
-    /// The mip chain below level 0, each level a 2x2 box filter of the one above (odd sizes
-    /// clamp the last row/column). sRGB data is averaged in linear light.
-    pub fn mip_chain(&self) -> Vec<(u32, u32, Vec<u8>)> {
-        let mut levels = Vec::new();
-        let (mut w, mut h) = (self.width, self.height);
-        let mut src: std::borrow::Cow<[u8]> = std::borrow::Cow::Borrowed(&self.rgba8);
+    /// Levels 1.. of the mip chain, each a 2x2 box filter of the one above (odd sizes clamp the
+    /// last row/column). sRGB colour is averaged in linear light, alpha and linear data as stored.
+    pub fn mip_chain(&self) -> Vec<MipLevel> {
+        let mut levels: Vec<MipLevel> = Vec::new();
+        let (mut w, mut h) = (self.width as usize, self.height as usize);
         while w > 1 || h > 1 {
+            let src = levels.last().map(|l| l.rgba8.as_slice()).unwrap_or(&self.rgba8);
             let (nw, nh) = ((w / 2).max(1), (h / 2).max(1));
-            let mut dst = vec![0u8; (nw * nh * 4) as usize];
+            let mut dst = vec![0u8; nw * nh * 4];
             for y in 0..nh {
+                let row0 = &src[(2 * y).min(h - 1) * w * 4..][..w * 4];
+                let row1 = &src[(2 * y + 1).min(h - 1) * w * 4..][..w * 4];
+                let out = &mut dst[y * nw * 4..][..nw * 4];
                 for x in 0..nw {
+                    let (x0, x1) = ((2 * x).min(w - 1) * 4, (2 * x + 1).min(w - 1) * 4);
                     for c in 0..4 {
-                        let texel = |sx: u32, sy: u32| {
-                            let (sx, sy) = (sx.min(w - 1), sy.min(h - 1));
-                            let v = src[((sy * w + sx) * 4 + c) as usize];
-                            if self.srgb && c < 3 { SRGB_TO_LINEAR[v as usize] } else { v as f32 / 255.0 }
+                        let t = [row0[x0 + c], row0[x1 + c], row1[x0 + c], row1[x1 + c]];
+                        out[x * 4 + c] = if self.srgb && c < 3 {
+                            let linear: f32 = t.iter().map(|&v| SRGB_DECODE[v as usize]).sum::<f32>() * 0.25;
+                            SRGB_ENCODE[(linear * (SRGB_ENCODE_STEPS - 1) as f32 + 0.5) as usize]
+                        } else {
+                            ((t.iter().map(|&v| v as u32).sum::<u32>() + 2) / 4) as u8
                         };
-                        let avg = 0.25
-                            * (texel(2 * x, 2 * y)
-                                + texel(2 * x + 1, 2 * y)
-                                + texel(2 * x, 2 * y + 1)
-                                + texel(2 * x + 1, 2 * y + 1));
-                        let encoded = if self.srgb && c < 3 { linear_to_srgb(avg) } else { avg };
-                        dst[((y * nw + x) * 4 + c) as usize] = (encoded * 255.0 + 0.5).clamp(0.0, 255.0) as u8;
                     }
                 }
             }
-            levels.push((nw, nh, dst.clone()));
-            src = std::borrow::Cow::Owned(dst);
+            levels.push(MipLevel { width: nw as u32, height: nh as u32, rgba8: dst });
             (w, h) = (nw, nh);
         }
         levels
     }
 }
 
-/// sRGB EOTF lookup for 8-bit values.
-static SRGB_TO_LINEAR: std::sync::LazyLock<[f32; 256]> =
+/// sRGB EOTF for each 8-bit value.
+static SRGB_DECODE: std::sync::LazyLock<[f32; 256]> =
     std::sync::LazyLock::new(|| std::array::from_fn(|i| crate::reference::color::srgb_to_linear(i as f32 / 255.0)));
 
-fn linear_to_srgb(v: f32) -> f32 {
-    crate::reference::color::linear_to_srgb(v)
-}
+/// Entries of the linear-to-sRGB table: fine enough that the steepest part of the curve (12.92x
+/// near black) stays within a quarter of an 8-bit step.
+const SRGB_ENCODE_STEPS: usize = 16384;
+
+/// Linear [0, 1] in `SRGB_ENCODE_STEPS` steps to the nearest 8-bit sRGB value.
+static SRGB_ENCODE: std::sync::LazyLock<Vec<u8>> = std::sync::LazyLock::new(|| {
+    (0..SRGB_ENCODE_STEPS)
+        .map(|i| {
+            let v = i as f32 / (SRGB_ENCODE_STEPS - 1) as f32;
+            (crate::reference::color::linear_to_srgb(v) * 255.0 + 0.5) as u8
+        })
+        .collect()
+});

@@ -183,6 +183,9 @@ impl Renderer {
             });
             let mut tonemap = TonemapPass::new(device);
             tonemap.resize(device, &targets.hdr_view);
+            // Headless output's pipeline is built now, off the first frame's path.
+            let defaults = RenderSettings::default();
+            tonemap.prepare(device, &gpu.queue, OFFSCREEN_FORMAT, defaults.tonemap, defaults.exposure_ev);
             Ok(Self {
                 skybox: SkyboxPass::new(device, &layouts, samples),
                 pbr: PbrPass::new(device, &layouts, samples),
@@ -260,6 +263,32 @@ impl Renderer {
         } else {
             Err(EngineError::InvalidHandle(format!("no texture {handle:?}")))
         }
+    }
+
+    /// Renders one throw-away frame of a small triangle so that drivers which compile shaders
+    /// on first use (Mesa's llvmpipe and lavapipe JIT each variant at the first draw) do it now:
+    /// call it while a model loads on another thread to keep compilation off the first frame.
+    pub fn warm_up(&mut self) -> Result<()> {
+        let mesh = MeshData {
+            vertices: vec![
+                uniforms::Vertex::new(Vec3::new(-0.5, -0.5, 0.0), Vec3::Z, [0.0, 0.0]),
+                uniforms::Vertex::new(Vec3::new(0.5, -0.5, 0.0), Vec3::Z, [1.0, 0.0]),
+                uniforms::Vertex::new(Vec3::new(0.0, 0.5, 0.0), Vec3::Z, [0.5, 1.0]),
+            ],
+            indices: vec![0, 1, 2],
+        };
+        let handle = self.add_mesh(&mesh)?;
+        let mut world = hecs::World::new();
+        world.spawn((crate::ecs::Mesh(handle), PbrMaterial::default(), crate::ecs::Transform::IDENTITY));
+        world.spawn((crate::ecs::Light::directional([1.0; 3], 1.0), crate::ecs::Transform::looking_along(Vec3::NEG_Z)));
+        let result = self.render_image(&mut world).map(|_| ());
+        self.remove_mesh(handle)?;
+        result
+    }
+
+    /// CPU seconds spent building texture mip chains since creation.
+    pub fn mip_seconds(&self) -> f64 {
+        self.textures.mip_seconds
     }
 
     /// The material the renderer last uploaded for `entity`.

@@ -1,0 +1,120 @@
+//! `game bench`: file-to-first-frame timing of a model, split into phases, median of several runs.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use clap::Args;
+
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// glTF model to load (default: the shared DamagedHelmet).
+    #[arg(long, value_name = "FILE")]
+    pub model: Option<PathBuf>,
+    /// Number of runs; each makes a new device, renderer and world, as a fresh start would.
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=100))]
+    pub runs: u32,
+    /// Size of the first frame.
+    #[arg(long, default_value_t = 256, value_parser = clap::value_parser!(u32).range(1..=8192))]
+    pub size: u32,
+}
+
+/// Seconds per phase of one run.
+#[derive(Clone, Copy, Debug, Default)]
+struct Run {
+    device: f64,
+    pipelines: f64,
+    parse: f64,
+    decode: f64,
+    mips: f64,
+    mips_cpu: f64,
+    upload: f64,
+    first_frame: f64,
+    total: f64,
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) }
+}
+
+pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
+    let model = match &args.model {
+        Some(m) => m.clone(),
+        None => {
+            let exe_dir = std::env::current_dir()?;
+            let assets = std::env::var_os("PBR_ASSETS").map(PathBuf::from).unwrap_or(exe_dir.join("../shared/assets"));
+            assets.join("models/DamagedHelmet/glTF/DamagedHelmet.gltf")
+        }
+    };
+    let mut runs = Vec::new();
+    let mut adapter = String::new();
+    for i in 0..args.runs {
+        let start = Instant::now();
+        let gpu = engine::Gpu::headless()?;
+        adapter = gpu.describe();
+        let device = start.elapsed().as_secs_f64();
+        // Parsing and decoding overlap with pipeline creation.
+        let (renderer, pipelines, data) = std::thread::scope(|s| {
+            let parse = s.spawn(|| engine::assets::gltf::parse_gltf(&model, None));
+            let t = Instant::now();
+            let renderer = engine::Renderer::new(&gpu, args.size, args.size).and_then(|mut r| {
+                r.warm_up()?;
+                Ok(r)
+            });
+            let pipelines = t.elapsed().as_secs_f64();
+            let data = parse.join().map_err(|_| anyhow::anyhow!("the parser thread panicked"));
+            (renderer, pipelines, data)
+        });
+        let mut renderer = renderer?;
+        let data = data??;
+        let data_mips_cpu = data.timings.mips_cpu;
+        let mut world = hecs::World::new();
+        let loaded = engine::assets::model::spawn_model(&mut renderer, &mut world, data)?;
+        let (lo, hi) = loaded.bounds.unwrap_or((glam::Vec3::splat(-1.0), glam::Vec3::ONE));
+        let orbit =
+            engine::OrbitCamera { theta: 0.0, phi: 90.0, radius: (hi - lo).length() * 1.3, target: (lo + hi) * 0.5 };
+        world.spawn((engine::Camera::default(), orbit.transform()));
+        world.spawn((
+            engine::Light::directional([1.0; 3], 3.0),
+            engine::Transform::looking_along(glam::Vec3::new(-1.0, -1.0, -1.0)),
+        ));
+        let t = Instant::now();
+        renderer.render_image(&mut world)?;
+        let first_frame = t.elapsed().as_secs_f64();
+        let r = Run {
+            device,
+            pipelines,
+            parse: loaded.timings.parse,
+            decode: loaded.timings.decode,
+            mips: loaded.timings.mips,
+            mips_cpu: data_mips_cpu,
+            upload: loaded.timings.upload - loaded.timings.mips,
+            first_frame,
+            total: start.elapsed().as_secs_f64(),
+        };
+        eprintln!(
+            "run {i}: total {:.3}s (device {:.3}, pipelines+warm-up {:.3} || parse {:.3} + decode {:.3} [mips {:.3} CPU-s]; upload {:.3} [mips {:.3}], first frame {:.3})",
+            r.total, r.device, r.pipelines, r.parse, r.decode, r.mips_cpu, r.upload, r.mips, r.first_frame
+        );
+        runs.push(r);
+    }
+    let m = |f: fn(&Run) -> f64| median(runs.iter().map(f).collect());
+    println!(
+        "{{\"bench\":\"load\",\"model\":{:?},\"adapter\":{:?},\"runs\":{},\"median_s\":{{\"total\":{:.4},\"load_to_first_frame\":{:.4},\"device\":{:.4},\"pipelines\":{:.4},\"parse\":{:.4},\"decode\":{:.4},\"mips_cpu_in_decode\":{:.4},\"mips_at_upload\":{:.4},\"upload\":{:.4},\"first_frame\":{:.4}}}}}",
+        model.display().to_string(),
+        adapter,
+        runs.len(),
+        m(|r| r.total),
+        m(|r| r.total - r.device),
+        m(|r| r.device),
+        m(|r| r.pipelines),
+        m(|r| r.parse),
+        m(|r| r.decode),
+        m(|r| r.mips_cpu),
+        m(|r| r.mips),
+        m(|r| r.upload),
+        m(|r| r.first_frame),
+    );
+    Ok(())
+}
