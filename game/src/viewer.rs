@@ -43,6 +43,8 @@ struct Panel {
     base_color: [f32; 3],
     metallic: f32,
     roughness: f32,
+    /// True when the figure is the built-in sphere (a material the panel owns).
+    editable_material: bool,
 }
 
 struct Viewer {
@@ -93,6 +95,7 @@ impl Viewer {
             base_color: args.base_color.to_array(),
             metallic: args.metallic,
             roughness: args.roughness,
+            editable_material: world.satisfies::<&PbrMaterial>(entities.figure),
         };
         let egui_ctx = egui::Context::default();
         let egui_state = egui_winit::State::new(
@@ -196,13 +199,18 @@ impl Viewer {
             ui.add(slider(&mut panel.light_intensity, 0.0..=20.0).text("intensity (lux)"));
             ui.separator();
 
-            ui.strong("Material");
-            ui.horizontal(|ui| {
-                ui.color_edit_button_rgb(&mut panel.base_color);
-                ui.label("base colour");
-            });
-            ui.add(slider(&mut panel.metallic, 0.0..=1.0).text("metallic"));
-            ui.add(slider(&mut panel.roughness, 0.0..=1.0).text("roughness"));
+            // The built-in sphere's material is editable; a loaded model keeps its own.
+            if panel.editable_material {
+                ui.strong("Material");
+                ui.horizontal(|ui| {
+                    ui.color_edit_button_rgb(&mut panel.base_color);
+                    ui.label("base colour");
+                });
+                ui.add(slider(&mut panel.metallic, 0.0..=1.0).text("metallic"));
+                ui.add(slider(&mut panel.roughness, 0.0..=1.0).text("roughness"));
+            } else {
+                ui.strong("BRDF");
+            }
             egui::ComboBox::from_label("visibility")
                 .selected_text(match settings.visibility {
                     Visibility::SmithCorrelated => "Smith height-correlated",

@@ -127,3 +127,40 @@ fn loading_and_despawning_damaged_helmet_50_times_frees_everything() {
     assert_eq!(end.buffer_bytes, start.buffer_bytes, "buffer bytes back to the start");
     assert_eq!(world.len(), 0, "every entity despawned");
 }
+
+#[test]
+fn generated_tangent_frames_follow_gltf_uv_conventions() {
+    // NormalTangentTest has no TANGENT attribute: MikkTSpace builds the frames. glTF's normal maps
+    // store +Y towards the top of the image (decreasing V), so cross(N, T) * w must point along
+    // -dP/dV and T along +dP/dU, on every tile whatever its UV rotation or mirroring.
+    let Some(assets) = assets_dir() else { return };
+    let data = parse_gltf(&assets.join("models/NormalTangentTest/glTF/NormalTangentTest.gltf"), None).unwrap();
+    let (mut good, mut total) = (0, 0);
+    for p in &data.primitives {
+        let v = &p.mesh.vertices;
+        for tri in p.mesh.indices.chunks_exact(3) {
+            let [a, b, c] = [tri[0], tri[1], tri[2]].map(|i| v[i as usize]);
+            let (e1, e2) = (
+                glam::Vec3::from(b.position) - glam::Vec3::from(a.position),
+                glam::Vec3::from(c.position) - glam::Vec3::from(a.position),
+            );
+            let (d1, d2) =
+                (glam::Vec2::from(b.uv0) - glam::Vec2::from(a.uv0), glam::Vec2::from(c.uv0) - glam::Vec2::from(a.uv0));
+            let det = d1.x * d2.y - d2.x * d1.y;
+            if det.abs() < 1e-12 {
+                continue;
+            }
+            let dp_du = (e1 * d2.y - e2 * d1.y) / det;
+            let dp_dv = (e2 * d1.x - e1 * d2.x) / det;
+            let n = glam::Vec3::from(a.normal);
+            let t = glam::Vec3::from_slice(&a.tangent[..3]);
+            let bitangent = n.cross(t) * a.tangent[3];
+            total += 1;
+            if t.dot(dp_du) > 0.0 && bitangent.dot(-dp_dv) > 0.0 {
+                good += 1;
+            }
+        }
+    }
+    assert!(total > 1000, "{total} triangles");
+    assert!(good as f64 >= 0.99 * total as f64, "{good} of {total} triangles have glTF-handed tangent frames");
+}

@@ -714,7 +714,10 @@ impl bevy_mikktspace::Geometry for MikkGeometry<'_> {
     }
     fn set_tangent(&mut self, tangent: Option<bevy_mikktspace::TangentSpace>, face: usize, vert: usize) {
         if let Some(t) = tangent {
-            self.vertices[face * 3 + vert].tangent = t.tangent_encoded();
+            // MikkTSpace's bitangent follows +V; glTF's V runs down the image while normal maps
+            // store +Y up, so the handedness flips (as in Bevy and the glTF Sample Viewer).
+            let [x, y, z, w] = t.tangent_encoded();
+            self.vertices[face * 3 + vert].tangent = [x, y, z, -w];
         }
     }
 }
