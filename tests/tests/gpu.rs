@@ -522,3 +522,55 @@ fn mirrored_transforms_keep_front_faces_and_edges_keep_straight_alpha() {
     }
     assert!(rim > 20, "only {rim} partially covered rim pixels");
 }
+
+#[test]
+fn unlit_textured_quads_apply_texture_transforms_and_samplers() {
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, 32, 32).unwrap();
+    renderer.settings.tonemap = Tonemap::None;
+    renderer.settings.background = Background::Color([0.0; 3]);
+    // A unit quad facing +Z with UV (0,0) at the top left, and a 2x1 texture: red | green.
+    let corners = [(-1.0, 1.0, 0.0, 0.0), (-1.0, -1.0, 0.0, 1.0), (1.0, -1.0, 1.0, 1.0), (1.0, 1.0, 1.0, 0.0)];
+    let quad = engine::MeshData {
+        vertices: corners
+            .iter()
+            .map(|&(x, y, u, v)| engine::render::uniforms::Vertex::new(Vec3::new(x, y, 0.0), Vec3::Z, [u, v]))
+            .collect(),
+        indices: vec![0, 1, 2, 0, 2, 3],
+    };
+    let mesh = renderer.add_mesh(&quad).unwrap();
+    let texture =
+        renderer.add_texture(&engine::TextureData::new(2, 1, vec![255, 0, 0, 255, 0, 255, 0, 255], true)).unwrap();
+    let nearest = engine::assets::SamplerSettings {
+        wrap_u: engine::assets::WrapMode::ClampToEdge,
+        wrap_v: engine::assets::WrapMode::ClampToEdge,
+        mag_filter: engine::assets::Filter::Nearest,
+        min_filter: engine::assets::Filter::Nearest,
+        mipmap_filter: None,
+    };
+    let slot =
+        engine::TextureSlot { texture: Some(texture), uv_set: 0, sampler: nearest, transform: Default::default() };
+    let material = PbrMaterial { unlit: true, base_color_texture: slot, ..PbrMaterial::default() };
+    let mut world = hecs::World::new();
+    let quad_entity = world.spawn((Mesh(mesh), material, Transform::IDENTITY));
+    world.spawn((
+        Camera { fov_y: 60f32.to_radians(), ..Camera::default() },
+        OrbitCamera { theta: 0.0, phi: 90.0, radius: 1.5, target: Vec3::ZERO }.transform(),
+    ));
+
+    // Unlit: the radiance is the decoded texel exactly — red on the left, green on the right.
+    let image = renderer.render_image(&mut world).unwrap();
+    assert_eq!(rgb(image.hdr_pixel(8, 16)), [1.0, 0.0, 0.0]);
+    assert_eq!(rgb(image.hdr_pixel(24, 16)), [0.0, 1.0, 0.0]);
+
+    // KHR_texture_transform: scale 0 and offset (0.75, 0.5) read the green texel everywhere.
+    world.get::<&mut PbrMaterial>(quad_entity).unwrap().base_color_texture.transform =
+        engine::UvTransform { offset: [0.75, 0.5], rotation: 0.0, scale: [0.0, 0.0] };
+    let image = renderer.render_image(&mut world).unwrap();
+    assert_eq!(rgb(image.hdr_pixel(8, 16)), [0.0, 1.0, 0.0]);
+    // A half turn (π) about the UV origin maps u to -u: clamped to the left (red) texel everywhere.
+    world.get::<&mut PbrMaterial>(quad_entity).unwrap().base_color_texture.transform =
+        engine::UvTransform { offset: [0.0, 0.0], rotation: std::f32::consts::PI, scale: [1.0, 1.0] };
+    let image = renderer.render_image(&mut world).unwrap();
+    assert_eq!(rgb(image.hdr_pixel(24, 16)), [1.0, 0.0, 0.0]);
+}

@@ -135,3 +135,25 @@ fn mip_chains_box_filter_in_the_right_colour_space() {
     assert_eq!((chain.last().unwrap().width, chain.last().unwrap().height), (1, 1));
     assert!(chain.iter().all(|l| l.rgba8.iter().all(|&v| v.abs_diff(77) <= 1)), "a flat image stays flat");
 }
+
+#[test]
+fn uv_transform_matches_the_khr_texture_transform_matrix() {
+    // KHR_texture_transform: matrix = translation * rotation * scale, built from GLSL-style columns.
+    let t = engine::UvTransform { offset: [0.25, -0.5], rotation: 0.392699, scale: [1.5, 0.75] };
+    let (c, s) = (t.rotation.cos(), t.rotation.sin());
+    let translation = glam::Mat3::from_cols_array(&[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, t.offset[0], t.offset[1], 1.0]);
+    let rotation = glam::Mat3::from_cols_array(&[c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0]);
+    let scale = glam::Mat3::from_cols_array(&[t.scale[0], 0.0, 0.0, 0.0, t.scale[1], 0.0, 0.0, 0.0, 1.0]);
+    let m = translation * rotation * scale;
+    let rows = t.rows();
+    for uv in [glam::Vec2::new(0.0, 0.0), glam::Vec2::new(1.0, 0.0), glam::Vec2::new(0.3, 0.8)] {
+        let expected = (m * uv.extend(1.0)).truncate();
+        let actual = glam::Vec2::new(
+            rows[0][0] * uv.x + rows[0][1] * uv.y + rows[0][2],
+            rows[1][0] * uv.x + rows[1][1] * uv.y + rows[1][2],
+        );
+        assert!(actual.abs_diff_eq(expected, 1e-6), "{uv}: {actual} vs {expected}");
+    }
+    let identity = engine::UvTransform::default().rows();
+    assert_eq!(identity, [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]);
+}

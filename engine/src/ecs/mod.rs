@@ -122,7 +122,8 @@ impl UvTransform {
         let (s, c) = self.rotation.sin_cos();
         let [sx, sy] = self.scale;
         let [ox, oy] = self.offset;
-        [[c * sx, s * sy, ox], [-s * sx, c * sy, oy]]
+        // The extension's rotation matrix has columns (cos, sin) and (-sin, cos).
+        [[c * sx, -s * sy, ox], [s * sx, c * sy, oy]]
     }
 }
 
