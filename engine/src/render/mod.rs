@@ -278,11 +278,26 @@ impl Renderer {
             indices: vec![0, 1, 2],
         };
         let handle = self.add_mesh(&mesh)?;
+        // Textured like a typical glTF material (mipmapped sRGB colour, linear data, default
+        // sampler), since the driver's shader variants depend on texture formats and samplers.
+        let srgb = self.add_texture(&TextureData::new(4, 4, vec![200; 64], true))?;
+        let linear = self.add_texture(&TextureData::new(4, 4, vec![128; 64], false))?;
+        let slot = |texture| crate::ecs::TextureSlot { texture: Some(texture), ..Default::default() };
+        let material = PbrMaterial {
+            base_color_texture: slot(srgb),
+            metallic_roughness_texture: slot(linear),
+            normal_texture: slot(linear),
+            occlusion_texture: slot(linear),
+            emissive_texture: slot(srgb),
+            ..PbrMaterial::default()
+        };
         let mut world = hecs::World::new();
-        world.spawn((crate::ecs::Mesh(handle), PbrMaterial::default(), crate::ecs::Transform::IDENTITY));
+        world.spawn((crate::ecs::Mesh(handle), material, crate::ecs::Transform::IDENTITY));
         world.spawn((crate::ecs::Light::directional([1.0; 3], 1.0), crate::ecs::Transform::looking_along(Vec3::NEG_Z)));
         let result = self.render_image(&mut world).map(|_| ());
         self.remove_mesh(handle)?;
+        self.remove_texture(srgb)?;
+        self.remove_texture(linear)?;
         result
     }
 
