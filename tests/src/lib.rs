@@ -73,3 +73,48 @@ pub fn model_files(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
     out.sort();
     out
 }
+
+pub mod flip;
+
+/// Compares a render with `tests/goldens/NAME.png` by FLIP: mean ≤ `mean_max` and 99th percentile
+/// ≤ `p99_max`. A missing golden fails (set `GOLDEN_UPDATE=1` to write it); a failure writes
+/// `NAME-actual.png` and `NAME-diff.png` (the FLIP heat map) to the scratch folder.
+pub fn assert_matches_golden(name: &str, image: &engine::RenderedImage, mean_max: f32, p99_max: f32) {
+    let workspace = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("workspace root");
+    let golden_path = workspace.join("tests/goldens").join(format!("{name}.png"));
+    let scratch = scratch_dir("goldens");
+    let save = |path: &std::path::Path, rgba: &[u8]| {
+        image::save_buffer(path, rgba, image.width, image.height, image::ExtendedColorType::Rgba8).expect("write png")
+    };
+    if std::env::var_os("GOLDEN_UPDATE").is_some() {
+        std::fs::create_dir_all(golden_path.parent().unwrap()).unwrap();
+        save(&golden_path, &image.ldr);
+        eprintln!("wrote golden {}", golden_path.display());
+        return;
+    }
+    let actual_path = scratch.join(format!("{name}-actual.png"));
+    let Ok(golden) = image::open(&golden_path) else {
+        save(&actual_path, &image.ldr);
+        panic!(
+            "missing golden {} (actual image: {}; GOLDEN_UPDATE=1 writes it)",
+            golden_path.display(),
+            actual_path.display()
+        );
+    };
+    let golden = golden.to_rgba8();
+    assert_eq!(golden.dimensions(), (image.width, image.height), "{name}: golden size");
+    let map = flip::flip(golden.as_raw(), &image.ldr, image.width, image.height);
+    let (mean, p99) = (flip::mean(&map), flip::percentile(&map, 0.99));
+    eprintln!("{name}: FLIP mean {mean:.4}, p99 {p99:.4}");
+    if mean > mean_max || p99 > p99_max {
+        save(&actual_path, &image.ldr);
+        let diff_path = scratch.join(format!("{name}-diff.png"));
+        save(&diff_path, &flip::heat_image(&map));
+        panic!(
+            "{name}: FLIP mean {mean:.4} (max {mean_max}), p99 {p99:.4} (max {p99_max}) against {}; actual {}, diff {}",
+            golden_path.display(),
+            actual_path.display(),
+            diff_path.display()
+        );
+    }
+}
