@@ -233,8 +233,29 @@ fn malformed_json_models_are_errors_naming_the_place() {
     light["extensionsUsed"] = json!(["KHR_lights_punctual"]);
     light["nodes"][1]["extensions"] = json!({"KHR_lights_punctual": {"light": 3}});
 
+    // 1000 primitives re-reading one 87k-vertex accessor of a 1 MiB buffer: gigabytes if unchecked.
+    let mut explode = valid();
+    let big = vec![0u8; 1 << 20];
+    explode["buffers"] = json!([{"byteLength": big.len(), "uri": data_uri("application/octet-stream", &big)}]);
+    explode["bufferViews"] = json!([{"buffer": 0, "byteLength": big.len()}]);
+    explode["accessors"] = json!([{"bufferView": 0, "componentType": 5126, "count": big.len() / 12, "type": "VEC3"}]);
+    explode["meshes"] = json!([{"primitives": vec![json!({"attributes": {"POSITION": 0}}); 1000]}]);
+    let mut second_bin = valid();
+    second_bin["buffers"] =
+        json!([{"byteLength": 104, "uri": data_uri("application/octet-stream", &bin())}, {"byteLength": 4}]);
+
     let cases: Vec<(&str, Case, &str)> = vec![
         ("empty", Case::Bytes("gltf", vec![]), "JSON"),
+        ("geometry-explosion", Case::Json(explode), "more memory than the file's size justifies"),
+        ("second-buffer-without-uri", Case::Json(second_bin), "only buffers[0]"),
+        (
+            "image-zero-width",
+            Case::Json(with(
+                "/images/0/uri",
+                json!(data_uri("image/vnd.radiance", b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 2 +X 0\n")),
+            )),
+            "cannot decode image",
+        ),
         ("not-json", Case::Bytes("gltf", b"hello, world".to_vec()), "JSON"),
         ("json-array", Case::Bytes("gltf", b"[1, 2, 3]".to_vec()), "JSON"),
         ("truncated-json", Case::Bytes("gltf", serde_json::to_vec(&valid()).unwrap()[..200].to_vec()), "JSON"),
@@ -350,4 +371,48 @@ fn malformed_json_models_are_errors_naming_the_place() {
         check(&dir, name, case, expect);
     }
     assert!(n >= 60, "{n} cases");
+}
+
+#[test]
+fn adversarial_but_valid_meshes_load_with_bounded_work() {
+    // A fan of 20000 triangles around one vertex, normal-mapped without tangents: MikkTSpace's
+    // recursion per shared corner would overflow the stack, so these get per-face tangents.
+    let dir = scratch_dir("gltf-adversarial");
+    let n = 20_000usize;
+    let mut data = Vec::new();
+    let mut positions = vec![[0.0f32, 0.0, 0.0]];
+    for i in 0..=n {
+        let a = i as f32 / n as f32 * std::f32::consts::TAU;
+        positions.push([a.cos(), a.sin(), 0.0]);
+    }
+    for p in &positions {
+        p.iter().for_each(|v| data.extend(v.to_le_bytes()));
+    }
+    let uv_offset = data.len();
+    for p in &positions {
+        [p[0] * 0.5 + 0.5, 0.5 - p[1] * 0.5].iter().for_each(|v| data.extend(v.to_le_bytes()));
+    }
+    let count = positions.len();
+    let mut model = valid();
+    model["buffers"] = json!([{"byteLength": data.len(), "uri": data_uri("application/octet-stream", &data)}]);
+    model["bufferViews"] = json!([
+        {"buffer": 0, "byteOffset": 0, "byteLength": uv_offset},
+        {"buffer": 0, "byteOffset": uv_offset, "byteLength": data.len() - uv_offset}
+    ]);
+    model["accessors"] = json!([
+        {"bufferView": 0, "componentType": 5126, "count": count, "type": "VEC3"},
+        {"bufferView": 1, "componentType": 5126, "count": count, "type": "VEC2"}
+    ]);
+    model["meshes"] =
+        json!([{"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "mode": 6, "material": 0}]}]);
+    model["materials"] = json!([{"normalTexture": {"index": 0}}]);
+    let path = dir.join("fan.gltf");
+    std::fs::write(&path, serde_json::to_vec(&model).unwrap()).unwrap();
+    let parsed = parse_gltf(&path, None).unwrap_or_else(|e| panic!("{e}"));
+    let mesh = &parsed.primitives[0].mesh;
+    assert_eq!(mesh.indices.len(), n * 3);
+    assert!(mesh.vertices.iter().all(|v| {
+        let t = glam::Vec3::from_slice(&v.tangent[..3]);
+        (t.length() - 1.0).abs() < 1e-3 && v.tangent[3].abs() == 1.0
+    }));
 }

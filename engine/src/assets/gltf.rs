@@ -320,9 +320,11 @@ fn read_index(bytes: &[u8], c: json::accessor::ComponentType) -> Option<u32> {
 struct Document<'a> {
     ctx: Ctx<'a>,
     root: json::Root,
-    buffers: Vec<Vec<u8>>,
-    /// Sum of all buffer bytes: no accessor may allocate much more than the file holds.
-    total_bytes: usize,
+    buffers: Vec<std::sync::Arc<Vec<u8>>>,
+    /// Bytes the geometry may still allocate: a multiple of what the file holds, shared by every
+    /// accessor read, index list and vertex expansion, so no layout of the file can make the
+    /// loader allocate much more than its real size.
+    budget: std::cell::Cell<usize>,
 }
 
 /// A validated slice of a buffer view: `count` elements of `elem_size` bytes, `stride` apart.
@@ -339,7 +341,25 @@ impl Strided<'_> {
     }
 }
 
+/// How many times the file's own bytes the decoded geometry may take (vertices grow from 12-byte
+/// positions to 72-byte vertices, and generated normals or tangents unweld them).
+const GEOMETRY_EXPANSION: usize = 64;
+/// Geometry budget for tiny files.
+const MIN_GEOMETRY_BUDGET: usize = 64 << 20;
+/// Total decoded image memory (RGBA8 with mips) allowed, at least.
+const MIN_IMAGE_BUDGET: u64 = 2 << 30;
+
 impl Document<'_> {
+    /// Takes `bytes` from the geometry budget, or fails naming `location`.
+    fn spend(&self, location: &str, bytes: usize) -> Result<(), GltfError> {
+        let left = self.budget.get();
+        if bytes > left {
+            return Err(self.ctx.err(location, "the model expands to more memory than the file's size justifies"));
+        }
+        self.budget.set(left - bytes);
+        Ok(())
+    }
+
     /// The bytes of `count` elements read through buffer view `view` at `offset`, every range checked.
     fn view_slice(
         &self,
@@ -441,10 +461,9 @@ impl Document<'_> {
         let csize = component_size(ctype);
         let elem_size = comps * csize;
         // Bound the allocation by what the file holds, whatever count says.
-        let budget = self.total_bytes.saturating_mul(16).max(1 << 20);
-        if count.checked_mul(comps * 4).is_none_or(|b| b > budget) {
-            return Err(ctx.err(&loc, format!("count {count} needs more memory than the file justifies")));
-        }
+        let bytes = count.checked_mul(comps * 4).ok_or_else(|| ctx.err(&loc, format!("count {count} overflows")))?;
+        self.spend(&loc, bytes)
+            .map_err(|_| ctx.err(&loc, format!("count {count} needs more memory than the file justifies")))?;
         let mut out = vec![0.0f32; count * comps];
         if let Some(view) = acc.buffer_view {
             let offset = acc.byte_offset.map(|o| o.0).unwrap_or(0);
@@ -520,6 +539,7 @@ impl Document<'_> {
         if count == 0 {
             return Err(ctx.err(&loc, "count is 0 (must be at least 1)"));
         }
+        self.spend(&loc, count.saturating_mul(4))?;
         let view = acc.buffer_view.ok_or_else(|| ctx.err(&loc, "index accessor without bufferView"))?;
         let csize = component_size(ctype);
         let s = self.view_slice(&loc, view.value(), acc.byte_offset.map(|o| o.0).unwrap_or(0), count, csize, false)?;
@@ -562,17 +582,15 @@ fn sampler_settings(root: &json::Root, texture: &json::Texture) -> SamplerSettin
 #[derive(Default)]
 struct ImageUses {
     uses: Vec<(usize, bool)>,
+    index: std::collections::HashMap<(usize, bool), usize>,
 }
 
 impl ImageUses {
     fn slot(&mut self, image: usize, srgb: bool) -> usize {
-        match self.uses.iter().position(|&u| u == (image, srgb)) {
-            Some(i) => i,
-            None => {
-                self.uses.push((image, srgb));
-                self.uses.len() - 1
-            }
-        }
+        *self.index.entry((image, srgb)).or_insert_with(|| {
+            self.uses.push((image, srgb));
+            self.uses.len() - 1
+        })
     }
 }
 
@@ -692,32 +710,113 @@ fn triangulate(ctx: &Ctx, loc: &str, mode: json::mesh::Mode, indices: Vec<u32>) 
     }
 }
 
+/// An unwelded mesh (three vertices per triangle) seen by MikkTSpace through `faces`, the
+/// triangles it may process.
 struct MikkGeometry<'a> {
     vertices: &'a mut [Vertex],
+    faces: &'a [usize],
 }
 
 impl bevy_mikktspace::Geometry for MikkGeometry<'_> {
     fn num_faces(&self) -> usize {
-        self.vertices.len() / 3
+        self.faces.len()
     }
     fn num_vertices_of_face(&self, _face: usize) -> usize {
         3
     }
     fn position(&self, face: usize, vert: usize) -> [f32; 3] {
-        self.vertices[face * 3 + vert].position
+        self.vertices[self.faces[face] * 3 + vert].position
     }
     fn normal(&self, face: usize, vert: usize) -> [f32; 3] {
-        self.vertices[face * 3 + vert].normal
+        self.vertices[self.faces[face] * 3 + vert].normal
     }
     fn tex_coord(&self, face: usize, vert: usize) -> [f32; 2] {
-        self.vertices[face * 3 + vert].uv0
+        self.vertices[self.faces[face] * 3 + vert].uv0
     }
     fn set_tangent(&mut self, tangent: Option<bevy_mikktspace::TangentSpace>, face: usize, vert: usize) {
         if let Some(t) = tangent {
             // MikkTSpace's bitangent follows +V; glTF's V runs down the image while normal maps
             // store +Y up, so the handedness flips (as in Bevy and the glTF Sample Viewer).
             let [x, y, z, w] = t.tangent_encoded();
-            self.vertices[face * 3 + vert].tangent = [x, y, z, -w];
+            self.vertices[self.faces[face] * 3 + vert].tangent = [x, y, z, -w];
+        }
+    }
+}
+
+/// Whether every triangle corner already has its own vertex (indices are exactly 0..n).
+fn is_unwelded(mesh: &MeshData) -> bool {
+    mesh.indices.len() == mesh.vertices.len() && mesh.indices.iter().enumerate().all(|(i, &v)| v as usize == i)
+}
+
+/// Largest number of triangle corners MikkTSpace may see at one position: its vertex grouping
+/// recurses once per corner and compares corners pairwise, so crafted files could otherwise
+/// overflow the stack or take hours.
+const MAX_CORNERS_PER_POSITION: usize = 512;
+/// Most triangles handed to MikkTSpace; beyond it tangents are per face.
+const MAX_MIKKTSPACE_FACES: usize = 4 << 20;
+
+/// Per-face tangents from each triangle's UV derivatives (glTF handedness: the bitangent follows
+/// decreasing V), for triangles MikkTSpace did not process.
+fn face_tangent(v: &[Vertex]) -> Option<[f32; 4]> {
+    let p = [0, 1, 2].map(|k| Vec3::from(v[k].position));
+    let uv = [0, 1, 2].map(|k| glam::Vec2::from(v[k].uv0));
+    let (e1, e2, d1, d2) = (p[1] - p[0], p[2] - p[0], uv[1] - uv[0], uv[2] - uv[0]);
+    let det = d1.x * d2.y - d2.x * d1.y;
+    if !det.is_finite() || det.abs() < 1e-20 {
+        return None;
+    }
+    let dp_du = (e1 * d2.y - e2 * d1.y) / det;
+    let dp_dv = (e2 * d1.x - e1 * d2.x) / det;
+    let n = Vec3::from(v[0].normal);
+    let t = (dp_du - n * n.dot(dp_du)).try_normalize()?;
+    let w = if n.cross(t).dot(-dp_dv) >= 0.0 { 1.0 } else { -1.0 };
+    Some([t.x, t.y, t.z, w])
+}
+
+/// Tangents for an unwelded mesh: MikkTSpace (Mikkelsen 2008, as the glTF spec asks) on its
+/// well-formed triangles, per-face tangents where MikkTSpace cannot or must not run, and any
+/// frame around the normal for corners with degenerate UVs.
+fn generate_tangents(mesh: &mut MeshData, file: &Path, loc: &str) {
+    let triangles = mesh.vertices.len() / 3;
+    let faces: Vec<usize> = (0..triangles)
+        .filter(|&f| {
+            let v = &mesh.vertices[f * 3..f * 3 + 3];
+            let p = [0, 1, 2].map(|k| Vec3::from(v[k].position));
+            (p[1] - p[0]).cross(p[2] - p[0]).length_squared() > 0.0 && face_tangent(v).is_some()
+        })
+        .collect();
+    let mut corners: std::collections::HashMap<[u32; 3], usize> = std::collections::HashMap::new();
+    let mut crowded = faces.len() > MAX_MIKKTSPACE_FACES;
+    for &f in faces.iter().take(MAX_MIKKTSPACE_FACES) {
+        for v in &mesh.vertices[f * 3..f * 3 + 3] {
+            let count = corners.entry(v.position.map(f32::to_bits)).or_insert(0);
+            *count += 1;
+            crowded |= *count > MAX_CORNERS_PER_POSITION;
+        }
+    }
+    if crowded {
+        log::warn!(
+            "{}: {loc}: too many triangles or corners per vertex for MikkTSpace; using per-face tangents",
+            file.display()
+        );
+    } else if let Err(e) =
+        bevy_mikktspace::generate_tangents(&mut MikkGeometry { vertices: &mut mesh.vertices, faces: &faces })
+    {
+        log::warn!("{}: {loc}: MikkTSpace could not generate tangents ({e:?})", file.display());
+        crowded = true;
+    }
+    let processed: HashSet<usize> = if crowded { HashSet::new() } else { faces.into_iter().collect() };
+    for f in 0..triangles {
+        let tri = &mut mesh.vertices[f * 3..f * 3 + 3];
+        if !processed.contains(&f)
+            && let Some(t) = face_tangent(tri)
+        {
+            tri.iter_mut().for_each(|v| v.tangent = t);
+        }
+        for v in tri {
+            if Vec3::from_slice(&v.tangent[..3]).length_squared() < 1e-12 {
+                v.tangent = Vec3::from(v.normal).any_orthonormal_vector().extend(1.0).to_array();
+            }
         }
     }
 }
@@ -778,6 +877,9 @@ fn primitive_data(
         }
         None => (0..n as u32).collect(),
     };
+    if mode != json::mesh::Mode::Triangles {
+        doc.spend(&loc, indices.len().saturating_mul(12))?;
+    }
     let indices = triangulate(ctx, &format!("{loc}.indices"), mode, indices)?;
     if indices.is_empty() {
         log::warn!("{}: {loc}: no triangles", ctx.file.display());
@@ -785,6 +887,7 @@ fn primitive_data(
     }
 
     let finite = |v: f32| if v.is_finite() { v } else { 0.0 };
+    doc.spend(&loc, n.saturating_mul(std::mem::size_of::<Vertex>()))?;
     let mut vertices: Vec<Vertex> = (0..n)
         .map(|i| {
             let p = Vec3::new(positions[i * 3], positions[i * 3 + 1], positions[i * 3 + 2]);
@@ -815,6 +918,7 @@ fn primitive_data(
     let mut mesh = MeshData { vertices: std::mem::take(&mut vertices), indices };
     if normals.is_none() {
         // Flat normals: one vertex per corner, each face's geometric normal.
+        doc.spend(&loc, mesh.indices.len().saturating_mul(std::mem::size_of::<Vertex>()))?;
         mesh = unweld(&mesh);
         for tri in mesh.vertices.chunks_exact_mut(3) {
             let [a, b, c] = [0, 1, 2].map(|k| Vec3::from(tri[k].position));
@@ -831,20 +935,11 @@ fn primitive_data(
     };
     let needs_tangents = material.is_some_and(|m| materials[m].textures[2].is_some());
     if tangents.is_none() && needs_tangents {
-        // MikkTSpace (Mikkelsen 2008) on per-corner vertices, as the glTF spec asks for.
-        if mesh.vertices.len() != mesh.indices.len() {
+        if !is_unwelded(&mesh) {
+            doc.spend(&loc, mesh.indices.len().saturating_mul(std::mem::size_of::<Vertex>()))?;
             mesh = unweld(&mesh);
         }
-        if let Err(e) = bevy_mikktspace::generate_tangents(&mut MikkGeometry { vertices: &mut mesh.vertices }) {
-            log::warn!("{}: {loc}: MikkTSpace could not generate tangents ({e:?})", ctx.file.display());
-        }
-        // Corners with degenerate UVs get no tangent; any frame around the normal serves there.
-        for v in &mut mesh.vertices {
-            if Vec3::from_slice(&v.tangent[..3]).length_squared() < 1e-12 {
-                let n = Vec3::from(v.normal);
-                v.tangent = n.any_orthonormal_vector().extend(1.0).to_array();
-            }
-        }
+        generate_tangents(&mut mesh, ctx.file, &loc);
     }
     let bounds = mesh.bounds().unwrap_or((Vec3::ZERO, Vec3::ZERO));
     Ok(Some(PrimitiveData { mesh, material, bounds }))
@@ -906,6 +1001,9 @@ fn decode_image(bytes: &[u8], srgb: bool) -> Result<(TextureData, f64), String> 
     reader.limits(limits);
     let image = reader.decode().map_err(|e| e.to_string())?.into_rgba8();
     let (width, height) = image.dimensions();
+    if width == 0 || height == 0 {
+        return Err(format!("the image is {width}x{height}"));
+    }
     let mut texture = TextureData::new(width, height, image.into_raw(), srgb);
     // The mip chain is built here, on the decoding threads, off the upload path.
     let start = std::time::Instant::now();
@@ -926,7 +1024,9 @@ fn decode_images(jobs: Vec<(String, Vec<u8>, bool)>, ctx: &Ctx) -> Result<Vec<(T
                 loop {
                     let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                     let Some((_, bytes, srgb)) = jobs.get(i) else { break };
-                    let decoded = decode_image(bytes, *srgb);
+                    // A decoder bug must not take the loader down with it.
+                    let decoded = std::panic::catch_unwind(|| decode_image(bytes, *srgb))
+                        .unwrap_or_else(|_| Err("the image decoder panicked".to_string()));
                     if let Ok(mut slot) = slots[i].lock() {
                         **slot = Some(decoded);
                     }
@@ -968,11 +1068,27 @@ pub fn parse_gltf(path: &Path, scene: Option<usize>) -> Result<ModelData, GltfEr
     }
 
     let mut buffers = Vec::with_capacity(root.buffers.len());
+    let mut loaded: std::collections::HashMap<String, std::sync::Arc<Vec<u8>>> = std::collections::HashMap::new();
+    let bin = bin.map(|b| std::sync::Arc::new(b.to_vec()));
+    let mut read_bytes = bytes.len() as u64;
     for (i, buffer) in root.buffers.iter().enumerate() {
         let loc = format!("buffers[{i}]");
         let data = match &buffer.uri {
-            None => bin.ok_or_else(|| ctx.err(&loc, "no uri and no GLB BIN chunk"))?.to_vec(),
-            Some(uri) => load_uri(&ctx, &loc, &base, uri)?,
+            // glTF 2.0 section 4.4.3.2: only the first buffer may refer to the BIN chunk.
+            None if i == 0 => bin.clone().ok_or_else(|| ctx.err(&loc, "no uri and no GLB BIN chunk"))?,
+            None => return Err(ctx.err(&loc, "no uri (only buffers[0] may use the GLB BIN chunk)")),
+            Some(uri) => match loaded.get(uri) {
+                Some(data) => data.clone(),
+                None => {
+                    let data = std::sync::Arc::new(load_uri(&ctx, &loc, &base, uri)?);
+                    read_bytes += data.len() as u64;
+                    if read_bytes > MAX_FILE_BYTES {
+                        return Err(ctx.err(&loc, format!("buffers total more than {MAX_FILE_BYTES} bytes")));
+                    }
+                    loaded.insert(uri.clone(), data.clone());
+                    data
+                }
+            },
         };
         let declared = buffer.byte_length.0;
         if (data.len() as u64) < declared {
@@ -980,8 +1096,9 @@ pub fn parse_gltf(path: &Path, scene: Option<usize>) -> Result<ModelData, GltfEr
         }
         buffers.push(data);
     }
-    let total_bytes = buffers.iter().map(Vec::len).sum::<usize>() + bytes.len();
-    let doc = Document { ctx: Ctx { file: path }, root, buffers, total_bytes };
+    let file_bytes = read_bytes as usize;
+    let budget = file_bytes.saturating_mul(GEOMETRY_EXPANSION).max(MIN_GEOMETRY_BUDGET);
+    let doc = Document { ctx: Ctx { file: path }, root, buffers, budget: std::cell::Cell::new(budget) };
     let root = &doc.root;
 
     // Materials first (primitives need to know which have normal maps).
@@ -1114,6 +1231,8 @@ pub fn parse_gltf(path: &Path, scene: Option<usize>) -> Result<ModelData, GltfEr
     // Images, decoded in parallel.
     let decode_start = std::time::Instant::now();
     let mut jobs = Vec::with_capacity(uses.uses.len());
+    let mut image_bytes = 0u64;
+    let mut source_bytes = file_bytes as u64;
     for &(image_index, srgb) in &uses.uses {
         let image = &root.images[image_index];
         let loc = format!("images[{image_index}]");
@@ -1125,6 +1244,25 @@ pub fn parse_gltf(path: &Path, scene: Option<usize>) -> Result<ModelData, GltfEr
             }
             (None, None) => return Err(ctx.err(&loc, "neither uri nor bufferView")),
         };
+        // Decoded RGBA8 plus mips, from the header alone, against the budget for the whole model.
+        let (w, h) = image::ImageReader::new(std::io::Cursor::new(&bytes))
+            .with_guessed_format()
+            .ok()
+            .and_then(|r| r.into_dimensions().ok())
+            .ok_or_else(|| ctx.err(&loc, "cannot decode image: unknown format or unreadable header"))?;
+        if w == 0 || h == 0 || w > MAX_IMAGE_SIDE || h > MAX_IMAGE_SIDE {
+            return Err(ctx.err(&loc, format!("cannot decode image: {w}x{h} is outside 1..={MAX_IMAGE_SIDE} per side")));
+        }
+        image_bytes += (w as u64) * (h as u64) * 16 / 3;
+        source_bytes += bytes.len() as u64;
+        if source_bytes > MAX_FILE_BYTES {
+            return Err(ctx.err(&loc, format!("buffers and images total more than {MAX_FILE_BYTES} bytes")));
+        }
+        if image_bytes > source_bytes.saturating_mul(GEOMETRY_EXPANSION as u64).max(MIN_IMAGE_BUDGET) {
+            return Err(
+                ctx.err(&loc, "cannot decode image: the images need more memory than the file's size justifies")
+            );
+        }
         jobs.push((loc, bytes, srgb));
     }
     let decoded = decode_images(jobs, &ctx)?;

@@ -91,6 +91,9 @@ impl TextureData {
     pub fn mip_chain(&self) -> Vec<MipLevel> {
         let mut levels: Vec<MipLevel> = Vec::new();
         let (mut w, mut h) = (self.width as usize, self.height as usize);
+        if w == 0 || h == 0 || self.rgba8.len() < w * h * 4 {
+            return levels;
+        }
         while w > 1 || h > 1 {
             let src = levels.last().map(|l| l.rgba8.as_slice()).unwrap_or(&self.rgba8);
             let (nw, nh) = ((w / 2).max(1), (h / 2).max(1));
