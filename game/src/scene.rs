@@ -7,9 +7,12 @@ use glam::Vec3;
 use crate::cli::{BackgroundArg, Model, SceneArgs, VisibilityArg};
 
 /// Entities the app changes after spawning.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct SceneEntities {
+    /// The built-in sphere, or a loaded model's root entity.
     pub figure: hecs::Entity,
+    /// The loaded model when the figure is one.
+    pub model: Option<engine::Model>,
     pub light: hecs::Entity,
     pub camera: hecs::Entity,
 }
@@ -31,6 +34,7 @@ pub fn build(
     parsed: Option<engine::assets::gltf::ModelData>,
 ) -> engine::Result<(hecs::World, SceneEntities, OrbitCamera)> {
     let mut world = hecs::World::new();
+    let mut loaded = None;
     let (figure, bounds) = match &args.model {
         Model::Sphere => {
             let mesh = renderer.add_mesh(&engine::uv_sphere(1.0, 128, 64))?;
@@ -44,8 +48,10 @@ pub fn build(
                 None => engine::assets::gltf::parse_gltf(path, None)?,
             };
             let model = engine::assets::model::spawn_model(renderer, &mut world, data)?;
-            let sphere = model.bounds.map(|(lo, hi)| ((lo + hi) * 0.5, ((hi - lo).length() * 0.5).max(1e-3)));
-            (model.root, sphere)
+            let sphere = bounding_sphere(model.bounds);
+            let root = model.root;
+            loaded = Some(model);
+            (root, sphere)
         }
     };
     let light = world.spawn((
@@ -71,17 +77,28 @@ pub fn build(
         VisibilityArg::Smith => Visibility::SmithCorrelated,
         VisibilityArg::Schlick => Visibility::SchlickGgx,
     };
-    Ok((world, SceneEntities { figure, light, camera }, orbit))
+    Ok((world, SceneEntities { figure, model: loaded, light, camera }, orbit))
 }
 
 /// The orbit camera: from the options where given, else framing the bounding sphere
 /// (centre, radius) so it fills the view (theta 0, phi 90: looking at the model's front, down -Z).
 pub fn frame(bounding_sphere: Option<(Vec3, f32)>, args: &SceneArgs) -> OrbitCamera {
+    let framed = frame_sphere(bounding_sphere, args.fov);
+    let [theta, phi, radius] =
+        args.camera_orbit.map(|o| o.to_array()).unwrap_or([framed.theta, framed.phi, framed.radius]);
+    OrbitCamera { theta, phi, radius, target: args.target.unwrap_or(framed.target) }
+}
+
+/// An orbit camera at theta 0, phi 90 whose view (vertical fov in degrees) holds the sphere.
+pub fn frame_sphere(bounding_sphere: Option<(Vec3, f32)>, fov_deg: f32) -> OrbitCamera {
     let (centre, radius) = bounding_sphere.unwrap_or((Vec3::ZERO, 1.0));
-    let half_fov = (args.fov.to_radians() * 0.5).min(1.5);
-    let distance = radius / half_fov.sin() * 1.1;
-    let [theta, phi, orbit_radius] = args.camera_orbit.map(|o| o.to_array()).unwrap_or([0.0, 90.0, distance]);
-    OrbitCamera { theta, phi, radius: orbit_radius, target: args.target.unwrap_or(centre) }
+    let half_fov = (fov_deg.to_radians() * 0.5).clamp(0.01, 1.5);
+    OrbitCamera { theta: 0.0, phi: 90.0, radius: radius / half_fov.sin() * 1.1, target: centre }
+}
+
+/// The sphere around axis-aligned bounds.
+pub fn bounding_sphere(bounds: Option<(Vec3, Vec3)>) -> Option<(Vec3, f32)> {
+    bounds.map(|(lo, hi)| ((lo + hi) * 0.5, ((hi - lo).length() * 0.5).max(1e-3)))
 }
 
 /// Direction of travel for a light at `azimuth` / `elevation` degrees (elevation 90 = overhead).

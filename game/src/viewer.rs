@@ -65,6 +65,8 @@ struct Viewer {
     frame_ms: f32,
     /// egui texture changes not yet given to the GPU (frames can be skipped while minimised).
     pending_textures: egui::TexturesDelta,
+    /// The outcome of the last model drop, shown in the panel.
+    status: Option<String>,
 }
 
 impl Drop for Viewer {
@@ -123,6 +125,7 @@ impl Viewer {
             last_frame: Instant::now(),
             frame_ms: 0.0,
             pending_textures: egui::TexturesDelta::default(),
+            status: None,
         })
     }
 
@@ -133,6 +136,41 @@ impl Viewer {
             self.renderer.resize(w, h)?;
         }
         Ok(())
+    }
+
+    /// Replaces the figure with the glTF file dropped on the window; a file that fails to load
+    /// leaves the scene as it was and shows the error in the panel.
+    fn load_dropped(&mut self, path: &std::path::Path) {
+        let loaded = engine::assets::gltf::parse_gltf(path, None)
+            .map_err(engine::EngineError::from)
+            .and_then(|data| engine::assets::model::spawn_model(&mut self.renderer, &mut self.world, data));
+        match loaded {
+            Ok(model) => {
+                match self.entities.model.take() {
+                    Some(old) => engine::despawn_model(&mut self.world, &mut self.renderer, &old),
+                    None => {
+                        if let Ok(mesh) = self.world.get::<&engine::Mesh>(self.entities.figure).map(|m| m.0) {
+                            let _ = self.renderer.remove_mesh(mesh);
+                        }
+                        let _ = self.world.despawn(self.entities.figure);
+                    }
+                }
+                let fov = self
+                    .world
+                    .get::<&engine::Camera>(self.entities.camera)
+                    .map(|c| c.fov_y.to_degrees())
+                    .unwrap_or(45.0);
+                self.orbit = scene::frame_sphere(scene::bounding_sphere(model.bounds), fov);
+                self.entities.figure = model.root;
+                self.entities.model = Some(model);
+                self.panel.editable_material = false;
+                self.status = Some(format!("loaded {}", path.display()));
+            }
+            Err(e) => {
+                log::error!("{e}");
+                self.status = Some(format!("error: {e}"));
+            }
+        }
     }
 
     fn mouse_moved(&mut self, position: PhysicalPosition<f64>) {
@@ -169,7 +207,14 @@ impl Viewer {
         }
     }
 
-    fn ui(ui: &mut egui::Ui, panel: &mut Panel, renderer: &mut Renderer, gpu: &Gpu, frame_ms: f32) {
+    fn ui(
+        ui: &mut egui::Ui,
+        panel: &mut Panel,
+        renderer: &mut Renderer,
+        gpu: &Gpu,
+        frame_ms: f32,
+        status: Option<&str>,
+    ) {
         egui::Panel::left("lab_panel").resizable(false).default_size(260.0).show(ui, |ui| {
             ui.heading("PBR material lab");
             ui.label(format!("frame: {frame_ms:.1} ms ({:.0} fps)", 1000.0 / frame_ms.max(0.01)));
@@ -225,7 +270,13 @@ impl Viewer {
                     ui.selectable_value(&mut settings.visibility, Visibility::SchlickGgx, "Schlick-GGX");
                 });
             ui.separator();
-            ui.small("left-drag: rotate, right-drag: pan, wheel: zoom");
+            ui.small("left-drag: rotate, right-drag: pan, wheel: zoom; drop a .gltf/.glb to load it");
+            if let Some(status) = status {
+                ui.separator();
+                let color =
+                    if status.starts_with("error") { egui::Color32::LIGHT_RED } else { egui::Color32::LIGHT_GREEN };
+                ui.colored_label(color, status);
+            }
         });
     }
 
@@ -237,7 +288,8 @@ impl Viewer {
 
         let raw_input = self.egui_state.take_egui_input(&self.window);
         let (panel, renderer, gpu, frame_ms) = (&mut self.panel, &mut self.renderer, &self.gpu, self.frame_ms);
-        let output = self.egui_ctx.run_ui(raw_input, |ui| Self::ui(ui, panel, renderer, gpu, frame_ms));
+        let status = self.status.as_deref();
+        let output = self.egui_ctx.run_ui(raw_input, |ui| Self::ui(ui, panel, renderer, gpu, frame_ms, status));
         self.egui_state.handle_platform_output(&self.window, output.platform_output);
         let primitives = self.egui_ctx.tessellate(output.shapes, output.pixels_per_point);
         self.pending_textures.append(output.textures_delta);
@@ -318,6 +370,10 @@ impl ApplicationHandler for App {
                     MouseScrollDelta::PixelDelta(p) => p.y as f32 / 40.0,
                 };
                 viewer.orbit.zoom(0.9f32.powf(lines));
+                Ok(())
+            }
+            WindowEvent::DroppedFile(path) => {
+                viewer.load_dropped(&path);
                 Ok(())
             }
             WindowEvent::RedrawRequested => {
