@@ -7,7 +7,8 @@ use clap::Args;
 
 #[derive(Debug, Args)]
 pub struct BenchArgs {
-    /// glTF model to load (default: the shared DamagedHelmet).
+    /// glTF model to load (default: models/DamagedHelmet/glTF/DamagedHelmet.gltf under
+    /// $PBR_ASSETS, or under ../shared/assets from the working directory).
     #[arg(long, value_name = "FILE")]
     pub model: Option<PathBuf>,
     /// Number of runs; each makes a new device, renderer and world, as a fresh start would.

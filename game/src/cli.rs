@@ -12,9 +12,11 @@ use glam::Vec3;
     about = "PBR material lab: an interactive viewer (the default) and a headless renderer",
     long_about = "PBR material lab built on the engine crate.\n\n\
         With no subcommand, opens the viewer window: left-drag rotates the camera, right-drag pans, \
-        the wheel zooms; the side panel shows frame time and the adapter, and sets tone mapping, \
-        exposure, the light and the material. The scene options below set the viewer's starting state.\n\n\
-        `game render --out FILE.png|FILE.exr` renders one frame without a display.\n\n\
+        the wheel zooms, and a .gltf/.glb dropped on the window replaces the figure; the side panel \
+        shows frame time and the adapter, and sets tone mapping, exposure, the light and the sphere's \
+        material. The scene options below set the viewer's starting state.\n\n\
+        `game render --out FILE.png|FILE.exr` renders one frame without a display; `game bench` \
+        times a model from file to first frame.\n\n\
         The GPU backend comes from WGPU_BACKEND (vulkan or gl); Vulkan is preferred.",
     args_conflicts_with_subcommands = true
 )]
