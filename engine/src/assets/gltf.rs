@@ -52,41 +52,14 @@ pub struct TextureRef {
     pub transform: UvTransform,
 }
 
-/// A glTF material, resolved to factors and texture references.
-#[derive(Clone, Debug, PartialEq)]
+/// A glTF material: the component with its factors (texture slots empty until upload) and, per
+/// slot, the image it samples.
+#[derive(Clone, Debug, PartialEq, Default)]
 pub struct MaterialDesc {
     pub name: Option<String>,
-    pub base_color: [f32; 4],
-    pub metallic: f32,
-    pub roughness: f32,
-    pub emissive: [f32; 3],
-    pub emissive_strength: f32,
-    pub normal_scale: f32,
-    pub occlusion_strength: f32,
-    pub alpha_mode: AlphaMode,
-    pub double_sided: bool,
-    pub unlit: bool,
+    pub material: crate::ecs::PbrMaterial,
     /// Base colour, metallic-roughness, normal, occlusion, emissive.
     pub textures: [Option<TextureRef>; 5],
-}
-
-impl Default for MaterialDesc {
-    fn default() -> Self {
-        Self {
-            name: None,
-            base_color: [1.0; 4],
-            metallic: 1.0,
-            roughness: 1.0,
-            emissive: [0.0; 3],
-            emissive_strength: 1.0,
-            normal_scale: 1.0,
-            occlusion_strength: 1.0,
-            alpha_mode: AlphaMode::Opaque,
-            double_sided: false,
-            unlit: false,
-            textures: [None; 5],
-        }
-    }
 }
 
 /// One drawable primitive: geometry in the mesh's space, its material (`None` = glTF default).
@@ -663,8 +636,7 @@ fn material_desc(doc: &Document, uses: &mut ImageUses, index: usize) -> Result<M
         _ => AlphaMode::Opaque,
     };
     let b = pbr.base_color_factor.0;
-    Ok(MaterialDesc {
-        name: m.name.clone(),
+    let material = crate::ecs::PbrMaterial {
         base_color: b.map(|v| finite_or(v, 1.0).clamp(0.0, 1.0)),
         metallic: finite_or(pbr.metallic_factor.0, 1.0).clamp(0.0, 1.0),
         roughness: finite_or(pbr.roughness_factor.0, 1.0).clamp(0.0, 1.0),
@@ -682,8 +654,9 @@ fn material_desc(doc: &Document, uses: &mut ImageUses, index: usize) -> Result<M
         alpha_mode,
         double_sided: m.double_sided,
         unlit: ext.is_some_and(|e| e.unlit.is_some()),
-        textures,
-    })
+        ..crate::ecs::PbrMaterial::default()
+    };
+    Ok(MaterialDesc { name: m.name.clone(), material, textures })
 }
 
 /// Converts the primitive's topology to a triangle list.

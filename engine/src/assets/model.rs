@@ -122,21 +122,12 @@ fn upload_and_spawn(
                 None => TextureSlot::default(),
             };
             PbrMaterial {
-                base_color: m.base_color,
-                metallic: m.metallic,
-                roughness: m.roughness,
-                emissive: m.emissive,
-                emissive_strength: m.emissive_strength,
-                normal_scale: m.normal_scale,
-                occlusion_strength: m.occlusion_strength,
-                alpha_mode: m.alpha_mode,
-                double_sided: m.double_sided,
-                unlit: m.unlit,
                 base_color_texture: slot(0),
                 metallic_roughness_texture: slot(1),
                 normal_texture: slot(2),
                 occlusion_texture: slot(3),
                 emissive_texture: slot(4),
+                ..m.material
             }
         })
         .collect();
