@@ -151,7 +151,7 @@ fn the_valid_base_models_load() {
     let data = parse_gltf(&p, None).unwrap();
     assert_eq!((data.nodes.len(), data.primitives.len(), data.images.len()), (2, 1, 1));
     assert_eq!(data.primitives[0].mesh.indices, vec![0, 1, 2]);
-    assert_eq!(data.images[0].texture.rgba8[..4], [200, 100, 50, 255]);
+    assert_eq!(data.images[0].rgba8[..4], [200, 100, 50, 255]);
     let g = dir.join("valid.glb");
     std::fs::write(&g, valid_glb()).unwrap();
     assert_eq!(parse_gltf(&g, None).unwrap().primitives.len(), 1);

@@ -38,7 +38,7 @@ fn damaged_helmet_has_its_five_textures_and_generated_tangents() {
     let m = &data.materials[0];
     assert!(m.textures.iter().all(Option::is_some), "all five slots textured: {:?}", m.textures);
     // Base colour and emissive are sRGB, the rest linear.
-    let srgb: Vec<bool> = m.textures.iter().map(|t| data.images[t.unwrap().image].texture.srgb).collect();
+    let srgb: Vec<bool> = m.textures.iter().map(|t| data.images[t.unwrap().image].srgb).collect();
     assert_eq!(srgb, [true, false, false, false, true]);
     // The file has no TANGENT attribute; MikkTSpace fills one per vertex, orthogonal to the normal.
     let p = &data.primitives[0];

@@ -89,12 +89,6 @@ pub struct NodeDesc {
     pub light: Option<crate::ecs::Light>,
 }
 
-/// Decoded image pixels plus the colour space the materials read them in.
-#[derive(Clone, Debug)]
-pub struct ImageData {
-    pub texture: TextureData,
-}
-
 /// Timings of the CPU side of a load, in seconds.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ParseTimings {
@@ -113,7 +107,7 @@ pub struct ModelData {
     pub primitives: Vec<PrimitiveData>,
     pub materials: Vec<MaterialDesc>,
     /// One per (glTF image, colour space) that materials use.
-    pub images: Vec<ImageData>,
+    pub images: Vec<TextureData>,
     /// World-space bounds of all primitives in the scene.
     pub bounds: Option<(Vec3, Vec3)>,
     pub timings: ParseTimings,
@@ -1240,7 +1234,7 @@ pub fn parse_gltf(path: &Path, scene: Option<usize>) -> Result<ModelData, GltfEr
     }
     let decoded = decode_images(jobs, &ctx)?;
     let mips_cpu = decoded.iter().map(|(_, t)| t).sum();
-    let images = decoded.into_iter().map(|(texture, _)| ImageData { texture }).collect();
+    let images = decoded.into_iter().map(|(texture, _)| texture).collect();
 
     Ok(ModelData {
         path: path.to_path_buf(),

@@ -83,7 +83,7 @@ pub fn spawn_model(renderer: &mut Renderer, world: &mut hecs::World, data: Model
         timings: LoadTimings { parse: data.timings.parse, decode: data.timings.decode, mips: 0.0, upload: 0.0 },
     };
     let mips_before = renderer.mip_seconds();
-    let result = upload_and_spawn(renderer, world, &data, &mut model);
+    let result = upload_and_spawn(renderer, world, data, &mut model);
     if let Err(e) = result {
         // Leave nothing behind from a half-loaded model.
         despawn_model(world, renderer, &model);
@@ -97,12 +97,13 @@ pub fn spawn_model(renderer: &mut Renderer, world: &mut hecs::World, data: Model
 fn upload_and_spawn(
     renderer: &mut Renderer,
     world: &mut hecs::World,
-    data: &ModelData,
+    mut data: ModelData,
     model: &mut Model,
 ) -> Result<()> {
     let max = renderer.gpu().max_texture_size();
-    for image in &data.images {
-        let texture = fit_to_device(image.texture.clone(), max, &data.path);
+    // The decoded images (tens of megabytes for a typical model) move to the GPU without a copy.
+    for image in std::mem::take(&mut data.images) {
+        let texture = fit_to_device(image, max, &data.path);
         model.textures.push(renderer.add_texture(&texture)?);
     }
     for primitive in &data.primitives {
