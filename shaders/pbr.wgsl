@@ -1,4 +1,5 @@
-// PBR forward pass: glTF metallic-roughness materials lit by punctual lights with Cook-Torrance.
+// PBR forward pass: glTF metallic-roughness materials lit by punctual lights (Cook-Torrance) and
+// by the environment (image-based lighting, common/ibl.wgsl).
 // Output: linear HDR radiance (rgb) and coverage (a) into an Rgba16Float target.
 
 const HALF_MAX: f32 = 65504.0;
@@ -168,17 +169,27 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
     }
 
     let v = normalize(frame.camera_position.xyz - in.world_position);
+    let output_mode = frame.shading.y;
     var radiance = vec3<f32>(0.0);
-    let count = min(lights.count.x, MAX_LIGHTS);
-    for (var i = 0u; i < count; i = i + 1u) {
-        let s = sample_light(lights.lights[i], in.world_position);
-        radiance = radiance + cook_torrance(n, v, s.l, base.rgb, metallic, roughness, s.irradiance, frame.shading.x);
+    if (output_mode != OUTPUT_INDIRECT) {
+        let count = min(lights.count.x, MAX_LIGHTS);
+        for (var i = 0u; i < count; i = i + 1u) {
+            let s = sample_light(lights.lights[i], in.world_position);
+            radiance = radiance + cook_torrance(n, v, s.l, base.rgb, metallic, roughness, s.irradiance, frame.shading.x);
+        }
     }
-
-    // The occlusion texture (group 3, bindings 7-8) attenuates indirect light only (glTF 2.0 spec, 3.9.3),
-    // so the direct-only shading here does not read it.
-    let emissive_sample = textureSample(emissive_texture, emissive_sampler, slot_uv(in, 4u, material.uv_sets_emissive.x)).rgb;
-    radiance = radiance + material.emissive.rgb * material.emissive.a * emissive_sample;
+    // The occlusion texture (R, with strength) attenuates indirect light only (glTF 2.0 spec, 3.9.3).
+    let occlusion_sample = textureSample(occlusion_texture, occlusion_sampler, slot_uv(in, 3u, material.uv_sets.w)).r;
+    let ao = 1.0 + material.occlusion_strength * (occlusion_sample - 1.0);
+    if (output_mode != OUTPUT_DIRECT) {
+        let indirect = indirect_light(n, v, base.rgb, metallic, roughness, ao);
+        radiance = radiance + indirect.diffuse + indirect.specular;
+    }
+    // Emission is light the surface makes: part of the full image and of neither half.
+    if (output_mode == OUTPUT_FULL) {
+        let emissive_sample = textureSample(emissive_texture, emissive_sampler, slot_uv(in, 4u, material.uv_sets_emissive.x)).rgb;
+        radiance = radiance + material.emissive.rgb * material.emissive.a * emissive_sample;
+    }
     // KHR_materials_unlit: the base colour is the radiance.
     if ((material.flags & MATERIAL_UNLIT) != 0u) {
         radiance = base.rgb;

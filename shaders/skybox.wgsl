@@ -1,4 +1,5 @@
-// Skybox pass: the environment's radiance along each pixel's view ray, in linear HDR.
+// Skybox pass: the environment's radiance along each pixel's view ray, in linear HDR: the baked
+// environment cube (sharp, or a blurred mip), or the procedural sky with its sun disc.
 
 @vertex
 fn vs_main(@builtin(vertex_index) vertex_index: u32) -> FullscreenOutput {
@@ -10,6 +11,14 @@ fn fs_main(in: FullscreenOutput) -> @location(0) vec4<f32> {
     // Unproject a point between the near and far planes (the far plane is at infinity with an
     // infinite projection); the ray from the camera through it is the view direction.
     let p = frame.inv_view_proj * vec4<f32>(in.ndc, 0.5, 1.0);
-    let direction = p.xyz / p.w - frame.camera_position.xyz;
-    return vec4<f32>(sky_radiance(direction), 1.0);
+    let d = normalize(p.xyz / p.w - frame.camera_position.xyz);
+    if (environment.mode.z == SKYBOX_CUBE) {
+        let radiance = textureSampleLevel(specular_cube, environment_sampler, environment_direction(d), environment.skybox.x).rgb;
+        return vec4<f32>(radiance * environment.ibl.x, 1.0);
+    }
+    var radiance = sky_gradient(d, environment.zenith.rgb, environment.horizon.rgb, environment.ground.rgb) * environment.skybox.y;
+    if (environment.mode.y == 1u && dot(d, environment.sun_direction.xyz) >= environment.sun_direction.w) {
+        radiance = radiance + environment.sun_radiance.rgb;
+    }
+    return vec4<f32>(radiance, 1.0);
 }

@@ -45,6 +45,12 @@ pub enum EngineError {
     /// A model file that cannot be loaded (names the file and the place in it).
     #[error(transparent)]
     Model(#[from] crate::assets::GltfError),
+    /// An environment (panorama or cube faces) that cannot be loaded: names the file and the problem.
+    #[error("{}: {message}", path.display())]
+    Environment { path: PathBuf, message: String },
+    /// Settings out of their valid range.
+    #[error("invalid settings: {0}")]
+    InvalidSettings(String),
     /// An output path whose extension names no supported format.
     #[error("{}: unsupported output format (use .png or .exr)", path.display())]
     UnsupportedFormat { path: PathBuf },

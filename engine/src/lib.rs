@@ -62,6 +62,7 @@ pub mod camera;
 pub mod ecs;
 pub mod error;
 pub mod gpu;
+pub mod ibl;
 pub mod image_io;
 pub mod reference;
 pub mod render;
@@ -69,8 +70,8 @@ pub mod surface;
 pub mod systems;
 
 pub use assets::{
-    Background, GltfError, LoadTimings, MeshData, Model, ProceduralSky, TextureData, despawn_model, load_model,
-    uv_sphere,
+    Background, EnvironmentSource, GltfError, HdrImage, LoadTimings, MeshData, Model, ProceduralSky, TextureData,
+    despawn_model, load_model, uv_sphere,
 };
 pub use camera::OrbitCamera;
 pub use ecs::{
@@ -79,10 +80,11 @@ pub use ecs::{
 };
 pub use error::{EngineError, Result};
 pub use gpu::Gpu;
+pub use ibl::{IblMaps, IblSettings, IblTimings};
 pub use image_io::{ImageFormat, RenderedImage};
 pub use render::graph::FrameOutput;
 pub use render::passes::UiFrame;
-pub use render::settings::{RenderSettings, Tonemap, Visibility};
+pub use render::settings::{EnvironmentLook, RenderSettings, ShadingOutput, Tonemap, Visibility};
 pub use render::{RenderStats, Renderer};
 pub use surface::WindowSurface;
 pub use systems::run_frame;

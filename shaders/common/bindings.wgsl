@@ -7,10 +7,6 @@ const LIGHT_POINT: u32 = 1u;
 const LIGHT_SPOT: u32 = 2u;
 const MAX_LIGHTS: u32 = 16u;
 
-// Visibility term selection (FrameUniforms.shading.x).
-const VISIBILITY_SMITH_CORRELATED: u32 = 0u;
-const VISIBILITY_SCHLICK_GGX: u32 = 1u;
-
 struct FrameUniforms {
     view: mat4x4<f32>,
     proj: mat4x4<f32>,
@@ -20,7 +16,7 @@ struct FrameUniforms {
     camera_position: vec4<f32>,
     // (width, height, 1 / width, 1 / height) of the render target in pixels.
     viewport: vec4<f32>,
-    // x = visibility term (VISIBILITY_*), yzw reserved for further BRDF switches.
+    // x = visibility term (VISIBILITY_*), y = shaded output (OUTPUT_*), zw reserved.
     shading: vec4<u32>,
 }
 
@@ -50,6 +46,15 @@ const BACKGROUND_SKY: u32 = 0u;
 const BACKGROUND_COLOR: u32 = 1u;
 const BACKGROUND_TRANSPARENT: u32 = 2u;
 
+// What the skybox shows (EnvironmentUniforms.mode.z).
+const SKYBOX_PROCEDURAL: u32 = 0u;
+const SKYBOX_CUBE: u32 = 1u;
+
+// Shaded output (FrameUniforms.shading.y): the sum, or one half of it.
+const OUTPUT_FULL: u32 = 0u;
+const OUTPUT_DIRECT: u32 = 1u;
+const OUTPUT_INDIRECT: u32 = 2u;
+
 struct EnvironmentUniforms {
     zenith: vec4<f32>,
     horizon: vec4<f32>,
@@ -60,10 +65,32 @@ struct EnvironmentUniforms {
     sun_radiance: vec4<f32>,
     // rgba = background when mode is BACKGROUND_COLOR.
     background: vec4<f32>,
-    // x = background mode, y = 1 when a sun disc is drawn.
+    // x = background mode, y = 1 when a sun disc is drawn, z = skybox source (SKYBOX_*),
+    // w = 1 when multiple-scattering energy compensation is on.
     mode: vec4<u32>,
+    // x = intensity times the maps' radiance scale (what cube texels are multiplied by),
+    // y = cos(yaw), z = sin(yaw) of the environment's rotation about +Y,
+    // w = mip level of roughness 1 in the specular cube.
+    ibl: vec4<f32>,
+    // x = mip level of the specular cube the skybox shows (0 = sharp), y = intensity.
+    skybox: vec4<f32>,
 }
 
 @group(0) @binding(0) var<uniform> frame: FrameUniforms;
 @group(0) @binding(1) var<uniform> lights: LightsUniform;
 @group(1) @binding(0) var<uniform> environment: EnvironmentUniforms;
+// GGX-prefiltered radiance, mip = roughness * environment.ibl.w; mip 0 is the sharp environment.
+@group(1) @binding(1) var specular_cube: texture_cube<f32>;
+// Irradiance / pi (the diffuse radiance of a white Lambertian surface).
+@group(1) @binding(2) var irradiance_cube: texture_cube<f32>;
+// Split-sum BRDF LUT at (n.v, roughness): r = A, g = B, b = A + B.
+@group(1) @binding(3) var brdf_lut: texture_2d<f32>;
+@group(1) @binding(4) var environment_sampler: sampler;
+
+// The environment-space direction of world direction d: the environment is turned by the yaw
+// about +Y (positive turns +Z towards +X), so lookups turn the other way.
+fn environment_direction(d: vec3<f32>) -> vec3<f32> {
+    let c = environment.ibl.y;
+    let s = environment.ibl.z;
+    return vec3<f32>(c * d.x - s * d.z, d.y, s * d.x + c * d.z);
+}

@@ -5,6 +5,10 @@ const PI: f32 = 3.14159265358979;
 // Filament's MIN_PERCEPTUAL_ROUGHNESS: keeps alpha^2 representable and the highlight finite.
 const MIN_ROUGHNESS: f32 = 0.045;
 
+// Visibility term selection (FrameUniforms.shading.x).
+const VISIBILITY_SMITH_CORRELATED: u32 = 0u;
+const VISIBILITY_SCHLICK_GGX: u32 = 1u;
+
 // GGX / Trowbridge-Reitz normal distribution (Walter et al. 2007, "Microfacet Models for Refraction").
 fn D_GGX(n_dot_h: f32, alpha: f32) -> f32 {
     let a2 = alpha * alpha;

@@ -23,11 +23,25 @@ fn every_shader_module_validates() {
     for source in shaders::ALL {
         let (module, _) = validate(source);
         let entry_points: Vec<&str> = module.entry_points.iter().map(|e| e.name.as_str()).collect();
-        assert!(
-            entry_points.contains(&"vs_main") && entry_points.contains(&"fs_main"),
-            "{}: {entry_points:?}",
-            source.name
-        );
+        let compute = module.entry_points.iter().all(|e| e.stage == naga::ShaderStage::Compute);
+        let render = entry_points.contains(&"vs_main") && entry_points.contains(&"fs_main");
+        assert!(render || (compute && !entry_points.is_empty()), "{}: {entry_points:?}", source.name);
+    }
+    // The entry points the environment bake's pipelines name.
+    for (source, entry) in [
+        (&shaders::IBL_TO_CUBE, "main"),
+        (&shaders::IBL_BRIGHT, "histogram"),
+        (&shaders::IBL_BRIGHT, "threshold"),
+        (&shaders::IBL_BRIGHT, "extract"),
+        (&shaders::IBL_DOWNSAMPLE, "main"),
+        (&shaders::IBL_PREFILTER, "main"),
+        (&shaders::IBL_PREFILTER, "upsample"),
+        (&shaders::IBL_IRRADIANCE, "main"),
+        (&shaders::IBL_IRRADIANCE, "project_sh"),
+        (&shaders::IBL_BRDF_LUT, "main"),
+    ] {
+        let (module, _) = validate(source);
+        assert!(module.entry_points.iter().any(|e| e.name == entry), "{} has no {entry}", source.name);
     }
 }
 
@@ -66,7 +80,8 @@ fn wgsl_size(module: &naga::Module, name: &str) -> u32 {
 fn rust_mirror_structs_match_wgsl_layouts() {
     let (pbr, _) = validate(&shaders::PBR);
     let (tonemap, _) = validate(&shaders::TONEMAP);
-    let cases: [(&naga::Module, &str, usize); 7] = [
+    let (lut, _) = validate(&shaders::IBL_BRDF_LUT);
+    let cases: [(&naga::Module, &str, usize); 8] = [
         (&pbr, "FrameUniforms", size_of::<FrameUniforms>()),
         (&pbr, "GpuLight", size_of::<GpuLight>()),
         (&pbr, "LightsUniform", size_of::<LightsUniform>()),
@@ -74,6 +89,7 @@ fn rust_mirror_structs_match_wgsl_layouts() {
         (&pbr, "ObjectUniforms", size_of::<ObjectUniforms>()),
         (&pbr, "MaterialUniforms", size_of::<MaterialUniforms>()),
         (&tonemap, "TonemapUniforms", size_of::<TonemapUniforms>()),
+        (&lut, "IblParams", size_of::<IblParams>()),
     ];
     for (module, name, rust) in cases {
         assert_eq!(wgsl_size(module, name) as usize, rust, "{name}: WGSL size vs Rust size");

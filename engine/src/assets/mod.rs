@@ -6,7 +6,7 @@ pub mod model;
 pub mod shapes;
 pub mod texture;
 
-pub use environment::{Background, ProceduralSky};
+pub use environment::{Background, EnvironmentSource, HdrImage, ProceduralSky};
 pub use gltf::GltfError;
 pub use model::{LoadTimings, Model, despawn_model, load_model};
 pub use shapes::{MeshData, uv_sphere};

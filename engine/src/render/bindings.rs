@@ -3,7 +3,8 @@
 
 /// Camera and lights: `FrameUniforms` at binding 0, `LightsUniform` at binding 1.
 pub const FRAME: u32 = 0;
-/// Environment: `EnvironmentUniforms` at binding 0 (image-based lighting joins this group).
+/// Environment: `EnvironmentUniforms` at binding 0, the specular cube (1), the irradiance cube (2),
+/// the BRDF LUT (3) and their sampler (4).
 pub const ENVIRONMENT: u32 = 1;
 /// Per-object data: `ObjectUniforms` at binding 0, one dynamic offset per draw.
 pub const OBJECT: u32 = 2;
@@ -55,9 +56,30 @@ impl SceneLayouts {
             label: Some("scene::frame_layout"),
             entries: &[uniform_entry::<FrameUniforms>(0, all, false), uniform_entry::<LightsUniform>(1, all, false)],
         });
+        let texture = |binding, view_dimension| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                view_dimension,
+                multisampled: false,
+            },
+            count: None,
+        };
         let environment = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("scene::environment_layout"),
-            entries: &[uniform_entry::<EnvironmentUniforms>(0, all, false)],
+            entries: &[
+                uniform_entry::<EnvironmentUniforms>(0, all, false),
+                texture(1, wgpu::TextureViewDimension::Cube),
+                texture(2, wgpu::TextureViewDimension::Cube),
+                texture(3, wgpu::TextureViewDimension::D2),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 4,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
+            ],
         });
         let object = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("scene::object_layout"),

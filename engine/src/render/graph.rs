@@ -91,7 +91,7 @@ fn upload_camera(world: &hecs::World, r: &mut Renderer) -> Vec3 {
         inv_view_proj: view_proj.inverse().to_cols_array_2d(),
         camera_position: eye.extend(1.0).to_array(),
         viewport: [w, h, 1.0 / w, 1.0 / h],
-        shading: [r.settings.visibility.shader_id(), 0, 0, 0],
+        shading: [r.settings.visibility.shader_id(), r.settings.output.shader_id(), 0, 0],
     };
     r.frame_uniforms.update(&r.gpu.queue, uniforms);
     eye

@@ -13,10 +13,11 @@ pub mod uniforms;
 
 use glam::Vec3;
 
-use crate::assets::{MeshData, TextureData};
+use crate::assets::{EnvironmentSource, MeshData, TextureData};
 use crate::ecs::{MeshHandle, PbrMaterial, TextureHandle};
 use crate::error::{EngineError, Result};
 use crate::gpu::Gpu;
+use crate::ibl::{IblJob, IblMaps, IblPipelines, IblSettings, IblTimings, LoadedSource, PreparedSource};
 use crate::image_io::RenderedImage;
 use bindings::SceneLayouts;
 use caches::{MaterialCache, MeshCache, TextureCache};
@@ -111,6 +112,11 @@ impl<T: bytemuck::Pod + PartialEq> UniformSlot<T> {
         Self { buffer, last: None }
     }
 
+    /// Forgets the last value, so the next update writes.
+    pub fn invalidate(&mut self) {
+        self.last = None;
+    }
+
     /// Writes `value` if it differs from the last one; returns whether it wrote.
     pub fn update(&mut self, queue: &wgpu::Queue, value: T) -> bool {
         if self.last.as_ref() == Some(&value) {
@@ -120,6 +126,35 @@ impl<T: bytemuck::Pod + PartialEq> UniformSlot<T> {
         self.last = Some(value);
         true
     }
+}
+
+/// Group 1: the environment uniforms and maps.
+fn environment_bind_group(
+    device: &wgpu::Device,
+    layouts: &SceneLayouts,
+    uniforms: &wgpu::Buffer,
+    maps: &IblMaps,
+    sampler: &wgpu::Sampler,
+) -> wgpu::BindGroup {
+    let cube = |texture: &wgpu::Texture| {
+        texture.create_view(&wgpu::TextureViewDescriptor {
+            dimension: Some(wgpu::TextureViewDimension::Cube),
+            ..Default::default()
+        })
+    };
+    let (specular, irradiance) = (cube(&maps.specular), cube(&maps.irradiance));
+    let lut = maps.lut.create_view(&Default::default());
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("environment::bind_group"),
+        layout: &layouts.environment,
+        entries: &[
+            wgpu::BindGroupEntry { binding: 0, resource: uniforms.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&specular) },
+            wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&irradiance) },
+            wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&lut) },
+            wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::Sampler(sampler) },
+        ],
+    })
 }
 
 /// Headless output texture, recreated when the size changes.
@@ -149,6 +184,11 @@ pub struct Renderer {
     pub(crate) environment: UniformSlot<EnvironmentUniforms>,
     pub(crate) frame_bind_group: wgpu::BindGroup,
     pub(crate) environment_bind_group: wgpu::BindGroup,
+    /// The baked environment group 1 binds (1x1 black until [`Renderer::set_environment`]).
+    pub(crate) environment_maps: IblMaps,
+    pub(crate) environment_sampler: wgpu::Sampler,
+    /// The bake's compute pipelines, built on the first bake.
+    pub(crate) ibl_pipelines: Option<IblPipelines>,
     pub(crate) objects: ObjectBuffer,
     pub(crate) offscreen: Option<Offscreen>,
     /// Direction towards the sun disc (opposite the first directional light), set by the light system.
@@ -176,11 +216,10 @@ impl Renderer {
                     wgpu::BindGroupEntry { binding: 1, resource: lights.buffer.as_entire_binding() },
                 ],
             });
-            let environment_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("environment::bind_group"),
-                layout: &layouts.environment,
-                entries: &[wgpu::BindGroupEntry { binding: 0, resource: environment.buffer.as_entire_binding() }],
-            });
+            let environment_maps = IblMaps::black(device, &gpu.queue);
+            let environment_sampler = crate::ibl::environment_sampler(device);
+            let environment_bind_group =
+                environment_bind_group(device, &layouts, &environment.buffer, &environment_maps, &environment_sampler);
             let mut tonemap = TonemapPass::new(device);
             tonemap.resize(device, &targets.hdr_view);
             // Headless output's pipeline is built now, off the first frame's path.
@@ -200,6 +239,9 @@ impl Renderer {
                 environment,
                 frame_bind_group,
                 environment_bind_group,
+                environment_maps,
+                environment_sampler,
+                ibl_pipelines: None,
                 offscreen: None,
                 sun_direction: None,
                 stats: RenderStats::default(),
@@ -364,6 +406,105 @@ impl Renderer {
         });
         self.offscreen = Some(offscreen);
         image
+    }
+
+    /// Makes `maps` the environment that lights the scene and fills the skybox.
+    pub fn set_environment(&mut self, maps: IblMaps) {
+        let device = &self.gpu.device;
+        self.environment_bind_group =
+            environment_bind_group(device, &self.layouts, &self.environment.buffer, &maps, &self.environment_sampler);
+        self.environment_maps = maps;
+        // The light system rewrites the environment uniforms (mip count, skybox mode) next frame.
+        self.environment.invalidate();
+    }
+
+    /// The environment in use.
+    pub fn environment(&self) -> &IblMaps {
+        &self.environment_maps
+    }
+
+    /// Starts baking `source`; call [`Renderer::step_environment`] until it returns true, then
+    /// [`Renderer::finish_environment`]. The LUT of the current environment is reused when its
+    /// settings match.
+    pub fn begin_environment(&mut self, source: PreparedSource, settings: IblSettings) -> Result<IblJob> {
+        let lut = self.environment_maps.lut_matches(&settings).then(|| self.environment_maps.lut.clone());
+        let gpu = self.gpu.clone();
+        gpu.scoped("creating environment maps", || IblJob::new(&gpu.device, source, settings, lut))?
+    }
+
+    /// Submits the job's next step (one GPU submission); returns whether every step is submitted.
+    pub fn step_environment(&mut self, job: &mut IblJob) -> Result<bool> {
+        let gpu = self.gpu.clone();
+        if self.ibl_pipelines.is_none() {
+            let pipelines = gpu.scoped("building the environment bake pipelines", || IblPipelines::new(&gpu.device))?;
+            self.ibl_pipelines = Some(pipelines);
+        }
+        let Some(pipelines) = self.ibl_pipelines.as_ref() else { return Ok(true) };
+        job.step(&gpu, pipelines)
+    }
+
+    /// Waits for a fully submitted job and returns its maps (not yet in use: see [`Renderer::set_environment`]).
+    pub fn finish_environment(&mut self, job: IblJob) -> Result<IblMaps> {
+        job.finish(&self.gpu)
+    }
+
+    /// Bakes `source` to completion (blocking).
+    pub fn bake_environment(&mut self, source: PreparedSource, settings: IblSettings) -> Result<IblMaps> {
+        let mut job = self.begin_environment(source, settings)?;
+        while !self.step_environment(&mut job)? {}
+        self.finish_environment(job)
+    }
+
+    /// Loads `source` as the environment: from the cache in `cache_dir` when it holds this source
+    /// with these settings, else baked on the GPU (and stored in the cache). Returns the timings.
+    pub fn load_environment(
+        &mut self,
+        source: &EnvironmentSource,
+        settings: &IblSettings,
+        cache_dir: Option<&std::path::Path>,
+    ) -> Result<IblTimings> {
+        let mut timings = IblTimings::default();
+        let loaded = crate::ibl::read_source(source, settings, cache_dir, &mut timings)?;
+        let maps = self.environment_from(loaded, settings, cache_dir, &mut timings)?;
+        self.set_environment(maps);
+        Ok(timings)
+    }
+
+    /// The maps of a source [`crate::ibl::read_source`] read: uploaded from the cache, or baked
+    /// (and then stored in `cache_dir`; a failed cache write is logged, not fatal).
+    pub fn environment_from(
+        &mut self,
+        loaded: LoadedSource,
+        settings: &IblSettings,
+        cache_dir: Option<&std::path::Path>,
+        timings: &mut IblTimings,
+    ) -> Result<IblMaps> {
+        let start = std::time::Instant::now();
+        match loaded {
+            LoadedSource::Cached(baked) => {
+                let gpu = self.gpu.clone();
+                let maps = gpu
+                    .scoped("uploading cached environment maps", || IblMaps::upload(&gpu.device, &gpu.queue, &baked))?;
+                timings.upload = start.elapsed().as_secs_f64();
+                Ok(maps)
+            }
+            LoadedSource::Bake(prepared) => {
+                let key = prepared.key;
+                let maps = self.bake_environment(prepared, *settings)?;
+                timings.bake = start.elapsed().as_secs_f64();
+                if let Some(dir) = cache_dir {
+                    let start = std::time::Instant::now();
+                    let stored = maps.download(&self.gpu).and_then(|baked| {
+                        crate::ibl::cache::store(&crate::ibl::cache::entry_path(dir, key), key, &baked)
+                    });
+                    if let Err(e) = stored {
+                        log::warn!("IBL cache not written: {e}");
+                    }
+                    timings.cache_write = start.elapsed().as_secs_f64();
+                }
+                Ok(maps)
+            }
+        }
     }
 
     /// The UI pass for `format`, created on first use (and again if the format changes).

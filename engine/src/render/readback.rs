@@ -5,13 +5,20 @@ use crate::gpu::Gpu;
 
 /// Reads mip 0 of a 2D texture with `bytes_per_pixel` bytes per texel, tightly packed row by row.
 pub fn read_texture(gpu: &Gpu, texture: &wgpu::Texture, bytes_per_pixel: u32) -> Result<Vec<u8>> {
-    let (width, height) = (texture.width(), texture.height());
+    read_texture_mip(gpu, texture, 0, bytes_per_pixel)
+}
+
+/// Reads every array layer of mip `mip` (layer after layer, rows tightly packed).
+pub fn read_texture_mip(gpu: &Gpu, texture: &wgpu::Texture, mip: u32, bytes_per_pixel: u32) -> Result<Vec<u8>> {
+    let width = (texture.width() >> mip).max(1);
+    let height = (texture.height() >> mip).max(1);
+    let layers = texture.depth_or_array_layers();
     let unpadded = width * bytes_per_pixel;
     let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
     let padded = unpadded.div_ceil(align) * align;
     let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("readback::buffer"),
-        size: padded as u64 * height as u64,
+        size: padded as u64 * height as u64 * layers as u64,
         usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
         mapped_at_creation: false,
     });
@@ -19,7 +26,7 @@ pub fn read_texture(gpu: &Gpu, texture: &wgpu::Texture, bytes_per_pixel: u32) ->
         let mut encoder =
             gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback::encoder") });
         encoder.copy_texture_to_buffer(
-            texture.as_image_copy(),
+            wgpu::TexelCopyTextureInfo { mip_level: mip, ..texture.as_image_copy() },
             wgpu::TexelCopyBufferInfo {
                 buffer: &buffer,
                 layout: wgpu::TexelCopyBufferLayout {
@@ -28,10 +35,20 @@ pub fn read_texture(gpu: &Gpu, texture: &wgpu::Texture, bytes_per_pixel: u32) ->
                     rows_per_image: Some(height),
                 },
             },
-            wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+            wgpu::Extent3d { width, height, depth_or_array_layers: layers },
         );
         gpu.queue.submit([encoder.finish()]);
     })?;
+    let data = map_buffer(gpu, &buffer)?;
+    let mut out = Vec::with_capacity((unpadded * height * layers) as usize);
+    for row in data.chunks_exact(padded as usize) {
+        out.extend_from_slice(&row[..unpadded as usize]);
+    }
+    Ok(out)
+}
+
+/// Waits for the GPU and returns the contents of a `MAP_READ` buffer.
+pub fn map_buffer(gpu: &Gpu, buffer: &wgpu::Buffer) -> Result<Vec<u8>> {
     let (sender, receiver) = std::sync::mpsc::channel();
     buffer.slice(..).map_async(wgpu::MapMode::Read, move |r| {
         let _ = sender.send(r);
@@ -45,10 +62,7 @@ pub fn read_texture(gpu: &Gpu, texture: &wgpu::Texture, bytes_per_pixel: u32) ->
         .slice(..)
         .get_mapped_range()
         .map_err(|e| EngineError::Gpu { context: "mapping a readback buffer".into(), message: e.to_string() })?;
-    let mut out = Vec::with_capacity((unpadded * height) as usize);
-    for row in data.chunks_exact(padded as usize) {
-        out.extend_from_slice(&row[..unpadded as usize]);
-    }
+    let out = data.to_vec();
     drop(data);
     buffer.unmap();
     Ok(out)

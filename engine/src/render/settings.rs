@@ -56,12 +56,66 @@ pub enum Visibility {
 }
 
 impl Visibility {
-    /// The value of `VISIBILITY_*` in `common/bindings.wgsl`.
+    /// The value of `VISIBILITY_*` in `common/brdf.wgsl`.
     pub fn shader_id(self) -> u32 {
         match self {
             Visibility::SmithCorrelated => 0,
             Visibility::SchlickGgx => 1,
         }
+    }
+}
+
+/// What the PBR pass outputs: the full image or one half of the light (a uniform, so switching
+/// costs no pipeline).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum ShadingOutput {
+    /// Direct + indirect + emission.
+    #[default]
+    Full,
+    /// Punctual lights only.
+    Direct,
+    /// Image-based lighting only.
+    Indirect,
+}
+
+impl ShadingOutput {
+    pub const ALL: [ShadingOutput; 3] = [ShadingOutput::Full, ShadingOutput::Direct, ShadingOutput::Indirect];
+
+    /// The value of `OUTPUT_*` in `common/bindings.wgsl`.
+    pub fn shader_id(self) -> u32 {
+        match self {
+            ShadingOutput::Full => 0,
+            ShadingOutput::Direct => 1,
+            ShadingOutput::Indirect => 2,
+        }
+    }
+
+    /// The name used on the command line and in the viewer.
+    pub fn name(self) -> &'static str {
+        match self {
+            ShadingOutput::Full => "full",
+            ShadingOutput::Direct => "direct",
+            ShadingOutput::Indirect => "indirect",
+        }
+    }
+}
+
+/// How the baked environment is applied (uniforms; changing them needs no re-bake).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EnvironmentLook {
+    /// Scale of the environment's radiance, for lighting and the skybox alike.
+    pub intensity: f32,
+    /// Yaw in degrees about +Y; positive turns +Z towards +X ([`crate::ibl::convention`]).
+    pub rotation_deg: f32,
+    /// Multiple-scattering energy compensation (Fdez-Agüera 2019).
+    pub multiscatter: bool,
+    /// Roughness whose prefiltered mip the skybox shows: 0 = sharp.
+    pub skybox_blur: f32,
+}
+
+impl Default for EnvironmentLook {
+    fn default() -> Self {
+        Self { intensity: 1.0, rotation_deg: 0.0, multiscatter: true, skybox_blur: 0.0 }
     }
 }
 
@@ -74,6 +128,8 @@ pub struct RenderSettings {
     pub background: Background,
     pub sky: ProceduralSky,
     pub visibility: Visibility,
+    pub output: ShadingOutput,
+    pub environment: EnvironmentLook,
 }
 
 impl Default for RenderSettings {
@@ -84,6 +140,8 @@ impl Default for RenderSettings {
             background: Background::Environment,
             sky: ProceduralSky::default(),
             visibility: Visibility::default(),
+            output: ShadingOutput::default(),
+            environment: EnvironmentLook::default(),
         }
     }
 }

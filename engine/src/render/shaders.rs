@@ -20,6 +20,10 @@ const BRDF: ShaderFile = shader_file!("common/brdf.wgsl");
 const COLOR: ShaderFile = shader_file!("common/color.wgsl");
 const FULLSCREEN: ShaderFile = shader_file!("common/fullscreen.wgsl");
 const SKY: ShaderFile = shader_file!("common/sky.wgsl");
+const CUBEMAP: ShaderFile = shader_file!("common/cubemap.wgsl");
+const SAMPLING: ShaderFile = shader_file!("common/sampling.wgsl");
+const IBL: ShaderFile = shader_file!("common/ibl.wgsl");
+const IBL_PARAMS: ShaderFile = shader_file!("ibl/params.wgsl");
 
 /// A shader module made of several files.
 #[derive(Clone, Copy, Debug)]
@@ -54,10 +58,39 @@ pub const SKYBOX: ShaderModuleSource =
     ShaderModuleSource { name: "skybox::shader", files: &[BINDINGS, FULLSCREEN, SKY, shader_file!("skybox.wgsl")] };
 
 pub const PBR: ShaderModuleSource =
-    ShaderModuleSource { name: "pbr::shader", files: &[BINDINGS, BRDF, shader_file!("pbr.wgsl")] };
+    ShaderModuleSource { name: "pbr::shader", files: &[BINDINGS, BRDF, IBL, shader_file!("pbr.wgsl")] };
 
 pub const TONEMAP: ShaderModuleSource =
     ShaderModuleSource { name: "tonemap::shader", files: &[FULLSCREEN, COLOR, shader_file!("tonemap.wgsl")] };
 
+/// Environment bake, step 1: any source into mip 0 of a cube.
+pub const IBL_TO_CUBE: ShaderModuleSource =
+    ShaderModuleSource { name: "ibl::to_cube", files: &[CUBEMAP, SKY, IBL_PARAMS, shader_file!("ibl/to_cube.wgsl")] };
+
+/// Environment bake, step 1b: the brightest texels split off into a list.
+pub const IBL_BRIGHT: ShaderModuleSource =
+    ShaderModuleSource { name: "ibl::bright", files: &[CUBEMAP, IBL_PARAMS, shader_file!("ibl/bright.wgsl")] };
+
+/// Environment bake, step 2: the source cube's mip chain.
+pub const IBL_DOWNSAMPLE: ShaderModuleSource =
+    ShaderModuleSource { name: "ibl::downsample", files: &[IBL_PARAMS, shader_file!("ibl/downsample.wgsl")] };
+
+/// Environment bake, step 3: GGX-prefiltered specular mips.
+pub const IBL_PREFILTER: ShaderModuleSource = ShaderModuleSource {
+    name: "ibl::prefilter",
+    files: &[CUBEMAP, SAMPLING, BRDF, IBL_PARAMS, shader_file!("ibl/prefilter.wgsl")],
+};
+
+/// Environment bake, step 4: irradiance cube and SH coefficients.
+pub const IBL_IRRADIANCE: ShaderModuleSource =
+    ShaderModuleSource { name: "ibl::irradiance", files: &[CUBEMAP, IBL_PARAMS, shader_file!("ibl/irradiance.wgsl")] };
+
+/// Environment bake, step 5: the split-sum BRDF LUT.
+pub const IBL_BRDF_LUT: ShaderModuleSource = ShaderModuleSource {
+    name: "ibl::brdf_lut",
+    files: &[SAMPLING, BRDF, IBL_PARAMS, shader_file!("ibl/brdf_lut.wgsl")],
+};
+
 /// Every module the engine builds (validated on the CPU by the test suite).
-pub const ALL: &[ShaderModuleSource] = &[SKYBOX, PBR, TONEMAP];
+pub const ALL: &[ShaderModuleSource] =
+    &[SKYBOX, PBR, TONEMAP, IBL_TO_CUBE, IBL_BRIGHT, IBL_DOWNSAMPLE, IBL_PREFILTER, IBL_IRRADIANCE, IBL_BRDF_LUT];

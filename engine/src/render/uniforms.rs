@@ -56,6 +56,21 @@ pub struct EnvironmentUniforms {
     pub sun_radiance: [f32; 4],
     pub background: [f32; 4],
     pub mode: [u32; 4],
+    pub ibl: [f32; 4],
+    pub skybox: [f32; 4],
+}
+
+/// WGSL `IblParams` (every environment-bake shader, group 0, binding 0).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq, Default)]
+pub struct IblParams {
+    pub source: [u32; 4],
+    pub sizes: [u32; 4],
+    pub shape: [f32; 4],
+    pub color: [f32; 4],
+    pub zenith: [f32; 4],
+    pub horizon: [f32; 4],
+    pub ground: [f32; 4],
 }
 
 /// WGSL `ObjectUniforms` (group 2, binding 0, one dynamic-offset slot per drawn entity).

@@ -1,5 +1,6 @@
 //! Light upload: packs every [`Light`] with its world transform into the frame's light buffer
-//! (written only when something changed), and points the sky's sun at the first directional light.
+//! (written only when something changed), points the sky's sun at the first directional light,
+//! and writes the environment uniforms (background, sky, image-based-lighting look).
 
 use glam::Vec3;
 
@@ -60,6 +61,13 @@ pub fn upload_lights(world: &mut hecs::World, renderer: &mut Renderer) {
         Background::Transparent => (2, [0.0; 4]),
     };
     let sun_dir = sun.unwrap_or(Vec3::Y);
+    let look = &s.environment;
+    let maps = &renderer.environment_maps;
+    let max_lod = (maps.settings.specular_mips.max(1) - 1) as f32;
+    let blur = look.skybox_blur.clamp(0.0, 1.0);
+    let skybox_cube = !maps.procedural_sky || blur > 0.0;
+    let (sin, cos) = look.rotation_deg.to_radians().sin_cos();
+    let intensity = if look.intensity.is_finite() { look.intensity.max(0.0) } else { 0.0 };
     let environment = EnvironmentUniforms {
         zenith: Vec3::from(sky.zenith).extend(1.0).to_array(),
         horizon: Vec3::from(sky.horizon).extend(1.0).to_array(),
@@ -67,7 +75,14 @@ pub fn upload_lights(world: &mut hecs::World, renderer: &mut Renderer) {
         sun_direction: sun_dir.extend(sky.sun_angular_radius_deg.to_radians().cos()).to_array(),
         sun_radiance: Vec3::from(sky.sun_radiance).extend(0.0).to_array(),
         background,
-        mode: [mode, (sun.is_some() && sky.sun_angular_radius_deg > 0.0) as u32, 0, 0],
+        mode: [
+            mode,
+            (sun.is_some() && sky.sun_angular_radius_deg > 0.0) as u32,
+            skybox_cube as u32,
+            look.multiscatter as u32,
+        ],
+        ibl: [intensity * maps.radiance_scale, cos, sin, max_lod],
+        skybox: [blur * max_lod, intensity, 0.0, 0.0],
     };
     renderer.environment.update(&renderer.gpu.queue, environment);
 }

@@ -1,0 +1,40 @@
+// Image-based lighting with the split sum (Karis 2013), multiple-scattering energy compensation
+// (Fdez-Aguera 2019, "A Multiple-Scattering Microfacet Model for Real-Time Image-based Lighting")
+// and specular occlusion (Lagarde & de Rousiers 2014, "Moving Frostbite to PBR", eq. 48).
+
+struct IndirectLight {
+    diffuse: vec3<f32>,
+    specular: vec3<f32>,
+}
+
+fn specular_occlusion(n_dot_v: f32, ao: f32, roughness: f32) -> f32 {
+    return clamp(pow(n_dot_v + ao, exp2(-16.0 * roughness - 1.0)) - 1.0 + ao, 0.0, 1.0);
+}
+
+// Radiance towards v from the environment, for a surface with normal n; `ao` is the material's
+// ambient occlusion (applied to diffuse, and through specular_occlusion to specular).
+fn indirect_light(n: vec3<f32>, v: vec3<f32>, base_color: vec3<f32>, metallic: f32, perceptual_roughness: f32, ao: f32) -> IndirectLight {
+    let n_dot_v = clamp(dot(n, v), 1e-4, 1.0);
+    let roughness = clamp(perceptual_roughness, 0.0, 1.0);
+    let r = reflect(-v, n);
+    let f0 = mix(vec3<f32>(0.04), base_color, metallic);
+    let lut = textureSampleLevel(brdf_lut, environment_sampler, vec2<f32>(n_dot_v, roughness), 0.0).rgb;
+    // Single scattering: F0 A + B; its F0 = 1 albedo E_ss = A + B.
+    let fss_ess = f0 * lut.r + lut.g;
+    var fms_ems = vec3<f32>(0.0);
+    if (environment.mode.w == 1u) {
+        let e_ms = 1.0 - lut.b;
+        // Average Schlick Fresnel over the hemisphere: F0 + (1 - F0) / 21.
+        let f_avg = f0 + (vec3<f32>(1.0) - f0) / 21.0;
+        fms_ems = fss_ess * f_avg / (vec3<f32>(1.0) - e_ms * f_avg) * e_ms;
+    }
+    let irradiance = textureSampleLevel(irradiance_cube, environment_sampler, environment_direction(n), 0.0).rgb;
+    let prefiltered = textureSampleLevel(specular_cube, environment_sampler, environment_direction(r), roughness * environment.ibl.w).rgb;
+    let diffuse_color = base_color * (1.0 - metallic);
+    // What single and multiple specular scattering leave goes to the diffuse lobe.
+    let k_d = diffuse_color * (vec3<f32>(1.0) - fss_ess - fms_ems);
+    var out: IndirectLight;
+    out.diffuse = k_d * irradiance * ao * environment.ibl.x;
+    out.specular = (fss_ess * prefiltered * specular_occlusion(n_dot_v, ao, roughness) + fms_ems * irradiance * ao) * environment.ibl.x;
+    return out;
+}

@@ -1,0 +1,76 @@
+// Bake step 3: one mip of the GGX-prefiltered specular cube. With n = v = r (Karis 2013), the
+// texel holds sum(L(l) n.l) / sum(n.l) over GGX-sampled half vectors. Each sample reads the
+// source cube at the mip whose texel solid angle matches the sample's share of the lobe
+// (filtered importance sampling, Krivanek & Colbert 2008, GPU Gems 3 ch. 20), so a few hundred
+// samples give a smooth result. Every texel uses the same samples in its own frame, so their
+// directions, mips and the weight sum are a table made once per mip (`prefilter_samples` in
+// engine/src/ibl/mod.rs). The source's brightest texels are not in the filtered cube: they
+// are added exactly from the list bright.wgsl made.
+
+// xyz = sampled l in the texel's frame (z = n), w = source mip to read.
+struct PrefilterSample {
+    l: vec4<f32>,
+}
+
+@group(0) @binding(1) var source_cube: texture_cube<f32>;
+@group(0) @binding(2) var source_sampler: sampler;
+@group(0) @binding(3) var output: texture_storage_2d_array<rgba16float, write>;
+// x = number of entries in `bright` (BrightStats.count, read only here).
+@group(0) @binding(4) var<storage, read> bright_count: vec4<u32>;
+@group(0) @binding(5) var<storage, read> bright: array<BrightTexel>;
+@group(0) @binding(6) var<storage, read> samples: array<PrefilterSample>;
+
+// The bright texels' share of texel n, exactly. sum / drawn estimates the integral of
+// L n.l D / 4, so each texel adds drawn R n.l D(h) dw / 4 to the weighted sum, which is then
+// divided by the table's n.l sum like the samples.
+fn bright_light(n: vec3<f32>) -> vec3<f32> {
+    let alpha = max(params.shape.x * params.shape.x, 1e-4);
+    let scale = 0.25 * params.shape.z / params.shape.w;
+    let listed = min(bright_count.x, BRIGHT_CAPACITY);
+    var sum = vec3<f32>(0.0);
+    for (var t = 0u; t < listed; t = t + 1u) {
+        let l = bright[t].direction.xyz;
+        let n_dot_l = dot(n, l);
+        if (n_dot_l > 0.0) {
+            let h = normalize(n + l);
+            sum = sum + bright[t].radiance.rgb * (D_GGX(dot(n, h), alpha) * n_dot_l * bright[t].direction.w);
+        }
+    }
+    return sum * scale;
+}
+
+// params.sizes.y = table entries (samples with n.l > 0), params.shape.z = samples drawn,
+// params.shape.w = sum of n.l over the table; params.source.x = 1 to add the bright texels here
+// (0 when `upsample` adds them at full resolution).
+@compute @workgroup_size(8, 8, 1)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    let size = params.sizes.x;
+    if (id.x >= size || id.y >= size) {
+        return;
+    }
+    let n = cube_direction(id.z, id.xy, size);
+    let frame = basis_around(n);
+    var sum = vec3<f32>(0.0);
+    for (var i = 0u; i < params.sizes.y; i = i + 1u) {
+        let s = samples[i].l;
+        sum = sum + textureSampleLevel(source_cube, source_sampler, frame * s.xyz, s.w).rgb * s.z;
+    }
+    var radiance = sum / params.shape.w;
+    if (params.source.x == 1u) {
+        radiance = radiance + bright_light(n);
+    }
+    textureStore(output, id.xy, id.z, vec4<f32>(radiance, 1.0));
+}
+
+// The smooth part of a wide lobe varies slowly, so it is evaluated on a coarser cube; this pass
+// fills the mip from it with seamless trilinear lookups and adds the bright texels per texel.
+@compute @workgroup_size(8, 8, 1)
+fn upsample(@builtin(global_invocation_id) id: vec3<u32>) {
+    let size = params.sizes.x;
+    if (id.x >= size || id.y >= size) {
+        return;
+    }
+    let n = cube_direction(id.z, id.xy, size);
+    let filtered = textureSampleLevel(source_cube, source_sampler, n, 0.0).rgb;
+    textureStore(output, id.xy, id.z, vec4<f32>(filtered + bright_light(n), 1.0));
+}

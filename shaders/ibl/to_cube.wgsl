@@ -1,0 +1,72 @@
+// Bake step 1: fill mip 0 of the source cube from the environment source: an equirectangular
+// panorama (supersampled with bilinear taps), six face images, the procedural sky's gradient
+// or a uniform colour. Optional clamp against fireflies. One invocation per output texel.
+
+@group(0) @binding(1) var source_image: texture_2d_array<f32>;
+@group(0) @binding(2) var output: texture_storage_2d_array<rgba16float, write>;
+
+// Bilinear fetch from layer `layer` at continuous texel coordinates p (texel centres at +0.5);
+// wraps horizontally when `wrap_u` (panoramas), clamps otherwise.
+fn fetch_bilinear(p: vec2<f32>, layer: u32, wrap_u: bool) -> vec3<f32> {
+    let dims = vec2<i32>(params.source.zw);
+    let q = p - 0.5;
+    let base = vec2<i32>(floor(q));
+    let f = q - floor(q);
+    var sum = vec3<f32>(0.0);
+    for (var j = 0; j < 2; j = j + 1) {
+        for (var i = 0; i < 2; i = i + 1) {
+            var x = base.x + i;
+            if (wrap_u) {
+                x = ((x % dims.x) + dims.x) % dims.x;
+            } else {
+                x = clamp(x, 0, dims.x - 1);
+            }
+            let y = clamp(base.y + j, 0, dims.y - 1);
+            let w = select(1.0 - f.x, f.x, i == 1) * select(1.0 - f.y, f.y, j == 1);
+            sum = sum + w * textureLoad(source_image, vec2<i32>(x, y), i32(layer), 0).rgb;
+        }
+    }
+    return sum;
+}
+
+fn source_radiance(d: vec3<f32>, face: u32, st: vec2<f32>) -> vec3<f32> {
+    switch params.source.x {
+        case SOURCE_EQUIRECT: {
+            let uv = equirect_uv(d);
+            return fetch_bilinear(uv * vec2<f32>(params.source.zw), 0u, true);
+        }
+        case SOURCE_FACES: {
+            return fetch_bilinear((st * 0.5 + 0.5) * vec2<f32>(params.source.zw), face, false);
+        }
+        case SOURCE_SKY: {
+            return sky_gradient(d, params.zenith.rgb, params.horizon.rgb, params.ground.rgb);
+        }
+        default: {
+            return params.color.rgb;
+        }
+    }
+}
+
+@compute @workgroup_size(8, 8, 1)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    let size = params.sizes.x;
+    if (id.x >= size || id.y >= size) {
+        return;
+    }
+    let face = id.z;
+    let taps = max(params.source.y, 1u);
+    var sum = vec3<f32>(0.0);
+    for (var j = 0u; j < taps; j = j + 1u) {
+        for (var i = 0u; i < taps; i = i + 1u) {
+            let sub = (vec2<f32>(id.xy) + (vec2<f32>(f32(i), f32(j)) + 0.5) / f32(taps)) / f32(size);
+            let st = sub * 2.0 - 1.0;
+            sum = sum + source_radiance(cube_direction_st(face, st), face, st);
+        }
+    }
+    var radiance = sum / f32(taps * taps);
+    if (params.shape.y > 0.0) {
+        radiance = min(radiance, vec3<f32>(params.shape.y));
+    }
+    // Stored scaled by a power of two (IblMaps::radiance_scale undoes it) to stay inside f16.
+    textureStore(output, id.xy, face, vec4<f32>(radiance * params.shape.z, 1.0));
+}
