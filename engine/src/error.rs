@@ -32,13 +32,10 @@ pub enum EngineError {
     /// A handle that does not (or no longer) name a resource.
     #[error("{0}")]
     InvalidHandle(String),
-    /// Reading or writing a file failed.
-    #[error("{}: {source}", path.display())]
-    Io {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
+    /// Reading or writing a file failed. (The OS error is part of the message, not a separate
+    /// source, so error chains print it once.)
+    #[error("{}: {error}", path.display())]
+    Io { path: PathBuf, error: std::io::Error },
     /// Encoding an output image failed.
     #[error("{}: {message}", path.display())]
     Encode { path: PathBuf, message: String },

@@ -56,8 +56,7 @@ impl RenderedImage {
     }
 
     pub fn save_png(&self, path: &Path) -> Result<()> {
-        let file =
-            std::fs::File::create(path).map_err(|source| EngineError::Io { path: path.to_path_buf(), source })?;
+        let file = std::fs::File::create(path).map_err(|error| EngineError::Io { path: path.to_path_buf(), error })?;
         let encoder = image::codecs::png::PngEncoder::new(std::io::BufWriter::new(file));
         image::ImageEncoder::write_image(encoder, &self.ldr, self.width, self.height, image::ExtendedColorType::Rgba8)
             .map_err(|e| EngineError::Encode { path: path.to_path_buf(), message: e.to_string() })
@@ -65,7 +64,7 @@ impl RenderedImage {
 
     pub fn save_exr(&self, path: &Path) -> Result<()> {
         // Create the file first so a bad path reports the OS error, not the encoder's.
-        std::fs::File::create(path).map_err(|source| EngineError::Io { path: path.to_path_buf(), source })?;
+        std::fs::File::create(path).map_err(|error| EngineError::Io { path: path.to_path_buf(), error })?;
         let width = self.width as usize;
         exr::prelude::write_rgba_file(path, width, self.height as usize, |x, y| {
             let i = (y * width + x) * 4;

@@ -1,4 +1,5 @@
-//! `game bench`: file-to-first-frame timing of a model, split into phases, median of several runs.
+//! `game bench`: file-to-first-frame timing of a model, split into phases, or (with --env) the
+//! environment bake and a cached start; median of several runs, printed as JSON.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -17,6 +18,11 @@ pub struct BenchArgs {
     /// Size of the first frame.
     #[arg(long, default_value_t = 256, value_parser = clap::value_parser!(u32).range(1..=8192))]
     pub size: u32,
+    /// Time an environment instead (.hdr/.exr, `{face}` pattern, sky, white or R,G,B): per run a
+    /// fresh device and renderer, the first bake (pipelines compiled on the way), a full bake
+    /// with warm pipelines, and a start from the disk cache; default settings.
+    #[arg(long, value_name = "SOURCE", value_parser = engine::EnvironmentSource::parse, conflicts_with = "model")]
+    pub env: Option<engine::EnvironmentSource>,
 }
 
 /// Seconds per phase of one run.
@@ -40,6 +46,9 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
+    if let Some(env) = &args.env {
+        return run_environment(env, args.runs);
+    }
     let model = match &args.model {
         Some(m) => m.clone(),
         None => {
@@ -116,6 +125,74 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         m(|r| r.mips),
         m(|r| r.upload),
         m(|r| r.first_frame),
+    );
+    Ok(())
+}
+
+/// Seconds per phase of one environment run.
+#[derive(Clone, Copy, Debug, Default)]
+struct EnvRun {
+    read: f64,
+    decode: f64,
+    first_bake: f64,
+    warm_bake: f64,
+    cached_start: f64,
+}
+
+fn run_environment(source: &engine::EnvironmentSource, runs: u32) -> anyhow::Result<()> {
+    use engine::ibl::{LoadedSource, read_source};
+    let settings = engine::IblSettings::default();
+    let cache = std::env::temp_dir().join(format!("pbr-lab-bench-{}", std::process::id()));
+    let mut results = Vec::new();
+    let mut adapter = String::new();
+    for i in 0..runs {
+        let gpu = engine::Gpu::headless()?;
+        adapter = gpu.describe();
+        let mut renderer = engine::Renderer::new(&gpu, 64, 64)?;
+        let mut timings = engine::IblTimings::default();
+        let bake_once = |renderer: &mut engine::Renderer, timings: &mut engine::IblTimings| -> anyhow::Result<f64> {
+            let LoadedSource::Bake(prepared) = read_source(source, &settings, None, timings)? else {
+                anyhow::bail!("a read without a cache folder came from the cache");
+            };
+            let t = Instant::now();
+            // A fresh LUT every time: the "full bake" includes it.
+            let maps = renderer.bake_environment(prepared, settings)?;
+            gpu.wait_idle()?;
+            let seconds = t.elapsed().as_secs_f64();
+            drop(maps);
+            Ok(seconds)
+        };
+        let first_bake = bake_once(&mut renderer, &mut timings)?;
+        let warm_bake = bake_once(&mut renderer, &mut timings)?;
+        // Fill the cache, then time a start from it: read + hash + check + upload.
+        renderer.load_environment(source, &settings, Some(&cache))?;
+        let t = Instant::now();
+        let cached = renderer.load_environment(source, &settings, Some(&cache))?;
+        gpu.wait_idle()?;
+        let cached_start = t.elapsed().as_secs_f64();
+        if !cached.cached {
+            anyhow::bail!("the second load did not come from the cache");
+        }
+        let r = EnvRun { read: timings.read, decode: timings.decode, first_bake, warm_bake, cached_start };
+        eprintln!(
+            "run {i}: read {:.3}s, decode {:.3}s, first bake {:.3}s, warm bake {:.3}s, cached start {:.4}s",
+            r.read, r.decode, r.first_bake, r.warm_bake, r.cached_start
+        );
+        results.push(r);
+    }
+    let _ = std::fs::remove_dir_all(&cache);
+    let m = |f: fn(&EnvRun) -> f64| median(results.iter().map(f).collect());
+    println!(
+        "{{\"bench\":\"ibl\",\"env\":{:?},\"adapter\":{:?},\"runs\":{},\"settings\":{:?},\"median_s\":{{\"read\":{:.4},\"decode\":{:.4},\"first_bake\":{:.4},\"warm_bake\":{:.4},\"cached_start\":{:.4}}}}}",
+        source.describe(),
+        adapter,
+        results.len(),
+        format!("{settings:?}"),
+        m(|r| r.read),
+        m(|r| r.decode),
+        m(|r| r.first_bake),
+        m(|r| r.warm_bake),
+        m(|r| r.cached_start),
     );
     Ok(())
 }

@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use engine::{EnvironmentSource, IblSettings};
 use glam::Vec3;
 
 #[derive(Debug, Parser)]
@@ -15,8 +16,12 @@ use glam::Vec3;
         the wheel zooms, and a .gltf/.glb dropped on the window replaces the figure; the side panel \
         shows frame time and the adapter, and sets tone mapping, exposure, the light and the sphere's \
         material. The scene options below set the viewer's starting state.\n\n\
-        `game render --out FILE.png|FILE.exr` renders one frame without a display; `game bench` \
-        times a model from file to first frame.\n\n\
+        `game render --out FILE.png|FILE.exr` renders one frame without a display; `game bake-ibl` \
+        writes an environment's prefiltered maps as files; `game bench` times a model from file to \
+        first frame, or an environment bake.\n\n\
+        Environments (--env) are baked on the GPU and cached on disk, keyed by the file's content \
+        and the bake settings, so the second start with the same panorama skips the bake. A \
+        .hdr/.exr dropped on the viewer replaces the environment.\n\n\
         The GPU backend comes from WGPU_BACKEND (vulkan or gl); Vulkan is preferred.",
     args_conflicts_with_subcommands = true
 )]
@@ -33,8 +38,83 @@ pub enum Command {
     /// before exposure and tone mapping).
     Render(RenderArgs),
     /// Benchmark a model from file to first rendered frame (device, pipelines, parse, decode,
-    /// mips, upload, first frame), median of several fresh starts, printed as JSON.
+    /// mips, upload, first frame), or with --env an environment bake and a cached start, median
+    /// of several fresh starts, printed as JSON.
     Bench(crate::bench::BenchArgs),
+    /// Bake an environment offline (like Filament's cmgen) and write the prefiltered specular
+    /// cube (one linear EXR per face and mip, specular_m{mip}_{face}.exr with faces px nx py ny
+    /// pz nz and roughness(mip) = mip / (mips - 1)), the irradiance (faces and SH coefficients as
+    /// JSON), the BRDF LUT as EXR and a JSON manifest of the settings.
+    BakeIbl(BakeIblArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct BakeIblArgs {
+    /// Source: an equirectangular .hdr/.exr panorama, six cube faces as a path pattern with
+    /// `{face}` (px nx py ny pz nz, or right left top bottom front back; .hdr, .exr or .png),
+    /// `sky`, `white` or a linear R,G,B.
+    #[arg(long, value_name = "SOURCE", value_parser = parse_env)]
+    pub env: EnvironmentSource,
+    /// Output folder (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Face size of the specular cube's mip 0 (a power of two).
+    #[arg(long, value_name = "S", default_value_t = IblSettings::default().specular_size)]
+    pub size: u32,
+    /// Specular mips; mip m holds roughness m / (N - 1).
+    #[arg(long, value_name = "N", default_value_t = IblSettings::default().specular_mips)]
+    pub mips: u32,
+    /// GGX samples per texel of specular mip 1 (coarser mips take up to 4x as many).
+    #[arg(long, value_name = "K", default_value_t = IblSettings::default().specular_samples)]
+    pub samples: u32,
+    /// Face size of the irradiance cube.
+    #[arg(long, value_name = "S", default_value_t = IblSettings::default().irradiance_size)]
+    pub irradiance_size: u32,
+    /// Side of the BRDF LUT.
+    #[arg(long, value_name = "S", default_value_t = IblSettings::default().lut_size)]
+    pub lut_size: u32,
+    /// Largest channel value kept from the source (0 = no clamp), against fireflies from tiny suns.
+    #[arg(long, value_name = "X", default_value_t = 0.0, value_parser = parse_non_negative)]
+    pub clamp: f32,
+}
+
+impl BakeIblArgs {
+    pub fn settings(&self) -> IblSettings {
+        IblSettings {
+            specular_size: self.size,
+            specular_mips: self.mips,
+            specular_samples: self.samples,
+            irradiance_size: self.irradiance_size,
+            lut_size: self.lut_size,
+            clamp: self.clamp,
+            ..IblSettings::default()
+        }
+    }
+}
+
+/// What the PBR pass outputs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ModeArg {
+    /// Direct lights, image-based lighting and emission.
+    Full,
+    /// Direct (punctual) lights only.
+    Direct,
+    /// Image-based lighting only.
+    Indirect,
+}
+
+impl From<ModeArg> for engine::ShadingOutput {
+    fn from(m: ModeArg) -> Self {
+        match m {
+            ModeArg::Full => engine::ShadingOutput::Full,
+            ModeArg::Direct => engine::ShadingOutput::Direct,
+            ModeArg::Indirect => engine::ShadingOutput::Indirect,
+        }
+    }
+}
+
+fn parse_env(s: &str) -> Result<EnvironmentSource, String> {
+    EnvironmentSource::parse(s)
 }
 
 #[derive(Debug, Args)]
@@ -152,12 +232,47 @@ pub struct SceneArgs {
     /// Vertical field of view in degrees.
     #[arg(long, value_name = "DEG", default_value_t = 45.0, value_parser = parse_fov)]
     pub fov: f32,
-    /// Background: `env` (the procedural sky), `transparent` (alpha 0 in PNG output) or a linear R,G,B colour.
+    /// Background: `env` (the environment's skybox), `transparent` (alpha 0 in PNG output) or a linear R,G,B colour.
     #[arg(long, value_name = "env|transparent|R,G,B", default_value = "env", value_parser = parse_background)]
     pub background: BackgroundArg,
     /// Specular visibility term.
     #[arg(long, value_enum, default_value_t = VisibilityArg::Smith)]
     pub visibility: VisibilityArg,
+    /// Environment that lights the scene and fills the skybox: `sky` (the procedural sky,
+    /// without its sun disc: the directional light is the sun), `white` (radiance 1 everywhere),
+    /// a linear R,G,B, an equirectangular .hdr/.exr panorama, or six faces as a `{face}` pattern.
+    #[arg(long, value_name = "sky|white|R,G,B|FILE", default_value = "sky", value_parser = parse_env)]
+    pub env: EnvironmentSource,
+    /// Environment yaw in degrees about +Y (positive turns +Z towards +X).
+    #[arg(long, value_name = "DEG", default_value_t = 0.0, allow_hyphen_values = true, value_parser = parse_finite)]
+    pub env_rotation: f32,
+    /// Scale of the environment's radiance, for lighting and the skybox.
+    #[arg(long, value_name = "X", default_value_t = 1.0, value_parser = parse_non_negative)]
+    pub env_intensity: f32,
+    /// Light shown: `full` (direct + indirect + emission), `direct` (lights only) or
+    /// `indirect` (environment only).
+    #[arg(long, value_enum, default_value_t = ModeArg::Full)]
+    pub mode: ModeArg,
+    /// Roughness of the blurred environment the skybox shows (0 = sharp).
+    #[arg(long, value_name = "R", default_value_t = 0.0, value_parser = parse_unit)]
+    pub skybox_blur: f32,
+    /// Turn off multiple-scattering energy compensation of the environment light.
+    #[arg(long)]
+    pub no_multiscatter: bool,
+    /// Folder of baked environments (default: $PBR_IBL_CACHE, else $XDG_CACHE_HOME/pbr-lab/ibl,
+    /// else ~/.cache/pbr-lab/ibl).
+    #[arg(long, value_name = "DIR")]
+    pub ibl_cache: Option<PathBuf>,
+    /// Bake the environment without reading or writing the cache.
+    #[arg(long, conflicts_with = "ibl_cache")]
+    pub no_ibl_cache: bool,
+}
+
+impl SceneArgs {
+    /// The environment cache folder these options name, if any.
+    pub fn cache_dir(&self) -> Option<PathBuf> {
+        if self.no_ibl_cache { None } else { self.ibl_cache.clone().or_else(engine::ibl::cache::default_dir) }
+    }
 }
 
 fn parse_finite(s: &str) -> Result<f32, String> {

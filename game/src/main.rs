@@ -29,6 +29,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Some(cli::Command::Render(args)) => render(&args),
         Some(cli::Command::Bench(args)) => bench::run(&args),
+        Some(cli::Command::BakeIbl(args)) => bake_ibl(&args),
         None => viewer::run(cli.scene),
     };
     match result {
@@ -49,22 +50,53 @@ fn render(args: &cli::RenderArgs) -> anyhow::Result<()> {
     {
         anyhow::bail!("{}: the folder {} does not exist", args.out.display(), dir.display());
     }
-    // The model file is parsed and its images decoded while the device and pipelines are made.
-    let (gpu_and_renderer, parsed) = std::thread::scope(|s| {
+    // The model file is parsed, its images decoded and the environment read while the device
+    // and pipelines are made.
+    let (gpu_and_renderer, parsed, environment) = std::thread::scope(|s| {
         let parse = s.spawn(|| scene::parse_model(&args.scene));
+        let environment = s.spawn(|| scene::read_environment(&args.scene));
         let made = engine::Gpu::headless().and_then(|gpu| {
             let mut renderer = engine::Renderer::new(&gpu, args.width, args.height)?;
             renderer.warm_up()?;
             Ok((gpu, renderer))
         });
-        (made, parse.join())
+        (made, parse.join(), environment.join())
     });
+    let panicked = |what: &str| anyhow::anyhow!("the {what} reader panicked");
+    let (loaded, mut timings) = environment.map_err(|_| panicked("environment"))??;
+    let parsed = parsed.map_err(|_| panicked("model"))??;
     let (gpu, mut renderer) = gpu_and_renderer?;
-    let parsed = parsed.map_err(|_| anyhow::anyhow!("the model parser panicked"))??;
     log::info!("rendering on {}", gpu.describe());
+    scene::apply_environment(&mut renderer, &args.scene, loaded, &mut timings)?;
     let (mut world, _, _) = scene::build(&mut renderer, &args.scene, parsed)?;
     let image = renderer.render_image(&mut world)?;
     image.save(&args.out)?;
     println!("wrote {} ({}x{}, {})", args.out.display(), args.width, args.height, gpu.describe());
+    Ok(())
+}
+
+/// `game bake-ibl`: an environment's maps as files.
+fn bake_ibl(args: &cli::BakeIblArgs) -> anyhow::Result<()> {
+    let settings = args.settings();
+    settings.validate()?;
+    let mut timings = engine::IblTimings::default();
+    let engine::ibl::LoadedSource::Bake(source) = engine::ibl::read_source(&args.env, &settings, None, &mut timings)?
+    else {
+        anyhow::bail!("no cache was given, so the source must be baked");
+    };
+    let gpu = engine::Gpu::headless()?;
+    let mut renderer = engine::Renderer::new(&gpu, 1, 1)?;
+    let start = std::time::Instant::now();
+    let maps = renderer.bake_environment(source, settings)?;
+    let baked = maps.download(&gpu)?;
+    let seconds = start.elapsed().as_secs_f64();
+    let files = engine::ibl::export::write_bake(&baked, &args.out, &args.env.describe())?;
+    println!(
+        "wrote {} files to {} (decode {:.3} s, bake and read back {seconds:.3} s, {})",
+        files.len(),
+        args.out.display(),
+        timings.decode,
+        gpu.describe()
+    );
     Ok(())
 }

@@ -1,7 +1,10 @@
 //! The lab's scene: the figure, one directional light and an orbit camera, spawned into a world
 //! from the command-line options; the viewer edits the same entities.
 
-use engine::{Background, Camera, Light, Mesh, OrbitCamera, PbrMaterial, Renderer, Transform, Visibility};
+use engine::ibl::LoadedSource;
+use engine::{
+    Background, Camera, IblSettings, IblTimings, Light, Mesh, OrbitCamera, PbrMaterial, Renderer, Transform, Visibility,
+};
 use glam::Vec3;
 
 use crate::cli::{BackgroundArg, Model, SceneArgs, VisibilityArg};
@@ -26,8 +29,29 @@ pub fn parse_model(args: &SceneArgs) -> engine::Result<Option<engine::assets::gl
     }
 }
 
+/// Reads the environment `args` name on the CPU: the cache entry, or the decoded source to bake
+/// (so it can overlap device and pipeline creation).
+pub fn read_environment(args: &SceneArgs) -> engine::Result<(LoadedSource, IblTimings)> {
+    let mut timings = IblTimings::default();
+    let loaded =
+        engine::ibl::read_source(&args.env, &IblSettings::default(), args.cache_dir().as_deref(), &mut timings)?;
+    Ok((loaded, timings))
+}
+
+/// Makes the environment [`read_environment`] read the renderer's: uploaded, or baked and cached.
+pub fn apply_environment(
+    renderer: &mut Renderer,
+    args: &SceneArgs,
+    loaded: LoadedSource,
+    timings: &mut IblTimings,
+) -> engine::Result<()> {
+    let maps = renderer.environment_from(loaded, &IblSettings::default(), args.cache_dir().as_deref(), timings)?;
+    renderer.set_environment(maps);
+    Ok(())
+}
+
 /// Spawns the scene `args` describe and applies its render settings; `parsed` is the model file
-/// already parsed by [`parse_model`].
+/// already parsed by [`parse_model`]. The environment is set apart ([`apply_environment`]).
 pub fn build(
     renderer: &mut Renderer,
     args: &SceneArgs,
@@ -76,6 +100,13 @@ pub fn build(
     settings.visibility = match args.visibility {
         VisibilityArg::Smith => Visibility::SmithCorrelated,
         VisibilityArg::Schlick => Visibility::SchlickGgx,
+    };
+    settings.output = args.mode.into();
+    settings.environment = engine::EnvironmentLook {
+        intensity: args.env_intensity,
+        rotation_deg: args.env_rotation,
+        multiscatter: !args.no_multiscatter,
+        skybox_blur: args.skybox_blur,
     };
     Ok((world, SceneEntities { figure, model: loaded, light, camera }, orbit))
 }

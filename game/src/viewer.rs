@@ -2,11 +2,14 @@
 //! through the engine's frame (skybox -> PBR -> tonemap -> UI).
 
 use std::sync::Arc;
+use std::sync::mpsc;
 use std::time::Instant;
 
 use anyhow::Context as _;
+use engine::ibl::{IblJob, LoadedSource};
 use engine::{
-    FrameOutput, Gpu, Light, OrbitCamera, PbrMaterial, Renderer, Tonemap, Transform, UiFrame, Visibility, WindowSurface,
+    EnvironmentSource, FrameOutput, Gpu, IblSettings, IblTimings, Light, OrbitCamera, PbrMaterial, Renderer,
+    ShadingOutput, Tonemap, Transform, UiFrame, Visibility, WindowSurface,
 };
 use winit::application::ApplicationHandler;
 use winit::dpi::PhysicalPosition;
@@ -32,6 +35,13 @@ struct App {
     args: SceneArgs,
     viewer: Option<Viewer>,
     error: Option<anyhow::Error>,
+}
+
+/// An environment on its way in: read and decoded on a worker thread, then baked one GPU step
+/// per frame so the window keeps drawing (and shows the progress).
+enum EnvironmentLoad {
+    Reading { name: String, receiver: mpsc::Receiver<engine::Result<LoadedSource>> },
+    Baking { name: String, key: u64, job: IblJob },
 }
 
 /// Values the side panel edits, applied to the world and renderer each frame.
@@ -65,8 +75,12 @@ struct Viewer {
     frame_ms: f32,
     /// egui texture changes not yet given to the GPU (frames can be skipped while minimised).
     pending_textures: egui::TexturesDelta,
-    /// The outcome of the last model drop, shown in the panel.
+    /// The outcome of the last model or environment load, shown in the panel.
     status: Option<String>,
+    environment: Option<EnvironmentLoad>,
+    /// What lights the scene now.
+    environment_name: String,
+    cache_dir: Option<std::path::PathBuf>,
 }
 
 impl Drop for Viewer {
@@ -126,7 +140,86 @@ impl Viewer {
             frame_ms: 0.0,
             pending_textures: egui::TexturesDelta::default(),
             status: None,
-        })
+            environment: None,
+            environment_name: "none".into(),
+            cache_dir: args.cache_dir(),
+        }
+        .loading_environment(args.env.clone()))
+    }
+
+    /// Starts reading `source` on a worker thread; the current environment stays until it is ready.
+    fn loading_environment(mut self, source: EnvironmentSource) -> Self {
+        self.load_environment(source);
+        self
+    }
+
+    fn load_environment(&mut self, source: EnvironmentSource) {
+        let (sender, receiver) = mpsc::channel();
+        let cache = self.cache_dir.clone();
+        let name = source.describe();
+        std::thread::spawn(move || {
+            let read = engine::ibl::read_source(
+                &source,
+                &IblSettings::default(),
+                cache.as_deref(),
+                &mut IblTimings::default(),
+            );
+            let _ = sender.send(read);
+        });
+        self.environment = Some(EnvironmentLoad::Reading { name, receiver });
+    }
+
+    /// Advances an environment load by one step (at most one GPU submission).
+    fn poll_environment(&mut self) {
+        let Some(load) = self.environment.take() else { return };
+        let settings = IblSettings::default();
+        let result = match load {
+            EnvironmentLoad::Reading { name, receiver } => match receiver.try_recv() {
+                Err(mpsc::TryRecvError::Empty) => {
+                    self.environment = Some(EnvironmentLoad::Reading { name, receiver });
+                    return;
+                }
+                Err(mpsc::TryRecvError::Disconnected) => Err(anyhow::anyhow!("the environment reader stopped")),
+                Ok(Err(e)) => Err(e.into()),
+                Ok(Ok(LoadedSource::Cached(baked))) => self
+                    .renderer
+                    .environment_from(LoadedSource::Cached(baked), &settings, None, &mut IblTimings::default())
+                    .map(|maps| {
+                        self.renderer.set_environment(maps);
+                        self.environment_name = name.clone();
+                        self.status = Some(format!("environment {name} (from the cache)"));
+                    })
+                    .map_err(Into::into),
+                Ok(Ok(LoadedSource::Bake(prepared))) => {
+                    let key = prepared.key;
+                    self.renderer.begin_environment(prepared, settings).map_err(Into::into).map(|job| {
+                        self.environment = Some(EnvironmentLoad::Baking { name, key, job });
+                    })
+                }
+            },
+            EnvironmentLoad::Baking { name, key, mut job } => match self.renderer.step_environment(&mut job) {
+                Ok(false) => {
+                    self.environment = Some(EnvironmentLoad::Baking { name, key, job });
+                    return;
+                }
+                Ok(true) => {
+                    let seconds = job.elapsed();
+                    self.renderer.finish_environment(job).map_err(Into::into).map(|maps| {
+                        if let Some(dir) = &self.cache_dir {
+                            self.renderer.cache_environment(&maps, key, dir);
+                        }
+                        self.renderer.set_environment(maps);
+                        self.status = Some(format!("environment {name} (baked in {seconds:.2} s)"));
+                        self.environment_name = name;
+                    })
+                }
+                Err(e) => Err(e.into()),
+            },
+        };
+        if let Err(e) = result {
+            log::error!("{e:#}");
+            self.status = Some(format!("error: {e:#}"));
+        }
     }
 
     fn resize(&mut self, width: u32, height: u32) -> anyhow::Result<()> {
@@ -136,6 +229,16 @@ impl Viewer {
             self.renderer.resize(w, h)?;
         }
         Ok(())
+    }
+
+    /// A dropped panorama (.hdr, .exr) replaces the environment; anything else is taken for a model.
+    fn dropped(&mut self, path: &std::path::Path) {
+        let ext = path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).unwrap_or_default();
+        if ext == "hdr" || ext == "exr" {
+            self.load_environment(EnvironmentSource::Panorama(path.to_path_buf()));
+        } else {
+            self.load_dropped(path);
+        }
     }
 
     /// Replaces the figure with the glTF file dropped on the window; a file that fails to load
@@ -207,6 +310,7 @@ impl Viewer {
         }
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn ui(
         ui: &mut egui::Ui,
         panel: &mut Panel,
@@ -214,6 +318,7 @@ impl Viewer {
         gpu: &Gpu,
         frame_ms: f32,
         status: Option<&str>,
+        environment: (&str, Option<(&str, f32)>),
     ) {
         egui::Panel::left("lab_panel").resizable(false).default_size(260.0).show(ui, |ui| {
             ui.heading("PBR material lab");
@@ -232,6 +337,23 @@ impl Viewer {
                 }
             });
             ui.add(slider(&mut settings.exposure_ev, -8.0..=8.0).text("exposure (EV)"));
+            ui.separator();
+
+            ui.strong("Environment");
+            ui.label(format!("lit by: {}", environment.0));
+            if let Some((name, progress)) = environment.1 {
+                ui.add(egui::ProgressBar::new(progress).text(format!("baking {name}")));
+            }
+            egui::ComboBox::from_label("shown light").selected_text(settings.output.name()).show_ui(ui, |ui| {
+                for mode in ShadingOutput::ALL {
+                    ui.selectable_value(&mut settings.output, mode, mode.name());
+                }
+            });
+            let look = &mut settings.environment;
+            ui.add(slider(&mut look.intensity, 0.0..=4.0).text("intensity"));
+            ui.add(slider(&mut look.rotation_deg, -180.0..=180.0).text("rotation (deg)"));
+            ui.add(slider(&mut look.skybox_blur, 0.0..=1.0).text("skybox blur"));
+            ui.checkbox(&mut look.multiscatter, "multiple-scattering compensation");
             ui.separator();
 
             ui.strong("Directional light");
@@ -270,7 +392,7 @@ impl Viewer {
                     ui.selectable_value(&mut settings.visibility, Visibility::SchlickGgx, "Schlick-GGX");
                 });
             ui.separator();
-            ui.small("left-drag: rotate, right-drag: pan, wheel: zoom; drop a .gltf/.glb to load it");
+            ui.small("left-drag: rotate, right-drag: pan, wheel: zoom; drop a .gltf/.glb to load it, or a .hdr/.exr to light with it");
             if let Some(status) = status {
                 ui.separator();
                 let color =
@@ -286,10 +408,18 @@ impl Viewer {
         self.last_frame = now;
         self.frame_ms = if self.frame_ms == 0.0 { dt } else { self.frame_ms * 0.9 + dt * 0.1 };
 
+        self.poll_environment();
         let raw_input = self.egui_state.take_egui_input(&self.window);
         let (panel, renderer, gpu, frame_ms) = (&mut self.panel, &mut self.renderer, &self.gpu, self.frame_ms);
         let status = self.status.as_deref();
-        let output = self.egui_ctx.run_ui(raw_input, |ui| Self::ui(ui, panel, renderer, gpu, frame_ms, status));
+        let loading = match &self.environment {
+            Some(EnvironmentLoad::Reading { name, .. }) => Some((name.as_str(), 0.0)),
+            Some(EnvironmentLoad::Baking { name, job, .. }) => Some((name.as_str(), job.progress())),
+            None => None,
+        };
+        let environment = (self.environment_name.as_str(), loading);
+        let output =
+            self.egui_ctx.run_ui(raw_input, |ui| Self::ui(ui, panel, renderer, gpu, frame_ms, status, environment));
         self.egui_state.handle_platform_output(&self.window, output.platform_output);
         let primitives = self.egui_ctx.tessellate(output.shapes, output.pixels_per_point);
         self.pending_textures.append(output.textures_delta);
@@ -373,7 +503,7 @@ impl ApplicationHandler for App {
                 Ok(())
             }
             WindowEvent::DroppedFile(path) => {
-                viewer.load_dropped(&path);
+                viewer.dropped(&path);
                 Ok(())
             }
             WindowEvent::RedrawRequested => {

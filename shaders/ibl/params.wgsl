@@ -33,7 +33,7 @@ struct IblParams {
 const BRIGHT_CAPACITY: u32 = 1024u;
 const HISTOGRAM_BINS: u32 = 64u;
 // Side, in mip-0 texels, of the blocks whose bright texels share one list entry.
-const BRIGHT_BLOCK: u32 = 2u;
+const BRIGHT_BLOCK: u32 = 4u;
 
 struct BrightTexel {
     // xyz = unit direction, w = solid angle the radiance is spread over (1 when `radiance`

@@ -291,7 +291,7 @@ fn decode_png(path: &Path, bytes: &[u8]) -> Result<HdrImage> {
 
 /// Reads a whole file, naming it in the error.
 pub fn read_file(path: &Path) -> Result<Vec<u8>> {
-    std::fs::read(path).map_err(|source| EngineError::Io { path: path.to_path_buf(), source })
+    std::fs::read(path).map_err(|error| EngineError::Io { path: path.to_path_buf(), error })
 }
 
 /// The six face files of a `{face}` pattern (short names first, then long names).

@@ -155,7 +155,7 @@ pub fn load(path: &Path, key: u64, settings: &IblSettings) -> Option<BakedIbl> {
 
 /// Writes the entry atomically (a temporary file renamed into place), creating the folder.
 pub fn store(path: &Path, key: u64, baked: &BakedIbl) -> Result<()> {
-    let io = |source| EngineError::Io { path: path.to_path_buf(), source };
+    let io = |error| EngineError::Io { path: path.to_path_buf(), error };
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).map_err(io)?;
     }

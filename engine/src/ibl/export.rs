@@ -33,7 +33,7 @@ fn face(data: &[u16], size: u32, face: usize) -> &[u16] {
 
 /// Writes every file of the bake into `dir` (created if needed) and returns their paths.
 pub fn write_bake(baked: &BakedIbl, dir: &Path, source: &str) -> Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(dir).map_err(|source| EngineError::Io { path: dir.to_path_buf(), source })?;
+    std::fs::create_dir_all(dir).map_err(|error| EngineError::Io { path: dir.to_path_buf(), error })?;
     let s = baked.settings;
     let mut written = Vec::new();
     for (mip, data) in baked.specular.iter().enumerate() {
@@ -73,7 +73,7 @@ pub fn write_bake(baked: &BakedIbl, dir: &Path, source: &str) -> Result<Vec<Path
     );
     for (name, text) in [("irradiance_sh.json", sh_json), ("manifest.json", manifest)] {
         let path = dir.join(name);
-        std::fs::write(&path, text).map_err(|source| EngineError::Io { path: path.clone(), source })?;
+        std::fs::write(&path, text).map_err(|error| EngineError::Io { path: path.clone(), error })?;
         written.push(path);
     }
     Ok(written)

@@ -76,9 +76,9 @@ impl Default for IblSettings {
         Self {
             specular_size: 256,
             specular_mips: 5,
-            specular_samples: 512,
+            specular_samples: 640,
             irradiance_size: 16,
-            irradiance_source_size: 32,
+            irradiance_source_size: 16,
             lut_size: 128,
             lut_samples: 1024,
             clamp: 0.0,
@@ -151,7 +151,7 @@ impl IblSettings {
     /// GGX samples drawn per texel of specular mip `mip`.
     pub fn prefilter_sample_count(&self, mip: u32) -> u32 {
         let texels = |m: u32| (self.prefilter_eval_size(m) as u64).pow(2);
-        let boost = (texels(1) / texels(mip).max(1)).clamp(1, 4) as u32;
+        let boost = (texels(1) / texels(mip).max(1)).clamp(1, 2) as u32;
         self.specular_samples.saturating_mul(boost).min(65536)
     }
 
@@ -182,7 +182,7 @@ impl IblSettings {
             // pdf(l) = D(h) n.h / (4 v.h) = D(h) / 4 with v = n.
             let d = a2 / (PI * ((cos_h * cos_h) * (a2 - 1.0) + 1.0).powi(2));
             let sample_solid_angle = 4.0 / (count as f32 * d);
-            let lod = (0.5 * (sample_solid_angle / texel_solid_angle).log2()).clamp(0.0, max_lod);
+            let lod = (0.5 * (sample_solid_angle / texel_solid_angle).log2()).clamp(0.0, max_lod).round();
             table.push([l.x, l.y, l.z, lod]);
             weight += l.z;
         }
@@ -551,7 +551,7 @@ fn dispatch(
 /// `BRIGHT_CAPACITY`, `HISTOGRAM_BINS` and `BRIGHT_BLOCK` of `shaders/ibl/params.wgsl`.
 const BRIGHT_CAPACITY: u64 = 1024;
 const HISTOGRAM_BINS: u64 = 64;
-const BRIGHT_BLOCK: u32 = 2;
+const BRIGHT_BLOCK: u32 = 4;
 
 fn storage_buffer(device: &wgpu::Device, label: &str, size: u64) -> wgpu::Buffer {
     device.create_buffer(&wgpu::BufferDescriptor {

@@ -507,6 +507,17 @@ impl Renderer {
         }
     }
 
+    /// Stores baked maps in the cache folder `dir` under `key` (a [`PreparedSource::key`]); a
+    /// failure is logged, not returned: the maps are in use either way.
+    pub fn cache_environment(&self, maps: &IblMaps, key: u64, dir: &std::path::Path) {
+        let stored = maps
+            .download(&self.gpu)
+            .and_then(|baked| crate::ibl::cache::store(&crate::ibl::cache::entry_path(dir, key), key, &baked));
+        if let Err(e) = stored {
+            log::warn!("IBL cache not written: {e}");
+        }
+    }
+
     /// The UI pass for `format`, created on first use (and again if the format changes).
     pub(crate) fn ui_pass(&mut self, format: wgpu::TextureFormat) -> &mut UiPass {
         if self.ui.as_ref().is_none_or(|ui| ui.format() != format) {
