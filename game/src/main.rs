@@ -88,7 +88,7 @@ fn bake_ibl(args: &cli::BakeIblArgs) -> anyhow::Result<()> {
     let mut renderer = engine::Renderer::new(&gpu, 1, 1)?;
     let start = std::time::Instant::now();
     let maps = renderer.bake_environment(source, settings)?;
-    let baked = maps.download(&gpu)?;
+    let baked = renderer.download_environment(&maps)?;
     let seconds = start.elapsed().as_secs_f64();
     let files = engine::ibl::export::write_bake(&baked, &args.out, &args.env.describe())?;
     println!(

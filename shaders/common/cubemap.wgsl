@@ -51,3 +51,10 @@ fn cube_texel_solid_angle(texel: vec2<u32>, size: u32) -> f32 {
     let y1 = y0 + 2.0 * inv;
     return cube_area_element(x0, y0) - cube_area_element(x0, y1) - cube_area_element(x1, y0) + cube_area_element(x1, y1);
 }
+
+// Texel `texel` of `face` of a one-mip cube view with `size` texels per side, read exactly: a
+// nearest-filtered lookup at the texel's centre. (WGSL has no textureLoad for cubes, and GL
+// backends make every square 6-layer texture a cube map, so 2D-array views of it read nothing.)
+fn cube_texel(cube: texture_cube<f32>, nearest: sampler, face: u32, texel: vec2<u32>, size: u32) -> vec4<f32> {
+    return textureSampleLevel(cube, nearest, cube_direction(face, texel, size), 0.0);
+}

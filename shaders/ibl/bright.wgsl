@@ -11,8 +11,9 @@ struct BrightStats {
     histogram: array<atomic<u32>, 64>,
 }
 
-// The sharp source (mip 0, unclamped), read only.
-@group(0) @binding(1) var full: texture_2d_array<f32>;
+// The sharp source (mip 0, unclamped), as a one-mip cube view, read with `nearest`.
+@group(0) @binding(1) var full: texture_cube<f32>;
+@group(0) @binding(5) var nearest: sampler;
 @group(0) @binding(2) var smooth_out: texture_storage_2d_array<rgba16float, write>;
 @group(0) @binding(3) var<storage, read_write> stats: BrightStats;
 @group(0) @binding(4) var<storage, read_write> bright: array<BrightTexel>;
@@ -23,7 +24,7 @@ fn histogram(@builtin(global_invocation_id) id: vec3<u32>) {
     if (id.x >= size || id.y >= size) {
         return;
     }
-    let y = luminance(textureLoad(full, vec2<i32>(id.xy), i32(id.z), 0).rgb);
+    let y = luminance(cube_texel(full, nearest, id.z, id.xy, size).rgb);
     if (y > 0.0) {
         atomicAdd(&stats.histogram[histogram_bin(y)], 1u);
     }
@@ -67,7 +68,7 @@ fn extract(@builtin(global_invocation_id) id: vec3<u32>) {
             if (texel.x >= size || texel.y >= size) {
                 continue;
             }
-            let c = textureLoad(full, vec2<i32>(texel), i32(id.z), 0).rgb;
+            let c = cube_texel(full, nearest, id.z, texel, size).rgb;
             let y = luminance(c);
             var kept = c;
             if (y >= stats.threshold) {

@@ -5,7 +5,9 @@
 // harmonic fit rings by up to ~9% of the peak around a small bright source; Ramamoorthi &
 // Hanrahan 2001). `project_sh` also projects the same mip onto 9 SH coefficients for export.
 
-@group(0) @binding(1) var source_mip: texture_2d_array<f32>;
+// A small mip of the filtered source, as a one-mip cube view, read with `nearest`.
+@group(0) @binding(1) var source_mip: texture_cube<f32>;
+@group(0) @binding(6) var nearest: sampler;
 @group(0) @binding(2) var output: texture_storage_2d_array<rgba16float, write>;
 // x = number of entries in `bright` (BrightStats.count).
 @group(0) @binding(4) var<storage, read> bright_count: vec4<u32>;
@@ -26,7 +28,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
                 let texel = vec2<u32>(x, y);
                 let c = max(dot(n, cube_direction(face, texel, m)), 0.0);
                 if (c > 0.0) {
-                    let radiance = textureLoad(source_mip, vec2<i32>(texel), i32(face), 0).rgb;
+                    let radiance = cube_texel(source_mip, nearest, face, texel, m).rgb;
                     sum = sum + radiance * (c * cube_texel_solid_angle(texel, m));
                 }
             }
@@ -69,7 +71,7 @@ fn project_sh(@builtin(local_invocation_index) lane: u32) {
         let texel = vec2<u32>(t % m, (t / m) % m);
         let d = cube_direction(face, texel, m);
         let weight = cube_texel_solid_angle(texel, m);
-        let radiance = textureLoad(source_mip, vec2<i32>(texel), i32(face), 0).rgb * weight;
+        let radiance = cube_texel(source_mip, nearest, face, texel, m).rgb * weight;
         let y = sh_basis(d);
         for (var k = 0u; k < 9u; k = k + 1u) {
             acc[k] = acc[k] + radiance * y[k];

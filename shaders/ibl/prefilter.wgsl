@@ -63,7 +63,10 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
 }
 
 // The smooth part of a wide lobe varies slowly, so it is evaluated on a coarser cube; this pass
-// fills the mip from it with seamless trilinear lookups and adds the bright texels per texel.
+// fills the mip from it by bilinear interpolation and adds the bright texels per texel. The
+// four coarse texels are fetched (source_sampler is nearest here) at their centres' directions,
+// extended past the face edge into the neighbouring face: seamless on every backend (GL
+// drivers may filter cube maps per face).
 @compute @workgroup_size(8, 8, 1)
 fn upsample(@builtin(global_invocation_id) id: vec3<u32>) {
     let size = params.sizes.x;
@@ -71,6 +74,19 @@ fn upsample(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let n = cube_direction(id.z, id.xy, size);
-    let filtered = textureSampleLevel(source_cube, source_sampler, n, 0.0).rgb;
+    let coarse = f32(params.sizes.y);
+    let st = (vec2<f32>(id.xy) + 0.5) / f32(size) * 2.0 - 1.0;
+    let p = (st * 0.5 + 0.5) * coarse - 0.5;
+    let base = floor(p);
+    let f = p - base;
+    var filtered = vec3<f32>(0.0);
+    for (var j = 0; j < 2; j = j + 1) {
+        for (var i = 0; i < 2; i = i + 1) {
+            let q = base + vec2<f32>(f32(i), f32(j));
+            let d = cube_direction_st(id.z, (q + 0.5) / coarse * 2.0 - 1.0);
+            let w = select(1.0 - f.x, f.x, i == 1) * select(1.0 - f.y, f.y, j == 1);
+            filtered = filtered + w * textureSampleLevel(source_cube, source_sampler, d, 0.0).rgb;
+        }
+    }
     textureStore(output, id.xy, id.z, vec4<f32>(filtered + bright_light(n), 1.0));
 }

@@ -2,8 +2,18 @@
 // panorama (supersampled with bilinear taps), six face images, the procedural sky's gradient
 // or a uniform colour. Optional clamp against fireflies. One invocation per output texel.
 
-@group(0) @binding(1) var source_image: texture_2d_array<f32>;
+// The equirectangular panorama, or the six faces (layers 0-5 of a 7-layer array: GL backends
+// would make a square 6-layer texture a cube map). The unused one is a 1x1 placeholder.
+@group(0) @binding(1) var panorama: texture_2d<f32>;
+@group(0) @binding(3) var faces: texture_2d_array<f32>;
 @group(0) @binding(2) var output: texture_storage_2d_array<rgba16float, write>;
+
+fn fetch(p: vec2<i32>, layer: u32) -> vec3<f32> {
+    if (params.source.x == SOURCE_FACES) {
+        return textureLoad(faces, p, i32(layer), 0).rgb;
+    }
+    return textureLoad(panorama, p, 0).rgb;
+}
 
 // Bilinear fetch from layer `layer` at continuous texel coordinates p (texel centres at +0.5);
 // wraps horizontally when `wrap_u` (panoramas), clamps otherwise.
@@ -23,7 +33,7 @@ fn fetch_bilinear(p: vec2<f32>, layer: u32, wrap_u: bool) -> vec3<f32> {
             }
             let y = clamp(base.y + j, 0, dims.y - 1);
             let w = select(1.0 - f.x, f.x, i == 1) * select(1.0 - f.y, f.y, j == 1);
-            sum = sum + w * textureLoad(source_image, vec2<i32>(x, y), i32(layer), 0).rgb;
+            sum = sum + w * fetch(vec2<i32>(x, y), layer);
         }
     }
     return sum;

@@ -17,7 +17,7 @@ use tests::{assets_dir, gpu, scratch_dir};
 /// Bakes `source` with `settings` on a fresh renderer and reads the result back.
 fn bake(renderer: &mut Renderer, source: PreparedSource, settings: IblSettings) -> BakedIbl {
     let maps = renderer.bake_environment(source, settings).expect("bake");
-    maps.download(renderer.gpu()).expect("download")
+    renderer.download_environment(&maps).expect("download")
 }
 
 fn prepared(source: &EnvironmentSource, settings: &IblSettings) -> PreparedSource {
@@ -292,9 +292,16 @@ fn bright_spot() -> PreparedSource {
     PreparedSource::panorama(image, "bright spot")
 }
 
+/// The mean radiance of a cube's texels: a bake that wrote nothing cannot pass as exact.
+fn assert_lit(name: &str, source: &[(DVec3, f64, DVec3)]) {
+    let mean = source.iter().map(|s| s.2.length()).sum::<f64>() / source.len() as f64;
+    assert!(mean > 1e-3 && mean.is_finite(), "{name}: the baked environment is black or broken (mean {mean})");
+}
+
 fn check_prefilter(name: &str, baked: &BakedIbl, failures: &mut Vec<String>) {
     let s = baked.settings;
     let source = cube_samples(baked);
+    assert_lit(name, &source);
     let mut rng = Rng(0x5eed);
     for mip in 1..s.specular_mips {
         let size = s.specular_mip_size(mip);
@@ -337,6 +344,7 @@ fn check_irradiance(name: &str, baked: &BakedIbl, failures: &mut Vec<String>) {
         (DVec3::new(r as f64, g as f64, b as f64), irradiance_reference(&source, n))
     });
     let peak = results.iter().map(|(_, want)| want.max_element()).fold(0.0, f64::max);
+    assert!(peak > 1e-3, "{name}: irradiance reference is black");
     // Relative error where the irradiance is at least 5% of its peak; below that (the side a
     // bright spot does not reach) 1% of the peak.
     let mut worst = 0.0f64;
@@ -389,7 +397,7 @@ fn cube_faces_and_renders_follow_the_documented_orientation() {
     let settings = IblSettings { specular_size: 64, ..IblSettings::default() };
     let source = PreparedSource::panorama(synthetic_panorama(512, 256, direction_colour), "direction colours");
     let maps = renderer.bake_environment(source, settings).unwrap();
-    let baked = maps.download(gpu).unwrap();
+    let baked = renderer.download_environment(&maps).unwrap();
     // Faces: layer order +X -X +Y -Y +Z -Z, row 0 at the top, per the Vulkan face table.
     let expected_centre = [DVec3::X, DVec3::NEG_X, DVec3::Y, DVec3::NEG_Y, DVec3::Z, DVec3::NEG_Z];
     // Top-left texel of each face: the direction (s, t) = (-1, -1) leans towards.
@@ -449,10 +457,14 @@ fn a_second_load_comes_from_the_cache_and_a_corrupt_entry_is_rebuilt() {
     let mut renderer = Renderer::new(gpu, 16, 16).unwrap();
     let first = renderer.load_environment(&source, &settings, Some(&dir)).unwrap();
     assert!(!first.cached && first.bake > 0.0);
-    let baked = renderer.environment().download(gpu).unwrap();
+    let baked = renderer.download_environment(&renderer.environment().clone()).unwrap();
     let second = renderer.load_environment(&source, &settings, Some(&dir)).unwrap();
     assert!(second.cached, "second load was not cached");
-    assert_eq!(renderer.environment().download(gpu).unwrap(), baked, "cached maps differ from the bake");
+    assert_eq!(
+        renderer.download_environment(&renderer.environment().clone()).unwrap(),
+        baked,
+        "cached maps differ from the bake"
+    );
     // Other settings miss the cache.
     let other = IblSettings { specular_samples: 32, ..settings };
     assert!(!renderer.load_environment(&source, &other, Some(&dir)).unwrap().cached);
@@ -467,7 +479,7 @@ fn a_second_load_comes_from_the_cache_and_a_corrupt_entry_is_rebuilt() {
     let third = renderer.load_environment(&source, &settings, Some(&dir)).unwrap();
     assert!(!third.cached, "a corrupt entry was trusted");
     // A fresh bake matches up to summation order (the bright list fills in atomic order).
-    let rebuilt = renderer.environment().download(gpu).unwrap();
+    let rebuilt = renderer.download_environment(&renderer.environment().clone()).unwrap();
     assert_eq!((rebuilt.settings, rebuilt.radiance_scale), (baked.settings, baked.radiance_scale));
     let halves = |b: &BakedIbl| -> Vec<f32> {
         b.specular

@@ -34,6 +34,7 @@ fn every_shader_module_validates() {
         (&shaders::IBL_BRIGHT, "threshold"),
         (&shaders::IBL_BRIGHT, "extract"),
         (&shaders::IBL_DOWNSAMPLE, "main"),
+        (&shaders::IBL_DOWNSAMPLE, "copy_faces"),
         (&shaders::IBL_PREFILTER, "main"),
         (&shaders::IBL_PREFILTER, "upsample"),
         (&shaders::IBL_IRRADIANCE, "main"),

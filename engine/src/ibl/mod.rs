@@ -436,12 +436,15 @@ pub(crate) struct IblPipelines {
     threshold: wgpu::ComputePipeline,
     extract: wgpu::ComputePipeline,
     downsample: wgpu::ComputePipeline,
+    copy_faces: wgpu::ComputePipeline,
     prefilter: wgpu::ComputePipeline,
     upsample: wgpu::ComputePipeline,
     irradiance: wgpu::ComputePipeline,
     project_sh: wgpu::ComputePipeline,
     lut: wgpu::ComputePipeline,
     sampler: wgpu::Sampler,
+    /// Exact texel reads of cubes (`cube_texel` in cubemap.wgsl).
+    nearest: wgpu::Sampler,
 }
 
 impl IblPipelines {
@@ -460,18 +463,22 @@ impl IblPipelines {
         let irradiance_module = shaders::IBL_IRRADIANCE.create(device);
         let bright_module = shaders::IBL_BRIGHT.create(device);
         let prefilter_module = shaders::IBL_PREFILTER.create(device);
+        let downsample_module = shaders::IBL_DOWNSAMPLE.create(device);
         Self {
             to_cube: single(&shaders::IBL_TO_CUBE),
             histogram: pipeline(&shaders::IBL_BRIGHT, &bright_module, "histogram"),
             threshold: pipeline(&shaders::IBL_BRIGHT, &bright_module, "threshold"),
             extract: pipeline(&shaders::IBL_BRIGHT, &bright_module, "extract"),
-            downsample: single(&shaders::IBL_DOWNSAMPLE),
+            downsample: pipeline(&shaders::IBL_DOWNSAMPLE, &downsample_module, "main"),
+            copy_faces: pipeline(&shaders::IBL_DOWNSAMPLE, &downsample_module, "copy_faces"),
             prefilter: pipeline(&shaders::IBL_PREFILTER, &prefilter_module, "main"),
             upsample: pipeline(&shaders::IBL_PREFILTER, &prefilter_module, "upsample"),
             irradiance: pipeline(&shaders::IBL_IRRADIANCE, &irradiance_module, "main"),
             project_sh: pipeline(&shaders::IBL_IRRADIANCE, &irradiance_module, "project_sh"),
             lut: single(&shaders::IBL_BRDF_LUT),
             sampler: environment_sampler(device),
+            nearest: device
+                .create_sampler(&wgpu::SamplerDescriptor { label: Some("ibl::nearest"), ..Default::default() }),
         }
     }
 }
@@ -506,6 +513,48 @@ fn map_texture(device: &wgpu::Device, label: &str, size: u32, mips: u32, layers:
         usage: MAP_USAGE,
         view_formats: &[],
     })
+}
+
+/// Where a bake shader writes the six faces of one cube mip: a 7-layer 2D array (not "cube
+/// compatible", so GL backends, which make every square 6-layer texture a cube map that 2D-array
+/// storage images cannot bind, keep it a plain array), then copied into the cube's mip.
+struct StagedFaces {
+    texture: wgpu::Texture,
+    view: wgpu::TextureView,
+}
+
+impl StagedFaces {
+    fn new(device: &wgpu::Device, size: u32) -> Self {
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("ibl::staged_faces"),
+            size: wgpu::Extent3d { width: size, height: size, depth_or_array_layers: 7 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: CUBE_FORMAT,
+            usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&wgpu::TextureViewDescriptor {
+            dimension: Some(wgpu::TextureViewDimension::D2Array),
+            ..Default::default()
+        });
+        Self { texture, view }
+    }
+
+    fn binding(&self) -> wgpu::BindingResource<'_> {
+        wgpu::BindingResource::TextureView(&self.view)
+    }
+
+    /// Records the copy of the six faces into mip `mip` of `cube`.
+    fn copy_to(&self, encoder: &mut wgpu::CommandEncoder, cube: &wgpu::Texture, mip: u32) {
+        let size = self.texture.width();
+        encoder.copy_texture_to_texture(
+            self.texture.as_image_copy(),
+            wgpu::TexelCopyTextureInfo { mip_level: mip, ..cube.as_image_copy() },
+            wgpu::Extent3d { width: size, height: size, depth_or_array_layers: 6 },
+        );
+    }
 }
 
 fn mip_view(texture: &wgpu::Texture, mip: u32, dimension: wgpu::TextureViewDimension) -> wgpu::TextureView {
@@ -722,64 +771,67 @@ impl IblJob {
                 message: format!("{}x{} is over this GPU's {max}-texel limit", image.width, image.height),
             });
         }
-        let input = device.create_texture_with_data(
-            &gpu.queue,
-            &wgpu::TextureDescriptor {
-                label: Some("ibl::source_image"),
-                size: wgpu::Extent3d { width: image.width, height: image.height, depth_or_array_layers: image.layers },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: wgpu::TextureFormat::Rgba32Float,
-                usage: wgpu::TextureUsages::TEXTURE_BINDING,
-                view_formats: &[],
-            },
-            wgpu::util::TextureDataOrder::LayerMajor,
-            bytemuck::cast_slice(&image.rgba),
-        );
-        let input_view = input.create_view(&wgpu::TextureViewDescriptor {
-            dimension: Some(wgpu::TextureViewDimension::D2Array),
-            ..Default::default()
-        });
-        let array = wgpu::TextureViewDimension::D2Array;
-        let out = mip_view(&self.source_cube, 0, array);
-        dispatch(
-            encoder,
-            device,
-            &pipelines.to_cube,
-            &params,
-            &[(1, wgpu::BindingResource::TextureView(&input_view)), (2, wgpu::BindingResource::TextureView(&out))],
-            cube_groups(s.specular_size),
-        );
+        let upload = |width: u32, height: u32, layers: u32, rgba: &[f32], dimension| {
+            let texture = device.create_texture_with_data(
+                &gpu.queue,
+                &wgpu::TextureDescriptor {
+                    label: Some("ibl::source_image"),
+                    size: wgpu::Extent3d { width, height, depth_or_array_layers: layers },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format: wgpu::TextureFormat::Rgba32Float,
+                    usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                    view_formats: &[],
+                },
+                wgpu::util::TextureDataOrder::LayerMajor,
+                bytemuck::cast_slice(rgba),
+            );
+            texture.create_view(&wgpu::TextureViewDescriptor { dimension: Some(dimension), ..Default::default() })
+        };
+        let (d2, d2_array) = (wgpu::TextureViewDimension::D2, wgpu::TextureViewDimension::D2Array);
+        let (panorama, faces) = if image.layers == 6 {
+            // A seventh, blank layer keeps GL backends from making the array a cube map.
+            let mut rgba = image.rgba.clone();
+            rgba.resize(rgba.len() / 6 * 7, 0.0);
+            (upload(1, 1, 1, &[0.0; 4], d2), upload(image.width, image.height, 7, &rgba, d2_array))
+        } else {
+            (upload(image.width, image.height, 1, &image.rgba, d2), upload(1, 1, 2, &[0.0; 8], d2_array))
+        };
         // Roughness 0 is a mirror: specular mip 0 is the source itself, sun and all.
-        let full_extent = wgpu::Extent3d { width: s.specular_size, height: s.specular_size, depth_or_array_layers: 6 };
-        encoder.copy_texture_to_texture(self.source_cube.as_image_copy(), self.specular.as_image_copy(), full_extent);
+        let out = StagedFaces::new(device, s.specular_size);
+        let resources = [
+            (1, wgpu::BindingResource::TextureView(&panorama)),
+            (3, wgpu::BindingResource::TextureView(&faces)),
+            (2, out.binding()),
+        ];
+        dispatch(encoder, device, &pipelines.to_cube, &params, &resources, cube_groups(s.specular_size));
+        out.copy_to(encoder, &self.specular, 0);
         // The brightest texels leave the filtered source for the exact list.
-        let full = mip_view(&self.specular, 0, array);
+        let cube = wgpu::TextureViewDimension::Cube;
+        let nearest = wgpu::BindingResource::Sampler(&pipelines.nearest);
+        let full = mip_view(&self.specular, 0, cube);
         let stats = self.bright_stats.as_entire_binding();
         let mip0 = IblParams { sizes: [s.specular_size, 0, 0, 0], ..Default::default() };
         let texture = |view| wgpu::BindingResource::TextureView(view);
         let size0 = cube_groups(s.specular_size);
-        dispatch(encoder, device, &pipelines.histogram, &mip0, &[(1, texture(&full)), (3, stats.clone())], size0);
+        let histogram = [(1, texture(&full)), (3, stats.clone()), (5, nearest.clone())];
+        dispatch(encoder, device, &pipelines.histogram, &mip0, &histogram, size0);
         dispatch(encoder, device, &pipelines.threshold, &mip0, &[(3, stats.clone())], (1, 1, 1));
-        let smooth = mip_view(&self.source_cube, 0, array);
+        let smooth = StagedFaces::new(device, s.specular_size);
         let list = self.bright_list.as_entire_binding();
-        let resources = [(1, texture(&full)), (2, texture(&smooth)), (3, stats), (4, list)];
+        let resources = [(1, texture(&full)), (2, smooth.binding()), (3, stats), (4, list), (5, nearest.clone())];
         let blocks = (s.specular_size / BRIGHT_BLOCK).max(1);
         dispatch(encoder, device, &pipelines.extract, &mip0, &resources, cube_groups(blocks));
+        smooth.copy_to(encoder, &self.source_cube, 0);
         for mip in 1..s.source_mips() {
             let size = (s.specular_size >> mip).max(1);
-            let upper = mip_view(&self.source_cube, mip - 1, array);
-            let out = mip_view(&self.source_cube, mip, array);
+            let upper = mip_view(&self.source_cube, mip - 1, cube);
+            let out = StagedFaces::new(device, size);
             let params = IblParams { sizes: [size, 0, 0, 0], ..Default::default() };
-            dispatch(
-                encoder,
-                device,
-                &pipelines.downsample,
-                &params,
-                &[(1, wgpu::BindingResource::TextureView(&upper)), (2, wgpu::BindingResource::TextureView(&out))],
-                cube_groups(size),
-            );
+            let resources = [(1, wgpu::BindingResource::TextureView(&upper)), (2, out.binding()), (3, nearest.clone())];
+            dispatch(encoder, device, &pipelines.downsample, &params, &resources, cube_groups(size));
+            out.copy_to(encoder, &self.source_cube, mip);
         }
         Ok(())
     }
@@ -801,9 +853,9 @@ impl IblJob {
             })
         };
         let cube = cube_view(&self.source_cube);
-        let out = mip_view(&self.specular, mip, wgpu::TextureViewDimension::D2Array);
+        // The lobe is evaluated into `first`: the mip itself, or a coarse cube the upsample reads.
+        let first = StagedFaces::new(device, eval);
         let coarse = (eval < size).then(|| map_texture(device, "ibl::prefilter_coarse", eval, 1, 6));
-        let coarse_out = coarse.as_ref().map(|t| mip_view(t, 0, wgpu::TextureViewDimension::D2Array));
         let (table, weight) = s.prefilter_samples(mip);
         let drawn = s.prefilter_sample_count(mip) as f32;
         let table_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -825,16 +877,18 @@ impl IblJob {
             &[
                 (1, wgpu::BindingResource::TextureView(&cube)),
                 (2, wgpu::BindingResource::Sampler(&pipelines.sampler)),
-                (3, wgpu::BindingResource::TextureView(coarse_out.as_ref().unwrap_or(&out))),
+                (3, first.binding()),
                 (4, self.bright_stats.as_entire_binding()),
                 (5, self.bright_list.as_entire_binding()),
                 (6, table_buffer.as_entire_binding()),
             ],
             cube_groups(eval),
         );
+        first.copy_to(encoder, coarse.as_ref().unwrap_or(&self.specular), if coarse.is_some() { 0 } else { mip });
         if let Some(coarse) = &coarse {
+            let out = StagedFaces::new(device, size);
             let coarse_cube = cube_view(coarse);
-            let params = IblParams { source: [0; 4], sizes: [size, 0, 0, 0], ..params };
+            let params = IblParams { source: [0; 4], sizes: [size, eval, 0, 0], ..params };
             dispatch(
                 encoder,
                 device,
@@ -842,22 +896,23 @@ impl IblJob {
                 &params,
                 &[
                     (1, wgpu::BindingResource::TextureView(&coarse_cube)),
-                    (2, wgpu::BindingResource::Sampler(&pipelines.sampler)),
-                    (3, wgpu::BindingResource::TextureView(&out)),
+                    (2, wgpu::BindingResource::Sampler(&pipelines.nearest)),
+                    (3, out.binding()),
                     (4, self.bright_stats.as_entire_binding()),
                     (5, self.bright_list.as_entire_binding()),
                 ],
                 cube_groups(size),
             );
+            out.copy_to(encoder, &self.specular, mip);
         }
     }
 
     fn record_irradiance(&self, device: &wgpu::Device, pipelines: &IblPipelines, encoder: &mut wgpu::CommandEncoder) {
         let s = self.settings;
         let level = (s.specular_size / s.irradiance_source_size).ilog2();
-        let array = wgpu::TextureViewDimension::D2Array;
-        let source = mip_view(&self.source_cube, level, array);
-        let out = mip_view(&self.irradiance, 0, array);
+        let source = mip_view(&self.source_cube, level, wgpu::TextureViewDimension::Cube);
+        let out = StagedFaces::new(device, s.irradiance_size);
+        let nearest = wgpu::BindingResource::Sampler(&pipelines.nearest);
         let params = IblParams { sizes: [s.irradiance_size, 0, s.irradiance_source_size, 0], ..Default::default() };
         dispatch(
             encoder,
@@ -866,12 +921,14 @@ impl IblJob {
             &params,
             &[
                 (1, wgpu::BindingResource::TextureView(&source)),
-                (2, wgpu::BindingResource::TextureView(&out)),
+                (2, out.binding()),
                 (4, self.bright_stats.as_entire_binding()),
                 (5, self.bright_list.as_entire_binding()),
+                (6, nearest.clone()),
             ],
             cube_groups(s.irradiance_size),
         );
+        out.copy_to(encoder, &self.irradiance, 0);
         dispatch(
             encoder,
             device,
@@ -882,6 +939,7 @@ impl IblJob {
                 (3, self.sh_buffer.as_entire_binding()),
                 (4, self.bright_stats.as_entire_binding()),
                 (5, self.bright_list.as_entire_binding()),
+                (6, nearest),
             ],
             (1, 1, 1),
         );
@@ -915,6 +973,28 @@ impl IblJob {
             procedural_sky: self.procedural_sky,
         })
     }
+}
+
+/// The six faces of mip `mip` of a cube, RGBA f16 face after face. A shader copies them into a
+/// 7-layer array first: GL backends cannot copy out of a cube map (copies read zeros).
+fn read_cube_mip(gpu: &Gpu, pipelines: &IblPipelines, cube: &wgpu::Texture, mip: u32) -> Result<Vec<u8>> {
+    let size = (cube.width() >> mip).max(1);
+    let staging = StagedFaces::new(&gpu.device, size);
+    gpu.scoped("copying environment faces", || {
+        let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        let source = mip_view(cube, mip, wgpu::TextureViewDimension::Cube);
+        let resources = [
+            (1, wgpu::BindingResource::TextureView(&source)),
+            (2, staging.binding()),
+            (3, wgpu::BindingResource::Sampler(&pipelines.nearest)),
+        ];
+        let params = IblParams { sizes: [size, 0, 0, 0], ..Default::default() };
+        dispatch(&mut encoder, &gpu.device, &pipelines.copy_faces, &params, &resources, cube_groups(size));
+        gpu.queue.submit([encoder.finish()]);
+    })?;
+    let mut bytes = readback::read_texture_mip(gpu, &staging.texture, 0, 8)?;
+    bytes.truncate((size * size * 8 * 6) as usize);
+    Ok(bytes)
 }
 
 impl IblMaps {
@@ -970,17 +1050,17 @@ impl IblMaps {
         }
     }
 
-    /// Reads the maps back to the CPU.
-    pub fn download(&self, gpu: &Gpu) -> Result<BakedIbl> {
+    /// Reads the maps back to the CPU ([`crate::Renderer::download_environment`]).
+    pub(crate) fn download(&self, gpu: &Gpu, pipelines: &IblPipelines) -> Result<BakedIbl> {
         let halves = |bytes: Vec<u8>| -> Vec<u16> { bytemuck::pod_collect_to_vec(&bytes) };
         let mut specular = Vec::new();
         for mip in 0..self.settings.specular_mips {
-            specular.push(halves(readback::read_texture_mip(gpu, &self.specular, mip, 8)?));
+            specular.push(halves(read_cube_mip(gpu, pipelines, &self.specular, mip)?));
         }
         Ok(BakedIbl {
             settings: self.settings,
             specular,
-            irradiance: halves(readback::read_texture_mip(gpu, &self.irradiance, 0, 8)?),
+            irradiance: halves(read_cube_mip(gpu, pipelines, &self.irradiance, 0)?),
             lut: halves(readback::read_texture_mip(gpu, &self.lut, 0, 8)?),
             sh: self.sh,
             procedural_sky: self.procedural_sky,

@@ -17,7 +17,7 @@ use crate::assets::{EnvironmentSource, MeshData, TextureData};
 use crate::ecs::{MeshHandle, PbrMaterial, TextureHandle};
 use crate::error::{EngineError, Result};
 use crate::gpu::Gpu;
-use crate::ibl::{IblJob, IblMaps, IblPipelines, IblSettings, IblTimings, LoadedSource, PreparedSource};
+use crate::ibl::{BakedIbl, IblJob, IblMaps, IblPipelines, IblSettings, IblTimings, LoadedSource, PreparedSource};
 use crate::image_io::RenderedImage;
 use bindings::SceneLayouts;
 use caches::{MaterialCache, MeshCache, TextureCache};
@@ -435,12 +435,23 @@ impl Renderer {
     /// Submits the job's next step (one GPU submission); returns whether every step is submitted.
     pub fn step_environment(&mut self, job: &mut IblJob) -> Result<bool> {
         let gpu = self.gpu.clone();
+        job.step(&gpu, self.ibl_pipelines()?)
+    }
+
+    /// Reads baked maps back to the CPU (for the cache, `bake-ibl` and tests).
+    pub fn download_environment(&mut self, maps: &IblMaps) -> Result<BakedIbl> {
+        let gpu = self.gpu.clone();
+        maps.download(&gpu, self.ibl_pipelines()?)
+    }
+
+    /// The bake's compute pipelines, built on first use.
+    fn ibl_pipelines(&mut self) -> Result<&IblPipelines> {
         if self.ibl_pipelines.is_none() {
+            let gpu = self.gpu.clone();
             let pipelines = gpu.scoped("building the environment bake pipelines", || IblPipelines::new(&gpu.device))?;
             self.ibl_pipelines = Some(pipelines);
         }
-        let Some(pipelines) = self.ibl_pipelines.as_ref() else { return Ok(true) };
-        job.step(&gpu, pipelines)
+        self.ibl_pipelines.as_ref().ok_or_else(|| EngineError::InvalidHandle("no bake pipelines".into()))
     }
 
     /// Waits for a fully submitted job and returns its maps (not yet in use: see [`Renderer::set_environment`]).
@@ -494,12 +505,7 @@ impl Renderer {
                 timings.bake = start.elapsed().as_secs_f64();
                 if let Some(dir) = cache_dir {
                     let start = std::time::Instant::now();
-                    let stored = maps.download(&self.gpu).and_then(|baked| {
-                        crate::ibl::cache::store(&crate::ibl::cache::entry_path(dir, key), key, &baked)
-                    });
-                    if let Err(e) = stored {
-                        log::warn!("IBL cache not written: {e}");
-                    }
+                    self.cache_environment(&maps, key, dir);
                     timings.cache_write = start.elapsed().as_secs_f64();
                 }
                 Ok(maps)
@@ -509,9 +515,9 @@ impl Renderer {
 
     /// Stores baked maps in the cache folder `dir` under `key` (a [`PreparedSource::key`]); a
     /// failure is logged, not returned: the maps are in use either way.
-    pub fn cache_environment(&self, maps: &IblMaps, key: u64, dir: &std::path::Path) {
-        let stored = maps
-            .download(&self.gpu)
+    pub fn cache_environment(&mut self, maps: &IblMaps, key: u64, dir: &std::path::Path) {
+        let stored = self
+            .download_environment(maps)
             .and_then(|baked| crate::ibl::cache::store(&crate::ibl::cache::entry_path(dir, key), key, &baked));
         if let Err(e) = stored {
             log::warn!("IBL cache not written: {e}");

@@ -25,18 +25,25 @@ pub fn read_texture_mip(gpu: &Gpu, texture: &wgpu::Texture, mip: u32, bytes_per_
     gpu.scoped("copying a texture to the CPU", || {
         let mut encoder =
             gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback::encoder") });
-        encoder.copy_texture_to_buffer(
-            wgpu::TexelCopyTextureInfo { mip_level: mip, ..texture.as_image_copy() },
-            wgpu::TexelCopyBufferInfo {
-                buffer: &buffer,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(padded),
-                    rows_per_image: Some(height),
+        // One copy per layer: GL backends copy only the first layer of a multi-layer copy.
+        for layer in 0..layers {
+            encoder.copy_texture_to_buffer(
+                wgpu::TexelCopyTextureInfo {
+                    mip_level: mip,
+                    origin: wgpu::Origin3d { x: 0, y: 0, z: layer },
+                    ..texture.as_image_copy()
                 },
-            },
-            wgpu::Extent3d { width, height, depth_or_array_layers: layers },
-        );
+                wgpu::TexelCopyBufferInfo {
+                    buffer: &buffer,
+                    layout: wgpu::TexelCopyBufferLayout {
+                        offset: layer as u64 * padded as u64 * height as u64,
+                        bytes_per_row: Some(padded),
+                        rows_per_image: Some(height),
+                    },
+                },
+                wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+            );
+        }
         gpu.queue.submit([encoder.finish()]);
     })?;
     let data = map_buffer(gpu, &buffer)?;

@@ -73,7 +73,7 @@ pub const IBL_BRIGHT: ShaderModuleSource =
 
 /// Environment bake, step 2: the source cube's mip chain.
 pub const IBL_DOWNSAMPLE: ShaderModuleSource =
-    ShaderModuleSource { name: "ibl::downsample", files: &[IBL_PARAMS, shader_file!("ibl/downsample.wgsl")] };
+    ShaderModuleSource { name: "ibl::downsample", files: &[CUBEMAP, IBL_PARAMS, shader_file!("ibl/downsample.wgsl")] };
 
 /// Environment bake, step 3: GGX-prefiltered specular mips.
 pub const IBL_PREFILTER: ShaderModuleSource = ShaderModuleSource {
