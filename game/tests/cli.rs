@@ -2,8 +2,19 @@
 
 use std::process::Command;
 
+/// Runs the binary with its environment cache in the test's own folder (not the user's).
 fn game(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_game")).args(args).output().expect("run game")
+    Command::new(env!("CARGO_BIN_EXE_game"))
+        .args(args)
+        .env("PBR_IBL_CACHE", scratch("ibl-cache"))
+        .output()
+        .expect("run game")
+}
+
+fn scratch(name: &str) -> std::path::PathBuf {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli").join(name);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
 }
 
 fn stderr(out: &std::process::Output) -> String {
@@ -30,9 +41,28 @@ fn help_describes_the_viewer_and_the_render_subcommand() {
     }
     let out = game(&["render", "--help"]);
     let text = String::from_utf8_lossy(&out.stdout);
-    for needle in ["--out", "--width", "--height", "--background", "--exposure", "--fov", "--target", "neutral", "aces"]
-    {
+    for needle in [
+        "--out",
+        "--width",
+        "--height",
+        "--background",
+        "--exposure",
+        "--fov",
+        "--target",
+        "neutral",
+        "aces",
+        "--env",
+        "--env-rotation",
+        "--env-intensity",
+        "--mode",
+        "indirect",
+    ] {
         assert!(text.contains(needle), "render --help lacks {needle}:\n{text}");
+    }
+    let out = game(&["bake-ibl", "--help"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    for needle in ["--env", "--out", "--size", "--mips", "--samples", "{face}", "px nx py ny pz nz"] {
+        assert!(text.contains(needle), "bake-ibl --help lacks {needle}:\n{text}");
     }
 }
 
@@ -98,6 +128,8 @@ fn render_writes_the_expected_png() {
         "0.9,0.1,0.1",
         "--background",
         "transparent",
+        "--mode",
+        "direct",
     ]);
     if !out.status.success() && std::env::var_os("CI").is_none() && stderr(&out).contains("no GPU adapter") {
         eprintln!("skipping: no GPU adapter");
@@ -183,4 +215,142 @@ fn a_broken_model_path_is_a_one_line_error() {
     let lines = error_lines(&out);
     assert_eq!(lines.len(), 1, "{}", stderr(&out));
     assert!(lines[0].contains("/no/such/model.gltf"), "{lines:?}");
+}
+
+/// Linear RGBA of pixel (x, y) of an EXR file.
+fn exr_pixel(path: &std::path::Path, x: usize, y: usize) -> [f32; 4] {
+    let image = exr::prelude::read_first_rgba_layer_from_file(
+        path,
+        |size, _| (size.width(), vec![[0.0f32; 4]; size.area()]),
+        |(w, pixels): &mut (usize, Vec<[f32; 4]>), p, (r, g, b, a): (f32, f32, f32, f32)| {
+            pixels[p.y() * *w + p.x()] = [r, g, b, a]
+        },
+    )
+    .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let (w, pixels) = &image.layer_data.channel_data.pixels;
+    pixels[y * w + x]
+}
+
+#[test]
+fn a_white_environment_renders_a_white_furnace() {
+    let path = scratch("furnace").join("furnace.exr");
+    let out = game(&[
+        "render",
+        "--out",
+        path.to_str().unwrap(),
+        "--width",
+        "64",
+        "--height",
+        "64",
+        "--env",
+        "white",
+        "--mode",
+        "indirect",
+        "--tonemap",
+        "none",
+        "--base-color",
+        "1,1,1",
+        "--metallic",
+        "1",
+        "--roughness",
+        "0.7",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    // Centre of the sphere and a background corner: radiance 1 (within the furnace test's 2%).
+    for (x, y) in [(32, 32), (1, 1)] {
+        let [r, g, b, _] = exr_pixel(&path, x, y);
+        for c in [r, g, b] {
+            assert!((c - 1.0).abs() < 0.02, "pixel ({x}, {y}) = {r}, {g}, {b}");
+        }
+    }
+}
+
+#[test]
+fn bake_ibl_writes_faces_mips_sh_lut_and_manifest_and_reads_faces_back() {
+    let dir = scratch("bake");
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = game(&["bake-ibl", "--env", "0.5,1,2", "--out", dir.to_str().unwrap(), "--size", "16", "--mips", "3"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    for mip in 0..3 {
+        for face in ["px", "nx", "py", "ny", "pz", "nz"] {
+            let path = dir.join(format!("specular_m{mip}_{face}.exr"));
+            let [r, g, b, _] = exr_pixel(&path, 0, 0);
+            // A uniform environment prefilters to itself at every roughness.
+            assert!(
+                (r - 0.5).abs() < 0.01 && (g - 1.0).abs() < 0.01 && (b - 2.0).abs() < 0.02,
+                "{path:?}: {r} {g} {b}"
+            );
+        }
+    }
+    let [r, _, _, _] = exr_pixel(&dir.join("irradiance_py.exr"), 3, 3);
+    assert!((r - 0.5).abs() < 0.01, "irradiance / pi of uniform 0.5 is 0.5: {r}");
+    let [a, b, e, _] = exr_pixel(&dir.join("brdf_lut.exr"), 127, 0);
+    assert!(a > 0.9 && b < 0.1 && (a + b - e).abs() < 1e-3, "LUT at n.v = 1, roughness 0: {a} {b} {e}");
+    let manifest = std::fs::read_to_string(dir.join("manifest.json")).unwrap();
+    let manifest: serde_json::Value = serde_json::from_str(&manifest).unwrap();
+    assert_eq!(manifest["specular"]["mips"], 3);
+    assert_eq!(manifest["specular"]["roughness"][2], 1.0);
+    let sh: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("irradiance_sh.json")).unwrap()).unwrap();
+    assert_eq!(sh["coefficients"].as_array().map(Vec::len), Some(9));
+
+    // The faces just written are a valid cube-face source.
+    let again = scratch("bake-again");
+    let pattern = format!("{}/specular_m0_{{face}}.exr", dir.display());
+    let out = game(&["bake-ibl", "--env", &pattern, "--out", again.to_str().unwrap(), "--size", "16", "--mips", "2"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let [r, g, b, _] = exr_pixel(&again.join("specular_m1_nz.exr"), 5, 6);
+    assert!((r - 0.5).abs() < 0.01 && (g - 1.0).abs() < 0.01 && (b - 2.0).abs() < 0.02, "{r} {g} {b}");
+}
+
+#[test]
+fn bad_environments_are_one_line_errors() {
+    let garbage = scratch("bad-env").join("garbage.hdr");
+    std::fs::write(&garbage, b"#?RADIANCE\nthis is not a panorama").unwrap();
+    for env in ["/no/such/panorama.hdr", garbage.to_str().unwrap()] {
+        let out = game(&["render", "--out", "x.png", "--env", env]);
+        assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+        let lines = error_lines(&out);
+        assert_eq!(lines.len(), 1, "{}", stderr(&out));
+        assert!(lines[0].contains(env), "{lines:?}");
+    }
+    // Out-of-range values are usage errors.
+    for args in [["--env", "1,-1,0"], ["--env-intensity", "-2"], ["--mode", "sideways"]] {
+        let out = game(&["render", "--out", "x.png", args[0], args[1]]);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", stderr(&out));
+    }
+}
+
+#[test]
+fn a_second_render_with_the_same_panorama_uses_the_cache() {
+    let Some(panorama) = shared_model("../env/spiaggia_di_mondello_1k.hdr") else { return };
+    let cache = scratch("own-cache");
+    for entry in std::fs::read_dir(&cache).unwrap() {
+        std::fs::remove_file(entry.unwrap().path()).unwrap();
+    }
+    let out_path = scratch("own-cache-out").join("beach.png");
+    let args = [
+        "render",
+        "--out",
+        out_path.to_str().unwrap(),
+        "--width",
+        "48",
+        "--height",
+        "48",
+        "--env",
+        panorama.to_str().unwrap(),
+        "--ibl-cache",
+        cache.to_str().unwrap(),
+        "--env-rotation",
+        "-90",
+    ];
+    assert!(game(&args).status.success());
+    let entries: Vec<_> = std::fs::read_dir(&cache).unwrap().collect();
+    assert_eq!(entries.len(), 1, "one cache entry per source and settings");
+    let first = image::open(&out_path).unwrap().to_rgba8();
+    assert!(game(&args).status.success());
+    assert_eq!(std::fs::read_dir(&cache).unwrap().count(), 1);
+    let second = image::open(&out_path).unwrap().to_rgba8();
+    let diff = first.pixels().zip(second.pixels()).map(|(a, b)| a[0].abs_diff(b[0]) as u32).max().unwrap_or(0);
+    assert!(diff <= 1, "a cached start renders what the bake rendered (max difference {diff})");
 }
