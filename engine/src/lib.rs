@@ -9,10 +9,12 @@
 //!  PbrMaterial       ──▶ 2. upload_materials     ──▶ MaterialCache (one 256-byte slot per
 //!                                                     material, written only when changed)
 //!  Light             ──▶ 3. upload_lights        ──▶ light buffer (written only when changed),
-//!                                                     sun direction of the procedural sky
+//!                                                     sun direction, environment uniforms
 //!  Mesh, Camera      ──▶ 4. render::graph::render_frame
-//!                           skybox  ─▶ HDR MSAA target (Rgba16Float), clears to the background
-//!                           pbr     ─▶ same target + depth, Cook-Torrance per light, resolved
+//!                           skybox  ─▶ HDR MSAA target (Rgba16Float), clears to the background,
+//!                                      draws the environment
+//!                           pbr     ─▶ same target + depth, Cook-Torrance per light plus
+//!                                      image-based light (split sum), resolved
 //!                           tonemap ─▶ output (exposure, tone curve, sRGB)
 //!                           ui      ─▶ egui over the output (viewer only)
 //! ```
@@ -20,6 +22,11 @@
 //! Models enter through [`load_model`]: [`assets::gltf`] reads and validates a glTF file on the CPU
 //! (no GPU needed, so it can run while pipelines compile), [`assets::model`] uploads its meshes
 //! and textures and spawns one entity per node and per primitive; [`despawn_model`] undoes it.
+//!
+//! Environments enter through [`Renderer::load_environment`]: [`ibl`] reads a panorama, cube
+//! faces, the procedural sky or a colour on the CPU ([`ibl::read_source`], cache lookup included),
+//! bakes the specular cube, irradiance cube and BRDF LUT with compute shaders, and caches them on
+//! disk; [`ibl::convention`] writes down which texel is which direction.
 //!
 //! Components ([`ecs`]) are plain data; GPU objects live in the [`Renderer`]'s caches keyed by
 //! handle ([`MeshHandle`], [`TextureHandle`]) or entity. Bind groups are numbered once by how
