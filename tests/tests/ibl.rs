@@ -620,3 +620,75 @@ fn invalid_bake_settings_are_errors() {
     }
     assert!(base.validate().is_ok());
 }
+
+#[test]
+fn exr_panoramas_in_half_and_float_bake_to_their_radiance() {
+    let Some(gpu) = gpu() else { return };
+    let dir = scratch_dir("ibl-exr");
+    let (w, h) = (64usize, 32usize);
+    let half_path = dir.join("half-rgb.exr");
+    exr::prelude::write_rgb_file(&half_path, w, h, |_, _| {
+        (half::f16::from_f32(0.25), half::f16::from_f32(0.5), half::f16::from_f32(2.0))
+    })
+    .unwrap();
+    let float_path = dir.join("float-rgba.exr");
+    exr::prelude::write_rgba_file(&float_path, w, h, |_, _| (0.25f32, 0.5f32, 2.0f32, 1.0f32)).unwrap();
+    let settings =
+        IblSettings { specular_size: 16, specular_mips: 3, irradiance_source_size: 16, ..Default::default() };
+    let mut renderer = Renderer::new(gpu, 16, 16).unwrap();
+    for path in [half_path, float_path] {
+        let baked = bake(&mut renderer, prepared(&EnvironmentSource::Panorama(path.clone()), &settings), settings);
+        for (mip, face) in [(0, 0), (1, 3), (2, 5)] {
+            let [r, g, b, _] = baked.specular_texel(mip, face, 1, 1);
+            assert!(
+                (r - 0.25).abs() < 0.003 && (g - 0.5).abs() < 0.005 && (b - 2.0).abs() < 0.02,
+                "{path:?}: {r} {g} {b}"
+            );
+        }
+    }
+}
+
+#[test]
+fn oversized_panoramas_are_downscaled_and_bad_texels_zeroed() {
+    // 16384 x 2 flat (uncompressed) RGBE: twice the 8192 width limit, so halved to 8192 x 1.
+    let dir = scratch_dir("ibl-large");
+    let path = dir.join("wide.hdr");
+    let mut bytes = b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 2 +X 16384\n".to_vec();
+    for y in 0..2u32 {
+        for x in 0..16384u32 {
+            // RGBE (128, 128, 128, 129) = 1.0; odd columns of row 1 are (128, 0, 0, 130) = (2, 0, 0).
+            bytes.extend_from_slice(if y == 1 && x % 2 == 1 { &[128, 0, 0, 130] } else { &[128, 128, 128, 129] });
+        }
+    }
+    std::fs::write(&path, &bytes).unwrap();
+    let image = engine::assets::environment::decode_hdr_image(&path, &bytes).unwrap();
+    assert_eq!((image.width, image.height), (8192, 1));
+    // Each output texel averages 2x2: (1 + 1 + 1 + 2) / 4 red, (1 + 1 + 1 + 0) / 4 green.
+    assert!((image.rgba[0] - 1.25).abs() < 1e-4 && (image.rgba[1] - 0.75).abs() < 1e-4, "{:?}", &image.rgba[..4]);
+
+    let mut bad =
+        HdrImage { width: 2, height: 1, layers: 1, rgba: vec![f32::NAN, -1.0, 0.5, 1.0, f32::INFINITY, 2.0, 3.0, 1.0] };
+    assert_eq!(bad.sanitize(), 3);
+    assert_eq!(bad.rgba, vec![0.0, 0.0, 0.5, 1.0, 0.0, 2.0, 3.0, 1.0]);
+}
+
+#[test]
+fn the_clamp_setting_caps_the_source() {
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, 16, 16).unwrap();
+    let settings = IblSettings { specular_size: 64, clamp: 5.0, ..IblSettings::default() };
+    let baked = bake(&mut renderer, bright_spot(), settings);
+    let size = settings.specular_size;
+    let brightest = (0..6)
+        .flat_map(|f| (0..size).flat_map(move |y| (0..size).map(move |x| (f, x, y))))
+        .map(|(f, x, y)| baked.specular_texel(0, f, x, y)[0])
+        .fold(0.0f32, f32::max);
+    // The spot (50) is capped at 5; without the clamp it stays at 50.
+    assert!((brightest - 5.0).abs() < 0.05, "brightest texel {brightest}");
+    let unclamped = bake(&mut renderer, bright_spot(), IblSettings { clamp: 0.0, ..settings });
+    let peak = (0..6)
+        .flat_map(|f| (0..size).flat_map(move |y| (0..size).map(move |x| (f, x, y))))
+        .map(|(f, x, y)| unclamped.specular_texel(0, f, x, y)[0])
+        .fold(0.0f32, f32::max);
+    assert!(peak > 45.0, "unclamped peak {peak}");
+}
