@@ -26,7 +26,8 @@
 //! Environments enter through [`Renderer::load_environment`]: [`ibl`] reads a panorama, cube
 //! faces, the procedural sky or a colour on the CPU ([`ibl::read_source`], cache lookup included),
 //! bakes the specular cube, irradiance cube and BRDF LUT with compute shaders, and caches them on
-//! disk; [`ibl::convention`] writes down which texel is which direction.
+//! disk; [`ibl::convention`] writes down which texel is which direction. Until an environment is
+//! loaded the image-based light is black and the skybox draws the procedural sky.
 //!
 //! Components ([`ecs`]) are plain data; GPU objects live in the [`Renderer`]'s caches keyed by
 //! handle ([`MeshHandle`], [`TextureHandle`]) or entity. Bind groups are numbered once by how

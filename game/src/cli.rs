@@ -64,7 +64,7 @@ pub struct BakeIblArgs {
     /// Specular mips; mip m holds roughness m / (N - 1).
     #[arg(long, value_name = "N", default_value_t = IblSettings::default().specular_mips)]
     pub mips: u32,
-    /// GGX samples per texel of specular mip 1 (coarser mips take up to 4x as many).
+    /// GGX samples per texel of specular mip 1 (coarser mips take up to 2x as many).
     #[arg(long, value_name = "K", default_value_t = IblSettings::default().specular_samples)]
     pub samples: u32,
     /// Face size of the irradiance cube.

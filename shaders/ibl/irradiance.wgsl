@@ -9,9 +9,6 @@
 @group(0) @binding(1) var source_mip: texture_cube<f32>;
 @group(0) @binding(6) var nearest: sampler;
 @group(0) @binding(2) var output: texture_storage_2d_array<rgba16float, write>;
-// x = number of entries in `bright` (BrightStats.count).
-@group(0) @binding(4) var<storage, read> bright_count: vec4<u32>;
-@group(0) @binding(5) var<storage, read> bright: array<BrightTexel>;
 
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {

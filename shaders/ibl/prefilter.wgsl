@@ -15,9 +15,6 @@ struct PrefilterSample {
 @group(0) @binding(1) var source_cube: texture_cube<f32>;
 @group(0) @binding(2) var source_sampler: sampler;
 @group(0) @binding(3) var output: texture_storage_2d_array<rgba16float, write>;
-// x = number of entries in `bright` (BrightStats.count, read only here).
-@group(0) @binding(4) var<storage, read> bright_count: vec4<u32>;
-@group(0) @binding(5) var<storage, read> bright: array<BrightTexel>;
 @group(0) @binding(6) var<storage, read> samples: array<PrefilterSample>;
 
 // The bright texels' share of texel n, exactly. sum / drawn estimates the integral of

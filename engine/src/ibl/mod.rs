@@ -56,7 +56,7 @@ pub struct IblSettings {
     /// Mips of the specular cube; mip m holds roughness m / (mips − 1).
     pub specular_mips: u32,
     /// GGX samples per texel of specular mip 1 (filtered importance sampling keeps low counts
-    /// smooth); coarser mips, which have fewer texels to evaluate, take up to 4 times as many.
+    /// smooth); coarser mips, which have fewer texels to evaluate, take up to twice as many.
     pub specular_samples: u32,
     /// Face size of the irradiance cube.
     pub irradiance_size: u32,

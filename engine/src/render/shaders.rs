@@ -24,6 +24,7 @@ const CUBEMAP: ShaderFile = shader_file!("common/cubemap.wgsl");
 const SAMPLING: ShaderFile = shader_file!("common/sampling.wgsl");
 const IBL: ShaderFile = shader_file!("common/ibl.wgsl");
 const IBL_PARAMS: ShaderFile = shader_file!("ibl/params.wgsl");
+const IBL_BRIGHT_LIST: ShaderFile = shader_file!("ibl/bright_list.wgsl");
 
 /// A shader module made of several files.
 #[derive(Clone, Copy, Debug)]
@@ -78,12 +79,14 @@ pub const IBL_DOWNSAMPLE: ShaderModuleSource =
 /// Environment bake, step 3: GGX-prefiltered specular mips.
 pub const IBL_PREFILTER: ShaderModuleSource = ShaderModuleSource {
     name: "ibl::prefilter",
-    files: &[CUBEMAP, SAMPLING, BRDF, IBL_PARAMS, shader_file!("ibl/prefilter.wgsl")],
+    files: &[CUBEMAP, SAMPLING, BRDF, IBL_PARAMS, IBL_BRIGHT_LIST, shader_file!("ibl/prefilter.wgsl")],
 };
 
 /// Environment bake, step 4: irradiance cube and SH coefficients.
-pub const IBL_IRRADIANCE: ShaderModuleSource =
-    ShaderModuleSource { name: "ibl::irradiance", files: &[CUBEMAP, IBL_PARAMS, shader_file!("ibl/irradiance.wgsl")] };
+pub const IBL_IRRADIANCE: ShaderModuleSource = ShaderModuleSource {
+    name: "ibl::irradiance",
+    files: &[CUBEMAP, IBL_PARAMS, IBL_BRIGHT_LIST, shader_file!("ibl/irradiance.wgsl")],
+};
 
 /// Environment bake, step 5: the split-sum BRDF LUT.
 pub const IBL_BRDF_LUT: ShaderModuleSource = ShaderModuleSource {
