@@ -19,9 +19,11 @@
 //!                           ui      ─▶ egui over the output (viewer only)
 //! ```
 //!
-//! Models enter through [`load_model`]: [`assets::gltf`] reads and validates a glTF file on the CPU
-//! (no GPU needed, so it can run while pipelines compile), [`assets::model`] uploads its meshes
-//! and textures and spawns one entity per node and per primitive; [`despawn_model`] undoes it.
+//! Models enter through [`ModelLoad`] (or [`load_model`], which waits for it): [`assets::gltf`]
+//! reads and validates a glTF file on a worker thread (no GPU needed, so it can run while the
+//! device and pipelines are made) and decodes its images on all cores; [`assets::model`] uploads
+//! each texture as soon as it is decoded, then the meshes, and spawns one entity per node and per
+//! primitive; [`despawn_model`] undoes it.
 //!
 //! Environments enter through [`Renderer::load_environment`]: [`ibl`] reads a panorama, cube
 //! faces, the procedural sky or a colour on the CPU ([`ibl::read_source`], cache lookup included),
@@ -78,8 +80,8 @@ pub mod surface;
 pub mod systems;
 
 pub use assets::{
-    Background, EnvironmentSource, GltfError, HdrImage, LoadTimings, MeshData, Model, ProceduralSky, TextureData,
-    despawn_model, load_model, uv_sphere,
+    Background, EnvironmentSource, GltfError, HdrImage, LoadTimings, MeshData, Model, ModelLoad, ProceduralSky,
+    TextureData, despawn_model, load_model, uv_sphere,
 };
 pub use camera::OrbitCamera;
 pub use ecs::{

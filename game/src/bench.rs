@@ -32,11 +32,13 @@ struct Run {
     pipelines: f64,
     parse: f64,
     decode: f64,
-    mips: f64,
     mips_cpu: f64,
     upload: f64,
     first_frame: f64,
+    /// From the start (device creation included: the load overlaps it) to the first frame.
     total: f64,
+    /// A second frame of the same scene: what a frame costs once everything is resident.
+    next_frame: f64,
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -61,26 +63,17 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     let mut adapter = String::new();
     for i in 0..args.runs {
         let start = Instant::now();
+        // The file is parsed and its images decoded while the device and pipelines are made.
+        let load = engine::ModelLoad::start(&model, None);
         let gpu = engine::Gpu::headless()?;
         adapter = gpu.describe();
         let device = start.elapsed().as_secs_f64();
-        // Parsing and decoding overlap with pipeline creation.
-        let (renderer, pipelines, data) = std::thread::scope(|s| {
-            let parse = s.spawn(|| engine::assets::gltf::parse_gltf(&model, None));
-            let t = Instant::now();
-            let renderer = engine::Renderer::new(&gpu, args.size, args.size).and_then(|mut r| {
-                r.warm_up()?;
-                Ok(r)
-            });
-            let pipelines = t.elapsed().as_secs_f64();
-            let data = parse.join().map_err(|_| anyhow::anyhow!("the parser thread panicked"));
-            (renderer, pipelines, data)
-        });
-        let mut renderer = renderer?;
-        let data = data??;
-        let data_mips_cpu = data.timings.mips_cpu;
+        let t = Instant::now();
+        let mut renderer = engine::Renderer::new(&gpu, args.size, args.size)?;
+        renderer.warm_up()?;
+        let pipelines = t.elapsed().as_secs_f64();
         let mut world = hecs::World::new();
-        let loaded = engine::assets::model::spawn_model(&mut renderer, &mut world, data)?;
+        let loaded = load.wait(&mut renderer, &mut world)?;
         let (lo, hi) = loaded.bounds.unwrap_or((glam::Vec3::splat(-1.0), glam::Vec3::ONE));
         let orbit =
             engine::OrbitCamera { theta: 0.0, phi: 90.0, radius: (hi - lo).length() * 1.3, target: (lo + hi) * 0.5 };
@@ -92,39 +85,42 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         let t = Instant::now();
         renderer.render_image(&mut world)?;
         let first_frame = t.elapsed().as_secs_f64();
+        let total = start.elapsed().as_secs_f64();
+        let t = Instant::now();
+        renderer.render_image(&mut world)?;
+        let next_frame = t.elapsed().as_secs_f64();
         let r = Run {
             device,
             pipelines,
             parse: loaded.timings.parse,
             decode: loaded.timings.decode,
-            mips: loaded.timings.mips,
-            mips_cpu: data_mips_cpu,
-            upload: loaded.timings.upload - loaded.timings.mips,
+            mips_cpu: loaded.timings.mips_cpu,
+            upload: loaded.timings.upload,
             first_frame,
-            total: start.elapsed().as_secs_f64(),
+            next_frame,
+            total,
         };
         eprintln!(
-            "run {i}: total {:.3}s (device {:.3}, pipelines+warm-up {:.3} || parse {:.3} + decode {:.3} [mips {:.3} CPU-s]; upload {:.3} [mips {:.3}], first frame {:.3})",
-            r.total, r.device, r.pipelines, r.parse, r.decode, r.mips_cpu, r.upload, r.mips, r.first_frame
+            "run {i}: total {:.3}s (device {:.3}, pipelines+warm-up {:.3} || parse {:.3} + decode {:.3} [mips {:.3} CPU-s]; upload {:.3} (overlapped); first frame {:.3}; next frame {:.3})",
+            r.total, r.device, r.pipelines, r.parse, r.decode, r.mips_cpu, r.upload, r.first_frame, r.next_frame
         );
         runs.push(r);
     }
     let m = |f: fn(&Run) -> f64| median(runs.iter().map(f).collect());
     println!(
-        "{{\"bench\":\"load\",\"model\":{:?},\"adapter\":{:?},\"runs\":{},\"median_s\":{{\"total\":{:.4},\"load_to_first_frame\":{:.4},\"device\":{:.4},\"pipelines\":{:.4},\"parse\":{:.4},\"decode\":{:.4},\"mips_cpu_in_decode\":{:.4},\"mips_at_upload\":{:.4},\"upload\":{:.4},\"first_frame\":{:.4}}}}}",
+        "{{\"bench\":\"load\",\"model\":{:?},\"adapter\":{:?},\"runs\":{},\"median_s\":{{\"file_to_first_frame\":{:.4},\"device\":{:.4},\"pipelines\":{:.4},\"parse\":{:.4},\"decode\":{:.4},\"mips_cpu_in_decode\":{:.4},\"upload\":{:.4},\"first_frame\":{:.4},\"next_frame\":{:.4}}}}}",
         model.display().to_string(),
         adapter,
         runs.len(),
         m(|r| r.total),
-        m(|r| r.total - r.device),
         m(|r| r.device),
         m(|r| r.pipelines),
         m(|r| r.parse),
         m(|r| r.decode),
         m(|r| r.mips_cpu),
-        m(|r| r.mips),
         m(|r| r.upload),
         m(|r| r.first_frame),
+        m(|r| r.next_frame),
     );
     Ok(())
 }

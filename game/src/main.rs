@@ -52,23 +52,22 @@ fn render(args: &cli::RenderArgs) -> anyhow::Result<()> {
     }
     // The model file is parsed, its images decoded and the environment read while the device
     // and pipelines are made.
-    let (gpu_and_renderer, parsed, environment) = std::thread::scope(|s| {
-        let parse = s.spawn(|| scene::parse_model(&args.scene));
+    let load = scene::start_model(&args.scene);
+    let (gpu_and_renderer, environment) = std::thread::scope(|s| {
         let environment = s.spawn(|| scene::read_environment(&args.scene));
         let made = engine::Gpu::headless().and_then(|gpu| {
             let mut renderer = engine::Renderer::new(&gpu, args.width, args.height)?;
             renderer.warm_up()?;
             Ok((gpu, renderer))
         });
-        (made, parse.join(), environment.join())
+        (made, environment.join())
     });
     let panicked = |what: &str| anyhow::anyhow!("the {what} reader panicked");
     let (loaded, mut timings) = environment.map_err(|_| panicked("environment"))??;
-    let parsed = parsed.map_err(|_| panicked("model"))??;
     let (gpu, mut renderer) = gpu_and_renderer?;
     log::info!("rendering on {}", gpu.describe());
     scene::apply_environment(&mut renderer, &args.scene, loaded, &mut timings)?;
-    let (mut world, _, _) = scene::build(&mut renderer, &args.scene, parsed)?;
+    let (mut world, _, _) = scene::build(&mut renderer, &args.scene, load)?;
     let image = renderer.render_image(&mut world)?;
     image.save(&args.out)?;
     println!("wrote {} ({}x{}, {})", args.out.display(), args.width, args.height, gpu.describe());

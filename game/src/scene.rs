@@ -20,12 +20,12 @@ pub struct SceneEntities {
     pub camera: hecs::Entity,
 }
 
-/// Parses the model file `args` name, if any (on the CPU only, so it can overlap device and
-/// pipeline creation).
-pub fn parse_model(args: &SceneArgs) -> engine::Result<Option<engine::assets::gltf::ModelData>> {
+/// Starts loading the model file `args` name, if any, on worker threads (so it overlaps device
+/// and pipeline creation); [`build`] finishes it.
+pub fn start_model(args: &SceneArgs) -> Option<engine::ModelLoad> {
     match &args.model {
-        Model::Sphere => Ok(None),
-        Model::File(path) => Ok(Some(engine::assets::gltf::parse_gltf(path, None)?)),
+        Model::Sphere => None,
+        Model::File(path) => Some(engine::ModelLoad::start(path, None)),
     }
 }
 
@@ -50,12 +50,12 @@ pub fn apply_environment(
     Ok(())
 }
 
-/// Spawns the scene `args` describe and applies its render settings; `parsed` is the model file
-/// already parsed by [`parse_model`]. The environment is set apart ([`apply_environment`]).
+/// Spawns the scene `args` describe and applies its render settings; `load` is the model load
+/// [`start_model`] began. The environment is set apart ([`apply_environment`]).
 pub fn build(
     renderer: &mut Renderer,
     args: &SceneArgs,
-    parsed: Option<engine::assets::gltf::ModelData>,
+    load: Option<engine::ModelLoad>,
 ) -> engine::Result<(hecs::World, SceneEntities, OrbitCamera)> {
     let mut world = hecs::World::new();
     let mut loaded = None;
@@ -67,11 +67,8 @@ pub fn build(
             (figure, Some((Vec3::ZERO, 1.0)))
         }
         Model::File(path) => {
-            let data = match parsed {
-                Some(data) => data,
-                None => engine::assets::gltf::parse_gltf(path, None)?,
-            };
-            let model = engine::assets::model::spawn_model(renderer, &mut world, data)?;
+            let load = load.unwrap_or_else(|| engine::ModelLoad::start(path, None));
+            let model = load.wait(renderer, &mut world)?;
             let sphere = bounding_sphere(model.bounds);
             let root = model.root;
             loaded = Some(model);

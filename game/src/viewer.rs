@@ -78,6 +78,8 @@ struct Viewer {
     /// The outcome of the last model or environment load, shown in the panel.
     status: Option<String>,
     environment: Option<EnvironmentLoad>,
+    /// A dropped model on its way in (decoding on worker threads, uploading as images arrive).
+    model_load: Option<engine::ModelLoad>,
     /// What lights the scene now.
     environment_name: String,
     cache_dir: Option<std::path::PathBuf>,
@@ -92,6 +94,8 @@ impl Drop for Viewer {
 
 impl Viewer {
     fn new(event_loop: &ActiveEventLoop, args: &SceneArgs) -> anyhow::Result<Self> {
+        // The model file decodes while the window, device and pipelines are made.
+        let load = scene::start_model(args);
         let attributes = Window::default_attributes()
             .with_title("PBR material lab")
             .with_inner_size(winit::dpi::LogicalSize::new(1280.0, 800.0));
@@ -101,7 +105,7 @@ impl Viewer {
         let surface = WindowSurface::new(&gpu, surface, size.width, size.height)?;
         let (width, height) = surface.size();
         let mut renderer = Renderer::new(&gpu, width, height)?;
-        let (world, entities, orbit) = scene::build(&mut renderer, args, None)?;
+        let (world, entities, orbit) = scene::build(&mut renderer, args, load)?;
         let (light_azimuth, light_elevation) = scene::light_angles(args.light_dir);
         let panel = Panel {
             light_azimuth,
@@ -141,6 +145,7 @@ impl Viewer {
             pending_textures: egui::TexturesDelta::default(),
             status: None,
             environment: None,
+            model_load: None,
             environment_name: "none".into(),
             cache_dir: args.cache_dir(),
         }
@@ -241,13 +246,29 @@ impl Viewer {
         }
     }
 
-    /// Replaces the figure with the glTF file dropped on the window; a file that fails to load
-    /// leaves the scene as it was and shows the error in the panel.
+    /// Starts loading the glTF file dropped on the window (a load still going is given up); the
+    /// figure is replaced once it is complete ([`Self::poll_model`]).
     fn load_dropped(&mut self, path: &std::path::Path) {
-        let loaded = engine::assets::gltf::parse_gltf(path, None)
-            .map_err(engine::EngineError::from)
-            .and_then(|data| engine::assets::model::spawn_model(&mut self.renderer, &mut self.world, data));
-        match loaded {
+        if let Some(previous) = self.model_load.take() {
+            previous.cancel(&mut self.renderer);
+        }
+        self.model_load = Some(engine::ModelLoad::start(path, None));
+        self.status = Some(format!("loading {}", path.display()));
+    }
+
+    /// Uploads what a model load has decoded so far; when it is complete the model replaces the
+    /// figure, and a file that fails to load leaves the scene as it was with the error shown.
+    fn poll_model(&mut self) {
+        let Some(load) = self.model_load.as_mut() else { return };
+        let Some(result) = load.poll(&mut self.renderer, &mut self.world) else {
+            if let (uploaded, Some(total)) = load.progress() {
+                self.status = Some(format!("loading {}: {uploaded}/{total} images", load.path().display()));
+            }
+            return;
+        };
+        let path = load.path().to_path_buf();
+        self.model_load = None;
+        match result {
             Ok(model) => {
                 match self.entities.model.take() {
                     Some(old) => engine::despawn_model(&mut self.world, &mut self.renderer, &old),
@@ -409,6 +430,7 @@ impl Viewer {
         self.frame_ms = if self.frame_ms == 0.0 { dt } else { self.frame_ms * 0.9 + dt * 0.1 };
 
         self.poll_environment();
+        self.poll_model();
         let raw_input = self.egui_state.take_egui_input(&self.window);
         let (panel, renderer, gpu, frame_ms) = (&mut self.panel, &mut self.renderer, &self.gpu, self.frame_ms);
         let status = self.status.as_deref();

@@ -203,7 +203,7 @@ fn render_frames_a_gltf_model_and_bench_reports_json() {
     let out = game(&["bench", "--runs", "1", "--size", "32", "--model", model.to_str().unwrap()]);
     assert!(out.status.success(), "{}", stderr(&out));
     let json = String::from_utf8_lossy(&out.stdout);
-    for key in ["\"load_to_first_frame\":", "\"decode\":", "\"upload\":", "\"first_frame\":"] {
+    for key in ["\"file_to_first_frame\":", "\"decode\":", "\"upload\":", "\"first_frame\":", "\"next_frame\":"] {
         assert!(json.contains(key), "bench output lacks {key}: {json}");
     }
 }

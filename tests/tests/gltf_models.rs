@@ -40,6 +40,12 @@ fn damaged_helmet_has_its_five_textures_and_generated_tangents() {
     // Base colour and emissive are sRGB, the rest linear.
     let srgb: Vec<bool> = m.textures.iter().map(|t| data.images[t.unwrap().image].srgb).collect();
     assert_eq!(srgb, [true, false, false, false, true]);
+    // JPEGs decode straight to RGBA: the same texels as the `image` crate's RGB path, alpha opaque.
+    let albedo = image::open(assets.join("models/DamagedHelmet/glTF/Default_albedo.jpg")).unwrap().to_rgba8();
+    let ours = &data.images[m.textures[0].unwrap().image];
+    assert_eq!((ours.width, ours.height), albedo.dimensions());
+    assert!(ours.rgba8 == albedo.as_raw()[..], "base colour texels differ from the image crate's decode");
+    assert_eq!(ours.mips.len() as u32 + 1, ours.full_mip_count(), "the mip chain is built on the decode threads");
     // The file has no TANGENT attribute; MikkTSpace fills one per vertex, orthogonal to the normal.
     let p = &data.primitives[0];
     let bad: Vec<&engine::render::uniforms::Vertex> = p
@@ -163,4 +169,103 @@ fn generated_tangent_frames_follow_gltf_uv_conventions() {
     }
     assert!(total > 1000, "{total} triangles");
     assert!(good as f64 >= 0.99 * total as f64, "{good} of {total} triangles have glTF-handed tangent frames");
+}
+
+/// Polls a [`engine::ModelLoad`] as the viewer does (one call per frame), noting the most images
+/// it saw uploaded before the end.
+fn poll_to_end(
+    load: &mut engine::ModelLoad,
+    renderer: &mut Renderer,
+    world: &mut hecs::World,
+) -> (engine::Result<engine::Model>, usize) {
+    let start = std::time::Instant::now();
+    let mut most = 0;
+    loop {
+        if let Some(done) = load.poll(renderer, world) {
+            return (done, most);
+        }
+        most = most.max(load.progress().0);
+        assert!(start.elapsed().as_secs() < 120, "{}: the load never ended", load.path().display());
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+}
+
+#[test]
+fn streamed_loads_match_parsed_ones_and_leave_nothing_when_they_fail_or_are_cancelled() {
+    let Some(assets) = assets_dir() else { return };
+    let Some(gpu) = gpu() else { return };
+    let folder = assets.join("models/DamagedHelmet/glTF");
+    let path = folder.join("DamagedHelmet.gltf");
+    let mut renderer = Renderer::new(gpu, 48, 48).unwrap();
+    let mut world = hecs::World::new();
+    let orbit = engine::OrbitCamera { theta: 20.0, phi: 80.0, radius: 4.0, target: glam::Vec3::ZERO };
+    world.spawn((engine::Camera::default(), orbit.transform()));
+    world.spawn((engine::Light::directional([1.0; 3], 3.0), engine::Transform::looking_along(-glam::Vec3::ONE)));
+    renderer.render_image(&mut world).unwrap();
+    let start = renderer.stats();
+    let back_to_start = |renderer: &Renderer, what: &str| {
+        let now = renderer.stats();
+        assert_eq!(
+            (now.meshes, now.textures, now.buffer_bytes),
+            (start.meshes, start.textures, start.buffer_bytes),
+            "{what}"
+        );
+    };
+
+    // Uploading images as they decode gives the same model as parsing everything first.
+    let parsed =
+        engine::assets::model::spawn_model(&mut renderer, &mut world, parse_gltf(&path, None).unwrap()).unwrap();
+    let expected = renderer.render_image(&mut world).unwrap();
+    engine::despawn_model(&mut world, &mut renderer, &parsed);
+    let mut load = engine::ModelLoad::start(&path, None);
+    let (streamed, _) = poll_to_end(&mut load, &mut renderer, &mut world);
+    let streamed = streamed.unwrap();
+    assert_eq!((streamed.textures.len(), streamed.meshes.len()), (5, parsed.meshes.len()));
+    assert_eq!(streamed.entities.len(), parsed.entities.len());
+    let image = renderer.render_image(&mut world).unwrap();
+    assert!(expected.hdr.iter().any(|&v| v > 0.05), "the helmet is lit");
+    assert_eq!(image.hdr, expected.hdr, "a streamed load renders exactly as a parsed one");
+    engine::despawn_model(&mut world, &mut renderer, &streamed);
+    back_to_start(&renderer, "after despawning");
+
+    // A bad image after good ones: the error names it, and the textures uploaded before it go.
+    let dir = tests::scratch_dir("streamed-bad-image");
+    for entry in std::fs::read_dir(&folder).unwrap() {
+        let file = entry.unwrap().path();
+        std::fs::copy(&file, dir.join(file.file_name().unwrap())).unwrap();
+    }
+    // A PNG whose header is sound (so the load gets as far as decoding it, after the other
+    // images) and whose pixel data fails its checksum. (A JPEG cut short still decodes: the
+    // decoder fills in the missing scan, as browsers do.)
+    let mut png = Vec::new();
+    image::RgbaImage::from_pixel(64, 64, image::Rgba([9, 99, 199, 255]))
+        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .unwrap();
+    let idat = png.windows(4).position(|w| w == b"IDAT").expect("a PNG has an IDAT chunk");
+    png[idat + 6] ^= 0xFF;
+    std::fs::write(dir.join("Default_AO.jpg"), &png).unwrap();
+    let mut load = engine::ModelLoad::start(&dir.join("DamagedHelmet.gltf"), None);
+    let (failed, _) = poll_to_end(&mut load, &mut renderer, &mut world);
+    let message = failed.expect_err("a JPEG without its headers is an error").to_string();
+    assert!(message.contains("images[3]") && message.contains("cannot decode image"), "{message}");
+    assert!(!message.contains("header"), "the header was readable: {message}");
+    assert_eq!(world.len(), 2, "only the camera and the light are left");
+    back_to_start(&renderer, "after a failed load");
+    // Through the blocking form too.
+    let blocked = engine::load_model(&mut renderer, &mut world, &dir.join("DamagedHelmet.gltf"));
+    assert!(blocked.is_err());
+    back_to_start(&renderer, "after a failed blocking load");
+
+    // Given up half way: what was uploaded is freed.
+    let mut load = engine::ModelLoad::start(&path, None);
+    let begun = std::time::Instant::now();
+    while load.progress().0 == 0 {
+        assert!(load.poll(&mut renderer, &mut world).is_none(), "the load ended before any image arrived");
+        assert!(begun.elapsed().as_secs() < 120, "no image arrived");
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    }
+    assert!(renderer.stats().textures > start.textures);
+    load.cancel(&mut renderer);
+    back_to_start(&renderer, "after a cancelled load");
+    assert_eq!(world.len(), 2);
 }

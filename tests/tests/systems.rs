@@ -137,6 +137,54 @@ fn mip_chains_box_filter_in_the_right_colour_space() {
 }
 
 #[test]
+fn mip_levels_match_a_float_box_filter_to_one_step() {
+    use engine::TextureData;
+    // sRGB transfer functions (IEC 61966-2-1), written here apart from the engine's tables.
+    let decode = |v: u8| {
+        let c = v as f64 / 255.0;
+        if c <= 0.04045 { c / 12.92 } else { ((c + 0.055) / 1.055).powf(2.4) }
+    };
+    let encode = |l: f64| {
+        let c = if l <= 0.0031308 { l * 12.92 } else { 1.055 * l.powf(1.0 / 2.4) - 0.055 };
+        (c * 255.0).round()
+    };
+    // A 37x22 image of pseudo-random bytes (odd and even sizes on the way down).
+    let (w, h) = (37usize, 22usize);
+    let mut state = 0x2545f491u32;
+    let bytes: Vec<u8> = (0..w * h * 4)
+        .map(|_| {
+            state ^= state << 13;
+            state ^= state >> 17;
+            state ^= state << 5;
+            (state >> 24) as u8
+        })
+        .collect();
+    for srgb in [false, true] {
+        let texture = TextureData::new(w as u32, h as u32, bytes.clone(), srgb);
+        let chain = texture.mip_chain();
+        let level = &chain[0];
+        assert_eq!((level.width, level.height), (18, 11));
+        let mut worst = 0.0f64;
+        for y in 0..11 {
+            for x in 0..18 {
+                for c in 0..4 {
+                    let texel = |dx: usize, dy: usize| bytes[((2 * y + dy) * w + 2 * x + dx) * 4 + c];
+                    let block = [texel(0, 0), texel(1, 0), texel(0, 1), texel(1, 1)];
+                    let expected = if srgb && c < 3 {
+                        encode(block.iter().map(|&v| decode(v)).sum::<f64>() / 4.0)
+                    } else {
+                        block.iter().map(|&v| v as f64).sum::<f64>() / 4.0
+                    };
+                    let got = level.rgba8[(y * 18 + x) * 4 + c] as f64;
+                    worst = worst.max((got - expected).abs());
+                }
+            }
+        }
+        assert!(worst <= 1.0, "srgb {srgb}: a texel is {worst} 8-bit steps from the float box filter");
+    }
+}
+
+#[test]
 fn uv_transform_matches_the_khr_texture_transform_matrix() {
     // KHR_texture_transform: matrix = translation * rotation * scale, built from GLSL-style columns.
     let t = engine::UvTransform { offset: [0.25, -0.5], rotation: 0.392699, scale: [1.5, 0.75] };

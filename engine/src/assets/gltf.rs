@@ -959,62 +959,156 @@ fn light_desc(light: &json::extensions::scene::khr_lights_punctual::Light) -> cr
 
 /// Decodes one image and builds its mip chain; also returns the mip chain's CPU seconds.
 fn decode_image(bytes: &[u8], srgb: bool) -> Result<(TextureData, f64), String> {
-    let mut reader =
-        image::ImageReader::new(std::io::Cursor::new(bytes)).with_guessed_format().map_err(|e| e.to_string())?;
-    let mut limits = image::Limits::default();
-    limits.max_image_width = Some(MAX_IMAGE_SIDE);
-    limits.max_image_height = Some(MAX_IMAGE_SIDE);
-    limits.max_alloc = Some(2 * (MAX_IMAGE_SIDE as u64) * (MAX_IMAGE_SIDE as u64));
-    reader.limits(limits);
-    let image = reader.decode().map_err(|e| e.to_string())?.into_rgba8();
-    let (width, height) = image.dimensions();
+    let (width, height, rgba8) = if bytes.starts_with(&[0xFF, 0xD8, 0xFF]) {
+        decode_jpeg_rgba(bytes)?
+    } else {
+        let mut reader =
+            image::ImageReader::new(std::io::Cursor::new(bytes)).with_guessed_format().map_err(|e| e.to_string())?;
+        let mut limits = image::Limits::default();
+        limits.max_image_width = Some(MAX_IMAGE_SIDE);
+        limits.max_image_height = Some(MAX_IMAGE_SIDE);
+        limits.max_alloc = Some(2 * (MAX_IMAGE_SIDE as u64) * (MAX_IMAGE_SIDE as u64));
+        reader.limits(limits);
+        let image = reader.decode().map_err(|e| e.to_string())?.into_rgba8();
+        let (width, height) = image.dimensions();
+        (width, height, image.into_raw())
+    };
     if width == 0 || height == 0 {
         return Err(format!("the image is {width}x{height}"));
     }
-    let mut texture = TextureData::new(width, height, image.into_raw(), srgb);
+    let mut texture = TextureData::new(width, height, rgba8, srgb);
     // The mip chain is built here, on the decoding threads, off the upload path.
     let start = std::time::Instant::now();
     texture.build_mips();
     Ok((texture, start.elapsed().as_secs_f64()))
 }
 
-/// Decodes images on all cores (the work is split by image).
-fn decode_images(jobs: Vec<(String, Vec<u8>, bool)>, ctx: &Ctx) -> Result<Vec<(TextureData, f64)>, GltfError> {
+/// A JPEG decoded straight to RGBA8 (grey, YCbCr, CMYK and YCCK are converted by the decoder),
+/// which saves the RGB buffer and the conversion pass of the `image` crate's path.
+fn decode_jpeg_rgba(bytes: &[u8]) -> Result<(u32, u32, Vec<u8>), String> {
+    use zune_core::bytestream::ZCursor;
+    use zune_core::colorspace::ColorSpace;
+    let options = zune_core::options::DecoderOptions::default()
+        .set_strict_mode(false)
+        .set_max_width(MAX_IMAGE_SIDE as usize)
+        .set_max_height(MAX_IMAGE_SIDE as usize)
+        .jpeg_set_out_colorspace(ColorSpace::RGBA);
+    let mut decoder = zune_jpeg::JpegDecoder::new_with_options(ZCursor::new(bytes), options);
+    decoder.decode_headers().map_err(|e| format!("{e:?}"))?;
+    let (width, height) = decoder.dimensions().ok_or("the JPEG has no frame header")?;
+    let size = decoder.output_buffer_size().ok_or("the JPEG's size overflows")?;
+    if decoder.output_colorspace() != Some(ColorSpace::RGBA) || size != width * height * 4 {
+        return Err(format!("the JPEG decodes to {:?}, not RGBA", decoder.output_colorspace()));
+    }
+    let mut rgba8 = vec![0u8; size];
+    decoder.decode_into(&mut rgba8).map_err(|e| format!("{e:?}"))?;
+    Ok((width as u32, height as u32, rgba8))
+}
+
+/// An encoded image to decode: its glTF location (for errors), bytes and colour space.
+struct ImageJob {
+    location: String,
+    bytes: Vec<u8>,
+    srgb: bool,
+}
+
+/// Decodes images on all cores (the work is split by image), handing each to `sink` as soon as
+/// it is ready; returns the CPU seconds of the mip chains. Images are taken in index order, so
+/// when several are bad the one reported (the lowest index) does not depend on timing.
+fn decode_images(jobs: &[ImageJob], ctx: &Ctx, sink: &(dyn Fn(GltfEvent) -> bool + Sync)) -> Result<f64, GltfError> {
+    use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
     let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(2).min(jobs.len().max(1));
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let mut results: Vec<Option<Result<(TextureData, f64), String>>> = (0..jobs.len()).map(|_| None).collect();
-    let slots: Vec<std::sync::Mutex<&mut Option<Result<(TextureData, f64), String>>>> =
-        results.iter_mut().map(std::sync::Mutex::new).collect();
+    let next = AtomicUsize::new(0);
+    let stop = AtomicBool::new(false);
+    let first_error: std::sync::Mutex<Option<(usize, String)>> = std::sync::Mutex::new(None);
+    let mips_cpu = std::sync::Mutex::new(0.0f64);
     std::thread::scope(|scope| {
         for _ in 0..threads {
             scope.spawn(|| {
-                loop {
-                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                    let Some((_, bytes, srgb)) = jobs.get(i) else { break };
+                while !stop.load(Ordering::Relaxed) {
+                    let index = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(job) = jobs.get(index) else { break };
                     // A decoder bug must not take the loader down with it.
-                    let decoded = std::panic::catch_unwind(|| decode_image(bytes, *srgb))
+                    let decoded = std::panic::catch_unwind(|| decode_image(&job.bytes, job.srgb))
                         .unwrap_or_else(|_| Err("the image decoder panicked".to_string()));
-                    if let Ok(mut slot) = slots[i].lock() {
-                        **slot = Some(decoded);
+                    match decoded {
+                        Ok((texture, seconds)) => {
+                            if let Ok(mut total) = mips_cpu.lock() {
+                                *total += seconds;
+                            }
+                            if !sink(GltfEvent::Image { index, texture }) {
+                                stop.store(true, Ordering::Relaxed);
+                            }
+                        }
+                        Err(message) => {
+                            stop.store(true, Ordering::Relaxed);
+                            if let Ok(mut first) = first_error.lock()
+                                && first.as_ref().is_none_or(|(i, _)| index < *i)
+                            {
+                                *first = Some((index, message));
+                            }
+                        }
                     }
                 }
             });
         }
     });
-    drop(slots);
-    results
-        .into_iter()
-        .zip(jobs.iter())
-        .map(|(r, (location, _, _))| match r {
-            Some(Ok(t)) => Ok(t),
-            Some(Err(e)) => Err(ctx.err(location, format!("cannot decode image: {e}"))),
-            None => Err(ctx.err(location, "image was not decoded")),
-        })
-        .collect()
+    match first_error.into_inner().ok().flatten() {
+        Some((index, message)) => Err(ctx.err(&jobs[index].location, format!("cannot decode image: {message}"))),
+        None => Ok(mips_cpu.into_inner().unwrap_or(0.0)),
+    }
 }
 
-/// Reads and validates a `.gltf` or `.glb` file and its default scene (or `scene` when given).
+/// What [`read_gltf`] hands over while it reads: first the scene, then each image as soon as it
+/// is decoded (in any order).
+#[derive(Debug)]
+pub enum GltfEvent {
+    /// The scene without its images ([`ModelData::images`] is empty); `images` of them follow.
+    Scene { data: ModelData, images: usize },
+    /// Image `index` (what [`TextureRef::image`] counts), decoded, with its mip chain.
+    Image { index: usize, texture: TextureData },
+}
+
+/// Reads and validates a `.gltf` or `.glb` file and its default scene (or `scene` when given),
+/// with every image decoded.
 pub fn parse_gltf(path: &Path, scene: Option<usize>) -> Result<ModelData, GltfError> {
+    let parsed = std::sync::Mutex::new(None);
+    let images = std::sync::Mutex::new(Vec::new());
+    let timings = read_gltf(path, scene, &|event| {
+        match event {
+            GltfEvent::Scene { data, images: count } => {
+                if let Ok(mut images) = images.lock() {
+                    images.resize_with(count, || None);
+                }
+                if let Ok(mut parsed) = parsed.lock() {
+                    *parsed = Some(data);
+                }
+            }
+            GltfEvent::Image { index, texture } => {
+                if let Ok(mut images) = images.lock() {
+                    images[index] = Some(texture);
+                }
+            }
+        }
+        true
+    })?;
+    let missing = || GltfError { file: path.to_path_buf(), location: "images".into(), message: "not decoded".into() };
+    let mut data = parsed.into_inner().ok().flatten().ok_or_else(missing)?;
+    data.images =
+        images.into_inner().unwrap_or_default().into_iter().collect::<Option<Vec<_>>>().ok_or_else(missing)?;
+    data.timings = timings;
+    Ok(data)
+}
+
+/// Reads and validates a `.gltf` or `.glb` file and its default scene (or `scene` when given),
+/// handing the scene to `sink` once it is parsed and then each image as soon as it is decoded
+/// (on all cores), so that a caller can upload images while the rest decode. `sink` returns
+/// false to stop early. Returns the timings; the first error stops the read.
+pub fn read_gltf(
+    path: &Path,
+    scene: Option<usize>,
+    sink: &(dyn Fn(GltfEvent) -> bool + Sync),
+) -> Result<ParseTimings, GltfError> {
     let start = std::time::Instant::now();
     let ctx = Ctx { file: path };
     let bytes = read_file(&ctx, "file", path)?;
@@ -1230,19 +1324,14 @@ pub fn parse_gltf(path: &Path, scene: Option<usize>) -> Result<ModelData, GltfEr
                 ctx.err(&loc, "cannot decode image: the images need more memory than the file's size justifies")
             );
         }
-        jobs.push((loc, bytes, srgb));
+        jobs.push(ImageJob { location: loc, bytes, srgb });
     }
-    let decoded = decode_images(jobs, &ctx)?;
-    let mips_cpu = decoded.iter().map(|(_, t)| t).sum();
-    let images = decoded.into_iter().map(|(texture, _)| texture).collect();
-
-    Ok(ModelData {
-        path: path.to_path_buf(),
-        nodes,
-        primitives,
-        materials,
-        images,
-        bounds,
-        timings: ParseTimings { parse: parse_time, decode: decode_start.elapsed().as_secs_f64(), mips_cpu },
-    })
+    let mut timings = ParseTimings { parse: parse_time, decode: 0.0, mips_cpu: 0.0 };
+    let data =
+        ModelData { path: path.to_path_buf(), nodes, primitives, materials, images: Vec::new(), bounds, timings };
+    if sink(GltfEvent::Scene { data, images: jobs.len() }) {
+        timings.mips_cpu = decode_images(&jobs, &ctx, sink)?;
+    }
+    timings.decode = decode_start.elapsed().as_secs_f64();
+    Ok(timings)
 }

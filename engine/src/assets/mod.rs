@@ -8,6 +8,6 @@ pub mod texture;
 
 pub use environment::{Background, EnvironmentSource, HdrImage, ProceduralSky};
 pub use gltf::GltfError;
-pub use model::{LoadTimings, Model, despawn_model, load_model};
+pub use model::{LoadTimings, Model, ModelLoad, despawn_model, load_model};
 pub use shapes::{MeshData, uv_sphere};
 pub use texture::{Filter, MipLevel, SamplerSettings, TextureData, WrapMode};

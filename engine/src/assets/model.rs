@@ -1,11 +1,12 @@
 //! Models as entities: a parsed glTF scene uploaded to the renderer and spawned into a world, and
 //! despawned again as a unit, freeing its meshes and textures.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::mpsc;
 
 use glam::Vec3;
 
-use super::gltf::{ModelData, parse_gltf};
+use super::gltf::{GltfError, GltfEvent, ModelData, ParseTimings, read_gltf};
 use super::texture::TextureData;
 use crate::ecs::{Mesh, MeshHandle, Name, Parent, PbrMaterial, TextureHandle, TextureSlot, Transform};
 use crate::error::Result;
@@ -16,11 +17,12 @@ use crate::render::Renderer;
 pub struct LoadTimings {
     /// Reading files, JSON, accessors, geometry (normals, tangents).
     pub parse: f64,
-    /// Decoding images (in parallel).
+    /// Decoding images with their mip chains, on all cores (wall time, from the end of `parse`).
     pub decode: f64,
-    /// Mip generation (part of `upload`).
-    pub mips: f64,
-    /// Mip generation and upload of textures and meshes.
+    /// CPU seconds of the mip chains within `decode`, summed over the decoding threads.
+    pub mips_cpu: f64,
+    /// Time the renderer's thread spent uploading textures and meshes (textures while later
+    /// images still decode, when loaded through [`ModelLoad`]).
     pub upload: f64,
 }
 
@@ -61,15 +63,224 @@ fn fit_to_device(mut texture: TextureData, max: u32, file: &Path) -> TextureData
     texture
 }
 
-/// Loads a `.gltf` or `.glb` file's default scene into `world`.
+/// Loads a `.gltf` or `.glb` file's default scene into `world` ([`ModelLoad`] without the wait
+/// in between).
 pub fn load_model(renderer: &mut Renderer, world: &mut hecs::World, path: &Path) -> Result<Model> {
-    let data = parse_gltf(path, None)?;
-    spawn_model(renderer, world, data)
+    ModelLoad::start(path, None).wait(renderer, world)
 }
 
-/// Uploads parsed model data and spawns its entities.
-pub fn spawn_model(renderer: &mut Renderer, world: &mut hecs::World, data: ModelData) -> Result<Model> {
-    let upload_start = std::time::Instant::now();
+/// Uploads parsed model data (with its decoded images) and spawns its entities.
+pub fn spawn_model(renderer: &mut Renderer, world: &mut hecs::World, mut data: ModelData) -> Result<Model> {
+    let start = std::time::Instant::now();
+    let mut textures = Vec::with_capacity(data.images.len());
+    for image in std::mem::take(&mut data.images) {
+        match upload_image(renderer, image, &data.path) {
+            Ok(handle) => textures.push(handle),
+            Err(e) => {
+                free_textures(renderer, &textures);
+                return Err(e);
+            }
+        }
+    }
+    let upload = start.elapsed().as_secs_f64();
+    spawn_parsed(renderer, world, data, textures, upload)
+}
+
+/// A model being read on worker threads: the file is parsed, then its images decode on all
+/// cores. The renderer's thread takes each decoded image as it arrives ([`ModelLoad::poll`] each
+/// frame, or [`ModelLoad::wait`]) and uploads it at once, so uploads overlap the decoding of the
+/// rest, and GPU copies start before the last image is ready. Start it before the device and
+/// pipelines are made and they overlap the parse too.
+///
+/// A load that is given up must be [`cancel`](ModelLoad::cancel)led with the renderer, which
+/// frees the textures already uploaded.
+#[derive(Debug)]
+pub struct ModelLoad {
+    path: PathBuf,
+    events: mpsc::Receiver<LoadEvent>,
+    /// The parsed scene, once it has arrived.
+    scene: Option<ModelData>,
+    /// One slot per image, filled as each is uploaded.
+    textures: Vec<Option<TextureHandle>>,
+    upload_seconds: f64,
+    finished: bool,
+}
+
+#[derive(Debug)]
+enum LoadEvent {
+    Read(GltfEvent),
+    Done(ParseTimings),
+    Failed(GltfError),
+}
+
+impl ModelLoad {
+    /// Starts reading `path` (its default scene, or `scene`) on a worker thread.
+    pub fn start(path: &Path, scene: Option<usize>) -> Self {
+        let (sender, events) = mpsc::channel();
+        let file = path.to_path_buf();
+        let spawned = std::thread::Builder::new().name("model-load".into()).spawn({
+            let sender = sender.clone();
+            move || {
+                let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    // A closed channel means the load was given up: stop reading.
+                    read_gltf(&file, scene, &|event| sender.send(LoadEvent::Read(event)).is_ok())
+                }));
+                let _ = sender.send(match result {
+                    Ok(Ok(timings)) => LoadEvent::Done(timings),
+                    Ok(Err(e)) => LoadEvent::Failed(e),
+                    Err(_) => LoadEvent::Failed(GltfError {
+                        file: file.clone(),
+                        location: "file".into(),
+                        message: "the loader panicked".into(),
+                    }),
+                });
+            }
+        });
+        if let Err(e) = spawned {
+            let _ = sender.send(LoadEvent::Failed(GltfError {
+                file: path.to_path_buf(),
+                location: "file".into(),
+                message: format!("cannot start a loader thread: {e}"),
+            }));
+        }
+        Self {
+            path: path.to_path_buf(),
+            events,
+            scene: None,
+            textures: Vec::new(),
+            upload_seconds: 0.0,
+            finished: false,
+        }
+    }
+
+    /// The file being loaded.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Images uploaded so far and the number the model has (known once the scene is parsed).
+    pub fn progress(&self) -> (usize, Option<usize>) {
+        (self.textures.iter().flatten().count(), self.scene.as_ref().map(|_| self.textures.len()))
+    }
+
+    /// Uploads whatever has arrived without blocking; returns the model (spawned into `world`)
+    /// once the load is complete, or its error, and `None` while it is still going.
+    pub fn poll(&mut self, renderer: &mut Renderer, world: &mut hecs::World) -> Option<Result<Model>> {
+        loop {
+            match self.events.try_recv() {
+                Ok(event) => {
+                    if let Some(done) = self.take(event, renderer, world) {
+                        return Some(done);
+                    }
+                }
+                Err(mpsc::TryRecvError::Empty) => return None,
+                Err(mpsc::TryRecvError::Disconnected) => return Some(self.lost(renderer)),
+            }
+        }
+    }
+
+    /// Blocks until the load is complete, uploading each image as it arrives.
+    pub fn wait(mut self, renderer: &mut Renderer, world: &mut hecs::World) -> Result<Model> {
+        loop {
+            let Ok(event) = self.events.recv() else { return self.lost(renderer) };
+            if let Some(done) = self.take(event, renderer, world) {
+                return done;
+            }
+        }
+    }
+
+    /// Gives the load up: the worker stops at its next image and the textures already uploaded
+    /// are freed.
+    pub fn cancel(mut self, renderer: &mut Renderer) {
+        self.free(renderer);
+    }
+
+    fn take(&mut self, event: LoadEvent, renderer: &mut Renderer, world: &mut hecs::World) -> Option<Result<Model>> {
+        if self.finished {
+            return None;
+        }
+        let failed = match event {
+            LoadEvent::Read(GltfEvent::Scene { data, images }) => {
+                self.textures = vec![None; images];
+                self.scene = Some(data);
+                return None;
+            }
+            LoadEvent::Read(GltfEvent::Image { index, texture }) => {
+                let start = std::time::Instant::now();
+                let uploaded = upload_image(renderer, texture, &self.path);
+                // Submit now so the GPU copies this image while the others decode.
+                renderer.gpu().queue.submit(std::iter::empty());
+                self.upload_seconds += start.elapsed().as_secs_f64();
+                match (uploaded, self.textures.get_mut(index)) {
+                    (Ok(handle), Some(slot)) => {
+                        *slot = Some(handle);
+                        return None;
+                    }
+                    (Ok(handle), None) => {
+                        let _ = renderer.remove_texture(handle);
+                        crate::EngineError::Model(GltfError {
+                            file: self.path.clone(),
+                            location: format!("images[{index}]"),
+                            message: "an image arrived before its scene".into(),
+                        })
+                    }
+                    (Err(e), _) => e,
+                }
+            }
+            LoadEvent::Done(timings) => {
+                self.finished = true;
+                let textures: Option<Vec<TextureHandle>> = self.textures.iter().copied().collect();
+                let (Some(mut data), Some(textures)) = (self.scene.take(), textures) else {
+                    return Some(self.lost(renderer));
+                };
+                self.textures.clear();
+                data.timings = timings;
+                let upload = self.upload_seconds;
+                return Some(spawn_parsed(renderer, world, data, textures, upload));
+            }
+            LoadEvent::Failed(e) => e.into(),
+        };
+        self.finished = true;
+        self.free(renderer);
+        Some(Err(failed))
+    }
+
+    /// The worker ended without saying how (it cannot, but a load must still end).
+    fn lost(&mut self, renderer: &mut Renderer) -> Result<Model> {
+        self.finished = true;
+        self.free(renderer);
+        Err(GltfError { file: self.path.clone(), location: "file".into(), message: "the loader stopped early".into() }
+            .into())
+    }
+
+    fn free(&mut self, renderer: &mut Renderer) {
+        let uploaded: Vec<TextureHandle> = self.textures.drain(..).flatten().collect();
+        free_textures(renderer, &uploaded);
+    }
+}
+
+fn free_textures(renderer: &mut Renderer, textures: &[TextureHandle]) {
+    for &texture in textures {
+        let _ = renderer.remove_texture(texture);
+    }
+}
+
+/// One decoded image to the GPU, fitted to the device's size limit.
+fn upload_image(renderer: &mut Renderer, image: TextureData, file: &Path) -> Result<TextureHandle> {
+    let max = renderer.gpu().max_texture_size();
+    renderer.add_texture(&fit_to_device(image, max, file))
+}
+
+/// Uploads the meshes of a parsed scene whose images are uploaded (`textures`, one per image)
+/// and spawns its entities; on failure nothing is left behind, textures included.
+fn spawn_parsed(
+    renderer: &mut Renderer,
+    world: &mut hecs::World,
+    data: ModelData,
+    textures: Vec<TextureHandle>,
+    texture_upload: f64,
+) -> Result<Model> {
+    let start = std::time::Instant::now();
     let mut model = Model {
         root: world.spawn((
             Transform::IDENTITY,
@@ -77,35 +288,31 @@ pub fn spawn_model(renderer: &mut Renderer, world: &mut hecs::World, data: Model
         )),
         entities: Vec::new(),
         meshes: Vec::new(),
-        textures: Vec::new(),
+        textures,
         bounds: data.bounds,
         cameras: Vec::new(),
-        timings: LoadTimings { parse: data.timings.parse, decode: data.timings.decode, mips: 0.0, upload: 0.0 },
+        timings: LoadTimings {
+            parse: data.timings.parse,
+            decode: data.timings.decode,
+            mips_cpu: data.timings.mips_cpu,
+            upload: 0.0,
+        },
     };
-    let mips_before = renderer.mip_seconds();
-    let result = upload_and_spawn(renderer, world, data, &mut model);
-    if let Err(e) = result {
+    if let Err(e) = upload_and_spawn(renderer, world, data, &mut model) {
         // Leave nothing behind from a half-loaded model.
         despawn_model(world, renderer, &model);
         return Err(e);
     }
-    model.timings.upload = upload_start.elapsed().as_secs_f64();
-    model.timings.mips = renderer.mip_seconds() - mips_before;
+    model.timings.upload = texture_upload + start.elapsed().as_secs_f64();
     Ok(model)
 }
 
 fn upload_and_spawn(
     renderer: &mut Renderer,
     world: &mut hecs::World,
-    mut data: ModelData,
+    data: ModelData,
     model: &mut Model,
 ) -> Result<()> {
-    let max = renderer.gpu().max_texture_size();
-    // The decoded images (tens of megabytes for a typical model) move to the GPU without a copy.
-    for image in std::mem::take(&mut data.images) {
-        let texture = fit_to_device(image, max, &data.path);
-        model.textures.push(renderer.add_texture(&texture)?);
-    }
     for primitive in &data.primitives {
         model.meshes.push(renderer.add_mesh(&primitive.mesh)?);
     }

@@ -98,22 +98,10 @@ impl TextureData {
             let src = levels.last().map(|l| l.rgba8.as_slice()).unwrap_or(&self.rgba8);
             let (nw, nh) = ((w / 2).max(1), (h / 2).max(1));
             let mut dst = vec![0u8; nw * nh * 4];
-            for y in 0..nh {
+            for (y, out) in dst.chunks_exact_mut(nw * 4).enumerate() {
                 let row0 = &src[(2 * y).min(h - 1) * w * 4..][..w * 4];
                 let row1 = &src[(2 * y + 1).min(h - 1) * w * 4..][..w * 4];
-                let out = &mut dst[y * nw * 4..][..nw * 4];
-                for x in 0..nw {
-                    let (x0, x1) = ((2 * x).min(w - 1) * 4, (2 * x + 1).min(w - 1) * 4);
-                    for c in 0..4 {
-                        let t = [row0[x0 + c], row0[x1 + c], row1[x0 + c], row1[x1 + c]];
-                        out[x * 4 + c] = if self.srgb && c < 3 {
-                            let linear: f32 = t.iter().map(|&v| SRGB_DECODE[v as usize]).sum::<f32>() * 0.25;
-                            SRGB_ENCODE[(linear * (SRGB_ENCODE_STEPS - 1) as f32 + 0.5) as usize]
-                        } else {
-                            ((t.iter().map(|&v| v as u32).sum::<u32>() + 2) / 4) as u8
-                        };
-                    }
-                }
+                if self.srgb { box_row_srgb(row0, row1, out, w) } else { box_row_linear(row0, row1, out, w) }
             }
             levels.push(MipLevel { width: nw as u32, height: nh as u32, rgba8: dst });
             (w, h) = (nw, nh);
@@ -122,19 +110,62 @@ impl TextureData {
     }
 }
 
-/// sRGB EOTF for each 8-bit value.
-static SRGB_DECODE: std::sync::LazyLock<[f32; 256]> =
-    std::sync::LazyLock::new(|| std::array::from_fn(|i| crate::reference::color::srgb_to_linear(i as f32 / 255.0)));
+/// Calls `f` with each 2x2 block of two RGBA8 rows `w` texels wide (two texels side by side,
+/// 8 bytes, from each row) and its output texel; a 1-texel-wide row uses its texel twice.
+#[inline(always)]
+fn for_each_block(row0: &[u8], row1: &[u8], out: &mut [u8], w: usize, mut f: impl FnMut(&[u8], &[u8], &mut [u8])) {
+    if w == 1 {
+        let (a, b) =
+            ([row0[..4].to_vec(), row0[..4].to_vec()].concat(), [row1[..4].to_vec(), row1[..4].to_vec()].concat());
+        f(&a, &b, &mut out[..4]);
+        return;
+    }
+    for ((a, b), texel) in row0.chunks_exact(8).zip(row1.chunks_exact(8)).zip(out.chunks_exact_mut(4)) {
+        f(a, b, texel);
+    }
+}
 
-/// Entries of the linear-to-sRGB table: fine enough that the steepest part of the curve (12.92x
-/// near black) stays within a quarter of an 8-bit step.
-const SRGB_ENCODE_STEPS: usize = 16384;
+/// One output row of linear data: the rounded mean of each 2x2 block, per channel.
+fn box_row_linear(row0: &[u8], row1: &[u8], out: &mut [u8], w: usize) {
+    for_each_block(row0, row1, out, w, |a, b, texel| {
+        for c in 0..4 {
+            let sum = a[c] as u16 + a[c + 4] as u16 + b[c] as u16 + b[c + 4] as u16;
+            texel[c] = ((sum + 2) >> 2) as u8;
+        }
+    });
+}
 
-/// Linear [0, 1] in `SRGB_ENCODE_STEPS` steps to the nearest 8-bit sRGB value.
+/// One output row of sRGB colour: RGB averaged in linear light (16-bit fixed point), alpha as stored.
+fn box_row_srgb(row0: &[u8], row1: &[u8], out: &mut [u8], w: usize) {
+    let (decode, encode) = (&*SRGB_DECODE, &SRGB_ENCODE[..]);
+    for_each_block(row0, row1, out, w, |a, b, texel| {
+        for c in 0..3 {
+            let sum = decode[a[c] as usize] as u32
+                + decode[a[c + 4] as usize] as u32
+                + decode[b[c] as usize] as u32
+                + decode[b[c + 4] as usize] as u32;
+            // sum / 4 is the mean in 1/65535 steps; the table has one entry per 4 of those.
+            texel[c] = encode[((sum + 8) >> 4) as usize];
+        }
+        let alpha = a[3] as u16 + a[7] as u16 + b[3] as u16 + b[7] as u16;
+        texel[3] = ((alpha + 2) >> 2) as u8;
+    });
+}
+
+/// sRGB EOTF for each 8-bit value, in linear 1/65535 steps.
+static SRGB_DECODE: std::sync::LazyLock<[u16; 256]> = std::sync::LazyLock::new(|| {
+    std::array::from_fn(|i| (crate::reference::color::srgb_to_linear(i as f32 / 255.0) * 65535.0 + 0.5) as u16)
+});
+
+/// Entries of the linear-to-sRGB table, one per 4/65535 of linear light: fine enough that the
+/// steepest part of the curve (12.92x near black) stays within a fifth of an 8-bit step.
+const SRGB_ENCODE_STEPS: usize = ((4 * 65535 + 8) >> 4) + 1;
+
+/// Linear light in `SRGB_ENCODE_STEPS` steps to the nearest 8-bit sRGB value.
 static SRGB_ENCODE: std::sync::LazyLock<Vec<u8>> = std::sync::LazyLock::new(|| {
     (0..SRGB_ENCODE_STEPS)
         .map(|i| {
-            let v = i as f32 / (SRGB_ENCODE_STEPS - 1) as f32;
+            let v = (i as f32 * 4.0 / 65535.0).min(1.0);
             (crate::reference::color::linear_to_srgb(v) * 255.0 + 0.5) as u8
         })
         .collect()
