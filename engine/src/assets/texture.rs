@@ -115,9 +115,8 @@ impl TextureData {
 #[inline(always)]
 fn for_each_block(row0: &[u8], row1: &[u8], out: &mut [u8], w: usize, mut f: impl FnMut(&[u8], &[u8], &mut [u8])) {
     if w == 1 {
-        let (a, b) =
-            ([row0[..4].to_vec(), row0[..4].to_vec()].concat(), [row1[..4].to_vec(), row1[..4].to_vec()].concat());
-        f(&a, &b, &mut out[..4]);
+        let twice = |row: &[u8]| [row[0], row[1], row[2], row[3], row[0], row[1], row[2], row[3]];
+        f(&twice(row0), &twice(row1), &mut out[..4]);
         return;
     }
     for ((a, b), texel) in row0.chunks_exact(8).zip(row1.chunks_exact(8)).zip(out.chunks_exact_mut(4)) {
