@@ -158,6 +158,26 @@ fn the_valid_base_models_load() {
 }
 
 #[test]
+fn jpeg_images_decode_to_the_same_texels_as_the_image_crate() {
+    // Colour (YCbCr) and grey JPEGs take the decoder's direct RGBA path: same texels as the
+    // `image` crate's decode, opaque alpha.
+    let dir = scratch_dir("gltf-jpeg");
+    let colour = image::RgbImage::from_fn(24, 16, |x, y| image::Rgb([(x * 10) as u8, (y * 15) as u8, 128]));
+    let grey = image::GrayImage::from_fn(24, 16, |x, y| image::Luma([(x * 5 + y * 7) as u8]));
+    for (name, image) in [("colour", image::DynamicImage::from(colour)), ("grey", image::DynamicImage::from(grey))] {
+        let mut jpeg = Vec::new();
+        image.write_to(&mut std::io::Cursor::new(&mut jpeg), image::ImageFormat::Jpeg).unwrap();
+        let p = dir.join(format!("{name}.gltf"));
+        let model = with("/images/0", json!({"uri": data_uri("image/jpeg", &jpeg)}));
+        std::fs::write(&p, serde_json::to_vec(&model).unwrap()).unwrap();
+        let data = parse_gltf(&p, None).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let expected = image::load_from_memory(&jpeg).unwrap().to_rgba8();
+        assert_eq!((data.images[0].width, data.images[0].height), (24, 16), "{name}");
+        assert!(data.images[0].rgba8 == expected.as_raw()[..], "{name}: texels differ from the image crate's");
+    }
+}
+
+#[test]
 fn truncated_and_corrupt_glb_files_are_errors() {
     let dir = scratch_dir("gltf-malformed-glb");
     let good = valid_glb();

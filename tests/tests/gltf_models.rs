@@ -246,7 +246,7 @@ fn streamed_loads_match_parsed_ones_and_leave_nothing_when_they_fail_or_are_canc
     std::fs::write(dir.join("Default_AO.jpg"), &png).unwrap();
     let mut load = engine::ModelLoad::start(&dir.join("DamagedHelmet.gltf"), None);
     let (failed, _) = poll_to_end(&mut load, &mut renderer, &mut world);
-    let message = failed.expect_err("a JPEG without its headers is an error").to_string();
+    let message = failed.expect_err("a PNG failing its checksum is an error").to_string();
     assert!(message.contains("images[3]") && message.contains("cannot decode image"), "{message}");
     assert!(!message.contains("header"), "the header was readable: {message}");
     assert_eq!(world.len(), 2, "only the camera and the light are left");

@@ -3,8 +3,9 @@
 //!
 //! The `gltf` crate supplies the JSON schema (`gltf::json`); everything that reads bytes is here:
 //! GLB chunks, URIs (resolved inside the model's folder only), accessors (checked arithmetic,
-//! strides, sparse substitution, normalised integers), and images (decoded in parallel with
-//! `image::Limits`). Nothing here touches the GPU; [`super::model`] uploads and spawns the result.
+//! strides, sparse substitution, normalised integers), and images (sizes checked from their headers
+//! against the file's size, then decoded in parallel under the decoders' size and allocation
+//! limits). Nothing here touches the GPU; [`super::model`] uploads and spawns the result.
 
 use std::collections::HashSet;
 use std::path::{Component, Path, PathBuf};
@@ -93,7 +94,7 @@ pub struct NodeDesc {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ParseTimings {
     pub parse: f64,
-    /// Wall time of decoding the images and building their mip chains (in parallel).
+    /// Wall time of reading the images, decoding them and building their mip chains (in parallel).
     pub decode: f64,
     /// CPU seconds of the mip chains within `decode`, summed over the decoding threads.
     pub mips_cpu: f64,
@@ -957,21 +958,27 @@ fn light_desc(light: &json::extensions::scene::khr_lights_punctual::Light) -> cr
     }
 }
 
+/// The most bytes one decoded image may take (RGBA8 at 16384×8192, or RGB at 16384²).
+const MAX_DECODED_BYTES: u64 = 2 * (MAX_IMAGE_SIDE as u64) * (MAX_IMAGE_SIDE as u64);
+
 /// Decodes one image and builds its mip chain; also returns the mip chain's CPU seconds.
 fn decode_image(bytes: &[u8], srgb: bool) -> Result<(TextureData, f64), String> {
-    let (width, height, rgba8) = if bytes.starts_with(&[0xFF, 0xD8, 0xFF]) {
-        decode_jpeg_rgba(bytes)?
-    } else {
-        let mut reader =
-            image::ImageReader::new(std::io::Cursor::new(bytes)).with_guessed_format().map_err(|e| e.to_string())?;
-        let mut limits = image::Limits::default();
-        limits.max_image_width = Some(MAX_IMAGE_SIDE);
-        limits.max_image_height = Some(MAX_IMAGE_SIDE);
-        limits.max_alloc = Some(2 * (MAX_IMAGE_SIDE as u64) * (MAX_IMAGE_SIDE as u64));
-        reader.limits(limits);
-        let image = reader.decode().map_err(|e| e.to_string())?.into_rgba8();
-        let (width, height) = image.dimensions();
-        (width, height, image.into_raw())
+    let jpeg = if bytes.starts_with(&[0xFF, 0xD8, 0xFF]) { decode_jpeg_rgba(bytes)? } else { None };
+    let (width, height, rgba8) = match jpeg {
+        Some(decoded) => decoded,
+        None => {
+            let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes))
+                .with_guessed_format()
+                .map_err(|e| e.to_string())?;
+            let mut limits = image::Limits::default();
+            limits.max_image_width = Some(MAX_IMAGE_SIDE);
+            limits.max_image_height = Some(MAX_IMAGE_SIDE);
+            limits.max_alloc = Some(MAX_DECODED_BYTES);
+            reader.limits(limits);
+            let image = reader.decode().map_err(|e| e.to_string())?.into_rgba8();
+            let (width, height) = image.dimensions();
+            (width, height, image.into_raw())
+        }
     };
     if width == 0 || height == 0 {
         return Err(format!("the image is {width}x{height}"));
@@ -983,9 +990,10 @@ fn decode_image(bytes: &[u8], srgb: bool) -> Result<(TextureData, f64), String> 
     Ok((texture, start.elapsed().as_secs_f64()))
 }
 
-/// A JPEG decoded straight to RGBA8 (grey, YCbCr, CMYK and YCCK are converted by the decoder),
-/// which saves the RGB buffer and the conversion pass of the `image` crate's path.
-fn decode_jpeg_rgba(bytes: &[u8]) -> Result<(u32, u32, Vec<u8>), String> {
+/// A JPEG decoded straight to RGBA8, which saves the RGB buffer and the conversion pass of the
+/// `image` crate's path, for the colour spaces the decoder converts to RGBA itself (YCbCr, grey,
+/// CMYK, YCCK); `None` for the others (a JPEG stored as RGB), which take the `image` path.
+fn decode_jpeg_rgba(bytes: &[u8]) -> Result<Option<(u32, u32, Vec<u8>)>, String> {
     use zune_core::bytestream::ZCursor;
     use zune_core::colorspace::ColorSpace;
     let options = zune_core::options::DecoderOptions::default()
@@ -994,15 +1002,22 @@ fn decode_jpeg_rgba(bytes: &[u8]) -> Result<(u32, u32, Vec<u8>), String> {
         .set_max_height(MAX_IMAGE_SIDE as usize)
         .jpeg_set_out_colorspace(ColorSpace::RGBA);
     let mut decoder = zune_jpeg::JpegDecoder::new_with_options(ZCursor::new(bytes), options);
-    decoder.decode_headers().map_err(|e| format!("{e:?}"))?;
+    decoder.decode_headers().map_err(|e| e.to_string())?;
+    let input = decoder.input_colorspace().ok_or("the JPEG has no frame header")?;
+    if !matches!(input, ColorSpace::YCbCr | ColorSpace::Luma | ColorSpace::CMYK | ColorSpace::YCCK) {
+        return Ok(None);
+    }
     let (width, height) = decoder.dimensions().ok_or("the JPEG has no frame header")?;
     let size = decoder.output_buffer_size().ok_or("the JPEG's size overflows")?;
     if decoder.output_colorspace() != Some(ColorSpace::RGBA) || size != width * height * 4 {
         return Err(format!("the JPEG decodes to {:?}, not RGBA", decoder.output_colorspace()));
     }
+    if size as u64 > MAX_DECODED_BYTES {
+        return Err(format!("a {width}x{height} image needs more than {MAX_DECODED_BYTES} bytes"));
+    }
     let mut rgba8 = vec![0u8; size];
-    decoder.decode_into(&mut rgba8).map_err(|e| format!("{e:?}"))?;
-    Ok((width as u32, height as u32, rgba8))
+    decoder.decode_into(&mut rgba8).map_err(|e| e.to_string())?;
+    Ok(Some((width as u32, height as u32, rgba8)))
 }
 
 /// An encoded image to decode: its glTF location (for errors), bytes and colour space.

@@ -93,8 +93,10 @@ pub fn spawn_model(renderer: &mut Renderer, world: &mut hecs::World, mut data: M
 /// pipelines are made and they overlap the parse too.
 ///
 /// A load that is given up must be [`cancel`](ModelLoad::cancel)led with the renderer, which
-/// frees the textures already uploaded.
+/// frees the textures already uploaded (dropping it instead leaves them in the renderer, with a
+/// warning).
 #[derive(Debug)]
+#[must_use = "a model load uploads into the renderer only when polled, waited for or cancelled"]
 pub struct ModelLoad {
     path: PathBuf,
     events: mpsc::Receiver<LoadEvent>,
@@ -163,14 +165,23 @@ impl ModelLoad {
         (self.textures.iter().flatten().count(), self.scene.as_ref().map(|_| self.textures.len()))
     }
 
-    /// Uploads whatever has arrived without blocking; returns the model (spawned into `world`)
-    /// once the load is complete, or its error, and `None` while it is still going.
+    /// Takes what has arrived without blocking, uploading at most one image per call (so a
+    /// viewer polling once a frame spreads a model's uploads over frames); returns the model
+    /// (spawned into `world`) once the load is complete, or its error, and `None` while it is
+    /// still going (and after it has ended).
     pub fn poll(&mut self, renderer: &mut Renderer, world: &mut hecs::World) -> Option<Result<Model>> {
+        if self.finished {
+            return None;
+        }
         loop {
             match self.events.try_recv() {
                 Ok(event) => {
+                    let image = matches!(event, LoadEvent::Read(GltfEvent::Image { .. }));
                     if let Some(done) = self.take(event, renderer, world) {
                         return Some(done);
+                    }
+                    if image {
+                        return None;
                     }
                 }
                 Err(mpsc::TryRecvError::Empty) => return None,
@@ -256,6 +267,18 @@ impl ModelLoad {
     fn free(&mut self, renderer: &mut Renderer) {
         let uploaded: Vec<TextureHandle> = self.textures.drain(..).flatten().collect();
         free_textures(renderer, &uploaded);
+    }
+}
+
+impl Drop for ModelLoad {
+    fn drop(&mut self) {
+        let left = self.textures.iter().flatten().count();
+        if left > 0 {
+            log::warn!(
+                "{}: a model load was dropped with {left} textures uploaded; cancel it to free them",
+                self.path.display()
+            );
+        }
     }
 }
 

@@ -86,8 +86,9 @@ impl TextureData {
         }
     }
 
-    /// Levels 1.. of the mip chain, each a 2x2 box filter of the one above (odd sizes clamp the
-    /// last row/column). sRGB colour is averaged in linear light, alpha and linear data as stored.
+    /// Levels 1.. of the mip chain, each a 2x2 box filter of the one above (a level is half the
+    /// size rounded down, so an odd size leaves its last row/column out; a side of 1 stays 1).
+    /// sRGB colour is averaged in linear light, alpha and linear data as stored.
     pub fn mip_chain(&self) -> Vec<MipLevel> {
         let mut levels: Vec<MipLevel> = Vec::new();
         let (mut w, mut h) = (self.width as usize, self.height as usize);
