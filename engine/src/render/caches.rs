@@ -144,8 +144,6 @@ pub struct GpuTexture {
     pub texture: wgpu::Texture,
     pub view: wgpu::TextureView,
     pub bytes: u64,
-    /// CPU time spent building the mip chain.
-    pub mip_seconds: f64,
 }
 
 /// Textures uploaded with [`crate::Renderer::add_texture`], plus the neutral defaults that empty
@@ -153,8 +151,6 @@ pub struct GpuTexture {
 #[derive(Debug)]
 pub struct TextureCache {
     textures: Slab<GpuTexture>,
-    /// CPU seconds spent on mip chains since creation.
-    pub mip_seconds: f64,
     /// One sampler per distinct setting, shared by every material that uses it.
     samplers: HashMap<SamplerSettings, wgpu::Sampler>,
     /// White, sRGB (base colour, emissive).
@@ -194,7 +190,6 @@ fn upload_texture(device: &wgpu::Device, queue: &wgpu::Queue, data: &TextureData
             data.height
         )));
     }
-    let mip_start = std::time::Instant::now();
     let built;
     let mips = if data.mips.len() + 1 == data.full_mip_count() as usize {
         &data.mips
@@ -202,7 +197,6 @@ fn upload_texture(device: &wgpu::Device, queue: &wgpu::Queue, data: &TextureData
         built = data.mip_chain();
         &built
     };
-    let mip_seconds = mip_start.elapsed().as_secs_f64();
     let format = if data.srgb { wgpu::TextureFormat::Rgba8UnormSrgb } else { wgpu::TextureFormat::Rgba8Unorm };
     let texture = device.create_texture(&wgpu::TextureDescriptor {
         label: Some("texture::material"),
@@ -232,7 +226,7 @@ fn upload_texture(device: &wgpu::Device, queue: &wgpu::Queue, data: &TextureData
         bytes += pixels.len() as u64;
     }
     let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-    Ok(GpuTexture { texture, view, bytes, mip_seconds })
+    Ok(GpuTexture { texture, view, bytes })
 }
 
 impl TextureCache {
@@ -241,7 +235,6 @@ impl TextureCache {
         Ok(Self {
             textures: Slab::default(),
             samplers: HashMap::new(),
-            mip_seconds: 0.0,
             white_srgb: solid([255; 4], true)?,
             white_linear: solid([255; 4], false)?,
             flat_normal: solid([128, 128, 255, 255], false)?,
@@ -250,7 +243,6 @@ impl TextureCache {
 
     pub fn add(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, data: &TextureData) -> Result<TextureHandle> {
         let texture = upload_texture(device, queue, data)?;
-        self.mip_seconds += texture.mip_seconds;
         let (index, generation) = self.textures.insert(texture);
         Ok(TextureHandle { index, generation })
     }

@@ -343,11 +343,6 @@ impl Renderer {
         result
     }
 
-    /// CPU seconds spent building texture mip chains since creation.
-    pub fn mip_seconds(&self) -> f64 {
-        self.textures.mip_seconds
-    }
-
     /// The material the renderer last uploaded for `entity`.
     pub fn uploaded_material(&self, entity: hecs::Entity) -> Option<&PbrMaterial> {
         self.materials.material(entity)
