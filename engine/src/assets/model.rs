@@ -217,25 +217,22 @@ impl ModelLoad {
                 return None;
             }
             LoadEvent::Read(GltfEvent::Image { index, texture }) => {
+                // read_gltf sends the scene (which sizes `textures`) before any image.
+                let Some(slot) = self.textures.get(index) else {
+                    return Some(self.lost(renderer));
+                };
+                debug_assert!(slot.is_none(), "image {index} arrived twice");
                 let start = std::time::Instant::now();
                 let uploaded = upload_image(renderer, texture, &self.path);
                 // Submit now so the GPU copies this image while the others decode.
                 renderer.gpu().queue.submit(std::iter::empty());
                 self.upload_seconds += start.elapsed().as_secs_f64();
-                match (uploaded, self.textures.get_mut(index)) {
-                    (Ok(handle), Some(slot)) => {
-                        *slot = Some(handle);
+                match uploaded {
+                    Ok(handle) => {
+                        self.textures[index] = Some(handle);
                         return None;
                     }
-                    (Ok(handle), None) => {
-                        let _ = renderer.remove_texture(handle);
-                        crate::EngineError::Model(GltfError {
-                            file: self.path.clone(),
-                            location: format!("images[{index}]"),
-                            message: "an image arrived before its scene".into(),
-                        })
-                    }
-                    (Err(e), _) => e,
+                    Err(e) => e,
                 }
             }
             LoadEvent::Done(timings) => {
@@ -256,7 +253,7 @@ impl ModelLoad {
         Some(Err(failed))
     }
 
-    /// The worker ended without saying how (it cannot, but a load must still end).
+    /// The worker ended without saying how, or out of order (it cannot, but a load must still end).
     fn lost(&mut self, renderer: &mut Renderer) -> Result<Model> {
         self.finished = true;
         self.free(renderer);
