@@ -54,7 +54,7 @@
 //! world.spawn((Light::directional([1.0; 3], 3.0), Transform::looking_along(Vec3::new(-1.0, -1.0, -1.0))));
 //! world.spawn((Camera::default(), OrbitCamera::default().transform()));
 //!
-//! let image = renderer.render_image(&mut world)?;
+//! let image = engine::render_image(&mut world, &mut renderer)?;
 //! assert_eq!((image.width, image.height), (64, 64));
 //! // The sphere's centre faces the camera and the light: lit, opaque, red.
 //! let [r, g, _, a] = image.hdr_pixel(32, 32);
@@ -69,6 +69,7 @@
 
 pub mod assets;
 pub mod camera;
+pub mod color;
 pub mod ecs;
 pub mod error;
 pub mod gpu;
@@ -76,17 +77,15 @@ pub mod ibl;
 pub mod image_io;
 pub mod reference;
 pub mod render;
+pub mod settings;
 pub mod surface;
 pub mod systems;
 
-pub use assets::{
-    Background, EnvironmentSource, GltfError, HdrImage, LoadTimings, MeshData, Model, ModelLoad, ProceduralSky,
-    TextureData, despawn_model, load_model, uv_sphere,
-};
+pub use assets::{EnvironmentSource, GltfError, HdrImage, MeshData, TextureData, Vertex, uv_sphere};
 pub use camera::OrbitCamera;
 pub use ecs::{
-    AlphaMode, Camera, GlobalTransform, Light, LightKind, Mesh, MeshHandle, Name, Parent, PbrMaterial, TextureHandle,
-    TextureSlot, Transform, UvTransform,
+    AlphaMode, Camera, Filter, GlobalTransform, Light, LightKind, Mesh, MeshHandle, Name, Parent, PbrMaterial,
+    SamplerSettings, TextureHandle, TextureSlot, Transform, UvTransform, WrapMode,
 };
 pub use error::{EngineError, Result};
 pub use gpu::Gpu;
@@ -94,10 +93,10 @@ pub use ibl::{IblMaps, IblSettings, IblTimings};
 pub use image_io::{ImageFormat, RenderedImage};
 pub use render::graph::FrameOutput;
 pub use render::passes::UiFrame;
-pub use render::settings::{EnvironmentLook, RenderSettings, ShadingOutput, Tonemap, Visibility};
-pub use render::{RenderStats, Renderer};
+pub use render::{OFFSCREEN_FORMAT, RenderStats, Renderer};
+pub use settings::{Background, EnvironmentLook, ProceduralSky, RenderSettings, ShadingOutput, Tonemap, Visibility};
 pub use surface::WindowSurface;
-pub use systems::run_frame;
+pub use systems::{LoadTimings, Model, ModelLoad, despawn_model, load_model, render_image, run_frame, warm_up};
 
 /// Re-exported so apps build [`UiFrame`]s with the same egui-wgpu the engine uses.
 pub use egui_wgpu;

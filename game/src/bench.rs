@@ -70,7 +70,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         let device = start.elapsed().as_secs_f64();
         let t = Instant::now();
         let mut renderer = engine::Renderer::new(&gpu, args.size, args.size)?;
-        renderer.warm_up()?;
+        engine::warm_up(&mut renderer)?;
         let pipelines = t.elapsed().as_secs_f64();
         let mut world = hecs::World::new();
         let loaded = load.wait(&mut renderer, &mut world)?;
@@ -83,11 +83,11 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             engine::Transform::looking_along(glam::Vec3::new(-1.0, -1.0, -1.0)),
         ));
         let t = Instant::now();
-        renderer.render_image(&mut world)?;
+        engine::render_image(&mut world, &mut renderer)?;
         let first_frame = t.elapsed().as_secs_f64();
         let total = start.elapsed().as_secs_f64();
         let t = Instant::now();
-        renderer.render_image(&mut world)?;
+        engine::render_image(&mut world, &mut renderer)?;
         let next_frame = t.elapsed().as_secs_f64();
         let r = Run {
             device,

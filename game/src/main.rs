@@ -57,7 +57,7 @@ fn render(args: &cli::RenderArgs) -> anyhow::Result<()> {
         let environment = s.spawn(|| scene::read_environment(&args.scene));
         let made = engine::Gpu::headless().and_then(|gpu| {
             let mut renderer = engine::Renderer::new(&gpu, args.width, args.height)?;
-            renderer.warm_up()?;
+            engine::warm_up(&mut renderer)?;
             Ok((gpu, renderer))
         });
         (made, environment.join())
@@ -68,7 +68,7 @@ fn render(args: &cli::RenderArgs) -> anyhow::Result<()> {
     log::info!("rendering on {}", gpu.describe());
     scene::apply_environment(&mut renderer, &args.scene, loaded, &mut timings)?;
     let (mut world, _, _) = scene::build(&mut renderer, &args.scene, load)?;
-    let image = renderer.render_image(&mut world)?;
+    let image = engine::render_image(&mut world, &mut renderer)?;
     image.save(&args.out)?;
     println!("wrote {} ({}x{}, {})", args.out.display(), args.width, args.height, gpu.describe());
     Ok(())

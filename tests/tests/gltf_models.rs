@@ -48,7 +48,7 @@ fn damaged_helmet_has_its_five_textures_and_generated_tangents() {
     assert_eq!(ours.mips.len() as u32 + 1, ours.full_mip_count(), "the mip chain is built on the decode threads");
     // The file has no TANGENT attribute; MikkTSpace fills one per vertex, orthogonal to the normal.
     let p = &data.primitives[0];
-    let bad: Vec<&engine::render::uniforms::Vertex> = p
+    let bad: Vec<&engine::Vertex> = p
         .mesh
         .vertices
         .iter()
@@ -90,7 +90,7 @@ fn every_shared_model_renders_something_over_the_background() {
                 engine::Light::directional([1.0; 3], 3.0),
                 engine::Transform::looking_along(-orbit.eye() + centre),
             ));
-            let image = renderer.render_image(&mut world).unwrap();
+            let image = engine::render_image(&mut world, &mut renderer).unwrap();
             covered += image.hdr.chunks_exact(4).filter(|p| p[2] < 0.99 || p[0] > 0.01 || p[1] > 0.01).count();
             let cams: Vec<hecs::Entity> =
                 world.query::<(hecs::Entity, &engine::Camera)>().iter().map(|(e, _)| e).collect();
@@ -116,18 +116,18 @@ fn loading_and_despawning_damaged_helmet_50_times_frees_everything() {
     let path = assets.join("models/DamagedHelmet/glTF/DamagedHelmet.gltf");
     let mut renderer = Renderer::new(gpu, 32, 32).unwrap();
     let mut world = hecs::World::new();
-    renderer.render_image(&mut world).unwrap();
+    engine::render_image(&mut world, &mut renderer).unwrap();
     let start = renderer.stats();
     let data = parse_gltf(&path, None).unwrap();
     for i in 0..50 {
-        let model = engine::assets::model::spawn_model(&mut renderer, &mut world, data.clone()).unwrap();
+        let model = engine::systems::spawn_model(&mut renderer, &mut world, data.clone()).unwrap();
         if i % 10 == 0 {
-            renderer.render_image(&mut world).unwrap();
+            engine::render_image(&mut world, &mut renderer).unwrap();
             assert!(renderer.stats().textures == start.textures + 5 && renderer.stats().draws >= 1);
         }
         engine::despawn_model(&mut world, &mut renderer, &model);
     }
-    renderer.render_image(&mut world).unwrap();
+    engine::render_image(&mut world, &mut renderer).unwrap();
     let end = renderer.stats();
     assert_eq!((end.meshes, end.textures, end.materials), (start.meshes, start.textures, start.materials));
     assert_eq!(end.buffer_bytes, start.buffer_bytes, "buffer bytes back to the start");
@@ -201,7 +201,7 @@ fn streamed_loads_match_parsed_ones_and_leave_nothing_when_they_fail_or_are_canc
     let orbit = engine::OrbitCamera { theta: 20.0, phi: 80.0, radius: 4.0, target: glam::Vec3::ZERO };
     world.spawn((engine::Camera::default(), orbit.transform()));
     world.spawn((engine::Light::directional([1.0; 3], 3.0), engine::Transform::looking_along(-glam::Vec3::ONE)));
-    renderer.render_image(&mut world).unwrap();
+    engine::render_image(&mut world, &mut renderer).unwrap();
     let start = renderer.stats();
     let back_to_start = |renderer: &Renderer, what: &str| {
         let now = renderer.stats();
@@ -213,16 +213,15 @@ fn streamed_loads_match_parsed_ones_and_leave_nothing_when_they_fail_or_are_canc
     };
 
     // Uploading images as they decode gives the same model as parsing everything first.
-    let parsed =
-        engine::assets::model::spawn_model(&mut renderer, &mut world, parse_gltf(&path, None).unwrap()).unwrap();
-    let expected = renderer.render_image(&mut world).unwrap();
+    let parsed = engine::systems::spawn_model(&mut renderer, &mut world, parse_gltf(&path, None).unwrap()).unwrap();
+    let expected = engine::render_image(&mut world, &mut renderer).unwrap();
     engine::despawn_model(&mut world, &mut renderer, &parsed);
     let mut load = engine::ModelLoad::start(&path, None);
     let (streamed, _) = poll_to_end(&mut load, &mut renderer, &mut world);
     let streamed = streamed.unwrap();
     assert_eq!((streamed.textures.len(), streamed.meshes.len()), (5, parsed.meshes.len()));
     assert_eq!(streamed.entities.len(), parsed.entities.len());
-    let image = renderer.render_image(&mut world).unwrap();
+    let image = engine::render_image(&mut world, &mut renderer).unwrap();
     assert!(expected.hdr.iter().any(|&v| v > 0.05), "the helmet is lit");
     assert_eq!(image.hdr, expected.hdr, "a streamed load renders exactly as a parsed one");
     engine::despawn_model(&mut world, &mut renderer, &streamed);

@@ -54,7 +54,7 @@ fn golden_default_sphere() {
     let mut world = sphere_scene(&mut renderer, &[(Vec3::ZERO, PbrMaterial::with_factors([0.8; 3], 0.0, 0.5))]);
     world
         .spawn((Camera::default(), OrbitCamera { theta: 0.0, phi: 90.0, radius: 3.0, target: Vec3::ZERO }.transform()));
-    let image = renderer.render_image(&mut world).unwrap();
+    let image = engine::render_image(&mut world, &mut renderer).unwrap();
     assert_matches_golden("default-sphere", &image, 0.01, 0.1);
 }
 
@@ -74,6 +74,6 @@ fn golden_metal_roughness_grid() {
     let mut world = sphere_scene(&mut renderer, &spheres);
     world
         .spawn((Camera::default(), OrbitCamera { theta: 0.0, phi: 90.0, radius: 9.5, target: Vec3::ZERO }.transform()));
-    let image = renderer.render_image(&mut world).unwrap();
+    let image = engine::render_image(&mut world, &mut renderer).unwrap();
     assert_matches_golden("metal-roughness-grid", &image, 0.01, 0.1);
 }

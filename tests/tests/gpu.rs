@@ -1,9 +1,9 @@
 //! GPU tests on the real render path (lavapipe or llvmpipe in CI), one device per binary:
 //! radiance against the CPU BRDF, tone curves against their formulas, upload counting, output files.
 
+use engine::gpu::readback::read_texture;
 use engine::reference::{brdf, sky};
 use engine::render::passes::TonemapPass;
-use engine::render::readback::read_texture;
 use engine::{
     Background, Camera, Light, Mesh, OrbitCamera, PbrMaterial, Renderer, Tonemap, Transform, Visibility, uv_sphere,
 };
@@ -99,7 +99,7 @@ fn sphere_radiance_matches_the_cpu_brdf() {
     for (material, visibility) in cases {
         *scene.world.get::<&mut PbrMaterial>(scene.sphere).unwrap() = material;
         renderer.settings.visibility = visibility;
-        let image = renderer.render_image(&mut scene.world).unwrap();
+        let image = engine::render_image(&mut scene.world, &mut renderer).unwrap();
         let label = format!("{material:?} {visibility:?}");
 
         // Chosen pixels: the centre, a point near the terminator (N.L about 0.1), the background.
@@ -170,7 +170,7 @@ fn procedural_sky_matches_its_cpu_mirror_and_follows_the_light() {
     let _ = eye;
     scene.light_dir = -sun_ray;
     *scene.world.get::<&mut Transform>(scene.light).unwrap() = Transform::looking_along(scene.light_dir);
-    let image = renderer.render_image(&mut scene.world).unwrap();
+    let image = engine::render_image(&mut scene.world, &mut renderer).unwrap();
     let sky = renderer.settings.sky;
     let mut checked = 0;
     for (x, y) in [(40, 30), (5, 5), (250, 10), (5, 250), (128, 250), (250, 200)] {
@@ -285,7 +285,7 @@ fn tonemap_pass_matches_the_operator_formulas() {
                 let bytes = read_texture(gpu, &output, 4).unwrap();
                 for (i, texel) in texels.chunks_exact(4).enumerate() {
                     let c = Vec3::new(texel[0].to_f32(), texel[1].to_f32(), texel[2].to_f32()) * ev.exp2();
-                    let expected = tonemap_reference(op, c).to_array().map(engine::reference::color::linear_to_srgb);
+                    let expected = tonemap_reference(op, c).to_array().map(engine::color::linear_to_srgb);
                     for ch in 0..3 {
                         let actual = bytes[i * 4 + ch] as f32 / 255.0;
                         assert!(
@@ -314,7 +314,7 @@ fn only_added_or_changed_materials_are_uploaded() {
         })
         .collect();
     let frame = |renderer: &mut Renderer, world: &mut hecs::World| {
-        renderer.render_image(world).unwrap();
+        engine::render_image(world, renderer).unwrap();
         renderer.stats()
     };
     let first = frame(&mut renderer, &mut scene.world);
@@ -352,7 +352,7 @@ fn outputs_write_png_with_alpha_and_linear_exr() {
     let mut renderer = Renderer::new(gpu, 64, 48).unwrap();
     renderer.settings.background = Background::Transparent;
     let mut scene = sphere_scene(&mut renderer, PbrMaterial::with_factors([0.8, 0.2, 0.1], 0.0, 0.4));
-    let image = renderer.render_image(&mut scene.world).unwrap();
+    let image = engine::render_image(&mut scene.world, &mut renderer).unwrap();
     let dir = scratch_dir("outputs");
 
     let png_path = dir.join("sphere.png");
@@ -403,7 +403,7 @@ fn bad_sizes_and_meshes_are_errors_that_keep_the_renderer_usable() {
     let mut world = hecs::World::new();
     // An entity naming a freed mesh is skipped, not a crash.
     world.spawn((Mesh(sphere), PbrMaterial::default(), Transform::IDENTITY));
-    let image = renderer.render_image(&mut world).unwrap();
+    let image = engine::render_image(&mut world, &mut renderer).unwrap();
     assert_eq!((image.width, image.height), (16, 16));
     assert_eq!(renderer.stats().meshes, 0);
 }
@@ -421,7 +421,7 @@ fn point_and_spot_lights_follow_the_inverse_square_law_and_their_cone() {
     let (candela, range) = (20.0f32, 8.0f32);
     let point =
         scene.world.spawn((Light::point([1.0; 3], candela, Some(range)), Transform::from_translation(position)));
-    let image = renderer.render_image(&mut scene.world).unwrap();
+    let image = engine::render_image(&mut scene.world, &mut renderer).unwrap();
     // KHR_lights_punctual: E = I / d² × clamp(1 − (d / range)⁴, 0, 1).
     let irradiance_at = |hit: Vec3| {
         let d2 = position.distance_squared(hit);
@@ -460,7 +460,7 @@ fn point_and_spot_lights_follow_the_inverse_square_law_and_their_cone() {
         range: None,
     };
     scene.world.spawn((spot, Transform { translation: eye, ..Transform::looking_along(-eye) }));
-    let image = renderer.render_image(&mut scene.world).unwrap();
+    let image = engine::render_image(&mut scene.world, &mut renderer).unwrap();
     let centre = image.hdr_pixel(SIZE / 2, SIZE / 2)[0];
     // The centre is on the axis: full intensity, no cone attenuation.
     let (hit, _) = hit_unit_sphere(&scene, SIZE / 2, SIZE / 2).unwrap();
@@ -490,11 +490,11 @@ fn mirrored_transforms_keep_front_faces_and_edges_keep_straight_alpha() {
     renderer.settings.tonemap = Tonemap::None;
     let material = PbrMaterial::with_factors([0.6, 0.5, 0.4], 0.0, 0.5);
     let mut scene = sphere_scene(&mut renderer, material);
-    let plain = renderer.render_image(&mut scene.world).unwrap();
+    let plain = engine::render_image(&mut scene.world, &mut renderer).unwrap();
     // Mirroring in X flips the winding; the pipeline's front face flips with it, so the same
     // (symmetric) sphere is seen from outside, lit identically apart from the mirror.
     scene.world.get::<&mut Transform>(scene.sphere).unwrap().scale = Vec3::new(-1.0, 1.0, 1.0);
-    let mirrored = renderer.render_image(&mut scene.world).unwrap();
+    let mirrored = engine::render_image(&mut scene.world, &mut renderer).unwrap();
     assert_eq!(renderer.stats().pbr_pipelines, 2, "a mirrored pipeline variant was built");
     let (a, b) = (rgb(plain.hdr_pixel(32, 32)), rgb(mirrored.hdr_pixel(32, 32)));
     assert!(relative_error(b, a, 1e-3) < 0.01, "mirrored centre {b:?} vs plain {a:?}");
@@ -505,7 +505,7 @@ fn mirrored_transforms_keep_front_faces_and_edges_keep_straight_alpha() {
     *scene.world.get::<&mut PbrMaterial>(scene.sphere).unwrap() =
         PbrMaterial { base_color: [0.0, 0.0, 0.0, 1.0], emissive: [0.5, 0.25, 0.0], ..PbrMaterial::default() };
     renderer.settings.background = Background::Transparent;
-    let image = renderer.render_image(&mut scene.world).unwrap();
+    let image = engine::render_image(&mut scene.world, &mut renderer).unwrap();
     let inside = image.ldr_pixel(32, 32);
     assert_eq!(inside[3], 255);
     let mut rim = 0;
@@ -534,18 +534,18 @@ fn unlit_textured_quads_apply_texture_transforms_and_samplers() {
     let quad = engine::MeshData {
         vertices: corners
             .iter()
-            .map(|&(x, y, u, v)| engine::render::uniforms::Vertex::new(Vec3::new(x, y, 0.0), Vec3::Z, [u, v]))
+            .map(|&(x, y, u, v)| engine::Vertex::new(Vec3::new(x, y, 0.0), Vec3::Z, [u, v]))
             .collect(),
         indices: vec![0, 1, 2, 0, 2, 3],
     };
     let mesh = renderer.add_mesh(&quad).unwrap();
     let texture =
         renderer.add_texture(&engine::TextureData::new(2, 1, vec![255, 0, 0, 255, 0, 255, 0, 255], true)).unwrap();
-    let nearest = engine::assets::SamplerSettings {
-        wrap_u: engine::assets::WrapMode::ClampToEdge,
-        wrap_v: engine::assets::WrapMode::ClampToEdge,
-        mag_filter: engine::assets::Filter::Nearest,
-        min_filter: engine::assets::Filter::Nearest,
+    let nearest = engine::SamplerSettings {
+        wrap_u: engine::WrapMode::ClampToEdge,
+        wrap_v: engine::WrapMode::ClampToEdge,
+        mag_filter: engine::Filter::Nearest,
+        min_filter: engine::Filter::Nearest,
         mipmap_filter: None,
     };
     let slot =
@@ -559,18 +559,18 @@ fn unlit_textured_quads_apply_texture_transforms_and_samplers() {
     ));
 
     // Unlit: the radiance is the decoded texel exactly — red on the left, green on the right.
-    let image = renderer.render_image(&mut world).unwrap();
+    let image = engine::render_image(&mut world, &mut renderer).unwrap();
     assert_eq!(rgb(image.hdr_pixel(8, 16)), [1.0, 0.0, 0.0]);
     assert_eq!(rgb(image.hdr_pixel(24, 16)), [0.0, 1.0, 0.0]);
 
     // KHR_texture_transform: scale 0 and offset (0.75, 0.5) read the green texel everywhere.
     world.get::<&mut PbrMaterial>(quad_entity).unwrap().base_color_texture.transform =
         engine::UvTransform { offset: [0.75, 0.5], rotation: 0.0, scale: [0.0, 0.0] };
-    let image = renderer.render_image(&mut world).unwrap();
+    let image = engine::render_image(&mut world, &mut renderer).unwrap();
     assert_eq!(rgb(image.hdr_pixel(8, 16)), [0.0, 1.0, 0.0]);
     // A half turn (π) about the UV origin maps u to -u: clamped to the left (red) texel everywhere.
     world.get::<&mut PbrMaterial>(quad_entity).unwrap().base_color_texture.transform =
         engine::UvTransform { offset: [0.0, 0.0], rotation: std::f32::consts::PI, scale: [1.0, 1.0] };
-    let image = renderer.render_image(&mut world).unwrap();
+    let image = engine::render_image(&mut world, &mut renderer).unwrap();
     assert_eq!(rgb(image.hdr_pixel(24, 16)), [1.0, 0.0, 0.0]);
 }

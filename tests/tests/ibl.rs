@@ -132,7 +132,7 @@ fn furnace_stats(renderer: &mut Renderer, metallic: f32, roughness: f32) -> (f32
     let orbit = OrbitCamera { theta: 30.0, phi: 70.0, radius: 3.0, target: Vec3::ZERO };
     let camera = Camera { fov_y: 50f32.to_radians(), ..Camera::default() };
     world.spawn((camera, orbit.transform()));
-    let image = renderer.render_image(&mut world).unwrap();
+    let image = engine::render_image(&mut world, renderer).unwrap();
     renderer.remove_mesh(mesh).unwrap();
     let inv = (camera.projection(1.0) * orbit.transform().matrix().inverse()).inverse();
     let eye = orbit.eye();
@@ -434,7 +434,7 @@ fn cube_faces_and_renders_follow_the_documented_orientation() {
     for (look, yaw, env_dir) in cases {
         *world.get::<&mut Transform>(cam).unwrap() = Transform::looking_along(look);
         renderer.settings.environment.rotation_deg = yaw;
-        let image = renderer.render_image(&mut world).unwrap();
+        let image = engine::render_image(&mut world, &mut renderer).unwrap();
         let [r, g, b, _] = image.hdr_pixel(SIZE / 2, SIZE / 2);
         let want = DVec3::from(direction_colour(env_dir).map(f64::from));
         let got = DVec3::new(r as f64, g as f64, b as f64);

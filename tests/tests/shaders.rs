@@ -5,10 +5,11 @@
 use std::collections::BTreeSet;
 use std::path::Path;
 
-use engine::render::shaders;
+use engine::gpu::shaders;
+use engine::ibl::params::IblParams;
 use engine::render::uniforms::*;
 
-fn validate(source: &engine::render::shaders::ShaderModuleSource) -> (naga::Module, naga::valid::ModuleInfo) {
+fn validate(source: &engine::gpu::shaders::ShaderModuleSource) -> (naga::Module, naga::valid::ModuleInfo) {
     let text = source.source();
     let module = naga::front::wgsl::parse_str(&text)
         .unwrap_or_else(|e| panic!("{} does not parse:\n{}", source.name, e.emit_to_string(&text)));
@@ -107,8 +108,8 @@ fn vertex_layout_matches_the_shader_inputs() {
     let naga::TypeInner::Struct { members, .. } = &pbr.types[vs.function.arguments[0].ty].inner else {
         panic!("VertexInput is not a struct")
     };
-    assert_eq!(members.len(), Vertex::ATTRIBUTES.len());
-    for (member, attribute) in members.iter().zip(Vertex::ATTRIBUTES.iter()) {
+    assert_eq!(members.len(), VERTEX_ATTRIBUTES.len());
+    for (member, attribute) in members.iter().zip(VERTEX_ATTRIBUTES.iter()) {
         let Some(naga::Binding::Location { location, .. }) = member.binding else {
             panic!("{:?} has no location", member.name)
         };

@@ -1,13 +1,14 @@
-//! Content the engine builds in code or reads from files: meshes, textures, environments.
+//! Content the engine builds in code or reads from files, as CPU data only (nothing here knows
+//! the GPU): meshes, textures, environments and glTF models.
 
 pub mod environment;
 pub mod gltf;
-pub mod model;
+pub mod mesh;
 pub mod shapes;
 pub mod texture;
 
-pub use environment::{Background, EnvironmentSource, HdrImage, ProceduralSky};
+pub use environment::{EnvironmentSource, HdrImage};
 pub use gltf::GltfError;
-pub use model::{LoadTimings, Model, ModelLoad, despawn_model, load_model};
-pub use shapes::{MeshData, uv_sphere};
-pub use texture::{Filter, MipLevel, SamplerSettings, TextureData, WrapMode};
+pub use mesh::{MeshData, Vertex};
+pub use shapes::uv_sphere;
+pub use texture::{MipLevel, TextureData};

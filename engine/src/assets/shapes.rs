@@ -2,23 +2,7 @@
 
 use glam::Vec3;
 
-use crate::render::uniforms::Vertex;
-
-/// CPU-side triangle mesh: interleaved vertices and a u32 index list (counter-clockwise front faces).
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct MeshData {
-    pub vertices: Vec<Vertex>,
-    pub indices: Vec<u32>,
-}
-
-impl MeshData {
-    /// Axis-aligned bounds of the vertex positions, or `None` for an empty mesh.
-    pub fn bounds(&self) -> Option<(Vec3, Vec3)> {
-        let mut it = self.vertices.iter().map(|v| Vec3::from(v.position));
-        let first = it.next()?;
-        Some(it.fold((first, first), |(lo, hi), p| (lo.min(p), hi.max(p))))
-    }
-}
+use super::mesh::{MeshData, Vertex};
 
 /// A UV sphere of `radius` centred at the origin with `segments` around the equator and `rings`
 /// from pole to pole. Normals point outwards; tangents follow +U (eastwards) with bitangent sign +1,

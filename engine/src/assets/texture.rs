@@ -1,44 +1,5 @@
-//! CPU-side textures and sampler settings, and the 2x2 box-filter mip chain built before upload.
-
-/// Texture coordinate wrapping (glTF sampler `wrapS` / `wrapT`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
-pub enum WrapMode {
-    #[default]
-    Repeat,
-    MirroredRepeat,
-    ClampToEdge,
-}
-
-/// Texel filtering.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
-pub enum Filter {
-    Nearest,
-    #[default]
-    Linear,
-}
-
-/// How a texture is sampled.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct SamplerSettings {
-    pub wrap_u: WrapMode,
-    pub wrap_v: WrapMode,
-    pub mag_filter: Filter,
-    pub min_filter: Filter,
-    /// `None` samples only the top level.
-    pub mipmap_filter: Option<Filter>,
-}
-
-impl Default for SamplerSettings {
-    fn default() -> Self {
-        Self {
-            wrap_u: WrapMode::Repeat,
-            wrap_v: WrapMode::Repeat,
-            mag_filter: Filter::Linear,
-            min_filter: Filter::Linear,
-            mipmap_filter: Some(Filter::Linear),
-        }
-    }
-}
+//! CPU-side textures and the 2x2 box-filter mip chain built before upload (how a texture is
+//! sampled is part of the material's [`crate::ecs::TextureSlot`]).
 
 /// One level of a mip chain: size and RGBA8 texels.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -77,6 +38,22 @@ impl TextureData {
     /// Number of levels in a full mip chain for this size.
     pub fn full_mip_count(&self) -> u32 {
         32 - self.width.max(self.height).max(1).leading_zeros()
+    }
+
+    /// This image halved (through its mip chain) until neither side exceeds `max`.
+    pub fn fit_within(mut self, max: u32) -> Self {
+        if self.width <= max && self.height <= max {
+            return self;
+        }
+        self.build_mips();
+        let srgb = self.srgb;
+        let mut levels = std::mem::take(&mut self.mips).into_iter();
+        while self.width > max || self.height > max {
+            let Some(level) = levels.next() else { break };
+            self = TextureData::new(level.width, level.height, level.rgba8, srgb);
+        }
+        self.mips = levels.collect();
+        self
     }
 
     /// Builds the mip chain into [`Self::mips`] unless it is there already.
@@ -154,7 +131,7 @@ fn box_row_srgb(row0: &[u8], row1: &[u8], out: &mut [u8], w: usize) {
 
 /// sRGB EOTF for each 8-bit value, in linear 1/65535 steps.
 static SRGB_DECODE: std::sync::LazyLock<[u16; 256]> = std::sync::LazyLock::new(|| {
-    std::array::from_fn(|i| (crate::reference::color::srgb_to_linear(i as f32 / 255.0) * 65535.0 + 0.5) as u16)
+    std::array::from_fn(|i| (crate::color::srgb_to_linear(i as f32 / 255.0) * 65535.0 + 0.5) as u16)
 });
 
 /// Entries of the linear-to-sRGB table, one per 4/65535 of linear light: fine enough that the
@@ -166,7 +143,7 @@ static SRGB_ENCODE: std::sync::LazyLock<Vec<u8>> = std::sync::LazyLock::new(|| {
     (0..SRGB_ENCODE_STEPS)
         .map(|i| {
             let v = (i as f32 * 4.0 / 65535.0).min(1.0);
-            (crate::reference::color::linear_to_srgb(v) * 255.0 + 0.5) as u8
+            (crate::color::linear_to_srgb(v) * 255.0 + 0.5) as u8
         })
         .collect()
 });

@@ -127,6 +127,46 @@ impl UvTransform {
     }
 }
 
+/// Texture coordinate wrapping (glTF sampler `wrapS` / `wrapT`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum WrapMode {
+    #[default]
+    Repeat,
+    MirroredRepeat,
+    ClampToEdge,
+}
+
+/// Texel filtering.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum Filter {
+    Nearest,
+    #[default]
+    Linear,
+}
+
+/// How a texture is sampled.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct SamplerSettings {
+    pub wrap_u: WrapMode,
+    pub wrap_v: WrapMode,
+    pub mag_filter: Filter,
+    pub min_filter: Filter,
+    /// `None` samples only the top level.
+    pub mipmap_filter: Option<Filter>,
+}
+
+impl Default for SamplerSettings {
+    fn default() -> Self {
+        Self {
+            wrap_u: WrapMode::Repeat,
+            wrap_v: WrapMode::Repeat,
+            mag_filter: Filter::Linear,
+            min_filter: Filter::Linear,
+            mipmap_filter: Some(Filter::Linear),
+        }
+    }
+}
+
 /// One texture slot of a material: which texture, read with which UV set, sampler and transform.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct TextureSlot {
@@ -134,7 +174,7 @@ pub struct TextureSlot {
     pub texture: Option<TextureHandle>,
     /// 0 = TEXCOORD_0, 1 = TEXCOORD_1.
     pub uv_set: u32,
-    pub sampler: crate::assets::SamplerSettings,
+    pub sampler: SamplerSettings,
     pub transform: UvTransform,
 }
 

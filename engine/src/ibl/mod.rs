@@ -30,6 +30,7 @@
 pub mod cache;
 pub mod convention;
 pub mod export;
+pub mod params;
 
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
@@ -37,13 +38,13 @@ use std::time::Instant;
 
 use wgpu::util::DeviceExt;
 
-use crate::assets::ProceduralSky;
 use crate::assets::environment::{self, EnvironmentSource, HdrImage};
 use crate::error::{EngineError, Result};
 use crate::gpu::Gpu;
-use crate::render::readback;
-use crate::render::shaders::{self, ShaderModuleSource};
-use crate::render::uniforms::IblParams;
+use crate::gpu::readback;
+use crate::gpu::shaders::{self, ShaderModuleSource};
+use crate::settings::ProceduralSky;
+use params::IblParams;
 
 /// Texel format of every baked cube and of the LUT.
 pub const CUBE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;

@@ -2,7 +2,7 @@
 
 use glam::DVec3;
 
-use crate::render::settings::Visibility;
+use crate::settings::Visibility;
 
 const PI: f64 = std::f64::consts::PI;
 /// Smallest perceptual roughness the shaders use (Filament's MIN_PERCEPTUAL_ROUGHNESS).

@@ -2,5 +2,4 @@
 //! (f64 where precision matters), for tests and for comparing renders.
 
 pub mod brdf;
-pub mod color;
 pub mod sky;

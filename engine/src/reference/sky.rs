@@ -2,7 +2,7 @@
 
 use glam::Vec3;
 
-use crate::assets::ProceduralSky;
+use crate::settings::ProceduralSky;
 
 /// Radiance of `sky` along `direction`, with the sun disc centred on `towards_sun` when given.
 pub fn sky_radiance(sky: &ProceduralSky, towards_sun: Option<Vec3>, direction: Vec3) -> Vec3 {

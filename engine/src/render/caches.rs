@@ -5,9 +5,9 @@ use std::collections::HashMap;
 use wgpu::util::DeviceExt;
 
 use super::bindings::{MATERIAL_TEXTURE_SLOTS, SceneLayouts};
-use super::uniforms::{MaterialUniforms, Vertex};
-use crate::assets::{Filter, MeshData, SamplerSettings, TextureData, WrapMode};
-use crate::ecs::{AlphaMode, MeshHandle, PbrMaterial, TextureHandle};
+use super::uniforms::MaterialUniforms;
+use crate::assets::{MeshData, TextureData, Vertex};
+use crate::ecs::{AlphaMode, Filter, MeshHandle, PbrMaterial, SamplerSettings, TextureHandle, WrapMode};
 use crate::error::{EngineError, Result};
 
 /// A generational slot map: freed slots are reused, and stale handles are detected.

@@ -5,9 +5,6 @@ pub mod bindings;
 pub mod caches;
 pub mod graph;
 pub mod passes;
-pub mod readback;
-pub mod settings;
-pub mod shaders;
 pub mod targets;
 pub mod uniforms;
 
@@ -16,13 +13,13 @@ use glam::Vec3;
 use crate::assets::{EnvironmentSource, MeshData, TextureData};
 use crate::ecs::{MeshHandle, PbrMaterial, TextureHandle};
 use crate::error::{EngineError, Result};
-use crate::gpu::Gpu;
+use crate::gpu::{Gpu, readback};
 use crate::ibl::{BakedIbl, IblJob, IblMaps, IblPipelines, IblSettings, IblTimings, LoadedSource, PreparedSource};
 use crate::image_io::RenderedImage;
+use crate::settings::RenderSettings;
 use bindings::SceneLayouts;
 use caches::{MaterialCache, MeshCache, TextureCache};
 use passes::{PbrPass, SkyboxPass, TonemapPass, UiPass};
-use settings::RenderSettings;
 use targets::FrameTargets;
 use uniforms::{EnvironmentUniforms, FrameUniforms, LightsUniform, ObjectUniforms};
 
@@ -307,42 +304,6 @@ impl Renderer {
         }
     }
 
-    /// Renders one throw-away frame of a small triangle so that drivers which compile shaders
-    /// on first use (Mesa's llvmpipe and lavapipe JIT each variant at the first draw) do it now:
-    /// call it while a model loads on another thread to keep compilation off the first frame.
-    pub fn warm_up(&mut self) -> Result<()> {
-        let mesh = MeshData {
-            vertices: vec![
-                uniforms::Vertex::new(Vec3::new(-0.5, -0.5, 0.0), Vec3::Z, [0.0, 0.0]),
-                uniforms::Vertex::new(Vec3::new(0.5, -0.5, 0.0), Vec3::Z, [1.0, 0.0]),
-                uniforms::Vertex::new(Vec3::new(0.0, 0.5, 0.0), Vec3::Z, [0.5, 1.0]),
-            ],
-            indices: vec![0, 1, 2],
-        };
-        let handle = self.add_mesh(&mesh)?;
-        // Textured like a typical glTF material (mipmapped sRGB colour, linear data, default
-        // sampler), since the driver's shader variants depend on texture formats and samplers.
-        let srgb = self.add_texture(&TextureData::new(4, 4, vec![200; 64], true))?;
-        let linear = self.add_texture(&TextureData::new(4, 4, vec![128; 64], false))?;
-        let slot = |texture| crate::ecs::TextureSlot { texture: Some(texture), ..Default::default() };
-        let material = PbrMaterial {
-            base_color_texture: slot(srgb),
-            metallic_roughness_texture: slot(linear),
-            normal_texture: slot(linear),
-            occlusion_texture: slot(linear),
-            emissive_texture: slot(srgb),
-            ..PbrMaterial::default()
-        };
-        let mut world = hecs::World::new();
-        world.spawn((crate::ecs::Mesh(handle), material, crate::ecs::Transform::IDENTITY));
-        world.spawn((crate::ecs::Light::directional([1.0; 3], 1.0), crate::ecs::Transform::looking_along(Vec3::NEG_Z)));
-        let result = self.render_image(&mut world).map(|_| ());
-        self.remove_mesh(handle)?;
-        self.remove_texture(srgb)?;
-        self.remove_texture(linear)?;
-        result
-    }
-
     /// The material the renderer last uploaded for `entity`.
     pub fn uploaded_material(&self, entity: hecs::Entity) -> Option<&PbrMaterial> {
         self.materials.material(entity)
@@ -364,43 +325,44 @@ impl Renderer {
         }
     }
 
-    /// Runs the frame's systems and renders `world` to an offscreen image, read back to the CPU:
-    /// the linear HDR radiance (before exposure and tone mapping) and the tonemapped sRGB image.
-    pub fn render_image(&mut self, world: &mut hecs::World) -> Result<RenderedImage> {
+    /// The offscreen target of headless frames (made, or remade at the current size, here):
+    /// draw a frame into it (`FrameOutput { view, format: OFFSCREEN_FORMAT, ui: None }`), then
+    /// read it with [`Renderer::read_offscreen`].
+    pub fn offscreen_view(&mut self) -> wgpu::TextureView {
         let (width, height) = self.size();
-        let gpu = self.gpu.clone();
-        let needs_new =
-            self.offscreen.as_ref().is_none_or(|o| o.texture.width() != width || o.texture.height() != height);
-        if needs_new {
-            let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("offscreen::output"),
-                size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: OFFSCREEN_FORMAT,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[],
-            });
-            let view = texture.create_view(&Default::default());
-            self.offscreen = Some(Offscreen { texture, view });
+        if let Some(o) = &self.offscreen
+            && (o.texture.width(), o.texture.height()) == (width, height)
+        {
+            return o.view.clone();
         }
-        let Some(offscreen) = self.offscreen.take() else {
-            return Err(EngineError::InvalidHandle("offscreen target missing".into()));
-        };
-        let result = crate::systems::run_frame(
-            world,
-            self,
-            graph::FrameOutput { view: &offscreen.view, format: OFFSCREEN_FORMAT, ui: None },
-        );
-        let image = result.and_then(|()| {
-            let ldr = readback::read_texture(&gpu, &offscreen.texture, 4)?;
-            let hdr_bytes = readback::read_texture(&gpu, &self.targets.hdr, 8)?;
-            let hdr = hdr_bytes.chunks_exact(2).map(|h| half::f16::from_le_bytes([h[0], h[1]]).to_f32()).collect();
-            Ok(RenderedImage { width, height, hdr, ldr })
+        let texture = self.gpu.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("offscreen::output"),
+            size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: OFFSCREEN_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
         });
-        self.offscreen = Some(offscreen);
-        image
+        let view = texture.create_view(&Default::default());
+        self.offscreen = Some(Offscreen { texture, view: view.clone() });
+        view
+    }
+
+    /// Reads the last frame drawn into [`Renderer::offscreen_view`] back to the CPU: the linear
+    /// HDR radiance (before exposure and tone mapping) and the tonemapped sRGB image.
+    pub fn read_offscreen(&self) -> Result<RenderedImage> {
+        let offscreen = self
+            .offscreen
+            .as_ref()
+            .filter(|o| (o.texture.width(), o.texture.height()) == self.size())
+            .ok_or_else(|| EngineError::InvalidHandle("no offscreen frame at the current size".into()))?;
+        let (width, height) = self.size();
+        let ldr = readback::read_texture(&self.gpu, &offscreen.texture, 4)?;
+        let hdr_bytes = readback::read_texture(&self.gpu, &self.targets.hdr, 8)?;
+        let hdr = hdr_bytes.chunks_exact(2).map(|h| half::f16::from_le_bytes([h[0], h[1]]).to_f32()).collect();
+        Ok(RenderedImage { width, height, hdr, ldr })
     }
 
     /// Makes `maps` the environment that lights the scene and fills the skybox.

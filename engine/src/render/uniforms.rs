@@ -4,7 +4,10 @@
 //! name (`tests/tests/shaders.rs`), so a field added on one side only fails a test.
 
 use bytemuck::{Pod, Zeroable};
-use glam::{Mat4, Vec3};
+use glam::Mat4;
+
+use crate::assets::Vertex;
+use crate::settings::{ShadingOutput, Tonemap, Visibility};
 
 /// Most lights the forward pass evaluates (`MAX_LIGHTS` in `common/bindings.wgsl`).
 pub const MAX_LIGHTS: usize = 16;
@@ -60,19 +63,6 @@ pub struct EnvironmentUniforms {
     pub skybox: [f32; 4],
 }
 
-/// WGSL `IblParams` (every environment-bake shader, group 0, binding 0).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq, Default)]
-pub struct IblParams {
-    pub source: [u32; 4],
-    pub sizes: [u32; 4],
-    pub shape: [f32; 4],
-    pub color: [f32; 4],
-    pub zenith: [f32; 4],
-    pub horizon: [f32; 4],
-    pub ground: [f32; 4],
-}
-
 /// WGSL `ObjectUniforms` (group 2, binding 0, one dynamic-offset slot per drawn entity).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
@@ -126,41 +116,51 @@ pub struct TonemapUniforms {
     pub _pad: u32,
 }
 
-/// One interleaved vertex as the PBR pipeline reads it (locations 0-5 in `pbr.wgsl`).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
-pub struct Vertex {
-    pub position: [f32; 3],
-    pub normal: [f32; 3],
-    /// xyz = tangent, w = bitangent sign (glTF convention).
-    pub tangent: [f32; 4],
-    pub uv0: [f32; 2],
-    pub uv1: [f32; 2],
-    pub color: [f32; 4],
+/// The PBR pipeline's vertex attributes: [`Vertex`]'s fields at locations 0-5 of `pbr.wgsl`.
+pub const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 6] = wgpu::vertex_attr_array![
+    0 => Float32x3, 1 => Float32x3, 2 => Float32x4, 3 => Float32x2, 4 => Float32x2, 5 => Float32x4
+];
+
+/// How the PBR pipeline reads a mesh's vertex buffer of [`Vertex`]es.
+pub fn vertex_layout() -> wgpu::VertexBufferLayout<'static> {
+    wgpu::VertexBufferLayout {
+        array_stride: std::mem::size_of::<Vertex>() as wgpu::BufferAddress,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &VERTEX_ATTRIBUTES,
+    }
 }
 
-impl Vertex {
-    pub const ATTRIBUTES: [wgpu::VertexAttribute; 6] = wgpu::vertex_attr_array![
-        0 => Float32x3, 1 => Float32x3, 2 => Float32x4, 3 => Float32x2, 4 => Float32x2, 5 => Float32x4
-    ];
+// The WGSL constant of each setting variant, kept here beside the structs that carry them.
 
-    pub fn layout() -> wgpu::VertexBufferLayout<'static> {
-        wgpu::VertexBufferLayout {
-            array_stride: std::mem::size_of::<Vertex>() as wgpu::BufferAddress,
-            step_mode: wgpu::VertexStepMode::Vertex,
-            attributes: &Self::ATTRIBUTES,
+impl Tonemap {
+    /// The value of `TONEMAP_*` in `tonemap.wgsl`.
+    pub fn shader_id(self) -> u32 {
+        match self {
+            Tonemap::None => 0,
+            Tonemap::Reinhard => 1,
+            Tonemap::AcesFitted => 2,
+            Tonemap::PbrNeutral => 3,
         }
     }
+}
 
-    /// A vertex with white colour, no tangent and the same UV in both sets.
-    pub fn new(position: Vec3, normal: Vec3, uv: [f32; 2]) -> Self {
-        Self {
-            position: position.to_array(),
-            normal: normal.to_array(),
-            tangent: [0.0; 4],
-            uv0: uv,
-            uv1: uv,
-            color: [1.0; 4],
+impl Visibility {
+    /// The value of `VISIBILITY_*` in `common/brdf.wgsl`.
+    pub fn shader_id(self) -> u32 {
+        match self {
+            Visibility::SmithCorrelated => 0,
+            Visibility::SchlickGgx => 1,
+        }
+    }
+}
+
+impl ShadingOutput {
+    /// The value of `OUTPUT_*` in `common/bindings.wgsl`.
+    pub fn shader_id(self) -> u32 {
+        match self {
+            ShadingOutput::Full => 0,
+            ShadingOutput::Direct => 1,
+            ShadingOutput::Indirect => 2,
         }
     }
 }

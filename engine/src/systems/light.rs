@@ -4,10 +4,10 @@
 
 use glam::Vec3;
 
-use crate::assets::Background;
 use crate::ecs::{GlobalTransform, Light, LightKind};
 use crate::render::Renderer;
 use crate::render::uniforms::{EnvironmentUniforms, GpuLight, LightsUniform, MAX_LIGHTS};
+use crate::settings::Background;
 
 pub fn upload_lights(world: &mut hecs::World, renderer: &mut Renderer) {
     let mut lights = LightsUniform::zeroed_default();

@@ -1,16 +1,26 @@
-//! Systems: plain functions over the world, run in one fixed order each frame by [`run_frame`].
+//! Systems: plain functions over the world, run in one fixed order each frame by [`run_frame`];
+//! the headless frame ([`render_image`]) and the renderer's warm-up built on it; and models
+//! streamed into the world ([`model`]). This layer knows both the world and the renderer; the
+//! renderer knows nothing of it.
 
 mod light;
 mod material;
+pub mod model;
 mod transform;
 
 pub use light::upload_lights;
 pub use material::upload_materials;
+pub use model::{LoadTimings, Model, ModelLoad, despawn_model, load_model, spawn_model};
 pub use transform::propagate_transforms;
 
+use glam::Vec3;
+
+use crate::assets::{MeshData, TextureData, Vertex};
+use crate::ecs::{Light, Mesh, PbrMaterial, TextureSlot, Transform};
 use crate::error::Result;
-use crate::render::Renderer;
+use crate::image_io::RenderedImage;
 use crate::render::graph::{self, FrameOutput};
+use crate::render::{OFFSCREEN_FORMAT, Renderer};
 
 /// One frame, in order: transforms, materials, lights, then the render graph.
 pub fn run_frame(world: &mut hecs::World, renderer: &mut Renderer, output: FrameOutput<'_>) -> Result<()> {
@@ -22,4 +32,48 @@ pub fn run_frame(world: &mut hecs::World, renderer: &mut Renderer, output: Frame
     upload_lights(world, renderer);
     // 4. The passes: skybox -> PBR -> tonemap -> UI.
     graph::render_frame(world, renderer, output)
+}
+
+/// Runs one frame of `world` into the renderer's offscreen target and reads it back: the linear
+/// HDR radiance (before exposure and tone mapping) and the tonemapped sRGB image.
+pub fn render_image(world: &mut hecs::World, renderer: &mut Renderer) -> Result<RenderedImage> {
+    let view = renderer.offscreen_view();
+    run_frame(world, renderer, FrameOutput { view: &view, format: OFFSCREEN_FORMAT, ui: None })?;
+    renderer.read_offscreen()
+}
+
+/// Renders one throw-away frame of a small triangle so that drivers which compile shaders on
+/// first use (Mesa's llvmpipe and lavapipe JIT each variant at the first draw) do it now: call it
+/// while a model loads on another thread to keep compilation off the first frame.
+pub fn warm_up(renderer: &mut Renderer) -> Result<()> {
+    let mesh = MeshData {
+        vertices: vec![
+            Vertex::new(Vec3::new(-0.5, -0.5, 0.0), Vec3::Z, [0.0, 0.0]),
+            Vertex::new(Vec3::new(0.5, -0.5, 0.0), Vec3::Z, [1.0, 0.0]),
+            Vertex::new(Vec3::new(0.0, 0.5, 0.0), Vec3::Z, [0.5, 1.0]),
+        ],
+        indices: vec![0, 1, 2],
+    };
+    let handle = renderer.add_mesh(&mesh)?;
+    // Textured like a typical glTF material (mipmapped sRGB colour, linear data, default
+    // sampler), since the driver's shader variants depend on texture formats and samplers.
+    let srgb = renderer.add_texture(&TextureData::new(4, 4, vec![200; 64], true))?;
+    let linear = renderer.add_texture(&TextureData::new(4, 4, vec![128; 64], false))?;
+    let slot = |texture| TextureSlot { texture: Some(texture), ..Default::default() };
+    let material = PbrMaterial {
+        base_color_texture: slot(srgb),
+        metallic_roughness_texture: slot(linear),
+        normal_texture: slot(linear),
+        occlusion_texture: slot(linear),
+        emissive_texture: slot(srgb),
+        ..PbrMaterial::default()
+    };
+    let mut world = hecs::World::new();
+    world.spawn((Mesh(handle), material, Transform::IDENTITY));
+    world.spawn((Light::directional([1.0; 3], 1.0), Transform::looking_along(Vec3::NEG_Z)));
+    let result = render_image(&mut world, renderer).map(|_| ());
+    renderer.remove_mesh(handle)?;
+    renderer.remove_texture(srgb)?;
+    renderer.remove_texture(linear)?;
+    result
 }

@@ -12,10 +12,10 @@ use std::collections::HashMap;
 
 use super::super::bindings::{ENVIRONMENT, FRAME, MATERIAL, OBJECT, SceneLayouts};
 use super::super::caches::{MaterialCache, MeshCache};
-use super::super::shaders;
 use super::super::targets::{DEPTH_FORMAT, FrameTargets, HDR_FORMAT};
-use super::super::uniforms::Vertex;
+use super::super::uniforms::vertex_layout;
 use crate::ecs::MeshHandle;
+use crate::gpu::shaders;
 
 /// What distinguishes one PBR pipeline from another.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -93,7 +93,7 @@ impl PbrPass {
                 module: &self.module,
                 entry_point: Some("vs_main"),
                 compilation_options: Default::default(),
-                buffers: &[Some(Vertex::layout())],
+                buffers: &[Some(vertex_layout())],
             },
             primitive: wgpu::PrimitiveState {
                 topology: wgpu::PrimitiveTopology::TriangleList,

@@ -6,9 +6,9 @@
 //!   pixel's view ray with a fullscreen triangle. No depth.
 
 use super::super::bindings::{ENVIRONMENT, FRAME, SceneLayouts};
-use super::super::shaders;
 use super::super::targets::{FrameTargets, HDR_FORMAT};
-use crate::assets::Background;
+use crate::gpu::shaders;
+use crate::settings::Background;
 
 #[derive(Debug)]
 pub struct SkyboxPass {

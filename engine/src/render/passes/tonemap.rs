@@ -10,9 +10,9 @@
 use std::collections::HashMap;
 
 use super::super::bindings::{TONEMAP_INPUT, uniform_entry};
-use super::super::settings::Tonemap;
-use super::super::shaders;
 use super::super::uniforms::TonemapUniforms;
+use crate::gpu::shaders;
+use crate::settings::Tonemap;
 
 #[derive(Debug)]
 pub struct TonemapPass {

@@ -1,13 +1,13 @@
-//! Models as entities: a parsed glTF scene uploaded to the renderer and spawned into a world, and
-//! despawned again as a unit, freeing its meshes and textures.
+//! Models as entities: a glTF scene read on worker threads ([`crate::assets::gltf`], CPU data
+//! only) is uploaded to the renderer as it arrives and spawned into a world, and despawned again
+//! as a unit, freeing its meshes and textures.
 
-use std::path::{Path, PathBuf};
-use std::sync::mpsc;
+use std::path::Path;
 
 use glam::Vec3;
 
-use super::gltf::{GltfError, GltfEvent, ModelData, ParseTimings, read_gltf};
-use super::texture::TextureData;
+use crate::assets::gltf::{GltfError, GltfEvent, GltfStream, ModelData, StreamEvent};
+use crate::assets::texture::TextureData;
 use crate::ecs::{Mesh, MeshHandle, Name, Parent, PbrMaterial, TextureHandle, TextureSlot, Transform};
 use crate::error::Result;
 use crate::render::Renderer;
@@ -39,28 +39,6 @@ pub struct Model {
     /// Entities carrying a glTF camera, in scene order.
     pub cameras: Vec<hecs::Entity>,
     pub timings: LoadTimings,
-}
-
-/// Halves an image until it fits the device (a warning says so).
-fn fit_to_device(mut texture: TextureData, max: u32, file: &Path) -> TextureData {
-    if texture.width <= max && texture.height <= max {
-        return texture;
-    }
-    log::warn!(
-        "{}: a {}x{} image exceeds the device's {max} limit; downscaled",
-        file.display(),
-        texture.width,
-        texture.height
-    );
-    texture.build_mips();
-    let srgb = texture.srgb;
-    let mut levels = std::mem::take(&mut texture.mips).into_iter();
-    while texture.width > max || texture.height > max {
-        let Some(level) = levels.next() else { break };
-        texture = TextureData::new(level.width, level.height, level.rgba8, srgb);
-    }
-    texture.mips = levels.collect();
-    texture
 }
 
 /// Loads a `.gltf` or `.glb` file's default scene into `world` ([`ModelLoad`] without the wait
@@ -98,8 +76,7 @@ pub fn spawn_model(renderer: &mut Renderer, world: &mut hecs::World, mut data: M
 #[derive(Debug)]
 #[must_use = "a model load uploads into the renderer only when polled, waited for or cancelled"]
 pub struct ModelLoad {
-    path: PathBuf,
-    events: mpsc::Receiver<LoadEvent>,
+    stream: GltfStream,
     /// The parsed scene, once it has arrived.
     scene: Option<ModelData>,
     /// One slot per image, filled as each is uploaded.
@@ -108,46 +85,11 @@ pub struct ModelLoad {
     finished: bool,
 }
 
-#[derive(Debug)]
-enum LoadEvent {
-    Read(GltfEvent),
-    Done(ParseTimings),
-    Failed(GltfError),
-}
-
 impl ModelLoad {
     /// Starts reading `path` (its default scene, or `scene`) on a worker thread.
     pub fn start(path: &Path, scene: Option<usize>) -> Self {
-        let (sender, events) = mpsc::channel();
-        let file = path.to_path_buf();
-        let spawned = std::thread::Builder::new().name("model-load".into()).spawn({
-            let sender = sender.clone();
-            move || {
-                let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                    // A closed channel means the load was given up: stop reading.
-                    read_gltf(&file, scene, &|event| sender.send(LoadEvent::Read(event)).is_ok())
-                }));
-                let _ = sender.send(match result {
-                    Ok(Ok(timings)) => LoadEvent::Done(timings),
-                    Ok(Err(e)) => LoadEvent::Failed(e),
-                    Err(_) => LoadEvent::Failed(GltfError {
-                        file: file.clone(),
-                        location: "file".into(),
-                        message: "the loader panicked".into(),
-                    }),
-                });
-            }
-        });
-        if let Err(e) = spawned {
-            let _ = sender.send(LoadEvent::Failed(GltfError {
-                file: path.to_path_buf(),
-                location: "file".into(),
-                message: format!("cannot start a loader thread: {e}"),
-            }));
-        }
         Self {
-            path: path.to_path_buf(),
-            events,
+            stream: GltfStream::start(path, scene),
             scene: None,
             textures: Vec::new(),
             upload_seconds: 0.0,
@@ -157,7 +99,7 @@ impl ModelLoad {
 
     /// The file being loaded.
     pub fn path(&self) -> &Path {
-        &self.path
+        self.stream.path()
     }
 
     /// Images uploaded so far and the number the model has (known once the scene is parsed).
@@ -173,27 +115,22 @@ impl ModelLoad {
         if self.finished {
             return None;
         }
-        loop {
-            match self.events.try_recv() {
-                Ok(event) => {
-                    let image = matches!(event, LoadEvent::Read(GltfEvent::Image { .. }));
-                    if let Some(done) = self.take(event, renderer, world) {
-                        return Some(done);
-                    }
-                    if image {
-                        return None;
-                    }
-                }
-                Err(mpsc::TryRecvError::Empty) => return None,
-                Err(mpsc::TryRecvError::Disconnected) => return Some(self.lost(renderer)),
+        while let Some(event) = self.stream.try_next() {
+            let image = matches!(event, StreamEvent::Read(GltfEvent::Image { .. }));
+            if let Some(done) = self.take(event, renderer, world) {
+                return Some(done);
+            }
+            if image {
+                return None;
             }
         }
+        None
     }
 
     /// Blocks until the load is complete, uploading each image as it arrives.
     pub fn wait(mut self, renderer: &mut Renderer, world: &mut hecs::World) -> Result<Model> {
         loop {
-            let Ok(event) = self.events.recv() else { return self.lost(renderer) };
+            let event = self.stream.next();
             if let Some(done) = self.take(event, renderer, world) {
                 return done;
             }
@@ -206,24 +143,24 @@ impl ModelLoad {
         self.free(renderer);
     }
 
-    fn take(&mut self, event: LoadEvent, renderer: &mut Renderer, world: &mut hecs::World) -> Option<Result<Model>> {
+    fn take(&mut self, event: StreamEvent, renderer: &mut Renderer, world: &mut hecs::World) -> Option<Result<Model>> {
         if self.finished {
             return None;
         }
         let failed = match event {
-            LoadEvent::Read(GltfEvent::Scene { data, images }) => {
+            StreamEvent::Read(GltfEvent::Scene { data, images }) => {
                 self.textures = vec![None; images];
                 self.scene = Some(data);
                 return None;
             }
-            LoadEvent::Read(GltfEvent::Image { index, texture }) => {
+            StreamEvent::Read(GltfEvent::Image { index, texture }) => {
                 // read_gltf sends the scene (which sizes `textures`) before any image.
                 let Some(slot) = self.textures.get(index) else {
                     return Some(self.lost(renderer));
                 };
                 debug_assert!(slot.is_none(), "image {index} arrived twice");
                 let start = std::time::Instant::now();
-                let uploaded = upload_image(renderer, texture, &self.path);
+                let uploaded = upload_image(renderer, texture, self.stream.path());
                 // Submit now so the GPU copies this image while the others decode.
                 renderer.gpu().queue.submit(std::iter::empty());
                 self.upload_seconds += start.elapsed().as_secs_f64();
@@ -235,7 +172,7 @@ impl ModelLoad {
                     Err(e) => e,
                 }
             }
-            LoadEvent::Done(timings) => {
+            StreamEvent::Done(timings) => {
                 self.finished = true;
                 let textures: Option<Vec<TextureHandle>> = self.textures.iter().copied().collect();
                 let (Some(mut data), Some(textures)) = (self.scene.take(), textures) else {
@@ -246,19 +183,19 @@ impl ModelLoad {
                 let upload = self.upload_seconds;
                 return Some(spawn_parsed(renderer, world, data, textures, upload));
             }
-            LoadEvent::Failed(e) => e.into(),
+            StreamEvent::Failed(e) => e.into(),
         };
         self.finished = true;
         self.free(renderer);
         Some(Err(failed))
     }
 
-    /// The worker ended without saying how, or out of order (it cannot, but a load must still end).
+    /// The worker's events came out of order (they cannot, but a load must still end).
     fn lost(&mut self, renderer: &mut Renderer) -> Result<Model> {
         self.finished = true;
         self.free(renderer);
-        Err(GltfError { file: self.path.clone(), location: "file".into(), message: "the loader stopped early".into() }
-            .into())
+        let file = self.path().to_path_buf();
+        Err(GltfError { file, location: "file".into(), message: "the loader stopped early".into() }.into())
     }
 
     fn free(&mut self, renderer: &mut Renderer) {
@@ -273,7 +210,7 @@ impl Drop for ModelLoad {
         if left > 0 {
             log::warn!(
                 "{}: a model load was dropped with {left} textures uploaded; cancel it to free them",
-                self.path.display()
+                self.path().display()
             );
         }
     }
@@ -288,7 +225,15 @@ fn free_textures(renderer: &mut Renderer, textures: &[TextureHandle]) {
 /// One decoded image to the GPU, fitted to the device's size limit.
 fn upload_image(renderer: &mut Renderer, image: TextureData, file: &Path) -> Result<TextureHandle> {
     let max = renderer.gpu().max_texture_size();
-    renderer.add_texture(&fit_to_device(image, max, file))
+    if image.width > max || image.height > max {
+        log::warn!(
+            "{}: a {}x{} image exceeds the device's {max} limit; downscaled",
+            file.display(),
+            image.width,
+            image.height
+        );
+    }
+    renderer.add_texture(&image.fit_within(max))
 }
 
 /// Uploads the meshes of a parsed scene whose images are uploaded (`textures`, one per image)

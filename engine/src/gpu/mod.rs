@@ -4,6 +4,12 @@
 //! The backend comes from `WGPU_BACKEND` (`vulkan`, `gl`, ...) when set; otherwise Vulkan is
 //! preferred and OpenGL (EGL) is the fallback. On machines without a GPU these are Mesa's lavapipe
 //! and llvmpipe.
+//!
+//! Below the renderer and the environment bake alike, with what both need of the device: the
+//! shader sources ([`shaders`], every path into `shaders/`) and texture readback ([`readback`]).
+
+pub mod readback;
+pub mod shaders;
 
 use std::sync::{Arc, Mutex};
 

@@ -1,7 +1,9 @@
-//! Renderer settings a viewer or CLI changes at run time. They reach the shaders as uniforms,
-//! so switching costs no pipeline rebuild.
-
-use crate::assets::{Background, ProceduralSky};
+//! How a frame looks, apart from the world's entities: the BRDF's variants, what the shading
+//! outputs, the environment's look, the background, exposure and tone curve.
+//!
+//! Plain data, no GPU types: the GPU renderer (`render/`, which maps each variant to its WGSL
+//! constant in `render/uniforms.rs`) and the CPU reference (`reference/`) both read it, so the two
+//! describe the same image. Switching any of it at run time costs no pipeline rebuild.
 
 /// Tone curve applied after exposure (`tonemap.wgsl`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -19,16 +21,6 @@ pub enum Tonemap {
 
 impl Tonemap {
     pub const ALL: [Tonemap; 4] = [Tonemap::None, Tonemap::Reinhard, Tonemap::AcesFitted, Tonemap::PbrNeutral];
-
-    /// The value of `TONEMAP_*` in `tonemap.wgsl`.
-    pub fn shader_id(self) -> u32 {
-        match self {
-            Tonemap::None => 0,
-            Tonemap::Reinhard => 1,
-            Tonemap::AcesFitted => 2,
-            Tonemap::PbrNeutral => 3,
-        }
-    }
 
     /// The name used on the command line and in the viewer.
     pub fn name(self) -> &'static str {
@@ -55,16 +47,6 @@ pub enum Visibility {
     SchlickGgx,
 }
 
-impl Visibility {
-    /// The value of `VISIBILITY_*` in `common/brdf.wgsl`.
-    pub fn shader_id(self) -> u32 {
-        match self {
-            Visibility::SmithCorrelated => 0,
-            Visibility::SchlickGgx => 1,
-        }
-    }
-}
-
 /// What the PBR pass outputs: the full image or one half of the light (a uniform, so switching
 /// costs no pipeline).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -80,15 +62,6 @@ pub enum ShadingOutput {
 
 impl ShadingOutput {
     pub const ALL: [ShadingOutput; 3] = [ShadingOutput::Full, ShadingOutput::Direct, ShadingOutput::Indirect];
-
-    /// The value of `OUTPUT_*` in `common/bindings.wgsl`.
-    pub fn shader_id(self) -> u32 {
-        match self {
-            ShadingOutput::Full => 0,
-            ShadingOutput::Direct => 1,
-            ShadingOutput::Indirect => 2,
-        }
-    }
 
     /// The name used on the command line and in the viewer.
     pub fn name(self) -> &'static str {
@@ -117,6 +90,43 @@ impl Default for EnvironmentLook {
     fn default() -> Self {
         Self { intensity: 1.0, rotation_deg: 0.0, multiscatter: true, skybox_blur: 0.0 }
     }
+}
+
+/// The built-in sky: a vertical gradient plus a sun disc placed opposite the first directional
+/// light's direction (so the visible sun is where the light comes from). Radiance values are linear.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ProceduralSky {
+    pub zenith: [f32; 3],
+    pub horizon: [f32; 3],
+    pub ground: [f32; 3],
+    /// Radiance added inside the sun disc.
+    pub sun_radiance: [f32; 3],
+    /// Angular radius of the sun disc in degrees; 0 hides it.
+    pub sun_angular_radius_deg: f32,
+}
+
+impl Default for ProceduralSky {
+    fn default() -> Self {
+        Self {
+            zenith: [0.18, 0.36, 0.78],
+            horizon: [0.72, 0.80, 0.90],
+            ground: [0.20, 0.18, 0.16],
+            sun_radiance: [40.0, 36.0, 30.0],
+            sun_angular_radius_deg: 1.5,
+        }
+    }
+}
+
+/// What fills pixels no geometry covers.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum Background {
+    /// The environment (the procedural sky), drawn by the skybox pass.
+    #[default]
+    Environment,
+    /// A constant linear RGB radiance, opaque.
+    Color([f32; 3]),
+    /// Alpha 0: PNG output keeps the background transparent.
+    Transparent,
 }
 
 /// Everything about a frame that is not in the ECS world.

@@ -1,0 +1,148 @@
+//! Materials: the metallic-roughness factors, their textures' samplers, UV sets and
+//! `KHR_texture_transform`, emissive strength and unlit, and which images each colour space needs.
+
+use gltf::json;
+use gltf::json::validation::Checked;
+
+use super::accessor::Document;
+use super::{GltfError, MaterialDesc, TextureRef};
+use crate::ecs::{AlphaMode, Filter, SamplerSettings, UvTransform, WrapMode};
+
+pub(super) fn sampler_settings(root: &json::Root, texture: &json::Texture) -> SamplerSettings {
+    use json::texture::{MagFilter, MinFilter, WrappingMode};
+    let Some(sampler) = texture.sampler.and_then(|s| root.samplers.get(s.value())) else {
+        return SamplerSettings::default();
+    };
+    let wrap = |w: Checked<WrappingMode>| match w {
+        Checked::Valid(WrappingMode::ClampToEdge) => WrapMode::ClampToEdge,
+        Checked::Valid(WrappingMode::MirroredRepeat) => WrapMode::MirroredRepeat,
+        _ => WrapMode::Repeat,
+    };
+    let mag_filter = match sampler.mag_filter {
+        Some(Checked::Valid(MagFilter::Nearest)) => Filter::Nearest,
+        _ => Filter::Linear,
+    };
+    let (min_filter, mipmap_filter) = match sampler.min_filter {
+        Some(Checked::Valid(MinFilter::Nearest)) => (Filter::Nearest, None),
+        Some(Checked::Valid(MinFilter::Linear)) => (Filter::Linear, None),
+        Some(Checked::Valid(MinFilter::NearestMipmapNearest)) => (Filter::Nearest, Some(Filter::Nearest)),
+        Some(Checked::Valid(MinFilter::LinearMipmapNearest)) => (Filter::Linear, Some(Filter::Nearest)),
+        Some(Checked::Valid(MinFilter::NearestMipmapLinear)) => (Filter::Nearest, Some(Filter::Linear)),
+        _ => (Filter::Linear, Some(Filter::Linear)),
+    };
+    SamplerSettings {
+        wrap_u: wrap(sampler.wrap_s),
+        wrap_v: wrap(sampler.wrap_t),
+        mag_filter,
+        min_filter,
+        mipmap_filter,
+    }
+}
+
+/// Which images each colour space needs: (glTF image index, sRGB) → index into `ModelData::images`.
+#[derive(Default)]
+pub(super) struct ImageUses {
+    pub(super) uses: Vec<(usize, bool)>,
+    pub(super) index: std::collections::HashMap<(usize, bool), usize>,
+}
+
+impl ImageUses {
+    pub(super) fn slot(&mut self, image: usize, srgb: bool) -> usize {
+        *self.index.entry((image, srgb)).or_insert_with(|| {
+            self.uses.push((image, srgb));
+            self.uses.len() - 1
+        })
+    }
+}
+
+pub(super) fn texture_ref(
+    doc: &Document,
+    uses: &mut ImageUses,
+    location: &str,
+    index: usize,
+    tex_coord: u32,
+    ext: Option<&json::extensions::texture::Info>,
+    srgb: bool,
+) -> Result<TextureRef, GltfError> {
+    let root = &doc.root;
+    let texture =
+        root.textures.get(index).ok_or_else(|| doc.ctx.err(location, format!("texture {index} does not exist")))?;
+    let image = texture.source.value();
+    if image >= root.images.len() {
+        return Err(doc.ctx.err(format!("textures[{index}]"), format!("image {image} does not exist")));
+    }
+    let mut uv_set = tex_coord;
+    let mut transform = UvTransform::default();
+    if let Some(t) = ext.and_then(|e| e.texture_transform.as_ref()) {
+        transform = UvTransform { offset: t.offset.0, rotation: t.rotation.0, scale: t.scale.0 };
+        if let Some(tc) = t.tex_coord {
+            uv_set = tc;
+        }
+    }
+    if uv_set > 1 {
+        log::warn!("{}: {location}: TEXCOORD_{uv_set} is not supported; using TEXCOORD_0", doc.ctx.file.display());
+        uv_set = 0;
+    }
+    Ok(TextureRef { image: uses.slot(image, srgb), uv_set, sampler: sampler_settings(root, texture), transform })
+}
+
+pub(super) fn finite_or(v: f32, default: f32) -> f32 {
+    if v.is_finite() { v } else { default }
+}
+
+pub(super) fn material_desc(doc: &Document, uses: &mut ImageUses, index: usize) -> Result<MaterialDesc, GltfError> {
+    let m = &doc.root.materials[index];
+    let loc = format!("materials[{index}]");
+    let pbr = &m.pbr_metallic_roughness;
+    let ext = m.extensions.as_ref();
+    let mut textures = [None; 5];
+    if let Some(t) = &pbr.base_color_texture {
+        let l = format!("{loc}.pbrMetallicRoughness.baseColorTexture");
+        textures[0] = Some(texture_ref(doc, uses, &l, t.index.value(), t.tex_coord, t.extensions.as_ref(), true)?);
+    }
+    if let Some(t) = &pbr.metallic_roughness_texture {
+        let l = format!("{loc}.pbrMetallicRoughness.metallicRoughnessTexture");
+        textures[1] = Some(texture_ref(doc, uses, &l, t.index.value(), t.tex_coord, t.extensions.as_ref(), false)?);
+    }
+    if let Some(t) = &m.normal_texture {
+        let l = format!("{loc}.normalTexture");
+        textures[2] = Some(texture_ref(doc, uses, &l, t.index.value(), t.tex_coord, None, false)?);
+    }
+    if let Some(t) = &m.occlusion_texture {
+        let l = format!("{loc}.occlusionTexture");
+        textures[3] = Some(texture_ref(doc, uses, &l, t.index.value(), t.tex_coord, None, false)?);
+    }
+    if let Some(t) = &m.emissive_texture {
+        let l = format!("{loc}.emissiveTexture");
+        textures[4] = Some(texture_ref(doc, uses, &l, t.index.value(), t.tex_coord, t.extensions.as_ref(), true)?);
+    }
+    let alpha_mode = match m.alpha_mode {
+        Checked::Valid(json::material::AlphaMode::Mask) => {
+            AlphaMode::Mask { cutoff: finite_or(m.alpha_cutoff.map(|c| c.0).unwrap_or(0.5), 0.5) }
+        }
+        Checked::Valid(json::material::AlphaMode::Blend) => AlphaMode::Blend,
+        _ => AlphaMode::Opaque,
+    };
+    let b = pbr.base_color_factor.0;
+    let material = crate::ecs::PbrMaterial {
+        base_color: b.map(|v| finite_or(v, 1.0).clamp(0.0, 1.0)),
+        metallic: finite_or(pbr.metallic_factor.0, 1.0).clamp(0.0, 1.0),
+        roughness: finite_or(pbr.roughness_factor.0, 1.0).clamp(0.0, 1.0),
+        emissive: m.emissive_factor.0.map(|v| finite_or(v, 0.0).max(0.0)),
+        emissive_strength: ext
+            .and_then(|e| e.emissive_strength.as_ref())
+            .map(|s| finite_or(s.emissive_strength.0, 1.0).max(0.0))
+            .unwrap_or(1.0),
+        normal_scale: m.normal_texture.as_ref().map(|t| finite_or(t.scale, 1.0)).unwrap_or(1.0),
+        occlusion_strength: m
+            .occlusion_texture
+            .as_ref()
+            .map(|t| finite_or(t.strength.0, 1.0).clamp(0.0, 1.0))
+            .unwrap_or(1.0),
+        alpha_mode,
+        double_sided: m.double_sided,
+        unlit: ext.is_some_and(|e| e.unlit.is_some()),
+        ..crate::ecs::PbrMaterial::default()
+    };
+    Ok(MaterialDesc { name: m.name.clone(), material, textures })
+}

@@ -1,0 +1,229 @@
+//! glTF 2.0 (`.gltf` with external or data-URI buffers and images, and `.glb`) to CPU-side model
+//! data, with every index, range and size checked before use. Nothing here touches the GPU:
+//! `crate::systems::model` uploads the result and spawns its entities.
+//!
+//! The `gltf` crate supplies the JSON schema (`gltf::json`); everything that reads bytes is here,
+//! one file per stage of [`read_gltf`]:
+//!
+//! | stage | file |
+//! |---|---|
+//! | the file, GLB chunks, URIs, buffers | `file.rs` |
+//! | accessors and buffer views (checked arithmetic, strides, sparse, the memory budget) | `accessor.rs` |
+//! | materials, samplers, texture transforms, which images each colour space needs | `material.rs` |
+//! | primitives to triangle meshes: indices, normals, MikkTSpace tangents | `geometry.rs` |
+//! | the scene's node tree, transforms, cameras, lights, bounds | `scene.rs` |
+//! | images: sizes from headers against the budget, parallel decoding with mips | `images.rs` |
+//! | the whole read on a worker thread, handed over event by event | `stream.rs` |
+
+mod accessor;
+mod file;
+mod geometry;
+mod images;
+mod material;
+mod scene;
+mod stream;
+
+use std::path::{Path, PathBuf};
+
+use glam::Vec3;
+use gltf::json;
+
+use super::mesh::MeshData;
+use super::texture::TextureData;
+use crate::ecs::{Camera, Light, PbrMaterial, SamplerSettings, Transform, UvTransform};
+pub use stream::{GltfStream, StreamEvent};
+
+/// A problem with a model file: the file, where in it (a glTF JSON path such as `accessors[3]`),
+/// and what is wrong.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{}: {location}: {message}", file.display())]
+pub struct GltfError {
+    pub file: PathBuf,
+    pub location: String,
+    pub message: String,
+}
+
+/// Extensions the loader implements; other used extensions are ignored with a warning, other
+/// required ones are an error.
+pub const SUPPORTED_EXTENSIONS: &[&str] = &[
+    "KHR_lights_punctual",
+    "KHR_materials_emissive_strength",
+    "KHR_materials_unlit",
+    "KHR_texture_transform",
+    "KHR_mesh_quantization",
+];
+
+/// Largest file the loader reads (buffers and images included, each).
+pub const MAX_FILE_BYTES: u64 = 2 << 30;
+/// Largest decoded image side; bigger declared sizes are refused before decoding.
+pub const MAX_IMAGE_SIDE: u32 = 16384;
+
+/// A texture reference inside a material: which image, how it is sampled and transformed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TextureRef {
+    pub image: usize,
+    pub uv_set: u32,
+    pub sampler: SamplerSettings,
+    pub transform: UvTransform,
+}
+
+/// A glTF material: the component with its factors (texture slots empty until upload) and, per
+/// slot, the image it samples.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct MaterialDesc {
+    pub name: Option<String>,
+    pub material: PbrMaterial,
+    /// Base colour, metallic-roughness, normal, occlusion, emissive.
+    pub textures: [Option<TextureRef>; 5],
+}
+
+/// One drawable primitive: geometry in the mesh's space, its material (`None` = glTF default).
+#[derive(Clone, Debug)]
+pub struct PrimitiveData {
+    pub mesh: MeshData,
+    pub material: Option<usize>,
+    pub bounds: (Vec3, Vec3),
+}
+
+/// A light from `KHR_lights_punctual`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LightDesc {
+    pub light: Light,
+}
+
+/// A node of the chosen scene, parents before children.
+#[derive(Clone, Debug)]
+pub struct NodeDesc {
+    pub name: Option<String>,
+    /// Index into [`ModelData::nodes`] of the parent, `None` for scene roots.
+    pub parent: Option<usize>,
+    pub transform: Transform,
+    /// Primitives of the node's mesh (indices into [`ModelData::primitives`]).
+    pub primitives: Vec<usize>,
+    pub camera: Option<Camera>,
+    pub light: Option<Light>,
+}
+
+/// Timings of the CPU side of a load, in seconds.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ParseTimings {
+    pub parse: f64,
+    /// Wall time of reading the images, decoding them and building their mip chains (in parallel).
+    pub decode: f64,
+    /// CPU seconds of the mip chains within `decode`, summed over the decoding threads.
+    pub mips_cpu: f64,
+}
+
+/// Everything a glTF file's chosen scene contains, on the CPU.
+#[derive(Clone, Debug)]
+pub struct ModelData {
+    pub path: PathBuf,
+    pub nodes: Vec<NodeDesc>,
+    pub primitives: Vec<PrimitiveData>,
+    pub materials: Vec<MaterialDesc>,
+    /// One per (glTF image, colour space) that materials use.
+    pub images: Vec<TextureData>,
+    /// World-space bounds of all primitives in the scene.
+    pub bounds: Option<(Vec3, Vec3)>,
+    pub timings: ParseTimings,
+}
+
+/// What [`read_gltf`] hands over while it reads: first the scene, then each image as soon as it
+/// is decoded (in any order).
+#[derive(Debug)]
+pub enum GltfEvent {
+    /// The scene without its images ([`ModelData::images`] is empty); `images` of them follow.
+    Scene { data: ModelData, images: usize },
+    /// Image `index` (what [`TextureRef::image`] counts), decoded, with its mip chain.
+    Image { index: usize, texture: TextureData },
+}
+
+/// Reads and validates a `.gltf` or `.glb` file and its default scene (or `scene` when given),
+/// with every image decoded.
+pub fn parse_gltf(path: &Path, scene: Option<usize>) -> Result<ModelData, GltfError> {
+    let parsed = std::sync::Mutex::new(None);
+    let images = std::sync::Mutex::new(Vec::new());
+    let timings = read_gltf(path, scene, &|event| {
+        match event {
+            GltfEvent::Scene { data, images: count } => {
+                if let Ok(mut images) = images.lock() {
+                    images.resize_with(count, || None);
+                }
+                if let Ok(mut parsed) = parsed.lock() {
+                    *parsed = Some(data);
+                }
+            }
+            GltfEvent::Image { index, texture } => {
+                if let Ok(mut images) = images.lock() {
+                    images[index] = Some(texture);
+                }
+            }
+        }
+        true
+    })?;
+    let missing = || GltfError { file: path.to_path_buf(), location: "images".into(), message: "not decoded".into() };
+    let mut data = parsed.into_inner().ok().flatten().ok_or_else(missing)?;
+    data.images =
+        images.into_inner().unwrap_or_default().into_iter().collect::<Option<Vec<_>>>().ok_or_else(missing)?;
+    data.timings = timings;
+    Ok(data)
+}
+
+/// Reads and validates a `.gltf` or `.glb` file and its default scene (or `scene` when given),
+/// handing the scene to `sink` once it is parsed and then each image as soon as it is decoded
+/// (on all cores), so that a caller can upload images while the rest decode. `sink` returns
+/// false to stop early. Returns the timings; the first error stops the read.
+pub fn read_gltf(
+    path: &Path,
+    scene: Option<usize>,
+    sink: &(dyn Fn(GltfEvent) -> bool + Sync),
+) -> Result<ParseTimings, GltfError> {
+    let start = std::time::Instant::now();
+    let ctx = file::Ctx { file: path };
+    let bytes = file::read_file(&ctx, "file", path)?;
+    let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let is_glb = bytes.starts_with(b"glTF");
+    let (json_bytes, bin) = if is_glb { file::parse_glb(&ctx, &bytes)? } else { (bytes.as_slice(), None) };
+    let root = json::Root::from_slice(json_bytes).map_err(|e| ctx.err("JSON", e.to_string()))?;
+    check_extensions(&ctx, &root)?;
+
+    let (buffers, read_bytes) = file::load_buffers(&ctx, &root, bin, &base, bytes.len())?;
+    let file_bytes = read_bytes as usize;
+    let budget = file_bytes.saturating_mul(accessor::GEOMETRY_EXPANSION).max(accessor::MIN_GEOMETRY_BUDGET);
+    let doc = accessor::Document { ctx: file::Ctx { file: path }, root, buffers, budget: std::cell::Cell::new(budget) };
+
+    // Materials first (primitives need to know which have normal maps).
+    let mut uses = material::ImageUses::default();
+    let materials = (0..doc.root.materials.len())
+        .map(|i| material::material_desc(&doc, &mut uses, i))
+        .collect::<Result<Vec<_>, _>>()?;
+    let scene::SceneNodes { nodes, primitives, bounds } = scene::read_scene(&doc, scene, &materials)?;
+    let parse_time = start.elapsed().as_secs_f64();
+
+    // Images, decoded in parallel.
+    let decode_start = std::time::Instant::now();
+    let jobs = images::image_jobs(&doc, &uses.uses, &base, file_bytes)?;
+    let mut timings = ParseTimings { parse: parse_time, decode: 0.0, mips_cpu: 0.0 };
+    let data =
+        ModelData { path: path.to_path_buf(), nodes, primitives, materials, images: Vec::new(), bounds, timings };
+    if sink(GltfEvent::Scene { data, images: jobs.len() }) {
+        timings.mips_cpu = images::decode_images(&jobs, &ctx, sink)?;
+    }
+    timings.decode = decode_start.elapsed().as_secs_f64();
+    Ok(timings)
+}
+
+/// Unsupported required extensions are an error; unsupported used ones a warning.
+fn check_extensions(ctx: &file::Ctx, root: &json::Root) -> Result<(), GltfError> {
+    for ext in &root.extensions_required {
+        if !SUPPORTED_EXTENSIONS.contains(&ext.as_str()) {
+            return Err(ctx.err("extensionsRequired", format!("required extension {ext} is not supported")));
+        }
+    }
+    for ext in &root.extensions_used {
+        if !SUPPORTED_EXTENSIONS.contains(&ext.as_str()) {
+            log::warn!("{}: extension {ext} is not supported and is ignored", ctx.file.display());
+        }
+    }
+    Ok(())
+}
