@@ -41,7 +41,7 @@ pub enum EngineError {
     Encode { path: PathBuf, message: String },
     /// A model file that cannot be loaded (names the file and the place in it).
     #[error(transparent)]
-    Model(#[from] crate::assets::GltfError),
+    Model(#[from] GltfError),
     /// An environment (panorama or cube faces) that cannot be loaded: names the file and the problem.
     #[error("{}: {message}", path.display())]
     Environment { path: PathBuf, message: String },
@@ -51,6 +51,16 @@ pub enum EngineError {
     /// An output path whose extension names no supported format.
     #[error("{}: unsupported output format (use .png or .exr)", path.display())]
     UnsupportedFormat { path: PathBuf },
+}
+
+/// A problem with a model file: the file, where in it (a glTF JSON path such as `accessors[3]`),
+/// and what is wrong.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{}: {location}: {message}", file.display())]
+pub struct GltfError {
+    pub file: PathBuf,
+    pub location: String,
+    pub message: String,
 }
 
 /// Shorthand for results with [`EngineError`].

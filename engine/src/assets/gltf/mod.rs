@@ -33,15 +33,7 @@ use super::texture::TextureData;
 use crate::ecs::{Camera, Light, PbrMaterial, SamplerSettings, Transform, UvTransform};
 pub use stream::{GltfStream, StreamEvent};
 
-/// A problem with a model file: the file, where in it (a glTF JSON path such as `accessors[3]`),
-/// and what is wrong.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("{}: {location}: {message}", file.display())]
-pub struct GltfError {
-    pub file: PathBuf,
-    pub location: String,
-    pub message: String,
-}
+pub use crate::error::GltfError;
 
 /// Extensions the loader implements; other used extensions are ignored with a warning, other
 /// required ones are an error.

@@ -1,0 +1,175 @@
+//! The baked maps: on the GPU ([`IblMaps`], what the renderer binds as group 1) and on the CPU
+//! ([`BakedIbl`], what the disk cache and `bake-ibl` hold), with the upload and the download
+//! between them.
+
+use super::params::IblParams;
+use super::pipelines::{IblPipelines, StagedFaces, cube_groups, dispatch, map_texture, mip_view};
+use super::settings::IblSettings;
+use crate::error::Result;
+use crate::gpu::{Gpu, readback};
+
+/// Texel format of every baked cube and of the LUT.
+pub const CUBE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+
+/// A baked environment on the GPU, ready for [`crate::Renderer::set_environment`].
+#[derive(Clone, Debug)]
+pub struct IblMaps {
+    /// GGX-prefiltered radiance; mip 0 is the sharp environment.
+    pub specular: wgpu::Texture,
+    /// Irradiance / π.
+    pub irradiance: wgpu::Texture,
+    /// (A, B, A + B) at (n·v, roughness).
+    pub lut: wgpu::Texture,
+    /// Irradiance / π as SH coefficients (l ≤ 2, R&H 2001 order), for export and inspection.
+    pub sh: [[f32; 3]; 9],
+    pub settings: IblSettings,
+    /// Baked from the procedural sky: the skybox keeps drawing the sky itself, sun included.
+    pub procedural_sky: bool,
+    /// Radiance = stored value × this. Cubes hold radiance scaled by a power of two that brings
+    /// the source's brightest texel near 2^15, so suns far above f16's 65504 keep their energy
+    /// and dim environments keep their precision.
+    pub radiance_scale: f32,
+}
+
+/// A baked environment on the CPU (f16 texel bits), as the disk cache and `bake-ibl` hold it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BakedIbl {
+    pub settings: IblSettings,
+    /// Per specular mip: 6 faces of RGBA f16, face after face, rows top first.
+    pub specular: Vec<Vec<u16>>,
+    pub irradiance: Vec<u16>,
+    pub lut: Vec<u16>,
+    pub sh: [[f32; 3]; 9],
+    pub procedural_sky: bool,
+    /// Radiance = stored value × this (see [`IblMaps::radiance_scale`]).
+    pub radiance_scale: f32,
+}
+
+impl BakedIbl {
+    /// Radiance (RGB) and alpha of texel (x, y) of `face` in specular mip `mip`.
+    pub fn specular_texel(&self, mip: u32, face: usize, x: u32, y: u32) -> [f32; 4] {
+        let size = self.settings.specular_mip_size(mip);
+        self.scaled(texel(&self.specular[mip as usize], size, face, x, y))
+    }
+
+    /// Irradiance / π (RGB) and alpha of texel (x, y) of `face` of the irradiance cube.
+    pub fn irradiance_texel(&self, face: usize, x: u32, y: u32) -> [f32; 4] {
+        self.scaled(texel(&self.irradiance, self.settings.irradiance_size, face, x, y))
+    }
+
+    pub(super) fn scaled(&self, [r, g, b, a]: [f32; 4]) -> [f32; 4] {
+        let k = self.radiance_scale;
+        [r * k, g * k, b * k, a]
+    }
+
+    /// (A, B, A + B) of LUT texel (x = n·v index, y = roughness index).
+    pub fn lut_texel(&self, x: u32, y: u32) -> [f32; 4] {
+        texel(&self.lut, self.settings.lut_size, 0, x, y)
+    }
+}
+
+pub(super) fn texel(data: &[u16], size: u32, face: usize, x: u32, y: u32) -> [f32; 4] {
+    let i = (((face as u32 * size + y) * size + x) * 4) as usize;
+    std::array::from_fn(|c| half::f16::from_bits(data[i + c]).to_f32())
+}
+
+/// The six faces of mip `mip` of a cube, RGBA f16 face after face. A shader copies them into a
+/// 7-layer array first: GL backends cannot copy out of a cube map (copies read zeros).
+pub(super) fn read_cube_mip(gpu: &Gpu, pipelines: &IblPipelines, cube: &wgpu::Texture, mip: u32) -> Result<Vec<u8>> {
+    let size = (cube.width() >> mip).max(1);
+    let staging = StagedFaces::new(&gpu.device, size);
+    gpu.scoped("copying environment faces", || {
+        let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        let source = mip_view(cube, mip, wgpu::TextureViewDimension::Cube);
+        let resources = [
+            (1, wgpu::BindingResource::TextureView(&source)),
+            (2, staging.binding()),
+            (3, wgpu::BindingResource::Sampler(&pipelines.nearest)),
+        ];
+        let params = IblParams { sizes: [size, 0, 0, 0], ..Default::default() };
+        dispatch(&mut encoder, &gpu.device, &pipelines.copy_faces, &params, &resources, cube_groups(size));
+        gpu.queue.submit([encoder.finish()]);
+    })?;
+    let mut bytes = readback::read_texture_mip(gpu, &staging.texture, 0, 8)?;
+    bytes.truncate((size * size * 8 * 6) as usize);
+    Ok(bytes)
+}
+
+impl IblMaps {
+    /// 1x1 black cubes and LUT: no image-based light (the renderer's state before any bake).
+    pub(crate) fn black(device: &wgpu::Device, queue: &wgpu::Queue) -> Self {
+        let settings = IblSettings {
+            specular_size: 1,
+            specular_mips: 1,
+            irradiance_size: 1,
+            irradiance_source_size: 1,
+            lut_size: 1,
+            ..IblSettings::default()
+        };
+        let baked = BakedIbl {
+            settings,
+            specular: vec![vec![0; 24]],
+            irradiance: vec![0; 24],
+            lut: vec![0; 4],
+            sh: [[0.0; 3]; 9],
+            procedural_sky: true,
+            radiance_scale: 1.0,
+        };
+        Self::upload(device, queue, &baked)
+    }
+
+    /// Creates the maps from a CPU bake (a cache entry), checking nothing: [`cache::load`] did.
+    pub fn upload(device: &wgpu::Device, queue: &wgpu::Queue, baked: &BakedIbl) -> Self {
+        let s = baked.settings;
+        let write = |texture: &wgpu::Texture, mip: u32, size: u32, layers: u32, data: &[u16]| {
+            queue.write_texture(
+                wgpu::TexelCopyTextureInfo { mip_level: mip, ..texture.as_image_copy() },
+                bytemuck::cast_slice(data),
+                wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(size * 8), rows_per_image: Some(size) },
+                wgpu::Extent3d { width: size, height: size, depth_or_array_layers: layers },
+            );
+        };
+        let specular = map_texture(device, "ibl::specular", s.specular_size, s.specular_mips, 6);
+        for (mip, data) in baked.specular.iter().enumerate() {
+            write(&specular, mip as u32, s.specular_mip_size(mip as u32), 6, data);
+        }
+        let irradiance = map_texture(device, "ibl::irradiance", s.irradiance_size, 1, 6);
+        write(&irradiance, 0, s.irradiance_size, 6, &baked.irradiance);
+        let lut = map_texture(device, "ibl::brdf_lut", s.lut_size, 1, 1);
+        write(&lut, 0, s.lut_size, 1, &baked.lut);
+        Self {
+            specular,
+            irradiance,
+            lut,
+            sh: baked.sh,
+            settings: s,
+            procedural_sky: baked.procedural_sky,
+            radiance_scale: baked.radiance_scale,
+        }
+    }
+
+    /// Reads the maps back to the CPU ([`crate::Renderer::download_environment`]).
+    pub(crate) fn download(&self, gpu: &Gpu, pipelines: &IblPipelines) -> Result<BakedIbl> {
+        let halves = |bytes: Vec<u8>| -> Vec<u16> { bytemuck::pod_collect_to_vec(&bytes) };
+        let mut specular = Vec::new();
+        for mip in 0..self.settings.specular_mips {
+            specular.push(halves(read_cube_mip(gpu, pipelines, &self.specular, mip)?));
+        }
+        Ok(BakedIbl {
+            settings: self.settings,
+            specular,
+            irradiance: halves(read_cube_mip(gpu, pipelines, &self.irradiance, 0)?),
+            lut: halves(readback::read_texture_mip(gpu, &self.lut, 0, 8)?),
+            sh: self.sh,
+            procedural_sky: self.procedural_sky,
+            radiance_scale: self.radiance_scale,
+        })
+    }
+
+    /// Whether this LUT can be reused by a bake with `settings`.
+    pub(crate) fn lut_matches(&self, settings: &IblSettings) -> bool {
+        self.lut.width() == settings.lut_size
+            && self.settings.lut_size == settings.lut_size
+            && self.settings.lut_samples == settings.lut_samples
+    }
+}
