@@ -20,10 +20,10 @@
 //! ```
 //!
 //! Models enter through [`ModelLoad`] (or [`load_model`], which waits for it): [`assets::gltf`]
-//! reads and validates a glTF file on a worker thread (no GPU needed, so it can run while the
-//! device and pipelines are made) and decodes its images on all cores; [`assets::model`] uploads
-//! each texture as soon as it is decoded, then the meshes, and spawns one entity per node and per
-//! primitive; [`despawn_model`] undoes it.
+//! reads and validates a glTF file on a worker thread ([`assets::gltf::GltfStream`]; CPU data
+//! only, so it can run while the device and pipelines are made) and decodes its images on all
+//! cores; [`systems::model`] uploads each texture as soon as it is decoded, then the meshes, and
+//! spawns one entity per node and per primitive; [`despawn_model`] undoes it.
 //!
 //! Environments enter through [`Renderer::load_environment`]: [`ibl`] reads a panorama, cube
 //! faces, the procedural sky or a colour on the CPU ([`ibl::read_source`], cache lookup included),
@@ -31,11 +31,25 @@
 //! disk; [`ibl::convention`] writes down which texel is which direction. Until an environment is
 //! loaded the image-based light is black and the skybox draws the procedural sky.
 //!
+//! # Layers: each module looks only down
+//!
+//! ```text
+//!  systems     the frame's order (run_frame, render_image, warm_up), model streaming
+//!  render      Renderer: GPU caches, bind groups, passes, the frame graph
+//!  ibl         the environment bake (compute), its maps and disk cache
+//!  reference   CPU ground truth: BRDF, sky
+//!  gpu         device bring-up, shader sources (every path into shaders/), readback
+//!  assets      CPU data from code and files: meshes, textures, environments, glTF
+//!  ecs, settings, color, error, camera, image_io
+//!              components; how a frame looks (BRDF variants, outputs, tone curve);
+//!              sRGB; errors; the orbit camera; image files
+//! ```
+//!
 //! Components ([`ecs`]) are plain data; GPU objects live in the [`Renderer`]'s caches keyed by
-//! handle ([`MeshHandle`], [`TextureHandle`]) or entity. Bind groups are numbered once by how
-//! often they change ([`render::bindings`]): frame 0, environment 1, object 2, material 3.
-//! Shaders live in the workspace's `shaders/` folder; [`render::shaders`] holds every path to them.
-//! [`reference`] is the CPU ground truth the tests compare renders with.
+//! handle ([`MeshHandle`], [`TextureHandle`]) or entity. [`settings`] is plain data too, read by
+//! the GPU renderer and the CPU [`reference`] alike. Bind groups are numbered once by how often
+//! they change ([`render::bindings`]): frame 0, environment 1, object 2, material 3. Shaders live
+//! in the workspace's `shaders/` folder; [`gpu::shaders`] holds every path to them.
 //!
 //! # Rendering headless
 //!
@@ -64,7 +78,7 @@
 //! ```
 //!
 //! For a window, create the device with [`Gpu::for_window`], wrap the surface in a
-//! [`WindowSurface`] and call [`systems::run_frame`] with the swapchain texture each frame;
+//! [`WindowSurface`] and call [`run_frame`] with the swapchain texture each frame;
 //! `engine/examples/embed.rs` is the smallest such app.
 
 pub mod assets;

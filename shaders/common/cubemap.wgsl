@@ -3,8 +3,9 @@
 //
 // Cube faces are array layers 0-5 = +X, -X, +Y, -Y, +Z, -Z, each seen from the centre with the
 // Vulkan/D3D face orientation (Vulkan spec, "Cube Map Face Selection"): texel row 0 is the top.
-// Equirectangular panoramas: u = 0.5 + atan2(x, -z) / (2 pi), v = acos(y) / pi, so the image
-// centre looks along -Z, u = 0.75 along +X, and the top row is +Y.
+// Equirectangular panoramas: u = 0.5 + atan2(z, x) / (2 pi), v = acos(y) / pi (the Khronos
+// Sample Viewer's and three.js's mapping), so the image centre looks along +X, u = 0.75 along
+// +Z, u = 0.25 along -Z, and the top row is +Y.
 
 const CUBE_PI: f32 = 3.14159265358979;
 
@@ -33,7 +34,7 @@ fn cube_direction_st(face: u32, st: vec2<f32>) -> vec3<f32> {
 // Panorama coordinates (u right, v down, both in [0, 1]) of direction d.
 fn equirect_uv(d: vec3<f32>) -> vec2<f32> {
     let n = normalize(d);
-    return vec2<f32>(0.5 + atan2(n.x, -n.z) / (2.0 * CUBE_PI), acos(clamp(n.y, -1.0, 1.0)) / CUBE_PI);
+    return vec2<f32>(0.5 + atan2(n.z, n.x) / (2.0 * CUBE_PI), acos(clamp(n.y, -1.0, 1.0)) / CUBE_PI);
 }
 
 // Solid angle of the face region [0, x] x [0, y] seen from the cube's centre, up to sign

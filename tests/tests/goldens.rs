@@ -77,3 +77,71 @@ fn golden_metal_roughness_grid() {
     let image = engine::render_image(&mut world, &mut renderer).unwrap();
     assert_matches_golden("metal-roughness-grid", &image, 0.01, 0.1);
 }
+
+// ---- the shared models (renders derived from third-party assets: tests/goldens/ATTRIBUTION.md) --
+
+/// The environment every model golden is lit by: `spiaggia_di_mondello_1k.hdr`, baked once per
+/// test binary (the maps are shared by every renderer on the one device).
+fn beach(renderer: &mut Renderer, assets: &std::path::Path) -> engine::IblMaps {
+    static MAPS: std::sync::OnceLock<engine::IblMaps> = std::sync::OnceLock::new();
+    MAPS.get_or_init(|| {
+        let source = engine::EnvironmentSource::Panorama(assets.join("env/spiaggia_di_mondello_1k.hdr"));
+        renderer.load_environment(&source, &engine::IblSettings::default(), None).unwrap();
+        renderer.environment().clone()
+    })
+    .clone()
+}
+
+/// Renders `model` (a path under the shared assets' `models/`) at 256², framed from its bounds
+/// as `game render` frames it, seen from `theta` / `phi` (degrees), under the beach panorama and
+/// a sun, ACES, and compares it with its golden.
+fn model_golden(name: &str, model: &str, theta: f32, phi: f32) {
+    let Some(gpu) = gpu() else { return };
+    let Some(assets) = tests::assets_dir() else { return };
+    let mut renderer = Renderer::new(gpu, 256, 256).unwrap();
+    let maps = beach(&mut renderer, &assets);
+    renderer.set_environment(maps);
+    renderer.settings.tonemap = engine::Tonemap::AcesFitted;
+    let mut world = hecs::World::new();
+    let loaded = engine::load_model(&mut renderer, &mut world, &assets.join("models").join(model)).unwrap();
+    let (lo, hi) = loaded.bounds.expect("the model has geometry");
+    let (centre, radius) = ((lo + hi) * 0.5, (hi - lo).length() * 0.5);
+    let camera = Camera::default();
+    let distance = radius / (camera.fov_y * 0.5).sin() * 1.1;
+    world.spawn((camera, OrbitCamera { theta, phi, radius: distance, target: centre }.transform()));
+    world.spawn((Light::directional([1.0, 0.96, 0.9], 2.0), Transform::looking_along(Vec3::new(-0.5, -1.0, -0.6))));
+    let image = engine::render_image(&mut world, &mut renderer).unwrap();
+    assert_matches_golden(name, &image, 0.01, 0.1);
+}
+
+#[test]
+fn golden_damaged_helmet() {
+    model_golden("model-damaged-helmet", "DamagedHelmet/glTF/DamagedHelmet.gltf", 0.0, 90.0);
+}
+
+#[test]
+fn golden_flight_helmet() {
+    model_golden("model-flight-helmet", "FlightHelmet/glTF-512px/FlightHelmet.gltf", 30.0, 80.0);
+}
+
+// The two AGI test models face -Z (their "Front" label reads from there), so they are seen from
+// theta 180.
+#[test]
+fn golden_normal_tangent_test() {
+    model_golden("model-normal-tangent-test", "NormalTangentTest/glTF/NormalTangentTest.gltf", 180.0, 90.0);
+}
+
+#[test]
+fn golden_texture_settings_test() {
+    model_golden("model-texture-settings-test", "TextureSettingsTest/glTF/TextureSettingsTest.gltf", 180.0, 90.0);
+}
+
+#[test]
+fn golden_water_bottle() {
+    model_golden("model-water-bottle", "WaterBottle/glTF/WaterBottle.gltf", 20.0, 85.0);
+}
+
+#[test]
+fn golden_box_glb() {
+    model_golden("model-box-glb", "Box/glTF-Binary/Box.glb", 35.0, 60.0);
+}

@@ -35,7 +35,7 @@ fn synthetic_panorama(width: u32, height: u32, radiance: impl Fn(DVec3) -> [f32;
         for i in 0..width {
             let phi = ((i as f64 + 0.5) / width as f64 - 0.5) * 2.0 * PI;
             let theta = (j as f64 + 0.5) / height as f64 * PI;
-            let d = DVec3::new(theta.sin() * phi.sin(), theta.cos(), -theta.sin() * phi.cos());
+            let d = DVec3::new(theta.sin() * phi.cos(), theta.cos(), theta.sin() * phi.sin());
             let [r, g, b] = radiance(d);
             rgba.extend_from_slice(&[r, g, b, 1.0]);
         }
@@ -439,6 +439,55 @@ fn cube_faces_and_renders_follow_the_documented_orientation() {
         let want = DVec3::from(direction_colour(env_dir).map(f64::from));
         let got = DVec3::new(r as f64, g as f64, b as f64);
         assert!((got - want).abs().max_element() < 0.03, "looking along {look} with yaw {yaw}: {got}, expected {want}");
+    }
+}
+
+/// At yaw 0 the panorama's centre lies along +X, u = 0.75 along +Z and u = 0.25 along -Z (the
+/// mapping of the Khronos Sample Viewer, three.js and model-viewer), read from a panorama whose
+/// colour is its own pixel position, so no direction formula is involved.
+#[test]
+fn the_panorama_centre_is_seen_along_plus_x_at_zero_rotation() {
+    let Some(gpu) = gpu() else { return };
+    const SIZE: u32 = 32;
+    let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
+    renderer.settings.tonemap = Tonemap::None;
+    let (width, height) = (512u32, 256u32);
+    let mut rgba = Vec::with_capacity((width * height * 4) as usize);
+    for j in 0..height {
+        for i in 0..width {
+            let (u, v) = ((i as f32 + 0.5) / width as f32, (j as f32 + 0.5) / height as f32);
+            rgba.extend_from_slice(&[u, v, 0.25, 1.0]);
+        }
+    }
+    let source = PreparedSource::panorama(HdrImage { width, height, layers: 1, rgba }, "pixel positions");
+    let settings = IblSettings { specular_size: 64, ..IblSettings::default() };
+    let maps = renderer.bake_environment(source, settings).unwrap();
+    renderer.set_environment(maps);
+    let mut world = hecs::World::new();
+    let camera = Camera { fov_y: 10f32.to_radians(), ..Camera::default() };
+    let cam = world.spawn((camera, Transform::IDENTITY));
+    // (view direction, yaw, expected (u, v) at the image centre)
+    let cases = [
+        (Vec3::X, 0.0, (0.5, 0.5)),
+        (Vec3::Z, 0.0, (0.75, 0.5)),
+        (Vec3::NEG_Z, 0.0, (0.25, 0.5)),
+        // Up is the top row whatever the azimuth.
+        (Vec3::new(0.0, 1.0, 0.0001), 0.0, (0.75, 0.0)),
+        // A 90° yaw turns +Z towards +X: looking along +X now sees the panorama's +Z (u = 0.75).
+        (Vec3::X, 90.0, (0.75, 0.5)),
+        (Vec3::NEG_Z, 90.0, (0.5, 0.5)),
+    ];
+    for (look, yaw, (u, v)) in cases {
+        *world.get::<&mut Transform>(cam).unwrap() = Transform::looking_along(look);
+        renderer.settings.environment.rotation_deg = yaw;
+        let image = engine::render_image(&mut world, &mut renderer).unwrap();
+        let [r, g, _, _] = image.hdr_pixel(SIZE / 2, SIZE / 2);
+        // Near the pole u is undefined; only v is checked there.
+        let u_err = if v > 0.01 { (r - u).abs() } else { 0.0 };
+        assert!(
+            u_err < 0.02 && (g - v).abs() < 0.02,
+            "looking along {look} with yaw {yaw}: (u, v) = ({r}, {g}), expected ({u}, {v})"
+        );
     }
 }
 

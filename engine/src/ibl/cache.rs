@@ -12,7 +12,7 @@ use super::{BakedIbl, IblSettings};
 use crate::error::{EngineError, Result};
 
 /// Bumped whenever the bake's output for the same input changes.
-pub const FORMAT_VERSION: u16 = 1;
+pub const FORMAT_VERSION: u16 = 2;
 const MAGIC: &[u8; 6] = b"PBRIBL";
 
 /// A 64-bit FNV-1a over 8-byte words with a final avalanche (splitmix64): fast enough to hash

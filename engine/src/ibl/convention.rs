@@ -17,9 +17,11 @@
 //! | +Z | (s, -t, 1) |
 //! | -Z | (-s, -t, -1) |
 //!
-//! **Equirectangular panoramas**: u = 0.5 + atan2(x, -z) / 2π (left to right), v = acos(y) / π
-//! (top to bottom). The image's centre column looks along -Z (what the default camera sees),
-//! u = 0.75 along +X, u = 0.25 along -X, the seam (u = 0 and 1) along +Z; the top row is +Y.
+//! **Equirectangular panoramas**: u = 0.5 + atan2(z, x) / 2π (left to right), v = acos(y) / π
+//! (top to bottom), the mapping of the Khronos glTF Sample Viewer, three.js and model-viewer, so
+//! a panorama looks the same here as there. The image's centre column looks along +X, u = 0.75
+//! along +Z, u = 0.25 along -Z (what the default camera sees), the seam (u = 0 and 1) along -X;
+//! the top row is +Y.
 //!
 //! **Rotation**: an environment yaw of θ degrees turns the environment about +Y, positive from
 //! +Z towards +X: what the panorama has at direction e appears at R_y(θ) e.
@@ -72,14 +74,14 @@ pub fn cube_texel(d: Vec3, size: u32) -> (usize, u32, u32) {
 /// Panorama coordinates (u right, v down, in [0, 1]) of direction `d`.
 pub fn equirect_uv(d: Vec3) -> Vec2 {
     let n = d.normalize();
-    Vec2::new(0.5 + n.x.atan2(-n.z) / (2.0 * PI), n.y.clamp(-1.0, 1.0).acos() / PI)
+    Vec2::new(0.5 + n.z.atan2(n.x) / (2.0 * PI), n.y.clamp(-1.0, 1.0).acos() / PI)
 }
 
 /// Direction of panorama coordinates (u, v).
 pub fn equirect_direction(uv: Vec2) -> Vec3 {
     let phi = (uv.x - 0.5) * 2.0 * PI;
     let theta = uv.y * PI;
-    Vec3::new(theta.sin() * phi.sin(), theta.cos(), -theta.sin() * phi.cos())
+    Vec3::new(theta.sin() * phi.cos(), theta.cos(), theta.sin() * phi.sin())
 }
 
 /// Exact solid angle of texel (x, y) on a face with `size` texels per side.

@@ -60,7 +60,7 @@ pub fn write_bake(baked: &BakedIbl, dir: &Path, source: &str) -> Result<Vec<Path
     );
     let roughness: Vec<String> = (0..s.specular_mips).map(|m| format!("{}", s.roughness(m))).collect();
     let manifest = format!(
-        "{{\n  \"source\": {source:?},\n  \"specular\": {{\"size\": {}, \"mips\": {}, \"samples\": {}, \"roughness\": [{}], \"files\": \"specular_m{{mip}}_{{face}}.exr\"}},\n  \"irradiance\": {{\"size\": {}, \"source_size\": {}, \"files\": \"irradiance_{{face}}.exr\", \"sh\": \"irradiance_sh.json\"}},\n  \"brdf_lut\": {{\"size\": {}, \"samples\": {}, \"file\": \"brdf_lut.exr\", \"channels\": \"R = A, G = B, B = A + B at (n.v, roughness)\"}},\n  \"clamp\": {},\n  \"faces\": \"px nx py ny pz nz = +X -X +Y -Y +Z -Z, Vulkan cube orientation, row 0 at the top\",\n  \"equirect\": \"u = 0.5 + atan2(x, -z) / 2pi, v = acos(y) / pi\"\n}}\n",
+        "{{\n  \"source\": {source:?},\n  \"specular\": {{\"size\": {}, \"mips\": {}, \"samples\": {}, \"roughness\": [{}], \"files\": \"specular_m{{mip}}_{{face}}.exr\"}},\n  \"irradiance\": {{\"size\": {}, \"source_size\": {}, \"files\": \"irradiance_{{face}}.exr\", \"sh\": \"irradiance_sh.json\"}},\n  \"brdf_lut\": {{\"size\": {}, \"samples\": {}, \"file\": \"brdf_lut.exr\", \"channels\": \"R = A, G = B, B = A + B at (n.v, roughness)\"}},\n  \"clamp\": {},\n  \"faces\": \"px nx py ny pz nz = +X -X +Y -Y +Z -Z, Vulkan cube orientation, row 0 at the top\",\n  \"equirect\": \"u = 0.5 + atan2(z, x) / 2pi, v = acos(y) / pi (centre along +X)\"\n}}\n",
         s.specular_size,
         s.specular_mips,
         s.specular_samples,
