@@ -47,9 +47,10 @@
 //!
 //! Components ([`ecs`]) are plain data; GPU objects live in the [`Renderer`]'s caches keyed by
 //! handle ([`MeshHandle`], [`TextureHandle`]) or entity. [`settings`] is plain data too, read by
-//! the GPU renderer and the CPU [`reference`] alike. Bind groups are numbered once by how often
-//! they change ([`render::bindings`]): frame 0, environment 1, object 2, material 3. Shaders live
-//! in the workspace's `shaders/` folder; [`gpu::shaders`] holds every path to them.
+//! the GPU renderer and the CPU [`reference`](mod@reference) alike. Bind groups are numbered
+//! once by how often they change ([`render::bindings`]): frame 0, environment 1, object 2,
+//! material 3. Shaders live in the workspace's `shaders/` folder; [`gpu::shaders`] holds every
+//! path to them.
 //!
 //! # Rendering headless
 //!

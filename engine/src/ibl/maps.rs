@@ -118,7 +118,7 @@ impl IblMaps {
         Self::upload(device, queue, &baked)
     }
 
-    /// Creates the maps from a CPU bake (a cache entry), checking nothing: [`cache::load`] did.
+    /// Creates the maps from a CPU bake (a cache entry), checking nothing: [`super::cache::load`] did.
     pub fn upload(device: &wgpu::Device, queue: &wgpu::Queue, baked: &BakedIbl) -> Self {
         let s = baked.settings;
         let write = |texture: &wgpu::Texture, mip: u32, size: u32, layers: u32, data: &[u16]| {

@@ -2,7 +2,7 @@
 //!
 //! - Inputs: group 0 (frame: camera, lights), group 1 (environment), group 2 (object: one
 //!   dynamic-offset slot of the shared object buffer per draw), group 3 (material uniforms and
-//!   five texture/sampler pairs); vertex buffer of [`Vertex`], u32 index buffer.
+//!   five texture/sampler pairs); vertex buffer of [`crate::assets::Vertex`], u32 index buffer.
 //! - Output: loads the skybox's HDR colour (multisampled when MSAA is on), clears and uses a
 //!   `Depth32Float` depth buffer, and resolves into the single-sample `Rgba16Float` HDR texture.
 //! - Pipelines are variants keyed by [`PipelineKey`] (blending, culling, winding), built on first use.
