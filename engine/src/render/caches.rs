@@ -87,7 +87,7 @@ pub struct MeshCache {
 
 impl MeshCache {
     pub fn add(&mut self, device: &wgpu::Device, data: &MeshData) -> Result<MeshHandle> {
-        if data.vertices.is_empty() || data.indices.is_empty() || data.indices.len() % 3 != 0 {
+        if data.vertices.is_empty() || data.indices.is_empty() || !data.indices.len().is_multiple_of(3) {
             return Err(EngineError::InvalidHandle(format!(
                 "a mesh needs vertices and a multiple of 3 indices (got {} vertices, {} indices)",
                 data.vertices.len(),

@@ -1,9 +1,12 @@
 //! The renderer: GPU caches, per-frame uniform buffers, render targets and passes. What a frame
-//! does, in order, is [`graph::render_frame`].
+//! does, in order, is [`graph::render_frame`]. The [`Renderer`]'s fields are private to this
+//! module: the systems reach it through its methods only (uploads of meshes, textures, materials
+//! and lights; the offscreen target; environments).
 
 pub mod bindings;
 pub mod caches;
 pub mod graph;
+mod lights;
 pub mod passes;
 pub mod targets;
 pub mod uniforms;
@@ -164,33 +167,33 @@ pub(crate) struct Offscreen {
 /// Owns everything on the GPU that frames need. Create one per device and output size.
 #[derive(Debug)]
 pub struct Renderer {
-    pub(crate) gpu: Gpu,
+    gpu: Gpu,
     /// Tone mapping, exposure, background, sky and BRDF switches; read every frame.
     pub settings: RenderSettings,
-    pub(crate) layouts: SceneLayouts,
-    pub(crate) targets: FrameTargets,
-    pub(crate) skybox: SkyboxPass,
-    pub(crate) pbr: PbrPass,
-    pub(crate) tonemap: TonemapPass,
-    pub(crate) ui: Option<UiPass>,
-    pub(crate) meshes: MeshCache,
-    pub(crate) textures: TextureCache,
-    pub(crate) materials: MaterialCache,
-    pub(crate) frame_uniforms: UniformSlot<FrameUniforms>,
-    pub(crate) lights: UniformSlot<LightsUniform>,
-    pub(crate) environment: UniformSlot<EnvironmentUniforms>,
-    pub(crate) frame_bind_group: wgpu::BindGroup,
-    pub(crate) environment_bind_group: wgpu::BindGroup,
+    layouts: SceneLayouts,
+    targets: FrameTargets,
+    skybox: SkyboxPass,
+    pbr: PbrPass,
+    tonemap: TonemapPass,
+    ui: Option<UiPass>,
+    meshes: MeshCache,
+    textures: TextureCache,
+    materials: MaterialCache,
+    frame_uniforms: UniformSlot<FrameUniforms>,
+    lights: UniformSlot<LightsUniform>,
+    environment: UniformSlot<EnvironmentUniforms>,
+    frame_bind_group: wgpu::BindGroup,
+    environment_bind_group: wgpu::BindGroup,
     /// The baked environment group 1 binds (1x1 black until [`Renderer::set_environment`]).
-    pub(crate) environment_maps: IblMaps,
-    pub(crate) environment_sampler: wgpu::Sampler,
+    environment_maps: IblMaps,
+    environment_sampler: wgpu::Sampler,
     /// The bake's compute pipelines, built on the first bake.
-    pub(crate) ibl_pipelines: Option<IblPipelines>,
-    pub(crate) objects: ObjectBuffer,
-    pub(crate) offscreen: Option<Offscreen>,
+    ibl_pipelines: Option<IblPipelines>,
+    objects: ObjectBuffer,
+    offscreen: Option<Offscreen>,
     /// Direction towards the sun disc (opposite the first directional light), set by the light system.
-    pub(crate) sun_direction: Option<Vec3>,
-    pub(crate) stats: RenderStats,
+    sun_direction: Option<Vec3>,
+    stats: RenderStats,
 }
 
 impl Renderer {
@@ -302,6 +305,20 @@ impl Renderer {
         } else {
             Err(EngineError::InvalidHandle(format!("no texture {handle:?}")))
         }
+    }
+
+    /// Brings the material buffer up to date with this frame's materials (one per entity): new
+    /// entities get a slot, changed materials are rewritten (their bind group rebuilt when their
+    /// textures changed), entities missing from `materials` give their slot back.
+    pub fn upload_materials<'a>(
+        &mut self,
+        materials: impl Iterator<Item = (hecs::Entity, &'a PbrMaterial)>,
+    ) -> Result<()> {
+        let gpu = self.gpu.clone();
+        let frame = self.stats.frames;
+        gpu.scoped("uploading materials", || {
+            self.materials.sync(&gpu.device, &gpu.queue, &self.layouts, &mut self.textures, frame, materials);
+        })
     }
 
     /// The material the renderer last uploaded for `entity`.

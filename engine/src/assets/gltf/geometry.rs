@@ -24,7 +24,7 @@ pub(super) fn triangulate(
     use json::mesh::Mode;
     match mode {
         Mode::Triangles => {
-            if indices.len() % 3 != 0 {
+            if !indices.len().is_multiple_of(3) {
                 return Err(ctx.err(loc, format!("{} indices is not a multiple of 3", indices.len())));
             }
             Ok(indices)

@@ -2,6 +2,7 @@
 //! rejected), each node's transform, mesh, camera and `KHR_lights_punctual` light, and the
 //! scene's world bounds.
 
+use std::collections::hash_map::Entry;
 use std::collections::{HashMap, HashSet};
 
 use glam::{Mat4, Quat, Vec3};
@@ -113,17 +114,19 @@ pub(super) fn read_scene(
                 .meshes
                 .get(mesh_index)
                 .ok_or_else(|| ctx.err(&loc, format!("mesh {mesh_index} does not exist")))?;
-            if !mesh_primitives.contains_key(&mesh_index) {
-                let mut list = Vec::new();
-                for (pi, prim) in json_mesh.primitives.iter().enumerate() {
-                    if let Some(data) = primitive_data(doc, mesh_index, pi, prim, materials)? {
-                        primitives.push(data);
-                        list.push(primitives.len() - 1);
+            prims = match mesh_primitives.entry(mesh_index) {
+                Entry::Occupied(read) => read.get().clone(),
+                Entry::Vacant(slot) => {
+                    let mut list = Vec::new();
+                    for (pi, prim) in json_mesh.primitives.iter().enumerate() {
+                        if let Some(data) = primitive_data(doc, mesh_index, pi, prim, materials)? {
+                            primitives.push(data);
+                            list.push(primitives.len() - 1);
+                        }
                     }
+                    slot.insert(list).clone()
                 }
-                mesh_primitives.insert(mesh_index, list);
-            }
-            prims = mesh_primitives[&mesh_index].clone();
+            };
         }
         let camera = match node.camera {
             Some(c) => {

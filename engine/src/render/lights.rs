@@ -1,0 +1,99 @@
+//! The frame's lights as the GPU reads them: punctual lights packed into the light buffer
+//! (written only when something changed), the procedural sky's sun pointed along the first
+//! directional light, and the environment uniforms (background, sky, image-based-lighting look).
+//! The light system hands the world's lights over through [`Renderer::upload_lights`].
+
+use glam::Vec3;
+
+use super::Renderer;
+use super::uniforms::{EnvironmentUniforms, GpuLight, LightsUniform, MAX_LIGHTS};
+use crate::ecs::{GlobalTransform, Light, LightKind};
+use crate::settings::Background;
+
+impl Renderer {
+    /// Packs `lights` (each with its world transform) into the light buffer, writing it only when
+    /// it changed, points the sky's sun at the first directional light, and writes the
+    /// environment uniforms for the current settings. The first [`MAX_LIGHTS`] are shaded.
+    pub fn upload_lights<'a>(&mut self, lights: impl Iterator<Item = (&'a Light, &'a GlobalTransform)>) {
+        let mut packed: LightsUniform = bytemuck::Zeroable::zeroed();
+        let mut count = 0usize;
+        let mut total = 0usize;
+        let mut sun = None;
+        for (light, global) in lights {
+            total += 1;
+            if count == MAX_LIGHTS {
+                continue;
+            }
+            let direction = global.forward();
+            let (kind, cos_inner, cos_outer) = match light.kind {
+                LightKind::Directional => (0, 1.0, 1.0),
+                LightKind::Point => (1, 1.0, 1.0),
+                LightKind::Spot { inner_cone_angle, outer_cone_angle } => {
+                    let outer = outer_cone_angle.clamp(0.0, std::f32::consts::FRAC_PI_2);
+                    (2, inner_cone_angle.clamp(0.0, outer).cos(), outer.cos())
+                }
+            };
+            if kind == 0 && sun.is_none() {
+                sun = Some(-direction);
+            }
+            packed.lights[count] = GpuLight {
+                position: global.translation().to_array(),
+                range: light.range.filter(|r| r.is_finite() && *r > 0.0).unwrap_or(0.0),
+                direction: direction.to_array(),
+                kind,
+                color: light.color,
+                intensity: if light.intensity.is_finite() { light.intensity.max(0.0) } else { 0.0 },
+                cos_inner,
+                cos_outer,
+                _pad: [0.0; 2],
+            };
+            count += 1;
+        }
+        if total > MAX_LIGHTS {
+            log::warn!("{total} lights in the scene; only the first {MAX_LIGHTS} are shaded");
+        }
+        packed.count[0] = count as u32;
+        if self.lights.update(&self.gpu.queue, packed) {
+            self.stats.light_writes += 1;
+        }
+        self.sun_direction = sun;
+        let environment = self.environment_uniforms();
+        self.environment.update(&self.gpu.queue, environment);
+    }
+
+    /// Group 1's uniforms from the settings, the baked maps and the sun.
+    fn environment_uniforms(&self) -> EnvironmentUniforms {
+        let s = &self.settings;
+        let sky = &s.sky;
+        let (mode, background) = match s.background {
+            Background::Environment => (0, [0.0; 4]),
+            Background::Color([r, g, b]) => (1, [r, g, b, 1.0]),
+            Background::Transparent => (2, [0.0; 4]),
+        };
+        let sun = self.sun_direction;
+        let sun_dir = sun.unwrap_or(Vec3::Y);
+        let look = &s.environment;
+        let maps = &self.environment_maps;
+        let max_lod = (maps.settings.specular_mips.max(1) - 1) as f32;
+        let blur = look.skybox_blur.clamp(0.0, 1.0);
+        let skybox_cube = !maps.procedural_sky || blur > 0.0;
+        let (sin, cos) = look.rotation_deg.to_radians().sin_cos();
+        let intensity = if look.intensity.is_finite() { look.intensity.max(0.0) } else { 0.0 };
+        EnvironmentUniforms {
+            zenith: Vec3::from(sky.zenith).extend(1.0).to_array(),
+            horizon: Vec3::from(sky.horizon).extend(1.0).to_array(),
+            ground: Vec3::from(sky.ground).extend(1.0).to_array(),
+            sun_direction: sun_dir.extend(sky.sun_angular_radius_deg.to_radians().cos()).to_array(),
+            sun_radiance: Vec3::from(sky.sun_radiance).extend(0.0).to_array(),
+            background,
+            mode: [
+                mode,
+                (sun.is_some() && sky.sun_angular_radius_deg > 0.0) as u32,
+                skybox_cube as u32,
+                look.multiscatter as u32,
+            ],
+            ibl: [intensity * maps.radiance_scale, cos, sin, max_lod],
+            skybox: [blur * max_lod, intensity, 0.0, 0.0],
+        }
+    }
+}
