@@ -36,8 +36,9 @@
 //! ```text
 //!  systems     the frame's order (run_frame, render_image, warm_up), model streaming
 //!  render      Renderer: GPU caches, bind groups, passes, the frame graph
-//!  ibl         the environment bake (compute), its maps and disk cache
-//!  reference   CPU ground truth: BRDF, sky
+//!  ibl, reference, surface
+//!              the environment bake (compute), its maps and disk cache; CPU ground
+//!              truth (BRDF, sky); the window surface
 //!  gpu         device bring-up, shader sources (every path into shaders/), readback
 //!  assets      CPU data from code and files: meshes, textures, environments, glTF
 //!  ecs, settings, color, error, camera, image_io

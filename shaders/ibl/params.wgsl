@@ -1,5 +1,5 @@
 // Parameters of one image-based-lighting bake dispatch (mirrors `IblParams` in
-// engine/src/render/uniforms.rs). Every bake shader binds it at group 0, binding 0.
+// engine/src/ibl/params.rs). Every bake shader binds it at group 0, binding 0.
 
 // Sources of `to_cube.wgsl` (IblParams.source.x).
 const SOURCE_EQUIRECT: u32 = 0u;

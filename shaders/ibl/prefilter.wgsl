@@ -4,7 +4,7 @@
 // (filtered importance sampling, Krivanek & Colbert 2008, GPU Gems 3 ch. 20), so a few hundred
 // samples give a smooth result. Every texel uses the same samples in its own frame, so their
 // directions, mips and the weight sum are a table made once per mip (`prefilter_samples` in
-// engine/src/ibl/mod.rs). The source's brightest texels are not in the filtered cube: they
+// engine/src/ibl/settings.rs). The source's brightest texels are not in the filtered cube: they
 // are added exactly from the list bright.wgsl made.
 
 // xyz = sampled l in the texel's frame (z = n), w = source mip to read.

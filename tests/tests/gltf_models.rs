@@ -248,6 +248,10 @@ fn streamed_loads_match_parsed_ones_and_leave_nothing_when_they_fail_or_are_canc
     let message = failed.expect_err("a PNG failing its checksum is an error").to_string();
     assert!(message.contains("images[3]") && message.contains("cannot decode image"), "{message}");
     assert!(!message.contains("header"), "the header was readable: {message}");
+    // An ended load stays ended: polling gives nothing more, waiting is an error (not a hang).
+    assert!(load.poll(&mut renderer, &mut world).is_none());
+    let ended = load.wait(&mut renderer, &mut world).expect_err("the load had ended").to_string();
+    assert!(ended.contains("already ended"), "{ended}");
     assert_eq!(world.len(), 2, "only the camera and the light are left");
     back_to_start(&renderer, "after a failed load");
     // Through the blocking form too.

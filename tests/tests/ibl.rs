@@ -442,6 +442,26 @@ fn cube_faces_and_renders_follow_the_documented_orientation() {
     }
 }
 
+/// The CPU side of the mapping (what tools and tests use to place texels) agrees with the GPU
+/// test below: centre +X, u = 0.75 at +Z, u = 0.25 at -Z, top row +Y; and it inverts itself.
+#[test]
+fn equirect_mapping_on_the_cpu_puts_the_centre_along_plus_x() {
+    use engine::ibl::convention::{equirect_direction, equirect_uv};
+    use glam::Vec2;
+    let at = |d: Vec3| equirect_uv(d);
+    assert!((at(Vec3::X) - Vec2::new(0.5, 0.5)).length() < 1e-6, "{}", at(Vec3::X));
+    assert!((at(Vec3::Z) - Vec2::new(0.75, 0.5)).length() < 1e-6, "{}", at(Vec3::Z));
+    assert!((at(Vec3::NEG_Z) - Vec2::new(0.25, 0.5)).length() < 1e-6, "{}", at(Vec3::NEG_Z));
+    assert!(at(Vec3::Y).y.abs() < 1e-6 && (at(Vec3::NEG_Y).y - 1.0).abs() < 1e-6);
+    for j in 1..16 {
+        for i in 0..32 {
+            let uv = Vec2::new((i as f32 + 0.5) / 32.0, j as f32 / 16.0);
+            let back = equirect_uv(equirect_direction(uv));
+            assert!((back - uv).length() < 1e-5, "{uv} -> {back}");
+        }
+    }
+}
+
 /// At yaw 0 the panorama's centre lies along +X, u = 0.75 along +Z and u = 0.25 along -Z (the
 /// mapping of the Khronos Sample Viewer, three.js and model-viewer), read from a panorama whose
 /// colour is its own pixel position, so no direction formula is involved.

@@ -1,5 +1,6 @@
-//! The environment around the scene: what the skybox shows behind the geometry and what lights
-//! it (image-based lighting), and the HDR/EXR readers behind panorama sources.
+//! Where image-based lighting comes from ([`EnvironmentSource`]: the procedural sky, a colour, a
+//! panorama or six faces), and the HDR/EXR readers behind panorama and face sources. (How the
+//! skybox and the sky look is in [`crate::settings`].)
 
 use std::path::{Path, PathBuf};
 

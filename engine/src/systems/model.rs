@@ -127,8 +127,15 @@ impl ModelLoad {
         None
     }
 
-    /// Blocks until the load is complete, uploading each image as it arrives.
+    /// Blocks until the load is complete, uploading each image as it arrives. A load that has
+    /// already ended (its result came from [`ModelLoad::poll`]) is an error.
     pub fn wait(mut self, renderer: &mut Renderer, world: &mut hecs::World) -> Result<Model> {
+        if self.finished {
+            let file = self.path().to_path_buf();
+            return Err(
+                GltfError { file, location: "file".into(), message: "the load has already ended".into() }.into()
+            );
+        }
         loop {
             let event = self.stream.next();
             if let Some(done) = self.take(event, renderer, world) {
