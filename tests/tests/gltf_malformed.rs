@@ -1,5 +1,6 @@
 //! A corpus of malformed glTF files, generated here from one small valid model: each must give a
 //! clear error naming the file and the place in it, never a panic, a hang or a huge allocation.
+//! And the files the specification allows that a strict reader refuses: each must load.
 //! Runs in the debug profile, where the `gltf` crate's own debug assertions are live.
 
 use std::path::{Path, PathBuf};
@@ -260,9 +261,11 @@ fn malformed_json_models_are_errors_naming_the_place() {
     explode["bufferViews"] = json!([{"buffer": 0, "byteLength": big.len()}]);
     explode["accessors"] = json!([{"bufferView": 0, "componentType": 5126, "count": big.len() / 12, "type": "VEC3"}]);
     explode["meshes"] = json!([{"primitives": vec![json!({"attributes": {"POSITION": 0}}); 1000]}]);
+    // A second buffer without a URI that the UVs are read from (one nothing reads is valid).
     let mut second_bin = valid();
     second_bin["buffers"] =
         json!([{"byteLength": 104, "uri": data_uri("application/octet-stream", &bin())}, {"byteLength": 4}]);
+    second_bin["bufferViews"][2]["buffer"] = json!(1);
 
     let cases: Vec<(&str, Case, &str)> = vec![
         ("empty", Case::Bytes("gltf", vec![]), "JSON"),
@@ -435,4 +438,110 @@ fn adversarial_but_valid_meshes_load_with_bounded_work() {
         let t = glam::Vec3::from_slice(&v.tangent[..3]);
         (t.length() - 1.0).abs() < 1e-3 && v.tangent[3].abs() == 1.0
     }));
+}
+
+// ---- valid files a strict reader refuses ------------------------------------------------------
+
+/// Warnings logged while the tests run, so that each case can find the ones naming its file.
+struct Capture;
+
+static LOGGED: std::sync::Mutex<Vec<String>> = std::sync::Mutex::new(Vec::new());
+
+impl log::Log for Capture {
+    fn enabled(&self, metadata: &log::Metadata) -> bool {
+        metadata.level() <= log::Level::Warn
+    }
+    fn log(&self, record: &log::Record) {
+        if self.enabled(record.metadata()) {
+            LOGGED.lock().unwrap().push(record.args().to_string());
+        }
+    }
+    fn flush(&self) {}
+}
+
+fn warnings_about(file: &Path) -> Vec<String> {
+    let name = file.display().to_string();
+    LOGGED.lock().unwrap().iter().filter(|w| w.contains(&name)).cloned().collect()
+}
+
+/// Rewrites every number of `value` that is an integer as a float (`3` becomes `3.0`).
+fn integers_as_floats(value: &mut Value) {
+    match value {
+        Value::Number(n) if n.is_u64() || n.is_i64() => *value = json!(n.as_f64().unwrap()),
+        Value::Array(items) => items.iter_mut().for_each(integers_as_floats),
+        Value::Object(map) => map.values_mut().for_each(integers_as_floats),
+        _ => {}
+    }
+}
+
+#[test]
+fn files_the_specification_allows_load_with_a_warning_where_something_is_left_out() {
+    static CAPTURE: Capture = Capture;
+    if log::set_logger(&CAPTURE).is_ok() {
+        log::set_max_level(log::LevelFilter::Warn);
+    }
+    let dir = scratch_dir("gltf-valid-but-strict");
+
+    let mut sourceless = valid();
+    sourceless["textures"][0] = json!({"sampler": 0});
+    let mut scene_without_nodes = valid();
+    scene_without_nodes["scenes"][0] = json!({"name": "empty"});
+    let mut no_scene = valid();
+    no_scene.as_object_mut().unwrap().remove("scene");
+    no_scene.as_object_mut().unwrap().remove("scenes");
+    // A KHR_animation_pointer channel: its target has no node.
+    let mut pointer_animation = valid();
+    pointer_animation["extensionsUsed"] = json!(["KHR_animation_pointer"]);
+    pointer_animation["animations"] = json!([{
+        "channels": [{"sampler": 0, "target": {"path": "pointer",
+            "extensions": {"KHR_animation_pointer": {"pointer": "/nodes/1/translation"}}}}],
+        "samplers": [{"input": 0, "output": 0}]
+    }]);
+    let mut odd_extras = valid();
+    odd_extras["extras"] = json!(5);
+    odd_extras["nodes"][0]["extras"] = json!("a string");
+    odd_extras["materials"][0]["extras"] = json!([1, 2, 3]);
+    odd_extras["meshes"][0]["primitives"][0]["extras"] = json!(null);
+    let mut float_integers = valid();
+    integers_as_floats(&mut float_integers);
+    // Buffers nothing reads, each without usable data, and a material nothing draws whose
+    // texture's image cannot be fetched.
+    let mut unused_data = valid();
+    unused_data["buffers"].as_array_mut().unwrap().extend([
+        json!({"byteLength": 4}),
+        json!({"byteLength": 4, "uri": "data:text/plain,not base64"}),
+        json!({"byteLength": 4, "uri": "http://example.com/a.bin"}),
+    ]);
+    unused_data["bufferViews"].as_array_mut().unwrap().push(json!({"buffer": 2, "byteLength": 4}));
+    unused_data["images"].as_array_mut().unwrap().push(json!({"uri": "http://example.com/a.png"}));
+    unused_data["textures"].as_array_mut().unwrap().push(json!({"source": 1}));
+    unused_data["materials"].as_array_mut().unwrap().push(json!({"emissiveTexture": {"index": 1}}));
+
+    // (name, file, nodes and primitives expected, base colour texture expected, warning expected)
+    let cases = [
+        ("texture-without-source", sourceless, (2, 1), false, Some("has no source")),
+        ("scene-without-nodes", scene_without_nodes, (0, 0), true, Some("has no nodes")),
+        ("no-scene", no_scene, (0, 0), true, Some("has no scene")),
+        ("animation-pointer-channel", pointer_animation, (2, 1), true, Some("animation(s) ignored")),
+        ("extras-not-objects", odd_extras, (2, 1), true, None),
+        ("integers-as-floats", float_integers, (2, 1), true, None),
+        ("unused-buffers-without-data", unused_data, (2, 1), true, None),
+    ];
+    for (name, model, (nodes, primitives), textured, warning) in cases {
+        let path = dir.join(format!("{name}.gltf"));
+        std::fs::write(&path, serde_json::to_vec(&model).unwrap()).unwrap();
+        let data = parse_gltf(&path, None).unwrap_or_else(|e| panic!("{name}: a valid file is refused: {e}"));
+        assert_eq!((data.nodes.len(), data.primitives.len()), (nodes, primitives), "{name}");
+        if primitives > 0 {
+            assert_eq!(data.primitives[0].mesh.vertices.len(), 3, "{name}: the triangle");
+            let material = &data.materials[data.primitives[0].material.unwrap()];
+            assert_eq!(material.textures[0].is_some(), textured, "{name}: base colour texture");
+            assert_eq!(data.images.len(), textured as usize, "{name}: only the drawn images are decoded");
+        }
+        let warnings = warnings_about(&path);
+        match warning {
+            Some(w) => assert!(warnings.iter().any(|m| m.contains(w)), "{name}: no warning with {w:?}: {warnings:?}"),
+            None => assert!(warnings.is_empty(), "{name}: unexpected warnings {warnings:?}"),
+        }
+    }
 }

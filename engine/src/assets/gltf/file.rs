@@ -135,21 +135,27 @@ pub(super) fn load_uri(ctx: &Ctx, location: &str, base: &Path, uri: &str) -> Res
 /// One buffer's bytes, shared where several buffers name the same URI.
 pub(super) type Buffer = Arc<Vec<u8>>;
 
-/// Every buffer's bytes (the GLB BIN chunk for `buffers[0]` without a URI; a URI named twice is
-/// read once), each at least its declared `byteLength`; also the bytes read in all, the file
-/// of `file_len` bytes included.
+/// The bytes of every buffer the scene reads (`needed`; the others, which nothing reads, stay
+/// empty and unchecked): the GLB BIN chunk for `buffers[0]` without a URI, a URI named twice
+/// read once, each at least its declared `byteLength`. Also the bytes read in all, the file of
+/// `file_len` bytes included.
 pub(super) fn load_buffers(
     ctx: &Ctx,
     root: &json::Root,
     bin: Option<&[u8]>,
     base: &Path,
     file_len: usize,
+    needed: &[bool],
 ) -> Result<(Vec<Buffer>, u64), GltfError> {
     let mut buffers = Vec::with_capacity(root.buffers.len());
     let mut loaded: HashMap<String, Arc<Vec<u8>>> = HashMap::new();
     let bin = bin.map(|b| Arc::new(b.to_vec()));
     let mut read_bytes = file_len as u64;
     for (i, buffer) in root.buffers.iter().enumerate() {
+        if !needed.get(i).copied().unwrap_or(true) {
+            buffers.push(Arc::default());
+            continue;
+        }
         let loc = format!("buffers[{i}]");
         let data = match &buffer.uri {
             // glTF 2.0 section 4.4.3.2: only the first buffer may refer to the BIN chunk.

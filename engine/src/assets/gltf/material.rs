@@ -55,6 +55,12 @@ impl ImageUses {
     }
 }
 
+/// Whether a texture names its image: `source` may be left out (an extension may supply the
+/// image), which the `gltf` crate reads as image `u32::MAX`.
+pub(super) fn has_source(texture: &json::Texture) -> bool {
+    texture.source.value() != u32::MAX as usize
+}
+
 pub(super) fn texture_ref(
     doc: &Document,
     uses: &mut ImageUses,
@@ -63,10 +69,18 @@ pub(super) fn texture_ref(
     tex_coord: u32,
     ext: Option<&json::extensions::texture::Info>,
     srgb: bool,
-) -> Result<TextureRef, GltfError> {
+) -> Result<Option<TextureRef>, GltfError> {
     let root = &doc.root;
     let texture =
         root.textures.get(index).ok_or_else(|| doc.ctx.err(location, format!("texture {index} does not exist")))?;
+    if !has_source(texture) {
+        log::warn!(
+            "{}: {location}: textures[{index}] has no source (an extension this loader lacks may supply it); \
+             the slot is left empty",
+            doc.ctx.file.display()
+        );
+        return Ok(None);
+    }
     let image = texture.source.value();
     if image >= root.images.len() {
         return Err(doc.ctx.err(format!("textures[{index}]"), format!("image {image} does not exist")));
@@ -83,7 +97,7 @@ pub(super) fn texture_ref(
         log::warn!("{}: {location}: TEXCOORD_{uv_set} is not supported; using TEXCOORD_0", doc.ctx.file.display());
         uv_set = 0;
     }
-    Ok(TextureRef { image: uses.slot(image, srgb), uv_set, sampler: sampler_settings(root, texture), transform })
+    Ok(Some(TextureRef { image: uses.slot(image, srgb), uv_set, sampler: sampler_settings(root, texture), transform }))
 }
 
 pub(super) fn finite_or(v: f32, default: f32) -> f32 {
@@ -98,23 +112,23 @@ pub(super) fn material_desc(doc: &Document, uses: &mut ImageUses, index: usize) 
     let mut textures = [None; 5];
     if let Some(t) = &pbr.base_color_texture {
         let l = format!("{loc}.pbrMetallicRoughness.baseColorTexture");
-        textures[0] = Some(texture_ref(doc, uses, &l, t.index.value(), t.tex_coord, t.extensions.as_ref(), true)?);
+        textures[0] = texture_ref(doc, uses, &l, t.index.value(), t.tex_coord, t.extensions.as_ref(), true)?;
     }
     if let Some(t) = &pbr.metallic_roughness_texture {
         let l = format!("{loc}.pbrMetallicRoughness.metallicRoughnessTexture");
-        textures[1] = Some(texture_ref(doc, uses, &l, t.index.value(), t.tex_coord, t.extensions.as_ref(), false)?);
+        textures[1] = texture_ref(doc, uses, &l, t.index.value(), t.tex_coord, t.extensions.as_ref(), false)?;
     }
     if let Some(t) = &m.normal_texture {
         let l = format!("{loc}.normalTexture");
-        textures[2] = Some(texture_ref(doc, uses, &l, t.index.value(), t.tex_coord, None, false)?);
+        textures[2] = texture_ref(doc, uses, &l, t.index.value(), t.tex_coord, None, false)?;
     }
     if let Some(t) = &m.occlusion_texture {
         let l = format!("{loc}.occlusionTexture");
-        textures[3] = Some(texture_ref(doc, uses, &l, t.index.value(), t.tex_coord, None, false)?);
+        textures[3] = texture_ref(doc, uses, &l, t.index.value(), t.tex_coord, None, false)?;
     }
     if let Some(t) = &m.emissive_texture {
         let l = format!("{loc}.emissiveTexture");
-        textures[4] = Some(texture_ref(doc, uses, &l, t.index.value(), t.tex_coord, t.extensions.as_ref(), true)?);
+        textures[4] = texture_ref(doc, uses, &l, t.index.value(), t.tex_coord, t.extensions.as_ref(), true)?;
     }
     let alpha_mode = match m.alpha_mode {
         Checked::Valid(json::material::AlphaMode::Mask) => {

@@ -7,6 +7,8 @@
 //!
 //! | stage | file |
 //! |---|---|
+//! | the JSON, read leniently where the `gltf` crate is stricter than the specification | `lenient.rs` |
+//! | what the chosen scene uses, so that nothing else is read (and nothing else can fail the load) | `scene.rs` |
 //! | the file, GLB chunks, URIs, buffers | `file.rs` |
 //! | accessors and buffer views (checked arithmetic, strides, sparse, the memory budget) | `accessor.rs` |
 //! | materials, samplers, texture transforms, which images each colour space needs | `material.rs` |
@@ -19,6 +21,7 @@ mod accessor;
 mod file;
 mod geometry;
 mod images;
+mod lenient;
 mod material;
 mod scene;
 mod stream;
@@ -176,25 +179,33 @@ pub fn read_gltf(
     let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let is_glb = bytes.starts_with(b"glTF");
     let (json_bytes, bin) = if is_glb { file::parse_glb(&ctx, &bytes)? } else { (bytes.as_slice(), None) };
-    let root = json::Root::from_slice(json_bytes).map_err(|e| ctx.err("JSON", e.to_string()))?;
+    let lenient::Parsed { root, animations } = lenient::parse_root(&ctx, json_bytes)?;
     check_extensions(&ctx, &root)?;
+    if animations > 0 {
+        log::warn!("{}: {animations} animation(s) ignored: animations are not played yet", path.display());
+    }
 
-    let (buffers, read_bytes) = file::load_buffers(&ctx, &root, bin, &base, bytes.len())?;
+    // Only what the scene draws is read: a buffer or material nothing uses cannot fail the load.
+    let uses = scene::scene_uses(&root, scene);
+    let (buffers, read_bytes) = file::load_buffers(&ctx, &root, bin, &base, bytes.len(), &uses.buffers)?;
     let file_bytes = read_bytes as usize;
     let budget = file_bytes.saturating_mul(accessor::GEOMETRY_EXPANSION).max(accessor::MIN_GEOMETRY_BUDGET);
     let doc = accessor::Document { ctx: file::Ctx { file: path }, root, buffers, budget: std::cell::Cell::new(budget) };
 
     // Materials first (primitives need to know which have normal maps).
-    let mut uses = material::ImageUses::default();
+    let mut image_uses = material::ImageUses::default();
     let materials = (0..doc.root.materials.len())
-        .map(|i| material::material_desc(&doc, &mut uses, i))
+        .map(|i| match uses.materials[i] {
+            true => material::material_desc(&doc, &mut image_uses, i),
+            false => Ok(MaterialDesc::default()),
+        })
         .collect::<Result<Vec<_>, _>>()?;
     let scene::SceneNodes { nodes, primitives, bounds } = scene::read_scene(&doc, scene, &materials)?;
     let parse_time = start.elapsed().as_secs_f64();
 
     // Images, decoded in parallel.
     let decode_start = std::time::Instant::now();
-    let jobs = images::image_jobs(&doc, &uses.uses, &base, file_bytes)?;
+    let jobs = images::image_jobs(&doc, &image_uses.uses, &base, file_bytes)?;
     let mut timings = ParseTimings { parse: parse_time, decode: 0.0, mips_cpu: 0.0 };
     let data =
         ModelData { path: path.to_path_buf(), nodes, primitives, materials, images: Vec::new(), bounds, timings };

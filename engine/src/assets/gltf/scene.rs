@@ -11,7 +11,7 @@ use gltf::json::validation::Checked;
 
 use super::accessor::Document;
 use super::geometry::primitive_data;
-use super::material::finite_or;
+use super::material::{finite_or, has_source};
 use super::{GltfError, MaterialDesc, NodeDesc, PrimitiveData};
 use crate::ecs::{Camera, Light, LightKind, Transform};
 
@@ -79,9 +79,15 @@ pub(super) fn read_scene(
     let scene_index = scene.or(root.scene.map(|s| s.value())).unwrap_or(0);
     let scene_nodes: Vec<usize> = match root.scenes.get(scene_index) {
         Some(s) => s.nodes.iter().map(|n| n.value()).collect(),
-        None if root.scenes.is_empty() && scene.is_none() => Vec::new(),
+        None if root.scenes.is_empty() && scene.is_none() => {
+            log::warn!("{}: the file has no scene; the model is empty", path.display());
+            Vec::new()
+        }
         None => return Err(ctx.err("scene", format!("scene {scene_index} does not exist"))),
     };
+    if scene_nodes.is_empty() && !root.scenes.is_empty() {
+        log::warn!("{}: scenes[{scene_index}] has no nodes; the model is empty", path.display());
+    }
     let mut order: Vec<(usize, Option<usize>)> = Vec::new();
     let mut seen = HashSet::new();
     let mut stack: Vec<(usize, Option<usize>)> = scene_nodes.iter().rev().map(|&n| (n, None)).collect();
@@ -198,4 +204,73 @@ pub(super) fn read_scene(
         }
     }
     Ok(SceneNodes { nodes, primitives, bounds })
+}
+
+/// What the chosen scene reads, worked out before anything is loaded, so that a buffer or a
+/// material nothing drawn uses cannot make the file fail: the buffers behind the accessors of
+/// its primitives (the attributes the loader reads, indices, sparse data) and behind the images
+/// of its materials, and the materials themselves. Indices out of range are skipped here; the
+/// read that follows reports them where they matter.
+pub(super) struct SceneUses {
+    pub(super) buffers: Vec<bool>,
+    pub(super) materials: Vec<bool>,
+}
+
+pub(super) fn scene_uses(root: &json::Root, scene: Option<usize>) -> SceneUses {
+    use json::mesh::Semantic;
+    let mut buffers = vec![false; root.buffers.len()];
+    let mut materials = vec![false; root.materials.len()];
+    let mut view = |index: usize| {
+        if let Some(used) = root.buffer_views.get(index).and_then(|v| buffers.get_mut(v.buffer.value())) {
+            *used = true;
+        }
+    };
+    let scene_index = scene.or(root.scene.map(|s| s.value())).unwrap_or(0);
+    let mut stack: Vec<usize> =
+        root.scenes.get(scene_index).map(|s| s.nodes.iter().map(|n| n.value()).collect()).unwrap_or_default();
+    let (mut seen, mut meshes) = (HashSet::new(), Vec::new());
+    while let Some(index) = stack.pop() {
+        let Some(node) = root.nodes.get(index).filter(|_| seen.insert(index)) else { continue };
+        stack.extend(node.children.iter().flatten().map(|c| c.value()));
+        meshes.extend(node.mesh.and_then(|m| root.meshes.get(m.value())));
+    }
+    let read = [
+        Semantic::Positions,
+        Semantic::Normals,
+        Semantic::Tangents,
+        Semantic::TexCoords(0),
+        Semantic::TexCoords(1),
+        Semantic::Colors(0),
+    ];
+    for primitive in meshes.iter().flat_map(|m| &m.primitives) {
+        let attributes = read.iter().filter_map(|s| primitive.attributes.get(&Checked::Valid(s.clone())));
+        for accessor in attributes.chain(primitive.indices.as_ref()).filter_map(|a| root.accessors.get(a.value())) {
+            accessor.buffer_view.iter().for_each(|v| view(v.value()));
+            if let Some(sparse) = &accessor.sparse {
+                view(sparse.indices.buffer_view.value());
+                view(sparse.values.buffer_view.value());
+            }
+        }
+        if let Some(used) = primitive.material.and_then(|m| materials.get_mut(m.value())) {
+            *used = true;
+        }
+    }
+    for material in root.materials.iter().zip(&materials).filter(|(_, used)| **used).map(|(m, _)| m) {
+        let pbr = &material.pbr_metallic_roughness;
+        let textures = [
+            pbr.base_color_texture.as_ref().map(|t| t.index.value()),
+            pbr.metallic_roughness_texture.as_ref().map(|t| t.index.value()),
+            material.normal_texture.as_ref().map(|t| t.index.value()),
+            material.occlusion_texture.as_ref().map(|t| t.index.value()),
+            material.emissive_texture.as_ref().map(|t| t.index.value()),
+        ];
+        for texture in textures.into_iter().flatten() {
+            let image =
+                root.textures.get(texture).filter(|t| has_source(t)).and_then(|t| root.images.get(t.source.value()));
+            if let Some(v) = image.and_then(|i| i.buffer_view) {
+                view(v.value());
+            }
+        }
+    }
+    SceneUses { buffers, materials }
 }
