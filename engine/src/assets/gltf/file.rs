@@ -2,6 +2,7 @@
 //! or files resolved inside the model's folder only), each read once.
 
 use std::collections::HashMap;
+use std::ops::Range;
 use std::path::{Component, Path, PathBuf};
 use std::sync::Arc;
 
@@ -33,8 +34,8 @@ pub(super) fn read_file(ctx: &Ctx, location: &str, path: &Path) -> Result<Vec<u8
     std::fs::read(path).map_err(|e| ctx.err(location, format!("{}: {e}", path.display())))
 }
 
-/// Splits a GLB container into its JSON and optional BIN chunk (glTF 2.0 spec, section 4.4).
-pub(super) fn parse_glb<'a>(ctx: &Ctx, bytes: &'a [u8]) -> Result<(&'a [u8], Option<&'a [u8]>), GltfError> {
+/// Finds the byte ranges of a GLB container's JSON chunk and optional BIN chunk (glTF 2.0 spec, section 4.4).
+pub(super) fn parse_glb(ctx: &Ctx, bytes: &[u8]) -> Result<(Range<usize>, Option<Range<usize>>), GltfError> {
     let u32_at = |offset: usize| -> Option<u32> {
         bytes.get(offset..offset.checked_add(4)?).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
     };
@@ -66,18 +67,18 @@ pub(super) fn parse_glb<'a>(ctx: &Ctx, bytes: &'a [u8]) -> Result<(&'a [u8], Opt
             .checked_add(chunk_len as usize)
             .filter(|&e| e <= bytes.len())
             .ok_or_else(|| ctx.err(&location, format!("chunk length {chunk_len} runs past the end of the file")))?;
-        chunks.push((kind, &bytes[start..end]));
+        chunks.push((kind, start..end));
         // Chunks are 4-byte aligned.
         offset = end.div_ceil(4) * 4;
     }
     const JSON: u32 = 0x4E4F_534A;
     const BIN: u32 = 0x004E_4942;
     let json = match chunks.first() {
-        Some((JSON, data)) => *data,
+        Some((JSON, data)) => data.clone(),
         Some(_) => return Err(ctx.err("GLB chunk 0", "the first chunk is not JSON")),
         None => return Err(ctx.err("GLB", "no JSON chunk")),
     };
-    let bin = chunks.get(1).filter(|(kind, _)| *kind == BIN).map(|(_, d)| *d);
+    let bin = chunks.get(1).filter(|(kind, _)| *kind == BIN).map(|(_, d)| d.clone());
     Ok((json, bin))
 }
 
@@ -142,14 +143,14 @@ pub(super) type Buffer = Arc<Vec<u8>>;
 pub(super) fn load_buffers(
     ctx: &Ctx,
     root: &json::Root,
-    bin: Option<&[u8]>,
+    bin: Option<Vec<u8>>,
     base: &Path,
     file_len: usize,
     needed: &[bool],
 ) -> Result<(Vec<Buffer>, u64), GltfError> {
     let mut buffers = Vec::with_capacity(root.buffers.len());
     let mut loaded: HashMap<String, Arc<Vec<u8>>> = HashMap::new();
-    let bin = bin.map(|b| Arc::new(b.to_vec()));
+    let bin = bin.map(Arc::new);
     let mut read_bytes = file_len as u64;
     for (i, buffer) in root.buffers.iter().enumerate() {
         if !needed.get(i).copied().unwrap_or(true) {

@@ -177,9 +177,18 @@ pub fn read_gltf(
     let ctx = file::Ctx { file: path };
     let bytes = file::read_file(&ctx, "file", path)?;
     let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let file_len = bytes.len();
     let is_glb = bytes.starts_with(b"glTF");
-    let (json_bytes, bin) = if is_glb { file::parse_glb(&ctx, &bytes)? } else { (bytes.as_slice(), None) };
-    let lenient::Parsed { root, animations } = lenient::parse_root(&ctx, json_bytes)?;
+    let (json_range, bin_range) = if is_glb { file::parse_glb(&ctx, &bytes)? } else { (0..file_len, None) };
+    let lenient::Parsed { root, animations } = lenient::parse_root(&ctx, &bytes[json_range])?;
+    // The BIN chunk keeps the file's own allocation (moved to its front, not copied), so a large
+    // .glb is held once.
+    let bin = bin_range.map(|range| {
+        let mut bin = bytes;
+        bin.truncate(range.end);
+        bin.drain(..range.start);
+        bin
+    });
     check_extensions(&ctx, &root)?;
     if animations > 0 {
         log::warn!("{}: {animations} animation(s) ignored: animations are not played yet", path.display());
@@ -187,7 +196,7 @@ pub fn read_gltf(
 
     // Only what the scene draws is read: a buffer or material nothing uses cannot fail the load.
     let uses = scene::scene_uses(&root, scene);
-    let (buffers, read_bytes) = file::load_buffers(&ctx, &root, bin, &base, bytes.len(), &uses.buffers)?;
+    let (buffers, read_bytes) = file::load_buffers(&ctx, &root, bin, &base, file_len, &uses.buffers)?;
     let file_bytes = read_bytes as usize;
     let budget = file_bytes.saturating_mul(accessor::GEOMETRY_EXPANSION).max(accessor::MIN_GEOMETRY_BUDGET);
     let doc = accessor::Document { ctx: file::Ctx { file: path }, root, buffers, budget: std::cell::Cell::new(budget) };
