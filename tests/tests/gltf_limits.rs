@@ -1,5 +1,6 @@
-//! Memory limits of the loader, measured with a counting global allocator (this test binary's
-//! only test, so nothing else allocates alongside it): a large `.glb` is held once, not twice.
+//! Memory limits of the loader, measured with a counting global allocator (this test binary has
+//! one test, so nothing else allocates alongside it): a large `.glb` is held once, not twice, and
+//! a DamagedHelmet load peaks close to what its decoded data takes.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -84,17 +85,51 @@ fn large_glb(bin_bytes: usize) -> Vec<u8> {
     out
 }
 
+/// Bytes allocated at the most while `load` runs (above what was allocated before it).
+fn peak_of<T>(load: impl FnOnce() -> T) -> (T, usize) {
+    let before = CURRENT.load(Ordering::Relaxed);
+    PEAK.store(before, Ordering::Relaxed);
+    let out = load();
+    (out, PEAK.load(Ordering::Relaxed) - before)
+}
+
 #[test]
-fn a_large_glb_is_held_once_while_it_loads() {
+fn loads_peak_close_to_the_data_they_hold() {
+    // DamagedHelmet: what the parsed model holds (vertices, indices, five RGBA8 textures with
+    // their mip chains) against the most the load had allocated at once.
+    if let Some(assets) = tests::assets_dir() {
+        let helmet = assets.join("models/DamagedHelmet/glTF/DamagedHelmet.gltf");
+        let (data, peak) = peak_of(|| parse_gltf(&helmet, None).unwrap());
+        let meshes: usize = data
+            .primitives
+            .iter()
+            .map(|p| p.mesh.vertices.len() * std::mem::size_of::<engine::Vertex>() + p.mesh.indices.len() * 4)
+            .sum();
+        let textures: usize =
+            data.images.iter().map(|t| t.rgba8.len() + t.mips.iter().map(|m| m.rgba8.len()).sum::<usize>()).sum();
+        let held = meshes + textures;
+        eprintln!(
+            "DamagedHelmet: peak {:.1} MB while loading, {:.1} MB held after (meshes {:.1} MB, textures {:.1} MB)",
+            peak as f64 / 1e6,
+            held as f64 / 1e6,
+            meshes as f64 / 1e6,
+            textures as f64 / 1e6
+        );
+        assert_eq!(data.images.len(), 5);
+        // Decoders, the files' bytes and the buffer are transient; they stay a fraction of the rest.
+        assert!(peak < held + held / 2, "peak {peak} bytes for {held} bytes of model data");
+    }
+
+    large_glb_is_held_once();
+}
+
+fn large_glb_is_held_once() {
     const BIN: usize = 128 << 20;
     let path = scratch_dir("gltf-limits").join("large.glb");
     std::fs::write(&path, large_glb(BIN)).unwrap();
     let size = std::fs::metadata(&path).unwrap().len() as usize;
 
-    let before = CURRENT.load(Ordering::Relaxed);
-    PEAK.store(before, Ordering::Relaxed);
-    let data = parse_gltf(&path, None).unwrap();
-    let peak = PEAK.load(Ordering::Relaxed) - before;
+    let (data, peak) = peak_of(|| parse_gltf(&path, None).unwrap());
     assert_eq!(data.primitives.len(), 1);
     assert_eq!(data.primitives[0].mesh.vertices.len(), 3);
     drop(data);
