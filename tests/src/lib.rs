@@ -74,7 +74,9 @@ pub fn model_files(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
     out
 }
 
+pub mod counting;
 pub mod flip;
+pub mod samples;
 
 /// Compares a render with `tests/goldens/NAME.png` by FLIP: mean ≤ `mean_max` and 99th percentile
 /// ≤ `p99_max`. A missing golden fails (set `GOLDEN_UPDATE=1` to write it); a failure writes
