@@ -1,0 +1,6 @@
+//! An OpenEXR panorama through the environment reader (header checked before any allocation).
+#![no_main]
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+    let _ = engine::assets::environment::decode_hdr_image(std::path::Path::new("input.exr"), data);
+});
