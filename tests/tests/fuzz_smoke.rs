@@ -3,7 +3,9 @@
 //! an IBL cache entry) are mutated with a fixed seed, a few thousand times per parser, and each
 //! input must end in a value or a clean error: no panic, no input slower than a bound, no
 //! allocation beyond the loaders' documented budgets. An input that fails is written to
-//! `target/test-scratch/fuzz-smoke/` to become a regression test.
+//! `target/test-scratch/fuzz-smoke/` to become a regression test: the inputs in
+//! `tests/fuzz-regressions/` (named `TARGET-what.bin` after the `cargo fuzz` target that found
+//! them) run first, under the same bounds.
 
 use std::ops::Range;
 use std::path::Path;
@@ -25,8 +27,10 @@ static ALLOCATOR: Counting = Counting;
 /// decoded images (`MIN_IMAGE_BUDGET`) or one 16384×8192 float panorama, plus their own working
 /// memory.
 const ALLOCATION_BOUND: usize = 5 << 30;
-/// The longest one input may take (the slowest valid seed takes milliseconds).
-const TIME_BOUND: Duration = Duration::from_secs(5);
+/// The longest one input may take. The slowest valid seed takes milliseconds; the slowest input
+/// found so far (`fuzz-regressions/texture-large-jpeg-header.bin`, 687 bytes declaring an
+/// 11280×9484 JPEG, which the budget allows) decodes in about 2 s.
+const TIME_BOUND: Duration = Duration::from_secs(10);
 
 /// xorshift64*: a fixed sequence for a fixed seed.
 struct Rng(u64);
@@ -214,10 +218,38 @@ fn gradient(width: u32, height: u32) -> image::RgbaImage {
     image::RgbaImage::from_fn(width, height, |x, y| image::Rgba([(x * 16) as u8, (y * 16) as u8, 128, 255]))
 }
 
+/// Runs `input` through the parser of `target` (a `cargo fuzz` target's name).
+fn parse_as(target: &str, input: &[u8], dir: &Path) -> bool {
+    match target {
+        "gltf_json" => load_model_file(&dir.join("regression.gltf"), input),
+        "glb" => load_model_file(&dir.join("regression.glb"), input),
+        "texture" => load_model_file(&dir.join("regression.glb"), &glb_with_image(input, "image/png").0),
+        "hdr" => decode_hdr_image(&dir.join("regression.hdr"), input).is_ok(),
+        "exr" => decode_hdr_image(&dir.join("regression.exr"), input).is_ok(),
+        other => panic!("no parser for regression target {other}"),
+    }
+}
+
 #[test]
 fn every_parser_survives_mutated_inputs() {
     let dir = scratch_dir("fuzz-smoke");
     let mut failures = Vec::new();
+
+    // What the fuzzers found, each under the same bounds as the mutated inputs.
+    let regressions = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz-regressions");
+    let mut found: Vec<_> = std::fs::read_dir(&regressions)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "bin"))
+        .collect();
+    found.sort();
+    assert!(!found.is_empty(), "no regression inputs in {}", regressions.display());
+    for path in found {
+        let name = path.file_stem().unwrap().to_string_lossy().into_owned();
+        let target = name.split('-').next().unwrap().to_string();
+        let input = std::fs::read(&path).unwrap();
+        failures.extend(campaign(&format!("regression {name}"), 1, |_| input.clone(), |b| parse_as(&target, b, &dir)));
+    }
 
     // glTF JSON: bytes, and values in the document's structure.
     let model_path = dir.join("input.gltf");
