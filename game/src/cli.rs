@@ -74,7 +74,7 @@ pub struct BakeIblArgs {
     #[arg(long, value_name = "S", default_value_t = IblSettings::default().lut_size)]
     pub lut_size: u32,
     /// Largest channel value kept from the source (0 = no clamp), against fireflies from tiny suns.
-    #[arg(long, value_name = "X", default_value_t = 0.0, value_parser = parse_non_negative)]
+    #[arg(long, value_name = "X", default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_non_negative)]
     pub clamp: f32,
 }
 
@@ -201,10 +201,10 @@ pub struct SceneArgs {
     #[arg(long, value_name = "R,G,B", default_value = "0.8,0.8,0.8", value_parser = parse_unit_color)]
     pub base_color: Vec3,
     /// Metalness of the sphere's material, in [0, 1].
-    #[arg(long, value_name = "M", default_value_t = 0.0, value_parser = parse_unit)]
+    #[arg(long, value_name = "M", default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_unit)]
     pub metallic: f32,
     /// Perceptual roughness of the sphere's material, in [0, 1] (the BRDF uses alpha = roughness^2).
-    #[arg(long, value_name = "R", default_value_t = 0.5, value_parser = parse_unit)]
+    #[arg(long, value_name = "R", default_value_t = 0.5, allow_negative_numbers = true, value_parser = parse_unit)]
     pub roughness: f32,
     /// Direction the directional light travels (from the light towards the scene), world space.
     #[arg(long, value_name = "X,Y,Z", default_value = "-1,-1,-1", allow_hyphen_values = true, value_parser = parse_direction)]
@@ -213,7 +213,7 @@ pub struct SceneArgs {
     #[arg(long, value_name = "R,G,B", default_value = "1,1,1", value_parser = parse_color)]
     pub light_color: Vec3,
     /// Light illuminance in lux (radiance = BRDF x intensity x N.L).
-    #[arg(long, value_name = "I", default_value_t = 3.0, value_parser = parse_non_negative)]
+    #[arg(long, value_name = "I", default_value_t = 3.0, allow_negative_numbers = true, value_parser = parse_non_negative)]
     pub light_intensity: f32,
     /// Tone curve applied after exposure.
     #[arg(long, value_enum, default_value_t = TonemapArg::Neutral)]
@@ -230,7 +230,7 @@ pub struct SceneArgs {
     #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true, value_parser = parse_vec3)]
     pub target: Option<Vec3>,
     /// Vertical field of view in degrees.
-    #[arg(long, value_name = "DEG", default_value_t = 45.0, value_parser = parse_fov)]
+    #[arg(long, value_name = "DEG", default_value_t = 45.0, allow_negative_numbers = true, value_parser = parse_fov)]
     pub fov: f32,
     /// Background: `env` (the environment's skybox), `transparent` (alpha 0 in PNG output) or a linear R,G,B colour.
     #[arg(long, value_name = "env|transparent|R,G,B", default_value = "env", value_parser = parse_background)]
@@ -247,14 +247,14 @@ pub struct SceneArgs {
     #[arg(long, value_name = "DEG", default_value_t = 0.0, allow_hyphen_values = true, value_parser = parse_finite)]
     pub env_rotation: f32,
     /// Scale of the environment's radiance, for lighting and the skybox.
-    #[arg(long, value_name = "X", default_value_t = 1.0, value_parser = parse_non_negative)]
+    #[arg(long, value_name = "X", default_value_t = 1.0, allow_negative_numbers = true, value_parser = parse_non_negative)]
     pub env_intensity: f32,
     /// Light shown: `full` (direct + indirect + emission), `direct` (lights only) or
     /// `indirect` (environment only).
     #[arg(long, value_enum, default_value_t = ModeArg::Full)]
     pub mode: ModeArg,
     /// Roughness of the blurred environment the skybox shows (0 = sharp).
-    #[arg(long, value_name = "R", default_value_t = 0.0, value_parser = parse_unit)]
+    #[arg(long, value_name = "R", default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_unit)]
     pub skybox_blur: f32,
     /// Turn off multiple-scattering energy compensation of the environment light.
     #[arg(long)]

@@ -18,11 +18,9 @@ fn main() -> ExitCode {
             let _ = e.print();
             return ExitCode::SUCCESS;
         }
-        // Usage errors: clap's own first line, alone, naming the argument and the problem.
+        // Usage errors: one line, naming the argument and the problem.
         Err(e) => {
-            let rendered = e.render().to_string();
-            let line = rendered.lines().find(|l| !l.trim().is_empty()).unwrap_or("error: invalid arguments");
-            eprintln!("{line} (see --help)");
+            eprintln!("{} (see --help)", usage_error_line(&e.render().to_string()));
             return ExitCode::from(2);
         }
     };
@@ -41,6 +39,16 @@ fn main() -> ExitCode {
     }
 }
 
+/// clap's error as one line: its first line and the indented detail lines right below it (the
+/// missing arguments, the possible values), up to the first blank line.
+fn usage_error_line(rendered: &str) -> String {
+    let mut lines = rendered.lines().skip_while(|l| l.trim().is_empty());
+    let first = lines.next().unwrap_or("error: invalid arguments").trim_end().to_string();
+    lines
+        .take_while(|l| l.starts_with(' ') && !l.trim().is_empty())
+        .fold(first, |line, detail| format!("{line} {}", detail.trim()))
+}
+
 /// `game render`: one frame to a file.
 fn render(args: &cli::RenderArgs) -> anyhow::Result<()> {
     // Refuse a bad output path before spending time on the GPU.
@@ -49,6 +57,10 @@ fn render(args: &cli::RenderArgs) -> anyhow::Result<()> {
         && !dir.is_dir()
     {
         anyhow::bail!("{}: the folder {} does not exist", args.out.display(), dir.display());
+    }
+    // A model file that cannot be opened is reported before any GPU work, like the output path.
+    if let cli::Model::File(path) = &args.scene.model {
+        std::fs::File::open(path).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
     }
     // The model file is parsed, its images decoded and the environment read while the device
     // and pipelines are made.

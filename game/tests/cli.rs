@@ -84,6 +84,14 @@ fn bad_arguments_give_one_line_and_exit_code_2() {
         assert_eq!(lines.len(), 1, "{args:?}: {lines:?}");
         assert!(lines[0].starts_with("error:"), "{args:?}: {lines:?}");
     }
+    // The line keeps clap's details: what is missing, and what would be accepted.
+    let missing = stderr(&game(&["render"]));
+    assert!(missing.contains("--out"), "{missing}");
+    let unknown = stderr(&game(&["render", "--out", "x.png", "--tonemap", "filmic"]));
+    assert!(unknown.contains("possible values") && unknown.contains("neutral"), "{unknown}");
+    // A negative number reaches the option's own check instead of reading as a flag.
+    let negative = stderr(&game(&["render", "--out", "x.png", "--env-intensity", "-2"]));
+    assert!(negative.contains("-2 is negative"), "{negative}");
 }
 
 #[test]
@@ -215,6 +223,14 @@ fn a_broken_model_path_is_a_one_line_error() {
     let lines = error_lines(&out);
     assert_eq!(lines.len(), 1, "{}", stderr(&out));
     assert!(lines[0].contains("/no/such/model.gltf"), "{lines:?}");
+    // Reported before any GPU work: on a machine without an adapter it is still the model's error.
+    let out = Command::new(env!("CARGO_BIN_EXE_game"))
+        .args(["render", "--out", "x.png", "--model", "/no/such/model.gltf"])
+        .env("WGPU_BACKEND", "metal")
+        .output()
+        .unwrap();
+    let lines = error_lines(&out);
+    assert!(lines.len() == 1 && lines[0].contains("/no/such/model.gltf"), "{}", stderr(&out));
 }
 
 /// Linear RGBA of pixel (x, y) of an EXR file.
