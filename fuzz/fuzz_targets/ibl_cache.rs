@@ -1,4 +1,4 @@
-//! An IBL cache entry. The last 8 bytes are replaced by the checksum of the rest, so that inputs
+//! An IBL cache entry (the settings of `tests::samples::small_bake_settings`). The last 8 bytes are replaced by the checksum of the rest, so that inputs
 //! reach the parser behind the checksum (a corrupt checksum is tested by the smoke test).
 #![no_main]
 

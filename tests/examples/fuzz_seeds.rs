@@ -37,26 +37,8 @@ fn main() -> std::io::Result<()> {
         .map_err(std::io::Error::other)?;
     write(&corpus, "exr", "gradient.exr", &std::fs::read(&exr_path)?)?;
 
-    // The cache target's settings (see fuzz/fuzz_targets/ibl_cache.rs): 4² specular with 2 mips,
-    // 2² irradiance, 2² LUT.
-    let settings = engine::IblSettings {
-        specular_size: 4,
-        specular_mips: 2,
-        irradiance_size: 2,
-        irradiance_source_size: 2,
-        lut_size: 2,
-        ..engine::IblSettings::default()
-    };
-    let texels = |n: usize| vec![0x3C00u16; n];
-    let baked = engine::ibl::BakedIbl {
-        settings,
-        specular: vec![texels(6 * 4 * 16), texels(6 * 4 * 4)],
-        irradiance: texels(6 * 4 * 4),
-        lut: texels(4 * 4),
-        sh: [[0.1; 3]; 9],
-        procedural_sky: false,
-        radiance_scale: 1.0,
-    };
+    // The cache target uses the same small settings (fuzz/fuzz_targets/ibl_cache.rs).
+    let baked = tests::samples::small_bake();
     write(&corpus, "ibl_cache", "entry.bin", &engine::ibl::cache::encode(0x1234_5678_9ABC_DEF0, &baked))?;
     println!("wrote seeds under {}", corpus.display());
     Ok(())

@@ -1,5 +1,5 @@
 //! Small valid files the tests generate and then break: one glTF model (as `.gltf` with data
-//! URIs and as `.glb`) and the images inside it.
+//! URIs and as `.glb`), the images inside it, and a tiny IBL cache entry's bake.
 
 use base64::Engine as _;
 use serde_json::{Value, json};
@@ -90,4 +90,31 @@ pub fn valid_glb() -> Vec<u8> {
     let mut model = valid();
     model["buffers"][0] = json!({"byteLength": 104});
     glb(&model, &bin())
+}
+
+/// The IBL cache settings of [`small_bake`]: a 4² specular cube with 2 mips, 2² irradiance, a 2²
+/// LUT (the `ibl_cache` fuzz target uses the same).
+pub fn small_bake_settings() -> engine::IblSettings {
+    engine::IblSettings {
+        specular_size: 4,
+        specular_mips: 2,
+        irradiance_size: 2,
+        irradiance_source_size: 2,
+        lut_size: 2,
+        ..engine::IblSettings::default()
+    }
+}
+
+/// A tiny baked environment (every texel 1.0) to encode as a cache entry.
+pub fn small_bake() -> engine::ibl::BakedIbl {
+    let texels = |n: usize| vec![0x3C00u16; n];
+    engine::ibl::BakedIbl {
+        settings: small_bake_settings(),
+        specular: vec![texels(6 * 4 * 16), texels(6 * 4 * 4)],
+        irradiance: texels(6 * 4 * 4),
+        lut: texels(4 * 4),
+        sh: [[0.1; 3]; 9],
+        procedural_sky: false,
+        radiance_scale: 1.0,
+    }
 }

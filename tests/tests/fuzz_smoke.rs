@@ -14,10 +14,9 @@ use std::time::{Duration, Instant};
 use engine::assets::environment::decode_hdr_image;
 use engine::assets::gltf::parse_gltf;
 use engine::ibl::cache;
-use engine::ibl::{BakedIbl, IblSettings};
 use serde_json::{Value, json};
 use tests::counting::{Counting, peak_of};
-use tests::samples::{bin, glb, valid, valid_glb};
+use tests::samples::{bin, glb, small_bake, small_bake_settings, valid, valid_glb};
 use tests::scratch_dir;
 
 #[global_allocator]
@@ -318,24 +317,7 @@ fn every_parser_survives_mutated_inputs() {
 
     // IBL cache entries: as they come (the checksum catches most), and with the checksum made
     // right again so that the parser behind it is reached.
-    let settings = IblSettings {
-        specular_size: 4,
-        specular_mips: 2,
-        irradiance_size: 2,
-        irradiance_source_size: 2,
-        lut_size: 2,
-        ..IblSettings::default()
-    };
-    let texels = |n: usize| vec![0x3C00u16; n];
-    let baked = BakedIbl {
-        settings,
-        specular: vec![texels(6 * 4 * 16), texels(6 * 4 * 4)],
-        irradiance: texels(6 * 4 * 4),
-        lut: texels(4 * 4),
-        sh: [[0.1; 3]; 9],
-        procedural_sky: false,
-        radiance_scale: 1.0,
-    };
+    let (settings, baked) = (small_bake_settings(), small_bake());
     let key = 0x1234_5678_9ABC_DEF0;
     let entry = cache::encode(key, &baked);
     assert_eq!(cache::decode(&entry, key, &settings).as_ref(), Ok(&baked), "the cache seed decodes");

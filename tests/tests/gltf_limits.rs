@@ -26,20 +26,7 @@ fn large_glb(bin_bytes: usize) -> Vec<u8> {
         "bufferViews": [{"buffer": 0, "byteLength": bin_bytes}],
         "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"}]
     });
-    let mut json_bytes = serde_json::to_vec(&model).unwrap();
-    json_bytes.resize(json_bytes.len().div_ceil(4) * 4, b' ');
-    let total = 12 + 8 + json_bytes.len() + 8 + bin.len();
-    let mut out = Vec::with_capacity(total);
-    out.extend(b"glTF");
-    out.extend(2u32.to_le_bytes());
-    out.extend((total as u32).to_le_bytes());
-    out.extend((json_bytes.len() as u32).to_le_bytes());
-    out.extend(0x4E4F534Au32.to_le_bytes());
-    out.extend(&json_bytes);
-    out.extend((bin.len() as u32).to_le_bytes());
-    out.extend(0x004E4942u32.to_le_bytes());
-    out.extend(&bin);
-    out
+    tests::samples::glb(&model, &bin)
 }
 
 #[test]
