@@ -63,5 +63,12 @@ pub struct GltfError {
     pub message: String,
 }
 
+impl GltfError {
+    /// A problem with the file as a whole (location `file`).
+    pub fn whole_file(file: &std::path::Path, message: impl Into<String>) -> Self {
+        Self { file: file.to_path_buf(), location: "file".into(), message: message.into() }
+    }
+}
+
 /// Shorthand for results with [`EngineError`].
 pub type Result<T, E = EngineError> = std::result::Result<T, E>;

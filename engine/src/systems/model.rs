@@ -131,10 +131,7 @@ impl ModelLoad {
     /// already ended (its result came from [`ModelLoad::poll`]) is an error.
     pub fn wait(mut self, renderer: &mut Renderer, world: &mut hecs::World) -> Result<Model> {
         if self.finished {
-            let file = self.path().to_path_buf();
-            return Err(
-                GltfError { file, location: "file".into(), message: "the load has already ended".into() }.into()
-            );
+            return Err(GltfError::whole_file(self.path(), "the load has already ended").into());
         }
         loop {
             let event = self.stream.next();
@@ -201,8 +198,7 @@ impl ModelLoad {
     fn lost(&mut self, renderer: &mut Renderer) -> Result<Model> {
         self.finished = true;
         self.free(renderer);
-        let file = self.path().to_path_buf();
-        Err(GltfError { file, location: "file".into(), message: "the loader stopped early".into() }.into())
+        Err(GltfError::whole_file(self.path(), "the loader stopped early").into())
     }
 
     fn free(&mut self, renderer: &mut Renderer) {

@@ -161,6 +161,17 @@ pub(super) fn unweld(mesh: &MeshData) -> MeshData {
     MeshData { vertices, indices }
 }
 
+/// Every vertex attribute [`primitive_data`] reads; the buffers behind them are the ones a
+/// primitive needs loaded (`scene::scene_uses`).
+pub(super) const ATTRIBUTES_READ: [json::mesh::Semantic; 6] = [
+    json::mesh::Semantic::Positions,
+    json::mesh::Semantic::Normals,
+    json::mesh::Semantic::Tangents,
+    json::mesh::Semantic::TexCoords(0),
+    json::mesh::Semantic::TexCoords(1),
+    json::mesh::Semantic::Colors(0),
+];
+
 pub(super) fn primitive_data(
     doc: &Document,
     mesh_index: usize,

@@ -204,9 +204,12 @@ pub fn read_gltf(
     // Materials first (primitives need to know which have normal maps).
     let mut image_uses = material::ImageUses::default();
     let materials = (0..doc.root.materials.len())
-        .map(|i| match uses.materials[i] {
-            true => material::material_desc(&doc, &mut image_uses, i),
-            false => Ok(MaterialDesc::default()),
+        .map(|i| {
+            if uses.materials[i] {
+                material::material_desc(&doc, &mut image_uses, i)
+            } else {
+                Ok(MaterialDesc::default())
+            }
         })
         .collect::<Result<Vec<_>, _>>()?;
     let scene::SceneNodes { nodes, primitives, bounds } = scene::read_scene(&doc, scene, &materials)?;

@@ -10,7 +10,7 @@ use gltf::json;
 use gltf::json::validation::Checked;
 
 use super::accessor::Document;
-use super::geometry::primitive_data;
+use super::geometry::{ATTRIBUTES_READ, primitive_data};
 use super::material::{finite_or, has_source};
 use super::{GltfError, MaterialDesc, NodeDesc, PrimitiveData};
 use crate::ecs::{Camera, Light, LightKind, Transform};
@@ -217,7 +217,6 @@ pub(super) struct SceneUses {
 }
 
 pub(super) fn scene_uses(root: &json::Root, scene: Option<usize>) -> SceneUses {
-    use json::mesh::Semantic;
     let mut buffers = vec![false; root.buffers.len()];
     let mut materials = vec![false; root.materials.len()];
     let mut view = |index: usize| {
@@ -234,16 +233,8 @@ pub(super) fn scene_uses(root: &json::Root, scene: Option<usize>) -> SceneUses {
         stack.extend(node.children.iter().flatten().map(|c| c.value()));
         meshes.extend(node.mesh.and_then(|m| root.meshes.get(m.value())));
     }
-    let read = [
-        Semantic::Positions,
-        Semantic::Normals,
-        Semantic::Tangents,
-        Semantic::TexCoords(0),
-        Semantic::TexCoords(1),
-        Semantic::Colors(0),
-    ];
     for primitive in meshes.iter().flat_map(|m| &m.primitives) {
-        let attributes = read.iter().filter_map(|s| primitive.attributes.get(&Checked::Valid(s.clone())));
+        let attributes = ATTRIBUTES_READ.iter().filter_map(|s| primitive.attributes.get(&Checked::Valid(s.clone())));
         for accessor in attributes.chain(primitive.indices.as_ref()).filter_map(|a| root.accessors.get(a.value())) {
             accessor.buffer_view.iter().for_each(|v| view(v.value()));
             if let Some(sparse) = &accessor.sparse {

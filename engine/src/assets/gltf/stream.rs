@@ -39,20 +39,13 @@ impl GltfStream {
                 let _ = sender.send(match result {
                     Ok(Ok(timings)) => StreamEvent::Done(timings),
                     Ok(Err(e)) => StreamEvent::Failed(e),
-                    Err(_) => StreamEvent::Failed(GltfError {
-                        file: file.clone(),
-                        location: "file".into(),
-                        message: "the loader panicked".into(),
-                    }),
+                    Err(_) => StreamEvent::Failed(GltfError::whole_file(&file, "the loader panicked")),
                 });
             }
         });
         if let Err(e) = spawned {
-            let _ = sender.send(StreamEvent::Failed(GltfError {
-                file: path.to_path_buf(),
-                location: "file".into(),
-                message: format!("cannot start a loader thread: {e}"),
-            }));
+            let message = format!("cannot start a loader thread: {e}");
+            let _ = sender.send(StreamEvent::Failed(GltfError::whole_file(path, message)));
         }
         Self { path: path.to_path_buf(), events }
     }
@@ -78,10 +71,6 @@ impl GltfStream {
 
     /// The worker ended without saying how (it cannot, but a read must still end).
     fn stopped(&self) -> StreamEvent {
-        StreamEvent::Failed(GltfError {
-            file: self.path.clone(),
-            location: "file".into(),
-            message: "the loader stopped early".into(),
-        })
+        StreamEvent::Failed(GltfError::whole_file(&self.path, "the loader stopped early"))
     }
 }
