@@ -17,7 +17,7 @@ impl App {
         let window = Arc::new(event_loop.create_window(Window::default_attributes().with_title("embed"))?);
         let (gpu, surface) = Gpu::for_window(window.clone(), event_loop.owned_display_handle())?;
         let size = window.inner_size();
-        let surface = WindowSurface::new(&gpu, surface, size.width, size.height)?;
+        let surface = WindowSurface::new(&gpu, surface, window.clone(), size.width, size.height)?;
         let mut renderer = Renderer::new(&gpu, surface.size().0, surface.size().1)?;
         let mut world = hecs::World::new();
         let sphere = renderer.add_mesh(&engine::uv_sphere(1.0, 64, 32))?;
@@ -51,7 +51,9 @@ impl ApplicationHandler for App {
                     }
                 }
                 WindowEvent::RedrawRequested => {
-                    if let Some(frame) = surface.acquire(gpu)? {
+                    let size = window.inner_size();
+                    if let Some(frame) = surface.acquire(gpu, size.width, size.height)? {
+                        renderer.resize(surface.size().0, surface.size().1)?;
                         let view = frame.texture.create_view(&Default::default());
                         engine::run_frame(
                             world,

@@ -29,6 +29,14 @@ pub enum EngineError {
     /// A size the GPU cannot provide (zero, or over the device's limits).
     #[error("invalid render size {width}x{height} (must be 1..={max} in each dimension)")]
     InvalidSize { width: u32, height: u32, max: u32 },
+    /// Render targets whose memory at this size would pass the renderer's budget
+    /// ([`crate::render::targets::TARGET_BUDGET_BYTES`]).
+    #[error(
+        "render targets of {width}x{height} at MSAA {samples}x need {} MiB, over the {} MiB budget",
+        bytes >> 20,
+        budget >> 20
+    )]
+    TargetsTooLarge { width: u32, height: u32, samples: u32, bytes: u64, budget: u64 },
     /// A handle that does not (or no longer) name a resource.
     #[error("{0}")]
     InvalidHandle(String),

@@ -82,6 +82,15 @@
 //! For a window, create the device with [`Gpu::for_window`], wrap the surface in a
 //! [`WindowSurface`] and call [`run_frame`] with the swapchain texture each frame;
 //! `engine/examples/embed.rs` is the smallest such app.
+//!
+//! Faults: wgpu's validation and out-of-memory errors come back as [`EngineError::Gpu`] (those
+//! outside any call's error scope are collected by the device's uncaptured-error handler and
+//! returned by the next call), never as panics. When a call returns [`EngineError::DeviceLost`],
+//! [`recover_window`] (or [`recover_headless`]) makes a new device and restores the renderer onto
+//! it from the CPU copies it keeps of every mesh, texture and environment
+//! ([`Renderer::recover`]); the world is unchanged and the next frame draws it as before. The
+//! window surface reconfigures itself when outdated, makes itself anew when lost, and draws
+//! nothing while the window is minimised.
 
 pub mod assets;
 pub mod camera;
@@ -112,7 +121,10 @@ pub use render::passes::UiFrame;
 pub use render::{OFFSCREEN_FORMAT, RenderStats, Renderer};
 pub use settings::{Background, EnvironmentLook, ProceduralSky, RenderSettings, ShadingOutput, Tonemap, Visibility};
 pub use surface::WindowSurface;
-pub use systems::{LoadTimings, Model, ModelLoad, despawn_model, load_model, render_image, run_frame, warm_up};
+pub use systems::{
+    LoadTimings, Model, ModelLoad, despawn_model, load_model, recover_headless, recover_window, render_image, run_frame,
+    warm_up,
+};
 
 /// Re-exported so apps build [`UiFrame`]s with the same egui-wgpu the engine uses.
 pub use egui_wgpu;

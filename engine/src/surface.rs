@@ -1,14 +1,21 @@
-//! A window's swapchain: configured at the window's size, reconfigured on resize, skipped while
-//! the window is minimised (0x0), and rebuilt when the surface is lost or outdated.
+//! A window's swapchain: configured at the window's size, reconfigured on resize (or when a
+//! frame finds the window's size changed), skipped while the window is minimised (0x0),
+//! reconfigured when outdated and made anew from the window when lost.
 
 use crate::error::{EngineError, Result};
 use crate::gpu::Gpu;
 
+/// Makes a new surface for the same window (after [`wgpu::CurrentSurfaceTexture::Lost`]).
+type MakeSurface = Box<dyn Fn(&wgpu::Instance) -> std::result::Result<wgpu::Surface<'static>, String>>;
+
 pub struct WindowSurface {
     surface: wgpu::Surface<'static>,
+    make_surface: MakeSurface,
     config: wgpu::SurfaceConfiguration,
     /// False while the window has a zero-sized client area.
     visible: bool,
+    /// Surfaces made anew after being lost, since creation.
+    recreated: u32,
 }
 
 impl std::fmt::Debug for WindowSurface {
@@ -23,7 +30,15 @@ impl WindowSurface {
     /// An 8-bit format without hardware sRGB encoding is preferred, as egui blends in gamma space
     /// and asks for one; the tonemap pass then applies the sRGB transfer function itself, so the
     /// scene is encoded exactly as on an `*Srgb` target.
-    pub fn new(gpu: &Gpu, surface: wgpu::Surface<'static>, width: u32, height: u32) -> Result<Self> {
+    ///
+    /// `window` is the window `surface` was made for (what [`Gpu::for_window`] was given), kept
+    /// to make a new surface if this one is lost.
+    pub fn new<W>(gpu: &Gpu, surface: wgpu::Surface<'static>, window: W, width: u32, height: u32) -> Result<Self>
+    where
+        W: wgpu::DisplayAndWindowHandle + Clone + 'static,
+    {
+        let make_surface: MakeSurface =
+            Box::new(move |instance| instance.create_surface(window.clone()).map_err(|e| e.to_string()));
         let caps = surface.get_capabilities(&gpu.adapter);
         let format = caps
             .formats
@@ -46,7 +61,7 @@ impl WindowSurface {
             view_formats: vec![],
             color_space: Default::default(),
         };
-        let mut this = Self { surface, config, visible: false };
+        let mut this = Self { surface, make_surface, config, visible: false, recreated: 0 };
         this.resize(gpu, width, height)?;
         Ok(this)
     }
@@ -78,27 +93,58 @@ impl WindowSurface {
         Ok(())
     }
 
-    /// The next swapchain texture, or `None` when this frame should be skipped (minimised,
-    /// occluded, timed out, or the surface had to be reconfigured).
-    pub fn acquire(&mut self, gpu: &Gpu) -> Result<Option<wgpu::SurfaceTexture>> {
+    /// Times the surface was lost and made anew.
+    pub fn recreated(&self) -> u32 {
+        self.recreated
+    }
+
+    /// The next swapchain texture for a window now `width` x `height` (its current inner size;
+    /// a change since the last configuration reconfigures first, so a missed resize event costs
+    /// nothing), or `None` when this frame should be skipped: minimised, occluded, timed out, or
+    /// the surface was outdated or lost and has been reconfigured or made anew.
+    pub fn acquire(&mut self, gpu: &Gpu, width: u32, height: u32) -> Result<Option<wgpu::SurfaceTexture>> {
+        let max = gpu.max_texture_size();
+        if width == 0 || height == 0 || (width.min(max), height.min(max)) != self.size() || !self.visible {
+            self.resize(gpu, width, height)?;
+        }
         if !self.visible {
             return Ok(None);
         }
-        match self.surface.get_current_texture() {
+        let status = self.surface.get_current_texture();
+        self.handle(gpu, status)
+    }
+
+    /// What [`Self::acquire`] does with the status of `get_current_texture` (public so that the
+    /// fault paths, which drivers rarely take on demand, can be tested).
+    pub fn handle(
+        &mut self,
+        gpu: &Gpu,
+        status: wgpu::CurrentSurfaceTexture,
+    ) -> Result<Option<wgpu::SurfaceTexture>> {
+        let (w, h) = self.size();
+        match status {
             wgpu::CurrentSurfaceTexture::Success(frame) => Ok(Some(frame)),
             wgpu::CurrentSurfaceTexture::Suboptimal(frame) => {
                 drop(frame);
-                let (w, h) = self.size();
                 self.resize(gpu, w, h)?;
                 Ok(None)
             }
-            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
-                let (w, h) = self.size();
+            wgpu::CurrentSurfaceTexture::Outdated => {
+                self.resize(gpu, w, h)?;
+                Ok(None)
+            }
+            wgpu::CurrentSurfaceTexture::Lost => {
+                log::warn!("the window surface was lost; making a new one");
+                self.surface = (self.make_surface)(&gpu.instance).map_err(EngineError::Surface)?;
+                self.recreated += 1;
                 self.resize(gpu, w, h)?;
                 Ok(None)
             }
             wgpu::CurrentSurfaceTexture::Timeout | wgpu::CurrentSurfaceTexture::Occluded => Ok(None),
-            other => Err(EngineError::Surface(format!("could not acquire a frame: {other:?}"))),
+            wgpu::CurrentSurfaceTexture::Validation => {
+                gpu.take_uncaptured("acquiring a frame")?;
+                Err(EngineError::Surface("could not acquire a frame: validation error".into()))
+            }
         }
     }
 }

@@ -40,8 +40,16 @@ struct App {
 /// An environment on its way in: read and decoded on a worker thread, then baked one GPU step
 /// per frame so the window keeps drawing (and shows the progress).
 enum EnvironmentLoad {
-    Reading { name: String, receiver: mpsc::Receiver<engine::Result<LoadedSource>> },
-    Baking { name: String, key: u64, job: IblJob },
+    Reading { source: EnvironmentSource, receiver: mpsc::Receiver<engine::Result<LoadedSource>> },
+    Baking { source: EnvironmentSource, key: u64, job: IblJob },
+}
+
+impl EnvironmentLoad {
+    fn source(&self) -> &EnvironmentSource {
+        match self {
+            Self::Reading { source, .. } | Self::Baking { source, .. } => source,
+        }
+    }
 }
 
 /// Values the side panel edits, applied to the world and renderer each frame.
@@ -55,12 +63,16 @@ struct Panel {
     roughness: f32,
     /// True when the figure is the built-in sphere (a material the panel owns).
     editable_material: bool,
+    /// Set by the diagnostics button: the device is destroyed before the next frame, which then
+    /// takes the same path as a real device loss.
+    simulate_device_loss: bool,
 }
 
 struct Viewer {
     window: Arc<Window>,
     gpu: Gpu,
-    surface: WindowSurface,
+    /// The window's swapchain; `None` only while a lost device is being replaced.
+    surface: Option<WindowSurface>,
     renderer: Renderer,
     world: hecs::World,
     entities: SceneEntities,
@@ -102,7 +114,7 @@ impl Viewer {
         let window = Arc::new(event_loop.create_window(attributes).context("cannot create the window")?);
         let (gpu, surface) = Gpu::for_window(window.clone(), event_loop.owned_display_handle())?;
         let size = window.inner_size();
-        let surface = WindowSurface::new(&gpu, surface, size.width, size.height)?;
+        let surface = WindowSurface::new(&gpu, surface, window.clone(), size.width, size.height)?;
         let (width, height) = surface.size();
         let mut renderer = Renderer::new(&gpu, width, height)?;
         let (world, entities, orbit) = scene::build(&mut renderer, args, load)?;
@@ -116,21 +128,14 @@ impl Viewer {
             metallic: args.metallic,
             roughness: args.roughness,
             editable_material: world.satisfies::<&PbrMaterial>(entities.figure),
+            simulate_device_loss: false,
         };
-        let egui_ctx = egui::Context::default();
-        let egui_state = egui_winit::State::new(
-            egui_ctx.clone(),
-            egui::ViewportId::ROOT,
-            &window,
-            Some(window.scale_factor() as f32),
-            None,
-            Some(gpu.max_texture_size() as usize),
-        );
+        let (egui_ctx, egui_state) = new_egui(&window, &gpu);
         log::info!("viewer on {}", gpu.describe());
         Ok(Self {
             window,
             gpu,
-            surface,
+            surface: Some(surface),
             renderer,
             world,
             entities,
@@ -161,17 +166,17 @@ impl Viewer {
     fn load_environment(&mut self, source: EnvironmentSource) {
         let (sender, receiver) = mpsc::channel();
         let cache = self.cache_dir.clone();
-        let name = source.describe();
+        let read_source = source.clone();
         std::thread::spawn(move || {
             let read = engine::ibl::read_source(
-                &source,
+                &read_source,
                 &IblSettings::default(),
                 cache.as_deref(),
                 &mut IblTimings::default(),
             );
             let _ = sender.send(read);
         });
-        self.environment = Some(EnvironmentLoad::Reading { name, receiver });
+        self.environment = Some(EnvironmentLoad::Reading { source, receiver });
     }
 
     /// Advances an environment load by one step (at most one GPU submission).
@@ -179,9 +184,9 @@ impl Viewer {
         let Some(load) = self.environment.take() else { return };
         let settings = IblSettings::default();
         let result = match load {
-            EnvironmentLoad::Reading { name, receiver } => match receiver.try_recv() {
+            EnvironmentLoad::Reading { source, receiver } => match receiver.try_recv() {
                 Err(mpsc::TryRecvError::Empty) => {
-                    self.environment = Some(EnvironmentLoad::Reading { name, receiver });
+                    self.environment = Some(EnvironmentLoad::Reading { source, receiver });
                     return;
                 }
                 Err(mpsc::TryRecvError::Disconnected) => Err(anyhow::anyhow!("the environment reader stopped")),
@@ -191,46 +196,85 @@ impl Viewer {
                     .environment_from(LoadedSource::Cached(baked), &settings, None, &mut IblTimings::default())
                     .map(|maps| {
                         self.renderer.set_environment(maps);
-                        self.environment_name = name.clone();
-                        self.status = Some(format!("environment {name} (from the cache)"));
+                        self.environment_name = source.describe();
+                        self.status = Some(format!("environment {} (from the cache)", self.environment_name));
                     })
                     .map_err(Into::into),
                 Ok(Ok(LoadedSource::Bake(prepared))) => {
                     let key = prepared.key;
                     self.renderer.begin_environment(prepared, settings).map_err(Into::into).map(|job| {
-                        self.environment = Some(EnvironmentLoad::Baking { name, key, job });
+                        self.environment = Some(EnvironmentLoad::Baking { source, key, job });
                     })
                 }
             },
-            EnvironmentLoad::Baking { name, key, mut job } => match self.renderer.step_environment(&mut job) {
+            EnvironmentLoad::Baking { source, key, mut job } => match self.renderer.step_environment(&mut job) {
                 Ok(false) => {
-                    self.environment = Some(EnvironmentLoad::Baking { name, key, job });
+                    self.environment = Some(EnvironmentLoad::Baking { source, key, job });
                     return;
                 }
                 Ok(true) => {
                     let seconds = job.elapsed();
                     self.renderer.finish_environment(job).map_err(Into::into).map(|maps| {
+                        // Set first: that gives the maps the CPU copy the cache then stores.
+                        self.renderer.set_environment(maps);
                         if let Some(dir) = &self.cache_dir {
+                            let maps = self.renderer.environment().clone();
                             self.renderer.cache_environment(&maps, key, dir);
                         }
-                        self.renderer.set_environment(maps);
-                        self.status = Some(format!("environment {name} (baked in {seconds:.2} s)"));
-                        self.environment_name = name;
+                        self.environment_name = source.describe();
+                        self.status =
+                            Some(format!("environment {} (baked in {seconds:.2} s)", self.environment_name));
                     })
                 }
                 Err(e) => Err(e.into()),
             },
         };
         if let Err(e) = result {
-            log::error!("{e:#}");
-            self.status = Some(format!("error: {e:#}"));
+            self.report(&e);
         }
     }
 
+    /// Shows `error` in the panel and logs it (once while it repeats, as a frame's error may).
+    fn report(&mut self, error: &anyhow::Error) {
+        let line = format!("error: {error:#}");
+        if self.status.as_deref() != Some(line.as_str()) {
+            log::error!("{error:#}");
+            self.status = Some(line);
+        }
+    }
+
+    /// After the device was lost: a new device and surface, the renderer restored onto it from
+    /// its CPU copies (models, textures, environment, settings), and the UI's textures sent
+    /// again. A bake that was running starts over on the new device.
+    fn recover_device(&mut self, event_loop: &ActiveEventLoop, cause: &engine::EngineError) -> anyhow::Result<()> {
+        log::error!("{cause}; recreating the device");
+        let Some(surface) = self.surface.take() else { anyhow::bail!("no window surface to recover") };
+        let size = self.window.inner_size();
+        let (gpu, surface) = engine::recover_window(
+            self.window.clone(),
+            event_loop.owned_display_handle(),
+            surface,
+            &mut self.renderer,
+            size.width,
+            size.height,
+        )?;
+        self.gpu = gpu;
+        self.surface = Some(surface);
+        (self.egui_ctx, self.egui_state) = new_egui(&self.window, &self.gpu);
+        self.pending_textures.clear();
+        if let Some(load) = self.environment.take() {
+            self.load_environment(load.source().clone());
+        }
+        self.status = Some(format!("{cause}; the device was recreated and the scene restored"));
+        Ok(())
+    }
+
+    /// Follows the window's size; a zero size (minimised) draws nothing until it is restored.
     fn resize(&mut self, width: u32, height: u32) -> anyhow::Result<()> {
-        self.surface.resize(&self.gpu, width, height)?;
-        if self.surface.is_visible() {
-            let (w, h) = self.surface.size();
+        let Some(surface) = self.surface.as_mut() else { return Ok(()) };
+        surface.resize(&self.gpu, width, height)?;
+        if surface.is_visible() {
+            let (w, h) = surface.size();
             self.renderer.resize(w, h)?;
         }
         Ok(())
@@ -290,10 +334,7 @@ impl Viewer {
                 self.panel.editable_material = false;
                 self.status = Some(format!("loaded {}", path.display()));
             }
-            Err(e) => {
-                log::error!("{e}");
-                self.status = Some(format!("error: {e}"));
-            }
+            Err(e) => self.report(&e.into()),
         }
     }
 
@@ -413,6 +454,17 @@ impl Viewer {
                     ui.selectable_value(&mut settings.visibility, Visibility::SchlickGgx, "Schlick-GGX");
                 });
             ui.separator();
+            ui.collapsing("Diagnostics", |ui| {
+                let stats = renderer.stats();
+                ui.label(format!("meshes {}, textures {}, materials {}", stats.meshes, stats.textures, stats.materials));
+                ui.label(format!("GPU bytes: {:.1} MiB", stats.buffer_bytes as f64 / 1048576.0));
+                ui.label(format!("CPU copies: {:.1} MiB", stats.cpu_copy_bytes as f64 / 1048576.0));
+                ui.label(format!("frames {}, device recoveries {}", stats.frames, stats.recoveries));
+                if ui.button("simulate device loss").clicked() {
+                    panel.simulate_device_loss = true;
+                }
+            });
+            ui.separator();
             ui.small("left-drag: rotate, right-drag: pan, wheel: zoom; drop a .gltf/.glb to load it, or a .hdr/.exr to light with it");
             if let Some(status) = status {
                 ui.separator();
@@ -423,7 +475,32 @@ impl Viewer {
         });
     }
 
-    fn redraw(&mut self) -> anyhow::Result<()> {
+    fn redraw(&mut self, event_loop: &ActiveEventLoop) -> anyhow::Result<()> {
+        if self.surface.is_none() {
+            // A recovery that failed: try again, at most once a second.
+            if self.last_frame.elapsed().as_secs_f32() < 1.0 {
+                return Ok(());
+            }
+            self.last_frame = Instant::now();
+            let cause = engine::EngineError::DeviceLost("a new device could not be made".into());
+            return self.recover_device(event_loop, &cause);
+        }
+        let result = self.draw();
+        if let Err(e) = &result
+            && let Some(engine::EngineError::DeviceLost(message)) = e.downcast_ref::<engine::EngineError>()
+        {
+            let cause = engine::EngineError::DeviceLost(message.clone());
+            return self.recover_device(event_loop, &cause);
+        }
+        result
+    }
+
+    /// Draws one frame and presents it (nothing while minimised).
+    fn draw(&mut self) -> anyhow::Result<()> {
+        if std::mem::take(&mut self.panel.simulate_device_loss) {
+            log::warn!("simulating a device loss (diagnostics button)");
+            self.gpu.device.destroy();
+        }
         let now = Instant::now();
         let dt = now.duration_since(self.last_frame).as_secs_f32() * 1000.0;
         self.last_frame = now;
@@ -434,12 +511,14 @@ impl Viewer {
         let raw_input = self.egui_state.take_egui_input(&self.window);
         let (panel, renderer, gpu, frame_ms) = (&mut self.panel, &mut self.renderer, &self.gpu, self.frame_ms);
         let status = self.status.as_deref();
-        let loading = match &self.environment {
-            Some(EnvironmentLoad::Reading { name, .. }) => Some((name.as_str(), 0.0)),
-            Some(EnvironmentLoad::Baking { name, job, .. }) => Some((name.as_str(), job.progress())),
-            None => None,
-        };
-        let environment = (self.environment_name.as_str(), loading);
+        let loading = self.environment.as_ref().map(|load| {
+            let progress = match load {
+                EnvironmentLoad::Reading { .. } => 0.0,
+                EnvironmentLoad::Baking { job, .. } => job.progress(),
+            };
+            (load.source().describe(), progress)
+        });
+        let environment = (self.environment_name.as_str(), loading.as_ref().map(|(name, p)| (name.as_str(), *p)));
         let output =
             self.egui_ctx.run_ui(raw_input, |ui| Self::ui(ui, panel, renderer, gpu, frame_ms, status, environment));
         self.egui_state.handle_platform_output(&self.window, output.platform_output);
@@ -447,11 +526,16 @@ impl Viewer {
         self.pending_textures.append(output.textures_delta);
         self.apply_panel();
 
-        let Some(frame) = self.surface.acquire(&self.gpu)? else {
+        let Some(surface) = self.surface.as_mut() else { return Ok(()) };
+        let size = self.window.inner_size();
+        let Some(frame) = surface.acquire(&self.gpu, size.width, size.height)? else {
             return Ok(());
         };
+        let (w, h) = surface.size();
+        let format = surface.format();
+        // Follows a size change the surface found (a no-op when the size is the same).
+        self.renderer.resize(w, h)?;
         let view = frame.texture.create_view(&Default::default());
-        let (w, h) = self.surface.size();
         let ui = UiFrame {
             primitives: &primitives,
             textures_delta: &self.pending_textures,
@@ -463,7 +547,7 @@ impl Viewer {
         engine::run_frame(
             &mut self.world,
             &mut self.renderer,
-            FrameOutput { view: &view, format: self.surface.format(), ui: Some(ui) },
+            FrameOutput { view: &view, format, ui: Some(ui) },
         )?;
         self.pending_textures.clear();
         self.window.pre_present_notify();
@@ -529,16 +613,33 @@ impl ApplicationHandler for App {
                 Ok(())
             }
             WindowEvent::RedrawRequested => {
-                let r = viewer.redraw();
+                let r = viewer.redraw(event_loop);
                 viewer.window.request_redraw();
                 r
             }
             _ => Ok(()),
         };
+        // Nothing a frame or an event meets ends the session: the error is shown in the panel
+        // (a lost device has already been replaced) and the next frame tries again.
         if let Err(e) = result {
-            self.fail(event_loop, e);
+            viewer.report(&e);
         }
     }
+}
+
+/// A new egui context and winit state for `window` (at start, and after a device loss, so that
+/// the fonts and other UI textures are sent to the new device).
+fn new_egui(window: &Window, gpu: &Gpu) -> (egui::Context, egui_winit::State) {
+    let ctx = egui::Context::default();
+    let state = egui_winit::State::new(
+        ctx.clone(),
+        egui::ViewportId::ROOT,
+        window,
+        Some(window.scale_factor() as f32),
+        None,
+        Some(gpu.max_texture_size() as usize),
+    );
+    (ctx, state)
 }
 
 /// A slider whose range guides dragging but never rewrites a value set on the command line.

@@ -188,7 +188,7 @@ impl Gpu {
         let validation = pollster::block_on(validation.pop());
         let oom = pollster::block_on(oom.pop());
         if let Some(error) = validation.or(oom) {
-            return Err(EngineError::Gpu { context: context.to_string(), message: error.to_string() });
+            return Err(self.error(context, error.to_string()));
         }
         self.take_uncaptured(context)?;
         self.check_lost()?;
@@ -202,9 +202,23 @@ impl Gpu {
             .uncaptured
             .lock()
             .map_err(|_| EngineError::Gpu { context: context.to_string(), message: "error sink poisoned".into() })?;
-        match list.drain(..).next() {
-            Some(message) => Err(EngineError::Gpu { context: context.to_string(), message }),
+        let first = list.drain(..).next();
+        drop(list);
+        match first {
+            Some(message) => Err(self.error(context, message)),
             None => Ok(()),
+        }
+    }
+
+    /// The error to return for a failure wgpu reported while doing `context`:
+    /// [`EngineError::DeviceLost`] when the failure is the device's loss (wgpu reports a
+    /// destroyed device's loss only once its queue is polled empty, so it is polled here first),
+    /// else [`EngineError::Gpu`].
+    pub fn error(&self, context: &str, message: String) -> EngineError {
+        let _ = self.device.poll(wgpu::PollType::Poll);
+        match self.check_lost() {
+            Err(lost) => lost,
+            Ok(()) => EngineError::Gpu { context: context.to_string(), message },
         }
     }
 
@@ -220,7 +234,7 @@ impl Gpu {
         self.device
             .poll(wgpu::PollType::wait_indefinitely())
             .map(|_| ())
-            .map_err(|e| EngineError::Gpu { context: "waiting for the GPU".into(), message: e.to_string() })
+            .map_err(|e| self.error("waiting for the GPU", e.to_string()))
     }
 
     /// Largest 2D texture side the device accepts.

@@ -1,6 +1,6 @@
 //! Copies a texture back to the CPU (tests, headless output).
 
-use crate::error::{EngineError, Result};
+use crate::error::Result;
 use crate::gpu::Gpu;
 
 /// Reads mip 0 of a 2D texture with `bytes_per_pixel` bytes per texel, tightly packed row by row.
@@ -63,12 +63,9 @@ pub fn map_buffer(gpu: &Gpu, buffer: &wgpu::Buffer) -> Result<Vec<u8>> {
     gpu.wait_idle()?;
     let mapped = receiver
         .recv()
-        .map_err(|e| EngineError::Gpu { context: "reading back a texture".into(), message: e.to_string() })?;
-    mapped.map_err(|e| EngineError::Gpu { context: "mapping a readback buffer".into(), message: e.to_string() })?;
-    let data = buffer
-        .slice(..)
-        .get_mapped_range()
-        .map_err(|e| EngineError::Gpu { context: "mapping a readback buffer".into(), message: e.to_string() })?;
+        .map_err(|e| gpu.error("reading back a texture", e.to_string()))?;
+    mapped.map_err(|e| gpu.error("mapping a readback buffer", e.to_string()))?;
+    let data = buffer.slice(..).get_mapped_range().map_err(|e| gpu.error("mapping a readback buffer", e.to_string()))?;
     let out = data.to_vec();
     drop(data);
     buffer.unmap();

@@ -386,6 +386,7 @@ impl IblJob {
             sh,
             settings: self.settings,
             procedural_sky: self.procedural_sky,
+            cpu: None,
         })
     }
 }

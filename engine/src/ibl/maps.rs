@@ -2,6 +2,8 @@
 //! ([`BakedIbl`], what the disk cache and `bake-ibl` hold), with the upload and the download
 //! between them.
 
+use std::sync::Arc;
+
 use super::params::IblParams;
 use super::pipelines::{IblPipelines, StagedFaces, cube_groups, dispatch, map_texture, mip_view};
 use super::settings::IblSettings;
@@ -29,6 +31,9 @@ pub struct IblMaps {
     /// the source's brightest texel near 2^15, so suns far above f16's 65504 keep their energy
     /// and dim environments keep their precision.
     pub radiance_scale: f32,
+    /// The same maps on the CPU, once known (uploaded from them, or downloaded when the renderer
+    /// is given the maps): what [`crate::Renderer::recover`] uploads on a new device.
+    pub(crate) cpu: Option<Arc<BakedIbl>>,
 }
 
 /// A baked environment on the CPU (f16 texel bits), as the disk cache and `bake-ibl` hold it.
@@ -46,6 +51,11 @@ pub struct BakedIbl {
 }
 
 impl BakedIbl {
+    /// Bytes of texel data held.
+    pub fn byte_len(&self) -> u64 {
+        2 * (self.specular.iter().map(Vec::len).sum::<usize>() + self.irradiance.len() + self.lut.len()) as u64
+    }
+
     /// Radiance (RGB) and alpha of texel (x, y) of `face` in specular mip `mip`.
     pub fn specular_texel(&self, mip: u32, face: usize, x: u32, y: u32) -> [f32; 4] {
         let size = self.settings.specular_mip_size(mip);
@@ -115,11 +125,11 @@ impl IblMaps {
             procedural_sky: true,
             radiance_scale: 1.0,
         };
-        Self::upload(device, queue, &baked)
+        Self::upload(device, queue, Arc::new(baked))
     }
 
     /// Creates the maps from a CPU bake (a cache entry), checking nothing: [`super::cache::load`] did.
-    pub fn upload(device: &wgpu::Device, queue: &wgpu::Queue, baked: &BakedIbl) -> Self {
+    pub fn upload(device: &wgpu::Device, queue: &wgpu::Queue, baked: Arc<BakedIbl>) -> Self {
         let s = baked.settings;
         let write = |texture: &wgpu::Texture, mip: u32, size: u32, layers: u32, data: &[u16]| {
             queue.write_texture(
@@ -145,6 +155,7 @@ impl IblMaps {
             settings: s,
             procedural_sky: baked.procedural_sky,
             radiance_scale: baked.radiance_scale,
+            cpu: Some(baked),
         }
     }
 

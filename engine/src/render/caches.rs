@@ -1,6 +1,7 @@
 //! GPU resources owned by the renderer, keyed by handle (meshes, textures) or entity (materials).
 
 use std::collections::HashMap;
+use std::sync::Arc;
 
 use wgpu::util::DeviceExt;
 
@@ -68,15 +69,28 @@ impl<T> Slab<T> {
     pub fn values(&self) -> impl Iterator<Item = &T> {
         self.entries.iter().filter_map(|(_, v)| v.as_ref())
     }
+
+    /// A slab with every value mapped through `f`, each at the same index and generation (so
+    /// handles into this one stay valid in the new one), or the first error of `f`.
+    pub fn try_map<U>(&self, mut f: impl FnMut(&T) -> Result<U>) -> Result<Slab<U>> {
+        let entries = self
+            .entries
+            .iter()
+            .map(|(generation, value)| Ok((*generation, value.as_ref().map(&mut f).transpose()?)))
+            .collect::<Result<_>>()?;
+        Ok(Slab { entries, free: self.free.clone() })
+    }
 }
 
-/// A mesh's vertex and index buffers.
+/// A mesh's vertex and index buffers, and the CPU data they were made from (kept so that
+/// [`crate::Renderer::recover`] can rebuild them on a new device).
 #[derive(Debug)]
 pub struct GpuMesh {
     pub vertex_buffer: wgpu::Buffer,
     pub index_buffer: wgpu::Buffer,
     pub index_count: u32,
     pub bytes: u64,
+    pub source: Arc<MeshData>,
 }
 
 /// Meshes uploaded with [`crate::Renderer::add_mesh`].
@@ -100,20 +114,13 @@ impl MeshCache {
                 data.vertices.len()
             )));
         }
-        let vertex_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("mesh::vertices"),
-            contents: bytemuck::cast_slice(&data.vertices),
-            usage: wgpu::BufferUsages::VERTEX,
-        });
-        let index_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("mesh::indices"),
-            contents: bytemuck::cast_slice(&data.indices),
-            usage: wgpu::BufferUsages::INDEX,
-        });
-        let bytes = (data.vertices.len() * std::mem::size_of::<Vertex>() + data.indices.len() * 4) as u64;
-        let (index, generation) =
-            self.meshes.insert(GpuMesh { vertex_buffer, index_buffer, index_count: data.indices.len() as u32, bytes });
+        let (index, generation) = self.meshes.insert(upload_mesh(device, Arc::new(data.clone())));
         Ok(MeshHandle { index, generation })
+    }
+
+    /// The same meshes, under the same handles, uploaded again on `device`.
+    pub fn rebuild(&self, device: &wgpu::Device) -> Result<Self> {
+        Ok(Self { meshes: self.meshes.try_map(|mesh| Ok(upload_mesh(device, mesh.source.clone())))? })
     }
 
     pub fn get(&self, handle: MeshHandle) -> Option<&GpuMesh> {
@@ -136,14 +143,40 @@ impl MeshCache {
     pub fn bytes(&self) -> u64 {
         self.meshes.values().map(|m| m.bytes).sum()
     }
+
+    /// Bytes of the CPU copies kept for recovery.
+    pub fn source_bytes(&self) -> u64 {
+        self.meshes
+            .values()
+            .map(|m| (m.source.vertices.len() * std::mem::size_of::<Vertex>() + m.source.indices.len() * 4) as u64)
+            .sum()
+    }
 }
 
-/// A sampled texture with its full mip chain.
+/// Buffers for a mesh [`MeshCache::add`] has checked.
+fn upload_mesh(device: &wgpu::Device, data: Arc<MeshData>) -> GpuMesh {
+    let vertex_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("mesh::vertices"),
+        contents: bytemuck::cast_slice(&data.vertices),
+        usage: wgpu::BufferUsages::VERTEX,
+    });
+    let index_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("mesh::indices"),
+        contents: bytemuck::cast_slice(&data.indices),
+        usage: wgpu::BufferUsages::INDEX,
+    });
+    let bytes = (data.vertices.len() * std::mem::size_of::<Vertex>() + data.indices.len() * 4) as u64;
+    GpuMesh { vertex_buffer, index_buffer, index_count: data.indices.len() as u32, bytes, source: data }
+}
+
+/// A sampled texture with its full mip chain, and the top level it was made from (kept so that
+/// [`crate::Renderer::recover`] can rebuild it on a new device; the mips are rebuilt from it).
 #[derive(Debug)]
 pub struct GpuTexture {
     pub texture: wgpu::Texture,
     pub view: wgpu::TextureView,
     pub bytes: u64,
+    pub source: Arc<TextureData>,
 }
 
 /// Textures uploaded with [`crate::Renderer::add_texture`], plus the neutral defaults that empty
@@ -176,7 +209,18 @@ fn filter_mode(filter: Filter) -> wgpu::FilterMode {
     }
 }
 
+/// Uploads `data` with its mip chain; the top level alone is kept as the texture's source.
 fn upload_texture(device: &wgpu::Device, queue: &wgpu::Queue, data: &TextureData) -> Result<GpuTexture> {
+    let source = Arc::new(TextureData::new(data.width, data.height, data.rgba8.clone(), data.srgb));
+    upload_texture_from(device, queue, data, source)
+}
+
+fn upload_texture_from(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    data: &TextureData,
+    source: Arc<TextureData>,
+) -> Result<GpuTexture> {
     let max = device.limits().max_texture_dimension_2d;
     if data.width == 0 || data.height == 0 || data.width > max || data.height > max {
         return Err(EngineError::InvalidSize { width: data.width, height: data.height, max });
@@ -226,7 +270,7 @@ fn upload_texture(device: &wgpu::Device, queue: &wgpu::Queue, data: &TextureData
         bytes += pixels.len() as u64;
     }
     let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-    Ok(GpuTexture { texture, view, bytes })
+    Ok(GpuTexture { texture, view, bytes, source })
 }
 
 impl TextureCache {
@@ -245,6 +289,18 @@ impl TextureCache {
         let texture = upload_texture(device, queue, data)?;
         let (index, generation) = self.textures.insert(texture);
         Ok(TextureHandle { index, generation })
+    }
+
+    /// The same textures, under the same handles, uploaded again on `device` (the neutral
+    /// defaults and the samplers made anew).
+    pub fn rebuild(&self, device: &wgpu::Device, queue: &wgpu::Queue) -> Result<Self> {
+        let textures = self.textures.try_map(|t| upload_texture_from(device, queue, &t.source, t.source.clone()))?;
+        Ok(Self { textures, ..Self::new(device, queue)? })
+    }
+
+    /// Bytes of the CPU copies kept for recovery.
+    pub fn source_bytes(&self) -> u64 {
+        self.textures.values().map(|t| t.source.rgba8.len() as u64).sum()
     }
 
     pub fn get(&self, handle: TextureHandle) -> Option<&GpuTexture> {

@@ -46,6 +46,11 @@ pub struct RenderStats {
     pub buffer_bytes: u64,
     /// PBR pipeline variants built so far.
     pub pbr_pipelines: usize,
+    /// Bytes of the CPU copies of meshes, textures and the environment kept for
+    /// [`Renderer::recover`].
+    pub cpu_copy_bytes: u64,
+    /// Times the renderer was rebuilt on a new device ([`Renderer::recover`]).
+    pub recoveries: u32,
 }
 
 /// The per-object uniform buffer: one 256-byte slot per drawn entity, bound with dynamic offsets.
@@ -338,8 +343,38 @@ impl Renderer {
                 + self.materials.buffer_bytes()
                 + self.objects.buffer.size(),
             pbr_pipelines: self.pbr.pipeline_count(),
+            cpu_copy_bytes: self.meshes.source_bytes()
+                + self.textures.source_bytes()
+                + self.environment_maps.cpu.as_ref().map_or(0, |baked| baked.byte_len()),
             ..self.stats
         }
+    }
+
+    /// Rebuilds the renderer on `gpu`, a new device, after this one's was lost
+    /// ([`EngineError::DeviceLost`]), from the CPU copies it keeps of everything it was given:
+    /// every mesh and texture under its old handle (so the world needs no change), the
+    /// environment, the settings and the size. Materials and lights are written again by the next
+    /// frame's upload systems, from the world. The old device is not used; on an error the
+    /// renderer is left as it was, so the call can be tried again with another device.
+    pub fn recover(&mut self, gpu: &Gpu) -> Result<()> {
+        let (width, height) = self.size();
+        let mut fresh = Renderer::new(gpu, width, height)?;
+        let device = &gpu.device;
+        gpu.scoped("restoring meshes and textures on a new device", || -> Result<()> {
+            fresh.meshes = self.meshes.rebuild(device)?;
+            fresh.textures = self.textures.rebuild(device, &gpu.queue)?;
+            Ok(())
+        })??;
+        if let Some(baked) = self.environment_maps.cpu.clone() {
+            let maps = gpu.scoped("restoring the environment on a new device", || {
+                IblMaps::upload(device, &gpu.queue, baked)
+            })?;
+            fresh.set_environment(maps);
+        }
+        fresh.settings = self.settings;
+        fresh.stats = RenderStats { frames: self.stats.frames, recoveries: self.stats.recoveries + 1, ..Default::default() };
+        *self = fresh;
+        Ok(())
     }
 
     /// The offscreen target of headless frames (made, or remade at the current size, here):
@@ -382,8 +417,11 @@ impl Renderer {
         Ok(RenderedImage { width, height, hdr, ldr })
     }
 
-    /// Makes `maps` the environment that lights the scene and fills the skybox.
-    pub fn set_environment(&mut self, maps: IblMaps) {
+    /// Makes `maps` the environment that lights the scene and fills the skybox. Maps that came
+    /// from a bake are read back once here, so that [`Renderer::recover`] can restore them (the
+    /// cache's and `environment_from`'s maps already have their CPU copy).
+    pub fn set_environment(&mut self, mut maps: IblMaps) {
+        self.keep_cpu_copy(&mut maps);
         let device = &self.gpu.device;
         self.environment_bind_group =
             environment_bind_group(device, &self.layouts, &self.environment.buffer, &maps, &self.environment_sampler);
@@ -412,7 +450,18 @@ impl Renderer {
         job.step(&gpu, self.ibl_pipelines()?)
     }
 
-    /// Reads baked maps back to the CPU (for the cache, `bake-ibl` and tests).
+    /// Gives `maps` their CPU copy (a download) if they have none; a failure is logged, and only
+    /// costs the environment's restoration after a device loss.
+    fn keep_cpu_copy(&mut self, maps: &mut IblMaps) {
+        if maps.cpu.is_none() {
+            match self.download_environment(maps) {
+                Ok(baked) => maps.cpu = Some(std::sync::Arc::new(baked)),
+                Err(e) => log::warn!("environment maps not kept for device recovery: {e}"),
+            }
+        }
+    }
+
+    /// Reads baked maps back to the CPU from the GPU (for the cache, `bake-ibl` and tests).
     pub fn download_environment(&mut self, maps: &IblMaps) -> Result<BakedIbl> {
         let gpu = self.gpu.clone();
         maps.download(&gpu, self.ibl_pipelines()?)
@@ -468,17 +517,20 @@ impl Renderer {
         match loaded {
             LoadedSource::Cached(baked) => {
                 let gpu = self.gpu.clone();
+                let baked = std::sync::Arc::new(baked);
                 let maps = gpu
-                    .scoped("uploading cached environment maps", || IblMaps::upload(&gpu.device, &gpu.queue, &baked))?;
+                    .scoped("uploading cached environment maps", || IblMaps::upload(&gpu.device, &gpu.queue, baked))?;
                 timings.upload = start.elapsed().as_secs_f64();
                 Ok(maps)
             }
             LoadedSource::Bake(prepared) => {
                 let key = prepared.key;
-                let maps = self.bake_environment(prepared, *settings)?;
+                let mut maps = self.bake_environment(prepared, *settings)?;
                 timings.bake = start.elapsed().as_secs_f64();
                 if let Some(dir) = cache_dir {
+                    // The download the cache needs is the copy recovery keeps.
                     let start = std::time::Instant::now();
+                    self.keep_cpu_copy(&mut maps);
                     self.cache_environment(&maps, key, dir);
                     timings.cache_write = start.elapsed().as_secs_f64();
                 }
@@ -488,11 +540,15 @@ impl Renderer {
     }
 
     /// Stores baked maps in the cache folder `dir` under `key` (a [`PreparedSource::key`]); a
-    /// failure is logged, not returned: the maps are in use either way.
+    /// failure is logged, not returned: the maps are in use either way. Maps with a CPU copy
+    /// (all that [`Renderer::set_environment`] was given) are not read back again.
     pub fn cache_environment(&mut self, maps: &IblMaps, key: u64, dir: &std::path::Path) {
-        let stored = self
-            .download_environment(maps)
-            .and_then(|baked| crate::ibl::cache::store(&crate::ibl::cache::entry_path(dir, key), key, &baked));
+        let baked = match &maps.cpu {
+            Some(baked) => Ok(baked.clone()),
+            None => self.download_environment(maps).map(std::sync::Arc::new),
+        };
+        let stored =
+            baked.and_then(|baked| crate::ibl::cache::store(&crate::ibl::cache::entry_path(dir, key), key, &baked));
         if let Err(e) = stored {
             log::warn!("IBL cache not written: {e}");
         }

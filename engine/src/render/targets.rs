@@ -9,6 +9,20 @@ pub const HDR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// Preferred MSAA sample count.
 pub const MSAA_SAMPLES: u32 = 4;
+/// Most bytes the frame targets may take: 4 GiB, enough for 8192x8192 at MSAA 4x (3.5 GiB). A
+/// window at the device's largest size (16384x16384: 14 GiB of targets) is refused with an error
+/// rather than left to exhaust memory, which software drivers take from the system.
+pub const TARGET_BUDGET_BYTES: u64 = 4 << 30;
+
+/// Bytes of the frame targets at `width` x `height` with `samples` MSAA samples: resolved HDR
+/// colour, multisampled HDR colour (when `samples > 1`) and depth.
+pub fn target_bytes(width: u32, height: u32, samples: u32) -> u64 {
+    let pixels = width as u64 * height as u64;
+    let hdr = HDR_FORMAT.block_copy_size(None).unwrap_or(8) as u64;
+    let depth = DEPTH_FORMAT.block_copy_size(Some(wgpu::TextureAspect::DepthOnly)).unwrap_or(4) as u64;
+    let msaa = if samples > 1 { hdr * samples as u64 } else { 0 };
+    pixels * (hdr + msaa + depth * samples as u64)
+}
 
 #[derive(Debug)]
 pub struct FrameTargets {
@@ -40,6 +54,10 @@ pub fn validate_size(device: &wgpu::Device, width: u32, height: u32) -> Result<(
 impl FrameTargets {
     pub fn new(device: &wgpu::Device, width: u32, height: u32, samples: u32) -> Result<Self> {
         validate_size(device, width, height)?;
+        let bytes = target_bytes(width, height, samples);
+        if bytes > TARGET_BUDGET_BYTES {
+            return Err(EngineError::TargetsTooLarge { width, height, samples, bytes, budget: TARGET_BUDGET_BYTES });
+        }
         let size = wgpu::Extent3d { width, height, depth_or_array_layers: 1 };
         let texture = |label, format, sample_count, usage| {
             device.create_texture(&wgpu::TextureDescriptor {

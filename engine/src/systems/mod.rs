@@ -3,11 +3,13 @@
 //! streamed into the world ([`model`]). This layer knows both the world and the renderer; the
 //! renderer knows nothing of it.
 
+mod device;
 mod light;
 mod material;
 pub mod model;
 mod transform;
 
+pub use device::{recover_headless, recover_window};
 pub use light::upload_lights;
 pub use material::upload_materials;
 pub use model::{LoadTimings, Model, ModelLoad, despawn_model, load_model, spawn_model};
