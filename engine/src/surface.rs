@@ -142,8 +142,12 @@ impl WindowSurface {
             }
             wgpu::CurrentSurfaceTexture::Timeout | wgpu::CurrentSurfaceTexture::Occluded => Ok(None),
             wgpu::CurrentSurfaceTexture::Validation => {
+                // The handler has the message (a lost device's frames fail this way too).
                 gpu.take_uncaptured("acquiring a frame")?;
-                Err(EngineError::Surface("could not acquire a frame: validation error".into()))
+                Err(match gpu.error("acquiring a frame", String::new()) {
+                    lost @ EngineError::DeviceLost(_) => lost,
+                    _ => EngineError::Surface("could not acquire a frame: validation error".into()),
+                })
             }
         }
     }

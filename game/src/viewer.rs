@@ -265,7 +265,7 @@ impl Viewer {
         if let Some(load) = self.environment.take() {
             self.load_environment(load.source().clone());
         }
-        self.status = Some(format!("{cause}; the device was recreated and the scene restored"));
+        self.status = Some(format!("warning: {cause}; a new device was made and the scene restored"));
         Ok(())
     }
 
@@ -468,8 +468,13 @@ impl Viewer {
             ui.small("left-drag: rotate, right-drag: pan, wheel: zoom; drop a .gltf/.glb to load it, or a .hdr/.exr to light with it");
             if let Some(status) = status {
                 ui.separator();
-                let color =
-                    if status.starts_with("error") { egui::Color32::LIGHT_RED } else { egui::Color32::LIGHT_GREEN };
+                let color = if status.starts_with("error") {
+                    egui::Color32::LIGHT_RED
+                } else if status.starts_with("warning") {
+                    egui::Color32::YELLOW
+                } else {
+                    egui::Color32::LIGHT_GREEN
+                };
                 ui.colored_label(color, status);
             }
         });

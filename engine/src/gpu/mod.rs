@@ -166,8 +166,12 @@ impl Gpu {
             if reason != wgpu::DeviceLostReason::Destroyed {
                 log::error!("device lost ({reason:?}): {message}");
             }
+            let reason = match reason {
+                wgpu::DeviceLostReason::Destroyed => "destroyed (Device::destroy)",
+                _ => "reported by the driver",
+            };
             if let Ok(mut lost) = sink.lost.lock() {
-                *lost = Some(format!("{reason:?}: {message}"));
+                *lost = Some(if message.is_empty() { reason.to_string() } else { format!("{reason}: {message}") });
             }
         });
         Ok(Self { instance, adapter, device, queue, info, errors })
