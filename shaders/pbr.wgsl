@@ -29,22 +29,33 @@ struct MaterialUniforms {
     normal_scale: f32,
     occlusion_strength: f32,
     alpha_cutoff: f32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+    // KHR_texture_transform per slot: rows 2i and 2i+1 of slot i's 2x3 matrix.
+    uv_transforms: array<vec4<f32>, 10>,
+}
+
+// The material's values that steer control flow, read from a storage buffer (see
+// common/bindings.wgsl). The factors stay uniform: lavapipe (Mesa 22.3) reads a storage array
+// such as uv_transforms wrongly.
+struct MaterialSwitches {
     alpha_mode: u32,
     double_sided: u32,
     // Bit i set when texture slot i has a texture (TEXTURE_* below; empty slots read neutral
     // defaults), plus MATERIAL_UNLIT.
     flags: u32,
+    _pad: u32,
     // UV set used by each texture slot: base colour, metallic-roughness, normal, occlusion.
     uv_sets: vec4<u32>,
     // x = UV set of the emissive texture.
     uv_sets_emissive: vec4<u32>,
-    // KHR_texture_transform per slot: rows 2i and 2i+1 of slot i's 2x3 matrix.
-    uv_transforms: array<vec4<f32>, 10>,
 }
 
 @group(2) @binding(0) var<uniform> object: ObjectUniforms;
 
 @group(3) @binding(0) var<uniform> material: MaterialUniforms;
+@group(3) @binding(11) var<storage, read> material_switches: MaterialSwitches;
 @group(3) @binding(1) var base_color_texture: texture_2d<f32>;
 @group(3) @binding(2) var base_color_sampler: sampler;
 @group(3) @binding(3) var metallic_roughness_texture: texture_2d<f32>;
@@ -132,19 +143,24 @@ fn sample_light(light: GpuLight, position: vec3<f32>) -> LightSample {
 
 @fragment
 fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
-    let base_sample = textureSample(base_color_texture, base_color_sampler, slot_uv(in, 0u, material.uv_sets.x));
+    // Every texture is sampled first, before any discard or branch: implicit-derivative sampling
+    // must stay in uniform control flow (llvmpipe samples mip 0 after a discard), and empty slots
+    // read neutral defaults, so nothing needs a condition.
+    let base_sample = textureSample(base_color_texture, base_color_sampler, slot_uv(in, 0u, material_switches.uv_sets.x));
+    let mr = textureSample(metallic_roughness_texture, metallic_roughness_sampler, slot_uv(in, 1u, material_switches.uv_sets.y));
+    let tn = textureSample(normal_texture, normal_sampler, slot_uv(in, 2u, material_switches.uv_sets.z)).xyz * 2.0 - 1.0;
+    let occlusion_sample = textureSample(occlusion_texture, occlusion_sampler, slot_uv(in, 3u, material_switches.uv_sets.w)).r;
+    let emissive_sample = textureSample(emissive_texture, emissive_sampler, slot_uv(in, 4u, material_switches.uv_sets_emissive.x)).rgb;
+
     let base = material.base_color * base_sample * in.color;
-    if (material.alpha_mode == ALPHA_MASK && base.a < material.alpha_cutoff) {
+    if (material_switches.alpha_mode == ALPHA_MASK && base.a < material.alpha_cutoff) {
         discard;
     }
-    let mr = textureSample(metallic_roughness_texture, metallic_roughness_sampler, slot_uv(in, 1u, material.uv_sets.y));
     // glTF packs roughness in G and metalness in B.
     let metallic = clamp(material.metallic * mr.b, 0.0, 1.0);
     let roughness = clamp(material.roughness * mr.g, 0.0, 1.0);
 
     var n = normalize(in.world_normal);
-    // Sampled unconditionally: implicit-derivative sampling must stay in uniform control flow.
-    let tn = textureSample(normal_texture, normal_sampler, slot_uv(in, 2u, material.uv_sets.z)).xyz * 2.0 - 1.0;
     // Tangent-space normal map (glTF: +Y up in the texture, bitangent sign in tangent.w), applied
     // only with a texture: 8-bit encodings have no exact zero (128/255 tilts normals by 0.3 degrees).
     let t_raw = in.world_tangent.xyz;
@@ -156,12 +172,12 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
         b = cross(n, t) * in.world_tangent.w;
     }
     // Back faces of double-sided materials: the whole frame flips (as the glTF Sample Viewer does).
-    if (material.double_sided == 1u && !front_facing) {
+    if (material_switches.double_sided == 1u && !front_facing) {
         n = -n;
         t = -t;
         b = -b;
     }
-    if ((material.flags & TEXTURE_NORMAL) != 0u && has_frame) {
+    if ((material_switches.flags & TEXTURE_NORMAL) != 0u && has_frame) {
         let mapped = mat3x3<f32>(t, b, n) * vec3<f32>(tn.xy * material.normal_scale, tn.z);
         if (dot(mapped, mapped) > 1e-12) {
             n = normalize(mapped);
@@ -179,7 +195,6 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
         }
     }
     // The occlusion texture (R, with strength) attenuates indirect light only (glTF 2.0 spec, 3.9.3).
-    let occlusion_sample = textureSample(occlusion_texture, occlusion_sampler, slot_uv(in, 3u, material.uv_sets.w)).r;
     let ao = 1.0 + material.occlusion_strength * (occlusion_sample - 1.0);
     if (output_mode != OUTPUT_DIRECT) {
         let indirect = indirect_light(n, v, base.rgb, metallic, roughness, ao);
@@ -187,16 +202,15 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
     }
     // Emission is light the surface makes: part of the full image and of neither half.
     if (output_mode == OUTPUT_FULL) {
-        let emissive_sample = textureSample(emissive_texture, emissive_sampler, slot_uv(in, 4u, material.uv_sets_emissive.x)).rgb;
         radiance = radiance + material.emissive.rgb * material.emissive.a * emissive_sample;
     }
     // KHR_materials_unlit: the base colour is the radiance.
-    if ((material.flags & MATERIAL_UNLIT) != 0u) {
+    if ((material_switches.flags & MATERIAL_UNLIT) != 0u) {
         radiance = base.rgb;
     }
 
     var alpha = 1.0;
-    if (material.alpha_mode == ALPHA_BLEND) {
+    if (material_switches.alpha_mode == ALPHA_BLEND) {
         alpha = base.a;
     }
     // Rgba16Float saturates to +inf above 65504; keep highlights finite so tone curves stay defined.

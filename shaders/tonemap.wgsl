@@ -15,7 +15,7 @@ struct TonemapUniforms {
 }
 
 @group(0) @binding(0) var hdr_texture: texture_2d<f32>;
-@group(0) @binding(1) var<uniform> params: TonemapUniforms;
+@group(0) @binding(1) var<storage, read> params: TonemapUniforms;
 
 // Reinhard et al. 2002, "Photographic Tone Reproduction for Digital Images", simple operator per channel.
 fn tonemap_reinhard(c: vec3<f32>) -> vec3<f32> {

@@ -122,8 +122,8 @@ pub use render::{OFFSCREEN_FORMAT, RenderStats, Renderer};
 pub use settings::{Background, EnvironmentLook, ProceduralSky, RenderSettings, ShadingOutput, Tonemap, Visibility};
 pub use surface::WindowSurface;
 pub use systems::{
-    LoadTimings, Model, ModelLoad, despawn_model, load_model, recover_headless, recover_window, render_image, run_frame,
-    warm_up,
+    LoadTimings, Model, ModelLoad, despawn_model, load_model, recover_headless, recover_window, render_image,
+    run_frame, warm_up,
 };
 
 /// Re-exported so apps build [`UiFrame`]s with the same egui-wgpu the engine uses.

@@ -116,11 +116,7 @@ impl WindowSurface {
 
     /// What [`Self::acquire`] does with the status of `get_current_texture` (public so that the
     /// fault paths, which drivers rarely take on demand, can be tested).
-    pub fn handle(
-        &mut self,
-        gpu: &Gpu,
-        status: wgpu::CurrentSurfaceTexture,
-    ) -> Result<Option<wgpu::SurfaceTexture>> {
+    pub fn handle(&mut self, gpu: &Gpu, status: wgpu::CurrentSurfaceTexture) -> Result<Option<wgpu::SurfaceTexture>> {
         let (w, h) = self.size();
         match status {
             wgpu::CurrentSurfaceTexture::Success(frame) => Ok(Some(frame)),

@@ -41,6 +41,11 @@ struct Run {
     next_frame: f64,
 }
 
+/// The third-party assets: $PBR_ASSETS, else ../shared/assets from the working directory.
+pub fn assets_dir() -> PathBuf {
+    std::env::var_os("PBR_ASSETS").map(PathBuf::from).unwrap_or_else(|| PathBuf::from("../shared/assets"))
+}
+
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     let n = v.len();
@@ -53,11 +58,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     }
     let model = match &args.model {
         Some(m) => m.clone(),
-        None => {
-            let exe_dir = std::env::current_dir()?;
-            let assets = std::env::var_os("PBR_ASSETS").map(PathBuf::from).unwrap_or(exe_dir.join("../shared/assets"));
-            assets.join("models/DamagedHelmet/glTF/DamagedHelmet.gltf")
-        }
+        None => assets_dir().join("models/DamagedHelmet/glTF/DamagedHelmet.gltf"),
     };
     let mut runs = Vec::new();
     let mut adapter = String::new();

@@ -41,6 +41,10 @@ pub enum Command {
     /// mips, upload, first frame), or with --env an environment bake and a cached start, median
     /// of several fresh starts, printed as JSON.
     Bench(crate::bench::BenchArgs),
+    /// A long session in one process: swap figures and environments (default 1000 times), then
+    /// orbit (default 10000 frames), and report the renderer's counters and resident memory at
+    /// the start, end and peak of each, as JSON; --check fails if either ends more than 5% above its start.
+    Soak(crate::soak::SoakArgs),
     /// Bake an environment offline (like Filament's cmgen) and write the prefiltered specular
     /// cube (one linear EXR per face and mip, specular_m{mip}_{face}.exr with faces px nx py ny
     /// pz nz and roughness(mip) = mip / (mips - 1)), the irradiance (faces and SH coefficients as

@@ -3,6 +3,7 @@
 mod bench;
 mod cli;
 mod scene;
+mod soak;
 mod viewer;
 
 use std::process::ExitCode;
@@ -28,6 +29,14 @@ fn main() -> ExitCode {
         Some(cli::Command::Render(args)) => render(&args),
         Some(cli::Command::Bench(args)) => bench::run(&args),
         Some(cli::Command::BakeIbl(args)) => bake_ibl(&args),
+        Some(cli::Command::Soak(args)) => match soak::run(&args) {
+            Ok(true) => Ok(()),
+            Ok(false) => {
+                eprintln!("error: soak: memory did not return to where it started (see above)");
+                return ExitCode::FAILURE;
+            }
+            Err(e) => Err(e),
+        },
         None => viewer::run(cli.scene),
     };
     match result {

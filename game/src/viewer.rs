@@ -41,7 +41,7 @@ struct App {
 /// per frame so the window keeps drawing (and shows the progress).
 enum EnvironmentLoad {
     Reading { source: EnvironmentSource, receiver: mpsc::Receiver<engine::Result<LoadedSource>> },
-    Baking { source: EnvironmentSource, key: u64, job: IblJob },
+    Baking { source: EnvironmentSource, key: u64, job: Box<IblJob> },
 }
 
 impl EnvironmentLoad {
@@ -203,7 +203,7 @@ impl Viewer {
                 Ok(Ok(LoadedSource::Bake(prepared))) => {
                     let key = prepared.key;
                     self.renderer.begin_environment(prepared, settings).map_err(Into::into).map(|job| {
-                        self.environment = Some(EnvironmentLoad::Baking { source, key, job });
+                        self.environment = Some(EnvironmentLoad::Baking { source, key, job: Box::new(job) });
                     })
                 }
             },
@@ -214,7 +214,7 @@ impl Viewer {
                 }
                 Ok(true) => {
                     let seconds = job.elapsed();
-                    self.renderer.finish_environment(job).map_err(Into::into).map(|maps| {
+                    self.renderer.finish_environment(*job).map_err(Into::into).map(|maps| {
                         // Set first: that gives the maps the CPU copy the cache then stores.
                         self.renderer.set_environment(maps);
                         if let Some(dir) = &self.cache_dir {
@@ -222,8 +222,7 @@ impl Viewer {
                             self.renderer.cache_environment(&maps, key, dir);
                         }
                         self.environment_name = source.describe();
-                        self.status =
-                            Some(format!("environment {} (baked in {seconds:.2} s)", self.environment_name));
+                        self.status = Some(format!("environment {} (baked in {seconds:.2} s)", self.environment_name));
                     })
                 }
                 Err(e) => Err(e.into()),
@@ -549,11 +548,7 @@ impl Viewer {
                 pixels_per_point: output.pixels_per_point,
             },
         };
-        engine::run_frame(
-            &mut self.world,
-            &mut self.renderer,
-            FrameOutput { view: &view, format, ui: Some(ui) },
-        )?;
+        engine::run_frame(&mut self.world, &mut self.renderer, FrameOutput { view: &view, format, ui: Some(ui) })?;
         self.pending_textures.clear();
         self.window.pre_present_notify();
         self.gpu.queue.present(frame);

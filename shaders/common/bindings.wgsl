@@ -76,9 +76,11 @@ struct EnvironmentUniforms {
     skybox: vec4<f32>,
 }
 
-@group(0) @binding(0) var<uniform> frame: FrameUniforms;
-@group(0) @binding(1) var<uniform> lights: LightsUniform;
-@group(1) @binding(0) var<uniform> environment: EnvironmentUniforms;
+// Read-only storage, not uniform: lavapipe leaks a shader copy per pass for branches on uniforms
+// (engine/src/render/bindings.rs, storage_entry).
+@group(0) @binding(0) var<storage, read> frame: FrameUniforms;
+@group(0) @binding(1) var<storage, read> lights: LightsUniform;
+@group(1) @binding(0) var<storage, read> environment: EnvironmentUniforms;
 // GGX-prefiltered radiance, mip = roughness * environment.ibl.w; mip 0 is the sharp environment.
 @group(1) @binding(1) var specular_cube: texture_cube<f32>;
 // Irradiance / pi (the diffuse radiance of a white Lambertian surface).

@@ -5,11 +5,11 @@
 //!
 //! Each test makes its own device: destroying one must not take the other tests' with it.
 
+use engine::render::targets::{TARGET_BUDGET_BYTES, target_bytes};
 use engine::{
     Camera, EngineError, EnvironmentSource, Gpu, Light, Mesh, OrbitCamera, PbrMaterial, ProceduralSky, Renderer,
     TextureData, TextureSlot, Transform, uv_sphere,
 };
-use engine::render::targets::{TARGET_BUDGET_BYTES, target_bytes};
 use glam::Vec3;
 use tests::{samples, scratch_dir};
 

@@ -208,7 +208,7 @@ fn tonemap_reference(op: Tonemap, c: Vec3) -> Vec3 {
                 [0.0, 0.0, 0.0, 1.0],
             ]);
             let v = input.transform_vector3(c);
-            let rrt_odt = v.map(|x| (x * (x + 0.0245786) - 0.000090537) / (x * (0.983729 * x + 0.4329510) + 0.238081));
+            let rrt_odt = v.map(|x| (x * (x + 0.0245786) - 0.000090537) / (x * (0.983729 * x + 0.432951) + 0.238081));
             output.transform_vector3(rrt_odt)
         }
         Tonemap::PbrNeutral => {

@@ -187,7 +187,7 @@ fn mip_levels_match_a_float_box_filter_to_one_step() {
 #[test]
 fn uv_transform_matches_the_khr_texture_transform_matrix() {
     // KHR_texture_transform: matrix = translation * rotation * scale, built from GLSL-style columns.
-    let t = engine::UvTransform { offset: [0.25, -0.5], rotation: 0.392699, scale: [1.5, 0.75] };
+    let t = engine::UvTransform { offset: [0.25, -0.5], rotation: std::f32::consts::FRAC_PI_8, scale: [1.5, 0.75] };
     let (c, s) = (t.rotation.cos(), t.rotation.sin());
     let translation = glam::Mat3::from_cols_array(&[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, t.offset[0], t.offset[1], 1.0]);
     let rotation = glam::Mat3::from_cols_array(&[c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0]);

@@ -75,13 +75,15 @@ struct Session {
 
 impl Session {
     fn new(event_loop: &ActiveEventLoop) -> Result<Self, String> {
-        let attributes = Window::default_attributes().with_title("window faults").with_inner_size(PhysicalSize::new(200, 150));
+        let attributes =
+            Window::default_attributes().with_title("window faults").with_inner_size(PhysicalSize::new(200, 150));
         let window = Arc::new(event_loop.create_window(attributes).map_err(|e| e.to_string())?);
         let (gpu, surface) =
             Gpu::for_window(window.clone(), event_loop.owned_display_handle()).map_err(|e| e.to_string())?;
         eprintln!("window tests on {}", gpu.describe());
         let size = window.inner_size();
-        let surface = WindowSurface::new(&gpu, surface, window.clone(), size.width, size.height).map_err(|e| e.to_string())?;
+        let surface =
+            WindowSurface::new(&gpu, surface, window.clone(), size.width, size.height).map_err(|e| e.to_string())?;
         let (w, h) = surface.size();
         let mut renderer = Renderer::new(&gpu, w, h).map_err(|e| e.to_string())?;
         let mut world = hecs::World::new();
@@ -168,7 +170,11 @@ fn an_outdated_surface_is_reconfigured(s: &mut Session, _: &ActiveEventLoop) -> 
         return Err("no frame after the window changed size".into());
     }
     if s.surface().size() != (260, 170) || s.renderer.size() != (260, 170) {
-        return Err(format!("surface {:?} and renderer {:?} did not follow 260x170", s.surface().size(), s.renderer.size()));
+        return Err(format!(
+            "surface {:?} and renderer {:?} did not follow 260x170",
+            s.surface().size(),
+            s.renderer.size()
+        ));
     }
     // The status drivers return for it.
     let gpu = s.gpu.clone();
@@ -256,7 +262,10 @@ fn a_lost_device_is_replaced_and_drawing_goes_on(s: &mut Session, event_loop: &A
 
 const CHECKS: &[(&str, Check)] = &[
     ("first_frames_present", first_frames_present),
-    ("a_minimised_window_draws_nothing_and_resumes_on_restore", a_minimised_window_draws_nothing_and_resumes_on_restore),
+    (
+        "a_minimised_window_draws_nothing_and_resumes_on_restore",
+        a_minimised_window_draws_nothing_and_resumes_on_restore,
+    ),
     ("an_outdated_surface_is_reconfigured", an_outdated_surface_is_reconfigured),
     ("a_lost_surface_is_made_anew", a_lost_surface_is_made_anew),
     ("a_storm_of_window_sizes_passes", a_storm_of_window_sizes_passes),

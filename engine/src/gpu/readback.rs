@@ -61,11 +61,10 @@ pub fn map_buffer(gpu: &Gpu, buffer: &wgpu::Buffer) -> Result<Vec<u8>> {
         let _ = sender.send(r);
     });
     gpu.wait_idle()?;
-    let mapped = receiver
-        .recv()
-        .map_err(|e| gpu.error("reading back a texture", e.to_string()))?;
+    let mapped = receiver.recv().map_err(|e| gpu.error("reading back a texture", e.to_string()))?;
     mapped.map_err(|e| gpu.error("mapping a readback buffer", e.to_string()))?;
-    let data = buffer.slice(..).get_mapped_range().map_err(|e| gpu.error("mapping a readback buffer", e.to_string()))?;
+    let data =
+        buffer.slice(..).get_mapped_range().map_err(|e| gpu.error("mapping a readback buffer", e.to_string()))?;
     let out = data.to_vec();
     drop(data);
     buffer.unmap();

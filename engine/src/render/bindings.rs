@@ -8,7 +8,8 @@ pub const FRAME: u32 = 0;
 pub const ENVIRONMENT: u32 = 1;
 /// Per-object data: `ObjectUniforms` at binding 0, one dynamic offset per draw.
 pub const OBJECT: u32 = 2;
-/// Material: `MaterialUniforms` at binding 0, then texture/sampler pairs at 1-10.
+/// Material: `MaterialUniforms` at binding 0, texture/sampler pairs at 1-10, `MaterialSwitches`
+/// at 11 ([`MATERIAL_SWITCHES_BINDING`]).
 pub const MATERIAL: u32 = 3;
 
 /// Tonemap pass inputs: HDR texture at binding 0, `TonemapUniforms` at binding 1.
@@ -16,11 +17,15 @@ pub const TONEMAP_INPUT: u32 = 0;
 
 use std::num::NonZeroU64;
 
-use super::uniforms::{EnvironmentUniforms, FrameUniforms, LightsUniform, MaterialUniforms, ObjectUniforms};
+use super::uniforms::{
+    EnvironmentUniforms, FrameUniforms, LightsUniform, MaterialSwitches, MaterialUniforms, ObjectUniforms,
+};
 
 /// Number of texture/sampler pairs in the material group (base colour, metallic-roughness,
 /// normal, occlusion, emissive).
 pub const MATERIAL_TEXTURE_SLOTS: u32 = 5;
+/// Binding of `MaterialSwitches` in the material group.
+pub const MATERIAL_SWITCHES_BINDING: u32 = 11;
 
 /// The bind-group layouts of the scene passes, created once per renderer.
 #[derive(Debug)]
@@ -31,7 +36,32 @@ pub struct SceneLayouts {
     pub material: wgpu::BindGroupLayout,
 }
 
-/// A layout entry for a uniform buffer holding one `T`.
+/// A layout entry for a read-only storage buffer holding one `T`: how every value that steers a
+/// fragment shader's control flow (modes, switches, light counts, material flags) is bound.
+///
+/// Not a uniform buffer, because Mesa's lavapipe (22.3, the software Vulkan driver here and a
+/// common fallback) specialises shaders on the uniform values their branches read and, for each
+/// render pass, leaks the specialised copy: about 0.3 MB per pass per frame, so a viewer left
+/// open would grow without bound. Storage buffers are not specialised on. Pinned by
+/// `game/tests/soak.rs`, which measures the process's memory over many frames.
+pub(crate) fn storage_entry<T>(
+    binding: u32,
+    visibility: wgpu::ShaderStages,
+    dynamic: bool,
+) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only: true },
+            has_dynamic_offset: dynamic,
+            min_binding_size: NonZeroU64::new(std::mem::size_of::<T>() as u64),
+        },
+        count: None,
+    }
+}
+
+/// A layout entry for a uniform buffer holding one `T` (data no branch reads: matrices).
 pub(crate) fn uniform_entry<T>(
     binding: u32,
     visibility: wgpu::ShaderStages,
@@ -54,7 +84,7 @@ impl SceneLayouts {
         let all = wgpu::ShaderStages::VERTEX_FRAGMENT;
         let frame = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("scene::frame_layout"),
-            entries: &[uniform_entry::<FrameUniforms>(0, all, false), uniform_entry::<LightsUniform>(1, all, false)],
+            entries: &[storage_entry::<FrameUniforms>(0, all, false), storage_entry::<LightsUniform>(1, all, false)],
         });
         let texture = |binding, view_dimension| wgpu::BindGroupLayoutEntry {
             binding,
@@ -69,7 +99,7 @@ impl SceneLayouts {
         let environment = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("scene::environment_layout"),
             entries: &[
-                uniform_entry::<EnvironmentUniforms>(0, all, false),
+                storage_entry::<EnvironmentUniforms>(0, all, false),
                 texture(1, wgpu::TextureViewDimension::Cube),
                 texture(2, wgpu::TextureViewDimension::Cube),
                 texture(3, wgpu::TextureViewDimension::D2),
@@ -104,6 +134,11 @@ impl SceneLayouts {
                 count: None,
             });
         }
+        material_entries.push(storage_entry::<MaterialSwitches>(
+            MATERIAL_SWITCHES_BINDING,
+            wgpu::ShaderStages::FRAGMENT,
+            false,
+        ));
         let material = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("scene::material_layout"),
             entries: &material_entries,

@@ -5,8 +5,8 @@ use std::sync::Arc;
 
 use wgpu::util::DeviceExt;
 
-use super::bindings::{MATERIAL_TEXTURE_SLOTS, SceneLayouts};
-use super::uniforms::MaterialUniforms;
+use super::bindings::{MATERIAL_SWITCHES_BINDING, MATERIAL_TEXTURE_SLOTS, SceneLayouts};
+use super::uniforms::{MaterialSwitches, MaterialUniforms};
 use crate::assets::{MeshData, TextureData, Vertex};
 use crate::ecs::{AlphaMode, Filter, MeshHandle, PbrMaterial, SamplerSettings, TextureHandle, WrapMode};
 use crate::error::{EngineError, Result};
@@ -361,36 +361,44 @@ impl TextureCache {
 }
 
 /// Size of one material's slot in the shared material buffer (covers any device's uniform offset alignment).
-pub const MATERIAL_STRIDE: u64 = 256;
+/// Bytes per material slot: its `MaterialUniforms` at the slot's start, its `MaterialSwitches`
+/// 256 bytes in (both offsets meet every device's binding alignment).
+pub const MATERIAL_STRIDE: u64 = 512;
+const SWITCHES_OFFSET: u64 = 256;
 
-impl MaterialUniforms {
-    pub fn from_material(m: &PbrMaterial) -> Self {
-        let (alpha_mode, alpha_cutoff) = match m.alpha_mode {
-            AlphaMode::Opaque => (0, 0.5),
-            AlphaMode::Mask { cutoff } => (1, cutoff),
-            AlphaMode::Blend => (2, 0.5),
-        };
-        let slots = m.texture_slots();
-        Self {
-            base_color: m.base_color,
-            emissive: [m.emissive[0], m.emissive[1], m.emissive[2], m.emissive_strength],
-            metallic: m.metallic,
-            roughness: m.roughness,
-            normal_scale: m.normal_scale,
-            occlusion_strength: m.occlusion_strength,
-            alpha_cutoff,
-            alpha_mode,
-            double_sided: m.double_sided as u32,
-            flags: slots.iter().enumerate().filter(|(_, s)| s.texture.is_some()).map(|(i, _)| 1u32 << i).sum::<u32>()
-                | if m.unlit { super::uniforms::MATERIAL_UNLIT } else { 0 },
-            uv_sets: [slots[0].uv_set, slots[1].uv_set, slots[2].uv_set, slots[3].uv_set],
-            uv_sets_emissive: [slots[4].uv_set, 0, 0, 0],
-            uv_transforms: std::array::from_fn(|i| {
-                let row = slots[i / 2].transform.rows()[i % 2];
-                [row[0], row[1], row[2], 0.0]
-            }),
-        }
-    }
+/// A material as the shader reads it: its factors and UV transforms (uniform), and the values
+/// that steer control flow (storage).
+pub fn material_data(m: &PbrMaterial) -> (MaterialUniforms, MaterialSwitches) {
+    let (alpha_mode, alpha_cutoff) = match m.alpha_mode {
+        AlphaMode::Opaque => (0, 0.5),
+        AlphaMode::Mask { cutoff } => (1, cutoff),
+        AlphaMode::Blend => (2, 0.5),
+    };
+    let slots = m.texture_slots();
+    let uniforms = MaterialUniforms {
+        base_color: m.base_color,
+        emissive: [m.emissive[0], m.emissive[1], m.emissive[2], m.emissive_strength],
+        metallic: m.metallic,
+        roughness: m.roughness,
+        normal_scale: m.normal_scale,
+        occlusion_strength: m.occlusion_strength,
+        alpha_cutoff,
+        _pad: [0; 3],
+        uv_transforms: std::array::from_fn(|i| {
+            let row = slots[i / 2].transform.rows()[i % 2];
+            [row[0], row[1], row[2], 0.0]
+        }),
+    };
+    let switches = MaterialSwitches {
+        alpha_mode,
+        double_sided: m.double_sided as u32,
+        flags: slots.iter().enumerate().filter(|(_, s)| s.texture.is_some()).map(|(i, _)| 1u32 << i).sum::<u32>()
+            | if m.unlit { super::uniforms::MATERIAL_UNLIT } else { 0 },
+        _pad: 0,
+        uv_sets: [slots[0].uv_set, slots[1].uv_set, slots[2].uv_set, slots[3].uv_set],
+        uv_sets_emissive: [slots[4].uv_set, 0, 0, 0],
+    };
+    (uniforms, switches)
 }
 
 /// One material entity's slot in the shared buffer and its bind group.
@@ -442,7 +450,7 @@ impl MaterialCache {
         device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("material::uniforms"),
             size: capacity as u64 * MATERIAL_STRIDE,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         })
     }
@@ -488,6 +496,14 @@ impl MaterialCache {
                 size: wgpu::BufferSize::new(std::mem::size_of::<MaterialUniforms>() as u64),
             }),
         }];
+        entries.push(wgpu::BindGroupEntry {
+            binding: MATERIAL_SWITCHES_BINDING,
+            resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                buffer: &self.buffer,
+                offset: slot as u64 * MATERIAL_STRIDE + SWITCHES_OFFSET,
+                size: wgpu::BufferSize::new(std::mem::size_of::<MaterialSwitches>() as u64),
+            }),
+        });
         for (i, texture) in resolved.iter().enumerate().take(MATERIAL_TEXTURE_SLOTS as usize) {
             entries.push(wgpu::BindGroupEntry {
                 binding: 1 + 2 * i as u32,
@@ -506,8 +522,10 @@ impl MaterialCache {
     }
 
     fn write(&mut self, queue: &wgpu::Queue, slot: u32, material: &PbrMaterial) {
-        let uniforms = MaterialUniforms::from_material(material);
-        queue.write_buffer(&self.buffer, slot as u64 * MATERIAL_STRIDE, bytemuck::bytes_of(&uniforms));
+        let (uniforms, switches) = material_data(material);
+        let start = slot as u64 * MATERIAL_STRIDE;
+        queue.write_buffer(&self.buffer, start, bytemuck::bytes_of(&uniforms));
+        queue.write_buffer(&self.buffer, start + SWITCHES_OFFSET, bytemuck::bytes_of(&switches));
         self.stats.writes += 1;
     }
 

@@ -111,7 +111,7 @@ impl<T: bytemuck::Pod + PartialEq> UniformSlot<T> {
         let buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some(label),
             size: std::mem::size_of::<T>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
         Self { buffer, last: None }
@@ -366,13 +366,13 @@ impl Renderer {
             Ok(())
         })??;
         if let Some(baked) = self.environment_maps.cpu.clone() {
-            let maps = gpu.scoped("restoring the environment on a new device", || {
-                IblMaps::upload(device, &gpu.queue, baked)
-            })?;
+            let maps =
+                gpu.scoped("restoring the environment on a new device", || IblMaps::upload(device, &gpu.queue, baked))?;
             fresh.set_environment(maps);
         }
         fresh.settings = self.settings;
-        fresh.stats = RenderStats { frames: self.stats.frames, recoveries: self.stats.recoveries + 1, ..Default::default() };
+        fresh.stats =
+            RenderStats { frames: self.stats.frames, recoveries: self.stats.recoveries + 1, ..Default::default() };
         *self = fresh;
         Ok(())
     }

@@ -9,7 +9,7 @@
 
 use std::collections::HashMap;
 
-use super::super::bindings::{TONEMAP_INPUT, uniform_entry};
+use super::super::bindings::{TONEMAP_INPUT, storage_entry};
 use super::super::uniforms::TonemapUniforms;
 use crate::gpu::shaders;
 use crate::settings::Tonemap;
@@ -41,7 +41,7 @@ impl TonemapPass {
                     },
                     count: None,
                 },
-                uniform_entry::<TonemapUniforms>(1, wgpu::ShaderStages::FRAGMENT, false),
+                storage_entry::<TonemapUniforms>(1, wgpu::ShaderStages::FRAGMENT, false),
             ],
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -52,7 +52,7 @@ impl TonemapPass {
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("tonemap::uniforms"),
             size: std::mem::size_of::<TonemapUniforms>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
         Self {

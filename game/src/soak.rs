@@ -1,0 +1,329 @@
+//! `game soak`: a long session in one process, to show that memory stays flat. Two phases, each
+//! measured after a warm-up that visits every figure and environment once:
+//! - swaps: the figure (model files, or the built-in sphere) and the environment are replaced
+//!   `--swaps` times, cycling through all of them, one frame drawn after each;
+//! - orbit: `--frames` frames with the camera circling the figure.
+//!
+//! Each phase ends in the state it started in (the first figure and environment), and reports
+//! the renderer's counters (meshes, textures, materials, GPU bytes, CPU copies) and the process's
+//! resident memory at its start, its end and its peak, as one JSON line. `--check` exits non-zero
+//! unless every end is within 5% of its start.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::Context as _;
+use clap::Args;
+use engine::{
+    Camera, EnvironmentSource, Gpu, IblSettings, Light, OrbitCamera, PbrMaterial, ProceduralSky, Renderer, Transform,
+};
+use glam::Vec3;
+
+#[derive(Debug, Args)]
+pub struct SoakArgs {
+    /// A figure to swap through: `sphere` (the built-in sphere) or a glTF file; repeatable.
+    /// Default: the sphere and every model of $PBR_ASSETS (or ../shared/assets) that is present
+    /// among DamagedHelmet, Avocado, Box, Cube and WaterBottle.
+    #[arg(long = "model", value_name = "sphere|FILE")]
+    pub models: Vec<String>,
+    /// An environment to swap through (as `game render --env`); repeatable. Default: the
+    /// procedural sky and the panoramas in the assets' env folder.
+    #[arg(long = "env", value_name = "SOURCE", value_parser = EnvironmentSource::parse)]
+    pub envs: Vec<EnvironmentSource>,
+    /// Figure and environment swaps (each replaces both, then draws a frame).
+    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+    pub swaps: u32,
+    /// Frames of orbiting.
+    #[arg(long, default_value_t = 10_000, value_parser = clap::value_parser!(u32).range(1..=10_000_000))]
+    pub frames: u32,
+    /// Frame width in pixels.
+    #[arg(long, default_value_t = 320, value_parser = clap::value_parser!(u32).range(1..=4096))]
+    pub width: u32,
+    /// Frame height in pixels.
+    #[arg(long, default_value_t = 240, value_parser = clap::value_parser!(u32).range(1..=4096))]
+    pub height: u32,
+    /// Exit with status 1 unless each phase ends within 5% of where it started.
+    #[arg(long)]
+    pub check: bool,
+    /// Folder of baked environments (as `game render --ibl-cache`; default: the user's cache).
+    #[arg(long, value_name = "DIR")]
+    pub ibl_cache: Option<PathBuf>,
+}
+
+/// One sample of what the session holds.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Sample {
+    rss_bytes: u64,
+    meshes: usize,
+    textures: usize,
+    materials: usize,
+    gpu_bytes: u64,
+    cpu_copy_bytes: u64,
+}
+
+impl Sample {
+    fn take(renderer: &Renderer) -> Self {
+        let stats = renderer.stats();
+        Self {
+            rss_bytes: resident_bytes().unwrap_or(0),
+            meshes: stats.meshes,
+            textures: stats.textures,
+            materials: stats.materials,
+            gpu_bytes: stats.buffer_bytes,
+            cpu_copy_bytes: stats.cpu_copy_bytes,
+        }
+    }
+
+    fn max(self, o: Self) -> Self {
+        Self {
+            rss_bytes: self.rss_bytes.max(o.rss_bytes),
+            meshes: self.meshes.max(o.meshes),
+            textures: self.textures.max(o.textures),
+            materials: self.materials.max(o.materials),
+            gpu_bytes: self.gpu_bytes.max(o.gpu_bytes),
+            cpu_copy_bytes: self.cpu_copy_bytes.max(o.cpu_copy_bytes),
+        }
+    }
+
+    fn json(&self) -> String {
+        format!(
+            "{{\"rss_mib\":{:.1},\"meshes\":{},\"textures\":{},\"materials\":{},\"gpu_mib\":{:.2},\"cpu_copy_mib\":{:.2}}}",
+            self.rss_bytes as f64 / 1048576.0,
+            self.meshes,
+            self.textures,
+            self.materials,
+            self.gpu_bytes as f64 / 1048576.0,
+            self.cpu_copy_bytes as f64 / 1048576.0
+        )
+    }
+
+    /// What grew by more than 5% from this sample to `end` (counts of resources must be equal).
+    fn holds(&self, end: &Self) -> Vec<String> {
+        let mut problems = Vec::new();
+        let within = |a: u64, b: u64| (b as f64) <= a as f64 * 1.05;
+        if (self.meshes, self.textures, self.materials) != (end.meshes, end.textures, end.materials) {
+            problems.push(format!(
+                "resources went from {} meshes, {} textures, {} materials to {}, {}, {}",
+                self.meshes, self.textures, self.materials, end.meshes, end.textures, end.materials
+            ));
+        }
+        for (name, a, b) in [
+            ("GPU bytes", self.gpu_bytes, end.gpu_bytes),
+            ("CPU copy bytes", self.cpu_copy_bytes, end.cpu_copy_bytes),
+            ("resident memory", self.rss_bytes, end.rss_bytes),
+        ] {
+            if !within(a, b) {
+                problems.push(format!("{name} grew from {a} to {b} bytes, more than 5%"));
+            }
+        }
+        problems
+    }
+}
+
+/// The process's resident set size (Linux `/proc/self/statm`; `None` elsewhere).
+fn resident_bytes() -> Option<u64> {
+    let statm = std::fs::read_to_string("/proc/self/statm").ok()?;
+    let pages: u64 = statm.split_whitespace().nth(1)?.parse().ok()?;
+    Some(pages * 4096)
+}
+
+/// A figure on screen: its entities, for despawning.
+enum Shown {
+    Sphere { entity: hecs::Entity, mesh: engine::MeshHandle },
+    Model(engine::Model),
+}
+
+struct Session {
+    renderer: Renderer,
+    world: hecs::World,
+    camera: hecs::Entity,
+    shown: Option<Shown>,
+    orbit: OrbitCamera,
+    cache: Option<PathBuf>,
+}
+
+impl Session {
+    fn show_figure(&mut self, figure: &str) -> anyhow::Result<()> {
+        match self.shown.take() {
+            Some(Shown::Sphere { entity, mesh }) => {
+                let _ = self.world.despawn(entity);
+                self.renderer.remove_mesh(mesh)?;
+            }
+            Some(Shown::Model(model)) => engine::despawn_model(&mut self.world, &mut self.renderer, &model),
+            None => {}
+        }
+        let radius = if figure == "sphere" {
+            let mesh = self.renderer.add_mesh(&engine::uv_sphere(1.0, 128, 64))?;
+            let material = PbrMaterial::with_factors([0.8, 0.3, 0.2], 0.5, 0.4);
+            let entity = self.world.spawn((engine::Mesh(mesh), material, Transform::IDENTITY));
+            self.shown = Some(Shown::Sphere { entity, mesh });
+            1.0
+        } else {
+            let model = engine::load_model(&mut self.renderer, &mut self.world, std::path::Path::new(figure))?;
+            let radius = model.bounds.map_or(1.0, |(min, max)| (max - min).length() * 0.5);
+            let centre = model.bounds.map_or(Vec3::ZERO, |(min, max)| (min + max) * 0.5);
+            self.orbit.target = centre;
+            self.shown = Some(Shown::Model(model));
+            radius
+        };
+        self.orbit.radius = 3.0 * radius.max(1e-3);
+        Ok(())
+    }
+
+    fn show_environment(&mut self, env: &EnvironmentSource) -> anyhow::Result<()> {
+        self.renderer.load_environment(env, &IblSettings::default(), self.cache.as_deref())?;
+        Ok(())
+    }
+
+    fn frame(&mut self) -> anyhow::Result<()> {
+        if let Ok(mut t) = self.world.get::<&mut Transform>(self.camera) {
+            *t = self.orbit.transform();
+        }
+        // As the viewer draws (into a target instead of a window), waiting for each frame as
+        // presentation would.
+        let view = self.renderer.offscreen_view();
+        engine::run_frame(
+            &mut self.world,
+            &mut self.renderer,
+            engine::FrameOutput { view: &view, format: engine::OFFSCREEN_FORMAT, ui: None },
+        )?;
+        self.renderer.gpu().wait_idle()?;
+        Ok(())
+    }
+}
+
+fn default_figures() -> Vec<String> {
+    let mut figures = vec!["sphere".to_string()];
+    let assets = crate::bench::assets_dir();
+    for name in ["DamagedHelmet", "Avocado", "Box", "Cube", "WaterBottle"] {
+        let path = assets.join(format!("models/{name}/glTF/{name}.gltf"));
+        if path.is_file() {
+            figures.push(path.display().to_string());
+        }
+    }
+    figures
+}
+
+fn default_envs() -> Vec<EnvironmentSource> {
+    let mut envs = vec![EnvironmentSource::Sky(ProceduralSky::default())];
+    if let Ok(dir) = std::fs::read_dir(crate::bench::assets_dir().join("env")) {
+        let mut panoramas: Vec<PathBuf> = dir
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|e| e == "hdr" || e == "exr"))
+            .collect();
+        panoramas.sort();
+        envs.extend(panoramas.into_iter().map(EnvironmentSource::Panorama));
+    }
+    envs
+}
+
+/// The phase's figures at its start, end and peak, as one JSON line; and what broke the 5%.
+struct Phase {
+    start: Sample,
+    peak: Sample,
+    end: Sample,
+    seconds: f64,
+}
+
+impl Phase {
+    fn json(&self, name: &str, count: u32) -> String {
+        format!(
+            "\"{name}\":{{\"count\":{count},\"seconds\":{:.1},\"start\":{},\"end\":{},\"peak\":{},\"within_5_percent\":{}}}",
+            self.seconds,
+            self.start.json(),
+            self.end.json(),
+            self.peak.json(),
+            self.start.holds(&self.end).is_empty()
+        )
+    }
+}
+
+pub fn run(args: &SoakArgs) -> anyhow::Result<bool> {
+    let figures = if args.models.is_empty() { default_figures() } else { args.models.clone() };
+    let envs = if args.envs.is_empty() { default_envs() } else { args.envs.clone() };
+    for figure in figures.iter().filter(|f| *f != "sphere") {
+        anyhow::ensure!(std::path::Path::new(figure).is_file(), "{figure}: no such model file");
+    }
+    let gpu = Gpu::headless()?;
+    let mut renderer = Renderer::new(&gpu, args.width, args.height)?;
+    let mut world = hecs::World::new();
+    world.spawn((Light::directional([1.0, 0.97, 0.92], 3.0), Transform::looking_along(Vec3::new(-1.0, -0.8, -0.6))));
+    let camera = world.spawn((Camera::default(), Transform::IDENTITY));
+    renderer.settings.tonemap = engine::Tonemap::AcesFitted;
+    let cache = args.ibl_cache.clone().or_else(engine::ibl::cache::default_dir);
+    let mut s = Session { renderer, world, camera, shown: None, orbit: OrbitCamera::default(), cache };
+
+    // Warm-up: every figure and environment once (caches baked, pipelines built, allocator
+    // pools grown), then back to the first of each.
+    let start = Instant::now();
+    for (i, figure) in figures.iter().enumerate() {
+        s.show_figure(figure).with_context(|| format!("figure {figure}"))?;
+        s.show_environment(&envs[i % envs.len()])?;
+        s.frame()?;
+    }
+    for env in &envs {
+        s.show_environment(env)?;
+        s.frame()?;
+    }
+    s.show_figure(&figures[0])?;
+    s.show_environment(&envs[0])?;
+    s.frame()?;
+    eprintln!(
+        "soak: {} figures, {} environments, warm-up {:.1} s on {}",
+        figures.len(),
+        envs.len(),
+        start.elapsed().as_secs_f64(),
+        gpu.describe()
+    );
+
+    // Swaps, then back to the first figure and environment.
+    let started = Instant::now();
+    let first = Sample::take(&s.renderer);
+    let mut peak = first;
+    for i in 1..=args.swaps as usize {
+        s.show_figure(&figures[i % figures.len()])?;
+        s.show_environment(&envs[(i / figures.len() + i) % envs.len()])?;
+        s.frame()?;
+        peak = peak.max(Sample::take(&s.renderer));
+    }
+    s.show_figure(&figures[0])?;
+    s.show_environment(&envs[0])?;
+    s.frame()?;
+    let swaps = Phase { start: first, end: Sample::take(&s.renderer), peak, seconds: started.elapsed().as_secs_f64() };
+    eprintln!("soak: {} swaps in {:.1} s", args.swaps, swaps.seconds);
+
+    // Orbiting: one turn over the frames.
+    let started = Instant::now();
+    let first = Sample::take(&s.renderer);
+    let mut peak = first;
+    let theta0 = s.orbit.theta;
+    for i in 0..args.frames {
+        s.orbit.theta = theta0 + 360.0 * i as f32 / args.frames as f32;
+        s.orbit.phi = 70.0 + 15.0 * (i as f32 * 0.01).sin();
+        s.frame()?;
+        if i % 50 == 0 {
+            peak = peak.max(Sample::take(&s.renderer));
+        }
+    }
+    let orbit = Phase { start: first, end: Sample::take(&s.renderer), peak, seconds: started.elapsed().as_secs_f64() };
+    eprintln!("soak: {} frames in {:.1} s", args.frames, orbit.seconds);
+
+    println!(
+        "{{\"adapter\":\"{}\",\"width\":{},\"height\":{},\"figures\":{},\"environments\":{},{},{}}}",
+        gpu.describe(),
+        args.width,
+        args.height,
+        figures.len(),
+        envs.len(),
+        swaps.json("swaps", args.swaps),
+        orbit.json("orbit", args.frames)
+    );
+    let mut ok = true;
+    for (name, phase) in [("swaps", &swaps), ("orbit", &orbit)] {
+        for problem in phase.start.holds(&phase.end) {
+            eprintln!("soak: {name}: {problem}");
+            ok = false;
+        }
+    }
+    Ok(ok || !args.check)
+}
