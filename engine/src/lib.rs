@@ -34,16 +34,17 @@
 //! # Layers: each module looks only down
 //!
 //! ```text
-//!  systems     the frame's order (run_frame, render_image, warm_up), model streaming
+//!  systems     the frame's order (run_frame, render_image, warm_up), model streaming,
+//!              recovery from a lost device
 //!  render      Renderer: GPU caches, bind groups, passes, the frame graph
 //!  ibl, reference, surface
 //!              the environment bake (compute), its maps and disk cache; CPU ground
 //!              truth (BRDF, sky); the window surface
 //!  gpu         device bring-up, shader sources (every path into shaders/), readback
 //!  assets      CPU data from code and files: meshes, textures, environments, glTF
-//!  ecs, settings, color, error, camera, image_io
-//!              components; how a frame looks (BRDF variants, outputs, tone curve);
-//!              sRGB; errors; the orbit camera; image files
+//!  ecs, settings, settings_file, color, error, camera, image_io
+//!              components; how a frame looks (BRDF variants, outputs, tone curve) and
+//!              its text file; sRGB; errors; the orbit camera; image files
 //! ```
 //!
 //! Components ([`ecs`]) are plain data; GPU objects live in the [`Renderer`]'s caches keyed by
@@ -103,6 +104,7 @@ pub mod image_io;
 pub mod reference;
 pub mod render;
 pub mod settings;
+pub mod settings_file;
 pub mod surface;
 pub mod systems;
 

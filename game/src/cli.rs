@@ -15,10 +15,17 @@ use glam::Vec3;
         With no subcommand, opens the viewer window: left-drag rotates the camera, right-drag pans, \
         the wheel zooms, and a .gltf/.glb dropped on the window replaces the figure; the side panel \
         shows frame time and the adapter, and sets tone mapping, exposure, the light and the sphere's \
-        material. The scene options below set the viewer's starting state.\n\n\
+        material. The viewer saves its look (tone mapping, exposure, BRDF, shown light, environment \
+        and its settings, the light, the sphere's material) when it closes, in \
+        $XDG_CONFIG_HOME/pbr-lab/viewer.conf (else ~/.config/pbr-lab/viewer.conf; $PBR_LAB_SETTINGS \
+        names another file, empty for none), and starts from it; the scene options below, when \
+        given, win over it. A file that cannot be read is kept as viewer.conf.bad and the defaults \
+        are used. The Diagnostics section shows the renderer's counters and can simulate a GPU \
+        device loss, which the viewer survives by making a new device.\n\n\
         `game render --out FILE.png|FILE.exr` renders one frame without a display; `game bake-ibl` \
         writes an environment's prefiltered maps as files; `game bench` times a model from file to \
-        first frame, or an environment bake.\n\n\
+        first frame, or an environment bake; `game soak` runs a long session and reports whether \
+        memory stays flat.\n\n\
         Environments (--env) are baked on the GPU and cached on disk, keyed by the file's content \
         and the bake settings, so the second start with the same panorama skips the bake. A \
         .hdr/.exr dropped on the viewer replaces the environment.\n\n\

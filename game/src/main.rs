@@ -8,12 +8,13 @@ mod viewer;
 
 use std::process::ExitCode;
 
-use clap::Parser as _;
+use clap::{CommandFactory as _, FromArgMatches as _};
 
 fn main() -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
-    let cli = match cli::Cli::try_parse() {
-        Ok(cli) => cli,
+    let parsed = cli::Cli::command().try_get_matches().and_then(|m| Ok((cli::Cli::from_arg_matches(&m)?, m)));
+    let (cli, matches) = match parsed {
+        Ok(parsed) => parsed,
         // Help and version go to stdout as clap prints them.
         Err(e) if !e.use_stderr() => {
             let _ = e.print();
@@ -37,7 +38,15 @@ fn main() -> ExitCode {
             }
             Err(e) => Err(e),
         },
-        None => viewer::run(cli.scene),
+        None => {
+            // The options given on the command line win over the viewer's saved settings.
+            let given = matches
+                .ids()
+                .filter(|id| matches.value_source(id.as_str()) == Some(clap::parser::ValueSource::CommandLine))
+                .map(|id| id.to_string())
+                .collect();
+            viewer::run(cli.scene, given)
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -6,7 +6,8 @@
 //!
 //! Each phase ends in the state it started in (the first figure and environment), and reports
 //! the renderer's counters (meshes, textures, materials, GPU bytes, CPU copies) and the process's
-//! resident memory at its start, its end and its peak, as one JSON line. `--check` exits non-zero
+//! resident memory (after the allocator returns its free pages) at its start, its end and its
+//! peak, as one JSON line. `--check` exits non-zero
 //! unless every end is within 5% of its start.
 
 use std::path::PathBuf;
@@ -42,6 +43,11 @@ pub struct SoakArgs {
     /// Frame height in pixels.
     #[arg(long, default_value_t = 240, value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub height: u32,
+    /// Rounds of the warm-up before the first measurement: each shows every figure once. Memory
+    /// takes a step over the first few loads of a large model (the allocator's and the driver's
+    /// pools), then stays flat.
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=100))]
+    pub warm_up: u32,
     /// Exit with status 1 unless each phase ends within 5% of where it started.
     #[arg(long)]
     pub check: bool,
@@ -120,8 +126,20 @@ impl Sample {
     }
 }
 
-/// The process's resident set size (Linux `/proc/self/statm`; `None` elsewhere).
+/// The process's resident set size (Linux `/proc/self/statm`; `None` elsewhere), after the C
+/// allocator has given its free pages back (glibc's `malloc_trim`): otherwise the free memory it
+/// keeps after a large model is freed reads as growth, by a different amount each time (up to
+/// +30 MiB over 30 swaps, +10 MiB over 150, in runs here). Live memory cannot be trimmed, so a
+/// leak still shows.
 fn resident_bytes() -> Option<u64> {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    {
+        unsafe extern "C" {
+            fn malloc_trim(pad: usize) -> i32;
+        }
+        // SAFETY: malloc_trim only returns free memory to the system; it takes no pointers.
+        unsafe { malloc_trim(0) };
+    }
     let statm = std::fs::read_to_string("/proc/self/statm").ok()?;
     let pages: u64 = statm.split_whitespace().nth(1)?.parse().ok()?;
     Some(pages * 4096)
@@ -253,13 +271,15 @@ pub fn run(args: &SoakArgs) -> anyhow::Result<bool> {
     let cache = args.ibl_cache.clone().or_else(engine::ibl::cache::default_dir);
     let mut s = Session { renderer, world, camera, shown: None, orbit: OrbitCamera::default(), cache };
 
-    // Warm-up: every figure and environment once (caches baked, pipelines built, allocator
-    // pools grown), then back to the first of each.
+    // Warm-up: every figure and environment, `--warm-up` rounds (caches baked, pipelines built,
+    // the allocator's and the driver's pools grown), then back to the first of each.
     let start = Instant::now();
-    for (i, figure) in figures.iter().enumerate() {
-        s.show_figure(figure).with_context(|| format!("figure {figure}"))?;
-        s.show_environment(&envs[i % envs.len()])?;
-        s.frame()?;
+    for round in 0..args.warm_up {
+        for (i, figure) in figures.iter().enumerate() {
+            s.show_figure(figure).with_context(|| format!("figure {figure}"))?;
+            s.show_environment(&envs[(i + round as usize) % envs.len()])?;
+            s.frame()?;
+        }
     }
     for env in &envs {
         s.show_environment(env)?;

@@ -1,12 +1,15 @@
 //! The viewer window: winit event loop, orbit camera input and the egui side panel, drawing
 //! through the engine's frame (skybox -> PBR -> tonemap -> UI).
 
+use std::collections::HashSet;
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::mpsc;
 use std::time::Instant;
 
 use anyhow::Context as _;
 use engine::ibl::{IblJob, LoadedSource};
+use engine::settings_file::{SettingsFile, SettingsFileError};
 use engine::{
     EnvironmentSource, FrameOutput, Gpu, IblSettings, IblTimings, Light, OrbitCamera, PbrMaterial, Renderer,
     ShadingOutput, Tonemap, Transform, UiFrame, Visibility, WindowSurface,
@@ -20,10 +23,11 @@ use winit::window::{Window, WindowId};
 use crate::cli::SceneArgs;
 use crate::scene::{self, SceneEntities};
 
-/// Opens the viewer and runs until the window closes.
-pub fn run(args: SceneArgs) -> anyhow::Result<()> {
+/// Opens the viewer and runs until the window closes. `given` names the options set on the
+/// command line: those win over the saved settings.
+pub fn run(args: SceneArgs, given: HashSet<String>) -> anyhow::Result<()> {
     let event_loop = EventLoop::new().context("cannot open a window (no display? try `game render --out FILE.png`)")?;
-    let mut app = App { args, viewer: None, error: None };
+    let mut app = App { args, given, viewer: None, error: None };
     event_loop.run_app(&mut app).context("event loop")?;
     match app.error {
         Some(e) => Err(e),
@@ -33,6 +37,7 @@ pub fn run(args: SceneArgs) -> anyhow::Result<()> {
 
 struct App {
     args: SceneArgs,
+    given: HashSet<String>,
     viewer: Option<Viewer>,
     error: Option<anyhow::Error>,
 }
@@ -53,6 +58,7 @@ impl EnvironmentLoad {
 }
 
 /// Values the side panel edits, applied to the world and renderer each frame.
+#[derive(Clone, Copy)]
 struct Panel {
     light_azimuth: f32,
     light_elevation: f32,
@@ -89,11 +95,19 @@ struct Viewer {
     pending_textures: egui::TexturesDelta,
     /// The outcome of the last model or environment load, shown in the panel.
     status: Option<String>,
+    /// A warning kept in the panel until dismissed (a settings file that could not be used).
+    notice: Option<String>,
     environment: Option<EnvironmentLoad>,
     /// A dropped model on its way in (decoding on worker threads, uploading as images arrive).
     model_load: Option<engine::ModelLoad>,
     /// What lights the scene now.
     environment_name: String,
+    /// The environment as the command line writes it (saved with the settings).
+    environment_source: EnvironmentSource,
+    /// The settings file (`PBR_LAB_SETTINGS`, else the user's config folder) and what it held:
+    /// saved back, with the session's values, when the viewer closes.
+    settings_path: Option<PathBuf>,
+    saved: SettingsFile,
     cache_dir: Option<std::path::PathBuf>,
 }
 
@@ -105,7 +119,7 @@ impl Drop for Viewer {
 }
 
 impl Viewer {
-    fn new(event_loop: &ActiveEventLoop, args: &SceneArgs) -> anyhow::Result<Self> {
+    fn new(event_loop: &ActiveEventLoop, args: &SceneArgs, given: &HashSet<String>) -> anyhow::Result<Self> {
         // The model file decodes while the window, device and pipelines are made.
         let load = scene::start_model(args);
         let attributes = Window::default_attributes()
@@ -119,7 +133,7 @@ impl Viewer {
         let mut renderer = Renderer::new(&gpu, width, height)?;
         let (world, entities, orbit) = scene::build(&mut renderer, args, load)?;
         let (light_azimuth, light_elevation) = scene::light_angles(args.light_dir);
-        let panel = Panel {
+        let mut panel = Panel {
             light_azimuth,
             light_elevation,
             light_color: args.light_color.to_array(),
@@ -132,6 +146,23 @@ impl Viewer {
         };
         let (egui_ctx, egui_state) = new_egui(&window, &gpu);
         log::info!("viewer on {}", gpu.describe());
+        let settings_path = settings_path();
+        let (saved, mut warning) =
+            settings_path.as_deref().map(engine::settings_file::load_or_default).unwrap_or_default();
+        let mut environment_source = args.env.clone();
+        if let Err(e) = apply_saved(&saved, given, &mut renderer, &mut panel, &mut environment_source) {
+            let path = settings_path.as_deref().unwrap_or(std::path::Path::new("settings"));
+            let kept = engine::settings_file::bad_path(path);
+            let note = match std::fs::rename(path, &kept) {
+                Ok(()) => format!("the file was kept as {}", kept.display()),
+                Err(r) => format!("it could not be moved aside ({r})"),
+            };
+            warning = Some(format!("{}: {e}; using the defaults ({note})", path.display()));
+        }
+        if let Some(w) = &warning {
+            log::warn!("{w}");
+        }
+        let notice = warning;
         Ok(Self {
             window,
             gpu,
@@ -149,12 +180,45 @@ impl Viewer {
             frame_ms: 0.0,
             pending_textures: egui::TexturesDelta::default(),
             status: None,
+            notice,
             environment: None,
             model_load: None,
             environment_name: "none".into(),
+            environment_source: environment_source.clone(),
+            settings_path,
+            saved,
             cache_dir: args.cache_dir(),
         }
-        .loading_environment(args.env.clone()))
+        .loading_environment(environment_source))
+    }
+
+    /// Writes the session's settings back to the settings file (keys this version does not know
+    /// are kept); a failure is logged.
+    fn save_settings(&self) {
+        let Some(path) = &self.settings_path else { return };
+        let mut file = self.saved.clone();
+        self.renderer.settings.write_settings(&mut file);
+        let p = &self.panel;
+        file.set("light.azimuth", p.light_azimuth);
+        file.set("light.elevation", p.light_elevation);
+        file.set("light.color", format!("{},{},{}", p.light_color[0], p.light_color[1], p.light_color[2]));
+        file.set("light.intensity", p.light_intensity);
+        file.set("sphere.base_color", format!("{},{},{}", p.base_color[0], p.base_color[1], p.base_color[2]));
+        file.set("sphere.metallic", p.metallic);
+        file.set("sphere.roughness", p.roughness);
+        let source = match &self.environment_source {
+            // Saved as an absolute path, so the next run finds it from any folder.
+            EnvironmentSource::Panorama(path) => {
+                std::fs::canonicalize(path).unwrap_or_else(|_| path.clone()).display().to_string()
+            }
+            other => other.to_text(),
+        };
+        file.set("environment.source", source);
+        let header = "PBR material lab viewer settings, written when the viewer closes.\nDelete this file to start from the defaults; options on the command line win over it.";
+        match engine::settings_file::save(path, &file.to_text(header)) {
+            Ok(()) => log::info!("settings saved to {}", path.display()),
+            Err(e) => log::warn!("settings not saved: {e}"),
+        }
     }
 
     /// Starts reading `source` on a worker thread; the current environment stays until it is ready.
@@ -197,6 +261,7 @@ impl Viewer {
                     .map(|maps| {
                         self.renderer.set_environment(maps);
                         self.environment_name = source.describe();
+                        self.environment_source = source.clone();
                         self.status = Some(format!("environment {} (from the cache)", self.environment_name));
                     })
                     .map_err(Into::into),
@@ -222,6 +287,7 @@ impl Viewer {
                             self.renderer.cache_environment(&maps, key, dir);
                         }
                         self.environment_name = source.describe();
+                        self.environment_source = source.clone();
                         self.status = Some(format!("environment {} (baked in {seconds:.2} s)", self.environment_name));
                     })
                 }
@@ -379,6 +445,7 @@ impl Viewer {
         gpu: &Gpu,
         frame_ms: f32,
         status: Option<&str>,
+        notice: &mut Option<String>,
         environment: (&str, Option<(&str, f32)>),
     ) {
         egui::Panel::left("lab_panel").resizable(false).default_size(260.0).show(ui, |ui| {
@@ -465,6 +532,13 @@ impl Viewer {
             });
             ui.separator();
             ui.small("left-drag: rotate, right-drag: pan, wheel: zoom; drop a .gltf/.glb to load it, or a .hdr/.exr to light with it");
+            if let Some(text) = notice.clone() {
+                ui.separator();
+                ui.colored_label(egui::Color32::YELLOW, format!("warning: {text}"));
+                if ui.small_button("dismiss").clicked() {
+                    *notice = None;
+                }
+            }
             if let Some(status) = status {
                 ui.separator();
                 let color = if status.starts_with("error") {
@@ -515,6 +589,7 @@ impl Viewer {
         let raw_input = self.egui_state.take_egui_input(&self.window);
         let (panel, renderer, gpu, frame_ms) = (&mut self.panel, &mut self.renderer, &self.gpu, self.frame_ms);
         let status = self.status.as_deref();
+        let notice = &mut self.notice;
         let loading = self.environment.as_ref().map(|load| {
             let progress = match load {
                 EnvironmentLoad::Reading { .. } => 0.0,
@@ -523,8 +598,9 @@ impl Viewer {
             (load.source().describe(), progress)
         });
         let environment = (self.environment_name.as_str(), loading.as_ref().map(|(name, p)| (name.as_str(), *p)));
-        let output =
-            self.egui_ctx.run_ui(raw_input, |ui| Self::ui(ui, panel, renderer, gpu, frame_ms, status, environment));
+        let output = self
+            .egui_ctx
+            .run_ui(raw_input, |ui| Self::ui(ui, panel, renderer, gpu, frame_ms, status, notice, environment));
         self.egui_state.handle_platform_output(&self.window, output.platform_output);
         let primitives = self.egui_ctx.tessellate(output.shapes, output.pixels_per_point);
         self.pending_textures.append(output.textures_delta);
@@ -568,7 +644,7 @@ impl ApplicationHandler for App {
         if self.viewer.is_some() {
             return;
         }
-        match Viewer::new(event_loop, &self.args) {
+        match Viewer::new(event_loop, &self.args, &self.given) {
             Ok(viewer) => {
                 viewer.window.request_redraw();
                 self.viewer = Some(viewer);
@@ -585,6 +661,7 @@ impl ApplicationHandler for App {
         let ui_has_pointer = viewer.egui_ctx.egui_wants_pointer_input();
         let result = match event {
             WindowEvent::CloseRequested => {
+                viewer.save_settings();
                 event_loop.exit();
                 Ok(())
             }
@@ -625,6 +702,74 @@ impl ApplicationHandler for App {
             viewer.report(&e);
         }
     }
+}
+
+/// The viewer's settings file: `$PBR_LAB_SETTINGS` when set (empty: none), else `viewer.conf`
+/// in the user's configuration folder.
+fn settings_path() -> Option<PathBuf> {
+    match std::env::var_os("PBR_LAB_SETTINGS") {
+        Some(p) if p.is_empty() => None,
+        Some(p) => Some(PathBuf::from(p)),
+        None => engine::settings_file::default_path("viewer.conf"),
+    }
+}
+
+/// The settings-file keys each command-line option sets (an option given wins over them).
+const OPTION_KEYS: &[(&str, &[&str])] = &[
+    ("tonemap", &["tonemap"]),
+    ("exposure", &["exposure_ev"]),
+    ("visibility", &["visibility"]),
+    ("mode", &["output"]),
+    ("env", &["environment.source"]),
+    ("env_rotation", &["environment.rotation_deg"]),
+    ("env_intensity", &["environment.intensity"]),
+    ("skybox_blur", &["environment.skybox_blur"]),
+    ("no_multiscatter", &["environment.multiscatter"]),
+    ("light_dir", &["light.azimuth", "light.elevation"]),
+    ("light_color", &["light.color"]),
+    ("light_intensity", &["light.intensity"]),
+    ("base_color", &["sphere.base_color"]),
+    ("metallic", &["sphere.metallic"]),
+    ("roughness", &["sphere.roughness"]),
+];
+
+/// Takes the saved values into the renderer, the panel and the environment to load, except those
+/// of options `given` on the command line. All or nothing: the first bad value is the error and
+/// nothing is changed.
+fn apply_saved(
+    saved: &SettingsFile,
+    given: &HashSet<String>,
+    renderer: &mut Renderer,
+    panel: &mut Panel,
+    environment: &mut EnvironmentSource,
+) -> Result<(), SettingsFileError> {
+    let mut file = saved.clone();
+    for (option, keys) in OPTION_KEYS {
+        if given.contains(*option) {
+            keys.iter().for_each(|k| file.remove(k));
+        }
+    }
+    let mut settings = renderer.settings;
+    settings.read_settings(&file)?;
+    let mut p = Panel { ..*panel };
+    p.light_azimuth = file.number("light.azimuth", -180.0..=180.0)?.unwrap_or(p.light_azimuth);
+    p.light_elevation = file.number("light.elevation", -89.0..=89.0)?.unwrap_or(p.light_elevation);
+    p.light_color = file.triple("light.color", 0.0..=1e6)?.unwrap_or(p.light_color);
+    p.light_intensity = file.number("light.intensity", 0.0..=1e6)?.unwrap_or(p.light_intensity);
+    p.base_color = file.triple("sphere.base_color", 0.0..=1.0)?.unwrap_or(p.base_color);
+    p.metallic = file.number("sphere.metallic", 0.0..=1.0)?.unwrap_or(p.metallic);
+    p.roughness = file.number("sphere.roughness", 0.0..=1.0)?.unwrap_or(p.roughness);
+    let source = match file.get("environment.source") {
+        Some(text) => EnvironmentSource::parse(text).map_err(|message| SettingsFileError {
+            line: file.line("environment.source"),
+            message: format!("environment.source: {message}"),
+        })?,
+        None => environment.clone(),
+    };
+    renderer.settings = settings;
+    *panel = p;
+    *environment = source;
+    Ok(())
 }
 
 /// A new egui context and winit state for `window` (at start, and after a device loss, so that

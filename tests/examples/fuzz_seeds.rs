@@ -40,6 +40,10 @@ fn main() -> std::io::Result<()> {
     // The cache target uses the same small settings (fuzz/fuzz_targets/ibl_cache.rs).
     let baked = tests::samples::small_bake();
     write(&corpus, "ibl_cache", "entry.bin", &engine::ibl::cache::encode(0x1234_5678_9ABC_DEF0, &baked))?;
+    let mut settings = engine::settings_file::SettingsFile::default();
+    engine::RenderSettings::default().write_settings(&mut settings);
+    settings.set("light.color", "1,0.9,0.8");
+    write(&corpus, "settings", "viewer.conf", settings.to_text("seed").as_bytes())?;
     println!("wrote seeds under {}", corpus.display());
     Ok(())
 }

@@ -1,6 +1,6 @@
 //! A bounded mutation smoke test of every parser of user data: valid seed files generated here
 //! (a glTF model as JSON and as GLB, the PNG and JPEG images inside it, Radiance `.hdr`, OpenEXR,
-//! an IBL cache entry) are mutated with a fixed seed, a few thousand times per parser, and each
+//! an IBL cache entry, the viewer's settings file) are mutated with a fixed seed, a few thousand times per parser, and each
 //! input must end in a value or a clean error: no panic, no input slower than a bound, no
 //! allocation beyond the loaders' documented budgets. An input that fails is written to
 //! `target/test-scratch/fuzz-smoke/` to become a regression test: the inputs in
@@ -11,9 +11,11 @@ use std::ops::Range;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
+use engine::RenderSettings;
 use engine::assets::environment::decode_hdr_image;
 use engine::assets::gltf::parse_gltf;
 use engine::ibl::cache;
+use engine::settings_file::SettingsFile;
 use serde_json::{Value, json};
 use tests::counting::{Counting, peak_of};
 use tests::samples::{bin, glb, small_bake, small_bake_settings, valid, valid_glb};
@@ -225,6 +227,7 @@ fn parse_as(target: &str, input: &[u8], dir: &Path) -> bool {
         "texture" => load_model_file(&dir.join("regression.glb"), &glb_with_image(input, "image/png").0),
         "hdr" => decode_hdr_image(&dir.join("regression.hdr"), input).is_ok(),
         "exr" => decode_hdr_image(&dir.join("regression.exr"), input).is_ok(),
+        "settings" => SettingsFile::parse(input).is_ok_and(|f| RenderSettings::default().read_settings(&f).is_ok()),
         other => panic!("no parser for regression target {other}"),
     }
 }
@@ -339,6 +342,34 @@ fn every_parser_survives_mutated_inputs() {
             input
         },
         |b| cache::decode(b, key, &settings).is_ok(),
+    ));
+
+    // The viewer's settings file: parsed and read into the render settings, and what the
+    // settings write must read back the same.
+    let mut file = SettingsFile::default();
+    let mut settings = RenderSettings::default();
+    settings.exposure_ev = -1.5;
+    settings.write_settings(&mut file);
+    file.set("light.color", "1,0.9,0.8");
+    let seed = file.to_text("viewer settings").into_bytes();
+    failures.extend(campaign(
+        "settings",
+        2500,
+        |rng| mutate(rng, &seed, &(0..seed.len())),
+        |b| {
+            let Ok(file) = SettingsFile::parse(b) else { return false };
+            let mut settings = RenderSettings::default();
+            if settings.read_settings(&file).is_err() {
+                return false;
+            }
+            let mut written = SettingsFile::default();
+            settings.write_settings(&mut written);
+            let again = SettingsFile::parse(written.to_text("again").as_bytes()).expect("own output parses");
+            let mut read = RenderSettings::default();
+            read.read_settings(&again).expect("own output reads");
+            assert_eq!(read, settings, "a round trip changed the settings");
+            true
+        },
     ));
 
     assert!(failures.is_empty(), "{} failing inputs:\n{}", failures.len(), failures.join("\n"));

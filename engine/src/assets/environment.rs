@@ -51,6 +51,17 @@ impl EnvironmentSource {
         Ok(Self::Panorama(PathBuf::from(text)))
     }
 
+    /// The command-line form [`EnvironmentSource::parse`] reads back (the procedural sky's own
+    /// parameters are not part of it: `sky` is always the default sky).
+    pub fn to_text(&self) -> String {
+        match self {
+            Self::Sky(_) => "sky".into(),
+            Self::Uniform([r, g, b]) => format!("{r},{g},{b}"),
+            Self::Panorama(path) => path.display().to_string(),
+            Self::Faces(pattern) => pattern.clone(),
+        }
+    }
+
     /// A short name for logs and the viewer.
     pub fn describe(&self) -> String {
         match self {
