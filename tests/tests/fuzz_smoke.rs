@@ -347,8 +347,7 @@ fn every_parser_survives_mutated_inputs() {
     // The viewer's settings file: parsed and read into the render settings, and what the
     // settings write must read back the same.
     let mut file = SettingsFile::default();
-    let mut settings = RenderSettings::default();
-    settings.exposure_ev = -1.5;
+    let settings = RenderSettings { exposure_ev: -1.5, ..Default::default() };
     settings.write_settings(&mut file);
     file.set("light.color", "1,0.9,0.8");
     let seed = file.to_text("viewer settings").into_bytes();

@@ -7,11 +7,13 @@ use engine::{RenderSettings, ShadingOutput, Tonemap, Visibility};
 use tests::scratch_dir;
 
 fn non_default() -> RenderSettings {
-    let mut s = RenderSettings::default();
-    s.tonemap = Tonemap::AcesFitted;
-    s.exposure_ev = -1.25;
-    s.visibility = Visibility::SchlickGgx;
-    s.output = ShadingOutput::Indirect;
+    let mut s = RenderSettings {
+        tonemap: Tonemap::AcesFitted,
+        exposure_ev: -1.25,
+        visibility: Visibility::SchlickGgx,
+        output: ShadingOutput::Indirect,
+        ..Default::default()
+    };
     s.environment.intensity = 2.5;
     s.environment.rotation_deg = -90.0;
     s.environment.skybox_blur = 0.3;
