@@ -47,8 +47,8 @@ pub enum Visibility {
     SchlickGgx,
 }
 
-/// What the PBR pass outputs: the full image or one half of the light (a uniform, so switching
-/// costs no pipeline).
+/// What the PBR pass outputs: the full image or one half of the light (a value the shader reads,
+/// so switching costs no pipeline).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum ShadingOutput {
     /// Direct + indirect + emission.
