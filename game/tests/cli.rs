@@ -233,6 +233,22 @@ fn a_broken_model_path_is_a_one_line_error() {
     assert!(lines.len() == 1 && lines[0].contains("/no/such/model.gltf"), "{}", stderr(&out));
 }
 
+#[test]
+fn a_model_path_that_is_a_folder_and_conflicting_options_are_one_line_errors() {
+    let folder = scratch("a-folder");
+    let out = game(&["render", "--out", "x.png", "--model", folder.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    let lines = error_lines(&out);
+    assert_eq!(lines.len(), 1, "{}", stderr(&out));
+    assert!(lines[0].contains(&format!("{} is not a file", folder.display())), "{lines:?}");
+
+    let out = game(&["render", "--out", "x.png", "--ibl-cache", "/tmp", "--no-ibl-cache"]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    let lines = error_lines(&out);
+    assert_eq!(lines.len(), 1, "{}", stderr(&out));
+    assert!(lines[0].contains("cannot be used with") && lines[0].ends_with("(see --help)"), "{lines:?}");
+}
+
 /// Linear RGBA of pixel (x, y) of an EXR file.
 fn exr_pixel(path: &std::path::Path, x: usize, y: usize) -> [f32; 4] {
     let image = exr::prelude::read_first_rgba_layer_from_file(

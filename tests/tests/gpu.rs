@@ -406,6 +406,17 @@ fn bad_sizes_and_meshes_are_errors_that_keep_the_renderer_usable() {
     let image = engine::render_image(&mut world, &mut renderer).unwrap();
     assert_eq!((image.width, image.height), (16, 16));
     assert_eq!(renderer.stats().meshes, 0);
+
+    // Textures: no texels, over the device's limit, or the wrong number of bytes.
+    let max = gpu.max_texture_size();
+    let e = renderer.add_texture(&engine::TextureData::new(0, 4, Vec::new(), true)).unwrap_err();
+    assert_eq!(e.to_string(), format!("invalid render size 0x4 (must be 1..={max} in each dimension)"));
+    let e = renderer.add_texture(&engine::TextureData::new(max + 1, 1, Vec::new(), true)).unwrap_err();
+    assert!(matches!(e, engine::EngineError::InvalidSize { .. }), "{e}");
+    let e = renderer.add_texture(&engine::TextureData::new(2, 2, vec![0; 15], false)).unwrap_err();
+    assert_eq!(e.to_string(), "texture data is 15 bytes, 2x2 RGBA8 needs 16");
+    assert_eq!(renderer.stats().textures, 0, "nothing was kept");
+    engine::render_image(&mut world, &mut renderer).unwrap();
 }
 
 #[test]
