@@ -49,29 +49,29 @@ pub(crate) fn storage_entry<T>(
     visibility: wgpu::ShaderStages,
     dynamic: bool,
 ) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Storage { read_only: true },
-            has_dynamic_offset: dynamic,
-            min_binding_size: NonZeroU64::new(std::mem::size_of::<T>() as u64),
-        },
-        count: None,
-    }
+    buffer_entry::<T>(binding, visibility, wgpu::BufferBindingType::Storage { read_only: true }, dynamic)
 }
 
-/// A layout entry for a uniform buffer holding one `T` (data no branch reads: matrices).
+/// A layout entry for a uniform buffer holding one `T` (data no branch reads: matrices, factors).
 pub(crate) fn uniform_entry<T>(
     binding: u32,
     visibility: wgpu::ShaderStages,
+    dynamic: bool,
+) -> wgpu::BindGroupLayoutEntry {
+    buffer_entry::<T>(binding, visibility, wgpu::BufferBindingType::Uniform, dynamic)
+}
+
+fn buffer_entry<T>(
+    binding: u32,
+    visibility: wgpu::ShaderStages,
+    ty: wgpu::BufferBindingType,
     dynamic: bool,
 ) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility,
         ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Uniform,
+            ty,
             has_dynamic_offset: dynamic,
             min_binding_size: NonZeroU64::new(std::mem::size_of::<T>() as u64),
         },
