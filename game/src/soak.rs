@@ -1,5 +1,5 @@
 //! `game soak`: a long session in one process, to show that memory stays flat. Two phases, each
-//! measured after a warm-up that visits every figure and environment once:
+//! measured after a warm-up that visits every figure and environment `--warm-up` times:
 //! - swaps: the figure (model files, or the built-in sphere) and the environment are replaced
 //!   `--swaps` times, cycling through all of them, one frame drawn after each;
 //! - orbit: `--frames` frames with the camera circling the figure.
@@ -7,8 +7,9 @@
 //! Each phase ends in the state it started in (the first figure and environment), and reports
 //! the renderer's counters (meshes, textures, materials, GPU bytes, CPU copies) and the process's
 //! resident memory (after the allocator returns its free pages) at its start, its end and its
-//! peak, as one JSON line. `--check` exits non-zero
-//! unless every end is within 5% of its start.
+//! peak, and the median resident memory over its first and last tenth, as one JSON line.
+//! `--check` exits non-zero unless the counters end where they started, the bytes within 5%, and
+//! the last tenth's median memory within 5% of the first's.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -48,7 +49,11 @@ pub struct SoakArgs {
     /// pools), then stays flat.
     #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=100))]
     pub warm_up: u32,
-    /// Exit with status 1 unless each phase ends within 5% of where it started.
+    /// Print a sample (resident memory and counters) on stderr every N swaps and every N frames.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    pub trace: Option<u32>,
+    /// Exit with status 1 unless each phase's counters end where they started and its memory
+    /// (the median of its last tenth against its first) within 5%.
     #[arg(long)]
     pub check: bool,
     /// Folder of baked environments (as `game render --ibl-cache`; default: the user's cache).
@@ -103,7 +108,8 @@ impl Sample {
         )
     }
 
-    /// What grew by more than 5% from this sample to `end` (counts of resources must be equal).
+    /// What grew from this sample to `end`, taken in the same state: counts of resources must be
+    /// equal, bytes within 5% (resident memory is judged on many samples: [`Phase::problems`]).
     fn holds(&self, end: &Self) -> Vec<String> {
         let mut problems = Vec::new();
         let within = |a: u64, b: u64| (b as f64) <= a as f64 * 1.05;
@@ -113,11 +119,9 @@ impl Sample {
                 self.meshes, self.textures, self.materials, end.meshes, end.textures, end.materials
             ));
         }
-        for (name, a, b) in [
-            ("GPU bytes", self.gpu_bytes, end.gpu_bytes),
-            ("CPU copy bytes", self.cpu_copy_bytes, end.cpu_copy_bytes),
-            ("resident memory", self.rss_bytes, end.rss_bytes),
-        ] {
+        for (name, a, b) in
+            [("GPU bytes", self.gpu_bytes, end.gpu_bytes), ("CPU copy bytes", self.cpu_copy_bytes, end.cpu_copy_bytes)]
+        {
             if !within(a, b) {
                 problems.push(format!("{name} grew from {a} to {b} bytes, more than 5%"));
             }
@@ -237,21 +241,59 @@ fn default_envs() -> Vec<EnvironmentSource> {
 
 /// The phase's figures at its start, end and peak, as one JSON line; and what broke the 5%.
 struct Phase {
+    /// Before the phase and after it, in the same state (the first figure and environment).
     start: Sample,
-    peak: Sample,
     end: Sample,
+    peak: Sample,
+    /// Resident memory of each sample taken during the phase, in order.
+    rss: Vec<u64>,
+    /// Samples per window of [`Phase::rss_window`] (whole cycles of figures for the swaps).
+    window: usize,
     seconds: f64,
 }
 
 impl Phase {
+    /// The median resident memory of the first and of the last `window` samples: one sample
+    /// varies by about ±6% with what the allocator and the driver hold at that moment (a band of
+    /// 297–333 MiB at the same figure over 360 swaps here), so a single start and end would judge
+    /// noise; a leak moves the medians.
+    fn rss_window(&self) -> (u64, u64) {
+        let median = |v: &[u64]| {
+            let mut v = v.to_vec();
+            v.sort_unstable();
+            v.get(v.len() / 2).copied().unwrap_or(0)
+        };
+        let w = self.window.clamp(1, self.rss.len().max(1));
+        (median(&self.rss[..w.min(self.rss.len())]), median(&self.rss[self.rss.len().saturating_sub(w)..]))
+    }
+
+    fn problems(&self) -> Vec<String> {
+        let mut problems = self.start.holds(&self.end);
+        let (first, last) = self.rss_window();
+        if last as f64 > first as f64 * 1.05 {
+            problems.push(format!(
+                "resident memory grew from a median of {:.1} MiB over the first {} samples to {:.1} MiB over the last, more than 5%",
+                first as f64 / 1048576.0,
+                self.window,
+                last as f64 / 1048576.0
+            ));
+        }
+        problems
+    }
+
     fn json(&self, name: &str, count: u32) -> String {
+        let (first, last) = self.rss_window();
         format!(
-            "\"{name}\":{{\"count\":{count},\"seconds\":{:.1},\"start\":{},\"end\":{},\"peak\":{},\"within_5_percent\":{}}}",
+            "\"{name}\":{{\"count\":{count},\"seconds\":{:.1},\"start\":{},\"end\":{},\"peak\":{},\"samples\":{},\"window\":{},\"rss_first_window_mib\":{:.1},\"rss_last_window_mib\":{:.1},\"within_5_percent\":{}}}",
             self.seconds,
             self.start.json(),
             self.end.json(),
             self.peak.json(),
-            self.start.holds(&self.end).is_empty()
+            self.rss.len(),
+            self.window,
+            first as f64 / 1048576.0,
+            last as f64 / 1048576.0,
+            self.problems().is_empty()
         )
     }
 }
@@ -300,32 +342,50 @@ pub fn run(args: &SoakArgs) -> anyhow::Result<bool> {
     let started = Instant::now();
     let first = Sample::take(&s.renderer);
     let mut peak = first;
+    let mut rss = Vec::with_capacity(args.swaps as usize);
     for i in 1..=args.swaps as usize {
         s.show_figure(&figures[i % figures.len()])?;
         s.show_environment(&envs[(i / figures.len() + i) % envs.len()])?;
         s.frame()?;
-        peak = peak.max(Sample::take(&s.renderer));
+        let sample = Sample::take(&s.renderer);
+        if args.trace.is_some_and(|n| i % n as usize == 0) {
+            eprintln!("soak: swap {i}: {}", sample.json());
+        }
+        rss.push(sample.rss_bytes);
+        peak = peak.max(sample);
     }
     s.show_figure(&figures[0])?;
     s.show_environment(&envs[0])?;
     s.frame()?;
-    let swaps = Phase { start: first, end: Sample::take(&s.renderer), peak, seconds: started.elapsed().as_secs_f64() };
+    // A tenth of the swaps, in whole cycles of the figures (at least one).
+    let n = figures.len();
+    let window = ((args.swaps as usize / 10) / n * n).max(n);
+    let end = Sample::take(&s.renderer);
+    let swaps = Phase { start: first, end, peak, rss, window, seconds: started.elapsed().as_secs_f64() };
     eprintln!("soak: {} swaps in {:.1} s", args.swaps, swaps.seconds);
 
     // Orbiting: one turn over the frames.
     let started = Instant::now();
     let first = Sample::take(&s.renderer);
     let mut peak = first;
+    let mut rss = Vec::new();
     let theta0 = s.orbit.theta;
     for i in 0..args.frames {
         s.orbit.theta = theta0 + 360.0 * i as f32 / args.frames as f32;
         s.orbit.phi = 70.0 + 15.0 * (i as f32 * 0.01).sin();
         s.frame()?;
         if i % 50 == 0 {
-            peak = peak.max(Sample::take(&s.renderer));
+            let sample = Sample::take(&s.renderer);
+            if args.trace.is_some_and(|n| i % n == 0) {
+                eprintln!("soak: frame {i}: {}", sample.json());
+            }
+            rss.push(sample.rss_bytes);
+            peak = peak.max(sample);
         }
     }
-    let orbit = Phase { start: first, end: Sample::take(&s.renderer), peak, seconds: started.elapsed().as_secs_f64() };
+    let window = (rss.len() / 10).max(1);
+    let end = Sample::take(&s.renderer);
+    let orbit = Phase { start: first, end, peak, rss, window, seconds: started.elapsed().as_secs_f64() };
     eprintln!("soak: {} frames in {:.1} s", args.frames, orbit.seconds);
 
     println!(
@@ -340,7 +400,7 @@ pub fn run(args: &SoakArgs) -> anyhow::Result<bool> {
     );
     let mut ok = true;
     for (name, phase) in [("swaps", &swaps), ("orbit", &orbit)] {
-        for problem in phase.start.holds(&phase.end) {
+        for problem in phase.problems() {
             eprintln!("soak: {name}: {problem}");
             ok = false;
         }

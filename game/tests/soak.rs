@@ -94,8 +94,9 @@ fn a_session_of_swaps_and_frames_ends_where_it_started() {
         for counter in ["meshes", "textures", "materials", "gpu_mib", "cpu_copy_mib"] {
             assert_eq!(start[counter], end[counter], "{phase}: {counter} {start} -> {end}");
         }
-        let (a, b) = (start["rss_mib"].as_f64().unwrap(), end["rss_mib"].as_f64().unwrap());
-        assert!(a > 0.0 && b <= a * 1.05, "{phase}: resident memory {a} MiB -> {b} MiB");
+        let first = p["rss_first_window_mib"].as_f64().unwrap();
+        let last = p["rss_last_window_mib"].as_f64().unwrap();
+        assert!(first > 0.0 && last <= first * 1.05, "{phase}: median resident memory {first} MiB -> {last} MiB");
     }
     // The swaps really loaded the textured model (its texture was resident at the peak).
     assert!(report["swaps"]["peak"]["textures"].as_u64().unwrap() >= 1, "{report}");
