@@ -209,10 +209,18 @@ fn filter_mode(filter: Filter) -> wgpu::FilterMode {
     }
 }
 
-/// Uploads `data` with its mip chain; the top level alone is kept as the texture's source.
+/// Uploads `data` with its mip chain; a copy of the top level is kept as the texture's source.
 fn upload_texture(device: &wgpu::Device, queue: &wgpu::Queue, data: &TextureData) -> Result<GpuTexture> {
     let source = Arc::new(TextureData::new(data.width, data.height, data.rgba8.clone(), data.srgb));
     upload_texture_from(device, queue, data, source)
+}
+
+/// Uploads `data` with its mip chain, then keeps its top level as the texture's source (no copy).
+fn upload_texture_owned(device: &wgpu::Device, queue: &wgpu::Queue, mut data: TextureData) -> Result<GpuTexture> {
+    let mut texture = upload_texture_from(device, queue, &data, Arc::new(TextureData::solid([0; 4], false)))?;
+    data.mips = Vec::new();
+    texture.source = Arc::new(data);
+    Ok(texture)
 }
 
 fn upload_texture_from(
@@ -287,6 +295,17 @@ impl TextureCache {
 
     pub fn add(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, data: &TextureData) -> Result<TextureHandle> {
         let texture = upload_texture(device, queue, data)?;
+        let (index, generation) = self.textures.insert(texture);
+        Ok(TextureHandle { index, generation })
+    }
+
+    pub fn add_owned(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        data: TextureData,
+    ) -> Result<TextureHandle> {
+        let texture = upload_texture_owned(device, queue, data)?;
         let (index, generation) = self.textures.insert(texture);
         Ok(TextureHandle { index, generation })
     }

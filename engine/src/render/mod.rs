@@ -297,10 +297,19 @@ impl Renderer {
         if self.meshes.remove(handle) { Ok(()) } else { Err(EngineError::InvalidHandle(format!("no mesh {handle:?}"))) }
     }
 
-    /// Uploads a texture with its full mip chain; the handle goes into a material's [`crate::TextureSlot`].
+    /// Uploads a texture with its full mip chain; the handle goes into a material's
+    /// [`crate::TextureSlot`]. A copy of the top level is kept for [`Renderer::recover`].
     pub fn add_texture(&mut self, data: &TextureData) -> Result<TextureHandle> {
         let gpu = self.gpu.clone();
         gpu.scoped("uploading a texture", || self.textures.add(&gpu.device, &gpu.queue, data))?
+    }
+
+    /// [`Renderer::add_texture`] for data the caller gives away: its top level becomes the CPU
+    /// copy the renderer keeps for [`Renderer::recover`] instead of being copied (the model
+    /// loader's path: a 2048² texture is 16 MB not copied).
+    pub fn add_texture_owned(&mut self, data: TextureData) -> Result<TextureHandle> {
+        let gpu = self.gpu.clone();
+        gpu.scoped("uploading a texture", || self.textures.add_owned(&gpu.device, &gpu.queue, data))?
     }
 
     /// Frees a texture. Materials still naming it read the slot's neutral default once rebuilt.

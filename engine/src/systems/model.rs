@@ -236,7 +236,7 @@ fn upload_image(renderer: &mut Renderer, image: TextureData, file: &Path) -> Res
             image.height
         );
     }
-    renderer.add_texture(&image.fit_within(max))
+    renderer.add_texture_owned(image.fit_within(max))
 }
 
 /// Uploads the meshes of a parsed scene whose images are uploaded (`textures`, one per image)
