@@ -7,6 +7,7 @@ pub mod bindings;
 pub mod caches;
 pub mod graph;
 mod lights;
+pub mod materials;
 pub mod passes;
 pub mod targets;
 pub mod uniforms;
@@ -21,7 +22,8 @@ use crate::ibl::{BakedIbl, IblJob, IblMaps, IblPipelines, IblSettings, IblTiming
 use crate::image_io::RenderedImage;
 use crate::settings::RenderSettings;
 use bindings::SceneLayouts;
-use caches::{MaterialCache, MeshCache, TextureCache};
+use caches::{MeshCache, TextureCache};
+use materials::MaterialCache;
 use passes::{PbrPass, SkyboxPass, TonemapPass, UiPass};
 use targets::FrameTargets;
 use uniforms::{EnvironmentUniforms, FrameUniforms, LightsUniform, ObjectUniforms};

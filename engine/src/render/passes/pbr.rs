@@ -11,7 +11,8 @@
 use std::collections::HashMap;
 
 use super::super::bindings::{ENVIRONMENT, FRAME, MATERIAL, OBJECT, SceneLayouts};
-use super::super::caches::{MaterialCache, MeshCache};
+use super::super::caches::MeshCache;
+use super::super::materials::MaterialCache;
 use super::super::targets::{DEPTH_FORMAT, FrameTargets, HDR_FORMAT};
 use super::super::uniforms::vertex_layout;
 use crate::ecs::MeshHandle;
