@@ -249,6 +249,20 @@ fn a_model_path_that_is_a_folder_and_conflicting_options_are_one_line_errors() {
     assert!(lines[0].contains("cannot be used with") && lines[0].ends_with("(see --help)"), "{lines:?}");
 }
 
+#[test]
+fn invalid_bake_settings_are_one_line_errors() {
+    let out_dir = scratch("bake-invalid");
+    for (flag, value, expected) in [
+        ("--size", "100", "error: invalid settings: specular size 100 must be a power of two in 1..=4096"),
+        ("--samples", "0", "error: invalid settings: specular samples 0 must be in 1..=65536"),
+        ("--mips", "1", "error: invalid settings: specular mips 1 must be in 2..=9 for size 256"),
+    ] {
+        let out = game(&["bake-ibl", "--env", "sky", "--out", out_dir.to_str().unwrap(), flag, value]);
+        assert_eq!(out.status.code(), Some(1), "{flag} {value}: {}", stderr(&out));
+        assert_eq!(error_lines(&out), vec![expected.to_string()], "{flag} {value}");
+    }
+}
+
 /// Linear RGBA of pixel (x, y) of an EXR file.
 fn exr_pixel(path: &std::path::Path, x: usize, y: usize) -> [f32; 4] {
     let image = exr::prelude::read_first_rgba_layer_from_file(

@@ -457,3 +457,64 @@ fn files_the_specification_allows_load_with_a_warning_where_something_is_left_ou
         }
     }
 }
+
+#[test]
+fn parts_this_loader_leaves_out_load_with_a_warning_naming_them() {
+    static CAPTURE: Capture = Capture;
+    if log::set_logger(&CAPTURE).is_ok() {
+        log::set_max_level(log::LevelFilter::Warn);
+    }
+    let dir = scratch_dir("gltf-left-out");
+
+    let mut optional_extension = valid();
+    optional_extension["extensionsUsed"] = json!(["EXT_foo"]);
+    let mut points = valid();
+    points["meshes"][0]["primitives"][0]["mode"] = json!(0);
+    let mut orthographic = valid();
+    orthographic["cameras"] = json!([{"type": "orthographic",
+        "orthographic": {"xmag": 1.0, "ymag": 1.0, "zfar": 10.0, "znear": 0.1}}]);
+    orthographic["nodes"][1]["camera"] = json!(0);
+    let mut texcoord_2 = valid();
+    texcoord_2["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"]["texCoord"] = json!(2);
+    let mut degenerate = valid();
+    degenerate["nodes"][0]["rotation"] = json!([0.0, 0.0, 0.0, 0.0]);
+    degenerate["materials"][0]["pbrMetallicRoughness"]["metallicFactor"] = json!(2.0);
+    degenerate["materials"][0]["pbrMetallicRoughness"]["roughnessFactor"] = json!(-1.0);
+
+    // (name, file, primitives expected, warning expected)
+    let cases = [
+        ("optional-extension", optional_extension, 1, Some("extension EXT_foo is not supported and is ignored")),
+        ("points", points, 0, Some("meshes[0].primitives[0]: mode Points is not drawn (only triangles)")),
+        ("orthographic-camera", orthographic, 1, Some("cameras[0]: only valid perspective cameras are used")),
+        (
+            "texcoord-2",
+            texcoord_2,
+            1,
+            Some("materials[0].pbrMetallicRoughness.baseColorTexture: TEXCOORD_2 is not supported; using TEXCOORD_0"),
+        ),
+        ("degenerate-values", degenerate, 1, None),
+    ];
+    for (name, model, primitives, warning) in cases {
+        let path = dir.join(format!("{name}.gltf"));
+        std::fs::write(&path, serde_json::to_vec(&model).unwrap()).unwrap();
+        let data = parse_gltf(&path, None).unwrap_or_else(|e| panic!("{name}: refused: {e}"));
+        assert_eq!(data.primitives.len(), primitives, "{name}");
+        let warnings = warnings_about(&path);
+        match warning {
+            Some(w) => assert!(
+                warnings.iter().any(|m| m == &format!("{}: {w}", path.display())),
+                "{name}: no warning '{w}': {warnings:?}"
+            ),
+            None => assert!(warnings.is_empty(), "{name}: unexpected warnings {warnings:?}"),
+        }
+        if name == "orthographic-camera" {
+            assert!(data.nodes.iter().all(|n| n.camera.is_none()), "{name}: the node has no camera");
+        }
+        if name == "degenerate-values" {
+            let m = &data.materials[0];
+            assert_eq!((m.material.metallic, m.material.roughness), (1.0, 0.0), "{name}: factors clamped");
+            let rotation = data.nodes[0].transform.rotation;
+            assert_eq!(rotation, glam::Quat::IDENTITY, "{name}: the unusable rotation is the identity");
+        }
+    }
+}

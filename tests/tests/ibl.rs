@@ -761,3 +761,48 @@ fn the_clamp_setting_caps_the_source() {
         .fold(0.0f32, f32::max);
     assert!(peak > 45.0, "unclamped peak {peak}");
 }
+
+#[test]
+fn bad_cube_face_sets_are_errors_naming_the_pattern_or_the_face() {
+    let dir = scratch_dir("ibl-bad-faces");
+    let face = |name: &str, w: u32, h: u32| {
+        image::RgbaImage::from_pixel(w, h, image::Rgba([120, 130, 140, 255])).save(dir.join(name)).unwrap();
+    };
+    let read = |pattern: &str| {
+        let source = engine::EnvironmentSource::Faces(dir.join(pattern).display().to_string());
+        engine::ibl::read_source(&source, &IblSettings::default(), None, &mut engine::IblTimings::default())
+            .map(|_| ())
+            .map_err(|e| e.to_string())
+    };
+    for name in ["px", "nx", "py", "ny", "pz", "nz"] {
+        face(&format!("ok-{name}.png"), 8, 8);
+    }
+    assert_eq!(read("ok-{face}.png"), Ok(()), "six square faces of one size read");
+
+    // A face missing.
+    for name in ["px", "nx", "py", "ny", "pz"] {
+        face(&format!("five-{name}.png"), 8, 8);
+    }
+    let e = read("five-{face}.png").unwrap_err();
+    assert!(
+        e.ends_with(
+            "five-{face}.png: needs six face files, {face} = px nx py ny pz nz or right left top bottom front back"
+        ),
+        "{e}"
+    );
+    // Not square, or not one size.
+    for name in ["px", "nx", "py", "ny", "pz", "nz"] {
+        face(&format!("wide-{name}.png"), if name == "pz" { 16 } else { 8 }, 8);
+    }
+    let e = read("wide-{face}.png").unwrap_err();
+    assert!(e.ends_with("wide-{face}.png: cube faces must be six square images of one size"), "{e}");
+    // A face that does not decode: the error names that face.
+    for name in ["px", "nx", "py", "ny", "pz", "nz"] {
+        face(&format!("broken-{name}.png"), 8, 8);
+    }
+    let broken = dir.join("broken-ny.png");
+    let bytes = std::fs::read(&broken).unwrap();
+    std::fs::write(&broken, &bytes[..bytes.len() / 2]).unwrap();
+    let e = read("broken-{face}.png").unwrap_err();
+    assert!(e.starts_with(&format!("{}: PNG: ", broken.display())), "{e}");
+}
