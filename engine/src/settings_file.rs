@@ -251,15 +251,20 @@ pub fn load_or_default(path: &Path) -> (SettingsFile, Option<String>) {
     };
     match bytes.and_then(|b| SettingsFile::parse(&b)) {
         Ok(file) => (file, None),
-        Err(e) => {
-            let kept = bad_path(path);
-            let note = match std::fs::rename(path, &kept) {
-                Ok(()) => format!("the file was kept as {}", kept.display()),
-                Err(r) => format!("it could not be moved aside ({r})"),
-            };
-            (SettingsFile::default(), Some(format!("{}: {e}; using the defaults ({note})", path.display())))
-        }
+        Err(e) => (SettingsFile::default(), Some(set_aside(path, &e))),
     }
+}
+
+/// Moves the settings file at `path`, which could not be used for `error`, to
+/// [`bad_path`] (so the defaults written later do not overwrite it), and returns the warning
+/// that says so: `<path>: <error>; using the defaults (the file was kept as <path>.bad)`.
+pub fn set_aside(path: &Path, error: &SettingsFileError) -> String {
+    let kept = bad_path(path);
+    let note = match std::fs::rename(path, &kept) {
+        Ok(()) => format!("the file was kept as {}", kept.display()),
+        Err(r) => format!("it could not be moved aside ({r})"),
+    };
+    format!("{}: {error}; using the defaults ({note})", path.display())
 }
 
 /// `name` in the user's configuration folder for this program: `$XDG_CONFIG_HOME/pbr-lab/`, else

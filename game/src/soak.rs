@@ -263,8 +263,8 @@ impl Phase {
             v.sort_unstable();
             v.get(v.len() / 2).copied().unwrap_or(0)
         };
-        let w = self.window.clamp(1, self.rss.len().max(1));
-        (median(&self.rss[..w.min(self.rss.len())]), median(&self.rss[self.rss.len().saturating_sub(w)..]))
+        let w = self.window.min(self.rss.len());
+        (median(&self.rss[..w]), median(&self.rss[self.rss.len() - w..]))
     }
 
     fn problems(&self) -> Vec<String> {

@@ -150,14 +150,9 @@ impl Viewer {
         let (saved, mut warning) =
             settings_path.as_deref().map(engine::settings_file::load_or_default).unwrap_or_default();
         let mut environment_source = args.env.clone();
-        if let Err(e) = apply_saved(&saved, given, &mut renderer, &mut panel, &mut environment_source) {
-            let path = settings_path.as_deref().unwrap_or(std::path::Path::new("settings"));
-            let kept = engine::settings_file::bad_path(path);
-            let note = match std::fs::rename(path, &kept) {
-                Ok(()) => format!("the file was kept as {}", kept.display()),
-                Err(r) => format!("it could not be moved aside ({r})"),
-            };
-            warning = Some(format!("{}: {e}; using the defaults ({note})", path.display()));
+        let applied = apply_saved(&saved, given, &mut renderer, &mut panel, &mut environment_source);
+        if let (Err(e), Some(path)) = (applied, settings_path.as_deref()) {
+            warning = Some(engine::settings_file::set_aside(path, &e));
         }
         if let Some(w) = &warning {
             log::warn!("{w}");
@@ -311,7 +306,7 @@ impl Viewer {
     /// After the device was lost: a new device and surface, the renderer restored onto it from
     /// its CPU copies (models, textures, environment, settings), and the UI's textures sent
     /// again. A bake that was running starts over on the new device.
-    fn recover_device(&mut self, event_loop: &ActiveEventLoop, cause: &engine::EngineError) -> anyhow::Result<()> {
+    fn recover_device(&mut self, event_loop: &ActiveEventLoop, cause: &str) -> anyhow::Result<()> {
         log::error!("{cause}; recreating the device");
         let Some(surface) = self.surface.take() else { anyhow::bail!("no window surface to recover") };
         let size = self.window.inner_size();
@@ -561,14 +556,13 @@ impl Viewer {
             }
             self.last_frame = Instant::now();
             let cause = engine::EngineError::DeviceLost("a new device could not be made".into());
-            return self.recover_device(event_loop, &cause);
+            return self.recover_device(event_loop, &cause.to_string());
         }
         let result = self.draw();
         if let Err(e) = &result
-            && let Some(engine::EngineError::DeviceLost(message)) = e.downcast_ref::<engine::EngineError>()
+            && let Some(lost @ engine::EngineError::DeviceLost(_)) = e.downcast_ref::<engine::EngineError>()
         {
-            let cause = engine::EngineError::DeviceLost(message.clone());
-            return self.recover_device(event_loop, &cause);
+            return self.recover_device(event_loop, &lost.to_string());
         }
         result
     }
@@ -751,7 +745,7 @@ fn apply_saved(
     }
     let mut settings = renderer.settings;
     settings.read_settings(&file)?;
-    let mut p = Panel { ..*panel };
+    let mut p = *panel;
     p.light_azimuth = file.number("light.azimuth", -180.0..=180.0)?.unwrap_or(p.light_azimuth);
     p.light_elevation = file.number("light.elevation", -89.0..=89.0)?.unwrap_or(p.light_elevation);
     p.light_color = file.triple("light.color", 0.0..=1e6)?.unwrap_or(p.light_color);

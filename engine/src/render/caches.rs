@@ -143,12 +143,9 @@ impl MeshCache {
         self.meshes.values().map(|m| m.bytes).sum()
     }
 
-    /// Bytes of the CPU copies kept for recovery.
+    /// Bytes of the CPU copies kept for recovery: the same vertices and indices as the buffers.
     pub fn source_bytes(&self) -> u64 {
-        self.meshes
-            .values()
-            .map(|m| (m.source.vertices.len() * std::mem::size_of::<Vertex>() + m.source.indices.len() * 4) as u64)
-            .sum()
+        self.bytes()
     }
 }
 
@@ -208,26 +205,34 @@ fn filter_mode(filter: Filter) -> wgpu::FilterMode {
     }
 }
 
-/// Uploads `data` with its mip chain; a copy of the top level is kept as the texture's source.
-fn upload_texture(device: &wgpu::Device, queue: &wgpu::Queue, data: &TextureData) -> Result<GpuTexture> {
-    let source = Arc::new(TextureData::new(data.width, data.height, data.rgba8.clone(), data.srgb));
-    upload_texture_from(device, queue, data, source)
+impl GpuTexture {
+    /// Uploads `data` with its mip chain, keeping a copy of its top level as the CPU copy.
+    fn upload(device: &wgpu::Device, queue: &wgpu::Queue, data: &TextureData) -> Result<Self> {
+        let (texture, view, bytes) = upload_levels(device, queue, data)?;
+        let source = Arc::new(TextureData::new(data.width, data.height, data.rgba8.clone(), data.srgb));
+        Ok(Self { texture, view, bytes, source })
+    }
+
+    /// Uploads `data` with its mip chain and keeps its own top level as the CPU copy (no copy).
+    fn upload_owned(device: &wgpu::Device, queue: &wgpu::Queue, mut data: TextureData) -> Result<Self> {
+        let (texture, view, bytes) = upload_levels(device, queue, &data)?;
+        data.mips = Vec::new();
+        Ok(Self { texture, view, bytes, source: Arc::new(data) })
+    }
+
+    /// The same texture on `device`, sharing this one's CPU copy.
+    fn reupload(&self, device: &wgpu::Device, queue: &wgpu::Queue) -> Result<Self> {
+        let (texture, view, bytes) = upload_levels(device, queue, &self.source)?;
+        Ok(Self { texture, view, bytes, source: self.source.clone() })
+    }
 }
 
-/// Uploads `data` with its mip chain, then keeps its top level as the texture's source (no copy).
-fn upload_texture_owned(device: &wgpu::Device, queue: &wgpu::Queue, mut data: TextureData) -> Result<GpuTexture> {
-    let mut texture = upload_texture_from(device, queue, &data, Arc::new(TextureData::solid([0; 4], false)))?;
-    data.mips = Vec::new();
-    texture.source = Arc::new(data);
-    Ok(texture)
-}
-
-fn upload_texture_from(
+/// Checks `data` and uploads it with its full mip chain (built here when `data` lacks it).
+fn upload_levels(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     data: &TextureData,
-    source: Arc<TextureData>,
-) -> Result<GpuTexture> {
+) -> Result<(wgpu::Texture, wgpu::TextureView, u64)> {
     let max = device.limits().max_texture_dimension_2d;
     if data.width == 0 || data.height == 0 || data.width > max || data.height > max {
         return Err(EngineError::InvalidSize { width: data.width, height: data.height, max });
@@ -277,12 +282,12 @@ fn upload_texture_from(
         bytes += pixels.len() as u64;
     }
     let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-    Ok(GpuTexture { texture, view, bytes, source })
+    Ok((texture, view, bytes))
 }
 
 impl TextureCache {
     pub fn new(device: &wgpu::Device, queue: &wgpu::Queue) -> Result<Self> {
-        let solid = |rgba, srgb| upload_texture(device, queue, &TextureData::solid(rgba, srgb));
+        let solid = |rgba, srgb| GpuTexture::upload_owned(device, queue, TextureData::solid(rgba, srgb));
         Ok(Self {
             textures: Slab::default(),
             samplers: HashMap::new(),
@@ -293,7 +298,7 @@ impl TextureCache {
     }
 
     pub fn add(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, data: &TextureData) -> Result<TextureHandle> {
-        let texture = upload_texture(device, queue, data)?;
+        let texture = GpuTexture::upload(device, queue, data)?;
         let (index, generation) = self.textures.insert(texture);
         Ok(TextureHandle { index, generation })
     }
@@ -304,7 +309,7 @@ impl TextureCache {
         queue: &wgpu::Queue,
         data: TextureData,
     ) -> Result<TextureHandle> {
-        let texture = upload_texture_owned(device, queue, data)?;
+        let texture = GpuTexture::upload_owned(device, queue, data)?;
         let (index, generation) = self.textures.insert(texture);
         Ok(TextureHandle { index, generation })
     }
@@ -312,7 +317,7 @@ impl TextureCache {
     /// The same textures, under the same handles, uploaded again on `device` (the neutral
     /// defaults and the samplers made anew).
     pub fn rebuild(&self, device: &wgpu::Device, queue: &wgpu::Queue) -> Result<Self> {
-        let textures = self.textures.try_map(|t| upload_texture_from(device, queue, &t.source, t.source.clone()))?;
+        let textures = self.textures.try_map(|t| t.reupload(device, queue))?;
         Ok(Self { textures, ..Self::new(device, queue)? })
     }
 
