@@ -14,6 +14,34 @@ const TEXTURE_OCCLUSION: u32 = 8u;
 const TEXTURE_EMISSIVE: u32 = 16u;
 const MATERIAL_UNLIT: u32 = 256u;
 
+// What the pass outputs (FrameUniforms.shading.y): ShadingMode::shader_id in engine/src/modes.rs.
+const MODE_FULL: u32 = 0u;
+const MODE_DIRECT: u32 = 1u;
+const MODE_INDIRECT: u32 = 2u;
+const MODE_EMISSIVE: u32 = 3u;
+const MODE_DIRECT_DIFFUSE: u32 = 4u;
+const MODE_DIRECT_SPECULAR: u32 = 5u;
+const MODE_IBL_DIFFUSE: u32 = 6u;
+const MODE_IBL_SPECULAR: u32 = 7u;
+const MODE_D: u32 = 8u;
+const MODE_G: u32 = 9u;
+const MODE_F: u32 = 10u;
+const MODE_N_DOT_L: u32 = 11u;
+const MODE_PREFILTERED: u32 = 12u;
+const MODE_SPLIT_SUM: u32 = 13u;
+const MODE_ENERGY_COMPENSATION: u32 = 14u;
+const MODE_SPECULAR_OCCLUSION: u32 = 15u;
+const MODE_BASE_COLOR: u32 = 16u;
+const MODE_METALLIC: u32 = 17u;
+const MODE_ROUGHNESS: u32 = 18u;
+const MODE_OCCLUSION: u32 = 19u;
+const MODE_EMISSIVE_COLOR: u32 = 20u;
+const MODE_ALPHA: u32 = 21u;
+const MODE_UV0: u32 = 22u;
+const MODE_GEOMETRIC_NORMAL: u32 = 23u;
+const MODE_TANGENT: u32 = 24u;
+const MODE_SHADING_NORMAL: u32 = 25u;
+
 struct ObjectUniforms {
     model: mat4x4<f32>,
     // Inverse transpose of the model matrix's upper 3x3, stored as columns of a mat4 for alignment.
@@ -177,6 +205,7 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
         t = -t;
         b = -b;
     }
+    let geometric_normal = n;
     if ((material_switches.flags & TEXTURE_NORMAL) != 0u && has_frame) {
         let mapped = mat3x3<f32>(t, b, n) * vec3<f32>(tn.xy * material.normal_scale, tn.z);
         if (dot(mapped, mapped) > 1e-12) {
@@ -184,29 +213,67 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
         }
     }
 
+    // Every term is computed in every mode, and the mode picks one below: one switch, no
+    // variants of the shader, and the parts add up to the whole by construction.
     let v = normalize(frame.camera_position.xyz - in.world_position);
-    let output_mode = frame.shading.y;
-    var radiance = vec3<f32>(0.0);
-    if (output_mode != OUTPUT_INDIRECT) {
-        let count = min(lights.count.x, MAX_LIGHTS);
-        for (var i = 0u; i < count; i = i + 1u) {
-            let s = sample_light(lights.lights[i], in.world_position);
-            radiance = radiance + cook_torrance(n, v, s.l, base.rgb, metallic, roughness, s.irradiance, frame.shading.x);
+    var direct_diffuse = vec3<f32>(0.0);
+    var direct_specular = vec3<f32>(0.0);
+    // The factors of the first light, for the per-light term views.
+    var first: BrdfLobes;
+    let count = min(lights.count.x, MAX_LIGHTS);
+    for (var i = 0u; i < count; i = i + 1u) {
+        let s = sample_light(lights.lights[i], in.world_position);
+        let lobes = brdf_lobes(n, v, s.l, base.rgb, metallic, roughness, frame.shading.x, frame.shading.z);
+        direct_diffuse = direct_diffuse + lobes.diffuse * s.irradiance * lobes.n_dot_l;
+        direct_specular = direct_specular + lobes.specular * s.irradiance * lobes.n_dot_l;
+        if (i == 0u) {
+            first = lobes;
         }
     }
     // The occlusion texture (R, with strength) attenuates indirect light only (glTF 2.0 spec, 3.9.3).
     let ao = 1.0 + material.occlusion_strength * (occlusion_sample - 1.0);
-    if (output_mode != OUTPUT_DIRECT) {
-        let indirect = indirect_light(n, v, base.rgb, metallic, roughness, ao);
-        radiance = radiance + indirect.diffuse + indirect.specular;
-    }
-    // Emission is light the surface makes: part of the full image and of neither half.
-    if (output_mode == OUTPUT_FULL) {
-        radiance = radiance + material.emissive.rgb * material.emissive.a * emissive_sample;
-    }
-    // KHR_materials_unlit: the base colour is the radiance.
+    var indirect = indirect_light(n, v, base.rgb, metallic, roughness, ao);
+    let emissive_color = material.emissive.rgb * emissive_sample;
+    var emitted = emissive_color * material.emissive.a;
+    // KHR_materials_unlit: the base colour is the radiance, counted as emission so the parts
+    // still add up to the image.
     if ((material_switches.flags & MATERIAL_UNLIT) != 0u) {
-        radiance = base.rgb;
+        direct_diffuse = vec3<f32>(0.0);
+        direct_specular = vec3<f32>(0.0);
+        indirect.diffuse = vec3<f32>(0.0);
+        indirect.specular = vec3<f32>(0.0);
+        emitted = base.rgb;
+    }
+
+    var radiance = vec3<f32>(0.0);
+    switch frame.shading.y {
+        case MODE_FULL: { radiance = direct_diffuse + direct_specular + indirect.diffuse + indirect.specular + emitted; }
+        case MODE_DIRECT: { radiance = direct_diffuse + direct_specular; }
+        case MODE_INDIRECT: { radiance = indirect.diffuse + indirect.specular; }
+        case MODE_EMISSIVE: { radiance = emitted; }
+        case MODE_DIRECT_DIFFUSE: { radiance = direct_diffuse; }
+        case MODE_DIRECT_SPECULAR: { radiance = direct_specular; }
+        case MODE_IBL_DIFFUSE: { radiance = indirect.diffuse; }
+        case MODE_IBL_SPECULAR: { radiance = indirect.specular; }
+        case MODE_D: { radiance = vec3<f32>(first.d); }
+        case MODE_G: { radiance = vec3<f32>(first.g); }
+        case MODE_F: { radiance = first.f; }
+        case MODE_N_DOT_L: { radiance = vec3<f32>(first.n_dot_l); }
+        case MODE_PREFILTERED: { radiance = indirect.prefiltered; }
+        case MODE_SPLIT_SUM: { radiance = indirect.split_sum; }
+        case MODE_ENERGY_COMPENSATION: { radiance = indirect.energy_compensation; }
+        case MODE_SPECULAR_OCCLUSION: { radiance = vec3<f32>(indirect.specular_occlusion); }
+        case MODE_BASE_COLOR: { radiance = base.rgb; }
+        case MODE_METALLIC: { radiance = vec3<f32>(metallic); }
+        case MODE_ROUGHNESS: { radiance = vec3<f32>(roughness); }
+        case MODE_OCCLUSION: { radiance = vec3<f32>(ao); }
+        case MODE_EMISSIVE_COLOR: { radiance = emissive_color; }
+        case MODE_ALPHA: { radiance = vec3<f32>(base.a); }
+        case MODE_UV0: { radiance = vec3<f32>(fract(in.uv0), 0.0); }
+        case MODE_GEOMETRIC_NORMAL: { radiance = geometric_normal * 0.5 + 0.5; }
+        case MODE_TANGENT: { radiance = select(vec3<f32>(0.0), t * 0.5 + 0.5, has_frame); }
+        case MODE_SHADING_NORMAL: { radiance = n * 0.5 + 0.5; }
+        default: { radiance = vec3<f32>(0.0); }
     }
 
     var alpha = 1.0;

@@ -4,6 +4,13 @@ const TONEMAP_NONE: u32 = 0u;
 const TONEMAP_REINHARD: u32 = 1u;
 const TONEMAP_ACES: u32 = 2u;
 const TONEMAP_NEUTRAL: u32 = 3u;
+const TONEMAP_ACES_NARKOWICZ: u32 = 4u;
+const TONEMAP_AGX: u32 = 5u;
+
+// How values become colours (the shading mode's Display, engine/src/modes.rs).
+const DISPLAY_RADIANCE: u32 = 0u;
+const DISPLAY_COLOR: u32 = 1u;
+const DISPLAY_RAW: u32 = 2u;
 
 struct TonemapUniforms {
     // Linear scale 2^EV applied before the curve.
@@ -11,7 +18,8 @@ struct TonemapUniforms {
     curve: u32,
     // 1 when the output format stores encoded values (not an *Srgb format), so the shader encodes.
     encode_srgb: u32,
-    _pad: u32,
+    // DISPLAY_*: radiance gets exposure and the curve; colours only the sRGB encoding; raw values neither.
+    display: u32,
 }
 
 @group(0) @binding(0) var hdr_texture: texture_2d<f32>;
@@ -40,6 +48,37 @@ fn tonemap_aces_fitted(c: vec3<f32>) -> vec3<f32> {
     return clamp(aces_output * (a / b), vec3<f32>(0.0), vec3<f32>(1.0));
 }
 
+// Krzysztof Narkowicz, "ACES Filmic Tone Mapping Curve" (2016): one rational fit per channel.
+fn tonemap_aces_narkowicz(x: vec3<f32>) -> vec3<f32> {
+    return clamp((x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14), vec3<f32>(0.0), vec3<f32>(1.0));
+}
+
+// AgX (Troy Sobotka) in Benjamin Wrensch's minimal form ("Minimal AgX Implementation", 2023):
+// inset gamut, log2 encoding over [-12.47393, 4.026069] EV, a 6th-order fit of the default
+// contrast sigmoid, the inverse inset, then the 2.2 display EOTF back to linear (the output
+// stage encodes sRGB).
+fn tonemap_agx(color: vec3<f32>) -> vec3<f32> {
+    let inset = mat3x3<f32>(
+        vec3<f32>(0.842479062253094, 0.0423282422610123, 0.0423756549057051),
+        vec3<f32>(0.0784335999999992, 0.878468636469772, 0.0784336),
+        vec3<f32>(0.0792237451477643, 0.0791661274605434, 0.879142973793104),
+    );
+    let outset = mat3x3<f32>(
+        vec3<f32>(1.19687900512017, -0.0528968517574562, -0.0529716355144438),
+        vec3<f32>(-0.0980208811401368, 1.15190312990417, -0.0980434501171241),
+        vec3<f32>(-0.0990297440797205, -0.0989611768448433, 1.15107367264116),
+    );
+    let min_ev = -12.47393;
+    let max_ev = 4.026069;
+    // log2(0) is -inf; the clamp takes it to the curve's foot.
+    var x = clamp(log2(max(inset * color, vec3<f32>(1e-10))), vec3<f32>(min_ev), vec3<f32>(max_ev));
+    x = (x - min_ev) / (max_ev - min_ev);
+    let x2 = x * x;
+    let x4 = x2 * x2;
+    let curve = 15.5 * x4 * x2 - 40.14 * x4 * x + 31.96 * x4 - 6.868 * x2 * x + 0.4298 * x2 + 0.1191 * x - 0.00232;
+    return pow(max(outset * curve, vec3<f32>(0.0)), vec3<f32>(2.2));
+}
+
 // Khronos PBR Neutral tone mapper (Khronos 3D Commerce, 2024).
 fn tonemap_pbr_neutral(color: vec3<f32>) -> vec3<f32> {
     let start_compression = 0.8 - 0.04;
@@ -60,9 +99,11 @@ fn tonemap_pbr_neutral(color: vec3<f32>) -> vec3<f32> {
 
 fn tonemap(c: vec3<f32>, curve: u32) -> vec3<f32> {
     switch curve {
-        case 1u: { return tonemap_reinhard(c); }
-        case 2u: { return tonemap_aces_fitted(c); }
-        case 3u: { return tonemap_pbr_neutral(c); }
+        case TONEMAP_REINHARD: { return tonemap_reinhard(c); }
+        case TONEMAP_ACES: { return tonemap_aces_fitted(c); }
+        case TONEMAP_NEUTRAL: { return tonemap_pbr_neutral(c); }
+        case TONEMAP_ACES_NARKOWICZ: { return tonemap_aces_narkowicz(c); }
+        case TONEMAP_AGX: { return tonemap_agx(c); }
         default: { return c; }
     }
 }
@@ -80,9 +121,17 @@ fn fs_main(in: FullscreenOutput) -> @location(0) vec4<f32> {
     let coverage = clamp(hdr.a, 0.0, 1.0);
     let straight = select(vec3<f32>(0.0), hdr.rgb / coverage, coverage > 0.0);
     // Negative radiance never reaches the curve.
-    let scene = clamp(straight, vec3<f32>(0.0), vec3<f32>(65504.0)) * params.exposure;
-    var mapped = clamp(tonemap(scene, params.curve), vec3<f32>(0.0), vec3<f32>(1.0));
-    if (params.encode_srgb == 1u) {
+    let scene = clamp(straight, vec3<f32>(0.0), vec3<f32>(65504.0));
+    var mapped = clamp(scene, vec3<f32>(0.0), vec3<f32>(1.0));
+    if (params.display == DISPLAY_RADIANCE) {
+        mapped = clamp(tonemap(scene * params.exposure, params.curve), vec3<f32>(0.0), vec3<f32>(1.0));
+    }
+    if (params.display == DISPLAY_RAW) {
+        // Raw values are display values already: undo the encoding the output applies.
+        if (params.encode_srgb == 0u) {
+            mapped = srgb_to_linear(mapped);
+        }
+    } else if (params.encode_srgb == 1u) {
         mapped = linear_to_srgb(mapped);
     }
     return vec4<f32>(mapped, coverage);

@@ -101,6 +101,7 @@ pub mod error;
 pub mod gpu;
 pub mod ibl;
 pub mod image_io;
+mod modes;
 pub mod reference;
 pub mod render;
 pub mod settings;
@@ -121,7 +122,10 @@ pub use image_io::{ImageFormat, RenderedImage};
 pub use render::graph::FrameOutput;
 pub use render::passes::UiFrame;
 pub use render::{OFFSCREEN_FORMAT, RenderStats, Renderer};
-pub use settings::{Background, EnvironmentLook, ProceduralSky, RenderSettings, ShadingOutput, Tonemap, Visibility};
+pub use settings::{
+    Background, Diffuse, Display, EnvironmentLook, ModeGroup, ProceduralSky, RenderSettings, ShadingMode, Tonemap,
+    Visibility,
+};
 pub use surface::WindowSurface;
 pub use systems::{
     LoadTimings, Model, ModelLoad, despawn_model, load_model, recover_headless, recover_window, render_image,

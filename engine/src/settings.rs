@@ -5,6 +5,8 @@
 //! constant in `render/uniforms.rs`) and the CPU reference (`reference/`) both read it, so the two
 //! describe the same image. Switching any of it at run time costs no pipeline rebuild.
 
+pub use crate::modes::{Display, ModeGroup, ShadingMode};
+
 /// Tone curve applied after exposure (`tonemap.wgsl`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Tonemap {
@@ -14,21 +16,47 @@ pub enum Tonemap {
     Reinhard,
     /// Stephen Hill's fit of the ACES RRT + sRGB ODT.
     AcesFitted,
+    /// Krzysztof Narkowicz's one-curve fit of ACES (2016), per channel.
+    AcesNarkowicz,
+    /// AgX (Troy Sobotka), in Benjamin Wrensch's minimal form: a log2 encoding in an inset
+    /// gamut and a sigmoid fit, desaturating highlights towards white.
+    Agx,
     /// Khronos PBR Neutral: colour-faithful below ~0.8, soft highlight roll-off above.
     #[default]
     PbrNeutral,
 }
 
 impl Tonemap {
-    pub const ALL: [Tonemap; 4] = [Tonemap::None, Tonemap::Reinhard, Tonemap::AcesFitted, Tonemap::PbrNeutral];
+    pub const ALL: [Tonemap; 6] = [
+        Tonemap::None,
+        Tonemap::Reinhard,
+        Tonemap::AcesFitted,
+        Tonemap::AcesNarkowicz,
+        Tonemap::Agx,
+        Tonemap::PbrNeutral,
+    ];
 
-    /// The name used on the command line and in the viewer.
+    /// The name used on the command line, in the settings file and in the viewer.
     pub fn name(self) -> &'static str {
         match self {
             Tonemap::None => "none",
             Tonemap::Reinhard => "reinhard",
             Tonemap::AcesFitted => "aces",
+            Tonemap::AcesNarkowicz => "aces-narkowicz",
+            Tonemap::Agx => "agx",
             Tonemap::PbrNeutral => "neutral",
+        }
+    }
+
+    /// One line on the curve.
+    pub fn description(self) -> &'static str {
+        match self {
+            Tonemap::None => "clamp linear radiance to [0, 1]",
+            Tonemap::Reinhard => "x / (1 + x) per channel (Reinhard 2002)",
+            Tonemap::AcesFitted => "ACES RRT + sRGB ODT, Stephen Hill's fit",
+            Tonemap::AcesNarkowicz => "ACES, Krzysztof Narkowicz's one-curve fit (2016)",
+            Tonemap::Agx => "AgX (Troy Sobotka), Benjamin Wrensch's minimal fit",
+            Tonemap::PbrNeutral => "Khronos PBR Neutral: base colours kept, highlights rolled off",
         }
     }
 
@@ -47,29 +75,63 @@ pub enum Visibility {
     SchlickGgx,
 }
 
-/// What the PBR pass outputs: the full image or one half of the light (a value the shader reads,
-/// so switching costs no pipeline).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum ShadingOutput {
-    /// Direct + indirect + emission.
-    #[default]
-    Full,
-    /// Punctual lights only.
-    Direct,
-    /// Image-based lighting only.
-    Indirect,
-}
+impl Visibility {
+    pub const ALL: [Visibility; 2] = [Visibility::SmithCorrelated, Visibility::SchlickGgx];
 
-impl ShadingOutput {
-    pub const ALL: [ShadingOutput; 3] = [ShadingOutput::Full, ShadingOutput::Direct, ShadingOutput::Indirect];
-
-    /// The name used on the command line and in the viewer.
+    /// The name used on the command line, in the settings file and in the viewer.
     pub fn name(self) -> &'static str {
         match self {
-            ShadingOutput::Full => "full",
-            ShadingOutput::Direct => "direct",
-            ShadingOutput::Indirect => "indirect",
+            Visibility::SmithCorrelated => "smith",
+            Visibility::SchlickGgx => "schlick",
         }
+    }
+
+    /// One line on the term.
+    pub fn description(self) -> &'static str {
+        match self {
+            Visibility::SmithCorrelated => "height-correlated Smith-GGX (Heitz 2014)",
+            Visibility::SchlickGgx => "Schlick-GGX with k = (roughness + 1)^2 / 8 (Karis 2013)",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|v| v.name() == name)
+    }
+}
+
+/// The diffuse lobe of the punctual lights' BRDF (image-based diffuse is Lambertian either way,
+/// as in Filament: the irradiance map is a cosine convolution).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Diffuse {
+    /// base / pi (Lambert 1760), what the glTF spec's reference BRDF uses.
+    #[default]
+    Lambert,
+    /// Burley 2012 ("Physically-Based Shading at Disney"): retro-reflection at grazing angles
+    /// for rough surfaces, darkening for smooth ones.
+    Burley,
+}
+
+impl Diffuse {
+    pub const ALL: [Diffuse; 2] = [Diffuse::Lambert, Diffuse::Burley];
+
+    /// The name used on the command line, in the settings file and in the viewer.
+    pub fn name(self) -> &'static str {
+        match self {
+            Diffuse::Lambert => "lambert",
+            Diffuse::Burley => "burley",
+        }
+    }
+
+    /// One line on the lobe.
+    pub fn description(self) -> &'static str {
+        match self {
+            Diffuse::Lambert => "base / pi (Lambert)",
+            Diffuse::Burley => "Burley 2012 (Disney): rough surfaces brighten at grazing angles",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|d| d.name() == name)
     }
 }
 
@@ -138,7 +200,9 @@ pub struct RenderSettings {
     pub background: Background,
     pub sky: ProceduralSky,
     pub visibility: Visibility,
-    pub output: ShadingOutput,
+    pub diffuse: Diffuse,
+    /// What the PBR pass outputs: the image, one term of it, or one material input.
+    pub mode: ShadingMode,
     pub environment: EnvironmentLook,
 }
 
@@ -150,7 +214,8 @@ impl Default for RenderSettings {
             background: Background::Environment,
             sky: ProceduralSky::default(),
             visibility: Visibility::default(),
-            output: ShadingOutput::default(),
+            diffuse: Diffuse::default(),
+            mode: ShadingMode::default(),
             environment: EnvironmentLook::default(),
         }
     }

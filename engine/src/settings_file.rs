@@ -10,7 +10,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::settings::{RenderSettings, ShadingOutput, Tonemap, Visibility};
+use crate::settings::{Diffuse, RenderSettings, ShadingMode, Tonemap, Visibility};
 
 /// Largest settings file read (a real one is under 1 KiB).
 pub const MAX_SETTINGS_FILE_BYTES: usize = 64 * 1024;
@@ -178,27 +178,32 @@ fn shorten(text: &str) -> String {
     }
 }
 
-const VISIBILITY_NAMES: [&str; 2] = ["smith", "schlick"];
+/// `key` as one of `all` by its `name`, if present.
+fn named<T: Copy>(
+    file: &SettingsFile,
+    key: &str,
+    all: &[T],
+    name: fn(T) -> &'static str,
+) -> Result<Option<T>, SettingsFileError> {
+    let names: Vec<&str> = all.iter().map(|&t| name(t)).collect();
+    Ok(file.choice(key, &names)?.map(|i| all[i]))
+}
 
 impl RenderSettings {
     /// Takes the keys of `file` that these settings own (absent keys keep their value); the
     /// first bad value is an error and leaves the settings unchanged.
     pub fn read_settings(&mut self, file: &SettingsFile) -> Result<(), SettingsFileError> {
         let mut s = *self;
-        let tonemaps: Vec<&str> = Tonemap::ALL.iter().map(|t| t.name()).collect();
-        if let Some(i) = file.choice("tonemap", &tonemaps)? {
-            s.tonemap = Tonemap::ALL[i];
-        }
+        s.tonemap = named(file, "tonemap", &Tonemap::ALL, Tonemap::name)?.unwrap_or(s.tonemap);
         if let Some(v) = file.number("exposure_ev", -64.0..=64.0)? {
             s.exposure_ev = v;
         }
-        if let Some(i) = file.choice("visibility", &VISIBILITY_NAMES)? {
-            s.visibility = [Visibility::SmithCorrelated, Visibility::SchlickGgx][i];
-        }
-        let outputs: Vec<&str> = ShadingOutput::ALL.iter().map(|o| o.name()).collect();
-        if let Some(i) = file.choice("output", &outputs)? {
-            s.output = ShadingOutput::ALL[i];
-        }
+        s.visibility = named(file, "visibility", &Visibility::ALL, Visibility::name)?.unwrap_or(s.visibility);
+        s.diffuse = named(file, "diffuse", &Diffuse::ALL, Diffuse::name)?.unwrap_or(s.diffuse);
+        // Files from before the modes were named `output` (full, direct or indirect).
+        let mode = named(file, "mode", &ShadingMode::ALL, ShadingMode::name)?;
+        let legacy = named(file, "output", &ShadingMode::ALL[..3], ShadingMode::name)?;
+        s.mode = mode.or(legacy).unwrap_or(s.mode);
         let look = &mut s.environment;
         if let Some(v) = file.number("environment.intensity", 0.0..=1e6)? {
             look.intensity = v;
@@ -220,12 +225,10 @@ impl RenderSettings {
     pub fn write_settings(&self, file: &mut SettingsFile) {
         file.set("tonemap", self.tonemap.name());
         file.set("exposure_ev", self.exposure_ev);
-        let visibility = match self.visibility {
-            Visibility::SmithCorrelated => VISIBILITY_NAMES[0],
-            Visibility::SchlickGgx => VISIBILITY_NAMES[1],
-        };
-        file.set("visibility", visibility);
-        file.set("output", self.output.name());
+        file.set("visibility", self.visibility.name());
+        file.set("diffuse", self.diffuse.name());
+        file.set("mode", self.mode.name());
+        file.remove("output");
         file.set("environment.intensity", self.environment.intensity);
         file.set("environment.rotation_deg", self.environment.rotation_deg);
         file.set("environment.skybox_blur", self.environment.skybox_blur);

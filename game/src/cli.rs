@@ -2,8 +2,9 @@
 
 use std::path::PathBuf;
 
-use clap::{Args, Parser, Subcommand, ValueEnum};
-use engine::{EnvironmentSource, IblSettings};
+use clap::builder::TypedValueParser as _;
+use clap::{Args, Parser, Subcommand};
+use engine::{Diffuse, EnvironmentSource, IblSettings, ShadingMode, Tonemap, Visibility};
 use glam::Vec3;
 
 #[derive(Debug, Parser)]
@@ -103,25 +104,16 @@ impl BakeIblArgs {
     }
 }
 
-/// What the PBR pass outputs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum ModeArg {
-    /// Direct lights, image-based lighting and emission.
-    Full,
-    /// Direct (punctual) lights only.
-    Direct,
-    /// Image-based lighting only.
-    Indirect,
-}
-
-impl From<ModeArg> for engine::ShadingOutput {
-    fn from(m: ModeArg) -> Self {
-        match m {
-            ModeArg::Full => engine::ShadingOutput::Full,
-            ModeArg::Direct => engine::ShadingOutput::Direct,
-            ModeArg::Indirect => engine::ShadingOutput::Indirect,
-        }
-    }
+/// A value parser for one of a setting's named variants (the engine's names), listing each with
+/// its description in `--help`.
+fn named<T: Copy + Send + Sync + 'static>(
+    all: &'static [T],
+    name: fn(T) -> &'static str,
+    description: fn(T) -> &'static str,
+) -> impl clap::builder::TypedValueParser<Value = T> {
+    let values = all.iter().map(move |&v| clap::builder::PossibleValue::new(name(v)).help(description(v)));
+    clap::builder::PossibleValuesParser::new(values)
+        .map(move |text| all.iter().copied().find(|&v| name(v) == text).expect("clap checked the name"))
 }
 
 fn parse_env(s: &str) -> Result<EnvironmentSource, String> {
@@ -131,8 +123,11 @@ fn parse_env(s: &str) -> Result<EnvironmentSource, String> {
 #[derive(Debug, Args)]
 pub struct RenderArgs {
     /// Output file; the extension (.png or .exr) picks the format.
-    #[arg(long, value_name = "FILE")]
-    pub out: PathBuf,
+    #[arg(long, value_name = "FILE", required_unless_present = "list_modes")]
+    pub out: Option<PathBuf>,
+    /// Print every --mode, one per line (its name and what it shows), and exit.
+    #[arg(long)]
+    pub list_modes: bool,
     /// Image width in pixels.
     #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(1..=16384))]
     pub width: u32,
@@ -157,39 +152,6 @@ fn parse_model(s: &str) -> Result<Model, String> {
         "sphere" => Ok(Model::Sphere),
         "" => Err("empty model path".into()),
         path => Ok(Model::File(PathBuf::from(path))),
-    }
-}
-
-/// The specular visibility (geometry) term.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum VisibilityArg {
-    /// Height-correlated Smith-GGX (Heitz 2014).
-    Smith,
-    /// Schlick-GGX with k = (roughness+1)^2/8 (Karis 2013).
-    Schlick,
-}
-
-/// Tone curve.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum TonemapArg {
-    /// Clamp linear radiance to [0, 1].
-    None,
-    /// x / (1 + x) per channel.
-    Reinhard,
-    /// ACES filmic (Stephen Hill's fit).
-    Aces,
-    /// Khronos PBR Neutral.
-    Neutral,
-}
-
-impl From<TonemapArg> for engine::Tonemap {
-    fn from(t: TonemapArg) -> Self {
-        match t {
-            TonemapArg::None => engine::Tonemap::None,
-            TonemapArg::Reinhard => engine::Tonemap::Reinhard,
-            TonemapArg::Aces => engine::Tonemap::AcesFitted,
-            TonemapArg::Neutral => engine::Tonemap::PbrNeutral,
-        }
     }
 }
 
@@ -227,8 +189,8 @@ pub struct SceneArgs {
     #[arg(long, value_name = "I", default_value_t = 3.0, allow_negative_numbers = true, value_parser = parse_non_negative)]
     pub light_intensity: f32,
     /// Tone curve applied after exposure.
-    #[arg(long, value_enum, default_value_t = TonemapArg::Neutral)]
-    pub tonemap: TonemapArg,
+    #[arg(long, value_name = "CURVE", default_value = "neutral", value_parser = named(&Tonemap::ALL, Tonemap::name, Tonemap::description))]
+    pub tonemap: Tonemap,
     /// Exposure in EV stops (radiance is scaled by 2^EV before the tone curve).
     #[arg(long, value_name = "EV", default_value_t = 0.0, allow_hyphen_values = true, value_parser = parse_finite)]
     pub exposure: f32,
@@ -246,9 +208,12 @@ pub struct SceneArgs {
     /// Background: `env` (the environment's skybox), `transparent` (alpha 0 in PNG output) or a linear R,G,B colour.
     #[arg(long, value_name = "env|transparent|R,G,B", default_value = "env", value_parser = parse_background)]
     pub background: BackgroundArg,
-    /// Specular visibility term.
-    #[arg(long, value_enum, default_value_t = VisibilityArg::Smith)]
-    pub visibility: VisibilityArg,
+    /// Specular visibility (masking-shadowing) term.
+    #[arg(long, value_name = "TERM", default_value = "smith", value_parser = named(&Visibility::ALL, Visibility::name, Visibility::description))]
+    pub visibility: Visibility,
+    /// Diffuse lobe of the punctual lights (image-based diffuse is Lambertian).
+    #[arg(long, value_name = "LOBE", default_value = "lambert", value_parser = named(&Diffuse::ALL, Diffuse::name, Diffuse::description))]
+    pub diffuse: Diffuse,
     /// Environment that lights the scene and fills the skybox: `sky` (the procedural sky,
     /// without its sun disc: the directional light is the sun), `white` (radiance 1 everywhere),
     /// a linear R,G,B, an equirectangular .hdr/.exr panorama, or six faces as a `{face}` pattern.
@@ -260,10 +225,10 @@ pub struct SceneArgs {
     /// Scale of the environment's radiance, for lighting and the skybox.
     #[arg(long, value_name = "X", default_value_t = 1.0, allow_negative_numbers = true, value_parser = parse_non_negative)]
     pub env_intensity: f32,
-    /// Light shown: `full` (direct + indirect + emission), `direct` (lights only) or
-    /// `indirect` (environment only).
-    #[arg(long, value_enum, default_value_t = ModeArg::Full)]
-    pub mode: ModeArg,
+    /// What the image shows: the lit image (`full`), one part or factor of it, or one material
+    /// input (`game render --list-modes` lists them; parts and factors are shown linear in EXR).
+    #[arg(long, value_name = "MODE", default_value = "full", hide_possible_values = true, value_parser = named(&ShadingMode::ALL, ShadingMode::name, ShadingMode::description))]
+    pub mode: ShadingMode,
     /// Roughness of the blurred environment the skybox shows (0 = sharp).
     #[arg(long, value_name = "R", default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_unit)]
     pub skybox_blur: f32,

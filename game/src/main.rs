@@ -69,12 +69,16 @@ fn usage_error_line(rendered: &str) -> String {
 
 /// `game render`: one frame to a file.
 fn render(args: &cli::RenderArgs) -> anyhow::Result<()> {
+    let Some(out) = &args.out else {
+        print!("{}", engine::ShadingMode::listing());
+        return Ok(());
+    };
     // Refuse a bad output path before spending time on the GPU.
-    engine::ImageFormat::from_path(&args.out)?;
-    if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty())
+    engine::ImageFormat::from_path(out)?;
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty())
         && !dir.is_dir()
     {
-        anyhow::bail!("{}: the folder {} does not exist", args.out.display(), dir.display());
+        anyhow::bail!("{}: the folder {} does not exist", out.display(), dir.display());
     }
     // A model file that cannot be opened is reported before any GPU work, like the output path.
     if let cli::Model::File(path) = &args.scene.model {
@@ -99,8 +103,8 @@ fn render(args: &cli::RenderArgs) -> anyhow::Result<()> {
     scene::apply_environment(&mut renderer, &args.scene, loaded, &mut timings)?;
     let (mut world, _, _) = scene::build(&mut renderer, &args.scene, load)?;
     let image = engine::render_image(&mut world, &mut renderer)?;
-    image.save(&args.out)?;
-    println!("wrote {} ({}x{}, {})", args.out.display(), args.width, args.height, gpu.describe());
+    image.save(out)?;
+    println!("wrote {} ({}x{}, {})", out.display(), args.width, args.height, gpu.describe());
     Ok(())
 }
 

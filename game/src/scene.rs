@@ -2,12 +2,10 @@
 //! from the command-line options; the viewer edits the same entities.
 
 use engine::ibl::LoadedSource;
-use engine::{
-    Background, Camera, IblSettings, IblTimings, Light, Mesh, OrbitCamera, PbrMaterial, Renderer, Transform, Visibility,
-};
+use engine::{Background, Camera, IblSettings, IblTimings, Light, Mesh, OrbitCamera, PbrMaterial, Renderer, Transform};
 use glam::Vec3;
 
-use crate::cli::{BackgroundArg, Model, SceneArgs, VisibilityArg};
+use crate::cli::{BackgroundArg, Model, SceneArgs};
 
 /// Entities the app changes after spawning.
 #[derive(Clone, Debug)]
@@ -87,18 +85,16 @@ pub fn build(
         engine::Name("camera".into()),
     ));
     let settings = &mut renderer.settings;
-    settings.tonemap = args.tonemap.into();
+    settings.tonemap = args.tonemap;
     settings.exposure_ev = args.exposure;
     settings.background = match args.background {
         BackgroundArg::Environment => Background::Environment,
         BackgroundArg::Transparent => Background::Transparent,
         BackgroundArg::Color(c) => Background::Color(c.to_array()),
     };
-    settings.visibility = match args.visibility {
-        VisibilityArg::Smith => Visibility::SmithCorrelated,
-        VisibilityArg::Schlick => Visibility::SchlickGgx,
-    };
-    settings.output = args.mode.into();
+    settings.visibility = args.visibility;
+    settings.diffuse = args.diffuse;
+    settings.mode = args.mode;
     settings.environment = engine::EnvironmentLook {
         intensity: args.env_intensity,
         rotation_deg: args.env_rotation,

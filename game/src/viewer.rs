@@ -11,8 +11,8 @@ use anyhow::Context as _;
 use engine::ibl::{IblJob, LoadedSource};
 use engine::settings_file::{SettingsFile, SettingsFileError};
 use engine::{
-    EnvironmentSource, FrameOutput, Gpu, IblSettings, IblTimings, Light, OrbitCamera, PbrMaterial, Renderer,
-    ShadingOutput, Tonemap, Transform, UiFrame, Visibility, WindowSurface,
+    EnvironmentSource, FrameOutput, Gpu, IblSettings, IblTimings, Light, ModeGroup, OrbitCamera, PbrMaterial, Renderer,
+    ShadingMode, Tonemap, Transform, UiFrame, Visibility, WindowSurface,
 };
 use winit::application::ApplicationHandler;
 use winit::dpi::PhysicalPosition;
@@ -452,11 +452,25 @@ impl Viewer {
             ui.label(format!("{w}x{h}, MSAA {}x", renderer.msaa_samples()));
             ui.separator();
 
-            ui.strong("Tone mapping");
             let settings = &mut renderer.settings;
+            ui.strong("Shown");
+            egui::ComboBox::from_label("mode").selected_text(settings.mode.name()).height(600.0).show_ui(ui, |ui| {
+                for (group, title) in
+                    [(ModeGroup::Light, "light"), (ModeGroup::Term, "terms"), (ModeGroup::Input, "material inputs")]
+                {
+                    ui.label(egui::RichText::new(title).weak());
+                    for mode in ShadingMode::ALL.into_iter().filter(|m| m.group() == group) {
+                        ui.selectable_value(&mut settings.mode, mode, mode.name()).on_hover_text(mode.description());
+                    }
+                }
+            });
+            ui.label(egui::RichText::new(settings.mode.description()).small());
+            ui.separator();
+
+            ui.strong("Tone mapping");
             egui::ComboBox::from_label("operator").selected_text(settings.tonemap.name()).show_ui(ui, |ui| {
                 for t in Tonemap::ALL {
-                    ui.selectable_value(&mut settings.tonemap, t, t.name());
+                    ui.selectable_value(&mut settings.tonemap, t, t.name()).on_hover_text(t.description());
                 }
             });
             ui.add(slider(&mut settings.exposure_ev, -8.0..=8.0).text("exposure (EV)"));
@@ -467,11 +481,6 @@ impl Viewer {
             if let Some((name, progress)) = environment.1 {
                 ui.add(egui::ProgressBar::new(progress).text(format!("baking {name}")));
             }
-            egui::ComboBox::from_label("shown light").selected_text(settings.output.name()).show_ui(ui, |ui| {
-                for mode in ShadingOutput::ALL {
-                    ui.selectable_value(&mut settings.output, mode, mode.name());
-                }
-            });
             let look = &mut settings.environment;
             ui.add(slider(&mut look.intensity, 0.0..=4.0).text("intensity"));
             ui.add(slider(&mut look.rotation_deg, -180.0..=180.0).text("rotation (deg)"));
@@ -501,19 +510,16 @@ impl Viewer {
             } else {
                 ui.strong("BRDF");
             }
-            egui::ComboBox::from_label("visibility")
-                .selected_text(match settings.visibility {
-                    Visibility::SmithCorrelated => "Smith height-correlated",
-                    Visibility::SchlickGgx => "Schlick-GGX",
-                })
-                .show_ui(ui, |ui| {
-                    ui.selectable_value(
-                        &mut settings.visibility,
-                        Visibility::SmithCorrelated,
-                        "Smith height-correlated",
-                    );
-                    ui.selectable_value(&mut settings.visibility, Visibility::SchlickGgx, "Schlick-GGX");
-                });
+            egui::ComboBox::from_label("visibility").selected_text(settings.visibility.name()).show_ui(ui, |ui| {
+                for v in Visibility::ALL {
+                    ui.selectable_value(&mut settings.visibility, v, v.name()).on_hover_text(v.description());
+                }
+            });
+            egui::ComboBox::from_label("diffuse").selected_text(settings.diffuse.name()).show_ui(ui, |ui| {
+                for d in engine::Diffuse::ALL {
+                    ui.selectable_value(&mut settings.diffuse, d, d.name()).on_hover_text(d.description());
+                }
+            });
             ui.separator();
             ui.collapsing("Diagnostics", |ui| {
                 let stats = renderer.stats();
@@ -713,7 +719,8 @@ const OPTION_KEYS: &[(&str, &[&str])] = &[
     ("tonemap", &["tonemap"]),
     ("exposure", &["exposure_ev"]),
     ("visibility", &["visibility"]),
-    ("mode", &["output"]),
+    ("mode", &["mode", "output"]),
+    ("diffuse", &["diffuse"]),
     ("env", &["environment.source"]),
     ("env_rotation", &["environment.rotation_deg"]),
     ("env_intensity", &["environment.intensity"]),

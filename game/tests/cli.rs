@@ -55,7 +55,12 @@ fn help_describes_the_viewer_and_the_render_subcommand() {
         "--env-rotation",
         "--env-intensity",
         "--mode",
-        "indirect",
+        "--list-modes",
+        "aces-narkowicz",
+        "agx",
+        "--visibility",
+        "--diffuse",
+        "burley",
     ] {
         assert!(text.contains(needle), "render --help lacks {needle}:\n{text}");
     }
@@ -76,6 +81,8 @@ fn bad_arguments_give_one_line_and_exit_code_2() {
         &["render", "--out", "x.png", "--camera-orbit", "0,90,-1"],
         &["render", "--out", "x.png", "--light-dir", "0,0,0"],
         &["render"],
+        &["render", "--out", "x.png", "--mode", "specular"],
+        &["render", "--out", "x.png", "--diffuse", "oren-nayar"],
     ] {
         let out = game(args);
         assert_eq!(out.status.code(), Some(2), "{args:?}: {}", stderr(&out));
@@ -92,6 +99,22 @@ fn bad_arguments_give_one_line_and_exit_code_2() {
     // A negative number reaches the option's own check instead of reading as a flag.
     let negative = stderr(&game(&["render", "--out", "x.png", "--env-intensity", "-2"]));
     assert!(negative.contains("-2 is negative"), "{negative}");
+}
+
+#[test]
+fn list_modes_prints_one_line_per_mode_and_every_name_is_accepted() {
+    let out = game(&["render", "--list-modes"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = String::from_utf8_lossy(&out.stdout);
+    let names: Vec<&str> = text.lines().filter_map(|l| l.split_whitespace().next()).collect();
+    assert_eq!(names.len(), engine::ShadingMode::ALL.len(), "{text}");
+    for mode in engine::ShadingMode::ALL {
+        let line = text.lines().find(|l| l.split_whitespace().next() == Some(mode.name()));
+        assert!(line.is_some_and(|l| l.contains(mode.description())), "{}: {text}", mode.name());
+    }
+    // An unknown mode's error names the accepted ones.
+    let unknown = stderr(&game(&["render", "--out", "x.png", "--mode", "specular"]));
+    assert!(unknown.contains("direct-specular") && unknown.contains("shading-normal"), "{unknown}");
 }
 
 #[test]

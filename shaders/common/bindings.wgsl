@@ -16,7 +16,8 @@ struct FrameUniforms {
     camera_position: vec4<f32>,
     // (width, height, 1 / width, 1 / height) of the render target in pixels.
     viewport: vec4<f32>,
-    // x = visibility term (VISIBILITY_*), y = shaded output (OUTPUT_*), zw reserved.
+    // x = visibility term (VISIBILITY_*), y = shading mode (MODE_* in pbr.wgsl), z = diffuse lobe
+    // (DIFFUSE_*), w reserved.
     shading: vec4<u32>,
 }
 
@@ -49,11 +50,6 @@ const BACKGROUND_TRANSPARENT: u32 = 2u;
 // What the skybox shows (EnvironmentUniforms.mode.z).
 const SKYBOX_PROCEDURAL: u32 = 0u;
 const SKYBOX_CUBE: u32 = 1u;
-
-// Shaded output (FrameUniforms.shading.y): the sum, or one half of it.
-const OUTPUT_FULL: u32 = 0u;
-const OUTPUT_DIRECT: u32 = 1u;
-const OUTPUT_INDIRECT: u32 = 2u;
 
 struct EnvironmentUniforms {
     zenith: vec4<f32>,

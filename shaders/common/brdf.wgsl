@@ -6,8 +6,12 @@ const PI: f32 = 3.14159265358979;
 const MIN_ROUGHNESS: f32 = 0.045;
 
 // Visibility term selection (FrameUniforms.shading.x).
-const VISIBILITY_SMITH_CORRELATED: u32 = 0u;
-const VISIBILITY_SCHLICK_GGX: u32 = 1u;
+const VISIBILITY_SMITH: u32 = 0u;
+const VISIBILITY_SCHLICK: u32 = 1u;
+
+// Diffuse lobe selection (FrameUniforms.shading.z).
+const DIFFUSE_LAMBERT: u32 = 0u;
+const DIFFUSE_BURLEY: u32 = 1u;
 
 // GGX / Trowbridge-Reitz normal distribution (Walter et al. 2007, "Microfacet Models for Refraction").
 fn D_GGX(n_dot_h: f32, alpha: f32) -> f32 {
@@ -44,24 +48,46 @@ fn Fd_Lambert() -> f32 {
     return 1.0 / PI;
 }
 
+// Burley's diffuse (Burley 2012, "Physically-Based Shading at Disney", eq. in 5.3), with the
+// perceptual roughness as Disney's code uses it: f90 = 0.5 + 2 roughness (L.H)^2.
+fn Fd_Burley(n_dot_v: f32, n_dot_l: f32, l_dot_h: f32, roughness: f32) -> f32 {
+    let f90 = 0.5 + 2.0 * roughness * l_dot_h * l_dot_h;
+    let light_scatter = 1.0 + (f90 - 1.0) * pow(1.0 - n_dot_l, 5.0);
+    let view_scatter = 1.0 + (f90 - 1.0) * pow(1.0 - n_dot_v, 5.0);
+    return light_scatter * view_scatter / PI;
+}
+
 // Visibility term selected by FrameUniforms.shading.x.
 fn visibility(n_dot_v: f32, n_dot_l: f32, roughness: f32, alpha: f32, variant: u32) -> f32 {
-    if (variant == VISIBILITY_SCHLICK_GGX) {
+    if (variant == VISIBILITY_SCHLICK) {
         return V_SchlickGGX(n_dot_v, n_dot_l, roughness);
     }
     return V_SmithGGXCorrelated(n_dot_v, n_dot_l, alpha);
 }
 
-// Outgoing radiance towards v from light arriving along l with irradiance `irradiance` at normal incidence.
-// f = (1 - F)(1 - metallic) base / pi + D V F;  L = f * E * N.L
-fn cook_torrance(
+// The BRDF for one light direction, as named lobes and factors (so each can be shown alone):
+// f = diffuse + specular, diffuse = (1 - F)(1 - metallic) base Fd, specular = D V F.
+struct BrdfLobes {
+    diffuse: vec3<f32>,
+    specular: vec3<f32>,
+    d: f32,
+    // G = V 4 N.L N.V, the masking-shadowing term itself.
+    g: f32,
+    f: vec3<f32>,
+    // Zero (and every lobe zero) when the light is behind the surface.
+    n_dot_l: f32,
+}
+
+// `visibility_variant` is VISIBILITY_*, `diffuse_variant` DIFFUSE_*.
+fn brdf_lobes(
     n: vec3<f32>, v: vec3<f32>, l: vec3<f32>,
     base_color: vec3<f32>, metallic: f32, perceptual_roughness: f32,
-    irradiance: vec3<f32>, variant: u32,
-) -> vec3<f32> {
+    visibility_variant: u32, diffuse_variant: u32,
+) -> BrdfLobes {
+    var lobes: BrdfLobes;
     let n_dot_l = dot(n, l);
     if (n_dot_l <= 0.0) {
-        return vec3<f32>(0.0);
+        return lobes;
     }
     let h = normalize(v + l);
     let n_dot_v = max(dot(n, v), 1e-4);
@@ -70,8 +96,17 @@ fn cook_torrance(
     let roughness = clamp(perceptual_roughness, MIN_ROUGHNESS, 1.0);
     let alpha = roughness * roughness;
     let f0 = mix(vec3<f32>(0.04), base_color, metallic);
-    let F = F_Schlick(f0, v_dot_h);
-    let specular = D_GGX(n_dot_h, alpha) * visibility(n_dot_v, n_dot_l, roughness, alpha, variant) * F;
-    let diffuse = (vec3<f32>(1.0) - F) * (1.0 - metallic) * base_color * Fd_Lambert();
-    return (diffuse + specular) * irradiance * n_dot_l;
+    lobes.f = F_Schlick(f0, v_dot_h);
+    lobes.d = D_GGX(n_dot_h, alpha);
+    let vis = visibility(n_dot_v, n_dot_l, roughness, alpha, visibility_variant);
+    lobes.g = vis * 4.0 * n_dot_l * n_dot_v;
+    lobes.specular = lobes.d * vis * lobes.f;
+    var fd = Fd_Lambert();
+    if (diffuse_variant == DIFFUSE_BURLEY) {
+        // L.H = V.H for the half vector.
+        fd = Fd_Burley(n_dot_v, n_dot_l, v_dot_h, roughness);
+    }
+    lobes.diffuse = (vec3<f32>(1.0) - lobes.f) * (1.0 - metallic) * base_color * fd;
+    lobes.n_dot_l = n_dot_l;
+    return lobes;
 }

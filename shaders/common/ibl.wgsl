@@ -2,9 +2,17 @@
 // (Fdez-Aguera 2019, "A Multiple-Scattering Microfacet Model for Real-Time Image-based Lighting")
 // and specular occlusion (Lagarde & de Rousiers 2014, "Moving Frostbite to PBR", eq. 48).
 
+// The image-based light and the factors it is made of (each one a shading mode).
 struct IndirectLight {
     diffuse: vec3<f32>,
     specular: vec3<f32>,
+    // Prefiltered radiance along the reflected ray (times the environment's intensity).
+    prefiltered: vec3<f32>,
+    // Single-scattering specular albedo F0 A + B.
+    split_sum: vec3<f32>,
+    // Multiple-scattering energy as a fraction of single scattering: (Fss Ess + Fms Ems) / (Fss Ess) - 1.
+    energy_compensation: vec3<f32>,
+    specular_occlusion: f32,
 }
 
 fn specular_occlusion(n_dot_v: f32, ao: f32, roughness: f32) -> f32 {
@@ -34,7 +42,11 @@ fn indirect_light(n: vec3<f32>, v: vec3<f32>, base_color: vec3<f32>, metallic: f
     // What single and multiple specular scattering leave goes to the diffuse lobe.
     let k_d = diffuse_color * (vec3<f32>(1.0) - fss_ess - fms_ems);
     var out: IndirectLight;
+    out.specular_occlusion = specular_occlusion(n_dot_v, ao, roughness);
+    out.prefiltered = prefiltered * environment.ibl.x;
+    out.split_sum = fss_ess;
+    out.energy_compensation = fms_ems / max(fss_ess, vec3<f32>(1e-6));
     out.diffuse = k_d * irradiance * ao * environment.ibl.x;
-    out.specular = (fss_ess * prefiltered * specular_occlusion(n_dot_v, ao, roughness) + fms_ems * irradiance * ao) * environment.ibl.x;
+    out.specular = (fss_ess * prefiltered * out.specular_occlusion + fms_ems * irradiance * ao) * environment.ibl.x;
     return out;
 }

@@ -5,7 +5,8 @@ use engine::gpu::readback::read_texture;
 use engine::reference::{brdf, sky};
 use engine::render::passes::TonemapPass;
 use engine::{
-    Background, Camera, Light, Mesh, OrbitCamera, PbrMaterial, Renderer, Tonemap, Transform, Visibility, uv_sphere,
+    Background, Camera, Diffuse, Display, Light, Mesh, OrbitCamera, PbrMaterial, Renderer, Tonemap, Transform,
+    Visibility, uv_sphere,
 };
 use glam::{DVec3, Mat4, Vec3, Vec4};
 use tests::{gpu, relative_error, scratch_dir};
@@ -61,7 +62,12 @@ fn hit_unit_sphere(scene: &SphereScene, x: u32, y: u32) -> Option<(Vec3, f32)> {
 }
 
 /// Radiance the CPU BRDF gives for the pixel's hit point.
-fn expected_radiance(scene: &SphereScene, material: &PbrMaterial, visibility: Visibility, hit: Vec3) -> [f32; 3] {
+fn expected_radiance(
+    scene: &SphereScene,
+    material: &PbrMaterial,
+    (visibility, diffuse): (Visibility, Diffuse),
+    hit: Vec3,
+) -> [f32; 3] {
     let n = hit.as_dvec3().normalize();
     let v = (scene.orbit.eye() - hit).as_dvec3();
     let base = DVec3::new(material.base_color[0] as f64, material.base_color[1] as f64, material.base_color[2] as f64);
@@ -75,6 +81,7 @@ fn expected_radiance(scene: &SphereScene, material: &PbrMaterial, visibility: Vi
         material.roughness as f64,
         scene.light_irradiance.as_dvec3(),
         visibility,
+        diffuse,
     );
     radiance.as_vec3().to_array()
 }
@@ -89,18 +96,22 @@ fn sphere_radiance_matches_the_cpu_brdf() {
     let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
     renderer.settings.tonemap = Tonemap::None;
     renderer.settings.background = Background::Color([0.25, 0.5, 0.75]);
+    let (smith, schlick) = (Visibility::SmithCorrelated, Visibility::SchlickGgx);
     let cases = [
-        (PbrMaterial::with_factors([0.8, 0.3, 0.2], 0.0, 0.5), Visibility::SmithCorrelated),
-        (PbrMaterial::with_factors([0.95, 0.64, 0.54], 1.0, 0.3), Visibility::SmithCorrelated),
-        (PbrMaterial::with_factors([0.2, 0.6, 0.9], 0.0, 0.25), Visibility::SchlickGgx),
-        (PbrMaterial::with_factors([0.9, 0.9, 0.9], 0.5, 0.8), Visibility::SchlickGgx),
+        (PbrMaterial::with_factors([0.8, 0.3, 0.2], 0.0, 0.5), (smith, Diffuse::Lambert)),
+        (PbrMaterial::with_factors([0.95, 0.64, 0.54], 1.0, 0.3), (smith, Diffuse::Lambert)),
+        (PbrMaterial::with_factors([0.2, 0.6, 0.9], 0.0, 0.25), (schlick, Diffuse::Lambert)),
+        (PbrMaterial::with_factors([0.9, 0.9, 0.9], 0.5, 0.8), (schlick, Diffuse::Lambert)),
+        // Burley's diffuse: rough (brighter at the rim) and smooth (darker at the rim).
+        (PbrMaterial::with_factors([0.8, 0.3, 0.2], 0.0, 0.9), (smith, Diffuse::Burley)),
+        (PbrMaterial::with_factors([0.3, 0.7, 0.4], 0.0, 0.1), (schlick, Diffuse::Burley)),
     ];
     let mut scene = sphere_scene(&mut renderer, cases[0].0);
-    for (material, visibility) in cases {
+    for (material, variant) in cases {
         *scene.world.get::<&mut PbrMaterial>(scene.sphere).unwrap() = material;
-        renderer.settings.visibility = visibility;
+        (renderer.settings.visibility, renderer.settings.diffuse) = variant;
         let image = engine::render_image(&mut scene.world, &mut renderer).unwrap();
-        let label = format!("{material:?} {visibility:?}");
+        let label = format!("{material:?} {variant:?}");
 
         // Chosen pixels: the centre, a point near the terminator (N.L about 0.1), the background.
         let centre = (SIZE / 2, SIZE / 2);
@@ -120,7 +131,7 @@ fn sphere_radiance_matches_the_cpu_brdf() {
         assert!(best < 0.02, "{label}: no pixel with N.L near 0.1 ({best})");
         for (name, (x, y)) in [("centre", centre), ("terminator", terminator)] {
             let (hit, _) = hit_unit_sphere(&scene, x, y).unwrap();
-            let expected = expected_radiance(&scene, &material, visibility, hit);
+            let expected = expected_radiance(&scene, &material, variant, hit);
             let actual = rgb(image.hdr_pixel(x, y));
             let err = relative_error(actual, expected, 1e-3);
             assert!(err < 0.02, "{label} {name} ({x},{y}): GPU {actual:?} vs CPU {expected:?} ({:.2}%)", err * 100.0);
@@ -136,7 +147,7 @@ fn sphere_radiance_matches_the_cpu_brdf() {
                 if n_dot_v < 0.3 {
                     continue;
                 }
-                let expected = expected_radiance(&scene, &material, visibility, hit);
+                let expected = expected_radiance(&scene, &material, variant, hit);
                 let actual = rgb(image.hdr_pixel(x, y));
                 // Absolute floor: unlit pixels are 0 on both sides.
                 let err = relative_error(actual, expected, 0.01);
@@ -211,6 +222,44 @@ fn tonemap_reference(op: Tonemap, c: Vec3) -> Vec3 {
             let rrt_odt = v.map(|x| (x * (x + 0.0245786) - 0.000090537) / (x * (0.983729 * x + 0.432951) + 0.238081));
             output.transform_vector3(rrt_odt)
         }
+        Tonemap::AcesNarkowicz => {
+            // Narkowicz 2016: (x (a x + b)) / (x (c x + d) + e) with a 2.51, b 0.03, c 2.43, d 0.59, e 0.14.
+            c.map(|x| (x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14))
+        }
+        Tonemap::Agx => {
+            // Wrensch's minimal AgX: GLSL mat3 constructors as published (column by column).
+            let inset = glam::Mat3::from_cols_array(&[
+                0.842479062253094,
+                0.0423282422610123,
+                0.0423756549057051,
+                0.0784335999999992,
+                0.878468636469772,
+                0.0784336,
+                0.0792237451477643,
+                0.0791661274605434,
+                0.879142973793104,
+            ]);
+            let outset = glam::Mat3::from_cols_array(&[
+                1.19687900512017,
+                -0.0528968517574562,
+                -0.0529716355144438,
+                -0.0980208811401368,
+                1.15190312990417,
+                -0.0980434501171241,
+                -0.0990297440797205,
+                -0.0989611768448433,
+                1.15107367264116,
+            ]);
+            let (min_ev, max_ev) = (-12.47393f32, 4.026069f32);
+            let encoded = (inset * c).map(|x| (x.max(1e-10).log2().clamp(min_ev, max_ev) - min_ev) / (max_ev - min_ev));
+            let curve = encoded.map(|x| {
+                15.5 * x.powi(6) - 40.14 * x.powi(5) + 31.96 * x.powi(4) - 6.868 * x.powi(3)
+                    + 0.4298 * x * x
+                    + 0.1191 * x
+                    - 0.00232
+            });
+            (outset * curve).max(Vec3::ZERO).powf(2.2)
+        }
         Tonemap::PbrNeutral => {
             // Khronos PBR Neutral reference implementation.
             let start = 0.8 - 0.04;
@@ -278,7 +327,7 @@ fn tonemap_pass_matches_the_operator_formulas() {
         let output_view = output.create_view(&Default::default());
         for op in Tonemap::ALL {
             for ev in [0.0f32, -1.0, 1.5] {
-                pass.prepare(device, queue, format, op, ev);
+                pass.prepare(device, queue, format, op, ev, Display::Radiance);
                 let mut encoder = device.create_command_encoder(&Default::default());
                 pass.record(&mut encoder, &output_view, format);
                 queue.submit([encoder.finish()]);
@@ -452,6 +501,7 @@ fn point_and_spot_lights_follow_the_inverse_square_law_and_their_cone() {
             0.6,
             DVec3::splat(irradiance_at(hit) as f64),
             Visibility::SmithCorrelated,
+            Diffuse::Lambert,
         )
         .as_vec3()
         .to_array();
@@ -485,6 +535,7 @@ fn point_and_spot_lights_follow_the_inverse_square_law_and_their_cone() {
         0.6,
         DVec3::splat((50.0 / d2) as f64),
         Visibility::SmithCorrelated,
+        Diffuse::Lambert,
     )
     .x as f32;
     assert!((centre - expected).abs() / expected < 0.02, "spot centre {centre} vs {expected}");

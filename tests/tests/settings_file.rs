@@ -3,7 +3,7 @@
 //! aside and the defaults used.
 
 use engine::settings_file::{SettingsFile, bad_path, load_or_default, save};
-use engine::{RenderSettings, ShadingOutput, Tonemap, Visibility};
+use engine::{Diffuse, RenderSettings, ShadingMode, Tonemap, Visibility};
 use tests::scratch_dir;
 
 fn non_default() -> RenderSettings {
@@ -11,7 +11,8 @@ fn non_default() -> RenderSettings {
         tonemap: Tonemap::AcesFitted,
         exposure_ev: -1.25,
         visibility: Visibility::SchlickGgx,
-        output: ShadingOutput::Indirect,
+        diffuse: Diffuse::Burley,
+        mode: ShadingMode::SplitSum,
         ..Default::default()
     };
     s.environment.intensity = 2.5;
@@ -42,6 +43,12 @@ fn render_settings_survive_a_round_trip_through_the_file() {
     let mut partial = non_default();
     partial.read_settings(&SettingsFile::parse(b"exposure_ev = 2\n").unwrap()).unwrap();
     assert_eq!(partial, RenderSettings { exposure_ev: 2.0, ..non_default() });
+    // A file from before the modes were named keeps its `output`; `mode` wins over it.
+    let mut legacy = RenderSettings::default();
+    legacy.read_settings(&SettingsFile::parse(b"output = direct\n").unwrap()).unwrap();
+    assert_eq!(legacy.mode, ShadingMode::Direct);
+    legacy.read_settings(&SettingsFile::parse(b"output = direct\nmode = d\n").unwrap()).unwrap();
+    assert_eq!(legacy.mode, ShadingMode::Distribution);
 }
 
 #[test]
@@ -66,7 +73,7 @@ fn malformed_files_are_errors_naming_the_line() {
 #[test]
 fn bad_values_are_errors_naming_the_key_and_leave_the_settings_as_they_were() {
     let cases = [
-        ("tonemap = filmic", "line 1: tonemap = filmic: not one of none, reinhard, aces, neutral"),
+        ("tonemap = filmic", "line 1: tonemap = filmic: not one of none, reinhard, aces, aces-narkowicz, agx, neutral"),
         ("exposure_ev = banana", "line 1: exposure_ev = banana: not a number in -64..=64"),
         ("exposure_ev = inf", "line 1: exposure_ev = inf: not a number in -64..=64"),
         ("exposure_ev = 100", "line 1: exposure_ev = 100: not a number in -64..=64"),

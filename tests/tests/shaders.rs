@@ -122,3 +122,44 @@ fn vertex_layout_matches_the_shader_inputs() {
         assert_eq!(components * 4, attribute.format.size(), "{:?}", member.name);
     }
 }
+
+/// The value of `const NAME: u32 = Vu;` in `source`.
+fn wgsl_u32(source: &str, name: &str) -> Option<u32> {
+    let prefix = format!("const {name}: u32 = ");
+    let line = source.lines().find_map(|l| l.trim().strip_prefix(prefix.as_str()))?;
+    line.trim_end_matches(';').trim_end_matches('u').parse().ok()
+}
+
+/// The WGSL constant name a setting's name maps to: `PREFIX_` and the name in upper case.
+fn constant(prefix: &str, name: &str) -> String {
+    format!("{prefix}_{}", name.to_ascii_uppercase().replace('-', "_"))
+}
+
+#[test]
+fn every_setting_variant_has_its_wgsl_constant() {
+    let pbr = shaders::PBR.source();
+    let tonemap = shaders::TONEMAP.source();
+    let mut ids = BTreeSet::new();
+    for mode in engine::ShadingMode::ALL {
+        let name = constant("MODE", mode.name());
+        assert_eq!(wgsl_u32(&pbr, &name), Some(mode.shader_id()), "{name} in pbr.wgsl");
+        assert!(pbr.contains(&format!("case {name}:")), "pbr.wgsl has no case for {name}");
+        assert!(ids.insert(mode.shader_id()), "{name}: id used twice");
+    }
+    for t in engine::Tonemap::ALL {
+        let name = constant("TONEMAP", t.name());
+        assert_eq!(wgsl_u32(&tonemap, &name), Some(t.shader_id()), "{name} in tonemap.wgsl");
+    }
+    for v in engine::Visibility::ALL {
+        let name = constant("VISIBILITY", v.name());
+        assert_eq!(wgsl_u32(&pbr, &name), Some(v.shader_id()), "{name} in brdf.wgsl");
+    }
+    for d in engine::Diffuse::ALL {
+        let name = constant("DIFFUSE", d.name());
+        assert_eq!(wgsl_u32(&pbr, &name), Some(d.shader_id()), "{name} in brdf.wgsl");
+    }
+    for d in [engine::Display::Radiance, engine::Display::Color, engine::Display::Raw] {
+        let name = constant("DISPLAY", &format!("{d:?}"));
+        assert_eq!(wgsl_u32(&tonemap, &name), Some(d.shader_id()), "{name} in tonemap.wgsl");
+    }
+}

@@ -2,7 +2,7 @@
 
 use glam::DVec3;
 
-use crate::settings::Visibility;
+use crate::settings::{Diffuse, Visibility};
 
 const PI: f64 = std::f64::consts::PI;
 /// Smallest perceptual roughness the shaders use (Filament's MIN_PERCEPTUAL_ROUGHNESS).
@@ -35,6 +35,13 @@ pub fn f_schlick(f0: DVec3, v_dot_h: f64) -> DVec3 {
     f0 + (DVec3::ONE - f0) * (1.0 - v_dot_h).powi(5)
 }
 
+/// Burley's diffuse over pi (Burley 2012, section 5.3), with Disney's perceptual roughness.
+pub fn fd_burley(n_dot_v: f64, n_dot_l: f64, l_dot_h: f64, roughness: f64) -> f64 {
+    let f90 = 0.5 + 2.0 * roughness * l_dot_h * l_dot_h;
+    let scatter = |c: f64| 1.0 + (f90 - 1.0) * (1.0 - c).powi(5);
+    scatter(n_dot_l) * scatter(n_dot_v) / PI
+}
+
 /// Outgoing radiance towards `v` for a light arriving from `l` with irradiance `irradiance`
 /// (measured perpendicular to the light), on a surface with normal `n`.
 #[allow(clippy::too_many_arguments)]
@@ -47,6 +54,7 @@ pub fn cook_torrance(
     perceptual_roughness: f64,
     irradiance: DVec3,
     visibility: Visibility,
+    diffuse: Diffuse,
 ) -> DVec3 {
     let (n, v, l) = (n.normalize(), v.normalize(), l.normalize());
     let n_dot_l = n.dot(l);
@@ -58,12 +66,17 @@ pub fn cook_torrance(
     let roughness = perceptual_roughness.clamp(MIN_ROUGHNESS, 1.0);
     let alpha = roughness * roughness;
     let f0 = DVec3::splat(0.04).lerp(base_color, metallic);
-    let f = f_schlick(f0, v.dot(h).clamp(0.0, 1.0));
+    let v_dot_h = v.dot(h).clamp(0.0, 1.0);
+    let f = f_schlick(f0, v_dot_h);
     let vis = match visibility {
         Visibility::SmithCorrelated => v_smith_ggx_correlated(n_dot_v, n_dot_l, alpha),
         Visibility::SchlickGgx => v_schlick_ggx(n_dot_v, n_dot_l, roughness),
     };
     let specular = f * d_ggx(n.dot(h).clamp(0.0, 1.0), alpha) * vis;
-    let diffuse = (DVec3::ONE - f) * (1.0 - metallic) * base_color / PI;
+    let fd = match diffuse {
+        Diffuse::Lambert => 1.0 / PI,
+        Diffuse::Burley => fd_burley(n_dot_v, n_dot_l, v_dot_h, roughness),
+    };
+    let diffuse = (DVec3::ONE - f) * (1.0 - metallic) * base_color * fd;
     (diffuse + specular) * irradiance * n_dot_l
 }

@@ -9,6 +9,7 @@ use super::uniforms::{FrameUniforms, ObjectUniforms};
 use crate::camera::OrbitCamera;
 use crate::ecs::{AlphaMode, Camera, GlobalTransform, Mesh, PbrMaterial};
 use crate::error::Result;
+use crate::settings::{Background, Display, RenderSettings};
 
 /// Where a frame goes: a swapchain texture or the offscreen target, and its format.
 pub struct FrameOutput<'a> {
@@ -28,7 +29,14 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
         let mut draws = collect_draws(world, r, eye);
         PbrPass::sort(&mut draws);
         r.pbr.prepare(device, draws.iter().map(|d| d.key));
-        r.tonemap.prepare(device, queue, output.format, r.settings.tonemap, r.settings.exposure_ev);
+        r.tonemap.prepare(
+            device,
+            queue,
+            output.format,
+            r.settings.tonemap,
+            r.settings.exposure_ev,
+            r.settings.mode.display(),
+        );
 
         let mut encoder =
             device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame::encoder") });
@@ -37,7 +45,7 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
         r.skybox.record(
             &mut encoder,
             &r.targets,
-            r.settings.background,
+            shown_background(&r.settings),
             &r.frame_bind_group,
             &r.environment_bind_group,
         );
@@ -71,6 +79,15 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
     })
 }
 
+/// The background the frame shows: the settings' own behind the image and its parts, and black
+/// (or transparent) behind a view of terms or inputs, whose values are not radiance.
+fn shown_background(settings: &RenderSettings) -> Background {
+    match (settings.mode.display(), settings.background) {
+        (Display::Radiance, background) | (_, background @ Background::Transparent) => background,
+        _ => Background::Color([0.0; 3]),
+    }
+}
+
 /// Writes the frame uniforms for the first entity with a [`Camera`] (or a default orbit camera)
 /// and returns the eye position.
 fn upload_camera(world: &hecs::World, r: &mut Renderer) -> Vec3 {
@@ -91,7 +108,7 @@ fn upload_camera(world: &hecs::World, r: &mut Renderer) -> Vec3 {
         inv_view_proj: view_proj.inverse().to_cols_array_2d(),
         camera_position: eye.extend(1.0).to_array(),
         viewport: [w, h, 1.0 / w, 1.0 / h],
-        shading: [r.settings.visibility.shader_id(), r.settings.output.shader_id(), 0, 0],
+        shading: [r.settings.visibility.shader_id(), r.settings.mode.shader_id(), r.settings.diffuse.shader_id(), 0],
     };
     r.frame_uniforms.update(&r.gpu.queue, uniforms);
     eye

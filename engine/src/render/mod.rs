@@ -231,7 +231,14 @@ impl Renderer {
             tonemap.resize(device, &targets.hdr_view);
             // Headless output's pipeline is built now, off the first frame's path.
             let defaults = RenderSettings::default();
-            tonemap.prepare(device, &gpu.queue, OFFSCREEN_FORMAT, defaults.tonemap, defaults.exposure_ev);
+            tonemap.prepare(
+                device,
+                &gpu.queue,
+                OFFSCREEN_FORMAT,
+                defaults.tonemap,
+                defaults.exposure_ev,
+                defaults.mode.display(),
+            );
             Ok(Self {
                 skybox: SkyboxPass::new(device, &layouts, samples),
                 pbr: PbrPass::new(device, &layouts, samples),

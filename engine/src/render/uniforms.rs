@@ -7,7 +7,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::Mat4;
 
 use crate::assets::Vertex;
-use crate::settings::{ShadingOutput, Tonemap, Visibility};
+use crate::settings::{Diffuse, Display, Tonemap, Visibility};
 
 /// Most lights the forward pass evaluates (`MAX_LIGHTS` in `common/bindings.wgsl`).
 pub const MAX_LIGHTS: usize = 16;
@@ -122,7 +122,8 @@ pub struct TonemapUniforms {
     pub exposure: f32,
     pub curve: u32,
     pub encode_srgb: u32,
-    pub _pad: u32,
+    /// How values become colours ([`Display::shader_id`]).
+    pub display: u32,
 }
 
 /// The PBR pipeline's vertex attributes: [`Vertex`]'s fields at locations 0-5 of `pbr.wgsl`.
@@ -149,6 +150,8 @@ impl Tonemap {
             Tonemap::Reinhard => 1,
             Tonemap::AcesFitted => 2,
             Tonemap::PbrNeutral => 3,
+            Tonemap::AcesNarkowicz => 4,
+            Tonemap::Agx => 5,
         }
     }
 }
@@ -163,13 +166,23 @@ impl Visibility {
     }
 }
 
-impl ShadingOutput {
-    /// The value of `OUTPUT_*` in `common/bindings.wgsl`.
+impl Diffuse {
+    /// The value of `DIFFUSE_*` in `common/brdf.wgsl`.
     pub fn shader_id(self) -> u32 {
         match self {
-            ShadingOutput::Full => 0,
-            ShadingOutput::Direct => 1,
-            ShadingOutput::Indirect => 2,
+            Diffuse::Lambert => 0,
+            Diffuse::Burley => 1,
+        }
+    }
+}
+
+impl Display {
+    /// The value of `DISPLAY_*` in `tonemap.wgsl`.
+    pub fn shader_id(self) -> u32 {
+        match self {
+            Display::Radiance => 0,
+            Display::Color => 1,
+            Display::Raw => 2,
         }
     }
 }

@@ -1,7 +1,8 @@
 //! Tonemap pass.
 //!
 //! - Inputs: group 0 = the resolved linear HDR texture (`Rgba16Float`, read with `textureLoad`,
-//!   same size as the output) and `TonemapUniforms` (exposure as 2^EV, operator, encode flag).
+//!   same size as the output) and `TonemapUniforms` (exposure as 2^EV, operator, encode flag, and
+//!   the mode's [`Display`]: radiance goes through exposure and the curve, data views do not).
 //! - Output: display-referred colour in any 8-bit or float colour format. For `*Srgb` formats the
 //!   hardware encodes; for linear formats the shader applies the sRGB transfer function itself, so
 //!   the image is gamma-correct either way. The HDR input is premultiplied by coverage; the curve
@@ -12,7 +13,7 @@ use std::collections::HashMap;
 use super::super::bindings::{TONEMAP_INPUT, storage_entry};
 use super::super::uniforms::TonemapUniforms;
 use crate::gpu::shaders;
-use crate::settings::Tonemap;
+use crate::settings::{Display, Tonemap};
 
 #[derive(Debug)]
 pub struct TonemapPass {
@@ -86,6 +87,7 @@ impl TonemapPass {
         format: wgpu::TextureFormat,
         tonemap: Tonemap,
         exposure_ev: f32,
+        display: Display,
     ) {
         if !self.pipelines.contains_key(&format) {
             let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
@@ -112,8 +114,12 @@ impl TonemapPass {
             self.pipelines.insert(format, pipeline);
         }
         let exposure = if exposure_ev.is_finite() { exposure_ev.clamp(-64.0, 64.0).exp2() } else { 1.0 };
-        let uniforms =
-            TonemapUniforms { exposure, curve: tonemap.shader_id(), encode_srgb: (!format.is_srgb()) as u32, _pad: 0 };
+        let uniforms = TonemapUniforms {
+            exposure,
+            curve: tonemap.shader_id(),
+            encode_srgb: (!format.is_srgb()) as u32,
+            display: display.shader_id(),
+        };
         if self.last_uniforms != Some(uniforms) {
             queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
             self.last_uniforms = Some(uniforms);

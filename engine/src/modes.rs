@@ -1,0 +1,110 @@
+//! What the PBR pass outputs: the lit image, one of the terms it is the sum or product of, or one
+//! of the material inputs it reads. One list, read by the shader (one `switch` in `pbr.wgsl`, on
+//! the value [`ShadingMode::shader_id`] gives), the command line (`game render --mode NAME`,
+//! `--list-modes`), the settings file and the viewer.
+//!
+//! The additive terms partition the image: `full = direct + indirect + emissive`,
+//! `direct = direct-diffuse + direct-specular`, `indirect = ibl-diffuse + ibl-specular`.
+//! The per-light factors (D, G, F, N·L) are those of the first light in the world.
+
+/// How a mode's values are turned into display colours by the tonemap pass.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Display {
+    /// Radiance: exposure, the tone curve, then sRGB encoding (the lit image and its parts).
+    Radiance,
+    /// A linear colour shown as a texture would be: sRGB encoding only (base colour, emissive colour).
+    Color,
+    /// A value in [0, 1] written as it is (factors, scalars, vectors stored as v * 0.5 + 0.5).
+    Raw,
+}
+
+/// Which list a mode belongs to in the viewer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ModeGroup {
+    /// The image and the parts it adds up from.
+    Light,
+    /// Factors of the BRDF and of the image-based light.
+    Term,
+    /// What the material and the mesh give the shading.
+    Input,
+}
+
+macro_rules! modes {
+    ($($variant:ident = $id:literal, $name:literal, $group:ident, $display:ident, $text:literal;)*) => {
+        /// What the PBR pass outputs (see the module docs for how the parts add up).
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+        pub enum ShadingMode {
+            #[default]
+            $($variant,)*
+        }
+
+        impl ShadingMode {
+            /// Every mode, in the order the viewer lists them.
+            pub const ALL: [ShadingMode; [$($id),*].len()] = [$(ShadingMode::$variant),*];
+
+            /// The name used on the command line, in the settings file and in the viewer.
+            pub fn name(self) -> &'static str {
+                match self { $(ShadingMode::$variant => $name,)* }
+            }
+
+            /// One line on what the mode shows.
+            pub fn description(self) -> &'static str {
+                match self { $(ShadingMode::$variant => $text,)* }
+            }
+
+            pub fn group(self) -> ModeGroup {
+                match self { $(ShadingMode::$variant => ModeGroup::$group,)* }
+            }
+
+            pub fn display(self) -> Display {
+                match self { $(ShadingMode::$variant => Display::$display,)* }
+            }
+
+            /// The value of `MODE_*` in `pbr.wgsl`.
+            pub fn shader_id(self) -> u32 {
+                match self { $(ShadingMode::$variant => $id,)* }
+            }
+        }
+    };
+}
+
+modes! {
+    Full = 0, "full", Light, Radiance, "direct + indirect + emissive: the image";
+    Direct = 1, "direct", Light, Radiance, "punctual lights only (direct-diffuse + direct-specular)";
+    Indirect = 2, "indirect", Light, Radiance, "image-based light only (ibl-diffuse + ibl-specular)";
+    Emissive = 3, "emissive", Light, Radiance, "emitted radiance (emissive factor x strength x texture)";
+    DirectDiffuse = 4, "direct-diffuse", Light, Radiance, "diffuse lobe of the punctual lights, (1 - F)(1 - metallic) base x Fd x E x N.L";
+    DirectSpecular = 5, "direct-specular", Light, Radiance, "specular lobe of the punctual lights, D x V x F x E x N.L";
+    IblDiffuse = 6, "ibl-diffuse", Light, Radiance, "irradiance x diffuse colour (what specular leaves) x occlusion";
+    IblSpecular = 7, "ibl-specular", Light, Radiance, "prefiltered x split-sum x specular occlusion, plus multiple scattering";
+    Distribution = 8, "d", Term, Radiance, "GGX normal distribution D of the first light (unbounded: tone-mapped)";
+    Geometry = 9, "g", Term, Raw, "masking-shadowing G = V x 4 N.L N.V of the first light, in [0, 1]";
+    Fresnel = 10, "f", Term, Raw, "Schlick Fresnel F of the first light, at V.H";
+    NDotL = 11, "n-dot-l", Term, Raw, "cosine N.L of the first light (0 facing away)";
+    Prefiltered = 12, "prefiltered", Term, Radiance, "prefiltered specular sample along the reflected ray, at the roughness's mip";
+    SplitSum = 13, "split-sum", Term, Raw, "split-sum specular albedo F0 x A + B from the BRDF LUT";
+    EnergyCompensation = 14, "energy-compensation", Term, Raw, "energy multiple scattering adds, as a fraction of single scattering (factor - 1)";
+    SpecularOcclusion = 15, "specular-occlusion", Term, Raw, "specular occlusion from ambient occlusion, N.V and roughness (Lagarde 2014)";
+    BaseColor = 16, "base-color", Input, Color, "base colour factor x texture x vertex colour (linear, shown sRGB-encoded)";
+    Metallic = 17, "metallic", Input, Raw, "metalness factor x texture (B)";
+    Roughness = 18, "roughness", Input, Raw, "perceptual roughness factor x texture (G)";
+    Occlusion = 19, "occlusion", Input, Raw, "ambient occlusion after its strength (texture R)";
+    EmissiveColor = 20, "emissive-color", Input, Color, "emissive factor x texture, without the strength";
+    Alpha = 21, "alpha", Input, Raw, "base colour alpha";
+    Uv0 = 22, "uv0", Input, Raw, "TEXCOORD_0 as red and green, wrapped into [0, 1) so tiling shows";
+    GeometricNormal = 23, "geometric-normal", Input, Raw, "interpolated vertex normal, world space, as n x 0.5 + 0.5";
+    Tangent = 24, "tangent", Input, Raw, "interpolated tangent, world space, as t x 0.5 + 0.5";
+    ShadingNormal = 25, "shading-normal", Input, Raw, "normal after the normal map, world space, as n x 0.5 + 0.5";
+}
+
+impl ShadingMode {
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|m| m.name() == name)
+    }
+
+    /// `name  description` for every mode, one per line (`game render --list-modes`).
+    pub fn listing() -> String {
+        let width = Self::ALL.iter().map(|m| m.name().len()).max().unwrap_or(0);
+        Self::ALL.iter().map(|m| format!("{:width$}  {}\n", m.name(), m.description())).collect()
+    }
+}

@@ -1,0 +1,242 @@
+//! The shading modes on the real render path: every mode renders without a validation error, the
+//! additive parts add up to the image in linear HDR, and the data views show the values they name.
+
+use engine::{
+    Background, Camera, Display, Light, Mesh, OrbitCamera, PbrMaterial, RenderedImage, Renderer, ShadingMode, Transform,
+};
+use glam::Vec3;
+use tests::gpu;
+
+const SIZE: u32 = 128;
+
+/// Every pixel the figure covers fully in all of `images` (the background is transparent).
+fn covered(images: &[&RenderedImage]) -> Vec<(u32, u32)> {
+    let mut out = Vec::new();
+    for y in 0..SIZE {
+        for x in 0..SIZE {
+            if images.iter().all(|i| i.hdr_pixel(x, y)[3] >= 0.999) {
+                out.push((x, y));
+            }
+        }
+    }
+    out
+}
+
+/// Asserts `whole` = the sum of `parts` at every covered pixel, within `tolerance` of the whole
+/// (with a small absolute floor for near-black pixels), and returns how many pixels were checked.
+fn assert_sums(label: &str, whole: &RenderedImage, parts: &[&RenderedImage], tolerance: f32) -> usize {
+    let mut all = vec![whole];
+    all.extend_from_slice(parts);
+    let pixels = covered(&all);
+    let mut worst = (0.0f32, String::new());
+    for &(x, y) in &pixels {
+        let w = whole.hdr_pixel(x, y);
+        for c in 0..3 {
+            let sum: f32 = parts.iter().map(|p| p.hdr_pixel(x, y)[c]).sum();
+            let err = (sum - w[c]).abs() / w[c].abs().max(0.02);
+            if err > worst.0 {
+                worst = (err, format!("({x},{y}) channel {c}: whole {} vs parts {sum}", w[c]));
+            }
+        }
+    }
+    assert!(pixels.len() > 1000, "{label}: only {} covered pixels", pixels.len());
+    assert!(worst.0 <= tolerance, "{label}: {:.3}% at {}", worst.0 * 100.0, worst.1);
+    pixels.len()
+}
+
+/// The largest channel over the covered pixels.
+fn peak(image: &RenderedImage) -> f32 {
+    covered(&[image])
+        .iter()
+        .map(|&(x, y)| image.hdr_pixel(x, y)[..3].iter().copied().fold(0.0, f32::max))
+        .fold(0.0, f32::max)
+}
+
+#[test]
+fn every_mode_renders_and_the_parts_add_up_to_the_image() {
+    let Some(gpu) = gpu() else { return };
+    let Some(assets) = tests::assets_dir() else { return };
+    let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
+    let source = engine::EnvironmentSource::Panorama(assets.join("env/spiaggia_di_mondello_1k.hdr"));
+    renderer.load_environment(&source, &engine::IblSettings::default(), None).unwrap();
+    renderer.settings.background = Background::Transparent;
+    let mut world = hecs::World::new();
+    // DamagedHelmet: every texture slot, a normal map and emission.
+    let model =
+        engine::load_model(&mut renderer, &mut world, &assets.join("models/DamagedHelmet/glTF/DamagedHelmet.gltf"))
+            .unwrap();
+    let (lo, hi) = model.bounds.unwrap();
+    let (centre, radius) = ((lo + hi) * 0.5, (hi - lo).length() * 0.5);
+    world.spawn((
+        Camera::default(),
+        OrbitCamera { theta: 30.0, phi: 80.0, radius: radius * 2.6, target: centre }.transform(),
+    ));
+    // Two lights, so that the direct parts sum over more than one.
+    world.spawn((Light::directional([1.0, 0.95, 0.9], 3.0), Transform::looking_along(Vec3::new(-0.5, -1.0, -0.6))));
+    world.spawn((
+        Light::point([0.6, 0.8, 1.0], 4.0, None),
+        Transform::from_translation(centre + Vec3::new(1.5, 0.5, 2.0)),
+    ));
+
+    let mut images = std::collections::HashMap::new();
+    for mode in ShadingMode::ALL {
+        renderer.settings.mode = mode;
+        let image =
+            engine::render_image(&mut world, &mut renderer).unwrap_or_else(|e| panic!("mode {}: {e}", mode.name()));
+        // Nothing a mode shows is negative or undefined.
+        assert!(image.hdr.iter().all(|v| v.is_finite() && *v >= 0.0), "mode {}: a negative or NaN value", mode.name());
+        images.insert(mode, image);
+    }
+    let get = |m: ShadingMode| &images[&m];
+    use ShadingMode::*;
+    let n = assert_sums(
+        "full = direct + indirect + emissive",
+        get(Full),
+        &[get(Direct), get(Indirect), get(Emissive)],
+        0.005,
+    );
+    assert_sums(
+        "direct = direct-diffuse + direct-specular",
+        get(Direct),
+        &[get(DirectDiffuse), get(DirectSpecular)],
+        0.005,
+    );
+    assert_sums("indirect = ibl-diffuse + ibl-specular", get(Indirect), &[get(IblDiffuse), get(IblSpecular)], 0.005);
+    assert_sums(
+        "full = the four lobes + emissive",
+        get(Full),
+        &[get(DirectDiffuse), get(DirectSpecular), get(IblDiffuse), get(IblSpecular), get(Emissive)],
+        0.005,
+    );
+    eprintln!("sums hold at {n} covered pixels");
+    // Each part is there: none of the sums above holds because a term is zero.
+    for mode in
+        [Direct, Indirect, Emissive, DirectDiffuse, DirectSpecular, IblDiffuse, IblSpecular, Distribution, Prefiltered]
+    {
+        assert!(peak(get(mode)) > 0.01, "mode {} is black", mode.name());
+    }
+    // Factors in [0, 1] stay there.
+    for mode in ShadingMode::ALL.into_iter().filter(|m| m.display() == Display::Raw) {
+        assert!(peak(get(mode)) <= 1.0 + 1e-3, "mode {} exceeds 1: {}", mode.name(), peak(get(mode)));
+    }
+    // Unit vectors stored as v / 2 + 1/2 have length 1 once decoded. Each fragment's is; MSAA's
+    // resolve averages the samples of a pixel, and at 128² the helmet puts several triangles
+    // (with hard edges) into many pixels, so only most pixels keep length 1.
+    for mode in [GeometricNormal, ShadingNormal, Tangent] {
+        let image = get(mode);
+        let mut lengths: Vec<f32> = covered(&[image])
+            .iter()
+            .map(|&(x, y)| {
+                let p = image.hdr_pixel(x, y);
+                (Vec3::new(p[0], p[1], p[2]) * 2.0 - Vec3::ONE).length()
+            })
+            .collect();
+        lengths.sort_by(f32::total_cmp);
+        let (median, top) = (lengths[lengths.len() / 2], lengths[lengths.len() - 1]);
+        assert!(median > 0.99 && top < 1.01, "mode {}: median length {median}, largest {top}", mode.name());
+    }
+}
+
+#[test]
+fn data_views_show_the_material_values() {
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
+    renderer.settings.background = Background::Color([0.3, 0.6, 0.9]);
+    // A quad facing +Z, UV (0,0) at the top left, with a 2x2 base colour texture read nearest.
+    let corners = [(-1.0, 1.0, 0.0, 0.0), (-1.0, -1.0, 0.0, 1.0), (1.0, -1.0, 1.0, 1.0), (1.0, 1.0, 1.0, 0.0)];
+    let quad = engine::MeshData {
+        vertices: corners
+            .iter()
+            .map(|&(x, y, u, v)| engine::Vertex::new(Vec3::new(x, y, 0.0), Vec3::Z, [u, v]))
+            .collect(),
+        indices: vec![0, 1, 2, 0, 2, 3],
+    };
+    let texels: [[u8; 4]; 4] = [[200, 30, 60, 255], [20, 180, 90, 255], [90, 90, 220, 255], [250, 240, 10, 255]];
+    let texture = renderer.add_texture(&engine::TextureData::new(2, 2, texels.concat(), true)).unwrap();
+    let nearest = engine::SamplerSettings {
+        wrap_u: engine::WrapMode::ClampToEdge,
+        wrap_v: engine::WrapMode::ClampToEdge,
+        mag_filter: engine::Filter::Nearest,
+        min_filter: engine::Filter::Nearest,
+        mipmap_filter: None,
+    };
+    let material = PbrMaterial {
+        metallic: 0.25,
+        roughness: 0.75,
+        base_color_texture: engine::TextureSlot { texture: Some(texture), sampler: nearest, ..Default::default() },
+        ..PbrMaterial::default()
+    };
+    let mut world = hecs::World::new();
+    world.spawn((Mesh(renderer.add_mesh(&quad).unwrap()), material, Transform::IDENTITY));
+    world.spawn((
+        Camera { fov_y: 60f32.to_radians(), ..Camera::default() },
+        OrbitCamera { theta: 0.0, phi: 90.0, radius: 2.0, target: Vec3::ZERO }.transform(),
+    ));
+    world.spawn((Light::directional([1.0; 3], 3.0), Transform::looking_along(Vec3::new(0.0, 0.0, -1.0))));
+    // Probe pixels, one in each quadrant of the texture.
+    let probes = [(32, 32, 0), (96, 32, 1), (32, 96, 2), (96, 96, 3)];
+
+    renderer.settings.mode = ShadingMode::BaseColor;
+    let image = engine::render_image(&mut world, &mut renderer).unwrap();
+    for (x, y, t) in probes {
+        let expected = texels[t].map(|c| engine::color::srgb_to_linear(c as f32 / 255.0));
+        let hdr = image.hdr_pixel(x, y);
+        for c in 0..3 {
+            assert!(
+                (hdr[c] - expected[c]).abs() < 2e-3,
+                "base colour at ({x},{y}) channel {c}: {} vs {}",
+                hdr[c],
+                expected[c]
+            );
+        }
+        // Shown as a texture is: the PNG holds the texel's own bytes.
+        let ldr = image.ldr_pixel(x, y);
+        for c in 0..3 {
+            assert!(
+                (ldr[c] as i32 - texels[t][c] as i32).abs() <= 1,
+                "base colour PNG at ({x},{y}): {ldr:?} vs {:?}",
+                texels[t]
+            );
+        }
+    }
+    // Behind a data view the background is black, not the sky.
+    assert_eq!(image.ldr_pixel(1, 1), [0, 0, 0, 255]);
+
+    // Raw values: the PNG holds value x 255, whatever the tone curve and exposure.
+    renderer.settings.exposure_ev = 2.0;
+    renderer.settings.tonemap = engine::Tonemap::Agx;
+    for (mode, value) in [
+        (ShadingMode::Metallic, 0.25),
+        (ShadingMode::Roughness, 0.75),
+        (ShadingMode::Alpha, 1.0),
+        (ShadingMode::NDotL, 1.0),
+    ] {
+        renderer.settings.mode = mode;
+        let image = engine::render_image(&mut world, &mut renderer).unwrap();
+        let expected = (value * 255.0f32).round() as i32;
+        for (x, y, _) in probes {
+            let ldr = image.ldr_pixel(x, y);
+            assert!((ldr[0] as i32 - expected).abs() <= 1, "{} PNG at ({x},{y}): {ldr:?} vs {expected}", mode.name());
+            assert!((image.hdr_pixel(x, y)[0] - value).abs() < 2e-3, "{} EXR at ({x},{y})", mode.name());
+        }
+    }
+    // The shading normal of a flat quad facing the camera is +Z: (0.5, 0.5, 1) stored.
+    renderer.settings.mode = ShadingMode::ShadingNormal;
+    let image = engine::render_image(&mut world, &mut renderer).unwrap();
+    let p = image.hdr_pixel(64, 64);
+    assert!((p[0] - 0.5).abs() < 2e-3 && (p[1] - 0.5).abs() < 2e-3 && (p[2] - 1.0).abs() < 2e-3, "{p:?}");
+}
+
+#[test]
+fn mode_names_are_unique_and_listed_one_per_line() {
+    let names: std::collections::BTreeSet<&str> = ShadingMode::ALL.iter().map(|m| m.name()).collect();
+    assert_eq!(names.len(), ShadingMode::ALL.len());
+    let listing = ShadingMode::listing();
+    assert_eq!(listing.lines().count(), ShadingMode::ALL.len());
+    for mode in ShadingMode::ALL {
+        assert_eq!(ShadingMode::from_name(mode.name()), Some(mode));
+        assert!(
+            listing.lines().any(|l| l.split_whitespace().next() == Some(mode.name()) && l.contains(mode.description()))
+        );
+    }
+}
