@@ -199,7 +199,8 @@ fn procedural_sky_matches_its_cpu_mirror_and_follows_the_light() {
     assert!(image.hdr_pixel(40, 30)[0] > 10.0, "sun disc at (40,30): {:?}", image.hdr_pixel(40, 30));
 }
 
-/// Tone curves written here from their papers, independent of the shader.
+/// Tone curves written here from their papers, independent of the shader (constants as published).
+#[allow(clippy::excessive_precision)]
 fn tonemap_reference(op: Tonemap, c: Vec3) -> Vec3 {
     match op {
         Tonemap::None => c,

@@ -8,7 +8,7 @@ use std::f64::consts::PI;
 use engine::ibl::convention::{cube_direction, cube_texel_solid_angle};
 use engine::ibl::{BakedIbl, IblSettings, LoadedSource, PreparedSource};
 use engine::{
-    Background, Camera, EnvironmentSource, HdrImage, Mesh, OrbitCamera, PbrMaterial, Renderer, ShadingOutput, Tonemap,
+    Background, Camera, EnvironmentSource, HdrImage, Mesh, OrbitCamera, PbrMaterial, Renderer, ShadingMode, Tonemap,
     Transform, uv_sphere,
 };
 use glam::{DVec3, Vec3, Vec4};
@@ -168,7 +168,7 @@ fn white_furnace_returns_all_energy_with_compensation() {
     let Some(gpu) = gpu() else { return };
     let mut renderer = Renderer::new(gpu, FURNACE, FURNACE).unwrap();
     renderer.settings.tonemap = Tonemap::None;
-    renderer.settings.output = ShadingOutput::Indirect;
+    renderer.settings.mode = ShadingMode::Indirect;
     renderer.settings.background = Background::Color([1.0; 3]);
     let settings = IblSettings::default();
     renderer.load_environment(&EnvironmentSource::Uniform([1.0; 3]), &settings, None).unwrap();

@@ -31,11 +31,11 @@ fn assert_sums(label: &str, whole: &RenderedImage, parts: &[&RenderedImage], tol
     let mut worst = (0.0f32, String::new());
     for &(x, y) in &pixels {
         let w = whole.hdr_pixel(x, y);
-        for c in 0..3 {
+        for (c, &wc) in w.iter().take(3).enumerate() {
             let sum: f32 = parts.iter().map(|p| p.hdr_pixel(x, y)[c]).sum();
-            let err = (sum - w[c]).abs() / w[c].abs().max(0.02);
+            let err = (sum - wc).abs() / wc.abs().max(0.02);
             if err > worst.0 {
-                worst = (err, format!("({x},{y}) channel {c}: whole {} vs parts {sum}", w[c]));
+                worst = (err, format!("({x},{y}) channel {c}: whole {wc} vs parts {sum}"));
             }
         }
     }
