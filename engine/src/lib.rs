@@ -128,8 +128,9 @@ pub use settings::{
 };
 pub use surface::WindowSurface;
 pub use systems::{
-    LoadTimings, Model, ModelLoad, despawn_model, load_model, recover_headless, recover_window, render_image,
-    run_frame, warm_up,
+    FigureSource, FigureStatus, Figures, LoadTimings, Model, ModelLoad, Prefab, PrefabNode, Selection, Spawned,
+    SwapOutcome, despawn_model, load_model, recover_headless, recover_window, render_image, run_frame, swap_figure,
+    warm_up,
 };
 
 /// Re-exported so apps build [`UiFrame`]s with the same egui-wgpu the engine uses.

@@ -1,4 +1,4 @@
-//! Systems on a bare world, no GPU: transform propagation.
+//! Systems on a bare world, no GPU: transform propagation and the figure swap system.
 
 use engine::systems::propagate_transforms;
 use engine::{GlobalTransform, Parent, Transform};
@@ -204,4 +204,135 @@ fn uv_transform_matches_the_khr_texture_transform_matrix() {
     }
     let identity = engine::UvTransform::default().rows();
     assert_eq!(identity, [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]);
+}
+
+// ---- the figure swap system, on a bare world: prefabs without GPU resources ----
+
+use engine::{FigureSource, Figures, Name, Prefab, PrefabNode, Selection, SwapOutcome, swap_figure};
+
+/// A prefab of `nodes` named entities (a root node and children), `bytes` large, bounds given.
+fn prefab(name: &str, nodes: usize, bytes: u64, bounds: (Vec3, Vec3)) -> Prefab {
+    let nodes = (0..nodes)
+        .map(|i| PrefabNode {
+            name: Some(format!("{name}/{i}")),
+            ..PrefabNode::empty(if i == 0 { None } else { Some(0) }, Transform::from_translation(Vec3::X * i as f32))
+        })
+        .collect();
+    Prefab { name: name.into(), nodes, gpu_bytes: bytes, bounds: Some(bounds), ..Prefab::default() }
+}
+
+fn five_figures(budget: u64) -> Figures {
+    Figures::new((0..5).map(|i| FigureSource::File(format!("figure{i}.glb").into())).collect(), budget)
+}
+
+/// Names of every entity in the world.
+fn names(world: &World) -> Vec<String> {
+    let mut names: Vec<String> = world.query::<&Name>().iter().map(|n| n.0.clone()).collect();
+    names.sort();
+    names
+}
+
+#[test]
+fn selecting_each_figure_leaves_exactly_its_entities() {
+    let mut world = World::new();
+    world.spawn((Name("camera".into()), Transform::IDENTITY));
+    world.spawn((Name("sun".into()), Transform::IDENTITY));
+    let mut figures = five_figures(u64::MAX);
+    let unit = (Vec3::splat(-1.0), Vec3::ONE);
+    for i in 0..5 {
+        figures.insert(i, prefab(&format!("f{i}"), 2 + i, 100, unit));
+    }
+    for round in 0..2 {
+        for i in (0..5).rev() {
+            let outcome = swap_figure(&mut world, &mut figures, Selection(i));
+            assert!(
+                matches!(outcome, SwapOutcome::Swapped { to, .. } if to == i),
+                "round {round} figure {i}: {outcome:?}"
+            );
+            let mut expected: Vec<String> = (0..2 + i).map(|n| format!("f{i}/{n}")).collect();
+            expected.extend(["camera".into(), "sun".into(), format!("f{i}")]);
+            expected.sort();
+            assert_eq!(names(&world), expected, "figure {i}");
+            assert_eq!(world.len() as usize, 2 + 1 + 2 + i, "figure {i}: entities without names left behind");
+            assert_eq!(figures.shown().map(|(s, _)| s), Some(i));
+        }
+    }
+    // Selecting the figure on show changes nothing; a selection past the list is refused.
+    assert_eq!(swap_figure(&mut world, &mut figures, Selection(0)), SwapOutcome::Unchanged);
+    assert_eq!(swap_figure(&mut world, &mut figures, Selection(9)), SwapOutcome::Invalid(9));
+    assert_eq!(figures.shown().map(|(s, _)| s), Some(0));
+}
+
+#[test]
+fn a_figure_not_loaded_yet_leaves_the_old_one_on_show() {
+    let mut world = World::new();
+    let mut figures = five_figures(u64::MAX);
+    figures.insert(0, prefab("f0", 3, 100, (Vec3::ZERO, Vec3::ONE)));
+    swap_figure(&mut world, &mut figures, Selection(0));
+    let before = names(&world);
+    assert_eq!(swap_figure(&mut world, &mut figures, Selection(3)), SwapOutcome::Missing(3));
+    assert_eq!(names(&world), before);
+    // Once it has arrived, the next run swaps.
+    figures.insert(3, prefab("f3", 1, 100, (Vec3::ZERO, Vec3::ONE)));
+    assert_eq!(swap_figure(&mut world, &mut figures, Selection(3)), SwapOutcome::Swapped { from: Some(0), to: 3 });
+    assert_eq!(names(&world), ["f3", "f3/0"]);
+}
+
+#[test]
+fn the_cache_stays_within_its_budget_over_100_swaps_and_evicts_the_least_recently_shown() {
+    let mut world = World::new();
+    // Room for two figures besides the one on show.
+    let mut figures = five_figures(2 * 300);
+    let (mut loads, mut freed) = (0, 0);
+    let mut seed = 12345u32;
+    for _ in 0..100 {
+        seed = seed.wrapping_mul(1664525).wrapping_add(1013904223);
+        let i = (seed >> 16) as usize % 5;
+        if let SwapOutcome::Missing(m) = swap_figure(&mut world, &mut figures, Selection(i)) {
+            // What Figures::update does: load it, then swap again.
+            figures.insert(m, prefab(&format!("f{m}"), 4, 300, (Vec3::ZERO, Vec3::ONE)));
+            loads += 1;
+            assert!(matches!(swap_figure(&mut world, &mut figures, Selection(i)), SwapOutcome::Swapped { .. }));
+        }
+        freed += figures.take_evicted().len();
+        let (count, bytes) = figures.cached();
+        assert!(count <= 3 && bytes <= 900, "{count} figures, {bytes} bytes cached");
+        assert_eq!(world.len(), 5, "one figure's root and four nodes");
+    }
+    assert_eq!(loads - freed, figures.cached().0, "every load is cached or was evicted");
+    assert!(loads > 5, "the budget made figures load again ({loads} loads)");
+
+    // Least recently shown goes first: show 0, 1, 2, 3 in turn and 0 is the one evicted.
+    let mut figures = five_figures(2 * 300);
+    for i in 0..4 {
+        figures.insert(i, prefab(&format!("f{i}"), 1, 300, (Vec3::ZERO, Vec3::ONE)));
+        swap_figure(&mut world, &mut figures, Selection(i));
+    }
+    let evicted: Vec<String> = figures.take_evicted().into_iter().map(|p| p.name).collect();
+    assert_eq!(evicted, ["f0"]);
+    assert!(figures.prefab(0).is_none() && (1..4).all(|i| figures.prefab(i).is_some()));
+}
+
+#[test]
+fn figures_are_scaled_into_the_unit_sphere() {
+    let mut world = World::new();
+    let mut figures = five_figures(u64::MAX);
+    // A figure 40 units across, far from the origin, and one a hundredth of a unit.
+    let cases = [(Vec3::new(10.0, 20.0, 30.0), Vec3::new(30.0, 40.0, 50.0)), (Vec3::splat(-0.005), Vec3::splat(0.005))];
+    for (i, (lo, hi)) in cases.into_iter().enumerate() {
+        let mut p = prefab("box", 0, 1, (lo, hi));
+        p.nodes = vec![
+            PrefabNode::empty(None, Transform::from_translation(lo)),
+            PrefabNode::empty(None, Transform::from_translation(hi)),
+        ];
+        figures.insert(i, p);
+        swap_figure(&mut world, &mut figures, Selection(i));
+        propagate_transforms(&mut world);
+        let (_, spawned) = figures.shown().unwrap();
+        let corners: Vec<Vec3> =
+            spawned.entities.iter().map(|&e| global(&world, e).transform_point3(Vec3::ZERO)).collect();
+        // Opposite corners of the bounds land on opposite points of the unit sphere.
+        assert!((corners[0] + corners[1]).length() < 1e-4, "{corners:?}");
+        assert!((corners[0].length() - 1.0).abs() < 1e-4 && (corners[1].length() - 1.0).abs() < 1e-4, "{corners:?}");
+    }
 }

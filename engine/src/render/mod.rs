@@ -321,6 +321,16 @@ impl Renderer {
         gpu.scoped("uploading a texture", || self.textures.add_owned(&gpu.device, &gpu.queue, data))?
     }
 
+    /// GPU bytes of a mesh's buffers, or `None` for a handle that names none.
+    pub fn mesh_bytes(&self, handle: MeshHandle) -> Option<u64> {
+        self.meshes.get(handle).map(|m| m.bytes)
+    }
+
+    /// GPU bytes of a texture with its mips, or `None` for a handle that names none.
+    pub fn texture_bytes(&self, handle: TextureHandle) -> Option<u64> {
+        self.textures.get(handle).map(|t| t.bytes)
+    }
+
     /// Frees a texture. Materials still naming it read the slot's neutral default once rebuilt.
     pub fn remove_texture(&mut self, handle: TextureHandle) -> Result<()> {
         if self.textures.remove(handle) {

@@ -4,15 +4,19 @@
 //! renderer knows nothing of it.
 
 mod device;
+pub mod figures;
 mod light;
 mod material;
 pub mod model;
+pub mod prefab;
 mod transform;
 
 pub use device::{recover_headless, recover_window};
+pub use figures::{DEFAULT_FIGURE_BUDGET, FigureSource, FigureStatus, Figures, Selection, SwapOutcome, swap_figure};
 pub use light::upload_lights;
 pub use material::upload_materials;
 pub use model::{LoadTimings, Model, ModelLoad, despawn_model, load_model, spawn_model};
+pub use prefab::{Prefab, PrefabNode, Spawned, grid_prefab, sphere_prefab};
 pub use transform::propagate_transforms;
 
 use glam::Vec3;

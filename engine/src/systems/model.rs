@@ -6,9 +6,10 @@ use std::path::Path;
 
 use glam::Vec3;
 
+use super::prefab::{Prefab, PrefabNode};
 use crate::assets::gltf::{GltfError, GltfEvent, GltfStream, ModelData, StreamEvent};
 use crate::assets::texture::TextureData;
-use crate::ecs::{Mesh, MeshHandle, Name, Parent, PbrMaterial, TextureHandle, TextureSlot, Transform};
+use crate::ecs::{MeshHandle, PbrMaterial, TextureHandle, TextureSlot, Transform};
 use crate::error::Result;
 use crate::render::Renderer;
 
@@ -112,12 +113,18 @@ impl ModelLoad {
     /// (spawned into `world`) once the load is complete, or its error, and `None` while it is
     /// still going (and after it has ended).
     pub fn poll(&mut self, renderer: &mut Renderer, world: &mut hecs::World) -> Option<Result<Model>> {
+        self.poll_prefab(renderer).map(|done| done.map(|prefab| Model::spawn(prefab, world)))
+    }
+
+    /// [`ModelLoad::poll`] that returns the uploaded model as a [`Prefab`] instead of spawning
+    /// it (the figure cache's path: it spawns and despawns the prefab as figures are swapped).
+    pub fn poll_prefab(&mut self, renderer: &mut Renderer) -> Option<Result<Prefab>> {
         if self.finished {
             return None;
         }
         while let Some(event) = self.stream.try_next() {
             let image = matches!(event, StreamEvent::Read(GltfEvent::Image { .. }));
-            if let Some(done) = self.take(event, renderer, world) {
+            if let Some(done) = self.take(event, renderer) {
                 return Some(done);
             }
             if image {
@@ -129,13 +136,18 @@ impl ModelLoad {
 
     /// Blocks until the load is complete, uploading each image as it arrives. A load that has
     /// already ended (its result came from [`ModelLoad::poll`]) is an error.
-    pub fn wait(mut self, renderer: &mut Renderer, world: &mut hecs::World) -> Result<Model> {
+    pub fn wait(self, renderer: &mut Renderer, world: &mut hecs::World) -> Result<Model> {
+        self.wait_prefab(renderer).map(|prefab| Model::spawn(prefab, world))
+    }
+
+    /// [`ModelLoad::wait`] that returns the uploaded model as a [`Prefab`] instead of spawning it.
+    pub fn wait_prefab(mut self, renderer: &mut Renderer) -> Result<Prefab> {
         if self.finished {
             return Err(GltfError::whole_file(self.path(), "the load has already ended").into());
         }
         loop {
             let event = self.stream.next();
-            if let Some(done) = self.take(event, renderer, world) {
+            if let Some(done) = self.take(event, renderer) {
                 return done;
             }
         }
@@ -147,7 +159,7 @@ impl ModelLoad {
         self.free(renderer);
     }
 
-    fn take(&mut self, event: StreamEvent, renderer: &mut Renderer, world: &mut hecs::World) -> Option<Result<Model>> {
+    fn take(&mut self, event: StreamEvent, renderer: &mut Renderer) -> Option<Result<Prefab>> {
         if self.finished {
             return None;
         }
@@ -185,7 +197,7 @@ impl ModelLoad {
                 self.textures.clear();
                 data.timings = timings;
                 let upload = self.upload_seconds;
-                return Some(spawn_parsed(renderer, world, data, textures, upload));
+                return Some(build_prefab(renderer, data, textures, upload));
             }
             StreamEvent::Failed(e) => e.into(),
         };
@@ -195,7 +207,7 @@ impl ModelLoad {
     }
 
     /// The worker's events came out of order (they cannot, but a load must still end).
-    fn lost(&mut self, renderer: &mut Renderer) -> Result<Model> {
+    fn lost(&mut self, renderer: &mut Renderer) -> Result<Prefab> {
         self.finished = true;
         self.free(renderer);
         Err(GltfError::whole_file(self.path(), "the loader stopped early").into())
@@ -248,41 +260,45 @@ fn spawn_parsed(
     textures: Vec<TextureHandle>,
     texture_upload: f64,
 ) -> Result<Model> {
+    let prefab = build_prefab(renderer, data, textures, texture_upload)?;
+    Ok(Model::spawn(prefab, world))
+}
+
+/// Uploads the meshes of a parsed scene whose images are uploaded (`textures`, one per image)
+/// and describes its entities as a [`Prefab`]; on failure the meshes and textures are freed.
+pub(crate) fn build_prefab(
+    renderer: &mut Renderer,
+    data: ModelData,
+    textures: Vec<TextureHandle>,
+    texture_upload: f64,
+) -> Result<Prefab> {
     let start = std::time::Instant::now();
-    let mut model = Model {
-        root: world.spawn((
-            Transform::IDENTITY,
-            Name(data.path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()),
-        )),
-        entities: Vec::new(),
-        meshes: Vec::new(),
+    let texture_bytes: u64 = textures.iter().filter_map(|&t| renderer.texture_bytes(t)).sum();
+    let mut prefab = Prefab {
+        name: data.path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
         textures,
         bounds: data.bounds,
-        cameras: Vec::new(),
+        gpu_bytes: texture_bytes,
         timings: LoadTimings {
             parse: data.timings.parse,
             decode: data.timings.decode,
             mips_cpu: data.timings.mips_cpu,
             upload: 0.0,
         },
+        ..Prefab::default()
     };
-    if let Err(e) = upload_and_spawn(renderer, world, data, &mut model) {
-        // Leave nothing behind from a half-loaded model.
-        despawn_model(world, renderer, &model);
-        return Err(e);
-    }
-    model.timings.upload = texture_upload + start.elapsed().as_secs_f64();
-    Ok(model)
-}
-
-fn upload_and_spawn(
-    renderer: &mut Renderer,
-    world: &mut hecs::World,
-    data: ModelData,
-    model: &mut Model,
-) -> Result<()> {
     for primitive in &data.primitives {
-        model.meshes.push(renderer.add_mesh(&primitive.mesh)?);
+        match renderer.add_mesh(&primitive.mesh) {
+            Ok(mesh) => {
+                prefab.meshes.push(mesh);
+                prefab.gpu_bytes += renderer.mesh_bytes(mesh).unwrap_or(0);
+            }
+            Err(e) => {
+                // Leave nothing behind from a half-loaded model.
+                prefab.free(renderer);
+                return Err(e);
+            }
+        }
     }
     let materials: Vec<PbrMaterial> = data
         .materials
@@ -290,7 +306,7 @@ fn upload_and_spawn(
         .map(|m| {
             let slot = |i: usize| match m.textures[i] {
                 Some(t) => TextureSlot {
-                    texture: Some(model.textures[t.image]),
+                    texture: Some(prefab.textures[t.image]),
                     uv_set: t.uv_set,
                     sampler: t.sampler,
                     transform: t.transform,
@@ -307,30 +323,43 @@ fn upload_and_spawn(
             }
         })
         .collect();
-    let mut node_entities = Vec::with_capacity(data.nodes.len());
+    // One prefab node per glTF node, each followed by one child node per primitive.
+    let mut node_index = Vec::with_capacity(data.nodes.len());
     for node in &data.nodes {
-        let parent = node.parent.map(|p| node_entities[p]).unwrap_or(model.root);
-        let entity = world.spawn((node.transform, Parent(parent)));
-        if let Some(name) = &node.name {
-            let _ = world.insert_one(entity, Name(name.clone()));
-        }
-        if let Some(camera) = node.camera {
-            let _ = world.insert_one(entity, camera);
-            model.cameras.push(entity);
-        }
-        if let Some(light) = node.light {
-            let _ = world.insert_one(entity, light);
-        }
-        model.entities.push(entity);
-        node_entities.push(entity);
+        let index = prefab.nodes.len();
+        prefab.nodes.push(PrefabNode {
+            name: node.name.clone(),
+            camera: node.camera,
+            light: node.light,
+            ..PrefabNode::empty(node.parent.map(|p| node_index[p]), node.transform)
+        });
+        node_index.push(index);
         for &p in &node.primitives {
-            let primitive = &data.primitives[p];
-            let material = primitive.material.map(|m| materials[m]).unwrap_or_default();
-            let child = world.spawn((Mesh(model.meshes[p]), material, Transform::IDENTITY, Parent(entity)));
-            model.entities.push(child);
+            let material = data.primitives[p].material.map(|m| materials[m]).unwrap_or_default();
+            prefab.nodes.push(PrefabNode {
+                draw: Some((prefab.meshes[p], material)),
+                ..PrefabNode::empty(Some(index), Transform::IDENTITY)
+            });
         }
     }
-    Ok(())
+    prefab.timings.upload = texture_upload + start.elapsed().as_secs_f64();
+    Ok(prefab)
+}
+
+impl Model {
+    /// Spawns `prefab` at the origin as a model that owns its meshes and textures.
+    pub fn spawn(prefab: Prefab, world: &mut hecs::World) -> Self {
+        let spawned = prefab.spawn(world, Transform::IDENTITY);
+        Model {
+            root: spawned.root,
+            entities: spawned.entities,
+            meshes: prefab.meshes,
+            textures: prefab.textures,
+            bounds: prefab.bounds,
+            cameras: spawned.cameras,
+            timings: prefab.timings,
+        }
+    }
 }
 
 /// Despawns every entity of `model` and frees its meshes and textures.

@@ -1,0 +1,192 @@
+//! Prefabs: what a model or a built-in figure spawns, kept as plain data (nodes with their
+//! transforms, materials and mesh handles) next to the GPU resources they refer to, so that the
+//! same uploaded figure can be despawned and spawned again without touching the GPU.
+
+use glam::Vec3;
+
+use crate::assets::shapes::uv_sphere;
+use crate::ecs::{Camera, Light, Mesh, MeshHandle, Name, Parent, PbrMaterial, TextureHandle, Transform};
+use crate::error::Result;
+use crate::render::Renderer;
+use crate::systems::model::LoadTimings;
+
+/// One entity of a prefab.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PrefabNode {
+    /// Index of an earlier node; `None` hangs the node off the prefab's root.
+    pub parent: Option<usize>,
+    pub transform: Transform,
+    pub name: Option<String>,
+    pub camera: Option<Camera>,
+    pub light: Option<Light>,
+    /// What the node draws.
+    pub draw: Option<(MeshHandle, PbrMaterial)>,
+}
+
+impl PrefabNode {
+    /// A node with only a transform, under `parent`.
+    pub fn empty(parent: Option<usize>, transform: Transform) -> Self {
+        Self { parent, transform, name: None, camera: None, light: None, draw: None }
+    }
+}
+
+/// A figure ready to spawn: its nodes, parents first, and the meshes and textures it owns.
+#[derive(Clone, Debug, Default)]
+pub struct Prefab {
+    pub name: String,
+    pub nodes: Vec<PrefabNode>,
+    pub meshes: Vec<MeshHandle>,
+    pub textures: Vec<TextureHandle>,
+    /// Bounds of the geometry in the prefab's own space (the root at identity).
+    pub bounds: Option<(Vec3, Vec3)>,
+    /// GPU bytes of its meshes and textures (mips included), for cache budgets.
+    pub gpu_bytes: u64,
+    /// Labels placed in the prefab's space (the sphere grid's rows and columns).
+    pub labels: Vec<(Vec3, String)>,
+    pub timings: LoadTimings,
+}
+
+/// The entities one [`Prefab::spawn`] made.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Spawned {
+    pub root: hecs::Entity,
+    /// Every entity but the root, in node order.
+    pub entities: Vec<hecs::Entity>,
+    /// The entities that carry a glTF camera.
+    pub cameras: Vec<hecs::Entity>,
+}
+
+impl Spawned {
+    /// Despawns the root and every entity.
+    pub fn despawn(&self, world: &mut hecs::World) {
+        for &entity in self.entities.iter().chain(std::iter::once(&self.root)) {
+            let _ = world.despawn(entity);
+        }
+    }
+}
+
+impl Prefab {
+    /// Spawns the prefab under a new root entity with transform `root`.
+    pub fn spawn(&self, world: &mut hecs::World, root: Transform) -> Spawned {
+        let root = world.spawn((root, Name(self.name.clone())));
+        let mut spawned = Spawned { root, entities: Vec::with_capacity(self.nodes.len()), cameras: Vec::new() };
+        for node in &self.nodes {
+            let parent = node.parent.and_then(|p| spawned.entities.get(p).copied()).unwrap_or(root);
+            let entity = world.spawn((node.transform, Parent(parent)));
+            if let Some(name) = &node.name {
+                let _ = world.insert_one(entity, Name(name.clone()));
+            }
+            if let Some(camera) = node.camera {
+                let _ = world.insert_one(entity, camera);
+                spawned.cameras.push(entity);
+            }
+            if let Some(light) = node.light {
+                let _ = world.insert_one(entity, light);
+            }
+            if let Some((mesh, material)) = node.draw {
+                let _ = world.insert(entity, (Mesh(mesh), material));
+            }
+            spawned.entities.push(entity);
+        }
+        spawned
+    }
+
+    /// The transform that puts the prefab's bounding sphere at the origin with radius 1, so
+    /// every figure fills the same view.
+    pub fn normalising_transform(&self) -> Transform {
+        let Some((lo, hi)) = self.bounds else { return Transform::IDENTITY };
+        let centre = (lo + hi) * 0.5;
+        let radius = (hi - lo).length() * 0.5;
+        if !(radius.is_finite() && centre.is_finite()) || radius <= 1e-12 {
+            return Transform::IDENTITY;
+        }
+        let scale = 1.0 / radius;
+        Transform { translation: -centre * scale, scale: Vec3::splat(scale), ..Transform::IDENTITY }
+    }
+
+    /// Frees the meshes and textures the prefab owns (spawned copies stop drawing).
+    pub fn free(&self, renderer: &mut Renderer) {
+        for &mesh in &self.meshes {
+            let _ = renderer.remove_mesh(mesh);
+        }
+        for &texture in &self.textures {
+            let _ = renderer.remove_texture(texture);
+        }
+    }
+}
+
+/// The built-in sphere: radius 1 at the origin, one material.
+pub fn sphere_prefab(renderer: &mut Renderer, material: PbrMaterial) -> Result<Prefab> {
+    let data = uv_sphere(1.0, 128, 64);
+    let mesh = renderer.add_mesh(&data)?;
+    let node = PrefabNode {
+        name: Some("sphere".into()),
+        draw: Some((mesh, material)),
+        ..PrefabNode::empty(None, Transform::IDENTITY)
+    };
+    Ok(Prefab {
+        name: "sphere".into(),
+        nodes: vec![node],
+        meshes: vec![mesh],
+        bounds: Some((Vec3::splat(-1.0), Vec3::ONE)),
+        gpu_bytes: renderer.mesh_bytes(mesh).unwrap_or(0),
+        ..Prefab::default()
+    })
+}
+
+/// Rows and columns of the sphere grid.
+pub const GRID_SIZE: usize = 7;
+/// Centre-to-centre distance of the grid's unit spheres.
+const GRID_SPACING: f32 = 2.5;
+
+/// The metallic of row `row` and the roughness of column `column` of the sphere grid: 0 at the
+/// top row and the left column, 1 at the bottom and the right.
+pub fn grid_factors(row: usize, column: usize) -> (f32, f32) {
+    let step = |i: usize| i as f32 / (GRID_SIZE - 1) as f32;
+    (step(row), step(column))
+}
+
+/// The built-in 7x7 grid of unit spheres in the XY plane, facing +Z: metallic by row, roughness
+/// by column ([`grid_factors`]), all of `base_color`; one shared mesh. Labelled: each row's
+/// metallic on its left, each column's roughness above it.
+pub fn grid_prefab(renderer: &mut Renderer, base_color: [f32; 3]) -> Result<Prefab> {
+    let data = uv_sphere(1.0, 64, 32);
+    let mesh = renderer.add_mesh(&data)?;
+    let half = (GRID_SIZE - 1) as f32 * GRID_SPACING * 0.5;
+    let at = |row: usize, column: usize| {
+        Vec3::new(column as f32 * GRID_SPACING - half, half - row as f32 * GRID_SPACING, 0.0)
+    };
+    let mut nodes = Vec::with_capacity(GRID_SIZE * GRID_SIZE);
+    let mut labels = Vec::new();
+    for row in 0..GRID_SIZE {
+        for column in 0..GRID_SIZE {
+            let (metallic, roughness) = grid_factors(row, column);
+            let material = PbrMaterial::with_factors(base_color, metallic, roughness);
+            nodes.push(PrefabNode {
+                name: Some(format!("metallic {metallic:.2}, roughness {roughness:.2}")),
+                draw: Some((mesh, material)),
+                ..PrefabNode::empty(None, Transform::from_translation(at(row, column)))
+            });
+        }
+        labels.push((
+            at(row, 0) - Vec3::new(GRID_SPACING * 0.75, 0.0, 0.0),
+            format!("metallic {:.2}", grid_factors(row, 0).0),
+        ));
+    }
+    for column in 0..GRID_SIZE {
+        labels.push((
+            at(0, column) + Vec3::new(0.0, GRID_SPACING * 0.6, 0.0),
+            format!("roughness {:.2}", grid_factors(0, column).1),
+        ));
+    }
+    let extent = Vec3::new(half + 1.0, half + 1.0, 1.0);
+    Ok(Prefab {
+        name: "grid".into(),
+        nodes,
+        meshes: vec![mesh],
+        bounds: Some((-extent, extent)),
+        gpu_bytes: renderer.mesh_bytes(mesh).unwrap_or(0),
+        labels,
+        ..Prefab::default()
+    })
+}
