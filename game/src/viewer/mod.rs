@@ -4,21 +4,24 @@
 use std::collections::HashSet;
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::sync::mpsc;
 use std::time::Instant;
 
 use anyhow::Context as _;
-use engine::ibl::{IblJob, LoadedSource};
-use engine::settings_file::{SettingsFile, SettingsFileError};
-use engine::{
-    EnvironmentSource, FrameOutput, Gpu, IblSettings, IblTimings, Light, ModeGroup, OrbitCamera, PbrMaterial, Renderer,
-    ShadingMode, Tonemap, Transform, UiFrame, Visibility, WindowSurface,
-};
+use engine::settings_file::SettingsFile;
+use engine::{EnvironmentSource, FrameOutput, Gpu, OrbitCamera, PbrMaterial, Renderer, UiFrame, WindowSurface};
 use winit::application::ApplicationHandler;
 use winit::dpi::PhysicalPosition;
 use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, EventLoop};
 use winit::window::{Window, WindowId};
+
+mod environment;
+mod panel;
+mod settings;
+
+use environment::EnvironmentLoad;
+use panel::Panel;
+use settings::{apply_saved, settings_path};
 
 use crate::cli::SceneArgs;
 use crate::scene::{self, SceneEntities};
@@ -40,38 +43,6 @@ struct App {
     given: HashSet<String>,
     viewer: Option<Viewer>,
     error: Option<anyhow::Error>,
-}
-
-/// An environment on its way in: read and decoded on a worker thread, then baked one GPU step
-/// per frame so the window keeps drawing (and shows the progress).
-enum EnvironmentLoad {
-    Reading { source: EnvironmentSource, receiver: mpsc::Receiver<engine::Result<LoadedSource>> },
-    Baking { source: EnvironmentSource, key: u64, job: Box<IblJob> },
-}
-
-impl EnvironmentLoad {
-    fn source(&self) -> &EnvironmentSource {
-        match self {
-            Self::Reading { source, .. } | Self::Baking { source, .. } => source,
-        }
-    }
-}
-
-/// Values the side panel edits, applied to the world and renderer each frame.
-#[derive(Clone, Copy)]
-struct Panel {
-    light_azimuth: f32,
-    light_elevation: f32,
-    light_color: [f32; 3],
-    light_intensity: f32,
-    base_color: [f32; 3],
-    metallic: f32,
-    roughness: f32,
-    /// True when the figure is the built-in sphere (a material the panel owns).
-    editable_material: bool,
-    /// Set by the diagnostics button: the device is destroyed before the next frame, which then
-    /// takes the same path as a real device loss.
-    simulate_device_loss: bool,
 }
 
 struct Viewer {
@@ -185,113 +156,6 @@ impl Viewer {
             cache_dir: args.cache_dir(),
         }
         .loading_environment(environment_source))
-    }
-
-    /// Writes the session's settings back to the settings file (keys this version does not know
-    /// are kept); a failure is logged.
-    fn save_settings(&self) {
-        let Some(path) = &self.settings_path else { return };
-        let mut file = self.saved.clone();
-        self.renderer.settings.write_settings(&mut file);
-        let p = &self.panel;
-        file.set("light.azimuth", p.light_azimuth);
-        file.set("light.elevation", p.light_elevation);
-        file.set("light.color", format!("{},{},{}", p.light_color[0], p.light_color[1], p.light_color[2]));
-        file.set("light.intensity", p.light_intensity);
-        file.set("sphere.base_color", format!("{},{},{}", p.base_color[0], p.base_color[1], p.base_color[2]));
-        file.set("sphere.metallic", p.metallic);
-        file.set("sphere.roughness", p.roughness);
-        let source = match &self.environment_source {
-            // Saved as an absolute path, so the next run finds it from any folder.
-            EnvironmentSource::Panorama(path) => {
-                std::fs::canonicalize(path).unwrap_or_else(|_| path.clone()).display().to_string()
-            }
-            other => other.to_text(),
-        };
-        file.set("environment.source", source);
-        let header = "PBR material lab viewer settings, written when the viewer closes.\nDelete this file to start from the defaults; options on the command line win over it.";
-        match engine::settings_file::save(path, &file.to_text(header)) {
-            Ok(()) => log::info!("settings saved to {}", path.display()),
-            Err(e) => log::warn!("settings not saved: {e}"),
-        }
-    }
-
-    /// Starts reading `source` on a worker thread; the current environment stays until it is ready.
-    fn loading_environment(mut self, source: EnvironmentSource) -> Self {
-        self.load_environment(source);
-        self
-    }
-
-    fn load_environment(&mut self, source: EnvironmentSource) {
-        let (sender, receiver) = mpsc::channel();
-        let cache = self.cache_dir.clone();
-        let read_source = source.clone();
-        std::thread::spawn(move || {
-            let read = engine::ibl::read_source(
-                &read_source,
-                &IblSettings::default(),
-                cache.as_deref(),
-                &mut IblTimings::default(),
-            );
-            let _ = sender.send(read);
-        });
-        self.environment = Some(EnvironmentLoad::Reading { source, receiver });
-    }
-
-    /// Advances an environment load by one step (at most one GPU submission).
-    fn poll_environment(&mut self) {
-        let Some(load) = self.environment.take() else { return };
-        let settings = IblSettings::default();
-        let result = match load {
-            EnvironmentLoad::Reading { source, receiver } => match receiver.try_recv() {
-                Err(mpsc::TryRecvError::Empty) => {
-                    self.environment = Some(EnvironmentLoad::Reading { source, receiver });
-                    return;
-                }
-                Err(mpsc::TryRecvError::Disconnected) => Err(anyhow::anyhow!("the environment reader stopped")),
-                Ok(Err(e)) => Err(e.into()),
-                Ok(Ok(LoadedSource::Cached(baked))) => self
-                    .renderer
-                    .environment_from(LoadedSource::Cached(baked), &settings, None, &mut IblTimings::default())
-                    .map(|maps| {
-                        self.renderer.set_environment(maps);
-                        self.environment_name = source.describe();
-                        self.environment_source = source.clone();
-                        self.status = Some(format!("environment {} (from the cache)", self.environment_name));
-                    })
-                    .map_err(Into::into),
-                Ok(Ok(LoadedSource::Bake(prepared))) => {
-                    let key = prepared.key;
-                    self.renderer.begin_environment(prepared, settings).map_err(Into::into).map(|job| {
-                        self.environment = Some(EnvironmentLoad::Baking { source, key, job: Box::new(job) });
-                    })
-                }
-            },
-            EnvironmentLoad::Baking { source, key, mut job } => match self.renderer.step_environment(&mut job) {
-                Ok(false) => {
-                    self.environment = Some(EnvironmentLoad::Baking { source, key, job });
-                    return;
-                }
-                Ok(true) => {
-                    let seconds = job.elapsed();
-                    self.renderer.finish_environment(*job).map_err(Into::into).map(|maps| {
-                        // Set first: that gives the maps the CPU copy the cache then stores.
-                        self.renderer.set_environment(maps);
-                        if let Some(dir) = &self.cache_dir {
-                            let maps = self.renderer.environment().clone();
-                            self.renderer.cache_environment(&maps, key, dir);
-                        }
-                        self.environment_name = source.describe();
-                        self.environment_source = source.clone();
-                        self.status = Some(format!("environment {} (baked in {seconds:.2} s)", self.environment_name));
-                    })
-                }
-                Err(e) => Err(e.into()),
-            },
-        };
-        if let Err(e) = result {
-            self.report(&e);
-        }
     }
 
     /// Shows `error` in the panel and logs it (once while it repeats, as a frame's error may).
@@ -409,149 +273,6 @@ impl Viewer {
             }
         }
         self.cursor = Some(position);
-    }
-
-    /// Copies the panel's values into the world and the renderer's settings.
-    fn apply_panel(&mut self) {
-        let p = &self.panel;
-        if let Ok(mut light) = self.world.get::<&mut Light>(self.entities.light) {
-            light.color = p.light_color;
-            light.intensity = p.light_intensity;
-        }
-        if let Ok(mut t) = self.world.get::<&mut Transform>(self.entities.light) {
-            *t = Transform::looking_along(scene::light_direction(p.light_azimuth, p.light_elevation));
-        }
-        if let Ok(mut m) = self.world.get::<&mut PbrMaterial>(self.entities.figure) {
-            let new = PbrMaterial::with_factors(p.base_color, p.metallic, p.roughness);
-            if *m != new {
-                *m = new;
-            }
-        }
-        if let Ok(mut t) = self.world.get::<&mut Transform>(self.entities.camera) {
-            *t = self.orbit.transform();
-        }
-    }
-
-    #[allow(clippy::too_many_arguments)]
-    fn ui(
-        ui: &mut egui::Ui,
-        panel: &mut Panel,
-        renderer: &mut Renderer,
-        gpu: &Gpu,
-        frame_ms: f32,
-        status: Option<&str>,
-        notice: &mut Option<String>,
-        environment: (&str, Option<(&str, f32)>),
-    ) {
-        egui::Panel::left("lab_panel").resizable(false).default_size(260.0).show(ui, |ui| {
-            ui.heading("PBR material lab");
-            ui.label(format!("frame: {frame_ms:.1} ms ({:.0} fps)", 1000.0 / frame_ms.max(0.01)));
-            ui.label(format!("adapter: {}", gpu.info.name));
-            ui.label(format!("backend: {}", gpu.info.backend));
-            let (w, h) = renderer.size();
-            ui.label(format!("{w}x{h}, MSAA {}x", renderer.msaa_samples()));
-            ui.separator();
-
-            let settings = &mut renderer.settings;
-            ui.strong("Shown");
-            egui::ComboBox::from_label("mode").selected_text(settings.mode.name()).height(600.0).show_ui(ui, |ui| {
-                for (group, title) in
-                    [(ModeGroup::Light, "light"), (ModeGroup::Term, "terms"), (ModeGroup::Input, "material inputs")]
-                {
-                    ui.label(egui::RichText::new(title).weak());
-                    for mode in ShadingMode::ALL.into_iter().filter(|m| m.group() == group) {
-                        ui.selectable_value(&mut settings.mode, mode, mode.name()).on_hover_text(mode.description());
-                    }
-                }
-            });
-            ui.label(egui::RichText::new(settings.mode.description()).small());
-            ui.separator();
-
-            ui.strong("Tone mapping");
-            egui::ComboBox::from_label("operator").selected_text(settings.tonemap.name()).show_ui(ui, |ui| {
-                for t in Tonemap::ALL {
-                    ui.selectable_value(&mut settings.tonemap, t, t.name()).on_hover_text(t.description());
-                }
-            });
-            ui.add(slider(&mut settings.exposure_ev, -8.0..=8.0).text("exposure (EV)"));
-            ui.separator();
-
-            ui.strong("Environment");
-            ui.label(format!("lit by: {}", environment.0));
-            if let Some((name, progress)) = environment.1 {
-                ui.add(egui::ProgressBar::new(progress).text(format!("baking {name}")));
-            }
-            let look = &mut settings.environment;
-            ui.add(slider(&mut look.intensity, 0.0..=4.0).text("intensity"));
-            ui.add(slider(&mut look.rotation_deg, -180.0..=180.0).text("rotation (deg)"));
-            ui.add(slider(&mut look.skybox_blur, 0.0..=1.0).text("skybox blur"));
-            ui.checkbox(&mut look.multiscatter, "multiple-scattering compensation");
-            ui.separator();
-
-            ui.strong("Directional light");
-            ui.add(slider(&mut panel.light_azimuth, -180.0..=180.0).text("azimuth (deg)"));
-            ui.add(slider(&mut panel.light_elevation, -89.0..=89.0).text("elevation (deg)"));
-            ui.horizontal(|ui| {
-                ui.color_edit_button_rgb(&mut panel.light_color);
-                ui.label("colour");
-            });
-            ui.add(slider(&mut panel.light_intensity, 0.0..=20.0).text("intensity (lux)"));
-            ui.separator();
-
-            // The built-in sphere's material is editable; a loaded model keeps its own.
-            if panel.editable_material {
-                ui.strong("Material");
-                ui.horizontal(|ui| {
-                    ui.color_edit_button_rgb(&mut panel.base_color);
-                    ui.label("base colour");
-                });
-                ui.add(slider(&mut panel.metallic, 0.0..=1.0).text("metallic"));
-                ui.add(slider(&mut panel.roughness, 0.0..=1.0).text("roughness"));
-            } else {
-                ui.strong("BRDF");
-            }
-            egui::ComboBox::from_label("visibility").selected_text(settings.visibility.name()).show_ui(ui, |ui| {
-                for v in Visibility::ALL {
-                    ui.selectable_value(&mut settings.visibility, v, v.name()).on_hover_text(v.description());
-                }
-            });
-            egui::ComboBox::from_label("diffuse").selected_text(settings.diffuse.name()).show_ui(ui, |ui| {
-                for d in engine::Diffuse::ALL {
-                    ui.selectable_value(&mut settings.diffuse, d, d.name()).on_hover_text(d.description());
-                }
-            });
-            ui.separator();
-            ui.collapsing("Diagnostics", |ui| {
-                let stats = renderer.stats();
-                ui.label(format!("meshes {}, textures {}, materials {}", stats.meshes, stats.textures, stats.materials));
-                ui.label(format!("GPU bytes: {:.1} MiB", stats.buffer_bytes as f64 / 1048576.0));
-                ui.label(format!("CPU copies: {:.1} MiB", stats.cpu_copy_bytes as f64 / 1048576.0));
-                ui.label(format!("frames {}, device recoveries {}", stats.frames, stats.recoveries));
-                if ui.button("simulate device loss").clicked() {
-                    panel.simulate_device_loss = true;
-                }
-            });
-            ui.separator();
-            ui.small("left-drag: rotate, right-drag: pan, wheel: zoom; drop a .gltf/.glb to load it, or a .hdr/.exr to light with it");
-            if let Some(text) = notice.clone() {
-                ui.separator();
-                ui.colored_label(egui::Color32::YELLOW, format!("warning: {text}"));
-                if ui.small_button("dismiss").clicked() {
-                    *notice = None;
-                }
-            }
-            if let Some(status) = status {
-                ui.separator();
-                let color = if status.starts_with("error") {
-                    egui::Color32::LIGHT_RED
-                } else if status.starts_with("warning") {
-                    egui::Color32::YELLOW
-                } else {
-                    egui::Color32::LIGHT_GREEN
-                };
-                ui.colored_label(color, status);
-            }
-        });
     }
 
     fn redraw(&mut self, event_loop: &ActiveEventLoop) -> anyhow::Result<()> {
@@ -704,75 +425,6 @@ impl ApplicationHandler for App {
     }
 }
 
-/// The viewer's settings file: `$PBR_LAB_SETTINGS` when set (empty: none), else `viewer.conf`
-/// in the user's configuration folder.
-fn settings_path() -> Option<PathBuf> {
-    match std::env::var_os("PBR_LAB_SETTINGS") {
-        Some(p) if p.is_empty() => None,
-        Some(p) => Some(PathBuf::from(p)),
-        None => engine::settings_file::default_path("viewer.conf"),
-    }
-}
-
-/// The settings-file keys each command-line option sets (an option given wins over them).
-const OPTION_KEYS: &[(&str, &[&str])] = &[
-    ("tonemap", &["tonemap"]),
-    ("exposure", &["exposure_ev"]),
-    ("visibility", &["visibility"]),
-    ("mode", &["mode", "output"]),
-    ("diffuse", &["diffuse"]),
-    ("env", &["environment.source"]),
-    ("env_rotation", &["environment.rotation_deg"]),
-    ("env_intensity", &["environment.intensity"]),
-    ("skybox_blur", &["environment.skybox_blur"]),
-    ("no_multiscatter", &["environment.multiscatter"]),
-    ("light_dir", &["light.azimuth", "light.elevation"]),
-    ("light_color", &["light.color"]),
-    ("light_intensity", &["light.intensity"]),
-    ("base_color", &["sphere.base_color"]),
-    ("metallic", &["sphere.metallic"]),
-    ("roughness", &["sphere.roughness"]),
-];
-
-/// Takes the saved values into the renderer, the panel and the environment to load, except those
-/// of options `given` on the command line. All or nothing: the first bad value is the error and
-/// nothing is changed.
-fn apply_saved(
-    saved: &SettingsFile,
-    given: &HashSet<String>,
-    renderer: &mut Renderer,
-    panel: &mut Panel,
-    environment: &mut EnvironmentSource,
-) -> Result<(), SettingsFileError> {
-    let mut file = saved.clone();
-    for (option, keys) in OPTION_KEYS {
-        if given.contains(*option) {
-            keys.iter().for_each(|k| file.remove(k));
-        }
-    }
-    let mut settings = renderer.settings;
-    settings.read_settings(&file)?;
-    let mut p = *panel;
-    p.light_azimuth = file.number("light.azimuth", -180.0..=180.0)?.unwrap_or(p.light_azimuth);
-    p.light_elevation = file.number("light.elevation", -89.0..=89.0)?.unwrap_or(p.light_elevation);
-    p.light_color = file.triple("light.color", 0.0..=1e6)?.unwrap_or(p.light_color);
-    p.light_intensity = file.number("light.intensity", 0.0..=1e6)?.unwrap_or(p.light_intensity);
-    p.base_color = file.triple("sphere.base_color", 0.0..=1.0)?.unwrap_or(p.base_color);
-    p.metallic = file.number("sphere.metallic", 0.0..=1.0)?.unwrap_or(p.metallic);
-    p.roughness = file.number("sphere.roughness", 0.0..=1.0)?.unwrap_or(p.roughness);
-    let source = match file.get("environment.source") {
-        Some(text) => EnvironmentSource::parse(text).map_err(|message| SettingsFileError {
-            line: file.line("environment.source"),
-            message: format!("environment.source: {message}"),
-        })?,
-        None => environment.clone(),
-    };
-    renderer.settings = settings;
-    *panel = p;
-    *environment = source;
-    Ok(())
-}
-
 /// A new egui context and winit state for `window` (at start, and after a device loss, so that
 /// the fonts and other UI textures are sent to the new device).
 fn new_egui(window: &Window, gpu: &Gpu) -> (egui::Context, egui_winit::State) {
@@ -786,9 +438,4 @@ fn new_egui(window: &Window, gpu: &Gpu) -> (egui::Context, egui_winit::State) {
         Some(gpu.max_texture_size() as usize),
     );
     (ctx, state)
-}
-
-/// A slider whose range guides dragging but never rewrites a value set on the command line.
-fn slider(value: &mut f32, range: std::ops::RangeInclusive<f32>) -> egui::Slider<'_> {
-    egui::Slider::new(value, range).clamping(egui::SliderClamping::Edits)
 }
