@@ -138,21 +138,12 @@ pub struct RenderArgs {
     pub scene: SceneArgs,
 }
 
-/// The figure to show.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub enum Model {
-    /// The built-in UV sphere of radius 1 at the origin.
-    Sphere,
-    /// A glTF 2.0 file (`.gltf` or `.glb`).
-    File(PathBuf),
-}
-
-fn parse_model(s: &str) -> Result<Model, String> {
-    match s {
-        "sphere" => Ok(Model::Sphere),
-        "" => Err("empty model path".into()),
-        path => Ok(Model::File(PathBuf::from(path))),
-    }
+/// An orbit camera position; without a radius, the framed one.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CameraOrbit {
+    pub theta: f32,
+    pub phi: f32,
+    pub radius: Option<f32>,
 }
 
 /// What fills pixels no geometry covers.
@@ -166,10 +157,13 @@ pub enum BackgroundArg {
 /// Scene options shared by the viewer and `render`.
 #[derive(Debug, Args, Clone)]
 pub struct SceneArgs {
-    /// Model to show: `sphere` (built in) or a glTF 2.0 file (.gltf or .glb), framed from its
-    /// bounds unless --camera-orbit / --target say otherwise.
-    #[arg(long, value_name = "sphere|FILE", default_value = "sphere", value_parser = parse_model)]
-    pub model: Model,
+    /// Figure to show: `sphere` (the built-in unit sphere), `grid` (the built-in 7x7 spheres,
+    /// metallic 0 to 1 by row from the top, roughness 0 to 1 by column from the left) or a glTF
+    /// 2.0 file (.gltf or .glb). Every figure is scaled into the unit sphere at the origin, so all
+    /// fill the same view. The viewer takes it several times: each is added to its figure list
+    /// (after sphere and grid) and the first is shown.
+    #[arg(long = "model", value_name = "sphere|grid|FILE", default_value = "sphere", value_parser = engine::FigureSource::parse, action = clap::ArgAction::Append)]
+    pub models: Vec<engine::FigureSource>,
     /// Base colour of the sphere's material, linear RGB in [0, 1].
     #[arg(long, value_name = "R,G,B", default_value = "0.8,0.8,0.8", value_parser = parse_unit_color)]
     pub base_color: Vec3,
@@ -195,11 +189,12 @@ pub struct SceneArgs {
     #[arg(long, value_name = "EV", default_value_t = 0.0, allow_hyphen_values = true, value_parser = parse_finite)]
     pub exposure: f32,
     /// Orbit camera: azimuth THETA in degrees (0 = on +Z looking at -Z), polar PHI from +Y in
-    /// degrees (90 = level), RADIUS from the target (Khronos render-fidelity convention).
-    /// Default: 0,90 and a radius that frames the model.
-    #[arg(long, value_name = "THETA,PHI,RADIUS", allow_hyphen_values = true, value_parser = parse_orbit)]
-    pub camera_orbit: Option<Vec3>,
-    /// Point the camera orbits and looks at. Default: the centre of the model's bounds.
+    /// degrees (90 = level), RADIUS from the target (Khronos render-fidelity convention), in the
+    /// figure's unit-sphere frame. Default: 0,90 and the radius that frames the figure, which is
+    /// also kept when RADIUS is left out.
+    #[arg(long, value_name = "THETA,PHI[,RADIUS]", allow_hyphen_values = true, value_parser = parse_orbit)]
+    pub camera_orbit: Option<CameraOrbit>,
+    /// Point the camera orbits and looks at, in the figure's unit-sphere frame. Default: the origin.
     #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true, value_parser = parse_vec3)]
     pub target: Option<Vec3>,
     /// Vertical field of view in degrees.
@@ -298,9 +293,20 @@ fn parse_direction(s: &str) -> Result<Vec3, String> {
     if v.length_squared() > 1e-12 { Ok(v.normalize()) } else { Err(format!("'{s}' has zero length")) }
 }
 
-fn parse_orbit(s: &str) -> Result<Vec3, String> {
-    let v = parse_vec3(s)?;
-    if v.z > 0.0 { Ok(v) } else { Err(format!("radius {} must be positive", v.z)) }
+fn parse_orbit(s: &str) -> Result<CameraOrbit, String> {
+    let parts: Vec<&str> = s.split(',').collect();
+    let [theta, phi, radius @ ..] = parts.as_slice() else {
+        return Err(format!("'{s}' is not THETA,PHI or THETA,PHI,RADIUS"));
+    };
+    let radius = match radius {
+        [] => None,
+        [r] => Some(parse_finite(r)?)
+            .filter(|r| *r > 0.0)
+            .map(Some)
+            .ok_or_else(|| format!("radius {r} must be positive"))?,
+        _ => return Err(format!("'{s}' is not THETA,PHI or THETA,PHI,RADIUS")),
+    };
+    Ok(CameraOrbit { theta: parse_finite(theta)?, phi: parse_finite(phi)?, radius })
 }
 
 fn parse_background(s: &str) -> Result<BackgroundArg, String> {

@@ -80,8 +80,11 @@ fn render(args: &cli::RenderArgs) -> anyhow::Result<()> {
     {
         anyhow::bail!("{}: the folder {} does not exist", out.display(), dir.display());
     }
+    if args.scene.models.len() > 1 {
+        anyhow::bail!("render draws one figure, but --model was given {} times", args.scene.models.len());
+    }
     // A model file that cannot be opened is reported before any GPU work, like the output path.
-    if let cli::Model::File(path) = &args.scene.model {
+    if let Some(engine::FigureSource::File(path)) = args.scene.models.first() {
         std::fs::File::open(path).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
     }
     // The model file is parsed, its images decoded and the environment read while the device
@@ -101,7 +104,7 @@ fn render(args: &cli::RenderArgs) -> anyhow::Result<()> {
     let (gpu, mut renderer) = gpu_and_renderer?;
     log::info!("rendering on {}", gpu.describe());
     scene::apply_environment(&mut renderer, &args.scene, loaded, &mut timings)?;
-    let (mut world, _, _) = scene::build(&mut renderer, &args.scene, load)?;
+    let (mut world, _, _, _) = scene::build(&mut renderer, &args.scene, scene::figure_list(&args.scene, false), load)?;
     let image = engine::render_image(&mut world, &mut renderer)?;
     image.save(out)?;
     println!("wrote {} ({}x{}, {})", out.display(), args.width, args.height, gpu.describe());

@@ -1,29 +1,46 @@
-//! The lab's scene: the figure, one directional light and an orbit camera, spawned into a world
-//! from the command-line options; the viewer edits the same entities.
+//! The lab's scene: the figure list (the figure on show spawned by the engine's swap system),
+//! one directional light and an orbit camera, made from the command-line options; the viewer
+//! edits the same entities.
 
 use engine::ibl::LoadedSource;
-use engine::{Background, Camera, IblSettings, IblTimings, Light, Mesh, OrbitCamera, PbrMaterial, Renderer, Transform};
+use engine::{
+    Background, Camera, FigureSource, Figures, IblSettings, IblTimings, Light, OrbitCamera, PbrMaterial, Renderer,
+    Transform,
+};
 use glam::Vec3;
 
-use crate::cli::{BackgroundArg, Model, SceneArgs};
+use crate::cli::{BackgroundArg, SceneArgs};
 
 /// Entities the app changes after spawning.
-#[derive(Clone, Debug)]
+#[derive(Clone, Copy, Debug)]
 pub struct SceneEntities {
-    /// The built-in sphere, or a loaded model's root entity.
-    pub figure: hecs::Entity,
-    /// The loaded model when the figure is one.
-    pub model: Option<engine::Model>,
     pub light: hecs::Entity,
     pub camera: hecs::Entity,
 }
 
-/// Starts loading the model file `args` name, if any, on worker threads (so it overlaps device
-/// and pipeline creation); [`build`] finishes it.
+/// The figure list `args` give and the one to show first. The viewer's list starts with the
+/// built-in sphere and grid, then every file given (once each); `game render` shows just the
+/// figure it was given.
+pub fn figure_list(args: &SceneArgs, viewer: bool) -> (Vec<FigureSource>, usize) {
+    if !viewer {
+        return (args.models.iter().take(1).cloned().collect(), 0);
+    }
+    let mut list = vec![FigureSource::Sphere, FigureSource::Grid];
+    for model in &args.models {
+        if !list.contains(model) {
+            list.push(model.clone());
+        }
+    }
+    let first = args.models.first().and_then(|m| list.iter().position(|l| l == m)).unwrap_or(0);
+    (list, first)
+}
+
+/// Starts loading the first figure `args` name, if it is a file, on worker threads (so it
+/// overlaps device and pipeline creation); [`build`] finishes it.
 pub fn start_model(args: &SceneArgs) -> Option<engine::ModelLoad> {
-    match &args.model {
-        Model::Sphere => None,
-        Model::File(path) => Some(engine::ModelLoad::start(path, None)),
+    match args.models.first() {
+        Some(FigureSource::File(path)) => Some(engine::ModelLoad::start(path, None)),
+        _ => None,
     }
 }
 
@@ -48,37 +65,26 @@ pub fn apply_environment(
     Ok(())
 }
 
-/// Spawns the scene `args` describe and applies its render settings; `load` is the model load
-/// [`start_model`] began. The environment is set apart ([`apply_environment`]).
+/// Spawns the scene `args` describe with figure `selected` of `list` on show, and applies its
+/// render settings; `load` is the model load [`start_model`] began. The environment is set apart
+/// ([`apply_environment`]).
 pub fn build(
     renderer: &mut Renderer,
     args: &SceneArgs,
+    (list, selected): (Vec<FigureSource>, usize),
     load: Option<engine::ModelLoad>,
-) -> engine::Result<(hecs::World, SceneEntities, OrbitCamera)> {
+) -> engine::Result<(hecs::World, Figures, SceneEntities, OrbitCamera)> {
     let mut world = hecs::World::new();
-    let mut loaded = None;
-    let (figure, bounds) = match &args.model {
-        Model::Sphere => {
-            let mesh = renderer.add_mesh(&engine::uv_sphere(1.0, 128, 64))?;
-            let material = PbrMaterial::with_factors(args.base_color.to_array(), args.metallic, args.roughness);
-            let figure = world.spawn((Mesh(mesh), material, Transform::IDENTITY, engine::Name("sphere".into())));
-            (figure, Some((Vec3::ZERO, 1.0)))
-        }
-        Model::File(path) => {
-            let load = load.unwrap_or_else(|| engine::ModelLoad::start(path, None));
-            let model = load.wait(renderer, &mut world)?;
-            let sphere = bounding_sphere(model.bounds);
-            let root = model.root;
-            loaded = Some(model);
-            (root, sphere)
-        }
-    };
+    let mut figures = Figures::new(list, engine::systems::DEFAULT_FIGURE_BUDGET);
+    figures.sphere_material = PbrMaterial::with_factors(args.base_color.to_array(), args.metallic, args.roughness);
+    figures.grid_color = args.base_color.to_array();
+    figures.show_now(&mut world, renderer, selected, load)?;
     let light = world.spawn((
         Light::directional(args.light_color.to_array(), args.light_intensity),
         Transform::looking_along(args.light_dir),
         engine::Name("sun".into()),
     ));
-    let orbit = frame(bounds, args);
+    let orbit = frame(args);
     let camera = world.spawn((
         Camera { fov_y: args.fov.to_radians(), ..Camera::default() },
         orbit.transform(),
@@ -101,28 +107,25 @@ pub fn build(
         multiscatter: !args.no_multiscatter,
         skybox_blur: args.skybox_blur,
     };
-    Ok((world, SceneEntities { figure, model: loaded, light, camera }, orbit))
+    Ok((world, figures, SceneEntities { light, camera }, orbit))
 }
 
-/// The orbit camera: from the options where given, else framing the bounding sphere
-/// (centre, radius) so it fills the view (theta 0, phi 90: looking at the model's front, down -Z).
-pub fn frame(bounding_sphere: Option<(Vec3, f32)>, args: &SceneArgs) -> OrbitCamera {
-    let framed = frame_sphere(bounding_sphere, args.fov);
-    let [theta, phi, radius] =
-        args.camera_orbit.map(|o| o.to_array()).unwrap_or([framed.theta, framed.phi, framed.radius]);
+/// The orbit camera: from the options where given, else framing the figure (the unit sphere at
+/// the origin) from theta 0, phi 90, looking at its front down -Z.
+pub fn frame(args: &SceneArgs) -> OrbitCamera {
+    let framed = frame_unit_sphere(args.fov);
+    let (theta, phi, radius) = match args.camera_orbit {
+        Some(o) => (o.theta, o.phi, o.radius.unwrap_or(framed.radius)),
+        None => (framed.theta, framed.phi, framed.radius),
+    };
     OrbitCamera { theta, phi, radius, target: args.target.unwrap_or(framed.target) }
 }
 
-/// An orbit camera at theta 0, phi 90 whose view (vertical fov in degrees) holds the sphere.
-pub fn frame_sphere(bounding_sphere: Option<(Vec3, f32)>, fov_deg: f32) -> OrbitCamera {
-    let (centre, radius) = bounding_sphere.unwrap_or((Vec3::ZERO, 1.0));
+/// An orbit camera at theta 0, phi 90 whose view (vertical fov in degrees) holds the unit
+/// sphere at the origin, where every figure is scaled to.
+pub fn frame_unit_sphere(fov_deg: f32) -> OrbitCamera {
     let half_fov = (fov_deg.to_radians() * 0.5).clamp(0.01, 1.5);
-    OrbitCamera { theta: 0.0, phi: 90.0, radius: radius / half_fov.sin() * 1.1, target: centre }
-}
-
-/// The sphere around axis-aligned bounds.
-pub fn bounding_sphere(bounds: Option<(Vec3, Vec3)>) -> Option<(Vec3, f32)> {
-    bounds.map(|(lo, hi)| ((lo + hi) * 0.5, ((hi - lo).length() * 0.5).max(1e-3)))
+    OrbitCamera { theta: 0.0, phi: 90.0, radius: 1.0 / half_fov.sin() * 1.1, target: Vec3::ZERO }
 }
 
 /// Direction of travel for a light at `azimuth` / `elevation` degrees (elevation 90 = overhead).

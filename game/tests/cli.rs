@@ -79,6 +79,8 @@ fn bad_arguments_give_one_line_and_exit_code_2() {
         &["render", "--out", "x.png", "--tonemap", "filmic"],
         &["render", "--out", "x.png", "--width", "0"],
         &["render", "--out", "x.png", "--camera-orbit", "0,90,-1"],
+        &["render", "--out", "x.png", "--camera-orbit", "0"],
+        &["render", "--out", "x.png", "--camera-orbit", "0,90,3,4"],
         &["render", "--out", "x.png", "--light-dir", "0,0,0"],
         &["render"],
         &["render", "--out", "x.png", "--mode", "specular"],
@@ -173,6 +175,46 @@ fn render_writes_the_expected_png() {
     let centre = image.get_pixel(48, 32);
     assert_eq!(centre[3], 255);
     assert!(centre[0] > 100 && centre[1] < 60 && centre[2] < 60, "a lit red sphere: {centre:?}");
+}
+
+#[test]
+fn render_draws_the_sphere_grid_and_an_orbit_without_radius_keeps_the_framed_one() {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli");
+    std::fs::create_dir_all(&dir).unwrap();
+    let render = |name: &str, extra: &[&str]| {
+        let path = dir.join(name);
+        let mut args = vec!["render", "--out", path.to_str().unwrap(), "--width", "112", "--height", "112"];
+        args.extend(["--background", "transparent", "--light-dir", "0,0,-1"]);
+        args.extend_from_slice(extra);
+        let out = game(&args);
+        assert!(out.status.success(), "{args:?}: {}", stderr(&out));
+        image::open(&path).unwrap().to_rgba8()
+    };
+    let grid = render("grid.png", &["--model", "grid"]);
+    // Seven rows and seven columns of spheres: a scan line through a row's centres crosses
+    // seven covered spans with transparent background between them.
+    let spans = |y: u32| {
+        let lit: Vec<bool> = (0..112).map(|x| grid.get_pixel(x, y)[3] > 0).collect();
+        lit.windows(2).filter(|w| !w[0] && w[1]).count() + usize::from(lit[0])
+    };
+    let counts: Vec<usize> = (0..112).map(spans).collect();
+    assert_eq!(counts.iter().max(), Some(&7), "spheres along the scan lines of the grid: {counts:?}");
+    // And seven bands of rows: scan lines through spheres alternate with empty ones.
+    let rows = counts.windows(2).filter(|w| w[0] == 0 && w[1] > 0).count() + usize::from(counts[0] > 0);
+    assert_eq!(rows, 7, "{counts:?}");
+    // `THETA,PHI` keeps the framed radius: the same image as giving it (1.1 / sin 22.5°).
+    let radius = 1.1 / (22.5f32.to_radians()).sin();
+    let short = render("orbit-short.png", &["--camera-orbit", "25,80"]);
+    let full = render("orbit-full.png", &["--camera-orbit", &format!("25,80,{radius}")]);
+    assert!(short.as_raw().iter().zip(full.as_raw()).all(|(a, b)| a.abs_diff(*b) <= 1));
+    assert_ne!(short.as_raw(), render("orbit-near.png", &["--camera-orbit", "25,80,2"]).as_raw());
+}
+
+#[test]
+fn render_takes_one_figure() {
+    let out = game(&["render", "--out", "x.png", "--model", "sphere", "--model", "grid"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stderr(&out).contains("render draws one figure, but --model was given 2 times"), "{}", stderr(&out));
 }
 
 #[test]

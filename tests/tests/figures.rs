@@ -112,6 +112,15 @@ fn a_failed_load_is_reported_once_and_the_figure_on_show_stays() {
     let (_, spawned) = figures.shown().unwrap();
     assert_eq!(spawned.entities.len(), 49);
     let labels = figures.labels(&world);
-    assert_eq!(labels.len(), 14);
-    assert!(labels.iter().any(|(_, t)| t == "metallic 1.00") && labels.iter().any(|(_, t)| t == "roughness 0.50"));
+    assert_eq!(labels.len(), 16, "{labels:?}");
+    assert!(
+        labels.iter().any(|(_, t)| t.starts_with("metallic")) && labels.iter().any(|(_, t)| t.starts_with("roughness"))
+    );
+    // Row labels sit left of the grid, top to bottom from metallic 0 to 1, in the unit sphere.
+    let rows: Vec<&(glam::Vec3, String)> = labels.iter().take(7).collect();
+    let texts: Vec<&str> = rows.iter().map(|(_, t)| t.as_str()).collect();
+    assert_eq!(texts, ["0.00", "0.17", "0.33", "0.50", "0.67", "0.83", "1.00"]);
+    assert!(
+        rows.windows(2).all(|w| w[0].0.y > w[1].0.y) && rows.iter().all(|(at, _)| at.x < -0.5 && at.length() < 1.0)
+    );
 }

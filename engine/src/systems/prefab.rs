@@ -148,7 +148,7 @@ pub fn grid_factors(row: usize, column: usize) -> (f32, f32) {
 
 /// The built-in 7x7 grid of unit spheres in the XY plane, facing +Z: metallic by row, roughness
 /// by column ([`grid_factors`]), all of `base_color`; one shared mesh. Labelled: each row's
-/// metallic on its left, each column's roughness above it.
+/// metallic on its left, each column's roughness above it, and the two axes' names.
 pub fn grid_prefab(renderer: &mut Renderer, base_color: [f32; 3]) -> Result<Prefab> {
     let data = uv_sphere(1.0, 64, 32);
     let mesh = renderer.add_mesh(&data)?;
@@ -168,17 +168,17 @@ pub fn grid_prefab(renderer: &mut Renderer, base_color: [f32; 3]) -> Result<Pref
                 ..PrefabNode::empty(None, Transform::from_translation(at(row, column)))
             });
         }
-        labels.push((
-            at(row, 0) - Vec3::new(GRID_SPACING * 0.75, 0.0, 0.0),
-            format!("metallic {:.2}", grid_factors(row, 0).0),
-        ));
+        labels.push((at(row, 0) - Vec3::new(GRID_SPACING * 0.7, 0.0, 0.0), format!("{:.2}", grid_factors(row, 0).0)));
     }
     for column in 0..GRID_SIZE {
         labels.push((
-            at(0, column) + Vec3::new(0.0, GRID_SPACING * 0.6, 0.0),
-            format!("roughness {:.2}", grid_factors(0, column).1),
+            at(0, column) + Vec3::new(0.0, GRID_SPACING * 0.55, 0.0),
+            format!("{:.2}", grid_factors(0, column).1),
         ));
     }
+    // The axes' names: roughness along the top, metallic down the left.
+    labels.push((at(0, GRID_SIZE / 2) + Vec3::new(0.0, GRID_SPACING * 0.95, 0.0), "roughness →".into()));
+    labels.push((at(0, 0) + Vec3::new(-GRID_SPACING * 0.7, GRID_SPACING * 0.55, 0.0), "metallic ↓".into()));
     let extent = Vec3::new(half + 1.0, half + 1.0, 1.0);
     Ok(Prefab {
         name: "grid".into(),

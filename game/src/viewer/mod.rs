@@ -8,7 +8,10 @@ use std::time::Instant;
 
 use anyhow::Context as _;
 use engine::settings_file::SettingsFile;
-use engine::{EnvironmentSource, FrameOutput, Gpu, OrbitCamera, PbrMaterial, Renderer, UiFrame, WindowSurface};
+use engine::{
+    EnvironmentSource, FigureSource, FigureStatus, Figures, FrameOutput, Gpu, OrbitCamera, Renderer, Selection,
+    UiFrame, WindowSurface,
+};
 use winit::application::ApplicationHandler;
 use winit::dpi::PhysicalPosition;
 use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
@@ -20,7 +23,7 @@ mod panel;
 mod settings;
 
 use environment::EnvironmentLoad;
-use panel::Panel;
+use panel::{Panel, PanelView};
 use settings::{apply_saved, settings_path};
 
 use crate::cli::SceneArgs;
@@ -69,8 +72,12 @@ struct Viewer {
     /// A warning kept in the panel until dismissed (a settings file that could not be used).
     notice: Option<String>,
     environment: Option<EnvironmentLoad>,
-    /// A dropped model on its way in (decoding on worker threads, uploading as images arrive).
-    model_load: Option<engine::ModelLoad>,
+    /// The figure list, the figure on show and the uploaded ones (the engine's swap system).
+    figures: Figures,
+    /// The figure the panel (or a dropped file) asks for; the figure system follows it.
+    selection: Selection,
+    /// The figure streaming in since when, and the longest frame meanwhile (ms).
+    streaming: Option<(usize, Instant, f32)>,
     /// What lights the scene now.
     environment_name: String,
     /// The environment as the command line writes it (saved with the settings).
@@ -102,7 +109,9 @@ impl Viewer {
         let surface = WindowSurface::new(&gpu, surface, window.clone(), size.width, size.height)?;
         let (width, height) = surface.size();
         let mut renderer = Renderer::new(&gpu, width, height)?;
-        let (world, entities, orbit) = scene::build(&mut renderer, args, load)?;
+        let (world, figures, entities, orbit) =
+            scene::build(&mut renderer, args, scene::figure_list(args, true), load)?;
+        let selection = Selection(figures.shown().map(|(i, _)| i).unwrap_or(0));
         let (light_azimuth, light_elevation) = scene::light_angles(args.light_dir);
         let mut panel = Panel {
             light_azimuth,
@@ -112,7 +121,7 @@ impl Viewer {
             base_color: args.base_color.to_array(),
             metallic: args.metallic,
             roughness: args.roughness,
-            editable_material: world.satisfies::<&PbrMaterial>(entities.figure),
+            editable_material: false,
             simulate_device_loss: false,
         };
         let (egui_ctx, egui_state) = new_egui(&window, &gpu);
@@ -148,7 +157,9 @@ impl Viewer {
             status: None,
             notice,
             environment: None,
-            model_load: None,
+            figures,
+            selection,
+            streaming: None,
             environment_name: "none".into(),
             environment_source: environment_source.clone(),
             settings_path,
@@ -214,52 +225,75 @@ impl Viewer {
         }
     }
 
-    /// Starts loading the glTF file dropped on the window (a load still going is given up); the
-    /// figure is replaced once it is complete ([`Self::poll_model`]).
+    /// A glTF file dropped on the window joins the figure list and is selected; it streams in
+    /// over frames while the figure on show stays ([`Self::update_figures`]).
     fn load_dropped(&mut self, path: &std::path::Path) {
-        if let Some(previous) = self.model_load.take() {
-            previous.cancel(&mut self.renderer);
-        }
-        self.model_load = Some(engine::ModelLoad::start(path, None));
-        self.status = Some(format!("loading {}", path.display()));
+        self.selection = Selection(self.figures.add(FigureSource::File(path.to_path_buf())));
     }
 
-    /// Uploads what a model load has decoded so far; when it is complete the model replaces the
-    /// figure, and a file that fails to load leaves the scene as it was with the error shown.
-    fn poll_model(&mut self) {
-        let Some(load) = self.model_load.as_mut() else { return };
-        let Some(result) = load.poll(&mut self.renderer, &mut self.world) else {
-            if let (uploaded, Some(total)) = load.progress() {
-                self.status = Some(format!("loading {}: {uploaded}/{total} images", load.path().display()));
-            }
-            return;
-        };
-        let path = load.path().to_path_buf();
-        self.model_load = None;
-        match result {
-            Ok(model) => {
-                match self.entities.model.take() {
-                    Some(old) => engine::despawn_model(&mut self.world, &mut self.renderer, &old),
-                    None => {
-                        if let Ok(mesh) = self.world.get::<&engine::Mesh>(self.entities.figure).map(|m| m.0) {
-                            let _ = self.renderer.remove_mesh(mesh);
-                        }
-                        let _ = self.world.despawn(self.entities.figure);
-                    }
+    /// Runs the figure system for the selection: swaps to a figure already uploaded, streams in
+    /// one that is not (one image per frame), and reports how it went. A figure that fails to
+    /// load leaves the one on show, with the error in the panel.
+    fn update_figures(&mut self) {
+        let name = |figures: &Figures, index: usize| figures.list()[index].name();
+        match self.figures.update(&mut self.world, &mut self.renderer, self.selection) {
+            Ok(FigureStatus::Shown { index, swapped }) => {
+                if let Some((_, started, longest)) = self.streaming.take().filter(|(i, _, _)| *i == index) {
+                    let line = format!(
+                        "loaded {} in {:.2} s (longest frame while it streamed in: {longest:.0} ms)",
+                        name(&self.figures, index),
+                        started.elapsed().as_secs_f32()
+                    );
+                    log::info!("{line}");
+                    self.status = Some(line);
+                } else if swapped {
+                    self.status = Some(format!("showing {}", name(&self.figures, index)));
                 }
-                let fov = self
-                    .world
-                    .get::<&engine::Camera>(self.entities.camera)
-                    .map(|c| c.fov_y.to_degrees())
-                    .unwrap_or(45.0);
-                self.orbit = scene::frame_sphere(scene::bounding_sphere(model.bounds), fov);
-                self.entities.figure = model.root;
-                self.entities.model = Some(model);
-                self.panel.editable_material = false;
-                self.status = Some(format!("loaded {}", path.display()));
             }
-            Err(e) => self.report(&e.into()),
+            Ok(FigureStatus::Loading { index, uploaded, total }) => {
+                if self.streaming.is_none_or(|(i, _, _)| i != index) {
+                    self.streaming = Some((index, Instant::now(), 0.0));
+                }
+                let total = total.map(|t| format!("{uploaded}/{t} images")).unwrap_or_else(|| "reading".into());
+                self.status = Some(format!("loading {}: {total}", name(&self.figures, index)));
+            }
+            Ok(FigureStatus::Failed { .. }) => {}
+            Err(e) => {
+                self.streaming = None;
+                self.report(&e.into());
+                // Back to the figure on show, so the list says what the view shows.
+                if let Some((shown, _)) = self.figures.shown() {
+                    self.selection = Selection(shown);
+                }
+            }
         }
+    }
+
+    /// True when the figure on show is the built-in sphere, whose material the panel edits.
+    fn sphere_shown(&self) -> bool {
+        self.figures.shown().is_some_and(|(i, _)| self.figures.list()[i] == FigureSource::Sphere)
+    }
+
+    /// The labels of the figure on show (the grid's rows and columns) where they fall in the
+    /// window, in egui points.
+    fn screen_labels(&self, pixels_per_point: f32) -> Vec<(egui::Pos2, String)> {
+        let size = self.window.inner_size();
+        let (w, h) = (size.width.max(1) as f32, size.height.max(1) as f32);
+        let camera = self.world.get::<&engine::Camera>(self.entities.camera).map(|c| *c).unwrap_or_default();
+        let view_proj = camera.projection(w / h) * self.orbit.transform().matrix().inverse();
+        self.figures
+            .labels(&self.world)
+            .into_iter()
+            .filter_map(|(at, text)| {
+                let clip = view_proj * at.extend(1.0);
+                (clip.w > 1e-6).then(|| {
+                    let ndc = clip.truncate() / clip.w;
+                    let x = (ndc.x + 1.0) * 0.5 * w / pixels_per_point;
+                    let y = (1.0 - ndc.y) * 0.5 * h / pixels_per_point;
+                    (egui::pos2(x, y), text)
+                })
+            })
+            .collect()
     }
 
     fn mouse_moved(&mut self, position: PhysicalPosition<f64>) {
@@ -306,11 +340,13 @@ impl Viewer {
         self.frame_ms = if self.frame_ms == 0.0 { dt } else { self.frame_ms * 0.9 + dt * 0.1 };
 
         self.poll_environment();
-        self.poll_model();
+        self.update_figures();
+        if let Some((_, _, longest)) = &mut self.streaming {
+            *longest = longest.max(dt);
+        }
+        self.panel.editable_material = self.sphere_shown();
         let raw_input = self.egui_state.take_egui_input(&self.window);
-        let (panel, renderer, gpu, frame_ms) = (&mut self.panel, &mut self.renderer, &self.gpu, self.frame_ms);
-        let status = self.status.as_deref();
-        let notice = &mut self.notice;
+        let labels = self.screen_labels(self.egui_ctx.pixels_per_point());
         let loading = self.environment.as_ref().map(|load| {
             let progress = match load {
                 EnvironmentLoad::Reading { .. } => 0.0,
@@ -318,10 +354,18 @@ impl Viewer {
             };
             (load.source().describe(), progress)
         });
-        let environment = (self.environment_name.as_str(), loading.as_ref().map(|(name, p)| (name.as_str(), *p)));
-        let output = self
-            .egui_ctx
-            .run_ui(raw_input, |ui| Self::ui(ui, panel, renderer, gpu, frame_ms, status, notice, environment));
+        let view = PanelView {
+            gpu: &self.gpu,
+            frame_ms: self.frame_ms,
+            status: self.status.as_deref(),
+            environment: (self.environment_name.as_str(), loading.as_ref().map(|(name, p)| (name.as_str(), *p))),
+            figures: self.figures.list().iter().map(FigureSource::name).collect(),
+            labels,
+        };
+        let (panel, renderer, notice) = (&mut self.panel, &mut self.renderer, &mut self.notice);
+        let mut selection = self.selection.0;
+        let output = self.egui_ctx.run_ui(raw_input, |ui| Self::ui(ui, panel, renderer, notice, &mut selection, &view));
+        self.selection = Selection(selection);
         self.egui_state.handle_platform_output(&self.window, output.platform_output);
         let primitives = self.egui_ctx.tessellate(output.shapes, output.pixels_per_point);
         self.pending_textures.append(output.textures_delta);

@@ -23,6 +23,19 @@ pub(super) struct Panel {
     pub(super) simulate_device_loss: bool,
 }
 
+/// What the panel shows but does not edit.
+pub(super) struct PanelView<'a> {
+    pub(super) gpu: &'a Gpu,
+    pub(super) frame_ms: f32,
+    pub(super) status: Option<&'a str>,
+    /// What lights the scene, and an environment being baked with its progress.
+    pub(super) environment: (&'a str, Option<(&'a str, f32)>),
+    /// The figure list's names.
+    pub(super) figures: Vec<String>,
+    /// Labels over the view (the grid's), in egui points.
+    pub(super) labels: Vec<(egui::Pos2, String)>,
+}
+
 impl Viewer {
     /// Copies the panel's values into the world and the renderer's settings.
     pub(super) fn apply_panel(&mut self) {
@@ -34,10 +47,17 @@ impl Viewer {
         if let Ok(mut t) = self.world.get::<&mut Transform>(self.entities.light) {
             *t = Transform::looking_along(scene::light_direction(p.light_azimuth, p.light_elevation));
         }
-        if let Ok(mut m) = self.world.get::<&mut PbrMaterial>(self.entities.figure) {
+        // The built-in sphere's material is the panel's (kept for the next time it is built).
+        if self.sphere_shown() {
             let new = PbrMaterial::with_factors(p.base_color, p.metallic, p.roughness);
-            if *m != new {
-                *m = new;
+            self.figures.sphere_material = new;
+            let drawn = self.figures.shown().map(|(_, s)| s.entities.clone()).unwrap_or_default();
+            for entity in drawn {
+                if let Ok(mut m) = self.world.get::<&mut PbrMaterial>(entity)
+                    && *m != new
+                {
+                    *m = new;
+                }
             }
         }
         if let Ok(mut t) = self.world.get::<&mut Transform>(self.entities.camera) {
@@ -45,17 +65,28 @@ impl Viewer {
         }
     }
 
-    #[allow(clippy::too_many_arguments)]
+    /// Draws the side panel (and the figure's labels over the view); what it edits lands in
+    /// `panel`, the renderer's settings, `notice` (dismissed) and `selection` (a figure index).
     pub(super) fn ui(
         ui: &mut egui::Ui,
         panel: &mut Panel,
         renderer: &mut Renderer,
-        gpu: &Gpu,
-        frame_ms: f32,
-        status: Option<&str>,
         notice: &mut Option<String>,
-        environment: (&str, Option<(&str, f32)>),
+        selection: &mut usize,
+        view: &PanelView<'_>,
     ) {
+        let PanelView { gpu, frame_ms, status, environment, .. } = *view;
+        let painter =
+            ui.ctx().layer_painter(egui::LayerId::new(egui::Order::Background, egui::Id::unique("figure_labels")));
+        for (at, text) in &view.labels {
+            painter.text(
+                *at,
+                egui::Align2::CENTER_CENTER,
+                text,
+                egui::FontId::proportional(12.0),
+                egui::Color32::WHITE,
+            );
+        }
         egui::Panel::left("lab_panel").resizable(false).default_size(260.0).show(ui, |ui| {
             ui.heading("PBR material lab");
             ui.label(format!("frame: {frame_ms:.1} ms ({:.0} fps)", 1000.0 / frame_ms.max(0.01)));
@@ -63,6 +94,15 @@ impl Viewer {
             ui.label(format!("backend: {}", gpu.info.backend));
             let (w, h) = renderer.size();
             ui.label(format!("{w}x{h}, MSAA {}x", renderer.msaa_samples()));
+            ui.separator();
+
+            ui.strong("Figure");
+            let current = view.figures.get(*selection).map(String::as_str).unwrap_or("none");
+            egui::ComboBox::from_label("figure").selected_text(current).show_ui(ui, |ui| {
+                for (i, name) in view.figures.iter().enumerate() {
+                    ui.selectable_value(selection, i, name);
+                }
+            });
             ui.separator();
 
             let settings = &mut renderer.settings;
