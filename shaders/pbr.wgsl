@@ -14,7 +14,7 @@ const TEXTURE_OCCLUSION: u32 = 8u;
 const TEXTURE_EMISSIVE: u32 = 16u;
 const MATERIAL_UNLIT: u32 = 256u;
 
-// What the pass outputs (FrameUniforms.shading.y): ShadingMode::shader_id in engine/src/modes.rs.
+// What the pass outputs (FrameUniforms.shading.y, or shading_b.y right of the wipe): ShadingMode::shader_id in engine/src/modes.rs.
 const MODE_FULL: u32 = 0u;
 const MODE_DIRECT: u32 = 1u;
 const MODE_INDIRECT: u32 = 2u;
@@ -216,6 +216,8 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
     // Every term is computed in every mode, and the mode picks one below: one switch, no
     // variants of the shader, and the parts add up to the whole by construction.
     let v = normalize(frame.camera_position.xyz - in.world_position);
+    // This pixel's side of the wipe: x = visibility, y = mode, z = diffuse, w = multiscatter.
+    let shading = shading_at(in.clip_position.x);
     var direct_diffuse = vec3<f32>(0.0);
     var direct_specular = vec3<f32>(0.0);
     // The factors of the first light, for the per-light term views.
@@ -223,7 +225,7 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
     let count = min(lights.count.x, MAX_LIGHTS);
     for (var i = 0u; i < count; i = i + 1u) {
         let s = sample_light(lights.lights[i], in.world_position);
-        let lobes = brdf_lobes(n, v, s.l, base.rgb, metallic, roughness, frame.shading.x, frame.shading.z);
+        let lobes = brdf_lobes(n, v, s.l, base.rgb, metallic, roughness, shading.x, shading.z);
         direct_diffuse = direct_diffuse + lobes.diffuse * s.irradiance * lobes.n_dot_l;
         direct_specular = direct_specular + lobes.specular * s.irradiance * lobes.n_dot_l;
         if (i == 0u) {
@@ -232,7 +234,7 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
     }
     // The occlusion texture (R, with strength) attenuates indirect light only (glTF 2.0 spec, 3.9.3).
     let ao = 1.0 + material.occlusion_strength * (occlusion_sample - 1.0);
-    var indirect = indirect_light(n, v, base.rgb, metallic, roughness, ao);
+    var indirect = indirect_light(n, v, base.rgb, metallic, roughness, ao, shading.w == 1u);
     let emissive_color = material.emissive.rgb * emissive_sample;
     var emitted = emissive_color * material.emissive.a;
     // KHR_materials_unlit: the base colour is the radiance, counted as emission so the parts
@@ -246,7 +248,7 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
     }
 
     var radiance = vec3<f32>(0.0);
-    switch frame.shading.y {
+    switch shading.y {
         case MODE_FULL: { radiance = direct_diffuse + direct_specular + indirect.diffuse + indirect.specular + emitted; }
         case MODE_DIRECT: { radiance = direct_diffuse + direct_specular; }
         case MODE_INDIRECT: { radiance = indirect.diffuse + indirect.specular; }

@@ -20,6 +20,11 @@ struct TonemapUniforms {
     encode_srgb: u32,
     // DISPLAY_*: radiance gets exposure and the curve; colours only the sRGB encoding; raw values neither.
     display: u32,
+    // Right of the wipe's split (in pixels from the left; past the width: no wipe).
+    curve_b: u32,
+    display_b: u32,
+    split: f32,
+    _pad: u32,
 }
 
 @group(0) @binding(0) var hdr_texture: texture_2d<f32>;
@@ -122,17 +127,24 @@ fn fs_main(in: FullscreenOutput) -> @location(0) vec4<f32> {
     let straight = select(vec3<f32>(0.0), hdr.rgb / coverage, coverage > 0.0);
     // Negative radiance never reaches the curve.
     let scene = clamp(straight, vec3<f32>(0.0), vec3<f32>(65504.0));
+    let right = in.position.x >= params.split;
+    let curve = select(params.curve, params.curve_b, right);
+    let display = select(params.display, params.display_b, right);
     var mapped = clamp(scene, vec3<f32>(0.0), vec3<f32>(1.0));
-    if (params.display == DISPLAY_RADIANCE) {
-        mapped = clamp(tonemap(scene * params.exposure, params.curve), vec3<f32>(0.0), vec3<f32>(1.0));
+    if (display == DISPLAY_RADIANCE) {
+        mapped = clamp(tonemap(scene * params.exposure, curve), vec3<f32>(0.0), vec3<f32>(1.0));
     }
-    if (params.display == DISPLAY_RAW) {
+    if (display == DISPLAY_RAW) {
         // Raw values are display values already: undo the encoding the output applies.
         if (params.encode_srgb == 0u) {
             mapped = srgb_to_linear(mapped);
         }
     } else if (params.encode_srgb == 1u) {
         mapped = linear_to_srgb(mapped);
+    }
+    // The split itself: a one-pixel white line.
+    if (floor(in.position.x) == floor(params.split)) {
+        return vec4<f32>(1.0);
     }
     return vec4<f32>(mapped, coverage);
 }

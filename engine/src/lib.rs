@@ -124,13 +124,13 @@ pub use render::passes::UiFrame;
 pub use render::{OFFSCREEN_FORMAT, RenderStats, Renderer};
 pub use settings::{
     Background, Diffuse, Display, EnvironmentLook, ModeGroup, ProceduralSky, RenderSettings, ShadingMode, Tonemap,
-    Visibility,
+    Visibility, Wipe,
 };
 pub use surface::WindowSurface;
 pub use systems::{
-    FigureSource, FigureStatus, Figures, LoadTimings, Model, ModelLoad, Prefab, PrefabNode, Selection, Spawned,
-    SwapOutcome, despawn_model, load_model, recover_headless, recover_window, render_image, run_frame, swap_figure,
-    warm_up,
+    FigureSource, FigureStatus, Figures, Hit, LoadTimings, Model, ModelLoad, Prefab, PrefabNode, Selection, Spawned,
+    SwapOutcome, despawn_model, load_model, pick, pixel_ray, recover_headless, recover_window, render_image, run_frame,
+    swap_figure, warm_up,
 };
 
 /// Re-exported so apps build [`UiFrame`]s with the same egui-wgpu the engine uses.

@@ -191,6 +191,35 @@ pub enum Background {
     Transparent,
 }
 
+/// An A/B wipe: the pixels right of a vertical split show other shading settings than the
+/// frame's own (left), on the same frame. Both sides are computed by the same draws, each pixel
+/// picking its side's mode, BRDF and tone curve, so a wipe costs almost nothing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Wipe {
+    /// The split, as a fraction of the image width from the left edge (clamped to [0, 1]).
+    pub split: f32,
+    pub mode: ShadingMode,
+    pub visibility: Visibility,
+    pub diffuse: Diffuse,
+    /// Multiple-scattering energy compensation of the environment light.
+    pub multiscatter: bool,
+    pub tonemap: Tonemap,
+}
+
+impl Wipe {
+    /// A wipe at the middle whose right side starts as `settings` shows (change what to compare).
+    pub fn like(settings: &RenderSettings) -> Self {
+        Self {
+            split: 0.5,
+            mode: settings.mode,
+            visibility: settings.visibility,
+            diffuse: settings.diffuse,
+            multiscatter: settings.environment.multiscatter,
+            tonemap: settings.tonemap,
+        }
+    }
+}
+
 /// Everything about a frame that is not in the ECS world.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RenderSettings {
@@ -204,6 +233,8 @@ pub struct RenderSettings {
     /// What the PBR pass outputs: the image, one term of it, or one material input.
     pub mode: ShadingMode,
     pub environment: EnvironmentLook,
+    /// Other settings right of a split, for comparing on one frame.
+    pub wipe: Option<Wipe>,
 }
 
 impl Default for RenderSettings {
@@ -217,6 +248,7 @@ impl Default for RenderSettings {
             diffuse: Diffuse::default(),
             mode: ShadingMode::default(),
             environment: EnvironmentLook::default(),
+            wipe: None,
         }
     }
 }

@@ -17,8 +17,12 @@ struct FrameUniforms {
     // (width, height, 1 / width, 1 / height) of the render target in pixels.
     viewport: vec4<f32>,
     // x = visibility term (VISIBILITY_*), y = shading mode (MODE_* in pbr.wgsl), z = diffuse lobe
-    // (DIFFUSE_*), w reserved.
+    // (DIFFUSE_*), w = 1 for multiple-scattering energy compensation; left of the wipe or everywhere.
     shading: vec4<u32>,
+    // The same right of the wipe.
+    shading_b: vec4<u32>,
+    // x = the wipe's split in pixels from the left (past the width: no wipe).
+    wipe: vec4<f32>,
 }
 
 struct GpuLight {
@@ -61,8 +65,7 @@ struct EnvironmentUniforms {
     sun_radiance: vec4<f32>,
     // rgba = background when mode is BACKGROUND_COLOR.
     background: vec4<f32>,
-    // x = background mode, y = 1 when a sun disc is drawn, z = skybox source (SKYBOX_*),
-    // w = 1 when multiple-scattering energy compensation is on.
+    // x = background mode, y = 1 when a sun disc is drawn, z = skybox source (SKYBOX_*), w unused.
     mode: vec4<u32>,
     // x = intensity times the maps' radiance scale (what cube texels are multiplied by),
     // y = cos(yaw), z = sin(yaw) of the environment's rotation about +Y,
@@ -84,6 +87,11 @@ struct EnvironmentUniforms {
 // Split-sum BRDF LUT at (n.v, roughness): r = A, g = B, b = A + B.
 @group(1) @binding(3) var brdf_lut: texture_2d<f32>;
 @group(1) @binding(4) var environment_sampler: sampler;
+
+// The shading settings of the pixel at x (FrameUniforms.shading or shading_b, by the wipe).
+fn shading_at(x: f32) -> vec4<u32> {
+    return select(frame.shading, frame.shading_b, x >= frame.wipe.x);
+}
 
 // The environment-space direction of world direction d: the environment is turned by the yaw
 // about +Y (positive turns +Z towards +X), so lookups turn the other way.

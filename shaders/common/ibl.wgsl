@@ -20,8 +20,9 @@ fn specular_occlusion(n_dot_v: f32, ao: f32, roughness: f32) -> f32 {
 }
 
 // Radiance towards v from the environment, for a surface with normal n; `ao` is the material's
-// ambient occlusion (applied to diffuse, and through specular_occlusion to specular).
-fn indirect_light(n: vec3<f32>, v: vec3<f32>, base_color: vec3<f32>, metallic: f32, perceptual_roughness: f32, ao: f32) -> IndirectLight {
+// ambient occlusion (applied to diffuse, and through specular_occlusion to specular);
+// `multiscatter` adds the energy multiple scattering brings back.
+fn indirect_light(n: vec3<f32>, v: vec3<f32>, base_color: vec3<f32>, metallic: f32, perceptual_roughness: f32, ao: f32, multiscatter: bool) -> IndirectLight {
     let n_dot_v = clamp(dot(n, v), 1e-4, 1.0);
     let roughness = clamp(perceptual_roughness, 0.0, 1.0);
     let r = reflect(-v, n);
@@ -30,7 +31,7 @@ fn indirect_light(n: vec3<f32>, v: vec3<f32>, base_color: vec3<f32>, metallic: f
     // Single scattering: F0 A + B; its F0 = 1 albedo E_ss = A + B.
     let fss_ess = f0 * lut.r + lut.g;
     var fms_ems = vec3<f32>(0.0);
-    if (environment.mode.w == 1u) {
+    if (multiscatter) {
         let e_ms = 1.0 - lut.b;
         // Average Schlick Fresnel over the hemisphere: F0 + (1 - F0) / 21.
         let f_avg = f0 + (vec3<f32>(1.0) - f0) / 21.0;

@@ -124,3 +124,38 @@ fn a_failed_load_is_reported_once_and_the_figure_on_show_stays() {
         rows.windows(2).all(|w| w[0].0.y > w[1].0.y) && rows.iter().all(|(at, _)| at.x < -0.5 && at.length() < 1.0)
     );
 }
+
+#[test]
+fn a_click_picks_the_primitive_under_the_cursor_and_its_file_values() {
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, 96, 96).unwrap();
+    let mut figures = Figures::new(vec![FigureSource::Grid], u64::MAX);
+    let mut world = hecs::World::new();
+    figures.show_now(&mut world, &mut renderer, 0, None).unwrap();
+    let camera = engine::OrbitCamera { theta: 0.0, phi: 90.0, radius: 3.0, target: glam::Vec3::ZERO };
+    world.spawn((engine::Camera::default(), camera.transform()));
+    engine::systems::propagate_transforms(&mut world);
+    // The centre pixel sees the middle sphere: row 3, column 3, metallic and roughness 0.5.
+    let (origin, direction) = engine::pixel_ray(&world, 96, 96, 47.5, 47.5);
+    let hit = engine::pick(&world, &renderer, origin, direction).expect("the middle sphere");
+    let original = figures.original_material(hit.entity).unwrap();
+    assert_eq!((original.metallic, original.roughness), (0.5, 0.5));
+    // Its front, about 1/r of the unit sphere's radius in front of the origin (the grid is
+    // scaled so that its corners touch the unit sphere).
+    assert!(hit.point.z > 0.0 && hit.point.x.abs() < 0.02 && hit.point.y.abs() < 0.02, "{:?}", hit.point);
+    assert!((hit.distance - (3.0 - hit.point.z)).abs() < 1e-3);
+    // The top-left sphere is metallic 0, roughness 0; an edit changes the world, not the prefab.
+    let half = 3.0 * 2.5;
+    let scale = 1.0 / glam::Vec3::new(half + 1.0, half + 1.0, 1.0).length();
+    let corner = glam::Vec3::new(-half, half, 1.0) * scale;
+    let hit =
+        engine::pick(&world, &renderer, corner + glam::Vec3::Z * 2.0, glam::Vec3::NEG_Z).expect("the corner sphere");
+    assert_eq!(figures.original_material(hit.entity).map(|m| (m.metallic, m.roughness)), Some((0.0, 0.0)));
+    world.get::<&mut engine::PbrMaterial>(hit.entity).unwrap().roughness = 0.9;
+    assert_eq!(figures.original_material(hit.entity).unwrap().roughness, 0.0);
+    // Between the spheres and past the grid, nothing.
+    let gap = glam::Vec3::new(1.25, 1.25, 0.0) * scale;
+    assert_eq!(engine::pick(&world, &renderer, gap + glam::Vec3::Z * 2.0, glam::Vec3::NEG_Z), None);
+    let (origin, direction) = engine::pixel_ray(&world, 96, 96, 0.5, 0.5);
+    assert_eq!(engine::pick(&world, &renderer, origin, direction), None);
+}

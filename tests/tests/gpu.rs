@@ -328,7 +328,7 @@ fn tonemap_pass_matches_the_operator_formulas() {
         let output_view = output.create_view(&Default::default());
         for op in Tonemap::ALL {
             for ev in [0.0f32, -1.0, 1.5] {
-                pass.prepare(device, queue, format, op, ev, Display::Radiance);
+                pass.prepare(device, queue, format, op, ev, Display::Radiance, None);
                 let mut encoder = device.create_command_encoder(&Default::default());
                 pass.record(&mut encoder, &output_view, format);
                 queue.submit([encoder.finish()]);

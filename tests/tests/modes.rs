@@ -240,3 +240,45 @@ fn mode_names_are_unique_and_listed_one_per_line() {
         );
     }
 }
+
+#[test]
+fn a_wipe_shows_each_side_as_its_own_settings_would() {
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
+    let mut world = hecs::World::new();
+    let mesh = renderer.add_mesh(&engine::uv_sphere(1.0, 48, 24)).unwrap();
+    world.spawn((Mesh(mesh), PbrMaterial::with_factors([0.9, 0.5, 0.2], 0.3, 0.4), Transform::IDENTITY));
+    world
+        .spawn((Camera::default(), OrbitCamera { theta: 0.0, phi: 90.0, radius: 3.0, target: Vec3::ZERO }.transform()));
+    world.spawn((Light::directional([1.0; 3], 3.0), Transform::looking_along(Vec3::new(-1.0, -0.5, -1.0))));
+    let mut render = |settings: engine::RenderSettings| {
+        renderer.settings = settings;
+        engine::render_image(&mut world, &mut renderer).unwrap()
+    };
+    let base = engine::RenderSettings::default();
+    let other = engine::RenderSettings {
+        mode: ShadingMode::DirectSpecular,
+        visibility: engine::Visibility::SchlickGgx,
+        diffuse: engine::Diffuse::Burley,
+        tonemap: engine::Tonemap::Agx,
+        ..base
+    };
+    let left = render(base);
+    let right = render(other);
+    let wipe = engine::Wipe { split: 0.25, ..engine::Wipe::like(&other) };
+    let wiped = render(engine::RenderSettings { wipe: Some(wipe), ..base });
+    let split = (0.25 * SIZE as f32) as u32;
+    let (mut differ, mut checked) = (0, 0);
+    for y in 0..SIZE {
+        for x in (0..SIZE).filter(|&x| x != split) {
+            let expected = if x < split { &left } else { &right };
+            assert_eq!(wiped.hdr_pixel(x, y), expected.hdr_pixel(x, y), "HDR at ({x},{y})");
+            assert_eq!(wiped.ldr_pixel(x, y), expected.ldr_pixel(x, y), "PNG at ({x},{y})");
+            differ += usize::from(left.ldr_pixel(x, y) != right.ldr_pixel(x, y));
+            checked += 1;
+        }
+        // The split is drawn as a white line.
+        assert_eq!(wiped.ldr_pixel(split, y), [255; 4], "split at row {y}");
+    }
+    assert!(differ > checked / 10, "the two sides hardly differ ({differ} of {checked} pixels)");
+}

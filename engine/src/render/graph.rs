@@ -9,7 +9,7 @@ use super::uniforms::{FrameUniforms, ObjectUniforms};
 use crate::camera::OrbitCamera;
 use crate::ecs::{AlphaMode, Camera, GlobalTransform, Mesh, PbrMaterial};
 use crate::error::Result;
-use crate::settings::{Background, Display, RenderSettings};
+use crate::settings::{Background, Display, RenderSettings, Wipe};
 
 /// Where a frame goes: a swapchain texture or the offscreen target, and its format.
 pub struct FrameOutput<'a> {
@@ -29,6 +29,8 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
         let mut draws = collect_draws(world, r, eye);
         PbrPass::sort(&mut draws);
         r.pbr.prepare(device, draws.iter().map(|d| d.key));
+        let wipe =
+            r.settings.wipe.map(|w| (w.tonemap, w.mode.display(), wipe_split(&r.settings, r.targets.width as f32)));
         r.tonemap.prepare(
             device,
             queue,
@@ -36,6 +38,7 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
             r.settings.tonemap,
             r.settings.exposure_ev,
             r.settings.mode.display(),
+            wipe,
         );
 
         let mut encoder =
@@ -88,6 +91,16 @@ fn shown_background(settings: &RenderSettings) -> Background {
     }
 }
 
+/// The wipe's split in pixels from the left of an image `width` wide; past the width when
+/// there is no wipe.
+pub(crate) fn wipe_split(settings: &RenderSettings, width: f32) -> f32 {
+    match settings.wipe {
+        Some(w) if w.split.is_finite() => w.split.clamp(0.0, 1.0) * width,
+        Some(_) => 0.5 * width,
+        None => f32::MAX,
+    }
+}
+
 /// Writes the frame uniforms for the first entity with a [`Camera`] (or a default orbit camera)
 /// and returns the eye position.
 fn upload_camera(world: &hecs::World, r: &mut Renderer) -> Vec3 {
@@ -101,6 +114,8 @@ fn upload_camera(world: &hecs::World, r: &mut Renderer) -> Vec3 {
     let proj = camera.projection(w / h);
     let view_proj = proj * view;
     let eye = world_from_camera.w_axis.truncate();
+    let s = &r.settings;
+    let b = s.wipe.unwrap_or(Wipe::like(s));
     let uniforms = FrameUniforms {
         view: view.to_cols_array_2d(),
         proj: proj.to_cols_array_2d(),
@@ -108,7 +123,14 @@ fn upload_camera(world: &hecs::World, r: &mut Renderer) -> Vec3 {
         inv_view_proj: view_proj.inverse().to_cols_array_2d(),
         camera_position: eye.extend(1.0).to_array(),
         viewport: [w, h, 1.0 / w, 1.0 / h],
-        shading: [r.settings.visibility.shader_id(), r.settings.mode.shader_id(), r.settings.diffuse.shader_id(), 0],
+        shading: [
+            s.visibility.shader_id(),
+            s.mode.shader_id(),
+            s.diffuse.shader_id(),
+            s.environment.multiscatter as u32,
+        ],
+        shading_b: [b.visibility.shader_id(), b.mode.shader_id(), b.diffuse.shader_id(), b.multiscatter as u32],
+        wipe: [wipe_split(s, w), 0.0, 0.0, 0.0],
     };
     r.frame_uniforms.update(&r.gpu.queue, uniforms);
     eye

@@ -86,12 +86,7 @@ impl Renderer {
             sun_direction: sun_dir.extend(sky.sun_angular_radius_deg.to_radians().cos()).to_array(),
             sun_radiance: Vec3::from(sky.sun_radiance).extend(0.0).to_array(),
             background,
-            mode: [
-                mode,
-                (sun.is_some() && sky.sun_angular_radius_deg > 0.0) as u32,
-                skybox_cube as u32,
-                look.multiscatter as u32,
-            ],
+            mode: [mode, (sun.is_some() && sky.sun_angular_radius_deg > 0.0) as u32, skybox_cube as u32, 0],
             ibl: [intensity * maps.radiance_scale, cos, sin, max_lod],
             skybox: [blur * max_lod, intensity, 0.0, 0.0],
         }

@@ -238,6 +238,7 @@ impl Renderer {
                 defaults.tonemap,
                 defaults.exposure_ev,
                 defaults.mode.display(),
+                None,
             );
             Ok(Self {
                 skybox: SkyboxPass::new(device, &layouts, samples),
@@ -319,6 +320,11 @@ impl Renderer {
     pub fn add_texture_owned(&mut self, data: TextureData) -> Result<TextureHandle> {
         let gpu = self.gpu.clone();
         gpu.scoped("uploading a texture", || self.textures.add_owned(&gpu.device, &gpu.queue, data))?
+    }
+
+    /// The CPU copy of a mesh (what picking tests rays against).
+    pub fn mesh_data(&self, handle: MeshHandle) -> Option<&MeshData> {
+        self.meshes.get(handle).map(|m| m.source.as_ref())
     }
 
     /// GPU bytes of a mesh's buffers, or `None` for a handle that names none.

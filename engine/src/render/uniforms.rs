@@ -22,7 +22,12 @@ pub struct FrameUniforms {
     pub inv_view_proj: [[f32; 4]; 4],
     pub camera_position: [f32; 4],
     pub viewport: [f32; 4],
+    /// Left of the wipe (or everywhere): visibility, mode, diffuse, multiscatter.
     pub shading: [u32; 4],
+    /// Right of the wipe: the same four.
+    pub shading_b: [u32; 4],
+    /// x = the wipe's split in pixels from the left (past the width: no wipe).
+    pub wipe: [f32; 4],
 }
 
 /// WGSL `GpuLight`.
@@ -124,6 +129,12 @@ pub struct TonemapUniforms {
     pub encode_srgb: u32,
     /// How values become colours ([`Display::shader_id`]).
     pub display: u32,
+    /// Right of the split: the curve and the display.
+    pub curve_b: u32,
+    pub display_b: u32,
+    /// The wipe's split in pixels from the left (past the width: no wipe).
+    pub split: f32,
+    pub _pad: u32,
 }
 
 /// The PBR pipeline's vertex attributes: [`Vertex`]'s fields at locations 0-5 of `pbr.wgsl`.

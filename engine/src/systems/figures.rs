@@ -154,6 +154,14 @@ impl Figures {
         self.cached.get(index)?.as_ref().map(|c| &c.prefab)
     }
 
+    /// The material `entity` of the figure on show has in its prefab (the file's values, before
+    /// any edit).
+    pub fn original_material(&self, entity: hecs::Entity) -> Option<PbrMaterial> {
+        let (index, spawned) = self.shown.as_ref()?;
+        let node = spawned.entities.iter().position(|&e| e == entity)?;
+        self.prefab(*index)?.nodes.get(node)?.draw.map(|(_, material)| material)
+    }
+
     /// How many figures are uploaded, and their GPU bytes.
     pub fn cached(&self) -> (usize, u64) {
         self.cached.iter().flatten().fold((0, 0), |(n, b), c| (n + 1, b + c.prefab.gpu_bytes))

@@ -8,6 +8,7 @@ pub mod figures;
 mod light;
 mod material;
 pub mod model;
+mod pick;
 pub mod prefab;
 mod transform;
 
@@ -16,6 +17,7 @@ pub use figures::{DEFAULT_FIGURE_BUDGET, FigureSource, FigureStatus, Figures, Se
 pub use light::upload_lights;
 pub use material::upload_materials;
 pub use model::{LoadTimings, Model, ModelLoad, despawn_model, load_model, spawn_model};
+pub use pick::{Hit, pick, pixel_ray};
 pub use prefab::{Prefab, PrefabNode, Spawned, grid_prefab, sphere_prefab};
 pub use transform::propagate_transforms;
 

@@ -9,8 +9,8 @@ use std::time::Instant;
 use anyhow::Context as _;
 use engine::settings_file::SettingsFile;
 use engine::{
-    EnvironmentSource, FigureSource, FigureStatus, Figures, FrameOutput, Gpu, OrbitCamera, Renderer, Selection,
-    UiFrame, WindowSurface,
+    EnvironmentSource, FigureSource, FigureStatus, Figures, FrameOutput, Gpu, OrbitCamera, PbrMaterial, Renderer,
+    Selection, UiFrame, WindowSurface,
 };
 use winit::application::ApplicationHandler;
 use winit::dpi::PhysicalPosition;
@@ -23,7 +23,7 @@ mod panel;
 mod settings;
 
 use environment::EnvironmentLoad;
-use panel::{Panel, PanelView};
+use panel::{MaterialEdit, Panel, PanelView};
 use settings::{apply_saved, settings_path};
 
 use crate::cli::SceneArgs;
@@ -60,7 +60,7 @@ struct Viewer {
     panel: Panel,
     egui_ctx: egui::Context,
     egui_state: egui_winit::State,
-    drag: Option<MouseButton>,
+    drag: Option<Drag>,
     cursor: Option<PhysicalPosition<f64>>,
     last_frame: Instant,
     /// Exponentially smoothed frame time in milliseconds.
@@ -76,6 +76,8 @@ struct Viewer {
     figures: Figures,
     /// The figure the panel (or a dropped file) asks for; the figure system follows it.
     selection: Selection,
+    /// The primitive picked by a click, whose material the panel edits, with the file's values.
+    picked: Option<(hecs::Entity, PbrMaterial)>,
     /// The figure streaming in since when, and the longest frame meanwhile (ms).
     streaming: Option<(usize, Instant, f32)>,
     /// What lights the scene now.
@@ -87,6 +89,16 @@ struct Viewer {
     settings_path: Option<PathBuf>,
     saved: SettingsFile,
     cache_dir: Option<std::path::PathBuf>,
+}
+
+/// What a mouse drag in the view does.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Drag {
+    /// Left: rotate, right: pan; `moved` once the cursor has moved (a click that did not move
+    /// picks what is under it).
+    Orbit { button: MouseButton, moved: bool },
+    /// Moves the A/B wipe's split.
+    Split,
 }
 
 impl Drop for Viewer {
@@ -122,6 +134,8 @@ impl Viewer {
             metallic: args.metallic,
             roughness: args.roughness,
             editable_material: false,
+            applied_sphere: None,
+            save_image: None,
             simulate_device_loss: false,
         };
         let (egui_ctx, egui_state) = new_egui(&window, &gpu);
@@ -159,6 +173,7 @@ impl Viewer {
             environment: None,
             figures,
             selection,
+            picked: None,
             streaming: None,
             environment_name: "none".into(),
             environment_source: environment_source.clone(),
@@ -238,6 +253,9 @@ impl Viewer {
         let name = |figures: &Figures, index: usize| figures.list()[index].name();
         match self.figures.update(&mut self.world, &mut self.renderer, self.selection) {
             Ok(FigureStatus::Shown { index, swapped }) => {
+                if swapped {
+                    self.picked = None;
+                }
                 if let Some((_, started, longest)) = self.streaming.take().filter(|(i, _, _)| *i == index) {
                     let line = format!(
                         "loaded {} in {:.2} s (longest frame while it streamed in: {longest:.0} ms)",
@@ -269,6 +287,27 @@ impl Viewer {
         }
     }
 
+    /// Picks the primitive under the window position `at` for the material editor (nothing
+    /// under it clears the pick).
+    fn pick(&mut self, at: PhysicalPosition<f64>) {
+        let size = self.window.inner_size();
+        let (origin, direction) = engine::pixel_ray(&self.world, size.width, size.height, at.x as f32, at.y as f32);
+        self.picked = engine::pick(&self.world, &self.renderer, origin, direction).and_then(|hit| {
+            let original = self.figures.original_material(hit.entity)?;
+            Some((hit.entity, original))
+        });
+    }
+
+    /// The picked entity's name for the editor: its own, or its parent node's (a glTF mesh's
+    /// primitives are children of the node), with the figure's.
+    fn picked_name(&self, entity: hecs::Entity) -> String {
+        let name = |e: hecs::Entity| self.world.get::<&engine::Name>(e).ok().map(|n| n.0.clone());
+        let parent = self.world.get::<&engine::Parent>(entity).ok().map(|p| p.0);
+        let node = name(entity).or_else(|| parent.and_then(name)).unwrap_or_else(|| "unnamed primitive".into());
+        let figure = self.figures.shown().map(|(i, _)| self.figures.list()[i].name()).unwrap_or_default();
+        format!("{node} ({figure})")
+    }
+
     /// True when the figure on show is the built-in sphere, whose material the panel edits.
     fn sphere_shown(&self) -> bool {
         self.figures.shown().is_some_and(|(i, _)| self.figures.list()[i] == FigureSource::Sphere)
@@ -296,14 +335,46 @@ impl Viewer {
             .collect()
     }
 
+    /// A press in the view starts a drag: the wipe's split when the press is on it, else the
+    /// camera; a left click that did not move picks the primitive under the cursor.
+    fn mouse_button(&mut self, state: ElementState, button: MouseButton, in_view: bool) {
+        let released = std::mem::take(&mut self.drag);
+        if state == ElementState::Released {
+            if let (Some(Drag::Orbit { button: MouseButton::Left, moved: false }), Some(at)) = (released, self.cursor) {
+                self.pick(at);
+            }
+            return;
+        }
+        if !in_view {
+            return;
+        }
+        let width = self.window.inner_size().width as f64;
+        let on_split = match (self.renderer.settings.wipe, self.cursor) {
+            (Some(wipe), Some(at)) => button == MouseButton::Left && (at.x - wipe.split as f64 * width).abs() < 6.0,
+            _ => false,
+        };
+        self.drag = Some(if on_split { Drag::Split } else { Drag::Orbit { button, moved: false } });
+    }
+
     fn mouse_moved(&mut self, position: PhysicalPosition<f64>) {
-        if let (Some(button), Some(last)) = (self.drag, self.cursor) {
+        if let (Some(drag), Some(last)) = (self.drag.as_mut(), self.cursor) {
             let (dx, dy) = ((position.x - last.x) as f32, (position.y - last.y) as f32);
-            let height = self.window.inner_size().height.max(1) as f32;
-            match button {
-                MouseButton::Left => self.orbit.rotate(-dx * 0.3, -dy * 0.3),
-                MouseButton::Right => self.orbit.pan(-dx / height, dy / height),
-                _ => {}
+            let size = self.window.inner_size();
+            let height = size.height.max(1) as f32;
+            match drag {
+                Drag::Split => {
+                    if let Some(wipe) = self.renderer.settings.wipe.as_mut() {
+                        wipe.split = (position.x as f32 / size.width.max(1) as f32).clamp(0.0, 1.0);
+                    }
+                }
+                Drag::Orbit { button, moved } => {
+                    *moved |= dx != 0.0 || dy != 0.0;
+                    match button {
+                        MouseButton::Left => self.orbit.rotate(-dx * 0.3, -dy * 0.3),
+                        MouseButton::Right => self.orbit.pan(-dx / height, dy / height),
+                        _ => {}
+                    }
+                }
             }
         }
         self.cursor = Some(position);
@@ -362,10 +433,23 @@ impl Viewer {
             figures: self.figures.list().iter().map(FigureSource::name).collect(),
             labels,
         };
+        let mut edit = self.picked.and_then(|(entity, original)| {
+            let material = *self.world.get::<&PbrMaterial>(entity).ok()?;
+            Some(MaterialEdit { name: self.picked_name(entity), material, original })
+        });
         let (panel, renderer, notice) = (&mut self.panel, &mut self.renderer, &mut self.notice);
         let mut selection = self.selection.0;
-        let output = self.egui_ctx.run_ui(raw_input, |ui| Self::ui(ui, panel, renderer, notice, &mut selection, &view));
+        let output = self
+            .egui_ctx
+            .run_ui(raw_input, |ui| Self::ui(ui, panel, renderer, notice, &mut selection, edit.as_mut(), &view));
         self.selection = Selection(selection);
+        // An edit reaches the world; the material system uploads just that material.
+        if let (Some(edit), Some((entity, _))) = (edit, self.picked)
+            && let Ok(mut material) = self.world.get::<&mut PbrMaterial>(entity)
+            && *material != edit.material
+        {
+            *material = edit.material;
+        }
         self.egui_state.handle_platform_output(&self.window, output.platform_output);
         let primitives = self.egui_ctx.tessellate(output.shapes, output.pixels_per_point);
         self.pending_textures.append(output.textures_delta);
@@ -393,7 +477,26 @@ impl Viewer {
         self.pending_textures.clear();
         self.window.pre_present_notify();
         self.gpu.queue.present(frame);
+        if let Some(png) = self.panel.save_image.take() {
+            let line = match self.save_image(png) {
+                Ok(path) => format!("saved {}", path.display()),
+                Err(e) => format!("error: {e:#}"),
+            };
+            self.status = Some(line);
+        }
         Ok(())
+    }
+
+    /// Renders the view again offscreen (without the panel) and saves it in the current folder
+    /// as `pbr-lab-<seconds since 1970>.png` (tone-mapped) or `.exr` (linear).
+    fn save_image(&mut self, png: bool) -> anyhow::Result<PathBuf> {
+        let image = engine::render_image(&mut self.world, &mut self.renderer)?;
+        let stamp =
+            std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0);
+        let path = PathBuf::from(format!("pbr-lab-{stamp}.{}", if png { "png" } else { "exr" }));
+        image.save(&path)?;
+        log::info!("saved {}", path.display());
+        Ok(path)
     }
 }
 
@@ -432,10 +535,7 @@ impl ApplicationHandler for App {
             }
             WindowEvent::Resized(size) => viewer.resize(size.width, size.height),
             WindowEvent::MouseInput { state, button, .. } => {
-                viewer.drag = match state {
-                    ElementState::Pressed if !response.consumed && !ui_has_pointer => Some(button),
-                    _ => None,
-                };
+                viewer.mouse_button(state, button, !response.consumed && !ui_has_pointer);
                 Ok(())
             }
             WindowEvent::CursorMoved { position, .. } => {

@@ -1,7 +1,7 @@
 //! The side panel: the values it edits ([`Panel`]), drawn with egui and applied to the world and
 //! the renderer each frame.
 
-use engine::{Gpu, Light, ModeGroup, PbrMaterial, Renderer, ShadingMode, Tonemap, Transform, Visibility};
+use engine::{AlphaMode, Gpu, Light, ModeGroup, PbrMaterial, Renderer, ShadingMode, Tonemap, Transform, Visibility};
 
 use super::Viewer;
 use crate::scene;
@@ -18,9 +18,24 @@ pub(super) struct Panel {
     pub(super) roughness: f32,
     /// True when the figure is the built-in sphere (a material the panel owns).
     pub(super) editable_material: bool,
+    /// The sphere material last written to the world (written again only when the panel's
+    /// values change, so an edit of the picked sphere stays).
+    pub(super) applied_sphere: Option<PbrMaterial>,
+    /// Set by the buttons: the next frame is also rendered offscreen and saved (`Some(true)`:
+    /// a tone-mapped PNG, `Some(false)`: a linear EXR).
+    pub(super) save_image: Option<bool>,
     /// Set by the diagnostics button: the device is destroyed before the next frame, which then
     /// takes the same path as a real device loss.
     pub(super) simulate_device_loss: bool,
+}
+
+/// The picked primitive's material as the editor changes it.
+pub(super) struct MaterialEdit {
+    /// What was picked: its node's name (or its parent's) and the figure's.
+    pub(super) name: String,
+    pub(super) material: PbrMaterial,
+    /// The file's values, for the reset button.
+    pub(super) original: PbrMaterial,
 }
 
 /// What the panel shows but does not edit.
@@ -48,8 +63,9 @@ impl Viewer {
             *t = Transform::looking_along(scene::light_direction(p.light_azimuth, p.light_elevation));
         }
         // The built-in sphere's material is the panel's (kept for the next time it is built).
-        if self.sphere_shown() {
-            let new = PbrMaterial::with_factors(p.base_color, p.metallic, p.roughness);
+        let new = PbrMaterial::with_factors(p.base_color, p.metallic, p.roughness);
+        if self.sphere_shown() && self.panel.applied_sphere != Some(new) {
+            self.panel.applied_sphere = Some(new);
             self.figures.sphere_material = new;
             let drawn = self.figures.shown().map(|(_, s)| s.entities.clone()).unwrap_or_default();
             for entity in drawn {
@@ -73,9 +89,9 @@ impl Viewer {
         renderer: &mut Renderer,
         notice: &mut Option<String>,
         selection: &mut usize,
+        editor: Option<&mut MaterialEdit>,
         view: &PanelView<'_>,
     ) {
-        let PanelView { gpu, frame_ms, status, environment, .. } = *view;
         let painter =
             ui.ctx().layer_painter(egui::LayerId::new(egui::Order::Background, egui::Id::unique("figure_labels")));
         for (at, text) in &view.labels {
@@ -88,127 +104,239 @@ impl Viewer {
             );
         }
         egui::Panel::left("lab_panel").resizable(false).default_size(260.0).show(ui, |ui| {
-            ui.heading("PBR material lab");
-            ui.label(format!("frame: {frame_ms:.1} ms ({:.0} fps)", 1000.0 / frame_ms.max(0.01)));
-            ui.label(format!("adapter: {}", gpu.info.name));
-            ui.label(format!("backend: {}", gpu.info.backend));
-            let (w, h) = renderer.size();
-            ui.label(format!("{w}x{h}, MSAA {}x", renderer.msaa_samples()));
-            ui.separator();
+            egui::ScrollArea::vertical()
+                .show(ui, |ui| Self::panel_contents(ui, panel, renderer, notice, selection, editor, view));
+        });
+    }
 
-            ui.strong("Figure");
-            let current = view.figures.get(*selection).map(String::as_str).unwrap_or("none");
-            egui::ComboBox::from_label("figure").selected_text(current).show_ui(ui, |ui| {
-                for (i, name) in view.figures.iter().enumerate() {
-                    ui.selectable_value(selection, i, name);
-                }
-            });
-            ui.separator();
+    fn panel_contents(
+        ui: &mut egui::Ui,
+        panel: &mut Panel,
+        renderer: &mut Renderer,
+        notice: &mut Option<String>,
+        selection: &mut usize,
+        editor: Option<&mut MaterialEdit>,
+        view: &PanelView<'_>,
+    ) {
+        let PanelView { gpu, frame_ms, status, environment, .. } = *view;
+        ui.heading("PBR material lab");
+        ui.label(format!("frame: {frame_ms:.1} ms ({:.0} fps)", 1000.0 / frame_ms.max(0.01)));
+        ui.label(format!("adapter: {}", gpu.info.name));
+        ui.label(format!("backend: {}", gpu.info.backend));
+        let (w, h) = renderer.size();
+        ui.label(format!("{w}x{h}, MSAA {}x", renderer.msaa_samples()));
+        ui.separator();
 
-            let settings = &mut renderer.settings;
-            ui.strong("Shown");
-            egui::ComboBox::from_label("mode").selected_text(settings.mode.name()).height(600.0).show_ui(ui, |ui| {
-                for (group, title) in
-                    [(ModeGroup::Light, "light"), (ModeGroup::Term, "terms"), (ModeGroup::Input, "material inputs")]
-                {
-                    ui.label(egui::RichText::new(title).weak());
-                    for mode in ShadingMode::ALL.into_iter().filter(|m| m.group() == group) {
-                        ui.selectable_value(&mut settings.mode, mode, mode.name()).on_hover_text(mode.description());
-                    }
-                }
-            });
-            ui.label(egui::RichText::new(settings.mode.description()).small());
-            ui.separator();
-
-            ui.strong("Tone mapping");
-            egui::ComboBox::from_label("operator").selected_text(settings.tonemap.name()).show_ui(ui, |ui| {
-                for t in Tonemap::ALL {
-                    ui.selectable_value(&mut settings.tonemap, t, t.name()).on_hover_text(t.description());
-                }
-            });
-            ui.add(slider(&mut settings.exposure_ev, -8.0..=8.0).text("exposure (EV)"));
-            ui.separator();
-
-            ui.strong("Environment");
-            ui.label(format!("lit by: {}", environment.0));
-            if let Some((name, progress)) = environment.1 {
-                ui.add(egui::ProgressBar::new(progress).text(format!("baking {name}")));
-            }
-            let look = &mut settings.environment;
-            ui.add(slider(&mut look.intensity, 0.0..=4.0).text("intensity"));
-            ui.add(slider(&mut look.rotation_deg, -180.0..=180.0).text("rotation (deg)"));
-            ui.add(slider(&mut look.skybox_blur, 0.0..=1.0).text("skybox blur"));
-            ui.checkbox(&mut look.multiscatter, "multiple-scattering compensation");
-            ui.separator();
-
-            ui.strong("Directional light");
-            ui.add(slider(&mut panel.light_azimuth, -180.0..=180.0).text("azimuth (deg)"));
-            ui.add(slider(&mut panel.light_elevation, -89.0..=89.0).text("elevation (deg)"));
-            ui.horizontal(|ui| {
-                ui.color_edit_button_rgb(&mut panel.light_color);
-                ui.label("colour");
-            });
-            ui.add(slider(&mut panel.light_intensity, 0.0..=20.0).text("intensity (lux)"));
-            ui.separator();
-
-            // The built-in sphere's material is editable; a loaded model keeps its own.
-            if panel.editable_material {
-                ui.strong("Material");
-                ui.horizontal(|ui| {
-                    ui.color_edit_button_rgb(&mut panel.base_color);
-                    ui.label("base colour");
-                });
-                ui.add(slider(&mut panel.metallic, 0.0..=1.0).text("metallic"));
-                ui.add(slider(&mut panel.roughness, 0.0..=1.0).text("roughness"));
-            } else {
-                ui.strong("BRDF");
-            }
-            egui::ComboBox::from_label("visibility").selected_text(settings.visibility.name()).show_ui(ui, |ui| {
-                for v in Visibility::ALL {
-                    ui.selectable_value(&mut settings.visibility, v, v.name()).on_hover_text(v.description());
-                }
-            });
-            egui::ComboBox::from_label("diffuse").selected_text(settings.diffuse.name()).show_ui(ui, |ui| {
-                for d in engine::Diffuse::ALL {
-                    ui.selectable_value(&mut settings.diffuse, d, d.name()).on_hover_text(d.description());
-                }
-            });
-            ui.separator();
-            ui.collapsing("Diagnostics", |ui| {
-                let stats = renderer.stats();
-                ui.label(format!("meshes {}, textures {}, materials {}", stats.meshes, stats.textures, stats.materials));
-                ui.label(format!("GPU bytes: {:.1} MiB", stats.buffer_bytes as f64 / 1048576.0));
-                ui.label(format!("CPU copies: {:.1} MiB", stats.cpu_copy_bytes as f64 / 1048576.0));
-                ui.label(format!("frames {}, device recoveries {}", stats.frames, stats.recoveries));
-                if ui.button("simulate device loss").clicked() {
-                    panel.simulate_device_loss = true;
-                }
-            });
-            ui.separator();
-            ui.small("left-drag: rotate, right-drag: pan, wheel: zoom; drop a .gltf/.glb to load it, or a .hdr/.exr to light with it");
-            if let Some(text) = notice.clone() {
-                ui.separator();
-                ui.colored_label(egui::Color32::YELLOW, format!("warning: {text}"));
-                if ui.small_button("dismiss").clicked() {
-                    *notice = None;
-                }
-            }
-            if let Some(status) = status {
-                ui.separator();
-                let color = if status.starts_with("error") {
-                    egui::Color32::LIGHT_RED
-                } else if status.starts_with("warning") {
-                    egui::Color32::YELLOW
-                } else {
-                    egui::Color32::LIGHT_GREEN
-                };
-                ui.colored_label(color, status);
+        ui.strong("Figure");
+        let current = view.figures.get(*selection).map(String::as_str).unwrap_or("none");
+        egui::ComboBox::from_label("figure").selected_text(current).show_ui(ui, |ui| {
+            for (i, name) in view.figures.iter().enumerate() {
+                ui.selectable_value(selection, i, name);
             }
         });
+        ui.separator();
+
+        let settings = &mut renderer.settings;
+        ui.strong("Shown");
+        egui::ComboBox::from_label("mode").selected_text(settings.mode.name()).height(600.0).show_ui(ui, |ui| {
+            for (group, title) in
+                [(ModeGroup::Light, "light"), (ModeGroup::Term, "terms"), (ModeGroup::Input, "material inputs")]
+            {
+                ui.label(egui::RichText::new(title).weak());
+                for mode in ShadingMode::ALL.into_iter().filter(|m| m.group() == group) {
+                    ui.selectable_value(&mut settings.mode, mode, mode.name()).on_hover_text(mode.description());
+                }
+            }
+        });
+        ui.label(egui::RichText::new(settings.mode.description()).small());
+        ui.separator();
+
+        ui.strong("Tone mapping");
+        egui::ComboBox::from_label("operator").selected_text(settings.tonemap.name()).show_ui(ui, |ui| {
+            for t in Tonemap::ALL {
+                ui.selectable_value(&mut settings.tonemap, t, t.name()).on_hover_text(t.description());
+            }
+        });
+        ui.add(slider(&mut settings.exposure_ev, -8.0..=8.0).text("exposure (EV)"));
+        ui.separator();
+
+        ui.strong("Environment");
+        ui.label(format!("lit by: {}", environment.0));
+        if let Some((name, progress)) = environment.1 {
+            ui.add(egui::ProgressBar::new(progress).text(format!("baking {name}")));
+        }
+        let look = &mut settings.environment;
+        ui.add(slider(&mut look.intensity, 0.0..=4.0).text("intensity"));
+        ui.add(slider(&mut look.rotation_deg, -180.0..=180.0).text("rotation (deg)"));
+        ui.add(slider(&mut look.skybox_blur, 0.0..=1.0).text("skybox blur"));
+        ui.checkbox(&mut look.multiscatter, "multiple-scattering compensation");
+        ui.separator();
+
+        ui.strong("Directional light");
+        ui.add(slider(&mut panel.light_azimuth, -180.0..=180.0).text("azimuth (deg)"));
+        ui.add(slider(&mut panel.light_elevation, -89.0..=89.0).text("elevation (deg)"));
+        ui.horizontal(|ui| {
+            ui.color_edit_button_rgb(&mut panel.light_color);
+            ui.label("colour");
+        });
+        ui.add(slider(&mut panel.light_intensity, 0.0..=20.0).text("intensity (lux)"));
+        ui.separator();
+
+        if let Some(edit) = editor {
+            material_editor(ui, edit);
+            ui.separator();
+        }
+        // The built-in sphere's material is the panel's (a click on a figure edits any).
+        if panel.editable_material {
+            ui.strong("Sphere material");
+            ui.horizontal(|ui| {
+                ui.color_edit_button_rgb(&mut panel.base_color);
+                ui.label("base colour");
+            });
+            ui.add(slider(&mut panel.metallic, 0.0..=1.0).text("metallic"));
+            ui.add(slider(&mut panel.roughness, 0.0..=1.0).text("roughness"));
+            ui.separator();
+        }
+        ui.strong("BRDF");
+        egui::ComboBox::from_label("visibility").selected_text(settings.visibility.name()).show_ui(ui, |ui| {
+            for v in Visibility::ALL {
+                ui.selectable_value(&mut settings.visibility, v, v.name()).on_hover_text(v.description());
+            }
+        });
+        egui::ComboBox::from_label("diffuse").selected_text(settings.diffuse.name()).show_ui(ui, |ui| {
+            for d in engine::Diffuse::ALL {
+                ui.selectable_value(&mut settings.diffuse, d, d.name()).on_hover_text(d.description());
+            }
+        });
+        ui.separator();
+
+        ui.strong("Compare");
+        let mut wiping = settings.wipe.is_some();
+        ui.checkbox(&mut wiping, "A/B wipe (drag the line)");
+        match (wiping, settings.wipe.is_some()) {
+            (true, false) => settings.wipe = Some(engine::Wipe::like(settings)),
+            (false, true) => settings.wipe = None,
+            _ => {}
+        }
+        if let Some(wipe) = settings.wipe.as_mut() {
+            ui.label(egui::RichText::new("right of the line:").small());
+            egui::ComboBox::from_label("mode B").selected_text(wipe.mode.name()).height(600.0).show_ui(ui, |ui| {
+                for mode in ShadingMode::ALL {
+                    ui.selectable_value(&mut wipe.mode, mode, mode.name()).on_hover_text(mode.description());
+                }
+            });
+            egui::ComboBox::from_label("tone B").selected_text(wipe.tonemap.name()).show_ui(ui, |ui| {
+                for t in Tonemap::ALL {
+                    ui.selectable_value(&mut wipe.tonemap, t, t.name()).on_hover_text(t.description());
+                }
+            });
+            egui::ComboBox::from_label("visibility B").selected_text(wipe.visibility.name()).show_ui(ui, |ui| {
+                for v in Visibility::ALL {
+                    ui.selectable_value(&mut wipe.visibility, v, v.name()).on_hover_text(v.description());
+                }
+            });
+            egui::ComboBox::from_label("diffuse B").selected_text(wipe.diffuse.name()).show_ui(ui, |ui| {
+                for d in engine::Diffuse::ALL {
+                    ui.selectable_value(&mut wipe.diffuse, d, d.name()).on_hover_text(d.description());
+                }
+            });
+            ui.checkbox(&mut wipe.multiscatter, "multiple scattering B");
+        }
+        ui.horizontal(|ui| {
+            if ui
+                .button("screenshot (PNG)")
+                .on_hover_text("the image as shown, tone-mapped, without the panel")
+                .clicked()
+            {
+                panel.save_image = Some(true);
+            }
+            if ui
+                .button("dump (EXR)")
+                .on_hover_text("linear radiance (or the mode's values), before exposure and the tone curve")
+                .clicked()
+            {
+                panel.save_image = Some(false);
+            }
+        });
+        ui.separator();
+        ui.collapsing("Diagnostics", |ui| {
+            let stats = renderer.stats();
+            ui.label(format!("meshes {}, textures {}, materials {}", stats.meshes, stats.textures, stats.materials));
+            ui.label(format!("GPU bytes: {:.1} MiB", stats.buffer_bytes as f64 / 1048576.0));
+            ui.label(format!("CPU copies: {:.1} MiB", stats.cpu_copy_bytes as f64 / 1048576.0));
+            ui.label(format!("frames {}, device recoveries {}", stats.frames, stats.recoveries));
+            if ui.button("simulate device loss").clicked() {
+                panel.simulate_device_loss = true;
+            }
+        });
+        ui.separator();
+        ui.small("left-drag: rotate, right-drag: pan, wheel: zoom; drop a .gltf/.glb to load it, or a .hdr/.exr to light with it");
+        if let Some(text) = notice.clone() {
+            ui.separator();
+            ui.colored_label(egui::Color32::YELLOW, format!("warning: {text}"));
+            if ui.small_button("dismiss").clicked() {
+                *notice = None;
+            }
+        }
+        if let Some(status) = status {
+            ui.separator();
+            let color = if status.starts_with("error") {
+                egui::Color32::LIGHT_RED
+            } else if status.starts_with("warning") {
+                egui::Color32::YELLOW
+            } else {
+                egui::Color32::LIGHT_GREEN
+            };
+            ui.colored_label(color, status);
+        }
     }
 }
 
 /// A slider whose range guides dragging but never rewrites a value set on the command line.
 fn slider(value: &mut f32, range: std::ops::RangeInclusive<f32>) -> egui::Slider<'_> {
     egui::Slider::new(value, range).clamping(egui::SliderClamping::Edits)
+}
+
+/// The picked primitive's factors, edited live (the material upload system rewrites only this
+/// material), and a reset to the file's values.
+fn material_editor(ui: &mut egui::Ui, edit: &mut MaterialEdit) {
+    ui.strong("Picked material");
+    ui.label(egui::RichText::new(&edit.name).small());
+    let m = &mut edit.material;
+    ui.horizontal(|ui| {
+        ui.color_edit_button_rgba_unmultiplied(&mut m.base_color);
+        ui.label("base colour, alpha");
+    });
+    ui.add(slider(&mut m.metallic, 0.0..=1.0).text("metallic"));
+    ui.add(slider(&mut m.roughness, 0.0..=1.0).text("roughness"));
+    ui.horizontal(|ui| {
+        ui.color_edit_button_rgb(&mut m.emissive);
+        ui.label("emissive");
+    });
+    ui.add(slider(&mut m.emissive_strength, 0.0..=100.0).logarithmic(true).text("emissive strength"));
+    ui.add(slider(&mut m.normal_scale, 0.0..=2.0).text("normal scale"));
+    ui.add(slider(&mut m.occlusion_strength, 0.0..=1.0).text("occlusion strength"));
+    let name = |a: &AlphaMode| match a {
+        AlphaMode::Opaque => "opaque",
+        AlphaMode::Mask { .. } => "mask",
+        AlphaMode::Blend => "blend",
+    };
+    let cutoff = match m.alpha_mode {
+        AlphaMode::Mask { cutoff } => cutoff,
+        _ => 0.5,
+    };
+    egui::ComboBox::from_label("alpha mode").selected_text(name(&m.alpha_mode)).show_ui(ui, |ui| {
+        for mode in [AlphaMode::Opaque, AlphaMode::Mask { cutoff }, AlphaMode::Blend] {
+            let selected = name(&m.alpha_mode) == name(&mode);
+            if ui.selectable_label(selected, name(&mode)).clicked() {
+                m.alpha_mode = mode;
+            }
+        }
+    });
+    if let AlphaMode::Mask { cutoff } = &mut m.alpha_mode {
+        ui.add(slider(cutoff, 0.0..=1.0).text("alpha cutoff"));
+    }
+    if ui.add_enabled(*m != edit.original, egui::Button::new("reset to the file's values")).clicked() {
+        *m = edit.original;
+    }
 }

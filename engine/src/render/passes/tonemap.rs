@@ -79,7 +79,9 @@ impl TonemapPass {
         }));
     }
 
-    /// Builds the pipeline for `format` if needed and uploads the settings if they changed.
+    /// Builds the pipeline for `format` if needed and uploads the settings if they changed;
+    /// `wipe` is the curve and display right of a split at that many pixels from the left.
+    #[allow(clippy::too_many_arguments)]
     pub fn prepare(
         &mut self,
         device: &wgpu::Device,
@@ -88,6 +90,7 @@ impl TonemapPass {
         tonemap: Tonemap,
         exposure_ev: f32,
         display: Display,
+        wipe: Option<(Tonemap, Display, f32)>,
     ) {
         if !self.pipelines.contains_key(&format) {
             let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
@@ -119,6 +122,10 @@ impl TonemapPass {
             curve: tonemap.shader_id(),
             encode_srgb: (!format.is_srgb()) as u32,
             display: display.shader_id(),
+            curve_b: wipe.map_or(tonemap, |w| w.0).shader_id(),
+            display_b: wipe.map_or(display, |w| w.1).shader_id(),
+            split: wipe.map_or(f32::MAX, |w| w.2),
+            _pad: 0,
         };
         if self.last_uniforms != Some(uniforms) {
             queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
