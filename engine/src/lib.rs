@@ -121,6 +121,7 @@ pub use ibl::{IblMaps, IblSettings, IblTimings};
 pub use image_io::{ImageFormat, RenderedImage};
 pub use render::graph::FrameOutput;
 pub use render::passes::UiFrame;
+pub use render::probe::Probe;
 pub use render::{OFFSCREEN_FORMAT, RenderStats, Renderer};
 pub use settings::{
     Background, Diffuse, Display, EnvironmentLook, ModeGroup, ProceduralSky, RenderSettings, ShadingMode, Tonemap,
@@ -129,8 +130,8 @@ pub use settings::{
 pub use surface::WindowSurface;
 pub use systems::{
     FigureSource, FigureStatus, Figures, Hit, LoadTimings, Model, ModelLoad, Prefab, PrefabNode, Selection, Spawned,
-    SwapOutcome, despawn_model, load_model, pick, pixel_ray, recover_headless, recover_window, render_image, run_frame,
-    swap_figure, warm_up,
+    SwapOutcome, despawn_model, load_model, pick, pixel_ray, probe_pixel, recover_headless, recover_window,
+    render_image, run_frame, swap_figure, warm_up,
 };
 
 /// Re-exported so apps build [`UiFrame`]s with the same egui-wgpu the engine uses.

@@ -52,19 +52,15 @@ fn peak(image: &RenderedImage) -> f32 {
         .fold(0.0, f32::max)
 }
 
-#[test]
-fn every_mode_renders_and_the_parts_add_up_to_the_image() {
-    let Some(gpu) = gpu() else { return };
-    let Some(assets) = tests::assets_dir() else { return };
-    let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
+/// DamagedHelmet (every texture slot, a normal map, emission) under the beach panorama, a sun
+/// and a point light, on a transparent background.
+fn helmet_scene(renderer: &mut Renderer, assets: &std::path::Path) -> hecs::World {
     let source = engine::EnvironmentSource::Panorama(assets.join("env/spiaggia_di_mondello_1k.hdr"));
     renderer.load_environment(&source, &engine::IblSettings::default(), None).unwrap();
     renderer.settings.background = Background::Transparent;
     let mut world = hecs::World::new();
-    // DamagedHelmet: every texture slot, a normal map and emission.
     let model =
-        engine::load_model(&mut renderer, &mut world, &assets.join("models/DamagedHelmet/glTF/DamagedHelmet.gltf"))
-            .unwrap();
+        engine::load_model(renderer, &mut world, &assets.join("models/DamagedHelmet/glTF/DamagedHelmet.gltf")).unwrap();
     let (lo, hi) = model.bounds.unwrap();
     let (centre, radius) = ((lo + hi) * 0.5, (hi - lo).length() * 0.5);
     world.spawn((
@@ -77,6 +73,15 @@ fn every_mode_renders_and_the_parts_add_up_to_the_image() {
         Light::point([0.6, 0.8, 1.0], 4.0, None),
         Transform::from_translation(centre + Vec3::new(1.5, 0.5, 2.0)),
     ));
+    world
+}
+
+#[test]
+fn every_mode_renders_and_the_parts_add_up_to_the_image() {
+    let Some(gpu) = gpu() else { return };
+    let Some(assets) = tests::assets_dir() else { return };
+    let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
+    let mut world = helmet_scene(&mut renderer, &assets);
 
     let mut images = std::collections::HashMap::new();
     for mode in ShadingMode::ALL {
@@ -281,4 +286,46 @@ fn a_wipe_shows_each_side_as_its_own_settings_would() {
         assert_eq!(wiped.ldr_pixel(split, y), [255; 4], "split at row {y}");
     }
     assert!(differ > checked / 10, "the two sides hardly differ ({differ} of {checked} pixels)");
+}
+
+#[test]
+fn the_probe_breakdown_sums_to_its_radiance_and_matches_the_frame() {
+    let Some(gpu) = gpu() else { return };
+    let Some(assets) = tests::assets_dir() else { return };
+    let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
+    let mut world = helmet_scene(&mut renderer, &assets);
+    let full = engine::render_image(&mut world, &mut renderer).unwrap();
+    renderer.settings.mode = ShadingMode::BaseColor;
+    let base = engine::render_image(&mut world, &mut renderer).unwrap();
+    renderer.settings.mode = ShadingMode::Full;
+    let close = |a: f32, b: f32, rel: f32| (a - b).abs() <= rel * b.abs().max(0.02);
+    let mut probed = 0;
+    for (x, y) in [(64, 64), (50, 40), (80, 90), (70, 30), (40, 80), (90, 60)] {
+        if full.hdr_pixel(x, y)[3] < 0.999 {
+            continue;
+        }
+        let probe = engine::probe_pixel(&mut world, &mut renderer, x, y).unwrap();
+        assert_eq!(probe.values.len(), ShadingMode::ALL.len());
+        let whole = probe.value(ShadingMode::Full);
+        use ShadingMode::*;
+        for c in 0..3 {
+            let parts: f32 = [DirectDiffuse, DirectSpecular, IblDiffuse, IblSpecular, Emissive]
+                .iter()
+                .map(|&m| probe.value(m)[c])
+                .sum();
+            assert!(close(parts, whole[c], 0.005), "({x},{y}) channel {c}: parts {parts} vs radiance {}", whole[c]);
+            // The probe sees what the frame drew there (the same MSAA samples of the same pixel).
+            assert!(
+                close(whole[c], full.hdr_pixel(x, y)[c], 0.02),
+                "({x},{y}): probe {whole:?} vs frame {:?}",
+                full.hdr_pixel(x, y)
+            );
+            assert!(close(probe.value(BaseColor)[c], base.hdr_pixel(x, y)[c], 0.02), "({x},{y}) base colour");
+        }
+        probed += 1;
+    }
+    assert!(probed >= 4, "only {probed} probe pixels on the helmet");
+    // The frame's own targets and settings are untouched: the next frame is the same image.
+    assert_eq!(engine::render_image(&mut world, &mut renderer).unwrap().hdr, full.hdr);
+    assert!(engine::probe_pixel(&mut world, &mut renderer, SIZE, 0).is_err(), "a pixel outside the view");
 }

@@ -111,7 +111,15 @@ fn upload_camera(world: &hecs::World, r: &mut Renderer) -> Vec3 {
     };
     let (w, h) = (r.targets.width as f32, r.targets.height as f32);
     let view = world_from_camera.inverse();
-    let proj = camera.projection(w / h);
+    // A probe draws one pixel of the view: the view's projection, cropped to that pixel.
+    let (proj, split) = match r.pixel_window {
+        Some(p) => {
+            let proj = p.crop() * camera.projection(p.width as f32 / p.height as f32);
+            let right = p.x as f32 + 0.5 >= wipe_split(&r.settings, p.width as f32);
+            (proj, if right { 0.0 } else { f32::MAX })
+        }
+        None => (camera.projection(w / h), wipe_split(&r.settings, w)),
+    };
     let view_proj = proj * view;
     let eye = world_from_camera.w_axis.truncate();
     let s = &r.settings;
@@ -130,7 +138,7 @@ fn upload_camera(world: &hecs::World, r: &mut Renderer) -> Vec3 {
             s.environment.multiscatter as u32,
         ],
         shading_b: [b.visibility.shader_id(), b.mode.shader_id(), b.diffuse.shader_id(), b.multiscatter as u32],
-        wipe: [wipe_split(s, w), 0.0, 0.0, 0.0],
+        wipe: [split, 0.0, 0.0, 0.0],
     };
     r.frame_uniforms.update(&r.gpu.queue, uniforms);
     eye

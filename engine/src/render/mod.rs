@@ -9,6 +9,7 @@ pub mod graph;
 mod lights;
 pub mod materials;
 pub mod passes;
+pub mod probe;
 pub mod targets;
 pub mod uniforms;
 
@@ -201,6 +202,10 @@ pub struct Renderer {
     /// Direction towards the sun disc (opposite the first directional light), set by the light system.
     sun_direction: Option<Vec3>,
     stats: RenderStats,
+    /// The pixel probe's 1x1 targets, made by the first probe.
+    probe: Option<probe::ProbeTargets>,
+    /// While a probe renders: the pixel of the view whose sub-frustum the frame draws.
+    pixel_window: Option<probe::PixelWindow>,
 }
 
 impl Renderer {
@@ -259,6 +264,8 @@ impl Renderer {
                 ibl_pipelines: None,
                 offscreen: None,
                 sun_direction: None,
+                probe: None,
+                pixel_window: None,
                 stats: RenderStats::default(),
                 settings: RenderSettings::default(),
                 layouts,

@@ -28,6 +28,7 @@ use crate::ecs::{Light, Mesh, PbrMaterial, TextureSlot, Transform};
 use crate::error::Result;
 use crate::image_io::RenderedImage;
 use crate::render::graph::{self, FrameOutput};
+use crate::render::probe::Probe;
 use crate::render::{OFFSCREEN_FORMAT, Renderer};
 
 /// One frame, in order: transforms, materials, lights, then the render graph.
@@ -40,6 +41,16 @@ pub fn run_frame(world: &mut hecs::World, renderer: &mut Renderer, output: Frame
     upload_lights(world, renderer);
     // 4. The passes: skybox -> PBR -> tonemap -> UI.
     graph::render_frame(world, renderer, output)
+}
+
+/// Probes pixel (`x`, `y`) of the view: the frame's systems, then [`Renderer::probe`] (the
+/// pixel rendered again in every shading mode).
+pub fn probe_pixel(world: &mut hecs::World, renderer: &mut Renderer, x: u32, y: u32) -> Result<Probe> {
+    propagate_transforms(world);
+    upload_materials(world, renderer)?;
+    upload_lights(world, renderer);
+    let gpu = renderer.gpu().clone();
+    gpu.scoped("probing a pixel", || renderer.probe(world, x, y))?
 }
 
 /// Runs one frame of `world` into the renderer's offscreen target and reads it back: the linear

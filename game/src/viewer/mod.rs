@@ -78,6 +78,12 @@ struct Viewer {
     selection: Selection,
     /// The primitive picked by a click, whose material the panel edits, with the file's values.
     picked: Option<(hecs::Entity, PbrMaterial)>,
+    /// The pixel probe under the cursor and what it hit, once the cursor has rested on the
+    /// view; `probe_at` is where and since when it rests, until probed.
+    probe: Option<(engine::Probe, Option<String>)>,
+    /// The side panel's rectangle in points (last frame's): the view is what lies outside it.
+    panel_rect: egui::Rect,
+    probe_at: Option<(PhysicalPosition<f64>, Instant)>,
     /// The figure streaming in since when, and the longest frame meanwhile (ms).
     streaming: Option<(usize, Instant, f32)>,
     /// What lights the scene now.
@@ -174,6 +180,9 @@ impl Viewer {
             figures,
             selection,
             picked: None,
+            probe: None,
+            probe_at: None,
+            panel_rect: egui::Rect::NOTHING,
             streaming: None,
             environment_name: "none".into(),
             environment_source: environment_source.clone(),
@@ -285,6 +294,12 @@ impl Viewer {
                 }
             }
         }
+    }
+
+    /// True when the window position `at` (physical pixels) lies on the side panel.
+    fn over_panel(&self, at: PhysicalPosition<f64>) -> bool {
+        let ppp = self.egui_ctx.pixels_per_point() as f64;
+        self.panel_rect.contains(egui::pos2((at.x / ppp) as f32, (at.y / ppp) as f32))
     }
 
     /// Picks the primitive under the window position `at` for the material editor (nothing
@@ -432,6 +447,7 @@ impl Viewer {
             environment: (self.environment_name.as_str(), loading.as_ref().map(|(name, p)| (name.as_str(), *p))),
             figures: self.figures.list().iter().map(FigureSource::name).collect(),
             labels,
+            probe: self.probe.as_ref(),
         };
         let mut edit = self.picked.and_then(|(entity, original)| {
             let material = *self.world.get::<&PbrMaterial>(entity).ok()?;
@@ -439,9 +455,11 @@ impl Viewer {
         });
         let (panel, renderer, notice) = (&mut self.panel, &mut self.renderer, &mut self.notice);
         let mut selection = self.selection.0;
-        let output = self
-            .egui_ctx
-            .run_ui(raw_input, |ui| Self::ui(ui, panel, renderer, notice, &mut selection, edit.as_mut(), &view));
+        let mut panel_rect = self.panel_rect;
+        let output = self.egui_ctx.run_ui(raw_input, |ui| {
+            panel_rect = Self::ui(ui, panel, renderer, notice, &mut selection, edit.as_mut(), &view);
+        });
+        self.panel_rect = panel_rect;
         self.selection = Selection(selection);
         // An edit reaches the world; the material system uploads just that material.
         if let (Some(edit), Some((entity, _))) = (edit, self.picked)
@@ -477,6 +495,7 @@ impl Viewer {
         self.pending_textures.clear();
         self.window.pre_present_notify();
         self.gpu.queue.present(frame);
+        self.probe_if_rested();
         if let Some(png) = self.panel.save_image.take() {
             let line = match self.save_image(png) {
                 Ok(path) => format!("saved {}", path.display()),
@@ -485,6 +504,25 @@ impl Viewer {
             self.status = Some(line);
         }
         Ok(())
+    }
+
+    /// Probes the pixel under the cursor once it has rested there for 200 ms (a probe renders
+    /// the pixel in every mode: tens of tiny frames, too many for every mouse move).
+    fn probe_if_rested(&mut self) {
+        let Some((at, since)) = self.probe_at else { return };
+        if since.elapsed().as_millis() < 200 {
+            return;
+        }
+        self.probe_at = None;
+        let (x, y) = (at.x.max(0.0) as u32, at.y.max(0.0) as u32);
+        let size = self.window.inner_size();
+        let (origin, direction) = engine::pixel_ray(&self.world, size.width, size.height, x as f32, y as f32);
+        let hit = engine::pick(&self.world, &self.renderer, origin, direction);
+        let what = hit.map(|h| self.picked_name(h.entity));
+        match engine::probe_pixel(&mut self.world, &mut self.renderer, x, y) {
+            Ok(probe) => self.probe = Some((probe, what)),
+            Err(e) => self.report(&e.into()),
+        }
     }
 
     /// Renders the view again offscreen (without the panel) and saves it in the current folder
@@ -526,7 +564,9 @@ impl ApplicationHandler for App {
             return;
         };
         let response = viewer.egui_state.on_window_event(&viewer.window, &event);
-        let ui_has_pointer = viewer.egui_ctx.egui_wants_pointer_input();
+        // egui's own answer lags a frame behind the event; the panel's rectangle does not.
+        let ui_has_pointer =
+            viewer.egui_ctx.egui_wants_pointer_input() || viewer.cursor.is_some_and(|at| viewer.over_panel(at));
         let result = match event {
             WindowEvent::CloseRequested => {
                 viewer.save_settings();
@@ -540,6 +580,8 @@ impl ApplicationHandler for App {
             }
             WindowEvent::CursorMoved { position, .. } => {
                 viewer.mouse_moved(position);
+                let in_view = !viewer.over_panel(position) && !viewer.egui_ctx.egui_is_using_pointer();
+                viewer.probe_at = (in_view && viewer.drag.is_none()).then(|| (position, Instant::now()));
                 Ok(())
             }
             WindowEvent::MouseWheel { delta, .. } if !response.consumed && !ui_has_pointer => {

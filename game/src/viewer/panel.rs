@@ -49,6 +49,8 @@ pub(super) struct PanelView<'a> {
     pub(super) figures: Vec<String>,
     /// Labels over the view (the grid's), in egui points.
     pub(super) labels: Vec<(egui::Pos2, String)>,
+    /// The last pixel probe and what it hit.
+    pub(super) probe: Option<&'a (engine::Probe, Option<String>)>,
 }
 
 impl Viewer {
@@ -83,6 +85,7 @@ impl Viewer {
 
     /// Draws the side panel (and the figure's labels over the view); what it edits lands in
     /// `panel`, the renderer's settings, `notice` (dismissed) and `selection` (a figure index).
+    /// Returns the panel's rectangle, in points.
     pub(super) fn ui(
         ui: &mut egui::Ui,
         panel: &mut Panel,
@@ -91,7 +94,7 @@ impl Viewer {
         selection: &mut usize,
         editor: Option<&mut MaterialEdit>,
         view: &PanelView<'_>,
-    ) {
+    ) -> egui::Rect {
         let painter =
             ui.ctx().layer_painter(egui::LayerId::new(egui::Order::Background, egui::Id::unique("figure_labels")));
         for (at, text) in &view.labels {
@@ -103,10 +106,15 @@ impl Viewer {
                 egui::Color32::WHITE,
             );
         }
-        egui::Panel::left("lab_panel").resizable(false).default_size(260.0).show(ui, |ui| {
-            egui::ScrollArea::vertical()
-                .show(ui, |ui| Self::panel_contents(ui, panel, renderer, notice, selection, editor, view));
-        });
+        egui::Panel::left("lab_panel")
+            .resizable(false)
+            .default_size(260.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical()
+                    .show(ui, |ui| Self::panel_contents(ui, panel, renderer, notice, selection, editor, view));
+            })
+            .response
+            .rect
     }
 
     fn panel_contents(
@@ -259,6 +267,12 @@ impl Viewer {
             }
         });
         ui.separator();
+        if let Some((probe, what)) = view.probe {
+            egui::CollapsingHeader::new("Pixel probe")
+                .default_open(true)
+                .show(ui, |ui| probe_table(ui, probe, what.as_deref()));
+            ui.separator();
+        }
         ui.collapsing("Diagnostics", |ui| {
             let stats = renderer.stats();
             ui.label(format!("meshes {}, textures {}, materials {}", stats.meshes, stats.textures, stats.materials));
@@ -339,4 +353,46 @@ fn material_editor(ui: &mut egui::Ui, edit: &mut MaterialEdit) {
     if ui.add_enabled(*m != edit.original, egui::Button::new("reset to the file's values")).clicked() {
         *m = edit.original;
     }
+}
+
+/// The probed pixel's radiance and its breakdown: each mode's linear value, by group.
+fn probe_table(ui: &mut egui::Ui, probe: &engine::Probe, what: Option<&str>) {
+    let mono = |text: String| egui::RichText::new(text).monospace().size(10.0);
+    let Some(what) = what else {
+        // Behind the figure there is only the background's radiance.
+        let v = probe.value(ShadingMode::Full);
+        ui.label(egui::RichText::new(format!("pixel ({}, {}): background", probe.x, probe.y)).small());
+        ui.label(mono(format!("radiance {:8.4} {:8.4} {:8.4}", v[0], v[1], v[2])));
+        return;
+    };
+    ui.label(egui::RichText::new(format!("pixel ({}, {}): {what}", probe.x, probe.y)).small());
+    let sum: [f32; 3] = std::array::from_fn(|c| {
+        [
+            ShadingMode::DirectDiffuse,
+            ShadingMode::DirectSpecular,
+            ShadingMode::IblDiffuse,
+            ShadingMode::IblSpecular,
+            ShadingMode::Emissive,
+        ]
+        .iter()
+        .map(|&m| probe.value(m)[c])
+        .sum()
+    });
+    egui::Grid::new("probe").num_columns(2).spacing([6.0, 0.0]).show(ui, |ui| {
+        for (group, title) in [(ModeGroup::Light, "radiance"), (ModeGroup::Term, "terms"), (ModeGroup::Input, "inputs")]
+        {
+            ui.label(egui::RichText::new(title).weak().size(10.0));
+            ui.end_row();
+            for mode in ShadingMode::ALL.into_iter().filter(|m| m.group() == group) {
+                let v = probe.value(mode);
+                ui.label(mono(mode.name().to_string())).on_hover_text(mode.description());
+                ui.label(mono(format!("{:8.4} {:8.4} {:8.4}", v[0], v[1], v[2])));
+                ui.end_row();
+            }
+        }
+        ui.label(mono("sum of the lobes".into()))
+            .on_hover_text("direct-diffuse + direct-specular + ibl-diffuse + ibl-specular + emissive: equals full");
+        ui.label(mono(format!("{:8.4} {:8.4} {:8.4}", sum[0], sum[1], sum[2])));
+        ui.end_row();
+    });
 }
