@@ -182,6 +182,16 @@ pub struct SceneArgs {
     /// Light illuminance in lux (radiance = BRDF x intensity x N.L).
     #[arg(long, value_name = "I", default_value_t = 3.0, allow_negative_numbers = true, value_parser = parse_non_negative)]
     pub light_intensity: f32,
+    /// Another light, beside the sun the --light-* options set (repeatable):
+    /// `directional[:direction=X,Y,Z]`, `point[:position=X,Y,Z][:range=R]` or
+    /// `spot[:position=X,Y,Z][:direction=X,Y,Z][:inner=DEG][:outer=DEG]`, each with optional
+    /// `:color=R,G,B` and `:intensity=I` (lux for directional lights, candela otherwise).
+    /// Positions are in the figures' unit-sphere frame. `--light-intensity 0` turns the sun off.
+    #[arg(long = "light", value_name = "KIND[:key=value...]", allow_hyphen_values = true, value_parser = crate::lights::parse_light, action = clap::ArgAction::Append)]
+    pub lights: Vec<crate::lights::LightSpec>,
+    /// MSAA samples per pixel of the scene: 1 (off) or 4.
+    #[arg(long, value_name = "N", default_value = "4", value_parser = clap::builder::PossibleValuesParser::new(["1", "4"]).map(|s| s.parse::<u32>().expect("1 or 4")))]
+    pub msaa: u32,
     /// Tone curve applied after exposure.
     #[arg(long, value_name = "CURVE", default_value = "neutral", value_parser = named(&Tonemap::ALL, Tonemap::name, Tonemap::description))]
     pub tonemap: Tonemap,

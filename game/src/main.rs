@@ -2,6 +2,7 @@
 
 mod bench;
 mod cli;
+mod lights;
 mod scene;
 mod soak;
 mod viewer;

@@ -12,9 +12,12 @@ use glam::Vec3;
 use crate::cli::{BackgroundArg, SceneArgs};
 
 /// Entities the app changes after spawning.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct SceneEntities {
+    /// The sun (the --light-* options).
     pub light: hecs::Entity,
+    /// The lights added with --light, in order.
+    pub lights: Vec<hecs::Entity>,
     pub camera: hecs::Entity,
 }
 
@@ -84,6 +87,8 @@ pub fn build(
         Transform::looking_along(args.light_dir),
         engine::Name("sun".into()),
     ));
+    let lights = args.lights.iter().map(|spec| spawn_light(&mut world, spec)).collect();
+    renderer.set_msaa(args.msaa)?;
     let orbit = frame(args);
     let camera = world.spawn((
         Camera { fov_y: args.fov.to_radians(), ..Camera::default() },
@@ -107,7 +112,12 @@ pub fn build(
         multiscatter: !args.no_multiscatter,
         skybox_blur: args.skybox_blur,
     };
-    Ok((world, figures, SceneEntities { light, camera }, orbit))
+    Ok((world, figures, SceneEntities { light, lights, camera }, orbit))
+}
+
+/// Spawns an added light.
+pub fn spawn_light(world: &mut hecs::World, spec: &crate::lights::LightSpec) -> hecs::Entity {
+    world.spawn((spec.light, spec.transform(), engine::Name(format!("{} light", spec.kind_name()))))
 }
 
 /// The orbit camera: from the options where given, else framing the figure (the unit sphere at

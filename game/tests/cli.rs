@@ -85,6 +85,9 @@ fn bad_arguments_give_one_line_and_exit_code_2() {
         &["render"],
         &["render", "--out", "x.png", "--mode", "specular"],
         &["render", "--out", "x.png", "--diffuse", "oren-nayar"],
+        &["render", "--out", "x.png", "--light", "laser"],
+        &["render", "--out", "x.png", "--light", "spot:inner=40:outer=20"],
+        &["render", "--out", "x.png", "--msaa", "2"],
     ] {
         let out = game(args);
         assert_eq!(out.status.code(), Some(2), "{args:?}: {}", stderr(&out));
@@ -208,6 +211,43 @@ fn render_draws_the_sphere_grid_and_an_orbit_without_radius_keeps_the_framed_one
     let full = render("orbit-full.png", &["--camera-orbit", &format!("25,80,{radius}")]);
     assert!(short.as_raw().iter().zip(full.as_raw()).all(|(a, b)| a.abs_diff(*b) <= 1));
     assert_ne!(short.as_raw(), render("orbit-near.png", &["--camera-orbit", "25,80,2"]).as_raw());
+}
+
+#[test]
+fn added_lights_light_the_figure_and_msaa_1_has_hard_edges() {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli");
+    std::fs::create_dir_all(&dir).unwrap();
+    let render = |name: &str, extra: &[&str]| {
+        let path = dir.join(name);
+        let mut args = vec!["render", "--out", path.to_str().unwrap(), "--width", "64", "--height", "64"];
+        args.extend(["--background", "transparent", "--env", "0,0,0", "--light-intensity", "0"]);
+        args.extend_from_slice(extra);
+        let out = game(&args);
+        assert!(out.status.success(), "{args:?}: {}", stderr(&out));
+        image::open(&path).unwrap().to_rgba8()
+    };
+    // No sun and a black environment: a black sphere; a point light in front lights its centre.
+    let dark = render("dark.png", &[]);
+    assert!(dark.get_pixel(32, 32).0[..3].iter().all(|&c| c < 3), "{:?}", dark.get_pixel(32, 32));
+    let lit = render("point.png", &["--light", "point:position=0,0,2.5:intensity=20", "--msaa", "1"]);
+    assert!(lit.get_pixel(32, 32)[0] > 100, "{:?}", lit.get_pixel(32, 32));
+    // Two lights add up; a spot aimed away from the figure adds nothing.
+    let away = render(
+        "spot-away.png",
+        &[
+            "--light",
+            "point:position=0,0,2.5:intensity=20",
+            "--light",
+            "spot:position=0,0,2.5:direction=0,0,1",
+            "--msaa",
+            "1",
+        ],
+    );
+    assert_eq!(away.as_raw(), lit.as_raw());
+    // Without MSAA the silhouette is hard: every pixel is covered or not.
+    assert!(lit.pixels().all(|p| p[3] == 0 || p[3] == 255));
+    let soft = render("point-msaa.png", &["--light", "point:position=0,0,2.5:intensity=20"]);
+    assert!(soft.pixels().any(|p| p[3] > 0 && p[3] < 255), "MSAA 4x blends the edge");
 }
 
 #[test]

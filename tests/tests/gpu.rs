@@ -637,3 +637,31 @@ fn unlit_textured_quads_apply_texture_transforms_and_samplers() {
     let image = engine::render_image(&mut world, &mut renderer).unwrap();
     assert_eq!(rgb(image.hdr_pixel(24, 16)), [1.0, 0.0, 0.0]);
 }
+
+#[test]
+fn msaa_can_be_switched_between_1_and_4_samples() {
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, 64, 64).unwrap();
+    renderer.settings.background = Background::Transparent;
+    let mut world = hecs::World::new();
+    let mesh = renderer.add_mesh(&uv_sphere(1.0, 32, 16)).unwrap();
+    world.spawn((Mesh(mesh), PbrMaterial::with_factors([0.8; 3], 0.0, 0.5), Transform::IDENTITY));
+    world
+        .spawn((Camera::default(), OrbitCamera { theta: 0.0, phi: 90.0, radius: 3.0, target: Vec3::ZERO }.transform()));
+    world.spawn((Light::directional([1.0; 3], 3.0), Transform::looking_along(Vec3::NEG_Z)));
+    // Edge pixels: coverage between 0 and 1 exists only with more than one sample.
+    let partial = |renderer: &mut Renderer, world: &mut hecs::World| {
+        let image = engine::render_image(world, renderer).unwrap();
+        (0..64 * 64).filter(|i| (0.01..0.99).contains(&image.hdr[i * 4 + 3])).count()
+    };
+    let samples = renderer.msaa_samples();
+    assert_eq!(renderer.set_msaa(1).unwrap(), 1);
+    assert_eq!(renderer.msaa_samples(), 1);
+    assert_eq!(partial(&mut renderer, &mut world), 0, "no partial coverage without MSAA");
+    assert_eq!(renderer.set_msaa(4).unwrap(), samples, "4 where the adapter has it");
+    if samples == 4 {
+        assert!(partial(&mut renderer, &mut world) > 20, "MSAA 4x blends the silhouette");
+    }
+    assert!(renderer.set_msaa(2).is_err(), "only 1 and 4 are offered");
+    assert_eq!(renderer.msaa_samples(), samples, "a refused count changes nothing");
+}

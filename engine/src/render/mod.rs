@@ -290,6 +290,31 @@ impl Renderer {
         self.targets.samples
     }
 
+    /// Sets the MSAA samples per pixel of the scene passes: 1 (off) or 4; the adapter's limit
+    /// wins (4 where it lacks 4x gives 1). Returns the count in use. Rebuilds the targets and the
+    /// scene pipelines (a one-time cost, like the first frame's).
+    pub fn set_msaa(&mut self, samples: u32) -> Result<u32> {
+        if samples != 1 && samples != 4 {
+            return Err(EngineError::InvalidHandle(format!("MSAA {samples}x: only 1 and 4 samples are offered")));
+        }
+        let samples = samples.min(targets::supported_samples(&self.gpu.adapter));
+        if samples == self.targets.samples {
+            return Ok(samples);
+        }
+        let gpu = self.gpu.clone();
+        let device = &gpu.device;
+        gpu.scoped("changing the MSAA samples", || -> Result<()> {
+            self.targets = FrameTargets::new(device, self.targets.width, self.targets.height, samples)?;
+            self.tonemap.resize(device, &self.targets.hdr_view);
+            self.skybox = SkyboxPass::new(device, &self.layouts, samples);
+            self.pbr = PbrPass::new(device, &self.layouts, samples);
+            // The probe's targets are made again with the new count.
+            self.probe = None;
+            Ok(())
+        })??;
+        Ok(samples)
+    }
+
     /// Changes the output size; a zero or over-limit size is an error and keeps the old targets.
     pub fn resize(&mut self, width: u32, height: u32) -> Result<()> {
         if (width, height) == self.size() {
@@ -400,6 +425,7 @@ impl Renderer {
     pub fn recover(&mut self, gpu: &Gpu) -> Result<()> {
         let (width, height) = self.size();
         let mut fresh = Renderer::new(gpu, width, height)?;
+        fresh.set_msaa(self.msaa_samples())?;
         let device = &gpu.device;
         gpu.scoped("restoring meshes and textures on a new device", || -> Result<()> {
             fresh.meshes = self.meshes.rebuild(device)?;

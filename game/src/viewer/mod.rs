@@ -23,7 +23,9 @@ mod panel;
 mod settings;
 
 use environment::EnvironmentLoad;
-use panel::{MaterialEdit, Panel, PanelView};
+use panel::{Edits, LightsEdit, MaterialEdit, Panel, PanelView};
+
+use crate::lights::LightSpec;
 use settings::{apply_saved, settings_path};
 
 use crate::cli::SceneArgs;
@@ -142,6 +144,7 @@ impl Viewer {
             editable_material: false,
             applied_sphere: None,
             save_image: None,
+            msaa: renderer.msaa_samples(),
             simulate_device_loss: false,
         };
         let (egui_ctx, egui_state) = new_egui(&window, &gpu);
@@ -291,6 +294,40 @@ impl Viewer {
                 // Back to the figure on show, so the list says what the view shows.
                 if let Some((shown, _)) = self.figures.shown() {
                     self.selection = Selection(shown);
+                }
+            }
+        }
+    }
+
+    /// The panel's edits of the added lights reach their entities; a light is removed or added.
+    fn apply_lights(&mut self, edit: LightsEdit) {
+        for (&entity, spec) in self.entities.lights.iter().zip(&edit.specs) {
+            if let Ok(mut light) = self.world.get::<&mut engine::Light>(entity)
+                && *light != spec.light
+            {
+                *light = spec.light;
+            }
+            if let Ok(mut t) = self.world.get::<&mut engine::Transform>(entity) {
+                let placed = spec.transform();
+                if *t != placed && LightSpec::from_entity(spec.light, &t) != *spec {
+                    *t = placed;
+                }
+            }
+        }
+        if let Some(i) = edit.remove.filter(|&i| i < self.entities.lights.len()) {
+            let _ = self.world.despawn(self.entities.lights.remove(i));
+        }
+        if let Some(kind) = edit.add
+            && let Ok(spec) = LightSpec::new(kind)
+        {
+            self.entities.lights.push(scene::spawn_light(&mut self.world, &spec));
+        }
+        if self.panel.msaa != self.renderer.msaa_samples() {
+            match self.renderer.set_msaa(self.panel.msaa) {
+                Ok(samples) => self.panel.msaa = samples,
+                Err(e) => {
+                    self.panel.msaa = self.renderer.msaa_samples();
+                    self.report(&e.into());
                 }
             }
         }
@@ -455,11 +492,31 @@ impl Viewer {
         });
         let (panel, renderer, notice) = (&mut self.panel, &mut self.renderer, &mut self.notice);
         let mut selection = self.selection.0;
+        let specs = self
+            .entities
+            .lights
+            .iter()
+            .filter_map(|&e| {
+                let light = *self.world.get::<&engine::Light>(e).ok()?;
+                let transform = *self.world.get::<&engine::Transform>(e).ok()?;
+                Some(LightSpec::from_entity(light, &transform))
+            })
+            .collect();
+        let mut lights = LightsEdit { specs, remove: None, add: None };
         let mut panel_rect = self.panel_rect;
         let output = self.egui_ctx.run_ui(raw_input, |ui| {
-            panel_rect = Self::ui(ui, panel, renderer, notice, &mut selection, edit.as_mut(), &view);
+            let edits = Edits {
+                panel,
+                renderer,
+                notice,
+                selection: &mut selection,
+                material: edit.as_mut(),
+                lights: &mut lights,
+            };
+            panel_rect = Self::ui(ui, edits, &view);
         });
         self.panel_rect = panel_rect;
+        self.apply_lights(lights);
         self.selection = Selection(selection);
         // An edit reaches the world; the material system uploads just that material.
         if let (Some(edit), Some((entity, _))) = (edit, self.picked)

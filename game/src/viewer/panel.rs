@@ -1,9 +1,12 @@
 //! The side panel: the values it edits ([`Panel`]), drawn with egui and applied to the world and
 //! the renderer each frame.
 
-use engine::{AlphaMode, Gpu, Light, ModeGroup, PbrMaterial, Renderer, ShadingMode, Tonemap, Transform, Visibility};
+use engine::{
+    AlphaMode, Gpu, Light, LightKind, ModeGroup, PbrMaterial, Renderer, ShadingMode, Tonemap, Transform, Visibility,
+};
 
 use super::Viewer;
+use crate::lights::LightSpec;
 use crate::scene;
 
 /// Values the side panel edits, applied to the world and renderer each frame.
@@ -21,6 +24,8 @@ pub(super) struct Panel {
     /// The sphere material last written to the world (written again only when the panel's
     /// values change, so an edit of the picked sphere stays).
     pub(super) applied_sphere: Option<PbrMaterial>,
+    /// MSAA samples the panel asks for (1 or 4).
+    pub(super) msaa: u32,
     /// Set by the buttons: the next frame is also rendered offscreen and saved (`Some(true)`:
     /// a tone-mapped PNG, `Some(false)`: a linear EXR).
     pub(super) save_image: Option<bool>,
@@ -36,6 +41,24 @@ pub(super) struct MaterialEdit {
     pub(super) material: PbrMaterial,
     /// The file's values, for the reset button.
     pub(super) original: PbrMaterial,
+}
+
+/// What the panel edits: its own values, the renderer's settings, the notice (dismissed), the
+/// figure selection, the picked material and the added lights.
+pub(super) struct Edits<'a> {
+    pub(super) panel: &'a mut Panel,
+    pub(super) renderer: &'a mut Renderer,
+    pub(super) notice: &'a mut Option<String>,
+    pub(super) selection: &'a mut usize,
+    pub(super) material: Option<&'a mut MaterialEdit>,
+    pub(super) lights: &'a mut LightsEdit,
+}
+
+/// The added lights as the panel edits them, and what it asks to add or remove.
+pub(super) struct LightsEdit {
+    pub(super) specs: Vec<LightSpec>,
+    pub(super) remove: Option<usize>,
+    pub(super) add: Option<&'static str>,
 }
 
 /// What the panel shows but does not edit.
@@ -86,15 +109,7 @@ impl Viewer {
     /// Draws the side panel (and the figure's labels over the view); what it edits lands in
     /// `panel`, the renderer's settings, `notice` (dismissed) and `selection` (a figure index).
     /// Returns the panel's rectangle, in points.
-    pub(super) fn ui(
-        ui: &mut egui::Ui,
-        panel: &mut Panel,
-        renderer: &mut Renderer,
-        notice: &mut Option<String>,
-        selection: &mut usize,
-        editor: Option<&mut MaterialEdit>,
-        view: &PanelView<'_>,
-    ) -> egui::Rect {
+    pub(super) fn ui(ui: &mut egui::Ui, edits: Edits<'_>, view: &PanelView<'_>) -> egui::Rect {
         let painter =
             ui.ctx().layer_painter(egui::LayerId::new(egui::Order::Background, egui::Id::unique("figure_labels")));
         for (at, text) in &view.labels {
@@ -110,29 +125,26 @@ impl Viewer {
             .resizable(false)
             .default_size(260.0)
             .show(ui, |ui| {
-                egui::ScrollArea::vertical()
-                    .show(ui, |ui| Self::panel_contents(ui, panel, renderer, notice, selection, editor, view));
+                egui::ScrollArea::vertical().show(ui, |ui| Self::panel_contents(ui, edits, view));
             })
             .response
             .rect
     }
 
-    fn panel_contents(
-        ui: &mut egui::Ui,
-        panel: &mut Panel,
-        renderer: &mut Renderer,
-        notice: &mut Option<String>,
-        selection: &mut usize,
-        editor: Option<&mut MaterialEdit>,
-        view: &PanelView<'_>,
-    ) {
+    fn panel_contents(ui: &mut egui::Ui, edits: Edits<'_>, view: &PanelView<'_>) {
+        let Edits { panel, renderer, notice, selection, material: editor, lights } = edits;
         let PanelView { gpu, frame_ms, status, environment, .. } = *view;
         ui.heading("PBR material lab");
         ui.label(format!("frame: {frame_ms:.1} ms ({:.0} fps)", 1000.0 / frame_ms.max(0.01)));
         ui.label(format!("adapter: {}", gpu.info.name));
         ui.label(format!("backend: {}", gpu.info.backend));
         let (w, h) = renderer.size();
-        ui.label(format!("{w}x{h}, MSAA {}x", renderer.msaa_samples()));
+        ui.horizontal(|ui| {
+            ui.label(format!("{w}x{h}, MSAA"));
+            for samples in [1, 4] {
+                ui.selectable_value(&mut panel.msaa, samples, format!("{samples}x"));
+            }
+        });
         ui.separator();
 
         ui.strong("Figure");
@@ -188,6 +200,7 @@ impl Viewer {
             ui.label("colour");
         });
         ui.add(slider(&mut panel.light_intensity, 0.0..=20.0).text("intensity (lux)"));
+        lights_editor(ui, lights);
         ui.separator();
 
         if let Some(edit) = editor {
@@ -394,5 +407,61 @@ fn probe_table(ui: &mut egui::Ui, probe: &engine::Probe, what: Option<&str>) {
             .on_hover_text("direct-diffuse + direct-specular + ibl-diffuse + ibl-specular + emissive: equals full");
         ui.label(mono(format!("{:8.4} {:8.4} {:8.4}", sum[0], sum[1], sum[2])));
         ui.end_row();
+    });
+}
+
+/// The added lights, each editable and removable, and buttons that add one of each kind.
+fn lights_editor(ui: &mut egui::Ui, lights: &mut LightsEdit) {
+    for (i, spec) in lights.specs.iter_mut().enumerate() {
+        egui::CollapsingHeader::new(format!("{} light {}", spec.kind_name(), i + 1)).id_salt(("light", i)).show(
+            ui,
+            |ui| {
+                if spec.kind_name() != "directional" {
+                    ui.horizontal(|ui| {
+                        for v in [&mut spec.position.x, &mut spec.position.y, &mut spec.position.z] {
+                            ui.add(egui::DragValue::new(v).speed(0.02));
+                        }
+                        ui.label("position");
+                    });
+                }
+                if spec.kind_name() != "point" {
+                    let (mut azimuth, mut elevation) = scene::light_angles(spec.direction);
+                    let before = (azimuth, elevation);
+                    ui.add(slider(&mut azimuth, -180.0..=180.0).text("azimuth (deg)"));
+                    ui.add(slider(&mut elevation, -89.0..=89.0).text("elevation (deg)"));
+                    if (azimuth, elevation) != before {
+                        spec.direction = scene::light_direction(azimuth, elevation);
+                    }
+                }
+                ui.horizontal(|ui| {
+                    ui.color_edit_button_rgb(&mut spec.light.color);
+                    ui.label("colour");
+                });
+                let unit = if spec.kind_name() == "directional" { "lux" } else { "cd" };
+                ui.add(
+                    slider(&mut spec.light.intensity, 0.0..=100.0)
+                        .logarithmic(true)
+                        .text(format!("intensity ({unit})")),
+                );
+                if let LightKind::Spot { inner_cone_angle, outer_cone_angle } = &mut spec.light.kind {
+                    let (mut inner, mut outer) = (inner_cone_angle.to_degrees(), outer_cone_angle.to_degrees());
+                    ui.add(slider(&mut inner, 0.0..=90.0).text("inner cone (deg)"));
+                    ui.add(slider(&mut outer, 0.0..=90.0).text("outer cone (deg)"));
+                    outer = outer.clamp(0.0, 90.0);
+                    (*inner_cone_angle, *outer_cone_angle) = (inner.clamp(0.0, outer).to_radians(), outer.to_radians());
+                }
+                if ui.small_button("remove").clicked() {
+                    lights.remove = Some(i);
+                }
+            },
+        );
+    }
+    ui.horizontal(|ui| {
+        ui.label("add:");
+        for kind in ["directional", "point", "spot"] {
+            if ui.small_button(kind).clicked() {
+                lights.add = Some(kind);
+            }
+        }
     });
 }

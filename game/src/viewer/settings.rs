@@ -25,6 +25,7 @@ impl Viewer {
         file.set("sphere.base_color", format!("{},{},{}", p.base_color[0], p.base_color[1], p.base_color[2]));
         file.set("sphere.metallic", p.metallic);
         file.set("sphere.roughness", p.roughness);
+        file.set("msaa", self.renderer.msaa_samples());
         let source = match &self.environment_source {
             // Saved as an absolute path, so the next run finds it from any folder.
             EnvironmentSource::Panorama(path) => {
@@ -69,6 +70,7 @@ const OPTION_KEYS: &[(&str, &[&str])] = &[
     ("base_color", &["sphere.base_color"]),
     ("metallic", &["sphere.metallic"]),
     ("roughness", &["sphere.roughness"]),
+    ("msaa", &["msaa"]),
 ];
 
 /// Takes the saved values into the renderer, the panel and the environment to load, except those
@@ -97,6 +99,7 @@ pub(super) fn apply_saved(
     p.base_color = file.triple("sphere.base_color", 0.0..=1.0)?.unwrap_or(p.base_color);
     p.metallic = file.number("sphere.metallic", 0.0..=1.0)?.unwrap_or(p.metallic);
     p.roughness = file.number("sphere.roughness", 0.0..=1.0)?.unwrap_or(p.roughness);
+    p.msaa = file.choice("msaa", &["1", "4"])?.map(|i| [1, 4][i]).unwrap_or(p.msaa);
     let source = match file.get("environment.source") {
         Some(text) => EnvironmentSource::parse(text).map_err(|message| SettingsFileError {
             line: file.line("environment.source"),
