@@ -23,7 +23,18 @@
 //! reads and validates a glTF file on a worker thread ([`assets::gltf::GltfStream`]; CPU data
 //! only, so it can run while the device and pipelines are made) and decodes its images on all
 //! cores; [`systems::model`] uploads each texture as soon as it is decoded, then the meshes, and
-//! spawns one entity per node and per primitive; [`despawn_model`] undoes it.
+//! spawns one entity per node and per primitive; [`despawn_model`] undoes it. The same upload
+//! can stop at a [`Prefab`] (plain spawn data beside the GPU resources it owns), which the figure
+//! list ([`Figures`], [`systems::figures`]) keeps: a [`Selection`] written by the UI is followed by
+//! the swap system [`swap_figure`] (no GPU), which despawns the old figure and spawns the new one
+//! scaled into the unit sphere, with an LRU cache of uploaded figures within a byte budget.
+//!
+//! What the PBR pass outputs is a [`ShadingMode`]: the image, one of the parts it sums (direct and
+//! image-based diffuse and specular, emission), a factor (D, G, F, N·L, the prefiltered sample,
+//! the split sum, energy compensation, specular occlusion) or a material input, picked by one
+//! switch in `pbr.wgsl`; a [`Wipe`] shows other settings right of a split on the same frame, and
+//! [`probe_pixel`] reads one pixel in every mode. [`pick`] finds the drawn entity under a pixel
+//! ([`pixel_ray`]) on the meshes' CPU copies.
 //!
 //! Environments enter through [`Renderer::load_environment`]: [`ibl`] reads a panorama, cube
 //! faces, the procedural sky or a colour on the CPU ([`ibl::read_source`], cache lookup included),
@@ -34,17 +45,18 @@
 //! # Layers: each module looks only down
 //!
 //! ```text
-//!  systems     the frame's order (run_frame, render_image, warm_up), model streaming,
-//!              recovery from a lost device
-//!  render      Renderer: GPU caches, bind groups, passes, the frame graph
+//!  systems     the frame's order (run_frame, render_image, probe_pixel, warm_up), model
+//!              streaming, prefabs, the figure list and its swap system, picking, recovery
+//!              from a lost device
+//!  render      Renderer: GPU caches, bind groups, passes, the frame graph, the pixel probe
 //!  ibl, reference, surface
 //!              the environment bake (compute), its maps and disk cache; CPU ground
 //!              truth (BRDF, sky); the window surface
 //!  gpu         device bring-up, shader sources (every path into shaders/), readback
 //!  assets      CPU data from code and files: meshes, textures, environments, glTF
-//!  ecs, settings, settings_file, color, error, camera, image_io
-//!              components; how a frame looks (BRDF variants, outputs, tone curve) and
-//!              its text file; sRGB; errors; the orbit camera; image files
+//!  ecs, settings, modes, settings_file, color, error, camera, image_io
+//!              components; how a frame looks (BRDF variants, shading modes, the wipe,
+//!              tone curve) and its text file; sRGB; errors; the orbit camera; image files
 //! ```
 //!
 //! Components ([`ecs`]) are plain data; GPU objects live in the [`Renderer`]'s caches keyed by

@@ -13,16 +13,22 @@ use glam::Vec3;
     version,
     about = "PBR material lab: an interactive viewer (the default) and a headless renderer",
     long_about = "PBR material lab built on the engine crate.\n\n\
-        With no subcommand, opens the viewer window: left-drag rotates the camera, right-drag pans, \
-        the wheel zooms, and a .gltf/.glb dropped on the window replaces the figure; the side panel \
-        shows frame time and the adapter, and sets tone mapping, exposure, the light and the sphere's \
-        material. The viewer saves its look (tone mapping, exposure, BRDF, shown light, environment \
-        and its settings, the light, the sphere's material) when it closes, in \
-        $XDG_CONFIG_HOME/pbr-lab/viewer.conf (else ~/.config/pbr-lab/viewer.conf; $PBR_LAB_SETTINGS \
-        names another file, empty for none), and starts from it; the scene options below, when \
-        given, win over it. A file that cannot be read is kept as viewer.conf.bad and the defaults \
-        are used. The Diagnostics section shows the renderer's counters and can simulate a GPU \
-        device loss, which the viewer survives by making a new device.\n\n\
+        With no subcommand, opens the viewer window, a PBR material lab: left-drag rotates the \
+        camera, right-drag pans, the wheel zooms, a click picks a primitive whose material the panel \
+        then edits (reset restores the file's values), and resting the cursor probes the pixel (its \
+        radiance in every mode: the lobes it sums, the BRDF and IBL factors, the material inputs). \
+        A .gltf/.glb dropped on the window joins the figure list (sphere, grid, every --model) and is \
+        shown; it streams in while the old figure stays. The side panel picks the figure, the mode \
+        (--list-modes of `game render`), tone curve, exposure, environment, the sun and added lights, \
+        the BRDF's visibility and diffuse terms and MSAA, and has an A/B wipe (another mode, BRDF or \
+        tone curve right of a draggable line), screenshot (PNG) and dump (EXR) buttons. The viewer \
+        saves its look (mode, tone curve, exposure, BRDF, MSAA, environment and its settings, the \
+        sun, the sphere's material) when it closes, in $XDG_CONFIG_HOME/pbr-lab/viewer.conf (else \
+        ~/.config/pbr-lab/viewer.conf; $PBR_LAB_SETTINGS names another file, empty for none), and \
+        starts from it; the scene options below, when given, win over it. A file that cannot be read \
+        is kept as viewer.conf.bad and the defaults are used. The Diagnostics section shows the \
+        renderer's counters and can simulate a GPU device loss, which the viewer survives by making \
+        a new device.\n\n\
         `game render --out FILE.png|FILE.exr` renders one frame without a display; `game bake-ibl` \
         writes an environment's prefiltered maps as files; `game bench` times a model from file to \
         first frame, or an environment bake; `game soak` runs a long session and reports whether \

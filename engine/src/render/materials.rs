@@ -1,6 +1,6 @@
 //! Materials of entities in one shared buffer: each material's factors and UV transforms (read as
 //! a uniform) and the values that steer the shader's control flow (read as storage, see
-//! [`super::bindings::storage_entry`]), with a bind group per material naming its textures.
+//! `bindings::storage_entry`), with a bind group per material naming its textures.
 
 use std::collections::HashMap;
 
