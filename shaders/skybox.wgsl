@@ -8,6 +8,10 @@ fn vs_main(@builtin(vertex_index) vertex_index: u32) -> FullscreenOutput {
 
 @fragment
 fn fs_main(in: FullscreenOutput) -> @location(0) vec4<f32> {
+    // A side of the wipe that shows values, not radiance, has black behind the figure.
+    if (select(frame.wipe.y, frame.wipe.z, in.position.x >= frame.wipe.x) > 0.5) {
+        return vec4<f32>(0.0, 0.0, 0.0, 1.0);
+    }
     // Unproject a point between the near and far planes (the far plane is at infinity with an
     // infinite projection); the ray from the camera through it is the view direction.
     let p = frame.inv_view_proj * vec4<f32>(in.ndc, 0.5, 1.0);

@@ -21,7 +21,8 @@ struct FrameUniforms {
     shading: vec4<u32>,
     // The same right of the wipe.
     shading_b: vec4<u32>,
-    // x = the wipe's split in pixels from the left (past the width: no wipe).
+    // x = the wipe's split in pixels from the left (past the width: no wipe); y, z = 1 when the
+    // left, right side has no sky behind the figure (a view of values that are not radiance).
     wipe: vec4<f32>,
 }
 

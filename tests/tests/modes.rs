@@ -286,6 +286,17 @@ fn a_wipe_shows_each_side_as_its_own_settings_would() {
         assert_eq!(wiped.ldr_pixel(split, y), [255; 4], "split at row {y}");
     }
     assert!(differ > checked / 10, "the two sides hardly differ ({differ} of {checked} pixels)");
+    // A data view on one side has black behind the figure there; the other side keeps its sky.
+    let data = engine::Wipe { split: 0.5, mode: ShadingMode::BaseColor, ..engine::Wipe::like(&base) };
+    let wiped = render(engine::RenderSettings { wipe: Some(data), ..base });
+    assert_eq!(wiped.ldr_pixel(SIZE - 2, 1), [0, 0, 0, 255], "no sky behind the base-colour side");
+    assert_eq!(wiped.ldr_pixel(1, 1), left.ldr_pixel(1, 1), "the sky on the full side");
+    // And the other way round.
+    let data_left =
+        engine::RenderSettings { mode: ShadingMode::BaseColor, wipe: Some(engine::Wipe::like(&base)), ..base };
+    let wiped = render(data_left);
+    assert_eq!(wiped.ldr_pixel(1, 1), [0, 0, 0, 255]);
+    assert_eq!(wiped.ldr_pixel(SIZE - 2, 1), left.ldr_pixel(SIZE - 2, 1));
 }
 
 #[test]

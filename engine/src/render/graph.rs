@@ -9,7 +9,7 @@ use super::uniforms::{FrameUniforms, ObjectUniforms};
 use crate::camera::OrbitCamera;
 use crate::ecs::{AlphaMode, Camera, GlobalTransform, Mesh, PbrMaterial};
 use crate::error::Result;
-use crate::settings::{Background, Display, RenderSettings, Wipe};
+use crate::settings::{Background, Display, RenderSettings, ShadingMode, Wipe};
 
 /// Where a frame goes: a swapchain texture or the offscreen target, and its format.
 pub struct FrameOutput<'a> {
@@ -83,12 +83,21 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
 }
 
 /// The background the frame shows: the settings' own behind the image and its parts, and black
-/// (or transparent) behind a view of terms or inputs, whose values are not radiance.
+/// (or transparent) behind a view of terms or inputs, whose values are not radiance. With a
+/// wipe, a side whose mode is not radiance has its sky blacked out by the skybox shader.
 fn shown_background(settings: &RenderSettings) -> Background {
-    match (settings.mode.display(), settings.background) {
-        (Display::Radiance, background) | (_, background @ Background::Transparent) => background,
+    let radiance = |mode: ShadingMode| mode.display() == Display::Radiance;
+    let any_radiance = radiance(settings.mode) || settings.wipe.is_some_and(|w| radiance(w.mode));
+    match settings.background {
+        Background::Transparent => Background::Transparent,
+        background if any_radiance => background,
         _ => Background::Color([0.0; 3]),
     }
+}
+
+/// 1 when a side showing `mode` has no sky behind it (its values are not radiance), else 0.
+fn no_sky(mode: ShadingMode) -> f32 {
+    if mode.display() == Display::Radiance { 0.0 } else { 1.0 }
 }
 
 /// The wipe's split in pixels from the left of an image `width` wide; past the width when
@@ -138,7 +147,7 @@ fn upload_camera(world: &hecs::World, r: &mut Renderer) -> Vec3 {
             s.environment.multiscatter as u32,
         ],
         shading_b: [b.visibility.shader_id(), b.mode.shader_id(), b.diffuse.shader_id(), b.multiscatter as u32],
-        wipe: [split, 0.0, 0.0, 0.0],
+        wipe: [split, no_sky(s.mode), no_sky(b.mode), 0.0],
     };
     r.frame_uniforms.update(&r.gpu.queue, uniforms);
     eye

@@ -26,7 +26,8 @@ pub struct FrameUniforms {
     pub shading: [u32; 4],
     /// Right of the wipe: the same four.
     pub shading_b: [u32; 4],
-    /// x = the wipe's split in pixels from the left (past the width: no wipe).
+    /// x = the wipe's split in pixels from the left (past the width: no wipe); y, z = 1 when the
+    /// left, right side has no sky behind the figure (a data view).
     pub wipe: [f32; 4],
 }
 

@@ -333,10 +333,14 @@ impl Viewer {
         }
     }
 
-    /// True when the window position `at` (physical pixels) lies on the side panel.
-    fn over_panel(&self, at: PhysicalPosition<f64>) -> bool {
+    /// True when the window position `at` (physical pixels) lies on the side panel or on an
+    /// egui popup (a combo box's list). Judged from last frame's layout at the event's own
+    /// position: egui's pointer state lags a frame behind the events.
+    fn over_ui(&self, at: PhysicalPosition<f64>) -> bool {
         let ppp = self.egui_ctx.pixels_per_point() as f64;
-        self.panel_rect.contains(egui::pos2((at.x / ppp) as f32, (at.y / ppp) as f32))
+        let at = egui::pos2((at.x / ppp) as f32, (at.y / ppp) as f32);
+        self.panel_rect.contains(at)
+            || self.egui_ctx.layer_id_at(at).is_some_and(|layer| layer.order != egui::Order::Background)
     }
 
     /// Picks the primitive under the window position `at` for the material editor (nothing
@@ -623,7 +627,7 @@ impl ApplicationHandler for App {
         let response = viewer.egui_state.on_window_event(&viewer.window, &event);
         // egui's own answer lags a frame behind the event; the panel's rectangle does not.
         let ui_has_pointer =
-            viewer.egui_ctx.egui_wants_pointer_input() || viewer.cursor.is_some_and(|at| viewer.over_panel(at));
+            viewer.egui_ctx.egui_is_using_pointer() || viewer.cursor.is_some_and(|at| viewer.over_ui(at));
         let result = match event {
             WindowEvent::CloseRequested => {
                 viewer.save_settings();
@@ -637,7 +641,7 @@ impl ApplicationHandler for App {
             }
             WindowEvent::CursorMoved { position, .. } => {
                 viewer.mouse_moved(position);
-                let in_view = !viewer.over_panel(position) && !viewer.egui_ctx.egui_is_using_pointer();
+                let in_view = !viewer.over_ui(position) && !viewer.egui_ctx.egui_is_using_pointer();
                 viewer.probe_at = (in_view && viewer.drag.is_none()).then(|| (position, Instant::now()));
                 Ok(())
             }
