@@ -177,8 +177,8 @@ pub fn grid_prefab(renderer: &mut Renderer, base_color: [f32; 3]) -> Result<Pref
         ));
     }
     // The axes' names: roughness along the top, metallic down the left.
-    labels.push((at(0, GRID_SIZE / 2) + Vec3::new(0.0, GRID_SPACING * 0.95, 0.0), "roughness →".into()));
-    labels.push((at(0, 0) + Vec3::new(-GRID_SPACING * 0.7, GRID_SPACING * 0.55, 0.0), "metallic ↓".into()));
+    labels.push((at(0, GRID_SIZE / 2) + Vec3::new(0.0, GRID_SPACING * 0.95, 0.0), "roughness".into()));
+    labels.push((at(0, 0) + Vec3::new(-GRID_SPACING * 0.7, GRID_SPACING * 0.55, 0.0), "metallic".into()));
     let extent = Vec3::new(half + 1.0, half + 1.0, 1.0);
     Ok(Prefab {
         name: "grid".into(),
