@@ -74,6 +74,28 @@ pub fn model_files(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
     out
 }
 
+/// A 2x2 quad in the XY plane facing +Z, with UV (0, 0) at the top left and (1, 1) at the bottom
+/// right.
+pub fn quad() -> engine::MeshData {
+    let corners = [(-1.0, 1.0, 0.0, 0.0), (-1.0, -1.0, 0.0, 1.0), (1.0, -1.0, 1.0, 1.0), (1.0, 1.0, 1.0, 0.0)];
+    engine::MeshData {
+        vertices: corners
+            .iter()
+            .map(|&(x, y, u, v)| engine::Vertex::new(glam::Vec3::new(x, y, 0.0), glam::Vec3::Z, [u, v]))
+            .collect(),
+        indices: vec![0, 1, 2, 0, 2, 3],
+    }
+}
+
+/// Nearest filtering without mips, clamped: each texel reads exactly.
+pub const NEAREST: engine::SamplerSettings = engine::SamplerSettings {
+    wrap_u: engine::WrapMode::ClampToEdge,
+    wrap_v: engine::WrapMode::ClampToEdge,
+    mag_filter: engine::Filter::Nearest,
+    min_filter: engine::Filter::Nearest,
+    mipmap_filter: None,
+};
+
 pub mod counting;
 pub mod flip;
 pub mod samples;

@@ -593,24 +593,11 @@ fn unlit_textured_quads_apply_texture_transforms_and_samplers() {
     renderer.settings.tonemap = Tonemap::None;
     renderer.settings.background = Background::Color([0.0; 3]);
     // A unit quad facing +Z with UV (0,0) at the top left, and a 2x1 texture: red | green.
-    let corners = [(-1.0, 1.0, 0.0, 0.0), (-1.0, -1.0, 0.0, 1.0), (1.0, -1.0, 1.0, 1.0), (1.0, 1.0, 1.0, 0.0)];
-    let quad = engine::MeshData {
-        vertices: corners
-            .iter()
-            .map(|&(x, y, u, v)| engine::Vertex::new(Vec3::new(x, y, 0.0), Vec3::Z, [u, v]))
-            .collect(),
-        indices: vec![0, 1, 2, 0, 2, 3],
-    };
+    let quad = tests::quad();
     let mesh = renderer.add_mesh(&quad).unwrap();
     let texture =
         renderer.add_texture(&engine::TextureData::new(2, 1, vec![255, 0, 0, 255, 0, 255, 0, 255], true)).unwrap();
-    let nearest = engine::SamplerSettings {
-        wrap_u: engine::WrapMode::ClampToEdge,
-        wrap_v: engine::WrapMode::ClampToEdge,
-        mag_filter: engine::Filter::Nearest,
-        min_filter: engine::Filter::Nearest,
-        mipmap_filter: None,
-    };
+    let nearest = tests::NEAREST;
     let slot =
         engine::TextureSlot { texture: Some(texture), uv_set: 0, sampler: nearest, transform: Default::default() };
     let material = PbrMaterial { unlit: true, base_color_texture: slot, ..PbrMaterial::default() };

@@ -148,23 +148,10 @@ fn data_views_show_the_material_values() {
     let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
     renderer.settings.background = Background::Color([0.3, 0.6, 0.9]);
     // A quad facing +Z, UV (0,0) at the top left, with a 2x2 base colour texture read nearest.
-    let corners = [(-1.0, 1.0, 0.0, 0.0), (-1.0, -1.0, 0.0, 1.0), (1.0, -1.0, 1.0, 1.0), (1.0, 1.0, 1.0, 0.0)];
-    let quad = engine::MeshData {
-        vertices: corners
-            .iter()
-            .map(|&(x, y, u, v)| engine::Vertex::new(Vec3::new(x, y, 0.0), Vec3::Z, [u, v]))
-            .collect(),
-        indices: vec![0, 1, 2, 0, 2, 3],
-    };
+    let quad = tests::quad();
     let texels: [[u8; 4]; 4] = [[200, 30, 60, 255], [20, 180, 90, 255], [90, 90, 220, 255], [250, 240, 10, 255]];
     let texture = renderer.add_texture(&engine::TextureData::new(2, 2, texels.concat(), true)).unwrap();
-    let nearest = engine::SamplerSettings {
-        wrap_u: engine::WrapMode::ClampToEdge,
-        wrap_v: engine::WrapMode::ClampToEdge,
-        mag_filter: engine::Filter::Nearest,
-        min_filter: engine::Filter::Nearest,
-        mipmap_filter: None,
-    };
+    let nearest = tests::NEAREST;
     let material = PbrMaterial {
         metallic: 0.25,
         roughness: 0.75,
