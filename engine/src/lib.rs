@@ -121,7 +121,7 @@ pub mod settings_file;
 pub mod surface;
 pub mod systems;
 
-pub use assets::{EnvironmentSource, GltfError, HdrImage, MeshData, TextureData, Vertex, uv_sphere};
+pub use assets::{EnvironmentSource, GltfError, HdrImage, MeshData, TextureData, Vertex, cube, uv_sphere};
 pub use camera::OrbitCamera;
 pub use ecs::{
     AlphaMode, Camera, Filter, GlobalTransform, Light, LightKind, Mesh, MeshHandle, Name, Parent, PbrMaterial,

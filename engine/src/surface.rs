@@ -74,6 +74,16 @@ impl WindowSurface {
         (self.config.width, self.config.height)
     }
 
+    /// Presents without waiting for the display's refresh when `off` (`AutoNoVsync`: mailbox or
+    /// immediate where the surface has them, else FIFO), or with vsync (the default).
+    pub fn set_vsync(&mut self, gpu: &Gpu, on: bool) -> Result<()> {
+        self.config.present_mode = if on { wgpu::PresentMode::AutoVsync } else { wgpu::PresentMode::AutoNoVsync };
+        if self.visible {
+            gpu.scoped("configuring the window surface", || self.surface.configure(&gpu.device, &self.config))?;
+        }
+        Ok(())
+    }
+
     /// Whether frames can be drawn (the window is not minimised).
     pub fn is_visible(&self) -> bool {
         self.visible

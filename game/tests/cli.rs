@@ -251,6 +251,48 @@ fn added_lights_light_the_figure_and_msaa_1_has_hard_edges() {
 }
 
 #[test]
+fn bench_scene_prints_one_json_line_per_run_with_every_field() {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli");
+    std::fs::create_dir_all(&dir).unwrap();
+    let json = dir.join("frames.jsonl");
+    let _ = std::fs::remove_file(&json);
+    let args = ["bench", "--scene", "many-dynamic", "--n", "27", "--frames", "3", "--width", "48", "--height", "32"];
+    let out = game(&[&args[..], &["--runs", "2", "--json-out", json.to_str().unwrap()]].concat());
+    assert!(out.status.success(), "{}", stderr(&out));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert_eq!(lines.len(), 2, "{stdout}");
+    for line in &lines {
+        for field in [
+            "\"scene\":\"many-dynamic\"",
+            "\"n\":27",
+            "\"frames\":3",
+            "\"width\":48",
+            "\"height\":32",
+            "\"msaa\":",
+            "\"adapter\":",
+            "\"backend\":",
+            "\"median_frame_ms\":",
+            "\"p90_frame_ms\":",
+            "\"cpu_frame_ms\":",
+            "\"gpu_frame_ms\":null",
+            "\"startup_ms\":",
+        ] {
+            assert!(line.contains(field), "{field} missing from {line}");
+        }
+    }
+    assert_eq!(
+        std::fs::read_to_string(&json).unwrap().lines().collect::<Vec<_>>(),
+        lines,
+        "--json-out holds the same lines"
+    );
+    // A window is one run per process.
+    let out = game(&["bench", "--scene", "helmet", "--window", "--runs", "2"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stderr(&out).contains("--window runs once per process"), "{}", stderr(&out));
+}
+
+#[test]
 fn render_takes_one_figure() {
     let out = game(&["render", "--out", "x.png", "--model", "sphere", "--model", "grid"]);
     assert_eq!(out.status.code(), Some(1));

@@ -44,3 +44,32 @@ pub fn uv_sphere(radius: f32, segments: u32, rings: u32) -> MeshData {
     }
     MeshData { vertices, indices }
 }
+
+/// An axis-aligned cube with edges `size` long centred at the origin: 24 vertices (4 per face,
+/// each face with its own normal, tangent along the face's U and UV 0..1) and 36 indices,
+/// counter-clockwise from outside.
+pub fn cube(size: f32) -> MeshData {
+    let h = size * 0.5;
+    // Per face: the outward normal and the U and V directions (V runs down the face).
+    let faces = [
+        (Vec3::X, Vec3::NEG_Z, Vec3::NEG_Y),
+        (Vec3::NEG_X, Vec3::Z, Vec3::NEG_Y),
+        (Vec3::Y, Vec3::X, Vec3::Z),
+        (Vec3::NEG_Y, Vec3::X, Vec3::NEG_Z),
+        (Vec3::Z, Vec3::X, Vec3::NEG_Y),
+        (Vec3::NEG_Z, Vec3::NEG_X, Vec3::NEG_Y),
+    ];
+    let mut vertices = Vec::with_capacity(24);
+    let mut indices = Vec::with_capacity(36);
+    for (normal, u, v) in faces {
+        let base = vertices.len() as u32;
+        for (su, sv) in [(0.0, 0.0), (0.0, 1.0), (1.0, 1.0), (1.0, 0.0)] {
+            let p = (normal + u * (su * 2.0 - 1.0) + v * (sv * 2.0 - 1.0)) * h;
+            let mut vertex = Vertex::new(p, normal, [su, sv]);
+            vertex.tangent = [u.x, u.y, u.z, 1.0];
+            vertices.push(vertex);
+        }
+        indices.extend([base, base + 1, base + 2, base, base + 2, base + 3]);
+    }
+    MeshData { vertices, indices }
+}

@@ -1,5 +1,8 @@
 //! `game bench`: file-to-first-frame timing of a model, split into phases, or (with --env) the
-//! environment bake and a cached start; median of several runs, printed as JSON.
+//! environment bake and a cached start, median of several runs, printed as JSON; or (with
+//! --scene) what a frame costs ([`frames`]), one JSON line per run.
+
+pub mod frames;
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -12,9 +15,10 @@ pub struct BenchArgs {
     /// $PBR_ASSETS, or under ../shared/assets from the working directory).
     #[arg(long, value_name = "FILE")]
     pub model: Option<PathBuf>,
-    /// Number of runs; each makes a new device, renderer and world, as a fresh start would.
-    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=100))]
-    pub runs: u32,
+    /// Number of runs; each makes a new device, renderer and world, as a fresh start would
+    /// (default 5, and 1 with --scene).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=100))]
+    pub runs: Option<u32>,
     /// Size of the first frame.
     #[arg(long, default_value_t = 256, value_parser = clap::value_parser!(u32).range(1..=8192))]
     pub size: u32,
@@ -23,6 +27,28 @@ pub struct BenchArgs {
     /// with warm pipelines, and a start from the disk cache; default settings.
     #[arg(long, value_name = "SOURCE", value_parser = engine::EnvironmentSource::parse, conflicts_with = "model")]
     pub env: Option<engine::EnvironmentSource>,
+    /// Time frames of a scene instead: helmet, spheres, many or many-dynamic (`frames` below);
+    /// prints one JSON line per run.
+    #[arg(long, value_enum, conflicts_with_all = ["model", "env"])]
+    pub scene: Option<frames::SceneName>,
+    /// Cubes in the many scenes.
+    #[arg(long, default_value_t = 1000, requires = "scene", value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+    pub n: u32,
+    /// Frames timed per run, after 30 untimed ones.
+    #[arg(long, default_value_t = 100, requires = "scene", value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    pub frames: u32,
+    /// Frame width with --scene.
+    #[arg(long, default_value_t = 1280, requires = "scene", value_parser = clap::value_parser!(u32).range(1..=8192))]
+    pub width: u32,
+    /// Frame height with --scene.
+    #[arg(long, default_value_t = 720, requires = "scene", value_parser = clap::value_parser!(u32).range(1..=8192))]
+    pub height: u32,
+    /// Present to a real window (vsync off) instead of offscreen; one run per process.
+    #[arg(long, requires = "scene")]
+    pub window: bool,
+    /// Also append each run's JSON line to FILE.
+    #[arg(long, value_name = "FILE", requires = "scene")]
+    pub json_out: Option<PathBuf>,
 }
 
 /// Seconds per phase of one run.
@@ -53,8 +79,12 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
+    if let Some(scene) = args.scene {
+        return run_scene(args, scene);
+    }
+    let count = args.runs.unwrap_or(5);
     if let Some(env) = &args.env {
-        return run_environment(env, args.runs);
+        return run_environment(env, count);
     }
     let model = match &args.model {
         Some(m) => m.clone(),
@@ -62,7 +92,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     };
     let mut runs = Vec::new();
     let mut adapter = String::new();
-    for i in 0..args.runs {
+    for i in 0..count {
         let start = Instant::now();
         // The file is parsed and its images decoded while the device and pipelines are made.
         let load = engine::ModelLoad::start(&model, None);
@@ -191,5 +221,57 @@ fn run_environment(source: &engine::EnvironmentSource, runs: u32) -> anyhow::Res
         m(|r| r.warm_bake),
         m(|r| r.cached_start),
     );
+    Ok(())
+}
+
+/// `game bench --scene`: per run a fresh device, renderer and scene, the warm-up, then the timed
+/// frames; one JSON line per run (and appended to --json-out).
+fn run_scene(args: &BenchArgs, scene: frames::SceneName) -> anyhow::Result<()> {
+    let runs = args.runs.unwrap_or(1);
+    if args.window && runs > 1 {
+        anyhow::bail!("--window runs once per process (a window system allows one event loop); run it again");
+    }
+    for _ in 0..runs {
+        // Startup of the first run counts from the process start, later ones from their own.
+        let start = if args.runs.is_none() || runs == 1 { crate::process_start() } else { Instant::now() };
+        let mut startup = None;
+        let mark = || Some(start.elapsed().as_secs_f64() * 1e3);
+        let (times, gpu, msaa) = if args.window {
+            frames::run_windowed(scene, args.n, (args.width, args.height), args.frames as usize, || startup = mark())?
+        } else {
+            let gpu = engine::Gpu::headless()?;
+            let mut renderer = engine::Renderer::new(&gpu, args.width, args.height)?;
+            let mut built = frames::build(&mut renderer, scene, args.n)?;
+            let times = frames::run_offscreen(&mut renderer, &mut built, args.frames as usize, || startup = mark())?;
+            let msaa = renderer.msaa_samples();
+            (times, gpu, msaa)
+        };
+        let n = matches!(scene, frames::SceneName::Many | frames::SceneName::ManyDynamic).then_some(args.n);
+        let line = format!(
+            "{{\"bench\":\"frame\",\"scene\":{:?},\"n\":{},\"frames\":{},\"width\":{},\"height\":{},\"msaa\":{msaa},\"window\":{},\"adapter\":{:?},\"backend\":{:?},\"median_frame_ms\":{:.3},\"p90_frame_ms\":{:.3},\"cpu_frame_ms\":{:.3},\"gpu_frame_ms\":null,\"startup_ms\":{:.1}}}",
+            scene.name(),
+            n.map_or("null".to_string(), |n| n.to_string()),
+            times.wall.len(),
+            args.width,
+            args.height,
+            args.window,
+            gpu.info.name,
+            gpu.info.backend.to_string(),
+            frames::quantile(&times.wall, 0.5),
+            frames::quantile(&times.wall, 0.9),
+            frames::quantile(&times.cpu, 0.5),
+            startup.unwrap_or(f64::NAN),
+        );
+        println!("{line}");
+        if let Some(path) = &args.json_out {
+            use std::io::Write as _;
+            let mut file = std::fs::OpenOptions::new()
+                .create(true)
+                .append(true)
+                .open(path)
+                .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+            writeln!(file, "{line}").map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        }
+    }
     Ok(())
 }
