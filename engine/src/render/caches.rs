@@ -89,6 +89,8 @@ pub struct GpuMesh {
     pub index_buffer: wgpu::Buffer,
     pub index_count: u32,
     pub bytes: u64,
+    /// Bounds of the vertex positions (for culling).
+    pub bounds: (glam::Vec3, glam::Vec3),
     pub source: Arc<MeshData>,
 }
 
@@ -162,7 +164,9 @@ fn upload_mesh(device: &wgpu::Device, data: Arc<MeshData>) -> GpuMesh {
         usage: wgpu::BufferUsages::INDEX,
     });
     let bytes = (data.vertices.len() * std::mem::size_of::<Vertex>() + data.indices.len() * 4) as u64;
-    GpuMesh { vertex_buffer, index_buffer, index_count: data.indices.len() as u32, bytes, source: data }
+    // MeshCache::add refuses empty meshes, so there are bounds.
+    let bounds = data.bounds().unwrap_or((glam::Vec3::ZERO, glam::Vec3::ZERO));
+    GpuMesh { vertex_buffer, index_buffer, index_count: data.indices.len() as u32, bytes, bounds, source: data }
 }
 
 /// A sampled texture with its full mip chain, and the top level it was made from (kept so that

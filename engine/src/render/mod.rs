@@ -38,6 +38,8 @@ pub struct RenderStats {
     pub frames: u64,
     /// Draw calls recorded in the last frame.
     pub draws: u32,
+    /// Drawable entities outside the view in the last frame (culled: no draw).
+    pub culled: u32,
     pub meshes: usize,
     pub textures: usize,
     pub materials: usize,
@@ -206,6 +208,8 @@ pub struct Renderer {
     probe: Option<probe::ProbeTargets>,
     /// While a probe renders: the pixel of the view whose sub-frustum the frame draws.
     pixel_window: Option<probe::PixelWindow>,
+    /// The frame's draw list, kept so that frames allocate nothing once it has grown.
+    draw_list: Vec<passes::pbr::Draw>,
 }
 
 impl Renderer {
@@ -266,6 +270,7 @@ impl Renderer {
                 sun_direction: None,
                 probe: None,
                 pixel_window: None,
+                draw_list: Vec::new(),
                 stats: RenderStats::default(),
                 settings: RenderSettings::default(),
                 layouts,

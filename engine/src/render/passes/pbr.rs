@@ -129,7 +129,8 @@ impl PbrPass {
     /// Sorts draws: opaque by (pipeline, material, mesh) to minimise state changes, then blended
     /// back to front.
     pub fn sort(draws: &mut [Draw]) {
-        draws.sort_by(|a, b| {
+        // Unstable (no allocation): the keys order every pair of draws but equal distances.
+        draws.sort_unstable_by(|a, b| {
             a.key.blend.cmp(&b.key.blend).then_with(|| {
                 if a.key.blend {
                     b.distance2.total_cmp(&a.distance2)
