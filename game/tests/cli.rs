@@ -275,7 +275,8 @@ fn bench_scene_prints_one_json_line_per_run_with_every_field() {
             "\"median_frame_ms\":",
             "\"p90_frame_ms\":",
             "\"cpu_frame_ms\":",
-            "\"gpu_frame_ms\":null",
+            "\"gpu_frame_ms\":",
+            "\"gpu_pass_ms\":",
             "\"startup_ms\":",
         ] {
             assert!(line.contains(field), "{field} missing from {line}");

@@ -330,7 +330,7 @@ fn tonemap_pass_matches_the_operator_formulas() {
             for ev in [0.0f32, -1.0, 1.5] {
                 pass.prepare(device, queue, format, op, ev, Display::Radiance, None);
                 let mut encoder = device.create_command_encoder(&Default::default());
-                pass.record(&mut encoder, &output_view, format);
+                pass.record(&mut encoder, &output_view, format, None);
                 queue.submit([encoder.finish()]);
                 let bytes = read_texture(gpu, &output, 4).unwrap();
                 for (i, texel) in texels.chunks_exact(4).enumerate() {
@@ -688,4 +688,28 @@ fn entities_outside_the_view_are_culled_and_issue_no_draw() {
     ));
     engine::render_image(&mut world, &mut renderer).unwrap();
     assert_eq!(renderer.stats().draws, 2);
+}
+
+#[test]
+fn gpu_pass_timings_come_from_timestamp_queries() {
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, 64, 64).unwrap();
+    let mut scene = sphere_scene(&mut renderer, PbrMaterial::with_factors([0.8; 3], 0.0, 0.5));
+    engine::render_image(&mut scene.world, &mut renderer).unwrap();
+    assert_eq!(renderer.gpu_timings().unwrap(), None, "off until enabled");
+    let supported = gpu.adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
+    assert_eq!(renderer.enable_gpu_timing(), supported);
+    if !supported {
+        eprintln!("no timestamp queries on {}", gpu.describe());
+        return;
+    }
+    let image = engine::render_image(&mut scene.world, &mut renderer).unwrap();
+    let t = renderer.gpu_timings().unwrap().expect("the frame's timings");
+    for (name, ms) in [("skybox", t.skybox_ms), ("pbr", t.pbr_ms), ("tonemap", t.tonemap_ms)] {
+        assert!(ms.is_finite() && (0.0..10_000.0).contains(&ms), "{name}: {ms} ms");
+    }
+    assert!(t.total_ms + 1e-6 >= t.skybox_ms + t.pbr_ms + t.tonemap_ms - 1e-3, "{t:?}");
+    assert_eq!(renderer.gpu_timings().unwrap(), None, "read once per frame");
+    // Timing changes nothing in the image.
+    assert_eq!(engine::render_image(&mut scene.world, &mut renderer).unwrap().hdr, image.hdr);
 }

@@ -46,12 +46,14 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
             device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame::encoder") });
         // 1. Skybox: clear to the background and draw the environment behind everything.
         encoder.push_debug_group("skybox");
+        let timestamps = |pass: u32| r.timer.as_ref().map(|t| t.writes(pass));
         r.skybox.record(
             &mut encoder,
             &r.targets,
             shown_background(&r.settings),
             &r.frame_bind_group,
             &r.environment_bind_group,
+            timestamps(0),
         );
         encoder.pop_debug_group();
         // 2. PBR: lit geometry into linear HDR with depth, MSAA-resolved into the HDR texture.
@@ -65,11 +67,15 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
             &draws,
             &r.meshes,
             &r.materials,
+            timestamps(1),
         );
         encoder.pop_debug_group();
         // 3. Tonemap: exposure, tone curve and sRGB encoding into the output.
         encoder.push_debug_group("tonemap");
-        r.tonemap.record(&mut encoder, output.view, output.format);
+        r.tonemap.record(&mut encoder, output.view, output.format, timestamps(2));
+        if let Some(timer) = r.timer.as_mut() {
+            timer.resolve(&mut encoder);
+        }
         encoder.pop_debug_group();
         // 4. UI: egui on top of the image (viewer only).
         if let Some(ui) = &output.ui {

@@ -11,6 +11,7 @@ pub mod materials;
 pub mod passes;
 pub mod probe;
 pub mod targets;
+pub mod timing;
 pub mod uniforms;
 
 use glam::Vec3;
@@ -210,6 +211,8 @@ pub struct Renderer {
     pixel_window: Option<probe::PixelWindow>,
     /// The frame's draw list, kept so that frames allocate nothing once it has grown.
     draw_list: Vec<passes::pbr::Draw>,
+    /// Timestamp queries around the scene passes, once enabled.
+    timer: Option<timing::GpuTimer>,
 }
 
 impl Renderer {
@@ -271,6 +274,7 @@ impl Renderer {
                 probe: None,
                 pixel_window: None,
                 draw_list: Vec::new(),
+                timer: None,
                 stats: RenderStats::default(),
                 settings: RenderSettings::default(),
                 layouts,
@@ -362,6 +366,25 @@ impl Renderer {
     /// The CPU copy of a mesh (what picking tests rays against).
     pub fn mesh_data(&self, handle: MeshHandle) -> Option<&MeshData> {
         self.meshes.get(handle).map(|m| m.source.as_ref())
+    }
+
+    /// Times every following frame's passes on the GPU (timestamp queries), read with
+    /// [`Renderer::gpu_timings`]. False, and nothing timed, where the device has no timestamps.
+    pub fn enable_gpu_timing(&mut self) -> bool {
+        if self.timer.is_none() {
+            self.timer = timing::GpuTimer::new(&self.gpu);
+        }
+        self.timer.is_some()
+    }
+
+    /// What each pass of the last frame took on the GPU (waits for that frame), or `None` when
+    /// timing is off or no frame was drawn since the last read.
+    pub fn gpu_timings(&mut self) -> Result<Option<timing::PassTimings>> {
+        let gpu = self.gpu.clone();
+        match self.timer.as_mut() {
+            Some(timer) => timer.read(&gpu),
+            None => Ok(None),
+        }
     }
 
     /// GPU bytes of a mesh's buffers, or `None` for a handle that names none.

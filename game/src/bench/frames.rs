@@ -112,6 +112,8 @@ pub fn animate(scene: &mut BenchScene, frame: usize) {
 pub struct FrameTimes {
     pub wall: Vec<f64>,
     pub cpu: Vec<f64>,
+    /// Per frame, the GPU time of each pass (where the adapter has timestamp queries).
+    pub gpu: Vec<engine::render::timing::PassTimings>,
 }
 
 /// The `q` quantile (0..1) of `values`, nearest rank.
@@ -134,6 +136,7 @@ pub fn run_offscreen(
 ) -> anyhow::Result<FrameTimes> {
     let view = renderer.offscreen_view();
     let gpu = renderer.gpu().clone();
+    renderer.enable_gpu_timing();
     let mut times = FrameTimes::default();
     for frame in 0..WARM_UP_FRAMES + frames {
         let start = Instant::now();
@@ -146,9 +149,11 @@ pub fn run_offscreen(
         if frame == 0 {
             first_frame();
         }
+        let passes = renderer.gpu_timings()?;
         if frame >= WARM_UP_FRAMES {
             times.wall.push(wall);
             times.cpu.push(cpu);
+            times.gpu.extend(passes);
         }
     }
     Ok(times)
@@ -194,6 +199,7 @@ pub fn run_windowed(
             surface.set_vsync(&gpu, false)?;
             let (sw, sh) = surface.size();
             let mut renderer = Renderer::new(&gpu, sw, sh)?;
+            renderer.enable_gpu_timing();
             let scene = build(&mut renderer, self.scene_name, self.n)?;
             window.request_redraw();
             self.state = Some((window, gpu, surface, renderer, scene));
@@ -223,9 +229,11 @@ pub fn run_windowed(
             if self.frame == 0 {
                 (self.first_frame)();
             }
+            let passes = renderer.gpu_timings()?;
             if self.frame >= WARM_UP_FRAMES {
                 self.times.wall.push(wall);
                 self.times.cpu.push(cpu);
+                self.times.gpu.extend(passes);
             }
             self.frame += 1;
             window.request_redraw();

@@ -248,7 +248,7 @@ fn run_scene(args: &BenchArgs, scene: frames::SceneName) -> anyhow::Result<()> {
         };
         let n = matches!(scene, frames::SceneName::Many | frames::SceneName::ManyDynamic).then_some(args.n);
         let line = format!(
-            "{{\"bench\":\"frame\",\"scene\":{:?},\"n\":{},\"frames\":{},\"width\":{},\"height\":{},\"msaa\":{msaa},\"window\":{},\"adapter\":{:?},\"backend\":{:?},\"median_frame_ms\":{:.3},\"p90_frame_ms\":{:.3},\"cpu_frame_ms\":{:.3},\"gpu_frame_ms\":null,\"startup_ms\":{:.1}}}",
+            "{{\"bench\":\"frame\",\"scene\":{:?},\"n\":{},\"frames\":{},\"width\":{},\"height\":{},\"msaa\":{msaa},\"window\":{},\"adapter\":{:?},\"backend\":{:?},\"median_frame_ms\":{:.3},\"p90_frame_ms\":{:.3},\"cpu_frame_ms\":{:.3},\"gpu_frame_ms\":{},\"gpu_pass_ms\":{},\"startup_ms\":{:.1}}}",
             scene.name(),
             n.map_or("null".to_string(), |n| n.to_string()),
             times.wall.len(),
@@ -260,6 +260,17 @@ fn run_scene(args: &BenchArgs, scene: frames::SceneName) -> anyhow::Result<()> {
             frames::quantile(&times.wall, 0.5),
             frames::quantile(&times.wall, 0.9),
             frames::quantile(&times.cpu, 0.5),
+            gpu_median(&times, |t| t.total_ms),
+            if times.gpu.is_empty() {
+                "null".to_string()
+            } else {
+                format!(
+                    "{{\"skybox\":{},\"pbr\":{},\"tonemap\":{}}}",
+                    gpu_median(&times, |t| t.skybox_ms),
+                    gpu_median(&times, |t| t.pbr_ms),
+                    gpu_median(&times, |t| t.tonemap_ms)
+                )
+            },
             startup.unwrap_or(f64::NAN),
         );
         println!("{line}");
@@ -274,4 +285,12 @@ fn run_scene(args: &BenchArgs, scene: frames::SceneName) -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+/// The median of one GPU time over the run's frames as JSON (`null` without timestamps).
+fn gpu_median(times: &frames::FrameTimes, f: fn(&engine::render::timing::PassTimings) -> f64) -> String {
+    if times.gpu.is_empty() {
+        return "null".into();
+    }
+    format!("{:.3}", frames::quantile(&times.gpu.iter().map(f).collect::<Vec<_>>(), 0.5))
 }

@@ -152,6 +152,7 @@ impl PbrPass {
         draws: &[Draw],
         meshes: &MeshCache,
         materials: &MaterialCache,
+        timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
     ) {
         let (view, resolve_target) = targets.scene_color();
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -167,7 +168,7 @@ impl PbrPass {
                 depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Discard }),
                 stencil_ops: None,
             }),
-            timestamp_writes: None,
+            timestamp_writes: timestamps,
             occlusion_query_set: None,
             multiview_mask: None,
         });

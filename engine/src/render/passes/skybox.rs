@@ -54,6 +54,7 @@ impl SkyboxPass {
         background: Background,
         frame: &wgpu::BindGroup,
         environment: &wgpu::BindGroup,
+        timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
     ) {
         let clear = match background {
             Background::Color([r, g, b]) => wgpu::Color { r: r as f64, g: g as f64, b: b as f64, a: 1.0 },
@@ -69,7 +70,7 @@ impl SkyboxPass {
                 ops: wgpu::Operations { load: wgpu::LoadOp::Clear(clear), store: wgpu::StoreOp::Store },
             })],
             depth_stencil_attachment: None,
-            timestamp_writes: None,
+            timestamp_writes: timestamps,
             occlusion_query_set: None,
             multiview_mask: None,
         });

@@ -134,7 +134,13 @@ impl TonemapPass {
     }
 
     /// Draws the tonemapped image into `output` (call [`Self::resize`] and [`Self::prepare`] first).
-    pub fn record(&self, encoder: &mut wgpu::CommandEncoder, output: &wgpu::TextureView, format: wgpu::TextureFormat) {
+    pub fn record(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        output: &wgpu::TextureView,
+        format: wgpu::TextureFormat,
+        timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
+    ) {
         let (Some(pipeline), Some(bind_group)) = (self.pipelines.get(&format), &self.bind_group) else {
             log::error!("tonemap pass recorded before prepare/resize; frame skipped");
             return;
@@ -151,7 +157,7 @@ impl TonemapPass {
                 },
             })],
             depth_stencil_attachment: None,
-            timestamp_writes: None,
+            timestamp_writes: timestamps,
             occlusion_query_set: None,
             multiview_mask: None,
         });
