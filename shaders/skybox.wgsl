@@ -1,9 +1,12 @@
-// Skybox pass: the environment's radiance along each pixel's view ray, in linear HDR: the baked
+// Skybox (drawn inside the scene pass, after opaque geometry): the environment's radiance along each pixel's view ray, in linear HDR: the baked
 // environment cube (sharp, or a blurred mip), or the procedural sky with its sun disc.
 
+// At the far plane (depth 1): the depth test keeps the sky where no geometry was drawn.
 @vertex
 fn vs_main(@builtin(vertex_index) vertex_index: u32) -> FullscreenOutput {
-    return fullscreen_vertex(vertex_index);
+    var out = fullscreen_vertex(vertex_index);
+    out.position.z = 1.0;
+    return out;
 }
 
 @fragment

@@ -11,10 +11,11 @@
 //!  Light             ──▶ 3. upload_lights        ──▶ light buffer (written only when changed),
 //!                                                     sun direction, environment uniforms
 //!  Mesh, Camera      ──▶ 4. render::graph::render_frame
-//!                           skybox  ─▶ HDR MSAA target (Rgba16Float), clears to the background,
-//!                                      draws the environment
-//!                           pbr     ─▶ same target + depth, Cook-Torrance per light plus
-//!                                      image-based light (split sum), resolved
+//!                           scene   ─▶ HDR MSAA target (Rgba16Float) + depth, cleared to the
+//!                                      background: opaque geometry (Cook-Torrance per light
+//!                                      plus image-based light, split sum), the skybox where
+//!                                      nothing was drawn, blended geometry; culled by frustum;
+//!                                      resolved
 //!                           tonemap ─▶ output (exposure, tone curve, sRGB)
 //!                           ui      ─▶ egui over the output (viewer only)
 //! ```

@@ -44,19 +44,9 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
 
         let mut encoder =
             device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame::encoder") });
-        // 1. Skybox: clear to the background and draw the environment behind everything.
-        encoder.push_debug_group("skybox");
         let timestamps = |pass: u32| r.timer.as_ref().map(|t| t.writes(pass));
-        r.skybox.record(
-            &mut encoder,
-            &r.targets,
-            shown_background(&r.settings),
-            &r.frame_bind_group,
-            &r.environment_bind_group,
-            timestamps(0),
-        );
-        encoder.pop_debug_group();
-        // 2. PBR: lit geometry into linear HDR with depth, MSAA-resolved into the HDR texture.
+        // 1. Scene: lit opaque geometry into linear HDR with depth, the sky where nothing was
+        //    drawn, blended geometry over both; MSAA-resolved into the HDR texture.
         encoder.push_debug_group("pbr");
         r.pbr.record(
             &mut encoder,
@@ -67,17 +57,18 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
             &draws,
             &r.meshes,
             &r.materials,
-            timestamps(1),
+            (shown_background(&r.settings), &r.skybox),
+            timestamps(0),
         );
         encoder.pop_debug_group();
-        // 3. Tonemap: exposure, tone curve and sRGB encoding into the output.
+        // 2. Tonemap: exposure, tone curve and sRGB encoding into the output.
         encoder.push_debug_group("tonemap");
-        r.tonemap.record(&mut encoder, output.view, output.format, timestamps(2));
+        r.tonemap.record(&mut encoder, output.view, output.format, timestamps(1));
         if let Some(timer) = r.timer.as_mut() {
             timer.resolve(&mut encoder);
         }
         encoder.pop_debug_group();
-        // 4. UI: egui on top of the image (viewer only).
+        // 3. UI: egui on top of the image (viewer only).
         if let Some(ui) = &output.ui {
             encoder.push_debug_group("ui");
             r.ui_pass(output.format).record(device, queue, &mut encoder, output.view, ui);

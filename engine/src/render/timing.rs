@@ -6,15 +6,15 @@ use crate::error::Result;
 use crate::gpu::Gpu;
 
 /// The passes timed, in frame order.
-pub const TIMED_PASSES: [&str; 3] = ["skybox", "pbr", "tonemap"];
+pub const TIMED_PASSES: [&str; 2] = ["scene", "tonemap"];
 
 /// What each pass of one frame took on the GPU, in milliseconds.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PassTimings {
-    pub skybox_ms: f64,
-    pub pbr_ms: f64,
+    /// The scene pass: clears, opaque geometry, the sky, blended geometry, the MSAA resolve.
+    pub scene_ms: f64,
     pub tonemap_ms: f64,
-    /// From the skybox pass's start to the tonemap pass's end.
+    /// From the scene pass's start to the tonemap pass's end.
     pub total_ms: f64,
 }
 
@@ -95,6 +95,6 @@ impl GpuTimer {
         self.readback.unmap();
         let ticks = ticks?;
         let ms = |from: usize, to: usize| ticks[to].saturating_sub(ticks[from]) as f64 * self.period / 1e6;
-        Ok(Some(PassTimings { skybox_ms: ms(0, 1), pbr_ms: ms(2, 3), tonemap_ms: ms(4, 5), total_ms: ms(0, 5) }))
+        Ok(Some(PassTimings { scene_ms: ms(0, 1), tonemap_ms: ms(2, 3), total_ms: ms(0, 3) }))
     }
 }

@@ -265,9 +265,8 @@ fn run_scene(args: &BenchArgs, scene: frames::SceneName) -> anyhow::Result<()> {
                 "null".to_string()
             } else {
                 format!(
-                    "{{\"skybox\":{},\"pbr\":{},\"tonemap\":{}}}",
-                    gpu_median(&times, |t| t.skybox_ms),
-                    gpu_median(&times, |t| t.pbr_ms),
+                    "{{\"scene\":{},\"tonemap\":{}}}",
+                    gpu_median(&times, |t| t.scene_ms),
                     gpu_median(&times, |t| t.tonemap_ms)
                 )
             },

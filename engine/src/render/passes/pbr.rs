@@ -3,8 +3,10 @@
 //! - Inputs: group 0 (frame: camera, lights), group 1 (environment), group 2 (object: one
 //!   dynamic-offset slot of the shared object buffer per draw), group 3 (material uniforms and
 //!   five texture/sampler pairs); vertex buffer of [`crate::assets::Vertex`], u32 index buffer.
-//! - Output: loads the skybox's HDR colour (multisampled when MSAA is on), clears and uses a
-//!   `Depth32Float` depth buffer, and resolves into the single-sample `Rgba16Float` HDR texture.
+//! - Output: the scene pass. Clears the HDR colour (multisampled when MSAA is on) to the
+//!   background and a `Depth32Float` depth buffer, draws the opaque and masked geometry, then the
+//!   sky where nothing was drawn ([`SkyboxPass::draw`]), then the blended geometry, and resolves
+//!   into the single-sample `Rgba16Float` HDR texture.
 //! - Pipelines are variants keyed by [`PipelineKey`] (blending, culling, winding), built on first use.
 //!   Opaque and masked draws come first in material/mesh order, blended ones after, back to front.
 
@@ -15,8 +17,10 @@ use super::super::caches::MeshCache;
 use super::super::materials::MaterialCache;
 use super::super::targets::{DEPTH_FORMAT, FrameTargets, HDR_FORMAT};
 use super::super::uniforms::vertex_layout;
+use super::SkyboxPass;
 use crate::ecs::MeshHandle;
 use crate::gpu::shaders;
+use crate::settings::Background;
 
 /// What distinguishes one PBR pipeline from another.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -152,6 +156,7 @@ impl PbrPass {
         draws: &[Draw],
         meshes: &MeshCache,
         materials: &MaterialCache,
+        (background, sky): (Background, &SkyboxPass),
         timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
     ) {
         let (view, resolve_target) = targets.scene_color();
@@ -161,7 +166,10 @@ impl PbrPass {
                 view,
                 depth_slice: None,
                 resolve_target,
-                ops: wgpu::Operations { load: wgpu::LoadOp::Load, store: wgpu::StoreOp::Store },
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(SkyboxPass::clear_color(background)),
+                    store: wgpu::StoreOp::Store,
+                },
             })],
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                 view: &targets.depth,
@@ -172,6 +180,27 @@ impl PbrPass {
             occlusion_query_set: None,
             multiview_mask: None,
         });
+        // Opaque and masked draws come first (PbrPass::sort), blended ones after the sky.
+        let opaque = draws.iter().position(|d| d.key.blend).unwrap_or(draws.len());
+        self.draw_list(&mut pass, frame, environment, objects, &draws[..opaque], meshes, materials);
+        if background == Background::Environment {
+            sky.draw(&mut pass, frame, environment);
+        }
+        self.draw_list(&mut pass, frame, environment, objects, &draws[opaque..], meshes, materials);
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn draw_list(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        frame: &wgpu::BindGroup,
+        environment: &wgpu::BindGroup,
+        objects: &wgpu::BindGroup,
+        draws: &[Draw],
+        meshes: &MeshCache,
+        materials: &MaterialCache,
+    ) {
+        // Pipelines and groups 0 and 1 are set again: the sky's draw in between changes them.
         pass.set_bind_group(FRAME, frame, &[]);
         pass.set_bind_group(ENVIRONMENT, environment, &[]);
         let mut current_key = None;

@@ -1,12 +1,13 @@
-//! Skybox pass.
+//! The skybox: the environment's radiance along each pixel's view ray, drawn inside the scene pass
+//! ([`super::PbrPass::record`]) after the opaque geometry, as a fullscreen triangle at the far
+//! plane with the depth test on and depth writes off, so only pixels (samples) nothing covers are
+//! shaded; blended geometry comes after it, over it.
 //!
 //! - Inputs: group 0 (frame: camera), group 1 (environment: sky parameters, background mode).
-//! - Output: clears the scene's HDR colour target (multisampled when MSAA is on) to the background
-//!   colour, then, when the background is the environment, draws the sky's radiance along each
-//!   pixel's view ray with a fullscreen triangle. No depth.
+//! - Output: the scene's HDR colour target (multisampled when MSAA is on); reads its depth.
 
 use super::super::bindings::{ENVIRONMENT, FRAME, SceneLayouts};
-use super::super::targets::{FrameTargets, HDR_FORMAT};
+use super::super::targets::{DEPTH_FORMAT, HDR_FORMAT};
 use crate::gpu::shaders;
 use crate::settings::Background;
 
@@ -33,7 +34,14 @@ impl SkyboxPass {
                 buffers: &[],
             },
             primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: None,
+            // At the far plane (depth 1, what the depth buffer is cleared to): drawn where nothing is.
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(false),
+                depth_compare: Some(wgpu::CompareFunction::LessEqual),
+                stencil: wgpu::StencilState::default(),
+                bias: wgpu::DepthBiasState::default(),
+            }),
             multisample: wgpu::MultisampleState { count: samples, ..Default::default() },
             fragment: Some(wgpu::FragmentState {
                 module: &module,
@@ -47,38 +55,20 @@ impl SkyboxPass {
         Self { pipeline }
     }
 
-    pub fn record(
-        &self,
-        encoder: &mut wgpu::CommandEncoder,
-        targets: &FrameTargets,
-        background: Background,
-        frame: &wgpu::BindGroup,
-        environment: &wgpu::BindGroup,
-        timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
-    ) {
-        let clear = match background {
+    /// The colour the scene pass clears to: the background colour, or transparent (for the
+    /// environment, which [`SkyboxPass::draw`] then fills in).
+    pub fn clear_color(background: Background) -> wgpu::Color {
+        match background {
             Background::Color([r, g, b]) => wgpu::Color { r: r as f64, g: g as f64, b: b as f64, a: 1.0 },
             Background::Environment | Background::Transparent => wgpu::Color::TRANSPARENT,
-        };
-        let (view, _) = targets.scene_color();
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("skybox::pass"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations { load: wgpu::LoadOp::Clear(clear), store: wgpu::StoreOp::Store },
-            })],
-            depth_stencil_attachment: None,
-            timestamp_writes: timestamps,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
-        if background == Background::Environment {
-            pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(FRAME, frame, &[]);
-            pass.set_bind_group(ENVIRONMENT, environment, &[]);
-            pass.draw(0..3, 0..1);
         }
+    }
+
+    /// Draws the sky into `pass` where the depth buffer is still clear.
+    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, frame: &wgpu::BindGroup, environment: &wgpu::BindGroup) {
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(FRAME, frame, &[]);
+        pass.set_bind_group(ENVIRONMENT, environment, &[]);
+        pass.draw(0..3, 0..1);
     }
 }
