@@ -6,7 +6,7 @@ use std::path::Path;
 
 use glam::Vec3;
 
-use super::prefab::{Prefab, PrefabNode};
+use super::prefab::{Prefab, PrefabNode, free_resources};
 use crate::assets::gltf::{GltfError, GltfEvent, GltfStream, ModelData, StreamEvent};
 use crate::assets::texture::TextureData;
 use crate::ecs::{MeshHandle, PbrMaterial, TextureHandle, TextureSlot, Transform};
@@ -56,7 +56,7 @@ pub fn spawn_model(renderer: &mut Renderer, world: &mut hecs::World, mut data: M
         match upload_image(renderer, image, &data.path) {
             Ok(handle) => textures.push(handle),
             Err(e) => {
-                free_textures(renderer, &textures);
+                free_resources(renderer, &[], &textures);
                 return Err(e);
             }
         }
@@ -215,7 +215,7 @@ impl ModelLoad {
 
     fn free(&mut self, renderer: &mut Renderer) {
         let uploaded: Vec<TextureHandle> = self.textures.drain(..).flatten().collect();
-        free_textures(renderer, &uploaded);
+        free_resources(renderer, &[], &uploaded);
     }
 }
 
@@ -228,12 +228,6 @@ impl Drop for ModelLoad {
                 self.path().display()
             );
         }
-    }
-}
-
-fn free_textures(renderer: &mut Renderer, textures: &[TextureHandle]) {
-    for &texture in textures {
-        let _ = renderer.remove_texture(texture);
     }
 }
 
@@ -367,10 +361,5 @@ pub fn despawn_model(world: &mut hecs::World, renderer: &mut Renderer, model: &M
     for &entity in model.entities.iter().chain(std::iter::once(&model.root)) {
         let _ = world.despawn(entity);
     }
-    for &mesh in &model.meshes {
-        let _ = renderer.remove_mesh(mesh);
-    }
-    for &texture in &model.textures {
-        let _ = renderer.remove_texture(texture);
-    }
+    free_resources(renderer, &model.meshes, &model.textures);
 }

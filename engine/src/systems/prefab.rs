@@ -106,12 +106,17 @@ impl Prefab {
 
     /// Frees the meshes and textures the prefab owns (spawned copies stop drawing).
     pub fn free(&self, renderer: &mut Renderer) {
-        for &mesh in &self.meshes {
-            let _ = renderer.remove_mesh(mesh);
-        }
-        for &texture in &self.textures {
-            let _ = renderer.remove_texture(texture);
-        }
+        free_resources(renderer, &self.meshes, &self.textures);
+    }
+}
+
+/// Frees meshes and textures (handles already freed are skipped).
+pub(crate) fn free_resources(renderer: &mut Renderer, meshes: &[MeshHandle], textures: &[TextureHandle]) {
+    for &mesh in meshes {
+        let _ = renderer.remove_mesh(mesh);
+    }
+    for &texture in textures {
+        let _ = renderer.remove_texture(texture);
     }
 }
 

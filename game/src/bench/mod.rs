@@ -257,9 +257,9 @@ fn run_scene(args: &BenchArgs, scene: frames::SceneName) -> anyhow::Result<()> {
             args.window,
             gpu.info.name,
             gpu.info.backend.to_string(),
-            frames::quantile(&times.wall, 0.5),
+            median(times.wall.clone()),
             frames::quantile(&times.wall, 0.9),
-            frames::quantile(&times.cpu, 0.5),
+            median(times.cpu.clone()),
             gpu_median(&times, |t| t.total_ms),
             if times.gpu.is_empty() {
                 "null".to_string()
@@ -291,5 +291,5 @@ fn gpu_median(times: &frames::FrameTimes, f: fn(&engine::render::timing::PassTim
     if times.gpu.is_empty() {
         return "null".into();
     }
-    format!("{:.3}", frames::quantile(&times.gpu.iter().map(f).collect::<Vec<_>>(), 0.5))
+    format!("{:.3}", median(times.gpu.iter().map(f).collect()))
 }

@@ -322,15 +322,6 @@ impl Viewer {
         {
             self.entities.lights.push(scene::spawn_light(&mut self.world, &spec));
         }
-        if self.panel.msaa != self.renderer.msaa_samples() {
-            match self.renderer.set_msaa(self.panel.msaa) {
-                Ok(samples) => self.panel.msaa = samples,
-                Err(e) => {
-                    self.panel.msaa = self.renderer.msaa_samples();
-                    self.report(&e.into());
-                }
-            }
-        }
     }
 
     /// True when the window position `at` (physical pixels) lies on the side panel or on an

@@ -104,6 +104,15 @@ impl Viewer {
         if let Ok(mut t) = self.world.get::<&mut Transform>(self.entities.camera) {
             *t = self.orbit.transform();
         }
+        if self.panel.msaa != self.renderer.msaa_samples() {
+            match self.renderer.set_msaa(self.panel.msaa) {
+                Ok(samples) => self.panel.msaa = samples,
+                Err(e) => {
+                    self.panel.msaa = self.renderer.msaa_samples();
+                    self.report(&e.into());
+                }
+            }
+        }
     }
 
     /// Draws the side panel (and the figure's labels over the view); what it edits lands in
