@@ -42,10 +42,14 @@ const MODE_GEOMETRIC_NORMAL: u32 = 23u;
 const MODE_TANGENT: u32 = 24u;
 const MODE_SHADING_NORMAL: u32 = 25u;
 
-struct ObjectUniforms {
+// One drawable entity (engine/src/render/instances.rs).
+struct InstanceData {
     model: mat4x4<f32>,
-    // Inverse transpose of the model matrix's upper 3x3, stored as columns of a mat4 for alignment.
-    normal_matrix: mat4x4<f32>,
+    // Columns of the inverse transpose of the model matrix's upper 3x3; normal_x.w = -1 where
+    // the model matrix mirrors (the tangent frame's handedness flips), else 1.
+    normal_x: vec4<f32>,
+    normal_y: vec4<f32>,
+    normal_z: vec4<f32>,
 }
 
 struct MaterialUniforms {
@@ -80,7 +84,10 @@ struct MaterialSwitches {
     uv_sets_emissive: vec4<u32>,
 }
 
-@group(2) @binding(0) var<uniform> object: ObjectUniforms;
+// Every drawable entity's matrices, and this frame's visible ones grouped by draw: instance i
+// of a draw is instances[visible[i]] (its first instance is its range's start).
+@group(2) @binding(0) var<storage, read> instances: array<InstanceData>;
+@group(2) @binding(1) var<storage, read> visible: array<u32>;
 
 @group(3) @binding(0) var<uniform> material: MaterialUniforms;
 @group(3) @binding(11) var<storage, read> material_switches: MaterialSwitches;
@@ -115,17 +122,17 @@ struct VertexOutput {
 }
 
 @vertex
-fn vs_main(in: VertexInput) -> VertexOutput {
+fn vs_main(in: VertexInput, @builtin(instance_index) instance_index: u32) -> VertexOutput {
+    let object = instances[visible[instance_index]];
     let world = object.model * vec4<f32>(in.position, 1.0);
-    let normal_matrix = mat3x3<f32>(object.normal_matrix[0].xyz, object.normal_matrix[1].xyz, object.normal_matrix[2].xyz);
+    let normal_matrix = mat3x3<f32>(object.normal_x.xyz, object.normal_y.xyz, object.normal_z.xyz);
     let model3 = mat3x3<f32>(object.model[0].xyz, object.model[1].xyz, object.model[2].xyz);
     var out: VertexOutput;
     out.clip_position = frame.view_proj * world;
     out.world_position = world.xyz;
     out.world_normal = normal_matrix * in.normal;
     // A mirroring model matrix reverses the handedness of the tangent frame.
-    let handedness = select(1.0, -1.0, determinant(model3) < 0.0);
-    out.world_tangent = vec4<f32>(model3 * in.tangent.xyz, in.tangent.w * handedness);
+    out.world_tangent = vec4<f32>(model3 * in.tangent.xyz, in.tangent.w * object.normal_x.w);
     out.uv0 = in.uv0;
     out.uv1 = in.uv1;
     out.color = in.color;

@@ -6,16 +6,20 @@
 //!  hecs::World            systems::run_frame (one ordered list, every frame)
 //!  ───────────            ─────────────────────────────────────────────────
 //!  Transform, Parent ──▶ 1. propagate_transforms ──▶ GlobalTransform
-//!  PbrMaterial       ──▶ 2. upload_materials     ──▶ MaterialCache (one 256-byte slot per
-//!                                                     material, written only when changed)
+//!  Mesh, PbrMaterial ──▶ 2. upload_instances     ──▶ InstanceTable (one slot of matrices per
+//!   + GlobalTransform                                 entity, written only when it moved; a
+//!                                                     batch per mesh, material and pipeline)
+//!                                                     + MaterialCache (one slot per distinct
+//!                                                     material, written once)
 //!  Light             ──▶ 3. upload_lights        ──▶ light buffer (written only when changed),
 //!                                                     sun direction, environment uniforms
-//!  Mesh, Camera      ──▶ 4. render::graph::render_frame
+//!  Camera            ──▶ 4. render::graph::render_frame
+//!                           cull    ─▶ the instances in the frustum, grouped by batch into
+//!                                      the visible-index list (one instanced draw a batch)
 //!                           scene   ─▶ HDR MSAA target (Rgba16Float) + depth, cleared to the
 //!                                      background: opaque geometry (Cook-Torrance per light
 //!                                      plus image-based light, split sum), the skybox where
-//!                                      nothing was drawn, blended geometry; culled by frustum;
-//!                                      resolved
+//!                                      nothing was drawn, blended geometry; resolved
 //!                           tonemap ─▶ output (exposure, tone curve, sRGB)
 //!                           ui      ─▶ egui over the output (viewer only)
 //! ```

@@ -1,5 +1,6 @@
 //! A global allocator that counts: a test binary declares
-//! `#[global_allocator] static ALLOCATOR: Counting = Counting;` and measures with [`peak_of`].
+//! `#[global_allocator] static ALLOCATOR: Counting = Counting;` and measures with [`peak_of`]
+//! (bytes) or [`allocations_of`] (calls).
 //! The counters are process-wide, so such a binary measures one thing at a time.
 
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -10,8 +11,11 @@ pub struct Counting;
 
 pub static CURRENT: AtomicUsize = AtomicUsize::new(0);
 pub static PEAK: AtomicUsize = AtomicUsize::new(0);
+/// Allocation calls (alloc, alloc_zeroed and realloc) since the process started.
+pub static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 
 fn grew(bytes: usize) {
+    ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
     let now = CURRENT.fetch_add(bytes, Ordering::Relaxed) + bytes;
     PEAK.fetch_max(now, Ordering::Relaxed);
 }
@@ -52,4 +56,11 @@ pub fn peak_of<T>(load: impl FnOnce() -> T) -> (T, usize) {
     PEAK.store(before, Ordering::Relaxed);
     let out = load();
     (out, PEAK.load(Ordering::Relaxed) - before)
+}
+
+/// Allocation calls made while `f` runs (on any thread).
+pub fn allocations_of<T>(f: impl FnOnce() -> T) -> (T, usize) {
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let out = f();
+    (out, ALLOCATIONS.load(Ordering::Relaxed) - before)
 }

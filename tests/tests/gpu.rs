@@ -655,42 +655,6 @@ fn msaa_can_be_switched_between_1_and_4_samples() {
 }
 
 #[test]
-fn entities_outside_the_view_are_culled_and_issue_no_draw() {
-    let Some(gpu) = gpu() else { return };
-    let mut renderer = Renderer::new(gpu, 64, 64).unwrap();
-    let mut world = hecs::World::new();
-    let mesh = renderer.add_mesh(&uv_sphere(1.0, 24, 12)).unwrap();
-    let material = PbrMaterial::with_factors([0.8; 3], 0.0, 0.5);
-    let camera = OrbitCamera { theta: 0.0, phi: 90.0, radius: 4.0, target: Vec3::ZERO };
-    world.spawn((Camera::default(), camera.transform()));
-    world.spawn((Light::directional([1.0; 3], 3.0), Transform::looking_along(Vec3::NEG_Z)));
-    world.spawn((Mesh(mesh), material, Transform::IDENTITY));
-    let alone = engine::render_image(&mut world, &mut renderer).unwrap();
-    assert_eq!((renderer.stats().draws, renderer.stats().culled), (1, 0));
-    // Behind the camera, far to the left, and far above: culled. A sphere whose centre is out of
-    // view but whose edge reaches in: drawn.
-    for at in [Vec3::new(0.0, 0.0, 10.0), Vec3::new(-30.0, 0.0, 0.0), Vec3::new(0.0, 40.0, -5.0)] {
-        world.spawn((Mesh(mesh), material, Transform::from_translation(at)));
-    }
-    let edge = world.spawn((Mesh(mesh), material, Transform::from_translation(Vec3::new(2.4, 0.0, 0.0))));
-    let image = engine::render_image(&mut world, &mut renderer).unwrap();
-    assert_eq!((renderer.stats().draws, renderer.stats().culled), (2, 3));
-    world.despawn(edge).unwrap();
-    let culled_only = engine::render_image(&mut world, &mut renderer).unwrap();
-    assert_eq!((renderer.stats().draws, renderer.stats().culled), (1, 3));
-    assert_eq!(culled_only.hdr, alone.hdr, "culled entities change nothing");
-    assert_ne!(image.hdr, alone.hdr, "the sphere at the edge shows");
-    // A scaled-up sphere far off axis still reaches into the view: its bounds scale with it.
-    world.spawn((
-        Mesh(mesh),
-        material,
-        Transform { scale: Vec3::splat(20.0), ..Transform::from_translation(Vec3::new(-21.5, 0.0, 0.0)) },
-    ));
-    engine::render_image(&mut world, &mut renderer).unwrap();
-    assert_eq!(renderer.stats().draws, 2);
-}
-
-#[test]
 fn gpu_pass_timings_come_from_timestamp_queries() {
     let Some(gpu) = gpu() else { return };
     let mut renderer = Renderer::new(gpu, 64, 64).unwrap();

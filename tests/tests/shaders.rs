@@ -88,7 +88,7 @@ fn rust_mirror_structs_match_wgsl_layouts() {
         (&pbr, "GpuLight", size_of::<GpuLight>()),
         (&pbr, "LightsUniform", size_of::<LightsUniform>()),
         (&pbr, "EnvironmentUniforms", size_of::<EnvironmentUniforms>()),
-        (&pbr, "ObjectUniforms", size_of::<ObjectUniforms>()),
+        (&pbr, "InstanceData", size_of::<InstanceData>()),
         (&pbr, "MaterialUniforms", size_of::<MaterialUniforms>()),
         (&pbr, "MaterialSwitches", size_of::<MaterialSwitches>()),
         (&tonemap, "TonemapUniforms", size_of::<TonemapUniforms>()),
@@ -104,8 +104,9 @@ fn rust_mirror_structs_match_wgsl_layouts() {
 fn vertex_layout_matches_the_shader_inputs() {
     let (pbr, _) = validate(&shaders::PBR);
     let vs = pbr.entry_points.iter().find(|e| e.name == "vs_main").unwrap();
-    let locations = vs.function.arguments.len();
-    assert_eq!(locations, 1, "vs_main takes one VertexInput struct");
+    let arguments = &vs.function.arguments;
+    assert_eq!(arguments.len(), 2, "vs_main takes one VertexInput struct and the instance index");
+    assert_eq!(arguments[1].binding, Some(naga::Binding::BuiltIn(naga::BuiltIn::InstanceIndex)));
     let naga::TypeInner::Struct { members, .. } = &pbr.types[vs.function.arguments[0].ty].inner else {
         panic!("VertexInput is not a struct")
     };

@@ -6,7 +6,8 @@ pub const FRAME: u32 = 0;
 /// Environment: `EnvironmentUniforms` at binding 0, the specular cube (1), the irradiance cube (2),
 /// the BRDF LUT (3) and their sampler (4).
 pub const ENVIRONMENT: u32 = 1;
-/// Per-object data: `ObjectUniforms` at binding 0, one dynamic offset per draw.
+/// Instances: `array<InstanceData>` at binding 0 (one per drawable entity), the visible-index list
+/// at binding 1 (`array<u32>`: the slots of this frame's visible instances, grouped by draw).
 pub const OBJECT: u32 = 2;
 /// Material: `MaterialUniforms` at binding 0, texture/sampler pairs at 1-10, `MaterialSwitches`
 /// at 11 ([`MATERIAL_SWITCHES_BINDING`]).
@@ -18,7 +19,7 @@ pub const TONEMAP_INPUT: u32 = 0;
 use std::num::NonZeroU64;
 
 use super::uniforms::{
-    EnvironmentUniforms, FrameUniforms, LightsUniform, MaterialSwitches, MaterialUniforms, ObjectUniforms,
+    EnvironmentUniforms, FrameUniforms, InstanceData, LightsUniform, MaterialSwitches, MaterialUniforms,
 };
 
 /// Number of texture/sampler pairs in the material group (base colour, metallic-roughness,
@@ -99,7 +100,7 @@ impl SceneLayouts {
         let environment = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("scene::environment_layout"),
             entries: &[
-                storage_entry::<EnvironmentUniforms>(0, all, false),
+                storage_entry::<EnvironmentUniforms>(0, wgpu::ShaderStages::FRAGMENT, false),
                 texture(1, wgpu::TextureViewDimension::Cube),
                 texture(2, wgpu::TextureViewDimension::Cube),
                 texture(3, wgpu::TextureViewDimension::D2),
@@ -113,7 +114,10 @@ impl SceneLayouts {
         });
         let object = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("scene::object_layout"),
-            entries: &[uniform_entry::<ObjectUniforms>(0, wgpu::ShaderStages::VERTEX, true)],
+            entries: &[
+                storage_entry::<InstanceData>(0, wgpu::ShaderStages::VERTEX, false),
+                storage_entry::<u32>(1, wgpu::ShaderStages::VERTEX, false),
+            ],
         });
         let mut material_entries = vec![uniform_entry::<MaterialUniforms>(0, wgpu::ShaderStages::FRAGMENT, false)];
         for slot in 0..MATERIAL_TEXTURE_SLOTS {

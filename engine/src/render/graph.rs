@@ -3,11 +3,10 @@
 use glam::{Mat4, Vec3};
 
 use super::Renderer;
-use super::passes::pbr::{Draw, PipelineKey};
-use super::passes::{PbrPass, UiFrame};
-use super::uniforms::{FrameUniforms, ObjectUniforms};
+use super::passes::UiFrame;
+use super::uniforms::FrameUniforms;
 use crate::camera::OrbitCamera;
-use crate::ecs::{AlphaMode, Camera, GlobalTransform, Mesh, PbrMaterial};
+use crate::ecs::{Camera, GlobalTransform};
 use crate::error::Result;
 use crate::settings::{Background, Display, RenderSettings, ShadingMode, Wipe};
 
@@ -26,9 +25,8 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
     let (device, queue) = (&gpu.device, &gpu.queue);
     gpu.scoped("rendering a frame", || {
         let (eye, view_proj) = upload_camera(world, r);
-        let mut draws = std::mem::take(&mut r.draw_list);
-        collect_draws(world, r, eye, &Frustum::from_view_proj(view_proj), &mut draws);
-        PbrPass::sort(&mut draws);
+        r.instances.prepare_draws(device, queue, &r.layouts, view_proj, eye);
+        let draws = &r.instances.draws;
         r.pbr.prepare(device, draws.iter().map(|d| d.key));
         let wipe =
             r.settings.wipe.map(|w| (w.tonemap, w.mode.display(), wipe_split(&r.settings, r.targets.width as f32)));
@@ -53,8 +51,8 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
             &r.targets,
             &r.frame_bind_group,
             &r.environment_bind_group,
-            &r.objects.bind_group,
-            &draws,
+            r.instances.bind_group(),
+            draws,
             &r.meshes,
             &r.materials,
             (shown_background(&r.settings), &r.skybox),
@@ -76,8 +74,9 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
         }
         queue.submit([encoder.finish()]);
         r.stats.frames += 1;
-        r.stats.draws = draws.len() as u32;
-        r.draw_list = draws;
+        r.stats.draws = r.instances.draws.len() as u32;
+        r.stats.drawn = r.instances.drawn;
+        r.stats.culled = r.instances.culled;
     })
 }
 
@@ -150,76 +149,4 @@ fn upload_camera(world: &hecs::World, r: &mut Renderer) -> (Vec3, Mat4) {
     };
     r.frame_uniforms.update(&r.gpu.queue, uniforms);
     (eye, view_proj)
-}
-
-/// The planes of a view frustum, each (n, d) with n·p + d ≥ 0 inside: left, right, bottom, top
-/// and near (the far plane is left out: projections may have none), from the rows of the
-/// view-projection matrix (Gribb and Hartmann 2001, for clip z in [0, w] as wgpu has it).
-pub(crate) struct Frustum {
-    planes: [glam::Vec4; 5],
-}
-
-impl Frustum {
-    pub fn from_view_proj(m: Mat4) -> Self {
-        let (r0, r1, r2, r3) = (m.row(0), m.row(1), m.row(2), m.row(3));
-        Self { planes: [r3 + r0, r3 - r0, r3 + r1, r3 - r1, r2] }
-    }
-
-    /// False when the box `bounds` placed by `model` lies wholly outside one plane (it may still
-    /// be invisible when it is not: the test is conservative).
-    pub fn intersects(&self, bounds: (Vec3, Vec3), model: &Mat4) -> bool {
-        let (lo, hi) = bounds;
-        let centre = model.transform_point3((lo + hi) * 0.5);
-        let half = (hi - lo) * 0.5;
-        // The world box around the placed box: |M| times the half-extents.
-        let (x, y, z) = (model.x_axis.truncate().abs(), model.y_axis.truncate().abs(), model.z_axis.truncate().abs());
-        let extent = x * half.x + y * half.y + z * half.z;
-        if !(centre.is_finite() && extent.is_finite()) {
-            return true;
-        }
-        self.planes.iter().all(|p| {
-            let n = p.truncate();
-            n.dot(centre) + p.w + n.abs().dot(extent) >= 0.0
-        })
-    }
-}
-
-/// Into `draws`: one draw per entity with a mesh, a material and a world transform whose bounds
-/// meet the view frustum (the others are counted as culled); their object uniforms are written
-/// to the shared object buffer in one upload.
-fn collect_draws(world: &hecs::World, r: &mut Renderer, eye: Vec3, frustum: &Frustum, draws: &mut Vec<Draw>) {
-    draws.clear();
-    let stride = r.objects.stride as usize;
-    r.objects.staging.clear();
-    let mut culled = 0;
-    let mut query = world.query::<(hecs::Entity, &Mesh, &PbrMaterial, &GlobalTransform)>();
-    for (entity, mesh, material, global) in query.iter() {
-        let matrix: Mat4 = global.0;
-        let Some(gpu_mesh) = r.meshes.get(mesh.0) else { continue };
-        if !frustum.intersects(gpu_mesh.bounds, &matrix) {
-            culled += 1;
-            continue;
-        }
-        let offset = r.objects.staging.len();
-        r.objects.staging.resize(offset + stride, 0);
-        let object = ObjectUniforms::from_world(matrix);
-        r.objects.staging[offset..offset + std::mem::size_of::<ObjectUniforms>()]
-            .copy_from_slice(bytemuck::bytes_of(&object));
-        draws.push(Draw {
-            key: PipelineKey {
-                blend: material.alpha_mode == AlphaMode::Blend,
-                double_sided: material.double_sided,
-                mirrored: matrix.determinant() < 0.0,
-            },
-            material: entity,
-            mesh: mesh.0,
-            object_offset: offset as u32,
-            distance2: matrix.w_axis.truncate().distance_squared(eye),
-        });
-    }
-    r.stats.culled = culled;
-    r.objects.reserve(&r.gpu.device, &r.layouts, draws.len() as u32);
-    if !r.objects.staging.is_empty() {
-        r.gpu.queue.write_buffer(&r.objects.buffer, 0, &r.objects.staging);
-    }
 }

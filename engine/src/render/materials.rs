@@ -1,13 +1,14 @@
-//! Materials of entities in one shared buffer: each material's factors and UV transforms (read as
-//! a uniform) and the values that steer the shader's control flow (read as storage, see
-//! `bindings::storage_entry`), with a bind group per material naming its textures.
+//! The distinct materials in use, in one shared buffer: each material's factors and UV transforms
+//! (read as a uniform) and the values that steer the shader's control flow (read as storage, see
+//! `bindings::storage_entry`), with a bind group per material naming its textures. Entities with
+//! equal materials share one slot ([`super::instances`] keeps which entity uses which).
 
 use std::collections::HashMap;
 
 use super::bindings::{MATERIAL_SWITCHES_BINDING, MATERIAL_TEXTURE_SLOTS, SceneLayouts};
 use super::caches::{GpuTexture, TextureCache};
 use super::uniforms::{MaterialSwitches, MaterialUniforms};
-use crate::ecs::{AlphaMode, PbrMaterial};
+use crate::ecs::{AlphaMode, PbrMaterial, SamplerSettings, TextureHandle};
 
 /// Bytes per material slot: its `MaterialUniforms` at the slot's start, its `MaterialSwitches`
 /// 256 bytes in (both offsets meet every device's binding alignment).
@@ -49,14 +50,58 @@ pub fn material_data(m: &PbrMaterial) -> (MaterialUniforms, MaterialSwitches) {
     (uniforms, switches)
 }
 
-/// One material entity's slot in the shared buffer and its bind group.
+/// The value that identifies a material: every field of [`PbrMaterial`] as bits, so that equal
+/// materials (on however many entities) share one slot and one bind group.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+struct MaterialKey {
+    factors: [u32; 16],
+    slots: [(Option<TextureHandle>, u32, SamplerSettings, [u32; 5]); 5],
+}
+
+impl MaterialKey {
+    fn of(m: &PbrMaterial) -> Self {
+        let (alpha_mode, cutoff) = match m.alpha_mode {
+            AlphaMode::Opaque => (0, 0.0),
+            AlphaMode::Mask { cutoff } => (1, cutoff),
+            AlphaMode::Blend => (2, 0.0),
+        };
+        let [r, g, b, a] = m.base_color.map(f32::to_bits);
+        let [er, eg, eb] = m.emissive.map(f32::to_bits);
+        let factors = [
+            r,
+            g,
+            b,
+            a,
+            er,
+            eg,
+            eb,
+            m.emissive_strength.to_bits(),
+            m.metallic.to_bits(),
+            m.roughness.to_bits(),
+            m.normal_scale.to_bits(),
+            m.occlusion_strength.to_bits(),
+            alpha_mode,
+            f32::to_bits(cutoff),
+            m.double_sided as u32,
+            m.unlit as u32,
+        ];
+        let slots = m.texture_slots().map(|s| {
+            let t = s.transform;
+            let transform = [t.offset[0], t.offset[1], t.rotation, t.scale[0], t.scale[1]].map(f32::to_bits);
+            (s.texture, s.uv_set, s.sampler, transform)
+        });
+        Self { factors, slots }
+    }
+}
+
+/// One distinct material: its slot in the shared buffer (its id), its bind group and how many
+/// instances use it.
 #[derive(Debug)]
 struct MaterialEntry {
-    slot: u32,
+    key: MaterialKey,
     material: PbrMaterial,
     bind_group: wgpu::BindGroup,
-    /// Frame number when the entity was last seen with this material.
-    seen: u64,
+    refs: u32,
 }
 
 /// Counters that tests and the viewer read.
@@ -64,19 +109,21 @@ struct MaterialEntry {
 pub struct MaterialStats {
     /// Uniform writes of a material's slot since the renderer was created.
     pub writes: u64,
-    /// Bind groups created (new materials, texture changes, buffer growth).
+    /// Bind groups created (new materials, buffer growth).
     pub bind_groups_created: u64,
 }
 
-/// Materials of entities: one 512-byte slot each in one buffer (the uniform factors, then the
-/// storage switches), written only when the material was added or changed; freed slots are reused.
+/// The distinct materials in use: one 512-byte slot each in one buffer (the uniform factors,
+/// then the storage switches), written once when the material first appears; a slot is freed
+/// when no instance uses its material any more, and reused.
 #[derive(Debug)]
 pub struct MaterialCache {
     buffer: wgpu::Buffer,
     capacity: u32,
     free: Vec<u32>,
-    next: u32,
-    entries: HashMap<hecs::Entity, MaterialEntry>,
+    /// By id (= slot).
+    entries: Vec<Option<MaterialEntry>>,
+    by_key: HashMap<MaterialKey, u32>,
     pub stats: MaterialStats,
 }
 
@@ -88,8 +135,8 @@ impl MaterialCache {
             buffer: Self::create_buffer(device, Self::INITIAL_CAPACITY),
             capacity: Self::INITIAL_CAPACITY,
             free: Vec::new(),
-            next: 0,
-            entries: HashMap::new(),
+            entries: Vec::new(),
+            by_key: HashMap::new(),
             stats: MaterialStats::default(),
         }
     }
@@ -103,24 +150,66 @@ impl MaterialCache {
         })
     }
 
+    /// Distinct materials in use.
     pub fn len(&self) -> usize {
-        self.entries.len()
+        self.by_key.len()
     }
 
     pub fn is_empty(&self) -> bool {
-        self.entries.is_empty()
+        self.by_key.is_empty()
     }
 
     pub fn buffer_bytes(&self) -> u64 {
         self.capacity as u64 * MATERIAL_STRIDE
     }
 
-    pub fn bind_group(&self, entity: hecs::Entity) -> Option<&wgpu::BindGroup> {
-        self.entries.get(&entity).map(|e| &e.bind_group)
+    fn entry(&self, id: u32) -> Option<&MaterialEntry> {
+        self.entries.get(id as usize).and_then(Option::as_ref)
     }
 
-    pub fn material(&self, entity: hecs::Entity) -> Option<&PbrMaterial> {
-        self.entries.get(&entity).map(|e| &e.material)
+    pub fn bind_group(&self, id: u32) -> Option<&wgpu::BindGroup> {
+        self.entry(id).map(|e| &e.bind_group)
+    }
+
+    pub fn material(&self, id: u32) -> Option<&PbrMaterial> {
+        self.entry(id).map(|e| &e.material)
+    }
+
+    /// The id of `material`'s slot, made (written, with its bind group) if no instance uses an
+    /// equal material yet; one more user either way. Give it back with [`MaterialCache::release`].
+    pub fn acquire(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        layouts: &SceneLayouts,
+        textures: &mut TextureCache,
+        material: &PbrMaterial,
+    ) -> u32 {
+        let key = MaterialKey::of(material);
+        if let Some(&id) = self.by_key.get(&key) {
+            if let Some(Some(entry)) = self.entries.get_mut(id as usize) {
+                entry.refs += 1;
+            }
+            return id;
+        }
+        let id = self.allocate(device, layouts, textures, queue);
+        let bind_group = self.create_bind_group(device, layouts, textures, id, material);
+        self.write(queue, id, material);
+        self.entries[id as usize] = Some(MaterialEntry { key, material: *material, bind_group, refs: 1 });
+        self.by_key.insert(key, id);
+        id
+    }
+
+    /// One user fewer of material `id`; its slot is freed when none is left.
+    pub fn release(&mut self, id: u32) {
+        let Some(Some(entry)) = self.entries.get_mut(id as usize) else { return };
+        entry.refs -= 1;
+        if entry.refs == 0 {
+            let key = entry.key;
+            self.entries[id as usize] = None;
+            self.by_key.remove(&key);
+            self.free.push(id);
+        }
     }
 
     fn create_bind_group(
@@ -177,50 +266,8 @@ impl MaterialCache {
         self.stats.writes += 1;
     }
 
-    /// Brings the cache up to date with the materials present this frame: new entities get a slot,
-    /// changed materials are rewritten (and their bind group rebuilt if their textures changed),
-    /// and entities not present any more give their slot back.
-    pub fn sync<'a>(
-        &mut self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        layouts: &SceneLayouts,
-        textures: &mut TextureCache,
-        frame: u64,
-        materials: impl Iterator<Item = (hecs::Entity, &'a PbrMaterial)>,
-    ) {
-        for (entity, material) in materials {
-            if let Some(entry) = self.entries.get_mut(&entity) {
-                entry.seen = frame;
-                if entry.material == *material {
-                    continue;
-                }
-                let textures_changed = entry.material.texture_slots() != material.texture_slots();
-                let slot = entry.slot;
-                entry.material = *material;
-                if textures_changed {
-                    let bind_group = self.create_bind_group(device, layouts, textures, slot, material);
-                    if let Some(entry) = self.entries.get_mut(&entity) {
-                        entry.bind_group = bind_group;
-                    }
-                }
-                self.write(queue, slot, material);
-                continue;
-            }
-            let slot = self.allocate(device, layouts, textures, queue);
-            let bind_group = self.create_bind_group(device, layouts, textures, slot, material);
-            self.write(queue, slot, material);
-            self.entries.insert(entity, MaterialEntry { slot, material: *material, bind_group, seen: frame });
-        }
-        let stale: Vec<hecs::Entity> =
-            self.entries.iter().filter(|(_, e)| e.seen != frame).map(|(entity, _)| *entity).collect();
-        for entity in stale {
-            if let Some(entry) = self.entries.remove(&entity) {
-                self.free.push(entry.slot);
-            }
-        }
-    }
-
+    /// A free slot, the buffer doubled when there is none (every slot's contents and bind
+    /// group are then made again).
     fn allocate(
         &mut self,
         device: &wgpu::Device,
@@ -231,24 +278,19 @@ impl MaterialCache {
         if let Some(slot) = self.free.pop() {
             return slot;
         }
-        if self.next == self.capacity {
-            // Grow: a new buffer means every bind group and every slot's contents are redone.
+        if self.entries.len() as u32 == self.capacity {
             self.capacity *= 2;
             self.buffer = Self::create_buffer(device, self.capacity);
-            let keys: Vec<hecs::Entity> = self.entries.keys().copied().collect();
-            for entity in keys {
-                let (slot, material) = {
-                    let e = &self.entries[&entity];
-                    (e.slot, e.material)
-                };
-                let bind_group = self.create_bind_group(device, layouts, textures, slot, &material);
-                self.write(queue, slot, &material);
-                if let Some(e) = self.entries.get_mut(&entity) {
+            for id in 0..self.entries.len() as u32 {
+                let Some(material) = self.material(id).copied() else { continue };
+                let bind_group = self.create_bind_group(device, layouts, textures, id, &material);
+                self.write(queue, id, &material);
+                if let Some(Some(e)) = self.entries.get_mut(id as usize) {
                     e.bind_group = bind_group;
                 }
             }
         }
-        self.next += 1;
-        self.next - 1
+        self.entries.push(None);
+        self.entries.len() as u32 - 1
     }
 }

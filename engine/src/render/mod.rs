@@ -9,6 +9,7 @@ mod environment;
 use environment::environment_bind_group;
 pub mod caches;
 pub mod graph;
+pub mod instances;
 mod lights;
 pub mod materials;
 pub mod passes;
@@ -28,10 +29,11 @@ use crate::image_io::RenderedImage;
 use crate::settings::RenderSettings;
 use bindings::SceneLayouts;
 use caches::{MeshCache, TextureCache};
+use instances::InstanceTable;
 use materials::MaterialCache;
 use passes::{PbrPass, SkyboxPass, TonemapPass, UiPass};
 use targets::FrameTargets;
-use uniforms::{EnvironmentUniforms, FrameUniforms, LightsUniform, ObjectUniforms};
+use uniforms::{EnvironmentUniforms, FrameUniforms, LightsUniform};
 
 /// Colour format of offscreen (headless) output: 8-bit sRGB with alpha.
 pub const OFFSCREEN_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
@@ -40,14 +42,23 @@ pub const OFFSCREEN_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unor
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct RenderStats {
     pub frames: u64,
-    /// Draw calls recorded in the last frame.
+    /// Draw calls recorded in the last frame (one per batch of instances sharing a mesh, a
+    /// material and a pipeline variant; one per blended entity).
     pub draws: u32,
-    /// Drawable entities outside the view in the last frame (culled: no draw).
+    /// Instances drawn in the last frame.
+    pub drawn: u32,
+    /// Drawable entities outside the view in the last frame (culled: not drawn).
     pub culled: u32,
+    /// Drawable entities (a mesh, a material and a world transform) the renderer holds.
+    pub instances: usize,
+    /// Instance slots (model and normal matrices) written since creation: only added or moved
+    /// entities cost one.
+    pub transform_writes: u64,
     pub meshes: usize,
     pub textures: usize,
+    /// Distinct materials in use (entities with equal materials share one).
     pub materials: usize,
-    /// Material uniform writes since creation (only added or changed materials cost one).
+    /// Material uniform writes since creation (only new material values cost one).
     pub material_writes: u64,
     /// Light buffer writes since creation (only frames where a light changed cost one).
     pub light_writes: u64,
@@ -60,52 +71,6 @@ pub struct RenderStats {
     pub cpu_copy_bytes: u64,
     /// Times the renderer was rebuilt on a new device ([`Renderer::recover`]).
     pub recoveries: u32,
-}
-
-/// The per-object uniform buffer: one 256-byte slot per drawn entity, bound with dynamic offsets.
-#[derive(Debug)]
-pub(crate) struct ObjectBuffer {
-    pub buffer: wgpu::Buffer,
-    pub bind_group: wgpu::BindGroup,
-    pub capacity: u32,
-    pub stride: u32,
-    /// CPU staging for this frame's slots, reused between frames.
-    pub staging: Vec<u8>,
-}
-
-impl ObjectBuffer {
-    fn new(device: &wgpu::Device, layouts: &SceneLayouts, capacity: u32) -> Self {
-        let stride =
-            device.limits().min_uniform_buffer_offset_alignment.max(std::mem::size_of::<ObjectUniforms>() as u32);
-        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("object::uniforms"),
-            size: capacity as u64 * stride as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("object::bind_group"),
-            layout: &layouts.object,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                    buffer: &buffer,
-                    offset: 0,
-                    size: wgpu::BufferSize::new(std::mem::size_of::<ObjectUniforms>() as u64),
-                }),
-            }],
-        });
-        Self { buffer, bind_group, capacity, stride, staging: Vec::new() }
-    }
-
-    /// Makes room for `count` objects, reallocating (doubling) when needed.
-    pub fn reserve(&mut self, device: &wgpu::Device, layouts: &SceneLayouts, count: u32) {
-        if count > self.capacity {
-            let staging = std::mem::take(&mut self.staging);
-            *self = Self::new(device, layouts, count.next_power_of_two());
-            self.staging = staging;
-        }
-    }
 }
 
 /// A uniform buffer with the last value written, so unchanged values cost no upload.
@@ -174,7 +139,8 @@ pub struct Renderer {
     environment_sampler: wgpu::Sampler,
     /// The bake's compute pipelines, built on the first bake.
     ibl_pipelines: Option<IblPipelines>,
-    objects: ObjectBuffer,
+    /// Drawable entities: their matrices, materials and batches, and the frame's draws.
+    instances: InstanceTable,
     offscreen: Option<Offscreen>,
     /// Direction towards the sun disc (opposite the first directional light), set by the light system.
     sun_direction: Option<Vec3>,
@@ -183,8 +149,6 @@ pub struct Renderer {
     probe: Option<probe::ProbeTargets>,
     /// While a probe renders: the pixel of the view whose sub-frustum the frame draws.
     pixel_window: Option<probe::PixelWindow>,
-    /// The frame's draw list, kept so that frames allocate nothing once it has grown.
-    draw_list: Vec<passes::pbr::Draw>,
     /// Timestamp queries around the scene passes, once enabled.
     timer: Option<timing::GpuTimer>,
 }
@@ -234,7 +198,7 @@ impl Renderer {
                 meshes: MeshCache::default(),
                 textures: TextureCache::new(device, &gpu.queue)?,
                 materials: MaterialCache::new(device),
-                objects: ObjectBuffer::new(device, &layouts, 64),
+                instances: InstanceTable::new(device, &layouts),
                 frame_uniforms,
                 lights,
                 environment,
@@ -247,7 +211,6 @@ impl Renderer {
                 sun_direction: None,
                 probe: None,
                 pixel_window: None,
-                draw_list: Vec::new(),
                 timer: None,
                 stats: RenderStats::default(),
                 settings: RenderSettings::default(),
@@ -380,23 +343,34 @@ impl Renderer {
         }
     }
 
-    /// Brings the material buffer up to date with this frame's materials (one per entity): new
-    /// entities get a slot, changed materials are rewritten (their bind group rebuilt when their
-    /// textures changed), entities missing from `materials` give their slot back.
-    pub fn upload_materials<'a>(
+    /// Brings the instances up to date with this frame's drawable entities (entity, mesh,
+    /// material, world matrix): new entities get an instance slot and a material (shared with
+    /// every entity whose material is equal), changed transforms are rewritten, changed
+    /// materials move the entity to another one, and entities missing from `drawables` give
+    /// their slot back.
+    pub fn upload_instances<'a>(
         &mut self,
-        materials: impl Iterator<Item = (hecs::Entity, &'a PbrMaterial)>,
+        drawables: impl Iterator<Item = (hecs::Entity, MeshHandle, &'a PbrMaterial, &'a glam::Mat4)>,
     ) -> Result<()> {
         let gpu = self.gpu.clone();
         let frame = self.stats.frames;
-        gpu.scoped("uploading materials", || {
-            self.materials.sync(&gpu.device, &gpu.queue, &self.layouts, &mut self.textures, frame, materials);
+        gpu.scoped("uploading instances", || {
+            self.instances.sync(
+                &gpu.device,
+                &gpu.queue,
+                &self.layouts,
+                &self.meshes,
+                &mut self.textures,
+                &mut self.materials,
+                frame,
+                drawables,
+            );
         })
     }
 
     /// The material the renderer last uploaded for `entity`.
     pub fn uploaded_material(&self, entity: hecs::Entity) -> Option<&PbrMaterial> {
-        self.materials.material(entity)
+        self.materials.material(self.instances.material_of(entity)?)
     }
 
     /// Resource counts and the last frame's figures.
@@ -406,10 +380,12 @@ impl Renderer {
             textures: self.textures.len(),
             materials: self.materials.len(),
             material_writes: self.materials.stats.writes,
+            instances: self.instances.len(),
+            transform_writes: self.instances.stats.transform_writes,
             buffer_bytes: self.meshes.bytes()
                 + self.textures.bytes()
                 + self.materials.buffer_bytes()
-                + self.objects.buffer.size(),
+                + self.instances.buffer_bytes(),
             pbr_pipelines: self.pbr.pipeline_count(),
             cpu_copy_bytes: self.meshes.source_bytes()
                 + self.textures.source_bytes()

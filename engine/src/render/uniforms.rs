@@ -4,7 +4,7 @@
 //! name (`tests/tests/shaders.rs`), so a field added on one side only fails a test.
 
 use bytemuck::{Pod, Zeroable};
-use glam::Mat4;
+use glam::{Mat3, Mat4};
 
 use crate::assets::Vertex;
 use crate::settings::{Diffuse, Display, Tonemap, Visibility};
@@ -69,21 +69,34 @@ pub struct EnvironmentUniforms {
     pub skybox: [f32; 4],
 }
 
-/// WGSL `ObjectUniforms` (group 2, binding 0, one dynamic-offset slot per drawn entity).
+/// WGSL `InstanceData` (group 2, binding 0: one element per drawable entity, indexed through
+/// the visible-index list at binding 1).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
-pub struct ObjectUniforms {
+pub struct InstanceData {
     pub model: [[f32; 4]; 4],
-    pub normal_matrix: [[f32; 4]; 4],
+    /// The columns of the inverse transpose of the model matrix's upper 3x3 (how normals
+    /// transform); `normal_x[3]` is -1 where the model matrix mirrors (the tangent frame's
+    /// handedness flips), else 1.
+    pub normal_x: [f32; 4],
+    pub normal_y: [f32; 4],
+    pub normal_z: [f32; 4],
 }
 
-impl ObjectUniforms {
+impl InstanceData {
     pub fn from_world(world: Mat4) -> Self {
-        // Normals transform by the inverse transpose; a degenerate (zero-scale) matrix keeps identity.
-        let det = world.determinant();
+        let m3 = Mat3::from_mat4(world);
+        // A degenerate (zero-scale) or non-finite matrix keeps identity normals.
+        let det = m3.determinant();
         let normal =
-            if det.abs() > f32::MIN_POSITIVE && det.is_finite() { world.inverse().transpose() } else { Mat4::IDENTITY };
-        Self { model: world.to_cols_array_2d(), normal_matrix: normal.to_cols_array_2d() }
+            if det.abs() > f32::MIN_POSITIVE && det.is_finite() { m3.inverse().transpose() } else { Mat3::IDENTITY };
+        let handedness = if det < 0.0 { -1.0 } else { 1.0 };
+        Self {
+            model: world.to_cols_array_2d(),
+            normal_x: normal.x_axis.extend(handedness).to_array(),
+            normal_y: normal.y_axis.extend(0.0).to_array(),
+            normal_z: normal.z_axis.extend(0.0).to_array(),
+        }
     }
 }
 

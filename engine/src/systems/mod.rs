@@ -5,8 +5,8 @@
 
 mod device;
 pub mod figures;
+mod instances;
 mod light;
-mod material;
 pub mod model;
 mod pick;
 pub mod prefab;
@@ -14,8 +14,8 @@ mod transform;
 
 pub use device::{recover_headless, recover_window};
 pub use figures::{DEFAULT_FIGURE_BUDGET, FigureSource, FigureStatus, Figures, Selection, SwapOutcome, swap_figure};
+pub use instances::upload_instances;
 pub use light::upload_lights;
-pub use material::upload_materials;
 pub use model::{LoadTimings, Model, ModelLoad, despawn_model, load_model, spawn_model};
 pub use pick::{Hit, pick, pixel_ray};
 pub use prefab::{Prefab, PrefabNode, Spawned, grid_prefab, sphere_prefab};
@@ -35,8 +35,9 @@ use crate::render::{OFFSCREEN_FORMAT, Renderer};
 pub fn run_frame(world: &mut hecs::World, renderer: &mut Renderer, output: FrameOutput<'_>) -> Result<()> {
     // 1. World matrices from local transforms and parents.
     propagate_transforms(world);
-    // 2. Materials that were added or changed reach the GPU; removed ones free their slot.
-    upload_materials(world, renderer)?;
+    // 2. Instances: new materials and changed transforms reach the GPU; removed entities free
+    //    their slots.
+    upload_instances(world, renderer)?;
     // 3. Lights (and the sky's sun, which follows the first directional light).
     upload_lights(world, renderer);
     // 4. The passes: skybox -> PBR -> tonemap -> UI.
@@ -47,7 +48,7 @@ pub fn run_frame(world: &mut hecs::World, renderer: &mut Renderer, output: Frame
 /// pixel rendered again in every shading mode).
 pub fn probe_pixel(world: &mut hecs::World, renderer: &mut Renderer, x: u32, y: u32) -> Result<Probe> {
     propagate_transforms(world);
-    upload_materials(world, renderer)?;
+    upload_instances(world, renderer)?;
     upload_lights(world, renderer);
     let gpu = renderer.gpu().clone();
     gpu.scoped("probing a pixel", || renderer.probe(world, x, y))?

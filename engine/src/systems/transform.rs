@@ -1,14 +1,19 @@
 //! Transform propagation: [`GlobalTransform`] = parent's global × local, for every entity with a
-//! [`Transform`]. Entities whose parent has no transform (or is gone) are roots; a parent cycle is
-//! broken by treating the entity where it was found as a root, with a warning.
-
-use std::collections::HashMap;
+//! [`Transform`]. Entities whose parent has no transform (or is gone) are roots; an entity's
+//! parent chain that comes back to it (a cycle) stops there, with a warning.
 
 use glam::Mat4;
 use hecs::{Entity, World};
 
 use crate::ecs::{GlobalTransform, Parent, Transform};
 
+/// Parent chains longer than this are taken for cycles (glTF node trees are far shallower).
+const MAX_DEPTH: usize = 1024;
+
+/// Writes every [`GlobalTransform`]: roots in one pass over their locals, children by
+/// multiplying the locals up their parent chain (read from the locals, not from globals, so the
+/// order entities are visited in does not matter). Allocates nothing unless entities gained a
+/// transform since the last call.
 pub fn propagate_transforms(world: &mut World) {
     // Entities with a transform but no global transform yet get one.
     let missing: Vec<Entity> =
@@ -17,42 +22,32 @@ pub fn propagate_transforms(world: &mut World) {
         let _ = world.insert_one(entity, GlobalTransform::default());
     }
 
-    let mut locals: HashMap<Entity, (Mat4, Option<Entity>)> = HashMap::new();
-    for (entity, transform, parent) in world.query::<(Entity, &Transform, Option<&Parent>)>().iter() {
-        locals.insert(entity, (transform.matrix(), parent.map(|p| p.0)));
+    for (transform, global) in world.query_mut::<hecs::Without<(&Transform, &mut GlobalTransform), &Parent>>() {
+        global.0 = transform.matrix();
     }
+    let world = &*world;
+    for (entity, transform, parent, global) in
+        world.query::<(Entity, &Transform, &Parent, &mut GlobalTransform)>().iter()
+    {
+        global.0 = chain_matrix(world, entity, transform.matrix(), parent.0);
+    }
+}
 
-    let mut resolved: HashMap<Entity, Mat4> = HashMap::with_capacity(locals.len());
-    let mut chain = Vec::new();
-    for &start in locals.keys() {
-        if resolved.contains_key(&start) {
-            continue;
+/// `local` of `entity` times its ancestors' locals, from `parent` up to the first entity with
+/// no transform or no parent (a despawned parent leaves a root); a cycle stops where it closes.
+fn chain_matrix(world: &World, entity: Entity, local: Mat4, parent: Entity) -> Mat4 {
+    let mut matrix = local;
+    let mut next = Some(parent);
+    let mut depth = 0;
+    while let Some(ancestor) = next {
+        let Ok(transform) = world.get::<&Transform>(ancestor) else { break };
+        if ancestor == entity || depth == MAX_DEPTH {
+            log::warn!("transform parent cycle through {entity:?}; treating it as a root");
+            break;
         }
-        // Walk up to the first resolved ancestor or a root, then resolve back down.
-        chain.clear();
-        let mut current = Some(start);
-        let mut base = Mat4::IDENTITY;
-        while let Some(entity) = current {
-            if let Some(m) = resolved.get(&entity) {
-                base = *m;
-                break;
-            }
-            if chain.contains(&entity) {
-                log::warn!("transform parent cycle through {entity:?}; treating it as a root");
-                break;
-            }
-            chain.push(entity);
-            current = locals.get(&entity).and_then(|(_, p)| *p).filter(|p| locals.contains_key(p));
-        }
-        for entity in chain.iter().rev() {
-            base *= locals[entity].0;
-            resolved.insert(*entity, base);
-        }
+        matrix = transform.matrix() * matrix;
+        next = world.get::<&Parent>(ancestor).ok().map(|p| p.0);
+        depth += 1;
     }
-
-    for (entity, global) in world.query_mut::<(Entity, &mut GlobalTransform)>() {
-        if let Some(m) = resolved.get(&entity) {
-            global.0 = *m;
-        }
-    }
+    matrix
 }

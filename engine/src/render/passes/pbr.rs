@@ -1,14 +1,16 @@
 //! PBR forward pass.
 //!
-//! - Inputs: group 0 (frame: camera, lights), group 1 (environment), group 2 (object: one
-//!   dynamic-offset slot of the shared object buffer per draw), group 3 (material uniforms and
-//!   five texture/sampler pairs); vertex buffer of [`crate::assets::Vertex`], u32 index buffer.
+//! - Inputs: group 0 (frame: camera, lights), group 1 (environment), group 2 (instances: every
+//!   drawable entity's matrices and the frame's visible-index list, [`super::super::instances`]),
+//!   group 3 (material uniforms and five texture/sampler pairs); vertex buffer of
+//!   [`crate::assets::Vertex`], u32 index buffer. One instanced draw per batch.
 //! - Output: the scene pass. Clears the HDR colour (multisampled when MSAA is on) to the
 //!   background and a `Depth32Float` depth buffer, draws the opaque and masked geometry, then the
 //!   sky where nothing was drawn ([`SkyboxPass::draw`]), then the blended geometry, and resolves
 //!   into the single-sample `Rgba16Float` HDR texture.
 //! - Pipelines are variants keyed by [`PipelineKey`] (blending, culling, winding), built on first use.
-//!   Opaque and masked draws come first in material/mesh order, blended ones after, back to front.
+//!   Opaque and masked draws come first in pipeline/material/mesh order, blended ones after, back
+//!   to front.
 
 use std::collections::HashMap;
 
@@ -33,16 +35,15 @@ pub struct PipelineKey {
     pub mirrored: bool,
 }
 
-/// One mesh drawn with one material at one object slot.
-#[derive(Clone, Copy, Debug)]
+/// One instanced draw: a mesh with a material, for the instances whose slots are at
+/// `instances` in the visible-index list.
+#[derive(Clone, Debug, PartialEq)]
 pub struct Draw {
     pub key: PipelineKey,
-    pub material: hecs::Entity,
+    /// The material's id in the [`MaterialCache`].
+    pub material: u32,
     pub mesh: MeshHandle,
-    /// Byte offset of the object's uniforms in the object buffer.
-    pub object_offset: u32,
-    /// Squared distance from the camera, for sorting blended draws.
-    pub distance2: f32,
+    pub instances: std::ops::Range<u32>,
 }
 
 #[derive(Debug)]
@@ -130,21 +131,6 @@ impl PbrPass {
         })
     }
 
-    /// Sorts draws: opaque by (pipeline, material, mesh) to minimise state changes, then blended
-    /// back to front.
-    pub fn sort(draws: &mut [Draw]) {
-        // Unstable (no allocation): the keys order every pair of draws but equal distances.
-        draws.sort_unstable_by(|a, b| {
-            a.key.blend.cmp(&b.key.blend).then_with(|| {
-                if a.key.blend {
-                    b.distance2.total_cmp(&a.distance2)
-                } else {
-                    (a.key, a.material, a.mesh.index).cmp(&(b.key, b.material, b.mesh.index))
-                }
-            })
-        });
-    }
-
     #[allow(clippy::too_many_arguments)]
     pub fn record(
         &self,
@@ -152,7 +138,7 @@ impl PbrPass {
         targets: &FrameTargets,
         frame: &wgpu::BindGroup,
         environment: &wgpu::BindGroup,
-        objects: &wgpu::BindGroup,
+        instances: &wgpu::BindGroup,
         draws: &[Draw],
         meshes: &MeshCache,
         materials: &MaterialCache,
@@ -180,13 +166,14 @@ impl PbrPass {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        // Opaque and masked draws come first (PbrPass::sort), blended ones after the sky.
+        // Opaque and masked draws come first (InstanceTable::prepare_draws), blended ones after
+        // the sky.
         let opaque = draws.iter().position(|d| d.key.blend).unwrap_or(draws.len());
-        self.draw_list(&mut pass, frame, environment, objects, &draws[..opaque], meshes, materials);
+        self.draw_list(&mut pass, frame, environment, instances, &draws[..opaque], meshes, materials);
         if background == Background::Environment {
             sky.draw(&mut pass, frame, environment);
         }
-        self.draw_list(&mut pass, frame, environment, objects, &draws[opaque..], meshes, materials);
+        self.draw_list(&mut pass, frame, environment, instances, &draws[opaque..], meshes, materials);
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -195,7 +182,7 @@ impl PbrPass {
         pass: &mut wgpu::RenderPass<'_>,
         frame: &wgpu::BindGroup,
         environment: &wgpu::BindGroup,
-        objects: &wgpu::BindGroup,
+        instances: &wgpu::BindGroup,
         draws: &[Draw],
         meshes: &MeshCache,
         materials: &MaterialCache,
@@ -203,8 +190,10 @@ impl PbrPass {
         // Pipelines and groups 0 and 1 are set again: the sky's draw in between changes them.
         pass.set_bind_group(FRAME, frame, &[]);
         pass.set_bind_group(ENVIRONMENT, environment, &[]);
+        pass.set_bind_group(OBJECT, instances, &[]);
         let mut current_key = None;
         let mut current_material = None;
+        let mut current_mesh = None;
         for draw in draws {
             let (Some(mesh), Some(material), Some(pipeline)) =
                 (meshes.get(draw.mesh), materials.bind_group(draw.material), self.pipelines.get(&draw.key))
@@ -219,10 +208,12 @@ impl PbrPass {
                 pass.set_bind_group(MATERIAL, material, &[]);
                 current_material = Some(draw.material);
             }
-            pass.set_bind_group(OBJECT, objects, &[draw.object_offset]);
-            pass.set_vertex_buffer(0, mesh.vertex_buffer.slice(..));
-            pass.set_index_buffer(mesh.index_buffer.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..mesh.index_count, 0, 0..1);
+            if current_mesh != Some(draw.mesh) {
+                pass.set_vertex_buffer(0, mesh.vertex_buffer.slice(..));
+                pass.set_index_buffer(mesh.index_buffer.slice(..), wgpu::IndexFormat::Uint32);
+                current_mesh = Some(draw.mesh);
+            }
+            pass.draw_indexed(0..mesh.index_count, 0, draw.instances.clone());
         }
     }
 }

@@ -1,0 +1,526 @@
+//! Drawable entities on the GPU, and the frame's draws.
+//!
+//! Each entity with a [`Mesh`], a [`PbrMaterial`] and a [`GlobalTransform`] is one instance: a
+//! slot in the instance buffer (its model and normal matrices, written only when its transform
+//! changed), a shared material ([`MaterialCache`]: one per distinct value, however many entities
+//! use it), and a batch (pipeline variant, mesh, material). Each frame the instances in view are
+//! grouped by batch into the visible-index buffer, and each batch is one instanced draw: the
+//! vertex shader reads `instances[visible[instance_index]]`. So a frame costs a draw call per
+//! batch, not per entity, and a static scene uploads nothing.
+//!
+//! Blended instances are drawn one at a time, back to front, after the opaque batches.
+
+use std::collections::HashMap;
+use std::ops::Range;
+
+use glam::{Mat3, Mat4, Vec3};
+
+use super::bindings::SceneLayouts;
+use super::caches::{MeshCache, TextureCache};
+use super::materials::MaterialCache;
+use super::passes::pbr::{Draw, PipelineKey};
+use super::uniforms::InstanceData;
+use crate::ecs::{AlphaMode, MeshHandle, PbrMaterial};
+
+/// What one frame's instance sync saw, for the renderer's stats.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct InstanceStats {
+    /// Instance slots written to the GPU since the renderer was created.
+    pub transform_writes: u64,
+}
+
+/// One drawable entity.
+#[derive(Debug)]
+struct Instance {
+    entity: hecs::Entity,
+    mesh: MeshHandle,
+    /// The shared material's id in the [`MaterialCache`].
+    material: u32,
+    batch: u32,
+    /// The world matrix last written to this slot.
+    matrix: Mat4,
+    /// The world box around the mesh's bounds (centre, half-extents); `None` when the mesh
+    /// handle names no mesh (never drawn).
+    bounds: Option<(Vec3, Vec3)>,
+    blend: bool,
+    /// The frame it was last seen in.
+    seen: u64,
+    /// Its bounds met the frustum when the draws were last built.
+    in_view: bool,
+}
+
+/// Instances that share a pipeline variant, a mesh and a material: one draw.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+struct BatchKey {
+    pipeline: PipelineKey,
+    mesh: MeshHandle,
+    material: u32,
+}
+
+#[derive(Debug)]
+struct Batch {
+    key: BatchKey,
+    /// Instances in this batch (it is freed at zero).
+    refs: u32,
+    /// This frame: visible instances, then the running offset while the visible list is filled.
+    count: u32,
+    first: u32,
+}
+
+/// A storage buffer that grows by doubling.
+#[derive(Debug)]
+struct GrowingBuffer {
+    buffer: wgpu::Buffer,
+    /// Capacity in elements.
+    capacity: u64,
+    label: &'static str,
+    element: u64,
+}
+
+impl GrowingBuffer {
+    fn new(device: &wgpu::Device, label: &'static str, element: u64, capacity: u64) -> Self {
+        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size: capacity * element,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        Self { buffer, capacity, label, element }
+    }
+
+    /// Makes room for `count` elements; true when the buffer was replaced (its contents lost).
+    fn reserve(&mut self, device: &wgpu::Device, count: u64) -> bool {
+        if count <= self.capacity {
+            return false;
+        }
+        *self = Self::new(device, self.label, self.element, count.next_power_of_two());
+        true
+    }
+}
+
+/// The drawable entities, their GPU slots and the frame's draws.
+#[derive(Debug)]
+pub struct InstanceTable {
+    instances: Vec<Instance>,
+    /// `entity.id()` → its instance's index + 1 (0: none).
+    index_of: Vec<u32>,
+    /// CPU copy of the instance buffer, slot for slot.
+    data: Vec<InstanceData>,
+    /// Slots written since the last flush.
+    dirty: Option<Range<usize>>,
+    transforms: GrowingBuffer,
+    visible_buffer: GrowingBuffer,
+    bind_group: wgpu::BindGroup,
+    batches: Vec<Batch>,
+    batch_of: HashMap<BatchKey, u32>,
+    free_batches: Vec<u32>,
+    /// This frame's visible slots grouped by batch (what the visible-index buffer holds).
+    visible: Vec<u32>,
+    /// Blended instances in view: (squared distance to the eye, instance index).
+    blended: Vec<(f32, u32)>,
+    /// Batches with instances in view, in draw order (kept to reuse its allocation).
+    order: Vec<u32>,
+    /// This frame's draws.
+    pub draws: Vec<Draw>,
+    /// Something drawable changed since the draws were built (or the view did).
+    changed: bool,
+    last_view: Option<Mat4>,
+    pub culled: u32,
+    pub drawn: u32,
+    pub stats: InstanceStats,
+}
+
+impl InstanceTable {
+    const INITIAL_CAPACITY: u64 = 64;
+
+    pub fn new(device: &wgpu::Device, layouts: &SceneLayouts) -> Self {
+        let transforms = GrowingBuffer::new(
+            device,
+            "instances::transforms",
+            std::mem::size_of::<InstanceData>() as u64,
+            Self::INITIAL_CAPACITY,
+        );
+        let visible_buffer = GrowingBuffer::new(device, "instances::visible", 4, Self::INITIAL_CAPACITY);
+        let bind_group = Self::create_bind_group(device, layouts, &transforms, &visible_buffer);
+        Self {
+            instances: Vec::new(),
+            index_of: Vec::new(),
+            data: Vec::new(),
+            dirty: None,
+            transforms,
+            visible_buffer,
+            bind_group,
+            batches: Vec::new(),
+            batch_of: HashMap::new(),
+            free_batches: Vec::new(),
+            visible: Vec::new(),
+            blended: Vec::new(),
+            order: Vec::new(),
+            draws: Vec::new(),
+            changed: true,
+            last_view: None,
+            culled: 0,
+            drawn: 0,
+            stats: InstanceStats::default(),
+        }
+    }
+
+    fn create_bind_group(
+        device: &wgpu::Device,
+        layouts: &SceneLayouts,
+        transforms: &GrowingBuffer,
+        visible: &GrowingBuffer,
+    ) -> wgpu::BindGroup {
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("instances::bind_group"),
+            layout: &layouts.object,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: transforms.buffer.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: visible.buffer.as_entire_binding() },
+            ],
+        })
+    }
+
+    pub fn bind_group(&self) -> &wgpu::BindGroup {
+        &self.bind_group
+    }
+
+    pub fn len(&self) -> usize {
+        self.instances.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.instances.is_empty()
+    }
+
+    pub fn buffer_bytes(&self) -> u64 {
+        self.transforms.buffer.size() + self.visible_buffer.buffer.size()
+    }
+
+    /// The material id of `entity`'s instance.
+    pub fn material_of(&self, entity: hecs::Entity) -> Option<u32> {
+        let index = *self.index_of.get(entity.id() as usize)?;
+        let instance = self.instances.get(index.checked_sub(1)? as usize)?;
+        (instance.entity == entity).then_some(instance.material)
+    }
+
+    fn mark_dirty(&mut self, slot: usize) {
+        self.dirty = Some(match self.dirty.take() {
+            Some(r) => r.start.min(slot)..r.end.max(slot + 1),
+            None => slot..slot + 1,
+        });
+    }
+
+    /// Brings the table up to date with this frame's drawable entities: new ones get a slot,
+    /// changed transforms are rewritten, changed meshes or materials move the entity to another
+    /// batch, and entities not present any more give their slot back. Then the changed slots
+    /// reach the GPU in one write.
+    #[allow(clippy::too_many_arguments)]
+    pub fn sync<'a>(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        layouts: &SceneLayouts,
+        meshes: &MeshCache,
+        textures: &mut TextureCache,
+        materials: &mut MaterialCache,
+        frame: u64,
+        drawables: impl Iterator<Item = (hecs::Entity, MeshHandle, &'a PbrMaterial, &'a Mat4)>,
+    ) {
+        let mut seen = 0usize;
+        for (entity, mesh, material, matrix) in drawables {
+            seen += 1;
+            let id = entity.id() as usize;
+            let existing = self.index_of.get(id).copied().unwrap_or(0);
+            let index = match existing.checked_sub(1).map(|i| i as usize) {
+                Some(i) if self.instances[i].entity == entity => i,
+                _ => {
+                    self.insert(
+                        device, queue, layouts, meshes, textures, materials, frame, entity, mesh, material, matrix,
+                    );
+                    continue;
+                }
+            };
+            let instance = &mut self.instances[index];
+            instance.seen = frame;
+            let mut rebatch = false;
+            if instance.mesh != mesh {
+                instance.mesh = mesh;
+                instance.bounds = world_bounds(meshes, mesh, matrix);
+                rebatch = true;
+            }
+            if materials.material(instance.material) != Some(material) {
+                let id = materials.acquire(device, queue, layouts, textures, material);
+                materials.release(instance.material);
+                let instance = &mut self.instances[index];
+                instance.material = id;
+                instance.blend = material.alpha_mode == AlphaMode::Blend;
+                rebatch = true;
+            }
+            let instance = &mut self.instances[index];
+            if instance.matrix != *matrix {
+                let mirrored_before = instance.matrix.determinant() < 0.0;
+                instance.matrix = *matrix;
+                instance.bounds = world_bounds(meshes, instance.mesh, matrix);
+                rebatch |= mirrored_before != (matrix.determinant() < 0.0);
+                self.data[index] = InstanceData::from_world(*matrix);
+                self.mark_dirty(index);
+                self.changed = true;
+            }
+            if rebatch {
+                self.rebatch(index, materials);
+            }
+        }
+        if seen != self.instances.len() {
+            self.remove_unseen(frame, materials);
+        }
+        self.flush(device, queue, layouts);
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn insert(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        layouts: &SceneLayouts,
+        meshes: &MeshCache,
+        textures: &mut TextureCache,
+        materials: &mut MaterialCache,
+        frame: u64,
+        entity: hecs::Entity,
+        mesh: MeshHandle,
+        material: &PbrMaterial,
+        matrix: &Mat4,
+    ) {
+        let material_id = materials.acquire(device, queue, layouts, textures, material);
+        let index = self.instances.len();
+        self.instances.push(Instance {
+            entity,
+            mesh,
+            material: material_id,
+            batch: u32::MAX,
+            matrix: *matrix,
+            bounds: world_bounds(meshes, mesh, matrix),
+            blend: material.alpha_mode == AlphaMode::Blend,
+            seen: frame,
+            in_view: false,
+        });
+        self.data.push(InstanceData::from_world(*matrix));
+        let id = entity.id() as usize;
+        if self.index_of.len() <= id {
+            self.index_of.resize(id + 1, 0);
+        }
+        self.index_of[id] = index as u32 + 1;
+        self.mark_dirty(index);
+        self.rebatch(index, materials);
+    }
+
+    /// Moves instance `index` to the batch its pipeline key, mesh and material name.
+    fn rebatch(&mut self, index: usize, materials: &MaterialCache) {
+        self.changed = true;
+        let instance = &self.instances[index];
+        let double_sided = materials.material(instance.material).is_some_and(|m| m.double_sided);
+        let key = BatchKey {
+            pipeline: PipelineKey {
+                blend: instance.blend,
+                double_sided,
+                mirrored: instance.matrix.determinant() < 0.0,
+            },
+            mesh: instance.mesh,
+            material: instance.material,
+        };
+        let old = instance.batch;
+        if old != u32::MAX && self.batches[old as usize].key == key {
+            return;
+        }
+        let batch = match self.batch_of.get(&key) {
+            Some(&b) => b,
+            None => {
+                let new = Batch { key, refs: 0, count: 0, first: 0 };
+                let b = match self.free_batches.pop() {
+                    Some(b) => {
+                        self.batches[b as usize] = new;
+                        b
+                    }
+                    None => {
+                        self.batches.push(new);
+                        self.batches.len() as u32 - 1
+                    }
+                };
+                self.batch_of.insert(key, b);
+                b
+            }
+        };
+        self.batches[batch as usize].refs += 1;
+        self.instances[index].batch = batch;
+        if old != u32::MAX {
+            self.release_batch(old);
+        }
+    }
+
+    fn release_batch(&mut self, batch: u32) {
+        let b = &mut self.batches[batch as usize];
+        b.refs -= 1;
+        if b.refs == 0 {
+            self.batch_of.remove(&b.key);
+            self.free_batches.push(batch);
+        }
+    }
+
+    /// Removes the instances not seen in `frame`; the last instance moves into each freed slot.
+    fn remove_unseen(&mut self, frame: u64, materials: &mut MaterialCache) {
+        let mut i = 0;
+        while i < self.instances.len() {
+            if self.instances[i].seen == frame {
+                i += 1;
+                continue;
+            }
+            let gone = self.instances.swap_remove(i);
+            self.data.swap_remove(i);
+            self.index_of[gone.entity.id() as usize] = 0;
+            materials.release(gone.material);
+            self.release_batch(gone.batch);
+            if let Some(moved) = self.instances.get(i) {
+                self.index_of[moved.entity.id() as usize] = i as u32 + 1;
+                self.mark_dirty(i);
+            }
+            self.changed = true;
+        }
+        if let Some(r) = &self.dirty {
+            let len = self.instances.len();
+            self.dirty = (r.start < len).then(|| r.start..r.end.min(len));
+        }
+    }
+
+    /// Writes the dirty slots (all of them when the buffer had to grow).
+    fn flush(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, layouts: &SceneLayouts) {
+        if self.transforms.reserve(device, self.data.len() as u64) {
+            self.dirty = (!self.data.is_empty()).then(|| 0..self.data.len());
+            self.bind_group = Self::create_bind_group(device, layouts, &self.transforms, &self.visible_buffer);
+        }
+        if let Some(range) = self.dirty.take() {
+            let offset = range.start as u64 * std::mem::size_of::<InstanceData>() as u64;
+            queue.write_buffer(&self.transforms.buffer, offset, bytemuck::cast_slice(&self.data[range.clone()]));
+            self.stats.transform_writes += range.len() as u64;
+        }
+    }
+
+    /// Builds the frame's draws for the view `view_proj` from `eye`: the instances whose bounds
+    /// meet the frustum, grouped by batch into the visible-index buffer (opaque batches in
+    /// pipeline, material and mesh order), then the blended ones back to front. Reuses the last
+    /// frame's draws when neither the view nor any instance changed.
+    pub fn prepare_draws(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        layouts: &SceneLayouts,
+        view_proj: Mat4,
+        eye: Vec3,
+    ) {
+        if !self.changed && self.last_view == Some(view_proj) {
+            return;
+        }
+        self.changed = false;
+        self.last_view = Some(view_proj);
+        let frustum = Frustum::from_view_proj(view_proj);
+        for batch in &mut self.batches {
+            batch.count = 0;
+        }
+        self.blended.clear();
+        let mut culled = 0;
+        for (i, instance) in self.instances.iter_mut().enumerate() {
+            instance.in_view = instance.bounds.is_some_and(|b| frustum.intersects(b));
+            if !instance.in_view {
+                culled += instance.bounds.is_some() as u32;
+            } else if instance.blend {
+                self.blended.push((instance.matrix.w_axis.truncate().distance_squared(eye), i as u32));
+            } else {
+                self.batches[instance.batch as usize].count += 1;
+            }
+        }
+        self.culled = culled;
+        // Opaque batches in (pipeline, material, mesh) order, each a range of the visible list.
+        let batches = &mut self.batches;
+        self.order.clear();
+        self.order.extend((0..batches.len() as u32).filter(|&b| batches[b as usize].count > 0));
+        self.order.sort_unstable_by_key(|&b| {
+            let k = batches[b as usize].key;
+            (k.pipeline, k.material, k.mesh.index, k.mesh.generation)
+        });
+        self.draws.clear();
+        let mut first = 0;
+        for &b in &self.order {
+            let batch = &mut batches[b as usize];
+            self.draws.push(Draw {
+                key: batch.key.pipeline,
+                mesh: batch.key.mesh,
+                material: batch.key.material,
+                instances: first..first + batch.count,
+            });
+            batch.first = first;
+            first += batch.count;
+        }
+        // Each visible opaque instance into its batch's range; the blended ones after, far first.
+        self.blended.sort_unstable_by(|a, b| b.0.total_cmp(&a.0));
+        let total = first as usize + self.blended.len();
+        self.visible.clear();
+        self.visible.resize(total, 0);
+        for (i, instance) in self.instances.iter().enumerate() {
+            if instance.in_view && !instance.blend {
+                let batch = &mut batches[instance.batch as usize];
+                self.visible[batch.first as usize] = i as u32;
+                batch.first += 1;
+            }
+        }
+        for (n, &(_, i)) in self.blended.iter().enumerate() {
+            let at = first + n as u32;
+            self.visible[at as usize] = i;
+            let key = batches[self.instances[i as usize].batch as usize].key;
+            self.draws.push(Draw { key: key.pipeline, mesh: key.mesh, material: key.material, instances: at..at + 1 });
+        }
+        self.drawn = total as u32;
+        if self.visible_buffer.reserve(device, total as u64) {
+            self.bind_group = Self::create_bind_group(device, layouts, &self.transforms, &self.visible_buffer);
+        }
+        if !self.visible.is_empty() {
+            queue.write_buffer(&self.visible_buffer.buffer, 0, bytemuck::cast_slice(&self.visible));
+        }
+    }
+}
+
+/// The world box (centre, half-extents) around `mesh`'s bounds placed by `model`.
+fn world_bounds(meshes: &MeshCache, mesh: MeshHandle, model: &Mat4) -> Option<(Vec3, Vec3)> {
+    let (lo, hi) = meshes.get(mesh)?.bounds;
+    let centre = model.transform_point3((lo + hi) * 0.5);
+    let half = (hi - lo) * 0.5;
+    // |M| times the half-extents.
+    let m = Mat3::from_mat4(*model);
+    let extent = m.x_axis.abs() * half.x + m.y_axis.abs() * half.y + m.z_axis.abs() * half.z;
+    Some((centre, extent))
+}
+
+/// The planes of a view frustum, each (n, d) with n·p + d ≥ 0 inside: left, right, bottom, top
+/// and near (the far plane is left out: projections may have none), from the rows of the
+/// view-projection matrix (Gribb and Hartmann 2001, for clip z in [0, w] as wgpu has it).
+pub(crate) struct Frustum {
+    planes: [glam::Vec4; 5],
+}
+
+impl Frustum {
+    pub fn from_view_proj(m: Mat4) -> Self {
+        let (r0, r1, r2, r3) = (m.row(0), m.row(1), m.row(2), m.row(3));
+        Self { planes: [r3 + r0, r3 - r0, r3 + r1, r3 - r1, r2] }
+    }
+
+    /// False when the world box (centre, half-extents) lies wholly outside one plane (it may
+    /// still be invisible when it is not: the test is conservative).
+    pub fn intersects(&self, (centre, extent): (Vec3, Vec3)) -> bool {
+        if !(centre.is_finite() && extent.is_finite()) {
+            return true;
+        }
+        self.planes.iter().all(|p| {
+            let n = p.truncate();
+            n.dot(centre) + p.w + n.abs().dot(extent) >= 0.0
+        })
+    }
+}

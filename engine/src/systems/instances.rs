@@ -1,0 +1,14 @@
+//! Instance upload (the material uniform upload and the transform upload, in one pass over the
+//! drawable entities): hands each entity's [`Mesh`], [`PbrMaterial`] and world matrix to the
+//! renderer. Entities with equal materials share one material slot; only new materials and
+//! changed transforms are written; entities that lost a component free their slot.
+
+use crate::ecs::{GlobalTransform, Mesh, PbrMaterial};
+use crate::error::Result;
+use crate::render::Renderer;
+
+pub fn upload_instances(world: &mut hecs::World, renderer: &mut Renderer) -> Result<()> {
+    let mut query = world.query::<(hecs::Entity, &Mesh, &PbrMaterial, &GlobalTransform)>();
+    renderer
+        .upload_instances(query.iter().map(|(entity, mesh, material, global)| (entity, mesh.0, material, &global.0)))
+}

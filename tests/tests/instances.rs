@@ -1,0 +1,155 @@
+//! Instancing and culling on the real render path: one draw per batch of entities sharing a
+//! mesh, a material and a pipeline variant, whatever their number; none for culled entities;
+//! transforms written only where they changed; each instance drawn with its own matrices.
+
+use engine::{Camera, Light, Mesh, OrbitCamera, PbrMaterial, Renderer, Transform, uv_sphere};
+use glam::{Quat, Vec3};
+use tests::gpu;
+
+const SIZE: u32 = 96;
+
+/// A world with a camera looking at the origin from +Z and one sun.
+fn world_with_camera(radius: f32) -> hecs::World {
+    let mut world = hecs::World::new();
+    let camera = OrbitCamera { theta: 0.0, phi: 90.0, radius, target: Vec3::ZERO };
+    world.spawn((Camera::default(), camera.transform()));
+    world.spawn((Light::directional([1.0; 3], 3.0), Transform::looking_along(Vec3::new(-0.3, -0.5, -1.0))));
+    world
+}
+
+/// `n` cube positions on a square grid in the z = 0 plane, spacing 1.
+fn grid(n: u32) -> Vec<Vec3> {
+    let k = (n as f32).sqrt().ceil() as u32;
+    let half = (k as f32 - 1.0) * 0.5;
+    (0..n).map(|i| Vec3::new((i % k) as f32 - half, (i / k) as f32 - half, 0.0)).collect()
+}
+
+#[test]
+fn the_draw_count_does_not_grow_with_the_entity_count() {
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
+    let mesh = renderer.add_mesh(&engine::cube(0.4)).unwrap();
+    let material = PbrMaterial::with_factors([0.8, 0.5, 0.3], 0.0, 0.5);
+    for n in [1, 10, 400, 2500] {
+        let mut world = world_with_camera(2.0 * (n as f32).sqrt() + 2.0);
+        for at in grid(n) {
+            world.spawn((Mesh(mesh), material, Transform::from_translation(at)));
+        }
+        engine::render_image(&mut world, &mut renderer).unwrap();
+        let stats = renderer.stats();
+        assert_eq!((stats.draws, stats.drawn, stats.culled), (1, n, 0), "{n} cubes in view");
+        assert_eq!(stats.materials, 1, "{n} equal materials share one slot");
+
+        // The camera turned away: every cube is culled and nothing is drawn.
+        let turned = OrbitCamera { theta: 180.0, phi: 90.0, radius: 0.5, target: Vec3::new(0.0, 0.0, 1000.0) };
+        let camera = world.query::<(hecs::Entity, &Camera)>().iter().map(|(e, _)| e).next().unwrap();
+        *world.get::<&mut Transform>(camera).unwrap() = turned.transform();
+        engine::render_image(&mut world, &mut renderer).unwrap();
+        let stats = renderer.stats();
+        assert_eq!((stats.draws, stats.drawn, stats.culled), (0, 0, n), "{n} cubes behind the camera");
+    }
+    // A second material, a mirrored transform and a blended material each need a batch of
+    // their own; blended entities are drawn one by one (back to front), not instanced.
+    let mut world = world_with_camera(6.0);
+    for at in grid(16) {
+        world.spawn((Mesh(mesh), material, Transform::from_translation(at)));
+    }
+    let other = PbrMaterial::with_factors([0.2, 0.5, 0.9], 1.0, 0.3);
+    world.spawn((Mesh(mesh), other, Transform::from_translation(Vec3::new(0.0, 0.0, 1.0))));
+    let mirrored = Transform { scale: Vec3::new(-1.0, 1.0, 1.0), ..Transform::from_translation(Vec3::Y) };
+    world.spawn((Mesh(mesh), material, mirrored));
+    let glass = PbrMaterial { alpha_mode: engine::AlphaMode::Blend, ..material };
+    for x in [-1.0, 1.0] {
+        world.spawn((Mesh(mesh), glass, Transform::from_translation(Vec3::new(x, 0.0, 1.5))));
+    }
+    engine::render_image(&mut world, &mut renderer).unwrap();
+    let stats = renderer.stats();
+    assert_eq!((stats.draws, stats.drawn, stats.materials), (5, 20, 3));
+}
+
+#[test]
+fn entities_outside_the_view_are_culled_and_issue_no_draw() {
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, 64, 64).unwrap();
+    let mut world = world_with_camera(4.0);
+    let mesh = renderer.add_mesh(&uv_sphere(1.0, 24, 12)).unwrap();
+    let material = PbrMaterial::with_factors([0.8; 3], 0.0, 0.5);
+    world.spawn((Mesh(mesh), material, Transform::IDENTITY));
+    let alone = engine::render_image(&mut world, &mut renderer).unwrap();
+    let counts = |r: &Renderer| (r.stats().draws, r.stats().drawn, r.stats().culled);
+    assert_eq!(counts(&renderer), (1, 1, 0));
+    // Behind the camera, far to the left, and far above: culled. A sphere whose centre is out of
+    // view but whose edge reaches in: drawn (in the same draw as the first: same mesh, material).
+    for at in [Vec3::new(0.0, 0.0, 10.0), Vec3::new(-30.0, 0.0, 0.0), Vec3::new(0.0, 40.0, -5.0)] {
+        world.spawn((Mesh(mesh), material, Transform::from_translation(at)));
+    }
+    let edge = world.spawn((Mesh(mesh), material, Transform::from_translation(Vec3::new(2.4, 0.0, 0.0))));
+    let image = engine::render_image(&mut world, &mut renderer).unwrap();
+    assert_eq!(counts(&renderer), (1, 2, 3));
+    world.despawn(edge).unwrap();
+    let culled_only = engine::render_image(&mut world, &mut renderer).unwrap();
+    assert_eq!(counts(&renderer), (1, 1, 3));
+    assert_eq!(culled_only.hdr, alone.hdr, "culled entities change nothing");
+    assert_ne!(image.hdr, alone.hdr, "the sphere at the edge shows");
+    // A scaled-up sphere far off axis still reaches into the view: its bounds scale with it.
+    world.spawn((
+        Mesh(mesh),
+        material,
+        Transform { scale: Vec3::splat(20.0), ..Transform::from_translation(Vec3::new(-21.5, 0.0, 0.0)) },
+    ));
+    engine::render_image(&mut world, &mut renderer).unwrap();
+    assert_eq!(counts(&renderer), (1, 2, 3));
+}
+
+#[test]
+fn transforms_are_written_only_where_they_changed_and_each_instance_keeps_its_own() {
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
+    renderer.settings.background = engine::Background::Color([0.0; 3]);
+    let mesh = renderer.add_mesh(&engine::cube(0.5)).unwrap();
+    let material = PbrMaterial::with_factors([0.9, 0.9, 0.9], 0.0, 0.6);
+    let positions = grid(9);
+    let spawn_all = |world: &mut hecs::World, order: &[usize]| -> Vec<hecs::Entity> {
+        order.iter().map(|&i| world.spawn((Mesh(mesh), material, Transform::from_translation(positions[i])))).collect()
+    };
+
+    let mut world = world_with_camera(5.0);
+    let cubes = spawn_all(&mut world, &(0..9).collect::<Vec<_>>());
+    let first = engine::render_image(&mut world, &mut renderer).unwrap();
+    let written = renderer.stats().transform_writes;
+    engine::render_image(&mut world, &mut renderer).unwrap();
+    assert_eq!(renderer.stats().transform_writes, written, "a static frame writes no transform");
+    world.get::<&mut Transform>(cubes[4]).unwrap().rotation = Quat::from_rotation_y(0.5);
+    let turned = engine::render_image(&mut world, &mut renderer).unwrap();
+    assert_eq!(renderer.stats().transform_writes, written + 1, "one moved entity, one slot written");
+    assert_ne!(turned.hdr, first.hdr, "the turned cube shows turned");
+    world.get::<&mut Transform>(cubes[4]).unwrap().rotation = Quat::IDENTITY;
+    assert_eq!(engine::render_image(&mut world, &mut renderer).unwrap().hdr, first.hdr);
+
+    // Every cube lands where its own transform puts it: the pixel at each cube's centre is lit,
+    // the pixel between two cubes is the background.
+    let background = vec![0.0; 3];
+    let pixel = |image: &engine::RenderedImage, p: Vec3| {
+        let camera = OrbitCamera { theta: 0.0, phi: 90.0, radius: 5.0, target: Vec3::ZERO };
+        let clip = Camera::default().projection(1.0) * camera.transform().matrix().inverse() * p.extend(1.0);
+        let ndc = clip.truncate() / clip.w;
+        let (x, y) = (((ndc.x * 0.5 + 0.5) * SIZE as f32) as usize, ((0.5 - ndc.y * 0.5) * SIZE as f32) as usize);
+        image.hdr[(y * SIZE as usize + x) * 4..][..3].to_vec()
+    };
+    for &p in &positions {
+        assert_ne!(pixel(&first, p + Vec3::Z * 0.25), background, "a cube at {p}");
+        assert_eq!(pixel(&first, p + Vec3::new(0.5, 0.5, 0.0)), background, "a gap beside {p}");
+    }
+
+    // The same cubes spawned in another order, after other entities came and went (so the
+    // slots and the visible list are in another order): the same image.
+    let mut shuffled = world_with_camera(5.0);
+    let filler = spawn_all(&mut shuffled, &[0, 1, 2]);
+    engine::render_image(&mut shuffled, &mut renderer).unwrap();
+    spawn_all(&mut shuffled, &[8, 3, 6, 1, 7, 0, 5, 2, 4]);
+    for e in filler {
+        shuffled.despawn(e).unwrap();
+    }
+    assert_eq!(engine::render_image(&mut shuffled, &mut renderer).unwrap().hdr, first.hdr);
+    assert_eq!(renderer.stats().instances, 9);
+}
