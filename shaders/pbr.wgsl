@@ -7,6 +7,11 @@ const ALPHA_OPAQUE: u32 = 0u;
 const ALPHA_MASK: u32 = 1u;
 const ALPHA_BLEND: u32 = 2u;
 
+// True only in the pipeline variant for masked materials (PipelineKey::masked). A shader that
+// may discard has its depth test run after shading on software rasterisers (llvmpipe), so in
+// every other variant the discard is compiled out and hidden fragments are never shaded.
+override ALPHA_TEST: bool = false;
+
 const TEXTURE_BASE_COLOR: u32 = 1u;
 const TEXTURE_METALLIC_ROUGHNESS: u32 = 2u;
 const TEXTURE_NORMAL: u32 = 4u;
@@ -45,7 +50,8 @@ const MODE_SHADING_NORMAL: u32 = 25u;
 // One drawable entity (engine/src/render/instances.rs).
 struct InstanceData {
     model: mat4x4<f32>,
-    // Columns of the inverse transpose of the model matrix's upper 3x3; normal_x.w = -1 where
+    // Columns of the inverse transpose of the model matrix's upper 3x3, up to a positive scale
+    // (normals are normalised after interpolation); normal_x.w = -1 where
     // the model matrix mirrors (the tangent frame's handedness flips), else 1.
     normal_x: vec4<f32>,
     normal_y: vec4<f32>,
@@ -139,6 +145,17 @@ fn vs_main(in: VertexInput, @builtin(instance_index) instance_index: u32) -> Ver
     return out;
 }
 
+// Slot `slot`'s texel, or `neutral` (what the renderer's fallback texture holds) where the
+// material has no texture there. The branch reads a material flag from read-only storage, the
+// same for the whole draw, so derivatives stay valid; it saves the sample, which software
+// samplers pay for in full on every pixel.
+fn sample_slot(t: texture_2d<f32>, s: sampler, in: VertexOutput, slot: u32, uv_set: u32, flag: u32, neutral: vec4<f32>) -> vec4<f32> {
+    if ((material_switches.flags & flag) == 0u) {
+        return neutral;
+    }
+    return textureSample(t, s, slot_uv(in, slot, uv_set));
+}
+
 // Texture coordinates of texture slot `slot`: its UV set, then its KHR_texture_transform.
 fn slot_uv(in: VertexOutput, slot: u32, uv_set: u32) -> vec2<f32> {
     let uv = vec3<f32>(select(in.uv0, in.uv1, uv_set == 1u), 1.0);
@@ -178,17 +195,16 @@ fn sample_light(light: GpuLight, position: vec3<f32>) -> LightSample {
 
 @fragment
 fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
-    // Every texture is sampled first, before any discard or branch: implicit-derivative sampling
-    // must stay in uniform control flow (llvmpipe samples mip 0 after a discard), and empty slots
-    // read neutral defaults, so nothing needs a condition.
-    let base_sample = textureSample(base_color_texture, base_color_sampler, slot_uv(in, 0u, material_switches.uv_sets.x));
-    let mr = textureSample(metallic_roughness_texture, metallic_roughness_sampler, slot_uv(in, 1u, material_switches.uv_sets.y));
-    let tn = textureSample(normal_texture, normal_sampler, slot_uv(in, 2u, material_switches.uv_sets.z)).xyz * 2.0 - 1.0;
-    let occlusion_sample = textureSample(occlusion_texture, occlusion_sampler, slot_uv(in, 3u, material_switches.uv_sets.w)).r;
-    let emissive_sample = textureSample(emissive_texture, emissive_sampler, slot_uv(in, 4u, material_switches.uv_sets_emissive.x)).rgb;
+    // Every texture is sampled first, before any discard: implicit-derivative sampling must stay
+    // in uniform control flow (llvmpipe samples mip 0 after a discard).
+    let base_sample = sample_slot(base_color_texture, base_color_sampler, in, 0u, material_switches.uv_sets.x, TEXTURE_BASE_COLOR, vec4<f32>(1.0));
+    let mr = sample_slot(metallic_roughness_texture, metallic_roughness_sampler, in, 1u, material_switches.uv_sets.y, TEXTURE_METALLIC_ROUGHNESS, vec4<f32>(1.0));
+    let tn = sample_slot(normal_texture, normal_sampler, in, 2u, material_switches.uv_sets.z, TEXTURE_NORMAL, vec4<f32>(0.5, 0.5, 1.0, 1.0)).xyz * 2.0 - 1.0;
+    let occlusion_sample = sample_slot(occlusion_texture, occlusion_sampler, in, 3u, material_switches.uv_sets.w, TEXTURE_OCCLUSION, vec4<f32>(1.0)).r;
+    let emissive_sample = sample_slot(emissive_texture, emissive_sampler, in, 4u, material_switches.uv_sets_emissive.x, TEXTURE_EMISSIVE, vec4<f32>(1.0)).rgb;
 
     let base = material.base_color * base_sample * in.color;
-    if (material_switches.alpha_mode == ALPHA_MASK && base.a < material.alpha_cutoff) {
+    if (ALPHA_TEST && material_switches.alpha_mode == ALPHA_MASK && base.a < material.alpha_cutoff) {
         discard;
     }
     // glTF packs roughness in G and metalness in B.

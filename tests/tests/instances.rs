@@ -153,3 +153,37 @@ fn transforms_are_written_only_where_they_changed_and_each_instance_keeps_its_ow
     assert_eq!(engine::render_image(&mut shuffled, &mut renderer).unwrap().hdr, first.hdr);
     assert_eq!(renderer.stats().instances, 9);
 }
+
+#[test]
+fn only_masked_materials_get_the_pipeline_that_discards() {
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, 32, 32).unwrap();
+    renderer.settings.tonemap = engine::Tonemap::None;
+    renderer.settings.background = engine::Background::Color([0.0; 3]);
+    // A quad with a 2x1 texture: opaque red | transparent green, read nearest.
+    let mesh = renderer.add_mesh(&tests::quad()).unwrap();
+    let texture =
+        renderer.add_texture(&engine::TextureData::new(2, 1, vec![255, 0, 0, 255, 0, 255, 0, 0], true)).unwrap();
+    let slot = engine::TextureSlot { texture: Some(texture), sampler: tests::NEAREST, ..Default::default() };
+    let opaque = PbrMaterial { unlit: true, base_color_texture: slot, ..PbrMaterial::default() };
+    let mut world = hecs::World::new();
+    let quad = world.spawn((Mesh(mesh), opaque, Transform::IDENTITY));
+    world.spawn((
+        Camera { fov_y: 60f32.to_radians(), ..Camera::default() },
+        OrbitCamera { theta: 0.0, phi: 90.0, radius: 1.5, target: Vec3::ZERO }.transform(),
+    ));
+    let rgb = |image: &engine::RenderedImage, x| {
+        let p = image.hdr_pixel(x, 16);
+        [p[0], p[1], p[2]]
+    };
+    // Opaque: alpha is ignored, both texels show.
+    let image = engine::render_image(&mut world, &mut renderer).unwrap();
+    assert_eq!((rgb(&image, 8), rgb(&image, 24)), ([1.0, 0.0, 0.0], [0.0, 1.0, 0.0]));
+    let pipelines = renderer.stats().pbr_pipelines;
+    // Masked at 0.5: the transparent texel is discarded (the background shows), in a variant of
+    // its own; opaque materials keep the variant without the discard.
+    world.get::<&mut PbrMaterial>(quad).unwrap().alpha_mode = engine::AlphaMode::Mask { cutoff: 0.5 };
+    let image = engine::render_image(&mut world, &mut renderer).unwrap();
+    assert_eq!((rgb(&image, 8), rgb(&image, 24)), ([1.0, 0.0, 0.0], [0.0, 0.0, 0.0]));
+    assert_eq!(renderer.stats().pbr_pipelines, pipelines + 1);
+}

@@ -227,7 +227,8 @@ impl Gpu {
         }
     }
 
-    fn check_lost(&self) -> Result<()> {
+    /// `DeviceLost` once the device was reported lost.
+    pub(crate) fn check_lost(&self) -> Result<()> {
         match self.errors.lost.lock().ok().and_then(|l| l.clone()) {
             Some(message) => Err(EngineError::DeviceLost(message)),
             None => Ok(()),

@@ -29,22 +29,26 @@ pub struct InstanceStats {
     pub transform_writes: u64,
 }
 
-/// One drawable entity.
+/// One drawable entity: what the per-frame comparison with the world reads (kept small: at
+/// 100,000 entities the sync is bound by the bytes it reads, and writes none of these).
 #[derive(Debug)]
 struct Instance {
     entity: hecs::Entity,
     mesh: MeshHandle,
     /// The shared material's id in the [`MaterialCache`].
     material: u32,
-    batch: u32,
     /// The world matrix last written to this slot.
     matrix: Mat4,
+}
+
+/// The rest of an instance, beside it at the same index: what culling and batching need.
+#[derive(Debug)]
+struct Placement {
+    batch: u32,
     /// The world box around the mesh's bounds (centre, half-extents); `None` when the mesh
     /// handle names no mesh (never drawn).
     bounds: Option<(Vec3, Vec3)>,
     blend: bool,
-    /// The frame it was last seen in.
-    seen: u64,
     /// Its bounds met the frustum when the draws were last built.
     in_view: bool,
 }
@@ -102,6 +106,9 @@ impl GrowingBuffer {
 #[derive(Debug)]
 pub struct InstanceTable {
     instances: Vec<Instance>,
+    placements: Vec<Placement>,
+    /// One bit per instance: seen in this sync (cleared at its start).
+    seen: Vec<u64>,
     /// `entity.id()` → its instance's index + 1 (0: none).
     index_of: Vec<u32>,
     /// CPU copy of the instance buffer, slot for slot.
@@ -120,6 +127,9 @@ pub struct InstanceTable {
     blended: Vec<(f32, u32)>,
     /// Batches with instances in view, in draw order (kept to reuse its allocation).
     order: Vec<u32>,
+    /// Opaque instances in view: (depth key, instance index), sorted near to far.
+    by_depth: Vec<(u16, u32)>,
+    sort_scratch: Vec<(u16, u32)>,
     /// This frame's draws.
     pub draws: Vec<Draw>,
     /// Something drawable changed since the draws were built (or the view did).
@@ -144,6 +154,8 @@ impl InstanceTable {
         let bind_group = Self::create_bind_group(device, layouts, &transforms, &visible_buffer);
         Self {
             instances: Vec::new(),
+            placements: Vec::new(),
+            seen: Vec::new(),
             index_of: Vec::new(),
             data: Vec::new(),
             dirty: None,
@@ -156,6 +168,8 @@ impl InstanceTable {
             visible: Vec::new(),
             blended: Vec::new(),
             order: Vec::new(),
+            by_depth: Vec::new(),
+            sort_scratch: Vec::new(),
             draws: Vec::new(),
             changed: true,
             last_view: None,
@@ -224,9 +238,11 @@ impl InstanceTable {
         meshes: &MeshCache,
         textures: &mut TextureCache,
         materials: &mut MaterialCache,
-        frame: u64,
         drawables: impl Iterator<Item = (hecs::Entity, MeshHandle, &'a PbrMaterial, &'a Mat4)>,
     ) {
+        let before = self.instances.len();
+        self.seen.clear();
+        self.seen.resize(before.div_ceil(64), 0);
         let mut seen = 0usize;
         for (entity, mesh, material, matrix) in drawables {
             seen += 1;
@@ -235,33 +251,32 @@ impl InstanceTable {
             let index = match existing.checked_sub(1).map(|i| i as usize) {
                 Some(i) if self.instances[i].entity == entity => i,
                 _ => {
-                    self.insert(
-                        device, queue, layouts, meshes, textures, materials, frame, entity, mesh, material, matrix,
-                    );
+                    self.insert(device, queue, layouts, meshes, textures, materials, entity, mesh, material, matrix);
                     continue;
                 }
             };
+            if let Some(word) = self.seen.get_mut(index / 64) {
+                *word |= 1 << (index % 64);
+            }
             let instance = &mut self.instances[index];
-            instance.seen = frame;
             let mut rebatch = false;
             if instance.mesh != mesh {
                 instance.mesh = mesh;
-                instance.bounds = world_bounds(meshes, mesh, matrix);
+                self.placements[index].bounds = world_bounds(meshes, mesh, matrix);
                 rebatch = true;
             }
             if materials.material(instance.material) != Some(material) {
                 let id = materials.acquire(device, queue, layouts, textures, material);
                 materials.release(instance.material);
-                let instance = &mut self.instances[index];
-                instance.material = id;
-                instance.blend = material.alpha_mode == AlphaMode::Blend;
+                self.instances[index].material = id;
+                self.placements[index].blend = material.alpha_mode == AlphaMode::Blend;
                 rebatch = true;
             }
             let instance = &mut self.instances[index];
             if instance.matrix != *matrix {
                 let mirrored_before = instance.matrix.determinant() < 0.0;
                 instance.matrix = *matrix;
-                instance.bounds = world_bounds(meshes, instance.mesh, matrix);
+                self.placements[index].bounds = world_bounds(meshes, instance.mesh, matrix);
                 rebatch |= mirrored_before != (matrix.determinant() < 0.0);
                 self.data[index] = InstanceData::from_world(*matrix);
                 self.mark_dirty(index);
@@ -272,7 +287,7 @@ impl InstanceTable {
             }
         }
         if seen != self.instances.len() {
-            self.remove_unseen(frame, materials);
+            self.remove_unseen(before, materials);
         }
         self.flush(device, queue, layouts);
     }
@@ -286,7 +301,6 @@ impl InstanceTable {
         meshes: &MeshCache,
         textures: &mut TextureCache,
         materials: &mut MaterialCache,
-        frame: u64,
         entity: hecs::Entity,
         mesh: MeshHandle,
         material: &PbrMaterial,
@@ -294,15 +308,11 @@ impl InstanceTable {
     ) {
         let material_id = materials.acquire(device, queue, layouts, textures, material);
         let index = self.instances.len();
-        self.instances.push(Instance {
-            entity,
-            mesh,
-            material: material_id,
+        self.instances.push(Instance { entity, mesh, material: material_id, matrix: *matrix });
+        self.placements.push(Placement {
             batch: u32::MAX,
-            matrix: *matrix,
             bounds: world_bounds(meshes, mesh, matrix),
             blend: material.alpha_mode == AlphaMode::Blend,
-            seen: frame,
             in_view: false,
         });
         self.data.push(InstanceData::from_world(*matrix));
@@ -319,17 +329,18 @@ impl InstanceTable {
     fn rebatch(&mut self, index: usize, materials: &MaterialCache) {
         self.changed = true;
         let instance = &self.instances[index];
-        let double_sided = materials.material(instance.material).is_some_and(|m| m.double_sided);
+        let material = materials.material(instance.material);
         let key = BatchKey {
             pipeline: PipelineKey {
-                blend: instance.blend,
-                double_sided,
+                blend: self.placements[index].blend,
+                double_sided: material.is_some_and(|m| m.double_sided),
+                masked: material.is_some_and(|m| matches!(m.alpha_mode, AlphaMode::Mask { .. })),
                 mirrored: instance.matrix.determinant() < 0.0,
             },
             mesh: instance.mesh,
             material: instance.material,
         };
-        let old = instance.batch;
+        let old = self.placements[index].batch;
         if old != u32::MAX && self.batches[old as usize].key == key {
             return;
         }
@@ -352,7 +363,7 @@ impl InstanceTable {
             }
         };
         self.batches[batch as usize].refs += 1;
-        self.instances[index].batch = batch;
+        self.placements[index].batch = batch;
         if old != u32::MAX {
             self.release_batch(old);
         }
@@ -367,19 +378,22 @@ impl InstanceTable {
         }
     }
 
-    /// Removes the instances not seen in `frame`; the last instance moves into each freed slot.
-    fn remove_unseen(&mut self, frame: u64, materials: &mut MaterialCache) {
-        let mut i = 0;
-        while i < self.instances.len() {
-            if self.instances[i].seen == frame {
-                i += 1;
+    /// Removes the first `before` instances that the sync did not see (those after them are
+    /// new: seen); the last instance moves into each freed slot.
+    fn remove_unseen(&mut self, before: usize, materials: &mut MaterialCache) {
+        let mut i = before;
+        // From the back, so that the instance moved into a freed slot was already looked at.
+        while i > 0 {
+            i -= 1;
+            if self.seen[i / 64] & (1 << (i % 64)) != 0 {
                 continue;
             }
             let gone = self.instances.swap_remove(i);
+            let placement = self.placements.swap_remove(i);
             self.data.swap_remove(i);
             self.index_of[gone.entity.id() as usize] = 0;
             materials.release(gone.material);
-            self.release_batch(gone.batch);
+            self.release_batch(placement.batch);
             if let Some(moved) = self.instances.get(i) {
                 self.index_of[moved.entity.id() as usize] = i as u32 + 1;
                 self.mark_dirty(i);
@@ -395,7 +409,7 @@ impl InstanceTable {
     /// Writes the dirty slots (all of them when the buffer had to grow).
     fn flush(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, layouts: &SceneLayouts) {
         if self.transforms.reserve(device, self.data.len() as u64) {
-            self.dirty = (!self.data.is_empty()).then(|| 0..self.data.len());
+            self.dirty = (!self.data.is_empty()).then_some(0..self.data.len());
             self.bind_group = Self::create_bind_group(device, layouts, &self.transforms, &self.visible_buffer);
         }
         if let Some(range) = self.dirty.take() {
@@ -428,14 +442,19 @@ impl InstanceTable {
         }
         self.blended.clear();
         let mut culled = 0;
-        for (i, instance) in self.instances.iter_mut().enumerate() {
-            instance.in_view = instance.bounds.is_some_and(|b| frustum.intersects(b));
-            if !instance.in_view {
-                culled += instance.bounds.is_some() as u32;
-            } else if instance.blend {
-                self.blended.push((instance.matrix.w_axis.truncate().distance_squared(eye), i as u32));
+        self.by_depth.clear();
+        for (i, placement) in self.placements.iter_mut().enumerate() {
+            placement.in_view = placement.bounds.is_some_and(|b| frustum.intersects(b));
+            let Some((centre, _)) = placement.bounds.filter(|_| placement.in_view) else {
+                culled += placement.bounds.is_some() as u32;
+                continue;
+            };
+            let distance2 = centre.distance_squared(eye);
+            if placement.blend {
+                self.blended.push((distance2, i as u32));
             } else {
-                self.batches[instance.batch as usize].count += 1;
+                self.batches[placement.batch as usize].count += 1;
+                self.by_depth.push((depth_key(distance2), i as u32));
             }
         }
         self.culled = culled;
@@ -460,22 +479,22 @@ impl InstanceTable {
             batch.first = first;
             first += batch.count;
         }
-        // Each visible opaque instance into its batch's range; the blended ones after, far first.
+        // Each visible opaque instance into its batch's range, nearest first, so that the depth
+        // test rejects what lies behind before it is shaded; the blended ones after, far first.
+        radix_sort(&mut self.by_depth, &mut self.sort_scratch);
         self.blended.sort_unstable_by(|a, b| b.0.total_cmp(&a.0));
         let total = first as usize + self.blended.len();
         self.visible.clear();
         self.visible.resize(total, 0);
-        for (i, instance) in self.instances.iter().enumerate() {
-            if instance.in_view && !instance.blend {
-                let batch = &mut batches[instance.batch as usize];
-                self.visible[batch.first as usize] = i as u32;
-                batch.first += 1;
-            }
+        for &(_, i) in &self.by_depth {
+            let batch = &mut batches[self.placements[i as usize].batch as usize];
+            self.visible[batch.first as usize] = i;
+            batch.first += 1;
         }
         for (n, &(_, i)) in self.blended.iter().enumerate() {
             let at = first + n as u32;
             self.visible[at as usize] = i;
-            let key = batches[self.instances[i as usize].batch as usize].key;
+            let key = batches[self.placements[i as usize].batch as usize].key;
             self.draws.push(Draw { key: key.pipeline, mesh: key.mesh, material: key.material, instances: at..at + 1 });
         }
         self.drawn = total as u32;
@@ -485,6 +504,34 @@ impl InstanceTable {
         if !self.visible.is_empty() {
             queue.write_buffer(&self.visible_buffer.buffer, 0, bytemuck::cast_slice(&self.visible));
         }
+    }
+}
+
+/// A 16-bit key that orders squared distances: the top bits of the (non-negative) float, whose
+/// bit patterns sort as integers do (exponent, then 7 bits of mantissa: 1% steps).
+fn depth_key(distance2: f32) -> u16 {
+    (distance2.max(0.0).to_bits() >> 15).min(u16::MAX as u32) as u16
+}
+
+/// Sorts `items` by key, stably, in two passes of 8 bits (linear time: at 100,000 instances a
+/// comparison sort would cost more than the rest of the frame's CPU work).
+fn radix_sort(items: &mut Vec<(u16, u32)>, scratch: &mut Vec<(u16, u32)>) {
+    for shift in [0, 8] {
+        let mut counts = [0usize; 257];
+        for &(key, _) in items.iter() {
+            counts[((key >> shift) & 0xff) as usize + 1] += 1;
+        }
+        for b in 1..257 {
+            counts[b] += counts[b - 1];
+        }
+        scratch.clear();
+        scratch.resize(items.len(), (0, 0));
+        for &item in items.iter() {
+            let b = ((item.0 >> shift) & 0xff) as usize;
+            scratch[counts[b]] = item;
+            counts[b] += 1;
+        }
+        std::mem::swap(items, scratch);
     }
 }
 

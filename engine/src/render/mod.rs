@@ -348,24 +348,25 @@ impl Renderer {
     /// every entity whose material is equal), changed transforms are rewritten, changed
     /// materials move the entity to another one, and entities missing from `drawables` give
     /// their slot back.
+    ///
+    /// No error scope of its own (pushing one allocates, and a steady frame allocates nothing
+    /// here): the few GPU calls it makes (writes, a new material's bind group) report through
+    /// the device's error sink, which the frame's scope reads ([`crate::gpu::Gpu::scoped`]).
     pub fn upload_instances<'a>(
         &mut self,
         drawables: impl Iterator<Item = (hecs::Entity, MeshHandle, &'a PbrMaterial, &'a glam::Mat4)>,
     ) -> Result<()> {
-        let gpu = self.gpu.clone();
-        let frame = self.stats.frames;
-        gpu.scoped("uploading instances", || {
-            self.instances.sync(
-                &gpu.device,
-                &gpu.queue,
-                &self.layouts,
-                &self.meshes,
-                &mut self.textures,
-                &mut self.materials,
-                frame,
-                drawables,
-            );
-        })
+        self.gpu.check_lost()?;
+        self.instances.sync(
+            &self.gpu.device,
+            &self.gpu.queue,
+            &self.layouts,
+            &self.meshes,
+            &mut self.textures,
+            &mut self.materials,
+            drawables,
+        );
+        Ok(())
     }
 
     /// The material the renderer last uploaded for `entity`.

@@ -4,7 +4,7 @@
 //! name (`tests/tests/shaders.rs`), so a field added on one side only fails a test.
 
 use bytemuck::{Pod, Zeroable};
-use glam::{Mat3, Mat4};
+use glam::{Mat4, Vec3};
 
 use crate::assets::Vertex;
 use crate::settings::{Diffuse, Display, Tonemap, Visibility};
@@ -76,8 +76,8 @@ pub struct EnvironmentUniforms {
 pub struct InstanceData {
     pub model: [[f32; 4]; 4],
     /// The columns of the inverse transpose of the model matrix's upper 3x3 (how normals
-    /// transform); `normal_x[3]` is -1 where the model matrix mirrors (the tangent frame's
-    /// handedness flips), else 1.
+    /// transform), up to a positive scale; `normal_x[3]` is -1 where the model matrix mirrors
+    /// (the tangent frame's handedness flips), else 1.
     pub normal_x: [f32; 4],
     pub normal_y: [f32; 4],
     pub normal_z: [f32; 4],
@@ -85,17 +85,23 @@ pub struct InstanceData {
 
 impl InstanceData {
     pub fn from_world(world: Mat4) -> Self {
-        let m3 = Mat3::from_mat4(world);
+        let (x, y, z) = (world.x_axis.truncate(), world.y_axis.truncate(), world.z_axis.truncate());
+        // The inverse transpose of the 3x3 with columns x, y, z is [y×z, z×x, x×y] / det; the
+        // shader normalises normals, so |det| is dropped and only its sign kept (no division).
         // A degenerate (zero-scale) or non-finite matrix keeps identity normals.
-        let det = m3.determinant();
-        let normal =
-            if det.abs() > f32::MIN_POSITIVE && det.is_finite() { m3.inverse().transpose() } else { Mat3::IDENTITY };
-        let handedness = if det < 0.0 { -1.0 } else { 1.0 };
+        let (a, b, c) = (y.cross(z), z.cross(x), x.cross(y));
+        let det = x.dot(a);
+        let sign = if det < 0.0 { -1.0 } else { 1.0 };
+        let (a, b, c) = if det.abs() > f32::MIN_POSITIVE && det.is_finite() {
+            (a * sign, b * sign, c * sign)
+        } else {
+            (Vec3::X, Vec3::Y, Vec3::Z)
+        };
         Self {
             model: world.to_cols_array_2d(),
-            normal_x: normal.x_axis.extend(handedness).to_array(),
-            normal_y: normal.y_axis.extend(0.0).to_array(),
-            normal_z: normal.z_axis.extend(0.0).to_array(),
+            normal_x: a.extend(sign).to_array(),
+            normal_y: b.extend(0.0).to_array(),
+            normal_z: c.extend(0.0).to_array(),
         }
     }
 }

@@ -22,8 +22,12 @@ pub fn propagate_transforms(world: &mut World) {
         let _ = world.insert_one(entity, GlobalTransform::default());
     }
 
+    // Written only when different: an unchanged world matrix's memory is not dirtied.
     for (transform, global) in world.query_mut::<hecs::Without<(&Transform, &mut GlobalTransform), &Parent>>() {
-        global.0 = transform.matrix();
+        let matrix = transform.matrix();
+        if global.0 != matrix {
+            global.0 = matrix;
+        }
     }
     let world = &*world;
     for (entity, transform, parent, global) in

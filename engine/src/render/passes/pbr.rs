@@ -33,6 +33,8 @@ pub struct PipelineKey {
     pub double_sided: bool,
     /// Clockwise front faces: the world matrix mirrors (negative determinant).
     pub mirrored: bool,
+    /// Alpha-tested (`AlphaMode::Mask`): the only variant whose shader can discard.
+    pub masked: bool,
 }
 
 /// One instanced draw: a mesh with a material, for the instances whose slots are at
@@ -69,7 +71,7 @@ impl PbrPass {
         });
         let mut pass = Self { module, layout, samples, pipelines: HashMap::new() };
         // The common case is built up front so the first frame does not wait for it.
-        pass.prepare(device, [PipelineKey { blend: false, double_sided: false, mirrored: false }]);
+        pass.prepare(device, [PipelineKey { blend: false, double_sided: false, mirrored: false, masked: false }]);
         pass
     }
 
@@ -90,8 +92,11 @@ impl PbrPass {
     }
 
     fn create_pipeline(&self, device: &wgpu::Device, key: PipelineKey) -> wgpu::RenderPipeline {
-        let label =
-            format!("pbr::pipeline(blend={}, double_sided={}, mirrored={})", key.blend, key.double_sided, key.mirrored);
+        let label = format!(
+            "pbr::pipeline(blend={}, double_sided={}, mirrored={}, masked={})",
+            key.blend, key.double_sided, key.mirrored, key.masked
+        );
+        let constants = [("ALPHA_TEST", if key.masked { 1.0 } else { 0.0 })];
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some(&label),
             layout: Some(&self.layout),
@@ -118,7 +123,7 @@ impl PbrPass {
             fragment: Some(wgpu::FragmentState {
                 module: &self.module,
                 entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
+                compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
                 targets: &[Some(wgpu::ColorTargetState {
                     format: HDR_FORMAT,
                     // Straight alpha: the shader outputs unpremultiplied radiance and coverage.
