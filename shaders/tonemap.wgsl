@@ -1,4 +1,6 @@
-// Tonemap pass: exposure, a tone curve, then sRGB encoding (by the target format, or here when it is linear).
+// Tonemap pass, fused with the MSAA resolve and the background: the scene's samples averaged,
+// the background composited under what they leave uncovered (skybox.wgsl), then
+// exposure, a tone curve and sRGB encoding (by the target format, or here when it is linear).
 
 const TONEMAP_NONE: u32 = 0u;
 const TONEMAP_REINHARD: u32 = 1u;
@@ -27,8 +29,8 @@ struct TonemapUniforms {
     _pad: u32,
 }
 
-@group(0) @binding(0) var hdr_texture: texture_2d<f32>;
-@group(0) @binding(1) var<storage, read> params: TonemapUniforms;
+// group 2, binding 0: the scene colour (tonemap/scene_multisampled.wgsl or scene_single.wgsl).
+@group(2) @binding(1) var<storage, read> params: TonemapUniforms;
 
 // Reinhard et al. 2002, "Photographic Tone Reproduction for Digital Images", simple operator per channel.
 fn tonemap_reinhard(c: vec3<f32>) -> vec3<f32> {
@@ -118,11 +120,29 @@ fn vs_main(@builtin(vertex_index) vertex_index: u32) -> FullscreenOutput {
     return fullscreen_vertex(vertex_index);
 }
 
+struct TonemapOutput {
+    @location(0) display: vec4<f32>,
+    // The resolved linear HDR over the background, premultiplied by coverage (what EXR output
+    // and the pixel probe read).
+    @location(1) linear: vec4<f32>,
+}
+
+// The pixel's linear HDR: the mean of the scene's samples (premultiplied radiance and coverage,
+// over transparent black) with the background under it. Compositing is linear in the samples,
+// so compositing their mean equals the mean of each sample composited; the background is
+// shaded once, and only where some sample is not fully covered.
+fn resolve(in: FullscreenOutput) -> vec4<f32> {
+    let scene = scene_mean(vec2<i32>(in.position.xy));
+    if (scene.a >= 1.0) {
+        return scene;
+    }
+    let under = skybox_at(in.position.xy, in.ndc);
+    return scene + (1.0 - scene.a) * under;
+}
+
 @fragment
-fn fs_main(in: FullscreenOutput) -> @location(0) vec4<f32> {
-    let hdr = textureLoad(hdr_texture, vec2<i32>(in.position.xy), 0);
-    // The HDR target holds premultiplied colour where coverage is partial (MSAA edges and blending
-    // over a transparent background); curves act on the straight colour, and alpha passes through.
+fn fs_main(in: FullscreenOutput) -> TonemapOutput {
+    let hdr = resolve(in);
     let coverage = clamp(hdr.a, 0.0, 1.0);
     let straight = select(vec3<f32>(0.0), hdr.rgb / coverage, coverage > 0.0);
     // Negative radiance never reaches the curve.
@@ -143,8 +163,11 @@ fn fs_main(in: FullscreenOutput) -> @location(0) vec4<f32> {
         mapped = linear_to_srgb(mapped);
     }
     // The split itself: a one-pixel white line.
+    var out: TonemapOutput;
+    out.linear = hdr;
+    out.display = vec4<f32>(mapped, coverage);
     if (floor(in.position.x) == floor(params.split)) {
-        return vec4<f32>(1.0);
+        out.display = vec4<f32>(1.0);
     }
-    return vec4<f32>(mapped, coverage);
+    return out;
 }

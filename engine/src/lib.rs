@@ -16,11 +16,13 @@
 //!  Camera            ──▶ 4. render::graph::render_frame
 //!                           cull    ─▶ the instances in the frustum, grouped by batch into
 //!                                      the visible-index list (one instanced draw a batch)
-//!                           scene   ─▶ HDR MSAA target (Rgba16Float) + depth, cleared to the
-//!                                      background: opaque geometry (Cook-Torrance per light
-//!                                      plus image-based light, split sum), the skybox where
-//!                                      nothing was drawn, blended geometry; resolved
-//!                           tonemap ─▶ output (exposure, tone curve, sRGB)
+//!                           scene   ─▶ HDR MSAA target (Rgba16Float) + depth, cleared to
+//!                                      transparent: opaque geometry (Cook-Torrance per light
+//!                                      plus image-based light, split sum) nearest first,
+//!                                      blended geometry
+//!                           tonemap ─▶ output (one fullscreen pass: MSAA resolve, the skybox
+//!                                      or background under what is uncovered, exposure, tone
+//!                                      curve, sRGB) + the resolved linear HDR
 //!                           ui      ─▶ egui over the output (viewer only)
 //! ```
 //!

@@ -4,8 +4,11 @@
 
 fn sky_gradient(direction: vec3<f32>, zenith: vec3<f32>, horizon: vec3<f32>, ground: vec3<f32>) -> vec3<f32> {
     let d = normalize(direction);
+    // sqrt, not pow(x, 0.5): the same value, one instruction instead of a log and an exp (the
+    // skybox evaluates this at every uncovered pixel).
+    let t = sqrt(abs(d.y));
     if (d.y >= 0.0) {
-        return mix(horizon, zenith, pow(d.y, 0.5));
+        return mix(horizon, zenith, t);
     }
-    return mix(horizon, ground, min(pow(-d.y, 0.5) * 4.0, 1.0));
+    return mix(horizon, ground, min(t * 4.0, 1.0));
 }

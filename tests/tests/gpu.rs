@@ -3,7 +3,6 @@
 
 use engine::gpu::readback::read_texture;
 use engine::reference::{brdf, sky};
-use engine::render::passes::TonemapPass;
 use engine::{
     Background, Camera, Diffuse, Display, Light, Mesh, OrbitCamera, PbrMaterial, Renderer, Tonemap, Transform,
     Visibility, uv_sphere,
@@ -284,40 +283,21 @@ fn tonemap_reference(op: Tonemap, c: Vec3) -> Vec3 {
 #[test]
 fn tonemap_pass_matches_the_operator_formulas() {
     let Some(gpu) = gpu() else { return };
-    let (device, queue) = (&gpu.device, &gpu.queue);
-    // A row of test colours: greys from 0 to 16 and saturated colours, as f16.
-    let (w, h) = (32u32, 2u32);
-    let mut texels = Vec::new();
-    for y in 0..h {
-        for x in 0..w {
-            let v = (x as f32 / (w - 1) as f32).powi(2) * 16.0;
-            let c = if y == 0 { Vec3::splat(v) } else { Vec3::new(v, 0.4 * v, 0.05 + 0.1 * v) };
-            texels.extend([c.x, c.y, c.z, 1.0].map(half::f16::from_f32));
-        }
-    }
-    let input = device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("test::hdr"),
-        size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: wgpu::TextureFormat::Rgba16Float,
-        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-        view_formats: &[],
-    });
-    queue.write_texture(
-        input.as_image_copy(),
-        bytemuck::cast_slice(&texels),
-        wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(w * 8), rows_per_image: Some(h) },
-        input.size(),
-    );
-    let input_view = input.create_view(&Default::default());
-    let mut pass = TonemapPass::new(device);
-    pass.resize(device, &input_view);
+    let device = &gpu.device;
+    // Test colours, each shown as the background of an empty scene (the tonemap pass composites
+    // it under the uncovered scene): greys from 0 to 16 and saturated colours.
+    let colours: Vec<Vec3> = (0..12)
+        .flat_map(|i| {
+            let v = (i as f32 / 11.0).powi(2) * 16.0;
+            [Vec3::splat(v), Vec3::new(v, 0.4 * v, 0.05 + 0.1 * v)]
+        })
+        .collect();
+    let mut renderer = Renderer::new(gpu, 1, 1).unwrap();
+    let mut world = hecs::World::new();
     for format in [wgpu::TextureFormat::Rgba8UnormSrgb, wgpu::TextureFormat::Rgba8Unorm] {
         let output = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("test::ldr"),
-            size: input.size(),
+            size: wgpu::Extent3d { width: 1, height: 1, depth_or_array_layers: 1 },
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
@@ -325,26 +305,29 @@ fn tonemap_pass_matches_the_operator_formulas() {
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
             view_formats: &[],
         });
-        let output_view = output.create_view(&Default::default());
+        let view = output.create_view(&Default::default());
         for op in Tonemap::ALL {
             for ev in [0.0f32, -1.0, 1.5] {
-                pass.prepare(device, queue, format, op, ev, Display::Radiance, None);
-                let mut encoder = device.create_command_encoder(&Default::default());
-                pass.record(&mut encoder, &output_view, format, None);
-                queue.submit([encoder.finish()]);
-                let bytes = read_texture(gpu, &output, 4).unwrap();
-                for (i, texel) in texels.chunks_exact(4).enumerate() {
-                    let c = Vec3::new(texel[0].to_f32(), texel[1].to_f32(), texel[2].to_f32()) * ev.exp2();
-                    let expected = tonemap_reference(op, c).to_array().map(engine::color::linear_to_srgb);
+                for (i, &colour) in colours.iter().enumerate() {
+                    renderer.settings.tonemap = op;
+                    renderer.settings.exposure_ev = ev;
+                    renderer.settings.background = Background::Color(colour.to_array());
+                    engine::run_frame(&mut world, &mut renderer, engine::FrameOutput { view: &view, format, ui: None })
+                        .unwrap();
+                    let bytes = read_texture(gpu, &output, 4).unwrap();
+                    // The background went through f16 like any radiance.
+                    let c = colour.to_array().map(|v| half::f16::from_f32(v).to_f32());
+                    let expected =
+                        tonemap_reference(op, Vec3::from(c) * ev.exp2()).to_array().map(engine::color::linear_to_srgb);
                     for ch in 0..3 {
-                        let actual = bytes[i * 4 + ch] as f32 / 255.0;
+                        let actual = bytes[ch] as f32 / 255.0;
                         assert!(
                             (actual - expected[ch]).abs() <= 1.5 / 255.0,
-                            "{op:?} EV {ev} {format:?} texel {i} channel {ch}: {actual} vs {}",
+                            "{op:?} EV {ev} {format:?} colour {i} channel {ch}: {actual} vs {}",
                             expected[ch]
                         );
                     }
-                    assert_eq!(bytes[i * 4 + 3], 255, "alpha passes through");
+                    assert_eq!(bytes[3], 255, "an opaque background is opaque");
                 }
             }
         }

@@ -81,7 +81,7 @@ fn wgsl_size(module: &naga::Module, name: &str) -> u32 {
 #[test]
 fn rust_mirror_structs_match_wgsl_layouts() {
     let (pbr, _) = validate(&shaders::PBR);
-    let (tonemap, _) = validate(&shaders::TONEMAP);
+    let (tonemap, _) = validate(&shaders::TONEMAP_MULTISAMPLED);
     let (lut, _) = validate(&shaders::IBL_BRDF_LUT);
     let cases: [(&naga::Module, &str, usize); 9] = [
         (&pbr, "FrameUniforms", size_of::<FrameUniforms>()),
@@ -139,7 +139,7 @@ fn constant(prefix: &str, name: &str) -> String {
 #[test]
 fn every_setting_variant_has_its_wgsl_constant() {
     let pbr = shaders::PBR.source();
-    let tonemap = shaders::TONEMAP.source();
+    let tonemap = shaders::TONEMAP_MULTISAMPLED.source();
     let mut ids = BTreeSet::new();
     for mode in engine::ShadingMode::ALL {
         let name = constant("MODE", mode.name());

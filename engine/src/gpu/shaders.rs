@@ -55,14 +55,23 @@ impl ShaderModuleSource {
     }
 }
 
-pub const SKYBOX: ShaderModuleSource =
-    ShaderModuleSource { name: "skybox::shader", files: &[BINDINGS, FULLSCREEN, SKY, shader_file!("skybox.wgsl")] };
-
 pub const PBR: ShaderModuleSource =
     ShaderModuleSource { name: "pbr::shader", files: &[BINDINGS, BRDF, IBL, shader_file!("pbr.wgsl")] };
 
-pub const TONEMAP: ShaderModuleSource =
-    ShaderModuleSource { name: "tonemap::shader", files: &[FULLSCREEN, COLOR, shader_file!("tonemap.wgsl")] };
+const SKYBOX: ShaderFile = shader_file!("skybox.wgsl");
+const TONEMAP_PASS: ShaderFile = shader_file!("tonemap.wgsl");
+
+/// The tonemap pass (resolve, background, tone curve) reading a multisampled scene.
+pub const TONEMAP_MULTISAMPLED: ShaderModuleSource = ShaderModuleSource {
+    name: "tonemap::shader(multisampled)",
+    files: &[BINDINGS, FULLSCREEN, COLOR, SKY, SKYBOX, shader_file!("tonemap/scene_multisampled.wgsl"), TONEMAP_PASS],
+};
+
+/// The tonemap pass reading a single-sample scene (MSAA off).
+pub const TONEMAP_SINGLE: ShaderModuleSource = ShaderModuleSource {
+    name: "tonemap::shader(single)",
+    files: &[BINDINGS, FULLSCREEN, COLOR, SKY, SKYBOX, shader_file!("tonemap/scene_single.wgsl"), TONEMAP_PASS],
+};
 
 /// Environment bake, step 1: any source into mip 0 of a cube.
 pub const IBL_TO_CUBE: ShaderModuleSource =
@@ -95,5 +104,14 @@ pub const IBL_BRDF_LUT: ShaderModuleSource = ShaderModuleSource {
 };
 
 /// Every module the engine builds (validated on the CPU by the test suite).
-pub const ALL: &[ShaderModuleSource] =
-    &[SKYBOX, PBR, TONEMAP, IBL_TO_CUBE, IBL_BRIGHT, IBL_DOWNSAMPLE, IBL_PREFILTER, IBL_IRRADIANCE, IBL_BRDF_LUT];
+pub const ALL: &[ShaderModuleSource] = &[
+    PBR,
+    TONEMAP_MULTISAMPLED,
+    TONEMAP_SINGLE,
+    IBL_TO_CUBE,
+    IBL_BRIGHT,
+    IBL_DOWNSAMPLE,
+    IBL_PREFILTER,
+    IBL_IRRADIANCE,
+    IBL_BRDF_LUT,
+];

@@ -13,8 +13,9 @@ pub const OBJECT: u32 = 2;
 /// at 11 ([`MATERIAL_SWITCHES_BINDING`]).
 pub const MATERIAL: u32 = 3;
 
-/// Tonemap pass inputs: HDR texture at binding 0, `TonemapUniforms` at binding 1.
-pub const TONEMAP_INPUT: u32 = 0;
+/// Tonemap pass inputs (after the frame and environment groups, which it reads for the
+/// background): the scene colour at binding 0, `TonemapUniforms` at binding 1.
+pub const TONEMAP_INPUT: u32 = 2;
 
 use std::num::NonZeroU64;
 

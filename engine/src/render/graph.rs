@@ -8,7 +8,7 @@ use super::uniforms::FrameUniforms;
 use crate::camera::OrbitCamera;
 use crate::ecs::{Camera, GlobalTransform};
 use crate::error::Result;
-use crate::settings::{Background, Display, RenderSettings, ShadingMode, Wipe};
+use crate::settings::{Display, RenderSettings, ShadingMode, Wipe};
 
 /// Where a frame goes: a swapchain texture or the offscreen target, and its format.
 pub struct FrameOutput<'a> {
@@ -43,8 +43,8 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
         let mut encoder =
             device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame::encoder") });
         let timestamps = |pass: u32| r.timer.as_ref().map(|t| t.writes(pass));
-        // 1. Scene: lit opaque geometry into linear HDR with depth, the sky where nothing was
-        //    drawn, blended geometry over both; MSAA-resolved into the HDR texture.
+        // 1. Scene: lit opaque geometry into linear HDR with depth (over transparent black),
+        //    blended geometry over it; the visible instances nearest first, one draw a batch.
         encoder.push_debug_group("pbr");
         r.pbr.record(
             &mut encoder,
@@ -55,13 +55,22 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
             draws,
             &r.meshes,
             &r.materials,
-            (shown_background(&r.settings), &r.skybox),
             timestamps(0),
         );
         encoder.pop_debug_group();
-        // 2. Tonemap: exposure, tone curve and sRGB encoding into the output.
+        // 2. Tonemap: the MSAA resolve, the background (sky, colour or transparent) under what
+        //    the scene left uncovered, exposure, tone curve and sRGB encoding into the output;
+        //    the resolved linear HDR beside it.
         encoder.push_debug_group("tonemap");
-        r.tonemap.record(&mut encoder, output.view, output.format, timestamps(1));
+        r.tonemap.record(
+            &mut encoder,
+            output.view,
+            output.format,
+            &r.targets,
+            &r.frame_bind_group,
+            &r.environment_bind_group,
+            timestamps(1),
+        );
         if let Some(timer) = r.timer.as_mut() {
             timer.resolve(&mut encoder);
         }
@@ -78,19 +87,6 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
         r.stats.drawn = r.instances.drawn;
         r.stats.culled = r.instances.culled;
     })
-}
-
-/// The background the frame shows: the settings' own behind the image and its parts, and black
-/// (or transparent) behind a view of terms or inputs, whose values are not radiance. With a
-/// wipe, a side whose mode is not radiance has its sky blacked out by the skybox shader.
-fn shown_background(settings: &RenderSettings) -> Background {
-    let radiance = |mode: ShadingMode| mode.display() == Display::Radiance;
-    let any_radiance = radiance(settings.mode) || settings.wipe.is_some_and(|w| radiance(w.mode));
-    match settings.background {
-        Background::Transparent => Background::Transparent,
-        background if any_radiance => background,
-        _ => Background::Color([0.0; 3]),
-    }
 }
 
 /// 1 when a side showing `mode` has no sky behind it (its values are not radiance), else 0.

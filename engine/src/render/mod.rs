@@ -31,7 +31,7 @@ use bindings::SceneLayouts;
 use caches::{MeshCache, TextureCache};
 use instances::InstanceTable;
 use materials::MaterialCache;
-use passes::{PbrPass, SkyboxPass, TonemapPass, UiPass};
+use passes::{PbrPass, TonemapPass, UiPass};
 use targets::FrameTargets;
 use uniforms::{EnvironmentUniforms, FrameUniforms, LightsUniform};
 
@@ -122,7 +122,6 @@ pub struct Renderer {
     pub settings: RenderSettings,
     layouts: SceneLayouts,
     targets: FrameTargets,
-    skybox: SkyboxPass,
     pbr: PbrPass,
     tonemap: TonemapPass,
     ui: Option<UiPass>,
@@ -177,8 +176,8 @@ impl Renderer {
             let environment_sampler = crate::ibl::environment_sampler(device);
             let environment_bind_group =
                 environment_bind_group(device, &layouts, &environment.buffer, &environment_maps, &environment_sampler);
-            let mut tonemap = TonemapPass::new(device);
-            tonemap.resize(device, &targets.hdr_view);
+            let mut tonemap = TonemapPass::new(device, &layouts);
+            tonemap.resize(device, &targets);
             // Headless output's pipeline is built now, off the first frame's path.
             let defaults = RenderSettings::default();
             tonemap.prepare(
@@ -191,7 +190,6 @@ impl Renderer {
                 None,
             );
             Ok(Self {
-                skybox: SkyboxPass::new(device, &layouts, samples),
                 pbr: PbrPass::new(device, &layouts, samples),
                 tonemap,
                 ui: None,
@@ -251,8 +249,7 @@ impl Renderer {
         let device = &gpu.device;
         gpu.scoped("changing the MSAA samples", || -> Result<()> {
             self.targets = FrameTargets::new(device, self.targets.width, self.targets.height, samples)?;
-            self.tonemap.resize(device, &self.targets.hdr_view);
-            self.skybox = SkyboxPass::new(device, &self.layouts, samples);
+            self.tonemap.resize(device, &self.targets);
             self.pbr = PbrPass::new(device, &self.layouts, samples);
             // The probe's targets are made again with the new count.
             self.probe = None;
@@ -269,7 +266,7 @@ impl Renderer {
         let gpu = self.gpu.clone();
         gpu.scoped("resizing render targets", || -> Result<()> {
             self.targets = FrameTargets::new(&gpu.device, width, height, self.targets.samples)?;
-            self.tonemap.resize(&gpu.device, &self.targets.hdr_view);
+            self.tonemap.resize(&gpu.device, &self.targets);
             Ok(())
         })?
     }

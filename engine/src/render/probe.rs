@@ -92,7 +92,7 @@ impl Renderer {
         };
         let ProbeTargets { targets, output } = probe;
         let frame_targets = std::mem::replace(&mut self.targets, targets);
-        self.tonemap.resize(&gpu.device, &self.targets.hdr_view);
+        self.tonemap.resize(&gpu.device, &self.targets);
         self.pixel_window = Some(PixelWindow { x, y, width, height });
         let (settings, stats) = (self.settings, self.stats);
         let mut values = Vec::with_capacity(ShadingMode::ALL.len());
@@ -126,7 +126,7 @@ impl Renderer {
         (self.settings, self.stats) = (settings, stats);
         self.pixel_window = None;
         let targets = std::mem::replace(&mut self.targets, frame_targets);
-        self.tonemap.resize(&gpu.device, &self.targets.hdr_view);
+        self.tonemap.resize(&gpu.device, &self.targets);
         self.probe = Some(ProbeTargets { targets, output });
         result.map(|()| Probe { x, y, values })
     }

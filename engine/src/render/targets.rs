@@ -1,5 +1,6 @@
-//! The frame's intermediate render targets: multisampled HDR colour and depth, and the resolved
-//! single-sample HDR texture that the tonemap pass reads and EXR output copies.
+//! The frame's intermediate render targets: the scene's HDR colour (multisampled when MSAA is on)
+//! and depth, which the scene pass draws, and the resolved single-sample HDR texture, which the
+//! tonemap pass writes beside its output (the resolve is fused into it) and EXR output copies.
 
 use crate::error::{EngineError, Result};
 
@@ -14,14 +15,13 @@ pub const MSAA_SAMPLES: u32 = 4;
 /// rather than left to exhaust memory, which software drivers take from the system.
 pub const TARGET_BUDGET_BYTES: u64 = 4 << 30;
 
-/// Bytes of the frame targets at `width` x `height` with `samples` MSAA samples: resolved HDR
-/// colour, multisampled HDR colour (when `samples > 1`) and depth.
+/// Bytes of the frame targets at `width` x `height` with `samples` MSAA samples: the scene's
+/// colour and depth (`samples` each a pixel) and the resolved HDR colour.
 pub fn target_bytes(width: u32, height: u32, samples: u32) -> u64 {
     let pixels = width as u64 * height as u64;
     let hdr = HDR_FORMAT.block_copy_size(None).unwrap_or(8) as u64;
     let depth = DEPTH_FORMAT.block_copy_size(Some(wgpu::TextureAspect::DepthOnly)).unwrap_or(4) as u64;
-    let msaa = if samples > 1 { hdr * samples as u64 } else { 0 };
-    pixels * (hdr + msaa + depth * samples as u64)
+    pixels * (hdr + (hdr + depth) * samples as u64)
 }
 
 #[derive(Debug)]
@@ -29,8 +29,10 @@ pub struct FrameTargets {
     pub width: u32,
     pub height: u32,
     pub samples: u32,
-    /// Multisampled HDR colour (absent when `samples == 1`; the scene then draws into `hdr`).
-    pub msaa_color: Option<wgpu::TextureView>,
+    /// The scene pass's HDR colour (premultiplied radiance and coverage over transparent black),
+    /// `samples` a pixel; read, unresolved, by the tonemap pass.
+    pub scene: wgpu::TextureView,
+    /// The resolved linear HDR over the background, written by the tonemap pass.
     pub hdr: wgpu::Texture,
     pub hdr_view: wgpu::TextureView,
     pub depth: wgpu::TextureView,
@@ -75,25 +77,18 @@ impl FrameTargets {
             "targets::hdr",
             HDR_FORMAT,
             1,
-            wgpu::TextureUsages::RENDER_ATTACHMENT
-                | wgpu::TextureUsages::TEXTURE_BINDING
-                | wgpu::TextureUsages::COPY_SRC,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
         );
-        let msaa_color = (samples > 1).then(|| {
-            texture("targets::hdr_msaa", HDR_FORMAT, samples, wgpu::TextureUsages::RENDER_ATTACHMENT)
-                .create_view(&Default::default())
-        });
+        let scene = texture(
+            "targets::scene",
+            HDR_FORMAT,
+            samples,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+        )
+        .create_view(&Default::default());
         let depth = texture("targets::depth", DEPTH_FORMAT, samples, wgpu::TextureUsages::RENDER_ATTACHMENT)
             .create_view(&Default::default());
         let hdr_view = hdr.create_view(&Default::default());
-        Ok(Self { width, height, samples, msaa_color, hdr, hdr_view, depth })
-    }
-
-    /// The view the scene passes draw into, and the one it resolves to (if multisampled).
-    pub fn scene_color(&self) -> (&wgpu::TextureView, Option<&wgpu::TextureView>) {
-        match &self.msaa_color {
-            Some(msaa) => (msaa, Some(&self.hdr_view)),
-            None => (&self.hdr_view, None),
-        }
+        Ok(Self { width, height, samples, scene, hdr, hdr_view, depth })
     }
 }

@@ -40,7 +40,7 @@ pub fn run_frame(world: &mut hecs::World, renderer: &mut Renderer, output: Frame
     upload_instances(world, renderer)?;
     // 3. Lights (and the sky's sun, which follows the first directional light).
     upload_lights(world, renderer);
-    // 4. The passes: skybox -> PBR -> tonemap -> UI.
+    // 4. The passes: cull -> scene (PBR) -> tonemap (resolve, background, curve) -> UI.
     graph::render_frame(world, renderer, output)
 }
 

@@ -2,11 +2,9 @@
 //! state) / `record`. The order they run in is written once, in [`super::graph`].
 
 pub mod pbr;
-pub mod skybox;
 pub mod tonemap;
 pub mod ui;
 
 pub use pbr::{Draw, PbrPass};
-pub use skybox::SkyboxPass;
 pub use tonemap::TonemapPass;
 pub use ui::{UiFrame, UiPass};

@@ -4,10 +4,11 @@
 //!   drawable entity's matrices and the frame's visible-index list, [`super::super::instances`]),
 //!   group 3 (material uniforms and five texture/sampler pairs); vertex buffer of
 //!   [`crate::assets::Vertex`], u32 index buffer. One instanced draw per batch.
-//! - Output: the scene pass. Clears the HDR colour (multisampled when MSAA is on) to the
-//!   background and a `Depth32Float` depth buffer, draws the opaque and masked geometry, then the
-//!   sky where nothing was drawn ([`SkyboxPass::draw`]), then the blended geometry, and resolves
-//!   into the single-sample `Rgba16Float` HDR texture.
+//! - Output: the scene pass. Clears the scene's HDR colour (multisampled when MSAA is on) to
+//!   transparent black and a `Depth32Float` depth buffer, draws the opaque and masked geometry
+//!   (alpha 1), then the blended geometry over it. So the colour is premultiplied radiance with
+//!   its coverage in alpha, and the tonemap pass resolves it and composites the background
+//!   under it ([`super::TonemapPass`]): the sky is shaded once a pixel, only where uncovered.
 //! - Pipelines are variants keyed by [`PipelineKey`] (blending, culling, winding), built on first use.
 //!   Opaque and masked draws come first in pipeline/material/mesh order, blended ones after, back
 //!   to front.
@@ -19,10 +20,8 @@ use super::super::caches::MeshCache;
 use super::super::materials::MaterialCache;
 use super::super::targets::{DEPTH_FORMAT, FrameTargets, HDR_FORMAT};
 use super::super::uniforms::vertex_layout;
-use super::SkyboxPass;
 use crate::ecs::MeshHandle;
 use crate::gpu::shaders;
-use crate::settings::Background;
 
 /// What distinguishes one PBR pipeline from another.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -147,18 +146,16 @@ impl PbrPass {
         draws: &[Draw],
         meshes: &MeshCache,
         materials: &MaterialCache,
-        (background, sky): (Background, &SkyboxPass),
         timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
     ) {
-        let (view, resolve_target) = targets.scene_color();
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("pbr::pass"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view,
+                view: &targets.scene,
                 depth_slice: None,
-                resolve_target,
+                resolve_target: None,
                 ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(SkyboxPass::clear_color(background)),
+                    load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
                     store: wgpu::StoreOp::Store,
                 },
             })],
@@ -171,14 +168,8 @@ impl PbrPass {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        // Opaque and masked draws come first (InstanceTable::prepare_draws), blended ones after
-        // the sky.
-        let opaque = draws.iter().position(|d| d.key.blend).unwrap_or(draws.len());
-        self.draw_list(&mut pass, frame, environment, instances, &draws[..opaque], meshes, materials);
-        if background == Background::Environment {
-            sky.draw(&mut pass, frame, environment);
-        }
-        self.draw_list(&mut pass, frame, environment, instances, &draws[opaque..], meshes, materials);
+        // Opaque and masked draws come first, blended ones after (InstanceTable::prepare_draws).
+        self.draw_list(&mut pass, frame, environment, instances, draws, meshes, materials);
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -192,7 +183,6 @@ impl PbrPass {
         meshes: &MeshCache,
         materials: &MaterialCache,
     ) {
-        // Pipelines and groups 0 and 1 are set again: the sky's draw in between changes them.
         pass.set_bind_group(FRAME, frame, &[]);
         pass.set_bind_group(ENVIRONMENT, environment, &[]);
         pass.set_bind_group(OBJECT, instances, &[]);

@@ -1,34 +1,48 @@
-//! Tonemap pass.
+//! Tonemap pass, fused with the MSAA resolve and the background (one fullscreen pass: on a
+//! software rasteriser each is a full read and write of the frame).
 //!
-//! - Inputs: group 0 = the resolved linear HDR texture (`Rgba16Float`, read with `textureLoad`,
-//!   same size as the output) and `TonemapUniforms` (exposure as 2^EV, operator, encode flag, and
-//!   the mode's [`Display`]: radiance goes through exposure and the curve, data views do not).
-//! - Output: display-referred colour in any 8-bit or float colour format. For `*Srgb` formats the
-//!   hardware encodes; for linear formats the shader applies the sRGB transfer function itself, so
-//!   the image is gamma-correct either way. The HDR input is premultiplied by coverage; the curve
-//!   acts on the straight colour and the output is straight (unassociated) alpha, as PNG expects.
+//! - Inputs: groups 0 and 1 (frame and environment: the view ray and the sky, for the background),
+//!   group 2 = the scene colour (`Rgba16Float`, multisampled when MSAA is on, read unresolved with
+//!   `textureLoad`) and `TonemapUniforms` (exposure as 2^EV, operator, encode flag, and the mode's
+//!   [`Display`]: radiance goes through exposure and the curve, data views do not).
+//! - Per pixel: the mean of the scene's samples, the background (`skybox.wgsl`: sky,
+//!   colour or transparent) composited under what they leave uncovered, then the curve.
+//! - Outputs: display-referred colour in any 8-bit or float colour format, and the resolved linear
+//!   HDR into [`FrameTargets::hdr`]. For `*Srgb` formats the hardware encodes; for linear formats
+//!   the shader applies the sRGB transfer function itself, so the image is gamma-correct either
+//!   way. The HDR is premultiplied by coverage; the curve acts on the straight colour and the
+//!   output is straight (unassociated) alpha, as PNG expects.
 
 use std::collections::HashMap;
 
-use super::super::bindings::{TONEMAP_INPUT, storage_entry};
+use super::super::bindings::{ENVIRONMENT, FRAME, SceneLayouts, TONEMAP_INPUT, storage_entry};
+use super::super::targets::{FrameTargets, HDR_FORMAT};
 use super::super::uniforms::TonemapUniforms;
 use crate::gpu::shaders;
 use crate::settings::{Display, Tonemap};
 
 #[derive(Debug)]
 pub struct TonemapPass {
+    /// The shader, bind-group layout and pipeline layout for a multisampled scene (true) or a
+    /// single-sample one (false).
+    variants: [Variant; 2],
+    pipelines: HashMap<(wgpu::TextureFormat, bool), wgpu::RenderPipeline>,
+    uniforms: wgpu::Buffer,
+    last_uniforms: Option<TonemapUniforms>,
+    /// The inputs' bind group and whether its scene is multisampled.
+    bind_group: Option<(wgpu::BindGroup, bool)>,
+}
+
+#[derive(Debug)]
+struct Variant {
     module: wgpu::ShaderModule,
     bind_group_layout: wgpu::BindGroupLayout,
     layout: wgpu::PipelineLayout,
-    pipelines: HashMap<wgpu::TextureFormat, wgpu::RenderPipeline>,
-    uniforms: wgpu::Buffer,
-    last_uniforms: Option<TonemapUniforms>,
-    bind_group: Option<wgpu::BindGroup>,
 }
 
-impl TonemapPass {
-    pub fn new(device: &wgpu::Device) -> Self {
-        let module = shaders::TONEMAP.create(device);
+impl Variant {
+    fn new(device: &wgpu::Device, layouts: &SceneLayouts, multisampled: bool) -> Self {
+        let source = if multisampled { shaders::TONEMAP_MULTISAMPLED } else { shaders::TONEMAP_SINGLE };
         let bind_group_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("tonemap::layout"),
             entries: &[
@@ -38,7 +52,7 @@ impl TonemapPass {
                     ty: wgpu::BindingType::Texture {
                         sample_type: wgpu::TextureSampleType::Float { filterable: false },
                         view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
+                        multisampled,
                     },
                     count: None,
                 },
@@ -47,9 +61,15 @@ impl TonemapPass {
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("tonemap::pipeline_layout"),
-            bind_group_layouts: &[Some(&bind_group_layout)],
+            bind_group_layouts: &[Some(&layouts.frame), Some(&layouts.environment), Some(&bind_group_layout)],
             immediate_size: 0,
         });
+        Self { module: source.create(device), bind_group_layout, layout }
+    }
+}
+
+impl TonemapPass {
+    pub fn new(device: &wgpu::Device, layouts: &SceneLayouts) -> Self {
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("tonemap::uniforms"),
             size: std::mem::size_of::<TonemapUniforms>() as u64,
@@ -57,9 +77,7 @@ impl TonemapPass {
             mapped_at_creation: false,
         });
         Self {
-            module,
-            bind_group_layout,
-            layout,
+            variants: [Variant::new(device, layouts, false), Variant::new(device, layouts, true)],
             pipelines: HashMap::new(),
             uniforms,
             last_uniforms: None,
@@ -67,20 +85,23 @@ impl TonemapPass {
         }
     }
 
-    /// Points the pass at a new HDR input (after the targets were resized).
-    pub fn resize(&mut self, device: &wgpu::Device, hdr: &wgpu::TextureView) {
-        self.bind_group = Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
+    /// Points the pass at the scene colour of new targets (after a resize or an MSAA change).
+    pub fn resize(&mut self, device: &wgpu::Device, targets: &FrameTargets) {
+        let multisampled = targets.samples > 1;
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("tonemap::bind_group"),
-            layout: &self.bind_group_layout,
+            layout: &self.variants[multisampled as usize].bind_group_layout,
             entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(hdr) },
+                wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&targets.scene) },
                 wgpu::BindGroupEntry { binding: 1, resource: self.uniforms.as_entire_binding() },
             ],
-        }));
+        });
+        self.bind_group = Some((bind_group, multisampled));
     }
 
-    /// Builds the pipeline for `format` if needed and uploads the settings if they changed;
-    /// `wipe` is the curve and display right of a split at that many pixels from the left.
+    /// Builds the pipeline for `format` (and the scene of the last [`Self::resize`]) if needed
+    /// and uploads the settings if they changed; `wipe` is the curve and display right of a
+    /// split at that many pixels from the left.
     #[allow(clippy::too_many_arguments)]
     pub fn prepare(
         &mut self,
@@ -92,12 +113,14 @@ impl TonemapPass {
         display: Display,
         wipe: Option<(Tonemap, Display, f32)>,
     ) {
-        if !self.pipelines.contains_key(&format) {
+        let multisampled = self.bind_group.as_ref().is_some_and(|(_, m)| *m);
+        if !self.pipelines.contains_key(&(format, multisampled)) {
+            let variant = &self.variants[multisampled as usize];
             let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some("tonemap::pipeline"),
-                layout: Some(&self.layout),
+                layout: Some(&variant.layout),
                 vertex: wgpu::VertexState {
-                    module: &self.module,
+                    module: &variant.module,
                     entry_point: Some("vs_main"),
                     compilation_options: Default::default(),
                     buffers: &[],
@@ -106,15 +129,15 @@ impl TonemapPass {
                 depth_stencil: None,
                 multisample: wgpu::MultisampleState::default(),
                 fragment: Some(wgpu::FragmentState {
-                    module: &self.module,
+                    module: &variant.module,
                     entry_point: Some("fs_main"),
                     compilation_options: Default::default(),
-                    targets: &[Some(format.into())],
+                    targets: &[Some(format.into()), Some(HDR_FORMAT.into())],
                 }),
                 multiview_mask: None,
                 cache: None,
             });
-            self.pipelines.insert(format, pipeline);
+            self.pipelines.insert((format, multisampled), pipeline);
         }
         let exposure = if exposure_ev.is_finite() { exposure_ev.clamp(-64.0, 64.0).exp2() } else { 1.0 };
         let uniforms = TonemapUniforms {
@@ -133,35 +156,49 @@ impl TonemapPass {
         }
     }
 
-    /// Draws the tonemapped image into `output` (call [`Self::resize`] and [`Self::prepare`] first).
+    /// Draws the tonemapped image into `output` and the resolved linear HDR into `targets.hdr`
+    /// (call [`Self::resize`] and [`Self::prepare`] first).
+    #[allow(clippy::too_many_arguments)]
     pub fn record(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         output: &wgpu::TextureView,
         format: wgpu::TextureFormat,
+        targets: &FrameTargets,
+        frame: &wgpu::BindGroup,
+        environment: &wgpu::BindGroup,
         timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
     ) {
-        let (Some(pipeline), Some(bind_group)) = (self.pipelines.get(&format), &self.bind_group) else {
-            log::error!("tonemap pass recorded before prepare/resize; frame skipped");
+        let Some((bind_group, multisampled)) = &self.bind_group else {
+            log::error!("tonemap pass recorded before resize; frame skipped");
             return;
         };
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("tonemap::pass"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: output,
+        let Some(pipeline) = self.pipelines.get(&(format, *multisampled)) else {
+            log::error!("tonemap pass recorded before prepare; frame skipped");
+            return;
+        };
+        let attachment = |view| {
+            Some(wgpu::RenderPassColorAttachment {
+                view,
                 depth_slice: None,
                 resolve_target: None,
                 ops: wgpu::Operations {
                     load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
                     store: wgpu::StoreOp::Store,
                 },
-            })],
+            })
+        };
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("tonemap::pass"),
+            color_attachments: &[attachment(output), attachment(&targets.hdr_view)],
             depth_stencil_attachment: None,
             timestamp_writes: timestamps,
             occlusion_query_set: None,
             multiview_mask: None,
         });
         pass.set_pipeline(pipeline);
+        pass.set_bind_group(FRAME, frame, &[]);
+        pass.set_bind_group(ENVIRONMENT, environment, &[]);
         pass.set_bind_group(TONEMAP_INPUT, bind_group, &[]);
         pass.draw(0..3, 0..1);
     }
