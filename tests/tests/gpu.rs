@@ -4,8 +4,8 @@
 use engine::gpu::readback::read_texture;
 use engine::reference::{brdf, sky};
 use engine::{
-    Background, Camera, Diffuse, Display, Light, Mesh, OrbitCamera, PbrMaterial, Renderer, Tonemap, Transform,
-    Visibility, uv_sphere,
+    Background, Camera, Diffuse, Light, Mesh, OrbitCamera, PbrMaterial, Renderer, Tonemap, Transform, Visibility,
+    uv_sphere,
 };
 use glam::{DVec3, Mat4, Vec3, Vec4};
 use tests::{gpu, relative_error, scratch_dir};
