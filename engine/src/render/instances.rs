@@ -274,11 +274,11 @@ impl InstanceTable {
             }
             let instance = &mut self.instances[index];
             if instance.matrix != *matrix {
-                let mirrored_before = instance.matrix.determinant() < 0.0;
                 instance.matrix = *matrix;
                 self.placements[index].bounds = world_bounds(meshes, instance.mesh, matrix);
-                rebatch |= mirrored_before != (matrix.determinant() < 0.0);
-                self.data[index] = InstanceData::from_world(*matrix);
+                let data = InstanceData::from_world(*matrix);
+                rebatch |= data.mirrored() != self.data[index].mirrored();
+                self.data[index] = data;
                 self.mark_dirty(index);
                 self.changed = true;
             }
@@ -335,7 +335,7 @@ impl InstanceTable {
                 blend: self.placements[index].blend,
                 double_sided: material.is_some_and(|m| m.double_sided),
                 masked: material.is_some_and(|m| matches!(m.alpha_mode, AlphaMode::Mask { .. })),
-                mirrored: instance.matrix.determinant() < 0.0,
+                mirrored: self.data[index].mirrored(),
             },
             mesh: instance.mesh,
             material: instance.material,

@@ -104,6 +104,11 @@ impl InstanceData {
             normal_z: c.extend(0.0).to_array(),
         }
     }
+
+    /// The model matrix mirrors (negative determinant): front faces wind clockwise.
+    pub fn mirrored(&self) -> bool {
+        self.normal_x[3] < 0.0
+    }
 }
 
 /// WGSL `MaterialUniforms` (group 3, binding 0).
