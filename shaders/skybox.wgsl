@@ -4,20 +4,27 @@
 // values, not radiance, has black behind the figure. Composited under the scene by the tonemap
 // pass, so it is shaded once per pixel and only where the scene leaves something uncovered.
 
-fn skybox_at(position: vec2<f32>, ndc: vec2<f32>) -> vec4<f32> {
+// The ray through a point between the near and far planes at `ndc` (the far plane is at infinity
+// with an infinite projection), from the camera, in homogeneous form: p.xyz - eye * p.w for the
+// unprojected p. It is linear in ndc, so the vertex shader computes it and the rasteriser
+// interpolates it exactly; normalised, it is the view direction (p.w > 0 in front of the eye).
+fn skybox_ray(ndc: vec2<f32>) -> vec3<f32> {
+    let p = frame.inv_view_proj * vec4<f32>(ndc, 0.5, 1.0);
+    return p.xyz - frame.camera_position.xyz * p.w;
+}
+
+// The background at pixel x `position_x`, seen along `ray` (skybox_ray, interpolated).
+fn skybox_at(position_x: f32, ray: vec3<f32>) -> vec4<f32> {
     if (environment.mode.x == BACKGROUND_TRANSPARENT) {
         return vec4<f32>(0.0);
     }
-    if (select(frame.wipe.y, frame.wipe.z, position.x >= frame.wipe.x) > 0.5) {
+    if (select(frame.wipe.y, frame.wipe.z, position_x >= frame.wipe.x) > 0.5) {
         return vec4<f32>(0.0, 0.0, 0.0, 1.0);
     }
     if (environment.mode.x == BACKGROUND_COLOR) {
         return vec4<f32>(environment.background.rgb, 1.0);
     }
-    // Unproject a point between the near and far planes (the far plane is at infinity with an
-    // infinite projection); the ray from the camera through it is the view direction.
-    let p = frame.inv_view_proj * vec4<f32>(ndc, 0.5, 1.0);
-    let d = normalize(p.xyz / p.w - frame.camera_position.xyz);
+    let d = normalize(ray);
     if (environment.mode.z == SKYBOX_CUBE) {
         let radiance = textureSampleLevel(specular_cube, environment_sampler, environment_direction(d), environment.skybox.x).rgb;
         return vec4<f32>(radiance * environment.ibl.x, 1.0);

@@ -115,9 +115,16 @@ fn tonemap(c: vec3<f32>, curve: u32) -> vec3<f32> {
     }
 }
 
+struct TonemapVertex {
+    @builtin(position) position: vec4<f32>,
+    // The view ray through the pixel (skybox_ray in skybox.wgsl), interpolated.
+    @location(0) ray: vec3<f32>,
+}
+
 @vertex
-fn vs_main(@builtin(vertex_index) vertex_index: u32) -> FullscreenOutput {
-    return fullscreen_vertex(vertex_index);
+fn vs_main(@builtin(vertex_index) vertex_index: u32) -> TonemapVertex {
+    let v = fullscreen_vertex(vertex_index);
+    return TonemapVertex(v.position, skybox_ray(v.ndc));
 }
 
 struct TonemapOutput {
@@ -131,17 +138,17 @@ struct TonemapOutput {
 // over transparent black) with the background under it. Compositing is linear in the samples,
 // so compositing their mean equals the mean of each sample composited; the background is
 // shaded once, and only where some sample is not fully covered.
-fn resolve(in: FullscreenOutput) -> vec4<f32> {
+fn resolve(in: TonemapVertex) -> vec4<f32> {
     let scene = scene_mean(vec2<i32>(in.position.xy));
     if (scene.a >= 1.0) {
         return scene;
     }
-    let under = skybox_at(in.position.xy, in.ndc);
+    let under = skybox_at(in.position.x, in.ray);
     return scene + (1.0 - scene.a) * under;
 }
 
 @fragment
-fn fs_main(in: FullscreenOutput) -> TonemapOutput {
+fn fs_main(in: TonemapVertex) -> TonemapOutput {
     let hdr = resolve(in);
     let coverage = clamp(hdr.a, 0.0, 1.0);
     let straight = select(vec3<f32>(0.0), hdr.rgb / coverage, coverage > 0.0);

@@ -187,3 +187,26 @@ fn only_masked_materials_get_the_pipeline_that_discards() {
     assert_eq!((rgb(&image, 8), rgb(&image, 24)), ([1.0, 0.0, 0.0], [0.0, 0.0, 0.0]));
     assert_eq!(renderer.stats().pbr_pipelines, pipelines + 1);
 }
+
+#[test]
+fn an_entity_spawned_into_a_reused_id_replaces_the_despawned_one() {
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, 32, 32).unwrap();
+    let mesh = renderer.add_mesh(&engine::cube(0.5)).unwrap();
+    let material = PbrMaterial::with_factors([0.5; 3], 0.0, 0.5);
+    let mut world = world_with_camera(4.0);
+    let keep = world.spawn((Mesh(mesh), material, Transform::from_translation(Vec3::X)));
+    let old = world.spawn((Mesh(mesh), material, Transform::IDENTITY));
+    engine::render_image(&mut world, &mut renderer).unwrap();
+    world.despawn(old).unwrap();
+    let new = world.spawn((Mesh(mesh), PbrMaterial::with_factors([0.9; 3], 1.0, 0.2), Transform::IDENTITY));
+    assert_eq!(new.id(), old.id(), "hecs reuses the freed id (what this test is about)");
+    for _ in 0..3 {
+        engine::render_image(&mut world, &mut renderer).unwrap();
+        let stats = renderer.stats();
+        assert_eq!((stats.instances, stats.drawn, stats.materials), (2, 2, 2));
+        assert_eq!(renderer.uploaded_material(new).map(|m| m.metallic), Some(1.0));
+        assert_eq!(renderer.uploaded_material(keep).map(|m| m.metallic), Some(0.0));
+        assert_eq!(renderer.uploaded_material(old), None);
+    }
+}

@@ -391,7 +391,10 @@ impl InstanceTable {
             let gone = self.instances.swap_remove(i);
             let placement = self.placements.swap_remove(i);
             self.data.swap_remove(i);
-            self.index_of[gone.entity.id() as usize] = 0;
+            // The id may already name a new entity (spawned this frame into a reused id).
+            if let Some(slot) = self.index_of.get_mut(gone.entity.id() as usize).filter(|s| **s == i as u32 + 1) {
+                *slot = 0;
+            }
             materials.release(gone.material);
             self.release_batch(placement.batch);
             if let Some(moved) = self.instances.get(i) {
