@@ -160,7 +160,7 @@ impl Renderer {
         gpu.scoped("creating the renderer", || -> Result<Self> {
             let samples = targets::supported_samples(&gpu.adapter);
             let layouts = SceneLayouts::new(device);
-            let targets = FrameTargets::new(device, width, height, samples)?;
+            let targets = FrameTargets::new(&gpu, width, height, samples)?;
             let frame_uniforms = UniformSlot::new(device, "frame::uniforms");
             let lights = UniformSlot::new(device, "frame::lights");
             let environment = UniformSlot::new(device, "environment::uniforms");
@@ -248,7 +248,7 @@ impl Renderer {
         let gpu = self.gpu.clone();
         let device = &gpu.device;
         gpu.scoped("changing the MSAA samples", || -> Result<()> {
-            self.targets = FrameTargets::new(device, self.targets.width, self.targets.height, samples)?;
+            self.targets = FrameTargets::new(&gpu, self.targets.width, self.targets.height, samples)?;
             self.tonemap.resize(device, &self.targets);
             self.pbr = PbrPass::new(device, &self.layouts, samples);
             // The probe's targets are made again with the new count.
@@ -265,7 +265,7 @@ impl Renderer {
         }
         let gpu = self.gpu.clone();
         gpu.scoped("resizing render targets", || -> Result<()> {
-            self.targets = FrameTargets::new(&gpu.device, width, height, self.targets.samples)?;
+            self.targets = FrameTargets::new(&gpu, width, height, self.targets.samples)?;
             self.tonemap.resize(&gpu.device, &self.targets);
             Ok(())
         })?

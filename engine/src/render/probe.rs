@@ -75,7 +75,7 @@ impl Renderer {
         let probe = match self.probe.take() {
             Some(p) => p,
             None => {
-                let targets = FrameTargets::new(&gpu.device, 1, 1, self.targets.samples)?;
+                let targets = FrameTargets::new(&gpu, 1, 1, self.targets.samples)?;
                 let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
                     label: Some("probe::output"),
                     size: wgpu::Extent3d { width: 1, height: 1, depth_or_array_layers: 1 },

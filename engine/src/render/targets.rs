@@ -30,8 +30,13 @@ pub struct FrameTargets {
     pub height: u32,
     pub samples: u32,
     /// The scene pass's HDR colour (premultiplied radiance and coverage over transparent black),
-    /// `samples` a pixel; read, unresolved, by the tonemap pass.
+    /// `samples` a pixel; read, unresolved, by the tonemap pass (or resolved into `resolved` by
+    /// the scene pass where the backend needs that).
     pub scene: wgpu::TextureView,
+    /// The scene colour resolved by the scene pass itself, where the tonemap pass cannot read
+    /// the multisampled texture ([`resolve_in_tonemap`] is false); `None` with MSAA off or where
+    /// the tonemap pass resolves.
+    pub resolved: Option<wgpu::TextureView>,
     /// The resolved linear HDR over the background, written by the tonemap pass.
     pub hdr: wgpu::Texture,
     pub hdr_view: wgpu::TextureView,
@@ -44,6 +49,16 @@ pub fn supported_samples(adapter: &wgpu::Adapter) -> u32 {
     if ok(HDR_FORMAT) && ok(DEPTH_FORMAT) { MSAA_SAMPLES } else { 1 }
 }
 
+/// Whether the tonemap pass reads the multisampled scene and resolves it itself (one pass instead
+/// of a resolve and a pass). On wgpu's GL backend a multisampled colour texture that may also be
+/// sampled (a GL multisample texture, not a renderbuffer) is drawn into as if empty: geometry
+/// never reaches it (llvmpipe through EGL, wgpu 30; the sky, composited later, still shows). So
+/// there the multisampled colour stays a render attachment only and the scene pass resolves it
+/// into a single-sample texture that the tonemap pass reads.
+pub fn resolve_in_tonemap(adapter: &wgpu::Adapter) -> bool {
+    adapter.get_info().backend != wgpu::Backend::Gl
+}
+
 /// Checks a render size against the device's limits.
 pub fn validate_size(device: &wgpu::Device, width: u32, height: u32) -> Result<()> {
     let max = device.limits().max_texture_dimension_2d;
@@ -54,7 +69,8 @@ pub fn validate_size(device: &wgpu::Device, width: u32, height: u32) -> Result<(
 }
 
 impl FrameTargets {
-    pub fn new(device: &wgpu::Device, width: u32, height: u32, samples: u32) -> Result<Self> {
+    pub fn new(gpu: &crate::gpu::Gpu, width: u32, height: u32, samples: u32) -> Result<Self> {
+        let device = &gpu.device;
         validate_size(device, width, height)?;
         let bytes = target_bytes(width, height, samples);
         if bytes > TARGET_BUDGET_BYTES {
@@ -79,16 +95,30 @@ impl FrameTargets {
             1,
             wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
         );
-        let scene = texture(
-            "targets::scene",
-            HDR_FORMAT,
-            samples,
-            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
-        )
-        .create_view(&Default::default());
+        // Where the tonemap pass cannot read the multisampled scene, the scene pass resolves it
+        // into a single-sample texture, and the multisampled one is only ever drawn into.
+        let fused = samples == 1 || resolve_in_tonemap(&gpu.adapter);
+        let scene_usage = if fused {
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING
+        } else {
+            wgpu::TextureUsages::RENDER_ATTACHMENT
+        };
+        let scene = texture("targets::scene", HDR_FORMAT, samples, scene_usage).create_view(&Default::default());
+        let resolved = (!fused).then(|| {
+            let usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING;
+            texture("targets::scene_resolved", HDR_FORMAT, 1, usage).create_view(&Default::default())
+        });
         let depth = texture("targets::depth", DEPTH_FORMAT, samples, wgpu::TextureUsages::RENDER_ATTACHMENT)
             .create_view(&Default::default());
         let hdr_view = hdr.create_view(&Default::default());
-        Ok(Self { width, height, samples, scene, hdr, hdr_view, depth })
+        Ok(Self { width, height, samples, scene, resolved, hdr, hdr_view, depth })
+    }
+
+    /// What the tonemap pass reads, and whether it is multisampled.
+    pub fn tonemap_input(&self) -> (&wgpu::TextureView, bool) {
+        match &self.resolved {
+            Some(resolved) => (resolved, false),
+            None => (&self.scene, self.samples > 1),
+        }
     }
 }

@@ -153,7 +153,8 @@ impl PbrPass {
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
                 view: &targets.scene,
                 depth_slice: None,
-                resolve_target: None,
+                // Only where the tonemap pass cannot resolve (targets::resolve_in_tonemap).
+                resolve_target: targets.resolved.as_ref(),
                 ops: wgpu::Operations {
                     load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
                     store: wgpu::StoreOp::Store,

@@ -87,12 +87,12 @@ impl TonemapPass {
 
     /// Points the pass at the scene colour of new targets (after a resize or an MSAA change).
     pub fn resize(&mut self, device: &wgpu::Device, targets: &FrameTargets) {
-        let multisampled = targets.samples > 1;
+        let (scene, multisampled) = targets.tonemap_input();
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("tonemap::bind_group"),
             layout: &self.variants[multisampled as usize].bind_group_layout,
             entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&targets.scene) },
+                wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(scene) },
                 wgpu::BindGroupEntry { binding: 1, resource: self.uniforms.as_entire_binding() },
             ],
         });
