@@ -169,24 +169,10 @@ impl PbrPass {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        // Opaque and masked draws come first, blended ones after (InstanceTable::prepare_draws).
-        self.draw_list(&mut pass, frame, environment, instances, draws, meshes, materials);
-    }
-
-    #[allow(clippy::too_many_arguments)]
-    fn draw_list(
-        &self,
-        pass: &mut wgpu::RenderPass<'_>,
-        frame: &wgpu::BindGroup,
-        environment: &wgpu::BindGroup,
-        instances: &wgpu::BindGroup,
-        draws: &[Draw],
-        meshes: &MeshCache,
-        materials: &MaterialCache,
-    ) {
         pass.set_bind_group(FRAME, frame, &[]);
         pass.set_bind_group(ENVIRONMENT, environment, &[]);
         pass.set_bind_group(OBJECT, instances, &[]);
+        // Opaque and masked draws come first, blended ones after (InstanceTable::prepare_draws).
         let mut current_key = None;
         let mut current_material = None;
         let mut current_mesh = None;
