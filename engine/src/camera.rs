@@ -62,3 +62,13 @@ impl OrbitCamera {
         self.target += (right * dx + up * dy) * self.radius;
     }
 }
+
+/// The camera frames are drawn with and its world matrix: the first entity with a
+/// [`Camera`](crate::ecs::Camera) and a world transform, else the default orbit.
+pub fn active_camera(world: &hecs::World) -> (crate::ecs::Camera, glam::Mat4) {
+    let mut query = world.query::<(&crate::ecs::Camera, &crate::ecs::GlobalTransform)>();
+    match query.iter().next() {
+        Some((camera, global)) => (*camera, global.0),
+        None => (crate::ecs::Camera::default(), OrbitCamera::default().transform().matrix()),
+    }
+}

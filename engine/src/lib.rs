@@ -115,6 +115,7 @@
 pub mod assets;
 pub mod camera;
 pub mod color;
+pub mod compare;
 pub mod ecs;
 pub mod error;
 pub mod gpu;
@@ -127,6 +128,7 @@ pub mod settings;
 pub mod settings_file;
 pub mod surface;
 pub mod systems;
+pub mod tonemap;
 
 pub use assets::{EnvironmentSource, GltfError, HdrImage, MeshData, TextureData, Vertex, cube, uv_sphere};
 pub use camera::OrbitCamera;

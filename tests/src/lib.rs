@@ -97,7 +97,8 @@ pub const NEAREST: engine::SamplerSettings = engine::SamplerSettings {
 };
 
 pub mod counting;
-pub mod flip;
+/// The engine's FLIP, under the name the tests have always used.
+pub use engine::compare::flip;
 pub mod samples;
 
 /// Compares a render with `tests/goldens/NAME.png` by FLIP: mean ≤ `mean_max` and 99th percentile
@@ -127,7 +128,7 @@ pub fn assert_matches_golden(name: &str, image: &engine::RenderedImage, mean_max
     };
     let golden = golden.to_rgba8();
     assert_eq!(golden.dimensions(), (image.width, image.height), "{name}: golden size");
-    let map = flip::flip(golden.as_raw(), &image.ldr, image.width, image.height);
+    let map = flip::flip(golden.as_raw(), &image.ldr, image.width, image.height).expect("golden and image sizes match");
     let (mean, p99) = (flip::mean(&map), flip::percentile(&map, 0.99));
     eprintln!("{name}: FLIP mean {mean:.4}, p99 {p99:.4}");
     if mean > mean_max || p99 > p99_max {

@@ -2,8 +2,12 @@
 
 use engine::{Background, Camera, Light, Mesh, OrbitCamera, PbrMaterial, Renderer, Transform, uv_sphere};
 use glam::Vec3;
-use tests::flip::{self, flip};
+use tests::flip;
 use tests::{assert_matches_golden, gpu};
+
+fn flip(reference: &[u8], test: &[u8], w: u32, h: u32) -> Vec<f32> {
+    flip::flip(reference, test, w, h).expect("equal sizes")
+}
 
 fn flat(w: u32, h: u32, rgb: [u8; 3]) -> Vec<u8> {
     (0..w * h).flat_map(|_| [rgb[0], rgb[1], rgb[2], 255]).collect()
@@ -34,6 +38,32 @@ fn flip_is_zero_for_equal_images_one_for_green_against_blue_and_grows_with_noise
     assert!(small < 0.05 && large > 2.0 * small, "small {small}, large {large}");
     let bw = flip::mean(&flip(&flat(w, h, [0; 3]), &flat(w, h, [255; 3]), w, h));
     assert!(bw > 0.9, "black vs white {bw}");
+    assert!(flip::flip(&a, &a[4..], w, h).is_none(), "a size mismatch is refused, not a panic");
+}
+
+#[test]
+fn flip_matches_the_papers_constants_on_uniform_images() {
+    // Uniform images have no edges or points, so FLIP is the paper's colour error alone:
+    // HyAB distance in Hunt-adjusted CIELAB, raised to qc = 0.7 and mapped so that pc = 0.4 of
+    // the green-blue distance gives pt = 0.95 and the green-blue distance gives 1 (Andersson et
+    // al. 2020, eq. 3-5). CIELAB of sRGB green and blue and of black and white from the CIE
+    // formulas (D65): green (87.737, -86.185, 83.181), blue (32.303, 79.197, -107.864).
+    let hunt = |[l, a, b]: [f64; 3]| [l, 0.01 * l * a, 0.01 * l * b];
+    let hyab = |p: [f64; 3], q: [f64; 3]| (p[0] - q[0]).abs() + ((p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt();
+    let c_max = hyab(hunt([87.737, -86.185, 83.181]), hunt([32.303, 79.197, -107.864])).powf(0.7);
+    let mapped = |d: f64| {
+        if d < 0.4 * c_max { d * 0.95 / (0.4 * c_max) } else { 0.95 + (d - 0.4 * c_max) / (c_max - 0.4 * c_max) * 0.05 }
+    };
+    let (w, h) = (40, 32);
+    let centre = (16 * w + 20) as usize;
+    // Black against white: L* 0 against 100.
+    let bw = flip(&flat(w, h, [0; 3]), &flat(w, h, [255; 3]), w, h)[centre] as f64;
+    let expected = mapped(100f64.powf(0.7));
+    assert!((bw - expected).abs() < 2e-3, "black vs white {bw}, paper's formula {expected}");
+    // Mid grey (sRGB 119, L* 50.0) against black lies below the knee: pt / (pc c_max) x 50^0.7.
+    let grey = flip(&flat(w, h, [0; 3]), &flat(w, h, [119; 3]), w, h)[centre] as f64;
+    let expected = mapped(50.0f64.powf(0.7));
+    assert!((grey - expected).abs() < 5e-3, "black vs grey {grey}, paper's formula {expected}");
 }
 
 /// The lab's default picture (as `game render` draws it): a grey dielectric sphere under the sky.

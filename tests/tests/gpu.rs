@@ -198,88 +198,6 @@ fn procedural_sky_matches_its_cpu_mirror_and_follows_the_light() {
     assert!(image.hdr_pixel(40, 30)[0] > 10.0, "sun disc at (40,30): {:?}", image.hdr_pixel(40, 30));
 }
 
-/// Tone curves written here from their papers, independent of the shader (constants as published).
-#[allow(clippy::excessive_precision)]
-fn tonemap_reference(op: Tonemap, c: Vec3) -> Vec3 {
-    match op {
-        Tonemap::None => c,
-        Tonemap::Reinhard => c / (Vec3::ONE + c),
-        Tonemap::AcesFitted => {
-            // Hill's ACESFitted: row-major matrices as published.
-            let input = Mat4::from_cols_array_2d(&[
-                [0.59719, 0.07600, 0.02840, 0.0],
-                [0.35458, 0.90834, 0.13383, 0.0],
-                [0.04823, 0.01566, 0.83777, 0.0],
-                [0.0, 0.0, 0.0, 1.0],
-            ]);
-            let output = Mat4::from_cols_array_2d(&[
-                [1.60475, -0.10208, -0.00327, 0.0],
-                [-0.53108, 1.10813, -0.07276, 0.0],
-                [-0.07367, -0.00605, 1.07602, 0.0],
-                [0.0, 0.0, 0.0, 1.0],
-            ]);
-            let v = input.transform_vector3(c);
-            let rrt_odt = v.map(|x| (x * (x + 0.0245786) - 0.000090537) / (x * (0.983729 * x + 0.432951) + 0.238081));
-            output.transform_vector3(rrt_odt)
-        }
-        Tonemap::AcesNarkowicz => {
-            // Narkowicz 2016: (x (a x + b)) / (x (c x + d) + e) with a 2.51, b 0.03, c 2.43, d 0.59, e 0.14.
-            c.map(|x| (x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14))
-        }
-        Tonemap::Agx => {
-            // Wrensch's minimal AgX: GLSL mat3 constructors as published (column by column).
-            let inset = glam::Mat3::from_cols_array(&[
-                0.842479062253094,
-                0.0423282422610123,
-                0.0423756549057051,
-                0.0784335999999992,
-                0.878468636469772,
-                0.0784336,
-                0.0792237451477643,
-                0.0791661274605434,
-                0.879142973793104,
-            ]);
-            let outset = glam::Mat3::from_cols_array(&[
-                1.19687900512017,
-                -0.0528968517574562,
-                -0.0529716355144438,
-                -0.0980208811401368,
-                1.15190312990417,
-                -0.0980434501171241,
-                -0.0990297440797205,
-                -0.0989611768448433,
-                1.15107367264116,
-            ]);
-            let (min_ev, max_ev) = (-12.47393f32, 4.026069f32);
-            let encoded = (inset * c).map(|x| (x.max(1e-10).log2().clamp(min_ev, max_ev) - min_ev) / (max_ev - min_ev));
-            let curve = encoded.map(|x| {
-                15.5 * x.powi(6) - 40.14 * x.powi(5) + 31.96 * x.powi(4) - 6.868 * x.powi(3)
-                    + 0.4298 * x * x
-                    + 0.1191 * x
-                    - 0.00232
-            });
-            (outset * curve).max(Vec3::ZERO).powf(2.2)
-        }
-        Tonemap::PbrNeutral => {
-            // Khronos PBR Neutral reference implementation.
-            let start = 0.8 - 0.04;
-            let x = c.min_element();
-            let offset = if x < 0.08 { x - 6.25 * x * x } else { 0.04 };
-            let c = c - offset;
-            let peak = c.max_element();
-            if peak < start {
-                return c;
-            }
-            let d = 1.0 - start;
-            let new_peak = 1.0 - d * d / (peak + d - start);
-            let c = c * (new_peak / peak);
-            let g = 1.0 - 1.0 / (0.15 * (peak - new_peak) + 1.0);
-            c.lerp(Vec3::splat(new_peak), g)
-        }
-    }
-    .clamp(Vec3::ZERO, Vec3::ONE)
-}
-
 #[test]
 fn tonemap_pass_matches_the_operator_formulas() {
     let Some(gpu) = gpu() else { return };
@@ -317,8 +235,9 @@ fn tonemap_pass_matches_the_operator_formulas() {
                     let bytes = read_texture(gpu, &output, 4).unwrap();
                     // The background went through f16 like any radiance.
                     let c = colour.to_array().map(|v| half::f16::from_f32(v).to_f32());
-                    let expected =
-                        tonemap_reference(op, Vec3::from(c) * ev.exp2()).to_array().map(engine::color::linear_to_srgb);
+                    let expected = engine::tonemap::tone_curve(op, Vec3::from(c) * ev.exp2())
+                        .to_array()
+                        .map(engine::color::linear_to_srgb);
                     for ch in 0..3 {
                         let actual = bytes[ch] as f32 / 255.0;
                         assert!(

@@ -42,6 +42,64 @@ pub fn fd_burley(n_dot_v: f64, n_dot_l: f64, l_dot_h: f64, roughness: f64) -> f6
     scatter(n_dot_l) * scatter(n_dot_v) / PI
 }
 
+/// The BRDF for one pair of directions as named lobes and factors, as `brdf_lobes` in
+/// `shaders/common/brdf.wgsl` computes them: f = diffuse + specular, diffuse = (1 - F)(1 -
+/// metallic) base Fd, specular = D V F. All zero when `l` is below the surface.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Lobes {
+    pub diffuse: DVec3,
+    pub specular: DVec3,
+    pub d: f64,
+    /// G = V 4 N.L N.V, the masking-shadowing term itself.
+    pub g: f64,
+    pub f: DVec3,
+    pub n_dot_l: f64,
+}
+
+/// The lobes at unit vectors `n`, `v`, `l` for a material (`perceptual_roughness` is clamped to
+/// [`MIN_ROUGHNESS`], 1 as in the shader).
+#[allow(clippy::too_many_arguments)]
+pub fn lobes(
+    n: DVec3,
+    v: DVec3,
+    l: DVec3,
+    base_color: DVec3,
+    metallic: f64,
+    perceptual_roughness: f64,
+    visibility: Visibility,
+    diffuse: Diffuse,
+) -> Lobes {
+    let n_dot_l = n.dot(l);
+    if n_dot_l <= 0.0 {
+        return Lobes::default();
+    }
+    let n_dot_v = n.dot(v).max(1e-4);
+    let h = (v + l).normalize_or_zero();
+    let roughness = perceptual_roughness.clamp(MIN_ROUGHNESS, 1.0);
+    let alpha = roughness * roughness;
+    let f0 = DVec3::splat(0.04).lerp(base_color, metallic);
+    let v_dot_h = v.dot(h).clamp(0.0, 1.0);
+    let f = f_schlick(f0, v_dot_h);
+    let vis = match visibility {
+        Visibility::SmithCorrelated => v_smith_ggx_correlated(n_dot_v, n_dot_l, alpha),
+        Visibility::SchlickGgx => v_schlick_ggx(n_dot_v, n_dot_l, roughness),
+    };
+    let d = d_ggx(n.dot(h).clamp(0.0, 1.0), alpha);
+    let fd = match diffuse {
+        Diffuse::Lambert => 1.0 / PI,
+        // L.H = V.H for the half vector.
+        Diffuse::Burley => fd_burley(n_dot_v, n_dot_l, v_dot_h, roughness),
+    };
+    Lobes {
+        diffuse: (DVec3::ONE - f) * (1.0 - metallic) * base_color * fd,
+        specular: f * d * vis,
+        d,
+        g: vis * 4.0 * n_dot_l * n_dot_v,
+        f,
+        n_dot_l,
+    }
+}
+
 /// Outgoing radiance towards `v` for a light arriving from `l` with irradiance `irradiance`
 /// (measured perpendicular to the light), on a surface with normal `n`.
 #[allow(clippy::too_many_arguments)]
@@ -57,26 +115,6 @@ pub fn cook_torrance(
     diffuse: Diffuse,
 ) -> DVec3 {
     let (n, v, l) = (n.normalize(), v.normalize(), l.normalize());
-    let n_dot_l = n.dot(l);
-    if n_dot_l <= 0.0 {
-        return DVec3::ZERO;
-    }
-    let n_dot_v = n.dot(v).max(1e-4);
-    let h = (v + l).normalize();
-    let roughness = perceptual_roughness.clamp(MIN_ROUGHNESS, 1.0);
-    let alpha = roughness * roughness;
-    let f0 = DVec3::splat(0.04).lerp(base_color, metallic);
-    let v_dot_h = v.dot(h).clamp(0.0, 1.0);
-    let f = f_schlick(f0, v_dot_h);
-    let vis = match visibility {
-        Visibility::SmithCorrelated => v_smith_ggx_correlated(n_dot_v, n_dot_l, alpha),
-        Visibility::SchlickGgx => v_schlick_ggx(n_dot_v, n_dot_l, roughness),
-    };
-    let specular = f * d_ggx(n.dot(h).clamp(0.0, 1.0), alpha) * vis;
-    let fd = match diffuse {
-        Diffuse::Lambert => 1.0 / PI,
-        Diffuse::Burley => fd_burley(n_dot_v, n_dot_l, v_dot_h, roughness),
-    };
-    let diffuse = (DVec3::ONE - f) * (1.0 - metallic) * base_color * fd;
-    (diffuse + specular) * irradiance * n_dot_l
+    let f = lobes(n, v, l, base_color, metallic, perceptual_roughness, visibility, diffuse);
+    (f.diffuse + f.specular) * irradiance * f.n_dot_l
 }

@@ -5,8 +5,6 @@ use glam::{Mat4, Vec3};
 use super::Renderer;
 use super::passes::UiFrame;
 use super::uniforms::FrameUniforms;
-use crate::camera::OrbitCamera;
-use crate::ecs::{Camera, GlobalTransform};
 use crate::error::Result;
 use crate::settings::{Display, RenderSettings, ShadingMode, Wipe};
 
@@ -107,11 +105,7 @@ pub(crate) fn wipe_split(settings: &RenderSettings, width: f32) -> f32 {
 /// Writes the frame uniforms for the first entity with a [`Camera`] (or a default orbit camera)
 /// and returns the eye position and the view-projection matrix.
 fn upload_camera(world: &hecs::World, r: &mut Renderer) -> (Vec3, Mat4) {
-    let mut query = world.query::<(&Camera, &GlobalTransform)>();
-    let (camera, world_from_camera) = match query.iter().next() {
-        Some((camera, global)) => (*camera, global.0),
-        None => (Camera::default(), OrbitCamera::default().transform().matrix()),
-    };
+    let (camera, world_from_camera) = crate::camera::active_camera(world);
     let (w, h) = (r.targets.width as f32, r.targets.height as f32);
     let view = world_from_camera.inverse();
     // A probe draws one pixel of the view: the view's projection, cropped to that pixel.

@@ -302,6 +302,11 @@ impl Renderer {
         self.meshes.get(handle).map(|m| m.source.as_ref())
     }
 
+    /// The CPU copy of a texture's top level (what the reference renderer samples).
+    pub fn texture_data(&self, handle: TextureHandle) -> Option<std::sync::Arc<TextureData>> {
+        self.textures.get(handle).map(|t| t.source.clone())
+    }
+
     /// Times every following frame's passes on the GPU (timestamp queries), read with
     /// [`Renderer::gpu_timings`]. False, and nothing timed, where the device has no timestamps.
     pub fn enable_gpu_timing(&mut self) -> bool {

@@ -10,6 +10,7 @@ mod light;
 pub mod model;
 mod pick;
 pub mod prefab;
+mod reference;
 mod transform;
 
 pub use device::{recover_headless, recover_window};
@@ -19,6 +20,7 @@ pub use light::upload_lights;
 pub use model::{LoadTimings, Model, ModelLoad, despawn_model, load_model, spawn_model};
 pub use pick::{Hit, pick, pixel_ray};
 pub use prefab::{Prefab, PrefabNode, Spawned, grid_prefab, sphere_prefab};
+pub use reference::reference_scene;
 pub use transform::propagate_transforms;
 
 use glam::Vec3;

@@ -3,8 +3,7 @@
 
 use glam::{Mat4, Vec3, Vec4};
 
-use crate::camera::OrbitCamera;
-use crate::ecs::{Camera, GlobalTransform, Mesh, PbrMaterial};
+use crate::ecs::{GlobalTransform, Mesh, PbrMaterial};
 use crate::render::Renderer;
 
 /// Where a ray meets a drawn entity.
@@ -17,14 +16,10 @@ pub struct Hit {
 }
 
 /// The world-space ray through the centre of pixel (`x`, `y`) of a `width` x `height` image, seen
-/// by the camera the renderer uses (the first entity with a [`Camera`], else the default orbit).
+/// by the camera the renderer uses ([`crate::camera::active_camera`]).
 /// Call after the transforms were propagated (a frame was run).
 pub fn pixel_ray(world: &hecs::World, width: u32, height: u32, x: f32, y: f32) -> (Vec3, Vec3) {
-    let mut query = world.query::<(&Camera, &GlobalTransform)>();
-    let (camera, world_from_camera) = match query.iter().next() {
-        Some((camera, global)) => (*camera, global.0),
-        None => (Camera::default(), OrbitCamera::default().transform().matrix()),
-    };
+    let (camera, world_from_camera) = crate::camera::active_camera(world);
     let (w, h) = (width.max(1) as f32, height.max(1) as f32);
     let inverse = (camera.projection(w / h) * world_from_camera.inverse()).inverse();
     let ndc = Vec3::new((x + 0.5) / w * 2.0 - 1.0, 1.0 - (y + 0.5) / h * 2.0, 0.5);

@@ -1,6 +1,7 @@
 //! LDR-FLIP (Andersson, Nilsson, Akenine-Möller, Oskarsson, Åström, Fairchild 2020, "FLIP: A
 //! Difference Evaluator for Alternating Images"), written from the paper: a per-pixel perceptual
-//! difference in [0, 1] between two sRGB images, for golden-image tests.
+//! difference in [0, 1] between two sRGB images. The one implementation in the project: `game
+//! compare`, the viewer's reference view and the golden-image and fidelity tests all use it.
 
 /// Pixels per degree for the paper's default viewing setup: a 0.7 m wide 3840-pixel monitor seen
 /// from 0.7 m.
@@ -12,10 +13,6 @@ const PC: f32 = 0.4;
 const PT: f32 = 0.95;
 /// D65 white of linear sRGB (1, 1, 1) in XYZ.
 const WHITE: [f32; 3] = [0.950_456, 1.0, 1.088_754];
-
-fn srgb_to_linear(v: f32) -> f32 {
-    if v <= 0.04045 { v / 12.92 } else { ((v + 0.055) / 1.055).powf(2.4) }
-}
 
 fn rgb_to_xyz([r, g, b]: [f32; 3]) -> [f32; 3] {
     [
@@ -44,7 +41,7 @@ fn ycxcz_to_xyz([l, cx, cz]: [f32; 3]) -> [f32; 3] {
 }
 
 /// CIELAB with the D65 white, then Hunt's adjustment of the chroma by lightness.
-fn hunt_lab(rgb: [f32; 3]) -> [f32; 3] {
+pub(crate) fn hunt_lab(rgb: [f32; 3]) -> [f32; 3] {
     let [x, y, z] = rgb_to_xyz(rgb);
     let delta = 6.0f32 / 29.0;
     let f = |t: f32| if t > delta.powi(3) { t.cbrt() } else { t / (3.0 * delta * delta) + 4.0 / 29.0 };
@@ -54,7 +51,7 @@ fn hunt_lab(rgb: [f32; 3]) -> [f32; 3] {
     [l, 0.01 * l * a, 0.01 * l * b]
 }
 
-fn hyab(p: [f32; 3], q: [f32; 3]) -> f32 {
+pub(crate) fn hyab(p: [f32; 3], q: [f32; 3]) -> f32 {
     (p[0] - q[0]).abs() + ((p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
 }
 
@@ -113,15 +110,17 @@ fn csf_filter(src: &[f32], w: usize, h: usize, terms: [(f32, f32); 2], radius: u
     out
 }
 
-/// Per-pixel FLIP error of `test` against `reference`, both sRGB-encoded RGBA8 (alpha ignored).
-pub fn flip(reference: &[u8], test: &[u8], width: u32, height: u32) -> Vec<f32> {
+/// Per-pixel FLIP error of `test` against `reference`, both sRGB-encoded RGBA8 (alpha ignored),
+/// or `None` when either buffer is not `width` x `height` x 4 bytes.
+pub fn flip(reference: &[u8], test: &[u8], width: u32, height: u32) -> Option<Vec<f32>> {
     let (w, h) = (width as usize, height as usize);
-    assert_eq!(reference.len(), w * h * 4);
-    assert_eq!(test.len(), w * h * 4);
+    if reference.len() != w * h * 4 || test.len() != w * h * 4 || w == 0 || h == 0 {
+        return None;
+    }
     let to_ycxcz = |img: &[u8]| -> [Vec<f32>; 3] {
         let mut ch = [vec![0.0; w * h], vec![0.0; w * h], vec![0.0; w * h]];
         for i in 0..w * h {
-            let rgb = [0, 1, 2].map(|c| srgb_to_linear(img[i * 4 + c] as f32 / 255.0));
+            let rgb = [0, 1, 2].map(|c| crate::color::srgb_to_linear(img[i * 4 + c] as f32 / 255.0));
             let v = xyz_to_ycxcz(rgb_to_xyz(rgb));
             for c in 0..3 {
                 ch[c][i] = v[c];
@@ -184,12 +183,14 @@ pub fn flip(reference: &[u8], test: &[u8], width: u32, height: u32) -> Vec<f32> 
         (magnitude(&edge), magnitude(&point))
     };
     let ((er, pr), (et, pt)) = (features(&yr), features(&yt));
-    (0..w * h)
-        .map(|i| {
-            let f = ((er[i] - et[i]).abs().max((pr[i] - pt[i]).abs()) / std::f32::consts::SQRT_2).powf(QF);
-            colour[i].powf(1.0 - f)
-        })
-        .collect()
+    Some(
+        (0..w * h)
+            .map(|i| {
+                let f = ((er[i] - et[i]).abs().max((pr[i] - pt[i]).abs()) / std::f32::consts::SQRT_2).powf(QF);
+                colour[i].powf(1.0 - f)
+            })
+            .collect(),
+    )
 }
 
 /// Mean of a FLIP map.
@@ -199,12 +200,16 @@ pub fn mean(map: &[f32]) -> f32 {
 
 /// The `q`-quantile (0..=1) of a FLIP map.
 pub fn percentile(map: &[f32], q: f32) -> f32 {
+    if map.is_empty() {
+        return 0.0;
+    }
     let mut sorted = map.to_vec();
     sorted.sort_by(f32::total_cmp);
     sorted[((sorted.len() - 1) as f32 * q.clamp(0.0, 1.0)).round() as usize]
 }
 
-/// A FLIP map as an RGBA8 heat image (black = no difference, bright = large).
+/// A FLIP map as an RGBA8 false-colour image: black (no difference) through red and yellow to
+/// white (1, the largest).
 pub fn heat_image(map: &[f32]) -> Vec<u8> {
     map.iter()
         .flat_map(|&e| {

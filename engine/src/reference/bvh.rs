@@ -1,0 +1,270 @@
+//! A bounding-volume hierarchy over the scene's triangles: binned surface-area-heuristic build
+//! (Wald 2007, "On fast Construction of SAH-based Bounding Volume Hierarchies"), flattened
+//! depth-first, traversed nearest child first; triangles are intersected with Möller and
+//! Trumbore (1997).
+
+use glam::Vec3;
+
+const BINS: usize = 12;
+const LEAF_SIZE: usize = 4;
+const MAX_DEPTH: usize = 60;
+
+#[derive(Clone, Copy, Debug)]
+struct Node {
+    min: Vec3,
+    max: Vec3,
+    /// Leaf: the first triangle; inner node: the second child (the first follows this node).
+    index: u32,
+    /// Triangles in a leaf; 0 for an inner node.
+    count: u32,
+}
+
+/// A ray's hit on a triangle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TriangleHit {
+    /// The triangle's index in the list the hierarchy was built from.
+    pub triangle: u32,
+    pub t: f32,
+    /// Barycentric coordinates of vertices 1 and 2 (vertex 0 has 1 - u - v).
+    pub u: f32,
+    pub v: f32,
+    /// The ray meets the counter-clockwise (front) side.
+    pub front: bool,
+}
+
+/// The hierarchy and its triangles' corners, in its own order.
+#[derive(Clone, Debug, Default)]
+pub struct Bvh {
+    nodes: Vec<Node>,
+    /// Corner 0 and the edges to corners 1 and 2, per triangle in leaf order.
+    corners: Vec<[Vec3; 3]>,
+    /// Index in the original list of each triangle in leaf order.
+    order: Vec<u32>,
+}
+
+struct Build {
+    centroid: Vec3,
+    min: Vec3,
+    max: Vec3,
+}
+
+fn area(min: Vec3, max: Vec3) -> f32 {
+    let d = (max - min).max(Vec3::ZERO);
+    2.0 * (d.x * d.y + d.y * d.z + d.z * d.x)
+}
+
+impl Bvh {
+    /// Builds the hierarchy over `triangles` (three corners each). Degenerate and non-finite
+    /// triangles are left out.
+    pub fn build(triangles: &[[Vec3; 3]]) -> Self {
+        let mut items: Vec<u32> = (0..triangles.len() as u32)
+            .filter(|&i| {
+                let [a, b, c] = triangles[i as usize];
+                a.is_finite() && b.is_finite() && c.is_finite() && (b - a).cross(c - a).length_squared() > 0.0
+            })
+            .collect();
+        let info: Vec<Build> = triangles
+            .iter()
+            .map(|&[a, b, c]| {
+                let (min, max) = (a.min(b).min(c), a.max(b).max(c));
+                Build { centroid: (min + max) * 0.5, min, max }
+            })
+            .collect();
+        let mut bvh = Self { nodes: Vec::with_capacity(items.len() * 2 / LEAF_SIZE + 1), ..Self::default() };
+        if !items.is_empty() {
+            let n = items.len();
+            bvh.split(&info, &mut items, 0, n, 0);
+        }
+        bvh.corners = items
+            .iter()
+            .map(|&i| {
+                let [a, b, c] = triangles[i as usize];
+                [a, b - a, c - a]
+            })
+            .collect();
+        bvh.order = items;
+        bvh
+    }
+
+    /// Number of triangles in the hierarchy.
+    pub fn len(&self) -> usize {
+        self.order.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.order.is_empty()
+    }
+
+    fn split(&mut self, info: &[Build], items: &mut [u32], start: usize, end: usize, depth: usize) {
+        let span = &mut items[start..end];
+        let (mut min, mut max) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
+        let (mut cmin, mut cmax) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
+        for &i in span.iter() {
+            let b = &info[i as usize];
+            min = min.min(b.min);
+            max = max.max(b.max);
+            cmin = cmin.min(b.centroid);
+            cmax = cmax.max(b.centroid);
+        }
+        let node = self.nodes.len();
+        self.nodes.push(Node { min, max, index: start as u32, count: (end - start) as u32 });
+        let extent = cmax - cmin;
+        let axis = if extent.x >= extent.y && extent.x >= extent.z {
+            0
+        } else if extent.y >= extent.z {
+            1
+        } else {
+            2
+        };
+        if span.len() <= LEAF_SIZE || depth >= MAX_DEPTH || extent[axis] <= 0.0 {
+            return;
+        }
+        // Binned SAH along the widest centroid axis.
+        let scale = BINS as f32 / extent[axis];
+        let bin_of = |c: Vec3| (((c[axis] - cmin[axis]) * scale) as usize).min(BINS - 1);
+        let mut counts = [0usize; BINS];
+        let mut bounds = [(Vec3::INFINITY, Vec3::NEG_INFINITY); BINS];
+        for &i in span.iter() {
+            let b = &info[i as usize];
+            let k = bin_of(b.centroid);
+            counts[k] += 1;
+            bounds[k] = (bounds[k].0.min(b.min), bounds[k].1.max(b.max));
+        }
+        let mut right_cost = [0.0f32; BINS];
+        let (mut acc, mut n) = ((Vec3::INFINITY, Vec3::NEG_INFINITY), 0usize);
+        for k in (1..BINS).rev() {
+            acc = (acc.0.min(bounds[k].0), acc.1.max(bounds[k].1));
+            n += counts[k];
+            right_cost[k] = if n > 0 { area(acc.0, acc.1) * n as f32 } else { 0.0 };
+        }
+        let (mut best, mut best_cost) = (0usize, f32::INFINITY);
+        let (mut acc, mut n) = ((Vec3::INFINITY, Vec3::NEG_INFINITY), 0usize);
+        for k in 0..BINS - 1 {
+            acc = (acc.0.min(bounds[k].0), acc.1.max(bounds[k].1));
+            n += counts[k];
+            if n == 0 || n == span.len() {
+                continue;
+            }
+            let cost = area(acc.0, acc.1) * n as f32 + right_cost[k + 1];
+            if cost < best_cost {
+                best_cost = cost;
+                best = k;
+            }
+        }
+        let leaf_cost = area(min, max) * span.len() as f32;
+        if !best_cost.is_finite() || (best_cost >= leaf_cost && span.len() <= 2 * LEAF_SIZE) {
+            return;
+        }
+        let mut mid = 0;
+        for j in 0..span.len() {
+            if bin_of(info[span[j] as usize].centroid) <= best {
+                span.swap(j, mid);
+                mid += 1;
+            }
+        }
+        if mid == 0 || mid == span.len() {
+            return;
+        }
+        self.nodes[node].count = 0;
+        self.split(info, items, start, start + mid, depth + 1);
+        self.nodes[node].index = self.nodes.len() as u32;
+        self.split(info, items, start + mid, end, depth + 1);
+    }
+
+    /// The nearest hit in (`t_min`, `t_max`) on a triangle `accept` agrees to (called with each
+    /// candidate closer than the best so far), or with `any` the first accepted hit found.
+    pub fn intersect(
+        &self,
+        origin: Vec3,
+        direction: Vec3,
+        t_min: f32,
+        t_max: f32,
+        any: bool,
+        accept: &mut dyn FnMut(&TriangleHit) -> bool,
+    ) -> Option<TriangleHit> {
+        if self.nodes.is_empty() {
+            return None;
+        }
+        let inv = direction.recip();
+        let mut best: Option<TriangleHit> = None;
+        let mut t_far = t_max;
+        let mut stack = [0u32; MAX_DEPTH + 4];
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let node = &self.nodes[stack[top] as usize];
+            if slab(node, origin, inv, t_min, t_far).is_none() {
+                continue;
+            }
+            if node.count > 0 {
+                for k in node.index..node.index + node.count {
+                    let Some(mut hit) = triangle(&self.corners[k as usize], origin, direction, t_min, t_far) else {
+                        continue;
+                    };
+                    hit.triangle = self.order[k as usize];
+                    if accept(&hit) {
+                        t_far = hit.t;
+                        best = Some(hit);
+                        if any {
+                            return best;
+                        }
+                    }
+                }
+                continue;
+            }
+            let (first, second) = (stack[top] + 1, node.index);
+            let d1 = slab(&self.nodes[first as usize], origin, inv, t_min, t_far);
+            let d2 = slab(&self.nodes[second as usize], origin, inv, t_min, t_far);
+            let mut push = |i: u32| {
+                stack[top] = i;
+                top += 1;
+            };
+            match (d1, d2) {
+                (Some(a), Some(b)) if a <= b => {
+                    push(second);
+                    push(first);
+                }
+                (Some(_), Some(_)) => {
+                    push(first);
+                    push(second);
+                }
+                (Some(_), None) => push(first),
+                (None, Some(_)) => push(second),
+                (None, None) => {}
+            }
+        }
+        best
+    }
+}
+
+/// Entry distance of the ray into `node`'s box within (t_min, t_max), if it meets it.
+fn slab(node: &Node, origin: Vec3, inv: Vec3, t_min: f32, t_max: f32) -> Option<f32> {
+    let t0 = (node.min - origin) * inv;
+    let t1 = (node.max - origin) * inv;
+    // NaN (0 * inf) reads as "no constraint" through min/max's NaN handling.
+    let near = t0.min(t1).max_element().max(t_min);
+    let far = t0.max(t1).min_element().min(t_max);
+    (near <= far).then_some(near)
+}
+
+fn triangle(corners: &[Vec3; 3], origin: Vec3, direction: Vec3, t_min: f32, t_max: f32) -> Option<TriangleHit> {
+    let [a, e1, e2] = *corners;
+    let p = direction.cross(e2);
+    let det = e1.dot(p);
+    if det.abs() < 1e-12 {
+        return None;
+    }
+    let inv_det = 1.0 / det;
+    let s = origin - a;
+    let u = s.dot(p) * inv_det;
+    if !(0.0..=1.0).contains(&u) {
+        return None;
+    }
+    let q = s.cross(e1);
+    let v = direction.dot(q) * inv_det;
+    if v < 0.0 || u + v > 1.0 {
+        return None;
+    }
+    let t = e2.dot(q) * inv_det;
+    (t > t_min && t < t_max).then_some(TriangleHit { triangle: 0, t, u, v, front: det > 0.0 })
+}

@@ -1,0 +1,444 @@
+//! What the reference renderer draws: the world's drawable entities flattened into world-space
+//! triangles with their vertex attributes and materials (textures as the CPU copies the
+//! renderer keeps), the punctual lights, the camera, the environment and the settings. Plain
+//! data: no GPU types (`systems::reference` builds one from a world and a renderer).
+
+use std::sync::Arc;
+
+use glam::{DVec3, Mat3, Mat4, Vec2, Vec3, Vec4};
+
+use super::bvh::{Bvh, TriangleHit};
+use super::environment::Environment;
+use crate::assets::{MeshData, TextureData};
+use crate::ecs::{AlphaMode, Filter, LightKind, PbrMaterial, SamplerSettings, TextureSlot, WrapMode};
+use crate::settings::RenderSettings;
+
+/// A vertex in world space.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SceneVertex {
+    pub position: Vec3,
+    pub normal: Vec3,
+    pub tangent: Vec4,
+    pub uv0: Vec2,
+    pub uv1: Vec2,
+    pub color: Vec4,
+}
+
+/// A material and the CPU copies of its textures, in slot order (base colour, metallic-roughness,
+/// normal, occlusion, emissive).
+#[derive(Clone, Debug)]
+pub struct SceneMaterial {
+    pub material: PbrMaterial,
+    pub textures: [Option<Arc<TextureData>>; 5],
+}
+
+impl SceneMaterial {
+    /// A material without textures.
+    pub fn untextured(material: PbrMaterial) -> Self {
+        Self { material, textures: Default::default() }
+    }
+}
+
+/// A punctual light in world space (what `sample_light` in `pbr.wgsl` reads).
+#[derive(Clone, Copy, Debug)]
+pub struct SceneLight {
+    pub kind: LightKind,
+    pub position: Vec3,
+    /// The direction the light travels (directional) or points (spot).
+    pub direction: Vec3,
+    /// Colour x intensity.
+    pub radiant: Vec3,
+    /// 0 = infinite.
+    pub range: f32,
+    pub cos_inner: f32,
+    pub cos_outer: f32,
+}
+
+impl SceneLight {
+    /// A light as the renderer packs it (angles clamped, intensity non-negative).
+    pub fn new(light: &crate::ecs::Light, position: Vec3, direction: Vec3) -> Self {
+        let (cos_inner, cos_outer) = match light.kind {
+            LightKind::Spot { inner_cone_angle, outer_cone_angle } => {
+                let outer = outer_cone_angle.clamp(0.0, std::f32::consts::FRAC_PI_2);
+                (inner_cone_angle.clamp(0.0, outer).cos(), outer.cos())
+            }
+            _ => (1.0, 1.0),
+        };
+        let intensity = if light.intensity.is_finite() { light.intensity.max(0.0) } else { 0.0 };
+        Self {
+            kind: light.kind,
+            position,
+            direction: direction.normalize_or(Vec3::NEG_Z),
+            radiant: Vec3::from(light.color) * intensity,
+            range: light.range.filter(|r| r.is_finite() && *r > 0.0).unwrap_or(0.0),
+            cos_inner,
+            cos_outer,
+        }
+    }
+
+    /// The unit vector towards the light from `p`, its irradiance there (facing the light) and
+    /// the distance to it (infinite for directional lights), as `sample_light` in `pbr.wgsl`.
+    pub fn at(&self, p: DVec3) -> (DVec3, DVec3, f64) {
+        let radiant = self.radiant.as_dvec3();
+        if matches!(self.kind, LightKind::Directional) {
+            return (-self.direction.as_dvec3(), radiant, f64::INFINITY);
+        }
+        let to_light = self.position.as_dvec3() - p;
+        let d2 = to_light.length_squared().max(1e-8);
+        let l = to_light / d2.sqrt();
+        // Inverse-square falloff with the smooth range window of KHR_lights_punctual.
+        let mut attenuation = 1.0 / d2;
+        if self.range > 0.0 {
+            let r = d2 / (self.range as f64 * self.range as f64);
+            attenuation *= (1.0 - r * r).clamp(0.0, 1.0);
+        }
+        if let LightKind::Spot { .. } = self.kind {
+            let cd = self.direction.as_dvec3().dot(-l);
+            let (inner, outer) = (self.cos_inner as f64, self.cos_outer as f64);
+            let t = ((cd - outer) / (inner - outer).max(1e-4)).clamp(0.0, 1.0);
+            attenuation *= t * t;
+        }
+        (l, radiant * attenuation, d2.sqrt())
+    }
+}
+
+/// A pinhole camera: its position and the inverse of its view-projection.
+#[derive(Clone, Copy, Debug)]
+pub struct SceneCamera {
+    pub eye: Vec3,
+    pub inverse_view_proj: Mat4,
+}
+
+impl SceneCamera {
+    /// The camera of `world_from_camera` with `camera`'s projection for a `width` x `height` image.
+    pub fn new(camera: &crate::ecs::Camera, world_from_camera: Mat4, width: u32, height: u32) -> Self {
+        let aspect = width.max(1) as f32 / height.max(1) as f32;
+        let inverse_view_proj = (camera.projection(aspect) * world_from_camera.inverse()).inverse();
+        Self { eye: world_from_camera.w_axis.truncate(), inverse_view_proj }
+    }
+
+    /// The unit direction through image point (`x`, `y`) in pixels (0 = the left or top edge).
+    pub fn ray(&self, x: f64, y: f64, width: u32, height: u32) -> Vec3 {
+        let ndc = Vec3::new((x / width as f64 * 2.0 - 1.0) as f32, (1.0 - y / height as f64 * 2.0) as f32, 0.5);
+        let p = self.inverse_view_proj * ndc.extend(1.0);
+        (p.truncate() / p.w - self.eye).normalize_or(Vec3::NEG_Z)
+    }
+}
+
+/// Everything the reference renderer draws, with the hierarchy over its triangles.
+#[derive(Clone, Debug)]
+pub struct ReferenceScene {
+    pub(crate) vertices: Vec<SceneVertex>,
+    pub(crate) triangles: Vec<[u32; 3]>,
+    pub(crate) triangle_material: Vec<u32>,
+    pub(crate) materials: Vec<SceneMaterial>,
+    pub(crate) lights: Vec<SceneLight>,
+    pub(crate) camera: SceneCamera,
+    pub(crate) environment: Arc<Environment>,
+    /// Towards the procedural sky's sun disc (the first directional light), for the background.
+    pub(crate) sun: Option<Vec3>,
+    pub(crate) settings: RenderSettings,
+    pub(crate) width: u32,
+    pub(crate) height: u32,
+    pub(crate) bvh: Bvh,
+}
+
+/// Collects a scene's parts, then builds its hierarchy ([`SceneBuilder::build`]).
+#[derive(Debug)]
+pub struct SceneBuilder {
+    scene: ReferenceScene,
+}
+
+impl SceneBuilder {
+    /// An empty scene of `width` x `height` pixels seen by `camera`, drawn with `settings` and lit
+    /// by `environment`.
+    pub fn new(
+        width: u32,
+        height: u32,
+        camera: SceneCamera,
+        environment: Arc<Environment>,
+        settings: RenderSettings,
+    ) -> Self {
+        Self {
+            scene: ReferenceScene {
+                vertices: Vec::new(),
+                triangles: Vec::new(),
+                triangle_material: Vec::new(),
+                materials: Vec::new(),
+                lights: Vec::new(),
+                camera,
+                environment,
+                sun: None,
+                settings,
+                width: width.max(1),
+                height: height.max(1),
+                bvh: Bvh::default(),
+            },
+        }
+    }
+
+    /// Adds `mesh` placed by `world` with `material`. A mirroring matrix keeps front faces
+    /// front (the raster path flips its winding the same way).
+    pub fn add_mesh(&mut self, mesh: &MeshData, world: Mat4, material: SceneMaterial) {
+        let s = &mut self.scene;
+        let material_index = s.materials.len() as u32;
+        s.materials.push(material);
+        let model3 = Mat3::from_mat4(world);
+        let mirrored = model3.determinant() < 0.0;
+        let normal_matrix = if model3.determinant().abs() > 0.0 { model3.inverse().transpose() } else { model3 };
+        let base = s.vertices.len() as u32;
+        s.vertices.extend(mesh.vertices.iter().map(|v| {
+            let tangent = Vec4::from(v.tangent);
+            let sign = if mirrored { -1.0 } else { 1.0 };
+            SceneVertex {
+                position: world.transform_point3(Vec3::from(v.position)),
+                normal: normal_matrix * Vec3::from(v.normal),
+                tangent: (model3 * tangent.truncate()).extend(tangent.w * sign),
+                uv0: Vec2::from(v.uv0),
+                uv1: Vec2::from(v.uv1),
+                color: Vec4::from(v.color),
+            }
+        }));
+        let count = mesh.vertices.len() as u32;
+        for t in mesh.indices.chunks_exact(3) {
+            if t.iter().any(|&i| i >= count) {
+                continue;
+            }
+            let [a, b, c] = [t[0] + base, t[1] + base, t[2] + base];
+            s.triangles.push(if mirrored { [a, c, b] } else { [a, b, c] });
+            s.triangle_material.push(material_index);
+        }
+    }
+
+    /// Adds a punctual light; the first directional one places the sky's sun disc.
+    pub fn add_light(&mut self, light: SceneLight) {
+        if matches!(light.kind, LightKind::Directional) && self.scene.sun.is_none() {
+            self.scene.sun = Some(-light.direction);
+        }
+        self.scene.lights.push(light);
+    }
+
+    /// The scene with its hierarchy built.
+    pub fn build(mut self) -> ReferenceScene {
+        let s = &mut self.scene;
+        let corners: Vec<[Vec3; 3]> = s.triangles.iter().map(|t| t.map(|i| s.vertices[i as usize].position)).collect();
+        s.bvh = Bvh::build(&corners);
+        self.scene
+    }
+}
+
+/// The shading inputs at a surface point, after textures and the normal map.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SurfacePoint {
+    pub position: DVec3,
+    /// Geometric normal of the side the ray arrived on.
+    pub face_normal: DVec3,
+    pub normal: DVec3,
+    pub geometric_normal: DVec3,
+    pub tangent: Option<DVec3>,
+    pub base: Vec4,
+    pub metallic: f64,
+    pub roughness: f64,
+    pub occlusion: f64,
+    pub emissive_color: DVec3,
+    pub emissive_strength: f64,
+    pub uv0: Vec2,
+    pub unlit: bool,
+}
+
+impl ReferenceScene {
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    pub fn settings(&self) -> &RenderSettings {
+        &self.settings
+    }
+
+    /// Number of triangles drawn.
+    pub fn triangle_count(&self) -> usize {
+        self.bvh.len()
+    }
+
+    fn interpolate<T>(&self, hit: &TriangleHit, f: impl Fn(&SceneVertex) -> T) -> T
+    where
+        T: std::ops::Mul<f32, Output = T> + std::ops::Add<Output = T>,
+    {
+        let [a, b, c] = self.triangles[hit.triangle as usize].map(|i| &self.vertices[i as usize]);
+        f(a) * (1.0 - hit.u - hit.v) + f(b) * hit.u + f(c) * hit.v
+    }
+
+    fn material_of(&self, hit: &TriangleHit) -> &SceneMaterial {
+        &self.materials[self.triangle_material[hit.triangle as usize] as usize]
+    }
+
+    /// The base colour alpha at a hit (factor x texture x vertex colour).
+    fn alpha(&self, hit: &TriangleHit) -> f32 {
+        let m = self.material_of(hit);
+        let uv = (self.interpolate(hit, |v| v.uv0), self.interpolate(hit, |v| v.uv1));
+        let texel = sample_slot(m, 0, uv, Vec4::ONE);
+        m.material.base_color[3] * texel.w * self.interpolate(hit, |v| v.color).w
+    }
+
+    /// Whether a ray stops at `hit`: back faces of single-sided materials are culled when
+    /// `cull`, masked texels below the cutoff let it through, and a blended surface stops it
+    /// with probability alpha (`blend_u`, the same for the whole path sample, decides).
+    pub(crate) fn stops(&self, hit: &TriangleHit, cull: bool, blend_u: f64) -> bool {
+        let m = &self.material_of(hit).material;
+        if cull && !hit.front && !m.double_sided {
+            return false;
+        }
+        match m.alpha_mode {
+            AlphaMode::Opaque => true,
+            AlphaMode::Mask { cutoff } => self.alpha(hit) >= cutoff,
+            AlphaMode::Blend => {
+                // One uniform per surface and path sample: hash it with the triangle.
+                let u = super::sampling::mix64(blend_u.to_bits() ^ (hit.triangle as u64).wrapping_mul(0x9e37_79b9));
+                ((u >> 11) as f64 / (1u64 << 53) as f64) < self.alpha(hit) as f64
+            }
+        }
+    }
+
+    /// The nearest surface a ray from `origin` along `direction` stops at.
+    pub(crate) fn trace(&self, origin: Vec3, direction: Vec3, cull: bool, blend_u: f64) -> Option<TriangleHit> {
+        self.bvh.intersect(origin, direction, 0.0, f32::INFINITY, false, &mut |h| self.stops(h, cull, blend_u))
+    }
+
+    /// Whether anything stops a ray from `origin` along `direction` before `distance`.
+    pub(crate) fn occluded(&self, origin: Vec3, direction: Vec3, distance: f32, blend_u: f64) -> bool {
+        self.bvh.intersect(origin, direction, 0.0, distance, true, &mut |h| self.stops(h, false, blend_u)).is_some()
+    }
+
+    /// The shading inputs at `hit` for a ray along `direction` (as `fs_main` in `pbr.wgsl`).
+    pub(crate) fn surface(&self, hit: &TriangleHit, origin: Vec3, direction: Vec3) -> SurfacePoint {
+        let sm = self.material_of(hit);
+        let m = &sm.material;
+        let uv = (self.interpolate(hit, |v| v.uv0), self.interpolate(hit, |v| v.uv1));
+        let base_sample = sample_slot(sm, 0, uv, Vec4::ONE);
+        let mr = sample_slot(sm, 1, uv, Vec4::ONE);
+        let tn = sample_slot(sm, 2, uv, Vec4::new(0.5, 0.5, 1.0, 1.0)).truncate() * 2.0 - Vec3::ONE;
+        let occlusion_sample = sample_slot(sm, 3, uv, Vec4::ONE).x;
+        let emissive_sample = sample_slot(sm, 4, uv, Vec4::ONE).truncate();
+        let color = self.interpolate(hit, |v| v.color);
+        let base = Vec4::from(m.base_color) * base_sample * color;
+
+        let [a, b, c] = self.triangles[hit.triangle as usize].map(|i| self.vertices[i as usize].position);
+        let face = (b - a).cross(c - a).normalize_or(Vec3::Z).as_dvec3();
+        let mut n = self.interpolate(hit, |v| v.normal).normalize_or(face.as_vec3()).as_dvec3();
+        let t_raw = self.interpolate(hit, |v| v.tangent);
+        let has_frame = t_raw.truncate().length_squared() > 1e-12;
+        let (mut t, mut bt) = (DVec3::X, DVec3::Y);
+        if has_frame {
+            let tr = t_raw.truncate().as_dvec3();
+            t = (tr - n * n.dot(tr)).normalize_or(DVec3::X);
+            bt = n.cross(t) * t_raw.w as f64;
+        }
+        // Back faces of double-sided materials: the whole frame flips (as the raster path).
+        let mut face_normal = face;
+        if !hit.front {
+            face_normal = -face;
+            if m.double_sided {
+                n = -n;
+                t = -t;
+                bt = -bt;
+            }
+        }
+        let geometric_normal = n;
+        if m.normal_texture.texture.is_some() && sm.textures[2].is_some() && has_frame {
+            let s = m.normal_scale as f64;
+            let mapped = t * (tn.x as f64 * s) + bt * (tn.y as f64 * s) + n * tn.z as f64;
+            if mapped.length_squared() > 1e-12 {
+                n = mapped.normalize();
+            }
+        }
+        let position = (origin + direction * hit.t).as_dvec3();
+        SurfacePoint {
+            position,
+            face_normal,
+            normal: n,
+            geometric_normal,
+            tangent: has_frame.then_some(t),
+            base,
+            metallic: (m.metallic * mr.z).clamp(0.0, 1.0) as f64,
+            roughness: (m.roughness * mr.y).clamp(0.0, 1.0) as f64,
+            occlusion: (1.0 + m.occlusion_strength * (occlusion_sample - 1.0)) as f64,
+            emissive_color: (Vec3::from(m.emissive) * emissive_sample).as_dvec3(),
+            emissive_strength: m.emissive_strength as f64,
+            uv0: uv.0,
+            unlit: m.unlit,
+        }
+    }
+}
+
+/// sRGB-encoded byte to linear, tabulated.
+fn srgb_table() -> &'static [f32; 256] {
+    static TABLE: std::sync::OnceLock<[f32; 256]> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| std::array::from_fn(|i| crate::color::srgb_to_linear(i as f32 / 255.0)))
+}
+
+/// Slot `slot`'s value at the hit's UVs, or `neutral` without a texture: the slot's UV set and
+/// transform, its wrap modes, bilinear (or nearest) on the top level. (The reference
+/// supersamples each pixel, so the texture is filtered over the pixel's footprint by the
+/// samples themselves, where the raster path reads a mip.)
+fn sample_slot(material: &SceneMaterial, slot: usize, (uv0, uv1): (Vec2, Vec2), neutral: Vec4) -> Vec4 {
+    let Some(texture) = &material.textures[slot] else { return neutral };
+    let info: TextureSlot = material.material.texture_slots()[slot];
+    if info.texture.is_none() {
+        return neutral;
+    }
+    let uv = if info.uv_set == 1 { uv1 } else { uv0 };
+    let rows = info.transform.rows();
+    let uv = Vec2::new(
+        rows[0][0] * uv.x + rows[0][1] * uv.y + rows[0][2],
+        rows[1][0] * uv.x + rows[1][1] * uv.y + rows[1][2],
+    );
+    sample_texture(texture, &info.sampler, uv)
+}
+
+fn wrap(mode: WrapMode, i: i64, n: i64) -> usize {
+    (match mode {
+        WrapMode::Repeat => i.rem_euclid(n),
+        WrapMode::ClampToEdge => i.clamp(0, n - 1),
+        WrapMode::MirroredRepeat => {
+            let m = i.rem_euclid(2 * n);
+            if m < n { m } else { 2 * n - 1 - m }
+        }
+    }) as usize
+}
+
+/// A texel lookup at `uv` with `sampler`'s wrap modes and magnification filter, in linear values.
+pub fn sample_texture(texture: &TextureData, sampler: &SamplerSettings, uv: Vec2) -> Vec4 {
+    let (w, h) = (texture.width.max(1) as i64, texture.height.max(1) as i64);
+    if texture.rgba8.len() < (w * h * 4) as usize {
+        return Vec4::ONE;
+    }
+    let table = srgb_table();
+    let texel = |x: i64, y: i64| -> Vec4 {
+        let (x, y) = (wrap(sampler.wrap_u, x, w), wrap(sampler.wrap_v, y, h));
+        let i = (y * w as usize + x) * 4;
+        let p = &texture.rgba8[i..i + 4];
+        if texture.srgb {
+            Vec4::new(table[p[0] as usize], table[p[1] as usize], table[p[2] as usize], p[3] as f32 / 255.0)
+        } else {
+            Vec4::new(p[0] as f32, p[1] as f32, p[2] as f32, p[3] as f32) / 255.0
+        }
+    };
+    let (fx, fy) = (uv.x as f64 * w as f64, uv.y as f64 * h as f64);
+    if !(fx.is_finite() && fy.is_finite()) {
+        return texel(0, 0);
+    }
+    if sampler.mag_filter == Filter::Nearest {
+        return texel(fx.floor() as i64, fy.floor() as i64);
+    }
+    let (fx, fy) = (fx - 0.5, fy - 0.5);
+    let (x0, y0) = (fx.floor(), fy.floor());
+    let (tx, ty) = ((fx - x0) as f32, (fy - y0) as f32);
+    let (x0, y0) = (x0 as i64, y0 as i64);
+    let top = texel(x0, y0).lerp(texel(x0 + 1, y0), tx);
+    let bottom = texel(x0, y0 + 1).lerp(texel(x0 + 1, y0 + 1), tx);
+    top.lerp(bottom, ty)
+}
