@@ -29,7 +29,9 @@ use glam::Vec3;
         is kept as viewer.conf.bad and the defaults are used. The Diagnostics section shows the \
         renderer's counters and can simulate a GPU device loss, which the viewer survives by making \
         a new device.\n\n\
-        `game render --out FILE.png|FILE.exr` renders one frame without a display; `game bake-ibl` \
+        `game render --out FILE.png|FILE.exr` renders one frame without a display; `game reference` \
+        renders the same scene with the CPU reference renderer and `game compare A B` says how far \
+        one image is from the other (RMSE, PSNR, FLIP); `game bake-ibl` \
         writes an environment's prefiltered maps as files; `game bench` times a model from file to \
         first frame, or an environment bake; `game soak` runs a long session and reports whether \
         memory stays flat.\n\n\
@@ -64,6 +66,67 @@ pub enum Command {
     /// pz nz and roughness(mip) = mip / (mips - 1)), the irradiance (faces and SH coefficients as
     /// JSON), the BRDF LUT as EXR and a JSON manifest of the settings.
     BakeIbl(BakeIblArgs),
+    /// Render the same scene as `render` with the CPU reference renderer: Monte Carlo on all
+    /// cores, the same BRDF, the environment by multiple importance sampling, the punctual lights
+    /// exactly, progressive and deterministic for --seed. Prints a JSON summary (samples per
+    /// second, mean standard error).
+    Reference(ReferenceArgs),
+    /// Compare two images of equal size (.png or .exr; the first is the reference): RMSE and
+    /// PSNR on linear values, mean and 99th-percentile FLIP on the display colours (an EXR's
+    /// through --tonemap and --exposure), as JSON; --diff writes the FLIP map in false colour.
+    Compare(CompareArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct ReferenceArgs {
+    /// Output file: .exr (linear HDR, and a .png of the same name beside it through the same
+    /// tone curve as `render`) or .png.
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+    /// Image width in pixels.
+    #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(1..=16384))]
+    pub width: u32,
+    /// Image height in pixels.
+    #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(1..=16384))]
+    pub height: u32,
+    /// Samples per pixel.
+    #[arg(long, value_name = "N", default_value_t = 64, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+    pub spp: u32,
+    /// Seed of the sample sequence (the same seed gives the same image).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Also trace what the raster path leaves out: shadow rays for the lights and occlusion of
+    /// the environment by the scene (the material's occlusion texture is then not applied).
+    #[arg(long)]
+    pub occlusion: bool,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+    #[command(flatten)]
+    pub scene: SceneArgs,
+}
+
+#[derive(Debug, Args)]
+pub struct CompareArgs {
+    /// The reference image (.png or .exr).
+    #[arg(value_name = "A")]
+    pub reference: PathBuf,
+    /// The image compared with it, of the same size.
+    #[arg(value_name = "B")]
+    pub test: PathBuf,
+    /// Write the per-pixel FLIP error as a false-colour PNG (black none, through red and yellow
+    /// to white).
+    #[arg(long, value_name = "OUT.png")]
+    pub diff: Option<PathBuf>,
+    /// Tone curve that makes an EXR input's display colours.
+    #[arg(long, value_name = "CURVE", default_value = "neutral", value_parser = named(&Tonemap::ALL, Tonemap::name, Tonemap::description))]
+    pub tonemap: Tonemap,
+    /// Exposure in EV stops for an EXR input's display colours.
+    #[arg(long, value_name = "EV", default_value_t = 0.0, allow_hyphen_values = true, value_parser = parse_finite)]
+    pub exposure: f32,
+    /// Exit with an error when the mean FLIP is above X.
+    #[arg(long, value_name = "X")]
+    pub max_flip: Option<f32>,
 }
 
 #[derive(Debug, Args)]

@@ -3,6 +3,7 @@
 mod bench;
 mod cli;
 mod lights;
+mod reference;
 mod scene;
 mod soak;
 mod viewer;
@@ -40,6 +41,8 @@ fn main() -> ExitCode {
         Some(cli::Command::Render(args)) => render(&args),
         Some(cli::Command::Bench(args)) => bench::run(&args),
         Some(cli::Command::BakeIbl(args)) => bake_ibl(&args),
+        Some(cli::Command::Reference(args)) => reference::reference(&args),
+        Some(cli::Command::Compare(args)) => reference::compare(&args),
         Some(cli::Command::Soak(args)) => match soak::run(&args) {
             Ok(true) => Ok(()),
             Ok(false) => {

@@ -199,12 +199,26 @@ fn find(cdf: &[f64], u: f64) -> usize {
 
 impl Panorama {
     fn new(width: usize, height: usize, rgb: Vec<[f32; 3]>) -> Self {
+        // Each texel's weight is the largest luminance of its 3 x 3 neighbourhood: the bilinear
+        // lookup inside a dark texel beside a bright one (a sun's edge) reads part of the bright
+        // one, and a density that did not cover it would turn those samples into fireflies.
+        let lum: Vec<f64> = rgb.iter().map(|c| luminance(Vec3::from(*c).as_dvec3())).collect();
+        let dilated = |x: usize, y: usize| {
+            let mut m = 0.0f64;
+            for dy in [-1i64, 0, 1] {
+                let yy = (y as i64 + dy).clamp(0, height as i64 - 1) as usize;
+                for dx in [-1i64, 0, 1] {
+                    let xx = (x as i64 + dx).rem_euclid(width as i64) as usize;
+                    m = m.max(lum[yy * width + xx]);
+                }
+            }
+            m
+        };
         let mut columns = Vec::with_capacity(height * (width + 1));
         let mut row_weight = Vec::with_capacity(height);
         for y in 0..height {
             let sin = (PI * (y as f64 + 0.5) / height as f64).sin();
-            let texels = &rgb[y * width..(y + 1) * width];
-            let w = cumulative(texels.iter().map(|c| luminance(Vec3::from(*c).as_dvec3()) * sin), &mut columns);
+            let w = cumulative((0..width).map(|x| dilated(x, y) * sin), &mut columns);
             // A black row's texels are equally likely within it (its row weight is 0 anyway).
             if w <= 0.0 {
                 let base = y * (width + 1);
