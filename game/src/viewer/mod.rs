@@ -20,6 +20,7 @@ use winit::window::{Window, WindowId};
 
 mod environment;
 mod panel;
+mod reference;
 mod settings;
 
 use environment::EnvironmentLoad;
@@ -97,6 +98,8 @@ struct Viewer {
     settings_path: Option<PathBuf>,
     saved: SettingsFile,
     cache_dir: Option<std::path::PathBuf>,
+    /// The CPU reference of the view, when the panel shows it.
+    reference: reference::ReferenceView,
 }
 
 /// What a mouse drag in the view does.
@@ -146,6 +149,7 @@ impl Viewer {
             save_image: None,
             msaa: renderer.msaa_samples(),
             simulate_device_loss: false,
+            reference: false,
         };
         let (egui_ctx, egui_state) = new_egui(&window, &gpu);
         log::info!("viewer on {}", gpu.describe());
@@ -192,6 +196,7 @@ impl Viewer {
             settings_path,
             saved,
             cache_dir: args.cache_dir(),
+            reference: reference::ReferenceView::default(),
         }
         .loading_environment(environment_source))
     }
@@ -480,6 +485,7 @@ impl Viewer {
             figures: self.figures.list().iter().map(FigureSource::name).collect(),
             labels,
             probe: self.probe.as_ref(),
+            reference: self.panel.reference.then(|| self.reference.status()),
         };
         let mut edit = self.picked.and_then(|(entity, original)| {
             let material = *self.world.get::<&PbrMaterial>(entity).ok()?;
@@ -499,7 +505,12 @@ impl Viewer {
             .collect();
         let mut lights = LightsEdit { specs, remove: None, add: None };
         let mut panel_rect = self.panel_rect;
+        let reference = &self.reference;
+        let split = renderer.settings.wipe.map(|w| w.split).filter(|_| panel.reference);
         let output = self.egui_ctx.run_ui(raw_input, |ui| {
+            if let Some(split) = split {
+                reference.paint(ui.ctx(), split);
+            }
             let edits = Edits {
                 panel,
                 renderer,
@@ -524,6 +535,7 @@ impl Viewer {
         let primitives = self.egui_ctx.tessellate(output.shapes, output.pixels_per_point);
         self.pending_textures.append(output.textures_delta);
         self.apply_panel();
+        self.update_reference()?;
 
         let Some(surface) = self.surface.as_mut() else { return Ok(()) };
         let size = self.window.inner_size();
@@ -555,6 +567,42 @@ impl Viewer {
             };
             self.status = Some(line);
         }
+        Ok(())
+    }
+
+    /// Keeps the reference view in step with the view: started for a new view, cancelled when
+    /// the panel turns it off (or while an environment loads).
+    fn update_reference(&mut self) -> anyhow::Result<()> {
+        if !self.panel.reference || self.environment.is_some() {
+            self.reference.stop();
+            return Ok(());
+        }
+        let mut key = format!("{:?}|{:?}|{:?}", self.renderer.size(), self.selection.0, self.environment_source);
+        let mut settings = self.renderer.settings;
+        settings.wipe = None;
+        key += &format!("{settings:?}");
+        for (camera, transform) in self.world.query::<(&engine::Camera, &engine::Transform)>().iter() {
+            key += &format!("{camera:?}{transform:?}");
+        }
+        for (mesh, material, transform) in
+            self.world.query::<(&engine::Mesh, &PbrMaterial, &engine::Transform)>().iter()
+        {
+            key += &format!("{mesh:?}{material:?}{transform:?}");
+        }
+        for (light, transform) in self.world.query::<(&engine::Light, &engine::Transform)>().iter() {
+            key += &format!("{light:?}{transform:?}");
+        }
+        let (world, renderer) = (&mut self.world, &mut self.renderer);
+        let start = |environment: &engine::reference::Environment| {
+            // The raster frame the reference is compared with: the same view without the wipe.
+            let wipe = renderer.settings.wipe.take();
+            let raster = engine::render_image(world, renderer);
+            renderer.settings.wipe = wipe;
+            let (w, h) = renderer.size();
+            let scene = engine::systems::reference_scene(world, renderer, environment, w, h);
+            Ok((scene, raster?))
+        };
+        self.reference.update(&self.egui_ctx, key, start, &self.environment_source);
         Ok(())
     }
 

@@ -32,6 +32,8 @@ pub(super) struct Panel {
     /// Set by the diagnostics button: the device is destroyed before the next frame, which then
     /// takes the same path as a real device loss.
     pub(super) simulate_device_loss: bool,
+    /// The CPU reference of the view is shown right of the wipe's line.
+    pub(super) reference: bool,
 }
 
 /// The picked primitive's material as the editor changes it.
@@ -74,6 +76,8 @@ pub(super) struct PanelView<'a> {
     pub(super) labels: Vec<(egui::Pos2, String)>,
     /// The last pixel probe and what it hit.
     pub(super) probe: Option<&'a (engine::Probe, Option<String>)>,
+    /// The reference view's progress and FLIP, when it is on.
+    pub(super) reference: Option<String>,
 }
 
 impl Viewer {
@@ -248,7 +252,16 @@ impl Viewer {
             (false, true) => settings.wipe = None,
             _ => {}
         }
-        if let Some(wipe) = settings.wipe.as_mut() {
+        ui.checkbox(&mut panel.reference, "reference (CPU) right of the line").on_hover_text(
+            "the CPU reference renderer's image of this view (Monte Carlo on worker threads; a change of the view starts it again), with its FLIP against the raster frame",
+        );
+        if panel.reference && settings.wipe.is_none() {
+            settings.wipe = Some(engine::Wipe::like(settings));
+        }
+        if let Some(status) = &view.reference {
+            ui.label(status);
+        }
+        if let Some(wipe) = settings.wipe.as_mut().filter(|_| !panel.reference) {
             ui.label(egui::RichText::new("right of the line:").small());
             egui::ComboBox::from_label("mode B").selected_text(wipe.mode.name()).height(600.0).show_ui(ui, |ui| {
                 for mode in ShadingMode::ALL {

@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# The raster path's error against the reference renderer at 512², per scene and mode, and per
+# roughness column and metallic row of the grid: the tables of docs/fidelity.md.
+#   SPP=64 scripts/fidelity.sh [OUT_DIR]
+# Needs a release build (cargo build --release) and the shared assets (PBR_ASSETS or ../shared/assets).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out=${1:-target/fidelity}; mkdir -p "$out"
+spp=${SPP:-64}; size=512
+assets=${PBR_ASSETS:-../shared/assets}
+game=target/release/game
+band() { # mean FLIP of a vertical (v) or horizontal (h) band i of 7 over the grid's square
+  local img=$1 dir=$2 i=$3 lo=104 span=304
+  local a=$(( lo + i * span / 7 )) b=$(( lo + (i + 1) * span / 7 ))
+  local geom
+  if [[ $dir == v ]]; then geom="$(( b - a ))x${span}+${a}+${lo}"; else geom="${span}x$(( b - a ))+${lo}+${a}"; fi
+  # The false-colour map is (min(3e,1), clamp(3e-1), clamp(3e-2)): e is the mean of the channels.
+  convert "$img" -crop "$geom" -fx "(r+g+b)/3" -format "%[fx:mean]" info:
+}
+echo "| scene | mode | mean FLIP | p99 FLIP | RMSE |"
+echo "|---|---|---|---|---|"
+for scene in "grid spiaggia_di_mondello_1k.hdr" "grid chinese_garden_1k.hdr" "$assets/models/DamagedHelmet/glTF/DamagedHelmet.gltf spiaggia_di_mondello_1k.hdr"; do
+  set -- $scene
+  model=$1 env=$assets/env/$2
+  name="$(basename "$model" .gltf)-${2%%_*}"
+  for mode in full direct indirect; do
+    for ms in off on; do
+      flag=--no-multiscatter; [[ $ms == on ]] && flag=
+      args=(--model "$model" --env "$env" --width $size --height $size --mode $mode --background 0.2,0.2,0.2 $flag)
+      [[ $ms == on && $mode == direct ]] && continue
+      $game render --out "$out/$name-$mode-$ms.exr" "${args[@]}" >/dev/null
+      [[ -f $out/$name-$mode-ref.exr ]] || $game reference --quiet --spp "$spp" --out "$out/$name-$mode-ref.exr" "${args[@]}" >/dev/null
+      json=$($game compare "$out/$name-$mode-ref.exr" "$out/$name-$mode-$ms.exr" --diff "$out/$name-$mode-$ms-flip.png")
+      read -r mean p99 rmse < <(python3 -c "import json,sys; d=json.loads(sys.argv[1]); print(f\"{d['mean_flip']:.4f} {d['p99_flip']:.4f} {d['rmse']:.4f}\")" "$json")
+      label=$mode; [[ $mode != direct ]] && label="$mode (multiscatter $ms)"
+      echo "| $name | $label | $mean | $p99 | $rmse |"
+    done
+  done
+done
+echo
+echo "Grid, full, multiscatter off: mean FLIP per roughness column (left to right) and metallic row (top to bottom)"
+echo
+for name in grid-spiaggia grid-chinese; do
+  cols=""; rows=""
+  for i in 0 1 2 3 4 5 6; do
+    cols+=" $(printf %.4f "$(band "$out/$name-full-off-flip.png" v $i)") |"
+    rows+=" $(printf %.4f "$(band "$out/$name-full-off-flip.png" h $i)") |"
+  done
+  echo "| $name roughness 0 … 1 |$cols"
+  echo "| $name metallic 0 … 1 |$rows"
+done
