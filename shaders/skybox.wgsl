@@ -1,6 +1,6 @@
 // What lies behind the scene at a pixel, in linear HDR with its alpha: the environment's radiance
-// along the pixel's view ray (the baked cube, sharp or a blurred mip, or the procedural sky with
-// its sun disc), the background colour, or nothing (transparent). A side of the wipe that shows
+// along the pixel's view ray (a panorama source itself at its own resolution, the baked cube
+// (faces, or a blurred mip), or the procedural sky with its sun disc), the background colour, or nothing (transparent). A side of the wipe that shows
 // values, not radiance, has black behind the figure. Composited under the scene by the tonemap
 // pass, so it is shaded once per pixel and only where the scene leaves something uncovered.
 
@@ -13,8 +13,20 @@ fn skybox_ray(ndc: vec2<f32>) -> vec3<f32> {
     return p.xyz - frame.camera_position.xyz * p.w;
 }
 
-// The background at pixel x `position_x`, seen along `ray` (skybox_ray, interpolated).
-fn skybox_at(position_x: f32, ray: vec3<f32>) -> vec4<f32> {
+const SKYBOX_PI: f32 = 3.14159265358979;
+
+// The panorama texel of environment direction e (engine/src/ibl/convention.rs: u = 0.5 +
+// atan2(z, x) / 2 pi, v = acos(y) / pi), at the mip whose texels are as wide as `footprint`,
+// the angle the pixel spans (radians).
+fn sky_panorama_at(e: vec3<f32>, footprint: f32) -> vec3<f32> {
+    let uv = vec2<f32>(0.5 + atan2(e.z, e.x) / (2.0 * SKYBOX_PI), acos(clamp(e.y, -1.0, 1.0)) / SKYBOX_PI);
+    let lod = clamp(log2(max(footprint * environment.skybox.w, 1e-6)), 0.0, environment.skybox.z);
+    return textureSampleLevel(sky_panorama, panorama_sampler, uv, lod).rgb;
+}
+
+// The background at pixel x `position_x`, seen along `ray` (skybox_ray, interpolated), for a
+// pixel spanning `footprint` radians.
+fn skybox_at(position_x: f32, ray: vec3<f32>, footprint: f32) -> vec4<f32> {
     if (environment.mode.x == BACKGROUND_TRANSPARENT) {
         return vec4<f32>(0.0);
     }
@@ -25,6 +37,9 @@ fn skybox_at(position_x: f32, ray: vec3<f32>) -> vec4<f32> {
         return vec4<f32>(environment.background.rgb, 1.0);
     }
     let d = normalize(ray);
+    if (environment.mode.w == 1u) {
+        return vec4<f32>(sky_panorama_at(environment_direction(d), footprint) * environment.ibl.x, 1.0);
+    }
     if (environment.mode.z == SKYBOX_CUBE) {
         let radiance = textureSampleLevel(specular_cube, environment_sampler, environment_direction(d), environment.skybox.x).rgb;
         return vec4<f32>(radiance * environment.ibl.x, 1.0);

@@ -138,18 +138,22 @@ struct TonemapOutput {
 // over transparent black) with the background under it. Compositing is linear in the samples,
 // so compositing their mean equals the mean of each sample composited; the background is
 // shaded once, and only where some sample is not fully covered.
-fn resolve(in: TonemapVertex) -> vec4<f32> {
+fn resolve(in: TonemapVertex, footprint: f32) -> vec4<f32> {
     let scene = scene_mean(vec2<i32>(in.position.xy));
     if (scene.a >= 1.0) {
         return scene;
     }
-    let under = skybox_at(in.position.x, in.ray);
+    let under = skybox_at(in.position.x, in.ray, footprint);
     return scene + (1.0 - scene.a) * under;
 }
 
 @fragment
 fn fs_main(in: TonemapVertex) -> TonemapOutput {
-    let hdr = resolve(in);
+    // The angle one pixel spans, from the view ray's change to the next pixels (taken here, in
+    // uniform control flow, for the panorama's mip).
+    let d = normalize(in.ray);
+    let footprint = max(length(dpdx(d)), length(dpdy(d)));
+    let hdr = resolve(in, footprint);
     let coverage = clamp(hdr.a, 0.0, 1.0);
     let straight = select(vec3<f32>(0.0), hdr.rgb / coverage, coverage > 0.0);
     // Negative radiance never reaches the curve.

@@ -548,3 +548,78 @@ fn a_second_render_with_the_same_panorama_uses_the_cache() {
     let diff = first.pixels().zip(second.pixels()).map(|(a, b)| a[0].abs_diff(b[0]) as u32).max().unwrap_or(0);
     assert!(diff <= 1, "a cached start renders what the bake rendered (max difference {diff})");
 }
+
+/// The JSON object on the last line of stdout.
+fn json_line(out: &std::process::Output) -> serde_json::Value {
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let line = stdout.lines().last().unwrap_or_default();
+    serde_json::from_str(line).unwrap_or_else(|e| panic!("not JSON ({e}): {stdout}"))
+}
+
+#[test]
+fn reference_and_compare_measure_the_raster_frame() {
+    let dir = scratch("reference");
+    let path = |name: &str| dir.join(name).to_str().unwrap().to_string();
+    let scene = ["--width", "64", "--height", "48", "--model", "grid", "--env", "0.5,0.6,0.7", "--no-ibl-cache"];
+    let (raster_path, truth_path) = (path("raster.exr"), path("truth.exr"));
+    let raster = [&["render", "--out", raster_path.as_str()][..], &scene].concat();
+    let out = game(&raster);
+    if !out.status.success() && std::env::var_os("CI").is_none() && stderr(&out).contains("no GPU adapter") {
+        eprintln!("skipping: no GPU adapter");
+        return;
+    }
+    assert!(out.status.success(), "{}", stderr(&out));
+    let reference = [&["reference", "--out", truth_path.as_str(), "--spp", "16", "--seed", "3"][..], &scene].concat();
+    let out = game(&reference);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let summary = json_line(&out);
+    assert_eq!(summary["spp"], 16);
+    assert!(summary["samples_per_second"].as_f64().unwrap() > 0.0, "{summary}");
+    assert!(summary["triangles"].as_u64().unwrap() > 1000, "{summary}");
+    // The EXR comes with a PNG through the same tone curve.
+    let png = image::open(dir.join("truth.png")).unwrap().to_rgba8();
+    assert_eq!(png.dimensions(), (64, 48));
+
+    let out = game(&["compare", &path("truth.exr"), &path("raster.exr"), "--diff", &path("flip.png")]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let result = json_line(&out);
+    let mean = result["mean_flip"].as_f64().unwrap();
+    assert!(mean > 0.0 && mean < 0.15, "{result}");
+    assert!(result["p99_flip"].as_f64().unwrap() >= mean, "{result}");
+    assert_eq!(image::open(dir.join("flip.png")).unwrap().to_rgba8().dimensions(), (64, 48));
+    // An image against itself: no error at all.
+    let out = game(&["compare", &path("truth.png"), &path("truth.png")]);
+    let same = json_line(&out);
+    assert_eq!(same["mean_flip"].as_f64(), Some(0.0), "{same}");
+    assert_eq!(same["rmse"].as_f64(), Some(0.0), "{same}");
+    assert_eq!(same["psnr_db"], "inf", "{same}");
+    // --max-flip turns the number into an exit code.
+    let out = game(&["compare", &path("truth.exr"), &path("raster.exr"), "--max-flip", "0.0001"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(error_lines(&out).iter().any(|l| l.contains("over --max-flip")), "{}", stderr(&out));
+}
+
+#[test]
+fn compare_and_reference_refuse_bad_input_in_one_line() {
+    let dir = scratch("compare-bad");
+    let small = dir.join("small.png");
+    let large = dir.join("large.png");
+    image::RgbaImage::new(8, 8).save(&small).unwrap();
+    image::RgbaImage::new(9, 8).save(&large).unwrap();
+    let garbage = dir.join("garbage.exr");
+    std::fs::write(&garbage, b"not an exr").unwrap();
+    let cases: [(&[&str], &str); 5] = [
+        (&["compare", small.to_str().unwrap(), large.to_str().unwrap()], "differ in size"),
+        (&["compare", small.to_str().unwrap(), "/no/such/image.png"], "/no/such/image.png"),
+        (&["compare", small.to_str().unwrap(), garbage.to_str().unwrap()], "garbage.exr"),
+        (&["reference", "--out", "x.bmp"], "use .png or .exr"),
+        (&["reference", "--out", "x.png", "--mode", "prefiltered"], "no counterpart of mode 'prefiltered'"),
+    ];
+    for (args, expected) in cases {
+        let out = game(args);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {}", stderr(&out));
+        let lines = error_lines(&out);
+        assert_eq!(lines.len(), 1, "{args:?}: {}", stderr(&out));
+        assert!(lines[0].contains(expected), "{args:?}: {lines:?}");
+    }
+}

@@ -66,13 +66,15 @@ struct EnvironmentUniforms {
     sun_radiance: vec4<f32>,
     // rgba = background when mode is BACKGROUND_COLOR.
     background: vec4<f32>,
-    // x = background mode, y = 1 when a sun disc is drawn, z = skybox source (SKYBOX_*), w unused.
+    // x = background mode, y = 1 when a sun disc is drawn, z = skybox source (SKYBOX_*),
+    // w = 1 when the skybox shows sky_panorama (a panorama source, unblurred) instead of the cube.
     mode: vec4<u32>,
     // x = intensity times the maps' radiance scale (what cube texels are multiplied by),
     // y = cos(yaw), z = sin(yaw) of the environment's rotation about +Y,
     // w = mip level of roughness 1 in the specular cube.
     ibl: vec4<f32>,
-    // x = mip level of the specular cube the skybox shows (0 = sharp), y = intensity.
+    // x = mip level of the specular cube the skybox shows (0 = sharp), y = intensity,
+    // z = sky_panorama's last mip level, w = its texels per radian along u (width / 2 pi).
     skybox: vec4<f32>,
 }
 
@@ -88,6 +90,11 @@ struct EnvironmentUniforms {
 // Split-sum BRDF LUT at (n.v, roughness): r = A, g = B, b = A + B.
 @group(1) @binding(3) var brdf_lut: texture_2d<f32>;
 @group(1) @binding(4) var environment_sampler: sampler;
+// The panorama source at its own resolution (with mips), for the skybox; values scaled like the
+// cubes. A 1x1 stand-in when environment.mode.w is 0.
+@group(1) @binding(5) var sky_panorama: texture_2d<f32>;
+// Repeats in u, clamps in v.
+@group(1) @binding(6) var panorama_sampler: sampler;
 
 // The shading settings of the pixel at x (FrameUniforms.shading or shading_b, by the wipe).
 fn shading_at(x: f32) -> vec4<u32> {

@@ -116,5 +116,6 @@ pub fn small_bake() -> engine::ibl::BakedIbl {
         sh: [[0.1; 3]; 9],
         procedural_sky: false,
         radiance_scale: 1.0,
+        sky_panorama: None,
     }
 }

@@ -4,8 +4,8 @@
 //! the reference computes single scattering, which is what the split sum approximates (the
 //! compensation adds energy on purpose; docs/fidelity.md measures it too). The background is a
 //! uniform grey, so the threshold measures the figure's shading under the panorama's light; the
-//! skybox's own error (the panorama resampled to the 256² cube, then to the screen) is measured
-//! apart in docs/fidelity.md.
+//! skybox's own error (the sky read at the pixel's centre, where the reference averages its area)
+//! is measured apart in docs/fidelity.md.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64};

@@ -7,7 +7,7 @@ use engine::{
     Background, Camera, Diffuse, Light, Mesh, OrbitCamera, PbrMaterial, Renderer, Tonemap, Transform, Visibility,
     uv_sphere,
 };
-use glam::{DVec3, Mat4, Vec3, Vec4};
+use glam::{DVec3, Vec3, Vec4};
 use tests::{gpu, relative_error, scratch_dir};
 
 const SIZE: u32 = 256;

@@ -511,6 +511,57 @@ fn the_panorama_centre_is_seen_along_plus_x_at_zero_rotation() {
     }
 }
 
+/// The skybox shows a panorama source at its own resolution: with a 64² specular cube (far
+/// coarser than the 1024-wide panorama of per-texel noise), every background pixel still equals
+/// the panorama's bilinear value along its view ray (the reference renderer's CPU lookup), and the
+/// same at a yaw. A skybox drawn from the cube would be the noise averaged over 16 texels.
+#[test]
+fn the_skybox_shows_the_panorama_at_its_own_resolution() {
+    let Some(gpu) = gpu() else { return };
+    const SIZE: u32 = 48;
+    let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
+    renderer.settings.tonemap = Tonemap::None;
+    let (width, height) = (1024u32, 512u32);
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut noise = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 40) as f32 / (1u64 << 24) as f32
+    };
+    let rgba: Vec<f32> =
+        (0..width * height).flat_map(|_| [0.1 + 0.8 * noise(), 0.1 + 0.8 * noise(), 0.5, 1.0]).collect();
+    let image = HdrImage { width, height, layers: 1, rgba };
+    let cpu = engine::reference::Environment::panorama(&image);
+    let source = PreparedSource::panorama(image, "noise");
+    let settings = IblSettings { specular_size: 64, ..IblSettings::default() };
+    let maps = renderer.bake_environment(source, settings).unwrap();
+    renderer.set_environment(maps);
+    let mut world = hecs::World::new();
+    // 4° over 48 pixels: a pixel is a quarter of a texel (0.35°), so the finest mip is read.
+    let camera = Camera { fov_y: 4f32.to_radians(), ..Camera::default() };
+    world.spawn((camera, Transform::looking_along(Vec3::new(0.3, 0.2, -1.0))));
+    for yaw in [0.0f32, 37.0] {
+        renderer.settings.environment.rotation_deg = yaw;
+        let look = engine::EnvironmentLook { rotation_deg: yaw, ..engine::EnvironmentLook::default() };
+        let expected_env = cpu.with_look(&look);
+        let rendered = engine::render_image(&mut world, &mut renderer).unwrap();
+        let mut worst = 0.0f32;
+        for y in (2..SIZE - 2).step_by(3) {
+            for x in (2..SIZE - 2).step_by(3) {
+                let (_, direction) = engine::pixel_ray(&world, SIZE, SIZE, x as f32, y as f32);
+                let want = expected_env.radiance(direction.as_dvec3());
+                let got = rendered.hdr_pixel(x, y);
+                for c in 0..2 {
+                    worst = worst.max((got[c] - want[c] as f32).abs());
+                }
+            }
+        }
+        // f16 storage and the sampler's fixed-point weights: well under the noise's spread (0.8).
+        assert!(worst < 0.03, "yaw {yaw}: largest difference from the panorama {worst}");
+    }
+}
+
 // ---- cache -----------------------------------------------------------------------------------
 
 #[test]

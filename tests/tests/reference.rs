@@ -243,7 +243,7 @@ fn a_mirror_sphere_reflects_the_panoramas_texels() {
 
 #[test]
 fn the_environment_sampler_draws_in_proportion_to_radiance_and_reports_its_density() {
-    // One bright block: the sampler's density integrates to 1 and puts most samples there.
+    // One bright block: the sampler's density integrates the panorama and puts most samples there.
     let mut image = blocks();
     for p in image.rgba.chunks_exact_mut(4) {
         p[..3].copy_from_slice(&[0.01; 3]);
@@ -261,7 +261,9 @@ fn the_environment_sampler_draws_in_proportion_to_radiance_and_reports_its_densi
     for _ in 0..n {
         let s = env.sample(rng.next_2d());
         let uv = engine::ibl::convention::equirect_uv(s.direction.as_vec3());
-        if (0.25..0.375).contains(&uv.x) && (0.25..0.5).contains(&uv.y) {
+        // The block and the one-texel ring the density spreads it over (the bilinear lookup
+        // reads the block's light there too).
+        if (63.0 / 256.0..97.0 / 256.0).contains(&uv.x) && (31.0 / 128.0..65.0 / 128.0).contains(&uv.y) {
             inside += 1;
         }
         assert!((env.pdf(s.direction) - s.pdf).abs() <= 1e-6 * s.pdf + 1e-9, "pdf of a drawn direction");

@@ -47,6 +47,8 @@ pub struct IblJob {
     pub(super) bright_list: wgpu::Buffer,
     pub(super) procedural_sky: bool,
     pub(super) radiance_scale: f32,
+    /// What the skybox shows of a panorama source, made on the CPU at the start.
+    pub(super) sky_panorama: Option<std::sync::Arc<super::SkyPanorama>>,
     pub(super) started: Instant,
 }
 
@@ -68,8 +70,15 @@ impl IblJob {
         let sh_size = 9 * 16;
         let procedural_sky = matches!(source.kind, SourceKind::Sky(_));
         let radiance_scale = 1.0 / source.store_scale;
+        let sky_panorama = match &source.kind {
+            SourceKind::Equirect(image) => {
+                Some(std::sync::Arc::new(super::SkyPanorama::from_image(image, source.store_scale)))
+            }
+            _ => None,
+        };
         Ok(Self {
             radiance_scale,
+            sky_panorama,
             total: steps.len(),
             steps,
             source_cube: map_texture(device, "ibl::source_cube", settings.specular_size, settings.source_mips(), 6),
@@ -378,8 +387,10 @@ impl IblJob {
         let floats: Vec<f32> = bytemuck::pod_collect_to_vec(&bytes);
         let k = self.radiance_scale;
         let sh = std::array::from_fn(|i| [floats[i * 4] * k, floats[i * 4 + 1] * k, floats[i * 4 + 2] * k]);
+        let sky_panorama = self.sky_panorama.map(|p| (p.upload(&gpu.device, &gpu.queue), p));
         Ok(IblMaps {
             radiance_scale: self.radiance_scale,
+            sky_panorama,
             specular: self.specular,
             irradiance: self.irradiance,
             lut: self.lut,

@@ -4,7 +4,8 @@
 //!
 //! Layout (little-endian): magic `PBRIBL` + version u16 | key u64 | settings (32 bytes) |
 //! procedural-sky flag u32 | radiance scale f32 | SH 27 x f32 | specular mips, irradiance, LUT (f16 RGBA, sizes
-//! implied by the settings) | checksum u64 of everything before it.
+//! implied by the settings) | the skybox's panorama: width u32, height u32 (0, 0 for none), its
+//! mips (f16 RGBA, sizes implied) | checksum u64 of everything before it.
 
 use std::path::{Path, PathBuf};
 
@@ -12,7 +13,7 @@ use super::{BakedIbl, IblSettings};
 use crate::error::{EngineError, Result};
 
 /// Bumped whenever the bake's output for the same input changes.
-pub const FORMAT_VERSION: u16 = 2;
+pub const FORMAT_VERSION: u16 = 3;
 const MAGIC: &[u8; 6] = b"PBRIBL";
 
 /// A 64-bit FNV-1a over 8-byte words with a final avalanche (splitmix64): fast enough to hash
@@ -92,6 +93,12 @@ pub fn encode(key: u64, baked: &BakedIbl) -> Vec<u8> {
     for data in baked.specular.iter().chain([&baked.irradiance, &baked.lut]) {
         out.extend_from_slice(bytemuck::cast_slice(data));
     }
+    let (w, h) = baked.sky_panorama.as_ref().map_or((0, 0), |p| (p.width, p.height));
+    out.extend_from_slice(&w.to_le_bytes());
+    out.extend_from_slice(&h.to_le_bytes());
+    for data in baked.sky_panorama.iter().flat_map(|p| p.mips.iter()) {
+        out.extend_from_slice(bytemuck::cast_slice(data));
+    }
     let mut hasher = Hasher::new();
     hasher.write(&out);
     out.extend_from_slice(&hasher.finish().to_le_bytes());
@@ -126,9 +133,11 @@ pub fn decode(bytes: &[u8], key: u64, settings: &IblSettings) -> std::result::Re
     let (mips, irradiance, lut) = expected_texels(settings);
     let total: usize = mips.iter().sum::<usize>() + irradiance + lut;
     let data = &body[header..];
-    if data.len() != total * 2 {
-        return Err(format!("{} data bytes, expected {}", data.len(), total * 2));
+    if data.len() < total * 2 + 8 {
+        return Err(format!("{} data bytes, expected at least {}", data.len(), total * 2 + 8));
     }
+    let (data, panorama) = data.split_at(total * 2);
+    let sky_panorama = decode_panorama(panorama)?;
     let mut offset = 0;
     let mut take = |count: usize| {
         let slice: Vec<u16> = bytemuck::pod_collect_to_vec(&data[offset..offset + count * 2]);
@@ -138,7 +147,40 @@ pub fn decode(bytes: &[u8], key: u64, settings: &IblSettings) -> std::result::Re
     let specular = mips.iter().map(|&n| take(n)).collect();
     let irradiance = take(irradiance);
     let lut = take(lut);
-    Ok(BakedIbl { settings: *settings, specular, irradiance, lut, sh, procedural_sky, radiance_scale })
+    Ok(BakedIbl { settings: *settings, specular, irradiance, lut, sh, procedural_sky, radiance_scale, sky_panorama })
+}
+
+/// The skybox's panorama section: its size, then its mips (each half the one before, down to
+/// one texel high or wide), or none for a size of 0 x 0.
+fn decode_panorama(bytes: &[u8]) -> std::result::Result<Option<std::sync::Arc<super::SkyPanorama>>, String> {
+    let word = |i: usize| u32::from_le_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]);
+    let (width, height) = (word(0), word(4));
+    let data = &bytes[8..];
+    if (width, height) == (0, 0) {
+        return if data.is_empty() { Ok(None) } else { Err(format!("{} bytes after the maps", data.len())) };
+    }
+    if width == 0 || height == 0 || width > super::SkyPanorama::MAX_WIDTH || height > 16384 {
+        return Err(format!("a sky panorama of {width}x{height}"));
+    }
+    let mut sizes = vec![(width as usize, height as usize)];
+    while let Some(&(w, h)) = sizes.last().filter(|(w, h)| *w > 1 && *h > 1) {
+        sizes.push((w / 2, h / 2));
+    }
+    let expected: usize = sizes.iter().map(|(w, h)| w * h * 8).sum();
+    if data.len() != expected {
+        return Err(format!("{} sky panorama bytes, expected {expected}", data.len()));
+    }
+    let mut offset = 0;
+    let mips = sizes
+        .iter()
+        .map(|(w, h)| {
+            let n = w * h * 8;
+            let mip: Vec<u16> = bytemuck::pod_collect_to_vec(&data[offset..offset + n]);
+            offset += n;
+            mip
+        })
+        .collect();
+    Ok(Some(std::sync::Arc::new(super::SkyPanorama { width, height, mips })))
 }
 
 /// The entry at `path` if it exists and is valid; a bad one is reported (and later replaced).

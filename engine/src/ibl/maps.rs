@@ -22,6 +22,8 @@ pub struct IblMaps {
     pub irradiance: wgpu::Texture,
     /// (A, B, A + B) at (n·v, roughness).
     pub lut: wgpu::Texture,
+    /// The panorama the skybox shows, for panorama sources, and its CPU copy.
+    pub sky_panorama: Option<(wgpu::Texture, Arc<SkyPanorama>)>,
     /// Irradiance / π as SH coefficients (l ≤ 2, R&H 2001 order), for export and inspection.
     pub sh: [[f32; 3]; 9],
     pub settings: IblSettings,
@@ -36,6 +38,99 @@ pub struct IblMaps {
     pub(crate) cpu: Option<Arc<BakedIbl>>,
 }
 
+/// What the skybox shows of a panorama source: the panorama itself at its own resolution (at
+/// most [`SkyPanorama::MAX_WIDTH`] wide, box-filtered down by whole factors past it), RGBA f16
+/// scaled like the cubes, with its mip chain. Sampled directly, it is resampled once on its way
+/// to the screen, where the specular cube's mip 0 (a 256² cube made from the same panorama) was
+/// a second, blurring resampling.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SkyPanorama {
+    pub width: u32,
+    pub height: u32,
+    /// Per mip (each half the size of the one before, down to one texel high), RGBA f16 rows
+    /// top first.
+    pub mips: Vec<Vec<u16>>,
+}
+
+impl SkyPanorama {
+    /// Widest panorama kept as it is (64 MiB of f16 RGBA at 4096 x 2048).
+    pub const MAX_WIDTH: u32 = 4096;
+
+    /// The panorama `image` (one layer of linear RGBA) times `scale`, as the skybox shows it.
+    pub fn from_image(image: &crate::assets::HdrImage, scale: f32) -> Self {
+        let (mut w, mut h) = (image.width.max(1) as usize, image.height.max(1) as usize);
+        let mut level: Vec<f32> = match image.rgba.get(..w * h * 4) {
+            Some(texels) => texels.iter().enumerate().map(|(i, &v)| if i % 4 == 3 { 1.0 } else { v * scale }).collect(),
+            None => vec![0.0; w * h * 4],
+        };
+        let halve = |level: &[f32], w: usize, h: usize| -> Vec<f32> {
+            let (nw, nh) = (w / 2, h / 2);
+            let at = |x: usize, y: usize, c: usize| level[(y * w + x) * 4 + c];
+            (0..nw * nh * 4)
+                .map(|i| {
+                    let (x, y, c) = ((i / 4) % nw, i / 4 / nw, i % 4);
+                    0.25 * (at(2 * x, 2 * y, c)
+                        + at(2 * x + 1, 2 * y, c)
+                        + at(2 * x, 2 * y + 1, c)
+                        + at(2 * x + 1, 2 * y + 1, c))
+                })
+                .collect()
+        };
+        let to_half = |level: &[f32]| -> Vec<u16> {
+            level
+                .iter()
+                .map(|&v| half::f16::from_f32(if v.is_finite() { v.clamp(0.0, 65504.0) } else { 0.0 }).to_bits())
+                .collect()
+        };
+        while w > Self::MAX_WIDTH as usize && h > 1 {
+            level = halve(&level, w, h);
+            (w, h) = (w / 2, h / 2);
+        }
+        let (width, height) = (w as u32, h as u32);
+        let mut mips = vec![to_half(&level)];
+        while w > 1 && h > 1 {
+            level = halve(&level, w, h);
+            (w, h) = (w / 2, h / 2);
+            mips.push(to_half(&level));
+        }
+        Self { width, height, mips }
+    }
+
+    /// Size of mip `mip`.
+    pub fn mip_size(&self, mip: usize) -> (u32, u32) {
+        ((self.width >> mip).max(1), (self.height >> mip).max(1))
+    }
+
+    /// Bytes of texel data held.
+    pub fn byte_len(&self) -> u64 {
+        2 * self.mips.iter().map(Vec::len).sum::<usize>() as u64
+    }
+
+    /// The texture the skybox samples.
+    pub(crate) fn upload(&self, device: &wgpu::Device, queue: &wgpu::Queue) -> wgpu::Texture {
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("ibl::sky_panorama"),
+            size: wgpu::Extent3d { width: self.width, height: self.height, depth_or_array_layers: 1 },
+            mip_level_count: self.mips.len().max(1) as u32,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: CUBE_FORMAT,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        for (mip, data) in self.mips.iter().enumerate() {
+            let (w, h) = self.mip_size(mip);
+            queue.write_texture(
+                wgpu::TexelCopyTextureInfo { mip_level: mip as u32, ..texture.as_image_copy() },
+                bytemuck::cast_slice(data),
+                wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(w * 8), rows_per_image: Some(h) },
+                wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+            );
+        }
+        texture
+    }
+}
+
 /// A baked environment on the CPU (f16 texel bits), as the disk cache and `bake-ibl` hold it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BakedIbl {
@@ -48,12 +143,15 @@ pub struct BakedIbl {
     pub procedural_sky: bool,
     /// Radiance = stored value × this (see [`IblMaps::radiance_scale`]).
     pub radiance_scale: f32,
+    /// What the skybox shows of a panorama source (none for the other sources).
+    pub sky_panorama: Option<Arc<SkyPanorama>>,
 }
 
 impl BakedIbl {
     /// Bytes of texel data held.
     pub fn byte_len(&self) -> u64 {
         2 * (self.specular.iter().map(Vec::len).sum::<usize>() + self.irradiance.len() + self.lut.len()) as u64
+            + self.sky_panorama.as_ref().map_or(0, |p| p.byte_len())
     }
 
     /// Radiance (RGB) and alpha of texel (x, y) of `face` in specular mip `mip`.
@@ -124,6 +222,7 @@ impl IblMaps {
             sh: [[0.0; 3]; 9],
             procedural_sky: true,
             radiance_scale: 1.0,
+            sky_panorama: None,
         };
         Self::upload(device, queue, Arc::new(baked))
     }
@@ -147,10 +246,12 @@ impl IblMaps {
         write(&irradiance, 0, s.irradiance_size, 6, &baked.irradiance);
         let lut = map_texture(device, "ibl::brdf_lut", s.lut_size, 1, 1);
         write(&lut, 0, s.lut_size, 1, &baked.lut);
+        let sky_panorama = baked.sky_panorama.as_ref().map(|p| (p.upload(device, queue), p.clone()));
         Self {
             specular,
             irradiance,
             lut,
+            sky_panorama,
             sh: baked.sh,
             settings: s,
             procedural_sky: baked.procedural_sky,
@@ -174,6 +275,7 @@ impl IblMaps {
             sh: self.sh,
             procedural_sky: self.procedural_sky,
             radiance_scale: self.radiance_scale,
+            sky_panorama: self.sky_panorama.as_ref().map(|(_, cpu)| cpu.clone()),
         })
     }
 

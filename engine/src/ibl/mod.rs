@@ -52,7 +52,7 @@ mod settings;
 mod source;
 
 pub use bake::IblJob;
-pub use maps::{BakedIbl, CUBE_FORMAT, IblMaps};
+pub use maps::{BakedIbl, CUBE_FORMAT, IblMaps, SkyPanorama};
 pub(crate) use pipelines::{IblPipelines, environment_sampler};
 pub use settings::IblSettings;
 pub use source::{IblTimings, LoadedSource, PreparedSource, read_source};

@@ -247,6 +247,18 @@ fn slab(node: &Node, origin: Vec3, inv: Vec3, t_min: f32, t_max: f32) -> Option<
     (near <= far).then_some(near)
 }
 
+/// Where the ray from `origin` along `direction` meets triangle `corners` within (`t_min`,
+/// `t_max`) (Möller and Trumbore 1997); its `triangle` index is 0.
+pub fn ray_triangle(
+    origin: Vec3,
+    direction: Vec3,
+    [a, b, c]: [Vec3; 3],
+    t_min: f32,
+    t_max: f32,
+) -> Option<TriangleHit> {
+    triangle(&[a, b - a, c - a], origin, direction, t_min, t_max)
+}
+
 fn triangle(corners: &[Vec3; 3], origin: Vec3, direction: Vec3, t_min: f32, t_max: f32) -> Option<TriangleHit> {
     let [a, e1, e2] = *corners;
     let p = direction.cross(e2);

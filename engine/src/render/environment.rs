@@ -23,6 +23,35 @@ pub(super) fn environment_bind_group(
     };
     let (specular, irradiance) = (cube(&maps.specular), cube(&maps.irradiance));
     let lut = maps.lut.create_view(&Default::default());
+    // The skybox's panorama, or a 1x1 stand-in the shader does not read (mode.w = 0).
+    let stand_in;
+    let panorama = match &maps.sky_panorama {
+        Some((texture, _)) => texture,
+        None => {
+            stand_in = device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("environment::no_sky_panorama"),
+                size: wgpu::Extent3d { width: 1, height: 1, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: crate::ibl::CUBE_FORMAT,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            });
+            &stand_in
+        }
+    };
+    let panorama = panorama.create_view(&Default::default());
+    // The panorama wraps around in u and is clamped at the poles.
+    let panorama_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+        label: Some("environment::panorama_sampler"),
+        address_mode_u: wgpu::AddressMode::Repeat,
+        address_mode_v: wgpu::AddressMode::ClampToEdge,
+        mag_filter: wgpu::FilterMode::Linear,
+        min_filter: wgpu::FilterMode::Linear,
+        mipmap_filter: wgpu::MipmapFilterMode::Linear,
+        ..Default::default()
+    });
     device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("environment::bind_group"),
         layout: &layouts.environment,
@@ -32,6 +61,8 @@ pub(super) fn environment_bind_group(
             wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&irradiance) },
             wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&lut) },
             wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::Sampler(sampler) },
+            wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::TextureView(&panorama) },
+            wgpu::BindGroupEntry { binding: 6, resource: wgpu::BindingResource::Sampler(&panorama_sampler) },
         ],
     })
 }

@@ -77,6 +77,10 @@ impl Renderer {
         let max_lod = (maps.settings.specular_mips.max(1) - 1) as f32;
         let blur = look.skybox_blur.clamp(0.0, 1.0);
         let skybox_cube = !maps.procedural_sky || blur > 0.0;
+        // A panorama source's skybox shows the panorama itself, unless it is blurred.
+        let panorama = maps.sky_panorama.as_ref().filter(|_| blur == 0.0).map(|(_, p)| p);
+        let (panorama_lods, texels_per_radian) =
+            panorama.map_or((0.0, 0.0), |p| ((p.mips.len().max(1) - 1) as f32, p.width as f32 / std::f32::consts::TAU));
         let (sin, cos) = look.rotation_deg.to_radians().sin_cos();
         let intensity = if look.intensity.is_finite() { look.intensity.max(0.0) } else { 0.0 };
         EnvironmentUniforms {
@@ -86,9 +90,14 @@ impl Renderer {
             sun_direction: sun_dir.extend(sky.sun_angular_radius_deg.to_radians().cos()).to_array(),
             sun_radiance: Vec3::from(sky.sun_radiance).extend(0.0).to_array(),
             background,
-            mode: [mode, (sun.is_some() && sky.sun_angular_radius_deg > 0.0) as u32, skybox_cube as u32, 0],
+            mode: [
+                mode,
+                (sun.is_some() && sky.sun_angular_radius_deg > 0.0) as u32,
+                skybox_cube as u32,
+                panorama.is_some() as u32,
+            ],
             ibl: [intensity * maps.radiance_scale, cos, sin, max_lod],
-            skybox: [blur * max_lod, intensity, 0.0, 0.0],
+            skybox: [blur * max_lod, intensity, panorama_lods, texels_per_radian],
         }
     }
 }

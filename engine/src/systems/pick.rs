@@ -1,5 +1,6 @@
 //! Picking: which drawn entity a ray (or a pixel) meets first, tested against the renderer's
-//! CPU copies of the meshes, triangle by triangle (Möller and Trumbore 1997).
+//! CPU copies of the meshes, triangle by triangle (Möller and Trumbore 1997, as the reference
+//! renderer).
 
 use glam::{Mat4, Vec3, Vec4};
 
@@ -76,25 +77,7 @@ fn nearest_triangle(
     nearest
 }
 
-/// Möller-Trumbore: the ray parameter where `o + t d` meets triangle (a, b, c), if t > 0.
+/// The ray parameter where `o + t d` meets triangle (a, b, c), if t > 0.
 fn intersect(o: Vec3, d: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Option<f32> {
-    let (e1, e2) = (b - a, c - a);
-    let p = d.cross(e2);
-    let det = e1.dot(p);
-    if det.abs() < 1e-12 {
-        return None;
-    }
-    let inv = 1.0 / det;
-    let s = o - a;
-    let u = s.dot(p) * inv;
-    if !(0.0..=1.0).contains(&u) {
-        return None;
-    }
-    let q = s.cross(e1);
-    let v = d.dot(q) * inv;
-    if v < 0.0 || u + v > 1.0 {
-        return None;
-    }
-    let t = e2.dot(q) * inv;
-    (t > 0.0).then_some(t)
+    crate::reference::bvh::ray_triangle(o, d, [a, b, c], 0.0, f32::INFINITY).map(|hit| hit.t)
 }
