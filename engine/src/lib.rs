@@ -49,6 +49,13 @@
 //! disk; [`ibl::convention`] writes down which texel is which direction. Until an environment is
 //! loaded the image-based light is black and the skybox draws the procedural sky.
 //!
+//! Ground truth: [`reference`](mod@reference) renders the scene a frame would draw on the CPU
+//! ([`systems::reference_scene`] builds it from the world and the renderer's CPU copies): a BVH,
+//! the same BRDF, the environment by multiple importance sampling, the lights exactly, samples
+//! accumulated progressively on all cores and deterministic for a seed. [`compare`] measures how
+//! far one image is from another (RMSE, PSNR, FLIP); [`tonemap`] is the tonemap pass's display
+//! transform on the CPU.
+//!
 //! # Layers: each module looks only down
 //!
 //! ```text
@@ -56,14 +63,18 @@
 //!              streaming, prefabs, the figure list and its swap system, picking, recovery
 //!              from a lost device
 //!  render      Renderer: GPU caches, bind groups, passes, the frame graph, the pixel probe
-//!  ibl, reference, surface
-//!              the environment bake (compute), its maps and disk cache; CPU ground
-//!              truth (BRDF, sky); the window surface
-//!  gpu         device bring-up, shader sources (every path into shaders/), readback
+//!  reference   (beside render; neither uses the other) CPU ground truth: BRDF, sky, the
+//!              reference renderer
+//!  ibl, surface
+//!              the environment bake (compute), its maps and disk cache; the window surface
+//!  gpu, compare
+//!              device bring-up, shader sources (every path into shaders/), readback;
+//!              image comparison (FLIP, RMSE, PSNR)
 //!  assets      CPU data from code and files: meshes, textures, environments, glTF
-//!  ecs, settings, modes, settings_file, color, error, camera, image_io
+//!  ecs, settings, modes, settings_file, color, tonemap, error, camera, image_io
 //!              components; how a frame looks (BRDF variants, shading modes, the wipe,
-//!              tone curve) and its text file; sRGB; errors; the orbit camera; image files
+//!              tone curve) and its text file; sRGB; the tone curves on the CPU; errors;
+//!              the orbit camera; image files
 //! ```
 //!
 //! Components ([`ecs`]) are plain data; GPU objects live in the [`Renderer`]'s caches keyed by

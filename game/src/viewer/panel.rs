@@ -9,6 +9,11 @@ use super::Viewer;
 use crate::lights::LightSpec;
 use crate::scene;
 
+/// The layer over the 3D view, under the panel: the reference image, then the figure's labels.
+pub(super) fn view_layer() -> egui::LayerId {
+    egui::LayerId::new(egui::Order::Background, egui::Id::unique("view_overlay"))
+}
+
 /// Values the side panel edits, applied to the world and renderer each frame.
 #[derive(Clone, Copy)]
 pub(super) struct Panel {
@@ -123,8 +128,7 @@ impl Viewer {
     /// `panel`, the renderer's settings, `notice` (dismissed) and `selection` (a figure index).
     /// Returns the panel's rectangle, in points.
     pub(super) fn ui(ui: &mut egui::Ui, edits: Edits<'_>, view: &PanelView<'_>) -> egui::Rect {
-        let painter =
-            ui.ctx().layer_painter(egui::LayerId::new(egui::Order::Background, egui::Id::unique("figure_labels")));
+        let painter = ui.ctx().layer_painter(view_layer());
         for (at, text) in &view.labels {
             painter.text(
                 *at,

@@ -153,14 +153,16 @@ impl ReferenceView {
     }
 
     /// Paints the reference over the part of the view right of the wipe's `split` (a fraction
-    /// of the width), under the panel.
+    /// of the width), under the panel and (painted before them) the figure's labels.
     pub(super) fn paint(&self, ctx: &egui::Context, split: f32) {
         let Some(texture) = &self.texture else { return };
         let screen = ctx.content_rect();
         let x = screen.left() + split.clamp(0.0, 1.0) * screen.width();
         let rect = egui::Rect::from_min_max(egui::pos2(x, screen.top()), screen.max);
         let uv = egui::Rect::from_min_max(egui::pos2(split.clamp(0.0, 1.0), 0.0), egui::pos2(1.0, 1.0));
-        let painter = ctx.layer_painter(egui::LayerId::new(egui::Order::Background, egui::Id::unique("reference")));
+        let painter = ctx.layer_painter(super::panel::view_layer());
         painter.image(texture.id(), rect, uv, egui::Color32::WHITE);
+        // The wipe's line, which the image would otherwise cover.
+        painter.vline(x, screen.y_range(), egui::Stroke::new(1.0, egui::Color32::WHITE));
     }
 }
