@@ -186,7 +186,8 @@ fn sample_pixel(scene: &ReferenceScene, options: ReferenceOptions, x: usize, y: 
     match scene.trace(origin, direction, true, blend_u) {
         Some(hit) => {
             let surface = scene.surface(&hit, origin, direction);
-            let c = shade(scene, options, &surface, -direction.as_dvec3(), rng, blend_u);
+            let point = Shading { scene, options, s: &surface, v: -direction.as_dvec3(), blend_u };
+            let c = shade(&point, rng);
             // Rgba16Float saturates above 65504 in the raster path; keep the same bound.
             let c = c.min(DVec3::splat(65504.0));
             [c.x, c.y, c.z, 1.0]
@@ -234,26 +235,51 @@ fn offset(s: &SurfacePoint, direction: DVec3) -> Vec3 {
     (s.position + s.face_normal * (side * scale)).as_vec3()
 }
 
-fn shade(
-    scene: &ReferenceScene,
+/// A surface point being shaded for one pixel sample.
+struct Shading<'a> {
+    scene: &'a ReferenceScene,
     options: ReferenceOptions,
-    s: &SurfacePoint,
+    s: &'a SurfacePoint,
+    /// Towards the viewer.
     v: DVec3,
-    rng: &mut Rng,
+    /// The sample's uniform for blended surfaces (the same along its rays).
     blend_u: f64,
-) -> DVec3 {
+}
+
+impl Shading<'_> {
+    /// The BRDF's lobes towards `l`.
+    fn lobes(&self, l: DVec3) -> Lobes {
+        let (s, settings) = (self.s, &self.scene.settings);
+        brdf::lobes(
+            s.normal,
+            self.v,
+            l,
+            s.base.truncate().as_dvec3(),
+            s.metallic,
+            s.roughness,
+            settings.visibility,
+            settings.diffuse,
+        )
+    }
+
+    /// Whether light arrives from `l` over `distance` (always, without occlusion rays).
+    fn visible(&self, l: DVec3, distance: f32) -> bool {
+        !self.options.occlusion || !self.scene.occluded(offset(self.s, l), l.as_vec3(), distance, self.blend_u)
+    }
+}
+
+fn shade(p: &Shading, rng: &mut Rng) -> DVec3 {
+    let (scene, s) = (p.scene, p.s);
     let settings = &scene.settings;
     let mode = settings.mode;
     let base = s.base.truncate().as_dvec3();
-    let lobes_at =
-        |l: DVec3| brdf::lobes(s.normal, v, l, base, s.metallic, s.roughness, settings.visibility, settings.diffuse);
-    let first = || scene.lights.first().map(|light| lobes_at(light.at(s.position).0)).unwrap_or_default();
+    let first = || scene.lights.first().map(|light| p.lobes(light.at(s.position).0)).unwrap_or_default();
     match mode {
         ShadingMode::Distribution => return DVec3::splat(first().d),
         ShadingMode::Geometry => return DVec3::splat(first().g),
         ShadingMode::Fresnel => return first().f,
         ShadingMode::NDotL => return DVec3::splat(first().n_dot_l),
-        ShadingMode::SplitSum => return specular_albedo(s, v, rng, &lobes_at),
+        ShadingMode::SplitSum => return specular_albedo(p, rng),
         ShadingMode::BaseColor => return base,
         ShadingMode::Metallic => return DVec3::splat(s.metallic),
         ShadingMode::Roughness => return DVec3::splat(s.roughness),
@@ -284,13 +310,8 @@ fn shade(
         if wants_direct {
             for light in &scene.lights {
                 let (l, irradiance, distance) = light.at(s.position);
-                let f = lobes_at(l);
-                if f.n_dot_l <= 0.0 || irradiance == DVec3::ZERO {
-                    continue;
-                }
-                if options.occlusion
-                    && scene.occluded(offset(s, l), l.as_vec3(), (distance * (1.0 - 1e-4)) as f32, blend_u)
-                {
+                let f = p.lobes(l);
+                if f.n_dot_l <= 0.0 || irradiance == DVec3::ZERO || !p.visible(l, (distance * (1.0 - 1e-4)) as f32) {
                     continue;
                 }
                 parts.direct_diffuse += f.diffuse * irradiance * f.n_dot_l;
@@ -298,8 +319,8 @@ fn shade(
             }
         }
         if wants_indirect {
-            let (d, sp) = environment_light(scene, options, s, v, rng, blend_u, &lobes_at);
-            let ao = if options.occlusion { 1.0 } else { s.occlusion };
+            let (d, sp) = environment_light(p, rng);
+            let ao = if p.options.occlusion { 1.0 } else { s.occlusion };
             parts.ibl_diffuse = d * ao;
             parts.ibl_specular = sp * ao;
         }
@@ -358,22 +379,14 @@ impl Strategy {
 
 /// The environment's reflected light, diffuse and specular lobes apart: one BRDF sample and
 /// one environment sample, combined by the power heuristic.
-fn environment_light(
-    scene: &ReferenceScene,
-    options: ReferenceOptions,
-    s: &SurfacePoint,
-    v: DVec3,
-    rng: &mut Rng,
-    blend_u: f64,
-    lobes_at: &dyn Fn(DVec3) -> Lobes,
-) -> (DVec3, DVec3) {
-    let env = &scene.environment;
+fn environment_light(p: &Shading, rng: &mut Rng) -> (DVec3, DVec3) {
+    let (s, v) = (p.s, p.v);
+    let env = &p.scene.environment;
     let strategy = strategy(s, v);
     let (mut diffuse, mut specular) = (DVec3::ZERO, DVec3::ZERO);
-    let visible = |l: DVec3| !options.occlusion || !scene.occluded(offset(s, l), l.as_vec3(), f32::INFINITY, blend_u);
     let mut add = |l: DVec3, radiance: DVec3, weight_over_pdf: f64| {
-        let f = lobes_at(l);
-        if f.n_dot_l <= 0.0 || weight_over_pdf <= 0.0 || !visible(l) {
+        let f = p.lobes(l);
+        if f.n_dot_l <= 0.0 || weight_over_pdf <= 0.0 || !p.visible(l, f32::INFINITY) {
             return;
         }
         diffuse += f.diffuse * radiance * (f.n_dot_l * weight_over_pdf);
@@ -396,12 +409,13 @@ fn environment_light(
 
 /// The specular lobe's directional albedo (what the split sum's F0 A + B approximates): one
 /// visible-normal sample of the specular lobe under a white environment.
-fn specular_albedo(s: &SurfacePoint, v: DVec3, rng: &mut Rng, lobes_at: &dyn Fn(DVec3) -> Lobes) -> DVec3 {
+fn specular_albedo(p: &Shading, rng: &mut Rng) -> DVec3 {
+    let (s, v) = (p.s, p.v);
     let alpha = s.roughness.clamp(MIN_ROUGHNESS, 1.0).powi(2);
     let h = sampling::sample_ggx_vndf(s.normal, v, alpha, rng.next_2d());
     let l = (2.0 * v.dot(h) * h - v).normalize_or_zero();
     let pdf = sampling::ggx_vndf_pdf(s.normal.dot(v), s.normal.dot(h), alpha);
-    let f = lobes_at(l);
+    let f = p.lobes(l);
     if pdf <= 0.0 || f.n_dot_l <= 0.0 {
         return DVec3::ZERO;
     }

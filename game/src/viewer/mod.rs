@@ -570,42 +570,6 @@ impl Viewer {
         Ok(())
     }
 
-    /// Keeps the reference view in step with the view: started for a new view, cancelled when
-    /// the panel turns it off (or while an environment loads).
-    fn update_reference(&mut self) -> anyhow::Result<()> {
-        if !self.panel.reference || self.environment.is_some() {
-            self.reference.stop();
-            return Ok(());
-        }
-        let mut key = format!("{:?}|{:?}|{:?}", self.renderer.size(), self.selection.0, self.environment_source);
-        let mut settings = self.renderer.settings;
-        settings.wipe = None;
-        key += &format!("{settings:?}");
-        for (camera, transform) in self.world.query::<(&engine::Camera, &engine::Transform)>().iter() {
-            key += &format!("{camera:?}{transform:?}");
-        }
-        for (mesh, material, transform) in
-            self.world.query::<(&engine::Mesh, &PbrMaterial, &engine::Transform)>().iter()
-        {
-            key += &format!("{mesh:?}{material:?}{transform:?}");
-        }
-        for (light, transform) in self.world.query::<(&engine::Light, &engine::Transform)>().iter() {
-            key += &format!("{light:?}{transform:?}");
-        }
-        let (world, renderer) = (&mut self.world, &mut self.renderer);
-        let start = |environment: &engine::reference::Environment| {
-            // The raster frame the reference is compared with: the same view without the wipe.
-            let wipe = renderer.settings.wipe.take();
-            let raster = engine::render_image(world, renderer);
-            renderer.settings.wipe = wipe;
-            let (w, h) = renderer.size();
-            let scene = engine::systems::reference_scene(world, renderer, environment, w, h);
-            Ok((scene, raster?))
-        };
-        self.reference.update(&self.egui_ctx, key, start, &self.environment_source);
-        Ok(())
-    }
-
     /// Probes the pixel under the cursor once it has rested there for 200 ms (a probe renders
     /// the pixel in every mode: tens of tiny frames, too many for every mouse move).
     fn probe_if_rested(&mut self) {

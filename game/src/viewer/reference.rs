@@ -9,7 +9,7 @@ use std::thread::JoinHandle;
 
 use engine::compare::CompareImage;
 use engine::reference::{Environment, Reference, ReferenceOptions};
-use engine::{EnvironmentSource, RenderSettings};
+use engine::{EnvironmentSource, PbrMaterial, RenderSettings};
 
 /// Samples per pixel the view stops at.
 const TARGET_SPP: u32 = 256;
@@ -164,5 +164,43 @@ impl ReferenceView {
         painter.image(texture.id(), rect, uv, egui::Color32::WHITE);
         // The wipe's line, which the image would otherwise cover.
         painter.vline(x, screen.y_range(), egui::Stroke::new(1.0, egui::Color32::WHITE));
+    }
+}
+
+impl super::Viewer {
+    /// Keeps the reference view in step with the view: started for a new view, cancelled when
+    /// the panel turns it off (or while an environment loads).
+    pub(super) fn update_reference(&mut self) -> anyhow::Result<()> {
+        if !self.panel.reference || self.environment.is_some() {
+            self.reference.stop();
+            return Ok(());
+        }
+        let mut key = format!("{:?}|{:?}|{:?}", self.renderer.size(), self.selection.0, self.environment_source);
+        let mut settings = self.renderer.settings;
+        settings.wipe = None;
+        key += &format!("{settings:?}");
+        for (camera, transform) in self.world.query::<(&engine::Camera, &engine::Transform)>().iter() {
+            key += &format!("{camera:?}{transform:?}");
+        }
+        for (mesh, material, transform) in
+            self.world.query::<(&engine::Mesh, &PbrMaterial, &engine::Transform)>().iter()
+        {
+            key += &format!("{mesh:?}{material:?}{transform:?}");
+        }
+        for (light, transform) in self.world.query::<(&engine::Light, &engine::Transform)>().iter() {
+            key += &format!("{light:?}{transform:?}");
+        }
+        let (world, renderer) = (&mut self.world, &mut self.renderer);
+        let start = |environment: &engine::reference::Environment| {
+            // The raster frame the reference is compared with: the same view without the wipe.
+            let wipe = renderer.settings.wipe.take();
+            let raster = engine::render_image(world, renderer);
+            renderer.settings.wipe = wipe;
+            let (w, h) = renderer.size();
+            let scene = engine::systems::reference_scene(world, renderer, environment, w, h);
+            Ok((scene, raster?))
+        };
+        self.reference.update(&self.egui_ctx, key, start, &self.environment_source);
+        Ok(())
     }
 }
