@@ -336,6 +336,15 @@ fn samples_are_deterministic_for_a_seed_and_accumulate_progressively() {
 }
 
 #[test]
+fn absurd_sizes_are_refused_before_allocating() {
+    let camera = SceneCamera::new(&Camera::default(), Mat4::IDENTITY, 16384, 16384);
+    let builder =
+        SceneBuilder::new(16384, 16384, camera, Arc::new(Environment::uniform([1.0; 3])), RenderSettings::default());
+    let error = Reference::new(Arc::new(builder.build()), ReferenceOptions::default(), 0).err().expect("refused");
+    assert!(error.to_string().contains("16384x16384"), "{error}");
+}
+
+#[test]
 fn modes_without_a_counterpart_are_refused() {
     let settings = RenderSettings { mode: ShadingMode::Prefiltered, ..RenderSettings::default() };
     let scene = sphere_scene(PbrMaterial::default(), Environment::uniform([1.0; 3]), &[], settings);

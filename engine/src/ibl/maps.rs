@@ -106,22 +106,28 @@ impl SkyPanorama {
         2 * self.mips.iter().map(Vec::len).sum::<usize>() as u64
     }
 
-    /// The texture the skybox samples.
+    /// The texture the skybox samples: from the first mip the device can hold (a device whose
+    /// largest 2D texture is narrower than the panorama gets it halved until it fits).
     pub(crate) fn upload(&self, device: &wgpu::Device, queue: &wgpu::Queue) -> wgpu::Texture {
+        let max = device.limits().max_texture_dimension_2d.max(1);
+        let fits = |m: usize| self.mip_size(m).0 <= max && self.mip_size(m).1 <= max;
+        let first = (0..self.mips.len()).find(|&m| fits(m)).unwrap_or(self.mips.len().max(1) - 1);
+        let (width, height) = self.mip_size(first);
+        let levels = self.mips.len().saturating_sub(first).max(1);
         let texture = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("ibl::sky_panorama"),
-            size: wgpu::Extent3d { width: self.width, height: self.height, depth_or_array_layers: 1 },
-            mip_level_count: self.mips.len().max(1) as u32,
+            size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+            mip_level_count: levels as u32,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
             format: CUBE_FORMAT,
             usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
             view_formats: &[],
         });
-        for (mip, data) in self.mips.iter().enumerate() {
-            let (w, h) = self.mip_size(mip);
+        for (level, data) in self.mips.iter().skip(first).enumerate() {
+            let (w, h) = self.mip_size(first + level);
             queue.write_texture(
-                wgpu::TexelCopyTextureInfo { mip_level: mip as u32, ..texture.as_image_copy() },
+                wgpu::TexelCopyTextureInfo { mip_level: level as u32, ..texture.as_image_copy() },
                 bytemuck::cast_slice(data),
                 wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(w * 8), rows_per_image: Some(h) },
                 wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },

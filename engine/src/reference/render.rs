@@ -31,6 +31,9 @@ use crate::image_io::RenderedImage;
 use crate::modes::{Display, ShadingMode};
 use crate::settings::Background;
 
+/// Largest image [`Reference`] accumulates (40 bytes a pixel, twice while a pass runs: 1.3 GB).
+pub const MAX_PIXELS: usize = 4096 * 4096;
+
 /// What the reference computes beyond the raster path's model.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub struct ReferenceOptions {
@@ -82,6 +85,12 @@ impl Reference {
             )));
         }
         let pixels = scene.width as usize * scene.height as usize;
+        if pixels > MAX_PIXELS {
+            return Err(EngineError::InvalidSettings(format!(
+                "a reference of {}x{} pixels is over the {MAX_PIXELS} its accumulation buffers are sized for (4096 x 4096)",
+                scene.width, scene.height
+            )));
+        }
         Ok(Self { scene, options, seed, spp: 0, sum: vec![[0.0; 4]; pixels], sum_sq: vec![0.0; pixels] })
     }
 

@@ -78,9 +78,10 @@ impl Renderer {
         let blur = look.skybox_blur.clamp(0.0, 1.0);
         let skybox_cube = !maps.procedural_sky || blur > 0.0;
         // A panorama source's skybox shows the panorama itself, unless it is blurred.
-        let panorama = maps.sky_panorama.as_ref().filter(|_| blur == 0.0).map(|(_, p)| p);
-        let (panorama_lods, texels_per_radian) =
-            panorama.map_or((0.0, 0.0), |p| ((p.mips.len().max(1) - 1) as f32, p.width as f32 / std::f32::consts::TAU));
+        let panorama = maps.sky_panorama.as_ref().filter(|_| blur == 0.0).map(|(texture, _)| texture);
+        let (panorama_lods, texels_per_radian) = panorama.map_or((0.0, 0.0), |t| {
+            ((t.mip_level_count().max(1) - 1) as f32, t.width() as f32 / std::f32::consts::TAU)
+        });
         let (sin, cos) = look.rotation_deg.to_radians().sin_cos();
         let intensity = if look.intensity.is_finite() { look.intensity.max(0.0) } else { 0.0 };
         EnvironmentUniforms {
