@@ -80,26 +80,36 @@ fn usage_error_line(rendered: &str) -> String {
         .fold(first, |line, detail| format!("{line} {}", detail.trim()))
 }
 
+/// Refuses what would fail a one-image command (`command`: render, reference) before any GPU
+/// work: an output path of no supported format or in a missing folder, several figures, a model
+/// file that cannot be opened. Returns the output's format.
+pub(crate) fn check_one_frame(
+    command: &str,
+    out: &std::path::Path,
+    scene: &cli::SceneArgs,
+) -> anyhow::Result<engine::ImageFormat> {
+    let format = engine::ImageFormat::from_path(out)?;
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty())
+        && !dir.is_dir()
+    {
+        anyhow::bail!("{}: the folder {} does not exist", out.display(), dir.display());
+    }
+    if scene.models.len() > 1 {
+        anyhow::bail!("{command} draws one figure, but --model was given {} times", scene.models.len());
+    }
+    if let Some(engine::FigureSource::File(path)) = scene.models.first() {
+        std::fs::File::open(path).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    }
+    Ok(format)
+}
+
 /// `game render`: one frame to a file.
 fn render(args: &cli::RenderArgs) -> anyhow::Result<()> {
     let Some(out) = &args.out else {
         print!("{}", engine::ShadingMode::listing());
         return Ok(());
     };
-    // Refuse a bad output path before spending time on the GPU.
-    engine::ImageFormat::from_path(out)?;
-    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty())
-        && !dir.is_dir()
-    {
-        anyhow::bail!("{}: the folder {} does not exist", out.display(), dir.display());
-    }
-    if args.scene.models.len() > 1 {
-        anyhow::bail!("render draws one figure, but --model was given {} times", args.scene.models.len());
-    }
-    // A model file that cannot be opened is reported before any GPU work, like the output path.
-    if let Some(engine::FigureSource::File(path)) = args.scene.models.first() {
-        std::fs::File::open(path).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-    }
+    check_one_frame("render", out, &args.scene)?;
     // The model file is parsed, its images decoded and the environment read while the device
     // and pipelines are made.
     let load = scene::start_model(&args.scene);

@@ -14,15 +14,7 @@ use crate::scene;
 
 /// `game reference`: the scene's reference image to a file, with a progress bar on stderr.
 pub fn reference(args: &ReferenceArgs) -> anyhow::Result<()> {
-    let format = engine::ImageFormat::from_path(&args.out)?;
-    if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty())
-        && !dir.is_dir()
-    {
-        anyhow::bail!("{}: the folder {} does not exist", args.out.display(), dir.display());
-    }
-    if args.scene.models.len() > 1 {
-        anyhow::bail!("reference draws one figure, but --model was given {} times", args.scene.models.len());
-    }
+    let format = crate::check_one_frame("reference", &args.out, &args.scene)?;
     if !engine::reference::supports(args.scene.mode) {
         anyhow::bail!(
             "the reference renderer has no counterpart of mode '{}' (it is a factor of the split-sum approximation)",

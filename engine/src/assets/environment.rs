@@ -112,7 +112,7 @@ impl HdrImage {
     }
 
     /// A box-filtered copy `factor` times smaller in each dimension (whole pixels only).
-    fn downscaled(&self, factor: u32) -> Self {
+    pub(crate) fn downscaled(&self, factor: u32) -> Self {
         let (w, h) = (self.width / factor, self.height / factor);
         let mut rgba = vec![0.0f32; (w * h * 4 * self.layers) as usize];
         let scale = 1.0 / (factor * factor) as f32;

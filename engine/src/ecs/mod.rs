@@ -279,6 +279,28 @@ impl Light {
     pub fn point(color: [f32; 3], candela: f32, range: Option<f32>) -> Self {
         Self { kind: LightKind::Point, color, intensity: candela, range }
     }
+
+    /// The cosines of the spot cone's inner and outer angles as shading uses them (outer clamped
+    /// to [0, 90°], inner to [0, outer]); (1, 1) for the other kinds.
+    pub fn cone_cosines(&self) -> (f32, f32) {
+        match self.kind {
+            LightKind::Spot { inner_cone_angle, outer_cone_angle } => {
+                let outer = outer_cone_angle.clamp(0.0, std::f32::consts::FRAC_PI_2);
+                (inner_cone_angle.clamp(0.0, outer).cos(), outer.cos())
+            }
+            _ => (1.0, 1.0),
+        }
+    }
+
+    /// The intensity as shading uses it: non-negative, 0 when not finite.
+    pub fn shaded_intensity(&self) -> f32 {
+        if self.intensity.is_finite() { self.intensity.max(0.0) } else { 0.0 }
+    }
+
+    /// The range as shading uses it: a finite positive range, else 0 (infinite).
+    pub fn shaded_range(&self) -> f32 {
+        self.range.filter(|r| r.is_finite() && *r > 0.0).unwrap_or(0.0)
+    }
 }
 
 /// A perspective camera looking down its entity's -Z axis. The aspect ratio is the target's.

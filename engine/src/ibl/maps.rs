@@ -58,39 +58,27 @@ impl SkyPanorama {
 
     /// The panorama `image` (one layer of linear RGBA) times `scale`, as the skybox shows it.
     pub fn from_image(image: &crate::assets::HdrImage, scale: f32) -> Self {
-        let (mut w, mut h) = (image.width.max(1) as usize, image.height.max(1) as usize);
-        let mut level: Vec<f32> = match image.rgba.get(..w * h * 4) {
-            Some(texels) => texels.iter().enumerate().map(|(i, &v)| if i % 4 == 3 { 1.0 } else { v * scale }).collect(),
-            None => vec![0.0; w * h * 4],
-        };
-        let halve = |level: &[f32], w: usize, h: usize| -> Vec<f32> {
-            let (nw, nh) = (w / 2, h / 2);
-            let at = |x: usize, y: usize, c: usize| level[(y * w + x) * 4 + c];
-            (0..nw * nh * 4)
-                .map(|i| {
-                    let (x, y, c) = ((i / 4) % nw, i / 4 / nw, i % 4);
-                    0.25 * (at(2 * x, 2 * y, c)
-                        + at(2 * x + 1, 2 * y, c)
-                        + at(2 * x, 2 * y + 1, c)
-                        + at(2 * x + 1, 2 * y + 1, c))
+        let to_half = |level: &crate::assets::HdrImage| -> Vec<u16> {
+            let texels = level.rgba.iter().take((level.width * level.height * 4) as usize).enumerate();
+            texels
+                .map(|(i, &v)| {
+                    let v = if i % 4 == 3 { 1.0 } else { v * scale };
+                    half::f16::from_f32(if v.is_finite() { v.clamp(0.0, 65504.0) } else { 0.0 }).to_bits()
                 })
                 .collect()
         };
-        let to_half = |level: &[f32]| -> Vec<u16> {
-            level
-                .iter()
-                .map(|&v| half::f16::from_f32(if v.is_finite() { v.clamp(0.0, 65504.0) } else { 0.0 }).to_bits())
-                .collect()
-        };
-        while w > Self::MAX_WIDTH as usize && h > 1 {
-            level = halve(&level, w, h);
-            (w, h) = (w / 2, h / 2);
+        use std::borrow::Cow;
+        let blank = crate::assets::HdrImage { width: 1, height: 1, layers: 1, rgba: vec![0.0; 4] };
+        let usable = image.width > 0 && image.height > 0 && image.layers == 1;
+        let usable = usable && image.rgba.len() >= (image.width * image.height * 4) as usize;
+        let mut level = Cow::Borrowed(if usable { image } else { &blank });
+        while level.width > Self::MAX_WIDTH && level.height > 1 {
+            level = Cow::Owned(level.downscaled(2));
         }
-        let (width, height) = (w as u32, h as u32);
+        let (width, height) = (level.width, level.height);
         let mut mips = vec![to_half(&level)];
-        while w > 1 && h > 1 {
-            level = halve(&level, w, h);
-            (w, h) = (w / 2, h / 2);
+        while level.width > 1 && level.height > 1 {
+            level = Cow::Owned(level.downscaled(2));
             mips.push(to_half(&level));
         }
         Self { width, height, mips }

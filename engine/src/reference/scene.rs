@@ -57,20 +57,13 @@ pub struct SceneLight {
 impl SceneLight {
     /// A light as the renderer packs it (angles clamped, intensity non-negative).
     pub fn new(light: &crate::ecs::Light, position: Vec3, direction: Vec3) -> Self {
-        let (cos_inner, cos_outer) = match light.kind {
-            LightKind::Spot { inner_cone_angle, outer_cone_angle } => {
-                let outer = outer_cone_angle.clamp(0.0, std::f32::consts::FRAC_PI_2);
-                (inner_cone_angle.clamp(0.0, outer).cos(), outer.cos())
-            }
-            _ => (1.0, 1.0),
-        };
-        let intensity = if light.intensity.is_finite() { light.intensity.max(0.0) } else { 0.0 };
+        let (cos_inner, cos_outer) = light.cone_cosines();
         Self {
             kind: light.kind,
             position,
             direction: direction.normalize_or(Vec3::NEG_Z),
-            radiant: Vec3::from(light.color) * intensity,
-            range: light.range.filter(|r| r.is_finite() && *r > 0.0).unwrap_or(0.0),
+            radiant: Vec3::from(light.color) * light.shaded_intensity(),
+            range: light.shaded_range(),
             cos_inner,
             cos_outer,
         }

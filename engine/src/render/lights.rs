@@ -25,24 +25,22 @@ impl Renderer {
                 continue;
             }
             let direction = global.forward();
-            let (kind, cos_inner, cos_outer) = match light.kind {
-                LightKind::Directional => (0, 1.0, 1.0),
-                LightKind::Point => (1, 1.0, 1.0),
-                LightKind::Spot { inner_cone_angle, outer_cone_angle } => {
-                    let outer = outer_cone_angle.clamp(0.0, std::f32::consts::FRAC_PI_2);
-                    (2, inner_cone_angle.clamp(0.0, outer).cos(), outer.cos())
-                }
+            let kind = match light.kind {
+                LightKind::Directional => 0,
+                LightKind::Point => 1,
+                LightKind::Spot { .. } => 2,
             };
+            let (cos_inner, cos_outer) = light.cone_cosines();
             if kind == 0 && sun.is_none() {
                 sun = Some(-direction);
             }
             packed.lights[count] = GpuLight {
                 position: global.translation().to_array(),
-                range: light.range.filter(|r| r.is_finite() && *r > 0.0).unwrap_or(0.0),
+                range: light.shaded_range(),
                 direction: direction.to_array(),
                 kind,
                 color: light.color,
-                intensity: if light.intensity.is_finite() { light.intensity.max(0.0) } else { 0.0 },
+                intensity: light.shaded_intensity(),
                 cos_inner,
                 cos_outer,
                 _pad: [0.0; 2],
