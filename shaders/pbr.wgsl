@@ -12,6 +12,14 @@ const ALPHA_BLEND: u32 = 2u;
 // every other variant the discard is compiled out and hidden fragments are never shaded.
 override ALPHA_TEST: bool = false;
 
+// The material's texture slots that hold a texture (bit i for slot i: TEXTURE_* below), per
+// pipeline variant (PipelineKey::textures). Software rasterisers run both sides of a branch, so
+// a slot without a texture is compiled out rather than skipped at run time.
+override TEXTURES: u32 = 31u;
+// False in the variant for black environment maps (IblMaps::lights): every environment term is
+// zero, and the three environment lookups are compiled out.
+override ENVIRONMENT: bool = true;
+
 const TEXTURE_BASE_COLOR: u32 = 1u;
 const TEXTURE_METALLIC_ROUGHNESS: u32 = 2u;
 const TEXTURE_NORMAL: u32 = 4u;
@@ -146,11 +154,10 @@ fn vs_main(in: VertexInput, @builtin(instance_index) instance_index: u32) -> Ver
 }
 
 // Slot `slot`'s texel, or `neutral` (what the renderer's fallback texture holds) where the
-// material has no texture there. The branch reads a material flag from read-only storage, the
-// same for the whole draw, so derivatives stay valid; it saves the sample, which software
-// samplers pay for in full on every pixel.
+// material has no texture there. The branch is on a pipeline constant, so the variant without
+// the texture has no sample at all.
 fn sample_slot(t: texture_2d<f32>, s: sampler, in: VertexOutput, slot: u32, uv_set: u32, flag: u32, neutral: vec4<f32>) -> vec4<f32> {
-    if ((material_switches.flags & flag) == 0u) {
+    if ((TEXTURES & flag) == 0u) {
         return neutral;
     }
     return textureSample(t, s, slot_uv(in, slot, uv_set));
@@ -229,7 +236,7 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
         b = -b;
     }
     let geometric_normal = n;
-    if ((material_switches.flags & TEXTURE_NORMAL) != 0u && has_frame) {
+    if ((TEXTURES & TEXTURE_NORMAL) != 0u && has_frame) {
         let mapped = mat3x3<f32>(t, b, n) * vec3<f32>(tn.xy * material.normal_scale, tn.z);
         if (dot(mapped, mapped) > 1e-12) {
             n = normalize(mapped);
@@ -257,7 +264,10 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
     }
     // The occlusion texture (R, with strength) attenuates indirect light only (glTF 2.0 spec, 3.9.3).
     let ao = 1.0 + material.occlusion_strength * (occlusion_sample - 1.0);
-    var indirect = indirect_light(n, v, base.rgb, metallic, roughness, ao, shading.w == 1u);
+    var indirect = no_indirect_light(n, v, roughness, ao);
+    if (ENVIRONMENT) {
+        indirect = indirect_light(n, v, base.rgb, metallic, roughness, ao, shading.w == 1u);
+    }
     let emissive_color = material.emissive.rgb * emissive_sample;
     var emitted = emissive_color * material.emissive.a;
     // KHR_materials_unlit: the base colour is the radiance, counted as emission so the parts

@@ -19,6 +19,15 @@ fn specular_occlusion(n_dot_v: f32, ao: f32, roughness: f32) -> f32 {
     return clamp(pow(n_dot_v + ao, exp2(-16.0 * roughness - 1.0)) - 1.0 + ao, 0.0, 1.0);
 }
 
+// What indirect_light returns for black maps (the PBR variant without an environment,
+// IblMaps::lights), without a lookup: no light, and the specular occlusion factor, which is the
+// surface's own.
+fn no_indirect_light(n: vec3<f32>, v: vec3<f32>, perceptual_roughness: f32, ao: f32) -> IndirectLight {
+    var out: IndirectLight;
+    out.specular_occlusion = specular_occlusion(clamp(dot(n, v), 1e-4, 1.0), ao, clamp(perceptual_roughness, 0.0, 1.0));
+    return out;
+}
+
 // Radiance towards v from the environment, for a surface with normal n; `ao` is the material's
 // ambient occlusion (applied to diffuse, and through specular_occlusion to specular);
 // `multiscatter` adds the energy multiple scattering brings back.

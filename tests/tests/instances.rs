@@ -210,3 +210,82 @@ fn an_entity_spawned_into_a_reused_id_replaces_the_despawned_one() {
         assert_eq!(renderer.uploaded_material(old), None);
     }
 }
+
+/// The largest difference between two renders' linear values.
+fn max_difference(a: &engine::RenderedImage, b: &engine::RenderedImage) -> f32 {
+    a.hdr.iter().zip(&b.hdr).map(|(x, y)| (x - y).abs()).fold(0.0, f32::max)
+}
+
+#[test]
+fn shader_variants_leave_out_only_what_gives_nothing() {
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, 48, 48).unwrap();
+    renderer.settings.tonemap = engine::Tonemap::None;
+    renderer.settings.background = engine::Background::Color([0.0; 3]);
+    let mesh = renderer.add_mesh(&uv_sphere(0.8, 24, 12)).unwrap();
+    let mut world = world_with_camera(2.5);
+    let plain = PbrMaterial { emissive: [0.2, 0.1, 0.0], ..PbrMaterial::with_factors([0.8, 0.5, 0.3], 0.3, 0.4) };
+    let sphere = world.spawn((Mesh(mesh), plain, Transform::IDENTITY));
+    let without = engine::render_image(&mut world, &mut renderer).unwrap();
+    let pipelines = renderer.stats().pbr_pipelines;
+
+    // The same material with a texture in four slots holding the value an empty slot reads
+    // (white): a variant that samples them, and the same image.
+    let mut texture = |rgba: [u8; 4], srgb| {
+        let slot = engine::TextureData::new(1, 1, rgba.to_vec(), srgb);
+        engine::TextureSlot { texture: Some(renderer.add_texture(&slot).unwrap()), ..Default::default() }
+    };
+    let textured = PbrMaterial {
+        base_color_texture: texture([255; 4], true),
+        metallic_roughness_texture: texture([255; 4], false),
+        occlusion_texture: texture([255; 4], false),
+        emissive_texture: texture([255; 4], true),
+        ..plain
+    };
+    let tilted_normals = texture([255, 128, 255, 255], false);
+    *world.get::<&mut PbrMaterial>(sphere).unwrap() = textured;
+    let with = engine::render_image(&mut world, &mut renderer).unwrap();
+    assert_eq!(renderer.stats().pbr_pipelines, pipelines + 1, "a variant that samples the four textures");
+    let difference = max_difference(&without, &with);
+    assert!(difference < 1e-3, "untextured and neutral-textured renders differ by {difference}");
+    assert!(without.hdr.iter().any(|&v| v > 0.1), "the sphere is lit");
+    // A normal map (no 8-bit texel is exactly flat, so it is not compared with none): its
+    // variant bends the normals. Tilted 45° about the tangent, the shading moves.
+    let bent = PbrMaterial { normal_texture: tilted_normals, ..textured };
+    *world.get::<&mut PbrMaterial>(sphere).unwrap() = bent;
+    let image = engine::render_image(&mut world, &mut renderer).unwrap();
+    assert_eq!(renderer.stats().pbr_pipelines, pipelines + 2, "a variant that samples all five");
+    let difference = max_difference(&with, &image);
+    assert!(difference > 0.1, "the normal map changes the shading by only {difference}");
+
+    // No environment yet: the maps are black and the variant without environment lookups draws.
+    // A baked black environment (its BRDF LUT is real) uses the full variant: the same image, in
+    // every mode whose value does not depend on the LUT.
+    *world.get::<&mut PbrMaterial>(sphere).unwrap() = plain;
+    assert!(!renderer.environment().lights, "the renderer starts with black maps");
+    let mut black_maps = Vec::new();
+    for mode in [engine::ShadingMode::Full, engine::ShadingMode::Indirect, engine::ShadingMode::SpecularOcclusion] {
+        renderer.settings.mode = mode;
+        black_maps.push(engine::render_image(&mut world, &mut renderer).unwrap());
+    }
+    renderer
+        .load_environment(&engine::EnvironmentSource::Uniform([0.0; 3]), &tests::samples::small_bake_settings(), None)
+        .unwrap();
+    assert!(renderer.environment().lights, "a baked environment lights the scene");
+    let pipelines = renderer.stats().pbr_pipelines;
+    for (mode, expected) in
+        [engine::ShadingMode::Full, engine::ShadingMode::Indirect, engine::ShadingMode::SpecularOcclusion]
+            .into_iter()
+            .zip(&black_maps)
+    {
+        renderer.settings.mode = mode;
+        let baked = engine::render_image(&mut world, &mut renderer).unwrap();
+        let difference = max_difference(expected, &baked);
+        assert!(difference < 1e-3, "{mode:?}: black maps and a black bake differ by {difference}");
+    }
+    assert_eq!(renderer.stats().pbr_pipelines, pipelines + 1, "the full variant for a lit environment");
+    // The split sum reads the LUT, which the bake filled: so it is not black, and not skipped.
+    renderer.settings.mode = engine::ShadingMode::SplitSum;
+    let split_sum = engine::render_image(&mut world, &mut renderer).unwrap();
+    assert!(split_sum.hdr.iter().any(|&v| v > 0.01), "the split sum of a baked LUT shows");
+}

@@ -397,6 +397,8 @@ impl IblJob {
             sh,
             settings: self.settings,
             procedural_sky: self.procedural_sky,
+            // A baked LUT is never black, and the split-sum views read it.
+            lights: true,
             cpu: None,
         })
     }

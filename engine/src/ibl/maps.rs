@@ -33,6 +33,10 @@ pub struct IblMaps {
     /// the source's brightest texel near 2^15, so suns far above f16's 65504 keep their energy
     /// and dim environments keep their precision.
     pub radiance_scale: f32,
+    /// False when every map is black (the renderer's maps before any environment, or after a
+    /// black one): the scene gets no image-based light, and the PBR pass uses its variant
+    /// without the environment lookups, which gives the same image.
+    pub lights: bool,
     /// The same maps on the CPU, once known (uploaded from them, or downloaded when the renderer
     /// is given the maps): what [`crate::Renderer::recover`] uploads on a new device.
     pub(crate) cpu: Option<Arc<BakedIbl>>,
@@ -142,6 +146,14 @@ pub struct BakedIbl {
 }
 
 impl BakedIbl {
+    /// Whether every cube texel and the LUT are zero (f16 +0 or -0): then every environment
+    /// term of the PBR shader is zero too (its split-sum views included). It stops at the first
+    /// texel that is not, so a real environment answers at once.
+    pub fn is_black(&self) -> bool {
+        let zero = |v: &u16| v & 0x7fff == 0;
+        self.lut.iter().all(zero) && self.irradiance.iter().all(zero) && self.specular.iter().flatten().all(zero)
+    }
+
     /// Bytes of texel data held.
     pub fn byte_len(&self) -> u64 {
         2 * (self.specular.iter().map(Vec::len).sum::<usize>() + self.irradiance.len() + self.lut.len()) as u64
@@ -250,6 +262,7 @@ impl IblMaps {
             settings: s,
             procedural_sky: baked.procedural_sky,
             radiance_scale: baked.radiance_scale,
+            lights: !baked.is_black(),
             cpu: Some(baked),
         }
     }

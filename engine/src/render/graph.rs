@@ -25,7 +25,8 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
         let (eye, view_proj) = upload_camera(world, r);
         r.instances.prepare_draws(device, queue, &r.layouts, view_proj, eye);
         let draws = &r.instances.draws;
-        r.pbr.prepare(device, draws.iter().map(|d| d.key));
+        let environment_lights = r.environment_maps.lights;
+        r.pbr.prepare(device, draws.iter().map(|d| d.key), environment_lights);
         let wipe =
             r.settings.wipe.map(|w| (w.tonemap, w.mode.display(), wipe_split(&r.settings, r.targets.width as f32)));
         r.tonemap.prepare(
@@ -53,6 +54,7 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
             draws,
             &r.meshes,
             &r.materials,
+            environment_lights,
             timestamps(0),
         );
         encoder.pop_debug_group();

@@ -17,7 +17,7 @@ use glam::{Mat3, Mat4, Vec3};
 
 use super::bindings::SceneLayouts;
 use super::caches::{MeshCache, TextureCache};
-use super::materials::MaterialCache;
+use super::materials::{MaterialCache, texture_flags};
 use super::passes::pbr::{Draw, PipelineKey};
 use super::uniforms::InstanceData;
 use crate::ecs::{AlphaMode, MeshHandle, PbrMaterial};
@@ -336,6 +336,7 @@ impl InstanceTable {
                 double_sided: material.is_some_and(|m| m.double_sided),
                 masked: material.is_some_and(|m| matches!(m.alpha_mode, AlphaMode::Mask { .. })),
                 mirrored: self.data[index].mirrored(),
+                textures: material.map_or(0, texture_flags) as u8,
             },
             mesh: instance.mesh,
             material: instance.material,

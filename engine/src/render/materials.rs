@@ -15,6 +15,13 @@ use crate::ecs::{AlphaMode, PbrMaterial, SamplerSettings, TextureHandle};
 pub const MATERIAL_STRIDE: u64 = 512;
 const SWITCHES_OFFSET: u64 = 256;
 
+/// Bit i set when texture slot i (base colour, metallic-roughness, normal, occlusion, emissive:
+/// [`PbrMaterial::texture_slots`]) has a texture: the shader's `TEXTURE_*` flags, and the PBR
+/// pipeline variant's `TEXTURES` constant.
+pub fn texture_flags(m: &PbrMaterial) -> u32 {
+    m.texture_slots().iter().enumerate().filter(|(_, s)| s.texture.is_some()).map(|(i, _)| 1u32 << i).sum()
+}
+
 /// A material as the shader reads it: its factors and UV transforms (uniform), and the values
 /// that steer control flow (storage).
 pub fn material_data(m: &PbrMaterial) -> (MaterialUniforms, MaterialSwitches) {
@@ -41,7 +48,7 @@ pub fn material_data(m: &PbrMaterial) -> (MaterialUniforms, MaterialSwitches) {
     let switches = MaterialSwitches {
         alpha_mode,
         double_sided: m.double_sided as u32,
-        flags: slots.iter().enumerate().filter(|(_, s)| s.texture.is_some()).map(|(i, _)| 1u32 << i).sum::<u32>()
+        flags: texture_flags(m)
             | if m.unlit { super::uniforms::MATERIAL_UNLIT } else { 0 },
         _pad: 0,
         uv_sets: [slots[0].uv_set, slots[1].uv_set, slots[2].uv_set, slots[3].uv_set],

@@ -9,7 +9,10 @@
 //!   (alpha 1), then the blended geometry over it. So the colour is premultiplied radiance with
 //!   its coverage in alpha, and the tonemap pass resolves it and composites the background
 //!   under it ([`super::TonemapPass`]): the sky is shaded once a pixel, only where uncovered.
-//! - Pipelines are variants keyed by [`PipelineKey`] (blending, culling, winding), built on first use.
+//! - Pipelines are variants keyed by [`PipelineKey`] (blending, culling, winding, alpha test, the
+//!   texture slots in use) and by whether the environment lights the scene, built on first use.
+//!   What a variant leaves out is compiled out of its shader (WGSL `override` constants), since a
+//!   software rasteriser pays for both sides of every branch.
 //!   Opaque and masked draws come first in pipeline/material/mesh order, blended ones after, back
 //!   to front.
 
@@ -18,6 +21,8 @@ use std::collections::HashMap;
 use super::super::bindings::{ENVIRONMENT, FRAME, MATERIAL, OBJECT, SceneLayouts};
 use super::super::caches::MeshCache;
 use super::super::materials::MaterialCache;
+#[cfg(doc)]
+use super::super::materials::texture_flags;
 use super::super::targets::{DEPTH_FORMAT, FrameTargets, HDR_FORMAT};
 use super::super::uniforms::vertex_layout;
 use crate::ecs::MeshHandle;
@@ -34,7 +39,15 @@ pub struct PipelineKey {
     pub mirrored: bool,
     /// Alpha-tested (`AlphaMode::Mask`): the only variant whose shader can discard.
     pub masked: bool,
+    /// The material's texture slots that hold a texture ([`texture_flags`]): the shader samples
+    /// only these. Software rasterisers run both sides of a branch, so an empty slot skipped at
+    /// run time still cost its sample on every pixel; here it is compiled out.
+    pub textures: u8,
 }
+
+/// A PBR pipeline: the draw's key and whether the environment lights the scene (when its maps
+/// are black, [`crate::ibl::IblMaps::lights`], the three environment lookups are compiled out).
+type VariantKey = (PipelineKey, bool);
 
 /// One instanced draw: a mesh with a material, for the instances whose slots are at
 /// `instances` in the visible-index list.
@@ -52,7 +65,7 @@ pub struct PbrPass {
     module: wgpu::ShaderModule,
     layout: wgpu::PipelineLayout,
     samples: u32,
-    pipelines: HashMap<PipelineKey, wgpu::RenderPipeline>,
+    pipelines: HashMap<VariantKey, wgpu::RenderPipeline>,
 }
 
 impl PbrPass {
@@ -68,10 +81,7 @@ impl PbrPass {
             ],
             immediate_size: 0,
         });
-        let mut pass = Self { module, layout, samples, pipelines: HashMap::new() };
-        // The common case is built up front so the first frame does not wait for it.
-        pass.prepare(device, [PipelineKey { blend: false, double_sided: false, mirrored: false, masked: false }]);
-        pass
+        Self { module, layout, samples, pipelines: HashMap::new() }
     }
 
     /// Number of pipeline variants built so far.
@@ -79,23 +89,28 @@ impl PbrPass {
         self.pipelines.len()
     }
 
-    /// Builds the pipelines for `keys` that do not exist yet.
-    pub fn prepare(&mut self, device: &wgpu::Device, keys: impl IntoIterator<Item = PipelineKey>) {
+    /// Builds the pipelines for `keys` under an environment that does or does not light the
+    /// scene, where they do not exist yet.
+    pub fn prepare(&mut self, device: &wgpu::Device, keys: impl IntoIterator<Item = PipelineKey>, environment: bool) {
         for key in keys {
-            if self.pipelines.contains_key(&key) {
+            if self.pipelines.contains_key(&(key, environment)) {
                 continue;
             }
-            let pipeline = self.create_pipeline(device, key);
-            self.pipelines.insert(key, pipeline);
+            let pipeline = self.create_pipeline(device, key, environment);
+            self.pipelines.insert((key, environment), pipeline);
         }
     }
 
-    fn create_pipeline(&self, device: &wgpu::Device, key: PipelineKey) -> wgpu::RenderPipeline {
+    fn create_pipeline(&self, device: &wgpu::Device, key: PipelineKey, environment: bool) -> wgpu::RenderPipeline {
         let label = format!(
-            "pbr::pipeline(blend={}, double_sided={}, mirrored={}, masked={})",
-            key.blend, key.double_sided, key.mirrored, key.masked
+            "pbr::pipeline(blend={}, double_sided={}, mirrored={}, masked={}, textures={:05b}, environment={})",
+            key.blend, key.double_sided, key.mirrored, key.masked, key.textures, environment
         );
-        let constants = [("ALPHA_TEST", if key.masked { 1.0 } else { 0.0 })];
+        let constants = [
+            ("ALPHA_TEST", if key.masked { 1.0 } else { 0.0 }),
+            ("TEXTURES", f64::from(key.textures)),
+            ("ENVIRONMENT", if environment { 1.0 } else { 0.0 }),
+        ];
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some(&label),
             layout: Some(&self.layout),
@@ -146,6 +161,7 @@ impl PbrPass {
         draws: &[Draw],
         meshes: &MeshCache,
         materials: &MaterialCache,
+        environment_lights: bool,
         timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
     ) {
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -178,7 +194,7 @@ impl PbrPass {
         let mut current_mesh = None;
         for draw in draws {
             let (Some(mesh), Some(material), Some(pipeline)) =
-                (meshes.get(draw.mesh), materials.bind_group(draw.material), self.pipelines.get(&draw.key))
+                (meshes.get(draw.mesh), materials.bind_group(draw.material), self.pipelines.get(&(draw.key, environment_lights)))
             else {
                 continue;
             };
