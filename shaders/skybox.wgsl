@@ -24,25 +24,68 @@ fn sky_panorama_at(e: vec3<f32>, footprint: f32) -> vec3<f32> {
     return textureSampleLevel(sky_panorama, panorama_sampler, uv, lod).rgb;
 }
 
+// What a pixel's background is (BackgroundKind in engine/src/render/passes/tonemap.rs).
+const BACKGROUND_KIND_TRANSPARENT: u32 = 0u;
+// Black: the side of the wipe that shows values, not radiance.
+const BACKGROUND_KIND_BLACK: u32 = 1u;
+const BACKGROUND_KIND_COLOR: u32 = 2u;
+const BACKGROUND_KIND_PANORAMA: u32 = 3u;
+const BACKGROUND_KIND_CUBE: u32 = 4u;
+const BACKGROUND_KIND_SKY: u32 = 5u;
+
+// A value of the tonemap pass's variant constants that means "read it from the uniforms, per
+// pixel" (the wipe's variant, whose two sides differ).
+const DYNAMIC: u32 = 255u;
+
+// The background kind for the whole frame, set per pipeline variant; DYNAMIC: chosen per pixel.
+// A software rasteriser runs every branch, so a variant holds only its own background.
+override BACKGROUND: u32 = 255u;
+
+// The background kind at pixel x `position_x`: the variant's, or (DYNAMIC) from the uniforms.
+fn background_kind(position_x: f32) -> u32 {
+    if (BACKGROUND != DYNAMIC) {
+        return BACKGROUND;
+    }
+    if (environment.mode.x == BACKGROUND_TRANSPARENT) {
+        return BACKGROUND_KIND_TRANSPARENT;
+    }
+    if (select(frame.wipe.y, frame.wipe.z, position_x >= frame.wipe.x) > 0.5) {
+        return BACKGROUND_KIND_BLACK;
+    }
+    if (environment.mode.x == BACKGROUND_COLOR) {
+        return BACKGROUND_KIND_COLOR;
+    }
+    if (environment.mode.w == 1u) {
+        return BACKGROUND_KIND_PANORAMA;
+    }
+    if (environment.mode.z == SKYBOX_CUBE) {
+        return BACKGROUND_KIND_CUBE;
+    }
+    return BACKGROUND_KIND_SKY;
+}
+
 // The background at pixel x `position_x`, seen along `ray` (skybox_ray, interpolated), for a
 // pixel spanning `footprint` radians.
 fn skybox_at(position_x: f32, ray: vec3<f32>, footprint: f32) -> vec4<f32> {
-    if (environment.mode.x == BACKGROUND_TRANSPARENT) {
-        return vec4<f32>(0.0);
-    }
-    if (select(frame.wipe.y, frame.wipe.z, position_x >= frame.wipe.x) > 0.5) {
-        return vec4<f32>(0.0, 0.0, 0.0, 1.0);
-    }
-    if (environment.mode.x == BACKGROUND_COLOR) {
-        return vec4<f32>(environment.background.rgb, 1.0);
-    }
     let d = normalize(ray);
-    if (environment.mode.w == 1u) {
-        return vec4<f32>(sky_panorama_at(environment_direction(d), footprint) * environment.ibl.x, 1.0);
-    }
-    if (environment.mode.z == SKYBOX_CUBE) {
-        let radiance = textureSampleLevel(specular_cube, environment_sampler, environment_direction(d), environment.skybox.x).rgb;
-        return vec4<f32>(radiance * environment.ibl.x, 1.0);
+    switch background_kind(position_x) {
+        case BACKGROUND_KIND_TRANSPARENT: {
+            return vec4<f32>(0.0);
+        }
+        case BACKGROUND_KIND_BLACK: {
+            return vec4<f32>(0.0, 0.0, 0.0, 1.0);
+        }
+        case BACKGROUND_KIND_COLOR: {
+            return vec4<f32>(environment.background.rgb, 1.0);
+        }
+        case BACKGROUND_KIND_PANORAMA: {
+            return vec4<f32>(sky_panorama_at(environment_direction(d), footprint) * environment.ibl.x, 1.0);
+        }
+        case BACKGROUND_KIND_CUBE: {
+            let radiance = textureSampleLevel(specular_cube, environment_sampler, environment_direction(d), environment.skybox.x).rgb;
+            return vec4<f32>(radiance * environment.ibl.x, 1.0);
+        }
+        default: {}
     }
     var radiance = sky_gradient(d, environment.zenith.rgb, environment.horizon.rgb, environment.ground.rgb) * environment.skybox.y;
     if (environment.mode.y == 1u && dot(d, environment.sun_direction.xyz) >= environment.sun_direction.w) {

@@ -14,12 +14,20 @@ const DISPLAY_RADIANCE: u32 = 0u;
 const DISPLAY_COLOR: u32 = 1u;
 const DISPLAY_RAW: u32 = 2u;
 
+// Per pipeline variant (TonemapKey in engine/src/render/passes/tonemap.rs). Without a wipe the
+// curve and the display are constants, so the variant holds only the curve in use (a software
+// rasteriser runs every case of a switch); DYNAMIC (skybox.wgsl), in the wipe's variant: read
+// per pixel from the uniforms.
+override CURVE: u32 = 255u;
+override DISPLAY: u32 = 255u;
+// True when the output format stores encoded values (not an *Srgb format), so the shader encodes.
+override ENCODE_SRGB: bool = false;
+
 struct TonemapUniforms {
     // Linear scale 2^EV applied before the curve.
     exposure: f32,
     curve: u32,
-    // 1 when the output format stores encoded values (not an *Srgb format), so the shader encodes.
-    encode_srgb: u32,
+    _pad0: u32,
     // DISPLAY_*: radiance gets exposure and the curve; colours only the sRGB encoding; raw values neither.
     display: u32,
     // Right of the wipe's split (in pixels from the left; past the width: no wipe).
@@ -159,25 +167,31 @@ fn fs_main(in: TonemapVertex) -> TonemapOutput {
     // Negative radiance never reaches the curve.
     let scene = clamp(straight, vec3<f32>(0.0), vec3<f32>(65504.0));
     let right = in.position.x >= params.split;
-    let curve = select(params.curve, params.curve_b, right);
-    let display = select(params.display, params.display_b, right);
+    var curve = CURVE;
+    if (CURVE == DYNAMIC) {
+        curve = select(params.curve, params.curve_b, right);
+    }
+    var display = DISPLAY;
+    if (DISPLAY == DYNAMIC) {
+        display = select(params.display, params.display_b, right);
+    }
     var mapped = clamp(scene, vec3<f32>(0.0), vec3<f32>(1.0));
     if (display == DISPLAY_RADIANCE) {
         mapped = clamp(tonemap(scene * params.exposure, curve), vec3<f32>(0.0), vec3<f32>(1.0));
     }
     if (display == DISPLAY_RAW) {
         // Raw values are display values already: undo the encoding the output applies.
-        if (params.encode_srgb == 0u) {
+        if (!ENCODE_SRGB) {
             mapped = srgb_to_linear(mapped);
         }
-    } else if (params.encode_srgb == 1u) {
+    } else if (ENCODE_SRGB) {
         mapped = linear_to_srgb(mapped);
     }
     // The split itself: a one-pixel white line.
     var out: TonemapOutput;
     out.linear = hdr;
     out.display = vec4<f32>(mapped, coverage);
-    if (floor(in.position.x) == floor(params.split)) {
+    if (CURVE == DYNAMIC && floor(in.position.x) == floor(params.split)) {
         out.display = vec4<f32>(1.0);
     }
     return out;

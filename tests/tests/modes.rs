@@ -286,6 +286,60 @@ fn a_wipe_shows_each_side_as_its_own_settings_would() {
     assert_eq!(wiped.ldr_pixel(SIZE - 2, 1), left.ldr_pixel(SIZE - 2, 1));
 }
 
+/// Without a wipe the tonemap pass runs a variant whose curve, display and background are
+/// constants; with one, a variant that reads them per pixel. A wipe whose split is past the
+/// right edge, with the same settings on both sides, must give the image of no wipe, for every
+/// background, every curve and every way of displaying values.
+#[test]
+fn the_tonemap_variants_agree_with_the_per_pixel_one() {
+    let Some(gpu) = gpu() else { return };
+    let Some(assets) = tests::assets_dir() else { return };
+    let mut renderer = Renderer::new(gpu, 64, 64).unwrap();
+    let mut world = hecs::World::new();
+    let mesh = renderer.add_mesh(&engine::uv_sphere(0.6, 32, 16)).unwrap();
+    world.spawn((Mesh(mesh), PbrMaterial::with_factors([0.9, 0.5, 0.2], 0.3, 0.4), Transform::IDENTITY));
+    world
+        .spawn((Camera::default(), OrbitCamera { theta: 0.0, phi: 90.0, radius: 3.0, target: Vec3::ZERO }.transform()));
+    world.spawn((Light::directional([1.0; 3], 3.0), Transform::looking_along(Vec3::new(-1.0, -0.5, -1.0))));
+    let mut compare = |renderer: &mut Renderer, settings: engine::RenderSettings, label: &str| {
+        renderer.settings = settings;
+        let plain = engine::render_image(&mut world, renderer).unwrap();
+        let wipe = engine::Wipe { split: 1.0, ..engine::Wipe::like(&settings) };
+        renderer.settings = engine::RenderSettings { wipe: Some(wipe), ..settings };
+        let wiped = engine::render_image(&mut world, renderer).unwrap();
+        let hdr = plain.hdr.iter().zip(&wiped.hdr).position(|(a, b)| a != b);
+        assert_eq!(hdr, None, "{label}: the HDR differs first at value {hdr:?}");
+        let ldr = plain.ldr.iter().zip(&wiped.ldr).position(|(a, b)| a != b);
+        assert_eq!(ldr, None, "{label}: the PNG differs first at byte {ldr:?}");
+        plain
+    };
+    let base = engine::RenderSettings::default();
+    // The procedural sky (the renderer's maps before any environment), every curve.
+    for tonemap in engine::Tonemap::ALL {
+        compare(&mut renderer, engine::RenderSettings { tonemap, ..base }, &format!("sky, {tonemap:?}"));
+    }
+    // Every display: values (black behind the figure) and colours.
+    for mode in [ShadingMode::BaseColor, ShadingMode::ShadingNormal, ShadingMode::Distribution] {
+        compare(&mut renderer, engine::RenderSettings { mode, ..base }, &format!("{mode:?}"));
+    }
+    let colour = compare(
+        &mut renderer,
+        engine::RenderSettings { background: Background::Color([0.2, 0.4, 0.8]), ..base },
+        "colour",
+    );
+    let transparent =
+        compare(&mut renderer, engine::RenderSettings { background: Background::Transparent, ..base }, "transparent");
+    assert_eq!((colour.hdr_pixel(1, 1)[3], transparent.hdr_pixel(1, 1)[3]), (1.0, 0.0), "the backgrounds drew");
+    // A panorama source: the panorama itself, and the cube once the skybox is blurred.
+    let source = engine::EnvironmentSource::Panorama(assets.join("env/spiaggia_di_mondello_1k.hdr"));
+    renderer.load_environment(&source, &engine::IblSettings { specular_size: 32, ..Default::default() }, None).unwrap();
+    let panorama = compare(&mut renderer, base, "panorama");
+    let mut blurred = base;
+    blurred.environment.skybox_blur = 0.5;
+    let cube = compare(&mut renderer, blurred, "blurred cube");
+    assert_ne!(panorama.ldr_pixel(1, 1), cube.ldr_pixel(1, 1), "the blur changed the background");
+}
+
 #[test]
 fn the_probe_breakdown_sums_to_its_radiance_and_matches_the_frame() {
     let Some(gpu) = gpu() else { return };

@@ -4,6 +4,7 @@ use glam::{Mat4, Vec3};
 
 use super::Renderer;
 use super::passes::UiFrame;
+use super::passes::tonemap::BackgroundKind;
 use super::uniforms::FrameUniforms;
 use crate::error::Result;
 use crate::settings::{Display, RenderSettings, ShadingMode, Wipe};
@@ -37,6 +38,7 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
             r.settings.exposure_ev,
             r.settings.mode.display(),
             wipe,
+            BackgroundKind::of(r.environment_uniforms().mode, r.settings.mode.display() != Display::Radiance),
         );
 
         let mut encoder =

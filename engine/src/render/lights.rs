@@ -6,6 +6,7 @@
 use glam::Vec3;
 
 use super::Renderer;
+use super::passes::tonemap::{BACKGROUND_COLOR, BACKGROUND_TRANSPARENT, SKYBOX_CUBE};
 use super::uniforms::{EnvironmentUniforms, GpuLight, LightsUniform, MAX_LIGHTS};
 use crate::ecs::{GlobalTransform, Light, LightKind};
 use crate::settings::Background;
@@ -60,13 +61,13 @@ impl Renderer {
     }
 
     /// Group 1's uniforms from the settings, the baked maps and the sun.
-    fn environment_uniforms(&self) -> EnvironmentUniforms {
+    pub(super) fn environment_uniforms(&self) -> EnvironmentUniforms {
         let s = &self.settings;
         let sky = &s.sky;
         let (mode, background) = match s.background {
             Background::Environment => (0, [0.0; 4]),
-            Background::Color([r, g, b]) => (1, [r, g, b, 1.0]),
-            Background::Transparent => (2, [0.0; 4]),
+            Background::Color([r, g, b]) => (BACKGROUND_COLOR, [r, g, b, 1.0]),
+            Background::Transparent => (BACKGROUND_TRANSPARENT, [0.0; 4]),
         };
         let sun = self.sun_direction;
         let sun_dir = sun.unwrap_or(Vec3::Y);
@@ -92,7 +93,7 @@ impl Renderer {
             mode: [
                 mode,
                 (sun.is_some() && sky.sun_angular_radius_deg > 0.0) as u32,
-                skybox_cube as u32,
+                if skybox_cube { SKYBOX_CUBE } else { 0 },
                 panorama.is_some() as u32,
             ],
             ibl: [intensity * maps.radiance_scale, cos, sin, max_lod],

@@ -178,17 +178,6 @@ impl Renderer {
                 environment_bind_group(device, &layouts, &environment.buffer, &environment_maps, &environment_sampler);
             let mut tonemap = TonemapPass::new(device, &layouts);
             tonemap.resize(device, &targets);
-            // Headless output's pipeline is built now, off the first frame's path.
-            let defaults = RenderSettings::default();
-            tonemap.prepare(
-                device,
-                &gpu.queue,
-                OFFSCREEN_FORMAT,
-                defaults.tonemap,
-                defaults.exposure_ev,
-                defaults.mode.display(),
-                None,
-            );
             Ok(Self {
                 pbr: PbrPass::new(device, &layouts, samples),
                 tonemap,

@@ -151,7 +151,7 @@ pub const MATERIAL_UNLIT: u32 = 1 << 8;
 pub struct TonemapUniforms {
     pub exposure: f32,
     pub curve: u32,
-    pub encode_srgb: u32,
+    pub _pad0: u32,
     /// How values become colours ([`Display::shader_id`]).
     pub display: u32,
     /// Right of the split: the curve and the display.

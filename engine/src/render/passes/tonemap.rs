@@ -26,11 +26,67 @@ pub struct TonemapPass {
     /// The shader, bind-group layout and pipeline layout for a multisampled scene (true) or a
     /// single-sample one (false).
     variants: [Variant; 2],
-    pipelines: HashMap<(wgpu::TextureFormat, bool), wgpu::RenderPipeline>,
+    /// Per output format, multisampled scene or not, and variant.
+    pipelines: HashMap<(wgpu::TextureFormat, bool, TonemapKey), wgpu::RenderPipeline>,
+    /// The variant [`Self::prepare`] chose for the next frame.
+    key: TonemapKey,
     uniforms: wgpu::Buffer,
     last_uniforms: Option<TonemapUniforms>,
     /// The inputs' bind group and whether its scene is multisampled.
     bind_group: Option<(wgpu::BindGroup, bool)>,
+}
+
+/// What a pixel's background is: `skybox.wgsl`'s `BACKGROUND_KIND_*`, in that order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum BackgroundKind {
+    Transparent = 0,
+    /// A side of the image that shows values, not radiance, has black behind the figure.
+    Black = 1,
+    Color = 2,
+    /// A panorama source itself ([`crate::ibl::IblMaps::sky_panorama`]).
+    Panorama = 3,
+    /// The baked specular cube (faces, a blurred skybox).
+    Cube = 4,
+    /// The procedural sky's gradient (and its sun disc).
+    Sky = 5,
+}
+
+impl BackgroundKind {
+    /// The kind the shader's `background_kind` picks from the environment uniforms' `mode`
+    /// (background, sun, skybox source, panorama) on a side that shows `values` or radiance.
+    pub fn of(mode: [u32; 4], values: bool) -> Self {
+        match mode {
+            [BACKGROUND_TRANSPARENT, ..] => Self::Transparent,
+            _ if values => Self::Black,
+            [BACKGROUND_COLOR, ..] => Self::Color,
+            [_, _, _, 1] => Self::Panorama,
+            [_, _, SKYBOX_CUBE, _] => Self::Cube,
+            _ => Self::Sky,
+        }
+    }
+}
+
+/// `EnvironmentUniforms::mode` values (`common/bindings.wgsl`).
+pub const BACKGROUND_COLOR: u32 = 1;
+pub const BACKGROUND_TRANSPARENT: u32 = 2;
+pub const SKYBOX_CUBE: u32 = 1;
+
+/// The shader's `DYNAMIC`: the value is read per pixel from the uniforms.
+const DYNAMIC: u8 = 255;
+
+/// A tonemap pipeline variant. Without a wipe, the curve, the display and the background are
+/// the same over the whole image, and they are the shader's constants: its switches keep only
+/// the case in use, which on a software rasteriser (which runs every case) halves the pass.
+/// With a wipe they differ between the sides and the shader reads them per pixel (`DYNAMIC`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+struct TonemapKey {
+    curve: u8,
+    display: u8,
+    background: u8,
+}
+
+impl TonemapKey {
+    const DYNAMIC: Self = Self { curve: DYNAMIC, display: DYNAMIC, background: DYNAMIC };
 }
 
 #[derive(Debug)]
@@ -79,6 +135,7 @@ impl TonemapPass {
         Self {
             variants: [Variant::new(device, layouts, false), Variant::new(device, layouts, true)],
             pipelines: HashMap::new(),
+            key: TonemapKey::DYNAMIC,
             uniforms,
             last_uniforms: None,
             bind_group: None,
@@ -101,7 +158,8 @@ impl TonemapPass {
 
     /// Builds the pipeline for `format` (and the scene of the last [`Self::resize`]) if needed
     /// and uploads the settings if they changed; `wipe` is the curve and display right of a
-    /// split at that many pixels from the left.
+    /// split at that many pixels from the left; `background` is what is behind the figure when
+    /// there is no wipe.
     #[allow(clippy::too_many_arguments)]
     pub fn prepare(
         &mut self,
@@ -112,10 +170,26 @@ impl TonemapPass {
         exposure_ev: f32,
         display: Display,
         wipe: Option<(Tonemap, Display, f32)>,
+        background: BackgroundKind,
     ) {
         let multisampled = self.bind_group.as_ref().is_some_and(|(_, m)| *m);
-        if !self.pipelines.contains_key(&(format, multisampled)) {
+        self.key = match wipe {
+            Some(_) => TonemapKey::DYNAMIC,
+            None => TonemapKey {
+                curve: tonemap.shader_id() as u8,
+                display: display.shader_id() as u8,
+                background: background as u8,
+            },
+        };
+        let key = self.key;
+        if !self.pipelines.contains_key(&(format, multisampled, key)) {
             let variant = &self.variants[multisampled as usize];
+            let constants = [
+                ("CURVE", f64::from(key.curve)),
+                ("DISPLAY", f64::from(key.display)),
+                ("BACKGROUND", f64::from(key.background)),
+                ("ENCODE_SRGB", if format.is_srgb() { 0.0 } else { 1.0 }),
+            ];
             let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some("tonemap::pipeline"),
                 layout: Some(&variant.layout),
@@ -131,19 +205,19 @@ impl TonemapPass {
                 fragment: Some(wgpu::FragmentState {
                     module: &variant.module,
                     entry_point: Some("fs_main"),
-                    compilation_options: Default::default(),
+                    compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
                     targets: &[Some(format.into()), Some(HDR_FORMAT.into())],
                 }),
                 multiview_mask: None,
                 cache: None,
             });
-            self.pipelines.insert((format, multisampled), pipeline);
+            self.pipelines.insert((format, multisampled, key), pipeline);
         }
         let exposure = if exposure_ev.is_finite() { exposure_ev.clamp(-64.0, 64.0).exp2() } else { 1.0 };
         let uniforms = TonemapUniforms {
             exposure,
             curve: tonemap.shader_id(),
-            encode_srgb: (!format.is_srgb()) as u32,
+            _pad0: 0,
             display: display.shader_id(),
             curve_b: wipe.map_or(tonemap, |w| w.0).shader_id(),
             display_b: wipe.map_or(display, |w| w.1).shader_id(),
@@ -173,7 +247,7 @@ impl TonemapPass {
             log::error!("tonemap pass recorded before resize; frame skipped");
             return;
         };
-        let Some(pipeline) = self.pipelines.get(&(format, *multisampled)) else {
+        let Some(pipeline) = self.pipelines.get(&(format, *multisampled, self.key)) else {
             log::error!("tonemap pass recorded before prepare; frame skipped");
             return;
         };
@@ -183,7 +257,7 @@ impl TonemapPass {
                 depth_slice: None,
                 resolve_target: None,
                 ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                    load: if std::env::var("XX_LOAD").is_ok() { wgpu::LoadOp::Load } else { wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT) },
                     store: wgpu::StoreOp::Store,
                 },
             })
@@ -200,6 +274,6 @@ impl TonemapPass {
         pass.set_bind_group(FRAME, frame, &[]);
         pass.set_bind_group(ENVIRONMENT, environment, &[]);
         pass.set_bind_group(TONEMAP_INPUT, bind_group, &[]);
-        pass.draw(0..3, 0..1);
+        pass.draw(0..if std::env::var("XX_QUAD").is_ok() { 6 } else { 3 }, 0..1);
     }
 }
