@@ -33,10 +33,6 @@ const BACKGROUND_KIND_PANORAMA: u32 = 3u;
 const BACKGROUND_KIND_CUBE: u32 = 4u;
 const BACKGROUND_KIND_SKY: u32 = 5u;
 
-// A value of the tonemap pass's variant constants that means "read it from the uniforms, per
-// pixel" (the wipe's variant, whose two sides differ).
-const DYNAMIC: u32 = 255u;
-
 // The background kind for the whole frame, set per pipeline variant; DYNAMIC: chosen per pixel.
 // A software rasteriser runs every branch, so a variant holds only its own background.
 override BACKGROUND: u32 = 255u;

@@ -96,8 +96,25 @@ struct EnvironmentUniforms {
 // Repeats in u, clamps in v.
 @group(1) @binding(6) var panorama_sampler: sampler;
 
-// The shading settings of the pixel at x (FrameUniforms.shading or shading_b, by the wipe).
+// The value of a pipeline variant's constant (WGSL `override`) that means "read it from the
+// uniforms, per pixel": the wipe's variant, whose two sides differ. Other values are the setting
+// itself, the same for the whole frame, so that the shader holds only the branch in use (a
+// software rasteriser runs every branch, taken or not).
+const DYNAMIC: u32 = 255u;
+
+// The frame's shading settings (FrameUniforms.shading: visibility, mode, diffuse, multiscatter)
+// in the PBR pipeline variant, or DYNAMIC (PbrPass, FrameVariant in engine/src/render/passes/pbr.rs).
+override VISIBILITY: u32 = 255u;
+override MODE: u32 = 255u;
+override DIFFUSE: u32 = 255u;
+override MULTISCATTER: u32 = 255u;
+
+// The shading settings of the pixel at x: the variant's, or FrameUniforms.shading or shading_b,
+// by the wipe.
 fn shading_at(x: f32) -> vec4<u32> {
+    if (MODE != DYNAMIC) {
+        return vec4<u32>(VISIBILITY, MODE, DIFFUSE, MULTISCATTER);
+    }
     return select(frame.shading, frame.shading_b, x >= frame.wipe.x);
 }
 

@@ -283,7 +283,7 @@ fn shader_variants_leave_out_only_what_gives_nothing() {
         let difference = max_difference(expected, &baked);
         assert!(difference < 1e-3, "{mode:?}: black maps and a black bake differ by {difference}");
     }
-    assert_eq!(renderer.stats().pbr_pipelines, pipelines + 1, "the full variant for a lit environment");
+    assert_eq!(renderer.stats().pbr_pipelines, pipelines + 3, "the three modes' variants for a lit environment");
     // The split sum reads the LUT, which the bake filled: so it is not black, and not skipped.
     renderer.settings.mode = engine::ShadingMode::SplitSum;
     let split_sum = engine::render_image(&mut world, &mut renderer).unwrap();

@@ -286,12 +286,13 @@ fn a_wipe_shows_each_side_as_its_own_settings_would() {
     assert_eq!(wiped.ldr_pixel(SIZE - 2, 1), left.ldr_pixel(SIZE - 2, 1));
 }
 
-/// Without a wipe the tonemap pass runs a variant whose curve, display and background are
-/// constants; with one, a variant that reads them per pixel. A wipe whose split is past the
+/// Without a wipe the passes run variants whose settings are constants (the PBR pass: the mode,
+/// the visibility term, the diffuse lobe, multiscatter; the tonemap pass: the curve, the display,
+/// the background); with one, variants that read them per pixel. A wipe whose split is past the
 /// right edge, with the same settings on both sides, must give the image of no wipe, for every
-/// background, every curve and every way of displaying values.
+/// background, every curve, every way of displaying values and each shading setting.
 #[test]
-fn the_tonemap_variants_agree_with_the_per_pixel_one() {
+fn the_frame_variants_agree_with_the_per_pixel_ones() {
     let Some(gpu) = gpu() else { return };
     let Some(assets) = tests::assets_dir() else { return };
     let mut renderer = Renderer::new(gpu, 64, 64).unwrap();
@@ -338,6 +339,17 @@ fn the_tonemap_variants_agree_with_the_per_pixel_one() {
     blurred.environment.skybox_blur = 0.5;
     let cube = compare(&mut renderer, blurred, "blurred cube");
     assert_ne!(panorama.ldr_pixel(1, 1), cube.ldr_pixel(1, 1), "the blur changed the background");
+    // The shading settings, lit by the panorama.
+    for mode in ShadingMode::ALL {
+        compare(&mut renderer, engine::RenderSettings { mode, ..base }, &format!("{mode:?}"));
+    }
+    let mut other = engine::RenderSettings {
+        visibility: engine::Visibility::SchlickGgx,
+        diffuse: engine::Diffuse::Burley,
+        ..base
+    };
+    other.environment.multiscatter = !base.environment.multiscatter;
+    compare(&mut renderer, other, "Schlick-GGX, Burley, multiscatter toggled");
 }
 
 #[test]

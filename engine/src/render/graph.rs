@@ -4,6 +4,7 @@ use glam::{Mat4, Vec3};
 
 use super::Renderer;
 use super::passes::UiFrame;
+use super::passes::pbr::FrameVariant;
 use super::passes::tonemap::BackgroundKind;
 use super::uniforms::FrameUniforms;
 use crate::error::Result;
@@ -26,8 +27,8 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
         let (eye, view_proj) = upload_camera(world, r);
         r.instances.prepare_draws(device, queue, &r.layouts, view_proj, eye);
         let draws = &r.instances.draws;
-        let environment_lights = r.environment_maps.lights;
-        r.pbr.prepare(device, draws.iter().map(|d| d.key), environment_lights);
+        let variant = FrameVariant::new(&r.settings, r.environment_maps.lights);
+        r.pbr.prepare(device, draws.iter().map(|d| d.key), variant);
         let wipe =
             r.settings.wipe.map(|w| (w.tonemap, w.mode.display(), wipe_split(&r.settings, r.targets.width as f32)));
         r.tonemap.prepare(
@@ -56,7 +57,7 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
             draws,
             &r.meshes,
             &r.materials,
-            environment_lights,
+            variant,
             timestamps(0),
         );
         encoder.pop_debug_group();

@@ -27,6 +27,7 @@ use super::super::targets::{DEPTH_FORMAT, FrameTargets, HDR_FORMAT};
 use super::super::uniforms::vertex_layout;
 use crate::ecs::MeshHandle;
 use crate::gpu::shaders;
+use crate::settings::RenderSettings;
 
 /// What distinguishes one PBR pipeline from another.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -45,9 +46,38 @@ pub struct PipelineKey {
     pub textures: u8,
 }
 
-/// A PBR pipeline: the draw's key and whether the environment lights the scene (when its maps
-/// are black, [`crate::ibl::IblMaps::lights`], the three environment lookups are compiled out).
-type VariantKey = (PipelineKey, bool);
+/// What the PBR pipelines of a frame share: whether the environment lights the scene (when its
+/// maps are black, [`crate::ibl::IblMaps::lights`], the three environment lookups are compiled
+/// out), and the shading settings (visibility, mode, diffuse, multiscatter: the frame uniforms'
+/// `shading`) as constants, or [`FrameVariant::DYNAMIC`] each where a wipe shows two settings and
+/// the shader reads them per pixel. As constants, the shader holds only the mode, the
+/// visibility term and the diffuse lobe in use, where a software rasteriser ran them all.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct FrameVariant {
+    pub environment: bool,
+    pub shading: [u8; 4],
+}
+
+impl FrameVariant {
+    /// The shader's `DYNAMIC`.
+    pub const DYNAMIC: u8 = 255;
+
+    /// The variant for `settings` under maps that do or do not light the scene.
+    pub fn new(settings: &RenderSettings, environment: bool) -> Self {
+        let shading = match settings.wipe {
+            Some(_) => [Self::DYNAMIC; 4],
+            None => [
+                settings.visibility.shader_id() as u8,
+                settings.mode.shader_id() as u8,
+                settings.diffuse.shader_id() as u8,
+                settings.environment.multiscatter as u8,
+            ],
+        };
+        Self { environment, shading }
+    }
+}
+
+type VariantKey = (PipelineKey, FrameVariant);
 
 /// One instanced draw: a mesh with a material, for the instances whose slots are at
 /// `instances` in the visible-index list.
@@ -89,27 +119,31 @@ impl PbrPass {
         self.pipelines.len()
     }
 
-    /// Builds the pipelines for `keys` under an environment that does or does not light the
-    /// scene, where they do not exist yet.
-    pub fn prepare(&mut self, device: &wgpu::Device, keys: impl IntoIterator<Item = PipelineKey>, environment: bool) {
+    /// Builds the pipelines for `keys` in the frame variant `frame`, where they do not exist yet.
+    pub fn prepare(&mut self, device: &wgpu::Device, keys: impl IntoIterator<Item = PipelineKey>, frame: FrameVariant) {
         for key in keys {
-            if self.pipelines.contains_key(&(key, environment)) {
+            if self.pipelines.contains_key(&(key, frame)) {
                 continue;
             }
-            let pipeline = self.create_pipeline(device, key, environment);
-            self.pipelines.insert((key, environment), pipeline);
+            let pipeline = self.create_pipeline(device, key, frame);
+            self.pipelines.insert((key, frame), pipeline);
         }
     }
 
-    fn create_pipeline(&self, device: &wgpu::Device, key: PipelineKey, environment: bool) -> wgpu::RenderPipeline {
+    fn create_pipeline(&self, device: &wgpu::Device, key: PipelineKey, frame: FrameVariant) -> wgpu::RenderPipeline {
         let label = format!(
-            "pbr::pipeline(blend={}, double_sided={}, mirrored={}, masked={}, textures={:05b}, environment={})",
-            key.blend, key.double_sided, key.mirrored, key.masked, key.textures, environment
+            "pbr::pipeline(blend={}, double_sided={}, mirrored={}, masked={}, textures={:05b}, environment={}, shading={:?})",
+            key.blend, key.double_sided, key.mirrored, key.masked, key.textures, frame.environment, frame.shading
         );
+        let [visibility, mode, diffuse, multiscatter] = frame.shading.map(f64::from);
         let constants = [
             ("ALPHA_TEST", if key.masked { 1.0 } else { 0.0 }),
             ("TEXTURES", f64::from(key.textures)),
-            ("ENVIRONMENT", if environment { 1.0 } else { 0.0 }),
+            ("ENVIRONMENT", if frame.environment { 1.0 } else { 0.0 }),
+            ("VISIBILITY", visibility),
+            ("MODE", mode),
+            ("DIFFUSE", diffuse),
+            ("MULTISCATTER", multiscatter),
         ];
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some(&label),
@@ -161,7 +195,7 @@ impl PbrPass {
         draws: &[Draw],
         meshes: &MeshCache,
         materials: &MaterialCache,
-        environment_lights: bool,
+        variant: FrameVariant,
         timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
     ) {
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -194,7 +228,7 @@ impl PbrPass {
         let mut current_mesh = None;
         for draw in draws {
             let (Some(mesh), Some(material), Some(pipeline)) =
-                (meshes.get(draw.mesh), materials.bind_group(draw.material), self.pipelines.get(&(draw.key, environment_lights)))
+                (meshes.get(draw.mesh), materials.bind_group(draw.material), self.pipelines.get(&(draw.key, variant)))
             else {
                 continue;
             };
