@@ -59,7 +59,7 @@
 //! # Layers: each module looks only down
 //!
 //! ```text
-//!  systems     the frame's order (run_frame, render_image, probe_pixel, warm_up), model
+//!  systems     the frame's order (run_frame, render_image, probe_pixel, warm_up, warm_up_for), model
 //!              streaming, prefabs, the figure list and its swap system, picking, recovery
 //!              from a lost device
 //!  render      Renderer: GPU caches, bind groups, passes, the frame graph, the pixel probe
@@ -163,7 +163,7 @@ pub use surface::WindowSurface;
 pub use systems::{
     FigureSource, FigureStatus, Figures, Hit, LoadTimings, Model, ModelLoad, Prefab, PrefabNode, Selection, Spawned,
     SwapOutcome, despawn_model, load_model, pick, pixel_ray, probe_pixel, recover_headless, recover_window,
-    render_image, run_frame, swap_figure, warm_up,
+    render_image, run_frame, swap_figure, warm_up, warm_up_for,
 };
 
 /// Re-exported so apps build [`UiFrame`]s with the same egui-wgpu the engine uses.

@@ -289,3 +289,64 @@ fn shader_variants_leave_out_only_what_gives_nothing() {
     let split_sum = engine::render_image(&mut world, &mut renderer).unwrap();
     assert!(split_sum.hdr.iter().any(|&v| v > 0.01), "the split sum of a baked LUT shows");
 }
+
+#[test]
+fn warm_up_builds_the_next_frames_variants_and_leaves_the_renderer_as_it_was() {
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, 40, 30).unwrap();
+    renderer.settings.tonemap = engine::Tonemap::AcesFitted;
+    renderer.settings.background = engine::Background::Color([0.1, 0.2, 0.3]);
+    let before = renderer.stats();
+    engine::warm_up(&mut renderer).unwrap();
+    let warmed = renderer.stats();
+    assert_eq!(renderer.size(), (40, 30), "the size is restored");
+    assert_eq!((warmed.meshes, warmed.textures), (before.meshes, before.textures), "nothing is left behind");
+    assert_eq!((warmed.pbr_pipelines, warmed.tonemap_pipelines), (1, 1));
+    // A frame of a material with all five textures under the same settings builds nothing new.
+    let mesh = renderer.add_mesh(&uv_sphere(0.8, 16, 8)).unwrap();
+    let mut slot = |srgb| {
+        let texture = renderer.add_texture(&engine::TextureData::new(2, 2, vec![180; 16], srgb)).unwrap();
+        engine::TextureSlot { texture: Some(texture), ..Default::default() }
+    };
+    let material = PbrMaterial {
+        base_color_texture: slot(true),
+        metallic_roughness_texture: slot(false),
+        normal_texture: slot(false),
+        occlusion_texture: slot(false),
+        emissive_texture: slot(true),
+        ..PbrMaterial::default()
+    };
+    let mut world = world_with_camera(3.0);
+    world.spawn((Mesh(mesh), material, Transform::IDENTITY));
+    let image = engine::render_image(&mut world, &mut renderer).unwrap();
+    let after = renderer.stats();
+    assert_eq!((after.pbr_pipelines, after.tonemap_pipelines), (1, 1), "the frame needed other variants");
+    assert_eq!((image.width, image.height), (40, 30));
+    // Another output format builds its own tonemap variant.
+    engine::warm_up_for(&mut renderer, wgpu::TextureFormat::Rgba8Unorm).unwrap();
+    assert_eq!(renderer.stats().tonemap_pipelines, 2);
+}
+
+#[test]
+fn an_unchanged_material_is_not_taken_again_even_with_a_nan_factor() {
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, 16, 16).unwrap();
+    let mesh = renderer.add_mesh(&engine::cube(0.5)).unwrap();
+    let mut world = world_with_camera(3.0);
+    // NaN is not equal to itself as a float; as bits it is.
+    let odd = PbrMaterial { normal_scale: f32::NAN, ..PbrMaterial::with_factors([0.5; 3], 0.0, 0.5) };
+    let entity = world.spawn((Mesh(mesh), odd, Transform::IDENTITY));
+    engine::render_image(&mut world, &mut renderer).unwrap();
+    let first = renderer.stats();
+    for _ in 0..3 {
+        engine::render_image(&mut world, &mut renderer).unwrap();
+    }
+    let later = renderer.stats();
+    assert_eq!(later.material_writes, first.material_writes, "the material was written again");
+    assert_eq!(later.draw_builds, first.draw_builds, "the unchanged entity moved batches: the draws were rebuilt");
+    assert_eq!(later.draws, 1);
+    // A real change is seen at once.
+    world.get::<&mut PbrMaterial>(entity).unwrap().roughness = 0.9;
+    engine::render_image(&mut world, &mut renderer).unwrap();
+    assert_eq!(renderer.stats().material_writes, later.material_writes + 1, "the changed material was not written");
+}

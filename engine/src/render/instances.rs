@@ -27,6 +27,8 @@ use crate::ecs::{AlphaMode, MeshHandle, PbrMaterial};
 pub struct InstanceStats {
     /// Instance slots written to the GPU since the renderer was created.
     pub transform_writes: u64,
+    /// Frames whose draws were built (culled, sorted, uploaded) rather than reused.
+    pub draw_builds: u64,
 }
 
 /// One drawable entity: what the per-frame comparison with the world reads (kept small: at
@@ -265,7 +267,7 @@ impl InstanceTable {
                 self.placements[index].bounds = world_bounds(meshes, mesh, matrix);
                 rebatch = true;
             }
-            if materials.material(instance.material) != Some(material) {
+            if !materials.holds(instance.material, material) {
                 let id = materials.acquire(device, queue, layouts, textures, material);
                 materials.release(instance.material);
                 self.instances[index].material = id;
@@ -440,6 +442,7 @@ impl InstanceTable {
         }
         self.changed = false;
         self.last_view = Some(view_proj);
+        self.stats.draw_builds += 1;
         let frustum = Frustum::from_view_proj(view_proj);
         for batch in &mut self.batches {
             batch.count = 0;

@@ -8,7 +8,7 @@ use std::collections::HashMap;
 use super::bindings::{MATERIAL_SWITCHES_BINDING, MATERIAL_TEXTURE_SLOTS, SceneLayouts};
 use super::caches::{GpuTexture, TextureCache};
 use super::uniforms::{MaterialSwitches, MaterialUniforms};
-use crate::ecs::{AlphaMode, PbrMaterial, SamplerSettings, TextureHandle};
+use crate::ecs::{AlphaMode, PbrMaterial, SamplerSettings, TextureHandle, TextureSlot};
 
 /// Bytes per material slot: its `MaterialUniforms` at the slot's start, its `MaterialSwitches`
 /// 256 bytes in (both offsets meet every device's binding alignment).
@@ -101,6 +101,53 @@ impl MaterialKey {
     }
 }
 
+/// Whether `a` and `b` are the same bits, so have the same [`MaterialKey`]. The instance sync
+/// asks it of every drawable entity each frame. It reads the fields in place and combines their
+/// differences without branches: the derived `==` stops at each field and compares floats as
+/// floats, so a NaN factor was never equal to itself and its entity took its material again
+/// every frame. Most of the cost that is left is reading the entity's 280-byte material.
+fn same_bits(a: &PbrMaterial, b: &PbrMaterial) -> bool {
+    let f = |x: f32, y: f32| x.to_bits() ^ y.to_bits();
+    let alpha = |m: &PbrMaterial| match m.alpha_mode {
+        AlphaMode::Opaque => (0, 0),
+        AlphaMode::Mask { cutoff } => (1, cutoff.to_bits()),
+        AlphaMode::Blend => (2, 0),
+    };
+    let slot = |x: &TextureSlot, y: &TextureSlot| {
+        ((x.texture != y.texture) as u32)
+            | (x.uv_set ^ y.uv_set)
+            | ((x.sampler != y.sampler) as u32)
+            | f(x.transform.offset[0], y.transform.offset[0])
+            | f(x.transform.offset[1], y.transform.offset[1])
+            | f(x.transform.rotation, y.transform.rotation)
+            | f(x.transform.scale[0], y.transform.scale[0])
+            | f(x.transform.scale[1], y.transform.scale[1])
+    };
+    let ((ma, ca), (mb, cb)) = (alpha(a), alpha(b));
+    let diff = f(a.base_color[0], b.base_color[0])
+        | f(a.base_color[1], b.base_color[1])
+        | f(a.base_color[2], b.base_color[2])
+        | f(a.base_color[3], b.base_color[3])
+        | f(a.metallic, b.metallic)
+        | f(a.roughness, b.roughness)
+        | f(a.emissive[0], b.emissive[0])
+        | f(a.emissive[1], b.emissive[1])
+        | f(a.emissive[2], b.emissive[2])
+        | f(a.emissive_strength, b.emissive_strength)
+        | f(a.normal_scale, b.normal_scale)
+        | f(a.occlusion_strength, b.occlusion_strength)
+        | (ma ^ mb)
+        | (ca ^ cb)
+        | (a.double_sided as u32 ^ b.double_sided as u32)
+        | (a.unlit as u32 ^ b.unlit as u32)
+        | slot(&a.base_color_texture, &b.base_color_texture)
+        | slot(&a.metallic_roughness_texture, &b.metallic_roughness_texture)
+        | slot(&a.normal_texture, &b.normal_texture)
+        | slot(&a.occlusion_texture, &b.occlusion_texture)
+        | slot(&a.emissive_texture, &b.emissive_texture);
+    diff == 0
+}
+
 /// One distinct material: its slot in the shared buffer (its id), its bind group and how many
 /// instances use it.
 #[derive(Debug)]
@@ -180,6 +227,11 @@ impl MaterialCache {
 
     pub fn material(&self, id: u32) -> Option<&PbrMaterial> {
         self.entry(id).map(|e| &e.material)
+    }
+
+    /// Whether slot `id` holds `material`, bit for bit (as [`MaterialKey`] compares).
+    pub fn holds(&self, id: u32, material: &PbrMaterial) -> bool {
+        self.entry(id).is_some_and(|e| same_bits(&e.material, material))
     }
 
     /// The id of `material`'s slot, made (written, with its bind group) if no instance uses an

@@ -54,6 +54,9 @@ pub struct RenderStats {
     /// Instance slots (model and normal matrices) written since creation: only added or moved
     /// entities cost one.
     pub transform_writes: u64,
+    /// Frames whose draw list was built (culling, sorting, the visible-index upload) since
+    /// creation; a frame where neither the view nor any instance changed reuses the last one.
+    pub draw_builds: u64,
     pub meshes: usize,
     pub textures: usize,
     /// Distinct materials in use (entities with equal materials share one).
@@ -66,6 +69,8 @@ pub struct RenderStats {
     pub buffer_bytes: u64,
     /// PBR pipeline variants built so far.
     pub pbr_pipelines: usize,
+    /// Tonemap pipeline variants built so far (per output format, curve, display, background).
+    pub tonemap_pipelines: usize,
     /// Bytes of the CPU copies of meshes, textures and the environment kept for
     /// [`Renderer::recover`].
     pub cpu_copy_bytes: u64,
@@ -374,11 +379,13 @@ impl Renderer {
             material_writes: self.materials.stats.writes,
             instances: self.instances.len(),
             transform_writes: self.instances.stats.transform_writes,
+            draw_builds: self.instances.stats.draw_builds,
             buffer_bytes: self.meshes.bytes()
                 + self.textures.bytes()
                 + self.materials.buffer_bytes()
                 + self.instances.buffer_bytes(),
             pbr_pipelines: self.pbr.pipeline_count(),
+            tonemap_pipelines: self.tonemap.pipeline_count(),
             cpu_copy_bytes: self.meshes.source_bytes()
                 + self.textures.source_bytes()
                 + self.environment_maps.cpu.as_ref().map_or(0, |baked| baked.byte_len()),

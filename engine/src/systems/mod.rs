@@ -66,8 +66,16 @@ pub fn render_image(world: &mut hecs::World, renderer: &mut Renderer) -> Result<
 
 /// Renders one throw-away frame of a small triangle so that drivers which compile shaders on
 /// first use (Mesa's llvmpipe and lavapipe JIT each variant at the first draw) do it now: call it
-/// while a model loads on another thread to keep compilation off the first frame.
+/// while a model loads on another thread to keep compilation off the first frame. The variants
+/// are those of the renderer's settings and environment now, for a material with all five
+/// textures, and for offscreen output ([`warm_up_for`] names another output format).
 pub fn warm_up(renderer: &mut Renderer) -> Result<()> {
+    warm_up_for(renderer, OFFSCREEN_FORMAT)
+}
+
+/// [`warm_up`] for frames into `format` (a window surface's). The throw-away frame is 16x16:
+/// the renderer's targets are resized for it and back.
+pub fn warm_up_for(renderer: &mut Renderer, format: wgpu::TextureFormat) -> Result<()> {
     let mesh = MeshData {
         vertices: vec![
             Vertex::new(Vec3::new(-0.5, -0.5, 0.0), Vec3::Z, [0.0, 0.0]),
@@ -93,7 +101,23 @@ pub fn warm_up(renderer: &mut Renderer) -> Result<()> {
     let mut world = hecs::World::new();
     world.spawn((Mesh(handle), material, Transform::IDENTITY));
     world.spawn((Light::directional([1.0; 3], 1.0), Transform::looking_along(Vec3::NEG_Z)));
-    let result = render_image(&mut world, renderer).map(|_| ());
+    const SIZE: u32 = 16;
+    let (width, height) = renderer.size();
+    let output = renderer.gpu().device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("warm_up::output"),
+        size: wgpu::Extent3d { width: SIZE, height: SIZE, depth_or_array_layers: 1 },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+        view_formats: &[],
+    });
+    let view = output.create_view(&Default::default());
+    let result = renderer
+        .resize(SIZE, SIZE)
+        .and_then(|()| run_frame(&mut world, renderer, FrameOutput { view: &view, format, ui: None }));
+    renderer.resize(width, height)?;
     renderer.remove_mesh(handle)?;
     renderer.remove_texture(srgb)?;
     renderer.remove_texture(linear)?;

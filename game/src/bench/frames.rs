@@ -49,8 +49,23 @@ pub struct BenchScene {
 /// A cube that turns every frame; its phase offset.
 pub struct Spin(f32);
 
-/// Builds `scene` (with `n` cubes for many and many-dynamic) into a new world on `renderer`.
-pub fn build(renderer: &mut Renderer, scene: SceneName, n: u32) -> anyhow::Result<BenchScene> {
+/// What a run starts before it has a device: the helmet's file read on a worker thread (parsed,
+/// its images decoded), as an embedding app loads a model while it makes its window and device.
+pub fn start(scene: SceneName) -> Option<engine::ModelLoad> {
+    (scene == SceneName::Helmet)
+        .then(|| engine::ModelLoad::start(&assets_dir().join("models/DamagedHelmet/glTF/DamagedHelmet.gltf"), None))
+}
+
+/// Builds `scene` (with `n` cubes for many and many-dynamic) into a new world on `renderer`, for
+/// frames into `format`; `load` is what [`start`] started. While the model loads, the pipelines
+/// of its frames are compiled ([`engine::warm_up_for`]).
+pub fn build(
+    renderer: &mut Renderer,
+    scene: SceneName,
+    n: u32,
+    format: wgpu::TextureFormat,
+    load: Option<engine::ModelLoad>,
+) -> anyhow::Result<BenchScene> {
     let mut world = hecs::World::new();
     let sun = (Light::directional([1.0, 0.96, 0.9], 3.0), Transform::looking_along(Vec3::new(-0.5, -1.0, -0.6)));
     let camera = Camera { fov_y: 45f32.to_radians(), ..Camera::default() };
@@ -63,9 +78,9 @@ pub fn build(renderer: &mut Renderer, scene: SceneName, n: u32) -> anyhow::Resul
                 engine::ibl::cache::default_dir().as_deref(),
             )?;
             renderer.settings.tonemap = engine::Tonemap::AcesFitted;
-            let (target, radius) = if scene == SceneName::Helmet {
-                let path = assets_dir().join("models/DamagedHelmet/glTF/DamagedHelmet.gltf");
-                let model = engine::load_model(renderer, &mut world, &path)?;
+            let (target, radius) = if let Some(load) = load {
+                engine::warm_up_for(renderer, format)?;
+                let model = load.wait(renderer, &mut world)?;
                 let (lo, hi) = model.bounds.unwrap_or((Vec3::splat(-1.0), Vec3::ONE));
                 ((lo + hi) * 0.5, 3.0)
             } else {
@@ -179,6 +194,7 @@ pub fn run_windowed(
         size: (u32, u32),
         frames: usize,
         first_frame: &'a mut dyn FnMut(),
+        load: Option<engine::ModelLoad>,
         state: Option<(std::sync::Arc<Window>, engine::Gpu, engine::WindowSurface, Renderer, BenchScene)>,
         frame: usize,
         times: FrameTimes,
@@ -200,7 +216,7 @@ pub fn run_windowed(
             let (sw, sh) = surface.size();
             let mut renderer = Renderer::new(&gpu, sw, sh)?;
             renderer.enable_gpu_timing();
-            let scene = build(&mut renderer, self.scene_name, self.n)?;
+            let scene = build(&mut renderer, self.scene_name, self.n, surface.format(), self.load.take())?;
             window.request_redraw();
             self.state = Some((window, gpu, surface, renderer, scene));
             Ok(())
@@ -279,6 +295,7 @@ pub fn run_windowed(
         size: (width, height),
         frames,
         first_frame: &mut first_frame,
+        load: start(scene_name),
         state: None,
         frame: 0,
         times: FrameTimes::default(),

@@ -239,9 +239,10 @@ fn run_scene(args: &BenchArgs, scene: frames::SceneName) -> anyhow::Result<()> {
         let (times, gpu, msaa) = if args.window {
             frames::run_windowed(scene, args.n, (args.width, args.height), args.frames as usize, || startup = mark())?
         } else {
+            let load = frames::start(scene);
             let gpu = engine::Gpu::headless()?;
             let mut renderer = engine::Renderer::new(&gpu, args.width, args.height)?;
-            let mut built = frames::build(&mut renderer, scene, args.n)?;
+            let mut built = frames::build(&mut renderer, scene, args.n, engine::OFFSCREEN_FORMAT, load)?;
             let times = frames::run_offscreen(&mut renderer, &mut built, args.frames as usize, || startup = mark())?;
             let msaa = renderer.msaa_samples();
             (times, gpu, msaa)

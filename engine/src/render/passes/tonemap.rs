@@ -142,6 +142,11 @@ impl TonemapPass {
         }
     }
 
+    /// Number of pipeline variants built so far.
+    pub fn pipeline_count(&self) -> usize {
+        self.pipelines.len()
+    }
+
     /// Points the pass at the scene colour of new targets (after a resize or an MSAA change).
     pub fn resize(&mut self, device: &wgpu::Device, targets: &FrameTargets) {
         let (scene, multisampled) = targets.tonemap_input();
@@ -257,7 +262,7 @@ impl TonemapPass {
                 depth_slice: None,
                 resolve_target: None,
                 ops: wgpu::Operations {
-                    load: if std::env::var("XX_LOAD").is_ok() { wgpu::LoadOp::Load } else { wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT) },
+                    load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
                     store: wgpu::StoreOp::Store,
                 },
             })
@@ -274,6 +279,6 @@ impl TonemapPass {
         pass.set_bind_group(FRAME, frame, &[]);
         pass.set_bind_group(ENVIRONMENT, environment, &[]);
         pass.set_bind_group(TONEMAP_INPUT, bind_group, &[]);
-        pass.draw(0..if std::env::var("XX_QUAD").is_ok() { 6 } else { 3 }, 0..1);
+        pass.draw(0..3, 0..1);
     }
 }
