@@ -71,10 +71,10 @@
 //!              device bring-up, shader sources (every path into shaders/), readback;
 //!              image comparison (FLIP, RMSE, PSNR)
 //!  assets      CPU data from code and files: meshes, textures, environments, glTF
-//!  ecs, settings, modes, settings_file, color, tonemap, error, camera, image_io
+//!  ecs, settings, modes, settings_file, color, tonemap, error, camera, image_io, parallel
 //!              components; how a frame looks (BRDF variants, shading modes, the wipe,
 //!              tone curve) and its text file; sRGB; the tone curves on the CPU; errors;
-//!              the orbit camera; image files
+//!              the orbit camera; image files; the frame's two threads
 //! ```
 //!
 //! Components ([`ecs`]) are plain data; GPU objects live in the [`Renderer`]'s caches keyed by
@@ -131,6 +131,7 @@ pub mod ecs;
 pub mod error;
 pub mod gpu;
 pub mod ibl;
+mod parallel;
 pub mod image_io;
 mod modes;
 pub mod reference;

@@ -20,7 +20,7 @@ use super::caches::{MeshCache, TextureCache};
 use super::materials::{MaterialCache, texture_flags};
 use super::passes::pbr::{Draw, PipelineKey};
 use super::uniforms::InstanceData;
-use crate::ecs::{AlphaMode, MeshHandle, PbrMaterial};
+use crate::ecs::{AlphaMode, GlobalTransform, Mesh, MeshHandle, PbrMaterial};
 
 /// What one frame's instance sync saw, for the renderer's stats.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -292,6 +292,41 @@ impl InstanceTable {
             self.remove_unseen(before, materials);
         }
         self.flush(device, queue, layouts);
+    }
+
+    /// Whether a sync with `world` would change nothing: every drawable entity is the one its
+    /// slot was made for, with the same mesh, world matrix and material (bit for bit), and no
+    /// slot lost its entity. Most frames are such frames, and finding it out means reading every
+    /// drawable entity's matrix and 280-byte material, which is bound by memory bandwidth: so it
+    /// reads on two threads (two cores read twice as fast here), and stops at the first change.
+    /// Nothing is written and nothing is allocated.
+    pub fn unchanged(&self, world: &hecs::World, materials: &MaterialCache) -> bool {
+        /// Entities per batch; the batches alternate between the two threads.
+        const BATCH: u32 = 4096;
+        let half = |part: usize| -> Option<usize> {
+            let mut query = world.query::<(hecs::Entity, &Mesh, &PbrMaterial, &GlobalTransform)>();
+            let mut count = 0;
+            for (i, batch) in query.iter_batched(BATCH).enumerate() {
+                if i % 2 != part {
+                    continue;
+                }
+                for (entity, mesh, material, global) in batch {
+                    let index = self.index_of.get(entity.id() as usize).and_then(|i| i.checked_sub(1))?;
+                    let instance = self.instances.get(index as usize)?;
+                    let same = instance.entity == entity
+                        && instance.mesh == mesh.0
+                        && instance.matrix == global.0
+                        && materials.holds(instance.material, material);
+                    if !same {
+                        return None;
+                    }
+                    count += 1;
+                }
+            }
+            Some(count)
+        };
+        // Each entity matched a distinct slot, so as many matches as slots means none is left over.
+        matches!(crate::parallel::join(|| half(0), || half(1)), (Some(a), Some(b)) if a + b == self.instances.len())
     }
 
     #[allow(clippy::too_many_arguments)]

@@ -365,6 +365,13 @@ impl Renderer {
         Ok(())
     }
 
+    /// Whether [`Renderer::upload_instances`] with `world`'s drawable entities would change
+    /// nothing (no entity added, removed, moved, or given another mesh or material): the check
+    /// [`crate::systems::upload_instances`] makes first, on two threads, without writing.
+    pub fn instances_unchanged(&self, world: &hecs::World) -> bool {
+        self.instances.unchanged(world, &self.materials)
+    }
+
     /// The material the renderer last uploaded for `entity`.
     pub fn uploaded_material(&self, entity: hecs::Entity) -> Option<&PbrMaterial> {
         self.materials.material(self.instances.material_of(entity)?)

@@ -8,6 +8,11 @@ use crate::error::Result;
 use crate::render::Renderer;
 
 pub fn upload_instances(world: &mut hecs::World, renderer: &mut Renderer) -> Result<()> {
+    // Most frames change nothing drawable; a read-only check on two threads finds that out in
+    // about half the time of the sync's single pass, which then has nothing to do.
+    if renderer.instances_unchanged(world) {
+        return Ok(());
+    }
     let mut query = world.query::<(hecs::Entity, &Mesh, &PbrMaterial, &GlobalTransform)>();
     renderer
         .upload_instances(query.iter().map(|(entity, mesh, material, global)| (entity, mesh.0, material, &global.0)))

@@ -22,12 +22,24 @@ pub fn propagate_transforms(world: &mut World) {
         let _ = world.insert_one(entity, GlobalTransform::default());
     }
 
-    // Written only when different: an unchanged world matrix's memory is not dirtied.
-    for (transform, global) in world.query_mut::<hecs::Without<(&Transform, &mut GlobalTransform), &Parent>>() {
-        let matrix = transform.matrix();
-        if global.0 != matrix {
-            global.0 = matrix;
-        }
+    // Roots, on two threads taking batches in turn (at 100,000 roots one core takes about 2 ms,
+    // bound by the memory it reads). Written only when different: an unchanged world matrix's
+    // memory is not dirtied.
+    {
+        let mut roots = world.query::<hecs::Without<(&Transform, &mut GlobalTransform), &Parent>>();
+        let batches = std::sync::Mutex::new(roots.iter_batched(4096));
+        let work = || loop {
+            // The lock is held only to take the next batch.
+            let next = batches.lock().unwrap_or_else(|e| e.into_inner()).next();
+            let Some(batch) = next else { break };
+            for (transform, global) in batch {
+                let matrix = transform.matrix();
+                if global.0 != matrix {
+                    global.0 = matrix;
+                }
+            }
+        };
+        crate::parallel::join(work, work);
     }
     let world = &*world;
     for (entity, transform, parent, global) in
