@@ -31,6 +31,16 @@ pub struct InstanceStats {
     pub draw_builds: u64,
 }
 
+/// What changed among the drawable entities since the last sync ([`InstanceTable::changes`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InstanceChanges {
+    Nothing,
+    /// Only world matrices: no entity came, went, or changed its mesh or material.
+    Transforms,
+    /// Anything (or not known).
+    Any,
+}
+
 /// One drawable entity: what the per-frame comparison with the world reads (kept small: at
 /// 100,000 entities the sync is bound by the bytes it reads, and writes none of these).
 #[derive(Debug)]
@@ -230,7 +240,9 @@ impl InstanceTable {
     /// Brings the table up to date with this frame's drawable entities: new ones get a slot,
     /// changed transforms are rewritten, changed meshes or materials move the entity to another
     /// batch, and entities not present any more give their slot back. Then the changed slots
-    /// reach the GPU in one write.
+    /// reach the GPU in one write. `changes` is what [`Self::changes`] found, or
+    /// [`InstanceChanges::Any`]: with [`InstanceChanges::Transforms`] the meshes and materials
+    /// are known to be their slots' and are not compared again (nor their memory read).
     #[allow(clippy::too_many_arguments)]
     pub fn sync<'a>(
         &mut self,
@@ -241,7 +253,12 @@ impl InstanceTable {
         textures: &mut TextureCache,
         materials: &mut MaterialCache,
         drawables: impl Iterator<Item = (hecs::Entity, MeshHandle, &'a PbrMaterial, &'a Mat4)>,
+        changes: InstanceChanges,
     ) {
+        if changes == InstanceChanges::Nothing {
+            return;
+        }
+        let compare_materials = changes != InstanceChanges::Transforms;
         let before = self.instances.len();
         self.seen.clear();
         self.seen.resize(before.div_ceil(64), 0);
@@ -267,7 +284,7 @@ impl InstanceTable {
                 self.placements[index].bounds = world_bounds(meshes, mesh, matrix);
                 rebatch = true;
             }
-            if !materials.holds(instance.material, material) {
+            if compare_materials && !materials.holds(instance.material, material) {
                 let id = materials.acquire(device, queue, layouts, textures, material);
                 materials.release(instance.material);
                 self.instances[index].material = id;
@@ -294,18 +311,21 @@ impl InstanceTable {
         self.flush(device, queue, layouts);
     }
 
-    /// Whether a sync with `world` would change nothing: every drawable entity is the one its
-    /// slot was made for, with the same mesh, world matrix and material (bit for bit), and no
-    /// slot lost its entity. Most frames are such frames, and finding it out means reading every
-    /// drawable entity's matrix and 280-byte material, which is bound by memory bandwidth: so it
-    /// reads on two threads (two cores read twice as fast here), and stops at the first change.
-    /// Nothing is written and nothing is allocated.
-    pub fn unchanged(&self, world: &hecs::World, materials: &MaterialCache) -> bool {
+    /// What a sync with `world` would change. [`InstanceChanges::Nothing`]: every drawable
+    /// entity is the one its slot was made for, with the same mesh, world matrix and material
+    /// (bit for bit), and no slot lost its entity. [`InstanceChanges::Transforms`]: the same but
+    /// for some world matrices. Most frames are one or the other, and finding it out means
+    /// reading every drawable entity's matrix and 280-byte material, which is bound by memory
+    /// bandwidth: so it reads on two threads (two cores read about twice as fast here), and stops
+    /// at the first entity whose slot, mesh or material differs. Writes and allocates nothing.
+    pub fn changes(&self, world: &hecs::World, materials: &MaterialCache) -> InstanceChanges {
         /// Entities per batch; the batches alternate between the two threads.
         const BATCH: u32 = 4096;
-        let half = |part: usize| -> Option<usize> {
+        // (entities matched, whether every matched matrix is the same), or None at the first
+        // entity that is not its slot's with its slot's mesh and material.
+        let half = |part: usize| -> Option<(usize, bool)> {
             let mut query = world.query::<(hecs::Entity, &Mesh, &PbrMaterial, &GlobalTransform)>();
-            let mut count = 0;
+            let (mut count, mut same_matrices) = (0, true);
             for (i, batch) in query.iter_batched(BATCH).enumerate() {
                 if i % 2 != part {
                     continue;
@@ -315,18 +335,27 @@ impl InstanceTable {
                     let instance = self.instances.get(index as usize)?;
                     let same = instance.entity == entity
                         && instance.mesh == mesh.0
-                        && instance.matrix == global.0
                         && materials.holds(instance.material, material);
                     if !same {
                         return None;
                     }
+                    same_matrices &= instance.matrix == global.0;
                     count += 1;
                 }
             }
-            Some(count)
+            Some((count, same_matrices))
         };
         // Each entity matched a distinct slot, so as many matches as slots means none is left over.
-        matches!(crate::parallel::join(|| half(0), || half(1)), (Some(a), Some(b)) if a + b == self.instances.len())
+        match crate::parallel::join(|| half(0), || half(1)) {
+            (Some((a, same_a)), Some((b, same_b))) if a + b == self.instances.len() => {
+                if same_a && same_b {
+                    InstanceChanges::Nothing
+                } else {
+                    InstanceChanges::Transforms
+                }
+            }
+            _ => InstanceChanges::Any,
+        }
     }
 
     #[allow(clippy::too_many_arguments)]

@@ -29,7 +29,7 @@ use crate::image_io::RenderedImage;
 use crate::settings::RenderSettings;
 use bindings::SceneLayouts;
 use caches::{MeshCache, TextureCache};
-use instances::InstanceTable;
+use instances::{InstanceChanges, InstanceTable};
 use materials::MaterialCache;
 use passes::{PbrPass, TonemapPass, UiPass};
 use targets::FrameTargets;
@@ -352,6 +352,21 @@ impl Renderer {
         &mut self,
         drawables: impl Iterator<Item = (hecs::Entity, MeshHandle, &'a PbrMaterial, &'a glam::Mat4)>,
     ) -> Result<()> {
+        self.sync_instances(drawables, InstanceChanges::Any)
+    }
+
+    /// What [`Renderer::upload_instances`] with `world`'s drawable entities would change: the
+    /// check [`crate::systems::upload_instances`] makes first (on two threads, writing nothing).
+    pub(crate) fn instance_changes(&self, world: &hecs::World) -> InstanceChanges {
+        self.instances.changes(world, &self.materials)
+    }
+
+    /// [`Renderer::upload_instances`] knowing what changed ([`Renderer::instance_changes`]).
+    pub(crate) fn sync_instances<'a>(
+        &mut self,
+        drawables: impl Iterator<Item = (hecs::Entity, MeshHandle, &'a PbrMaterial, &'a glam::Mat4)>,
+        changes: InstanceChanges,
+    ) -> Result<()> {
         self.gpu.check_lost()?;
         self.instances.sync(
             &self.gpu.device,
@@ -361,15 +376,9 @@ impl Renderer {
             &mut self.textures,
             &mut self.materials,
             drawables,
+            changes,
         );
         Ok(())
-    }
-
-    /// Whether [`Renderer::upload_instances`] with `world`'s drawable entities would change
-    /// nothing (no entity added, removed, moved, or given another mesh or material): the check
-    /// [`crate::systems::upload_instances`] makes first, on two threads, without writing.
-    pub fn instances_unchanged(&self, world: &hecs::World) -> bool {
-        self.instances.unchanged(world, &self.materials)
     }
 
     /// The material the renderer last uploaded for `entity`.
