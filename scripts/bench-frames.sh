@@ -3,7 +3,8 @@
 # processes each (default 5), one JSON line per run appended to OUT (default frames.jsonl), then the
 # medians per case as a Markdown table on stdout. Offscreen; WINDOW=1 presents to a window instead
 # (needs a display: under Xvfb, `xvfb-run -s "-screen 0 1920x1080x24" scripts/bench-frames.sh`).
-# FRAMES_SMALL / FRAMES_LARGE set the timed frames of the small and the 50k+ scenes.
+# FRAMES_SMALL / FRAMES_LARGE set the timed frames of the small and the 50k+ scenes. With WINDOW=1
+# only the scenes the window targets name run (helmet, spheres, many 10k and 50k).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 runs=${RUNS:-5} out=${OUT:-frames.jsonl}
@@ -16,6 +17,7 @@ cases=(
   "helmet 1 $small" "spheres 1 $small" "many 1 $small" "many 1000 $small" "many 10000 $small"
   "many 50000 $large" "many 100000 $large" "many-dynamic 10000 $small" "many-dynamic 100000 $large"
 )
+[[ ${WINDOW:-0} == 1 ]] && cases=("helmet 1 $small" "spheres 1 $small" "many 10000 $small" "many 50000 $large")
 for ((r = 0; r < runs; r++)); do
   for c in "${cases[@]}"; do
     read -r scene n frames <<<"$c"

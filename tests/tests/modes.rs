@@ -343,11 +343,8 @@ fn the_frame_variants_agree_with_the_per_pixel_ones() {
     for mode in ShadingMode::ALL {
         compare(&mut renderer, engine::RenderSettings { mode, ..base }, &format!("{mode:?}"));
     }
-    let mut other = engine::RenderSettings {
-        visibility: engine::Visibility::SchlickGgx,
-        diffuse: engine::Diffuse::Burley,
-        ..base
-    };
+    let mut other =
+        engine::RenderSettings { visibility: engine::Visibility::SchlickGgx, diffuse: engine::Diffuse::Burley, ..base };
     other.environment.multiscatter = !base.environment.multiscatter;
     compare(&mut renderer, other, "Schlick-GGX, Burley, multiscatter toggled");
 }

@@ -48,8 +48,7 @@ pub fn material_data(m: &PbrMaterial) -> (MaterialUniforms, MaterialSwitches) {
     let switches = MaterialSwitches {
         alpha_mode,
         double_sided: m.double_sided as u32,
-        flags: texture_flags(m)
-            | if m.unlit { super::uniforms::MATERIAL_UNLIT } else { 0 },
+        flags: texture_flags(m) | if m.unlit { super::uniforms::MATERIAL_UNLIT } else { 0 },
         _pad: 0,
         uv_sets: [slots[0].uv_set, slots[1].uv_set, slots[2].uv_set, slots[3].uv_set],
         uv_sets_emissive: [slots[4].uv_set, 0, 0, 0],

@@ -210,7 +210,10 @@ impl TonemapPass {
                 fragment: Some(wgpu::FragmentState {
                     module: &variant.module,
                     entry_point: Some("fs_main"),
-                    compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: &constants,
+                        ..Default::default()
+                    },
                     targets: &[Some(format.into()), Some(HDR_FORMAT.into())],
                 }),
                 multiview_mask: None,
