@@ -360,6 +360,8 @@ fn the_probe_breakdown_sums_to_its_radiance_and_matches_the_frame() {
     let base = engine::render_image(&mut world, &mut renderer).unwrap();
     renderer.settings.mode = ShadingMode::Full;
     let close = |a: f32, b: f32, rel: f32| (a - b).abs() <= rel * b.abs().max(0.02);
+    let pipelines = |r: &Renderer| (r.stats().pbr_pipelines, r.stats().tonemap_pipelines);
+    let before = pipelines(&renderer);
     let mut probed = 0;
     for (x, y) in [(64, 64), (50, 40), (80, 90), (70, 30), (40, 80), (90, 60)] {
         if full.hdr_pixel(x, y)[3] < 0.999 {
@@ -386,6 +388,9 @@ fn the_probe_breakdown_sums_to_its_radiance_and_matches_the_frame() {
         probed += 1;
     }
     assert!(probed >= 4, "only {probed} probe pixels on the helmet");
+    // Every mode through one per-pixel variant of each pass, not one variant a mode.
+    let (pbr, tonemap) = pipelines(&renderer);
+    assert!(pbr <= before.0 + 1 && tonemap <= before.1 + 1, "the probe built {pbr} PBR, {tonemap} tonemap pipelines");
     // The frame's own targets and settings are untouched: the next frame is the same image.
     assert_eq!(engine::render_image(&mut world, &mut renderer).unwrap().hdr, full.hdr);
     assert!(engine::probe_pixel(&mut world, &mut renderer, SIZE, 0).is_err(), "a pixel outside the view");

@@ -27,7 +27,11 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
         let (eye, view_proj) = upload_camera(world, r);
         r.instances.prepare_draws(device, queue, &r.layouts, view_proj, eye);
         let draws = &r.instances.draws;
-        let variant = FrameVariant::new(&r.settings, r.environment_maps.lights);
+        // The per-pixel variants where the settings vary within the frame (a wipe) or from one
+        // frame to the next by design (the probe renders its pixel in every mode: as constants,
+        // that would build some 25 variants on its first use).
+        let per_pixel = r.settings.wipe.is_some() || r.pixel_window.is_some();
+        let variant = FrameVariant::new(&r.settings, r.environment_maps.lights, per_pixel);
         r.pbr.prepare(device, draws.iter().map(|d| d.key), variant);
         let wipe =
             r.settings.wipe.map(|w| (w.tonemap, w.mode.display(), wipe_split(&r.settings, r.targets.width as f32)));
@@ -39,7 +43,9 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
             r.settings.exposure_ev,
             r.settings.mode.display(),
             wipe,
-            BackgroundKind::of(r.environment_uniforms().mode, r.settings.mode.display() != Display::Radiance),
+            (!per_pixel).then(|| {
+                BackgroundKind::of(r.environment_uniforms().mode, r.settings.mode.display() != Display::Radiance)
+            }),
         );
 
         let mut encoder =

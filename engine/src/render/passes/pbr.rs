@@ -62,11 +62,12 @@ impl FrameVariant {
     /// The shader's `DYNAMIC`.
     pub const DYNAMIC: u8 = 255;
 
-    /// The variant for `settings` under maps that do or do not light the scene.
-    pub fn new(settings: &RenderSettings, environment: bool) -> Self {
-        let shading = match settings.wipe {
-            Some(_) => [Self::DYNAMIC; 4],
-            None => [
+    /// The variant for `settings` under maps that do or do not light the scene; `per_pixel`
+    /// (a wipe, the probe) reads the shading settings per pixel.
+    pub fn new(settings: &RenderSettings, environment: bool, per_pixel: bool) -> Self {
+        let shading = match per_pixel {
+            true => [Self::DYNAMIC; 4],
+            false => [
                 settings.visibility.shader_id() as u8,
                 settings.mode.shader_id() as u8,
                 settings.diffuse.shader_id() as u8,

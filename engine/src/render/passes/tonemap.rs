@@ -77,7 +77,8 @@ const DYNAMIC: u8 = 255;
 /// A tonemap pipeline variant. Without a wipe, the curve, the display and the background are
 /// the same over the whole image, and they are the shader's constants: its switches keep only
 /// the case in use, which on a software rasteriser (which runs every case) halves the pass.
-/// With a wipe they differ between the sides and the shader reads them per pixel (`DYNAMIC`).
+/// With a wipe they differ between the sides, and the probe renders its pixel in every mode: then
+/// the shader reads them per pixel (`DYNAMIC`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 struct TonemapKey {
     curve: u8,
@@ -163,8 +164,9 @@ impl TonemapPass {
 
     /// Builds the pipeline for `format` (and the scene of the last [`Self::resize`]) if needed
     /// and uploads the settings if they changed; `wipe` is the curve and display right of a
-    /// split at that many pixels from the left; `background` is what is behind the figure when
-    /// there is no wipe.
+    /// split at that many pixels from the left; `background` is what is behind the figure, the
+    /// same over the whole frame, or `None` to read the curve, display and background per pixel
+    /// (the variant a wipe needs, and the probe uses).
     #[allow(clippy::too_many_arguments)]
     pub fn prepare(
         &mut self,
@@ -175,12 +177,12 @@ impl TonemapPass {
         exposure_ev: f32,
         display: Display,
         wipe: Option<(Tonemap, Display, f32)>,
-        background: BackgroundKind,
+        background: Option<BackgroundKind>,
     ) {
         let multisampled = self.bind_group.as_ref().is_some_and(|(_, m)| *m);
-        self.key = match wipe {
-            Some(_) => TonemapKey::DYNAMIC,
-            None => TonemapKey {
+        self.key = match background.filter(|_| wipe.is_none()) {
+            None => TonemapKey::DYNAMIC,
+            Some(background) => TonemapKey {
                 curve: tonemap.shader_id() as u8,
                 display: display.shader_id() as u8,
                 background: background as u8,
