@@ -110,23 +110,22 @@ fn render(args: &cli::RenderArgs) -> anyhow::Result<()> {
         return Ok(());
     };
     check_one_frame("render", out, &args.scene)?;
-    // The model file is parsed, its images decoded and the environment read while the device
-    // and pipelines are made.
+    // The model file is parsed and its images decoded while the environment is read, the device
+    // made and the pipelines of the frame built (for its settings and environment).
     let load = scene::start_model(&args.scene);
     let (gpu_and_renderer, environment) = std::thread::scope(|s| {
         let environment = s.spawn(|| scene::read_environment(&args.scene));
-        let made = engine::Gpu::headless().and_then(|gpu| {
-            let mut renderer = engine::Renderer::new(&gpu, args.width, args.height)?;
-            engine::warm_up(&mut renderer)?;
-            Ok((gpu, renderer))
-        });
+        let made =
+            engine::Gpu::headless().and_then(|gpu| Ok((engine::Renderer::new(&gpu, args.width, args.height)?, gpu)));
         (made, environment.join())
     });
     let panicked = |what: &str| anyhow::anyhow!("the {what} reader panicked");
     let (loaded, mut timings) = environment.map_err(|_| panicked("environment"))??;
-    let (gpu, mut renderer) = gpu_and_renderer?;
+    let (mut renderer, gpu) = gpu_and_renderer?;
     log::info!("rendering on {}", gpu.describe());
     scene::apply_environment(&mut renderer, &args.scene, loaded, &mut timings)?;
+    scene::apply_settings(&mut renderer, &args.scene)?;
+    engine::warm_up(&mut renderer)?;
     let (mut world, _, _, _) = scene::build(&mut renderer, &args.scene, scene::figure_list(&args.scene, false), load)?;
     let image = engine::render_image(&mut world, &mut renderer)?;
     image.save(out)?;

@@ -88,13 +88,20 @@ pub fn build(
         engine::Name("sun".into()),
     ));
     let lights = args.lights.iter().map(|spec| spawn_light(&mut world, spec)).collect();
-    renderer.set_msaa(args.msaa)?;
     let orbit = frame(args);
     let camera = world.spawn((
         Camera { fov_y: args.fov.to_radians(), ..Camera::default() },
         orbit.transform(),
         engine::Name("camera".into()),
     ));
+    apply_settings(renderer, args)?;
+    Ok((world, figures, SceneEntities { light, lights, camera }, orbit))
+}
+
+/// Applies the render settings and the MSAA `args` ask for (what [`build`] does last; call it
+/// earlier to warm up the variants the scene's frames will use, [`engine::warm_up`]).
+pub fn apply_settings(renderer: &mut Renderer, args: &SceneArgs) -> engine::Result<()> {
+    renderer.set_msaa(args.msaa)?;
     let settings = &mut renderer.settings;
     settings.tonemap = args.tonemap;
     settings.exposure_ev = args.exposure;
@@ -112,7 +119,7 @@ pub fn build(
         multiscatter: !args.no_multiscatter,
         skybox_blur: args.skybox_blur,
     };
-    Ok((world, figures, SceneEntities { light, lights, camera }, orbit))
+    Ok(())
 }
 
 /// Spawns an added light.

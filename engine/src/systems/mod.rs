@@ -74,7 +74,8 @@ pub fn warm_up(renderer: &mut Renderer) -> Result<()> {
 }
 
 /// [`warm_up`] for frames into `format` (a window surface's). The throw-away frame is 16x16:
-/// the renderer's targets are resized for it and back.
+/// the renderer's targets are resized for it and back (so call it before the first frame: the
+/// last frame's linear HDR does not survive it).
 pub fn warm_up_for(renderer: &mut Renderer, format: wgpu::TextureFormat) -> Result<()> {
     let mesh = MeshData {
         vertices: vec![
@@ -117,9 +118,8 @@ pub fn warm_up_for(renderer: &mut Renderer, format: wgpu::TextureFormat) -> Resu
     let result = renderer
         .resize(SIZE, SIZE)
         .and_then(|()| run_frame(&mut world, renderer, FrameOutput { view: &view, format, ui: None }));
-    renderer.resize(width, height)?;
-    renderer.remove_mesh(handle)?;
-    renderer.remove_texture(srgb)?;
-    renderer.remove_texture(linear)?;
-    result
+    // Put back what the frame borrowed even when it failed, then report the first error.
+    let restored = renderer.resize(width, height);
+    let removed = [renderer.remove_mesh(handle), renderer.remove_texture(srgb), renderer.remove_texture(linear)];
+    result.and(restored).and(removed.into_iter().collect())
 }
