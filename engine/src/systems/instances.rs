@@ -6,16 +6,12 @@
 use crate::ecs::{GlobalTransform, Mesh, PbrMaterial};
 use crate::error::Result;
 use crate::render::Renderer;
-use crate::render::instances::InstanceChanges;
 
 pub fn upload_instances(world: &mut hecs::World, renderer: &mut Renderer) -> Result<()> {
     // Most frames change nothing drawable, or only transforms: a read-only check on two threads
     // finds that out in about half the time of one pass, and the sync then has nothing to do,
     // or only the matrices to compare.
     let changes = renderer.instance_changes(world);
-    if changes == InstanceChanges::Nothing {
-        return Ok(());
-    }
     let mut query = world.query::<(hecs::Entity, &Mesh, &PbrMaterial, &GlobalTransform)>();
     renderer.sync_instances(
         query.iter().map(|(entity, mesh, material, global)| (entity, mesh.0, material, &global.0)),

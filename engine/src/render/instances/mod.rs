@@ -228,11 +228,15 @@ impl InstanceTable {
         self.transforms.buffer.size() + self.visible_buffer.buffer.size()
     }
 
+    /// The index of `entity`'s instance, if the table holds one for it.
+    fn slot_of(&self, entity: hecs::Entity) -> Option<usize> {
+        let index = self.index_of.get(entity.id() as usize)?.checked_sub(1)? as usize;
+        (self.instances.get(index)?.entity == entity).then_some(index)
+    }
+
     /// The material id of `entity`'s instance.
     pub fn material_of(&self, entity: hecs::Entity) -> Option<u32> {
-        let index = *self.index_of.get(entity.id() as usize)?;
-        let instance = self.instances.get(index.checked_sub(1)? as usize)?;
-        (instance.entity == entity).then_some(instance.material)
+        self.slot_of(entity).map(|i| self.instances[i].material)
     }
 
     fn mark_dirty(&mut self, slot: usize) {
@@ -270,14 +274,9 @@ impl InstanceTable {
         let mut seen = 0usize;
         for (entity, mesh, material, matrix) in drawables {
             seen += 1;
-            let id = entity.id() as usize;
-            let existing = self.index_of.get(id).copied().unwrap_or(0);
-            let index = match existing.checked_sub(1).map(|i| i as usize) {
-                Some(i) if self.instances[i].entity == entity => i,
-                _ => {
-                    self.insert(device, queue, layouts, meshes, textures, materials, entity, mesh, material, matrix);
-                    continue;
-                }
+            let Some(index) = self.slot_of(entity) else {
+                self.insert(device, queue, layouts, meshes, textures, materials, entity, mesh, material, matrix);
+                continue;
             };
             if let Some(word) = self.seen.get_mut(index / 64) {
                 *word |= 1 << (index % 64);
@@ -336,11 +335,8 @@ impl InstanceTable {
                     continue;
                 }
                 for (entity, mesh, material, global) in batch {
-                    let index = self.index_of.get(entity.id() as usize).and_then(|i| i.checked_sub(1))?;
-                    let instance = self.instances.get(index as usize)?;
-                    let same = instance.entity == entity
-                        && instance.mesh == mesh.0
-                        && materials.holds(instance.material, material);
+                    let instance = &self.instances[self.slot_of(entity)?];
+                    let same = instance.mesh == mesh.0 && materials.holds(instance.material, material);
                     if !same {
                         return None;
                     }

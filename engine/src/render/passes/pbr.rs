@@ -25,6 +25,7 @@ use super::super::materials::MaterialCache;
 use super::super::materials::texture_flags;
 use super::super::targets::{DEPTH_FORMAT, FrameTargets, HDR_FORMAT};
 use super::super::uniforms::vertex_layout;
+use super::DYNAMIC;
 use crate::ecs::MeshHandle;
 use crate::gpu::shaders;
 use crate::settings::RenderSettings;
@@ -49,7 +50,7 @@ pub struct PipelineKey {
 /// What the PBR pipelines of a frame share: whether the environment lights the scene (when its
 /// maps are black, [`crate::ibl::IblMaps::lights`], the three environment lookups are compiled
 /// out), and the shading settings (visibility, mode, diffuse, multiscatter: the frame uniforms'
-/// `shading`) as constants, or [`FrameVariant::DYNAMIC`] each where a wipe shows two settings and
+/// `shading`) as constants, or [`DYNAMIC`] each where a wipe shows two settings and
 /// the shader reads them per pixel. As constants, the shader holds only the mode, the
 /// visibility term and the diffuse lobe in use, where a software rasteriser ran them all.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -59,20 +60,18 @@ pub struct FrameVariant {
 }
 
 impl FrameVariant {
-    /// The shader's `DYNAMIC`.
-    pub const DYNAMIC: u8 = 255;
-
     /// The variant for `settings` under maps that do or do not light the scene; `per_pixel`
     /// (a wipe, the probe) reads the shading settings per pixel.
     pub fn new(settings: &RenderSettings, environment: bool, per_pixel: bool) -> Self {
-        let shading = match per_pixel {
-            true => [Self::DYNAMIC; 4],
-            false => [
+        let shading = if per_pixel {
+            [DYNAMIC; 4]
+        } else {
+            [
                 settings.visibility.shader_id() as u8,
                 settings.mode.shader_id() as u8,
                 settings.diffuse.shader_id() as u8,
                 settings.environment.multiscatter as u8,
-            ],
+            ]
         };
         Self { environment, shading }
     }

@@ -18,6 +18,7 @@ use std::collections::HashMap;
 use super::super::bindings::{ENVIRONMENT, FRAME, SceneLayouts, TONEMAP_INPUT, storage_entry};
 use super::super::targets::{FrameTargets, HDR_FORMAT};
 use super::super::uniforms::TonemapUniforms;
+use super::DYNAMIC;
 use crate::gpu::shaders;
 use crate::settings::{Display, Tonemap};
 
@@ -70,9 +71,6 @@ impl BackgroundKind {
 pub const BACKGROUND_COLOR: u32 = 1;
 pub const BACKGROUND_TRANSPARENT: u32 = 2;
 pub const SKYBOX_CUBE: u32 = 1;
-
-/// The shader's `DYNAMIC`: the value is read per pixel from the uniforms.
-const DYNAMIC: u8 = 255;
 
 /// A tonemap pipeline variant. Without a wipe, the curve, the display and the background are
 /// the same over the whole image, and they are the shader's constants: its switches keep only
@@ -180,7 +178,7 @@ impl TonemapPass {
         background: Option<BackgroundKind>,
     ) {
         let multisampled = self.bind_group.as_ref().is_some_and(|(_, m)| *m);
-        self.key = match background.filter(|_| wipe.is_none()) {
+        self.key = match background {
             None => TonemapKey::DYNAMIC,
             Some(background) => TonemapKey {
                 curve: tonemap.shader_id() as u8,
