@@ -14,7 +14,9 @@ override ALPHA_TEST: bool = false;
 
 // The material's texture slots that hold a texture (bit i for slot i: TEXTURE_* below), per
 // pipeline variant (PipelineKey::textures). Software rasterisers run both sides of a branch, so
-// a slot without a texture is compiled out rather than skipped at run time.
+// a slot without a texture is compiled out rather than skipped at run time. With
+// OCCLUSION_IN_METALLIC_ROUGHNESS the occlusion bit is clear and occlusion is the
+// metallic-roughness texel's R (one texture holds both: materials.rs, OcclusionRead).
 override TEXTURES: u32 = 31u;
 // False in the variant for black environment maps (IblMaps::lights): every environment term is
 // zero, and the three environment lookups are compiled out.
@@ -25,6 +27,7 @@ const TEXTURE_METALLIC_ROUGHNESS: u32 = 2u;
 const TEXTURE_NORMAL: u32 = 4u;
 const TEXTURE_OCCLUSION: u32 = 8u;
 const TEXTURE_EMISSIVE: u32 = 16u;
+const OCCLUSION_IN_METALLIC_ROUGHNESS: u32 = 32u;
 const MATERIAL_UNLIT: u32 = 256u;
 
 // What the pass outputs (FrameUniforms.shading.y, or shading_b.y right of the wipe): ShadingMode::shader_id in engine/src/modes.rs.
@@ -207,7 +210,10 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
     let base_sample = sample_slot(base_color_texture, base_color_sampler, in, 0u, material_switches.uv_sets.x, TEXTURE_BASE_COLOR, vec4<f32>(1.0));
     let mr = sample_slot(metallic_roughness_texture, metallic_roughness_sampler, in, 1u, material_switches.uv_sets.y, TEXTURE_METALLIC_ROUGHNESS, vec4<f32>(1.0));
     let tn = sample_slot(normal_texture, normal_sampler, in, 2u, material_switches.uv_sets.z, TEXTURE_NORMAL, vec4<f32>(0.5, 0.5, 1.0, 1.0)).xyz * 2.0 - 1.0;
-    let occlusion_sample = sample_slot(occlusion_texture, occlusion_sampler, in, 3u, material_switches.uv_sets.w, TEXTURE_OCCLUSION, vec4<f32>(1.0)).r;
+    var occlusion_sample = sample_slot(occlusion_texture, occlusion_sampler, in, 3u, material_switches.uv_sets.w, TEXTURE_OCCLUSION, vec4<f32>(1.0)).r;
+    if ((TEXTURES & OCCLUSION_IN_METALLIC_ROUGHNESS) != 0u) {
+        occlusion_sample = mr.r;
+    }
     let emissive_sample = sample_slot(emissive_texture, emissive_sampler, in, 4u, material_switches.uv_sets_emissive.x, TEXTURE_EMISSIVE, vec4<f32>(1.0)).rgb;
 
     let base = material.base_color * base_sample * in.color;

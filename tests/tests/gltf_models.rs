@@ -225,6 +225,11 @@ fn streamed_loads_match_parsed_ones_and_leave_nothing_when_they_fail_or_are_canc
     assert!(expected.hdr.iter().any(|&v| v > 0.05), "the helmet is lit");
     assert_eq!(image.hdr, expected.hdr, "a streamed load renders exactly as a parsed one");
     engine::despawn_model(&mut world, &mut renderer, &streamed);
+    // The helmet's occlusion was packed into its metallic-roughness texture; that copy goes with
+    // the material, which the next frame releases.
+    assert_eq!(renderer.stats().packed_textures, 1);
+    engine::render_image(&mut world, &mut renderer).unwrap();
+    assert_eq!(renderer.stats().packed_textures, 0);
     back_to_start(&renderer, "after despawning");
 
     // A bad image after good ones: the error names it, and the textures uploaded before it go.

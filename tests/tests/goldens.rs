@@ -124,8 +124,10 @@ fn beach(renderer: &mut Renderer, assets: &std::path::Path) -> engine::IblMaps {
 
 /// Renders `model` (a path under the shared assets' `models/`) at 256², framed from its bounds
 /// as `game render` frames it, seen from `theta` / `phi` (degrees), under the beach panorama and
-/// a sun, ACES, and compares it with its golden.
-fn model_golden(name: &str, model: &str, theta: f32, phi: f32) {
+/// a sun, ACES, and compares it with its golden. `packed` is how many metallic-roughness
+/// textures the renderer packs an occlusion texture into for it (the file's materials name the
+/// two apart, read alike; where one texture holds both, nothing is packed).
+fn model_golden(name: &str, model: &str, theta: f32, phi: f32, packed: usize) {
     let Some(gpu) = gpu() else { return };
     let Some(assets) = tests::assets_dir() else { return };
     let mut renderer = Renderer::new(gpu, 256, 256).unwrap();
@@ -141,37 +143,38 @@ fn model_golden(name: &str, model: &str, theta: f32, phi: f32) {
     world.spawn((camera, OrbitCamera { theta, phi, radius: distance, target: centre }.transform()));
     world.spawn((Light::directional([1.0, 0.96, 0.9], 2.0), Transform::looking_along(Vec3::new(-0.5, -1.0, -0.6))));
     let image = engine::render_image(&mut world, &mut renderer).unwrap();
+    assert_eq!(renderer.stats().packed_textures, packed, "{model}: packed textures");
     assert_matches_golden(name, &image, 0.01, 0.1);
 }
 
 #[test]
 fn golden_damaged_helmet() {
-    model_golden("model-damaged-helmet", "DamagedHelmet/glTF/DamagedHelmet.gltf", 0.0, 90.0);
+    model_golden("model-damaged-helmet", "DamagedHelmet/glTF/DamagedHelmet.gltf", 0.0, 90.0, 1);
 }
 
 #[test]
 fn golden_flight_helmet() {
-    model_golden("model-flight-helmet", "FlightHelmet/glTF-512px/FlightHelmet.gltf", 30.0, 80.0);
+    model_golden("model-flight-helmet", "FlightHelmet/glTF-512px/FlightHelmet.gltf", 30.0, 80.0, 0);
 }
 
 // The two AGI test models face -Z (their "Front" label reads from there), so they are seen from
 // theta 180.
 #[test]
 fn golden_normal_tangent_test() {
-    model_golden("model-normal-tangent-test", "NormalTangentTest/glTF/NormalTangentTest.gltf", 180.0, 90.0);
+    model_golden("model-normal-tangent-test", "NormalTangentTest/glTF/NormalTangentTest.gltf", 180.0, 90.0, 0);
 }
 
 #[test]
 fn golden_texture_settings_test() {
-    model_golden("model-texture-settings-test", "TextureSettingsTest/glTF/TextureSettingsTest.gltf", 180.0, 90.0);
+    model_golden("model-texture-settings-test", "TextureSettingsTest/glTF/TextureSettingsTest.gltf", 180.0, 90.0, 0);
 }
 
 #[test]
 fn golden_water_bottle() {
-    model_golden("model-water-bottle", "WaterBottle/glTF/WaterBottle.gltf", 20.0, 85.0);
+    model_golden("model-water-bottle", "WaterBottle/glTF/WaterBottle.gltf", 20.0, 85.0, 0);
 }
 
 #[test]
 fn golden_box_glb() {
-    model_golden("model-box-glb", "Box/glTF-Binary/Box.glb", 35.0, 60.0);
+    model_golden("model-box-glb", "Box/glTF-Binary/Box.glb", 35.0, 60.0, 0);
 }

@@ -350,3 +350,75 @@ fn an_unchanged_material_is_not_taken_again_even_with_a_nan_factor() {
     engine::render_image(&mut world, &mut renderer).unwrap();
     assert_eq!(renderer.stats().material_writes, later.material_writes + 1, "the changed material was not written");
 }
+
+#[test]
+fn occlusion_shares_the_metallic_roughness_sample_where_a_material_reads_both_alike() {
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, 48, 48).unwrap();
+    renderer.settings.tonemap = engine::Tonemap::None;
+    renderer.settings.background = engine::Background::Color([0.0; 3]);
+    let mesh = renderer.add_mesh(&uv_sphere(0.8, 24, 12)).unwrap();
+    let mut world = world_with_camera(2.5);
+    // 16x16 metallic-roughness texels with a pattern in R, the channel glTF leaves unused (which
+    // must not show as occlusion), and an occlusion texture with another pattern.
+    let texels = |f: &dyn Fn(u32, u32) -> [u8; 4]| (0..16 * 16).flat_map(|i| f(i % 16, i / 16)).collect::<Vec<u8>>();
+    let mr = engine::TextureData::new(
+        16,
+        16,
+        texels(&|x, y| [255 - 15 * x as u8, 10 + 15 * y as u8, 15 * x as u8, 255]),
+        false,
+    );
+    let ao = engine::TextureData::new(16, 16, texels(&|x, y| [40 + 6 * (x + y) as u8, 0, 0, 255]), false);
+    let orm = mr.with_occlusion(&ao).expect("two linear 16x16 images pack");
+    assert!(mr.with_occlusion(&engine::TextureData::new(8, 8, vec![0; 256], false)).is_none(), "sizes differ");
+    let (mr, ao, orm) =
+        (renderer.add_texture(&mr).unwrap(), renderer.add_texture(&ao).unwrap(), renderer.add_texture(&orm).unwrap());
+    let slot = |texture| engine::TextureSlot { texture: Some(texture), ..Default::default() };
+    let base = PbrMaterial::with_factors([0.8, 0.5, 0.3], 1.0, 1.0);
+    // Two textures read alike: the renderer packs them into one. One ORM texture in both slots:
+    // one sample, nothing packed. The occlusion slot moved by a whole repeat (the same texels
+    // under a Repeat sampler, but a transform of its own): its own sample.
+    let separate = PbrMaterial { metallic_roughness_texture: slot(mr), occlusion_texture: slot(ao), ..base };
+    let shared = PbrMaterial { metallic_roughness_texture: slot(orm), occlusion_texture: slot(orm), ..base };
+    let mut moved = slot(ao);
+    moved.transform.offset = [1.0, 0.0];
+    let own = PbrMaterial { occlusion_texture: moved, ..separate };
+    let sphere = world.spawn((Mesh(mesh), separate, Transform::IDENTITY));
+    let modes = [engine::ShadingMode::Occlusion, engine::ShadingMode::Roughness, engine::ShadingMode::Metallic];
+    let mut render = |world: &mut hecs::World, renderer: &mut Renderer, material| {
+        *world.get::<&mut PbrMaterial>(sphere).unwrap() = material;
+        let images = modes.map(|mode| {
+            renderer.settings.mode = mode;
+            engine::render_image(world, renderer).unwrap()
+        });
+        (images, renderer.stats())
+    };
+    let (packed, stats) = render(&mut world, &mut renderer, separate);
+    assert_eq!(stats.packed_textures, 1, "the two textures were not packed");
+    let pipelines = stats.pbr_pipelines;
+    let (one, stats) = render(&mut world, &mut renderer, shared);
+    assert_eq!(stats.packed_textures, 0, "the packed texture outlived its only material");
+    assert_eq!(stats.pbr_pipelines, pipelines, "a shared ORM texture has the packed variant");
+    let (apart, stats) = render(&mut world, &mut renderer, own);
+    assert_eq!(stats.packed_textures, 0, "slots read differently were packed");
+    assert!(stats.pbr_pipelines > pipelines, "the occlusion's own sample is a variant of its own");
+    for (i, mode) in modes.iter().enumerate() {
+        for (name, image) in [("one ORM texture", &one[i]), ("separate samples", &apart[i])] {
+            let difference = max_difference(&packed[i], image);
+            assert!(difference < 1e-3, "{mode:?}: packed and {name} differ by {difference}");
+        }
+    }
+    // The occlusion shows, and it is the occlusion texture's (40/255 up to 220/255), not the
+    // metallic-roughness texture's R (which is 1 - metalness here), on the middle of the sphere.
+    let middle = |image: &engine::RenderedImage| -> Vec<f32> {
+        (16..32).flat_map(|y| (16..32).map(move |x| (y * 48 + x) * 4)).map(|i| image.hdr[i]).collect()
+    };
+    let (occlusion, metallic) = (middle(&packed[0]), middle(&packed[2]));
+    let (lo, hi) = occlusion.iter().fold((f32::MAX, 0f32), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+    assert!(lo > 0.15 && hi < 0.87 && hi - lo > 0.05, "occlusion from {lo} to {hi}");
+    let unused_channel = occlusion.iter().zip(&metallic).map(|(o, m)| (o + m - 1.0).abs()).fold(0.0, f32::max);
+    assert!(unused_channel > 0.1, "the occlusion is the metallic-roughness texture's R");
+    world.despawn(sphere).unwrap();
+    engine::render_image(&mut world, &mut renderer).unwrap();
+    assert_eq!(renderer.stats().packed_textures, 0);
+}

@@ -56,6 +56,27 @@ impl TextureData {
         self
     }
 
+    /// This metallic-roughness image (roughness in G, metalness in B; glTF leaves R unused) with
+    /// `occlusion`'s R in its R channel: the "ORM" layout many exporters write, so one sample
+    /// reads all three. `None` unless both are linear data of the same size. Its mips equal the
+    /// two images' own, channel for channel: the box filter of linear data is per channel.
+    pub fn with_occlusion(&self, occlusion: &TextureData) -> Option<TextureData> {
+        let texels = self.width as usize * self.height as usize * 4;
+        if self.srgb
+            || occlusion.srgb
+            || (self.width, self.height) != (occlusion.width, occlusion.height)
+            || self.rgba8.len() != texels
+            || occlusion.rgba8.len() != texels
+        {
+            return None;
+        }
+        let mut rgba8 = self.rgba8.clone();
+        for (texel, ao) in rgba8.chunks_exact_mut(4).zip(occlusion.rgba8.chunks_exact(4)) {
+            texel[0] = ao[0];
+        }
+        Some(TextureData::new(self.width, self.height, rgba8, false))
+    }
+
     /// Builds the mip chain into [`Self::mips`] unless it is there already.
     pub fn build_mips(&mut self) {
         if self.mips.len() + 1 != self.full_mip_count() as usize {

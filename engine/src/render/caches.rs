@@ -192,6 +192,20 @@ pub struct TextureCache {
     pub white_linear: GpuTexture,
     /// (0.5, 0.5, 1): an unperturbed tangent-space normal.
     pub flat_normal: GpuTexture,
+    /// Metallic-roughness textures with an occlusion texture in their red channel, keyed by the
+    /// two ([`TextureCache::acquire_packed`]): a material that reads both the same way samples
+    /// one texture instead of two. Counted by the materials that bind one, freed with the last.
+    packed: HashMap<(TextureHandle, TextureHandle), PackedTexture>,
+}
+
+/// A texture [`TextureCache::acquire_packed`] made from two others (no CPU copy of its own: it
+/// is made again from theirs after a recovery).
+#[derive(Debug)]
+struct PackedTexture {
+    _texture: wgpu::Texture,
+    view: wgpu::TextureView,
+    bytes: u64,
+    refs: u32,
 }
 
 fn address_mode(mode: WrapMode) -> wgpu::AddressMode {
@@ -298,6 +312,7 @@ impl TextureCache {
             white_srgb: solid([255; 4], true)?,
             white_linear: solid([255; 4], false)?,
             flat_normal: solid([128, 128, 255, 255], false)?,
+            packed: HashMap::new(),
         })
     }
 
@@ -319,7 +334,7 @@ impl TextureCache {
     }
 
     /// The same textures, under the same handles, uploaded again on `device` (the neutral
-    /// defaults and the samplers made anew).
+    /// defaults and the samplers made anew; packed textures are made again as materials ask).
     pub fn rebuild(&self, device: &wgpu::Device, queue: &wgpu::Queue) -> Result<Self> {
         let textures = self.textures.try_map(|t| t.reupload(device, queue))?;
         Ok(Self { textures, ..Self::new(device, queue)? })
@@ -347,7 +362,67 @@ impl TextureCache {
     }
 
     pub fn bytes(&self) -> u64 {
-        self.textures.values().map(|t| t.bytes).sum()
+        self.textures.values().map(|t| t.bytes).sum::<u64>() + self.packed.values().map(|p| p.bytes).sum::<u64>()
+    }
+
+    /// Packed textures held ([`TextureCache::acquire_packed`]).
+    pub fn packed_len(&self) -> usize {
+        self.packed.len()
+    }
+
+    /// Whether [`TextureCache::acquire_packed`] can pack `occlusion` into `metallic_roughness`:
+    /// both are here, linear, and of one size.
+    pub fn packable(&self, metallic_roughness: TextureHandle, occlusion: TextureHandle) -> bool {
+        matches!((self.get(metallic_roughness), self.get(occlusion)), (Some(a), Some(b))
+            if !a.source.srgb && !b.source.srgb && (a.source.width, a.source.height) == (b.source.width, b.source.height))
+    }
+
+    /// One more user of the metallic-roughness texture with `occlusion`'s R in its R channel
+    /// ([`TextureData::with_occlusion`]), made and uploaded with its mips on first use; false
+    /// (nothing held) where the two cannot be packed ([`TextureCache::packable`]; a removed
+    /// texture cannot) or the upload failed. Give it back with [`TextureCache::release_packed`].
+    pub fn acquire_packed(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        metallic_roughness: TextureHandle,
+        occlusion: TextureHandle,
+    ) -> bool {
+        if !self.packable(metallic_roughness, occlusion) {
+            return false;
+        }
+        let key = (metallic_roughness, occlusion);
+        if let Some(packed) = self.packed.get_mut(&key) {
+            packed.refs += 1;
+            return true;
+        }
+        let (Some(a), Some(b)) = (self.get(metallic_roughness), self.get(occlusion)) else { return false };
+        let Some(data) = a.source.with_occlusion(&b.source) else { return false };
+        let Ok((texture, view, bytes)) = upload_levels(device, queue, &data) else { return false };
+        self.packed.insert(key, PackedTexture { _texture: texture, view, bytes, refs: 1 });
+        true
+    }
+
+    /// The view of a packed texture [`TextureCache::acquire_packed`] made.
+    pub fn packed_view(
+        &self,
+        metallic_roughness: TextureHandle,
+        occlusion: TextureHandle,
+    ) -> Option<&wgpu::TextureView> {
+        self.packed.get(&(metallic_roughness, occlusion)).map(|p| &p.view)
+    }
+
+    /// One user fewer of a packed texture; it is freed with the last. (It outlives a removed
+    /// source texture until the materials binding it are released, at the next frame's sync
+    /// after their entities go, as a bind group keeps any texture it names.)
+    pub fn release_packed(&mut self, metallic_roughness: TextureHandle, occlusion: TextureHandle) {
+        let key = (metallic_roughness, occlusion);
+        if let Some(packed) = self.packed.get_mut(&key) {
+            packed.refs -= 1;
+            if packed.refs == 0 {
+                self.packed.remove(&key);
+            }
+        }
     }
 
     /// The sampler for `settings`, created on first use.

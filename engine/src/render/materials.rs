@@ -6,7 +6,7 @@
 use std::collections::HashMap;
 
 use super::bindings::{MATERIAL_SWITCHES_BINDING, MATERIAL_TEXTURE_SLOTS, SceneLayouts};
-use super::caches::{GpuTexture, TextureCache};
+use super::caches::TextureCache;
 use super::uniforms::{MaterialSwitches, MaterialUniforms};
 use crate::ecs::{AlphaMode, PbrMaterial, SamplerSettings, TextureHandle, TextureSlot};
 
@@ -21,6 +21,63 @@ const SWITCHES_OFFSET: u64 = 256;
 pub fn texture_flags(m: &PbrMaterial) -> u32 {
     m.texture_slots().iter().enumerate().filter(|(_, s)| s.texture.is_some()).map(|(i, _)| 1u32 << i).sum()
 }
+
+/// The PBR variant's `TEXTURES` bit (past the five slots' bits) for a material whose occlusion
+/// is read from the metallic-roughness texel's R, with no sample of its own ([`OcclusionRead`]).
+pub const OCCLUSION_IN_METALLIC_ROUGHNESS: u32 = 1 << MATERIAL_TEXTURE_SLOTS;
+
+/// Where the shader reads a material's occlusion. glTF leaves the metallic-roughness texture's R
+/// channel unused, and many files keep occlusion there (one "ORM" texture named by both slots);
+/// where a material samples the two slots alike (UV set, transform, sampler), one sample serves
+/// both. The material itself is unchanged: this is how the renderer binds it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum OcclusionRead {
+    /// Its own slot: its own sample, or none without a texture.
+    Own,
+    /// The two slots name one texture.
+    SameTexture,
+    /// A texture the renderer packed from the two ([`TextureCache::acquire_packed`]).
+    Packed(TextureHandle, TextureHandle),
+}
+
+impl OcclusionRead {
+    /// How `m`'s occlusion can be read with the textures in `textures`.
+    fn of(m: &PbrMaterial, textures: &TextureCache) -> Self {
+        let (mr, ao) = (&m.metallic_roughness_texture, &m.occlusion_texture);
+        let (Some(a), Some(b)) = (mr.texture, ao.texture) else { return Self::Own };
+        let transform = |s: &TextureSlot| {
+            let t = s.transform;
+            [t.offset[0], t.offset[1], t.rotation, t.scale[0], t.scale[1]].map(f32::to_bits)
+        };
+        if mr.uv_set != ao.uv_set || mr.sampler != ao.sampler || transform(mr) != transform(ao) {
+            Self::Own
+        } else if a == b {
+            Self::SameTexture
+        } else if textures.packable(a, b) {
+            Self::Packed(a, b)
+        } else {
+            Self::Own
+        }
+    }
+
+    /// The PBR variant's `TEXTURES` constant for `m` read this way: [`texture_flags`], with the
+    /// occlusion slot's bit traded for [`OCCLUSION_IN_METALLIC_ROUGHNESS`] where it is shared.
+    fn variant_flags(self, m: &PbrMaterial) -> u8 {
+        let flags = texture_flags(m);
+        let flags = match self {
+            Self::Own => flags,
+            Self::SameTexture | Self::Packed(..) => {
+                (flags & !(1 << TEXTURE_SLOT_OCCLUSION)) | OCCLUSION_IN_METALLIC_ROUGHNESS
+            }
+        };
+        flags as u8
+    }
+}
+
+/// Index of the occlusion slot in [`PbrMaterial::texture_slots`].
+const TEXTURE_SLOT_OCCLUSION: u32 = 3;
+/// Index of the metallic-roughness slot in [`PbrMaterial::texture_slots`].
+const TEXTURE_SLOT_METALLIC_ROUGHNESS: usize = 1;
 
 /// A material as the shader reads it: its factors and UV transforms (uniform), and the values
 /// that steer control flow (storage).
@@ -153,6 +210,9 @@ fn same_bits(a: &PbrMaterial, b: &PbrMaterial) -> bool {
 struct MaterialEntry {
     key: MaterialKey,
     material: PbrMaterial,
+    occlusion: OcclusionRead,
+    /// Its PBR variant's `TEXTURES` constant ([`OcclusionRead::variant_flags`]).
+    variant_textures: u8,
     bind_group: wgpu::BindGroup,
     refs: u32,
 }
@@ -228,6 +288,13 @@ impl MaterialCache {
         self.entry(id).map(|e| &e.material)
     }
 
+    /// The PBR variant's `TEXTURES` constant for material `id`: the texture slots it samples
+    /// ([`texture_flags`]), with occlusion read from the metallic-roughness texel where the two
+    /// share a texture or the renderer packed them into one.
+    pub fn variant_textures(&self, id: u32) -> u8 {
+        self.entry(id).map_or(0, |e| e.variant_textures)
+    }
+
     /// Whether slot `id` holds `material`, bit for bit (as [`MaterialKey`] compares).
     pub fn holds(&self, id: u32, material: &PbrMaterial) -> bool {
         self.entry(id).is_some_and(|e| same_bits(&e.material, material))
@@ -251,19 +318,31 @@ impl MaterialCache {
             return id;
         }
         let id = self.allocate(device, layouts, textures, queue);
-        let bind_group = self.create_bind_group(device, layouts, textures, id, material);
+        let mut occlusion = OcclusionRead::of(material, textures);
+        if let OcclusionRead::Packed(a, b) = occlusion
+            && !textures.acquire_packed(device, queue, a, b)
+        {
+            occlusion = OcclusionRead::Own;
+        }
+        let bind_group = self.create_bind_group(device, layouts, textures, id, material, occlusion);
         self.write(queue, id, material);
-        self.entries[id as usize] = Some(MaterialEntry { key, material: *material, bind_group, refs: 1 });
+        let variant_textures = occlusion.variant_flags(material);
+        self.entries[id as usize] =
+            Some(MaterialEntry { key, material: *material, occlusion, variant_textures, bind_group, refs: 1 });
         self.by_key.insert(key, id);
         id
     }
 
-    /// One user fewer of material `id`; its slot is freed when none is left.
-    pub fn release(&mut self, id: u32) {
+    /// One user fewer of material `id`; its slot (and its packed texture, when no other
+    /// material binds it) is freed when none is left.
+    pub fn release(&mut self, id: u32, textures: &mut TextureCache) {
         let Some(Some(entry)) = self.entries.get_mut(id as usize) else { return };
         entry.refs -= 1;
         if entry.refs == 0 {
             let key = entry.key;
+            if let OcclusionRead::Packed(a, b) = entry.occlusion {
+                textures.release_packed(a, b);
+            }
             self.entries[id as usize] = None;
             self.by_key.remove(&key);
             self.free.push(id);
@@ -277,12 +356,18 @@ impl MaterialCache {
         textures: &mut TextureCache,
         slot: u32,
         material: &PbrMaterial,
+        occlusion: OcclusionRead,
     ) -> wgpu::BindGroup {
         self.stats.bind_groups_created += 1;
         let handles = material.texture_slots();
         let samplers: Vec<wgpu::Sampler> = handles.iter().map(|s| textures.sampler(device, s.sampler)).collect();
-        let resolved: Vec<&GpuTexture> =
-            handles.iter().enumerate().map(|(i, s)| textures.resolve(i, s.texture)).collect();
+        let mut resolved: Vec<&wgpu::TextureView> =
+            handles.iter().enumerate().map(|(i, s)| &textures.resolve(i, s.texture).view).collect();
+        if let OcclusionRead::Packed(a, b) = occlusion
+            && let Some(view) = textures.packed_view(a, b)
+        {
+            resolved[TEXTURE_SLOT_METALLIC_ROUGHNESS] = view;
+        }
         let mut entries = vec![wgpu::BindGroupEntry {
             binding: 0,
             resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
@@ -302,7 +387,7 @@ impl MaterialCache {
         for (i, texture) in resolved.iter().enumerate().take(MATERIAL_TEXTURE_SLOTS as usize) {
             entries.push(wgpu::BindGroupEntry {
                 binding: 1 + 2 * i as u32,
-                resource: wgpu::BindingResource::TextureView(&texture.view),
+                resource: wgpu::BindingResource::TextureView(texture),
             });
             entries.push(wgpu::BindGroupEntry {
                 binding: 2 + 2 * i as u32,
@@ -340,8 +425,8 @@ impl MaterialCache {
             self.capacity *= 2;
             self.buffer = Self::create_buffer(device, self.capacity);
             for id in 0..self.entries.len() as u32 {
-                let Some(material) = self.material(id).copied() else { continue };
-                let bind_group = self.create_bind_group(device, layouts, textures, id, &material);
+                let Some((material, occlusion)) = self.entry(id).map(|e| (e.material, e.occlusion)) else { continue };
+                let bind_group = self.create_bind_group(device, layouts, textures, id, &material, occlusion);
                 self.write(queue, id, &material);
                 if let Some(Some(e)) = self.entries.get_mut(id as usize) {
                     e.bind_group = bind_group;

@@ -59,6 +59,10 @@ pub struct RenderStats {
     pub draw_builds: u64,
     pub meshes: usize,
     pub textures: usize,
+    /// Textures the renderer made itself: a metallic-roughness texture with an occlusion
+    /// texture in its R channel, for each pair some material in use samples alike (so one
+    /// sample reads both). Their bytes are in `buffer_bytes`.
+    pub packed_textures: usize,
     /// Distinct materials in use (entities with equal materials share one).
     pub materials: usize,
     /// Material uniform writes since creation (only new material values cost one).
@@ -391,6 +395,7 @@ impl Renderer {
         RenderStats {
             meshes: self.meshes.len(),
             textures: self.textures.len(),
+            packed_textures: self.textures.packed_len(),
             materials: self.materials.len(),
             material_writes: self.materials.stats.writes,
             instances: self.instances.len(),

@@ -20,7 +20,7 @@ use glam::{Mat3, Mat4, Vec3};
 
 use super::bindings::SceneLayouts;
 use super::caches::{MeshCache, TextureCache};
-use super::materials::{MaterialCache, texture_flags};
+use super::materials::MaterialCache;
 use super::passes::pbr::{Draw, PipelineKey};
 use super::uniforms::InstanceData;
 use crate::ecs::{AlphaMode, GlobalTransform, Mesh, MeshHandle, PbrMaterial};
@@ -290,7 +290,7 @@ impl InstanceTable {
             }
             if compare_materials && !materials.holds(instance.material, material) {
                 let id = materials.acquire(device, queue, layouts, textures, material);
-                materials.release(instance.material);
+                materials.release(instance.material, textures);
                 self.instances[index].material = id;
                 self.placements[index].blend = material.alpha_mode == AlphaMode::Blend;
                 rebatch = true;
@@ -310,7 +310,7 @@ impl InstanceTable {
             }
         }
         if seen != self.instances.len() {
-            self.remove_unseen(before, materials);
+            self.remove_unseen(before, materials, textures);
         }
         self.flush(device, queue, layouts);
     }
@@ -403,7 +403,7 @@ impl InstanceTable {
                 double_sided: material.is_some_and(|m| m.double_sided),
                 masked: material.is_some_and(|m| matches!(m.alpha_mode, AlphaMode::Mask { .. })),
                 mirrored: self.data[index].mirrored(),
-                textures: material.map_or(0, texture_flags) as u8,
+                textures: materials.variant_textures(instance.material),
             },
             mesh: instance.mesh,
             material: instance.material,
@@ -448,7 +448,7 @@ impl InstanceTable {
 
     /// Removes the first `before` instances that the sync did not see (those after them are
     /// new: seen); the last instance moves into each freed slot.
-    fn remove_unseen(&mut self, before: usize, materials: &mut MaterialCache) {
+    fn remove_unseen(&mut self, before: usize, materials: &mut MaterialCache, textures: &mut TextureCache) {
         let mut i = before;
         // From the back, so that the instance moved into a freed slot was already looked at.
         while i > 0 {
@@ -463,7 +463,7 @@ impl InstanceTable {
             if let Some(slot) = self.index_of.get_mut(gone.entity.id() as usize).filter(|s| **s == i as u32 + 1) {
                 *slot = 0;
             }
-            materials.release(gone.material);
+            materials.release(gone.material, textures);
             self.release_batch(placement.batch);
             if let Some(moved) = self.instances.get(i) {
                 self.index_of[moved.entity.id() as usize] = i as u32 + 1;

@@ -43,7 +43,12 @@ pub struct PipelineKey {
     pub masked: bool,
     /// The material's texture slots that hold a texture ([`texture_flags`]): the shader samples
     /// only these. Software rasterisers run both sides of a branch, so an empty slot skipped at
-    /// run time still cost its sample on every pixel; here it is compiled out.
+    /// run time still cost its sample on every pixel; here it is compiled out. With
+    /// [`OCCLUSION_IN_METALLIC_ROUGHNESS`] set, occlusion has no sample of its own: it is the
+    /// metallic-roughness texel's R ([`MaterialCache::variant_textures`]).
+    ///
+    /// [`OCCLUSION_IN_METALLIC_ROUGHNESS`]: super::super::materials::OCCLUSION_IN_METALLIC_ROUGHNESS
+    /// [`MaterialCache::variant_textures`]: super::super::materials::MaterialCache::variant_textures
     pub textures: u8,
 }
 
@@ -132,7 +137,7 @@ impl PbrPass {
 
     fn create_pipeline(&self, device: &wgpu::Device, key: PipelineKey, frame: FrameVariant) -> wgpu::RenderPipeline {
         let label = format!(
-            "pbr::pipeline(blend={}, double_sided={}, mirrored={}, masked={}, textures={:05b}, environment={}, shading={:?})",
+            "pbr::pipeline(blend={}, double_sided={}, mirrored={}, masked={}, textures={:06b}, environment={}, shading={:?})",
             key.blend, key.double_sided, key.mirrored, key.masked, key.textures, frame.environment, frame.shading
         );
         let [visibility, mode, diffuse, multiscatter] = frame.shading.map(f64::from);
