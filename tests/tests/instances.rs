@@ -385,7 +385,7 @@ fn occlusion_shares_the_metallic_roughness_sample_where_a_material_reads_both_al
     let own = PbrMaterial { occlusion_texture: moved, ..separate };
     let sphere = world.spawn((Mesh(mesh), separate, Transform::IDENTITY));
     let modes = [engine::ShadingMode::Occlusion, engine::ShadingMode::Roughness, engine::ShadingMode::Metallic];
-    let mut render = |world: &mut hecs::World, renderer: &mut Renderer, material| {
+    let render = |world: &mut hecs::World, renderer: &mut Renderer, material| {
         *world.get::<&mut PbrMaterial>(sphere).unwrap() = material;
         let images = modes.map(|mode| {
             renderer.settings.mode = mode;
