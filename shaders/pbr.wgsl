@@ -22,6 +22,12 @@ override TEXTURES: u32 = 31u;
 // zero, and the three environment lookups are compiled out.
 override ENVIRONMENT: bool = true;
 
+// The frame's lights (LightSet in engine/src/render/passes/pbr.rs): how many, or DYNAMIC to read
+// the count from the light buffer, and the kinds that occur (bit 1 << LIGHT_*). As constants the
+// light loop has a fixed trip count, and the code of an absent kind is compiled out.
+override LIGHT_COUNT: u32 = 255u;
+override LIGHT_KINDS: u32 = 7u;
+
 const TEXTURE_BASE_COLOR: u32 = 1u;
 const TEXTURE_METALLIC_ROUGHNESS: u32 = 2u;
 const TEXTURE_NORMAL: u32 = 4u;
@@ -178,9 +184,14 @@ struct LightSample {
     irradiance: vec3<f32>,
 }
 
+fn has_light_kind(kind: u32) -> bool {
+    return (LIGHT_KINDS & (1u << kind)) != 0u;
+}
+
 fn sample_light(light: GpuLight, position: vec3<f32>) -> LightSample {
     var s: LightSample;
-    if (light.kind == LIGHT_DIRECTIONAL) {
+    let only_suns = LIGHT_KINDS == (1u << LIGHT_DIRECTIONAL);
+    if (only_suns || (has_light_kind(LIGHT_DIRECTIONAL) && light.kind == LIGHT_DIRECTIONAL)) {
         s.l = -light.direction;
         s.irradiance = light.color * light.intensity;
         return s;
@@ -194,7 +205,7 @@ fn sample_light(light: GpuLight, position: vec3<f32>) -> LightSample {
         let r = d2 / (light.range * light.range);
         attenuation = attenuation * clamp(1.0 - r * r, 0.0, 1.0);
     }
-    if (light.kind == LIGHT_SPOT) {
+    if (has_light_kind(LIGHT_SPOT) && light.kind == LIGHT_SPOT) {
         let cd = dot(light.direction, -s.l);
         let t = clamp((cd - light.cos_outer) / max(light.cos_inner - light.cos_outer, 1e-4), 0.0, 1.0);
         attenuation = attenuation * t * t;
@@ -258,7 +269,10 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
     var direct_specular = vec3<f32>(0.0);
     // The factors of the first light, for the per-light term views.
     var first: BrdfLobes;
-    let count = min(lights.count.x, MAX_LIGHTS);
+    var count = min(lights.count.x, MAX_LIGHTS);
+    if (LIGHT_COUNT != DYNAMIC) {
+        count = LIGHT_COUNT;
+    }
     for (var i = 0u; i < count; i = i + 1u) {
         let s = sample_light(lights.lights[i], in.world_position);
         let lobes = brdf_lobes(n, v, s.l, base.rgb, metallic, roughness, shading.x, shading.z);

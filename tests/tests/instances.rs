@@ -422,3 +422,60 @@ fn occlusion_shares_the_metallic_roughness_sample_where_a_material_reads_both_al
     engine::render_image(&mut world, &mut renderer).unwrap();
     assert_eq!(renderer.stats().packed_textures, 0);
 }
+
+#[test]
+fn light_variants_agree_with_the_loop_that_reads_the_light_count() {
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, 48, 48).unwrap();
+    renderer.settings.tonemap = engine::Tonemap::None;
+    renderer.settings.background = engine::Background::Color([0.0; 3]);
+    let mesh = renderer.add_mesh(&uv_sphere(0.8, 24, 12)).unwrap();
+    let mut scene = |lights: &[(Light, Transform)]| {
+        let mut world = hecs::World::new();
+        let camera = OrbitCamera { theta: 0.0, phi: 90.0, radius: 2.5, target: Vec3::ZERO };
+        world.spawn((engine::Camera::default(), camera.transform()));
+        world.spawn((Mesh(mesh), PbrMaterial::with_factors([0.8, 0.5, 0.3], 0.2, 0.4), Transform::IDENTITY));
+        for light in lights {
+            world.spawn(*light);
+        }
+        let pipelines = renderer.stats().pbr_pipelines;
+        let image = engine::render_image(&mut world, &mut renderer).unwrap();
+        assert!(image.hdr.iter().any(|&v| v > 0.05), "the sphere is lit");
+        (image, renderer.stats().pbr_pipelines - pipelines)
+    };
+    let sun = (Light::directional([1.0, 0.9, 0.8], 2.0), Transform::looking_along(Vec3::new(-0.3, -0.5, -1.0)));
+    let point = (Light::point([0.2, 0.6, 1.0], 4.0, Some(6.0)), Transform::from_translation(Vec3::new(1.5, 0.5, 1.5)));
+    let spot_light = Light {
+        kind: engine::LightKind::Spot { inner_cone_angle: 0.2, outer_cone_angle: 0.5 },
+        ..Light::point([1.0, 0.3, 0.2], 8.0, None)
+    };
+    let spot = (spot_light, Transform::looking_at(Vec3::new(-1.0, 1.0, 2.0), Vec3::ZERO, Vec3::Y));
+    // Lights that add nothing, to change the set's count and kinds and not the image.
+    let dark = |(light, transform): (Light, Transform)| (Light { intensity: 0.0, ..light }, transform);
+    // Each set is drawn by its own variant (count and kinds as constants, or past four lights the
+    // variant that reads the count), and each agrees with a set that adds dark lights.
+    let cases: [(&str, Vec<_>, Vec<_>); 4] = [
+        ("a sun", vec![sun], vec![sun, dark(point)]),
+        ("a point light", vec![point], vec![dark(sun), point]),
+        ("a spot", vec![spot], vec![spot, dark(point)]),
+        ("all three kinds", vec![sun, point, spot], vec![sun, point, spot, dark(sun), dark(spot), dark(point)]),
+    ];
+    for (name, lights, with_dark) in cases {
+        let (expected, built) = scene(&lights);
+        assert_eq!(built, 1, "{name}: a variant of its own");
+        let (image, _) = scene(&with_dark);
+        let difference = max_difference(&expected, &image);
+        assert!(difference < 1e-4, "{name}: {difference} from the same lights with dark ones beside them");
+    }
+    // No light at all: only what the environment gives (black maps: nothing).
+    let (dark_scene, built) = {
+        let mut world = hecs::World::new();
+        let camera = OrbitCamera { theta: 0.0, phi: 90.0, radius: 2.5, target: Vec3::ZERO };
+        world.spawn((engine::Camera::default(), camera.transform()));
+        world.spawn((Mesh(mesh), PbrMaterial::with_factors([0.8, 0.5, 0.3], 0.2, 0.4), Transform::IDENTITY));
+        let pipelines = renderer.stats().pbr_pipelines;
+        (engine::render_image(&mut world, &mut renderer).unwrap(), renderer.stats().pbr_pipelines - pipelines)
+    };
+    assert_eq!(built, 1);
+    assert!(dark_scene.hdr.chunks_exact(4).all(|p| p[..3].iter().all(|&v| v.abs() < 1e-6)), "unlit is black");
+}

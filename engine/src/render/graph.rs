@@ -31,7 +31,7 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
         // frame to the next by design (the probe renders its pixel in every mode: as constants,
         // that would build some 25 variants on its first use).
         let per_pixel = r.settings.wipe.is_some() || r.pixel_window.is_some();
-        let variant = FrameVariant::new(&r.settings, r.environment_maps.lights, per_pixel);
+        let variant = FrameVariant::new(&r.settings, r.environment_maps.lights, r.light_set, per_pixel);
         r.pbr.prepare(device, draws.iter().map(|d| d.key), variant);
         let wipe =
             r.settings.wipe.map(|w| (w.tonemap, w.mode.display(), wipe_split(&r.settings, r.targets.width as f32)));

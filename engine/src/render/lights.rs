@@ -6,6 +6,7 @@
 use glam::Vec3;
 
 use super::Renderer;
+use super::passes::pbr::LightSet;
 use super::passes::tonemap::{BACKGROUND_COLOR, BACKGROUND_TRANSPARENT, SKYBOX_CUBE};
 use super::uniforms::{EnvironmentUniforms, GpuLight, LightsUniform, MAX_LIGHTS};
 use crate::ecs::{GlobalTransform, Light, LightKind};
@@ -52,6 +53,7 @@ impl Renderer {
             log::warn!("{total} lights in the scene; only the first {MAX_LIGHTS} are shaded");
         }
         packed.count[0] = count as u32;
+        self.light_set = LightSet::of(packed.lights[..count].iter().map(|l| l.kind));
         if self.lights.update(&self.gpu.queue, packed) {
             self.stats.light_writes += 1;
         }

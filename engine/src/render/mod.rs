@@ -31,6 +31,7 @@ use bindings::SceneLayouts;
 use caches::{MeshCache, TextureCache};
 use instances::{InstanceChanges, InstanceTable};
 use materials::MaterialCache;
+use passes::pbr::LightSet;
 use passes::{PbrPass, TonemapPass, UiPass};
 use targets::FrameTargets;
 use uniforms::{EnvironmentUniforms, FrameUniforms, LightsUniform};
@@ -152,6 +153,8 @@ pub struct Renderer {
     offscreen: Option<Offscreen>,
     /// Direction towards the sun disc (opposite the first directional light), set by the light system.
     sun_direction: Option<Vec3>,
+    /// The count and kinds of the lights last uploaded (a PBR variant constant).
+    light_set: LightSet,
     stats: RenderStats,
     /// The pixel probe's 1x1 targets, made by the first probe.
     probe: Option<probe::ProbeTargets>,
@@ -205,6 +208,7 @@ impl Renderer {
                 ibl_pipelines: None,
                 offscreen: None,
                 sun_direction: None,
+                light_set: LightSet::default(),
                 probe: None,
                 pixel_window: None,
                 timer: None,

@@ -62,12 +62,37 @@ pub struct PipelineKey {
 pub struct FrameVariant {
     pub environment: bool,
     pub shading: [u8; 4],
+    pub lights: LightSet,
+}
+
+/// The frame's lights as the PBR variants hold them: how many ([`DYNAMIC`] above
+/// [`LightSet::CONSTANT_COUNT`]: then read from the light buffer) and which kinds occur (bit
+/// `1 << kind`, the shader's `LIGHT_*`). As constants the light loop has a fixed trip count and
+/// no code for a kind that is absent, where a software rasteriser ran the point and spot
+/// attenuation for every sun, on every pixel (the helmet's scene pass: about a tenth).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct LightSet {
+    pub count: u8,
+    pub kinds: u8,
+}
+
+impl LightSet {
+    /// Most lights whose count is a constant: each count up to it is a variant of its own (built
+    /// on first use); more lights share one variant that reads the count.
+    pub const CONSTANT_COUNT: usize = 4;
+
+    /// The set of lights of these kinds (shader ids: 0 directional, 1 point, 2 spot), in order.
+    pub fn of(kinds: impl IntoIterator<Item = u32>) -> Self {
+        let (count, kinds) = kinds.into_iter().fold((0usize, 0u8), |(n, mask), kind| (n + 1, mask | 1 << kind));
+        let count = if count > Self::CONSTANT_COUNT { DYNAMIC } else { count as u8 };
+        Self { count, kinds }
+    }
 }
 
 impl FrameVariant {
-    /// The variant for `settings` under maps that do or do not light the scene; `per_pixel`
-    /// (a wipe, the probe) reads the shading settings per pixel.
-    pub fn new(settings: &RenderSettings, environment: bool, per_pixel: bool) -> Self {
+    /// The variant for `settings` under maps that do or do not light the scene and the frame's
+    /// `lights`; `per_pixel` (a wipe, the probe) reads the shading settings per pixel.
+    pub fn new(settings: &RenderSettings, environment: bool, lights: LightSet, per_pixel: bool) -> Self {
         let shading = if per_pixel {
             [DYNAMIC; 4]
         } else {
@@ -78,7 +103,7 @@ impl FrameVariant {
                 settings.environment.multiscatter as u8,
             ]
         };
-        Self { environment, shading }
+        Self { environment, shading, lights }
     }
 }
 
@@ -137,8 +162,15 @@ impl PbrPass {
 
     fn create_pipeline(&self, device: &wgpu::Device, key: PipelineKey, frame: FrameVariant) -> wgpu::RenderPipeline {
         let label = format!(
-            "pbr::pipeline(blend={}, double_sided={}, mirrored={}, masked={}, textures={:06b}, environment={}, shading={:?})",
-            key.blend, key.double_sided, key.mirrored, key.masked, key.textures, frame.environment, frame.shading
+            "pbr::pipeline(blend={}, double_sided={}, mirrored={}, masked={}, textures={:06b}, environment={}, shading={:?}, lights={:?})",
+            key.blend,
+            key.double_sided,
+            key.mirrored,
+            key.masked,
+            key.textures,
+            frame.environment,
+            frame.shading,
+            frame.lights
         );
         let [visibility, mode, diffuse, multiscatter] = frame.shading.map(f64::from);
         let constants = [
@@ -149,6 +181,8 @@ impl PbrPass {
             ("MODE", mode),
             ("DIFFUSE", diffuse),
             ("MULTISCATTER", multiscatter),
+            ("LIGHT_COUNT", f64::from(frame.lights.count)),
+            ("LIGHT_KINDS", f64::from(frame.lights.kinds)),
         ];
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some(&label),
