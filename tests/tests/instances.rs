@@ -395,13 +395,17 @@ fn occlusion_shares_the_metallic_roughness_sample_where_a_material_reads_both_al
     };
     let (packed, stats) = render(&mut world, &mut renderer, separate);
     assert_eq!(stats.packed_textures, 1, "the two textures were not packed");
-    let pipelines = stats.pbr_pipelines;
+    let (pipelines, bytes) = (stats.pbr_pipelines, stats.buffer_bytes);
     let (one, stats) = render(&mut world, &mut renderer, shared);
-    assert_eq!(stats.packed_textures, 0, "the packed texture outlived its only material");
     assert_eq!(stats.pbr_pipelines, pipelines, "a shared ORM texture has the packed variant");
     let (apart, stats) = render(&mut world, &mut renderer, own);
-    assert_eq!(stats.packed_textures, 0, "slots read differently were packed");
     assert!(stats.pbr_pipelines > pipelines, "the occlusion's own sample is a variant of its own");
+    // No material binds the packed texture now, but its sources are there: it is kept for the
+    // material's return, which makes no other.
+    assert_eq!(stats.packed_textures, 1, "the packed texture went with its sources still there");
+    let (again, stats) = render(&mut world, &mut renderer, separate);
+    assert_eq!((stats.packed_textures, stats.buffer_bytes), (1, bytes), "the packed texture was made again");
+    assert_eq!(max_difference(&packed[0], &again[0]), 0.0);
     for (i, mode) in modes.iter().enumerate() {
         for (name, image) in [("one ORM texture", &one[i]), ("separate samples", &apart[i])] {
             let difference = max_difference(&packed[i], image);
@@ -418,9 +422,23 @@ fn occlusion_shares_the_metallic_roughness_sample_where_a_material_reads_both_al
     assert!(lo > 0.15 && hi < 0.87 && hi - lo > 0.05, "occlusion from {lo} to {hi}");
     let unused_channel = occlusion.iter().zip(&metallic).map(|(o, m)| (o + m - 1.0).abs()).fold(0.0, f32::max);
     assert!(unused_channel > 0.1, "the occlusion is the metallic-roughness texture's R");
+    // Removing a source while a material binds the packed texture: the material keeps it until
+    // it is released; then it goes, as its source has.
+    renderer.remove_texture(ao).unwrap();
+    assert_eq!(renderer.stats().packed_textures, 1, "the bound packed texture went with its source");
     world.despawn(sphere).unwrap();
     engine::render_image(&mut world, &mut renderer).unwrap();
-    assert_eq!(renderer.stats().packed_textures, 0);
+    assert_eq!(renderer.stats().packed_textures, 0, "the packed texture outlived its source and its material");
+    // Unbound, it goes with the first source removed.
+    let sphere =
+        world.spawn((Mesh(mesh), PbrMaterial { occlusion_texture: slot(orm), ..separate }, Transform::IDENTITY));
+    engine::render_image(&mut world, &mut renderer).unwrap();
+    assert_eq!(renderer.stats().packed_textures, 1);
+    world.despawn(sphere).unwrap();
+    engine::render_image(&mut world, &mut renderer).unwrap();
+    assert_eq!(renderer.stats().packed_textures, 1);
+    renderer.remove_texture(mr).unwrap();
+    assert_eq!(renderer.stats().packed_textures, 0, "an unbound packed texture outlived its source");
 }
 
 #[test]

@@ -194,12 +194,13 @@ pub struct TextureCache {
     pub flat_normal: GpuTexture,
     /// Metallic-roughness textures with an occlusion texture in their red channel, keyed by the
     /// two ([`TextureCache::acquire_packed`]): a material that reads both the same way samples
-    /// one texture instead of two. Counted by the materials that bind one, freed with the last.
+    /// one texture instead of two. Each is kept while both its sources are (so a model shown
+    /// again finds it) or a material binds it, and freed when neither holds.
     packed: HashMap<(TextureHandle, TextureHandle), PackedTexture>,
 }
 
 /// A texture [`TextureCache::acquire_packed`] made from two others (no CPU copy of its own: it
-/// is made again from theirs after a recovery).
+/// is made again from theirs after a recovery), and how many materials bind it.
 #[derive(Debug)]
 struct PackedTexture {
     _texture: wgpu::Texture,
@@ -349,8 +350,14 @@ impl TextureCache {
         self.textures.get(handle.index, handle.generation)
     }
 
+    /// Frees a texture, and the packed textures made from it that no material binds (one that a
+    /// material binds goes when that material is released: its bind group holds it until then).
     pub fn remove(&mut self, handle: TextureHandle) -> bool {
-        self.textures.remove(handle.index, handle.generation).is_some()
+        let removed = self.textures.remove(handle.index, handle.generation).is_some();
+        if removed {
+            self.packed.retain(|&(a, b), packed| packed.refs > 0 || (a != handle && b != handle));
+        }
+        removed
     }
 
     pub fn len(&self) -> usize {
@@ -412,14 +419,15 @@ impl TextureCache {
         self.packed.get(&(metallic_roughness, occlusion)).map(|p| &p.view)
     }
 
-    /// One user fewer of a packed texture; it is freed with the last. (It outlives a removed
-    /// source texture until the materials binding it are released, at the next frame's sync
-    /// after their entities go, as a bind group keeps any texture it names.)
+    /// One user fewer of a packed texture. With none left it stays while both its sources do
+    /// (the same material is likely to come back: a figure shown again), and goes with the first
+    /// of them removed ([`TextureCache::remove`]); if one is gone already, it goes now.
     pub fn release_packed(&mut self, metallic_roughness: TextureHandle, occlusion: TextureHandle) {
         let key = (metallic_roughness, occlusion);
+        let sources = self.get(metallic_roughness).is_some() && self.get(occlusion).is_some();
         if let Some(packed) = self.packed.get_mut(&key) {
-            packed.refs -= 1;
-            if packed.refs == 0 {
+            packed.refs = packed.refs.saturating_sub(1);
+            if packed.refs == 0 && !sources {
                 self.packed.remove(&key);
             }
         }

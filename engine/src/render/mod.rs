@@ -61,8 +61,9 @@ pub struct RenderStats {
     pub meshes: usize,
     pub textures: usize,
     /// Textures the renderer made itself: a metallic-roughness texture with an occlusion
-    /// texture in its R channel, for each pair some material in use samples alike (so one
-    /// sample reads both). Their bytes are in `buffer_bytes`.
+    /// texture in its R channel, for each pair a material samples alike (so one sample reads
+    /// both), kept while a material binds it or both its sources are there. Their bytes are in
+    /// `buffer_bytes`.
     pub packed_textures: usize,
     /// Distinct materials in use (entities with equal materials share one).
     pub materials: usize,
@@ -338,7 +339,9 @@ impl Renderer {
         self.textures.get(handle).map(|t| t.bytes)
     }
 
-    /// Frees a texture. Materials still naming it read the slot's neutral default once rebuilt.
+    /// Frees a texture. Materials still naming it read the slot's neutral default once rebuilt
+    /// (a material that read it through a packed texture, `RenderStats::packed_textures`, keeps
+    /// that copy until the material is released).
     pub fn remove_texture(&mut self, handle: TextureHandle) -> Result<()> {
         if self.textures.remove(handle) {
             Ok(())

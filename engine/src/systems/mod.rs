@@ -67,8 +67,10 @@ pub fn render_image(world: &mut hecs::World, renderer: &mut Renderer) -> Result<
 /// Renders one throw-away frame of a small triangle so that drivers which compile shaders on
 /// first use (Mesa's llvmpipe and lavapipe JIT each variant at the first draw) do it now: call it
 /// while a model loads on another thread to keep compilation off the first frame. The variants
-/// are those of the renderer's settings and environment now, for a material with all five
-/// textures, and for offscreen output ([`warm_up_for`] names another output format).
+/// are those of the renderer's settings and environment now, under one sun (the lights are
+/// constants of a variant too), for a material with all five textures whose occlusion is in its
+/// metallic-roughness texture (one "ORM" texture, or two the renderer packs into one), and for
+/// offscreen output ([`warm_up_for`] names another output format).
 pub fn warm_up(renderer: &mut Renderer) -> Result<()> {
     warm_up_for(renderer, OFFSCREEN_FORMAT)
 }
@@ -89,6 +91,8 @@ pub fn warm_up_for(renderer: &mut Renderer, format: wgpu::TextureFormat) -> Resu
     // Textured like a typical glTF material (mipmapped sRGB colour, linear data, default
     // sampler), since the driver's shader variants depend on texture formats and samplers.
     let srgb = renderer.add_texture(&TextureData::new(4, 4, vec![200; 64], true))?;
+    // One linear texture in the metallic-roughness and occlusion slots: occlusion is read from
+    // its R, as from the texture the renderer packs from two.
     let linear = renderer.add_texture(&TextureData::new(4, 4, vec![128; 64], false))?;
     let slot = |texture| TextureSlot { texture: Some(texture), ..Default::default() };
     let material = PbrMaterial {

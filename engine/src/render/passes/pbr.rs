@@ -10,7 +10,8 @@
 //!   its coverage in alpha, and the tonemap pass resolves it and composites the background
 //!   under it ([`super::TonemapPass`]): the sky is shaded once a pixel, only where uncovered.
 //! - Pipelines are variants keyed by [`PipelineKey`] (blending, culling, winding, alpha test, the
-//!   texture slots in use) and by whether the environment lights the scene, built on first use.
+//!   texture slots in use) and by [`FrameVariant`] (whether the environment lights the scene, the
+//!   shading settings, the frame's lights), built on first use.
 //!   What a variant leaves out is compiled out of its shader (WGSL `override` constants), since a
 //!   software rasteriser pays for both sides of every branch.
 //!   Opaque and masked draws come first in pipeline/material/mesh order, blended ones after, back
@@ -57,7 +58,8 @@ pub struct PipelineKey {
 /// out), and the shading settings (visibility, mode, diffuse, multiscatter: the frame uniforms'
 /// `shading`) as constants, or [`DYNAMIC`] each where a wipe shows two settings and
 /// the shader reads them per pixel. As constants, the shader holds only the mode, the
-/// visibility term and the diffuse lobe in use, where a software rasteriser ran them all.
+/// visibility term and the diffuse lobe in use, where a software rasteriser ran them all. And the
+/// frame's lights ([`LightSet`]), the same on both sides of a wipe.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct FrameVariant {
     pub environment: bool,
