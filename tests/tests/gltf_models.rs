@@ -221,12 +221,7 @@ fn streamed_loads_match_parsed_ones_and_leave_nothing_when_they_fail_or_are_canc
     let streamed = streamed.unwrap();
     assert_eq!((streamed.textures.len(), streamed.meshes.len()), (5, parsed.meshes.len()));
     assert_eq!(streamed.entities.len(), parsed.entities.len());
-    // The streamed load packed the helmet's occlusion into its metallic-roughness texture as the
-    // images arrived (from their mips); the parsed one's, packed by its first frame, is still
-    // bound until the next frame releases its material.
-    assert_eq!(renderer.stats().packed_textures, 2, "the load did not pack ahead");
     let image = engine::render_image(&mut world, &mut renderer).unwrap();
-    assert_eq!(renderer.stats().packed_textures, 1);
     assert!(expected.hdr.iter().any(|&v| v > 0.05), "the helmet is lit");
     assert_eq!(image.hdr, expected.hdr, "a streamed load renders exactly as a parsed one");
     engine::despawn_model(&mut world, &mut renderer, &streamed);

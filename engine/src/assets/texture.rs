@@ -58,9 +58,8 @@ impl TextureData {
 
     /// This metallic-roughness image (roughness in G, metalness in B; glTF leaves R unused) with
     /// `occlusion`'s R in its R channel: the "ORM" layout many exporters write, so one sample
-    /// reads all three. `None` unless both are linear data of the same size. The box filter of
-    /// linear data is per channel, so the packed image's mips are the two images' own, merged
-    /// likewise: where both carry their mip chain, so does the result (else it has none).
+    /// reads all three. `None` unless both are linear data of the same size. Its mips equal the
+    /// two images' own, channel for channel: the box filter of linear data is per channel.
     pub fn with_occlusion(&self, occlusion: &TextureData) -> Option<TextureData> {
         let texels = self.width as usize * self.height as usize * 4;
         if self.srgb
@@ -71,31 +70,11 @@ impl TextureData {
         {
             return None;
         }
-        let merge = |mr: &[u8], ao: &[u8]| {
-            let mut rgba8 = mr.to_vec();
-            for (texel, ao) in rgba8.chunks_exact_mut(4).zip(ao.chunks_exact(4)) {
-                texel[0] = ao[0];
-            }
-            rgba8
-        };
-        let mut packed = TextureData::new(self.width, self.height, merge(&self.rgba8, &occlusion.rgba8), false);
-        let full = self.full_mip_count() as usize - 1;
-        let same_chain = self.mips.len() == full
-            && occlusion.mips.len() == full
-            && self
-                .mips
-                .iter()
-                .zip(&occlusion.mips)
-                .all(|(a, b)| (a.width, a.height) == (b.width, b.height) && a.rgba8.len() == b.rgba8.len());
-        if same_chain {
-            packed.mips = self
-                .mips
-                .iter()
-                .zip(&occlusion.mips)
-                .map(|(a, b)| MipLevel { width: a.width, height: a.height, rgba8: merge(&a.rgba8, &b.rgba8) })
-                .collect();
+        let mut rgba8 = self.rgba8.clone();
+        for (texel, ao) in rgba8.chunks_exact_mut(4).zip(occlusion.rgba8.chunks_exact(4)) {
+            texel[0] = ao[0];
         }
-        Some(packed)
+        Some(TextureData::new(self.width, self.height, rgba8, false))
     }
 
     /// Builds the mip chain into [`Self::mips`] unless it is there already.

@@ -410,31 +410,6 @@ impl TextureCache {
         true
     }
 
-    /// Uploads `packed`, [`TextureData::with_occlusion`] of the two textures' data (made while
-    /// they loaded, with its mips), as their packed texture, for a material to find
-    /// ([`TextureCache::acquire_packed`]) at no cost on its first frame. Nothing happens where
-    /// they have one already, or cannot be packed, or `packed` is not their size.
-    pub fn insert_packed(
-        &mut self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        (metallic_roughness, occlusion): (TextureHandle, TextureHandle),
-        packed: &TextureData,
-    ) -> Result<()> {
-        let key = (metallic_roughness, occlusion);
-        let size = self.get(metallic_roughness).map(|t| (t.source.width, t.source.height));
-        if self.packed.contains_key(&key)
-            || !self.packable(metallic_roughness, occlusion)
-            || size != Some((packed.width, packed.height))
-            || packed.srgb
-        {
-            return Ok(());
-        }
-        let (texture, view, bytes) = upload_levels(device, queue, packed)?;
-        self.packed.insert(key, PackedTexture { _texture: texture, view, bytes, refs: 0 });
-        Ok(())
-    }
-
     /// The view of a packed texture [`TextureCache::acquire_packed`] made.
     pub fn packed_view(
         &self,

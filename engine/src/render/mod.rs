@@ -339,18 +339,6 @@ impl Renderer {
         self.textures.get(handle).map(|t| t.bytes)
     }
 
-    /// Uploads `packed` as the packed texture of `pair` (metallic-roughness, occlusion): what the
-    /// first frame of a material reading both alike would make ([`RenderStats::packed_textures`]),
-    /// made by the model loader while the model's other images decode.
-    pub(crate) fn insert_packed_texture(
-        &mut self,
-        pair: (TextureHandle, TextureHandle),
-        packed: &TextureData,
-    ) -> Result<()> {
-        let gpu = self.gpu.clone();
-        gpu.scoped("uploading a packed texture", || self.textures.insert_packed(&gpu.device, &gpu.queue, pair, packed))?
-    }
-
     /// Frees a texture. Materials still naming it read the slot's neutral default once rebuilt
     /// (a material that read it through a packed texture, `RenderStats::packed_textures`, keeps
     /// that copy until the material is released).

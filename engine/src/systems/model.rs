@@ -2,7 +2,6 @@
 //! only) is uploaded to the renderer as it arrives and spawned into a world, and despawned again
 //! as a unit, freeing its meshes and textures.
 
-use std::collections::HashMap;
 use std::path::Path;
 
 use glam::Vec3;
@@ -83,13 +82,6 @@ pub struct ModelLoad {
     scene: Option<ModelData>,
     /// One slot per image, filled as each is uploaded.
     textures: Vec<Option<TextureHandle>>,
-    /// Pairs of images (metallic-roughness, occlusion) that a material samples alike: the
-    /// renderer would pack them into one texture on the first frame, so the load does it as the
-    /// second of each pair arrives, from the decoded images and their mips, while the others
-    /// still decode ([`TextureData::with_occlusion`]).
-    pack: Vec<(usize, usize)>,
-    /// The decoded images of pairs whose other image has not arrived yet (with their mips).
-    held: HashMap<usize, TextureData>,
     upload_seconds: f64,
     finished: bool,
 }
@@ -101,8 +93,6 @@ impl ModelLoad {
             stream: GltfStream::start(path, scene),
             scene: None,
             textures: Vec::new(),
-            pack: Vec::new(),
-            held: HashMap::new(),
             upload_seconds: 0.0,
             finished: false,
         }
@@ -176,7 +166,6 @@ impl ModelLoad {
         let failed = match event {
             StreamEvent::Read(GltfEvent::Scene { data, images }) => {
                 self.textures = vec![None; images];
-                self.pack = packed_pairs(&data);
                 self.scene = Some(data);
                 return None;
             }
@@ -187,44 +176,13 @@ impl ModelLoad {
                 };
                 debug_assert!(slot.is_none(), "image {index} arrived twice");
                 let start = std::time::Instant::now();
-                let texture = fit_image(renderer, texture, self.stream.path());
-                let pairs: Vec<(usize, usize)> =
-                    self.pack.iter().copied().filter(|&(a, b)| a == index || b == index).collect();
-                let partners_waiting =
-                    pairs.iter().any(|&(a, b)| self.textures[if a == index { b } else { a }].is_none());
-                let pack_with: Vec<((usize, usize), TextureData)> = pairs
-                    .iter()
-                    .filter_map(|&(a, b)| {
-                        let other = if a == index { b } else { a };
-                        let partner = self.held.get(&other)?;
-                        let packed =
-                            if a == index { texture.with_occlusion(partner) } else { partner.with_occlusion(&texture) };
-                        packed.map(|p| ((a, b), p))
-                    })
-                    .collect();
-                if partners_waiting {
-                    self.held.insert(index, texture.clone());
-                }
-                let uploaded = renderer.add_texture_owned(texture);
+                let uploaded = upload_image(renderer, texture, self.stream.path());
                 // Submit now so the GPU copies this image while the others decode.
                 renderer.gpu().queue.submit(std::iter::empty());
                 self.upload_seconds += start.elapsed().as_secs_f64();
                 match uploaded {
                     Ok(handle) => {
                         self.textures[index] = Some(handle);
-                        for ((a, b), packed) in pack_with {
-                            if let (Some(mr), Some(ao)) = (self.textures[a], self.textures[b]) {
-                                // The first frame packs them itself if this fails.
-                                if let Err(e) = renderer.insert_packed_texture((mr, ao), &packed) {
-                                    log::warn!("{}: packing occlusion ahead: {e}", self.stream.path().display());
-                                }
-                            }
-                        }
-                        self.held.retain(|&i, _| {
-                            self.pack.iter().any(|&(a, b)| {
-                                (a == i && self.textures[b].is_none()) || (b == i && self.textures[a].is_none())
-                            })
-                        });
                         return None;
                     }
                     Err(e) => e,
@@ -275,35 +233,6 @@ impl Drop for ModelLoad {
 
 /// One decoded image to the GPU, fitted to the device's size limit.
 fn upload_image(renderer: &mut Renderer, image: TextureData, file: &Path) -> Result<TextureHandle> {
-    let image = fit_image(renderer, image, file);
-    renderer.add_texture_owned(image)
-}
-
-/// The image pairs (metallic-roughness, occlusion) of `data`'s materials that the renderer
-/// packs into one texture (`materials::OcclusionRead`): two images sampled alike. Images that
-/// turn out not to pack (other sizes) are left to the renderer, which then samples them apart.
-fn packed_pairs(data: &ModelData) -> Vec<(usize, usize)> {
-    let transform =
-        |t: &crate::ecs::UvTransform| [t.offset[0], t.offset[1], t.rotation, t.scale[0], t.scale[1]].map(f32::to_bits);
-    let mut pairs: Vec<(usize, usize)> = data
-        .materials
-        .iter()
-        .filter_map(|m| {
-            let (Some(mr), Some(ao)) = (m.textures[1], m.textures[3]) else { return None };
-            let alike = mr.image != ao.image
-                && mr.uv_set == ao.uv_set
-                && mr.sampler == ao.sampler
-                && transform(&mr.transform) == transform(&ao.transform);
-            alike.then_some((mr.image, ao.image))
-        })
-        .collect();
-    pairs.sort_unstable();
-    pairs.dedup();
-    pairs
-}
-
-/// `image` fitted to the device's size limit (halved through its mips), with a warning.
-fn fit_image(renderer: &Renderer, image: TextureData, file: &Path) -> TextureData {
     let max = renderer.gpu().max_texture_size();
     if image.width > max || image.height > max {
         log::warn!(
@@ -313,7 +242,7 @@ fn fit_image(renderer: &Renderer, image: TextureData, file: &Path) -> TextureDat
             image.height
         );
     }
-    image.fit_within(max)
+    renderer.add_texture_owned(image.fit_within(max))
 }
 
 /// Uploads the meshes of a parsed scene whose images are uploaded (`textures`, one per image)
