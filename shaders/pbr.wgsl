@@ -22,6 +22,12 @@ override TEXTURES: u32 = 31u;
 // zero, and the three environment lookups are compiled out.
 override ENVIRONMENT: bool = true;
 
+// Of the sampled slots (bit i for slot i), those that read TEXCOORD_1, and those with a
+// KHR_texture_transform other than the identity (PipelineKey::uv1, uv_transformed): each slot's
+// UV set and transform are constants of the variant, not a per-pixel select.
+override UV1_SLOTS: u32 = 0u;
+override UV_TRANSFORMS: u32 = 31u;
+
 // The frame's lights (LightSet in engine/src/render/passes/pbr.rs): how many, or DYNAMIC to read
 // the count from the light buffer, and the kinds that occur (bit 1 << LIGHT_*). As constants the
 // light loop has a fixed trip count, and the code of an absent kind is compiled out.
@@ -101,10 +107,6 @@ struct MaterialSwitches {
     // defaults), plus MATERIAL_UNLIT.
     flags: u32,
     _pad: u32,
-    // UV set used by each texture slot: base colour, metallic-roughness, normal, occlusion.
-    uv_sets: vec4<u32>,
-    // x = UV set of the emissive texture.
-    uv_sets_emissive: vec4<u32>,
 }
 
 // Every drawable entity's matrices, and this frame's visible ones grouped by draw: instance i
@@ -165,17 +167,25 @@ fn vs_main(in: VertexInput, @builtin(instance_index) instance_index: u32) -> Ver
 // Slot `slot`'s texel, or `neutral` (what the renderer's fallback texture holds) where the
 // material has no texture there. The branch is on a pipeline constant, so the variant without
 // the texture has no sample at all.
-fn sample_slot(t: texture_2d<f32>, s: sampler, in: VertexOutput, slot: u32, uv_set: u32, flag: u32, neutral: vec4<f32>) -> vec4<f32> {
+fn sample_slot(t: texture_2d<f32>, s: sampler, in: VertexOutput, slot: u32, flag: u32, neutral: vec4<f32>) -> vec4<f32> {
     if ((TEXTURES & flag) == 0u) {
         return neutral;
     }
-    return textureSample(t, s, slot_uv(in, slot, uv_set));
+    return textureSample(t, s, slot_uv(in, slot));
 }
 
-// Texture coordinates of texture slot `slot`: its UV set, then its KHR_texture_transform.
-fn slot_uv(in: VertexOutput, slot: u32, uv_set: u32) -> vec2<f32> {
-    let uv = vec3<f32>(select(in.uv0, in.uv1, uv_set == 1u), 1.0);
-    return vec2<f32>(dot(material.uv_transforms[slot * 2u].xyz, uv), dot(material.uv_transforms[slot * 2u + 1u].xyz, uv));
+// Texture coordinates of texture slot `slot`: its UV set, then its KHR_texture_transform (both
+// chosen by the variant's constants).
+fn slot_uv(in: VertexOutput, slot: u32) -> vec2<f32> {
+    var uv = in.uv0;
+    if ((UV1_SLOTS & (1u << slot)) != 0u) {
+        uv = in.uv1;
+    }
+    if ((UV_TRANSFORMS & (1u << slot)) == 0u) {
+        return uv;
+    }
+    let h = vec3<f32>(uv, 1.0);
+    return vec2<f32>(dot(material.uv_transforms[slot * 2u].xyz, h), dot(material.uv_transforms[slot * 2u + 1u].xyz, h));
 }
 
 // Irradiance at the shaded point from light `i` (per unit area facing the light) and the unit vector towards it.
@@ -218,14 +228,14 @@ fn sample_light(light: GpuLight, position: vec3<f32>) -> LightSample {
 fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
     // Every texture is sampled first, before any discard: implicit-derivative sampling must stay
     // in uniform control flow (llvmpipe samples mip 0 after a discard).
-    let base_sample = sample_slot(base_color_texture, base_color_sampler, in, 0u, material_switches.uv_sets.x, TEXTURE_BASE_COLOR, vec4<f32>(1.0));
-    let mr = sample_slot(metallic_roughness_texture, metallic_roughness_sampler, in, 1u, material_switches.uv_sets.y, TEXTURE_METALLIC_ROUGHNESS, vec4<f32>(1.0));
-    let tn = sample_slot(normal_texture, normal_sampler, in, 2u, material_switches.uv_sets.z, TEXTURE_NORMAL, vec4<f32>(0.5, 0.5, 1.0, 1.0)).xyz * 2.0 - 1.0;
-    var occlusion_sample = sample_slot(occlusion_texture, occlusion_sampler, in, 3u, material_switches.uv_sets.w, TEXTURE_OCCLUSION, vec4<f32>(1.0)).r;
+    let base_sample = sample_slot(base_color_texture, base_color_sampler, in, 0u, TEXTURE_BASE_COLOR, vec4<f32>(1.0));
+    let mr = sample_slot(metallic_roughness_texture, metallic_roughness_sampler, in, 1u, TEXTURE_METALLIC_ROUGHNESS, vec4<f32>(1.0));
+    let tn = sample_slot(normal_texture, normal_sampler, in, 2u, TEXTURE_NORMAL, vec4<f32>(0.5, 0.5, 1.0, 1.0)).xyz * 2.0 - 1.0;
+    var occlusion_sample = sample_slot(occlusion_texture, occlusion_sampler, in, 3u, TEXTURE_OCCLUSION, vec4<f32>(1.0)).r;
     if ((TEXTURES & OCCLUSION_IN_METALLIC_ROUGHNESS) != 0u) {
         occlusion_sample = mr.r;
     }
-    let emissive_sample = sample_slot(emissive_texture, emissive_sampler, in, 4u, material_switches.uv_sets_emissive.x, TEXTURE_EMISSIVE, vec4<f32>(1.0)).rgb;
+    let emissive_sample = sample_slot(emissive_texture, emissive_sampler, in, 4u, TEXTURE_EMISSIVE, vec4<f32>(1.0)).rgb;
 
     let base = material.base_color * base_sample * in.color;
     if (ALPHA_TEST && material_switches.alpha_mode == ALPHA_MASK && base.a < material.alpha_cutoff) {

@@ -526,6 +526,30 @@ fn unlit_textured_quads_apply_texture_transforms_and_samplers() {
         engine::UvTransform { offset: [0.0, 0.0], rotation: std::f32::consts::PI, scale: [1.0, 1.0] };
     let image = engine::render_image(&mut world, &mut renderer).unwrap();
     assert_eq!(rgb(image.hdr_pixel(24, 16)), [1.0, 0.0, 0.0]);
+
+    // TEXCOORD_1 (a variant constant, as the transform's presence is): on a quad whose second
+    // UV set is mirrored in u, a slot reading it shows green on the left, red on the right.
+    let mut mirrored = tests::quad();
+    for v in &mut mirrored.vertices {
+        v.uv1 = [1.0 - v.uv0[0], v.uv0[1]];
+    }
+    let mirrored = renderer.add_mesh(&mirrored).unwrap();
+    *world.get::<&mut Mesh>(quad_entity).unwrap() = Mesh(mirrored);
+    let second = engine::TextureSlot { uv_set: 1, ..slot };
+    world.get::<&mut PbrMaterial>(quad_entity).unwrap().base_color_texture = second;
+    let image = engine::render_image(&mut world, &mut renderer).unwrap();
+    assert_eq!(rgb(image.hdr_pixel(8, 16)), [0.0, 1.0, 0.0]);
+    assert_eq!(rgb(image.hdr_pixel(24, 16)), [1.0, 0.0, 0.0]);
+    // The same slot with a transform: scale 0 and offset (0.25, 0.5) read the red texel everywhere.
+    world.get::<&mut PbrMaterial>(quad_entity).unwrap().base_color_texture.transform =
+        engine::UvTransform { offset: [0.25, 0.5], rotation: 0.0, scale: [0.0, 0.0] };
+    let image = engine::render_image(&mut world, &mut renderer).unwrap();
+    assert_eq!(rgb(image.hdr_pixel(24, 16)), [1.0, 0.0, 0.0]);
+    // And back on the first set without a transform: red | green again.
+    world.get::<&mut PbrMaterial>(quad_entity).unwrap().base_color_texture = slot;
+    let image = engine::render_image(&mut world, &mut renderer).unwrap();
+    assert_eq!(rgb(image.hdr_pixel(8, 16)), [1.0, 0.0, 0.0]);
+    assert_eq!(rgb(image.hdr_pixel(24, 16)), [0.0, 1.0, 0.0]);
 }
 
 #[test]

@@ -23,7 +23,7 @@ pub fn texture_flags(m: &PbrMaterial) -> u32 {
 }
 
 /// The PBR variant's `TEXTURES` bit (past the five slots' bits) for a material whose occlusion
-/// is read from the metallic-roughness texel's R, with no sample of its own ([`OcclusionRead`]).
+/// is read from the metallic-roughness texel's R, with no sample of its own (`OcclusionRead`).
 pub const OCCLUSION_IN_METALLIC_ROUGHNESS: u32 = 1 << MATERIAL_TEXTURE_SLOTS;
 
 /// Where the shader reads a material's occlusion. glTF leaves the metallic-roughness texture's R
@@ -74,6 +74,33 @@ impl OcclusionRead {
     }
 }
 
+/// What a material fixes of its PBR pipeline variant (`PipelineKey`): the slots it samples
+/// (`TEXTURES`, `OcclusionRead::variant_flags`), and of those, the ones that read `TEXCOORD_1`
+/// (`UV1_SLOTS`) and the ones with a `KHR_texture_transform` other than the identity
+/// (`UV_TRANSFORMS`). Slots that are not sampled have no bits: their UVs are never computed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct MaterialVariant {
+    pub textures: u8,
+    pub uv1: u8,
+    pub uv_transformed: u8,
+}
+
+impl MaterialVariant {
+    fn of(m: &PbrMaterial, occlusion: OcclusionRead) -> Self {
+        let textures = occlusion.variant_flags(m);
+        let identity = crate::ecs::UvTransform::default().rows();
+        let (mut uv1, mut uv_transformed) = (0u8, 0u8);
+        for (i, slot) in m.texture_slots().iter().enumerate() {
+            if textures & (1 << i) == 0 {
+                continue;
+            }
+            uv1 |= ((slot.uv_set == 1) as u8) << i;
+            uv_transformed |= ((slot.transform.rows() != identity) as u8) << i;
+        }
+        Self { textures, uv1, uv_transformed }
+    }
+}
+
 /// Index of the occlusion slot in [`PbrMaterial::texture_slots`].
 const TEXTURE_SLOT_OCCLUSION: u32 = 3;
 /// Index of the metallic-roughness slot in [`PbrMaterial::texture_slots`].
@@ -107,8 +134,6 @@ pub fn material_data(m: &PbrMaterial) -> (MaterialUniforms, MaterialSwitches) {
         double_sided: m.double_sided as u32,
         flags: texture_flags(m) | if m.unlit { super::uniforms::MATERIAL_UNLIT } else { 0 },
         _pad: 0,
-        uv_sets: [slots[0].uv_set, slots[1].uv_set, slots[2].uv_set, slots[3].uv_set],
-        uv_sets_emissive: [slots[4].uv_set, 0, 0, 0],
     };
     (uniforms, switches)
 }
@@ -211,8 +236,8 @@ struct MaterialEntry {
     key: MaterialKey,
     material: PbrMaterial,
     occlusion: OcclusionRead,
-    /// Its PBR variant's `TEXTURES` constant ([`OcclusionRead::variant_flags`]).
-    variant_textures: u8,
+    /// Its PBR variant's constants ([`MaterialCache::variant`]).
+    variant: MaterialVariant,
     bind_group: wgpu::BindGroup,
     refs: u32,
 }
@@ -288,14 +313,12 @@ impl MaterialCache {
         self.entry(id).map(|e| &e.material)
     }
 
-    /// The PBR variant's `TEXTURES` constant for material `id`: the texture slots it samples
-    /// ([`texture_flags`]), with occlusion read from the metallic-roughness texel where the two
-    /// share a texture or the renderer packed them into one.
-    pub fn variant_textures(&self, id: u32) -> u8 {
-        self.entry(id).map_or(0, |e| e.variant_textures)
+    /// The PBR variant constants of material `id` ([`MaterialVariant`]).
+    pub fn variant(&self, id: u32) -> MaterialVariant {
+        self.entry(id).map_or(MaterialVariant::default(), |e| e.variant)
     }
 
-    /// Whether slot `id` holds `material`, bit for bit (as [`MaterialKey`] compares).
+    /// Whether slot `id` holds `material`, bit for bit (as `MaterialKey` compares).
     pub fn holds(&self, id: u32, material: &PbrMaterial) -> bool {
         self.entry(id).is_some_and(|e| same_bits(&e.material, material))
     }
@@ -326,9 +349,9 @@ impl MaterialCache {
         }
         let bind_group = self.create_bind_group(device, layouts, textures, id, material, occlusion);
         self.write(queue, id, material);
-        let variant_textures = occlusion.variant_flags(material);
+        let variant = MaterialVariant::of(material, occlusion);
         self.entries[id as usize] =
-            Some(MaterialEntry { key, material: *material, occlusion, variant_textures, bind_group, refs: 1 });
+            Some(MaterialEntry { key, material: *material, occlusion, variant, bind_group, refs: 1 });
         self.by_key.insert(key, id);
         id
     }

@@ -138,8 +138,6 @@ pub struct MaterialSwitches {
     /// has a texture; [`MATERIAL_UNLIT`] for `KHR_materials_unlit`.
     pub flags: u32,
     pub _pad: u32,
-    pub uv_sets: [u32; 4],
-    pub uv_sets_emissive: [u32; 4],
 }
 
 /// `MaterialSwitches::flags` bit of `KHR_materials_unlit` (`MATERIAL_UNLIT` in `pbr.wgsl`).

@@ -397,13 +397,16 @@ impl InstanceTable {
         self.changed = true;
         let instance = &self.instances[index];
         let material = materials.material(instance.material);
+        let variant = materials.variant(instance.material);
         let key = BatchKey {
             pipeline: PipelineKey {
                 blend: self.placements[index].blend,
                 double_sided: material.is_some_and(|m| m.double_sided),
                 masked: material.is_some_and(|m| matches!(m.alpha_mode, AlphaMode::Mask { .. })),
                 mirrored: self.data[index].mirrored(),
-                textures: materials.variant_textures(instance.material),
+                textures: variant.textures,
+                uv1: variant.uv1,
+                uv_transformed: variant.uv_transformed,
             },
             mesh: instance.mesh,
             material: instance.material,

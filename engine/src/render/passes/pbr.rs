@@ -46,11 +46,17 @@ pub struct PipelineKey {
     /// only these. Software rasterisers run both sides of a branch, so an empty slot skipped at
     /// run time still cost its sample on every pixel; here it is compiled out. With
     /// [`OCCLUSION_IN_METALLIC_ROUGHNESS`] set, occlusion has no sample of its own: it is the
-    /// metallic-roughness texel's R ([`MaterialCache::variant_textures`]).
+    /// metallic-roughness texel's R ([`MaterialCache::variant`]).
     ///
     /// [`OCCLUSION_IN_METALLIC_ROUGHNESS`]: super::super::materials::OCCLUSION_IN_METALLIC_ROUGHNESS
-    /// [`MaterialCache::variant_textures`]: super::super::materials::MaterialCache::variant_textures
+    /// [`MaterialCache::variant`]: super::super::materials::MaterialCache::variant
     pub textures: u8,
+    /// Of the sampled slots, those that read `TEXCOORD_1` (bit i for slot i) and those with a
+    /// `KHR_texture_transform` other than the identity: the shader picks each slot's UV set and
+    /// applies its transform only where these say (a per-pixel select and two dot products a
+    /// slot were about 8 ms of the helmet's scene pass on lavapipe).
+    pub uv1: u8,
+    pub uv_transformed: u8,
 }
 
 /// What the PBR pipelines of a frame share: whether the environment lights the scene (when its
@@ -164,12 +170,14 @@ impl PbrPass {
 
     fn create_pipeline(&self, device: &wgpu::Device, key: PipelineKey, frame: FrameVariant) -> wgpu::RenderPipeline {
         let label = format!(
-            "pbr::pipeline(blend={}, double_sided={}, mirrored={}, masked={}, textures={:06b}, environment={}, shading={:?}, lights={:?})",
+            "pbr::pipeline(blend={}, double_sided={}, mirrored={}, masked={}, textures={:06b}, uv1={:05b}, uv_transformed={:05b}, environment={}, shading={:?}, lights={:?})",
             key.blend,
             key.double_sided,
             key.mirrored,
             key.masked,
             key.textures,
+            key.uv1,
+            key.uv_transformed,
             frame.environment,
             frame.shading,
             frame.lights
@@ -178,6 +186,8 @@ impl PbrPass {
         let constants = [
             ("ALPHA_TEST", if key.masked { 1.0 } else { 0.0 }),
             ("TEXTURES", f64::from(key.textures)),
+            ("UV1_SLOTS", f64::from(key.uv1)),
+            ("UV_TRANSFORMS", f64::from(key.uv_transformed)),
             ("ENVIRONMENT", if frame.environment { 1.0 } else { 0.0 }),
             ("VISIBILITY", visibility),
             ("MODE", mode),
