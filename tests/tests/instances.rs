@@ -216,13 +216,20 @@ fn max_difference(a: &engine::RenderedImage, b: &engine::RenderedImage) -> f32 {
     a.hdr.iter().zip(&b.hdr).map(|(x, y)| (x - y).abs()).fold(0.0, f32::max)
 }
 
-#[test]
-fn shader_variants_leave_out_only_what_gives_nothing() {
-    let Some(gpu) = gpu() else { return };
+/// A 48x48 renderer with linear output (no tone curve) over black, and a sphere of radius 0.8
+/// to draw: what the shader-variant tests compare images of.
+fn sphere_renderer(gpu: &engine::Gpu) -> (Renderer, engine::MeshHandle) {
     let mut renderer = Renderer::new(gpu, 48, 48).unwrap();
     renderer.settings.tonemap = engine::Tonemap::None;
     renderer.settings.background = engine::Background::Color([0.0; 3]);
     let mesh = renderer.add_mesh(&uv_sphere(0.8, 24, 12)).unwrap();
+    (renderer, mesh)
+}
+
+#[test]
+fn shader_variants_leave_out_only_what_gives_nothing() {
+    let Some(gpu) = gpu() else { return };
+    let (mut renderer, mesh) = sphere_renderer(gpu);
     let mut world = world_with_camera(2.5);
     let plain = PbrMaterial { emissive: [0.2, 0.1, 0.0], ..PbrMaterial::with_factors([0.8, 0.5, 0.3], 0.3, 0.4) };
     let sphere = world.spawn((Mesh(mesh), plain, Transform::IDENTITY));
@@ -354,10 +361,7 @@ fn an_unchanged_material_is_not_taken_again_even_with_a_nan_factor() {
 #[test]
 fn occlusion_shares_the_metallic_roughness_sample_where_a_material_reads_both_alike() {
     let Some(gpu) = gpu() else { return };
-    let mut renderer = Renderer::new(gpu, 48, 48).unwrap();
-    renderer.settings.tonemap = engine::Tonemap::None;
-    renderer.settings.background = engine::Background::Color([0.0; 3]);
-    let mesh = renderer.add_mesh(&uv_sphere(0.8, 24, 12)).unwrap();
+    let (mut renderer, mesh) = sphere_renderer(gpu);
     let mut world = world_with_camera(2.5);
     // 16x16 metallic-roughness texels with a pattern in R, the channel glTF leaves unused (which
     // must not show as occlusion), and an occlusion texture with another pattern.
@@ -444,10 +448,7 @@ fn occlusion_shares_the_metallic_roughness_sample_where_a_material_reads_both_al
 #[test]
 fn light_variants_agree_with_the_loop_that_reads_the_light_count() {
     let Some(gpu) = gpu() else { return };
-    let mut renderer = Renderer::new(gpu, 48, 48).unwrap();
-    renderer.settings.tonemap = engine::Tonemap::None;
-    renderer.settings.background = engine::Background::Color([0.0; 3]);
-    let mesh = renderer.add_mesh(&uv_sphere(0.8, 24, 12)).unwrap();
+    let (mut renderer, mesh) = sphere_renderer(gpu);
     let mut scene = |lights: &[(Light, Transform)]| {
         let mut world = hecs::World::new();
         let camera = OrbitCamera { theta: 0.0, phi: 90.0, radius: 2.5, target: Vec3::ZERO };
@@ -458,9 +459,9 @@ fn light_variants_agree_with_the_loop_that_reads_the_light_count() {
         }
         let pipelines = renderer.stats().pbr_pipelines;
         let image = engine::render_image(&mut world, &mut renderer).unwrap();
-        assert!(image.hdr.iter().any(|&v| v > 0.05), "the sphere is lit");
         (image, renderer.stats().pbr_pipelines - pipelines)
     };
+    let lit = |image: &engine::RenderedImage| image.hdr.iter().any(|&v| v > 0.05);
     let sun = (Light::directional([1.0, 0.9, 0.8], 2.0), Transform::looking_along(Vec3::new(-0.3, -0.5, -1.0)));
     let point = (Light::point([0.2, 0.6, 1.0], 4.0, Some(6.0)), Transform::from_translation(Vec3::new(1.5, 0.5, 1.5)));
     let spot_light = Light {
@@ -481,19 +482,13 @@ fn light_variants_agree_with_the_loop_that_reads_the_light_count() {
     for (name, lights, with_dark) in cases {
         let (expected, built) = scene(&lights);
         assert_eq!(built, 1, "{name}: a variant of its own");
+        assert!(lit(&expected), "{name}: the sphere is lit");
         let (image, _) = scene(&with_dark);
         let difference = max_difference(&expected, &image);
         assert!(difference < 1e-4, "{name}: {difference} from the same lights with dark ones beside them");
     }
     // No light at all: only what the environment gives (black maps: nothing).
-    let (dark_scene, built) = {
-        let mut world = hecs::World::new();
-        let camera = OrbitCamera { theta: 0.0, phi: 90.0, radius: 2.5, target: Vec3::ZERO };
-        world.spawn((engine::Camera::default(), camera.transform()));
-        world.spawn((Mesh(mesh), PbrMaterial::with_factors([0.8, 0.5, 0.3], 0.2, 0.4), Transform::IDENTITY));
-        let pipelines = renderer.stats().pbr_pipelines;
-        (engine::render_image(&mut world, &mut renderer).unwrap(), renderer.stats().pbr_pipelines - pipelines)
-    };
+    let (dark_scene, built) = scene(&[]);
     assert_eq!(built, 1);
     assert!(dark_scene.hdr.chunks_exact(4).all(|p| p[..3].iter().all(|&v| v.abs() < 1e-6)), "unlit is black");
 }

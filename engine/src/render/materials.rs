@@ -8,7 +8,7 @@ use std::collections::HashMap;
 use super::bindings::{MATERIAL_SWITCHES_BINDING, MATERIAL_TEXTURE_SLOTS, SceneLayouts};
 use super::caches::TextureCache;
 use super::uniforms::{MaterialSwitches, MaterialUniforms};
-use crate::ecs::{AlphaMode, PbrMaterial, SamplerSettings, TextureHandle, TextureSlot};
+use crate::ecs::{AlphaMode, PbrMaterial, SamplerSettings, TextureHandle, TextureSlot, UvTransform};
 
 /// Bytes per material slot: its `MaterialUniforms` at the slot's start, its `MaterialSwitches`
 /// 256 bytes in (both offsets meet every device's binding alignment).
@@ -45,11 +45,10 @@ impl OcclusionRead {
     fn of(m: &PbrMaterial, textures: &TextureCache) -> Self {
         let (mr, ao) = (&m.metallic_roughness_texture, &m.occlusion_texture);
         let (Some(a), Some(b)) = (mr.texture, ao.texture) else { return Self::Own };
-        let transform = |s: &TextureSlot| {
-            let t = s.transform;
-            [t.offset[0], t.offset[1], t.rotation, t.scale[0], t.scale[1]].map(f32::to_bits)
-        };
-        if mr.uv_set != ao.uv_set || mr.sampler != ao.sampler || transform(mr) != transform(ao) {
+        let alike = mr.uv_set == ao.uv_set
+            && mr.sampler == ao.sampler
+            && transform_bits(&mr.transform) == transform_bits(&ao.transform);
+        if !alike {
             Self::Own
         } else if a == b {
             Self::SameTexture
@@ -88,7 +87,7 @@ pub struct MaterialVariant {
 impl MaterialVariant {
     fn of(m: &PbrMaterial, occlusion: OcclusionRead) -> Self {
         let textures = occlusion.variant_flags(m);
-        let identity = crate::ecs::UvTransform::default().rows();
+        let identity = UvTransform::default().rows();
         let (mut uv1, mut uv_transformed) = (0u8, 0u8);
         for (i, slot) in m.texture_slots().iter().enumerate() {
             if textures & (1 << i) == 0 {
@@ -99,6 +98,11 @@ impl MaterialVariant {
         }
         Self { textures, uv1, uv_transformed }
     }
+}
+
+/// A texture transform as bits (what [`MaterialKey`] compares; a NaN equals itself).
+fn transform_bits(t: &UvTransform) -> [u32; 5] {
+    [t.offset[0], t.offset[1], t.rotation, t.scale[0], t.scale[1]].map(f32::to_bits)
 }
 
 /// Index of the occlusion slot in [`PbrMaterial::texture_slots`].
@@ -173,11 +177,7 @@ impl MaterialKey {
             m.double_sided as u32,
             m.unlit as u32,
         ];
-        let slots = m.texture_slots().map(|s| {
-            let t = s.transform;
-            let transform = [t.offset[0], t.offset[1], t.rotation, t.scale[0], t.scale[1]].map(f32::to_bits);
-            (s.texture, s.uv_set, s.sampler, transform)
-        });
+        let slots = m.texture_slots().map(|s| (s.texture, s.uv_set, s.sampler, transform_bits(&s.transform)));
         Self { factors, slots }
     }
 }
