@@ -155,6 +155,63 @@ fn transforms_are_written_only_where_they_changed_and_each_instance_keeps_its_ow
 }
 
 #[test]
+fn matrices_written_ahead_of_a_full_sync_still_reach_the_gpu() {
+    // The frame's first pass writes moved entities' matrices on two threads, each owning half of
+    // the slots, and hands over to the full sync where anything else changed. A frame that moves
+    // some entities and also changes a material, mirrors one, spawns or despawns must show the
+    // same image as a renderer that sees the world for the first time.
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
+    renderer.settings.background = engine::Background::Color([0.0; 3]);
+    let cube = engine::cube(0.5);
+    let mesh = renderer.add_mesh(&cube).unwrap();
+    let material = PbrMaterial::with_factors([0.9, 0.9, 0.9], 0.0, 0.6);
+    let positions = grid(9);
+    let mut world = world_with_camera(5.0);
+    let cubes: Vec<_> =
+        positions.iter().map(|&p| world.spawn((Mesh(mesh), material, Transform::from_translation(p)))).collect();
+    engine::render_image(&mut world, &mut renderer).unwrap();
+    let fresh = |world: &mut hecs::World| {
+        let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
+        renderer.settings.background = engine::Background::Color([0.0; 3]);
+        let again = renderer.add_mesh(&cube).unwrap();
+        assert_eq!(again, mesh, "the same handle in a new renderer");
+        engine::render_image(world, &mut renderer).unwrap().hdr
+    };
+    let nudge = |world: &mut hecs::World, e: hecs::Entity| {
+        world.get::<&mut Transform>(e).unwrap().translation += Vec3::new(0.1, 0.15, 0.0);
+    };
+    // A move in the first half of the slots, a material change in the second.
+    nudge(&mut world, cubes[0]);
+    *world.get::<&mut PbrMaterial>(cubes[8]).unwrap() = PbrMaterial::with_factors([0.9, 0.2, 0.1], 1.0, 0.3);
+    let image = engine::render_image(&mut world, &mut renderer).unwrap();
+    assert_eq!(image.hdr, fresh(&mut world), "a move and a material change");
+    assert_eq!(renderer.uploaded_material(cubes[8]).map(|m| m.metallic), Some(1.0));
+    // A move in the second half, a mirroring scale in the first (another batch).
+    nudge(&mut world, cubes[7]);
+    world.get::<&mut Transform>(cubes[1]).unwrap().scale = Vec3::new(-1.0, 1.0, 1.0);
+    let image = engine::render_image(&mut world, &mut renderer).unwrap();
+    assert_eq!(image.hdr, fresh(&mut world), "a move and a mirroring");
+    assert_eq!(renderer.stats().draws, 3, "mirrored, plain and the other material: three batches");
+    // Moves with a spawn and a despawn.
+    nudge(&mut world, cubes[2]);
+    nudge(&mut world, cubes[6]);
+    world.despawn(cubes[3]).unwrap();
+    world.spawn((Mesh(mesh), material, Transform::from_translation(Vec3::new(0.0, 0.0, 1.0))));
+    let image = engine::render_image(&mut world, &mut renderer).unwrap();
+    assert_eq!(image.hdr, fresh(&mut world), "moves, a despawn and a spawn");
+    // Only moves: written by the first pass alone, each moved slot once.
+    let written = renderer.stats().transform_writes;
+    for &e in &cubes[4..] {
+        nudge(&mut world, e);
+    }
+    let image = engine::render_image(&mut world, &mut renderer).unwrap();
+    assert_eq!(image.hdr, fresh(&mut world), "only moves");
+    assert!(renderer.stats().transform_writes > written, "the moved slots were written");
+    assert_eq!(renderer.stats().instances, 9);
+}
+
+#[test]
 fn only_masked_materials_get_the_pipeline_that_discards() {
     let Some(gpu) = gpu() else { return };
     let mut renderer = Renderer::new(gpu, 32, 32).unwrap();

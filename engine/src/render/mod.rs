@@ -366,13 +366,14 @@ impl Renderer {
         self.sync_instances(drawables, InstanceChanges::Any)
     }
 
-    /// What [`Renderer::upload_instances`] with `world`'s drawable entities would change: the
-    /// check [`crate::systems::upload_instances`] makes first (on two threads, writing nothing).
-    pub(crate) fn instance_changes(&self, world: &hecs::World) -> InstanceChanges {
-        self.instances.changes(world, &self.materials)
+    /// Writes the changed world matrices of `world`'s drawable entities where nothing else
+    /// changed, and says what did: the pass [`crate::systems::upload_instances`] makes first (on
+    /// two threads; [`InstanceTable::sync_matrices`]).
+    pub(crate) fn sync_instance_matrices(&mut self, world: &hecs::World) -> InstanceChanges {
+        self.instances.sync_matrices(world, &self.materials, &self.meshes)
     }
 
-    /// [`Renderer::upload_instances`] knowing what changed ([`Renderer::instance_changes`]).
+    /// [`Renderer::upload_instances`] knowing what changed ([`Renderer::sync_instance_matrices`]).
     pub(crate) fn sync_instances<'a>(
         &mut self,
         drawables: impl Iterator<Item = (hecs::Entity, MeshHandle, &'a PbrMaterial, &'a glam::Mat4)>,

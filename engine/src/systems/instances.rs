@@ -8,10 +8,10 @@ use crate::error::Result;
 use crate::render::Renderer;
 
 pub fn upload_instances(world: &mut hecs::World, renderer: &mut Renderer) -> Result<()> {
-    // Most frames change nothing drawable, or only transforms: a read-only check on two threads
-    // finds that out in about half the time of one pass, and the sync then has nothing to do,
-    // or only the matrices to compare.
-    let changes = renderer.instance_changes(world);
+    // Most frames change nothing drawable, or only transforms: a pass on two threads finds that
+    // out (and writes the changed matrices) in about half the time of one, and the sync then has
+    // nothing to do, or only the written matrices to upload.
+    let changes = renderer.sync_instance_matrices(world);
     let mut query = world.query::<(hecs::Entity, &Mesh, &PbrMaterial, &GlobalTransform)>();
     renderer.sync_instances(
         query.iter().map(|(entity, mesh, material, global)| (entity, mesh.0, material, &global.0)),

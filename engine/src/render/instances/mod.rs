@@ -36,14 +36,25 @@ pub struct InstanceStats {
     pub draw_builds: u64,
 }
 
-/// What changed among the drawable entities since the last sync ([`InstanceTable::changes`]).
+/// What changed among the drawable entities since the last sync ([`InstanceTable::sync_matrices`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum InstanceChanges {
     Nothing,
-    /// Only world matrices: no entity came, went, or changed its mesh or material.
+    /// Only world matrices: no entity came, went, or changed its mesh or material; the new
+    /// matrices are written already, and the sync has only to flush them.
     Transforms,
     /// Anything (or not known).
     Any,
+}
+
+/// What one thread of [`InstanceTable::sync_matrices`] found.
+struct HalfSync {
+    /// Entities that matched their slot (mesh and material unchanged).
+    matched: usize,
+    /// The slots whose matrices it wrote.
+    dirty: Option<Range<usize>>,
+    /// Something other than a matrix changed: stopped there.
+    other: bool,
 }
 
 /// One drawable entity: what the per-frame comparison with the world reads (kept small: at
@@ -264,10 +275,11 @@ impl InstanceTable {
         drawables: impl Iterator<Item = (hecs::Entity, MeshHandle, &'a PbrMaterial, &'a Mat4)>,
         changes: InstanceChanges,
     ) {
-        if changes == InstanceChanges::Nothing {
-            return;
+        match changes {
+            InstanceChanges::Nothing => return,
+            InstanceChanges::Transforms => return self.flush(device, queue, layouts),
+            InstanceChanges::Any => {}
         }
-        let compare_materials = changes != InstanceChanges::Transforms;
         let before = self.instances.len();
         self.seen.clear();
         self.seen.resize(before.div_ceil(64), 0);
@@ -288,7 +300,7 @@ impl InstanceTable {
                 self.placements[index].bounds = world_bounds(meshes, mesh, matrix);
                 rebatch = true;
             }
-            if compare_materials && !materials.holds(instance.material, material) {
+            if !materials.holds(instance.material, material) {
                 let id = materials.acquire(device, queue, layouts, textures, material);
                 materials.release(instance.material, textures);
                 self.instances[index].material = id;
@@ -315,47 +327,92 @@ impl InstanceTable {
         self.flush(device, queue, layouts);
     }
 
-    /// What a sync with `world` would change. [`InstanceChanges::Nothing`]: every drawable
-    /// entity is the one its slot was made for, with the same mesh, world matrix and material
-    /// (bit for bit), and no slot lost its entity. [`InstanceChanges::Transforms`]: the same but
-    /// for some world matrices. Most frames are one or the other, and finding it out means
-    /// reading every drawable entity's matrix and 280-byte material, which is bound by memory
-    /// bandwidth: so it reads on two threads (two cores read about twice as fast here), and stops
-    /// at the first entity whose slot, mesh or material differs. Writes and allocates nothing.
-    pub fn changes(&self, world: &hecs::World, materials: &MaterialCache) -> InstanceChanges {
-        /// Entities per batch; the batches alternate between the two threads.
-        const BATCH: u32 = 4096;
-        // (entities matched, whether every matched matrix is the same), or None at the first
-        // entity that is not its slot's with its slot's mesh and material.
-        let half = |part: usize| -> Option<(usize, bool)> {
+    /// Brings the slots' world matrices up to date with `world` where nothing else changed, and
+    /// says what did: [`InstanceChanges::Nothing`], every drawable entity is the one its slot was
+    /// made for, with the same mesh, world matrix and material (bit for bit), and no slot lost its
+    /// entity; [`InstanceChanges::Transforms`], the same but for some world matrices, which are
+    /// now written (their slots, bounds and dirty range: a sync has only to flush them);
+    /// [`InstanceChanges::Any`], something else changed, for the full sync (the matrices of some
+    /// entities may be written already, which it then finds equal).
+    ///
+    /// Most frames are one of the first two, and finding out means reading every drawable
+    /// entity's matrix and 280-byte material, which is bound by memory bandwidth: so it runs on
+    /// two threads (two cores read about twice as fast here), each owning half of the slots (it
+    /// writes only those), and stops at the first entity whose slot, mesh or material differs.
+    /// Allocates nothing.
+    pub fn sync_matrices(
+        &mut self,
+        world: &hecs::World,
+        materials: &MaterialCache,
+        meshes: &MeshCache,
+    ) -> InstanceChanges {
+        let len = self.instances.len();
+        let mid = len / 2;
+        let index_of = &self.index_of;
+        let (instances_a, instances_b) = self.instances.split_at_mut(mid);
+        let (data_a, data_b) = self.data.split_at_mut(mid);
+        let (placements_a, placements_b) = self.placements.split_at_mut(mid);
+        // One thread's pass over the world, for the slots from `first` on that it owns.
+        let half = |first: usize,
+                    instances: &mut [Instance],
+                    data: &mut [InstanceData],
+                    placements: &mut [Placement]| {
+            let mut pass = HalfSync { matched: 0, dirty: None, other: false };
             let mut query = world.query::<(hecs::Entity, &Mesh, &PbrMaterial, &GlobalTransform)>();
-            let (mut count, mut same_matrices) = (0, true);
-            for (i, batch) in query.iter_batched(BATCH).enumerate() {
-                if i % 2 != part {
+            for (entity, mesh, material, global) in query.iter() {
+                // An entity without a slot is new (or its id was reused): a full sync adds it.
+                let Some(slot) = index_of.get(entity.id() as usize).and_then(|i| i.checked_sub(1)).map(|i| i as usize)
+                else {
+                    pass.other = true;
+                    break;
+                };
+                if slot >= len {
+                    pass.other = true;
+                    break;
+                }
+                let Some(local) = slot.checked_sub(first).filter(|&i| i < instances.len()) else { continue };
+                let instance = &mut instances[local];
+                if instance.entity != entity || instance.mesh != mesh.0 || !materials.holds(instance.material, material)
+                {
+                    pass.other = true;
+                    break;
+                }
+                pass.matched += 1;
+                if instance.matrix == global.0 {
                     continue;
                 }
-                for (entity, mesh, material, global) in batch {
-                    let instance = &self.instances[self.slot_of(entity)?];
-                    let same = instance.mesh == mesh.0 && materials.holds(instance.material, material);
-                    if !same {
-                        return None;
-                    }
-                    same_matrices &= instance.matrix == global.0;
-                    count += 1;
+                let new = InstanceData::from_world(global.0);
+                // A matrix that starts or stops mirroring moves the entity to another batch.
+                if new.mirrored() != data[local].mirrored() {
+                    pass.other = true;
+                    break;
                 }
+                instance.matrix = global.0;
+                data[local] = new;
+                placements[local].bounds = world_bounds(meshes, instance.mesh, &global.0);
+                pass.dirty =
+                    Some(pass.dirty.map_or(slot..slot + 1, |r: Range<usize>| r.start.min(slot)..r.end.max(slot + 1)));
             }
-            Some((count, same_matrices))
+            pass
         };
+        let (a, b) = crate::parallel::join(
+            || half(0, instances_a, data_a, placements_a),
+            || half(mid, instances_b, data_b, placements_b),
+        );
+        let mut moved = false;
+        for range in [a.dirty, b.dirty].into_iter().flatten() {
+            self.mark_dirty(range.start);
+            self.mark_dirty(range.end - 1);
+            moved = true;
+        }
+        self.changed |= moved;
         // Each entity matched a distinct slot, so as many matches as slots means none is left over.
-        match crate::parallel::join(|| half(0), || half(1)) {
-            (Some((a, same_a)), Some((b, same_b))) if a + b == self.instances.len() => {
-                if same_a && same_b {
-                    InstanceChanges::Nothing
-                } else {
-                    InstanceChanges::Transforms
-                }
-            }
-            _ => InstanceChanges::Any,
+        if a.other || b.other || a.matched + b.matched != len {
+            InstanceChanges::Any
+        } else if moved {
+            InstanceChanges::Transforms
+        } else {
+            InstanceChanges::Nothing
         }
     }
 
