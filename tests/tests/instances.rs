@@ -392,6 +392,33 @@ fn warm_up_builds_the_next_frames_variants_and_leaves_the_renderer_as_it_was() {
 }
 
 #[test]
+fn an_unchanged_world_matrix_is_not_written_again_even_with_a_nan() {
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, 16, 16).unwrap();
+    let mesh = renderer.add_mesh(&engine::cube(0.5)).unwrap();
+    let mut world = world_with_camera(3.0);
+    let material = PbrMaterial::with_factors([0.5; 3], 0.0, 0.5);
+    // A NaN matrix is not equal to itself as floats; as bits it is. The other cube is in view.
+    let odd = Transform { translation: Vec3::new(f32::NAN, 0.0, 0.0), ..Transform::IDENTITY };
+    world.spawn((Mesh(mesh), material.clone(), odd));
+    let cube = world.spawn((Mesh(mesh), material, Transform::IDENTITY));
+    engine::render_image(&mut world, &mut renderer).unwrap();
+    let first = renderer.stats();
+    for _ in 0..3 {
+        engine::render_image(&mut world, &mut renderer).unwrap();
+    }
+    let later = renderer.stats();
+    assert_eq!(later.transform_writes, first.transform_writes, "the unchanged NaN matrix was written again");
+    assert_eq!(later.draw_builds, first.draw_builds, "an unchanged frame rebuilt its draws");
+    // A real move is seen at once, and only the moved slot is written.
+    world.get::<&mut Transform>(cube).unwrap().translation.y = 0.25;
+    engine::render_image(&mut world, &mut renderer).unwrap();
+    let moved = renderer.stats();
+    assert_eq!(moved.transform_writes, later.transform_writes + 1, "the moved cube's slot alone was not written");
+    assert_eq!(moved.draw_builds, later.draw_builds + 1, "the move did not rebuild the draws");
+}
+
+#[test]
 fn an_unchanged_material_is_not_taken_again_even_with_a_nan_factor() {
     let Some(gpu) = gpu() else { return };
     let mut renderer = Renderer::new(gpu, 16, 16).unwrap();

@@ -58,7 +58,8 @@ struct HalfSync {
 }
 
 /// One drawable entity: what the per-frame comparison with the world reads (kept small: at
-/// 100,000 entities the sync is bound by the bytes it reads, and writes none of these).
+/// 100,000 entities the sync is bound by the bytes it reads; of these it writes only a changed
+/// `matrix`).
 #[derive(Debug)]
 struct Instance {
     entity: hecs::Entity,
@@ -260,9 +261,10 @@ impl InstanceTable {
     /// Brings the table up to date with this frame's drawable entities: new ones get a slot,
     /// changed transforms are rewritten, changed meshes or materials move the entity to another
     /// batch, and entities not present any more give their slot back. Then the changed slots
-    /// reach the GPU in one write. `changes` is what [`Self::changes`] found, or
-    /// [`InstanceChanges::Any`]: with [`InstanceChanges::Transforms`] the meshes and materials
-    /// are known to be their slots' and are not compared again (nor their memory read).
+    /// reach the GPU in one write. `changes` is what [`Self::sync_matrices`] found, or
+    /// [`InstanceChanges::Any`]: with [`InstanceChanges::Transforms`] the changed matrices are
+    /// written already and only the dirty range is uploaded; with [`InstanceChanges::Nothing`]
+    /// nothing is done.
     #[allow(clippy::too_many_arguments)]
     pub fn sync<'a>(
         &mut self,
@@ -308,7 +310,7 @@ impl InstanceTable {
                 rebatch = true;
             }
             let instance = &mut self.instances[index];
-            if instance.matrix != *matrix {
+            if !same_matrix(&instance.matrix, matrix) {
                 instance.matrix = *matrix;
                 self.placements[index].bounds = world_bounds(meshes, instance.mesh, matrix);
                 let data = InstanceData::from_world(*matrix);
@@ -378,7 +380,7 @@ impl InstanceTable {
                     break;
                 }
                 pass.matched += 1;
-                if instance.matrix == global.0 {
+                if same_matrix(&instance.matrix, &global.0) {
                     continue;
                 }
                 let new = InstanceData::from_world(global.0);
@@ -552,6 +554,12 @@ impl InstanceTable {
 }
 
 /// The world box (centre, half-extents) around `mesh`'s bounds placed by `model`.
+/// Whether two world matrices are the same bit for bit (a NaN matrix equals itself, so it is not
+/// rewritten every frame; -0 and +0 differ, which costs one write).
+fn same_matrix(a: &Mat4, b: &Mat4) -> bool {
+    bytemuck::bytes_of(a) == bytemuck::bytes_of(b)
+}
+
 fn world_bounds(meshes: &MeshCache, mesh: MeshHandle, model: &Mat4) -> Option<(Vec3, Vec3)> {
     let (lo, hi) = meshes.get(mesh)?.bounds;
     let centre = model.transform_point3((lo + hi) * 0.5);
