@@ -400,7 +400,7 @@ fn an_unchanged_world_matrix_is_not_written_again_even_with_a_nan() {
     let material = PbrMaterial::with_factors([0.5; 3], 0.0, 0.5);
     // A NaN matrix is not equal to itself as floats; as bits it is. The other cube is in view.
     let odd = Transform { translation: Vec3::new(f32::NAN, 0.0, 0.0), ..Transform::IDENTITY };
-    world.spawn((Mesh(mesh), material.clone(), odd));
+    world.spawn((Mesh(mesh), material, odd));
     let cube = world.spawn((Mesh(mesh), material, Transform::IDENTITY));
     engine::render_image(&mut world, &mut renderer).unwrap();
     let first = renderer.stats();
