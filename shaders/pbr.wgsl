@@ -153,7 +153,7 @@ fn vs_main(in: VertexInput, @builtin(instance_index) instance_index: u32) -> Ver
     let normal_matrix = mat3x3<f32>(object.normal_x.xyz, object.normal_y.xyz, object.normal_z.xyz);
     let model3 = mat3x3<f32>(object.model[0].xyz, object.model[1].xyz, object.model[2].xyz);
     var out: VertexOutput;
-    out.clip_position = frame.view_proj * world;
+    out.clip_position = frame_data.view_proj * world;
     out.world_position = world.xyz;
     out.world_normal = normal_matrix * in.normal;
     // A mirroring model matrix reverses the handedness of the tangent frame.
@@ -198,10 +198,12 @@ fn has_light_kind(kind: u32) -> bool {
     return (LIGHT_KINDS & (1u << kind)) != 0u;
 }
 
-fn sample_light(light: GpuLight, position: vec3<f32>) -> LightSample {
+fn sample_light(i: u32, position: vec3<f32>) -> LightSample {
     var s: LightSample;
+    // The kind and the range steer branches: read from storage; the rest is data.
+    let light = lights_data.lights[i];
     let only_suns = LIGHT_KINDS == (1u << LIGHT_DIRECTIONAL);
-    if (only_suns || (has_light_kind(LIGHT_DIRECTIONAL) && light.kind == LIGHT_DIRECTIONAL)) {
+    if (only_suns || (has_light_kind(LIGHT_DIRECTIONAL) && lights.lights[i].kind == LIGHT_DIRECTIONAL)) {
         s.l = -light.direction;
         s.irradiance = light.color * light.intensity;
         return s;
@@ -211,11 +213,11 @@ fn sample_light(light: GpuLight, position: vec3<f32>) -> LightSample {
     s.l = to_light * inverseSqrt(d2);
     // Inverse-square falloff with the smooth range window of KHR_lights_punctual.
     var attenuation = 1.0 / d2;
-    if (light.range > 0.0) {
+    if (lights.lights[i].range > 0.0) {
         let r = d2 / (light.range * light.range);
         attenuation = attenuation * clamp(1.0 - r * r, 0.0, 1.0);
     }
-    if (has_light_kind(LIGHT_SPOT) && light.kind == LIGHT_SPOT) {
+    if (has_light_kind(LIGHT_SPOT) && lights.lights[i].kind == LIGHT_SPOT) {
         let cd = dot(light.direction, -s.l);
         let t = clamp((cd - light.cos_outer) / max(light.cos_inner - light.cos_outer, 1e-4), 0.0, 1.0);
         attenuation = attenuation * t * t;
@@ -272,7 +274,7 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
 
     // Every term is computed in every mode, and the mode picks one below: one switch, no
     // variants of the shader, and the parts add up to the whole by construction.
-    let v = normalize(frame.camera_position.xyz - in.world_position);
+    let v = normalize(frame_data.camera_position.xyz - in.world_position);
     // This pixel's side of the wipe: x = visibility, y = mode, z = diffuse, w = multiscatter.
     let shading = shading_at(in.clip_position.x);
     var direct_diffuse = vec3<f32>(0.0);
@@ -284,7 +286,7 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
         count = LIGHT_COUNT;
     }
     for (var i = 0u; i < count; i = i + 1u) {
-        let s = sample_light(lights.lights[i], in.world_position);
+        let s = sample_light(i, in.world_position);
         let lobes = brdf_lobes(n, v, s.l, base.rgb, metallic, roughness, shading.x, shading.z);
         direct_diffuse = direct_diffuse + lobes.diffuse * s.irradiance * lobes.n_dot_l;
         direct_specular = direct_specular + lobes.specular * s.irradiance * lobes.n_dot_l;

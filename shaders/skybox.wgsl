@@ -9,8 +9,8 @@
 // unprojected p. It is linear in ndc, so the vertex shader computes it and the rasteriser
 // interpolates it exactly; normalised, it is the view direction (p.w > 0 in front of the eye).
 fn skybox_ray(ndc: vec2<f32>) -> vec3<f32> {
-    let p = frame.inv_view_proj * vec4<f32>(ndc, 0.5, 1.0);
-    return p.xyz - frame.camera_position.xyz * p.w;
+    let p = frame_data.inv_view_proj * vec4<f32>(ndc, 0.5, 1.0);
+    return p.xyz - frame_data.camera_position.xyz * p.w;
 }
 
 const SKYBOX_PI: f32 = 3.14159265358979;
@@ -20,7 +20,7 @@ const SKYBOX_PI: f32 = 3.14159265358979;
 // the angle the pixel spans (radians).
 fn sky_panorama_at(e: vec3<f32>, footprint: f32) -> vec3<f32> {
     let uv = vec2<f32>(0.5 + atan2(e.z, e.x) / (2.0 * SKYBOX_PI), acos(clamp(e.y, -1.0, 1.0)) / SKYBOX_PI);
-    let lod = clamp(log2(max(footprint * environment.skybox.w, 1e-6)), 0.0, environment.skybox.z);
+    let lod = clamp(log2(max(footprint * environment_data.skybox.w, 1e-6)), 0.0, environment_data.skybox.z);
     return textureSampleLevel(sky_panorama, panorama_sampler, uv, lod).rgb;
 }
 
@@ -72,20 +72,21 @@ fn skybox_at(position_x: f32, ray: vec3<f32>, footprint: f32) -> vec4<f32> {
             return vec4<f32>(0.0, 0.0, 0.0, 1.0);
         }
         case BACKGROUND_KIND_COLOR: {
-            return vec4<f32>(environment.background.rgb, 1.0);
+            return vec4<f32>(environment_data.background.rgb, 1.0);
         }
         case BACKGROUND_KIND_PANORAMA: {
-            return vec4<f32>(sky_panorama_at(environment_direction(d), footprint) * environment.ibl.x, 1.0);
+            return vec4<f32>(sky_panorama_at(environment_direction(d), footprint) * environment_data.ibl.x, 1.0);
         }
         case BACKGROUND_KIND_CUBE: {
-            let radiance = textureSampleLevel(specular_cube, environment_sampler, environment_direction(d), environment.skybox.x).rgb;
-            return vec4<f32>(radiance * environment.ibl.x, 1.0);
+            let radiance = textureSampleLevel(specular_cube, environment_sampler, environment_direction(d), environment_data.skybox.x).rgb;
+            return vec4<f32>(radiance * environment_data.ibl.x, 1.0);
         }
         default: {}
     }
-    var radiance = sky_gradient(d, environment.zenith.rgb, environment.horizon.rgb, environment.ground.rgb) * environment.skybox.y;
-    if (environment.mode.y == 1u && dot(d, environment.sun_direction.xyz) >= environment.sun_direction.w) {
-        radiance = radiance + environment.sun_radiance.rgb;
+    var radiance = sky_gradient(d, environment_data.zenith.rgb, environment_data.horizon.rgb, environment_data.ground.rgb)
+        * environment_data.skybox.y;
+    if (environment.mode.y == 1u && dot(d, environment_data.sun_direction.xyz) >= environment_data.sun_direction.w) {
+        radiance = radiance + environment_data.sun_radiance.rgb;
     }
     return vec4<f32>(radiance, 1.0);
 }

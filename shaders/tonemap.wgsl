@@ -39,6 +39,8 @@ struct TonemapUniforms {
 
 // group 2, binding 0: the scene colour (tonemap/scene_multisampled.wgsl or scene_single.wgsl).
 @group(2) @binding(1) var<storage, read> params: TonemapUniforms;
+// The same buffer as a uniform, for the values no branch reads (bindings.wgsl, frame_data).
+@group(2) @binding(2) var<uniform> params_data: TonemapUniforms;
 
 // Reinhard et al. 2002, "Photographic Tone Reproduction for Digital Images", simple operator per channel.
 fn tonemap_reinhard(c: vec3<f32>) -> vec3<f32> {
@@ -166,7 +168,7 @@ fn fs_main(in: TonemapVertex) -> TonemapOutput {
     let straight = select(vec3<f32>(0.0), hdr.rgb / coverage, coverage > 0.0);
     // Negative radiance never reaches the curve.
     let scene = clamp(straight, vec3<f32>(0.0), vec3<f32>(65504.0));
-    let right = in.position.x >= params.split;
+    let right = in.position.x >= params_data.split;
     var curve = CURVE;
     if (CURVE == DYNAMIC) {
         curve = select(params.curve, params.curve_b, right);
@@ -177,7 +179,7 @@ fn fs_main(in: TonemapVertex) -> TonemapOutput {
     }
     var mapped = clamp(scene, vec3<f32>(0.0), vec3<f32>(1.0));
     if (display == DISPLAY_RADIANCE) {
-        mapped = clamp(tonemap(scene * params.exposure, curve), vec3<f32>(0.0), vec3<f32>(1.0));
+        mapped = clamp(tonemap(scene * params_data.exposure, curve), vec3<f32>(0.0), vec3<f32>(1.0));
     }
     if (display == DISPLAY_RAW) {
         // Raw values are display values already: undo the encoding the output applies.
@@ -191,7 +193,7 @@ fn fs_main(in: TonemapVertex) -> TonemapOutput {
     var out: TonemapOutput;
     out.linear = hdr;
     out.display = vec4<f32>(mapped, coverage);
-    if (CURVE == DYNAMIC && floor(in.position.x) == floor(params.split)) {
+    if (CURVE == DYNAMIC && floor(in.position.x) == floor(params_data.split)) {
         out.display = vec4<f32>(1.0);
     }
     return out;

@@ -95,6 +95,12 @@ struct EnvironmentUniforms {
 @group(1) @binding(5) var sky_panorama: texture_2d<f32>;
 // Repeats in u, clamps in v.
 @group(1) @binding(6) var panorama_sampler: sampler;
+// The same three buffers bound as uniforms, for the values no branch reads (data, not control):
+// llvmpipe (Mesa 22.3) loads a storage value lane by lane, a uniform once for all lanes
+// (engine/src/render/bindings.rs, storage_entry).
+@group(0) @binding(2) var<uniform> frame_data: FrameUniforms;
+@group(0) @binding(3) var<uniform> lights_data: LightsUniform;
+@group(1) @binding(7) var<uniform> environment_data: EnvironmentUniforms;
 
 // The value of a pipeline variant's constant (WGSL `override`) that means "read it from the
 // uniforms, per pixel": the wipe's variant, whose two sides differ. Other values are the setting
@@ -121,7 +127,7 @@ fn shading_at(x: f32) -> vec4<u32> {
 // The environment-space direction of world direction d: the environment is turned by the yaw
 // about +Y (positive turns +Z towards +X), so lookups turn the other way.
 fn environment_direction(d: vec3<f32>) -> vec3<f32> {
-    let c = environment.ibl.y;
-    let s = environment.ibl.z;
+    let c = environment_data.ibl.y;
+    let s = environment_data.ibl.z;
     return vec3<f32>(c * d.x - s * d.z, d.y, s * d.x + c * d.z);
 }

@@ -164,3 +164,67 @@ fn every_setting_variant_has_its_wgsl_constant() {
         assert_eq!(wgsl_u32(&tonemap, &name), Some(d.shader_id()), "{name} in tonemap.wgsl");
     }
 }
+
+/// The fields of `buffer` that `source` reads (`buffer.field`, comments left out); for an array
+/// field indexed in place (`lights.lights[i].kind`), the element's field after it.
+fn fields_read(source: &str, buffer: &str) -> BTreeSet<String> {
+    let ident = |c: char| c.is_ascii_alphanumeric() || c == '_';
+    let mut fields = BTreeSet::new();
+    for line in source.lines() {
+        let code = line.split("//").next().unwrap_or("");
+        let pattern = format!("{buffer}.");
+        let mut from = 0;
+        while let Some(at) = code[from..].find(&pattern).map(|i| i + from) {
+            from = at + pattern.len();
+            if code[..at].chars().next_back().is_some_and(|c| ident(c) || c == '.') {
+                continue;
+            }
+            let rest = &code[from..];
+            let mut field: String = rest.chars().take_while(|&c| ident(c)).collect();
+            let after = &rest[field.len()..];
+            if after.starts_with('[') {
+                if let Some(close) = after.find("].") {
+                    let element: String = after[close + 2..].chars().take_while(|&c| ident(c)).collect();
+                    field = format!("{field}[].{element}");
+                }
+            }
+            fields.insert(field);
+        }
+    }
+    fields
+}
+
+#[test]
+fn storage_buffers_are_read_only_for_the_values_branches_read() {
+    // llvmpipe loads storage lane by lane and a uniform once; lavapipe specialises (and leaks)
+    // shaders on uniform values that branches read (engine/src/render/bindings.rs,
+    // storage_entry). So these buffers are bound twice, and their storage binding is read only
+    // for control values; the data comes from `frame_data`, `lights_data`, `environment_data`
+    // and `params_data`.
+    let control: [(&str, &[&str]); 4] = [
+        ("frame", &["shading", "shading_b", "wipe"]),
+        ("lights", &["count", "lights[].kind", "lights[].range"]),
+        ("environment", &["mode"]),
+        ("params", &["curve", "curve_b", "display", "display_b"]),
+    ];
+    for source in [&shaders::PBR, &shaders::TONEMAP_MULTISAMPLED, &shaders::TONEMAP_SINGLE] {
+        let text = source.source();
+        for (buffer, allowed) in control {
+            let data: Vec<String> =
+                fields_read(&text, buffer).into_iter().filter(|f| !allowed.contains(&f.as_str())).collect();
+            assert!(
+                data.is_empty(),
+                "{} reads {buffer}.{data:?} from storage: read data from {buffer}_data",
+                source.name
+            );
+        }
+        for data in ["frame_data", "environment_data"] {
+            assert!(!fields_read(&text, data).is_empty(), "{} reads nothing from {data}", source.name);
+        }
+    }
+    // The scanner itself: a data read is seen, a control read and a comment are not.
+    let sample =
+        "let a = environment.mode.x; // environment.zenith\nlet b = lights.lights[i].color + environment.ibl.x;";
+    assert_eq!(fields_read(sample, "environment"), BTreeSet::from(["mode".to_string(), "ibl".to_string()]));
+    assert_eq!(fields_read(sample, "lights"), BTreeSet::from(["lights[].color".to_string()]));
+}

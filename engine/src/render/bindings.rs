@@ -1,10 +1,12 @@
 //! Bind-group numbers, named once. Ordered by how often they change (Bevy's view / environment /
 //! mesh / material ordering): a pass binds group 0 once per frame and group 3 once per material.
 
-/// Camera and lights: `FrameUniforms` at binding 0, `LightsUniform` at binding 1.
+/// Camera and lights: `FrameUniforms` at binding 0, `LightsUniform` at binding 1, and the same
+/// two buffers as uniforms at 2 and 3 (what no branch reads comes from those: [`storage_entry`]).
 pub const FRAME: u32 = 0;
 /// Environment: `EnvironmentUniforms` at binding 0, the specular cube (1), the irradiance cube (2),
-/// the BRDF LUT (3) and their sampler (4).
+/// the BRDF LUT (3) and their sampler (4), the panorama (5) and its sampler (6), and
+/// `EnvironmentUniforms` again as a uniform (7).
 pub const ENVIRONMENT: u32 = 1;
 /// Instances: `array<InstanceData>` at binding 0 (one per drawable entity), the visible-index list
 /// at binding 1 (`array<u32>`: the slots of this frame's visible instances, grouped by draw).
@@ -14,7 +16,8 @@ pub const OBJECT: u32 = 2;
 pub const MATERIAL: u32 = 3;
 
 /// Tonemap pass inputs (after the frame and environment groups, which it reads for the
-/// background): the scene colour at binding 0, `TonemapUniforms` at binding 1.
+/// background): the scene colour at binding 0, `TonemapUniforms` at binding 1 and, as a
+/// uniform, at binding 2.
 pub const TONEMAP_INPUT: u32 = 2;
 
 use std::num::NonZeroU64;
@@ -46,6 +49,14 @@ pub struct SceneLayouts {
 /// render pass, leaks the specialised copy: about 0.3 MB per pass per frame, so a viewer left
 /// open would grow without bound. Storage buffers are not specialised on. Pinned by
 /// `game/tests/soak.rs`, which measures the process's memory over many frames.
+///
+/// Storage is only for those values, though: llvmpipe (Mesa 22.3) loads a storage value lane by
+/// lane, bounds-checked, where a uniform is one load for all lanes. So the frame, light,
+/// environment and tonemap buffers are bound twice, as storage and as a uniform (`frame_data`,
+/// `lights_data`, `environment_data`, `params_data` in the shaders), and what no branch's
+/// condition depends on alone (colours, matrices, intensities, a sun direction compared with
+/// the pixel's) is read from the uniform. On an AMD EPYC (Zen 2) host the procedural sky's
+/// seven storage reads cost the tonemap pass 55 of its 77 ms.
 pub(crate) fn storage_entry<T>(
     binding: u32,
     visibility: wgpu::ShaderStages,
@@ -86,7 +97,12 @@ impl SceneLayouts {
         let all = wgpu::ShaderStages::VERTEX_FRAGMENT;
         let frame = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("scene::frame_layout"),
-            entries: &[storage_entry::<FrameUniforms>(0, all, false), storage_entry::<LightsUniform>(1, all, false)],
+            entries: &[
+                storage_entry::<FrameUniforms>(0, all, false),
+                storage_entry::<LightsUniform>(1, all, false),
+                uniform_entry::<FrameUniforms>(2, all, false),
+                uniform_entry::<LightsUniform>(3, all, false),
+            ],
         });
         let texture = |binding, view_dimension| wgpu::BindGroupLayoutEntry {
             binding,
@@ -118,6 +134,7 @@ impl SceneLayouts {
                     ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
                     count: None,
                 },
+                uniform_entry::<EnvironmentUniforms>(7, wgpu::ShaderStages::FRAGMENT, false),
             ],
         });
         let object = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {

@@ -63,6 +63,7 @@ pub(super) fn environment_bind_group(
             wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::Sampler(sampler) },
             wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::TextureView(&panorama) },
             wgpu::BindGroupEntry { binding: 6, resource: wgpu::BindingResource::Sampler(&panorama_sampler) },
+            wgpu::BindGroupEntry { binding: 7, resource: uniforms.as_entire_binding() },
         ],
     })
 }

@@ -96,7 +96,9 @@ impl<T: bytemuck::Pod + PartialEq> UniformSlot<T> {
         let buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some(label),
             size: std::mem::size_of::<T>() as u64,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            // Bound twice: as storage for the values branches read, as uniform for the data
+            // (`bindings::storage_entry`).
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
         Self { buffer, last: None }
@@ -183,6 +185,8 @@ impl Renderer {
                 entries: &[
                     wgpu::BindGroupEntry { binding: 0, resource: frame_uniforms.buffer.as_entire_binding() },
                     wgpu::BindGroupEntry { binding: 1, resource: lights.buffer.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 2, resource: frame_uniforms.buffer.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 3, resource: lights.buffer.as_entire_binding() },
                 ],
             });
             let environment_maps = IblMaps::black(device, &gpu.queue);

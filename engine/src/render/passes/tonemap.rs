@@ -15,7 +15,7 @@
 
 use std::collections::HashMap;
 
-use super::super::bindings::{ENVIRONMENT, FRAME, SceneLayouts, TONEMAP_INPUT, storage_entry};
+use super::super::bindings::{ENVIRONMENT, FRAME, SceneLayouts, TONEMAP_INPUT, storage_entry, uniform_entry};
 use super::super::targets::{FrameTargets, HDR_FORMAT};
 use super::super::uniforms::TonemapUniforms;
 use super::DYNAMIC;
@@ -112,6 +112,7 @@ impl Variant {
                     count: None,
                 },
                 storage_entry::<TonemapUniforms>(1, wgpu::ShaderStages::FRAGMENT, false),
+                uniform_entry::<TonemapUniforms>(2, wgpu::ShaderStages::FRAGMENT, false),
             ],
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -128,7 +129,7 @@ impl TonemapPass {
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("tonemap::uniforms"),
             size: std::mem::size_of::<TonemapUniforms>() as u64,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
         Self {
@@ -155,6 +156,7 @@ impl TonemapPass {
             entries: &[
                 wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(scene) },
                 wgpu::BindGroupEntry { binding: 1, resource: self.uniforms.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 2, resource: self.uniforms.as_entire_binding() },
             ],
         });
         self.bind_group = Some((bind_group, multisampled));
