@@ -182,11 +182,9 @@ fn fields_read(source: &str, buffer: &str) -> BTreeSet<String> {
             let rest = &code[from..];
             let mut field: String = rest.chars().take_while(|&c| ident(c)).collect();
             let after = &rest[field.len()..];
-            if after.starts_with('[') {
-                if let Some(close) = after.find("].") {
-                    let element: String = after[close + 2..].chars().take_while(|&c| ident(c)).collect();
-                    field = format!("{field}[].{element}");
-                }
+            if let Some(close) = after.strip_prefix('[').and_then(|a| a.find("].")) {
+                let element: String = after[close + 3..].chars().take_while(|&c| ident(c)).collect();
+                field = format!("{field}[].{element}");
             }
             fields.insert(field);
         }
