@@ -3,14 +3,17 @@
 // Output: linear HDR radiance (rgb) and coverage (a) into an Rgba16Float target.
 
 const HALF_MAX: f32 = 65504.0;
-const ALPHA_OPAQUE: u32 = 0u;
-const ALPHA_MASK: u32 = 1u;
-const ALPHA_BLEND: u32 = 2u;
 
 // True only in the pipeline variant for masked materials (PipelineKey::masked). A shader that
 // may discard has its depth test run after shading on software rasterisers (llvmpipe), so in
 // every other variant the discard is compiled out and hidden fragments are never shaded.
 override ALPHA_TEST: bool = false;
+// The material's other switches, per pipeline variant (PipelineKey::blend, double_sided,
+// unlit): alpha blending (the output's alpha is the base colour's), back faces shaded with the
+// normal flipped, and KHR_materials_unlit.
+override BLEND: bool = false;
+override DOUBLE_SIDED: bool = false;
+override UNLIT: bool = false;
 
 // The material's texture slots that hold a texture (bit i for slot i: TEXTURE_* below), per
 // pipeline variant (PipelineKey::textures). Software rasterisers run both sides of a branch, so
@@ -40,7 +43,6 @@ const TEXTURE_NORMAL: u32 = 4u;
 const TEXTURE_OCCLUSION: u32 = 8u;
 const TEXTURE_EMISSIVE: u32 = 16u;
 const OCCLUSION_IN_METALLIC_ROUGHNESS: u32 = 32u;
-const MATERIAL_UNLIT: u32 = 256u;
 
 // What the pass outputs (FrameUniforms.shading.y, or shading_b.y right of the wipe): ShadingMode::shader_id in engine/src/modes.rs.
 const MODE_FULL: u32 = 0u;
@@ -97,25 +99,12 @@ struct MaterialUniforms {
     uv_transforms: array<vec4<f32>, 10>,
 }
 
-// The material's values that steer control flow, read from a storage buffer (see
-// common/bindings.wgsl). The factors stay uniform: lavapipe (Mesa 22.3) reads a storage array
-// such as uv_transforms wrongly.
-struct MaterialSwitches {
-    alpha_mode: u32,
-    double_sided: u32,
-    // Bit i set when texture slot i has a texture (TEXTURE_* below; empty slots read neutral
-    // defaults), plus MATERIAL_UNLIT.
-    flags: u32,
-    _pad: u32,
-}
-
 // Every drawable entity's matrices, and this frame's visible ones grouped by draw: instance i
 // of a draw is instances[visible[i]] (its first instance is its range's start).
 @group(2) @binding(0) var<storage, read> instances: array<InstanceData>;
 @group(2) @binding(1) var<storage, read> visible: array<u32>;
 
 @group(3) @binding(0) var<uniform> material: MaterialUniforms;
-@group(3) @binding(11) var<storage, read> material_switches: MaterialSwitches;
 @group(3) @binding(1) var base_color_texture: texture_2d<f32>;
 @group(3) @binding(2) var base_color_sampler: sampler;
 @group(3) @binding(3) var metallic_roughness_texture: texture_2d<f32>;
@@ -240,7 +229,7 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
     let emissive_sample = sample_slot(emissive_texture, emissive_sampler, in, 4u, TEXTURE_EMISSIVE, vec4<f32>(1.0)).rgb;
 
     let base = material.base_color * base_sample * in.color;
-    if (ALPHA_TEST && material_switches.alpha_mode == ALPHA_MASK && base.a < material.alpha_cutoff) {
+    if (ALPHA_TEST && base.a < material.alpha_cutoff) {
         discard;
     }
     // glTF packs roughness in G and metalness in B.
@@ -259,7 +248,7 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
         b = cross(n, t) * in.world_tangent.w;
     }
     // Back faces of double-sided materials: the whole frame flips (as the glTF Sample Viewer does).
-    if (material_switches.double_sided == 1u && !front_facing) {
+    if (DOUBLE_SIDED && !front_facing) {
         n = -n;
         t = -t;
         b = -b;
@@ -304,7 +293,7 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
     var emitted = emissive_color * material.emissive.a;
     // KHR_materials_unlit: the base colour is the radiance, counted as emission so the parts
     // still add up to the image.
-    if ((material_switches.flags & MATERIAL_UNLIT) != 0u) {
+    if (UNLIT) {
         direct_diffuse = vec3<f32>(0.0);
         direct_specular = vec3<f32>(0.0);
         indirect.diffuse = vec3<f32>(0.0);
@@ -344,7 +333,7 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
     }
 
     var alpha = 1.0;
-    if (material_switches.alpha_mode == ALPHA_BLEND) {
+    if (BLEND) {
         alpha = base.a;
     }
     // Rgba16Float saturates to +inf above 65504; keep highlights finite so tone curves stay defined.

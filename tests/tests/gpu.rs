@@ -553,6 +553,42 @@ fn unlit_textured_quads_apply_texture_transforms_and_samplers() {
 }
 
 #[test]
+fn double_sided_back_faces_are_lit_and_blended_materials_keep_their_alpha() {
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, 32, 32).unwrap();
+    renderer.settings.tonemap = Tonemap::None;
+    renderer.settings.background = Background::Transparent;
+    let mesh = renderer.add_mesh(&tests::quad()).unwrap();
+    let material = PbrMaterial { double_sided: true, ..PbrMaterial::with_factors([0.8; 3], 0.0, 0.6) };
+    let mut world = hecs::World::new();
+    let quad = world.spawn((Mesh(mesh), material, Transform::IDENTITY));
+    // Seen from behind (the quad faces +Z), a sun shining from the camera's side.
+    world.spawn((
+        Camera { fov_y: 60f32.to_radians(), ..Camera::default() },
+        OrbitCamera { theta: 180.0, phi: 90.0, radius: 1.5, target: Vec3::ZERO }.transform(),
+    ));
+    let sun = world.spawn((Light::directional([1.0; 3], 3.0), Transform::looking_along(Vec3::Z)));
+    let lit = engine::render_image(&mut world, &mut renderer).unwrap().hdr_pixel(16, 16);
+    world.get::<&mut Light>(sun).unwrap().intensity = 0.0;
+    let unlit = engine::render_image(&mut world, &mut renderer).unwrap().hdr_pixel(16, 16);
+    // The back face's normal is flipped towards the camera and the sun: it gets direct light
+    // (about albedo / pi * 3 lux; unflipped, n.l < 0 and the sun adds nothing).
+    assert_eq!(unlit[3], 1.0, "the back face was not drawn");
+    let direct = lit[1] - unlit[1];
+    assert!(direct > 0.3, "back face direct light {direct} (lit {lit:?}, sun off {unlit:?})");
+
+    // Blended: the output's alpha is the base colour's, over the transparent background.
+    world.get::<&mut Light>(sun).unwrap().intensity = 3.0;
+    let mut glass = material;
+    glass.alpha_mode = engine::AlphaMode::Blend;
+    glass.base_color[3] = 0.25;
+    *world.get::<&mut PbrMaterial>(quad).unwrap() = glass;
+    let blended = engine::render_image(&mut world, &mut renderer).unwrap().hdr_pixel(16, 16);
+    assert!((blended[3] - 0.25).abs() < 0.01, "blended coverage {blended:?}");
+    assert!((blended[1] / blended[3] - lit[1]).abs() < 0.05 * lit[1], "blended {blended:?} against opaque {lit:?}");
+}
+
+#[test]
 fn msaa_can_be_switched_between_1_and_4_samples() {
     let Some(gpu) = gpu() else { return };
     let mut renderer = Renderer::new(gpu, 64, 64).unwrap();

@@ -83,14 +83,13 @@ fn rust_mirror_structs_match_wgsl_layouts() {
     let (pbr, _) = validate(&shaders::PBR);
     let (tonemap, _) = validate(&shaders::TONEMAP_MULTISAMPLED);
     let (lut, _) = validate(&shaders::IBL_BRDF_LUT);
-    let cases: [(&naga::Module, &str, usize); 9] = [
+    let cases: [(&naga::Module, &str, usize); 8] = [
         (&pbr, "FrameUniforms", size_of::<FrameUniforms>()),
         (&pbr, "GpuLight", size_of::<GpuLight>()),
         (&pbr, "LightsUniform", size_of::<LightsUniform>()),
         (&pbr, "EnvironmentUniforms", size_of::<EnvironmentUniforms>()),
         (&pbr, "InstanceData", size_of::<InstanceData>()),
         (&pbr, "MaterialUniforms", size_of::<MaterialUniforms>()),
-        (&pbr, "MaterialSwitches", size_of::<MaterialSwitches>()),
         (&tonemap, "TonemapUniforms", size_of::<TonemapUniforms>()),
         (&lut, "IblParams", size_of::<IblParams>()),
     ];

@@ -11,8 +11,7 @@ pub const ENVIRONMENT: u32 = 1;
 /// Instances: `array<InstanceData>` at binding 0 (one per drawable entity), the visible-index list
 /// at binding 1 (`array<u32>`: the slots of this frame's visible instances, grouped by draw).
 pub const OBJECT: u32 = 2;
-/// Material: `MaterialUniforms` at binding 0, texture/sampler pairs at 1-10, `MaterialSwitches`
-/// at 11 ([`MATERIAL_SWITCHES_BINDING`]).
+/// Material: `MaterialUniforms` at binding 0, texture/sampler pairs at 1-10.
 pub const MATERIAL: u32 = 3;
 
 /// Tonemap pass inputs (after the frame and environment groups, which it reads for the
@@ -22,15 +21,11 @@ pub const TONEMAP_INPUT: u32 = 2;
 
 use std::num::NonZeroU64;
 
-use super::uniforms::{
-    EnvironmentUniforms, FrameUniforms, InstanceData, LightsUniform, MaterialSwitches, MaterialUniforms,
-};
+use super::uniforms::{EnvironmentUniforms, FrameUniforms, InstanceData, LightsUniform, MaterialUniforms};
 
 /// Number of texture/sampler pairs in the material group (base colour, metallic-roughness,
 /// normal, occlusion, emissive).
 pub const MATERIAL_TEXTURE_SLOTS: u32 = 5;
-/// Binding of `MaterialSwitches` in the material group.
-pub const MATERIAL_SWITCHES_BINDING: u32 = 11;
 
 /// The bind-group layouts of the scene passes, created once per renderer.
 #[derive(Debug)]
@@ -42,7 +37,8 @@ pub struct SceneLayouts {
 }
 
 /// A layout entry for a read-only storage buffer holding one `T`: how every value that steers a
-/// fragment shader's control flow (modes, switches, light counts, material flags) is bound.
+/// fragment shader's control flow and is not a pipeline constant (modes, light counts and kinds,
+/// the wipe) is bound.
 ///
 /// Not a uniform buffer, because Mesa's lavapipe (22.3, the software Vulkan driver here and a
 /// common fallback) specialises shaders on the uniform values their branches read and, for each
@@ -163,11 +159,6 @@ impl SceneLayouts {
                 count: None,
             });
         }
-        material_entries.push(storage_entry::<MaterialSwitches>(
-            MATERIAL_SWITCHES_BINDING,
-            wgpu::ShaderStages::FRAGMENT,
-            false,
-        ));
         let material = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("scene::material_layout"),
             entries: &material_entries,

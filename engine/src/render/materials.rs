@@ -1,19 +1,20 @@
 //! The distinct materials in use, in one shared buffer: each material's factors and UV transforms
-//! (read as a uniform) and the values that steer the shader's control flow (read as storage, see
-//! `bindings::storage_entry`), with a bind group per material naming its textures. Entities with
-//! equal materials share one slot ([`super::instances`] keeps which entity uses which).
+//! (read as a uniform), with a bind group per material naming its textures; what steers the
+//! shader's control flow (alpha mode, double-sided, unlit, the texture slots in use) is its
+//! pipeline variant's constants ([`super::passes::pbr::PipelineKey`]). Entities with equal
+//! materials share one slot ([`super::instances`] keeps which entity uses which).
 
 use std::collections::HashMap;
 
-use super::bindings::{MATERIAL_SWITCHES_BINDING, MATERIAL_TEXTURE_SLOTS, SceneLayouts};
+use super::bindings::{MATERIAL_TEXTURE_SLOTS, SceneLayouts};
 use super::caches::TextureCache;
-use super::uniforms::{MaterialSwitches, MaterialUniforms};
+use super::uniforms::MaterialUniforms;
 use crate::ecs::{AlphaMode, PbrMaterial, SamplerSettings, TextureHandle, TextureSlot, UvTransform};
 
-/// Bytes per material slot: its `MaterialUniforms` at the slot's start, its `MaterialSwitches`
-/// 256 bytes in (both offsets meet every device's binding alignment).
-pub const MATERIAL_STRIDE: u64 = 512;
-const SWITCHES_OFFSET: u64 = 256;
+/// Bytes per material slot: its `MaterialUniforms`, padded to 256 (every device's uniform
+/// binding alignment).
+pub const MATERIAL_STRIDE: u64 = 256;
+const _: () = assert!(std::mem::size_of::<MaterialUniforms>() as u64 <= MATERIAL_STRIDE);
 
 /// Bit i set when texture slot i (base colour, metallic-roughness, normal, occlusion, emissive:
 /// [`PbrMaterial::texture_slots`]) has a texture: the shader's `TEXTURE_*` flags, and the PBR
@@ -110,16 +111,14 @@ const TEXTURE_SLOT_OCCLUSION: u32 = 3;
 /// Index of the metallic-roughness slot in [`PbrMaterial::texture_slots`].
 const TEXTURE_SLOT_METALLIC_ROUGHNESS: usize = 1;
 
-/// A material as the shader reads it: its factors and UV transforms (uniform), and the values
-/// that steer control flow (storage).
-pub fn material_data(m: &PbrMaterial) -> (MaterialUniforms, MaterialSwitches) {
-    let (alpha_mode, alpha_cutoff) = match m.alpha_mode {
-        AlphaMode::Opaque => (0, 0.5),
-        AlphaMode::Mask { cutoff } => (1, cutoff),
-        AlphaMode::Blend => (2, 0.5),
+/// A material as the shader reads it: its factors and UV transforms.
+pub fn material_data(m: &PbrMaterial) -> MaterialUniforms {
+    let alpha_cutoff = match m.alpha_mode {
+        AlphaMode::Mask { cutoff } => cutoff,
+        AlphaMode::Opaque | AlphaMode::Blend => 0.5,
     };
     let slots = m.texture_slots();
-    let uniforms = MaterialUniforms {
+    MaterialUniforms {
         base_color: m.base_color,
         emissive: [m.emissive[0], m.emissive[1], m.emissive[2], m.emissive_strength],
         metallic: m.metallic,
@@ -132,14 +131,7 @@ pub fn material_data(m: &PbrMaterial) -> (MaterialUniforms, MaterialSwitches) {
             let row = slots[i / 2].transform.rows()[i % 2];
             [row[0], row[1], row[2], 0.0]
         }),
-    };
-    let switches = MaterialSwitches {
-        alpha_mode,
-        double_sided: m.double_sided as u32,
-        flags: texture_flags(m) | if m.unlit { super::uniforms::MATERIAL_UNLIT } else { 0 },
-        _pad: 0,
-    };
-    (uniforms, switches)
+    }
 }
 
 /// The value that identifies a material: every field of [`PbrMaterial`] as bits, so that equal
@@ -251,8 +243,8 @@ pub struct MaterialStats {
     pub bind_groups_created: u64,
 }
 
-/// The distinct materials in use: one 512-byte slot each in one buffer (the uniform factors,
-/// then the storage switches), written once when the material first appears; a slot is freed
+/// The distinct materials in use: one 256-byte slot each in one buffer (the uniform factors and
+/// UV transforms), written once when the material first appears; a slot is freed
 /// when no instance uses its material any more, and reused.
 #[derive(Debug)]
 pub struct MaterialCache {
@@ -283,7 +275,7 @@ impl MaterialCache {
         device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("material::uniforms"),
             size: capacity as u64 * MATERIAL_STRIDE,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         })
     }
@@ -399,14 +391,6 @@ impl MaterialCache {
                 size: wgpu::BufferSize::new(std::mem::size_of::<MaterialUniforms>() as u64),
             }),
         }];
-        entries.push(wgpu::BindGroupEntry {
-            binding: MATERIAL_SWITCHES_BINDING,
-            resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                buffer: &self.buffer,
-                offset: slot as u64 * MATERIAL_STRIDE + SWITCHES_OFFSET,
-                size: wgpu::BufferSize::new(std::mem::size_of::<MaterialSwitches>() as u64),
-            }),
-        });
         for (i, texture) in resolved.iter().enumerate().take(MATERIAL_TEXTURE_SLOTS as usize) {
             entries.push(wgpu::BindGroupEntry {
                 binding: 1 + 2 * i as u32,
@@ -425,10 +409,8 @@ impl MaterialCache {
     }
 
     fn write(&mut self, queue: &wgpu::Queue, slot: u32, material: &PbrMaterial) {
-        let (uniforms, switches) = material_data(material);
-        let start = slot as u64 * MATERIAL_STRIDE;
-        queue.write_buffer(&self.buffer, start, bytemuck::bytes_of(&uniforms));
-        queue.write_buffer(&self.buffer, start + SWITCHES_OFFSET, bytemuck::bytes_of(&switches));
+        let uniforms = material_data(material);
+        queue.write_buffer(&self.buffer, slot as u64 * MATERIAL_STRIDE, bytemuck::bytes_of(&uniforms));
         self.stats.writes += 1;
     }
 

@@ -127,22 +127,6 @@ pub struct MaterialUniforms {
     pub uv_transforms: [[f32; 4]; 10],
 }
 
-/// WGSL `MaterialSwitches` (group 3, binding 11, a read-only storage buffer): the material's
-/// values that steer the shader's control flow (see `render::bindings::storage_entry`).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
-pub struct MaterialSwitches {
-    pub alpha_mode: u32,
-    pub double_sided: u32,
-    /// Bit i set when texture slot i (base colour, metallic-roughness, normal, occlusion, emissive)
-    /// has a texture; [`MATERIAL_UNLIT`] for `KHR_materials_unlit`.
-    pub flags: u32,
-    pub _pad: u32,
-}
-
-/// `MaterialSwitches::flags` bit of `KHR_materials_unlit` (`MATERIAL_UNLIT` in `pbr.wgsl`).
-pub const MATERIAL_UNLIT: u32 = 1 << 8;
-
 /// WGSL `TonemapUniforms` (tonemap pass, group 0, binding 1).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]

@@ -462,6 +462,7 @@ impl InstanceTable {
                 blend: self.placements[index].blend,
                 double_sided: material.is_some_and(|m| m.double_sided),
                 masked: material.is_some_and(|m| matches!(m.alpha_mode, AlphaMode::Mask { .. })),
+                unlit: material.is_some_and(|m| m.unlit),
                 mirrored: self.data[index].mirrored(),
                 textures: variant.textures,
                 uv1: variant.uv1,

@@ -42,6 +42,9 @@ pub struct PipelineKey {
     pub mirrored: bool,
     /// Alpha-tested (`AlphaMode::Mask`): the only variant whose shader can discard.
     pub masked: bool,
+    /// `KHR_materials_unlit`: the base colour is the radiance. Like `blend` and `double_sided`,
+    /// a constant of the shader (a storage read per pixel on llvmpipe otherwise).
+    pub unlit: bool,
     /// The material's texture slots that hold a texture ([`texture_flags`]): the shader samples
     /// only these. Software rasterisers run both sides of a branch, so an empty slot skipped at
     /// run time still cost its sample on every pixel; here it is compiled out. With
@@ -170,11 +173,12 @@ impl PbrPass {
 
     fn create_pipeline(&self, device: &wgpu::Device, key: PipelineKey, frame: FrameVariant) -> wgpu::RenderPipeline {
         let label = format!(
-            "pbr::pipeline(blend={}, double_sided={}, mirrored={}, masked={}, textures={:06b}, uv1={:05b}, uv_transformed={:05b}, environment={}, shading={:?}, lights={:?})",
+            "pbr::pipeline(blend={}, double_sided={}, mirrored={}, masked={}, unlit={}, textures={:06b}, uv1={:05b}, uv_transformed={:05b}, environment={}, shading={:?}, lights={:?})",
             key.blend,
             key.double_sided,
             key.mirrored,
             key.masked,
+            key.unlit,
             key.textures,
             key.uv1,
             key.uv_transformed,
@@ -185,6 +189,9 @@ impl PbrPass {
         let [visibility, mode, diffuse, multiscatter] = frame.shading.map(f64::from);
         let constants = [
             ("ALPHA_TEST", if key.masked { 1.0 } else { 0.0 }),
+            ("BLEND", if key.blend { 1.0 } else { 0.0 }),
+            ("DOUBLE_SIDED", if key.double_sided { 1.0 } else { 0.0 }),
+            ("UNLIT", if key.unlit { 1.0 } else { 0.0 }),
             ("TEXTURES", f64::from(key.textures)),
             ("UV1_SLOTS", f64::from(key.uv1)),
             ("UV_TRANSFORMS", f64::from(key.uv_transformed)),
