@@ -72,17 +72,6 @@ const MODE_GEOMETRIC_NORMAL: u32 = 23u;
 const MODE_TANGENT: u32 = 24u;
 const MODE_SHADING_NORMAL: u32 = 25u;
 
-// One drawable entity (engine/src/render/instances.rs).
-struct InstanceData {
-    model: mat4x4<f32>,
-    // Columns of the inverse transpose of the model matrix's upper 3x3, up to a positive scale
-    // (normals are normalised after interpolation); normal_x.w = -1 where
-    // the model matrix mirrors (the tangent frame's handedness flips), else 1.
-    normal_x: vec4<f32>,
-    normal_y: vec4<f32>,
-    normal_z: vec4<f32>,
-}
-
 struct MaterialUniforms {
     base_color: vec4<f32>,
     // rgb = emissive colour factor, a = emissive strength.
@@ -99,22 +88,17 @@ struct MaterialUniforms {
     uv_transforms: array<vec4<f32>, 10>,
 }
 
-// Every drawable entity's matrices, and this frame's visible ones grouped by draw: instance i
-// of a draw is instances[visible[i]] (its first instance is its range's start).
-@group(2) @binding(0) var<storage, read> instances: array<InstanceData>;
-@group(2) @binding(1) var<storage, read> visible: array<u32>;
-
-@group(3) @binding(0) var<uniform> material: MaterialUniforms;
-@group(3) @binding(1) var base_color_texture: texture_2d<f32>;
-@group(3) @binding(2) var base_color_sampler: sampler;
-@group(3) @binding(3) var metallic_roughness_texture: texture_2d<f32>;
-@group(3) @binding(4) var metallic_roughness_sampler: sampler;
-@group(3) @binding(5) var normal_texture: texture_2d<f32>;
-@group(3) @binding(6) var normal_sampler: sampler;
-@group(3) @binding(7) var occlusion_texture: texture_2d<f32>;
-@group(3) @binding(8) var occlusion_sampler: sampler;
-@group(3) @binding(9) var emissive_texture: texture_2d<f32>;
-@group(3) @binding(10) var emissive_sampler: sampler;
+@group(2) @binding(0) var<uniform> material: MaterialUniforms;
+@group(2) @binding(1) var base_color_texture: texture_2d<f32>;
+@group(2) @binding(2) var base_color_sampler: sampler;
+@group(2) @binding(3) var metallic_roughness_texture: texture_2d<f32>;
+@group(2) @binding(4) var metallic_roughness_sampler: sampler;
+@group(2) @binding(5) var normal_texture: texture_2d<f32>;
+@group(2) @binding(6) var normal_sampler: sampler;
+@group(2) @binding(7) var occlusion_texture: texture_2d<f32>;
+@group(2) @binding(8) var occlusion_sampler: sampler;
+@group(2) @binding(9) var emissive_texture: texture_2d<f32>;
+@group(2) @binding(10) var emissive_sampler: sampler;
 
 struct VertexInput {
     @location(0) position: vec3<f32>,
@@ -123,6 +107,19 @@ struct VertexInput {
     @location(3) uv0: vec2<f32>,
     @location(4) uv1: vec2<f32>,
     @location(5) color: vec4<f32>,
+}
+
+// The drawn instance's InstanceData (shaders/instances.wgsl), from the per-instance vertex
+// buffer: the model matrix's columns, then the normal matrix's (normal_x.w = -1 where the model
+// matrix mirrors, else 1).
+struct InstanceInput {
+    @location(6) model_0: vec4<f32>,
+    @location(7) model_1: vec4<f32>,
+    @location(8) model_2: vec4<f32>,
+    @location(9) model_3: vec4<f32>,
+    @location(10) normal_x: vec4<f32>,
+    @location(11) normal_y: vec4<f32>,
+    @location(12) normal_z: vec4<f32>,
 }
 
 struct VertexOutput {
@@ -136,11 +133,11 @@ struct VertexOutput {
 }
 
 @vertex
-fn vs_main(in: VertexInput, @builtin(instance_index) instance_index: u32) -> VertexOutput {
-    let object = instances[visible[instance_index]];
-    let world = object.model * vec4<f32>(in.position, 1.0);
+fn vs_main(in: VertexInput, object: InstanceInput) -> VertexOutput {
+    let model = mat4x4<f32>(object.model_0, object.model_1, object.model_2, object.model_3);
+    let world = model * vec4<f32>(in.position, 1.0);
     let normal_matrix = mat3x3<f32>(object.normal_x.xyz, object.normal_y.xyz, object.normal_z.xyz);
-    let model3 = mat3x3<f32>(object.model[0].xyz, object.model[1].xyz, object.model[2].xyz);
+    let model3 = mat3x3<f32>(object.model_0.xyz, object.model_1.xyz, object.model_2.xyz);
     var out: VertexOutput;
     out.clip_position = frame_data.view_proj * world;
     out.world_position = world.xyz;

@@ -16,6 +16,9 @@
 //!  Camera            ──▶ 4. render::graph::render_frame
 //!                           cull    ─▶ the instances in the frustum, grouped by batch into
 //!                                      the visible-index list (one instanced draw a batch)
+//!                           gather  ─▶ their matrices copied in that order into the drawn
+//!                                      buffer, the per-instance vertex buffer (compute; only
+//!                                      on frames whose draws changed)
 //!                           scene   ─▶ HDR MSAA target (Rgba16Float) + depth, cleared to
 //!                                      transparent: opaque geometry (Cook-Torrance per light
 //!                                      plus image-based light, split sum) nearest first,

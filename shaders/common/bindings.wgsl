@@ -1,6 +1,7 @@
 // Bind groups shared by every scene pass, numbered by how often they change
 // (mirrors engine/src/render/bindings.rs and engine/src/render/uniforms.rs):
-//   group 0 = frame (camera, lights), group 1 = environment, group 2 = object, group 3 = material.
+//   group 0 = frame (camera, lights), group 1 = environment, group 2 = material. The instances'
+//   matrices come as per-instance vertex attributes (pbr.wgsl, InstanceInput).
 
 const LIGHT_DIRECTIONAL: u32 = 0u;
 const LIGHT_POINT: u32 = 1u;

@@ -631,10 +631,10 @@ fn gpu_pass_timings_come_from_timestamp_queries() {
     }
     let image = engine::render_image(&mut scene.world, &mut renderer).unwrap();
     let t = renderer.gpu_timings().unwrap().expect("the frame's timings");
-    for (name, ms) in [("scene", t.scene_ms), ("tonemap", t.tonemap_ms)] {
+    for (name, ms) in [("instances", t.instances_ms), ("scene", t.scene_ms), ("tonemap", t.tonemap_ms)] {
         assert!(ms.is_finite() && (0.0..10_000.0).contains(&ms), "{name}: {ms} ms");
     }
-    assert!(t.total_ms + 1e-6 >= t.scene_ms + t.tonemap_ms - 1e-3, "{t:?}");
+    assert!(t.total_ms + 1e-6 >= t.instances_ms + t.scene_ms + t.tonemap_ms - 1e-3, "{t:?}");
     assert_eq!(renderer.gpu_timings().unwrap(), None, "read once per frame");
     // Timing changes nothing in the image.
     assert_eq!(engine::render_image(&mut scene.world, &mut renderer).unwrap().hdr, image.hdr);

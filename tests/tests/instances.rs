@@ -129,13 +129,7 @@ fn transforms_are_written_only_where_they_changed_and_each_instance_keeps_its_ow
     // Every cube lands where its own transform puts it: the pixel at each cube's centre is lit,
     // the pixel between two cubes is the background.
     let background = vec![0.0; 3];
-    let pixel = |image: &engine::RenderedImage, p: Vec3| {
-        let camera = OrbitCamera { theta: 0.0, phi: 90.0, radius: 5.0, target: Vec3::ZERO };
-        let clip = Camera::default().projection(1.0) * camera.transform().matrix().inverse() * p.extend(1.0);
-        let ndc = clip.truncate() / clip.w;
-        let (x, y) = (((ndc.x * 0.5 + 0.5) * SIZE as f32) as usize, ((0.5 - ndc.y * 0.5) * SIZE as f32) as usize);
-        image.hdr[(y * SIZE as usize + x) * 4..][..3].to_vec()
-    };
+    let pixel = |image: &engine::RenderedImage, p: Vec3| pixel_at(image, 5.0, p);
     for &p in &positions {
         assert_ne!(pixel(&first, p + Vec3::Z * 0.25), background, "a cube at {p}");
         assert_eq!(pixel(&first, p + Vec3::new(0.5, 0.5, 0.0)), background, "a gap beside {p}");
@@ -152,6 +146,50 @@ fn transforms_are_written_only_where_they_changed_and_each_instance_keeps_its_ow
     }
     assert_eq!(engine::render_image(&mut shuffled, &mut renderer).unwrap().hdr, first.hdr);
     assert_eq!(renderer.stats().instances, 9);
+}
+
+/// The pixel of `image` (`SIZE` square, camera of [`world_with_camera`] at `radius`) where the
+/// world point `p` lands.
+fn pixel_at(image: &engine::RenderedImage, radius: f32, p: Vec3) -> Vec<f32> {
+    let camera = OrbitCamera { theta: 0.0, phi: 90.0, radius, target: Vec3::ZERO };
+    let clip = Camera::default().projection(1.0) * camera.transform().matrix().inverse() * p.extend(1.0);
+    let ndc = clip.truncate() / clip.w;
+    let (x, y) = (((ndc.x * 0.5 + 0.5) * SIZE as f32) as usize, ((0.5 - ndc.y * 0.5) * SIZE as f32) as usize);
+    image.hdr[(y * SIZE as usize + x) * 4..][..3].to_vec()
+}
+
+#[test]
+fn every_instance_keeps_its_matrices_when_the_instance_buffers_grow() {
+    // The draws read the visible instances' matrices from a buffer a compute pass gathers them
+    // into; it and the buffers it reads from are replaced by larger ones as entities come (64
+    // slots at first). After each growth every cube must still be drawn where its own
+    // transform puts it, in a frame that grew the buffers and in the static frame after it.
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
+    renderer.settings.background = engine::Background::Color([0.0; 3]);
+    let mesh = renderer.add_mesh(&engine::cube(0.3)).unwrap();
+    let material = PbrMaterial::with_factors([0.9, 0.9, 0.9], 0.0, 0.6);
+    let radius = 22.0;
+    let mut world = world_with_camera(radius);
+    let positions = grid(300);
+    let background = vec![0.0; 3];
+    let mut spawned = 0;
+    for n in [50, 100, 300] {
+        for &p in &positions[spawned..n] {
+            world.spawn((Mesh(mesh), material, Transform::from_translation(p)));
+        }
+        spawned = n;
+        for frame in ["the growing frame", "a static frame"] {
+            let image = engine::render_image(&mut world, &mut renderer).unwrap();
+            assert_eq!(renderer.stats().drawn, n as u32);
+            for &p in &positions[..n] {
+                assert_ne!(pixel_at(&image, radius, p + Vec3::Z * 0.15), background, "{frame} of {n}: a cube at {p}");
+            }
+            for &p in &positions[n..] {
+                assert_eq!(pixel_at(&image, radius, p + Vec3::Z * 0.15), background, "{frame} of {n}: no cube at {p}");
+            }
+        }
+    }
 }
 
 #[test]

@@ -83,12 +83,14 @@ fn rust_mirror_structs_match_wgsl_layouts() {
     let (pbr, _) = validate(&shaders::PBR);
     let (tonemap, _) = validate(&shaders::TONEMAP_MULTISAMPLED);
     let (lut, _) = validate(&shaders::IBL_BRDF_LUT);
-    let cases: [(&naga::Module, &str, usize); 8] = [
+    let (gather, _) = validate(&shaders::INSTANCES);
+    let cases: [(&naga::Module, &str, usize); 9] = [
         (&pbr, "FrameUniforms", size_of::<FrameUniforms>()),
         (&pbr, "GpuLight", size_of::<GpuLight>()),
         (&pbr, "LightsUniform", size_of::<LightsUniform>()),
         (&pbr, "EnvironmentUniforms", size_of::<EnvironmentUniforms>()),
-        (&pbr, "InstanceData", size_of::<InstanceData>()),
+        (&gather, "InstanceData", size_of::<InstanceData>()),
+        (&gather, "GatherParams", size_of::<GatherParams>()),
         (&pbr, "MaterialUniforms", size_of::<MaterialUniforms>()),
         (&tonemap, "TonemapUniforms", size_of::<TonemapUniforms>()),
         (&lut, "IblParams", size_of::<IblParams>()),
@@ -104,23 +106,42 @@ fn vertex_layout_matches_the_shader_inputs() {
     let (pbr, _) = validate(&shaders::PBR);
     let vs = pbr.entry_points.iter().find(|e| e.name == "vs_main").unwrap();
     let arguments = &vs.function.arguments;
-    assert_eq!(arguments.len(), 2, "vs_main takes one VertexInput struct and the instance index");
-    assert_eq!(arguments[1].binding, Some(naga::Binding::BuiltIn(naga::BuiltIn::InstanceIndex)));
-    let naga::TypeInner::Struct { members, .. } = &pbr.types[vs.function.arguments[0].ty].inner else {
-        panic!("VertexInput is not a struct")
-    };
-    assert_eq!(members.len(), VERTEX_ATTRIBUTES.len());
-    for (member, attribute) in members.iter().zip(VERTEX_ATTRIBUTES.iter()) {
-        let Some(naga::Binding::Location { location, .. }) = member.binding else {
-            panic!("{:?} has no location", member.name)
-        };
-        assert_eq!(location, attribute.shader_location, "{:?}", member.name);
-        let components = match pbr.types[member.ty].inner {
-            naga::TypeInner::Vector { size, .. } => size as u64,
-            ref other => panic!("unexpected vertex input type {other:?}"),
-        };
-        assert_eq!(components * 4, attribute.format.size(), "{:?}", member.name);
+    assert_eq!(arguments.len(), 2, "vs_main takes a VertexInput and an InstanceInput struct");
+    // The instance attributes are InstanceData's columns, in order.
+    assert_eq!(INSTANCE_ATTRIBUTES.len() * 16, size_of::<InstanceData>());
+    assert_eq!(instance_layout().array_stride as usize, size_of::<InstanceData>());
+    assert_eq!(instance_layout().step_mode, wgpu::VertexStepMode::Instance);
+    for (i, attribute) in INSTANCE_ATTRIBUTES.iter().enumerate() {
+        assert_eq!(attribute.offset as usize, 16 * i);
     }
+    for (argument, attributes) in arguments.iter().zip([&VERTEX_ATTRIBUTES[..], &INSTANCE_ATTRIBUTES[..]]) {
+        let naga::TypeInner::Struct { members, .. } = &pbr.types[argument.ty].inner else {
+            panic!("{:?} is not a struct", argument.name)
+        };
+        assert_eq!(members.len(), attributes.len());
+        for (member, attribute) in members.iter().zip(attributes.iter()) {
+            let Some(naga::Binding::Location { location, .. }) = member.binding else {
+                panic!("{:?} has no location", member.name)
+            };
+            assert_eq!(location, attribute.shader_location, "{:?}", member.name);
+            let components = match pbr.types[member.ty].inner {
+                naga::TypeInner::Vector { size, .. } => size as u64,
+                ref other => panic!("unexpected vertex input type {other:?}"),
+            };
+            assert_eq!(components * 4, attribute.format.size(), "{:?}", member.name);
+        }
+    }
+}
+
+#[test]
+fn the_gather_workgroup_is_the_size_its_dispatch_assumes() {
+    let (gather, _) = validate(&shaders::INSTANCES);
+    let main = gather.entry_points.iter().find(|e| e.name == "main").unwrap();
+    assert_eq!(main.workgroup_size, [engine::render::instances::GATHER_GROUP_SIZE, 1, 1]);
+    assert_eq!(
+        wgsl_u32(shaders::INSTANCES.files[0].source, "GROUP_SIZE"),
+        Some(engine::render::instances::GATHER_GROUP_SIZE)
+    );
 }
 
 /// The value of `const NAME: u32 = Vu;` in `source`.

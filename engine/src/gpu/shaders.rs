@@ -58,6 +58,10 @@ impl ShaderModuleSource {
 pub const PBR: ShaderModuleSource =
     ShaderModuleSource { name: "pbr::shader", files: &[BINDINGS, BRDF, IBL, shader_file!("pbr.wgsl")] };
 
+/// The drawn-instance gather (compute): the visible instances' matrices in draw order.
+pub const INSTANCES: ShaderModuleSource =
+    ShaderModuleSource { name: "instances::gather", files: &[shader_file!("instances.wgsl")] };
+
 const SKYBOX: ShaderFile = shader_file!("skybox.wgsl");
 const TONEMAP_PASS: ShaderFile = shader_file!("tonemap.wgsl");
 
@@ -106,6 +110,7 @@ pub const IBL_BRDF_LUT: ShaderModuleSource = ShaderModuleSource {
 /// Every module the engine builds (validated on the CPU by the test suite).
 pub const ALL: &[ShaderModuleSource] = &[
     PBR,
+    INSTANCES,
     TONEMAP_MULTISAMPLED,
     TONEMAP_SINGLE,
     IBL_TO_CUBE,

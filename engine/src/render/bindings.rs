@@ -1,5 +1,7 @@
 //! Bind-group numbers, named once. Ordered by how often they change (Bevy's view / environment /
-//! mesh / material ordering): a pass binds group 0 once per frame and group 3 once per material.
+//! material ordering): a pass binds group 0 once per frame and group 2 once per material. The
+//! instances' matrices are not a group: they reach the PBR pass as a per-instance vertex buffer
+//! (`instances/gather.rs`).
 
 /// Camera and lights: `FrameUniforms` at binding 0, `LightsUniform` at binding 1, and the same
 /// two buffers as uniforms at 2 and 3 (what no branch reads comes from those: [`storage_entry`]).
@@ -8,11 +10,8 @@ pub const FRAME: u32 = 0;
 /// the BRDF LUT (3) and their sampler (4), the panorama (5) and its sampler (6), and
 /// `EnvironmentUniforms` again as a uniform (7).
 pub const ENVIRONMENT: u32 = 1;
-/// Instances: `array<InstanceData>` at binding 0 (one per drawable entity), the visible-index list
-/// at binding 1 (`array<u32>`: the slots of this frame's visible instances, grouped by draw).
-pub const OBJECT: u32 = 2;
 /// Material: `MaterialUniforms` at binding 0, texture/sampler pairs at 1-10.
-pub const MATERIAL: u32 = 3;
+pub const MATERIAL: u32 = 2;
 
 /// Tonemap pass inputs (after the frame and environment groups, which it reads for the
 /// background): the scene colour at binding 0, `TonemapUniforms` at binding 1 and, as a
@@ -21,7 +20,7 @@ pub const TONEMAP_INPUT: u32 = 2;
 
 use std::num::NonZeroU64;
 
-use super::uniforms::{EnvironmentUniforms, FrameUniforms, InstanceData, LightsUniform, MaterialUniforms};
+use super::uniforms::{EnvironmentUniforms, FrameUniforms, LightsUniform, MaterialUniforms};
 
 /// Number of texture/sampler pairs in the material group (base colour, metallic-roughness,
 /// normal, occlusion, emissive).
@@ -32,7 +31,6 @@ pub const MATERIAL_TEXTURE_SLOTS: u32 = 5;
 pub struct SceneLayouts {
     pub frame: wgpu::BindGroupLayout,
     pub environment: wgpu::BindGroupLayout,
-    pub object: wgpu::BindGroupLayout,
     pub material: wgpu::BindGroupLayout,
 }
 
@@ -133,13 +131,6 @@ impl SceneLayouts {
                 uniform_entry::<EnvironmentUniforms>(7, wgpu::ShaderStages::FRAGMENT, false),
             ],
         });
-        let object = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("scene::object_layout"),
-            entries: &[
-                storage_entry::<InstanceData>(0, wgpu::ShaderStages::VERTEX, false),
-                storage_entry::<u32>(1, wgpu::ShaderStages::VERTEX, false),
-            ],
-        });
         let mut material_entries = vec![uniform_entry::<MaterialUniforms>(0, wgpu::ShaderStages::FRAGMENT, false)];
         for slot in 0..MATERIAL_TEXTURE_SLOTS {
             material_entries.push(wgpu::BindGroupLayoutEntry {
@@ -163,6 +154,6 @@ impl SceneLayouts {
             label: Some("scene::material_layout"),
             entries: &material_entries,
         });
-        Self { frame, environment, object, material }
+        Self { frame, environment, material }
     }
 }

@@ -25,7 +25,14 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
     let (device, queue) = (&gpu.device, &gpu.queue);
     gpu.scoped("rendering a frame", || {
         let (eye, view_proj) = upload_camera(world, r);
-        r.instances.prepare_draws(device, queue, &r.layouts, view_proj, eye);
+        r.instances.prepare_draws(device, queue, view_proj, eye);
+        let mut encoder =
+            device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame::encoder") });
+        // 0. Instances: the visible instances' matrices gathered in draw order (on frames whose
+        //    draws changed), the PBR pass's per-instance vertex buffer.
+        encoder.push_debug_group("instances");
+        r.instances.record_gather(&mut encoder, r.timer.as_ref().map(|t| t.compute_writes(0)));
+        encoder.pop_debug_group();
         let draws = &r.instances.draws;
         // The per-pixel variants where the settings vary within the frame (a wipe) or from one
         // frame to the next by design (the probe renders its pixel in every mode: as constants,
@@ -48,8 +55,6 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
             }),
         );
 
-        let mut encoder =
-            device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame::encoder") });
         let timestamps = |pass: u32| r.timer.as_ref().map(|t| t.writes(pass));
         // 1. Scene: lit opaque geometry into linear HDR with depth (over transparent black),
         //    blended geometry over it; the visible instances nearest first, one draw a batch.
@@ -59,12 +64,12 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
             &r.targets,
             &r.frame_bind_group,
             &r.environment_bind_group,
-            r.instances.bind_group(),
+            r.instances.drawn_buffer(),
             draws,
             &r.meshes,
             &r.materials,
             variant,
-            timestamps(0),
+            timestamps(1),
         );
         encoder.pop_debug_group();
         // 2. Tonemap: the MSAA resolve, the background (sky, colour or transparent) under what
@@ -78,7 +83,7 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
             &r.targets,
             &r.frame_bind_group,
             &r.environment_bind_group,
-            timestamps(1),
+            timestamps(2),
         );
         if let Some(timer) = r.timer.as_mut() {
             timer.resolve(&mut encoder);

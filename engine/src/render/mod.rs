@@ -202,7 +202,7 @@ impl Renderer {
                 meshes: MeshCache::default(),
                 textures: TextureCache::new(device, &gpu.queue)?,
                 materials: MaterialCache::new(device),
-                instances: InstanceTable::new(device, &layouts),
+                instances: InstanceTable::new(device),
                 frame_uniforms,
                 lights,
                 environment,

@@ -1,4 +1,4 @@
-//! GPU time per pass, from timestamp queries written at the start and end of each scene pass
+//! GPU time per pass, from timestamp queries written at the start and end of each frame pass
 //! (where the adapter has `TIMESTAMP_QUERY`; Mesa's lavapipe and llvmpipe do). Off until
 //! [`crate::Renderer::enable_gpu_timing`]; reading a frame's times waits for that frame.
 
@@ -6,15 +6,19 @@ use crate::error::Result;
 use crate::gpu::Gpu;
 
 /// The passes timed, in frame order.
-pub const TIMED_PASSES: [&str; 2] = ["scene", "tonemap"];
+pub const TIMED_PASSES: [&str; 3] = ["instances", "scene", "tonemap"];
 
 /// What each pass of one frame took on the GPU, in milliseconds.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PassTimings {
+    /// The gather of the visible instances' matrices (an empty pass on frames whose draws did
+    /// not change). On lavapipe (Mesa 22.3) the pass's closing timestamp does not wait for its
+    /// dispatch, whose time shows in the scene pass's instead.
+    pub instances_ms: f64,
     /// The scene pass: clears, opaque geometry, the sky, blended geometry, the MSAA resolve.
     pub scene_ms: f64,
     pub tonemap_ms: f64,
-    /// From the scene pass's start to the tonemap pass's end.
+    /// From the instance pass's start to the tonemap pass's end.
     pub total_ms: f64,
 }
 
@@ -66,6 +70,15 @@ impl GpuTimer {
         }
     }
 
+    /// The timestamp writes of compute pass `index` of [`TIMED_PASSES`].
+    pub fn compute_writes(&self, index: u32) -> wgpu::ComputePassTimestampWrites<'_> {
+        wgpu::ComputePassTimestampWrites {
+            query_set: &self.queries,
+            beginning_of_pass_write_index: Some(2 * index),
+            end_of_pass_write_index: Some(2 * index + 1),
+        }
+    }
+
     /// Resolves this frame's timestamps for reading (after the timed passes were recorded).
     pub fn resolve(&mut self, encoder: &mut wgpu::CommandEncoder) {
         encoder.resolve_query_set(&self.queries, 0..QUERIES, &self.resolve, 0);
@@ -95,6 +108,6 @@ impl GpuTimer {
         self.readback.unmap();
         let ticks = ticks?;
         let ms = |from: usize, to: usize| ticks[to].saturating_sub(ticks[from]) as f64 * self.period / 1e6;
-        Ok(Some(PassTimings { scene_ms: ms(0, 1), tonemap_ms: ms(2, 3), total_ms: ms(0, 3) }))
+        Ok(Some(PassTimings { instances_ms: ms(0, 1), scene_ms: ms(2, 3), tonemap_ms: ms(4, 5), total_ms: ms(0, 5) }))
     }
 }

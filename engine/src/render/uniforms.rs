@@ -69,8 +69,9 @@ pub struct EnvironmentUniforms {
     pub skybox: [f32; 4],
 }
 
-/// WGSL `InstanceData` (group 2, binding 0: one element per drawable entity, indexed through
-/// the visible-index list at binding 1).
+/// WGSL `InstanceData` (`shaders/instances.wgsl`): one element per drawable entity in the
+/// instance buffer, and per drawn instance in the drawn buffer, the PBR pass's per-instance
+/// vertex buffer ([`instance_layout`]).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
 pub struct InstanceData {
@@ -111,7 +112,16 @@ impl InstanceData {
     }
 }
 
-/// WGSL `MaterialUniforms` (group 3, binding 0).
+/// WGSL `GatherParams` (`shaders/instances.wgsl`, binding 3).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
+pub struct GatherParams {
+    /// Visible instances this frame.
+    pub count: u32,
+    pub _pad: [u32; 3],
+}
+
+/// WGSL `MaterialUniforms` (group 2, binding 0).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
 pub struct MaterialUniforms {
@@ -148,6 +158,20 @@ pub struct TonemapUniforms {
 pub const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 6] = wgpu::vertex_attr_array![
     0 => Float32x3, 1 => Float32x3, 2 => Float32x4, 3 => Float32x2, 4 => Float32x2, 5 => Float32x4
 ];
+
+/// The PBR pipeline's per-instance attributes: [`InstanceData`]'s seven columns at locations 6-12.
+pub const INSTANCE_ATTRIBUTES: [wgpu::VertexAttribute; 7] = wgpu::vertex_attr_array![
+    6 => Float32x4, 7 => Float32x4, 8 => Float32x4, 9 => Float32x4, 10 => Float32x4, 11 => Float32x4, 12 => Float32x4
+];
+
+/// How the PBR pipeline reads the drawn instances' buffer, one [`InstanceData`] an instance.
+pub fn instance_layout() -> wgpu::VertexBufferLayout<'static> {
+    wgpu::VertexBufferLayout {
+        array_stride: std::mem::size_of::<InstanceData>() as wgpu::BufferAddress,
+        step_mode: wgpu::VertexStepMode::Instance,
+        attributes: &INSTANCE_ATTRIBUTES,
+    }
+}
 
 /// How the PBR pipeline reads a mesh's vertex buffer of [`Vertex`]es.
 pub fn vertex_layout() -> wgpu::VertexBufferLayout<'static> {

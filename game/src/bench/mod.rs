@@ -266,7 +266,8 @@ fn run_scene(args: &BenchArgs, scene: frames::SceneName) -> anyhow::Result<()> {
                 "null".to_string()
             } else {
                 format!(
-                    "{{\"scene\":{},\"tonemap\":{}}}",
+                    "{{\"instances\":{},\"scene\":{},\"tonemap\":{}}}",
+                    gpu_median(&times, |t| t.instances_ms),
                     gpu_median(&times, |t| t.scene_ms),
                     gpu_median(&times, |t| t.tonemap_ms)
                 )

@@ -2,22 +2,15 @@
 
 use glam::{Mat4, Vec3};
 
-use super::super::bindings::SceneLayouts;
 use super::{Draw, InstanceTable};
 
 impl InstanceTable {
     /// Builds the frame's draws for the view `view_proj` from `eye`: the instances whose bounds
     /// meet the frustum, grouped by batch into the visible-index buffer (opaque batches in
-    /// pipeline, material and mesh order), then the blended ones back to front. Reuses the last
-    /// frame's draws when neither the view nor any instance changed.
-    pub fn prepare_draws(
-        &mut self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        layouts: &SceneLayouts,
-        view_proj: Mat4,
-        eye: Vec3,
-    ) {
+    /// pipeline, material and mesh order), then the blended ones back to front, and asks for
+    /// their gather into the drawn buffer ([`Self::record_gather`]). Reuses the last frame's
+    /// draws (and the drawn buffer) when neither the view nor any instance changed.
+    pub fn prepare_draws(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, view_proj: Mat4, eye: Vec3) {
         if !self.changed && self.last_view == Some(view_proj) {
             return;
         }
@@ -86,11 +79,14 @@ impl InstanceTable {
             self.draws.push(Draw { key: key.pipeline, mesh: key.mesh, material: key.material, instances: at..at + 1 });
         }
         self.drawn = total as u32;
-        if self.visible_buffer.reserve(device, total as u64) {
-            self.bind_group = Self::create_bind_group(device, layouts, &self.transforms, &self.visible_buffer);
+        // Both, not the first that grows.
+        let grew = self.visible_buffer.reserve(device, total as u64) | self.drawn_buffer.reserve(device, total as u64);
+        if grew {
+            self.rebind(device);
         }
         if !self.visible.is_empty() {
             queue.write_buffer(&self.visible_buffer.buffer, 0, bytemuck::cast_slice(&self.visible));
+            self.gather.request(queue, total as u32);
         }
     }
 }

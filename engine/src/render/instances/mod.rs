@@ -3,15 +3,17 @@
 //! Each entity with a [`Mesh`], a [`PbrMaterial`] and a [`GlobalTransform`] is one instance: a
 //! slot in the instance buffer (its model and normal matrices, written only when its transform
 //! changed), a shared material ([`MaterialCache`]: one per distinct value, however many entities
-//! use it), and a batch (pipeline variant, mesh, material). Each frame the instances in view are
-//! grouped by batch into the visible-index buffer, and each batch is one instanced draw: the
-//! vertex shader reads `instances[visible[instance_index]]`. So a frame costs a draw call per
+//! use it), and a batch (pipeline variant, mesh, material). When the draws change, the
+//! instances in view are grouped by batch into the visible-index buffer, and a compute pass
+//! copies their matrices in that order into the drawn buffer (`gather.rs`), which each batch's
+//! instanced draw reads as per-instance vertex attributes. So a frame costs a draw call per
 //! batch, not per entity, and a static scene uploads nothing.
 //!
 //! Blended instances are drawn one at a time, back to front, after the opaque batches.
 //!
 //! This file keeps the table in step with the world (the change check and the sync); `cull.rs`
-//! builds the frame's draws from it (culling, batching, the depth order).
+//! builds the frame's draws from it (culling, batching, the depth order); `gather.rs` fills the
+//! drawn buffer from them.
 
 use std::collections::HashMap;
 use std::ops::Range;
@@ -26,6 +28,9 @@ use super::uniforms::InstanceData;
 use crate::ecs::{AlphaMode, GlobalTransform, Mesh, MeshHandle, PbrMaterial};
 
 mod cull;
+mod gather;
+
+pub use gather::GROUP_SIZE as GATHER_GROUP_SIZE;
 
 /// What one frame's instance sync saw, for the renderer's stats.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -100,7 +105,7 @@ struct Batch {
     first: u32,
 }
 
-/// A storage buffer that grows by doubling.
+/// A buffer of `element`-byte elements that grows to the next power of two.
 #[derive(Debug)]
 struct GrowingBuffer {
     buffer: wgpu::Buffer,
@@ -108,17 +113,18 @@ struct GrowingBuffer {
     capacity: u64,
     label: &'static str,
     element: u64,
+    usage: wgpu::BufferUsages,
 }
 
 impl GrowingBuffer {
-    fn new(device: &wgpu::Device, label: &'static str, element: u64, capacity: u64) -> Self {
+    fn new(device: &wgpu::Device, label: &'static str, element: u64, capacity: u64, usage: wgpu::BufferUsages) -> Self {
         let buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some(label),
             size: capacity * element,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            usage,
             mapped_at_creation: false,
         });
-        Self { buffer, capacity, label, element }
+        Self { buffer, capacity, label, element, usage }
     }
 
     /// Makes room for `count` elements; true when the buffer was replaced (its contents lost).
@@ -126,7 +132,7 @@ impl GrowingBuffer {
         if count <= self.capacity {
             return false;
         }
-        *self = Self::new(device, self.label, self.element, count.next_power_of_two());
+        *self = Self::new(device, self.label, self.element, count.next_power_of_two(), self.usage);
         true
     }
 }
@@ -144,9 +150,14 @@ pub struct InstanceTable {
     data: Vec<InstanceData>,
     /// Slots written since the last flush.
     dirty: Option<Range<usize>>,
+    /// The instance buffer: every slot's [`InstanceData`], written where it changed.
     transforms: GrowingBuffer,
+    /// The frame's visible slots grouped by draw (a copy of `visible`).
     visible_buffer: GrowingBuffer,
-    bind_group: wgpu::BindGroup,
+    /// The visible instances' [`InstanceData`] in draw order, filled by the gather on the GPU:
+    /// the PBR pass's per-instance vertex buffer.
+    drawn_buffer: GrowingBuffer,
+    gather: gather::Gather,
     batches: Vec<Batch>,
     batch_of: HashMap<BatchKey, u32>,
     free_batches: Vec<u32>,
@@ -172,15 +183,16 @@ pub struct InstanceTable {
 impl InstanceTable {
     const INITIAL_CAPACITY: u64 = 64;
 
-    pub fn new(device: &wgpu::Device, layouts: &SceneLayouts) -> Self {
-        let transforms = GrowingBuffer::new(
-            device,
-            "instances::transforms",
-            std::mem::size_of::<InstanceData>() as u64,
-            Self::INITIAL_CAPACITY,
-        );
-        let visible_buffer = GrowingBuffer::new(device, "instances::visible", 4, Self::INITIAL_CAPACITY);
-        let bind_group = Self::create_bind_group(device, layouts, &transforms, &visible_buffer);
+    pub fn new(device: &wgpu::Device) -> Self {
+        use wgpu::BufferUsages as U;
+        let instance = std::mem::size_of::<InstanceData>() as u64;
+        let capacity = Self::INITIAL_CAPACITY;
+        let transforms =
+            GrowingBuffer::new(device, "instances::transforms", instance, capacity, U::STORAGE | U::COPY_DST);
+        let visible_buffer = GrowingBuffer::new(device, "instances::visible", 4, capacity, U::STORAGE | U::COPY_DST);
+        let drawn_buffer = GrowingBuffer::new(device, "instances::drawn", instance, capacity, U::STORAGE | U::VERTEX);
+        let mut gather = gather::Gather::new(device);
+        gather.bind(device, &transforms.buffer, &visible_buffer.buffer, &drawn_buffer.buffer);
         Self {
             instances: Vec::new(),
             placements: Vec::new(),
@@ -190,7 +202,8 @@ impl InstanceTable {
             dirty: None,
             transforms,
             visible_buffer,
-            bind_group,
+            drawn_buffer,
+            gather,
             batches: Vec::new(),
             batch_of: HashMap::new(),
             free_batches: Vec::new(),
@@ -208,24 +221,25 @@ impl InstanceTable {
         }
     }
 
-    fn create_bind_group(
-        device: &wgpu::Device,
-        layouts: &SceneLayouts,
-        transforms: &GrowingBuffer,
-        visible: &GrowingBuffer,
-    ) -> wgpu::BindGroup {
-        device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("instances::bind_group"),
-            layout: &layouts.object,
-            entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: transforms.buffer.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: visible.buffer.as_entire_binding() },
-            ],
-        })
+    /// Binds the gather to the current buffers (after one of them grew).
+    fn rebind(&mut self, device: &wgpu::Device) {
+        self.gather.bind(device, &self.transforms.buffer, &self.visible_buffer.buffer, &self.drawn_buffer.buffer);
     }
 
-    pub fn bind_group(&self) -> &wgpu::BindGroup {
-        &self.bind_group
+    /// The PBR pass's per-instance vertex buffer: draw `d`'s instances are its elements
+    /// `d.instances` (filled by [`Self::record_gather`]).
+    pub fn drawn_buffer(&self) -> &wgpu::Buffer {
+        &self.drawn_buffer.buffer
+    }
+
+    /// Records the gather of the visible instances into the drawn buffer, where the draws were
+    /// rebuilt since the last call (before the PBR pass that reads them).
+    pub fn record_gather(
+        &mut self,
+        encoder: &mut wgpu::CommandEncoder,
+        timestamps: Option<wgpu::ComputePassTimestampWrites<'_>>,
+    ) {
+        self.gather.record(encoder, timestamps);
     }
 
     pub fn len(&self) -> usize {
@@ -237,7 +251,7 @@ impl InstanceTable {
     }
 
     pub fn buffer_bytes(&self) -> u64 {
-        self.transforms.buffer.size() + self.visible_buffer.buffer.size()
+        self.transforms.buffer.size() + self.visible_buffer.buffer.size() + self.drawn_buffer.buffer.size()
     }
 
     /// The index of `entity`'s instance, if the table holds one for it.
@@ -279,7 +293,7 @@ impl InstanceTable {
     ) {
         match changes {
             InstanceChanges::Nothing => return,
-            InstanceChanges::Transforms => return self.flush(device, queue, layouts),
+            InstanceChanges::Transforms => return self.flush(device, queue),
             InstanceChanges::Any => {}
         }
         let before = self.instances.len();
@@ -326,7 +340,7 @@ impl InstanceTable {
         if seen != self.instances.len() {
             self.remove_unseen(before, materials, textures);
         }
-        self.flush(device, queue, layouts);
+        self.flush(device, queue);
     }
 
     /// Brings the slots' world matrices up to date with `world` where nothing else changed, and
@@ -541,10 +555,12 @@ impl InstanceTable {
     }
 
     /// Writes the dirty slots (all of them when the buffer had to grow).
-    fn flush(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, layouts: &SceneLayouts) {
+    fn flush(&mut self, device: &wgpu::Device, queue: &wgpu::Queue) {
         if self.transforms.reserve(device, self.data.len() as u64) {
             self.dirty = (!self.data.is_empty()).then_some(0..self.data.len());
-            self.bind_group = Self::create_bind_group(device, layouts, &self.transforms, &self.visible_buffer);
+            self.rebind(device);
+            // The gather reads the new buffer: the draws are rebuilt, so that it runs.
+            self.changed = true;
         }
         if let Some(range) = self.dirty.take() {
             let offset = range.start as u64 * std::mem::size_of::<InstanceData>() as u64;
@@ -554,13 +570,13 @@ impl InstanceTable {
     }
 }
 
-/// The world box (centre, half-extents) around `mesh`'s bounds placed by `model`.
 /// Whether two world matrices are the same bit for bit (a NaN matrix equals itself, so it is not
 /// rewritten every frame; -0 and +0 differ, which costs one write).
 fn same_matrix(a: &Mat4, b: &Mat4) -> bool {
     bytemuck::bytes_of(a) == bytemuck::bytes_of(b)
 }
 
+/// The world box (centre, half-extents) around `mesh`'s bounds placed by `model`.
 fn world_bounds(meshes: &MeshCache, mesh: MeshHandle, model: &Mat4) -> Option<(Vec3, Vec3)> {
     let (lo, hi) = meshes.get(mesh)?.bounds;
     let centre = model.transform_point3((lo + hi) * 0.5);

@@ -1,9 +1,9 @@
 //! PBR forward pass.
 //!
-//! - Inputs: group 0 (frame: camera, lights), group 1 (environment), group 2 (instances: every
-//!   drawable entity's matrices and the frame's visible-index list, [`super::super::instances`]),
-//!   group 3 (material uniforms and five texture/sampler pairs); vertex buffer of
-//!   [`crate::assets::Vertex`], u32 index buffer. One instanced draw per batch.
+//! - Inputs: group 0 (frame: camera, lights), group 1 (environment), group 2 (material uniforms
+//!   and five texture/sampler pairs); vertex buffer 0, the mesh's [`crate::assets::Vertex`]es
+//!   (u32 index buffer); vertex buffer 1, the drawn instances' matrices in draw order, one
+//!   `InstanceData` an instance ([`super::super::instances`]). One instanced draw per batch.
 //! - Output: the scene pass. Clears the scene's HDR colour (multisampled when MSAA is on) to
 //!   transparent black and a `Depth32Float` depth buffer, draws the opaque and masked geometry
 //!   (alpha 1), then the blended geometry over it. So the colour is premultiplied radiance with
@@ -19,13 +19,13 @@
 
 use std::collections::HashMap;
 
-use super::super::bindings::{ENVIRONMENT, FRAME, MATERIAL, OBJECT, SceneLayouts};
+use super::super::bindings::{ENVIRONMENT, FRAME, MATERIAL, SceneLayouts};
 use super::super::caches::MeshCache;
 use super::super::materials::MaterialCache;
 #[cfg(doc)]
 use super::super::materials::texture_flags;
 use super::super::targets::{DEPTH_FORMAT, FrameTargets, HDR_FORMAT};
-use super::super::uniforms::vertex_layout;
+use super::super::uniforms::{instance_layout, vertex_layout};
 use super::DYNAMIC;
 use crate::ecs::MeshHandle;
 use crate::gpu::shaders;
@@ -120,8 +120,8 @@ impl FrameVariant {
 
 type VariantKey = (PipelineKey, FrameVariant);
 
-/// One instanced draw: a mesh with a material, for the instances whose slots are at
-/// `instances` in the visible-index list.
+/// One instanced draw: a mesh with a material, for the instances at `instances` in the drawn
+/// buffer (and the visible-index list it was gathered through).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Draw {
     pub key: PipelineKey,
@@ -144,12 +144,7 @@ impl PbrPass {
         let module = shaders::PBR.create(device);
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("pbr::pipeline_layout"),
-            bind_group_layouts: &[
-                Some(&layouts.frame),
-                Some(&layouts.environment),
-                Some(&layouts.object),
-                Some(&layouts.material),
-            ],
+            bind_group_layouts: &[Some(&layouts.frame), Some(&layouts.environment), Some(&layouts.material)],
             immediate_size: 0,
         });
         Self { module, layout, samples, pipelines: HashMap::new() }
@@ -210,7 +205,7 @@ impl PbrPass {
                 module: &self.module,
                 entry_point: Some("vs_main"),
                 compilation_options: Default::default(),
-                buffers: &[Some(vertex_layout())],
+                buffers: &[Some(vertex_layout()), Some(instance_layout())],
             },
             primitive: wgpu::PrimitiveState {
                 topology: wgpu::PrimitiveTopology::TriangleList,
@@ -249,7 +244,7 @@ impl PbrPass {
         targets: &FrameTargets,
         frame: &wgpu::BindGroup,
         environment: &wgpu::BindGroup,
-        instances: &wgpu::BindGroup,
+        drawn: &wgpu::Buffer,
         draws: &[Draw],
         meshes: &MeshCache,
         materials: &MaterialCache,
@@ -279,7 +274,7 @@ impl PbrPass {
         });
         pass.set_bind_group(FRAME, frame, &[]);
         pass.set_bind_group(ENVIRONMENT, environment, &[]);
-        pass.set_bind_group(OBJECT, instances, &[]);
+        pass.set_vertex_buffer(1, drawn.slice(..));
         // Opaque and masked draws come first, blended ones after (InstanceTable::prepare_draws).
         let mut current_key = None;
         let mut current_material = None;
