@@ -83,8 +83,8 @@
 //! Components ([`ecs`]) are plain data; GPU objects live in the [`Renderer`]'s caches keyed by
 //! handle ([`MeshHandle`], [`TextureHandle`]) or entity. [`settings`] is plain data too, read by
 //! the GPU renderer and the CPU [`reference`](mod@reference) alike. Bind groups are numbered
-//! once by how often they change ([`render::bindings`]): frame 0, environment 1, object 2,
-//! material 3. Shaders live in the workspace's `shaders/` folder; [`gpu::shaders`] holds every
+//! once by how often they change ([`render::bindings`]): frame 0, environment 1, material 2
+//! (the instances' matrices are a per-instance vertex buffer). Shaders live in the workspace's `shaders/` folder; [`gpu::shaders`] holds every
 //! path to them.
 //!
 //! # Rendering headless

@@ -125,10 +125,17 @@ fn wgpu_errors_outside_any_scope_are_reported_and_the_renderer_goes_on() {
         usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::VERTEX,
         mapped_at_creation: false,
     });
+    let builds = renderer.stats().draw_builds;
     let error = engine::render_image(&mut world, &mut renderer).map(|_| ()).expect_err("reported by the next call");
     assert!(matches!(error, EngineError::Gpu { .. }), "{error}");
+    assert_eq!(renderer.stats().draw_builds, builds, "a still scene reuses its draws");
     let again = engine::render_image(&mut world, &mut renderer).unwrap();
     assert_eq!(again.ldr, good.ldr, "the renderer is unharmed");
+    // The failed frame's commands may not have run (the instance gather among them): the frame
+    // after it builds the draws again, and the one after that reuses them.
+    assert_eq!(renderer.stats().draw_builds, builds + 1, "draws built again after a failed frame");
+    engine::render_image(&mut world, &mut renderer).unwrap();
+    assert_eq!(renderer.stats().draw_builds, builds + 1);
 }
 
 #[test]

@@ -23,7 +23,7 @@ pub struct FrameOutput<'a> {
 pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'_>) -> Result<()> {
     let gpu = r.gpu.clone();
     let (device, queue) = (&gpu.device, &gpu.queue);
-    gpu.scoped("rendering a frame", || {
+    let frame = gpu.scoped("rendering a frame", || {
         let (eye, view_proj) = upload_camera(world, r);
         r.instances.prepare_draws(device, queue, view_proj, eye);
         let mut encoder =
@@ -100,7 +100,13 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
         r.stats.draws = r.instances.draws.len() as u32;
         r.stats.drawn = r.instances.drawn;
         r.stats.culled = r.instances.culled;
-    })
+    });
+    if frame.is_err() {
+        // The frame's commands may not have run, the instance gather among them: build the
+        // draws (and gather them) again next frame rather than trust the drawn buffer.
+        r.instances.invalidate();
+    }
+    frame
 }
 
 /// 1 when a side showing `mode` has no sky behind it (its values are not radiance), else 0.

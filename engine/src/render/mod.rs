@@ -71,7 +71,8 @@ pub struct RenderStats {
     pub material_writes: u64,
     /// Light buffer writes since creation (only frames where a light changed cost one).
     pub light_writes: u64,
-    /// Bytes held in mesh buffers, textures, and the material and object buffers.
+    /// Bytes held in mesh buffers, textures, the material buffers and the instance buffers
+    /// (transforms, visible list, drawn instances).
     pub buffer_bytes: u64,
     /// PBR pipeline variants built so far.
     pub pbr_pipelines: usize,

@@ -221,6 +221,12 @@ impl InstanceTable {
         }
     }
 
+    /// Forgets that the draws are up to date: the next [`Self::prepare_draws`] builds them again
+    /// and gathers the drawn buffer anew (after a frame that failed, whose gather may not have run).
+    pub fn invalidate(&mut self) {
+        self.changed = true;
+    }
+
     /// Binds the gather to the current buffers (after one of them grew).
     fn rebind(&mut self, device: &wgpu::Device) {
         self.gather.bind(device, &self.transforms.buffer, &self.visible_buffer.buffer, &self.drawn_buffer.buffer);
