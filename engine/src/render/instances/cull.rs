@@ -79,7 +79,7 @@ impl InstanceTable {
             self.draws.push(Draw { key: key.pipeline, mesh: key.mesh, material: key.material, instances: at..at + 1 });
         }
         self.drawn = total as u32;
-        // Both, not the first that grows.
+        // `|`, not `||`: each buffer must make room, not only the first.
         let grew = self.visible_buffer.reserve(device, total as u64) | self.drawn_buffer.reserve(device, total as u64);
         if grew {
             self.rebind(device);
