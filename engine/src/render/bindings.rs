@@ -68,7 +68,8 @@ pub(crate) fn uniform_entry<T>(
     buffer_entry::<T>(binding, visibility, wgpu::BufferBindingType::Uniform, dynamic)
 }
 
-fn buffer_entry<T>(
+/// A layout entry for a buffer of `ty` holding at least one `T`.
+pub(crate) fn buffer_entry<T>(
     binding: u32,
     visibility: wgpu::ShaderStages,
     ty: wgpu::BufferBindingType,

@@ -9,8 +9,7 @@
 //! none), on the GPU, so the CPU side of a frame stays a dirty-range write of the transforms and
 //! the visible-index list.
 
-use std::num::NonZeroU64;
-
+use super::super::bindings::buffer_entry;
 use super::super::uniforms::{GatherParams, InstanceData};
 use crate::gpu::shaders;
 
@@ -25,31 +24,24 @@ pub(super) struct Gather {
     pipeline: wgpu::ComputePipeline,
     layout: wgpu::BindGroupLayout,
     params: wgpu::Buffer,
-    bind_group: Option<wgpu::BindGroup>,
+    bind_group: wgpu::BindGroup,
     /// Instances to copy in the next recorded pass (0: the drawn buffer is up to date).
     pending: u32,
 }
 
 impl Gather {
-    pub fn new(device: &wgpu::Device) -> Self {
-        let storage = |binding, read_only, size: u64| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Storage { read_only },
-                has_dynamic_offset: false,
-                min_binding_size: NonZeroU64::new(size),
-            },
-            count: None,
-        };
-        let instance = std::mem::size_of::<InstanceData>() as u64;
+    /// The gather over `instances` (the instance buffer), `visible` (the visible-index list) and
+    /// `drawn` (the drawn buffer).
+    pub fn new(device: &wgpu::Device, instances: &wgpu::Buffer, visible: &wgpu::Buffer, drawn: &wgpu::Buffer) -> Self {
+        let compute = wgpu::ShaderStages::COMPUTE;
+        let read = wgpu::BufferBindingType::Storage { read_only: true };
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("instances::gather_layout"),
             entries: &[
-                storage(0, true, instance),
-                storage(1, true, 4),
-                storage(2, false, instance),
-                storage(3, true, std::mem::size_of::<GatherParams>() as u64),
+                buffer_entry::<InstanceData>(0, compute, read, false),
+                buffer_entry::<u32>(1, compute, read, false),
+                buffer_entry::<InstanceData>(2, compute, wgpu::BufferBindingType::Storage { read_only: false }, false),
+                buffer_entry::<GatherParams>(3, compute, read, false),
             ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -71,28 +63,19 @@ impl Gather {
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        Self { pipeline, layout, params, bind_group: None, pending: 0 }
+        let bind_group = bind_group(device, &layout, &params, instances, visible, drawn);
+        Self { pipeline, layout, params, bind_group, pending: 0 }
     }
 
-    /// Binds the instance buffer, the visible-index list and the drawn buffer (again after any
-    /// of them was replaced by a larger one).
-    pub fn bind(
+    /// Binds the buffers again after one of them was replaced by a larger one.
+    pub fn rebind(
         &mut self,
         device: &wgpu::Device,
         instances: &wgpu::Buffer,
         visible: &wgpu::Buffer,
         drawn: &wgpu::Buffer,
     ) {
-        self.bind_group = Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("instances::gather_bind_group"),
-            layout: &self.layout,
-            entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: instances.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: visible.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 2, resource: drawn.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 3, resource: self.params.as_entire_binding() },
-            ],
-        }));
+        self.bind_group = bind_group(device, &self.layout, &self.params, instances, visible, drawn);
     }
 
     /// Asks for the first `count` visible instances to be copied by the next recorded pass.
@@ -116,12 +99,34 @@ impl Gather {
             label: Some("instances::gather"),
             timestamp_writes: timestamps,
         });
-        let Some(bind_group) = self.bind_group.as_ref().filter(|_| count > 0) else { return };
+        if count == 0 {
+            return;
+        }
         let (x, y) = grid(count);
         pass.set_pipeline(&self.pipeline);
-        pass.set_bind_group(0, bind_group, &[]);
+        pass.set_bind_group(0, &self.bind_group, &[]);
         pass.dispatch_workgroups(x, y, 1);
     }
+}
+
+fn bind_group(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    params: &wgpu::Buffer,
+    instances: &wgpu::Buffer,
+    visible: &wgpu::Buffer,
+    drawn: &wgpu::Buffer,
+) -> wgpu::BindGroup {
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("instances::gather_bind_group"),
+        layout,
+        entries: &[
+            wgpu::BindGroupEntry { binding: 0, resource: instances.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 1, resource: visible.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 2, resource: drawn.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 3, resource: params.as_entire_binding() },
+        ],
+    })
 }
 
 /// The dispatch grid for `count` instances: (x, y) workgroups with x ≤ [`MAX_GROUPS`] and

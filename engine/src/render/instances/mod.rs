@@ -191,8 +191,7 @@ impl InstanceTable {
             GrowingBuffer::new(device, "instances::transforms", instance, capacity, U::STORAGE | U::COPY_DST);
         let visible_buffer = GrowingBuffer::new(device, "instances::visible", 4, capacity, U::STORAGE | U::COPY_DST);
         let drawn_buffer = GrowingBuffer::new(device, "instances::drawn", instance, capacity, U::STORAGE | U::VERTEX);
-        let mut gather = gather::Gather::new(device);
-        gather.bind(device, &transforms.buffer, &visible_buffer.buffer, &drawn_buffer.buffer);
+        let gather = gather::Gather::new(device, &transforms.buffer, &visible_buffer.buffer, &drawn_buffer.buffer);
         Self {
             instances: Vec::new(),
             placements: Vec::new(),
@@ -229,7 +228,7 @@ impl InstanceTable {
 
     /// Binds the gather to the current buffers (after one of them grew).
     fn rebind(&mut self, device: &wgpu::Device) {
-        self.gather.bind(device, &self.transforms.buffer, &self.visible_buffer.buffer, &self.drawn_buffer.buffer);
+        self.gather.rebind(device, &self.transforms.buffer, &self.visible_buffer.buffer, &self.drawn_buffer.buffer);
     }
 
     /// The PBR pass's per-instance vertex buffer: draw `d`'s instances are its elements
