@@ -24,6 +24,20 @@ fn grid(n: u32) -> Vec<Vec3> {
     (0..n).map(|i| Vec3::new((i % k) as f32 - half, (i / k) as f32 - half, 0.0)).collect()
 }
 
+/// A `SIZE`-square renderer over black, and a cube of half-size `half` to draw: what the tests
+/// of where instances land render with.
+fn cube_renderer(gpu: &engine::Gpu, half: f32) -> (Renderer, engine::MeshHandle) {
+    let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
+    renderer.settings.background = engine::Background::Color([0.0; 3]);
+    let mesh = renderer.add_mesh(&engine::cube(half)).unwrap();
+    (renderer, mesh)
+}
+
+/// The light grey dielectric those cubes are drawn in.
+fn grey() -> PbrMaterial {
+    PbrMaterial::with_factors([0.9, 0.9, 0.9], 0.0, 0.6)
+}
+
 #[test]
 fn the_draw_count_does_not_grow_with_the_entity_count() {
     let Some(gpu) = gpu() else { return };
@@ -104,10 +118,8 @@ fn entities_outside_the_view_are_culled_and_issue_no_draw() {
 #[test]
 fn transforms_are_written_only_where_they_changed_and_each_instance_keeps_its_own() {
     let Some(gpu) = gpu() else { return };
-    let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
-    renderer.settings.background = engine::Background::Color([0.0; 3]);
-    let mesh = renderer.add_mesh(&engine::cube(0.5)).unwrap();
-    let material = PbrMaterial::with_factors([0.9, 0.9, 0.9], 0.0, 0.6);
+    let (mut renderer, mesh) = cube_renderer(gpu, 0.5);
+    let material = grey();
     let positions = grid(9);
     let spawn_all = |world: &mut hecs::World, order: &[usize]| -> Vec<hecs::Entity> {
         order.iter().map(|&i| world.spawn((Mesh(mesh), material, Transform::from_translation(positions[i])))).collect()
@@ -165,10 +177,8 @@ fn every_instance_keeps_its_matrices_when_the_instance_buffers_grow() {
     // slots at first). After each growth every cube must still be drawn where its own
     // transform puts it, in a frame that grew the buffers and in the static frame after it.
     let Some(gpu) = gpu() else { return };
-    let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
-    renderer.settings.background = engine::Background::Color([0.0; 3]);
-    let mesh = renderer.add_mesh(&engine::cube(0.3)).unwrap();
-    let material = PbrMaterial::with_factors([0.9, 0.9, 0.9], 0.0, 0.6);
+    let (mut renderer, mesh) = cube_renderer(gpu, 0.3);
+    let material = grey();
     let radius = 22.0;
     let mut world = world_with_camera(radius);
     let positions = grid(300);
@@ -199,20 +209,15 @@ fn matrices_written_ahead_of_a_full_sync_still_reach_the_gpu() {
     // some entities and also changes a material, mirrors one, spawns or despawns must show the
     // same image as a renderer that sees the world for the first time.
     let Some(gpu) = gpu() else { return };
-    let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
-    renderer.settings.background = engine::Background::Color([0.0; 3]);
-    let cube = engine::cube(0.5);
-    let mesh = renderer.add_mesh(&cube).unwrap();
-    let material = PbrMaterial::with_factors([0.9, 0.9, 0.9], 0.0, 0.6);
+    let (mut renderer, mesh) = cube_renderer(gpu, 0.5);
+    let material = grey();
     let positions = grid(9);
     let mut world = world_with_camera(5.0);
     let cubes: Vec<_> =
         positions.iter().map(|&p| world.spawn((Mesh(mesh), material, Transform::from_translation(p)))).collect();
     engine::render_image(&mut world, &mut renderer).unwrap();
     let fresh = |world: &mut hecs::World| {
-        let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
-        renderer.settings.background = engine::Background::Color([0.0; 3]);
-        let again = renderer.add_mesh(&cube).unwrap();
+        let (mut renderer, again) = cube_renderer(gpu, 0.5);
         assert_eq!(again, mesh, "the same handle in a new renderer");
         engine::render_image(world, &mut renderer).unwrap().hdr
     };
