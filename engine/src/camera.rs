@@ -8,9 +8,13 @@ use crate::ecs::Transform;
 /// `phi` = polar angle from +Y in degrees (90 = level with the target), `radius` = distance from `target`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OrbitCamera {
+    /// Azimuth in degrees: 0 on +Z, increasing towards +X.
     pub theta: f32,
+    /// Polar angle from +Y in degrees (90 = level with the target).
     pub phi: f32,
+    /// Distance from `target`, world units.
     pub radius: f32,
+    /// The world-space point the camera orbits and looks at.
     pub target: Vec3,
 }
 

@@ -9,11 +9,16 @@ pub enum EngineError {
     #[error(
         "no GPU adapter found for backend(s) {backends} (install mesa-vulkan-drivers for software Vulkan, or set WGPU_BACKEND=gl)"
     )]
-    NoAdapter { backends: String },
+    NoAdapter {
+        /// The backends that were tried.
+        backends: String,
+    },
     /// The adapter refused to create a device.
     #[error("the GPU adapter '{adapter}' could not create a device: {source}")]
     RequestDevice {
+        /// The adapter's name.
         adapter: String,
+        /// Why the device was refused.
         #[source]
         source: wgpu::RequestDeviceError,
     },
@@ -22,13 +27,25 @@ pub enum EngineError {
     Surface(String),
     /// wgpu reported a validation or out-of-memory error while doing `context`.
     #[error("GPU error while {context}: {message}")]
-    Gpu { context: String, message: String },
+    Gpu {
+        /// What the engine was doing.
+        context: String,
+        /// wgpu's description of the error.
+        message: String,
+    },
     /// The device was lost (driver reset, or destroyed).
     #[error("the GPU device was lost: {0}")]
     DeviceLost(String),
     /// A size the GPU cannot provide (zero, or over the device's limits).
     #[error("invalid render size {width}x{height} (must be 1..={max} in each dimension)")]
-    InvalidSize { width: u32, height: u32, max: u32 },
+    InvalidSize {
+        /// The width asked for, in pixels.
+        width: u32,
+        /// The height asked for, in pixels.
+        height: u32,
+        /// The largest size the device allows in each dimension.
+        max: u32,
+    },
     /// Render targets whose memory at this size would pass the renderer's budget
     /// ([`crate::render::targets::TARGET_BUDGET_BYTES`]).
     #[error(
@@ -36,29 +53,58 @@ pub enum EngineError {
         bytes >> 20,
         budget >> 20
     )]
-    TargetsTooLarge { width: u32, height: u32, samples: u32, bytes: u64, budget: u64 },
+    TargetsTooLarge {
+        /// The width asked for, in pixels.
+        width: u32,
+        /// The height asked for, in pixels.
+        height: u32,
+        /// MSAA samples per pixel.
+        samples: u32,
+        /// The bytes the targets would take.
+        bytes: u64,
+        /// The budget, in bytes.
+        budget: u64,
+    },
     /// A handle that does not (or no longer) name a resource.
     #[error("{0}")]
     InvalidHandle(String),
     /// Reading or writing a file failed. (The OS error is part of the message, not a separate
     /// source, so error chains print it once.)
     #[error("{}: {error}", path.display())]
-    Io { path: PathBuf, error: std::io::Error },
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The OS error.
+        error: std::io::Error,
+    },
     /// Encoding an output image failed.
     #[error("{}: {message}", path.display())]
-    Encode { path: PathBuf, message: String },
+    Encode {
+        /// The file being written.
+        path: PathBuf,
+        /// The encoder's error.
+        message: String,
+    },
     /// A model file that cannot be loaded (names the file and the place in it).
     #[error(transparent)]
     Model(#[from] GltfError),
     /// An environment (panorama or cube faces) that cannot be loaded: names the file and the problem.
     #[error("{}: {message}", path.display())]
-    Environment { path: PathBuf, message: String },
+    Environment {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it.
+        message: String,
+    },
     /// Settings out of their valid range.
     #[error("invalid settings: {0}")]
     InvalidSettings(String),
     /// An output path whose extension names no supported format.
     #[error("{}: unsupported output format (use .png or .exr)", path.display())]
-    UnsupportedFormat { path: PathBuf },
+    UnsupportedFormat {
+        /// The path whose extension names no supported format.
+        path: PathBuf,
+    },
 }
 
 /// A problem with a model file: the file, where in it (a glTF JSON path such as `accessors[3]`),
@@ -66,8 +112,11 @@ pub enum EngineError {
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("{}: {location}: {message}", file.display())]
 pub struct GltfError {
+    /// The model file.
     pub file: PathBuf,
+    /// Where in the file: a glTF JSON path such as `accessors[3]`, or `file` for the whole file.
     pub location: String,
+    /// What is wrong.
     pub message: String,
 }
 

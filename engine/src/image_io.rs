@@ -8,7 +8,9 @@ use crate::error::{EngineError, Result};
 /// A frame read back from the GPU.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RenderedImage {
+    /// Width in pixels.
     pub width: u32,
+    /// Height in pixels.
     pub height: u32,
     /// Linear radiance, RGBA f32 row-major, top row first.
     pub hdr: Vec<f32>,
@@ -19,7 +21,9 @@ pub struct RenderedImage {
 /// File formats the headless renderer writes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ImageFormat {
+    /// PNG: the tonemapped sRGB RGBA8 image.
     Png,
+    /// OpenEXR: the linear HDR radiance, 32-bit float RGBA.
     Exr,
 }
 
@@ -55,6 +59,7 @@ impl RenderedImage {
         }
     }
 
+    /// Writes the tonemapped sRGB image (`ldr`) as an RGBA8 PNG.
     pub fn save_png(&self, path: &Path) -> Result<()> {
         let file = std::fs::File::create(path).map_err(|error| EngineError::Io { path: path.to_path_buf(), error })?;
         let encoder = image::codecs::png::PngEncoder::new(std::io::BufWriter::new(file));
@@ -62,6 +67,7 @@ impl RenderedImage {
             .map_err(|e| EngineError::Encode { path: path.to_path_buf(), message: e.to_string() })
     }
 
+    /// Writes the linear HDR radiance (`hdr`) as a 32-bit float RGBA OpenEXR file.
     pub fn save_exr(&self, path: &Path) -> Result<()> {
         // Create the file first so a bad path reports the OS error, not the encoder's.
         std::fs::File::create(path).map_err(|error| EngineError::Io { path: path.to_path_buf(), error })?;

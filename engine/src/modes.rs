@@ -52,10 +52,12 @@ macro_rules! modes {
                 match self { $(ShadingMode::$variant => $text,)* }
             }
 
+            /// The viewer list the mode belongs to.
             pub fn group(self) -> ModeGroup {
                 match self { $(ShadingMode::$variant => ModeGroup::$group,)* }
             }
 
+            /// How the tonemap pass turns the mode's values into display colours.
             pub fn display(self) -> Display {
                 match self { $(ShadingMode::$variant => Display::$display,)* }
             }
@@ -98,6 +100,7 @@ modes! {
 }
 
 impl ShadingMode {
+    /// The mode called `name` ([`ShadingMode::name`]), if any.
     pub fn from_name(name: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|m| m.name() == name)
     }

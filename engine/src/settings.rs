@@ -27,6 +27,7 @@ pub enum Tonemap {
 }
 
 impl Tonemap {
+    /// Every curve, in the order the viewer lists them.
     pub const ALL: [Tonemap; 6] = [
         Tonemap::None,
         Tonemap::Reinhard,
@@ -60,6 +61,7 @@ impl Tonemap {
         }
     }
 
+    /// The curve called `name` ([`Tonemap::name`]), if any.
     pub fn from_name(name: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|t| t.name() == name)
     }
@@ -76,6 +78,7 @@ pub enum Visibility {
 }
 
 impl Visibility {
+    /// Every term, in the order the viewer lists them.
     pub const ALL: [Visibility; 2] = [Visibility::SmithCorrelated, Visibility::SchlickGgx];
 
     /// The name used on the command line, in the settings file and in the viewer.
@@ -94,6 +97,7 @@ impl Visibility {
         }
     }
 
+    /// The term called `name` ([`Visibility::name`]), if any.
     pub fn from_name(name: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|v| v.name() == name)
     }
@@ -112,6 +116,7 @@ pub enum Diffuse {
 }
 
 impl Diffuse {
+    /// Every lobe, in the order the viewer lists them.
     pub const ALL: [Diffuse; 2] = [Diffuse::Lambert, Diffuse::Burley];
 
     /// The name used on the command line, in the settings file and in the viewer.
@@ -130,6 +135,7 @@ impl Diffuse {
         }
     }
 
+    /// The lobe called `name` ([`Diffuse::name`]), if any.
     pub fn from_name(name: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|d| d.name() == name)
     }
@@ -158,8 +164,11 @@ impl Default for EnvironmentLook {
 /// light's direction (so the visible sun is where the light comes from). Radiance values are linear.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ProceduralSky {
+    /// Linear RGB radiance straight up.
     pub zenith: [f32; 3],
+    /// Linear RGB radiance at the horizon.
     pub horizon: [f32; 3],
+    /// Linear RGB radiance below the horizon.
     pub ground: [f32; 3],
     /// Radiance added inside the sun disc.
     pub sun_radiance: [f32; 3],
@@ -182,7 +191,8 @@ impl Default for ProceduralSky {
 /// What fills pixels no geometry covers.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub enum Background {
-    /// The environment (the procedural sky), drawn by the skybox pass.
+    /// The environment (a panorama, the baked cube or the procedural sky), drawn behind the geometry
+    /// by the tonemap pass (`skybox.wgsl`).
     #[default]
     Environment,
     /// A constant linear RGB radiance, opaque.
@@ -198,11 +208,15 @@ pub enum Background {
 pub struct Wipe {
     /// The split, as a fraction of the image width from the left edge (clamped to [0, 1]).
     pub split: f32,
+    /// The right side's shading mode.
     pub mode: ShadingMode,
+    /// The right side's visibility term.
     pub visibility: Visibility,
+    /// The right side's diffuse lobe.
     pub diffuse: Diffuse,
     /// Multiple-scattering energy compensation of the environment light.
     pub multiscatter: bool,
+    /// The right side's tone curve.
     pub tonemap: Tonemap,
 }
 
@@ -223,15 +237,21 @@ impl Wipe {
 /// Everything about a frame that is not in the ECS world.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RenderSettings {
+    /// Tone curve applied after exposure.
     pub tonemap: Tonemap,
     /// Exposure in EV stops: radiance is scaled by 2^EV before the tone curve.
     pub exposure_ev: f32,
+    /// What fills pixels no geometry covers.
     pub background: Background,
+    /// The procedural sky as the background draws it (gradient and sun disc).
     pub sky: ProceduralSky,
+    /// The specular BRDF's visibility term.
     pub visibility: Visibility,
+    /// The punctual lights' diffuse lobe.
     pub diffuse: Diffuse,
     /// What the PBR pass outputs: the image, one term of it, or one material input.
     pub mode: ShadingMode,
+    /// How the baked environment is applied.
     pub environment: EnvironmentLook,
     /// Other settings right of a split, for comparing on one frame.
     pub wipe: Option<Wipe>,

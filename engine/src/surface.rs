@@ -8,6 +8,8 @@ use crate::gpu::Gpu;
 /// Makes a new surface for the same window (after [`wgpu::CurrentSurfaceTexture::Lost`]).
 type MakeSurface = Box<dyn Fn(&wgpu::Instance) -> std::result::Result<wgpu::Surface<'static>, String>>;
 
+/// A window's surface and its configuration: hands out the swapchain textures frames are drawn
+/// into ([`WindowSurface::acquire`]), reconfiguring or remaking itself as the module describes.
 pub struct WindowSurface {
     surface: wgpu::Surface<'static>,
     make_surface: MakeSurface,
@@ -66,15 +68,17 @@ impl WindowSurface {
         Ok(this)
     }
 
+    /// The swapchain's texture format.
     pub fn format(&self) -> wgpu::TextureFormat {
         self.config.format
     }
 
+    /// The configured size in pixels (unchanged while the window is minimised).
     pub fn size(&self) -> (u32, u32) {
         (self.config.width, self.config.height)
     }
 
-    /// Presents without waiting for the display's refresh when `off` (`AutoNoVsync`: mailbox or
+    /// Presents without waiting for the display's refresh when `on` is false (`AutoNoVsync`: mailbox or
     /// immediate where the surface has them, else FIFO), or with vsync (the default).
     pub fn set_vsync(&mut self, gpu: &Gpu, on: bool) -> Result<()> {
         self.config.present_mode = if on { wgpu::PresentMode::AutoVsync } else { wgpu::PresentMode::AutoNoVsync };

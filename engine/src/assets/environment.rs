@@ -87,9 +87,13 @@ pub const MAX_DECODED: (u32, u32) = (16384, 8192);
 /// (1 for a panorama, 6 for cube faces).
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct HdrImage {
+    /// Width of each layer in pixels.
     pub width: u32,
+    /// Height of each layer in pixels.
     pub height: u32,
+    /// Number of layers (1 for a panorama, 6 for cube faces).
     pub layers: u32,
+    /// Linear RGBA, `width * height * layers * 4` floats.
     pub rgba: Vec<f32>,
 }
 

@@ -8,12 +8,17 @@ use glam::Vec3;
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
 pub struct Vertex {
+    /// Model-space position.
     pub position: [f32; 3],
+    /// Model-space normal.
     pub normal: [f32; 3],
     /// xyz = tangent, w = bitangent sign (glTF convention).
     pub tangent: [f32; 4],
+    /// First texture coordinate set (`TEXCOORD_0`).
     pub uv0: [f32; 2],
+    /// Second texture coordinate set (`TEXCOORD_1`).
     pub uv1: [f32; 2],
+    /// Linear RGBA vertex colour (`COLOR_0`), multiplying the base colour; white when absent.
     pub color: [f32; 4],
 }
 
@@ -34,7 +39,9 @@ impl Vertex {
 /// CPU-side triangle mesh: interleaved vertices and a u32 index list (counter-clockwise front faces).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct MeshData {
+    /// The vertices.
     pub vertices: Vec<Vertex>,
+    /// Three indices into `vertices` per triangle.
     pub indices: Vec<u32>,
 }
 

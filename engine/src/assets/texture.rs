@@ -4,8 +4,11 @@
 /// One level of a mip chain: size and RGBA8 texels.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct MipLevel {
+    /// Width in texels.
     pub width: u32,
+    /// Height in texels.
     pub height: u32,
+    /// Row-major RGBA8, `width * height * 4` bytes.
     pub rgba8: Vec<u8>,
 }
 
@@ -13,7 +16,9 @@ pub struct MipLevel {
 /// renderer builds them at upload).
 #[derive(Clone, Debug, PartialEq)]
 pub struct TextureData {
+    /// Width in texels.
     pub width: u32,
+    /// Height in texels.
     pub height: u32,
     /// Row-major RGBA8, `width * height * 4` bytes.
     pub rgba8: Vec<u8>,

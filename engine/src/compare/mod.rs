@@ -19,7 +19,9 @@ use crate::settings::Tonemap;
 /// An image as the comparison reads it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CompareImage {
+    /// Width in pixels.
     pub width: u32,
+    /// Height in pixels.
     pub height: u32,
     /// Linear RGB premultiplied by coverage, row-major, 3 floats a pixel.
     pub linear: Vec<f32>,
@@ -30,8 +32,11 @@ pub struct CompareImage {
 /// How the display colours of a linear (EXR) input are made.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DisplayTransform {
+    /// How the linear values become display colours (tone-mapped radiance, a colour, or raw).
     pub display: Display,
+    /// The tone curve for [`Display::Radiance`].
     pub tonemap: Tonemap,
+    /// Exposure in EV for [`Display::Radiance`]: values are scaled by 2^EV before the tone curve.
     pub exposure_ev: f32,
 }
 
@@ -97,13 +102,17 @@ impl CompareImage {
 /// How far a test image is from a reference image.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Comparison {
+    /// Width in pixels.
     pub width: u32,
+    /// Height in pixels.
     pub height: u32,
     /// Root mean square difference of the linear RGB values (every channel of every pixel).
     pub rmse: f64,
     /// 10 log10(1 / MSE) in dB: peak 1, display white (infinite for equal images).
     pub psnr: f64,
+    /// Mean of the per-pixel FLIP error.
     pub mean_flip: f32,
+    /// 99th percentile of the per-pixel FLIP error.
     pub p99_flip: f32,
     /// Per-pixel FLIP error in [0, 1], row-major.
     pub flip: Vec<f32>,

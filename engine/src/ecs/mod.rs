@@ -6,8 +6,11 @@ use glam::{Mat4, Quat, Vec3};
 /// Local transform relative to the parent (or the world when the entity has no [`Parent`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Transform {
+    /// Position in the parent's space.
     pub translation: Vec3,
+    /// Orientation (unit quaternion).
     pub rotation: Quat,
+    /// Scale along each local axis.
     pub scale: Vec3,
 }
 
@@ -18,8 +21,10 @@ impl Default for Transform {
 }
 
 impl Transform {
+    /// No translation or rotation, unit scale.
     pub const IDENTITY: Self = Self { translation: Vec3::ZERO, rotation: Quat::IDENTITY, scale: Vec3::ONE };
 
+    /// A transform at `translation`, unrotated and unscaled.
     pub fn from_translation(translation: Vec3) -> Self {
         Self { translation, ..Self::IDENTITY }
     }
@@ -37,6 +42,7 @@ impl Transform {
         Self { rotation, ..Self::IDENTITY }
     }
 
+    /// The local matrix: translation x rotation x scale.
     pub fn matrix(&self) -> Mat4 {
         Mat4::from_scale_rotation_translation(self.scale, self.rotation, self.translation)
     }
@@ -53,6 +59,7 @@ impl Default for GlobalTransform {
 }
 
 impl GlobalTransform {
+    /// The world-space position (the matrix's translation).
     pub fn translation(&self) -> Vec3 {
         self.0.w_axis.truncate()
     }
@@ -93,10 +100,14 @@ pub struct TextureHandle {
 /// glTF `alphaMode`.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub enum AlphaMode {
+    /// Fully opaque; alpha is ignored.
     #[default]
     Opaque,
     /// Fragments with alpha below the cutoff are discarded; the rest are opaque.
-    Mask { cutoff: f32 },
+    Mask {
+        /// Alpha below which a fragment is discarded (glTF `alphaCutoff`).
+        cutoff: f32,
+    },
     /// Alpha-blended over what is behind.
     Blend,
 }
@@ -104,9 +115,11 @@ pub enum AlphaMode {
 /// `KHR_texture_transform`: uv' = translate(offset) x rotate(rotation) x scale(scale) x uv.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct UvTransform {
+    /// Translation in UV space.
     pub offset: [f32; 2],
     /// Radians, counter-clockwise in UV space.
     pub rotation: f32,
+    /// Scale along U and V.
     pub scale: [f32; 2],
 }
 
@@ -130,16 +143,21 @@ impl UvTransform {
 /// Texture coordinate wrapping (glTF sampler `wrapS` / `wrapT`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 pub enum WrapMode {
+    /// The coordinate wraps around.
     #[default]
     Repeat,
+    /// The coordinate wraps around, mirrored every other repeat.
     MirroredRepeat,
+    /// The coordinate is clamped to the edge texel.
     ClampToEdge,
 }
 
 /// Texel filtering.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 pub enum Filter {
+    /// The nearest texel.
     Nearest,
+    /// Bilinear interpolation between texels.
     #[default]
     Linear,
 }
@@ -147,9 +165,13 @@ pub enum Filter {
 /// How a texture is sampled.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct SamplerSettings {
+    /// Wrapping of the U coordinate (`wrapS`).
     pub wrap_u: WrapMode,
+    /// Wrapping of the V coordinate (`wrapT`).
     pub wrap_v: WrapMode,
+    /// Filter when magnifying.
     pub mag_filter: Filter,
+    /// Filter when minifying.
     pub min_filter: Filter,
     /// `None` samples only the top level.
     pub mipmap_filter: Option<Filter>,
@@ -174,7 +196,9 @@ pub struct TextureSlot {
     pub texture: Option<TextureHandle>,
     /// 0 = TEXCOORD_0, 1 = TEXCOORD_1.
     pub uv_set: u32,
+    /// How the texture is filtered and wrapped.
     pub sampler: SamplerSettings,
+    /// The slot's `KHR_texture_transform`, applied to the UVs before sampling.
     pub transform: UvTransform,
 }
 
@@ -183,6 +207,7 @@ pub struct TextureSlot {
 pub struct PbrMaterial {
     /// Linear RGB and alpha.
     pub base_color: [f32; 4],
+    /// Metalness in [0, 1].
     pub metallic: f32,
     /// Perceptual roughness; the BRDF uses alpha = roughness².
     pub roughness: f32,
@@ -190,9 +215,13 @@ pub struct PbrMaterial {
     pub emissive: [f32; 3],
     /// `KHR_materials_emissive_strength` multiplier.
     pub emissive_strength: f32,
+    /// Scale of the normal map's X and Y (glTF `normalTexture.scale`).
     pub normal_scale: f32,
+    /// How much of the occlusion texture applies: 1 + strength x (occlusion - 1) (glTF `occlusionTexture.strength`).
     pub occlusion_strength: f32,
+    /// How alpha is used: opaque, masked or blended.
     pub alpha_mode: AlphaMode,
+    /// Draw back faces too, shaded with the normal flipped (back faces are culled otherwise).
     pub double_sided: bool,
     /// `KHR_materials_unlit`: the base colour is the output radiance, no lighting.
     pub unlit: bool,
@@ -257,25 +286,34 @@ pub enum LightKind {
     /// Emits in all directions from the entity's position; intensity in candela.
     Point,
     /// A cone along the entity's -Z axis; intensity in candela. Angles in radians from the axis.
-    Spot { inner_cone_angle: f32, outer_cone_angle: f32 },
+    Spot {
+        /// Angle of the inner cone, where the falloff begins (radians).
+        inner_cone_angle: f32,
+        /// Angle of the outer cone, where the light ends (radians).
+        outer_cone_angle: f32,
+    },
 }
 
 /// A punctual light. Position and direction come from the entity's transform.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Light {
+    /// Directional, point or spot.
     pub kind: LightKind,
     /// Linear RGB.
     pub color: [f32; 3],
+    /// Lux for directional lights, candela for point and spot lights.
     pub intensity: f32,
     /// Point and spot lights: distance where the light's influence ends; `None` = infinite.
     pub range: Option<f32>,
 }
 
 impl Light {
+    /// A directional light of `illuminance` lux.
     pub fn directional(color: [f32; 3], illuminance: f32) -> Self {
         Self { kind: LightKind::Directional, color, intensity: illuminance, range: None }
     }
 
+    /// A point light of intensity `candela`, with an optional range.
     pub fn point(color: [f32; 3], candela: f32, range: Option<f32>) -> Self {
         Self { kind: LightKind::Point, color, intensity: candela, range }
     }
@@ -308,6 +346,7 @@ impl Light {
 pub struct Camera {
     /// Vertical field of view in radians.
     pub fov_y: f32,
+    /// Distance to the near plane.
     pub near: f32,
     /// `None` = infinite far plane.
     pub far: Option<f32>,
@@ -320,6 +359,8 @@ impl Default for Camera {
 }
 
 impl Camera {
+    /// The right-handed perspective projection (depth 0 to 1) for `aspect` = width / height (an
+    /// invalid aspect counts as 1).
     pub fn projection(&self, aspect: f32) -> Mat4 {
         let aspect = if aspect.is_finite() && aspect > 0.0 { aspect } else { 1.0 };
         match self.far {

@@ -24,9 +24,11 @@ struct Node {
 pub struct TriangleHit {
     /// The triangle's index in the list the hierarchy was built from.
     pub triangle: u32,
+    /// Ray parameter of the hit: distance along the ray in units of its direction's length.
     pub t: f32,
     /// Barycentric coordinates of vertices 1 and 2 (vertex 0 has 1 - u - v).
     pub u: f32,
+    /// Barycentric coordinate of vertex 2 (`u` is that of vertex 1).
     pub v: f32,
     /// The ray meets the counter-clockwise (front) side.
     pub front: bool,
@@ -91,6 +93,7 @@ impl Bvh {
         self.order.len()
     }
 
+    /// True when the hierarchy holds no triangle.
     pub fn is_empty(&self) -> bool {
         self.order.is_empty()
     }

@@ -47,8 +47,11 @@ struct Panorama {
 /// One direction drawn from the environment, with its density per solid angle and radiance.
 #[derive(Clone, Copy, Debug)]
 pub struct EnvironmentSample {
+    /// The direction drawn, world space, unit length (towards the environment).
     pub direction: DVec3,
+    /// Its probability density per solid angle.
     pub pdf: f64,
+    /// The linear RGB radiance arriving from that direction.
     pub radiance: DVec3,
 }
 

@@ -64,8 +64,11 @@ pub struct Reference {
 /// The estimate after some samples per pixel.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ReferenceImage {
+    /// Width in pixels.
     pub width: u32,
+    /// Height in pixels.
     pub height: u32,
+    /// Samples per pixel in the estimate.
     pub spp: u32,
     /// Mean linear RGB (premultiplied by coverage) and coverage, row-major.
     pub rgba: Vec<f32>,
@@ -94,6 +97,7 @@ impl Reference {
         Ok(Self { scene, options, seed, spp: 0, sum: vec![[0.0; 4]; pixels], sum_sq: vec![0.0; pixels] })
     }
 
+    /// The scene being rendered.
     pub fn scene(&self) -> &Arc<ReferenceScene> {
         &self.scene
     }

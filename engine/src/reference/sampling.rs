@@ -34,6 +34,7 @@ impl Rng {
         rng
     }
 
+    /// The next 32 uniformly distributed bits (PCG32's XSH RR output).
     pub fn next_u32(&mut self) -> u32 {
         let old = self.state;
         self.state = old.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(self.inc);
@@ -48,6 +49,7 @@ impl Rng {
         (hi | lo) as f64 / (1u64 << 53) as f64
     }
 
+    /// Two uniform numbers in [0, 1).
     pub fn next_2d(&mut self) -> (f64, f64) {
         (self.next_f64(), self.next_f64())
     }

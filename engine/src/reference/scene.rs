@@ -28,7 +28,9 @@ pub(crate) struct SceneVertex {
 /// normal, occlusion, emissive).
 #[derive(Clone, Debug)]
 pub struct SceneMaterial {
+    /// The material's factors and texture slots.
     pub material: PbrMaterial,
+    /// The CPU copy of each slot's texture; `None` where the slot has none (or its copy is missing).
     pub textures: [Option<Arc<TextureData>>; 5],
 }
 
@@ -42,7 +44,9 @@ impl SceneMaterial {
 /// A punctual light in world space (what `sample_light` in `pbr.wgsl` reads).
 #[derive(Clone, Copy, Debug)]
 pub struct SceneLight {
+    /// Directional, point or spot (with the spot cone's angles).
     pub kind: LightKind,
+    /// World-space position (unused by directional lights).
     pub position: Vec3,
     /// The direction the light travels (directional) or points (spot).
     pub direction: Vec3,
@@ -50,7 +54,9 @@ pub struct SceneLight {
     pub radiant: Vec3,
     /// 0 = infinite.
     pub range: f32,
+    /// Cosine of the spot cone's inner angle ([`crate::ecs::Light::cone_cosines`]; 1 for other kinds).
     pub cos_inner: f32,
+    /// Cosine of the spot cone's outer angle (1 for other kinds).
     pub cos_outer: f32,
 }
 
@@ -98,7 +104,9 @@ impl SceneLight {
 /// A pinhole camera: its position and the inverse of its view-projection.
 #[derive(Clone, Copy, Debug)]
 pub struct SceneCamera {
+    /// The camera's world-space position.
     pub eye: Vec3,
+    /// Clip space to world space.
     pub inverse_view_proj: Mat4,
 }
 
@@ -240,14 +248,17 @@ pub(crate) struct SurfacePoint {
 }
 
 impl ReferenceScene {
+    /// Image width in pixels.
     pub fn width(&self) -> u32 {
         self.width
     }
 
+    /// Image height in pixels.
     pub fn height(&self) -> u32 {
         self.height
     }
 
+    /// The settings the scene is drawn with.
     pub fn settings(&self) -> &RenderSettings {
         &self.settings
     }

@@ -62,7 +62,12 @@ pub enum SwapOutcome {
     /// The selected figure was already on show.
     Unchanged,
     /// The selected figure replaced `from` (none at the first swap).
-    Swapped { from: Option<usize>, to: usize },
+    Swapped {
+        /// The figure that was on show before.
+        from: Option<usize>,
+        /// The figure now on show.
+        to: usize,
+    },
     /// The selected figure is not uploaded yet; the old one stays on show.
     Missing(usize),
     /// The selection names no figure of the list; nothing changed.
@@ -73,12 +78,27 @@ pub enum SwapOutcome {
 #[derive(Clone, Debug, PartialEq)]
 pub enum FigureStatus {
     /// The selected figure is on show (`swapped` in this update).
-    Shown { index: usize, swapped: bool },
+    Shown {
+        /// The figure on show.
+        index: usize,
+        /// Whether this update put it on show.
+        swapped: bool,
+    },
     /// The selected figure streams in: images uploaded so far, of how many (once known).
-    Loading { index: usize, uploaded: usize, total: Option<usize> },
+    Loading {
+        /// The figure being loaded.
+        index: usize,
+        /// Images uploaded so far.
+        uploaded: usize,
+        /// The figure's image count, once its file is parsed.
+        total: Option<usize>,
+    },
     /// The selected figure's load failed (the error was returned once); it is not tried again
     /// until another figure is selected. The figure on show, if any, stays.
-    Failed { index: usize },
+    Failed {
+        /// The figure whose load failed.
+        index: usize,
+    },
 }
 
 #[derive(Debug)]
@@ -102,8 +122,9 @@ pub struct Figures {
     load: Option<(usize, ModelLoad)>,
     /// The figure whose last load failed, while it stays selected.
     failed: Option<usize>,
-    /// The built-in sphere's material and the grid's base colour.
+    /// The built-in sphere's material, read when the sphere is built.
     pub sphere_material: PbrMaterial,
+    /// The sphere grid's base colour (linear RGB), read when the grid is built.
     pub grid_color: [f32; 3],
 }
 
@@ -129,6 +150,7 @@ impl Figures {
         }
     }
 
+    /// Every figure that can be selected, in list order.
     pub fn list(&self) -> &[FigureSource] {
         &self.list
     }

@@ -7,6 +7,8 @@ use crate::ecs::{GlobalTransform, Mesh, PbrMaterial};
 use crate::error::Result;
 use crate::render::Renderer;
 
+/// Hands every drawable entity's mesh, material and world matrix to the renderer: new materials
+/// and changed matrices are written, entities that are no longer drawable free their slots.
 pub fn upload_instances(world: &mut hecs::World, renderer: &mut Renderer) -> Result<()> {
     // Most frames change nothing drawable, or only transforms: a pass on two threads finds that
     // out (and writes the changed matrices) in about half the time of one, and the sync then has

@@ -31,14 +31,19 @@ pub struct LoadTimings {
 /// the GPU resources it owns.
 #[derive(Clone, Debug)]
 pub struct Model {
+    /// The entity the top-level nodes hang off; it has a transform and a name, nothing drawn.
     pub root: hecs::Entity,
+    /// Every entity spawned for the model but the root, in node order.
     pub entities: Vec<hecs::Entity>,
+    /// The meshes the model owns.
     pub meshes: Vec<MeshHandle>,
+    /// The textures the model owns.
     pub textures: Vec<TextureHandle>,
     /// World-space bounds of the model's geometry (with the root at identity).
     pub bounds: Option<(Vec3, Vec3)>,
     /// Entities carrying a glTF camera, in scene order.
     pub cameras: Vec<hecs::Entity>,
+    /// Where the load's time went.
     pub timings: LoadTimings,
 }
 

@@ -10,9 +10,11 @@ use crate::render::Renderer;
 /// Where a ray meets a drawn entity.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Hit {
+    /// The entity hit.
     pub entity: hecs::Entity,
     /// Distance along the (unit) ray, world units.
     pub distance: f32,
+    /// The world-space point hit.
     pub point: Vec3,
 }
 

@@ -15,9 +15,13 @@ use crate::systems::model::LoadTimings;
 pub struct PrefabNode {
     /// Index of an earlier node; `None` hangs the node off the prefab's root.
     pub parent: Option<usize>,
+    /// Local transform, relative to the parent node (or the prefab's root).
     pub transform: Transform,
+    /// The node's [`Name`], if any.
     pub name: Option<String>,
+    /// A camera the node carries.
     pub camera: Option<Camera>,
+    /// A light the node carries.
     pub light: Option<Light>,
     /// What the node draws.
     pub draw: Option<(MeshHandle, PbrMaterial)>,
@@ -33,9 +37,13 @@ impl PrefabNode {
 /// A figure ready to spawn: its nodes, parents first, and the meshes and textures it owns.
 #[derive(Clone, Debug, Default)]
 pub struct Prefab {
+    /// The root entity's [`Name`].
     pub name: String,
+    /// The nodes, parents before their children.
     pub nodes: Vec<PrefabNode>,
+    /// The meshes the prefab owns.
     pub meshes: Vec<MeshHandle>,
+    /// The textures the prefab owns.
     pub textures: Vec<TextureHandle>,
     /// Bounds of the geometry in the prefab's own space (the root at identity).
     pub bounds: Option<(Vec3, Vec3)>,
@@ -43,12 +51,14 @@ pub struct Prefab {
     pub gpu_bytes: u64,
     /// Labels placed in the prefab's space (the sphere grid's rows and columns).
     pub labels: Vec<(Vec3, String)>,
+    /// Where the load's time went (zero for the built-in figures).
     pub timings: LoadTimings,
 }
 
 /// The entities one [`Prefab::spawn`] made.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Spawned {
+    /// The new root entity, carrying the spawn's transform and the prefab's name.
     pub root: hecs::Entity,
     /// Every entity but the root, in node order.
     pub entities: Vec<hecs::Entity>,
