@@ -44,7 +44,7 @@ const TEXTURE_OCCLUSION: u32 = 8u;
 const TEXTURE_EMISSIVE: u32 = 16u;
 const OCCLUSION_IN_METALLIC_ROUGHNESS: u32 = 32u;
 
-// What the pass outputs (FrameUniforms.shading.y, or shading_b.y right of the wipe): ShadingMode::shader_id in engine/src/modes.rs.
+// What the pass outputs (ShadingSwitches.mode): ShadingMode::shader_id in engine/src/modes.rs.
 const MODE_FULL: u32 = 0u;
 const MODE_DIRECT: u32 = 1u;
 const MODE_INDIRECT: u32 = 2u;
@@ -72,10 +72,19 @@ const MODE_GEOMETRIC_NORMAL: u32 = 23u;
 const MODE_TANGENT: u32 = 24u;
 const MODE_SHADING_NORMAL: u32 = 25u;
 
+// A KHR_texture_transform as the rows of its 2x3 matrix: uv' = (dot(u, (uv, 1)), dot(v, (uv, 1))).
+struct UvTransformRows {
+    u: vec3<f32>,
+    _pad0: f32,
+    v: vec3<f32>,
+    _pad1: f32,
+}
+
 struct MaterialUniforms {
     base_color: vec4<f32>,
-    // rgb = emissive colour factor, a = emissive strength.
-    emissive: vec4<f32>,
+    emissive: vec3<f32>,
+    // KHR_materials_emissive_strength.
+    emissive_strength: f32,
     metallic: f32,
     roughness: f32,
     normal_scale: f32,
@@ -84,8 +93,8 @@ struct MaterialUniforms {
     _pad0: u32,
     _pad1: u32,
     _pad2: u32,
-    // KHR_texture_transform per slot: rows 2i and 2i+1 of slot i's 2x3 matrix.
-    uv_transforms: array<vec4<f32>, 10>,
+    // KHR_texture_transform per slot (TEXTURE_* order).
+    uv_transforms: array<UvTransformRows, 5>,
 }
 
 @group(2) @binding(0) var<uniform> material: MaterialUniforms;
@@ -171,7 +180,8 @@ fn slot_uv(in: VertexOutput, slot: u32) -> vec2<f32> {
         return uv;
     }
     let h = vec3<f32>(uv, 1.0);
-    return vec2<f32>(dot(material.uv_transforms[slot * 2u].xyz, h), dot(material.uv_transforms[slot * 2u + 1u].xyz, h));
+    let m = material.uv_transforms[slot];
+    return vec2<f32>(dot(m.u, h), dot(m.v, h));
 }
 
 // Irradiance at the shaded point from light `i` (per unit area facing the light) and the unit vector towards it.
@@ -212,123 +222,225 @@ fn sample_light(i: u32, position: vec3<f32>) -> LightSample {
     return s;
 }
 
-@fragment
-fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
-    // Every texture is sampled first, before any discard: implicit-derivative sampling must stay
-    // in uniform control flow (llvmpipe samples mip 0 after a discard).
-    let base_sample = sample_slot(base_color_texture, base_color_sampler, in, 0u, TEXTURE_BASE_COLOR, vec4<f32>(1.0));
-    let mr = sample_slot(metallic_roughness_texture, metallic_roughness_sampler, in, 1u, TEXTURE_METALLIC_ROUGHNESS, vec4<f32>(1.0));
-    let tn = sample_slot(normal_texture, normal_sampler, in, 2u, TEXTURE_NORMAL, vec4<f32>(0.5, 0.5, 1.0, 1.0)).xyz * 2.0 - 1.0;
-    var occlusion_sample = sample_slot(occlusion_texture, occlusion_sampler, in, 3u, TEXTURE_OCCLUSION, vec4<f32>(1.0)).r;
+// The fragment stage in four steps, as Filament's shading_lit.fs: the material's inputs
+// (sample_material: every texture read once), the surface they describe at this pixel
+// (surface_at: tangent frame, normal map, occlusion), the light arriving from each source
+// (evaluate_lights, evaluate_ibl, evaluate_emission into one Lighting), and the lab's selection
+// of what to output (mode_radiance). A new lobe is a field of Lighting, one function filling it,
+// and its mode's case.
+
+// The material's texels at this pixel, factors not yet applied; neutral where a slot is empty.
+struct MaterialSamples {
+    base_color: vec4<f32>,
+    // Occlusion in R (when packed), roughness in G, metalness in B (glTF).
+    metallic_roughness: vec4<f32>,
+    // The tangent-space normal, in [-1, 1].
+    normal: vec3<f32>,
+    occlusion: f32,
+    emissive: vec3<f32>,
+}
+
+// Every texture is sampled here, before any discard: implicit-derivative sampling must stay in
+// uniform control flow (llvmpipe samples mip 0 after a discard).
+fn sample_material(in: VertexOutput) -> MaterialSamples {
+    var m: MaterialSamples;
+    m.base_color = sample_slot(base_color_texture, base_color_sampler, in, 0u, TEXTURE_BASE_COLOR, vec4<f32>(1.0));
+    m.metallic_roughness = sample_slot(metallic_roughness_texture, metallic_roughness_sampler, in, 1u, TEXTURE_METALLIC_ROUGHNESS, vec4<f32>(1.0));
+    m.normal = sample_slot(normal_texture, normal_sampler, in, 2u, TEXTURE_NORMAL, vec4<f32>(0.5, 0.5, 1.0, 1.0)).xyz * 2.0 - 1.0;
+    m.occlusion = sample_slot(occlusion_texture, occlusion_sampler, in, 3u, TEXTURE_OCCLUSION, vec4<f32>(1.0)).r;
     if ((TEXTURES & OCCLUSION_IN_METALLIC_ROUGHNESS) != 0u) {
-        occlusion_sample = mr.r;
+        m.occlusion = m.metallic_roughness.r;
     }
-    let emissive_sample = sample_slot(emissive_texture, emissive_sampler, in, 4u, TEXTURE_EMISSIVE, vec4<f32>(1.0)).rgb;
+    m.emissive = sample_slot(emissive_texture, emissive_sampler, in, 4u, TEXTURE_EMISSIVE, vec4<f32>(1.0)).rgb;
+    return m;
+}
 
-    let base = material.base_color * base_sample * in.color;
-    if (ALPHA_TEST && base.a < material.alpha_cutoff) {
-        discard;
-    }
-    // glTF packs roughness in G and metalness in B.
-    let metallic = clamp(material.metallic * mr.b, 0.0, 1.0);
-    let roughness = clamp(material.roughness * mr.g, 0.0, 1.0);
+// The shading frame at this pixel: the interpolated normal and tangent, flipped on the back
+// faces of double-sided materials.
+struct TangentFrame {
+    n: vec3<f32>,
+    t: vec3<f32>,
+    b: vec3<f32>,
+    // The mesh has a tangent here (else t and b are placeholders).
+    has_frame: bool,
+}
 
-    var n = normalize(in.world_normal);
-    // Tangent-space normal map (glTF: +Y up in the texture, bitangent sign in tangent.w), applied
-    // only with a texture: 8-bit encodings have no exact zero (128/255 tilts normals by 0.3 degrees).
+fn tangent_frame(in: VertexOutput, front_facing: bool) -> TangentFrame {
+    var f: TangentFrame;
+    f.n = normalize(in.world_normal);
     let t_raw = in.world_tangent.xyz;
-    let has_frame = dot(t_raw, t_raw) > 1e-12;
-    var t = vec3<f32>(1.0, 0.0, 0.0);
-    var b = vec3<f32>(0.0, 1.0, 0.0);
-    if (has_frame) {
-        t = normalize(t_raw - n * dot(n, t_raw));
-        b = cross(n, t) * in.world_tangent.w;
+    f.has_frame = dot(t_raw, t_raw) > 1e-12;
+    f.t = vec3<f32>(1.0, 0.0, 0.0);
+    f.b = vec3<f32>(0.0, 1.0, 0.0);
+    if (f.has_frame) {
+        f.t = normalize(t_raw - f.n * dot(f.n, t_raw));
+        // glTF: the bitangent's sign is tangent.w.
+        f.b = cross(f.n, f.t) * in.world_tangent.w;
     }
     // Back faces of double-sided materials: the whole frame flips (as the glTF Sample Viewer does).
     if (DOUBLE_SIDED && !front_facing) {
-        n = -n;
-        t = -t;
-        b = -b;
+        f.n = -f.n;
+        f.t = -f.t;
+        f.b = -f.b;
     }
-    let geometric_normal = n;
-    if ((TEXTURES & TEXTURE_NORMAL) != 0u && has_frame) {
-        let mapped = mat3x3<f32>(t, b, n) * vec3<f32>(tn.xy * material.normal_scale, tn.z);
+    return f;
+}
+
+// What the lights see at this pixel: the material's values with their factors applied, and the
+// shading frame.
+struct Surface {
+    // Linear base colour (factor x texel x vertex colour) and alpha.
+    base_color: vec4<f32>,
+    metallic: f32,
+    roughness: f32,
+    // The occlusion texture's attenuation of indirect light, with its strength.
+    ao: f32,
+    // Emissive colour (factor x texel), before the strength.
+    emissive_color: vec3<f32>,
+    // The shading normal (normal-mapped where a normal texture and a tangent exist).
+    n: vec3<f32>,
+    // The interpolated normal, before the normal map.
+    geometric_normal: vec3<f32>,
+    tbn: TangentFrame,
+    // Unit vector towards the camera.
+    v: vec3<f32>,
+    position: vec3<f32>,
+}
+
+fn surface_at(in: VertexOutput, front_facing: bool, m: MaterialSamples, base: vec4<f32>) -> Surface {
+    var s: Surface;
+    s.base_color = base;
+    // glTF packs roughness in G and metalness in B.
+    s.metallic = clamp(material.metallic * m.metallic_roughness.b, 0.0, 1.0);
+    s.roughness = clamp(material.roughness * m.metallic_roughness.g, 0.0, 1.0);
+    // The occlusion texture (R, with strength) attenuates indirect light only (glTF 2.0 spec, 3.9.3).
+    s.ao = 1.0 + material.occlusion_strength * (m.occlusion - 1.0);
+    s.emissive_color = material.emissive * m.emissive;
+    s.tbn = tangent_frame(in, front_facing);
+    s.geometric_normal = s.tbn.n;
+    s.n = s.tbn.n;
+    // Tangent-space normal map (glTF: +Y up in the texture), applied only with a texture: 8-bit
+    // encodings have no exact zero (128/255 tilts normals by 0.3 degrees).
+    if ((TEXTURES & TEXTURE_NORMAL) != 0u && s.tbn.has_frame) {
+        let mapped = mat3x3<f32>(s.tbn.t, s.tbn.b, s.tbn.n) * vec3<f32>(m.normal.xy * material.normal_scale, m.normal.z);
         if (dot(mapped, mapped) > 1e-12) {
-            n = normalize(mapped);
+            s.n = normalize(mapped);
         }
     }
+    s.v = normalize(frame_data.camera_position - in.world_position);
+    s.position = in.world_position;
+    return s;
+}
 
-    // Every term is computed in every mode, and the mode picks one below: one switch, no
-    // variants of the shader, and the parts add up to the whole by construction.
-    let v = normalize(frame_data.camera_position.xyz - in.world_position);
-    // This pixel's side of the wipe: x = visibility, y = mode, z = diffuse, w = multiscatter.
-    let shading = shading_at(in.clip_position.x);
-    var direct_diffuse = vec3<f32>(0.0);
-    var direct_specular = vec3<f32>(0.0);
-    // The factors of the first light, for the per-light term views.
-    var first: BrdfLobes;
-    var count = min(lights.count.x, MAX_LIGHTS);
+// The light leaving the surface towards the camera, by source and lobe, and the factors the lab
+// shows; the full image is their sum (mode_radiance).
+struct Lighting {
+    direct_diffuse: vec3<f32>,
+    direct_specular: vec3<f32>,
+    // The BRDF's factors for the first light, for the per-light term views.
+    first: BrdfLobes,
+    indirect: IndirectLight,
+    emitted: vec3<f32>,
+}
+
+// Punctual lights (Cook-Torrance, common/brdf.wgsl), with this pixel's side of the wipe's BRDF
+// variants.
+fn evaluate_lights(s: Surface, shading: ShadingSwitches) -> Lighting {
+    var out: Lighting;
+    var count = min(lights.count, MAX_LIGHTS);
     if (LIGHT_COUNT != DYNAMIC) {
         count = LIGHT_COUNT;
     }
     for (var i = 0u; i < count; i = i + 1u) {
-        let s = sample_light(i, in.world_position);
-        let lobes = brdf_lobes(n, v, s.l, base.rgb, metallic, roughness, shading.x, shading.z);
-        direct_diffuse = direct_diffuse + lobes.diffuse * s.irradiance * lobes.n_dot_l;
-        direct_specular = direct_specular + lobes.specular * s.irradiance * lobes.n_dot_l;
+        let l = sample_light(i, s.position);
+        let lobes = brdf_lobes(s.n, s.v, l.l, s.base_color.rgb, s.metallic, s.roughness, shading.visibility, shading.diffuse);
+        out.direct_diffuse = out.direct_diffuse + lobes.diffuse * l.irradiance * lobes.n_dot_l;
+        out.direct_specular = out.direct_specular + lobes.specular * l.irradiance * lobes.n_dot_l;
         if (i == 0u) {
-            first = lobes;
+            out.first = lobes;
         }
     }
-    // The occlusion texture (R, with strength) attenuates indirect light only (glTF 2.0 spec, 3.9.3).
-    let ao = 1.0 + material.occlusion_strength * (occlusion_sample - 1.0);
-    var indirect = no_indirect_light(n, v, roughness, ao);
+    return out;
+}
+
+// The environment (split sum, common/ibl.wgsl), or nothing in the variant without one.
+fn evaluate_ibl(s: Surface, multiscatter: bool) -> IndirectLight {
     if (ENVIRONMENT) {
-        indirect = indirect_light(n, v, base.rgb, metallic, roughness, ao, shading.w == 1u);
+        return indirect_light(s.n, s.v, s.base_color.rgb, s.metallic, s.roughness, s.ao, multiscatter);
     }
-    let emissive_color = material.emissive.rgb * emissive_sample;
-    var emitted = emissive_color * material.emissive.a;
-    // KHR_materials_unlit: the base colour is the radiance, counted as emission so the parts
-    // still add up to the image.
+    return no_indirect_light(s.n, s.v, s.roughness, s.ao);
+}
+
+// Emission, with KHR_materials_emissive_strength.
+fn evaluate_emission(s: Surface) -> vec3<f32> {
+    return s.emissive_color * material.emissive_strength;
+}
+
+// KHR_materials_unlit: the base colour is the radiance, counted as emission so the parts still
+// add up to the image.
+fn unlit(s: Surface, lit: Lighting) -> Lighting {
+    var out = lit;
+    out.direct_diffuse = vec3<f32>(0.0);
+    out.direct_specular = vec3<f32>(0.0);
+    out.indirect.diffuse = vec3<f32>(0.0);
+    out.indirect.specular = vec3<f32>(0.0);
+    out.emitted = s.base_color.rgb;
+    return out;
+}
+
+// What the pixel shows: the lit image, one part of its sum or one factor (ShadingMode in
+// engine/src/modes.rs). `mode` is the pipeline's MODE constant, or per pixel in the wipe's
+// variant (shading_at), so a variant holds only the case it draws.
+fn mode_radiance(mode: u32, s: Surface, lit: Lighting, uv0: vec2<f32>) -> vec3<f32> {
+    let ind = lit.indirect;
+    switch mode {
+        case MODE_FULL: { return lit.direct_diffuse + lit.direct_specular + ind.diffuse + ind.specular + lit.emitted; }
+        case MODE_DIRECT: { return lit.direct_diffuse + lit.direct_specular; }
+        case MODE_INDIRECT: { return ind.diffuse + ind.specular; }
+        case MODE_EMISSIVE: { return lit.emitted; }
+        case MODE_DIRECT_DIFFUSE: { return lit.direct_diffuse; }
+        case MODE_DIRECT_SPECULAR: { return lit.direct_specular; }
+        case MODE_IBL_DIFFUSE: { return ind.diffuse; }
+        case MODE_IBL_SPECULAR: { return ind.specular; }
+        case MODE_D: { return vec3<f32>(lit.first.d); }
+        case MODE_G: { return vec3<f32>(lit.first.g); }
+        case MODE_F: { return lit.first.f; }
+        case MODE_N_DOT_L: { return vec3<f32>(lit.first.n_dot_l); }
+        case MODE_PREFILTERED: { return ind.prefiltered; }
+        case MODE_SPLIT_SUM: { return ind.split_sum; }
+        case MODE_ENERGY_COMPENSATION: { return ind.energy_compensation; }
+        case MODE_SPECULAR_OCCLUSION: { return vec3<f32>(ind.specular_occlusion); }
+        case MODE_BASE_COLOR: { return s.base_color.rgb; }
+        case MODE_METALLIC: { return vec3<f32>(s.metallic); }
+        case MODE_ROUGHNESS: { return vec3<f32>(s.roughness); }
+        case MODE_OCCLUSION: { return vec3<f32>(s.ao); }
+        case MODE_EMISSIVE_COLOR: { return s.emissive_color; }
+        case MODE_ALPHA: { return vec3<f32>(s.base_color.a); }
+        case MODE_UV0: { return vec3<f32>(fract(uv0), 0.0); }
+        case MODE_GEOMETRIC_NORMAL: { return s.geometric_normal * 0.5 + 0.5; }
+        case MODE_TANGENT: { return select(vec3<f32>(0.0), s.tbn.t * 0.5 + 0.5, s.tbn.has_frame); }
+        case MODE_SHADING_NORMAL: { return s.n * 0.5 + 0.5; }
+        default: { return vec3<f32>(0.0); }
+    }
+}
+
+@fragment
+fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
+    let samples = sample_material(in);
+    let base = material.base_color * samples.base_color * in.color;
+    if (ALPHA_TEST && base.a < material.alpha_cutoff) {
+        discard;
+    }
+    let surface = surface_at(in, front_facing, samples, base);
+    // This pixel's side of the wipe.
+    let shading = shading_at(in.clip_position.x);
+    var lit = evaluate_lights(surface, shading);
+    lit.indirect = evaluate_ibl(surface, shading.multiscatter == 1u);
+    lit.emitted = evaluate_emission(surface);
     if (UNLIT) {
-        direct_diffuse = vec3<f32>(0.0);
-        direct_specular = vec3<f32>(0.0);
-        indirect.diffuse = vec3<f32>(0.0);
-        indirect.specular = vec3<f32>(0.0);
-        emitted = base.rgb;
+        lit = unlit(surface, lit);
     }
-
-    var radiance = vec3<f32>(0.0);
-    switch shading.y {
-        case MODE_FULL: { radiance = direct_diffuse + direct_specular + indirect.diffuse + indirect.specular + emitted; }
-        case MODE_DIRECT: { radiance = direct_diffuse + direct_specular; }
-        case MODE_INDIRECT: { radiance = indirect.diffuse + indirect.specular; }
-        case MODE_EMISSIVE: { radiance = emitted; }
-        case MODE_DIRECT_DIFFUSE: { radiance = direct_diffuse; }
-        case MODE_DIRECT_SPECULAR: { radiance = direct_specular; }
-        case MODE_IBL_DIFFUSE: { radiance = indirect.diffuse; }
-        case MODE_IBL_SPECULAR: { radiance = indirect.specular; }
-        case MODE_D: { radiance = vec3<f32>(first.d); }
-        case MODE_G: { radiance = vec3<f32>(first.g); }
-        case MODE_F: { radiance = first.f; }
-        case MODE_N_DOT_L: { radiance = vec3<f32>(first.n_dot_l); }
-        case MODE_PREFILTERED: { radiance = indirect.prefiltered; }
-        case MODE_SPLIT_SUM: { radiance = indirect.split_sum; }
-        case MODE_ENERGY_COMPENSATION: { radiance = indirect.energy_compensation; }
-        case MODE_SPECULAR_OCCLUSION: { radiance = vec3<f32>(indirect.specular_occlusion); }
-        case MODE_BASE_COLOR: { radiance = base.rgb; }
-        case MODE_METALLIC: { radiance = vec3<f32>(metallic); }
-        case MODE_ROUGHNESS: { radiance = vec3<f32>(roughness); }
-        case MODE_OCCLUSION: { radiance = vec3<f32>(ao); }
-        case MODE_EMISSIVE_COLOR: { radiance = emissive_color; }
-        case MODE_ALPHA: { radiance = vec3<f32>(base.a); }
-        case MODE_UV0: { radiance = vec3<f32>(fract(in.uv0), 0.0); }
-        case MODE_GEOMETRIC_NORMAL: { radiance = geometric_normal * 0.5 + 0.5; }
-        case MODE_TANGENT: { radiance = select(vec3<f32>(0.0), t * 0.5 + 0.5, has_frame); }
-        case MODE_SHADING_NORMAL: { radiance = n * 0.5 + 0.5; }
-        default: { radiance = vec3<f32>(0.0); }
-    }
-
+    let radiance = mode_radiance(shading.mode, surface, lit, in.uv0);
     var alpha = 1.0;
     if (BLEND) {
         alpha = base.a;

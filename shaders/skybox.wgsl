@@ -10,7 +10,7 @@
 // interpolates it exactly; normalised, it is the view direction (p.w > 0 in front of the eye).
 fn skybox_ray(ndc: vec2<f32>) -> vec3<f32> {
     let p = frame_data.inv_view_proj * vec4<f32>(ndc, 0.5, 1.0);
-    return p.xyz - frame_data.camera_position.xyz * p.w;
+    return p.xyz - frame_data.camera_position * p.w;
 }
 
 const SKYBOX_PI: f32 = 3.14159265358979;
@@ -20,7 +20,7 @@ const SKYBOX_PI: f32 = 3.14159265358979;
 // the angle the pixel spans (radians).
 fn sky_panorama_at(e: vec3<f32>, footprint: f32) -> vec3<f32> {
     let uv = vec2<f32>(0.5 + atan2(e.z, e.x) / (2.0 * SKYBOX_PI), acos(clamp(e.y, -1.0, 1.0)) / SKYBOX_PI);
-    let lod = clamp(log2(max(footprint * environment_data.skybox.w, 1e-6)), 0.0, environment_data.skybox.z);
+    let lod = clamp(log2(max(footprint * environment_data.panorama_texels_per_radian, 1e-6)), 0.0, environment_data.panorama_max_mip);
     return textureSampleLevel(sky_panorama, panorama_sampler, uv, lod).rgb;
 }
 
@@ -42,19 +42,19 @@ fn background_kind(position_x: f32) -> u32 {
     if (BACKGROUND != DYNAMIC) {
         return BACKGROUND;
     }
-    if (environment.mode.x == BACKGROUND_TRANSPARENT) {
+    if (environment.background_mode == BACKGROUND_TRANSPARENT) {
         return BACKGROUND_KIND_TRANSPARENT;
     }
-    if (select(frame.wipe.y, frame.wipe.z, position_x >= frame.wipe.x) > 0.5) {
+    if (select(frame.left_is_data, frame.right_is_data, position_x >= frame.wipe_split) == 1u) {
         return BACKGROUND_KIND_BLACK;
     }
-    if (environment.mode.x == BACKGROUND_COLOR) {
+    if (environment.background_mode == BACKGROUND_COLOR) {
         return BACKGROUND_KIND_COLOR;
     }
-    if (environment.mode.w == 1u) {
+    if (environment.skybox_panorama == 1u) {
         return BACKGROUND_KIND_PANORAMA;
     }
-    if (environment.mode.z == SKYBOX_CUBE) {
+    if (environment.skybox_source == SKYBOX_CUBE) {
         return BACKGROUND_KIND_CUBE;
     }
     return BACKGROUND_KIND_SKY;
@@ -75,18 +75,18 @@ fn skybox_at(position_x: f32, ray: vec3<f32>, footprint: f32) -> vec4<f32> {
             return vec4<f32>(environment_data.background.rgb, 1.0);
         }
         case BACKGROUND_KIND_PANORAMA: {
-            return vec4<f32>(sky_panorama_at(environment_direction(d), footprint) * environment_data.ibl.x, 1.0);
+            return vec4<f32>(sky_panorama_at(environment_direction(d), footprint) * environment_data.ibl_scale, 1.0);
         }
         case BACKGROUND_KIND_CUBE: {
-            let radiance = textureSampleLevel(specular_cube, environment_sampler, environment_direction(d), environment_data.skybox.x).rgb;
-            return vec4<f32>(radiance * environment_data.ibl.x, 1.0);
+            let radiance = textureSampleLevel(specular_cube, environment_sampler, environment_direction(d), environment_data.skybox_mip).rgb;
+            return vec4<f32>(radiance * environment_data.ibl_scale, 1.0);
         }
         default: {}
     }
-    var radiance = sky_gradient(d, environment_data.zenith.rgb, environment_data.horizon.rgb, environment_data.ground.rgb)
-        * environment_data.skybox.y;
-    if (environment.mode.y == 1u && dot(d, environment_data.sun_direction.xyz) >= environment_data.sun_direction.w) {
-        radiance = radiance + environment_data.sun_radiance.rgb;
+    var radiance = sky_gradient(d, environment_data.zenith, environment_data.horizon, environment_data.ground)
+        * environment_data.sky_intensity;
+    if (environment.sun_disc == 1u && dot(d, environment_data.sun_direction) >= environment_data.sun_cos_radius) {
+        radiance = radiance + environment_data.sun_radiance;
     }
     return vec4<f32>(radiance, 1.0);
 }

@@ -34,7 +34,7 @@ struct TonemapUniforms {
     curve_b: u32,
     display_b: u32,
     split: f32,
-    _pad: u32,
+    _pad1: u32,
 }
 
 // group 2, binding 0: the scene colour (tonemap/scene_multisampled.wgsl or scene_single.wgsl).

@@ -35,7 +35,7 @@ macro_rules! modes {
         #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
         pub enum ShadingMode {
             #[default]
-            $($variant,)*
+            $(#[doc = $text] $variant,)*
         }
 
         impl ShadingMode {

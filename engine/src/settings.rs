@@ -3,7 +3,9 @@
 //!
 //! Plain data, no GPU types: the GPU renderer (`render/`, which maps each variant to its WGSL
 //! constant in `render/uniforms.rs`) and the CPU reference (`reference/`) both read it, so the two
-//! describe the same image. Switching any of it at run time costs no pipeline rebuild.
+//! describe the same image. Switching any of it at run time costs no shader edit: each setting is
+//! a pipeline constant of the variant drawn (built once on first use, then cached: `warm_up`
+//! builds them ahead), or per pixel in the wipe's variant.
 
 pub use crate::modes::{Display, ModeGroup, ShadingMode};
 

@@ -8,23 +8,40 @@ const LIGHT_POINT: u32 = 1u;
 const LIGHT_SPOT: u32 = 2u;
 const MAX_LIGHTS: u32 = 16u;
 
+// The BRDF variants and the output of one side of the wipe.
+struct ShadingSwitches {
+    // VISIBILITY_* (common/brdf.wgsl).
+    visibility: u32,
+    // MODE_* (pbr.wgsl).
+    mode: u32,
+    // DIFFUSE_* (common/brdf.wgsl).
+    diffuse: u32,
+    // 1 for multiple-scattering energy compensation.
+    multiscatter: u32,
+}
+
 struct FrameUniforms {
     view: mat4x4<f32>,
     proj: mat4x4<f32>,
     view_proj: mat4x4<f32>,
     inv_view_proj: mat4x4<f32>,
-    // xyz = camera position in world space.
-    camera_position: vec4<f32>,
-    // (width, height, 1 / width, 1 / height) of the render target in pixels.
-    viewport: vec4<f32>,
-    // x = visibility term (VISIBILITY_*), y = shading mode (MODE_* in pbr.wgsl), z = diffuse lobe
-    // (DIFFUSE_*), w = 1 for multiple-scattering energy compensation; left of the wipe or everywhere.
-    shading: vec4<u32>,
-    // The same right of the wipe.
-    shading_b: vec4<u32>,
-    // x = the wipe's split in pixels from the left (past the width: no wipe); y, z = 1 when the
-    // left, right side has no sky behind the figure (a view of values that are not radiance).
-    wipe: vec4<f32>,
+    // In world space.
+    camera_position: vec3<f32>,
+    _pad0: f32,
+    // The render target's size in pixels, and its inverse.
+    viewport_size: vec2<f32>,
+    inverse_viewport_size: vec2<f32>,
+    // Left of the wipe, or everywhere.
+    shading: ShadingSwitches,
+    // Right of the wipe.
+    shading_b: ShadingSwitches,
+    // The wipe's split in pixels from the left (past the width: no wipe).
+    wipe_split: f32,
+    // 1 when the left, right side has no sky behind the figure (a view of values that are not
+    // radiance).
+    left_is_data: u32,
+    right_is_data: u32,
+    _pad1: u32,
 }
 
 struct GpuLight {
@@ -43,40 +60,61 @@ struct GpuLight {
 }
 
 struct LightsUniform {
-    // x = number of lights in use.
-    count: vec4<u32>,
+    // Lights in use.
+    count: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
     lights: array<GpuLight, 16>,
 }
 
-// Background modes (EnvironmentUniforms.mode.x).
+// Background modes (EnvironmentUniforms.background_mode).
 const BACKGROUND_SKY: u32 = 0u;
 const BACKGROUND_COLOR: u32 = 1u;
 const BACKGROUND_TRANSPARENT: u32 = 2u;
 
-// What the skybox shows (EnvironmentUniforms.mode.z).
+// What the skybox shows (EnvironmentUniforms.skybox_source).
 const SKYBOX_PROCEDURAL: u32 = 0u;
 const SKYBOX_CUBE: u32 = 1u;
 
 struct EnvironmentUniforms {
-    zenith: vec4<f32>,
-    horizon: vec4<f32>,
-    ground: vec4<f32>,
-    // xyz = unit direction towards the sun, w = cosine of the sun disc's angular radius.
-    sun_direction: vec4<f32>,
-    // rgb = radiance of the sun disc.
-    sun_radiance: vec4<f32>,
-    // rgba = background when mode is BACKGROUND_COLOR.
+    // The procedural sky's radiance straight up, at the horizon and below it.
+    zenith: vec3<f32>,
+    _pad0: f32,
+    horizon: vec3<f32>,
+    _pad1: f32,
+    ground: vec3<f32>,
+    _pad2: f32,
+    // Unit direction towards the sun, and the cosine of the sun disc's angular radius.
+    sun_direction: vec3<f32>,
+    sun_cos_radius: f32,
+    // Radiance of the sun disc.
+    sun_radiance: vec3<f32>,
+    _pad3: f32,
+    // The background when background_mode is BACKGROUND_COLOR.
     background: vec4<f32>,
-    // x = background mode, y = 1 when a sun disc is drawn, z = skybox source (SKYBOX_*),
-    // w = 1 when the skybox shows sky_panorama (a panorama source, unblurred) instead of the cube.
-    mode: vec4<u32>,
-    // x = intensity times the maps' radiance scale (what cube texels are multiplied by),
-    // y = cos(yaw), z = sin(yaw) of the environment's rotation about +Y,
-    // w = mip level of roughness 1 in the specular cube.
-    ibl: vec4<f32>,
-    // x = mip level of the specular cube the skybox shows (0 = sharp), y = intensity,
-    // z = sky_panorama's last mip level, w = its texels per radian along u (width / 2 pi).
-    skybox: vec4<f32>,
+    // BACKGROUND_*.
+    background_mode: u32,
+    // 1 when a sun disc is drawn.
+    sun_disc: u32,
+    // SKYBOX_*.
+    skybox_source: u32,
+    // 1 when the skybox shows sky_panorama (a panorama source, unblurred) instead of the cube.
+    skybox_panorama: u32,
+    // Intensity times the maps' radiance scale (what cube texels are multiplied by).
+    ibl_scale: f32,
+    // cos(yaw), sin(yaw) of the environment's rotation about +Y.
+    yaw_cos: f32,
+    yaw_sin: f32,
+    // Mip level of roughness 1 in the specular cube.
+    specular_max_mip: f32,
+    // Mip level of the specular cube the skybox shows (0 = sharp).
+    skybox_mip: f32,
+    // The environment's intensity (the procedural sky's scale).
+    sky_intensity: f32,
+    // sky_panorama's last mip level, and its texels per radian along u (width / 2 pi).
+    panorama_max_mip: f32,
+    panorama_texels_per_radian: f32,
 }
 
 // Read-only storage, not uniform: lavapipe leaks a shader copy per pass for branches on uniforms
@@ -84,7 +122,7 @@ struct EnvironmentUniforms {
 @group(0) @binding(0) var<storage, read> frame: FrameUniforms;
 @group(0) @binding(1) var<storage, read> lights: LightsUniform;
 @group(1) @binding(0) var<storage, read> environment: EnvironmentUniforms;
-// GGX-prefiltered radiance, mip = roughness * environment.ibl.w; mip 0 is the sharp environment.
+// GGX-prefiltered radiance, mip = roughness * environment.specular_max_mip; mip 0 is the sharp environment.
 @group(1) @binding(1) var specular_cube: texture_cube<f32>;
 // Irradiance / pi (the diffuse radiance of a white Lambertian surface).
 @group(1) @binding(2) var irradiance_cube: texture_cube<f32>;
@@ -92,7 +130,7 @@ struct EnvironmentUniforms {
 @group(1) @binding(3) var brdf_lut: texture_2d<f32>;
 @group(1) @binding(4) var environment_sampler: sampler;
 // The panorama source at its own resolution (with mips), for the skybox; values scaled like the
-// cubes. A 1x1 stand-in when environment.mode.w is 0.
+// cubes. A 1x1 stand-in when environment.skybox_panorama is 0.
 @group(1) @binding(5) var sky_panorama: texture_2d<f32>;
 // Repeats in u, clamps in v.
 @group(1) @binding(6) var panorama_sampler: sampler;
@@ -118,17 +156,20 @@ override MULTISCATTER: u32 = 255u;
 
 // The shading settings of the pixel at x: the variant's, or FrameUniforms.shading or shading_b,
 // by the wipe.
-fn shading_at(x: f32) -> vec4<u32> {
+fn shading_at(x: f32) -> ShadingSwitches {
     if (MODE != DYNAMIC) {
-        return vec4<u32>(VISIBILITY, MODE, DIFFUSE, MULTISCATTER);
+        return ShadingSwitches(VISIBILITY, MODE, DIFFUSE, MULTISCATTER);
     }
-    return select(frame.shading, frame.shading_b, x >= frame.wipe.x);
+    if (x >= frame.wipe_split) {
+        return frame.shading_b;
+    }
+    return frame.shading;
 }
 
 // The environment-space direction of world direction d: the environment is turned by the yaw
 // about +Y (positive turns +Z towards +X), so lookups turn the other way.
 fn environment_direction(d: vec3<f32>) -> vec3<f32> {
-    let c = environment_data.ibl.y;
-    let s = environment_data.ibl.z;
+    let c = environment_data.yaw_cos;
+    let s = environment_data.yaw_sin;
     return vec3<f32>(c * d.x - s * d.z, d.y, s * d.x + c * d.z);
 }

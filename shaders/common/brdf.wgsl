@@ -5,11 +5,11 @@ const PI: f32 = 3.14159265358979;
 // Filament's MIN_PERCEPTUAL_ROUGHNESS: keeps alpha^2 representable and the highlight finite.
 const MIN_ROUGHNESS: f32 = 0.045;
 
-// Visibility term selection (FrameUniforms.shading.x).
+// Visibility term selection (ShadingSwitches.visibility).
 const VISIBILITY_SMITH: u32 = 0u;
 const VISIBILITY_SCHLICK: u32 = 1u;
 
-// Diffuse lobe selection (FrameUniforms.shading.z).
+// Diffuse lobe selection (ShadingSwitches.diffuse).
 const DIFFUSE_LAMBERT: u32 = 0u;
 const DIFFUSE_BURLEY: u32 = 1u;
 
@@ -57,7 +57,7 @@ fn Fd_Burley(n_dot_v: f32, n_dot_l: f32, l_dot_h: f32, roughness: f32) -> f32 {
     return light_scatter * view_scatter / PI;
 }
 
-// Visibility term selected by FrameUniforms.shading.x.
+// Visibility term selected by ShadingSwitches.visibility.
 fn visibility(n_dot_v: f32, n_dot_l: f32, roughness: f32, alpha: f32, variant: u32) -> f32 {
     if (variant == VISIBILITY_SCHLICK) {
         return V_SchlickGGX(n_dot_v, n_dot_l, roughness);

@@ -47,16 +47,16 @@ fn indirect_light(n: vec3<f32>, v: vec3<f32>, base_color: vec3<f32>, metallic: f
         fms_ems = fss_ess * f_avg / (vec3<f32>(1.0) - e_ms * f_avg) * e_ms;
     }
     let irradiance = textureSampleLevel(irradiance_cube, environment_sampler, environment_direction(n), 0.0).rgb;
-    let prefiltered = textureSampleLevel(specular_cube, environment_sampler, environment_direction(r), roughness * environment_data.ibl.w).rgb;
+    let prefiltered = textureSampleLevel(specular_cube, environment_sampler, environment_direction(r), roughness * environment_data.specular_max_mip).rgb;
     let diffuse_color = base_color * (1.0 - metallic);
     // What single and multiple specular scattering leave goes to the diffuse lobe.
     let k_d = diffuse_color * (vec3<f32>(1.0) - fss_ess - fms_ems);
     var out: IndirectLight;
     out.specular_occlusion = specular_occlusion(n_dot_v, ao, roughness);
-    out.prefiltered = prefiltered * environment_data.ibl.x;
+    out.prefiltered = prefiltered * environment_data.ibl_scale;
     out.split_sum = fss_ess;
     out.energy_compensation = fms_ems / max(fss_ess, vec3<f32>(1e-6));
-    out.diffuse = k_d * irradiance * ao * environment_data.ibl.x;
-    out.specular = (fss_ess * prefiltered * out.specular_occlusion + fms_ems * irradiance * ao) * environment_data.ibl.x;
+    out.diffuse = k_d * irradiance * ao * environment_data.ibl_scale;
+    out.specular = (fss_ess * prefiltered * out.specular_occlusion + fms_ems * irradiance * ao) * environment_data.ibl_scale;
     return out;
 }

@@ -5,11 +5,22 @@
 // distribution of visible normals, so each sample weighs G2 / G1(v) in (0, 1]: a smooth
 // integrand that a quasi-random set integrates well even at grazing n.v.
 
+// LutParams in engine/src/ibl/params.rs.
+struct LutParams {
+    // The LUT's width and height in texels.
+    size: u32,
+    // Samples per texel.
+    samples: u32,
+    _pad0: u32,
+    _pad1: u32,
+}
+
+@group(0) @binding(0) var<uniform> params: LutParams;
 @group(0) @binding(1) var output: texture_storage_2d<rgba16float, write>;
 
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    let size = params.sizes.x;
+    let size = params.size;
     if (id.x >= size || id.y >= size) {
         return;
     }
@@ -17,7 +28,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let roughness = (f32(id.y) + 0.5) / f32(size);
     let alpha = roughness * roughness;
     let v = vec3<f32>(sqrt(1.0 - n_dot_v * n_dot_v), 0.0, n_dot_v);
-    let count = max(params.sizes.y, 1u);
+    let count = max(params.samples, 1u);
     var a = 0.0;
     var b = 0.0;
     // Smith G1 of the view direction (Heitz 2014, eq. 72 with the GGX Lambda).

@@ -12,6 +12,7 @@ struct BrightStats {
 }
 
 // The sharp source (mip 0, unclamped), as a one-mip cube view, read with `nearest`.
+@group(0) @binding(0) var<uniform> params: FaceParams;
 @group(0) @binding(1) var full: texture_cube<f32>;
 @group(0) @binding(5) var nearest: sampler;
 @group(0) @binding(2) var smooth_out: texture_storage_2d_array<rgba16float, write>;
@@ -20,7 +21,7 @@ struct BrightStats {
 
 @compute @workgroup_size(8, 8, 1)
 fn histogram(@builtin(global_invocation_id) id: vec3<u32>) {
-    let size = params.sizes.x;
+    let size = params.face_size;
     if (id.x >= size || id.y >= size) {
         return;
     }
@@ -33,7 +34,7 @@ fn histogram(@builtin(global_invocation_id) id: vec3<u32>) {
 @compute @workgroup_size(1, 1, 1)
 fn threshold() {
     // Every bake dispatch binds its parameters at binding 0; this one only needs them bound.
-    _ = params.sizes;
+    _ = params.face_size;
     var above = 0u;
     // No bin crosses the capacity: everything is listed (tiny cubes).
     var edge = -32.0;
@@ -55,7 +56,7 @@ fn threshold() {
 // exact (the block is far narrower than the narrowest lobe).
 @compute @workgroup_size(8, 8, 1)
 fn extract(@builtin(global_invocation_id) id: vec3<u32>) {
-    let size = params.sizes.x;
+    let size = params.face_size;
     let blocks = max(size / BRIGHT_BLOCK, 1u);
     if (id.x >= blocks || id.y >= blocks) {
         return;

@@ -3,13 +3,14 @@
 // and `copy_faces`, which reads a cube mip out into a 2D array.
 
 // The mip above, as a one-mip cube view.
+@group(0) @binding(0) var<uniform> params: FaceParams;
 @group(0) @binding(1) var upper: texture_cube<f32>;
 @group(0) @binding(2) var output: texture_storage_2d_array<rgba16float, write>;
 @group(0) @binding(3) var nearest: sampler;
 
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    let size = params.sizes.x;
+    let size = params.face_size;
     if (id.x >= size || id.y >= size) {
         return;
     }
@@ -24,7 +25,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
 // output): the read-back path, since GL backends cannot copy out of a cube map.
 @compute @workgroup_size(8, 8, 1)
 fn copy_faces(@builtin(global_invocation_id) id: vec3<u32>) {
-    let size = params.sizes.x;
+    let size = params.face_size;
     if (id.x >= size || id.y >= size) {
         return;
     }

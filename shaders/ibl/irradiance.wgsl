@@ -5,6 +5,18 @@
 // harmonic fit rings by up to ~9% of the peak around a small bright source; Ramamoorthi &
 // Hanrahan 2001). `project_sh` also projects the same mip onto 9 SH coefficients for export.
 
+// IrradianceParams in engine/src/ibl/params.rs.
+struct IrradianceParams {
+    // Face size of the irradiance cube.
+    face_size: u32,
+    // Face size of the source mip integrated.
+    source_size: u32,
+    _pad0: u32,
+    _pad1: u32,
+}
+
+@group(0) @binding(0) var<uniform> params: IrradianceParams;
+
 // A small mip of the filtered source, as a one-mip cube view, read with `nearest`.
 @group(0) @binding(1) var source_mip: texture_cube<f32>;
 @group(0) @binding(6) var nearest: sampler;
@@ -12,12 +24,12 @@
 
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    let size = params.sizes.x;
+    let size = params.face_size;
     if (id.x >= size || id.y >= size) {
         return;
     }
     let n = cube_direction(id.z, id.xy, size);
-    let m = params.sizes.z;
+    let m = params.source_size;
     var sum = vec3<f32>(0.0);
     for (var face = 0u; face < 6u; face = face + 1u) {
         for (var y = 0u; y < m; y = y + 1u) {
@@ -57,7 +69,7 @@ fn sh_basis(d: vec3<f32>) -> array<f32, 9> {
 // pi (A0 = pi, A1 = 2 pi / 3, A2 = pi / 4), so sum(c_lm Y_lm(n)) = E(n) / pi.
 @compute @workgroup_size(64, 1, 1)
 fn project_sh(@builtin(local_invocation_index) lane: u32) {
-    let m = params.sizes.z;
+    let m = params.source_size;
     let total = 6u * m * m;
     var acc: array<vec3<f32>, 9>;
     for (var k = 0u; k < 9u; k = k + 1u) {

@@ -12,6 +12,25 @@ struct PrefilterSample {
     l: vec4<f32>,
 }
 
+// PrefilterParams in engine/src/ibl/params.rs.
+struct PrefilterParams {
+    // Face size of the cube written: the lobe's evaluation size in `main`, the mip's in `upsample`.
+    face_size: u32,
+    // `main`: table entries (samples with n.l > 0); `upsample`: the coarse cube's face size.
+    count: u32,
+    // 1 when `main` adds the bright texels itself (0 when `upsample` adds them at full resolution).
+    add_bright: u32,
+    _pad0: u32,
+    // Perceptual roughness of the mip.
+    roughness: f32,
+    // Samples drawn (the table keeps those with n.l > 0).
+    samples_drawn: f32,
+    // Sum of n.l over the table.
+    weight_sum: f32,
+    _pad1: f32,
+}
+
+@group(0) @binding(0) var<uniform> params: PrefilterParams;
 @group(0) @binding(1) var source_cube: texture_cube<f32>;
 @group(0) @binding(2) var source_sampler: sampler;
 @group(0) @binding(3) var output: texture_storage_2d_array<rgba16float, write>;
@@ -21,8 +40,8 @@ struct PrefilterSample {
 // L n.l D / 4, so each texel adds drawn R n.l D(h) dw / 4 to the weighted sum, which is then
 // divided by the table's n.l sum like the samples.
 fn bright_light(n: vec3<f32>) -> vec3<f32> {
-    let alpha = max(params.shape.x * params.shape.x, 1e-4);
-    let scale = 0.25 * params.shape.z / params.shape.w;
+    let alpha = max(params.roughness * params.roughness, 1e-4);
+    let scale = 0.25 * params.samples_drawn / params.weight_sum;
     let listed = min(bright_count.x, BRIGHT_CAPACITY);
     var sum = vec3<f32>(0.0);
     for (var t = 0u; t < listed; t = t + 1u) {
@@ -36,24 +55,21 @@ fn bright_light(n: vec3<f32>) -> vec3<f32> {
     return sum * scale;
 }
 
-// params.sizes.y = table entries (samples with n.l > 0), params.shape.z = samples drawn,
-// params.shape.w = sum of n.l over the table; params.source.x = 1 to add the bright texels here
-// (0 when `upsample` adds them at full resolution).
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    let size = params.sizes.x;
+    let size = params.face_size;
     if (id.x >= size || id.y >= size) {
         return;
     }
     let n = cube_direction(id.z, id.xy, size);
     let frame = basis_around(n);
     var sum = vec3<f32>(0.0);
-    for (var i = 0u; i < params.sizes.y; i = i + 1u) {
+    for (var i = 0u; i < params.count; i = i + 1u) {
         let s = samples[i].l;
         sum = sum + textureSampleLevel(source_cube, source_sampler, frame * s.xyz, s.w).rgb * s.z;
     }
-    var radiance = sum / params.shape.w;
-    if (params.source.x == 1u) {
+    var radiance = sum / params.weight_sum;
+    if (params.add_bright == 1u) {
         radiance = radiance + bright_light(n);
     }
     textureStore(output, id.xy, id.z, vec4<f32>(radiance, 1.0));
@@ -66,12 +82,12 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
 // drivers may filter cube maps per face).
 @compute @workgroup_size(8, 8, 1)
 fn upsample(@builtin(global_invocation_id) id: vec3<u32>) {
-    let size = params.sizes.x;
+    let size = params.face_size;
     if (id.x >= size || id.y >= size) {
         return;
     }
     let n = cube_direction(id.z, id.xy, size);
-    let coarse = f32(params.sizes.y);
+    let coarse = f32(params.count);
     let st = (vec2<f32>(id.xy) + 0.5) / f32(size) * 2.0 - 1.0;
     let p = (st * 0.5 + 0.5) * coarse - 0.5;
     let base = floor(p);

@@ -23,6 +23,13 @@ struct SphereScene {
     light_irradiance: Vec3,
 }
 
+/// The grey dielectric of the point and spot light tests, as the CPU BRDF reads it.
+const GREY_SIDE: brdf::BrdfMaterial =
+    brdf::BrdfMaterial { base_color: DVec3::splat(0.7), metallic: 0.0, perceptual_roughness: 0.6 };
+/// The default BRDF variants.
+const LAMBERT_SMITH: brdf::BrdfVariants =
+    brdf::BrdfVariants { visibility: Visibility::SmithCorrelated, diffuse: Diffuse::Lambert };
+
 fn sphere_scene(renderer: &mut Renderer, material: PbrMaterial) -> SphereScene {
     let mut world = hecs::World::new();
     // Fine enough that the facets' offset from the true sphere (the sagitta) stays far below 2%.
@@ -75,12 +82,13 @@ fn expected_radiance(
         n,
         v,
         l,
-        base,
-        material.metallic as f64,
-        material.roughness as f64,
+        brdf::BrdfMaterial {
+            base_color: base,
+            metallic: material.metallic as f64,
+            perceptual_roughness: material.roughness as f64,
+        },
         scene.light_irradiance.as_dvec3(),
-        visibility,
-        diffuse,
+        brdf::BrdfVariants { visibility, diffuse },
     );
     radiance.as_vec3().to_array()
 }
@@ -400,12 +408,9 @@ fn point_and_spot_lights_follow_the_inverse_square_law_and_their_cone() {
             hit.as_dvec3(),
             v,
             l,
-            DVec3::splat(0.7),
-            0.0,
-            0.6,
+            GREY_SIDE,
             DVec3::splat(irradiance_at(hit) as f64),
-            Visibility::SmithCorrelated,
-            Diffuse::Lambert,
+            LAMBERT_SMITH,
         )
         .as_vec3()
         .to_array();
@@ -434,12 +439,9 @@ fn point_and_spot_lights_follow_the_inverse_square_law_and_their_cone() {
         hit.as_dvec3(),
         (eye - hit).as_dvec3(),
         (eye - hit).as_dvec3(),
-        DVec3::splat(0.7),
-        0.0,
-        0.6,
+        GREY_SIDE,
         DVec3::splat((50.0 / d2) as f64),
-        Visibility::SmithCorrelated,
-        Diffuse::Lambert,
+        LAMBERT_SMITH,
     )
     .x as f32;
     assert!((centre - expected).abs() / expected < 0.02, "spot centre {centre} vs {expected}");

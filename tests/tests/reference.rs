@@ -85,15 +85,17 @@ fn albedo(n: DVec3, v: DVec3, material: &PbrMaterial, settings: &RenderSettings)
         for j in 0..np {
             let phi = (j as f64 + 0.5) / np as f64 * 2.0 * std::f64::consts::PI;
             let l = t * (theta.sin() * phi.cos()) + b * (theta.sin() * phi.sin()) + n * theta.cos();
+            let m = brdf::BrdfMaterial {
+                base_color: DVec3::from(Vec3::from_slice(&material.base_color[..3])),
+                metallic: material.metallic as f64,
+                perceptual_roughness: material.roughness as f64,
+            };
             let f = brdf::lobes(
                 n,
                 v,
                 l,
-                DVec3::from(Vec3::from_slice(&material.base_color[..3])),
-                material.metallic as f64,
-                material.roughness as f64,
-                settings.visibility,
-                settings.diffuse,
+                m,
+                brdf::BrdfVariants { visibility: settings.visibility, diffuse: settings.diffuse },
             );
             let d_omega =
                 theta.sin() * (std::f64::consts::FRAC_PI_2 / nt as f64) * (2.0 * std::f64::consts::PI / np as f64);
@@ -171,12 +173,9 @@ fn a_diffuse_sphere_under_one_directional_light_matches_the_closed_form() {
             n,
             (EYE.as_dvec3() - n).normalize(),
             l,
-            DVec3::new(0.8, 0.5, 0.3),
-            0.0,
-            0.7,
+            brdf::BrdfMaterial { base_color: DVec3::new(0.8, 0.5, 0.3), metallic: 0.0, perceptual_roughness: 0.7 },
             DVec3::new(3.0, 2.7, 2.4),
-            settings.visibility,
-            settings.diffuse,
+            brdf::BrdfVariants { visibility: settings.visibility, diffuse: settings.diffuse },
         );
         let p = image.pixel(x, y);
         let actual = DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64);

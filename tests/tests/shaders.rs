@@ -5,8 +5,9 @@
 use std::collections::BTreeSet;
 use std::path::Path;
 
+use engine::gpu::layout::GpuStruct;
 use engine::gpu::shaders;
-use engine::ibl::params::IblParams;
+use engine::ibl::params::{FaceParams, IrradianceParams, LutParams, PrefilterParams, ToCubeParams};
 use engine::render::uniforms::*;
 
 fn validate(source: &engine::gpu::shaders::ShaderModuleSource) -> (naga::Module, naga::valid::ModuleInfo) {
@@ -66,39 +67,289 @@ fn every_wgsl_file_is_used() {
     assert_eq!(on_disk, used, "files in shaders/ vs files the engine composes");
 }
 
-/// Size naga computes for the WGSL struct `name` in `module`.
-fn wgsl_size(module: &naga::Module, name: &str) -> u32 {
+/// The layout naga computes for the WGSL struct `name` in `module`: each member's name and
+/// offset, and the struct's size.
+fn wgsl_layout(module: &naga::Module, name: &str) -> Result<(Vec<(String, usize)>, usize), String> {
     let mut layouter = naga::proc::Layouter::default();
     layouter.update(module.to_ctx()).unwrap();
-    let (handle, _) = module
-        .types
-        .iter()
-        .find(|(_, t)| t.name.as_deref() == Some(name))
-        .unwrap_or_else(|| panic!("no WGSL struct {name}"));
-    layouter[handle].size
+    let (handle, ty) =
+        module.types.iter().find(|(_, t)| t.name.as_deref() == Some(name)).ok_or(format!("no WGSL struct {name}"))?;
+    let naga::TypeInner::Struct { members, .. } = &ty.inner else { return Err(format!("{name} is not a struct")) };
+    let fields = members.iter().map(|m| (m.name.clone().unwrap_or_default(), m.offset as usize)).collect();
+    Ok((fields, layouter[handle].size as usize))
+}
+
+/// Whether `T`'s fields have the names and offsets of the WGSL struct's members (padding, named
+/// `_*` on both sides, is compared only through the offsets around it) and the same size.
+fn mirror_mismatch<T: GpuStruct>(module: &naga::Module) -> Result<(), String> {
+    let (members, size) = wgsl_layout(module, T::WGSL_NAME)?;
+    let named = |name: &str| !name.starts_with('_');
+    let wgsl: Vec<(String, usize)> = members.into_iter().filter(|(n, _)| named(n)).collect();
+    let rust: Vec<(String, usize)> =
+        T::FIELDS.iter().filter(|f| named(f.name)).map(|f| (f.name.to_string(), f.offset)).collect();
+    if rust != wgsl {
+        return Err(format!("{}: Rust (field, offset) {rust:?}\nvs WGSL {wgsl:?}", T::WGSL_NAME));
+    }
+    if size != size_of::<T>() {
+        return Err(format!("{}: WGSL size {size} vs Rust size {}", T::WGSL_NAME, size_of::<T>()));
+    }
+    Ok(())
+}
+
+fn check_mirror<T: GpuStruct>(module: &naga::Module) {
+    if let Err(e) = mirror_mismatch::<T>(module) {
+        panic!("{e}");
+    }
 }
 
 #[test]
 fn rust_mirror_structs_match_wgsl_layouts() {
     let (pbr, _) = validate(&shaders::PBR);
     let (tonemap, _) = validate(&shaders::TONEMAP_MULTISAMPLED);
-    let (lut, _) = validate(&shaders::IBL_BRDF_LUT);
     let (gather, _) = validate(&shaders::INSTANCES);
-    let cases: [(&naga::Module, &str, usize); 9] = [
-        (&pbr, "FrameUniforms", size_of::<FrameUniforms>()),
-        (&pbr, "GpuLight", size_of::<GpuLight>()),
-        (&pbr, "LightsUniform", size_of::<LightsUniform>()),
-        (&pbr, "EnvironmentUniforms", size_of::<EnvironmentUniforms>()),
-        (&gather, "InstanceData", size_of::<InstanceData>()),
-        (&gather, "GatherParams", size_of::<GatherParams>()),
-        (&pbr, "MaterialUniforms", size_of::<MaterialUniforms>()),
-        (&tonemap, "TonemapUniforms", size_of::<TonemapUniforms>()),
-        (&lut, "IblParams", size_of::<IblParams>()),
-    ];
-    for (module, name, rust) in cases {
-        assert_eq!(wgsl_size(module, name) as usize, rust, "{name}: WGSL size vs Rust size");
+    check_mirror::<ShadingSwitches>(&pbr);
+    check_mirror::<FrameUniforms>(&pbr);
+    check_mirror::<GpuLight>(&pbr);
+    check_mirror::<LightsUniform>(&pbr);
+    check_mirror::<EnvironmentUniforms>(&pbr);
+    check_mirror::<EnvironmentUniforms>(&tonemap);
+    check_mirror::<FrameUniforms>(&tonemap);
+    check_mirror::<UvTransformRows>(&pbr);
+    check_mirror::<MaterialUniforms>(&pbr);
+    check_mirror::<TonemapUniforms>(&tonemap);
+    check_mirror::<InstanceData>(&gather);
+    check_mirror::<GatherParams>(&gather);
+    let (to_cube, _) = validate(&shaders::IBL_TO_CUBE);
+    let (bright, _) = validate(&shaders::IBL_BRIGHT);
+    let (downsample, _) = validate(&shaders::IBL_DOWNSAMPLE);
+    let (prefilter, _) = validate(&shaders::IBL_PREFILTER);
+    let (irradiance, _) = validate(&shaders::IBL_IRRADIANCE);
+    let (lut, _) = validate(&shaders::IBL_BRDF_LUT);
+    check_mirror::<ToCubeParams>(&to_cube);
+    check_mirror::<FaceParams>(&bright);
+    check_mirror::<FaceParams>(&downsample);
+    check_mirror::<PrefilterParams>(&prefilter);
+    check_mirror::<IrradianceParams>(&irradiance);
+    check_mirror::<LutParams>(&lut);
+    // Each bake shader binds its own parameters as `params` at group 0, binding 0.
+    for (module, ty) in [
+        (&to_cube, "ToCubeParams"),
+        (&bright, "FaceParams"),
+        (&downsample, "FaceParams"),
+        (&prefilter, "PrefilterParams"),
+        (&irradiance, "IrradianceParams"),
+        (&lut, "LutParams"),
+    ] {
+        let (_, var) = module.global_variables.iter().find(|(_, v)| v.name.as_deref() == Some("params")).unwrap();
+        assert_eq!(var.binding, Some(naga::ResourceBinding { group: 0, binding: 0 }));
+        assert_eq!(module.types[var.ty].name.as_deref(), Some(ty));
     }
     assert_eq!(MAX_LIGHTS * size_of::<GpuLight>() + 16, size_of::<LightsUniform>());
+}
+
+engine::gpu_struct! {
+    /// `ShadingSwitches` with two fields swapped: what the layout check must catch.
+    pub struct ShadingSwitchesMoved {
+        /// Moved.
+        pub mode: u32,
+        /// Moved.
+        pub visibility: u32,
+        /// In place.
+        pub diffuse: u32,
+        /// In place.
+        pub multiscatter: u32,
+    }
+}
+
+engine::gpu_struct! {
+    /// `TonemapUniforms` with its padding left out: every later field moves.
+    pub struct TonemapUniformsUnpadded {
+        /// In place.
+        pub exposure: f32,
+        /// In place.
+        pub curve: u32,
+        /// Moved up by the missing padding.
+        pub display: u32,
+        /// Moved.
+        pub curve_b: u32,
+        /// Moved.
+        pub display_b: u32,
+        /// Moved.
+        pub split: f32,
+        /// Padding.
+        pub _pad0: [u32; 2],
+    }
+}
+
+#[test]
+fn the_layout_check_catches_a_moved_field() {
+    let (pbr, _) = validate(&shaders::PBR);
+    let (tonemap, _) = validate(&shaders::TONEMAP_MULTISAMPLED);
+    // Under the WGSL names, so the check compares them with the real structs.
+    let renamed = |module: &naga::Module, from: &str, to: &str| {
+        let mut module = module.clone();
+        let handle = module.types.iter().find(|(_, t)| t.name.as_deref() == Some(from)).unwrap().0;
+        let mut ty = module.types[handle].clone();
+        ty.name = Some(to.to_string());
+        module.types.replace(handle, ty);
+        module
+    };
+    let pbr = renamed(&pbr, "ShadingSwitches", "ShadingSwitchesMoved");
+    let tonemap = renamed(&tonemap, "TonemapUniforms", "TonemapUniformsUnpadded");
+    let moved = mirror_mismatch::<ShadingSwitchesMoved>(&pbr).unwrap_err();
+    assert!(moved.contains("vs WGSL"), "{moved}");
+    let unpadded = mirror_mismatch::<TonemapUniformsUnpadded>(&tonemap).unwrap_err();
+    assert!(unpadded.contains("vs WGSL"), "{unpadded}");
+}
+
+/// The `@group(group)` bindings of `module`: the name and binding of each variable.
+fn wgsl_bindings(module: &naga::Module, group: u32) -> BTreeSet<(String, u32)> {
+    module
+        .global_variables
+        .iter()
+        .filter_map(|(_, v)| {
+            let b = v.binding.as_ref()?;
+            (b.group == group).then(|| (v.name.clone().unwrap_or_default(), b.binding))
+        })
+        .collect()
+}
+
+#[test]
+fn binding_constants_match_the_wgsl_bindings() {
+    use engine::render::bindings;
+    let named =
+        |all: &[(&str, u32)]| -> BTreeSet<(String, u32)> { all.iter().map(|(n, b)| (n.to_string(), *b)).collect() };
+    let (pbr, _) = validate(&shaders::PBR);
+    assert_eq!(wgsl_bindings(&pbr, bindings::FRAME), named(&bindings::frame::ALL), "pbr.wgsl, group 0");
+    assert_eq!(wgsl_bindings(&pbr, bindings::ENVIRONMENT), named(&bindings::environment::ALL), "pbr.wgsl, group 1");
+    assert_eq!(wgsl_bindings(&pbr, bindings::MATERIAL), named(&bindings::material::ALL), "pbr.wgsl, group 2");
+    for source in [&shaders::TONEMAP_MULTISAMPLED, &shaders::TONEMAP_SINGLE] {
+        let (tonemap, _) = validate(source);
+        assert_eq!(wgsl_bindings(&tonemap, bindings::FRAME), named(&bindings::frame::ALL), "{}", source.name);
+        assert_eq!(
+            wgsl_bindings(&tonemap, bindings::ENVIRONMENT),
+            named(&bindings::environment::ALL),
+            "{}",
+            source.name
+        );
+        assert_eq!(wgsl_bindings(&tonemap, bindings::TONEMAP_INPUT), named(&bindings::tonemap::ALL), "{}", source.name);
+    }
+    let (gather, _) = validate(&shaders::INSTANCES);
+    assert_eq!(wgsl_bindings(&gather, 0), named(&bindings::gather::ALL), "instances.wgsl");
+    assert_eq!(bindings::MATERIAL_TEXTURE_SLOTS as usize * 2 + 1, bindings::material::ALL.len());
+}
+
+/// Every `override` of `module` by name.
+fn overrides(module: &naga::Module) -> BTreeSet<String> {
+    module.overrides.iter().filter_map(|(_, o)| o.name.clone()).collect()
+}
+
+#[test]
+fn pipeline_constants_name_the_shaders_overrides() {
+    let (pbr, _) = validate(&shaders::PBR);
+    let set: BTreeSet<String> = engine::render::passes::pbr::PBR_OVERRIDES.iter().map(|s| s.to_string()).collect();
+    assert_eq!(set, overrides(&pbr), "the PBR pipelines set every override of pbr.wgsl, and no other");
+    for source in [&shaders::TONEMAP_MULTISAMPLED, &shaders::TONEMAP_SINGLE] {
+        let (tonemap, _) = validate(source);
+        let set: BTreeSet<String> =
+            engine::render::passes::tonemap::TONEMAP_OVERRIDES.iter().map(|s| s.to_string()).collect();
+        // Its other overrides come with common/bindings.wgsl: the PBR frame variant's, read only
+        // by `shading_at`, which the tonemap pass does not call (so their defaults are harmless).
+        let rest: BTreeSet<String> = overrides(&tonemap).difference(&set).cloned().collect();
+        let shared: BTreeSet<String> = ["VISIBILITY", "MODE", "DIFFUSE", "MULTISCATTER"].map(String::from).into();
+        assert!(set.is_subset(&overrides(&tonemap)), "{}: {set:?}", source.name);
+        assert_eq!(rest, shared, "{}", source.name);
+        let text = source.source();
+        let calls = text.lines().filter(|l| l.contains("shading_at(") && !l.trim_start().starts_with("//"));
+        assert_eq!(calls.count(), 1, "{}: only bindings.wgsl's definition names shading_at", source.name);
+    }
+}
+
+/// The value of the WGSL `const` named `name` in `module`, when it is a literal.
+fn wgsl_literal(module: &naga::Module, name: &str) -> naga::Literal {
+    let (_, constant) = module
+        .constants
+        .iter()
+        .find(|(_, c)| c.name.as_deref() == Some(name))
+        .unwrap_or_else(|| panic!("no WGSL const {name}"));
+    match module.global_expressions[constant.init] {
+        naga::Expression::Literal(literal) => literal,
+        ref other => panic!("{name} is not a literal: {other:?}"),
+    }
+}
+
+#[test]
+fn values_mirrored_between_rust_and_wgsl_agree() {
+    let (pbr, _) = validate(&shaders::PBR);
+    assert_eq!(wgsl_literal(&pbr, "MIN_ROUGHNESS"), naga::Literal::F32(engine::reference::brdf::MIN_ROUGHNESS as f32));
+    assert_eq!(wgsl_literal(&pbr, "MAX_LIGHTS"), naga::Literal::U32(MAX_LIGHTS as u32));
+    use engine::render::passes::tonemap as t;
+    let (tonemap, _) = validate(&shaders::TONEMAP_MULTISAMPLED);
+    for (name, value) in [
+        ("BACKGROUND_SKY", t::BACKGROUND_SKY),
+        ("BACKGROUND_COLOR", t::BACKGROUND_COLOR),
+        ("BACKGROUND_TRANSPARENT", t::BACKGROUND_TRANSPARENT),
+        ("SKYBOX_PROCEDURAL", t::SKYBOX_PROCEDURAL),
+        ("SKYBOX_CUBE", t::SKYBOX_CUBE),
+    ] {
+        assert_eq!(wgsl_literal(&tonemap, name), naga::Literal::U32(value), "{name}");
+    }
+    for (i, kind) in t::BackgroundKind::ALL.iter().enumerate() {
+        let name = format!("BACKGROUND_KIND_{}", format!("{kind:?}").to_ascii_uppercase());
+        assert_eq!(wgsl_literal(&tonemap, &name), naga::Literal::U32(*kind as u32), "{name}");
+        assert_eq!(*kind as usize, i);
+    }
+    use engine::ibl::params as p;
+    let (to_cube, _) = validate(&shaders::IBL_TO_CUBE);
+    for (name, value) in [
+        ("SOURCE_EQUIRECT", p::SOURCE_EQUIRECT),
+        ("SOURCE_FACES", p::SOURCE_FACES),
+        ("SOURCE_SKY", p::SOURCE_SKY),
+        ("SOURCE_UNIFORM", p::SOURCE_UNIFORM),
+    ] {
+        assert_eq!(wgsl_literal(&to_cube, name), naga::Literal::U32(value), "{name}");
+    }
+    let (prefilter, _) = validate(&shaders::IBL_PREFILTER);
+    assert_eq!(wgsl_literal(&prefilter, "BRIGHT_CAPACITY"), naga::Literal::U32(p::BRIGHT_CAPACITY as u32));
+    assert_eq!(wgsl_literal(&prefilter, "HISTOGRAM_BINS"), naga::Literal::U32(p::HISTOGRAM_BINS as u32));
+    assert_eq!(wgsl_literal(&prefilter, "BRIGHT_BLOCK"), naga::Literal::U32(p::BRIGHT_BLOCK));
+    // The bright-texel stats' histogram array is as long as the bins.
+    assert!(shaders::IBL_BRIGHT.source().contains(&format!("histogram: array<atomic<u32>, {}>", p::HISTOGRAM_BINS)));
+}
+
+/// Each function of a WGSL file: its name and how many lines it spans (signature to closing brace).
+fn function_lengths(source: &str) -> Vec<(String, usize)> {
+    let mut out = Vec::new();
+    let mut open: Option<(String, usize)> = None;
+    for (i, line) in source.lines().enumerate() {
+        if open.is_none() && line.starts_with("fn ") {
+            let name = line[3..].split('(').next().unwrap_or("").trim().to_string();
+            open = Some((name, i));
+        }
+        if line == "}"
+            && let Some((name, start)) = open.take()
+        {
+            out.push((name, i - start + 1));
+        }
+    }
+    out
+}
+
+#[test]
+fn no_wgsl_function_is_over_50_lines() {
+    let mut functions = 0;
+    for module in shaders::ALL {
+        for file in module.files {
+            for (name, lines) in function_lengths(file.source) {
+                functions += 1;
+                assert!(lines <= 50, "{}: fn {name} is {lines} lines (at most 50: split it into steps)", file.path);
+            }
+        }
+    }
+    assert!(functions > 50, "the scanner found only {functions} functions");
+    // The scanner itself: an entry point's attribute line does not hide the function.
+    let sample = "@fragment\nfn fs_main() {\n    let a = 1;\n}\nfn b() {\n}\n";
+    assert_eq!(function_lengths(sample), vec![("fs_main".to_string(), 3), ("b".to_string(), 2)]);
 }
 
 #[test]
@@ -220,9 +471,9 @@ fn storage_buffers_are_read_only_for_the_values_branches_read() {
     // for control values; the data comes from `frame_data`, `lights_data`, `environment_data`
     // and `params_data`.
     let control: [(&str, &[&str]); 4] = [
-        ("frame", &["shading", "shading_b", "wipe"]),
+        ("frame", &["shading", "shading_b", "wipe_split", "left_is_data", "right_is_data"]),
         ("lights", &["count", "lights[].kind", "lights[].range"]),
-        ("environment", &["mode"]),
+        ("environment", &["background_mode", "sun_disc", "skybox_source", "skybox_panorama"]),
         ("params", &["curve", "curve_b", "display", "display_b"]),
     ];
     for source in [&shaders::PBR, &shaders::TONEMAP_MULTISAMPLED, &shaders::TONEMAP_SINGLE] {
@@ -242,7 +493,7 @@ fn storage_buffers_are_read_only_for_the_values_branches_read() {
     }
     // The scanner itself: a data read is seen, a control read and a comment are not.
     let sample =
-        "let a = environment.mode.x; // environment.zenith\nlet b = lights.lights[i].color + environment.ibl.x;";
-    assert_eq!(fields_read(sample, "environment"), BTreeSet::from(["mode".to_string(), "ibl".to_string()]));
+        "let a = environment.sun_disc; // environment.zenith\nlet b = lights.lights[i].color + environment.ibl_scale;";
+    assert_eq!(fields_read(sample, "environment"), BTreeSet::from(["sun_disc".to_string(), "ibl_scale".to_string()]));
     assert_eq!(fields_read(sample, "lights"), BTreeSet::from(["lights[].color".to_string()]));
 }

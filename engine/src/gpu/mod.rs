@@ -8,6 +8,7 @@
 //! Below the renderer and the environment bake alike, with what both need of the device: the
 //! shader sources ([`shaders`], every path into `shaders/`) and texture readback ([`readback`]).
 
+pub mod layout;
 pub mod readback;
 pub mod shaders;
 
@@ -25,10 +26,15 @@ struct ErrorSink {
 /// A GPU device and queue plus what was learned about the adapter. Cheap to clone.
 #[derive(Clone)]
 pub struct Gpu {
+    /// The wgpu instance the adapter was enumerated from.
     pub instance: wgpu::Instance,
+    /// The adapter (physical device) the device was opened on.
     pub adapter: wgpu::Adapter,
+    /// The logical device, with the adapter's limits and timestamp queries where supported.
     pub device: wgpu::Device,
+    /// The device's command queue.
     pub queue: wgpu::Queue,
+    /// The adapter's name, backend and device type, as reported by wgpu.
     pub info: wgpu::AdapterInfo,
     errors: Arc<ErrorSink>,
 }

@@ -6,6 +6,7 @@
 pub struct ShaderFile {
     /// Path relative to `shaders/`.
     pub path: &'static str,
+    /// The file's WGSL text.
     pub source: &'static str,
 }
 
@@ -23,13 +24,15 @@ const SKY: ShaderFile = shader_file!("common/sky.wgsl");
 const CUBEMAP: ShaderFile = shader_file!("common/cubemap.wgsl");
 const SAMPLING: ShaderFile = shader_file!("common/sampling.wgsl");
 const IBL: ShaderFile = shader_file!("common/ibl.wgsl");
-const IBL_PARAMS: ShaderFile = shader_file!("ibl/params.wgsl");
+const IBL_COMMON: ShaderFile = shader_file!("ibl/common.wgsl");
 const IBL_BRIGHT_LIST: ShaderFile = shader_file!("ibl/bright_list.wgsl");
 
 /// A shader module made of several files.
 #[derive(Clone, Copy, Debug)]
 pub struct ShaderModuleSource {
+    /// Module name, used as the wgpu debug label.
     pub name: &'static str,
+    /// The files concatenated into the module, in order: shared definitions first, the pass last.
     pub files: &'static [ShaderFile],
 }
 
@@ -47,6 +50,8 @@ impl ShaderModuleSource {
         out
     }
 
+    /// Compiles the concatenated [`source`](Self::source) into a shader module on `device`,
+    /// labelled with [`name`](Self::name).
     pub fn create(&self, device: &wgpu::Device) -> wgpu::ShaderModule {
         device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some(self.name),
@@ -55,6 +60,8 @@ impl ShaderModuleSource {
     }
 }
 
+/// The PBR forward pass (vertex and fragment): glTF metallic-roughness materials lit by punctual
+/// lights and image-based lighting, into the HDR scene target.
 pub const PBR: ShaderModuleSource =
     ShaderModuleSource { name: "pbr::shader", files: &[BINDINGS, BRDF, IBL, shader_file!("pbr.wgsl")] };
 
@@ -79,32 +86,32 @@ pub const TONEMAP_SINGLE: ShaderModuleSource = ShaderModuleSource {
 
 /// Environment bake, step 1: any source into mip 0 of a cube.
 pub const IBL_TO_CUBE: ShaderModuleSource =
-    ShaderModuleSource { name: "ibl::to_cube", files: &[CUBEMAP, SKY, IBL_PARAMS, shader_file!("ibl/to_cube.wgsl")] };
+    ShaderModuleSource { name: "ibl::to_cube", files: &[CUBEMAP, SKY, IBL_COMMON, shader_file!("ibl/to_cube.wgsl")] };
 
 /// Environment bake, step 1b: the brightest texels split off into a list.
 pub const IBL_BRIGHT: ShaderModuleSource =
-    ShaderModuleSource { name: "ibl::bright", files: &[CUBEMAP, IBL_PARAMS, shader_file!("ibl/bright.wgsl")] };
+    ShaderModuleSource { name: "ibl::bright", files: &[CUBEMAP, IBL_COMMON, shader_file!("ibl/bright.wgsl")] };
 
 /// Environment bake, step 2: the source cube's mip chain.
 pub const IBL_DOWNSAMPLE: ShaderModuleSource =
-    ShaderModuleSource { name: "ibl::downsample", files: &[CUBEMAP, IBL_PARAMS, shader_file!("ibl/downsample.wgsl")] };
+    ShaderModuleSource { name: "ibl::downsample", files: &[CUBEMAP, IBL_COMMON, shader_file!("ibl/downsample.wgsl")] };
 
 /// Environment bake, step 3: GGX-prefiltered specular mips.
 pub const IBL_PREFILTER: ShaderModuleSource = ShaderModuleSource {
     name: "ibl::prefilter",
-    files: &[CUBEMAP, SAMPLING, BRDF, IBL_PARAMS, IBL_BRIGHT_LIST, shader_file!("ibl/prefilter.wgsl")],
+    files: &[CUBEMAP, SAMPLING, BRDF, IBL_COMMON, IBL_BRIGHT_LIST, shader_file!("ibl/prefilter.wgsl")],
 };
 
 /// Environment bake, step 4: irradiance cube and SH coefficients.
 pub const IBL_IRRADIANCE: ShaderModuleSource = ShaderModuleSource {
     name: "ibl::irradiance",
-    files: &[CUBEMAP, IBL_PARAMS, IBL_BRIGHT_LIST, shader_file!("ibl/irradiance.wgsl")],
+    files: &[CUBEMAP, IBL_COMMON, IBL_BRIGHT_LIST, shader_file!("ibl/irradiance.wgsl")],
 };
 
 /// Environment bake, step 5: the split-sum BRDF LUT.
 pub const IBL_BRDF_LUT: ShaderModuleSource = ShaderModuleSource {
     name: "ibl::brdf_lut",
-    files: &[SAMPLING, BRDF, IBL_PARAMS, shader_file!("ibl/brdf_lut.wgsl")],
+    files: &[SAMPLING, BRDF, IBL_COMMON, shader_file!("ibl/brdf_lut.wgsl")],
 };
 
 /// Every module the engine builds (validated on the CPU by the test suite).

@@ -9,7 +9,10 @@ use std::time::Instant;
 use wgpu::util::DeviceExt;
 
 use super::maps::IblMaps;
-use super::params::IblParams;
+use super::params::{
+    FaceParams, IrradianceParams, LutParams, PrefilterParams, SOURCE_EQUIRECT, SOURCE_FACES, SOURCE_SKY,
+    SOURCE_UNIFORM, ToCubeParams,
+};
 use super::pipelines::{
     BRIGHT_BLOCK, BRIGHT_CAPACITY, HISTOGRAM_BINS, IblPipelines, StagedFaces, cube_groups, dispatch, map_texture,
     mip_view, storage_buffer,
@@ -149,32 +152,35 @@ impl IblJob {
         let device = &gpu.device;
         let s = self.settings;
         let source = self.source.take().ok_or_else(|| invalid("environment source already used".into()))?;
-        let mut params =
-            IblParams { sizes: [s.specular_size, 0, s.specular_size, s.source_mips()], ..Default::default() };
-        params.shape[1] = s.clamp;
-        params.shape[2] = source.store_scale;
+        let mut params = ToCubeParams {
+            face_size: s.specular_size,
+            clamp_max: s.clamp,
+            store_scale: source.store_scale,
+            ..bytemuck::Zeroable::zeroed()
+        };
         let placeholder = HdrImage { width: 1, height: 1, layers: 1, rgba: vec![0.0; 4] };
         let image = match &source.kind {
             SourceKind::Equirect(image) => {
                 let taps = image.width.div_ceil(4 * s.specular_size).clamp(1, 8);
-                params.source = [0, taps, image.width, image.height];
+                (params.source_kind, params.taps) = (SOURCE_EQUIRECT, taps);
+                (params.source_width, params.source_height) = (image.width, image.height);
                 image
             }
             SourceKind::Faces(image) => {
                 let taps = image.width.div_ceil(s.specular_size).clamp(1, 8);
-                params.source = [1, taps, image.width, image.height];
+                (params.source_kind, params.taps) = (SOURCE_FACES, taps);
+                (params.source_width, params.source_height) = (image.width, image.height);
                 image
             }
             SourceKind::Sky(sky) => {
-                params.source = [2, 1, 1, 1];
-                params.zenith = [sky.zenith[0], sky.zenith[1], sky.zenith[2], 0.0];
-                params.horizon = [sky.horizon[0], sky.horizon[1], sky.horizon[2], 0.0];
-                params.ground = [sky.ground[0], sky.ground[1], sky.ground[2], 0.0];
+                (params.source_kind, params.taps, params.source_width, params.source_height) = (SOURCE_SKY, 1, 1, 1);
+                (params.zenith, params.horizon, params.ground) = (sky.zenith, sky.horizon, sky.ground);
                 &placeholder
             }
             SourceKind::Uniform(rgb) => {
-                params.source = [3, 1, 1, 1];
-                params.color = [rgb[0], rgb[1], rgb[2], 1.0];
+                (params.source_kind, params.taps, params.source_width, params.source_height) =
+                    (SOURCE_UNIFORM, 1, 1, 1);
+                params.color = *rgb;
                 &placeholder
             }
         };
@@ -226,7 +232,7 @@ impl IblJob {
         let nearest = wgpu::BindingResource::Sampler(&pipelines.nearest);
         let full = mip_view(&self.specular, 0, cube);
         let stats = self.bright_stats.as_entire_binding();
-        let mip0 = IblParams { sizes: [s.specular_size, 0, 0, 0], ..Default::default() };
+        let mip0 = FaceParams::new(s.specular_size);
         let texture = |view| wgpu::BindingResource::TextureView(view);
         let size0 = cube_groups(s.specular_size);
         let histogram = [(1, texture(&full)), (3, stats.clone()), (5, nearest.clone())];
@@ -242,7 +248,7 @@ impl IblJob {
             let size = (s.specular_size >> mip).max(1);
             let upper = mip_view(&self.source_cube, mip - 1, cube);
             let out = StagedFaces::new(device, size);
-            let params = IblParams { sizes: [size, 0, 0, 0], ..Default::default() };
+            let params = FaceParams::new(size);
             let resources = [(1, wgpu::BindingResource::TextureView(&upper)), (2, out.binding()), (3, nearest.clone())];
             dispatch(encoder, device, &pipelines.downsample, &params, &resources, cube_groups(size));
             out.copy_to(encoder, &self.source_cube, mip);
@@ -277,11 +283,15 @@ impl IblJob {
             contents: bytemuck::cast_slice(if table.is_empty() { &[[0.0f32; 4]][..] } else { &table[..] }),
             usage: wgpu::BufferUsages::STORAGE,
         });
-        let params = IblParams {
-            source: [coarse.is_none() as u32, 0, 0, 0],
-            sizes: [eval, table.len() as u32, s.specular_size, s.source_mips()],
-            shape: [s.roughness(mip), 0.0, drawn, weight.max(1e-6)],
-            ..Default::default()
+        let params = PrefilterParams {
+            face_size: eval,
+            count: table.len() as u32,
+            add_bright: coarse.is_none() as u32,
+            _pad0: 0,
+            roughness: s.roughness(mip),
+            samples_drawn: drawn,
+            weight_sum: weight.max(1e-6),
+            _pad1: 0.0,
         };
         dispatch(
             encoder,
@@ -302,7 +312,7 @@ impl IblJob {
         if let Some(coarse) = &coarse {
             let out = StagedFaces::new(device, size);
             let coarse_cube = cube_view(coarse);
-            let params = IblParams { source: [0; 4], sizes: [size, eval, 0, 0], ..params };
+            let params = PrefilterParams { face_size: size, count: eval, add_bright: 0, ..params };
             dispatch(
                 encoder,
                 device,
@@ -332,7 +342,12 @@ impl IblJob {
         let source = mip_view(&self.source_cube, level, wgpu::TextureViewDimension::Cube);
         let out = StagedFaces::new(device, s.irradiance_size);
         let nearest = wgpu::BindingResource::Sampler(&pipelines.nearest);
-        let params = IblParams { sizes: [s.irradiance_size, 0, s.irradiance_source_size, 0], ..Default::default() };
+        let params = IrradianceParams {
+            face_size: s.irradiance_size,
+            source_size: s.irradiance_source_size,
+            _pad0: 0,
+            _pad1: 0,
+        };
         dispatch(
             encoder,
             device,
@@ -373,7 +388,7 @@ impl IblJob {
     ) {
         let s = self.settings;
         let out = mip_view(&self.lut, 0, wgpu::TextureViewDimension::D2);
-        let params = IblParams { sizes: [s.lut_size, s.lut_samples, 0, 0], ..Default::default() };
+        let params = LutParams { size: s.lut_size, samples: s.lut_samples, _pad0: 0, _pad1: 0 };
         let groups = (s.lut_size.div_ceil(8), s.lut_size.div_ceil(8), 1);
         dispatch(encoder, device, &pipelines.lut, &params, &[(1, wgpu::BindingResource::TextureView(&out))], groups);
     }

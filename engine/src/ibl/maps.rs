@@ -4,7 +4,7 @@
 
 use std::sync::Arc;
 
-use super::params::IblParams;
+use super::params::FaceParams;
 use super::pipelines::{IblPipelines, StagedFaces, cube_groups, dispatch, map_texture, mip_view};
 use super::settings::IblSettings;
 use crate::error::Result;
@@ -26,6 +26,7 @@ pub struct IblMaps {
     pub sky_panorama: Option<(wgpu::Texture, Arc<SkyPanorama>)>,
     /// Irradiance / π as SH coefficients (l ≤ 2, R&H 2001 order), for export and inspection.
     pub sh: [[f32; 3]; 9],
+    /// The settings the maps were baked with (sizes, mips, sample counts).
     pub settings: IblSettings,
     /// Baked from the procedural sky: the skybox keeps drawing the sky itself, sun included.
     pub procedural_sky: bool,
@@ -49,7 +50,9 @@ pub struct IblMaps {
 /// a second, blurring resampling.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SkyPanorama {
+    /// Width of mip 0, in texels.
     pub width: u32,
+    /// Height of mip 0, in texels.
     pub height: u32,
     /// Per mip (each half the size of the one before, down to one texel high), RGBA f16 rows
     /// top first.
@@ -132,12 +135,17 @@ impl SkyPanorama {
 /// A baked environment on the CPU (f16 texel bits), as the disk cache and `bake-ibl` hold it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BakedIbl {
+    /// The settings the maps were baked with (sizes of every map below).
     pub settings: IblSettings,
     /// Per specular mip: 6 faces of RGBA f16, face after face, rows top first.
     pub specular: Vec<Vec<u16>>,
+    /// Irradiance / π: 6 faces of RGBA f16, face after face, rows top first (× `radiance_scale`).
     pub irradiance: Vec<u16>,
+    /// The split-sum BRDF LUT: RGBA f16 (A, B, A + B, 1) rows, x = n·v, y = roughness.
     pub lut: Vec<u16>,
+    /// Irradiance / π as SH coefficients (see [`IblMaps::sh`]), in radiance units (not scaled).
     pub sh: [[f32; 3]; 9],
+    /// Baked from the procedural sky (see [`IblMaps::procedural_sky`]).
     pub procedural_sky: bool,
     /// Radiance = stored value × this (see [`IblMaps::radiance_scale`]).
     pub radiance_scale: f32,
@@ -200,7 +208,7 @@ pub(super) fn read_cube_mip(gpu: &Gpu, pipelines: &IblPipelines, cube: &wgpu::Te
             (2, staging.binding()),
             (3, wgpu::BindingResource::Sampler(&pipelines.nearest)),
         ];
-        let params = IblParams { sizes: [size, 0, 0, 0], ..Default::default() };
+        let params = FaceParams::new(size);
         dispatch(&mut encoder, &gpu.device, &pipelines.copy_faces, &params, &resources, cube_groups(size));
         gpu.queue.submit([encoder.finish()]);
     })?;

@@ -5,7 +5,7 @@
 use wgpu::util::DeviceExt;
 
 use super::maps::CUBE_FORMAT;
-use super::params::IblParams;
+use crate::gpu::layout::GpuStruct;
 use crate::gpu::shaders::{self, ShaderModuleSource};
 
 /// The bake's compute pipelines, built once per renderer on the first bake.
@@ -150,7 +150,7 @@ pub(super) fn dispatch(
     encoder: &mut wgpu::CommandEncoder,
     device: &wgpu::Device,
     pipeline: &wgpu::ComputePipeline,
-    params: &IblParams,
+    params: &impl GpuStruct,
     resources: &[(u32, wgpu::BindingResource<'_>)],
     workgroups: (u32, u32, u32),
 ) {
@@ -177,10 +177,7 @@ pub(super) fn dispatch(
     pass.dispatch_workgroups(workgroups.0, workgroups.1, workgroups.2);
 }
 
-/// `BRIGHT_CAPACITY`, `HISTOGRAM_BINS` and `BRIGHT_BLOCK` of `shaders/ibl/params.wgsl`.
-pub(super) const BRIGHT_CAPACITY: u64 = 1024;
-pub(super) const HISTOGRAM_BINS: u64 = 64;
-pub(super) const BRIGHT_BLOCK: u32 = 4;
+pub(super) use super::params::{BRIGHT_BLOCK, BRIGHT_CAPACITY, HISTOGRAM_BINS};
 
 pub(super) fn storage_buffer(device: &wgpu::Device, label: &str, size: u64) -> wgpu::Buffer {
     device.create_buffer(&wgpu::BufferDescriptor {

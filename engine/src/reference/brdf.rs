@@ -47,28 +47,44 @@ pub fn fd_burley(n_dot_v: f64, n_dot_l: f64, l_dot_h: f64, roughness: f64) -> f6
 /// metallic) base Fd, specular = D V F. All zero when `l` is below the surface.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Lobes {
+    /// Diffuse lobe of the BRDF, (1 - F)(1 - metallic) base Fd, per steradian.
     pub diffuse: DVec3,
+    /// Specular lobe of the BRDF, D V F, per steradian.
     pub specular: DVec3,
+    /// D, the GGX normal distribution at the half vector.
     pub d: f64,
     /// G = V 4 N.L N.V, the masking-shadowing term itself.
     pub g: f64,
+    /// F, the Schlick Fresnel reflectance at V.H.
     pub f: DVec3,
+    /// N.L, the cosine of the light direction with the normal (positive unless all lobes are zero).
     pub n_dot_l: f64,
 }
 
-/// The lobes at unit vectors `n`, `v`, `l` for a material (`perceptual_roughness` is clamped to
-/// [`MIN_ROUGHNESS`], 1 as in the shader).
-#[allow(clippy::too_many_arguments)]
-pub fn lobes(
-    n: DVec3,
-    v: DVec3,
-    l: DVec3,
-    base_color: DVec3,
-    metallic: f64,
-    perceptual_roughness: f64,
-    visibility: Visibility,
-    diffuse: Diffuse,
-) -> Lobes {
+/// A metallic-roughness material at a point, as the BRDF reads it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BrdfMaterial {
+    /// Linear RGB base colour.
+    pub base_color: DVec3,
+    /// Metalness in [0, 1].
+    pub metallic: f64,
+    /// Perceptual roughness in [0, 1] (clamped to [`MIN_ROUGHNESS`], 1 as in the shader).
+    pub perceptual_roughness: f64,
+}
+
+/// The BRDF's variants the lab switches between.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct BrdfVariants {
+    /// The specular visibility term.
+    pub visibility: Visibility,
+    /// The diffuse lobe.
+    pub diffuse: Diffuse,
+}
+
+/// The lobes at unit vectors `n`, `v`, `l` for material `m`.
+pub fn lobes(n: DVec3, v: DVec3, l: DVec3, m: BrdfMaterial, variants: BrdfVariants) -> Lobes {
+    let BrdfMaterial { base_color, metallic, perceptual_roughness } = m;
+    let BrdfVariants { visibility, diffuse } = variants;
     let n_dot_l = n.dot(l);
     if n_dot_l <= 0.0 {
         return Lobes::default();
@@ -101,20 +117,16 @@ pub fn lobes(
 }
 
 /// Outgoing radiance towards `v` for a light arriving from `l` with irradiance `irradiance`
-/// (measured perpendicular to the light), on a surface with normal `n`.
-#[allow(clippy::too_many_arguments)]
+/// (measured perpendicular to the light), on a surface with normal `n` of material `m`.
 pub fn cook_torrance(
     n: DVec3,
     v: DVec3,
     l: DVec3,
-    base_color: DVec3,
-    metallic: f64,
-    perceptual_roughness: f64,
+    m: BrdfMaterial,
     irradiance: DVec3,
-    visibility: Visibility,
-    diffuse: Diffuse,
+    variants: BrdfVariants,
 ) -> DVec3 {
     let (n, v, l) = (n.normalize(), v.normalize(), l.normalize());
-    let f = lobes(n, v, l, base_color, metallic, perceptual_roughness, visibility, diffuse);
+    let f = lobes(n, v, l, m, variants);
     (f.diffuse + f.specular) * irradiance * f.n_dot_l
 }

@@ -263,15 +263,17 @@ impl Shading<'_> {
     /// The BRDF's lobes towards `l`.
     fn lobes(&self, l: DVec3) -> Lobes {
         let (s, settings) = (self.s, &self.scene.settings);
+        let m = brdf::BrdfMaterial {
+            base_color: s.base.truncate().as_dvec3(),
+            metallic: s.metallic,
+            perceptual_roughness: s.roughness,
+        };
         brdf::lobes(
             s.normal,
             self.v,
             l,
-            s.base.truncate().as_dvec3(),
-            s.metallic,
-            s.roughness,
-            settings.visibility,
-            settings.diffuse,
+            m,
+            brdf::BrdfVariants { visibility: settings.visibility, diffuse: settings.diffuse },
         )
     }
 

@@ -4,7 +4,7 @@
 //! (`instances/gather.rs`).
 
 /// Camera and lights: `FrameUniforms` at binding 0, `LightsUniform` at binding 1, and the same
-/// two buffers as uniforms at 2 and 3 (what no branch reads comes from those: [`storage_entry`]).
+/// two buffers as uniforms at 2 and 3 (what no branch reads comes from those: `storage_entry`).
 pub const FRAME: u32 = 0;
 /// Environment: `EnvironmentUniforms` at binding 0, the specular cube (1), the irradiance cube (2),
 /// the BRDF LUT (3) and their sampler (4), the panorama (5) and its sampler (6), and
@@ -18,6 +18,107 @@ pub const MATERIAL: u32 = 2;
 /// uniform, at binding 2.
 pub const TONEMAP_INPUT: u32 = 2;
 
+/// The bindings of group 0 ([`FRAME`]), named as the WGSL variables (`common/bindings.wgsl`).
+pub mod frame {
+    /// `frame`: `FrameUniforms`, read-only storage (the values branches read).
+    pub const FRAME: u32 = 0;
+    /// `lights`: `LightsUniform`, read-only storage.
+    pub const LIGHTS: u32 = 1;
+    /// `frame_data`: the same buffer as [`FRAME`], as a uniform (data).
+    pub const FRAME_DATA: u32 = 2;
+    /// `lights_data`: the same buffer as [`LIGHTS`], as a uniform.
+    pub const LIGHTS_DATA: u32 = 3;
+    /// Every binding with its WGSL variable's name.
+    pub const ALL: [(&str, u32); 4] =
+        [("frame", FRAME), ("lights", LIGHTS), ("frame_data", FRAME_DATA), ("lights_data", LIGHTS_DATA)];
+}
+
+/// The bindings of group 1 ([`ENVIRONMENT`]), named as the WGSL variables.
+pub mod environment {
+    /// `environment`: `EnvironmentUniforms`, read-only storage.
+    pub const ENVIRONMENT: u32 = 0;
+    /// `specular_cube`: the GGX-prefiltered radiance cube.
+    pub const SPECULAR_CUBE: u32 = 1;
+    /// `irradiance_cube`: irradiance / pi.
+    pub const IRRADIANCE_CUBE: u32 = 2;
+    /// `brdf_lut`: the split-sum LUT.
+    pub const BRDF_LUT: u32 = 3;
+    /// `environment_sampler`: trilinear, for the three maps above.
+    pub const ENVIRONMENT_SAMPLER: u32 = 4;
+    /// `sky_panorama`: a panorama source at its own resolution, for the skybox.
+    pub const SKY_PANORAMA: u32 = 5;
+    /// `panorama_sampler`: repeats in u, clamps in v.
+    pub const PANORAMA_SAMPLER: u32 = 6;
+    /// `environment_data`: the same buffer as [`ENVIRONMENT`], as a uniform.
+    pub const ENVIRONMENT_DATA: u32 = 7;
+    /// Every binding with its WGSL variable's name.
+    pub const ALL: [(&str, u32); 8] = [
+        ("environment", ENVIRONMENT),
+        ("specular_cube", SPECULAR_CUBE),
+        ("irradiance_cube", IRRADIANCE_CUBE),
+        ("brdf_lut", BRDF_LUT),
+        ("environment_sampler", ENVIRONMENT_SAMPLER),
+        ("sky_panorama", SKY_PANORAMA),
+        ("panorama_sampler", PANORAMA_SAMPLER),
+        ("environment_data", ENVIRONMENT_DATA),
+    ];
+}
+
+/// The bindings of group 2 ([`MATERIAL`]) in the PBR pass, named as the WGSL variables.
+pub mod material {
+    /// `material`: `MaterialUniforms`.
+    pub const MATERIAL: u32 = 0;
+    /// The texture of texture slot `slot` (`PbrMaterial::texture_slots` order).
+    pub const fn texture(slot: u32) -> u32 {
+        1 + 2 * slot
+    }
+    /// The sampler of texture slot `slot`.
+    pub const fn sampler(slot: u32) -> u32 {
+        2 + 2 * slot
+    }
+    /// Every binding with its WGSL variable's name.
+    pub const ALL: [(&str, u32); 11] = [
+        ("material", MATERIAL),
+        ("base_color_texture", texture(0)),
+        ("base_color_sampler", sampler(0)),
+        ("metallic_roughness_texture", texture(1)),
+        ("metallic_roughness_sampler", sampler(1)),
+        ("normal_texture", texture(2)),
+        ("normal_sampler", sampler(2)),
+        ("occlusion_texture", texture(3)),
+        ("occlusion_sampler", sampler(3)),
+        ("emissive_texture", texture(4)),
+        ("emissive_sampler", sampler(4)),
+    ];
+}
+
+/// The bindings of the tonemap pass's group 2 ([`TONEMAP_INPUT`]), named as the WGSL variables.
+pub mod tonemap {
+    /// `scene`: the scene's linear HDR colour (multisampled or not).
+    pub const SCENE: u32 = 0;
+    /// `params`: `TonemapUniforms`, read-only storage.
+    pub const PARAMS: u32 = 1;
+    /// `params_data`: the same buffer as a uniform.
+    pub const PARAMS_DATA: u32 = 2;
+    /// Every binding with its WGSL variable's name.
+    pub const ALL: [(&str, u32); 3] = [("scene", SCENE), ("params", PARAMS), ("params_data", PARAMS_DATA)];
+}
+
+/// The bindings of the instance gather's group 0 (`shaders/instances.wgsl`).
+pub mod gather {
+    /// `instances`: every drawable entity's `InstanceData`.
+    pub const INSTANCES: u32 = 0;
+    /// `visible`: the visible instances' slots, in draw order.
+    pub const VISIBLE: u32 = 1;
+    /// `drawn`: the gathered `InstanceData`, the PBR pass's per-instance vertex buffer.
+    pub const DRAWN: u32 = 2;
+    /// `params`: `GatherParams`.
+    pub const PARAMS: u32 = 3;
+    /// Every binding with its WGSL variable's name.
+    pub const ALL: [(&str, u32); 4] =
+        [("instances", INSTANCES), ("visible", VISIBLE), ("drawn", DRAWN), ("params", PARAMS)];
+}
+
 use std::num::NonZeroU64;
 
 use super::uniforms::{EnvironmentUniforms, FrameUniforms, LightsUniform, MaterialUniforms};
@@ -29,8 +130,11 @@ pub const MATERIAL_TEXTURE_SLOTS: u32 = 5;
 /// The bind-group layouts of the scene passes, created once per renderer.
 #[derive(Debug)]
 pub struct SceneLayouts {
+    /// Group 0 ([`FRAME`]): frame and light buffers, each as storage and as a uniform.
     pub frame: wgpu::BindGroupLayout,
+    /// Group 1 ([`ENVIRONMENT`]): the environment's uniforms, maps and samplers.
     pub environment: wgpu::BindGroupLayout,
+    /// Group 2 ([`MATERIAL`]): `MaterialUniforms` and [`MATERIAL_TEXTURE_SLOTS`] texture/sampler pairs.
     pub material: wgpu::BindGroupLayout,
 }
 
@@ -88,15 +192,16 @@ pub(crate) fn buffer_entry<T>(
 }
 
 impl SceneLayouts {
+    /// Creates the three layouts on `device`.
     pub fn new(device: &wgpu::Device) -> Self {
         let all = wgpu::ShaderStages::VERTEX_FRAGMENT;
         let frame = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("scene::frame_layout"),
             entries: &[
-                storage_entry::<FrameUniforms>(0, all, false),
-                storage_entry::<LightsUniform>(1, all, false),
-                uniform_entry::<FrameUniforms>(2, all, false),
-                uniform_entry::<LightsUniform>(3, all, false),
+                storage_entry::<FrameUniforms>(frame::FRAME, all, false),
+                storage_entry::<LightsUniform>(frame::LIGHTS, all, false),
+                uniform_entry::<FrameUniforms>(frame::FRAME_DATA, all, false),
+                uniform_entry::<LightsUniform>(frame::LIGHTS_DATA, all, false),
             ],
         });
         let texture = |binding, view_dimension| wgpu::BindGroupLayoutEntry {
@@ -112,30 +217,35 @@ impl SceneLayouts {
         let environment = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("scene::environment_layout"),
             entries: &[
-                storage_entry::<EnvironmentUniforms>(0, wgpu::ShaderStages::FRAGMENT, false),
-                texture(1, wgpu::TextureViewDimension::Cube),
-                texture(2, wgpu::TextureViewDimension::Cube),
-                texture(3, wgpu::TextureViewDimension::D2),
+                storage_entry::<EnvironmentUniforms>(environment::ENVIRONMENT, wgpu::ShaderStages::FRAGMENT, false),
+                texture(environment::SPECULAR_CUBE, wgpu::TextureViewDimension::Cube),
+                texture(environment::IRRADIANCE_CUBE, wgpu::TextureViewDimension::Cube),
+                texture(environment::BRDF_LUT, wgpu::TextureViewDimension::D2),
                 wgpu::BindGroupLayoutEntry {
-                    binding: 4,
+                    binding: environment::ENVIRONMENT_SAMPLER,
                     visibility: wgpu::ShaderStages::FRAGMENT,
                     ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
                     count: None,
                 },
-                texture(5, wgpu::TextureViewDimension::D2),
+                texture(environment::SKY_PANORAMA, wgpu::TextureViewDimension::D2),
                 wgpu::BindGroupLayoutEntry {
-                    binding: 6,
+                    binding: environment::PANORAMA_SAMPLER,
                     visibility: wgpu::ShaderStages::FRAGMENT,
                     ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
                     count: None,
                 },
-                uniform_entry::<EnvironmentUniforms>(7, wgpu::ShaderStages::FRAGMENT, false),
+                uniform_entry::<EnvironmentUniforms>(
+                    environment::ENVIRONMENT_DATA,
+                    wgpu::ShaderStages::FRAGMENT,
+                    false,
+                ),
             ],
         });
-        let mut material_entries = vec![uniform_entry::<MaterialUniforms>(0, wgpu::ShaderStages::FRAGMENT, false)];
+        let mut material_entries =
+            vec![uniform_entry::<MaterialUniforms>(material::MATERIAL, wgpu::ShaderStages::FRAGMENT, false)];
         for slot in 0..MATERIAL_TEXTURE_SLOTS {
             material_entries.push(wgpu::BindGroupLayoutEntry {
-                binding: 1 + slot * 2,
+                binding: material::texture(slot),
                 visibility: wgpu::ShaderStages::FRAGMENT,
                 ty: wgpu::BindingType::Texture {
                     sample_type: wgpu::TextureSampleType::Float { filterable: true },
@@ -145,7 +255,7 @@ impl SceneLayouts {
                 count: None,
             });
             material_entries.push(wgpu::BindGroupLayoutEntry {
-                binding: 2 + slot * 2,
+                binding: material::sampler(slot),
                 visibility: wgpu::ShaderStages::FRAGMENT,
                 ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
                 count: None,

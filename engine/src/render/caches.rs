@@ -40,6 +40,7 @@ impl<T> Slab<T> {
         }
     }
 
+    /// The value at `index`, if the slot still holds the one of `generation`.
     pub fn get(&self, index: u32, generation: u32) -> Option<&T> {
         match self.entries.get(index as usize) {
             Some((g, Some(value))) if *g == generation => Some(value),
@@ -47,6 +48,7 @@ impl<T> Slab<T> {
         }
     }
 
+    /// Takes the value at `index` out and frees its slot, if it is still the one of `generation`.
     pub fn remove(&mut self, index: u32, generation: u32) -> Option<T> {
         match self.entries.get_mut(index as usize) {
             Some((g, value @ Some(_))) if *g == generation => {
@@ -57,14 +59,17 @@ impl<T> Slab<T> {
         }
     }
 
+    /// Number of values held.
     pub fn len(&self) -> usize {
         self.entries.len() - self.free.len()
     }
 
+    /// Whether no values are held.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
 
+    /// The values held, in slot order.
     pub fn values(&self) -> impl Iterator<Item = &T> {
         self.entries.iter().filter_map(|(_, v)| v.as_ref())
     }
@@ -85,12 +90,17 @@ impl<T> Slab<T> {
 /// [`crate::Renderer::recover`] can rebuild them on a new device).
 #[derive(Debug)]
 pub struct GpuMesh {
+    /// Vertex buffer: the mesh's [`Vertex`] array.
     pub vertex_buffer: wgpu::Buffer,
+    /// Index buffer: `u32` triangle-list indices.
     pub index_buffer: wgpu::Buffer,
+    /// Number of indices (a multiple of 3).
     pub index_count: u32,
+    /// Size of the vertex and index data on the GPU, in bytes.
     pub bytes: u64,
     /// Bounds of the vertex positions (for culling).
     pub bounds: (glam::Vec3, glam::Vec3),
+    /// The CPU data the buffers were made from.
     pub source: Arc<MeshData>,
 }
 
@@ -101,6 +111,8 @@ pub struct MeshCache {
 }
 
 impl MeshCache {
+    /// Uploads `data` (copied, for recovery) and returns its handle; an error for an empty mesh, an
+    /// index count that is not a multiple of 3, or an index past the vertices.
     pub fn add(&mut self, device: &wgpu::Device, data: &MeshData) -> Result<MeshHandle> {
         if data.vertices.is_empty() || data.indices.is_empty() || !data.indices.len().is_multiple_of(3) {
             return Err(EngineError::InvalidHandle(format!(
@@ -124,6 +136,7 @@ impl MeshCache {
         Ok(Self { meshes: self.meshes.try_map(|mesh| Ok(upload_mesh(device, mesh.source.clone())))? })
     }
 
+    /// The mesh of `handle`, or None for a stale handle.
     pub fn get(&self, handle: MeshHandle) -> Option<&GpuMesh> {
         self.meshes.get(handle.index, handle.generation)
     }
@@ -133,14 +146,17 @@ impl MeshCache {
         self.meshes.remove(handle.index, handle.generation).is_some()
     }
 
+    /// Number of meshes held.
     pub fn len(&self) -> usize {
         self.meshes.len()
     }
 
+    /// Whether no meshes are held.
     pub fn is_empty(&self) -> bool {
         self.meshes.is_empty()
     }
 
+    /// Bytes of vertex and index buffers held.
     pub fn bytes(&self) -> u64 {
         self.meshes.values().map(|m| m.bytes).sum()
     }
@@ -173,9 +189,13 @@ fn upload_mesh(device: &wgpu::Device, data: Arc<MeshData>) -> GpuMesh {
 /// [`crate::Renderer::recover`] can rebuild it on a new device; the mips are rebuilt from it).
 #[derive(Debug)]
 pub struct GpuTexture {
+    /// The texture, RGBA8 (sRGB or linear as the data says), with its full mip chain.
     pub texture: wgpu::Texture,
+    /// View of the whole texture, every mip.
     pub view: wgpu::TextureView,
+    /// Texel bytes uploaded, every mip included.
     pub bytes: u64,
+    /// The top level it was made from (no mips), the CPU copy for recovery.
     pub source: Arc<TextureData>,
 }
 
@@ -305,6 +325,7 @@ fn upload_levels(
 }
 
 impl TextureCache {
+    /// An empty cache with its neutral 1x1 defaults uploaded.
     pub fn new(device: &wgpu::Device, queue: &wgpu::Queue) -> Result<Self> {
         let solid = |rgba, srgb| GpuTexture::upload_owned(device, queue, TextureData::solid(rgba, srgb));
         Ok(Self {
@@ -317,12 +338,15 @@ impl TextureCache {
         })
     }
 
+    /// Uploads `data` with its mip chain (built when it has none), keeping a copy of its top level,
+    /// and returns its handle; an error for an empty or too large size or a wrong data length.
     pub fn add(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, data: &TextureData) -> Result<TextureHandle> {
         let texture = GpuTexture::upload(device, queue, data)?;
         let (index, generation) = self.textures.insert(texture);
         Ok(TextureHandle { index, generation })
     }
 
+    /// Like [`TextureCache::add`], but keeps `data` itself as the CPU copy instead of copying it.
     pub fn add_owned(
         &mut self,
         device: &wgpu::Device,
@@ -346,6 +370,7 @@ impl TextureCache {
         self.textures.values().map(|t| t.source.rgba8.len() as u64).sum()
     }
 
+    /// The texture of `handle`, or None for a stale handle.
     pub fn get(&self, handle: TextureHandle) -> Option<&GpuTexture> {
         self.textures.get(handle.index, handle.generation)
     }
@@ -360,14 +385,17 @@ impl TextureCache {
         removed
     }
 
+    /// Number of textures held (not the packed ones or the neutral defaults).
     pub fn len(&self) -> usize {
         self.textures.len()
     }
 
+    /// Whether no textures are held (the packed ones and the neutral defaults aside).
     pub fn is_empty(&self) -> bool {
         self.textures.is_empty()
     }
 
+    /// Texel bytes of the textures held, packed textures included (neutral defaults excluded).
     pub fn bytes(&self) -> u64 {
         self.textures.values().map(|t| t.bytes).sum::<u64>() + self.packed.values().map(|p| p.bytes).sum::<u64>()
     }

@@ -3,6 +3,8 @@
 
 use super::Renderer;
 use super::bindings::SceneLayouts;
+use super::bindings::environment as b;
+use super::scene::GpuScene;
 use crate::assets::EnvironmentSource;
 use crate::error::{EngineError, Result};
 use crate::ibl::{BakedIbl, IblJob, IblMaps, IblPipelines, IblSettings, IblTimings, LoadedSource, PreparedSource};
@@ -56,19 +58,89 @@ pub(super) fn environment_bind_group(
         label: Some("environment::bind_group"),
         layout: &layouts.environment,
         entries: &[
-            wgpu::BindGroupEntry { binding: 0, resource: uniforms.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&specular) },
-            wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&irradiance) },
-            wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&lut) },
-            wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::Sampler(sampler) },
-            wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::TextureView(&panorama) },
-            wgpu::BindGroupEntry { binding: 6, resource: wgpu::BindingResource::Sampler(&panorama_sampler) },
-            wgpu::BindGroupEntry { binding: 7, resource: uniforms.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: b::ENVIRONMENT, resource: uniforms.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: b::SPECULAR_CUBE, resource: wgpu::BindingResource::TextureView(&specular) },
+            wgpu::BindGroupEntry {
+                binding: b::IRRADIANCE_CUBE,
+                resource: wgpu::BindingResource::TextureView(&irradiance),
+            },
+            wgpu::BindGroupEntry { binding: b::BRDF_LUT, resource: wgpu::BindingResource::TextureView(&lut) },
+            wgpu::BindGroupEntry { binding: b::ENVIRONMENT_SAMPLER, resource: wgpu::BindingResource::Sampler(sampler) },
+            wgpu::BindGroupEntry { binding: b::SKY_PANORAMA, resource: wgpu::BindingResource::TextureView(&panorama) },
+            wgpu::BindGroupEntry {
+                binding: b::PANORAMA_SAMPLER,
+                resource: wgpu::BindingResource::Sampler(&panorama_sampler),
+            },
+            wgpu::BindGroupEntry { binding: b::ENVIRONMENT_DATA, resource: uniforms.as_entire_binding() },
         ],
     })
 }
 
 impl Renderer {
+    /// Makes `maps` the environment that lights the scene and fills the skybox
+    /// ([`GpuScene::set_environment`]).
+    pub fn set_environment(&mut self, maps: IblMaps) {
+        self.scene.set_environment(maps);
+    }
+
+    /// The environment in use.
+    pub fn environment(&self) -> &IblMaps {
+        self.scene.environment()
+    }
+
+    /// Starts baking `source` ([`GpuScene::begin_environment`]).
+    pub fn begin_environment(&mut self, source: PreparedSource, settings: IblSettings) -> Result<IblJob> {
+        self.scene.begin_environment(source, settings)
+    }
+
+    /// Submits the job's next step; returns whether every step is submitted.
+    pub fn step_environment(&mut self, job: &mut IblJob) -> Result<bool> {
+        self.scene.step_environment(job)
+    }
+
+    /// Reads baked maps back to the CPU from the GPU (for the cache, `bake-ibl` and tests).
+    pub fn download_environment(&mut self, maps: &IblMaps) -> Result<BakedIbl> {
+        self.scene.download_environment(maps)
+    }
+
+    /// Waits for a fully submitted job and returns its maps (not yet in use).
+    pub fn finish_environment(&mut self, job: IblJob) -> Result<IblMaps> {
+        self.scene.finish_environment(job)
+    }
+
+    /// Bakes `source` to completion (blocking).
+    pub fn bake_environment(&mut self, source: PreparedSource, settings: IblSettings) -> Result<IblMaps> {
+        self.scene.bake_environment(source, settings)
+    }
+
+    /// Loads `source` as the environment ([`GpuScene::load_environment`]). Returns the timings.
+    pub fn load_environment(
+        &mut self,
+        source: &EnvironmentSource,
+        settings: &IblSettings,
+        cache_dir: Option<&std::path::Path>,
+    ) -> Result<IblTimings> {
+        self.scene.load_environment(source, settings, cache_dir)
+    }
+
+    /// The maps of a source [`crate::ibl::read_source`] read ([`GpuScene::environment_from`]).
+    pub fn environment_from(
+        &mut self,
+        loaded: LoadedSource,
+        settings: &IblSettings,
+        cache_dir: Option<&std::path::Path>,
+        timings: &mut IblTimings,
+    ) -> Result<IblMaps> {
+        self.scene.environment_from(loaded, settings, cache_dir, timings)
+    }
+
+    /// Stores baked maps in the cache folder `dir` under `key` ([`GpuScene::cache_environment`]).
+    pub fn cache_environment(&mut self, maps: &IblMaps, key: u64, dir: &std::path::Path) {
+        self.scene.cache_environment(maps, key, dir)
+    }
+}
+
+impl GpuScene {
     /// Makes `maps` the environment that lights the scene and fills the skybox. Maps that came
     /// from a bake are read back once here, so that [`Renderer::recover`] can restore them (the
     /// cache's and `environment_from`'s maps already have their CPU copy).
@@ -82,13 +154,8 @@ impl Renderer {
         self.environment.invalidate();
     }
 
-    /// The environment in use.
-    pub fn environment(&self) -> &IblMaps {
-        &self.environment_maps
-    }
-
-    /// Starts baking `source`; call [`Renderer::step_environment`] until it returns true, then
-    /// [`Renderer::finish_environment`]. The LUT of the current environment is reused when its
+    /// Starts baking `source`; call [`GpuScene::step_environment`] until it returns true, then
+    /// [`GpuScene::finish_environment`]. The LUT of the current environment is reused when its
     /// settings match.
     pub fn begin_environment(&mut self, source: PreparedSource, settings: IblSettings) -> Result<IblJob> {
         let lut = self.environment_maps.lut_matches(&settings).then(|| self.environment_maps.lut.clone());
@@ -129,7 +196,7 @@ impl Renderer {
         self.ibl_pipelines.as_ref().ok_or_else(|| EngineError::InvalidHandle("no bake pipelines".into()))
     }
 
-    /// Waits for a fully submitted job and returns its maps (not yet in use: see [`Renderer::set_environment`]).
+    /// Waits for a fully submitted job and returns its maps (not yet in use: see [`GpuScene::set_environment`]).
     pub fn finish_environment(&mut self, job: IblJob) -> Result<IblMaps> {
         job.finish(&self.gpu)
     }
@@ -193,7 +260,7 @@ impl Renderer {
 
     /// Stores baked maps in the cache folder `dir` under `key` (a [`PreparedSource::key`]); a
     /// failure is logged, not returned: the maps are in use either way. Maps with a CPU copy
-    /// (all that [`Renderer::set_environment`] was given) are not read back again.
+    /// (all that [`GpuScene::set_environment`] was given) are not read back again.
     pub fn cache_environment(&mut self, maps: &IblMaps, key: u64, dir: &std::path::Path) {
         let baked = match &maps.cpu {
             Some(baked) => Ok(baked.clone()),

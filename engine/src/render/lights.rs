@@ -3,20 +3,34 @@
 //! directional light, and the environment uniforms (background, sky, image-based-lighting look).
 //! The light system hands the world's lights over through [`Renderer::upload_lights`].
 
-use glam::Vec3;
+use glam::{Vec3, Vec4};
 
 use super::Renderer;
 use super::passes::pbr::LightSet;
-use super::passes::tonemap::{BACKGROUND_COLOR, BACKGROUND_TRANSPARENT, SKYBOX_CUBE};
+use super::passes::tonemap::{
+    BACKGROUND_COLOR, BACKGROUND_SKY, BACKGROUND_TRANSPARENT, SKYBOX_CUBE, SKYBOX_PROCEDURAL,
+};
+use super::scene::GpuScene;
 use super::uniforms::{EnvironmentUniforms, GpuLight, LightsUniform, MAX_LIGHTS};
 use crate::ecs::{GlobalTransform, Light, LightKind};
-use crate::settings::Background;
+use crate::settings::{Background, RenderSettings};
 
 impl Renderer {
     /// Packs `lights` (each with its world transform) into the light buffer, writing it only when
     /// it changed, points the sky's sun at the first directional light, and writes the
     /// environment uniforms for the current settings. The first [`MAX_LIGHTS`] are shaded.
     pub fn upload_lights<'a>(&mut self, lights: impl Iterator<Item = (&'a Light, &'a GlobalTransform)>) {
+        self.scene.upload_lights(lights, &self.settings);
+    }
+}
+
+impl GpuScene {
+    /// [`Renderer::upload_lights`], for the look in `settings`.
+    pub(crate) fn upload_lights<'a>(
+        &mut self,
+        lights: impl Iterator<Item = (&'a Light, &'a GlobalTransform)>,
+        settings: &RenderSettings,
+    ) {
         let mut packed: LightsUniform = bytemuck::Zeroable::zeroed();
         let mut count = 0usize;
         let mut total = 0usize;
@@ -52,24 +66,24 @@ impl Renderer {
         if total > MAX_LIGHTS {
             log::warn!("{total} lights in the scene; only the first {MAX_LIGHTS} are shaded");
         }
-        packed.count[0] = count as u32;
+        packed.count = count as u32;
         self.light_set = LightSet::of(packed.lights[..count].iter().map(|l| l.kind));
         if self.lights.update(&self.gpu.queue, packed) {
-            self.stats.light_writes += 1;
+            self.light_writes += 1;
         }
         self.sun_direction = sun;
-        let environment = self.environment_uniforms();
+        let environment = self.environment_uniforms(settings);
         self.environment.update(&self.gpu.queue, environment);
     }
 
-    /// Group 1's uniforms from the settings, the baked maps and the sun.
-    pub(super) fn environment_uniforms(&self) -> EnvironmentUniforms {
-        let s = &self.settings;
+    /// Group 1's uniforms from `settings`, the baked maps and the sun.
+    pub(super) fn environment_uniforms(&self, settings: &RenderSettings) -> EnvironmentUniforms {
+        let s = settings;
         let sky = &s.sky;
         let (mode, background) = match s.background {
-            Background::Environment => (0, [0.0; 4]),
-            Background::Color([r, g, b]) => (BACKGROUND_COLOR, [r, g, b, 1.0]),
-            Background::Transparent => (BACKGROUND_TRANSPARENT, [0.0; 4]),
+            Background::Environment => (BACKGROUND_SKY, Vec4::ZERO),
+            Background::Color([r, g, b]) => (BACKGROUND_COLOR, Vec4::new(r, g, b, 1.0)),
+            Background::Transparent => (BACKGROUND_TRANSPARENT, Vec4::ZERO),
         };
         let sun = self.sun_direction;
         let sun_dir = sun.unwrap_or(Vec3::Y);
@@ -86,20 +100,29 @@ impl Renderer {
         let (sin, cos) = look.rotation_deg.to_radians().sin_cos();
         let intensity = if look.intensity.is_finite() { look.intensity.max(0.0) } else { 0.0 };
         EnvironmentUniforms {
-            zenith: Vec3::from(sky.zenith).extend(1.0).to_array(),
-            horizon: Vec3::from(sky.horizon).extend(1.0).to_array(),
-            ground: Vec3::from(sky.ground).extend(1.0).to_array(),
-            sun_direction: sun_dir.extend(sky.sun_angular_radius_deg.to_radians().cos()).to_array(),
-            sun_radiance: Vec3::from(sky.sun_radiance).extend(0.0).to_array(),
+            zenith: Vec3::from(sky.zenith),
+            _pad0: 0.0,
+            horizon: Vec3::from(sky.horizon),
+            _pad1: 0.0,
+            ground: Vec3::from(sky.ground),
+            _pad2: 0.0,
+            sun_direction: sun_dir,
+            sun_cos_radius: sky.sun_angular_radius_deg.to_radians().cos(),
+            sun_radiance: Vec3::from(sky.sun_radiance),
+            _pad3: 0.0,
             background,
-            mode: [
-                mode,
-                (sun.is_some() && sky.sun_angular_radius_deg > 0.0) as u32,
-                if skybox_cube { SKYBOX_CUBE } else { 0 },
-                panorama.is_some() as u32,
-            ],
-            ibl: [intensity * maps.radiance_scale, cos, sin, max_lod],
-            skybox: [blur * max_lod, intensity, panorama_lods, texels_per_radian],
+            background_mode: mode,
+            sun_disc: (sun.is_some() && sky.sun_angular_radius_deg > 0.0) as u32,
+            skybox_source: if skybox_cube { SKYBOX_CUBE } else { SKYBOX_PROCEDURAL },
+            skybox_panorama: panorama.is_some() as u32,
+            ibl_scale: intensity * maps.radiance_scale,
+            yaw_cos: cos,
+            yaw_sin: sin,
+            specular_max_mip: max_lod,
+            skybox_mip: blur * max_lod,
+            sky_intensity: intensity,
+            panorama_max_mip: panorama_lods,
+            panorama_texels_per_radian: texels_per_radian,
         }
     }
 }

@@ -6,9 +6,10 @@
 
 use std::collections::HashMap;
 
+use super::bindings::material as bindings;
 use super::bindings::{MATERIAL_TEXTURE_SLOTS, SceneLayouts};
 use super::caches::TextureCache;
-use super::uniforms::MaterialUniforms;
+use super::uniforms::{MaterialUniforms, UvTransformRows};
 use crate::ecs::{AlphaMode, PbrMaterial, SamplerSettings, TextureHandle, TextureSlot, UvTransform};
 
 /// Bytes per material slot: its `MaterialUniforms`, padded to 256 (every device's uniform
@@ -80,8 +81,11 @@ impl OcclusionRead {
 /// (`UV_TRANSFORMS`). Slots that are not sampled have no bits: their UVs are never computed.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct MaterialVariant {
+    /// The sampled texture slots, bit i for slot i (the `TEXTURES` constant).
     pub textures: u8,
+    /// Of the sampled slots, those that read `TEXCOORD_1` (the `UV1_SLOTS` constant).
     pub uv1: u8,
+    /// Of the sampled slots, those with a non-identity `KHR_texture_transform` (`UV_TRANSFORMS`).
     pub uv_transformed: u8,
 }
 
@@ -120,16 +124,19 @@ pub fn material_data(m: &PbrMaterial) -> MaterialUniforms {
     let slots = m.texture_slots();
     MaterialUniforms {
         base_color: m.base_color,
-        emissive: [m.emissive[0], m.emissive[1], m.emissive[2], m.emissive_strength],
+        emissive: m.emissive,
+        emissive_strength: m.emissive_strength,
         metallic: m.metallic,
         roughness: m.roughness,
         normal_scale: m.normal_scale,
         occlusion_strength: m.occlusion_strength,
         alpha_cutoff,
-        _pad: [0; 3],
-        uv_transforms: std::array::from_fn(|i| {
-            let row = slots[i / 2].transform.rows()[i % 2];
-            [row[0], row[1], row[2], 0.0]
+        _pad0: 0,
+        _pad1: 0,
+        _pad2: 0,
+        uv_transforms: slots.map(|slot| {
+            let [u, v] = slot.transform.rows();
+            UvTransformRows { u, _pad0: 0.0, v, _pad1: 0.0 }
         }),
     }
 }
@@ -254,12 +261,14 @@ pub struct MaterialCache {
     /// By id (= slot).
     entries: Vec<Option<MaterialEntry>>,
     by_key: HashMap<MaterialKey, u32>,
+    /// Running counters of uniform writes and bind groups created.
     pub stats: MaterialStats,
 }
 
 impl MaterialCache {
     const INITIAL_CAPACITY: u32 = 64;
 
+    /// An empty cache, its uniform buffer sized for 64 materials (doubled when full).
     pub fn new(device: &wgpu::Device) -> Self {
         Self {
             buffer: Self::create_buffer(device, Self::INITIAL_CAPACITY),
@@ -285,10 +294,12 @@ impl MaterialCache {
         self.by_key.len()
     }
 
+    /// Whether no materials are in use.
     pub fn is_empty(&self) -> bool {
         self.by_key.is_empty()
     }
 
+    /// Bytes of the material uniform buffer (every slot of its capacity).
     pub fn buffer_bytes(&self) -> u64 {
         self.capacity as u64 * MATERIAL_STRIDE
     }
@@ -297,10 +308,12 @@ impl MaterialCache {
         self.entries.get(id as usize).and_then(Option::as_ref)
     }
 
+    /// The group-2 bind group of material `id` (its uniform slot and textures), if in use.
     pub fn bind_group(&self, id: u32) -> Option<&wgpu::BindGroup> {
         self.entry(id).map(|e| &e.bind_group)
     }
 
+    /// The material held in slot `id`, if the slot is in use.
     pub fn material(&self, id: u32) -> Option<&PbrMaterial> {
         self.entry(id).map(|e| &e.material)
     }
@@ -384,7 +397,7 @@ impl MaterialCache {
             resolved[TEXTURE_SLOT_METALLIC_ROUGHNESS] = view;
         }
         let mut entries = vec![wgpu::BindGroupEntry {
-            binding: 0,
+            binding: bindings::MATERIAL,
             resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
                 buffer: &self.buffer,
                 offset: slot as u64 * MATERIAL_STRIDE,
@@ -393,11 +406,11 @@ impl MaterialCache {
         }];
         for (i, texture) in resolved.iter().enumerate().take(MATERIAL_TEXTURE_SLOTS as usize) {
             entries.push(wgpu::BindGroupEntry {
-                binding: 1 + 2 * i as u32,
+                binding: bindings::texture(i as u32),
                 resource: wgpu::BindingResource::TextureView(texture),
             });
             entries.push(wgpu::BindGroupEntry {
-                binding: 2 + 2 * i as u32,
+                binding: bindings::sampler(i as u32),
                 resource: wgpu::BindingResource::Sampler(&samplers[i]),
             });
         }

@@ -1,40 +1,37 @@
-//! The renderer: GPU caches, per-frame uniform buffers, render targets and passes. What a frame
-//! does, in order, is [`graph::render_frame`]. The [`Renderer`]'s fields are private to this
-//! module: the systems reach it through its methods only (uploads of meshes, textures, materials
-//! and lights; the offscreen target; environments).
+//! The renderer, in two halves as rend3 splits its renderer (data managers) from its routines:
+//! the [`GpuScene`] the systems upload into (mesh, texture and material caches, the instance
+//! table, lights, the environment) and the frame's passes that read it (`frame::FramePasses`:
+//! targets, the PBR, tonemap and UI passes, the probe, timing). What a frame does, in order, is
+//! [`graph::render_frame`]. [`Renderer`] is the small facade apps hold: it owns both halves and
+//! the settings, and its methods forward to them.
 
 pub mod bindings;
 mod environment;
 
-use environment::environment_bind_group;
 pub mod caches;
+pub mod frame;
 pub mod graph;
 pub mod instances;
 mod lights;
 pub mod materials;
 pub mod passes;
 pub mod probe;
+pub mod scene;
 pub mod targets;
 pub mod timing;
 pub mod uniforms;
-
-use glam::Vec3;
 
 use crate::assets::{MeshData, TextureData};
 use crate::ecs::{MeshHandle, PbrMaterial, TextureHandle};
 use crate::error::{EngineError, Result};
 use crate::gpu::{Gpu, readback};
-use crate::ibl::{IblMaps, IblPipelines};
 use crate::image_io::RenderedImage;
 use crate::settings::RenderSettings;
-use bindings::SceneLayouts;
-use caches::{MeshCache, TextureCache};
-use instances::{InstanceChanges, InstanceTable};
-use materials::MaterialCache;
-use passes::pbr::LightSet;
-use passes::{PbrPass, TonemapPass, UiPass};
+use frame::FramePasses;
+use instances::InstanceChanges;
+use passes::{PbrPass, UiPass};
+pub use scene::GpuScene;
 use targets::FrameTargets;
-use uniforms::{EnvironmentUniforms, FrameUniforms, LightsUniform};
 
 /// Colour format of offscreen (headless) output: 8-bit sRGB with alpha.
 pub const OFFSCREEN_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
@@ -42,6 +39,7 @@ pub const OFFSCREEN_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unor
 /// Counters describing the renderer's resources and the last frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct RenderStats {
+    /// Frames submitted since creation (carried over by [`Renderer::recover`]).
     pub frames: u64,
     /// Draw calls recorded in the last frame (one per batch of instances sharing a mesh, a
     /// material and a pipeline variant; one per blended entity).
@@ -58,7 +56,9 @@ pub struct RenderStats {
     /// Frames whose draw list was built (culling, sorting, the visible-index upload) since
     /// creation; a frame where neither the view nor any instance changed reuses the last one.
     pub draw_builds: u64,
+    /// Meshes held (added and not removed).
     pub meshes: usize,
+    /// Textures held (added and not removed; not counting the packed ones or the neutral defaults).
     pub textures: usize,
     /// Textures the renderer made itself: a metallic-roughness texture with an occlusion
     /// texture in its R channel, for each pair a material samples alike (so one sample reads
@@ -93,7 +93,7 @@ pub(crate) struct UniformSlot<T> {
 }
 
 impl<T: bytemuck::Pod + PartialEq> UniformSlot<T> {
-    fn new(device: &wgpu::Device, label: &str) -> Self {
+    pub(crate) fn new(device: &wgpu::Device, label: &str) -> Self {
         let buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some(label),
             size: std::mem::size_of::<T>() as u64,
@@ -128,101 +128,32 @@ pub(crate) struct Offscreen {
     pub view: wgpu::TextureView,
 }
 
-/// Owns everything on the GPU that frames need. Create one per device and output size.
+/// Owns everything on the GPU that frames need: the scene and the passes. Create one per
+/// device and output size.
 #[derive(Debug)]
 pub struct Renderer {
     gpu: Gpu,
     /// Tone mapping, exposure, background, sky and BRDF switches; read every frame.
     pub settings: RenderSettings,
-    layouts: SceneLayouts,
-    targets: FrameTargets,
-    pbr: PbrPass,
-    tonemap: TonemapPass,
-    ui: Option<UiPass>,
-    meshes: MeshCache,
-    textures: TextureCache,
-    materials: MaterialCache,
-    frame_uniforms: UniformSlot<FrameUniforms>,
-    lights: UniformSlot<LightsUniform>,
-    environment: UniformSlot<EnvironmentUniforms>,
-    frame_bind_group: wgpu::BindGroup,
-    environment_bind_group: wgpu::BindGroup,
-    /// The baked environment group 1 binds (1x1 black until [`Renderer::set_environment`]).
-    environment_maps: IblMaps,
-    environment_sampler: wgpu::Sampler,
-    /// The bake's compute pipelines, built on the first bake.
-    ibl_pipelines: Option<IblPipelines>,
-    /// Drawable entities: their matrices, materials and batches, and the frame's draws.
-    instances: InstanceTable,
-    offscreen: Option<Offscreen>,
-    /// Direction towards the sun disc (opposite the first directional light), set by the light system.
-    sun_direction: Option<Vec3>,
-    /// The count and kinds of the lights last uploaded (a PBR variant constant).
-    light_set: LightSet,
+    /// What the systems upload into.
+    scene: GpuScene,
+    /// What draws it.
+    passes: FramePasses,
     stats: RenderStats,
-    /// The pixel probe's 1x1 targets, made by the first probe.
-    probe: Option<probe::ProbeTargets>,
-    /// While a probe renders: the pixel of the view whose sub-frustum the frame draws.
-    pixel_window: Option<probe::PixelWindow>,
-    /// Timestamp queries around the scene passes, once enabled.
-    timer: Option<timing::GpuTimer>,
 }
 
 impl Renderer {
     /// A renderer drawing `width` x `height` frames on `gpu`.
     pub fn new(gpu: &Gpu, width: u32, height: u32) -> Result<Self> {
-        let gpu = gpu.clone();
-        let device = &gpu.device;
         gpu.scoped("creating the renderer", || -> Result<Self> {
-            let samples = targets::supported_samples(&gpu.adapter);
-            let layouts = SceneLayouts::new(device);
-            let targets = FrameTargets::new(&gpu, width, height, samples)?;
-            let frame_uniforms = UniformSlot::new(device, "frame::uniforms");
-            let lights = UniformSlot::new(device, "frame::lights");
-            let environment = UniformSlot::new(device, "environment::uniforms");
-            let frame_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("frame::bind_group"),
-                layout: &layouts.frame,
-                entries: &[
-                    wgpu::BindGroupEntry { binding: 0, resource: frame_uniforms.buffer.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 1, resource: lights.buffer.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 2, resource: frame_uniforms.buffer.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 3, resource: lights.buffer.as_entire_binding() },
-                ],
-            });
-            let environment_maps = IblMaps::black(device, &gpu.queue);
-            let environment_sampler = crate::ibl::environment_sampler(device);
-            let environment_bind_group =
-                environment_bind_group(device, &layouts, &environment.buffer, &environment_maps, &environment_sampler);
-            let mut tonemap = TonemapPass::new(device, &layouts);
-            tonemap.resize(device, &targets);
+            let scene = GpuScene::new(gpu)?;
+            let passes = FramePasses::new(gpu, &scene, width, height)?;
             Ok(Self {
-                pbr: PbrPass::new(device, &layouts, samples),
-                tonemap,
-                ui: None,
-                meshes: MeshCache::default(),
-                textures: TextureCache::new(device, &gpu.queue)?,
-                materials: MaterialCache::new(device),
-                instances: InstanceTable::new(device),
-                frame_uniforms,
-                lights,
-                environment,
-                frame_bind_group,
-                environment_bind_group,
-                environment_maps,
-                environment_sampler,
-                ibl_pipelines: None,
-                offscreen: None,
-                sun_direction: None,
-                light_set: LightSet::default(),
-                probe: None,
-                pixel_window: None,
-                timer: None,
-                stats: RenderStats::default(),
-                settings: RenderSettings::default(),
-                layouts,
-                targets,
                 gpu: gpu.clone(),
+                settings: RenderSettings::default(),
+                scene,
+                passes,
+                stats: RenderStats::default(),
             })
         })?
     }
@@ -232,14 +163,19 @@ impl Renderer {
         &self.gpu
     }
 
+    /// The GPU scene: the meshes, textures, materials, instances, lights and environment.
+    pub fn scene(&self) -> &GpuScene {
+        &self.scene
+    }
+
     /// Current output size in pixels.
     pub fn size(&self) -> (u32, u32) {
-        (self.targets.width, self.targets.height)
+        (self.passes.targets.width, self.passes.targets.height)
     }
 
     /// MSAA samples per pixel of the scene passes (4, or 1 where the adapter lacks it).
     pub fn msaa_samples(&self) -> u32 {
-        self.targets.samples
+        self.passes.targets.samples
     }
 
     /// Sets the MSAA samples per pixel of the scene passes: 1 (off) or 4; the adapter's limit
@@ -250,17 +186,18 @@ impl Renderer {
             return Err(EngineError::InvalidHandle(format!("MSAA {samples}x: only 1 and 4 samples are offered")));
         }
         let samples = samples.min(targets::supported_samples(&self.gpu.adapter));
-        if samples == self.targets.samples {
+        if samples == self.passes.targets.samples {
             return Ok(samples);
         }
         let gpu = self.gpu.clone();
         let device = &gpu.device;
+        let (passes, layouts) = (&mut self.passes, &self.scene.layouts);
         gpu.scoped("changing the MSAA samples", || -> Result<()> {
-            self.targets = FrameTargets::new(&gpu, self.targets.width, self.targets.height, samples)?;
-            self.tonemap.resize(device, &self.targets);
-            self.pbr = PbrPass::new(device, &self.layouts, samples);
+            passes.targets = FrameTargets::new(&gpu, passes.targets.width, passes.targets.height, samples)?;
+            passes.tonemap.resize(device, &passes.targets);
+            passes.pbr = PbrPass::new(device, layouts, samples);
             // The probe's targets are made again with the new count.
-            self.probe = None;
+            passes.probe = None;
             Ok(())
         })??;
         Ok(samples)
@@ -272,63 +209,61 @@ impl Renderer {
             return Ok(());
         }
         let gpu = self.gpu.clone();
+        let passes = &mut self.passes;
         gpu.scoped("resizing render targets", || -> Result<()> {
-            self.targets = FrameTargets::new(&gpu, width, height, self.targets.samples)?;
-            self.tonemap.resize(&gpu.device, &self.targets);
+            passes.targets = FrameTargets::new(&gpu, width, height, passes.targets.samples)?;
+            passes.tonemap.resize(&gpu.device, &passes.targets);
             Ok(())
         })?
     }
 
     /// Uploads a mesh; the handle goes into a [`crate::Mesh`] component.
     pub fn add_mesh(&mut self, data: &MeshData) -> Result<MeshHandle> {
-        let gpu = self.gpu.clone();
-        gpu.scoped("uploading a mesh", || self.meshes.add(&gpu.device, data))?
+        self.scene.add_mesh(data)
     }
 
     /// Frees a mesh's GPU buffers. Entities still naming it are skipped when drawing.
     pub fn remove_mesh(&mut self, handle: MeshHandle) -> Result<()> {
-        if self.meshes.remove(handle) { Ok(()) } else { Err(EngineError::InvalidHandle(format!("no mesh {handle:?}"))) }
+        self.scene.remove_mesh(handle)
     }
 
     /// Uploads a texture with its full mip chain; the handle goes into a material's
     /// [`crate::TextureSlot`]. A copy of the top level is kept for [`Renderer::recover`].
     pub fn add_texture(&mut self, data: &TextureData) -> Result<TextureHandle> {
-        let gpu = self.gpu.clone();
-        gpu.scoped("uploading a texture", || self.textures.add(&gpu.device, &gpu.queue, data))?
+        self.scene.add_texture(data)
     }
 
     /// [`Renderer::add_texture`] for data the caller gives away: its top level becomes the CPU
     /// copy the renderer keeps for [`Renderer::recover`] instead of being copied (the model
     /// loader's path: a 2048² texture is 16 MB not copied).
     pub fn add_texture_owned(&mut self, data: TextureData) -> Result<TextureHandle> {
-        let gpu = self.gpu.clone();
-        gpu.scoped("uploading a texture", || self.textures.add_owned(&gpu.device, &gpu.queue, data))?
+        self.scene.add_texture_owned(data)
     }
 
     /// The CPU copy of a mesh (what picking tests rays against).
     pub fn mesh_data(&self, handle: MeshHandle) -> Option<&MeshData> {
-        self.meshes.get(handle).map(|m| m.source.as_ref())
+        self.scene.mesh_data(handle)
     }
 
     /// The CPU copy of a texture's top level (what the reference renderer samples).
     pub fn texture_data(&self, handle: TextureHandle) -> Option<std::sync::Arc<TextureData>> {
-        self.textures.get(handle).map(|t| t.source.clone())
+        self.scene.texture_data(handle)
     }
 
     /// Times every following frame's passes on the GPU (timestamp queries), read with
     /// [`Renderer::gpu_timings`]. False, and nothing timed, where the device has no timestamps.
     pub fn enable_gpu_timing(&mut self) -> bool {
-        if self.timer.is_none() {
-            self.timer = timing::GpuTimer::new(&self.gpu);
+        if self.passes.timer.is_none() {
+            self.passes.timer = timing::GpuTimer::new(&self.gpu);
         }
-        self.timer.is_some()
+        self.passes.timer.is_some()
     }
 
     /// What each pass of the last frame took on the GPU (waits for that frame), or `None` when
     /// timing is off or no frame was drawn since the last read.
     pub fn gpu_timings(&mut self) -> Result<Option<timing::PassTimings>> {
         let gpu = self.gpu.clone();
-        match self.timer.as_mut() {
+        match self.passes.timer.as_mut() {
             Some(timer) => timer.read(&gpu),
             None => Ok(None),
         }
@@ -336,23 +271,19 @@ impl Renderer {
 
     /// GPU bytes of a mesh's buffers, or `None` for a handle that names none.
     pub fn mesh_bytes(&self, handle: MeshHandle) -> Option<u64> {
-        self.meshes.get(handle).map(|m| m.bytes)
+        self.scene.mesh_bytes(handle)
     }
 
     /// GPU bytes of a texture with its mips, or `None` for a handle that names none.
     pub fn texture_bytes(&self, handle: TextureHandle) -> Option<u64> {
-        self.textures.get(handle).map(|t| t.bytes)
+        self.scene.texture_bytes(handle)
     }
 
     /// Frees a texture. Materials still naming it read the slot's neutral default once rebuilt
     /// (a material that read it through a packed texture, `RenderStats::packed_textures`, keeps
     /// that copy until the material is released).
     pub fn remove_texture(&mut self, handle: TextureHandle) -> Result<()> {
-        if self.textures.remove(handle) {
-            Ok(())
-        } else {
-            Err(EngineError::InvalidHandle(format!("no texture {handle:?}")))
-        }
+        self.scene.remove_texture(handle)
     }
 
     /// Brings the instances up to date with this frame's drawable entities (entity, mesh,
@@ -368,14 +299,14 @@ impl Renderer {
         &mut self,
         drawables: impl Iterator<Item = (hecs::Entity, MeshHandle, &'a PbrMaterial, &'a glam::Mat4)>,
     ) -> Result<()> {
-        self.sync_instances(drawables, InstanceChanges::Any)
+        self.scene.sync_instances(drawables, InstanceChanges::Any)
     }
 
     /// Writes the changed world matrices of `world`'s drawable entities where nothing else
     /// changed, and says what did: the pass [`crate::systems::upload_instances`] makes first (on
-    /// two threads; [`InstanceTable::sync_matrices`]).
+    /// two threads; [`instances::InstanceTable::sync_matrices`]).
     pub(crate) fn sync_instance_matrices(&mut self, world: &hecs::World) -> InstanceChanges {
-        self.instances.sync_matrices(world, &self.materials, &self.meshes)
+        self.scene.sync_instance_matrices(world)
     }
 
     /// [`Renderer::upload_instances`] knowing what changed ([`Renderer::sync_instance_matrices`]).
@@ -384,45 +315,31 @@ impl Renderer {
         drawables: impl Iterator<Item = (hecs::Entity, MeshHandle, &'a PbrMaterial, &'a glam::Mat4)>,
         changes: InstanceChanges,
     ) -> Result<()> {
-        self.gpu.check_lost()?;
-        self.instances.sync(
-            &self.gpu.device,
-            &self.gpu.queue,
-            &self.layouts,
-            &self.meshes,
-            &mut self.textures,
-            &mut self.materials,
-            drawables,
-            changes,
-        );
-        Ok(())
+        self.scene.sync_instances(drawables, changes)
     }
 
     /// The material the renderer last uploaded for `entity`.
     pub fn uploaded_material(&self, entity: hecs::Entity) -> Option<&PbrMaterial> {
-        self.materials.material(self.instances.material_of(entity)?)
+        self.scene.uploaded_material(entity)
     }
 
     /// Resource counts and the last frame's figures.
     pub fn stats(&self) -> RenderStats {
+        let scene = &self.scene;
         RenderStats {
-            meshes: self.meshes.len(),
-            textures: self.textures.len(),
-            packed_textures: self.textures.packed_len(),
-            materials: self.materials.len(),
-            material_writes: self.materials.stats.writes,
-            instances: self.instances.len(),
-            transform_writes: self.instances.stats.transform_writes,
-            draw_builds: self.instances.stats.draw_builds,
-            buffer_bytes: self.meshes.bytes()
-                + self.textures.bytes()
-                + self.materials.buffer_bytes()
-                + self.instances.buffer_bytes(),
-            pbr_pipelines: self.pbr.pipeline_count(),
-            tonemap_pipelines: self.tonemap.pipeline_count(),
-            cpu_copy_bytes: self.meshes.source_bytes()
-                + self.textures.source_bytes()
-                + self.environment_maps.cpu.as_ref().map_or(0, |baked| baked.byte_len()),
+            meshes: scene.meshes.len(),
+            textures: scene.textures.len(),
+            packed_textures: scene.textures.packed_len(),
+            materials: scene.materials.len(),
+            material_writes: scene.materials.stats.writes,
+            light_writes: scene.light_writes,
+            instances: scene.instances.len(),
+            transform_writes: scene.instances.stats.transform_writes,
+            draw_builds: scene.instances.stats.draw_builds,
+            buffer_bytes: scene.buffer_bytes(),
+            pbr_pipelines: self.passes.pbr.pipeline_count(),
+            tonemap_pipelines: self.passes.tonemap.pipeline_count(),
+            cpu_copy_bytes: scene.cpu_copy_bytes(),
             ..self.stats
         }
     }
@@ -439,13 +356,14 @@ impl Renderer {
         fresh.set_msaa(self.msaa_samples())?;
         let device = &gpu.device;
         gpu.scoped("restoring meshes and textures on a new device", || -> Result<()> {
-            fresh.meshes = self.meshes.rebuild(device)?;
-            fresh.textures = self.textures.rebuild(device, &gpu.queue)?;
+            fresh.scene.meshes = self.scene.meshes.rebuild(device)?;
+            fresh.scene.textures = self.scene.textures.rebuild(device, &gpu.queue)?;
             Ok(())
         })??;
-        if let Some(baked) = self.environment_maps.cpu.clone() {
-            let maps =
-                gpu.scoped("restoring the environment on a new device", || IblMaps::upload(device, &gpu.queue, baked))?;
+        if let Some(baked) = self.scene.environment_maps.cpu.clone() {
+            let maps = gpu.scoped("restoring the environment on a new device", || {
+                crate::ibl::IblMaps::upload(device, &gpu.queue, baked)
+            })?;
             fresh.set_environment(maps);
         }
         fresh.settings = self.settings;
@@ -460,7 +378,7 @@ impl Renderer {
     /// read it with [`Renderer::read_offscreen`].
     pub fn offscreen_view(&mut self) -> wgpu::TextureView {
         let (width, height) = self.size();
-        if let Some(o) = &self.offscreen
+        if let Some(o) = &self.passes.offscreen
             && (o.texture.width(), o.texture.height()) == (width, height)
         {
             return o.view.clone();
@@ -476,7 +394,7 @@ impl Renderer {
             view_formats: &[],
         });
         let view = texture.create_view(&Default::default());
-        self.offscreen = Some(Offscreen { texture, view: view.clone() });
+        self.passes.offscreen = Some(Offscreen { texture, view: view.clone() });
         view
     }
 
@@ -484,22 +402,25 @@ impl Renderer {
     /// HDR radiance (before exposure and tone mapping) and the tonemapped sRGB image.
     pub fn read_offscreen(&self) -> Result<RenderedImage> {
         let offscreen = self
+            .passes
             .offscreen
             .as_ref()
             .filter(|o| (o.texture.width(), o.texture.height()) == self.size())
             .ok_or_else(|| EngineError::InvalidHandle("no offscreen frame at the current size".into()))?;
         let (width, height) = self.size();
         let ldr = readback::read_texture(&self.gpu, &offscreen.texture, 4)?;
-        let hdr_bytes = readback::read_texture(&self.gpu, &self.targets.hdr, 8)?;
+        let hdr_bytes = readback::read_texture(&self.gpu, &self.passes.targets.hdr, 8)?;
         let hdr = hdr_bytes.chunks_exact(2).map(|h| half::f16::from_le_bytes([h[0], h[1]]).to_f32()).collect();
         Ok(RenderedImage { width, height, hdr, ldr })
     }
+}
 
+impl FramePasses {
     /// The UI pass for `format`, created on first use (and again if the format changes).
-    pub(crate) fn ui_pass(&mut self, format: wgpu::TextureFormat) -> &mut UiPass {
+    pub(crate) fn ui_pass(&mut self, device: &wgpu::Device, format: wgpu::TextureFormat) -> &mut UiPass {
         if self.ui.as_ref().is_none_or(|ui| ui.format() != format) {
             self.ui = None;
         }
-        self.ui.get_or_insert_with(|| UiPass::new(&self.gpu.device, format))
+        self.ui.get_or_insert_with(|| UiPass::new(device, format))
     }
 }

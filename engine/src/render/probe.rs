@@ -16,7 +16,9 @@ use crate::settings::ShadingMode;
 /// One pixel's values in every shading mode (linear, as `game render --mode NAME` writes EXR).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Probe {
+    /// Column of the probed pixel, in pixels from the left.
     pub x: u32,
+    /// Row of the probed pixel, in pixels from the top.
     pub y: u32,
     /// RGBA per mode, in [`ShadingMode::ALL`] order.
     pub values: Vec<(ShadingMode, [f32; 4])>,
@@ -72,10 +74,10 @@ impl Renderer {
             return Err(EngineError::InvalidHandle(format!("pixel ({x}, {y}) outside the {width}x{height} view")));
         }
         let gpu = self.gpu.clone();
-        let probe = match self.probe.take() {
+        let probe = match self.passes.probe.take() {
             Some(p) => p,
             None => {
-                let targets = FrameTargets::new(&gpu, 1, 1, self.targets.samples)?;
+                let targets = FrameTargets::new(&gpu, 1, 1, self.passes.targets.samples)?;
                 let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
                     label: Some("probe::output"),
                     size: wgpu::Extent3d { width: 1, height: 1, depth_or_array_layers: 1 },
@@ -91,9 +93,9 @@ impl Renderer {
             }
         };
         let ProbeTargets { targets, output } = probe;
-        let frame_targets = std::mem::replace(&mut self.targets, targets);
-        self.tonemap.resize(&gpu.device, &self.targets);
-        self.pixel_window = Some(PixelWindow { x, y, width, height });
+        let frame_targets = std::mem::replace(&mut self.passes.targets, targets);
+        self.passes.tonemap.resize(&gpu.device, &self.passes.targets);
+        self.passes.pixel_window = Some(PixelWindow { x, y, width, height });
         let (settings, stats) = (self.settings, self.stats);
         let mut values = Vec::with_capacity(ShadingMode::ALL.len());
         let mut result = Ok(());
@@ -107,7 +109,7 @@ impl Renderer {
                 self,
                 graph::FrameOutput { view: &output.view, format: OFFSCREEN_FORMAT, ui: None },
             )
-            .and_then(|()| readback::read_texture(&gpu, &self.targets.hdr, 8));
+            .and_then(|()| readback::read_texture(&gpu, &self.passes.targets.hdr, 8));
             match frame {
                 Ok(bytes) => {
                     let texel: Vec<f32> = bytes
@@ -124,10 +126,10 @@ impl Renderer {
             }
         }
         (self.settings, self.stats) = (settings, stats);
-        self.pixel_window = None;
-        let targets = std::mem::replace(&mut self.targets, frame_targets);
-        self.tonemap.resize(&gpu.device, &self.targets);
-        self.probe = Some(ProbeTargets { targets, output });
+        self.passes.pixel_window = None;
+        let targets = std::mem::replace(&mut self.passes.targets, frame_targets);
+        self.passes.tonemap.resize(&gpu.device, &self.passes.targets);
+        self.passes.probe = Some(ProbeTargets { targets, output });
         result.map(|()| Probe { x, y, values })
     }
 }

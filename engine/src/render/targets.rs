@@ -24,10 +24,14 @@ pub fn target_bytes(width: u32, height: u32, samples: u32) -> u64 {
     pixels * (hdr + (hdr + depth) * samples as u64)
 }
 
+/// The intermediate targets for one size and MSAA sample count (made anew when either changes).
 #[derive(Debug)]
 pub struct FrameTargets {
+    /// Width of every target, in pixels.
     pub width: u32,
+    /// Height of every target, in pixels.
     pub height: u32,
+    /// MSAA samples per pixel of the scene colour and depth (1: MSAA off).
     pub samples: u32,
     /// The scene pass's HDR colour (premultiplied radiance and coverage over transparent black),
     /// `samples` a pixel; read, unresolved, by the tonemap pass (or resolved into `resolved` by
@@ -39,7 +43,9 @@ pub struct FrameTargets {
     pub resolved: Option<wgpu::TextureView>,
     /// The resolved linear HDR over the background, written by the tonemap pass.
     pub hdr: wgpu::Texture,
+    /// View of [`hdr`](Self::hdr), the tonemap pass's second colour attachment.
     pub hdr_view: wgpu::TextureView,
+    /// The PBR pass's depth buffer ([`DEPTH_FORMAT`], `samples` a pixel).
     pub depth: wgpu::TextureView,
 }
 
@@ -69,6 +75,8 @@ pub fn validate_size(device: &wgpu::Device, width: u32, height: u32) -> Result<(
 }
 
 impl FrameTargets {
+    /// Creates the targets for `width` x `height` pixels at `samples` MSAA samples; an error for a
+    /// size the device cannot hold or targets over [`TARGET_BUDGET_BYTES`].
     pub fn new(gpu: &crate::gpu::Gpu, width: u32, height: u32, samples: u32) -> Result<Self> {
         let device = &gpu.device;
         validate_size(device, width, height)?;

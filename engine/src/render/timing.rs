@@ -15,8 +15,11 @@ pub struct PassTimings {
     /// not change). On lavapipe (Mesa 22.3) the pass's closing timestamp does not wait for its
     /// dispatch, whose time shows in the scene pass's instead.
     pub instances_ms: f64,
-    /// The scene pass: clears, opaque geometry, the sky, blended geometry, the MSAA resolve.
+    /// The scene pass: clears, opaque geometry, blended geometry (and the MSAA resolve where the
+    /// tonemap pass cannot do it, [`crate::render::targets::resolve_in_tonemap`]).
     pub scene_ms: f64,
+    /// The tonemap pass: the MSAA resolve, the background (sky, colour or none), exposure and
+    /// the tone curve into the output.
     pub tonemap_ms: f64,
     /// From the instance pass's start to the tonemap pass's end.
     pub total_ms: f64,

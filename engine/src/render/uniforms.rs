@@ -1,90 +1,180 @@
-//! GPU mirror types: one `#[repr(C)]` + bytemuck struct per WGSL struct, with explicit padding.
+//! GPU mirror types: one struct with named fields per WGSL struct, declared with
+//! [`gpu_struct!`](crate::gpu_struct) (`#[repr(C)]` + bytemuck, explicit padding named `_pad*`).
 //!
-//! Each type's size is checked against the layout naga computes for the WGSL struct of the same
-//! name (`tests/tests/shaders.rs`), so a field added on one side only fails a test.
+//! Each field's offset and each type's size are checked against the layout naga computes for the
+//! WGSL struct of the same name (`tests/tests/shaders.rs`), so a field added or moved on one side
+//! only fails a test.
 
-use bytemuck::{Pod, Zeroable};
-use glam::{Mat4, Vec3};
+use glam::{Mat4, Vec3, Vec4};
 
 use crate::assets::Vertex;
+use crate::gpu_struct;
 use crate::settings::{Diffuse, Display, Tonemap, Visibility};
 
 /// Most lights the forward pass evaluates (`MAX_LIGHTS` in `common/bindings.wgsl`).
 pub const MAX_LIGHTS: usize = 16;
 
-/// WGSL `FrameUniforms` (group 0, binding 0).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
-pub struct FrameUniforms {
-    pub view: [[f32; 4]; 4],
-    pub proj: [[f32; 4]; 4],
-    pub view_proj: [[f32; 4]; 4],
-    pub inv_view_proj: [[f32; 4]; 4],
-    pub camera_position: [f32; 4],
-    pub viewport: [f32; 4],
-    /// Left of the wipe (or everywhere): visibility, mode, diffuse, multiscatter.
-    pub shading: [u32; 4],
-    /// Right of the wipe: the same four.
-    pub shading_b: [u32; 4],
-    /// x = the wipe's split in pixels from the left (past the width: no wipe); y, z = 1 when the
-    /// left, right side has no sky behind the figure (a data view).
-    pub wipe: [f32; 4],
+gpu_struct! {
+    /// WGSL `ShadingSwitches`: the BRDF variants and the output of one side of the wipe.
+    pub struct ShadingSwitches {
+        /// The visibility term: `VISIBILITY_*` in `common/brdf.wgsl` ([`Visibility::shader_id`]).
+        pub visibility: u32,
+        /// What the PBR pass outputs: `MODE_*` in `pbr.wgsl` (`ShadingMode::shader_id`).
+        pub mode: u32,
+        /// The diffuse lobe: `DIFFUSE_*` in `common/brdf.wgsl` ([`Diffuse::shader_id`]).
+        pub diffuse: u32,
+        /// 1 for multiple-scattering energy compensation, else 0.
+        pub multiscatter: u32,
+    }
 }
 
-/// WGSL `GpuLight`.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
-pub struct GpuLight {
-    pub position: [f32; 3],
-    pub range: f32,
-    pub direction: [f32; 3],
-    pub kind: u32,
-    pub color: [f32; 3],
-    pub intensity: f32,
-    pub cos_inner: f32,
-    pub cos_outer: f32,
-    pub _pad: [f32; 2],
+gpu_struct! {
+    /// WGSL `FrameUniforms` (group 0, binding 0 and 2): the camera and the frame's switches.
+    pub struct FrameUniforms {
+        /// World to view space.
+        pub view: Mat4,
+        /// View to clip space (cropped to one pixel while a probe renders).
+        pub proj: Mat4,
+        /// `proj * view`.
+        pub view_proj: Mat4,
+        /// The inverse of `view_proj`.
+        pub inv_view_proj: Mat4,
+        /// The camera's position in world space.
+        pub camera_position: Vec3,
+        /// Padding.
+        pub _pad0: f32,
+        /// The render target's size in pixels.
+        pub viewport_size: [f32; 2],
+        /// One over `viewport_size`.
+        pub inverse_viewport_size: [f32; 2],
+        /// Left of the wipe, or everywhere without one.
+        pub shading: ShadingSwitches,
+        /// Right of the wipe.
+        pub shading_b: ShadingSwitches,
+        /// The wipe's split in pixels from the left (past the width: no wipe).
+        pub wipe_split: f32,
+        /// 1 when the left side shows values, not radiance (no sky behind the figure), else 0.
+        pub left_is_data: u32,
+        /// The same for the right side.
+        pub right_is_data: u32,
+        /// Padding.
+        pub _pad1: u32,
+    }
 }
 
-/// WGSL `LightsUniform` (group 0, binding 1).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
-pub struct LightsUniform {
-    pub count: [u32; 4],
-    pub lights: [GpuLight; MAX_LIGHTS],
+gpu_struct! {
+    /// WGSL `GpuLight`: one punctual light (`KHR_lights_punctual`).
+    pub struct GpuLight {
+        /// World-space position (point and spot lights).
+        pub position: [f32; 3],
+        /// Distance at which a point or spot light's attenuation reaches zero; 0 = infinite.
+        pub range: f32,
+        /// Direction the light travels (world space, unit length).
+        pub direction: [f32; 3],
+        /// `LIGHT_DIRECTIONAL`, `LIGHT_POINT` or `LIGHT_SPOT` (`common/bindings.wgsl`).
+        pub kind: u32,
+        /// Linear RGB colour.
+        pub color: [f32; 3],
+        /// Directional: illuminance (lux); point and spot: luminous intensity (candela).
+        pub intensity: f32,
+        /// Cosine of a spot light's inner cone angle.
+        pub cos_inner: f32,
+        /// Cosine of a spot light's outer cone angle.
+        pub cos_outer: f32,
+        /// Padding.
+        pub _pad: [f32; 2],
+    }
 }
 
-/// WGSL `EnvironmentUniforms` (group 1, binding 0).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
-pub struct EnvironmentUniforms {
-    pub zenith: [f32; 4],
-    pub horizon: [f32; 4],
-    pub ground: [f32; 4],
-    pub sun_direction: [f32; 4],
-    pub sun_radiance: [f32; 4],
-    pub background: [f32; 4],
-    pub mode: [u32; 4],
-    pub ibl: [f32; 4],
-    pub skybox: [f32; 4],
+gpu_struct! {
+    /// WGSL `LightsUniform` (group 0, binding 1 and 3).
+    pub struct LightsUniform {
+        /// Lights in use, at most [`MAX_LIGHTS`].
+        pub count: u32,
+        /// Padding.
+        pub _pad0: u32,
+        /// Padding.
+        pub _pad1: u32,
+        /// Padding.
+        pub _pad2: u32,
+        /// The first `count` are shaded.
+        pub lights: [GpuLight; MAX_LIGHTS],
+    }
 }
 
-/// WGSL `InstanceData` (`shaders/instances.wgsl`): one element per drawable entity in the
-/// instance buffer, and per drawn instance in the drawn buffer, the PBR pass's per-instance
-/// vertex buffer ([`instance_layout`]).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
-pub struct InstanceData {
-    pub model: [[f32; 4]; 4],
-    /// The columns of the inverse transpose of the model matrix's upper 3x3 (how normals
-    /// transform), up to a positive scale; `normal_x[3]` is -1 where the model matrix mirrors
-    /// (the tangent frame's handedness flips), else 1.
-    pub normal_x: [f32; 4],
-    pub normal_y: [f32; 4],
-    pub normal_z: [f32; 4],
+gpu_struct! {
+    /// WGSL `EnvironmentUniforms` (group 1, binding 0 and 7): the sky, the background and how the
+    /// baked maps are read.
+    pub struct EnvironmentUniforms {
+        /// The procedural sky's radiance straight up (linear RGB).
+        pub zenith: Vec3,
+        /// Padding.
+        pub _pad0: f32,
+        /// Its radiance at the horizon.
+        pub horizon: Vec3,
+        /// Padding.
+        pub _pad1: f32,
+        /// Its radiance below the horizon.
+        pub ground: Vec3,
+        /// Padding.
+        pub _pad2: f32,
+        /// Unit direction towards the sun.
+        pub sun_direction: Vec3,
+        /// Cosine of the sun disc's angular radius.
+        pub sun_cos_radius: f32,
+        /// Radiance of the sun disc (linear RGB).
+        pub sun_radiance: Vec3,
+        /// Padding.
+        pub _pad3: f32,
+        /// The background when `background_mode` is `BACKGROUND_COLOR` (linear RGBA).
+        pub background: Vec4,
+        /// `BACKGROUND_*` in `common/bindings.wgsl`.
+        pub background_mode: u32,
+        /// 1 when a sun disc is drawn.
+        pub sun_disc: u32,
+        /// What the skybox shows: `SKYBOX_*` in `common/bindings.wgsl`.
+        pub skybox_source: u32,
+        /// 1 when the skybox shows `sky_panorama` (a panorama source, unblurred) instead of the cube.
+        pub skybox_panorama: u32,
+        /// The environment's intensity times the maps' radiance scale (what texels are multiplied by).
+        pub ibl_scale: f32,
+        /// Cosine of the environment's yaw about +Y.
+        pub yaw_cos: f32,
+        /// Sine of the environment's yaw about +Y.
+        pub yaw_sin: f32,
+        /// Mip level of roughness 1 in the specular cube.
+        pub specular_max_mip: f32,
+        /// Mip level of the specular cube the skybox shows (0 = sharp).
+        pub skybox_mip: f32,
+        /// The environment's intensity (the procedural sky's scale).
+        pub sky_intensity: f32,
+        /// `sky_panorama`'s last mip level.
+        pub panorama_max_mip: f32,
+        /// `sky_panorama`'s texels per radian along u (width / 2 pi).
+        pub panorama_texels_per_radian: f32,
+    }
+}
+
+gpu_struct! {
+    /// WGSL `InstanceData` (`shaders/instances.wgsl`): one element per drawable entity in the
+    /// instance buffer, and per drawn instance in the drawn buffer, the PBR pass's per-instance
+    /// vertex buffer ([`instance_layout`]).
+    pub struct InstanceData {
+        /// The model (world from object) matrix's columns.
+        pub model: [[f32; 4]; 4],
+        /// The columns of the inverse transpose of the model matrix's upper 3x3 (how normals
+        /// transform), up to a positive scale; `normal_x[3]` is -1 where the model matrix mirrors
+        /// (the tangent frame's handedness flips), else 1.
+        pub normal_x: [f32; 4],
+        /// The second column.
+        pub normal_y: [f32; 4],
+        /// The third column.
+        pub normal_z: [f32; 4],
+    }
 }
 
 impl InstanceData {
+    /// The instance data of an entity with world matrix `world`.
     pub fn from_world(world: Mat4) -> Self {
         let (x, y, z) = (world.x_axis.truncate(), world.y_axis.truncate(), world.z_axis.truncate());
         // The inverse transpose of the 3x3 with columns x, y, z is [y×z, z×x, x×y] / det; the
@@ -112,46 +202,85 @@ impl InstanceData {
     }
 }
 
-/// WGSL `GatherParams` (`shaders/instances.wgsl`, binding 3).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
-pub struct GatherParams {
-    /// Visible instances this frame.
-    pub count: u32,
-    pub _pad: [u32; 3],
+gpu_struct! {
+    /// WGSL `GatherParams` (`shaders/instances.wgsl`, binding 3).
+    pub struct GatherParams {
+        /// Visible instances this frame.
+        pub count: u32,
+        /// Padding.
+        pub _pad0: u32,
+        /// Padding.
+        pub _pad1: u32,
+        /// Padding.
+        pub _pad2: u32,
+    }
 }
 
-/// WGSL `MaterialUniforms` (group 2, binding 0).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
-pub struct MaterialUniforms {
-    pub base_color: [f32; 4],
-    pub emissive: [f32; 4],
-    pub metallic: f32,
-    pub roughness: f32,
-    pub normal_scale: f32,
-    pub occlusion_strength: f32,
-    pub alpha_cutoff: f32,
-    pub _pad: [u32; 3],
-    /// Per texture slot, the two rows of its `KHR_texture_transform` 2x3 matrix.
-    pub uv_transforms: [[f32; 4]; 10],
+gpu_struct! {
+    /// WGSL `UvTransformRows`: a texture slot's `KHR_texture_transform` as the two rows of its
+    /// 2x3 matrix (uv' = (u . (uv, 1), v . (uv, 1))).
+    pub struct UvTransformRows {
+        /// The row that gives u'.
+        pub u: [f32; 3],
+        /// Padding.
+        pub _pad0: f32,
+        /// The row that gives v'.
+        pub v: [f32; 3],
+        /// Padding.
+        pub _pad1: f32,
+    }
 }
 
-/// WGSL `TonemapUniforms` (tonemap pass, group 0, binding 1).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
-pub struct TonemapUniforms {
-    pub exposure: f32,
-    pub curve: u32,
-    pub _pad0: u32,
-    /// How values become colours ([`Display::shader_id`]).
-    pub display: u32,
-    /// Right of the split: the curve and the display.
-    pub curve_b: u32,
-    pub display_b: u32,
-    /// The wipe's split in pixels from the left (past the width: no wipe).
-    pub split: f32,
-    pub _pad: u32,
+gpu_struct! {
+    /// WGSL `MaterialUniforms` (group 2, binding 0): a glTF metallic-roughness material's factors.
+    pub struct MaterialUniforms {
+        /// Linear RGBA base colour factor.
+        pub base_color: [f32; 4],
+        /// Linear RGB emissive factor.
+        pub emissive: [f32; 3],
+        /// `KHR_materials_emissive_strength` (1 without it).
+        pub emissive_strength: f32,
+        /// Metalness factor.
+        pub metallic: f32,
+        /// Perceptual roughness factor.
+        pub roughness: f32,
+        /// The normal texture's XY scale.
+        pub normal_scale: f32,
+        /// How much the occlusion texture attenuates indirect light.
+        pub occlusion_strength: f32,
+        /// Alpha below which a masked material discards.
+        pub alpha_cutoff: f32,
+        /// Padding.
+        pub _pad0: u32,
+        /// Padding.
+        pub _pad1: u32,
+        /// Padding.
+        pub _pad2: u32,
+        /// Per texture slot (base colour, metallic-roughness, normal, occlusion, emissive).
+        pub uv_transforms: [UvTransformRows; 5],
+    }
+}
+
+gpu_struct! {
+    /// WGSL `TonemapUniforms` (tonemap pass, group 2, binding 1 and 2).
+    pub struct TonemapUniforms {
+        /// Linear scale 2^EV applied before the curve.
+        pub exposure: f32,
+        /// The tone curve ([`Tonemap::shader_id`]).
+        pub curve: u32,
+        /// Padding.
+        pub _pad0: u32,
+        /// How values become colours ([`Display::shader_id`]).
+        pub display: u32,
+        /// Right of the split: the curve.
+        pub curve_b: u32,
+        /// Right of the split: the display.
+        pub display_b: u32,
+        /// The wipe's split in pixels from the left (past the width: no wipe).
+        pub split: f32,
+        /// Padding.
+        pub _pad1: u32,
+    }
 }
 
 /// The PBR pipeline's vertex attributes: [`Vertex`]'s fields at locations 0-5 of `pbr.wgsl`.

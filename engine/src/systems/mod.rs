@@ -33,8 +33,18 @@ use crate::render::graph::{self, FrameOutput};
 use crate::render::probe::Probe;
 use crate::render::{OFFSCREEN_FORMAT, Renderer};
 
-/// One frame, in order: transforms, materials, lights, then the render graph.
+/// One frame, in order: THE list of what a frame runs (every other description of the frame's
+/// order links here). The systems bring the GPU scene up to date with the world
+/// ([`update_scene`]: transforms, instances and materials, lights), then the render graph draws
+/// it ([`graph::render_frame`]: instance gather, PBR, tonemap with the background, UI).
 pub fn run_frame(world: &mut hecs::World, renderer: &mut Renderer, output: FrameOutput<'_>) -> Result<()> {
+    update_scene(world, renderer)?;
+    graph::render_frame(world, renderer, output)
+}
+
+/// The systems of [`run_frame`], before its render graph: what any use of the renderer's view
+/// of the world (a frame, a probe) runs first.
+pub fn update_scene(world: &mut hecs::World, renderer: &mut Renderer) -> Result<()> {
     // 1. World matrices from local transforms and parents.
     propagate_transforms(world);
     // 2. Instances: new materials and changed transforms reach the GPU; removed entities free
@@ -42,16 +52,13 @@ pub fn run_frame(world: &mut hecs::World, renderer: &mut Renderer, output: Frame
     upload_instances(world, renderer)?;
     // 3. Lights (and the sky's sun, which follows the first directional light).
     upload_lights(world, renderer);
-    // 4. The passes: cull -> scene (PBR) -> tonemap (resolve, background, curve) -> UI.
-    graph::render_frame(world, renderer, output)
+    Ok(())
 }
 
-/// Probes pixel (`x`, `y`) of the view: the frame's systems, then [`Renderer::probe`] (the
-/// pixel rendered again in every shading mode).
+/// Probes pixel (`x`, `y`) of the view: the frame's systems ([`update_scene`]), then
+/// [`Renderer::probe`] (the pixel rendered again in every shading mode).
 pub fn probe_pixel(world: &mut hecs::World, renderer: &mut Renderer, x: u32, y: u32) -> Result<Probe> {
-    propagate_transforms(world);
-    upload_instances(world, renderer)?;
-    upload_lights(world, renderer);
+    update_scene(world, renderer)?;
     let gpu = renderer.gpu().clone();
     gpu.scoped("probing a pixel", || renderer.probe(world, x, y))?
 }

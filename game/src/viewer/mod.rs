@@ -1,5 +1,6 @@
 //! The viewer window: winit event loop, orbit camera input and the egui side panel, drawing
-//! through the engine's frame (skybox -> PBR -> tonemap -> UI).
+//! through the engine's frame ([`engine::render::graph::render_frame`]: instance gather -> PBR ->
+//! tonemap with the background -> UI).
 
 use std::collections::HashSet;
 use std::path::PathBuf;

@@ -9,7 +9,7 @@
 //! none), on the GPU, so the CPU side of a frame stays a dirty-range write of the transforms and
 //! the visible-index list.
 
-use super::super::bindings::buffer_entry;
+use super::super::bindings::{buffer_entry, gather};
 use super::super::uniforms::{GatherParams, InstanceData};
 use crate::gpu::shaders;
 
@@ -38,10 +38,15 @@ impl Gather {
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("instances::gather_layout"),
             entries: &[
-                buffer_entry::<InstanceData>(0, compute, read, false),
-                buffer_entry::<u32>(1, compute, read, false),
-                buffer_entry::<InstanceData>(2, compute, wgpu::BufferBindingType::Storage { read_only: false }, false),
-                buffer_entry::<GatherParams>(3, compute, read, false),
+                buffer_entry::<InstanceData>(gather::INSTANCES, compute, read, false),
+                buffer_entry::<u32>(gather::VISIBLE, compute, read, false),
+                buffer_entry::<InstanceData>(
+                    gather::DRAWN,
+                    compute,
+                    wgpu::BufferBindingType::Storage { read_only: false },
+                    false,
+                ),
+                buffer_entry::<GatherParams>(gather::PARAMS, compute, read, false),
             ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -80,7 +85,7 @@ impl Gather {
 
     /// Asks for the first `count` visible instances to be copied by the next recorded pass.
     pub fn request(&mut self, queue: &wgpu::Queue, count: u32) {
-        queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&GatherParams { count, _pad: [0; 3] }));
+        queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&GatherParams { count, _pad0: 0, _pad1: 0, _pad2: 0 }));
         self.pending = count;
     }
 
@@ -121,10 +126,10 @@ fn bind_group(
         label: Some("instances::gather_bind_group"),
         layout,
         entries: &[
-            wgpu::BindGroupEntry { binding: 0, resource: instances.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 1, resource: visible.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 2, resource: drawn.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 3, resource: params.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: gather::INSTANCES, resource: instances.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: gather::VISIBLE, resource: visible.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: gather::DRAWN, resource: drawn.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: gather::PARAMS, resource: params.as_entire_binding() },
         ],
     })
 }

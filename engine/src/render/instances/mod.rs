@@ -44,6 +44,7 @@ pub struct InstanceStats {
 /// What changed among the drawable entities since the last sync ([`InstanceTable::sync_matrices`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum InstanceChanges {
+    /// No drawable entity came, went, or changed its mesh, material or matrix: nothing to sync.
     Nothing,
     /// Only world matrices: no entity came, went, or changed its mesh or material; the new
     /// matrices are written already, and the sync has only to flush them.
@@ -175,14 +176,35 @@ pub struct InstanceTable {
     /// Something drawable changed since the draws were built (or the view did).
     changed: bool,
     last_view: Option<Mat4>,
+    /// Instances with bounds that were outside the view when the draws were last built.
     pub culled: u32,
+    /// Instances in view (opaque and blended) when the draws were last built.
     pub drawn: u32,
+    /// Running counters of slot writes and draw builds.
     pub stats: InstanceStats,
+}
+
+/// What an instance sync writes through: the device, and the caches its meshes and materials
+/// live in ([`super::scene::GpuScene`] lends its own).
+pub struct SceneUpload<'a> {
+    /// The device new materials' bind groups are made on.
+    pub device: &'a wgpu::Device,
+    /// The queue slot and material writes go through.
+    pub queue: &'a wgpu::Queue,
+    /// The material group's layout.
+    pub layouts: &'a SceneLayouts,
+    /// The meshes (their bounds, for culling).
+    pub meshes: &'a MeshCache,
+    /// The textures materials bind.
+    pub textures: &'a mut TextureCache,
+    /// The distinct materials, shared by the instances.
+    pub materials: &'a mut MaterialCache,
 }
 
 impl InstanceTable {
     const INITIAL_CAPACITY: u64 = 64;
 
+    /// An empty table, its instance, visible-index and drawn buffers at a small initial capacity.
     pub fn new(device: &wgpu::Device) -> Self {
         use wgpu::BufferUsages as U;
         let instance = std::mem::size_of::<InstanceData>() as u64;
@@ -247,14 +269,17 @@ impl InstanceTable {
         self.gather.record(encoder, timestamps);
     }
 
+    /// Number of drawable entities held.
     pub fn len(&self) -> usize {
         self.instances.len()
     }
 
+    /// Whether no drawable entities are held.
     pub fn is_empty(&self) -> bool {
         self.instances.is_empty()
     }
 
+    /// Bytes of the instance, visible-index and drawn buffers (their capacity, not their use).
     pub fn buffer_bytes(&self) -> u64 {
         self.transforms.buffer.size() + self.visible_buffer.buffer.size() + self.drawn_buffer.buffer.size()
     }
@@ -284,21 +309,15 @@ impl InstanceTable {
     /// [`InstanceChanges::Any`]: with [`InstanceChanges::Transforms`] the changed matrices are
     /// written already and only the dirty range is uploaded; with [`InstanceChanges::Nothing`]
     /// nothing is done.
-    #[allow(clippy::too_many_arguments)]
     pub fn sync<'a>(
         &mut self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        layouts: &SceneLayouts,
-        meshes: &MeshCache,
-        textures: &mut TextureCache,
-        materials: &mut MaterialCache,
+        mut up: SceneUpload<'_>,
         drawables: impl Iterator<Item = (hecs::Entity, MeshHandle, &'a PbrMaterial, &'a Mat4)>,
         changes: InstanceChanges,
     ) {
         match changes {
             InstanceChanges::Nothing => return,
-            InstanceChanges::Transforms => return self.flush(device, queue),
+            InstanceChanges::Transforms => return self.flush(up.device, up.queue),
             InstanceChanges::Any => {}
         }
         let before = self.instances.len();
@@ -308,7 +327,7 @@ impl InstanceTable {
         for (entity, mesh, material, matrix) in drawables {
             seen += 1;
             let Some(index) = self.slot_of(entity) else {
-                self.insert(device, queue, layouts, meshes, textures, materials, entity, mesh, material, matrix);
+                self.insert(&mut up, entity, mesh, material, matrix);
                 continue;
             };
             if let Some(word) = self.seen.get_mut(index / 64) {
@@ -318,12 +337,12 @@ impl InstanceTable {
             let mut rebatch = false;
             if instance.mesh != mesh {
                 instance.mesh = mesh;
-                self.placements[index].bounds = world_bounds(meshes, mesh, matrix);
+                self.placements[index].bounds = world_bounds(up.meshes, mesh, matrix);
                 rebatch = true;
             }
-            if !materials.holds(instance.material, material) {
-                let id = materials.acquire(device, queue, layouts, textures, material);
-                materials.release(instance.material, textures);
+            if !up.materials.holds(instance.material, material) {
+                let id = up.materials.acquire(up.device, up.queue, up.layouts, up.textures, material);
+                up.materials.release(instance.material, up.textures);
                 self.instances[index].material = id;
                 self.placements[index].blend = material.alpha_mode == AlphaMode::Blend;
                 rebatch = true;
@@ -331,7 +350,7 @@ impl InstanceTable {
             let instance = &mut self.instances[index];
             if !same_matrix(&instance.matrix, matrix) {
                 instance.matrix = *matrix;
-                self.placements[index].bounds = world_bounds(meshes, instance.mesh, matrix);
+                self.placements[index].bounds = world_bounds(up.meshes, instance.mesh, matrix);
                 let data = InstanceData::from_world(*matrix);
                 rebatch |= data.mirrored() != self.data[index].mirrored();
                 self.data[index] = data;
@@ -339,13 +358,13 @@ impl InstanceTable {
                 self.changed = true;
             }
             if rebatch {
-                self.rebatch(index, materials);
+                self.rebatch(index, up.materials);
             }
         }
         if seen != self.instances.len() {
-            self.remove_unseen(before, materials, textures);
+            self.remove_unseen(before, up.materials, up.textures);
         }
-        self.flush(device, queue);
+        self.flush(up.device, up.queue);
     }
 
     /// Brings the slots' world matrices up to date with `world` where nothing else changed, and
@@ -437,26 +456,20 @@ impl InstanceTable {
         }
     }
 
-    #[allow(clippy::too_many_arguments)]
     fn insert(
         &mut self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        layouts: &SceneLayouts,
-        meshes: &MeshCache,
-        textures: &mut TextureCache,
-        materials: &mut MaterialCache,
+        up: &mut SceneUpload<'_>,
         entity: hecs::Entity,
         mesh: MeshHandle,
         material: &PbrMaterial,
         matrix: &Mat4,
     ) {
-        let material_id = materials.acquire(device, queue, layouts, textures, material);
+        let material_id = up.materials.acquire(up.device, up.queue, up.layouts, up.textures, material);
         let index = self.instances.len();
         self.instances.push(Instance { entity, mesh, material: material_id, matrix: *matrix });
         self.placements.push(Placement {
             batch: u32::MAX,
-            bounds: world_bounds(meshes, mesh, matrix),
+            bounds: world_bounds(up.meshes, mesh, matrix),
             blend: material.alpha_mode == AlphaMode::Blend,
             in_view: false,
         });
@@ -467,7 +480,7 @@ impl InstanceTable {
         }
         self.index_of[id] = index as u32 + 1;
         self.mark_dirty(index);
-        self.rebatch(index, materials);
+        self.rebatch(index, up.materials);
     }
 
     /// Moves instance `index` to the batch its pipeline key, mesh and material name.

@@ -20,11 +20,12 @@
 use std::collections::HashMap;
 
 use super::super::bindings::{ENVIRONMENT, FRAME, MATERIAL, SceneLayouts};
-use super::super::caches::MeshCache;
-use super::super::materials::MaterialCache;
+use super::super::frame::PassContext;
+#[cfg(doc)]
+use super::super::instances::InstanceTable;
 #[cfg(doc)]
 use super::super::materials::texture_flags;
-use super::super::targets::{DEPTH_FORMAT, FrameTargets, HDR_FORMAT};
+use super::super::targets::{DEPTH_FORMAT, HDR_FORMAT};
 use super::super::uniforms::{instance_layout, vertex_layout};
 use super::DYNAMIC;
 use crate::ecs::MeshHandle;
@@ -59,6 +60,7 @@ pub struct PipelineKey {
     /// applies its transform only where these say (a per-pixel select and two dot products a
     /// slot were about 8 ms of the helmet's scene pass on lavapipe).
     pub uv1: u8,
+    /// Of the sampled slots, those with a non-identity `KHR_texture_transform` (bit i for slot i).
     pub uv_transformed: u8,
 }
 
@@ -71,8 +73,11 @@ pub struct PipelineKey {
 /// frame's lights ([`LightSet`]), the same on both sides of a wipe.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct FrameVariant {
+    /// Whether the environment lights the scene (false: its lookups are compiled out).
     pub environment: bool,
+    /// Shader ids of visibility, mode, diffuse, multiscatter; each [`DYNAMIC`] when read per pixel.
     pub shading: [u8; 4],
+    /// The frame's lights.
     pub lights: LightSet,
 }
 
@@ -83,7 +88,9 @@ pub struct FrameVariant {
 /// attenuation for every sun, on every pixel (the helmet's scene pass: about a tenth).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct LightSet {
+    /// Number of lights, or [`DYNAMIC`] above [`LightSet::CONSTANT_COUNT`].
     pub count: u8,
+    /// The light kinds present, bit `1 << kind` per shader kind id.
     pub kinds: u8,
 }
 
@@ -124,13 +131,17 @@ type VariantKey = (PipelineKey, FrameVariant);
 /// buffer (and the visible-index list it was gathered through).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Draw {
+    /// The pipeline variant it draws with.
     pub key: PipelineKey,
-    /// The material's id in the [`MaterialCache`].
+    /// The material's id in the [`MaterialCache`](super::super::materials::MaterialCache).
     pub material: u32,
+    /// The mesh drawn.
     pub mesh: MeshHandle,
+    /// The instance range in the drawn-instance buffer, passed to `draw_indexed` as is.
     pub instances: std::ops::Range<u32>,
 }
 
+/// The PBR forward pass: its shader, pipeline layout and pipeline variants, built on first use.
 #[derive(Debug)]
 pub struct PbrPass {
     module: wgpu::ShaderModule,
@@ -139,7 +150,28 @@ pub struct PbrPass {
     pipelines: HashMap<VariantKey, wgpu::RenderPipeline>,
 }
 
+/// The names of `pbr.wgsl`'s pipeline constants (WGSL `override`s) a pipeline sets, in the order
+/// `create_pipeline` gives their values (each is tied to its `override` by `tests/tests/shaders.rs`).
+pub const PBR_OVERRIDES: [&str; 14] = [
+    "ALPHA_TEST",
+    "BLEND",
+    "DOUBLE_SIDED",
+    "UNLIT",
+    "TEXTURES",
+    "UV1_SLOTS",
+    "UV_TRANSFORMS",
+    "ENVIRONMENT",
+    "VISIBILITY",
+    "MODE",
+    "DIFFUSE",
+    "MULTISCATTER",
+    "LIGHT_COUNT",
+    "LIGHT_KINDS",
+];
+
 impl PbrPass {
+    /// A pass drawing into targets of `samples` samples per pixel (MSAA; 1 for none); no pipelines
+    /// are built yet.
     pub fn new(device: &wgpu::Device, layouts: &SceneLayouts, samples: u32) -> Self {
         let module = shaders::PBR.create(device);
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -182,22 +214,24 @@ impl PbrPass {
             frame.lights
         );
         let [visibility, mode, diffuse, multiscatter] = frame.shading.map(f64::from);
-        let constants = [
-            ("ALPHA_TEST", if key.masked { 1.0 } else { 0.0 }),
-            ("BLEND", if key.blend { 1.0 } else { 0.0 }),
-            ("DOUBLE_SIDED", if key.double_sided { 1.0 } else { 0.0 }),
-            ("UNLIT", if key.unlit { 1.0 } else { 0.0 }),
-            ("TEXTURES", f64::from(key.textures)),
-            ("UV1_SLOTS", f64::from(key.uv1)),
-            ("UV_TRANSFORMS", f64::from(key.uv_transformed)),
-            ("ENVIRONMENT", if frame.environment { 1.0 } else { 0.0 }),
-            ("VISIBILITY", visibility),
-            ("MODE", mode),
-            ("DIFFUSE", diffuse),
-            ("MULTISCATTER", multiscatter),
-            ("LIGHT_COUNT", f64::from(frame.lights.count)),
-            ("LIGHT_KINDS", f64::from(frame.lights.kinds)),
+        let flag = |on: bool| if on { 1.0 } else { 0.0 };
+        let values = [
+            flag(key.masked),
+            flag(key.blend),
+            flag(key.double_sided),
+            flag(key.unlit),
+            f64::from(key.textures),
+            f64::from(key.uv1),
+            f64::from(key.uv_transformed),
+            flag(frame.environment),
+            visibility,
+            mode,
+            diffuse,
+            multiscatter,
+            f64::from(frame.lights.count),
+            f64::from(frame.lights.kinds),
         ];
+        let constants: [(&str, f64); PBR_OVERRIDES.len()] = std::array::from_fn(|i| (PBR_OVERRIDES[i], values[i]));
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some(&label),
             layout: Some(&self.layout),
@@ -237,20 +271,17 @@ impl PbrPass {
         })
     }
 
-    #[allow(clippy::too_many_arguments)]
+    /// Draws the scene's visible instances ([`InstanceTable::prepare_draws`]'s draws) into
+    /// the frame's scene target with the pipelines of `variant` (call [`Self::prepare`] first).
     pub fn record(
         &self,
+        ctx: &PassContext<'_>,
         encoder: &mut wgpu::CommandEncoder,
-        targets: &FrameTargets,
-        frame: &wgpu::BindGroup,
-        environment: &wgpu::BindGroup,
-        drawn: &wgpu::Buffer,
-        draws: &[Draw],
-        meshes: &MeshCache,
-        materials: &MaterialCache,
         variant: FrameVariant,
         timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
     ) {
+        let (targets, scene) = (ctx.targets, ctx.scene);
+        let (meshes, materials, draws) = (&scene.meshes, &scene.materials, &scene.instances.draws);
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("pbr::pass"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
@@ -272,9 +303,9 @@ impl PbrPass {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        pass.set_bind_group(FRAME, frame, &[]);
-        pass.set_bind_group(ENVIRONMENT, environment, &[]);
-        pass.set_vertex_buffer(1, drawn.slice(..));
+        pass.set_bind_group(FRAME, ctx.frame, &[]);
+        pass.set_bind_group(ENVIRONMENT, &scene.environment_bind_group, &[]);
+        pass.set_vertex_buffer(1, scene.instances.drawn_buffer().slice(..));
         // Opaque and masked draws come first, blended ones after (InstanceTable::prepare_draws).
         let mut current_key = None;
         let mut current_material = None;

@@ -15,13 +15,17 @@
 
 use std::collections::HashMap;
 
+use super::super::bindings::tonemap as bindings;
 use super::super::bindings::{ENVIRONMENT, FRAME, SceneLayouts, TONEMAP_INPUT, storage_entry, uniform_entry};
+use super::super::frame::PassContext;
 use super::super::targets::{FrameTargets, HDR_FORMAT};
-use super::super::uniforms::TonemapUniforms;
+use super::super::uniforms::{EnvironmentUniforms, TonemapUniforms};
 use super::DYNAMIC;
 use crate::gpu::shaders;
 use crate::settings::{Display, Tonemap};
 
+/// The fullscreen pass that resolves the HDR scene, composites the background under it and
+/// applies exposure and the tone curve into the output (and the resolved HDR target).
 #[derive(Debug)]
 pub struct TonemapPass {
     /// The shader, bind-group layout and pipeline layout for a multisampled scene (true) or a
@@ -37,12 +41,29 @@ pub struct TonemapPass {
     bind_group: Option<(wgpu::BindGroup, bool)>,
 }
 
+/// How the frame's radiance becomes colours: the tone curve, the exposure and the mode's
+/// [`Display`], and right of a wipe's split (at that many pixels from the left) its curve and
+/// display.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ToneLook {
+    /// The tone curve.
+    pub tonemap: Tonemap,
+    /// Exposure in EV stops (2^EV scales radiance before the curve).
+    pub exposure_ev: f32,
+    /// How the mode's values are shown.
+    pub display: Display,
+    /// Right of the split: the curve, the display and the split in pixels.
+    pub wipe: Option<(Tonemap, Display, f32)>,
+}
+
 /// What a pixel's background is: `skybox.wgsl`'s `BACKGROUND_KIND_*`, in that order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum BackgroundKind {
+    /// No background: transparent black (alpha 0) behind the figure.
     Transparent = 0,
     /// A side of the image that shows values, not radiance, has black behind the figure.
     Black = 1,
+    /// The solid background colour (linear, opaque).
     Color = 2,
     /// A panorama source itself ([`crate::ibl::IblMaps::sky_panorama`]).
     Panorama = 3,
@@ -53,24 +74,38 @@ pub enum BackgroundKind {
 }
 
 impl BackgroundKind {
-    /// The kind the shader's `background_kind` picks from the environment uniforms' `mode`
-    /// (background, sun, skybox source, panorama) on a side that shows `values` or radiance.
-    pub fn of(mode: [u32; 4], values: bool) -> Self {
-        match mode {
-            [BACKGROUND_TRANSPARENT, ..] => Self::Transparent,
+    /// Every kind, in shader-id order.
+    pub const ALL: [Self; 6] = [Self::Transparent, Self::Black, Self::Color, Self::Panorama, Self::Cube, Self::Sky];
+
+    /// The kind the shader's `background_kind` picks from the environment uniforms (background
+    /// mode, skybox source, panorama) on a side that shows `values` or radiance.
+    pub fn of(environment: &EnvironmentUniforms, values: bool) -> Self {
+        match environment.background_mode {
+            BACKGROUND_TRANSPARENT => Self::Transparent,
             _ if values => Self::Black,
-            [BACKGROUND_COLOR, ..] => Self::Color,
-            [_, _, _, 1] => Self::Panorama,
-            [_, _, SKYBOX_CUBE, _] => Self::Cube,
+            BACKGROUND_COLOR => Self::Color,
+            _ if environment.skybox_panorama == 1 => Self::Panorama,
+            _ if environment.skybox_source == SKYBOX_CUBE => Self::Cube,
             _ => Self::Sky,
         }
     }
 }
 
-/// `EnvironmentUniforms::mode` values (`common/bindings.wgsl`).
+/// `EnvironmentUniforms::background_mode` for the procedural sky or the environment
+/// (`BACKGROUND_SKY` in `common/bindings.wgsl`).
+pub const BACKGROUND_SKY: u32 = 0;
+/// `EnvironmentUniforms::background_mode` for a solid colour (`BACKGROUND_COLOR`).
 pub const BACKGROUND_COLOR: u32 = 1;
+/// `EnvironmentUniforms::background_mode` for no background (`BACKGROUND_TRANSPARENT`).
 pub const BACKGROUND_TRANSPARENT: u32 = 2;
+/// `EnvironmentUniforms::skybox_source` for the procedural sky (`SKYBOX_PROCEDURAL`).
+pub const SKYBOX_PROCEDURAL: u32 = 0;
+/// `EnvironmentUniforms::skybox_source` for the baked cube (`SKYBOX_CUBE`).
 pub const SKYBOX_CUBE: u32 = 1;
+
+/// The names of the tonemap shader's pipeline constants (WGSL `override`s) a pipeline sets, in
+/// the order `prepare` gives their values (tied to the shader by `tests/tests/shaders.rs`).
+pub const TONEMAP_OVERRIDES: [&str; 4] = ["CURVE", "DISPLAY", "BACKGROUND", "ENCODE_SRGB"];
 
 /// A tonemap pipeline variant. Without a wipe, the curve, the display and the background are
 /// the same over the whole image, and they are the shader's constants: its switches keep only
@@ -102,7 +137,7 @@ impl Variant {
             label: Some("tonemap::layout"),
             entries: &[
                 wgpu::BindGroupLayoutEntry {
-                    binding: 0,
+                    binding: bindings::SCENE,
                     visibility: wgpu::ShaderStages::FRAGMENT,
                     ty: wgpu::BindingType::Texture {
                         sample_type: wgpu::TextureSampleType::Float { filterable: false },
@@ -111,8 +146,8 @@ impl Variant {
                     },
                     count: None,
                 },
-                storage_entry::<TonemapUniforms>(1, wgpu::ShaderStages::FRAGMENT, false),
-                uniform_entry::<TonemapUniforms>(2, wgpu::ShaderStages::FRAGMENT, false),
+                storage_entry::<TonemapUniforms>(bindings::PARAMS, wgpu::ShaderStages::FRAGMENT, false),
+                uniform_entry::<TonemapUniforms>(bindings::PARAMS_DATA, wgpu::ShaderStages::FRAGMENT, false),
             ],
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -125,6 +160,8 @@ impl Variant {
 }
 
 impl TonemapPass {
+    /// Creates the shaders, layouts and uniform buffer; pipelines are built on demand by
+    /// [`Self::prepare`], and the scene is bound by [`Self::resize`].
     pub fn new(device: &wgpu::Device, layouts: &SceneLayouts) -> Self {
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("tonemap::uniforms"),
@@ -154,9 +191,9 @@ impl TonemapPass {
             label: Some("tonemap::bind_group"),
             layout: &self.variants[multisampled as usize].bind_group_layout,
             entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(scene) },
-                wgpu::BindGroupEntry { binding: 1, resource: self.uniforms.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 2, resource: self.uniforms.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: bindings::SCENE, resource: wgpu::BindingResource::TextureView(scene) },
+                wgpu::BindGroupEntry { binding: bindings::PARAMS, resource: self.uniforms.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: bindings::PARAMS_DATA, resource: self.uniforms.as_entire_binding() },
             ],
         });
         self.bind_group = Some((bind_group, multisampled));
@@ -167,18 +204,15 @@ impl TonemapPass {
     /// split at that many pixels from the left; `background` is what is behind the figure, the
     /// same over the whole frame, or `None` to read the curve, display and background per pixel
     /// (the variant a wipe needs, and the probe uses).
-    #[allow(clippy::too_many_arguments)]
     pub fn prepare(
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         format: wgpu::TextureFormat,
-        tonemap: Tonemap,
-        exposure_ev: f32,
-        display: Display,
-        wipe: Option<(Tonemap, Display, f32)>,
+        look: ToneLook,
         background: Option<BackgroundKind>,
     ) {
+        let ToneLook { tonemap, exposure_ev, display, wipe } = look;
         let multisampled = self.bind_group.as_ref().is_some_and(|(_, m)| *m);
         self.key = match background {
             None => TonemapKey::DYNAMIC,
@@ -191,12 +225,13 @@ impl TonemapPass {
         let key = self.key;
         if !self.pipelines.contains_key(&(format, multisampled, key)) {
             let variant = &self.variants[multisampled as usize];
-            let constants = [
-                ("CURVE", f64::from(key.curve)),
-                ("DISPLAY", f64::from(key.display)),
-                ("BACKGROUND", f64::from(key.background)),
-                ("ENCODE_SRGB", if format.is_srgb() { 0.0 } else { 1.0 }),
+            let values = [
+                f64::from(key.curve),
+                f64::from(key.display),
+                f64::from(key.background),
+                f64::from(!format.is_srgb() as u8),
             ];
+            let constants: [(&str, f64); 4] = std::array::from_fn(|i| (TONEMAP_OVERRIDES[i], values[i]));
             let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some("tonemap::pipeline"),
                 layout: Some(&variant.layout),
@@ -232,7 +267,7 @@ impl TonemapPass {
             curve_b: wipe.map_or(tonemap, |w| w.0).shader_id(),
             display_b: wipe.map_or(display, |w| w.1).shader_id(),
             split: wipe.map_or(f32::MAX, |w| w.2),
-            _pad: 0,
+            _pad1: 0,
         };
         if self.last_uniforms != Some(uniforms) {
             queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
@@ -242,17 +277,14 @@ impl TonemapPass {
 
     /// Draws the tonemapped image into `output` and the resolved linear HDR into `targets.hdr`
     /// (call [`Self::resize`] and [`Self::prepare`] first).
-    #[allow(clippy::too_many_arguments)]
     pub fn record(
         &self,
+        ctx: &PassContext<'_>,
         encoder: &mut wgpu::CommandEncoder,
-        output: &wgpu::TextureView,
-        format: wgpu::TextureFormat,
-        targets: &FrameTargets,
-        frame: &wgpu::BindGroup,
-        environment: &wgpu::BindGroup,
+        (output, format): (&wgpu::TextureView, wgpu::TextureFormat),
         timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
     ) {
+        let targets = ctx.targets;
         let Some((bind_group, multisampled)) = &self.bind_group else {
             log::error!("tonemap pass recorded before resize; frame skipped");
             return;
@@ -281,8 +313,8 @@ impl TonemapPass {
             multiview_mask: None,
         });
         pass.set_pipeline(pipeline);
-        pass.set_bind_group(FRAME, frame, &[]);
-        pass.set_bind_group(ENVIRONMENT, environment, &[]);
+        pass.set_bind_group(FRAME, ctx.frame, &[]);
+        pass.set_bind_group(ENVIRONMENT, &ctx.scene.environment_bind_group, &[]);
         pass.set_bind_group(TONEMAP_INPUT, bind_group, &[]);
         pass.draw(0..3, 0..1);
     }

@@ -6,11 +6,15 @@
 
 /// What egui produced for one frame.
 pub struct UiFrame<'a> {
+    /// The frame's tessellated shapes, in paint order.
     pub primitives: &'a [egui::ClippedPrimitive],
+    /// egui textures to create or update before drawing, and to free after.
     pub textures_delta: &'a egui::TexturesDelta,
+    /// Output size in physical pixels and the pixels-per-point scale.
     pub screen: egui_wgpu::ScreenDescriptor,
 }
 
+/// Draws egui's output over the tonemapped image, with an egui-wgpu renderer for one output format.
 pub struct UiPass {
     renderer: egui_wgpu::Renderer,
     format: wgpu::TextureFormat,
@@ -23,15 +27,19 @@ impl std::fmt::Debug for UiPass {
 }
 
 impl UiPass {
+    /// A UI pass drawing into targets of `format`.
     pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Self {
         let renderer = egui_wgpu::Renderer::new(device, format, egui_wgpu::RendererOptions::default());
         Self { renderer, format }
     }
 
+    /// The output format this pass was made for.
     pub fn format(&self) -> wgpu::TextureFormat {
         self.format
     }
 
+    /// Uploads `ui`'s texture and buffer updates, records the draw over `output` (loaded, not
+    /// cleared) into `encoder`, then frees the textures egui released.
     pub fn record(
         &mut self,
         device: &wgpu::Device,

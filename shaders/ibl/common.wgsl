@@ -1,29 +1,15 @@
-// Parameters of one image-based-lighting bake dispatch (mirrors `IblParams` in
-// engine/src/ibl/params.rs). Every bake shader binds it at group 0, binding 0.
+// What the environment-bake shaders share. Each bake shader declares its own parameter struct
+// (mirrored in engine/src/ibl/params.rs) and binds it at group 0, binding 0 as `params`.
 
-// Sources of `to_cube.wgsl` (IblParams.source.x).
-const SOURCE_EQUIRECT: u32 = 0u;
-const SOURCE_FACES: u32 = 1u;
-const SOURCE_SKY: u32 = 2u;
-const SOURCE_UNIFORM: u32 = 3u;
-
-struct IblParams {
-    // x = source kind (SOURCE_*), y = taps per axis per texel, zw = source image size in texels.
-    source: vec4<u32>,
-    // x = face size of the output mip, y = samples, z = face size of the source cube's mip 0,
-    // w = mip levels of the source cube.
-    sizes: vec4<u32>,
-    // x = roughness of the output mip, y = clamp (max channel value, 0 = off), z = factor the
-    // source is stored with (a power of two keeping it inside f16), w unused.
-    shape: vec4<f32>,
-    // Uniform source colour, or the sky's zenith / horizon / ground (rgb).
-    color: vec4<f32>,
-    zenith: vec4<f32>,
-    horizon: vec4<f32>,
-    ground: vec4<f32>,
+// The parameters of a dispatch that only needs the size of the faces it writes (bright.wgsl,
+// downsample.wgsl; FaceParams in engine/src/ibl/params.rs).
+struct FaceParams {
+    // Face size of the output (or of the cube read), in texels.
+    face_size: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
 }
-
-@group(0) @binding(0) var<uniform> params: IblParams;
 
 // The brightest texels of the source (a sun, say), taken out of the filtered cube and added back
 // exactly by the prefilter and the irradiance, so a tiny source 10^5 times brighter than the

@@ -1,0 +1,87 @@
+//! The frame's side of the renderer: the targets a frame draws into, the passes that draw
+//! ([`super::passes`]), the camera's uniforms and the frame bind group, and what a frame borrows
+//! for a while (the offscreen output, the probe's targets, GPU timing). The passes read the
+//! [`GpuScene`]; what a frame runs, in order, is [`super::graph::render_frame`].
+
+use super::bindings::frame;
+use super::passes::{PbrPass, TonemapPass, UiPass};
+use super::probe::{PixelWindow, ProbeTargets};
+use super::scene::GpuScene;
+use super::targets::{self, FrameTargets};
+use super::timing::GpuTimer;
+use super::uniforms::FrameUniforms;
+use super::{Offscreen, UniformSlot};
+use crate::error::Result;
+use crate::gpu::Gpu;
+
+/// What every pass of a frame reads: the device, the frame's targets and bind group, and the
+/// scene. Made by [`super::graph::render_frame`] once per frame and lent to each pass's `record`.
+pub struct PassContext<'a> {
+    /// The device pipelines and bind groups are made on.
+    pub device: &'a wgpu::Device,
+    /// The queue uniform writes go through.
+    pub queue: &'a wgpu::Queue,
+    /// The frame's size-dependent targets (scene colour, depth, linear HDR).
+    pub targets: &'a FrameTargets,
+    /// Group 0: the camera and the lights.
+    pub frame: &'a wgpu::BindGroup,
+    /// The meshes, materials, instances and environment the passes draw.
+    pub scene: &'a GpuScene,
+}
+
+/// The passes and targets of a renderer's frames.
+#[derive(Debug)]
+pub(crate) struct FramePasses {
+    pub(crate) targets: FrameTargets,
+    pub(crate) pbr: PbrPass,
+    pub(crate) tonemap: TonemapPass,
+    pub(crate) ui: Option<UiPass>,
+    pub(crate) frame_uniforms: UniformSlot<FrameUniforms>,
+    /// Group 0: the frame uniforms and the scene's lights.
+    pub(crate) frame_bind_group: wgpu::BindGroup,
+    pub(crate) offscreen: Option<Offscreen>,
+    /// The pixel probe's 1x1 targets, made by the first probe.
+    pub(crate) probe: Option<ProbeTargets>,
+    /// While a probe renders: the pixel of the view whose sub-frustum the frame draws.
+    pub(crate) pixel_window: Option<PixelWindow>,
+    /// Timestamp queries around the passes, once enabled.
+    pub(crate) timer: Option<GpuTimer>,
+}
+
+impl FramePasses {
+    /// The passes of `width` x `height` frames of `scene` on `gpu`.
+    pub(crate) fn new(gpu: &Gpu, scene: &GpuScene, width: u32, height: u32) -> Result<Self> {
+        let device = &gpu.device;
+        let samples = targets::supported_samples(&gpu.adapter);
+        let targets = FrameTargets::new(gpu, width, height, samples)?;
+        let frame_uniforms = UniformSlot::new(device, "frame::uniforms");
+        let lights = &scene.lights.buffer;
+        let frame_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("frame::bind_group"),
+            layout: &scene.layouts.frame,
+            entries: &[
+                wgpu::BindGroupEntry { binding: frame::FRAME, resource: frame_uniforms.buffer.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: frame::LIGHTS, resource: lights.as_entire_binding() },
+                wgpu::BindGroupEntry {
+                    binding: frame::FRAME_DATA,
+                    resource: frame_uniforms.buffer.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry { binding: frame::LIGHTS_DATA, resource: lights.as_entire_binding() },
+            ],
+        });
+        let mut tonemap = TonemapPass::new(device, &scene.layouts);
+        tonemap.resize(device, &targets);
+        Ok(Self {
+            pbr: PbrPass::new(device, &scene.layouts, samples),
+            tonemap,
+            ui: None,
+            frame_uniforms,
+            frame_bind_group,
+            offscreen: None,
+            probe: None,
+            pixel_window: None,
+            timer: None,
+            targets,
+        })
+    }
+}
