@@ -270,14 +270,12 @@ pub fn set_aside(path: &Path, error: &SettingsFileError) -> String {
     format!("{}: {error}; using the defaults ({note})", path.display())
 }
 
-/// `name` in the user's configuration folder for this program: `$XDG_CONFIG_HOME/pbr-lab/`, else
-/// `~/.config/pbr-lab/` (`None` without either variable).
+/// `name` in the user's configuration folder for this program, `pbr-lab/` in the platform's
+/// configuration folder ([`dirs::config_dir`]: `$XDG_CONFIG_HOME` when it is absolute, else
+/// `~/.config` on Linux; `~/Library/Application Support` on macOS; `%APPDATA%` on Windows); `None`
+/// when the platform has none.
 pub fn default_path(name: &str) -> Option<PathBuf> {
-    let base = std::env::var_os("XDG_CONFIG_HOME")
-        .filter(|v| !v.is_empty())
-        .map(PathBuf::from)
-        .or_else(|| std::env::var_os("HOME").filter(|v| !v.is_empty()).map(|h| PathBuf::from(h).join(".config")))?;
-    Some(base.join("pbr-lab").join(name))
+    Some(dirs::config_dir()?.join("pbr-lab").join(name))
 }
 
 /// Where a settings file that does not parse is kept.

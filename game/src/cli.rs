@@ -23,8 +23,9 @@ use glam::Vec3;
         the BRDF's visibility and diffuse terms and MSAA, and has an A/B wipe (another mode, BRDF or \
         tone curve right of a draggable line), screenshot (PNG) and dump (EXR) buttons. The viewer \
         saves its look (mode, tone curve, exposure, BRDF, MSAA, environment and its settings, the \
-        sun, the sphere's material) when it closes, in $XDG_CONFIG_HOME/pbr-lab/viewer.conf (else \
-        ~/.config/pbr-lab/viewer.conf; $PBR_LAB_SETTINGS names another file, empty for none), and \
+        sun, the sphere's material) when it closes, in pbr-lab/viewer.conf in the platform's config \
+        folder ($XDG_CONFIG_HOME or ~/.config on Linux, ~/Library/Application Support on macOS, \
+        %APPDATA% on Windows; $PBR_LAB_SETTINGS names another file, empty for none), and \
         starts from it; the scene options below, when given, win over it. A file that cannot be read \
         is kept as viewer.conf.bad and the defaults are used. The Diagnostics section shows the \
         renderer's counters and can simulate a GPU device loss, which the viewer survives by making \
@@ -309,8 +310,9 @@ pub struct SceneArgs {
     /// Turn off multiple-scattering energy compensation of the environment light.
     #[arg(long)]
     pub no_multiscatter: bool,
-    /// Folder of baked environments (default: $PBR_IBL_CACHE, else $XDG_CACHE_HOME/pbr-lab/ibl,
-    /// else ~/.cache/pbr-lab/ibl).
+    /// Folder of baked environments (default: $PBR_IBL_CACHE, else pbr-lab/ibl in the platform's
+    /// cache folder: $XDG_CACHE_HOME or ~/.cache on Linux, ~/Library/Caches on macOS,
+    /// %LOCALAPPDATA% on Windows).
     #[arg(long, value_name = "DIR")]
     pub ibl_cache: Option<PathBuf>,
     /// Bake the environment without reading or writing the cache.

@@ -61,16 +61,14 @@ pub fn entry_path(dir: &Path, key: u64) -> PathBuf {
     dir.join(format!("{key:016x}.iblcache"))
 }
 
-/// The default cache folder: `$PBR_IBL_CACHE`, else `$XDG_CACHE_HOME/pbr-lab/ibl`, else
-/// `~/.cache/pbr-lab/ibl`; `None` when none of them is set.
+/// The default cache folder: `$PBR_IBL_CACHE`, else `pbr-lab/ibl` in the platform's cache folder
+/// ([`dirs::cache_dir`]: `$XDG_CACHE_HOME` when it is absolute, else `~/.cache` on Linux;
+/// `~/Library/Caches` on macOS; `%LOCALAPPDATA%` on Windows); `None` when the platform has none.
 pub fn default_dir() -> Option<PathBuf> {
     if let Some(dir) = std::env::var_os("PBR_IBL_CACHE") {
         return Some(PathBuf::from(dir));
     }
-    let base = std::env::var_os("XDG_CACHE_HOME")
-        .map(PathBuf::from)
-        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")))?;
-    Some(base.join("pbr-lab").join("ibl"))
+    Some(dirs::cache_dir()?.join("pbr-lab").join("ibl"))
 }
 
 fn expected_texels(settings: &IblSettings) -> (Vec<usize>, usize, usize) {
