@@ -20,6 +20,9 @@ use engine::{
     Camera, EnvironmentSource, Gpu, IblSettings, Light, OrbitCamera, PbrMaterial, ProceduralSky, Renderer, Transform,
 };
 use glam::Vec3;
+use serde_json::{Value, json};
+
+use crate::bench::rounded;
 
 #[derive(Debug, Args)]
 pub struct SoakArgs {
@@ -96,16 +99,15 @@ impl Sample {
         }
     }
 
-    fn json(&self) -> String {
-        format!(
-            "{{\"rss_mib\":{:.1},\"meshes\":{},\"textures\":{},\"materials\":{},\"gpu_mib\":{:.2},\"cpu_copy_mib\":{:.2}}}",
-            self.rss_bytes as f64 / 1048576.0,
-            self.meshes,
-            self.textures,
-            self.materials,
-            self.gpu_bytes as f64 / 1048576.0,
-            self.cpu_copy_bytes as f64 / 1048576.0
-        )
+    fn json(&self) -> Value {
+        json!({
+            "rss_mib": mib(self.rss_bytes, 1),
+            "meshes": self.meshes,
+            "textures": self.textures,
+            "materials": self.materials,
+            "gpu_mib": mib(self.gpu_bytes, 2),
+            "cpu_copy_mib": mib(self.cpu_copy_bytes, 2),
+        })
     }
 
     /// What grew from this sample to `end`, taken in the same state: counts of resources must be
@@ -281,21 +283,26 @@ impl Phase {
         problems
     }
 
-    fn json(&self, name: &str, count: u32) -> String {
+    fn json(&self, count: u32) -> Value {
         let (first, last) = self.rss_window();
-        format!(
-            "\"{name}\":{{\"count\":{count},\"seconds\":{:.1},\"start\":{},\"end\":{},\"peak\":{},\"samples\":{},\"window\":{},\"rss_first_window_mib\":{:.1},\"rss_last_window_mib\":{:.1},\"within_5_percent\":{}}}",
-            self.seconds,
-            self.start.json(),
-            self.end.json(),
-            self.peak.json(),
-            self.rss.len(),
-            self.window,
-            first as f64 / 1048576.0,
-            last as f64 / 1048576.0,
-            self.problems().is_empty()
-        )
+        json!({
+            "count": count,
+            "seconds": rounded(self.seconds, 1),
+            "start": self.start.json(),
+            "end": self.end.json(),
+            "peak": self.peak.json(),
+            "samples": self.rss.len(),
+            "window": self.window,
+            "rss_first_window_mib": mib(first, 1),
+            "rss_last_window_mib": mib(last, 1),
+            "within_5_percent": self.problems().is_empty(),
+        })
     }
+}
+
+/// `bytes` in MiB, to `decimals` decimals, as a JSON number.
+fn mib(bytes: u64, decimals: i32) -> Value {
+    rounded(bytes as f64 / 1048576.0, decimals)
 }
 
 pub fn run(args: &SoakArgs) -> anyhow::Result<bool> {
@@ -388,16 +395,16 @@ pub fn run(args: &SoakArgs) -> anyhow::Result<bool> {
     let orbit = Phase { start: first, end, peak, rss, window, seconds: started.elapsed().as_secs_f64() };
     eprintln!("soak: {} frames in {:.1} s", args.frames, orbit.seconds);
 
-    println!(
-        "{{\"adapter\":\"{}\",\"width\":{},\"height\":{},\"figures\":{},\"environments\":{},{},{}}}",
-        gpu.describe(),
-        args.width,
-        args.height,
-        figures.len(),
-        envs.len(),
-        swaps.json("swaps", args.swaps),
-        orbit.json("orbit", args.frames)
-    );
+    let report = json!({
+        "adapter": gpu.describe(),
+        "width": args.width,
+        "height": args.height,
+        "figures": figures.len(),
+        "environments": envs.len(),
+        "swaps": swaps.json(args.swaps),
+        "orbit": orbit.json(args.frames),
+    });
+    println!("{report}");
     let mut ok = true;
     for (name, phase) in [("swaps", &swaps), ("orbit", &orbit)] {
         for problem in phase.problems() {

@@ -623,3 +623,54 @@ fn compare_and_reference_refuse_bad_input_in_one_line() {
         assert!(lines[0].contains(expected), "{args:?}: {lines:?}");
     }
 }
+
+/// A folder for `name` whose own name holds a double quote, a backslash, a non-ASCII letter and a
+/// zero-width space (U+200B): JSON escapes the quote and the backslash and may keep the rest as
+/// they are, where Rust's `{:?}` writes U+200B as `\u{200b}`, which is not JSON.
+fn odd_folder(name: &str) -> std::path::PathBuf {
+    let dir = scratch(name).join("he\"lm \\ é\u{200b}");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// An 8x4 equirectangular EXR of one colour.
+fn write_panorama(path: &std::path::Path) {
+    exr::prelude::write_rgba_file(path, 8, 4, |_, _| (0.5f32, 0.6f32, 0.7f32, 1.0f32)).unwrap();
+}
+
+#[test]
+fn json_output_holds_paths_with_quotes_and_non_ascii_exactly() {
+    let dir = odd_folder("odd-paths");
+    let model = dir.join("he\"lm é.glb");
+    std::fs::write(&model, tests::samples::valid_glb()).unwrap();
+    let out = game(&["bench", "--runs", "1", "--size", "16", "--model", model.to_str().unwrap()]);
+    if !out.status.success() && std::env::var_os("CI").is_none() && stderr(&out).contains("no GPU adapter") {
+        eprintln!("skipping: no GPU adapter");
+        return;
+    }
+    assert!(out.status.success(), "{}", stderr(&out));
+    let summary = json_line(&out);
+    assert_eq!(summary["bench"], "load", "{summary}");
+    assert_eq!(summary["model"].as_str(), model.to_str(), "{summary}");
+    assert!(summary["median_s"]["file_to_first_frame"].as_f64().unwrap() > 0.0, "{summary}");
+
+    // The environment bench and the bake's manifest name their source the same way.
+    let panorama = dir.join("pano \"é\".exr");
+    write_panorama(&panorama);
+    let out = game(&["bench", "--runs", "1", "--env", panorama.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let summary = json_line(&out);
+    assert_eq!(summary["env"].as_str(), panorama.to_str(), "{summary}");
+    assert!(summary["settings"].as_str().is_some_and(|s| s.contains("specular_size")), "{summary}");
+
+    let baked = dir.join("baked");
+    let args = ["--size", "16", "--mips", "2", "--samples", "8", "--irradiance-size", "4", "--lut-size", "8"];
+    let out = game(
+        &[&["bake-ibl", "--env", panorama.to_str().unwrap(), "--out", baked.to_str().unwrap()][..], &args].concat(),
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(baked.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(manifest["source"].as_str(), panorama.to_str(), "{manifest}");
+    assert_eq!(manifest["specular"]["roughness"], serde_json::json!([0.0, 1.0]), "{manifest}");
+}

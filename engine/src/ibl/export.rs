@@ -11,6 +11,8 @@
 
 use std::path::{Path, PathBuf};
 
+use serde_json::{Value, json};
+
 use super::BakedIbl;
 use crate::assets::environment::FACE_NAMES;
 use crate::error::{EngineError, Result};
@@ -24,6 +26,12 @@ fn write_exr(path: &Path, size: u32, data: &[u16], scale: f32) -> Result<()> {
         (value(i) * scale, value(i + 1) * scale, value(i + 2) * scale, value(i + 3))
     })
     .map_err(|e| EngineError::Encode { path: path.to_path_buf(), message: e.to_string() })
+}
+
+/// `v` as a JSON number written as its shortest `f32` form (0.33333334, not the f64 widening
+/// 0.3333333432674408); `null` when it is not finite, which JSON cannot hold.
+fn number(v: f32) -> Value {
+    v.to_string().parse::<f64>().ok().and_then(serde_json::Number::from_f64).map_or(Value::Null, Value::Number)
 }
 
 fn face(data: &[u16], size: u32, face: usize) -> &[u16] {
@@ -53,24 +61,44 @@ pub fn write_bake(baked: &BakedIbl, dir: &Path, source: &str) -> Result<Vec<Path
     write_exr(&path, s.lut_size, &baked.lut, 1.0)?;
     written.push(path);
 
-    let sh: Vec<String> = baked.sh.iter().map(|c| format!("[{}, {}, {}]", c[0], c[1], c[2])).collect();
-    let sh_json = format!(
-        "{{\n  \"basis\": \"real SH l<=2, order (0,0) (1,-1) (1,0) (1,1) (2,-2) (2,-1) (2,0) (2,1) (2,2), Ramamoorthi & Hanrahan 2001\",\n  \"meaning\": \"irradiance / pi = sum c_lm Y_lm(n)\",\n  \"coefficients\": [\n    {}\n  ]\n}}\n",
-        sh.join(",\n    ")
-    );
-    let roughness: Vec<String> = (0..s.specular_mips).map(|m| format!("{}", s.roughness(m))).collect();
-    let manifest = format!(
-        "{{\n  \"source\": {source:?},\n  \"specular\": {{\"size\": {}, \"mips\": {}, \"samples\": {}, \"roughness\": [{}], \"files\": \"specular_m{{mip}}_{{face}}.exr\"}},\n  \"irradiance\": {{\"size\": {}, \"source_size\": {}, \"files\": \"irradiance_{{face}}.exr\", \"sh\": \"irradiance_sh.json\"}},\n  \"brdf_lut\": {{\"size\": {}, \"samples\": {}, \"file\": \"brdf_lut.exr\", \"channels\": \"R = A, G = B, B = A + B at (n.v, roughness)\"}},\n  \"clamp\": {},\n  \"faces\": \"px nx py ny pz nz = +X -X +Y -Y +Z -Z, Vulkan cube orientation, row 0 at the top\",\n  \"equirect\": \"u = 0.5 + atan2(z, x) / 2pi, v = acos(y) / pi (centre along +X)\"\n}}\n",
-        s.specular_size,
-        s.specular_mips,
-        s.specular_samples,
-        roughness.join(", "),
-        s.irradiance_size,
-        s.irradiance_source_size,
-        s.lut_size,
-        s.lut_samples,
-        s.clamp,
-    );
+    let sh: Vec<Value> = baked.sh.iter().map(|c| Value::Array(c.iter().map(|&v| number(v)).collect())).collect();
+    let sh_json = json!({
+        "basis": "real SH l<=2, order (0,0) (1,-1) (1,0) (1,1) (2,-2) (2,-1) (2,0) (2,1) (2,2), Ramamoorthi & Hanrahan 2001",
+        "meaning": "irradiance / pi = sum c_lm Y_lm(n)",
+        "coefficients": sh,
+    });
+    let roughness: Vec<Value> = (0..s.specular_mips).map(|m| number(s.roughness(m))).collect();
+    let manifest = json!({
+        "source": source,
+        "specular": {
+            "size": s.specular_size,
+            "mips": s.specular_mips,
+            "samples": s.specular_samples,
+            "roughness": roughness,
+            "files": "specular_m{mip}_{face}.exr",
+        },
+        "irradiance": {
+            "size": s.irradiance_size,
+            "source_size": s.irradiance_source_size,
+            "files": "irradiance_{face}.exr",
+            "sh": "irradiance_sh.json",
+        },
+        "brdf_lut": {
+            "size": s.lut_size,
+            "samples": s.lut_samples,
+            "file": "brdf_lut.exr",
+            "channels": "R = A, G = B, B = A + B at (n.v, roughness)",
+        },
+        "clamp": number(s.clamp),
+        "faces": "px nx py ny pz nz = +X -X +Y -Y +Z -Z, Vulkan cube orientation, row 0 at the top",
+        "equirect": "u = 0.5 + atan2(z, x) / 2pi, v = acos(y) / pi (centre along +X)",
+    });
+    let pretty = |value: &Value| {
+        let mut text = serde_json::to_string_pretty(value).unwrap_or_default();
+        text.push('\n');
+        text
+    };
+    let (sh_json, manifest) = (pretty(&sh_json), pretty(&manifest));
     for (name, text) in [("irradiance_sh.json", sh_json), ("manifest.json", manifest)] {
         let path = dir.join(name);
         std::fs::write(&path, text).map_err(|error| EngineError::Io { path: path.clone(), error })?;

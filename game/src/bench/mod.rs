@@ -8,6 +8,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::Args;
+use serde_json::{Value, json};
 
 #[derive(Debug, Args)]
 pub struct BenchArgs {
@@ -137,22 +138,25 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         );
         runs.push(r);
     }
-    let m = |f: fn(&Run) -> f64| median(runs.iter().map(f).collect());
-    println!(
-        "{{\"bench\":\"load\",\"model\":{:?},\"adapter\":{:?},\"runs\":{},\"median_s\":{{\"file_to_first_frame\":{:.4},\"device\":{:.4},\"pipelines\":{:.4},\"parse\":{:.4},\"decode\":{:.4},\"mips_cpu_in_decode\":{:.4},\"upload\":{:.4},\"first_frame\":{:.4},\"next_frame\":{:.4}}}}}",
-        model.display().to_string(),
-        adapter,
-        runs.len(),
-        m(|r| r.total),
-        m(|r| r.device),
-        m(|r| r.pipelines),
-        m(|r| r.parse),
-        m(|r| r.decode),
-        m(|r| r.mips_cpu),
-        m(|r| r.upload),
-        m(|r| r.first_frame),
-        m(|r| r.next_frame),
-    );
+    let m = |f: fn(&Run) -> f64| rounded(median(runs.iter().map(f).collect()), 4);
+    let summary = json!({
+        "bench": "load",
+        "model": model.to_string_lossy(),
+        "adapter": adapter,
+        "runs": runs.len(),
+        "median_s": {
+            "file_to_first_frame": m(|r| r.total),
+            "device": m(|r| r.device),
+            "pipelines": m(|r| r.pipelines),
+            "parse": m(|r| r.parse),
+            "decode": m(|r| r.decode),
+            "mips_cpu_in_decode": m(|r| r.mips_cpu),
+            "upload": m(|r| r.upload),
+            "first_frame": m(|r| r.first_frame),
+            "next_frame": m(|r| r.next_frame),
+        },
+    });
+    println!("{summary}");
     Ok(())
 }
 
@@ -208,19 +212,22 @@ fn run_environment(source: &engine::EnvironmentSource, runs: u32) -> anyhow::Res
         results.push(r);
     }
     let _ = std::fs::remove_dir_all(&cache);
-    let m = |f: fn(&EnvRun) -> f64| median(results.iter().map(f).collect());
-    println!(
-        "{{\"bench\":\"ibl\",\"env\":{:?},\"adapter\":{:?},\"runs\":{},\"settings\":{:?},\"median_s\":{{\"read\":{:.4},\"decode\":{:.4},\"first_bake\":{:.4},\"warm_bake\":{:.4},\"cached_start\":{:.4}}}}}",
-        source.describe(),
-        adapter,
-        results.len(),
-        format!("{settings:?}"),
-        m(|r| r.read),
-        m(|r| r.decode),
-        m(|r| r.first_bake),
-        m(|r| r.warm_bake),
-        m(|r| r.cached_start),
-    );
+    let m = |f: fn(&EnvRun) -> f64| rounded(median(results.iter().map(f).collect()), 4);
+    let summary = json!({
+        "bench": "ibl",
+        "env": source.describe(),
+        "adapter": adapter,
+        "runs": results.len(),
+        "settings": format!("{settings:?}"),
+        "median_s": {
+            "read": m(|r| r.read),
+            "decode": m(|r| r.decode),
+            "first_bake": m(|r| r.first_bake),
+            "warm_bake": m(|r| r.warm_bake),
+            "cached_start": m(|r| r.cached_start),
+        },
+    });
+    println!("{summary}");
     Ok(())
 }
 
@@ -248,32 +255,33 @@ fn run_scene(args: &BenchArgs, scene: frames::SceneName) -> anyhow::Result<()> {
             (times, gpu, msaa)
         };
         let n = matches!(scene, frames::SceneName::Many | frames::SceneName::ManyDynamic).then_some(args.n);
-        let line = format!(
-            "{{\"bench\":\"frame\",\"scene\":{:?},\"n\":{},\"frames\":{},\"width\":{},\"height\":{},\"msaa\":{msaa},\"window\":{},\"adapter\":{:?},\"backend\":{:?},\"median_frame_ms\":{:.3},\"p90_frame_ms\":{:.3},\"cpu_frame_ms\":{:.3},\"gpu_frame_ms\":{},\"gpu_pass_ms\":{},\"startup_ms\":{:.1}}}",
-            scene.name(),
-            n.map_or("null".to_string(), |n| n.to_string()),
-            times.wall.len(),
-            args.width,
-            args.height,
-            args.window,
-            gpu.info.name,
-            gpu.info.backend.to_string(),
-            median(times.wall.clone()),
-            frames::quantile(&times.wall, 0.9),
-            median(times.cpu.clone()),
-            gpu_median(&times, |t| t.total_ms),
-            if times.gpu.is_empty() {
-                "null".to_string()
-            } else {
-                format!(
-                    "{{\"instances\":{},\"scene\":{},\"tonemap\":{}}}",
-                    gpu_median(&times, |t| t.instances_ms),
-                    gpu_median(&times, |t| t.scene_ms),
-                    gpu_median(&times, |t| t.tonemap_ms)
-                )
-            },
-            startup.unwrap_or(f64::NAN),
-        );
+        let gpu_pass_ms = if times.gpu.is_empty() {
+            Value::Null
+        } else {
+            json!({
+                "instances": gpu_median(&times, |t| t.instances_ms),
+                "scene": gpu_median(&times, |t| t.scene_ms),
+                "tonemap": gpu_median(&times, |t| t.tonemap_ms),
+            })
+        };
+        let line = json!({
+            "bench": "frame",
+            "scene": scene.name(),
+            "n": n,
+            "frames": times.wall.len(),
+            "width": args.width,
+            "height": args.height,
+            "msaa": msaa,
+            "window": args.window,
+            "adapter": gpu.info.name,
+            "backend": gpu.info.backend.to_string(),
+            "median_frame_ms": rounded(median(times.wall.clone()), 3),
+            "p90_frame_ms": rounded(frames::quantile(&times.wall, 0.9), 3),
+            "cpu_frame_ms": rounded(median(times.cpu.clone()), 3),
+            "gpu_frame_ms": gpu_median(&times, |t| t.total_ms),
+            "gpu_pass_ms": gpu_pass_ms,
+            "startup_ms": startup.map(|ms| rounded(ms, 1)),
+        });
         println!("{line}");
         if let Some(path) = &args.json_out {
             use std::io::Write as _;
@@ -288,10 +296,17 @@ fn run_scene(args: &BenchArgs, scene: frames::SceneName) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The median of one GPU time over the run's frames as JSON (`null` without timestamps).
-fn gpu_median(times: &frames::FrameTimes, f: fn(&engine::render::timing::PassTimings) -> f64) -> String {
+/// The median of one GPU time over the run's frames, to 3 decimals (`null` without timestamps).
+fn gpu_median(times: &frames::FrameTimes, f: fn(&engine::render::timing::PassTimings) -> f64) -> Value {
     if times.gpu.is_empty() {
-        return "null".into();
+        return Value::Null;
     }
-    format!("{:.3}", median(times.gpu.iter().map(f).collect()))
+    rounded(median(times.gpu.iter().map(f).collect()), 3)
+}
+
+/// `x` rounded to `decimals` decimals as a JSON number (as `{:.N}` wrote it); `null` when it is
+/// not finite, which JSON cannot hold.
+pub fn rounded(x: f64, decimals: i32) -> Value {
+    let scale = 10f64.powi(decimals);
+    serde_json::Number::from_f64((x * scale).round() / scale).map_or(Value::Null, Value::Number)
 }
