@@ -674,3 +674,45 @@ fn json_output_holds_paths_with_quotes_and_non_ascii_exactly() {
     assert_eq!(manifest["source"].as_str(), panorama.to_str(), "{manifest}");
     assert_eq!(manifest["specular"]["roughness"], serde_json::json!([0.0, 1.0]), "{manifest}");
 }
+
+#[test]
+fn bench_scenes_name_the_missing_asset_before_any_window_or_device() {
+    // Run where ../shared/assets does not resolve, and with $PBR_ASSETS pointing nowhere.
+    let cwd = scratch("no-assets/deeper/still");
+    for assets in [None, Some("/no/such/assets")] {
+        let expected = match assets {
+            Some(a) => format!("{a}/models/DamagedHelmet/glTF/DamagedHelmet.gltf"),
+            None => "../shared/assets/models/DamagedHelmet/glTF/DamagedHelmet.gltf".to_string(),
+        };
+        for window in [false, true] {
+            let mut command = Command::new(env!("CARGO_BIN_EXE_game"));
+            command.args(["bench", "--scene", "helmet", "--frames", "1", "--width", "32", "--height", "32"]);
+            if window {
+                command.arg("--window");
+            }
+            // No display: a window could not be made, so the error must come before one is tried.
+            command.current_dir(&cwd).env_remove("DISPLAY").env_remove("WAYLAND_DISPLAY");
+            match assets {
+                Some(a) => command.env("PBR_ASSETS", a),
+                None => command.env_remove("PBR_ASSETS"),
+            };
+            let out = command.env("PBR_IBL_CACHE", scratch("ibl-cache")).output().unwrap();
+            assert_eq!(out.status.code(), Some(1), "window {window}: {}", stderr(&out));
+            let lines = error_lines(&out);
+            assert_eq!(lines.len(), 1, "window {window}: {}", stderr(&out));
+            assert!(lines[0].contains(&expected), "window {window}: {lines:?}");
+            assert!(lines[0].contains("scene helmet reads it"), "window {window}: {lines:?}");
+        }
+    }
+    // The sphere grid needs only the panorama.
+    let out = Command::new(env!("CARGO_BIN_EXE_game"))
+        .args(["bench", "--scene", "spheres", "--window"])
+        .current_dir(&cwd)
+        .env("PBR_ASSETS", "/no/such/assets")
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    let lines = error_lines(&out);
+    assert!(lines.len() == 1 && lines[0].contains("/no/such/assets/env/spiaggia_di_mondello_1k.hdr"), "{lines:?}");
+}

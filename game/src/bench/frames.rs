@@ -49,6 +49,34 @@ pub struct BenchScene {
 /// A cube that turns every frame; its phase offset.
 pub struct Spin(f32);
 
+/// The files `scene` reads: the helmet's model and the panorama of the lit scenes.
+pub fn asset_files(scene: SceneName) -> Vec<std::path::PathBuf> {
+    let assets = assets_dir();
+    let panorama = assets.join("env/spiaggia_di_mondello_1k.hdr");
+    match scene {
+        SceneName::Helmet => vec![assets.join("models/DamagedHelmet/glTF/DamagedHelmet.gltf"), panorama],
+        SceneName::Spheres => vec![panorama],
+        SceneName::Many | SceneName::ManyDynamic => Vec::new(),
+    }
+}
+
+/// Fails, naming the file, when a file `scene` reads is missing: before any device or window is
+/// made, so the offscreen and the windowed runs give the same error.
+pub fn check_assets(scene: SceneName) -> anyhow::Result<()> {
+    for path in asset_files(scene) {
+        match std::fs::metadata(&path) {
+            Ok(meta) if meta.is_file() => {}
+            Ok(_) => anyhow::bail!("{}: not a file (scene {} reads it)", path.display(), scene.name()),
+            Err(e) => anyhow::bail!(
+                "{}: {e} (scene {} reads it from $PBR_ASSETS, else ../shared/assets from the working directory)",
+                path.display(),
+                scene.name()
+            ),
+        }
+    }
+    Ok(())
+}
+
 /// What a run starts before it has a device: the helmet's file read on a worker thread (parsed,
 /// its images decoded), as an embedding app loads a model while it makes its window and device.
 pub fn start(scene: SceneName) -> Option<engine::ModelLoad> {
@@ -260,6 +288,7 @@ pub fn run_windowed(
     impl ApplicationHandler for Bench<'_> {
         fn resumed(&mut self, event_loop: &ActiveEventLoop) {
             if self.state.is_none()
+                && self.result.is_none()
                 && let Err(e) = self.start(event_loop)
             {
                 self.result = Some(Err(e));
@@ -268,6 +297,11 @@ pub fn run_windowed(
         }
 
         fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+            // Events still arrive after a failed start or the last frame (the window made before
+            // the scene failed to build redraws): the first outcome stands, an error above all.
+            if self.result.is_some() {
+                return;
+            }
             let done = match event {
                 WindowEvent::RedrawRequested => self.frame(),
                 WindowEvent::CloseRequested => Err(anyhow::anyhow!("the window was closed during the benchmark")),

@@ -238,6 +238,7 @@ fn run_scene(args: &BenchArgs, scene: frames::SceneName) -> anyhow::Result<()> {
     if args.window && runs > 1 {
         anyhow::bail!("--window runs once per process (a window system allows one event loop); run it again");
     }
+    frames::check_assets(scene)?;
     for _ in 0..runs {
         // Startup of the first run counts from the process start, later ones from their own.
         let start = if args.runs.is_none() || runs == 1 { crate::process_start() } else { Instant::now() };
