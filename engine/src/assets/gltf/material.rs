@@ -2,6 +2,7 @@
 //! `KHR_texture_transform`, emissive strength and unlit, and which images each colour space needs.
 
 use gltf::json;
+use gltf::json::extensions::texture::TextureTransform;
 use gltf::json::validation::Checked;
 
 use super::accessor::Document;
@@ -67,7 +68,7 @@ pub(super) fn texture_ref(
     location: &str,
     index: usize,
     tex_coord: u32,
-    ext: Option<&json::extensions::texture::Info>,
+    texture_transform: Option<&TextureTransform>,
     srgb: bool,
 ) -> Result<Option<TextureRef>, GltfError> {
     let root = &doc.root;
@@ -87,7 +88,7 @@ pub(super) fn texture_ref(
     }
     let mut uv_set = tex_coord;
     let mut transform = UvTransform::default();
-    if let Some(t) = ext.and_then(|e| e.texture_transform.as_ref()) {
+    if let Some(t) = texture_transform {
         transform = UvTransform { offset: t.offset.0, rotation: t.rotation.0, scale: t.scale.0 };
         if let Some(tc) = t.tex_coord {
             uv_set = tc;
@@ -98,6 +99,31 @@ pub(super) fn texture_ref(
         uv_set = 0;
     }
     Ok(Some(TextureRef { image: uses.slot(image, srgb), uv_set, sampler: sampler_settings(root, texture), transform }))
+}
+
+/// The `KHR_texture_transform` of a `textureInfo` the `gltf` crate reads (base colour,
+/// metallic-roughness, emissive).
+fn info_transform(ext: Option<&json::extensions::texture::Info>) -> Option<&TextureTransform> {
+    ext.and_then(|e| e.texture_transform.as_ref())
+}
+
+/// The `KHR_texture_transform` of a normal or occlusion texture: the `gltf` crate keeps the
+/// extensions of those two as raw JSON (`others`), so it is read here, with the same schema as
+/// the other slots'; one that does not fit it is an error naming `location`.
+fn raw_transform(
+    doc: &Document,
+    location: &str,
+    others: Option<&serde_json::Map<String, serde_json::Value>>,
+) -> Result<Option<TextureTransform>, GltfError> {
+    let Some(value) = others.and_then(|o| o.get("KHR_texture_transform")) else { return Ok(None) };
+    let mut value = value.clone();
+    // `extras` may be any JSON value; the loader reads none (as `lenient` does for the rest).
+    if let Some(map) = value.as_object_mut() {
+        map.remove("extras");
+    }
+    serde_json::from_value(value)
+        .map(Some)
+        .map_err(|e| doc.ctx.err(format!("{location}.extensions.KHR_texture_transform"), e.to_string()))
 }
 
 pub(super) fn finite_or(v: f32, default: f32) -> f32 {
@@ -112,23 +138,28 @@ pub(super) fn material_desc(doc: &Document, uses: &mut ImageUses, index: usize) 
     let mut textures = [None; 5];
     if let Some(t) = &pbr.base_color_texture {
         let l = format!("{loc}.pbrMetallicRoughness.baseColorTexture");
-        textures[0] = texture_ref(doc, uses, &l, t.index.value(), t.tex_coord, t.extensions.as_ref(), true)?;
+        let transform = info_transform(t.extensions.as_ref());
+        textures[0] = texture_ref(doc, uses, &l, t.index.value(), t.tex_coord, transform, true)?;
     }
     if let Some(t) = &pbr.metallic_roughness_texture {
         let l = format!("{loc}.pbrMetallicRoughness.metallicRoughnessTexture");
-        textures[1] = texture_ref(doc, uses, &l, t.index.value(), t.tex_coord, t.extensions.as_ref(), false)?;
+        let transform = info_transform(t.extensions.as_ref());
+        textures[1] = texture_ref(doc, uses, &l, t.index.value(), t.tex_coord, transform, false)?;
     }
     if let Some(t) = &m.normal_texture {
         let l = format!("{loc}.normalTexture");
-        textures[2] = texture_ref(doc, uses, &l, t.index.value(), t.tex_coord, None, false)?;
+        let transform = raw_transform(doc, &l, t.extensions.as_ref().map(|e| &e.others))?;
+        textures[2] = texture_ref(doc, uses, &l, t.index.value(), t.tex_coord, transform.as_ref(), false)?;
     }
     if let Some(t) = &m.occlusion_texture {
         let l = format!("{loc}.occlusionTexture");
-        textures[3] = texture_ref(doc, uses, &l, t.index.value(), t.tex_coord, None, false)?;
+        let transform = raw_transform(doc, &l, t.extensions.as_ref().map(|e| &e.others))?;
+        textures[3] = texture_ref(doc, uses, &l, t.index.value(), t.tex_coord, transform.as_ref(), false)?;
     }
     if let Some(t) = &m.emissive_texture {
         let l = format!("{loc}.emissiveTexture");
-        textures[4] = texture_ref(doc, uses, &l, t.index.value(), t.tex_coord, t.extensions.as_ref(), true)?;
+        let transform = info_transform(t.extensions.as_ref());
+        textures[4] = texture_ref(doc, uses, &l, t.index.value(), t.tex_coord, transform, true)?;
     }
     let alpha_mode = match m.alpha_mode {
         Checked::Valid(json::material::AlphaMode::Mask) => {
