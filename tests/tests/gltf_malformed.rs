@@ -480,6 +480,14 @@ fn parts_this_loader_leaves_out_load_with_a_warning_naming_them() {
     degenerate["nodes"][0]["rotation"] = json!([0.0, 0.0, 0.0, 0.0]);
     degenerate["materials"][0]["pbrMetallicRoughness"]["metallicFactor"] = json!(2.0);
     degenerate["materials"][0]["pbrMetallicRoughness"]["roughnessFactor"] = json!(-1.0);
+    // A skin (the child node its one joint) on the triangle's node, and a morph target that moves
+    // every vertex by its normal with weight 0.5: neither is applied yet.
+    let mut skinned = valid();
+    skinned["skins"] = json!([{"joints": [1]}]);
+    skinned["nodes"][0]["skin"] = json!(0);
+    let mut morphed = valid();
+    morphed["meshes"][0]["primitives"][0]["targets"] = json!([{"POSITION": 1}]);
+    morphed["meshes"][0]["weights"] = json!([0.5]);
 
     // (name, file, primitives expected, warning expected)
     let cases = [
@@ -493,6 +501,21 @@ fn parts_this_loader_leaves_out_load_with_a_warning_naming_them() {
             Some("materials[0].pbrMetallicRoughness.baseColorTexture: TEXCOORD_2 is not supported; using TEXCOORD_0"),
         ),
         ("degenerate-values", degenerate, 1, None),
+        (
+            "skinned",
+            skinned,
+            1,
+            Some("1 skin(s) ignored: skinning is not supported yet; skinned meshes are drawn in their bind pose"),
+        ),
+        (
+            "morph-targets",
+            morphed,
+            1,
+            Some(
+                "morph targets of 1 mesh(es) ignored: morph targets are not supported yet; the meshes are drawn in \
+                 their base shape",
+            ),
+        ),
     ];
     for (name, model, primitives, warning) in cases {
         let path = dir.join(format!("{name}.gltf"));
@@ -509,6 +532,11 @@ fn parts_this_loader_leaves_out_load_with_a_warning_naming_them() {
         }
         if name == "orthographic-camera" {
             assert!(data.nodes.iter().all(|n| n.camera.is_none()), "{name}: the node has no camera");
+        }
+        if name == "skinned" || name == "morph-targets" {
+            // The bind pose / base shape: the triangle as its vertices are.
+            let positions: Vec<[f32; 3]> = data.primitives[0].mesh.vertices.iter().map(|v| v.position).collect();
+            assert_eq!(positions, [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], "{name}");
         }
         if name == "degenerate-values" {
             let m = &data.materials[0];

@@ -193,6 +193,7 @@ pub fn read_gltf(
     if animations > 0 {
         log::warn!("{}: {animations} animation(s) ignored: animations are not played yet", path.display());
     }
+    warn_left_out(path, &root);
 
     // Only what the scene draws is read: a buffer or material nothing uses cannot fail the load.
     let uses = scene::scene_uses(&root, scene);
@@ -226,6 +227,30 @@ pub fn read_gltf(
     }
     timings.decode = decode_start.elapsed().as_secs_f64();
     Ok(timings)
+}
+
+/// Skins and morph targets are not applied yet: the meshes are drawn as their vertices are (the
+/// bind pose, the base shape), with a warning naming what was left out, as for animations.
+fn warn_left_out(path: &Path, root: &json::Root) {
+    if !root.skins.is_empty() {
+        log::warn!(
+            "{}: {} skin(s) ignored: skinning is not supported yet; skinned meshes are drawn in their bind pose",
+            path.display(),
+            root.skins.len()
+        );
+    }
+    let morphed = root
+        .meshes
+        .iter()
+        .filter(|m| m.primitives.iter().any(|p| p.targets.as_ref().is_some_and(|t| !t.is_empty())))
+        .count();
+    if morphed > 0 {
+        log::warn!(
+            "{}: morph targets of {morphed} mesh(es) ignored: morph targets are not supported yet; \
+             the meshes are drawn in their base shape",
+            path.display()
+        );
+    }
 }
 
 /// Unsupported required extensions are an error; unsupported used ones a warning.
