@@ -21,7 +21,9 @@ const MAX_VALUE_CHARS: usize = 4096;
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 #[error("{}", if *line == 0 { message.clone() } else { format!("line {line}: {message}") })]
 pub struct SettingsFileError {
+    /// 1-based line number, or 0 when the problem is with the file as a whole.
     pub line: usize,
+    /// What is wrong, without the line number.
     pub message: String,
 }
 

@@ -139,6 +139,7 @@ impl Sample {
 /// leak still shows.
 fn resident_bytes() -> Option<u64> {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    #[allow(unsafe_code, reason = "one call into glibc, which has no safe binding here")]
     {
         unsafe extern "C" {
             fn malloc_trim(pad: usize) -> i32;

@@ -21,6 +21,7 @@ fn grew(bytes: usize) {
 }
 
 // SAFETY: every call is forwarded to the system allocator unchanged; only counters are updated.
+#[allow(unsafe_code, reason = "a global allocator is an unsafe trait")]
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         let p = unsafe { System.alloc(layout) };

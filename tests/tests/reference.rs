@@ -6,7 +6,7 @@
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64};
 
-use engine::reference::bvh::Bvh;
+use engine::reference::bvh::{Bvh, Ray};
 use engine::reference::{
     Environment, Reference, ReferenceImage, ReferenceOptions, SceneBuilder, SceneCamera, SceneLight, SceneMaterial,
     brdf,
@@ -298,11 +298,11 @@ fn the_hierarchy_finds_what_brute_force_finds() {
     for _ in 0..2000 {
         let origin = Vec3::new(r(), r(), r()) * 14.0 - 7.0;
         let direction = (Vec3::new(r(), r(), r()) - 0.5).normalize();
-        let hit = bvh.intersect(origin, direction, 0.0, f32::INFINITY, false, &mut |_| true);
+        let hit = bvh.intersect(&Ray::new(origin, direction, 0.0, f32::INFINITY), false, &mut |_| true);
         let mut best: Option<(u32, f32)> = None;
         for (i, &[a, b, c]) in triangles.iter().enumerate() {
             let single = Bvh::build(&[[a, b, c]]);
-            if let Some(h) = single.intersect(origin, direction, 0.0, f32::INFINITY, false, &mut |_| true)
+            if let Some(h) = single.intersect(&Ray::new(origin, direction, 0.0, f32::INFINITY), false, &mut |_| true)
                 && best.is_none_or(|(_, t)| h.t < t)
             {
                 best = Some((i as u32, h.t));

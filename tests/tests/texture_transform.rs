@@ -114,7 +114,7 @@ fn normal_and_occlusion_texture_transforms_are_read_from_the_file() {
     // A transform that does not fit the extension's schema is an error naming where it is.
     let bad = json!({"index": 0, "extensions": {"KHR_texture_transform": {"offset": "up"}}});
     let path = write("bad", &quad_model(json!({"index": 1}), bad));
-    let e = parse_gltf(&path, None).err().expect("a malformed transform is refused").to_string();
+    let e = parse_gltf(&path, None).expect_err("a malformed transform is refused").to_string();
     assert!(e.contains("materials[0].occlusionTexture.extensions.KHR_texture_transform"), "{e}");
     assert!(e.starts_with(&path.display().to_string()), "{e}");
 }

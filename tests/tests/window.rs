@@ -54,7 +54,10 @@ fn display() -> Result<Option<Xvfb>, String> {
         while start.elapsed() < Duration::from_secs(10) {
             if std::path::Path::new(&socket).exists() {
                 // SAFETY: set before any thread that reads the environment is started.
-                unsafe { std::env::set_var("DISPLAY", format!(":{number}")) };
+                #[allow(unsafe_code, reason = "set_var, before the test's threads start")]
+                unsafe {
+                    std::env::set_var("DISPLAY", format!(":{number}"))
+                };
                 return Ok(Some(server));
             }
             std::thread::sleep(Duration::from_millis(20));

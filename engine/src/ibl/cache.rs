@@ -30,10 +30,13 @@ impl Default for Hasher {
 }
 
 impl Hasher {
+    /// A hasher with nothing written yet (state: the FNV-1a 64-bit offset basis).
     pub fn new() -> Self {
         Self { state: 0xcbf2_9ce4_8422_2325 }
     }
 
+    /// Feeds `bytes` (as little-endian 8-byte words, then the remaining bytes, then the length),
+    /// so that a sequence of writes hashes differently from the same bytes split otherwise.
     pub fn write(&mut self, bytes: &[u8]) {
         const PRIME: u64 = 0x0000_0100_0000_01b3;
         let mut words = bytes.chunks_exact(8);
@@ -48,6 +51,7 @@ impl Hasher {
         self.state = (self.state ^ bytes.len() as u64).wrapping_mul(PRIME);
     }
 
+    /// The hash of everything written so far; the hasher is left as it is and can go on.
     pub fn finish(&self) -> u64 {
         let mut z = self.state.wrapping_add(0x9e37_79b9_7f4a_7c15);
         z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);

@@ -19,6 +19,7 @@ pub struct PreparedSource {
     pub(super) store_scale: f32,
     /// Cache key: the source's content and the settings.
     pub key: u64,
+    /// Human-readable name of the source (its path or face pattern, "procedural sky", ...).
     pub description: String,
 }
 
@@ -89,6 +90,7 @@ pub struct IblTimings {
     pub cache_write: f64,
     /// Uploading a cached bake.
     pub upload: f64,
+    /// Whether the environment came from a valid cache entry instead of a bake.
     pub cached: bool,
 }
 

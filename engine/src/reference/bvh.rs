@@ -55,6 +55,26 @@ fn area(min: Vec3, max: Vec3) -> f32 {
     2.0 * (d.x * d.y + d.y * d.z + d.z * d.x)
 }
 
+/// A ray segment: the points `origin + t * direction` for `t` in (`t_min`, `t_max`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ray {
+    /// Where the ray starts.
+    pub origin: Vec3,
+    /// Its direction (not necessarily unit length: `t` is in its units).
+    pub direction: Vec3,
+    /// Hits at or before this `t` are not hits.
+    pub t_min: f32,
+    /// Hits at or past this `t` are not hits.
+    pub t_max: f32,
+}
+
+impl Ray {
+    /// The ray from `origin` along `direction` for `t` in (`t_min`, `t_max`).
+    pub fn new(origin: Vec3, direction: Vec3, t_min: f32, t_max: f32) -> Self {
+        Self { origin, direction, t_min, t_max }
+    }
+}
+
 impl Bvh {
     /// Builds the hierarchy over `triangles` (three corners each). Degenerate and non-finite
     /// triangles are left out.
@@ -174,17 +194,10 @@ impl Bvh {
         self.split(info, items, start + mid, end, depth + 1);
     }
 
-    /// The nearest hit in (`t_min`, `t_max`) on a triangle `accept` agrees to (called with each
-    /// candidate closer than the best so far), or with `any` the first accepted hit found.
-    pub fn intersect(
-        &self,
-        origin: Vec3,
-        direction: Vec3,
-        t_min: f32,
-        t_max: f32,
-        any: bool,
-        accept: &mut dyn FnMut(&TriangleHit) -> bool,
-    ) -> Option<TriangleHit> {
+    /// The nearest hit along `ray` on a triangle `accept` agrees to (called with each candidate
+    /// closer than the best so far), or with `any` the first accepted hit found.
+    pub fn intersect(&self, ray: &Ray, any: bool, accept: &mut dyn FnMut(&TriangleHit) -> bool) -> Option<TriangleHit> {
+        let Ray { origin, direction, t_min, t_max } = *ray;
         if self.nodes.is_empty() {
             return None;
         }

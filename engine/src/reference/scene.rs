@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use glam::{DVec3, Mat3, Mat4, Vec2, Vec3, Vec4};
 
-use super::bvh::{Bvh, TriangleHit};
+use super::bvh::{Bvh, Ray, TriangleHit};
 use super::environment::Environment;
 use crate::assets::{MeshData, TextureData};
 use crate::ecs::{AlphaMode, Filter, LightKind, PbrMaterial, SamplerSettings, TextureSlot, WrapMode};
@@ -309,12 +309,15 @@ impl ReferenceScene {
 
     /// The nearest surface a ray from `origin` along `direction` stops at.
     pub(crate) fn trace(&self, origin: Vec3, direction: Vec3, cull: bool, blend_u: f64) -> Option<TriangleHit> {
-        self.bvh.intersect(origin, direction, 0.0, f32::INFINITY, false, &mut |h| self.stops(h, cull, blend_u))
+        self.bvh
+            .intersect(&Ray::new(origin, direction, 0.0, f32::INFINITY), false, &mut |h| self.stops(h, cull, blend_u))
     }
 
     /// Whether anything stops a ray from `origin` along `direction` before `distance`.
     pub(crate) fn occluded(&self, origin: Vec3, direction: Vec3, distance: f32, blend_u: f64) -> bool {
-        self.bvh.intersect(origin, direction, 0.0, distance, true, &mut |h| self.stops(h, false, blend_u)).is_some()
+        self.bvh
+            .intersect(&Ray::new(origin, direction, 0.0, distance), true, &mut |h| self.stops(h, false, blend_u))
+            .is_some()
     }
 
     /// The shading inputs at `hit` for a ray along `direction` (as `fs_main` in `pbr.wgsl`).

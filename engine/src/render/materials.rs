@@ -141,6 +141,14 @@ pub fn material_data(m: &PbrMaterial) -> MaterialUniforms {
     }
 }
 
+/// What one material slot's bind group binds: the slot (its offset in the material buffer), the
+/// material's textures and how its occlusion is read.
+struct SlotBinding<'a> {
+    slot: u32,
+    material: &'a PbrMaterial,
+    occlusion: OcclusionRead,
+}
+
 /// The value that identifies a material: every field of [`PbrMaterial`] as bits, so that equal
 /// materials (on however many entities) share one slot and one bind group.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -352,7 +360,8 @@ impl MaterialCache {
         {
             occlusion = OcclusionRead::Own;
         }
-        let bind_group = self.create_bind_group(device, layouts, textures, id, material, occlusion);
+        let bind_group =
+            self.create_bind_group(device, layouts, textures, SlotBinding { slot: id, material, occlusion });
         self.write(queue, id, material);
         let variant = MaterialVariant::of(material, occlusion);
         self.entries[id as usize] =
@@ -377,15 +386,15 @@ impl MaterialCache {
         }
     }
 
+    /// The bind group of `binding.slot`, for `binding.material` read as `binding.occlusion` says.
     fn create_bind_group(
         &mut self,
         device: &wgpu::Device,
         layouts: &SceneLayouts,
         textures: &mut TextureCache,
-        slot: u32,
-        material: &PbrMaterial,
-        occlusion: OcclusionRead,
+        binding: SlotBinding<'_>,
     ) -> wgpu::BindGroup {
+        let SlotBinding { slot, material, occlusion } = binding;
         self.stats.bind_groups_created += 1;
         let handles = material.texture_slots();
         let samplers: Vec<wgpu::Sampler> = handles.iter().map(|s| textures.sampler(device, s.sampler)).collect();
@@ -444,7 +453,12 @@ impl MaterialCache {
             self.buffer = Self::create_buffer(device, self.capacity);
             for id in 0..self.entries.len() as u32 {
                 let Some((material, occlusion)) = self.entry(id).map(|e| (e.material, e.occlusion)) else { continue };
-                let bind_group = self.create_bind_group(device, layouts, textures, id, &material, occlusion);
+                let bind_group = self.create_bind_group(
+                    device,
+                    layouts,
+                    textures,
+                    SlotBinding { slot: id, material: &material, occlusion },
+                );
                 self.write(queue, id, &material);
                 if let Some(Some(e)) = self.entries.get_mut(id as usize) {
                     e.bind_group = bind_group;

@@ -12,7 +12,7 @@ use super::UniformSlot;
 use super::bindings::SceneLayouts;
 use super::caches::{MeshCache, TextureCache};
 use super::environment::environment_bind_group;
-use super::instances::{InstanceChanges, InstanceTable, SceneUpload};
+use super::instances::{InstanceChanges, InstanceTable};
 use super::materials::MaterialCache;
 use super::passes::pbr::LightSet;
 use super::uniforms::{EnvironmentUniforms, LightsUniform};
@@ -21,6 +21,23 @@ use crate::ecs::{MeshHandle, PbrMaterial, TextureHandle};
 use crate::error::{EngineError, Result};
 use crate::gpu::Gpu;
 use crate::ibl::{IblMaps, IblPipelines};
+
+/// What an instance sync writes through: the device, and the caches its meshes and materials
+/// live in (the scene lends its own to each sync).
+pub struct SceneUpload<'a> {
+    /// The device new materials' bind groups are made on.
+    pub device: &'a wgpu::Device,
+    /// The queue slot and material writes go through.
+    pub queue: &'a wgpu::Queue,
+    /// The material group's layout.
+    pub layouts: &'a SceneLayouts,
+    /// The meshes (their bounds, for culling).
+    pub meshes: &'a MeshCache,
+    /// The textures materials bind.
+    pub textures: &'a mut TextureCache,
+    /// The distinct materials, shared by the instances.
+    pub materials: &'a mut MaterialCache,
+}
 
 /// The world as the GPU holds it: caches, instances, lights and environment.
 #[derive(Debug)]

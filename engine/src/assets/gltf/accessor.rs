@@ -66,6 +66,15 @@ pub(super) struct Document<'a> {
     pub(super) budget: std::cell::Cell<usize>,
 }
 
+/// Which elements of a buffer view a read takes: `count` elements of `elem_size` bytes from
+/// byte `offset` of the view.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Span {
+    pub offset: u64,
+    pub count: usize,
+    pub elem_size: usize,
+}
+
 /// A validated slice of a buffer view: `count` elements of `elem_size` bytes, `stride` apart.
 pub(super) struct Strided<'a> {
     pub(super) data: &'a [u8],
@@ -99,16 +108,16 @@ impl Document<'_> {
         Ok(())
     }
 
-    /// The bytes of `count` elements read through buffer view `view` at `offset`, every range checked.
+    /// The bytes of `span.count` elements read through buffer view `view_index` at
+    /// `span.offset`, every range checked.
     pub(super) fn view_slice(
         &self,
         location: &str,
         view_index: usize,
-        offset: u64,
-        count: usize,
-        elem_size: usize,
+        span: Span,
         allow_stride: bool,
     ) -> Result<Strided<'_>, GltfError> {
+        let Span { offset, count, elem_size } = span;
         let ctx = &self.ctx;
         let view = self
             .root
@@ -206,7 +215,7 @@ impl Document<'_> {
         let mut out = vec![0.0f32; count * comps];
         if let Some(view) = acc.buffer_view {
             let offset = acc.byte_offset.map(|o| o.0).unwrap_or(0);
-            let s = self.view_slice(&loc, view.value(), offset, count, elem_size, true)?;
+            let s = self.view_slice(&loc, view.value(), Span { offset, count, elem_size }, true)?;
             for i in 0..count {
                 let e = s.element(i);
                 for c in 0..comps {
@@ -229,17 +238,13 @@ impl Document<'_> {
             let idx = self.view_slice(
                 &format!("{sloc}.indices"),
                 sparse.indices.buffer_view.value(),
-                sparse.indices.byte_offset.0,
-                scount,
-                isize_,
+                Span { offset: sparse.indices.byte_offset.0, count: scount, elem_size: isize_ },
                 false,
             )?;
             let vals = self.view_slice(
                 &format!("{sloc}.values"),
                 sparse.values.buffer_view.value(),
-                sparse.values.byte_offset.0,
-                scount,
-                elem_size,
+                Span { offset: sparse.values.byte_offset.0, count: scount, elem_size },
                 false,
             )?;
             for k in 0..idx.count {
@@ -281,7 +286,12 @@ impl Document<'_> {
         self.spend(&loc, count.saturating_mul(4))?;
         let view = acc.buffer_view.ok_or_else(|| ctx.err(&loc, "index accessor without bufferView"))?;
         let csize = component_size(ctype);
-        let s = self.view_slice(&loc, view.value(), acc.byte_offset.map(|o| o.0).unwrap_or(0), count, csize, false)?;
+        let s = self.view_slice(
+            &loc,
+            view.value(),
+            Span { offset: acc.byte_offset.map(|o| o.0).unwrap_or(0), count, elem_size: csize },
+            false,
+        )?;
         Ok((0..count).map(|i| read_index(s.element(i), ctype).unwrap_or(0)).collect())
     }
 }

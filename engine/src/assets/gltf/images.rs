@@ -2,7 +2,7 @@
 //! all cores (JPEGs straight to RGBA) with their mip chains, each handed over as soon as it is
 //! ready.
 
-use super::accessor::{Document, GEOMETRY_EXPANSION, MIN_IMAGE_BUDGET};
+use super::accessor::{Document, GEOMETRY_EXPANSION, MIN_IMAGE_BUDGET, Span};
 use super::file::{Ctx, load_uri};
 use super::{GltfError, GltfEvent, MAX_FILE_BYTES, MAX_IMAGE_SIDE};
 use crate::assets::texture::TextureData;
@@ -94,7 +94,9 @@ pub(super) fn image_jobs(
             (Some(uri), _) => load_uri(&doc.ctx, &loc, base, uri)?,
             (None, Some(view)) => {
                 let len = doc.root.buffer_views.get(view.value()).map(|v| v.byte_length.0 as usize).unwrap_or(0);
-                doc.view_slice(&loc, view.value(), 0, 1, len.max(1), false)?.data[..len.max(1)].to_vec()
+                doc.view_slice(&loc, view.value(), Span { offset: 0, count: 1, elem_size: len.max(1) }, false)?.data
+                    [..len.max(1)]
+                    .to_vec()
             }
             (None, None) => return Err(doc.ctx.err(&loc, "neither uri nor bufferView")),
         };

@@ -62,15 +62,28 @@ pub(super) fn has_source(texture: &json::Texture) -> bool {
     texture.source.value() != u32::MAX as usize
 }
 
+/// A material's reference to a texture, as its `textureInfo` (or normal / occlusion texture
+/// info) gives it.
+pub(super) struct TextureInfo<'a> {
+    /// The texture's index in the document's `textures`.
+    pub index: usize,
+    /// The UV set (`texCoord`), unless the transform overrides it.
+    pub tex_coord: u32,
+    /// Its `KHR_texture_transform`, if any.
+    pub transform: Option<&'a TextureTransform>,
+    /// Whether the slot holds colour (sRGB-encoded) rather than data.
+    pub srgb: bool,
+}
+
+/// The slot a material's texture reference fills: its image (marked as used, in the colour
+/// space `info.srgb` says), UV set, sampler and transform; `None` for a texture without an image.
 pub(super) fn texture_ref(
     doc: &Document,
     uses: &mut ImageUses,
     location: &str,
-    index: usize,
-    tex_coord: u32,
-    texture_transform: Option<&TextureTransform>,
-    srgb: bool,
+    info: TextureInfo<'_>,
 ) -> Result<Option<TextureRef>, GltfError> {
+    let TextureInfo { index, tex_coord, transform: texture_transform, srgb } = info;
     let root = &doc.root;
     let texture =
         root.textures.get(index).ok_or_else(|| doc.ctx.err(location, format!("texture {index} does not exist")))?;
@@ -139,27 +152,52 @@ pub(super) fn material_desc(doc: &Document, uses: &mut ImageUses, index: usize) 
     if let Some(t) = &pbr.base_color_texture {
         let l = format!("{loc}.pbrMetallicRoughness.baseColorTexture");
         let transform = info_transform(t.extensions.as_ref());
-        textures[0] = texture_ref(doc, uses, &l, t.index.value(), t.tex_coord, transform, true)?;
+        textures[0] = texture_ref(
+            doc,
+            uses,
+            &l,
+            TextureInfo { index: t.index.value(), tex_coord: t.tex_coord, transform, srgb: true },
+        )?;
     }
     if let Some(t) = &pbr.metallic_roughness_texture {
         let l = format!("{loc}.pbrMetallicRoughness.metallicRoughnessTexture");
         let transform = info_transform(t.extensions.as_ref());
-        textures[1] = texture_ref(doc, uses, &l, t.index.value(), t.tex_coord, transform, false)?;
+        textures[1] = texture_ref(
+            doc,
+            uses,
+            &l,
+            TextureInfo { index: t.index.value(), tex_coord: t.tex_coord, transform, srgb: false },
+        )?;
     }
     if let Some(t) = &m.normal_texture {
         let l = format!("{loc}.normalTexture");
         let transform = raw_transform(doc, &l, t.extensions.as_ref().map(|e| &e.others))?;
-        textures[2] = texture_ref(doc, uses, &l, t.index.value(), t.tex_coord, transform.as_ref(), false)?;
+        textures[2] = texture_ref(
+            doc,
+            uses,
+            &l,
+            TextureInfo { index: t.index.value(), tex_coord: t.tex_coord, transform: transform.as_ref(), srgb: false },
+        )?;
     }
     if let Some(t) = &m.occlusion_texture {
         let l = format!("{loc}.occlusionTexture");
         let transform = raw_transform(doc, &l, t.extensions.as_ref().map(|e| &e.others))?;
-        textures[3] = texture_ref(doc, uses, &l, t.index.value(), t.tex_coord, transform.as_ref(), false)?;
+        textures[3] = texture_ref(
+            doc,
+            uses,
+            &l,
+            TextureInfo { index: t.index.value(), tex_coord: t.tex_coord, transform: transform.as_ref(), srgb: false },
+        )?;
     }
     if let Some(t) = &m.emissive_texture {
         let l = format!("{loc}.emissiveTexture");
         let transform = info_transform(t.extensions.as_ref());
-        textures[4] = texture_ref(doc, uses, &l, t.index.value(), t.tex_coord, transform, true)?;
+        textures[4] = texture_ref(
+            doc,
+            uses,
+            &l,
+            TextureInfo { index: t.index.value(), tex_coord: t.tex_coord, transform, srgb: true },
+        )?;
     }
     let alpha_mode = match m.alpha_mode {
         Checked::Valid(json::material::AlphaMode::Mask) => {

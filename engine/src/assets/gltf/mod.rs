@@ -56,9 +56,15 @@ pub const MAX_IMAGE_SIDE: u32 = 16384;
 /// A texture reference inside a material: which image, how it is sampled and transformed.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TextureRef {
+    /// Index into [`ModelData::images`] (one per glTF image and colour space), not the glTF
+    /// image index.
     pub image: usize,
+    /// The UV set it samples: 0 or 1 (`TEXCOORD_n`; higher sets fall back to 0 with a warning),
+    /// after any `KHR_texture_transform` override.
     pub uv_set: u32,
+    /// Filtering and wrapping, from the texture's glTF sampler (defaults when it has none).
     pub sampler: SamplerSettings,
+    /// Its `KHR_texture_transform` (identity when it has none).
     pub transform: UvTransform,
 }
 
@@ -66,7 +72,9 @@ pub struct TextureRef {
 /// slot, the image it samples.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct MaterialDesc {
+    /// The glTF material's `name`, if it has one.
     pub name: Option<String>,
+    /// The material component: its factors and flags, with texture slots still empty.
     pub material: PbrMaterial,
     /// Base colour, metallic-roughness, normal, occlusion, emissive.
     pub textures: [Option<TextureRef>; 5],
@@ -75,33 +83,45 @@ pub struct MaterialDesc {
 /// One drawable primitive: geometry in the mesh's space, its material (`None` = glTF default).
 #[derive(Clone, Debug)]
 pub struct PrimitiveData {
+    /// Indexed triangles; missing normals are generated flat, and missing tangents with
+    /// MikkTSpace when the material has a normal map.
     pub mesh: MeshData,
+    /// Index into [`ModelData::materials`].
     pub material: Option<usize>,
+    /// Minimum and maximum corners of the vertex positions, in the mesh's space (both zero for
+    /// a primitive without vertices).
     pub bounds: (Vec3, Vec3),
 }
 
 /// A light from `KHR_lights_punctual`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LightDesc {
+    /// The light; its position and direction come from the node that holds it.
     pub light: Light,
 }
 
 /// A node of the chosen scene, parents before children.
 #[derive(Clone, Debug)]
 pub struct NodeDesc {
+    /// The glTF node's `name`, if it has one.
     pub name: Option<String>,
     /// Index into [`ModelData::nodes`] of the parent, `None` for scene roots.
     pub parent: Option<usize>,
+    /// Local transform relative to the parent (invalid values fall back to the identity's).
     pub transform: Transform,
     /// Primitives of the node's mesh (indices into [`ModelData::primitives`]).
     pub primitives: Vec<usize>,
+    /// The node's camera, if it is a valid perspective one (others are dropped with a warning).
     pub camera: Option<Camera>,
+    /// The node's `KHR_lights_punctual` light, if any.
     pub light: Option<Light>,
 }
 
 /// Timings of the CPU side of a load, in seconds.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ParseTimings {
+    /// Wall time from the start of the read until the scene is parsed (file, JSON, buffers,
+    /// materials, geometry), before any image is decoded.
     pub parse: f64,
     /// Wall time of reading the images, decoding them and building their mip chains (in parallel).
     pub decode: f64,
@@ -112,14 +132,22 @@ pub struct ParseTimings {
 /// Everything a glTF file's chosen scene contains, on the CPU.
 #[derive(Clone, Debug)]
 pub struct ModelData {
+    /// The `.gltf` or `.glb` file read, as given.
     pub path: PathBuf,
+    /// The chosen scene's nodes, parents before children.
     pub nodes: Vec<NodeDesc>,
+    /// The primitives of the meshes the scene's nodes use (each mesh read once, shared by the
+    /// nodes that use it).
     pub primitives: Vec<PrimitiveData>,
+    /// Every material of the file, at its glTF index; those the scene does not use are left at
+    /// the default.
     pub materials: Vec<MaterialDesc>,
     /// One per (glTF image, colour space) that materials use.
     pub images: Vec<TextureData>,
     /// World-space bounds of all primitives in the scene.
     pub bounds: Option<(Vec3, Vec3)>,
+    /// Where the load's CPU time went ([`parse_gltf`] fills it in; a streamed read's scene has
+    /// only `parse` set).
     pub timings: ParseTimings,
 }
 
@@ -128,9 +156,19 @@ pub struct ModelData {
 #[derive(Debug)]
 pub enum GltfEvent {
     /// The scene without its images ([`ModelData::images`] is empty); `images` of them follow.
-    Scene { data: ModelData, images: usize },
+    Scene {
+        /// The scene, with its `images` still empty and only [`ParseTimings::parse`] set.
+        data: ModelData,
+        /// How many [`GltfEvent::Image`]s follow: the length [`ModelData::images`] will have.
+        images: usize,
+    },
     /// Image `index` (what [`TextureRef::image`] counts), decoded, with its mip chain.
-    Image { index: usize, texture: TextureData },
+    Image {
+        /// Index into [`ModelData::images`].
+        index: usize,
+        /// The decoded image with its mip chain.
+        texture: TextureData,
+    },
 }
 
 /// Reads and validates a `.gltf` or `.glb` file and its default scene (or `scene` when given),

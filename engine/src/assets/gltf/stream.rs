@@ -11,8 +11,11 @@ use super::{GltfError, GltfEvent, ParseTimings, read_gltf};
 /// in any order), then one `Done` or `Failed`.
 #[derive(Debug)]
 pub enum StreamEvent {
+    /// An event of the read, as [`read_gltf`] hands it over.
     Read(GltfEvent),
+    /// The read finished; its timings.
     Done(ParseTimings),
+    /// The read stopped with this error (also when the worker panicked or could not start).
     Failed(GltfError),
 }
 

@@ -20,10 +20,10 @@ use std::ops::Range;
 
 use glam::{Mat3, Mat4, Vec3};
 
-use super::bindings::SceneLayouts;
 use super::caches::{MeshCache, TextureCache};
 use super::materials::MaterialCache;
 use super::passes::pbr::{Draw, PipelineKey};
+use super::scene::SceneUpload;
 use super::uniforms::InstanceData;
 use crate::ecs::{AlphaMode, GlobalTransform, Mesh, MeshHandle, PbrMaterial};
 
@@ -182,23 +182,6 @@ pub struct InstanceTable {
     pub drawn: u32,
     /// Running counters of slot writes and draw builds.
     pub stats: InstanceStats,
-}
-
-/// What an instance sync writes through: the device, and the caches its meshes and materials
-/// live in ([`super::scene::GpuScene`] lends its own).
-pub struct SceneUpload<'a> {
-    /// The device new materials' bind groups are made on.
-    pub device: &'a wgpu::Device,
-    /// The queue slot and material writes go through.
-    pub queue: &'a wgpu::Queue,
-    /// The material group's layout.
-    pub layouts: &'a SceneLayouts,
-    /// The meshes (their bounds, for culling).
-    pub meshes: &'a MeshCache,
-    /// The textures materials bind.
-    pub textures: &'a mut TextureCache,
-    /// The distinct materials, shared by the instances.
-    pub materials: &'a mut MaterialCache,
 }
 
 impl InstanceTable {
