@@ -42,7 +42,7 @@
 //! What the PBR pass outputs is a [`ShadingMode`]: the image, one of the parts it sums (direct and
 //! image-based diffuse and specular, emission), a factor (D, G, F, N·L, the prefiltered sample,
 //! the split sum, energy compensation, specular occlusion) or a material input, picked by one
-//! switch in `pbr.wgsl`; a [`Wipe`] shows other settings right of a split on the same frame, and
+//! switch in `pbr.wgsl` (`mode_radiance`, on the pipeline constant `MODE`); a [`Wipe`] shows other settings right of a split on the same frame, and
 //! [`probe_pixel`] reads one pixel in every mode. [`pick`] finds the drawn entity under a pixel
 //! ([`pixel_ray`]) on the meshes' CPU copies.
 //!
@@ -65,7 +65,9 @@
 //!  systems     the frame's order (run_frame, render_image, probe_pixel, warm_up, warm_up_for), model
 //!              streaming, prefabs, the figure list and its swap system, picking, recovery
 //!              from a lost device
-//!  render      Renderer: GPU caches, bind groups, passes, the frame graph, the pixel probe
+//!  render      Renderer, the facade over GpuScene (GPU caches, instances, lights, environment:
+//!              what the systems upload into) and the frame's passes (targets, PBR, tonemap, UI,
+//!              the frame graph, the pixel probe), which read it through a PassContext
 //!  reference   (beside render; neither uses the other) CPU ground truth: BRDF, sky, the
 //!              reference renderer
 //!  ibl, surface
@@ -80,7 +82,7 @@
 //!              the orbit camera; image files; the frame's two threads
 //! ```
 //!
-//! Components ([`ecs`]) are plain data; GPU objects live in the [`Renderer`]'s caches keyed by
+//! Components ([`ecs`]) are plain data; GPU objects live in the [`GpuScene`]'s caches keyed by
 //! handle ([`MeshHandle`], [`TextureHandle`]) or entity. [`settings`] is plain data too, read by
 //! the GPU renderer and the CPU [`reference`](mod@reference) alike. Bind groups are numbered
 //! once by how often they change ([`render::bindings`]): frame 0, environment 1, material 2
@@ -126,6 +128,8 @@
 //! window surface reconfigures itself when outdated, makes itself anew when lost, and draws
 //! nothing while the window is minimised.
 
+#![warn(missing_docs)]
+
 pub mod assets;
 pub mod camera;
 pub mod color;
@@ -158,15 +162,15 @@ pub use image_io::{ImageFormat, RenderedImage};
 pub use render::graph::FrameOutput;
 pub use render::passes::UiFrame;
 pub use render::probe::Probe;
-pub use render::{OFFSCREEN_FORMAT, RenderStats, Renderer};
+pub use render::{GpuScene, OFFSCREEN_FORMAT, RenderStats, Renderer};
 pub use settings::{
     Background, Diffuse, Display, EnvironmentLook, ModeGroup, ProceduralSky, RenderSettings, ShadingMode, Tonemap,
     Visibility, Wipe,
 };
 pub use surface::WindowSurface;
 pub use systems::{
-    FigureSource, FigureStatus, Figures, Hit, LoadTimings, Model, ModelLoad, Prefab, PrefabNode, Selection, Spawned,
-    SwapOutcome, despawn_model, load_model, pick, pixel_ray, probe_pixel, recover_headless, recover_window,
+    FigureSource, FigureStatus, Figures, Fit, Hit, LoadTimings, Model, ModelLoad, Prefab, PrefabNode, Selection,
+    Spawned, SwapOutcome, despawn_model, load_model, pick, pixel_ray, probe_pixel, recover_headless, recover_window,
     render_image, run_frame, swap_figure, warm_up, warm_up_for,
 };
 

@@ -230,10 +230,16 @@ pub struct SceneArgs {
     /// Figure to show: `sphere` (the built-in unit sphere), `grid` (the built-in 7x7 spheres,
     /// metallic 0 to 1 by row from the top, roughness 0 to 1 by column from the left) or a glTF
     /// 2.0 file (.gltf or .glb). Every figure is scaled into the unit sphere at the origin, so all
-    /// fill the same view. The viewer takes it several times: each is added to its figure list
-    /// (after sphere and grid) and the first is shown.
+    /// fill the same view (unless `--fit none`). The viewer takes it several times: each is added
+    /// to its figure list (after sphere and grid) and the first is shown.
     #[arg(long = "model", value_name = "sphere|grid|FILE", default_value = "sphere", value_parser = engine::FigureSource::parse, action = clap::ArgAction::Append)]
     pub models: Vec<engine::FigureSource>,
+    /// Where figures are placed: `unit` scales each into the unit sphere at the origin; `none`
+    /// keeps the file's own transforms and units, so that --camera-orbit, --target and light
+    /// positions are in the file's units (a published scenario, such as the Khronos
+    /// render-fidelity suite's orbits, reproduces as written).
+    #[arg(long, value_name = "unit|none", default_value = "unit", value_parser = named(&engine::Fit::ALL, engine::Fit::name, engine::Fit::description))]
+    pub fit: engine::Fit,
     /// Base colour of the sphere's material, linear RGB in [0, 1].
     #[arg(long, value_name = "R,G,B", default_value = "0.8,0.8,0.8", value_parser = parse_unit_color)]
     pub base_color: Vec3,
@@ -256,7 +262,8 @@ pub struct SceneArgs {
     /// `directional[:direction=X,Y,Z]`, `point[:position=X,Y,Z][:range=R]` or
     /// `spot[:position=X,Y,Z][:direction=X,Y,Z][:inner=DEG][:outer=DEG]`, each with optional
     /// `:color=R,G,B` and `:intensity=I` (lux for directional lights, candela otherwise).
-    /// Positions are in the figures' unit-sphere frame. `--light-intensity 0` turns the sun off.
+    /// Positions are in the figures' frame (the unit sphere's; the file's with `--fit none`).
+    /// `--light-intensity 0` turns the sun off.
     #[arg(long = "light", value_name = "KIND[:key=value...]", allow_hyphen_values = true, value_parser = crate::lights::parse_light, action = clap::ArgAction::Append)]
     pub lights: Vec<crate::lights::LightSpec>,
     /// MSAA samples per pixel of the scene: 1 (off) or 4.
@@ -270,11 +277,12 @@ pub struct SceneArgs {
     pub exposure: f32,
     /// Orbit camera: azimuth THETA in degrees (0 = on +Z looking at -Z), polar PHI from +Y in
     /// degrees (90 = level), RADIUS from the target (Khronos render-fidelity convention), in the
-    /// figure's unit-sphere frame. Default: 0,90 and the radius that frames the figure, which is
-    /// also kept when RADIUS is left out.
+    /// figure's frame (the unit sphere's; the file's with `--fit none`). Default: 0,90 and the
+    /// radius that frames the figure, which is also kept when RADIUS is left out.
     #[arg(long, value_name = "THETA,PHI[,RADIUS]", allow_hyphen_values = true, value_parser = parse_orbit)]
     pub camera_orbit: Option<CameraOrbit>,
-    /// Point the camera orbits and looks at, in the figure's unit-sphere frame. Default: the origin.
+    /// Point the camera orbits and looks at, in the figure's frame. Default: the origin (the
+    /// file's, with `--fit none`).
     #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true, value_parser = parse_vec3)]
     pub target: Option<Vec3>,
     /// Vertical field of view in degrees.

@@ -1,5 +1,6 @@
 //! `game`: the PBR material lab. `game` opens the viewer; `game render` renders headless.
 
+mod assets;
 mod bench;
 mod cli;
 mod lights;
@@ -58,7 +59,9 @@ fn main() -> ExitCode {
                 .filter(|id| matches.value_source(id.as_str()) == Some(clap::parser::ValueSource::CommandLine))
                 .map(|id| id.to_string())
                 .collect();
-            viewer::run(cli.scene, given)
+            let mut scene = cli.scene;
+            assets::first_run(&mut scene, &given);
+            viewer::run(scene, given)
         }
     };
     match result {

@@ -81,6 +81,7 @@ pub fn build(
     let mut figures = Figures::new(list, engine::systems::DEFAULT_FIGURE_BUDGET);
     figures.sphere_material = PbrMaterial::with_factors(args.base_color.to_array(), args.metallic, args.roughness);
     figures.grid_color = args.base_color.to_array();
+    figures.fit = args.fit;
     figures.show_now(&mut world, renderer, selected, load)?;
     let light = world.spawn((
         Light::directional(args.light_color.to_array(), args.light_intensity),
@@ -88,7 +89,7 @@ pub fn build(
         engine::Name("sun".into()),
     ));
     let lights = args.lights.iter().map(|spec| spawn_light(&mut world, spec)).collect();
-    let orbit = frame(args);
+    let orbit = frame(args, figures.bounds(selected));
     let camera = world.spawn((
         Camera { fov_y: args.fov.to_radians(), ..Camera::default() },
         orbit.transform(),
@@ -127,10 +128,18 @@ pub fn spawn_light(world: &mut hecs::World, spec: &crate::lights::LightSpec) -> 
     world.spawn((spec.light, spec.transform(), engine::Name(format!("{} light", spec.kind_name()))))
 }
 
-/// The orbit camera: from the options where given, else framing the figure (the unit sphere at
-/// the origin) from theta 0, phi 90, looking at its front down -Z.
-pub fn frame(args: &SceneArgs) -> OrbitCamera {
-    let framed = frame_unit_sphere(args.fov);
+/// The orbit camera: from the options where given, else from theta 0, phi 90 about the origin,
+/// looking at the figure's front down -Z, at the radius that frames it: the unit sphere, or with
+/// `--fit none` the bounding sphere of `bounds` (the figure's, in the file's units) seen about
+/// the file's origin (the Khronos render-fidelity scenarios orbit the origin too).
+pub fn frame(args: &SceneArgs, bounds: Option<(Vec3, Vec3)>) -> OrbitCamera {
+    let framed = match (args.fit, bounds) {
+        (engine::Fit::None, Some((lo, hi))) => {
+            let (centre, radius) = ((lo + hi) * 0.5, (hi - lo).length() * 0.5);
+            frame_sphere(Vec3::ZERO, centre.length() + radius, args.fov)
+        }
+        _ => frame_unit_sphere(args.fov),
+    };
     let (theta, phi, radius) = match args.camera_orbit {
         Some(o) => (o.theta, o.phi, o.radius.unwrap_or(framed.radius)),
         None => (framed.theta, framed.phi, framed.radius),
@@ -141,8 +150,16 @@ pub fn frame(args: &SceneArgs) -> OrbitCamera {
 /// An orbit camera at theta 0, phi 90 whose view (vertical fov in degrees) holds the unit
 /// sphere at the origin, where every figure is scaled to.
 pub fn frame_unit_sphere(fov_deg: f32) -> OrbitCamera {
+    frame_sphere(Vec3::ZERO, 1.0, fov_deg)
+}
+
+/// An orbit camera at theta 0, phi 90 whose view holds the sphere at `centre` of `radius` (a
+/// degenerate or non-finite one frames the unit sphere at the origin).
+pub fn frame_sphere(centre: Vec3, radius: f32, fov_deg: f32) -> OrbitCamera {
+    let (centre, radius) =
+        if centre.is_finite() && radius.is_finite() && radius > 1e-12 { (centre, radius) } else { (Vec3::ZERO, 1.0) };
     let half_fov = (fov_deg.to_radians() * 0.5).clamp(0.01, 1.5);
-    OrbitCamera { theta: 0.0, phi: 90.0, radius: 1.0 / half_fov.sin() * 1.1, target: Vec3::ZERO }
+    OrbitCamera { theta: 0.0, phi: 90.0, radius: radius / half_fov.sin() * 1.1, target: centre }
 }
 
 /// Direction of travel for a light at `azimuth` / `elevation` degrees (elevation 90 = overhead).

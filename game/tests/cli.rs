@@ -716,3 +716,98 @@ fn bench_scenes_name_the_missing_asset_before_any_window_or_device() {
     let lines = error_lines(&out);
     assert!(lines.len() == 1 && lines[0].contains("/no/such/assets/env/spiaggia_di_mondello_1k.hdr"), "{lines:?}");
 }
+
+/// The positions of `gltf`'s first mesh primitive, read straight from its JSON and buffer (a
+/// float VEC3 accessor, as DamagedHelmet's is), and its one node's rotation quaternion.
+fn first_primitive_positions(gltf: &std::path::Path) -> (Vec<glam::Vec3>, glam::Quat) {
+    let doc: serde_json::Value = serde_json::from_slice(&std::fs::read(gltf).unwrap()).unwrap();
+    let accessor =
+        &doc["accessors"][doc["meshes"][0]["primitives"][0]["attributes"]["POSITION"].as_u64().unwrap() as usize];
+    assert_eq!((accessor["componentType"].as_u64(), accessor["type"].as_str()), (Some(5126), Some("VEC3")));
+    let view = &doc["bufferViews"][accessor["bufferView"].as_u64().unwrap() as usize];
+    let bin = std::fs::read(gltf.with_file_name(doc["buffers"][0]["uri"].as_str().unwrap())).unwrap();
+    let start = (view["byteOffset"].as_u64().unwrap_or(0) + accessor["byteOffset"].as_u64().unwrap_or(0)) as usize;
+    let stride = view["byteStride"].as_u64().unwrap_or(12) as usize;
+    let positions = (0..accessor["count"].as_u64().unwrap() as usize)
+        .map(|i| {
+            let at = start + i * stride;
+            let f = |k: usize| f32::from_le_bytes(bin[at + 4 * k..at + 4 * k + 4].try_into().unwrap());
+            glam::Vec3::new(f(0), f(1), f(2))
+        })
+        .collect();
+    let r = &doc["nodes"][0]["rotation"];
+    let q = |i: usize| r[i].as_f64().unwrap_or(if i == 3 { 1.0 } else { 0.0 }) as f32;
+    (positions, glam::Quat::from_xyzw(q(0), q(1), q(2), q(3)))
+}
+
+/// The pixel bounds (x0, y0, x1, y1, inclusive) of the pixels with alpha over half.
+fn covered_bounds(image: &image::RgbaImage) -> (u32, u32, u32, u32) {
+    let mut b = (u32::MAX, u32::MAX, 0, 0);
+    for (x, y, p) in image.enumerate_pixels() {
+        if p[3] > 127 {
+            b = (b.0.min(x), b.1.min(y), b.2.max(x), b.3.max(y));
+        }
+    }
+    b
+}
+
+#[test]
+fn fit_none_frames_damaged_helmet_as_its_render_fidelity_scenario() {
+    // The Khronos render-fidelity scenario for DamagedHelmet: an orbit of radius 3 about the
+    // file's origin, theta 0, phi 90, a 45-degree vertical field of view, in the file's units.
+    let Some(model) = shared_model("DamagedHelmet/glTF/DamagedHelmet.gltf") else { return };
+    const SIZE: u32 = 96;
+    let render = |fit: &str| {
+        let path = scratch("fit").join(format!("helmet-{fit}.png"));
+        let size = SIZE.to_string();
+        let out = game(&[
+            "render",
+            "--out",
+            path.to_str().unwrap(),
+            "--model",
+            model.to_str().unwrap(),
+            "--fit",
+            fit,
+            "--camera-orbit",
+            "0,90,3",
+            "--fov",
+            "45",
+            "--background",
+            "transparent",
+            "--env",
+            "white",
+            "--width",
+            &size,
+            "--height",
+            &size,
+            "--msaa",
+            "1",
+        ]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        covered_bounds(&image::open(&path).unwrap().to_rgba8())
+    };
+    // Where the helmet's vertices land: the node's rotation, then the camera at (0, 0, 3)
+    // looking down -Z (glTF: +Y up), written here from the scenario, not from the engine.
+    let (positions, rotation) = first_primitive_positions(&model);
+    let focal = 1.0 / (22.5f32.to_radians()).tan();
+    let half = SIZE as f32 * 0.5;
+    let mut expected = (f32::MAX, f32::MAX, f32::MIN, f32::MIN);
+    for p in positions {
+        let w = rotation * p;
+        let depth = 3.0 - w.z;
+        let (x, y) = (half + half * focal * w.x / depth, half - half * focal * w.y / depth);
+        expected = (expected.0.min(x), expected.1.min(y), expected.2.max(x), expected.3.max(y));
+    }
+    let clamp = |v: f32| v.clamp(0.0, SIZE as f32 - 1.0);
+    let expected = [clamp(expected.0), clamp(expected.1), clamp(expected.2 - 1.0), clamp(expected.3 - 1.0)];
+    let none = render("none");
+    let got = [none.0, none.1, none.2, none.3].map(|v| v as f32);
+    for (g, e) in got.iter().zip(expected) {
+        assert!((g - e).abs() <= 1.5, "--fit none covers {got:?}; the scenario's projection is {expected:?}");
+    }
+    // The default fit does not: the helmet is scaled into the unit sphere, about 1.6 times
+    // smaller, and its bounds' centre moved to the origin.
+    let unit = render("unit");
+    let (width_none, width_unit) = (none.2 - none.0, unit.2 - unit.0);
+    assert!(width_unit * 5 < width_none * 4, "unit fit {unit:?} vs none {none:?}");
+}

@@ -3,7 +3,8 @@
 //!
 //! The UI writes a [`Selection`]; the swap system [`swap_figure`] (plain ECS, no GPU) despawns
 //! the old figure's entities and spawns the selected one's from its cached [`Prefab`], scaled so
-//! that its bounding sphere is the unit sphere at the origin (every figure fills the same view).
+//! that its bounding sphere is the unit sphere at the origin (every figure fills the same view),
+//! or as its file places it ([`Fit`]).
 //! A figure not uploaded yet is reported [`SwapOutcome::Missing`] and the old one stays on show;
 //! [`Figures::update`] then builds it (built-ins) or streams it in over frames (files, one image
 //! per frame through [`ModelLoad`]), so the window never waits for a model. Uploaded figures
@@ -126,6 +127,41 @@ pub struct Figures {
     pub sphere_material: PbrMaterial,
     /// The sphere grid's base colour (linear RGB), read when the grid is built.
     pub grid_color: [f32; 3],
+    /// Where a figure is placed when it is shown (read by [`swap_figure`]).
+    pub fit: Fit,
+}
+
+/// How the swap system places a figure in the world.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Fit {
+    /// Scaled and moved so that its bounding sphere is the unit sphere at the origin: every
+    /// figure fills the same view.
+    #[default]
+    Unit,
+    /// As the file places it, in the file's own units: the camera, targets and lights of a
+    /// scenario written for the model (the Khronos render-fidelity suite's) apply unchanged.
+    None,
+}
+
+impl Fit {
+    /// Every fit, in the order the CLI lists them.
+    pub const ALL: [Fit; 2] = [Fit::Unit, Fit::None];
+
+    /// The name used on the command line (`--fit`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Fit::Unit => "unit",
+            Fit::None => "none",
+        }
+    }
+
+    /// One line for `--help`.
+    pub fn description(self) -> &'static str {
+        match self {
+            Fit::Unit => "scaled into the unit sphere at the origin (every figure fills the same view)",
+            Fit::None => "the file's own transforms and units (camera, target and lights in those units)",
+        }
+    }
 }
 
 /// Default GPU byte budget of the cached figures that are not on show: 1 GiB.
@@ -147,7 +183,14 @@ impl Figures {
             failed: None,
             sphere_material: PbrMaterial::with_factors([0.8; 3], 0.0, 0.5),
             grid_color: [0.8; 3],
+            fit: Fit::Unit,
         }
+    }
+
+    /// The bounds (min, max corners) of figure `index`, in its own frame, where it is uploaded
+    /// and has any: with [`Fit::None`], its world-space bounds when shown.
+    pub fn bounds(&self, index: usize) -> Option<(Vec3, Vec3)> {
+        self.prefab(index)?.bounds
     }
 
     /// Every figure that can be selected, in list order.
@@ -374,9 +417,9 @@ impl Figures {
 }
 
 /// The swap system: makes the selected figure the one on show, when it is uploaded. Despawns
-/// the old figure's entities, spawns the new one's from its prefab at the transform that fits
-/// it to the unit sphere, marks it most recently shown and evicts cached figures past the
-/// budget (to [`Figures::take_evicted`]). No GPU work.
+/// the old figure's entities, spawns the new one's from its prefab placed as [`Figures::fit`]
+/// says (fitted to the unit sphere, or as its file has it), marks it most recently shown and
+/// evicts cached figures past the budget (to [`Figures::take_evicted`]). No GPU work.
 pub fn swap_figure(world: &mut hecs::World, figures: &mut Figures, selection: Selection) -> SwapOutcome {
     let index = selection.0;
     if index >= figures.list.len() {
@@ -390,7 +433,11 @@ pub fn swap_figure(world: &mut hecs::World, figures: &mut Figures, selection: Se
     let clock = figures.clock;
     let Some(cached) = figures.cached[index].as_mut() else { return SwapOutcome::Missing(index) };
     cached.last_shown = clock;
-    let spawned = cached.prefab.spawn(world, cached.prefab.normalising_transform());
+    let root = match figures.fit {
+        Fit::Unit => cached.prefab.normalising_transform(),
+        Fit::None => Transform::IDENTITY,
+    };
+    let spawned = cached.prefab.spawn(world, root);
     if let Some((_, old)) = figures.shown.replace((index, spawned)) {
         old.despawn(world);
     }

@@ -14,7 +14,9 @@ mod reference;
 mod transform;
 
 pub use device::{recover_headless, recover_window};
-pub use figures::{DEFAULT_FIGURE_BUDGET, FigureSource, FigureStatus, Figures, Selection, SwapOutcome, swap_figure};
+pub use figures::{
+    DEFAULT_FIGURE_BUDGET, FigureSource, FigureStatus, Figures, Fit, Selection, SwapOutcome, swap_figure,
+};
 pub use instances::upload_instances;
 pub use light::upload_lights;
 pub use model::{LoadTimings, Model, ModelLoad, despawn_model, load_model, spawn_model};
