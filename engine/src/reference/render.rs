@@ -308,7 +308,19 @@ fn shade(p: &Shading, rng: &mut Rng) -> DVec3 {
         ShadingMode::GeometricNormal => return s.geometric_normal * 0.5 + 0.5,
         ShadingMode::Tangent => return s.tangent.map_or(DVec3::ZERO, |t| t * 0.5 + 0.5),
         ShadingMode::ShadingNormal => return s.normal * 0.5 + 0.5,
-        _ => {}
+        // The raster path's approximation factors have no counterpart here ([`supports`]).
+        ShadingMode::Prefiltered | ShadingMode::EnergyCompensation | ShadingMode::SpecularOcclusion => {
+            return DVec3::ZERO;
+        }
+        // The image and its parts: the light arriving at the point, below.
+        ShadingMode::Full
+        | ShadingMode::Direct
+        | ShadingMode::Indirect
+        | ShadingMode::Emissive
+        | ShadingMode::DirectDiffuse
+        | ShadingMode::DirectSpecular
+        | ShadingMode::IblDiffuse
+        | ShadingMode::IblSpecular => {}
     }
     let mut parts = Parts { emitted: s.emissive_color * s.emissive_strength, ..Parts::default() };
     if s.unlit {
@@ -348,7 +360,29 @@ fn shade(p: &Shading, rng: &mut Rng) -> DVec3 {
         ShadingMode::DirectSpecular => parts.direct_specular,
         ShadingMode::IblDiffuse => parts.ibl_diffuse,
         ShadingMode::IblSpecular => parts.ibl_specular,
-        _ => parts.direct_diffuse + parts.direct_specular + parts.ibl_diffuse + parts.ibl_specular + parts.emitted,
+        ShadingMode::Full => {
+            parts.direct_diffuse + parts.direct_specular + parts.ibl_diffuse + parts.ibl_specular + parts.emitted
+        }
+        // Returned by the first match (every mode is named in both, so a new one is a compile
+        // error here rather than a silent full image).
+        ShadingMode::Distribution
+        | ShadingMode::Geometry
+        | ShadingMode::Fresnel
+        | ShadingMode::NDotL
+        | ShadingMode::Prefiltered
+        | ShadingMode::SplitSum
+        | ShadingMode::EnergyCompensation
+        | ShadingMode::SpecularOcclusion
+        | ShadingMode::BaseColor
+        | ShadingMode::Metallic
+        | ShadingMode::Roughness
+        | ShadingMode::Occlusion
+        | ShadingMode::EmissiveColor
+        | ShadingMode::Alpha
+        | ShadingMode::Uv0
+        | ShadingMode::GeometricNormal
+        | ShadingMode::Tangent
+        | ShadingMode::ShadingNormal => DVec3::ZERO,
     }
 }
 
