@@ -236,6 +236,19 @@ fn binding_constants_match_the_wgsl_bindings() {
     }
     let (gather, _) = validate(&shaders::INSTANCES);
     assert_eq!(wgsl_bindings(&gather, 0), named(&bindings::gather::ALL), "instances.wgsl");
+    // The bake shaders, each its own group 0.
+    use engine::ibl::params::bindings as bake;
+    for (source, all) in [
+        (&shaders::IBL_TO_CUBE, &bake::to_cube::ALL[..]),
+        (&shaders::IBL_BRIGHT, &bake::bright::ALL[..]),
+        (&shaders::IBL_DOWNSAMPLE, &bake::downsample::ALL[..]),
+        (&shaders::IBL_PREFILTER, &bake::prefilter::ALL[..]),
+        (&shaders::IBL_IRRADIANCE, &bake::irradiance::ALL[..]),
+        (&shaders::IBL_BRDF_LUT, &bake::lut::ALL[..]),
+    ] {
+        let (module, _) = validate(source);
+        assert_eq!(wgsl_bindings(&module, 0), named(all), "{}", source.name);
+    }
     assert_eq!(bindings::MATERIAL_TEXTURE_SLOTS as usize * 2 + 1, bindings::material::ALL.len());
 }
 

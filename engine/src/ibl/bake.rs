@@ -9,6 +9,7 @@ use std::time::Instant;
 use wgpu::util::DeviceExt;
 
 use super::maps::IblMaps;
+use super::params::bindings as b;
 use super::params::{
     FaceParams, IrradianceParams, LutParams, PrefilterParams, SOURCE_EQUIRECT, SOURCE_FACES, SOURCE_SKY,
     SOURCE_UNIFORM, ToCubeParams,
@@ -221,9 +222,9 @@ impl IblJob {
         // Roughness 0 is a mirror: specular mip 0 is the source itself, sun and all.
         let out = StagedFaces::new(device, s.specular_size);
         let resources = [
-            (1, wgpu::BindingResource::TextureView(&panorama)),
-            (3, wgpu::BindingResource::TextureView(&faces)),
-            (2, out.binding()),
+            (b::to_cube::PANORAMA, wgpu::BindingResource::TextureView(&panorama)),
+            (b::to_cube::FACES, wgpu::BindingResource::TextureView(&faces)),
+            (b::to_cube::OUTPUT, out.binding()),
         ];
         dispatch(encoder, device, &pipelines.to_cube, &params, &resources, cube_groups(s.specular_size));
         out.copy_to(encoder, &self.specular, 0);
@@ -235,12 +236,29 @@ impl IblJob {
         let mip0 = FaceParams::new(s.specular_size);
         let texture = |view| wgpu::BindingResource::TextureView(view);
         let size0 = cube_groups(s.specular_size);
-        let histogram = [(1, texture(&full)), (3, stats.clone()), (5, nearest.clone())];
+        let histogram = [
+            (b::bright::FULL, texture(&full)),
+            (b::bright::STATS, stats.clone()),
+            (b::bright::NEAREST, nearest.clone()),
+        ];
         dispatch(encoder, device, &pipelines.histogram, &mip0, &histogram, size0);
-        dispatch(encoder, device, &pipelines.threshold, &mip0, &[(3, stats.clone())], (1, 1, 1));
+        dispatch(
+            encoder,
+            device,
+            &pipelines.threshold,
+            &mip0,
+            &[(b::bright::STATS, stats.clone())],
+            (b::bright::FULL, 1, 1),
+        );
         let smooth = StagedFaces::new(device, s.specular_size);
         let list = self.bright_list.as_entire_binding();
-        let resources = [(1, texture(&full)), (2, smooth.binding()), (3, stats), (4, list), (5, nearest.clone())];
+        let resources = [
+            (b::bright::FULL, texture(&full)),
+            (b::bright::SMOOTH_OUT, smooth.binding()),
+            (b::bright::STATS, stats),
+            (b::bright::BRIGHT, list),
+            (b::bright::NEAREST, nearest.clone()),
+        ];
         let blocks = (s.specular_size / BRIGHT_BLOCK).max(1);
         dispatch(encoder, device, &pipelines.extract, &mip0, &resources, cube_groups(blocks));
         smooth.copy_to(encoder, &self.source_cube, 0);
@@ -249,7 +267,11 @@ impl IblJob {
             let upper = mip_view(&self.source_cube, mip - 1, cube);
             let out = StagedFaces::new(device, size);
             let params = FaceParams::new(size);
-            let resources = [(1, wgpu::BindingResource::TextureView(&upper)), (2, out.binding()), (3, nearest.clone())];
+            let resources = [
+                (b::downsample::UPPER, wgpu::BindingResource::TextureView(&upper)),
+                (b::downsample::OUTPUT, out.binding()),
+                (b::downsample::NEAREST, nearest.clone()),
+            ];
             dispatch(encoder, device, &pipelines.downsample, &params, &resources, cube_groups(size));
             out.copy_to(encoder, &self.source_cube, mip);
         }
@@ -299,12 +321,12 @@ impl IblJob {
             &pipelines.prefilter,
             &params,
             &[
-                (1, wgpu::BindingResource::TextureView(&cube)),
-                (2, wgpu::BindingResource::Sampler(&pipelines.sampler)),
-                (3, first.binding()),
-                (4, self.bright_stats.as_entire_binding()),
-                (5, self.bright_list.as_entire_binding()),
-                (6, table_buffer.as_entire_binding()),
+                (b::prefilter::SOURCE_CUBE, wgpu::BindingResource::TextureView(&cube)),
+                (b::prefilter::SOURCE_SAMPLER, wgpu::BindingResource::Sampler(&pipelines.sampler)),
+                (b::prefilter::OUTPUT, first.binding()),
+                (b::prefilter::BRIGHT_COUNT, self.bright_stats.as_entire_binding()),
+                (b::prefilter::BRIGHT, self.bright_list.as_entire_binding()),
+                (b::prefilter::SAMPLES, table_buffer.as_entire_binding()),
             ],
             cube_groups(eval),
         );
@@ -319,11 +341,11 @@ impl IblJob {
                 &pipelines.upsample,
                 &params,
                 &[
-                    (1, wgpu::BindingResource::TextureView(&coarse_cube)),
-                    (2, wgpu::BindingResource::Sampler(&pipelines.nearest)),
-                    (3, out.binding()),
-                    (4, self.bright_stats.as_entire_binding()),
-                    (5, self.bright_list.as_entire_binding()),
+                    (b::prefilter::SOURCE_CUBE, wgpu::BindingResource::TextureView(&coarse_cube)),
+                    (b::prefilter::SOURCE_SAMPLER, wgpu::BindingResource::Sampler(&pipelines.nearest)),
+                    (b::prefilter::OUTPUT, out.binding()),
+                    (b::prefilter::BRIGHT_COUNT, self.bright_stats.as_entire_binding()),
+                    (b::prefilter::BRIGHT, self.bright_list.as_entire_binding()),
                 ],
                 cube_groups(size),
             );
@@ -354,11 +376,11 @@ impl IblJob {
             &pipelines.irradiance,
             &params,
             &[
-                (1, wgpu::BindingResource::TextureView(&source)),
-                (2, out.binding()),
-                (4, self.bright_stats.as_entire_binding()),
-                (5, self.bright_list.as_entire_binding()),
-                (6, nearest.clone()),
+                (b::irradiance::SOURCE_MIP, wgpu::BindingResource::TextureView(&source)),
+                (b::irradiance::OUTPUT, out.binding()),
+                (b::irradiance::BRIGHT_COUNT, self.bright_stats.as_entire_binding()),
+                (b::irradiance::BRIGHT, self.bright_list.as_entire_binding()),
+                (b::irradiance::NEAREST, nearest.clone()),
             ],
             cube_groups(s.irradiance_size),
         );
@@ -369,11 +391,11 @@ impl IblJob {
             &pipelines.project_sh,
             &params,
             &[
-                (1, wgpu::BindingResource::TextureView(&source)),
-                (3, self.sh_buffer.as_entire_binding()),
-                (4, self.bright_stats.as_entire_binding()),
-                (5, self.bright_list.as_entire_binding()),
-                (6, nearest),
+                (b::irradiance::SOURCE_MIP, wgpu::BindingResource::TextureView(&source)),
+                (b::irradiance::SH_OUT, self.sh_buffer.as_entire_binding()),
+                (b::irradiance::BRIGHT_COUNT, self.bright_stats.as_entire_binding()),
+                (b::irradiance::BRIGHT, self.bright_list.as_entire_binding()),
+                (b::irradiance::NEAREST, nearest),
             ],
             (1, 1, 1),
         );
@@ -390,7 +412,14 @@ impl IblJob {
         let out = mip_view(&self.lut, 0, wgpu::TextureViewDimension::D2);
         let params = LutParams { size: s.lut_size, samples: s.lut_samples, _pad0: 0, _pad1: 0 };
         let groups = (s.lut_size.div_ceil(8), s.lut_size.div_ceil(8), 1);
-        dispatch(encoder, device, &pipelines.lut, &params, &[(1, wgpu::BindingResource::TextureView(&out))], groups);
+        dispatch(
+            encoder,
+            device,
+            &pipelines.lut,
+            &params,
+            &[(b::lut::OUTPUT, wgpu::BindingResource::TextureView(&out))],
+            groups,
+        );
     }
 
     /// Waits for the GPU and returns the maps (every step must have been submitted).

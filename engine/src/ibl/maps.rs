@@ -5,6 +5,7 @@
 use std::sync::Arc;
 
 use super::params::FaceParams;
+use super::params::bindings as b;
 use super::pipelines::{IblPipelines, StagedFaces, cube_groups, dispatch, map_texture, mip_view};
 use super::settings::IblSettings;
 use crate::error::Result;
@@ -204,9 +205,9 @@ pub(super) fn read_cube_mip(gpu: &Gpu, pipelines: &IblPipelines, cube: &wgpu::Te
         let mut encoder = gpu.device.create_command_encoder(&Default::default());
         let source = mip_view(cube, mip, wgpu::TextureViewDimension::Cube);
         let resources = [
-            (1, wgpu::BindingResource::TextureView(&source)),
-            (2, staging.binding()),
-            (3, wgpu::BindingResource::Sampler(&pipelines.nearest)),
+            (b::downsample::UPPER, wgpu::BindingResource::TextureView(&source)),
+            (b::downsample::OUTPUT, staging.binding()),
+            (b::downsample::NEAREST, wgpu::BindingResource::Sampler(&pipelines.nearest)),
         ];
         let params = FaceParams::new(size);
         dispatch(&mut encoder, &gpu.device, &pipelines.copy_faces, &params, &resources, cube_groups(size));

@@ -131,3 +131,121 @@ pub const BRIGHT_CAPACITY: u64 = 1024;
 pub const HISTOGRAM_BINS: u64 = 64;
 /// `BRIGHT_BLOCK`: side, in mip-0 texels, of the blocks whose bright texels share one entry.
 pub const BRIGHT_BLOCK: u32 = 4;
+
+/// The bindings of each bake shader's group 0, named as its WGSL variables (tied to the shaders
+/// by `tests/tests/shaders.rs`). Binding 0 is always the shader's parameters (`params`).
+pub mod bindings {
+    /// `params`: the shader's parameter struct.
+    pub const PARAMS: u32 = 0;
+
+    /// `to_cube.wgsl`.
+    pub mod to_cube {
+        /// `panorama`: an equirectangular source (a 1x1 placeholder otherwise).
+        pub const PANORAMA: u32 = 1;
+        /// `output`: the cube's faces, written.
+        pub const OUTPUT: u32 = 2;
+        /// `faces`: six face images (layers 0-5 of a 7-layer array; a placeholder otherwise).
+        pub const FACES: u32 = 3;
+        /// Every binding with its WGSL variable's name.
+        pub const ALL: [(&str, u32); 4] =
+            [("params", super::PARAMS), ("panorama", PANORAMA), ("output", OUTPUT), ("faces", FACES)];
+    }
+
+    /// `bright.wgsl` (`histogram`, `threshold`, `extract`).
+    pub mod bright {
+        /// `full`: mip 0 of the source cube, unclamped.
+        pub const FULL: u32 = 1;
+        /// `smooth_out`: mip 0 without its bright texels, written.
+        pub const SMOOTH_OUT: u32 = 2;
+        /// `stats`: the histogram, the threshold and the list's length.
+        pub const STATS: u32 = 3;
+        /// `bright`: the bright-texel list, written.
+        pub const BRIGHT: u32 = 4;
+        /// `nearest`: a nearest-texel sampler.
+        pub const NEAREST: u32 = 5;
+        /// Every binding with its WGSL variable's name.
+        pub const ALL: [(&str, u32); 6] = [
+            ("params", super::PARAMS),
+            ("full", FULL),
+            ("smooth_out", SMOOTH_OUT),
+            ("stats", STATS),
+            ("bright", BRIGHT),
+            ("nearest", NEAREST),
+        ];
+    }
+
+    /// `downsample.wgsl` (`main`, `copy_faces`).
+    pub mod downsample {
+        /// `upper`: the mip above (or the mip copied out).
+        pub const UPPER: u32 = 1;
+        /// `output`: the faces written.
+        pub const OUTPUT: u32 = 2;
+        /// `nearest`: a nearest-texel sampler.
+        pub const NEAREST: u32 = 3;
+        /// Every binding with its WGSL variable's name.
+        pub const ALL: [(&str, u32); 4] =
+            [("params", super::PARAMS), ("upper", UPPER), ("output", OUTPUT), ("nearest", NEAREST)];
+    }
+
+    /// The bright-texel list as `prefilter.wgsl` and `irradiance.wgsl` read it (`bright_list.wgsl`).
+    pub mod bright_list {
+        /// `bright_count`: the list's length (the stats buffer, read only).
+        pub const BRIGHT_COUNT: u32 = 4;
+        /// `bright`: the list.
+        pub const BRIGHT: u32 = 5;
+    }
+
+    /// `prefilter.wgsl` (`main`, `upsample`).
+    pub mod prefilter {
+        pub use super::bright_list::{BRIGHT, BRIGHT_COUNT};
+        /// `source_cube`: the filtered source cube (or the coarse cube `upsample` reads).
+        pub const SOURCE_CUBE: u32 = 1;
+        /// `source_sampler`: trilinear for `main`, nearest for `upsample`.
+        pub const SOURCE_SAMPLER: u32 = 2;
+        /// `output`: the faces written.
+        pub const OUTPUT: u32 = 3;
+        /// `samples`: the mip's table of GGX samples (`main` only).
+        pub const SAMPLES: u32 = 6;
+        /// Every binding with its WGSL variable's name.
+        pub const ALL: [(&str, u32); 7] = [
+            ("params", super::PARAMS),
+            ("source_cube", SOURCE_CUBE),
+            ("source_sampler", SOURCE_SAMPLER),
+            ("output", OUTPUT),
+            ("bright_count", BRIGHT_COUNT),
+            ("bright", BRIGHT),
+            ("samples", SAMPLES),
+        ];
+    }
+
+    /// `irradiance.wgsl` (`main`, `project_sh`).
+    pub mod irradiance {
+        pub use super::bright_list::{BRIGHT, BRIGHT_COUNT};
+        /// `source_mip`: a small mip of the filtered source.
+        pub const SOURCE_MIP: u32 = 1;
+        /// `output`: the irradiance cube's faces, written (`main`).
+        pub const OUTPUT: u32 = 2;
+        /// `sh_out`: the nine SH coefficients, written (`project_sh`).
+        pub const SH_OUT: u32 = 3;
+        /// `nearest`: a nearest-texel sampler.
+        pub const NEAREST: u32 = 6;
+        /// Every binding with its WGSL variable's name.
+        pub const ALL: [(&str, u32); 7] = [
+            ("params", super::PARAMS),
+            ("source_mip", SOURCE_MIP),
+            ("output", OUTPUT),
+            ("sh_out", SH_OUT),
+            ("bright_count", BRIGHT_COUNT),
+            ("bright", BRIGHT),
+            ("nearest", NEAREST),
+        ];
+    }
+
+    /// `brdf_lut.wgsl`.
+    pub mod lut {
+        /// `output`: the LUT, written.
+        pub const OUTPUT: u32 = 1;
+        /// Every binding with its WGSL variable's name.
+        pub const ALL: [(&str, u32); 2] = [("params", super::PARAMS), ("output", OUTPUT)];
+    }
+}

@@ -159,7 +159,8 @@ pub(super) fn dispatch(
         contents: bytemuck::bytes_of(params),
         usage: wgpu::BufferUsages::UNIFORM,
     });
-    let mut entries = vec![wgpu::BindGroupEntry { binding: 0, resource: buffer.as_entire_binding() }];
+    let mut entries =
+        vec![wgpu::BindGroupEntry { binding: super::params::bindings::PARAMS, resource: buffer.as_entire_binding() }];
     entries.extend(
         resources
             .iter()
