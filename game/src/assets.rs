@@ -15,9 +15,11 @@ pub const FIRST_MODEL: &str = "models/FlightHelmet/FlightHelmet.gltf";
 /// The shipped panorama it is lit by, relative to `assets/`.
 pub const FIRST_ENVIRONMENT: &str = "env/spiaggia_di_mondello_1k.hdr";
 
-/// The repository's `assets/` folder (where this binary was built from).
+/// The repository's `assets/` folder (where this binary was built from), without `..` where it
+/// exists (the panel shows the path).
 pub fn folder() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join("assets")
+    let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join("assets");
+    std::fs::canonicalize(&folder).unwrap_or(folder)
 }
 
 /// `relative` in the shipped assets, if it is there (a binary moved away from its checkout
