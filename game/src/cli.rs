@@ -13,11 +13,14 @@ use glam::Vec3;
     version,
     about = "PBR material lab: an interactive viewer (the default) and a headless renderer",
     long_about = "PBR material lab built on the engine crate.\n\n\
-        With no subcommand, opens the viewer window, a PBR material lab: left-drag rotates the \
+        With no subcommand, opens the viewer window, a PBR material lab, on the FlightHelmet that \
+        ships in assets/ under the shipped beach panorama (unless --model or --env is given, or an \
+        environment was saved): left-drag rotates the \
         camera, right-drag pans, the wheel zooms, a click picks a primitive whose material the panel \
         then edits (reset restores the file's values), and resting the cursor probes the pixel (its \
         radiance in every mode: the lobes it sums, the BRDF and IBL factors, the material inputs). \
-        A .gltf/.glb dropped on the window joins the figure list (sphere, grid, every --model) and is \
+        A .gltf/.glb dropped on the window joins the figure list (sphere, grid, every --model, or the \
+        shipped helmet) and is \
         shown; it streams in while the old figure stays. The side panel picks the figure, the mode \
         (--list-modes of `game render`), tone curve, exposure, environment, the sun and added lights, \
         the BRDF's visibility and diffuse terms and MSAA, and has an A/B wipe (another mode, BRDF or \
@@ -231,7 +234,8 @@ pub struct SceneArgs {
     /// metallic 0 to 1 by row from the top, roughness 0 to 1 by column from the left) or a glTF
     /// 2.0 file (.gltf or .glb). Every figure is scaled into the unit sphere at the origin, so all
     /// fill the same view (unless `--fit none`). The viewer takes it several times: each is added
-    /// to its figure list (after sphere and grid) and the first is shown.
+    /// to its figure list (after sphere and grid) and the first is shown; given none, the viewer's
+    /// list ends with the FlightHelmet that ships in assets/, shown first.
     #[arg(long = "model", value_name = "sphere|grid|FILE", default_value = "sphere", value_parser = engine::FigureSource::parse, action = clap::ArgAction::Append)]
     pub models: Vec<engine::FigureSource>,
     /// Where figures are placed: `unit` scales each into the unit sphere at the origin; `none`
