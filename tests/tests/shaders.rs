@@ -260,12 +260,25 @@ fn overrides(module: &naga::Module) -> BTreeSet<String> {
 #[test]
 fn pipeline_constants_name_the_shaders_overrides() {
     let (pbr, _) = validate(&shaders::PBR);
-    let set: BTreeSet<String> = engine::render::passes::pbr::PBR_OVERRIDES.iter().map(|s| s.to_string()).collect();
+    use engine::render::passes::pbr::{FrameVariant, LightSet, PbrPass, PipelineKey};
+    let key = PipelineKey {
+        blend: false,
+        double_sided: false,
+        mirrored: false,
+        masked: false,
+        unlit: false,
+        textures: 0,
+        uv1: 0,
+        uv_transformed: 0,
+    };
+    let frame = FrameVariant::new(&engine::RenderSettings::default(), true, LightSet::default(), false);
+    let set: BTreeSet<String> =
+        PbrPass::pipeline_constants(key, frame).iter().map(|(name, _)| name.to_string()).collect();
     assert_eq!(set, overrides(&pbr), "the PBR pipelines set every override of pbr.wgsl, and no other");
     for source in [&shaders::TONEMAP_MULTISAMPLED, &shaders::TONEMAP_SINGLE] {
         let (tonemap, _) = validate(source);
         let set: BTreeSet<String> =
-            engine::render::passes::tonemap::TONEMAP_OVERRIDES.iter().map(|s| s.to_string()).collect();
+            engine::render::passes::tonemap::pipeline_constant_names().iter().map(|s| s.to_string()).collect();
         // Its other overrides come with common/bindings.wgsl: the PBR frame variant's, read only
         // by `shading_at`, which the tonemap pass does not call (so their defaults are harmless).
         let rest: BTreeSet<String> = overrides(&tonemap).difference(&set).cloned().collect();

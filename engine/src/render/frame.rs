@@ -14,13 +14,10 @@ use super::{Offscreen, UniformSlot};
 use crate::error::Result;
 use crate::gpu::Gpu;
 
-/// What every pass of a frame reads: the device, the frame's targets and bind group, and the
-/// scene. Made by [`super::graph::render_frame`] once per frame and lent to each pass's `record`.
+/// What every pass of a frame reads when it records: the frame's targets and bind group, and
+/// the scene. Made by [`super::graph::render_frame`] once per frame and lent to each pass's
+/// `record`.
 pub struct PassContext<'a> {
-    /// The device pipelines and bind groups are made on.
-    pub device: &'a wgpu::Device,
-    /// The queue uniform writes go through.
-    pub queue: &'a wgpu::Queue,
     /// The frame's size-dependent targets (scene colour, depth, linear HDR).
     pub targets: &'a FrameTargets,
     /// Group 0: the camera and the lights.

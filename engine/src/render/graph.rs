@@ -56,7 +56,7 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
         });
         passes.tonemap.prepare(device, queue, output.format, look, background);
 
-        let ctx = PassContext { device, queue, targets: &passes.targets, frame: &passes.frame_bind_group, scene };
+        let ctx = PassContext { targets: &passes.targets, frame: &passes.frame_bind_group, scene };
         let timestamps = |pass: u32| passes.timer.as_ref().map(|t| t.writes(pass));
         // 1. Scene: lit opaque geometry into linear HDR with depth (over transparent black),
         //    blended geometry over it; the visible instances nearest first, one draw a batch.

@@ -149,55 +149,32 @@ pub(super) fn material_desc(doc: &Document, uses: &mut ImageUses, index: usize) 
     let pbr = &m.pbr_metallic_roughness;
     let ext = m.extensions.as_ref();
     let mut textures = [None; 5];
+    // One texture reference of this material: its place in the file, texture index, UV set,
+    // transform and colour space.
+    let mut slot = |l: &str, index: usize, tex_coord: u32, transform: Option<&TextureTransform>, srgb: bool| {
+        texture_ref(doc, uses, l, TextureInfo { index, tex_coord, transform, srgb })
+    };
     if let Some(t) = &pbr.base_color_texture {
         let l = format!("{loc}.pbrMetallicRoughness.baseColorTexture");
-        let transform = info_transform(t.extensions.as_ref());
-        textures[0] = texture_ref(
-            doc,
-            uses,
-            &l,
-            TextureInfo { index: t.index.value(), tex_coord: t.tex_coord, transform, srgb: true },
-        )?;
+        textures[0] = slot(&l, t.index.value(), t.tex_coord, info_transform(t.extensions.as_ref()), true)?;
     }
     if let Some(t) = &pbr.metallic_roughness_texture {
         let l = format!("{loc}.pbrMetallicRoughness.metallicRoughnessTexture");
-        let transform = info_transform(t.extensions.as_ref());
-        textures[1] = texture_ref(
-            doc,
-            uses,
-            &l,
-            TextureInfo { index: t.index.value(), tex_coord: t.tex_coord, transform, srgb: false },
-        )?;
+        textures[1] = slot(&l, t.index.value(), t.tex_coord, info_transform(t.extensions.as_ref()), false)?;
     }
     if let Some(t) = &m.normal_texture {
         let l = format!("{loc}.normalTexture");
         let transform = raw_transform(doc, &l, t.extensions.as_ref().map(|e| &e.others))?;
-        textures[2] = texture_ref(
-            doc,
-            uses,
-            &l,
-            TextureInfo { index: t.index.value(), tex_coord: t.tex_coord, transform: transform.as_ref(), srgb: false },
-        )?;
+        textures[2] = slot(&l, t.index.value(), t.tex_coord, transform.as_ref(), false)?;
     }
     if let Some(t) = &m.occlusion_texture {
         let l = format!("{loc}.occlusionTexture");
         let transform = raw_transform(doc, &l, t.extensions.as_ref().map(|e| &e.others))?;
-        textures[3] = texture_ref(
-            doc,
-            uses,
-            &l,
-            TextureInfo { index: t.index.value(), tex_coord: t.tex_coord, transform: transform.as_ref(), srgb: false },
-        )?;
+        textures[3] = slot(&l, t.index.value(), t.tex_coord, transform.as_ref(), false)?;
     }
     if let Some(t) = &m.emissive_texture {
         let l = format!("{loc}.emissiveTexture");
-        let transform = info_transform(t.extensions.as_ref());
-        textures[4] = texture_ref(
-            doc,
-            uses,
-            &l,
-            TextureInfo { index: t.index.value(), tex_coord: t.tex_coord, transform, srgb: true },
-        )?;
+        textures[4] = slot(&l, t.index.value(), t.tex_coord, info_transform(t.extensions.as_ref()), true)?;
     }
     let alpha_mode = match m.alpha_mode {
         Checked::Valid(json::material::AlphaMode::Mask) => {

@@ -150,25 +150,6 @@ pub struct PbrPass {
     pipelines: HashMap<VariantKey, wgpu::RenderPipeline>,
 }
 
-/// The names of `pbr.wgsl`'s pipeline constants (WGSL `override`s) a pipeline sets, in the order
-/// `create_pipeline` gives their values (each is tied to its `override` by `tests/tests/shaders.rs`).
-pub const PBR_OVERRIDES: [&str; 14] = [
-    "ALPHA_TEST",
-    "BLEND",
-    "DOUBLE_SIDED",
-    "UNLIT",
-    "TEXTURES",
-    "UV1_SLOTS",
-    "UV_TRANSFORMS",
-    "ENVIRONMENT",
-    "VISIBILITY",
-    "MODE",
-    "DIFFUSE",
-    "MULTISCATTER",
-    "LIGHT_COUNT",
-    "LIGHT_KINDS",
-];
-
 impl PbrPass {
     /// A pass drawing into targets of `samples` samples per pixel (MSAA; 1 for none); no pipelines
     /// are built yet.
@@ -198,6 +179,29 @@ impl PbrPass {
         }
     }
 
+    /// The values of `pbr.wgsl`'s pipeline constants (its WGSL `override`s, by name) in the
+    /// variant for `key` in frame variant `frame`; every override is set (`tests/tests/shaders.rs`).
+    pub fn pipeline_constants(key: PipelineKey, frame: FrameVariant) -> [(&'static str, f64); 14] {
+        let [visibility, mode, diffuse, multiscatter] = frame.shading.map(f64::from);
+        let flag = |on: bool| if on { 1.0 } else { 0.0 };
+        [
+            ("ALPHA_TEST", flag(key.masked)),
+            ("BLEND", flag(key.blend)),
+            ("DOUBLE_SIDED", flag(key.double_sided)),
+            ("UNLIT", flag(key.unlit)),
+            ("TEXTURES", f64::from(key.textures)),
+            ("UV1_SLOTS", f64::from(key.uv1)),
+            ("UV_TRANSFORMS", f64::from(key.uv_transformed)),
+            ("ENVIRONMENT", flag(frame.environment)),
+            ("VISIBILITY", visibility),
+            ("MODE", mode),
+            ("DIFFUSE", diffuse),
+            ("MULTISCATTER", multiscatter),
+            ("LIGHT_COUNT", f64::from(frame.lights.count)),
+            ("LIGHT_KINDS", f64::from(frame.lights.kinds)),
+        ]
+    }
+
     fn create_pipeline(&self, device: &wgpu::Device, key: PipelineKey, frame: FrameVariant) -> wgpu::RenderPipeline {
         let label = format!(
             "pbr::pipeline(blend={}, double_sided={}, mirrored={}, masked={}, unlit={}, textures={:06b}, uv1={:05b}, uv_transformed={:05b}, environment={}, shading={:?}, lights={:?})",
@@ -213,25 +217,7 @@ impl PbrPass {
             frame.shading,
             frame.lights
         );
-        let [visibility, mode, diffuse, multiscatter] = frame.shading.map(f64::from);
-        let flag = |on: bool| if on { 1.0 } else { 0.0 };
-        let values = [
-            flag(key.masked),
-            flag(key.blend),
-            flag(key.double_sided),
-            flag(key.unlit),
-            f64::from(key.textures),
-            f64::from(key.uv1),
-            f64::from(key.uv_transformed),
-            flag(frame.environment),
-            visibility,
-            mode,
-            diffuse,
-            multiscatter,
-            f64::from(frame.lights.count),
-            f64::from(frame.lights.kinds),
-        ];
-        let constants: [(&str, f64); PBR_OVERRIDES.len()] = std::array::from_fn(|i| (PBR_OVERRIDES[i], values[i]));
+        let constants = Self::pipeline_constants(key, frame);
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some(&label),
             layout: Some(&self.layout),

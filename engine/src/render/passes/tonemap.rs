@@ -103,10 +103,6 @@ pub const SKYBOX_PROCEDURAL: u32 = 0;
 /// `EnvironmentUniforms::skybox_source` for the baked cube (`SKYBOX_CUBE`).
 pub const SKYBOX_CUBE: u32 = 1;
 
-/// The names of the tonemap shader's pipeline constants (WGSL `override`s) a pipeline sets, in
-/// the order `prepare` gives their values (tied to the shader by `tests/tests/shaders.rs`).
-pub const TONEMAP_OVERRIDES: [&str; 4] = ["CURVE", "DISPLAY", "BACKGROUND", "ENCODE_SRGB"];
-
 /// A tonemap pipeline variant. Without a wipe, the curve, the display and the background are
 /// the same over the whole image, and they are the shader's constants: its switches keep only
 /// the case in use, which on a software rasteriser (which runs every case) halves the pass.
@@ -121,6 +117,23 @@ struct TonemapKey {
 
 impl TonemapKey {
     const DYNAMIC: Self = Self { curve: DYNAMIC, display: DYNAMIC, background: DYNAMIC };
+}
+
+/// The values of the tonemap shader's pipeline constants (its WGSL `override`s, by name) in the
+/// variant for `key` drawing into `format`.
+fn pipeline_constants(key: TonemapKey, format: wgpu::TextureFormat) -> [(&'static str, f64); 4] {
+    [
+        ("CURVE", f64::from(key.curve)),
+        ("DISPLAY", f64::from(key.display)),
+        ("BACKGROUND", f64::from(key.background)),
+        ("ENCODE_SRGB", if format.is_srgb() { 0.0 } else { 1.0 }),
+    ]
+}
+
+/// The names of the tonemap shader's pipeline constants every tonemap pipeline sets (for the
+/// test that ties them to the shader's `override`s).
+pub fn pipeline_constant_names() -> [&'static str; 4] {
+    pipeline_constants(TonemapKey::DYNAMIC, wgpu::TextureFormat::Rgba8UnormSrgb).map(|(name, _)| name)
 }
 
 #[derive(Debug)]
@@ -225,13 +238,7 @@ impl TonemapPass {
         let key = self.key;
         if !self.pipelines.contains_key(&(format, multisampled, key)) {
             let variant = &self.variants[multisampled as usize];
-            let values = [
-                f64::from(key.curve),
-                f64::from(key.display),
-                f64::from(key.background),
-                f64::from(!format.is_srgb() as u8),
-            ];
-            let constants: [(&str, f64); 4] = std::array::from_fn(|i| (TONEMAP_OVERRIDES[i], values[i]));
+            let constants = pipeline_constants(key, format);
             let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some("tonemap::pipeline"),
                 layout: Some(&variant.layout),
