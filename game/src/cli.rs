@@ -70,10 +70,11 @@ pub enum Command {
     /// pz nz and roughness(mip) = mip / (mips - 1)), the irradiance (faces and SH coefficients as
     /// JSON), the BRDF LUT as EXR and a JSON manifest of the settings.
     BakeIbl(BakeIblArgs),
-    /// Render the same scene as `render` with the CPU reference renderer: Monte Carlo on all
-    /// cores, the same BRDF, the environment by multiple importance sampling, the punctual lights
-    /// exactly, progressive and deterministic for --seed. Prints a JSON summary (samples per
-    /// second, mean standard error).
+    /// Render the same scene as `render` with the CPU reference renderer: a path tracer on all
+    /// cores, with the same BRDF, paths of every length (--bounces), the lights and the
+    /// environment sampled at every surface by multiple importance sampling behind shadow rays,
+    /// Russian roulette, progressive and deterministic for --seed. Prints a JSON summary
+    /// (samples and rays per second, mean path length, mean standard error).
     Reference(ReferenceArgs),
     /// Compare two images of equal size (.png or .exr; the first is the reference): RMSE and
     /// PSNR on linear values, mean and 99th-percentile FLIP on the display colours (an EXR's
@@ -99,10 +100,21 @@ pub struct ReferenceArgs {
     /// Seed of the sample sequence (the same seed gives the same image).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Also trace what the raster path leaves out: shadow rays for the lights and occlusion of
-    /// the environment by the scene (the material's occlusion texture is then not applied).
-    #[arg(long)]
+    /// Scattering events a light path may have: 1 is the direct light of the lights and the
+    /// environment with shadow rays and occlusion; the default (1024) is in effect every bounce,
+    /// Russian roulette ending paths long before. Every light is behind a shadow ray, and the
+    /// material's occlusion texture is not applied (the rays are the occlusion).
+    #[arg(long, value_name = "N", default_value_t = engine::reference::ALL_BOUNCES, value_parser = clap::value_parser!(u32).range(1..=1_000_000), conflicts_with = "unoccluded")]
+    pub bounces: u32,
+    /// The same as --bounces 1.
+    #[arg(long, conflicts_with_all = ["bounces", "unoccluded"])]
     pub occlusion: bool,
+    /// The raster path's own model instead of light paths: the light at the first surface only,
+    /// nothing occluded, the material's occlusion texture applied to the environment's light
+    /// (what the split sum approximates: `compare` against this measures the approximation
+    /// alone).
+    #[arg(long)]
+    pub unoccluded: bool,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -161,6 +173,20 @@ pub struct BakeIblArgs {
     /// Largest channel value kept from the source (0 = no clamp), against fireflies from tiny suns.
     #[arg(long, value_name = "X", default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_non_negative)]
     pub clamp: f32,
+}
+
+impl ReferenceArgs {
+    /// The light the options ask the reference to follow.
+    pub fn transport(&self) -> engine::reference::Transport {
+        use engine::reference::Transport;
+        if self.unoccluded {
+            Transport::Unoccluded
+        } else if self.occlusion {
+            Transport::Paths { bounces: 1 }
+        } else {
+            Transport::Paths { bounces: self.bounces }
+        }
+    }
 }
 
 impl BakeIblArgs {
@@ -231,12 +257,14 @@ pub enum BackgroundArg {
 #[derive(Debug, Args, Clone)]
 pub struct SceneArgs {
     /// Figure to show: `sphere` (the built-in unit sphere), `grid` (the built-in 7x7 spheres,
-    /// metallic 0 to 1 by row from the top, roughness 0 to 1 by column from the left) or a glTF
-    /// 2.0 file (.gltf or .glb). Every figure is scaled into the unit sphere at the origin, so all
-    /// fill the same view (unless `--fit none`). The viewer takes it several times: each is added
-    /// to its figure list (after sphere and grid) and the first is shown; given none, the viewer's
+    /// metallic 0 to 1 by row from the top, roughness 0 to 1 by column from the left), `glass`
+    /// (a clear glass sphere of index 1.5: the reference refracts through it, the raster path
+    /// draws it opaque until it reads transmission) or a glTF 2.0 file (.gltf or .glb). Every
+    /// figure is scaled into the unit sphere at the origin, so all fill the same view (unless
+    /// `--fit none`). The viewer takes it several times: each is added to its figure list (after
+    /// sphere, grid and glass) and the first is shown; given none, the viewer's
     /// list ends with the FlightHelmet that ships in assets/, shown first.
-    #[arg(long = "model", value_name = "sphere|grid|FILE", default_value = "sphere", value_parser = engine::FigureSource::parse, action = clap::ArgAction::Append)]
+    #[arg(long = "model", value_name = "sphere|grid|glass|FILE", default_value = "sphere", value_parser = engine::FigureSource::parse, action = clap::ArgAction::Append)]
     pub models: Vec<engine::FigureSource>,
     /// Where figures are placed: `unit` scales each into the unit sphere at the origin; `none`
     /// keeps the file's own transforms and units, so that --camera-orbit, --target and light

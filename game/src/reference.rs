@@ -35,7 +35,7 @@ pub fn reference(args: &ReferenceArgs) -> anyhow::Result<()> {
     let settings = *scene.settings();
     let triangles = scene.triangle_count();
     let prepared = started.elapsed().as_secs_f64();
-    let mut reference = Reference::new(Arc::new(scene), ReferenceOptions { occlusion: args.occlusion }, args.seed)?;
+    let mut reference = Reference::new(Arc::new(scene), ReferenceOptions { transport: args.transport() }, args.seed)?;
 
     let (cancel, progress) = (AtomicBool::new(false), AtomicU64::new(0));
     let total_rows = args.spp as u64 * args.height as u64;
@@ -66,6 +66,7 @@ pub fn reference(args: &ReferenceArgs) -> anyhow::Result<()> {
         written.push(png.display().to_string());
     }
     let samples = args.spp as f64 * args.width as f64 * args.height as f64;
+    let counts = reference.counts();
     let covered: Vec<f32> = image
         .variance
         .iter()
@@ -80,13 +81,21 @@ pub fn reference(args: &ReferenceArgs) -> anyhow::Result<()> {
         "height": args.height,
         "spp": image.spp,
         "seed": args.seed,
-        "occlusion": args.occlusion,
+        "transport": match args.transport() {
+            engine::reference::Transport::Unoccluded => serde_json::json!("unoccluded"),
+            engine::reference::Transport::Paths { bounces } => serde_json::json!({ "bounces": bounces }),
+        },
         "mode": settings.mode.name(),
         "triangles": triangles,
         "threads": rayon::current_num_threads(),
         "prepare_s": prepared,
         "trace_s": seconds,
         "samples_per_second": samples / seconds.max(1e-9),
+        "rays": counts.rays,
+        "rays_per_second": counts.rays as f64 / seconds.max(1e-9),
+        // Surfaces a path met: over the samples that met the scene, and over all samples.
+        "mean_path_length": counts.vertices as f64 / (counts.covered as f64).max(1.0),
+        "mean_path_length_all_samples": counts.vertices as f64 / samples.max(1.0),
         "mean_standard_error": mean_error,
     });
     println!("{summary}");

@@ -225,6 +225,18 @@ pub struct PbrMaterial {
     pub double_sided: bool,
     /// `KHR_materials_unlit`: the base colour is the output radiance, no lighting.
     pub unlit: bool,
+    /// Strength of the dielectric's specular layer (`KHR_materials_specular`'s `specularFactor`,
+    /// 1 by default; 0 leaves a Lambertian diffuse). Read by the reference renderer; the raster
+    /// path shades with 1.
+    pub specular: f32,
+    /// The dielectric's transmitted fraction (`KHR_materials_transmission`'s `transmissionFactor`,
+    /// 0 by default): light refracts through a dielectric interface of index [`Self::ior`]. Read
+    /// by the reference renderer; the raster path shades with 0 (opaque).
+    pub transmission: f32,
+    /// Index of refraction (`KHR_materials_ior`, 1.5 by default): the dielectric's F0 is
+    /// ((ior - 1) / (ior + 1))^2 and its interface refracts by it. Read by the reference
+    /// renderer; the raster path shades with 1.5.
+    pub ior: f32,
     /// sRGB-encoded texture, sampled through an sRGB format.
     pub base_color_texture: TextureSlot,
     /// Linear; G = roughness, B = metalness.
@@ -251,6 +263,9 @@ impl Default for PbrMaterial {
             alpha_mode: AlphaMode::Opaque,
             double_sided: false,
             unlit: false,
+            specular: 1.0,
+            transmission: 0.0,
+            ior: 1.5,
             base_color_texture: TextureSlot::default(),
             metallic_roughness_texture: TextureSlot::default(),
             normal_texture: TextureSlot::default(),

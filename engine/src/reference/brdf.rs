@@ -32,7 +32,13 @@ pub fn v_schlick_ggx(n_dot_v: f64, n_dot_l: f64, roughness: f64) -> f64 {
 
 /// Schlick Fresnel (Schlick 1994) with the angle between V and H.
 pub fn f_schlick(f0: DVec3, v_dot_h: f64) -> DVec3 {
-    f0 + (DVec3::ONE - f0) * (1.0 - v_dot_h).powi(5)
+    f_schlick_f90(f0, DVec3::ONE, v_dot_h)
+}
+
+/// Schlick Fresnel towards a grazing reflectance `f90` (1 in Schlick's form; the specular weight
+/// of `KHR_materials_specular` for dielectrics).
+pub fn f_schlick_f90(f0: DVec3, f90: DVec3, v_dot_h: f64) -> DVec3 {
+    f0 + (f90 - f0) * (1.0 - v_dot_h).powi(5)
 }
 
 /// Burley's diffuse over pi (Burley 2012, section 5.3), with Disney's perceptual roughness.
@@ -70,6 +76,31 @@ pub struct BrdfMaterial {
     pub metallic: f64,
     /// Perceptual roughness in [0, 1] (clamped to [`MIN_ROUGHNESS`], 1 as in the shader).
     pub perceptual_roughness: f64,
+    /// Strength of the dielectric's specular layer (`KHR_materials_specular`'s `specularFactor`,
+    /// 1 by default): it scales the dielectric F0 and F90, and 0 leaves a Lambertian diffuse alone.
+    pub specular: f64,
+    /// Index of refraction of the dielectric (`KHR_materials_ior`, 1.5 by default): its F0 is
+    /// ((ior - 1) / (ior + 1))^2.
+    pub ior: f64,
+}
+
+impl BrdfMaterial {
+    /// A material with the core glTF factors and the full specular layer.
+    pub fn new(base_color: DVec3, metallic: f64, perceptual_roughness: f64) -> Self {
+        Self { base_color, metallic, perceptual_roughness, specular: 1.0, ior: 1.5 }
+    }
+
+    /// Reflectance at normal incidence: ((ior - 1) / (ior + 1))^2 (0.04 at ior 1.5) times the
+    /// specular weight for a dielectric, the base colour for a metal.
+    pub fn f0(&self) -> DVec3 {
+        let r = (self.ior - 1.0) / (self.ior + 1.0);
+        DVec3::splat(r * r * self.specular).lerp(self.base_color, self.metallic)
+    }
+
+    /// Reflectance at grazing incidence: the specular weight for a dielectric, 1 for a metal.
+    pub fn f90(&self) -> DVec3 {
+        DVec3::splat(self.specular + (1.0 - self.specular) * self.metallic)
+    }
 }
 
 /// The BRDF's variants the lab switches between.
@@ -83,7 +114,7 @@ pub struct BrdfVariants {
 
 /// The lobes at unit vectors `n`, `v`, `l` for material `m`.
 pub fn lobes(n: DVec3, v: DVec3, l: DVec3, m: BrdfMaterial, variants: BrdfVariants) -> Lobes {
-    let BrdfMaterial { base_color, metallic, perceptual_roughness } = m;
+    let BrdfMaterial { base_color, metallic, perceptual_roughness, .. } = m;
     let BrdfVariants { visibility, diffuse } = variants;
     let n_dot_l = n.dot(l);
     if n_dot_l <= 0.0 {
@@ -93,9 +124,8 @@ pub fn lobes(n: DVec3, v: DVec3, l: DVec3, m: BrdfMaterial, variants: BrdfVarian
     let h = (v + l).normalize_or_zero();
     let roughness = perceptual_roughness.clamp(MIN_ROUGHNESS, 1.0);
     let alpha = roughness * roughness;
-    let f0 = DVec3::splat(0.04).lerp(base_color, metallic);
     let v_dot_h = v.dot(h).clamp(0.0, 1.0);
-    let f = f_schlick(f0, v_dot_h);
+    let f = f_schlick_f90(m.f0(), m.f90(), v_dot_h);
     let vis = match visibility {
         Visibility::SmithCorrelated => v_smith_ggx_correlated(n_dot_v, n_dot_l, alpha),
         Visibility::SchlickGgx => v_schlick_ggx(n_dot_v, n_dot_l, roughness),

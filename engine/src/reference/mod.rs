@@ -1,22 +1,29 @@
 //! CPU ground truth: the same shading model as the WGSL shaders, written independently in Rust
 //! (f64 where precision matters), for tests and for measuring how far a raster frame is from
-//! correct.
+//! correct, and a path tracer for the light the raster path approximates or leaves out.
 //!
-//! - [`brdf`]: the BRDF's terms and lobes, [`sky`]: the procedural sky;
+//! - [`brdf`]: the core BRDF's terms and lobes; [`multiscatter`]: the energy single scattering
+//!   loses; [`dielectric`]: a refracting interface; [`bsdf`]: all of them as one layered
+//!   material at a hit (evaluate, sample, pdf); [`sky`]: the procedural sky;
 //! - the reference renderer: a [`ReferenceScene`] (world-space triangles, materials with their
 //!   textures, lights, camera, [`Environment`], settings; no GPU types) traced through a
 //!   [`bvh::Bvh`] by [`Reference`], which accumulates Monte Carlo samples per pixel on all
-//!   cores, deterministic for a seed, with a per-pixel variance ([`render`] has the estimator).
+//!   cores, deterministic for a seed, with a per-pixel variance; [`integrator`] is what one
+//!   sample computes (a path of any length, or the raster path's own one-bounce model).
 //!   [`crate::systems::reference_scene`] builds the scene the raster path would draw.
 
 pub mod brdf;
+pub mod bsdf;
 pub mod bvh;
+pub mod dielectric;
 pub mod environment;
+pub mod integrator;
+pub mod multiscatter;
 pub mod render;
 pub mod sampling;
 pub mod scene;
 pub mod sky;
 
 pub use environment::Environment;
-pub use render::{Reference, ReferenceImage, ReferenceOptions, supports};
+pub use render::{ALL_BOUNCES, PathCounts, Reference, ReferenceImage, ReferenceOptions, Transport, supports};
 pub use scene::{ReferenceScene, SceneBuilder, SceneCamera, SceneLight, SceneMaterial};

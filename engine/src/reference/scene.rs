@@ -235,6 +235,8 @@ pub(crate) struct SurfacePoint {
     /// Geometric normal of the side the ray arrived on.
     pub face_normal: DVec3,
     pub normal: DVec3,
+    /// The shading normal on the surface's front side (`normal` unflipped).
+    pub outward_normal: DVec3,
     pub geometric_normal: DVec3,
     pub tangent: Option<DVec3>,
     pub base: Vec4,
@@ -245,6 +247,36 @@ pub(crate) struct SurfacePoint {
     pub emissive_strength: f64,
     pub uv0: Vec2,
     pub unlit: bool,
+    pub specular: f64,
+    pub transmission: f64,
+    pub ior: f64,
+}
+
+impl SurfacePoint {
+    /// The core BRDF's material here.
+    pub fn brdf_material(&self) -> super::brdf::BrdfMaterial {
+        super::brdf::BrdfMaterial {
+            base_color: self.base.truncate().as_dvec3(),
+            metallic: self.metallic,
+            perceptual_roughness: self.roughness,
+            specular: self.specular,
+            ior: self.ior,
+        }
+    }
+
+    /// What the BSDF at this point is built from, with `settings`' BRDF variants.
+    pub fn bsdf_inputs(&self, settings: &RenderSettings) -> super::bsdf::BsdfInputs {
+        super::bsdf::BsdfInputs {
+            normal: self.normal,
+            face_normal: self.face_normal,
+            outward_normal: self.outward_normal,
+            material: self.brdf_material(),
+            variants: super::brdf::BrdfVariants { visibility: settings.visibility, diffuse: settings.diffuse },
+            multiscatter: settings.environment.multiscatter,
+            transmission: self.transmission,
+            ior: self.ior,
+        }
+    }
 }
 
 impl ReferenceScene {
@@ -346,9 +378,11 @@ impl ReferenceScene {
         }
         // Back faces of double-sided materials: the whole frame flips (as the raster path).
         let mut face_normal = face;
+        let mut flipped = false;
         if !hit.front {
             face_normal = -face;
             if m.double_sided {
+                flipped = true;
                 n = -n;
                 t = -t;
                 bt = -bt;
@@ -367,6 +401,7 @@ impl ReferenceScene {
             position,
             face_normal,
             normal: n,
+            outward_normal: if flipped { -n } else { n },
             geometric_normal,
             tangent: has_frame.then_some(t),
             base,
@@ -377,6 +412,9 @@ impl ReferenceScene {
             emissive_strength: m.emissive_strength as f64,
             uv0: uv.0,
             unlit: m.unlit,
+            specular: m.specular.clamp(0.0, 1.0) as f64,
+            transmission: m.transmission.clamp(0.0, 1.0) as f64,
+            ior: if m.ior.is_finite() { m.ior.clamp(1.0, 10.0) as f64 } else { 1.5 },
         }
     }
 }

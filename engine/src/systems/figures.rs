@@ -28,26 +28,32 @@ pub enum FigureSource {
     Sphere,
     /// The built-in 7x7 sphere grid, metallic by row and roughness by column.
     Grid,
+    /// The built-in glass sphere ([`super::prefab::glass_material`]: clear, smooth, index 1.5). The
+    /// reference renderer refracts through it; the raster path does not read transmission yet
+    /// and draws it as an opaque dielectric.
+    Glass,
     /// A glTF 2.0 file (`.gltf` or `.glb`).
     File(PathBuf),
 }
 
 impl FigureSource {
-    /// `sphere`, `grid`, or anything else as a file path.
+    /// `sphere`, `grid`, `glass`, or anything else as a file path.
     pub fn parse(text: &str) -> std::result::Result<Self, String> {
         match text {
             "sphere" => Ok(Self::Sphere),
             "grid" => Ok(Self::Grid),
+            "glass" => Ok(Self::Glass),
             "" => Err("empty model path".into()),
             path => Ok(Self::File(PathBuf::from(path))),
         }
     }
 
-    /// The name the UI lists: `sphere`, `grid`, or the file's name.
+    /// The name the UI lists: `sphere`, `grid`, `glass`, or the file's name.
     pub fn name(&self) -> String {
         match self {
             Self::Sphere => "sphere".into(),
             Self::Grid => "grid".into(),
+            Self::Glass => "glass".into(),
             Self::File(path) => path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
         }
     }
@@ -392,6 +398,7 @@ impl Figures {
     fn build_builtin(&self, renderer: &mut Renderer, source: &FigureSource) -> Result<Prefab> {
         match source {
             FigureSource::Grid => grid_prefab(renderer, self.grid_color),
+            FigureSource::Glass => sphere_prefab(renderer, super::prefab::glass_material()),
             _ => sphere_prefab(renderer, self.sphere_material),
         }
     }

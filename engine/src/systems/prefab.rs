@@ -149,6 +149,12 @@ pub fn sphere_prefab(renderer: &mut Renderer, material: PbrMaterial) -> Result<P
     })
 }
 
+/// The glass sphere's material: a clear, smooth dielectric of index 1.5 that transmits all the
+/// light its surface does not reflect (`KHR_materials_transmission` 1, `KHR_materials_ior` 1.5).
+pub fn glass_material() -> PbrMaterial {
+    PbrMaterial { transmission: 1.0, ior: 1.5, ..PbrMaterial::with_factors([1.0; 3], 0.0, 0.0) }
+}
+
 /// Rows and columns of the sphere grid.
 pub const GRID_SIZE: usize = 7;
 /// Centre-to-centre distance of the grid's unit spheres.

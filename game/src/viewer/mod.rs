@@ -151,6 +151,7 @@ impl Viewer {
             msaa: renderer.msaa_samples(),
             simulate_device_loss: false,
             reference: false,
+            reference_transport: engine::reference::Transport::default(),
         };
         let (egui_ctx, egui_state) = new_egui(&window, &gpu);
         log::info!("viewer on {}", gpu.describe());

@@ -39,6 +39,8 @@ pub(super) struct Panel {
     pub(super) simulate_device_loss: bool,
     /// The CPU reference of the view is shown right of the wipe's line.
     pub(super) reference: bool,
+    /// The light the reference view follows.
+    pub(super) reference_transport: engine::reference::Transport,
 }
 
 /// The picked primitive's material as the editor changes it.
@@ -261,6 +263,9 @@ impl Viewer {
         );
         if panel.reference && settings.wipe.is_none() {
             settings.wipe = Some(engine::Wipe::like(settings));
+        }
+        if panel.reference {
+            transport_choice(ui, &mut panel.reference_transport);
         }
         if let Some(status) = &view.reference {
             ui.label(status);
@@ -490,4 +495,31 @@ fn lights_editor(ui: &mut egui::Ui, lights: &mut LightsEdit) {
             }
         }
     });
+}
+
+/// The reference view's light paths: the raster path's own model, or paths of some bounces.
+fn transport_choice(ui: &mut egui::Ui, transport: &mut engine::reference::Transport) {
+    use engine::reference::{ALL_BOUNCES, Transport};
+    let name = |t: Transport| match t {
+        Transport::Unoccluded => "raster's model (unoccluded)".to_string(),
+        Transport::Paths { bounces } if bounces >= ALL_BOUNCES => "all bounces".to_string(),
+        Transport::Paths { bounces: 1 } => "1 bounce (occlusion)".to_string(),
+        Transport::Paths { bounces } => format!("{bounces} bounces"),
+    };
+    let choices = [
+        Transport::Paths { bounces: ALL_BOUNCES },
+        Transport::Paths { bounces: 1 },
+        Transport::Paths { bounces: 2 },
+        Transport::Paths { bounces: 4 },
+        Transport::Unoccluded,
+    ];
+    egui::ComboBox::from_label("light paths").selected_text(name(*transport)).show_ui(ui, |ui| {
+        for choice in choices {
+            ui.selectable_value(transport, choice, name(choice));
+        }
+    })
+    .response
+    .on_hover_text(
+        "what the reference follows: every bounce (the ground truth), a few, or the raster path's own model (the first surface's light, nothing occluded, the occlusion texture applied), which measures the split-sum approximation alone",
+    );
 }

@@ -84,12 +84,14 @@ impl ReferenceView {
         key: String,
         start: impl FnOnce(&Environment) -> anyhow::Result<(engine::reference::ReferenceScene, engine::RenderedImage)>,
         source: &EnvironmentSource,
+        options: ReferenceOptions,
     ) {
+        let key = format!("{key}|{options:?}");
         if self.key.as_deref() != Some(key.as_str()) {
             self.stop();
             self.error = None;
             self.key = Some(key);
-            if let Err(e) = self.start(start, source) {
+            if let Err(e) = self.start(start, source, options) {
                 self.error = Some(format!("{e:#}"));
             }
         }
@@ -119,6 +121,7 @@ impl ReferenceView {
         &mut self,
         start: impl FnOnce(&Environment) -> anyhow::Result<(engine::reference::ReferenceScene, engine::RenderedImage)>,
         source: &EnvironmentSource,
+        options: ReferenceOptions,
     ) -> anyhow::Result<()> {
         if self.environment.as_ref().is_none_or(|(s, _)| s != source) {
             self.environment = Some((source.clone(), Environment::load(source)?));
@@ -127,7 +130,7 @@ impl ReferenceView {
         let (scene, raster) = start(environment)?;
         let settings: RenderSettings = *scene.settings();
         let size = (scene.width(), scene.height());
-        let mut reference = Reference::new(Arc::new(scene), ReferenceOptions::default(), 0)?;
+        let mut reference = Reference::new(Arc::new(scene), options, 0)?;
         let raster = CompareImage::from_rendered(&raster);
         let (cancel, progress, latest) =
             (Arc::new(AtomicBool::new(false)), Arc::new(AtomicU64::new(0)), Arc::new(Mutex::new(Latest::default())));
@@ -200,7 +203,8 @@ impl super::Viewer {
             let scene = engine::systems::reference_scene(world, renderer, environment, w, h);
             Ok((scene, raster?))
         };
-        self.reference.update(&self.egui_ctx, key, start, &self.environment_source);
+        let options = ReferenceOptions { transport: self.panel.reference_transport };
+        self.reference.update(&self.egui_ctx, key, start, &self.environment_source, options);
         Ok(())
     }
 }

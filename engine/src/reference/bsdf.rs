@@ -1,0 +1,256 @@
+//! The BSDF at a surface point, as the path tracer reads it: evaluate, sample and pdf of a
+//! layered material, reflection and transmission.
+//!
+//! The material is a weighted sum of lobes, sampled by choosing one in proportion to an estimate
+//! of what it reflects and weighted by the whole sum's value over the whole sum's density (the
+//! one-sample mixture estimator), so that a lobe added to the sum (the material extensions' clear
+//! coat, sheen, ...) needs its own `eval`, `pdf` and `sample` and nothing else:
+//!
+//! - the core metallic-roughness BRDF ([`brdf::lobes`]: diffuse and GGX specular, exactly as the
+//!   shaders evaluate it), with Kulla and Conty's multiple-scattering lobe beside the specular one
+//!   when the settings ask for multiscatter ([`super::multiscatter`]);
+//! - a dielectric interface ([`Dielectric`]: refraction, total internal reflection) for the
+//!   transmitted fraction of a dielectric (`KHR_materials_transmission`):
+//!   f = (1 - w) core + w interface, w = (1 - metallic) transmission.
+
+use glam::DVec3;
+
+use super::brdf::{self, BrdfMaterial, BrdfVariants, MIN_ROUGHNESS};
+use super::dielectric::Dielectric;
+use super::multiscatter::MultiscatterLobe;
+use super::sampling::{self, Rng};
+
+const PI: f64 = std::f64::consts::PI;
+
+/// Which part of the material a direction's light went through.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LobeKind {
+    /// The diffuse lobe.
+    Diffuse,
+    /// Specular reflection (single and multiple scattering, the interface's reflection).
+    Specular,
+    /// Refraction through a dielectric interface.
+    Transmission,
+}
+
+/// f |N.L| towards a direction, by lobe.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BsdfValue {
+    /// The diffuse lobe.
+    pub diffuse: DVec3,
+    /// Specular reflection.
+    pub specular: DVec3,
+    /// Transmission.
+    pub transmission: DVec3,
+}
+
+impl BsdfValue {
+    /// All lobes together.
+    pub fn total(&self) -> DVec3 {
+        self.diffuse + self.specular + self.transmission
+    }
+
+    /// Every lobe scaled by `k`.
+    pub fn scaled(&self, k: f64) -> Self {
+        Self { diffuse: self.diffuse * k, specular: self.specular * k, transmission: self.transmission * k }
+    }
+
+    /// The value carried wholly by `lobe`.
+    pub fn only(lobe: LobeKind, value: DVec3) -> Self {
+        let mut out = Self::default();
+        match lobe {
+            LobeKind::Diffuse => out.diffuse = value,
+            LobeKind::Specular => out.specular = value,
+            LobeKind::Transmission => out.transmission = value,
+        }
+        out
+    }
+}
+
+/// A direction drawn from the BSDF.
+#[derive(Clone, Copy, Debug)]
+pub struct BsdfSample {
+    /// The new direction (unit length, away from the point).
+    pub l: DVec3,
+    /// f |N.L| / pdf, by lobe.
+    pub weight: BsdfValue,
+    /// The mixture's density per solid angle, for multiple importance sampling (0 for a delta lobe).
+    pub pdf: f64,
+    /// The direction came from a Dirac delta lobe (a smooth interface): no other strategy can find it.
+    pub delta: bool,
+}
+
+/// The shading inputs a BSDF is built from.
+#[derive(Clone, Copy, Debug)]
+pub struct BsdfInputs {
+    /// Shading normal, on the viewer's side for double-sided materials.
+    pub normal: DVec3,
+    /// Geometric normal on the side the viewer is on.
+    pub face_normal: DVec3,
+    /// The shading normal on the outside of the surface (its front face's side).
+    pub outward_normal: DVec3,
+    /// The core material.
+    pub material: BrdfMaterial,
+    /// The core BRDF's variants.
+    pub variants: BrdfVariants,
+    /// Kulla-Conty multiple scattering beside the specular lobe.
+    pub multiscatter: bool,
+    /// `KHR_materials_transmission`'s factor: the transmitted fraction of the dielectric.
+    pub transmission: f64,
+    /// Index of refraction of the inside (`KHR_materials_ior`).
+    pub ior: f64,
+}
+
+/// The BSDF at one point for one view direction.
+#[derive(Clone, Copy, Debug)]
+pub struct Bsdf {
+    n: DVec3,
+    face: DVec3,
+    v: DVec3,
+    material: BrdfMaterial,
+    variants: BrdfVariants,
+    multiscatter: Option<MultiscatterLobe>,
+    /// GGX alpha of the core specular lobe.
+    alpha: f64,
+    /// Within the core: probability of sampling the specular lobe (else the cosine lobe, which
+    /// the diffuse and multiple-scattering lobes share).
+    p_specular: f64,
+    interface: Dielectric,
+    /// w: the interface's weight, and the probability of sampling it.
+    transmission: f64,
+}
+
+impl Bsdf {
+    /// The BSDF of `inputs` for light leaving towards `v`.
+    pub fn new(inputs: &BsdfInputs, v: DVec3) -> Self {
+        let m = inputs.material;
+        let n = inputs.normal;
+        let n_dot_v = n.dot(v).clamp(1e-4, 1.0);
+        let multiscatter =
+            if inputs.multiscatter { MultiscatterLobe::new(&m, inputs.variants.visibility, n_dot_v) } else { None };
+        let specular = sampling::luminance(brdf::f_schlick_f90(m.f0(), m.f90(), n_dot_v));
+        let diffuse = sampling::luminance(m.base_color * (1.0 - m.metallic)) * (1.0 - specular);
+        let cosine = diffuse + multiscatter.map_or(0.0, |ms| sampling::luminance(ms.albedo()));
+        let p_specular = if cosine <= 0.0 {
+            1.0
+        } else if specular <= 0.0 {
+            0.0
+        } else {
+            (specular / (specular + cosine)).clamp(0.1, 0.9)
+        };
+        let roughness = m.perceptual_roughness.clamp(MIN_ROUGHNESS, 1.0);
+        // The interface's roughness is not clamped: 0 is a smooth (delta) interface.
+        let glass_roughness = m.perceptual_roughness.clamp(0.0, 1.0);
+        let interface = Dielectric {
+            n: inputs.outward_normal,
+            eta: inputs.ior.max(1.0 + 1e-6),
+            alpha: glass_roughness * glass_roughness,
+            tint: m.base_color,
+        };
+        Self {
+            n,
+            face: inputs.face_normal,
+            v,
+            material: m,
+            variants: inputs.variants,
+            multiscatter,
+            alpha: roughness * roughness,
+            p_specular,
+            interface,
+            transmission: ((1.0 - m.metallic) * inputs.transmission).clamp(0.0, 1.0),
+        }
+    }
+
+    /// The core BRDF's value towards `l` (zero below the shading or the geometric surface).
+    fn core(&self, l: DVec3) -> BsdfValue {
+        if self.face.dot(l) <= 0.0 {
+            return BsdfValue::default();
+        }
+        let f = brdf::lobes(self.n, self.v, l, self.material, self.variants);
+        if f.n_dot_l <= 0.0 {
+            return BsdfValue::default();
+        }
+        let ms = self.multiscatter.map_or(DVec3::ZERO, |ms| ms.eval(f.n_dot_l));
+        BsdfValue {
+            diffuse: f.diffuse * f.n_dot_l,
+            specular: (f.specular + ms) * f.n_dot_l,
+            transmission: DVec3::ZERO,
+        }
+    }
+
+    fn core_pdf(&self, l: DVec3) -> f64 {
+        let n_dot_l = self.n.dot(l);
+        if n_dot_l <= 0.0 || self.face.dot(l) <= 0.0 {
+            return 0.0;
+        }
+        let h = (self.v + l).normalize_or_zero();
+        let specular = sampling::ggx_vndf_pdf(self.n.dot(self.v), self.n.dot(h), self.alpha);
+        self.p_specular * specular + (1.0 - self.p_specular) * n_dot_l / PI
+    }
+
+    /// The interface's value towards `l`, on the side the geometry allows.
+    fn interface_value(&self, l: DVec3) -> BsdfValue {
+        let value = self.interface.eval(self.v, l);
+        let crossed = self.face.dot(l) < 0.0;
+        BsdfValue {
+            diffuse: DVec3::ZERO,
+            specular: if crossed { DVec3::ZERO } else { value.reflected },
+            transmission: if crossed { value.transmitted } else { DVec3::ZERO },
+        }
+    }
+
+    /// Whether every lobe is a Dirac delta (no light arrives from a sampled light direction).
+    pub fn is_delta(&self) -> bool {
+        self.transmission >= 1.0 && self.interface.is_smooth()
+    }
+
+    /// f |N.L| towards `l`, by lobe (delta lobes contribute nothing here).
+    pub fn eval(&self, l: DVec3) -> BsdfValue {
+        let w = self.transmission;
+        let mut value = if w < 1.0 { self.core(l).scaled(1.0 - w) } else { BsdfValue::default() };
+        if w > 0.0 && !self.interface.is_smooth() {
+            let glass = self.interface_value(l).scaled(w);
+            value.specular += glass.specular;
+            value.transmission += glass.transmission;
+        }
+        value
+    }
+
+    /// The density [`Bsdf::sample`] draws `l` with, its delta lobes left out.
+    pub fn pdf(&self, l: DVec3) -> f64 {
+        let w = self.transmission;
+        let core = if w < 1.0 { (1.0 - w) * self.core_pdf(l) } else { 0.0 };
+        let glass = if w > 0.0 { w * self.interface.pdf(self.v, l) } else { 0.0 };
+        core + glass
+    }
+
+    /// Draws a direction; `None` where the drawn direction carries nothing.
+    pub fn sample(&self, rng: &mut Rng) -> Option<BsdfSample> {
+        let (choice, uc) = rng.next_2d();
+        let u = rng.next_2d();
+        let l = if choice < self.transmission {
+            let s = self.interface.sample(self.v, uc, u)?;
+            if self.interface.is_smooth() {
+                // A delta lobe: the mixture's weight is the lobe's own (w f / (w p)).
+                let crossed = self.face.dot(s.l) < 0.0;
+                if crossed != s.transmitted {
+                    return None;
+                }
+                let lobe = if s.transmitted { LobeKind::Transmission } else { LobeKind::Specular };
+                return Some(BsdfSample { l: s.l, weight: BsdfValue::only(lobe, s.weight), pdf: 0.0, delta: true });
+            }
+            s.l
+        } else if uc < self.p_specular {
+            let h = sampling::sample_ggx_vndf(self.n, self.v, self.alpha, u);
+            (2.0 * self.v.dot(h) * h - self.v).normalize_or_zero()
+        } else {
+            sampling::sample_cosine(self.n, u)
+        };
+        let pdf = self.pdf(l);
+        if pdf <= 0.0 {
+            return None;
+        }
+        let value = self.eval(l);
+        (value.total().max_element() > 0.0).then(|| BsdfSample { l, weight: value.scaled(1.0 / pdf), pdf, delta: false })
+    }
+}

@@ -1,0 +1,425 @@
+//! What one pixel sample of the reference computes: a path from the camera through the scene.
+//!
+//! The camera ray meets the nearest surface (back faces of single-sided materials culled,
+//! masked texels let through, blended surfaces kept with probability alpha); every vertex then
+//! adds, through the [`Bsdf`] there,
+//! - the punctual lights exactly, each behind a shadow ray (next-event estimation);
+//! - the environment by multiple importance sampling (Veach 1997): one direction drawn from its
+//!   luminance behind a shadow ray, and the BSDF's own sample, which continues the path and
+//!   counts the environment where it escapes, each weighted by the power heuristic;
+//! - the emission of a surface the path reaches (emissive and unlit surfaces);
+//!
+//! and the path goes on along the BSDF's sample, ended by Russian roulette after
+//! [`ROULETTE_AFTER`] bounces (unbiased: survivors are divided by their survival probability) or
+//! after [`Transport::Paths`]' bounce count. [`Transport::Unoccluded`] is the raster path's own
+//! model instead: the first surface's light only, nothing occluded, the material's occlusion
+//! texture applied to the environment's light (what the split sum approximates).
+//!
+//! The light is kept by part, for the shading modes that show one: where it came from (a
+//! punctual light, the environment, an emitter) and which lobe of the first surface it left by
+//! (diffuse, or specular reflection and transmission).
+
+use glam::{DVec3, Vec3};
+
+use super::brdf::{self, Lobes, MIN_ROUGHNESS};
+use super::bsdf::{Bsdf, BsdfValue};
+use super::sampling::{self, Rng};
+use super::scene::{ReferenceScene, SurfacePoint};
+use crate::modes::{Display, ShadingMode};
+use crate::settings::Background;
+
+/// Bounces after which Russian roulette may end a path.
+pub const ROULETTE_AFTER: u32 = 3;
+
+/// The default bounce count of [`Transport::Paths`]: in effect every bounce (Russian roulette
+/// ends paths long before; a closed room of albedo 0.9 has a mean path of 10 bounces).
+pub const ALL_BOUNCES: u32 = 1024;
+
+/// What light the reference follows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Transport {
+    /// The raster path's model: light at the first surface only, from the punctual lights and
+    /// the environment, nothing occluded, the material's occlusion texture applied to the
+    /// environment's light.
+    Unoccluded,
+    /// Paths of up to `bounces` scattering events, every light behind a shadow ray (the
+    /// material's occlusion texture is then not applied: the rays are the occlusion). One bounce
+    /// is the direct light of the lights and the environment with occlusion.
+    Paths {
+        /// Scattering events a path may have (at least 1).
+        bounces: u32,
+    },
+}
+
+impl Default for Transport {
+    /// Every bounce.
+    fn default() -> Self {
+        Self::Paths { bounces: ALL_BOUNCES }
+    }
+}
+
+impl Transport {
+    fn occlusion(self) -> bool {
+        matches!(self, Self::Paths { .. })
+    }
+
+    fn bounces(self) -> u32 {
+        match self {
+            Self::Unoccluded => 1,
+            Self::Paths { bounces } => bounces.max(1),
+        }
+    }
+}
+
+/// What a pixel sample cost: rays traced and surfaces met.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct PathCounts {
+    /// Rays traced: camera, continuation and shadow rays.
+    pub rays: u64,
+    /// Surfaces the paths met (0 for a sample that sees the background).
+    pub vertices: u64,
+    /// Samples whose camera ray met a surface.
+    pub covered: u64,
+}
+
+impl std::ops::AddAssign for PathCounts {
+    fn add_assign(&mut self, other: Self) {
+        self.rays += other.rays;
+        self.vertices += other.vertices;
+        self.covered += other.covered;
+    }
+}
+
+/// The parts of the lit image at a pixel sample.
+#[derive(Clone, Copy, Debug, Default)]
+struct Parts {
+    direct_diffuse: DVec3,
+    direct_specular: DVec3,
+    ibl_diffuse: DVec3,
+    ibl_specular: DVec3,
+    emitted: DVec3,
+}
+
+/// Where a contribution's light came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Source {
+    Light,
+    Environment,
+}
+
+/// A path's weight so far: the first surface's BSDF weight by lobe, times the rest.
+#[derive(Clone, Copy, Debug)]
+struct Throughput {
+    first: BsdfValue,
+    rest: DVec3,
+}
+
+impl Throughput {
+    fn total(&self) -> DVec3 {
+        self.first.total() * self.rest
+    }
+}
+
+impl Parts {
+    /// Adds light `value` (by the current vertex's lobes) reaching the camera through `path`
+    /// (`None` at the first surface, where `value`'s own lobes are the first surface's).
+    fn add(&mut self, source: Source, value: BsdfValue, path: Option<&Throughput>) {
+        let (diffuse, specular) = match path {
+            None => (value.diffuse, value.specular + value.transmission),
+            Some(p) => {
+                let v = value.total() * p.rest;
+                (p.first.diffuse * v, (p.first.specular + p.first.transmission) * v)
+            }
+        };
+        match source {
+            Source::Light => {
+                self.direct_diffuse += diffuse;
+                self.direct_specular += specular;
+            }
+            Source::Environment => {
+                self.ibl_diffuse += diffuse;
+                self.ibl_specular += specular;
+            }
+        }
+    }
+}
+
+/// One pixel sample: a path through image point (`px`, `py`), its premultiplied RGB and coverage.
+pub(crate) fn sample_pixel(
+    scene: &ReferenceScene,
+    transport: Transport,
+    (px, py): (f64, f64),
+    rng: &mut Rng,
+    counts: &mut PathCounts,
+) -> [f64; 4] {
+    let direction = scene.camera.ray(px, py, scene.width, scene.height);
+    let origin = scene.camera.eye;
+    let blend_u = rng.next_f64();
+    counts.rays += 1;
+    match scene.trace(origin, direction, true, blend_u) {
+        Some(hit) => {
+            counts.vertices += 1;
+            counts.covered += 1;
+            let surface = scene.surface(&hit, origin, direction);
+            let tracer = Tracer { scene, transport, blend_u };
+            let c = tracer.shade(&surface, -direction.as_dvec3(), rng, counts);
+            // Rgba16Float saturates above 65504 in the raster path; keep the same bound.
+            let c = c.min(DVec3::splat(65504.0));
+            [c.x, c.y, c.z, 1.0]
+        }
+        None => background(scene, direction),
+    }
+}
+
+/// What fills a pixel sample no surface covers (as `skybox_at` in `skybox.wgsl`).
+fn background(scene: &ReferenceScene, direction: Vec3) -> [f64; 4] {
+    let settings = &scene.settings;
+    match settings.background {
+        Background::Transparent => return [0.0; 4],
+        _ if settings.mode.display() != Display::Radiance => return [0.0, 0.0, 0.0, 1.0],
+        Background::Color([r, g, b]) => return [r as f64, g as f64, b as f64, 1.0],
+        Background::Environment => {}
+    }
+    let mut c = scene.environment.radiance(direction.as_dvec3());
+    // The procedural sky shows its sun disc where the first directional light comes from.
+    if let (Some(sun), true) = (scene.sun, scene.environment.is_sky()) {
+        let sky = &settings.sky;
+        if sky.sun_angular_radius_deg > 0.0
+            && direction.dot(sun.normalize()) >= sky.sun_angular_radius_deg.to_radians().cos()
+        {
+            c += Vec3::from(sky.sun_radiance).as_dvec3() * scene.environment.intensity();
+        }
+    }
+    [c.x, c.y, c.z, 1.0]
+}
+
+/// An origin just off the surface on the side of `direction`, against self-intersection.
+fn offset(s: &SurfacePoint, direction: DVec3) -> Vec3 {
+    let side = if s.face_normal.dot(direction) >= 0.0 { 1.0 } else { -1.0 };
+    let scale = 1e-4 * (1.0 + s.position.abs().max_element());
+    (s.position + s.face_normal * (side * scale)).as_vec3()
+}
+
+/// One pixel sample's path through a scene.
+struct Tracer<'a> {
+    scene: &'a ReferenceScene,
+    transport: Transport,
+    /// The sample's uniform for blended surfaces (the same along its rays).
+    blend_u: f64,
+}
+
+impl Tracer<'_> {
+    /// Whether light arrives at `s` from `l` over `distance` (always, without occlusion).
+    fn visible(&self, s: &SurfacePoint, l: DVec3, distance: f32, counts: &mut PathCounts) -> bool {
+        if !self.transport.occlusion() {
+            return true;
+        }
+        counts.rays += 1;
+        !self.scene.occluded(offset(s, l), l.as_vec3(), distance, self.blend_u)
+    }
+
+    /// The first surface's value in the shading mode: a factor or input modes' value, or the
+    /// light of the image's parts the mode shows.
+    fn shade(&self, s: &SurfacePoint, v: DVec3, rng: &mut Rng, counts: &mut PathCounts) -> DVec3 {
+        let scene = self.scene;
+        let mode = scene.settings.mode;
+        let base = s.base.truncate().as_dvec3();
+        let first = || scene.lights.first().map(|light| lobes(scene, s, v, light.at(s.position).0)).unwrap_or_default();
+        match mode {
+            ShadingMode::Distribution => return DVec3::splat(first().d),
+            ShadingMode::Geometry => return DVec3::splat(first().g),
+            ShadingMode::Fresnel => return first().f,
+            ShadingMode::NDotL => return DVec3::splat(first().n_dot_l),
+            ShadingMode::SplitSum => return specular_albedo(scene, s, v, rng),
+            ShadingMode::BaseColor => return base,
+            ShadingMode::Metallic => return DVec3::splat(s.metallic),
+            ShadingMode::Roughness => return DVec3::splat(s.roughness),
+            ShadingMode::Occlusion => return DVec3::splat(s.occlusion),
+            ShadingMode::EmissiveColor => return s.emissive_color,
+            ShadingMode::Alpha => return DVec3::splat(s.base.w as f64),
+            ShadingMode::Uv0 => {
+                let uv = s.uv0.as_dvec2();
+                return DVec3::new(uv.x - uv.x.floor(), uv.y - uv.y.floor(), 0.0);
+            }
+            ShadingMode::GeometricNormal => return s.geometric_normal * 0.5 + 0.5,
+            ShadingMode::Tangent => return s.tangent.map_or(DVec3::ZERO, |t| t * 0.5 + 0.5),
+            ShadingMode::ShadingNormal => return s.normal * 0.5 + 0.5,
+            // The raster path's approximation factors have no counterpart here ([`super::supports`]).
+            ShadingMode::Prefiltered | ShadingMode::EnergyCompensation | ShadingMode::SpecularOcclusion => {
+                return DVec3::ZERO;
+            }
+            // The image and its parts: the light the path gathers, below.
+            ShadingMode::Full
+            | ShadingMode::Direct
+            | ShadingMode::Indirect
+            | ShadingMode::Emissive
+            | ShadingMode::DirectDiffuse
+            | ShadingMode::DirectSpecular
+            | ShadingMode::IblDiffuse
+            | ShadingMode::IblSpecular => {}
+        }
+        let parts = self.path(s, v, rng, counts);
+        match mode {
+            ShadingMode::Direct => parts.direct_diffuse + parts.direct_specular,
+            ShadingMode::Indirect => parts.ibl_diffuse + parts.ibl_specular,
+            ShadingMode::Emissive => parts.emitted,
+            ShadingMode::DirectDiffuse => parts.direct_diffuse,
+            ShadingMode::DirectSpecular => parts.direct_specular,
+            ShadingMode::IblDiffuse => parts.ibl_diffuse,
+            ShadingMode::IblSpecular => parts.ibl_specular,
+            ShadingMode::Full => {
+                parts.direct_diffuse + parts.direct_specular + parts.ibl_diffuse + parts.ibl_specular + parts.emitted
+            }
+            // Returned by the first match (every mode is named in both, so a new one is a compile
+            // error here rather than a silent full image).
+            ShadingMode::Distribution
+            | ShadingMode::Geometry
+            | ShadingMode::Fresnel
+            | ShadingMode::NDotL
+            | ShadingMode::Prefiltered
+            | ShadingMode::SplitSum
+            | ShadingMode::EnergyCompensation
+            | ShadingMode::SpecularOcclusion
+            | ShadingMode::BaseColor
+            | ShadingMode::Metallic
+            | ShadingMode::Roughness
+            | ShadingMode::Occlusion
+            | ShadingMode::EmissiveColor
+            | ShadingMode::Alpha
+            | ShadingMode::Uv0
+            | ShadingMode::GeometricNormal
+            | ShadingMode::Tangent
+            | ShadingMode::ShadingNormal => DVec3::ZERO,
+        }
+    }
+
+    /// The light a path starting at the first surface `first` (seen from `v`) gathers, by part.
+    fn path(&self, first: &SurfacePoint, v: DVec3, rng: &mut Rng, counts: &mut PathCounts) -> Parts {
+        let scene = self.scene;
+        let env = &scene.environment;
+        let bounces = self.transport.bounces();
+        let mut parts = Parts::default();
+        let mut surface = *first;
+        let mut v = v;
+        // None at the first surface; afterwards the path's weight up to the current surface.
+        let mut path: Option<Throughput> = None;
+        let mut depth = 1;
+        loop {
+            let s = &surface;
+            let emitted = if s.unlit { s.base.truncate().as_dvec3() } else { s.emissive_color * s.emissive_strength };
+            match &path {
+                None => parts.emitted += emitted,
+                Some(p) => parts.emitted += p.total() * emitted,
+            }
+            if s.unlit {
+                return parts;
+            }
+            let bsdf = Bsdf::new(&s.bsdf_inputs(&scene.settings), v);
+            // The occlusion texture stands in for the occlusion rays the raster model has not.
+            let ao = if self.transport.occlusion() { 1.0 } else { s.occlusion };
+            if !bsdf.is_delta() {
+                for light in &scene.lights {
+                    let (l, irradiance, distance) = light.at(s.position);
+                    if irradiance == DVec3::ZERO {
+                        continue;
+                    }
+                    let value = bsdf.eval(l);
+                    if value.total().max_element() <= 0.0 || !self.visible(s, l, (distance * (1.0 - 1e-4)) as f32, counts)
+                    {
+                        continue;
+                    }
+                    parts.add(Source::Light, scaled_by(value, irradiance), path.as_ref());
+                }
+                let e = env.sample(rng.next_2d());
+                if e.pdf > 0.0 {
+                    let value = bsdf.eval(e.direction);
+                    if value.total().max_element() > 0.0 && self.visible(s, e.direction, f32::INFINITY, counts) {
+                        let weight = sampling::power_heuristic(e.pdf, bsdf.pdf(e.direction)) / e.pdf * ao;
+                        parts.add(Source::Environment, scaled_by(value, e.radiance * weight), path.as_ref());
+                    }
+                }
+            }
+            let Some(sample) = bsdf.sample(rng) else { return parts };
+            let next = match &path {
+                None => Throughput { first: sample.weight, rest: DVec3::ONE },
+                Some(p) => Throughput { first: p.first, rest: p.rest * sample.weight.total() },
+            };
+            // Where the sample leads: the environment (with its MIS weight) or the next surface.
+            let hit = if self.transport.occlusion() {
+                counts.rays += 1;
+                scene.trace(offset(s, sample.l), sample.l.as_vec3(), false, self.blend_u)
+            } else {
+                None
+            };
+            let Some(hit) = hit else {
+                let weight = if sample.delta { 1.0 } else { sampling::power_heuristic(sample.pdf, env.pdf(sample.l)) };
+                let radiance = env.radiance(sample.l) * (weight * ao);
+                match &path {
+                    None => parts.add(Source::Environment, scaled_by(sample.weight, radiance), None),
+                    Some(p) => parts.add(Source::Environment, BsdfValue::only_total(sample.weight, radiance), Some(p)),
+                }
+                return parts;
+            };
+            counts.vertices += 1;
+            let origin = offset(s, sample.l);
+            surface = scene.surface(&hit, origin, sample.l.as_vec3());
+            v = -sample.l;
+            path = Some(next);
+            if depth >= bounces {
+                // The last bounce's light: what the surface it reaches emits.
+                let s = &surface;
+                let emitted =
+                    if s.unlit { s.base.truncate().as_dvec3() } else { s.emissive_color * s.emissive_strength };
+                parts.emitted += next.total() * emitted;
+                return parts;
+            }
+            depth += 1;
+            if depth > ROULETTE_AFTER {
+                let survive = next.total().max_element().min(1.0);
+                if survive <= 0.0 || rng.next_f64() >= survive {
+                    return parts;
+                }
+                if let Some(p) = &mut path {
+                    p.rest /= survive;
+                }
+            }
+        }
+    }
+}
+
+/// `value`'s lobes each times `light`.
+fn scaled_by(value: BsdfValue, light: DVec3) -> BsdfValue {
+    BsdfValue {
+        diffuse: value.diffuse * light,
+        specular: value.specular * light,
+        transmission: value.transmission * light,
+    }
+}
+
+impl BsdfValue {
+    /// `weight`'s total times `light`, as one value (the lobes of a later vertex do not matter:
+    /// the first surface's do).
+    fn only_total(weight: BsdfValue, light: DVec3) -> Self {
+        Self::only(super::bsdf::LobeKind::Specular, weight.total() * light)
+    }
+}
+
+/// The core BRDF's lobes and factors towards `l` at `s` (the factor modes' values).
+fn lobes(scene: &ReferenceScene, s: &SurfacePoint, v: DVec3, l: DVec3) -> Lobes {
+    let inputs = s.bsdf_inputs(&scene.settings);
+    brdf::lobes(s.normal, v, l, inputs.material, inputs.variants)
+}
+
+/// The specular lobe's directional albedo (what the split sum's F0 A + B approximates): one
+/// visible-normal sample of the specular lobe under a white environment.
+fn specular_albedo(scene: &ReferenceScene, s: &SurfacePoint, v: DVec3, rng: &mut Rng) -> DVec3 {
+    let alpha = s.roughness.clamp(MIN_ROUGHNESS, 1.0).powi(2);
+    let h = sampling::sample_ggx_vndf(s.normal, v, alpha, rng.next_2d());
+    let l = (2.0 * v.dot(h) * h - v).normalize_or_zero();
+    let pdf = sampling::ggx_vndf_pdf(s.normal.dot(v), s.normal.dot(h), alpha);
+    let f = lobes(scene, s, v, l);
+    if pdf <= 0.0 || f.n_dot_l <= 0.0 {
+        return DVec3::ZERO;
+    }
+    f.specular * f.n_dot_l / pdf
+}
