@@ -38,7 +38,7 @@ fn fidelity(name: &str, figure: FigureSource, panorama: &str, spp: u32) -> Optio
     let raster = engine::render_image(&mut world, &mut renderer).unwrap();
     let environment = Environment::load(&source).unwrap();
     let scene = engine::systems::reference_scene(&mut world, &renderer, &environment, SIZE, SIZE);
-    let mut reference = Reference::new(Arc::new(scene), ReferenceOptions::default(), 1).unwrap();
+    let mut reference = Reference::new(Arc::new(scene), ReferenceOptions::unoccluded(), 1).unwrap();
     assert!(reference.add_samples(spp, &AtomicBool::new(false), &AtomicU64::new(0)));
     let truth = reference.image().to_rendered(&renderer.settings);
     let result = compare(&CompareImage::from_rendered(&truth), &CompareImage::from_rendered(&raster)).unwrap();

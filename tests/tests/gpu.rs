@@ -25,7 +25,7 @@ struct SphereScene {
 
 /// The grey dielectric of the point and spot light tests, as the CPU BRDF reads it.
 const GREY_SIDE: brdf::BrdfMaterial =
-    brdf::BrdfMaterial { base_color: DVec3::splat(0.7), metallic: 0.0, perceptual_roughness: 0.6 };
+    brdf::BrdfMaterial { base_color: DVec3::splat(0.7), metallic: 0.0, perceptual_roughness: 0.6, specular: 1.0, ior: 1.5 };
 /// The default BRDF variants.
 const LAMBERT_SMITH: brdf::BrdfVariants =
     brdf::BrdfVariants { visibility: Visibility::SmithCorrelated, diffuse: Diffuse::Lambert };
@@ -82,11 +82,7 @@ fn expected_radiance(
         n,
         v,
         l,
-        brdf::BrdfMaterial {
-            base_color: base,
-            metallic: material.metallic as f64,
-            perceptual_roughness: material.roughness as f64,
-        },
+        brdf::BrdfMaterial::new(base, material.metallic as f64, material.roughness as f64),
         scene.light_irradiance.as_dvec3(),
         brdf::BrdfVariants { visibility, diffuse },
     );

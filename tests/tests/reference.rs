@@ -85,11 +85,11 @@ fn albedo(n: DVec3, v: DVec3, material: &PbrMaterial, settings: &RenderSettings)
         for j in 0..np {
             let phi = (j as f64 + 0.5) / np as f64 * 2.0 * std::f64::consts::PI;
             let l = t * (theta.sin() * phi.cos()) + b * (theta.sin() * phi.sin()) + n * theta.cos();
-            let m = brdf::BrdfMaterial {
-                base_color: DVec3::from(Vec3::from_slice(&material.base_color[..3])),
-                metallic: material.metallic as f64,
-                perceptual_roughness: material.roughness as f64,
-            };
+            let m = brdf::BrdfMaterial::new(
+                DVec3::from(Vec3::from_slice(&material.base_color[..3])),
+                material.metallic as f64,
+                material.roughness as f64,
+            );
             let f = brdf::lobes(
                 n,
                 v,
@@ -112,19 +112,20 @@ fn luminance(c: [f32; 4]) -> f64 {
 #[test]
 fn white_furnace_a_white_mirror_returns_the_environment_within_its_noise() {
     // F0 = 1 and the smallest roughness: single scattering loses nothing, so every pixel of the
-    // sphere is the environment's radiance 1, with and without occlusion rays (a convex sphere
-    // does not occlude itself).
+    // sphere is the environment's radiance 1, in the raster path's model, with one bounce and
+    // with all of them (a convex sphere does not occlude itself).
     let material = PbrMaterial::with_factors([1.0; 3], 1.0, 0.0);
-    for occlusion in [false, true] {
+    for options in [ReferenceOptions::unoccluded(), ReferenceOptions::bounces(1), ReferenceOptions::default()] {
+        let occlusion = options.transport;
         let scene = sphere_scene(material, Environment::uniform([1.0; 3]), &[], RenderSettings::default());
         let spp = 16;
-        let image = render(scene, ReferenceOptions { occlusion }, spp, 1);
+        let image = render(scene, options, spp, 1);
         for (x, y, _) in interior(3, 0.3) {
             let value = luminance(image.pixel(x, y));
             let sigma = image.standard_error(x, y) as f64;
             assert!(
                 (value - 1.0).abs() <= 4.0 * sigma + 2e-3,
-                "furnace pixel ({x},{y}) occlusion {occlusion}: {value} (standard error {sigma} at {spp} spp)"
+                "furnace pixel ({x},{y}) {occlusion:?}: {value} (standard error {sigma} at {spp} spp)"
             );
         }
     }
@@ -133,14 +134,18 @@ fn white_furnace_a_white_mirror_returns_the_environment_within_its_noise() {
 #[test]
 fn rough_spheres_under_a_constant_environment_match_the_brdf_integral_within_one_percent() {
     // Radiance under a constant environment L is L times the BRDF's directional albedo; the
-    // albedo here comes from quadrature, not from the renderer's importance sampling and MIS.
-    let settings = RenderSettings::default();
+    // albedo here comes from quadrature, not from the renderer's importance sampling and MIS
+    // (single scattering: the multiple-scattering lobe has its own furnace test).
+    let settings = RenderSettings {
+        environment: engine::EnvironmentLook { multiscatter: false, ..Default::default() },
+        ..RenderSettings::default()
+    };
     for (base, metallic, roughness) in
         [([0.8, 0.8, 0.8], 0.0, 1.0), ([0.5, 0.7, 0.3], 0.0, 0.5), ([0.9, 0.6, 0.3], 1.0, 0.6)]
     {
         let material = PbrMaterial::with_factors(base, metallic, roughness);
         let scene = sphere_scene(material, Environment::uniform([2.0; 3]), &[], settings);
-        let image = render(scene, ReferenceOptions::default(), 256, 7);
+        let image = render(scene, ReferenceOptions::unoccluded(), 256, 7);
         let (mut actual, mut expected) = (DVec3::ZERO, DVec3::ZERO);
         for (x, y, n) in interior(4, 0.6) {
             let p = image.pixel(x, y);
@@ -162,7 +167,7 @@ fn a_diffuse_sphere_under_one_directional_light_matches_the_closed_form() {
     let lights = [SceneLight::new(&light, Vec3::ZERO, direction)];
     let settings = RenderSettings { mode: ShadingMode::Direct, ..RenderSettings::default() };
     let scene = sphere_scene(material, Environment::uniform([0.0; 3]), &lights, settings);
-    let image = render(scene, ReferenceOptions::default(), 64, 3);
+    let image = render(scene, ReferenceOptions::unoccluded(), 64, 3);
     let (mut checked, mut actual_sum, mut expected_sum) = (0, DVec3::ZERO, DVec3::ZERO);
     for (x, y, n) in interior(2, 0.5) {
         let l = -direction.as_dvec3();
@@ -173,7 +178,7 @@ fn a_diffuse_sphere_under_one_directional_light_matches_the_closed_form() {
             n,
             (EYE.as_dvec3() - n).normalize(),
             l,
-            brdf::BrdfMaterial { base_color: DVec3::new(0.8, 0.5, 0.3), metallic: 0.0, perceptual_roughness: 0.7 },
+            brdf::BrdfMaterial::new(DVec3::new(0.8, 0.5, 0.3), 0.0, 0.7),
             DVec3::new(3.0, 2.7, 2.4),
             brdf::BrdfVariants { visibility: settings.visibility, diffuse: settings.diffuse },
         );
@@ -328,7 +333,7 @@ fn samples_are_deterministic_for_a_seed_and_accumulate_progressively() {
     assert!(reference.add_samples(4, &cancel, &progress));
     assert_eq!(progress.into_inner(), 6 * SIZE as u64);
     assert_eq!(reference.image(), once);
-    // A cancelled call keeps the last whole pass.
+    // A cancelled call leaves the image as it was.
     let cancelled = AtomicBool::new(true);
     assert!(!reference.add_samples(3, &cancelled, &AtomicU64::new(0)));
     assert_eq!(reference.spp(), 6);

@@ -78,6 +78,9 @@ pub struct BsdfSample {
     pub pdf: f64,
     /// The direction came from a Dirac delta lobe (a smooth interface): no other strategy can find it.
     pub delta: bool,
+    /// The relative index of refraction the direction crossed (1 unless it refracted), which
+    /// scales the radiance it carries by 1 / eta^2.
+    pub eta: f64,
 }
 
 /// The shading inputs a BSDF is built from.
@@ -228,7 +231,7 @@ impl Bsdf {
     pub fn sample(&self, rng: &mut Rng) -> Option<BsdfSample> {
         let (choice, uc) = rng.next_2d();
         let u = rng.next_2d();
-        let l = if choice < self.transmission {
+        let (l, eta) = if choice < self.transmission {
             let s = self.interface.sample(self.v, uc, u)?;
             if self.interface.is_smooth() {
                 // A delta lobe: the mixture's weight is the lobe's own (w f / (w p)).
@@ -237,20 +240,28 @@ impl Bsdf {
                     return None;
                 }
                 let lobe = if s.transmitted { LobeKind::Transmission } else { LobeKind::Specular };
-                return Some(BsdfSample { l: s.l, weight: BsdfValue::only(lobe, s.weight), pdf: 0.0, delta: true });
+                return Some(BsdfSample {
+                    l: s.l,
+                    weight: BsdfValue::only(lobe, s.weight),
+                    pdf: 0.0,
+                    delta: true,
+                    eta: s.eta,
+                });
             }
-            s.l
+            (s.l, s.eta)
         } else if uc < self.p_specular {
             let h = sampling::sample_ggx_vndf(self.n, self.v, self.alpha, u);
-            (2.0 * self.v.dot(h) * h - self.v).normalize_or_zero()
+            ((2.0 * self.v.dot(h) * h - self.v).normalize_or_zero(), 1.0)
         } else {
-            sampling::sample_cosine(self.n, u)
+            (sampling::sample_cosine(self.n, u), 1.0)
         };
         let pdf = self.pdf(l);
         if pdf <= 0.0 {
             return None;
         }
         let value = self.eval(l);
-        (value.total().max_element() > 0.0).then(|| BsdfSample { l, weight: value.scaled(1.0 / pdf), pdf, delta: false })
+        // A direction drawn by the interface but reached by the core lobes too crossed nothing.
+        let eta = if self.face.dot(l) < 0.0 { eta } else { 1.0 };
+        (value.total().max_element() > 0.0).then(|| BsdfSample { l, weight: value.scaled(1.0 / pdf), pdf, delta: false, eta })
     }
 }

@@ -80,6 +80,8 @@ pub struct DielectricSample {
     pub pdf: f64,
     /// The direction crossed the interface.
     pub transmitted: bool,
+    /// The relative index eta' the direction crossed (1 for a reflection).
+    pub eta: f64,
 }
 
 /// The interface's value towards `l` split into its reflected and its transmitted part, f |N.L|.
@@ -109,20 +111,20 @@ impl Dielectric {
             let r = fresnel(cos_o, self.eta);
             if uc < r {
                 let l = 2.0 * cos_o * n - v;
-                return Some(DielectricSample { l, weight: DVec3::ONE, pdf: r, transmitted: false });
+                return Some(DielectricSample { l, weight: DVec3::ONE, pdf: r, transmitted: false, eta: 1.0 });
             }
             let (l, etap) = refract(v, n, self.eta)?;
             let weight = self.tint / (etap * etap);
-            return Some(DielectricSample { l, weight, pdf: 1.0 - r, transmitted: true });
+            return Some(DielectricSample { l, weight, pdf: 1.0 - r, transmitted: true, eta: etap });
         }
         // A visible normal on the viewer's side of the interface.
         let side = if cos_o > 0.0 { n } else { -n };
         let m = sampling::sample_ggx_vndf(side, v, self.alpha, u);
         let r = fresnel(v.dot(m) * cos_o.signum(), self.eta);
-        let l = if uc < r {
-            2.0 * v.dot(m) * m - v
+        let (l, eta) = if uc < r {
+            (2.0 * v.dot(m) * m - v, 1.0)
         } else {
-            refract(v, m * cos_o.signum(), self.eta)?.0
+            refract(v, m * cos_o.signum(), self.eta)?
         };
         let pdf = self.pdf(v, l);
         if pdf <= 0.0 {
@@ -130,7 +132,8 @@ impl Dielectric {
         }
         let value = self.eval(v, l);
         let transmitted = n.dot(l) * cos_o < 0.0;
-        Some(DielectricSample { l, weight: (value.reflected + value.transmitted) / pdf, pdf, transmitted })
+        let eta = if transmitted { eta } else { 1.0 };
+        Some(DielectricSample { l, weight: (value.reflected + value.transmitted) / pdf, pdf, transmitted, eta })
     }
 
     /// The generalised half vector of `v` and `l` on the outside (`None` where it is undefined or

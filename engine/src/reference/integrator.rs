@@ -303,6 +303,10 @@ impl Tracer<'_> {
         let mut v = v;
         // None at the first surface; afterwards the path's weight up to the current surface.
         let mut path: Option<Throughput> = None;
+        // The product of eta^2 over the refractions so far: Russian roulette weighs the path
+        // without the radiance scaling of refraction, which the way out undoes (pbrt-v4's
+        // `etaScale`), so that light inside glass is not cut short.
+        let mut eta_scale = 1.0;
         let mut depth = 1;
         loop {
             let s = &surface;
@@ -374,8 +378,9 @@ impl Tracer<'_> {
                 return parts;
             }
             depth += 1;
+            eta_scale *= sample.eta * sample.eta;
             if depth > ROULETTE_AFTER {
-                let survive = next.total().max_element().min(1.0);
+                let survive = (next.total().max_element() * eta_scale).min(1.0);
                 if survive <= 0.0 || rng.next_f64() >= survive {
                     return parts;
                 }

@@ -1,0 +1,314 @@
+//! The path tracer against closed forms that hold for every bounce: a closed room's radiance
+//! Le / (1 - rho), the white furnace around concave geometry, a glass sphere that returns the
+//! light it lets in, a glass slab's Fresnel transmission; the BSDF's sampling against its own
+//! evaluation; determinism across thread counts and batches. CPU only.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU64};
+
+use engine::reference::bsdf::{Bsdf, BsdfInputs};
+use engine::reference::dielectric::{Dielectric, fresnel, refract};
+use engine::reference::sampling::Rng;
+use engine::reference::{
+    Environment, Reference, ReferenceImage, ReferenceOptions, ReferenceScene, SceneBuilder, SceneCamera,
+    SceneMaterial, brdf,
+};
+use engine::{Camera, Diffuse, HdrImage, MeshData, PbrMaterial, RenderSettings, Transform, cube, uv_sphere};
+use glam::{DVec3, Mat4, Vec3};
+
+const SIZE: u32 = 24;
+
+fn camera(eye: Vec3, target: Vec3, fov_deg: f32) -> SceneCamera {
+    let camera = Camera { fov_y: fov_deg.to_radians(), ..Camera::default() };
+    SceneCamera::new(&camera, Transform::looking_at(eye, target, Vec3::Y).matrix(), SIZE, SIZE)
+}
+
+/// `mesh` with every triangle's corners its own and the face's normal, so that the shading
+/// normal is the geometric one (the closed forms are for the surfaces as modelled).
+fn flat(mesh: &MeshData) -> MeshData {
+    let mut out = MeshData { vertices: Vec::new(), indices: Vec::new() };
+    for t in mesh.indices.chunks_exact(3) {
+        let [a, b, c] = [0, 1, 2].map(|k| mesh.vertices[t[k] as usize]);
+        let (pa, pb, pc) = (Vec3::from(a.position), Vec3::from(b.position), Vec3::from(c.position));
+        let n = (pb - pa).cross(pc - pa).normalize_or_zero();
+        if n == Vec3::ZERO {
+            continue;
+        }
+        for mut v in [a, b, c] {
+            v.normal = n.into();
+            out.indices.push(out.vertices.len() as u32);
+            out.vertices.push(v);
+        }
+    }
+    out
+}
+
+fn settings() -> RenderSettings {
+    RenderSettings { diffuse: Diffuse::Lambert, ..RenderSettings::default() }
+}
+
+fn render(scene: ReferenceScene, options: ReferenceOptions, spp: u32, seed: u64) -> ReferenceImage {
+    let mut reference = Reference::new(Arc::new(scene), options, seed).unwrap();
+    assert!(reference.add_samples(spp, &AtomicBool::new(false), &AtomicU64::new(0)));
+    reference.image()
+}
+
+fn luminance(p: [f32; 4]) -> f64 {
+    0.2126 * p[0] as f64 + 0.7152 * p[1] as f64 + 0.0722 * p[2] as f64
+}
+
+/// The mean luminance over `pixels` and its standard error.
+fn mean_of(image: &ReferenceImage, pixels: &[(u32, u32)]) -> (f64, f64) {
+    let n = pixels.len() as f64;
+    let mean = pixels.iter().map(|&(x, y)| luminance(image.pixel(x, y))).sum::<f64>() / n;
+    let variance = pixels.iter().map(|&(x, y)| (image.standard_error(x, y) as f64).powi(2)).sum::<f64>() / (n * n);
+    (mean, variance.sqrt())
+}
+
+fn all_pixels() -> Vec<(u32, u32)> {
+    (0..SIZE).flat_map(|y| (0..SIZE).map(move |x| (x, y))).collect()
+}
+
+/// A pure Lambertian of albedo `rho` (`KHR_materials_specular` 0: no specular layer).
+fn lambertian(rho: f32) -> PbrMaterial {
+    PbrMaterial { specular: 0.0, ..PbrMaterial::with_factors([rho; 3], 0.0, 1.0) }
+}
+
+#[test]
+fn a_closed_room_glows_with_its_emission_over_one_minus_its_albedo() {
+    // Inside a closed sphere of albedo rho emitting Le, the radiance is Le (1 + rho + rho^2 +
+    // ...) = Le / (1 - rho) everywhere: every bounce counts, 10 on average at rho = 0.9.
+    for (rho, spp) in [(0.5f32, 32), (0.9, 48)] {
+        let material = PbrMaterial {
+            emissive: [0.25; 3],
+            double_sided: true,
+            ..lambertian(rho)
+        };
+        let cam = camera(Vec3::ZERO, Vec3::NEG_Z, 60.0);
+        let mut builder = SceneBuilder::new(SIZE, SIZE, cam, Arc::new(Environment::uniform([0.0; 3])), settings());
+        builder.add_mesh(&flat(&uv_sphere(1.0, 48, 24)), Mat4::IDENTITY, SceneMaterial::untextured(material));
+        let image = render(builder.build(), ReferenceOptions::default(), spp, 1);
+        let expected = 0.25 / (1.0 - rho as f64);
+        let (mean, sigma) = mean_of(&image, &all_pixels());
+        assert!(
+            (mean - expected).abs() <= 4.0 * sigma,
+            "rho {rho}: mean radiance {mean} (standard error {sigma}) vs Le / (1 - rho) = {expected}"
+        );
+        // And one bounce is far from it: the other bounces are what the closed form needs.
+        let one = render(
+            {
+                let mut b = SceneBuilder::new(SIZE, SIZE, cam, Arc::new(Environment::uniform([0.0; 3])), settings());
+                b.add_mesh(&flat(&uv_sphere(1.0, 48, 24)), Mat4::IDENTITY, SceneMaterial::untextured(material));
+                b.build()
+            },
+            ReferenceOptions::bounces(1),
+            4,
+            1,
+        );
+        let (one_mean, _) = mean_of(&one, &all_pixels());
+        assert!((one_mean - 0.25 * (1.0 + rho as f64)).abs() < 0.01, "rho {rho}: one bounce gives {one_mean}");
+    }
+}
+
+/// Two overlapping spheres (a concave crease where they meet) and a cube beside them.
+fn concave_scene(material: PbrMaterial, environment: Environment) -> ReferenceScene {
+    let cam = camera(Vec3::new(0.0, 0.6, 4.0), Vec3::ZERO, 55.0);
+    let mut builder = SceneBuilder::new(SIZE, SIZE, cam, Arc::new(environment), settings());
+    let sphere = flat(&uv_sphere(0.8, 40, 20));
+    for x in [-0.55f32, 0.55] {
+        builder.add_mesh(&sphere, Mat4::from_translation(Vec3::new(x, 0.0, 0.0)), SceneMaterial::untextured(material));
+    }
+    builder.add_mesh(&flat(&cube(0.7)), Mat4::from_translation(Vec3::new(0.0, -0.9, 0.4)), SceneMaterial::untextured(material));
+    builder.build()
+}
+
+/// The pixels that see the scene's surfaces (not the environment), found with a one-bounce
+/// image in the normal-vector mode.
+fn covered_pixels(material: PbrMaterial) -> Vec<(u32, u32)> {
+    let settings = RenderSettings { mode: engine::ShadingMode::GeometricNormal, ..settings() };
+    let cam = camera(Vec3::new(0.0, 0.6, 4.0), Vec3::ZERO, 55.0);
+    let mut builder = SceneBuilder::new(SIZE, SIZE, cam, Arc::new(Environment::uniform([0.0; 3])), settings);
+    let sphere = flat(&uv_sphere(0.8, 40, 20));
+    for x in [-0.55f32, 0.55] {
+        builder.add_mesh(&sphere, Mat4::from_translation(Vec3::new(x, 0.0, 0.0)), SceneMaterial::untextured(material));
+    }
+    builder.add_mesh(&flat(&cube(0.7)), Mat4::from_translation(Vec3::new(0.0, -0.9, 0.4)), SceneMaterial::untextured(material));
+    let image = render(builder.build(), ReferenceOptions::bounces(1), 1, 0);
+    let pixels: Vec<(u32, u32)> = all_pixels().into_iter().filter(|&(x, y)| image.pixel(x, y)[..3] != [0.0; 3]).collect();
+    assert!(pixels.len() > (SIZE * SIZE / 4) as usize, "{} pixels covered", pixels.len());
+    pixels
+}
+
+#[test]
+fn the_white_furnace_holds_around_concave_geometry_for_every_bounce() {
+    // Surfaces that absorb nothing under a uniform environment of radiance 1 are at radiance 1
+    // everywhere, however light bounces between them: a white Lambertian, and a white rough
+    // metal (single scattering loses up to a fifth at roughness 1; the multiple-scattering lobe
+    // returns it). A grey Lambertian of albedo rho is darker in the crease than rho.
+    let white_metal = PbrMaterial::with_factors([1.0; 3], 1.0, 1.0);
+    for (name, material, tolerance) in [("white Lambertian", lambertian(1.0), 1e-3), ("white rough metal", white_metal, 5e-3)] {
+        let pixels = covered_pixels(material);
+        let image = render(concave_scene(material, Environment::uniform([1.0; 3])), ReferenceOptions::default(), 32, 2);
+        let (mean, sigma) = mean_of(&image, &pixels);
+        assert!((mean - 1.0).abs() <= 4.0 * sigma + tolerance, "{name}: {mean} (standard error {sigma})");
+        for &(x, y) in &pixels {
+            let (v, s) = (luminance(image.pixel(x, y)), image.standard_error(x, y) as f64);
+            assert!((v - 1.0).abs() <= 6.0 * s + 0.02, "{name} pixel ({x},{y}): {v} (standard error {s})");
+        }
+    }
+    // Without the multiple-scattering lobe the rough metal is measurably darker.
+    let single = RenderSettings { environment: engine::EnvironmentLook { multiscatter: false, ..Default::default() }, ..settings() };
+    let pixels = covered_pixels(white_metal);
+    let mut builder = SceneBuilder::new(SIZE, SIZE, camera(Vec3::new(0.0, 0.6, 4.0), Vec3::ZERO, 55.0), Arc::new(Environment::uniform([1.0; 3])), single);
+    for x in [-0.55f32, 0.55] {
+        builder.add_mesh(&flat(&uv_sphere(0.8, 40, 20)), Mat4::from_translation(Vec3::new(x, 0.0, 0.0)), SceneMaterial::untextured(white_metal));
+    }
+    builder.add_mesh(&flat(&cube(0.7)), Mat4::from_translation(Vec3::new(0.0, -0.9, 0.4)), SceneMaterial::untextured(white_metal));
+    let (mean, _) = mean_of(&render(builder.build(), ReferenceOptions::default(), 8, 2), &pixels);
+    assert!(mean < 0.95, "single scattering: {mean}");
+    // A grey sphere alone (convex: nothing to bounce between) returns its albedo exactly.
+    let cam = camera(Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO, 40.0);
+    let mut builder = SceneBuilder::new(SIZE, SIZE, cam, Arc::new(Environment::uniform([1.0; 3])), settings());
+    builder.add_mesh(&flat(&uv_sphere(1.0, 40, 20)), Mat4::IDENTITY, SceneMaterial::untextured(lambertian(0.5)));
+    let image = render(builder.build(), ReferenceOptions::default(), 16, 3);
+    let centre: Vec<(u32, u32)> = (8..16).flat_map(|y| (8..16).map(move |x| (x, y))).collect();
+    let (mean, sigma) = mean_of(&image, &centre);
+    assert!((mean - 0.5).abs() <= 4.0 * sigma + 1e-3, "grey sphere: {mean} (standard error {sigma})");
+}
+
+fn glass() -> PbrMaterial {
+    PbrMaterial { transmission: 1.0, ior: 1.5, ..PbrMaterial::with_factors([1.0; 3], 0.0, 0.0) }
+}
+
+#[test]
+fn a_glass_sphere_returns_the_light_of_a_uniform_environment() {
+    // A clear dielectric absorbs nothing: every path through it leaves again, so under a
+    // uniform environment the sphere vanishes into it (the radiance scaling of refraction
+    // cancels between entering and leaving).
+    let cam = camera(Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO, 45.0);
+    let mut builder = SceneBuilder::new(SIZE, SIZE, cam, Arc::new(Environment::uniform([0.7; 3])), settings());
+    builder.add_mesh(&flat(&uv_sphere(1.0, 48, 24)), Mat4::IDENTITY, SceneMaterial::untextured(glass()));
+    let image = render(builder.build(), ReferenceOptions::default(), 8, 4);
+    for (x, y) in all_pixels() {
+        let v = luminance(image.pixel(x, y));
+        assert!((v - 0.7).abs() < 1e-3, "pixel ({x},{y}): {v}");
+    }
+}
+
+#[test]
+fn a_glass_slab_transmits_the_fresnel_fraction_at_normal_incidence() {
+    // Light behind the slab (directions towards -Z), darkness in front: the camera sees what the
+    // slab transmits, (1 - R)^2 (1 + R^2 + R^4 + ...) = (1 - R) / (1 + R) with R = ((n - 1) /
+    // (n + 1))^2 = 0.04 at n = 1.5, after every internal reflection.
+    let (w, h) = (64u32, 32u32);
+    let rgba: Vec<f32> = (0..h)
+        .flat_map(|_| (0..w).flat_map(|x| if x < w / 2 { [1.0, 1.0, 1.0, 1.0] } else { [0.0, 0.0, 0.0, 1.0] }))
+        .collect();
+    let environment = Environment::panorama(&HdrImage { width: w, height: h, layers: 1, rgba });
+    let cam = camera(Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO, 6.0);
+    let mut builder = SceneBuilder::new(SIZE, SIZE, cam, Arc::new(environment), settings());
+    let slab = Mat4::from_scale(Vec3::new(4.0, 4.0, 0.25));
+    builder.add_mesh(&flat(&cube(1.0)), slab, SceneMaterial::untextured(glass()));
+    let image = render(builder.build(), ReferenceOptions::default(), 64, 5);
+    let r = 0.04f64;
+    let expected = (1.0 - r) / (1.0 + r);
+    let (mean, sigma) = mean_of(&image, &all_pixels());
+    assert!((mean - expected).abs() <= 4.0 * sigma + 1e-3, "{mean} (standard error {sigma}) vs {expected}");
+    // One bounce sees only the first interface's transmission into the slab's inside.
+    assert!(((1.0 - fresnel(1.0, 1.5)) - 0.96).abs() < 1e-12);
+}
+
+#[test]
+fn the_interface_reflects_totally_past_the_critical_angle() {
+    let eta = 1.5f64;
+    let critical = (1.0 / eta).asin();
+    let n = DVec3::Z;
+    for angle in [critical + 0.01, critical + 0.3, 1.5] {
+        // From inside (the outside normal faces away from the viewer).
+        let v = DVec3::new(angle.sin(), 0.0, -angle.cos());
+        assert_eq!(fresnel(n.dot(v), eta), 1.0, "at {angle} rad from the normal inside");
+        assert!(refract(v, n, eta).is_none());
+        let interface = Dielectric { n, eta, alpha: 0.0, tint: DVec3::ONE };
+        let mut rng = Rng::for_sample(1, 2, 3);
+        for _ in 0..100 {
+            let (uc, u) = (rng.next_f64(), rng.next_2d());
+            let s = interface.sample(v, uc, u).expect("always reflects");
+            assert!(!s.transmitted && s.l.z < 0.0 && (s.weight - DVec3::ONE).length() < 1e-12);
+        }
+    }
+    // Below the critical angle it refracts by Snell's law.
+    let angle = critical - 0.1;
+    let v = DVec3::new(angle.sin(), 0.0, -angle.cos());
+    let (t, _) = refract(v, n, eta).expect("refracts");
+    assert!((t.x.abs() - eta * angle.sin()).abs() < 1e-12 && t.z > 0.0);
+}
+
+#[test]
+fn every_bsdf_samples_what_it_evaluates() {
+    // E[f |cos| / pdf] over the BSDF's own samples equals the integral of f |cos| by quadrature
+    // over the whole sphere, and its pdf integrates to at most 1: sample, pdf and eval agree,
+    // for the core lobes, multiple scattering, a rough interface (both sides) and their mixture.
+    let n = DVec3::Z;
+    let cases: [(&str, f64, f64, f64, bool, f64); 6] = [
+        ("plastic", 0.0, 0.5, 0.0, true, 0.7),
+        ("rough metal", 1.0, 0.9, 0.0, true, 0.4),
+        ("rough glass from outside", 0.0, 0.4, 1.0, false, 0.8),
+        ("rough glass from inside", 0.0, 0.4, 1.0, false, -0.9),
+        ("half transmissive", 0.0, 0.6, 0.5, true, 0.5),
+        ("glossy glass", 0.0, 0.15, 1.0, true, 0.6),
+    ];
+    for (name, metallic, roughness, transmission, multiscatter, cos_v) in cases {
+        let v = DVec3::new((1.0 - cos_v * cos_v).sqrt(), 0.0, cos_v);
+        let side = if cos_v > 0.0 { n } else { -n };
+        let inputs = BsdfInputs {
+            normal: side,
+            face_normal: side,
+            outward_normal: n,
+            material: brdf::BrdfMaterial::new(DVec3::new(0.9, 0.7, 0.5), metallic, roughness),
+            variants: brdf::BrdfVariants::default(),
+            multiscatter,
+            transmission,
+            ior: 1.5,
+        };
+        let bsdf = Bsdf::new(&inputs, v);
+        let (nt, np) = (600, 300);
+        let (mut integral, mut pdf_integral) = (DVec3::ZERO, 0.0);
+        for i in 0..nt {
+            let theta = (i as f64 + 0.5) / nt as f64 * std::f64::consts::PI;
+            for j in 0..np {
+                let phi = (j as f64 + 0.5) / np as f64 * 2.0 * std::f64::consts::PI;
+                let l = DVec3::new(theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos());
+                let d_omega = theta.sin() * (std::f64::consts::PI / nt as f64) * (2.0 * std::f64::consts::PI / np as f64);
+                integral += bsdf.eval(l).total() * d_omega;
+                pdf_integral += bsdf.pdf(l) * d_omega;
+            }
+        }
+        let mut rng = Rng::for_sample(9, 0, 0);
+        let count = 400_000;
+        let mut estimate = DVec3::ZERO;
+        for _ in 0..count {
+            if let Some(s) = bsdf.sample(&mut rng) {
+                estimate += s.weight.total() / count as f64;
+            }
+        }
+        let error = ((estimate - integral).abs() / integral.max(DVec3::splat(1e-3))).max_element();
+        assert!(error < 0.02, "{name}: samples {estimate} vs quadrature {integral}");
+        assert!(pdf_integral <= 1.0 + 0.01 && pdf_integral > 0.5, "{name}: the pdf integrates to {pdf_integral}");
+    }
+}
+
+#[test]
+fn paths_are_the_same_for_a_seed_whatever_the_threads_and_batches() {
+    let scene = || concave_scene(PbrMaterial::with_factors([0.8, 0.5, 0.3], 0.2, 0.4), Environment::uniform([1.0, 0.9, 0.8]));
+    let many = render(scene(), ReferenceOptions::default(), 4, 42);
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let one_thread = pool.install(|| render(scene(), ReferenceOptions::default(), 4, 42));
+    assert_eq!(many, one_thread, "one thread and all of them");
+    let mut batched = Reference::new(Arc::new(scene()), ReferenceOptions::default(), 42).unwrap();
+    let (cancel, progress) = (AtomicBool::new(false), AtomicU64::new(0));
+    for _ in 0..4 {
+        assert!(batched.add_samples(1, &cancel, &progress));
+    }
+    assert_eq!(batched.image(), many, "four calls of one and one of four");
+    assert!(batched.counts().rays > batched.counts().vertices && batched.counts().covered > 0);
+}
