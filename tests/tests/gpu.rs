@@ -24,8 +24,13 @@ struct SphereScene {
 }
 
 /// The grey dielectric of the point and spot light tests, as the CPU BRDF reads it.
-const GREY_SIDE: brdf::BrdfMaterial =
-    brdf::BrdfMaterial { base_color: DVec3::splat(0.7), metallic: 0.0, perceptual_roughness: 0.6, specular: 1.0, ior: 1.5 };
+const GREY_SIDE: brdf::BrdfMaterial = brdf::BrdfMaterial {
+    base_color: DVec3::splat(0.7),
+    metallic: 0.0,
+    perceptual_roughness: 0.6,
+    specular: 1.0,
+    ior: 1.5,
+};
 /// The default BRDF variants.
 const LAMBERT_SMITH: brdf::BrdfVariants =
     brdf::BrdfVariants { visibility: Visibility::SmithCorrelated, diffuse: Diffuse::Lambert };

@@ -10,8 +10,8 @@ use engine::reference::bsdf::{Bsdf, BsdfInputs};
 use engine::reference::dielectric::{Dielectric, fresnel, refract};
 use engine::reference::sampling::Rng;
 use engine::reference::{
-    Environment, Reference, ReferenceImage, ReferenceOptions, ReferenceScene, SceneBuilder, SceneCamera,
-    SceneMaterial, brdf,
+    Environment, Reference, ReferenceImage, ReferenceOptions, ReferenceScene, SceneBuilder, SceneCamera, SceneMaterial,
+    brdf,
 };
 use engine::{Camera, Diffuse, HdrImage, MeshData, PbrMaterial, RenderSettings, Transform, cube, uv_sphere};
 use glam::{DVec3, Mat4, Vec3};
@@ -79,11 +79,7 @@ fn a_closed_room_glows_with_its_emission_over_one_minus_its_albedo() {
     // Inside a closed sphere of albedo rho emitting Le, the radiance is Le (1 + rho + rho^2 +
     // ...) = Le / (1 - rho) everywhere: every bounce counts, 10 on average at rho = 0.9.
     for (rho, spp) in [(0.5f32, 32), (0.9, 48)] {
-        let material = PbrMaterial {
-            emissive: [0.25; 3],
-            double_sided: true,
-            ..lambertian(rho)
-        };
+        let material = PbrMaterial { emissive: [0.25; 3], double_sided: true, ..lambertian(rho) };
         let cam = camera(Vec3::ZERO, Vec3::NEG_Z, 60.0);
         let mut builder = SceneBuilder::new(SIZE, SIZE, cam, Arc::new(Environment::uniform([0.0; 3])), settings());
         builder.add_mesh(&flat(&uv_sphere(1.0, 48, 24)), Mat4::IDENTITY, SceneMaterial::untextured(material));
@@ -118,7 +114,11 @@ fn concave_scene(material: PbrMaterial, environment: Environment) -> ReferenceSc
     for x in [-0.55f32, 0.55] {
         builder.add_mesh(&sphere, Mat4::from_translation(Vec3::new(x, 0.0, 0.0)), SceneMaterial::untextured(material));
     }
-    builder.add_mesh(&flat(&cube(0.7)), Mat4::from_translation(Vec3::new(0.0, -0.9, 0.4)), SceneMaterial::untextured(material));
+    builder.add_mesh(
+        &flat(&cube(0.7)),
+        Mat4::from_translation(Vec3::new(0.0, -0.9, 0.4)),
+        SceneMaterial::untextured(material),
+    );
     builder.build()
 }
 
@@ -132,9 +132,14 @@ fn covered_pixels(material: PbrMaterial) -> Vec<(u32, u32)> {
     for x in [-0.55f32, 0.55] {
         builder.add_mesh(&sphere, Mat4::from_translation(Vec3::new(x, 0.0, 0.0)), SceneMaterial::untextured(material));
     }
-    builder.add_mesh(&flat(&cube(0.7)), Mat4::from_translation(Vec3::new(0.0, -0.9, 0.4)), SceneMaterial::untextured(material));
+    builder.add_mesh(
+        &flat(&cube(0.7)),
+        Mat4::from_translation(Vec3::new(0.0, -0.9, 0.4)),
+        SceneMaterial::untextured(material),
+    );
     let image = render(builder.build(), ReferenceOptions::bounces(1), 1, 0);
-    let pixels: Vec<(u32, u32)> = all_pixels().into_iter().filter(|&(x, y)| image.pixel(x, y)[..3] != [0.0; 3]).collect();
+    let pixels: Vec<(u32, u32)> =
+        all_pixels().into_iter().filter(|&(x, y)| image.pixel(x, y)[..3] != [0.0; 3]).collect();
     assert!(pixels.len() > (SIZE * SIZE / 4) as usize, "{} pixels covered", pixels.len());
     pixels
 }
@@ -146,7 +151,9 @@ fn the_white_furnace_holds_around_concave_geometry_for_every_bounce() {
     // metal (single scattering loses up to a fifth at roughness 1; the multiple-scattering lobe
     // returns it). A grey Lambertian of albedo rho is darker in the crease than rho.
     let white_metal = PbrMaterial::with_factors([1.0; 3], 1.0, 1.0);
-    for (name, material, tolerance) in [("white Lambertian", lambertian(1.0), 1e-3), ("white rough metal", white_metal, 5e-3)] {
+    for (name, material, tolerance) in
+        [("white Lambertian", lambertian(1.0), 1e-3), ("white rough metal", white_metal, 5e-3)]
+    {
         let pixels = covered_pixels(material);
         let image = render(concave_scene(material, Environment::uniform([1.0; 3])), ReferenceOptions::default(), 32, 2);
         let (mean, sigma) = mean_of(&image, &pixels);
@@ -157,13 +164,30 @@ fn the_white_furnace_holds_around_concave_geometry_for_every_bounce() {
         }
     }
     // Without the multiple-scattering lobe the rough metal is measurably darker.
-    let single = RenderSettings { environment: engine::EnvironmentLook { multiscatter: false, ..Default::default() }, ..settings() };
+    let single = RenderSettings {
+        environment: engine::EnvironmentLook { multiscatter: false, ..Default::default() },
+        ..settings()
+    };
     let pixels = covered_pixels(white_metal);
-    let mut builder = SceneBuilder::new(SIZE, SIZE, camera(Vec3::new(0.0, 0.6, 4.0), Vec3::ZERO, 55.0), Arc::new(Environment::uniform([1.0; 3])), single);
+    let mut builder = SceneBuilder::new(
+        SIZE,
+        SIZE,
+        camera(Vec3::new(0.0, 0.6, 4.0), Vec3::ZERO, 55.0),
+        Arc::new(Environment::uniform([1.0; 3])),
+        single,
+    );
     for x in [-0.55f32, 0.55] {
-        builder.add_mesh(&flat(&uv_sphere(0.8, 40, 20)), Mat4::from_translation(Vec3::new(x, 0.0, 0.0)), SceneMaterial::untextured(white_metal));
+        builder.add_mesh(
+            &flat(&uv_sphere(0.8, 40, 20)),
+            Mat4::from_translation(Vec3::new(x, 0.0, 0.0)),
+            SceneMaterial::untextured(white_metal),
+        );
     }
-    builder.add_mesh(&flat(&cube(0.7)), Mat4::from_translation(Vec3::new(0.0, -0.9, 0.4)), SceneMaterial::untextured(white_metal));
+    builder.add_mesh(
+        &flat(&cube(0.7)),
+        Mat4::from_translation(Vec3::new(0.0, -0.9, 0.4)),
+        SceneMaterial::untextured(white_metal),
+    );
     let (mean, _) = mean_of(&render(builder.build(), ReferenceOptions::default(), 8, 2), &pixels);
     assert!(mean < 0.95, "single scattering: {mean}");
     // A grey sphere alone (convex: nothing to bounce between) returns its albedo exactly.
@@ -278,7 +302,8 @@ fn every_bsdf_samples_what_it_evaluates() {
             for j in 0..np {
                 let phi = (j as f64 + 0.5) / np as f64 * 2.0 * std::f64::consts::PI;
                 let l = DVec3::new(theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos());
-                let d_omega = theta.sin() * (std::f64::consts::PI / nt as f64) * (2.0 * std::f64::consts::PI / np as f64);
+                let d_omega =
+                    theta.sin() * (std::f64::consts::PI / nt as f64) * (2.0 * std::f64::consts::PI / np as f64);
                 integral += bsdf.eval(l).total() * d_omega;
                 pdf_integral += bsdf.pdf(l) * d_omega;
             }
@@ -299,7 +324,8 @@ fn every_bsdf_samples_what_it_evaluates() {
 
 #[test]
 fn paths_are_the_same_for_a_seed_whatever_the_threads_and_batches() {
-    let scene = || concave_scene(PbrMaterial::with_factors([0.8, 0.5, 0.3], 0.2, 0.4), Environment::uniform([1.0, 0.9, 0.8]));
+    let scene =
+        || concave_scene(PbrMaterial::with_factors([0.8, 0.5, 0.3], 0.2, 0.4), Environment::uniform([1.0, 0.9, 0.8]));
     let many = render(scene(), ReferenceOptions::default(), 4, 42);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
     let one_thread = pool.install(|| render(scene(), ReferenceOptions::default(), 4, 42));
@@ -311,4 +337,38 @@ fn paths_are_the_same_for_a_seed_whatever_the_threads_and_batches() {
     }
     assert_eq!(batched.image(), many, "four calls of one and one of four");
     assert!(batched.counts().rays > batched.counts().vertices && batched.counts().covered > 0);
+}
+
+#[test]
+fn a_white_metal_with_multiple_scattering_reflects_all_it_receives() {
+    // Kulla-Conty's lobe returns exactly what single scattering loses when F = 1, at every
+    // roughness and view angle (the albedo table is integrated from the single-scattering lobe
+    // itself); without it the loss reaches about 60% at roughness 1.
+    let n = DVec3::Z;
+    for roughness in [0.2, 0.5, 0.8, 1.0] {
+        for cos_v in [0.2, 0.5, 0.9] {
+            let v = DVec3::new((1.0f64 - cos_v * cos_v).sqrt(), 0.0, cos_v);
+            let albedo = |multiscatter: bool| {
+                let inputs = BsdfInputs {
+                    normal: n,
+                    face_normal: n,
+                    outward_normal: n,
+                    material: brdf::BrdfMaterial::new(DVec3::ONE, 1.0, roughness),
+                    variants: brdf::BrdfVariants::default(),
+                    multiscatter,
+                    transmission: 0.0,
+                    ior: 1.5,
+                };
+                let bsdf = Bsdf::new(&inputs, v);
+                let mut rng = Rng::for_sample(5, 0, 0);
+                let count = 100_000;
+                (0..count).filter_map(|_| bsdf.sample(&mut rng)).map(|s| s.weight.total().x).sum::<f64>() / count as f64
+            };
+            let (with, without) = (albedo(true), albedo(false));
+            assert!((with - 1.0).abs() < 0.006, "roughness {roughness}, N.V {cos_v}: {with}");
+            if roughness >= 0.8 {
+                assert!(without < 0.85, "roughness {roughness}, N.V {cos_v}: single scattering keeps {without}");
+            }
+        }
+    }
 }

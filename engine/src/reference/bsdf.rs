@@ -134,12 +134,17 @@ impl Bsdf {
         let specular = sampling::luminance(brdf::f_schlick_f90(m.f0(), m.f90(), n_dot_v));
         let diffuse = sampling::luminance(m.base_color * (1.0 - m.metallic)) * (1.0 - specular);
         let cosine = diffuse + multiscatter.map_or(0.0, |ms| sampling::luminance(ms.albedo()));
+        // In proportion to the lobes' estimated albedos; a diffuse lobe and the specular lobe
+        // each keep at least a tenth (against estimates far off at grazing angles), while the
+        // multiple-scattering lobe alone (a metal) gets just its share: a mirror's is nearly 0.
         let p_specular = if cosine <= 0.0 {
             1.0
         } else if specular <= 0.0 {
             0.0
-        } else {
+        } else if diffuse > 0.0 {
             (specular / (specular + cosine)).clamp(0.1, 0.9)
+        } else {
+            specular / (specular + cosine)
         };
         let roughness = m.perceptual_roughness.clamp(MIN_ROUGHNESS, 1.0);
         // The interface's roughness is not clamped: 0 is a smooth (delta) interface.
@@ -174,11 +179,7 @@ impl Bsdf {
             return BsdfValue::default();
         }
         let ms = self.multiscatter.map_or(DVec3::ZERO, |ms| ms.eval(f.n_dot_l));
-        BsdfValue {
-            diffuse: f.diffuse * f.n_dot_l,
-            specular: (f.specular + ms) * f.n_dot_l,
-            transmission: DVec3::ZERO,
-        }
+        BsdfValue { diffuse: f.diffuse * f.n_dot_l, specular: (f.specular + ms) * f.n_dot_l, transmission: DVec3::ZERO }
     }
 
     fn core_pdf(&self, l: DVec3) -> f64 {
@@ -262,6 +263,12 @@ impl Bsdf {
         let value = self.eval(l);
         // A direction drawn by the interface but reached by the core lobes too crossed nothing.
         let eta = if self.face.dot(l) < 0.0 { eta } else { 1.0 };
-        (value.total().max_element() > 0.0).then(|| BsdfSample { l, weight: value.scaled(1.0 / pdf), pdf, delta: false, eta })
+        (value.total().max_element() > 0.0).then(|| BsdfSample {
+            l,
+            weight: value.scaled(1.0 / pdf),
+            pdf,
+            delta: false,
+            eta,
+        })
     }
 }

@@ -121,11 +121,7 @@ impl Dielectric {
         let side = if cos_o > 0.0 { n } else { -n };
         let m = sampling::sample_ggx_vndf(side, v, self.alpha, u);
         let r = fresnel(v.dot(m) * cos_o.signum(), self.eta);
-        let (l, eta) = if uc < r {
-            (2.0 * v.dot(m) * m - v, 1.0)
-        } else {
-            refract(v, m * cos_o.signum(), self.eta)?
-        };
+        let (l, eta) = if uc < r { (2.0 * v.dot(m) * m - v, 1.0) } else { refract(v, m * cos_o.signum(), self.eta)? };
         let pdf = self.pdf(v, l);
         if pdf <= 0.0 {
             return None;

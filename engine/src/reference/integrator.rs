@@ -328,7 +328,8 @@ impl Tracer<'_> {
                         continue;
                     }
                     let value = bsdf.eval(l);
-                    if value.total().max_element() <= 0.0 || !self.visible(s, l, (distance * (1.0 - 1e-4)) as f32, counts)
+                    if value.total().max_element() <= 0.0
+                        || !self.visible(s, l, (distance * (1.0 - 1e-4)) as f32, counts)
                     {
                         continue;
                     }

@@ -72,7 +72,8 @@ impl AlbedoTable {
                 let mut sum = 0.0;
                 for a in 0..SAMPLES_PER_SIDE {
                     for b in 0..SAMPLES_PER_SIDE {
-                        let u = ((a as f64 + 0.5) / SAMPLES_PER_SIDE as f64, (b as f64 + 0.5) / SAMPLES_PER_SIDE as f64);
+                        let u =
+                            ((a as f64 + 0.5) / SAMPLES_PER_SIDE as f64, (b as f64 + 0.5) / SAMPLES_PER_SIDE as f64);
                         let h = sampling::sample_ggx_vndf(n, v, alpha, u);
                         let l = (2.0 * v.dot(h) * h - v).normalize_or_zero();
                         let pdf = sampling::ggx_vndf_pdf(n.dot(v), n.dot(h), alpha);

@@ -212,4 +212,3 @@ impl ReferenceImage {
         self.variance[(y * self.width + x) as usize].sqrt()
     }
 }
-
