@@ -67,7 +67,10 @@ mod tests {
         let mut scene = Cli::try_parse_from(["game"]).unwrap().scene;
         first_run(&mut scene, &HashSet::new());
         let (list, first) = crate::scene::figure_list(&scene, true);
-        assert_eq!(list, vec![FigureSource::Sphere, FigureSource::Grid, FigureSource::Glass, FigureSource::File(helmet.clone())]);
+        assert_eq!(
+            list,
+            vec![FigureSource::Sphere, FigureSource::Grid, FigureSource::Glass, FigureSource::File(helmet.clone())]
+        );
         assert_eq!(first, 2, "the helmet is shown first");
         assert_eq!(scene.env, EnvironmentSource::Panorama(panorama.clone()));
         // What ships is a whole model and a readable panorama, not a stub.

@@ -40,13 +40,20 @@ pub fn reference(args: &ReferenceArgs) -> anyhow::Result<()> {
     let (cancel, progress) = (AtomicBool::new(false), AtomicU64::new(0));
     let total_rows = args.spp as u64 * args.height as u64;
     let tracing = Instant::now();
-    std::thread::scope(|s| {
-        let worker = s.spawn(|| reference.add_samples(args.spp, &cancel, &progress));
+    let seconds = std::thread::scope(|s| {
+        // Timed in the worker: the progress loop below only looks every 200 ms.
+        let worker = s.spawn(|| {
+            let started = Instant::now();
+            reference.add_samples(args.spp, &cancel, &progress);
+            started.elapsed().as_secs_f64()
+        });
         let show = std::io::IsTerminal::is_terminal(&std::io::stderr()) && !args.quiet;
+        let mut drawn = Instant::now();
         while !worker.is_finished() {
-            std::thread::sleep(Duration::from_millis(200));
-            if show {
+            std::thread::sleep(Duration::from_millis(20));
+            if show && drawn.elapsed() >= Duration::from_millis(200) {
                 progress_bar(progress.load(Ordering::Relaxed), total_rows, args.height, tracing.elapsed());
+                drawn = Instant::now();
             }
         }
         if show {
@@ -55,7 +62,6 @@ pub fn reference(args: &ReferenceArgs) -> anyhow::Result<()> {
         }
         worker.join().map_err(|_| anyhow::anyhow!("the reference renderer panicked"))
     })?;
-    let seconds = tracing.elapsed().as_secs_f64();
     let image = reference.image();
     let rendered = image.to_rendered(&settings);
     rendered.save(&args.out)?;
