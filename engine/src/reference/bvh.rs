@@ -196,7 +196,10 @@ impl Bvh {
 
     /// The nearest hit along `ray` on a triangle `accept` agrees to (called with each candidate
     /// closer than the best so far), or with `any` the first accepted hit found.
-    pub fn intersect(&self, ray: &Ray, any: bool, accept: &mut dyn FnMut(&TriangleHit) -> bool) -> Option<TriangleHit> {
+    pub fn intersect<F>(&self, ray: &Ray, any: bool, accept: &mut F) -> Option<TriangleHit>
+    where
+        F: FnMut(&TriangleHit) -> bool + ?Sized,
+    {
         let Ray { origin, direction, t_min, t_max } = *ray;
         if self.nodes.is_empty() {
             return None;
@@ -204,14 +207,19 @@ impl Bvh {
         let inv = direction.recip();
         let mut best: Option<TriangleHit> = None;
         let mut t_far = t_max;
-        let mut stack = [0u32; MAX_DEPTH + 4];
+        // Nodes still to visit with the distance at which the ray enters their box, so that a
+        // node farther than the best hit found since it was pushed is dropped without a test.
+        let mut stack = [(0u32, 0f32); MAX_DEPTH + 4];
+        let Some(root) = slab(&self.nodes[0], origin, inv, t_min, t_far) else { return None };
+        stack[0] = (0, root);
         let mut top = 1;
         while top > 0 {
             top -= 1;
-            let node = &self.nodes[stack[top] as usize];
-            if slab(node, origin, inv, t_min, t_far).is_none() {
+            let (index, entry) = stack[top];
+            if entry > t_far {
                 continue;
             }
+            let node = &self.nodes[index as usize];
             if node.count > 0 {
                 for k in node.index..node.index + node.count {
                     let Some(mut hit) = triangle(&self.corners[k as usize], origin, direction, t_min, t_far) else {
@@ -228,24 +236,25 @@ impl Bvh {
                 }
                 continue;
             }
-            let (first, second) = (stack[top] + 1, node.index);
+            let (first, second) = (index + 1, node.index);
             let d1 = slab(&self.nodes[first as usize], origin, inv, t_min, t_far);
             let d2 = slab(&self.nodes[second as usize], origin, inv, t_min, t_far);
-            let mut push = |i: u32| {
-                stack[top] = i;
+            let mut push = |i: u32, d: f32| {
+                stack[top] = (i, d);
                 top += 1;
             };
+            // The nearer child is pushed last, to be visited first.
             match (d1, d2) {
                 (Some(a), Some(b)) if a <= b => {
-                    push(second);
-                    push(first);
+                    push(second, b);
+                    push(first, a);
                 }
-                (Some(_), Some(_)) => {
-                    push(first);
-                    push(second);
+                (Some(a), Some(b)) => {
+                    push(first, a);
+                    push(second, b);
                 }
-                (Some(_), None) => push(first),
-                (None, Some(_)) => push(second),
+                (Some(a), None) => push(first, a),
+                (None, Some(b)) => push(second, b),
                 (None, None) => {}
             }
         }
