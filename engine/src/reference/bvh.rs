@@ -1,7 +1,9 @@
 //! A bounding-volume hierarchy over the scene's triangles: binned surface-area-heuristic build
-//! (Wald 2007, "On fast Construction of SAH-based Bounding Volume Hierarchies"), flattened
-//! depth-first, traversed nearest child first; triangles are intersected with Möller and
-//! Trumbore (1997).
+//! (Wald 2007, "On fast Construction of SAH-based Bounding Volume Hierarchies") of a binary
+//! tree, collapsed into a 4-wide one whose nodes keep their children's boxes side by side (Wald,
+//! Benthin, Boulos 2008, "Getting Rid of Packets", the QBVH layout), so that one ray meets four
+//! boxes in the same few vector instructions; traversed nearest child first; triangles are
+//! intersected with Möller and Trumbore (1997).
 
 use glam::Vec3;
 
@@ -17,6 +19,50 @@ struct Node {
     index: u32,
     /// Triangles in a leaf; 0 for an inner node.
     count: u32,
+}
+
+/// A 4-wide node: its children's boxes as lanes, and what each child is.
+#[derive(Clone, Copy, Debug)]
+struct Node4 {
+    min: [[f32; 4]; 3],
+    max: [[f32; 4]; 3],
+    /// Per child: an inner node's index, or a leaf's first triangle.
+    index: [u32; 4],
+    /// Per child: triangles in a leaf, 0 for an inner node, [`EMPTY`] for no child.
+    count: [u32; 4],
+}
+
+const EMPTY: u32 = u32::MAX;
+
+impl Node4 {
+    fn empty() -> Self {
+        Self { min: [[0.0; 4]; 3], max: [[0.0; 4]; 3], index: [0; 4], count: [EMPTY; 4] }
+    }
+
+    /// The entry distances of the ray into the four boxes within (t_min, t_max), or infinity
+    /// where it misses one.
+    #[inline]
+    fn slabs(&self, origin: Vec3, inv: Vec3, t_min: f32, t_max: f32) -> [f32; 4] {
+        let (o, d) = (origin.to_array(), inv.to_array());
+        let mut near = [t_min; 4];
+        let mut far = [t_max; 4];
+        for axis in 0..3 {
+            for lane in 0..4 {
+                let t0 = (self.min[axis][lane] - o[axis]) * d[axis];
+                let t1 = (self.max[axis][lane] - o[axis]) * d[axis];
+                // NaN (0 * inf) reads as "no constraint" through min/max's NaN handling.
+                near[lane] = near[lane].max(t0.min(t1));
+                far[lane] = far[lane].min(t0.max(t1));
+            }
+        }
+        let mut out = [f32::INFINITY; 4];
+        for lane in 0..4 {
+            if near[lane] <= far[lane] {
+                out[lane] = near[lane];
+            }
+        }
+        out
+    }
 }
 
 /// A ray's hit on a triangle.
@@ -37,7 +83,10 @@ pub struct TriangleHit {
 /// The hierarchy and its triangles' corners, in its own order.
 #[derive(Clone, Debug, Default)]
 pub struct Bvh {
+    /// The binary tree, while building.
     nodes: Vec<Node>,
+    /// The 4-wide tree traversed; node 0 is the root.
+    wide: Vec<Node4>,
     /// Corner 0 and the edges to corners 1 and 2, per triangle in leaf order.
     corners: Vec<[Vec3; 3]>,
     /// Index in the original list of each triangle in leaf order.
@@ -105,7 +154,54 @@ impl Bvh {
             })
             .collect();
         bvh.order = items;
+        if !bvh.nodes.is_empty() {
+            bvh.wide.push(Node4::empty());
+            bvh.collapse(0, 0);
+        }
+        bvh.nodes = Vec::new();
         bvh
+    }
+
+    /// Fills 4-wide node `wide` from binary node `node`'s descendants: its children, then the
+    /// inner one of largest surface area opened in their place, up to four.
+    fn collapse(&mut self, node: usize, wide: usize) {
+        let mut children: Vec<usize> = if self.nodes[node].count > 0 {
+            vec![node]
+        } else {
+            vec![node + 1, self.nodes[node].index as usize]
+        };
+        while children.len() < 4 {
+            let open = children
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| self.nodes[**c].count == 0)
+                .max_by(|(_, a), (_, b)| {
+                    let (a, b) = (&self.nodes[**a], &self.nodes[**b]);
+                    area(a.min, a.max).total_cmp(&area(b.min, b.max))
+                })
+                .map(|(i, _)| i);
+            let Some(i) = open else { break };
+            let c = children.swap_remove(i);
+            children.push(c + 1);
+            children.push(self.nodes[c].index as usize);
+        }
+        for (lane, &c) in children.iter().enumerate() {
+            let child = self.nodes[c];
+            for axis in 0..3 {
+                self.wide[wide].min[axis][lane] = child.min[axis];
+                self.wide[wide].max[axis][lane] = child.max[axis];
+            }
+            if child.count > 0 {
+                self.wide[wide].index[lane] = child.index;
+                self.wide[wide].count[lane] = child.count;
+            } else {
+                let next = self.wide.len();
+                self.wide.push(Node4::empty());
+                self.wide[wide].index[lane] = next as u32;
+                self.wide[wide].count[lane] = 0;
+                self.collapse(c, next);
+            }
+        }
     }
 
     /// Number of triangles in the hierarchy.
@@ -201,7 +297,7 @@ impl Bvh {
         F: FnMut(&TriangleHit) -> bool + ?Sized,
     {
         let Ray { origin, direction, t_min, t_max } = *ray;
-        if self.nodes.is_empty() {
+        if self.wide.is_empty() {
             return None;
         }
         let inv = direction.recip();
@@ -209,9 +305,7 @@ impl Bvh {
         let mut t_far = t_max;
         // Nodes still to visit with the distance at which the ray enters their box, so that a
         // node farther than the best hit found since it was pushed is dropped without a test.
-        let mut stack = [(0u32, 0f32); MAX_DEPTH + 4];
-        let Some(root) = slab(&self.nodes[0], origin, inv, t_min, t_far) else { return None };
-        stack[0] = (0, root);
+        let mut stack = [(0u32, 0f32); 3 * MAX_DEPTH + 4];
         let mut top = 1;
         while top > 0 {
             top -= 1;
@@ -219,9 +313,29 @@ impl Bvh {
             if entry > t_far {
                 continue;
             }
-            let node = &self.nodes[index as usize];
-            if node.count > 0 {
-                for k in node.index..node.index + node.count {
+            let node = &self.wide[index as usize];
+            let near = node.slabs(origin, inv, t_min, t_far);
+            // Inner children to push, nearest last (to be visited first).
+            let mut inner = [(0u32, 0f32); 4];
+            let mut n_inner = 0;
+            for lane in 0..4 {
+                let count = node.count[lane];
+                // Infinite: missed, which an infinite t_far would let through.
+                if count == EMPTY || near[lane] == f32::INFINITY || near[lane] > t_far {
+                    continue;
+                }
+                if count == 0 {
+                    let mut k = n_inner;
+                    while k > 0 && inner[k - 1].1 < near[lane] {
+                        inner[k] = inner[k - 1];
+                        k -= 1;
+                    }
+                    inner[k] = (node.index[lane], near[lane]);
+                    n_inner += 1;
+                    continue;
+                }
+                let first = node.index[lane];
+                for k in first..first + count {
                     let Some(mut hit) = triangle(&self.corners[k as usize], origin, direction, t_min, t_far) else {
                         continue;
                     };
@@ -234,42 +348,14 @@ impl Bvh {
                         }
                     }
                 }
-                continue;
             }
-            let (first, second) = (index + 1, node.index);
-            let d1 = slab(&self.nodes[first as usize], origin, inv, t_min, t_far);
-            let d2 = slab(&self.nodes[second as usize], origin, inv, t_min, t_far);
-            let mut push = |i: u32, d: f32| {
-                stack[top] = (i, d);
+            for &child in &inner[..n_inner] {
+                stack[top] = child;
                 top += 1;
-            };
-            // The nearer child is pushed last, to be visited first.
-            match (d1, d2) {
-                (Some(a), Some(b)) if a <= b => {
-                    push(second, b);
-                    push(first, a);
-                }
-                (Some(a), Some(b)) => {
-                    push(first, a);
-                    push(second, b);
-                }
-                (Some(a), None) => push(first, a),
-                (None, Some(b)) => push(second, b),
-                (None, None) => {}
             }
         }
         best
     }
-}
-
-/// Entry distance of the ray into `node`'s box within (t_min, t_max), if it meets it.
-fn slab(node: &Node, origin: Vec3, inv: Vec3, t_min: f32, t_max: f32) -> Option<f32> {
-    let t0 = (node.min - origin) * inv;
-    let t1 = (node.max - origin) * inv;
-    // NaN (0 * inf) reads as "no constraint" through min/max's NaN handling.
-    let near = t0.min(t1).max_element().max(t_min);
-    let far = t0.max(t1).min_element().min(t_max);
-    (near <= far).then_some(near)
 }
 
 /// Where the ray from `origin` along `direction` meets triangle `corners` within (`t_min`,
