@@ -87,6 +87,8 @@ pub struct Bvh {
     nodes: Vec<Node>,
     /// The 4-wide tree traversed; node 0 is the root.
     wide: Vec<Node4>,
+    /// Levels of the 4-wide tree (its traversal stack holds at most 3 per level, plus one).
+    depth: usize,
     /// Corner 0 and the edges to corners 1 and 2, per triangle in leaf order.
     corners: Vec<[Vec3; 3]>,
     /// Index in the original list of each triangle in leaf order.
@@ -156,7 +158,7 @@ impl Bvh {
         bvh.order = items;
         if !bvh.nodes.is_empty() {
             bvh.wide.push(Node4::empty());
-            bvh.collapse(0, 0);
+            bvh.collapse(0, 0, 1);
         }
         bvh.nodes = Vec::new();
         bvh
@@ -164,12 +166,10 @@ impl Bvh {
 
     /// Fills 4-wide node `wide` from binary node `node`'s descendants: its children, then the
     /// inner one of largest surface area opened in their place, up to four.
-    fn collapse(&mut self, node: usize, wide: usize) {
-        let mut children: Vec<usize> = if self.nodes[node].count > 0 {
-            vec![node]
-        } else {
-            vec![node + 1, self.nodes[node].index as usize]
-        };
+    fn collapse(&mut self, node: usize, wide: usize, level: usize) {
+        self.depth = self.depth.max(level);
+        let mut children: Vec<usize> =
+            if self.nodes[node].count > 0 { vec![node] } else { vec![node + 1, self.nodes[node].index as usize] };
         while children.len() < 4 {
             let open = children
                 .iter()
@@ -199,7 +199,7 @@ impl Bvh {
                 self.wide.push(Node4::empty());
                 self.wide[wide].index[lane] = next as u32;
                 self.wide[wide].count[lane] = 0;
-                self.collapse(c, next);
+                self.collapse(c, next, level + 1);
             }
         }
     }
@@ -296,6 +296,18 @@ impl Bvh {
     where
         F: FnMut(&TriangleHit) -> bool + ?Sized,
     {
+        // A stack no larger than the tree needs: it is cleared for every ray.
+        if self.depth <= 16 {
+            self.traverse::<{ 3 * 16 + 1 }, F>(ray, any, accept)
+        } else {
+            self.traverse::<{ 3 * (MAX_DEPTH + 1) + 1 }, F>(ray, any, accept)
+        }
+    }
+
+    fn traverse<const STACK: usize, F>(&self, ray: &Ray, any: bool, accept: &mut F) -> Option<TriangleHit>
+    where
+        F: FnMut(&TriangleHit) -> bool + ?Sized,
+    {
         let Ray { origin, direction, t_min, t_max } = *ray;
         if self.wide.is_empty() {
             return None;
@@ -305,7 +317,7 @@ impl Bvh {
         let mut t_far = t_max;
         // Nodes still to visit with the distance at which the ray enters their box, so that a
         // node farther than the best hit found since it was pushed is dropped without a test.
-        let mut stack = [(0u32, 0f32); 3 * MAX_DEPTH + 4];
+        let mut stack = [(0u32, 0f32); STACK];
         let mut top = 1;
         while top > 0 {
             top -= 1;

@@ -1,8 +1,8 @@
 //! The environment as the reference renderer sees it: the source's radiance itself (the
 //! panorama at its full resolution, bilinear; cube faces resampled to a panorama; the sky's
 //! gradient; a constant), not the baked cubes, with importance sampling of the panorama's
-//! luminance (a piecewise-constant 2D distribution, Pharr, Jakob, Humphreys, PBRT 3rd ed. 13.6.7
-//! and 14.2.4).
+//! luminance (a piecewise-constant distribution over texels, Pharr, Jakob, Humphreys, PBRT 3rd
+//! ed. 13.6.7 and 14.2.4, drawn through an alias table).
 
 use std::f64::consts::PI;
 
@@ -21,6 +21,8 @@ pub struct Environment {
     kind: std::sync::Arc<Kind>,
     /// Yaw in degrees ([`convention::rotate_yaw`]).
     rotation_deg: f32,
+    /// Its cosine and sine.
+    yaw: (f64, f64),
     intensity: f64,
 }
 
@@ -36,12 +38,12 @@ struct Panorama {
     width: usize,
     height: usize,
     rgb: Vec<[f32; 3]>,
-    /// Cumulative row weights (luminance x sin(theta)), normalised, `height + 1` entries.
-    rows: Vec<f64>,
-    /// Per row, cumulative texel weights, normalised, `width + 1` entries each.
-    columns: Vec<f64>,
-    /// Probability of each texel.
+    /// Probability of each texel (luminance x sin(theta), normalised).
     texel_pdf: Vec<f64>,
+    /// Walker's alias table over the texels (Vose 1991, "A Linear Algorithm for Generating
+    /// Random Numbers with a Given Distribution"): per slot, the probability of keeping it and
+    /// the texel taken otherwise; a draw is one lookup.
+    alias: Vec<(f64, u32)>,
 }
 
 /// One direction drawn from the environment, with its density per solid angle and radiance.
@@ -58,7 +60,12 @@ pub struct EnvironmentSample {
 impl Environment {
     /// The same radiance everywhere.
     pub fn uniform(rgb: [f32; 3]) -> Self {
-        Self { kind: Kind::Uniform(DVec3::from(Vec3::from(rgb))).into(), rotation_deg: 0.0, intensity: 1.0 }
+        Self {
+            kind: Kind::Uniform(DVec3::from(Vec3::from(rgb))).into(),
+            rotation_deg: 0.0,
+            yaw: (1.0, 0.0),
+            intensity: 1.0,
+        }
     }
 
     /// An equirectangular panorama ([`convention::equirect_uv`]), linear RGBA, one layer.
@@ -69,7 +76,12 @@ impl Environment {
         } else {
             vec![[0.0; 3]; width * height]
         };
-        Self { kind: Kind::Panorama(Panorama::new(width, height, rgb)).into(), rotation_deg: 0.0, intensity: 1.0 }
+        Self {
+            kind: Kind::Panorama(Panorama::new(width, height, rgb)).into(),
+            rotation_deg: 0.0,
+            yaw: (1.0, 0.0),
+            intensity: 1.0,
+        }
     }
 
     /// Six square faces (one 6-layer image, +X -X +Y -Y +Z -Z) resampled to a panorama of 4 x 2
@@ -86,13 +98,18 @@ impl Environment {
                 rgb.push(image.rgba.get(i..i + 3).map_or([0.0; 3], |p| sanitize([p[0], p[1], p[2]])));
             }
         }
-        Self { kind: Kind::Panorama(Panorama::new(width, height, rgb)).into(), rotation_deg: 0.0, intensity: 1.0 }
+        Self {
+            kind: Kind::Panorama(Panorama::new(width, height, rgb)).into(),
+            rotation_deg: 0.0,
+            yaw: (1.0, 0.0),
+            intensity: 1.0,
+        }
     }
 
     /// The procedural sky's gradient (no sun disc: as in the image-based light, the directional
     /// light is the sun).
     pub fn sky(sky: ProceduralSky) -> Self {
-        Self { kind: Kind::Sky(sky).into(), rotation_deg: 0.0, intensity: 1.0 }
+        Self { kind: Kind::Sky(sky).into(), rotation_deg: 0.0, yaw: (1.0, 0.0), intensity: 1.0 }
     }
 
     /// Reads `source` on the CPU (panorama and faces decoded from their files).
@@ -119,13 +136,28 @@ impl Environment {
     pub fn with_look(&self, look: &EnvironmentLook) -> Self {
         let mut out = self.clone();
         out.rotation_deg = if look.rotation_deg.is_finite() { look.rotation_deg } else { 0.0 };
+        let (sin, cos) = (out.rotation_deg as f64).to_radians().sin_cos();
+        out.yaw = (cos, sin);
         out.intensity = if look.intensity.is_finite() { look.intensity.max(0.0) as f64 } else { 0.0 };
         out
     }
 
+    /// World direction `d` in the source's own frame (the yaw undone, as
+    /// [`convention::rotate_yaw`] by minus the rotation).
+    fn to_source(&self, d: DVec3) -> DVec3 {
+        let (c, s) = self.yaw;
+        DVec3::new(c * d.x - s * d.z, d.y, s * d.x + c * d.z)
+    }
+
+    /// The source's direction `e` in the world (as [`convention::rotate_yaw`] by the rotation).
+    fn to_world(&self, e: DVec3) -> DVec3 {
+        let (c, s) = self.yaw;
+        DVec3::new(c * e.x + s * e.z, e.y, -s * e.x + c * e.z)
+    }
+
     /// Radiance arriving from world direction `d` (unit).
     pub fn radiance(&self, d: DVec3) -> DVec3 {
-        let e = convention::rotate_yaw(d.as_vec3(), -self.rotation_deg);
+        let e = self.to_source(d).as_vec3();
         let value = match self.kind.as_ref() {
             Kind::Uniform(rgb) => *rgb,
             Kind::Sky(sky) => {
@@ -163,14 +195,14 @@ impl Environment {
                 (DVec3::new(r * phi.cos(), r * phi.sin(), z), 1.0 / (4.0 * PI))
             }
         };
-        let direction = convention::rotate_yaw(e.as_vec3(), self.rotation_deg).as_dvec3().normalize();
+        let direction = self.to_world(e).normalize();
         EnvironmentSample { direction, pdf, radiance: self.radiance(direction) }
     }
 
     /// The density [`Environment::sample`] draws world direction `d` with.
     pub fn pdf(&self, d: DVec3) -> f64 {
         match self.kind.as_ref() {
-            Kind::Panorama(p) => p.pdf(convention::rotate_yaw(d.as_vec3(), -self.rotation_deg).as_dvec3()),
+            Kind::Panorama(p) => p.pdf(self.to_source(d)),
             _ => 1.0 / (4.0 * PI),
         }
     }
@@ -194,10 +226,25 @@ fn cumulative(weights: impl Iterator<Item = f64>, out: &mut Vec<f64>) -> f64 {
     total
 }
 
-/// The index i with cdf[i] <= u < cdf[i + 1] (cdf has n + 1 entries from 0 to 1).
-fn find(cdf: &[f64], u: f64) -> usize {
-    let n = cdf.len() - 1;
-    cdf.partition_point(|&c| c <= u).saturating_sub(1).min(n - 1)
+/// Vose's alias table of the distribution `pdf` (summing to 1).
+fn alias_table(pdf: &[f64]) -> Vec<(f64, u32)> {
+    let n = pdf.len();
+    let mut table: Vec<(f64, u32)> = (0..n).map(|i| (pdf[i] * n as f64, i as u32)).collect();
+    let (mut small, mut large): (Vec<usize>, Vec<usize>) = (0..n).partition(|&i| table[i].0 < 1.0);
+    while let (Some(&s), Some(&l)) = (small.last(), large.last()) {
+        small.pop();
+        table[s].1 = l as u32;
+        table[l].0 -= 1.0 - table[s].0;
+        if table[l].0 < 1.0 {
+            large.pop();
+            small.push(l);
+        }
+    }
+    // What is left is 1 up to rounding.
+    for i in small.into_iter().chain(large) {
+        table[i] = (1.0, i as u32);
+    }
+    table
 }
 
 impl Panorama {
@@ -239,14 +286,15 @@ impl Panorama {
             let sines: Vec<f64> = (0..height).map(|y| (PI * (y as f64 + 0.5) / height as f64).sin()).collect();
             cumulative(sines.into_iter(), &mut rows);
         }
-        let texel_pdf = (0..height * width)
+        let texel_pdf: Vec<f64> = (0..height * width)
             .map(|i| {
                 let (y, x) = (i / width, i % width);
                 let row = &columns[y * (width + 1)..(y + 1) * (width + 1)];
                 (rows[y + 1] - rows[y]) * (row[x + 1] - row[x])
             })
             .collect();
-        Self { width, height, rgb, rows, columns, texel_pdf }
+        let alias = alias_table(&texel_pdf);
+        Self { width, height, rgb, texel_pdf, alias }
     }
 
     fn texel(&self, x: usize, y: usize) -> DVec3 {
@@ -269,16 +317,19 @@ impl Panorama {
     }
 
     fn sample(&self, u1: f64, u2: f64) -> (DVec3, f64) {
-        let y = find(&self.rows, u1);
-        let row = &self.columns[y * (self.width + 1)..(y + 1) * (self.width + 1)];
-        let x = find(row, u2);
-        // Uniform within the texel: reuse the remainders of u1 and u2.
-        let span = |cdf: &[f64], i: usize, u: f64| {
-            let d = cdf[i + 1] - cdf[i];
-            if d > 0.0 { ((u - cdf[i]) / d).clamp(0.0, 1.0) } else { 0.5 }
+        // u1 picks a slot and, what is left of it, the position across the texel's rows.
+        let n = self.alias.len();
+        let f = u1 * n as f64;
+        let slot = (f as usize).min(n - 1);
+        let rest = (f - slot as f64).clamp(0.0, 1.0);
+        let (keep, other) = self.alias[slot];
+        let (texel, dv) = if rest < keep {
+            (slot, rest / keep)
+        } else {
+            (other as usize, ((rest - keep) / (1.0 - keep)).clamp(0.0, 1.0))
         };
-        let (du, dv) = (span(row, x, u2), span(&self.rows, y, u1));
-        let uv = Vec2::new(((x as f64 + du) / self.width as f64) as f32, ((y as f64 + dv) / self.height as f64) as f32);
+        let (x, y) = (texel % self.width, texel / self.width);
+        let uv = Vec2::new(((x as f64 + u2) / self.width as f64) as f32, ((y as f64 + dv) / self.height as f64) as f32);
         let d = convention::equirect_direction(uv).as_dvec3().normalize();
         (d, self.density(x, y, uv.y as f64))
     }

@@ -160,7 +160,10 @@ pub(crate) fn sample_pixel(
         Some(hit) => {
             counts.vertices += 1;
             counts.covered += 1;
-            let surface = scene.surface(&hit, origin, direction);
+            // The occlusion texture stands in for occlusion rays where there are none, and is
+            // a mode's value.
+            let occlusion = !transport.occlusion() || scene.settings.mode == ShadingMode::Occlusion;
+            let surface = scene.surface(&hit, (origin, direction), occlusion);
             let tracer = Tracer { scene, transport, blend_u };
             let c = tracer.shade(&surface, -direction.as_dvec3(), rng, counts);
             // Rgba16Float saturates above 65504 in the raster path; keep the same bound.
@@ -367,7 +370,7 @@ impl Tracer<'_> {
             };
             counts.vertices += 1;
             let origin = offset(s, sample.l);
-            surface = scene.surface(&hit, origin, sample.l.as_vec3());
+            surface = scene.surface(&hit, (origin, sample.l.as_vec3()), false);
             v = -sample.l;
             path = Some(next);
             if depth >= bounces {

@@ -14,6 +14,7 @@
 use std::sync::OnceLock;
 
 use glam::DVec3;
+use rayon::prelude::*;
 
 use super::brdf::{self, BrdfMaterial, BrdfVariants, MIN_ROUGHNESS};
 use super::sampling;
@@ -61,31 +62,34 @@ impl AlbedoTable {
         let n = DVec3::Z;
         let white = BrdfMaterial::new(DVec3::ONE, 1.0, 1.0);
         let variants = BrdfVariants { visibility, diffuse: Diffuse::Lambert };
-        let mut e = vec![0.0; MU_NODES * ROUGHNESS_NODES];
-        for j in 0..ROUGHNESS_NODES {
-            let roughness = roughness_of(j);
-            let alpha = roughness * roughness;
-            let m = BrdfMaterial { perceptual_roughness: roughness, ..white };
-            for i in 0..MU_NODES {
-                let mu = mu_of(i);
-                let v = DVec3::new((1.0 - mu * mu).max(0.0).sqrt(), 0.0, mu);
-                let mut sum = 0.0;
-                for a in 0..SAMPLES_PER_SIDE {
-                    for b in 0..SAMPLES_PER_SIDE {
-                        let u =
-                            ((a as f64 + 0.5) / SAMPLES_PER_SIDE as f64, (b as f64 + 0.5) / SAMPLES_PER_SIDE as f64);
-                        let h = sampling::sample_ggx_vndf(n, v, alpha, u);
-                        let l = (2.0 * v.dot(h) * h - v).normalize_or_zero();
-                        let pdf = sampling::ggx_vndf_pdf(n.dot(v), n.dot(h), alpha);
-                        let f = brdf::lobes(n, v, l, m, variants);
-                        if pdf > 0.0 && f.n_dot_l > 0.0 {
-                            sum += f.specular.x * f.n_dot_l / pdf;
+        // One roughness per task, on all cores.
+        let e: Vec<f64> = (0..ROUGHNESS_NODES)
+            .into_par_iter()
+            .flat_map_iter(|j| {
+                let roughness = roughness_of(j);
+                let alpha = roughness * roughness;
+                let m = BrdfMaterial { perceptual_roughness: roughness, ..white };
+                (0..MU_NODES).map(move |i| {
+                    let mu = mu_of(i);
+                    let v = DVec3::new((1.0 - mu * mu).max(0.0).sqrt(), 0.0, mu);
+                    let mut sum = 0.0;
+                    for a in 0..SAMPLES_PER_SIDE {
+                        for b in 0..SAMPLES_PER_SIDE {
+                            let side = SAMPLES_PER_SIDE as f64;
+                            let u = ((a as f64 + 0.5) / side, (b as f64 + 0.5) / side);
+                            let h = sampling::sample_ggx_vndf(n, v, alpha, u);
+                            let l = (2.0 * v.dot(h) * h - v).normalize_or_zero();
+                            let pdf = sampling::ggx_vndf_pdf(n.dot(v), n.dot(h), alpha);
+                            let f = brdf::lobes(n, v, l, m, variants);
+                            if pdf > 0.0 && f.n_dot_l > 0.0 {
+                                sum += f.specular.x * f.n_dot_l / pdf;
+                            }
                         }
                     }
-                }
-                e[j * MU_NODES + i] = (sum / (SAMPLES_PER_SIDE * SAMPLES_PER_SIDE) as f64).min(1.0);
-            }
-        }
+                    (sum / (SAMPLES_PER_SIDE * SAMPLES_PER_SIDE) as f64).min(1.0)
+                })
+            })
+            .collect();
         let mut table = Self { e, e_avg: vec![0.0; ROUGHNESS_NODES] };
         // E_avg = 2 int_0^1 E(mu) mu dmu over the same interpolant `albedo` reads, so that the
         // lobe's own integral closes the energy balance.

@@ -98,6 +98,10 @@ impl Reference {
                 scene.width, scene.height
             )));
         }
+        if scene.settings.environment.multiscatter {
+            // Built once per process, here rather than inside the first pass.
+            super::multiscatter::AlbedoTable::of(scene.settings.visibility);
+        }
         Ok(Self {
             scene,
             options,

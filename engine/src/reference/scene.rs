@@ -352,15 +352,17 @@ impl ReferenceScene {
             .is_some()
     }
 
-    /// The shading inputs at `hit` for a ray along `direction` (as `fs_main` in `pbr.wgsl`).
-    pub(crate) fn surface(&self, hit: &TriangleHit, origin: Vec3, direction: Vec3) -> SurfacePoint {
+    /// The shading inputs at `hit` for a ray along `direction` (as `fs_main` in `pbr.wgsl`);
+    /// the occlusion texture is read only `with_occlusion` (1 otherwise).
+    pub(crate) fn surface(&self, hit: &TriangleHit, ray: (Vec3, Vec3), with_occlusion: bool) -> SurfacePoint {
+        let (origin, direction) = ray;
         let sm = self.material_of(hit);
         let m = &sm.material;
         let uv = (self.interpolate(hit, |v| v.uv0), self.interpolate(hit, |v| v.uv1));
         let base_sample = sample_slot(sm, 0, uv, Vec4::ONE);
         let mr = sample_slot(sm, 1, uv, Vec4::ONE);
         let tn = sample_slot(sm, 2, uv, Vec4::new(0.5, 0.5, 1.0, 1.0)).truncate() * 2.0 - Vec3::ONE;
-        let occlusion_sample = sample_slot(sm, 3, uv, Vec4::ONE).x;
+        let occlusion_sample = if with_occlusion { sample_slot(sm, 3, uv, Vec4::ONE).x } else { 1.0 };
         let emissive_sample = sample_slot(sm, 4, uv, Vec4::ONE).truncate();
         let color = self.interpolate(hit, |v| v.color);
         let base = Vec4::from(m.base_color) * base_sample * color;
