@@ -78,7 +78,9 @@ pub enum Command {
     Reference(ReferenceArgs),
     /// Compare two images of equal size (.png or .exr; the first is the reference): RMSE and
     /// PSNR on linear values, mean and 99th-percentile FLIP on the display colours (an EXR's
-    /// through --tonemap and --exposure), as JSON; --diff writes the FLIP map in false colour.
+    /// through --tonemap and --exposure), and both images' mean luminance over bands of the
+    /// reference's (its darkest tenth up to its brightest quarter, over the pixels it covers),
+    /// as JSON; --diff writes the FLIP map in false colour.
     Compare(CompareArgs),
 }
 

@@ -116,6 +116,60 @@ pub struct Comparison {
     pub p99_flip: f32,
     /// Per-pixel FLIP error in [0, 1], row-major.
     pub flip: Vec<f32>,
+    /// Mean linear luminance of both images over bands of the reference's luminance: the
+    /// reference's covered pixels (display alpha above 0) by quantile, darkest first
+    /// ([`BAND_QUANTILES`]), which shows where a test image is too dark or too bright.
+    pub bands: Vec<Band>,
+}
+
+/// The quantiles of the reference's luminance that bound the [`Comparison::bands`]: the darkest
+/// tenth, the next 15%, the next quarter, and the two brightest quarters.
+pub const BAND_QUANTILES: [f64; 6] = [0.0, 0.1, 0.25, 0.5, 0.75, 1.0];
+
+/// Both images' mean luminance over the pixels of one band of the reference's luminance.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Band {
+    /// The band's lower quantile.
+    pub from: f64,
+    /// Its upper quantile.
+    pub to: f64,
+    /// Pixels in the band.
+    pub pixels: usize,
+    /// The reference's mean linear (Rec. 709) luminance there.
+    pub reference: f64,
+    /// The test image's.
+    pub test: f64,
+}
+
+/// The bands of [`BAND_QUANTILES`] over the pixels the reference covers (all of them where it
+/// has no transparent pixel).
+fn bands(reference: &CompareImage, test: &CompareImage) -> Vec<Band> {
+    let luminance = |rgb: &[f32]| 0.2126 * rgb[0] as f64 + 0.7152 * rgb[1] as f64 + 0.0722 * rgb[2] as f64;
+    let mut pixels: Vec<(f64, f64)> = reference
+        .linear
+        .chunks_exact(3)
+        .zip(test.linear.chunks_exact(3))
+        .zip(reference.display.chunks_exact(4))
+        .filter(|(_, display)| display[3] > 0)
+        .map(|((r, t), _)| (luminance(r), luminance(t)))
+        .collect();
+    pixels.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let n = pixels.len();
+    BAND_QUANTILES
+        .windows(2)
+        .map(|q| {
+            let (start, end) = ((q[0] * n as f64) as usize, (q[1] * n as f64) as usize);
+            let band = &pixels[start..end.max(start)];
+            let count = band.len().max(1) as f64;
+            Band {
+                from: q[0],
+                to: q[1],
+                pixels: band.len(),
+                reference: band.iter().map(|p| p.0).sum::<f64>() / count,
+                test: band.iter().map(|p| p.1).sum::<f64>() / count,
+            }
+        })
+        .collect()
 }
 
 impl Comparison {
@@ -139,6 +193,12 @@ impl Comparison {
             "psnr_db": if self.psnr.is_finite() { serde_json::json!(self.psnr) } else { serde_json::json!("inf") },
             "mean_flip": self.mean_flip,
             "p99_flip": self.p99_flip,
+            "luminance_bands": self.bands.iter().map(|b| serde_json::json!({
+                "quantiles": [b.from, b.to],
+                "pixels": b.pixels,
+                "reference": b.reference,
+                "test": b.test,
+            })).collect::<Vec<_>>(),
         })
     }
 }
@@ -166,5 +226,6 @@ pub fn compare(reference: &CompareImage, test: &CompareImage) -> Result<Comparis
         mean_flip: flip::mean(&map),
         p99_flip: flip::percentile(&map, 0.99),
         flip: map,
+        bands: bands(reference, test),
     })
 }
