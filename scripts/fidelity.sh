@@ -1,14 +1,17 @@
 #!/usr/bin/env bash
-# The raster path's error against the reference renderer at 512², per scene and mode, and per
-# roughness column and metallic row of the grid: the tables of docs/fidelity.md.
+# The raster path's error against the reference renderer in the raster path's own light model
+# (--unoccluded: the first surface's light, nothing occluded, so that the difference is the
+# approximation alone) at 512², per scene and mode, and per roughness column and metallic row of
+# the grid: the tables of docs/fidelity.md. tools/fidelity/bounces.sh measures it against every
+# bounce.
 #   SPP=64 scripts/fidelity.sh [OUT_DIR]
-# Needs a release build (cargo build --release) and the shared assets (PBR_ASSETS or ../shared/assets).
+# Needs a release build (cargo build --release, or GAME=path/to/game) and the shared assets (PBR_ASSETS or ../shared/assets).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-target/fidelity}; mkdir -p "$out"
 spp=${SPP:-64}; size=512
 assets=${PBR_ASSETS:-../shared/assets}
-game=target/release/game
+game=${GAME:-target/release/game}
 band() { # mean FLIP of a vertical (v) or horizontal (h) band i of 7 over the grid's square
   local img=$1 dir=$2 i=$3 lo=104 span=304
   local a=$(( lo + i * span / 7 )) b=$(( lo + (i + 1) * span / 7 ))
@@ -29,8 +32,9 @@ for scene in "grid spiaggia_di_mondello_1k.hdr" "grid chinese_garden_1k.hdr" "$a
       args=(--model "$model" --env "$env" --width $size --height $size --mode $mode --background 0.2,0.2,0.2 $flag)
       [[ $ms == on && $mode == direct ]] && continue
       $game render --out "$out/$name-$mode-$ms.exr" "${args[@]}" >/dev/null
-      [[ -f $out/$name-$mode-ref.exr ]] || $game reference --quiet --spp "$spp" --out "$out/$name-$mode-ref.exr" "${args[@]}" >/dev/null
-      json=$($game compare "$out/$name-$mode-ref.exr" "$out/$name-$mode-$ms.exr" --diff "$out/$name-$mode-$ms-flip.png")
+      # The reference with the same multiscatter setting: Kulla-Conty's lobe when it is on.
+      [[ -f $out/$name-$mode-$ms-ref.exr ]] || $game reference --quiet --unoccluded --spp "$spp" --out "$out/$name-$mode-$ms-ref.exr" "${args[@]}" >/dev/null
+      json=$($game compare "$out/$name-$mode-$ms-ref.exr" "$out/$name-$mode-$ms.exr" --diff "$out/$name-$mode-$ms-flip.png")
       read -r mean p99 rmse < <(python3 -c "import json,sys; d=json.loads(sys.argv[1]); print(f\"{d['mean_flip']:.4f} {d['p99_flip']:.4f} {d['rmse']:.4f}\")" "$json")
       label=$mode; [[ $mode != direct ]] && label="$mode (multiscatter $ms)"
       echo "| $name | $label | $mean | $p99 | $rmse |"

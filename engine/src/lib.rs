@@ -53,11 +53,14 @@
 //! loaded the image-based light is black and the skybox draws the procedural sky.
 //!
 //! Ground truth: [`reference`](mod@reference) renders the scene a frame would draw on the CPU
-//! ([`systems::reference_scene`] builds it from the world and the renderer's CPU copies): a BVH,
-//! the same BRDF, the environment by multiple importance sampling, the lights exactly, samples
-//! accumulated progressively on all cores and deterministic for a seed. [`compare`] measures how
-//! far one image is from another (RMSE, PSNR, FLIP); [`tonemap`] is the tonemap pass's display
-//! transform on the CPU.
+//! ([`systems::reference_scene`] builds it from the world and the renderer's CPU copies): a path
+//! tracer over a BVH, with the same BRDF as one lobe of a layered BSDF (multiple scattering and a
+//! refracting interface beside it), the lights and the environment sampled at every surface by
+//! multiple importance sampling behind shadow rays, paths of any length ended by Russian roulette,
+//! samples accumulated progressively on all cores and deterministic for a seed; or the raster
+//! path's own unoccluded one-bounce model. [`compare`] measures how far one image is from another
+//! (RMSE, PSNR, FLIP, luminance by band); [`tonemap`] is the tonemap pass's display transform on
+//! the CPU.
 //!
 //! # Layers: each module looks only down
 //!
@@ -68,8 +71,8 @@
 //!  render      Renderer, the facade over GpuScene (GPU caches, instances, lights, environment:
 //!              what the systems upload into) and the frame's passes (targets, PBR, tonemap, UI,
 //!              the frame graph, the pixel probe), which read it through a PassContext
-//!  reference   (beside render; neither uses the other) CPU ground truth: BRDF, sky, the
-//!              reference renderer
+//!  reference   (beside render; neither uses the other) CPU ground truth: BRDF and BSDF, sky,
+//!              the path tracer
 //!  ibl, surface
 //!              the environment bake (compute), its maps and disk cache; the window surface
 //!  gpu, compare

@@ -576,6 +576,39 @@ fn reference_and_compare_measure_the_raster_frame() {
     assert_eq!(summary["spp"], 16);
     assert!(summary["samples_per_second"].as_f64().unwrap() > 0.0, "{summary}");
     assert!(summary["triangles"].as_u64().unwrap() > 1000, "{summary}");
+    // Every bounce by default: a path meets more surfaces than the camera rays do, and traces
+    // more rays than samples (shadow rays at every surface).
+    assert_eq!(summary["transport"]["bounces"], engine::reference::ALL_BOUNCES, "{summary}");
+    assert!(summary["mean_path_length"].as_f64().unwrap() > 1.0, "{summary}");
+    assert!(
+        summary["rays_per_second"].as_f64().unwrap() > summary["samples_per_second"].as_f64().unwrap(),
+        "{summary}"
+    );
+    for (options, transport) in [
+        (&["--bounces", "2"][..], serde_json::json!({"bounces": 2})),
+        (&["--occlusion"], serde_json::json!({"bounces": 1})),
+        (&["--unoccluded"], serde_json::json!("unoccluded")),
+    ] {
+        let other = path("other.exr");
+        let run = [&["reference", "--out", other.as_str(), "--spp", "2"][..], options, &scene].concat();
+        let out = game(&run);
+        assert!(out.status.success(), "{options:?}: {}", stderr(&out));
+        let summary = json_line(&out);
+        assert_eq!(summary["transport"], transport, "{summary}");
+        let length = summary["mean_path_length"].as_f64().unwrap();
+        if transport == serde_json::json!("unoccluded") {
+            // Nothing is traced past the camera rays.
+            assert_eq!(length, 1.0, "{summary}");
+            assert_eq!(summary["rays"], 64 * 48 * 2, "{summary}");
+        } else {
+            assert!(length > 1.0, "{summary}");
+        }
+    }
+    // No bounce at all, and two light models at once, are refused by the parser.
+    for options in [&["--bounces", "0"][..], &["--occlusion", "--unoccluded"], &["--bounces", "3", "--unoccluded"]] {
+        let out = game(&[&["reference", "--out", "x.png"][..], options].concat());
+        assert_eq!(out.status.code(), Some(2), "{options:?}: {}", stderr(&out));
+    }
     // The EXR comes with a PNG through the same tone curve.
     let png = image::open(dir.join("truth.png")).unwrap().to_rgba8();
     assert_eq!(png.dimensions(), (64, 48));

@@ -330,19 +330,19 @@ impl Bvh {
             // Inner children to push, nearest last (to be visited first).
             let mut inner = [(0u32, 0f32); 4];
             let mut n_inner = 0;
-            for lane in 0..4 {
+            for (lane, &entry) in near.iter().enumerate() {
                 let count = node.count[lane];
                 // Infinite: missed, which an infinite t_far would let through.
-                if count == EMPTY || near[lane] == f32::INFINITY || near[lane] > t_far {
+                if count == EMPTY || entry == f32::INFINITY || entry > t_far {
                     continue;
                 }
                 if count == 0 {
                     let mut k = n_inner;
-                    while k > 0 && inner[k - 1].1 < near[lane] {
+                    while k > 0 && inner[k - 1].1 < entry {
                         inner[k] = inner[k - 1];
                         k -= 1;
                     }
-                    inner[k] = (node.index[lane], near[lane]);
+                    inner[k] = (node.index[lane], entry);
                     n_inner += 1;
                     continue;
                 }
