@@ -71,7 +71,7 @@ mod tests {
             list,
             vec![FigureSource::Sphere, FigureSource::Grid, FigureSource::Glass, FigureSource::File(helmet.clone())]
         );
-        assert_eq!(first, 2, "the helmet is shown first");
+        assert_eq!(first, 3, "the helmet is shown first");
         assert_eq!(scene.env, EnvironmentSource::Panorama(panorama.clone()));
         // What ships is a whole model and a readable panorama, not a stub.
         let model = engine::assets::gltf::parse_gltf(&helmet, None).expect("the shipped helmet parses");
