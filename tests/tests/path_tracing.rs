@@ -293,7 +293,7 @@ fn every_bsdf_samples_what_it_evaluates() {
             multiscatter,
             transmission,
             ior: 1.5,
-            raster_conventions: false,
+            raster_view_clamp: false,
         };
         let bsdf = Bsdf::new(&inputs, v);
         let (nt, np) = (600, 300);
@@ -359,7 +359,7 @@ fn a_white_metal_with_multiple_scattering_reflects_all_it_receives() {
                     multiscatter,
                     transmission: 0.0,
                     ior: 1.5,
-                    raster_conventions: false,
+                    raster_view_clamp: false,
                 };
                 let bsdf = Bsdf::new(&inputs, v);
                 let mut rng = Rng::for_sample(5, 0, 0);
@@ -386,7 +386,7 @@ fn a_viewer_below_the_shading_normal_sees_no_reflection_along_light_paths() {
     let normal = DVec3::new(0.8, 0.0, 0.6);
     let v = DVec3::new(-0.8, 0.0, 0.6);
     assert!(normal.dot(v) < 0.0 && face.dot(v) > 0.0);
-    let inputs = |raster_conventions| BsdfInputs {
+    let inputs = |raster_view_clamp| BsdfInputs {
         normal,
         face_normal: face,
         outward_normal: normal,
@@ -395,7 +395,7 @@ fn a_viewer_below_the_shading_normal_sees_no_reflection_along_light_paths() {
         multiscatter: true,
         transmission: 0.0,
         ior: 1.5,
-        raster_conventions,
+        raster_view_clamp,
     };
     let h = normal;
     let l = (2.0 * v.dot(h) * h - v).normalize();

@@ -102,14 +102,11 @@ pub struct BsdfInputs {
     pub transmission: f64,
     /// Index of refraction of the inside (`KHR_materials_ior`).
     pub ior: f64,
-    /// The shaders' conventions where a normal map turns the shading normal away from the
-    /// geometry: a viewer below the shading normal's horizon sees the core lobes at N.V = 1e-4,
-    /// and light from below the geometric surface is reflected as the shading normal sees it.
-    /// Without them (light paths), such a viewer sees nothing of the core lobes (the clamp's
-    /// values grow without bound as the half vector meets the normal: no energy-conserving BRDF
-    /// has them, and paths through such points turn into fireflies), and no light arrives from
-    /// below the surface.
-    pub raster_conventions: bool,
+    /// A viewer below the shading normal's horizon (a normal map turned away from it) sees the
+    /// core lobes at N.V = 1e-4, as the shaders clamp it; without, it sees nothing of them (the
+    /// clamp's values grow without bound as the half vector meets the normal: no energy
+    /// conserving BRDF has them, and light paths through such points turn into fireflies).
+    pub raster_view_clamp: bool,
 }
 
 /// The BSDF at one point for one view direction.
@@ -129,10 +126,8 @@ pub struct Bsdf {
     interface: Dielectric,
     /// w: the interface's weight, and the probability of sampling it.
     transmission: f64,
-    /// The core lobes reflect towards the viewer ([`BsdfInputs::raster_conventions`]).
+    /// The core lobes reflect towards the viewer ([`BsdfInputs::raster_view_clamp`]).
     core_visible: bool,
-    /// Light from below the geometric surface is reflected ([`BsdfInputs::raster_conventions`]).
-    from_below: bool,
 }
 
 impl Bsdf {
@@ -178,15 +173,13 @@ impl Bsdf {
             p_specular,
             interface,
             transmission: ((1.0 - m.metallic) * inputs.transmission).clamp(0.0, 1.0),
-            core_visible: inputs.raster_conventions || n.dot(v) > 0.0,
-            from_below: inputs.raster_conventions,
+            core_visible: inputs.raster_view_clamp || n.dot(v) > 0.0,
         }
     }
 
-    /// The core BRDF's value towards `l` (zero below the shading surface, and below the geometric one
-    /// without the raster conventions).
+    /// The core BRDF's value towards `l` (zero below the shading or the geometric surface).
     fn core(&self, l: DVec3) -> BsdfValue {
-        if (!self.from_below && self.face.dot(l) <= 0.0) || !self.core_visible {
+        if self.face.dot(l) <= 0.0 || !self.core_visible {
             return BsdfValue::default();
         }
         let f = brdf::lobes(self.n, self.v, l, self.material, self.variants);
@@ -199,7 +192,7 @@ impl Bsdf {
 
     fn core_pdf(&self, l: DVec3) -> f64 {
         let n_dot_l = self.n.dot(l);
-        if n_dot_l <= 0.0 || (!self.from_below && self.face.dot(l) <= 0.0) || !self.core_visible {
+        if n_dot_l <= 0.0 || self.face.dot(l) <= 0.0 || !self.core_visible {
             return 0.0;
         }
         let h = (self.v + l).normalize_or_zero();

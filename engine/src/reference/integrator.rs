@@ -321,10 +321,9 @@ impl Tracer<'_> {
             if s.unlit {
                 return parts;
             }
-            // The raster path's own model keeps its conventions at normal-mapped points; light
-            // paths do not.
+            // The raster path's own model keeps its N.V clamp; light paths do not.
             let inputs =
-                BsdfInputs { raster_conventions: !self.transport.occlusion(), ..s.bsdf_inputs(&scene.settings) };
+                BsdfInputs { raster_view_clamp: !self.transport.occlusion(), ..s.bsdf_inputs(&scene.settings) };
             let bsdf = Bsdf::new(&inputs, v);
             // The occlusion texture stands in for the occlusion rays the raster model has not.
             let ao = if self.transport.occlusion() { 1.0 } else { s.occlusion };
