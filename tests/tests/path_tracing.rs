@@ -80,36 +80,30 @@ fn a_closed_room_glows_with_its_emission_over_one_minus_its_albedo() {
     // ...) = Le / (1 - rho) everywhere: every bounce counts, 10 on average at rho = 0.9.
     for (rho, spp) in [(0.5f32, 32), (0.9, 48)] {
         let material = PbrMaterial { emissive: [0.25; 3], double_sided: true, ..lambertian(rho) };
-        let cam = camera(Vec3::ZERO, Vec3::NEG_Z, 60.0);
-        let mut builder = SceneBuilder::new(SIZE, SIZE, cam, Arc::new(Environment::uniform([0.0; 3])), settings());
-        builder.add_mesh(&flat(&uv_sphere(1.0, 48, 24)), Mat4::IDENTITY, SceneMaterial::untextured(material));
-        let image = render(builder.build(), ReferenceOptions::default(), spp, 1);
+        let room = || {
+            let cam = camera(Vec3::ZERO, Vec3::NEG_Z, 60.0);
+            let mut b = SceneBuilder::new(SIZE, SIZE, cam, Arc::new(Environment::uniform([0.0; 3])), settings());
+            b.add_mesh(&flat(&uv_sphere(1.0, 48, 24)), Mat4::IDENTITY, SceneMaterial::untextured(material));
+            b.build()
+        };
+        let image = render(room(), ReferenceOptions::default(), spp, 1);
         let expected = 0.25 / (1.0 - rho as f64);
         let (mean, sigma) = mean_of(&image, &all_pixels());
         assert!(
             (mean - expected).abs() <= 4.0 * sigma,
             "rho {rho}: mean radiance {mean} (standard error {sigma}) vs Le / (1 - rho) = {expected}"
         );
-        // And one bounce is far from it: the other bounces are what the closed form needs.
-        let one = render(
-            {
-                let mut b = SceneBuilder::new(SIZE, SIZE, cam, Arc::new(Environment::uniform([0.0; 3])), settings());
-                b.add_mesh(&flat(&uv_sphere(1.0, 48, 24)), Mat4::IDENTITY, SceneMaterial::untextured(material));
-                b.build()
-            },
-            ReferenceOptions::bounces(1),
-            4,
-            1,
-        );
+        // One bounce is Le (1 + rho): the other bounces are what the closed form needs.
+        let one = render(room(), ReferenceOptions::bounces(1), 4, 1);
         let (one_mean, _) = mean_of(&one, &all_pixels());
         assert!((one_mean - 0.25 * (1.0 + rho as f64)).abs() < 0.01, "rho {rho}: one bounce gives {one_mean}");
     }
 }
 
 /// Two overlapping spheres (a concave crease where they meet) and a cube beside them.
-fn concave_scene(material: PbrMaterial, environment: Environment) -> ReferenceScene {
+fn concave_scene(material: PbrMaterial, environment: Environment, settings: RenderSettings) -> ReferenceScene {
     let cam = camera(Vec3::new(0.0, 0.6, 4.0), Vec3::ZERO, 55.0);
-    let mut builder = SceneBuilder::new(SIZE, SIZE, cam, Arc::new(environment), settings());
+    let mut builder = SceneBuilder::new(SIZE, SIZE, cam, Arc::new(environment), settings);
     let sphere = flat(&uv_sphere(0.8, 40, 20));
     for x in [-0.55f32, 0.55] {
         builder.add_mesh(&sphere, Mat4::from_translation(Vec3::new(x, 0.0, 0.0)), SceneMaterial::untextured(material));
@@ -122,22 +116,12 @@ fn concave_scene(material: PbrMaterial, environment: Environment) -> ReferenceSc
     builder.build()
 }
 
-/// The pixels that see the scene's surfaces (not the environment), found with a one-bounce
-/// image in the normal-vector mode.
+/// The pixels that see the concave scene's surfaces (not the environment), found with a
+/// one-bounce image in the normal-vector mode.
 fn covered_pixels(material: PbrMaterial) -> Vec<(u32, u32)> {
     let settings = RenderSettings { mode: engine::ShadingMode::GeometricNormal, ..settings() };
-    let cam = camera(Vec3::new(0.0, 0.6, 4.0), Vec3::ZERO, 55.0);
-    let mut builder = SceneBuilder::new(SIZE, SIZE, cam, Arc::new(Environment::uniform([0.0; 3])), settings);
-    let sphere = flat(&uv_sphere(0.8, 40, 20));
-    for x in [-0.55f32, 0.55] {
-        builder.add_mesh(&sphere, Mat4::from_translation(Vec3::new(x, 0.0, 0.0)), SceneMaterial::untextured(material));
-    }
-    builder.add_mesh(
-        &flat(&cube(0.7)),
-        Mat4::from_translation(Vec3::new(0.0, -0.9, 0.4)),
-        SceneMaterial::untextured(material),
-    );
-    let image = render(builder.build(), ReferenceOptions::bounces(1), 1, 0);
+    let scene = concave_scene(material, Environment::uniform([0.0; 3]), settings);
+    let image = render(scene, ReferenceOptions::bounces(1), 1, 0);
     let pixels: Vec<(u32, u32)> =
         all_pixels().into_iter().filter(|&(x, y)| image.pixel(x, y)[..3] != [0.0; 3]).collect();
     assert!(pixels.len() > (SIZE * SIZE / 4) as usize, "{} pixels covered", pixels.len());
@@ -149,13 +133,18 @@ fn the_white_furnace_holds_around_concave_geometry_for_every_bounce() {
     // Surfaces that absorb nothing under a uniform environment of radiance 1 are at radiance 1
     // everywhere, however light bounces between them: a white Lambertian, and a white rough
     // metal (single scattering loses up to a fifth at roughness 1; the multiple-scattering lobe
-    // returns it). A grey Lambertian of albedo rho is darker in the crease than rho.
+    // returns it); a grey sphere returns its albedo.
     let white_metal = PbrMaterial::with_factors([1.0; 3], 1.0, 1.0);
     for (name, material, tolerance) in
         [("white Lambertian", lambertian(1.0), 1e-3), ("white rough metal", white_metal, 5e-3)]
     {
         let pixels = covered_pixels(material);
-        let image = render(concave_scene(material, Environment::uniform([1.0; 3])), ReferenceOptions::default(), 32, 2);
+        let image = render(
+            concave_scene(material, Environment::uniform([1.0; 3]), settings()),
+            ReferenceOptions::default(),
+            32,
+            2,
+        );
         let (mean, sigma) = mean_of(&image, &pixels);
         assert!((mean - 1.0).abs() <= 4.0 * sigma + tolerance, "{name}: {mean} (standard error {sigma})");
         for &(x, y) in &pixels {
@@ -169,26 +158,8 @@ fn the_white_furnace_holds_around_concave_geometry_for_every_bounce() {
         ..settings()
     };
     let pixels = covered_pixels(white_metal);
-    let mut builder = SceneBuilder::new(
-        SIZE,
-        SIZE,
-        camera(Vec3::new(0.0, 0.6, 4.0), Vec3::ZERO, 55.0),
-        Arc::new(Environment::uniform([1.0; 3])),
-        single,
-    );
-    for x in [-0.55f32, 0.55] {
-        builder.add_mesh(
-            &flat(&uv_sphere(0.8, 40, 20)),
-            Mat4::from_translation(Vec3::new(x, 0.0, 0.0)),
-            SceneMaterial::untextured(white_metal),
-        );
-    }
-    builder.add_mesh(
-        &flat(&cube(0.7)),
-        Mat4::from_translation(Vec3::new(0.0, -0.9, 0.4)),
-        SceneMaterial::untextured(white_metal),
-    );
-    let (mean, _) = mean_of(&render(builder.build(), ReferenceOptions::default(), 8, 2), &pixels);
+    let scene = concave_scene(white_metal, Environment::uniform([1.0; 3]), single);
+    let (mean, _) = mean_of(&render(scene, ReferenceOptions::default(), 8, 2), &pixels);
     assert!(mean < 0.95, "single scattering: {mean}");
     // A grey sphere alone (convex: nothing to bounce between) returns its albedo exactly.
     let cam = camera(Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO, 40.0);
@@ -325,8 +296,13 @@ fn every_bsdf_samples_what_it_evaluates() {
 
 #[test]
 fn paths_are_the_same_for_a_seed_whatever_the_threads_and_batches() {
-    let scene =
-        || concave_scene(PbrMaterial::with_factors([0.8, 0.5, 0.3], 0.2, 0.4), Environment::uniform([1.0, 0.9, 0.8]));
+    let scene = || {
+        concave_scene(
+            PbrMaterial::with_factors([0.8, 0.5, 0.3], 0.2, 0.4),
+            Environment::uniform([1.0, 0.9, 0.8]),
+            settings(),
+        )
+    };
     let many = render(scene(), ReferenceOptions::default(), 4, 42);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
     let one_thread = pool.install(|| render(scene(), ReferenceOptions::default(), 4, 42));
