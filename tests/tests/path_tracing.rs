@@ -264,7 +264,6 @@ fn every_bsdf_samples_what_it_evaluates() {
             multiscatter,
             transmission,
             ior: 1.5,
-            raster_view_clamp: false,
         };
         let bsdf = Bsdf::new(&inputs, v);
         let (nt, np) = (600, 300);
@@ -335,7 +334,6 @@ fn a_white_metal_with_multiple_scattering_reflects_all_it_receives() {
                     multiscatter,
                     transmission: 0.0,
                     ior: 1.5,
-                    raster_view_clamp: false,
                 };
                 let bsdf = Bsdf::new(&inputs, v);
                 let mut rng = Rng::for_sample(5, 0, 0);
@@ -352,17 +350,16 @@ fn a_white_metal_with_multiple_scattering_reflects_all_it_receives() {
 }
 
 #[test]
-fn a_viewer_below_the_shading_normal_sees_no_reflection_along_light_paths() {
+fn a_viewer_below_the_shading_normal_sees_no_reflection() {
     // A normal map can turn the shading normal away from a viewer the surface faces. The
-    // shaders clamp N.V to 1e-4 there, where a glossy lobe's value reaches 1e7 per steradian:
-    // along light paths those points would be fireflies that add energy no surface has, so the
-    // path tracer's BSDF reflects nothing towards such a viewer; the raster path's own model
-    // keeps the clamp.
+    // shaders clamp N.V to 1e-4 there, where a glossy lobe's value reaches 1e7 per steradian;
+    // paths through such points would be fireflies that add energy no surface has, so the
+    // reference's BSDF reflects nothing of its core lobes towards such a viewer.
     let face = DVec3::Z;
     let normal = DVec3::new(0.8, 0.0, 0.6);
     let v = DVec3::new(-0.8, 0.0, 0.6);
     assert!(normal.dot(v) < 0.0 && face.dot(v) > 0.0);
-    let inputs = |raster_view_clamp| BsdfInputs {
+    let inputs = BsdfInputs {
         normal,
         face_normal: face,
         outward_normal: normal,
@@ -371,15 +368,15 @@ fn a_viewer_below_the_shading_normal_sees_no_reflection_along_light_paths() {
         multiscatter: true,
         transmission: 0.0,
         ior: 1.5,
-        raster_view_clamp,
     };
-    let h = normal;
-    let l = (2.0 * v.dot(h) * h - v).normalize();
-    let paths = Bsdf::new(&inputs(false), v);
-    assert_eq!(paths.eval(l).total(), DVec3::ZERO);
+    let bsdf = Bsdf::new(&inputs, v);
+    // Towards the mirror direction about the shading normal, where the clamped lobe peaks.
+    let l = (2.0 * v.dot(normal) * normal - v).normalize();
+    assert_eq!(bsdf.eval(l).total(), DVec3::ZERO);
+    assert_eq!(bsdf.eval((face + normal).normalize()).total(), DVec3::ZERO);
     let mut rng = Rng::for_sample(0, 0, 0);
-    assert!((0..100).all(|_| paths.sample(&mut rng).is_none_or(|s| s.weight.total() == DVec3::ZERO)));
-    let raster = Bsdf::new(&inputs(true), v);
-    let peak = raster.eval((v + 2.0 * normal).normalize()).total().x;
-    assert!(peak.is_finite(), "the clamp's value stays finite: {peak}");
+    assert!((0..100).all(|_| bsdf.sample(&mut rng).is_none()));
+    // Seen from above its horizon the same surface reflects.
+    let above = Bsdf::new(&inputs, DVec3::new(0.6, 0.0, 0.8));
+    assert!(above.eval((face + normal).normalize()).total().x > 0.0);
 }

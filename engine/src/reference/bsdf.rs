@@ -102,11 +102,6 @@ pub struct BsdfInputs {
     pub transmission: f64,
     /// Index of refraction of the inside (`KHR_materials_ior`).
     pub ior: f64,
-    /// A viewer below the shading normal's horizon (a normal map turned away from it) sees the
-    /// core lobes at N.V = 1e-4, as the shaders clamp it; without, it sees nothing of them (the
-    /// clamp's values grow without bound as the half vector meets the normal: no energy
-    /// conserving BRDF has them, and light paths through such points turn into fireflies).
-    pub raster_view_clamp: bool,
 }
 
 /// The BSDF at one point for one view direction.
@@ -126,7 +121,10 @@ pub struct Bsdf {
     interface: Dielectric,
     /// w: the interface's weight, and the probability of sampling it.
     transmission: f64,
-    /// The core lobes reflect towards the viewer ([`BsdfInputs::raster_view_clamp`]).
+    /// The core lobes reflect towards the viewer: not where a normal map turns the shading
+    /// normal away from it. (The shaders clamp N.V to 1e-4 there, where a glossy lobe's value
+    /// reaches 1e7 per steradian: no energy-conserving BRDF has such values, and paths through
+    /// such points are fireflies that add energy no surface has.)
     core_visible: bool,
 }
 
@@ -173,7 +171,7 @@ impl Bsdf {
             p_specular,
             interface,
             transmission: ((1.0 - m.metallic) * inputs.transmission).clamp(0.0, 1.0),
-            core_visible: inputs.raster_view_clamp || n.dot(v) > 0.0,
+            core_visible: n.dot(v) > 0.0,
         }
     }
 

@@ -22,7 +22,7 @@
 use glam::{DVec3, Vec3};
 
 use super::brdf::{self, Lobes, MIN_ROUGHNESS};
-use super::bsdf::{Bsdf, BsdfInputs, BsdfValue};
+use super::bsdf::{Bsdf, BsdfValue};
 use super::sampling::{self, Rng};
 use super::scene::{ReferenceScene, SurfacePoint};
 use crate::modes::{Display, ShadingMode};
@@ -321,10 +321,7 @@ impl Tracer<'_> {
             if s.unlit {
                 return parts;
             }
-            // The raster path's own model keeps its N.V clamp; light paths do not.
-            let inputs =
-                BsdfInputs { raster_view_clamp: !self.transport.occlusion(), ..s.bsdf_inputs(&scene.settings) };
-            let bsdf = Bsdf::new(&inputs, v);
+            let bsdf = Bsdf::new(&s.bsdf_inputs(&scene.settings), v);
             // The occlusion texture stands in for the occlusion rays the raster model has not.
             let ao = if self.transport.occlusion() { 1.0 } else { s.occlusion };
             if !bsdf.is_delta() {

@@ -264,8 +264,7 @@ impl SurfacePoint {
         }
     }
 
-    /// What the BSDF at this point is built from, with `settings`' BRDF variants (and the
-    /// raster path's N.V clamp, [`super::bsdf::BsdfInputs::raster_view_clamp`]).
+    /// What the BSDF at this point is built from, with `settings`' BRDF variants.
     pub fn bsdf_inputs(&self, settings: &RenderSettings) -> super::bsdf::BsdfInputs {
         super::bsdf::BsdfInputs {
             normal: self.normal,
@@ -276,7 +275,6 @@ impl SurfacePoint {
             multiscatter: settings.environment.multiscatter,
             transmission: self.transmission,
             ior: self.ior,
-            raster_view_clamp: true,
         }
     }
 }
