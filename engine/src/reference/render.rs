@@ -20,7 +20,7 @@ use crate::error::{EngineError, Result};
 use crate::image_io::RenderedImage;
 use crate::modes::ShadingMode;
 
-/// Largest image [`Reference`] accumulates (40 bytes a pixel, twice while a pass runs: 1.3 GB).
+/// Largest image [`Reference`] accumulates (40 bytes a pixel, twice while samples are added: 1.3 GB).
 pub const MAX_PIXELS: usize = 4096 * 4096;
 
 /// What light the reference follows.
