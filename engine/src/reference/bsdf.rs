@@ -55,6 +55,11 @@ impl BsdfValue {
         Self { diffuse: self.diffuse * k, specular: self.specular * k, transmission: self.transmission * k }
     }
 
+    /// Every lobe times `light` (per channel).
+    pub fn times(&self, light: DVec3) -> Self {
+        Self { diffuse: self.diffuse * light, specular: self.specular * light, transmission: self.transmission * light }
+    }
+
     /// The value carried wholly by `lobe`.
     pub fn only(lobe: LobeKind, value: DVec3) -> Self {
         let mut out = Self::default();

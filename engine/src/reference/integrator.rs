@@ -313,12 +313,12 @@ impl Tracer<'_> {
         let mut depth = 1;
         loop {
             let s = &surface;
-            let emitted = if s.unlit { s.base.truncate().as_dvec3() } else { s.emissive_color * s.emissive_strength };
             match &path {
-                None => parts.emitted += emitted,
-                Some(p) => parts.emitted += p.total() * emitted,
+                None => parts.emitted += s.emitted(),
+                Some(p) => parts.emitted += p.total() * s.emitted(),
             }
-            if s.unlit {
+            // Past the last bounce only what the surface emits counts.
+            if s.unlit || depth > bounces {
                 return parts;
             }
             let bsdf = Bsdf::new(&s.bsdf_inputs(&scene.settings), v);
@@ -336,80 +336,52 @@ impl Tracer<'_> {
                     {
                         continue;
                     }
-                    parts.add(Source::Light, scaled_by(value, irradiance), path.as_ref());
+                    parts.add(Source::Light, value.times(irradiance), path.as_ref());
                 }
                 let e = env.sample(rng.next_2d());
                 if e.pdf > 0.0 {
                     let value = bsdf.eval(e.direction);
                     if value.total().max_element() > 0.0 && self.visible(s, e.direction, f32::INFINITY, counts) {
                         let weight = sampling::power_heuristic(e.pdf, bsdf.pdf(e.direction)) / e.pdf * ao;
-                        parts.add(Source::Environment, scaled_by(value, e.radiance * weight), path.as_ref());
+                        parts.add(Source::Environment, value.times(e.radiance * weight), path.as_ref());
                     }
                 }
             }
             let Some(sample) = bsdf.sample(rng) else { return parts };
-            let next = match &path {
-                None => Throughput { first: sample.weight, rest: DVec3::ONE },
-                Some(p) => Throughput { first: p.first, rest: p.rest * sample.weight.total() },
-            };
             // Where the sample leads: the environment (with its MIS weight) or the next surface.
+            let origin = offset(s, sample.l);
             let hit = if self.transport.occlusion() {
                 counts.rays += 1;
-                scene.trace(offset(s, sample.l), sample.l.as_vec3(), false, self.blend_u)
+                scene.trace(origin, sample.l.as_vec3(), false, self.blend_u)
             } else {
                 None
             };
             let Some(hit) = hit else {
                 let weight = if sample.delta { 1.0 } else { sampling::power_heuristic(sample.pdf, env.pdf(sample.l)) };
                 let radiance = env.radiance(sample.l) * (weight * ao);
-                match &path {
-                    None => parts.add(Source::Environment, scaled_by(sample.weight, radiance), None),
-                    Some(p) => parts.add(Source::Environment, BsdfValue::only_total(sample.weight, radiance), Some(p)),
-                }
+                parts.add(Source::Environment, sample.weight.times(radiance), path.as_ref());
                 return parts;
             };
             counts.vertices += 1;
-            let origin = offset(s, sample.l);
             surface = scene.surface(&hit, (origin, sample.l.as_vec3()), false);
             v = -sample.l;
-            path = Some(next);
-            if depth >= bounces {
-                // The last bounce's light: what the surface it reaches emits.
-                let s = &surface;
-                let emitted =
-                    if s.unlit { s.base.truncate().as_dvec3() } else { s.emissive_color * s.emissive_strength };
-                parts.emitted += next.total() * emitted;
-                return parts;
-            }
+            path = Some(match path {
+                None => Throughput { first: sample.weight, rest: DVec3::ONE },
+                Some(p) => Throughput { first: p.first, rest: p.rest * sample.weight.total() },
+            });
             depth += 1;
             eta_scale *= sample.eta * sample.eta;
-            if depth > ROULETTE_AFTER {
-                let survive = (next.total().max_element() * eta_scale).min(1.0);
+            if depth > ROULETTE_AFTER
+                && depth <= bounces
+                && let Some(p) = &mut path
+            {
+                let survive = (p.total().max_element() * eta_scale).min(1.0);
                 if survive <= 0.0 || rng.next_f64() >= survive {
                     return parts;
                 }
-                if let Some(p) = &mut path {
-                    p.rest /= survive;
-                }
+                p.rest /= survive;
             }
         }
-    }
-}
-
-/// `value`'s lobes each times `light`.
-fn scaled_by(value: BsdfValue, light: DVec3) -> BsdfValue {
-    BsdfValue {
-        diffuse: value.diffuse * light,
-        specular: value.specular * light,
-        transmission: value.transmission * light,
-    }
-}
-
-impl BsdfValue {
-    /// `weight`'s total times `light`, as one value (the lobes of a later vertex do not matter:
-    /// the first surface's do).
-    fn only_total(weight: BsdfValue, light: DVec3) -> Self {
-        Self::only(super::bsdf::LobeKind::Specular, weight.total() * light)
     }
 }
 

@@ -253,6 +253,11 @@ pub(crate) struct SurfacePoint {
 }
 
 impl SurfacePoint {
+    /// The radiance the surface emits: its emission, or for an unlit material its base colour.
+    pub fn emitted(&self) -> DVec3 {
+        if self.unlit { self.base.truncate().as_dvec3() } else { self.emissive_color * self.emissive_strength }
+    }
+
     /// The core BRDF's material here.
     pub fn brdf_material(&self) -> super::brdf::BrdfMaterial {
         super::brdf::BrdfMaterial {
