@@ -2,7 +2,7 @@
 # The raster path's error against the reference renderer in the raster path's own light model
 # (--unoccluded: the first surface's light, nothing occluded, so that the difference is the
 # approximation alone) at 512², per scene and mode, and per roughness column and metallic row of
-# the grid: the tables of docs/fidelity.md. tools/fidelity/bounces.sh measures it against every
+# the grid: the tables of docs/fidelity.md. scripts/fidelity-bounces.sh measures it against every
 # bounce.
 #   SPP=64 scripts/fidelity.sh [OUT_DIR]
 # Needs a release build (cargo build --release, or GAME=path/to/game) and the shared assets (PBR_ASSETS or ../shared/assets).

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Mean luminance by band for docs/fidelity.md ("Every bounce"), from the EXRs that
-tools/fidelity/bounces.sh writes.
+scripts/fidelity-bounces.sh writes.
 
 The bands are quantiles of the all-bounce reference's full image over the pixels it covers
 (alpha > 0): the darkest tenth, the next 15%, the next quarter, and the two brightest quarters.
@@ -10,7 +10,7 @@ punctual lights, the environment's diffuse and specular lobes), raster against e
 that the difference in the dark bands is read term by term.
 
 EXRs are read with Mitsuba's Bitmap (`pip install mitsuba`, as tools/mitsuba/ uses).
-Usage: tools/fidelity/bands.py OUT_DIR
+Usage: scripts/fidelity-bands.py OUT_DIR
 """
 
 import sys

@@ -2,10 +2,10 @@
 # Raster against the reference's three light models (the raster path's own unoccluded one, one
 # bounce with occlusion, every bounce) for the helmet and the sphere grid, the full image and
 # its terms, with both images' mean luminance by band of the reference's (docs/fidelity.md,
-# "Every bounce"). Usage: tools/fidelity/bounces.sh GAME OUT_DIR [SPP]
+# "Every bounce"). Usage: scripts/fidelity-bounces.sh GAME OUT_DIR [SPP]
 set -euo pipefail
 game=$1; out=$2; spp=${3:-256}
-assets=${PBR_ASSETS:-$(dirname "$0")/../../../shared/assets}
+assets=${PBR_ASSETS:-$(dirname "$0")/../../shared/assets}
 env=$assets/env/spiaggia_di_mondello_1k.hdr
 mkdir -p "$out"
 for scene in helmet grid; do
