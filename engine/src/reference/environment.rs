@@ -212,20 +212,6 @@ fn sanitize(rgb: [f32; 3]) -> [f32; 3] {
     rgb.map(|v| if v.is_finite() && v > 0.0 { v } else { 0.0 })
 }
 
-fn cumulative(weights: impl Iterator<Item = f64>, out: &mut Vec<f64>) -> f64 {
-    let start = out.len();
-    out.push(0.0);
-    let mut total = 0.0;
-    for w in weights {
-        total += w;
-        out.push(total);
-    }
-    for v in &mut out[start..] {
-        *v = if total > 0.0 { *v / total } else { 0.0 };
-    }
-    total
-}
-
 /// Vose's alias table of the distribution `pdf` (summing to 1).
 fn alias_table(pdf: &[f64]) -> Vec<(f64, u32)> {
     let n = pdf.len();
@@ -264,35 +250,19 @@ impl Panorama {
             }
             m
         };
-        let mut columns = Vec::with_capacity(height * (width + 1));
-        let mut row_weight = Vec::with_capacity(height);
-        for y in 0..height {
-            let sin = (PI * (y as f64 + 0.5) / height as f64).sin();
-            let w = cumulative((0..width).map(|x| dilated(x, y) * sin), &mut columns);
-            // A black row's texels are equally likely within it (its row weight is 0 anyway).
-            if w <= 0.0 {
-                let base = y * (width + 1);
-                for (x, v) in columns[base..base + width + 1].iter_mut().enumerate() {
-                    *v = x as f64 / width as f64;
-                }
-            }
-            row_weight.push(w);
-        }
-        let mut rows = Vec::with_capacity(height + 1);
-        let total = cumulative(row_weight.iter().copied(), &mut rows);
+        // Each texel's probability: its weight times the sine of its row (the solid angle of a
+        // texel) over the sum, or by solid angle alone for an all-black panorama.
+        let sin = |y: usize| (PI * (y as f64 + 0.5) / height as f64).sin();
+        let mut texel_pdf: Vec<f64> =
+            (0..height * width).map(|i| dilated(i % width, i / width) * sin(i / width)).collect();
+        let mut total: f64 = texel_pdf.iter().sum();
         if total <= 0.0 {
-            // An all-black panorama: sample the sphere's texels by solid angle.
-            rows.clear();
-            let sines: Vec<f64> = (0..height).map(|y| (PI * (y as f64 + 0.5) / height as f64).sin()).collect();
-            cumulative(sines.into_iter(), &mut rows);
+            texel_pdf = (0..height * width).map(|i| sin(i / width)).collect();
+            total = texel_pdf.iter().sum();
         }
-        let texel_pdf: Vec<f64> = (0..height * width)
-            .map(|i| {
-                let (y, x) = (i / width, i % width);
-                let row = &columns[y * (width + 1)..(y + 1) * (width + 1)];
-                (rows[y + 1] - rows[y]) * (row[x + 1] - row[x])
-            })
-            .collect();
+        for p in &mut texel_pdf {
+            *p /= total;
+        }
         let alias = alias_table(&texel_pdf);
         Self { width, height, rgb, texel_pdf, alias }
     }
