@@ -15,34 +15,18 @@ override BLEND: bool = false;
 override DOUBLE_SIDED: bool = false;
 override UNLIT: bool = false;
 
-// The material's texture slots that hold a texture (bit i for slot i: TEXTURE_* below), per
-// pipeline variant (PipelineKey::textures). Software rasterisers run both sides of a branch, so
-// a slot without a texture is compiled out rather than skipped at run time. With
-// OCCLUSION_IN_METALLIC_ROUGHNESS the occlusion bit is clear and occlusion is the
-// metallic-roughness texel's R (one texture holds both: materials.rs, OcclusionRead).
-override TEXTURES: u32 = 31u;
 // False in the variant for black environment maps (IblMaps::lights): every environment term is
 // zero, and the three environment lookups are compiled out.
 override ENVIRONMENT: bool = true;
-
-// Of the sampled slots (bit i for slot i), those that read TEXCOORD_1, and those with a
-// KHR_texture_transform other than the identity (PipelineKey::uv1, uv_transformed): each slot's
-// UV set and transform are constants of the variant, not a per-pixel select.
-override UV1_SLOTS: u32 = 0u;
-override UV_TRANSFORMS: u32 = 31u;
 
 // The frame's lights (LightSet in engine/src/render/passes/pbr.rs): how many, or DYNAMIC to read
 // the count from the light buffer, and the kinds that occur (bit 1 << LIGHT_*). As constants the
 // light loop has a fixed trip count, and the code of an absent kind is compiled out.
 override LIGHT_COUNT: u32 = 255u;
 override LIGHT_KINDS: u32 = 7u;
-
-const TEXTURE_BASE_COLOR: u32 = 1u;
-const TEXTURE_METALLIC_ROUGHNESS: u32 = 2u;
-const TEXTURE_NORMAL: u32 = 4u;
-const TEXTURE_OCCLUSION: u32 = 8u;
-const TEXTURE_EMISSIVE: u32 = 16u;
-const OCCLUSION_IN_METALLIC_ROUGHNESS: u32 = 32u;
+// How the shadow maps are read (FrameVariant::shadows, ShadowFilter::shader_id): 0 when no
+// light casts (the shadow code is compiled out), 1 one bilinear comparison, 2 3x3 of them.
+override SHADOW_FILTER: u32 = 2u;
 
 // What the pass outputs (ShadingSwitches.mode): ShadingMode::shader_id in engine/src/modes.rs.
 const MODE_FULL: u32 = 0u;
@@ -71,65 +55,9 @@ const MODE_UV0: u32 = 22u;
 const MODE_GEOMETRIC_NORMAL: u32 = 23u;
 const MODE_TANGENT: u32 = 24u;
 const MODE_SHADING_NORMAL: u32 = 25u;
+const MODE_SHADOW: u32 = 26u;
 
-// A KHR_texture_transform as the rows of its 2x3 matrix: uv' = (dot(u, (uv, 1)), dot(v, (uv, 1))).
-struct UvTransformRows {
-    u: vec3<f32>,
-    _pad0: f32,
-    v: vec3<f32>,
-    _pad1: f32,
-}
 
-struct MaterialUniforms {
-    base_color: vec4<f32>,
-    emissive: vec3<f32>,
-    // KHR_materials_emissive_strength.
-    emissive_strength: f32,
-    metallic: f32,
-    roughness: f32,
-    normal_scale: f32,
-    occlusion_strength: f32,
-    alpha_cutoff: f32,
-    _pad0: u32,
-    _pad1: u32,
-    _pad2: u32,
-    // KHR_texture_transform per slot (TEXTURE_* order).
-    uv_transforms: array<UvTransformRows, 5>,
-}
-
-@group(2) @binding(0) var<uniform> material: MaterialUniforms;
-@group(2) @binding(1) var base_color_texture: texture_2d<f32>;
-@group(2) @binding(2) var base_color_sampler: sampler;
-@group(2) @binding(3) var metallic_roughness_texture: texture_2d<f32>;
-@group(2) @binding(4) var metallic_roughness_sampler: sampler;
-@group(2) @binding(5) var normal_texture: texture_2d<f32>;
-@group(2) @binding(6) var normal_sampler: sampler;
-@group(2) @binding(7) var occlusion_texture: texture_2d<f32>;
-@group(2) @binding(8) var occlusion_sampler: sampler;
-@group(2) @binding(9) var emissive_texture: texture_2d<f32>;
-@group(2) @binding(10) var emissive_sampler: sampler;
-
-struct VertexInput {
-    @location(0) position: vec3<f32>,
-    @location(1) normal: vec3<f32>,
-    @location(2) tangent: vec4<f32>,
-    @location(3) uv0: vec2<f32>,
-    @location(4) uv1: vec2<f32>,
-    @location(5) color: vec4<f32>,
-}
-
-// The drawn instance's InstanceData (shaders/instances.wgsl), from the per-instance vertex
-// buffer: the model matrix's columns, then the normal matrix's (normal_x.w = -1 where the model
-// matrix mirrors, else 1).
-struct InstanceInput {
-    @location(6) model_0: vec4<f32>,
-    @location(7) model_1: vec4<f32>,
-    @location(8) model_2: vec4<f32>,
-    @location(9) model_3: vec4<f32>,
-    @location(10) normal_x: vec4<f32>,
-    @location(11) normal_y: vec4<f32>,
-    @location(12) normal_z: vec4<f32>,
-}
 
 struct VertexOutput {
     @builtin(position) clip_position: vec4<f32>,
@@ -166,23 +94,9 @@ fn sample_slot(t: texture_2d<f32>, s: sampler, in: VertexOutput, slot: u32, flag
     if ((TEXTURES & flag) == 0u) {
         return neutral;
     }
-    return textureSample(t, s, slot_uv(in, slot));
+    return textureSample(t, s, slot_uv(in.uv0, in.uv1, slot));
 }
 
-// Texture coordinates of texture slot `slot`: its UV set, then its KHR_texture_transform (both
-// chosen by the variant's constants).
-fn slot_uv(in: VertexOutput, slot: u32) -> vec2<f32> {
-    var uv = in.uv0;
-    if ((UV1_SLOTS & (1u << slot)) != 0u) {
-        uv = in.uv1;
-    }
-    if ((UV_TRANSFORMS & (1u << slot)) == 0u) {
-        return uv;
-    }
-    let h = vec3<f32>(uv, 1.0);
-    let m = material.uv_transforms[slot];
-    return vec2<f32>(dot(m.u, h), dot(m.v, h));
-}
 
 // Irradiance at the shaded point from light `i` (per unit area facing the light) and the unit vector towards it.
 struct LightSample {
@@ -220,6 +134,75 @@ fn sample_light(i: u32, position: vec3<f32>) -> LightSample {
     }
     s.irradiance = light.color * light.intensity * attenuation;
     return s;
+}
+
+// Which of light i's shadow views holds `position`: a directional light's cascade by view
+// depth, a point light's cube face by the major axis towards it, a spot light's one view.
+fn shadow_view_at(i: u32, position: vec3<f32>) -> u32 {
+    let first = lights.lights[i].shadow_view;
+    let kind = lights.lights[i].kind;
+    if (kind == LIGHT_POINT) {
+        let d = position - lights_data.lights[i].position;
+        let a = abs(d);
+        if (a.x >= a.y && a.x >= a.z) {
+            return first + select(1u, 0u, d.x > 0.0);
+        }
+        if (a.y >= a.z) {
+            return first + select(3u, 2u, d.y > 0.0);
+        }
+        return first + select(5u, 4u, d.z > 0.0);
+    }
+    var view = first;
+    if (kind == LIGHT_DIRECTIONAL) {
+        // Past each cascade's far end, the next; a select, not a branch, on the splits (data).
+        let depth = -(frame_data.view * vec4<f32>(position, 1.0)).z;
+        let count = lights.lights[i].shadow_views;
+        for (var c = 0u; c + 1u < count; c = c + 1u) {
+            view = view + select(0u, 1u, depth > shadows_data.views[first + c].split);
+        }
+    }
+    return view;
+}
+
+// The fraction of light i that reaches `position` past its shadow casters (1 where it casts
+// none), from its shadow map: the receiver moved towards the light by the depth bias and along
+// its geometric normal by the normal bias (both in texels of the map there; the normal offset
+// scaled by the sine of the angle of incidence, Holbert 2011), then compared with the map by
+// one bilinear comparison or 3x3 of them a texel apart (percentage-closer filtering, Reeves
+// et al. 1987). Outside the map: lit.
+fn light_visibility(i: u32, position: vec3<f32>, normal: vec3<f32>, l: vec3<f32>) -> f32 {
+    if (SHADOW_FILTER == 0u || lights.lights[i].shadow_view == NO_SHADOW) {
+        return 1.0;
+    }
+    let index = shadow_view_at(i, position);
+    let view = shadows_data.views[index];
+    let w = (view.view_proj * vec4<f32>(position, 1.0)).w;
+    let texel = view.texel * select(1.0, w, view.perspective == 1u);
+    let cos_l = clamp(dot(normal, l), -1.0, 1.0);
+    let sin_l = sqrt(max(1.0 - cos_l * cos_l, 0.0));
+    let n = select(-normal, normal, cos_l >= 0.0);
+    let biased = position + texel * (l * shadows_data.depth_bias + n * (shadows_data.normal_bias * sin_l));
+    let clip = view.view_proj * vec4<f32>(biased, 1.0);
+    if (clip.w <= 0.0) {
+        return 1.0;
+    }
+    let ndc = clip.xyz / clip.w;
+    let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
+    if (any(uv < vec2<f32>(0.0)) || any(uv > vec2<f32>(1.0)) || ndc.z > 1.0) {
+        return 1.0;
+    }
+    let depth = max(ndc.z, 0.0);
+    if (SHADOW_FILTER == 1u) {
+        return textureSampleCompareLevel(shadow_maps, shadow_sampler, uv, index, depth);
+    }
+    var sum = 0.0;
+    for (var y = -1; y <= 1; y = y + 1) {
+        for (var x = -1; x <= 1; x = x + 1) {
+            let offset = vec2<f32>(f32(x), f32(y)) * shadows_data.texel_uv;
+            sum = sum + textureSampleCompareLevel(shadow_maps, shadow_sampler, uv + offset, index, depth);
+        }
+    }
+    return sum / 9.0;
 }
 
 // The fragment stage in four steps, as Filament's shading_lit.fs: the material's inputs
@@ -339,6 +322,8 @@ struct Lighting {
     direct_specular: vec3<f32>,
     // The BRDF's factors for the first light, for the per-light term views.
     first: BrdfLobes,
+    // The first light's visibility past its shadow casters.
+    first_visibility: f32,
     indirect: IndirectLight,
     emitted: vec3<f32>,
 }
@@ -351,13 +336,17 @@ fn evaluate_lights(s: Surface, shading: ShadingSwitches) -> Lighting {
     if (LIGHT_COUNT != DYNAMIC) {
         count = LIGHT_COUNT;
     }
+    out.first_visibility = 1.0;
     for (var i = 0u; i < count; i = i + 1u) {
         let l = sample_light(i, s.position);
         let lobes = brdf_lobes(s.n, s.v, l.l, s.base_color.rgb, s.metallic, s.roughness, shading.visibility, shading.diffuse);
-        out.direct_diffuse = out.direct_diffuse + lobes.diffuse * l.irradiance * lobes.n_dot_l;
-        out.direct_specular = out.direct_specular + lobes.specular * l.irradiance * lobes.n_dot_l;
+        let visibility = light_visibility(i, s.position, s.geometric_normal, l.l);
+        let irradiance = l.irradiance * (lobes.n_dot_l * visibility);
+        out.direct_diffuse = out.direct_diffuse + lobes.diffuse * irradiance;
+        out.direct_specular = out.direct_specular + lobes.specular * irradiance;
         if (i == 0u) {
             out.first = lobes;
+            out.first_visibility = visibility;
         }
     }
     return out;
@@ -410,6 +399,7 @@ fn mode_radiance(mode: u32, s: Surface, lit: Lighting, uv0: vec2<f32>) -> vec3<f
         case MODE_SPLIT_SUM: { return ind.split_sum; }
         case MODE_ENERGY_COMPENSATION: { return ind.energy_compensation; }
         case MODE_SPECULAR_OCCLUSION: { return vec3<f32>(ind.specular_occlusion); }
+        case MODE_SHADOW: { return vec3<f32>(lit.first_visibility); }
         case MODE_BASE_COLOR: { return s.base_color.rgb; }
         case MODE_METALLIC: { return vec3<f32>(s.metallic); }
         case MODE_ROUGHNESS: { return vec3<f32>(s.roughness); }

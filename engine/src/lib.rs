@@ -167,8 +167,8 @@ pub use render::passes::UiFrame;
 pub use render::probe::Probe;
 pub use render::{GpuScene, OFFSCREEN_FORMAT, RenderStats, Renderer};
 pub use settings::{
-    Background, Diffuse, Display, EnvironmentLook, ModeGroup, ProceduralSky, RenderSettings, ShadingMode, Tonemap,
-    Visibility, Wipe,
+    Background, Diffuse, Display, EnvironmentLook, ModeGroup, ProceduralSky, RenderSettings, ShadingMode, ShadowFilter,
+    ShadowSettings, Tonemap, Visibility, Wipe,
 };
 pub use surface::WindowSurface;
 pub use systems::{

@@ -87,6 +87,7 @@ modes! {
     SplitSum = 13, "split-sum", Term, Raw, "split-sum specular albedo F0 x A + B from the BRDF LUT";
     EnergyCompensation = 14, "energy-compensation", Term, Raw, "energy multiple scattering adds, as a fraction of single scattering (factor - 1)";
     SpecularOcclusion = 15, "specular-occlusion", Term, Raw, "specular occlusion from ambient occlusion, N.V and roughness (Lagarde 2014)";
+    Shadow = 26, "shadow", Term, Raw, "visibility of the first light: 1 lit, 0 in its shadow (its shadow map; 1 where it casts none)";
     BaseColor = 16, "base-color", Input, Color, "base colour factor x texture x vertex colour (linear, shown sRGB-encoded)";
     Metallic = 17, "metallic", Input, Raw, "metalness factor x texture (B)";
     Roughness = 18, "roughness", Input, Raw, "perceptual roughness factor x texture (G)";

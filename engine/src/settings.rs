@@ -236,6 +236,105 @@ impl Wipe {
     }
 }
 
+/// How shadow maps are filtered where the PBR pass reads them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum ShadowFilter {
+    /// One bilinear depth comparison (the hardware's 2x2 percentage-closer filter).
+    Hard,
+    /// Percentage-closer filtering: 3x3 bilinear comparisons one texel apart, a 4x4-texel tent
+    /// (Reeves et al. 1987). Soft by a texel or two, which hides the maps' aliasing; the lights
+    /// are punctual (`KHR_lights_punctual`), so their exact shadows are hard and a wider,
+    /// contact-hardening filter (PCSS) would draw a penumbra no light here casts.
+    #[default]
+    Pcf,
+}
+
+impl ShadowFilter {
+    /// Every filter, in the order the viewer lists them.
+    pub const ALL: [ShadowFilter; 2] = [ShadowFilter::Hard, ShadowFilter::Pcf];
+
+    /// The name used on the command line, in the settings file and in the viewer.
+    pub fn name(self) -> &'static str {
+        match self {
+            ShadowFilter::Hard => "hard",
+            ShadowFilter::Pcf => "pcf",
+        }
+    }
+
+    /// The filter called `name` ([`ShadowFilter::name`]), if any.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|f| f.name() == name)
+    }
+
+    /// The value of `SHADOW_FILTER` in `pbr.wgsl` (0 is "no shadows": compiled out).
+    pub fn shader_id(self) -> u32 {
+        match self {
+            ShadowFilter::Hard => 1,
+            ShadowFilter::Pcf => 2,
+        }
+    }
+}
+
+/// Shadow maps: every punctual light whose [`crate::Light::shadows`] is set casts, while
+/// `enabled` is. A directional light draws `cascades` orthographic maps fitted to slices of the
+/// view; a spot light one perspective map; a point light six, a cube's faces.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShadowSettings {
+    /// Whether lights cast shadows at all (off: the shadow code is compiled out of the frame).
+    pub enabled: bool,
+    /// Width and height of each map in texels, clamped to [`ShadowSettings::MIN_MAP_SIZE`,
+    /// `MAX_MAP_SIZE`].
+    pub map_size: u32,
+    /// How the maps are filtered.
+    pub filter: ShadowFilter,
+    /// How far the receiver is moved towards the light before the depth comparison, in texels
+    /// of its map (a constant bias against acne).
+    pub depth_bias: f32,
+    /// How far the receiver is moved along its normal, in texels of its map, scaled by the sine
+    /// of the light's angle of incidence (normal-offset shadows, Holbert 2011): the bias that
+    /// grazing light needs, without the peter-panning a large depth bias gives.
+    pub normal_bias: f32,
+    /// Cascades of a directional light, 1 to [`ShadowSettings::MAX_CASCADES`].
+    pub cascades: u32,
+}
+
+impl ShadowSettings {
+    /// The smallest map size.
+    pub const MIN_MAP_SIZE: u32 = 64;
+    /// The largest map size.
+    pub const MAX_MAP_SIZE: u32 = 4096;
+    /// Most cascades of a directional light.
+    pub const MAX_CASCADES: u32 = 4;
+
+    /// The map size in use: `map_size` clamped to the allowed range.
+    pub fn size(&self) -> u32 {
+        self.map_size.clamp(Self::MIN_MAP_SIZE, Self::MAX_MAP_SIZE)
+    }
+
+    /// The cascade count in use: `cascades` clamped to 1..=[`ShadowSettings::MAX_CASCADES`].
+    pub fn cascade_count(&self) -> u32 {
+        self.cascades.clamp(1, Self::MAX_CASCADES)
+    }
+
+    /// A bias as shading uses it: finite and non-negative, else 0.
+    pub fn bias(value: f32) -> f32 {
+        if value.is_finite() { value.clamp(0.0, 64.0) } else { 0.0 }
+    }
+}
+
+impl Default for ShadowSettings {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            map_size: 2048,
+            filter: ShadowFilter::Pcf,
+            depth_bias: 1.0,
+            normal_bias: 1.5,
+            cascades: 3,
+        }
+    }
+}
+
 /// Everything about a frame that is not in the ECS world.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RenderSettings {
@@ -257,6 +356,8 @@ pub struct RenderSettings {
     pub environment: EnvironmentLook,
     /// Other settings right of a split, for comparing on one frame.
     pub wipe: Option<Wipe>,
+    /// The lights' shadow maps.
+    pub shadows: ShadowSettings,
 }
 
 impl Default for RenderSettings {
@@ -271,6 +372,7 @@ impl Default for RenderSettings {
             mode: ShadingMode::default(),
             environment: EnvironmentLook::default(),
             wipe: None,
+            shadows: ShadowSettings::default(),
         }
     }
 }

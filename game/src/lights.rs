@@ -30,7 +30,7 @@ impl LightSpec {
             }
             other => return Err(format!("'{other}' is not a light kind (directional, point or spot)")),
         };
-        let light = Light { kind, color: [1.0; 3], intensity, range: None };
+        let light = Light { kind, color: [1.0; 3], intensity, range: None, shadows: true };
         let direction = match kind {
             LightKind::Directional => Vec3::new(-0.5, -1.0, -0.8).normalize(),
             _ => -position.normalize(),

@@ -56,7 +56,38 @@ struct GpuLight {
     intensity: f32,
     cos_inner: f32,
     cos_outer: f32,
-    _pad: vec2<f32>,
+    // The first of the light's shadow views (ShadowUniforms.views, shadow_maps' layers), or
+    // NO_SHADOW; and how many it has (cascades; 1 for a spot light; 6 for a point light's faces
+    // +X, -X, +Y, -Y, +Z, -Z).
+    shadow_view: u32,
+    shadow_views: u32,
+}
+
+const NO_SHADOW: u32 = 0xffffffffu;
+const MAX_SHADOW_VIEWS: u32 = 24u;
+
+// One shadow map as the PBR pass reads it (engine/src/render/shadows.rs plans them).
+struct ShadowView {
+    // World to the map's clip space (depth 0 to 1).
+    view_proj: mat4x4<f32>,
+    // A texel's width in world units: as is (orthographic), or per unit of clip w (perspective).
+    texel: f32,
+    // A cascade's far end, in view depth from the camera.
+    split: f32,
+    // 1 for a perspective map.
+    perspective: u32,
+    _pad0: u32,
+}
+
+struct ShadowUniforms {
+    // The receiver's offsets before the depth comparison, in texels: towards the light, and
+    // along its normal (scaled by the sine of the angle of incidence).
+    depth_bias: f32,
+    normal_bias: f32,
+    // One texel in uv.
+    texel_uv: f32,
+    _pad0: f32,
+    views: array<ShadowView, 24>,
 }
 
 struct LightsUniform {
@@ -139,6 +170,11 @@ struct EnvironmentUniforms {
 // (engine/src/render/bindings.rs, storage_entry).
 @group(0) @binding(2) var<uniform> frame_data: FrameUniforms;
 @group(0) @binding(3) var<uniform> lights_data: LightsUniform;
+// The shadow views (data only: which view a light reads is in the light buffer), the maps, one
+// layer a view, and their comparison sampler (less-equal, bilinear: 2x2 percentage-closer).
+@group(0) @binding(4) var<uniform> shadows_data: ShadowUniforms;
+@group(0) @binding(5) var shadow_maps: texture_depth_2d_array;
+@group(0) @binding(6) var shadow_sampler: sampler_comparison;
 @group(1) @binding(7) var<uniform> environment_data: EnvironmentUniforms;
 
 // The value of a pipeline variant's constant (WGSL `override`) that means "read it from the

@@ -429,6 +429,7 @@ fn point_and_spot_lights_follow_the_inverse_square_law_and_their_cone() {
         color: [1.0; 3],
         intensity: 50.0,
         range: None,
+        shadows: true,
     };
     scene.world.spawn((spot, Transform { translation: eye, ..Transform::looking_along(-eye) }));
     let image = engine::render_image(&mut scene.world, &mut renderer).unwrap();

@@ -111,6 +111,11 @@ fn rust_mirror_structs_match_wgsl_layouts() {
     check_mirror::<FrameUniforms>(&pbr);
     check_mirror::<GpuLight>(&pbr);
     check_mirror::<LightsUniform>(&pbr);
+    check_mirror::<ShadowView>(&pbr);
+    check_mirror::<ShadowUniforms>(&pbr);
+    let (shadow, _) = validate(&shaders::SHADOW);
+    check_mirror::<CasterView>(&shadow);
+    check_mirror::<MaterialUniforms>(&shadow);
     check_mirror::<EnvironmentUniforms>(&pbr);
     check_mirror::<EnvironmentUniforms>(&tonemap);
     check_mirror::<FrameUniforms>(&tonemap);
@@ -271,7 +276,7 @@ fn pipeline_constants_name_the_shaders_overrides() {
         uv1: 0,
         uv_transformed: 0,
     };
-    let frame = FrameVariant::new(&engine::RenderSettings::default(), true, LightSet::default(), false);
+    let frame = FrameVariant::new(&engine::RenderSettings::default(), true, LightSet::default(), true, false);
     let set: BTreeSet<String> =
         PbrPass::pipeline_constants(key, frame).iter().map(|(name, _)| name.to_string()).collect();
     assert_eq!(set, overrides(&pbr), "the PBR pipelines set every override of pbr.wgsl, and no other");
@@ -498,7 +503,7 @@ fn storage_buffers_are_read_only_for_the_values_branches_read() {
     // and `params_data`.
     let control: [(&str, &[&str]); 4] = [
         ("frame", &["shading", "shading_b", "wipe_split", "left_is_data", "right_is_data"]),
-        ("lights", &["count", "lights[].kind", "lights[].range"]),
+        ("lights", &["count", "lights[].kind", "lights[].range", "lights[].shadow_view", "lights[].shadow_views"]),
         ("environment", &["background_mode", "sun_disc", "skybox_source", "skybox_panorama"]),
         ("params", &["curve", "curve_b", "display", "display_b"]),
     ];

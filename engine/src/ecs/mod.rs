@@ -320,17 +320,20 @@ pub struct Light {
     pub intensity: f32,
     /// Point and spot lights: distance where the light's influence ends; `None` = infinite.
     pub range: Option<f32>,
+    /// Whether the light casts shadows (while [`crate::ShadowSettings::enabled`] is set): true
+    /// for the lights the constructors make and those a glTF file brings.
+    pub shadows: bool,
 }
 
 impl Light {
     /// A directional light of `illuminance` lux.
     pub fn directional(color: [f32; 3], illuminance: f32) -> Self {
-        Self { kind: LightKind::Directional, color, intensity: illuminance, range: None }
+        Self { kind: LightKind::Directional, color, intensity: illuminance, range: None, shadows: true }
     }
 
     /// A point light of intensity `candela`, with an optional range.
     pub fn point(color: [f32; 3], candela: f32, range: Option<f32>) -> Self {
-        Self { kind: LightKind::Point, color, intensity: candela, range }
+        Self { kind: LightKind::Point, color, intensity: candela, range, shadows: true }
     }
 
     /// The cosines of the spot cone's inner and outer angles as shading uses them (outer clamped

@@ -24,6 +24,7 @@ const SKY: ShaderFile = shader_file!("common/sky.wgsl");
 const CUBEMAP: ShaderFile = shader_file!("common/cubemap.wgsl");
 const SAMPLING: ShaderFile = shader_file!("common/sampling.wgsl");
 const IBL: ShaderFile = shader_file!("common/ibl.wgsl");
+const MATERIAL: ShaderFile = shader_file!("common/material.wgsl");
 const IBL_COMMON: ShaderFile = shader_file!("ibl/common.wgsl");
 const IBL_BRIGHT_LIST: ShaderFile = shader_file!("ibl/bright_list.wgsl");
 
@@ -63,7 +64,12 @@ impl ShaderModuleSource {
 /// The PBR forward pass (vertex and fragment): glTF metallic-roughness materials lit by punctual
 /// lights and image-based lighting, into the HDR scene target.
 pub const PBR: ShaderModuleSource =
-    ShaderModuleSource { name: "pbr::shader", files: &[BINDINGS, BRDF, IBL, shader_file!("pbr.wgsl")] };
+    ShaderModuleSource { name: "pbr::shader", files: &[BINDINGS, BRDF, IBL, MATERIAL, shader_file!("pbr.wgsl")] };
+
+/// The shadow pass (vertex, and a fragment stage for masked and blended casters): the casters'
+/// depth from one shadow view.
+pub const SHADOW: ShaderModuleSource =
+    ShaderModuleSource { name: "shadow::shader", files: &[MATERIAL, shader_file!("shadow.wgsl")] };
 
 /// The drawn-instance gather (compute): the visible instances' matrices in draw order.
 pub const INSTANCES: ShaderModuleSource =
@@ -117,6 +123,7 @@ pub const IBL_BRDF_LUT: ShaderModuleSource = ShaderModuleSource {
 /// Every module the engine builds (validated on the CPU by the test suite).
 pub const ALL: &[ShaderModuleSource] = &[
     PBR,
+    SHADOW,
     INSTANCES,
     TONEMAP_MULTISAMPLED,
     TONEMAP_SINGLE,

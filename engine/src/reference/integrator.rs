@@ -234,6 +234,13 @@ impl Tracer<'_> {
             ShadingMode::Fresnel => return first().f,
             ShadingMode::NDotL => return DVec3::splat(first().n_dot_l),
             ShadingMode::SplitSum => return specular_albedo(scene, s, v, rng),
+            ShadingMode::Shadow => {
+                let lit = scene.lights.first().is_none_or(|light| {
+                    let (l, _, distance) = light.at(s.position);
+                    !light.shadows || self.visible(s, l, (distance * (1.0 - 1e-4)) as f32, counts)
+                });
+                return DVec3::splat(if lit { 1.0 } else { 0.0 });
+            }
             ShadingMode::BaseColor => return base,
             ShadingMode::Metallic => return DVec3::splat(s.metallic),
             ShadingMode::Roughness => return DVec3::splat(s.roughness),
@@ -281,6 +288,7 @@ impl Tracer<'_> {
             | ShadingMode::NDotL
             | ShadingMode::Prefiltered
             | ShadingMode::SplitSum
+            | ShadingMode::Shadow
             | ShadingMode::EnergyCompensation
             | ShadingMode::SpecularOcclusion
             | ShadingMode::BaseColor
@@ -332,7 +340,7 @@ impl Tracer<'_> {
                     }
                     let value = bsdf.eval(l);
                     if value.total().max_element() <= 0.0
-                        || !self.visible(s, l, (distance * (1.0 - 1e-4)) as f32, counts)
+                        || (light.shadows && !self.visible(s, l, (distance * (1.0 - 1e-4)) as f32, counts))
                     {
                         continue;
                     }

@@ -58,6 +58,9 @@ pub struct SceneLight {
     pub cos_inner: f32,
     /// Cosine of the spot cone's outer angle (1 for other kinds).
     pub cos_outer: f32,
+    /// Whether the light casts shadows ([`crate::ecs::Light::shadows`]): false, its light is not
+    /// behind a shadow ray.
+    pub shadows: bool,
 }
 
 impl SceneLight {
@@ -72,6 +75,7 @@ impl SceneLight {
             range: light.shaded_range(),
             cos_inner,
             cos_outer,
+            shadows: light.shadows,
         }
     }
 

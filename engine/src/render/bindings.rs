@@ -4,7 +4,8 @@
 //! (`instances/gather.rs`).
 
 /// Camera and lights: `FrameUniforms` at binding 0, `LightsUniform` at binding 1, and the same
-/// two buffers as uniforms at 2 and 3 (what no branch reads comes from those: `storage_entry`).
+/// two buffers as uniforms at 2 and 3 (what no branch reads comes from those: `storage_entry`);
+/// the shadow views at 4, the shadow maps at 5 and their comparison sampler at 6.
 pub const FRAME: u32 = 0;
 /// Environment: `EnvironmentUniforms` at binding 0, the specular cube (1), the irradiance cube (2),
 /// the BRDF LUT (3) and their sampler (4), the panorama (5) and its sampler (6), and
@@ -28,9 +29,22 @@ pub mod frame {
     pub const FRAME_DATA: u32 = 2;
     /// `lights_data`: the same buffer as [`LIGHTS`], as a uniform.
     pub const LIGHTS_DATA: u32 = 3;
+    /// `shadows_data`: `ShadowUniforms`, a uniform.
+    pub const SHADOWS_DATA: u32 = 4;
+    /// `shadow_maps`: the shadow maps, a depth texture array with a layer per shadow view.
+    pub const SHADOW_MAPS: u32 = 5;
+    /// `shadow_sampler`: a comparison sampler (less-equal, bilinear).
+    pub const SHADOW_SAMPLER: u32 = 6;
     /// Every binding with its WGSL variable's name.
-    pub const ALL: [(&str, u32); 4] =
-        [("frame", FRAME), ("lights", LIGHTS), ("frame_data", FRAME_DATA), ("lights_data", LIGHTS_DATA)];
+    pub const ALL: [(&str, u32); 7] = [
+        ("frame", FRAME),
+        ("lights", LIGHTS),
+        ("frame_data", FRAME_DATA),
+        ("lights_data", LIGHTS_DATA),
+        ("shadows_data", SHADOWS_DATA),
+        ("shadow_maps", SHADOW_MAPS),
+        ("shadow_sampler", SHADOW_SAMPLER),
+    ];
 }
 
 /// The bindings of group 1 ([`ENVIRONMENT`]), named as the WGSL variables.
@@ -121,7 +135,7 @@ pub mod gather {
 
 use std::num::NonZeroU64;
 
-use super::uniforms::{EnvironmentUniforms, FrameUniforms, LightsUniform, MaterialUniforms};
+use super::uniforms::{EnvironmentUniforms, FrameUniforms, LightsUniform, MaterialUniforms, ShadowUniforms};
 
 /// Number of texture/sampler pairs in the material group (base colour, metallic-roughness,
 /// normal, occlusion, emissive).
@@ -202,6 +216,23 @@ impl SceneLayouts {
                 storage_entry::<LightsUniform>(frame::LIGHTS, all, false),
                 uniform_entry::<FrameUniforms>(frame::FRAME_DATA, all, false),
                 uniform_entry::<LightsUniform>(frame::LIGHTS_DATA, all, false),
+                uniform_entry::<ShadowUniforms>(frame::SHADOWS_DATA, wgpu::ShaderStages::FRAGMENT, false),
+                wgpu::BindGroupLayoutEntry {
+                    binding: frame::SHADOW_MAPS,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Depth,
+                        view_dimension: wgpu::TextureViewDimension::D2Array,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: frame::SHADOW_SAMPLER,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
+                    count: None,
+                },
             ],
         });
         let texture = |binding, view_dimension| wgpu::BindGroupLayoutEntry {

@@ -4,7 +4,7 @@
 //! [`GpuScene`]; what a frame runs, in order, is [`super::graph::render_frame`].
 
 use super::bindings::frame;
-use super::passes::{PbrPass, TonemapPass, UiPass};
+use super::passes::{PbrPass, ShadowPass, TonemapPass, UiPass};
 use super::probe::{PixelWindow, ProbeTargets};
 use super::scene::GpuScene;
 use super::targets::{self, FrameTargets};
@@ -30,6 +30,7 @@ pub struct PassContext<'a> {
 #[derive(Debug)]
 pub(crate) struct FramePasses {
     pub(crate) targets: FrameTargets,
+    pub(crate) shadow: ShadowPass,
     pub(crate) pbr: PbrPass,
     pub(crate) tonemap: TonemapPass,
     pub(crate) ui: Option<UiPass>,
@@ -52,23 +53,12 @@ impl FramePasses {
         let samples = targets::supported_samples(&gpu.adapter);
         let targets = FrameTargets::new(gpu, width, height, samples)?;
         let frame_uniforms = UniformSlot::new(device, "frame::uniforms");
-        let lights = &scene.lights.buffer;
-        let frame_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("frame::bind_group"),
-            layout: &scene.layouts.frame,
-            entries: &[
-                wgpu::BindGroupEntry { binding: frame::FRAME, resource: frame_uniforms.buffer.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: frame::LIGHTS, resource: lights.as_entire_binding() },
-                wgpu::BindGroupEntry {
-                    binding: frame::FRAME_DATA,
-                    resource: frame_uniforms.buffer.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry { binding: frame::LIGHTS_DATA, resource: lights.as_entire_binding() },
-            ],
-        });
+        let shadow = ShadowPass::new(device, &scene.layouts);
+        let frame_bind_group = frame_bind_group(device, scene, &frame_uniforms, &shadow);
         let mut tonemap = TonemapPass::new(device, &scene.layouts);
         tonemap.resize(device, &targets);
         Ok(Self {
+            shadow,
             pbr: PbrPass::new(device, &scene.layouts, samples),
             tonemap,
             ui: None,
@@ -81,4 +71,35 @@ impl FramePasses {
             targets,
         })
     }
+}
+
+/// Group 0 over the frame uniforms, the scene's lights and the shadow pass's maps (made again
+/// when the maps are).
+pub(crate) fn frame_bind_group(
+    device: &wgpu::Device,
+    scene: &GpuScene,
+    frame_uniforms: &UniformSlot<FrameUniforms>,
+    shadow: &ShadowPass,
+) -> wgpu::BindGroup {
+    let lights = &scene.lights.buffer;
+    let frame = frame_uniforms.buffer.as_entire_binding();
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("frame::bind_group"),
+        layout: &scene.layouts.frame,
+        entries: &[
+            wgpu::BindGroupEntry { binding: frame::FRAME, resource: frame.clone() },
+            wgpu::BindGroupEntry { binding: frame::LIGHTS, resource: lights.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: frame::FRAME_DATA, resource: frame },
+            wgpu::BindGroupEntry { binding: frame::LIGHTS_DATA, resource: lights.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: frame::SHADOWS_DATA, resource: shadow.uniforms.buffer.as_entire_binding() },
+            wgpu::BindGroupEntry {
+                binding: frame::SHADOW_MAPS,
+                resource: wgpu::BindingResource::TextureView(shadow.maps()),
+            },
+            wgpu::BindGroupEntry {
+                binding: frame::SHADOW_SAMPLER,
+                resource: wgpu::BindingResource::Sampler(&shadow.sampler),
+            },
+        ],
+    })
 }

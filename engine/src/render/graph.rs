@@ -3,10 +3,11 @@
 use glam::{Mat4, Vec3};
 
 use super::Renderer;
-use super::frame::{FramePasses, PassContext};
+use super::frame::{FramePasses, PassContext, frame_bind_group};
 use super::passes::UiFrame;
 use super::passes::pbr::FrameVariant;
 use super::passes::tonemap::{BackgroundKind, ToneLook};
+use super::shadows::{self, ViewFrustum};
 use super::uniforms::{FrameUniforms, ShadingSwitches};
 use crate::error::Result;
 use crate::settings::{Display, RenderSettings, ShadingMode, Wipe};
@@ -28,8 +29,14 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
     let (device, queue) = (&gpu.device, &gpu.queue);
     let Renderer { settings, scene, passes, stats, .. } = r;
     let frame = gpu.scoped("rendering a frame", || {
-        let (eye, view_proj) = upload_camera(world, settings, passes, queue);
-        scene.instances.prepare_draws(device, queue, view_proj, eye);
+        let (eye, view_proj, frustum) = upload_camera(world, settings, passes, queue);
+        let casting = !scene.shadow_casters.is_empty();
+        scene.instances.prepare_draws(device, queue, view_proj, eye, casting);
+        // The shadow views: each casting light's maps, fitted to the view and what is drawn.
+        let views = shadows::plan(&scene.shadow_casters, &frustum, scene.instances.bounds, &settings.shadows);
+        if passes.shadow.prepare(device, queue, &settings.shadows, &views, &scene.instances.shadow_draws) {
+            passes.frame_bind_group = frame_bind_group(device, scene, &passes.frame_uniforms, &passes.shadow);
+        }
         let mut encoder =
             device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame::encoder") });
         // 0. Instances: the visible instances' matrices gathered in draw order (on frames whose
@@ -41,7 +48,8 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
         // frame to the next by design (the probe renders its pixel in every mode: as constants,
         // that would build some 25 variants on its first use).
         let per_pixel = settings.wipe.is_some() || passes.pixel_window.is_some();
-        let variant = FrameVariant::new(settings, scene.environment_maps.lights, scene.light_set, per_pixel);
+        let variant =
+            FrameVariant::new(settings, scene.environment_maps.lights, scene.light_set, !views.is_empty(), per_pixel);
         passes.pbr.prepare(device, scene.instances.draws.iter().map(|d| d.key), variant);
         let look = ToneLook {
             tonemap: settings.tonemap,
@@ -56,14 +64,19 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
         });
         passes.tonemap.prepare(device, queue, output.format, look, background);
 
+        // 1. Shadows: every caster's depth from each shadow view, one layer of the shadow maps
+        //    a view (on frames whose views or casters changed).
+        encoder.push_debug_group("shadow");
+        passes.shadow.record(scene, &mut encoder, &views);
+        encoder.pop_debug_group();
         let ctx = PassContext { targets: &passes.targets, frame: &passes.frame_bind_group, scene };
         let timestamps = |pass: u32| passes.timer.as_ref().map(|t| t.writes(pass));
-        // 1. Scene: lit opaque geometry into linear HDR with depth (over transparent black),
+        // 2. Scene: lit opaque geometry into linear HDR with depth (over transparent black),
         //    blended geometry over it; the visible instances nearest first, one draw a batch.
         encoder.push_debug_group("pbr");
         passes.pbr.record(&ctx, &mut encoder, variant, timestamps(1));
         encoder.pop_debug_group();
-        // 2. Tonemap: the MSAA resolve, the background (sky, colour or transparent) under what
+        // 3. Tonemap: the MSAA resolve, the background (sky, colour or transparent) under what
         //    the scene left uncovered, exposure, tone curve and sRGB encoding into the output;
         //    the resolved linear HDR beside it.
         encoder.push_debug_group("tonemap");
@@ -72,7 +85,7 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
             timer.resolve(&mut encoder);
         }
         encoder.pop_debug_group();
-        // 3. UI: egui on top of the image (viewer only).
+        // 4. UI: egui on top of the image (viewer only).
         if let Some(ui) = &output.ui {
             encoder.push_debug_group("ui");
             passes.ui_pass(device, output.format).record(device, queue, &mut encoder, output.view, ui);
@@ -88,6 +101,7 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
         // The frame's commands may not have run, the instance gather among them: build the
         // draws (and gather them) again next frame rather than trust the drawn buffer.
         r.scene.instances.invalidate();
+        r.passes.shadow.invalidate();
     }
     frame
 }
@@ -108,17 +122,22 @@ pub(crate) fn wipe_split(settings: &RenderSettings, width: f32) -> f32 {
 }
 
 /// Writes the frame uniforms for the first entity with a [`Camera`] (or a default orbit camera)
-/// and returns the eye position and the view-projection matrix.
+/// and returns the eye position, the view-projection matrix and the whole view's frustum (the
+/// view's, not a probe's pixel of it: what the shadow cascades are fitted to).
 fn upload_camera(
     world: &hecs::World,
     settings: &RenderSettings,
     passes: &mut FramePasses,
     queue: &wgpu::Queue,
-) -> (Vec3, Mat4) {
+) -> (Vec3, Mat4, ViewFrustum) {
     let (camera, world_from_camera) = crate::camera::active_camera(world);
     let (w, h) = (passes.targets.width as f32, passes.targets.height as f32);
     let view = world_from_camera.inverse();
     // A probe draws one pixel of the view: the view's projection, cropped to that pixel.
+    let aspect = match passes.pixel_window {
+        Some(p) => p.width as f32 / p.height as f32,
+        None => w / h,
+    };
     let (proj, split) = match passes.pixel_window {
         Some(p) => {
             let proj = p.crop() * camera.projection(p.width as f32 / p.height as f32);
@@ -158,5 +177,5 @@ fn upload_camera(
         _pad1: 0,
     };
     passes.frame_uniforms.update(queue, uniforms);
-    (eye, view_proj)
+    (eye, view_proj, ViewFrustum { world_from_camera, camera, aspect })
 }

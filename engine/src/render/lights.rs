@@ -11,7 +11,8 @@ use super::passes::tonemap::{
     BACKGROUND_COLOR, BACKGROUND_SKY, BACKGROUND_TRANSPARENT, SKYBOX_CUBE, SKYBOX_PROCEDURAL,
 };
 use super::scene::GpuScene;
-use super::uniforms::{EnvironmentUniforms, GpuLight, LightsUniform, MAX_LIGHTS};
+use super::shadows::{self, ShadowCaster};
+use super::uniforms::{EnvironmentUniforms, GpuLight, LightsUniform, MAX_LIGHTS, MAX_SHADOW_VIEWS, NO_SHADOW};
 use crate::ecs::{GlobalTransform, Light, LightKind};
 use crate::settings::{Background, RenderSettings};
 
@@ -35,6 +36,8 @@ impl GpuScene {
         let mut count = 0usize;
         let mut total = 0usize;
         let mut sun = None;
+        let mut casts = [false; MAX_LIGHTS];
+        let mut kinds = [LightKind::Directional; MAX_LIGHTS];
         for (light, global) in lights {
             total += 1;
             if count == MAX_LIGHTS {
@@ -59,10 +62,34 @@ impl GpuScene {
                 intensity: light.shaded_intensity(),
                 cos_inner,
                 cos_outer,
-                _pad: [0.0; 2],
+                shadow_view: NO_SHADOW,
+                shadow_views: 0,
             };
+            casts[count] = light.shadows && light.shaded_intensity() > 0.0;
+            kinds[count] = light.kind;
             count += 1;
         }
+        self.shadow_casters.clear();
+        let casters = &mut self.shadow_casters;
+        let lights_in = kinds.iter().copied().zip(casts).take(count);
+        let (_, left_out) = shadows::assign_views(lights_in, &settings.shadows, |i, first, views| {
+            let gpu = &mut packed.lights[i];
+            (gpu.shadow_view, gpu.shadow_views) = (first, views);
+            if first != NO_SHADOW {
+                casters.push(ShadowCaster {
+                    kind: kinds[i],
+                    position: Vec3::from(gpu.position),
+                    direction: Vec3::from(gpu.direction),
+                    outer_angle: gpu.cos_outer.clamp(-1.0, 1.0).acos(),
+                    first_view: first,
+                    views,
+                });
+            }
+        });
+        if left_out && !self.shadow_budget_warned {
+            log::warn!("more shadow maps than the {MAX_SHADOW_VIEWS} a frame holds: the last lights cast no shadow");
+        }
+        self.shadow_budget_warned = left_out;
         if total > MAX_LIGHTS {
             log::warn!("{total} lights in the scene; only the first {MAX_LIGHTS} are shaded");
         }

@@ -17,6 +17,7 @@ pub mod materials;
 pub mod passes;
 pub mod probe;
 pub mod scene;
+pub mod shadows;
 pub mod targets;
 pub mod timing;
 pub mod uniforms;

@@ -81,10 +81,66 @@ gpu_struct! {
         pub cos_inner: f32,
         /// Cosine of a spot light's outer cone angle.
         pub cos_outer: f32,
-        /// Padding.
-        pub _pad: [f32; 2],
+        /// The light's first shadow view in `ShadowUniforms::views` and the shadow map array,
+        /// or [`NO_SHADOW`].
+        pub shadow_view: u32,
+        /// Its shadow views: a directional light's cascades, 1 for a spot light, 6 for a point
+        /// light's cube faces (+X, -X, +Y, -Y, +Z, -Z); 0 without shadows.
+        pub shadow_views: u32,
     }
 }
+
+/// `GpuLight::shadow_view` of a light that casts no shadow (`NO_SHADOW` in `common/bindings.wgsl`).
+pub const NO_SHADOW: u32 = u32::MAX;
+
+/// Most shadow views (maps) a frame holds, over all lights (`MAX_SHADOW_VIEWS` in
+/// `common/bindings.wgsl`): a sun's cascades, a spot light's map, a point light's six faces.
+pub const MAX_SHADOW_VIEWS: usize = 24;
+
+gpu_struct! {
+    /// WGSL `ShadowView`: one shadow map as the PBR pass reads it.
+    pub struct ShadowView {
+        /// World to the map's clip space (depth 0 to 1).
+        pub view_proj: Mat4,
+        /// A texel's width in world units: as is for an orthographic map, per unit of clip w
+        /// (distance along the map's axis) for a perspective one.
+        pub texel: f32,
+        /// A cascade's far end, in view depth from the camera (cascades only).
+        pub split: f32,
+        /// 1 for a perspective map (spot, point), 0 for an orthographic one.
+        pub perspective: u32,
+        /// Padding.
+        pub _pad0: u32,
+    }
+}
+
+gpu_struct! {
+    /// WGSL `ShadowUniforms` (group 0, binding 4): the frame's shadow views and biases.
+    pub struct ShadowUniforms {
+        /// The constant bias towards the light, in texels ([`crate::ShadowSettings::depth_bias`]).
+        pub depth_bias: f32,
+        /// The normal-offset bias, in texels ([`crate::ShadowSettings::normal_bias`]).
+        pub normal_bias: f32,
+        /// One over the map size (a texel in uv).
+        pub texel_uv: f32,
+        /// Padding.
+        pub _pad0: f32,
+        /// The views in use (the lights name theirs).
+        pub views: [ShadowView; MAX_SHADOW_VIEWS],
+    }
+}
+
+gpu_struct! {
+    /// WGSL `CasterView` (`shadow.wgsl`, group 0): the view a shadow map is drawn from; one
+    /// every [`CASTER_VIEW_STRIDE`] bytes of its buffer, bound at a dynamic offset.
+    pub struct CasterView {
+        /// World to the map's clip space.
+        pub view_proj: Mat4,
+    }
+}
+
+/// Bytes from one [`CasterView`] to the next in their buffer (the dynamic-offset alignment).
+pub const CASTER_VIEW_STRIDE: u64 = 256;
 
 gpu_struct! {
     /// WGSL `LightsUniform` (group 0, binding 1 and 3).

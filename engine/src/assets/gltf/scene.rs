@@ -57,6 +57,7 @@ pub(super) fn light_desc(light: &json::extensions::scene::khr_lights_punctual::L
         color: light.color.map(|c| finite_or(c, 1.0).max(0.0)),
         intensity: finite_or(light.intensity, 1.0).max(0.0),
         range: light.range.filter(|r| r.is_finite() && *r > 0.0),
+        shadows: true,
     }
 }
 

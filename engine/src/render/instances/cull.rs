@@ -8,23 +8,42 @@ impl InstanceTable {
     /// Builds the frame's draws for the view `view_proj` from `eye`: the instances whose bounds
     /// meet the frustum, grouped by batch into the visible-index buffer (opaque batches in
     /// pipeline, material and mesh order), then the blended ones back to front, and asks for
-    /// their gather into the drawn buffer ([`Self::record_gather`]). Reuses the last frame's
-    /// draws (and the drawn buffer) when neither the view nor any instance changed.
-    pub fn prepare_draws(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, view_proj: Mat4, eye: Vec3) {
-        if !self.changed && self.last_view == Some(view_proj) {
+    /// their gather into the drawn buffer ([`Self::record_gather`]). With `casters`, every
+    /// instance (in view or not: it may shadow what is) is gathered once more after them, by
+    /// batch, for the shadow pass ([`Self::shadow_draws`]). Reuses the last frame's draws (and
+    /// the drawn buffer) when neither the view, the casters' need nor any instance changed.
+    pub fn prepare_draws(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        view_proj: Mat4,
+        eye: Vec3,
+        casters: bool,
+    ) {
+        if !self.changed && self.last_view == Some(view_proj) && self.last_casters == casters {
             return;
         }
         self.changed = false;
         self.last_view = Some(view_proj);
+        self.last_casters = casters;
         self.stats.draw_builds += 1;
         let frustum = Frustum::from_view_proj(view_proj);
         for batch in &mut self.batches {
             batch.count = 0;
+            batch.casters = 0;
         }
         self.blended.clear();
         let mut culled = 0;
         self.by_depth.clear();
+        let mut bounds: Option<(Vec3, Vec3)> = None;
         for (i, placement) in self.placements.iter_mut().enumerate() {
+            if let Some((centre, extent)) = placement.bounds.filter(|(c, e)| c.is_finite() && e.is_finite()) {
+                let (lo, hi) = (centre - extent, centre + extent);
+                bounds = Some(bounds.map_or((lo, hi), |(a, b)| (a.min(lo), b.max(hi))));
+                if casters {
+                    self.batches[placement.batch as usize].casters += 1;
+                }
+            }
             placement.in_view = placement.bounds.is_some_and(|b| frustum.intersects(b));
             let Some((centre, _)) = placement.bounds.filter(|_| placement.in_view) else {
                 culled += placement.bounds.is_some() as u32;
@@ -39,6 +58,7 @@ impl InstanceTable {
             }
         }
         self.culled = culled;
+        self.bounds = bounds;
         // Opaque batches in (pipeline, material, mesh) order, each a range of the visible list.
         let batches = &mut self.batches;
         self.order.clear();
@@ -78,7 +98,37 @@ impl InstanceTable {
             let key = batches[self.placements[i as usize].batch as usize].key;
             self.draws.push(Draw { key: key.pipeline, mesh: key.mesh, material: key.material, instances: at..at + 1 });
         }
-        self.drawn = total as u32;
+        // The casters after them, batch by batch (in the opaque batches' order).
+        self.shadow_draws.clear();
+        let mut at = total as u32;
+        if casters {
+            let mut order: Vec<u32> = (0..batches.len() as u32).filter(|&b| batches[b as usize].casters > 0).collect();
+            order.sort_unstable_by_key(|&b| {
+                let k = batches[b as usize].key;
+                (k.pipeline, k.material, k.mesh.index, k.mesh.generation)
+            });
+            for b in order {
+                let batch = &mut batches[b as usize];
+                self.shadow_draws.push(Draw {
+                    key: batch.key.pipeline,
+                    mesh: batch.key.mesh,
+                    material: batch.key.material,
+                    instances: at..at + batch.casters,
+                });
+                batch.caster_first = at;
+                at += batch.casters;
+            }
+            self.visible.resize(at as usize, 0);
+            for (i, placement) in self.placements.iter().enumerate() {
+                if placement.bounds.is_some_and(|(c, e)| c.is_finite() && e.is_finite()) {
+                    let batch = &mut batches[placement.batch as usize];
+                    self.visible[batch.caster_first as usize] = i as u32;
+                    batch.caster_first += 1;
+                }
+            }
+        }
+        let total = at as usize;
+        self.drawn = first + self.blended.len() as u32;
         // `|`, not `||`: each buffer must make room, not only the first.
         let grew = self.visible_buffer.reserve(device, total as u64) | self.drawn_buffer.reserve(device, total as u64);
         if grew {

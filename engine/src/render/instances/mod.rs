@@ -104,6 +104,9 @@ struct Batch {
     /// This frame: visible instances, then the running offset while the visible list is filled.
     count: u32,
     first: u32,
+    /// This frame's shadow casters (every instance with bounds), and their running offset.
+    casters: u32,
+    caster_first: u32,
 }
 
 /// A buffer of `element`-byte elements that grows to the next power of two.
@@ -173,6 +176,12 @@ pub struct InstanceTable {
     sort_scratch: Vec<(u16, u32)>,
     /// This frame's draws.
     pub draws: Vec<Draw>,
+    /// This frame's shadow casters, a draw per batch (empty when no light casts).
+    pub shadow_draws: Vec<Draw>,
+    /// The world box around every instance's bounds when the draws were last built.
+    pub bounds: Option<(Vec3, Vec3)>,
+    /// Whether the last draws gathered the casters.
+    last_casters: bool,
     /// Something drawable changed since the draws were built (or the view did).
     changed: bool,
     last_view: Option<Mat4>,
@@ -217,6 +226,9 @@ impl InstanceTable {
             by_depth: Vec::new(),
             sort_scratch: Vec::new(),
             draws: Vec::new(),
+            shadow_draws: Vec::new(),
+            bounds: None,
+            last_casters: false,
             changed: true,
             last_view: None,
             culled: 0,
@@ -493,7 +505,7 @@ impl InstanceTable {
         let batch = match self.batch_of.get(&key) {
             Some(&b) => b,
             None => {
-                let new = Batch { key, refs: 0, count: 0, first: 0 };
+                let new = Batch { key, refs: 0, count: 0, first: 0, casters: 0, caster_first: 0 };
                 let b = match self.free_batches.pop() {
                     Some(b) => {
                         self.batches[b as usize] = new;

@@ -2,10 +2,12 @@
 //! state) / `record`. The order they run in is written once, in [`super::graph`].
 
 pub mod pbr;
+pub mod shadow;
 pub mod tonemap;
 pub mod ui;
 
 pub use pbr::{Draw, PbrPass};
+pub use shadow::ShadowPass;
 pub use tonemap::TonemapPass;
 pub use ui::{UiFrame, UiPass};
 

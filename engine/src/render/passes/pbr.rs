@@ -79,6 +79,9 @@ pub struct FrameVariant {
     pub shading: [u8; 4],
     /// The frame's lights.
     pub lights: LightSet,
+    /// How the shadow maps are read: `ShadowFilter::shader_id`, or 0 when no light casts (the
+    /// shadow code is compiled out).
+    pub shadows: u8,
 }
 
 /// The frame's lights as the PBR variants hold them: how many ([`DYNAMIC`] above
@@ -108,9 +111,10 @@ impl LightSet {
 }
 
 impl FrameVariant {
-    /// The variant for `settings` under maps that do or do not light the scene and the frame's
-    /// `lights`; `per_pixel` (a wipe, the probe) reads the shading settings per pixel.
-    pub fn new(settings: &RenderSettings, environment: bool, lights: LightSet, per_pixel: bool) -> Self {
+    /// The variant for `settings` under maps that do or do not light the scene, the frame's
+    /// `lights` and whether any `casts` a shadow; `per_pixel` (a wipe, the probe) reads the
+    /// shading settings per pixel.
+    pub fn new(settings: &RenderSettings, environment: bool, lights: LightSet, casts: bool, per_pixel: bool) -> Self {
         let shading = if per_pixel {
             [DYNAMIC; 4]
         } else {
@@ -121,7 +125,8 @@ impl FrameVariant {
                 settings.environment.multiscatter as u8,
             ]
         };
-        Self { environment, shading, lights }
+        let shadows = if casts && settings.shadows.enabled { settings.shadows.filter.shader_id() as u8 } else { 0 };
+        Self { environment, shading, lights, shadows }
     }
 }
 
@@ -181,7 +186,7 @@ impl PbrPass {
 
     /// The values of `pbr.wgsl`'s pipeline constants (its WGSL `override`s, by name) in the
     /// variant for `key` in frame variant `frame`; every override is set (`tests/tests/shaders.rs`).
-    pub fn pipeline_constants(key: PipelineKey, frame: FrameVariant) -> [(&'static str, f64); 14] {
+    pub fn pipeline_constants(key: PipelineKey, frame: FrameVariant) -> [(&'static str, f64); 15] {
         let [visibility, mode, diffuse, multiscatter] = frame.shading.map(f64::from);
         let flag = |on: bool| if on { 1.0 } else { 0.0 };
         [
@@ -199,12 +204,13 @@ impl PbrPass {
             ("MULTISCATTER", multiscatter),
             ("LIGHT_COUNT", f64::from(frame.lights.count)),
             ("LIGHT_KINDS", f64::from(frame.lights.kinds)),
+            ("SHADOW_FILTER", f64::from(frame.shadows)),
         ]
     }
 
     fn create_pipeline(&self, device: &wgpu::Device, key: PipelineKey, frame: FrameVariant) -> wgpu::RenderPipeline {
         let label = format!(
-            "pbr::pipeline(blend={}, double_sided={}, mirrored={}, masked={}, unlit={}, textures={:06b}, uv1={:05b}, uv_transformed={:05b}, environment={}, shading={:?}, lights={:?})",
+            "pbr::pipeline(blend={}, double_sided={}, mirrored={}, masked={}, unlit={}, textures={:06b}, uv1={:05b}, uv_transformed={:05b}, environment={}, shading={:?}, lights={:?}, shadows={})",
             key.blend,
             key.double_sided,
             key.mirrored,
@@ -215,7 +221,8 @@ impl PbrPass {
             key.uv_transformed,
             frame.environment,
             frame.shading,
-            frame.lights
+            frame.lights,
+            frame.shadows
         );
         let constants = Self::pipeline_constants(key, frame);
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {

@@ -1,0 +1,362 @@
+//! Shadow pass: the casters' depth into the shadow maps, one render pass a shadow view.
+//!
+//! - Inputs: the frame's shadow views ([`super::super::shadows::plan`]); group 0, the view's
+//!   `CasterView` (a dynamic offset into one buffer of them); group 2, the material (masked and
+//!   blended casters only, for their alpha); vertex buffers as the PBR pass's: the mesh's
+//!   vertices, and the drawn buffer, whose caster range the instance gather fills after the
+//!   visible instances ([`super::super::instances::InstanceTable::shadow_draws`]).
+//! - Output: the shadow maps, a `Depth32Float` 2D array with a layer per view (at least two:
+//!   OpenGL makes a one-layer array a plain 2D texture), each cleared to 1 and drawn with every
+//!   caster, both faces (open meshes cast too; the receiver's biases handle acne), read by the
+//!   PBR pass through group 0's `shadows_data`, `shadow_maps` and `shadow_sampler`.
+//! - Opaque casters draw with no fragment stage; masked ones discard below the cutoff, blended
+//!   ones by a hashed alpha test (`shaders/shadow.wgsl`). A frame whose views and casters are the
+//!   last frame's draws nothing: the maps hold.
+
+use std::collections::HashMap;
+
+use glam::Mat4;
+
+use super::super::bindings::{MATERIAL, SceneLayouts, buffer_entry};
+use super::super::scene::GpuScene;
+use super::super::targets::DEPTH_FORMAT;
+use super::super::uniforms::{
+    CASTER_VIEW_STRIDE, CasterView, MAX_SHADOW_VIEWS, ShadowUniforms, ShadowView, instance_layout, vertex_layout,
+};
+use super::super::{UniformSlot, passes::pbr::PipelineKey};
+use crate::gpu::shaders;
+use crate::settings::ShadowSettings;
+
+/// What distinguishes one shadow pipeline from another: how the caster's alpha is tested, and
+/// how its base colour texture is read.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct ShadowKey {
+    /// 0 opaque (depth only), 1 masked, 2 blended (`CASTER_ALPHA` in `shadow.wgsl`).
+    pub alpha: u8,
+    /// The `TEXTURES`, `UV1_SLOTS` and `UV_TRANSFORMS` bits of the base colour slot (0 when opaque).
+    pub textures: u8,
+    /// Slot 0 reads `TEXCOORD_1`.
+    pub uv1: u8,
+    /// Slot 0 has a texture transform.
+    pub uv_transformed: u8,
+}
+
+impl ShadowKey {
+    /// The shadow variant of a PBR draw's pipeline.
+    pub fn of(key: PipelineKey) -> Self {
+        let alpha = if key.blend {
+            2
+        } else if key.masked {
+            1
+        } else {
+            return Self { alpha: 0, textures: 0, uv1: 0, uv_transformed: 0 };
+        };
+        Self {
+            alpha,
+            // Bit 0: the base colour slot (`TEXTURE_BASE_COLOR` in `common/material.wgsl`).
+            textures: key.textures & 1,
+            uv1: key.uv1 & 1,
+            uv_transformed: key.uv_transformed & 1,
+        }
+    }
+}
+
+/// The shadow maps: one depth layer a view.
+#[derive(Debug)]
+struct Maps {
+    texture: wgpu::Texture,
+    /// The whole array, as the PBR pass samples it.
+    array: wgpu::TextureView,
+    /// One view a layer, as the shadow pass draws into it.
+    layers: Vec<wgpu::TextureView>,
+}
+
+/// The shadow pass: its maps, their sampler and uniforms, the caster views and the pipelines.
+#[derive(Debug)]
+pub struct ShadowPass {
+    module: wgpu::ShaderModule,
+    opaque_layout: wgpu::PipelineLayout,
+    alpha_layout: wgpu::PipelineLayout,
+    views_buffer: wgpu::Buffer,
+    views_bind_group: wgpu::BindGroup,
+    pipelines: HashMap<ShadowKey, wgpu::RenderPipeline>,
+    maps: Maps,
+    /// The comparison sampler the PBR pass reads the maps with.
+    pub(crate) sampler: wgpu::Sampler,
+    /// `ShadowUniforms`, group 0's `shadows_data`.
+    pub(crate) uniforms: UniformSlot<ShadowUniforms>,
+    /// The views last drawn and the draws they were drawn with (instance draw builds): equal
+    /// this frame, nothing is drawn.
+    drawn: Option<(Vec<Mat4>, u64)>,
+    /// The views this frame draws (0 when no light casts).
+    views: u32,
+}
+
+impl ShadowPass {
+    /// The pass on `device`, with two 1x1 layers until a light casts.
+    pub fn new(device: &wgpu::Device, layouts: &SceneLayouts) -> Self {
+        let module = shaders::SHADOW.create(device);
+        let view_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("shadow::view_layout"),
+            entries: &[buffer_entry::<CasterView>(
+                0,
+                wgpu::ShaderStages::VERTEX,
+                wgpu::BufferBindingType::Uniform,
+                true,
+            )],
+        });
+        let opaque_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("shadow::opaque_layout"),
+            bind_group_layouts: &[Some(&view_layout)],
+            immediate_size: 0,
+        });
+        let alpha_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("shadow::alpha_layout"),
+            bind_group_layouts: &[Some(&view_layout), None, Some(&layouts.material)],
+            immediate_size: 0,
+        });
+        let views_buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("shadow::views"),
+            size: CASTER_VIEW_STRIDE * MAX_SHADOW_VIEWS as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let views_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("shadow::views_bind_group"),
+            layout: &view_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    buffer: &views_buffer,
+                    offset: 0,
+                    size: wgpu::BufferSize::new(std::mem::size_of::<CasterView>() as u64),
+                }),
+            }],
+        });
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("shadow::sampler"),
+            address_mode_u: wgpu::AddressMode::ClampToEdge,
+            address_mode_v: wgpu::AddressMode::ClampToEdge,
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            compare: Some(wgpu::CompareFunction::LessEqual),
+            ..Default::default()
+        });
+        Self {
+            module,
+            opaque_layout,
+            alpha_layout,
+            views_buffer,
+            views_bind_group,
+            pipelines: HashMap::new(),
+            maps: Maps::new(device, 1, 2),
+            sampler,
+            uniforms: UniformSlot::new(device, "shadow::uniforms"),
+            drawn: None,
+            views: 0,
+        }
+    }
+
+    /// The maps as the PBR pass samples them.
+    pub fn maps(&self) -> &wgpu::TextureView {
+        &self.maps.array
+    }
+
+    /// Bytes of the shadow maps.
+    pub fn bytes(&self) -> u64 {
+        let t = &self.maps.texture;
+        u64::from(t.width()) * u64::from(t.height()) * u64::from(t.depth_or_array_layers()) * 4
+    }
+
+    /// Number of pipeline variants built so far.
+    pub fn pipeline_count(&self) -> usize {
+        self.pipelines.len()
+    }
+
+    /// Gets the frame's `views` ready to draw: the maps (re)made where their size or layer count
+    /// fall short (true: the frame bind group must be made again), the uniforms and caster views
+    /// written, the pipelines of `draws` built.
+    pub fn prepare(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        settings: &ShadowSettings,
+        views: &[ShadowView],
+        draws: &[super::Draw],
+    ) -> bool {
+        let size = settings.size();
+        let layers = (views.len() as u32).max(2);
+        let t = &self.maps.texture;
+        let remade = !views.is_empty() && (t.width() != size || t.depth_or_array_layers() < layers);
+        if remade {
+            self.maps = Maps::new(device, size, layers);
+            self.drawn = None;
+        }
+        self.views = views.len() as u32;
+        let mut uniforms: ShadowUniforms = bytemuck::Zeroable::zeroed();
+        uniforms.depth_bias = ShadowSettings::bias(settings.depth_bias);
+        uniforms.normal_bias = ShadowSettings::bias(settings.normal_bias);
+        uniforms.texel_uv = 1.0 / self.maps.texture.width() as f32;
+        uniforms.views[..views.len()].copy_from_slice(views);
+        self.uniforms.update(queue, uniforms);
+        if self
+            .drawn
+            .as_ref()
+            .is_none_or(|(m, _)| m.len() != views.len() || m.iter().zip(views).any(|(a, b)| *a != b.view_proj))
+        {
+            let mut bytes = vec![0u8; CASTER_VIEW_STRIDE as usize * views.len()];
+            for (i, v) in views.iter().enumerate() {
+                let at = i * CASTER_VIEW_STRIDE as usize;
+                bytes[at..at + 64].copy_from_slice(bytemuck::bytes_of(&CasterView { view_proj: v.view_proj }));
+            }
+            if !bytes.is_empty() {
+                queue.write_buffer(&self.views_buffer, 0, &bytes);
+            }
+        }
+        for draw in draws {
+            let key = ShadowKey::of(draw.key);
+            if !self.pipelines.contains_key(&key) {
+                let pipeline = self.create_pipeline(device, key);
+                self.pipelines.insert(key, pipeline);
+            }
+        }
+        remade
+    }
+
+    fn create_pipeline(&self, device: &wgpu::Device, key: ShadowKey) -> wgpu::RenderPipeline {
+        let label = format!(
+            "shadow::pipeline(alpha={}, textures={}, uv1={}, uv_transformed={})",
+            key.alpha, key.textures, key.uv1, key.uv_transformed
+        );
+        let constants = [
+            ("CASTER_ALPHA", f64::from(key.alpha)),
+            ("TEXTURES", f64::from(key.textures)),
+            ("UV1_SLOTS", f64::from(key.uv1)),
+            ("UV_TRANSFORMS", f64::from(key.uv_transformed)),
+        ];
+        let alpha = key.alpha != 0;
+        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some(&label),
+            layout: Some(if alpha { &self.alpha_layout } else { &self.opaque_layout }),
+            vertex: wgpu::VertexState {
+                module: &self.module,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[Some(vertex_layout()), Some(instance_layout())],
+            },
+            primitive: wgpu::PrimitiveState {
+                topology: wgpu::PrimitiveTopology::TriangleList,
+                cull_mode: None,
+                ..Default::default()
+            },
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Less),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: Default::default(),
+            fragment: alpha.then(|| wgpu::FragmentState {
+                module: &self.module,
+                entry_point: Some("fs_main"),
+                compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
+                targets: &[],
+            }),
+            multiview_mask: None,
+            cache: None,
+        })
+    }
+
+    /// Draws every caster into each view's layer, unless the views and the draws are the ones
+    /// the maps already hold.
+    pub fn record(&mut self, scene: &GpuScene, encoder: &mut wgpu::CommandEncoder, views: &[ShadowView]) {
+        let builds = scene.instances.stats.draw_builds;
+        let matrices: Vec<Mat4> = views.iter().map(|v| v.view_proj).collect();
+        if views.is_empty() || self.drawn.as_ref().is_some_and(|(m, b)| *m == matrices && *b == builds) {
+            return;
+        }
+        let (meshes, materials, draws) = (&scene.meshes, &scene.materials, &scene.instances.shadow_draws);
+        for (i, layer) in self.maps.layers.iter().take(views.len()).enumerate() {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("shadow::pass"),
+                color_attachments: &[],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: layer,
+                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_bind_group(0, &self.views_bind_group, &[(i as u64 * CASTER_VIEW_STRIDE) as u32]);
+            pass.set_vertex_buffer(1, scene.instances.drawn_buffer().slice(..));
+            let mut current_key = None;
+            let mut current_material = None;
+            let mut current_mesh = None;
+            for draw in draws {
+                let key = ShadowKey::of(draw.key);
+                let (Some(mesh), Some(pipeline)) = (meshes.get(draw.mesh), self.pipelines.get(&key)) else { continue };
+                if current_key != Some(key) {
+                    pass.set_pipeline(pipeline);
+                    current_key = Some(key);
+                }
+                if key.alpha != 0 && current_material != Some(draw.material) {
+                    let Some(material) = materials.bind_group(draw.material) else { continue };
+                    pass.set_bind_group(MATERIAL, material, &[]);
+                    current_material = Some(draw.material);
+                }
+                if current_mesh != Some(draw.mesh) {
+                    pass.set_vertex_buffer(0, mesh.vertex_buffer.slice(..));
+                    pass.set_index_buffer(mesh.index_buffer.slice(..), wgpu::IndexFormat::Uint32);
+                    current_mesh = Some(draw.mesh);
+                }
+                pass.draw_indexed(0..mesh.index_count, 0, draw.instances.clone());
+            }
+        }
+        self.drawn = Some((matrices, builds));
+    }
+
+    /// Forgets what the maps hold (after a frame that failed): the next frame draws them.
+    pub fn invalidate(&mut self) {
+        self.drawn = None;
+    }
+
+    /// The views this frame draws.
+    pub fn view_count(&self) -> u32 {
+        self.views
+    }
+}
+
+impl Maps {
+    fn new(device: &wgpu::Device, size: u32, layers: u32) -> Self {
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("shadow::maps"),
+            size: wgpu::Extent3d { width: size, height: size, depth_or_array_layers: layers },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: DEPTH_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        });
+        let array = texture.create_view(&wgpu::TextureViewDescriptor {
+            label: Some("shadow::maps_array"),
+            dimension: Some(wgpu::TextureViewDimension::D2Array),
+            ..Default::default()
+        });
+        let layers = (0..layers)
+            .map(|layer| {
+                texture.create_view(&wgpu::TextureViewDescriptor {
+                    label: Some("shadow::map_layer"),
+                    dimension: Some(wgpu::TextureViewDimension::D2),
+                    base_array_layer: layer,
+                    array_layer_count: Some(1),
+                    ..Default::default()
+                })
+            })
+            .collect();
+        Self { texture, array, layers }
+    }
+}

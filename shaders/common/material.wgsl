@@ -1,0 +1,97 @@
+// A glTF material as the scene passes read it (the PBR pass, and the shadow pass for the alpha
+// of masked and blended casters): its uniforms and textures (group 2), the texture slots a
+// pipeline variant samples, and the mesh's vertex and per-instance inputs.
+
+// The material's texture slots that hold a texture (bit i for slot i: TEXTURE_* below), per
+// pipeline variant (PipelineKey::textures). Software rasterisers run both sides of a branch, so
+// a slot without a texture is compiled out rather than skipped at run time. With
+// OCCLUSION_IN_METALLIC_ROUGHNESS the occlusion bit is clear and occlusion is the
+// metallic-roughness texel's R (one texture holds both: materials.rs, OcclusionRead).
+override TEXTURES: u32 = 31u;
+
+// Of the sampled slots (bit i for slot i), those that read TEXCOORD_1, and those with a
+// KHR_texture_transform other than the identity (PipelineKey::uv1, uv_transformed): each slot's
+// UV set and transform are constants of the variant, not a per-pixel select.
+override UV1_SLOTS: u32 = 0u;
+override UV_TRANSFORMS: u32 = 31u;
+
+const TEXTURE_BASE_COLOR: u32 = 1u;
+const TEXTURE_METALLIC_ROUGHNESS: u32 = 2u;
+const TEXTURE_NORMAL: u32 = 4u;
+const TEXTURE_OCCLUSION: u32 = 8u;
+const TEXTURE_EMISSIVE: u32 = 16u;
+const OCCLUSION_IN_METALLIC_ROUGHNESS: u32 = 32u;
+
+// A KHR_texture_transform as the rows of its 2x3 matrix: uv' = (dot(u, (uv, 1)), dot(v, (uv, 1))).
+struct UvTransformRows {
+    u: vec3<f32>,
+    _pad0: f32,
+    v: vec3<f32>,
+    _pad1: f32,
+}
+
+struct MaterialUniforms {
+    base_color: vec4<f32>,
+    emissive: vec3<f32>,
+    // KHR_materials_emissive_strength.
+    emissive_strength: f32,
+    metallic: f32,
+    roughness: f32,
+    normal_scale: f32,
+    occlusion_strength: f32,
+    alpha_cutoff: f32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+    // KHR_texture_transform per slot (TEXTURE_* order).
+    uv_transforms: array<UvTransformRows, 5>,
+}
+
+@group(2) @binding(0) var<uniform> material: MaterialUniforms;
+@group(2) @binding(1) var base_color_texture: texture_2d<f32>;
+@group(2) @binding(2) var base_color_sampler: sampler;
+@group(2) @binding(3) var metallic_roughness_texture: texture_2d<f32>;
+@group(2) @binding(4) var metallic_roughness_sampler: sampler;
+@group(2) @binding(5) var normal_texture: texture_2d<f32>;
+@group(2) @binding(6) var normal_sampler: sampler;
+@group(2) @binding(7) var occlusion_texture: texture_2d<f32>;
+@group(2) @binding(8) var occlusion_sampler: sampler;
+@group(2) @binding(9) var emissive_texture: texture_2d<f32>;
+@group(2) @binding(10) var emissive_sampler: sampler;
+
+struct VertexInput {
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) tangent: vec4<f32>,
+    @location(3) uv0: vec2<f32>,
+    @location(4) uv1: vec2<f32>,
+    @location(5) color: vec4<f32>,
+}
+
+// The drawn instance's InstanceData (shaders/instances.wgsl), from the per-instance vertex
+// buffer: the model matrix's columns, then the normal matrix's (normal_x.w = -1 where the model
+// matrix mirrors, else 1).
+struct InstanceInput {
+    @location(6) model_0: vec4<f32>,
+    @location(7) model_1: vec4<f32>,
+    @location(8) model_2: vec4<f32>,
+    @location(9) model_3: vec4<f32>,
+    @location(10) normal_x: vec4<f32>,
+    @location(11) normal_y: vec4<f32>,
+    @location(12) normal_z: vec4<f32>,
+}
+
+// Texture coordinates of texture slot `slot`: its UV set, then its KHR_texture_transform (both
+// chosen by the variant's constants).
+fn slot_uv(uv0: vec2<f32>, uv1: vec2<f32>, slot: u32) -> vec2<f32> {
+    var uv = uv0;
+    if ((UV1_SLOTS & (1u << slot)) != 0u) {
+        uv = uv1;
+    }
+    if ((UV_TRANSFORMS & (1u << slot)) == 0u) {
+        return uv;
+    }
+    let h = vec3<f32>(uv, 1.0);
+    let m = material.uv_transforms[slot];
+    return vec2<f32>(dot(m.u, h), dot(m.v, h));
+}
