@@ -172,7 +172,7 @@ pub use settings::{
 };
 pub use surface::WindowSurface;
 pub use systems::{
-    FigureSource, FigureStatus, Figures, Fit, Hit, LoadTimings, Model, ModelLoad, Prefab, PrefabNode, Selection,
+    FigureSource, FigureStatus, Figures, Fit, Floor, Hit, LoadTimings, Model, ModelLoad, Prefab, PrefabNode, Selection,
     Spawned, SwapOutcome, despawn_model, load_model, pick, pixel_ray, probe_pixel, recover_headless, recover_window,
     render_image, run_frame, swap_figure, warm_up, warm_up_for,
 };

@@ -261,6 +261,14 @@ impl ShadowFilter {
         }
     }
 
+    /// One line on the filter.
+    pub fn description(self) -> &'static str {
+        match self {
+            ShadowFilter::Hard => "one bilinear depth comparison (2x2 texels)",
+            ShadowFilter::Pcf => "percentage-closer filtering, 3x3 bilinear comparisons (4x4 texels)",
+        }
+    }
+
     /// The filter called `name` ([`ShadowFilter::name`]), if any.
     pub fn from_name(name: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|f| f.name() == name)

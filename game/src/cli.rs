@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use clap::builder::TypedValueParser as _;
 use clap::{Args, Parser, Subcommand};
-use engine::{Diffuse, EnvironmentSource, IblSettings, ShadingMode, Tonemap, Visibility};
+use engine::{Diffuse, EnvironmentSource, IblSettings, ShadingMode, ShadowFilter, Tonemap, Visibility};
 use glam::Vec3;
 
 #[derive(Debug, Parser)]
@@ -352,6 +352,32 @@ pub struct SceneArgs {
     /// Turn off multiple-scattering energy compensation of the environment light.
     #[arg(long)]
     pub no_multiscatter: bool,
+    /// A floor under the figure that catches its shadows: a matte grey disc at the figure's
+    /// lowest point, 2.5 times its footprint, fading into the background at its rim (the
+    /// reference renderer traces it too).
+    #[arg(long)]
+    pub floor: bool,
+    /// No shadows: the lights shine through everything (the raster path's model before shadow
+    /// maps; the reference's shadow rays are not affected).
+    #[arg(long)]
+    pub no_shadows: bool,
+    /// Width and height of each shadow map in texels (a sun has one a cascade, a spot light one,
+    /// a point light six).
+    #[arg(long, value_name = "N", default_value_t = engine::ShadowSettings::default().map_size, value_parser = clap::value_parser!(u32).range(i64::from(engine::ShadowSettings::MIN_MAP_SIZE)..=i64::from(engine::ShadowSettings::MAX_MAP_SIZE)))]
+    pub shadow_map_size: u32,
+    /// How the shadow maps are filtered.
+    #[arg(long, value_name = "FILTER", default_value = "pcf", value_parser = named(&ShadowFilter::ALL, ShadowFilter::name, ShadowFilter::description))]
+    pub shadow_filter: ShadowFilter,
+    /// Cascades of a directional light's shadow map (fitted to slices of the view).
+    #[arg(long, value_name = "N", default_value_t = engine::ShadowSettings::default().cascades, value_parser = clap::value_parser!(u32).range(1..=i64::from(engine::ShadowSettings::MAX_CASCADES)))]
+    pub shadow_cascades: u32,
+    /// The receiver's offset towards the light before the shadow test, in shadow-map texels.
+    #[arg(long, value_name = "TEXELS", default_value_t = engine::ShadowSettings::default().depth_bias, value_parser = parse_bias)]
+    pub shadow_depth_bias: f32,
+    /// The receiver's offset along its normal before the shadow test, in shadow-map texels,
+    /// scaled by the sine of the light's angle of incidence.
+    #[arg(long, value_name = "TEXELS", default_value_t = engine::ShadowSettings::default().normal_bias, value_parser = parse_bias)]
+    pub shadow_normal_bias: f32,
     /// Folder of baked environments (default: $PBR_IBL_CACHE, else pbr-lab/ibl in the platform's
     /// cache folder: $XDG_CACHE_HOME or ~/.cache on Linux, ~/Library/Caches on macOS,
     /// %LOCALAPPDATA% on Windows).
@@ -377,6 +403,11 @@ fn parse_finite(s: &str) -> Result<f32, String> {
 fn parse_non_negative(s: &str) -> Result<f32, String> {
     let v = parse_finite(s)?;
     if v >= 0.0 { Ok(v) } else { Err(format!("{v} is negative")) }
+}
+
+fn parse_bias(s: &str) -> Result<f32, String> {
+    let v = parse_non_negative(s)?;
+    if v <= 64.0 { Ok(v) } else { Err(format!("{v} is above 64 texels")) }
 }
 
 fn parse_unit(s: &str) -> Result<f32, String> {

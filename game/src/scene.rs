@@ -83,6 +83,9 @@ pub fn build(
     figures.grid_color = args.base_color.to_array();
     figures.fit = args.fit;
     figures.show_now(&mut world, renderer, selected, load)?;
+    if args.floor {
+        engine::systems::spawn_floor(&mut world, renderer)?;
+    }
     let light = world.spawn((
         Light::directional(args.light_color.to_array(), args.light_intensity),
         Transform::looking_along(args.light_dir),
@@ -119,6 +122,14 @@ pub fn apply_settings(renderer: &mut Renderer, args: &SceneArgs) -> engine::Resu
         rotation_deg: args.env_rotation,
         multiscatter: !args.no_multiscatter,
         skybox_blur: args.skybox_blur,
+    };
+    settings.shadows = engine::ShadowSettings {
+        enabled: !args.no_shadows,
+        map_size: args.shadow_map_size,
+        filter: args.shadow_filter,
+        depth_bias: args.shadow_depth_bias,
+        normal_bias: args.shadow_normal_bias,
+        cascades: args.shadow_cascades,
     };
     Ok(())
 }

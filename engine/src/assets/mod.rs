@@ -10,5 +10,5 @@ pub mod texture;
 pub use environment::{EnvironmentSource, HdrImage};
 pub use gltf::GltfError;
 pub use mesh::{MeshData, Vertex};
-pub use shapes::{cube, uv_sphere};
+pub use shapes::{cube, disc, uv_sphere};
 pub use texture::{MipLevel, TextureData};

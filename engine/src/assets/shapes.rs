@@ -73,3 +73,33 @@ pub fn cube(size: f32) -> MeshData {
     }
     MeshData { vertices, indices }
 }
+
+/// A flat disc of `radius` in the XZ plane facing +Y, with `segments` around: opaque (vertex
+/// alpha 1) out to `solid` × `radius`, then fading linearly to alpha 0 at the rim, so that a
+/// blended material with it melts into what lies behind. Tangent +X; UV (x, z) / (2 radius) + 0.5.
+pub fn disc(radius: f32, segments: u32, solid: f32) -> MeshData {
+    let segments = segments.max(3);
+    let solid = solid.clamp(0.0, 1.0);
+    let vertex = |p: Vec3, alpha: f32| {
+        let mut v = Vertex::new(p, Vec3::Y, [p.x / (2.0 * radius) + 0.5, p.z / (2.0 * radius) + 0.5]);
+        v.tangent = [1.0, 0.0, 0.0, 1.0];
+        v.color = [1.0, 1.0, 1.0, alpha];
+        v
+    };
+    let mut vertices = vec![vertex(Vec3::ZERO, 1.0)];
+    for j in 0..segments {
+        let a = j as f32 / segments as f32 * std::f32::consts::TAU;
+        let d = Vec3::new(a.sin(), 0.0, a.cos());
+        vertices.push(vertex(d * (radius * solid), 1.0));
+        vertices.push(vertex(d * radius, 0.0));
+    }
+    let mut indices = Vec::with_capacity(segments as usize * 9);
+    for j in 0..segments {
+        let (inner, outer) = (1 + 2 * j, 2 + 2 * j);
+        let (next_inner, next_outer) = (1 + 2 * ((j + 1) % segments), 2 + 2 * ((j + 1) % segments));
+        // Counter-clockwise seen from above (+Y), as +Z turns towards +X.
+        indices.extend_from_slice(&[0, inner, next_inner]);
+        indices.extend_from_slice(&[inner, outer, next_outer, inner, next_outer, next_inner]);
+    }
+    MeshData { vertices, indices }
+}

@@ -5,6 +5,7 @@
 
 mod device;
 pub mod figures;
+pub mod floor;
 mod instances;
 mod light;
 pub mod model;
@@ -17,6 +18,7 @@ pub use device::{recover_headless, recover_window};
 pub use figures::{
     DEFAULT_FIGURE_BUDGET, FigureSource, FigureStatus, Figures, Fit, Selection, SwapOutcome, swap_figure,
 };
+pub use floor::{Floor, despawn_floor, fit_floor, floor_material, has_floor, spawn_floor};
 pub use instances::upload_instances;
 pub use light::upload_lights;
 pub use model::{LoadTimings, Model, ModelLoad, despawn_model, load_model, spawn_model};
@@ -47,8 +49,12 @@ pub fn run_frame(world: &mut hecs::World, renderer: &mut Renderer, output: Frame
 /// The systems of [`run_frame`], before its render graph: what any use of the renderer's view
 /// of the world (a frame, a probe) runs first.
 pub fn update_scene(world: &mut hecs::World, renderer: &mut Renderer) -> Result<()> {
-    // 1. World matrices from local transforms and parents.
+    // 1. World matrices from local transforms and parents; the floor (if any) under the rest,
+    //    and its own world matrix again where that moved it.
     propagate_transforms(world);
+    if fit_floor(world, renderer) {
+        propagate_transforms(world);
+    }
     // 2. Instances: new materials and changed transforms reach the GPU; removed entities free
     //    their slots.
     upload_instances(world, renderer)?;

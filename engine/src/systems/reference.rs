@@ -19,6 +19,9 @@ pub fn reference_scene(
     height: u32,
 ) -> ReferenceScene {
     super::propagate_transforms(world);
+    if super::fit_floor(world, renderer) {
+        super::propagate_transforms(world);
+    }
     let settings = renderer.settings;
     let (camera, world_from_camera) = crate::camera::active_camera(world);
     let camera = SceneCamera::new(&camera, world_from_camera, width, height);
