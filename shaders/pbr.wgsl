@@ -322,8 +322,9 @@ struct Lighting {
     direct_specular: vec3<f32>,
     // The BRDF's factors for the first light, for the per-light term views.
     first: BrdfLobes,
-    // The first light's visibility past its shadow casters.
-    first_visibility: f32,
+    // The visibility past its shadow casters of the light MODE_SHADOW shows (the first, but in
+    // a probe: FrameUniforms.shadow_light).
+    shown_visibility: f32,
     indirect: IndirectLight,
     emitted: vec3<f32>,
 }
@@ -336,7 +337,7 @@ fn evaluate_lights(s: Surface, shading: ShadingSwitches) -> Lighting {
     if (LIGHT_COUNT != DYNAMIC) {
         count = LIGHT_COUNT;
     }
-    out.first_visibility = 1.0;
+    out.shown_visibility = 1.0;
     for (var i = 0u; i < count; i = i + 1u) {
         let l = sample_light(i, s.position);
         let lobes = brdf_lobes(s.n, s.v, l.l, s.base_color.rgb, s.metallic, s.roughness, shading.visibility, shading.diffuse);
@@ -346,7 +347,9 @@ fn evaluate_lights(s: Surface, shading: ShadingSwitches) -> Lighting {
         out.direct_specular = out.direct_specular + lobes.specular * irradiance;
         if (i == 0u) {
             out.first = lobes;
-            out.first_visibility = visibility;
+        }
+        if (i == frame.shadow_light) {
+            out.shown_visibility = visibility;
         }
     }
     return out;
@@ -399,7 +402,7 @@ fn mode_radiance(mode: u32, s: Surface, lit: Lighting, uv0: vec2<f32>) -> vec3<f
         case MODE_SPLIT_SUM: { return ind.split_sum; }
         case MODE_ENERGY_COMPENSATION: { return ind.energy_compensation; }
         case MODE_SPECULAR_OCCLUSION: { return vec3<f32>(ind.specular_occlusion); }
-        case MODE_SHADOW: { return vec3<f32>(lit.first_visibility); }
+        case MODE_SHADOW: { return vec3<f32>(lit.shown_visibility); }
         case MODE_BASE_COLOR: { return s.base_color.rgb; }
         case MODE_METALLIC: { return vec3<f32>(s.metallic); }
         case MODE_ROUGHNESS: { return vec3<f32>(s.roughness); }

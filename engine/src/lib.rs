@@ -19,9 +19,14 @@
 //!                           gather  ─▶ their matrices copied in that order into the drawn
 //!                                      buffer, the per-instance vertex buffer (compute; only
 //!                                      on frames whose draws changed)
+//!                           shadow  ─▶ each casting light's shadow maps (cascades fitted to
+//!                                      the view, a spot's map, a point light's cube faces),
+//!                                      one depth-array layer a view (frames whose views or
+//!                                      casters changed)
 //!                           scene   ─▶ HDR MSAA target (Rgba16Float) + depth, cleared to
-//!                                      transparent: opaque geometry (Cook-Torrance per light
-//!                                      plus image-based light, split sum) nearest first,
+//!                                      transparent: opaque geometry (Cook-Torrance per light,
+//!                                      shadowed by its maps, plus image-based light, split
+//!                                      sum) nearest first,
 //!                                      blended geometry
 //!                           tonemap ─▶ output (one fullscreen pass: MSAA resolve, the skybox
 //!                                      or background under what is uncovered, exposure, tone

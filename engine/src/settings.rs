@@ -337,7 +337,7 @@ impl Default for ShadowSettings {
             map_size: 2048,
             filter: ShadowFilter::Pcf,
             depth_bias: 1.0,
-            normal_bias: 1.5,
+            normal_bias: 2.5,
             cascades: 3,
         }
     }

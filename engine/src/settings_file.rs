@@ -10,7 +10,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::settings::{Diffuse, RenderSettings, ShadingMode, Tonemap, Visibility};
+use crate::settings::{Diffuse, RenderSettings, ShadingMode, ShadowFilter, ShadowSettings, Tonemap, Visibility};
 
 /// Largest settings file read (a real one is under 1 KiB).
 pub const MAX_SETTINGS_FILE_BYTES: usize = 64 * 1024;
@@ -219,6 +219,26 @@ impl RenderSettings {
         if let Some(v) = file.boolean("environment.multiscatter")? {
             look.multiscatter = v;
         }
+        let shadows = &mut s.shadows;
+        if let Some(v) = file.boolean("shadows.enabled")? {
+            shadows.enabled = v;
+        }
+        if let Some(v) =
+            file.number("shadows.map_size", ShadowSettings::MIN_MAP_SIZE as f32..=ShadowSettings::MAX_MAP_SIZE as f32)?
+        {
+            shadows.map_size = v as u32;
+        }
+        shadows.filter =
+            named(file, "shadows.filter", &ShadowFilter::ALL, ShadowFilter::name)?.unwrap_or(shadows.filter);
+        if let Some(v) = file.number("shadows.cascades", 1.0..=ShadowSettings::MAX_CASCADES as f32)? {
+            shadows.cascades = v as u32;
+        }
+        if let Some(v) = file.number("shadows.depth_bias", 0.0..=64.0)? {
+            shadows.depth_bias = v;
+        }
+        if let Some(v) = file.number("shadows.normal_bias", 0.0..=64.0)? {
+            shadows.normal_bias = v;
+        }
         *self = s;
         Ok(())
     }
@@ -235,6 +255,13 @@ impl RenderSettings {
         file.set("environment.rotation_deg", self.environment.rotation_deg);
         file.set("environment.skybox_blur", self.environment.skybox_blur);
         file.set("environment.multiscatter", self.environment.multiscatter);
+        let shadows = &self.shadows;
+        file.set("shadows.enabled", shadows.enabled);
+        file.set("shadows.map_size", shadows.map_size);
+        file.set("shadows.filter", shadows.filter.name());
+        file.set("shadows.cascades", shadows.cascades);
+        file.set("shadows.depth_bias", shadows.depth_bias);
+        file.set("shadows.normal_bias", shadows.normal_bias);
     }
 }
 

@@ -41,7 +41,8 @@ struct FrameUniforms {
     // radiance).
     left_is_data: u32,
     right_is_data: u32,
-    _pad1: u32,
+    // The light whose visibility MODE_SHADOW shows (0 but while a probe reads each light's).
+    shadow_light: u32,
 }
 
 struct GpuLight {

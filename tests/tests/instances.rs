@@ -85,6 +85,9 @@ fn the_draw_count_does_not_grow_with_the_entity_count() {
 fn entities_outside_the_view_are_culled_and_issue_no_draw() {
     let Some(gpu) = gpu() else { return };
     let mut renderer = Renderer::new(gpu, 64, 64).unwrap();
+    // Shadows off: an entity out of view may cast a shadow into it (and its bounds widen the
+    // shadow maps' depth range), which is not what this test measures.
+    renderer.settings.shadows.enabled = false;
     let mut world = world_with_camera(4.0);
     let mesh = renderer.add_mesh(&uv_sphere(1.0, 24, 12)).unwrap();
     let material = PbrMaterial::with_factors([0.8; 3], 0.0, 0.5);

@@ -42,6 +42,9 @@ pub(crate) struct FramePasses {
     pub(crate) probe: Option<ProbeTargets>,
     /// While a probe renders: the pixel of the view whose sub-frustum the frame draws.
     pub(crate) pixel_window: Option<PixelWindow>,
+    /// The light whose visibility the `shadow` mode shows (0, the first, but while a probe
+    /// reads each light's).
+    pub(crate) shadow_light: u32,
     /// Timestamp queries around the passes, once enabled.
     pub(crate) timer: Option<GpuTimer>,
 }
@@ -67,6 +70,7 @@ impl FramePasses {
             offscreen: None,
             probe: None,
             pixel_window: None,
+            shadow_light: 0,
             timer: None,
             targets,
         })

@@ -33,7 +33,8 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
         let casting = !scene.shadow_casters.is_empty();
         scene.instances.prepare_draws(device, queue, view_proj, eye, casting);
         // The shadow views: each casting light's maps, fitted to the view and what is drawn.
-        let views = shadows::plan(&scene.shadow_casters, &frustum, scene.instances.bounds, &settings.shadows);
+        let (bounds, visible) = (scene.instances.bounds, scene.instances.visible_bounds);
+        let views = shadows::plan(&scene.shadow_casters, &frustum, bounds, visible, &settings.shadows);
         if passes.shadow.prepare(device, queue, &settings.shadows, &views, &scene.instances.shadow_draws) {
             passes.frame_bind_group = frame_bind_group(device, scene, &passes.frame_uniforms, &passes.shadow);
         }
@@ -174,7 +175,7 @@ fn upload_camera(
         wipe_split: split,
         left_is_data: no_sky(s.mode),
         right_is_data: no_sky(b.mode),
-        _pad1: 0,
+        shadow_light: passes.shadow_light,
     };
     passes.frame_uniforms.update(queue, uniforms);
     (eye, view_proj, ViewFrustum { world_from_camera, camera, aspect })

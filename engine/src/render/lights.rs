@@ -94,6 +94,7 @@ impl GpuScene {
             log::warn!("{total} lights in the scene; only the first {MAX_LIGHTS} are shaded");
         }
         packed.count = count as u32;
+        self.light_count = count;
         self.light_set = LightSet::of(packed.lights[..count].iter().map(|l| l.kind));
         if self.lights.update(&self.gpu.queue, packed) {
             self.light_writes += 1;

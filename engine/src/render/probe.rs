@@ -22,6 +22,9 @@ pub struct Probe {
     pub y: u32,
     /// RGBA per mode, in [`ShadingMode::ALL`] order.
     pub values: Vec<(ShadingMode, [f32; 4])>,
+    /// Each light's visibility past its shadow casters, in the order the lights were uploaded
+    /// (the first is the `shadow` mode's value).
+    pub light_visibility: Vec<f32>,
 }
 
 impl Probe {
@@ -98,12 +101,17 @@ impl Renderer {
         self.passes.pixel_window = Some(PixelWindow { x, y, width, height });
         let (settings, stats) = (self.settings, self.stats);
         let mut values = Vec::with_capacity(ShadingMode::ALL.len());
+        let mut visibility = Vec::new();
+        // Every mode, then the shadow mode once more for each light after the first.
+        let lights = self.scene.light_count;
+        let runs = ShadingMode::ALL.into_iter().map(|m| (m, 0)).chain((1..lights).map(|i| (ShadingMode::Shadow, i)));
         let mut result = Ok(());
-        for mode in ShadingMode::ALL {
+        for (mode, light) in runs {
             self.settings.mode = mode;
             if let Some(wipe) = self.settings.wipe.as_mut() {
                 wipe.mode = mode;
             }
+            self.passes.shadow_light = light as u32;
             let frame = graph::render_frame(
                 world,
                 self,
@@ -117,7 +125,13 @@ impl Renderer {
                         .take(4)
                         .map(|h| half::f16::from_le_bytes([h[0], h[1]]).to_f32())
                         .collect();
-                    values.push((mode, [texel[0], texel[1], texel[2], texel[3]]));
+                    let texel = [texel[0], texel[1], texel[2], texel[3]];
+                    if mode == ShadingMode::Shadow {
+                        visibility.push(texel[0]);
+                    }
+                    if light == 0 {
+                        values.push((mode, texel));
+                    }
                 }
                 Err(e) => {
                     result = Err(e);
@@ -125,11 +139,12 @@ impl Renderer {
                 }
             }
         }
+        self.passes.shadow_light = 0;
         (self.settings, self.stats) = (settings, stats);
         self.passes.pixel_window = None;
         let targets = std::mem::replace(&mut self.passes.targets, frame_targets);
         self.passes.tonemap.resize(&gpu.device, &self.passes.targets);
         self.passes.probe = Some(ProbeTargets { targets, output });
-        result.map(|()| Probe { x, y, values })
+        result.map(|()| Probe { x, y, values, light_visibility: visibility })
     }
 }

@@ -64,6 +64,8 @@ pub struct GpuScene {
     pub(crate) ibl_pipelines: Option<IblPipelines>,
     /// Light buffer writes since creation.
     pub(crate) light_writes: u64,
+    /// The lights uploaded (at most `MAX_LIGHTS`).
+    pub(crate) light_count: usize,
     /// The lights that cast shadows, with their views (set by the light upload).
     pub(crate) shadow_casters: Vec<super::shadows::ShadowCaster>,
     /// The last light upload left a light without shadows (warned once until that changes).
@@ -95,6 +97,7 @@ impl GpuScene {
             environment_sampler,
             ibl_pipelines: None,
             light_writes: 0,
+            light_count: 0,
             shadow_casters: Vec::new(),
             shadow_budget_warned: false,
             layouts,

@@ -125,22 +125,26 @@ pub fn cascade_splits(near: f32, far: f32, count: u32) -> Vec<f32> {
         .collect()
 }
 
-/// The frame's shadow views for `casters`, seen from `view`, over the world box `bounds` of
-/// what is drawn, with maps `settings.size()` texels wide: one a caster's view, at its
-/// `first_view`. Empty without bounds (nothing is drawn).
+/// The frame's shadow views for `casters`, seen from `view`, with maps `settings.size()` texels
+/// wide: one a caster's view, at its `first_view`. `bounds` is the world box around everything
+/// drawn (what may cast: the maps' depth ranges span it), `visible` the box around what is in
+/// view (what receives: the cascades are fitted to it, so that a far-off entity does not coarsen
+/// them). Empty when nothing is drawn.
 pub fn plan(
     casters: &[ShadowCaster],
     view: &ViewFrustum,
     bounds: Option<(Vec3, Vec3)>,
+    visible: Option<(Vec3, Vec3)>,
     settings: &ShadowSettings,
 ) -> Vec<ShadowView> {
     let Some(scene) = bounds.and_then(sphere_of) else { return Vec::new() };
+    let receivers = visible.and_then(sphere_of).unwrap_or(scene);
     let size = settings.size() as f32;
     let mut views = Vec::new();
     for caster in casters {
         debug_assert_eq!(caster.first_view as usize, views.len());
         match caster.kind {
-            LightKind::Directional => cascades(caster, view, scene, size, &mut views),
+            LightKind::Directional => cascades(caster, view, scene, receivers, size, &mut views),
             LightKind::Spot { .. } => {
                 let fov = (2.0 * caster.outer_angle).clamp(1f32.to_radians(), 170f32.to_radians());
                 views.push(perspective(caster.position, caster.direction, fov, scene, size));
@@ -162,8 +166,10 @@ fn perspective(position: Vec3, direction: Vec3, fov: f32, (centre, radius): (Vec
     let direction = direction.normalize_or(Vec3::NEG_Z);
     let distance = position.distance(centre);
     let far = (distance + radius).max(1e-3);
-    // Not nearer than needed (depth precision), and not so near that the range is absurd.
-    let near = (distance - radius).max(far * 1e-4).max(1e-4);
+    // Not nearer than needed: a light inside the scene keeps its near plane at a hundredth of
+    // the scene's radius (what lies nearer to it casts no shadow), so that the depth range holds
+    // precision on every backend (OpenGL's depth conversion loses bits near 1).
+    let near = (distance - radius).max(radius * 0.01).min(far * 0.5);
     let view = Mat4::look_to_rh(position, direction, up_for(direction));
     let proj = Mat4::perspective_rh(fov, 1.0, near, far);
     ShadowView {
@@ -175,9 +181,17 @@ fn perspective(position: Vec3, direction: Vec3, fov: f32, (centre, radius): (Vec
     }
 }
 
-/// A directional light's cascades over the view depths the scene spans.
-fn cascades(caster: &ShadowCaster, view: &ViewFrustum, scene: (Vec3, f32), size: f32, out: &mut Vec<ShadowView>) {
-    let (scene_centre, scene_radius) = scene;
+/// A directional light's cascades over the view depths the receivers span, each map's depth
+/// over the whole scene.
+fn cascades(
+    caster: &ShadowCaster,
+    view: &ViewFrustum,
+    scene: (Vec3, f32),
+    receivers: (Vec3, f32),
+    size: f32,
+    out: &mut Vec<ShadowView>,
+) {
+    let (scene_centre, scene_radius) = receivers;
     let eye = view.world_from_camera.w_axis.truncate();
     let forward = (-view.world_from_camera.z_axis.truncate()).normalize_or(Vec3::NEG_Z);
     let centre_depth = (scene_centre - eye).dot(forward);
@@ -207,9 +221,9 @@ fn cascades(caster: &ShadowCaster, view: &ViewFrustum, scene: (Vec3, f32), size:
         let c = light_view.transform_point3(centre);
         let (x, y) = ((c.x / texel).floor() * texel, (c.y / texel).floor() * texel);
         // Depth: the whole scene along the light, so that every caster is in front of the map.
-        let s = light_view.transform_point3(scene_centre);
-        let margin = scene_radius * 0.01 + texel;
-        let (z_near, z_far) = (-(s.z + scene_radius) - margin, -(s.z - scene_radius) + margin);
+        let s = light_view.transform_point3(scene.0);
+        let margin = scene.1 * 0.01 + texel;
+        let (z_near, z_far) = (-(s.z + scene.1) - margin, -(s.z - scene.1) + margin);
         let proj = Mat4::orthographic_rh(x - radius, x + radius, y - radius, y + radius, z_near, z_far);
         out.push(ShadowView { view_proj: proj * light_view, texel, split: end, perspective: 0, _pad0: 0 });
         start = end;
@@ -256,7 +270,7 @@ mod tests {
     #[test]
     fn every_point_of_the_scene_lies_inside_each_cascade_depth_range() {
         let bounds = (Vec3::splat(-1.0), Vec3::splat(1.0));
-        let views = plan(&[sun(3)], &frustum(Vec3::new(0.0, 0.5, 3.0)), Some(bounds), &ShadowSettings::default());
+        let views = plan(&[sun(3)], &frustum(Vec3::new(0.0, 0.5, 3.0)), Some(bounds), None, &ShadowSettings::default());
         assert_eq!(views.len(), 3);
         for view in &views {
             for corner in 0..8 {
@@ -277,8 +291,8 @@ mod tests {
     fn a_small_camera_move_keeps_the_cascades_texel_grid() {
         let bounds = Some((Vec3::splat(-1.0), Vec3::splat(1.0)));
         let settings = ShadowSettings::default();
-        let a = plan(&[sun(3)], &frustum(Vec3::new(0.0, 0.5, 3.0)), bounds, &settings);
-        let b = plan(&[sun(3)], &frustum(Vec3::new(0.01, 0.5, 3.0)), bounds, &settings);
+        let a = plan(&[sun(3)], &frustum(Vec3::new(0.0, 0.5, 3.0)), bounds, bounds, &settings);
+        let b = plan(&[sun(3)], &frustum(Vec3::new(0.01, 0.5, 3.0)), bounds, bounds, &settings);
         for (a, b) in a.iter().zip(&b) {
             assert_eq!(a.texel, b.texel);
             // The same world point lands on the same texel fraction in both maps.

@@ -57,8 +57,8 @@ gpu_struct! {
         pub left_is_data: u32,
         /// The same for the right side.
         pub right_is_data: u32,
-        /// Padding.
-        pub _pad1: u32,
+        /// The light whose visibility the `shadow` mode shows (0 but in a probe).
+        pub shadow_light: u32,
     }
 }
 

@@ -142,6 +142,8 @@ impl Viewer {
             light_elevation,
             light_color: args.light_color.to_array(),
             light_intensity: args.light_intensity,
+            light_shadows: true,
+            floor: args.floor,
             base_color: args.base_color.to_array(),
             metallic: args.metallic,
             roughness: args.roughness,

@@ -21,6 +21,10 @@ pub(super) struct Panel {
     pub(super) light_elevation: f32,
     pub(super) light_color: [f32; 3],
     pub(super) light_intensity: f32,
+    /// The sun casts shadows.
+    pub(super) light_shadows: bool,
+    /// A floor under the figure ([`engine::systems::spawn_floor`]).
+    pub(super) floor: bool,
     pub(super) base_color: [f32; 3],
     pub(super) metallic: f32,
     pub(super) roughness: f32,
@@ -94,7 +98,19 @@ impl Viewer {
         if let Ok(mut light) = self.world.get::<&mut Light>(self.entities.light) {
             light.color = p.light_color;
             light.intensity = p.light_intensity;
+            light.shadows = p.light_shadows;
         }
+        if p.floor != engine::systems::has_floor(&self.world) {
+            if p.floor {
+                if let Err(e) = engine::systems::spawn_floor(&mut self.world, &mut self.renderer) {
+                    self.panel.floor = false;
+                    self.report(&e.into());
+                }
+            } else {
+                engine::systems::despawn_floor(&mut self.world, &mut self.renderer);
+            }
+        }
+        let p = &self.panel;
         if let Ok(mut t) = self.world.get::<&mut Transform>(self.entities.light) {
             *t = Transform::looking_along(scene::light_direction(p.light_azimuth, p.light_elevation));
         }
@@ -219,7 +235,13 @@ impl Viewer {
             ui.label("colour");
         });
         ui.add(slider(&mut panel.light_intensity, 0.0..=20.0).text("intensity (lux)"));
+        ui.checkbox(&mut panel.light_shadows, "casts shadows");
         lights_editor(ui, lights);
+        ui.separator();
+
+        ui.strong("Shadows");
+        shadow_settings(ui, &mut settings.shadows);
+        ui.checkbox(&mut panel.floor, "floor (catches the figure's shadows)");
         ui.separator();
 
         if let Some(edit) = editor {
@@ -434,11 +456,35 @@ fn probe_table(ui: &mut egui::Ui, probe: &engine::Probe, what: Option<&str>) {
                 ui.end_row();
             }
         }
+        for (i, v) in probe.light_visibility.iter().enumerate() {
+            ui.label(mono(format!("light {} visible", i + 1)))
+                .on_hover_text("the fraction of this light its shadow map lets through here (1: lit)");
+            ui.label(mono(format!("{v:8.4}")));
+            ui.end_row();
+        }
         ui.label(mono("sum of the lobes".into()))
             .on_hover_text("direct-diffuse + direct-specular + ibl-diffuse + ibl-specular + emissive: equals full");
         ui.label(mono(format!("{:8.4} {:8.4} {:8.4}", sum[0], sum[1], sum[2])));
         ui.end_row();
     });
+}
+
+/// The shadow maps' settings: on or off, filter, size, cascades and biases.
+fn shadow_settings(ui: &mut egui::Ui, shadows: &mut engine::ShadowSettings) {
+    ui.checkbox(&mut shadows.enabled, "lights cast shadows");
+    egui::ComboBox::from_label("filter").selected_text(shadows.filter.name()).show_ui(ui, |ui| {
+        for f in engine::ShadowFilter::ALL {
+            ui.selectable_value(&mut shadows.filter, f, f.name()).on_hover_text(f.description());
+        }
+    });
+    egui::ComboBox::from_label("map size").selected_text(format!("{}²", shadows.map_size)).show_ui(ui, |ui| {
+        for size in [256, 512, 1024, 2048, 4096] {
+            ui.selectable_value(&mut shadows.map_size, size, format!("{size}²"));
+        }
+    });
+    ui.add(egui::Slider::new(&mut shadows.cascades, 1..=engine::ShadowSettings::MAX_CASCADES).text("sun cascades"));
+    ui.add(slider(&mut shadows.depth_bias, 0.0..=8.0).text("depth bias (texels)"));
+    ui.add(slider(&mut shadows.normal_bias, 0.0..=8.0).text("normal bias (texels)"));
 }
 
 /// The added lights, each editable and removable, and buttons that add one of each kind.
@@ -481,6 +527,7 @@ fn lights_editor(ui: &mut egui::Ui, lights: &mut LightsEdit) {
                     outer = outer.clamp(0.0, 90.0);
                     (*inner_cone_angle, *outer_cone_angle) = (inner.clamp(0.0, outer).to_radians(), outer.to_radians());
                 }
+                ui.checkbox(&mut spec.light.shadows, "casts shadows");
                 if ui.small_button("remove").clicked() {
                     lights.remove = Some(i);
                 }

@@ -26,6 +26,8 @@ impl Viewer {
         file.set(keys::SPHERE_METALLIC, p.metallic);
         file.set(keys::SPHERE_ROUGHNESS, p.roughness);
         file.set(keys::MSAA, self.renderer.msaa_samples());
+        file.set(keys::FLOOR, p.floor);
+        file.set(keys::LIGHT_SHADOWS, p.light_shadows);
         let source = match &self.environment_source {
             // Saved as an absolute path, so the next run finds it from any folder.
             EnvironmentSource::Panorama(path) => {
@@ -74,9 +76,15 @@ pub(super) mod keys {
     pub const MSAA: &str = "msaa";
     /// The environment's source, as `--env` takes it.
     pub const ENVIRONMENT_SOURCE: &str = "environment.source";
+    /// Whether a floor is under the figure.
+    pub const FLOOR: &str = "floor";
+    /// Whether the sun casts shadows.
+    pub const LIGHT_SHADOWS: &str = "light.shadows";
     /// Every one of them (what the tests tie to the options).
     #[cfg(test)]
-    pub const ALL: [&str; 9] = [
+    pub const ALL: [&str; 11] = [
+        FLOOR,
+        LIGHT_SHADOWS,
         LIGHT_AZIMUTH,
         LIGHT_ELEVATION,
         LIGHT_COLOR,
@@ -108,6 +116,13 @@ const OPTION_KEYS: &[(&str, &[&str])] = &[
     ("metallic", &[keys::SPHERE_METALLIC]),
     ("roughness", &[keys::SPHERE_ROUGHNESS]),
     ("msaa", &[keys::MSAA]),
+    ("floor", &[keys::FLOOR]),
+    ("no_shadows", &["shadows.enabled", keys::LIGHT_SHADOWS]),
+    ("shadow_map_size", &["shadows.map_size"]),
+    ("shadow_filter", &["shadows.filter"]),
+    ("shadow_cascades", &["shadows.cascades"]),
+    ("shadow_depth_bias", &["shadows.depth_bias"]),
+    ("shadow_normal_bias", &["shadows.normal_bias"]),
 ];
 
 /// Takes the saved values into the renderer, the panel and the environment to load, except those
@@ -137,6 +152,8 @@ pub(super) fn apply_saved(
     p.metallic = file.number(keys::SPHERE_METALLIC, 0.0..=1.0)?.unwrap_or(p.metallic);
     p.roughness = file.number(keys::SPHERE_ROUGHNESS, 0.0..=1.0)?.unwrap_or(p.roughness);
     p.msaa = file.choice(keys::MSAA, &["1", "4"])?.map(|i| [1, 4][i]).unwrap_or(p.msaa);
+    p.floor = file.boolean(keys::FLOOR)?.unwrap_or(p.floor);
+    p.light_shadows = file.boolean(keys::LIGHT_SHADOWS)?.unwrap_or(p.light_shadows);
     let source = match file.get(keys::ENVIRONMENT_SOURCE) {
         Some(text) => EnvironmentSource::parse(text).map_err(|message| SettingsFileError {
             line: file.line(keys::ENVIRONMENT_SOURCE),

@@ -36,6 +36,7 @@ impl InstanceTable {
         let mut culled = 0;
         self.by_depth.clear();
         let mut bounds: Option<(Vec3, Vec3)> = None;
+        let mut visible_bounds: Option<(Vec3, Vec3)> = None;
         for (i, placement) in self.placements.iter_mut().enumerate() {
             if let Some((centre, extent)) = placement.bounds.filter(|(c, e)| c.is_finite() && e.is_finite()) {
                 let (lo, hi) = (centre - extent, centre + extent);
@@ -45,6 +46,12 @@ impl InstanceTable {
                 }
             }
             placement.in_view = placement.bounds.is_some_and(|b| frustum.intersects(b));
+            if let Some((centre, extent)) =
+                placement.bounds.filter(|(c, e)| placement.in_view && c.is_finite() && e.is_finite())
+            {
+                let (lo, hi) = (centre - extent, centre + extent);
+                visible_bounds = Some(visible_bounds.map_or((lo, hi), |(a, b)| (a.min(lo), b.max(hi))));
+            }
             let Some((centre, _)) = placement.bounds.filter(|_| placement.in_view) else {
                 culled += placement.bounds.is_some() as u32;
                 continue;
@@ -59,6 +66,7 @@ impl InstanceTable {
         }
         self.culled = culled;
         self.bounds = bounds;
+        self.visible_bounds = visible_bounds;
         // Opaque batches in (pipeline, material, mesh) order, each a range of the visible list.
         let batches = &mut self.batches;
         self.order.clear();

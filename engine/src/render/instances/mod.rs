@@ -27,8 +27,11 @@ use super::scene::SceneUpload;
 use super::uniforms::InstanceData;
 use crate::ecs::{AlphaMode, GlobalTransform, Mesh, MeshHandle, PbrMaterial};
 
+mod buffer;
 mod cull;
 mod gather;
+
+use buffer::GrowingBuffer;
 
 pub use gather::GROUP_SIZE as GATHER_GROUP_SIZE;
 
@@ -109,38 +112,6 @@ struct Batch {
     caster_first: u32,
 }
 
-/// A buffer of `element`-byte elements that grows to the next power of two.
-#[derive(Debug)]
-struct GrowingBuffer {
-    buffer: wgpu::Buffer,
-    /// Capacity in elements.
-    capacity: u64,
-    label: &'static str,
-    element: u64,
-    usage: wgpu::BufferUsages,
-}
-
-impl GrowingBuffer {
-    fn new(device: &wgpu::Device, label: &'static str, element: u64, capacity: u64, usage: wgpu::BufferUsages) -> Self {
-        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some(label),
-            size: capacity * element,
-            usage,
-            mapped_at_creation: false,
-        });
-        Self { buffer, capacity, label, element, usage }
-    }
-
-    /// Makes room for `count` elements; true when the buffer was replaced (its contents lost).
-    fn reserve(&mut self, device: &wgpu::Device, count: u64) -> bool {
-        if count <= self.capacity {
-            return false;
-        }
-        *self = Self::new(device, self.label, self.element, count.next_power_of_two(), self.usage);
-        true
-    }
-}
-
 /// The drawable entities, their GPU slots and the frame's draws.
 #[derive(Debug)]
 pub struct InstanceTable {
@@ -180,6 +151,8 @@ pub struct InstanceTable {
     pub shadow_draws: Vec<Draw>,
     /// The world box around every instance's bounds when the draws were last built.
     pub bounds: Option<(Vec3, Vec3)>,
+    /// The world box around the bounds of the instances in view then.
+    pub visible_bounds: Option<(Vec3, Vec3)>,
     /// Whether the last draws gathered the casters.
     last_casters: bool,
     /// Something drawable changed since the draws were built (or the view did).
@@ -228,6 +201,7 @@ impl InstanceTable {
             draws: Vec::new(),
             shadow_draws: Vec::new(),
             bounds: None,
+            visible_bounds: None,
             last_casters: false,
             changed: true,
             last_view: None,

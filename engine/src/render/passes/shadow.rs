@@ -5,8 +5,8 @@
 //!   blended casters only, for their alpha); vertex buffers as the PBR pass's: the mesh's
 //!   vertices, and the drawn buffer, whose caster range the instance gather fills after the
 //!   visible instances ([`super::super::instances::InstanceTable::shadow_draws`]).
-//! - Output: the shadow maps, a `Depth32Float` 2D array with a layer per view (at least two:
-//!   OpenGL makes a one-layer array a plain 2D texture), each cleared to 1 and drawn with every
+//! - Output: the shadow maps, a `Depth32Float` 2D array with a layer per view (at least two, and
+//!   never a multiple of six: [`map_layers`]), each cleared to 1 and drawn with every
 //!   caster, both faces (open meshes cast too; the receiver's biases handle acne), read by the
 //!   PBR pass through group 0's `shadows_data`, `shadow_maps` and `shadow_sampler`.
 //! - Opaque casters draw with no fragment stage; masked ones discard below the cutoff, blended
@@ -185,7 +185,7 @@ impl ShadowPass {
         draws: &[super::Draw],
     ) -> bool {
         let size = settings.size();
-        let layers = (views.len() as u32).max(2);
+        let layers = map_layers(views.len() as u32);
         let t = &self.maps.texture;
         let remade = !views.is_empty() && (t.width() != size || t.depth_or_array_layers() < layers);
         if remade {
@@ -327,6 +327,16 @@ impl ShadowPass {
     pub fn view_count(&self) -> u32 {
         self.views
     }
+}
+
+/// The layers of a shadow-map array for `views` views. OpenGL (wgpu's GLES backend) makes a
+/// square one-layer texture a plain 2D texture and one with a multiple of six layers a cube map
+/// (a cube array), neither of which a 2D-array view can read: so at least two, and never a
+/// multiple of six (one point light alone has six views). Pinned by the point-light test of
+/// `tests/tests/shadows.rs`, run on GL in CI.
+fn map_layers(views: u32) -> u32 {
+    let layers = views.max(2);
+    if layers % 6 == 0 { layers + 1 } else { layers }
 }
 
 impl Maps {
