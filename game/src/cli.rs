@@ -352,7 +352,7 @@ pub struct SceneArgs {
     /// Turn off multiple-scattering energy compensation of the environment light.
     #[arg(long)]
     pub no_multiscatter: bool,
-    /// A floor under the figure that catches its shadows: a matte grey disc at the figure's
+    /// A floor under the figure that catches its shadows: a matte mid-grey disc at the figure's
     /// lowest point, 2.5 times its footprint, fading into the background at its rim (the
     /// reference renderer traces it too).
     #[arg(long)]

@@ -178,3 +178,35 @@ fn golden_water_bottle() {
 fn golden_box_glb() {
     model_golden("model-box-glb", "Box/glTF-Binary/Box.glb", 35.0, 60.0, 0);
 }
+
+/// `figure` (scaled into the unit sphere, as the viewer shows it) on the floor, under the beach
+/// panorama and a low sun whose shadow falls on the floor and across the figure, ACES, 256².
+fn floor_golden(name: &str, figure: engine::FigureSource, assets: &std::path::Path) {
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, 256, 256).unwrap();
+    let maps = beach(&mut renderer, assets);
+    renderer.set_environment(maps);
+    renderer.settings.tonemap = engine::Tonemap::AcesFitted;
+    let mut world = hecs::World::new();
+    let mut figures = engine::Figures::new(vec![figure], engine::systems::DEFAULT_FIGURE_BUDGET);
+    figures.show_now(&mut world, &mut renderer, 0, None).unwrap();
+    engine::systems::spawn_floor(&mut world, &mut renderer).unwrap();
+    world.spawn((Light::directional([1.0, 0.96, 0.9], 8.0), Transform::looking_along(Vec3::new(-0.3, -0.6, 0.7))));
+    let orbit = OrbitCamera { theta: 25.0, phi: 65.0, radius: 3.4, target: Vec3::new(0.0, -0.2, 0.0) };
+    world.spawn((Camera::default(), orbit.transform()));
+    let image = engine::render_image(&mut world, &mut renderer).unwrap();
+    assert_matches_golden(name, &image, 0.01, 0.1);
+}
+
+#[test]
+fn golden_damaged_helmet_on_the_floor() {
+    let Some(assets) = tests::assets_dir() else { return };
+    let helmet = engine::FigureSource::File(assets.join("models/DamagedHelmet/glTF/DamagedHelmet.gltf"));
+    floor_golden("model-damaged-helmet-floor", helmet, &assets);
+}
+
+#[test]
+fn golden_sphere_grid_on_the_floor() {
+    let Some(assets) = tests::assets_dir() else { return };
+    floor_golden("grid-floor", engine::FigureSource::Grid, &assets);
+}

@@ -26,10 +26,11 @@ impl Floor {
     pub const SOLID: f32 = 0.6;
 }
 
-/// The floor's material: a matte light grey (base colour 0.6, roughness 0.9), blended so that
-/// its rim's vertex alpha fades it out.
+/// The floor's material: a matte mid grey (base colour 0.4, roughness 0.9: dark enough that a
+/// panorama's light does not wash its shadows out), blended so that its rim's vertex alpha
+/// fades it out.
 pub fn floor_material() -> PbrMaterial {
-    PbrMaterial { alpha_mode: AlphaMode::Blend, ..PbrMaterial::with_factors([0.6; 3], 0.0, 0.9) }
+    PbrMaterial { alpha_mode: AlphaMode::Blend, ..PbrMaterial::with_factors([0.4; 3], 0.0, 0.9) }
 }
 
 /// Spawns the floor (a unit disc [`fit_floor`] places and scales) and returns its entity.
