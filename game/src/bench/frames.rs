@@ -85,15 +85,16 @@ pub fn start(scene: SceneName) -> Option<engine::ModelLoad> {
 }
 
 /// Builds `scene` (with `n` cubes for many and many-dynamic) into a new world on `renderer`, for
-/// frames into `format`; `load` is what [`start`] started. While the model loads, the pipelines
-/// of its frames are compiled ([`engine::warm_up_for`]).
+/// frames into `format`, its sun casting `shadows` or not; `load` is what [`start`] started.
+/// While the model loads, the pipelines of its frames are compiled ([`engine::warm_up_for`]).
 pub fn build(
     renderer: &mut Renderer,
     scene: SceneName,
-    n: u32,
+    (n, shadows): (u32, bool),
     format: wgpu::TextureFormat,
     load: Option<engine::ModelLoad>,
 ) -> anyhow::Result<BenchScene> {
+    renderer.settings.shadows.enabled = shadows;
     let mut world = hecs::World::new();
     let sun = (Light::directional([1.0, 0.96, 0.9], 3.0), Transform::looking_along(Vec3::new(-0.5, -1.0, -0.6)));
     let camera = Camera { fov_y: 45f32.to_radians(), ..Camera::default() };
@@ -206,7 +207,7 @@ pub fn run_offscreen(
 /// after the warm-up. Returns the times and the adapter.
 pub fn run_windowed(
     scene_name: SceneName,
-    n: u32,
+    (n, shadows): (u32, bool),
     (width, height): (u32, u32),
     frames: usize,
     mut first_frame: impl FnMut(),
@@ -219,6 +220,7 @@ pub fn run_windowed(
     struct Bench<'a> {
         scene_name: SceneName,
         n: u32,
+        shadows: bool,
         size: (u32, u32),
         frames: usize,
         first_frame: &'a mut dyn FnMut(),
@@ -244,7 +246,8 @@ pub fn run_windowed(
             let (sw, sh) = surface.size();
             let mut renderer = Renderer::new(&gpu, sw, sh)?;
             renderer.enable_gpu_timing();
-            let scene = build(&mut renderer, self.scene_name, self.n, surface.format(), self.load.take())?;
+            let scene =
+                build(&mut renderer, self.scene_name, (self.n, self.shadows), surface.format(), self.load.take())?;
             window.request_redraw();
             self.state = Some((window, gpu, surface, renderer, scene));
             Ok(())
@@ -326,6 +329,7 @@ pub fn run_windowed(
     let mut bench = Bench {
         scene_name,
         n,
+        shadows,
         size: (width, height),
         frames,
         first_frame: &mut first_frame,

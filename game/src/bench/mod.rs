@@ -50,6 +50,9 @@ pub struct BenchArgs {
     /// Also append each run's JSON line to FILE.
     #[arg(long, value_name = "FILE", requires = "scene")]
     pub json_out: Option<PathBuf>,
+    /// The scene's sun casts no shadow (the frame as it was before shadow maps).
+    #[arg(long, requires = "scene")]
+    pub no_shadows: bool,
 }
 
 /// Seconds per phase of one run.
@@ -245,12 +248,19 @@ fn run_scene(args: &BenchArgs, scene: frames::SceneName) -> anyhow::Result<()> {
         let mut startup = None;
         let mark = || Some(start.elapsed().as_secs_f64() * 1e3);
         let (times, gpu, msaa) = if args.window {
-            frames::run_windowed(scene, args.n, (args.width, args.height), args.frames as usize, || startup = mark())?
+            frames::run_windowed(
+                scene,
+                (args.n, !args.no_shadows),
+                (args.width, args.height),
+                args.frames as usize,
+                || startup = mark(),
+            )?
         } else {
             let load = frames::start(scene);
             let gpu = engine::Gpu::headless()?;
             let mut renderer = engine::Renderer::new(&gpu, args.width, args.height)?;
-            let mut built = frames::build(&mut renderer, scene, args.n, engine::OFFSCREEN_FORMAT, load)?;
+            let mut built =
+                frames::build(&mut renderer, scene, (args.n, !args.no_shadows), engine::OFFSCREEN_FORMAT, load)?;
             let times = frames::run_offscreen(&mut renderer, &mut built, args.frames as usize, || startup = mark())?;
             let msaa = renderer.msaa_samples();
             (times, gpu, msaa)
@@ -274,6 +284,7 @@ fn run_scene(args: &BenchArgs, scene: frames::SceneName) -> anyhow::Result<()> {
             "height": args.height,
             "msaa": msaa,
             "window": args.window,
+            "shadows": !args.no_shadows,
             "adapter": gpu.info.name,
             "backend": gpu.info.backend.to_string(),
             "median_frame_ms": rounded(median(times.wall.clone()), 3),
