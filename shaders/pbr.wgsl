@@ -25,7 +25,7 @@ override ENVIRONMENT: bool = true;
 override LIGHT_COUNT: u32 = 255u;
 override LIGHT_KINDS: u32 = 7u;
 // How the shadow maps are read (FrameVariant::shadows, ShadowFilter::shader_id): 0 when no
-// light casts (the shadow code is compiled out), 1 one bilinear comparison, 2 3x3 of them.
+// light casts (the shadow code is compiled out), 1 one bilinear comparison, 2 four of them.
 override SHADOW_FILTER: u32 = 2u;
 
 // What the pass outputs (ShadingSwitches.mode): ShadingMode::shader_id in engine/src/modes.rs.
@@ -168,8 +168,8 @@ fn shadow_view_at(i: u32, position: vec3<f32>) -> u32 {
 // none), from its shadow map: the receiver moved towards the light by the depth bias and along
 // its geometric normal by the normal bias (both in texels of the map there; the normal offset
 // scaled by the sine of the angle of incidence, Holbert 2011), then compared with the map by
-// one bilinear comparison or 3x3 of them a texel apart (percentage-closer filtering, Reeves
-// et al. 1987). Outside the map: lit.
+// one bilinear comparison or four (percentage-closer filtering, Reeves et al. 1987: a 3x3-texel
+// tent). Outside the map: lit.
 fn light_visibility(i: u32, position: vec3<f32>, normal: vec3<f32>, l: vec3<f32>) -> f32 {
     if (SHADOW_FILTER == 0u || lights.lights[i].shadow_view == NO_SHADOW) {
         return 1.0;
@@ -195,14 +195,14 @@ fn light_visibility(i: u32, position: vec3<f32>, normal: vec3<f32>, l: vec3<f32>
     if (SHADOW_FILTER == 1u) {
         return textureSampleCompareLevel(shadow_maps, shadow_sampler, uv, index, depth);
     }
-    var sum = 0.0;
-    for (var y = -1; y <= 1; y = y + 1) {
-        for (var x = -1; x <= 1; x = x + 1) {
-            let offset = vec2<f32>(f32(x), f32(y)) * shadows_data.texel_uv;
-            sum = sum + textureSampleCompareLevel(shadow_maps, shadow_sampler, uv + offset, index, depth);
-        }
-    }
-    return sum / 9.0;
+    // Four bilinear comparisons half a texel out on each diagonal: a 3x3-texel tent (weights
+    // 1 2 1 by 1 2 1), the cost of four taps.
+    let h = 0.5 * shadows_data.texel_uv;
+    var sum = textureSampleCompareLevel(shadow_maps, shadow_sampler, uv + vec2<f32>(-h, -h), index, depth);
+    sum = sum + textureSampleCompareLevel(shadow_maps, shadow_sampler, uv + vec2<f32>(h, -h), index, depth);
+    sum = sum + textureSampleCompareLevel(shadow_maps, shadow_sampler, uv + vec2<f32>(-h, h), index, depth);
+    sum = sum + textureSampleCompareLevel(shadow_maps, shadow_sampler, uv + vec2<f32>(h, h), index, depth);
+    return sum * 0.25;
 }
 
 // The fragment stage in four steps, as Filament's shading_lit.fs: the material's inputs
@@ -341,7 +341,12 @@ fn evaluate_lights(s: Surface, shading: ShadingSwitches) -> Lighting {
     for (var i = 0u; i < count; i = i + 1u) {
         let l = sample_light(i, s.position);
         let lobes = brdf_lobes(s.n, s.v, l.l, s.base_color.rgb, s.metallic, s.roughness, shading.visibility, shading.diffuse);
-        let visibility = light_visibility(i, s.position, s.geometric_normal, l.l);
+        // Where the light cannot reach the surface its visibility changes nothing, and is not
+        // read (llvmpipe skips a branch no pixel of a block takes); but for the shadow mode.
+        var visibility = 1.0;
+        if (lobes.n_dot_l > 0.0 || MODE == MODE_SHADOW || MODE == DYNAMIC) {
+            visibility = light_visibility(i, s.position, s.geometric_normal, l.l);
+        }
         let irradiance = l.irradiance * (lobes.n_dot_l * visibility);
         out.direct_diffuse = out.direct_diffuse + lobes.diffuse * irradiance;
         out.direct_specular = out.direct_specular + lobes.specular * irradiance;

@@ -241,8 +241,9 @@ impl Wipe {
 pub enum ShadowFilter {
     /// One bilinear depth comparison (the hardware's 2x2 percentage-closer filter).
     Hard,
-    /// Percentage-closer filtering: 3x3 bilinear comparisons one texel apart, a 4x4-texel tent
-    /// (Reeves et al. 1987). Soft by a texel or two, which hides the maps' aliasing; the lights
+    /// Percentage-closer filtering: four bilinear comparisons half a texel out on each diagonal,
+    /// a 3x3-texel tent (Reeves et al. 1987). Soft by a texel or so, which hides the maps'
+    /// aliasing; the lights
     /// are punctual (`KHR_lights_punctual`), so their exact shadows are hard and a wider,
     /// contact-hardening filter (PCSS) would draw a penumbra no light here casts.
     #[default]
@@ -265,7 +266,7 @@ impl ShadowFilter {
     pub fn description(self) -> &'static str {
         match self {
             ShadowFilter::Hard => "one bilinear depth comparison (2x2 texels)",
-            ShadowFilter::Pcf => "percentage-closer filtering, 3x3 bilinear comparisons (4x4 texels)",
+            ShadowFilter::Pcf => "percentage-closer filtering, four bilinear comparisons (a 3x3-texel tent)",
         }
     }
 
@@ -337,7 +338,7 @@ impl Default for ShadowSettings {
             map_size: 2048,
             filter: ShadowFilter::Pcf,
             depth_bias: 1.0,
-            normal_bias: 2.5,
+            normal_bias: 2.0,
             cascades: 3,
         }
     }

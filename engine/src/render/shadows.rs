@@ -26,8 +26,8 @@ use crate::settings::ShadowSettings;
 /// λ of the practical split scheme: 1 is logarithmic, 0 uniform.
 pub const SPLIT_LAMBDA: f32 = 0.75;
 
-/// Texels of margin a point light's cube faces keep beyond 90° (the 3x3 filter reads two texels
-/// out).
+/// Texels of margin a point light's cube faces keep beyond 90° (the filter reads 1.5 texels out,
+/// beside the receiver's normal offset).
 const FACE_MARGIN_TEXELS: f32 = 3.0;
 
 /// A light that casts, as the light upload assigned it its views.
