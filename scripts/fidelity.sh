@@ -31,7 +31,9 @@ for scene in "grid spiaggia_di_mondello_1k.hdr" "grid chinese_garden_1k.hdr" "$a
       flag=--no-multiscatter; [[ $ms == on ]] && flag=
       args=(--model "$model" --env "$env" --width $size --height $size --mode $mode --background 0.2,0.2,0.2 $flag)
       [[ $ms == on && $mode == direct ]] && continue
-      $game render --out "$out/$name-$mode-$ms.exr" "${args[@]}" >/dev/null
+      # No shadows on the raster side: the unoccluded model has none (fidelity-shadows.sh
+      # measures them).
+      $game render --out "$out/$name-$mode-$ms.exr" "${args[@]}" --no-shadows >/dev/null
       # The reference with the same multiscatter setting: Kulla-Conty's lobe when it is on.
       [[ -f $out/$name-$mode-$ms-ref.exr ]] || $game reference --quiet --unoccluded --spp "$spp" --out "$out/$name-$mode-$ms-ref.exr" "${args[@]}" >/dev/null
       json=$($game compare "$out/$name-$mode-$ms-ref.exr" "$out/$name-$mode-$ms.exr" --diff "$out/$name-$mode-$ms-flip.png")

@@ -24,9 +24,13 @@ override ENVIRONMENT: bool = true;
 // light loop has a fixed trip count, and the code of an absent kind is compiled out.
 override LIGHT_COUNT: u32 = 255u;
 override LIGHT_KINDS: u32 = 7u;
-// How the shadow maps are read (FrameVariant::shadows, ShadowFilter::shader_id): 0 when no
-// light casts (the shadow code is compiled out), 1 one bilinear comparison, 2 four of them.
+// The frame's shadows (ShadowVariant in engine/src/render/passes/pbr.rs): how the maps are read
+// (ShadowFilter::shader_id; 0 when no light casts: the shadow code is compiled out, 1 one
+// bilinear comparison, 2 four of them), which lights cast (bit i for light i, or DYNAMIC: read
+// each light's shadow_view), and a directional light's cascades.
 override SHADOW_FILTER: u32 = 2u;
+override SHADOW_LIGHTS: u32 = 255u;
+override SHADOW_CASCADES: u32 = 3u;
 
 // What the pass outputs (ShadingSwitches.mode): ShadingMode::shader_id in engine/src/modes.rs.
 const MODE_FULL: u32 = 0u;
@@ -137,10 +141,19 @@ fn sample_light(i: u32, position: vec3<f32>) -> LightSample {
 }
 
 // Which of light i's shadow views holds `position`: a directional light's cascade by view
-// depth, a point light's cube face by the major axis towards it, a spot light's one view.
+// depth, a point light's cube face by the major axis towards it, a spot light's one view. The
+// first view and the splits are data (uniform, indexed by the light); the kind is read only where
+// the frame has lights of more than one kind.
 fn shadow_view_at(i: u32, position: vec3<f32>) -> u32 {
-    let first = lights.lights[i].shadow_view;
-    let kind = lights.lights[i].kind;
+    let first = lights_data.lights[i].shadow_view;
+    var kind = LIGHT_DIRECTIONAL;
+    if (LIGHT_KINDS == (1u << LIGHT_POINT)) {
+        kind = LIGHT_POINT;
+    } else if (LIGHT_KINDS == (1u << LIGHT_SPOT)) {
+        kind = LIGHT_SPOT;
+    } else if (LIGHT_KINDS != (1u << LIGHT_DIRECTIONAL)) {
+        kind = lights.lights[i].kind;
+    }
     if (kind == LIGHT_POINT) {
         let d = position - lights_data.lights[i].position;
         let a = abs(d);
@@ -152,16 +165,29 @@ fn shadow_view_at(i: u32, position: vec3<f32>) -> u32 {
         }
         return first + select(5u, 4u, d.z > 0.0);
     }
-    var view = first;
-    if (kind == LIGHT_DIRECTIONAL) {
-        // Past each cascade's far end, the next; a select, not a branch, on the splits (data).
-        let depth = -(frame_data.view * vec4<f32>(position, 1.0)).z;
-        let count = lights.lights[i].shadow_views;
-        for (var c = 0u; c + 1u < count; c = c + 1u) {
-            view = view + select(0u, 1u, depth > shadows_data.views[first + c].split);
-        }
+    if (kind != LIGHT_DIRECTIONAL) {
+        return first;
     }
+    // Past each cascade's far end, the next: selects on the splits (data), not branches.
+    let depth = -(frame_data.view * vec4<f32>(position, 1.0)).z;
+    let splits = shadows_data.splits[i];
+    var view = first;
+    view = view + select(0u, 1u, SHADOW_CASCADES > 1u && depth > splits.x);
+    view = view + select(0u, 1u, SHADOW_CASCADES > 2u && depth > splits.y);
+    view = view + select(0u, 1u, SHADOW_CASCADES > 3u && depth > splits.z);
     return view;
+}
+
+// Whether light i casts: the variant's constant, or its shadow view where the light count is
+// read from the buffer.
+fn casts_shadow(i: u32) -> bool {
+    if (SHADOW_FILTER == 0u) {
+        return false;
+    }
+    if (SHADOW_LIGHTS != DYNAMIC) {
+        return (SHADOW_LIGHTS & (1u << i)) != 0u;
+    }
+    return lights.lights[i].shadow_view != NO_SHADOW;
 }
 
 // The fraction of light i that reaches `position` past its shadow casters (1 where it casts
@@ -171,7 +197,7 @@ fn shadow_view_at(i: u32, position: vec3<f32>) -> u32 {
 // one bilinear comparison or four (percentage-closer filtering, Reeves et al. 1987: a 3x3-texel
 // tent). Outside the map: lit.
 fn light_visibility(i: u32, position: vec3<f32>, normal: vec3<f32>, l: vec3<f32>) -> f32 {
-    if (SHADOW_FILTER == 0u || lights.lights[i].shadow_view == NO_SHADOW) {
+    if (!casts_shadow(i)) {
         return 1.0;
     }
     let index = shadow_view_at(i, position);
@@ -353,7 +379,7 @@ fn evaluate_lights(s: Surface, shading: ShadingSwitches) -> Lighting {
         if (i == 0u) {
             out.first = lobes;
         }
-        if (i == frame.shadow_light) {
+        if ((MODE == MODE_SHADOW || MODE == DYNAMIC) && i == frame.shadow_light) {
             out.shown_visibility = visibility;
         }
     }

@@ -88,6 +88,11 @@ fn bad_arguments_give_one_line_and_exit_code_2() {
         &["render", "--out", "x.png", "--light", "laser"],
         &["render", "--out", "x.png", "--light", "spot:inner=40:outer=20"],
         &["render", "--out", "x.png", "--msaa", "2"],
+        &["render", "--out", "x.png", "--shadow-map-size", "16"],
+        &["render", "--out", "x.png", "--shadow-filter", "pcss"],
+        &["render", "--out", "x.png", "--shadow-cascades", "5"],
+        &["render", "--out", "x.png", "--shadow-normal-bias", "-1"],
+        &["reference", "--out", "x.png", "--shadow-depth-bias", "100"],
     ] {
         let out = game(args);
         assert_eq!(out.status.code(), Some(2), "{args:?}: {}", stderr(&out));
@@ -211,6 +216,28 @@ fn render_draws_the_sphere_grid_and_an_orbit_without_radius_keeps_the_framed_one
     let full = render("orbit-full.png", &["--camera-orbit", &format!("25,80,{radius}")]);
     assert!(short.as_raw().iter().zip(full.as_raw()).all(|(a, b)| a.abs_diff(*b) <= 1));
     assert_ne!(short.as_raw(), render("orbit-near.png", &["--camera-orbit", "25,80,2"]).as_raw());
+}
+
+#[test]
+fn the_floor_catches_the_suns_shadow_and_no_shadows_turns_it_off() {
+    let dir = scratch("floor");
+    let render = |name: &str, extra: &[&str]| {
+        let path = dir.join(name);
+        let mut args = vec!["render", "--out", path.to_str().unwrap(), "--width", "64", "--height", "64"];
+        args.extend(["--floor", "--mode", "shadow", "--light-dir", "0.4,-0.8,0.4", "--camera-orbit", "0,60"]);
+        args.extend(["--background", "transparent"]);
+        args.extend_from_slice(extra);
+        let out = game(&args);
+        assert!(out.status.success(), "{args:?}: {}", stderr(&out));
+        image::open(&path).unwrap().to_rgba8()
+    };
+    // The shadow mode is the sun's visibility: the sphere's shadow on the floor is black where
+    // shadows are on, and nothing is shadowed with --no-shadows.
+    let dark = |image: &image::RgbaImage| image.pixels().filter(|p| p[3] == 255 && p[0] < 10).count();
+    let shadowed = render("shadowed.png", &["--shadow-filter", "hard", "--shadow-map-size", "512"]);
+    let unshadowed = render("unshadowed.png", &["--no-shadows"]);
+    assert!(dark(&shadowed) > 100, "{} shadowed pixels", dark(&shadowed));
+    assert_eq!(dark(&unshadowed), 0);
 }
 
 #[test]

@@ -88,6 +88,8 @@ struct ShadowUniforms {
     // One texel in uv.
     texel_uv: f32,
     _pad0: f32,
+    // Per light, the view depths where its first three cascades end (a fourth ends nowhere).
+    splits: array<vec4<f32>, 16>,
     views: array<ShadowView, 24>,
 }
 

@@ -26,6 +26,9 @@ fn fidelity(name: &str, figure: FigureSource, panorama: &str, spp: u32) -> Optio
     let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
     renderer.load_environment(&source, &IblSettings::default(), None).unwrap();
     renderer.settings.environment.multiscatter = false;
+    // The reference's unoccluded model has no shadows: neither has the raster side here, so that
+    // the difference is the split sum's alone (tests/tests/shadows.rs measures the shadows).
+    renderer.settings.shadows.enabled = false;
     renderer.settings.background = engine::Background::Color([0.2; 3]);
     let mut world = hecs::World::new();
     let mut figures = Figures::new(vec![figure], engine::systems::DEFAULT_FIGURE_BUDGET);

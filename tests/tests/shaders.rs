@@ -276,7 +276,7 @@ fn pipeline_constants_name_the_shaders_overrides() {
         uv1: 0,
         uv_transformed: 0,
     };
-    let frame = FrameVariant::new(&engine::RenderSettings::default(), true, LightSet::default(), true, false);
+    let frame = FrameVariant::new(&engine::RenderSettings::default(), true, LightSet::default(), None, false);
     let set: BTreeSet<String> =
         PbrPass::pipeline_constants(key, frame).iter().map(|(name, _)| name.to_string()).collect();
     assert_eq!(set, overrides(&pbr), "the PBR pipelines set every override of pbr.wgsl, and no other");

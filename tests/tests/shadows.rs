@@ -11,8 +11,8 @@ use std::sync::atomic::{AtomicBool, AtomicU64};
 use engine::compare::{CompareImage, compare};
 use engine::reference::{Environment, Reference, ReferenceOptions};
 use engine::{
-    Background, Camera, FigureSource, Figures, Light, LightKind, Mesh, OrbitCamera, PbrMaterial, RenderedImage,
-    Renderer, ShadingMode, Transform, cube,
+    AlphaMode, Background, Camera, FigureSource, Figures, Light, LightKind, Mesh, OrbitCamera, PbrMaterial,
+    RenderedImage, Renderer, ShadingMode, Transform, cube,
 };
 use glam::Vec3;
 use tests::{assets_dir, gpu};
@@ -258,4 +258,41 @@ fn the_grids_direct_light_on_the_floor_is_within_the_bound_with_shadows() {
     };
     assert!(with <= 0.03, "mean FLIP {with} with shadows");
     assert!(with < without, "shadows should bring the raster closer: {with} with, {without} without");
+}
+
+#[test]
+fn masked_casters_cast_through_their_cutoff_and_blended_ones_by_their_coverage() {
+    let Some(mut renderer) = renderer(ShadingMode::Shadow) else { return };
+    let mut world = hecs::World::new();
+    floor_and_box(&mut world, &mut renderer, false);
+    // A plate above the floor, straight under a sun from overhead.
+    let mesh = renderer.add_mesh(&cube(1.0)).unwrap();
+    let plate =
+        Transform { translation: Vec3::new(0.0, 1.0, 0.0), scale: Vec3::new(1.5, 0.02, 1.5), ..Transform::IDENTITY };
+    let caster = world.spawn((Mesh(mesh), PbrMaterial::with_factors([0.5; 3], 0.0, 0.8), plate));
+    world.spawn((Light::directional([1.0; 3], 3.0), Transform::looking_along(Vec3::new(0.0, -1.0, 0.0))));
+    // Seen from just above the floor, below the plate, so that the floor under it shows.
+    let orbit = OrbitCamera { theta: 0.0, phi: 88.0, radius: 4.0, target: Vec3::new(0.0, 0.3, 0.0) };
+    world.spawn((Camera::default(), orbit.transform()));
+    // The floor's pixels under the plate: those the opaque plate shadows.
+    let opaque = engine::render_image(&mut world, &mut renderer).unwrap();
+    let under: Vec<(u32, u32)> = (0..SIZE * SIZE)
+        .map(|i| (i % SIZE, i / SIZE))
+        .filter(|&(x, y)| y > SIZE / 2 && opaque.hdr_pixel(x, y)[3] == 1.0 && opaque.hdr_pixel(x, y)[0] < 0.01)
+        .collect();
+    assert!(under.len() > 200, "{} pixels under the plate", under.len());
+    let mean =
+        |image: &RenderedImage| under.iter().map(|&(x, y)| image.hdr_pixel(x, y)[0]).sum::<f32>() / under.len() as f32;
+    let mut with = |material: PbrMaterial| {
+        *world.get::<&mut PbrMaterial>(caster).unwrap() = material;
+        mean(&engine::render_image(&mut world, &mut renderer).unwrap())
+    };
+    let base = PbrMaterial::with_factors([0.5; 3], 0.0, 0.8);
+    let seen_through = PbrMaterial { base_color: [0.5, 0.5, 0.5, 0.3], ..base };
+    // Masked below its cutoff: no shadow; above it: full shadow.
+    assert!(with(PbrMaterial { alpha_mode: AlphaMode::Mask { cutoff: 0.5 }, ..seen_through }) > 0.99);
+    assert!(with(PbrMaterial { alpha_mode: AlphaMode::Mask { cutoff: 0.2 }, ..seen_through }) < 0.01);
+    // Blended with alpha 0.3: 70% of the light passes, on average, as the reference lets it.
+    let blended = with(PbrMaterial { alpha_mode: AlphaMode::Blend, ..seen_through });
+    assert!((blended - 0.7).abs() < 0.05, "mean visibility {blended} under a plate of alpha 0.3");
 }

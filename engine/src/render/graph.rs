@@ -35,7 +35,8 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
         // The shadow views: each casting light's maps, fitted to the view and what is drawn.
         let (bounds, visible) = (scene.instances.bounds, scene.instances.visible_bounds);
         let views = shadows::plan(&scene.shadow_casters, &frustum, bounds, visible, &settings.shadows);
-        if passes.shadow.prepare(device, queue, &settings.shadows, &views, &scene.instances.shadow_draws) {
+        let shadow_draws = &scene.instances.shadow_draws;
+        if passes.shadow.prepare(device, queue, &settings.shadows, (&scene.shadow_casters, &views), shadow_draws) {
             passes.frame_bind_group = frame_bind_group(device, scene, &passes.frame_uniforms, &passes.shadow);
         }
         let mut encoder =
@@ -49,8 +50,8 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
         // frame to the next by design (the probe renders its pixel in every mode: as constants,
         // that would build some 25 variants on its first use).
         let per_pixel = settings.wipe.is_some() || passes.pixel_window.is_some();
-        let variant =
-            FrameVariant::new(settings, scene.environment_maps.lights, scene.light_set, !views.is_empty(), per_pixel);
+        let casts = (!views.is_empty()).then_some(scene.shadow_casters.as_slice());
+        let variant = FrameVariant::new(settings, scene.environment_maps.lights, scene.light_set, casts, per_pixel);
         passes.pbr.prepare(device, scene.instances.draws.iter().map(|d| d.key), variant);
         let look = ToneLook {
             tonemap: settings.tonemap,

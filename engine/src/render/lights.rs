@@ -77,6 +77,7 @@ impl GpuScene {
             (gpu.shadow_view, gpu.shadow_views) = (first, views);
             if first != NO_SHADOW {
                 casters.push(ShadowCaster {
+                    light: i as u32,
                     kind: kinds[i],
                     position: Vec3::from(gpu.position),
                     direction: Vec3::from(gpu.direction),

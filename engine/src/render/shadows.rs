@@ -33,6 +33,8 @@ const FACE_MARGIN_TEXELS: f32 = 3.0;
 /// A light that casts, as the light upload assigned it its views.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ShadowCaster {
+    /// The light's index in the light buffer.
+    pub light: u32,
     /// Directional, point or spot.
     pub kind: LightKind,
     /// World position (point and spot).
@@ -248,6 +250,7 @@ mod tests {
 
     fn sun(views: u32) -> ShadowCaster {
         ShadowCaster {
+            light: 0,
             kind: LightKind::Directional,
             position: Vec3::ZERO,
             direction: Vec3::new(-0.3, -1.0, -0.5).normalize(),

@@ -125,6 +125,10 @@ gpu_struct! {
         pub texel_uv: f32,
         /// Padding.
         pub _pad0: f32,
+        /// Per light (by its index in the light buffer), the view depths where its first three
+        /// cascades end (the fourth ends nowhere); read by light index, so that the cascade's
+        /// choice reads no per-pixel index.
+        pub splits: [Vec4; MAX_LIGHTS],
         /// The views in use (the lights name theirs).
         pub views: [ShadowView; MAX_SHADOW_VIEWS],
     }

@@ -85,16 +85,18 @@ pub fn start(scene: SceneName) -> Option<engine::ModelLoad> {
 }
 
 /// Builds `scene` (with `n` cubes for many and many-dynamic) into a new world on `renderer`, for
-/// frames into `format`, its sun casting `shadows` or not; `load` is what [`start`] started.
+/// frames into `format`, its sun casting shadows filtered by `shadows` (`None`: no shadows);
+/// `load` is what [`start`] started.
 /// While the model loads, the pipelines of its frames are compiled ([`engine::warm_up_for`]).
 pub fn build(
     renderer: &mut Renderer,
     scene: SceneName,
-    (n, shadows): (u32, bool),
+    (n, shadows): (u32, Option<engine::ShadowFilter>),
     format: wgpu::TextureFormat,
     load: Option<engine::ModelLoad>,
 ) -> anyhow::Result<BenchScene> {
-    renderer.settings.shadows.enabled = shadows;
+    renderer.settings.shadows.enabled = shadows.is_some();
+    renderer.settings.shadows.filter = shadows.unwrap_or_default();
     let mut world = hecs::World::new();
     let sun = (Light::directional([1.0, 0.96, 0.9], 3.0), Transform::looking_along(Vec3::new(-0.5, -1.0, -0.6)));
     let camera = Camera { fov_y: 45f32.to_radians(), ..Camera::default() };
@@ -207,7 +209,7 @@ pub fn run_offscreen(
 /// after the warm-up. Returns the times and the adapter.
 pub fn run_windowed(
     scene_name: SceneName,
-    (n, shadows): (u32, bool),
+    (n, shadows): (u32, Option<engine::ShadowFilter>),
     (width, height): (u32, u32),
     frames: usize,
     mut first_frame: impl FnMut(),
@@ -220,7 +222,7 @@ pub fn run_windowed(
     struct Bench<'a> {
         scene_name: SceneName,
         n: u32,
-        shadows: bool,
+        shadows: Option<engine::ShadowFilter>,
         size: (u32, u32),
         frames: usize,
         first_frame: &'a mut dyn FnMut(),

@@ -53,6 +53,9 @@ pub struct BenchArgs {
     /// The scene's sun casts no shadow (the frame as it was before shadow maps).
     #[arg(long, requires = "scene")]
     pub no_shadows: bool,
+    /// How the sun's shadow map is filtered.
+    #[arg(long, value_name = "FILTER", default_value = "pcf", requires = "scene", value_parser = crate::cli::shadow_filter())]
+    pub shadow_filter: engine::ShadowFilter,
 }
 
 /// Seconds per phase of one run.
@@ -250,7 +253,7 @@ fn run_scene(args: &BenchArgs, scene: frames::SceneName) -> anyhow::Result<()> {
         let (times, gpu, msaa) = if args.window {
             frames::run_windowed(
                 scene,
-                (args.n, !args.no_shadows),
+                (args.n, (!args.no_shadows).then_some(args.shadow_filter)),
                 (args.width, args.height),
                 args.frames as usize,
                 || startup = mark(),
@@ -259,8 +262,13 @@ fn run_scene(args: &BenchArgs, scene: frames::SceneName) -> anyhow::Result<()> {
             let load = frames::start(scene);
             let gpu = engine::Gpu::headless()?;
             let mut renderer = engine::Renderer::new(&gpu, args.width, args.height)?;
-            let mut built =
-                frames::build(&mut renderer, scene, (args.n, !args.no_shadows), engine::OFFSCREEN_FORMAT, load)?;
+            let mut built = frames::build(
+                &mut renderer,
+                scene,
+                (args.n, (!args.no_shadows).then_some(args.shadow_filter)),
+                engine::OFFSCREEN_FORMAT,
+                load,
+            )?;
             let times = frames::run_offscreen(&mut renderer, &mut built, args.frames as usize, || startup = mark())?;
             let msaa = renderer.msaa_samples();
             (times, gpu, msaa)
@@ -284,7 +292,7 @@ fn run_scene(args: &BenchArgs, scene: frames::SceneName) -> anyhow::Result<()> {
             "height": args.height,
             "msaa": msaa,
             "window": args.window,
-            "shadows": !args.no_shadows,
+            "shadows": (!args.no_shadows).then(|| args.shadow_filter.name()),
             "adapter": gpu.info.name,
             "backend": gpu.info.backend.to_string(),
             "median_frame_ms": rounded(median(times.wall.clone()), 3),

@@ -79,9 +79,41 @@ pub struct FrameVariant {
     pub shading: [u8; 4],
     /// The frame's lights.
     pub lights: LightSet,
-    /// How the shadow maps are read: `ShadowFilter::shader_id`, or 0 when no light casts (the
-    /// shadow code is compiled out).
-    pub shadows: u8,
+    /// How the frame's shadows are read.
+    pub shadows: ShadowVariant,
+}
+
+/// The frame's shadows as the PBR variants hold them: the filter (`ShadowFilter::shader_id`, 0
+/// when no light casts: the shadow code is compiled out), which of the first
+/// [`LightSet::CONSTANT_COUNT`] lights cast (bit i for light i; [`DYNAMIC`] where the light count
+/// is read from the buffer, and then each light's `shadow_view` is), and a directional light's
+/// cascade count. As constants, a light that casts nothing costs no lookup of its shadow view,
+/// and the cascade loop has a fixed trip count (on llvmpipe a storage read is a load a lane).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct ShadowVariant {
+    /// `SHADOW_FILTER`: 0 none, else the filter's shader id.
+    pub filter: u8,
+    /// `SHADOW_LIGHTS`: the casting lights' bits, or [`DYNAMIC`].
+    pub lights: u8,
+    /// `SHADOW_CASCADES`.
+    pub cascades: u8,
+}
+
+impl ShadowVariant {
+    /// The variant for `casters` (none: no shadows) of the frame's `lights`, with `settings`.
+    pub fn new(
+        settings: &crate::settings::ShadowSettings,
+        lights: LightSet,
+        casters: Option<&[super::super::shadows::ShadowCaster]>,
+    ) -> Self {
+        let Some(casters) = casters.filter(|c| settings.enabled && !c.is_empty()) else { return Self::default() };
+        let mask = if lights.count == DYNAMIC {
+            DYNAMIC
+        } else {
+            casters.iter().filter(|c| c.light < 8).fold(0u8, |m, c| m | 1 << c.light)
+        };
+        Self { filter: settings.filter.shader_id() as u8, lights: mask, cascades: settings.cascade_count() as u8 }
+    }
 }
 
 /// The frame's lights as the PBR variants hold them: how many ([`DYNAMIC`] above
@@ -112,9 +144,15 @@ impl LightSet {
 
 impl FrameVariant {
     /// The variant for `settings` under maps that do or do not light the scene, the frame's
-    /// `lights` and whether any `casts` a shadow; `per_pixel` (a wipe, the probe) reads the
-    /// shading settings per pixel.
-    pub fn new(settings: &RenderSettings, environment: bool, lights: LightSet, casts: bool, per_pixel: bool) -> Self {
+    /// `lights` and those of them that cast (`None`: no shadow views this frame); `per_pixel` (a
+    /// wipe, the probe) reads the shading settings per pixel.
+    pub fn new(
+        settings: &RenderSettings,
+        environment: bool,
+        lights: LightSet,
+        casters: Option<&[super::super::shadows::ShadowCaster]>,
+        per_pixel: bool,
+    ) -> Self {
         let shading = if per_pixel {
             [DYNAMIC; 4]
         } else {
@@ -125,7 +163,7 @@ impl FrameVariant {
                 settings.environment.multiscatter as u8,
             ]
         };
-        let shadows = if casts && settings.shadows.enabled { settings.shadows.filter.shader_id() as u8 } else { 0 };
+        let shadows = ShadowVariant::new(&settings.shadows, lights, casters);
         Self { environment, shading, lights, shadows }
     }
 }
@@ -186,7 +224,7 @@ impl PbrPass {
 
     /// The values of `pbr.wgsl`'s pipeline constants (its WGSL `override`s, by name) in the
     /// variant for `key` in frame variant `frame`; every override is set (`tests/tests/shaders.rs`).
-    pub fn pipeline_constants(key: PipelineKey, frame: FrameVariant) -> [(&'static str, f64); 15] {
+    pub fn pipeline_constants(key: PipelineKey, frame: FrameVariant) -> [(&'static str, f64); 17] {
         let [visibility, mode, diffuse, multiscatter] = frame.shading.map(f64::from);
         let flag = |on: bool| if on { 1.0 } else { 0.0 };
         [
@@ -204,13 +242,15 @@ impl PbrPass {
             ("MULTISCATTER", multiscatter),
             ("LIGHT_COUNT", f64::from(frame.lights.count)),
             ("LIGHT_KINDS", f64::from(frame.lights.kinds)),
-            ("SHADOW_FILTER", f64::from(frame.shadows)),
+            ("SHADOW_FILTER", f64::from(frame.shadows.filter)),
+            ("SHADOW_LIGHTS", f64::from(frame.shadows.lights)),
+            ("SHADOW_CASCADES", f64::from(frame.shadows.cascades)),
         ]
     }
 
     fn create_pipeline(&self, device: &wgpu::Device, key: PipelineKey, frame: FrameVariant) -> wgpu::RenderPipeline {
         let label = format!(
-            "pbr::pipeline(blend={}, double_sided={}, mirrored={}, masked={}, unlit={}, textures={:06b}, uv1={:05b}, uv_transformed={:05b}, environment={}, shading={:?}, lights={:?}, shadows={})",
+            "pbr::pipeline(blend={}, double_sided={}, mirrored={}, masked={}, unlit={}, textures={:06b}, uv1={:05b}, uv_transformed={:05b}, environment={}, shading={:?}, lights={:?}, shadows={:?})",
             key.blend,
             key.double_sided,
             key.mirrored,

@@ -19,6 +19,7 @@ use glam::Mat4;
 
 use super::super::bindings::{MATERIAL, SceneLayouts, buffer_entry};
 use super::super::scene::GpuScene;
+use super::super::shadows::ShadowCaster;
 use super::super::targets::DEPTH_FORMAT;
 use super::super::uniforms::{
     CASTER_VIEW_STRIDE, CasterView, MAX_SHADOW_VIEWS, ShadowUniforms, ShadowView, instance_layout, vertex_layout,
@@ -173,15 +174,16 @@ impl ShadowPass {
         self.pipelines.len()
     }
 
-    /// Gets the frame's `views` ready to draw: the maps (re)made where their size or layer count
-    /// fall short (true: the frame bind group must be made again), the uniforms and caster views
-    /// written, the pipelines of `draws` built.
+    /// Gets the frame's `views` of `casters` ready to draw: the maps (re)made where their size or
+    /// layer count fall short (true: the frame bind group must be made again), the uniforms
+    /// (views, each light's cascade splits) and caster views written, the pipelines of `draws`
+    /// built.
     pub fn prepare(
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         settings: &ShadowSettings,
-        views: &[ShadowView],
+        (casters, views): (&[ShadowCaster], &[ShadowView]),
         draws: &[super::Draw],
     ) -> bool {
         let size = settings.size();
@@ -198,6 +200,16 @@ impl ShadowPass {
         uniforms.normal_bias = ShadowSettings::bias(settings.normal_bias);
         uniforms.texel_uv = 1.0 / self.maps.texture.width() as f32;
         uniforms.views[..views.len()].copy_from_slice(views);
+        for caster in casters {
+            let mut splits = [f32::MAX; 4];
+            let first = caster.first_view as usize;
+            for (c, split) in splits.iter_mut().enumerate().take(caster.views.min(4) as usize) {
+                *split = views.get(first + c).map_or(f32::MAX, |v| v.split);
+            }
+            if let Some(slot) = uniforms.splits.get_mut(caster.light as usize) {
+                *slot = glam::Vec4::from_array(splits);
+            }
+        }
         self.uniforms.update(queue, uniforms);
         if self
             .drawn
