@@ -236,37 +236,41 @@ impl Wipe {
     }
 }
 
-/// How shadow maps are filtered where the PBR pass reads them.
+/// How shadow maps are filtered where the PBR pass reads them: percentage-closer filtering
+/// (Reeves et al. 1987) over the 2x2 texels one hardware-filtered comparison reads, or a 3x3
+/// tent of them. The lights are punctual (`KHR_lights_punctual`), so their exact shadows are hard
+/// (the reference's shadow rays say so): a filter here only hides the maps' texels, and a wider,
+/// contact-hardening one (PCSS) would draw a penumbra no light here casts. On a software
+/// rasteriser each filtered comparison costs (the helmet's scene pass: the tent adds about 10%
+/// over the bilinear filter), and the two are equally close to the reference
+/// (`docs/fidelity.md`), so the bilinear filter is the default.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum ShadowFilter {
-    /// One bilinear depth comparison (the hardware's 2x2 percentage-closer filter).
-    Hard,
-    /// Percentage-closer filtering: four bilinear comparisons half a texel out on each diagonal,
-    /// a 3x3-texel tent (Reeves et al. 1987). Soft by a texel or so, which hides the maps'
-    /// aliasing; the lights
-    /// are punctual (`KHR_lights_punctual`), so their exact shadows are hard and a wider,
-    /// contact-hardening filter (PCSS) would draw a penumbra no light here casts.
+    /// One bilinear depth comparison: PCF over 2x2 texels.
     #[default]
-    Pcf,
+    Bilinear,
+    /// Four bilinear comparisons half a texel out on each diagonal: PCF over a 3x3-texel tent
+    /// (weights 1 2 1 by 1 2 1). Softer by a texel.
+    Tent,
 }
 
 impl ShadowFilter {
     /// Every filter, in the order the viewer lists them.
-    pub const ALL: [ShadowFilter; 2] = [ShadowFilter::Hard, ShadowFilter::Pcf];
+    pub const ALL: [ShadowFilter; 2] = [ShadowFilter::Bilinear, ShadowFilter::Tent];
 
     /// The name used on the command line, in the settings file and in the viewer.
     pub fn name(self) -> &'static str {
         match self {
-            ShadowFilter::Hard => "hard",
-            ShadowFilter::Pcf => "pcf",
+            ShadowFilter::Bilinear => "bilinear",
+            ShadowFilter::Tent => "tent",
         }
     }
 
     /// One line on the filter.
     pub fn description(self) -> &'static str {
         match self {
-            ShadowFilter::Hard => "one bilinear depth comparison (2x2 texels)",
-            ShadowFilter::Pcf => "percentage-closer filtering, four bilinear comparisons (a 3x3-texel tent)",
+            ShadowFilter::Bilinear => "PCF over 2x2 texels: one bilinear depth comparison",
+            ShadowFilter::Tent => "PCF over a 3x3-texel tent: four bilinear depth comparisons",
         }
     }
 
@@ -278,8 +282,8 @@ impl ShadowFilter {
     /// The value of `SHADOW_FILTER` in `pbr.wgsl` (0 is "no shadows": compiled out).
     pub fn shader_id(self) -> u32 {
         match self {
-            ShadowFilter::Hard => 1,
-            ShadowFilter::Pcf => 2,
+            ShadowFilter::Bilinear => 1,
+            ShadowFilter::Tent => 2,
         }
     }
 }
@@ -336,7 +340,7 @@ impl Default for ShadowSettings {
         Self {
             enabled: true,
             map_size: 2048,
-            filter: ShadowFilter::Pcf,
+            filter: ShadowFilter::Bilinear,
             depth_bias: 1.0,
             normal_bias: 2.0,
             cascades: 3,

@@ -371,7 +371,7 @@ pub struct SceneArgs {
     #[arg(long, value_name = "N", default_value_t = engine::ShadowSettings::default().map_size, value_parser = clap::value_parser!(u32).range(i64::from(engine::ShadowSettings::MIN_MAP_SIZE)..=i64::from(engine::ShadowSettings::MAX_MAP_SIZE)))]
     pub shadow_map_size: u32,
     /// How the shadow maps are filtered.
-    #[arg(long, value_name = "FILTER", default_value = "pcf", value_parser = shadow_filter())]
+    #[arg(long, value_name = "FILTER", default_value = "bilinear", value_parser = shadow_filter())]
     pub shadow_filter: ShadowFilter,
     /// Cascades of a directional light's shadow map (fitted to slices of the view).
     #[arg(long, value_name = "N", default_value_t = engine::ShadowSettings::default().cascades, value_parser = clap::value_parser!(u32).range(1..=i64::from(engine::ShadowSettings::MAX_CASCADES)))]

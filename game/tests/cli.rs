@@ -234,7 +234,7 @@ fn the_floor_catches_the_suns_shadow_and_no_shadows_turns_it_off() {
     // The shadow mode is the sun's visibility: the sphere's shadow on the floor is black where
     // shadows are on, and nothing is shadowed with --no-shadows.
     let dark = |image: &image::RgbaImage| image.pixels().filter(|p| p[3] == 255 && p[0] < 10).count();
-    let shadowed = render("shadowed.png", &["--shadow-filter", "hard", "--shadow-map-size", "512"]);
+    let shadowed = render("shadowed.png", &["--shadow-filter", "tent", "--shadow-map-size", "512"]);
     let unshadowed = render("unshadowed.png", &["--no-shadows"]);
     assert!(dark(&shadowed) > 100, "{} shadowed pixels", dark(&shadowed));
     assert_eq!(dark(&unshadowed), 0);

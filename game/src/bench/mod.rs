@@ -54,7 +54,7 @@ pub struct BenchArgs {
     #[arg(long, requires = "scene")]
     pub no_shadows: bool,
     /// How the sun's shadow map is filtered.
-    #[arg(long, value_name = "FILTER", default_value = "pcf", requires = "scene", value_parser = crate::cli::shadow_filter())]
+    #[arg(long, value_name = "FILTER", default_value = "bilinear", requires = "scene", value_parser = crate::cli::shadow_filter())]
     pub shadow_filter: engine::ShadowFilter,
 }
 
