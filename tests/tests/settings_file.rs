@@ -3,7 +3,7 @@
 //! aside and the defaults used.
 
 use engine::settings_file::{SettingsFile, bad_path, load_or_default, save};
-use engine::{Diffuse, RenderSettings, ShadingMode, Tonemap, Visibility};
+use engine::{Diffuse, RenderSettings, ShadingMode, ShadowFilter, ShadowSettings, Tonemap, Visibility};
 use tests::scratch_dir;
 
 fn non_default() -> RenderSettings {
@@ -19,6 +19,14 @@ fn non_default() -> RenderSettings {
     s.environment.rotation_deg = -90.0;
     s.environment.skybox_blur = 0.3;
     s.environment.multiscatter = false;
+    s.shadows = ShadowSettings {
+        enabled: false,
+        map_size: 1024,
+        filter: ShadowFilter::Tent,
+        depth_bias: 0.5,
+        normal_bias: 3.0,
+        cascades: 2,
+    };
     s
 }
 
@@ -81,6 +89,9 @@ fn bad_values_are_errors_naming_the_key_and_leave_the_settings_as_they_were() {
         ("environment.skybox_blur = -0.5", "line 1: environment.skybox_blur = -0.5: not a number in 0..=1"),
         ("visibility = beckmann", "line 1: visibility = beckmann: not one of smith, schlick"),
         ("output = sideways", "line 1: output = sideways: not one of full, direct, indirect"),
+        ("shadows.filter = pcss", "line 1: shadows.filter = pcss: not one of bilinear, tent"),
+        ("shadows.cascades = 9", "line 1: shadows.cascades = 9: not a number in 1..=4"),
+        ("shadows.enabled = maybe", "line 1: shadows.enabled = maybe: not true or false"),
     ];
     for (text, expected) in cases {
         // Each bad line sits below a good one, so the line number must be the bad line's.
