@@ -6,7 +6,7 @@
 //!   vertices, and the drawn buffer, whose caster range the instance gather fills after the
 //!   visible instances ([`super::super::instances::InstanceTable::shadow_draws`]).
 //! - Output: the shadow maps, a `Depth32Float` 2D array with a layer per view (at least two, and
-//!   never a multiple of six: [`map_layers`]), each cleared to 1 and drawn with every
+//!   never a multiple of six: `map_layers`), each cleared to 1 and drawn with every
 //!   caster, both faces (open meshes cast too; the receiver's biases handle acne), read by the
 //!   PBR pass through group 0's `shadows_data`, `shadow_maps` and `shadow_sampler`.
 //! - Opaque casters draw with no fragment stage; masked ones discard below the cutoff, blended
@@ -348,7 +348,7 @@ impl ShadowPass {
 /// `tests/tests/shadows.rs`, run on GL in CI.
 fn map_layers(views: u32) -> u32 {
     let layers = views.max(2);
-    if layers % 6 == 0 { layers + 1 } else { layers }
+    if layers.is_multiple_of(6) { layers + 1 } else { layers }
 }
 
 impl Maps {
