@@ -2,7 +2,7 @@
 
 use glam::{Mat4, Vec3};
 
-use super::{Draw, InstanceTable};
+use super::{Batch, Draw, InstanceTable};
 
 impl InstanceTable {
     /// Builds the frame's draws for the view `view_proj` from `eye`: the instances whose bounds
@@ -69,12 +69,7 @@ impl InstanceTable {
         self.visible_bounds = visible_bounds;
         // Opaque batches in (pipeline, material, mesh) order, each a range of the visible list.
         let batches = &mut self.batches;
-        self.order.clear();
-        self.order.extend((0..batches.len() as u32).filter(|&b| batches[b as usize].count > 0));
-        self.order.sort_unstable_by_key(|&b| {
-            let k = batches[b as usize].key;
-            (k.pipeline, k.material, k.mesh.index, k.mesh.generation)
-        });
+        draw_order(&mut self.order, batches, |b| b.count > 0);
         self.draws.clear();
         let mut first = 0;
         for &b in &self.order {
@@ -110,12 +105,8 @@ impl InstanceTable {
         self.shadow_draws.clear();
         let mut at = total as u32;
         if casters {
-            let mut order: Vec<u32> = (0..batches.len() as u32).filter(|&b| batches[b as usize].casters > 0).collect();
-            order.sort_unstable_by_key(|&b| {
-                let k = batches[b as usize].key;
-                (k.pipeline, k.material, k.mesh.index, k.mesh.generation)
-            });
-            for b in order {
+            draw_order(&mut self.order, batches, |b| b.casters > 0);
+            for &b in &self.order {
                 let batch = &mut batches[b as usize];
                 self.shadow_draws.push(Draw {
                     key: batch.key.pipeline,
@@ -147,6 +138,17 @@ impl InstanceTable {
             self.gather.request(queue, total as u32);
         }
     }
+}
+
+/// The batches that `keep` keeps, into `order`, in (pipeline, material, mesh) order: the order
+/// draws bind the least in.
+fn draw_order(order: &mut Vec<u32>, batches: &[Batch], keep: impl Fn(&Batch) -> bool) {
+    order.clear();
+    order.extend((0..batches.len() as u32).filter(|&b| keep(&batches[b as usize])));
+    order.sort_unstable_by_key(|&b| {
+        let k = batches[b as usize].key;
+        (k.pipeline, k.material, k.mesh.index, k.mesh.generation)
+    });
 }
 
 /// A 16-bit key that orders squared distances: the top bits of the (non-negative) float, whose

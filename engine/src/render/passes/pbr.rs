@@ -19,7 +19,7 @@
 
 use std::collections::HashMap;
 
-use super::super::bindings::{ENVIRONMENT, FRAME, MATERIAL, SceneLayouts};
+use super::super::bindings::{ENVIRONMENT, FRAME, SceneLayouts};
 use super::super::frame::PassContext;
 #[cfg(doc)]
 use super::super::instances::InstanceTable;
@@ -27,7 +27,7 @@ use super::super::instances::InstanceTable;
 use super::super::materials::texture_flags;
 use super::super::targets::{DEPTH_FORMAT, HDR_FORMAT};
 use super::super::uniforms::{instance_layout, vertex_layout};
-use super::DYNAMIC;
+use super::{DYNAMIC, DrawBinder};
 use crate::ecs::MeshHandle;
 use crate::gpu::shaders;
 use crate::settings::RenderSettings;
@@ -340,29 +340,15 @@ impl PbrPass {
         pass.set_bind_group(ENVIRONMENT, &scene.environment_bind_group, &[]);
         pass.set_vertex_buffer(1, scene.instances.drawn_buffer().slice(..));
         // Opaque and masked draws come first, blended ones after (InstanceTable::prepare_draws).
-        let mut current_key = None;
-        let mut current_material = None;
-        let mut current_mesh = None;
+        let mut binder = DrawBinder::new();
         for draw in draws {
             let (Some(mesh), Some(material), Some(pipeline)) =
                 (meshes.get(draw.mesh), materials.bind_group(draw.material), self.pipelines.get(&(draw.key, variant)))
             else {
                 continue;
             };
-            if current_key != Some(draw.key) {
-                pass.set_pipeline(pipeline);
-                current_key = Some(draw.key);
-            }
-            if current_material != Some(draw.material) {
-                pass.set_bind_group(MATERIAL, material, &[]);
-                current_material = Some(draw.material);
-            }
-            if current_mesh != Some(draw.mesh) {
-                pass.set_vertex_buffer(0, mesh.vertex_buffer.slice(..));
-                pass.set_index_buffer(mesh.index_buffer.slice(..), wgpu::IndexFormat::Uint32);
-                current_mesh = Some(draw.mesh);
-            }
-            pass.draw_indexed(0..mesh.index_count, 0, draw.instances.clone());
+            let material = Some((draw.material, material));
+            binder.draw(&mut pass, (draw.key, pipeline), material, (draw.mesh, mesh), draw.instances.clone());
         }
     }
 }

@@ -17,7 +17,7 @@ use std::collections::HashMap;
 
 use glam::Mat4;
 
-use super::super::bindings::{MATERIAL, SceneLayouts, buffer_entry};
+use super::super::bindings::{SceneLayouts, buffer_entry};
 use super::super::scene::GpuScene;
 use super::super::shadows::ShadowCaster;
 use super::super::targets::DEPTH_FORMAT;
@@ -25,6 +25,7 @@ use super::super::uniforms::{
     CASTER_VIEW_STRIDE, CasterView, MAX_SHADOW_VIEWS, ShadowUniforms, ShadowView, instance_layout, vertex_layout,
 };
 use super::super::{UniformSlot, passes::pbr::PipelineKey};
+use super::DrawBinder;
 use crate::gpu::shaders;
 use crate::settings::ShadowSettings;
 
@@ -304,27 +305,19 @@ impl ShadowPass {
             });
             pass.set_bind_group(0, &self.views_bind_group, &[(i as u64 * CASTER_VIEW_STRIDE) as u32]);
             pass.set_vertex_buffer(1, scene.instances.drawn_buffer().slice(..));
-            let mut current_key = None;
-            let mut current_material = None;
-            let mut current_mesh = None;
+            let mut binder = DrawBinder::new();
             for draw in draws {
                 let key = ShadowKey::of(draw.key);
                 let (Some(mesh), Some(pipeline)) = (meshes.get(draw.mesh), self.pipelines.get(&key)) else { continue };
-                if current_key != Some(key) {
-                    pass.set_pipeline(pipeline);
-                    current_key = Some(key);
-                }
-                if key.alpha != 0 && current_material != Some(draw.material) {
-                    let Some(material) = materials.bind_group(draw.material) else { continue };
-                    pass.set_bind_group(MATERIAL, material, &[]);
-                    current_material = Some(draw.material);
-                }
-                if current_mesh != Some(draw.mesh) {
-                    pass.set_vertex_buffer(0, mesh.vertex_buffer.slice(..));
-                    pass.set_index_buffer(mesh.index_buffer.slice(..), wgpu::IndexFormat::Uint32);
-                    current_mesh = Some(draw.mesh);
-                }
-                pass.draw_indexed(0..mesh.index_count, 0, draw.instances.clone());
+                // Only masked and blended casters read their material (for the alpha).
+                let material = match key.alpha {
+                    0 => None,
+                    _ => match materials.bind_group(draw.material) {
+                        Some(group) => Some((draw.material, group)),
+                        None => continue,
+                    },
+                };
+                binder.draw(&mut pass, (key, pipeline), material, (draw.mesh, mesh), draw.instances.clone());
             }
         }
         self.drawn = Some((matrices, builds));
