@@ -23,10 +23,11 @@ use glam::Vec3;
         shipped helmet) and is \
         shown; it streams in while the old figure stays. The side panel picks the figure, the mode \
         (--list-modes of `game render`), tone curve, exposure, environment, the sun and added lights, \
+        shadows and the floor, \
         the BRDF's visibility and diffuse terms and MSAA, and has an A/B wipe (another mode, BRDF or \
         tone curve right of a draggable line), screenshot (PNG) and dump (EXR) buttons. The viewer \
         saves its look (mode, tone curve, exposure, BRDF, MSAA, environment and its settings, the \
-        sun, the sphere's material) when it closes, in pbr-lab/viewer.conf in the platform's config \
+        sun, the sphere's material, shadows, the floor) when it closes, in pbr-lab/viewer.conf in the platform's config \
         folder ($XDG_CONFIG_HOME or ~/.config on Linux, ~/Library/Application Support on macOS, \
         %APPDATA% on Windows; $PBR_LAB_SETTINGS names another file, empty for none), and \
         starts from it; the scene options below, when given, win over it. A file that cannot be read \
