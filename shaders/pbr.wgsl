@@ -202,17 +202,24 @@ fn light_visibility(i: u32, position: vec3<f32>, normal: vec3<f32>, l: vec3<f32>
     }
     let index = shadow_view_at(i, position);
     let view = shadows_data.views[index];
-    let w = (view.view_proj * vec4<f32>(position, 1.0)).w;
-    let texel = view.texel * select(1.0, w, view.perspective == 1u);
+    // Where every light is a sun, every map is orthographic: no w, no divide.
+    let only_suns = LIGHT_KINDS == (1u << LIGHT_DIRECTIONAL);
+    var texel = view.texel;
+    if (!only_suns) {
+        texel = texel * select(1.0, (view.view_proj * vec4<f32>(position, 1.0)).w, view.perspective == 1u);
+    }
     let cos_l = clamp(dot(normal, l), -1.0, 1.0);
     let sin_l = sqrt(max(1.0 - cos_l * cos_l, 0.0));
     let n = select(-normal, normal, cos_l >= 0.0);
     let biased = position + texel * (l * shadows_data.depth_bias + n * (shadows_data.normal_bias * sin_l));
     let clip = view.view_proj * vec4<f32>(biased, 1.0);
-    if (clip.w <= 0.0) {
-        return 1.0;
+    var ndc = clip.xyz;
+    if (!only_suns) {
+        if (clip.w <= 0.0) {
+            return 1.0;
+        }
+        ndc = clip.xyz / clip.w;
     }
-    let ndc = clip.xyz / clip.w;
     let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
     if (any(uv < vec2<f32>(0.0)) || any(uv > vec2<f32>(1.0)) || ndc.z > 1.0) {
         return 1.0;
