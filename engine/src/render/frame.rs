@@ -31,6 +31,8 @@ pub struct PassContext<'a> {
 pub(crate) struct FramePasses {
     pub(crate) targets: FrameTargets,
     pub(crate) shadow: ShadowPass,
+    /// The frame's shadow views (kept between frames for their allocation).
+    pub(crate) shadow_views: Vec<super::uniforms::ShadowView>,
     pub(crate) pbr: PbrPass,
     pub(crate) tonemap: TonemapPass,
     pub(crate) ui: Option<UiPass>,
@@ -62,6 +64,7 @@ impl FramePasses {
         tonemap.resize(device, &targets);
         Ok(Self {
             shadow,
+            shadow_views: Vec::new(),
             pbr: PbrPass::new(device, &scene.layouts, samples),
             tonemap,
             ui: None,

@@ -114,39 +114,42 @@ fn quantize_radius(r: f32) -> f32 {
 }
 
 /// The view depths of the `count` cascades' far ends over [`near`, `far`] (practical split
-/// scheme, [`SPLIT_LAMBDA`]); the last is `far`.
-pub fn cascade_splits(near: f32, far: f32, count: u32) -> Vec<f32> {
+/// scheme, [`SPLIT_LAMBDA`]): the first `count` entries, the last of them `far` (as are the
+/// entries past them).
+pub fn cascade_splits(near: f32, far: f32, count: u32) -> [f32; ShadowSettings::MAX_CASCADES as usize] {
     let (n, f) = (near.max(1e-4), far.max(near.max(1e-4) * 1.0001));
-    (1..=count)
-        .map(|i| {
-            let t = i as f32 / count as f32;
-            let log = n * (f / n).powf(t);
-            let uniform = n + (f - n) * t;
-            SPLIT_LAMBDA * log + (1.0 - SPLIT_LAMBDA) * uniform
-        })
-        .collect()
+    let count = count.clamp(1, ShadowSettings::MAX_CASCADES);
+    let mut splits = [f; ShadowSettings::MAX_CASCADES as usize];
+    for (i, split) in splits.iter_mut().enumerate().take(count as usize) {
+        let t = (i + 1) as f32 / count as f32;
+        let log = n * (f / n).powf(t);
+        let uniform = n + (f - n) * t;
+        *split = SPLIT_LAMBDA * log + (1.0 - SPLIT_LAMBDA) * uniform;
+    }
+    splits
 }
 
 /// The frame's shadow views for `casters`, seen from `view`, with maps `settings.size()` texels
 /// wide: one a caster's view, at its `first_view`. `bounds` is the world box around everything
 /// drawn (what may cast: the maps' depth ranges span it), `visible` the box around what is in
 /// view (what receives: the cascades are fitted to it, so that a far-off entity does not coarsen
-/// them). Empty when nothing is drawn.
+/// them). Written into `views` (cleared first, so that a frame reuses its allocation); empty when
+/// nothing is drawn.
 pub fn plan(
     casters: &[ShadowCaster],
     view: &ViewFrustum,
-    bounds: Option<(Vec3, Vec3)>,
-    visible: Option<(Vec3, Vec3)>,
+    (bounds, visible): (Option<(Vec3, Vec3)>, Option<(Vec3, Vec3)>),
     settings: &ShadowSettings,
-) -> Vec<ShadowView> {
-    let Some(scene) = bounds.and_then(sphere_of) else { return Vec::new() };
+    views: &mut Vec<ShadowView>,
+) {
+    views.clear();
+    let Some(scene) = bounds.and_then(sphere_of) else { return };
     let receivers = visible.and_then(sphere_of).unwrap_or(scene);
     let size = settings.size() as f32;
-    let mut views = Vec::new();
     for caster in casters {
         debug_assert_eq!(caster.first_view as usize, views.len());
         match caster.kind {
-            LightKind::Directional => cascades(caster, view, scene, receivers, size, &mut views),
+            LightKind::Directional => cascades(caster, view, scene, receivers, size, views),
             LightKind::Spot { .. } => {
                 let fov = (2.0 * caster.outer_angle).clamp(1f32.to_radians(), 170f32.to_radians());
                 views.push(perspective(caster.position, caster.direction, fov, scene, size));
@@ -159,7 +162,6 @@ pub fn plan(
             }
         }
     }
-    views
 }
 
 /// A perspective map from `position` along `direction` with a square `fov`, its depth range
@@ -208,7 +210,7 @@ fn cascades(
     let k2 = tx * tx + ty * ty;
     let (rotation, _, _) = view.world_from_camera.to_scale_rotation_translation();
     let mut start = near;
-    for &end in &splits {
+    for &end in &splits[..caster.views.clamp(1, ShadowSettings::MAX_CASCADES) as usize] {
         // The slice's bounding sphere: its centre on the axis where the near and far corners
         // are equally far, or at the far face's centre when that is nearer.
         let z = ((start + end) * 0.5 * (1.0 + k2)).min(end);
@@ -263,7 +265,6 @@ mod tests {
     #[test]
     fn splits_rise_to_the_far_end_between_logarithmic_and_uniform() {
         let splits = cascade_splits(1.0, 100.0, 4);
-        assert_eq!(splits.len(), 4);
         assert!((splits[3] - 100.0).abs() < 1e-3);
         assert!(splits.windows(2).all(|w| w[0] < w[1]));
         // Between the logarithmic (3.16) and uniform (25.75) first split.
@@ -273,7 +274,14 @@ mod tests {
     #[test]
     fn every_point_of_the_scene_lies_inside_each_cascade_depth_range() {
         let bounds = (Vec3::splat(-1.0), Vec3::splat(1.0));
-        let views = plan(&[sun(3)], &frustum(Vec3::new(0.0, 0.5, 3.0)), Some(bounds), None, &ShadowSettings::default());
+        let mut views = Vec::new();
+        plan(
+            &[sun(3)],
+            &frustum(Vec3::new(0.0, 0.5, 3.0)),
+            (Some(bounds), None),
+            &ShadowSettings::default(),
+            &mut views,
+        );
         assert_eq!(views.len(), 3);
         for view in &views {
             for corner in 0..8 {
@@ -294,8 +302,9 @@ mod tests {
     fn a_small_camera_move_keeps_the_cascades_texel_grid() {
         let bounds = Some((Vec3::splat(-1.0), Vec3::splat(1.0)));
         let settings = ShadowSettings::default();
-        let a = plan(&[sun(3)], &frustum(Vec3::new(0.0, 0.5, 3.0)), bounds, bounds, &settings);
-        let b = plan(&[sun(3)], &frustum(Vec3::new(0.01, 0.5, 3.0)), bounds, bounds, &settings);
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        plan(&[sun(3)], &frustum(Vec3::new(0.0, 0.5, 3.0)), (bounds, bounds), &settings, &mut a);
+        plan(&[sun(3)], &frustum(Vec3::new(0.01, 0.5, 3.0)), (bounds, bounds), &settings, &mut b);
         for (a, b) in a.iter().zip(&b) {
             assert_eq!(a.texel, b.texel);
             // The same world point lands on the same texel fraction in both maps.

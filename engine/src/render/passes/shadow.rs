@@ -92,6 +92,8 @@ pub struct ShadowPass {
     drawn: Option<(Vec<Mat4>, u64)>,
     /// The views this frame draws (0 when no light casts).
     views: u32,
+    /// The caster views' bytes as they are written (kept for its allocation).
+    scratch: Vec<u8>,
 }
 
 impl ShadowPass {
@@ -156,6 +158,7 @@ impl ShadowPass {
             uniforms: UniformSlot::new(device, "shadow::uniforms"),
             drawn: None,
             views: 0,
+            scratch: Vec::new(),
         }
     }
 
@@ -212,18 +215,16 @@ impl ShadowPass {
             }
         }
         self.uniforms.update(queue, uniforms);
-        if self
-            .drawn
-            .as_ref()
-            .is_none_or(|(m, _)| m.len() != views.len() || m.iter().zip(views).any(|(a, b)| *a != b.view_proj))
-        {
-            let mut bytes = vec![0u8; CASTER_VIEW_STRIDE as usize * views.len()];
+        if !self.holds(views) {
+            let bytes = &mut self.scratch;
+            bytes.clear();
+            bytes.resize(CASTER_VIEW_STRIDE as usize * views.len(), 0);
             for (i, v) in views.iter().enumerate() {
                 let at = i * CASTER_VIEW_STRIDE as usize;
                 bytes[at..at + 64].copy_from_slice(bytemuck::bytes_of(&CasterView { view_proj: v.view_proj }));
             }
             if !bytes.is_empty() {
-                queue.write_buffer(&self.views_buffer, 0, &bytes);
+                queue.write_buffer(&self.views_buffer, 0, bytes);
             }
         }
         for draw in draws {
@@ -285,8 +286,7 @@ impl ShadowPass {
     /// the maps already hold.
     pub fn record(&mut self, scene: &GpuScene, encoder: &mut wgpu::CommandEncoder, views: &[ShadowView]) {
         let builds = scene.instances.stats.draw_builds;
-        let matrices: Vec<Mat4> = views.iter().map(|v| v.view_proj).collect();
-        if views.is_empty() || self.drawn.as_ref().is_some_and(|(m, b)| *m == matrices && *b == builds) {
+        if views.is_empty() || (self.holds(views) && self.drawn.as_ref().is_some_and(|(_, b)| *b == builds)) {
             return;
         }
         let (meshes, materials, draws) = (&scene.meshes, &scene.materials, &scene.instances.shadow_draws);
@@ -320,7 +320,17 @@ impl ShadowPass {
                 binder.draw(&mut pass, (key, pipeline), material, (draw.mesh, mesh), draw.instances.clone());
             }
         }
-        self.drawn = Some((matrices, builds));
+        let (matrices, drawn_builds) = self.drawn.get_or_insert_with(|| (Vec::new(), 0));
+        matrices.clear();
+        matrices.extend(views.iter().map(|v| v.view_proj));
+        *drawn_builds = builds;
+    }
+
+    /// Whether the maps were last drawn from `views` (their matrices, in order).
+    fn holds(&self, views: &[ShadowView]) -> bool {
+        self.drawn
+            .as_ref()
+            .is_some_and(|(m, _)| m.len() == views.len() && m.iter().zip(views).all(|(a, v)| *a == v.view_proj))
     }
 
     /// Forgets what the maps hold (after a frame that failed): the next frame draws them.
