@@ -33,9 +33,9 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
         let casting = !scene.shadow_casters.is_empty();
         scene.instances.prepare_draws(device, queue, view_proj, eye, casting);
         // The shadow views: each casting light's maps, fitted to the view and what is drawn.
-        let bounds = (scene.instances.bounds, scene.instances.visible_bounds);
+        let (bounds, visible) = (scene.instances.bounds, scene.instances.visible_bounds);
         let mut views = std::mem::take(&mut passes.shadow_views);
-        shadows::plan(&scene.shadow_casters, &frustum, bounds, &settings.shadows, &mut views);
+        shadows::plan(&scene.shadow_casters, &frustum, bounds, visible, &settings.shadows, &mut views);
         let shadow_draws = &scene.instances.shadow_draws;
         if passes.shadow.prepare(device, queue, &settings.shadows, (&scene.shadow_casters, &views), shadow_draws) {
             passes.frame_bind_group = frame_bind_group(device, scene, &passes.frame_uniforms, &passes.shadow);

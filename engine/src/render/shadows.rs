@@ -138,7 +138,8 @@ pub fn cascade_splits(near: f32, far: f32, count: u32) -> [f32; ShadowSettings::
 pub fn plan(
     casters: &[ShadowCaster],
     view: &ViewFrustum,
-    (bounds, visible): (Option<(Vec3, Vec3)>, Option<(Vec3, Vec3)>),
+    bounds: Option<(Vec3, Vec3)>,
+    visible: Option<(Vec3, Vec3)>,
     settings: &ShadowSettings,
     views: &mut Vec<ShadowView>,
 ) {
@@ -275,13 +276,7 @@ mod tests {
     fn every_point_of_the_scene_lies_inside_each_cascade_depth_range() {
         let bounds = (Vec3::splat(-1.0), Vec3::splat(1.0));
         let mut views = Vec::new();
-        plan(
-            &[sun(3)],
-            &frustum(Vec3::new(0.0, 0.5, 3.0)),
-            (Some(bounds), None),
-            &ShadowSettings::default(),
-            &mut views,
-        );
+        plan(&[sun(3)], &frustum(Vec3::new(0.0, 0.5, 3.0)), Some(bounds), None, &ShadowSettings::default(), &mut views);
         assert_eq!(views.len(), 3);
         for view in &views {
             for corner in 0..8 {
@@ -303,8 +298,8 @@ mod tests {
         let bounds = Some((Vec3::splat(-1.0), Vec3::splat(1.0)));
         let settings = ShadowSettings::default();
         let (mut a, mut b) = (Vec::new(), Vec::new());
-        plan(&[sun(3)], &frustum(Vec3::new(0.0, 0.5, 3.0)), (bounds, bounds), &settings, &mut a);
-        plan(&[sun(3)], &frustum(Vec3::new(0.01, 0.5, 3.0)), (bounds, bounds), &settings, &mut b);
+        plan(&[sun(3)], &frustum(Vec3::new(0.0, 0.5, 3.0)), bounds, bounds, &settings, &mut a);
+        plan(&[sun(3)], &frustum(Vec3::new(0.01, 0.5, 3.0)), bounds, bounds, &settings, &mut b);
         for (a, b) in a.iter().zip(&b) {
             assert_eq!(a.texel, b.texel);
             // The same world point lands on the same texel fraction in both maps.
