@@ -144,11 +144,11 @@ fn upload_camera(
     };
     let (proj, split) = match passes.pixel_window {
         Some(p) => {
-            let proj = p.crop() * camera.projection(p.width as f32 / p.height as f32);
+            let proj = p.crop() * camera.projection(aspect);
             let right = p.x as f32 + 0.5 >= wipe_split(settings, p.width as f32);
             (proj, if right { 0.0 } else { f32::MAX })
         }
-        None => (camera.projection(w / h), wipe_split(settings, w)),
+        None => (camera.projection(aspect), wipe_split(settings, w)),
     };
     let view_proj = proj * view;
     let eye = world_from_camera.w_axis.truncate();

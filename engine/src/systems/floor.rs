@@ -13,6 +13,7 @@ use crate::assets::disc;
 use crate::ecs::{AlphaMode, GlobalTransform, Mesh, Name, PbrMaterial, Transform};
 use crate::error::Result;
 use crate::render::Renderer;
+use crate::render::instances::{enclose, world_bounds};
 
 /// Marks the floor entity ([`spawn_floor`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -57,18 +58,13 @@ pub fn has_floor(world: &hecs::World) -> bool {
 
 /// The world box around every drawn entity but the floor (after the transforms are propagated).
 pub fn figure_bounds(world: &hecs::World, renderer: &Renderer) -> Option<(Vec3, Vec3)> {
-    let mut bounds: Option<(Vec3, Vec3)> = None;
+    let meshes = &renderer.scene().meshes;
+    let mut bounds = None;
     let mut query = world.query::<(&Mesh, &GlobalTransform)>().without::<&Floor>();
     for (mesh, global) in query.iter() {
-        let Some((lo, hi)) = renderer.scene().meshes.get(mesh.0).map(|m| m.bounds) else { continue };
-        let (centre, half) = ((lo + hi) * 0.5, (hi - lo) * 0.5);
-        let m = glam::Mat3::from_mat4(global.0);
-        let c = global.0.transform_point3(centre);
-        let e = m.x_axis.abs() * half.x + m.y_axis.abs() * half.y + m.z_axis.abs() * half.z;
-        if !(c.is_finite() && e.is_finite()) {
-            continue;
+        if let Some(b) = world_bounds(meshes, mesh.0, &global.0) {
+            bounds = enclose(bounds, b);
         }
-        bounds = Some(bounds.map_or((c - e, c + e), |(a, b)| (a.min(c - e), b.max(c + e))));
     }
     bounds
 }

@@ -2,7 +2,7 @@
 
 use glam::{Mat4, Vec3};
 
-use super::{Batch, Draw, InstanceTable};
+use super::{Batch, Draw, InstanceTable, enclose};
 
 impl InstanceTable {
     /// Builds the frame's draws for the view `view_proj` from `eye`: the instances whose bounds
@@ -38,19 +38,15 @@ impl InstanceTable {
         let mut bounds: Option<(Vec3, Vec3)> = None;
         let mut visible_bounds: Option<(Vec3, Vec3)> = None;
         for (i, placement) in self.placements.iter_mut().enumerate() {
-            if let Some((centre, extent)) = placement.bounds.filter(|(c, e)| c.is_finite() && e.is_finite()) {
-                let (lo, hi) = (centre - extent, centre + extent);
-                bounds = Some(bounds.map_or((lo, hi), |(a, b)| (a.min(lo), b.max(hi))));
+            placement.in_view = placement.bounds.is_some_and(|b| frustum.intersects(b));
+            if let Some(b) = placement.bounds {
+                bounds = enclose(bounds, b);
+                if placement.in_view {
+                    visible_bounds = enclose(visible_bounds, b);
+                }
                 if casters {
                     self.batches[placement.batch as usize].casters += 1;
                 }
-            }
-            placement.in_view = placement.bounds.is_some_and(|b| frustum.intersects(b));
-            if let Some((centre, extent)) =
-                placement.bounds.filter(|(c, e)| placement.in_view && c.is_finite() && e.is_finite())
-            {
-                let (lo, hi) = (centre - extent, centre + extent);
-                visible_bounds = Some(visible_bounds.map_or((lo, hi), |(a, b)| (a.min(lo), b.max(hi))));
             }
             let Some((centre, _)) = placement.bounds.filter(|_| placement.in_view) else {
                 culled += placement.bounds.is_some() as u32;
@@ -119,7 +115,7 @@ impl InstanceTable {
             }
             self.visible.resize(at as usize, 0);
             for (i, placement) in self.placements.iter().enumerate() {
-                if placement.bounds.is_some_and(|(c, e)| c.is_finite() && e.is_finite()) {
+                if placement.bounds.is_some() {
                     let batch = &mut batches[placement.batch as usize];
                     self.visible[batch.caster_first as usize] = i as u32;
                     batch.caster_first += 1;

@@ -564,7 +564,7 @@ fn same_matrix(a: &Mat4, b: &Mat4) -> bool {
 }
 
 /// The world box (centre, half-extents) around `mesh`'s bounds placed by `model`.
-fn world_bounds(meshes: &MeshCache, mesh: MeshHandle, model: &Mat4) -> Option<(Vec3, Vec3)> {
+pub(crate) fn world_bounds(meshes: &MeshCache, mesh: MeshHandle, model: &Mat4) -> Option<(Vec3, Vec3)> {
     let (lo, hi) = meshes.get(mesh)?.bounds;
     let centre = model.transform_point3((lo + hi) * 0.5);
     let half = (hi - lo) * 0.5;
@@ -572,4 +572,14 @@ fn world_bounds(meshes: &MeshCache, mesh: MeshHandle, model: &Mat4) -> Option<(V
     let m = Mat3::from_mat4(*model);
     let extent = m.x_axis.abs() * half.x + m.y_axis.abs() * half.y + m.z_axis.abs() * half.z;
     Some((centre, extent))
+}
+
+/// `bounds` grown to hold the box (centre, half-extents) `b`, where `b` is finite (a NaN or
+/// infinite box, which culling keeps in view, bounds nothing).
+pub(crate) fn enclose(bounds: Option<(Vec3, Vec3)>, (centre, extent): (Vec3, Vec3)) -> Option<(Vec3, Vec3)> {
+    if !(centre.is_finite() && extent.is_finite()) {
+        return bounds;
+    }
+    let (lo, hi) = (centre - extent, centre + extent);
+    Some(bounds.map_or((lo, hi), |(a, b)| (a.min(lo), b.max(hi))))
 }
