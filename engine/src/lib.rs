@@ -138,6 +138,7 @@
 
 #![warn(missing_docs)]
 
+pub mod animation;
 pub mod assets;
 pub mod camera;
 pub mod color;
@@ -159,9 +160,10 @@ pub mod tonemap;
 
 pub use assets::{EnvironmentSource, GltfError, HdrImage, MeshData, TextureData, Vertex, cube, uv_sphere};
 pub use camera::OrbitCamera;
+pub use animation::{AnimationClip, AnimationPlayer, advance_animations, apply_animations};
 pub use ecs::{
-    AlphaMode, Camera, Filter, GlobalTransform, Light, LightKind, Mesh, MeshHandle, Name, Parent, PbrMaterial,
-    SamplerSettings, TextureHandle, TextureSlot, Transform, UvTransform, WrapMode,
+    AlphaMode, Camera, Deform, Filter, GlobalTransform, Light, LightKind, Mesh, MeshHandle, MorphWeights, Name, Parent,
+    PbrMaterial, SamplerSettings, Skin, TextureHandle, TextureSlot, Transform, UvTransform, WrapMode,
 };
 pub use error::{EngineError, Result};
 pub use gpu::Gpu;

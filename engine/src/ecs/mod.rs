@@ -90,6 +90,33 @@ pub struct MeshHandle {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Mesh(pub MeshHandle);
 
+/// The weights of a mesh's morph targets, one per target (glTF `weights`: from the node, else
+/// the mesh, else zeros; animations write them). Carried by the entities that draw a morphed
+/// mesh, beside [`Deform`].
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct MorphWeights(pub Vec<f32>);
+
+/// A glTF skin on an entity that draws a skinned mesh: its joints' entities and their inverse
+/// bind matrices. The joint matrices (`joint's world × inverse bind`, in the mesh entity's
+/// space) are computed each frame from the joints' [`GlobalTransform`]s.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Skin {
+    /// The joint entities, in the skin's order (what the mesh's `JOINTS_n` index).
+    pub joints: Vec<hecs::Entity>,
+    /// One per joint: from the mesh's bind space into the joint's.
+    pub inverse_bind: std::sync::Arc<[Mat4]>,
+}
+
+/// Marks an entity whose mesh is posed each frame (by its [`Skin`] and [`MorphWeights`]):
+/// `source` is the mesh as the file has it (the renderer uploads its deformation with
+/// [`crate::Renderer::add_deformation`]); the pose system draws the entity with a posed copy,
+/// setting its [`Mesh`] to that copy's handle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Deform {
+    /// The bind-pose mesh the posed copy is made from.
+    pub source: MeshHandle,
+}
+
 /// A handle into the renderer's texture cache ([`crate::Renderer::add_texture`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct TextureHandle {

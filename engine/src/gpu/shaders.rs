@@ -74,6 +74,8 @@ pub const SHADOW: ShaderModuleSource =
 /// The drawn-instance gather (compute): the visible instances' matrices in draw order.
 pub const INSTANCES: ShaderModuleSource =
     ShaderModuleSource { name: "instances::gather", files: &[shader_file!("instances.wgsl")] };
+/// The deform pass (compute): skinned and morphed meshes posed into their drawn copies.
+pub const DEFORM: ShaderModuleSource = ShaderModuleSource { name: "deform::pose", files: &[shader_file!("deform.wgsl")] };
 
 const SKYBOX: ShaderFile = shader_file!("skybox.wgsl");
 const TONEMAP_PASS: ShaderFile = shader_file!("tonemap.wgsl");
@@ -125,6 +127,7 @@ pub const ALL: &[ShaderModuleSource] = &[
     PBR,
     SHADOW,
     INSTANCES,
+    DEFORM,
     TONEMAP_MULTISAMPLED,
     TONEMAP_SINGLE,
     IBL_TO_CUBE,

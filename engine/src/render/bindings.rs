@@ -118,6 +118,20 @@ pub mod tonemap {
     pub const ALL: [(&str, u32); 3] = [("scene", SCENE), ("params", PARAMS), ("params_data", PARAMS_DATA)];
 }
 
+/// The bindings of the deform pass's group 0 (`shaders/deform.wgsl`).
+pub mod deform {
+    /// `source`: the bind-pose mesh's vertices.
+    pub const SOURCE: u32 = 0;
+    /// `deform`: the mesh's morph deltas and skin influences.
+    pub const DEFORM: u32 = 1;
+    /// `pose`: the entity's `DeformParams`, morph weights and joint matrices.
+    pub const POSE: u32 = 2;
+    /// `posed`: the posed copy's vertices.
+    pub const POSED: u32 = 3;
+    /// Every binding with its WGSL variable's name.
+    pub const ALL: [(&str, u32); 4] = [("source", SOURCE), ("deform", DEFORM), ("pose", POSE), ("posed", POSED)];
+}
+
 /// The bindings of the instance gather's group 0 (`shaders/instances.wgsl`).
 pub mod gather {
     /// `instances`: every drawable entity's `InstanceData`.

@@ -48,6 +48,14 @@ impl<T> Slab<T> {
         }
     }
 
+    /// The value at `index` for writing, if the slot still holds the one of `generation`.
+    pub fn get_mut(&mut self, index: u32, generation: u32) -> Option<&mut T> {
+        match self.entries.get_mut(index as usize) {
+            Some((g, Some(value))) if *g == generation => Some(value),
+            _ => None,
+        }
+    }
+
     /// Takes the value at `index` out and frees its slot, if it is still the one of `generation`.
     pub fn remove(&mut self, index: u32, generation: u32) -> Option<T> {
         match self.entries.get_mut(index as usize) {
@@ -131,6 +139,25 @@ impl MeshCache {
         Ok(MeshHandle { index, generation })
     }
 
+    /// Uploads shared CPU data (a posed copy of a mesh shares its source's) and returns its
+    /// handle; the data was checked when its first copy was added.
+    pub(crate) fn add_shared(&mut self, device: &wgpu::Device, data: Arc<MeshData>) -> MeshHandle {
+        let (index, generation) = self.meshes.insert(upload_mesh(device, data));
+        MeshHandle { index, generation }
+    }
+
+    /// Sets the bounds culling uses for `handle` (a posed mesh's, each frame).
+    pub(crate) fn set_bounds(&mut self, handle: MeshHandle, bounds: (glam::Vec3, glam::Vec3)) {
+        if let Some(mesh) = self.meshes.get_mut(handle.index, handle.generation) {
+            mesh.bounds = bounds;
+        }
+    }
+
+    /// The CPU data of `handle`, shared.
+    pub(crate) fn shared_source(&self, handle: MeshHandle) -> Option<Arc<MeshData>> {
+        self.get(handle).map(|m| m.source.clone())
+    }
+
     /// The same meshes, under the same handles, uploaded again on `device`.
     pub fn rebuild(&self, device: &wgpu::Device) -> Result<Self> {
         Ok(Self { meshes: self.meshes.try_map(|mesh| Ok(upload_mesh(device, mesh.source.clone())))? })
@@ -172,7 +199,9 @@ fn upload_mesh(device: &wgpu::Device, data: Arc<MeshData>) -> GpuMesh {
     let vertex_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some("mesh::vertices"),
         contents: bytemuck::cast_slice(&data.vertices),
-        usage: wgpu::BufferUsages::VERTEX,
+        // Storage and copy source too: a posed copy's vertices are written by the deform pass
+        // (`super::deform`), and read back by tests.
+        usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
     });
     let index_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some("mesh::indices"),

@@ -9,6 +9,7 @@ pub mod bindings;
 mod environment;
 
 pub mod caches;
+mod deform;
 pub mod frame;
 pub mod graph;
 pub mod instances;
@@ -72,6 +73,10 @@ pub struct RenderStats {
     pub material_writes: u64,
     /// Light buffer writes since creation (only frames where a light changed cost one).
     pub light_writes: u64,
+    /// Posed copies of skinned or morphed meshes held (one per deformed entity).
+    pub posed_meshes: usize,
+    /// Poses written since creation (only a deformed entity whose pose changed costs one).
+    pub pose_writes: u64,
     /// Bytes held in mesh buffers, textures, the material buffers and the instance buffers
     /// (transforms, visible list, drawn instances).
     pub buffer_bytes: u64,
@@ -223,9 +228,48 @@ impl Renderer {
         self.scene.add_mesh(data)
     }
 
-    /// Frees a mesh's GPU buffers. Entities still naming it are skipped when drawing.
+    /// Frees a mesh's GPU buffers (and its deformation). Entities still naming it are skipped
+    /// when drawing.
     pub fn remove_mesh(&mut self, handle: MeshHandle) -> Result<()> {
         self.scene.remove_mesh(handle)
+    }
+
+    /// Uploads the morph targets and skin influences of mesh `handle`: entities that draw it
+    /// with a [`crate::Deform`] component are then posed each frame by the pose system, each
+    /// into a copy of its own. An error where the deformation does not match the mesh's vertices
+    /// or is larger than a storage buffer of the device may be.
+    pub fn add_deformation(&mut self, handle: MeshHandle, deformation: crate::assets::Deformation) -> Result<()> {
+        let scene = &mut self.scene;
+        scene.deformer.add(&scene.gpu.device, &scene.meshes, handle, std::sync::Arc::new(deformation))
+    }
+
+    /// The deformation uploaded for mesh `handle` (what the CPU posing of picking and the
+    /// reference renderer reads).
+    pub fn deformation(&self, handle: MeshHandle) -> Option<&std::sync::Arc<crate::assets::Deformation>> {
+        self.scene.deformer.deformation(handle)
+    }
+
+    /// Poses `entity`'s copy of the deformed mesh `source` by morph `weights` and joint matrices
+    /// `joints` (in the mesh's space), and returns the copy's handle, for the entity's
+    /// [`crate::Mesh`]; `None` when `source` has no deformation. The pose system
+    /// (`systems::deform`) calls it for every deformed entity, then [`Renderer::finish_poses`].
+    pub fn pose(&mut self, entity: hecs::Entity, source: MeshHandle, weights: &[f32], joints: &[glam::Mat4]) -> Option<MeshHandle> {
+        let scene = &mut self.scene;
+        let gpu = &scene.gpu;
+        scene.deformer.pose(&gpu.device, &gpu.queue, &mut scene.meshes, &mut scene.instances, entity, source, weights, joints)
+    }
+
+    /// Ends a frame's posing: copies of entities not posed since the last call are freed, and
+    /// the poses that changed are computed on the GPU (one compute pass, submitted now, so it
+    /// precedes the frame's passes).
+    pub fn finish_poses(&mut self) {
+        let scene = &mut self.scene;
+        scene.deformer.finish(&scene.gpu.device, &scene.gpu.queue, &mut scene.meshes);
+    }
+
+    /// The posed copy `entity` draws, if it is deformed.
+    pub fn posed_mesh(&self, entity: hecs::Entity) -> Option<MeshHandle> {
+        self.scene.deformer.posed_mesh(entity)
     }
 
     /// Uploads a texture with its full mip chain; the handle goes into a material's
@@ -333,6 +377,8 @@ impl Renderer {
             packed_textures: scene.textures.packed_len(),
             materials: scene.materials.len(),
             material_writes: scene.materials.stats.writes,
+            posed_meshes: scene.deformer.posed_count(),
+            pose_writes: scene.deformer.writes,
             light_writes: scene.light_writes,
             instances: scene.instances.len(),
             transform_writes: scene.instances.stats.transform_writes,
@@ -358,6 +404,7 @@ impl Renderer {
         let device = &gpu.device;
         gpu.scoped("restoring meshes and textures on a new device", || -> Result<()> {
             fresh.scene.meshes = self.scene.meshes.rebuild(device)?;
+            fresh.scene.deformer = self.scene.deformer.rebuild(device, &mut fresh.scene.meshes)?;
             fresh.scene.textures = self.scene.textures.rebuild(device, &gpu.queue)?;
             Ok(())
         })??;

@@ -46,6 +46,8 @@ pub struct GpuScene {
     /// The bind-group layouts every scene pass shares.
     pub(crate) layouts: SceneLayouts,
     pub(crate) meshes: MeshCache,
+    /// Skinned and morphed meshes: their deformations and each entity's posed copy.
+    pub(crate) deformer: super::deform::Deformer,
     pub(crate) textures: TextureCache,
     pub(crate) materials: MaterialCache,
     /// Drawable entities: their matrices, materials and batches, and the frame's draws.
@@ -85,6 +87,7 @@ impl GpuScene {
             environment_bind_group(device, &layouts, &environment.buffer, &environment_maps, &environment_sampler);
         Ok(Self {
             meshes: MeshCache::default(),
+            deformer: Default::default(),
             textures: TextureCache::new(device, &gpu.queue)?,
             materials: MaterialCache::new(device),
             instances: InstanceTable::new(device),
@@ -113,6 +116,7 @@ impl GpuScene {
 
     /// Frees a mesh's GPU buffers. Entities still naming it are skipped when drawing.
     pub fn remove_mesh(&mut self, handle: MeshHandle) -> Result<()> {
+        self.deformer.remove_source(handle);
         if self.meshes.remove(handle) { Ok(()) } else { Err(EngineError::InvalidHandle(format!("no mesh {handle:?}"))) }
     }
 

@@ -263,6 +263,36 @@ impl InstanceData {
 }
 
 gpu_struct! {
+    /// WGSL `DeformParams` (`shaders/deform.wgsl`, at the head of each entity's pose buffer).
+    pub struct DeformParams {
+        /// Vertices of the mesh.
+        pub vertex_count: u32,
+        /// Morph targets.
+        pub target_count: u32,
+        /// Four-joint influence sets per vertex (0: not skinned).
+        pub sets: u32,
+        /// vec4 rows per (target, vertex) of the deform buffer.
+        pub rows: u32,
+        /// The normal delta's row within them (0: none).
+        pub normal_row: u32,
+        /// The tangent delta's row within them (0: none).
+        pub tangent_row: u32,
+        /// Where the influences start in the deform buffer, in vec4s.
+        pub skin_offset: u32,
+        /// Where the joint matrices start in the pose's data, in vec4s.
+        pub joint_offset: u32,
+        /// Joint matrices in the pose.
+        pub joint_count: u32,
+        /// Padding.
+        pub _pad0: u32,
+        /// Padding.
+        pub _pad1: u32,
+        /// Padding.
+        pub _pad2: u32,
+    }
+}
+
+gpu_struct! {
     /// WGSL `GatherParams` (`shaders/instances.wgsl`, binding 3).
     pub struct GatherParams {
         /// Visible instances this frame.

@@ -3,6 +3,7 @@
 //! streamed into the world ([`model`]). This layer knows both the world and the renderer; the
 //! renderer knows nothing of it.
 
+mod deform;
 mod device;
 pub mod figures;
 pub mod floor;
@@ -14,6 +15,7 @@ pub mod prefab;
 mod reference;
 mod transform;
 
+pub use deform::{joint_matrices, pose_meshes, posed_mesh_data};
 pub use device::{recover_headless, recover_window};
 pub use figures::{
     DEFAULT_FIGURE_BUDGET, FigureSource, FigureStatus, Figures, Fit, Selection, SwapOutcome, swap_figure,
@@ -49,16 +51,21 @@ pub fn run_frame(world: &mut hecs::World, renderer: &mut Renderer, output: Frame
 /// The systems of [`run_frame`], before its render graph: what any use of the renderer's view
 /// of the world (a frame, a probe) runs first.
 pub fn update_scene(world: &mut hecs::World, renderer: &mut Renderer) -> Result<()> {
-    // 1. World matrices from local transforms and parents; the floor (if any) under the rest,
-    //    and its own world matrix again where that moved it.
+    // 1. Animation: each player's clip at its time into transforms, morph weights, materials
+    //    and lights (the clocks are the app's: `crate::animation::advance_animations`).
+    crate::animation::apply_animations(world);
+    // 2. World matrices from local transforms and parents.
     propagate_transforms(world);
+    // 3. Skinned and morphed meshes posed on the GPU, each into its own copy.
+    pose_meshes(world, renderer);
+    // 4. The floor (if any) under the rest, and its own world matrix again where that moved it.
     if fit_floor(world, renderer) {
         propagate_transforms(world);
     }
-    // 2. Instances: new materials and changed transforms reach the GPU; removed entities free
+    // 5. Instances: new materials and changed transforms reach the GPU; removed entities free
     //    their slots.
     upload_instances(world, renderer)?;
-    // 3. Lights (and the sky's sun, which follows the first directional light).
+    // 6. Lights (and the sky's sun, which follows the first directional light).
     upload_lights(world, renderer);
     Ok(())
 }

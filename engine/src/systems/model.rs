@@ -6,7 +6,10 @@ use std::path::Path;
 
 use glam::Vec3;
 
-use super::prefab::{Prefab, PrefabNode, free_resources};
+use std::sync::Arc;
+
+use super::prefab::{Prefab, PrefabAnimation, PrefabDeform, PrefabNode, free_resources};
+use crate::assets::Deformation;
 use crate::assets::gltf::{GltfError, GltfEvent, GltfStream, ModelData, StreamEvent};
 use crate::assets::texture::TextureData;
 use crate::ecs::{MeshHandle, PbrMaterial, TextureHandle, TextureSlot, Transform};
@@ -286,17 +289,28 @@ pub(crate) fn build_prefab(
         },
         ..Prefab::default()
     };
-    for primitive in &data.primitives {
-        match renderer.add_mesh(&primitive.mesh) {
-            Ok(mesh) => {
-                prefab.meshes.push(mesh);
-                prefab.gpu_bytes += renderer.mesh_bytes(mesh).unwrap_or(0);
+    let mut data = data;
+    for primitive in &mut data.primitives {
+        let uploaded = renderer.add_mesh(&primitive.mesh).and_then(|mesh| {
+            prefab.meshes.push(mesh);
+            prefab.gpu_bytes += renderer.mesh_bytes(mesh).unwrap_or(0);
+            // The deformation moves to the renderer; the flags stay for the nodes below.
+            match primitive.deformation.take() {
+                Some(deformation) => {
+                    primitive.deformation = Some(Deformation {
+                        targets: vec![Default::default(); deformation.targets.len()],
+                        skin: deformation.skin.as_ref().map(|_| Default::default()),
+                        ..Default::default()
+                    });
+                    renderer.add_deformation(mesh, deformation)
+                }
+                None => Ok(()),
             }
-            Err(e) => {
-                // Leave nothing behind from a half-loaded model.
-                prefab.free(renderer);
-                return Err(e);
-            }
+        });
+        if let Err(e) = uploaded {
+            // Leave nothing behind from a half-loaded model.
+            prefab.free(renderer);
+            return Err(e);
         }
     }
     let materials: Vec<PbrMaterial> = data
@@ -324,6 +338,7 @@ pub(crate) fn build_prefab(
         .collect();
     // One prefab node per glTF node, each followed by one child node per primitive.
     let mut node_index = Vec::with_capacity(data.nodes.len());
+    let mut drawn_by: Vec<Vec<usize>> = Vec::with_capacity(data.nodes.len());
     for node in &data.nodes {
         let index = prefab.nodes.len();
         prefab.nodes.push(PrefabNode {
@@ -333,13 +348,56 @@ pub(crate) fn build_prefab(
             ..PrefabNode::empty(node.parent.map(|p| node_index[p]), node.transform)
         });
         node_index.push(index);
+        let mut children = Vec::with_capacity(node.primitives.len());
         for &p in &node.primitives {
-            let material = data.primitives[p].material.map(|m| materials[m]).unwrap_or_default();
+            let primitive = &data.primitives[p];
+            let material = primitive.material.map(|m| materials[m]).unwrap_or_default();
+            let deform = primitive.deformation.as_ref().and_then(|d| {
+                let skin = node.skin.filter(|_| d.skin.is_some()).map(|s| &data.skins[s]);
+                (skin.is_some() || !d.targets.is_empty()).then(|| PrefabDeform {
+                    // Joints are earlier or later nodes: mapped once every node has its index.
+                    skin: skin.map(|s| (s.joints.clone(), Arc::from(s.inverse_bind.as_slice()))),
+                    weights: match &node.weights {
+                        Some(w) if w.len() == d.targets.len() => w.clone(),
+                        _ => primitive.weights.clone(),
+                    },
+                })
+            });
+            children.push(prefab.nodes.len());
             prefab.nodes.push(PrefabNode {
                 draw: Some((prefab.meshes[p], material)),
+                deform,
                 ..PrefabNode::empty(Some(index), Transform::IDENTITY)
             });
         }
+        drawn_by.push(children);
+    }
+    for node in &mut prefab.nodes {
+        if let Some((joints, _)) = node.deform.as_mut().and_then(|d| d.skin.as_mut()) {
+            joints.iter_mut().for_each(|j| *j = node_index[*j]);
+        }
+    }
+    if !data.animations.is_empty() {
+        let mut by_material = vec![Vec::new(); data.materials.len()];
+        let lights = data.nodes.iter().filter_map(|n| n.light_index).max().map_or(0, |l| l + 1);
+        let mut by_light = vec![Vec::new(); lights];
+        for (i, node) in data.nodes.iter().enumerate() {
+            for (&p, &child) in node.primitives.iter().zip(&drawn_by[i]) {
+                if let Some(list) = data.primitives[p].material.and_then(|m| by_material.get_mut(m)) {
+                    list.push(child);
+                }
+            }
+            if let Some(l) = node.light_index {
+                by_light[l].push(node_index[i]);
+            }
+        }
+        prefab.animation = Some(PrefabAnimation {
+            clips: Arc::from(std::mem::take(&mut data.animations)),
+            nodes: node_index,
+            morphs: drawn_by,
+            materials: by_material,
+            lights: by_light,
+        });
     }
     prefab.timings.upload = texture_upload + start.elapsed().as_secs_f64();
     Ok(prefab)

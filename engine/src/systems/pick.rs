@@ -32,7 +32,8 @@ pub fn pixel_ray(world: &hecs::World, width: u32, height: u32, x: f32, y: f32) -
 }
 
 /// The nearest drawn entity (with a [`Mesh`], a [`PbrMaterial`] and a world transform) the ray
-/// from `origin` along `direction` meets, both faces counted.
+/// from `origin` along `direction` meets, both faces counted; skinned and morphed meshes in their
+/// current pose.
 pub fn pick(world: &hecs::World, renderer: &Renderer, origin: Vec3, direction: Vec3) -> Option<Hit> {
     let direction = direction.normalize_or_zero();
     if direction == Vec3::ZERO {
@@ -41,7 +42,9 @@ pub fn pick(world: &hecs::World, renderer: &Renderer, origin: Vec3, direction: V
     let mut best: Option<Hit> = None;
     let mut query = world.query::<(hecs::Entity, &Mesh, &PbrMaterial, &GlobalTransform)>();
     for (entity, mesh, _, global) in query.iter() {
-        let Some(data) = renderer.mesh_data(mesh.0) else { continue };
+        // A skinned or morphed mesh is hit where it is drawn: posed on the CPU.
+        let posed = super::posed_mesh_data(world, renderer, entity);
+        let Some(data) = posed.as_ref().or_else(|| renderer.mesh_data(mesh.0)) else { continue };
         let Some(t) = nearest_triangle(&data.vertices, &data.indices, global.0, origin, direction) else { continue };
         if best.is_none_or(|b| t < b.distance) {
             best = Some(Hit { entity, distance: t, point: origin + direction * t });

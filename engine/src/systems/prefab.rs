@@ -2,10 +2,15 @@
 //! transforms, materials and mesh handles) next to the GPU resources they refer to, so that the
 //! same uploaded figure can be despawned and spawned again without touching the GPU.
 
-use glam::Vec3;
+use std::sync::Arc;
 
+use glam::{Mat4, Vec3};
+
+use crate::animation::{AnimationClip, AnimationPlayer, AnimationTargets};
 use crate::assets::shapes::uv_sphere;
-use crate::ecs::{Camera, Light, Mesh, MeshHandle, Name, Parent, PbrMaterial, TextureHandle, Transform};
+use crate::ecs::{
+    Camera, Deform, Light, Mesh, MeshHandle, MorphWeights, Name, Parent, PbrMaterial, Skin, TextureHandle, Transform,
+};
 use crate::error::Result;
 use crate::render::Renderer;
 use crate::systems::model::LoadTimings;
@@ -25,12 +30,38 @@ pub struct PrefabNode {
     pub light: Option<Light>,
     /// What the node draws.
     pub draw: Option<(MeshHandle, PbrMaterial)>,
+    /// How its mesh is posed, when it is skinned or morphed.
+    pub deform: Option<PrefabDeform>,
+}
+
+/// How a prefab node's mesh is posed: its skin's joints and its morph weights.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PrefabDeform {
+    /// The skin's joints as indices of prefab nodes, and their inverse bind matrices.
+    pub skin: Option<(Vec<usize>, Arc<[Mat4]>)>,
+    /// The morph weights it starts with (one per target; empty without targets).
+    pub weights: Vec<f32>,
+}
+
+/// A prefab's animations and what their targets are among its nodes.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PrefabAnimation {
+    /// The clips; their node targets index `nodes`.
+    pub clips: Arc<[AnimationClip]>,
+    /// Animated node (the clips' node index) → prefab node.
+    pub nodes: Vec<usize>,
+    /// Animated node → the prefab nodes drawing its mesh (whose weights it animates).
+    pub morphs: Vec<Vec<usize>>,
+    /// glTF material → the prefab nodes drawing with it.
+    pub materials: Vec<Vec<usize>>,
+    /// glTF light → the prefab nodes carrying it.
+    pub lights: Vec<Vec<usize>>,
 }
 
 impl PrefabNode {
     /// A node with only a transform, under `parent`.
     pub fn empty(parent: Option<usize>, transform: Transform) -> Self {
-        Self { parent, transform, name: None, camera: None, light: None, draw: None }
+        Self { parent, transform, name: None, camera: None, light: None, draw: None, deform: None }
     }
 }
 
@@ -53,6 +84,8 @@ pub struct Prefab {
     pub labels: Vec<(Vec3, String)>,
     /// Where the load's time went (zero for the built-in figures).
     pub timings: LoadTimings,
+    /// Its animations, if it has any: the spawned root gets an [`AnimationPlayer`].
+    pub animation: Option<PrefabAnimation>,
 }
 
 /// The entities one [`Prefab::spawn`] made.
@@ -95,8 +128,38 @@ impl Prefab {
             }
             if let Some((mesh, material)) = node.draw {
                 let _ = world.insert(entity, (Mesh(mesh), material));
+                if let Some(deform) = &node.deform {
+                    let _ = world.insert(entity, (Deform { source: mesh }, MorphWeights(deform.weights.clone())));
+                }
             }
             spawned.entities.push(entity);
+        }
+        // Skins name their joints by node, which may come after the mesh's.
+        for (node, &entity) in self.nodes.iter().zip(&spawned.entities) {
+            if let Some((joints, inverse_bind)) = node.deform.as_ref().and_then(|d| d.skin.as_ref()) {
+                let joints = joints.iter().map(|&j| spawned.entities.get(j).copied().unwrap_or(root)).collect();
+                let _ = world.insert_one(entity, Skin { joints, inverse_bind: inverse_bind.clone() });
+            }
+        }
+        if let Some(animation) = &self.animation {
+            let entity = |i: &usize| spawned.entities.get(*i).copied().unwrap_or(root);
+            let entities = |lists: &[Vec<usize>]| lists.iter().map(|l| l.iter().map(entity).collect()).collect();
+            let targets = AnimationTargets {
+                nodes: animation.nodes.iter().map(entity).collect(),
+                rest: animation.nodes.iter().map(|&i| self.nodes.get(i).map_or(Transform::IDENTITY, |n| n.transform)).collect(),
+                morphs: entities(&animation.morphs),
+                rest_weights: animation
+                    .morphs
+                    .iter()
+                    .map(|l| {
+                        l.first().and_then(|&i| self.nodes.get(i)?.deform.as_ref()).map_or(Vec::new(), |d| d.weights.clone())
+                    })
+                    .collect(),
+                materials: entities(&animation.materials),
+                lights: entities(&animation.lights),
+            };
+            let player = AnimationPlayer::new(animation.clips.clone(), Arc::new(targets));
+            let _ = world.insert_one(root, player);
         }
         spawned
     }

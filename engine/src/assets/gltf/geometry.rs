@@ -12,6 +12,7 @@ use gltf::json::validation::Checked;
 use super::accessor::Document;
 use super::file::Ctx;
 use super::{GltfError, MaterialDesc, PrimitiveData};
+use crate::assets::deform::{Deformation, MorphTarget, SkinWeights};
 use crate::assets::mesh::{MeshData, Vertex};
 
 /// Converts the primitive's topology to a triangle list.
@@ -161,17 +162,6 @@ pub(super) fn unweld(mesh: &MeshData) -> MeshData {
     MeshData { vertices, indices }
 }
 
-/// Every vertex attribute [`primitive_data`] reads; the buffers behind them are the ones a
-/// primitive needs loaded (`scene::scene_uses`).
-pub(super) const ATTRIBUTES_READ: [json::mesh::Semantic; 6] = [
-    json::mesh::Semantic::Positions,
-    json::mesh::Semantic::Normals,
-    json::mesh::Semantic::Tangents,
-    json::mesh::Semantic::TexCoords(0),
-    json::mesh::Semantic::TexCoords(1),
-    json::mesh::Semantic::Colors(0),
-];
-
 pub(super) fn primitive_data(
     doc: &Document,
     mesh_index: usize,
@@ -210,6 +200,8 @@ pub(super) fn primitive_data(
     let uv0 = read_matching(Semantic::TexCoords(0), "TEXCOORD_0", &[Type::Vec2])?;
     let uv1 = read_matching(Semantic::TexCoords(1), "TEXCOORD_1", &[Type::Vec2])?;
     let colors = read_matching(Semantic::Colors(0), "COLOR_0", &[Type::Vec3, Type::Vec4])?;
+    let skin = read_influences(doc, &loc, prim, n)?;
+    let targets = read_targets(doc, &loc, prim, n)?;
 
     let indices = match prim.indices {
         Some(i) => {
@@ -229,6 +221,9 @@ pub(super) fn primitive_data(
         log::warn!("{}: {loc}: no triangles", ctx.file.display());
         return Ok(None);
     }
+    // The triangle list before any unwelding: what maps unwelded vertices back to the file's
+    // (for the per-vertex skin influences and morph deltas).
+    let file_indices = (skin.is_some() || !targets.is_empty()).then(|| indices.clone());
 
     let finite = |v: f32| if v.is_finite() { v } else { 0.0 };
     doc.spend(&loc, n.saturating_mul(std::mem::size_of::<Vertex>()))?;
@@ -286,5 +281,155 @@ pub(super) fn primitive_data(
         generate_tangents(&mut mesh, ctx.file, &loc);
     }
     let bounds = mesh.bounds().unwrap_or((Vec3::ZERO, Vec3::ZERO));
-    Ok(Some(PrimitiveData { mesh, material, bounds }))
+    let deformation = file_indices.map(|file_indices| {
+        // Unwelded: vertex i is the file's vertex file_indices[i].
+        let map: Option<&[u32]> = (mesh.vertices.len() != n).then_some(&file_indices[..]);
+        let (skin, targets) = match map {
+            Some(map) => (skin.map(|s| remap_influences(s, map)), targets.into_iter().map(|t| remap_target(t, map)).collect()),
+            None => (skin, targets),
+        };
+        Deformation::new(&mesh, targets, skin)
+    });
+    let weights = match &deformation {
+        Some(d) if !d.targets.is_empty() => mesh_weights(doc, mesh_index, d.targets.len()),
+        _ => Vec::new(),
+    };
+    Ok(Some(PrimitiveData { mesh, material, bounds, deformation, weights }))
+}
+
+/// The mesh's default morph weights (`mesh.weights`), one per target (zeros where it has none,
+/// or a warning and zeros where its length is not the target count).
+fn mesh_weights(doc: &Document, mesh_index: usize, targets: usize) -> Vec<f32> {
+    let weights = doc.root.meshes.get(mesh_index).and_then(|m| m.weights.as_ref());
+    match weights {
+        Some(w) if w.len() == targets => w.iter().map(|v| if v.is_finite() { *v } else { 0.0 }).collect(),
+        Some(w) => {
+            log::warn!(
+                "{}: meshes[{mesh_index}].weights has {} values for {targets} morph targets; using zeros",
+                doc.ctx.file.display(),
+                w.len()
+            );
+            vec![0.0; targets]
+        }
+        None => vec![0.0; targets],
+    }
+}
+
+/// Most four-joint influence sets a vertex may have (`JOINTS_0`..`JOINTS_7`: 32 joints).
+pub(super) const MAX_INFLUENCE_SETS: usize = 8;
+
+/// `JOINTS_n` and `WEIGHTS_n`, n = 0, 1, ... while both are present, every vertex's weights
+/// normalised to sum to 1 (a vertex with no weight follows joint 0).
+fn read_influences(
+    doc: &Document,
+    loc: &str,
+    prim: &json::mesh::Primitive,
+    n: usize,
+) -> Result<Option<SkinWeights>, GltfError> {
+    use json::accessor::Type;
+    use json::mesh::Semantic;
+    let ctx = &doc.ctx;
+    let attribute = |semantic: Semantic| prim.attributes.get(&Checked::Valid(semantic)).map(|a| a.value());
+    let mut sets = Vec::new();
+    for set in 0..=MAX_INFLUENCE_SETS as u32 {
+        let (joints, weights) = (attribute(Semantic::Joints(set)), attribute(Semantic::Weights(set)));
+        let (Some(joints), Some(weights)) = (joints, weights) else {
+            if joints.is_some() != weights.is_some() {
+                return Err(ctx.err(loc, format!("JOINTS_{set} and WEIGHTS_{set} must come together")));
+            }
+            break;
+        };
+        if set as usize == MAX_INFLUENCE_SETS {
+            log::warn!("{}: {loc}: influences past JOINTS_{} are ignored", ctx.file.display(), MAX_INFLUENCE_SETS - 1);
+            break;
+        }
+        let read = |index: usize, name: String| -> Result<Vec<f32>, GltfError> {
+            let where_ = format!("{loc}.attributes.{name}");
+            let (values, _) = doc.read_floats(index, &where_, &[Type::Vec4])?;
+            if values.len() / 4 != n {
+                return Err(ctx.err(where_, format!("{} elements but POSITION has {n}", values.len() / 4)));
+            }
+            Ok(values)
+        };
+        sets.push((read(joints, format!("JOINTS_{set}"))?, read(weights, format!("WEIGHTS_{set}"))?));
+    }
+    if sets.is_empty() {
+        return Ok(None);
+    }
+    let per_vertex = sets.len() * 4;
+    doc.spend(loc, n.saturating_mul(per_vertex * 8))?;
+    let mut skin = SkinWeights { sets: sets.len(), joints: vec![0; n * per_vertex], weights: vec![0.0; n * per_vertex], joint_count: 0 };
+    let mut highest = 0u32;
+    for v in 0..n {
+        let mut total = 0.0;
+        for (s, (joints, weights)) in sets.iter().enumerate() {
+            for k in 0..4 {
+                let j = joints[v * 4 + k];
+                if !(j.is_finite() && j >= 0.0 && j < u32::MAX as f32) {
+                    return Err(ctx.err(format!("{loc}.attributes.JOINTS_{s}"), format!("vertex {v} has joint {j}")));
+                }
+                let w = weights[v * 4 + k];
+                let w = if w.is_finite() && w > 0.0 { w } else { 0.0 };
+                skin.joints[v * per_vertex + s * 4 + k] = j as u32;
+                skin.weights[v * per_vertex + s * 4 + k] = w;
+                total += w;
+                if w > 0.0 {
+                    highest = highest.max(j as u32);
+                }
+            }
+        }
+        let vertex = &mut skin.weights[v * per_vertex..(v + 1) * per_vertex];
+        if total > 0.0 {
+            vertex.iter_mut().for_each(|w| *w /= total);
+        } else {
+            vertex[0] = 1.0;
+            skin.joints[v * per_vertex] = 0;
+        }
+    }
+    skin.joint_count = highest as usize + 1;
+    Ok(Some(skin))
+}
+
+/// The primitive's morph targets: POSITION, NORMAL and TANGENT deltas (each optional), one per
+/// vertex.
+fn read_targets(doc: &Document, loc: &str, prim: &json::mesh::Primitive, n: usize) -> Result<Vec<MorphTarget>, GltfError> {
+    use json::accessor::Type;
+    let ctx = &doc.ctx;
+    let mut targets = Vec::new();
+    for (t, target) in prim.targets.iter().flatten().enumerate() {
+        let read = |index: Option<json::Index<json::Accessor>>, name: &str| -> Result<Vec<[f32; 3]>, GltfError> {
+            let Some(index) = index else { return Ok(Vec::new()) };
+            let where_ = format!("{loc}.targets[{t}].{name}");
+            let (values, _) = doc.read_floats(index.value(), &where_, &[Type::Vec3])?;
+            if values.len() / 3 != n {
+                return Err(ctx.err(where_, format!("{} elements but POSITION has {n}", values.len() / 3)));
+            }
+            Ok(values.chunks_exact(3).map(|d| [d[0], d[1], d[2]].map(|c| if c.is_finite() { c } else { 0.0 })).collect())
+        };
+        let mut target = MorphTarget {
+            positions: read(target.positions, "POSITION")?,
+            normals: read(target.normals, "NORMAL")?,
+            tangents: read(target.tangents, "TANGENT")?,
+        };
+        if target.positions.is_empty() {
+            target.positions = vec![[0.0; 3]; n];
+        }
+        targets.push(target);
+    }
+    Ok(targets)
+}
+
+fn remap_influences(skin: SkinWeights, map: &[u32]) -> SkinWeights {
+    let per_vertex = skin.sets * 4;
+    let pick = |list: &[u32]| map.iter().flat_map(|&v| list[v as usize * per_vertex..][..per_vertex].iter().copied()).collect();
+    let joints = pick(&skin.joints);
+    let weights = map.iter().flat_map(|&v| skin.weights[v as usize * per_vertex..][..per_vertex].iter().copied()).collect();
+    SkinWeights { joints, weights, ..skin }
+}
+
+fn remap_target(target: MorphTarget, map: &[u32]) -> MorphTarget {
+    let pick = |list: &[[f32; 3]]| {
+        if list.is_empty() { Vec::new() } else { map.iter().map(|&v| list[v as usize]).collect() }
+    };
+    MorphTarget { positions: pick(&target.positions), normals: pick(&target.normals), tangents: pick(&target.tangents) }
 }

@@ -7,8 +7,8 @@
 //! - integers written with a fraction (`"count": 3.0`);
 //! - `extras` that are not objects (the spec allows any JSON value; the loader reads none);
 //! - a scene without `nodes` (an empty scene);
-//! - animations of any shape (`KHR_animation_pointer` channels have no `node`; animations are
-//!   not played, so they are dropped).
+//! - animations of any shape (`KHR_animation_pointer` channels have no `node`): they are taken
+//!   out as JSON and read by `animation.rs`, which checks them itself.
 
 use gltf::json;
 use serde_json::Value;
@@ -16,10 +16,10 @@ use serde_json::Value;
 use super::GltfError;
 use super::file::Ctx;
 
-/// The document, and how many animations the file has.
+/// The document, and its animations as JSON.
 pub(super) struct Parsed {
     pub(super) root: json::Root,
-    pub(super) animations: usize,
+    pub(super) animations: Vec<Value>,
 }
 
 /// Integral numbers above this are kept as floats (beyond it not every integer is exact).
@@ -27,18 +27,33 @@ const MAX_EXACT_INTEGER: f64 = 9_007_199_254_740_992.0;
 
 pub(super) fn parse_root(ctx: &Ctx, bytes: &[u8]) -> Result<Parsed, GltfError> {
     let strict = match json::Root::from_slice(bytes) {
-        Ok(root) => {
-            let animations = root.animations.len();
+        Ok(mut root) => {
+            // The crate's animations are read again as JSON (pointer channels and all), only
+            // for the files that have any.
+            let animations = if root.animations.is_empty() {
+                Vec::new()
+            } else {
+                root.animations.clear();
+                serde_json::from_slice::<Value>(bytes).ok().map(|mut v| take_animations(&mut v)).unwrap_or_default()
+            };
             return Ok(Parsed { root, animations });
         }
         Err(e) => e,
     };
     let refused = || ctx.err("JSON", strict.to_string());
     let Ok(mut value) = serde_json::from_slice::<Value>(bytes) else { return Err(refused()) };
-    let animations = value.get("animations").and_then(Value::as_array).map_or(0, Vec::len);
+    let animations = take_animations(&mut value);
     normalise(&mut value);
     let root = serde_json::from_value::<json::Root>(value).map_err(|_| refused())?;
     Ok(Parsed { root, animations })
+}
+
+/// The document's `animations` array (empty when it has none or it is not an array).
+fn take_animations(document: &mut Value) -> Vec<Value> {
+    match document.get_mut("animations").map(Value::take) {
+        Some(Value::Array(list)) => list,
+        _ => Vec::new(),
+    }
 }
 
 /// Rewrites `document` into the form the `gltf` crate reads.

@@ -18,6 +18,7 @@
 //! | the whole read on a worker thread, handed over event by event | `stream.rs` |
 
 mod accessor;
+mod animation;
 mod file;
 mod geometry;
 mod images;
@@ -28,10 +29,12 @@ mod stream;
 
 use std::path::{Path, PathBuf};
 
-use glam::Vec3;
+use glam::{Mat4, Vec3};
 use gltf::json;
 
+use super::deform::Deformation;
 use super::mesh::MeshData;
+use crate::animation::AnimationClip;
 use super::texture::TextureData;
 use crate::ecs::{Camera, Light, PbrMaterial, SamplerSettings, Transform, UvTransform};
 pub use stream::{GltfStream, StreamEvent};
@@ -46,6 +49,7 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
     "KHR_materials_unlit",
     "KHR_texture_transform",
     "KHR_mesh_quantization",
+    "KHR_animation_pointer",
 ];
 
 /// Largest file the loader reads (buffers and images included, each).
@@ -91,6 +95,22 @@ pub struct PrimitiveData {
     /// Minimum and maximum corners of the vertex positions, in the mesh's space (both zero for
     /// a primitive without vertices).
     pub bounds: (Vec3, Vec3),
+    /// Its morph targets and skin influences, if it has either.
+    pub deformation: Option<Deformation>,
+    /// The mesh's default morph weights (`mesh.weights`), one per target.
+    pub weights: Vec<f32>,
+}
+
+/// A glTF skin: its joints (as indices into [`ModelData::nodes`]) and their inverse bind
+/// matrices.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SkinDesc {
+    /// The glTF skin's `name`, if it has one.
+    pub name: Option<String>,
+    /// The joints, as indices into [`ModelData::nodes`].
+    pub joints: Vec<usize>,
+    /// One per joint: from the mesh's bind space into the joint's (identity when absent).
+    pub inverse_bind: Vec<Mat4>,
 }
 
 /// A light from `KHR_lights_punctual`.
@@ -115,6 +135,15 @@ pub struct NodeDesc {
     pub camera: Option<Camera>,
     /// The node's `KHR_lights_punctual` light, if any.
     pub light: Option<Light>,
+    /// Its light's index in `KHR_lights_punctual.lights` (what animation pointers name).
+    pub light_index: Option<usize>,
+    /// The skin its mesh is posed by (an index into [`ModelData::skins`]).
+    pub skin: Option<usize>,
+    /// The node's morph weights (`node.weights`), overriding the mesh's.
+    pub weights: Option<Vec<f32>>,
+    /// The glTF node's index in the file (what animation channels name are indices into
+    /// [`ModelData::nodes`], already mapped).
+    pub gltf_index: usize,
 }
 
 /// Timings of the CPU side of a load, in seconds.
@@ -144,6 +173,11 @@ pub struct ModelData {
     pub materials: Vec<MaterialDesc>,
     /// One per (glTF image, colour space) that materials use.
     pub images: Vec<TextureData>,
+    /// The skins the scene's nodes use.
+    pub skins: Vec<SkinDesc>,
+    /// The animations, their node channels mapped to indices into `nodes` (clips with bad data
+    /// are dropped with a warning).
+    pub animations: Vec<AnimationClip>,
     /// World-space bounds of all primitives in the scene.
     pub bounds: Option<(Vec3, Vec3)>,
     /// Where the load's CPU time went ([`parse_gltf`] fills it in; a streamed read's scene has
@@ -228,13 +262,9 @@ pub fn read_gltf(
         bin
     });
     check_extensions(&ctx, &root)?;
-    if animations > 0 {
-        log::warn!("{}: {animations} animation(s) ignored: animations are not played yet", path.display());
-    }
-    warn_left_out(path, &root);
 
     // Only what the scene draws is read: a buffer or material nothing uses cannot fail the load.
-    let uses = scene::scene_uses(&root, scene);
+    let uses = scene::scene_uses(&root, scene, &animation::accessors(&animations));
     let (buffers, read_bytes) = file::load_buffers(&ctx, &root, bin, &base, file_len, &uses.buffers)?;
     let file_bytes = read_bytes as usize;
     let budget = file_bytes.saturating_mul(accessor::GEOMETRY_EXPANSION).max(accessor::MIN_GEOMETRY_BUDGET);
@@ -251,44 +281,30 @@ pub fn read_gltf(
             }
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let scene::SceneNodes { nodes, primitives, bounds } = scene::read_scene(&doc, scene, &materials)?;
+    let scene::SceneNodes { nodes, primitives, bounds, skins } = scene::read_scene(&doc, scene, &materials)?;
+    let animations = animation::read_animations(&doc, &animations, &nodes, &primitives);
     let parse_time = start.elapsed().as_secs_f64();
 
     // Images, decoded in parallel.
     let decode_start = std::time::Instant::now();
     let jobs = images::image_jobs(&doc, &image_uses.uses, &base, file_bytes)?;
     let mut timings = ParseTimings { parse: parse_time, decode: 0.0, mips_cpu: 0.0 };
-    let data =
-        ModelData { path: path.to_path_buf(), nodes, primitives, materials, images: Vec::new(), bounds, timings };
+    let data = ModelData {
+        path: path.to_path_buf(),
+        nodes,
+        primitives,
+        materials,
+        images: Vec::new(),
+        skins,
+        animations,
+        bounds,
+        timings,
+    };
     if sink(GltfEvent::Scene { data, images: jobs.len() }) {
         timings.mips_cpu = images::decode_images(&jobs, &ctx, sink)?;
     }
     timings.decode = decode_start.elapsed().as_secs_f64();
     Ok(timings)
-}
-
-/// Skins and morph targets are not applied yet: the meshes are drawn as their vertices are (the
-/// bind pose, the base shape), with a warning naming what was left out, as for animations.
-fn warn_left_out(path: &Path, root: &json::Root) {
-    if !root.skins.is_empty() {
-        log::warn!(
-            "{}: {} skin(s) ignored: skinning is not supported yet; skinned meshes are drawn in their bind pose",
-            path.display(),
-            root.skins.len()
-        );
-    }
-    let morphed = root
-        .meshes
-        .iter()
-        .filter(|m| m.primitives.iter().any(|p| p.targets.as_ref().is_some_and(|t| !t.is_empty())))
-        .count();
-    if morphed > 0 {
-        log::warn!(
-            "{}: morph targets of {morphed} mesh(es) ignored: morph targets are not supported yet; \
-             the meshes are drawn in their base shape",
-            path.display()
-        );
-    }
 }
 
 /// Unsupported required extensions are an error; unsupported used ones a warning.

@@ -10,9 +10,9 @@ use gltf::json;
 use gltf::json::validation::Checked;
 
 use super::accessor::Document;
-use super::geometry::{ATTRIBUTES_READ, primitive_data};
+use super::geometry::primitive_data;
 use super::material::{finite_or, has_source};
-use super::{GltfError, MaterialDesc, NodeDesc, PrimitiveData};
+use super::{GltfError, MaterialDesc, NodeDesc, PrimitiveData, SkinDesc};
 use crate::ecs::{Camera, Light, LightKind, Transform};
 
 pub(super) fn node_transform(node: &json::Node) -> Transform {
@@ -67,6 +67,7 @@ pub(super) struct SceneNodes {
     pub(super) nodes: Vec<NodeDesc>,
     pub(super) primitives: Vec<PrimitiveData>,
     pub(super) bounds: Option<(Vec3, Vec3)>,
+    pub(super) skins: Vec<SkinDesc>,
 }
 
 /// Reads scene `scene` (or the file's default) into nodes, parents before children.
@@ -161,18 +162,17 @@ pub(super) fn read_scene(
             }
             None => None,
         };
-        let light = match node.extensions.as_ref().and_then(|e| e.khr_lights_punctual.as_ref()) {
+        let light_index = node.extensions.as_ref().and_then(|e| e.khr_lights_punctual.as_ref()).map(|l| l.light.value());
+        let light = match light_index {
             Some(l) => {
-                let desc = lights.and_then(|ls| ls.lights.get(l.light.value())).ok_or_else(|| {
-                    ctx.err(
-                        format!("{loc}.extensions.KHR_lights_punctual"),
-                        format!("light {} does not exist", l.light.value()),
-                    )
+                let desc = lights.and_then(|ls| ls.lights.get(l)).ok_or_else(|| {
+                    ctx.err(format!("{loc}.extensions.KHR_lights_punctual"), format!("light {l} does not exist"))
                 })?;
                 Some(light_desc(desc))
             }
             None => None,
         };
+        let weights = node.weights.as_ref().map(|w| w.iter().map(|v| if v.is_finite() { *v } else { 0.0 }).collect());
         nodes.push(NodeDesc {
             name: node.name.clone(),
             parent,
@@ -180,8 +180,13 @@ pub(super) fn read_scene(
             primitives: prims,
             camera,
             light,
+            light_index,
+            skin: None,
+            weights,
+            gltf_index: node_index,
         });
     }
+    let skins = read_skins(doc, &order, &mut nodes, &primitives)?;
 
     // World bounds of the scene (for framing).
     let mut world = vec![Mat4::IDENTITY; nodes.len()];
@@ -204,7 +209,88 @@ pub(super) fn read_scene(
             }
         }
     }
-    Ok(SceneNodes { nodes, primitives, bounds })
+    Ok(SceneNodes { nodes, primitives, bounds, skins })
+}
+
+/// The skins the scene's nodes use: each joint a node of the scene, one inverse bind matrix
+/// per joint (finite), every vertex's joint index within the skin. Sets each node's
+/// [`NodeDesc::skin`] to its skin's index in the list returned.
+fn read_skins(
+    doc: &Document,
+    order: &[(usize, Option<usize>)],
+    nodes: &mut [NodeDesc],
+    primitives: &[PrimitiveData],
+) -> Result<Vec<SkinDesc>, GltfError> {
+    let (root, ctx) = (&doc.root, &doc.ctx);
+    let node_of: HashMap<usize, usize> = order.iter().enumerate().map(|(i, &(gltf, _))| (gltf, i)).collect();
+    let mut skins = Vec::new();
+    let mut read: HashMap<usize, usize> = HashMap::new();
+    for (i, &(gltf_node, _)) in order.iter().enumerate() {
+        let Some(skin_index) = root.nodes[gltf_node].skin.map(|s| s.value()) else { continue };
+        let loc = format!("nodes[{gltf_node}]");
+        let skinned = nodes[i].primitives.iter().any(|&p| primitives[p].deformation.as_ref().is_some_and(|d| d.skin.is_some()));
+        if !skinned {
+            log::warn!("{}: {loc} has a skin but its mesh has no JOINTS_0 and WEIGHTS_0; drawn unskinned", ctx.file.display());
+            continue;
+        }
+        let index = match read.entry(skin_index) {
+            Entry::Occupied(e) => *e.get(),
+            Entry::Vacant(slot) => {
+                let skin = root
+                    .skins
+                    .get(skin_index)
+                    .ok_or_else(|| ctx.err(&loc, format!("skin {skin_index} does not exist")))?;
+                let sloc = format!("skins[{skin_index}]");
+                if skin.joints.is_empty() {
+                    return Err(ctx.err(&sloc, "the skin has no joints"));
+                }
+                let joints = skin
+                    .joints
+                    .iter()
+                    .enumerate()
+                    .map(|(k, j)| {
+                        node_of.get(&j.value()).copied().ok_or_else(|| {
+                            ctx.err(format!("{sloc}.joints[{k}]"), format!("node {} is not a node of the scene", j.value()))
+                        })
+                    })
+                    .collect::<Result<Vec<_>, _>>()?;
+                let inverse_bind = match skin.inverse_bind_matrices {
+                    Some(accessor) => {
+                        let mloc = format!("{sloc}.inverseBindMatrices");
+                        let (values, _) = doc.read_floats(accessor.value(), &mloc, &[json::accessor::Type::Mat4])?;
+                        if values.len() / 16 != joints.len() {
+                            return Err(ctx.err(
+                                mloc,
+                                format!("{} matrices for {} joints (one per joint is needed)", values.len() / 16, joints.len()),
+                            ));
+                        }
+                        if let Some(bad) = values.iter().position(|v| !v.is_finite()) {
+                            return Err(ctx.err(mloc, format!("matrix {} is not finite", bad / 16)));
+                        }
+                        values.chunks_exact(16).map(Mat4::from_cols_slice).collect()
+                    }
+                    None => vec![Mat4::IDENTITY; joints.len()],
+                };
+                skins.push(SkinDesc { name: skin.name.clone(), joints, inverse_bind });
+                slot.insert(skins.len() - 1);
+                skins.len() - 1
+            }
+        };
+        let joint_count = skins[index].joints.len();
+        for &p in &nodes[i].primitives {
+            let Some(used) = primitives[p].deformation.as_ref().and_then(|d| d.skin.as_ref()).map(|s| s.joint_count) else {
+                continue;
+            };
+            if used > joint_count {
+                return Err(ctx.err(
+                    &loc,
+                    format!("its mesh's JOINTS name joint {} of a skin with {joint_count} joints", used - 1),
+                ));
+            }
+        }
+        nodes[i].skin = Some(index);
+    }
+    Ok(skins)
 }
 
 /// What the chosen scene reads, worked out before anything is loaded, so that a buffer or a
@@ -217,7 +303,7 @@ pub(super) struct SceneUses {
     pub(super) materials: Vec<bool>,
 }
 
-pub(super) fn scene_uses(root: &json::Root, scene: Option<usize>) -> SceneUses {
+pub(super) fn scene_uses(root: &json::Root, scene: Option<usize>, animation_accessors: &[usize]) -> SceneUses {
     let mut buffers = vec![false; root.buffers.len()];
     let mut materials = vec![false; root.materials.len()];
     let mut view = |index: usize| {
@@ -228,23 +314,30 @@ pub(super) fn scene_uses(root: &json::Root, scene: Option<usize>) -> SceneUses {
     let scene_index = scene.or(root.scene.map(|s| s.value())).unwrap_or(0);
     let mut stack: Vec<usize> =
         root.scenes.get(scene_index).map(|s| s.nodes.iter().map(|n| n.value()).collect()).unwrap_or_default();
-    let (mut seen, mut meshes) = (HashSet::new(), Vec::new());
+    let (mut seen, mut meshes, mut accessors) = (HashSet::new(), Vec::new(), animation_accessors.to_vec());
     while let Some(index) = stack.pop() {
         let Some(node) = root.nodes.get(index).filter(|_| seen.insert(index)) else { continue };
         stack.extend(node.children.iter().flatten().map(|c| c.value()));
         meshes.extend(node.mesh.and_then(|m| root.meshes.get(m.value())));
+        let skin = node.skin.and_then(|s| root.skins.get(s.value()));
+        accessors.extend(skin.and_then(|s| s.inverse_bind_matrices).map(|a| a.value()));
     }
     for primitive in meshes.iter().flat_map(|m| &m.primitives) {
-        let attributes = ATTRIBUTES_READ.iter().filter_map(|s| primitive.attributes.get(&Checked::Valid(s.clone())));
-        for accessor in attributes.chain(primitive.indices.as_ref()).filter_map(|a| root.accessors.get(a.value())) {
+        accessors.extend(primitive.attributes.values().chain(primitive.indices.as_ref()).map(|a| a.value()));
+        for target in primitive.targets.iter().flatten() {
+            accessors.extend([target.positions, target.normals, target.tangents].into_iter().flatten().map(|a| a.value()));
+        }
+        if let Some(used) = primitive.material.and_then(|m| materials.get_mut(m.value())) {
+            *used = true;
+        }
+    }
+    {
+        for accessor in accessors.iter().filter_map(|&a| root.accessors.get(a)) {
             accessor.buffer_view.iter().for_each(|v| view(v.value()));
             if let Some(sparse) = &accessor.sparse {
                 view(sparse.indices.buffer_view.value());
                 view(sparse.values.buffer_view.value());
             }
-        }
-        if let Some(used) = primitive.material.and_then(|m| materials.get_mut(m.value())) {
-            *used = true;
         }
     }
     for material in root.materials.iter().zip(&materials).filter(|(_, used)| **used).map(|(m, _)| m) {

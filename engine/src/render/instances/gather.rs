@@ -136,7 +136,7 @@ fn bind_group(
 
 /// The dispatch grid for `count` instances: (x, y) workgroups with x ≤ [`MAX_GROUPS`] and
 /// x·y·[`GROUP_SIZE`] ≥ `count` (the shader numbers instance `id.x + id.y · x · GROUP_SIZE`).
-pub(super) fn grid(count: u32) -> (u32, u32) {
+pub(crate) fn grid(count: u32) -> (u32, u32) {
     let groups = count.div_ceil(GROUP_SIZE);
     let x = groups.clamp(1, MAX_GROUPS);
     (x, groups.div_ceil(x).max(1))

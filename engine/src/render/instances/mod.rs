@@ -34,6 +34,7 @@ mod gather;
 use buffer::GrowingBuffer;
 
 pub use gather::GROUP_SIZE as GATHER_GROUP_SIZE;
+pub(crate) use gather::grid;
 
 /// What one frame's instance sync saw, for the renderer's stats.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -257,6 +258,15 @@ impl InstanceTable {
     fn slot_of(&self, entity: hecs::Entity) -> Option<usize> {
         let index = self.index_of.get(entity.id() as usize)?.checked_sub(1)? as usize;
         (self.instances.get(index)?.entity == entity).then_some(index)
+    }
+
+    /// `entity`'s mesh took a new pose: its world box is recomputed from the mesh's bounds (a
+    /// posed mesh's change while its matrix may not), so that culling and the shadow fit see
+    /// the pose, and the draws are rebuilt (so the shadow maps are drawn again too).
+    pub(crate) fn moved_pose(&mut self, entity: hecs::Entity, meshes: &MeshCache) {
+        let Some(index) = self.slot_of(entity) else { return };
+        self.placements[index].bounds = world_bounds(meshes, self.instances[index].mesh, &self.instances[index].matrix);
+        self.changed = true;
     }
 
     /// The material id of `entity`'s instance.
