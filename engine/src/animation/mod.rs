@@ -89,6 +89,16 @@ pub struct Channel {
     pub sampler: usize,
 }
 
+impl Channel {
+    /// The node it animates, if it animates one.
+    pub fn target_node(&self) -> Option<usize> {
+        match self.target {
+            Target::Node(n) => Some(n),
+            _ => None,
+        }
+    }
+}
+
 /// One glTF animation.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct AnimationClip {

@@ -5,6 +5,7 @@ pub mod deform;
 pub mod environment;
 pub mod gltf;
 pub mod mesh;
+pub mod samples;
 pub mod shapes;
 pub mod texture;
 

@@ -173,6 +173,11 @@ impl Deformer {
         for m in &joints[..joint_count as usize] {
             self.bytes.extend_from_slice(bytemuck::bytes_of(m));
         }
+        // At least the one row of data the layout asks for.
+        let min = std::mem::size_of::<(DeformParams, [f32; 4])>();
+        if self.bytes.len() < min {
+            self.bytes.resize(min, 0);
+        }
         let size = self.bytes.len() as u64;
         let stale = self.posed.get(&entity).is_none_or(|p| p.source != source || p.pose.size() < size);
         if stale {
@@ -288,7 +293,8 @@ fn pipeline<'a>(
                 entries: &[
                     buffer_entry::<Vertex>(binding::SOURCE, compute, read, false),
                     buffer_entry::<[u32; 4]>(binding::DEFORM, compute, read, false),
-                    buffer_entry::<DeformParams>(binding::POSE, compute, read, false),
+                    // The parameters and at least one row of data.
+                    buffer_entry::<(DeformParams, [f32; 4])>(binding::POSE, compute, read, false),
                     buffer_entry::<Vertex>(binding::POSED, compute, wgpu::BufferBindingType::Storage { read_only: false }, false),
                 ],
             });

@@ -267,6 +267,39 @@ impl Renderer {
         scene.deformer.finish(&scene.gpu.device, &scene.gpu.queue, &mut scene.meshes);
     }
 
+    /// The vertices mesh `handle`'s GPU buffer holds now, read back (waiting for the GPU): for a
+    /// posed copy, its last pose as the deform pass computed it.
+    pub fn read_vertices(&self, handle: MeshHandle) -> Result<Vec<crate::assets::Vertex>> {
+        let gpu = &self.gpu;
+        let mesh = self.scene.meshes.get(handle).ok_or_else(|| EngineError::InvalidHandle(format!("no mesh {handle:?}")))?;
+        let size = mesh.vertex_buffer.size();
+        let readback = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("mesh::readback"),
+            size,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        encoder.copy_buffer_to_buffer(&mesh.vertex_buffer, 0, &readback, 0, size);
+        gpu.queue.submit([encoder.finish()]);
+        let slice = readback.slice(..);
+        let (sender, receiver) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = sender.send(r);
+        });
+        gpu.wait_idle()?;
+        receiver
+            .recv()
+            .map_err(|_| gpu.error("reading vertices", "the map callback never ran".into()))?
+            .map_err(|e| gpu.error("reading vertices", e.to_string()))?;
+        let vertices = slice
+            .get_mapped_range()
+            .map(|view| bytemuck::pod_collect_to_vec(&view))
+            .map_err(|e| gpu.error("reading vertices", e.to_string()));
+        readback.unmap();
+        vertices
+    }
+
     /// The posed copy `entity` draws, if it is deformed.
     pub fn posed_mesh(&self, entity: hecs::Entity) -> Option<MeshHandle> {
         self.scene.deformer.posed_mesh(entity)

@@ -32,28 +32,33 @@ pub enum FigureSource {
     /// reference renderer refracts through it; the raster path does not read transmission yet
     /// and draws it as an opaque dielectric.
     Glass,
+    /// The built-in animated figure ([`crate::assets::samples::tentacle`]): a tube skinned to a
+    /// chain of joints, with a morph target and two clips.
+    Tentacle,
     /// A glTF 2.0 file (`.gltf` or `.glb`).
     File(PathBuf),
 }
 
 impl FigureSource {
-    /// `sphere`, `grid`, `glass`, or anything else as a file path.
+    /// `sphere`, `grid`, `glass`, `tentacle`, or anything else as a file path.
     pub fn parse(text: &str) -> std::result::Result<Self, String> {
         match text {
             "sphere" => Ok(Self::Sphere),
             "grid" => Ok(Self::Grid),
             "glass" => Ok(Self::Glass),
+            "tentacle" => Ok(Self::Tentacle),
             "" => Err("empty model path".into()),
             path => Ok(Self::File(PathBuf::from(path))),
         }
     }
 
-    /// The name the UI lists: `sphere`, `grid`, `glass`, or the file's name.
+    /// The name the UI lists: `sphere`, `grid`, `glass`, `tentacle`, or the file's name.
     pub fn name(&self) -> String {
         match self {
             Self::Sphere => "sphere".into(),
             Self::Grid => "grid".into(),
             Self::Glass => "glass".into(),
+            Self::Tentacle => "tentacle".into(),
             Self::File(path) => path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
         }
     }
@@ -399,6 +404,7 @@ impl Figures {
         match source {
             FigureSource::Grid => grid_prefab(renderer, self.grid_color),
             FigureSource::Glass => sphere_prefab(renderer, super::prefab::glass_material()),
+            FigureSource::Tentacle => tentacle_prefab(renderer),
             _ => sphere_prefab(renderer, self.sphere_material),
         }
     }
@@ -450,4 +456,13 @@ pub fn swap_figure(world: &mut hecs::World, figures: &mut Figures, selection: Se
     }
     figures.evict_over_budget(None);
     SwapOutcome::Swapped { from, to: index }
+}
+
+/// The built-in animated figure, generated and read like a file.
+pub fn tentacle_prefab(renderer: &mut Renderer) -> Result<Prefab> {
+    let path = std::path::Path::new("tentacle.gltf");
+    let data = crate::assets::gltf::parse_gltf_bytes(path, crate::assets::samples::tentacle(), None)?;
+    let mut prefab = super::model::build_prefab(renderer, data, Vec::new(), 0.0)?;
+    prefab.name = "tentacle".into();
+    Ok(prefab)
 }

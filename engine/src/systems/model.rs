@@ -268,7 +268,7 @@ fn spawn_parsed(
 
 /// Uploads the meshes of a parsed scene whose images are uploaded (`textures`, one per image)
 /// and describes its entities as a [`Prefab`]; on failure the meshes and textures are freed.
-pub(crate) fn build_prefab(
+pub fn build_prefab(
     renderer: &mut Renderer,
     data: ModelData,
     textures: Vec<TextureHandle>,

@@ -248,6 +248,39 @@ pub fn read_gltf(
     let start = std::time::Instant::now();
     let ctx = file::Ctx { file: path };
     let bytes = file::read_file(&ctx, "file", path)?;
+    read_gltf_bytes(path, bytes, scene, start, sink)
+}
+
+/// [`parse_gltf`] of a file's bytes already in memory (`path` names it in errors, and external
+/// URIs resolve beside it): how the built-in generated figures load.
+pub fn parse_gltf_bytes(path: &Path, bytes: Vec<u8>, scene: Option<usize>) -> Result<ModelData, GltfError> {
+    let parsed = std::sync::Mutex::new(None);
+    let timings = read_gltf_bytes(path, bytes, scene, std::time::Instant::now(), &|event| {
+        if let (GltfEvent::Scene { data, .. }, Ok(mut parsed)) = (event, parsed.lock()) {
+            *parsed = Some(data);
+        }
+        true
+    })?;
+    let mut data = parsed
+        .into_inner()
+        .ok()
+        .flatten()
+        .ok_or_else(|| GltfError { file: path.to_path_buf(), location: "file".into(), message: "not parsed".into() })?;
+    if !data.materials.iter().all(|m| m.textures.iter().all(Option::is_none)) {
+        return Err(GltfError { file: path.to_path_buf(), location: "images".into(), message: "in-memory files have no images".into() });
+    }
+    data.timings = timings;
+    Ok(data)
+}
+
+fn read_gltf_bytes(
+    path: &Path,
+    bytes: Vec<u8>,
+    scene: Option<usize>,
+    start: std::time::Instant,
+    sink: &(dyn Fn(GltfEvent) -> bool + Sync),
+) -> Result<ParseTimings, GltfError> {
+    let ctx = file::Ctx { file: path };
     let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let file_len = bytes.len();
     let is_glb = bytes.starts_with(b"glTF");
