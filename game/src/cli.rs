@@ -241,8 +241,24 @@ pub struct RenderArgs {
     /// Image height in pixels.
     #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(1..=16384))]
     pub height: u32,
+    /// Frames to render: a sequence, frame k at --time + k / --fps seconds into the clip (wrapping
+    /// around as the clip loops), written to --out with `{frame}` replaced by the frame's number
+    /// (zero-padded), with a progress bar.
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    pub frames: u32,
+    /// Frames per second of a sequence (--frames).
+    #[arg(long, value_name = "F", default_value_t = 30.0, value_parser = parse_fps)]
+    pub fps: f32,
+    /// Degrees the camera turns about the target (azimuth) over a sequence: 360 is a turntable.
+    #[arg(long, value_name = "DEG", default_value_t = 0.0, allow_hyphen_values = true, value_parser = parse_finite)]
+    pub orbit: f32,
     #[command(flatten)]
     pub scene: SceneArgs,
+}
+
+fn parse_fps(s: &str) -> Result<f32, String> {
+    let v = parse_finite(s)?;
+    if v > 0.0 && v <= 1000.0 { Ok(v) } else { Err(format!("{v} is not a frame rate in (0, 1000]")) }
 }
 
 /// An orbit camera position; without a radius, the framed one.
@@ -267,13 +283,21 @@ pub struct SceneArgs {
     /// Figure to show: `sphere` (the built-in unit sphere), `grid` (the built-in 7x7 spheres,
     /// metallic 0 to 1 by row from the top, roughness 0 to 1 by column from the left), `glass`
     /// (a clear glass sphere of index 1.5: the reference refracts through it, the raster path
-    /// draws it opaque until it reads transmission) or a glTF 2.0 file (.gltf or .glb). Every
+    /// draws it opaque until it reads transmission), `tentacle` (a tube skinned to a chain of
+    /// joints, with a morph target and two clips, `sway` and `curl`) or a glTF 2.0 file (.gltf or .glb). Every
     /// figure is scaled into the unit sphere at the origin, so all fill the same view (unless
     /// `--fit none`). The viewer takes it several times: each is added to its figure list (after
-    /// sphere, grid and glass) and the first is shown; given none, the viewer's
+    /// sphere, grid, glass and tentacle) and the first is shown; given none, the viewer's
     /// list ends with the FlightHelmet that ships in assets/, shown first.
-    #[arg(long = "model", value_name = "sphere|grid|glass|FILE", default_value = "sphere", value_parser = engine::FigureSource::parse, action = clap::ArgAction::Append)]
+    #[arg(long = "model", value_name = "sphere|grid|glass|tentacle|FILE", default_value = "sphere", value_parser = engine::FigureSource::parse, action = clap::ArgAction::Append)]
     pub models: Vec<engine::FigureSource>,
+    /// The figure's animation clip to pose it with (the viewer plays it): its name, or its index
+    /// among the file's animations. Without it a figure that has clips is posed by its first.
+    #[arg(long, value_name = "NAME|INDEX")]
+    pub animation: Option<String>,
+    /// Seconds into the clip (--animation) the figure is posed at (a sequence's first frame).
+    #[arg(long, value_name = "SECONDS", default_value_t = 0.0, value_parser = parse_non_negative)]
+    pub time: f32,
     /// Where figures are placed: `unit` scales each into the unit sphere at the origin; `none`
     /// keeps the file's own transforms and units, so that --camera-orbit, --target and light
     /// positions are in the file's units (a published scenario, such as the Khronos

@@ -106,13 +106,17 @@ pub(crate) fn check_one_frame(
     Ok(format)
 }
 
-/// `game render`: one frame to a file.
+/// `game render`: one frame to a file, or a sequence (--frames) of the clip and an orbit.
 fn render(args: &cli::RenderArgs) -> anyhow::Result<()> {
     let Some(out) = &args.out else {
         print!("{}", engine::ShadingMode::listing());
         return Ok(());
     };
     check_one_frame("render", out, &args.scene)?;
+    let pattern = out.to_string_lossy();
+    if args.frames > 1 && !pattern.contains("{frame}") {
+        anyhow::bail!("--frames {}: --out must contain {{frame}} (e.g. turntable-{{frame}}.png)", args.frames);
+    }
     // The model file is parsed and its images decoded while the environment is read, the device
     // made and the pipelines of the frame built (for its settings and environment).
     let load = scene::start_model(&args.scene);
@@ -129,11 +133,54 @@ fn render(args: &cli::RenderArgs) -> anyhow::Result<()> {
     scene::apply_environment(&mut renderer, &args.scene, loaded, &mut timings)?;
     scene::apply_settings(&mut renderer, &args.scene)?;
     engine::warm_up(&mut renderer)?;
-    let (mut world, _, _, _) = scene::build(&mut renderer, &args.scene, scene::figure_list(&args.scene, false), load)?;
-    let image = engine::render_image(&mut world, &mut renderer)?;
-    image.save(out)?;
-    println!("wrote {} ({}x{}, {})", out.display(), args.width, args.height, gpu.describe());
+    let (mut world, _, entities, orbit) =
+        scene::build(&mut renderer, &args.scene, scene::figure_list(&args.scene, false), load)?;
+    if args.frames == 1 {
+        let image = engine::render_image(&mut world, &mut renderer)?;
+        image.save(out)?;
+        println!("wrote {} ({}x{}, {})", out.display(), args.width, args.height, gpu.describe());
+        return Ok(());
+    }
+    let digits = (args.frames - 1).to_string().len().max(4);
+    let show = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let started = std::time::Instant::now();
+    for frame in 0..args.frames {
+        if frame > 0 {
+            engine::advance_animations(&mut world, 1.0 / args.fps);
+        }
+        let turned = engine::OrbitCamera { theta: orbit.theta + args.orbit * frame as f32 / args.frames as f32, ..orbit };
+        if let Ok(mut transform) = world.get::<&mut engine::Transform>(entities.camera) {
+            *transform = turned.transform();
+        }
+        let image = engine::render_image(&mut world, &mut renderer)?;
+        let path = std::path::PathBuf::from(pattern.replace("{frame}", &format!("{frame:0digits$}")));
+        image.save(&path)?;
+        if show {
+            progress_bar(frame + 1, args.frames, started.elapsed());
+        }
+    }
+    if show {
+        eprintln!();
+    }
+    println!(
+        "wrote {} frames to {} ({}x{}, {:.1} s, {})",
+        args.frames,
+        pattern,
+        args.width,
+        args.height,
+        started.elapsed().as_secs_f64(),
+        gpu.describe()
+    );
     Ok(())
+}
+
+/// A sequence's progress on stderr: a bar, the frames done and the time left.
+fn progress_bar(done: u32, total: u32, elapsed: std::time::Duration) {
+    let fraction = done as f64 / total.max(1) as f64;
+    let filled = (fraction * 30.0).round() as usize;
+    let left = elapsed.as_secs_f64() * (1.0 - fraction) / fraction.max(1e-9);
+    eprint!("\r[{}{}] {done}/{total} frames  {left:.0} s left ", "#".repeat(filled), " ".repeat(30 - filled.min(30)));
+    let _ = std::io::Write::flush(&mut std::io::stderr());
 }
 
 /// `game bake-ibl`: an environment's maps as files.

@@ -22,13 +22,13 @@ pub struct SceneEntities {
 }
 
 /// The figure list `args` give and the one to show first. The viewer's list starts with the
-/// built-in sphere, grid and glass sphere, then every file given (once each); `game render` shows just the
+/// built-in sphere, grid, glass sphere and tentacle, then every file given (once each); `game render` shows just the
 /// figure it was given.
 pub fn figure_list(args: &SceneArgs, viewer: bool) -> (Vec<FigureSource>, usize) {
     if !viewer {
         return (args.models.iter().take(1).cloned().collect(), 0);
     }
-    let mut list = vec![FigureSource::Sphere, FigureSource::Grid, FigureSource::Glass];
+    let mut list = vec![FigureSource::Sphere, FigureSource::Grid, FigureSource::Glass, FigureSource::Tentacle];
     for model in &args.models {
         if !list.contains(model) {
             list.push(model.clone());
@@ -83,6 +83,9 @@ pub fn build(
     figures.grid_color = args.base_color.to_array();
     figures.fit = args.fit;
     figures.show_now(&mut world, renderer, selected, load)?;
+    if let Some((_, shown)) = figures.shown() {
+        pose(&mut world, shown.root, args)?;
+    }
     if args.floor {
         engine::systems::spawn_floor(&mut world, renderer)?;
     }
@@ -100,6 +103,28 @@ pub fn build(
     ));
     apply_settings(renderer, args)?;
     Ok((world, figures, SceneEntities { light, lights, camera }, orbit))
+}
+
+/// Sets the figure's clip and time as `args` ask (--animation, --time): an error naming the
+/// clips where --animation names none of them, or where the figure has no clips.
+pub fn pose(world: &mut hecs::World, root: hecs::Entity, args: &SceneArgs) -> engine::Result<()> {
+    let Ok(mut player) = world.get::<&mut engine::AnimationPlayer>(root) else {
+        return match &args.animation {
+            Some(name) => Err(engine::EngineError::InvalidHandle(format!(
+                "--animation {name}: the figure has no animations"
+            ))),
+            None => Ok(()),
+        };
+    };
+    if let Some(name) = &args.animation {
+        player.clip = player.find(name).ok_or_else(|| {
+            let names: Vec<String> = player.clips.iter().enumerate().map(|(i, c)| format!("{i}: {}", c.label(i))).collect();
+            engine::EngineError::InvalidHandle(format!("--animation {name}: the figure's clips are {}", names.join(", ")))
+        })?;
+    }
+    player.time = 0.0;
+    player.advance(args.time);
+    Ok(())
 }
 
 /// Applies the render settings and the MSAA `args` ask for (what [`build`] does last; call it

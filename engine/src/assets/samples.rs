@@ -201,6 +201,8 @@ pub fn simple_morph() -> Vec<u8> {
 
 /// Joints of the tentacle's chain.
 pub const TENTACLE_JOINTS: usize = 8;
+/// Vertices of the tentacle's mesh.
+pub const TENTACLE_VERTICES: usize = (TENTACLE_RINGS + 1) * (TENTACLE_SEGMENTS + 1);
 const TENTACLE_LENGTH: f32 = 2.0;
 const TENTACLE_RINGS: usize = 32;
 const TENTACLE_SEGMENTS: usize = 24;

@@ -28,6 +28,9 @@ pub enum SceneName {
     Many,
     /// `many` with every cube rotating every frame.
     ManyDynamic,
+    /// N copies of the built-in tentacle (skinned to 8 joints, one morph target), all in view,
+    /// each playing its `sway` clip at its own time; one directional light, no IBL.
+    Skinned,
 }
 
 impl SceneName {
@@ -37,6 +40,7 @@ impl SceneName {
             SceneName::Spheres => "spheres",
             SceneName::Many => "many",
             SceneName::ManyDynamic => "many-dynamic",
+            SceneName::Skinned => "skinned",
         }
     }
 }
@@ -56,7 +60,7 @@ pub fn asset_files(scene: SceneName) -> Vec<std::path::PathBuf> {
     match scene {
         SceneName::Helmet => vec![assets.join("models/DamagedHelmet/glTF/DamagedHelmet.gltf"), panorama],
         SceneName::Spheres => vec![panorama],
-        SceneName::Many | SceneName::ManyDynamic => Vec::new(),
+        SceneName::Many | SceneName::ManyDynamic | SceneName::Skinned => Vec::new(),
     }
 }
 
@@ -139,14 +143,32 @@ pub fn build(
             let radius = (half + 1.0) * 3f32.sqrt() / (22.5f32.to_radians()).sin() * 1.05;
             world.spawn((camera, OrbitCamera { theta: 30.0, phi: 70.0, radius, target: Vec3::ZERO }.transform()));
         }
+        SceneName::Skinned => {
+            let prefab = engine::systems::figures::tentacle_prefab(renderer)?;
+            // A square of side k = ceil(sqrt(n)) in the XZ plane, spacing 1, seen from above the front.
+            let k = (n as f64).sqrt().ceil().max(1.0) as u32;
+            let half = (k as f32 - 1.0) * 0.5;
+            for i in 0..n {
+                let at = Vec3::new((i % k) as f32 - half, 0.0, (i / k) as f32 - half);
+                let spawned = prefab.spawn(&mut world, Transform::from_translation(at));
+                if let Ok(mut player) = world.get::<&mut engine::AnimationPlayer>(spawned.root) {
+                    // Each at its own time (an irrational step, so no two share a pose).
+                    player.time = (i as f32 * 0.618_034).rem_euclid(player.duration().max(1e-3));
+                }
+            }
+            let radius = (half + 1.5) * 2f32.sqrt() / (22.5f32.to_radians()).sin() * 1.05;
+            let target = Vec3::new(0.0, 1.0, 0.0);
+            world.spawn((camera, OrbitCamera { theta: 20.0, phi: 60.0, radius, target }.transform()));
+        }
     }
     world.spawn(sun);
     Ok(BenchScene { world })
 }
 
-/// Turns every spinning cube a little about its own axis (frame `frame`): the app's work, done
-/// before the timed part of a frame.
+/// Turns every spinning cube a little about its own axis (frame `frame`) and moves every
+/// animation's clock by a 60 Hz frame: the app's work, done before the timed part of a frame.
 pub fn animate(scene: &mut BenchScene, frame: usize) {
+    engine::advance_animations(&mut scene.world, 1.0 / 60.0);
     for (t, spin) in scene.world.query_mut::<(&mut Transform, &Spin)>() {
         let angle = (frame as f32 * 0.02 + spin.0) % std::f32::consts::TAU;
         t.rotation = Quat::from_rotation_y(angle) * Quat::from_rotation_x(angle * 0.5);
@@ -158,6 +180,8 @@ pub fn animate(scene: &mut BenchScene, frame: usize) {
 pub struct FrameTimes {
     pub wall: Vec<f64>,
     pub cpu: Vec<f64>,
+    /// The systems' part of `cpu` ([`engine::systems::update_scene`]; offscreen runs).
+    pub systems: Vec<f64>,
     /// Per frame, the GPU time of each pass (where the adapter has timestamp queries).
     pub gpu: Vec<engine::render::timing::PassTimings>,
 }
@@ -188,7 +212,10 @@ pub fn run_offscreen(
         animate(scene, frame);
         let start = Instant::now();
         let output = engine::FrameOutput { view: &view, format: engine::OFFSCREEN_FORMAT, ui: None };
-        engine::run_frame(&mut scene.world, renderer, output)?;
+        // run_frame in its two halves, so the systems' share is known.
+        engine::systems::update_scene(&mut scene.world, renderer)?;
+        let systems = start.elapsed().as_secs_f64() * 1e3;
+        engine::render::graph::render_frame(&scene.world, renderer, output)?;
         let cpu = start.elapsed().as_secs_f64() * 1e3;
         gpu.wait_idle()?;
         let wall = start.elapsed().as_secs_f64() * 1e3;
@@ -199,6 +226,7 @@ pub fn run_offscreen(
         if frame >= WARM_UP_FRAMES {
             times.wall.push(wall);
             times.cpu.push(cpu);
+            times.systems.push(systems);
             times.gpu.extend(passes);
         }
     }

@@ -28,11 +28,11 @@ pub struct BenchArgs {
     /// with warm pipelines, and a start from the disk cache; default settings.
     #[arg(long, value_name = "SOURCE", value_parser = engine::EnvironmentSource::parse, conflicts_with = "model")]
     pub env: Option<engine::EnvironmentSource>,
-    /// Time frames of a scene instead: helmet, spheres, many or many-dynamic (`frames` below);
+    /// Time frames of a scene instead: helmet, spheres, many, many-dynamic or skinned (`frames` below);
     /// prints one JSON line per run.
     #[arg(long, value_enum, conflicts_with_all = ["model", "env"])]
     pub scene: Option<frames::SceneName>,
-    /// Cubes in the many scenes.
+    /// Cubes in the many scenes; tentacles in the skinned scene.
     #[arg(long, default_value_t = 1000, requires = "scene", value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
     pub n: u32,
     /// Frames timed per run, after 30 untimed ones.
@@ -273,7 +273,22 @@ fn run_scene(args: &BenchArgs, scene: frames::SceneName) -> anyhow::Result<()> {
             let msaa = renderer.msaa_samples();
             (times, gpu, msaa)
         };
-        let n = matches!(scene, frames::SceneName::Many | frames::SceneName::ManyDynamic).then_some(args.n);
+        let n = matches!(scene, frames::SceneName::Many | frames::SceneName::ManyDynamic | frames::SceneName::Skinned)
+            .then_some(args.n);
+        let systems_ms = (!times.systems.is_empty()).then(|| median(times.systems.clone()));
+        // Per skinned entity and vertex: the CPU's frame (systems, encoding, submission), its
+        // systems alone, and the wall time.
+        let skinned = (scene == frames::SceneName::Skinned).then(|| {
+            let entities = f64::from(args.n);
+            let vertices = entities * engine::assets::samples::TENTACLE_VERTICES as f64;
+            json!({
+                "entities": args.n,
+                "vertices": vertices,
+                "cpu_us_per_entity": rounded(median(times.cpu.clone()) * 1e3 / entities, 3),
+                "systems_us_per_entity": systems_ms.map(|ms| rounded(ms * 1e3 / entities, 3)),
+                "wall_ns_per_vertex": rounded(median(times.wall.clone()) * 1e6 / vertices, 3),
+            })
+        });
         let gpu_pass_ms = if times.gpu.is_empty() {
             Value::Null
         } else {
@@ -298,6 +313,8 @@ fn run_scene(args: &BenchArgs, scene: frames::SceneName) -> anyhow::Result<()> {
             "median_frame_ms": rounded(median(times.wall.clone()), 3),
             "p90_frame_ms": rounded(frames::quantile(&times.wall, 0.9), 3),
             "cpu_frame_ms": rounded(median(times.cpu.clone()), 3),
+            "systems_ms": systems_ms.map(|ms| rounded(ms, 3)),
+            "skinned": skinned,
             "gpu_frame_ms": gpu_median(&times, |t| t.total_ms),
             "gpu_pass_ms": gpu_pass_ms,
             "startup_ms": startup.map(|ms| rounded(ms, 1)),

@@ -25,7 +25,7 @@ mod reference;
 mod settings;
 
 use environment::EnvironmentLoad;
-use panel::{Edits, LightsEdit, MaterialEdit, Panel, PanelView};
+use panel::{AnimationEdit, Edits, LightsEdit, MaterialEdit, Panel, PanelView};
 
 use crate::lights::LightSpec;
 use settings::{apply_saved, settings_path};
@@ -508,6 +508,9 @@ impl Viewer {
             })
             .collect();
         let mut lights = LightsEdit { specs, remove: None, add: None };
+        let player_entity = self.figures.shown().map(|(_, s)| s.root);
+        let mut animation = player_entity
+            .and_then(|root| self.world.get::<&engine::AnimationPlayer>(root).ok().map(|p| AnimationEdit::of(&p)));
         let mut panel_rect = self.panel_rect;
         let reference = &self.reference;
         let split = renderer.settings.wipe.map(|w| w.split).filter(|_| panel.reference);
@@ -522,11 +525,19 @@ impl Viewer {
                 selection: &mut selection,
                 material: edit.as_mut(),
                 lights: &mut lights,
+                animation: animation.as_mut(),
             };
             panel_rect = Self::ui(ui, edits, &view);
         });
         self.panel_rect = panel_rect;
         self.apply_lights(lights);
+        // The panel's clip, clock and speed reach the player; then its clock moves by the frame.
+        if let (Some(animation), Some(root)) = (&animation, player_entity)
+            && let Ok(mut player) = self.world.get::<&mut engine::AnimationPlayer>(root)
+        {
+            animation.apply(&mut player);
+        }
+        engine::advance_animations(&mut self.world, dt / 1000.0);
         self.selection = Selection(selection);
         // An edit reaches the world; the material system uploads just that material.
         if let (Some(edit), Some((entity, _))) = (edit, self.picked)

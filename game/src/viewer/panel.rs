@@ -65,6 +65,69 @@ pub(super) struct Edits<'a> {
     pub(super) selection: &'a mut usize,
     pub(super) material: Option<&'a mut MaterialEdit>,
     pub(super) lights: &'a mut LightsEdit,
+    pub(super) animation: Option<&'a mut AnimationEdit>,
+}
+
+/// The figure's animation player as the panel edits it: its clips, the one playing, its clock.
+#[derive(Clone, Debug, PartialEq)]
+pub(super) struct AnimationEdit {
+    pub(super) clips: Vec<String>,
+    pub(super) clip: usize,
+    pub(super) time: f32,
+    pub(super) duration: f32,
+    pub(super) speed: f32,
+    pub(super) looping: bool,
+    pub(super) playing: bool,
+}
+
+impl AnimationEdit {
+    /// What `player` holds.
+    pub(super) fn of(player: &engine::AnimationPlayer) -> Self {
+        Self {
+            clips: player.clips.iter().enumerate().map(|(i, c)| c.label(i)).collect(),
+            clip: player.clip,
+            time: player.time,
+            duration: player.duration(),
+            speed: player.speed,
+            looping: player.looping,
+            playing: player.playing,
+        }
+    }
+
+    /// Writes the panel's edits back into `player`.
+    pub(super) fn apply(&self, player: &mut engine::AnimationPlayer) {
+        if player.clip != self.clip && self.clip < player.clips.len() {
+            player.clip = self.clip;
+            player.time = 0.0;
+        } else {
+            player.time = self.time;
+        }
+        player.speed = self.speed;
+        player.looping = self.looping;
+        player.playing = self.playing;
+    }
+
+    fn ui(&mut self, ui: &mut egui::Ui) {
+        ui.strong("Animation");
+        let current = self.clips.get(self.clip).cloned().unwrap_or_default();
+        egui::ComboBox::from_label("clip").selected_text(current).show_ui(ui, |ui| {
+            for (i, name) in self.clips.iter().enumerate() {
+                ui.selectable_value(&mut self.clip, i, name);
+            }
+        });
+        ui.horizontal(|ui| {
+            if ui.button(if self.playing { "pause" } else { "play" }).clicked() {
+                if !self.playing && !self.looping && self.time >= self.duration {
+                    self.time = 0.0;
+                }
+                self.playing = !self.playing;
+            }
+            ui.checkbox(&mut self.looping, "loop");
+        });
+        ui.add(egui::Slider::new(&mut self.time, 0.0..=self.duration.max(1e-3)).text("time (s)").fixed_decimals(2));
+        ui.add(egui::Slider::new(&mut self.speed, -2.0..=2.0).text("speed"));
+        ui.separator();
+    }
 }
 
 /// The added lights as the panel edits them, and what it asks to add or remove.
@@ -167,7 +230,7 @@ impl Viewer {
     }
 
     fn panel_contents(ui: &mut egui::Ui, edits: Edits<'_>, view: &PanelView<'_>) {
-        let Edits { panel, renderer, notice, selection, material: editor, lights } = edits;
+        let Edits { panel, renderer, notice, selection, material: editor, lights, animation } = edits;
         let PanelView { gpu, frame_ms, status, environment, .. } = *view;
         ui.heading("PBR material lab");
         ui.label(format!("frame: {frame_ms:.1} ms ({:.0} fps)", 1000.0 / frame_ms.max(0.01)));
@@ -190,6 +253,9 @@ impl Viewer {
             }
         });
         ui.separator();
+        if let Some(animation) = animation {
+            animation.ui(ui);
+        }
 
         let settings = &mut renderer.settings;
         ui.strong("Shown");
