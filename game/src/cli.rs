@@ -284,7 +284,7 @@ pub struct SceneArgs {
     /// metallic 0 to 1 by row from the top, roughness 0 to 1 by column from the left), `glass`
     /// (a clear glass sphere of index 1.5: the reference refracts through it, the raster path
     /// draws it opaque until it reads transmission), `tentacle` (a tube skinned to a chain of
-    /// joints, with a morph target and two clips, `sway` and `curl`) or a glTF 2.0 file (.gltf or .glb). Every
+    /// joints, with a morph target and three clips: `sway`, `curl` and `glow`) or a glTF 2.0 file (.gltf or .glb). Every
     /// figure is scaled into the unit sphere at the origin, so all fill the same view (unless
     /// `--fit none`). The viewer takes it several times: each is added to its figure list (after
     /// sphere, grid, glass and tentacle) and the first is shown; given none, the viewer's

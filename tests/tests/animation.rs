@@ -75,9 +75,10 @@ fn the_simple_morph_reads_its_targets_weights_and_clip() {
 fn the_tentacle_reads_both_clips_and_its_pointer_channel() {
     let data = parse("tentacle.gltf", samples::tentacle()).unwrap();
     let names: Vec<_> = data.animations.iter().map(|c| c.name.clone().unwrap()).collect();
-    assert_eq!(names, ["sway", "curl"]);
+    assert_eq!(names, ["sway", "curl", "glow"]);
     let sway = &data.animations[0];
-    assert!(sway.channels.iter().any(|c| c.target == Target::Material(0) && c.property == Property::Emissive));
+    let glow = &data.animations[2];
+    assert!(glow.channels.iter().any(|c| c.target == Target::Material(0) && c.property == Property::Emissive));
     assert!(sway.channels.iter().any(|c| c.property == Property::Weights));
     assert!(sway.samplers.iter().any(|s| s.interpolation == Interpolation::CubicSpline));
     assert_eq!(data.skins[0].joints.len(), samples::TENTACLE_JOINTS);
@@ -265,7 +266,7 @@ fn animation_pointers_drive_material_factors() {
     let mut world = hecs::World::new();
     let (_prefab, root) = spawn(&mut renderer, &mut world, "tentacle.gltf", samples::tentacle());
     let emissive_at = |world: &mut hecs::World, renderer: &mut Renderer, t: f32| {
-        set_time(world, root, 0, t);
+        set_time(world, root, 2, t);
         engine::systems::update_scene(world, renderer).unwrap();
         let mut query = world.query::<(&Deform, &engine::PbrMaterial)>();
         query.iter().next().unwrap().1.emissive
@@ -327,4 +328,52 @@ fn the_reference_draws_the_same_pose_as_the_raster() {
     raster.save_png(&dir.join("tentacle-raster.png")).unwrap();
     truth.save_png(&dir.join("tentacle-reference.png")).unwrap();
     assert!(result.mean_flip <= 0.05, "mean FLIP {} (images in {})", result.mean_flip, dir.display());
+}
+
+/// Every deformed entity's GPU vertices against the CPU's, within 1e-4.
+fn check_every_copy(world: &hecs::World, renderer: &Renderer) -> usize {
+    let deformed: Vec<(hecs::Entity, Mesh)> =
+        world.query::<(hecs::Entity, &Deform, &Mesh)>().iter().map(|(e, _, m)| (e, *m)).collect();
+    for &(entity, mesh) in &deformed {
+        let gpu_vertices = renderer.read_vertices(mesh.0).unwrap();
+        let cpu = posed_mesh_data(world, renderer, entity).unwrap();
+        for (g, c) in gpu_vertices.iter().zip(&cpu.vertices) {
+            assert!(Vec3::from(g.position).distance(Vec3::from(c.position)) < 1e-4, "{entity:?}");
+        }
+    }
+    deformed.len()
+}
+
+#[test]
+fn copies_of_one_mesh_share_pages_that_grow_and_reuse_freed_copies() {
+    let Some(mut renderer) = renderer(48) else { return };
+    let mut world = hecs::World::new();
+    let data = parse("tentacle.gltf", samples::tentacle()).unwrap();
+    let prefab = engine::systems::model::build_prefab(&mut renderer, data, Vec::new(), 0.0).unwrap();
+    world.spawn((Camera::default(), Transform::from_translation(Vec3::new(0.0, 1.0, 12.0))));
+    let mut spawn = |world: &mut hecs::World, i: usize| {
+        let spawned = prefab.spawn(world, Transform::from_translation(Vec3::new(i as f32 - 3.0, 0.0, 0.0)));
+        set_time(world, spawned.root, 0, i as f32 * 0.21);
+        spawned
+    };
+    // Six copies: more than a page's first buffers hold, so they grow and the first copies move.
+    let spawned: Vec<_> = (0..6).map(|i| spawn(&mut world, i)).collect();
+    engine::render_image(&mut world, &mut renderer).unwrap();
+    assert_eq!(check_every_copy(&world, &renderer), 6);
+    assert_eq!(renderer.stats().posed_meshes, 6);
+    // Two go, three come: the freed copies are reused, and every copy still poses right.
+    spawned[1].despawn(&mut world);
+    spawned[4].despawn(&mut world);
+    engine::render_image(&mut world, &mut renderer).unwrap();
+    assert_eq!(renderer.stats().posed_meshes, 4);
+    for i in 6..9 {
+        spawn(&mut world, i);
+    }
+    engine::render_image(&mut world, &mut renderer).unwrap();
+    assert_eq!(check_every_copy(&world, &renderer), 7);
+    assert_eq!(renderer.stats().posed_meshes, 7);
+    // A paused figure writes no pose.
+    let writes = renderer.stats().pose_writes;
+    engine::render_image(&mut world, &mut renderer).unwrap();
+    assert_eq!(renderer.stats().pose_writes, writes, "nothing moved: no pose written");
 }

@@ -270,6 +270,22 @@ fn every_parser_survives_mutated_inputs() {
         |b| load_model_file(&model_path, b),
     ));
 
+    // Animated, skinned and morphed files: the animation, skin and morph-target readers.
+    for (name, seed) in [
+        ("skin", engine::assets::samples::simple_skin(true)),
+        ("morph", engine::assets::samples::simple_morph()),
+        ("tentacle", engine::assets::samples::tentacle()),
+    ] {
+        assert!(load_model_file(&model_path, &seed), "the {name} seed loads");
+        let document: Value = serde_json::from_slice(&seed).unwrap();
+        failures.extend(campaign(
+            &format!("gltf-animated-{name}"),
+            1000,
+            |rng| serde_json::to_vec(&mutate_json(rng, &document)).unwrap(),
+            |b| load_model_file(&model_path, b),
+        ));
+    }
+
     // The GLB container, anywhere in the file.
     let glb_path = dir.join("input.glb");
     let glb_seed = valid_glb();

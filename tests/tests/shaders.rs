@@ -124,6 +124,8 @@ fn rust_mirror_structs_match_wgsl_layouts() {
     check_mirror::<TonemapUniforms>(&tonemap);
     check_mirror::<InstanceData>(&gather);
     check_mirror::<GatherParams>(&gather);
+    let (deform, _) = validate(&shaders::DEFORM);
+    check_mirror::<DeformParams>(&deform);
     let (to_cube, _) = validate(&shaders::IBL_TO_CUBE);
     let (bright, _) = validate(&shaders::IBL_BRIGHT);
     let (downsample, _) = validate(&shaders::IBL_DOWNSAMPLE);
@@ -241,6 +243,8 @@ fn binding_constants_match_the_wgsl_bindings() {
     }
     let (gather, _) = validate(&shaders::INSTANCES);
     assert_eq!(wgsl_bindings(&gather, 0), named(&bindings::gather::ALL), "instances.wgsl");
+    let (deform, _) = validate(&shaders::DEFORM);
+    assert_eq!(wgsl_bindings(&deform, 0), named(&bindings::deform::ALL), "deform.wgsl");
     // The bake shaders, each its own group 0.
     use engine::ibl::params::bindings as bake;
     for (source, all) in [

@@ -1,5 +1,5 @@
 //! glTF files the engine writes itself, with their buffers inline (a base64 data URI): the
-//! built-in animated figure (a skinned, morphed tentacle with two clips) and the small files
+//! built-in animated figure (a skinned, morphed tentacle with three clips) and the small files
 //! built like the specification's own simple examples (`SimpleSkin`, `SimpleMorph` of the glTF
 //! tutorial) that the tests pose. [`GltfWriter`] builds any other.
 
@@ -209,10 +209,10 @@ const TENTACLE_SEGMENTS: usize = 24;
 
 /// The built-in animated figure: a tapering tube 2 long up +Y, skinned to a chain of
 /// [`TENTACLE_JOINTS`] joints (each vertex between its two nearest joints), with one morph
-/// target (`bulge`: the upper half swells), and two clips: `sway` (2 s: a wave runs up the chain
-/// while the bulge pulses; LINEAR rotations, CUBICSPLINE weights) and `curl` (3 s: every joint
-/// bends the same way and back, STEP-free LINEAR keys). Its material animates too, through
-/// `KHR_animation_pointer`: `sway` warms the emissive colour of the tip.
+/// target (`bulge`: the upper half swells), and three clips: `sway` (2 s: a wave runs up the
+/// chain while the bulge pulses; LINEAR rotations, CUBICSPLINE weights), `curl` (3 s: every joint
+/// bends the same way and back) and `glow` (2 s: the material's emissive colour warms and cools,
+/// through `KHR_animation_pointer`).
 pub fn tentacle() -> Vec<u8> {
     let mut w = GltfWriter::default();
     let segment = TENTACLE_LENGTH / TENTACLE_JOINTS as f32;
@@ -282,18 +282,19 @@ pub fn tentacle() -> Vec<u8> {
     let bulge_keys = [0.0, 0.0, 1.5, 0.0, 1.0, 0.0, -1.5, 0.0, 0.0];
     samplers.push(json!({ "input": w.floats(&bulge_times, "SCALAR"), "output": w.floats(&bulge_keys, "SCALAR"), "interpolation": "CUBICSPLINE" }));
     channels.push(json!({ "sampler": samplers.len() - 1, "target": { "node": 0, "path": "weights" } }));
-    let glow: Vec<f32> = [0.0, 0.0, 0.0, 0.6, 0.25, 0.1, 0.0, 0.0, 0.0].to_vec();
-    samplers.push(json!({ "input": w.floats(&bulge_times, "SCALAR"), "output": w.floats(&glow, "VEC3") }));
-    channels.push(json!({
-        "sampler": samplers.len() - 1,
-        "target": { "path": "pointer", "extensions": { "KHR_animation_pointer": { "pointer": "/materials/0/emissiveFactor" } } },
-    }));
     // curl: 3 s, every joint bends the same way and back.
     let curl_times = [0.0, 1.5, 3.0];
     let curl: Vec<f32> = [0.0, PI / 9.0, 0.0].iter().flat_map(|a| quat(Quat::from_rotation_z(*a))).collect();
     let curl_sampler = json!({ "input": w.floats(&curl_times, "SCALAR"), "output": w.floats(&curl, "VEC4") });
     let curl_channels: Vec<Value> =
         (0..TENTACLE_JOINTS).map(|j| json!({ "sampler": 0, "target": { "node": j + 1, "path": "rotation" } })).collect();
+    // glow: 2 s, the emissive colour warms and cools, through KHR_animation_pointer.
+    let glow: Vec<f32> = [0.0, 0.0, 0.0, 0.6, 0.25, 0.1, 0.0, 0.0, 0.0].to_vec();
+    let glow_sampler = json!({ "input": w.floats(&bulge_times, "SCALAR"), "output": w.floats(&glow, "VEC3") });
+    let glow_channel = json!({
+        "sampler": 0,
+        "target": { "path": "pointer", "extensions": { "KHR_animation_pointer": { "pointer": "/materials/0/emissiveFactor" } } },
+    });
     let document = json!({
         "extensionsUsed": ["KHR_animation_pointer"],
         "scene": 0,
@@ -323,6 +324,7 @@ pub fn tentacle() -> Vec<u8> {
         "animations": [
             { "name": "sway", "samplers": samplers, "channels": channels },
             { "name": "curl", "samplers": [curl_sampler], "channels": curl_channels },
+            { "name": "glow", "samplers": [glow_sampler], "channels": [glow_channel] },
         ],
     });
     w.finish(document)

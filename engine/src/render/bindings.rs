@@ -124,12 +124,12 @@ pub mod deform {
     pub const SOURCE: u32 = 0;
     /// `deform`: the mesh's morph deltas and skin influences.
     pub const DEFORM: u32 = 1;
-    /// `pose`: the entity's `DeformParams`, morph weights and joint matrices.
-    pub const POSE: u32 = 2;
-    /// `posed`: the posed copy's vertices.
+    /// `poses`: each copy's `DeformParams`, morph weights and joint matrices.
+    pub const POSES: u32 = 2;
+    /// `posed`: the posed copies' vertices, copy after copy.
     pub const POSED: u32 = 3;
     /// Every binding with its WGSL variable's name.
-    pub const ALL: [(&str, u32); 4] = [("source", SOURCE), ("deform", DEFORM), ("pose", POSE), ("posed", POSED)];
+    pub const ALL: [(&str, u32); 4] = [("source", SOURCE), ("deform", DEFORM), ("poses", POSES), ("posed", POSED)];
 }
 
 /// The bindings of the instance gather's group 0 (`shaders/instances.wgsl`).

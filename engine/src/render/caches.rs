@@ -98,8 +98,11 @@ impl<T> Slab<T> {
 /// [`crate::Renderer::recover`] can rebuild them on a new device).
 #[derive(Debug)]
 pub struct GpuMesh {
-    /// Vertex buffer: the mesh's [`Vertex`] array.
+    /// Vertex buffer: the mesh's [`Vertex`] array, at `vertices` (a posed copy's range of a
+    /// buffer its source's copies share; the whole buffer for any other mesh).
     pub vertex_buffer: wgpu::Buffer,
+    /// The byte range of `vertex_buffer` that holds the mesh's vertices.
+    pub vertices: std::ops::Range<u64>,
     /// Index buffer: `u32` triangle-list indices.
     pub index_buffer: wgpu::Buffer,
     /// Number of indices (a multiple of 3).
@@ -139,11 +142,31 @@ impl MeshCache {
         Ok(MeshHandle { index, generation })
     }
 
-    /// Uploads shared CPU data (a posed copy of a mesh shares its source's) and returns its
-    /// handle; the data was checked when its first copy was added.
-    pub(crate) fn add_shared(&mut self, device: &wgpu::Device, data: Arc<MeshData>) -> MeshHandle {
-        let (index, generation) = self.meshes.insert(upload_mesh(device, data));
-        MeshHandle { index, generation }
+    /// A mesh whose vertices are at byte `offset` of `buffer` (a posed copy: its source's CPU
+    /// data, index buffer and bounds until posed), or `None` when `source` names no mesh.
+    pub(crate) fn add_view(&mut self, source: MeshHandle, buffer: wgpu::Buffer, offset: u64) -> Option<MeshHandle> {
+        let src = self.get(source)?;
+        let size = (src.source.vertices.len() * std::mem::size_of::<Vertex>()) as u64;
+        let view = GpuMesh {
+            vertex_buffer: buffer,
+            vertices: offset..offset + size,
+            index_buffer: src.index_buffer.clone(),
+            index_count: src.index_count,
+            bytes: size,
+            bounds: src.bounds,
+            source: src.source.clone(),
+        };
+        let (index, generation) = self.meshes.insert(view);
+        Some(MeshHandle { index, generation })
+    }
+
+    /// Moves a view ([`Self::add_view`]) to byte `offset` of `buffer`.
+    pub(crate) fn repoint(&mut self, handle: MeshHandle, buffer: wgpu::Buffer, offset: u64) {
+        if let Some(mesh) = self.meshes.get_mut(handle.index, handle.generation) {
+            let size = mesh.vertices.end - mesh.vertices.start;
+            mesh.vertex_buffer = buffer;
+            mesh.vertices = offset..offset + size;
+        }
     }
 
     /// Sets the bounds culling uses for `handle` (a posed mesh's, each frame).
@@ -151,11 +174,6 @@ impl MeshCache {
         if let Some(mesh) = self.meshes.get_mut(handle.index, handle.generation) {
             mesh.bounds = bounds;
         }
-    }
-
-    /// The CPU data of `handle`, shared.
-    pub(crate) fn shared_source(&self, handle: MeshHandle) -> Option<Arc<MeshData>> {
-        self.get(handle).map(|m| m.source.clone())
     }
 
     /// The same meshes, under the same handles, uploaded again on `device`.
@@ -199,8 +217,8 @@ fn upload_mesh(device: &wgpu::Device, data: Arc<MeshData>) -> GpuMesh {
     let vertex_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some("mesh::vertices"),
         contents: bytemuck::cast_slice(&data.vertices),
-        // Storage and copy source too: a posed copy's vertices are written by the deform pass
-        // (`super::deform`), and read back by tests.
+        // Storage too: the deform pass (`super::deform`) reads a source mesh's vertices. Copy
+        // source: they can be read back.
         usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
     });
     let index_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -211,7 +229,8 @@ fn upload_mesh(device: &wgpu::Device, data: Arc<MeshData>) -> GpuMesh {
     let bytes = (data.vertices.len() * std::mem::size_of::<Vertex>() + data.indices.len() * 4) as u64;
     // MeshCache::add refuses empty meshes, so there are bounds.
     let bounds = data.bounds().unwrap_or((glam::Vec3::ZERO, glam::Vec3::ZERO));
-    GpuMesh { vertex_buffer, index_buffer, index_count: data.indices.len() as u32, bytes, bounds, source: data }
+    let vertices = 0..vertex_buffer.size();
+    GpuMesh { vertex_buffer, vertices, index_buffer, index_count: data.indices.len() as u32, bytes, bounds, source: data }
 }
 
 /// A sampled texture with its full mip chain, and the top level it was made from (kept so that

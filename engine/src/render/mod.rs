@@ -256,7 +256,7 @@ impl Renderer {
     pub fn pose(&mut self, entity: hecs::Entity, source: MeshHandle, weights: &[f32], joints: &[glam::Mat4]) -> Option<MeshHandle> {
         let scene = &mut self.scene;
         let gpu = &scene.gpu;
-        scene.deformer.pose(&gpu.device, &gpu.queue, &mut scene.meshes, &mut scene.instances, entity, source, weights, joints)
+        scene.deformer.pose(&gpu.device, &mut scene.meshes, &mut scene.instances, entity, source, weights, joints)
     }
 
     /// Ends a frame's posing: copies of entities not posed since the last call are freed, and
@@ -272,7 +272,7 @@ impl Renderer {
     pub fn read_vertices(&self, handle: MeshHandle) -> Result<Vec<crate::assets::Vertex>> {
         let gpu = &self.gpu;
         let mesh = self.scene.meshes.get(handle).ok_or_else(|| EngineError::InvalidHandle(format!("no mesh {handle:?}")))?;
-        let size = mesh.vertex_buffer.size();
+        let size = mesh.vertices.end - mesh.vertices.start;
         let readback = gpu.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("mesh::readback"),
             size,
@@ -280,7 +280,7 @@ impl Renderer {
             mapped_at_creation: false,
         });
         let mut encoder = gpu.device.create_command_encoder(&Default::default());
-        encoder.copy_buffer_to_buffer(&mesh.vertex_buffer, 0, &readback, 0, size);
+        encoder.copy_buffer_to_buffer(&mesh.vertex_buffer, mesh.vertices.start, &readback, 0, size);
         gpu.queue.submit([encoder.finish()]);
         let slice = readback.slice(..);
         let (sender, receiver) = std::sync::mpsc::channel();

@@ -263,7 +263,7 @@ impl InstanceData {
 }
 
 gpu_struct! {
-    /// WGSL `DeformParams` (`shaders/deform.wgsl`, at the head of each entity's pose buffer).
+    /// WGSL `DeformParams` (`shaders/deform.wgsl`, at the head of each copy's pose slot).
     pub struct DeformParams {
         /// Vertices of the mesh.
         pub vertex_count: u32,
@@ -283,8 +283,8 @@ gpu_struct! {
         pub joint_offset: u32,
         /// Joint matrices in the pose.
         pub joint_count: u32,
-        /// Padding.
-        pub _pad0: u32,
+        /// vec4 rows of every pose slot of the page (the same in each: copy c's is at c × this).
+        pub pose_rows: u32,
         /// Padding.
         pub _pad1: u32,
         /// Padding.

@@ -33,7 +33,7 @@ pub enum FigureSource {
     /// and draws it as an opaque dielectric.
     Glass,
     /// The built-in animated figure ([`crate::assets::samples::tentacle`]): a tube skinned to a
-    /// chain of joints, with a morph target and two clips.
+    /// chain of joints, with a morph target and three clips.
     Tentacle,
     /// A glTF 2.0 file (`.gltf` or `.glb`).
     File(PathBuf),

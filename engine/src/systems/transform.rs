@@ -10,10 +10,11 @@ use crate::ecs::{GlobalTransform, Parent, Transform};
 /// Parent chains longer than this are taken for cycles (glTF node trees are far shallower).
 const MAX_DEPTH: usize = 1024;
 
-/// Writes every [`GlobalTransform`]: roots in one pass over their locals, children by
-/// multiplying the locals up their parent chain (read from the locals, not from globals, so the
-/// order entities are visited in does not matter). Allocates nothing unless entities gained a
-/// transform since the last call.
+/// Writes every [`GlobalTransform`]: roots in one pass over their locals, then each child once,
+/// as its parent's global times its local, placing the parent first where this pass has not yet
+/// (so the order entities are visited in does not matter, and a chain of joints costs one matrix
+/// product a joint). Allocates nothing unless entities gained a transform, or the world grew,
+/// since the last call.
 pub fn propagate_transforms(world: &mut World) {
     // Entities with a transform but no global transform yet get one.
     let missing: Vec<Entity> =
@@ -42,28 +43,93 @@ pub fn propagate_transforms(world: &mut World) {
         crate::parallel::join(work, work);
     }
     let world = &*world;
-    for (entity, transform, parent, global) in
-        world.query::<(Entity, &Transform, &Parent, &mut GlobalTransform)>().iter()
-    {
-        global.0 = chain_matrix(world, entity, transform.matrix(), parent.0);
-    }
+    PROPAGATION.with_borrow_mut(|p| p.children(world));
 }
 
-/// `local` of `entity` times its ancestors' locals, from `parent` up to the first entity with
-/// no transform or no parent (a despawned parent leaves a root); a cycle stops where it closes.
-fn chain_matrix(world: &World, entity: Entity, local: Mat4, parent: Entity) -> Mat4 {
-    let mut matrix = local;
-    let mut next = Some(parent);
-    let mut depth = 0;
-    while let Some(ancestor) = next {
-        let Ok(transform) = world.get::<&Transform>(ancestor) else { break };
-        if ancestor == entity || depth == MAX_DEPTH {
-            log::warn!("transform parent cycle through {entity:?}; treating it as a root");
-            break;
+thread_local! {
+    /// The child pass's scratch (reused: a steady frame allocates nothing).
+    static PROPAGATION: std::cell::RefCell<Propagation> = std::cell::RefCell::new(Propagation::default());
+}
+
+/// Which entities this pass has placed, by `entity.id()`: `epoch` when done, `epoch + 1` while
+/// its ancestors are being placed (meeting that again is a cycle).
+#[derive(Default)]
+struct Propagation {
+    epoch: u32,
+    stamps: Vec<u32>,
+    children: Vec<Entity>,
+    chain: Vec<(Entity, Mat4)>,
+}
+
+impl Propagation {
+    /// Every child's global matrix, each computed once from its parent's (placed first when it
+    /// is not yet): linear in the entities, however deep the hierarchy (a chain of joints).
+    fn children(&mut self, world: &World) {
+        self.epoch = self.epoch.wrapping_add(2);
+        if self.epoch == 0 {
+            // Stamps of 2^31 passes ago could read as this one's.
+            self.stamps.iter_mut().for_each(|s| *s = u32::MAX);
+            self.epoch = 2;
         }
-        matrix = transform.matrix() * matrix;
-        next = world.get::<&Parent>(ancestor).ok().map(|p| p.0);
-        depth += 1;
+        self.children.clear();
+        self.children.extend(world.query::<(Entity, &Parent)>().with::<(&Transform, &GlobalTransform)>().iter().map(|(e, _)| e));
+        let top = self.children.iter().map(|e| e.id() as usize + 1).max().unwrap_or(0);
+        if self.stamps.len() < top {
+            self.stamps.resize(top, u32::MAX);
+        }
+        for i in 0..self.children.len() {
+            let entity = self.children[i];
+            if self.stamp(entity) != self.epoch {
+                self.place(world, entity);
+            }
+        }
     }
-    matrix
+
+    fn stamp(&self, entity: Entity) -> u32 {
+        self.stamps.get(entity.id() as usize).copied().unwrap_or(u32::MAX)
+    }
+
+    fn set_stamp(&mut self, entity: Entity, stamp: u32) {
+        let id = entity.id() as usize;
+        if self.stamps.len() <= id {
+            self.stamps.resize(id + 1, u32::MAX);
+        }
+        self.stamps[id] = stamp;
+    }
+
+    /// Places `entity` and every ancestor not yet placed: up the chain to the first placed one
+    /// (or a root, whose matrix the roots' pass wrote, or an entity without a transform, where
+    /// the chain stops), then down it, parent times local.
+    fn place(&mut self, world: &World, entity: Entity) {
+        self.chain.clear();
+        let (done, busy) = (self.epoch, self.epoch + 1);
+        let mut base = Mat4::IDENTITY;
+        let mut at = entity;
+        loop {
+            let Ok(local) = world.get::<&Transform>(at).map(|t| t.matrix()) else { break };
+            let placed = || world.get::<&GlobalTransform>(at).map_or(local, |g| g.0);
+            let parent = world.get::<&Parent>(at).ok().map(|p| p.0);
+            if self.stamp(at) == done || parent.is_none() {
+                base = placed();
+                break;
+            }
+            if self.stamp(at) == busy || self.chain.len() == MAX_DEPTH {
+                log::warn!("transform parent cycle through {entity:?}; treating it as a root");
+                break;
+            }
+            self.set_stamp(at, busy);
+            self.chain.push((at, local));
+            at = parent.unwrap_or(at);
+        }
+        let mut matrix = base;
+        while let Some((at, local)) = self.chain.pop() {
+            matrix *= local;
+            if let Ok(mut global) = world.get::<&mut GlobalTransform>(at)
+                && global.0 != matrix
+            {
+                global.0 = matrix;
+            }
+            self.set_stamp(at, done);
+        }
+    }
 }

@@ -53,7 +53,7 @@ impl<K: PartialEq + Copy> DrawBinder<K> {
             self.material = Some(id);
         }
         if self.mesh != Some(handle) {
-            pass.set_vertex_buffer(0, mesh.vertex_buffer.slice(..));
+            pass.set_vertex_buffer(0, mesh.vertex_buffer.slice(mesh.vertices.clone()));
             pass.set_index_buffer(mesh.index_buffer.slice(..), wgpu::IndexFormat::Uint32);
             self.mesh = Some(handle);
         }
