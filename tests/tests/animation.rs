@@ -331,7 +331,7 @@ fn the_reference_draws_the_same_pose_as_the_raster() {
 }
 
 /// Every deformed entity's GPU vertices against the CPU's, within 1e-4.
-fn check_every_copy(world: &hecs::World, renderer: &Renderer) -> usize {
+fn check_every_copy(world: &hecs::World, renderer: &mut Renderer) -> usize {
     let deformed: Vec<(hecs::Entity, Mesh)> =
         world.query::<(hecs::Entity, &Deform, &Mesh)>().iter().map(|(e, _, m)| (e, *m)).collect();
     for &(entity, mesh) in &deformed {
@@ -351,7 +351,7 @@ fn copies_of_one_mesh_share_pages_that_grow_and_reuse_freed_copies() {
     let data = parse("tentacle.gltf", samples::tentacle()).unwrap();
     let prefab = engine::systems::model::build_prefab(&mut renderer, data, Vec::new(), 0.0).unwrap();
     world.spawn((Camera::default(), Transform::from_translation(Vec3::new(0.0, 1.0, 12.0))));
-    let mut spawn = |world: &mut hecs::World, i: usize| {
+    let spawn = |world: &mut hecs::World, i: usize| {
         let spawned = prefab.spawn(world, Transform::from_translation(Vec3::new(i as f32 - 3.0, 0.0, 0.0)));
         set_time(world, spawned.root, 0, i as f32 * 0.21);
         spawned
@@ -359,7 +359,7 @@ fn copies_of_one_mesh_share_pages_that_grow_and_reuse_freed_copies() {
     // Six copies: more than a page's first buffers hold, so they grow and the first copies move.
     let spawned: Vec<_> = (0..6).map(|i| spawn(&mut world, i)).collect();
     engine::render_image(&mut world, &mut renderer).unwrap();
-    assert_eq!(check_every_copy(&world, &renderer), 6);
+    assert_eq!(check_every_copy(&world, &mut renderer), 6);
     assert_eq!(renderer.stats().posed_meshes, 6);
     // Two go, three come: the freed copies are reused, and every copy still poses right.
     spawned[1].despawn(&mut world);
@@ -370,7 +370,7 @@ fn copies_of_one_mesh_share_pages_that_grow_and_reuse_freed_copies() {
         spawn(&mut world, i);
     }
     engine::render_image(&mut world, &mut renderer).unwrap();
-    assert_eq!(check_every_copy(&world, &renderer), 7);
+    assert_eq!(check_every_copy(&world, &mut renderer), 7);
     assert_eq!(renderer.stats().posed_meshes, 7);
     // A paused figure writes no pose.
     let writes = renderer.stats().pose_writes;

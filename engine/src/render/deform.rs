@@ -3,9 +3,9 @@
 //! that draws it gets a posed copy: a mesh of its own in the mesh cache (so the scene, shadow and
 //! probe passes draw it like any other), whose vertices are one copy's range of a buffer shared
 //! by every copy of that source (a page), beside a pose (its morph weights and joint matrices) in
-//! the page's pose buffer. A frame writes the poses that changed into the pages' CPU copies,
-//! uploads each page's changed range once, and runs one dispatch a page: every copy of a source
-//! in one go, however many entities. An entity whose pose did not change costs a comparison of
+//! the page's pose buffer. The pose system writes the poses that changed into the pages' CPU
+//! copies and uploads each page's changed range once; the frame's first pass runs one dispatch a
+//! page: every copy of a source in one go, however many entities. An entity whose pose did not change costs a comparison of
 //! its bytes. Meshes without a deformation never reach this file: instancing stays theirs.
 
 use std::collections::HashMap;
@@ -57,6 +57,8 @@ struct Page {
     data: Vec<u8>,
     /// Bytes of `data` changed since the last upload.
     dirty: Option<Range<usize>>,
+    /// Uploaded poses the deform pass has not yet run on.
+    pending: bool,
     gpu: Option<PageGpu>,
 }
 
@@ -242,8 +244,8 @@ impl Deformer {
     }
 
     /// Ends a frame's posing: frees the copies of entities that were not posed (gone, or no
-    /// longer deformed), uploads each page's changed poses, and runs one dispatch a page whose
-    /// poses changed (submitted now, so it precedes the frame's passes).
+    /// longer deformed) and uploads each page's changed poses, one write a page; the frame's
+    /// deform pass ([`Self::record`]) then poses those pages.
     pub(crate) fn finish(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, meshes: &mut MeshCache) {
         let sources = &mut self.sources;
         self.posed.retain(|_, posed| {
@@ -253,33 +255,46 @@ impl Deformer {
             }
             keep
         });
-        let mut encoder: Option<wgpu::CommandEncoder> = None;
         for (&handle, src) in self.sources.iter_mut() {
             for page in 0..src.pages.len() {
-                // Pages whose slots grew lost their buffers: made again, everything uploaded.
-                if src.pages[page].dirty.is_some() {
-                    let layout = &pipeline(&mut self.pipeline, device).1;
-                    ensure_capacity(device, layout, meshes, handle, src, page);
+                if src.pages[page].dirty.is_none() {
+                    continue;
                 }
-            }
-            for page in &mut src.pages {
+                // Pages whose slots grew lost their buffers: made again, everything uploaded.
+                let layout = &pipeline(&mut self.pipeline, device).1;
+                ensure_capacity(device, layout, meshes, handle, src, page);
+                let page = &mut src.pages[page];
                 let (Some(gpu), Some(range)) = (&page.gpu, page.dirty.take()) else { continue };
                 queue.write_buffer(&gpu.poses, range.start as u64, &page.data[range]);
-                let pipeline = &pipeline(&mut self.pipeline, device).0;
-                let encoder = encoder.get_or_insert_with(|| {
-                    device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("deform") })
-                });
-                let mut pass = encoder
-                    .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("deform"), timestamp_writes: None });
-                let (x, y) = super::instances::grid(src.params.vertex_count);
-                pass.set_pipeline(pipeline);
+                page.pending = true;
+            }
+        }
+    }
+
+    /// The deform pass: one dispatch per page whose poses changed, every copy in it (the
+    /// frame's first pass, [`super::graph::render_frame`]).
+    pub(crate) fn record(&mut self, device: &wgpu::Device, encoder: &mut wgpu::CommandEncoder) {
+        let pending = |p: &Page| p.pending && p.gpu.is_some();
+        if !self.sources.values().flat_map(|s| &s.pages).any(pending) {
+            return;
+        }
+        let mut pass =
+            encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("deform"), timestamp_writes: None });
+        pass.set_pipeline(&pipeline(&mut self.pipeline, device).0);
+        for src in self.sources.values_mut() {
+            let (x, y) = super::instances::grid(src.params.vertex_count);
+            for page in &mut src.pages {
+                let Some(gpu) = page.gpu.as_ref().filter(|_| std::mem::take(&mut page.pending)) else { continue };
                 pass.set_bind_group(0, &gpu.bind_group, &[]);
                 pass.dispatch_workgroups(x, y, page.copies);
             }
         }
-        if let Some(encoder) = encoder {
-            queue.submit([encoder.finish()]);
-        }
+    }
+
+    /// Poses every page again at the next deform pass (the last frame's commands may not have
+    /// run).
+    pub(crate) fn invalidate(&mut self) {
+        self.sources.values_mut().flat_map(|s| &mut s.pages).for_each(|p| p.pending = p.gpu.is_some());
     }
 
     /// The posed copy `entity` draws, if it has one.

@@ -42,7 +42,12 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
         }
         let mut encoder =
             device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame::encoder") });
-        // 0. Instances: the visible instances' matrices gathered in draw order (on frames whose
+        // 0. Deform: skinned and morphed meshes posed into their drawn copies (pages whose poses
+        //    changed; nothing in a scene without them).
+        encoder.push_debug_group("deform");
+        scene.deformer.record(device, &mut encoder);
+        encoder.pop_debug_group();
+        // 0b. Instances: the visible instances' matrices gathered in draw order (on frames whose
         //    draws changed), the PBR pass's per-instance vertex buffer.
         encoder.push_debug_group("instances");
         scene.instances.record_gather(&mut encoder, passes.timer.as_ref().map(|t| t.compute_writes(0)));
@@ -106,6 +111,7 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
         // draws (and gather them) again next frame rather than trust the drawn buffer.
         r.scene.instances.invalidate();
         r.passes.shadow.invalidate();
+        r.scene.deformer.invalidate();
     }
     frame
 }

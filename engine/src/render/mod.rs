@@ -260,16 +260,17 @@ impl Renderer {
     }
 
     /// Ends a frame's posing: copies of entities not posed since the last call are freed, and
-    /// the poses that changed are computed on the GPU (one compute pass, submitted now, so it
-    /// precedes the frame's passes).
+    /// the poses that changed are uploaded (one write per page of copies); the next frame's
+    /// first pass computes them on the GPU.
     pub fn finish_poses(&mut self) {
         let scene = &mut self.scene;
         scene.deformer.finish(&scene.gpu.device, &scene.gpu.queue, &mut scene.meshes);
     }
 
-    /// The vertices mesh `handle`'s GPU buffer holds now, read back (waiting for the GPU): for a
-    /// posed copy, its last pose as the deform pass computed it.
-    pub fn read_vertices(&self, handle: MeshHandle) -> Result<Vec<crate::assets::Vertex>> {
+    /// The vertices mesh `handle`'s GPU buffer holds, read back (waiting for the GPU): for a
+    /// posed copy, its last pose as the deform pass computed it (the poses uploaded since the
+    /// last frame are computed first).
+    pub fn read_vertices(&mut self, handle: MeshHandle) -> Result<Vec<crate::assets::Vertex>> {
         let gpu = &self.gpu;
         let mesh = self.scene.meshes.get(handle).ok_or_else(|| EngineError::InvalidHandle(format!("no mesh {handle:?}")))?;
         let size = mesh.vertices.end - mesh.vertices.start;
@@ -280,6 +281,8 @@ impl Renderer {
             mapped_at_creation: false,
         });
         let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        self.scene.deformer.record(&gpu.device, &mut encoder);
+        let mesh = self.scene.meshes.get(handle).ok_or_else(|| EngineError::InvalidHandle(format!("no mesh {handle:?}")))?;
         encoder.copy_buffer_to_buffer(&mesh.vertex_buffer, mesh.vertices.start, &readback, 0, size);
         gpu.queue.submit([encoder.finish()]);
         let slice = readback.slice(..);
