@@ -77,6 +77,36 @@ fn despawned_parent_leaves_a_root_and_cycles_terminate() {
 }
 
 #[test]
+fn a_deep_chain_spawned_children_first_composes_every_link() {
+    // 200 links, each a unit up and a turn of 1° about Z, spawned from the tip down (the child
+    // before its parent, so a visit in spawn order meets each entity before its parent).
+    let mut world = World::new();
+    let step = Transform { translation: Vec3::Y, rotation: glam::Quat::from_rotation_z(1f32.to_radians()), ..Transform::IDENTITY };
+    let links: Vec<hecs::Entity> = (0..200).map(|_| world.spawn((step,))).collect();
+    for pair in links.windows(2) {
+        world.insert_one(pair[0], Parent(pair[1])).unwrap();
+    }
+    for _ in 0..2 {
+        propagate_transforms(&mut world);
+        let mut expected = glam::Mat4::IDENTITY;
+        for (depth, &link) in links.iter().rev().enumerate() {
+            expected *= step.matrix();
+            assert!(global(&world, link).abs_diff_eq(expected, 1e-3), "link {depth}");
+        }
+    }
+    // Moving the root moves the tip on the next run.
+    world.get::<&mut Transform>(links[199]).unwrap().translation = Vec3::new(5.0, 1.0, 0.0);
+    propagate_transforms(&mut world);
+    let tip = global(&world, links[0]).transform_point3(Vec3::ZERO);
+    let mut expected = glam::Mat4::IDENTITY;
+    for (i, _) in links.iter().enumerate() {
+        let local = if i == 0 { Transform { translation: Vec3::new(5.0, 1.0, 0.0), ..step } } else { step };
+        expected *= local.matrix();
+    }
+    assert!(tip.abs_diff_eq(expected.transform_point3(Vec3::ZERO), 1e-3), "{tip}");
+}
+
+#[test]
 fn orbit_camera_follows_the_render_fidelity_convention() {
     // theta 0, phi 90: on +Z looking towards -Z.
     let c = engine::OrbitCamera { theta: 0.0, phi: 90.0, radius: 3.0, target: Vec3::ZERO };

@@ -106,20 +106,25 @@ impl Propagation {
         let mut base = Mat4::IDENTITY;
         let mut at = entity;
         loop {
-            let Ok(local) = world.get::<&Transform>(at).map(|t| t.matrix()) else { break };
-            let placed = || world.get::<&GlobalTransform>(at).map_or(local, |g| g.0);
-            let parent = world.get::<&Parent>(at).ok().map(|p| p.0);
-            if self.stamp(at) == done || parent.is_none() {
-                base = placed();
+            let Ok(node) = world.entity(at) else { break };
+            // A parent placed in this pass: its global is this pass's.
+            if at != entity && self.stamp(at) == done {
+                base = node.get::<&GlobalTransform>().map_or(Mat4::IDENTITY, |g| g.0);
                 break;
             }
+            let Some(local) = node.get::<&Transform>().map(|t| t.matrix()) else { break };
+            let Some(parent) = node.get::<&Parent>().map(|p| p.0) else {
+                // A root: the roots' pass wrote its global.
+                base = node.get::<&GlobalTransform>().map_or(local, |g| g.0);
+                break;
+            };
             if self.stamp(at) == busy || self.chain.len() == MAX_DEPTH {
                 log::warn!("transform parent cycle through {entity:?}; treating it as a root");
                 break;
             }
             self.set_stamp(at, busy);
             self.chain.push((at, local));
-            at = parent.unwrap_or(at);
+            at = parent;
         }
         let mut matrix = base;
         while let Some((at, local)) = self.chain.pop() {
