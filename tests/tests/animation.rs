@@ -377,3 +377,54 @@ fn copies_of_one_mesh_share_pages_that_grow_and_reuse_freed_copies() {
     engine::render_image(&mut world, &mut renderer).unwrap();
     assert_eq!(renderer.stats().pose_writes, writes, "nothing moved: no pose written");
 }
+
+#[test]
+fn the_modes_and_the_probe_see_the_posed_mesh() {
+    use engine::ShadingMode::{Direct, Emissive, Full, Indirect};
+    const SIZE: u32 = 64;
+    let Some(mut renderer) = renderer(SIZE) else { return };
+    renderer.settings.background = engine::Background::Transparent;
+    let source = engine::EnvironmentSource::Uniform([0.3; 3]);
+    renderer.load_environment(&source, &tests::samples::small_bake_settings(), None).unwrap();
+    let mut world = hecs::World::new();
+    let (_prefab, root) = spawn(&mut renderer, &mut world, "tentacle.gltf", samples::tentacle());
+    world.spawn((Light::directional([1.0; 3], 3.0), Transform::looking_along(Vec3::new(-1.0, -1.0, -1.0))));
+    let orbit = OrbitCamera { theta: 0.0, phi: 90.0, radius: 3.2, target: Vec3::new(0.0, 1.0, 0.0) };
+    world.spawn((Camera::default(), orbit.transform()));
+    for (_, material) in world.query_mut::<(&Deform, &mut engine::PbrMaterial)>() {
+        material.emissive = [0.2, 0.05, 0.0];
+    }
+    let mut image = |world: &mut hecs::World, renderer: &mut Renderer, mode, time| {
+        renderer.settings.mode = mode;
+        set_time(world, root, 1, time);
+        engine::render_image(world, renderer).unwrap()
+    };
+    // The curl at its height bends the tip sideways: pixels covered then and not in the rest pose.
+    let rest = image(&mut world, &mut renderer, Full, 0.0);
+    let [full, direct, indirect, emissive] = [Full, Direct, Indirect, Emissive].map(|m| image(&mut world, &mut renderer, m, 1.5));
+    let covered = |i: &engine::RenderedImage, x, y| i.hdr_pixel(x, y)[3] > 0.999;
+    let mut sums = 0;
+    let mut moved = None;
+    for y in 0..SIZE {
+        for x in 0..SIZE {
+            if !covered(&full, x, y) {
+                continue;
+            }
+            if !covered(&rest, x, y) {
+                moved = moved.or(Some((x, y)));
+            }
+            for c in 0..3 {
+                let parts = direct.hdr_pixel(x, y)[c] + indirect.hdr_pixel(x, y)[c] + emissive.hdr_pixel(x, y)[c];
+                let whole = full.hdr_pixel(x, y)[c];
+                assert!((parts - whole).abs() <= 0.005 * whole.max(0.02), "({x},{y}): {parts} vs {whole}");
+            }
+            sums += 1;
+        }
+    }
+    assert!(sums > 200, "the sums hold at {sums} covered pixels");
+    let (x, y) = moved.expect("the curl covers pixels the rest pose does not");
+    renderer.settings.mode = Full;
+    let probe = engine::probe_pixel(&mut world, &mut renderer, x, y).unwrap();
+    let (value, frame) = (probe.value(Full), full.hdr_pixel(x, y));
+    assert!((0..3).all(|c| (value[c] - frame[c]).abs() <= 0.02 * frame[c].max(0.02)), "probe {value:?} vs frame {frame:?}");
+}
