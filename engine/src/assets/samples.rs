@@ -202,7 +202,7 @@ pub fn simple_morph() -> Vec<u8> {
 /// Joints of the tentacle's chain.
 pub const TENTACLE_JOINTS: usize = 8;
 /// Vertices of the tentacle's mesh.
-pub const TENTACLE_VERTICES: usize = (TENTACLE_RINGS + 1) * (TENTACLE_SEGMENTS + 1);
+pub const TENTACLE_VERTICES: usize = (TENTACLE_RINGS + 1) * (TENTACLE_SEGMENTS + 1) + 2;
 const TENTACLE_LENGTH: f32 = 2.0;
 const TENTACLE_RINGS: usize = 32;
 const TENTACLE_SEGMENTS: usize = 24;
@@ -245,6 +245,23 @@ pub fn tentacle() -> Vec<u8> {
             let (a, b) = (ring * stride + k, ring * stride + k + 1);
             let (c, d) = (a + stride, b + stride);
             indices.extend([a, c, b, b, c, d]);
+        }
+    }
+    // The ends closed by a centre vertex each: the base on the first joint, the tip on the last
+    // two as its ring is.
+    let last = TENTACLE_JOINTS as u16 - 1;
+    for (y, normal, joint, ring) in [(0.0, -1.0, 0u16, 0u16), (TENTACLE_LENGTH, 1.0, last - 1, TENTACLE_RINGS as u16)] {
+        let centre = (positions.len() / 3) as u16;
+        positions.extend([0.0, y, 0.0]);
+        normals.extend([0.0, normal, 0.0]);
+        let w = &weights[ring as usize * stride as usize * 4..][..4];
+        let (w0, w1) = if ring == 0 { (1.0, 0.0) } else { (w[0], w[1]) };
+        joints.extend([joint, joint + 1, 0, 0]);
+        weights.extend([w0, w1, 0.0, 0.0]);
+        bulge.extend([0.0; 3]);
+        for k in 0..TENTACLE_SEGMENTS as u16 {
+            let (a, b) = (ring * stride + k, ring * stride + k + 1);
+            if normal > 0.0 { indices.extend([centre, b, a]) } else { indices.extend([centre, a, b]) }
         }
     }
     let inverse_bind: Vec<f32> = (0..TENTACLE_JOINTS)
