@@ -158,9 +158,9 @@ pub mod surface;
 pub mod systems;
 pub mod tonemap;
 
+pub use animation::{AnimationClip, AnimationPlayer, advance_animations, apply_animations};
 pub use assets::{EnvironmentSource, GltfError, HdrImage, MeshData, TextureData, Vertex, cube, uv_sphere};
 pub use camera::OrbitCamera;
-pub use animation::{AnimationClip, AnimationPlayer, advance_animations, apply_animations};
 pub use ecs::{
     AlphaMode, Camera, Deform, Filter, GlobalTransform, Light, LightKind, Mesh, MeshHandle, MorphWeights, Name, Parent,
     PbrMaterial, SamplerSettings, Skin, TextureHandle, TextureSlot, Transform, UvTransform, WrapMode,

@@ -148,7 +148,8 @@ fn render(args: &cli::RenderArgs) -> anyhow::Result<()> {
         if frame > 0 {
             engine::advance_animations(&mut world, 1.0 / args.fps);
         }
-        let turned = engine::OrbitCamera { theta: orbit.theta + args.orbit * frame as f32 / args.frames as f32, ..orbit };
+        let turned =
+            engine::OrbitCamera { theta: orbit.theta + args.orbit * frame as f32 / args.frames as f32, ..orbit };
         if let Ok(mut transform) = world.get::<&mut engine::Transform>(entities.camera) {
             *transform = turned.transform();
         }

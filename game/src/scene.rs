@@ -110,16 +110,20 @@ pub fn build(
 pub fn pose(world: &mut hecs::World, root: hecs::Entity, args: &SceneArgs) -> engine::Result<()> {
     let Ok(mut player) = world.get::<&mut engine::AnimationPlayer>(root) else {
         return match &args.animation {
-            Some(name) => Err(engine::EngineError::InvalidHandle(format!(
-                "--animation {name}: the figure has no animations"
-            ))),
+            Some(name) => {
+                Err(engine::EngineError::InvalidHandle(format!("--animation {name}: the figure has no animations")))
+            }
             None => Ok(()),
         };
     };
     if let Some(name) = &args.animation {
         player.clip = player.find(name).ok_or_else(|| {
-            let names: Vec<String> = player.clips.iter().enumerate().map(|(i, c)| format!("{i}: {}", c.label(i))).collect();
-            engine::EngineError::InvalidHandle(format!("--animation {name}: the figure's clips are {}", names.join(", ")))
+            let names: Vec<String> =
+                player.clips.iter().enumerate().map(|(i, c)| format!("{i}: {}", c.label(i))).collect();
+            engine::EngineError::InvalidHandle(format!(
+                "--animation {name}: the figure's clips are {}",
+                names.join(", ")
+            ))
         })?;
     }
     player.time = 0.0;

@@ -84,6 +84,9 @@ fn the_tentacle_reads_both_clips_and_its_pointer_channel() {
     assert_eq!(data.skins[0].joints.len(), samples::TENTACLE_JOINTS);
 }
 
+/// A change to a file's JSON.
+type Edit = Box<dyn Fn(&mut Value)>;
+
 /// A file's JSON, changed by `edit`, written back with its data-URI buffer.
 fn edited(bytes: Vec<u8>, edit: impl FnOnce(&mut Value)) -> Vec<u8> {
     let mut document: Value = serde_json::from_slice(&bytes).unwrap();
@@ -94,19 +97,20 @@ fn edited(bytes: Vec<u8>, edit: impl FnOnce(&mut Value)) -> Vec<u8> {
 #[test]
 fn bad_animation_data_drops_the_clip_and_bad_skins_are_one_line_errors() {
     // Animation problems: the model loads, without the clip.
-    let cases: [(&str, Box<dyn Fn(&mut Value)>); 4] = [
+    let cases: [(&str, Edit); 4] = [
         ("out-of-range sampler", Box::new(|d| d["animations"][0]["channels"][0]["sampler"] = json!(7))),
         ("input not increasing", Box::new(|d| d["animations"][0]["samplers"][0]["input"] = json!(4))),
         ("output count mismatch", Box::new(|d| d["animations"][0]["samplers"][0]["output"] = json!(0))),
         ("unknown interpolation", Box::new(|d| d["animations"][0]["samplers"][0]["interpolation"] = json!("SMOOTH"))),
     ];
     for (what, edit) in cases {
-        let data = parse("bad.gltf", edited(samples::simple_skin(false), edit)).unwrap_or_else(|e| panic!("{what}: {e}"));
+        let data =
+            parse("bad.gltf", edited(samples::simple_skin(false), edit)).unwrap_or_else(|e| panic!("{what}: {e}"));
         assert!(data.animations.is_empty(), "{what}: the clip is dropped");
         assert_eq!(data.skins.len(), 1, "{what}: the rest loads");
     }
     // Skin problems: one-line errors naming the place.
-    let cases: [(&str, Box<dyn Fn(&mut Value)>, &str); 3] = [
+    let cases: [(&str, Edit, &str); 3] = [
         (
             "joint not in the scene",
             Box::new(|d| {
@@ -124,8 +128,11 @@ fn bad_animation_data_drops_the_clip_and_bad_skins_are_one_line_errors() {
         assert!(!error.contains('\n'), "{what}: one line: {error}");
     }
     // Morph deltas of the wrong length.
-    let error = parse("bad.gltf", edited(samples::simple_morph(), |d| d["meshes"][0]["primitives"][0]["targets"][1]["POSITION"] = json!(9)))
-        .expect_err("a target of the wrong length");
+    let error = parse(
+        "bad.gltf",
+        edited(samples::simple_morph(), |d| d["meshes"][0]["primitives"][0]["targets"][1]["POSITION"] = json!(9)),
+    )
+    .expect_err("a target of the wrong length");
     assert!(error.to_string().contains("targets[1].POSITION"), "{error}");
 }
 
@@ -222,7 +229,8 @@ fn the_skinned_strip_bends_to_hand_computed_positions() {
     let (_prefab, root) = spawn(&mut renderer, &mut world, "skin.gltf", samples::simple_skin(false));
     set_time(&mut world, root, 0, 2.0);
     engine::systems::update_scene(&mut world, &mut renderer).unwrap();
-    let (entity, mesh) = world.query::<(hecs::Entity, &Deform, &Mesh)>().iter().map(|(e, _, m)| (e, *m)).next().unwrap();
+    let (entity, mesh) =
+        world.query::<(hecs::Entity, &Deform, &Mesh)>().iter().map(|(e, _, m)| (e, *m)).next().unwrap();
     let _ = entity;
     let vertices = renderer.read_vertices(mesh.0).unwrap();
     let expected = [Vec3::new(-1.0, 1.0, 0.0), Vec3::new(-1.0, 2.0, 0.0)];
@@ -244,7 +252,10 @@ fn culling_and_picking_see_the_pose_not_the_bind_pose() {
     // where the top rows swing at 2 s.
     let target = Vec3::new(-1.2, 1.6, 0.0);
     let eye = target + Vec3::new(0.0, 0.0, 2.0);
-    world.spawn((Camera { fov_y: 20f32.to_radians(), ..Camera::default() }, Transform::looking_at(eye, target, Vec3::Y)));
+    world.spawn((
+        Camera { fov_y: 20f32.to_radians(), ..Camera::default() },
+        Transform::looking_at(eye, target, Vec3::Y),
+    ));
     world.spawn((Light::directional([1.0; 3], 3.0), Transform::looking_along(Vec3::NEG_Z)));
     set_time(&mut world, root, 0, 0.0);
     engine::render_image(&mut world, &mut renderer).unwrap();
@@ -297,7 +308,8 @@ fn changing_clips_puts_the_rest_pose_back_first() {
     let joint = player.targets.nodes[player.clips[1].channels[0].target_node().unwrap()];
     drop(player);
     let rotation = world.get::<&Transform>(joint).unwrap().rotation;
-    let expected = engine::animation::slerp(Quat::IDENTITY, Quat::from_rotation_z(std::f32::consts::PI / 9.0), 0.7 / 1.5);
+    let expected =
+        engine::animation::slerp(Quat::IDENTITY, Quat::from_rotation_z(std::f32::consts::PI / 9.0), 0.7 / 1.5);
     assert!(rotation.angle_between(expected) < 1e-4);
 }
 
@@ -394,14 +406,15 @@ fn the_modes_and_the_probe_see_the_posed_mesh() {
     for (_, material) in world.query_mut::<(&Deform, &mut engine::PbrMaterial)>() {
         material.emissive = [0.2, 0.05, 0.0];
     }
-    let mut image = |world: &mut hecs::World, renderer: &mut Renderer, mode, time| {
+    let image = |world: &mut hecs::World, renderer: &mut Renderer, mode, time| {
         renderer.settings.mode = mode;
         set_time(world, root, 1, time);
         engine::render_image(world, renderer).unwrap()
     };
     // The curl at its height bends the tip sideways: pixels covered then and not in the rest pose.
     let rest = image(&mut world, &mut renderer, Full, 0.0);
-    let [full, direct, indirect, emissive] = [Full, Direct, Indirect, Emissive].map(|m| image(&mut world, &mut renderer, m, 1.5));
+    let [full, direct, indirect, emissive] =
+        [Full, Direct, Indirect, Emissive].map(|m| image(&mut world, &mut renderer, m, 1.5));
     let covered = |i: &engine::RenderedImage, x, y| i.hdr_pixel(x, y)[3] > 0.999;
     let mut sums = 0;
     let mut moved = None;
@@ -426,5 +439,8 @@ fn the_modes_and_the_probe_see_the_posed_mesh() {
     renderer.settings.mode = Full;
     let probe = engine::probe_pixel(&mut world, &mut renderer, x, y).unwrap();
     let (value, frame) = (probe.value(Full), full.hdr_pixel(x, y));
-    assert!((0..3).all(|c| (value[c] - frame[c]).abs() <= 0.02 * frame[c].max(0.02)), "probe {value:?} vs frame {frame:?}");
+    assert!(
+        (0..3).all(|c| (value[c] - frame[c]).abs() <= 0.02 * frame[c].max(0.02)),
+        "probe {value:?} vs frame {frame:?}"
+    );
 }

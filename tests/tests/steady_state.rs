@@ -76,7 +76,12 @@ fn skinned_allocations(renderer: &mut Renderer, n: u32, frames: usize) -> (usize
         let spawned = prefab.spawn(&mut world, Transform::from_translation(Vec3::new(i as f32, 0.0, 0.0)));
         world.get::<&mut engine::AnimationPlayer>(spawned.root).unwrap().time = i as f32 * 0.3;
     }
-    let camera = OrbitCamera { theta: 0.0, phi: 80.0, radius: 2.0 * n as f32 + 4.0, target: Vec3::new(n as f32 * 0.5, 1.0, 0.0) };
+    let camera = OrbitCamera {
+        theta: 0.0,
+        phi: 80.0,
+        radius: 2.0 * n as f32 + 4.0,
+        target: Vec3::new(n as f32 * 0.5, 1.0, 0.0),
+    };
     world.spawn((Camera::default(), camera.transform()));
     world.spawn((Light::directional([1.0; 3], 3.0), Transform::looking_along(Vec3::new(-0.3, -0.5, -1.0))));
     let view = renderer.offscreen_view();

@@ -81,7 +81,11 @@ fn a_deep_chain_spawned_children_first_composes_every_link() {
     // 200 links, each a unit up and a turn of 1° about Z, spawned from the tip down (the child
     // before its parent, so a visit in spawn order meets each entity before its parent).
     let mut world = World::new();
-    let step = Transform { translation: Vec3::Y, rotation: glam::Quat::from_rotation_z(1f32.to_radians()), ..Transform::IDENTITY };
+    let step = Transform {
+        translation: Vec3::Y,
+        rotation: glam::Quat::from_rotation_z(1f32.to_radians()),
+        ..Transform::IDENTITY
+    };
     let links: Vec<hecs::Entity> = (0..200).map(|_| world.spawn((step,))).collect();
     for pair in links.windows(2) {
         world.insert_one(pair[0], Parent(pair[1])).unwrap();

@@ -51,7 +51,12 @@ impl Sampler {
             return Err(format!("key {i}'s time is not finite"));
         }
         if let Some(i) = self.input.windows(2).position(|w| w[1] <= w[0]) {
-            return Err(format!("key times are not increasing (key {} at {} after {})", i + 1, self.input[i + 1], self.input[i]));
+            return Err(format!(
+                "key times are not increasing (key {} at {} after {})",
+                i + 1,
+                self.input[i + 1],
+                self.input[i]
+            ));
         }
         if self.width == 0 {
             return Err("the sampler's values have no components".into());

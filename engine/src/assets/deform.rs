@@ -51,7 +51,10 @@ impl Deformation {
         let target_bounds = targets
             .iter()
             .map(|t| {
-                t.positions.iter().map(|&d| Vec3::from(d)).fold((Vec3::ZERO, Vec3::ZERO), |(lo, hi), d| (lo.min(d), hi.max(d)))
+                t.positions
+                    .iter()
+                    .map(|&d| Vec3::from(d))
+                    .fold((Vec3::ZERO, Vec3::ZERO), |(lo, hi), d| (lo.min(d), hi.max(d)))
             })
             .collect();
         let mut joint_bounds = Vec::new();
@@ -177,9 +180,10 @@ pub fn cofactor(m: Mat3) -> Mat3 {
 
 /// Joint indices and weights of one vertex, packed for the GPU: indices, then weights (bits).
 pub(crate) fn pack_influences(skin: &SkinWeights) -> impl Iterator<Item = [u32; 4]> + '_ {
-    skin.joints.chunks_exact(4).zip(skin.weights.chunks_exact(4)).flat_map(|(j, w)| {
-        [[j[0], j[1], j[2], j[3]], [w[0].to_bits(), w[1].to_bits(), w[2].to_bits(), w[3].to_bits()]]
-    })
+    skin.joints
+        .chunks_exact(4)
+        .zip(skin.weights.chunks_exact(4))
+        .flat_map(|(j, w)| [[j[0], j[1], j[2], j[3]], [w[0].to_bits(), w[1].to_bits(), w[2].to_bits(), w[3].to_bits()]])
 }
 
 /// A target's deltas for vertex `v` as the GPU reads them: position, then normal and tangent

@@ -303,8 +303,9 @@ pub fn tentacle() -> Vec<u8> {
     let curl_times = [0.0, 1.5, 3.0];
     let curl: Vec<f32> = [0.0, PI / 9.0, 0.0].iter().flat_map(|a| quat(Quat::from_rotation_z(*a))).collect();
     let curl_sampler = json!({ "input": w.floats(&curl_times, "SCALAR"), "output": w.floats(&curl, "VEC4") });
-    let curl_channels: Vec<Value> =
-        (0..TENTACLE_JOINTS).map(|j| json!({ "sampler": 0, "target": { "node": j + 1, "path": "rotation" } })).collect();
+    let curl_channels: Vec<Value> = (0..TENTACLE_JOINTS)
+        .map(|j| json!({ "sampler": 0, "target": { "node": j + 1, "path": "rotation" } }))
+        .collect();
     // glow: 2 s, the emissive colour warms and cools, through KHR_animation_pointer.
     let glow: Vec<f32> = [0.0, 0.0, 0.0, 0.6, 0.25, 0.1, 0.0, 0.0, 0.0].to_vec();
     let glow_sampler = json!({ "input": w.floats(&bulge_times, "SCALAR"), "output": w.floats(&glow, "VEC3") });

@@ -75,7 +75,8 @@ pub const SHADOW: ShaderModuleSource =
 pub const INSTANCES: ShaderModuleSource =
     ShaderModuleSource { name: "instances::gather", files: &[shader_file!("instances.wgsl")] };
 /// The deform pass (compute): skinned and morphed meshes posed into their drawn copies.
-pub const DEFORM: ShaderModuleSource = ShaderModuleSource { name: "deform::pose", files: &[shader_file!("deform.wgsl")] };
+pub const DEFORM: ShaderModuleSource =
+    ShaderModuleSource { name: "deform::pose", files: &[shader_file!("deform.wgsl")] };
 
 const SKYBOX: ShaderFile = shader_file!("skybox.wgsl");
 const TONEMAP_PASS: ShaderFile = shader_file!("tonemap.wgsl");

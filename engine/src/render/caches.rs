@@ -230,7 +230,15 @@ fn upload_mesh(device: &wgpu::Device, data: Arc<MeshData>) -> GpuMesh {
     // MeshCache::add refuses empty meshes, so there are bounds.
     let bounds = data.bounds().unwrap_or((glam::Vec3::ZERO, glam::Vec3::ZERO));
     let vertices = 0..vertex_buffer.size();
-    GpuMesh { vertex_buffer, vertices, index_buffer, index_count: data.indices.len() as u32, bytes, bounds, source: data }
+    GpuMesh {
+        vertex_buffer,
+        vertices,
+        index_buffer,
+        index_count: data.indices.len() as u32,
+        bytes,
+        bounds,
+        source: data,
+    }
 }
 
 /// A sampled texture with its full mip chain, and the top level it was made from (kept so that

@@ -71,6 +71,16 @@ struct PageGpu {
     bind_group: wgpu::BindGroup,
 }
 
+/// What one entity's pose is: its source mesh, morph weights and joint matrices (in the mesh's
+/// space).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PoseRequest<'a> {
+    pub(crate) entity: hecs::Entity,
+    pub(crate) source: MeshHandle,
+    pub(crate) weights: &'a [f32],
+    pub(crate) joints: &'a [Mat4],
+}
+
 /// One entity's posed copy.
 #[derive(Debug)]
 struct Posed {
@@ -118,12 +128,12 @@ impl Deformer {
         let sets = d.skin.as_ref().map_or(0, |s| s.sets);
         let target_rows_total = d.targets.len() as u64 * n as u64 * u64::from(rows);
         let total = target_rows_total + n as u64 * sets as u64 * 2;
-        let limit = device.limits().max_storage_buffer_binding_size as u64;
+        let limit = device.limits().max_storage_buffer_binding_size;
         if total.max(1) * ROW > limit || n as u64 * std::mem::size_of::<Vertex>() as u64 > limit {
             return Err(EngineError::InvalidHandle(format!(
                 "a mesh of {n} vertices with {} morph targets needs {} MB of deformation data, past the device's {} MB",
                 d.targets.len(),
-                total * ROW >> 20,
+                (total * ROW) >> 20,
                 limit >> 20
             )));
         }
@@ -185,11 +195,9 @@ impl Deformer {
         device: &wgpu::Device,
         meshes: &mut MeshCache,
         instances: &mut InstanceTable,
-        entity: hecs::Entity,
-        source: MeshHandle,
-        weights: &[f32],
-        joints: &[Mat4],
+        request: PoseRequest<'_>,
     ) -> Option<MeshHandle> {
+        let PoseRequest { entity, source, weights, joints } = request;
         let src = self.sources.get_mut(&source)?;
         let source_bounds = meshes.get(source)?.bounds;
         // The pose's bytes: the parameters, the weights four to a row, the joint matrices.
@@ -217,7 +225,7 @@ impl Deformer {
                 release(&mut self.sources, meshes, &old);
             }
             let src = self.sources.get_mut(&source)?;
-            let (page, copy) = allocate(src, device.limits().max_storage_buffer_binding_size as u64)?;
+            let (page, copy) = allocate(src, device.limits().max_storage_buffer_binding_size)?;
             let layout = &pipeline(&mut self.pipeline, device).1;
             ensure_capacity(device, layout, meshes, source, src, page);
             let gpu = src.pages[page].gpu.as_ref()?;
@@ -234,7 +242,8 @@ impl Deformer {
         if *slot != *self.bytes {
             slot.copy_from_slice(&self.bytes);
             let range = start..start + self.bytes.len();
-            page.dirty = Some(page.dirty.take().map_or(range.clone(), |d| d.start.min(range.start)..d.end.max(range.end)));
+            page.dirty =
+                Some(page.dirty.take().map_or(range.clone(), |d| d.start.min(range.start)..d.end.max(range.end)));
             let bounds = src.deformation.posed_bounds(source_bounds, weights, &joints[..joint_count as usize]);
             meshes.set_bounds(posed.mesh, bounds);
             instances.moved_pose(entity, meshes);
@@ -333,7 +342,7 @@ fn grow_stride(src: &mut Source, size: u64) {
         }
         page.data = data;
         page.gpu = None;
-        page.dirty = (!page.data.is_empty()).then(|| 0..page.data.len());
+        page.dirty = (!page.data.is_empty()).then_some(0..page.data.len());
     }
     src.stride = new;
 }
@@ -341,7 +350,8 @@ fn grow_stride(src: &mut Source, size: u64) {
 /// A copy of `src`: a freed one, else a new one in the first page with room (a new page when
 /// none has); `None` when one copy does not fit a storage buffer of `limit` bytes.
 fn allocate(src: &mut Source, limit: u64) -> Option<(usize, u32)> {
-    let per_page = (limit / src.vertex_bytes.max(1)).min(limit / src.stride.max(1)).min(u64::from(MAX_PAGE_COPIES)) as u32;
+    let per_page =
+        (limit / src.vertex_bytes.max(1)).min(limit / src.stride.max(1)).min(u64::from(MAX_PAGE_COPIES)) as u32;
     if per_page == 0 {
         log::warn!("a posed mesh of {} bytes does not fit a storage buffer; drawn in its bind pose", src.vertex_bytes);
         return None;
@@ -389,7 +399,12 @@ fn ensure_capacity(
     }
     let capacity = copies.next_power_of_two().max(4);
     let buffer = |label, size: u64, usage| {
-        device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size: size.max(ROW), usage, mapped_at_creation: false })
+        device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size: size.max(ROW),
+            usage,
+            mapped_at_creation: false,
+        })
     };
     let storage = wgpu::BufferUsages::STORAGE;
     let posed = buffer(
@@ -418,7 +433,7 @@ fn ensure_capacity(
             meshes.repoint(*mesh, posed.clone(), copy as u64 * src.vertex_bytes);
         }
     }
-    page.dirty = (!page.data.is_empty()).then(|| 0..page.data.len());
+    page.dirty = (!page.data.is_empty()).then_some(0..page.data.len());
     page.gpu = Some(PageGpu { capacity, posed, poses, bind_group });
 }
 
@@ -427,32 +442,37 @@ fn pipeline<'a>(
     slot: &'a mut Option<(wgpu::ComputePipeline, wgpu::BindGroupLayout)>,
     device: &wgpu::Device,
 ) -> &'a (wgpu::ComputePipeline, wgpu::BindGroupLayout) {
-        slot.get_or_insert_with(|| {
-            let compute = wgpu::ShaderStages::COMPUTE;
-            let read = wgpu::BufferBindingType::Storage { read_only: true };
-            let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some("deform::layout"),
-                entries: &[
-                    buffer_entry::<Vertex>(binding::SOURCE, compute, read, false),
-                    buffer_entry::<[u32; 4]>(binding::DEFORM, compute, read, false),
-                    // The parameters and at least one row of data.
-                    buffer_entry::<(DeformParams, [f32; 4])>(binding::POSES, compute, read, false),
-                    buffer_entry::<Vertex>(binding::POSED, compute, wgpu::BufferBindingType::Storage { read_only: false }, false),
-                ],
-            });
-            let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some("deform::pipeline_layout"),
-                bind_group_layouts: &[Some(&layout)],
-                immediate_size: 0,
-            });
-            let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some("deform::pose"),
-                layout: Some(&pipeline_layout),
-                module: &shaders::DEFORM.create(device),
-                entry_point: Some("main"),
-                compilation_options: Default::default(),
-                cache: None,
-            });
-            (pipeline, layout)
-        })
+    slot.get_or_insert_with(|| {
+        let compute = wgpu::ShaderStages::COMPUTE;
+        let read = wgpu::BufferBindingType::Storage { read_only: true };
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("deform::layout"),
+            entries: &[
+                buffer_entry::<Vertex>(binding::SOURCE, compute, read, false),
+                buffer_entry::<[u32; 4]>(binding::DEFORM, compute, read, false),
+                // The parameters and at least one row of data.
+                buffer_entry::<(DeformParams, [f32; 4])>(binding::POSES, compute, read, false),
+                buffer_entry::<Vertex>(
+                    binding::POSED,
+                    compute,
+                    wgpu::BufferBindingType::Storage { read_only: false },
+                    false,
+                ),
+            ],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("deform::pipeline_layout"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("deform::pose"),
+            layout: Some(&pipeline_layout),
+            module: &shaders::DEFORM.create(device),
+            entry_point: Some("main"),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        (pipeline, layout)
+    })
 }

@@ -253,10 +253,21 @@ impl Renderer {
     /// `joints` (in the mesh's space), and returns the copy's handle, for the entity's
     /// [`crate::Mesh`]; `None` when `source` has no deformation. The pose system
     /// (`systems::deform`) calls it for every deformed entity, then [`Renderer::finish_poses`].
-    pub fn pose(&mut self, entity: hecs::Entity, source: MeshHandle, weights: &[f32], joints: &[glam::Mat4]) -> Option<MeshHandle> {
+    pub fn pose(
+        &mut self,
+        entity: hecs::Entity,
+        source: MeshHandle,
+        weights: &[f32],
+        joints: &[glam::Mat4],
+    ) -> Option<MeshHandle> {
         let scene = &mut self.scene;
         let gpu = &scene.gpu;
-        scene.deformer.pose(&gpu.device, &mut scene.meshes, &mut scene.instances, entity, source, weights, joints)
+        scene.deformer.pose(
+            &gpu.device,
+            &mut scene.meshes,
+            &mut scene.instances,
+            deform::PoseRequest { entity, source, weights, joints },
+        )
     }
 
     /// Ends a frame's posing: copies of entities not posed since the last call are freed, and
@@ -272,7 +283,8 @@ impl Renderer {
     /// last frame are computed first).
     pub fn read_vertices(&mut self, handle: MeshHandle) -> Result<Vec<crate::assets::Vertex>> {
         let gpu = &self.gpu;
-        let mesh = self.scene.meshes.get(handle).ok_or_else(|| EngineError::InvalidHandle(format!("no mesh {handle:?}")))?;
+        let mesh =
+            self.scene.meshes.get(handle).ok_or_else(|| EngineError::InvalidHandle(format!("no mesh {handle:?}")))?;
         let size = mesh.vertices.end - mesh.vertices.start;
         let readback = gpu.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("mesh::readback"),
@@ -282,7 +294,8 @@ impl Renderer {
         });
         let mut encoder = gpu.device.create_command_encoder(&Default::default());
         self.scene.deformer.record(&gpu.device, &mut encoder);
-        let mesh = self.scene.meshes.get(handle).ok_or_else(|| EngineError::InvalidHandle(format!("no mesh {handle:?}")))?;
+        let mesh =
+            self.scene.meshes.get(handle).ok_or_else(|| EngineError::InvalidHandle(format!("no mesh {handle:?}")))?;
         encoder.copy_buffer_to_buffer(&mesh.vertex_buffer, mesh.vertices.start, &readback, 0, size);
         gpu.queue.submit([encoder.finish()]);
         let slice = readback.slice(..);

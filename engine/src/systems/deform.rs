@@ -25,7 +25,8 @@ thread_local! {
 /// where the mesh is.
 pub fn joint_matrices(world: &hecs::World, mesh_world: &Mat4, skin: &Skin, out: &mut Vec<Mat4>) {
     out.clear();
-    let inverse = if mesh_world.determinant().abs() > f32::MIN_POSITIVE { mesh_world.inverse() } else { Mat4::IDENTITY };
+    let inverse =
+        if mesh_world.determinant().abs() > f32::MIN_POSITIVE { mesh_world.inverse() } else { Mat4::IDENTITY };
     for (joint, inverse_bind) in skin.joints.iter().zip(skin.inverse_bind.iter()) {
         let joint_world = world.get::<&GlobalTransform>(*joint).map_or(*mesh_world, |g| g.0);
         out.push(inverse * joint_world * *inverse_bind);

@@ -146,13 +146,19 @@ impl Prefab {
             let entities = |lists: &[Vec<usize>]| lists.iter().map(|l| l.iter().map(entity).collect()).collect();
             let targets = AnimationTargets {
                 nodes: animation.nodes.iter().map(entity).collect(),
-                rest: animation.nodes.iter().map(|&i| self.nodes.get(i).map_or(Transform::IDENTITY, |n| n.transform)).collect(),
+                rest: animation
+                    .nodes
+                    .iter()
+                    .map(|&i| self.nodes.get(i).map_or(Transform::IDENTITY, |n| n.transform))
+                    .collect(),
                 morphs: entities(&animation.morphs),
                 rest_weights: animation
                     .morphs
                     .iter()
                     .map(|l| {
-                        l.first().and_then(|&i| self.nodes.get(i)?.deform.as_ref()).map_or(Vec::new(), |d| d.weights.clone())
+                        l.first()
+                            .and_then(|&i| self.nodes.get(i)?.deform.as_ref())
+                            .map_or(Vec::new(), |d| d.weights.clone())
                     })
                     .collect(),
                 materials: entities(&animation.materials),

@@ -72,7 +72,8 @@ impl Propagation {
             self.epoch = 2;
         }
         self.children.clear();
-        self.children.extend(world.query::<(Entity, &Parent)>().with::<(&Transform, &GlobalTransform)>().iter().map(|(e, _)| e));
+        self.children
+            .extend(world.query::<(Entity, &Parent)>().with::<(&Transform, &GlobalTransform)>().iter().map(|(e, _)| e));
         let top = self.children.iter().map(|e| e.id() as usize + 1).max().unwrap_or(0);
         if self.stamps.len() < top {
             self.stamps.resize(top, u32::MAX);
@@ -105,8 +106,7 @@ impl Propagation {
         let (done, busy) = (self.epoch, self.epoch + 1);
         let mut base = Mat4::IDENTITY;
         let mut at = entity;
-        loop {
-            let Ok(node) = world.entity(at) else { break };
+        while let Ok(node) = world.entity(at) {
             // A parent placed in this pass: its global is this pass's.
             if at != entity && self.stamp(at) == done {
                 base = node.get::<&GlobalTransform>().map_or(Mat4::IDENTITY, |g| g.0);

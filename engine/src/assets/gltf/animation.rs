@@ -34,7 +34,8 @@ pub(super) fn read_animations(
     primitives: &[PrimitiveData],
 ) -> Vec<AnimationClip> {
     let node_of: HashMap<usize, usize> = nodes.iter().enumerate().map(|(i, n)| (n.gltf_index, i)).collect();
-    let lights = doc.root.extensions.as_ref().and_then(|e| e.khr_lights_punctual.as_ref()).map_or(0, |l| l.lights.len());
+    let lights =
+        doc.root.extensions.as_ref().and_then(|e| e.khr_lights_punctual.as_ref()).map_or(0, |l| l.lights.len());
     let scope = Scope { node_of: &node_of, nodes, primitives, materials: doc.root.materials.len(), lights };
     let mut clips = Vec::new();
     for (i, animation) in animations.iter().enumerate() {
@@ -61,11 +62,21 @@ impl Scope<'_> {
     /// How many morph targets node `node`'s mesh has (0 without a mesh or targets).
     fn targets(&self, node: usize) -> usize {
         let prims = &self.nodes[node].primitives;
-        prims.iter().filter_map(|&p| self.primitives[p].deformation.as_ref()).map(|d| d.targets.len()).max().unwrap_or(0)
+        prims
+            .iter()
+            .filter_map(|&p| self.primitives[p].deformation.as_ref())
+            .map(|d| d.targets.len())
+            .max()
+            .unwrap_or(0)
     }
 }
 
-fn read_animation(doc: &Document, scope: &Scope, number: usize, animation: &Value) -> Result<Option<AnimationClip>, String> {
+fn read_animation(
+    doc: &Document,
+    scope: &Scope,
+    number: usize,
+    animation: &Value,
+) -> Result<Option<AnimationClip>, String> {
     let name = animation.get("name").and_then(Value::as_str).map(str::to_owned);
     let samplers_json = animation.get("samplers").and_then(Value::as_array).ok_or("it has no samplers array")?;
     let channels_json = animation.get("channels").and_then(Value::as_array).ok_or("it has no channels array")?;
@@ -118,7 +129,10 @@ fn read_animation(doc: &Document, scope: &Scope, number: usize, animation: &Valu
             (Some(w), _) => w,
             (None, Target::Node(n)) => match scope.targets(n) {
                 0 => {
-                    log::warn!("{}: animations[{number}].{loc}: weights for a mesh without morph targets", doc.ctx.file.display());
+                    log::warn!(
+                        "{}: animations[{number}].{loc}: weights for a mesh without morph targets",
+                        doc.ctx.file.display()
+                    );
                     continue;
                 }
                 t => t,

@@ -285,7 +285,9 @@ pub(super) fn primitive_data(
         // Unwelded: vertex i is the file's vertex file_indices[i].
         let map: Option<&[u32]> = (mesh.vertices.len() != n).then_some(&file_indices[..]);
         let (skin, targets) = match map {
-            Some(map) => (skin.map(|s| remap_influences(s, map)), targets.into_iter().map(|t| remap_target(t, map)).collect()),
+            Some(map) => {
+                (skin.map(|s| remap_influences(s, map)), targets.into_iter().map(|t| remap_target(t, map)).collect())
+            }
             None => (skin, targets),
         };
         Deformation::new(&mesh, targets, skin)
@@ -358,7 +360,12 @@ fn read_influences(
     }
     let per_vertex = sets.len() * 4;
     doc.spend(loc, n.saturating_mul(per_vertex * 8))?;
-    let mut skin = SkinWeights { sets: sets.len(), joints: vec![0; n * per_vertex], weights: vec![0.0; n * per_vertex], joint_count: 0 };
+    let mut skin = SkinWeights {
+        sets: sets.len(),
+        joints: vec![0; n * per_vertex],
+        weights: vec![0.0; n * per_vertex],
+        joint_count: 0,
+    };
     let mut highest = 0u32;
     for v in 0..n {
         let mut total = 0.0;
@@ -392,7 +399,12 @@ fn read_influences(
 
 /// The primitive's morph targets: POSITION, NORMAL and TANGENT deltas (each optional), one per
 /// vertex.
-fn read_targets(doc: &Document, loc: &str, prim: &json::mesh::Primitive, n: usize) -> Result<Vec<MorphTarget>, GltfError> {
+fn read_targets(
+    doc: &Document,
+    loc: &str,
+    prim: &json::mesh::Primitive,
+    n: usize,
+) -> Result<Vec<MorphTarget>, GltfError> {
     use json::accessor::Type;
     let ctx = &doc.ctx;
     let mut targets = Vec::new();
@@ -404,7 +416,10 @@ fn read_targets(doc: &Document, loc: &str, prim: &json::mesh::Primitive, n: usiz
             if values.len() / 3 != n {
                 return Err(ctx.err(where_, format!("{} elements but POSITION has {n}", values.len() / 3)));
             }
-            Ok(values.chunks_exact(3).map(|d| [d[0], d[1], d[2]].map(|c| if c.is_finite() { c } else { 0.0 })).collect())
+            Ok(values
+                .chunks_exact(3)
+                .map(|d| [d[0], d[1], d[2]].map(|c| if c.is_finite() { c } else { 0.0 }))
+                .collect())
         };
         let mut target = MorphTarget {
             positions: read(target.positions, "POSITION")?,
@@ -421,9 +436,12 @@ fn read_targets(doc: &Document, loc: &str, prim: &json::mesh::Primitive, n: usiz
 
 fn remap_influences(skin: SkinWeights, map: &[u32]) -> SkinWeights {
     let per_vertex = skin.sets * 4;
-    let pick = |list: &[u32]| map.iter().flat_map(|&v| list[v as usize * per_vertex..][..per_vertex].iter().copied()).collect();
+    let pick = |list: &[u32]| {
+        map.iter().flat_map(|&v| list[v as usize * per_vertex..][..per_vertex].iter().copied()).collect()
+    };
     let joints = pick(&skin.joints);
-    let weights = map.iter().flat_map(|&v| skin.weights[v as usize * per_vertex..][..per_vertex].iter().copied()).collect();
+    let weights =
+        map.iter().flat_map(|&v| skin.weights[v as usize * per_vertex..][..per_vertex].iter().copied()).collect();
     SkinWeights { joints, weights, ..skin }
 }
 

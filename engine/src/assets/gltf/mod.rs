@@ -34,8 +34,8 @@ use gltf::json;
 
 use super::deform::Deformation;
 use super::mesh::MeshData;
-use crate::animation::AnimationClip;
 use super::texture::TextureData;
+use crate::animation::AnimationClip;
 use crate::ecs::{Camera, Light, PbrMaterial, SamplerSettings, Transform, UvTransform};
 pub use stream::{GltfStream, StreamEvent};
 
@@ -261,13 +261,17 @@ pub fn parse_gltf_bytes(path: &Path, bytes: Vec<u8>, scene: Option<usize>) -> Re
         }
         true
     })?;
-    let mut data = parsed
-        .into_inner()
-        .ok()
-        .flatten()
-        .ok_or_else(|| GltfError { file: path.to_path_buf(), location: "file".into(), message: "not parsed".into() })?;
+    let mut data = parsed.into_inner().ok().flatten().ok_or_else(|| GltfError {
+        file: path.to_path_buf(),
+        location: "file".into(),
+        message: "not parsed".into(),
+    })?;
     if !data.materials.iter().all(|m| m.textures.iter().all(Option::is_none)) {
-        return Err(GltfError { file: path.to_path_buf(), location: "images".into(), message: "in-memory files have no images".into() });
+        return Err(GltfError {
+            file: path.to_path_buf(),
+            location: "images".into(),
+            message: "in-memory files have no images".into(),
+        });
     }
     data.timings = timings;
     Ok(data)

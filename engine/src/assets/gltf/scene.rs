@@ -162,7 +162,8 @@ pub(super) fn read_scene(
             }
             None => None,
         };
-        let light_index = node.extensions.as_ref().and_then(|e| e.khr_lights_punctual.as_ref()).map(|l| l.light.value());
+        let light_index =
+            node.extensions.as_ref().and_then(|e| e.khr_lights_punctual.as_ref()).map(|l| l.light.value());
         let light = match light_index {
             Some(l) => {
                 let desc = lights.and_then(|ls| ls.lights.get(l)).ok_or_else(|| {
@@ -228,9 +229,13 @@ fn read_skins(
     for (i, &(gltf_node, _)) in order.iter().enumerate() {
         let Some(skin_index) = root.nodes[gltf_node].skin.map(|s| s.value()) else { continue };
         let loc = format!("nodes[{gltf_node}]");
-        let skinned = nodes[i].primitives.iter().any(|&p| primitives[p].deformation.as_ref().is_some_and(|d| d.skin.is_some()));
+        let skinned =
+            nodes[i].primitives.iter().any(|&p| primitives[p].deformation.as_ref().is_some_and(|d| d.skin.is_some()));
         if !skinned {
-            log::warn!("{}: {loc} has a skin but its mesh has no JOINTS_0 and WEIGHTS_0; drawn unskinned", ctx.file.display());
+            log::warn!(
+                "{}: {loc} has a skin but its mesh has no JOINTS_0 and WEIGHTS_0; drawn unskinned",
+                ctx.file.display()
+            );
             continue;
         }
         let index = match read.entry(skin_index) {
@@ -250,7 +255,10 @@ fn read_skins(
                     .enumerate()
                     .map(|(k, j)| {
                         node_of.get(&j.value()).copied().ok_or_else(|| {
-                            ctx.err(format!("{sloc}.joints[{k}]"), format!("node {} is not a node of the scene", j.value()))
+                            ctx.err(
+                                format!("{sloc}.joints[{k}]"),
+                                format!("node {} is not a node of the scene", j.value()),
+                            )
                         })
                     })
                     .collect::<Result<Vec<_>, _>>()?;
@@ -261,7 +269,11 @@ fn read_skins(
                         if values.len() / 16 != joints.len() {
                             return Err(ctx.err(
                                 mloc,
-                                format!("{} matrices for {} joints (one per joint is needed)", values.len() / 16, joints.len()),
+                                format!(
+                                    "{} matrices for {} joints (one per joint is needed)",
+                                    values.len() / 16,
+                                    joints.len()
+                                ),
                             ));
                         }
                         if let Some(bad) = values.iter().position(|v| !v.is_finite()) {
@@ -278,7 +290,8 @@ fn read_skins(
         };
         let joint_count = skins[index].joints.len();
         for &p in &nodes[i].primitives {
-            let Some(used) = primitives[p].deformation.as_ref().and_then(|d| d.skin.as_ref()).map(|s| s.joint_count) else {
+            let Some(used) = primitives[p].deformation.as_ref().and_then(|d| d.skin.as_ref()).map(|s| s.joint_count)
+            else {
                 continue;
             };
             if used > joint_count {
@@ -325,7 +338,8 @@ pub(super) fn scene_uses(root: &json::Root, scene: Option<usize>, animation_acce
     for primitive in meshes.iter().flat_map(|m| &m.primitives) {
         accessors.extend(primitive.attributes.values().chain(primitive.indices.as_ref()).map(|a| a.value()));
         for target in primitive.targets.iter().flatten() {
-            accessors.extend([target.positions, target.normals, target.tangents].into_iter().flatten().map(|a| a.value()));
+            accessors
+                .extend([target.positions, target.normals, target.tangents].into_iter().flatten().map(|a| a.value()));
         }
         if let Some(used) = primitive.material.and_then(|m| materials.get_mut(m.value())) {
             *used = true;
