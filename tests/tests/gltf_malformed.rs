@@ -434,7 +434,7 @@ fn files_the_specification_allows_load_with_a_warning_where_something_is_left_ou
         ("texture-without-source", sourceless, (2, 1), false, Some("has no source")),
         ("scene-without-nodes", scene_without_nodes, (0, 0), true, Some("has no nodes")),
         ("no-scene", no_scene, (0, 0), true, Some("has no scene")),
-        ("animation-pointer-channel", pointer_animation, (2, 1), true, Some("animation(s) ignored")),
+        ("animation-pointer-channel", pointer_animation, (2, 1), true, Some("the animation is dropped")),
         ("extras-not-objects", odd_extras, (2, 1), true, None),
         ("integers-as-floats", float_integers, (2, 1), true, None),
         ("unused-buffers-without-data", unused_data, (2, 1), true, None),
@@ -480,8 +480,9 @@ fn parts_this_loader_leaves_out_load_with_a_warning_naming_them() {
     degenerate["nodes"][0]["rotation"] = json!([0.0, 0.0, 0.0, 0.0]);
     degenerate["materials"][0]["pbrMetallicRoughness"]["metallicFactor"] = json!(2.0);
     degenerate["materials"][0]["pbrMetallicRoughness"]["roughnessFactor"] = json!(-1.0);
-    // A skin (the child node its one joint) on the triangle's node, and a morph target that moves
-    // every vertex by its normal with weight 0.5: neither is applied yet.
+    // A skin (the child node its one joint) on the triangle's node, whose mesh has no joints or
+    // weights to skin it by; and a morph target with weight 0.5, which is read and drawn (no
+    // warning: `tests/tests/animation.rs` poses such files).
     let mut skinned = valid();
     skinned["skins"] = json!([{"joints": [1]}]);
     skinned["nodes"][0]["skin"] = json!(0);
@@ -502,20 +503,12 @@ fn parts_this_loader_leaves_out_load_with_a_warning_naming_them() {
         ),
         ("degenerate-values", degenerate, 1, None),
         (
-            "skinned",
+            "skin-without-joints",
             skinned,
             1,
-            Some("1 skin(s) ignored: skinning is not supported yet; skinned meshes are drawn in their bind pose"),
+            Some("nodes[0] has a skin but its mesh has no JOINTS_0 and WEIGHTS_0; drawn unskinned"),
         ),
-        (
-            "morph-targets",
-            morphed,
-            1,
-            Some(
-                "morph targets of 1 mesh(es) ignored: morph targets are not supported yet; the meshes are drawn in \
-                 their base shape",
-            ),
-        ),
+        ("morph-targets", morphed, 1, None),
     ];
     for (name, model, primitives, warning) in cases {
         let path = dir.join(format!("{name}.gltf"));
