@@ -5,7 +5,10 @@
 //! ```text
 //!  hecs::World            systems::run_frame (one ordered list, every frame)
 //!  ───────────            ─────────────────────────────────────────────────
+//!  AnimationPlayer   ──▶ 0. apply_animations     ──▶ Transform, MorphWeights, PbrMaterial, Light
 //!  Transform, Parent ──▶ 1. propagate_transforms ──▶ GlobalTransform
+//!  Deform, Skin,     ──▶    pose_meshes          ──▶ each deformed entity's posed copy, its pose
+//!   MorphWeights                                     uploaded a page of copies at a time
 //!  Mesh, PbrMaterial ──▶ 2. upload_instances     ──▶ InstanceTable (one slot of matrices per
 //!   + GlobalTransform                                 entity, written only when it moved; a
 //!                                                     batch per mesh, material and pipeline)
@@ -14,6 +17,8 @@
 //!  Light             ──▶ 3. upload_lights        ──▶ light buffer (written only when changed),
 //!                                                     sun direction, environment uniforms
 //!  Camera            ──▶ 4. render::graph::render_frame
+//!                           deform  ─▶ the posed copies whose poses changed, one compute
+//!                                      dispatch a page of copies (skins, morph targets)
 //!                           cull    ─▶ the instances in the frustum, grouped by batch into
 //!                                      the visible-index list (one instanced draw a batch)
 //!                           gather  ─▶ their matrices copied in that order into the drawn
@@ -49,7 +54,12 @@
 //! the split sum, energy compensation, specular occlusion) or a material input, picked by one
 //! switch in `pbr.wgsl` (`mode_radiance`, on the pipeline constant `MODE`); a [`Wipe`] shows other settings right of a split on the same frame, and
 //! [`probe_pixel`] reads one pixel in every mode. [`pick`] finds the drawn entity under a pixel
-//! ([`pixel_ray`]) on the meshes' CPU copies.
+//! ([`pixel_ray`]) on the meshes' CPU copies (skinned and morphed ones posed on the CPU).
+//!
+//! Animation ([`animation`]): a model's clips play through the [`AnimationPlayer`] on its root;
+//! [`advance_animations`] is the app's clock and [`apply_animations`] the first system of a
+//! frame. Skinned and morphed meshes ([`Skin`], [`MorphWeights`], [`Deform`]) are posed on the
+//! GPU into a copy per entity ([`systems::pose_meshes`]); meshes without them stay instanced.
 //!
 //! Environments enter through [`Renderer::load_environment`]: [`ibl`] reads a panorama, cube
 //! faces, the procedural sky or a colour on the CPU ([`ibl::read_source`], cache lookup included),
@@ -71,10 +81,11 @@
 //!
 //! ```text
 //!  systems     the frame's order (run_frame, render_image, probe_pixel, warm_up, warm_up_for), model
-//!              streaming, prefabs, the figure list and its swap system, picking, recovery
-//!              from a lost device
+//!              streaming, prefabs, the figure list and its swap system, posing skinned and
+//!              morphed meshes, picking, recovery from a lost device
 //!  render      Renderer, the facade over GpuScene (GPU caches, instances, lights, environment:
-//!              what the systems upload into) and the frame's passes (targets, PBR, tonemap, UI,
+//!              what the systems upload into, posed copies) and the frame's passes (targets,
+//!              deform, shadow, PBR, tonemap, UI,
 //!              the frame graph, the pixel probe), which read it through a PassContext
 //!  reference   (beside render; neither uses the other) CPU ground truth: BRDF and BSDF, sky,
 //!              the path tracer
@@ -83,9 +94,10 @@
 //!  gpu, compare
 //!              device bring-up, shader sources (every path into shaders/), readback;
 //!              image comparison (FLIP, RMSE, PSNR)
-//!  assets      CPU data from code and files: meshes, textures, environments, glTF
-//!  ecs, settings, modes, settings_file, color, tonemap, error, camera, image_io, parallel
-//!              components; how a frame looks (BRDF variants, shading modes, the wipe,
+//!  assets      CPU data from code and files: meshes and their deformations, textures,
+//!              environments, glTF, the generated sample files
+//!  ecs, animation, settings, modes, settings_file, color, tonemap, error, camera, image_io, parallel
+//!              components; clips, samplers and the animation systems; how a frame looks (BRDF variants, shading modes, the wipe,
 //!              tone curve) and its text file; sRGB; the tone curves on the CPU; errors;
 //!              the orbit camera; image files; the frame's two threads
 //! ```
