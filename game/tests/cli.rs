@@ -871,3 +871,58 @@ fn fit_none_frames_damaged_helmet_as_its_render_fidelity_scenario() {
     let (width_none, width_unit) = (none.2 - none.0, unit.2 - unit.0);
     assert!(width_unit * 5 < width_none * 4, "unit fit {unit:?} vs none {none:?}");
 }
+
+#[test]
+fn render_poses_a_clip_writes_a_sequence_and_bench_times_skinned_figures() {
+    let dir = scratch("animation");
+    let pattern = dir.join("curl-{frame}.png");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let size = ["--width", "64", "--height", "64", "--background", "0.2,0.2,0.2"];
+    let clip = ["--model", "tentacle", "--animation", "curl", "--time", "0.5"];
+    let out = game(
+        &[&["render", "--out", pattern.to_str().unwrap(), "--frames", "3", "--fps", "1"], &size[..], &clip].concat(),
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let frames: Vec<image::RgbaImage> =
+        (0..3).map(|k| image::open(dir.join(format!("curl-{k:04}.png"))).unwrap().to_rgba8()).collect();
+    // 0.5, 1.5 and 2.5 s into the 3 s curl: the middle frame bends furthest, the outer two alike.
+    assert_ne!(frames[0], frames[1], "the pose changes between frames");
+    let differing =
+        |a: &image::RgbaImage, b: &image::RgbaImage| a.pixels().zip(b.pixels()).filter(|(p, q)| p != q).count();
+    assert!(
+        differing(&frames[0], &frames[2]) < differing(&frames[0], &frames[1]),
+        "0.5 s and 2.5 s mirror each other in time"
+    );
+    // The one-frame render at the middle time is the sequence's middle frame.
+    let single = dir.join("single.png");
+    let one = ["--model", "tentacle", "--animation", "1", "--time", "1.5"];
+    let out = game(&[&["render", "--out", single.to_str().unwrap()], &size[..], &one].concat());
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(image::open(&single).unwrap().to_rgba8(), frames[1], "--animation by index, --time");
+
+    // Bad requests are one line each.
+    let cases: [(&[&str], &str); 3] = [
+        (&["render", "--out", "x.png", "--frames", "2"], "--out must contain {frame}"),
+        (
+            &["render", "--out", "x.png", "--model", "tentacle", "--animation", "walk"],
+            "the figure's clips are 0: sway, 1: curl, 2: glow",
+        ),
+        (&["render", "--out", "x.png", "--model", "sphere", "--animation", "0"], "the figure has no animations"),
+    ];
+    for (args, expected) in cases {
+        let out = game(args);
+        assert_eq!(out.status.code(), Some(1), "{args:?}");
+        let lines = error_lines(&out);
+        assert!(lines.len() == 1 && lines[0].contains(expected), "{args:?}: {lines:?}");
+    }
+
+    let out = game(&["bench", "--scene", "skinned", "--n", "3", "--frames", "2", "--width", "48", "--height", "32"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let line = json_line(&out);
+    assert_eq!(line["scene"], "skinned");
+    assert_eq!(line["skinned"]["entities"], 3);
+    for field in ["cpu_us_per_entity", "systems_us_per_entity", "wall_ns_per_vertex"] {
+        assert!(line["skinned"][field].as_f64().is_some_and(|v| v > 0.0), "{field}: {line}");
+    }
+}
