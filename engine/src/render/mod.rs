@@ -298,22 +298,7 @@ impl Renderer {
             self.scene.meshes.get(handle).ok_or_else(|| EngineError::InvalidHandle(format!("no mesh {handle:?}")))?;
         encoder.copy_buffer_to_buffer(&mesh.vertex_buffer, mesh.vertices.start, &readback, 0, size);
         gpu.queue.submit([encoder.finish()]);
-        let slice = readback.slice(..);
-        let (sender, receiver) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = sender.send(r);
-        });
-        gpu.wait_idle()?;
-        receiver
-            .recv()
-            .map_err(|_| gpu.error("reading vertices", "the map callback never ran".into()))?
-            .map_err(|e| gpu.error("reading vertices", e.to_string()))?;
-        let vertices = slice
-            .get_mapped_range()
-            .map(|view| bytemuck::pod_collect_to_vec(&view))
-            .map_err(|e| gpu.error("reading vertices", e.to_string()));
-        readback.unmap();
-        vertices
+        Ok(bytemuck::pod_collect_to_vec(&crate::gpu::readback::map_buffer(gpu, &readback)?))
     }
 
     /// The posed copy `entity` draws, if it is deformed.

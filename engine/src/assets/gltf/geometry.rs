@@ -189,11 +189,7 @@ pub(super) fn primitive_data(
     let read_matching =
         |semantic: Semantic, name: &str, types: &[Type]| -> Result<Option<(Vec<f32>, usize)>, GltfError> {
             let Some(index) = attribute(semantic) else { return Ok(None) };
-            let (values, comps) = doc.read_floats(index, &attr_loc(name), types)?;
-            if values.len() / comps != n {
-                return Err(ctx.err(attr_loc(name), format!("{} elements but POSITION has {n}", values.len() / comps)));
-            }
-            Ok(Some((values, comps)))
+            per_vertex(doc, index, &attr_loc(name), types, n).map(Some)
         };
     let normals = read_matching(Semantic::Normals, "NORMAL", &[Type::Vec3])?;
     let tangents = read_matching(Semantic::Tangents, "TANGENT", &[Type::Vec4])?;
@@ -317,6 +313,22 @@ fn mesh_weights(doc: &Document, mesh_index: usize, targets: usize) -> Vec<f32> {
     }
 }
 
+/// Accessor `index` read as one value per vertex of the primitive's `n` (an error naming
+/// `location` for any other count): its floats and components per value.
+fn per_vertex(
+    doc: &Document,
+    index: usize,
+    location: &str,
+    types: &[json::accessor::Type],
+    n: usize,
+) -> Result<(Vec<f32>, usize), GltfError> {
+    let (values, comps) = doc.read_floats(index, location, types)?;
+    if values.len() / comps != n {
+        return Err(doc.ctx.err(location, format!("{} elements but POSITION has {n}", values.len() / comps)));
+    }
+    Ok((values, comps))
+}
+
 /// Most four-joint influence sets a vertex may have (`JOINTS_0`..`JOINTS_7`: 32 joints).
 pub(super) const MAX_INFLUENCE_SETS: usize = 8;
 
@@ -346,12 +358,7 @@ fn read_influences(
             break;
         }
         let read = |index: usize, name: String| -> Result<Vec<f32>, GltfError> {
-            let where_ = format!("{loc}.attributes.{name}");
-            let (values, _) = doc.read_floats(index, &where_, &[Type::Vec4])?;
-            if values.len() / 4 != n {
-                return Err(ctx.err(where_, format!("{} elements but POSITION has {n}", values.len() / 4)));
-            }
-            Ok(values)
+            Ok(per_vertex(doc, index, &format!("{loc}.attributes.{name}"), &[Type::Vec4], n)?.0)
         };
         sets.push((read(joints, format!("JOINTS_{set}"))?, read(weights, format!("WEIGHTS_{set}"))?));
     }
@@ -406,16 +413,11 @@ fn read_targets(
     n: usize,
 ) -> Result<Vec<MorphTarget>, GltfError> {
     use json::accessor::Type;
-    let ctx = &doc.ctx;
     let mut targets = Vec::new();
     for (t, target) in prim.targets.iter().flatten().enumerate() {
         let read = |index: Option<json::Index<json::Accessor>>, name: &str| -> Result<Vec<[f32; 3]>, GltfError> {
             let Some(index) = index else { return Ok(Vec::new()) };
-            let where_ = format!("{loc}.targets[{t}].{name}");
-            let (values, _) = doc.read_floats(index.value(), &where_, &[Type::Vec3])?;
-            if values.len() / 3 != n {
-                return Err(ctx.err(where_, format!("{} elements but POSITION has {n}", values.len() / 3)));
-            }
+            let (values, _) = per_vertex(doc, index.value(), &format!("{loc}.targets[{t}].{name}"), &[Type::Vec3], n)?;
             Ok(values
                 .chunks_exact(3)
                 .map(|d| [d[0], d[1], d[2]].map(|c| if c.is_finite() { c } else { 0.0 }))
