@@ -69,9 +69,15 @@ mod tests {
         let (list, first) = crate::scene::figure_list(&scene, true);
         assert_eq!(
             list,
-            vec![FigureSource::Sphere, FigureSource::Grid, FigureSource::Glass, FigureSource::File(helmet.clone())]
+            vec![
+                FigureSource::Sphere,
+                FigureSource::Grid,
+                FigureSource::Glass,
+                FigureSource::Tentacle,
+                FigureSource::File(helmet.clone())
+            ]
         );
-        assert_eq!(first, 3, "the helmet is shown first");
+        assert_eq!(first, 4, "the helmet is shown first");
         assert_eq!(scene.env, EnvironmentSource::Panorama(panorama.clone()));
         // What ships is a whole model and a readable panorama, not a stub.
         let model = engine::assets::gltf::parse_gltf(&helmet, None).expect("the shipped helmet parses");
