@@ -526,10 +526,17 @@ fn parts_this_loader_leaves_out_load_with_a_warning_naming_them() {
         if name == "orthographic-camera" {
             assert!(data.nodes.iter().all(|n| n.camera.is_none()), "{name}: the node has no camera");
         }
-        if name == "skinned" || name == "morph-targets" {
-            // The bind pose / base shape: the triangle as its vertices are.
+        if name == "skin-without-joints" || name == "morph-targets" {
+            // The mesh's own vertices are the base shape (a pose is drawn from them).
             let positions: Vec<[f32; 3]> = data.primitives[0].mesh.vertices.iter().map(|v| v.position).collect();
             assert_eq!(positions, [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], "{name}");
+        }
+        if name == "skin-without-joints" {
+            assert!(data.skins.is_empty() && data.nodes[0].skin.is_none(), "{name}: drawn unskinned");
+        }
+        if name == "morph-targets" {
+            let deformation = data.primitives[0].deformation.as_ref().expect("the morph target is read");
+            assert_eq!((deformation.targets.len(), data.primitives[0].weights.clone()), (1, vec![0.5]), "{name}");
         }
         if name == "degenerate-values" {
             let m = &data.materials[0];

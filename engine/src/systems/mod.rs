@@ -1,6 +1,6 @@
 //! Systems: plain functions over the world, run in one fixed order each frame by [`run_frame`];
-//! the headless frame ([`render_image`]) and the renderer's warm-up built on it; and models
-//! streamed into the world ([`model`]). This layer knows both the world and the renderer; the
+//! the headless frame ([`render_image`]) and the renderer's warm-up built on it; models
+//! streamed into the world ([`model`]); and skinned and morphed meshes posed ([`pose_meshes`]). This layer knows both the world and the renderer; the
 //! renderer knows nothing of it.
 
 mod deform;
@@ -41,8 +41,9 @@ use crate::render::{OFFSCREEN_FORMAT, Renderer};
 
 /// One frame, in order: THE list of what a frame runs (every other description of the frame's
 /// order links here). The systems bring the GPU scene up to date with the world
-/// ([`update_scene`]: transforms, instances and materials, lights), then the render graph draws
-/// it ([`graph::render_frame`]: instance gather, PBR, tonemap with the background, UI).
+/// ([`update_scene`]: animations, transforms, poses, instances and materials, lights), then the
+/// render graph draws it ([`graph::render_frame`]: deform, instance gather, shadows, PBR, tonemap
+/// with the background, UI).
 pub fn run_frame(world: &mut hecs::World, renderer: &mut Renderer, output: FrameOutput<'_>) -> Result<()> {
     update_scene(world, renderer)?;
     graph::render_frame(world, renderer, output)

@@ -12,8 +12,9 @@
 //! | the file, GLB chunks, URIs, buffers | `file.rs` |
 //! | accessors and buffer views (checked arithmetic, strides, sparse, the memory budget) | `accessor.rs` |
 //! | materials, samplers, texture transforms, which images each colour space needs | `material.rs` |
-//! | primitives to triangle meshes: indices, normals, MikkTSpace tangents | `geometry.rs` |
-//! | the scene's node tree, transforms, cameras, lights, bounds | `scene.rs` |
+//! | primitives to triangle meshes: indices, normals, MikkTSpace tangents, skin influences, morph targets | `geometry.rs` |
+//! | the scene's node tree, transforms, cameras, lights, skins, bounds | `scene.rs` |
+//! | animations from their JSON: samplers, channels, `KHR_animation_pointer` targets | `animation.rs` |
 //! | images: sizes from headers against the budget, parallel decoding with mips | `images.rs` |
 //! | the whole read on a worker thread, handed over event by event | `stream.rs` |
 
