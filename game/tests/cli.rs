@@ -925,4 +925,10 @@ fn render_poses_a_clip_writes_a_sequence_and_bench_times_skinned_figures() {
     for field in ["cpu_us_per_entity", "systems_us_per_entity", "wall_ns_per_vertex"] {
         assert!(line["skinned"][field].as_f64().is_some_and(|v| v > 0.0), "{field}: {line}");
     }
+    // GPU time per vertex where the adapter has timestamps (null where it has none).
+    let gpu = &line["skinned"]["gpu_ns_per_vertex"];
+    assert!(
+        gpu.is_null() == line["gpu_frame_ms"].is_null() && (gpu.is_null() || gpu.as_f64().unwrap() > 0.0),
+        "{line}"
+    );
 }

@@ -287,6 +287,9 @@ fn run_scene(args: &BenchArgs, scene: frames::SceneName) -> anyhow::Result<()> {
                 "cpu_us_per_entity": rounded(median(times.cpu.clone()) * 1e3 / entities, 3),
                 "systems_us_per_entity": systems_ms.map(|ms| rounded(ms * 1e3 / entities, 3)),
                 "wall_ns_per_vertex": rounded(median(times.wall.clone()) * 1e6 / vertices, 3),
+                // The whole frame's GPU time (where the adapter has timestamps) per posed vertex.
+                "gpu_ns_per_vertex": (!times.gpu.is_empty())
+                    .then(|| rounded(median(times.gpu.iter().map(|t| t.total_ms).collect()) * 1e6 / vertices, 3)),
             })
         });
         let gpu_pass_ms = if times.gpu.is_empty() {
