@@ -9,7 +9,6 @@ use glam::Vec3;
 use std::sync::Arc;
 
 use super::prefab::{Prefab, PrefabAnimation, PrefabDeform, PrefabNode, free_resources};
-use crate::assets::Deformation;
 use crate::assets::gltf::{GltfError, GltfEvent, GltfStream, ModelData, StreamEvent};
 use crate::assets::texture::TextureData;
 use crate::ecs::{MeshHandle, PbrMaterial, TextureHandle, TextureSlot, Transform};
@@ -290,20 +289,16 @@ pub fn build_prefab(
         ..Prefab::default()
     };
     let mut data = data;
+    // Per primitive, whether it has skin influences and how many morph targets: what the nodes
+    // below need once the deformations have moved to the renderer.
+    let shapes: Vec<Option<(bool, usize)>> =
+        data.primitives.iter().map(|p| p.deformation.as_ref().map(|d| (d.skin.is_some(), d.targets.len()))).collect();
     for primitive in &mut data.primitives {
         let uploaded = renderer.add_mesh(&primitive.mesh).and_then(|mesh| {
             prefab.meshes.push(mesh);
             prefab.gpu_bytes += renderer.mesh_bytes(mesh).unwrap_or(0);
-            // The deformation moves to the renderer; the flags stay for the nodes below.
             match primitive.deformation.take() {
-                Some(deformation) => {
-                    primitive.deformation = Some(Deformation {
-                        targets: vec![Default::default(); deformation.targets.len()],
-                        skin: deformation.skin.as_ref().map(|_| Default::default()),
-                        ..Default::default()
-                    });
-                    renderer.add_deformation(mesh, deformation)
-                }
+                Some(deformation) => renderer.add_deformation(mesh, deformation),
                 None => Ok(()),
             }
         });
@@ -352,13 +347,13 @@ pub fn build_prefab(
         for &p in &node.primitives {
             let primitive = &data.primitives[p];
             let material = primitive.material.map(|m| materials[m]).unwrap_or_default();
-            let deform = primitive.deformation.as_ref().and_then(|d| {
-                let skin = node.skin.filter(|_| d.skin.is_some()).map(|s| &data.skins[s]);
-                (skin.is_some() || !d.targets.is_empty()).then(|| PrefabDeform {
+            let deform = shapes[p].and_then(|(skinned, targets)| {
+                let skin = node.skin.filter(|_| skinned).map(|s| &data.skins[s]);
+                (skin.is_some() || targets > 0).then(|| PrefabDeform {
                     // Joints are earlier or later nodes: mapped once every node has its index.
                     skin: skin.map(|s| (s.joints.clone(), Arc::from(s.inverse_bind.as_slice()))),
                     weights: match &node.weights {
-                        Some(w) if w.len() == d.targets.len() => w.clone(),
+                        Some(w) if w.len() == targets => w.clone(),
                         _ => primitive.weights.clone(),
                     },
                 })
