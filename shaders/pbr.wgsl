@@ -14,6 +14,9 @@ override ALPHA_TEST: bool = false;
 override BLEND: bool = false;
 override DOUBLE_SIDED: bool = false;
 override UNLIT: bool = false;
+// KHR_materials_clearcoat with a coat (PipelineKey::clearcoat): without it the coat's lobe,
+// textures and lookups are compiled out.
+override CLEARCOAT: bool = false;
 
 // False in the variant for black environment maps (IblMaps::lights): every environment term is
 // zero, and the three environment lookups are compiled out.
@@ -60,6 +63,16 @@ const MODE_GEOMETRIC_NORMAL: u32 = 23u;
 const MODE_TANGENT: u32 = 24u;
 const MODE_SHADING_NORMAL: u32 = 25u;
 const MODE_SHADOW: u32 = 26u;
+const MODE_CLEARCOAT: u32 = 27u;
+const MODE_DIRECT_CLEARCOAT: u32 = 28u;
+const MODE_IBL_CLEARCOAT: u32 = 29u;
+const MODE_CLEARCOAT_FRESNEL: u32 = 30u;
+const MODE_CLEARCOAT_FACTOR: u32 = 31u;
+const MODE_CLEARCOAT_ROUGHNESS: u32 = 32u;
+const MODE_CLEARCOAT_NORMAL: u32 = 33u;
+const MODE_SPECULAR_WEIGHT: u32 = 34u;
+const MODE_SPECULAR_COLOR: u32 = 35u;
+const MODE_IOR: u32 = 36u;
 
 
 
@@ -254,6 +267,13 @@ struct MaterialSamples {
     normal: vec3<f32>,
     occlusion: f32,
     emissive: vec3<f32>,
+    // KHR_materials_specular: strength (A) and colour (RGB).
+    specular: f32,
+    specular_color: vec3<f32>,
+    // KHR_materials_clearcoat: factor (R), roughness (G), the coat's tangent-space normal.
+    clearcoat: f32,
+    clearcoat_roughness: f32,
+    clearcoat_normal: vec3<f32>,
 }
 
 // Every texture is sampled here, before any discard: implicit-derivative sampling must stay in
@@ -268,6 +288,11 @@ fn sample_material(in: VertexOutput) -> MaterialSamples {
         m.occlusion = m.metallic_roughness.r;
     }
     m.emissive = sample_slot(emissive_texture, emissive_sampler, in, 4u, TEXTURE_EMISSIVE, vec4<f32>(1.0)).rgb;
+    m.specular = sample_slot(specular_texture, specular_sampler, in, 5u, TEXTURE_SPECULAR, vec4<f32>(1.0)).a;
+    m.specular_color = sample_slot(specular_color_texture, specular_color_sampler, in, 6u, TEXTURE_SPECULAR_COLOR, vec4<f32>(1.0)).rgb;
+    m.clearcoat = sample_slot(clearcoat_texture, clearcoat_sampler, in, 7u, TEXTURE_CLEARCOAT, vec4<f32>(1.0)).r;
+    m.clearcoat_roughness = sample_slot(clearcoat_roughness_texture, clearcoat_roughness_sampler, in, 8u, TEXTURE_CLEARCOAT_ROUGHNESS, vec4<f32>(1.0)).g;
+    m.clearcoat_normal = sample_slot(clearcoat_normal_texture, clearcoat_normal_sampler, in, 9u, TEXTURE_CLEARCOAT_NORMAL, vec4<f32>(0.5, 0.5, 1.0, 1.0)).xyz * 2.0 - 1.0;
     return m;
 }
 
@@ -321,6 +346,17 @@ struct Surface {
     // Unit vector towards the camera.
     v: vec3<f32>,
     position: vec3<f32>,
+    // The core BRDF's F0 and F90 (KHR_materials_ior and KHR_materials_specular included), and
+    // the specular strength and colour they are made from.
+    reflect: Reflectance,
+    specular: f32,
+    specular_color: vec3<f32>,
+    // KHR_materials_clearcoat: factor, perceptual roughness, normal, and the layering weight
+    // factor x Fresnel (0 in the variant without a coat).
+    clearcoat: f32,
+    clearcoat_roughness: f32,
+    clearcoat_normal: vec3<f32>,
+    clearcoat_fresnel: f32,
 }
 
 fn surface_at(in: VertexOutput, front_facing: bool, m: MaterialSamples, base: vec4<f32>) -> Surface {
@@ -345,6 +381,30 @@ fn surface_at(in: VertexOutput, front_facing: bool, m: MaterialSamples, base: ve
     }
     s.v = normalize(frame_data.camera_position - in.world_position);
     s.position = in.world_position;
+    s.specular = clamp(material.specular * m.specular, 0.0, 1.0);
+    s.specular_color = material.specular_color * m.specular_color;
+    s.reflect = reflectance(s.base_color.rgb, s.metallic, material.ior, s.specular, s.specular_color);
+    if (CLEARCOAT) {
+        s = coat_at(m, s);
+    }
+    return s;
+}
+
+// KHR_materials_clearcoat's inputs: without a coat normal texture the coat has the geometry's
+// normal, not the base's normal map (the specification).
+fn coat_at(m: MaterialSamples, base: Surface) -> Surface {
+    var s = base;
+    s.clearcoat = clamp(material.clearcoat * m.clearcoat, 0.0, 1.0);
+    s.clearcoat_roughness = clamp(material.clearcoat_roughness * m.clearcoat_roughness, 0.0, 1.0);
+    s.clearcoat_normal = s.geometric_normal;
+    if ((TEXTURES & TEXTURE_CLEARCOAT_NORMAL) != 0u && s.tbn.has_frame) {
+        let scale = material.clearcoat_normal_scale;
+        let mapped = mat3x3<f32>(s.tbn.t, s.tbn.b, s.tbn.n) * vec3<f32>(m.clearcoat_normal.xy * scale, m.clearcoat_normal.z);
+        if (dot(mapped, mapped) > 1e-12) {
+            s.clearcoat_normal = normalize(mapped);
+        }
+    }
+    s.clearcoat_fresnel = clearcoat_fresnel(s.clearcoat_normal, s.v, s.clearcoat);
     return s;
 }
 
@@ -353,6 +413,10 @@ fn surface_at(in: VertexOutput, front_facing: bool, m: MaterialSamples, base: ve
 struct Lighting {
     direct_diffuse: vec3<f32>,
     direct_specular: vec3<f32>,
+    // The clear coat's light, from the lights and from the environment, weighted by its
+    // Fresnel mix (the lobes under it are scaled by what the mix leaves them).
+    direct_clearcoat: vec3<f32>,
+    ibl_clearcoat: vec3<f32>,
     // The BRDF's factors for the first light, for the per-light term views.
     first: BrdfLobes,
     // The visibility past its shadow casters of the light MODE_SHADOW shows (the first, but in
@@ -373,16 +437,23 @@ fn evaluate_lights(s: Surface, shading: ShadingSwitches) -> Lighting {
     out.shown_visibility = 1.0;
     for (var i = 0u; i < count; i = i + 1u) {
         let l = sample_light(i, s.position);
-        let lobes = brdf_lobes(s.n, s.v, l.l, s.base_color.rgb, s.metallic, s.roughness, shading.visibility, shading.diffuse);
+        let lobes = brdf_lobes(s.n, s.v, l.l, s.base_color.rgb, s.metallic, s.roughness, s.reflect, shading.visibility, shading.diffuse);
+        var coat = 0.0;
+        if (CLEARCOAT) {
+            coat = clearcoat_direct(s.clearcoat_normal, s.v, l.l, s.clearcoat_roughness, shading.visibility);
+        }
         // Where the light cannot reach the surface its visibility changes nothing, and is not
         // read (llvmpipe skips a branch no pixel of a block takes); but for the shadow mode.
         var visibility = 1.0;
-        if (lobes.n_dot_l > 0.0 || MODE == MODE_SHADOW || MODE == DYNAMIC) {
+        if (lobes.n_dot_l > 0.0 || coat > 0.0 || MODE == MODE_SHADOW || MODE == DYNAMIC) {
             visibility = light_visibility(i, s.position, s.geometric_normal, l.l);
         }
         let irradiance = l.irradiance * (lobes.n_dot_l * visibility);
         out.direct_diffuse = out.direct_diffuse + lobes.diffuse * irradiance;
         out.direct_specular = out.direct_specular + lobes.specular * irradiance;
+        if (CLEARCOAT) {
+            out.direct_clearcoat = out.direct_clearcoat + l.irradiance * (coat * visibility);
+        }
         if (i == 0u) {
             out.first = lobes;
         }
@@ -393,10 +464,28 @@ fn evaluate_lights(s: Surface, shading: ShadingSwitches) -> Lighting {
     return out;
 }
 
+// KHR_materials_clearcoat's layering: mix(material, coat, factor x Fresnel) for reflected
+// light, emission x (1 - factor x Fresnel) (the coat lies over it).
+fn coat_lighting(s: Surface, lit: Lighting) -> Lighting {
+    var out = lit;
+    let under = 1.0 - s.clearcoat_fresnel;
+    out.direct_diffuse = lit.direct_diffuse * under;
+    out.direct_specular = lit.direct_specular * under;
+    out.indirect.diffuse = lit.indirect.diffuse * under;
+    out.indirect.specular = lit.indirect.specular * under;
+    out.emitted = lit.emitted * under;
+    out.direct_clearcoat = lit.direct_clearcoat * s.clearcoat_fresnel;
+    out.ibl_clearcoat = vec3<f32>(0.0);
+    if (ENVIRONMENT) {
+        out.ibl_clearcoat = clearcoat_indirect(s.clearcoat_normal, s.v, s.clearcoat_roughness, s.ao) * s.clearcoat_fresnel;
+    }
+    return out;
+}
+
 // The environment (split sum, common/ibl.wgsl), or nothing in the variant without one.
 fn evaluate_ibl(s: Surface, multiscatter: bool) -> IndirectLight {
     if (ENVIRONMENT) {
-        return indirect_light(s.n, s.v, s.base_color.rgb, s.metallic, s.roughness, s.ao, multiscatter);
+        return indirect_light(s.n, s.v, s.base_color.rgb, s.metallic, s.roughness, s.reflect, s.ao, multiscatter);
     }
     return no_indirect_light(s.n, s.v, s.roughness, s.ao);
 }
@@ -414,6 +503,8 @@ fn unlit(s: Surface, lit: Lighting) -> Lighting {
     out.direct_specular = vec3<f32>(0.0);
     out.indirect.diffuse = vec3<f32>(0.0);
     out.indirect.specular = vec3<f32>(0.0);
+    out.direct_clearcoat = vec3<f32>(0.0);
+    out.ibl_clearcoat = vec3<f32>(0.0);
     out.emitted = s.base_color.rgb;
     return out;
 }
@@ -423,10 +514,12 @@ fn unlit(s: Surface, lit: Lighting) -> Lighting {
 // variant (shading_at), so a variant holds only the case it draws.
 fn mode_radiance(mode: u32, s: Surface, lit: Lighting, uv0: vec2<f32>) -> vec3<f32> {
     let ind = lit.indirect;
+    let direct = lit.direct_diffuse + lit.direct_specular + lit.direct_clearcoat;
+    let indirect = ind.diffuse + ind.specular + lit.ibl_clearcoat;
     switch mode {
-        case MODE_FULL: { return lit.direct_diffuse + lit.direct_specular + ind.diffuse + ind.specular + lit.emitted; }
-        case MODE_DIRECT: { return lit.direct_diffuse + lit.direct_specular; }
-        case MODE_INDIRECT: { return ind.diffuse + ind.specular; }
+        case MODE_FULL: { return direct + indirect + lit.emitted; }
+        case MODE_DIRECT: { return direct; }
+        case MODE_INDIRECT: { return indirect; }
         case MODE_EMISSIVE: { return lit.emitted; }
         case MODE_DIRECT_DIFFUSE: { return lit.direct_diffuse; }
         case MODE_DIRECT_SPECULAR: { return lit.direct_specular; }
@@ -451,6 +544,16 @@ fn mode_radiance(mode: u32, s: Surface, lit: Lighting, uv0: vec2<f32>) -> vec3<f
         case MODE_GEOMETRIC_NORMAL: { return s.geometric_normal * 0.5 + 0.5; }
         case MODE_TANGENT: { return select(vec3<f32>(0.0), s.tbn.t * 0.5 + 0.5, s.tbn.has_frame); }
         case MODE_SHADING_NORMAL: { return s.n * 0.5 + 0.5; }
+        case MODE_CLEARCOAT: { return lit.direct_clearcoat + lit.ibl_clearcoat; }
+        case MODE_DIRECT_CLEARCOAT: { return lit.direct_clearcoat; }
+        case MODE_IBL_CLEARCOAT: { return lit.ibl_clearcoat; }
+        case MODE_CLEARCOAT_FRESNEL: { return vec3<f32>(s.clearcoat_fresnel); }
+        case MODE_CLEARCOAT_FACTOR: { return vec3<f32>(s.clearcoat); }
+        case MODE_CLEARCOAT_ROUGHNESS: { return vec3<f32>(s.clearcoat_roughness); }
+        case MODE_CLEARCOAT_NORMAL: { return select(vec3<f32>(0.0), s.clearcoat_normal * 0.5 + 0.5, CLEARCOAT); }
+        case MODE_SPECULAR_WEIGHT: { return vec3<f32>(s.specular); }
+        case MODE_SPECULAR_COLOR: { return s.specular_color; }
+        case MODE_IOR: { return vec3<f32>(clamp((material.ior - 1.0) * 0.5, 0.0, 1.0)); }
         default: { return vec3<f32>(0.0); }
     }
 }
@@ -468,6 +571,9 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
     var lit = evaluate_lights(surface, shading);
     lit.indirect = evaluate_ibl(surface, shading.multiscatter == 1u);
     lit.emitted = evaluate_emission(surface);
+    if (CLEARCOAT) {
+        lit = coat_lighting(surface, lit);
+    }
     if (UNLIT) {
         lit = unlit(surface, lit);
     }

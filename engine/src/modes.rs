@@ -4,7 +4,10 @@
 //! `--list-modes`), the settings file and the viewer.
 //!
 //! The additive terms partition the image: `full = direct + indirect + emissive`,
-//! `direct = direct-diffuse + direct-specular`, `indirect = ibl-diffuse + ibl-specular`.
+//! `direct = direct-diffuse + direct-specular + direct-clearcoat`,
+//! `indirect = ibl-diffuse + ibl-specular + ibl-clearcoat`, `clearcoat = direct-clearcoat +
+//! ibl-clearcoat`. Under a clear coat, every other part is already scaled by what the coat's
+//! layering leaves it (1 - `clearcoat-fresnel`).
 //! The per-light factors (D, G, F, N·L) are those of the first light in the world.
 
 /// How a mode's values are turned into display colours by the tonemap pass.
@@ -72,13 +75,16 @@ macro_rules! modes {
 
 modes! {
     Full = 0, "full", Light, Radiance, "direct + indirect + emissive: the image";
-    Direct = 1, "direct", Light, Radiance, "punctual lights only (direct-diffuse + direct-specular)";
-    Indirect = 2, "indirect", Light, Radiance, "image-based light only (ibl-diffuse + ibl-specular)";
-    Emissive = 3, "emissive", Light, Radiance, "emitted radiance (emissive factor x strength x texture)";
+    Direct = 1, "direct", Light, Radiance, "punctual lights only (direct-diffuse + direct-specular + direct-clearcoat)";
+    Indirect = 2, "indirect", Light, Radiance, "image-based light only (ibl-diffuse + ibl-specular + ibl-clearcoat)";
+    Emissive = 3, "emissive", Light, Radiance, "emitted radiance (emissive factor x strength x texture, under the clear coat)";
     DirectDiffuse = 4, "direct-diffuse", Light, Radiance, "diffuse lobe of the punctual lights, (1 - F)(1 - metallic) base x Fd x E x N.L";
     DirectSpecular = 5, "direct-specular", Light, Radiance, "specular lobe of the punctual lights, D x V x F x E x N.L";
     IblDiffuse = 6, "ibl-diffuse", Light, Radiance, "irradiance x diffuse colour (what specular leaves) x occlusion";
     IblSpecular = 7, "ibl-specular", Light, Radiance, "prefiltered x split-sum x specular occlusion, plus multiple scattering";
+    Clearcoat = 27, "clearcoat", Light, Radiance, "the clear coat's reflection (direct-clearcoat + ibl-clearcoat)";
+    DirectClearcoat = 28, "direct-clearcoat", Light, Radiance, "the coat's lobe of the punctual lights, clearcoat-fresnel x D x V x E x Nc.L";
+    IblClearcoat = 29, "ibl-clearcoat", Light, Radiance, "the coat under the environment, clearcoat-fresnel x prefiltered x (A + B) x specular occlusion";
     Distribution = 8, "d", Term, Radiance, "GGX normal distribution D of the first light (unbounded: tone-mapped)";
     Geometry = 9, "g", Term, Raw, "masking-shadowing G = V x 4 N.L N.V of the first light, in [0, 1]";
     Fresnel = 10, "f", Term, Raw, "Schlick Fresnel F of the first light, at V.H";
@@ -88,6 +94,7 @@ modes! {
     EnergyCompensation = 14, "energy-compensation", Term, Raw, "energy multiple scattering adds, as a fraction of single scattering (factor - 1)";
     SpecularOcclusion = 15, "specular-occlusion", Term, Raw, "specular occlusion from ambient occlusion, N.V and roughness (Lagarde 2014)";
     Shadow = 26, "shadow", Term, Raw, "visibility of the first light: 1 lit, 0 in its shadow (its shadow map; 1 where it casts none)";
+    ClearcoatFresnel = 30, "clearcoat-fresnel", Term, Raw, "the coat's layering weight, factor x Schlick(0.04) at Nc.V: it takes this and leaves the rest (1 - it) to what lies under";
     BaseColor = 16, "base-color", Input, Color, "base colour factor x texture x vertex colour (linear, shown sRGB-encoded)";
     Metallic = 17, "metallic", Input, Raw, "metalness factor x texture (B)";
     Roughness = 18, "roughness", Input, Raw, "perceptual roughness factor x texture (G)";
@@ -98,6 +105,12 @@ modes! {
     GeometricNormal = 23, "geometric-normal", Input, Raw, "interpolated vertex normal, world space, as n x 0.5 + 0.5";
     Tangent = 24, "tangent", Input, Raw, "interpolated tangent, world space, as t x 0.5 + 0.5";
     ShadingNormal = 25, "shading-normal", Input, Raw, "normal after the normal map, world space, as n x 0.5 + 0.5";
+    Ior = 36, "ior", Input, Raw, "index of refraction (KHR_materials_ior) as (ior - 1) / 2: 1 black, 1.5 a quarter, 3 white";
+    SpecularWeight = 34, "specular-weight", Input, Raw, "specular strength (KHR_materials_specular) factor x texture (A)";
+    SpecularColor = 35, "specular-color", Input, Color, "specular colour, the dielectric F0's tint, factor x texture (linear, shown sRGB-encoded)";
+    ClearcoatFactor = 31, "clearcoat-factor", Input, Raw, "clear coat factor x texture (R); 0 without KHR_materials_clearcoat";
+    ClearcoatRoughness = 32, "clearcoat-roughness", Input, Raw, "the coat's perceptual roughness, factor x texture (G)";
+    ClearcoatNormal = 33, "clearcoat-normal", Input, Raw, "the coat's normal (its own normal map, else the geometry's), world space, as n x 0.5 + 0.5; black without a coat";
 }
 
 impl ShadingMode {

@@ -72,12 +72,14 @@ mod tests {
             vec![
                 FigureSource::Sphere,
                 FigureSource::Grid,
+                FigureSource::ClearcoatGrid,
+                FigureSource::SpecularGrid,
                 FigureSource::Glass,
                 FigureSource::Tentacle,
                 FigureSource::File(helmet.clone())
             ]
         );
-        assert_eq!(first, 4, "the helmet is shown first");
+        assert_eq!(first, 6, "the helmet is shown first");
         assert_eq!(scene.env, EnvironmentSource::Panorama(panorama.clone()));
         // What ships is a whole model and a readable panorama, not a stub.
         let model = engine::assets::gltf::parse_gltf(&helmet, None).expect("the shipped helmet parses");

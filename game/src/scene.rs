@@ -22,13 +22,13 @@ pub struct SceneEntities {
 }
 
 /// The figure list `args` give and the one to show first. The viewer's list starts with the
-/// built-in sphere, grid, glass sphere and tentacle, then every file given (once each); `game render` shows just the
+/// built-in figures ([`FigureSource::BUILT_IN`]), then every file given (once each); `game render` shows just the
 /// figure it was given.
 pub fn figure_list(args: &SceneArgs, viewer: bool) -> (Vec<FigureSource>, usize) {
     if !viewer {
         return (args.models.iter().take(1).cloned().collect(), 0);
     }
-    let mut list = vec![FigureSource::Sphere, FigureSource::Grid, FigureSource::Glass, FigureSource::Tentacle];
+    let mut list = FigureSource::BUILT_IN.to_vec();
     for model in &args.models {
         if !list.contains(model) {
             list.push(model.clone());

@@ -37,10 +37,28 @@ fn V_SchlickGGX(n_dot_v: f32, n_dot_l: f32, roughness: f32) -> f32 {
     return g_v * g_l / max(4.0 * n_dot_v * n_dot_l, 1e-7);
 }
 
-// Schlick's Fresnel approximation (Schlick 1994), evaluated with V.H.
-fn F_Schlick(f0: vec3<f32>, v_dot_h: f32) -> vec3<f32> {
+// Schlick's Fresnel approximation (Schlick 1994), evaluated with V.H, towards a grazing
+// reflectance f90 (1 in Schlick's form; KHR_materials_specular's strength for a dielectric).
+fn F_Schlick(f0: vec3<f32>, f90: vec3<f32>, v_dot_h: f32) -> vec3<f32> {
     let f = pow(1.0 - v_dot_h, 5.0);
-    return f0 + (vec3<f32>(1.0) - f0) * f;
+    return f0 + (f90 - f0) * f;
+}
+
+// The core material's reflectance at normal and at grazing incidence: a dielectric's F0 is
+// ((ior - 1) / (ior + 1))^2 tinted by KHR_materials_specular's colour (at most 1), and its F0
+// and F90 are scaled by the specular strength; a metal's are its base colour and 1.
+struct Reflectance {
+    f0: vec3<f32>,
+    f90: vec3<f32>,
+}
+
+fn reflectance(base_color: vec3<f32>, metallic: f32, ior: f32, specular: f32, specular_color: vec3<f32>) -> Reflectance {
+    let r = (ior - 1.0) / (ior + 1.0);
+    let dielectric = min(vec3<f32>(r * r) * specular_color, vec3<f32>(1.0)) * specular;
+    var out: Reflectance;
+    out.f0 = mix(dielectric, base_color, metallic);
+    out.f90 = mix(vec3<f32>(specular), vec3<f32>(1.0), metallic);
+    return out;
 }
 
 // Lambertian diffuse (Lambert 1760): albedo / pi.
@@ -81,7 +99,7 @@ struct BrdfLobes {
 // `visibility_variant` is VISIBILITY_*, `diffuse_variant` DIFFUSE_*.
 fn brdf_lobes(
     n: vec3<f32>, v: vec3<f32>, l: vec3<f32>,
-    base_color: vec3<f32>, metallic: f32, perceptual_roughness: f32,
+    base_color: vec3<f32>, metallic: f32, perceptual_roughness: f32, refl: Reflectance,
     visibility_variant: u32, diffuse_variant: u32,
 ) -> BrdfLobes {
     var lobes: BrdfLobes;
@@ -95,8 +113,7 @@ fn brdf_lobes(
     let v_dot_h = clamp(dot(v, h), 0.0, 1.0);
     let roughness = clamp(perceptual_roughness, MIN_ROUGHNESS, 1.0);
     let alpha = roughness * roughness;
-    let f0 = mix(vec3<f32>(0.04), base_color, metallic);
-    lobes.f = F_Schlick(f0, v_dot_h);
+    lobes.f = F_Schlick(refl.f0, refl.f90, v_dot_h);
     lobes.d = D_GGX(n_dot_h, alpha);
     let vis = visibility(n_dot_v, n_dot_l, roughness, alpha, visibility_variant);
     lobes.g = vis * 4.0 * n_dot_l * n_dot_v;
@@ -109,4 +126,26 @@ fn brdf_lobes(
     lobes.diffuse = (vec3<f32>(1.0) - lobes.f) * (1.0 - metallic) * base_color * fd;
     lobes.n_dot_l = n_dot_l;
     return lobes;
+}
+
+// KHR_materials_clearcoat: the coat's Fresnel weight in the specification's fresnel_coat, its
+// factor x Schlick at index 1.5 (F0 0.04) with N_c.V (not V.H, so that the mix conserves
+// energy): the coated material is mix(material, coat BRDF, this), its emission x (1 - this).
+fn clearcoat_fresnel(n_c: vec3<f32>, v: vec3<f32>, factor: f32) -> f32 {
+    return factor * (0.04 + 0.96 * pow(1.0 - clamp(abs(dot(n_c, v)), 0.0, 1.0), 5.0));
+}
+
+// The coat's BRDF towards one light times N_c.L: GGX D V with the coat's normal and roughness
+// (the specification's specular_brdf; no Fresnel, which the mix carries).
+fn clearcoat_direct(n_c: vec3<f32>, v: vec3<f32>, l: vec3<f32>, perceptual_roughness: f32, visibility_variant: u32) -> f32 {
+    let n_dot_l = dot(n_c, l);
+    if (n_dot_l <= 0.0) {
+        return 0.0;
+    }
+    let h = normalize(v + l);
+    let n_dot_v = max(dot(n_c, v), 1e-4);
+    let roughness = clamp(perceptual_roughness, MIN_ROUGHNESS, 1.0);
+    let alpha = roughness * roughness;
+    let d = D_GGX(clamp(dot(n_c, h), 0.0, 1.0), alpha);
+    return d * visibility(n_dot_v, n_dot_l, roughness, alpha, visibility_variant) * n_dot_l;
 }

@@ -31,19 +31,19 @@ fn no_indirect_light(n: vec3<f32>, v: vec3<f32>, perceptual_roughness: f32, ao: 
 // Radiance towards v from the environment, for a surface with normal n; `ao` is the material's
 // ambient occlusion (applied to diffuse, and through specular_occlusion to specular);
 // `multiscatter` adds the energy multiple scattering brings back.
-fn indirect_light(n: vec3<f32>, v: vec3<f32>, base_color: vec3<f32>, metallic: f32, perceptual_roughness: f32, ao: f32, multiscatter: bool) -> IndirectLight {
+fn indirect_light(n: vec3<f32>, v: vec3<f32>, base_color: vec3<f32>, metallic: f32, perceptual_roughness: f32, reflect_at: Reflectance, ao: f32, multiscatter: bool) -> IndirectLight {
     let n_dot_v = clamp(dot(n, v), 1e-4, 1.0);
     let roughness = clamp(perceptual_roughness, 0.0, 1.0);
     let r = reflect(-v, n);
-    let f0 = mix(vec3<f32>(0.04), base_color, metallic);
+    let f0 = reflect_at.f0;
     let lut = textureSampleLevel(brdf_lut, environment_sampler, vec2<f32>(n_dot_v, roughness), 0.0).rgb;
-    // Single scattering: F0 A + B; its F0 = 1 albedo E_ss = A + B.
-    let fss_ess = f0 * lut.r + lut.g;
+    // Single scattering: F0 A + F90 B; its F0 = F90 = 1 albedo E_ss = A + B.
+    let fss_ess = f0 * lut.r + reflect_at.f90 * lut.g;
     var fms_ems = vec3<f32>(0.0);
     if (multiscatter) {
         let e_ms = 1.0 - lut.b;
-        // Average Schlick Fresnel over the hemisphere: F0 + (1 - F0) / 21.
-        let f_avg = f0 + (vec3<f32>(1.0) - f0) / 21.0;
+        // Average Schlick Fresnel over the hemisphere: F0 + (F90 - F0) / 21.
+        let f_avg = f0 + (reflect_at.f90 - f0) / 21.0;
         fms_ems = fss_ess * f_avg / (vec3<f32>(1.0) - e_ms * f_avg) * e_ms;
     }
     let irradiance = textureSampleLevel(irradiance_cube, environment_sampler, environment_direction(n), 0.0).rgb;
@@ -59,4 +59,17 @@ fn indirect_light(n: vec3<f32>, v: vec3<f32>, base_color: vec3<f32>, metallic: f
     out.diffuse = k_d * irradiance * ao * environment_data.ibl_scale;
     out.specular = (fss_ess * prefiltered * out.specular_occlusion + fms_ems * irradiance * ao) * environment_data.ibl_scale;
     return out;
+}
+
+// KHR_materials_clearcoat's layer under the environment: the specification's coat BRDF (GGX
+// D V, no Fresnel: the layering mix carries it) by the split sum, its albedo at F0 = F90 = 1
+// being A + B, along the coat's reflected ray at its roughness; with the specular occlusion of
+// the coat's own N.V and roughness. Not yet weighted by the coat's Fresnel mix.
+fn clearcoat_indirect(n_c: vec3<f32>, v: vec3<f32>, perceptual_roughness: f32, ao: f32) -> vec3<f32> {
+    let n_dot_v = clamp(dot(n_c, v), 1e-4, 1.0);
+    let roughness = clamp(perceptual_roughness, 0.0, 1.0);
+    let lut = textureSampleLevel(brdf_lut, environment_sampler, vec2<f32>(n_dot_v, roughness), 0.0).rgb;
+    let r = reflect(-v, n_c);
+    let prefiltered = textureSampleLevel(specular_cube, environment_sampler, environment_direction(r), roughness * environment_data.specular_max_mip).rgb;
+    return prefiltered * (lut.r + lut.g) * specular_occlusion(n_dot_v, ao, roughness) * environment_data.ibl_scale;
 }

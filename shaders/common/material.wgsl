@@ -7,20 +7,25 @@
 // a slot without a texture is compiled out rather than skipped at run time. With
 // OCCLUSION_IN_METALLIC_ROUGHNESS the occlusion bit is clear and occlusion is the
 // metallic-roughness texel's R (one texture holds both: materials.rs, OcclusionRead).
-override TEXTURES: u32 = 31u;
+override TEXTURES: u32 = 1023u;
 
 // Of the sampled slots (bit i for slot i), those that read TEXCOORD_1, and those with a
 // KHR_texture_transform other than the identity (PipelineKey::uv1, uv_transformed): each slot's
 // UV set and transform are constants of the variant, not a per-pixel select.
 override UV1_SLOTS: u32 = 0u;
-override UV_TRANSFORMS: u32 = 31u;
+override UV_TRANSFORMS: u32 = 1023u;
 
 const TEXTURE_BASE_COLOR: u32 = 1u;
 const TEXTURE_METALLIC_ROUGHNESS: u32 = 2u;
 const TEXTURE_NORMAL: u32 = 4u;
 const TEXTURE_OCCLUSION: u32 = 8u;
 const TEXTURE_EMISSIVE: u32 = 16u;
-const OCCLUSION_IN_METALLIC_ROUGHNESS: u32 = 32u;
+const TEXTURE_SPECULAR: u32 = 32u;
+const TEXTURE_SPECULAR_COLOR: u32 = 64u;
+const TEXTURE_CLEARCOAT: u32 = 128u;
+const TEXTURE_CLEARCOAT_ROUGHNESS: u32 = 256u;
+const TEXTURE_CLEARCOAT_NORMAL: u32 = 512u;
+const OCCLUSION_IN_METALLIC_ROUGHNESS: u32 = 1024u;
 
 // A KHR_texture_transform as the rows of its 2x3 matrix: uv' = (dot(u, (uv, 1)), dot(v, (uv, 1))).
 struct UvTransformRows {
@@ -40,11 +45,18 @@ struct MaterialUniforms {
     normal_scale: f32,
     occlusion_strength: f32,
     alpha_cutoff: f32,
-    _pad0: u32,
-    _pad1: u32,
-    _pad2: u32,
+    // KHR_materials_ior, KHR_materials_specular (strength, linear F0 tint), KHR_materials_clearcoat.
+    ior: f32,
+    specular: f32,
+    clearcoat: f32,
+    specular_color: vec3<f32>,
+    clearcoat_roughness: f32,
+    clearcoat_normal_scale: f32,
+    _pad0: f32,
+    _pad1: f32,
+    _pad2: f32,
     // KHR_texture_transform per slot (TEXTURE_* order).
-    uv_transforms: array<UvTransformRows, 5>,
+    uv_transforms: array<UvTransformRows, 10>,
 }
 
 @group(2) @binding(0) var<uniform> material: MaterialUniforms;
@@ -58,6 +70,16 @@ struct MaterialUniforms {
 @group(2) @binding(8) var occlusion_sampler: sampler;
 @group(2) @binding(9) var emissive_texture: texture_2d<f32>;
 @group(2) @binding(10) var emissive_sampler: sampler;
+@group(2) @binding(11) var specular_texture: texture_2d<f32>;
+@group(2) @binding(12) var specular_sampler: sampler;
+@group(2) @binding(13) var specular_color_texture: texture_2d<f32>;
+@group(2) @binding(14) var specular_color_sampler: sampler;
+@group(2) @binding(15) var clearcoat_texture: texture_2d<f32>;
+@group(2) @binding(16) var clearcoat_sampler: sampler;
+@group(2) @binding(17) var clearcoat_roughness_texture: texture_2d<f32>;
+@group(2) @binding(18) var clearcoat_roughness_sampler: sampler;
+@group(2) @binding(19) var clearcoat_normal_texture: texture_2d<f32>;
+@group(2) @binding(20) var clearcoat_normal_sampler: sampler;
 
 struct VertexInput {
     @location(0) position: vec3<f32>,

@@ -30,6 +30,7 @@ const GREY_SIDE: brdf::BrdfMaterial = brdf::BrdfMaterial {
     perceptual_roughness: 0.6,
     specular: 1.0,
     ior: 1.5,
+    specular_color: DVec3::ONE,
 };
 /// The default BRDF variants.
 const LAMBERT_SMITH: brdf::BrdfVariants =

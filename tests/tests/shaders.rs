@@ -279,6 +279,7 @@ fn pipeline_constants_name_the_shaders_overrides() {
         textures: 0,
         uv1: 0,
         uv_transformed: 0,
+        clearcoat: false,
     };
     let frame = FrameVariant::new(&engine::RenderSettings::default(), true, LightSet::default(), None, false);
     let set: BTreeSet<String> =

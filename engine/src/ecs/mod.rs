@@ -229,7 +229,23 @@ pub struct TextureSlot {
     pub transform: UvTransform,
 }
 
-/// The glTF 2.0 metallic-roughness material. Factors multiply their textures.
+/// A material's texture slots, in binding order ([`PbrMaterial::texture_slots`]), by the name
+/// their WGSL variables have (`NAME_texture`, `NAME_sampler`).
+pub const TEXTURE_SLOTS: [&str; 10] = [
+    "base_color",
+    "metallic_roughness",
+    "normal",
+    "occlusion",
+    "emissive",
+    "specular",
+    "specular_color",
+    "clearcoat",
+    "clearcoat_roughness",
+    "clearcoat_normal",
+];
+
+/// The glTF 2.0 metallic-roughness material and the Khronos extensions this engine renders
+/// (`KHR_materials_ior`, `_specular`, `_clearcoat`). Factors multiply their textures.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PbrMaterial {
     /// Linear RGB and alpha.
@@ -253,17 +269,25 @@ pub struct PbrMaterial {
     /// `KHR_materials_unlit`: the base colour is the output radiance, no lighting.
     pub unlit: bool,
     /// Strength of the dielectric's specular layer (`KHR_materials_specular`'s `specularFactor`,
-    /// 1 by default; 0 leaves a Lambertian diffuse). Read by the reference renderer; the raster
-    /// path shades with 1.
+    /// 1 by default; 0 leaves a Lambertian diffuse): it scales the dielectric's F0 and F90.
     pub specular: f32,
+    /// Linear RGB tint of the dielectric's F0 (`KHR_materials_specular`'s
+    /// `specularColorFactor`, white by default): F0 = min(((ior - 1) / (ior + 1))^2 x colour, 1).
+    pub specular_color: [f32; 3],
     /// The dielectric's transmitted fraction (`KHR_materials_transmission`'s `transmissionFactor`,
     /// 0 by default): light refracts through a dielectric interface of index [`Self::ior`]. Read
     /// by the reference renderer; the raster path shades with 0 (opaque).
     pub transmission: f32,
     /// Index of refraction (`KHR_materials_ior`, 1.5 by default): the dielectric's F0 is
-    /// ((ior - 1) / (ior + 1))^2 and its interface refracts by it. Read by the reference
-    /// renderer; the raster path shades with 1.5.
+    /// ((ior - 1) / (ior + 1))^2 and its interface (in the reference renderer) refracts by it.
     pub ior: f32,
+    /// `KHR_materials_clearcoat`'s `clearcoatFactor`: the weight of a clear dielectric coat
+    /// (index 1.5) over the whole material, 0 (no coat) by default.
+    pub clearcoat: f32,
+    /// The coat's perceptual roughness (`clearcoatRoughnessFactor`, 0 by default).
+    pub clearcoat_roughness: f32,
+    /// Scale of the coat's normal map's X and Y (`clearcoatNormalTexture.scale`).
+    pub clearcoat_normal_scale: f32,
     /// sRGB-encoded texture, sampled through an sRGB format.
     pub base_color_texture: TextureSlot,
     /// Linear; G = roughness, B = metalness.
@@ -274,6 +298,17 @@ pub struct PbrMaterial {
     pub occlusion_texture: TextureSlot,
     /// sRGB-encoded texture.
     pub emissive_texture: TextureSlot,
+    /// Linear; A = specular strength (`specularTexture`).
+    pub specular_texture: TextureSlot,
+    /// sRGB-encoded; RGB = specular colour (`specularColorTexture`).
+    pub specular_color_texture: TextureSlot,
+    /// Linear; R = clear coat factor (`clearcoatTexture`).
+    pub clearcoat_texture: TextureSlot,
+    /// Linear; G = clear coat roughness (`clearcoatRoughnessTexture`).
+    pub clearcoat_roughness_texture: TextureSlot,
+    /// Linear tangent-space normal map of the coat (`clearcoatNormalTexture`); without one the
+    /// coat has the geometry's normal, not the base's normal map.
+    pub clearcoat_normal_texture: TextureSlot,
 }
 
 impl Default for PbrMaterial {
@@ -291,13 +326,22 @@ impl Default for PbrMaterial {
             double_sided: false,
             unlit: false,
             specular: 1.0,
+            specular_color: [1.0; 3],
             transmission: 0.0,
             ior: 1.5,
+            clearcoat: 0.0,
+            clearcoat_roughness: 0.0,
+            clearcoat_normal_scale: 1.0,
             base_color_texture: TextureSlot::default(),
             metallic_roughness_texture: TextureSlot::default(),
             normal_texture: TextureSlot::default(),
             occlusion_texture: TextureSlot::default(),
             emissive_texture: TextureSlot::default(),
+            specular_texture: TextureSlot::default(),
+            specular_color_texture: TextureSlot::default(),
+            clearcoat_texture: TextureSlot::default(),
+            clearcoat_roughness_texture: TextureSlot::default(),
+            clearcoat_normal_texture: TextureSlot::default(),
         }
     }
 }
@@ -308,15 +352,42 @@ impl PbrMaterial {
         Self { base_color: [base_color[0], base_color[1], base_color[2], 1.0], metallic, roughness, ..Self::default() }
     }
 
-    /// The textures this material reads, in binding order.
-    pub fn texture_slots(&self) -> [TextureSlot; 5] {
+    /// The textures this material reads, in binding order ([`TEXTURE_SLOTS`] names them).
+    pub fn texture_slots(&self) -> [TextureSlot; TEXTURE_SLOTS.len()] {
         [
             self.base_color_texture,
             self.metallic_roughness_texture,
             self.normal_texture,
             self.occlusion_texture,
             self.emissive_texture,
+            self.specular_texture,
+            self.specular_color_texture,
+            self.clearcoat_texture,
+            self.clearcoat_roughness_texture,
+            self.clearcoat_normal_texture,
         ]
+    }
+
+    /// The texture slots, mutable, in the order of [`Self::texture_slots`].
+    pub fn texture_slots_mut(&mut self) -> [&mut TextureSlot; TEXTURE_SLOTS.len()] {
+        [
+            &mut self.base_color_texture,
+            &mut self.metallic_roughness_texture,
+            &mut self.normal_texture,
+            &mut self.occlusion_texture,
+            &mut self.emissive_texture,
+            &mut self.specular_texture,
+            &mut self.specular_color_texture,
+            &mut self.clearcoat_texture,
+            &mut self.clearcoat_roughness_texture,
+            &mut self.clearcoat_normal_texture,
+        ]
+    }
+
+    /// Whether the material has a clear coat (`KHR_materials_clearcoat` with a factor above 0):
+    /// the PBR pipeline variant with the coat's lobe.
+    pub fn has_clearcoat(&self) -> bool {
+        self.clearcoat > 0.0
     }
 }
 

@@ -82,19 +82,23 @@ pub struct BrdfMaterial {
     /// Index of refraction of the dielectric (`KHR_materials_ior`, 1.5 by default): its F0 is
     /// ((ior - 1) / (ior + 1))^2.
     pub ior: f64,
+    /// Tint of the dielectric's F0 (`KHR_materials_specular`'s colour, white by default).
+    pub specular_color: DVec3,
 }
 
 impl BrdfMaterial {
     /// A material with the core glTF factors and the full specular layer.
     pub fn new(base_color: DVec3, metallic: f64, perceptual_roughness: f64) -> Self {
-        Self { base_color, metallic, perceptual_roughness, specular: 1.0, ior: 1.5 }
+        Self { base_color, metallic, perceptual_roughness, specular: 1.0, ior: 1.5, specular_color: DVec3::ONE }
     }
 
-    /// Reflectance at normal incidence: ((ior - 1) / (ior + 1))^2 (0.04 at ior 1.5) times the
-    /// specular weight for a dielectric, the base colour for a metal.
+    /// Reflectance at normal incidence: for a dielectric min(((ior - 1) / (ior + 1))^2 x the
+    /// specular colour, 1) (0.04 at ior 1.5) times the specular weight (`KHR_materials_specular`),
+    /// for a metal the base colour.
     pub fn f0(&self) -> DVec3 {
         let r = (self.ior - 1.0) / (self.ior + 1.0);
-        DVec3::splat(r * r * self.specular).lerp(self.base_color, self.metallic)
+        let dielectric = (self.specular_color * (r * r)).min(DVec3::ONE) * self.specular;
+        dielectric.lerp(self.base_color, self.metallic)
     }
 
     /// Reflectance at grazing incidence: the specular weight for a dielectric, 1 for a metal.

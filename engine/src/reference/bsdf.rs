@@ -11,7 +11,10 @@
 //!   when the settings ask for multiscatter ([`super::multiscatter`]);
 //! - a dielectric interface ([`Dielectric`]: refraction, total internal reflection) for the
 //!   transmitted fraction of a dielectric (`KHR_materials_transmission`):
-//!   f = (1 - w) core + w interface, w = (1 - metallic) transmission.
+//!   f = (1 - w) core + w interface, w = (1 - metallic) transmission;
+//! - a clear coat over all of it ([`Clearcoat`], `KHR_materials_clearcoat`), exactly as the
+//!   specification layers it: f = (1 - c) f_under + c D_c V_c, c = factor x (0.04 + 0.96 (1 -
+//!   |N_c.V|)^5), the coat's GGX lobe with its own normal and roughness.
 
 use glam::DVec3;
 
@@ -31,6 +34,8 @@ pub enum LobeKind {
     Specular,
     /// Refraction through a dielectric interface.
     Transmission,
+    /// The clear coat's reflection.
+    Clearcoat,
 }
 
 /// f |N.L| towards a direction, by lobe.
@@ -42,22 +47,29 @@ pub struct BsdfValue {
     pub specular: DVec3,
     /// Transmission.
     pub transmission: DVec3,
+    /// The clear coat.
+    pub clearcoat: DVec3,
 }
 
 impl BsdfValue {
     /// All lobes together.
     pub fn total(&self) -> DVec3 {
-        self.diffuse + self.specular + self.transmission
+        self.diffuse + self.specular + self.transmission + self.clearcoat
     }
 
     /// Every lobe scaled by `k`.
     pub fn scaled(&self, k: f64) -> Self {
-        Self { diffuse: self.diffuse * k, specular: self.specular * k, transmission: self.transmission * k }
+        self.times(DVec3::splat(k))
     }
 
     /// Every lobe times `light` (per channel).
     pub fn times(&self, light: DVec3) -> Self {
-        Self { diffuse: self.diffuse * light, specular: self.specular * light, transmission: self.transmission * light }
+        Self {
+            diffuse: self.diffuse * light,
+            specular: self.specular * light,
+            transmission: self.transmission * light,
+            clearcoat: self.clearcoat * light,
+        }
     }
 
     /// The value carried wholly by `lobe`.
@@ -67,8 +79,39 @@ impl BsdfValue {
             LobeKind::Diffuse => out.diffuse = value,
             LobeKind::Specular => out.specular = value,
             LobeKind::Transmission => out.transmission = value,
+            LobeKind::Clearcoat => out.clearcoat = value,
         }
         out
+    }
+}
+
+/// `KHR_materials_clearcoat` at a point: a clear dielectric coat (index 1.5) over the material.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Clearcoat {
+    /// The coat's factor x texture (0: no coat).
+    pub factor: f64,
+    /// Its perceptual roughness (alpha = roughness^2, at least the core's [`MIN_ROUGHNESS`]).
+    pub roughness: f64,
+    /// Its normal: its own normal map, else the geometry's (on the viewer's side).
+    pub normal: DVec3,
+}
+
+impl Clearcoat {
+    /// No coat.
+    pub const NONE: Self = Self { factor: 0.0, roughness: 0.0, normal: DVec3::Z };
+
+    /// The specification's layering weight for light leaving towards `v`: factor x Schlick's
+    /// Fresnel at index 1.5 with |N_c.V| (`fresnel_coat`); what lies under keeps 1 - it, the
+    /// emission included.
+    pub fn weight(&self, v: DVec3) -> f64 {
+        if self.factor <= 0.0 {
+            return 0.0;
+        }
+        self.factor * (0.04 + 0.96 * (1.0 - self.normal.dot(v).abs().min(1.0)).powi(5))
+    }
+
+    fn alpha(&self) -> f64 {
+        self.roughness.clamp(MIN_ROUGHNESS, 1.0).powi(2)
     }
 }
 
@@ -107,6 +150,8 @@ pub struct BsdfInputs {
     pub transmission: f64,
     /// Index of refraction of the inside (`KHR_materials_ior`).
     pub ior: f64,
+    /// The clear coat over everything ([`Clearcoat::NONE`] without one).
+    pub clearcoat: Clearcoat,
 }
 
 /// The BSDF at one point for one view direction.
@@ -131,6 +176,11 @@ pub struct Bsdf {
     /// reaches 1e7 per steradian: no energy-conserving BRDF has such values, and paths through
     /// such points are fireflies that add energy no surface has.)
     core_visible: bool,
+    coat: Clearcoat,
+    /// The coat's layering weight towards `v` ([`Clearcoat::weight`]).
+    coat_weight: f64,
+    /// The probability of sampling the coat's lobe (0 without a coat).
+    p_coat: f64,
 }
 
 impl Bsdf {
@@ -177,7 +227,36 @@ impl Bsdf {
             interface,
             transmission: ((1.0 - m.metallic) * inputs.transmission).clamp(0.0, 1.0),
             core_visible: n.dot(v) > 0.0,
+            coat: inputs.clearcoat,
+            coat_weight: inputs.clearcoat.weight(v),
+            // Half the weight or more where there is a coat: its lobe is the sharpest.
+            p_coat: if inputs.clearcoat.weight(v) > 0.0 { (2.0 * inputs.clearcoat.weight(v)).clamp(0.25, 0.75) } else { 0.0 },
         }
+    }
+
+    /// The coat's lobe towards `l`, weighted: c D V |N_c.L| (zero below the coat or the geometry).
+    fn coat_value(&self, l: DVec3) -> DVec3 {
+        let n = self.coat.normal;
+        let (n_dot_l, n_dot_v) = (n.dot(l), n.dot(self.v));
+        if self.coat_weight <= 0.0 || n_dot_l <= 0.0 || n_dot_v <= 0.0 || self.face.dot(l) <= 0.0 {
+            return DVec3::ZERO;
+        }
+        let h = (self.v + l).normalize_or_zero();
+        let alpha = self.coat.alpha();
+        let vis = match self.variants.visibility {
+            crate::settings::Visibility::SmithCorrelated => brdf::v_smith_ggx_correlated(n_dot_v, n_dot_l, alpha),
+            crate::settings::Visibility::SchlickGgx => brdf::v_schlick_ggx(n_dot_v, n_dot_l, alpha.sqrt()),
+        };
+        DVec3::splat(self.coat_weight * brdf::d_ggx(n.dot(h).clamp(0.0, 1.0), alpha) * vis * n_dot_l)
+    }
+
+    fn coat_pdf(&self, l: DVec3) -> f64 {
+        let n = self.coat.normal;
+        if n.dot(l) <= 0.0 || n.dot(self.v) <= 0.0 || self.face.dot(l) <= 0.0 {
+            return 0.0;
+        }
+        let h = (self.v + l).normalize_or_zero();
+        sampling::ggx_vndf_pdf(n.dot(self.v), n.dot(h), self.coat.alpha())
     }
 
     /// The core BRDF's value towards `l` (zero below the shading or the geometric surface).
@@ -190,7 +269,7 @@ impl Bsdf {
             return BsdfValue::default();
         }
         let ms = self.multiscatter.map_or(DVec3::ZERO, |ms| ms.eval(f.n_dot_l));
-        BsdfValue { diffuse: f.diffuse * f.n_dot_l, specular: (f.specular + ms) * f.n_dot_l, transmission: DVec3::ZERO }
+        BsdfValue { diffuse: f.diffuse * f.n_dot_l, specular: (f.specular + ms) * f.n_dot_l, ..BsdfValue::default() }
     }
 
     fn core_pdf(&self, l: DVec3) -> f64 {
@@ -211,16 +290,61 @@ impl Bsdf {
             diffuse: DVec3::ZERO,
             specular: if crossed { DVec3::ZERO } else { value.reflected },
             transmission: if crossed { value.transmitted } else { DVec3::ZERO },
+            clearcoat: DVec3::ZERO,
         }
     }
 
     /// Whether every lobe is a Dirac delta (no light arrives from a sampled light direction).
     pub fn is_delta(&self) -> bool {
-        self.transmission >= 1.0 && self.interface.is_smooth()
+        self.transmission >= 1.0 && self.interface.is_smooth() && self.coat_weight <= 0.0
     }
 
     /// f |N.L| towards `l`, by lobe (delta lobes contribute nothing here).
     pub fn eval(&self, l: DVec3) -> BsdfValue {
+        let mut value = self.under(l).scaled(1.0 - self.coat_weight);
+        value.clearcoat = self.coat_value(l);
+        value
+    }
+
+    /// The density [`Bsdf::sample`] draws `l` with, its delta lobes left out.
+    pub fn pdf(&self, l: DVec3) -> f64 {
+        let coat = if self.p_coat > 0.0 { self.p_coat * self.coat_pdf(l) } else { 0.0 };
+        coat + (1.0 - self.p_coat) * self.under_pdf(l)
+    }
+
+    /// Draws a direction; `None` where the drawn direction carries nothing.
+    pub fn sample(&self, rng: &mut Rng) -> Option<BsdfSample> {
+        if self.p_coat <= 0.0 {
+            return self.sample_under(rng);
+        }
+        let (l, eta) = if rng.next_f64() < self.p_coat {
+            let h = sampling::sample_ggx_vndf(self.coat.normal, self.v, self.coat.alpha(), rng.next_2d());
+            let l = (2.0 * self.v.dot(h) * h - self.v).normalize_or_zero();
+            // The coat only reflects: a direction it draws below the surface carries nothing.
+            if self.face.dot(l) <= 0.0 {
+                return None;
+            }
+            (l, 1.0)
+        } else {
+            let s = self.sample_under(rng)?;
+            if s.delta {
+                // A delta lobe under the coat: its weight, times what the coat leaves, over the
+                // probability of having chosen the layer under it.
+                let weight = s.weight.scaled((1.0 - self.coat_weight) / (1.0 - self.p_coat));
+                return Some(BsdfSample { weight, ..s });
+            }
+            (s.l, s.eta)
+        };
+        let pdf = self.pdf(l);
+        if pdf <= 0.0 {
+            return None;
+        }
+        let value = self.eval(l);
+        (value.total().max_element() > 0.0).then(|| BsdfSample { l, weight: value.scaled(1.0 / pdf), pdf, delta: false, eta })
+    }
+
+    /// What lies under the coat: the core and the interface, f |N.L| towards `l`.
+    fn under(&self, l: DVec3) -> BsdfValue {
         let w = self.transmission;
         let mut value = if w < 1.0 { self.core(l).scaled(1.0 - w) } else { BsdfValue::default() };
         if w > 0.0 && !self.interface.is_smooth() {
@@ -231,16 +355,16 @@ impl Bsdf {
         value
     }
 
-    /// The density [`Bsdf::sample`] draws `l` with, its delta lobes left out.
-    pub fn pdf(&self, l: DVec3) -> f64 {
+    /// The density [`Bsdf::sample_under`] draws `l` with, its delta lobes left out.
+    fn under_pdf(&self, l: DVec3) -> f64 {
         let w = self.transmission;
         let core = if w < 1.0 { (1.0 - w) * self.core_pdf(l) } else { 0.0 };
         let glass = if w > 0.0 { w * self.interface.pdf(self.v, l) } else { 0.0 };
         core + glass
     }
 
-    /// Draws a direction; `None` where the drawn direction carries nothing.
-    pub fn sample(&self, rng: &mut Rng) -> Option<BsdfSample> {
+    /// Draws a direction from the layer under the coat, weighted by it alone.
+    fn sample_under(&self, rng: &mut Rng) -> Option<BsdfSample> {
         let (choice, uc) = rng.next_2d();
         let u = rng.next_2d();
         let (l, eta) = if choice < self.transmission {
@@ -267,11 +391,11 @@ impl Bsdf {
         } else {
             (sampling::sample_cosine(self.n, u), 1.0)
         };
-        let pdf = self.pdf(l);
+        let pdf = self.under_pdf(l);
         if pdf <= 0.0 {
             return None;
         }
-        let value = self.eval(l);
+        let value = self.under(l);
         // A direction drawn by the interface but reached by the core lobes too crossed nothing.
         let eta = if self.face.dot(l) < 0.0 { eta } else { 1.0 };
         (value.total().max_element() > 0.0).then(|| BsdfSample {

@@ -95,8 +95,10 @@ impl std::ops::AddAssign for PathCounts {
 struct Parts {
     direct_diffuse: DVec3,
     direct_specular: DVec3,
+    direct_clearcoat: DVec3,
     ibl_diffuse: DVec3,
     ibl_specular: DVec3,
+    ibl_clearcoat: DVec3,
     emitted: DVec3,
 }
 
@@ -124,21 +126,23 @@ impl Parts {
     /// Adds light `value` (by the current vertex's lobes) reaching the camera through `path`
     /// (`None` at the first surface, where `value`'s own lobes are the first surface's).
     fn add(&mut self, source: Source, value: BsdfValue, path: Option<&Throughput>) {
-        let (diffuse, specular) = match path {
-            None => (value.diffuse, value.specular + value.transmission),
+        let (diffuse, specular, coat) = match path {
+            None => (value.diffuse, value.specular + value.transmission, value.clearcoat),
             Some(p) => {
                 let v = value.total() * p.rest;
-                (p.first.diffuse * v, (p.first.specular + p.first.transmission) * v)
+                (p.first.diffuse * v, (p.first.specular + p.first.transmission) * v, p.first.clearcoat * v)
             }
         };
         match source {
             Source::Light => {
                 self.direct_diffuse += diffuse;
                 self.direct_specular += specular;
+                self.direct_clearcoat += coat;
             }
             Source::Environment => {
                 self.ibl_diffuse += diffuse;
                 self.ibl_specular += specular;
+                self.ibl_clearcoat += coat;
             }
         }
     }
@@ -254,6 +258,15 @@ impl Tracer<'_> {
             ShadingMode::GeometricNormal => return s.geometric_normal * 0.5 + 0.5,
             ShadingMode::Tangent => return s.tangent.map_or(DVec3::ZERO, |t| t * 0.5 + 0.5),
             ShadingMode::ShadingNormal => return s.normal * 0.5 + 0.5,
+            ShadingMode::ClearcoatFresnel => return DVec3::splat(s.clearcoat.weight(v)),
+            ShadingMode::ClearcoatFactor => return DVec3::splat(s.clearcoat.factor),
+            ShadingMode::ClearcoatRoughness => return DVec3::splat(s.clearcoat.roughness),
+            ShadingMode::ClearcoatNormal => {
+                return if s.clearcoat.factor > 0.0 { s.clearcoat.normal * 0.5 + 0.5 } else { DVec3::ZERO };
+            }
+            ShadingMode::SpecularWeight => return DVec3::splat(s.specular),
+            ShadingMode::SpecularColor => return s.specular_color,
+            ShadingMode::Ior => return DVec3::splat(((s.ior - 1.0) * 0.5).clamp(0.0, 1.0)),
             // The raster path's approximation factors have no counterpart here ([`super::supports`]).
             ShadingMode::Prefiltered | ShadingMode::EnergyCompensation | ShadingMode::SpecularOcclusion => {
                 return DVec3::ZERO;
@@ -266,20 +279,27 @@ impl Tracer<'_> {
             | ShadingMode::DirectDiffuse
             | ShadingMode::DirectSpecular
             | ShadingMode::IblDiffuse
-            | ShadingMode::IblSpecular => {}
+            | ShadingMode::IblSpecular
+            | ShadingMode::Clearcoat
+            | ShadingMode::DirectClearcoat
+            | ShadingMode::IblClearcoat => {}
         }
-        let parts = self.path(s, v, rng, counts);
+        let p = self.path(s, v, rng, counts);
+        let direct = p.direct_diffuse + p.direct_specular + p.direct_clearcoat;
+        let indirect = p.ibl_diffuse + p.ibl_specular + p.ibl_clearcoat;
+        let parts = p;
         match mode {
-            ShadingMode::Direct => parts.direct_diffuse + parts.direct_specular,
-            ShadingMode::Indirect => parts.ibl_diffuse + parts.ibl_specular,
+            ShadingMode::Direct => direct,
+            ShadingMode::Indirect => indirect,
+            ShadingMode::Clearcoat => parts.direct_clearcoat + parts.ibl_clearcoat,
+            ShadingMode::DirectClearcoat => parts.direct_clearcoat,
+            ShadingMode::IblClearcoat => parts.ibl_clearcoat,
             ShadingMode::Emissive => parts.emitted,
             ShadingMode::DirectDiffuse => parts.direct_diffuse,
             ShadingMode::DirectSpecular => parts.direct_specular,
             ShadingMode::IblDiffuse => parts.ibl_diffuse,
             ShadingMode::IblSpecular => parts.ibl_specular,
-            ShadingMode::Full => {
-                parts.direct_diffuse + parts.direct_specular + parts.ibl_diffuse + parts.ibl_specular + parts.emitted
-            }
+            ShadingMode::Full => direct + indirect + parts.emitted,
             // Returned by the first match (every mode is named in both, so a new one is a compile
             // error here rather than a silent full image).
             ShadingMode::Distribution
@@ -300,7 +320,14 @@ impl Tracer<'_> {
             | ShadingMode::Uv0
             | ShadingMode::GeometricNormal
             | ShadingMode::Tangent
-            | ShadingMode::ShadingNormal => DVec3::ZERO,
+            | ShadingMode::ShadingNormal
+            | ShadingMode::ClearcoatFresnel
+            | ShadingMode::ClearcoatFactor
+            | ShadingMode::ClearcoatRoughness
+            | ShadingMode::ClearcoatNormal
+            | ShadingMode::SpecularWeight
+            | ShadingMode::SpecularColor
+            | ShadingMode::Ior => DVec3::ZERO,
         }
     }
 
@@ -322,8 +349,8 @@ impl Tracer<'_> {
         loop {
             let s = &surface;
             match &path {
-                None => parts.emitted += s.emitted(),
-                Some(p) => parts.emitted += p.total() * s.emitted(),
+                None => parts.emitted += s.emitted(v),
+                Some(p) => parts.emitted += p.total() * s.emitted(v),
             }
             // Past the last bounce only what the surface emits counts.
             if s.unlit || depth > bounces {

@@ -7,6 +7,7 @@ use std::sync::Arc;
 
 use glam::{DVec3, Mat3, Mat4, Vec2, Vec3, Vec4};
 
+use super::bsdf::Clearcoat;
 use super::bvh::{Bvh, Ray, TriangleHit};
 use super::environment::Environment;
 use crate::assets::{MeshData, TextureData};
@@ -24,14 +25,13 @@ pub(crate) struct SceneVertex {
     pub color: Vec4,
 }
 
-/// A material and the CPU copies of its textures, in slot order (base colour, metallic-roughness,
-/// normal, occlusion, emissive).
+/// A material and the CPU copies of its textures, in slot order ([`crate::ecs::TEXTURE_SLOTS`]).
 #[derive(Clone, Debug)]
 pub struct SceneMaterial {
     /// The material's factors and texture slots.
     pub material: PbrMaterial,
     /// The CPU copy of each slot's texture; `None` where the slot has none (or its copy is missing).
-    pub textures: [Option<Arc<TextureData>>; 5],
+    pub textures: [Option<Arc<TextureData>>; crate::ecs::TEXTURE_SLOTS.len()],
 }
 
 impl SceneMaterial {
@@ -252,14 +252,21 @@ pub(crate) struct SurfacePoint {
     pub uv0: Vec2,
     pub unlit: bool,
     pub specular: f64,
+    pub specular_color: DVec3,
     pub transmission: f64,
     pub ior: f64,
+    pub clearcoat: Clearcoat,
 }
 
 impl SurfacePoint {
-    /// The radiance the surface emits: its emission, or for an unlit material its base colour.
-    pub fn emitted(&self) -> DVec3 {
-        if self.unlit { self.base.truncate().as_dvec3() } else { self.emissive_color * self.emissive_strength }
+    /// The radiance the surface emits towards `v`: its emission under its clear coat (which
+    /// keeps 1 - [`Clearcoat::weight`] of it), or for an unlit material its base colour.
+    pub fn emitted(&self, v: DVec3) -> DVec3 {
+        if self.unlit {
+            self.base.truncate().as_dvec3()
+        } else {
+            self.emissive_color * self.emissive_strength * (1.0 - self.clearcoat.weight(v))
+        }
     }
 
     /// The core BRDF's material here.
@@ -270,6 +277,7 @@ impl SurfacePoint {
             perceptual_roughness: self.roughness,
             specular: self.specular,
             ior: self.ior,
+            specular_color: self.specular_color,
         }
     }
 
@@ -284,6 +292,7 @@ impl SurfacePoint {
             multiscatter: settings.environment.multiscatter,
             transmission: self.transmission,
             ior: self.ior,
+            clearcoat: self.clearcoat,
         }
     }
 }
@@ -370,7 +379,6 @@ impl ReferenceScene {
         let uv = (self.interpolate(hit, |v| v.uv0), self.interpolate(hit, |v| v.uv1));
         let base_sample = sample_slot(sm, 0, uv, Vec4::ONE);
         let mr = sample_slot(sm, 1, uv, Vec4::ONE);
-        let tn = sample_slot(sm, 2, uv, Vec4::new(0.5, 0.5, 1.0, 1.0)).truncate() * 2.0 - Vec3::ONE;
         let occlusion_sample = if with_occlusion { sample_slot(sm, 3, uv, Vec4::ONE).x } else { 1.0 };
         let emissive_sample = sample_slot(sm, 4, uv, Vec4::ONE).truncate();
         let color = self.interpolate(hit, |v| v.color);
@@ -400,13 +408,29 @@ impl ReferenceScene {
             }
         }
         let geometric_normal = n;
-        if m.normal_texture.texture.is_some() && sm.textures[2].is_some() && has_frame {
-            let s = m.normal_scale as f64;
-            let mapped = t * (tn.x as f64 * s) + bt * (tn.y as f64 * s) + n * tn.z as f64;
-            if mapped.length_squared() > 1e-12 {
-                n = mapped.normalize();
+        // A tangent-space normal map's normal in this frame (`n` where the slot is empty).
+        let map_normal = |slot: usize, scale: f32, neutral: DVec3| {
+            if !has_frame || sm.textures[slot].is_none() || m.texture_slots()[slot].texture.is_none() {
+                return neutral;
             }
-        }
+            let tn = sample_slot(sm, slot, uv, Vec4::new(0.5, 0.5, 1.0, 1.0)).truncate() * 2.0 - Vec3::ONE;
+            let s = scale as f64;
+            let mapped = t * (tn.x as f64 * s) + bt * (tn.y as f64 * s) + geometric_normal * tn.z as f64;
+            if mapped.length_squared() > 1e-12 { mapped.normalize() } else { neutral }
+        };
+        n = map_normal(2, m.normal_scale, n);
+        // The coat has its own normal map, else the geometry's normal (not the base's map).
+        let clearcoat = if m.has_clearcoat() {
+            Clearcoat {
+                factor: (m.clearcoat * sample_slot(sm, 7, uv, Vec4::ONE).x).clamp(0.0, 1.0) as f64,
+                roughness: (m.clearcoat_roughness * sample_slot(sm, 8, uv, Vec4::ONE).y).clamp(0.0, 1.0) as f64,
+                normal: map_normal(9, m.clearcoat_normal_scale, geometric_normal),
+            }
+        } else {
+            Clearcoat::NONE
+        };
+        let specular_sample = sample_slot(sm, 5, uv, Vec4::ONE).w;
+        let specular_color = (Vec3::from(m.specular_color) * sample_slot(sm, 6, uv, Vec4::ONE).truncate()).as_dvec3();
         let position = (origin + direction * hit.t).as_dvec3();
         SurfacePoint {
             position,
@@ -423,9 +447,11 @@ impl ReferenceScene {
             emissive_strength: m.emissive_strength as f64,
             uv0: uv.0,
             unlit: m.unlit,
-            specular: m.specular.clamp(0.0, 1.0) as f64,
+            specular: (m.specular * specular_sample).clamp(0.0, 1.0) as f64,
+            specular_color: specular_color.max(DVec3::ZERO),
             transmission: m.transmission.clamp(0.0, 1.0) as f64,
             ior: if m.ior.is_finite() { m.ior.clamp(1.0, 10.0) as f64 } else { 1.5 },
+            clearcoat,
         }
     }
 }

@@ -91,7 +91,7 @@ pub mod material {
         2 + 2 * slot
     }
     /// Every binding with its WGSL variable's name.
-    pub const ALL: [(&str, u32); 11] = [
+    pub const ALL: [(&str, u32); 21] = [
         ("material", MATERIAL),
         ("base_color_texture", texture(0)),
         ("base_color_sampler", sampler(0)),
@@ -103,6 +103,16 @@ pub mod material {
         ("occlusion_sampler", sampler(3)),
         ("emissive_texture", texture(4)),
         ("emissive_sampler", sampler(4)),
+        ("specular_texture", texture(5)),
+        ("specular_sampler", sampler(5)),
+        ("specular_color_texture", texture(6)),
+        ("specular_color_sampler", sampler(6)),
+        ("clearcoat_texture", texture(7)),
+        ("clearcoat_sampler", sampler(7)),
+        ("clearcoat_roughness_texture", texture(8)),
+        ("clearcoat_roughness_sampler", sampler(8)),
+        ("clearcoat_normal_texture", texture(9)),
+        ("clearcoat_normal_sampler", sampler(9)),
     ];
 }
 
@@ -151,9 +161,8 @@ use std::num::NonZeroU64;
 
 use super::uniforms::{EnvironmentUniforms, FrameUniforms, LightsUniform, MaterialUniforms, ShadowUniforms};
 
-/// Number of texture/sampler pairs in the material group (base colour, metallic-roughness,
-/// normal, occlusion, emissive).
-pub const MATERIAL_TEXTURE_SLOTS: u32 = 5;
+/// Number of texture/sampler pairs in the material group ([`crate::ecs::TEXTURE_SLOTS`]).
+pub const MATERIAL_TEXTURE_SLOTS: u32 = crate::ecs::TEXTURE_SLOTS.len() as u32;
 
 /// The bind-group layouts of the scene passes, created once per renderer.
 #[derive(Debug)]

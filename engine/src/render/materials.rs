@@ -10,21 +10,27 @@ use super::bindings::material as bindings;
 use super::bindings::{MATERIAL_TEXTURE_SLOTS, SceneLayouts};
 use super::caches::TextureCache;
 use super::uniforms::{MaterialUniforms, UvTransformRows};
-use crate::ecs::{AlphaMode, PbrMaterial, SamplerSettings, TextureHandle, TextureSlot, UvTransform};
+use crate::ecs::{AlphaMode, PbrMaterial, SamplerSettings, TEXTURE_SLOTS, TextureHandle, TextureSlot, UvTransform};
 
-/// Bytes per material slot: its `MaterialUniforms`, padded to 256 (every device's uniform
-/// binding alignment).
-pub const MATERIAL_STRIDE: u64 = 256;
+/// Bytes per material slot: its `MaterialUniforms`, padded to a multiple of 256 (every
+/// device's uniform binding alignment).
+pub const MATERIAL_STRIDE: u64 = 512;
 const _: () = assert!(std::mem::size_of::<MaterialUniforms>() as u64 <= MATERIAL_STRIDE);
 
-/// Bit i set when texture slot i (base colour, metallic-roughness, normal, occlusion, emissive:
-/// [`PbrMaterial::texture_slots`]) has a texture: the shader's `TEXTURE_*` flags, and the PBR
-/// pipeline variant's `TEXTURES` constant.
+/// The clear coat's texture slots (factor, roughness, normal), read only by a coated material.
+const CLEARCOAT_SLOTS: u32 = 0b111 << 7;
+
+/// Bit i set when texture slot i ([`PbrMaterial::texture_slots`], [`TEXTURE_SLOTS`]) has a
+/// texture the material reads (the coat's only where it has a coat): the shader's `TEXTURE_*`
+/// flags, and the PBR pipeline variant's `TEXTURES` constant.
 pub fn texture_flags(m: &PbrMaterial) -> u32 {
-    m.texture_slots().iter().enumerate().filter(|(_, s)| s.texture.is_some()).map(|(i, _)| 1u32 << i).sum()
+    let read = if m.has_clearcoat() { u32::MAX } else { !CLEARCOAT_SLOTS };
+    let present: u32 =
+        m.texture_slots().iter().enumerate().filter(|(_, s)| s.texture.is_some()).map(|(i, _)| 1u32 << i).sum();
+    present & read
 }
 
-/// The PBR variant's `TEXTURES` bit (past the five slots' bits) for a material whose occlusion
+/// The PBR variant's `TEXTURES` bit (past the slots' bits) for a material whose occlusion
 /// is read from the metallic-roughness texel's R, with no sample of its own (`OcclusionRead`).
 pub const OCCLUSION_IN_METALLIC_ROUGHNESS: u32 = 1 << MATERIAL_TEXTURE_SLOTS;
 
@@ -63,7 +69,7 @@ impl OcclusionRead {
 
     /// The PBR variant's `TEXTURES` constant for `m` read this way: [`texture_flags`], with the
     /// occlusion slot's bit traded for [`OCCLUSION_IN_METALLIC_ROUGHNESS`] where it is shared.
-    fn variant_flags(self, m: &PbrMaterial) -> u8 {
+    fn variant_flags(self, m: &PbrMaterial) -> u16 {
         let flags = texture_flags(m);
         let flags = match self {
             Self::Own => flags,
@@ -71,7 +77,7 @@ impl OcclusionRead {
                 (flags & !(1 << TEXTURE_SLOT_OCCLUSION)) | OCCLUSION_IN_METALLIC_ROUGHNESS
             }
         };
-        flags as u8
+        flags as u16
     }
 }
 
@@ -82,26 +88,28 @@ impl OcclusionRead {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct MaterialVariant {
     /// The sampled texture slots, bit i for slot i (the `TEXTURES` constant).
-    pub textures: u8,
+    pub textures: u16,
     /// Of the sampled slots, those that read `TEXCOORD_1` (the `UV1_SLOTS` constant).
-    pub uv1: u8,
+    pub uv1: u16,
     /// Of the sampled slots, those with a non-identity `KHR_texture_transform` (`UV_TRANSFORMS`).
-    pub uv_transformed: u8,
+    pub uv_transformed: u16,
+    /// The coat's lobe (`CLEARCOAT`): [`PbrMaterial::has_clearcoat`].
+    pub clearcoat: bool,
 }
 
 impl MaterialVariant {
     fn of(m: &PbrMaterial, occlusion: OcclusionRead) -> Self {
         let textures = occlusion.variant_flags(m);
         let identity = UvTransform::default().rows();
-        let (mut uv1, mut uv_transformed) = (0u8, 0u8);
+        let (mut uv1, mut uv_transformed) = (0u16, 0u16);
         for (i, slot) in m.texture_slots().iter().enumerate() {
             if textures & (1 << i) == 0 {
                 continue;
             }
-            uv1 |= ((slot.uv_set == 1) as u8) << i;
-            uv_transformed |= ((slot.transform.rows() != identity) as u8) << i;
+            uv1 |= ((slot.uv_set == 1) as u16) << i;
+            uv_transformed |= ((slot.transform.rows() != identity) as u16) << i;
         }
-        Self { textures, uv1, uv_transformed }
+        Self { textures, uv1, uv_transformed, clearcoat: m.has_clearcoat() }
     }
 }
 
@@ -131,9 +139,15 @@ pub fn material_data(m: &PbrMaterial) -> MaterialUniforms {
         normal_scale: m.normal_scale,
         occlusion_strength: m.occlusion_strength,
         alpha_cutoff,
-        _pad0: 0,
-        _pad1: 0,
-        _pad2: 0,
+        ior: m.ior,
+        specular: m.specular,
+        specular_color: m.specular_color,
+        clearcoat: m.clearcoat,
+        clearcoat_roughness: m.clearcoat_roughness,
+        clearcoat_normal_scale: m.clearcoat_normal_scale,
+        _pad0: 0.0,
+        _pad1: 0.0,
+        _pad2: 0.0,
         uv_transforms: slots.map(|slot| {
             let [u, v] = slot.transform.rows();
             UvTransformRows { u, _pad0: 0.0, v, _pad1: 0.0 }
@@ -153,54 +167,67 @@ struct SlotBinding<'a> {
 /// materials (on however many entities) share one slot and one bind group.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 struct MaterialKey {
-    factors: [u32; 16],
-    slots: [(Option<TextureHandle>, u32, SamplerSettings, [u32; 5]); 5],
+    factors: [u32; FACTORS],
+    slots: [(Option<TextureHandle>, u32, SamplerSettings, [u32; 5]); TEXTURE_SLOTS.len()],
+}
+
+/// How many words [`factor_bits`] gives.
+const FACTORS: usize = 26;
+
+/// Every field of a material but its texture slots, as bits (a NaN equals itself).
+fn factor_bits(m: &PbrMaterial) -> [u32; FACTORS] {
+    let (alpha_mode, cutoff) = match m.alpha_mode {
+        AlphaMode::Opaque => (0, 0.0),
+        AlphaMode::Mask { cutoff } => (1, cutoff),
+        AlphaMode::Blend => (2, 0.0),
+    };
+    let [r, g, b, a] = m.base_color.map(f32::to_bits);
+    let [er, eg, eb] = m.emissive.map(f32::to_bits);
+    let [sr, sg, sb] = m.specular_color.map(f32::to_bits);
+    let bits = f32::to_bits;
+    [
+        r,
+        g,
+        b,
+        a,
+        er,
+        eg,
+        eb,
+        bits(m.emissive_strength),
+        bits(m.metallic),
+        bits(m.roughness),
+        bits(m.normal_scale),
+        bits(m.occlusion_strength),
+        alpha_mode,
+        bits(cutoff),
+        m.double_sided as u32,
+        m.unlit as u32,
+        bits(m.specular),
+        sr,
+        sg,
+        sb,
+        bits(m.transmission),
+        bits(m.ior),
+        bits(m.clearcoat),
+        bits(m.clearcoat_roughness),
+        bits(m.clearcoat_normal_scale),
+        0,
+    ]
 }
 
 impl MaterialKey {
     fn of(m: &PbrMaterial) -> Self {
-        let (alpha_mode, cutoff) = match m.alpha_mode {
-            AlphaMode::Opaque => (0, 0.0),
-            AlphaMode::Mask { cutoff } => (1, cutoff),
-            AlphaMode::Blend => (2, 0.0),
-        };
-        let [r, g, b, a] = m.base_color.map(f32::to_bits);
-        let [er, eg, eb] = m.emissive.map(f32::to_bits);
-        let factors = [
-            r,
-            g,
-            b,
-            a,
-            er,
-            eg,
-            eb,
-            m.emissive_strength.to_bits(),
-            m.metallic.to_bits(),
-            m.roughness.to_bits(),
-            m.normal_scale.to_bits(),
-            m.occlusion_strength.to_bits(),
-            alpha_mode,
-            f32::to_bits(cutoff),
-            m.double_sided as u32,
-            m.unlit as u32,
-        ];
         let slots = m.texture_slots().map(|s| (s.texture, s.uv_set, s.sampler, transform_bits(&s.transform)));
-        Self { factors, slots }
+        Self { factors: factor_bits(m), slots }
     }
 }
 
 /// Whether `a` and `b` are the same bits, so have the same [`MaterialKey`]. The instance sync
-/// asks it of every drawable entity each frame. It reads the fields in place and combines their
-/// differences without branches: the derived `==` stops at each field and compares floats as
-/// floats, so a NaN factor was never equal to itself and its entity took its material again
-/// every frame. Most of the cost that is left is reading the entity's 280-byte material.
+/// asks it of every drawable entity each frame. It combines the fields' differences without
+/// branches: the derived `==` stops at each field and compares floats as floats, so a NaN factor
+/// was never equal to itself and its entity took its material again every frame.
 fn same_bits(a: &PbrMaterial, b: &PbrMaterial) -> bool {
     let f = |x: f32, y: f32| x.to_bits() ^ y.to_bits();
-    let alpha = |m: &PbrMaterial| match m.alpha_mode {
-        AlphaMode::Opaque => (0, 0),
-        AlphaMode::Mask { cutoff } => (1, cutoff.to_bits()),
-        AlphaMode::Blend => (2, 0),
-    };
     let slot = |x: &TextureSlot, y: &TextureSlot| {
         ((x.texture != y.texture) as u32)
             | (x.uv_set ^ y.uv_set)
@@ -211,29 +238,9 @@ fn same_bits(a: &PbrMaterial, b: &PbrMaterial) -> bool {
             | f(x.transform.scale[0], y.transform.scale[0])
             | f(x.transform.scale[1], y.transform.scale[1])
     };
-    let ((ma, ca), (mb, cb)) = (alpha(a), alpha(b));
-    let diff = f(a.base_color[0], b.base_color[0])
-        | f(a.base_color[1], b.base_color[1])
-        | f(a.base_color[2], b.base_color[2])
-        | f(a.base_color[3], b.base_color[3])
-        | f(a.metallic, b.metallic)
-        | f(a.roughness, b.roughness)
-        | f(a.emissive[0], b.emissive[0])
-        | f(a.emissive[1], b.emissive[1])
-        | f(a.emissive[2], b.emissive[2])
-        | f(a.emissive_strength, b.emissive_strength)
-        | f(a.normal_scale, b.normal_scale)
-        | f(a.occlusion_strength, b.occlusion_strength)
-        | (ma ^ mb)
-        | (ca ^ cb)
-        | (a.double_sided as u32 ^ b.double_sided as u32)
-        | (a.unlit as u32 ^ b.unlit as u32)
-        | slot(&a.base_color_texture, &b.base_color_texture)
-        | slot(&a.metallic_roughness_texture, &b.metallic_roughness_texture)
-        | slot(&a.normal_texture, &b.normal_texture)
-        | slot(&a.occlusion_texture, &b.occlusion_texture)
-        | slot(&a.emissive_texture, &b.emissive_texture);
-    diff == 0
+    let factors = factor_bits(a).iter().zip(factor_bits(b)).fold(0, |d, (x, y)| d | (x ^ y));
+    let slots = a.texture_slots().iter().zip(&b.texture_slots()).fold(0, |d, (x, y)| d | slot(x, y));
+    factors | slots == 0
 }
 
 /// One distinct material: its slot in the shared buffer (its id), its bind group and how many

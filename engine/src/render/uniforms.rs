@@ -340,14 +340,26 @@ gpu_struct! {
         pub occlusion_strength: f32,
         /// Alpha below which a masked material discards.
         pub alpha_cutoff: f32,
+        /// `KHR_materials_ior`: the dielectric's index of refraction.
+        pub ior: f32,
+        /// `KHR_materials_specular`'s strength.
+        pub specular: f32,
+        /// `KHR_materials_clearcoat`'s factor (0: no coat).
+        pub clearcoat: f32,
+        /// `KHR_materials_specular`'s linear F0 tint.
+        pub specular_color: [f32; 3],
+        /// The coat's perceptual roughness.
+        pub clearcoat_roughness: f32,
+        /// The coat's normal texture's XY scale.
+        pub clearcoat_normal_scale: f32,
         /// Padding.
-        pub _pad0: u32,
+        pub _pad0: f32,
         /// Padding.
-        pub _pad1: u32,
+        pub _pad1: f32,
         /// Padding.
-        pub _pad2: u32,
-        /// Per texture slot (base colour, metallic-roughness, normal, occlusion, emissive).
-        pub uv_transforms: [UvTransformRows; 5],
+        pub _pad2: f32,
+        /// Per texture slot ([`crate::ecs::TEXTURE_SLOTS`] order).
+        pub uv_transforms: [UvTransformRows; 10],
     }
 }
 

@@ -16,7 +16,7 @@ use std::path::PathBuf;
 use glam::Vec3;
 
 use super::model::ModelLoad;
-use super::prefab::{Prefab, Spawned, grid_prefab, sphere_prefab};
+use super::prefab::{Prefab, Spawned, Sweep, grid_prefab, sphere_prefab, sweep_prefab};
 use crate::ecs::{PbrMaterial, Transform};
 use crate::error::Result;
 use crate::render::Renderer;
@@ -28,6 +28,12 @@ pub enum FigureSource {
     Sphere,
     /// The built-in 7x7 sphere grid, metallic by row and roughness by column.
     Grid,
+    /// The built-in clear-coat grid ([`Sweep::Clearcoat`]): coat factor by row, coat roughness
+    /// by column.
+    ClearcoatGrid,
+    /// The built-in specular grid ([`Sweep::Specular`]): specular strength by row, index of
+    /// refraction by column.
+    SpecularGrid,
     /// The built-in glass sphere ([`super::prefab::glass_material`]: clear, smooth, index 1.5). The
     /// reference renderer refracts through it; the raster path does not read transmission yet
     /// and draws it as an opaque dielectric.
@@ -40,11 +46,24 @@ pub enum FigureSource {
 }
 
 impl FigureSource {
-    /// `sphere`, `grid`, `glass`, `tentacle`, or anything else as a file path.
+    /// The built-in figures, by the names [`FigureSource::parse`] reads, in the viewer's order.
+    pub const BUILT_IN: [FigureSource; 6] = [
+        Self::Sphere,
+        Self::Grid,
+        Self::ClearcoatGrid,
+        Self::SpecularGrid,
+        Self::Glass,
+        Self::Tentacle,
+    ];
+
+    /// `sphere`, `grid`, `clearcoat-grid`, `specular-grid`, `glass`, `tentacle`, or anything
+    /// else as a file path.
     pub fn parse(text: &str) -> std::result::Result<Self, String> {
         match text {
             "sphere" => Ok(Self::Sphere),
             "grid" => Ok(Self::Grid),
+            "clearcoat-grid" => Ok(Self::ClearcoatGrid),
+            "specular-grid" => Ok(Self::SpecularGrid),
             "glass" => Ok(Self::Glass),
             "tentacle" => Ok(Self::Tentacle),
             "" => Err("empty model path".into()),
@@ -52,11 +71,13 @@ impl FigureSource {
         }
     }
 
-    /// The name the UI lists: `sphere`, `grid`, `glass`, `tentacle`, or the file's name.
+    /// The name the UI lists: a built-in figure's name ([`FigureSource::parse`]), or the file's name.
     pub fn name(&self) -> String {
         match self {
             Self::Sphere => "sphere".into(),
             Self::Grid => "grid".into(),
+            Self::ClearcoatGrid => Sweep::Clearcoat.name().into(),
+            Self::SpecularGrid => Sweep::Specular.name().into(),
             Self::Glass => "glass".into(),
             Self::Tentacle => "tentacle".into(),
             Self::File(path) => path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
@@ -403,6 +424,8 @@ impl Figures {
     fn build_builtin(&self, renderer: &mut Renderer, source: &FigureSource) -> Result<Prefab> {
         match source {
             FigureSource::Grid => grid_prefab(renderer, self.grid_color),
+            FigureSource::ClearcoatGrid => sweep_prefab(renderer, Sweep::Clearcoat, self.grid_color),
+            FigureSource::SpecularGrid => sweep_prefab(renderer, Sweep::Specular, self.grid_color),
             FigureSource::Glass => sphere_prefab(renderer, super::prefab::glass_material()),
             FigureSource::Tentacle => tentacle_prefab(renderer),
             _ => sphere_prefab(renderer, self.sphere_material),

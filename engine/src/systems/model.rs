@@ -312,23 +312,19 @@ pub fn build_prefab(
         .materials
         .iter()
         .map(|m| {
-            let slot = |i: usize| match m.textures[i] {
-                Some(t) => TextureSlot {
-                    texture: Some(prefab.textures[t.image]),
-                    uv_set: t.uv_set,
-                    sampler: t.sampler,
-                    transform: t.transform,
-                },
-                None => TextureSlot::default(),
-            };
-            PbrMaterial {
-                base_color_texture: slot(0),
-                metallic_roughness_texture: slot(1),
-                normal_texture: slot(2),
-                occlusion_texture: slot(3),
-                emissive_texture: slot(4),
-                ..m.material
+            let mut material = m.material;
+            for (slot, t) in material.texture_slots_mut().into_iter().zip(&m.textures) {
+                *slot = match t {
+                    Some(t) => TextureSlot {
+                        texture: Some(prefab.textures[t.image]),
+                        uv_set: t.uv_set,
+                        sampler: t.sampler,
+                        transform: t.transform,
+                    },
+                    None => TextureSlot::default(),
+                };
             }
+            material
         })
         .collect();
     // One prefab node per glTF node, each followed by one child node per primitive.

@@ -224,7 +224,7 @@ pub fn glass_material() -> PbrMaterial {
     PbrMaterial { transmission: 1.0, ior: 1.5, ..PbrMaterial::with_factors([1.0; 3], 0.0, 0.0) }
 }
 
-/// Rows and columns of the sphere grid.
+/// Rows and columns of the sphere grids.
 pub const GRID_SIZE: usize = 7;
 /// Centre-to-centre distance of the grid's unit spheres.
 const GRID_SPACING: f32 = 2.5;
@@ -232,46 +232,108 @@ const GRID_SPACING: f32 = 2.5;
 /// The metallic of row `row` and the roughness of column `column` of the sphere grid: 0 at the
 /// top row and the left column, 1 at the bottom and the right.
 pub fn grid_factors(row: usize, column: usize) -> (f32, f32) {
-    let step = |i: usize| i as f32 / (GRID_SIZE - 1) as f32;
-    (step(row), step(column))
+    Sweep::MetallicRoughness.values(row, column)
+}
+
+/// Which two material parameters a sphere grid sweeps, by row (top to bottom) and by column
+/// (left to right), over a base of the grid's colour.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Sweep {
+    /// Metallic by row, roughness by column (the core material).
+    MetallicRoughness,
+    /// `KHR_materials_clearcoat`: the coat's factor by row, its roughness by column, over a
+    /// rough dielectric (roughness 0.6).
+    Clearcoat,
+    /// `KHR_materials_ior` and `KHR_materials_specular`: the specular strength by row, the index
+    /// of refraction by column (1 to 2.5), over a fairly smooth dielectric (roughness 0.3).
+    Specular,
+}
+
+impl Sweep {
+    /// The prefab's name: the figure's name in the list.
+    pub fn name(self) -> &'static str {
+        match self {
+            Sweep::MetallicRoughness => "grid",
+            Sweep::Clearcoat => "clearcoat-grid",
+            Sweep::Specular => "specular-grid",
+        }
+    }
+
+    /// The parameters' names: (by row, by column).
+    pub fn axes(self) -> (&'static str, &'static str) {
+        match self {
+            Sweep::MetallicRoughness => ("metallic", "roughness"),
+            Sweep::Clearcoat => ("clearcoat", "clearcoat roughness"),
+            Sweep::Specular => ("specular", "ior"),
+        }
+    }
+
+    /// The row's and the column's values at (`row`, `column`).
+    pub fn values(self, row: usize, column: usize) -> (f32, f32) {
+        let step = |i: usize| i as f32 / (GRID_SIZE - 1) as f32;
+        match self {
+            Sweep::MetallicRoughness | Sweep::Clearcoat => (step(row), step(column)),
+            Sweep::Specular => (step(row), 1.0 + 1.5 * step(column)),
+        }
+    }
+
+    /// The material at (`row`, `column`) over `base_color`.
+    pub fn material(self, row: usize, column: usize, base_color: [f32; 3]) -> PbrMaterial {
+        let (a, b) = self.values(row, column);
+        match self {
+            Sweep::MetallicRoughness => PbrMaterial::with_factors(base_color, a, b),
+            Sweep::Clearcoat => PbrMaterial {
+                clearcoat: a,
+                clearcoat_roughness: b,
+                ..PbrMaterial::with_factors(base_color, 0.0, 0.6)
+            },
+            Sweep::Specular => PbrMaterial { specular: a, ior: b, ..PbrMaterial::with_factors(base_color, 0.0, 0.3) },
+        }
+    }
 }
 
 /// The built-in 7x7 grid of unit spheres in the XY plane, facing +Z: metallic by row, roughness
-/// by column ([`grid_factors`]), all of `base_color`; one shared mesh. Labelled: each row's
-/// metallic on its left, each column's roughness above it, and the two axes' names.
+/// by column ([`grid_factors`]), all of `base_color`; one shared mesh.
 pub fn grid_prefab(renderer: &mut Renderer, base_color: [f32; 3]) -> Result<Prefab> {
+    sweep_prefab(renderer, Sweep::MetallicRoughness, base_color)
+}
+
+/// A 7x7 grid of unit spheres in the XY plane, facing +Z, sweeping `sweep`'s two parameters over
+/// `base_color`; one shared mesh. Labelled: each row's value on its left, each column's above
+/// it, and the two axes' names.
+pub fn sweep_prefab(renderer: &mut Renderer, sweep: Sweep, base_color: [f32; 3]) -> Result<Prefab> {
     let data = uv_sphere(1.0, 64, 32);
     let mesh = renderer.add_mesh(&data)?;
     let half = (GRID_SIZE - 1) as f32 * GRID_SPACING * 0.5;
     let at = |row: usize, column: usize| {
         Vec3::new(column as f32 * GRID_SPACING - half, half - row as f32 * GRID_SPACING, 0.0)
     };
+    let (row_axis, column_axis) = sweep.axes();
     let mut nodes = Vec::with_capacity(GRID_SIZE * GRID_SIZE);
     let mut labels = Vec::new();
     for row in 0..GRID_SIZE {
         for column in 0..GRID_SIZE {
-            let (metallic, roughness) = grid_factors(row, column);
-            let material = PbrMaterial::with_factors(base_color, metallic, roughness);
+            let (a, b) = sweep.values(row, column);
             nodes.push(PrefabNode {
-                name: Some(format!("metallic {metallic:.2}, roughness {roughness:.2}")),
-                draw: Some((mesh, material)),
+                name: Some(format!("{row_axis} {a:.2}, {column_axis} {b:.2}")),
+                draw: Some((mesh, sweep.material(row, column, base_color))),
                 ..PrefabNode::empty(None, Transform::from_translation(at(row, column)))
             });
         }
-        labels.push((at(row, 0) - Vec3::new(GRID_SPACING * 0.7, 0.0, 0.0), format!("{:.2}", grid_factors(row, 0).0)));
+        labels.push((at(row, 0) - Vec3::new(GRID_SPACING * 0.7, 0.0, 0.0), format!("{:.2}", sweep.values(row, 0).0)));
     }
     for column in 0..GRID_SIZE {
         labels.push((
             at(0, column) + Vec3::new(0.0, GRID_SPACING * 0.55, 0.0),
-            format!("{:.2}", grid_factors(0, column).1),
+            format!("{:.2}", sweep.values(0, column).1),
         ));
     }
-    // The axes' names: roughness along the top, metallic down the left.
-    labels.push((at(0, GRID_SIZE / 2) + Vec3::new(0.0, GRID_SPACING * 0.95, 0.0), "roughness".into()));
-    labels.push((at(0, 0) + Vec3::new(-GRID_SPACING * 0.7, GRID_SPACING * 0.55, 0.0), "metallic".into()));
+    // The axes' names: the column parameter along the top, the row parameter down the left.
+    labels.push((at(0, GRID_SIZE / 2) + Vec3::new(0.0, GRID_SPACING * 0.95, 0.0), column_axis.into()));
+    labels.push((at(0, 0) + Vec3::new(-GRID_SPACING * 0.7, GRID_SPACING * 0.55, 0.0), row_axis.into()));
     let extent = Vec3::new(half + 1.0, half + 1.0, 1.0);
     Ok(Prefab {
-        name: "grid".into(),
+        name: sweep.name().into(),
         nodes,
         meshes: vec![mesh],
         bounds: Some((-extent, extent)),

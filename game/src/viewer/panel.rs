@@ -482,6 +482,17 @@ fn material_editor(ui: &mut egui::Ui, edit: &mut MaterialEdit) {
     if let AlphaMode::Mask { cutoff } = &mut m.alpha_mode {
         ui.add(slider(cutoff, 0.0..=1.0).text("alpha cutoff"));
     }
+    ui.label(egui::RichText::new("KHR_materials_ior, _specular").weak().size(10.0));
+    ui.add(slider(&mut m.ior, 1.0..=3.0).text("ior"));
+    ui.add(slider(&mut m.specular, 0.0..=1.0).text("specular"));
+    ui.horizontal(|ui| {
+        ui.color_edit_button_rgb(&mut m.specular_color);
+        ui.label("specular colour");
+    });
+    ui.label(egui::RichText::new("KHR_materials_clearcoat").weak().size(10.0));
+    ui.add(slider(&mut m.clearcoat, 0.0..=1.0).text("clear coat"));
+    ui.add(slider(&mut m.clearcoat_roughness, 0.0..=1.0).text("clear coat roughness"));
+    ui.add(slider(&mut m.clearcoat_normal_scale, 0.0..=2.0).text("clear coat normal scale"));
     if ui.add_enabled(*m != edit.original, egui::Button::new("reset to the file's values")).clicked() {
         *m = edit.original;
     }
@@ -502,8 +513,10 @@ fn probe_table(ui: &mut egui::Ui, probe: &engine::Probe, what: Option<&str>) {
         [
             ShadingMode::DirectDiffuse,
             ShadingMode::DirectSpecular,
+            ShadingMode::DirectClearcoat,
             ShadingMode::IblDiffuse,
             ShadingMode::IblSpecular,
+            ShadingMode::IblClearcoat,
             ShadingMode::Emissive,
         ]
         .iter()
@@ -529,7 +542,7 @@ fn probe_table(ui: &mut egui::Ui, probe: &engine::Probe, what: Option<&str>) {
             ui.end_row();
         }
         ui.label(mono("sum of the lobes".into()))
-            .on_hover_text("direct-diffuse + direct-specular + ibl-diffuse + ibl-specular + emissive: equals full");
+            .on_hover_text("direct and ibl diffuse, specular and clear coat, plus emissive: equals full");
         ui.label(mono(format!("{:8.4} {:8.4} {:8.4}", sum[0], sum[1], sum[2])));
         ui.end_row();
     });

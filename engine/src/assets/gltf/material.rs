@@ -123,7 +123,7 @@ fn info_transform(ext: Option<&json::extensions::texture::Info>) -> Option<&Text
 /// The `KHR_texture_transform` of a normal or occlusion texture: the `gltf` crate keeps the
 /// extensions of those two as raw JSON (`others`), so it is read here, with the same schema as
 /// the other slots'; one that does not fit it is an error naming `location`.
-fn raw_transform(
+pub(super) fn raw_transform(
     doc: &Document,
     location: &str,
     others: Option<&serde_json::Map<String, serde_json::Value>>,
@@ -148,7 +148,7 @@ pub(super) fn material_desc(doc: &Document, uses: &mut ImageUses, index: usize) 
     let loc = format!("materials[{index}]");
     let pbr = &m.pbr_metallic_roughness;
     let ext = m.extensions.as_ref();
-    let mut textures = [None; 5];
+    let mut textures = [None; crate::ecs::TEXTURE_SLOTS.len()];
     // One texture reference of this material: its place in the file, texture index, UV set,
     // transform and colour space.
     let mut slot = |l: &str, index: usize, tex_coord: u32, transform: Option<&TextureTransform>, srgb: bool| {
@@ -204,5 +204,9 @@ pub(super) fn material_desc(doc: &Document, uses: &mut ImageUses, index: usize) 
         unlit: ext.is_some_and(|e| e.unlit.is_some()),
         ..crate::ecs::PbrMaterial::default()
     };
+    let mut material = material;
+    if let Some(others) = ext.map(|e| &e.others) {
+        super::extensions::read_material_extensions(doc, uses, index, others, (&mut material, &mut textures))?;
+    }
     Ok(MaterialDesc { name: m.name.clone(), material, textures })
 }

@@ -20,6 +20,7 @@
 
 mod accessor;
 mod animation;
+mod extensions;
 mod file;
 mod geometry;
 mod images;
@@ -48,6 +49,9 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
     "KHR_lights_punctual",
     "KHR_materials_emissive_strength",
     "KHR_materials_unlit",
+    "KHR_materials_ior",
+    "KHR_materials_specular",
+    "KHR_materials_clearcoat",
     "KHR_texture_transform",
     "KHR_mesh_quantization",
     "KHR_animation_pointer",
@@ -81,8 +85,8 @@ pub struct MaterialDesc {
     pub name: Option<String>,
     /// The material component: its factors and flags, with texture slots still empty.
     pub material: PbrMaterial,
-    /// Base colour, metallic-roughness, normal, occlusion, emissive.
-    pub textures: [Option<TextureRef>; 5],
+    /// Per texture slot, in [`crate::ecs::TEXTURE_SLOTS`] order.
+    pub textures: [Option<TextureRef>; crate::ecs::TEXTURE_SLOTS.len()],
 }
 
 /// One drawable primitive: geometry in the mesh's space, its material (`None` = glTF default).

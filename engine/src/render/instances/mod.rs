@@ -478,6 +478,7 @@ impl InstanceTable {
                 textures: variant.textures,
                 uv1: variant.uv1,
                 uv_transformed: variant.uv_transformed,
+                clearcoat: variant.clearcoat,
             },
             mesh: instance.mesh,
             material: instance.material,

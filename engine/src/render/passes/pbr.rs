@@ -54,14 +54,17 @@ pub struct PipelineKey {
     ///
     /// [`OCCLUSION_IN_METALLIC_ROUGHNESS`]: super::super::materials::OCCLUSION_IN_METALLIC_ROUGHNESS
     /// [`MaterialCache::variant`]: super::super::materials::MaterialCache::variant
-    pub textures: u8,
+    pub textures: u16,
     /// Of the sampled slots, those that read `TEXCOORD_1` (bit i for slot i) and those with a
     /// `KHR_texture_transform` other than the identity: the shader picks each slot's UV set and
     /// applies its transform only where these say (a per-pixel select and two dot products a
     /// slot were about 8 ms of the helmet's scene pass on lavapipe).
-    pub uv1: u8,
+    pub uv1: u16,
     /// Of the sampled slots, those with a non-identity `KHR_texture_transform` (bit i for slot i).
-    pub uv_transformed: u8,
+    pub uv_transformed: u16,
+    /// `KHR_materials_clearcoat` with a coat: the variant with the coat's lobe (`CLEARCOAT`);
+    /// without it the coat's code, samples and lookups are compiled out.
+    pub clearcoat: bool,
 }
 
 /// What the PBR pipelines of a frame share: whether the environment lights the scene (when its
@@ -224,7 +227,7 @@ impl PbrPass {
 
     /// The values of `pbr.wgsl`'s pipeline constants (its WGSL `override`s, by name) in the
     /// variant for `key` in frame variant `frame`; every override is set (`tests/tests/shaders.rs`).
-    pub fn pipeline_constants(key: PipelineKey, frame: FrameVariant) -> [(&'static str, f64); 17] {
+    pub fn pipeline_constants(key: PipelineKey, frame: FrameVariant) -> [(&'static str, f64); 18] {
         let [visibility, mode, diffuse, multiscatter] = frame.shading.map(f64::from);
         let flag = |on: bool| if on { 1.0 } else { 0.0 };
         [
@@ -232,6 +235,7 @@ impl PbrPass {
             ("BLEND", flag(key.blend)),
             ("DOUBLE_SIDED", flag(key.double_sided)),
             ("UNLIT", flag(key.unlit)),
+            ("CLEARCOAT", flag(key.clearcoat)),
             ("TEXTURES", f64::from(key.textures)),
             ("UV1_SLOTS", f64::from(key.uv1)),
             ("UV_TRANSFORMS", f64::from(key.uv_transformed)),
@@ -250,12 +254,13 @@ impl PbrPass {
 
     fn create_pipeline(&self, device: &wgpu::Device, key: PipelineKey, frame: FrameVariant) -> wgpu::RenderPipeline {
         let label = format!(
-            "pbr::pipeline(blend={}, double_sided={}, mirrored={}, masked={}, unlit={}, textures={:06b}, uv1={:05b}, uv_transformed={:05b}, environment={}, shading={:?}, lights={:?}, shadows={:?})",
+            "pbr::pipeline(blend={}, double_sided={}, mirrored={}, masked={}, unlit={}, clearcoat={}, textures={:011b}, uv1={:010b}, uv_transformed={:010b}, environment={}, shading={:?}, lights={:?}, shadows={:?})",
             key.blend,
             key.double_sided,
             key.mirrored,
             key.masked,
             key.unlit,
+            key.clearcoat,
             key.textures,
             key.uv1,
             key.uv_transformed,

@@ -36,11 +36,11 @@ pub struct ShadowKey {
     /// 0 opaque (depth only), 1 masked, 2 blended (`CASTER_ALPHA` in `shadow.wgsl`).
     pub alpha: u8,
     /// The `TEXTURES`, `UV1_SLOTS` and `UV_TRANSFORMS` bits of the base colour slot (0 when opaque).
-    pub textures: u8,
+    pub textures: u16,
     /// Slot 0 reads `TEXCOORD_1`.
-    pub uv1: u8,
+    pub uv1: u16,
     /// Slot 0 has a texture transform.
-    pub uv_transformed: u8,
+    pub uv_transformed: u16,
 }
 
 impl ShadowKey {

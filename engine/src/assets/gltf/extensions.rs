@@ -1,0 +1,141 @@
+//! The material extensions past the core, read from the material's raw JSON (the `gltf` crate
+//! keeps the ones it is not built with in `others`, as Bevy reads them): `KHR_materials_ior`,
+//! `KHR_materials_specular` and `KHR_materials_clearcoat`. One mechanism for all of them: a
+//! factor with its specification's default where it is absent, and a texture reference in the
+//! core's `textureInfo` schema (with its `KHR_texture_transform`). A field of the wrong type is
+//! an error naming where it is; an out-of-range value is clamped into the range the
+//! specification gives.
+
+use gltf::json;
+use serde_json::{Map, Value};
+
+use super::accessor::Document;
+use super::material::{ImageUses, TextureInfo, finite_or, raw_transform, texture_ref};
+use super::{GltfError, TextureRef};
+use crate::ecs::{PbrMaterial, TEXTURE_SLOTS};
+
+/// Texture slot indices of the extensions' textures ([`TEXTURE_SLOTS`] order).
+const SPECULAR: usize = 5;
+const SPECULAR_COLOR: usize = 6;
+const CLEARCOAT: usize = 7;
+const CLEARCOAT_ROUGHNESS: usize = 8;
+const CLEARCOAT_NORMAL: usize = 9;
+
+/// One extension object of one material, and where it is in the file.
+struct Extension<'a> {
+    doc: &'a Document<'a>,
+    location: String,
+    fields: &'a Map<String, Value>,
+}
+
+impl Extension<'_> {
+    fn err(&self, key: &str, what: &str) -> GltfError {
+        self.doc.ctx.err(format!("{}.{key}", self.location), what.to_string())
+    }
+
+    /// A number field, `default` where it is absent.
+    fn number(&self, key: &str, default: f32) -> Result<f32, GltfError> {
+        match self.fields.get(key) {
+            None => Ok(default),
+            Some(v) => v.as_f64().map(|n| finite_or(n as f32, default)).ok_or_else(|| self.err(key, "is not a number")),
+        }
+    }
+
+    /// A factor in [0, 1], `default` where it is absent.
+    fn factor(&self, key: &str, default: f32) -> Result<f32, GltfError> {
+        Ok(self.number(key, default)?.clamp(0.0, 1.0))
+    }
+
+    /// A linear RGB factor (each channel at least 0), `default` where it is absent.
+    fn color(&self, key: &str, default: [f32; 3]) -> Result<[f32; 3], GltfError> {
+        let Some(v) = self.fields.get(key) else { return Ok(default) };
+        let items = v.as_array().filter(|a| a.len() == 3).ok_or_else(|| self.err(key, "is not an array of 3 numbers"))?;
+        let mut out = default;
+        for (i, item) in items.iter().enumerate() {
+            let n = item.as_f64().ok_or_else(|| self.err(key, "is not an array of 3 numbers"))?;
+            out[i] = finite_or(n as f32, default[i]).max(0.0);
+        }
+        Ok(out)
+    }
+
+    /// A `textureInfo` field into texture slot `slot` of `textures`; for a normal texture
+    /// (`normalTextureInfo`) its `scale` too.
+    fn texture(
+        &self,
+        uses: &mut ImageUses,
+        key: &str,
+        (slot, srgb): (usize, bool),
+        textures: &mut [Option<TextureRef>; TEXTURE_SLOTS.len()],
+    ) -> Result<Option<f32>, GltfError> {
+        let Some(value) = self.fields.get(key) else { return Ok(None) };
+        let location = format!("{}.{key}", self.location);
+        let info: json::material::NormalTexture = serde_json::from_value(strip_extras(value))
+            .map_err(|e| self.doc.ctx.err(&location, format!("is not a textureInfo: {e}")))?;
+        let transform = raw_transform(self.doc, &location, info.extensions.as_ref().map(|e| &e.others))?;
+        let tex_coord = info.tex_coord;
+        textures[slot] = texture_ref(
+            self.doc,
+            uses,
+            &location,
+            TextureInfo { index: info.index.value(), tex_coord, transform: transform.as_ref(), srgb },
+        )?;
+        Ok(Some(finite_or(info.scale, 1.0)))
+    }
+}
+
+/// `value` without its `extras` (any JSON; the loader reads none, as `lenient` does for the rest).
+fn strip_extras(value: &Value) -> Value {
+    let mut value = value.clone();
+    if let Some(map) = value.as_object_mut() {
+        map.remove("extras");
+    }
+    value
+}
+
+/// The material's extension called `name`, if it has it as an object.
+fn extension<'a>(
+    doc: &'a Document<'a>,
+    index: usize,
+    others: &'a Map<String, Value>,
+    name: &str,
+) -> Result<Option<Extension<'a>>, GltfError> {
+    let Some(value) = others.get(name) else { return Ok(None) };
+    let location = format!("materials[{index}].extensions.{name}");
+    let fields = value.as_object().ok_or_else(|| doc.ctx.err(&location, "is not an object".to_string()))?;
+    Ok(Some(Extension { doc, location, fields }))
+}
+
+/// Reads material `index`'s ior, specular and clear-coat extensions from its raw extension JSON
+/// `others` into `material` and the extension slots of `textures`.
+pub(super) fn read_material_extensions(
+    doc: &Document,
+    uses: &mut ImageUses,
+    index: usize,
+    others: &Map<String, Value>,
+    (material, textures): (&mut PbrMaterial, &mut [Option<TextureRef>; TEXTURE_SLOTS.len()]),
+) -> Result<(), GltfError> {
+    if let Some(e) = extension(doc, index, others, "KHR_materials_ior")? {
+        let ior = e.number("ior", 1.5)?;
+        // The schema's range: 1 and above (an index below 1 has no dielectric meaning here).
+        if ior < 1.0 {
+            log::warn!("{}: {}.ior is {ior}, below 1; using 1", doc.ctx.file.display(), e.location);
+        }
+        material.ior = ior.max(1.0);
+    }
+    if let Some(e) = extension(doc, index, others, "KHR_materials_specular")? {
+        material.specular = e.factor("specularFactor", 1.0)?;
+        material.specular_color = e.color("specularColorFactor", [1.0; 3])?;
+        e.texture(uses, "specularTexture", (SPECULAR, false), textures)?;
+        e.texture(uses, "specularColorTexture", (SPECULAR_COLOR, true), textures)?;
+    }
+    if let Some(e) = extension(doc, index, others, "KHR_materials_clearcoat")? {
+        material.clearcoat = e.factor("clearcoatFactor", 0.0)?;
+        material.clearcoat_roughness = e.factor("clearcoatRoughnessFactor", 0.0)?;
+        e.texture(uses, "clearcoatTexture", (CLEARCOAT, false), textures)?;
+        e.texture(uses, "clearcoatRoughnessTexture", (CLEARCOAT_ROUGHNESS, false), textures)?;
+        if let Some(scale) = e.texture(uses, "clearcoatNormalTexture", (CLEARCOAT_NORMAL, false), textures)? {
+            material.clearcoat_normal_scale = scale;
+        }
+    }
+    Ok(())
+}
