@@ -16,7 +16,7 @@ use std::path::PathBuf;
 use glam::Vec3;
 
 use super::model::ModelLoad;
-use super::prefab::{Prefab, Spawned, Sweep, grid_prefab, sphere_prefab, sweep_prefab};
+use super::prefab::{Prefab, Spawned, Sweep, sphere_prefab, sweep_prefab};
 use crate::ecs::{PbrMaterial, Transform};
 use crate::error::Result;
 use crate::render::Renderer;
@@ -421,11 +421,16 @@ impl Figures {
         Ok(())
     }
 
+    /// A sphere grid sweeping `sweep`, of its own base colour or else the list's `grid_color`.
+    fn sweep(&self, renderer: &mut Renderer, sweep: Sweep) -> Result<Prefab> {
+        sweep_prefab(renderer, sweep, sweep.base_color().unwrap_or(self.grid_color))
+    }
+
     fn build_builtin(&self, renderer: &mut Renderer, source: &FigureSource) -> Result<Prefab> {
         match source {
-            FigureSource::Grid => grid_prefab(renderer, self.grid_color),
-            FigureSource::ClearcoatGrid => sweep_prefab(renderer, Sweep::Clearcoat, self.grid_color),
-            FigureSource::SpecularGrid => sweep_prefab(renderer, Sweep::Specular, self.grid_color),
+            FigureSource::Grid => self.sweep(renderer, Sweep::MetallicRoughness),
+            FigureSource::ClearcoatGrid => self.sweep(renderer, Sweep::Clearcoat),
+            FigureSource::SpecularGrid => self.sweep(renderer, Sweep::Specular),
             FigureSource::Glass => sphere_prefab(renderer, super::prefab::glass_material()),
             FigureSource::Tentacle => tentacle_prefab(renderer),
             _ => sphere_prefab(renderer, self.sphere_material),

@@ -259,6 +259,17 @@ impl Sweep {
         }
     }
 
+    /// The base colour of the extension grids (the metallic-roughness grid takes the figure
+    /// list's `grid_color`): a red paint under the coat, a dark blue dielectric for the
+    /// specular grid (whose reflection is then what shows).
+    pub fn base_color(self) -> Option<[f32; 3]> {
+        match self {
+            Sweep::MetallicRoughness => None,
+            Sweep::Clearcoat => Some([0.5, 0.04, 0.03]),
+            Sweep::Specular => Some([0.03, 0.06, 0.2]),
+        }
+    }
+
     /// The parameters' names: (by row, by column).
     pub fn axes(self) -> (&'static str, &'static str) {
         match self {
