@@ -175,7 +175,7 @@ pub use assets::{EnvironmentSource, GltfError, HdrImage, MeshData, TextureData, 
 pub use camera::OrbitCamera;
 pub use ecs::{
     AlphaMode, Camera, Deform, Filter, GlobalTransform, Light, LightKind, Mesh, MeshHandle, MorphWeights, Name, Parent,
-    PbrMaterial, SamplerSettings, Skin, TextureHandle, TextureSlot, Transform, UvTransform, WrapMode,
+    PbrMaterial, SamplerSettings, Skin, TEXTURE_SLOTS, TextureHandle, TextureSlot, Transform, UvTransform, WrapMode,
 };
 pub use error::{EngineError, Result};
 pub use gpu::Gpu;

@@ -1,0 +1,144 @@
+//! The material extensions past the core, read from small generated files: every field and
+//! texture of `KHR_materials_ior`, `KHR_materials_specular` and `KHR_materials_clearcoat`, each
+//! default taken from its specification where a field is absent, a file that requires them
+//! loads, and a malformed field is an error that names it.
+
+use engine::assets::gltf::{ModelData, parse_gltf};
+use engine::{PbrMaterial, TEXTURE_SLOTS};
+use serde_json::{Value, json};
+use tests::samples::{data_uri, png_2x2, valid};
+use tests::scratch_dir;
+
+/// `valid()` with `materials` (the mesh uses the first), two images (the second a 1x1 PNG) and
+/// a texture of each, the extensions listed as used and required.
+fn model_with(materials: Value) -> Value {
+    let mut model = valid();
+    let mut one = Vec::new();
+    image::RgbaImage::from_pixel(1, 1, image::Rgba([10, 20, 30, 40]))
+        .write_to(&mut std::io::Cursor::new(&mut one), image::ImageFormat::Png)
+        .unwrap();
+    model["images"] = json!([{"uri": data_uri("image/png", &png_2x2())}, {"uri": data_uri("image/png", &one)}]);
+    model["textures"] = json!([{"source": 0, "sampler": 0}, {"source": 1}]);
+    let count = materials.as_array().map_or(0, Vec::len);
+    model["materials"] = materials;
+    // One node and mesh per material, so that the scene uses every one.
+    let primitive = model["meshes"][0]["primitives"][0].clone();
+    model["meshes"] = Value::Array(
+        (0..count)
+            .map(|i| {
+                let mut p = primitive.clone();
+                p["material"] = json!(i);
+                json!({"primitives": [p]})
+            })
+            .collect(),
+    );
+    model["nodes"] = Value::Array((0..count).map(|i| json!({"mesh": i})).collect());
+    model["scenes"] = json!([{"nodes": (0..count).collect::<Vec<_>>()}]);
+    let extensions = json!(["KHR_materials_ior", "KHR_materials_specular", "KHR_materials_clearcoat", "KHR_texture_transform"]);
+    model["extensionsUsed"] = extensions.clone();
+    model["extensionsRequired"] = extensions;
+    model
+}
+
+fn load(name: &str, model: &Value) -> Result<ModelData, String> {
+    let path = scratch_dir("material_extensions").join(format!("{name}.gltf"));
+    std::fs::write(&path, serde_json::to_vec(model).unwrap()).unwrap();
+    parse_gltf(&path, None).map_err(|e| e.to_string())
+}
+
+fn slot(name: &str) -> usize {
+    TEXTURE_SLOTS.iter().position(|s| *s == name).unwrap()
+}
+
+#[test]
+fn every_field_and_texture_of_the_three_extensions_is_read() {
+    let transform = json!({"KHR_texture_transform": {"offset": [0.5, 0.25], "scale": [2.0, 2.0], "texCoord": 1}});
+    let material = json!({
+        "extensions": {
+            "KHR_materials_ior": {"ior": 1.8},
+            "KHR_materials_specular": {
+                "specularFactor": 0.7,
+                "specularTexture": {"index": 1},
+                "specularColorFactor": [0.9, 0.5, 0.25],
+                "specularColorTexture": {"index": 0, "texCoord": 1}
+            },
+            "KHR_materials_clearcoat": {
+                "clearcoatFactor": 0.6,
+                "clearcoatTexture": {"index": 0, "extensions": transform},
+                "clearcoatRoughnessFactor": 0.3,
+                "clearcoatRoughnessTexture": {"index": 1},
+                "clearcoatNormalTexture": {"index": 1, "scale": 0.4}
+            }
+        }
+    });
+    let data = load("every-field", &model_with(json!([material]))).expect("a file that requires them loads");
+    let m = &data.materials[0];
+    let factors = &m.material;
+    assert_eq!(factors.ior, 1.8);
+    assert_eq!((factors.specular, factors.specular_color), (0.7, [0.9, 0.5, 0.25]));
+    assert_eq!((factors.clearcoat, factors.clearcoat_roughness, factors.clearcoat_normal_scale), (0.6, 0.3, 0.4));
+    // Each texture in its slot, with its UV set, transform and colour space.
+    let texture = |name: &str| m.textures[slot(name)].unwrap_or_else(|| panic!("{name} texture read"));
+    let image_of = |name: &str| &data.images[texture(name).image];
+    assert_eq!((image_of("specular").width, image_of("specular").srgb), (1, false));
+    assert_eq!((image_of("specular_color").width, image_of("specular_color").srgb), (2, true), "colour: sRGB");
+    assert_eq!(texture("specular_color").uv_set, 1);
+    assert_eq!(texture("clearcoat").uv_set, 1, "the transform's texCoord overrides");
+    assert_eq!(texture("clearcoat").transform.offset, [0.5, 0.25]);
+    assert_eq!(texture("clearcoat").transform.scale, [2.0, 2.0]);
+    assert!(!image_of("clearcoat").srgb && !image_of("clearcoat_roughness").srgb && !image_of("clearcoat_normal").srgb);
+    assert_eq!(image_of("clearcoat_roughness").width, 1);
+    assert_eq!(image_of("clearcoat_normal").width, 1);
+}
+
+#[test]
+fn absent_fields_take_the_specifications_defaults() {
+    let empty = json!({"extensions": {
+        "KHR_materials_ior": {},
+        "KHR_materials_specular": {},
+        "KHR_materials_clearcoat": {}
+    }});
+    let data = load("defaults", &model_with(json!([empty, {}]))).unwrap();
+    for m in &data.materials {
+        let f = &m.material;
+        // KHR_materials_ior: 1.5; _specular: factor 1, colour white; _clearcoat: factor and
+        // roughness 0, normal scale 1.
+        assert_eq!((f.ior, f.specular, f.specular_color), (1.5, 1.0, [1.0; 3]));
+        assert_eq!((f.clearcoat, f.clearcoat_roughness, f.clearcoat_normal_scale), (0.0, 0.0, 1.0));
+        assert!(!f.has_clearcoat());
+        assert!(m.textures[5..].iter().all(Option::is_none));
+    }
+    let d = PbrMaterial::default();
+    assert_eq!((d.ior, d.specular, d.clearcoat), (1.5, 1.0, 0.0), "the component's defaults are the same");
+}
+
+#[test]
+fn out_of_range_values_are_clamped_to_the_specifications_ranges() {
+    let material = json!({"extensions": {
+        "KHR_materials_ior": {"ior": 0.5},
+        "KHR_materials_specular": {"specularFactor": 3.0, "specularColorFactor": [-1.0, 2.0, 0.5]},
+        "KHR_materials_clearcoat": {"clearcoatFactor": -2.0, "clearcoatRoughnessFactor": 7.0}
+    }});
+    let data = load("clamped", &model_with(json!([material]))).unwrap();
+    let f = &data.materials[0].material;
+    assert_eq!(f.ior, 1.0);
+    // The specular colour may exceed 1 (its F0 product is clamped), not go below 0.
+    assert_eq!((f.specular, f.specular_color), (1.0, [0.0, 2.0, 0.5]));
+    assert_eq!((f.clearcoat, f.clearcoat_roughness), (0.0, 1.0));
+}
+
+#[test]
+fn a_malformed_extension_is_an_error_naming_the_field() {
+    let cases = [
+        (json!({"KHR_materials_specular": {"specularFactor": "high"}}), "KHR_materials_specular.specularFactor"),
+        (json!({"KHR_materials_specular": {"specularColorFactor": [1.0, 1.0]}}), "specularColorFactor"),
+        (json!({"KHR_materials_clearcoat": {"clearcoatTexture": {"index": 9}}}), "texture 9 does not exist"),
+        (json!({"KHR_materials_clearcoat": {"clearcoatNormalTexture": {"scale": 1.0}}}), "clearcoatNormalTexture"),
+        (json!({"KHR_materials_ior": 1.5}), "KHR_materials_ior"),
+    ];
+    for (i, (extensions, expected)) in cases.into_iter().enumerate() {
+        let model = model_with(json!([{ "extensions": extensions }]));
+        let err = load(&format!("malformed-{i}"), &model).expect_err("a malformed extension is refused");
+        assert!(err.contains("materials[0]") && err.contains(expected), "case {i}: {err}");
+    }
+}
