@@ -1,6 +1,7 @@
 //! How far the raster path is from the reference renderer on the same scene: the 7x7 sphere grid
-//! under two panoramas and DamagedHelmet under one, small images, each asserting mean FLIP <=
-//! 0.05 and printing its numbers. The raster side has multiple-scattering compensation off:
+//! under two panoramas, DamagedHelmet under one and the material extensions' grids (clear coat;
+//! specular and IOR) under the beach, small images, each asserting mean FLIP <= 0.05 and
+//! printing its numbers. The raster side has multiple-scattering compensation off:
 //! the reference computes single scattering, which is what the split sum approximates (the
 //! compensation adds energy on purpose; docs/fidelity.md measures it too). The background is a
 //! uniform grey, so the threshold measures the figure's shading under the panorama's light; the
@@ -78,6 +79,20 @@ fn damaged_helmet_is_close_to_the_reference() {
     let Some(assets) = assets_dir() else { return };
     let helmet = FigureSource::File(assets.join("models/DamagedHelmet/glTF/DamagedHelmet.gltf"));
     if let Some(flip) = fidelity("helmet-spiaggia", helmet, "spiaggia_di_mondello_1k.hdr", 48) {
+        assert!(flip <= 0.05, "mean FLIP {flip}");
+    }
+}
+
+#[test]
+fn clearcoat_grid_is_close_to_the_reference() {
+    if let Some(flip) = fidelity("clearcoat-grid", FigureSource::ClearcoatGrid, "spiaggia_di_mondello_1k.hdr", 64) {
+        assert!(flip <= 0.05, "mean FLIP {flip}");
+    }
+}
+
+#[test]
+fn specular_grid_is_close_to_the_reference() {
+    if let Some(flip) = fidelity("specular-grid", FigureSource::SpecularGrid, "spiaggia_di_mondello_1k.hdr", 64) {
         assert!(flip <= 0.05, "mean FLIP {flip}");
     }
 }

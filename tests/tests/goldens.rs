@@ -210,3 +210,33 @@ fn golden_sphere_grid_on_the_floor() {
     let Some(assets) = tests::assets_dir() else { return };
     floor_golden("grid-floor", engine::FigureSource::Grid, &assets);
 }
+
+/// A built-in extension grid at 256², head-on, under the beach panorama and a sun, ACES.
+fn extension_grid_golden(name: &str, figure: engine::FigureSource) {
+    let Some(gpu) = gpu() else { return };
+    let Some(assets) = tests::assets_dir() else { return };
+    let mut renderer = Renderer::new(gpu, 256, 256).unwrap();
+    let maps = beach(&mut renderer, &assets);
+    renderer.set_environment(maps);
+    renderer.settings.tonemap = engine::Tonemap::AcesFitted;
+    renderer.settings.background = Background::Color([0.05, 0.05, 0.05]);
+    let mut world = hecs::World::new();
+    let mut figures = engine::Figures::new(vec![figure], engine::systems::DEFAULT_FIGURE_BUDGET);
+    figures.show_now(&mut world, &mut renderer, 0, None).unwrap();
+    world.spawn((Light::directional([1.0, 0.96, 0.9], 3.0), Transform::looking_along(Vec3::new(-0.5, -0.6, -1.0))));
+    let camera = Camera::default();
+    let orbit = OrbitCamera { theta: 0.0, phi: 90.0, radius: 1.1 / (camera.fov_y * 0.5).sin(), target: Vec3::ZERO };
+    world.spawn((camera, orbit.transform()));
+    let image = engine::render_image(&mut world, &mut renderer).unwrap();
+    assert_matches_golden(name, &image, 0.01, 0.1);
+}
+
+#[test]
+fn golden_clearcoat_grid() {
+    extension_grid_golden("clearcoat-grid", engine::FigureSource::ClearcoatGrid);
+}
+
+#[test]
+fn golden_specular_grid() {
+    extension_grid_golden("specular-grid", engine::FigureSource::SpecularGrid);
+}

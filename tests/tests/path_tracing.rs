@@ -6,7 +6,7 @@
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64};
 
-use engine::reference::bsdf::{Bsdf, BsdfInputs};
+use engine::reference::bsdf::{Bsdf, BsdfInputs, Clearcoat};
 use engine::reference::dielectric::{Dielectric, fresnel, refract};
 use engine::reference::sampling::Rng;
 use engine::reference::{
@@ -244,15 +244,19 @@ fn every_bsdf_samples_what_it_evaluates() {
     // over the whole sphere, and its pdf integrates to at most 1: sample, pdf and eval agree,
     // for the core lobes, multiple scattering, a rough interface (both sides) and their mixture.
     let n = DVec3::Z;
-    let cases: [(&str, f64, f64, f64, bool, f64); 6] = [
-        ("plastic", 0.0, 0.5, 0.0, true, 0.7),
-        ("rough metal", 1.0, 0.9, 0.0, true, 0.4),
-        ("rough glass from outside", 0.0, 0.4, 1.0, false, 0.8),
-        ("rough glass from inside", 0.0, 0.4, 1.0, false, -0.9),
-        ("half transmissive", 0.0, 0.6, 0.5, true, 0.5),
-        ("glossy glass", 0.0, 0.15, 1.0, true, 0.6),
+    // The last two numbers: the clear coat's factor and roughness (0: no coat).
+    let cases: [(&str, f64, f64, f64, bool, f64, (f64, f64)); 9] = [
+        ("plastic", 0.0, 0.5, 0.0, true, 0.7, (0.0, 0.0)),
+        ("rough metal", 1.0, 0.9, 0.0, true, 0.4, (0.0, 0.0)),
+        ("rough glass from outside", 0.0, 0.4, 1.0, false, 0.8, (0.0, 0.0)),
+        ("rough glass from inside", 0.0, 0.4, 1.0, false, -0.9, (0.0, 0.0)),
+        ("half transmissive", 0.0, 0.6, 0.5, true, 0.5, (0.0, 0.0)),
+        ("glossy glass", 0.0, 0.15, 1.0, true, 0.6, (0.0, 0.0)),
+        ("coated plastic", 0.0, 0.6, 0.0, true, 0.7, (1.0, 0.3)),
+        ("coated rough metal at grazing", 1.0, 0.9, 0.0, true, 0.25, (0.7, 0.5)),
+        ("coated rough glass", 0.0, 0.5, 1.0, false, 0.8, (1.0, 0.35)),
     ];
-    for (name, metallic, roughness, transmission, multiscatter, cos_v) in cases {
+    for (name, metallic, roughness, transmission, multiscatter, cos_v, (coat, coat_roughness)) in cases {
         let v = DVec3::new((1.0 - cos_v * cos_v).sqrt(), 0.0, cos_v);
         let side = if cos_v > 0.0 { n } else { -n };
         let inputs = BsdfInputs {
@@ -264,6 +268,7 @@ fn every_bsdf_samples_what_it_evaluates() {
             multiscatter,
             transmission,
             ior: 1.5,
+            clearcoat: Clearcoat { factor: coat, roughness: coat_roughness, normal: side },
         };
         let bsdf = Bsdf::new(&inputs, v);
         let (nt, np) = (600, 300);
@@ -334,6 +339,7 @@ fn a_white_metal_with_multiple_scattering_reflects_all_it_receives() {
                     multiscatter,
                     transmission: 0.0,
                     ior: 1.5,
+                    clearcoat: Clearcoat::NONE,
                 };
                 let bsdf = Bsdf::new(&inputs, v);
                 let mut rng = Rng::for_sample(5, 0, 0);
@@ -368,6 +374,7 @@ fn a_viewer_below_the_shading_normal_sees_no_reflection() {
         multiscatter: true,
         transmission: 0.0,
         ior: 1.5,
+        clearcoat: Clearcoat::NONE,
     };
     let bsdf = Bsdf::new(&inputs, v);
     // Towards the mirror direction about the shading normal, where the clamped lobe peaks.
@@ -379,4 +386,48 @@ fn a_viewer_below_the_shading_normal_sees_no_reflection() {
     // Seen from above its horizon the same surface reflects.
     let above = Bsdf::new(&inputs, DVec3::new(0.6, 0.0, 0.8));
     assert!(above.eval((face + normal).normalize()).total().x > 0.0);
+}
+
+/// The directional albedo of `bsdf` for its view direction: the mean of f |cos| / pdf over its
+/// own samples.
+fn albedo(bsdf: &Bsdf, seed: u64) -> f64 {
+    let mut rng = Rng::for_sample(seed, 0, 0);
+    let count = 200_000;
+    (0..count).filter_map(|_| bsdf.sample(&mut rng)).map(|s| s.weight.total().x).sum::<f64>() / count as f64
+}
+
+#[test]
+fn a_clear_coat_over_a_white_metal_loses_only_what_its_own_lobe_does() {
+    // White furnace of the layering. A white metal with multiple scattering reflects everything
+    // (the test above). Under a coat of weight c = factor x Fresnel(N.V), the specification's
+    // mix keeps (1 - c) of it and adds c times the coat lobe's albedo E_c (GGX D V, no Fresnel,
+    // single scattering: E_c < 1 for a rough coat): the coated albedo is 1 - c (1 - E_c),
+    // never above 1, and E_c is a white metal's single-scattering albedo at the coat's roughness.
+    let n = DVec3::Z;
+    let inputs = |roughness: f64, multiscatter: bool, clearcoat: Clearcoat| BsdfInputs {
+        normal: n,
+        face_normal: n,
+        outward_normal: n,
+        material: brdf::BrdfMaterial::new(DVec3::ONE, 1.0, roughness),
+        variants: brdf::BrdfVariants::default(),
+        multiscatter,
+        transmission: 0.0,
+        ior: 1.5,
+        clearcoat,
+    };
+    let mut report = String::new();
+    for (factor, coat_roughness) in [(1.0, 0.1), (1.0, 0.6), (0.5, 1.0)] {
+        for cos_v in [0.2, 0.6, 0.95] {
+            let v = DVec3::new((1.0f64 - cos_v * cos_v).sqrt(), 0.0, cos_v);
+            let coat = Clearcoat { factor, roughness: coat_roughness, normal: n };
+            let c = coat.weight(v);
+            let e_coat = albedo(&Bsdf::new(&inputs(coat_roughness, false, Clearcoat::NONE), v), 3);
+            let coated = albedo(&Bsdf::new(&inputs(0.5, true, coat), v), 4);
+            let expected = 1.0 - c * (1.0 - e_coat);
+            report += &format!("factor {factor} roughness {coat_roughness} N.V {cos_v}: c {c:.4}, E_c {e_coat:.4}, albedo {coated:.4} (expected {expected:.4})\n");
+            assert!((coated - expected).abs() < 0.01, "{report}");
+            assert!(coated < 1.0 + 0.01, "{report}");
+        }
+    }
+    eprintln!("{report}");
 }

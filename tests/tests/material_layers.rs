@@ -1,0 +1,268 @@
+//! The layers past the core on the render path and in the reference: `KHR_materials_ior` and
+//! `KHR_materials_specular` in the dielectric's F0 and F90, `KHR_materials_clearcoat`'s coat
+//! over everything. Hand-computed values at a head-on pixel in both renderers, the parts adding
+//! up with the coat's lobes in them, its data views, and the coat's white furnace.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU64};
+
+use engine::reference::{Environment, Reference, ReferenceOptions};
+use engine::{
+    Background, Camera, EnvironmentSource, IblSettings, Light, Mesh, OrbitCamera, PbrMaterial, RenderedImage, Renderer,
+    ShadingMode, TextureSlot, Tonemap, Transform,
+};
+use glam::Vec3;
+use tests::gpu;
+
+const SIZE: u32 = 64;
+const PI: f32 = std::f32::consts::PI;
+
+/// The quad's material: a dielectric of index 2 with half its specular strength, tinted, under
+/// a coat of factor 0.6 and roughness 0.3.
+fn layered() -> PbrMaterial {
+    PbrMaterial {
+        ior: 2.0,
+        specular: 0.5,
+        specular_color: [0.2, 0.4, 0.8],
+        clearcoat: 0.6,
+        clearcoat_roughness: 0.3,
+        ..PbrMaterial::with_factors([0.5, 0.25, 0.1], 0.0, 0.5)
+    }
+}
+
+/// The quad facing the camera head-on, lit along the view by a sun of irradiance 3, in a black
+/// environment.
+fn head_on(renderer: &mut Renderer, material: PbrMaterial) -> hecs::World {
+    renderer.load_environment(&EnvironmentSource::Uniform([0.0; 3]), &IblSettings::default(), None).unwrap();
+    renderer.settings.background = Background::Color([0.0; 3]);
+    renderer.settings.shadows.enabled = false;
+    let mut world = hecs::World::new();
+    let mut quad = tests::quad();
+    // A tangent along +U (+X), so that a normal map has a frame.
+    quad.vertices.iter_mut().for_each(|v| v.tangent = [1.0, 0.0, 0.0, 1.0]);
+    world.spawn((Mesh(renderer.add_mesh(&quad).unwrap()), material, Transform::IDENTITY));
+    world.spawn((
+        Camera { fov_y: 40f32.to_radians(), ..Camera::default() },
+        OrbitCamera { theta: 0.0, phi: 90.0, radius: 2.0, target: Vec3::ZERO }.transform(),
+    ));
+    world.spawn((Light::directional([1.0; 3], 3.0), Transform::looking_along(Vec3::new(0.0, 0.0, -1.0))));
+    world
+}
+
+/// The centre pixel of `mode` in the raster frame and in a reference of the same world.
+fn both(renderer: &mut Renderer, world: &mut hecs::World, mode: ShadingMode) -> ([f32; 3], [f32; 3]) {
+    renderer.settings.mode = mode;
+    let raster = engine::render_image(world, renderer).unwrap();
+    let environment = Environment::load(&EnvironmentSource::Uniform([0.0; 3])).unwrap();
+    let scene = engine::systems::reference_scene(world, renderer, &environment, SIZE, SIZE);
+    let mut reference = Reference::new(Arc::new(scene), ReferenceOptions::unoccluded(), 1).unwrap();
+    assert!(reference.add_samples(4, &AtomicBool::new(false), &AtomicU64::new(0)));
+    let truth = reference.image().to_rendered(&renderer.settings);
+    let centre = |image: &RenderedImage| {
+        let p = image.hdr_pixel(SIZE / 2, SIZE / 2);
+        [p[0], p[1], p[2]]
+    };
+    (centre(&raster), centre(&truth))
+}
+
+fn close(what: &str, got: [f32; 3], expected: [f32; 3], tolerance: f32) {
+    for c in 0..3 {
+        let err = (got[c] - expected[c]).abs() / expected[c].abs().max(1e-3);
+        assert!(err <= tolerance, "{what} channel {c}: {got:?} vs expected {expected:?}");
+    }
+}
+
+#[test]
+fn a_head_on_pixel_has_the_hand_computed_lobes_in_both_renderers() {
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
+    renderer.settings.tonemap = Tonemap::None;
+    let m = layered();
+    let mut world = head_on(&mut renderer, m);
+    // Head-on, N.L = N.V = N.H = V.H = 1: every Fresnel term is its F0, D = 1 / (pi alpha^2),
+    // and height-correlated Smith V = 1 / 4.
+    let r = (m.ior - 1.0) / (m.ior + 1.0);
+    let f0 = m.specular_color.map(|c| (r * r * c).min(1.0) * m.specular);
+    let d = |roughness: f32| 1.0 / (PI * roughness.powi(4));
+    let coat = m.clearcoat * 0.04;
+    let e = 3.0;
+    let under = 1.0 - coat;
+    let expected_specular = f0.map(|f| f * d(m.roughness) * 0.25 * e * under);
+    let expected_diffuse: [f32; 3] = std::array::from_fn(|c| (1.0 - f0[c]) * m.base_color[c] / PI * e * under);
+    let expected_coat = [coat * d(m.clearcoat_roughness) * 0.25 * e; 3];
+    for (mode, expected) in [
+        (ShadingMode::DirectSpecular, expected_specular),
+        (ShadingMode::DirectDiffuse, expected_diffuse),
+        (ShadingMode::DirectClearcoat, expected_coat),
+        (ShadingMode::ClearcoatFresnel, [coat; 3]),
+        (ShadingMode::ClearcoatFactor, [m.clearcoat; 3]),
+        (ShadingMode::ClearcoatRoughness, [m.clearcoat_roughness; 3]),
+        (ShadingMode::SpecularWeight, [m.specular; 3]),
+        (ShadingMode::SpecularColor, m.specular_color),
+        (ShadingMode::Ior, [(m.ior - 1.0) / 2.0; 3]),
+        (ShadingMode::ClearcoatNormal, [0.5, 0.5, 1.0]),
+    ] {
+        let (raster, reference) = both(&mut renderer, &mut world, mode);
+        close(&format!("raster {}", mode.name()), raster, expected, 0.01);
+        close(&format!("reference {}", mode.name()), reference, expected, 0.01);
+    }
+    // Without the coat the lobes under it keep all of their light.
+    let bare = PbrMaterial { clearcoat: 0.0, ..m };
+    let mut world = head_on(&mut renderer, bare);
+    let (raster, reference) = both(&mut renderer, &mut world, ShadingMode::DirectSpecular);
+    close("uncoated specular", raster, expected_specular.map(|v| v / under), 0.01);
+    close("uncoated reference specular", reference, expected_specular.map(|v| v / under), 0.01);
+    let (raster, _) = both(&mut renderer, &mut world, ShadingMode::DirectClearcoat);
+    assert_eq!(raster, [0.0; 3], "no coat, no coat lobe");
+}
+
+#[test]
+fn the_coat_has_its_own_normal_map_and_not_the_bases() {
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
+    // A 1x1 normal map tilted towards +U: tangent space (1, 0, 0) (G = B = 128 is 0.004).
+    let tilted = renderer.add_texture(&engine::TextureData::solid([255, 128, 128, 255], false)).unwrap();
+    let slot = TextureSlot { texture: Some(tilted), ..Default::default() };
+    let material = PbrMaterial { clearcoat_normal_texture: slot, ..layered() };
+    let mut world = head_on(&mut renderer, material);
+    let (raster, reference) = both(&mut renderer, &mut world, ShadingMode::ClearcoatNormal);
+    // (1, 0.004, 0.004) normalised, stored as n / 2 + 1/2: +X.
+    close("raster coat normal", raster, [1.0, 0.502, 0.502], 0.01);
+    close("reference coat normal", reference, [1.0, 0.502, 0.502], 0.01);
+    let (raster, reference) = both(&mut renderer, &mut world, ShadingMode::ShadingNormal);
+    close("raster base normal", raster, [0.5, 0.5, 1.0], 0.01);
+    close("reference base normal", reference, [0.5, 0.5, 1.0], 0.01);
+    // A base normal map does not tilt the coat.
+    let material = PbrMaterial { normal_texture: slot, ..layered() };
+    let mut world = head_on(&mut renderer, material);
+    let (raster, reference) = both(&mut renderer, &mut world, ShadingMode::ClearcoatNormal);
+    close("raster coat normal under a base map", raster, [0.5, 0.5, 1.0], 0.01);
+    close("reference coat normal under a base map", reference, [0.5, 0.5, 1.0], 0.01);
+}
+
+/// A coated, emissive, tinted sphere under the beach and two lights: the scene of the sums.
+fn coated_sphere(renderer: &mut Renderer, assets: &std::path::Path) -> hecs::World {
+    let source = EnvironmentSource::Panorama(assets.join("env/spiaggia_di_mondello_1k.hdr"));
+    renderer.load_environment(&source, &IblSettings::default(), None).unwrap();
+    renderer.settings.background = Background::Transparent;
+    let mut world = hecs::World::new();
+    let material =
+        PbrMaterial { emissive: [0.2, 0.1, 0.05], clearcoat_roughness: 0.2, clearcoat: 0.9, ..layered() };
+    world.spawn((Mesh(renderer.add_mesh(&engine::uv_sphere(1.0, 64, 32)).unwrap()), material, Transform::IDENTITY));
+    world.spawn((Camera::default(), OrbitCamera { theta: 20.0, phi: 75.0, radius: 3.2, target: Vec3::ZERO }.transform()));
+    world.spawn((Light::directional([1.0, 0.95, 0.9], 3.0), Transform::looking_along(Vec3::new(-0.5, -1.0, -0.6))));
+    world.spawn((Light::point([0.6, 0.8, 1.0], 4.0, None), Transform::from_translation(Vec3::new(1.5, 0.5, 2.0))));
+    world
+}
+
+/// The largest relative difference between `whole` and the sum of `parts` over the pixels the
+/// figure covers fully.
+fn worst_sum(whole: &RenderedImage, parts: &[&RenderedImage]) -> f32 {
+    let mut worst = 0.0f32;
+    for y in 0..whole.height {
+        for x in 0..whole.width {
+            let w = whole.hdr_pixel(x, y);
+            if w[3] < 1.0 {
+                continue;
+            }
+            for c in 0..3 {
+                let sum: f32 = parts.iter().map(|p| p.hdr_pixel(x, y)[c]).sum();
+                worst = worst.max((sum - w[c]).abs() / w[c].abs().max(0.02));
+            }
+        }
+    }
+    worst
+}
+
+#[test]
+fn with_a_coat_the_parts_still_add_up_to_the_image() {
+    let Some(gpu) = gpu() else { return };
+    let Some(assets) = tests::assets_dir() else { return };
+    let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
+    let mut world = coated_sphere(&mut renderer, &assets);
+    let mut images = std::collections::HashMap::new();
+    for mode in ShadingMode::ALL {
+        renderer.settings.mode = mode;
+        let image = engine::render_image(&mut world, &mut renderer).unwrap();
+        assert!(image.hdr.iter().all(|v| v.is_finite() && *v >= 0.0), "mode {}: a negative or NaN value", mode.name());
+        images.insert(mode, image);
+    }
+    let get = |m: ShadingMode| &images[&m];
+    use ShadingMode::*;
+    for (label, whole, parts) in [
+        ("full = direct + indirect + emissive", Full, vec![Direct, Indirect, Emissive]),
+        ("direct = its diffuse, specular and coat", Direct, vec![DirectDiffuse, DirectSpecular, DirectClearcoat]),
+        ("indirect = its diffuse, specular and coat", Indirect, vec![IblDiffuse, IblSpecular, IblClearcoat]),
+        ("clearcoat = direct-clearcoat + ibl-clearcoat", Clearcoat, vec![DirectClearcoat, IblClearcoat]),
+        (
+            "full = the six lobes + emissive",
+            Full,
+            vec![DirectDiffuse, DirectSpecular, DirectClearcoat, IblDiffuse, IblSpecular, IblClearcoat, Emissive],
+        ),
+    ] {
+        let parts: Vec<&RenderedImage> = parts.into_iter().map(get).collect();
+        let worst = worst_sum(get(whole), &parts);
+        assert!(worst <= 0.005, "{label}: off by {:.3}%", worst * 100.0);
+    }
+    for mode in [DirectClearcoat, IblClearcoat, ClearcoatFresnel, ClearcoatFactor] {
+        let peak = get(mode).hdr.iter().fold(0.0f32, |a, &b| a.max(b));
+        assert!(peak > 0.01, "mode {} is black", mode.name());
+    }
+}
+
+#[test]
+fn a_coated_white_metal_in_the_white_furnace_loses_only_what_the_coat_lobe_does() {
+    // Under a uniform white environment a white metal with multiple scattering returns 1. A coat
+    // of weight c (clearcoat-fresnel) keeps (1 - c) of it and reflects c E_c itself
+    // (ibl-clearcoat, E_c its lobe's albedo): full = 1 - c + ibl-clearcoat at every pixel, which
+    // is the specification's bound (it loses c (1 - E_c), the coat's own single-scattering
+    // loss, and gains nothing). Checked within 2% in the raster frame and, on the mean, in the
+    // reference.
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
+    renderer.settings.tonemap = Tonemap::None;
+    renderer.settings.background = Background::Transparent;
+    renderer.settings.shadows.enabled = false;
+    let white = EnvironmentSource::Uniform([1.0; 3]);
+    renderer.load_environment(&white, &IblSettings::default(), None).unwrap();
+    let material =
+        PbrMaterial { clearcoat: 1.0, clearcoat_roughness: 0.5, ..PbrMaterial::with_factors([1.0; 3], 1.0, 0.4) };
+    let mut world = hecs::World::new();
+    world.spawn((Mesh(renderer.add_mesh(&engine::uv_sphere(1.0, 96, 48)).unwrap()), material, Transform::IDENTITY));
+    world.spawn((Camera::default(), OrbitCamera { theta: 0.0, phi: 90.0, radius: 3.0, target: Vec3::ZERO }.transform()));
+    let mut raster = std::collections::HashMap::new();
+    let mut reference = std::collections::HashMap::new();
+    let environment = Environment::load(&white).unwrap();
+    for mode in [ShadingMode::Full, ShadingMode::ClearcoatFresnel, ShadingMode::IblClearcoat, ShadingMode::Clearcoat] {
+        renderer.settings.mode = mode;
+        raster.insert(mode, engine::render_image(&mut world, &mut renderer).unwrap());
+        let scene = engine::systems::reference_scene(&mut world, &renderer, &environment, SIZE, SIZE);
+        let mut r = Reference::new(Arc::new(scene), ReferenceOptions::unoccluded(), 7).unwrap();
+        assert!(r.add_samples(16, &AtomicBool::new(false), &AtomicU64::new(0)));
+        reference.insert(mode, r.image().to_rendered(&renderer.settings));
+    }
+    let (mut worst, mut lost, mut count) = (0.0f32, 0.0f32, 0);
+    let (mut ref_sum, mut ref_expected) = (0.0f64, 0.0f64);
+    for y in 0..SIZE {
+        for x in 0..SIZE {
+            let full = raster[&ShadingMode::Full].hdr_pixel(x, y);
+            if full[3] < 1.0 {
+                continue;
+            }
+            let c = raster[&ShadingMode::ClearcoatFresnel].hdr_pixel(x, y)[0];
+            let coat = raster[&ShadingMode::IblClearcoat].hdr_pixel(x, y)[0];
+            worst = worst.max((full[0] - (1.0 - c + coat)).abs());
+            assert!(full[0] <= 1.02, "({x},{y}): {} gains energy", full[0]);
+            lost = lost.max(1.0 - full[0]);
+            count += 1;
+            let rc = reference[&ShadingMode::ClearcoatFresnel].hdr_pixel(x, y)[0] as f64;
+            ref_sum += reference[&ShadingMode::Full].hdr_pixel(x, y)[0] as f64;
+            ref_expected += 1.0 - rc + reference[&ShadingMode::Clearcoat].hdr_pixel(x, y)[0] as f64;
+        }
+    }
+    eprintln!("coated white metal: largest loss {lost:.4}, largest departure from 1 - c + c E_c {worst:.4} over {count} pixels");
+    assert!(count > 500 && worst <= 0.02, "raster: {worst}");
+    let (mean, expected) = (ref_sum / count as f64, ref_expected / count as f64);
+    eprintln!("reference: mean {mean:.4}, 1 - c + c E_c {expected:.4}");
+    assert!((mean - expected).abs() < 0.01 && mean <= 1.005, "reference: {mean} vs {expected}");
+}
