@@ -22,15 +22,20 @@ band() { # mean FLIP of a vertical (v) or horizontal (h) band i of 7 over the gr
 }
 echo "| scene | mode | mean FLIP | p99 FLIP | RMSE |"
 echo "|---|---|---|---|---|"
-for scene in "grid spiaggia_di_mondello_1k.hdr" "grid chinese_garden_1k.hdr" "$assets/models/DamagedHelmet/glTF/DamagedHelmet.gltf spiaggia_di_mondello_1k.hdr"; do
+# SCENES="MODEL PANORAMA;..." measures only those (the built-in figures by name).
+default_scenes="grid spiaggia_di_mondello_1k.hdr;grid chinese_garden_1k.hdr;$assets/models/DamagedHelmet/glTF/DamagedHelmet.gltf spiaggia_di_mondello_1k.hdr;clearcoat-grid spiaggia_di_mondello_1k.hdr;specular-grid spiaggia_di_mondello_1k.hdr"
+IFS=';' read -ra scenes <<< "${SCENES:-$default_scenes}"
+for scene in "${scenes[@]}"; do
   set -- $scene
   model=$1 env=$assets/env/$2
   name="$(basename "$model" .gltf)-${2%%_*}"
-  for mode in full direct indirect; do
+  modes="full direct indirect"
+  [[ $model == clearcoat-grid ]] && modes+=" clearcoat"
+  for mode in $modes; do
     for ms in off on; do
       flag=--no-multiscatter; [[ $ms == on ]] && flag=
       args=(--model "$model" --env "$env" --width $size --height $size --mode $mode --background 0.2,0.2,0.2 $flag)
-      [[ $ms == on && $mode == direct ]] && continue
+      [[ $ms == on && ( $mode == direct || $mode == clearcoat ) ]] && continue
       # No shadows on the raster side: the unoccluded model has none (fidelity-shadows.sh
       # measures them).
       $game render --out "$out/$name-$mode-$ms.exr" "${args[@]}" --no-shadows >/dev/null
@@ -38,20 +43,24 @@ for scene in "grid spiaggia_di_mondello_1k.hdr" "grid chinese_garden_1k.hdr" "$a
       [[ -f $out/$name-$mode-$ms-ref.exr ]] || $game reference --quiet --unoccluded --spp "$spp" --out "$out/$name-$mode-$ms-ref.exr" "${args[@]}" >/dev/null
       json=$($game compare "$out/$name-$mode-$ms-ref.exr" "$out/$name-$mode-$ms.exr" --diff "$out/$name-$mode-$ms-flip.png")
       read -r mean p99 rmse < <(python3 -c "import json,sys; d=json.loads(sys.argv[1]); print(f\"{d['mean_flip']:.4f} {d['p99_flip']:.4f} {d['rmse']:.4f}\")" "$json")
-      label=$mode; [[ $mode != direct ]] && label="$mode (multiscatter $ms)"
+      label=$mode; [[ $mode != direct && $mode != clearcoat ]] && label="$mode (multiscatter $ms)"
       echo "| $name | $label | $mean | $p99 | $rmse |"
     done
   done
 done
 echo
-echo "Grid, full, multiscatter off: mean FLIP per roughness column (left to right) and metallic row (top to bottom)"
+echo "Grids, full, multiscatter off: mean FLIP per column (left to right) and row (top to bottom)"
 echo
-for name in grid-spiaggia grid-chinese; do
+for grid in "grid-spiaggia roughness metallic" "grid-chinese roughness metallic" \
+  "clearcoat-grid-spiaggia coat-roughness coat" "specular-grid-spiaggia ior specular"; do
+  set -- $grid
+  name=$1 across=$2 down=$3
+  [[ -f $out/$name-full-off-flip.png ]] || continue
   cols=""; rows=""
   for i in 0 1 2 3 4 5 6; do
     cols+=" $(printf %.4f "$(band "$out/$name-full-off-flip.png" v $i)") |"
     rows+=" $(printf %.4f "$(band "$out/$name-full-off-flip.png" h $i)") |"
   done
-  echo "| $name roughness 0 … 1 |$cols"
-  echo "| $name metallic 0 … 1 |$rows"
+  echo "| $name $across, by column |$cols"
+  echo "| $name $down, by row |$rows"
 done

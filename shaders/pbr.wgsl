@@ -256,7 +256,8 @@ fn light_visibility(i: u32, position: vec3<f32>, normal: vec3<f32>, l: vec3<f32>
 // (surface_at: tangent frame, normal map, occlusion), the light arriving from each source
 // (evaluate_lights, evaluate_ibl, evaluate_emission into one Lighting), and the lab's selection
 // of what to output (mode_radiance). A new lobe is a field of Lighting, one function filling it,
-// and its mode's case.
+// and its mode's case; a material extension's layer is a file of its own, compiled in by its
+// pipeline constant (clearcoat.wgsl: CLEARCOAT).
 
 // The material's texels at this pixel, factors not yet applied; neutral where a slot is empty.
 struct MaterialSamples {
@@ -390,24 +391,6 @@ fn surface_at(in: VertexOutput, front_facing: bool, m: MaterialSamples, base: ve
     return s;
 }
 
-// KHR_materials_clearcoat's inputs: without a coat normal texture the coat has the geometry's
-// normal, not the base's normal map (the specification).
-fn coat_at(m: MaterialSamples, base: Surface) -> Surface {
-    var s = base;
-    s.clearcoat = clamp(material.clearcoat * m.clearcoat, 0.0, 1.0);
-    s.clearcoat_roughness = clamp(material.clearcoat_roughness * m.clearcoat_roughness, 0.0, 1.0);
-    s.clearcoat_normal = s.geometric_normal;
-    if ((TEXTURES & TEXTURE_CLEARCOAT_NORMAL) != 0u && s.tbn.has_frame) {
-        let scale = material.clearcoat_normal_scale;
-        let mapped = mat3x3<f32>(s.tbn.t, s.tbn.b, s.tbn.n) * vec3<f32>(m.clearcoat_normal.xy * scale, m.clearcoat_normal.z);
-        if (dot(mapped, mapped) > 1e-12) {
-            s.clearcoat_normal = normalize(mapped);
-        }
-    }
-    s.clearcoat_fresnel = clearcoat_fresnel(s.clearcoat_normal, s.v, s.clearcoat);
-    return s;
-}
-
 // The light leaving the surface towards the camera, by source and lobe, and the factors the lab
 // shows; the full image is their sum (mode_radiance).
 struct Lighting {
@@ -464,24 +447,6 @@ fn evaluate_lights(s: Surface, shading: ShadingSwitches) -> Lighting {
     return out;
 }
 
-// KHR_materials_clearcoat's layering: mix(material, coat, factor x Fresnel) for reflected
-// light, emission x (1 - factor x Fresnel) (the coat lies over it).
-fn coat_lighting(s: Surface, lit: Lighting) -> Lighting {
-    var out = lit;
-    let under = 1.0 - s.clearcoat_fresnel;
-    out.direct_diffuse = lit.direct_diffuse * under;
-    out.direct_specular = lit.direct_specular * under;
-    out.indirect.diffuse = lit.indirect.diffuse * under;
-    out.indirect.specular = lit.indirect.specular * under;
-    out.emitted = lit.emitted * under;
-    out.direct_clearcoat = lit.direct_clearcoat * s.clearcoat_fresnel;
-    out.ibl_clearcoat = vec3<f32>(0.0);
-    if (ENVIRONMENT) {
-        out.ibl_clearcoat = clearcoat_indirect(s.clearcoat_normal, s.v, s.clearcoat_roughness, s.ao) * s.clearcoat_fresnel;
-    }
-    return out;
-}
-
 // The environment (split sum, common/ibl.wgsl), or nothing in the variant without one.
 fn evaluate_ibl(s: Surface, multiscatter: bool) -> IndirectLight {
     if (ENVIRONMENT) {
@@ -509,13 +474,30 @@ fn unlit(s: Surface, lit: Lighting) -> Lighting {
     return out;
 }
 
+// The punctual lights' parts and the environment's, each summed. The coat's parts exist only in
+// its variant (0 + x is not x in IEEE arithmetic: without the branch on the constant every other
+// variant would still add the zeros).
+fn direct_sum(lit: Lighting) -> vec3<f32> {
+    if (CLEARCOAT) {
+        return lit.direct_diffuse + lit.direct_specular + lit.direct_clearcoat;
+    }
+    return lit.direct_diffuse + lit.direct_specular;
+}
+
+fn indirect_sum(lit: Lighting) -> vec3<f32> {
+    if (CLEARCOAT) {
+        return lit.indirect.diffuse + lit.indirect.specular + lit.ibl_clearcoat;
+    }
+    return lit.indirect.diffuse + lit.indirect.specular;
+}
+
 // What the pixel shows: the lit image, one part of its sum or one factor (ShadingMode in
 // engine/src/modes.rs). `mode` is the pipeline's MODE constant, or per pixel in the wipe's
 // variant (shading_at), so a variant holds only the case it draws.
 fn mode_radiance(mode: u32, s: Surface, lit: Lighting, uv0: vec2<f32>) -> vec3<f32> {
     let ind = lit.indirect;
-    let direct = lit.direct_diffuse + lit.direct_specular + lit.direct_clearcoat;
-    let indirect = ind.diffuse + ind.specular + lit.ibl_clearcoat;
+    let direct = direct_sum(lit);
+    let indirect = indirect_sum(lit);
     switch mode {
         case MODE_FULL: { return direct + indirect + lit.emitted; }
         case MODE_DIRECT: { return direct; }

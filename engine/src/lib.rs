@@ -49,9 +49,14 @@
 //! the swap system [`swap_figure`] (no GPU), which despawns the old figure and spawns the new one
 //! scaled into the unit sphere, with an LRU cache of uploaded figures within a byte budget.
 //!
+//! A [`PbrMaterial`] is the glTF metallic-roughness material with the extensions this engine
+//! renders (`KHR_materials_ior`, `_specular`, `_clearcoat`, emissive strength, unlit, texture
+//! transforms), shaded alike by the raster path and the reference renderer.
+//!
 //! What the PBR pass outputs is a [`ShadingMode`]: the image, one of the parts it sums (direct and
-//! image-based diffuse and specular, emission), a factor (D, G, F, N·L, the prefiltered sample,
-//! the split sum, energy compensation, specular occlusion) or a material input, picked by one
+//! image-based diffuse, specular and clear coat, emission), a factor (D, G, F, N·L, the prefiltered
+//! sample, the split sum, energy compensation, specular occlusion, the coat's Fresnel weight) or a
+//! material input, picked by one
 //! switch in `pbr.wgsl` (`mode_radiance`, on the pipeline constant `MODE`); a [`Wipe`] shows other settings right of a split on the same frame, and
 //! [`probe_pixel`] reads one pixel in every mode. [`pick`] finds the drawn entity under a pixel
 //! ([`pixel_ray`]) on the meshes' CPU copies (skinned and morphed ones posed on the CPU).

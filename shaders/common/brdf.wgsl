@@ -127,25 +127,3 @@ fn brdf_lobes(
     lobes.n_dot_l = n_dot_l;
     return lobes;
 }
-
-// KHR_materials_clearcoat: the coat's Fresnel weight in the specification's fresnel_coat, its
-// factor x Schlick at index 1.5 (F0 0.04) with N_c.V (not V.H, so that the mix conserves
-// energy): the coated material is mix(material, coat BRDF, this), its emission x (1 - this).
-fn clearcoat_fresnel(n_c: vec3<f32>, v: vec3<f32>, factor: f32) -> f32 {
-    return factor * (0.04 + 0.96 * pow(1.0 - clamp(abs(dot(n_c, v)), 0.0, 1.0), 5.0));
-}
-
-// The coat's BRDF towards one light times N_c.L: GGX D V with the coat's normal and roughness
-// (the specification's specular_brdf; no Fresnel, which the mix carries).
-fn clearcoat_direct(n_c: vec3<f32>, v: vec3<f32>, l: vec3<f32>, perceptual_roughness: f32, visibility_variant: u32) -> f32 {
-    let n_dot_l = dot(n_c, l);
-    if (n_dot_l <= 0.0) {
-        return 0.0;
-    }
-    let h = normalize(v + l);
-    let n_dot_v = max(dot(n_c, v), 1e-4);
-    let roughness = clamp(perceptual_roughness, MIN_ROUGHNESS, 1.0);
-    let alpha = roughness * roughness;
-    let d = D_GGX(clamp(dot(n_c, h), 0.0, 1.0), alpha);
-    return d * visibility(n_dot_v, n_dot_l, roughness, alpha, visibility_variant) * n_dot_l;
-}

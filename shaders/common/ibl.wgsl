@@ -60,16 +60,3 @@ fn indirect_light(n: vec3<f32>, v: vec3<f32>, base_color: vec3<f32>, metallic: f
     out.specular = (fss_ess * prefiltered * out.specular_occlusion + fms_ems * irradiance * ao) * environment_data.ibl_scale;
     return out;
 }
-
-// KHR_materials_clearcoat's layer under the environment: the specification's coat BRDF (GGX
-// D V, no Fresnel: the layering mix carries it) by the split sum, its albedo at F0 = F90 = 1
-// being A + B, along the coat's reflected ray at its roughness; with the specular occlusion of
-// the coat's own N.V and roughness. Not yet weighted by the coat's Fresnel mix.
-fn clearcoat_indirect(n_c: vec3<f32>, v: vec3<f32>, perceptual_roughness: f32, ao: f32) -> vec3<f32> {
-    let n_dot_v = clamp(dot(n_c, v), 1e-4, 1.0);
-    let roughness = clamp(perceptual_roughness, 0.0, 1.0);
-    let lut = textureSampleLevel(brdf_lut, environment_sampler, vec2<f32>(n_dot_v, roughness), 0.0).rgb;
-    let r = reflect(-v, n_c);
-    let prefiltered = textureSampleLevel(specular_cube, environment_sampler, environment_direction(r), roughness * environment_data.specular_max_mip).rgb;
-    return prefiltered * (lut.r + lut.g) * specular_occlusion(n_dot_v, ao, roughness) * environment_data.ibl_scale;
-}

@@ -53,6 +53,16 @@ pub enum Property {
     NormalScale,
     /// A material's `occlusionTexture.strength` (1).
     OcclusionStrength,
+    /// A material's `KHR_materials_ior` index (1).
+    Ior,
+    /// A material's `KHR_materials_specular` strength (1).
+    Specular,
+    /// A material's `KHR_materials_specular` colour (3).
+    SpecularColor,
+    /// A material's `KHR_materials_clearcoat` factor (1).
+    Clearcoat,
+    /// A material's clear-coat roughness (1).
+    ClearcoatRoughness,
     /// A light's colour (3).
     LightColor,
     /// A light's intensity (1).
@@ -70,7 +80,7 @@ impl Property {
     pub fn width(self) -> Option<usize> {
         use Property::*;
         match self {
-            Translation | Scale | Emissive | LightColor => Some(3),
+            Translation | Scale | Emissive | SpecularColor | LightColor => Some(3),
             Rotation | BaseColor => Some(4),
             Weights => None,
             _ => Some(1),
@@ -322,6 +332,11 @@ fn write(world: &hecs::World, targets: &AnimationTargets, channel: &Channel, val
                     Property::EmissiveStrength => m.emissive_strength = value[0].max(0.0),
                     Property::NormalScale => m.normal_scale = value[0],
                     Property::OcclusionStrength => m.occlusion_strength = value[0].clamp(0.0, 1.0),
+                    Property::Ior => m.ior = value[0].max(1.0),
+                    Property::Specular => m.specular = value[0].clamp(0.0, 1.0),
+                    Property::SpecularColor => m.specular_color = [value[0], value[1], value[2]].map(|c| c.max(0.0)),
+                    Property::Clearcoat => m.clearcoat = value[0].clamp(0.0, 1.0),
+                    Property::ClearcoatRoughness => m.clearcoat_roughness = value[0].clamp(0.0, 1.0),
                     Property::AlphaCutoff => {
                         if let crate::ecs::AlphaMode::Mask { cutoff } = &mut m.alpha_mode {
                             *cutoff = value[0];

@@ -208,6 +208,11 @@ fn parse_pointer(pointer: &str) -> Option<(Target, Property)> {
                 ["alphaCutoff"] => Property::AlphaCutoff,
                 ["normalTexture", "scale"] => Property::NormalScale,
                 ["occlusionTexture", "strength"] => Property::OcclusionStrength,
+                ["extensions", "KHR_materials_ior", "ior"] => Property::Ior,
+                ["extensions", "KHR_materials_specular", "specularFactor"] => Property::Specular,
+                ["extensions", "KHR_materials_specular", "specularColorFactor"] => Property::SpecularColor,
+                ["extensions", "KHR_materials_clearcoat", "clearcoatFactor"] => Property::Clearcoat,
+                ["extensions", "KHR_materials_clearcoat", "clearcoatRoughnessFactor"] => Property::ClearcoatRoughness,
                 _ => return None,
             };
             (Target::Material(number(m)?), property)
@@ -225,4 +230,24 @@ fn parse_pointer(pointer: &str) -> Option<(Target, Property)> {
         }
         _ => return None,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pointers_reach_the_extension_factors_this_engine_renders() {
+        for (pointer, property) in [
+            ("/materials/2/extensions/KHR_materials_clearcoat/clearcoatFactor", Property::Clearcoat),
+            ("/materials/2/extensions/KHR_materials_clearcoat/clearcoatRoughnessFactor", Property::ClearcoatRoughness),
+            ("/materials/2/extensions/KHR_materials_ior/ior", Property::Ior),
+            ("/materials/2/extensions/KHR_materials_specular/specularFactor", Property::Specular),
+            ("/materials/2/extensions/KHR_materials_specular/specularColorFactor", Property::SpecularColor),
+        ] {
+            assert_eq!(parse_pointer(pointer), Some((Target::Material(2), property)), "{pointer}");
+        }
+        assert_eq!(Property::SpecularColor.width(), Some(3));
+        assert_eq!(parse_pointer("/materials/2/extensions/KHR_materials_sheen/sheenRoughnessFactor"), None);
+    }
 }
