@@ -142,3 +142,57 @@ fn a_malformed_extension_is_an_error_naming_the_field() {
         assert!(err.contains("materials[0]") && err.contains(expected), "case {i}: {err}");
     }
 }
+
+#[test]
+fn specular_glossiness_is_converted_to_metallic_roughness_with_specular() {
+    // The second image is one texel (10, 20, 30, 40): as a specular-glossiness texture, specular
+    // (10, 20, 30) sRGB and glossiness 40 / 255.
+    let material = json!({
+        "pbrMetallicRoughness": {"baseColorFactor": [0.1, 0.1, 0.1, 1.0], "metallicFactor": 1.0},
+        "extensions": {"KHR_materials_pbrSpecularGlossiness": {
+            "diffuseFactor": [0.8, 0.6, 0.4, 0.5],
+            "diffuseTexture": {"index": 0},
+            "specularFactor": [0.04, 0.02, 0.5],
+            "glossinessFactor": 0.75,
+            "specularGlossinessTexture": {"index": 1, "texCoord": 1}
+        }}
+    });
+    let untextured = json!({"extensions": {"KHR_materials_pbrSpecularGlossiness": {
+        "specularFactor": [0.04, 0.04, 0.04], "glossinessFactor": 0.3
+    }}});
+    let mut model = model_with(json!([material, untextured, {"extensions": {"KHR_materials_pbrSpecularGlossiness": {}}}]));
+    model["extensionsRequired"] = json!(["KHR_materials_pbrSpecularGlossiness"]);
+    let data = load("specular-glossiness", &model).expect("a file that requires it loads");
+    let m = &data.materials[0];
+    let f = &m.material;
+    // The extension replaces pbrMetallicRoughness: a dielectric of the diffuse colour.
+    assert_eq!((f.base_color, f.metallic), ([0.8, 0.6, 0.4, 0.5], 0.0));
+    // F0 = min(0.04 x specular colour, 1) x specular = the specular factor.
+    let f0 = f.specular_color.map(|c| (0.04 * c).min(1.0) * f.specular);
+    for (got, want) in f0.iter().zip([0.04, 0.02, 0.5]) {
+        assert!((got - want).abs() < 1e-6, "F0 {f0:?}");
+    }
+    assert_eq!((f.ior, f.roughness), (1.5, 1.0), "the roughness is the made texture's alone");
+    let base = m.textures[slot("base_color")].unwrap();
+    assert!(data.images[base.image].srgb && data.images[base.image].width == 2);
+    // Its RGB is the specular colour texture, sRGB, with the texture's UV set.
+    let color = m.textures[slot("specular_color")].unwrap();
+    assert_eq!((color.uv_set, data.images[color.image].srgb), (1, true));
+    assert_eq!(&data.images[color.image].rgba8[..3], &[10, 20, 30]);
+    // Its A makes the metallic-roughness texture: G = 1 - 0.75 x 40 / 255, B = 0 (no metal).
+    let mr = m.textures[slot("metallic_roughness")].unwrap();
+    assert_eq!(mr.uv_set, 1);
+    let texel = &data.images[mr.image].rgba8[..4];
+    let roughness = ((1.0 - 0.75 * 40.0 / 255.0) * 255.0f32).round() as u8;
+    assert_eq!((texel[1], texel[2], data.images[mr.image].srgb), (roughness, 0, false), "{texel:?}");
+
+    // Without a texture the factors alone: roughness 1 - glossiness.
+    let f = &data.materials[1].material;
+    assert!((f.roughness - 0.7).abs() < 1e-6 && f.metallic == 0.0);
+    assert!((f.specular_color[0] - 1.0).abs() < 1e-6, "F0 0.04 is the core dielectric's");
+    assert!(data.materials[1].textures.iter().all(Option::is_none));
+    // The extension's defaults: diffuse white, specular white (a mirror: F0 = 1), glossiness 1.
+    let f = &data.materials[2].material;
+    assert_eq!((f.base_color, f.roughness, f.metallic), ([1.0; 4], 0.0, 0.0));
+    assert!(f.specular_color.iter().all(|c| (0.04 * c).min(1.0) == 1.0));
+}

@@ -1,6 +1,7 @@
 //! The material extensions past the core, read from the material's raw JSON (the `gltf` crate
 //! keeps the ones it is not built with in `others`, as Bevy reads them): `KHR_materials_ior`,
-//! `KHR_materials_specular` and `KHR_materials_clearcoat`. One mechanism for all of them: a
+//! `KHR_materials_specular` and `KHR_materials_clearcoat`, and
+//! `KHR_materials_pbrSpecularGlossiness` converted on load. One mechanism for all of them: a
 //! factor with its specification's default where it is absent, and a texture reference in the
 //! core's `textureInfo` schema (with its `KHR_texture_transform`). A field of the wrong type is
 //! an error naming where it is; an out-of-range value is clamped into the range the
@@ -10,11 +11,13 @@ use gltf::json;
 use serde_json::{Map, Value};
 
 use super::accessor::Document;
-use super::material::{ImageUses, TextureInfo, finite_or, raw_transform, texture_ref};
+use super::material::{ImageUses, Texels, TextureInfo, finite_or, raw_transform, texture_ref};
 use super::{GltfError, TextureRef};
 use crate::ecs::{PbrMaterial, TEXTURE_SLOTS};
 
-/// Texture slot indices of the extensions' textures ([`TEXTURE_SLOTS`] order).
+/// Texture slot indices ([`TEXTURE_SLOTS`] order).
+const BASE_COLOR: usize = 0;
+const METALLIC_ROUGHNESS: usize = 1;
 const SPECULAR: usize = 5;
 const SPECULAR_COLOR: usize = 6;
 const CLEARCOAT: usize = 7;
@@ -48,11 +51,17 @@ impl Extension<'_> {
 
     /// A linear RGB factor (each channel at least 0), `default` where it is absent.
     fn color(&self, key: &str, default: [f32; 3]) -> Result<[f32; 3], GltfError> {
+        self.numbers(key, default)
+    }
+
+    /// An array of N numbers (each at least 0), `default` where it is absent.
+    fn numbers<const N: usize>(&self, key: &str, default: [f32; N]) -> Result<[f32; N], GltfError> {
         let Some(v) = self.fields.get(key) else { return Ok(default) };
-        let items = v.as_array().filter(|a| a.len() == 3).ok_or_else(|| self.err(key, "is not an array of 3 numbers"))?;
+        let what = format!("is not an array of {N} numbers");
+        let items = v.as_array().filter(|a| a.len() == N).ok_or_else(|| self.err(key, &what))?;
         let mut out = default;
         for (i, item) in items.iter().enumerate() {
-            let n = item.as_f64().ok_or_else(|| self.err(key, "is not an array of 3 numbers"))?;
+            let n = item.as_f64().ok_or_else(|| self.err(key, &what))?;
             out[i] = finite_or(n as f32, default[i]).max(0.0);
         }
         Ok(out)
@@ -64,7 +73,7 @@ impl Extension<'_> {
         &self,
         uses: &mut ImageUses,
         key: &str,
-        (slot, srgb): (usize, bool),
+        (slot, texels): (usize, Texels),
         textures: &mut [Option<TextureRef>; TEXTURE_SLOTS.len()],
     ) -> Result<Option<f32>, GltfError> {
         let Some(value) = self.fields.get(key) else { return Ok(None) };
@@ -77,7 +86,7 @@ impl Extension<'_> {
             self.doc,
             uses,
             &location,
-            TextureInfo { index: info.index.value(), tex_coord, transform: transform.as_ref(), srgb },
+            TextureInfo { index: info.index.value(), tex_coord, transform: transform.as_ref(), texels },
         )?;
         Ok(Some(finite_or(info.scale, 1.0)))
     }
@@ -125,17 +134,56 @@ pub(super) fn read_material_extensions(
     if let Some(e) = extension(doc, index, others, "KHR_materials_specular")? {
         material.specular = e.factor("specularFactor", 1.0)?;
         material.specular_color = e.color("specularColorFactor", [1.0; 3])?;
-        e.texture(uses, "specularTexture", (SPECULAR, false), textures)?;
-        e.texture(uses, "specularColorTexture", (SPECULAR_COLOR, true), textures)?;
+        e.texture(uses, "specularTexture", (SPECULAR, Texels::Linear), textures)?;
+        e.texture(uses, "specularColorTexture", (SPECULAR_COLOR, Texels::Srgb), textures)?;
     }
     if let Some(e) = extension(doc, index, others, "KHR_materials_clearcoat")? {
         material.clearcoat = e.factor("clearcoatFactor", 0.0)?;
         material.clearcoat_roughness = e.factor("clearcoatRoughnessFactor", 0.0)?;
-        e.texture(uses, "clearcoatTexture", (CLEARCOAT, false), textures)?;
-        e.texture(uses, "clearcoatRoughnessTexture", (CLEARCOAT_ROUGHNESS, false), textures)?;
-        if let Some(scale) = e.texture(uses, "clearcoatNormalTexture", (CLEARCOAT_NORMAL, false), textures)? {
+        e.texture(uses, "clearcoatTexture", (CLEARCOAT, Texels::Linear), textures)?;
+        e.texture(uses, "clearcoatRoughnessTexture", (CLEARCOAT_ROUGHNESS, Texels::Linear), textures)?;
+        if let Some(scale) = e.texture(uses, "clearcoatNormalTexture", (CLEARCOAT_NORMAL, Texels::Linear), textures)? {
             material.clearcoat_normal_scale = scale;
         }
+    }
+    if let Some(e) = extension(doc, index, others, "KHR_materials_pbrSpecularGlossiness")? {
+        specular_glossiness(&e, uses, (material, textures))?;
+    }
+    Ok(())
+}
+
+/// `KHR_materials_pbrSpecularGlossiness` as the metallic-roughness material with
+/// `KHR_materials_specular` that reflects alike: a dielectric (metallic 0) whose base colour is
+/// the diffuse colour, whose F0 is the specular colour (the specular colour factor is it over
+/// the 0.04 of index 1.5, capped at F0 = 1 as the specular extension caps it; F90 is 1) and whose
+/// roughness is 1 - glossiness. The specular-glossiness texture serves twice: its RGB as the
+/// specular colour texture, and its A, times the glossiness factor, as a metallic-roughness
+/// texture made from it on load ([`Texels::RoughnessFromGlossiness`]). The one difference left:
+/// the extension scales its diffuse by 1 - max(F0), where this model, like the core, leaves the
+/// diffuse lobe (1 - F) of each direction's Fresnel.
+fn specular_glossiness(
+    e: &Extension<'_>,
+    uses: &mut ImageUses,
+    (material, textures): (&mut PbrMaterial, &mut [Option<TextureRef>; TEXTURE_SLOTS.len()]),
+) -> Result<(), GltfError> {
+    // The extension replaces pbrMetallicRoughness wholly.
+    textures[BASE_COLOR] = None;
+    textures[METALLIC_ROUGHNESS] = None;
+    let diffuse = e.numbers("diffuseFactor", [1.0; 4])?;
+    material.base_color = diffuse.map(|c| c.min(1.0));
+    let specular = e.color("specularFactor", [1.0; 3])?;
+    material.specular_color = specular.map(|c| c.min(1.0) / 0.04);
+    material.specular = 1.0;
+    material.ior = 1.5;
+    material.metallic = 0.0;
+    let glossiness = e.factor("glossinessFactor", 1.0)?;
+    material.roughness = 1.0 - glossiness;
+    e.texture(uses, "diffuseTexture", (BASE_COLOR, Texels::Srgb), textures)?;
+    let converted = Texels::RoughnessFromGlossiness(glossiness.to_bits());
+    if e.texture(uses, "specularGlossinessTexture", (METALLIC_ROUGHNESS, converted), textures)?.is_some() {
+        // Roughness is the made texture's alone; the specular colour is the texture's RGB.
+        material.roughness = 1.0;
+        e.texture(uses, "specularGlossinessTexture", (SPECULAR_COLOR, Texels::Srgb), textures)?;
     }
     Ok(())
 }

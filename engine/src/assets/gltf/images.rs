@@ -4,14 +4,16 @@
 
 use super::accessor::{Document, GEOMETRY_EXPANSION, MIN_IMAGE_BUDGET, Span};
 use super::file::{Ctx, load_uri};
+use super::material::Texels;
 use super::{GltfError, GltfEvent, MAX_FILE_BYTES, MAX_IMAGE_SIDE};
 use crate::assets::texture::TextureData;
 
 /// The most bytes one decoded image may take (RGBA8 at 16384×8192, or RGB at 16384²).
 pub(super) const MAX_DECODED_BYTES: u64 = 2 * (MAX_IMAGE_SIDE as u64) * (MAX_IMAGE_SIDE as u64);
 
-/// Decodes one image and builds its mip chain; also returns the mip chain's CPU seconds.
-pub(super) fn decode_image(bytes: &[u8], srgb: bool) -> Result<(TextureData, f64), String> {
+/// Decodes one image, makes it into `texels`, and builds its mip chain; also returns the mip
+/// chain's CPU seconds.
+pub(super) fn decode_image(bytes: &[u8], texels: Texels) -> Result<(TextureData, f64), String> {
     let jpeg = if bytes.starts_with(&[0xFF, 0xD8, 0xFF]) { decode_jpeg_rgba(bytes)? } else { None };
     let (width, height, rgba8) = match jpeg {
         Some(decoded) => decoded,
@@ -32,7 +34,9 @@ pub(super) fn decode_image(bytes: &[u8], srgb: bool) -> Result<(TextureData, f64
     if width == 0 || height == 0 {
         return Err(format!("the image is {width}x{height}"));
     }
-    let mut texture = TextureData::new(width, height, rgba8, srgb);
+    let mut rgba8 = rgba8;
+    texels.apply(&mut rgba8);
+    let mut texture = TextureData::new(width, height, rgba8, texels.srgb());
     // The mip chain is built here, on the decoding threads, off the upload path.
     let start = std::time::Instant::now();
     texture.build_mips();
@@ -69,25 +73,25 @@ pub(super) fn decode_jpeg_rgba(bytes: &[u8]) -> Result<Option<(u32, u32, Vec<u8>
     Ok(Some((width as u32, height as u32, rgba8)))
 }
 
-/// An encoded image to decode: its glTF location (for errors), bytes and colour space.
+/// An encoded image to decode: its glTF location (for errors), bytes and how it is read.
 pub(super) struct ImageJob {
     pub(super) location: String,
     pub(super) bytes: Vec<u8>,
-    pub(super) srgb: bool,
+    pub(super) texels: Texels,
 }
 
-/// The encoded images `uses` lists (glTF image index, sRGB), read and checked: each one's size
+/// The encoded images `uses` lists (glTF image index, how it is read), read and checked: each one's size
 /// from its header, all of them together against the memory the file's size justifies.
 pub(super) fn image_jobs(
     doc: &Document,
-    uses: &[(usize, bool)],
+    uses: &[(usize, Texels)],
     base: &std::path::Path,
     file_bytes: usize,
 ) -> Result<Vec<ImageJob>, GltfError> {
     let mut jobs = Vec::with_capacity(uses.len());
     let mut image_bytes = 0u64;
     let mut source_bytes = file_bytes as u64;
-    for &(image_index, srgb) in uses {
+    for &(image_index, texels) in uses {
         let image = &doc.root.images[image_index];
         let loc = format!("images[{image_index}]");
         let bytes = match (&image.uri, image.buffer_view) {
@@ -121,7 +125,7 @@ pub(super) fn image_jobs(
                 .ctx
                 .err(&loc, "cannot decode image: the images need more memory than the file's size justifies"));
         }
-        jobs.push(ImageJob { location: loc, bytes, srgb });
+        jobs.push(ImageJob { location: loc, bytes, texels });
     }
     Ok(jobs)
 }
@@ -147,7 +151,7 @@ pub(super) fn decode_images(
                     let index = next.fetch_add(1, Ordering::Relaxed);
                     let Some(job) = jobs.get(index) else { break };
                     // A decoder bug must not take the loader down with it.
-                    let decoded = std::panic::catch_unwind(|| decode_image(&job.bytes, job.srgb))
+                    let decoded = std::panic::catch_unwind(|| decode_image(&job.bytes, job.texels))
                         .unwrap_or_else(|_| Err("the image decoder panicked".to_string()));
                     match decoded {
                         Ok((texture, seconds)) => {

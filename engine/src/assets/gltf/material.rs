@@ -40,17 +40,49 @@ pub(super) fn sampler_settings(root: &json::Root, texture: &json::Texture) -> Sa
     }
 }
 
-/// Which images each colour space needs: (glTF image index, sRGB) → index into `ModelData::images`.
+/// How an image's texels become the texture a material slot samples.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub(super) enum Texels {
+    /// Data, as stored.
+    Linear,
+    /// Colour, sRGB-encoded (sampled through an sRGB format).
+    Srgb,
+    /// `KHR_materials_pbrSpecularGlossiness`' specular-glossiness texture read as a
+    /// metallic-roughness one: G = 1 - glossiness factor x A (the roughness), B = 0 (no metal);
+    /// the factor's bits.
+    RoughnessFromGlossiness(u32),
+}
+
+impl Texels {
+    /// The colour space of the texture made.
+    pub(super) fn srgb(self) -> bool {
+        self == Texels::Srgb
+    }
+
+    /// `rgba8` (row-major RGBA) made into these texels.
+    pub(super) fn apply(self, rgba8: &mut [u8]) {
+        if let Texels::RoughnessFromGlossiness(bits) = self {
+            let glossiness = f32::from_bits(bits);
+            for texel in rgba8.chunks_exact_mut(4) {
+                let roughness = (1.0 - glossiness * texel[3] as f32 / 255.0).clamp(0.0, 1.0);
+                texel.copy_from_slice(&[255, (roughness * 255.0).round() as u8, 0, 255]);
+            }
+        }
+    }
+}
+
+/// Which images each use needs: (glTF image index, how its texels are read) → index into
+/// `ModelData::images`.
 #[derive(Default)]
 pub(super) struct ImageUses {
-    pub(super) uses: Vec<(usize, bool)>,
-    pub(super) index: std::collections::HashMap<(usize, bool), usize>,
+    pub(super) uses: Vec<(usize, Texels)>,
+    pub(super) index: std::collections::HashMap<(usize, Texels), usize>,
 }
 
 impl ImageUses {
-    pub(super) fn slot(&mut self, image: usize, srgb: bool) -> usize {
-        *self.index.entry((image, srgb)).or_insert_with(|| {
-            self.uses.push((image, srgb));
+    pub(super) fn slot(&mut self, image: usize, texels: Texels) -> usize {
+        *self.index.entry((image, texels)).or_insert_with(|| {
+            self.uses.push((image, texels));
             self.uses.len() - 1
         })
     }
@@ -71,19 +103,19 @@ pub(super) struct TextureInfo<'a> {
     pub tex_coord: u32,
     /// Its `KHR_texture_transform`, if any.
     pub transform: Option<&'a TextureTransform>,
-    /// Whether the slot holds colour (sRGB-encoded) rather than data.
-    pub srgb: bool,
+    /// How the slot reads the image: data, colour (sRGB-encoded), or converted.
+    pub texels: Texels,
 }
 
-/// The slot a material's texture reference fills: its image (marked as used, in the colour
-/// space `info.srgb` says), UV set, sampler and transform; `None` for a texture without an image.
+/// The slot a material's texture reference fills: its image (marked as used, read as
+/// `info.texels` says), UV set, sampler and transform; `None` for a texture without an image.
 pub(super) fn texture_ref(
     doc: &Document,
     uses: &mut ImageUses,
     location: &str,
     info: TextureInfo<'_>,
 ) -> Result<Option<TextureRef>, GltfError> {
-    let TextureInfo { index, tex_coord, transform: texture_transform, srgb } = info;
+    let TextureInfo { index, tex_coord, transform: texture_transform, texels } = info;
     let root = &doc.root;
     let texture =
         root.textures.get(index).ok_or_else(|| doc.ctx.err(location, format!("texture {index} does not exist")))?;
@@ -111,7 +143,7 @@ pub(super) fn texture_ref(
         log::warn!("{}: {location}: TEXCOORD_{uv_set} is not supported; using TEXCOORD_0", doc.ctx.file.display());
         uv_set = 0;
     }
-    Ok(Some(TextureRef { image: uses.slot(image, srgb), uv_set, sampler: sampler_settings(root, texture), transform }))
+    Ok(Some(TextureRef { image: uses.slot(image, texels), uv_set, sampler: sampler_settings(root, texture), transform }))
 }
 
 /// The `KHR_texture_transform` of a `textureInfo` the `gltf` crate reads (base colour,
@@ -152,7 +184,8 @@ pub(super) fn material_desc(doc: &Document, uses: &mut ImageUses, index: usize) 
     // One texture reference of this material: its place in the file, texture index, UV set,
     // transform and colour space.
     let mut slot = |l: &str, index: usize, tex_coord: u32, transform: Option<&TextureTransform>, srgb: bool| {
-        texture_ref(doc, uses, l, TextureInfo { index, tex_coord, transform, srgb })
+        let texels = if srgb { Texels::Srgb } else { Texels::Linear };
+        texture_ref(doc, uses, l, TextureInfo { index, tex_coord, transform, texels })
     };
     if let Some(t) = &pbr.base_color_texture {
         let l = format!("{loc}.pbrMetallicRoughness.baseColorTexture");
