@@ -196,3 +196,24 @@ fn specular_glossiness_is_converted_to_metallic_roughness_with_specular() {
     assert_eq!((f.base_color, f.roughness, f.metallic), ([1.0; 4], 0.0, 0.0));
     assert!(f.specular_color.iter().all(|c| (0.04 * c).min(1.0) == 1.0));
 }
+
+#[test]
+fn an_image_only_an_extension_texture_names_is_read_from_its_buffer() {
+    // The clear coat's texture is the only user of image 1, stored in a bufferView of a second
+    // buffer: that buffer must be read (buffers nothing drawn uses are not).
+    let mut one = Vec::new();
+    image::RgbaImage::from_pixel(1, 1, image::Rgba([200, 0, 0, 255]))
+        .write_to(&mut std::io::Cursor::new(&mut one), image::ImageFormat::Png)
+        .unwrap();
+    let mut model = model_with(json!([{"extensions": {"KHR_materials_clearcoat": {
+        "clearcoatFactor": 1.0, "clearcoatTexture": {"index": 1}
+    }}}]));
+    let length = one.len();
+    model["buffers"].as_array_mut().unwrap().push(json!({"byteLength": length, "uri": data_uri("application/octet-stream", &one)}));
+    model["bufferViews"].as_array_mut().unwrap().push(json!({"buffer": 1, "byteOffset": 0, "byteLength": length}));
+    let view = model["bufferViews"].as_array().unwrap().len() - 1;
+    model["images"][1] = json!({"bufferView": view, "mimeType": "image/png"});
+    let data = load("extension-image-in-buffer", &model).expect("loads");
+    let coat = data.materials[0].textures[slot("clearcoat")].unwrap();
+    assert_eq!(&data.images[coat.image].rgba8[..4], &[200, 0, 0, 255]);
+}

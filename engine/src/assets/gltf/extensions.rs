@@ -101,6 +101,19 @@ fn strip_extras(value: &Value) -> Value {
     value
 }
 
+/// The textures a material's extensions name (every `…Texture` field's `index`, of any
+/// extension), so that the buffers their images are in are read.
+pub(super) fn texture_indices(others: &Map<String, Value>) -> Vec<usize> {
+    others
+        .values()
+        .filter_map(Value::as_object)
+        .flat_map(|fields| fields.iter())
+        .filter(|(key, _)| key.ends_with("Texture"))
+        .filter_map(|(_, info)| info.get("index")?.as_u64())
+        .map(|i| i as usize)
+        .collect()
+}
+
 /// The material's extension called `name`, if it has it as an object.
 fn extension<'a>(
     doc: &'a Document<'a>,

@@ -363,7 +363,9 @@ pub(super) fn scene_uses(root: &json::Root, scene: Option<usize>, animation_acce
             material.occlusion_texture.as_ref().map(|t| t.index.value()),
             material.emissive_texture.as_ref().map(|t| t.index.value()),
         ];
-        for texture in textures.into_iter().flatten() {
+        let others = material.extensions.as_ref().map(|e| &e.others);
+        let extension_textures = others.map(super::extensions::texture_indices).unwrap_or_default();
+        for texture in textures.into_iter().flatten().chain(extension_textures) {
             let image =
                 root.textures.get(texture).filter(|t| has_source(t)).and_then(|t| root.images.get(t.source.value()));
             if let Some(v) = image.and_then(|i| i.buffer_view) {
