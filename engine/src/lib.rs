@@ -179,8 +179,9 @@ pub use animation::{AnimationClip, AnimationPlayer, advance_animations, apply_an
 pub use assets::{EnvironmentSource, GltfError, HdrImage, MeshData, TextureData, Vertex, cube, uv_sphere};
 pub use camera::OrbitCamera;
 pub use ecs::{
-    AlphaMode, Camera, Deform, Filter, GlobalTransform, Light, LightKind, Mesh, MeshHandle, MorphWeights, Name, Parent,
-    PbrMaterial, SamplerSettings, Skin, TEXTURE_SLOTS, TextureHandle, TextureSlot, Transform, UvTransform, WrapMode,
+    AlphaMode, Camera, Deform, Filter, GlobalTransform, Light, LightKind, MaterialVariants, Mesh, MeshHandle,
+    MorphWeights, Name, Parent, PbrMaterial, SamplerSettings, Skin, TEXTURE_SLOTS, TextureHandle, TextureSlot,
+    Transform, UvTransform, WrapMode,
 };
 pub use error::{EngineError, Result};
 pub use gpu::Gpu;

@@ -298,6 +298,10 @@ pub struct SceneArgs {
     /// among the file's animations. Without it a figure that has clips is posed by its first.
     #[arg(long, value_name = "NAME|INDEX")]
     pub animation: Option<String>,
+    /// The figure's material variant (`KHR_materials_variants`), by name: the viewer starts with
+    /// it, render and reference draw it. Without it every primitive has its own material.
+    #[arg(long, value_name = "NAME")]
+    pub variant: Option<String>,
     /// Seconds into the clip (--animation) the figure is posed at (a sequence's first frame).
     #[arg(long, value_name = "SECONDS", default_value_t = 0.0, value_parser = parse_non_negative)]
     pub time: f32,

@@ -86,6 +86,10 @@ pub fn build(
     if let Some((_, shown)) = figures.shown() {
         pose(&mut world, shown.root, args)?;
     }
+    if let Some(name) = &args.variant {
+        let variant = variant_index(figures.variants(), name)?;
+        figures.select_variant(&mut world, Some(variant));
+    }
     if args.floor {
         engine::systems::spawn_floor(&mut world, renderer)?;
     }
@@ -103,6 +107,17 @@ pub fn build(
     ));
     apply_settings(renderer, args)?;
     Ok((world, figures, SceneEntities { light, lights, camera }, orbit))
+}
+
+/// The index of material variant `name` among `variants`, or an error naming them.
+pub fn variant_index(variants: &[String], name: &str) -> engine::Result<usize> {
+    variants.iter().position(|v| v == name).ok_or_else(|| {
+        engine::EngineError::InvalidHandle(if variants.is_empty() {
+            format!("--variant {name}: the figure has no material variants")
+        } else {
+            format!("--variant {name}: the figure's variants are {}", variants.join(", "))
+        })
+    })
 }
 
 /// Sets the figure's clip and time as `args` ask (--animation, --time): an error naming the

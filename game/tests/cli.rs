@@ -902,8 +902,9 @@ fn render_poses_a_clip_writes_a_sequence_and_bench_times_skinned_figures() {
     assert_eq!(image::open(&single).unwrap().to_rgba8(), frames[1], "--animation by index, --time");
 
     // Bad requests are one line each.
-    let cases: [(&[&str], &str); 3] = [
+    let cases: [(&[&str], &str); 4] = [
         (&["render", "--out", "x.png", "--frames", "2"], "--out must contain {frame}"),
+        (&["render", "--out", "x.png", "--model", "sphere", "--variant", "red"], "the figure has no material variants"),
         (
             &["render", "--out", "x.png", "--model", "tentacle", "--animation", "walk"],
             "the figure's clips are 0: sway, 1: curl, 2: glow",

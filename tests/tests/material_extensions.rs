@@ -34,7 +34,8 @@ fn model_with(materials: Value) -> Value {
     );
     model["nodes"] = Value::Array((0..count).map(|i| json!({"mesh": i})).collect());
     model["scenes"] = json!([{"nodes": (0..count).collect::<Vec<_>>()}]);
-    let extensions = json!(["KHR_materials_ior", "KHR_materials_specular", "KHR_materials_clearcoat", "KHR_texture_transform"]);
+    let extensions =
+        json!(["KHR_materials_ior", "KHR_materials_specular", "KHR_materials_clearcoat", "KHR_texture_transform"]);
     model["extensionsUsed"] = extensions.clone();
     model["extensionsRequired"] = extensions;
     model
@@ -160,7 +161,8 @@ fn specular_glossiness_is_converted_to_metallic_roughness_with_specular() {
     let untextured = json!({"extensions": {"KHR_materials_pbrSpecularGlossiness": {
         "specularFactor": [0.04, 0.04, 0.04], "glossinessFactor": 0.3
     }}});
-    let mut model = model_with(json!([material, untextured, {"extensions": {"KHR_materials_pbrSpecularGlossiness": {}}}]));
+    let mut model =
+        model_with(json!([material, untextured, {"extensions": {"KHR_materials_pbrSpecularGlossiness": {}}}]));
     model["extensionsRequired"] = json!(["KHR_materials_pbrSpecularGlossiness"]);
     let data = load("specular-glossiness", &model).expect("a file that requires it loads");
     let m = &data.materials[0];
@@ -209,11 +211,79 @@ fn an_image_only_an_extension_texture_names_is_read_from_its_buffer() {
         "clearcoatFactor": 1.0, "clearcoatTexture": {"index": 1}
     }}}]));
     let length = one.len();
-    model["buffers"].as_array_mut().unwrap().push(json!({"byteLength": length, "uri": data_uri("application/octet-stream", &one)}));
+    model["buffers"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!({"byteLength": length, "uri": data_uri("application/octet-stream", &one)}));
     model["bufferViews"].as_array_mut().unwrap().push(json!({"buffer": 1, "byteOffset": 0, "byteLength": length}));
     let view = model["bufferViews"].as_array().unwrap().len() - 1;
     model["images"][1] = json!({"bufferView": view, "mimeType": "image/png"});
     let data = load("extension-image-in-buffer", &model).expect("loads");
     let coat = data.materials[0].textures[slot("clearcoat")].unwrap();
     assert_eq!(&data.images[coat.image].rgba8[..4], &[200, 0, 0, 255]);
+}
+
+/// `model_with(materials)` with three variants (the third unnamed) mapping material 1 to the
+/// first and material 2 to the other two; the mesh draws material 0.
+fn with_variants(mappings: Value) -> Value {
+    let red = json!({"pbrMetallicRoughness": {"baseColorFactor": [1.0, 0.0, 0.0, 1.0]}});
+    let blue = json!({"pbrMetallicRoughness": {"baseColorFactor": [0.0, 0.0, 1.0, 1.0]}});
+    let mut model = model_with(json!([{}, red, blue]));
+    // One drawn primitive, of material 0 (model_with draws each material once).
+    model["nodes"] = json!([{"mesh": 0}]);
+    model["scenes"] = json!([{"nodes": [0]}]);
+    model["meshes"] = json!([model["meshes"][0].clone()]);
+    model["meshes"][0]["primitives"][0]["extensions"] = json!({"KHR_materials_variants": {"mappings": mappings}});
+    model["extensions"] = json!({"KHR_materials_variants": {"variants": [{"name": "red"}, {"name": "blue"}, {}]}});
+    model["extensionsUsed"] = json!(["KHR_materials_variants"]);
+    model["extensionsRequired"] = json!(["KHR_materials_variants"]);
+    model
+}
+
+#[test]
+fn material_variants_and_their_mappings_are_read() {
+    let mappings = json!([{"material": 1, "variants": [0]}, {"material": 2, "variants": [1, 2]}]);
+    let data = load("variants", &with_variants(mappings)).expect("a file that requires variants loads");
+    assert_eq!(data.variants, ["red", "blue", "variant 2"]);
+    assert_eq!(data.primitives[0].material, Some(0));
+    assert_eq!(data.primitives[0].variants, [(0, 1), (1, 2), (2, 2)]);
+    // The materials only the mappings name are read too.
+    assert_eq!(data.materials[1].material.base_color, [1.0, 0.0, 0.0, 1.0]);
+    assert_eq!(data.materials[2].material.base_color, [0.0, 0.0, 1.0, 1.0]);
+    for (mappings, expected) in [
+        (json!([{"material": 9, "variants": [0]}]), "material 9 does not exist"),
+        (json!([{"material": 1, "variants": [7]}]), "variant 7 does not exist"),
+        (json!([{"variants": [0]}]), "has no material index"),
+    ] {
+        let err = load("variants-bad", &with_variants(mappings)).expect_err("refused");
+        assert!(err.contains("KHR_materials_variants.mappings[0]") && err.contains(expected), "{err}");
+    }
+}
+
+#[test]
+fn selecting_a_variant_draws_its_materials_and_none_the_files_own() {
+    let Some(gpu) = tests::gpu() else { return };
+    let mappings = json!([{"material": 1, "variants": [0]}, {"material": 2, "variants": [1]}]);
+    let path = scratch_dir("material_extensions").join("variants-draw.gltf");
+    std::fs::write(&path, serde_json::to_vec(&with_variants(mappings)).unwrap()).unwrap();
+    let mut renderer = engine::Renderer::new(gpu, 32, 32).unwrap();
+    let mut world = hecs::World::new();
+    let model = engine::load_model(&mut renderer, &mut world, &path).unwrap();
+    let drawn = |world: &hecs::World| {
+        let mut q = world.query::<&PbrMaterial>();
+        let colors: Vec<[f32; 4]> = q.iter().map(|m| m.base_color).collect();
+        colors
+    };
+    let own = drawn(&world);
+    assert_eq!(own.len(), 1);
+    assert_eq!(engine::systems::select_variant(&mut world, &model.entities, Some(0)), 1);
+    assert_eq!(drawn(&world), [[1.0, 0.0, 0.0, 1.0]]);
+    assert_eq!(engine::systems::select_variant(&mut world, &model.entities, Some(1)), 1);
+    assert_eq!(drawn(&world), [[0.0, 0.0, 1.0, 1.0]]);
+    // The unnamed variant maps nothing here: the primitive keeps the file's material.
+    engine::systems::select_variant(&mut world, &model.entities, Some(2));
+    assert_eq!(drawn(&world), own);
+    engine::systems::select_variant(&mut world, &model.entities, Some(1));
+    engine::systems::select_variant(&mut world, &model.entities, None);
+    assert_eq!(drawn(&world), own);
 }

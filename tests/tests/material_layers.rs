@@ -146,10 +146,12 @@ fn coated_sphere(renderer: &mut Renderer, assets: &std::path::Path) -> hecs::Wor
     renderer.load_environment(&source, &IblSettings::default(), None).unwrap();
     renderer.settings.background = Background::Transparent;
     let mut world = hecs::World::new();
-    let material =
-        PbrMaterial { emissive: [0.2, 0.1, 0.05], clearcoat_roughness: 0.2, clearcoat: 0.9, ..layered() };
+    let material = PbrMaterial { emissive: [0.2, 0.1, 0.05], clearcoat_roughness: 0.2, clearcoat: 0.9, ..layered() };
     world.spawn((Mesh(renderer.add_mesh(&engine::uv_sphere(1.0, 64, 32)).unwrap()), material, Transform::IDENTITY));
-    world.spawn((Camera::default(), OrbitCamera { theta: 20.0, phi: 75.0, radius: 3.2, target: Vec3::ZERO }.transform()));
+    world.spawn((
+        Camera::default(),
+        OrbitCamera { theta: 20.0, phi: 75.0, radius: 3.2, target: Vec3::ZERO }.transform(),
+    ));
     world.spawn((Light::directional([1.0, 0.95, 0.9], 3.0), Transform::looking_along(Vec3::new(-0.5, -1.0, -0.6))));
     world.spawn((Light::point([0.6, 0.8, 1.0], 4.0, None), Transform::from_translation(Vec3::new(1.5, 0.5, 2.0))));
     world
@@ -165,9 +167,9 @@ fn worst_sum(whole: &RenderedImage, parts: &[&RenderedImage]) -> f32 {
             if w[3] < 1.0 {
                 continue;
             }
-            for c in 0..3 {
+            for (c, whole) in w.iter().take(3).enumerate() {
                 let sum: f32 = parts.iter().map(|p| p.hdr_pixel(x, y)[c]).sum();
-                worst = worst.max((sum - w[c]).abs() / w[c].abs().max(0.02));
+                worst = worst.max((sum - whole).abs() / whole.abs().max(0.02));
             }
         }
     }
@@ -229,7 +231,8 @@ fn a_coated_white_metal_in_the_white_furnace_loses_only_what_the_coat_lobe_does(
         PbrMaterial { clearcoat: 1.0, clearcoat_roughness: 0.5, ..PbrMaterial::with_factors([1.0; 3], 1.0, 0.4) };
     let mut world = hecs::World::new();
     world.spawn((Mesh(renderer.add_mesh(&engine::uv_sphere(1.0, 96, 48)).unwrap()), material, Transform::IDENTITY));
-    world.spawn((Camera::default(), OrbitCamera { theta: 0.0, phi: 90.0, radius: 3.0, target: Vec3::ZERO }.transform()));
+    world
+        .spawn((Camera::default(), OrbitCamera { theta: 0.0, phi: 90.0, radius: 3.0, target: Vec3::ZERO }.transform()));
     let mut raster = std::collections::HashMap::new();
     let mut reference = std::collections::HashMap::new();
     let environment = Environment::load(&white).unwrap();
@@ -260,7 +263,9 @@ fn a_coated_white_metal_in_the_white_furnace_loses_only_what_the_coat_lobe_does(
             ref_expected += 1.0 - rc + reference[&ShadingMode::Clearcoat].hdr_pixel(x, y)[0] as f64;
         }
     }
-    eprintln!("coated white metal: largest loss {lost:.4}, largest departure from 1 - c + c E_c {worst:.4} over {count} pixels");
+    eprintln!(
+        "coated white metal: largest loss {lost:.4}, largest departure from 1 - c + c E_c {worst:.4} over {count} pixels"
+    );
     assert!(count > 500 && worst <= 0.02, "raster: {worst}");
     let (mean, expected) = (ref_sum / count as f64, ref_expected / count as f64);
     eprintln!("reference: mean {mean:.4}, 1 - c + c E_c {expected:.4}");

@@ -244,8 +244,10 @@ fn every_bsdf_samples_what_it_evaluates() {
     // over the whole sphere, and its pdf integrates to at most 1: sample, pdf and eval agree,
     // for the core lobes, multiple scattering, a rough interface (both sides) and their mixture.
     let n = DVec3::Z;
-    // The last two numbers: the clear coat's factor and roughness (0: no coat).
-    let cases: [(&str, f64, f64, f64, bool, f64, (f64, f64)); 9] = [
+    // Name, metallic, roughness, transmission, multiscatter, N.V, and the clear coat's factor
+    // and roughness (0: no coat).
+    type Case = (&'static str, f64, f64, f64, bool, f64, (f64, f64));
+    let cases: [Case; 9] = [
         ("plastic", 0.0, 0.5, 0.0, true, 0.7, (0.0, 0.0)),
         ("rough metal", 1.0, 0.9, 0.0, true, 0.4, (0.0, 0.0)),
         ("rough glass from outside", 0.0, 0.4, 1.0, false, 0.8, (0.0, 0.0)),
@@ -424,7 +426,9 @@ fn a_clear_coat_over_a_white_metal_loses_only_what_its_own_lobe_does() {
             let e_coat = albedo(&Bsdf::new(&inputs(coat_roughness, false, Clearcoat::NONE), v), 3);
             let coated = albedo(&Bsdf::new(&inputs(0.5, true, coat), v), 4);
             let expected = 1.0 - c * (1.0 - e_coat);
-            report += &format!("factor {factor} roughness {coat_roughness} N.V {cos_v}: c {c:.4}, E_c {e_coat:.4}, albedo {coated:.4} (expected {expected:.4})\n");
+            report += &format!(
+                "factor {factor} roughness {coat_roughness} N.V {cos_v}: c {c:.4}, E_c {e_coat:.4}, albedo {coated:.4} (expected {expected:.4})\n"
+            );
             assert!((coated - expected).abs() < 0.01, "{report}");
             assert!(coated < 1.0 + 0.01, "{report}");
         }

@@ -96,6 +96,25 @@ pub struct Mesh(pub MeshHandle);
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct MorphWeights(pub Vec<f32>);
 
+/// `KHR_materials_variants` on an entity that draws: its own material (the file's default) and
+/// the material each variant that changes it gives, by variant index (the figure's
+/// [`crate::systems::Prefab::variants`]). [`crate::systems::select_variant`] writes the chosen
+/// one into the entity's [`PbrMaterial`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct MaterialVariants {
+    /// The material without a variant.
+    pub default: PbrMaterial,
+    /// (variant, material) for each variant with a material of its own.
+    pub by_variant: Vec<(usize, PbrMaterial)>,
+}
+
+impl MaterialVariants {
+    /// The material `variant` gives (the default for `None` or a variant that leaves it as is).
+    pub fn material(&self, variant: Option<usize>) -> PbrMaterial {
+        variant.and_then(|v| self.by_variant.iter().find(|(i, _)| *i == v)).map_or(self.default, |(_, m)| *m)
+    }
+}
+
 /// A glTF skin on an entity that draws a skinned mesh: its joints' entities and their inverse
 /// bind matrices. The joint matrices (`joint's world × inverse bind`, in the mesh entity's
 /// space) are computed each frame from the joints' [`GlobalTransform`]s.

@@ -63,11 +63,10 @@ impl ShaderModuleSource {
 
 /// The PBR forward pass (vertex and fragment): glTF metallic-roughness materials lit by punctual
 /// lights and image-based lighting, into the HDR scene target.
-pub const PBR: ShaderModuleSource =
-    ShaderModuleSource {
-        name: "pbr::shader",
-        files: &[BINDINGS, BRDF, IBL, MATERIAL, shader_file!("clearcoat.wgsl"), shader_file!("pbr.wgsl")],
-    };
+pub const PBR: ShaderModuleSource = ShaderModuleSource {
+    name: "pbr::shader",
+    files: &[BINDINGS, BRDF, IBL, MATERIAL, shader_file!("clearcoat.wgsl"), shader_file!("pbr.wgsl")],
+};
 
 /// The shadow pass (vertex, and a fragment stage for masked and blended casters): the casters'
 /// depth from one shadow view.

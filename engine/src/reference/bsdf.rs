@@ -230,7 +230,11 @@ impl Bsdf {
             coat: inputs.clearcoat,
             coat_weight: inputs.clearcoat.weight(v),
             // Half the weight or more where there is a coat: its lobe is the sharpest.
-            p_coat: if inputs.clearcoat.weight(v) > 0.0 { (2.0 * inputs.clearcoat.weight(v)).clamp(0.25, 0.75) } else { 0.0 },
+            p_coat: if inputs.clearcoat.weight(v) > 0.0 {
+                (2.0 * inputs.clearcoat.weight(v)).clamp(0.25, 0.75)
+            } else {
+                0.0
+            },
         }
     }
 
@@ -340,7 +344,13 @@ impl Bsdf {
             return None;
         }
         let value = self.eval(l);
-        (value.total().max_element() > 0.0).then(|| BsdfSample { l, weight: value.scaled(1.0 / pdf), pdf, delta: false, eta })
+        (value.total().max_element() > 0.0).then(|| BsdfSample {
+            l,
+            weight: value.scaled(1.0 / pdf),
+            pdf,
+            delta: false,
+            eta,
+        })
     }
 
     /// What lies under the coat: the core and the interface, f |N.L| towards `l`.

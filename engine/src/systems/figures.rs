@@ -47,14 +47,8 @@ pub enum FigureSource {
 
 impl FigureSource {
     /// The built-in figures, by the names [`FigureSource::parse`] reads, in the viewer's order.
-    pub const BUILT_IN: [FigureSource; 6] = [
-        Self::Sphere,
-        Self::Grid,
-        Self::ClearcoatGrid,
-        Self::SpecularGrid,
-        Self::Glass,
-        Self::Tentacle,
-    ];
+    pub const BUILT_IN: [FigureSource; 6] =
+        [Self::Sphere, Self::Grid, Self::ClearcoatGrid, Self::SpecularGrid, Self::Glass, Self::Tentacle];
 
     /// `sphere`, `grid`, `clearcoat-grid`, `specular-grid`, `glass`, `tentacle`, or anything
     /// else as a file path.
@@ -249,6 +243,17 @@ impl Figures {
     /// The uploaded prefab of figure `index`, if it is cached.
     pub fn prefab(&self, index: usize) -> Option<&Prefab> {
         self.cached.get(index)?.as_ref().map(|c| &c.prefab)
+    }
+
+    /// The shown figure's `KHR_materials_variants` names (empty without any).
+    pub fn variants(&self) -> &[String] {
+        self.shown.as_ref().and_then(|(index, _)| self.prefab(*index)).map_or(&[], |p| p.variants.as_slice())
+    }
+
+    /// Draws the shown figure with material variant `variant` (an index into
+    /// [`Figures::variants`], `None` for the file's own materials); how many entities changed.
+    pub fn select_variant(&self, world: &mut hecs::World, variant: Option<usize>) -> usize {
+        self.shown.as_ref().map_or(0, |(_, spawned)| super::prefab::select_variant(world, &spawned.entities, variant))
     }
 
     /// The material `entity` of the figure on show has in its prefab (the file's values, before

@@ -25,7 +25,7 @@ pub use instances::upload_instances;
 pub use light::upload_lights;
 pub use model::{LoadTimings, Model, ModelLoad, despawn_model, load_model, spawn_model};
 pub use pick::{Hit, pick, pixel_ray};
-pub use prefab::{Prefab, PrefabNode, Spawned, Sweep, grid_prefab, sphere_prefab, sweep_prefab};
+pub use prefab::{Prefab, PrefabNode, Spawned, Sweep, grid_prefab, select_variant, sphere_prefab, sweep_prefab};
 pub use reference::reference_scene;
 pub use transform::propagate_transforms;
 

@@ -286,6 +286,7 @@ pub fn build_prefab(
             mips_cpu: data.timings.mips_cpu,
             upload: 0.0,
         },
+        variants: data.variants.clone(),
         ..Prefab::default()
     };
     let mut data = data;
@@ -358,6 +359,7 @@ pub fn build_prefab(
             prefab.nodes.push(PrefabNode {
                 draw: Some((prefab.meshes[p], material)),
                 deform,
+                variants: primitive.variants.iter().map(|&(v, m)| (v, materials[m])).collect(),
                 ..PrefabNode::empty(Some(index), Transform::IDENTITY)
             });
         }

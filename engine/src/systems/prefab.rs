@@ -9,7 +9,8 @@ use glam::{Mat4, Vec3};
 use crate::animation::{AnimationClip, AnimationPlayer, AnimationTargets};
 use crate::assets::shapes::uv_sphere;
 use crate::ecs::{
-    Camera, Deform, Light, Mesh, MeshHandle, MorphWeights, Name, Parent, PbrMaterial, Skin, TextureHandle, Transform,
+    Camera, Deform, Light, MaterialVariants, Mesh, MeshHandle, MorphWeights, Name, Parent, PbrMaterial, Skin,
+    TextureHandle, Transform,
 };
 use crate::error::Result;
 use crate::render::Renderer;
@@ -32,6 +33,9 @@ pub struct PrefabNode {
     pub draw: Option<(MeshHandle, PbrMaterial)>,
     /// How its mesh is posed, when it is skinned or morphed.
     pub deform: Option<PrefabDeform>,
+    /// `KHR_materials_variants`: (variant, material) for each variant that changes what it draws
+    /// with ([`Prefab::variants`] names them).
+    pub variants: Vec<(usize, PbrMaterial)>,
 }
 
 /// How a prefab node's mesh is posed: its skin's joints and its morph weights.
@@ -61,7 +65,16 @@ pub struct PrefabAnimation {
 impl PrefabNode {
     /// A node with only a transform, under `parent`.
     pub fn empty(parent: Option<usize>, transform: Transform) -> Self {
-        Self { parent, transform, name: None, camera: None, light: None, draw: None, deform: None }
+        Self {
+            parent,
+            transform,
+            name: None,
+            camera: None,
+            light: None,
+            draw: None,
+            deform: None,
+            variants: Vec::new(),
+        }
     }
 }
 
@@ -86,6 +99,8 @@ pub struct Prefab {
     pub timings: LoadTimings,
     /// Its animations, if it has any: the spawned root gets an [`AnimationPlayer`].
     pub animation: Option<PrefabAnimation>,
+    /// `KHR_materials_variants`' names ([`select_variant`] picks one).
+    pub variants: Vec<String>,
 }
 
 /// The entities one [`Prefab::spawn`] made.
@@ -130,6 +145,10 @@ impl Prefab {
                 let _ = world.insert(entity, (Mesh(mesh), material));
                 if let Some(deform) = &node.deform {
                     let _ = world.insert(entity, (Deform { source: mesh }, MorphWeights(deform.weights.clone())));
+                }
+                if !node.variants.is_empty() {
+                    let variants = MaterialVariants { default: material, by_variant: node.variants.clone() };
+                    let _ = world.insert_one(entity, variants);
                 }
             }
             spawned.entities.push(entity);
@@ -293,11 +312,9 @@ impl Sweep {
         let (a, b) = self.values(row, column);
         match self {
             Sweep::MetallicRoughness => PbrMaterial::with_factors(base_color, a, b),
-            Sweep::Clearcoat => PbrMaterial {
-                clearcoat: a,
-                clearcoat_roughness: b,
-                ..PbrMaterial::with_factors(base_color, 0.0, 0.6)
-            },
+            Sweep::Clearcoat => {
+                PbrMaterial { clearcoat: a, clearcoat_roughness: b, ..PbrMaterial::with_factors(base_color, 0.0, 0.6) }
+            }
             Sweep::Specular => PbrMaterial { specular: a, ior: b, ..PbrMaterial::with_factors(base_color, 0.0, 0.3) },
         }
     }
@@ -352,4 +369,22 @@ pub fn sweep_prefab(renderer: &mut Renderer, sweep: Sweep, base_color: [f32; 3])
         labels,
         ..Prefab::default()
     })
+}
+
+/// Draws `entities` (a spawned figure's) with material variant `variant` (an index into its
+/// prefab's [`Prefab::variants`]; `None`: the file's default materials): each entity with
+/// [`MaterialVariants`] gets the material the variant gives it. Returns how many changed.
+pub fn select_variant(world: &mut hecs::World, entities: &[hecs::Entity], variant: Option<usize>) -> usize {
+    let mut changed = 0;
+    for &entity in entities {
+        let Ok((variants, material)) = world.query_one_mut::<(&MaterialVariants, &mut PbrMaterial)>(entity) else {
+            continue;
+        };
+        let chosen = variants.material(variant);
+        if *material != chosen {
+            *material = chosen;
+            changed += 1;
+        }
+    }
+    changed
 }

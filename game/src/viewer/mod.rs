@@ -25,7 +25,7 @@ mod reference;
 mod settings;
 
 use environment::EnvironmentLoad;
-use panel::{AnimationEdit, Edits, LightsEdit, MaterialEdit, Panel, PanelView};
+use panel::{AnimationEdit, Edits, LightsEdit, MaterialEdit, Panel, PanelView, VariantEdit};
 
 use crate::lights::LightSpec;
 use settings::{apply_saved, settings_path};
@@ -82,6 +82,8 @@ struct Viewer {
     selection: Selection,
     /// The primitive picked by a click, whose material the panel edits, with the file's values.
     picked: Option<(hecs::Entity, PbrMaterial)>,
+    /// The shown figure's material variant (`KHR_materials_variants`; `None`: its own materials).
+    variant: Option<usize>,
     /// The pixel probe under the cursor and what it hit, once the cursor has rested on the
     /// view; `probe_at` is where and since when it rests, until probed.
     probe: Option<(engine::Probe, Option<String>)>,
@@ -136,6 +138,8 @@ impl Viewer {
         let (world, figures, entities, orbit) =
             scene::build(&mut renderer, args, scene::figure_list(args, true), load)?;
         let selection = Selection(figures.shown().map(|(i, _)| i).unwrap_or(0));
+        // scene::build drew the figure with --variant (an error there if it has none of that name).
+        let variant = args.variant.as_ref().and_then(|name| figures.variants().iter().position(|v| v == name));
         let (light_azimuth, light_elevation) = scene::light_angles(args.light_dir);
         let mut panel = Panel {
             light_azimuth,
@@ -191,6 +195,7 @@ impl Viewer {
             figures,
             selection,
             picked: None,
+            variant,
             probe: None,
             probe_at: None,
             panel_rect: egui::Rect::NOTHING,
@@ -275,7 +280,9 @@ impl Viewer {
         match self.figures.update(&mut self.world, &mut self.renderer, self.selection) {
             Ok(FigureStatus::Shown { index, swapped }) => {
                 if swapped {
+                    // A figure is spawned with its own materials.
                     self.picked = None;
+                    self.variant = None;
                 }
                 if let Some((_, started, longest)) = self.streaming.take().filter(|(i, _, _)| *i == index) {
                     let line = format!(
@@ -511,6 +518,8 @@ impl Viewer {
         let player_entity = self.figures.shown().map(|(_, s)| s.root);
         let mut animation = player_entity
             .and_then(|root| self.world.get::<&engine::AnimationPlayer>(root).ok().map(|p| AnimationEdit::of(&p)));
+        let names = self.figures.variants();
+        let mut variant = (!names.is_empty()).then(|| VariantEdit { names: names.to_vec(), selected: self.variant });
         let mut panel_rect = self.panel_rect;
         let reference = &self.reference;
         let split = renderer.settings.wipe.map(|w| w.split).filter(|_| panel.reference);
@@ -526,6 +535,7 @@ impl Viewer {
                 material: edit.as_mut(),
                 lights: &mut lights,
                 animation: animation.as_mut(),
+                variant: variant.as_mut(),
             };
             panel_rect = Self::ui(ui, edits, &view);
         });
@@ -538,6 +548,11 @@ impl Viewer {
             animation.apply(&mut player);
         }
         engine::advance_animations(&mut self.world, dt / 1000.0);
+        if let Some(edit) = variant.filter(|v| v.selected != self.variant) {
+            self.figures.select_variant(&mut self.world, edit.selected);
+            self.variant = edit.selected;
+            self.picked = None;
+        }
         self.selection = Selection(selection);
         // An edit reaches the world; the material system uploads just that material.
         if let (Some(edit), Some((entity, _))) = (edit, self.picked)

@@ -66,6 +66,31 @@ pub(super) struct Edits<'a> {
     pub(super) material: Option<&'a mut MaterialEdit>,
     pub(super) lights: &'a mut LightsEdit,
     pub(super) animation: Option<&'a mut AnimationEdit>,
+    pub(super) variant: Option<&'a mut VariantEdit>,
+}
+
+/// The shown figure's material variants (`KHR_materials_variants`) and the one it is drawn with.
+#[derive(Clone, Debug, PartialEq)]
+pub(super) struct VariantEdit {
+    pub(super) names: Vec<String>,
+    /// `None`: every primitive's own material.
+    pub(super) selected: Option<usize>,
+}
+
+impl VariantEdit {
+    fn ui(&mut self, ui: &mut egui::Ui) {
+        let label =
+            |v: Option<usize>| v.and_then(|i| self.names.get(i)).map_or("(the file's materials)", String::as_str);
+        let current = label(self.selected).to_string();
+        let mut selected = self.selected;
+        egui::ComboBox::from_label("material variant").selected_text(current).show_ui(ui, |ui| {
+            ui.selectable_value(&mut selected, None, label(None));
+            for (i, name) in self.names.iter().enumerate() {
+                ui.selectable_value(&mut selected, Some(i), name);
+            }
+        });
+        self.selected = selected;
+    }
 }
 
 /// The figure's animation player as the panel edits it: its clips, the one playing, its clock.
@@ -230,7 +255,7 @@ impl Viewer {
     }
 
     fn panel_contents(ui: &mut egui::Ui, edits: Edits<'_>, view: &PanelView<'_>) {
-        let Edits { panel, renderer, notice, selection, material: editor, lights, animation } = edits;
+        let Edits { panel, renderer, notice, selection, material: editor, lights, animation, variant } = edits;
         let PanelView { gpu, frame_ms, status, environment, .. } = *view;
         ui.heading("PBR material lab");
         ui.label(format!("frame: {frame_ms:.1} ms ({:.0} fps)", 1000.0 / frame_ms.max(0.01)));
@@ -252,6 +277,9 @@ impl Viewer {
                 ui.selectable_value(selection, i, name);
             }
         });
+        if let Some(variant) = variant {
+            variant.ui(ui);
+        }
         ui.separator();
         if let Some(animation) = animation {
             animation.ui(ui);

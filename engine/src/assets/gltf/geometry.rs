@@ -268,7 +268,9 @@ pub(super) fn primitive_data(
         Some(m) => return Err(ctx.err(format!("{loc}.material"), format!("material {} does not exist", m.value()))),
         None => None,
     };
-    let needs_tangents = material.is_some_and(|m| materials[m].textures[2].is_some());
+    // The base's normal map or the clear coat's (slots 2 and 9) needs a tangent frame.
+    let needs_tangents =
+        material.is_some_and(|m| materials[m].textures[2].is_some() || materials[m].textures[9].is_some());
     if tangents.is_none() && needs_tangents {
         if !is_unwelded(&mesh) {
             doc.spend(&loc, mesh.indices.len().saturating_mul(std::mem::size_of::<Vertex>()))?;
@@ -292,7 +294,9 @@ pub(super) fn primitive_data(
         Some(d) if !d.targets.is_empty() => mesh_weights(doc, mesh_index, d.targets.len()),
         _ => Vec::new(),
     };
-    Ok(Some(PrimitiveData { mesh, material, bounds, deformation, weights }))
+    let variants =
+        super::variants::primitive_variants(doc, &loc, prim, (super::variants::variant_count(doc), materials.len()))?;
+    Ok(Some(PrimitiveData { mesh, material, bounds, deformation, weights, variants }))
 }
 
 /// The mesh's default morph weights (`mesh.weights`), one per target (zeros where it has none,

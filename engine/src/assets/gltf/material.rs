@@ -143,7 +143,12 @@ pub(super) fn texture_ref(
         log::warn!("{}: {location}: TEXCOORD_{uv_set} is not supported; using TEXCOORD_0", doc.ctx.file.display());
         uv_set = 0;
     }
-    Ok(Some(TextureRef { image: uses.slot(image, texels), uv_set, sampler: sampler_settings(root, texture), transform }))
+    Ok(Some(TextureRef {
+        image: uses.slot(image, texels),
+        uv_set,
+        sampler: sampler_settings(root, texture),
+        transform,
+    }))
 }
 
 /// The `KHR_texture_transform` of a `textureInfo` the `gltf` crate reads (base colour,

@@ -28,6 +28,7 @@ mod lenient;
 mod material;
 mod scene;
 mod stream;
+mod variants;
 
 use std::path::{Path, PathBuf};
 
@@ -53,6 +54,7 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
     "KHR_materials_specular",
     "KHR_materials_clearcoat",
     "KHR_materials_pbrSpecularGlossiness",
+    "KHR_materials_variants",
     "KHR_texture_transform",
     "KHR_mesh_quantization",
     "KHR_animation_pointer",
@@ -105,6 +107,9 @@ pub struct PrimitiveData {
     pub deformation: Option<Deformation>,
     /// The mesh's default morph weights (`mesh.weights`), one per target.
     pub weights: Vec<f32>,
+    /// `KHR_materials_variants`: (variant, material) for each variant that gives this primitive
+    /// a material of its own (indices into [`ModelData::variants`] and [`ModelData::materials`]).
+    pub variants: Vec<(usize, usize)>,
 }
 
 /// A glTF skin: its joints (as indices into [`ModelData::nodes`]) and their inverse bind
@@ -184,6 +189,8 @@ pub struct ModelData {
     /// The animations, their node channels mapped to indices into `nodes` (clips with bad data
     /// are dropped with a warning).
     pub animations: Vec<AnimationClip>,
+    /// `KHR_materials_variants`' names, in the file's order ([`PrimitiveData::variants`]).
+    pub variants: Vec<String>,
     /// World-space bounds of all primitives in the scene.
     pub bounds: Option<(Vec3, Vec3)>,
     /// Where the load's CPU time went ([`parse_gltf`] fills it in; a streamed read's scene has
@@ -340,6 +347,7 @@ fn read_gltf_bytes(
         images: Vec::new(),
         skins,
         animations,
+        variants: variants::variant_names(&doc),
         bounds,
         timings,
     };

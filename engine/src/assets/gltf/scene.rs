@@ -341,8 +341,11 @@ pub(super) fn scene_uses(root: &json::Root, scene: Option<usize>, animation_acce
             accessors
                 .extend([target.positions, target.normals, target.tangents].into_iter().flatten().map(|a| a.value()));
         }
-        if let Some(used) = primitive.material.and_then(|m| materials.get_mut(m.value())) {
-            *used = true;
+        // The primitive's material, and those its KHR_materials_variants mappings name.
+        for m in primitive.material.map(|m| m.value()).into_iter().chain(super::variants::mapped_materials(primitive)) {
+            if let Some(used) = materials.get_mut(m) {
+                *used = true;
+            }
         }
     }
     {
