@@ -36,9 +36,11 @@ fn damaged_helmet_has_its_five_textures_and_generated_tangents() {
     let data = parse_gltf(&assets.join("models/DamagedHelmet/glTF/DamagedHelmet.gltf"), None).unwrap();
     assert_eq!(data.images.len(), 5, "one texture per glTF image");
     let m = &data.materials[0];
-    assert!(m.textures.iter().all(Option::is_some), "all five slots textured: {:?}", m.textures);
+    let (core, extensions) = m.textures.split_at(5);
+    assert!(core.iter().all(Option::is_some), "all five core slots textured: {:?}", m.textures);
+    assert!(extensions.iter().all(Option::is_none), "no extension's: {:?}", m.textures);
     // Base colour and emissive are sRGB, the rest linear.
-    let srgb: Vec<bool> = m.textures.iter().map(|t| data.images[t.unwrap().image].srgb).collect();
+    let srgb: Vec<bool> = core.iter().map(|t| data.images[t.unwrap().image].srgb).collect();
     assert_eq!(srgb, [true, false, false, false, true]);
     // JPEGs decode straight to RGBA: the same texels as the `image` crate's RGB path, alpha opaque.
     let albedo = image::open(assets.join("models/DamagedHelmet/glTF/Default_albedo.jpg")).unwrap().to_rgba8();
