@@ -17,6 +17,9 @@ override UNLIT: bool = false;
 // KHR_materials_clearcoat with a coat (PipelineKey::clearcoat): without it the coat's lobe,
 // textures and lookups are compiled out.
 override CLEARCOAT: bool = false;
+// KHR_materials_anisotropy with a strength (PipelineKey::anisotropy): the anisotropic specular
+// lobe (anisotropy.wgsl); without it the isotropic lobe alone.
+override ANISOTROPY: bool = false;
 
 // False in the variant for black environment maps (IblMaps::lights): every environment term is
 // zero, and the three environment lookups are compiled out.
@@ -73,6 +76,8 @@ const MODE_CLEARCOAT_NORMAL: u32 = 33u;
 const MODE_SPECULAR_WEIGHT: u32 = 34u;
 const MODE_SPECULAR_COLOR: u32 = 35u;
 const MODE_IOR: u32 = 36u;
+const MODE_ANISOTROPY_STRENGTH: u32 = 37u;
+const MODE_ANISOTROPY_DIRECTION: u32 = 38u;
 
 
 
@@ -257,7 +262,7 @@ fn light_visibility(i: u32, position: vec3<f32>, normal: vec3<f32>, l: vec3<f32>
 // (evaluate_lights, evaluate_ibl, evaluate_emission into one Lighting), and the lab's selection
 // of what to output (mode_radiance). A new lobe is a field of Lighting, one function filling it,
 // and its mode's case; a material extension's layer is a file of its own, compiled in by its
-// pipeline constant (clearcoat.wgsl: CLEARCOAT).
+// pipeline constant (clearcoat.wgsl: CLEARCOAT; anisotropy.wgsl: ANISOTROPY).
 
 // The material's texels at this pixel, factors not yet applied; neutral where a slot is empty.
 struct MaterialSamples {
@@ -275,6 +280,8 @@ struct MaterialSamples {
     clearcoat: f32,
     clearcoat_roughness: f32,
     clearcoat_normal: vec3<f32>,
+    // KHR_materials_anisotropy: direction (RG, in [0, 1]) and strength (B).
+    anisotropy: vec3<f32>,
 }
 
 // Every texture is sampled here, before any discard: implicit-derivative sampling must stay in
@@ -294,6 +301,7 @@ fn sample_material(in: VertexOutput) -> MaterialSamples {
     m.clearcoat = sample_slot(clearcoat_texture, clearcoat_sampler, in, 7u, TEXTURE_CLEARCOAT, vec4<f32>(1.0)).r;
     m.clearcoat_roughness = sample_slot(clearcoat_roughness_texture, clearcoat_roughness_sampler, in, 8u, TEXTURE_CLEARCOAT_ROUGHNESS, vec4<f32>(1.0)).g;
     m.clearcoat_normal = sample_slot(clearcoat_normal_texture, clearcoat_normal_sampler, in, 9u, TEXTURE_CLEARCOAT_NORMAL, vec4<f32>(0.5, 0.5, 1.0, 1.0)).xyz * 2.0 - 1.0;
+    m.anisotropy = sample_slot(anisotropy_texture, anisotropy_sampler, in, 10u, TEXTURE_ANISOTROPY, vec4<f32>(1.0, 0.5, 1.0, 1.0)).rgb;
     return m;
 }
 
@@ -358,6 +366,11 @@ struct Surface {
     clearcoat_roughness: f32,
     clearcoat_normal: vec3<f32>,
     clearcoat_fresnel: f32,
+    // KHR_materials_anisotropy: strength, and the directions along and across which the
+    // specular lobe is stretched (0 in the variant without it).
+    anisotropy: f32,
+    anisotropic_t: vec3<f32>,
+    anisotropic_b: vec3<f32>,
 }
 
 fn surface_at(in: VertexOutput, front_facing: bool, m: MaterialSamples, base: vec4<f32>) -> Surface {
@@ -387,6 +400,9 @@ fn surface_at(in: VertexOutput, front_facing: bool, m: MaterialSamples, base: ve
     s.reflect = reflectance(s.base_color.rgb, s.metallic, material.ior, s.specular, s.specular_color);
     if (CLEARCOAT) {
         s = coat_at(m, s);
+    }
+    if (ANISOTROPY) {
+        s = anisotropy_at(m, s);
     }
     return s;
 }
@@ -420,7 +436,10 @@ fn evaluate_lights(s: Surface, shading: ShadingSwitches) -> Lighting {
     out.shown_visibility = 1.0;
     for (var i = 0u; i < count; i = i + 1u) {
         let l = sample_light(i, s.position);
-        let lobes = brdf_lobes(s.n, s.v, l.l, s.base_color.rgb, s.metallic, s.roughness, s.reflect, shading.visibility, shading.diffuse);
+        var lobes = brdf_lobes(s.n, s.v, l.l, s.base_color.rgb, s.metallic, s.roughness, s.reflect, shading.visibility, shading.diffuse);
+        if (ANISOTROPY) {
+            lobes = anisotropic_lobes(lobes, s, l.l);
+        }
         var coat = 0.0;
         if (CLEARCOAT) {
             coat = clearcoat_direct(s.clearcoat_normal, s.v, l.l, s.clearcoat_roughness, shading.visibility);
@@ -450,7 +469,11 @@ fn evaluate_lights(s: Surface, shading: ShadingSwitches) -> Lighting {
 // The environment (split sum, common/ibl.wgsl), or nothing in the variant without one.
 fn evaluate_ibl(s: Surface, multiscatter: bool) -> IndirectLight {
     if (ENVIRONMENT) {
-        return indirect_light(s.n, s.v, s.base_color.rgb, s.metallic, s.roughness, s.reflect, s.ao, multiscatter);
+        let ind = indirect_light(s.n, s.v, s.base_color.rgb, s.metallic, s.roughness, s.reflect, s.ao, multiscatter);
+        if (ANISOTROPY) {
+            return anisotropic_indirect(ind, s);
+        }
+        return ind;
     }
     return no_indirect_light(s.n, s.v, s.roughness, s.ao);
 }
@@ -536,6 +559,8 @@ fn mode_radiance(mode: u32, s: Surface, lit: Lighting, uv0: vec2<f32>) -> vec3<f
         case MODE_SPECULAR_WEIGHT: { return vec3<f32>(s.specular); }
         case MODE_SPECULAR_COLOR: { return s.specular_color; }
         case MODE_IOR: { return vec3<f32>(clamp((material.ior - 1.0) * 0.5, 0.0, 1.0)); }
+        case MODE_ANISOTROPY_STRENGTH: { return vec3<f32>(s.anisotropy); }
+        case MODE_ANISOTROPY_DIRECTION: { return select(vec3<f32>(0.0), s.anisotropic_t * 0.5 + 0.5, ANISOTROPY); }
         default: { return vec3<f32>(0.0); }
     }
 }

@@ -50,8 +50,10 @@
 //! scaled into the unit sphere, with an LRU cache of uploaded figures within a byte budget.
 //!
 //! A [`PbrMaterial`] is the glTF metallic-roughness material with the extensions this engine
-//! renders (`KHR_materials_ior`, `_specular`, `_clearcoat`, emissive strength, unlit, texture
-//! transforms), shaded alike by the raster path and the reference renderer.
+//! renders (`KHR_materials_ior`, `_specular`, `_clearcoat`, `_anisotropy`, emissive strength,
+//! unlit, texture transforms; `_pbrSpecularGlossiness` converted on load), shaded alike by the
+//! raster path and the reference renderer; `KHR_materials_variants` gives a drawn entity its
+//! [`MaterialVariants`], which [`systems::select_variant`] switches between.
 //!
 //! What the PBR pass outputs is a [`ShadingMode`]: the image, one of the parts it sums (direct and
 //! image-based diffuse, specular and clear coat, emission), a factor (D, G, F, N·L, the prefiltered

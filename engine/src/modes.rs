@@ -111,6 +111,8 @@ modes! {
     ClearcoatFactor = 31, "clearcoat-factor", Input, Raw, "clear coat factor x texture (R); 0 without KHR_materials_clearcoat";
     ClearcoatRoughness = 32, "clearcoat-roughness", Input, Raw, "the coat's perceptual roughness, factor x texture (G)";
     ClearcoatNormal = 33, "clearcoat-normal", Input, Raw, "the coat's normal (its own normal map, else the geometry's), world space, as n x 0.5 + 0.5; black without a coat";
+    AnisotropyStrength = 37, "anisotropy-strength", Input, Raw, "anisotropy strength (KHR_materials_anisotropy) factor x texture (B); 0 isotropic";
+    AnisotropyDirection = 38, "anisotropy-direction", Input, Raw, "the direction the specular lobe is stretched along, world space, as t x 0.5 + 0.5; black when isotropic";
 }
 
 impl ShadingMode {

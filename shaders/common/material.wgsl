@@ -7,13 +7,13 @@
 // a slot without a texture is compiled out rather than skipped at run time. With
 // OCCLUSION_IN_METALLIC_ROUGHNESS the occlusion bit is clear and occlusion is the
 // metallic-roughness texel's R (one texture holds both: materials.rs, OcclusionRead).
-override TEXTURES: u32 = 1023u;
+override TEXTURES: u32 = 2047u;
 
 // Of the sampled slots (bit i for slot i), those that read TEXCOORD_1, and those with a
 // KHR_texture_transform other than the identity (PipelineKey::uv1, uv_transformed): each slot's
 // UV set and transform are constants of the variant, not a per-pixel select.
 override UV1_SLOTS: u32 = 0u;
-override UV_TRANSFORMS: u32 = 1023u;
+override UV_TRANSFORMS: u32 = 2047u;
 
 const TEXTURE_BASE_COLOR: u32 = 1u;
 const TEXTURE_METALLIC_ROUGHNESS: u32 = 2u;
@@ -25,7 +25,8 @@ const TEXTURE_SPECULAR_COLOR: u32 = 64u;
 const TEXTURE_CLEARCOAT: u32 = 128u;
 const TEXTURE_CLEARCOAT_ROUGHNESS: u32 = 256u;
 const TEXTURE_CLEARCOAT_NORMAL: u32 = 512u;
-const OCCLUSION_IN_METALLIC_ROUGHNESS: u32 = 1024u;
+const TEXTURE_ANISOTROPY: u32 = 1024u;
+const OCCLUSION_IN_METALLIC_ROUGHNESS: u32 = 2048u;
 
 // A KHR_texture_transform as the rows of its 2x3 matrix: uv' = (dot(u, (uv, 1)), dot(v, (uv, 1))).
 struct UvTransformRows {
@@ -52,11 +53,12 @@ struct MaterialUniforms {
     specular_color: vec3<f32>,
     clearcoat_roughness: f32,
     clearcoat_normal_scale: f32,
+    // KHR_materials_anisotropy: strength, and rotation from the tangent (radians).
+    anisotropy_strength: f32,
+    anisotropy_rotation: f32,
     _pad0: f32,
-    _pad1: f32,
-    _pad2: f32,
     // KHR_texture_transform per slot (TEXTURE_* order).
-    uv_transforms: array<UvTransformRows, 10>,
+    uv_transforms: array<UvTransformRows, 11>,
 }
 
 @group(2) @binding(0) var<uniform> material: MaterialUniforms;
@@ -80,6 +82,8 @@ struct MaterialUniforms {
 @group(2) @binding(18) var clearcoat_roughness_sampler: sampler;
 @group(2) @binding(19) var clearcoat_normal_texture: texture_2d<f32>;
 @group(2) @binding(20) var clearcoat_normal_sampler: sampler;
+@group(2) @binding(21) var anisotropy_texture: texture_2d<f32>;
+@group(2) @binding(22) var anisotropy_sampler: sampler;
 
 struct VertexInput {
     @location(0) position: vec3<f32>,

@@ -1,7 +1,7 @@
 //! How far the raster path is from the reference renderer on the same scene: the 7x7 sphere grid
 //! under two panoramas, DamagedHelmet under one and the material extensions' grids (clear coat;
-//! specular and IOR) under the beach, small images, each asserting mean FLIP <= 0.05 and
-//! printing its numbers. The raster side has multiple-scattering compensation off:
+//! specular and IOR; anisotropy) under the beach, small images, each asserting mean FLIP <= 0.05
+//! (the anisotropy grid: its measured 0.074, bounded at 0.085) and printing its numbers. The raster side has multiple-scattering compensation off:
 //! the reference computes single scattering, which is what the split sum approximates (the
 //! compensation adds energy on purpose; docs/fidelity.md measures it too). The background is a
 //! uniform grey, so the threshold measures the figure's shading under the panorama's light; the
@@ -94,5 +94,16 @@ fn clearcoat_grid_is_close_to_the_reference() {
 fn specular_grid_is_close_to_the_reference() {
     if let Some(flip) = fidelity("specular-grid", FigureSource::SpecularGrid, "spiaggia_di_mondello_1k.hdr", 64) {
         assert!(flip <= 0.05, "mean FLIP {flip}");
+    }
+}
+
+#[test]
+fn anisotropy_grid_stays_within_its_measured_error() {
+    // Not yet the 0.05 of the other figures: the lights are exact, but the environment's light
+    // through a stretched lobe is taps of the isotropic prefiltered map (docs/fidelity.md,
+    // "Anisotropy"). This bounds it where it is measured (0.074 here), so that it can only
+    // improve.
+    if let Some(flip) = fidelity("anisotropy-grid", FigureSource::AnisotropyGrid, "spiaggia_di_mondello_1k.hdr", 64) {
+        assert!(flip <= 0.085, "mean FLIP {flip}");
     }
 }

@@ -240,3 +240,8 @@ fn golden_clearcoat_grid() {
 fn golden_specular_grid() {
     extension_grid_golden("specular-grid", engine::FigureSource::SpecularGrid);
 }
+
+#[test]
+fn golden_anisotropy_grid() {
+    extension_grid_golden("anisotropy-grid", engine::FigureSource::AnisotropyGrid);
+}

@@ -31,6 +31,7 @@ const GREY_SIDE: brdf::BrdfMaterial = brdf::BrdfMaterial {
     specular: 1.0,
     ior: 1.5,
     specular_color: DVec3::ONE,
+    anisotropy: None,
 };
 /// The default BRDF variants.
 const LAMBERT_SMITH: brdf::BrdfVariants =

@@ -287,3 +287,22 @@ fn selecting_a_variant_draws_its_materials_and_none_the_files_own() {
     engine::systems::select_variant(&mut world, &model.entities, None);
     assert_eq!(drawn(&world), own);
 }
+
+#[test]
+fn every_field_of_the_anisotropy_extension_is_read() {
+    let material = json!({"extensions": {"KHR_materials_anisotropy": {
+        "anisotropyStrength": 0.6, "anisotropyRotation": 1.25, "anisotropyTexture": {"index": 1, "texCoord": 1}
+    }}});
+    let empty = json!({"extensions": {"KHR_materials_anisotropy": {}}});
+    let mut model = model_with(json!([material, empty]));
+    model["extensionsRequired"] = json!(["KHR_materials_anisotropy"]);
+    let data = load("anisotropy", &model).expect("a file that requires it loads");
+    let m = &data.materials[0];
+    assert_eq!((m.material.anisotropy_strength, m.material.anisotropy_rotation), (0.6, 1.25));
+    assert!(m.material.has_anisotropy());
+    let texture = m.textures[slot("anisotropy")].expect("the anisotropy texture");
+    assert_eq!((texture.uv_set, data.images[texture.image].srgb), (1, false), "data, not colour");
+    // The defaults: strength 0 (isotropic), rotation 0.
+    let f = &data.materials[1].material;
+    assert_eq!((f.anisotropy_strength, f.anisotropy_rotation, f.has_anisotropy()), (0.0, 0.0, false));
+}

@@ -271,3 +271,69 @@ fn a_coated_white_metal_in_the_white_furnace_loses_only_what_the_coat_lobe_does(
     eprintln!("reference: mean {mean:.4}, 1 - c + c E_c {expected:.4}");
     assert!((mean - expected).abs() < 0.01 && mean <= 1.005, "reference: {mean} vs {expected}");
 }
+
+/// A white metal quad of roughness 0.5, anisotropic with `strength` along its tangent (+X)
+/// turned by `rotation`, lit by a sun from `light` (towards the light).
+fn brushed(renderer: &mut Renderer, (strength, rotation): (f32, f32), light: Vec3) -> hecs::World {
+    let material = PbrMaterial {
+        anisotropy_strength: strength,
+        anisotropy_rotation: rotation,
+        ..PbrMaterial::with_factors([1.0; 3], 1.0, 0.5)
+    };
+    let mut world = head_on(renderer, material);
+    let sun: Vec<hecs::Entity> = world.query::<(hecs::Entity, &Light)>().iter().map(|(e, _)| e).collect();
+    for e in sun {
+        world.despawn(e).unwrap();
+    }
+    world.spawn((Light::directional([1.0; 3], 3.0), Transform::looking_along(-light)));
+    world
+}
+
+#[test]
+fn the_anisotropic_lobe_is_stretched_along_its_direction_in_both_renderers() {
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
+    renderer.settings.tonemap = Tonemap::None;
+    // Single scattering: the reference's multiple-scattering lobe reflects a metal's lights too,
+    // where the raster path's compensation is the environment's.
+    renderer.settings.environment.multiscatter = false;
+    // Head-on (H = N): D = 1 / (pi alpha_t alpha_b), alpha_b = 0.5^2, alpha_t = mix(alpha_b, 1,
+    // 0.8^2); V = 1/4; F = 1 (a white metal).
+    let (ab, strength) = (0.25f32, 0.8f32);
+    let at = ab + (1.0 - ab) * strength * strength;
+    let d = 1.0 / (PI * at * ab);
+    let mut world = brushed(&mut renderer, (strength, 0.0), Vec3::Z);
+    for (mode, expected) in [
+        (ShadingMode::Distribution, [d; 3]),
+        (ShadingMode::DirectSpecular, [d * 0.25 * 3.0; 3]),
+        (ShadingMode::AnisotropyStrength, [strength; 3]),
+        (ShadingMode::AnisotropyDirection, [1.0, 0.5, 0.5]),
+    ] {
+        let (raster, reference) = both(&mut renderer, &mut world, mode);
+        close(&format!("raster {}", mode.name()), raster, expected, 0.01);
+        close(&format!("reference {}", mode.name()), reference, expected, 0.01);
+    }
+    // A quarter turn puts the direction along the bitangent (+Y).
+    let mut world = brushed(&mut renderer, (strength, PI / 2.0), Vec3::Z);
+    let (raster, reference) = both(&mut renderer, &mut world, ShadingMode::AnisotropyDirection);
+    close("raster turned direction", raster, [0.5, 1.0, 0.5], 0.01);
+    close("reference turned direction", reference, [0.5, 1.0, 0.5], 0.01);
+    // A light tilted along the direction keeps more of its highlight than one tilted across it,
+    // by the same D in both renderers.
+    let tilt = 25f32.to_radians();
+    let mut along = brushed(&mut renderer, (strength, 0.0), Vec3::new(tilt.sin(), 0.0, tilt.cos()));
+    let (d_along, ref_along) = both(&mut renderer, &mut along, ShadingMode::Distribution);
+    let mut across = brushed(&mut renderer, (strength, 0.0), Vec3::new(0.0, tilt.sin(), tilt.cos()));
+    let (d_across, ref_across) = both(&mut renderer, &mut across, ShadingMode::Distribution);
+    close("D tilted along", d_along, ref_along, 0.02);
+    close("D tilted across", d_across, ref_across, 0.02);
+    assert!(d_along[0] > 2.0 * d_across[0], "stretched along t: {d_along:?} vs {d_across:?}");
+    // Isotropic (strength 0) the two tilts are alike: within 6%, since the centre pixel's view
+    // is half a pixel off the axis in both directions, which moves H by 0.15 degrees where D
+    // falls 7% a degree.
+    let mut iso_along = brushed(&mut renderer, (0.0, 0.0), Vec3::new(tilt.sin(), 0.0, tilt.cos()));
+    let mut iso_across = brushed(&mut renderer, (0.0, 0.0), Vec3::new(0.0, tilt.sin(), tilt.cos()));
+    let (a, _) = both(&mut renderer, &mut iso_along, ShadingMode::Distribution);
+    let (b, _) = both(&mut renderer, &mut iso_across, ShadingMode::Distribution);
+    close("isotropic tilts", a, b, 0.06);
+}

@@ -6,6 +6,7 @@
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64};
 
+use engine::reference::anisotropic::Anisotropy;
 use engine::reference::bsdf::{Bsdf, BsdfInputs, Clearcoat};
 use engine::reference::dielectric::{Dielectric, fresnel, refract};
 use engine::reference::sampling::Rng;
@@ -247,7 +248,7 @@ fn every_bsdf_samples_what_it_evaluates() {
     // Name, metallic, roughness, transmission, multiscatter, N.V, and the clear coat's factor
     // and roughness (0: no coat).
     type Case = (&'static str, f64, f64, f64, bool, f64, (f64, f64));
-    let cases: [Case; 9] = [
+    let cases: [Case; 11] = [
         ("plastic", 0.0, 0.5, 0.0, true, 0.7, (0.0, 0.0)),
         ("rough metal", 1.0, 0.9, 0.0, true, 0.4, (0.0, 0.0)),
         ("rough glass from outside", 0.0, 0.4, 1.0, false, 0.8, (0.0, 0.0)),
@@ -257,6 +258,9 @@ fn every_bsdf_samples_what_it_evaluates() {
         ("coated plastic", 0.0, 0.6, 0.0, true, 0.7, (1.0, 0.3)),
         ("coated rough metal at grazing", 1.0, 0.9, 0.0, true, 0.25, (0.7, 0.5)),
         ("coated rough glass", 0.0, 0.5, 1.0, false, 0.8, (1.0, 0.35)),
+        // Anisotropic (strength 0.9 along +X): the lobe's own sampler and density.
+        ("anisotropic metal", 1.0, 0.4, 0.0, false, 0.6, (0.0, 0.0)),
+        ("anisotropic plastic at grazing", 0.0, 0.5, 0.0, true, 0.3, (0.0, 0.0)),
     ];
     for (name, metallic, roughness, transmission, multiscatter, cos_v, (coat, coat_roughness)) in cases {
         let v = DVec3::new((1.0 - cos_v * cos_v).sqrt(), 0.0, cos_v);
@@ -265,7 +269,14 @@ fn every_bsdf_samples_what_it_evaluates() {
             normal: side,
             face_normal: side,
             outward_normal: n,
-            material: brdf::BrdfMaterial::new(DVec3::new(0.9, 0.7, 0.5), metallic, roughness),
+            material: brdf::BrdfMaterial {
+                anisotropy: name.starts_with("anisotropic").then_some(Anisotropy {
+                    t: DVec3::X,
+                    b: DVec3::Y,
+                    strength: 0.9,
+                }),
+                ..brdf::BrdfMaterial::new(DVec3::new(0.9, 0.7, 0.5), metallic, roughness)
+            },
             variants: brdf::BrdfVariants::default(),
             multiscatter,
             transmission,

@@ -280,6 +280,7 @@ fn pipeline_constants_name_the_shaders_overrides() {
         uv1: 0,
         uv_transformed: 0,
         clearcoat: false,
+        anisotropy: false,
     };
     let frame = FrameVariant::new(&engine::RenderSettings::default(), true, LightSet::default(), None, false);
     let set: BTreeSet<String> =

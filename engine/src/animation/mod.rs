@@ -63,6 +63,10 @@ pub enum Property {
     Clearcoat,
     /// A material's clear-coat roughness (1).
     ClearcoatRoughness,
+    /// A material's `KHR_materials_anisotropy` strength (1).
+    AnisotropyStrength,
+    /// A material's anisotropy rotation (1).
+    AnisotropyRotation,
     /// A light's colour (3).
     LightColor,
     /// A light's intensity (1).
@@ -337,6 +341,8 @@ fn write(world: &hecs::World, targets: &AnimationTargets, channel: &Channel, val
                     Property::SpecularColor => m.specular_color = [value[0], value[1], value[2]].map(|c| c.max(0.0)),
                     Property::Clearcoat => m.clearcoat = value[0].clamp(0.0, 1.0),
                     Property::ClearcoatRoughness => m.clearcoat_roughness = value[0].clamp(0.0, 1.0),
+                    Property::AnisotropyStrength => m.anisotropy_strength = value[0].clamp(0.0, 1.0),
+                    Property::AnisotropyRotation => m.anisotropy_rotation = value[0],
                     Property::AlphaCutoff => {
                         if let crate::ecs::AlphaMode::Mask { cutoff } = &mut m.alpha_mode {
                             *cutoff = value[0];

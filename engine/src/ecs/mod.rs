@@ -250,7 +250,7 @@ pub struct TextureSlot {
 
 /// A material's texture slots, in binding order ([`PbrMaterial::texture_slots`]), by the name
 /// their WGSL variables have (`NAME_texture`, `NAME_sampler`).
-pub const TEXTURE_SLOTS: [&str; 10] = [
+pub const TEXTURE_SLOTS: [&str; 11] = [
     "base_color",
     "metallic_roughness",
     "normal",
@@ -261,10 +261,12 @@ pub const TEXTURE_SLOTS: [&str; 10] = [
     "clearcoat",
     "clearcoat_roughness",
     "clearcoat_normal",
+    "anisotropy",
 ];
 
 /// The glTF 2.0 metallic-roughness material and the Khronos extensions this engine renders
-/// (`KHR_materials_ior`, `_specular`, `_clearcoat`). Factors multiply their textures.
+/// (`KHR_materials_ior`, `_specular`, `_clearcoat`, `_anisotropy`). Factors multiply their
+/// textures.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PbrMaterial {
     /// Linear RGB and alpha.
@@ -307,6 +309,11 @@ pub struct PbrMaterial {
     pub clearcoat_roughness: f32,
     /// Scale of the coat's normal map's X and Y (`clearcoatNormalTexture.scale`).
     pub clearcoat_normal_scale: f32,
+    /// `KHR_materials_anisotropy`'s `anisotropyStrength` (0, isotropic, by default): the alpha
+    /// roughness along the anisotropy direction is mix(alpha, 1, strength^2).
+    pub anisotropy_strength: f32,
+    /// `anisotropyRotation`: the direction's angle from the tangent, counter-clockwise, radians.
+    pub anisotropy_rotation: f32,
     /// sRGB-encoded texture, sampled through an sRGB format.
     pub base_color_texture: TextureSlot,
     /// Linear; G = roughness, B = metalness.
@@ -328,6 +335,9 @@ pub struct PbrMaterial {
     /// Linear tangent-space normal map of the coat (`clearcoatNormalTexture`); without one the
     /// coat has the geometry's normal, not the base's normal map.
     pub clearcoat_normal_texture: TextureSlot,
+    /// Linear; RG = the anisotropy direction in tangent space (x 2 - 1), B = strength
+    /// (`anisotropyTexture`).
+    pub anisotropy_texture: TextureSlot,
 }
 
 impl Default for PbrMaterial {
@@ -351,6 +361,8 @@ impl Default for PbrMaterial {
             clearcoat: 0.0,
             clearcoat_roughness: 0.0,
             clearcoat_normal_scale: 1.0,
+            anisotropy_strength: 0.0,
+            anisotropy_rotation: 0.0,
             base_color_texture: TextureSlot::default(),
             metallic_roughness_texture: TextureSlot::default(),
             normal_texture: TextureSlot::default(),
@@ -361,6 +373,7 @@ impl Default for PbrMaterial {
             clearcoat_texture: TextureSlot::default(),
             clearcoat_roughness_texture: TextureSlot::default(),
             clearcoat_normal_texture: TextureSlot::default(),
+            anisotropy_texture: TextureSlot::default(),
         }
     }
 }
@@ -384,6 +397,7 @@ impl PbrMaterial {
             self.clearcoat_texture,
             self.clearcoat_roughness_texture,
             self.clearcoat_normal_texture,
+            self.anisotropy_texture,
         ]
     }
 
@@ -400,6 +414,7 @@ impl PbrMaterial {
             &mut self.clearcoat_texture,
             &mut self.clearcoat_roughness_texture,
             &mut self.clearcoat_normal_texture,
+            &mut self.anisotropy_texture,
         ]
     }
 
@@ -407,6 +422,12 @@ impl PbrMaterial {
     /// the PBR pipeline variant with the coat's lobe.
     pub fn has_clearcoat(&self) -> bool {
         self.clearcoat > 0.0
+    }
+
+    /// Whether the material is anisotropic (`KHR_materials_anisotropy` with a strength above
+    /// 0): the PBR pipeline variant with the anisotropic specular lobe.
+    pub fn has_anisotropy(&self) -> bool {
+        self.anisotropy_strength > 0.0
     }
 }
 

@@ -65,7 +65,15 @@ impl ShaderModuleSource {
 /// lights and image-based lighting, into the HDR scene target.
 pub const PBR: ShaderModuleSource = ShaderModuleSource {
     name: "pbr::shader",
-    files: &[BINDINGS, BRDF, IBL, MATERIAL, shader_file!("clearcoat.wgsl"), shader_file!("pbr.wgsl")],
+    files: &[
+        BINDINGS,
+        BRDF,
+        IBL,
+        MATERIAL,
+        shader_file!("clearcoat.wgsl"),
+        shader_file!("anisotropy.wgsl"),
+        shader_file!("pbr.wgsl"),
+    ],
 };
 
 /// The shadow pass (vertex, and a fragment stage for masked and blended casters): the casters'

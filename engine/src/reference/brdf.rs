@@ -2,6 +2,7 @@
 
 use glam::DVec3;
 
+use super::anisotropic::{AnisotropicGgx, Anisotropy};
 use crate::settings::{Diffuse, Visibility};
 
 const PI: f64 = std::f64::consts::PI;
@@ -84,12 +85,22 @@ pub struct BrdfMaterial {
     pub ior: f64,
     /// Tint of the dielectric's F0 (`KHR_materials_specular`'s colour, white by default).
     pub specular_color: DVec3,
+    /// `KHR_materials_anisotropy`: the specular lobe's stretch (`None`: isotropic).
+    pub anisotropy: Option<Anisotropy>,
 }
 
 impl BrdfMaterial {
     /// A material with the core glTF factors and the full specular layer.
     pub fn new(base_color: DVec3, metallic: f64, perceptual_roughness: f64) -> Self {
-        Self { base_color, metallic, perceptual_roughness, specular: 1.0, ior: 1.5, specular_color: DVec3::ONE }
+        Self {
+            base_color,
+            metallic,
+            perceptual_roughness,
+            specular: 1.0,
+            ior: 1.5,
+            specular_color: DVec3::ONE,
+            anisotropy: None,
+        }
     }
 
     /// Reflectance at normal incidence: for a dielectric min(((ior - 1) / (ior + 1))^2 x the
@@ -134,7 +145,15 @@ pub fn lobes(n: DVec3, v: DVec3, l: DVec3, m: BrdfMaterial, variants: BrdfVarian
         Visibility::SmithCorrelated => v_smith_ggx_correlated(n_dot_v, n_dot_l, alpha),
         Visibility::SchlickGgx => v_schlick_ggx(n_dot_v, n_dot_l, roughness),
     };
-    let d = d_ggx(n.dot(h).clamp(0.0, 1.0), alpha);
+    let mut d = d_ggx(n.dot(h).clamp(0.0, 1.0), alpha);
+    let mut vis = vis;
+    // An anisotropic lobe replaces D and V with the specification's (its visibility is the
+    // height-correlated Smith one whichever variant the lab selects).
+    if let Some(a) = m.anisotropy.filter(|a| a.strength > 0.0) {
+        let lobe = AnisotropicGgx::new(n, a, alpha);
+        d = lobe.d(h);
+        vis = lobe.visibility(v, l);
+    }
     let fd = match diffuse {
         Diffuse::Lambert => 1.0 / PI,
         // L.H = V.H for the half vector.

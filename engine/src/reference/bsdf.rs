@@ -18,6 +18,7 @@
 
 use glam::DVec3;
 
+use super::anisotropic::AnisotropicGgx;
 use super::brdf::{self, BrdfMaterial, BrdfVariants, MIN_ROUGHNESS};
 use super::dielectric::Dielectric;
 use super::multiscatter::MultiscatterLobe;
@@ -165,6 +166,8 @@ pub struct Bsdf {
     multiscatter: Option<MultiscatterLobe>,
     /// GGX alpha of the core specular lobe.
     alpha: f64,
+    /// The core specular lobe's anisotropic GGX, where the material is anisotropic.
+    anisotropic: Option<AnisotropicGgx>,
     /// Within the core: probability of sampling the specular lobe (else the cosine lobe, which
     /// the diffuse and multiple-scattering lobes share).
     p_specular: f64,
@@ -223,6 +226,10 @@ impl Bsdf {
             variants: inputs.variants,
             multiscatter,
             alpha: roughness * roughness,
+            anisotropic: m
+                .anisotropy
+                .filter(|a| a.strength > 0.0)
+                .map(|a| AnisotropicGgx::new(n, a, roughness * roughness)),
             p_specular,
             interface,
             transmission: ((1.0 - m.metallic) * inputs.transmission).clamp(0.0, 1.0),
@@ -282,7 +289,10 @@ impl Bsdf {
             return 0.0;
         }
         let h = (self.v + l).normalize_or_zero();
-        let specular = sampling::ggx_vndf_pdf(self.n.dot(self.v), self.n.dot(h), self.alpha);
+        let specular = match &self.anisotropic {
+            Some(lobe) => lobe.pdf(self.v, h),
+            None => sampling::ggx_vndf_pdf(self.n.dot(self.v), self.n.dot(h), self.alpha),
+        };
         self.p_specular * specular + (1.0 - self.p_specular) * n_dot_l / PI
     }
 
@@ -396,7 +406,10 @@ impl Bsdf {
             }
             (s.l, s.eta)
         } else if uc < self.p_specular {
-            let h = sampling::sample_ggx_vndf(self.n, self.v, self.alpha, u);
+            let h = match &self.anisotropic {
+                Some(lobe) => lobe.sample(self.v, u),
+                None => sampling::sample_ggx_vndf(self.n, self.v, self.alpha, u),
+            };
             ((2.0 * self.v.dot(h) * h - self.v).normalize_or_zero(), 1.0)
         } else {
             (sampling::sample_cosine(self.n, u), 1.0)

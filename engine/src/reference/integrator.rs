@@ -267,6 +267,8 @@ impl Tracer<'_> {
             ShadingMode::SpecularWeight => return DVec3::splat(s.specular),
             ShadingMode::SpecularColor => return s.specular_color,
             ShadingMode::Ior => return DVec3::splat(((s.ior - 1.0) * 0.5).clamp(0.0, 1.0)),
+            ShadingMode::AnisotropyStrength => return DVec3::splat(s.anisotropy.map_or(0.0, |a| a.strength)),
+            ShadingMode::AnisotropyDirection => return s.anisotropy.map_or(DVec3::ZERO, |a| a.t * 0.5 + 0.5),
             // The raster path's approximation factors have no counterpart here ([`super::supports`]).
             ShadingMode::Prefiltered | ShadingMode::EnergyCompensation | ShadingMode::SpecularOcclusion => {
                 return DVec3::ZERO;
@@ -327,7 +329,9 @@ impl Tracer<'_> {
             | ShadingMode::ClearcoatNormal
             | ShadingMode::SpecularWeight
             | ShadingMode::SpecularColor
-            | ShadingMode::Ior => DVec3::ZERO,
+            | ShadingMode::Ior
+            | ShadingMode::AnisotropyStrength
+            | ShadingMode::AnisotropyDirection => DVec3::ZERO,
         }
     }
 

@@ -2,8 +2,8 @@
 //! (f64 where precision matters), for tests and for measuring how far a raster frame is from
 //! correct, and a path tracer for the light the raster path approximates or leaves out.
 //!
-//! - [`brdf`]: the core BRDF's terms and lobes; [`multiscatter`]: the energy single scattering
-//!   loses; [`dielectric`]: a refracting interface; [`bsdf`]: all of them as one layered
+//! - [`brdf`]: the core BRDF's terms and lobes; [`anisotropic`]: its specular lobe's
+//!   anisotropic GGX; [`multiscatter`]: the energy single scattering loses; [`dielectric`]: a refracting interface; [`bsdf`]: all of them as one layered
 //!   material at a hit (evaluate, sample, pdf); [`sky`]: the procedural sky;
 //! - the reference renderer: a [`ReferenceScene`] (world-space triangles, materials with their
 //!   textures, lights, camera, [`Environment`], settings; no GPU types) traced through a
@@ -12,6 +12,7 @@
 //!   sample computes (a path of any length, or the raster path's own one-bounce model).
 //!   [`crate::systems::reference_scene`] builds the scene the raster path would draw.
 
+pub mod anisotropic;
 pub mod brdf;
 pub mod bsdf;
 pub mod bvh;

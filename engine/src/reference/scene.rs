@@ -7,6 +7,7 @@ use std::sync::Arc;
 
 use glam::{DVec3, Mat3, Mat4, Vec2, Vec3, Vec4};
 
+use super::anisotropic::Anisotropy;
 use super::bsdf::Clearcoat;
 use super::bvh::{Bvh, Ray, TriangleHit};
 use super::environment::Environment;
@@ -256,6 +257,7 @@ pub(crate) struct SurfacePoint {
     pub transmission: f64,
     pub ior: f64,
     pub clearcoat: Clearcoat,
+    pub anisotropy: Option<Anisotropy>,
 }
 
 impl SurfacePoint {
@@ -278,6 +280,7 @@ impl SurfacePoint {
             specular: self.specular,
             ior: self.ior,
             specular_color: self.specular_color,
+            anisotropy: self.anisotropy,
         }
     }
 
@@ -430,6 +433,24 @@ impl ReferenceScene {
             Clearcoat::NONE
         };
         let specular_sample = sample_slot(sm, 5, uv, Vec4::ONE).w;
+        // KHR_materials_anisotropy: the texture's RG direction (x 2 - 1) rotated by the
+        // material's rotation, or the rotation alone; its B times the strength.
+        let anisotropy = m.has_anisotropy().then(|| {
+            let (sin, cos) = (m.anisotropy_rotation as f64).sin_cos();
+            let texel = sample_slot(sm, 10, uv, Vec4::new(1.0, 0.5, 1.0, 1.0));
+            let mut direction = (cos, sin);
+            if sm.textures[10].is_some() && m.anisotropy_texture.texture.is_some() {
+                let d = glam::DVec2::new(texel.x as f64 * 2.0 - 1.0, texel.y as f64 * 2.0 - 1.0);
+                let d = if d.length_squared() > 1e-12 { d.normalize() } else { glam::DVec2::X };
+                direction = (cos * d.x - sin * d.y, sin * d.x + cos * d.y);
+            }
+            let along = (t * direction.0 + bt * direction.1).normalize_or(DVec3::X);
+            Anisotropy {
+                t: along,
+                b: geometric_normal.cross(along).normalize_or(DVec3::Y),
+                strength: (m.anisotropy_strength * texel.z).clamp(0.0, 1.0) as f64,
+            }
+        });
         let specular_color = (Vec3::from(m.specular_color) * sample_slot(sm, 6, uv, Vec4::ONE).truncate()).as_dvec3();
         let position = (origin + direction * hit.t).as_dvec3();
         SurfacePoint {
@@ -452,6 +473,7 @@ impl ReferenceScene {
             transmission: m.transmission.clamp(0.0, 1.0) as f64,
             ior: if m.ior.is_finite() { m.ior.clamp(1.0, 10.0) as f64 } else { 1.5 },
             clearcoat,
+            anisotropy,
         }
     }
 }

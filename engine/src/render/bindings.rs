@@ -91,7 +91,7 @@ pub mod material {
         2 + 2 * slot
     }
     /// Every binding with its WGSL variable's name.
-    pub const ALL: [(&str, u32); 21] = [
+    pub const ALL: [(&str, u32); 23] = [
         ("material", MATERIAL),
         ("base_color_texture", texture(0)),
         ("base_color_sampler", sampler(0)),
@@ -113,6 +113,8 @@ pub mod material {
         ("clearcoat_roughness_sampler", sampler(8)),
         ("clearcoat_normal_texture", texture(9)),
         ("clearcoat_normal_sampler", sampler(9)),
+        ("anisotropy_texture", texture(10)),
+        ("anisotropy_sampler", sampler(10)),
     ];
 }
 

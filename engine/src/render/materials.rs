@@ -19,12 +19,21 @@ const _: () = assert!(std::mem::size_of::<MaterialUniforms>() as u64 <= MATERIAL
 
 /// The clear coat's texture slots (factor, roughness, normal), read only by a coated material.
 const CLEARCOAT_SLOTS: u32 = 0b111 << 7;
+/// The anisotropy texture's slot, read only by an anisotropic material.
+const ANISOTROPY_SLOT: u32 = 1 << 10;
 
 /// Bit i set when texture slot i ([`PbrMaterial::texture_slots`], [`TEXTURE_SLOTS`]) has a
-/// texture the material reads (the coat's only where it has a coat): the shader's `TEXTURE_*`
+/// texture the material reads (the coat's only where it has a coat, the anisotropy's only where
+/// it is anisotropic): the shader's `TEXTURE_*`
 /// flags, and the PBR pipeline variant's `TEXTURES` constant.
 pub fn texture_flags(m: &PbrMaterial) -> u32 {
-    let read = if m.has_clearcoat() { u32::MAX } else { !CLEARCOAT_SLOTS };
+    let mut read = u32::MAX;
+    if !m.has_clearcoat() {
+        read &= !CLEARCOAT_SLOTS;
+    }
+    if !m.has_anisotropy() {
+        read &= !ANISOTROPY_SLOT;
+    }
     let present: u32 =
         m.texture_slots().iter().enumerate().filter(|(_, s)| s.texture.is_some()).map(|(i, _)| 1u32 << i).sum();
     present & read
@@ -95,6 +104,8 @@ pub struct MaterialVariant {
     pub uv_transformed: u16,
     /// The coat's lobe (`CLEARCOAT`): [`PbrMaterial::has_clearcoat`].
     pub clearcoat: bool,
+    /// The anisotropic specular lobe (`ANISOTROPY`): [`PbrMaterial::has_anisotropy`].
+    pub anisotropy: bool,
 }
 
 impl MaterialVariant {
@@ -109,7 +120,7 @@ impl MaterialVariant {
             uv1 |= ((slot.uv_set == 1) as u16) << i;
             uv_transformed |= ((slot.transform.rows() != identity) as u16) << i;
         }
-        Self { textures, uv1, uv_transformed, clearcoat: m.has_clearcoat() }
+        Self { textures, uv1, uv_transformed, clearcoat: m.has_clearcoat(), anisotropy: m.has_anisotropy() }
     }
 }
 
@@ -145,9 +156,9 @@ pub fn material_data(m: &PbrMaterial) -> MaterialUniforms {
         clearcoat: m.clearcoat,
         clearcoat_roughness: m.clearcoat_roughness,
         clearcoat_normal_scale: m.clearcoat_normal_scale,
+        anisotropy_strength: m.anisotropy_strength,
+        anisotropy_rotation: m.anisotropy_rotation,
         _pad0: 0.0,
-        _pad1: 0.0,
-        _pad2: 0.0,
         uv_transforms: slots.map(|slot| {
             let [u, v] = slot.transform.rows();
             UvTransformRows { u, _pad0: 0.0, v, _pad1: 0.0 }
@@ -172,7 +183,7 @@ struct MaterialKey {
 }
 
 /// How many words [`factor_bits`] gives.
-const FACTORS: usize = 26;
+const FACTORS: usize = 27;
 
 /// Every field of a material but its texture slots, as bits (a NaN equals itself).
 fn factor_bits(m: &PbrMaterial) -> [u32; FACTORS] {
@@ -211,7 +222,8 @@ fn factor_bits(m: &PbrMaterial) -> [u32; FACTORS] {
         bits(m.clearcoat),
         bits(m.clearcoat_roughness),
         bits(m.clearcoat_normal_scale),
-        0,
+        bits(m.anisotropy_strength),
+        bits(m.anisotropy_rotation),
     ]
 }
 

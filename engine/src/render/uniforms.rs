@@ -352,14 +352,14 @@ gpu_struct! {
         pub clearcoat_roughness: f32,
         /// The coat's normal texture's XY scale.
         pub clearcoat_normal_scale: f32,
+        /// `KHR_materials_anisotropy`'s strength (0: isotropic).
+        pub anisotropy_strength: f32,
+        /// Its rotation from the tangent, radians.
+        pub anisotropy_rotation: f32,
         /// Padding.
         pub _pad0: f32,
-        /// Padding.
-        pub _pad1: f32,
-        /// Padding.
-        pub _pad2: f32,
         /// Per texture slot ([`crate::ecs::TEXTURE_SLOTS`] order).
-        pub uv_transforms: [UvTransformRows; 10],
+        pub uv_transforms: [UvTransformRows; 11],
     }
 }
 

@@ -34,6 +34,8 @@ pub enum FigureSource {
     /// The built-in specular grid ([`Sweep::Specular`]): specular strength by row, index of
     /// refraction by column.
     SpecularGrid,
+    /// The built-in anisotropy grid ([`Sweep::Anisotropy`]): strength by row, rotation by column.
+    AnisotropyGrid,
     /// The built-in glass sphere ([`super::prefab::glass_material`]: clear, smooth, index 1.5). The
     /// reference renderer refracts through it; the raster path does not read transmission yet
     /// and draws it as an opaque dielectric.
@@ -47,17 +49,25 @@ pub enum FigureSource {
 
 impl FigureSource {
     /// The built-in figures, by the names [`FigureSource::parse`] reads, in the viewer's order.
-    pub const BUILT_IN: [FigureSource; 6] =
-        [Self::Sphere, Self::Grid, Self::ClearcoatGrid, Self::SpecularGrid, Self::Glass, Self::Tentacle];
+    pub const BUILT_IN: [FigureSource; 7] = [
+        Self::Sphere,
+        Self::Grid,
+        Self::ClearcoatGrid,
+        Self::SpecularGrid,
+        Self::AnisotropyGrid,
+        Self::Glass,
+        Self::Tentacle,
+    ];
 
-    /// `sphere`, `grid`, `clearcoat-grid`, `specular-grid`, `glass`, `tentacle`, or anything
-    /// else as a file path.
+    /// `sphere`, `grid`, `clearcoat-grid`, `specular-grid`, `anisotropy-grid`, `glass`,
+    /// `tentacle`, or anything else as a file path.
     pub fn parse(text: &str) -> std::result::Result<Self, String> {
         match text {
             "sphere" => Ok(Self::Sphere),
             "grid" => Ok(Self::Grid),
             "clearcoat-grid" => Ok(Self::ClearcoatGrid),
             "specular-grid" => Ok(Self::SpecularGrid),
+            "anisotropy-grid" => Ok(Self::AnisotropyGrid),
             "glass" => Ok(Self::Glass),
             "tentacle" => Ok(Self::Tentacle),
             "" => Err("empty model path".into()),
@@ -72,6 +82,7 @@ impl FigureSource {
             Self::Grid => "grid".into(),
             Self::ClearcoatGrid => Sweep::Clearcoat.name().into(),
             Self::SpecularGrid => Sweep::Specular.name().into(),
+            Self::AnisotropyGrid => Sweep::Anisotropy.name().into(),
             Self::Glass => "glass".into(),
             Self::Tentacle => "tentacle".into(),
             Self::File(path) => path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
@@ -436,6 +447,7 @@ impl Figures {
             FigureSource::Grid => self.sweep(renderer, Sweep::MetallicRoughness),
             FigureSource::ClearcoatGrid => self.sweep(renderer, Sweep::Clearcoat),
             FigureSource::SpecularGrid => self.sweep(renderer, Sweep::Specular),
+            FigureSource::AnisotropyGrid => self.sweep(renderer, Sweep::Anisotropy),
             FigureSource::Glass => sphere_prefab(renderer, super::prefab::glass_material()),
             FigureSource::Tentacle => tentacle_prefab(renderer),
             _ => sphere_prefab(renderer, self.sphere_material),

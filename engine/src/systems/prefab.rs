@@ -266,6 +266,10 @@ pub enum Sweep {
     /// `KHR_materials_ior` and `KHR_materials_specular`: the specular strength by row, the index
     /// of refraction by column (1 to 2.5), over a fairly smooth dielectric (roughness 0.3).
     Specular,
+    /// `KHR_materials_anisotropy`: the strength by row, the rotation from the tangent (the
+    /// spheres' tangents run along their parallels) by column (0 to 180 degrees), over a
+    /// brushed metal (roughness 0.25).
+    Anisotropy,
 }
 
 impl Sweep {
@@ -275,17 +279,19 @@ impl Sweep {
             Sweep::MetallicRoughness => "grid",
             Sweep::Clearcoat => "clearcoat-grid",
             Sweep::Specular => "specular-grid",
+            Sweep::Anisotropy => "anisotropy-grid",
         }
     }
 
     /// The base colour of the extension grids (the metallic-roughness grid takes the figure
     /// list's `grid_color`): a red paint under the coat, a dark blue dielectric for the
-    /// specular grid (whose reflection is then what shows).
+    /// specular grid (whose reflection is then what shows), a pale metal for the anisotropy.
     pub fn base_color(self) -> Option<[f32; 3]> {
         match self {
             Sweep::MetallicRoughness => None,
             Sweep::Clearcoat => Some([0.5, 0.04, 0.03]),
             Sweep::Specular => Some([0.03, 0.06, 0.2]),
+            Sweep::Anisotropy => Some([0.95, 0.93, 0.88]),
         }
     }
 
@@ -295,6 +301,7 @@ impl Sweep {
             Sweep::MetallicRoughness => ("metallic", "roughness"),
             Sweep::Clearcoat => ("clearcoat", "clearcoat roughness"),
             Sweep::Specular => ("specular", "ior"),
+            Sweep::Anisotropy => ("anisotropy", "rotation (deg)"),
         }
     }
 
@@ -304,6 +311,7 @@ impl Sweep {
         match self {
             Sweep::MetallicRoughness | Sweep::Clearcoat => (step(row), step(column)),
             Sweep::Specular => (step(row), 1.0 + 1.5 * step(column)),
+            Sweep::Anisotropy => (step(row), 180.0 * step(column)),
         }
     }
 
@@ -316,6 +324,11 @@ impl Sweep {
                 PbrMaterial { clearcoat: a, clearcoat_roughness: b, ..PbrMaterial::with_factors(base_color, 0.0, 0.6) }
             }
             Sweep::Specular => PbrMaterial { specular: a, ior: b, ..PbrMaterial::with_factors(base_color, 0.0, 0.3) },
+            Sweep::Anisotropy => PbrMaterial {
+                anisotropy_strength: a,
+                anisotropy_rotation: b.to_radians(),
+                ..PbrMaterial::with_factors(base_color, 1.0, 0.25)
+            },
         }
     }
 }

@@ -521,6 +521,12 @@ fn material_editor(ui: &mut egui::Ui, edit: &mut MaterialEdit) {
     ui.add(slider(&mut m.clearcoat, 0.0..=1.0).text("clear coat"));
     ui.add(slider(&mut m.clearcoat_roughness, 0.0..=1.0).text("clear coat roughness"));
     ui.add(slider(&mut m.clearcoat_normal_scale, 0.0..=2.0).text("clear coat normal scale"));
+    ui.label(egui::RichText::new("KHR_materials_anisotropy").weak().size(10.0));
+    ui.add(slider(&mut m.anisotropy_strength, 0.0..=1.0).text("anisotropy"));
+    ui.add(
+        slider(&mut m.anisotropy_rotation, -std::f32::consts::PI..=std::f32::consts::PI)
+            .text("anisotropy rotation (rad)"),
+    );
     if ui.add_enabled(*m != edit.original, egui::Button::new("reset to the file's values")).clicked() {
         *m = edit.original;
     }

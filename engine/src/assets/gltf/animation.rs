@@ -213,6 +213,8 @@ fn parse_pointer(pointer: &str) -> Option<(Target, Property)> {
                 ["extensions", "KHR_materials_specular", "specularColorFactor"] => Property::SpecularColor,
                 ["extensions", "KHR_materials_clearcoat", "clearcoatFactor"] => Property::Clearcoat,
                 ["extensions", "KHR_materials_clearcoat", "clearcoatRoughnessFactor"] => Property::ClearcoatRoughness,
+                ["extensions", "KHR_materials_anisotropy", "anisotropyStrength"] => Property::AnisotropyStrength,
+                ["extensions", "KHR_materials_anisotropy", "anisotropyRotation"] => Property::AnisotropyRotation,
                 _ => return None,
             };
             (Target::Material(number(m)?), property)
@@ -244,6 +246,8 @@ mod tests {
             ("/materials/2/extensions/KHR_materials_ior/ior", Property::Ior),
             ("/materials/2/extensions/KHR_materials_specular/specularFactor", Property::Specular),
             ("/materials/2/extensions/KHR_materials_specular/specularColorFactor", Property::SpecularColor),
+            ("/materials/2/extensions/KHR_materials_anisotropy/anisotropyStrength", Property::AnisotropyStrength),
+            ("/materials/2/extensions/KHR_materials_anisotropy/anisotropyRotation", Property::AnisotropyRotation),
         ] {
             assert_eq!(parse_pointer(pointer), Some((Target::Material(2), property)), "{pointer}");
         }

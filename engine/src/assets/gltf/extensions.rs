@@ -1,6 +1,6 @@
 //! The material extensions past the core, read from the material's raw JSON (the `gltf` crate
 //! keeps the ones it is not built with in `others`, as Bevy reads them): `KHR_materials_ior`,
-//! `KHR_materials_specular` and `KHR_materials_clearcoat`, and
+//! `KHR_materials_specular`, `KHR_materials_clearcoat` and `KHR_materials_anisotropy`, and
 //! `KHR_materials_pbrSpecularGlossiness` converted on load. One mechanism for all of them: a
 //! factor with its specification's default where it is absent, and a texture reference in the
 //! core's `textureInfo` schema (with its `KHR_texture_transform`). A field of the wrong type is
@@ -23,6 +23,7 @@ const SPECULAR_COLOR: usize = 6;
 const CLEARCOAT: usize = 7;
 const CLEARCOAT_ROUGHNESS: usize = 8;
 const CLEARCOAT_NORMAL: usize = 9;
+const ANISOTROPY: usize = 10;
 
 /// One extension object of one material, and where it is in the file.
 struct Extension<'a> {
@@ -127,7 +128,7 @@ fn extension<'a>(
     Ok(Some(Extension { doc, location, fields }))
 }
 
-/// Reads material `index`'s ior, specular and clear-coat extensions from its raw extension JSON
+/// Reads material `index`'s ior, specular, clear-coat, anisotropy and specular-glossiness extensions from its raw extension JSON
 /// `others` into `material` and the extension slots of `textures`.
 pub(super) fn read_material_extensions(
     doc: &Document,
@@ -158,6 +159,11 @@ pub(super) fn read_material_extensions(
         if let Some(scale) = e.texture(uses, "clearcoatNormalTexture", (CLEARCOAT_NORMAL, Texels::Linear), textures)? {
             material.clearcoat_normal_scale = scale;
         }
+    }
+    if let Some(e) = extension(doc, index, others, "KHR_materials_anisotropy")? {
+        material.anisotropy_strength = e.factor("anisotropyStrength", 0.0)?;
+        material.anisotropy_rotation = e.number("anisotropyRotation", 0.0)?;
+        e.texture(uses, "anisotropyTexture", (ANISOTROPY, Texels::Linear), textures)?;
     }
     if let Some(e) = extension(doc, index, others, "KHR_materials_pbrSpecularGlossiness")? {
         specular_glossiness(&e, uses, (material, textures))?;

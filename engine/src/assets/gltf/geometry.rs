@@ -268,9 +268,12 @@ pub(super) fn primitive_data(
         Some(m) => return Err(ctx.err(format!("{loc}.material"), format!("material {} does not exist", m.value()))),
         None => None,
     };
-    // The base's normal map or the clear coat's (slots 2 and 9) needs a tangent frame.
-    let needs_tangents =
-        material.is_some_and(|m| materials[m].textures[2].is_some() || materials[m].textures[9].is_some());
+    // The base's normal map or the clear coat's (slots 2 and 9), or anisotropy, needs a tangent
+    // frame.
+    let needs_tangents = material.is_some_and(|m| {
+        let desc = &materials[m];
+        desc.textures[2].is_some() || desc.textures[9].is_some() || desc.material.has_anisotropy()
+    });
     if tangents.is_none() && needs_tangents {
         if !is_unwelded(&mesh) {
             doc.spend(&loc, mesh.indices.len().saturating_mul(std::mem::size_of::<Vertex>()))?;

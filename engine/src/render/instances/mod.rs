@@ -479,6 +479,7 @@ impl InstanceTable {
                 uv1: variant.uv1,
                 uv_transformed: variant.uv_transformed,
                 clearcoat: variant.clearcoat,
+                anisotropy: variant.anisotropy,
             },
             mesh: instance.mesh,
             material: instance.material,

@@ -65,6 +65,9 @@ pub struct PipelineKey {
     /// `KHR_materials_clearcoat` with a coat: the variant with the coat's lobe (`CLEARCOAT`);
     /// without it the coat's code, samples and lookups are compiled out.
     pub clearcoat: bool,
+    /// `KHR_materials_anisotropy` with a strength: the variant with the anisotropic specular
+    /// lobe (`ANISOTROPY`).
+    pub anisotropy: bool,
 }
 
 /// What the PBR pipelines of a frame share: whether the environment lights the scene (when its
@@ -227,7 +230,7 @@ impl PbrPass {
 
     /// The values of `pbr.wgsl`'s pipeline constants (its WGSL `override`s, by name) in the
     /// variant for `key` in frame variant `frame`; every override is set (`tests/tests/shaders.rs`).
-    pub fn pipeline_constants(key: PipelineKey, frame: FrameVariant) -> [(&'static str, f64); 18] {
+    pub fn pipeline_constants(key: PipelineKey, frame: FrameVariant) -> [(&'static str, f64); 19] {
         let [visibility, mode, diffuse, multiscatter] = frame.shading.map(f64::from);
         let flag = |on: bool| if on { 1.0 } else { 0.0 };
         [
@@ -236,6 +239,7 @@ impl PbrPass {
             ("DOUBLE_SIDED", flag(key.double_sided)),
             ("UNLIT", flag(key.unlit)),
             ("CLEARCOAT", flag(key.clearcoat)),
+            ("ANISOTROPY", flag(key.anisotropy)),
             ("TEXTURES", f64::from(key.textures)),
             ("UV1_SLOTS", f64::from(key.uv1)),
             ("UV_TRANSFORMS", f64::from(key.uv_transformed)),
@@ -254,13 +258,14 @@ impl PbrPass {
 
     fn create_pipeline(&self, device: &wgpu::Device, key: PipelineKey, frame: FrameVariant) -> wgpu::RenderPipeline {
         let label = format!(
-            "pbr::pipeline(blend={}, double_sided={}, mirrored={}, masked={}, unlit={}, clearcoat={}, textures={:011b}, uv1={:010b}, uv_transformed={:010b}, environment={}, shading={:?}, lights={:?}, shadows={:?})",
+            "pbr::pipeline(blend={}, double_sided={}, mirrored={}, masked={}, unlit={}, clearcoat={}, anisotropy={}, textures={:012b}, uv1={:011b}, uv_transformed={:011b}, environment={}, shading={:?}, lights={:?}, shadows={:?})",
             key.blend,
             key.double_sided,
             key.mirrored,
             key.masked,
             key.unlit,
             key.clearcoat,
+            key.anisotropy,
             key.textures,
             key.uv1,
             key.uv_transformed,
