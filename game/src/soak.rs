@@ -6,7 +6,7 @@
 //!
 //! Each phase ends in the state it started in (the first figure and environment), and reports
 //! the renderer's counters (meshes, textures, materials, GPU bytes, CPU copies) and the process's
-//! resident memory (after the allocator returns its free pages) at its start, its end and its
+//! own resident memory (anonymous pages, after the allocator returns its free pages) at its start, its end and its
 //! peak, and the median resident memory over its first and last tenth, as one JSON line.
 //! `--check` exits non-zero unless the counters end where they started, the bytes within 5%, and
 //! the last tenth's median memory within 5% of the first's.
@@ -132,11 +132,14 @@ impl Sample {
     }
 }
 
-/// The process's resident set size (Linux `/proc/self/statm`; `None` elsewhere), after the C
-/// allocator has given its free pages back (glibc's `malloc_trim`): otherwise the free memory it
-/// keeps after a large model is freed reads as growth, by a different amount each time (up to
-/// +30 MiB over 30 swaps, +10 MiB over 150, in runs here). Live memory cannot be trimmed, so a
-/// leak still shows.
+/// The process's resident memory that is its own (Linux `/proc/self/statm`: resident less
+/// shared, which is anonymous memory; `None` elsewhere), after the C allocator has given its free
+/// pages back (glibc's `malloc_trim`): otherwise the free memory it keeps after a large model is
+/// freed reads as growth, by a different amount each time (up to +30 MiB over 30 swaps, +10 MiB
+/// over 150, in runs here). Live memory cannot be trimmed, so a leak still shows. The shared
+/// (file-backed) pages are left out: the binary's and the driver's code (about 80 MiB of a debug
+/// build) are evicted and faulted in again as the page cache pleases, which read as a 15 MiB step
+/// in one soak of three.
 fn resident_bytes() -> Option<u64> {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
     #[allow(unsafe_code, reason = "one call into glibc, which has no safe binding here")]
@@ -148,8 +151,10 @@ fn resident_bytes() -> Option<u64> {
         unsafe { malloc_trim(0) };
     }
     let statm = std::fs::read_to_string("/proc/self/statm").ok()?;
-    let pages: u64 = statm.split_whitespace().nth(1)?.parse().ok()?;
-    Some(pages * 4096)
+    let mut fields = statm.split_whitespace().skip(1);
+    let resident: u64 = fields.next()?.parse().ok()?;
+    let shared: u64 = fields.next()?.parse().ok()?;
+    Some(resident.saturating_sub(shared) * 4096)
 }
 
 /// A figure on screen: its entities, for despawning.

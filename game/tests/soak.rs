@@ -19,11 +19,7 @@ fn a_session_of_swaps_and_frames_ends_where_it_started() {
     let model = dir.join("textured-triangle.gltf");
     std::fs::write(&model, serde_json::to_vec(&tests::samples::valid()).unwrap()).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_game"))
-        // Ten warm-up rounds: the driver's descriptor pools take a step over the first few
-        // material bind groups (21 bindings each since the material extensions), which five
-        // rounds did not always reach.
         .args(["soak", "--swaps", "60", "--frames", "1500", "--width", "64", "--height", "48", "--check"])
-        .args(["--warm-up", "10"])
         .args(["--model", "sphere", "--model", model.to_str().unwrap()])
         .args(["--env", "sky", "--env", "white", "--env", "0.2,0.3,0.4"])
         .arg("--ibl-cache")

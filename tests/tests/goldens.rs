@@ -122,6 +122,15 @@ fn beach(renderer: &mut Renderer, assets: &std::path::Path) -> engine::IblMaps {
     .clone()
 }
 
+/// A 256² renderer lit by the beach ([`beach`]), ACES: what every golden under it starts from.
+fn beach_renderer(gpu: &'static engine::Gpu, assets: &std::path::Path) -> Renderer {
+    let mut renderer = Renderer::new(gpu, 256, 256).unwrap();
+    let maps = beach(&mut renderer, assets);
+    renderer.set_environment(maps);
+    renderer.settings.tonemap = engine::Tonemap::AcesFitted;
+    renderer
+}
+
 /// Renders `model` (a path under the shared assets' `models/`) at 256², framed from its bounds
 /// as `game render` frames it, seen from `theta` / `phi` (degrees), under the beach panorama and
 /// a sun, ACES, and compares it with its golden. `packed` is how many metallic-roughness
@@ -130,10 +139,7 @@ fn beach(renderer: &mut Renderer, assets: &std::path::Path) -> engine::IblMaps {
 fn model_golden(name: &str, model: &str, theta: f32, phi: f32, packed: usize) {
     let Some(gpu) = gpu() else { return };
     let Some(assets) = tests::assets_dir() else { return };
-    let mut renderer = Renderer::new(gpu, 256, 256).unwrap();
-    let maps = beach(&mut renderer, &assets);
-    renderer.set_environment(maps);
-    renderer.settings.tonemap = engine::Tonemap::AcesFitted;
+    let mut renderer = beach_renderer(gpu, &assets);
     let mut world = hecs::World::new();
     let loaded = engine::load_model(&mut renderer, &mut world, &assets.join("models").join(model)).unwrap();
     let (lo, hi) = loaded.bounds.expect("the model has geometry");
@@ -183,10 +189,7 @@ fn golden_box_glb() {
 /// panorama and a low sun whose shadow falls on the floor and across the figure, ACES, 256².
 fn floor_golden(name: &str, figure: engine::FigureSource, assets: &std::path::Path) {
     let Some(gpu) = gpu() else { return };
-    let mut renderer = Renderer::new(gpu, 256, 256).unwrap();
-    let maps = beach(&mut renderer, assets);
-    renderer.set_environment(maps);
-    renderer.settings.tonemap = engine::Tonemap::AcesFitted;
+    let mut renderer = beach_renderer(gpu, assets);
     let mut world = hecs::World::new();
     let mut figures = engine::Figures::new(vec![figure], engine::systems::DEFAULT_FIGURE_BUDGET);
     figures.show_now(&mut world, &mut renderer, 0, None).unwrap();
@@ -215,10 +218,7 @@ fn golden_sphere_grid_on_the_floor() {
 fn extension_grid_golden(name: &str, figure: engine::FigureSource) {
     let Some(gpu) = gpu() else { return };
     let Some(assets) = tests::assets_dir() else { return };
-    let mut renderer = Renderer::new(gpu, 256, 256).unwrap();
-    let maps = beach(&mut renderer, &assets);
-    renderer.set_environment(maps);
-    renderer.settings.tonemap = engine::Tonemap::AcesFitted;
+    let mut renderer = beach_renderer(gpu, &assets);
     renderer.settings.background = Background::Color([0.05, 0.05, 0.05]);
     let mut world = hecs::World::new();
     let mut figures = engine::Figures::new(vec![figure], engine::systems::DEFAULT_FIGURE_BUDGET);

@@ -338,28 +338,11 @@ fn a_white_metal_with_multiple_scattering_reflects_all_it_receives() {
     // Kulla-Conty's lobe returns exactly what single scattering loses when F = 1, at every
     // roughness and view angle (the albedo table is integrated from the single-scattering lobe
     // itself); without it the loss reaches about 60% at roughness 1.
-    let n = DVec3::Z;
     for roughness in [0.2, 0.5, 0.8, 1.0] {
         for cos_v in [0.2, 0.5, 0.9] {
             let v = DVec3::new((1.0f64 - cos_v * cos_v).sqrt(), 0.0, cos_v);
-            let albedo = |multiscatter: bool| {
-                let inputs = BsdfInputs {
-                    normal: n,
-                    face_normal: n,
-                    outward_normal: n,
-                    material: brdf::BrdfMaterial::new(DVec3::ONE, 1.0, roughness),
-                    variants: brdf::BrdfVariants::default(),
-                    multiscatter,
-                    transmission: 0.0,
-                    ior: 1.5,
-                    clearcoat: Clearcoat::NONE,
-                };
-                let bsdf = Bsdf::new(&inputs, v);
-                let mut rng = Rng::for_sample(5, 0, 0);
-                let count = 100_000;
-                (0..count).filter_map(|_| bsdf.sample(&mut rng)).map(|s| s.weight.total().x).sum::<f64>() / count as f64
-            };
-            let (with, without) = (albedo(true), albedo(false));
+            let metal = |multiscatter| Bsdf::new(&white_metal(roughness, multiscatter, Clearcoat::NONE), v);
+            let (with, without) = (albedo(&metal(true), 5), albedo(&metal(false), 5));
             assert!((with - 1.0).abs() < 0.006, "roughness {roughness}, N.V {cos_v}: {with}");
             if roughness >= 0.8 {
                 assert!(without < 0.85, "roughness {roughness}, N.V {cos_v}: single scattering keeps {without}");
@@ -401,6 +384,23 @@ fn a_viewer_below_the_shading_normal_sees_no_reflection() {
     assert!(above.eval((face + normal).normalize()).total().x > 0.0);
 }
 
+/// A white metal's BSDF inputs about +Z, of `roughness`, with or without multiple scattering,
+/// under `clearcoat`.
+fn white_metal(roughness: f64, multiscatter: bool, clearcoat: Clearcoat) -> BsdfInputs {
+    let n = DVec3::Z;
+    BsdfInputs {
+        normal: n,
+        face_normal: n,
+        outward_normal: n,
+        material: brdf::BrdfMaterial::new(DVec3::ONE, 1.0, roughness),
+        variants: brdf::BrdfVariants::default(),
+        multiscatter,
+        transmission: 0.0,
+        ior: 1.5,
+        clearcoat,
+    }
+}
+
 /// The directional albedo of `bsdf` for its view direction: the mean of f |cos| / pdf over its
 /// own samples.
 fn albedo(bsdf: &Bsdf, seed: u64) -> f64 {
@@ -416,18 +416,7 @@ fn a_clear_coat_over_a_white_metal_loses_only_what_its_own_lobe_does() {
     // mix keeps (1 - c) of it and adds c times the coat lobe's albedo E_c (GGX D V, no Fresnel,
     // single scattering: E_c < 1 for a rough coat): the coated albedo is 1 - c (1 - E_c),
     // never above 1, and E_c is a white metal's single-scattering albedo at the coat's roughness.
-    let n = DVec3::Z;
-    let inputs = |roughness: f64, multiscatter: bool, clearcoat: Clearcoat| BsdfInputs {
-        normal: n,
-        face_normal: n,
-        outward_normal: n,
-        material: brdf::BrdfMaterial::new(DVec3::ONE, 1.0, roughness),
-        variants: brdf::BrdfVariants::default(),
-        multiscatter,
-        transmission: 0.0,
-        ior: 1.5,
-        clearcoat,
-    };
+    let (n, inputs) = (DVec3::Z, white_metal);
     let mut report = String::new();
     for (factor, coat_roughness) in [(1.0, 0.1), (1.0, 0.6), (0.5, 1.0)] {
         for cos_v in [0.2, 0.6, 0.95] {

@@ -1,10 +1,12 @@
 //! The anisotropic GGX of `KHR_materials_anisotropy`, evaluated as its specification writes it
 //! (D and height-correlated Smith V with alpha_t = mix(alpha, 1, strength^2) along the anisotropy
 //! direction t and alpha_b = alpha across it, b = normalize(geometric normal x t)) and sampled by
-//! its visible normals (Heitz 2018, "Sampling the GGX Distribution of Visible Normals", with both
-//! alphas) in the orthonormal frame about the shading normal.
+//! its visible normals ([`sampling::sample_ggx_vndf_frame`], with both alphas) in the orthonormal
+//! frame about the shading normal.
 
 use glam::DVec3;
+
+use super::sampling;
 
 const PI: f64 = std::f64::consts::PI;
 
@@ -84,21 +86,9 @@ impl AnisotropicGgx {
     }
 
     /// A half vector drawn from the visible normals seen from `v`.
-    pub fn sample(&self, v: DVec3, (u1, u2): (f64, f64)) -> DVec3 {
+    pub fn sample(&self, v: DVec3, u: (f64, f64)) -> DVec3 {
         let (t, b) = self.frame();
-        let vl = DVec3::new(v.dot(t), v.dot(b), v.dot(self.n));
-        let vh = DVec3::new(self.alpha_t * vl.x, self.alpha_b * vl.y, vl.z).normalize();
-        let lensq = vh.x * vh.x + vh.y * vh.y;
-        let t1 = if lensq > 0.0 { DVec3::new(-vh.y, vh.x, 0.0) / lensq.sqrt() } else { DVec3::X };
-        let t2 = vh.cross(t1);
-        let r = u1.sqrt();
-        let phi = 2.0 * PI * u2;
-        let p1 = r * phi.cos();
-        let s = 0.5 * (1.0 + vh.z);
-        let p2 = (1.0 - s) * (1.0 - p1 * p1).max(0.0).sqrt() + s * r * phi.sin();
-        let nh = t1 * p1 + t2 * p2 + vh * (1.0 - p1 * p1 - p2 * p2).max(0.0).sqrt();
-        let hl = DVec3::new(self.alpha_t * nh.x, self.alpha_b * nh.y, nh.z.max(0.0)).normalize();
-        (t * hl.x + b * hl.y + self.n * hl.z).normalize()
+        sampling::sample_ggx_vndf_frame((t, b, self.n), v, (self.alpha_t, self.alpha_b), u)
     }
 
     /// The density per solid angle of L of reflecting `v` about a half vector [`Self::sample`]

@@ -81,10 +81,21 @@ pub fn g1_smith(n_dot_v: f64, alpha: f64) -> f64 {
 
 /// A microfacet normal drawn from GGX's distribution of visible normals for view `v` (Heitz
 /// 2018, "Sampling the GGX Distribution of Visible Normals"), about `n`.
-pub fn sample_ggx_vndf(n: DVec3, v: DVec3, alpha: f64, (u1, u2): (f64, f64)) -> DVec3 {
+pub fn sample_ggx_vndf(n: DVec3, v: DVec3, alpha: f64, u: (f64, f64)) -> DVec3 {
     let (t, b) = basis(n);
+    sample_ggx_vndf_frame((t, b, n), v, (alpha, alpha), u)
+}
+
+/// The same for an anisotropic GGX in the orthonormal frame (`t`, `b`, `n`), of alpha
+/// `alpha_t` along `t` and `alpha_b` along `b`.
+pub fn sample_ggx_vndf_frame(
+    (t, b, n): (DVec3, DVec3, DVec3),
+    v: DVec3,
+    (alpha_t, alpha_b): (f64, f64),
+    (u1, u2): (f64, f64),
+) -> DVec3 {
     let vl = DVec3::new(v.dot(t), v.dot(b), v.dot(n));
-    let vh = DVec3::new(alpha * vl.x, alpha * vl.y, vl.z).normalize();
+    let vh = DVec3::new(alpha_t * vl.x, alpha_b * vl.y, vl.z).normalize();
     let lensq = vh.x * vh.x + vh.y * vh.y;
     let t1 = if lensq > 0.0 { DVec3::new(-vh.y, vh.x, 0.0) / lensq.sqrt() } else { DVec3::X };
     let t2 = vh.cross(t1);
@@ -94,7 +105,7 @@ pub fn sample_ggx_vndf(n: DVec3, v: DVec3, alpha: f64, (u1, u2): (f64, f64)) -> 
     let s = 0.5 * (1.0 + vh.z);
     let p2 = (1.0 - s) * (1.0 - p1 * p1).max(0.0).sqrt() + s * r * phi.sin();
     let nh = t1 * p1 + t2 * p2 + vh * (1.0 - p1 * p1 - p2 * p2).max(0.0).sqrt();
-    let hl = DVec3::new(alpha * nh.x, alpha * nh.y, nh.z.max(0.0)).normalize();
+    let hl = DVec3::new(alpha_t * nh.x, alpha_b * nh.y, nh.z.max(0.0)).normalize();
     (t * hl.x + b * hl.y + n * hl.z).normalize()
 }
 
