@@ -157,6 +157,25 @@ fn resident_bytes() -> Option<u64> {
     Some(resident.saturating_sub(shared) * 4096)
 }
 
+/// Pins glibc's mmap threshold at 1 MiB (`mallopt(M_MMAP_THRESHOLD)`), which also turns off
+/// its dynamic adjustment: by default the threshold rises to the size of each large block freed
+/// (up to 32 MiB), after which blocks of that size (an environment's maps, a mesh's vertices) come
+/// from the heap instead of their own mapping, and memory the soak measures moves by their size
+/// depending on when that happened. Pinned, every large block is mapped and unmapped alike.
+fn fixed_mmap_threshold() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    #[allow(unsafe_code, reason = "one call into glibc, which has no safe binding here")]
+    {
+        unsafe extern "C" {
+            fn mallopt(param: i32, value: i32) -> i32;
+        }
+        // glibc's M_MMAP_THRESHOLD.
+        const M_MMAP_THRESHOLD: i32 = -3;
+        // SAFETY: mallopt sets an allocator parameter; it takes no pointers.
+        unsafe { mallopt(M_MMAP_THRESHOLD, 1 << 20) };
+    }
+}
+
 /// A figure on screen: its entities, for despawning.
 enum Shown {
     Sphere { entity: hecs::Entity, mesh: engine::MeshHandle },
@@ -312,6 +331,7 @@ fn mib(bytes: u64, decimals: i32) -> Value {
 }
 
 pub fn run(args: &SoakArgs) -> anyhow::Result<bool> {
+    fixed_mmap_threshold();
     let figures = if args.models.is_empty() { default_figures() } else { args.models.clone() };
     let envs = if args.envs.is_empty() { default_envs() } else { args.envs.clone() };
     for figure in figures.iter().filter(|f| *f != "sphere") {

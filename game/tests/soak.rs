@@ -20,6 +20,8 @@ fn a_session_of_swaps_and_frames_ends_where_it_started() {
     std::fs::write(&model, serde_json::to_vec(&tests::samples::valid()).unwrap()).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_game"))
         .args(["soak", "--swaps", "60", "--frames", "1500", "--width", "64", "--height", "48", "--check"])
+        // A sample every 6 swaps and 150 frames on stderr: where a step happened, if one does.
+        .args(["--trace", "6"])
         .args(["--model", "sphere", "--model", model.to_str().unwrap()])
         .args(["--env", "sky", "--env", "white", "--env", "0.2,0.3,0.4"])
         .arg("--ibl-cache")
