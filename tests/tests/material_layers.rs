@@ -157,25 +157,6 @@ fn coated_sphere(renderer: &mut Renderer, assets: &std::path::Path) -> hecs::Wor
     world
 }
 
-/// The largest relative difference between `whole` and the sum of `parts` over the pixels the
-/// figure covers fully.
-fn worst_sum(whole: &RenderedImage, parts: &[&RenderedImage]) -> f32 {
-    let mut worst = 0.0f32;
-    for y in 0..whole.height {
-        for x in 0..whole.width {
-            let w = whole.hdr_pixel(x, y);
-            if w[3] < 1.0 {
-                continue;
-            }
-            for (c, whole) in w.iter().take(3).enumerate() {
-                let sum: f32 = parts.iter().map(|p| p.hdr_pixel(x, y)[c]).sum();
-                worst = worst.max((sum - whole).abs() / whole.abs().max(0.02));
-            }
-        }
-    }
-    worst
-}
-
 #[test]
 fn with_a_coat_the_parts_still_add_up_to_the_image() {
     let Some(gpu) = gpu() else { return };
@@ -203,8 +184,7 @@ fn with_a_coat_the_parts_still_add_up_to_the_image() {
         ),
     ] {
         let parts: Vec<&RenderedImage> = parts.into_iter().map(get).collect();
-        let worst = worst_sum(get(whole), &parts);
-        assert!(worst <= 0.005, "{label}: off by {:.3}%", worst * 100.0);
+        tests::assert_sums(label, get(whole), &parts, 0.005);
     }
     for mode in [DirectClearcoat, IblClearcoat, ClearcoatFresnel, ClearcoatFactor] {
         let peak = get(mode).hdr.iter().fold(0.0f32, |a, &b| a.max(b));

@@ -5,44 +5,9 @@ use engine::{
     Background, Camera, Display, Light, Mesh, OrbitCamera, PbrMaterial, RenderedImage, Renderer, ShadingMode, Transform,
 };
 use glam::Vec3;
-use tests::gpu;
+use tests::{assert_sums, covered, gpu};
 
 const SIZE: u32 = 128;
-
-/// Every pixel the figure covers fully in all of `images` (the background is transparent).
-fn covered(images: &[&RenderedImage]) -> Vec<(u32, u32)> {
-    let mut out = Vec::new();
-    for y in 0..SIZE {
-        for x in 0..SIZE {
-            if images.iter().all(|i| i.hdr_pixel(x, y)[3] >= 0.999) {
-                out.push((x, y));
-            }
-        }
-    }
-    out
-}
-
-/// Asserts `whole` = the sum of `parts` at every covered pixel, within `tolerance` of the whole
-/// (with a small absolute floor for near-black pixels), and returns how many pixels were checked.
-fn assert_sums(label: &str, whole: &RenderedImage, parts: &[&RenderedImage], tolerance: f32) -> usize {
-    let mut all = vec![whole];
-    all.extend_from_slice(parts);
-    let pixels = covered(&all);
-    let mut worst = (0.0f32, String::new());
-    for &(x, y) in &pixels {
-        let w = whole.hdr_pixel(x, y);
-        for (c, &wc) in w.iter().take(3).enumerate() {
-            let sum: f32 = parts.iter().map(|p| p.hdr_pixel(x, y)[c]).sum();
-            let err = (sum - wc).abs() / wc.abs().max(0.02);
-            if err > worst.0 {
-                worst = (err, format!("({x},{y}) channel {c}: whole {wc} vs parts {sum}"));
-            }
-        }
-    }
-    assert!(pixels.len() > 1000, "{label}: only {} covered pixels", pixels.len());
-    assert!(worst.0 <= tolerance, "{label}: {:.3}% at {}", worst.0 * 100.0, worst.1);
-    pixels.len()
-}
 
 /// The largest channel over the covered pixels.
 fn peak(image: &RenderedImage) -> f32 {
