@@ -385,19 +385,19 @@ impl PbrMaterial {
     }
 
     /// The textures this material reads, in binding order ([`TEXTURE_SLOTS`] names them).
-    pub fn texture_slots(&self) -> [TextureSlot; TEXTURE_SLOTS.len()] {
+    pub fn texture_slots(&self) -> [&TextureSlot; TEXTURE_SLOTS.len()] {
         [
-            self.base_color_texture,
-            self.metallic_roughness_texture,
-            self.normal_texture,
-            self.occlusion_texture,
-            self.emissive_texture,
-            self.specular_texture,
-            self.specular_color_texture,
-            self.clearcoat_texture,
-            self.clearcoat_roughness_texture,
-            self.clearcoat_normal_texture,
-            self.anisotropy_texture,
+            &self.base_color_texture,
+            &self.metallic_roughness_texture,
+            &self.normal_texture,
+            &self.occlusion_texture,
+            &self.emissive_texture,
+            &self.specular_texture,
+            &self.specular_color_texture,
+            &self.clearcoat_texture,
+            &self.clearcoat_roughness_texture,
+            &self.clearcoat_normal_texture,
+            &self.anisotropy_texture,
         ]
     }
 

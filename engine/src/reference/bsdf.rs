@@ -212,6 +212,7 @@ impl Bsdf {
         let roughness = m.perceptual_roughness.clamp(MIN_ROUGHNESS, 1.0);
         // The interface's roughness is not clamped: 0 is a smooth (delta) interface.
         let glass_roughness = m.perceptual_roughness.clamp(0.0, 1.0);
+        let coat_weight = inputs.clearcoat.weight(v);
         let interface = Dielectric {
             n: inputs.outward_normal,
             eta: inputs.ior.max(1.0 + 1e-6),
@@ -235,13 +236,9 @@ impl Bsdf {
             transmission: ((1.0 - m.metallic) * inputs.transmission).clamp(0.0, 1.0),
             core_visible: n.dot(v) > 0.0,
             coat: inputs.clearcoat,
-            coat_weight: inputs.clearcoat.weight(v),
+            coat_weight,
             // Half the weight or more where there is a coat: its lobe is the sharpest.
-            p_coat: if inputs.clearcoat.weight(v) > 0.0 {
-                (2.0 * inputs.clearcoat.weight(v)).clamp(0.25, 0.75)
-            } else {
-                0.0
-            },
+            p_coat: if coat_weight > 0.0 { (2.0 * coat_weight).clamp(0.25, 0.75) } else { 0.0 },
         }
     }
 

@@ -490,7 +490,7 @@ fn srgb_table() -> &'static [f32; 256] {
 /// samples themselves, where the raster path reads a mip.)
 fn sample_slot(material: &SceneMaterial, slot: usize, (uv0, uv1): (Vec2, Vec2), neutral: Vec4) -> Vec4 {
     let Some(texture) = &material.textures[slot] else { return neutral };
-    let info: TextureSlot = material.material.texture_slots()[slot];
+    let info: TextureSlot = *material.material.texture_slots()[slot];
     if info.texture.is_none() {
         return neutral;
     }

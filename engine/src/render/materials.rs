@@ -251,7 +251,7 @@ fn same_bits(a: &PbrMaterial, b: &PbrMaterial) -> bool {
             | f(x.transform.scale[1], y.transform.scale[1])
     };
     let factors = factor_bits(a).iter().zip(factor_bits(b)).fold(0, |d, (x, y)| d | (x ^ y));
-    let slots = a.texture_slots().iter().zip(&b.texture_slots()).fold(0, |d, (x, y)| d | slot(x, y));
+    let slots = a.texture_slots().into_iter().zip(b.texture_slots()).fold(0, |d, (x, y)| d | slot(x, y));
     factors | slots == 0
 }
 

@@ -50,12 +50,8 @@ impl Extension<'_> {
         Ok(self.number(key, default)?.clamp(0.0, 1.0))
     }
 
-    /// A linear RGB factor (each channel at least 0), `default` where it is absent.
-    fn color(&self, key: &str, default: [f32; 3]) -> Result<[f32; 3], GltfError> {
-        self.numbers(key, default)
-    }
-
-    /// An array of N numbers (each at least 0), `default` where it is absent.
+    /// An array of N numbers, each at least 0 (a linear colour, a colour and alpha), `default`
+    /// where it is absent.
     fn numbers<const N: usize>(&self, key: &str, default: [f32; N]) -> Result<[f32; N], GltfError> {
         let Some(v) = self.fields.get(key) else { return Ok(default) };
         let what = format!("is not an array of {N} numbers");
@@ -147,7 +143,7 @@ pub(super) fn read_material_extensions(
     }
     if let Some(e) = extension(doc, index, others, "KHR_materials_specular")? {
         material.specular = e.factor("specularFactor", 1.0)?;
-        material.specular_color = e.color("specularColorFactor", [1.0; 3])?;
+        material.specular_color = e.numbers("specularColorFactor", [1.0; 3])?;
         e.texture(uses, "specularTexture", (SPECULAR, Texels::Linear), textures)?;
         e.texture(uses, "specularColorTexture", (SPECULAR_COLOR, Texels::Srgb), textures)?;
     }
@@ -190,7 +186,7 @@ fn specular_glossiness(
     textures[METALLIC_ROUGHNESS] = None;
     let diffuse = e.numbers("diffuseFactor", [1.0; 4])?;
     material.base_color = diffuse.map(|c| c.min(1.0));
-    let specular = e.color("specularFactor", [1.0; 3])?;
+    let specular = e.numbers("specularFactor", [1.0; 3])?;
     material.specular_color = specular.map(|c| c.min(1.0) / 0.04);
     material.specular = 1.0;
     material.ior = 1.5;
