@@ -109,15 +109,6 @@ fn vs_main(in: VertexInput, object: InstanceInput) -> VertexOutput {
     return out;
 }
 
-// Slot `slot`'s texel, or `neutral` (what the renderer's fallback texture holds) where the
-// material has no texture there. The branch is on a pipeline constant, so the variant without
-// the texture has no sample at all.
-fn sample_slot(t: texture_2d<f32>, s: sampler, in: VertexOutput, slot: u32, flag: u32, neutral: vec4<f32>) -> vec4<f32> {
-    if ((TEXTURES & flag) == 0u) {
-        return neutral;
-    }
-    return textureSample(t, s, slot_uv(in.uv0, in.uv1, slot));
-}
 
 
 // Irradiance at the shaded point from light `i` (per unit area facing the light) and the unit vector towards it.
@@ -288,20 +279,20 @@ struct MaterialSamples {
 // uniform control flow (llvmpipe samples mip 0 after a discard).
 fn sample_material(in: VertexOutput) -> MaterialSamples {
     var m: MaterialSamples;
-    m.base_color = sample_slot(base_color_texture, base_color_sampler, in, 0u, TEXTURE_BASE_COLOR, vec4<f32>(1.0));
-    m.metallic_roughness = sample_slot(metallic_roughness_texture, metallic_roughness_sampler, in, 1u, TEXTURE_METALLIC_ROUGHNESS, vec4<f32>(1.0));
-    m.normal = sample_slot(normal_texture, normal_sampler, in, 2u, TEXTURE_NORMAL, vec4<f32>(0.5, 0.5, 1.0, 1.0)).xyz * 2.0 - 1.0;
-    m.occlusion = sample_slot(occlusion_texture, occlusion_sampler, in, 3u, TEXTURE_OCCLUSION, vec4<f32>(1.0)).r;
+    m.base_color = base_color_texel(in.uv0, in.uv1);
+    m.metallic_roughness = metallic_roughness_texel(in.uv0, in.uv1);
+    m.normal = normal_texel(in.uv0, in.uv1).xyz * 2.0 - 1.0;
+    m.occlusion = occlusion_texel(in.uv0, in.uv1).r;
     if ((TEXTURES & OCCLUSION_IN_METALLIC_ROUGHNESS) != 0u) {
         m.occlusion = m.metallic_roughness.r;
     }
-    m.emissive = sample_slot(emissive_texture, emissive_sampler, in, 4u, TEXTURE_EMISSIVE, vec4<f32>(1.0)).rgb;
-    m.specular = sample_slot(specular_texture, specular_sampler, in, 5u, TEXTURE_SPECULAR, vec4<f32>(1.0)).a;
-    m.specular_color = sample_slot(specular_color_texture, specular_color_sampler, in, 6u, TEXTURE_SPECULAR_COLOR, vec4<f32>(1.0)).rgb;
-    m.clearcoat = sample_slot(clearcoat_texture, clearcoat_sampler, in, 7u, TEXTURE_CLEARCOAT, vec4<f32>(1.0)).r;
-    m.clearcoat_roughness = sample_slot(clearcoat_roughness_texture, clearcoat_roughness_sampler, in, 8u, TEXTURE_CLEARCOAT_ROUGHNESS, vec4<f32>(1.0)).g;
-    m.clearcoat_normal = sample_slot(clearcoat_normal_texture, clearcoat_normal_sampler, in, 9u, TEXTURE_CLEARCOAT_NORMAL, vec4<f32>(0.5, 0.5, 1.0, 1.0)).xyz * 2.0 - 1.0;
-    m.anisotropy = sample_slot(anisotropy_texture, anisotropy_sampler, in, 10u, TEXTURE_ANISOTROPY, vec4<f32>(1.0, 0.5, 1.0, 1.0)).rgb;
+    m.emissive = emissive_texel(in.uv0, in.uv1).rgb;
+    m.specular = specular_texel(in.uv0, in.uv1).a;
+    m.specular_color = specular_color_texel(in.uv0, in.uv1).rgb;
+    m.clearcoat = clearcoat_texel(in.uv0, in.uv1).r;
+    m.clearcoat_roughness = clearcoat_roughness_texel(in.uv0, in.uv1).g;
+    m.clearcoat_normal = clearcoat_normal_texel(in.uv0, in.uv1).xyz * 2.0 - 1.0;
+    m.anisotropy = anisotropy_texel(in.uv0, in.uv1).rgb;
     return m;
 }
 

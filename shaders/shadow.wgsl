@@ -39,10 +39,7 @@ fn texel_hash(p: vec2<f32>) -> f32 {
 
 @fragment
 fn fs_main(in: CasterOutput) {
-    var alpha = material.base_color.a * in.alpha;
-    if ((TEXTURES & TEXTURE_BASE_COLOR) != 0u) {
-        alpha = alpha * textureSampleLevel(base_color_texture, base_color_sampler, slot_uv(in.uv0, in.uv1, 0u), 0.0).a;
-    }
+    let alpha = material.base_color.a * in.alpha * base_color_texel_top(in.uv0, in.uv1).a;
     if (CASTER_ALPHA == 1u && alpha < material.alpha_cutoff) {
         discard;
     }

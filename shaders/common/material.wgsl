@@ -4,7 +4,8 @@
 
 // The material's texture slots that hold a texture (bit i for slot i: TEXTURE_* below), per
 // pipeline variant (PipelineKey::textures). Software rasterisers run both sides of a branch, so
-// a slot without a texture is compiled out rather than skipped at run time. With
+// a slot without a texture is compiled out rather than skipped at run time: the variant's module
+// declares only the slots it samples (the NAME_texel functions below). With
 // OCCLUSION_IN_METALLIC_ROUGHNESS the occlusion bit is clear and occlusion is the
 // metallic-roughness texel's R (one texture holds both: materials.rs, OcclusionRead).
 override TEXTURES: u32 = 2047u;
@@ -62,28 +63,9 @@ struct MaterialUniforms {
 }
 
 @group(2) @binding(0) var<uniform> material: MaterialUniforms;
-@group(2) @binding(1) var base_color_texture: texture_2d<f32>;
-@group(2) @binding(2) var base_color_sampler: sampler;
-@group(2) @binding(3) var metallic_roughness_texture: texture_2d<f32>;
-@group(2) @binding(4) var metallic_roughness_sampler: sampler;
-@group(2) @binding(5) var normal_texture: texture_2d<f32>;
-@group(2) @binding(6) var normal_sampler: sampler;
-@group(2) @binding(7) var occlusion_texture: texture_2d<f32>;
-@group(2) @binding(8) var occlusion_sampler: sampler;
-@group(2) @binding(9) var emissive_texture: texture_2d<f32>;
-@group(2) @binding(10) var emissive_sampler: sampler;
-@group(2) @binding(11) var specular_texture: texture_2d<f32>;
-@group(2) @binding(12) var specular_sampler: sampler;
-@group(2) @binding(13) var specular_color_texture: texture_2d<f32>;
-@group(2) @binding(14) var specular_color_sampler: sampler;
-@group(2) @binding(15) var clearcoat_texture: texture_2d<f32>;
-@group(2) @binding(16) var clearcoat_sampler: sampler;
-@group(2) @binding(17) var clearcoat_roughness_texture: texture_2d<f32>;
-@group(2) @binding(18) var clearcoat_roughness_sampler: sampler;
-@group(2) @binding(19) var clearcoat_normal_texture: texture_2d<f32>;
-@group(2) @binding(20) var clearcoat_normal_sampler: sampler;
-@group(2) @binding(21) var anisotropy_texture: texture_2d<f32>;
-@group(2) @binding(22) var anisotropy_sampler: sampler;
+// The slots' textures and samplers, and the functions that read them (NAME_texel, a filtered
+// sample, and NAME_texel_top, mip 0), follow this file: the renderer writes them per pipeline
+// variant, declaring only the slots the variant samples (render/bindings.rs, material::wgsl).
 
 struct VertexInput {
     @location(0) position: vec3<f32>,

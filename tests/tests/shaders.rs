@@ -11,7 +11,13 @@ use engine::ibl::params::{FaceParams, IrradianceParams, LutParams, PrefilterPara
 use engine::render::uniforms::*;
 
 fn validate(source: &engine::gpu::shaders::ShaderModuleSource) -> (naga::Module, naga::valid::ModuleInfo) {
-    let text = source.source();
+    validate_text(source, source.source())
+}
+
+fn validate_text(
+    source: &engine::gpu::shaders::ShaderModuleSource,
+    text: String,
+) -> (naga::Module, naga::valid::ModuleInfo) {
     let module = naga::front::wgsl::parse_str(&text)
         .unwrap_or_else(|e| panic!("{} does not parse:\n{}", source.name, e.emit_to_string(&text)));
     let info = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::default())
@@ -259,6 +265,47 @@ fn binding_constants_match_the_wgsl_bindings() {
         assert_eq!(wgsl_bindings(&module, 0), named(all), "{}", source.name);
     }
     assert_eq!(bindings::MATERIAL_TEXTURE_SLOTS as usize * 2 + 1, bindings::material::ALL.len());
+}
+
+/// A variant's module declares the material textures of the slots it samples and no others, so
+/// its pipeline layout binds only those (`SceneLayouts::material`), and it validates for any set.
+#[test]
+fn each_variant_declares_only_the_texture_slots_it_samples() {
+    use engine::render::bindings::{self, material};
+    let sets = [0, 1, 0b11111, 1 << 10, 0b101_0101_0101, bindings::SLOT_BITS];
+    for slots in sets {
+        for source in [&shaders::PBR, &shaders::SHADOW] {
+            let (module, _) = validate_text(source, source.source_for(slots));
+            let expected: BTreeSet<(String, u32)> = material::ALL
+                .iter()
+                .filter(|(_, b)| *b == material::MATERIAL || slots & (1 << ((b - 1) / 2)) != 0)
+                .map(|(n, b)| (n.to_string(), *b))
+                .collect();
+            let declared = wgsl_bindings(&module, bindings::MATERIAL);
+            // The shadow module reads no more than it declares; the PBR module declares exactly the set.
+            if source.name == shaders::PBR.name {
+                assert_eq!(declared, expected, "{} for slots {slots:011b}", source.name);
+            } else {
+                assert!(declared.is_subset(&expected), "{} for slots {slots:011b}: {declared:?}", source.name);
+            }
+        }
+    }
+}
+
+/// Past a device's per-stage limits, a material's extension slots are left out, the highest
+/// first, and the core five last; within them nothing is dropped.
+#[test]
+fn a_material_over_the_stage_budget_keeps_its_core_slots() {
+    use engine::render::bindings::{SLOT_BITS, fit_slot_budget, material_slot_budget};
+    let downlevel = wgpu::Limits::downlevel_defaults();
+    let budget = material_slot_budget(&downlevel);
+    assert_eq!(budget, 11, "16 textures and 16 samplers a stage, less the scene's 5 and 3");
+    assert_eq!(fit_slot_budget(SLOT_BITS, budget), (SLOT_BITS, 0));
+    assert_eq!(fit_slot_budget(SLOT_BITS, 8), (0xff, SLOT_BITS & !0xff));
+    assert_eq!(fit_slot_budget(0b100_0010_0001, 2), (0b10_0001, 0b100_0000_0000));
+    assert_eq!(fit_slot_budget(0b11111, 0), (0, 0b11111));
+    // Bits past the slots (occlusion read from metallic-roughness) are not slots.
+    assert_eq!(fit_slot_budget(1 << 11 | 1, 1), (1, 0));
 }
 
 /// Every `override` of `module` by name.

@@ -147,8 +147,15 @@ impl Gpu {
         let info = adapter.get_info();
         log::info!("adapter: {} ({:?}, {:?})", info.name, info.backend, info.device_type);
 
-        // Ask for what the adapter has: the renderer checks limits itself where it matters.
-        let required_limits = wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits());
+        // Ask for what the adapter has: the renderer checks limits itself where it matters. Its
+        // textures and samplers a shader stage binds bound how many texture slots one material
+        // samples (`render::bindings::material_slot_budget`; 11 at the downlevel 16).
+        let limits = adapter.limits();
+        let required_limits = wgpu::Limits {
+            max_sampled_textures_per_shader_stage: limits.max_sampled_textures_per_shader_stage,
+            max_samplers_per_shader_stage: limits.max_samplers_per_shader_stage,
+            ..wgpu::Limits::downlevel_defaults().using_resolution(limits.clone())
+        };
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("engine::device"),
             // Timestamp queries where the adapter has them (GPU pass timings, off by default).

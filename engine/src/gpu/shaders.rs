@@ -35,11 +35,21 @@ pub struct ShaderModuleSource {
     pub name: &'static str,
     /// The files concatenated into the module, in order: shared definitions first, the pass last.
     pub files: &'static [ShaderFile],
+    /// WGSL the renderer writes per variant, appended after the files (WGSL's module-scope
+    /// declarations may come in any order): the material's texture slots for a set of slots
+    /// (`render::bindings::material::wgsl`), in the modules that read the material's textures.
+    pub generated: Option<fn(u32) -> String>,
 }
 
 impl ShaderModuleSource {
-    /// The concatenated WGSL, each file preceded by a comment naming it.
+    /// The concatenated WGSL, each file preceded by a comment naming it, with the generated part
+    /// for every texture slot: the module as tests validate it.
     pub fn source(&self) -> String {
+        self.source_for(u32::MAX)
+    }
+
+    /// The concatenated WGSL with the generated part for the texture slots in `slots`.
+    pub fn source_for(&self, slots: u32) -> String {
         let mut out = String::new();
         for file in self.files {
             out.push_str("// ---- ");
@@ -48,15 +58,24 @@ impl ShaderModuleSource {
             out.push_str(file.source);
             out.push('\n');
         }
+        if let Some(generated) = self.generated {
+            out.push_str("// ---- generated: the material's texture slots ----\n");
+            out.push_str(&generated(slots));
+        }
         out
     }
 
     /// Compiles the concatenated [`source`](Self::source) into a shader module on `device`,
     /// labelled with [`name`](Self::name).
     pub fn create(&self, device: &wgpu::Device) -> wgpu::ShaderModule {
+        self.create_for(device, u32::MAX)
+    }
+
+    /// Compiles [`source_for`](Self::source_for)`(slots)` on `device`.
+    pub fn create_for(&self, device: &wgpu::Device, slots: u32) -> wgpu::ShaderModule {
         device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some(self.name),
-            source: wgpu::ShaderSource::Wgsl(self.source().into()),
+            source: wgpu::ShaderSource::Wgsl(self.source_for(slots).into()),
         })
     }
 }
@@ -74,19 +93,23 @@ pub const PBR: ShaderModuleSource = ShaderModuleSource {
         shader_file!("anisotropy.wgsl"),
         shader_file!("pbr.wgsl"),
     ],
+    generated: Some(crate::render::bindings::material::wgsl),
 };
 
 /// The shadow pass (vertex, and a fragment stage for masked and blended casters): the casters'
 /// depth from one shadow view.
-pub const SHADOW: ShaderModuleSource =
-    ShaderModuleSource { name: "shadow::shader", files: &[MATERIAL, shader_file!("shadow.wgsl")] };
+pub const SHADOW: ShaderModuleSource = ShaderModuleSource {
+    name: "shadow::shader",
+    files: &[MATERIAL, shader_file!("shadow.wgsl")],
+    generated: Some(crate::render::bindings::material::wgsl),
+};
 
 /// The drawn-instance gather (compute): the visible instances' matrices in draw order.
 pub const INSTANCES: ShaderModuleSource =
-    ShaderModuleSource { name: "instances::gather", files: &[shader_file!("instances.wgsl")] };
+    ShaderModuleSource { name: "instances::gather", files: &[shader_file!("instances.wgsl")], generated: None };
 /// The deform pass (compute): skinned and morphed meshes posed into their drawn copies.
 pub const DEFORM: ShaderModuleSource =
-    ShaderModuleSource { name: "deform::pose", files: &[shader_file!("deform.wgsl")] };
+    ShaderModuleSource { name: "deform::pose", files: &[shader_file!("deform.wgsl")], generated: None };
 
 const SKYBOX: ShaderFile = shader_file!("skybox.wgsl");
 const TONEMAP_PASS: ShaderFile = shader_file!("tonemap.wgsl");
@@ -95,42 +118,56 @@ const TONEMAP_PASS: ShaderFile = shader_file!("tonemap.wgsl");
 pub const TONEMAP_MULTISAMPLED: ShaderModuleSource = ShaderModuleSource {
     name: "tonemap::shader(multisampled)",
     files: &[BINDINGS, FULLSCREEN, COLOR, SKY, SKYBOX, shader_file!("tonemap/scene_multisampled.wgsl"), TONEMAP_PASS],
+    generated: None,
 };
 
 /// The tonemap pass reading a single-sample scene (MSAA off).
 pub const TONEMAP_SINGLE: ShaderModuleSource = ShaderModuleSource {
     name: "tonemap::shader(single)",
     files: &[BINDINGS, FULLSCREEN, COLOR, SKY, SKYBOX, shader_file!("tonemap/scene_single.wgsl"), TONEMAP_PASS],
+    generated: None,
 };
 
 /// Environment bake, step 1: any source into mip 0 of a cube.
-pub const IBL_TO_CUBE: ShaderModuleSource =
-    ShaderModuleSource { name: "ibl::to_cube", files: &[CUBEMAP, SKY, IBL_COMMON, shader_file!("ibl/to_cube.wgsl")] };
+pub const IBL_TO_CUBE: ShaderModuleSource = ShaderModuleSource {
+    name: "ibl::to_cube",
+    files: &[CUBEMAP, SKY, IBL_COMMON, shader_file!("ibl/to_cube.wgsl")],
+    generated: None,
+};
 
 /// Environment bake, step 1b: the brightest texels split off into a list.
-pub const IBL_BRIGHT: ShaderModuleSource =
-    ShaderModuleSource { name: "ibl::bright", files: &[CUBEMAP, IBL_COMMON, shader_file!("ibl/bright.wgsl")] };
+pub const IBL_BRIGHT: ShaderModuleSource = ShaderModuleSource {
+    name: "ibl::bright",
+    files: &[CUBEMAP, IBL_COMMON, shader_file!("ibl/bright.wgsl")],
+    generated: None,
+};
 
 /// Environment bake, step 2: the source cube's mip chain.
-pub const IBL_DOWNSAMPLE: ShaderModuleSource =
-    ShaderModuleSource { name: "ibl::downsample", files: &[CUBEMAP, IBL_COMMON, shader_file!("ibl/downsample.wgsl")] };
+pub const IBL_DOWNSAMPLE: ShaderModuleSource = ShaderModuleSource {
+    name: "ibl::downsample",
+    files: &[CUBEMAP, IBL_COMMON, shader_file!("ibl/downsample.wgsl")],
+    generated: None,
+};
 
 /// Environment bake, step 3: GGX-prefiltered specular mips.
 pub const IBL_PREFILTER: ShaderModuleSource = ShaderModuleSource {
     name: "ibl::prefilter",
     files: &[CUBEMAP, SAMPLING, BRDF, IBL_COMMON, IBL_BRIGHT_LIST, shader_file!("ibl/prefilter.wgsl")],
+    generated: None,
 };
 
 /// Environment bake, step 4: irradiance cube and SH coefficients.
 pub const IBL_IRRADIANCE: ShaderModuleSource = ShaderModuleSource {
     name: "ibl::irradiance",
     files: &[CUBEMAP, IBL_COMMON, IBL_BRIGHT_LIST, shader_file!("ibl/irradiance.wgsl")],
+    generated: None,
 };
 
 /// Environment bake, step 5: the split-sum BRDF LUT.
 pub const IBL_BRDF_LUT: ShaderModuleSource = ShaderModuleSource {
     name: "ibl::brdf_lut",
     files: &[SAMPLING, BRDF, IBL_COMMON, shader_file!("ibl/brdf_lut.wgsl")],
+    generated: None,
 };
 
 /// Every module the engine builds (validated on the CPU by the test suite).

@@ -11,7 +11,9 @@ pub const FRAME: u32 = 0;
 /// the BRDF LUT (3) and their sampler (4), the panorama (5) and its sampler (6), and
 /// `EnvironmentUniforms` again as a uniform (7).
 pub const ENVIRONMENT: u32 = 1;
-/// Material: `MaterialUniforms` at binding 0, texture/sampler pairs at 1-10.
+/// Material: `MaterialUniforms` at binding 0, then a texture/sampler pair per texture slot the
+/// material samples ([`material::texture`], [`material::sampler`]); the layout is per set of
+/// slots ([`SceneLayouts::material`]).
 pub const MATERIAL: u32 = 2;
 
 /// Tonemap pass inputs (after the frame and environment groups, which it reads for the
@@ -116,6 +118,54 @@ pub mod material {
         ("anisotropy_texture", texture(10)),
         ("anisotropy_sampler", sampler(10)),
     ];
+
+    /// What a slot's shader function gives where the material has no texture there: white, a
+    /// flat tangent-space normal for the two normal slots, and for the anisotropy slot the
+    /// tangent direction at full strength (`KHR_materials_anisotropy`'s neutral texel).
+    pub fn neutral(slot: usize) -> [f32; 4] {
+        match crate::ecs::TEXTURE_SLOTS.get(slot) {
+            Some(&"normal" | &"clearcoat_normal") => [0.5, 0.5, 1.0, 1.0],
+            Some(&"anisotropy") => [1.0, 0.5, 1.0, 1.0],
+            _ => [1.0; 4],
+        }
+    }
+
+    /// The WGSL of a material's texture slots for a pipeline variant that samples `slots` (bit i
+    /// for slot i): for each sampled slot its texture and sampler, and for every slot the two
+    /// functions the shaders read it with, `NAME_texel(uv0, uv1)` (a filtered sample) and
+    /// `NAME_texel_top(uv0, uv1)` (mip 0), which give [`neutral`] for a slot not sampled.
+    /// A variant thus binds only what it samples, as the Khronos Sample Viewer compiles in only
+    /// the maps a material has: a material with no extension pays no binding for them, and a
+    /// stage's texture and sampler limits (16 each on downlevel devices) bound the textures one
+    /// material samples rather than every slot the engine knows.
+    pub fn wgsl(slots: u32) -> String {
+        use std::fmt::Write;
+        let mut out = String::new();
+        for (i, name) in crate::ecs::TEXTURE_SLOTS.iter().enumerate() {
+            let sampled = slots & (1 << i) != 0;
+            let [r, g, b, a] = neutral(i);
+            let neutral = format!("vec4<f32>({r:?}, {g:?}, {b:?}, {a:?})");
+            if sampled {
+                let (t, s) = (texture(i as u32), sampler(i as u32));
+                let _ = writeln!(out, "@group(2) @binding({t}) var {name}_texture: texture_2d<f32>;");
+                let _ = writeln!(out, "@group(2) @binding({s}) var {name}_sampler: sampler;");
+            }
+            for (suffix, call) in [("", "textureSample"), ("_top", "textureSampleLevel")] {
+                let _ = writeln!(out, "fn {name}_texel{suffix}(uv0: vec2<f32>, uv1: vec2<f32>) -> vec4<f32> {{");
+                if sampled {
+                    let lod = if suffix.is_empty() { "" } else { ", 0.0" };
+                    let _ = writeln!(
+                        out,
+                        "    return {call}({name}_texture, {name}_sampler, slot_uv(uv0, uv1, {i}u){lod});"
+                    );
+                } else {
+                    let _ = writeln!(out, "    return {neutral};");
+                }
+                let _ = writeln!(out, "}}");
+            }
+        }
+        out
+    }
 }
 
 /// The bindings of the tonemap pass's group 2 ([`TONEMAP_INPUT`]), named as the WGSL variables.
@@ -159,12 +209,46 @@ pub mod gather {
         [("instances", INSTANCES), ("visible", VISIBLE), ("drawn", DRAWN), ("params", PARAMS)];
 }
 
+use std::collections::HashMap;
 use std::num::NonZeroU64;
+use std::sync::Mutex;
 
 use super::uniforms::{EnvironmentUniforms, FrameUniforms, LightsUniform, MaterialUniforms, ShadowUniforms};
 
 /// Number of texture/sampler pairs in the material group ([`crate::ecs::TEXTURE_SLOTS`]).
 pub const MATERIAL_TEXTURE_SLOTS: u32 = crate::ecs::TEXTURE_SLOTS.len() as u32;
+
+/// The bits of a variant's `TEXTURES` that name texture slots (bit i for slot i).
+pub const SLOT_BITS: u32 = (1 << MATERIAL_TEXTURE_SLOTS) - 1;
+
+/// Textures and samplers every PBR variant's fragment stage binds besides the material's: the
+/// shadow maps, the environment's three maps and its panorama; the shadow, environment and
+/// panorama samplers. A material may sample as many slots as the device's per-stage limits
+/// leave ([`material_slot_budget`]).
+pub const SCENE_STAGE_TEXTURES: u32 = 5;
+/// Samplers of the PBR fragment stage outside the material group (see [`SCENE_STAGE_TEXTURES`]).
+pub const SCENE_STAGE_SAMPLERS: u32 = 3;
+
+/// How many texture slots one material may sample on a device with `limits`: what the
+/// per-stage texture and sampler limits leave after the scene's own.
+pub fn material_slot_budget(limits: &wgpu::Limits) -> u32 {
+    let textures = limits.max_sampled_textures_per_shader_stage.saturating_sub(SCENE_STAGE_TEXTURES);
+    let samplers = limits.max_samplers_per_shader_stage.saturating_sub(SCENE_STAGE_SAMPLERS);
+    textures.min(samplers)
+}
+
+/// `slots` (bit i for slot i) with at most `budget` set: where a material samples more slots
+/// than the device can bind in one stage, the extensions' slots go first, the highest first
+/// (the core five last). Also the dropped slots.
+pub fn fit_slot_budget(slots: u32, budget: u32) -> (u32, u32) {
+    let mut kept = slots & SLOT_BITS;
+    let mut slot = MATERIAL_TEXTURE_SLOTS;
+    while kept.count_ones() > budget && slot > 0 {
+        slot -= 1;
+        kept &= !(1 << slot);
+    }
+    (kept, slots & SLOT_BITS & !kept)
+}
 
 /// The bind-group layouts of the scene passes, created once per renderer.
 #[derive(Debug)]
@@ -173,8 +257,8 @@ pub struct SceneLayouts {
     pub frame: wgpu::BindGroupLayout,
     /// Group 1 ([`ENVIRONMENT`]): the environment's uniforms, maps and samplers.
     pub environment: wgpu::BindGroupLayout,
-    /// Group 2 ([`MATERIAL`]): `MaterialUniforms` and [`MATERIAL_TEXTURE_SLOTS`] texture/sampler pairs.
-    pub material: wgpu::BindGroupLayout,
+    /// Group 2 ([`MATERIAL`]) by the texture slots a variant samples ([`SceneLayouts::material`]).
+    materials: Mutex<HashMap<u32, wgpu::BindGroupLayout>>,
 }
 
 /// A layout entry for a read-only storage buffer holding one `T`: how every value that steers a
@@ -231,7 +315,8 @@ pub(crate) fn buffer_entry<T>(
 }
 
 impl SceneLayouts {
-    /// Creates the three layouts on `device`.
+    /// Creates the frame and environment layouts on `device` (the material's are made per set of
+    /// slots, on first use).
     pub fn new(device: &wgpu::Device) -> Self {
         let all = wgpu::ShaderStages::VERTEX_FRAGMENT;
         let frame = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -297,30 +382,43 @@ impl SceneLayouts {
                 ),
             ],
         });
-        let mut material_entries =
-            vec![uniform_entry::<MaterialUniforms>(material::MATERIAL, wgpu::ShaderStages::FRAGMENT, false)];
-        for slot in 0..MATERIAL_TEXTURE_SLOTS {
-            material_entries.push(wgpu::BindGroupLayoutEntry {
-                binding: material::texture(slot),
-                visibility: wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Texture {
-                    sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                    view_dimension: wgpu::TextureViewDimension::D2,
-                    multisampled: false,
-                },
-                count: None,
-            });
-            material_entries.push(wgpu::BindGroupLayoutEntry {
-                binding: material::sampler(slot),
-                visibility: wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                count: None,
-            });
-        }
-        let material = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("scene::material_layout"),
-            entries: &material_entries,
-        });
-        Self { frame, environment, material }
+        Self { frame, environment, materials: Mutex::new(HashMap::new()) }
+    }
+
+    /// Group 2 ([`MATERIAL`]) for a variant sampling `slots` (bit i for texture slot i; bits past
+    /// [`MATERIAL_TEXTURE_SLOTS`] are ignored): `MaterialUniforms`, and a texture/sampler pair
+    /// for each slot in `slots` ([`material::wgsl`] declares the same). Made once per set.
+    pub fn material(&self, device: &wgpu::Device, slots: u32) -> wgpu::BindGroupLayout {
+        let slots = slots & SLOT_BITS;
+        let mut layouts = self.materials.lock().unwrap_or_else(|e| e.into_inner());
+        layouts
+            .entry(slots)
+            .or_insert_with(|| {
+                let mut entries =
+                    vec![uniform_entry::<MaterialUniforms>(material::MATERIAL, wgpu::ShaderStages::FRAGMENT, false)];
+                for slot in (0..MATERIAL_TEXTURE_SLOTS).filter(|i| slots & (1 << i) != 0) {
+                    entries.push(wgpu::BindGroupLayoutEntry {
+                        binding: material::texture(slot),
+                        visibility: wgpu::ShaderStages::FRAGMENT,
+                        ty: wgpu::BindingType::Texture {
+                            sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                            view_dimension: wgpu::TextureViewDimension::D2,
+                            multisampled: false,
+                        },
+                        count: None,
+                    });
+                    entries.push(wgpu::BindGroupLayoutEntry {
+                        binding: material::sampler(slot),
+                        visibility: wgpu::ShaderStages::FRAGMENT,
+                        ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                        count: None,
+                    });
+                }
+                device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                    label: Some(&format!("scene::material_layout({slots:b})")),
+                    entries: &entries,
+                })
+            })
+            .clone()
     }
 }

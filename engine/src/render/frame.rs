@@ -65,7 +65,7 @@ impl FramePasses {
         Ok(Self {
             shadow,
             shadow_views: Vec::new(),
-            pbr: PbrPass::new(device, &scene.layouts, samples),
+            pbr: PbrPass::new(samples),
             tonemap,
             ui: None,
             frame_uniforms,

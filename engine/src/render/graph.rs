@@ -58,7 +58,7 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
         let per_pixel = settings.wipe.is_some() || passes.pixel_window.is_some();
         let casts = (!views.is_empty()).then_some(scene.shadow_casters.as_slice());
         let variant = FrameVariant::new(settings, scene.environment_maps.lights, scene.light_set, casts, per_pixel);
-        passes.pbr.prepare(device, scene.instances.draws.iter().map(|d| d.key), variant);
+        passes.pbr.prepare(device, &scene.layouts, scene.instances.draws.iter().map(|d| d.key), variant);
         let look = ToneLook {
             tonemap: settings.tonemap,
             exposure_ev: settings.exposure_ev,

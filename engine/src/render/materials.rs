@@ -7,7 +7,7 @@
 use std::collections::HashMap;
 
 use super::bindings::material as bindings;
-use super::bindings::{MATERIAL_TEXTURE_SLOTS, SceneLayouts};
+use super::bindings::{MATERIAL_TEXTURE_SLOTS, SLOT_BITS, SceneLayouts, fit_slot_budget};
 use super::caches::TextureCache;
 use super::uniforms::{MaterialUniforms, UvTransformRows};
 use crate::ecs::{AlphaMode, PbrMaterial, SamplerSettings, TEXTURE_SLOTS, TextureHandle, TextureSlot, UvTransform};
@@ -109,8 +109,22 @@ pub struct MaterialVariant {
 }
 
 impl MaterialVariant {
-    fn of(m: &PbrMaterial, occlusion: OcclusionRead) -> Self {
-        let textures = occlusion.variant_flags(m);
+    /// The variant of `m` read as `occlusion` says, sampling at most `budget` slots
+    /// ([`fit_slot_budget`]: past it, the extensions' slots are left out, with a warning).
+    fn of(m: &PbrMaterial, occlusion: OcclusionRead, budget: u32) -> Self {
+        let flags = occlusion.variant_flags(m);
+        let (slots, dropped) = fit_slot_budget(u32::from(flags), budget);
+        if dropped != 0 {
+            let names: Vec<&str> =
+                (0..TEXTURE_SLOTS.len()).filter(|i| dropped & (1 << i) != 0).map(|i| TEXTURE_SLOTS[i]).collect();
+            log::warn!(
+                "a material samples {} texture slots, more than the {budget} this device binds in one shader \
+                 stage: drawn without its {} texture(s) (their factors still apply)",
+                (u32::from(flags) & SLOT_BITS).count_ones(),
+                names.join(", ")
+            );
+        }
+        let textures = (slots | (u32::from(flags) & !SLOT_BITS)) as u16;
         let identity = UvTransform::default().rows();
         let (mut uv1, mut uv_transformed) = (0u16, 0u16);
         for (i, slot) in m.texture_slots().iter().enumerate() {
@@ -166,12 +180,15 @@ pub fn material_data(m: &PbrMaterial) -> MaterialUniforms {
     }
 }
 
+#[derive(Clone, Copy)]
 /// What one material slot's bind group binds: the slot (its offset in the material buffer), the
 /// material's textures and how its occlusion is read.
 struct SlotBinding<'a> {
     slot: u32,
     material: &'a PbrMaterial,
     occlusion: OcclusionRead,
+    /// The slots bound (bit i for slot i): the variant's, or for the shadow pass its base colour's.
+    slots: u32,
 }
 
 /// The value that identifies a material: every field of [`PbrMaterial`] as bits, so that equal
@@ -265,6 +282,9 @@ struct MaterialEntry {
     /// Its PBR variant's constants ([`MaterialCache::variant`]).
     variant: MaterialVariant,
     bind_group: wgpu::BindGroup,
+    /// What the shadow pass binds for a masked or blended caster: the uniform and the base
+    /// colour's texture where the variant samples it (`ShadowKey`).
+    shadow_bind_group: Option<wgpu::BindGroup>,
     refs: u32,
 }
 
@@ -288,6 +308,8 @@ pub struct MaterialCache {
     /// By id (= slot).
     entries: Vec<Option<MaterialEntry>>,
     by_key: HashMap<MaterialKey, u32>,
+    /// Texture slots one material may sample on this device ([`super::bindings::material_slot_budget`]).
+    slot_budget: u32,
     /// Running counters of uniform writes and bind groups created.
     pub stats: MaterialStats,
 }
@@ -303,6 +325,7 @@ impl MaterialCache {
             free: Vec::new(),
             entries: Vec::new(),
             by_key: HashMap::new(),
+            slot_budget: super::bindings::material_slot_budget(&device.limits()),
             stats: MaterialStats::default(),
         }
     }
@@ -338,6 +361,11 @@ impl MaterialCache {
     /// The group-2 bind group of material `id` (its uniform slot and textures), if in use.
     pub fn bind_group(&self, id: u32) -> Option<&wgpu::BindGroup> {
         self.entry(id).map(|e| &e.bind_group)
+    }
+
+    /// The shadow pass's group 2 for material `id`, if in use and masked or blended.
+    pub fn shadow_bind_group(&self, id: u32) -> Option<&wgpu::BindGroup> {
+        self.entry(id).and_then(|e| e.shadow_bind_group.as_ref())
     }
 
     /// The material held in slot `id`, if the slot is in use.
@@ -379,12 +407,20 @@ impl MaterialCache {
         {
             occlusion = OcclusionRead::Own;
         }
-        let bind_group =
-            self.create_bind_group(device, layouts, textures, SlotBinding { slot: id, material, occlusion });
+        let variant = MaterialVariant::of(material, occlusion, self.slot_budget);
+        let slots = u32::from(variant.textures) & SLOT_BITS;
+        let binding = SlotBinding { slot: id, material, occlusion, slots };
+        let (bind_group, shadow_bind_group) = self.create_bind_groups(device, layouts, textures, binding);
         self.write(queue, id, material);
-        let variant = MaterialVariant::of(material, occlusion);
-        self.entries[id as usize] =
-            Some(MaterialEntry { key, material: *material, occlusion, variant, bind_group, refs: 1 });
+        self.entries[id as usize] = Some(MaterialEntry {
+            key,
+            material: *material,
+            occlusion,
+            variant,
+            bind_group,
+            shadow_bind_group,
+            refs: 1,
+        });
         self.by_key.insert(key, id);
         id
     }
@@ -405,7 +441,25 @@ impl MaterialCache {
         }
     }
 
-    /// The bind group of `binding.slot`, for `binding.material` read as `binding.occlusion` says.
+    /// The PBR pass's bind group of `binding` and, for a masked or blended material, the shadow
+    /// pass's (its base colour's texture alone).
+    fn create_bind_groups(
+        &mut self,
+        device: &wgpu::Device,
+        layouts: &SceneLayouts,
+        textures: &mut TextureCache,
+        binding: SlotBinding<'_>,
+    ) -> (wgpu::BindGroup, Option<wgpu::BindGroup>) {
+        let SlotBinding { slot, material, occlusion, slots } = binding;
+        let shadow = (material.alpha_mode != AlphaMode::Opaque).then(|| {
+            let binding = SlotBinding { slot, material, occlusion, slots: slots & 1 };
+            self.create_bind_group(device, layouts, textures, binding)
+        });
+        (self.create_bind_group(device, layouts, textures, binding), shadow)
+    }
+
+    /// The bind group of `binding.slot`, for `binding.material` read as `binding.occlusion` says,
+    /// binding the slots in `binding.slots`.
     fn create_bind_group(
         &mut self,
         device: &wgpu::Device,
@@ -413,10 +467,11 @@ impl MaterialCache {
         textures: &mut TextureCache,
         binding: SlotBinding<'_>,
     ) -> wgpu::BindGroup {
-        let SlotBinding { slot, material, occlusion } = binding;
+        let SlotBinding { slot, material, occlusion, slots } = binding;
         self.stats.bind_groups_created += 1;
         let handles = material.texture_slots();
         let samplers: Vec<wgpu::Sampler> = handles.iter().map(|s| textures.sampler(device, s.sampler)).collect();
+        let layout = layouts.material(device, slots);
         let mut resolved: Vec<&wgpu::TextureView> =
             handles.iter().enumerate().map(|(i, s)| &textures.resolve(i, s.texture).view).collect();
         if let OcclusionRead::Packed(a, b) = occlusion
@@ -432,7 +487,8 @@ impl MaterialCache {
                 size: wgpu::BufferSize::new(std::mem::size_of::<MaterialUniforms>() as u64),
             }),
         }];
-        for (i, texture) in resolved.iter().enumerate().take(MATERIAL_TEXTURE_SLOTS as usize) {
+        let bound = resolved.iter().enumerate().take(MATERIAL_TEXTURE_SLOTS as usize);
+        for (i, texture) in bound.filter(|(i, _)| slots & (1 << i) != 0) {
             entries.push(wgpu::BindGroupEntry {
                 binding: bindings::texture(i as u32),
                 resource: wgpu::BindingResource::TextureView(texture),
@@ -444,7 +500,7 @@ impl MaterialCache {
         }
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("material::bind_group"),
-            layout: &layouts.material,
+            layout: &layout,
             entries: &entries,
         })
     }
@@ -471,16 +527,16 @@ impl MaterialCache {
             self.capacity *= 2;
             self.buffer = Self::create_buffer(device, self.capacity);
             for id in 0..self.entries.len() as u32 {
-                let Some((material, occlusion)) = self.entry(id).map(|e| (e.material, e.occlusion)) else { continue };
-                let bind_group = self.create_bind_group(
-                    device,
-                    layouts,
-                    textures,
-                    SlotBinding { slot: id, material: &material, occlusion },
-                );
+                let Some((material, occlusion, variant)) = self.entry(id).map(|e| (e.material, e.occlusion, e.variant))
+                else {
+                    continue;
+                };
+                let slots = u32::from(variant.textures) & SLOT_BITS;
+                let binding = SlotBinding { slot: id, material: &material, occlusion, slots };
+                let groups = self.create_bind_groups(device, layouts, textures, binding);
                 self.write(queue, id, &material);
                 if let Some(Some(e)) = self.entries.get_mut(id as usize) {
-                    e.bind_group = bind_group;
+                    (e.bind_group, e.shadow_bind_group) = groups;
                 }
             }
         }

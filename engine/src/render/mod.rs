@@ -197,11 +197,11 @@ impl Renderer {
         }
         let gpu = self.gpu.clone();
         let device = &gpu.device;
-        let (passes, layouts) = (&mut self.passes, &self.scene.layouts);
+        let passes = &mut self.passes;
         gpu.scoped("changing the MSAA samples", || -> Result<()> {
             passes.targets = FrameTargets::new(&gpu, passes.targets.width, passes.targets.height, samples)?;
             passes.tonemap.resize(device, &passes.targets);
-            passes.pbr = PbrPass::new(device, layouts, samples);
+            passes.pbr = PbrPass::new(samples);
             // The probe's targets are made again with the new count.
             passes.probe = None;
             Ok(())

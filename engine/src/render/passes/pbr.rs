@@ -19,7 +19,7 @@
 
 use std::collections::HashMap;
 
-use super::super::bindings::{ENVIRONMENT, FRAME, SceneLayouts};
+use super::super::bindings::{ENVIRONMENT, FRAME, SLOT_BITS, SceneLayouts};
 use super::super::frame::PassContext;
 #[cfg(doc)]
 use super::super::instances::InstanceTable;
@@ -193,8 +193,9 @@ pub struct Draw {
 /// The PBR forward pass: its shader, pipeline layout and pipeline variants, built on first use.
 #[derive(Debug)]
 pub struct PbrPass {
-    module: wgpu::ShaderModule,
-    layout: wgpu::PipelineLayout,
+    /// The module and pipeline layout of each set of sampled texture slots
+    /// (`bindings::material::wgsl`, `SceneLayouts::material`), made on first use.
+    modules: HashMap<u32, (wgpu::ShaderModule, wgpu::PipelineLayout)>,
     samples: u32,
     pipelines: HashMap<VariantKey, wgpu::RenderPipeline>,
 }
@@ -202,14 +203,8 @@ pub struct PbrPass {
 impl PbrPass {
     /// A pass drawing into targets of `samples` samples per pixel (MSAA; 1 for none); no pipelines
     /// are built yet.
-    pub fn new(device: &wgpu::Device, layouts: &SceneLayouts, samples: u32) -> Self {
-        let module = shaders::PBR.create(device);
-        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("pbr::pipeline_layout"),
-            bind_group_layouts: &[Some(&layouts.frame), Some(&layouts.environment), Some(&layouts.material)],
-            immediate_size: 0,
-        });
-        Self { module, layout, samples, pipelines: HashMap::new() }
+    pub fn new(samples: u32) -> Self {
+        Self { modules: HashMap::new(), samples, pipelines: HashMap::new() }
     }
 
     /// Number of pipeline variants built so far.
@@ -218,12 +213,31 @@ impl PbrPass {
     }
 
     /// Builds the pipelines for `keys` in the frame variant `frame`, where they do not exist yet.
-    pub fn prepare(&mut self, device: &wgpu::Device, keys: impl IntoIterator<Item = PipelineKey>, frame: FrameVariant) {
+    pub fn prepare(
+        &mut self,
+        device: &wgpu::Device,
+        layouts: &SceneLayouts,
+        keys: impl IntoIterator<Item = PipelineKey>,
+        frame: FrameVariant,
+    ) {
         for key in keys {
             if self.pipelines.contains_key(&(key, frame)) {
                 continue;
             }
-            let pipeline = self.create_pipeline(device, key, frame);
+            let slots = u32::from(key.textures) & SLOT_BITS;
+            let (module, layout) = self.modules.entry(slots).or_insert_with(|| {
+                let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                    label: Some("pbr::pipeline_layout"),
+                    bind_group_layouts: &[
+                        Some(&layouts.frame),
+                        Some(&layouts.environment),
+                        Some(&layouts.material(device, slots)),
+                    ],
+                    immediate_size: 0,
+                });
+                (shaders::PBR.create_for(device, slots), layout)
+            });
+            let pipeline = Self::create_pipeline(device, (module, layout), self.samples, key, frame);
             self.pipelines.insert((key, frame), pipeline);
         }
     }
@@ -256,7 +270,13 @@ impl PbrPass {
         ]
     }
 
-    fn create_pipeline(&self, device: &wgpu::Device, key: PipelineKey, frame: FrameVariant) -> wgpu::RenderPipeline {
+    fn create_pipeline(
+        device: &wgpu::Device,
+        (module, layout): (&wgpu::ShaderModule, &wgpu::PipelineLayout),
+        samples: u32,
+        key: PipelineKey,
+        frame: FrameVariant,
+    ) -> wgpu::RenderPipeline {
         let label = format!(
             "pbr::pipeline(blend={}, double_sided={}, mirrored={}, masked={}, unlit={}, clearcoat={}, anisotropy={}, textures={:012b}, uv1={:011b}, uv_transformed={:011b}, environment={}, shading={:?}, lights={:?}, shadows={:?})",
             key.blend,
@@ -277,9 +297,9 @@ impl PbrPass {
         let constants = Self::pipeline_constants(key, frame);
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some(&label),
-            layout: Some(&self.layout),
+            layout: Some(layout),
             vertex: wgpu::VertexState {
-                module: &self.module,
+                module,
                 entry_point: Some("vs_main"),
                 compilation_options: Default::default(),
                 buffers: &[Some(vertex_layout()), Some(instance_layout())],
@@ -297,9 +317,9 @@ impl PbrPass {
                 stencil: Default::default(),
                 bias: Default::default(),
             }),
-            multisample: wgpu::MultisampleState { count: self.samples, ..Default::default() },
+            multisample: wgpu::MultisampleState { count: samples, ..Default::default() },
             fragment: Some(wgpu::FragmentState {
-                module: &self.module,
+                module,
                 entry_point: Some("fs_main"),
                 compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
                 targets: &[Some(wgpu::ColorTargetState {

@@ -76,9 +76,12 @@ struct Maps {
 /// The shadow pass: its maps, their sampler and uniforms, the caster views and the pipelines.
 #[derive(Debug)]
 pub struct ShadowPass {
-    module: wgpu::ShaderModule,
+    /// By `ShadowKey::textures`: the module without and with the base colour's texture.
+    modules: [wgpu::ShaderModule; 2],
     opaque_layout: wgpu::PipelineLayout,
-    alpha_layout: wgpu::PipelineLayout,
+    /// By `ShadowKey::textures`, for masked and blended casters: group 2 is the material's
+    /// shadow bind group (`MaterialCache::shadow_bind_group`).
+    alpha_layouts: [wgpu::PipelineLayout; 2],
     views_buffer: wgpu::Buffer,
     views_bind_group: wgpu::BindGroup,
     pipelines: HashMap<ShadowKey, wgpu::RenderPipeline>,
@@ -99,7 +102,7 @@ pub struct ShadowPass {
 impl ShadowPass {
     /// The pass on `device`, with two 1x1 layers until a light casts.
     pub fn new(device: &wgpu::Device, layouts: &SceneLayouts) -> Self {
-        let module = shaders::SHADOW.create(device);
+        let modules = [0, 1].map(|slots| shaders::SHADOW.create_for(device, slots));
         let view_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("shadow::view_layout"),
             entries: &[buffer_entry::<CasterView>(
@@ -114,10 +117,12 @@ impl ShadowPass {
             bind_group_layouts: &[Some(&view_layout)],
             immediate_size: 0,
         });
-        let alpha_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("shadow::alpha_layout"),
-            bind_group_layouts: &[Some(&view_layout), None, Some(&layouts.material)],
-            immediate_size: 0,
+        let alpha_layouts = [0, 1].map(|slots| {
+            device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("shadow::alpha_layout"),
+                bind_group_layouts: &[Some(&view_layout), None, Some(&layouts.material(device, slots))],
+                immediate_size: 0,
+            })
         });
         let views_buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("shadow::views"),
@@ -147,9 +152,9 @@ impl ShadowPass {
             ..Default::default()
         });
         Self {
-            module,
+            modules,
             opaque_layout,
-            alpha_layout,
+            alpha_layouts,
             views_buffer,
             views_bind_group,
             pipelines: HashMap::new(),
@@ -249,11 +254,13 @@ impl ShadowPass {
             ("UV_TRANSFORMS", f64::from(key.uv_transformed)),
         ];
         let alpha = key.alpha != 0;
+        let textured = usize::from(key.textures & 1);
+        let module = &self.modules[textured];
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some(&label),
-            layout: Some(if alpha { &self.alpha_layout } else { &self.opaque_layout }),
+            layout: Some(if alpha { &self.alpha_layouts[textured] } else { &self.opaque_layout }),
             vertex: wgpu::VertexState {
-                module: &self.module,
+                module,
                 entry_point: Some("vs_main"),
                 compilation_options: Default::default(),
                 buffers: &[Some(vertex_layout()), Some(instance_layout())],
@@ -272,7 +279,7 @@ impl ShadowPass {
             }),
             multisample: Default::default(),
             fragment: alpha.then(|| wgpu::FragmentState {
-                module: &self.module,
+                module,
                 entry_point: Some("fs_main"),
                 compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
                 targets: &[],
@@ -312,7 +319,7 @@ impl ShadowPass {
                 // Only masked and blended casters read their material (for the alpha).
                 let material = match key.alpha {
                     0 => None,
-                    _ => match materials.bind_group(draw.material) {
+                    _ => match materials.shadow_bind_group(draw.material) {
                         Some(group) => Some((draw.material, group)),
                         None => continue,
                     },
