@@ -78,6 +78,9 @@ const MODE_SPECULAR_COLOR: u32 = 35u;
 const MODE_IOR: u32 = 36u;
 const MODE_ANISOTROPY_STRENGTH: u32 = 37u;
 const MODE_ANISOTROPY_DIRECTION: u32 = 38u;
+const MODE_IRIDESCENCE_FRESNEL: u32 = 39u;
+const MODE_IRIDESCENCE_FACTOR: u32 = 40u;
+const MODE_IRIDESCENCE_THICKNESS: u32 = 41u;
 
 
 
@@ -273,6 +276,9 @@ struct MaterialSamples {
     clearcoat_normal: vec3<f32>,
     // KHR_materials_anisotropy: direction (RG, in [0, 1]) and strength (B).
     anisotropy: vec3<f32>,
+    // KHR_materials_iridescence: factor (R) and where the thickness lies in its range (G).
+    iridescence: f32,
+    iridescence_thickness: f32,
 }
 
 // Every texture is sampled here, before any discard: implicit-derivative sampling must stay in
@@ -293,6 +299,8 @@ fn sample_material(in: VertexOutput) -> MaterialSamples {
     m.clearcoat_roughness = clearcoat_roughness_texel(in.uv0, in.uv1).g;
     m.clearcoat_normal = clearcoat_normal_texel(in.uv0, in.uv1).xyz * 2.0 - 1.0;
     m.anisotropy = anisotropy_texel(in.uv0, in.uv1).rgb;
+    m.iridescence = iridescence_texel(in.uv0, in.uv1).r;
+    m.iridescence_thickness = iridescence_thickness_texel(in.uv0, in.uv1).g;
     return m;
 }
 
@@ -362,6 +370,10 @@ struct Surface {
     anisotropy: f32,
     anisotropic_t: vec3<f32>,
     anisotropic_b: vec3<f32>,
+    // KHR_materials_iridescence: factor and film thickness in nm (0 in the variant without it;
+    // the film's Fresnel is in `reflect`).
+    iridescence: f32,
+    iridescence_thickness: f32,
 }
 
 fn surface_at(in: VertexOutput, front_facing: bool, m: MaterialSamples, base: vec4<f32>) -> Surface {
@@ -394,6 +406,9 @@ fn surface_at(in: VertexOutput, front_facing: bool, m: MaterialSamples, base: ve
     }
     if (ANISOTROPY) {
         s = anisotropy_at(m, s);
+    }
+    if (IRIDESCENCE) {
+        s = iridescence_at(m, s);
     }
     return s;
 }
@@ -552,6 +567,9 @@ fn mode_radiance(mode: u32, s: Surface, lit: Lighting, uv0: vec2<f32>) -> vec3<f
         case MODE_IOR: { return vec3<f32>(clamp((material.ior - 1.0) * 0.5, 0.0, 1.0)); }
         case MODE_ANISOTROPY_STRENGTH: { return vec3<f32>(s.anisotropy); }
         case MODE_ANISOTROPY_DIRECTION: { return select(vec3<f32>(0.0), s.anisotropic_t * 0.5 + 0.5, ANISOTROPY); }
+        case MODE_IRIDESCENCE_FRESNEL: { return select(vec3<f32>(0.0), s.reflect.film, IRIDESCENCE); }
+        case MODE_IRIDESCENCE_FACTOR: { return vec3<f32>(s.iridescence); }
+        case MODE_IRIDESCENCE_THICKNESS: { return vec3<f32>(s.iridescence_thickness / 1000.0); }
         default: { return vec3<f32>(0.0); }
     }
 }

@@ -95,6 +95,7 @@ modes! {
     SpecularOcclusion = 15, "specular-occlusion", Term, Raw, "specular occlusion from ambient occlusion, N.V and roughness (Lagarde 2014)";
     Shadow = 26, "shadow", Term, Raw, "visibility of the first light: 1 lit, 0 in its shadow (its shadow map; 1 where it casts none)";
     ClearcoatFresnel = 30, "clearcoat-fresnel", Term, Raw, "the coat's layering weight, factor x Schlick(0.04) at Nc.V: it takes this and leaves the rest (1 - it) to what lies under";
+    IridescenceFresnel = 39, "iridescence-fresnel", Term, Raw, "the thin film's reflectance at N.V (KHR_materials_iridescence), which every lobe's F mixes in by the iridescence factor; black without a film";
     BaseColor = 16, "base-color", Input, Color, "base colour factor x texture x vertex colour (linear, shown sRGB-encoded)";
     Metallic = 17, "metallic", Input, Raw, "metalness factor x texture (B)";
     Roughness = 18, "roughness", Input, Raw, "perceptual roughness factor x texture (G)";
@@ -113,6 +114,8 @@ modes! {
     ClearcoatNormal = 33, "clearcoat-normal", Input, Raw, "the coat's normal (its own normal map, else the geometry's), world space, as n x 0.5 + 0.5; black without a coat";
     AnisotropyStrength = 37, "anisotropy-strength", Input, Raw, "anisotropy strength (KHR_materials_anisotropy) factor x texture (B); 0 isotropic";
     AnisotropyDirection = 38, "anisotropy-direction", Input, Raw, "the direction the specular lobe is stretched along, world space, as t x 0.5 + 0.5; black when isotropic";
+    IridescenceFactor = 40, "iridescence-factor", Input, Raw, "iridescence factor (KHR_materials_iridescence) x texture (R); 0 without a film";
+    IridescenceThickness = 41, "iridescence-thickness", Input, Raw, "the film's thickness, mix(minimum, maximum, texture G), as nm / 1000; 0 without a film";
 }
 
 impl ShadingMode {

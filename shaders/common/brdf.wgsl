@@ -44,12 +44,20 @@ fn F_Schlick(f0: vec3<f32>, f90: vec3<f32>, v_dot_h: f32) -> vec3<f32> {
     return f0 + (f90 - f0) * f;
 }
 
+// KHR_materials_iridescence: the PBR variant whose Fresnel mixes in a thin film's
+// (iridescence.wgsl); the bake shaders that share this file never set it.
+override IRIDESCENCE: bool = false;
+
 // The core material's reflectance at normal and at grazing incidence: a dielectric's F0 is
 // ((ior - 1) / (ior + 1))^2 tinted by KHR_materials_specular's colour (at most 1), and its F0
-// and F90 are scaled by the specular strength; a metal's are its base colour and 1.
+// and F90 are scaled by the specular strength; a metal's are its base colour and 1. With
+// IRIDESCENCE, every Fresnel term becomes mix(F, film, film_weight): the film's reflectance at
+// N.V and the iridescence factor (0 elsewhere).
 struct Reflectance {
     f0: vec3<f32>,
     f90: vec3<f32>,
+    film: vec3<f32>,
+    film_weight: f32,
 }
 
 fn reflectance(base_color: vec3<f32>, metallic: f32, ior: f32, specular: f32, specular_color: vec3<f32>) -> Reflectance {
@@ -114,6 +122,9 @@ fn brdf_lobes(
     let roughness = clamp(perceptual_roughness, MIN_ROUGHNESS, 1.0);
     let alpha = roughness * roughness;
     lobes.f = F_Schlick(refl.f0, refl.f90, v_dot_h);
+    if (IRIDESCENCE) {
+        lobes.f = mix(lobes.f, refl.film, refl.film_weight);
+    }
     lobes.d = D_GGX(n_dot_h, alpha);
     let vis = visibility(n_dot_v, n_dot_l, roughness, alpha, visibility_variant);
     lobes.g = vis * 4.0 * n_dot_l * n_dot_v;

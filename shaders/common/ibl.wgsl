@@ -38,7 +38,11 @@ fn indirect_light(n: vec3<f32>, v: vec3<f32>, base_color: vec3<f32>, metallic: f
     let f0 = reflect_at.f0;
     let lut = textureSampleLevel(brdf_lut, environment_sampler, vec2<f32>(n_dot_v, roughness), 0.0).rgb;
     // Single scattering: F0 A + F90 B; its F0 = F90 = 1 albedo E_ss = A + B.
-    let fss_ess = f0 * lut.r + reflect_at.f90 * lut.g;
+    var fss_ess = f0 * lut.r + reflect_at.f90 * lut.g;
+    if (IRIDESCENCE) {
+        // The film's Fresnel, taken at N.V, is constant over the lobe: its albedo is film (A + B).
+        fss_ess = mix(fss_ess, reflect_at.film * (lut.r + lut.g), reflect_at.film_weight);
+    }
     var fms_ems = vec3<f32>(0.0);
     if (multiscatter) {
         let e_ms = 1.0 - lut.b;

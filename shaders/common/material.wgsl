@@ -8,13 +8,13 @@
 // declares only the slots it samples (the NAME_texel functions below). With
 // OCCLUSION_IN_METALLIC_ROUGHNESS the occlusion bit is clear and occlusion is the
 // metallic-roughness texel's R (one texture holds both: materials.rs, OcclusionRead).
-override TEXTURES: u32 = 2047u;
+override TEXTURES: u32 = 8191u;
 
 // Of the sampled slots (bit i for slot i), those that read TEXCOORD_1, and those with a
 // KHR_texture_transform other than the identity (PipelineKey::uv1, uv_transformed): each slot's
 // UV set and transform are constants of the variant, not a per-pixel select.
 override UV1_SLOTS: u32 = 0u;
-override UV_TRANSFORMS: u32 = 2047u;
+override UV_TRANSFORMS: u32 = 8191u;
 
 const TEXTURE_BASE_COLOR: u32 = 1u;
 const TEXTURE_METALLIC_ROUGHNESS: u32 = 2u;
@@ -27,7 +27,9 @@ const TEXTURE_CLEARCOAT: u32 = 128u;
 const TEXTURE_CLEARCOAT_ROUGHNESS: u32 = 256u;
 const TEXTURE_CLEARCOAT_NORMAL: u32 = 512u;
 const TEXTURE_ANISOTROPY: u32 = 1024u;
-const OCCLUSION_IN_METALLIC_ROUGHNESS: u32 = 2048u;
+const TEXTURE_IRIDESCENCE: u32 = 2048u;
+const TEXTURE_IRIDESCENCE_THICKNESS: u32 = 4096u;
+const OCCLUSION_IN_METALLIC_ROUGHNESS: u32 = 8192u;
 
 // A KHR_texture_transform as the rows of its 2x3 matrix: uv' = (dot(u, (uv, 1)), dot(v, (uv, 1))).
 struct UvTransformRows {
@@ -57,9 +59,14 @@ struct MaterialUniforms {
     // KHR_materials_anisotropy: strength, and rotation from the tangent (radians).
     anisotropy_strength: f32,
     anisotropy_rotation: f32,
+    // KHR_materials_iridescence: factor, the film's index, and its thickness range (nm).
+    iridescence: f32,
+    iridescence_ior: f32,
+    iridescence_thickness_min: f32,
+    iridescence_thickness_max: f32,
     _pad0: f32,
     // KHR_texture_transform per slot (TEXTURE_* order).
-    uv_transforms: array<UvTransformRows, 11>,
+    uv_transforms: array<UvTransformRows, 13>,
 }
 
 @group(2) @binding(0) var<uniform> material: MaterialUniforms;

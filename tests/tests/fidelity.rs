@@ -1,6 +1,6 @@
 //! How far the raster path is from the reference renderer on the same scene: the 7x7 sphere grid
 //! under two panoramas, DamagedHelmet under one and the material extensions' grids (clear coat;
-//! specular and IOR; anisotropy) under the beach, small images, each asserting mean FLIP <= 0.05
+//! specular and IOR; anisotropy; iridescence) under the beach, small images, each asserting mean FLIP <= 0.05
 //! (the anisotropy grid: its measured 0.074, bounded at 0.085) and printing its numbers. The raster side has multiple-scattering compensation off:
 //! the reference computes single scattering, which is what the split sum approximates (the
 //! compensation adds energy on purpose; docs/fidelity.md measures it too). The background is a
@@ -105,5 +105,14 @@ fn anisotropy_grid_stays_within_its_measured_error() {
     // improve.
     if let Some(flip) = fidelity("anisotropy-grid", FigureSource::AnisotropyGrid, "spiaggia_di_mondello_1k.hdr", 64) {
         assert!(flip <= 0.085, "mean FLIP {flip}");
+    }
+}
+
+#[test]
+fn iridescence_grid_is_close_to_the_reference() {
+    // The raster path takes the film's reflectance at N.V per pixel, the reference at each
+    // microfacet's V.H (docs/fidelity.md, "Iridescence").
+    if let Some(flip) = fidelity("iridescence-grid", FigureSource::IridescenceGrid, "spiaggia_di_mondello_1k.hdr", 64) {
+        assert!(flip <= 0.05, "mean FLIP {flip}");
     }
 }

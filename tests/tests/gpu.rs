@@ -32,6 +32,7 @@ const GREY_SIDE: brdf::BrdfMaterial = brdf::BrdfMaterial {
     ior: 1.5,
     specular_color: DVec3::ONE,
     anisotropy: None,
+    thin_film: None,
 };
 /// The default BRDF variants.
 const LAMBERT_SMITH: brdf::BrdfVariants =

@@ -328,6 +328,7 @@ fn pipeline_constants_name_the_shaders_overrides() {
         uv_transformed: 0,
         clearcoat: false,
         anisotropy: false,
+        iridescence: false,
     };
     let frame = FrameVariant::new(&engine::RenderSettings::default(), true, LightSet::default(), None, false);
     let set: BTreeSet<String> =

@@ -67,6 +67,14 @@ pub enum Property {
     AnisotropyStrength,
     /// A material's anisotropy rotation (1).
     AnisotropyRotation,
+    /// A material's `KHR_materials_iridescence` factor (1).
+    Iridescence,
+    /// A material's iridescence film index (1).
+    IridescenceIor,
+    /// A material's iridescence film's thinnest thickness, nanometres (1).
+    IridescenceThicknessMin,
+    /// A material's iridescence film's thickest thickness, nanometres (1).
+    IridescenceThicknessMax,
     /// A light's colour (3).
     LightColor,
     /// A light's intensity (1).
@@ -343,6 +351,10 @@ fn write(world: &hecs::World, targets: &AnimationTargets, channel: &Channel, val
                     Property::ClearcoatRoughness => m.clearcoat_roughness = value[0].clamp(0.0, 1.0),
                     Property::AnisotropyStrength => m.anisotropy_strength = value[0].clamp(0.0, 1.0),
                     Property::AnisotropyRotation => m.anisotropy_rotation = value[0],
+                    Property::Iridescence => m.iridescence = value[0].clamp(0.0, 1.0),
+                    Property::IridescenceIor => m.iridescence_ior = value[0].max(1.0),
+                    Property::IridescenceThicknessMin => m.iridescence_thickness_min = value[0].max(0.0),
+                    Property::IridescenceThicknessMax => m.iridescence_thickness_max = value[0].max(0.0),
                     Property::AlphaCutoff => {
                         if let crate::ecs::AlphaMode::Mask { cutoff } = &mut m.alpha_mode {
                             *cutoff = value[0];

@@ -250,7 +250,7 @@ pub struct TextureSlot {
 
 /// A material's texture slots, in binding order ([`PbrMaterial::texture_slots`]), by the name
 /// their WGSL variables have (`NAME_texture`, `NAME_sampler`).
-pub const TEXTURE_SLOTS: [&str; 11] = [
+pub const TEXTURE_SLOTS: [&str; 13] = [
     "base_color",
     "metallic_roughness",
     "normal",
@@ -262,11 +262,13 @@ pub const TEXTURE_SLOTS: [&str; 11] = [
     "clearcoat_roughness",
     "clearcoat_normal",
     "anisotropy",
+    "iridescence",
+    "iridescence_thickness",
 ];
 
 /// The glTF 2.0 metallic-roughness material and the Khronos extensions this engine renders
-/// (`KHR_materials_ior`, `_specular`, `_clearcoat`, `_anisotropy`). Factors multiply their
-/// textures.
+/// (`KHR_materials_ior`, `_specular`, `_clearcoat`, `_anisotropy`, `_iridescence`). Factors
+/// multiply their textures.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PbrMaterial {
     /// Linear RGB and alpha.
@@ -314,6 +316,17 @@ pub struct PbrMaterial {
     pub anisotropy_strength: f32,
     /// `anisotropyRotation`: the direction's angle from the tangent, counter-clockwise, radians.
     pub anisotropy_rotation: f32,
+    /// `KHR_materials_iridescence`'s `iridescenceFactor` (0, none, by default): the weight of a
+    /// thin dielectric film's interference on the Fresnel term.
+    pub iridescence: f32,
+    /// The film's index of refraction (`iridescenceIor`, 1.3 by default).
+    pub iridescence_ior: f32,
+    /// The film's thickness in nanometres where the thickness texture's G is 0
+    /// (`iridescenceThicknessMinimum`, 100 by default).
+    pub iridescence_thickness_min: f32,
+    /// The film's thickness in nanometres where the thickness texture's G is 1, and everywhere
+    /// without that texture (`iridescenceThicknessMaximum`, 400 by default).
+    pub iridescence_thickness_max: f32,
     /// sRGB-encoded texture, sampled through an sRGB format.
     pub base_color_texture: TextureSlot,
     /// Linear; G = roughness, B = metalness.
@@ -338,6 +351,11 @@ pub struct PbrMaterial {
     /// Linear; RG = the anisotropy direction in tangent space (x 2 - 1), B = strength
     /// (`anisotropyTexture`).
     pub anisotropy_texture: TextureSlot,
+    /// Linear; R = iridescence factor (`iridescenceTexture`).
+    pub iridescence_texture: TextureSlot,
+    /// Linear; G = where the film's thickness lies between its minimum and maximum
+    /// (`iridescenceThicknessTexture`).
+    pub iridescence_thickness_texture: TextureSlot,
 }
 
 impl Default for PbrMaterial {
@@ -363,6 +381,10 @@ impl Default for PbrMaterial {
             clearcoat_normal_scale: 1.0,
             anisotropy_strength: 0.0,
             anisotropy_rotation: 0.0,
+            iridescence: 0.0,
+            iridescence_ior: 1.3,
+            iridescence_thickness_min: 100.0,
+            iridescence_thickness_max: 400.0,
             base_color_texture: TextureSlot::default(),
             metallic_roughness_texture: TextureSlot::default(),
             normal_texture: TextureSlot::default(),
@@ -374,6 +396,8 @@ impl Default for PbrMaterial {
             clearcoat_roughness_texture: TextureSlot::default(),
             clearcoat_normal_texture: TextureSlot::default(),
             anisotropy_texture: TextureSlot::default(),
+            iridescence_texture: TextureSlot::default(),
+            iridescence_thickness_texture: TextureSlot::default(),
         }
     }
 }
@@ -398,6 +422,8 @@ impl PbrMaterial {
             &self.clearcoat_roughness_texture,
             &self.clearcoat_normal_texture,
             &self.anisotropy_texture,
+            &self.iridescence_texture,
+            &self.iridescence_thickness_texture,
         ]
     }
 
@@ -415,6 +441,8 @@ impl PbrMaterial {
             &mut self.clearcoat_roughness_texture,
             &mut self.clearcoat_normal_texture,
             &mut self.anisotropy_texture,
+            &mut self.iridescence_texture,
+            &mut self.iridescence_thickness_texture,
         ]
     }
 
@@ -428,6 +456,12 @@ impl PbrMaterial {
     /// 0): the PBR pipeline variant with the anisotropic specular lobe.
     pub fn has_anisotropy(&self) -> bool {
         self.anisotropy_strength > 0.0
+    }
+
+    /// Whether the material is iridescent (`KHR_materials_iridescence` with a factor above 0):
+    /// the PBR pipeline variant with the thin film's Fresnel.
+    pub fn has_iridescence(&self) -> bool {
+        self.iridescence > 0.0
     }
 }
 

@@ -91,6 +91,7 @@ pub const PBR: ShaderModuleSource = ShaderModuleSource {
         MATERIAL,
         shader_file!("clearcoat.wgsl"),
         shader_file!("anisotropy.wgsl"),
+        shader_file!("iridescence.wgsl"),
         shader_file!("pbr.wgsl"),
     ],
     generated: Some(crate::render::bindings::material::wgsl),

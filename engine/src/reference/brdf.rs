@@ -3,6 +3,7 @@
 use glam::DVec3;
 
 use super::anisotropic::{AnisotropicGgx, Anisotropy};
+use super::thin_film::ThinFilm;
 use crate::settings::{Diffuse, Visibility};
 
 const PI: f64 = std::f64::consts::PI;
@@ -87,6 +88,9 @@ pub struct BrdfMaterial {
     pub specular_color: DVec3,
     /// `KHR_materials_anisotropy`: the specular lobe's stretch (`None`: isotropic).
     pub anisotropy: Option<Anisotropy>,
+    /// `KHR_materials_iridescence`: a thin film whose reflectance the Fresnel term mixes in
+    /// (`None`: no film).
+    pub thin_film: Option<ThinFilm>,
 }
 
 impl BrdfMaterial {
@@ -100,6 +104,7 @@ impl BrdfMaterial {
             ior: 1.5,
             specular_color: DVec3::ONE,
             anisotropy: None,
+            thin_film: None,
         }
     }
 
@@ -115,6 +120,16 @@ impl BrdfMaterial {
     /// Reflectance at grazing incidence: the specular weight for a dielectric, 1 for a metal.
     pub fn f90(&self) -> DVec3 {
         DVec3::splat(self.specular + (1.0 - self.specular) * self.metallic)
+    }
+
+    /// The Fresnel term at `v_dot_h`: Schlick's from [`Self::f0`] to [`Self::f90`], with the thin
+    /// film's reflectance at the same angle mixed in by its factor where there is one.
+    pub fn fresnel(&self, v_dot_h: f64) -> DVec3 {
+        let f = f_schlick_f90(self.f0(), self.f90(), v_dot_h);
+        match self.thin_film {
+            Some(film) => film.mix(f, v_dot_h, self.f0()),
+            None => f,
+        }
     }
 }
 
@@ -140,7 +155,7 @@ pub fn lobes(n: DVec3, v: DVec3, l: DVec3, m: BrdfMaterial, variants: BrdfVarian
     let roughness = perceptual_roughness.clamp(MIN_ROUGHNESS, 1.0);
     let alpha = roughness * roughness;
     let v_dot_h = v.dot(h).clamp(0.0, 1.0);
-    let f = f_schlick_f90(m.f0(), m.f90(), v_dot_h);
+    let f = m.fresnel(v_dot_h);
     let vis = match visibility {
         Visibility::SmithCorrelated => v_smith_ggx_correlated(n_dot_v, n_dot_l, alpha),
         Visibility::SchlickGgx => v_schlick_ggx(n_dot_v, n_dot_l, roughness),

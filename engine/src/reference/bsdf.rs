@@ -194,7 +194,7 @@ impl Bsdf {
         let n_dot_v = n.dot(v).clamp(1e-4, 1.0);
         let multiscatter =
             if inputs.multiscatter { MultiscatterLobe::new(&m, inputs.variants.visibility, n_dot_v) } else { None };
-        let specular = sampling::luminance(brdf::f_schlick_f90(m.f0(), m.f90(), n_dot_v));
+        let specular = sampling::luminance(m.fresnel(n_dot_v));
         let diffuse = sampling::luminance(m.base_color * (1.0 - m.metallic)) * (1.0 - specular);
         let cosine = diffuse + multiscatter.map_or(0.0, |ms| sampling::luminance(ms.albedo()));
         // In proportion to the lobes' estimated albedos; a diffuse lobe and the specular lobe

@@ -269,6 +269,16 @@ impl Tracer<'_> {
             ShadingMode::Ior => return DVec3::splat(((s.ior - 1.0) * 0.5).clamp(0.0, 1.0)),
             ShadingMode::AnisotropyStrength => return DVec3::splat(s.anisotropy.map_or(0.0, |a| a.strength)),
             ShadingMode::AnisotropyDirection => return s.anisotropy.map_or(DVec3::ZERO, |a| a.t * 0.5 + 0.5),
+            // The film's reflectance at N.V, as the raster path shows it (the BSDF itself takes it
+            // at each microfacet's V.H).
+            ShadingMode::IridescenceFresnel => {
+                let f0 = s.brdf_material().f0();
+                return s.thin_film.map_or(DVec3::ZERO, |film| film.reflectance(s.normal.dot(v).max(1e-4), f0));
+            }
+            ShadingMode::IridescenceFactor => return DVec3::splat(s.thin_film.map_or(0.0, |f| f.factor)),
+            ShadingMode::IridescenceThickness => {
+                return DVec3::splat(s.thin_film.map_or(0.0, |f| f.thickness / 1000.0));
+            }
             // The raster path's approximation factors have no counterpart here ([`super::supports`]).
             ShadingMode::Prefiltered | ShadingMode::EnergyCompensation | ShadingMode::SpecularOcclusion => {
                 return DVec3::ZERO;
@@ -331,7 +341,10 @@ impl Tracer<'_> {
             | ShadingMode::SpecularColor
             | ShadingMode::Ior
             | ShadingMode::AnisotropyStrength
-            | ShadingMode::AnisotropyDirection => DVec3::ZERO,
+            | ShadingMode::AnisotropyDirection
+            | ShadingMode::IridescenceFresnel
+            | ShadingMode::IridescenceFactor
+            | ShadingMode::IridescenceThickness => DVec3::ZERO,
         }
     }
 

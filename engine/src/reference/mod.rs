@@ -3,7 +3,7 @@
 //! correct, and a path tracer for the light the raster path approximates or leaves out.
 //!
 //! - [`brdf`]: the core BRDF's terms and lobes; [`anisotropic`]: its specular lobe's
-//!   anisotropic GGX; [`multiscatter`]: the energy single scattering loses; [`dielectric`]: a refracting interface; [`bsdf`]: all of them as one layered
+//!   anisotropic GGX; [`thin_film`]: its Fresnel under an iridescent film; [`multiscatter`]: the energy single scattering loses; [`dielectric`]: a refracting interface; [`bsdf`]: all of them as one layered
 //!   material at a hit (evaluate, sample, pdf); [`sky`]: the procedural sky;
 //! - the reference renderer: a [`ReferenceScene`] (world-space triangles, materials with their
 //!   textures, lights, camera, [`Environment`], settings; no GPU types) traced through a
@@ -24,6 +24,7 @@ pub mod render;
 pub mod sampling;
 pub mod scene;
 pub mod sky;
+pub mod thin_film;
 
 pub use environment::Environment;
 pub use render::{ALL_BOUNCES, PathCounts, Reference, ReferenceImage, ReferenceOptions, Transport, supports};

@@ -11,6 +11,7 @@ use super::anisotropic::Anisotropy;
 use super::bsdf::Clearcoat;
 use super::bvh::{Bvh, Ray, TriangleHit};
 use super::environment::Environment;
+use super::thin_film::ThinFilm;
 use crate::assets::{MeshData, TextureData};
 use crate::ecs::{AlphaMode, Filter, LightKind, PbrMaterial, SamplerSettings, TextureSlot, WrapMode};
 use crate::settings::RenderSettings;
@@ -258,6 +259,7 @@ pub(crate) struct SurfacePoint {
     pub ior: f64,
     pub clearcoat: Clearcoat,
     pub anisotropy: Option<Anisotropy>,
+    pub thin_film: Option<ThinFilm>,
 }
 
 impl SurfacePoint {
@@ -281,6 +283,7 @@ impl SurfacePoint {
             ior: self.ior,
             specular_color: self.specular_color,
             anisotropy: self.anisotropy,
+            thin_film: self.thin_film,
         }
     }
 
@@ -452,6 +455,18 @@ impl ReferenceScene {
             }
         });
         let specular_color = (Vec3::from(m.specular_color) * sample_slot(sm, 6, uv, Vec4::ONE).truncate()).as_dvec3();
+        // KHR_materials_iridescence: the factor times the texture's R; the thickness from the
+        // minimum to the maximum by the thickness texture's G, the maximum without it.
+        let thin_film = m.has_iridescence().then(|| {
+            let (min, max) = (m.iridescence_thickness_min as f64, m.iridescence_thickness_max as f64);
+            let textured = sm.textures[12].is_some() && m.iridescence_thickness_texture.texture.is_some();
+            let g = sample_slot(sm, 12, uv, Vec4::ONE).y as f64;
+            ThinFilm {
+                factor: (m.iridescence * sample_slot(sm, 11, uv, Vec4::ONE).x).clamp(0.0, 1.0) as f64,
+                ior: (m.iridescence_ior as f64).max(1.0),
+                thickness: if textured { min + (max - min) * g } else { max },
+            }
+        });
         let position = (origin + direction * hit.t).as_dvec3();
         SurfacePoint {
             position,
@@ -474,6 +489,7 @@ impl ReferenceScene {
             ior: if m.ior.is_finite() { m.ior.clamp(1.0, 10.0) as f64 } else { 1.5 },
             clearcoat,
             anisotropy,
+            thin_film,
         }
     }
 }

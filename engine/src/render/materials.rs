@@ -14,13 +14,15 @@ use crate::ecs::{AlphaMode, PbrMaterial, SamplerSettings, TEXTURE_SLOTS, Texture
 
 /// Bytes per material slot: its `MaterialUniforms`, padded to a multiple of 256 (every
 /// device's uniform binding alignment).
-pub const MATERIAL_STRIDE: u64 = 512;
+pub const MATERIAL_STRIDE: u64 = 768;
 const _: () = assert!(std::mem::size_of::<MaterialUniforms>() as u64 <= MATERIAL_STRIDE);
 
 /// The clear coat's texture slots (factor, roughness, normal), read only by a coated material.
 const CLEARCOAT_SLOTS: u32 = 0b111 << 7;
 /// The anisotropy texture's slot, read only by an anisotropic material.
 const ANISOTROPY_SLOT: u32 = 1 << 10;
+/// The iridescence's texture slots (factor, thickness), read only by an iridescent material.
+const IRIDESCENCE_SLOTS: u32 = 0b11 << 11;
 
 /// Bit i set when texture slot i ([`PbrMaterial::texture_slots`], [`TEXTURE_SLOTS`]) has a
 /// texture the material reads (the coat's only where it has a coat, the anisotropy's only where
@@ -33,6 +35,9 @@ pub fn texture_flags(m: &PbrMaterial) -> u32 {
     }
     if !m.has_anisotropy() {
         read &= !ANISOTROPY_SLOT;
+    }
+    if !m.has_iridescence() {
+        read &= !IRIDESCENCE_SLOTS;
     }
     let present: u32 =
         m.texture_slots().iter().enumerate().filter(|(_, s)| s.texture.is_some()).map(|(i, _)| 1u32 << i).sum();
@@ -106,6 +111,8 @@ pub struct MaterialVariant {
     pub clearcoat: bool,
     /// The anisotropic specular lobe (`ANISOTROPY`): [`PbrMaterial::has_anisotropy`].
     pub anisotropy: bool,
+    /// The thin film's Fresnel (`IRIDESCENCE`): [`PbrMaterial::has_iridescence`].
+    pub iridescence: bool,
 }
 
 impl MaterialVariant {
@@ -134,7 +141,14 @@ impl MaterialVariant {
             uv1 |= ((slot.uv_set == 1) as u16) << i;
             uv_transformed |= ((slot.transform.rows() != identity) as u16) << i;
         }
-        Self { textures, uv1, uv_transformed, clearcoat: m.has_clearcoat(), anisotropy: m.has_anisotropy() }
+        Self {
+            textures,
+            uv1,
+            uv_transformed,
+            clearcoat: m.has_clearcoat(),
+            anisotropy: m.has_anisotropy(),
+            iridescence: m.has_iridescence(),
+        }
     }
 }
 
@@ -172,6 +186,10 @@ pub fn material_data(m: &PbrMaterial) -> MaterialUniforms {
         clearcoat_normal_scale: m.clearcoat_normal_scale,
         anisotropy_strength: m.anisotropy_strength,
         anisotropy_rotation: m.anisotropy_rotation,
+        iridescence: m.iridescence,
+        iridescence_ior: m.iridescence_ior,
+        iridescence_thickness_min: m.iridescence_thickness_min,
+        iridescence_thickness_max: m.iridescence_thickness_max,
         _pad0: 0.0,
         uv_transforms: slots.map(|slot| {
             let [u, v] = slot.transform.rows();
@@ -200,7 +218,7 @@ struct MaterialKey {
 }
 
 /// How many words [`factor_bits`] gives.
-const FACTORS: usize = 27;
+const FACTORS: usize = 31;
 
 /// Every field of a material but its texture slots, as bits (a NaN equals itself).
 fn factor_bits(m: &PbrMaterial) -> [u32; FACTORS] {
@@ -241,6 +259,10 @@ fn factor_bits(m: &PbrMaterial) -> [u32; FACTORS] {
         bits(m.clearcoat_normal_scale),
         bits(m.anisotropy_strength),
         bits(m.anisotropy_rotation),
+        bits(m.iridescence),
+        bits(m.iridescence_ior),
+        bits(m.iridescence_thickness_min),
+        bits(m.iridescence_thickness_max),
     ]
 }
 

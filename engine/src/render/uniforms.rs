@@ -356,10 +356,18 @@ gpu_struct! {
         pub anisotropy_strength: f32,
         /// Its rotation from the tangent, radians.
         pub anisotropy_rotation: f32,
+        /// `KHR_materials_iridescence`'s factor (0: no film).
+        pub iridescence: f32,
+        /// The film's index of refraction.
+        pub iridescence_ior: f32,
+        /// The film's thickness (nm) where its thickness texture's G is 0.
+        pub iridescence_thickness_min: f32,
+        /// The film's thickness (nm) where that G is 1, and without the texture.
+        pub iridescence_thickness_max: f32,
         /// Padding.
         pub _pad0: f32,
         /// Per texture slot ([`crate::ecs::TEXTURE_SLOTS`] order).
-        pub uv_transforms: [UvTransformRows; 11],
+        pub uv_transforms: [UvTransformRows; 13],
     }
 }
 

@@ -36,6 +36,9 @@ pub enum FigureSource {
     SpecularGrid,
     /// The built-in anisotropy grid ([`Sweep::Anisotropy`]): strength by row, rotation by column.
     AnisotropyGrid,
+    /// The built-in iridescence grid ([`Sweep::Iridescence`]): factor by row, film thickness
+    /// by column.
+    IridescenceGrid,
     /// The built-in glass sphere ([`super::prefab::glass_material`]: clear, smooth, index 1.5). The
     /// reference renderer refracts through it; the raster path does not read transmission yet
     /// and draws it as an opaque dielectric.
@@ -49,18 +52,19 @@ pub enum FigureSource {
 
 impl FigureSource {
     /// The built-in figures, by the names [`FigureSource::parse`] reads, in the viewer's order.
-    pub const BUILT_IN: [FigureSource; 7] = [
+    pub const BUILT_IN: [FigureSource; 8] = [
         Self::Sphere,
         Self::Grid,
         Self::ClearcoatGrid,
         Self::SpecularGrid,
         Self::AnisotropyGrid,
+        Self::IridescenceGrid,
         Self::Glass,
         Self::Tentacle,
     ];
 
-    /// `sphere`, `grid`, `clearcoat-grid`, `specular-grid`, `anisotropy-grid`, `glass`,
-    /// `tentacle`, or anything else as a file path.
+    /// `sphere`, `grid`, `clearcoat-grid`, `specular-grid`, `anisotropy-grid`,
+    /// `iridescence-grid`, `glass`, `tentacle`, or anything else as a file path.
     pub fn parse(text: &str) -> std::result::Result<Self, String> {
         match text {
             "sphere" => Ok(Self::Sphere),
@@ -68,6 +72,7 @@ impl FigureSource {
             "clearcoat-grid" => Ok(Self::ClearcoatGrid),
             "specular-grid" => Ok(Self::SpecularGrid),
             "anisotropy-grid" => Ok(Self::AnisotropyGrid),
+            "iridescence-grid" => Ok(Self::IridescenceGrid),
             "glass" => Ok(Self::Glass),
             "tentacle" => Ok(Self::Tentacle),
             "" => Err("empty model path".into()),
@@ -83,6 +88,7 @@ impl FigureSource {
             Self::ClearcoatGrid => Sweep::Clearcoat.name().into(),
             Self::SpecularGrid => Sweep::Specular.name().into(),
             Self::AnisotropyGrid => Sweep::Anisotropy.name().into(),
+            Self::IridescenceGrid => Sweep::Iridescence.name().into(),
             Self::Glass => "glass".into(),
             Self::Tentacle => "tentacle".into(),
             Self::File(path) => path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
@@ -448,6 +454,7 @@ impl Figures {
             FigureSource::ClearcoatGrid => self.sweep(renderer, Sweep::Clearcoat),
             FigureSource::SpecularGrid => self.sweep(renderer, Sweep::Specular),
             FigureSource::AnisotropyGrid => self.sweep(renderer, Sweep::Anisotropy),
+            FigureSource::IridescenceGrid => self.sweep(renderer, Sweep::Iridescence),
             FigureSource::Glass => sphere_prefab(renderer, super::prefab::glass_material()),
             FigureSource::Tentacle => tentacle_prefab(renderer),
             _ => sphere_prefab(renderer, self.sphere_material),

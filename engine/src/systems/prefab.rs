@@ -270,6 +270,10 @@ pub enum Sweep {
     /// spheres' tangents run along their parallels) by column (0 to 180 degrees), over a
     /// brushed metal (roughness 0.25).
     Anisotropy,
+    /// `KHR_materials_iridescence`: the factor by row, the film's thickness by column (100 to
+    /// 1000 nm, index 1.3), over a polished grey metal (roughness 0.2), as an oxide film tints
+    /// steel or titanium.
+    Iridescence,
 }
 
 impl Sweep {
@@ -280,18 +284,21 @@ impl Sweep {
             Sweep::Clearcoat => "clearcoat-grid",
             Sweep::Specular => "specular-grid",
             Sweep::Anisotropy => "anisotropy-grid",
+            Sweep::Iridescence => "iridescence-grid",
         }
     }
 
     /// The base colour of the extension grids (the metallic-roughness grid takes the figure
     /// list's `grid_color`): a red paint under the coat, a dark blue dielectric for the
-    /// specular grid (whose reflection is then what shows), a pale metal for the anisotropy.
+    /// specular grid (whose reflection is then what shows), a pale metal for the anisotropy, a
+    /// grey metal under the film.
     pub fn base_color(self) -> Option<[f32; 3]> {
         match self {
             Sweep::MetallicRoughness => None,
             Sweep::Clearcoat => Some([0.5, 0.04, 0.03]),
             Sweep::Specular => Some([0.03, 0.06, 0.2]),
             Sweep::Anisotropy => Some([0.95, 0.93, 0.88]),
+            Sweep::Iridescence => Some([0.45, 0.45, 0.45]),
         }
     }
 
@@ -302,6 +309,7 @@ impl Sweep {
             Sweep::Clearcoat => ("clearcoat", "clearcoat roughness"),
             Sweep::Specular => ("specular", "ior"),
             Sweep::Anisotropy => ("anisotropy", "rotation (deg)"),
+            Sweep::Iridescence => ("iridescence", "thickness (nm)"),
         }
     }
 
@@ -312,6 +320,7 @@ impl Sweep {
             Sweep::MetallicRoughness | Sweep::Clearcoat => (step(row), step(column)),
             Sweep::Specular => (step(row), 1.0 + 1.5 * step(column)),
             Sweep::Anisotropy => (step(row), 180.0 * step(column)),
+            Sweep::Iridescence => (step(row), 100.0 + 900.0 * step(column)),
         }
     }
 
@@ -328,6 +337,11 @@ impl Sweep {
                 anisotropy_strength: a,
                 anisotropy_rotation: b.to_radians(),
                 ..PbrMaterial::with_factors(base_color, 1.0, 0.25)
+            },
+            Sweep::Iridescence => PbrMaterial {
+                iridescence: a,
+                iridescence_thickness_max: b,
+                ..PbrMaterial::with_factors(base_color, 1.0, 0.2)
             },
         }
     }

@@ -527,6 +527,11 @@ fn material_editor(ui: &mut egui::Ui, edit: &mut MaterialEdit) {
         slider(&mut m.anisotropy_rotation, -std::f32::consts::PI..=std::f32::consts::PI)
             .text("anisotropy rotation (rad)"),
     );
+    ui.label(egui::RichText::new("KHR_materials_iridescence").weak().size(10.0));
+    ui.add(slider(&mut m.iridescence, 0.0..=1.0).text("iridescence"));
+    ui.add(slider(&mut m.iridescence_ior, 1.0..=2.5).text("iridescence ior"));
+    ui.add(slider(&mut m.iridescence_thickness_min, 0.0..=1200.0).text("film thickness min (nm)"));
+    ui.add(slider(&mut m.iridescence_thickness_max, 0.0..=1200.0).text("film thickness max (nm)"));
     if ui.add_enabled(*m != edit.original, egui::Button::new("reset to the file's values")).clicked() {
         *m = edit.original;
     }

@@ -215,6 +215,13 @@ fn parse_pointer(pointer: &str) -> Option<(Target, Property)> {
                 ["extensions", "KHR_materials_clearcoat", "clearcoatRoughnessFactor"] => Property::ClearcoatRoughness,
                 ["extensions", "KHR_materials_anisotropy", "anisotropyStrength"] => Property::AnisotropyStrength,
                 ["extensions", "KHR_materials_anisotropy", "anisotropyRotation"] => Property::AnisotropyRotation,
+                ["extensions", "KHR_materials_iridescence", field] => match *field {
+                    "iridescenceFactor" => Property::Iridescence,
+                    "iridescenceIor" => Property::IridescenceIor,
+                    "iridescenceThicknessMinimum" => Property::IridescenceThicknessMin,
+                    "iridescenceThicknessMaximum" => Property::IridescenceThicknessMax,
+                    _ => return None,
+                },
                 _ => return None,
             };
             (Target::Material(number(m)?), property)
@@ -248,6 +255,12 @@ mod tests {
             ("/materials/2/extensions/KHR_materials_specular/specularColorFactor", Property::SpecularColor),
             ("/materials/2/extensions/KHR_materials_anisotropy/anisotropyStrength", Property::AnisotropyStrength),
             ("/materials/2/extensions/KHR_materials_anisotropy/anisotropyRotation", Property::AnisotropyRotation),
+            ("/materials/2/extensions/KHR_materials_iridescence/iridescenceFactor", Property::Iridescence),
+            ("/materials/2/extensions/KHR_materials_iridescence/iridescenceIor", Property::IridescenceIor),
+            (
+                "/materials/2/extensions/KHR_materials_iridescence/iridescenceThicknessMaximum",
+                Property::IridescenceThicknessMax,
+            ),
         ] {
             assert_eq!(parse_pointer(pointer), Some((Target::Material(2), property)), "{pointer}");
         }

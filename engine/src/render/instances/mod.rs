@@ -480,6 +480,7 @@ impl InstanceTable {
                 uv_transformed: variant.uv_transformed,
                 clearcoat: variant.clearcoat,
                 anisotropy: variant.anisotropy,
+                iridescence: variant.iridescence,
             },
             mesh: instance.mesh,
             material: instance.material,

@@ -68,6 +68,9 @@ pub struct PipelineKey {
     /// `KHR_materials_anisotropy` with a strength: the variant with the anisotropic specular
     /// lobe (`ANISOTROPY`).
     pub anisotropy: bool,
+    /// `KHR_materials_iridescence` with a factor: the variant whose Fresnel has the thin film's
+    /// interference (`IRIDESCENCE`).
+    pub iridescence: bool,
 }
 
 /// What the PBR pipelines of a frame share: whether the environment lights the scene (when its
@@ -244,7 +247,7 @@ impl PbrPass {
 
     /// The values of `pbr.wgsl`'s pipeline constants (its WGSL `override`s, by name) in the
     /// variant for `key` in frame variant `frame`; every override is set (`tests/tests/shaders.rs`).
-    pub fn pipeline_constants(key: PipelineKey, frame: FrameVariant) -> [(&'static str, f64); 19] {
+    pub fn pipeline_constants(key: PipelineKey, frame: FrameVariant) -> [(&'static str, f64); 20] {
         let [visibility, mode, diffuse, multiscatter] = frame.shading.map(f64::from);
         let flag = |on: bool| if on { 1.0 } else { 0.0 };
         [
@@ -254,6 +257,7 @@ impl PbrPass {
             ("UNLIT", flag(key.unlit)),
             ("CLEARCOAT", flag(key.clearcoat)),
             ("ANISOTROPY", flag(key.anisotropy)),
+            ("IRIDESCENCE", flag(key.iridescence)),
             ("TEXTURES", f64::from(key.textures)),
             ("UV1_SLOTS", f64::from(key.uv1)),
             ("UV_TRANSFORMS", f64::from(key.uv_transformed)),
@@ -278,7 +282,7 @@ impl PbrPass {
         frame: FrameVariant,
     ) -> wgpu::RenderPipeline {
         let label = format!(
-            "pbr::pipeline(blend={}, double_sided={}, mirrored={}, masked={}, unlit={}, clearcoat={}, anisotropy={}, textures={:012b}, uv1={:011b}, uv_transformed={:011b}, environment={}, shading={:?}, lights={:?}, shadows={:?})",
+            "pbr::pipeline(blend={}, double_sided={}, mirrored={}, masked={}, unlit={}, clearcoat={}, anisotropy={}, iridescence={}, textures={:014b}, uv1={:013b}, uv_transformed={:013b}, environment={}, shading={:?}, lights={:?}, shadows={:?})",
             key.blend,
             key.double_sided,
             key.mirrored,
@@ -286,6 +290,7 @@ impl PbrPass {
             key.unlit,
             key.clearcoat,
             key.anisotropy,
+            key.iridescence,
             key.textures,
             key.uv1,
             key.uv_transformed,
