@@ -245,3 +245,8 @@ fn golden_specular_grid() {
 fn golden_anisotropy_grid() {
     extension_grid_golden("anisotropy-grid", engine::FigureSource::AnisotropyGrid);
 }
+
+#[test]
+fn golden_iridescence_grid() {
+    extension_grid_golden("iridescence-grid", engine::FigureSource::IridescenceGrid);
+}

@@ -306,3 +306,48 @@ fn every_field_of_the_anisotropy_extension_is_read() {
     let f = &data.materials[1].material;
     assert_eq!((f.anisotropy_strength, f.anisotropy_rotation, f.has_anisotropy()), (0.0, 0.0, false));
 }
+
+#[test]
+fn every_field_of_the_iridescence_extension_is_read() {
+    let material = json!({"extensions": {"KHR_materials_iridescence": {
+        "iridescenceFactor": 0.8, "iridescenceIor": 1.45,
+        "iridescenceThicknessMinimum": 150.0, "iridescenceThicknessMaximum": 650.0,
+        "iridescenceTexture": {"index": 0}, "iridescenceThicknessTexture": {"index": 1, "texCoord": 1}
+    }}});
+    let empty = json!({"extensions": {"KHR_materials_iridescence": {}}});
+    let absurd = json!({"extensions": {"KHR_materials_iridescence": {
+        "iridescenceFactor": 4.0, "iridescenceIor": 0.2, "iridescenceThicknessMinimum": -50.0
+    }}});
+    let mut model = model_with(json!([material, empty, absurd]));
+    model["extensionsRequired"] = json!(["KHR_materials_iridescence"]);
+    let data = load("iridescence", &model).expect("a file that requires it loads");
+    let m = &data.materials[0];
+    let f = &m.material;
+    assert_eq!(
+        (f.iridescence, f.iridescence_ior, f.iridescence_thickness_min, f.iridescence_thickness_max),
+        (0.8, 1.45, 150.0, 650.0)
+    );
+    assert!(f.has_iridescence());
+    let factor = m.textures[slot("iridescence")].expect("the iridescence texture");
+    let thickness = m.textures[slot("iridescence_thickness")].expect("the thickness texture");
+    assert_eq!((factor.uv_set, thickness.uv_set), (0, 1));
+    assert!(!data.images[factor.image].srgb && !data.images[thickness.image].srgb, "data, not colour");
+    // The defaults: no film (factor 0), index 1.3, 100 to 400 nm.
+    let d = &data.materials[1].material;
+    assert_eq!(
+        (d.iridescence, d.iridescence_ior, d.iridescence_thickness_min, d.iridescence_thickness_max),
+        (0.0, 1.3, 100.0, 400.0)
+    );
+    assert!(!d.has_iridescence());
+    // Clamped into range: a factor, an index of at least 1, a thickness of at least 0.
+    let c = &data.materials[2].material;
+    assert_eq!((c.iridescence, c.iridescence_ior, c.iridescence_thickness_min), (1.0, 1.0, 0.0));
+    let err = load(
+        "iridescence-bad",
+        &model_with(json!([{"extensions": {"KHR_materials_iridescence": {
+            "iridescenceThicknessMaximum": "thick"
+        }}}])),
+    )
+    .expect_err("a malformed field is refused");
+    assert!(err.contains("KHR_materials_iridescence.iridescenceThicknessMaximum"), "{err}");
+}

@@ -1,11 +1,14 @@
 //! The layers past the core on the render path and in the reference: `KHR_materials_ior` and
 //! `KHR_materials_specular` in the dielectric's F0 and F90, `KHR_materials_clearcoat`'s coat
-//! over everything. Hand-computed values at a head-on pixel in both renderers, the parts adding
-//! up with the coat's lobes in them, its data views, and the coat's white furnace.
+//! over everything, `KHR_materials_anisotropy`'s stretch and `KHR_materials_iridescence`'s thin
+//! film. Hand-computed values at a head-on pixel in both renderers, the parts adding up with the
+//! coat's lobes and the film in them, their data views, the coat's white furnace, and the
+//! film's reflectance against the physics it models.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64};
 
+use engine::reference::thin_film::ThinFilm;
 use engine::reference::{Environment, Reference, ReferenceOptions};
 use engine::{
     Background, Camera, EnvironmentSource, IblSettings, Light, Mesh, OrbitCamera, PbrMaterial, RenderedImage, Renderer,
@@ -140,13 +143,21 @@ fn the_coat_has_its_own_normal_map_and_not_the_bases() {
     close("reference coat normal under a base map", reference, [0.5, 0.5, 1.0], 0.01);
 }
 
-/// A coated, emissive, tinted sphere under the beach and two lights: the scene of the sums.
+/// A coated, iridescent, emissive, tinted sphere under the beach and two lights: the scene of
+/// the sums.
 fn coated_sphere(renderer: &mut Renderer, assets: &std::path::Path) -> hecs::World {
     let source = EnvironmentSource::Panorama(assets.join("env/spiaggia_di_mondello_1k.hdr"));
     renderer.load_environment(&source, &IblSettings::default(), None).unwrap();
     renderer.settings.background = Background::Transparent;
     let mut world = hecs::World::new();
-    let material = PbrMaterial { emissive: [0.2, 0.1, 0.05], clearcoat_roughness: 0.2, clearcoat: 0.9, ..layered() };
+    let material = PbrMaterial {
+        emissive: [0.2, 0.1, 0.05],
+        clearcoat_roughness: 0.2,
+        clearcoat: 0.9,
+        iridescence: 0.8,
+        iridescence_thickness_max: 500.0,
+        ..layered()
+    };
     world.spawn((Mesh(renderer.add_mesh(&engine::uv_sphere(1.0, 64, 32)).unwrap()), material, Transform::IDENTITY));
     world.spawn((
         Camera::default(),
@@ -158,7 +169,7 @@ fn coated_sphere(renderer: &mut Renderer, assets: &std::path::Path) -> hecs::Wor
 }
 
 #[test]
-fn with_a_coat_the_parts_still_add_up_to_the_image() {
+fn with_a_coat_and_a_film_the_parts_still_add_up_to_the_image() {
     let Some(gpu) = gpu() else { return };
     let Some(assets) = tests::assets_dir() else { return };
     let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
@@ -186,7 +197,9 @@ fn with_a_coat_the_parts_still_add_up_to_the_image() {
         let parts: Vec<&RenderedImage> = parts.into_iter().map(get).collect();
         tests::assert_sums(label, get(whole), &parts, 0.005);
     }
-    for mode in [DirectClearcoat, IblClearcoat, ClearcoatFresnel, ClearcoatFactor] {
+    for mode in
+        [DirectClearcoat, IblClearcoat, ClearcoatFresnel, ClearcoatFactor, IridescenceFresnel, IridescenceFactor]
+    {
         let peak = get(mode).hdr.iter().fold(0.0f32, |a, &b| a.max(b));
         assert!(peak > 0.01, "mode {} is black", mode.name());
     }
@@ -316,4 +329,104 @@ fn the_anisotropic_lobe_is_stretched_along_its_direction_in_both_renderers() {
     let (a, _) = both(&mut renderer, &mut iso_along, ShadingMode::Distribution);
     let (b, _) = both(&mut renderer, &mut iso_across, ShadingMode::Distribution);
     close("isotropic tilts", a, b, 0.06);
+}
+
+/// A film of factor 0.7, index 1.35 and 420 nm over a half-metallic base.
+fn filmed() -> PbrMaterial {
+    PbrMaterial {
+        iridescence: 0.7,
+        iridescence_ior: 1.35,
+        iridescence_thickness_max: 420.0,
+        ..PbrMaterial::with_factors([0.5, 0.25, 0.1], 0.5, 0.5)
+    }
+}
+
+/// The film's reflectance the reference computes (f64, `reference::thin_film`), at `cos`.
+fn film_reflectance(m: &PbrMaterial, thickness: f32, cos: f64) -> [f32; 3] {
+    let f0 = glam::DVec3::from(m.base_color[..3].try_into().map(|c: [f32; 3]| c.map(f64::from)).unwrap())
+        .lerp(glam::DVec3::splat(0.04), 1.0 - m.metallic as f64);
+    let film = ThinFilm { factor: m.iridescence as f64, ior: m.iridescence_ior as f64, thickness: thickness as f64 };
+    film.reflectance(cos, f0).as_vec3().to_array()
+}
+
+#[test]
+fn a_head_on_pixel_has_the_films_fresnel_in_both_renderers() {
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
+    renderer.settings.tonemap = Tonemap::None;
+    let m = filmed();
+    let mut world = head_on(&mut renderer, m);
+    // Head-on, V.H = N.V = 1: the raster path's film (at N.V) and the reference's (at V.H) are
+    // the same, F = mix(F0, film, factor), D = 1 / (pi alpha^2), V = 1/4, under a sun of 3.
+    let film = film_reflectance(&m, m.iridescence_thickness_max, 1.0);
+    let f0: [f32; 3] = std::array::from_fn(|c| 0.04 + (m.base_color[c] - 0.04) * m.metallic);
+    let f: [f32; 3] = std::array::from_fn(|c| f0[c] + (film[c] - f0[c]) * m.iridescence);
+    assert!((0..3).any(|c| (film[c] - f0[c]).abs() > 0.05), "the film changes the Fresnel term: {film:?}");
+    let d = 1.0 / (PI * m.roughness.powi(4));
+    let expected_diffuse: [f32; 3] =
+        std::array::from_fn(|c| (1.0 - f[c]) * (1.0 - m.metallic) * m.base_color[c] / PI * 3.0);
+    for (mode, expected) in [
+        (ShadingMode::IridescenceFresnel, film),
+        (ShadingMode::Fresnel, f),
+        (ShadingMode::DirectSpecular, f.map(|f| f * d * 0.25 * 3.0)),
+        (ShadingMode::DirectDiffuse, expected_diffuse),
+        (ShadingMode::IridescenceFactor, [m.iridescence; 3]),
+        (ShadingMode::IridescenceThickness, [m.iridescence_thickness_max / 1000.0; 3]),
+    ] {
+        let (raster, reference) = both(&mut renderer, &mut world, mode);
+        close(&format!("raster {}", mode.name()), raster, expected, 0.01);
+        close(&format!("reference {}", mode.name()), reference, expected, 0.01);
+    }
+    // The textures: the factor times R, the thickness from the minimum to the maximum by G.
+    let texel = renderer.add_texture(&engine::TextureData::solid([128, 64, 0, 255], false)).unwrap();
+    let slot = TextureSlot { texture: Some(texel), ..Default::default() };
+    let textured = PbrMaterial {
+        iridescence_texture: slot,
+        iridescence_thickness_texture: slot,
+        iridescence_thickness_min: 200.0,
+        ..m
+    };
+    let mut world = head_on(&mut renderer, textured);
+    let thickness = 200.0 + (m.iridescence_thickness_max - 200.0) * 64.0 / 255.0;
+    for (mode, expected) in [
+        (ShadingMode::IridescenceFactor, [m.iridescence * 128.0 / 255.0; 3]),
+        (ShadingMode::IridescenceThickness, [thickness / 1000.0; 3]),
+        (ShadingMode::IridescenceFresnel, film_reflectance(&m, thickness, 1.0)),
+    ] {
+        let (raster, reference) = both(&mut renderer, &mut world, mode);
+        close(&format!("raster textured {}", mode.name()), raster, expected, 0.01);
+        close(&format!("reference textured {}", mode.name()), reference, expected, 0.01);
+    }
+}
+
+#[test]
+fn the_films_reflectance_has_the_physics_of_thin_film_interference() {
+    let base = glam::DVec3::splat(0.0963); // ((1.9 - 1) / (1.9 + 1))^2: a glass of index 1.9.
+    let film = |ior: f64, thickness: f64| ThinFilm { factor: 1.0, ior, thickness };
+    // Thinning to nothing, the film leaves the base's own reflectance. (Head-on only: off it, the
+    // interfaces' Schlick reflectances keep a grazing term even between equal indices, so the
+    // specification's formula does not quite reach the base's Fresnel; and it clamps R12 R23 to
+    // at least 1e-5, whose square root leaves a 0.3% interference amplitude. The renderers mix
+    // the film out where its thickness is 0.)
+    let thin = film(1.4, 1e-4).reflectance(1.0, base);
+    assert!((thin - base).abs().max_element() < 0.01, "{thin} vs {base}");
+    // Far thicker than the light's coherence length, the interference averages out: what is
+    // left is the two interfaces' incoherent sum, R12 + T^2 R23 / (1 - R12 R23).
+    let (n1, n2) = (1.4f64, 1.9f64);
+    let r12 = ((n1 - 1.0) / (n1 + 1.0)).powi(2);
+    let r23 = ((n2 - n1) / (n2 + n1)).powi(2);
+    let incoherent = r12 + (1.0 - r12).powi(2) * r23 / (1.0 - r12 * r23);
+    let thick = film(n1, 50_000.0).reflectance(1.0, base);
+    assert!((thick - glam::DVec3::splat(incoherent)).abs().max_element() < 1e-4, "{thick} vs {incoherent}");
+    // A quarter-wave anti-reflection coating for green (index sqrt(1.9), 550 nm / 4n thick)
+    // cancels the glass's reflection at the middle of the spectrum and leaves its ends: dark, and
+    // blue-violet, as coated lenses are (measured: (0, 0.002, 0.017); the red end's residue is
+    // outside the sRGB gamut beside the blue and clamps to 0).
+    let n = 1.9f64.sqrt();
+    let coated = film(n, 550.0 / (4.0 * n)).reflectance(1.0, base);
+    assert!(coated.y < 0.01 && coated.z > 2.0 * coated.y, "{coated}");
+    assert!(coated.max_element() < base.x, "{coated} reflects less than the bare glass");
+    // No thickness, no film: the Fresnel term is the material's own.
+    let f = glam::DVec3::new(0.2, 0.3, 0.4);
+    assert_eq!(film(1.3, 0.0).mix(f, 0.8, base), f);
 }

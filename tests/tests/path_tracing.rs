@@ -10,6 +10,7 @@ use engine::reference::anisotropic::Anisotropy;
 use engine::reference::bsdf::{Bsdf, BsdfInputs, Clearcoat};
 use engine::reference::dielectric::{Dielectric, fresnel, refract};
 use engine::reference::sampling::Rng;
+use engine::reference::thin_film::ThinFilm;
 use engine::reference::{
     Environment, Reference, ReferenceImage, ReferenceOptions, ReferenceScene, SceneBuilder, SceneCamera, SceneMaterial,
     brdf,
@@ -243,12 +244,13 @@ fn the_interface_reflects_totally_past_the_critical_angle() {
 fn every_bsdf_samples_what_it_evaluates() {
     // E[f |cos| / pdf] over the BSDF's own samples equals the integral of f |cos| by quadrature
     // over the whole sphere, and its pdf integrates to at most 1: sample, pdf and eval agree,
-    // for the core lobes, multiple scattering, a rough interface (both sides) and their mixture.
+    // for the core lobes, multiple scattering, a rough interface (both sides), their mixture, the
+    // coat, anisotropy and the thin film.
     let n = DVec3::Z;
     // Name, metallic, roughness, transmission, multiscatter, N.V, and the clear coat's factor
     // and roughness (0: no coat).
     type Case = (&'static str, f64, f64, f64, bool, f64, (f64, f64));
-    let cases: [Case; 11] = [
+    let cases: [Case; 13] = [
         ("plastic", 0.0, 0.5, 0.0, true, 0.7, (0.0, 0.0)),
         ("rough metal", 1.0, 0.9, 0.0, true, 0.4, (0.0, 0.0)),
         ("rough glass from outside", 0.0, 0.4, 1.0, false, 0.8, (0.0, 0.0)),
@@ -261,6 +263,9 @@ fn every_bsdf_samples_what_it_evaluates() {
         // Anisotropic (strength 0.9 along +X): the lobe's own sampler and density.
         ("anisotropic metal", 1.0, 0.4, 0.0, false, 0.6, (0.0, 0.0)),
         ("anisotropic plastic at grazing", 0.0, 0.5, 0.0, true, 0.3, (0.0, 0.0)),
+        // Under a thin film (factor 0.8, 450 nm): the Fresnel term at each sample's V.H.
+        ("iridescent metal", 1.0, 0.35, 0.0, false, 0.6, (0.0, 0.0)),
+        ("iridescent plastic at grazing", 0.0, 0.5, 0.0, true, 0.3, (0.0, 0.0)),
     ];
     for (name, metallic, roughness, transmission, multiscatter, cos_v, (coat, coat_roughness)) in cases {
         let v = DVec3::new((1.0 - cos_v * cos_v).sqrt(), 0.0, cos_v);
@@ -274,6 +279,11 @@ fn every_bsdf_samples_what_it_evaluates() {
                     t: DVec3::X,
                     b: DVec3::Y,
                     strength: 0.9,
+                }),
+                thin_film: name.starts_with("iridescent").then_some(ThinFilm {
+                    factor: 0.8,
+                    ior: 1.3,
+                    thickness: 450.0,
                 }),
                 ..brdf::BrdfMaterial::new(DVec3::new(0.9, 0.7, 0.5), metallic, roughness)
             },
