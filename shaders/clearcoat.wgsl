@@ -67,6 +67,10 @@ fn coat_lighting(s: Surface, lit: Lighting) -> Lighting {
     out.indirect.diffuse = lit.indirect.diffuse * under;
     out.indirect.specular = lit.indirect.specular * under;
     out.emitted = lit.emitted * under;
+    if (SHEEN) {
+        out.direct_sheen = lit.direct_sheen * under;
+        out.ibl_sheen = lit.ibl_sheen * under;
+    }
     out.direct_clearcoat = lit.direct_clearcoat * s.clearcoat_fresnel;
     out.ibl_clearcoat = vec3<f32>(0.0);
     if (ENVIRONMENT) {

@@ -20,6 +20,8 @@ override CLEARCOAT: bool = false;
 // KHR_materials_anisotropy with a strength (PipelineKey::anisotropy): the anisotropic specular
 // lobe (anisotropy.wgsl); without it the isotropic lobe alone.
 override ANISOTROPY: bool = false;
+// KHR_materials_sheen with a colour: the sheen's lobe over the material (sheen.wgsl).
+override SHEEN: bool = false;
 
 // False in the variant for black environment maps (IblMaps::lights): every environment term is
 // zero, and the three environment lookups are compiled out.
@@ -81,6 +83,12 @@ const MODE_ANISOTROPY_DIRECTION: u32 = 38u;
 const MODE_IRIDESCENCE_FRESNEL: u32 = 39u;
 const MODE_IRIDESCENCE_FACTOR: u32 = 40u;
 const MODE_IRIDESCENCE_THICKNESS: u32 = 41u;
+const MODE_SHEEN: u32 = 42u;
+const MODE_DIRECT_SHEEN: u32 = 43u;
+const MODE_IBL_SHEEN: u32 = 44u;
+const MODE_SHEEN_SCALING: u32 = 45u;
+const MODE_SHEEN_COLOR: u32 = 46u;
+const MODE_SHEEN_ROUGHNESS: u32 = 47u;
 
 
 
@@ -279,6 +287,9 @@ struct MaterialSamples {
     // KHR_materials_iridescence: factor (R) and where the thickness lies in its range (G).
     iridescence: f32,
     iridescence_thickness: f32,
+    // KHR_materials_sheen: colour (RGB, sRGB-decoded) and roughness (A).
+    sheen_color: vec3<f32>,
+    sheen_roughness: f32,
 }
 
 // Every texture is sampled here, before any discard: implicit-derivative sampling must stay in
@@ -301,6 +312,8 @@ fn sample_material(in: VertexOutput) -> MaterialSamples {
     m.anisotropy = anisotropy_texel(in.uv0, in.uv1).rgb;
     m.iridescence = iridescence_texel(in.uv0, in.uv1).r;
     m.iridescence_thickness = iridescence_thickness_texel(in.uv0, in.uv1).g;
+    m.sheen_color = sheen_color_texel(in.uv0, in.uv1).rgb;
+    m.sheen_roughness = sheen_roughness_texel(in.uv0, in.uv1).a;
     return m;
 }
 
@@ -374,6 +387,11 @@ struct Surface {
     // the film's Fresnel is in `reflect`).
     iridescence: f32,
     iridescence_thickness: f32,
+    // KHR_materials_sheen: colour, roughness, and what it leaves the base of the environment's
+    // light, 1 - max(colour) E_sheen(N.V) (0, 0 and 1 in the variant without it).
+    sheen_color: vec3<f32>,
+    sheen_roughness: f32,
+    sheen_scaling: f32,
 }
 
 fn surface_at(in: VertexOutput, front_facing: bool, m: MaterialSamples, base: vec4<f32>) -> Surface {
@@ -410,6 +428,10 @@ fn surface_at(in: VertexOutput, front_facing: bool, m: MaterialSamples, base: ve
     if (IRIDESCENCE) {
         s = iridescence_at(m, s);
     }
+    s.sheen_scaling = 1.0;
+    if (SHEEN) {
+        s = sheen_at(m, s);
+    }
     return s;
 }
 
@@ -422,6 +444,10 @@ struct Lighting {
     // Fresnel mix (the lobes under it are scaled by what the mix leaves them).
     direct_clearcoat: vec3<f32>,
     ibl_clearcoat: vec3<f32>,
+    // The sheen's light, from the lights and from the environment (the lobes under it are
+    // scaled by what its albedo leaves them).
+    direct_sheen: vec3<f32>,
+    ibl_sheen: vec3<f32>,
     // The BRDF's factors for the first light, for the per-light term views.
     first: BrdfLobes,
     // The visibility past its shadow casters of the light MODE_SHADOW shows (the first, but in
@@ -456,7 +482,12 @@ fn evaluate_lights(s: Surface, shading: ShadingSwitches) -> Lighting {
         if (lobes.n_dot_l > 0.0 || coat > 0.0 || MODE == MODE_SHADOW || MODE == DYNAMIC) {
             visibility = light_visibility(i, s.position, s.geometric_normal, l.l);
         }
-        let irradiance = l.irradiance * (lobes.n_dot_l * visibility);
+        var irradiance = l.irradiance * (lobes.n_dot_l * visibility);
+        if (SHEEN) {
+            let sheen = sheen_direct(s, l.l);
+            out.direct_sheen = out.direct_sheen + sheen.rgb * (l.irradiance * visibility);
+            irradiance = irradiance * sheen.a;
+        }
         out.direct_diffuse = out.direct_diffuse + lobes.diffuse * irradiance;
         out.direct_specular = out.direct_specular + lobes.specular * irradiance;
         if (CLEARCOAT) {
@@ -499,25 +530,35 @@ fn unlit(s: Surface, lit: Lighting) -> Lighting {
     out.indirect.specular = vec3<f32>(0.0);
     out.direct_clearcoat = vec3<f32>(0.0);
     out.ibl_clearcoat = vec3<f32>(0.0);
+    out.direct_sheen = vec3<f32>(0.0);
+    out.ibl_sheen = vec3<f32>(0.0);
     out.emitted = s.base_color.rgb;
     return out;
 }
 
-// The punctual lights' parts and the environment's, each summed. The coat's parts exist only in
-// its variant (0 + x is not x in IEEE arithmetic: without the branch on the constant every other
-// variant would still add the zeros).
+// The punctual lights' parts and the environment's, each summed. The coat's and the sheen's parts
+// exist only in their variants (0 + x is not x in IEEE arithmetic: without the branch on the
+// constant every other variant would still add the zeros).
 fn direct_sum(lit: Lighting) -> vec3<f32> {
+    var sum = lit.direct_diffuse + lit.direct_specular;
     if (CLEARCOAT) {
-        return lit.direct_diffuse + lit.direct_specular + lit.direct_clearcoat;
+        sum = sum + lit.direct_clearcoat;
     }
-    return lit.direct_diffuse + lit.direct_specular;
+    if (SHEEN) {
+        sum = sum + lit.direct_sheen;
+    }
+    return sum;
 }
 
 fn indirect_sum(lit: Lighting) -> vec3<f32> {
+    var sum = lit.indirect.diffuse + lit.indirect.specular;
     if (CLEARCOAT) {
-        return lit.indirect.diffuse + lit.indirect.specular + lit.ibl_clearcoat;
+        sum = sum + lit.ibl_clearcoat;
     }
-    return lit.indirect.diffuse + lit.indirect.specular;
+    if (SHEEN) {
+        sum = sum + lit.ibl_sheen;
+    }
+    return sum;
 }
 
 // What the pixel shows: the lit image, one part of its sum or one factor (ShadingMode in
@@ -570,6 +611,12 @@ fn mode_radiance(mode: u32, s: Surface, lit: Lighting, uv0: vec2<f32>) -> vec3<f
         case MODE_IRIDESCENCE_FRESNEL: { return select(vec3<f32>(0.0), s.reflect.film, IRIDESCENCE); }
         case MODE_IRIDESCENCE_FACTOR: { return vec3<f32>(s.iridescence); }
         case MODE_IRIDESCENCE_THICKNESS: { return vec3<f32>(s.iridescence_thickness / 1000.0); }
+        case MODE_SHEEN: { return lit.direct_sheen + lit.ibl_sheen; }
+        case MODE_DIRECT_SHEEN: { return lit.direct_sheen; }
+        case MODE_IBL_SHEEN: { return lit.ibl_sheen; }
+        case MODE_SHEEN_SCALING: { return vec3<f32>(s.sheen_scaling); }
+        case MODE_SHEEN_COLOR: { return s.sheen_color; }
+        case MODE_SHEEN_ROUGHNESS: { return vec3<f32>(s.sheen_roughness); }
         default: { return vec3<f32>(0.0); }
     }
 }
@@ -586,6 +633,9 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
     let shading = shading_at(in.clip_position.x);
     var lit = evaluate_lights(surface, shading);
     lit.indirect = evaluate_ibl(surface, shading.multiscatter == 1u);
+    if (SHEEN) {
+        lit = sheen_lighting(surface, lit);
+    }
     lit.emitted = evaluate_emission(surface);
     if (CLEARCOAT) {
         lit = coat_lighting(surface, lit);

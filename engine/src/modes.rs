@@ -4,10 +4,12 @@
 //! `--list-modes`), the settings file and the viewer.
 //!
 //! The additive terms partition the image: `full = direct + indirect + emissive`,
-//! `direct = direct-diffuse + direct-specular + direct-clearcoat`,
-//! `indirect = ibl-diffuse + ibl-specular + ibl-clearcoat`, `clearcoat = direct-clearcoat +
-//! ibl-clearcoat`. Under a clear coat, every other part is already scaled by what the coat's
-//! layering leaves it (1 - `clearcoat-fresnel`).
+//! `direct = direct-diffuse + direct-specular + direct-clearcoat + direct-sheen`,
+//! `indirect = ibl-diffuse + ibl-specular + ibl-clearcoat + ibl-sheen`, `clearcoat =
+//! direct-clearcoat + ibl-clearcoat`, `sheen = direct-sheen + ibl-sheen`. Under a clear coat,
+//! every other part is already scaled by what the coat's layering leaves it (1 -
+//! `clearcoat-fresnel`); under a sheen, the diffuse and specular parts by what its albedo leaves
+//! them (`sheen-scaling` for the environment's).
 //! The per-light factors (D, G, F, N·L) are those of the first light in the world.
 
 /// How a mode's values are turned into display colours by the tonemap pass.
@@ -75,8 +77,8 @@ macro_rules! modes {
 
 modes! {
     Full = 0, "full", Light, Radiance, "direct + indirect + emissive: the image";
-    Direct = 1, "direct", Light, Radiance, "punctual lights only (direct-diffuse + direct-specular + direct-clearcoat)";
-    Indirect = 2, "indirect", Light, Radiance, "image-based light only (ibl-diffuse + ibl-specular + ibl-clearcoat)";
+    Direct = 1, "direct", Light, Radiance, "punctual lights only (direct-diffuse + direct-specular + direct-clearcoat + direct-sheen)";
+    Indirect = 2, "indirect", Light, Radiance, "image-based light only (ibl-diffuse + ibl-specular + ibl-clearcoat + ibl-sheen)";
     Emissive = 3, "emissive", Light, Radiance, "emitted radiance (emissive factor x strength x texture, under the clear coat)";
     DirectDiffuse = 4, "direct-diffuse", Light, Radiance, "diffuse lobe of the punctual lights, (1 - F)(1 - metallic) base x Fd x E x N.L";
     DirectSpecular = 5, "direct-specular", Light, Radiance, "specular lobe of the punctual lights, D x V x F x E x N.L";
@@ -85,6 +87,9 @@ modes! {
     Clearcoat = 27, "clearcoat", Light, Radiance, "the clear coat's reflection (direct-clearcoat + ibl-clearcoat)";
     DirectClearcoat = 28, "direct-clearcoat", Light, Radiance, "the coat's lobe of the punctual lights, clearcoat-fresnel x D x V x E x Nc.L";
     IblClearcoat = 29, "ibl-clearcoat", Light, Radiance, "the coat under the environment, clearcoat-fresnel x prefiltered x (A + B) x specular occlusion";
+    Sheen = 42, "sheen", Light, Radiance, "the sheen's reflection (direct-sheen + ibl-sheen)";
+    DirectSheen = 43, "direct-sheen", Light, Radiance, "the sheen's lobe of the punctual lights, sheen colour x Charlie D x V x E x N.L";
+    IblSheen = 44, "ibl-sheen", Light, Radiance, "the sheen under the environment, sheen colour x Charlie-prefiltered x E_sheen(N.V) x occlusion";
     Distribution = 8, "d", Term, Radiance, "GGX normal distribution D of the first light (unbounded: tone-mapped)";
     Geometry = 9, "g", Term, Raw, "masking-shadowing G = V x 4 N.L N.V of the first light, in [0, 1]";
     Fresnel = 10, "f", Term, Raw, "Schlick Fresnel F of the first light, at V.H";
@@ -95,6 +100,7 @@ modes! {
     SpecularOcclusion = 15, "specular-occlusion", Term, Raw, "specular occlusion from ambient occlusion, N.V and roughness (Lagarde 2014)";
     Shadow = 26, "shadow", Term, Raw, "visibility of the first light: 1 lit, 0 in its shadow (its shadow map; 1 where it casts none)";
     ClearcoatFresnel = 30, "clearcoat-fresnel", Term, Raw, "the coat's layering weight, factor x Schlick(0.04) at Nc.V: it takes this and leaves the rest (1 - it) to what lies under";
+    SheenScaling = 45, "sheen-scaling", Term, Raw, "what the sheen leaves the material under it of the environment's light, 1 - max(sheen colour) x E_sheen(N.V) (each light's: the smaller of that and its value at N.L); 1 without a sheen";
     IridescenceFresnel = 39, "iridescence-fresnel", Term, Raw, "the thin film's reflectance at N.V (KHR_materials_iridescence), which every lobe's F mixes in by the iridescence factor; black without a film";
     BaseColor = 16, "base-color", Input, Color, "base colour factor x texture x vertex colour (linear, shown sRGB-encoded)";
     Metallic = 17, "metallic", Input, Raw, "metalness factor x texture (B)";
@@ -115,6 +121,8 @@ modes! {
     AnisotropyStrength = 37, "anisotropy-strength", Input, Raw, "anisotropy strength (KHR_materials_anisotropy) factor x texture (B); 0 isotropic";
     AnisotropyDirection = 38, "anisotropy-direction", Input, Raw, "the direction the specular lobe is stretched along, world space, as t x 0.5 + 0.5; black when isotropic";
     IridescenceFactor = 40, "iridescence-factor", Input, Raw, "iridescence factor (KHR_materials_iridescence) x texture (R); 0 without a film";
+    SheenColor = 46, "sheen-color", Input, Color, "sheen colour (KHR_materials_sheen) factor x texture (linear, shown sRGB-encoded); black without a sheen";
+    SheenRoughness = 47, "sheen-roughness", Input, Raw, "the sheen's perceptual roughness, factor x texture (A)";
     IridescenceThickness = 41, "iridescence-thickness", Input, Raw, "the film's thickness, mix(minimum, maximum, texture G), as nm / 1000; 0 without a film";
 }
 

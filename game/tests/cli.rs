@@ -487,7 +487,7 @@ fn a_white_environment_renders_a_white_furnace() {
 }
 
 #[test]
-fn bake_ibl_writes_faces_mips_sh_lut_and_manifest_and_reads_faces_back() {
+fn bake_ibl_writes_faces_mips_sh_luts_sheen_and_manifest_and_reads_faces_back() {
     let dir = scratch("bake");
     let _ = std::fs::remove_dir_all(&dir);
     let out = game(&["bake-ibl", "--env", "0.5,1,2", "--out", dir.to_str().unwrap(), "--size", "16", "--mips", "3"]);
@@ -507,10 +507,37 @@ fn bake_ibl_writes_faces_mips_sh_lut_and_manifest_and_reads_faces_back() {
     assert!((r - 0.5).abs() < 0.01, "irradiance / pi of uniform 0.5 is 0.5: {r}");
     let [a, b, e, _] = exr_pixel(&dir.join("brdf_lut.exr"), 127, 0);
     assert!(a > 0.9 && b < 0.1 && (a + b - e).abs() < 1e-3, "LUT at n.v = 1, roughness 0: {a} {b} {e}");
+    // The sheen's Charlie-prefiltered cube: a uniform environment prefilters to itself too.
+    for mip in 0..3 {
+        for face in ["px", "nz"] {
+            let path = dir.join(format!("sheen_m{mip}_{face}.exr"));
+            let [r, g, b, _] = exr_pixel(&path, 1, 1);
+            assert!(
+                (r - 0.5).abs() < 0.01 && (g - 1.0).abs() < 0.01 && (b - 2.0).abs() < 0.02,
+                "{path:?}: {r} {g} {b}"
+            );
+        }
+    }
+    // Its tables: the same E_sheen in both files, grey, in [0, 1), at every n.v and roughness;
+    // a smooth sheen reflects only at grazing view (0 head-on), a rough one more towards grazing
+    // (measured: 0.16 head-on, 0.35 at n.v 0.5, 0.71 at 0.07).
+    let e = |x: usize, y: usize| exr_pixel(&dir.join("sheen_albedo.exr"), x, y)[0];
+    assert!(e(127, 8) < 1e-3 && e(8, 8) > e(127, 8));
+    assert!(e(127, 127) > 0.1 && e(64, 127) > e(127, 127) && e(8, 127) > e(64, 127));
+    for (x, y) in [(127, 127), (127, 64), (64, 127), (8, 127), (127, 8)] {
+        let charlie = exr_pixel(&dir.join("charlie_lut.exr"), x, y);
+        let albedo = exr_pixel(&dir.join("sheen_albedo.exr"), x, y);
+        eprintln!("E_sheen at texel ({x}, {y}): {charlie:?}");
+        assert_eq!(charlie, albedo, "({x}, {y})");
+        assert!(charlie[0] == charlie[1] && charlie[1] == charlie[2], "({x}, {y}): {charlie:?}");
+        assert!(charlie[0] >= 0.0 && charlie[0] < 1.0, "({x}, {y}): {charlie:?}");
+    }
     let manifest = std::fs::read_to_string(dir.join("manifest.json")).unwrap();
     let manifest: serde_json::Value = serde_json::from_str(&manifest).unwrap();
     assert_eq!(manifest["specular"]["mips"], 3);
     assert_eq!(manifest["specular"]["roughness"][2], 1.0);
+    assert_eq!((manifest["sheen"]["mips"].clone(), manifest["sheen"]["size"].clone()), (3.into(), 16.into()));
+    assert_eq!(manifest["charlie_lut"]["file"], "charlie_lut.exr");
     let sh: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("irradiance_sh.json")).unwrap()).unwrap();
     assert_eq!(sh["coefficients"].as_array().map(Vec::len), Some(9));

@@ -160,8 +160,11 @@ struct EnvironmentUniforms {
 @group(1) @binding(1) var specular_cube: texture_cube<f32>;
 // Irradiance / pi (the diffuse radiance of a white Lambertian surface).
 @group(1) @binding(2) var irradiance_cube: texture_cube<f32>;
-// Split-sum BRDF LUT at (n.v, roughness): r = A, g = B, b = A + B.
+// Split-sum BRDF LUT at (n.v, roughness): r = A, g = B, b = A + B; a = E_sheen, the sheen's
+// Charlie lobe's albedo at (n.v, sheen roughness).
 @group(1) @binding(3) var brdf_lut: texture_2d<f32>;
+// The Charlie-prefiltered radiance (KHR_materials_sheen), sheen roughness x specular_max_mip.
+@group(1) @binding(8) var sheen_cube: texture_cube<f32>;
 @group(1) @binding(4) var environment_sampler: sampler;
 // The panorama source at its own resolution (with mips), for the skybox; values scaled like the
 // cubes. A 1x1 stand-in when environment.skybox_panorama is 0.

@@ -37,6 +37,39 @@ fn V_SchlickGGX(n_dot_v: f32, n_dot_l: f32, roughness: f32) -> f32 {
     return g_v * g_l / max(4.0 * n_dot_v * n_dot_l, 1e-7);
 }
 
+// KHR_materials_sheen's Charlie distribution (Estevez and Kulla 2017, "Production Friendly
+// Microfacet Sheen BRDF"), alpha = sheen roughness^2: (2 + 1/alpha) sin(theta_h)^(1/alpha) / 2pi.
+fn D_Charlie(n_dot_h: f32, alpha: f32) -> f32 {
+    let inv_alpha = 1.0 / alpha;
+    let sin2_h = max(1.0 - n_dot_h * n_dot_h, 0.0);
+    return (2.0 + inv_alpha) * pow(sin2_h, 0.5 * inv_alpha) / (2.0 * PI);
+}
+
+// The fit of the Charlie lobe's Lambda (Estevez and Kulla 2017, table 1, interpolated in
+// (1 - alpha)^2), as the sheen specification writes it.
+fn sheen_lambda_fit(x: f32, alpha: f32) -> f32 {
+    let t = (1.0 - alpha) * (1.0 - alpha);
+    let a = mix(21.5473, 25.3245, t);
+    let b = mix(3.82987, 3.32435, t);
+    let c = mix(0.19823, 0.16801, t);
+    let d = mix(-1.97760, -1.27393, t);
+    let e = mix(-4.32054, -4.85967, t);
+    return a / (1.0 + b * pow(x, c)) + d * x + e;
+}
+
+fn sheen_lambda(cos_theta: f32, alpha: f32) -> f32 {
+    if (abs(cos_theta) < 0.5) {
+        return exp(sheen_lambda_fit(cos_theta, alpha));
+    }
+    return exp(2.0 * sheen_lambda_fit(0.5, alpha) - sheen_lambda_fit(1.0 - cos_theta, alpha));
+}
+
+// The sheen's visibility, 1 / ((1 + Lambda(v) + Lambda(l)) 4 N.V N.L), at most 1.
+fn V_Sheen(n_dot_v: f32, n_dot_l: f32, alpha: f32) -> f32 {
+    let g = 1.0 + sheen_lambda(n_dot_v, alpha) + sheen_lambda(n_dot_l, alpha);
+    return clamp(1.0 / (g * 4.0 * n_dot_v * n_dot_l), 0.0, 1.0);
+}
+
 // Schlick's Fresnel approximation (Schlick 1994), evaluated with V.H, towards a grazing
 // reflectance f90 (1 in Schlick's form; KHR_materials_specular's strength for a dielectric).
 fn F_Schlick(f0: vec3<f32>, f90: vec3<f32>, v_dot_h: f32) -> vec3<f32> {

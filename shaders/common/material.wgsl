@@ -8,13 +8,13 @@
 // declares only the slots it samples (the NAME_texel functions below). With
 // OCCLUSION_IN_METALLIC_ROUGHNESS the occlusion bit is clear and occlusion is the
 // metallic-roughness texel's R (one texture holds both: materials.rs, OcclusionRead).
-override TEXTURES: u32 = 8191u;
+override TEXTURES: u32 = 32767u;
 
 // Of the sampled slots (bit i for slot i), those that read TEXCOORD_1, and those with a
 // KHR_texture_transform other than the identity (PipelineKey::uv1, uv_transformed): each slot's
 // UV set and transform are constants of the variant, not a per-pixel select.
 override UV1_SLOTS: u32 = 0u;
-override UV_TRANSFORMS: u32 = 8191u;
+override UV_TRANSFORMS: u32 = 32767u;
 
 const TEXTURE_BASE_COLOR: u32 = 1u;
 const TEXTURE_METALLIC_ROUGHNESS: u32 = 2u;
@@ -29,7 +29,9 @@ const TEXTURE_CLEARCOAT_NORMAL: u32 = 512u;
 const TEXTURE_ANISOTROPY: u32 = 1024u;
 const TEXTURE_IRIDESCENCE: u32 = 2048u;
 const TEXTURE_IRIDESCENCE_THICKNESS: u32 = 4096u;
-const OCCLUSION_IN_METALLIC_ROUGHNESS: u32 = 8192u;
+const TEXTURE_SHEEN_COLOR: u32 = 8192u;
+const TEXTURE_SHEEN_ROUGHNESS: u32 = 16384u;
+const OCCLUSION_IN_METALLIC_ROUGHNESS: u32 = 32768u;
 
 // A KHR_texture_transform as the rows of its 2x3 matrix: uv' = (dot(u, (uv, 1)), dot(v, (uv, 1))).
 struct UvTransformRows {
@@ -64,9 +66,12 @@ struct MaterialUniforms {
     iridescence_ior: f32,
     iridescence_thickness_min: f32,
     iridescence_thickness_max: f32,
+    // KHR_materials_sheen: perceptual roughness and linear colour.
+    sheen_roughness: f32,
+    sheen_color: vec3<f32>,
     _pad0: f32,
     // KHR_texture_transform per slot (TEXTURE_* order).
-    uv_transforms: array<UvTransformRows, 13>,
+    uv_transforms: array<UvTransformRows, 15>,
 }
 
 @group(2) @binding(0) var<uniform> material: MaterialUniforms;

@@ -3,7 +3,10 @@
 // specular albedo is F0 A + B; b = A + B = E_ss, the single-scattering directional albedo that
 // multiple-scattering compensation needs (Fdez-Aguera 2019). Half vectors come from the
 // distribution of visible normals, so each sample weighs G2 / G1(v) in (0, 1]: a smooth
-// integrand that a quasi-random set integrates well even at grazing n.v.
+// integrand that a quasi-random set integrates well even at grazing n.v. a = E_sheen, the
+// directional albedo of KHR_materials_sheen's Charlie lobe (D_Charlie V_Sheen, white) at sheen
+// roughness y: both the split-sum scale of its image light and what its albedo scaling takes
+// from the base (1 - max(sheen colour) E_sheen), integrated over cosine-distributed l.
 
 // LutParams in engine/src/ibl/params.rs.
 struct LutParams {
@@ -48,5 +51,23 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     a = a / f32(count);
     b = b / f32(count);
-    textureStore(output, id.xy, vec4<f32>(a, b, a + b, 1.0));
+    textureStore(output, id.xy, vec4<f32>(a, b, a + b, sheen_albedo(n_dot_v, roughness, count)));
+}
+
+// E_sheen(n.v, roughness): with l cosine-distributed (pdf n.l / pi), f n.l / pdf = pi D V.
+fn sheen_albedo(n_dot_v: f32, roughness: f32, count: u32) -> f32 {
+    let alpha = max(roughness, MIN_ROUGHNESS) * max(roughness, MIN_ROUGHNESS);
+    let v = vec3<f32>(sqrt(1.0 - n_dot_v * n_dot_v), 0.0, n_dot_v);
+    var e = 0.0;
+    for (var i = 0u; i < count; i = i + 1u) {
+        let xi = hammersley(i, count);
+        let r = sqrt(xi.y);
+        let phi = 2.0 * PI * xi.x;
+        let l = vec3<f32>(r * cos(phi), r * sin(phi), sqrt(max(1.0 - xi.y, 0.0)));
+        if (l.z > 0.0) {
+            let h = normalize(v + l);
+            e = e + PI * D_Charlie(h.z, alpha) * V_Sheen(n_dot_v, l.z, alpha);
+        }
+    }
+    return e / f32(count);
 }

@@ -1,5 +1,7 @@
 // Bake step 3: one mip of the GGX-prefiltered specular cube. With n = v = r (Karis 2013), the
-// texel holds sum(L(l) n.l) / sum(n.l) over GGX-sampled half vectors. Each sample reads the
+// texel holds sum(L(l) n.l) / sum(n.l) over GGX-sampled half vectors. The same pass makes each
+// mip of the Charlie-prefiltered cube (KHR_materials_sheen), from a table of uniformly spread l
+// weighted by the Charlie lobe, D_Charlie(h) n.l: the texel is then sum(L w) / sum(w). Each sample reads the
 // source cube at the mip whose texel solid angle matches the sample's share of the lobe
 // (filtered importance sampling, Krivanek & Colbert 2008, GPU Gems 3 ch. 20), so a few hundred
 // samples give a smooth result. Every texel uses the same samples in its own frame, so their
@@ -7,7 +9,8 @@
 // engine/src/ibl/settings.rs). The source's brightest texels are not in the filtered cube: they
 // are added exactly from the list bright.wgsl made.
 
-// xyz = sampled l in the texel's frame (z = n), w = source mip to read.
+// xyz = sampled l in the texel's frame (z = n), scaled so that z is the sample's weight (n.l for
+// GGX's table, D_Charlie n.l for the sheen's; a cube is read by direction alone), w = source mip.
 struct PrefilterSample {
     l: vec4<f32>,
 }
@@ -20,15 +23,21 @@ struct PrefilterParams {
     count: u32,
     // 1 when `main` adds the bright texels itself (0 when `upsample` adds them at full resolution).
     add_bright: u32,
-    _pad0: u32,
+    // The lobe: PREFILTER_GGX or PREFILTER_CHARLIE.
+    distribution: u32,
     // Perceptual roughness of the mip.
     roughness: f32,
     // Samples drawn (the table keeps those with n.l > 0).
     samples_drawn: f32,
-    // Sum of n.l over the table.
+    // Sum of the table's weights.
     weight_sum: f32,
-    _pad1: f32,
+    // The bright texels' factor: what the table's weight is of the sample's share, w / pdf (1/4
+    // for GGX, whose l has pdf D / 4 with v = n; 1 / 2pi for the uniform table).
+    bright_scale: f32,
 }
+
+const PREFILTER_GGX: u32 = 0u;
+const PREFILTER_CHARLIE: u32 = 1u;
 
 @group(0) @binding(0) var<uniform> params: PrefilterParams;
 @group(0) @binding(1) var source_cube: texture_cube<f32>;
@@ -37,11 +46,12 @@ struct PrefilterParams {
 @group(0) @binding(6) var<storage, read> samples: array<PrefilterSample>;
 
 // The bright texels' share of texel n, exactly. sum / drawn estimates the integral of
-// L n.l D / 4, so each texel adds drawn R n.l D(h) dw / 4 to the weighted sum, which is then
-// divided by the table's n.l sum like the samples.
+// L n.l D x bright_scale (D / 4 is GGX's pdf of l), so each texel adds drawn R n.l D(h) dw x
+// bright_scale to the weighted sum, which is then divided by the table's weight sum like the
+// samples.
 fn bright_light(n: vec3<f32>) -> vec3<f32> {
     let alpha = max(params.roughness * params.roughness, 1e-4);
-    let scale = 0.25 * params.samples_drawn / params.weight_sum;
+    let scale = params.bright_scale * params.samples_drawn / params.weight_sum;
     let listed = min(bright_count.x, BRIGHT_CAPACITY);
     var sum = vec3<f32>(0.0);
     for (var t = 0u; t < listed; t = t + 1u) {
@@ -49,7 +59,11 @@ fn bright_light(n: vec3<f32>) -> vec3<f32> {
         let n_dot_l = dot(n, l);
         if (n_dot_l > 0.0) {
             let h = normalize(n + l);
-            sum = sum + bright[t].radiance.rgb * (D_GGX(dot(n, h), alpha) * n_dot_l * bright[t].direction.w);
+            var d = D_GGX(dot(n, h), alpha);
+            if (params.distribution == PREFILTER_CHARLIE) {
+                d = D_Charlie(dot(n, h), alpha);
+            }
+            sum = sum + bright[t].radiance.rgb * (d * n_dot_l * bright[t].direction.w);
         }
     }
     return sum * scale;

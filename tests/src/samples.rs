@@ -92,8 +92,8 @@ pub fn valid_glb() -> Vec<u8> {
     glb(&model, &bin())
 }
 
-/// The IBL cache settings of [`small_bake`]: a 4² specular cube with 2 mips, 2² irradiance, a 2²
-/// LUT (the `ibl_cache` fuzz target uses the same).
+/// The IBL cache settings of [`small_bake`]: a 4² specular cube with 2 mips (and a sheen cube
+/// alike), 2² irradiance, a 2² LUT (the `ibl_cache` fuzz target uses the same).
 pub fn small_bake_settings() -> engine::IblSettings {
     engine::IblSettings {
         specular_size: 4,
@@ -111,6 +111,8 @@ pub fn small_bake() -> engine::ibl::BakedIbl {
     engine::ibl::BakedIbl {
         settings: small_bake_settings(),
         specular: vec![texels(6 * 4 * 16), texels(6 * 4 * 4)],
+        // The sheen cube: 4² (the specular size, under 64), 2 mips.
+        sheen: vec![texels(6 * 4 * 16), texels(6 * 4 * 4)],
         irradiance: texels(6 * 4 * 4),
         lut: texels(4 * 4),
         sh: [[0.1; 3]; 9],

@@ -116,3 +116,12 @@ fn iridescence_grid_is_close_to_the_reference() {
         assert!(flip <= 0.05, "mean FLIP {flip}");
     }
 }
+
+#[test]
+fn sheen_grid_is_close_to_the_reference() {
+    // The sheen's environment light is the split sum over the Charlie-prefiltered cube, and its
+    // albedo scaling the view's alone (docs/fidelity.md, "Sheen").
+    if let Some(flip) = fidelity("sheen-grid", FigureSource::SheenGrid, "spiaggia_di_mondello_1k.hdr", 64) {
+        assert!(flip <= 0.05, "mean FLIP {flip}");
+    }
+}

@@ -351,3 +351,40 @@ fn every_field_of_the_iridescence_extension_is_read() {
     .expect_err("a malformed field is refused");
     assert!(err.contains("KHR_materials_iridescence.iridescenceThicknessMaximum"), "{err}");
 }
+
+#[test]
+fn every_field_of_the_sheen_extension_is_read() {
+    let material = json!({"extensions": {"KHR_materials_sheen": {
+        "sheenColorFactor": [0.9, 0.4, 0.2], "sheenRoughnessFactor": 0.35,
+        "sheenColorTexture": {"index": 0}, "sheenRoughnessTexture": {"index": 1, "texCoord": 1}
+    }}});
+    let empty = json!({"extensions": {"KHR_materials_sheen": {}}});
+    let absurd = json!({"extensions": {"KHR_materials_sheen": {
+        "sheenColorFactor": [2.0, -1.0, 0.5], "sheenRoughnessFactor": 3.0
+    }}});
+    let mut model = model_with(json!([material, empty, absurd]));
+    model["extensionsRequired"] = json!(["KHR_materials_sheen"]);
+    let data = load("sheen", &model).expect("a file that requires it loads");
+    let m = &data.materials[0];
+    assert_eq!((m.material.sheen_color, m.material.sheen_roughness), ([0.9, 0.4, 0.2], 0.35));
+    assert!(m.material.has_sheen());
+    let color = m.textures[slot("sheen_color")].expect("the sheen colour texture");
+    let roughness = m.textures[slot("sheen_roughness")].expect("the sheen roughness texture");
+    assert_eq!((color.uv_set, roughness.uv_set), (0, 1));
+    assert!(data.images[color.image].srgb, "the colour is sRGB-encoded");
+    assert!(!data.images[roughness.image].srgb, "the roughness is data");
+    // The defaults: black (no sheen), roughness 0.
+    let d = &data.materials[1].material;
+    assert_eq!((d.sheen_color, d.sheen_roughness, d.has_sheen()), ([0.0; 3], 0.0, false));
+    // Clamped into range: a colour in [0, 1], a roughness in [0, 1].
+    let c = &data.materials[2].material;
+    assert_eq!((c.sheen_color, c.sheen_roughness), ([1.0, 0.0, 0.5], 1.0));
+    let err = load(
+        "sheen-bad",
+        &model_with(json!([{"extensions": {"KHR_materials_sheen": {
+            "sheenColorFactor": [1.0, 1.0]
+        }}}])),
+    )
+    .expect_err("a malformed field is refused");
+    assert!(err.contains("KHR_materials_sheen.sheenColorFactor"), "{err}");
+}

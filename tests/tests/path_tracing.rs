@@ -7,7 +7,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64};
 
 use engine::reference::anisotropic::Anisotropy;
-use engine::reference::bsdf::{Bsdf, BsdfInputs, Clearcoat};
+use engine::reference::bsdf::{Bsdf, BsdfInputs, Clearcoat, Sheen};
 use engine::reference::dielectric::{Dielectric, fresnel, refract};
 use engine::reference::sampling::Rng;
 use engine::reference::thin_film::ThinFilm;
@@ -250,7 +250,7 @@ fn every_bsdf_samples_what_it_evaluates() {
     // Name, metallic, roughness, transmission, multiscatter, N.V, and the clear coat's factor
     // and roughness (0: no coat).
     type Case = (&'static str, f64, f64, f64, bool, f64, (f64, f64));
-    let cases: [Case; 13] = [
+    let cases: [Case; 17] = [
         ("plastic", 0.0, 0.5, 0.0, true, 0.7, (0.0, 0.0)),
         ("rough metal", 1.0, 0.9, 0.0, true, 0.4, (0.0, 0.0)),
         ("rough glass from outside", 0.0, 0.4, 1.0, false, 0.8, (0.0, 0.0)),
@@ -266,6 +266,11 @@ fn every_bsdf_samples_what_it_evaluates() {
         // Under a thin film (factor 0.8, 450 nm): the Fresnel term at each sample's V.H.
         ("iridescent metal", 1.0, 0.35, 0.0, false, 0.6, (0.0, 0.0)),
         ("iridescent plastic at grazing", 0.0, 0.5, 0.0, true, 0.3, (0.0, 0.0)),
+        // Under a sheen: its Charlie lobe, sampled by the cosine, over what it scales.
+        ("sheen over plastic", 0.0, 0.6, 0.0, true, 0.7, (0.0, 0.0)),
+        ("sheen over rough metal at grazing", 1.0, 0.8, 0.0, true, 0.2, (0.0, 0.0)),
+        ("sheen over rough glass, coated", 0.0, 0.5, 1.0, false, 0.8, (0.6, 0.3)),
+        ("sheen under a coat", 0.0, 0.7, 0.0, false, 0.5, (1.0, 0.2)),
     ];
     for (name, metallic, roughness, transmission, multiscatter, cos_v, (coat, coat_roughness)) in cases {
         let v = DVec3::new((1.0 - cos_v * cos_v).sqrt(), 0.0, cos_v);
@@ -292,6 +297,12 @@ fn every_bsdf_samples_what_it_evaluates() {
             transmission,
             ior: 1.5,
             clearcoat: Clearcoat { factor: coat, roughness: coat_roughness, normal: side },
+            // A velvet sheen (0.9, 0.6, 0.8) of roughness 0.5 over the named ones.
+            sheen: if name.starts_with("sheen") {
+                Sheen { color: DVec3::new(0.9, 0.6, 0.8), roughness: 0.5 }
+            } else {
+                Sheen::NONE
+            },
         };
         let bsdf = Bsdf::new(&inputs, v);
         let (nt, np) = (600, 300);
@@ -381,6 +392,7 @@ fn a_viewer_below_the_shading_normal_sees_no_reflection() {
         transmission: 0.0,
         ior: 1.5,
         clearcoat: Clearcoat::NONE,
+        sheen: Sheen::NONE,
     };
     let bsdf = Bsdf::new(&inputs, v);
     // Towards the mirror direction about the shading normal, where the clamped lobe peaks.
@@ -408,6 +420,7 @@ fn white_metal(roughness: f64, multiscatter: bool, clearcoat: Clearcoat) -> Bsdf
         transmission: 0.0,
         ior: 1.5,
         clearcoat,
+        sheen: Sheen::NONE,
     }
 }
 
@@ -444,4 +457,31 @@ fn a_clear_coat_over_a_white_metal_loses_only_what_its_own_lobe_does() {
         }
     }
     eprintln!("{report}");
+}
+
+#[test]
+fn a_sheen_reflects_its_albedo_and_over_a_white_metal_gains_nothing() {
+    use engine::reference::sheen;
+    // Over a base that reflects nothing (black, no specular layer) the BSDF is the sheen's lobe
+    // alone: its albedo by the BSDF's own samples is the quadrature table's E.
+    for (roughness, cos_v) in [(0.3f64, 0.25f64), (0.6, 0.5), (1.0, 0.9)] {
+        let mut inputs = white_metal(0.5, false, Clearcoat::NONE);
+        inputs.material = brdf::BrdfMaterial { specular: 0.0, ..brdf::BrdfMaterial::new(DVec3::ZERO, 0.0, 0.5) };
+        inputs.sheen = Sheen { color: DVec3::ONE, roughness };
+        let v = DVec3::new((1.0 - cos_v * cos_v).sqrt(), 0.0, cos_v);
+        let measured = albedo(&Bsdf::new(&inputs, v), 11);
+        let expected = sheen::albedo(cos_v, roughness);
+        eprintln!("sheen roughness {roughness}, N.V {cos_v}: albedo {measured:.4}, E {expected:.4}");
+        assert!((measured - expected).abs() < 0.01 + 0.02 * expected, "{measured} vs {expected}");
+    }
+    // Over a white metal with multiple scattering (albedo 1), the specification's scaling,
+    // min(1 - E(v), 1 - E(l)), can only lose: E(v) + (1 - E(v)) is the most it reflects.
+    for (roughness, cos_v) in [(0.3f64, 0.3f64), (0.7, 0.6), (1.0, 0.95)] {
+        let mut inputs = white_metal(0.4, true, Clearcoat::NONE);
+        inputs.sheen = Sheen { color: DVec3::ONE, roughness };
+        let v = DVec3::new((1.0 - cos_v * cos_v).sqrt(), 0.0, cos_v);
+        let measured = albedo(&Bsdf::new(&inputs, v), 12);
+        eprintln!("white metal under sheen roughness {roughness}, N.V {cos_v}: albedo {measured:.4}");
+        assert!(measured <= 1.01 && measured > 0.85, "{measured}");
+    }
 }

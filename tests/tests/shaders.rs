@@ -299,7 +299,7 @@ fn a_material_over_the_stage_budget_keeps_its_core_slots() {
     use engine::render::bindings::{SLOT_BITS, fit_slot_budget, material_slot_budget};
     let downlevel = wgpu::Limits::downlevel_defaults();
     let budget = material_slot_budget(&downlevel);
-    assert_eq!(budget, 11, "16 textures and 16 samplers a stage, less the scene's 5 and 3");
+    assert_eq!(budget, 10, "16 textures and 16 samplers a stage, less the scene's 6 and 3");
     assert_eq!(fit_slot_budget(SLOT_BITS, budget), (SLOT_BITS, 0));
     assert_eq!(fit_slot_budget(SLOT_BITS, 8), (0xff, SLOT_BITS & !0xff));
     assert_eq!(fit_slot_budget(0b100_0010_0001, 2), (0b10_0001, 0b100_0000_0000));
@@ -329,6 +329,7 @@ fn pipeline_constants_name_the_shaders_overrides() {
         clearcoat: false,
         anisotropy: false,
         iridescence: false,
+        sheen: false,
     };
     let frame = FrameVariant::new(&engine::RenderSettings::default(), true, LightSet::default(), None, false);
     let set: BTreeSet<String> =

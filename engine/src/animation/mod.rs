@@ -75,6 +75,10 @@ pub enum Property {
     IridescenceThicknessMin,
     /// A material's iridescence film's thickest thickness, nanometres (1).
     IridescenceThicknessMax,
+    /// A material's `KHR_materials_sheen` colour (3).
+    SheenColor,
+    /// A material's sheen roughness (1).
+    SheenRoughness,
     /// A light's colour (3).
     LightColor,
     /// A light's intensity (1).
@@ -92,7 +96,7 @@ impl Property {
     pub fn width(self) -> Option<usize> {
         use Property::*;
         match self {
-            Translation | Scale | Emissive | SpecularColor | LightColor => Some(3),
+            Translation | Scale | Emissive | SpecularColor | SheenColor | LightColor => Some(3),
             Rotation | BaseColor => Some(4),
             Weights => None,
             _ => Some(1),
@@ -355,6 +359,8 @@ fn write(world: &hecs::World, targets: &AnimationTargets, channel: &Channel, val
                     Property::IridescenceIor => m.iridescence_ior = value[0].max(1.0),
                     Property::IridescenceThicknessMin => m.iridescence_thickness_min = value[0].max(0.0),
                     Property::IridescenceThicknessMax => m.iridescence_thickness_max = value[0].max(0.0),
+                    Property::SheenColor => m.sheen_color = [value[0], value[1], value[2]].map(|c| c.clamp(0.0, 1.0)),
+                    Property::SheenRoughness => m.sheen_roughness = value[0].clamp(0.0, 1.0),
                     Property::AlphaCutoff => {
                         if let crate::ecs::AlphaMode::Mask { cutoff } = &mut m.alpha_mode {
                             *cutoff = value[0];

@@ -250,7 +250,7 @@ pub struct TextureSlot {
 
 /// A material's texture slots, in binding order ([`PbrMaterial::texture_slots`]), by the name
 /// their WGSL variables have (`NAME_texture`, `NAME_sampler`).
-pub const TEXTURE_SLOTS: [&str; 13] = [
+pub const TEXTURE_SLOTS: [&str; 15] = [
     "base_color",
     "metallic_roughness",
     "normal",
@@ -264,11 +264,13 @@ pub const TEXTURE_SLOTS: [&str; 13] = [
     "anisotropy",
     "iridescence",
     "iridescence_thickness",
+    "sheen_color",
+    "sheen_roughness",
 ];
 
 /// The glTF 2.0 metallic-roughness material and the Khronos extensions this engine renders
-/// (`KHR_materials_ior`, `_specular`, `_clearcoat`, `_anisotropy`, `_iridescence`). Factors
-/// multiply their textures.
+/// (`KHR_materials_ior`, `_specular`, `_clearcoat`, `_anisotropy`, `_iridescence`, `_sheen`).
+/// Factors multiply their textures.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PbrMaterial {
     /// Linear RGB and alpha.
@@ -327,6 +329,11 @@ pub struct PbrMaterial {
     /// The film's thickness in nanometres where the thickness texture's G is 1, and everywhere
     /// without that texture (`iridescenceThicknessMaximum`, 400 by default).
     pub iridescence_thickness_max: f32,
+    /// `KHR_materials_sheen`'s `sheenColorFactor`, linear RGB (black, no sheen, by default): the
+    /// colour of a Charlie-distributed sheen over the material (velvet, cloth).
+    pub sheen_color: [f32; 3],
+    /// The sheen's perceptual roughness (`sheenRoughnessFactor`, 0 by default).
+    pub sheen_roughness: f32,
     /// sRGB-encoded texture, sampled through an sRGB format.
     pub base_color_texture: TextureSlot,
     /// Linear; G = roughness, B = metalness.
@@ -356,6 +363,10 @@ pub struct PbrMaterial {
     /// Linear; G = where the film's thickness lies between its minimum and maximum
     /// (`iridescenceThicknessTexture`).
     pub iridescence_thickness_texture: TextureSlot,
+    /// sRGB-encoded; RGB = sheen colour (`sheenColorTexture`).
+    pub sheen_color_texture: TextureSlot,
+    /// Linear; A = sheen roughness (`sheenRoughnessTexture`).
+    pub sheen_roughness_texture: TextureSlot,
 }
 
 impl Default for PbrMaterial {
@@ -385,6 +396,8 @@ impl Default for PbrMaterial {
             iridescence_ior: 1.3,
             iridescence_thickness_min: 100.0,
             iridescence_thickness_max: 400.0,
+            sheen_color: [0.0; 3],
+            sheen_roughness: 0.0,
             base_color_texture: TextureSlot::default(),
             metallic_roughness_texture: TextureSlot::default(),
             normal_texture: TextureSlot::default(),
@@ -398,6 +411,8 @@ impl Default for PbrMaterial {
             anisotropy_texture: TextureSlot::default(),
             iridescence_texture: TextureSlot::default(),
             iridescence_thickness_texture: TextureSlot::default(),
+            sheen_color_texture: TextureSlot::default(),
+            sheen_roughness_texture: TextureSlot::default(),
         }
     }
 }
@@ -424,6 +439,8 @@ impl PbrMaterial {
             &self.anisotropy_texture,
             &self.iridescence_texture,
             &self.iridescence_thickness_texture,
+            &self.sheen_color_texture,
+            &self.sheen_roughness_texture,
         ]
     }
 
@@ -443,6 +460,8 @@ impl PbrMaterial {
             &mut self.anisotropy_texture,
             &mut self.iridescence_texture,
             &mut self.iridescence_thickness_texture,
+            &mut self.sheen_color_texture,
+            &mut self.sheen_roughness_texture,
         ]
     }
 
@@ -462,6 +481,12 @@ impl PbrMaterial {
     /// the PBR pipeline variant with the thin film's Fresnel.
     pub fn has_iridescence(&self) -> bool {
         self.iridescence > 0.0
+    }
+
+    /// Whether the material has a sheen (`KHR_materials_sheen` with a colour above black): the
+    /// PBR pipeline variant with the sheen's lobe and its albedo scaling.
+    pub fn has_sheen(&self) -> bool {
+        self.sheen_color.iter().any(|&c| c > 0.0)
     }
 }
 

@@ -92,6 +92,7 @@ pub const PBR: ShaderModuleSource = ShaderModuleSource {
         shader_file!("clearcoat.wgsl"),
         shader_file!("anisotropy.wgsl"),
         shader_file!("iridescence.wgsl"),
+        shader_file!("sheen.wgsl"),
         shader_file!("pbr.wgsl"),
     ],
     generated: Some(crate::render::bindings::material::wgsl),

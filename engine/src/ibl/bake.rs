@@ -11,14 +11,14 @@ use wgpu::util::DeviceExt;
 use super::maps::IblMaps;
 use super::params::bindings as b;
 use super::params::{
-    FaceParams, IrradianceParams, LutParams, PrefilterParams, SOURCE_EQUIRECT, SOURCE_FACES, SOURCE_SKY,
-    SOURCE_UNIFORM, ToCubeParams,
+    FaceParams, IrradianceParams, LutParams, PREFILTER_CHARLIE, PREFILTER_GGX, PrefilterParams, SOURCE_EQUIRECT,
+    SOURCE_FACES, SOURCE_SKY, SOURCE_UNIFORM, ToCubeParams,
 };
 use super::pipelines::{
     BRIGHT_BLOCK, BRIGHT_CAPACITY, HISTOGRAM_BINS, IblPipelines, StagedFaces, cube_groups, dispatch, map_texture,
     mip_view, storage_buffer,
 };
-use super::settings::{IblSettings, invalid};
+use super::settings::{IblSettings, SHEEN_MIN_PREFILTER_ROUGHNESS, SHEEN_SAMPLES, invalid};
 use super::source::{PreparedSource, SourceKind};
 use crate::assets::HdrImage;
 use crate::error::{EngineError, Result};
@@ -28,6 +28,7 @@ use crate::gpu::{Gpu, readback};
 pub(super) enum Step {
     SourceCube,
     Prefilter(u32),
+    Sheen(u32),
     Irradiance,
     Lut,
 }
@@ -42,6 +43,8 @@ pub struct IblJob {
     pub(super) settings: IblSettings,
     pub(super) source_cube: wgpu::Texture,
     pub(super) specular: wgpu::Texture,
+    /// The Charlie-prefiltered sheen cube (`KHR_materials_sheen`).
+    pub(super) sheen: wgpu::Texture,
     pub(super) irradiance: wgpu::Texture,
     pub(super) lut: wgpu::Texture,
     pub(super) sh_buffer: wgpu::Buffer,
@@ -67,6 +70,7 @@ impl IblJob {
         settings.validate()?;
         let mut steps = VecDeque::from([Step::SourceCube]);
         steps.extend((1..settings.specular_mips).map(Step::Prefilter));
+        steps.extend((0..settings.specular_mips).map(Step::Sheen));
         steps.push_back(Step::Irradiance);
         if lut.is_none() {
             steps.push_back(Step::Lut);
@@ -87,6 +91,7 @@ impl IblJob {
             steps,
             source_cube: map_texture(device, "ibl::source_cube", settings.specular_size, settings.source_mips(), 6),
             specular: map_texture(device, "ibl::specular", settings.specular_size, settings.specular_mips, 6),
+            sheen: map_texture(device, "ibl::sheen", settings.sheen_size(), settings.specular_mips, 6),
             irradiance: map_texture(device, "ibl::irradiance", settings.irradiance_size, 1, 6),
             lut: lut.unwrap_or_else(|| map_texture(device, "ibl::brdf_lut", settings.lut_size, 1, 1)),
             sh_buffer: device.create_buffer(&wgpu::BufferDescriptor {
@@ -135,6 +140,7 @@ impl IblJob {
             match step {
                 Step::SourceCube => self.record_source_cube(gpu, pipelines, &mut encoder)?,
                 Step::Prefilter(mip) => self.record_prefilter(device, pipelines, &mut encoder, mip),
+                Step::Sheen(mip) => self.record_sheen(device, pipelines, &mut encoder, mip),
                 Step::Irradiance => self.record_irradiance(device, pipelines, &mut encoder),
                 Step::Lut => self.record_lut(device, pipelines, &mut encoder),
             }
@@ -309,11 +315,11 @@ impl IblJob {
             face_size: eval,
             count: table.len() as u32,
             add_bright: coarse.is_none() as u32,
-            _pad0: 0,
+            distribution: PREFILTER_GGX,
             roughness: s.roughness(mip),
             samples_drawn: drawn,
             weight_sum: weight.max(1e-6),
-            _pad1: 0.0,
+            bright_scale: 0.25,
         };
         dispatch(
             encoder,
@@ -351,6 +357,57 @@ impl IblJob {
             );
             out.copy_to(encoder, &self.specular, mip);
         }
+    }
+
+    /// Sheen mip `mip`: the Charlie lobe of its roughness over the source cube, at the mip's own
+    /// size (its lobes are wide), the bright texels added exactly.
+    pub(super) fn record_sheen(
+        &self,
+        device: &wgpu::Device,
+        pipelines: &IblPipelines,
+        encoder: &mut wgpu::CommandEncoder,
+        mip: u32,
+    ) {
+        let s = self.settings;
+        let size = s.sheen_mip_size(mip);
+        // Every mip: each sample reads the one its share of the lobe covers.
+        let cube = self.source_cube.create_view(&wgpu::TextureViewDescriptor {
+            dimension: Some(wgpu::TextureViewDimension::Cube),
+            ..Default::default()
+        });
+        let (table, weight) = s.sheen_samples(mip);
+        let table_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("ibl::sheen_samples"),
+            contents: bytemuck::cast_slice(if table.is_empty() { &[[0.0f32; 4]][..] } else { &table[..] }),
+            usage: wgpu::BufferUsages::STORAGE,
+        });
+        let params = PrefilterParams {
+            face_size: size,
+            count: table.len() as u32,
+            add_bright: 1,
+            distribution: PREFILTER_CHARLIE,
+            roughness: s.roughness(mip).max(SHEEN_MIN_PREFILTER_ROUGHNESS),
+            samples_drawn: SHEEN_SAMPLES as f32,
+            weight_sum: weight.max(1e-30),
+            bright_scale: 1.0 / (2.0 * std::f32::consts::PI),
+        };
+        let out = StagedFaces::new(device, size);
+        dispatch(
+            encoder,
+            device,
+            &pipelines.prefilter,
+            &params,
+            &[
+                (b::prefilter::SOURCE_CUBE, wgpu::BindingResource::TextureView(&cube)),
+                (b::prefilter::SOURCE_SAMPLER, wgpu::BindingResource::Sampler(&pipelines.sampler)),
+                (b::prefilter::OUTPUT, out.binding()),
+                (b::prefilter::BRIGHT_COUNT, self.bright_stats.as_entire_binding()),
+                (b::prefilter::BRIGHT, self.bright_list.as_entire_binding()),
+                (b::prefilter::SAMPLES, table_buffer.as_entire_binding()),
+            ],
+            cube_groups(size),
+        );
+        out.copy_to(encoder, &self.sheen, mip);
     }
 
     pub(super) fn record_irradiance(
@@ -436,6 +493,7 @@ impl IblJob {
             radiance_scale: self.radiance_scale,
             sky_panorama,
             specular: self.specular,
+            sheen: self.sheen,
             irradiance: self.irradiance,
             lut: self.lut,
             sh,

@@ -3,8 +3,8 @@
 //! checksum match; anything else is reported and baked again (then overwritten).
 //!
 //! Layout (little-endian): magic `PBRIBL` + version u16 | key u64 | settings (32 bytes) |
-//! procedural-sky flag u32 | radiance scale f32 | SH 27 x f32 | specular mips, irradiance, LUT (f16 RGBA, sizes
-//! implied by the settings) | the skybox's panorama: width u32, height u32 (0, 0 for none), its
+//! procedural-sky flag u32 | radiance scale f32 | SH 27 x f32 | specular mips, irradiance, LUT, sheen mips
+//! (f16 RGBA, sizes implied by the settings) | the skybox's panorama: width u32, height u32 (0, 0 for none), its
 //! mips (f16 RGBA, sizes implied) | checksum u64 of everything before it.
 
 use std::path::{Path, PathBuf};
@@ -13,7 +13,7 @@ use super::{BakedIbl, IblSettings};
 use crate::error::{EngineError, Result};
 
 /// Bumped whenever the bake's output for the same input changes.
-pub const FORMAT_VERSION: u16 = 3;
+pub const FORMAT_VERSION: u16 = 4;
 const MAGIC: &[u8; 6] = b"PBRIBL";
 
 /// A 64-bit FNV-1a over 8-byte words with a final avalanche (splitmix64): fast enough to hash
@@ -75,9 +75,12 @@ pub fn default_dir() -> Option<PathBuf> {
     Some(dirs::cache_dir()?.join("pbr-lab").join("ibl"))
 }
 
-fn expected_texels(settings: &IblSettings) -> (Vec<usize>, usize, usize) {
-    let mips = (0..settings.specular_mips).map(|m| 6 * 4 * (settings.specular_mip_size(m) as usize).pow(2)).collect();
-    (mips, 6 * 4 * (settings.irradiance_size as usize).pow(2), 4 * (settings.lut_size as usize).pow(2))
+/// Texels (f16 words) of each specular mip, the irradiance cube, the LUT and each sheen mip.
+fn expected_texels(settings: &IblSettings) -> (Vec<usize>, usize, usize, Vec<usize>) {
+    let cube = |size: u32| 6 * 4 * (size as usize).pow(2);
+    let mips = (0..settings.specular_mips).map(|m| cube(settings.specular_mip_size(m))).collect();
+    let sheen = (0..settings.specular_mips).map(|m| cube(settings.sheen_mip_size(m))).collect();
+    (mips, cube(settings.irradiance_size), 4 * (settings.lut_size as usize).pow(2), sheen)
 }
 
 /// Serialises `baked` under `key`.
@@ -92,7 +95,7 @@ pub fn encode(key: u64, baked: &BakedIbl) -> Vec<u8> {
     for c in baked.sh.iter().flatten() {
         out.extend_from_slice(&c.to_le_bytes());
     }
-    for data in baked.specular.iter().chain([&baked.irradiance, &baked.lut]) {
+    for data in baked.specular.iter().chain([&baked.irradiance, &baked.lut]).chain(&baked.sheen) {
         out.extend_from_slice(bytemuck::cast_slice(data));
     }
     let (w, h) = baked.sky_panorama.as_ref().map_or((0, 0), |p| (p.width, p.height));
@@ -132,8 +135,8 @@ pub fn decode(bytes: &[u8], key: u64, settings: &IblSettings) -> std::result::Re
     }
     let floats: Vec<f32> = bytemuck::pod_collect_to_vec(&body[56..56 + 27 * 4]);
     let sh = std::array::from_fn(|k| [floats[k * 3], floats[k * 3 + 1], floats[k * 3 + 2]]);
-    let (mips, irradiance, lut) = expected_texels(settings);
-    let total: usize = mips.iter().sum::<usize>() + irradiance + lut;
+    let (mips, irradiance, lut, sheen) = expected_texels(settings);
+    let total: usize = mips.iter().chain(&sheen).sum::<usize>() + irradiance + lut;
     let data = &body[header..];
     if data.len() < total * 2 + 8 {
         return Err(format!("{} data bytes, expected at least {}", data.len(), total * 2 + 8));
@@ -149,7 +152,18 @@ pub fn decode(bytes: &[u8], key: u64, settings: &IblSettings) -> std::result::Re
     let specular = mips.iter().map(|&n| take(n)).collect();
     let irradiance = take(irradiance);
     let lut = take(lut);
-    Ok(BakedIbl { settings: *settings, specular, irradiance, lut, sh, procedural_sky, radiance_scale, sky_panorama })
+    let sheen = sheen.iter().map(|&n| take(n)).collect();
+    Ok(BakedIbl {
+        settings: *settings,
+        specular,
+        sheen,
+        irradiance,
+        lut,
+        sh,
+        procedural_sky,
+        radiance_scale,
+        sky_panorama,
+    })
 }
 
 /// The skybox's panorama section: its size, then its mips (each half the one before, down to

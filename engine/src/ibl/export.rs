@@ -4,7 +4,16 @@
 //! - `specular_m{mip}_{face}.exr`: the prefiltered cube, roughness(mip) = mip / (mips − 1);
 //! - `irradiance_{face}.exr`: irradiance / π (the radiance a white Lambertian surface reflects);
 //! - `irradiance_sh.json`: 9 RGB coefficients c_lm with E(n)/π = Σ c_lm Y_lm(n);
+//! - `sheen_m{mip}_{face}.exr`: the Charlie-prefiltered cube (`KHR_materials_sheen`), sheen
+//!   roughness(mip) = mip / (mips − 1);
 //! - `brdf_lut.exr`: R = A, G = B, B = A + B at (n·v, roughness) texel centres, row 0 = roughness 0;
+//! - `charlie_lut.exr`: the Charlie lobe's split-sum scale, E_sheen (R = G = B), the layout of
+//!   `brdf_lut.exr` with y the sheen roughness;
+//! - `sheen_albedo.exr`: the sheen's directional albedo E_sheen (R = G = B), what its albedo scaling
+//!   takes from the base, 1 − max(sheen colour) × E_sheen. One visibility term (the
+//!   specification's V_Sheen) serves the lights, the image light and the scaling, so the two
+//!   tables hold the same integral; where the Khronos Sample Viewer's image light uses
+//!   Ashikhmin's visibility its two tables differ, and its white furnace does not close;
 //! - `manifest.json`: the source, the settings and these conventions.
 //!
 //! Faces are named `px nx py ny pz nz` and oriented as [`super::convention`] describes.
@@ -57,9 +66,25 @@ pub fn write_bake(baked: &BakedIbl, dir: &Path, source: &str) -> Result<Vec<Path
         write_exr(&path, s.irradiance_size, face(&baked.irradiance, s.irradiance_size, f), baked.radiance_scale)?;
         written.push(path);
     }
+    for (mip, data) in baked.sheen.iter().enumerate() {
+        let size = s.sheen_mip_size(mip as u32);
+        for (f, name) in FACE_NAMES.iter().enumerate() {
+            let path = dir.join(format!("sheen_m{mip}_{name}.exr"));
+            write_exr(&path, size, face(data, size, f), baked.radiance_scale)?;
+            written.push(path);
+        }
+    }
     let path = dir.join("brdf_lut.exr");
     write_exr(&path, s.lut_size, &baked.lut, 1.0)?;
     written.push(path);
+    // E_sheen is the LUT's A; each table file holds it in R, G and B (A = 1).
+    let sheen: Vec<u16> =
+        baked.lut.chunks_exact(4).flat_map(|t| [t[3], t[3], t[3], half::f16::ONE.to_bits()]).collect();
+    for name in ["charlie_lut.exr", "sheen_albedo.exr"] {
+        let path = dir.join(name);
+        write_exr(&path, s.lut_size, &sheen, 1.0)?;
+        written.push(path);
+    }
 
     let sh: Vec<Value> = baked.sh.iter().map(|c| Value::Array(c.iter().map(|&v| number(v)).collect())).collect();
     let sh_json = json!({
@@ -88,6 +113,26 @@ pub fn write_bake(baked: &BakedIbl, dir: &Path, source: &str) -> Result<Vec<Path
             "samples": s.lut_samples,
             "file": "brdf_lut.exr",
             "channels": "R = A, G = B, B = A + B at (n.v, roughness)",
+        },
+        "sheen": {
+            "size": s.sheen_size(),
+            "mips": s.specular_mips,
+            "samples": super::settings::SHEEN_SAMPLES,
+            "roughness": roughness,
+            "files": "sheen_m{mip}_{face}.exr",
+            "lobe": "KHR_materials_sheen's Charlie distribution D_Charlie(h) n.l with n = v, h = normalize(n + l)",
+        },
+        "charlie_lut": {
+            "size": s.lut_size,
+            "samples": s.lut_samples,
+            "file": "charlie_lut.exr",
+            "channels": "R = G = B = E_sheen, the Charlie lobe's (D_Charlie V_Sheen) directional albedo at (n.v, sheen roughness): the split-sum scale of the sheen's image light",
+        },
+        "sheen_albedo": {
+            "size": s.lut_size,
+            "samples": s.lut_samples,
+            "file": "sheen_albedo.exr",
+            "channels": "R = G = B = E_sheen at (n.v, sheen roughness): the albedo scaling 1 - max(sheen colour) E_sheen takes from the base",
         },
         "clamp": number(s.clamp),
         "faces": "px nx py ny pz nz = +X -X +Y -Y +Z -Z, Vulkan cube orientation, row 0 at the top",

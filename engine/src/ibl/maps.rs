@@ -19,9 +19,12 @@ pub const CUBE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 pub struct IblMaps {
     /// GGX-prefiltered radiance; mip 0 is the sharp environment.
     pub specular: wgpu::Texture,
+    /// Charlie-prefiltered radiance (`KHR_materials_sheen`); mip m holds sheen roughness
+    /// m / (mips − 1).
+    pub sheen: wgpu::Texture,
     /// Irradiance / π.
     pub irradiance: wgpu::Texture,
-    /// (A, B, A + B) at (n·v, roughness).
+    /// (A, B, A + B, E_sheen) at (n·v, roughness).
     pub lut: wgpu::Texture,
     /// The panorama the skybox shows, for panorama sources, and its CPU copy.
     pub sky_panorama: Option<(wgpu::Texture, Arc<SkyPanorama>)>,
@@ -140,9 +143,13 @@ pub struct BakedIbl {
     pub settings: IblSettings,
     /// Per specular mip: 6 faces of RGBA f16, face after face, rows top first.
     pub specular: Vec<Vec<u16>>,
+    /// Per sheen mip ([`IblSettings::sheen_mip_size`]): the Charlie-prefiltered cube, laid out
+    /// as `specular`.
+    pub sheen: Vec<Vec<u16>>,
     /// Irradiance / π: 6 faces of RGBA f16, face after face, rows top first (× `radiance_scale`).
     pub irradiance: Vec<u16>,
-    /// The split-sum BRDF LUT: RGBA f16 (A, B, A + B, 1) rows, x = n·v, y = roughness.
+    /// The split-sum BRDF LUT: RGBA f16 (A, B, A + B, E_sheen) rows, x = n·v, y = roughness
+    /// (the sheen's roughness for E_sheen, the Charlie lobe's directional albedo).
     pub lut: Vec<u16>,
     /// Irradiance / π as SH coefficients (see [`IblMaps::sh`]), in radiance units (not scaled).
     pub sh: [[f32; 3]; 9],
@@ -160,12 +167,16 @@ impl BakedIbl {
     /// texel that is not, so a real environment answers at once.
     pub fn is_black(&self) -> bool {
         let zero = |v: &u16| v & 0x7fff == 0;
-        self.lut.iter().all(zero) && self.irradiance.iter().all(zero) && self.specular.iter().flatten().all(zero)
+        self.lut.iter().all(zero)
+            && self.irradiance.iter().all(zero)
+            && self.specular.iter().flatten().all(zero)
+            && self.sheen.iter().flatten().all(zero)
     }
 
     /// Bytes of texel data held.
     pub fn byte_len(&self) -> u64 {
-        2 * (self.specular.iter().map(Vec::len).sum::<usize>() + self.irradiance.len() + self.lut.len()) as u64
+        let cubes = self.specular.iter().chain(&self.sheen).map(Vec::len).sum::<usize>();
+        2 * (cubes + self.irradiance.len() + self.lut.len()) as u64
             + self.sky_panorama.as_ref().map_or(0, |p| p.byte_len())
     }
 
@@ -173,6 +184,12 @@ impl BakedIbl {
     pub fn specular_texel(&self, mip: u32, face: usize, x: u32, y: u32) -> [f32; 4] {
         let size = self.settings.specular_mip_size(mip);
         self.scaled(texel(&self.specular[mip as usize], size, face, x, y))
+    }
+
+    /// Charlie-prefiltered radiance (RGB) and alpha of texel (x, y) of `face` in sheen mip `mip`.
+    pub fn sheen_texel(&self, mip: u32, face: usize, x: u32, y: u32) -> [f32; 4] {
+        let size = self.settings.sheen_mip_size(mip);
+        self.scaled(texel(&self.sheen[mip as usize], size, face, x, y))
     }
 
     /// Irradiance / π (RGB) and alpha of texel (x, y) of `face` of the irradiance cube.
@@ -185,7 +202,7 @@ impl BakedIbl {
         [r * k, g * k, b * k, a]
     }
 
-    /// (A, B, A + B) of LUT texel (x = n·v index, y = roughness index).
+    /// (A, B, A + B, E_sheen) of LUT texel (x = n·v index, y = roughness index).
     pub fn lut_texel(&self, x: u32, y: u32) -> [f32; 4] {
         texel(&self.lut, self.settings.lut_size, 0, x, y)
     }
@@ -232,6 +249,7 @@ impl IblMaps {
         let baked = BakedIbl {
             settings,
             specular: vec![vec![0; 24]],
+            sheen: vec![vec![0; 24]],
             irradiance: vec![0; 24],
             lut: vec![0; 4],
             sh: [[0.0; 3]; 9],
@@ -257,6 +275,10 @@ impl IblMaps {
         for (mip, data) in baked.specular.iter().enumerate() {
             write(&specular, mip as u32, s.specular_mip_size(mip as u32), 6, data);
         }
+        let sheen = map_texture(device, "ibl::sheen", s.sheen_size(), s.specular_mips, 6);
+        for (mip, data) in baked.sheen.iter().enumerate() {
+            write(&sheen, mip as u32, s.sheen_mip_size(mip as u32), 6, data);
+        }
         let irradiance = map_texture(device, "ibl::irradiance", s.irradiance_size, 1, 6);
         write(&irradiance, 0, s.irradiance_size, 6, &baked.irradiance);
         let lut = map_texture(device, "ibl::brdf_lut", s.lut_size, 1, 1);
@@ -264,6 +286,7 @@ impl IblMaps {
         let sky_panorama = baked.sky_panorama.as_ref().map(|p| (p.upload(device, queue), p.clone()));
         Self {
             specular,
+            sheen,
             irradiance,
             lut,
             sky_panorama,
@@ -280,12 +303,15 @@ impl IblMaps {
     pub(crate) fn download(&self, gpu: &Gpu, pipelines: &IblPipelines) -> Result<BakedIbl> {
         let halves = |bytes: Vec<u8>| -> Vec<u16> { bytemuck::pod_collect_to_vec(&bytes) };
         let mut specular = Vec::new();
+        let mut sheen = Vec::new();
         for mip in 0..self.settings.specular_mips {
             specular.push(halves(read_cube_mip(gpu, pipelines, &self.specular, mip)?));
+            sheen.push(halves(read_cube_mip(gpu, pipelines, &self.sheen, mip)?));
         }
         Ok(BakedIbl {
             settings: self.settings,
             specular,
+            sheen,
             irradiance: halves(read_cube_mip(gpu, pipelines, &self.irradiance, 0)?),
             lut: halves(readback::read_texture_mip(gpu, &self.lut, 0, 8)?),
             sh: self.sh,

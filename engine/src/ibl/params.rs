@@ -75,18 +75,24 @@ gpu_struct! {
         pub count: u32,
         /// 1 when `main` adds the bright texels itself (0 when `upsample` adds them).
         pub add_bright: u32,
-        /// Padding.
-        pub _pad0: u32,
+        /// The lobe: [`PREFILTER_GGX`] or [`PREFILTER_CHARLIE`].
+        pub distribution: u32,
         /// Perceptual roughness of the mip.
         pub roughness: f32,
         /// Samples drawn (the table keeps those with n.l > 0).
         pub samples_drawn: f32,
-        /// Sum of n.l over the table.
+        /// Sum of the table's weights (n.l for GGX, D_Charlie n.l for the sheen).
         pub weight_sum: f32,
-        /// Padding.
-        pub _pad1: f32,
+        /// A table weight's ratio to the sample's share (w / pdf): 1/4 for GGX, 1 / 2π for the
+        /// sheen's uniform table; scales the bright texels' exact share.
+        pub bright_scale: f32,
     }
 }
+
+/// `PrefilterParams::distribution`: the specular cube's GGX lobe.
+pub const PREFILTER_GGX: u32 = 0;
+/// `PrefilterParams::distribution`: the sheen cube's Charlie lobe (`KHR_materials_sheen`).
+pub const PREFILTER_CHARLIE: u32 = 1;
 
 gpu_struct! {
     /// WGSL `IrradianceParams` (`shaders/ibl/irradiance.wgsl`, `main` and `project_sh`).

@@ -3,6 +3,13 @@
 
 use crate::error::{EngineError, Result};
 
+/// Largest face of the sheen cube ([`IblSettings::sheen_size`]).
+pub const SHEEN_MAX_SIZE: u32 = 64;
+/// Directions per texel of the sheen cube ([`IblSettings::sheen_samples`]).
+pub const SHEEN_SAMPLES: u32 = 384;
+/// Lowest sheen roughness the sheen cube's lobes are made at ([`IblSettings::sheen_samples`]).
+pub const SHEEN_MIN_PREFILTER_ROUGHNESS: f32 = 0.1;
+
 /// Sizes and sample counts of a bake. Sizes are powers of two.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct IblSettings {
@@ -142,6 +149,56 @@ impl IblSettings {
             weight += l.z;
         }
         (table, weight)
+    }
+
+    /// Face size of the Charlie-prefiltered sheen cube's mip 0 (`KHR_materials_sheen`): the
+    /// specular size up to 64 (the sheen's lobes are wide at every roughness: at the lowest a
+    /// ring about the horizon), and large enough to hold as many mips as the specular cube.
+    pub fn sheen_size(&self) -> u32 {
+        self.specular_size.min(SHEEN_MAX_SIZE).max(1 << (self.specular_mips - 1))
+    }
+
+    /// Face size of sheen mip `mip`; mip m holds sheen roughness m / (mips − 1), as the
+    /// specular cube's.
+    pub fn sheen_mip_size(&self, mip: u32) -> u32 {
+        (self.sheen_size() >> mip).max(1)
+    }
+
+    /// The sample table of sheen mip `mip`, shared by all its texels: [`SHEEN_SAMPLES`]
+    /// directions l spread uniformly over the hemisphere (Hammersley), each weighted by the
+    /// Charlie lobe D_Charlie(h) n·l at h = normalize(n + l) (n = v, as the specular cube's),
+    /// stored as l × D_Charlie so that its z is the weight; the source mip whose texel solid
+    /// angle is a sample's share 2π / N (filtered importance sampling); and the weights' sum.
+    /// Samples of no weight are left out. The lobe's roughness is at least
+    /// [`SHEEN_MIN_PREFILTER_ROUGHNESS`]: below it the lobe with n = v is a ring at the horizon,
+    /// where n·l vanishes, and its weights underflow.
+    pub fn sheen_samples(&self, mip: u32) -> (Vec<[f32; 4]>, f32) {
+        use std::f64::consts::PI;
+        let roughness = (self.roughness(mip) as f64).max(SHEEN_MIN_PREFILTER_ROUGHNESS as f64);
+        let inv_alpha = 1.0 / (roughness * roughness);
+        let count = SHEEN_SAMPLES;
+        let texel_solid_angle = 4.0 * PI / (6.0 * (self.specular_size as f64).powi(2));
+        let max_lod = (self.source_mips() - 1) as f64;
+        let lod = (0.5 * (2.0 * PI / count as f64 / texel_solid_angle).log2()).clamp(0.0, max_lod).round();
+        let mut table = Vec::with_capacity(count as usize);
+        let mut weight = 0.0f64;
+        for i in 0..count {
+            // Uniform on the hemisphere: cos(theta) = 1 - v.
+            let (u, v) = (i as f64 / count as f64, i.reverse_bits() as f64 * 2.328_306_436_538_696_3e-10);
+            let (cos_l, phi) = (1.0 - v, 2.0 * PI * u);
+            let sin_l = (1.0 - cos_l * cos_l).max(0.0).sqrt();
+            let l = glam::DVec3::new(sin_l * phi.cos(), sin_l * phi.sin(), cos_l);
+            let h = (l + glam::DVec3::Z).normalize();
+            let d = (2.0 + inv_alpha) * (1.0 - h.z * h.z).max(0.0).powf(0.5 * inv_alpha) / (2.0 * PI);
+            let w = d * cos_l;
+            if w.is_nan() || w <= 1e-30 {
+                continue;
+            }
+            let scaled = l * d;
+            table.push([scaled.x as f32, scaled.y as f32, scaled.z as f32, lod as f32]);
+            weight += w;
+        }
+        (table, weight as f32)
     }
 
     /// Mips of the source cube: a full chain down to 1x1.

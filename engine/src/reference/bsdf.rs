@@ -12,8 +12,11 @@
 //! - a dielectric interface ([`Dielectric`]: refraction, total internal reflection) for the
 //!   transmitted fraction of a dielectric (`KHR_materials_transmission`):
 //!   f = (1 - w) core + w interface, w = (1 - metallic) transmission;
+//! - a sheen over those ([`Sheen`], `KHR_materials_sheen`), as its specification layers it:
+//!   f_sheened = f_sheen + f_under x min(1 - max(colour) E(N.V), 1 - max(colour) E(N.L)), sampled
+//!   by the cosine;
 //! - a clear coat over all of it ([`Clearcoat`], `KHR_materials_clearcoat`), exactly as the
-//!   specification layers it: f = (1 - c) f_under + c D_c V_c, c = factor x (0.04 + 0.96 (1 -
+//!   specification layers it: f = (1 - c) f_sheened + c D_c V_c, c = factor x (0.04 + 0.96 (1 -
 //!   |N_c.V|)^5), the coat's GGX lobe with its own normal and roughness.
 
 use glam::DVec3;
@@ -23,6 +26,7 @@ use super::brdf::{self, BrdfMaterial, BrdfVariants, MIN_ROUGHNESS};
 use super::dielectric::Dielectric;
 use super::multiscatter::MultiscatterLobe;
 use super::sampling::{self, Rng};
+pub use super::sheen::Sheen;
 
 const PI: f64 = std::f64::consts::PI;
 
@@ -37,6 +41,8 @@ pub enum LobeKind {
     Transmission,
     /// The clear coat's reflection.
     Clearcoat,
+    /// The sheen's reflection.
+    Sheen,
 }
 
 /// f |N.L| towards a direction, by lobe.
@@ -50,12 +56,14 @@ pub struct BsdfValue {
     pub transmission: DVec3,
     /// The clear coat.
     pub clearcoat: DVec3,
+    /// The sheen.
+    pub sheen: DVec3,
 }
 
 impl BsdfValue {
     /// All lobes together.
     pub fn total(&self) -> DVec3 {
-        self.diffuse + self.specular + self.transmission + self.clearcoat
+        self.diffuse + self.specular + self.transmission + self.clearcoat + self.sheen
     }
 
     /// Every lobe scaled by `k`.
@@ -70,6 +78,7 @@ impl BsdfValue {
             specular: self.specular * light,
             transmission: self.transmission * light,
             clearcoat: self.clearcoat * light,
+            sheen: self.sheen * light,
         }
     }
 
@@ -81,6 +90,7 @@ impl BsdfValue {
             LobeKind::Specular => out.specular = value,
             LobeKind::Transmission => out.transmission = value,
             LobeKind::Clearcoat => out.clearcoat = value,
+            LobeKind::Sheen => out.sheen = value,
         }
         out
     }
@@ -153,6 +163,8 @@ pub struct BsdfInputs {
     pub ior: f64,
     /// The clear coat over everything ([`Clearcoat::NONE`] without one).
     pub clearcoat: Clearcoat,
+    /// The sheen over the core and the interface, under the coat ([`Sheen::NONE`] without one).
+    pub sheen: Sheen,
 }
 
 /// The BSDF at one point for one view direction.
@@ -184,6 +196,11 @@ pub struct Bsdf {
     coat_weight: f64,
     /// The probability of sampling the coat's lobe (0 without a coat).
     p_coat: f64,
+    sheen: Sheen,
+    /// What the sheen leaves the layer under it towards `v` (1 without a sheen).
+    sheen_leaves_v: f64,
+    /// Under the coat, the probability of sampling the sheen's lobe (0 without a sheen).
+    p_sheen: f64,
 }
 
 impl Bsdf {
@@ -239,7 +256,57 @@ impl Bsdf {
             coat_weight,
             // Half the weight or more where there is a coat: its lobe is the sharpest.
             p_coat: if coat_weight > 0.0 { (2.0 * coat_weight).clamp(0.25, 0.75) } else { 0.0 },
+            sheen: inputs.sheen,
+            sheen_leaves_v: if inputs.sheen.is_some() { inputs.sheen.leaves(n_dot_v) } else { 1.0 },
+            // In proportion to the sheen's albedo, within [0.1, 0.5].
+            p_sheen: if inputs.sheen.is_some() {
+                (inputs.sheen.color.max_element() * super::sheen::albedo(n_dot_v, inputs.sheen.roughness))
+                    .clamp(0.1, 0.5)
+            } else {
+                0.0
+            },
         }
+    }
+
+    /// The sheen's albedo scaling for the pair (v, `l`): the smaller of what it leaves towards
+    /// each (1 without a sheen).
+    fn sheen_scaling(&self, l: DVec3) -> f64 {
+        if !self.sheen.is_some() {
+            return 1.0;
+        }
+        self.sheen_leaves_v.min(self.sheen.leaves(self.n.dot(l)))
+    }
+
+    /// The sheen's lobe towards `l` (zero below the shading or the geometric surface).
+    fn sheen_value(&self, l: DVec3) -> DVec3 {
+        if !self.sheen.is_some() || self.face.dot(l) <= 0.0 || !self.core_visible {
+            return DVec3::ZERO;
+        }
+        self.sheen.value(self.n, self.v, l)
+    }
+
+    fn sheen_pdf(&self, l: DVec3) -> f64 {
+        let n_dot_l = self.n.dot(l);
+        if n_dot_l <= 0.0 || self.face.dot(l) <= 0.0 { 0.0 } else { n_dot_l / PI }
+    }
+
+    /// Under the coat: the sheen over the core and the interface, f |N.L| towards `l`.
+    fn sheened(&self, l: DVec3) -> BsdfValue {
+        let under = self.under(l);
+        if !self.sheen.is_some() {
+            return under;
+        }
+        let mut value = under.scaled(self.sheen_scaling(l));
+        value.sheen = self.sheen_value(l);
+        value
+    }
+
+    /// The density of directions drawn under the coat, its delta lobes left out.
+    fn sheened_pdf(&self, l: DVec3) -> f64 {
+        if self.p_sheen <= 0.0 {
+            return self.under_pdf(l);
+        }
+        self.p_sheen * self.sheen_pdf(l) + (1.0 - self.p_sheen) * self.under_pdf(l)
     }
 
     /// The coat's lobe towards `l`, weighted: c D V |N_c.L| (zero below the coat or the geometry).
@@ -302,17 +369,18 @@ impl Bsdf {
             specular: if crossed { DVec3::ZERO } else { value.reflected },
             transmission: if crossed { value.transmitted } else { DVec3::ZERO },
             clearcoat: DVec3::ZERO,
+            sheen: DVec3::ZERO,
         }
     }
 
     /// Whether every lobe is a Dirac delta (no light arrives from a sampled light direction).
     pub fn is_delta(&self) -> bool {
-        self.transmission >= 1.0 && self.interface.is_smooth() && self.coat_weight <= 0.0
+        self.transmission >= 1.0 && self.interface.is_smooth() && self.coat_weight <= 0.0 && !self.sheen.is_some()
     }
 
     /// f |N.L| towards `l`, by lobe (delta lobes contribute nothing here).
     pub fn eval(&self, l: DVec3) -> BsdfValue {
-        let mut value = self.under(l).scaled(1.0 - self.coat_weight);
+        let mut value = self.sheened(l).scaled(1.0 - self.coat_weight);
         value.clearcoat = self.coat_value(l);
         value
     }
@@ -320,15 +388,15 @@ impl Bsdf {
     /// The density [`Bsdf::sample`] draws `l` with, its delta lobes left out.
     pub fn pdf(&self, l: DVec3) -> f64 {
         let coat = if self.p_coat > 0.0 { self.p_coat * self.coat_pdf(l) } else { 0.0 };
-        coat + (1.0 - self.p_coat) * self.under_pdf(l)
+        coat + (1.0 - self.p_coat) * self.sheened_pdf(l)
     }
 
     /// Draws a direction; `None` where the drawn direction carries nothing.
     pub fn sample(&self, rng: &mut Rng) -> Option<BsdfSample> {
-        if self.p_coat <= 0.0 {
+        if self.p_coat <= 0.0 && self.p_sheen <= 0.0 {
             return self.sample_under(rng);
         }
-        let (l, eta) = if rng.next_f64() < self.p_coat {
+        let (l, eta) = if self.p_coat > 0.0 && rng.next_f64() < self.p_coat {
             let h = sampling::sample_ggx_vndf(self.coat.normal, self.v, self.coat.alpha(), rng.next_2d());
             let l = (2.0 * self.v.dot(h) * h - self.v).normalize_or_zero();
             // The coat only reflects: a direction it draws below the surface carries nothing.
@@ -336,15 +404,21 @@ impl Bsdf {
                 return None;
             }
             (l, 1.0)
+        } else if self.p_sheen > 0.0 && rng.next_f64() < self.p_sheen {
+            (sampling::sample_cosine(self.n, rng.next_2d()), 1.0)
         } else {
-            let s = self.sample_under(rng)?;
-            if s.delta {
-                // A delta lobe under the coat: its weight, times what the coat leaves, over the
-                // probability of having chosen the layer under it.
-                let weight = s.weight.scaled((1.0 - self.coat_weight) / (1.0 - self.p_coat));
-                return Some(BsdfSample { weight, ..s });
+            match self.draw_under(rng)? {
+                Drawn::Delta(s) => {
+                    // A delta lobe under the coat and the sheen: its weight, times what they
+                    // leave, over the probability of having chosen the layer under them.
+                    let keep =
+                        (1.0 - self.coat_weight) / (1.0 - self.p_coat) * self.sheen_scaling(s.l) / (1.0 - self.p_sheen);
+                    return Some(BsdfSample { weight: s.weight.scaled(keep), ..s });
+                }
+                // Weighted below by the whole mixture, whatever the layer under reflects there
+                // (the coat or the sheen may reflect where it does not).
+                Drawn::Direction(l, eta) => (l, eta),
             }
-            (s.l, s.eta)
         };
         let pdf = self.pdf(l);
         if pdf <= 0.0 {
@@ -382,6 +456,27 @@ impl Bsdf {
 
     /// Draws a direction from the layer under the coat, weighted by it alone.
     fn sample_under(&self, rng: &mut Rng) -> Option<BsdfSample> {
+        let (l, eta) = match self.draw_under(rng)? {
+            Drawn::Delta(s) => return Some(s),
+            Drawn::Direction(l, eta) => (l, eta),
+        };
+        let pdf = self.under_pdf(l);
+        if pdf <= 0.0 {
+            return None;
+        }
+        let value = self.under(l);
+        (value.total().max_element() > 0.0).then(|| BsdfSample {
+            l,
+            weight: value.scaled(1.0 / pdf),
+            pdf,
+            delta: false,
+            eta,
+        })
+    }
+
+    /// A direction from the layer under the coat's own strategies: a delta lobe's sample whole,
+    /// or a direction and the relative index it crossed (1 unless it went below the geometry).
+    fn draw_under(&self, rng: &mut Rng) -> Option<Drawn> {
         let (choice, uc) = rng.next_2d();
         let u = rng.next_2d();
         let (l, eta) = if choice < self.transmission {
@@ -393,13 +488,13 @@ impl Bsdf {
                     return None;
                 }
                 let lobe = if s.transmitted { LobeKind::Transmission } else { LobeKind::Specular };
-                return Some(BsdfSample {
+                return Some(Drawn::Delta(BsdfSample {
                     l: s.l,
                     weight: BsdfValue::only(lobe, s.weight),
                     pdf: 0.0,
                     delta: true,
                     eta: s.eta,
-                });
+                }));
             }
             (s.l, s.eta)
         } else if uc < self.p_specular {
@@ -411,19 +506,16 @@ impl Bsdf {
         } else {
             (sampling::sample_cosine(self.n, u), 1.0)
         };
-        let pdf = self.under_pdf(l);
-        if pdf <= 0.0 {
-            return None;
-        }
-        let value = self.under(l);
         // A direction drawn by the interface but reached by the core lobes too crossed nothing.
         let eta = if self.face.dot(l) < 0.0 { eta } else { 1.0 };
-        (value.total().max_element() > 0.0).then(|| BsdfSample {
-            l,
-            weight: value.scaled(1.0 / pdf),
-            pdf,
-            delta: false,
-            eta,
-        })
+        Some(Drawn::Direction(l, eta))
     }
+}
+
+/// What the layer under the coat's strategies drew ([`Bsdf::draw_under`]).
+enum Drawn {
+    /// A delta lobe's sample, weighted by that lobe.
+    Delta(BsdfSample),
+    /// A direction and the relative index of refraction it crossed.
+    Direction(DVec3, f64),
 }

@@ -96,9 +96,11 @@ struct Parts {
     direct_diffuse: DVec3,
     direct_specular: DVec3,
     direct_clearcoat: DVec3,
+    direct_sheen: DVec3,
     ibl_diffuse: DVec3,
     ibl_specular: DVec3,
     ibl_clearcoat: DVec3,
+    ibl_sheen: DVec3,
     emitted: DVec3,
 }
 
@@ -126,11 +128,12 @@ impl Parts {
     /// Adds light `value` (by the current vertex's lobes) reaching the camera through `path`
     /// (`None` at the first surface, where `value`'s own lobes are the first surface's).
     fn add(&mut self, source: Source, value: BsdfValue, path: Option<&Throughput>) {
-        let (diffuse, specular, coat) = match path {
-            None => (value.diffuse, value.specular + value.transmission, value.clearcoat),
+        let (diffuse, specular, coat, sheen) = match path {
+            None => (value.diffuse, value.specular + value.transmission, value.clearcoat, value.sheen),
             Some(p) => {
                 let v = value.total() * p.rest;
-                (p.first.diffuse * v, (p.first.specular + p.first.transmission) * v, p.first.clearcoat * v)
+                let first = &p.first;
+                (first.diffuse * v, (first.specular + first.transmission) * v, first.clearcoat * v, first.sheen * v)
             }
         };
         match source {
@@ -138,11 +141,13 @@ impl Parts {
                 self.direct_diffuse += diffuse;
                 self.direct_specular += specular;
                 self.direct_clearcoat += coat;
+                self.direct_sheen += sheen;
             }
             Source::Environment => {
                 self.ibl_diffuse += diffuse;
                 self.ibl_specular += specular;
                 self.ibl_clearcoat += coat;
+                self.ibl_sheen += sheen;
             }
         }
     }
@@ -279,6 +284,14 @@ impl Tracer<'_> {
             ShadingMode::IridescenceThickness => {
                 return DVec3::splat(s.thin_film.map_or(0.0, |f| f.thickness / 1000.0));
             }
+            // The view's side of the specification's scaling (the BSDF takes the smaller of it
+            // and the light's side, for every direction).
+            ShadingMode::SheenScaling => {
+                let leaves = s.sheen.leaves(s.normal.dot(v).clamp(1e-4, 1.0));
+                return DVec3::splat(if s.sheen.is_some() { leaves } else { 1.0 });
+            }
+            ShadingMode::SheenColor => return s.sheen.color,
+            ShadingMode::SheenRoughness => return DVec3::splat(s.sheen.roughness),
             // The raster path's approximation factors have no counterpart here ([`super::supports`]).
             ShadingMode::Prefiltered | ShadingMode::EnergyCompensation | ShadingMode::SpecularOcclusion => {
                 return DVec3::ZERO;
@@ -294,11 +307,14 @@ impl Tracer<'_> {
             | ShadingMode::IblSpecular
             | ShadingMode::Clearcoat
             | ShadingMode::DirectClearcoat
-            | ShadingMode::IblClearcoat => {}
+            | ShadingMode::IblClearcoat
+            | ShadingMode::Sheen
+            | ShadingMode::DirectSheen
+            | ShadingMode::IblSheen => {}
         }
         let p = self.path(s, v, rng, counts);
-        let direct = p.direct_diffuse + p.direct_specular + p.direct_clearcoat;
-        let indirect = p.ibl_diffuse + p.ibl_specular + p.ibl_clearcoat;
+        let direct = p.direct_diffuse + p.direct_specular + p.direct_clearcoat + p.direct_sheen;
+        let indirect = p.ibl_diffuse + p.ibl_specular + p.ibl_clearcoat + p.ibl_sheen;
         let parts = p;
         match mode {
             ShadingMode::Direct => direct,
@@ -306,6 +322,9 @@ impl Tracer<'_> {
             ShadingMode::Clearcoat => parts.direct_clearcoat + parts.ibl_clearcoat,
             ShadingMode::DirectClearcoat => parts.direct_clearcoat,
             ShadingMode::IblClearcoat => parts.ibl_clearcoat,
+            ShadingMode::Sheen => parts.direct_sheen + parts.ibl_sheen,
+            ShadingMode::DirectSheen => parts.direct_sheen,
+            ShadingMode::IblSheen => parts.ibl_sheen,
             ShadingMode::Emissive => parts.emitted,
             ShadingMode::DirectDiffuse => parts.direct_diffuse,
             ShadingMode::DirectSpecular => parts.direct_specular,
@@ -344,7 +363,10 @@ impl Tracer<'_> {
             | ShadingMode::AnisotropyDirection
             | ShadingMode::IridescenceFresnel
             | ShadingMode::IridescenceFactor
-            | ShadingMode::IridescenceThickness => DVec3::ZERO,
+            | ShadingMode::IridescenceThickness
+            | ShadingMode::SheenScaling
+            | ShadingMode::SheenColor
+            | ShadingMode::SheenRoughness => DVec3::ZERO,
         }
     }
 

@@ -3,7 +3,7 @@
 //! correct, and a path tracer for the light the raster path approximates or leaves out.
 //!
 //! - [`brdf`]: the core BRDF's terms and lobes; [`anisotropic`]: its specular lobe's
-//!   anisotropic GGX; [`thin_film`]: its Fresnel under an iridescent film; [`multiscatter`]: the energy single scattering loses; [`dielectric`]: a refracting interface; [`bsdf`]: all of them as one layered
+//!   anisotropic GGX; [`thin_film`]: its Fresnel under an iridescent film; [`sheen`]: the sheen layer over it; [`multiscatter`]: the energy single scattering loses; [`dielectric`]: a refracting interface; [`bsdf`]: all of them as one layered
 //!   material at a hit (evaluate, sample, pdf); [`sky`]: the procedural sky;
 //! - the reference renderer: a [`ReferenceScene`] (world-space triangles, materials with their
 //!   textures, lights, camera, [`Environment`], settings; no GPU types) traced through a
@@ -23,6 +23,7 @@ pub mod multiscatter;
 pub mod render;
 pub mod sampling;
 pub mod scene;
+pub mod sheen;
 pub mod sky;
 pub mod thin_film;
 

@@ -8,7 +8,7 @@ use std::sync::Arc;
 use glam::{DVec3, Mat3, Mat4, Vec2, Vec3, Vec4};
 
 use super::anisotropic::Anisotropy;
-use super::bsdf::Clearcoat;
+use super::bsdf::{Clearcoat, Sheen};
 use super::bvh::{Bvh, Ray, TriangleHit};
 use super::environment::Environment;
 use super::thin_film::ThinFilm;
@@ -260,6 +260,7 @@ pub(crate) struct SurfacePoint {
     pub clearcoat: Clearcoat,
     pub anisotropy: Option<Anisotropy>,
     pub thin_film: Option<ThinFilm>,
+    pub sheen: Sheen,
 }
 
 impl SurfacePoint {
@@ -299,6 +300,7 @@ impl SurfacePoint {
             transmission: self.transmission,
             ior: self.ior,
             clearcoat: self.clearcoat,
+            sheen: self.sheen,
         }
     }
 }
@@ -467,6 +469,14 @@ impl ReferenceScene {
                 thickness: if textured { min + (max - min) * g } else { max },
             }
         });
+        // KHR_materials_sheen: the colour times the texture's RGB, the roughness times its A.
+        let sheen = if m.has_sheen() {
+            let color = Vec3::from(m.sheen_color) * sample_slot(sm, 13, uv, Vec4::ONE).truncate();
+            let roughness = m.sheen_roughness * sample_slot(sm, 14, uv, Vec4::ONE).w;
+            Sheen { color: color.as_dvec3().max(DVec3::ZERO), roughness: roughness.clamp(0.0, 1.0) as f64 }
+        } else {
+            Sheen::NONE
+        };
         let position = (origin + direction * hit.t).as_dvec3();
         SurfacePoint {
             position,
@@ -490,6 +500,7 @@ impl ReferenceScene {
             clearcoat,
             anisotropy,
             thin_film,
+            sheen,
         }
     }
 }

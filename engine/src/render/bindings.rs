@@ -8,8 +8,8 @@
 /// the shadow views at 4, the shadow maps at 5 and their comparison sampler at 6.
 pub const FRAME: u32 = 0;
 /// Environment: `EnvironmentUniforms` at binding 0, the specular cube (1), the irradiance cube (2),
-/// the BRDF LUT (3) and their sampler (4), the panorama (5) and its sampler (6), and
-/// `EnvironmentUniforms` again as a uniform (7).
+/// the BRDF LUT (3) and their sampler (4), the panorama (5) and its sampler (6),
+/// `EnvironmentUniforms` again as a uniform (7), and the sheen cube (8).
 pub const ENVIRONMENT: u32 = 1;
 /// Material: `MaterialUniforms` at binding 0, then a texture/sampler pair per texture slot the
 /// material samples ([`material::texture`], [`material::sampler`]); the layout is per set of
@@ -67,8 +67,10 @@ pub mod environment {
     pub const PANORAMA_SAMPLER: u32 = 6;
     /// `environment_data`: the same buffer as [`ENVIRONMENT`], as a uniform.
     pub const ENVIRONMENT_DATA: u32 = 7;
+    /// `sheen_cube`: the Charlie-prefiltered radiance cube (`KHR_materials_sheen`).
+    pub const SHEEN_CUBE: u32 = 8;
     /// Every binding with its WGSL variable's name.
-    pub const ALL: [(&str, u32); 8] = [
+    pub const ALL: [(&str, u32); 9] = [
         ("environment", ENVIRONMENT),
         ("specular_cube", SPECULAR_CUBE),
         ("irradiance_cube", IRRADIANCE_CUBE),
@@ -77,6 +79,7 @@ pub mod environment {
         ("sky_panorama", SKY_PANORAMA),
         ("panorama_sampler", PANORAMA_SAMPLER),
         ("environment_data", ENVIRONMENT_DATA),
+        ("sheen_cube", SHEEN_CUBE),
     ];
 }
 
@@ -222,15 +225,15 @@ pub const MATERIAL_TEXTURE_SLOTS: u32 = crate::ecs::TEXTURE_SLOTS.len() as u32;
 pub const SLOT_BITS: u32 = (1 << MATERIAL_TEXTURE_SLOTS) - 1;
 
 /// Textures and samplers every PBR variant's fragment stage binds besides the material's: the
-/// shadow maps, the environment's three maps and its panorama; the shadow, environment and
-/// panorama samplers. A material may sample as many slots as the device's per-stage limits
-/// leave ([`material_slot_budget`]).
-pub const SCENE_STAGE_TEXTURES: u32 = 5;
+/// shadow maps, the environment's four maps (specular, sheen, irradiance, LUT) and its panorama;
+/// the shadow, environment and panorama samplers. A material may sample as many slots as the
+/// device's per-stage limits leave ([`material_slot_budget`]).
+pub const SCENE_STAGE_TEXTURES: u32 = 6;
 /// Samplers of the PBR fragment stage outside the material group (see [`SCENE_STAGE_TEXTURES`]).
 pub const SCENE_STAGE_SAMPLERS: u32 = 3;
 
 /// How many texture slots one material may sample on a device with `limits`: what the
-/// per-stage texture and sampler limits leave after the scene's own.
+/// per-stage texture and sampler limits leave after the scene's own (10 at the downlevel 16).
 pub fn material_slot_budget(limits: &wgpu::Limits) -> u32 {
     let textures = limits.max_sampled_textures_per_shader_stage.saturating_sub(SCENE_STAGE_TEXTURES);
     let samplers = limits.max_samplers_per_shader_stage.saturating_sub(SCENE_STAGE_SAMPLERS);
@@ -380,6 +383,7 @@ impl SceneLayouts {
                     wgpu::ShaderStages::FRAGMENT,
                     false,
                 ),
+                texture(environment::SHEEN_CUBE, wgpu::TextureViewDimension::Cube),
             ],
         });
         Self { frame, environment, materials: Mutex::new(HashMap::new()) }

@@ -23,7 +23,7 @@ pub(super) fn environment_bind_group(
             ..Default::default()
         })
     };
-    let (specular, irradiance) = (cube(&maps.specular), cube(&maps.irradiance));
+    let (specular, irradiance, sheen) = (cube(&maps.specular), cube(&maps.irradiance), cube(&maps.sheen));
     let lut = maps.lut.create_view(&Default::default());
     // The skybox's panorama, or a 1x1 stand-in the shader does not read (mode.w = 0).
     let stand_in;
@@ -72,6 +72,7 @@ pub(super) fn environment_bind_group(
                 resource: wgpu::BindingResource::Sampler(&panorama_sampler),
             },
             wgpu::BindGroupEntry { binding: b::ENVIRONMENT_DATA, resource: uniforms.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: b::SHEEN_CUBE, resource: wgpu::BindingResource::TextureView(&sheen) },
         ],
     })
 }

@@ -23,6 +23,8 @@ const CLEARCOAT_SLOTS: u32 = 0b111 << 7;
 const ANISOTROPY_SLOT: u32 = 1 << 10;
 /// The iridescence's texture slots (factor, thickness), read only by an iridescent material.
 const IRIDESCENCE_SLOTS: u32 = 0b11 << 11;
+/// The sheen's texture slots (colour, roughness), read only by a material with a sheen.
+const SHEEN_SLOTS: u32 = 0b11 << 13;
 
 /// Bit i set when texture slot i ([`PbrMaterial::texture_slots`], [`TEXTURE_SLOTS`]) has a
 /// texture the material reads (the coat's only where it has a coat, the anisotropy's only where
@@ -38,6 +40,9 @@ pub fn texture_flags(m: &PbrMaterial) -> u32 {
     }
     if !m.has_iridescence() {
         read &= !IRIDESCENCE_SLOTS;
+    }
+    if !m.has_sheen() {
+        read &= !SHEEN_SLOTS;
     }
     let present: u32 =
         m.texture_slots().iter().enumerate().filter(|(_, s)| s.texture.is_some()).map(|(i, _)| 1u32 << i).sum();
@@ -113,6 +118,8 @@ pub struct MaterialVariant {
     pub anisotropy: bool,
     /// The thin film's Fresnel (`IRIDESCENCE`): [`PbrMaterial::has_iridescence`].
     pub iridescence: bool,
+    /// The sheen's lobe and albedo scaling (`SHEEN`): [`PbrMaterial::has_sheen`].
+    pub sheen: bool,
 }
 
 impl MaterialVariant {
@@ -148,6 +155,7 @@ impl MaterialVariant {
             clearcoat: m.has_clearcoat(),
             anisotropy: m.has_anisotropy(),
             iridescence: m.has_iridescence(),
+            sheen: m.has_sheen(),
         }
     }
 }
@@ -190,6 +198,8 @@ pub fn material_data(m: &PbrMaterial) -> MaterialUniforms {
         iridescence_ior: m.iridescence_ior,
         iridescence_thickness_min: m.iridescence_thickness_min,
         iridescence_thickness_max: m.iridescence_thickness_max,
+        sheen_roughness: m.sheen_roughness,
+        sheen_color: m.sheen_color,
         _pad0: 0.0,
         uv_transforms: slots.map(|slot| {
             let [u, v] = slot.transform.rows();
@@ -218,7 +228,7 @@ struct MaterialKey {
 }
 
 /// How many words [`factor_bits`] gives.
-const FACTORS: usize = 31;
+const FACTORS: usize = 35;
 
 /// Every field of a material but its texture slots, as bits (a NaN equals itself).
 fn factor_bits(m: &PbrMaterial) -> [u32; FACTORS] {
@@ -263,6 +273,10 @@ fn factor_bits(m: &PbrMaterial) -> [u32; FACTORS] {
         bits(m.iridescence_ior),
         bits(m.iridescence_thickness_min),
         bits(m.iridescence_thickness_max),
+        bits(m.sheen_color[0]),
+        bits(m.sheen_color[1]),
+        bits(m.sheen_color[2]),
+        bits(m.sheen_roughness),
     ]
 }
 

@@ -364,10 +364,14 @@ gpu_struct! {
         pub iridescence_thickness_min: f32,
         /// The film's thickness (nm) where that G is 1, and without the texture.
         pub iridescence_thickness_max: f32,
+        /// `KHR_materials_sheen`'s perceptual roughness.
+        pub sheen_roughness: f32,
+        /// `KHR_materials_sheen`'s linear colour (black: no sheen).
+        pub sheen_color: [f32; 3],
         /// Padding.
         pub _pad0: f32,
         /// Per texture slot ([`crate::ecs::TEXTURE_SLOTS`] order).
-        pub uv_transforms: [UvTransformRows; 13],
+        pub uv_transforms: [UvTransformRows; 15],
     }
 }
 

@@ -39,6 +39,8 @@ pub enum FigureSource {
     /// The built-in iridescence grid ([`Sweep::Iridescence`]): factor by row, film thickness
     /// by column.
     IridescenceGrid,
+    /// The built-in sheen grid ([`Sweep::Sheen`]): sheen colour by row, sheen roughness by column.
+    SheenGrid,
     /// The built-in glass sphere ([`super::prefab::glass_material`]: clear, smooth, index 1.5). The
     /// reference renderer refracts through it; the raster path does not read transmission yet
     /// and draws it as an opaque dielectric.
@@ -52,19 +54,20 @@ pub enum FigureSource {
 
 impl FigureSource {
     /// The built-in figures, by the names [`FigureSource::parse`] reads, in the viewer's order.
-    pub const BUILT_IN: [FigureSource; 8] = [
+    pub const BUILT_IN: [FigureSource; 9] = [
         Self::Sphere,
         Self::Grid,
         Self::ClearcoatGrid,
         Self::SpecularGrid,
         Self::AnisotropyGrid,
         Self::IridescenceGrid,
+        Self::SheenGrid,
         Self::Glass,
         Self::Tentacle,
     ];
 
     /// `sphere`, `grid`, `clearcoat-grid`, `specular-grid`, `anisotropy-grid`,
-    /// `iridescence-grid`, `glass`, `tentacle`, or anything else as a file path.
+    /// `iridescence-grid`, `sheen-grid`, `glass`, `tentacle`, or anything else as a file path.
     pub fn parse(text: &str) -> std::result::Result<Self, String> {
         match text {
             "sphere" => Ok(Self::Sphere),
@@ -73,6 +76,7 @@ impl FigureSource {
             "specular-grid" => Ok(Self::SpecularGrid),
             "anisotropy-grid" => Ok(Self::AnisotropyGrid),
             "iridescence-grid" => Ok(Self::IridescenceGrid),
+            "sheen-grid" => Ok(Self::SheenGrid),
             "glass" => Ok(Self::Glass),
             "tentacle" => Ok(Self::Tentacle),
             "" => Err("empty model path".into()),
@@ -89,6 +93,7 @@ impl FigureSource {
             Self::SpecularGrid => Sweep::Specular.name().into(),
             Self::AnisotropyGrid => Sweep::Anisotropy.name().into(),
             Self::IridescenceGrid => Sweep::Iridescence.name().into(),
+            Self::SheenGrid => Sweep::Sheen.name().into(),
             Self::Glass => "glass".into(),
             Self::Tentacle => "tentacle".into(),
             Self::File(path) => path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
@@ -455,6 +460,7 @@ impl Figures {
             FigureSource::SpecularGrid => self.sweep(renderer, Sweep::Specular),
             FigureSource::AnisotropyGrid => self.sweep(renderer, Sweep::Anisotropy),
             FigureSource::IridescenceGrid => self.sweep(renderer, Sweep::Iridescence),
+            FigureSource::SheenGrid => self.sweep(renderer, Sweep::Sheen),
             FigureSource::Glass => sphere_prefab(renderer, super::prefab::glass_material()),
             FigureSource::Tentacle => tentacle_prefab(renderer),
             _ => sphere_prefab(renderer, self.sphere_material),

@@ -274,6 +274,9 @@ pub enum Sweep {
     /// 1000 nm, index 1.3), over a polished grey metal (roughness 0.2), as an oxide film tints
     /// steel or titanium.
     Iridescence,
+    /// `KHR_materials_sheen`: the sheen colour's intensity (white, 0 to 1) by row, the sheen's
+    /// roughness by column, over a rough dark red dielectric (roughness 0.8), as velvet.
+    Sheen,
 }
 
 impl Sweep {
@@ -285,13 +288,14 @@ impl Sweep {
             Sweep::Specular => "specular-grid",
             Sweep::Anisotropy => "anisotropy-grid",
             Sweep::Iridescence => "iridescence-grid",
+            Sweep::Sheen => "sheen-grid",
         }
     }
 
     /// The base colour of the extension grids (the metallic-roughness grid takes the figure
     /// list's `grid_color`): a red paint under the coat, a dark blue dielectric for the
     /// specular grid (whose reflection is then what shows), a pale metal for the anisotropy, a
-    /// grey metal under the film.
+    /// grey metal under the film, a dark red cloth under the sheen.
     pub fn base_color(self) -> Option<[f32; 3]> {
         match self {
             Sweep::MetallicRoughness => None,
@@ -299,6 +303,7 @@ impl Sweep {
             Sweep::Specular => Some([0.03, 0.06, 0.2]),
             Sweep::Anisotropy => Some([0.95, 0.93, 0.88]),
             Sweep::Iridescence => Some([0.45, 0.45, 0.45]),
+            Sweep::Sheen => Some([0.25, 0.02, 0.04]),
         }
     }
 
@@ -310,6 +315,7 @@ impl Sweep {
             Sweep::Specular => ("specular", "ior"),
             Sweep::Anisotropy => ("anisotropy", "rotation (deg)"),
             Sweep::Iridescence => ("iridescence", "thickness (nm)"),
+            Sweep::Sheen => ("sheen", "sheen roughness"),
         }
     }
 
@@ -317,7 +323,7 @@ impl Sweep {
     pub fn values(self, row: usize, column: usize) -> (f32, f32) {
         let step = |i: usize| i as f32 / (GRID_SIZE - 1) as f32;
         match self {
-            Sweep::MetallicRoughness | Sweep::Clearcoat => (step(row), step(column)),
+            Sweep::MetallicRoughness | Sweep::Clearcoat | Sweep::Sheen => (step(row), step(column)),
             Sweep::Specular => (step(row), 1.0 + 1.5 * step(column)),
             Sweep::Anisotropy => (step(row), 180.0 * step(column)),
             Sweep::Iridescence => (step(row), 100.0 + 900.0 * step(column)),
@@ -342,6 +348,11 @@ impl Sweep {
                 iridescence: a,
                 iridescence_thickness_max: b,
                 ..PbrMaterial::with_factors(base_color, 1.0, 0.2)
+            },
+            Sweep::Sheen => PbrMaterial {
+                sheen_color: [a; 3],
+                sheen_roughness: b,
+                ..PbrMaterial::with_factors(base_color, 0.0, 0.8)
             },
         }
     }

@@ -532,6 +532,12 @@ fn material_editor(ui: &mut egui::Ui, edit: &mut MaterialEdit) {
     ui.add(slider(&mut m.iridescence_ior, 1.0..=2.5).text("iridescence ior"));
     ui.add(slider(&mut m.iridescence_thickness_min, 0.0..=1200.0).text("film thickness min (nm)"));
     ui.add(slider(&mut m.iridescence_thickness_max, 0.0..=1200.0).text("film thickness max (nm)"));
+    ui.label(egui::RichText::new("KHR_materials_sheen").weak().size(10.0));
+    ui.horizontal(|ui| {
+        ui.color_edit_button_rgb(&mut m.sheen_color);
+        ui.label("sheen colour");
+    });
+    ui.add(slider(&mut m.sheen_roughness, 0.0..=1.0).text("sheen roughness"));
     if ui.add_enabled(*m != edit.original, egui::Button::new("reset to the file's values")).clicked() {
         *m = edit.original;
     }

@@ -222,6 +222,8 @@ fn parse_pointer(pointer: &str) -> Option<(Target, Property)> {
                     "iridescenceThicknessMaximum" => Property::IridescenceThicknessMax,
                     _ => return None,
                 },
+                ["extensions", "KHR_materials_sheen", "sheenColorFactor"] => Property::SheenColor,
+                ["extensions", "KHR_materials_sheen", "sheenRoughnessFactor"] => Property::SheenRoughness,
                 _ => return None,
             };
             (Target::Material(number(m)?), property)
@@ -261,6 +263,8 @@ mod tests {
                 "/materials/2/extensions/KHR_materials_iridescence/iridescenceThicknessMaximum",
                 Property::IridescenceThicknessMax,
             ),
+            ("/materials/2/extensions/KHR_materials_sheen/sheenColorFactor", Property::SheenColor),
+            ("/materials/2/extensions/KHR_materials_sheen/sheenRoughnessFactor", Property::SheenRoughness),
         ] {
             assert_eq!(parse_pointer(pointer), Some((Target::Material(2), property)), "{pointer}");
         }

@@ -1,7 +1,7 @@
 //! The material extensions past the core, read from the material's raw JSON (the `gltf` crate
 //! keeps the ones it is not built with in `others`, as Bevy reads them): `KHR_materials_ior`,
-//! `KHR_materials_specular`, `KHR_materials_clearcoat`, `KHR_materials_anisotropy` and
-//! `KHR_materials_iridescence`, and
+//! `KHR_materials_specular`, `KHR_materials_clearcoat`, `KHR_materials_anisotropy`,
+//! `KHR_materials_iridescence` and `KHR_materials_sheen`, and
 //! `KHR_materials_pbrSpecularGlossiness` converted on load. One mechanism for all of them: a
 //! factor with its specification's default where it is absent, and a texture reference in the
 //! core's `textureInfo` schema (with its `KHR_texture_transform`). A field of the wrong type is
@@ -27,6 +27,8 @@ const CLEARCOAT_NORMAL: usize = 9;
 const ANISOTROPY: usize = 10;
 const IRIDESCENCE: usize = 11;
 const IRIDESCENCE_THICKNESS: usize = 12;
+const SHEEN_COLOR: usize = 13;
+const SHEEN_ROUGHNESS: usize = 14;
 
 /// One extension object of one material, and where it is in the file.
 struct Extension<'a> {
@@ -127,7 +129,7 @@ fn extension<'a>(
     Ok(Some(Extension { doc, location, fields }))
 }
 
-/// Reads material `index`'s ior, specular, clear-coat, anisotropy, iridescence and specular-glossiness extensions from its raw extension JSON
+/// Reads material `index`'s ior, specular, clear-coat, anisotropy, iridescence, sheen and specular-glossiness extensions from its raw extension JSON
 /// `others` into `material` and the extension slots of `textures`.
 pub(super) fn read_material_extensions(
     doc: &Document,
@@ -172,6 +174,12 @@ pub(super) fn read_material_extensions(
         material.iridescence_thickness_max = e.number("iridescenceThicknessMaximum", 400.0)?.max(0.0);
         e.texture(uses, "iridescenceTexture", (IRIDESCENCE, Texels::Linear), textures)?;
         e.texture(uses, "iridescenceThicknessTexture", (IRIDESCENCE_THICKNESS, Texels::Linear), textures)?;
+    }
+    if let Some(e) = extension(doc, index, others, "KHR_materials_sheen")? {
+        material.sheen_color = e.numbers("sheenColorFactor", [0.0; 3])?.map(|c| c.min(1.0));
+        material.sheen_roughness = e.factor("sheenRoughnessFactor", 0.0)?;
+        e.texture(uses, "sheenColorTexture", (SHEEN_COLOR, Texels::Srgb), textures)?;
+        e.texture(uses, "sheenRoughnessTexture", (SHEEN_ROUGHNESS, Texels::Linear), textures)?;
     }
     if let Some(e) = extension(doc, index, others, "KHR_materials_pbrSpecularGlossiness")? {
         specular_glossiness(&e, uses, (material, textures))?;

@@ -55,6 +55,7 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
     "KHR_materials_clearcoat",
     "KHR_materials_anisotropy",
     "KHR_materials_iridescence",
+    "KHR_materials_sheen",
     "KHR_materials_pbrSpecularGlossiness",
     "KHR_materials_variants",
     "KHR_texture_transform",

@@ -481,6 +481,7 @@ impl InstanceTable {
                 clearcoat: variant.clearcoat,
                 anisotropy: variant.anisotropy,
                 iridescence: variant.iridescence,
+                sheen: variant.sheen,
             },
             mesh: instance.mesh,
             material: instance.material,

@@ -71,6 +71,9 @@ pub struct PipelineKey {
     /// `KHR_materials_iridescence` with a factor: the variant whose Fresnel has the thin film's
     /// interference (`IRIDESCENCE`).
     pub iridescence: bool,
+    /// `KHR_materials_sheen` with a colour: the variant with the sheen's Charlie lobe over the
+    /// material, which it scales by what the sheen's albedo leaves (`SHEEN`).
+    pub sheen: bool,
 }
 
 /// What the PBR pipelines of a frame share: whether the environment lights the scene (when its
@@ -247,7 +250,7 @@ impl PbrPass {
 
     /// The values of `pbr.wgsl`'s pipeline constants (its WGSL `override`s, by name) in the
     /// variant for `key` in frame variant `frame`; every override is set (`tests/tests/shaders.rs`).
-    pub fn pipeline_constants(key: PipelineKey, frame: FrameVariant) -> [(&'static str, f64); 20] {
+    pub fn pipeline_constants(key: PipelineKey, frame: FrameVariant) -> [(&'static str, f64); 21] {
         let [visibility, mode, diffuse, multiscatter] = frame.shading.map(f64::from);
         let flag = |on: bool| if on { 1.0 } else { 0.0 };
         [
@@ -258,6 +261,7 @@ impl PbrPass {
             ("CLEARCOAT", flag(key.clearcoat)),
             ("ANISOTROPY", flag(key.anisotropy)),
             ("IRIDESCENCE", flag(key.iridescence)),
+            ("SHEEN", flag(key.sheen)),
             ("TEXTURES", f64::from(key.textures)),
             ("UV1_SLOTS", f64::from(key.uv1)),
             ("UV_TRANSFORMS", f64::from(key.uv_transformed)),
@@ -282,7 +286,7 @@ impl PbrPass {
         frame: FrameVariant,
     ) -> wgpu::RenderPipeline {
         let label = format!(
-            "pbr::pipeline(blend={}, double_sided={}, mirrored={}, masked={}, unlit={}, clearcoat={}, anisotropy={}, iridescence={}, textures={:014b}, uv1={:013b}, uv_transformed={:013b}, environment={}, shading={:?}, lights={:?}, shadows={:?})",
+            "pbr::pipeline(blend={}, double_sided={}, mirrored={}, masked={}, unlit={}, clearcoat={}, anisotropy={}, iridescence={}, sheen={}, textures={:016b}, uv1={:015b}, uv_transformed={:015b}, environment={}, shading={:?}, lights={:?}, shadows={:?})",
             key.blend,
             key.double_sided,
             key.mirrored,
@@ -291,6 +295,7 @@ impl PbrPass {
             key.clearcoat,
             key.anisotropy,
             key.iridescence,
+            key.sheen,
             key.textures,
             key.uv1,
             key.uv_transformed,
