@@ -68,8 +68,11 @@ pub enum Command {
     Soak(crate::soak::SoakArgs),
     /// Bake an environment offline (like Filament's cmgen) and write the prefiltered specular
     /// cube (one linear EXR per face and mip, specular_m{mip}_{face}.exr with faces px nx py ny
-    /// pz nz and roughness(mip) = mip / (mips - 1)), the irradiance (faces and SH coefficients as
-    /// JSON), the BRDF LUT as EXR and a JSON manifest of the settings.
+    /// pz nz and roughness(mip) = mip / (mips - 1)), the Charlie-prefiltered sheen cube
+    /// (sheen_m{mip}_{face}.exr, sheen roughness(mip) alike), the irradiance (faces and SH
+    /// coefficients as JSON), the BRDF LUT, the sheen's Charlie LUT and directional albedo
+    /// (brdf_lut.exr, charlie_lut.exr, sheen_albedo.exr; x = n.v, y = roughness) and a JSON
+    /// manifest of the settings.
     BakeIbl(BakeIblArgs),
     /// Render the same scene as `render` with the CPU reference renderer: a path tracer on all
     /// cores, with the same BRDF, paths of every length (--bounces), the lights and the

@@ -250,3 +250,8 @@ fn golden_anisotropy_grid() {
 fn golden_iridescence_grid() {
     extension_grid_golden("iridescence-grid", engine::FigureSource::IridescenceGrid);
 }
+
+#[test]
+fn golden_sheen_grid() {
+    extension_grid_golden("sheen-grid", engine::FigureSource::SheenGrid);
+}

@@ -1,9 +1,10 @@
 //! The layers past the core on the render path and in the reference: `KHR_materials_ior` and
 //! `KHR_materials_specular` in the dielectric's F0 and F90, `KHR_materials_clearcoat`'s coat
 //! over everything, `KHR_materials_anisotropy`'s stretch and `KHR_materials_iridescence`'s thin
-//! film. Hand-computed values at a head-on pixel in both renderers, the parts adding up with the
-//! coat's lobes and the film in them, their data views, the coat's white furnace, and the
-//! film's reflectance against the physics it models.
+//! film and `KHR_materials_sheen`'s layer. Hand-computed values at a head-on pixel in both
+//! renderers, the parts adding up with the coat's and the sheen's lobes and the film in them,
+//! their data views, the coat's and the sheen's white furnaces, and the film's reflectance
+//! against the physics it models.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64};
@@ -143,8 +144,8 @@ fn the_coat_has_its_own_normal_map_and_not_the_bases() {
     close("reference coat normal under a base map", reference, [0.5, 0.5, 1.0], 0.01);
 }
 
-/// A coated, iridescent, emissive, tinted sphere under the beach and two lights: the scene of
-/// the sums.
+/// A coated, iridescent, sheen-covered, emissive, tinted sphere under the beach and two lights:
+/// the scene of the sums.
 fn coated_sphere(renderer: &mut Renderer, assets: &std::path::Path) -> hecs::World {
     let source = EnvironmentSource::Panorama(assets.join("env/spiaggia_di_mondello_1k.hdr"));
     renderer.load_environment(&source, &IblSettings::default(), None).unwrap();
@@ -156,6 +157,8 @@ fn coated_sphere(renderer: &mut Renderer, assets: &std::path::Path) -> hecs::Wor
         clearcoat: 0.9,
         iridescence: 0.8,
         iridescence_thickness_max: 500.0,
+        sheen_color: [0.6, 0.7, 0.9],
+        sheen_roughness: 0.4,
         ..layered()
     };
     world.spawn((Mesh(renderer.add_mesh(&engine::uv_sphere(1.0, 64, 32)).unwrap()), material, Transform::IDENTITY));
@@ -169,7 +172,7 @@ fn coated_sphere(renderer: &mut Renderer, assets: &std::path::Path) -> hecs::Wor
 }
 
 #[test]
-fn with_a_coat_and_a_film_the_parts_still_add_up_to_the_image() {
+fn with_a_coat_a_film_and_a_sheen_the_parts_still_add_up_to_the_image() {
     let Some(gpu) = gpu() else { return };
     let Some(assets) = tests::assets_dir() else { return };
     let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
@@ -185,21 +188,48 @@ fn with_a_coat_and_a_film_the_parts_still_add_up_to_the_image() {
     use ShadingMode::*;
     for (label, whole, parts) in [
         ("full = direct + indirect + emissive", Full, vec![Direct, Indirect, Emissive]),
-        ("direct = its diffuse, specular and coat", Direct, vec![DirectDiffuse, DirectSpecular, DirectClearcoat]),
-        ("indirect = its diffuse, specular and coat", Indirect, vec![IblDiffuse, IblSpecular, IblClearcoat]),
-        ("clearcoat = direct-clearcoat + ibl-clearcoat", Clearcoat, vec![DirectClearcoat, IblClearcoat]),
         (
-            "full = the six lobes + emissive",
+            "direct = its diffuse, specular, coat and sheen",
+            Direct,
+            vec![DirectDiffuse, DirectSpecular, DirectClearcoat, DirectSheen],
+        ),
+        (
+            "indirect = its diffuse, specular, coat and sheen",
+            Indirect,
+            vec![IblDiffuse, IblSpecular, IblClearcoat, IblSheen],
+        ),
+        ("clearcoat = direct-clearcoat + ibl-clearcoat", Clearcoat, vec![DirectClearcoat, IblClearcoat]),
+        ("sheen = direct-sheen + ibl-sheen", Sheen, vec![DirectSheen, IblSheen]),
+        (
+            "full = the eight lobes + emissive",
             Full,
-            vec![DirectDiffuse, DirectSpecular, DirectClearcoat, IblDiffuse, IblSpecular, IblClearcoat, Emissive],
+            vec![
+                DirectDiffuse,
+                DirectSpecular,
+                DirectClearcoat,
+                DirectSheen,
+                IblDiffuse,
+                IblSpecular,
+                IblClearcoat,
+                IblSheen,
+                Emissive,
+            ],
         ),
     ] {
         let parts: Vec<&RenderedImage> = parts.into_iter().map(get).collect();
         tests::assert_sums(label, get(whole), &parts, 0.005);
     }
-    for mode in
-        [DirectClearcoat, IblClearcoat, ClearcoatFresnel, ClearcoatFactor, IridescenceFresnel, IridescenceFactor]
-    {
+    for mode in [
+        DirectClearcoat,
+        IblClearcoat,
+        ClearcoatFresnel,
+        ClearcoatFactor,
+        IridescenceFresnel,
+        IridescenceFactor,
+        DirectSheen,
+        IblSheen,
+        SheenColor,
+    ] {
         let peak = get(mode).hdr.iter().fold(0.0f32, |a, &b| a.max(b));
         assert!(peak > 0.01, "mode {} is black", mode.name());
     }
@@ -429,4 +459,107 @@ fn the_films_reflectance_has_the_physics_of_thin_film_interference() {
     // No thickness, no film: the Fresnel term is the material's own.
     let f = glam::DVec3::new(0.2, 0.3, 0.4);
     assert_eq!(film(1.3, 0.0).mix(f, 0.8, base), f);
+}
+
+/// A sheen of colour (0.8, 0.5, 0.3) and roughness 1 over a dark red dielectric, seen head-on
+/// and lit by a sun 60 degrees from the normal.
+fn velvet(renderer: &mut Renderer) -> (PbrMaterial, hecs::World) {
+    let material = PbrMaterial {
+        sheen_color: [0.8, 0.5, 0.3],
+        sheen_roughness: 1.0,
+        ..PbrMaterial::with_factors([0.3, 0.05, 0.05], 0.0, 0.7)
+    };
+    let mut world = head_on(renderer, material);
+    let sun: Vec<hecs::Entity> = world.query::<(hecs::Entity, &Light)>().iter().map(|(e, _)| e).collect();
+    for e in sun {
+        world.despawn(e).unwrap();
+    }
+    let towards = Vec3::new(60f32.to_radians().sin(), 0.0, 60f32.to_radians().cos());
+    world.spawn((Light::directional([1.0; 3], 3.0), Transform::looking_along(-towards)));
+    (material, world)
+}
+
+#[test]
+fn a_sheen_has_its_charlie_lobe_and_scales_the_base_in_both_renderers() {
+    use engine::reference::sheen;
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
+    renderer.settings.tonemap = Tonemap::None;
+    let (m, mut world) = velvet(&mut renderer);
+    // V = N, L 60 degrees off: N.L = 1/2, H 30 degrees off N. At roughness 1 (alpha 1) the
+    // Charlie D is (2 + 1) sin(30 deg) / 2pi; V is the specification's fit at (1, 1/2).
+    let d = 3.0 * 0.5 / (2.0 * PI);
+    let v = sheen::v_sheen(1.0, 0.5, 1.0) as f32;
+    let (e, n_dot_l) = (3.0, 0.5);
+    let expected_sheen = m.sheen_color.map(|c| c * d * v * n_dot_l * e);
+    // The base keeps min(1 - max(colour) E(N.V), 1 - max(colour) E(N.L)) of the light's.
+    let albedo = |cos: f64| sheen::albedo(cos, 1.0) as f32;
+    let scaling = (1.0 - 0.8 * albedo(1.0)).min(1.0 - 0.8 * albedo(0.5));
+    assert!(scaling < 0.85, "the sheen takes a visible share: {scaling}");
+    // Lambert under the dielectric's Schlick F at V.H = cos 30 degrees.
+    let f = 0.04 + 0.96 * (1.0 - 30f32.to_radians().cos()).powi(5);
+    let expected_diffuse = m.base_color.map(|b| (1.0 - f) * b / PI * n_dot_l * e * scaling);
+    for (mode, expected, tolerance) in [
+        (ShadingMode::DirectSheen, expected_sheen, 0.01),
+        (ShadingMode::DirectDiffuse, [expected_diffuse[0], expected_diffuse[1], expected_diffuse[2]], 0.02),
+        (ShadingMode::SheenScaling, [1.0 - 0.8 * albedo(1.0); 3], 0.02),
+        (ShadingMode::SheenColor, m.sheen_color, 0.01),
+        (ShadingMode::SheenRoughness, [1.0; 3], 0.01),
+    ] {
+        let (raster, reference) = both(&mut renderer, &mut world, mode);
+        close(&format!("raster {}", mode.name()), raster, expected, tolerance);
+        close(&format!("reference {}", mode.name()), reference, expected, tolerance);
+    }
+    // Without a sheen the base keeps all of its light, and there is no sheen lobe.
+    let bare = PbrMaterial { sheen_color: [0.0; 3], ..m };
+    let mut world = head_on(&mut renderer, bare);
+    let (raster, _) = both(&mut renderer, &mut world, ShadingMode::DirectSheen);
+    assert_eq!(raster, [0.0; 3], "no sheen, no sheen lobe");
+    let (raster, _) = both(&mut renderer, &mut world, ShadingMode::SheenScaling);
+    assert_eq!(raster, [1.0; 3], "no sheen, nothing taken");
+}
+
+#[test]
+fn a_white_sheen_over_a_white_metal_in_the_white_furnace_gains_nothing() {
+    // A white metal with multiple scattering returns all of a white environment's light. Under a
+    // white sheen, the raster path's environment light is E(v) (the sheen's) + (1 - E(v)) (what
+    // it leaves the metal): 1 at every pixel, the same E in both terms. The specification's
+    // scaling, min(1 - E(v), 1 - E(l)) per direction, which the reference takes, can only lose:
+    // at most 1, less by what the light's side takes beyond the view's.
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
+    renderer.settings.tonemap = Tonemap::None;
+    renderer.settings.background = Background::Transparent;
+    renderer.settings.shadows.enabled = false;
+    let white = EnvironmentSource::Uniform([1.0; 3]);
+    renderer.load_environment(&white, &IblSettings::default(), None).unwrap();
+    let material =
+        PbrMaterial { sheen_color: [1.0; 3], sheen_roughness: 0.5, ..PbrMaterial::with_factors([1.0; 3], 1.0, 0.4) };
+    let mut world = hecs::World::new();
+    world.spawn((Mesh(renderer.add_mesh(&engine::uv_sphere(1.0, 96, 48)).unwrap()), material, Transform::IDENTITY));
+    world
+        .spawn((Camera::default(), OrbitCamera { theta: 0.0, phi: 90.0, radius: 3.0, target: Vec3::ZERO }.transform()));
+    renderer.settings.mode = ShadingMode::Full;
+    let raster = engine::render_image(&mut world, &mut renderer).unwrap();
+    let environment = Environment::load(&white).unwrap();
+    let scene = engine::systems::reference_scene(&mut world, &renderer, &environment, SIZE, SIZE);
+    let mut r = Reference::new(Arc::new(scene), ReferenceOptions::unoccluded(), 7).unwrap();
+    assert!(r.add_samples(16, &AtomicBool::new(false), &AtomicU64::new(0)));
+    let reference = r.image().to_rendered(&renderer.settings);
+    let (mut worst, mut count, mut ref_sum) = (0.0f32, 0, 0.0f64);
+    for y in 0..SIZE {
+        for x in 0..SIZE {
+            let full = raster.hdr_pixel(x, y);
+            if full[3] < 1.0 {
+                continue;
+            }
+            worst = worst.max((full[0] - 1.0).abs());
+            count += 1;
+            ref_sum += reference.hdr_pixel(x, y)[0] as f64;
+        }
+    }
+    let mean = ref_sum / count as f64;
+    eprintln!("white sheen over a white metal: raster departs from 1 by at most {worst:.4}; reference mean {mean:.4}");
+    assert!(count > 500 && worst <= 0.02, "raster: {worst}");
+    assert!(mean <= 1.005 && mean > 0.9, "reference: {mean}");
 }

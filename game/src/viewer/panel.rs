@@ -559,9 +559,11 @@ fn probe_table(ui: &mut egui::Ui, probe: &engine::Probe, what: Option<&str>) {
             ShadingMode::DirectDiffuse,
             ShadingMode::DirectSpecular,
             ShadingMode::DirectClearcoat,
+            ShadingMode::DirectSheen,
             ShadingMode::IblDiffuse,
             ShadingMode::IblSpecular,
             ShadingMode::IblClearcoat,
+            ShadingMode::IblSheen,
             ShadingMode::Emissive,
         ]
         .iter()
@@ -587,7 +589,7 @@ fn probe_table(ui: &mut egui::Ui, probe: &engine::Probe, what: Option<&str>) {
             ui.end_row();
         }
         ui.label(mono("sum of the lobes".into()))
-            .on_hover_text("direct and ibl diffuse, specular and clear coat, plus emissive: equals full");
+            .on_hover_text("direct and ibl diffuse, specular, clear coat and sheen, plus emissive: equals full");
         ui.label(mono(format!("{:8.4} {:8.4} {:8.4}", sum[0], sum[1], sum[2])));
         ui.end_row();
     });
