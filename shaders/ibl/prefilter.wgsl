@@ -23,8 +23,7 @@ struct PrefilterParams {
     count: u32,
     // 1 when `main` adds the bright texels itself (0 when `upsample` adds them at full resolution).
     add_bright: u32,
-    // The lobe: PREFILTER_GGX or PREFILTER_CHARLIE.
-    distribution: u32,
+    _pad0: u32,
     // Perceptual roughness of the mip.
     roughness: f32,
     // Samples drawn (the table keeps those with n.l > 0).
@@ -36,8 +35,9 @@ struct PrefilterParams {
     bright_scale: f32,
 }
 
-const PREFILTER_GGX: u32 = 0u;
-const PREFILTER_CHARLIE: u32 = 1u;
+// The sheen cube's pipeline: the bright texels weighted by the Charlie lobe instead of GGX's (a
+// constant: llvmpipe would evaluate both lobes for every texel of a runtime choice).
+override CHARLIE: bool = false;
 
 @group(0) @binding(0) var<uniform> params: PrefilterParams;
 @group(0) @binding(1) var source_cube: texture_cube<f32>;
@@ -59,9 +59,11 @@ fn bright_light(n: vec3<f32>) -> vec3<f32> {
         let n_dot_l = dot(n, l);
         if (n_dot_l > 0.0) {
             let h = normalize(n + l);
-            var d = D_GGX(dot(n, h), alpha);
-            if (params.distribution == PREFILTER_CHARLIE) {
+            var d: f32;
+            if (CHARLIE) {
                 d = D_Charlie(dot(n, h), alpha);
+            } else {
+                d = D_GGX(dot(n, h), alpha);
             }
             sum = sum + bright[t].radiance.rgb * (d * n_dot_l * bright[t].direction.w);
         }

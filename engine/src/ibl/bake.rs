@@ -11,8 +11,8 @@ use wgpu::util::DeviceExt;
 use super::maps::IblMaps;
 use super::params::bindings as b;
 use super::params::{
-    FaceParams, IrradianceParams, LutParams, PREFILTER_CHARLIE, PREFILTER_GGX, PrefilterParams, SOURCE_EQUIRECT,
-    SOURCE_FACES, SOURCE_SKY, SOURCE_UNIFORM, ToCubeParams,
+    FaceParams, IrradianceParams, LutParams, PrefilterParams, SOURCE_EQUIRECT, SOURCE_FACES, SOURCE_SKY,
+    SOURCE_UNIFORM, ToCubeParams,
 };
 use super::pipelines::{
     BRIGHT_BLOCK, BRIGHT_CAPACITY, HISTOGRAM_BINS, IblPipelines, StagedFaces, cube_groups, dispatch, map_texture,
@@ -315,7 +315,7 @@ impl IblJob {
             face_size: eval,
             count: table.len() as u32,
             add_bright: coarse.is_none() as u32,
-            distribution: PREFILTER_GGX,
+            _pad0: 0,
             roughness: s.roughness(mip),
             samples_drawn: drawn,
             weight_sum: weight.max(1e-6),
@@ -385,7 +385,7 @@ impl IblJob {
             face_size: size,
             count: table.len() as u32,
             add_bright: 1,
-            distribution: PREFILTER_CHARLIE,
+            _pad0: 0,
             roughness: s.roughness(mip).max(SHEEN_MIN_PREFILTER_ROUGHNESS),
             samples_drawn: SHEEN_SAMPLES as f32,
             weight_sum: weight.max(1e-30),
@@ -395,7 +395,7 @@ impl IblJob {
         dispatch(
             encoder,
             device,
-            &pipelines.prefilter,
+            &pipelines.sheen,
             &params,
             &[
                 (b::prefilter::SOURCE_CUBE, wgpu::BindingResource::TextureView(&cube)),

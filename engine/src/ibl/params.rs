@@ -75,8 +75,8 @@ gpu_struct! {
         pub count: u32,
         /// 1 when `main` adds the bright texels itself (0 when `upsample` adds them).
         pub add_bright: u32,
-        /// The lobe: [`PREFILTER_GGX`] or [`PREFILTER_CHARLIE`].
-        pub distribution: u32,
+        /// Padding.
+        pub _pad0: u32,
         /// Perceptual roughness of the mip.
         pub roughness: f32,
         /// Samples drawn (the table keeps those with n.l > 0).
@@ -88,11 +88,6 @@ gpu_struct! {
         pub bright_scale: f32,
     }
 }
-
-/// `PrefilterParams::distribution`: the specular cube's GGX lobe.
-pub const PREFILTER_GGX: u32 = 0;
-/// `PrefilterParams::distribution`: the sheen cube's Charlie lobe (`KHR_materials_sheen`).
-pub const PREFILTER_CHARLIE: u32 = 1;
 
 gpu_struct! {
     /// WGSL `IrradianceParams` (`shaders/ibl/irradiance.wgsl`, `main` and `project_sh`).

@@ -18,6 +18,8 @@ pub(crate) struct IblPipelines {
     pub(super) downsample: wgpu::ComputePipeline,
     pub(super) copy_faces: wgpu::ComputePipeline,
     pub(super) prefilter: wgpu::ComputePipeline,
+    /// The prefilter's `main` with the Charlie lobe's bright texels (`CHARLIE`): the sheen cube.
+    pub(super) sheen: wgpu::ComputePipeline,
     pub(super) upsample: wgpu::ComputePipeline,
     pub(super) irradiance: wgpu::ComputePipeline,
     pub(super) project_sh: wgpu::ComputePipeline,
@@ -52,6 +54,17 @@ impl IblPipelines {
             downsample: pipeline(&shaders::IBL_DOWNSAMPLE, &downsample_module, "main"),
             copy_faces: pipeline(&shaders::IBL_DOWNSAMPLE, &downsample_module, "copy_faces"),
             prefilter: pipeline(&shaders::IBL_PREFILTER, &prefilter_module, "main"),
+            sheen: device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some("ibl::prefilter(charlie)"),
+                layout: None,
+                module: &prefilter_module,
+                entry_point: Some("main"),
+                compilation_options: wgpu::PipelineCompilationOptions {
+                    constants: &[("CHARLIE", 1.0)],
+                    ..Default::default()
+                },
+                cache: None,
+            }),
             upsample: pipeline(&shaders::IBL_PREFILTER, &prefilter_module, "upsample"),
             irradiance: pipeline(&shaders::IBL_IRRADIANCE, &irradiance_module, "main"),
             project_sh: pipeline(&shaders::IBL_IRRADIANCE, &irradiance_module, "project_sh"),

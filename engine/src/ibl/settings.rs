@@ -4,7 +4,7 @@
 use crate::error::{EngineError, Result};
 
 /// Largest face of the sheen cube ([`IblSettings::sheen_size`]).
-pub const SHEEN_MAX_SIZE: u32 = 64;
+pub const SHEEN_MAX_SIZE: u32 = 32;
 /// Directions per texel of the sheen cube ([`IblSettings::sheen_samples`]).
 pub const SHEEN_SAMPLES: u32 = 384;
 /// Lowest sheen roughness the sheen cube's lobes are made at ([`IblSettings::sheen_samples`]).
@@ -152,7 +152,7 @@ impl IblSettings {
     }
 
     /// Face size of the Charlie-prefiltered sheen cube's mip 0 (`KHR_materials_sheen`): the
-    /// specular size up to 64 (the sheen's lobes are wide at every roughness: at the lowest a
+    /// specular size up to 32 (the sheen's lobes are wide at every roughness: at the lowest a
     /// ring about the horizon), and large enough to hold as many mips as the specular cube.
     pub fn sheen_size(&self) -> u32 {
         self.specular_size.min(SHEEN_MAX_SIZE).max(1 << (self.specular_mips - 1))
