@@ -235,6 +235,21 @@ fn with_a_coat_a_film_and_a_sheen_the_parts_still_add_up_to_the_image() {
     }
 }
 
+/// A sphere of `material` under a uniform white environment, seen whole, untonemapped, on a
+/// transparent background, no shadows: the white furnace. Also the environment's source.
+fn white_furnace(renderer: &mut Renderer, material: PbrMaterial) -> (hecs::World, EnvironmentSource) {
+    renderer.settings.tonemap = Tonemap::None;
+    renderer.settings.background = Background::Transparent;
+    renderer.settings.shadows.enabled = false;
+    let white = EnvironmentSource::Uniform([1.0; 3]);
+    renderer.load_environment(&white, &IblSettings::default(), None).unwrap();
+    let mut world = hecs::World::new();
+    world.spawn((Mesh(renderer.add_mesh(&engine::uv_sphere(1.0, 96, 48)).unwrap()), material, Transform::IDENTITY));
+    world
+        .spawn((Camera::default(), OrbitCamera { theta: 0.0, phi: 90.0, radius: 3.0, target: Vec3::ZERO }.transform()));
+    (world, white)
+}
+
 #[test]
 fn a_coated_white_metal_in_the_white_furnace_loses_only_what_the_coat_lobe_does() {
     // Under a uniform white environment a white metal with multiple scattering returns 1. A coat
@@ -245,17 +260,9 @@ fn a_coated_white_metal_in_the_white_furnace_loses_only_what_the_coat_lobe_does(
     // reference.
     let Some(gpu) = gpu() else { return };
     let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
-    renderer.settings.tonemap = Tonemap::None;
-    renderer.settings.background = Background::Transparent;
-    renderer.settings.shadows.enabled = false;
-    let white = EnvironmentSource::Uniform([1.0; 3]);
-    renderer.load_environment(&white, &IblSettings::default(), None).unwrap();
     let material =
         PbrMaterial { clearcoat: 1.0, clearcoat_roughness: 0.5, ..PbrMaterial::with_factors([1.0; 3], 1.0, 0.4) };
-    let mut world = hecs::World::new();
-    world.spawn((Mesh(renderer.add_mesh(&engine::uv_sphere(1.0, 96, 48)).unwrap()), material, Transform::IDENTITY));
-    world
-        .spawn((Camera::default(), OrbitCamera { theta: 0.0, phi: 90.0, radius: 3.0, target: Vec3::ZERO }.transform()));
+    let (mut world, white) = white_furnace(&mut renderer, material);
     let mut raster = std::collections::HashMap::new();
     let mut reference = std::collections::HashMap::new();
     let environment = Environment::load(&white).unwrap();
@@ -528,17 +535,9 @@ fn a_white_sheen_over_a_white_metal_in_the_white_furnace_gains_nothing() {
     // at most 1, less by what the light's side takes beyond the view's.
     let Some(gpu) = gpu() else { return };
     let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
-    renderer.settings.tonemap = Tonemap::None;
-    renderer.settings.background = Background::Transparent;
-    renderer.settings.shadows.enabled = false;
-    let white = EnvironmentSource::Uniform([1.0; 3]);
-    renderer.load_environment(&white, &IblSettings::default(), None).unwrap();
     let material =
         PbrMaterial { sheen_color: [1.0; 3], sheen_roughness: 0.5, ..PbrMaterial::with_factors([1.0; 3], 1.0, 0.4) };
-    let mut world = hecs::World::new();
-    world.spawn((Mesh(renderer.add_mesh(&engine::uv_sphere(1.0, 96, 48)).unwrap()), material, Transform::IDENTITY));
-    world
-        .spawn((Camera::default(), OrbitCamera { theta: 0.0, phi: 90.0, radius: 3.0, target: Vec3::ZERO }.transform()));
+    let (mut world, white) = white_furnace(&mut renderer, material);
     renderer.settings.mode = ShadingMode::Full;
     let raster = engine::render_image(&mut world, &mut renderer).unwrap();
     let environment = Environment::load(&white).unwrap();

@@ -24,6 +24,15 @@ use crate::assets::HdrImage;
 use crate::error::{EngineError, Result};
 use crate::gpu::{Gpu, readback};
 
+/// What one prefilter dispatch evaluates: its pipeline (the GGX or the Charlie lobe's), the
+/// sampler it reads the source with, its parameters and its sample table.
+struct Lobe<'a> {
+    pipeline: &'a wgpu::ComputePipeline,
+    sampler: &'a wgpu::Sampler,
+    params: PrefilterParams,
+    table: &'a [[f32; 4]],
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) enum Step {
     SourceCube,
@@ -300,17 +309,11 @@ impl IblJob {
                 ..Default::default()
             })
         };
-        let cube = cube_view(&self.source_cube);
         // The lobe is evaluated into `first`: the mip itself, or a coarse cube the upsample reads.
         let first = StagedFaces::new(device, eval);
         let coarse = (eval < size).then(|| map_texture(device, "ibl::prefilter_coarse", eval, 1, 6));
         let (table, weight) = s.prefilter_samples(mip);
         let drawn = s.prefilter_sample_count(mip) as f32;
-        let table_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("ibl::prefilter_samples"),
-            contents: bytemuck::cast_slice(if table.is_empty() { &[[0.0f32; 4]][..] } else { &table[..] }),
-            usage: wgpu::BufferUsages::STORAGE,
-        });
         let params = PrefilterParams {
             face_size: eval,
             count: table.len() as u32,
@@ -321,21 +324,8 @@ impl IblJob {
             weight_sum: weight.max(1e-6),
             bright_scale: 0.25,
         };
-        dispatch(
-            encoder,
-            device,
-            &pipelines.prefilter,
-            &params,
-            &[
-                (b::prefilter::SOURCE_CUBE, wgpu::BindingResource::TextureView(&cube)),
-                (b::prefilter::SOURCE_SAMPLER, wgpu::BindingResource::Sampler(&pipelines.sampler)),
-                (b::prefilter::OUTPUT, first.binding()),
-                (b::prefilter::BRIGHT_COUNT, self.bright_stats.as_entire_binding()),
-                (b::prefilter::BRIGHT, self.bright_list.as_entire_binding()),
-                (b::prefilter::SAMPLES, table_buffer.as_entire_binding()),
-            ],
-            cube_groups(eval),
-        );
+        let lobe = Lobe { pipeline: &pipelines.prefilter, sampler: &pipelines.sampler, params, table: &table };
+        self.dispatch_lobe(device, encoder, lobe, &first);
         first.copy_to(encoder, coarse.as_ref().unwrap_or(&self.specular), if coarse.is_some() { 0 } else { mip });
         if let Some(coarse) = &coarse {
             let out = StagedFaces::new(device, size);
@@ -370,17 +360,7 @@ impl IblJob {
     ) {
         let s = self.settings;
         let size = s.sheen_mip_size(mip);
-        // Every mip: each sample reads the one its share of the lobe covers.
-        let cube = self.source_cube.create_view(&wgpu::TextureViewDescriptor {
-            dimension: Some(wgpu::TextureViewDimension::Cube),
-            ..Default::default()
-        });
         let (table, weight) = s.sheen_samples(mip);
-        let table_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("ibl::sheen_samples"),
-            contents: bytemuck::cast_slice(if table.is_empty() { &[[0.0f32; 4]][..] } else { &table[..] }),
-            usage: wgpu::BufferUsages::STORAGE,
-        });
         let params = PrefilterParams {
             face_size: size,
             count: table.len() as u32,
@@ -392,22 +372,46 @@ impl IblJob {
             bright_scale: 1.0 / (2.0 * std::f32::consts::PI),
         };
         let out = StagedFaces::new(device, size);
+        let lobe = Lobe { pipeline: &pipelines.sheen, sampler: &pipelines.sampler, params, table: &table };
+        self.dispatch_lobe(device, encoder, lobe, &out);
+        out.copy_to(encoder, &self.sheen, mip);
+    }
+
+    /// One dispatch of prefilter.wgsl's `main`: `lobe` over the whole source cube (every mip,
+    /// each sample reading the one its share of the lobe covers) into `out`, `params.face_size`
+    /// square, the bright texels added where `params.add_bright` says.
+    fn dispatch_lobe(
+        &self,
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
+        lobe: Lobe<'_>,
+        out: &StagedFaces,
+    ) {
+        let cube = self.source_cube.create_view(&wgpu::TextureViewDescriptor {
+            dimension: Some(wgpu::TextureViewDimension::Cube),
+            ..Default::default()
+        });
+        let table = if lobe.table.is_empty() { &[[0.0f32; 4]][..] } else { lobe.table };
+        let table_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("ibl::prefilter_samples"),
+            contents: bytemuck::cast_slice(table),
+            usage: wgpu::BufferUsages::STORAGE,
+        });
         dispatch(
             encoder,
             device,
-            &pipelines.sheen,
-            &params,
+            lobe.pipeline,
+            &lobe.params,
             &[
                 (b::prefilter::SOURCE_CUBE, wgpu::BindingResource::TextureView(&cube)),
-                (b::prefilter::SOURCE_SAMPLER, wgpu::BindingResource::Sampler(&pipelines.sampler)),
+                (b::prefilter::SOURCE_SAMPLER, wgpu::BindingResource::Sampler(lobe.sampler)),
                 (b::prefilter::OUTPUT, out.binding()),
                 (b::prefilter::BRIGHT_COUNT, self.bright_stats.as_entire_binding()),
                 (b::prefilter::BRIGHT, self.bright_list.as_entire_binding()),
                 (b::prefilter::SAMPLES, table_buffer.as_entire_binding()),
             ],
-            cube_groups(size),
+            cube_groups(lobe.params.face_size),
         );
-        out.copy_to(encoder, &self.sheen, mip);
     }
 
     pub(super) fn record_irradiance(

@@ -53,26 +53,25 @@ pub fn write_bake(baked: &BakedIbl, dir: &Path, source: &str) -> Result<Vec<Path
     std::fs::create_dir_all(dir).map_err(|error| EngineError::Io { path: dir.to_path_buf(), error })?;
     let s = baked.settings;
     let mut written = Vec::new();
-    for (mip, data) in baked.specular.iter().enumerate() {
-        let size = s.specular_mip_size(mip as u32);
-        for (f, name) in FACE_NAMES.iter().enumerate() {
-            let path = dir.join(format!("specular_m{mip}_{name}.exr"));
-            write_exr(&path, size, face(data, size, f), baked.radiance_scale)?;
-            written.push(path);
+    // The two prefiltered cubes, a file per mip and face.
+    let cubes: [(&str, &[Vec<u16>], fn(&super::IblSettings, u32) -> u32); 2] = [
+        ("specular", &baked.specular, super::IblSettings::specular_mip_size),
+        ("sheen", &baked.sheen, super::IblSettings::sheen_mip_size),
+    ];
+    for (prefix, mips, size_of) in cubes {
+        for (mip, data) in mips.iter().enumerate() {
+            let size = size_of(&s, mip as u32);
+            for (f, name) in FACE_NAMES.iter().enumerate() {
+                let path = dir.join(format!("{prefix}_m{mip}_{name}.exr"));
+                write_exr(&path, size, face(data, size, f), baked.radiance_scale)?;
+                written.push(path);
+            }
         }
     }
     for (f, name) in FACE_NAMES.iter().enumerate() {
         let path = dir.join(format!("irradiance_{name}.exr"));
         write_exr(&path, s.irradiance_size, face(&baked.irradiance, s.irradiance_size, f), baked.radiance_scale)?;
         written.push(path);
-    }
-    for (mip, data) in baked.sheen.iter().enumerate() {
-        let size = s.sheen_mip_size(mip as u32);
-        for (f, name) in FACE_NAMES.iter().enumerate() {
-            let path = dir.join(format!("sheen_m{mip}_{name}.exr"));
-            write_exr(&path, size, face(data, size, f), baked.radiance_scale)?;
-            written.push(path);
-        }
     }
     let path = dir.join("brdf_lut.exr");
     write_exr(&path, s.lut_size, &baked.lut, 1.0)?;
