@@ -43,6 +43,9 @@ fn number(v: f32) -> Value {
     v.to_string().parse::<f64>().ok().and_then(serde_json::Number::from_f64).map_or(Value::Null, Value::Number)
 }
 
+/// The face size of a cube's mip, by the settings.
+type MipSize = fn(&super::IblSettings, u32) -> u32;
+
 fn face(data: &[u16], size: u32, face: usize) -> &[u16] {
     let n = (size * size * 4) as usize;
     &data[face * n..(face + 1) * n]
@@ -54,7 +57,7 @@ pub fn write_bake(baked: &BakedIbl, dir: &Path, source: &str) -> Result<Vec<Path
     let s = baked.settings;
     let mut written = Vec::new();
     // The two prefiltered cubes, a file per mip and face.
-    let cubes: [(&str, &[Vec<u16>], fn(&super::IblSettings, u32) -> u32); 2] = [
+    let cubes: [(&str, &[Vec<u16>], MipSize); 2] = [
         ("specular", &baked.specular, super::IblSettings::specular_mip_size),
         ("sheen", &baked.sheen, super::IblSettings::sheen_mip_size),
     ];
