@@ -164,13 +164,13 @@ impl IblSettings {
         (self.sheen_size() >> mip).max(1)
     }
 
-    /// The sample table of sheen mip `mip`, shared by all its texels: [`SHEEN_SAMPLES`]
+    /// The sample table of sheen mip `mip`, shared by all its texels: `SHEEN_SAMPLES` (384)
     /// directions l spread uniformly over the hemisphere (Hammersley), each weighted by the
     /// Charlie lobe D_Charlie(h) n·l at h = normalize(n + l) (n = v, as the specular cube's),
     /// stored as l × D_Charlie so that its z is the weight; the source mip whose texel solid
     /// angle is a sample's share 2π / N (filtered importance sampling); and the weights' sum.
     /// Samples of no weight are left out. The lobe's roughness is at least
-    /// [`SHEEN_MIN_PREFILTER_ROUGHNESS`]: below it the lobe with n = v is a ring at the horizon,
+    /// `SHEEN_MIN_PREFILTER_ROUGHNESS` (0.1): below it the lobe with n = v is a ring at the horizon,
     /// where n·l vanishes, and its weights underflow.
     pub fn sheen_samples(&self, mip: u32) -> (Vec<[f32; 4]>, f32) {
         use std::f64::consts::PI;
