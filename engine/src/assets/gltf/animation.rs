@@ -269,6 +269,7 @@ mod tests {
             assert_eq!(parse_pointer(pointer), Some((Target::Material(2), property)), "{pointer}");
         }
         assert_eq!(Property::SpecularColor.width(), Some(3));
-        assert_eq!(parse_pointer("/materials/2/extensions/KHR_materials_sheen/sheenRoughnessFactor"), None);
+        assert_eq!(Property::SheenColor.width(), Some(3));
+        assert_eq!(parse_pointer("/materials/2/extensions/KHR_materials_volume/thicknessFactor"), None);
     }
 }
