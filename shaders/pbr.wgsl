@@ -596,6 +596,13 @@ fn mode_radiance(mode: u32, s: Surface, lit: Lighting, uv0: vec2<f32>) -> vec3<f
         case MODE_GEOMETRIC_NORMAL: { return s.geometric_normal * 0.5 + 0.5; }
         case MODE_TANGENT: { return select(vec3<f32>(0.0), s.tbn.t * 0.5 + 0.5, s.tbn.has_frame); }
         case MODE_SHADING_NORMAL: { return s.n * 0.5 + 0.5; }
+        default: { return extension_mode_radiance(mode, s, lit); }
+    }
+}
+
+// The material extensions' modes (mode_radiance's other cases): their lobes, terms and inputs.
+fn extension_mode_radiance(mode: u32, s: Surface, lit: Lighting) -> vec3<f32> {
+    switch mode {
         case MODE_CLEARCOAT: { return lit.direct_clearcoat + lit.ibl_clearcoat; }
         case MODE_DIRECT_CLEARCOAT: { return lit.direct_clearcoat; }
         case MODE_IBL_CLEARCOAT: { return lit.ibl_clearcoat; }

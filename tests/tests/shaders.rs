@@ -300,12 +300,14 @@ fn a_material_over_the_stage_budget_keeps_its_core_slots() {
     let downlevel = wgpu::Limits::downlevel_defaults();
     let budget = material_slot_budget(&downlevel);
     assert_eq!(budget, 10, "16 textures and 16 samplers a stage, less the scene's 6 and 3");
-    assert_eq!(fit_slot_budget(SLOT_BITS, budget), (SLOT_BITS, 0));
+    // Of the fifteen slots, the ten lowest stay: the core five and the first five extensions'.
+    assert_eq!(fit_slot_budget(SLOT_BITS, budget), (0x3ff, SLOT_BITS & !0x3ff));
+    assert_eq!(fit_slot_budget(SLOT_BITS, 15), (SLOT_BITS, 0));
     assert_eq!(fit_slot_budget(SLOT_BITS, 8), (0xff, SLOT_BITS & !0xff));
     assert_eq!(fit_slot_budget(0b100_0010_0001, 2), (0b10_0001, 0b100_0000_0000));
     assert_eq!(fit_slot_budget(0b11111, 0), (0, 0b11111));
     // Bits past the slots (occlusion read from metallic-roughness) are not slots.
-    assert_eq!(fit_slot_budget(1 << 11 | 1, 1), (1, 0));
+    assert_eq!(fit_slot_budget(1 << 15 | 1, 1), (1, 0));
 }
 
 /// Every `override` of `module` by name.

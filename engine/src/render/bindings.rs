@@ -96,7 +96,7 @@ pub mod material {
         2 + 2 * slot
     }
     /// Every binding with its WGSL variable's name.
-    pub const ALL: [(&str, u32); 23] = [
+    pub const ALL: [(&str, u32); 31] = [
         ("material", MATERIAL),
         ("base_color_texture", texture(0)),
         ("base_color_sampler", sampler(0)),
@@ -120,6 +120,14 @@ pub mod material {
         ("clearcoat_normal_sampler", sampler(9)),
         ("anisotropy_texture", texture(10)),
         ("anisotropy_sampler", sampler(10)),
+        ("iridescence_texture", texture(11)),
+        ("iridescence_sampler", sampler(11)),
+        ("iridescence_thickness_texture", texture(12)),
+        ("iridescence_thickness_sampler", sampler(12)),
+        ("sheen_color_texture", texture(13)),
+        ("sheen_color_sampler", sampler(13)),
+        ("sheen_roughness_texture", texture(14)),
+        ("sheen_roughness_sampler", sampler(14)),
     ];
 
     /// What a slot's shader function gives where the material has no texture there: white, a
