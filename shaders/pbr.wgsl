@@ -387,10 +387,12 @@ struct Surface {
     // the film's Fresnel is in `reflect`).
     iridescence: f32,
     iridescence_thickness: f32,
-    // KHR_materials_sheen: colour, roughness, and what it leaves the base of the environment's
-    // light, 1 - max(colour) E_sheen(N.V) (0, 0 and 1 in the variant without it).
+    // KHR_materials_sheen: colour, roughness, its albedo E_sheen(N.V), and what that leaves the
+    // base of the environment's light, 1 - max(colour) E_sheen(N.V) (0, 0, 0 and 1 in the
+    // variant without it).
     sheen_color: vec3<f32>,
     sheen_roughness: f32,
+    sheen_albedo: f32,
     sheen_scaling: f32,
 }
 

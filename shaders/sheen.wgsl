@@ -18,13 +18,14 @@ fn max3(c: vec3<f32>) -> f32 {
     return max(c.x, max(c.y, c.z));
 }
 
-// The sheen's colour (factor x texture RGB) and roughness (factor x texture A), and what it
-// leaves the base of the environment's light.
+// The sheen's colour (factor x texture RGB) and roughness (factor x texture A), its albedo
+// towards the view, and what that leaves the base of the environment's light.
 fn sheen_at(m: MaterialSamples, s_in: Surface) -> Surface {
     var s = s_in;
     s.sheen_color = material.sheen_color * m.sheen_color;
     s.sheen_roughness = clamp(material.sheen_roughness * m.sheen_roughness, 0.0, 1.0);
-    s.sheen_scaling = 1.0 - max3(s.sheen_color) * sheen_albedo(dot(s.n, s.v), s.sheen_roughness);
+    s.sheen_albedo = sheen_albedo(dot(s.n, s.v), s.sheen_roughness);
+    s.sheen_scaling = 1.0 - max3(s.sheen_color) * s.sheen_albedo;
     return s;
 }
 
@@ -54,8 +55,7 @@ fn sheen_lighting(s: Surface, lit: Lighting) -> Lighting {
         let r = reflect(-s.v, s.n);
         let lod = s.sheen_roughness * environment_data.specular_max_mip;
         let prefiltered = textureSampleLevel(sheen_cube, environment_sampler, environment_direction(s.n), lod).rgb;
-        let e = sheen_albedo(dot(s.n, s.v), s.sheen_roughness);
-        out.ibl_sheen = s.sheen_color * prefiltered * (e * s.ao * environment_data.ibl_scale);
+        out.ibl_sheen = s.sheen_color * prefiltered * (s.sheen_albedo * s.ao * environment_data.ibl_scale);
     }
     return out;
 }

@@ -230,6 +230,7 @@ impl Bsdf {
         // The interface's roughness is not clamped: 0 is a smooth (delta) interface.
         let glass_roughness = m.perceptual_roughness.clamp(0.0, 1.0);
         let coat_weight = inputs.clearcoat.weight(v);
+        let sheen_leaves_v = if inputs.sheen.is_some() { inputs.sheen.leaves(n_dot_v) } else { 1.0 };
         let interface = Dielectric {
             n: inputs.outward_normal,
             eta: inputs.ior.max(1.0 + 1e-6),
@@ -257,14 +258,9 @@ impl Bsdf {
             // Half the weight or more where there is a coat: its lobe is the sharpest.
             p_coat: if coat_weight > 0.0 { (2.0 * coat_weight).clamp(0.25, 0.75) } else { 0.0 },
             sheen: inputs.sheen,
-            sheen_leaves_v: if inputs.sheen.is_some() { inputs.sheen.leaves(n_dot_v) } else { 1.0 },
-            // In proportion to the sheen's albedo, within [0.1, 0.5].
-            p_sheen: if inputs.sheen.is_some() {
-                (inputs.sheen.color.max_element() * super::sheen::albedo(n_dot_v, inputs.sheen.roughness))
-                    .clamp(0.1, 0.5)
-            } else {
-                0.0
-            },
+            sheen_leaves_v,
+            // In proportion to what the sheen takes (its albedo), within [0.1, 0.5].
+            p_sheen: if inputs.sheen.is_some() { (1.0 - sheen_leaves_v).clamp(0.1, 0.5) } else { 0.0 },
         }
     }
 
