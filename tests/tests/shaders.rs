@@ -235,7 +235,8 @@ fn binding_constants_match_the_wgsl_bindings() {
     let (pbr, _) = validate(&shaders::PBR);
     assert_eq!(wgsl_bindings(&pbr, bindings::FRAME), named(&bindings::frame::ALL), "pbr.wgsl, group 0");
     assert_eq!(wgsl_bindings(&pbr, bindings::ENVIRONMENT), named(&bindings::environment::ALL), "pbr.wgsl, group 1");
-    assert_eq!(wgsl_bindings(&pbr, bindings::MATERIAL), named(&bindings::material::ALL), "pbr.wgsl, group 2");
+    let material: BTreeSet<(String, u32)> = bindings::material::all().into_iter().collect();
+    assert_eq!(wgsl_bindings(&pbr, bindings::MATERIAL), material, "pbr.wgsl, group 2");
     for source in [&shaders::TONEMAP_MULTISAMPLED, &shaders::TONEMAP_SINGLE] {
         let (tonemap, _) = validate(source);
         assert_eq!(wgsl_bindings(&tonemap, bindings::FRAME), named(&bindings::frame::ALL), "{}", source.name);
@@ -264,7 +265,7 @@ fn binding_constants_match_the_wgsl_bindings() {
         let (module, _) = validate(source);
         assert_eq!(wgsl_bindings(&module, 0), named(all), "{}", source.name);
     }
-    assert_eq!(bindings::MATERIAL_TEXTURE_SLOTS as usize * 2 + 1, bindings::material::ALL.len());
+    assert_eq!(bindings::MATERIAL_TEXTURE_SLOTS as usize * 2 + 1, material.len());
 }
 
 /// A variant's module declares the material textures of the slots it samples and no others, so
@@ -276,17 +277,16 @@ fn each_variant_declares_only_the_texture_slots_it_samples() {
     for slots in sets {
         for source in [&shaders::PBR, &shaders::SHADOW] {
             let (module, _) = validate_text(source, source.source_for(slots));
-            let expected: BTreeSet<(String, u32)> = material::ALL
-                .iter()
+            let expected: BTreeSet<(String, u32)> = material::all()
+                .into_iter()
                 .filter(|(_, b)| *b == material::MATERIAL || slots & (1 << ((b - 1) / 2)) != 0)
-                .map(|(n, b)| (n.to_string(), *b))
                 .collect();
             let declared = wgsl_bindings(&module, bindings::MATERIAL);
             // The shadow module reads no more than it declares; the PBR module declares exactly the set.
             if source.name == shaders::PBR.name {
-                assert_eq!(declared, expected, "{} for slots {slots:011b}", source.name);
+                assert_eq!(declared, expected, "{} for slots {slots:015b}", source.name);
             } else {
-                assert!(declared.is_subset(&expected), "{} for slots {slots:011b}: {declared:?}", source.name);
+                assert!(declared.is_subset(&expected), "{} for slots {slots:015b}: {declared:?}", source.name);
             }
         }
     }

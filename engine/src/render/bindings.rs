@@ -95,40 +95,15 @@ pub mod material {
     pub const fn sampler(slot: u32) -> u32 {
         2 + 2 * slot
     }
-    /// Every binding with its WGSL variable's name.
-    pub const ALL: [(&str, u32); 31] = [
-        ("material", MATERIAL),
-        ("base_color_texture", texture(0)),
-        ("base_color_sampler", sampler(0)),
-        ("metallic_roughness_texture", texture(1)),
-        ("metallic_roughness_sampler", sampler(1)),
-        ("normal_texture", texture(2)),
-        ("normal_sampler", sampler(2)),
-        ("occlusion_texture", texture(3)),
-        ("occlusion_sampler", sampler(3)),
-        ("emissive_texture", texture(4)),
-        ("emissive_sampler", sampler(4)),
-        ("specular_texture", texture(5)),
-        ("specular_sampler", sampler(5)),
-        ("specular_color_texture", texture(6)),
-        ("specular_color_sampler", sampler(6)),
-        ("clearcoat_texture", texture(7)),
-        ("clearcoat_sampler", sampler(7)),
-        ("clearcoat_roughness_texture", texture(8)),
-        ("clearcoat_roughness_sampler", sampler(8)),
-        ("clearcoat_normal_texture", texture(9)),
-        ("clearcoat_normal_sampler", sampler(9)),
-        ("anisotropy_texture", texture(10)),
-        ("anisotropy_sampler", sampler(10)),
-        ("iridescence_texture", texture(11)),
-        ("iridescence_sampler", sampler(11)),
-        ("iridescence_thickness_texture", texture(12)),
-        ("iridescence_thickness_sampler", sampler(12)),
-        ("sheen_color_texture", texture(13)),
-        ("sheen_color_sampler", sampler(13)),
-        ("sheen_roughness_texture", texture(14)),
-        ("sheen_roughness_sampler", sampler(14)),
-    ];
+    /// Every binding with its WGSL variable's name: `material`, then `NAME_texture` and
+    /// `NAME_sampler` for each of [`crate::ecs::TEXTURE_SLOTS`] (what [`wgsl`] declares for
+    /// every slot).
+    pub fn all() -> Vec<(String, u32)> {
+        let slots = crate::ecs::TEXTURE_SLOTS.iter().zip(0u32..);
+        let pairs = slots
+            .flat_map(|(name, i)| [(format!("{name}_texture"), texture(i)), (format!("{name}_sampler"), sampler(i))]);
+        std::iter::once(("material".to_string(), MATERIAL)).chain(pairs).collect()
+    }
 
     /// What a slot's shader function gives where the material has no texture there: white, a
     /// flat tangent-space normal for the two normal slots, and for the anisotropy slot the
