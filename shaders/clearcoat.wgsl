@@ -71,6 +71,10 @@ fn coat_lighting(s: Surface, lit: Lighting) -> Lighting {
         out.direct_sheen = lit.direct_sheen * under;
         out.ibl_sheen = lit.ibl_sheen * under;
     }
+    if (TRANSMISSION) {
+        out.direct_transmission = lit.direct_transmission * under;
+        out.ibl_transmission = lit.ibl_transmission * under;
+    }
     out.direct_clearcoat = lit.direct_clearcoat * s.clearcoat_fresnel;
     out.ibl_clearcoat = vec3<f32>(0.0);
     if (ENVIRONMENT) {

@@ -22,6 +22,7 @@ override CLEARCOAT: bool = false;
 override ANISOTROPY: bool = false;
 // KHR_materials_sheen with a colour: the sheen's lobe over the material (sheen.wgsl).
 override SHEEN: bool = false;
+// KHR_materials_transmission: TRANSMISSION, in transmission.wgsl.
 
 // False in the variant for black environment maps (IblMaps::lights): every environment term is
 // zero, and the three environment lookups are compiled out.
@@ -89,6 +90,11 @@ const MODE_IBL_SHEEN: u32 = 44u;
 const MODE_SHEEN_SCALING: u32 = 45u;
 const MODE_SHEEN_COLOR: u32 = 46u;
 const MODE_SHEEN_ROUGHNESS: u32 = 47u;
+const MODE_TRANSMISSION: u32 = 48u;
+const MODE_DIRECT_TRANSMISSION: u32 = 49u;
+const MODE_IBL_TRANSMISSION: u32 = 50u;
+const MODE_TRANSMISSION_FACTOR: u32 = 51u;
+const MODE_THICKNESS: u32 = 52u;
 
 
 
@@ -100,6 +106,9 @@ struct VertexOutput {
     @location(3) uv0: vec2<f32>,
     @location(4) uv1: vec2<f32>,
     @location(5) color: vec4<f32>,
+    // The instance's scale (the mean of its model matrix's column lengths), which a volume's
+    // thickness is in; set in the transmissive variants only.
+    @location(6) @interpolate(flat) volume_scale: f32,
 }
 
 @vertex
@@ -117,6 +126,9 @@ fn vs_main(in: VertexInput, object: InstanceInput) -> VertexOutput {
     out.uv0 = in.uv0;
     out.uv1 = in.uv1;
     out.color = in.color;
+    if (TRANSMISSION) {
+        out.volume_scale = (length(model3[0]) + length(model3[1]) + length(model3[2])) / 3.0;
+    }
     return out;
 }
 
@@ -290,6 +302,9 @@ struct MaterialSamples {
     // KHR_materials_sheen: colour (RGB, sRGB-decoded) and roughness (A).
     sheen_color: vec3<f32>,
     sheen_roughness: f32,
+    // KHR_materials_transmission's factor (R) and KHR_materials_volume's thickness (G).
+    transmission: f32,
+    thickness: f32,
 }
 
 // Every texture is sampled here, before any discard: implicit-derivative sampling must stay in
@@ -314,6 +329,8 @@ fn sample_material(in: VertexOutput) -> MaterialSamples {
     m.iridescence_thickness = iridescence_thickness_texel(in.uv0, in.uv1).g;
     m.sheen_color = sheen_color_texel(in.uv0, in.uv1).rgb;
     m.sheen_roughness = sheen_roughness_texel(in.uv0, in.uv1).a;
+    m.transmission = transmission_texel(in.uv0, in.uv1).r;
+    m.thickness = thickness_texel(in.uv0, in.uv1).g;
     return m;
 }
 
@@ -394,6 +411,10 @@ struct Surface {
     sheen_roughness: f32,
     sheen_albedo: f32,
     sheen_scaling: f32,
+    // KHR_materials_transmission and KHR_materials_volume: the transmitted fraction and the
+    // volume's thickness in world units (0 thin-walled; both 0 in the variant without it).
+    transmission: f32,
+    thickness: f32,
 }
 
 fn surface_at(in: VertexOutput, front_facing: bool, m: MaterialSamples, base: vec4<f32>) -> Surface {
@@ -434,6 +455,9 @@ fn surface_at(in: VertexOutput, front_facing: bool, m: MaterialSamples, base: ve
     if (SHEEN) {
         s = sheen_at(m, s);
     }
+    if (TRANSMISSION) {
+        s = transmission_at(m, s, in.volume_scale);
+    }
     return s;
 }
 
@@ -450,6 +474,10 @@ struct Lighting {
     // scaled by what its albedo leaves them).
     direct_sheen: vec3<f32>,
     ibl_sheen: vec3<f32>,
+    // The light through the surface, from the lights behind it and from the scene behind it
+    // (the diffuse lobes are scaled by what the transmission leaves them).
+    direct_transmission: vec3<f32>,
+    ibl_transmission: vec3<f32>,
     // The BRDF's factors for the first light, for the per-light term views.
     first: BrdfLobes,
     // The visibility past its shadow casters of the light MODE_SHADOW shows (the first, but in
@@ -481,7 +509,7 @@ fn evaluate_lights(s: Surface, shading: ShadingSwitches) -> Lighting {
         // Where the light cannot reach the surface its visibility changes nothing, and is not
         // read (llvmpipe skips a branch no pixel of a block takes); but for the shadow mode.
         var visibility = 1.0;
-        if (lobes.n_dot_l > 0.0 || coat > 0.0 || MODE == MODE_SHADOW || MODE == DYNAMIC) {
+        if (lobes.n_dot_l > 0.0 || coat > 0.0 || TRANSMISSION || MODE == MODE_SHADOW || MODE == DYNAMIC) {
             visibility = light_visibility(i, s.position, s.geometric_normal, l.l);
         }
         var irradiance = l.irradiance * (lobes.n_dot_l * visibility);
@@ -494,6 +522,10 @@ fn evaluate_lights(s: Surface, shading: ShadingSwitches) -> Lighting {
         out.direct_specular = out.direct_specular + lobes.specular * irradiance;
         if (CLEARCOAT) {
             out.direct_clearcoat = out.direct_clearcoat + l.irradiance * (coat * visibility);
+        }
+        if (TRANSMISSION) {
+            let through = transmission_direct(s, l.l, shading.visibility);
+            out.direct_transmission = out.direct_transmission + through * (l.irradiance * visibility);
         }
         if (i == 0u) {
             out.first = lobes;
@@ -534,6 +566,8 @@ fn unlit(s: Surface, lit: Lighting) -> Lighting {
     out.ibl_clearcoat = vec3<f32>(0.0);
     out.direct_sheen = vec3<f32>(0.0);
     out.ibl_sheen = vec3<f32>(0.0);
+    out.direct_transmission = vec3<f32>(0.0);
+    out.ibl_transmission = vec3<f32>(0.0);
     out.emitted = s.base_color.rgb;
     return out;
 }
@@ -549,6 +583,9 @@ fn direct_sum(lit: Lighting) -> vec3<f32> {
     if (SHEEN) {
         sum = sum + lit.direct_sheen;
     }
+    if (TRANSMISSION) {
+        sum = sum + lit.direct_transmission;
+    }
     return sum;
 }
 
@@ -559,6 +596,9 @@ fn indirect_sum(lit: Lighting) -> vec3<f32> {
     }
     if (SHEEN) {
         sum = sum + lit.ibl_sheen;
+    }
+    if (TRANSMISSION) {
+        sum = sum + lit.ibl_transmission;
     }
     return sum;
 }
@@ -626,6 +666,11 @@ fn extension_mode_radiance(mode: u32, s: Surface, lit: Lighting) -> vec3<f32> {
         case MODE_SHEEN_SCALING: { return vec3<f32>(s.sheen_scaling); }
         case MODE_SHEEN_COLOR: { return s.sheen_color; }
         case MODE_SHEEN_ROUGHNESS: { return vec3<f32>(s.sheen_roughness); }
+        case MODE_TRANSMISSION: { return lit.direct_transmission + lit.ibl_transmission; }
+        case MODE_DIRECT_TRANSMISSION: { return lit.direct_transmission; }
+        case MODE_IBL_TRANSMISSION: { return lit.ibl_transmission; }
+        case MODE_TRANSMISSION_FACTOR: { return vec3<f32>(s.transmission); }
+        case MODE_THICKNESS: { return vec3<f32>(s.thickness); }
         default: { return vec3<f32>(0.0); }
     }
 }
@@ -642,6 +687,9 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
     let shading = shading_at(in.clip_position.x);
     var lit = evaluate_lights(surface, shading);
     lit.indirect = evaluate_ibl(surface, shading.multiscatter == 1u);
+    if (TRANSMISSION) {
+        lit = transmission_lighting(surface, lit);
+    }
     if (SHEEN) {
         lit = sheen_lighting(surface, lit);
     }

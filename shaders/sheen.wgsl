@@ -50,6 +50,9 @@ fn sheen_lighting(s: Surface, lit: Lighting) -> Lighting {
     var out = lit;
     out.indirect.diffuse = lit.indirect.diffuse * s.sheen_scaling;
     out.indirect.specular = lit.indirect.specular * s.sheen_scaling;
+    if (TRANSMISSION) {
+        out.ibl_transmission = lit.ibl_transmission * s.sheen_scaling;
+    }
     out.ibl_sheen = vec3<f32>(0.0);
     if (ENVIRONMENT) {
         let r = reflect(-s.v, s.n);

@@ -198,3 +198,14 @@ fn fs_main(in: TonemapVertex) -> TonemapOutput {
     }
     return out;
 }
+
+// The opaque scene over its background in linear HDR, resolved, for the transmissive surfaces
+// drawn after it to see through (engine/src/render/passes/transmission.rs): what fs_main's
+// `linear` output holds, with no curve.
+@fragment
+fn fs_scene_copy(in: TonemapVertex) -> @location(0) vec4<f32> {
+    let d = normalize(in.ray);
+    let footprint = max(length(dpdx(d)), length(dpdy(d)));
+    let hdr = resolve(in, footprint);
+    return vec4<f32>(min(hdr.rgb, vec3<f32>(65504.0)), 1.0);
+}

@@ -77,8 +77,8 @@ macro_rules! modes {
 
 modes! {
     Full = 0, "full", Light, Radiance, "direct + indirect + emissive: the image";
-    Direct = 1, "direct", Light, Radiance, "punctual lights only (direct-diffuse + direct-specular + direct-clearcoat + direct-sheen)";
-    Indirect = 2, "indirect", Light, Radiance, "image-based light only (ibl-diffuse + ibl-specular + ibl-clearcoat + ibl-sheen)";
+    Direct = 1, "direct", Light, Radiance, "punctual lights only (direct-diffuse + direct-specular + direct-clearcoat + direct-sheen + direct-transmission)";
+    Indirect = 2, "indirect", Light, Radiance, "image-based light only (ibl-diffuse + ibl-specular + ibl-clearcoat + ibl-sheen + ibl-transmission)";
     Emissive = 3, "emissive", Light, Radiance, "emitted radiance (emissive factor x strength x texture, under the clear coat)";
     DirectDiffuse = 4, "direct-diffuse", Light, Radiance, "diffuse lobe of the punctual lights, (1 - F)(1 - metallic) base x Fd x E x N.L";
     DirectSpecular = 5, "direct-specular", Light, Radiance, "specular lobe of the punctual lights, D x V x F x E x N.L";
@@ -90,6 +90,9 @@ modes! {
     Sheen = 42, "sheen", Light, Radiance, "the sheen's reflection (direct-sheen + ibl-sheen)";
     DirectSheen = 43, "direct-sheen", Light, Radiance, "the sheen's lobe of the punctual lights, sheen colour x Charlie D x V x E x N.L";
     IblSheen = 44, "ibl-sheen", Light, Radiance, "the sheen under the environment, sheen colour x Charlie-prefiltered x E_sheen(N.V) x occlusion";
+    Transmission = 48, "transmission", Light, Radiance, "the light through the surface (direct-transmission + ibl-transmission)";
+    DirectTransmission = 49, "direct-transmission", Light, Radiance, "punctual lights behind the surface through it, transmission x (1 - F) x base x D x V at the mirrored direction x E x |N.L|, absorbed in a volume";
+    IblTransmission = 50, "ibl-transmission", Light, Radiance, "the scene behind, seen through (whatever lights it): transmission x (A + B - split-sum, a volume's x (A + B) again) x base x the opaque scene at the refracted ray's exit (blurred by roughness), absorbed in a volume";
     Distribution = 8, "d", Term, Radiance, "GGX normal distribution D of the first light (unbounded: tone-mapped)";
     Geometry = 9, "g", Term, Raw, "masking-shadowing G = V x 4 N.L N.V of the first light, in [0, 1]";
     Fresnel = 10, "f", Term, Raw, "Schlick Fresnel F of the first light, at V.H";
@@ -124,6 +127,8 @@ modes! {
     SheenColor = 46, "sheen-color", Input, Color, "sheen colour (KHR_materials_sheen) factor x texture (linear, shown sRGB-encoded); black without a sheen";
     SheenRoughness = 47, "sheen-roughness", Input, Raw, "the sheen's perceptual roughness, factor x texture (A)";
     IridescenceThickness = 41, "iridescence-thickness", Input, Raw, "the film's thickness, mix(minimum, maximum, texture G), as nm / 1000; 0 without a film";
+    TransmissionFactor = 51, "transmission-factor", Input, Raw, "transmission factor (KHR_materials_transmission) x texture (R); 0 opaque";
+    Thickness = 52, "thickness", Input, Raw, "the volume's thickness (KHR_materials_volume) factor x texture (G) x the instance's scale, world units; 0 thin-walled";
 }
 
 impl ShadingMode {

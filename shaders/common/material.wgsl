@@ -8,13 +8,13 @@
 // declares only the slots it samples (the NAME_texel functions below). With
 // OCCLUSION_IN_METALLIC_ROUGHNESS the occlusion bit is clear and occlusion is the
 // metallic-roughness texel's R (one texture holds both: materials.rs, OcclusionRead).
-override TEXTURES: u32 = 32767u;
+override TEXTURES: u32 = 131071u;
 
 // Of the sampled slots (bit i for slot i), those that read TEXCOORD_1, and those with a
 // KHR_texture_transform other than the identity (PipelineKey::uv1, uv_transformed): each slot's
 // UV set and transform are constants of the variant, not a per-pixel select.
 override UV1_SLOTS: u32 = 0u;
-override UV_TRANSFORMS: u32 = 32767u;
+override UV_TRANSFORMS: u32 = 131071u;
 
 const TEXTURE_BASE_COLOR: u32 = 1u;
 const TEXTURE_METALLIC_ROUGHNESS: u32 = 2u;
@@ -31,7 +31,9 @@ const TEXTURE_IRIDESCENCE: u32 = 2048u;
 const TEXTURE_IRIDESCENCE_THICKNESS: u32 = 4096u;
 const TEXTURE_SHEEN_COLOR: u32 = 8192u;
 const TEXTURE_SHEEN_ROUGHNESS: u32 = 16384u;
-const OCCLUSION_IN_METALLIC_ROUGHNESS: u32 = 32768u;
+const TEXTURE_TRANSMISSION: u32 = 32768u;
+const TEXTURE_THICKNESS: u32 = 65536u;
+const OCCLUSION_IN_METALLIC_ROUGHNESS: u32 = 131072u;
 
 // A KHR_texture_transform as the rows of its 2x3 matrix: uv' = (dot(u, (uv, 1)), dot(v, (uv, 1))).
 struct UvTransformRows {
@@ -69,9 +71,16 @@ struct MaterialUniforms {
     // KHR_materials_sheen: perceptual roughness and linear colour.
     sheen_roughness: f32,
     sheen_color: vec3<f32>,
-    _pad0: f32,
+    // KHR_materials_transmission's factor; KHR_materials_volume's attenuation colour, thickness
+    // (0: thin-walled) and attenuation distance (0: infinite); KHR_materials_dispersion.
+    transmission: f32,
+    attenuation_color: vec3<f32>,
+    thickness: f32,
+    attenuation_distance: f32,
+    dispersion: f32,
+    _pad0: vec2<f32>,
     // KHR_texture_transform per slot (TEXTURE_* order).
-    uv_transforms: array<UvTransformRows, 15>,
+    uv_transforms: array<UvTransformRows, 17>,
 }
 
 @group(2) @binding(0) var<uniform> material: MaterialUniforms;

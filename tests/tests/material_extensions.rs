@@ -388,3 +388,54 @@ fn every_field_of_the_sheen_extension_is_read() {
     .expect_err("a malformed field is refused");
     assert!(err.contains("KHR_materials_sheen.sheenColorFactor"), "{err}");
 }
+
+#[test]
+fn every_field_of_the_transmission_volume_and_dispersion_extensions_is_read() {
+    let material = json!({"extensions": {
+        "KHR_materials_transmission": {"transmissionFactor": 0.75, "transmissionTexture": {"index": 0}},
+        "KHR_materials_volume": {
+            "thicknessFactor": 0.4, "attenuationDistance": 2.5, "attenuationColor": [0.9, 0.5, 0.25],
+            "thicknessTexture": {"index": 1, "texCoord": 1}
+        },
+        "KHR_materials_dispersion": {"dispersion": 0.33}
+    }});
+    let empty = json!({"extensions": {
+        "KHR_materials_transmission": {}, "KHR_materials_volume": {}, "KHR_materials_dispersion": {}
+    }});
+    let absurd = json!({"extensions": {
+        "KHR_materials_transmission": {"transmissionFactor": 3.0},
+        "KHR_materials_volume": {"thicknessFactor": -1.0, "attenuationDistance": 0.0, "attenuationColor": [2.0, 0.5, -1.0]},
+        "KHR_materials_dispersion": {"dispersion": -2.0}
+    }});
+    let mut model = model_with(json!([material, empty, absurd]));
+    let required = json!(["KHR_materials_transmission", "KHR_materials_volume", "KHR_materials_dispersion"]);
+    model["extensionsUsed"] = required.clone();
+    model["extensionsRequired"] = required;
+    let data = load("transmission", &model).expect("a file that requires them loads");
+    let m = &data.materials[0];
+    let f = &m.material;
+    assert_eq!((f.transmission, f.thickness, f.attenuation_distance), (0.75, 0.4, 2.5));
+    assert_eq!((f.attenuation_color, f.dispersion), ([0.9, 0.5, 0.25], 0.33));
+    assert!(f.has_transmission() && f.has_volume());
+    let transmission = m.textures[slot("transmission")].expect("the transmission texture");
+    let thickness = m.textures[slot("thickness")].expect("the thickness texture");
+    assert_eq!((transmission.uv_set, thickness.uv_set), (0, 1));
+    assert!(!data.images[transmission.image].srgb && !data.images[thickness.image].srgb, "data, not colour");
+    // The defaults: nothing transmitted, thin-walled, no absorption (an infinite distance,
+    // white), no dispersion.
+    let d = &data.materials[1].material;
+    assert_eq!((d.transmission, d.thickness, d.attenuation_distance), (0.0, 0.0, f32::INFINITY));
+    assert_eq!((d.attenuation_color, d.dispersion), ([1.0; 3], 0.0));
+    assert!(!d.has_transmission() && !d.has_volume());
+    // Clamped into range: a factor in [0, 1], lengths of at least 0 (a distance of 0, below the
+    // schema's exclusive minimum, is no absorption), a colour in [0, 1], a dispersion of at least 0.
+    let c = &data.materials[2].material;
+    assert_eq!((c.transmission, c.thickness, c.attenuation_distance), (1.0, 0.0, f32::INFINITY));
+    assert_eq!((c.attenuation_color, c.dispersion), ([1.0, 0.5, 0.0], 0.0));
+    let err = load(
+        "volume-bad",
+        &model_with(json!([{"extensions": {"KHR_materials_volume": {"attenuationColor": "blue"}}}])),
+    )
+    .expect_err("a malformed field is refused");
+    assert!(err.contains("KHR_materials_volume.attenuationColor"), "{err}");
+}

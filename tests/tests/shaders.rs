@@ -237,6 +237,9 @@ fn binding_constants_match_the_wgsl_bindings() {
     assert_eq!(wgsl_bindings(&pbr, bindings::ENVIRONMENT), named(&bindings::environment::ALL), "pbr.wgsl, group 1");
     let material: BTreeSet<(String, u32)> = bindings::material::all().into_iter().collect();
     assert_eq!(wgsl_bindings(&pbr, bindings::MATERIAL), material, "pbr.wgsl, group 2");
+    assert_eq!(wgsl_bindings(&pbr, bindings::SCENE_COPY), named(&bindings::scene_copy::ALL), "pbr.wgsl, group 3");
+    let (opaque, _) = validate_text(&shaders::PBR, shaders::PBR.source_for(bindings::SLOT_BITS));
+    assert!(wgsl_bindings(&opaque, bindings::SCENE_COPY).is_empty(), "only the transmissive variants bind group 3");
     for source in [&shaders::TONEMAP_MULTISAMPLED, &shaders::TONEMAP_SINGLE] {
         let (tonemap, _) = validate(source);
         assert_eq!(wgsl_bindings(&tonemap, bindings::FRAME), named(&bindings::frame::ALL), "{}", source.name);
@@ -299,15 +302,15 @@ fn a_material_over_the_stage_budget_keeps_its_core_slots() {
     use engine::render::bindings::{SLOT_BITS, fit_slot_budget, material_slot_budget};
     let downlevel = wgpu::Limits::downlevel_defaults();
     let budget = material_slot_budget(&downlevel);
-    assert_eq!(budget, 10, "16 textures and 16 samplers a stage, less the scene's 6 and 3");
-    // Of the fifteen slots, the ten lowest stay: the core five and the first five extensions'.
-    assert_eq!(fit_slot_budget(SLOT_BITS, budget), (0x3ff, SLOT_BITS & !0x3ff));
-    assert_eq!(fit_slot_budget(SLOT_BITS, 15), (SLOT_BITS, 0));
+    assert_eq!(budget, 9, "16 textures and 16 samplers a stage, less the scene's 7 and 4");
+    // Of the seventeen slots, the nine lowest stay: the core five and the first four extensions'.
+    assert_eq!(fit_slot_budget(SLOT_BITS, budget), (0x1ff, SLOT_BITS & !0x1ff));
+    assert_eq!(fit_slot_budget(SLOT_BITS, 17), (SLOT_BITS, 0));
     assert_eq!(fit_slot_budget(SLOT_BITS, 8), (0xff, SLOT_BITS & !0xff));
     assert_eq!(fit_slot_budget(0b100_0010_0001, 2), (0b10_0001, 0b100_0000_0000));
     assert_eq!(fit_slot_budget(0b11111, 0), (0, 0b11111));
     // Bits past the slots (occlusion read from metallic-roughness) are not slots.
-    assert_eq!(fit_slot_budget(1 << 15 | 1, 1), (1, 0));
+    assert_eq!(fit_slot_budget(1 << 17 | 1, 1), (1, 0));
 }
 
 /// Every `override` of `module` by name.
@@ -332,6 +335,7 @@ fn pipeline_constants_name_the_shaders_overrides() {
         anisotropy: false,
         iridescence: false,
         sheen: false,
+        transmission: false,
     };
     let frame = FrameVariant::new(&engine::RenderSettings::default(), true, LightSet::default(), None, false);
     let set: BTreeSet<String> =

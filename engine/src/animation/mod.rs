@@ -79,6 +79,16 @@ pub enum Property {
     SheenColor,
     /// A material's sheen roughness (1).
     SheenRoughness,
+    /// A material's `KHR_materials_transmission` factor (1).
+    Transmission,
+    /// A material's `KHR_materials_volume` thickness (1).
+    Thickness,
+    /// A material's volume attenuation distance (1).
+    AttenuationDistance,
+    /// A material's volume attenuation colour (3).
+    AttenuationColor,
+    /// A material's `KHR_materials_dispersion` (1).
+    Dispersion,
     /// A light's colour (3).
     LightColor,
     /// A light's intensity (1).
@@ -96,7 +106,7 @@ impl Property {
     pub fn width(self) -> Option<usize> {
         use Property::*;
         match self {
-            Translation | Scale | Emissive | SpecularColor | SheenColor | LightColor => Some(3),
+            Translation | Scale | Emissive | SpecularColor | SheenColor | AttenuationColor | LightColor => Some(3),
             Rotation | BaseColor => Some(4),
             Weights => None,
             _ => Some(1),
@@ -361,6 +371,15 @@ fn write(world: &hecs::World, targets: &AnimationTargets, channel: &Channel, val
                     Property::IridescenceThicknessMax => m.iridescence_thickness_max = value[0].max(0.0),
                     Property::SheenColor => m.sheen_color = [value[0], value[1], value[2]].map(|c| c.clamp(0.0, 1.0)),
                     Property::SheenRoughness => m.sheen_roughness = value[0].clamp(0.0, 1.0),
+                    Property::Transmission => m.transmission = value[0].clamp(0.0, 1.0),
+                    Property::Thickness => m.thickness = value[0].max(0.0),
+                    Property::AttenuationDistance => {
+                        m.attenuation_distance = if value[0] > 0.0 { value[0] } else { f32::INFINITY }
+                    }
+                    Property::AttenuationColor => {
+                        m.attenuation_color = [value[0], value[1], value[2]].map(|c| c.clamp(0.0, 1.0))
+                    }
+                    Property::Dispersion => m.dispersion = value[0].max(0.0),
                     Property::AlphaCutoff => {
                         if let crate::ecs::AlphaMode::Mask { cutoff } = &mut m.alpha_mode {
                             *cutoff = value[0];

@@ -13,5 +13,5 @@ pub use deform::{Deformation, MorphTarget, SkinWeights};
 pub use environment::{EnvironmentSource, HdrImage};
 pub use gltf::GltfError;
 pub use mesh::{MeshData, Vertex};
-pub use shapes::{cube, disc, uv_sphere};
+pub use shapes::{checkerboard, cube, disc, uv_sphere};
 pub use texture::{MipLevel, TextureData};

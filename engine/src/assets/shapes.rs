@@ -103,3 +103,30 @@ pub fn disc(radius: f32, segments: u32, solid: f32) -> MeshData {
     }
     MeshData { vertices, indices }
 }
+
+/// A square `size` wide in the XY plane facing +Z, centred at the origin, of `tiles` x `tiles`
+/// squares alternately of vertex colours `light` and `dark` (linear; a white material shows
+/// them): a pattern to see refraction and blur against. Tangent +X; UV 0..1 over the square.
+pub fn checkerboard(size: f32, tiles: u32, light: [f32; 3], dark: [f32; 3]) -> MeshData {
+    let tiles = tiles.max(1);
+    let step = size / tiles as f32;
+    let mut vertices = Vec::with_capacity((tiles * tiles * 4) as usize);
+    let mut indices = Vec::with_capacity((tiles * tiles * 6) as usize);
+    for j in 0..tiles {
+        for i in 0..tiles {
+            let [r, g, b] = if (i + j) % 2 == 0 { light } else { dark };
+            let base = vertices.len() as u32;
+            for (di, dj) in [(0, 0), (1, 0), (1, 1), (0, 1)] {
+                let (x, y) = ((i + di) as f32, (j + dj) as f32);
+                let p = Vec3::new(x * step - size * 0.5, y * step - size * 0.5, 0.0);
+                let mut v = Vertex::new(p, Vec3::Z, [x / tiles as f32, 1.0 - y / tiles as f32]);
+                v.tangent = [1.0, 0.0, 0.0, 1.0];
+                v.color = [r, g, b, 1.0];
+                vertices.push(v);
+            }
+            // Counter-clockwise seen from +Z.
+            indices.extend([base, base + 1, base + 2, base, base + 2, base + 3]);
+        }
+    }
+    MeshData { vertices, indices }
+}

@@ -93,6 +93,7 @@ pub const PBR: ShaderModuleSource = ShaderModuleSource {
         shader_file!("anisotropy.wgsl"),
         shader_file!("iridescence.wgsl"),
         shader_file!("sheen.wgsl"),
+        shader_file!("transmission.wgsl"),
         shader_file!("pbr.wgsl"),
     ],
     generated: Some(crate::render::bindings::material::wgsl),
@@ -127,6 +128,13 @@ pub const TONEMAP_MULTISAMPLED: ShaderModuleSource = ShaderModuleSource {
 pub const TONEMAP_SINGLE: ShaderModuleSource = ShaderModuleSource {
     name: "tonemap::shader(single)",
     files: &[BINDINGS, FULLSCREEN, COLOR, SKY, SKYBOX, shader_file!("tonemap/scene_single.wgsl"), TONEMAP_PASS],
+    generated: None,
+};
+
+/// The scene copy's mip chain (transmission): each mip the 2x2 mean of the one above.
+pub const SCENE_MIPS: ShaderModuleSource = ShaderModuleSource {
+    name: "transmission::scene_mips",
+    files: &[FULLSCREEN, shader_file!("scene_mips.wgsl")],
     generated: None,
 };
 
@@ -180,6 +188,7 @@ pub const ALL: &[ShaderModuleSource] = &[
     DEFORM,
     TONEMAP_MULTISAMPLED,
     TONEMAP_SINGLE,
+    SCENE_MIPS,
     IBL_TO_CUBE,
     IBL_BRIGHT,
     IBL_DOWNSAMPLE,

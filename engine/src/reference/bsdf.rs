@@ -9,9 +9,13 @@
 //! - the core metallic-roughness BRDF ([`brdf::lobes`]: diffuse and GGX specular, exactly as the
 //!   shaders evaluate it), with Kulla and Conty's multiple-scattering lobe beside the specular one
 //!   when the settings ask for multiscatter ([`super::multiscatter`]);
-//! - a dielectric interface ([`Dielectric`]: refraction, total internal reflection) for the
-//!   transmitted fraction of a dielectric (`KHR_materials_transmission`):
-//!   f = (1 - w) core + w interface, w = (1 - metallic) transmission;
+//! - for a volume (`KHR_materials_volume`), a dielectric interface ([`Dielectric`]: refraction,
+//!   total internal reflection) for the transmitted fraction of a dielectric
+//!   (`KHR_materials_transmission`): f = (1 - w) core + w interface, w = (1 - metallic)
+//!   transmission;
+//! - for a thin wall (no volume), the transmission's own BTDF as its specification defines it:
+//!   the core's diffuse lobe scaled by 1 - transmission, and w (1 - F) base D V |N.L| at the
+//!   direction mirrored through the surface, H_T = normalize(V + L - 2 (N.L) N);
 //! - a sheen over those ([`Sheen`], `KHR_materials_sheen`), as its specification layers it:
 //!   f_sheened = f_sheen + f_under x min(1 - max(colour) E(N.V), 1 - max(colour) E(N.L)), sampled
 //!   by the cosine;
@@ -26,6 +30,7 @@ use super::brdf::{self, BrdfMaterial, BrdfVariants, MIN_ROUGHNESS};
 use super::dielectric::Dielectric;
 use super::multiscatter::MultiscatterLobe;
 use super::sampling::{self, Rng};
+use super::thin_wall::ThinWall;
 pub use super::sheen::Sheen;
 
 const PI: f64 = std::f64::consts::PI;
@@ -159,6 +164,9 @@ pub struct BsdfInputs {
     pub multiscatter: bool,
     /// `KHR_materials_transmission`'s factor: the transmitted fraction of the dielectric.
     pub transmission: f64,
+    /// No volume behind the surface (`KHR_materials_volume` absent or of thickness 0): the
+    /// transmission's thin-walled BTDF, not an interface that refracts.
+    pub thin_walled: bool,
     /// Index of refraction of the inside (`KHR_materials_ior`).
     pub ior: f64,
     /// The clear coat over everything ([`Clearcoat::NONE`] without one).
@@ -184,8 +192,15 @@ pub struct Bsdf {
     /// the diffuse and multiple-scattering lobes share).
     p_specular: f64,
     interface: Dielectric,
-    /// w: the interface's weight, and the probability of sampling it.
+    /// w: the interface's weight, and the probability of sampling it (for a thin wall, the
+    /// thin-walled BTDF's weight).
     transmission: f64,
+    /// The transmission factor itself (what a thin wall's diffuse lobe keeps 1 - of).
+    transmission_factor: f64,
+    /// A thin wall: the mirrored specular BTDF in place of the interface.
+    thin: Option<ThinWall>,
+    /// For a thin wall, the probability of sampling its BTDF.
+    p_thin: f64,
     /// The core lobes reflect towards the viewer: not where a normal map turns the shading
     /// normal away from it. (The shaders clamp N.V to 1e-4 there, where a glossy lobe's value
     /// reaches 1e7 per steradian: no energy-conserving BRDF has such values, and paths through
@@ -252,6 +267,21 @@ impl Bsdf {
             p_specular,
             interface,
             transmission: ((1.0 - m.metallic) * inputs.transmission).clamp(0.0, 1.0),
+            transmission_factor: inputs.transmission.clamp(0.0, 1.0),
+            thin: inputs.thin_walled.then_some(ThinWall {
+                n,
+                face: inputs.face_normal,
+                v,
+                alpha: roughness * roughness,
+                weight: ((1.0 - m.metallic) * inputs.transmission).clamp(0.0, 1.0),
+                visibility: inputs.variants.visibility,
+            }),
+            // What the specular layer leaves, in proportion.
+            p_thin: if inputs.thin_walled {
+                ((1.0 - m.metallic) * inputs.transmission * (1.0 - specular)).clamp(0.0, 0.9)
+            } else {
+                0.0
+            },
             core_visible: n.dot(v) > 0.0,
             coat: inputs.clearcoat,
             coat_weight,
@@ -371,7 +401,11 @@ impl Bsdf {
 
     /// Whether every lobe is a Dirac delta (no light arrives from a sampled light direction).
     pub fn is_delta(&self) -> bool {
-        self.transmission >= 1.0 && self.interface.is_smooth() && self.coat_weight <= 0.0 && !self.sheen.is_some()
+        self.transmission >= 1.0
+            && self.thin.is_none()
+            && self.interface.is_smooth()
+            && self.coat_weight <= 0.0
+            && !self.sheen.is_some()
     }
 
     /// f |N.L| towards `l`, by lobe (delta lobes contribute nothing here).
@@ -432,6 +466,12 @@ impl Bsdf {
 
     /// What lies under the coat: the core and the interface, f |N.L| towards `l`.
     fn under(&self, l: DVec3) -> BsdfValue {
+        if self.thin.is_some() {
+            let mut value = self.core(l);
+            value.diffuse *= 1.0 - self.transmission_factor;
+            value.transmission = self.thin.map_or(DVec3::ZERO, |t| if self.core_visible { t.eval(&self.material, l) } else { DVec3::ZERO });
+            return value;
+        }
         let w = self.transmission;
         let mut value = if w < 1.0 { self.core(l).scaled(1.0 - w) } else { BsdfValue::default() };
         if w > 0.0 && !self.interface.is_smooth() {
@@ -444,6 +484,10 @@ impl Bsdf {
 
     /// The density [`Bsdf::sample_under`] draws `l` with, its delta lobes left out.
     fn under_pdf(&self, l: DVec3) -> f64 {
+        if let Some(thin) = &self.thin {
+            let through = if self.core_visible { thin.pdf(l) } else { 0.0 };
+            return self.p_thin * through + (1.0 - self.p_thin) * self.core_pdf(l);
+        }
         let w = self.transmission;
         let core = if w < 1.0 { (1.0 - w) * self.core_pdf(l) } else { 0.0 };
         let glass = if w > 0.0 { w * self.interface.pdf(self.v, l) } else { 0.0 };
@@ -475,6 +519,12 @@ impl Bsdf {
     fn draw_under(&self, rng: &mut Rng) -> Option<Drawn> {
         let (choice, uc) = rng.next_2d();
         let u = rng.next_2d();
+        if let Some(thin) = &self.thin {
+            if choice < self.p_thin {
+                return Some(Drawn::Direction(thin.sample(u), 1.0));
+            }
+            return Some(Drawn::Direction(self.draw_core(uc, u), 1.0));
+        }
         let (l, eta) = if choice < self.transmission {
             let s = self.interface.sample(self.v, uc, u)?;
             if self.interface.is_smooth() {
@@ -493,18 +543,28 @@ impl Bsdf {
                 }));
             }
             (s.l, s.eta)
-        } else if uc < self.p_specular {
-            let h = match &self.anisotropic {
-                Some(lobe) => lobe.sample(self.v, u),
-                None => sampling::sample_ggx_vndf(self.n, self.v, self.alpha, u),
-            };
-            ((2.0 * self.v.dot(h) * h - self.v).normalize_or_zero(), 1.0)
         } else {
-            (sampling::sample_cosine(self.n, u), 1.0)
+            (self.draw_core(uc, u), 1.0)
         };
         // A direction drawn by the interface but reached by the core lobes too crossed nothing.
         let eta = if self.face.dot(l) < 0.0 { eta } else { 1.0 };
         Some(Drawn::Direction(l, eta))
+    }
+}
+
+impl Bsdf {
+    /// A direction from the core's lobes: the specular one's (`uc` below its probability) or
+    /// the cosine's.
+    fn draw_core(&self, uc: f64, u: (f64, f64)) -> DVec3 {
+        if uc < self.p_specular {
+            let h = match &self.anisotropic {
+                Some(lobe) => lobe.sample(self.v, u),
+                None => sampling::sample_ggx_vndf(self.n, self.v, self.alpha, u),
+            };
+            (2.0 * self.v.dot(h) * h - self.v).normalize_or_zero()
+        } else {
+            sampling::sample_cosine(self.n, u)
+        }
     }
 }
 

@@ -13,7 +13,9 @@
 //! [`ROULETTE_AFTER`] bounces (unbiased: survivors are divided by their survival probability) or
 //! after [`Transport::Paths`]' bounce count. [`Transport::Unoccluded`] is the raster path's own
 //! model instead: the first surface's light only, nothing occluded, the material's occlusion
-//! texture applied to the environment's light (what the split sum approximates).
+//! texture applied to the environment's light (what the split sum approximates); but through a
+//! transmissive surface the path goes on to what lies behind it (whose light is again that
+//! model's), as the raster path's copy of the opaque scene shows it.
 //!
 //! The light is kept by part, for the shading modes that show one: where it came from (a
 //! punctual light, the environment, an emitter) and which lobe of the first surface it left by
@@ -22,11 +24,15 @@
 use glam::{DVec3, Vec3};
 
 use super::brdf::{self, Lobes, MIN_ROUGHNESS};
-use super::bsdf::{Bsdf, BsdfValue};
+use super::bsdf::{Bsdf, BsdfSample, BsdfValue};
 use super::sampling::{self, Rng};
+use super::thin_wall;
 use super::scene::{ReferenceScene, SurfacePoint};
 use crate::modes::{Display, ShadingMode};
 use crate::settings::Background;
+
+/// Surfaces a [`Transport::Unoccluded`] path may pass through (transmission) on its way.
+pub const MAX_CROSSINGS: u32 = 16;
 
 /// Bounces after which Russian roulette may end a path.
 pub const ROULETTE_AFTER: u32 = 3;
@@ -40,7 +46,8 @@ pub const ALL_BOUNCES: u32 = 1024;
 pub enum Transport {
     /// The raster path's model: light at the first surface only, from the punctual lights and
     /// the environment, nothing occluded, the material's occlusion texture applied to the
-    /// environment's light.
+    /// environment's light; light transmitted through a surface comes from the surface behind
+    /// it (at most [`MAX_CROSSINGS`] of them), as the raster path's scene copy holds it.
     Unoccluded,
     /// Paths of up to `bounces` scattering events, every light behind a shadow ray (the
     /// material's occlusion texture is then not applied: the rays are the occlusion). One bounce
@@ -97,10 +104,12 @@ struct Parts {
     direct_specular: DVec3,
     direct_clearcoat: DVec3,
     direct_sheen: DVec3,
+    direct_transmission: DVec3,
     ibl_diffuse: DVec3,
     ibl_specular: DVec3,
     ibl_clearcoat: DVec3,
     ibl_sheen: DVec3,
+    ibl_transmission: DVec3,
     emitted: DVec3,
 }
 
@@ -128,26 +137,31 @@ impl Parts {
     /// Adds light `value` (by the current vertex's lobes) reaching the camera through `path`
     /// (`None` at the first surface, where `value`'s own lobes are the first surface's).
     fn add(&mut self, source: Source, value: BsdfValue, path: Option<&Throughput>) {
-        let (diffuse, specular, coat, sheen) = match path {
-            None => (value.diffuse, value.specular + value.transmission, value.clearcoat, value.sheen),
-            Some(p) => {
-                let v = value.total() * p.rest;
-                let first = &p.first;
-                (first.diffuse * v, (first.specular + first.transmission) * v, first.clearcoat * v, first.sheen * v)
-            }
+        let mut v = match path {
+            None => value,
+            Some(p) => p.first.times(value.total() * p.rest),
         };
+        // What the first surface transmits from farther along its path is the scene behind it,
+        // lit by whatever lights it: the environment's part, as the raster path's copy of that
+        // scene holds it. Only the lights it transmits itself are direct.
+        if path.is_some() && source == Source::Light {
+            self.ibl_transmission += v.transmission;
+            v.transmission = DVec3::ZERO;
+        }
         match source {
             Source::Light => {
-                self.direct_diffuse += diffuse;
-                self.direct_specular += specular;
-                self.direct_clearcoat += coat;
-                self.direct_sheen += sheen;
+                self.direct_diffuse += v.diffuse;
+                self.direct_specular += v.specular;
+                self.direct_clearcoat += v.clearcoat;
+                self.direct_sheen += v.sheen;
+                self.direct_transmission += v.transmission;
             }
             Source::Environment => {
-                self.ibl_diffuse += diffuse;
-                self.ibl_specular += specular;
-                self.ibl_clearcoat += coat;
-                self.ibl_sheen += sheen;
+                self.ibl_diffuse += v.diffuse;
+                self.ibl_specular += v.specular;
+                self.ibl_clearcoat += v.clearcoat;
+                self.ibl_sheen += v.sheen;
+                self.ibl_transmission += v.transmission;
             }
         }
     }
@@ -292,6 +306,10 @@ impl Tracer<'_> {
             }
             ShadingMode::SheenColor => return s.sheen.color,
             ShadingMode::SheenRoughness => return DVec3::splat(s.sheen.roughness),
+            ShadingMode::TransmissionFactor => return DVec3::splat(s.transmission),
+            // The raster path's thickness is the material's estimate of the geometry's; the
+            // reference has the geometry (see [`super::supports`]).
+            ShadingMode::Thickness => return DVec3::ZERO,
             // The raster path's approximation factors have no counterpart here ([`super::supports`]).
             ShadingMode::Prefiltered | ShadingMode::EnergyCompensation | ShadingMode::SpecularOcclusion => {
                 return DVec3::ZERO;
@@ -310,11 +328,14 @@ impl Tracer<'_> {
             | ShadingMode::IblClearcoat
             | ShadingMode::Sheen
             | ShadingMode::DirectSheen
-            | ShadingMode::IblSheen => {}
+            | ShadingMode::IblSheen
+            | ShadingMode::Transmission
+            | ShadingMode::DirectTransmission
+            | ShadingMode::IblTransmission => {}
         }
         let p = self.path(s, v, rng, counts);
-        let direct = p.direct_diffuse + p.direct_specular + p.direct_clearcoat + p.direct_sheen;
-        let indirect = p.ibl_diffuse + p.ibl_specular + p.ibl_clearcoat + p.ibl_sheen;
+        let direct = p.direct_diffuse + p.direct_specular + p.direct_clearcoat + p.direct_sheen + p.direct_transmission;
+        let indirect = p.ibl_diffuse + p.ibl_specular + p.ibl_clearcoat + p.ibl_sheen + p.ibl_transmission;
         let parts = p;
         match mode {
             ShadingMode::Direct => direct,
@@ -325,6 +346,9 @@ impl Tracer<'_> {
             ShadingMode::Sheen => parts.direct_sheen + parts.ibl_sheen,
             ShadingMode::DirectSheen => parts.direct_sheen,
             ShadingMode::IblSheen => parts.ibl_sheen,
+            ShadingMode::Transmission => parts.direct_transmission + parts.ibl_transmission,
+            ShadingMode::DirectTransmission => parts.direct_transmission,
+            ShadingMode::IblTransmission => parts.ibl_transmission,
             ShadingMode::Emissive => parts.emitted,
             ShadingMode::DirectDiffuse => parts.direct_diffuse,
             ShadingMode::DirectSpecular => parts.direct_specular,
@@ -366,7 +390,9 @@ impl Tracer<'_> {
             | ShadingMode::IridescenceThickness
             | ShadingMode::SheenScaling
             | ShadingMode::SheenColor
-            | ShadingMode::SheenRoughness => DVec3::ZERO,
+            | ShadingMode::SheenRoughness
+            | ShadingMode::TransmissionFactor
+            | ShadingMode::Thickness => DVec3::ZERO,
         }
     }
 
@@ -385,17 +411,31 @@ impl Tracer<'_> {
         // `etaScale`), so that light inside glass is not cut short.
         let mut eta_scale = 1.0;
         let mut depth = 1;
+        // The volume the path is in (KHR_materials_volume): its absorption per unit length.
+        let mut absorption = DVec3::ZERO;
+        // KHR_materials_dispersion: the colour channel a path that met a dispersive volume
+        // carries from then on (each index refracts its own way), as three times that channel
+        // alone (a one-sample estimate of the three: unbiased per channel).
+        let mut channel: Option<usize> = None;
+        let mut crossings = 0;
+        let mut spectral = DVec3::ONE;
         loop {
             let s = &surface;
             match &path {
-                None => parts.emitted += s.emitted(v),
-                Some(p) => parts.emitted += p.total() * s.emitted(v),
+                None => parts.emitted += s.emitted(v) * spectral,
+                Some(p) => parts.emitted += p.total() * s.emitted(v) * spectral,
             }
             // Past the last bounce only what the surface emits counts.
             if s.unlit || depth > bounces {
                 return parts;
             }
-            let bsdf = Bsdf::new(&s.bsdf_inputs(&scene.settings), v);
+            let mut inputs = s.bsdf_inputs(&scene.settings);
+            if s.volume && s.dispersion > 0.0 && s.transmission > 0.0 {
+                let c = *channel.get_or_insert_with(|| ((rng.next_f64() * 3.0) as usize).min(2));
+                spectral = DVec3::from_array(std::array::from_fn(|i| if i == c { 3.0 } else { 0.0 }));
+                inputs.ior = thin_wall::channel_ior(s.ior, s.dispersion, c);
+            }
+            let bsdf = Bsdf::new(&inputs, v);
             // The occlusion texture stands in for the occlusion rays the raster model has not.
             let ao = if self.transport.occlusion() { 1.0 } else { s.occlusion };
             if !bsdf.is_delta() {
@@ -410,40 +450,57 @@ impl Tracer<'_> {
                     {
                         continue;
                     }
-                    parts.add(Source::Light, value.times(irradiance), path.as_ref());
+                    parts.add(Source::Light, value.times(irradiance * spectral), path.as_ref());
                 }
                 let e = env.sample(rng.next_2d());
                 if e.pdf > 0.0 {
                     let value = bsdf.eval(e.direction);
                     if value.total().max_element() > 0.0 && self.visible(s, e.direction, f32::INFINITY, counts) {
                         let weight = sampling::power_heuristic(e.pdf, bsdf.pdf(e.direction)) / e.pdf * ao;
-                        parts.add(Source::Environment, value.times(e.radiance * weight), path.as_ref());
+                        parts.add(Source::Environment, value.times(e.radiance * weight * spectral), path.as_ref());
                     }
                 }
             }
             let Some(sample) = bsdf.sample(rng) else { return parts };
             // Where the sample leads: the environment (with its MIS weight) or the next surface.
             let origin = offset(s, sample.l);
-            let hit = if self.transport.occlusion() {
+            // The raster model sees through a transmissive surface to what lies behind.
+            let crossed = !self.transport.occlusion() && s.face_normal.dot(sample.l) < 0.0 && crossings < MAX_CROSSINGS;
+            let hit = if self.transport.occlusion() || crossed {
                 counts.rays += 1;
                 scene.trace(origin, sample.l.as_vec3(), false, self.blend_u)
             } else {
                 None
             };
+            // Into a volume through its surface, or out of it.
+            if s.volume && s.face_normal.dot(sample.l) < 0.0 {
+                absorption = if s.outward_normal.dot(sample.l) < 0.0 { s.absorption } else { DVec3::ZERO };
+            }
             let Some(hit) = hit else {
+                // A path inside an absorbing volume that escapes it (an open mesh) is absorbed.
+                if absorption != DVec3::ZERO {
+                    return parts;
+                }
                 let weight = if sample.delta { 1.0 } else { sampling::power_heuristic(sample.pdf, env.pdf(sample.l)) };
-                let radiance = env.radiance(sample.l) * (weight * ao);
+                let radiance = env.radiance(sample.l) * (weight * ao) * spectral;
                 parts.add(Source::Environment, sample.weight.times(radiance), path.as_ref());
                 return parts;
             };
             counts.vertices += 1;
-            surface = scene.surface(&hit, (origin, sample.l.as_vec3()), false);
+            surface = scene.surface(&hit, (origin, sample.l.as_vec3()), !self.transport.occlusion());
+            // Beer-Lambert over the way to it: what the volume's absorption leaves.
+            let through = (-absorption * surface.position.distance(origin.as_dvec3())).exp();
+            let sample = BsdfSample { weight: sample.weight.times(through), ..sample };
             v = -sample.l;
             path = Some(match path {
                 None => Throughput { first: sample.weight, rest: DVec3::ONE },
                 Some(p) => Throughput { first: p.first, rest: p.rest * sample.weight.total() },
             });
-            depth += 1;
+            if crossed {
+                crossings += 1;
+            } else {
+                depth += 1;
+            }
             eta_scale *= sample.eta * sample.eta;
             if depth > ROULETTE_AFTER
                 && depth <= bounces

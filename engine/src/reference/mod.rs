@@ -26,6 +26,7 @@ pub mod scene;
 pub mod sheen;
 pub mod sky;
 pub mod thin_film;
+pub mod thin_wall;
 
 pub use environment::Environment;
 pub use render::{ALL_BOUNCES, PathCounts, Reference, ReferenceImage, ReferenceOptions, Transport, supports};

@@ -46,9 +46,16 @@ impl ReferenceOptions {
 /// The shading modes the reference computes: the lit image and its parts, the first light's
 /// factors, the specular albedo the split sum approximates, and the material inputs. The
 /// prefiltered sample, the energy compensation and the specular occlusion are factors of the
-/// raster path's approximation and have no counterpart here.
+/// raster path's approximation and have no counterpart here; nor has the volume's thickness
+/// (the raster path's estimate of what the reference has as geometry).
 pub fn supports(mode: ShadingMode) -> bool {
-    !matches!(mode, ShadingMode::Prefiltered | ShadingMode::EnergyCompensation | ShadingMode::SpecularOcclusion)
+    !matches!(
+        mode,
+        ShadingMode::Prefiltered
+            | ShadingMode::EnergyCompensation
+            | ShadingMode::SpecularOcclusion
+            | ShadingMode::Thickness
+    )
 }
 
 /// Samples accumulated so far, per pixel, and what makes more.

@@ -256,6 +256,14 @@ pub(crate) struct SurfacePoint {
     pub specular: f64,
     pub specular_color: DVec3,
     pub transmission: f64,
+    /// `KHR_materials_volume`: the surface bounds a volume (its geometry's, light refracts into
+    /// it), else it is thin-walled.
+    pub volume: bool,
+    /// The volume's absorption coefficient per unit length, per channel: -ln(attenuation
+    /// colour) / attenuation distance (zero without absorption).
+    pub absorption: DVec3,
+    /// `KHR_materials_dispersion` (20 / the Abbe number of the volume).
+    pub dispersion: f64,
     pub ior: f64,
     pub clearcoat: Clearcoat,
     pub anisotropy: Option<Anisotropy>,
@@ -298,6 +306,7 @@ impl SurfacePoint {
             variants: super::brdf::BrdfVariants { visibility: settings.visibility, diffuse: settings.diffuse },
             multiscatter: settings.environment.multiscatter,
             transmission: self.transmission,
+            thin_walled: !self.volume,
             ior: self.ior,
             clearcoat: self.clearcoat,
             sheen: self.sheen,
@@ -438,6 +447,7 @@ impl ReferenceScene {
             Clearcoat::NONE
         };
         let specular_sample = sample_slot(sm, 5, uv, Vec4::ONE).w;
+        let transmission_sample = if m.has_transmission() { sample_slot(sm, 15, uv, Vec4::ONE).x } else { 1.0 };
         // KHR_materials_anisotropy: the texture's RG direction (x 2 - 1) rotated by the
         // material's rotation, or the rotation alone; its B times the strength.
         let anisotropy = m.has_anisotropy().then(|| {
@@ -495,7 +505,10 @@ impl ReferenceScene {
             unlit: m.unlit,
             specular: (m.specular * specular_sample).clamp(0.0, 1.0) as f64,
             specular_color: specular_color.max(DVec3::ZERO),
-            transmission: m.transmission.clamp(0.0, 1.0) as f64,
+            transmission: (m.transmission * transmission_sample).clamp(0.0, 1.0) as f64,
+            volume: m.has_volume(),
+            absorption: absorption(m),
+            dispersion: if m.has_volume() { m.dispersion.max(0.0) as f64 } else { 0.0 },
             ior: if m.ior.is_finite() { m.ior.clamp(1.0, 10.0) as f64 } else { 1.5 },
             clearcoat,
             anisotropy,
@@ -503,6 +516,16 @@ impl ReferenceScene {
             sheen,
         }
     }
+}
+
+/// `KHR_materials_volume`'s absorption coefficient per unit length, by Beer-Lambert's law: light
+/// through distance d keeps attenuation_color^(d / attenuation_distance) = exp(-sigma d).
+fn absorption(m: &PbrMaterial) -> DVec3 {
+    let d = m.attenuation_distance as f64;
+    if !m.has_volume() || !(d > 0.0 && d.is_finite()) {
+        return DVec3::ZERO;
+    }
+    Vec3::from(m.attenuation_color).as_dvec3().clamp(DVec3::splat(1e-9), DVec3::ONE).map(|c| -c.ln() / d)
 }
 
 /// sRGB-encoded byte to linear, tabulated.

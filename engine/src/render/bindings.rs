@@ -16,6 +16,15 @@ pub const ENVIRONMENT: u32 = 1;
 /// slots ([`SceneLayouts::material`]).
 pub const MATERIAL: u32 = 2;
 
+/// The opaque scene behind transmissive surfaces, in the PBR pass's transmissive variants only:
+/// the frame's mip-mapped copy of it ([`scene_copy::SCENE_COPY`]) and its trilinear sampler
+/// ([`scene_copy::SCENE_COPY_SAMPLER`]). Other variants' layouts have no group 3.
+pub const SCENE_COPY: u32 = 3;
+
+/// The bit of the PBR module's generated part (`material::wgsl`) past the slots' that declares
+/// group 3 ([`SCENE_COPY`]) and reads it, for the transmissive variants.
+pub const SCENE_COPY_MODULE: u32 = 1 << 31;
+
 /// Tonemap pass inputs (after the frame and environment groups, which it reads for the
 /// background): the scene colour at binding 0, `TonemapUniforms` at binding 1 and, as a
 /// uniform, at binding 2.
@@ -126,7 +135,7 @@ pub mod material {
     /// material samples rather than every slot the engine knows.
     pub fn wgsl(slots: u32) -> String {
         use std::fmt::Write;
-        let mut out = String::new();
+        let mut out = super::scene_copy::wgsl(slots & super::SCENE_COPY_MODULE != 0);
         for (i, name) in crate::ecs::TEXTURE_SLOTS.iter().enumerate() {
             let sampled = slots & (1 << i) != 0;
             let [r, g, b, a] = neutral(i);
@@ -151,6 +160,36 @@ pub mod material {
             }
         }
         out
+    }
+}
+
+/// The bindings of group 3 ([`SCENE_COPY`]), named as the WGSL variables.
+pub mod scene_copy {
+    /// `scene_copy`: the opaque scene's linear HDR over its background, with a mip chain.
+    pub const SCENE_COPY: u32 = 0;
+    /// `scene_copy_sampler`: trilinear, clamped to the edges.
+    pub const SCENE_COPY_SAMPLER: u32 = 1;
+    /// Every binding with its WGSL variable's name.
+    pub const ALL: [(&str, u32); 2] = [("scene_copy", SCENE_COPY), ("scene_copy_sampler", SCENE_COPY_SAMPLER)];
+
+    /// The WGSL of the scene copy's reader for a module with group 3 (`bound`) or without:
+    /// `scene_behind(uv, roughness)`, the copy's radiance at `uv` at a mip as blurred as the
+    /// perceptual `roughness` (the Khronos Sample Viewer's log2(size) x roughness), black
+    /// without it.
+    pub fn wgsl(bound: bool) -> String {
+        if bound {
+            format!(
+                "@group(3) @binding({SCENE_COPY}) var scene_copy: texture_2d<f32>;\n\
+                 @group(3) @binding({SCENE_COPY_SAMPLER}) var scene_copy_sampler: sampler;\n\
+                 fn scene_behind(uv: vec2<f32>, roughness: f32) -> vec3<f32> {{\n    \
+                 let size = vec2<f32>(textureDimensions(scene_copy));\n    \
+                 let lod = log2(max(size.x, size.y)) * roughness;\n    \
+                 return textureSampleLevel(scene_copy, scene_copy_sampler, uv, lod).rgb;\n}}\n"
+            )
+        } else {
+            "fn scene_behind(uv: vec2<f32>, roughness: f32) -> vec3<f32> {\n    return vec3<f32>(0.0);\n}\n"
+                .to_string()
+        }
     }
 }
 
@@ -207,16 +246,17 @@ pub const MATERIAL_TEXTURE_SLOTS: u32 = crate::ecs::TEXTURE_SLOTS.len() as u32;
 /// The bits of a variant's `TEXTURES` that name texture slots (bit i for slot i).
 pub const SLOT_BITS: u32 = (1 << MATERIAL_TEXTURE_SLOTS) - 1;
 
-/// Textures and samplers every PBR variant's fragment stage binds besides the material's: the
-/// shadow maps, the environment's four maps (specular, sheen, irradiance, LUT) and its panorama;
-/// the shadow, environment and panorama samplers. A material may sample as many slots as the
-/// device's per-stage limits leave ([`material_slot_budget`]).
-pub const SCENE_STAGE_TEXTURES: u32 = 6;
+/// Textures and samplers a PBR variant's fragment stage binds besides the material's: the
+/// shadow maps, the environment's four maps (specular, sheen, irradiance, LUT) and its panorama,
+/// and in a transmissive variant the scene copy; the shadow, environment and panorama samplers
+/// and the scene copy's. A material may sample as many slots as the device's per-stage limits
+/// leave ([`material_slot_budget`]).
+pub const SCENE_STAGE_TEXTURES: u32 = 7;
 /// Samplers of the PBR fragment stage outside the material group (see [`SCENE_STAGE_TEXTURES`]).
-pub const SCENE_STAGE_SAMPLERS: u32 = 3;
+pub const SCENE_STAGE_SAMPLERS: u32 = 4;
 
 /// How many texture slots one material may sample on a device with `limits`: what the
-/// per-stage texture and sampler limits leave after the scene's own (10 at the downlevel 16).
+/// per-stage texture and sampler limits leave after the scene's own (9 at the downlevel 16).
 pub fn material_slot_budget(limits: &wgpu::Limits) -> u32 {
     let textures = limits.max_sampled_textures_per_shader_stage.saturating_sub(SCENE_STAGE_TEXTURES);
     let samplers = limits.max_samplers_per_shader_stage.saturating_sub(SCENE_STAGE_SAMPLERS);
@@ -245,6 +285,8 @@ pub struct SceneLayouts {
     pub environment: wgpu::BindGroupLayout,
     /// Group 2 ([`MATERIAL`]) by the texture slots a variant samples ([`SceneLayouts::material`]).
     materials: Mutex<HashMap<u32, wgpu::BindGroupLayout>>,
+    /// Group 3 ([`SCENE_COPY`]) of the transmissive variants: the scene copy and its sampler.
+    pub scene_copy: wgpu::BindGroupLayout,
 }
 
 /// A layout entry for a read-only storage buffer holding one `T`: how every value that steers a
@@ -369,7 +411,19 @@ impl SceneLayouts {
                 texture(environment::SHEEN_CUBE, wgpu::TextureViewDimension::Cube),
             ],
         });
-        Self { frame, environment, materials: Mutex::new(HashMap::new()) }
+        let scene_copy = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("scene::scene_copy_layout"),
+            entries: &[
+                texture(scene_copy::SCENE_COPY, wgpu::TextureViewDimension::D2),
+                wgpu::BindGroupLayoutEntry {
+                    binding: scene_copy::SCENE_COPY_SAMPLER,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
+            ],
+        });
+        Self { frame, environment, materials: Mutex::new(HashMap::new()), scene_copy }
     }
 
     /// Group 2 ([`MATERIAL`]) for a variant sampling `slots` (bit i for texture slot i; bits past

@@ -4,7 +4,7 @@
 //! [`GpuScene`]; what a frame runs, in order, is [`super::graph::render_frame`].
 
 use super::bindings::frame;
-use super::passes::{PbrPass, ShadowPass, TonemapPass, UiPass};
+use super::passes::{PbrPass, ShadowPass, TonemapPass, TransmissionPass, UiPass};
 use super::probe::{PixelWindow, ProbeTargets};
 use super::scene::GpuScene;
 use super::targets::{self, FrameTargets};
@@ -35,6 +35,8 @@ pub(crate) struct FramePasses {
     pub(crate) shadow_views: Vec<super::uniforms::ShadowView>,
     pub(crate) pbr: PbrPass,
     pub(crate) tonemap: TonemapPass,
+    /// The opaque scene's copy for transmissive draws (made by the first frame with one).
+    pub(crate) transmission: TransmissionPass,
     pub(crate) ui: Option<UiPass>,
     pub(crate) frame_uniforms: UniformSlot<FrameUniforms>,
     /// Group 0: the frame uniforms and the scene's lights.
@@ -67,6 +69,7 @@ impl FramePasses {
             shadow_views: Vec::new(),
             pbr: PbrPass::new(samples),
             tonemap,
+            transmission: TransmissionPass::new(device),
             ui: None,
             frame_uniforms,
             frame_bind_group,

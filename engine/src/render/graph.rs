@@ -5,7 +5,7 @@ use glam::{Mat4, Vec3};
 use super::Renderer;
 use super::frame::{FramePasses, PassContext, frame_bind_group};
 use super::passes::UiFrame;
-use super::passes::pbr::FrameVariant;
+use super::passes::pbr::{Draws, FrameVariant};
 use super::passes::tonemap::{BackgroundKind, ToneLook};
 use super::shadows::{self, ViewFrustum};
 use super::uniforms::{FrameUniforms, ShadingSwitches};
@@ -71,6 +71,28 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
             BackgroundKind::of(&scene.environment_uniforms(settings), settings.mode.display() != Display::Radiance)
         });
         passes.tonemap.prepare(device, queue, output.format, look, background);
+        // Transmissive draws see the opaque scene through a copy of it, made and mip-mapped
+        // between the opaque draws and them (a frame without them has neither the copy nor a
+        // second scene pass).
+        // The copy holds the opaque scene's light whatever the mode shows (the transmitted
+        // light is a part of the full image, and of its sums): in another mode the opaque draws
+        // are drawn first in the full mode for it, then again in the mode.
+        let transmits = scene.instances.transmits;
+        let full = ShadingMode::Full.shader_id() as u8;
+        let copy_variant = (transmits && variant.shading[1] != full).then(|| {
+            let [visibility, _, diffuse, multiscatter] = variant.shading;
+            FrameVariant { shading: [visibility, full, diffuse, multiscatter], ..variant }
+        });
+        if transmits {
+            let size = (passes.targets.width, passes.targets.height);
+            passes.transmission.prepare(device, &scene.layouts, size);
+            let sky = BackgroundKind::of(&scene.environment_uniforms(settings), false);
+            passes.tonemap.prepare_scene_copy(device, sky);
+            if let Some(copy) = copy_variant {
+                let opaque = &scene.instances.draws[..scene.instances.opaque_draws];
+                passes.pbr.prepare(device, &scene.layouts, opaque.iter().map(|d| d.key), copy);
+            }
+        }
 
         // 1. Shadows: every caster's depth from each shadow view, one layer of the shadow maps
         //    a view (on frames whose views or casters changed).
@@ -81,8 +103,22 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
         let timestamps = |pass: u32| passes.timer.as_ref().map(|t| t.writes(pass));
         // 2. Scene: lit opaque geometry into linear HDR with depth (over transparent black),
         //    blended geometry over it; the visible instances nearest first, one draw a batch.
+        //    With transmissive geometry: the opaque first; then (2b) the copy of it over the
+        //    background with its mips; then the transmissive and blended geometry, far first.
         encoder.push_debug_group("pbr");
-        passes.pbr.record(&ctx, &mut encoder, variant, timestamps(1));
+        if transmits {
+            passes.pbr.record(&ctx, &mut encoder, (copy_variant.unwrap_or(variant), Draws::Opaque), timestamps(1));
+            encoder.push_debug_group("scene copy");
+            passes.transmission.record(&ctx, &mut encoder, &passes.tonemap);
+            encoder.pop_debug_group();
+            if copy_variant.is_some() {
+                passes.pbr.record(&ctx, &mut encoder, (variant, Draws::Opaque), None);
+            }
+            let late = Draws::Late(passes.transmission.bind_group());
+            passes.pbr.record(&ctx, &mut encoder, (variant, late), None);
+        } else {
+            passes.pbr.record(&ctx, &mut encoder, (variant, Draws::All), timestamps(1));
+        }
         encoder.pop_debug_group();
         // 3. Tonemap: the MSAA resolve, the background (sky, colour or transparent) under what
         //    the scene left uncovered, exposure, tone curve and sRGB encoding into the output;

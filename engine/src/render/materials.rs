@@ -9,8 +9,9 @@ use std::collections::HashMap;
 use super::bindings::material as bindings;
 use super::bindings::{MATERIAL_TEXTURE_SLOTS, SLOT_BITS, SceneLayouts, fit_slot_budget};
 use super::caches::TextureCache;
+use super::material_key::{MaterialKey, same_bits, transform_bits};
 use super::uniforms::{MaterialUniforms, UvTransformRows};
-use crate::ecs::{AlphaMode, PbrMaterial, SamplerSettings, TEXTURE_SLOTS, TextureHandle, TextureSlot, UvTransform};
+use crate::ecs::{AlphaMode, PbrMaterial, TEXTURE_SLOTS, TextureHandle, UvTransform};
 
 /// Bytes per material slot: its `MaterialUniforms`, padded to a multiple of 256 (every
 /// device's uniform binding alignment).
@@ -25,6 +26,9 @@ const ANISOTROPY_SLOT: u32 = 1 << 10;
 const IRIDESCENCE_SLOTS: u32 = 0b11 << 11;
 /// The sheen's texture slots (colour, roughness), read only by a material with a sheen.
 const SHEEN_SLOTS: u32 = 0b11 << 13;
+/// The transmission's texture slots (factor, the volume's thickness), read only by a
+/// transmissive material.
+const TRANSMISSION_SLOTS: u32 = 0b11 << 15;
 
 /// Bit i set when texture slot i ([`PbrMaterial::texture_slots`], [`TEXTURE_SLOTS`]) has a
 /// texture the material reads (the coat's only where it has a coat, the anisotropy's only where
@@ -43,6 +47,9 @@ pub fn texture_flags(m: &PbrMaterial) -> u32 {
     }
     if !m.has_sheen() {
         read &= !SHEEN_SLOTS;
+    }
+    if !m.has_transmission() {
+        read &= !TRANSMISSION_SLOTS;
     }
     let present: u32 =
         m.texture_slots().iter().enumerate().filter(|(_, s)| s.texture.is_some()).map(|(i, _)| 1u32 << i).sum();
@@ -88,7 +95,7 @@ impl OcclusionRead {
 
     /// The PBR variant's `TEXTURES` constant for `m` read this way: [`texture_flags`], with the
     /// occlusion slot's bit traded for [`OCCLUSION_IN_METALLIC_ROUGHNESS`] where it is shared.
-    fn variant_flags(self, m: &PbrMaterial) -> u16 {
+    fn variant_flags(self, m: &PbrMaterial) -> u32 {
         let flags = texture_flags(m);
         let flags = match self {
             Self::Own => flags,
@@ -96,7 +103,7 @@ impl OcclusionRead {
                 (flags & !(1 << TEXTURE_SLOT_OCCLUSION)) | OCCLUSION_IN_METALLIC_ROUGHNESS
             }
         };
-        flags as u16
+        flags
     }
 }
 
@@ -107,11 +114,11 @@ impl OcclusionRead {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct MaterialVariant {
     /// The sampled texture slots, bit i for slot i (the `TEXTURES` constant).
-    pub textures: u16,
+    pub textures: u32,
     /// Of the sampled slots, those that read `TEXCOORD_1` (the `UV1_SLOTS` constant).
-    pub uv1: u16,
+    pub uv1: u32,
     /// Of the sampled slots, those with a non-identity `KHR_texture_transform` (`UV_TRANSFORMS`).
-    pub uv_transformed: u16,
+    pub uv_transformed: u32,
     /// The coat's lobe (`CLEARCOAT`): [`PbrMaterial::has_clearcoat`].
     pub clearcoat: bool,
     /// The anisotropic specular lobe (`ANISOTROPY`): [`PbrMaterial::has_anisotropy`].
@@ -120,6 +127,9 @@ pub struct MaterialVariant {
     pub iridescence: bool,
     /// The sheen's lobe and albedo scaling (`SHEEN`): [`PbrMaterial::has_sheen`].
     pub sheen: bool,
+    /// The transmitted light from the opaque scene behind (`TRANSMISSION`), drawn after the
+    /// opaque geometry: [`PbrMaterial::has_transmission`].
+    pub transmission: bool,
 }
 
 impl MaterialVariant {
@@ -127,26 +137,26 @@ impl MaterialVariant {
     /// ([`fit_slot_budget`]: past it, the extensions' slots are left out, with a warning).
     fn of(m: &PbrMaterial, occlusion: OcclusionRead, budget: u32) -> Self {
         let flags = occlusion.variant_flags(m);
-        let (slots, dropped) = fit_slot_budget(u32::from(flags), budget);
+        let (slots, dropped) = fit_slot_budget(flags, budget);
         if dropped != 0 {
             let names: Vec<&str> =
                 (0..TEXTURE_SLOTS.len()).filter(|i| dropped & (1 << i) != 0).map(|i| TEXTURE_SLOTS[i]).collect();
             log::warn!(
                 "a material samples {} texture slots, more than the {budget} this device binds in one shader \
                  stage: drawn without its {} texture(s) (their factors still apply)",
-                (u32::from(flags) & SLOT_BITS).count_ones(),
+                (flags & SLOT_BITS).count_ones(),
                 names.join(", ")
             );
         }
-        let textures = (slots | (u32::from(flags) & !SLOT_BITS)) as u16;
+        let textures = slots | (flags & !SLOT_BITS);
         let identity = UvTransform::default().rows();
-        let (mut uv1, mut uv_transformed) = (0u16, 0u16);
+        let (mut uv1, mut uv_transformed) = (0u32, 0u32);
         for (i, slot) in m.texture_slots().iter().enumerate() {
             if textures & (1 << i) == 0 {
                 continue;
             }
-            uv1 |= ((slot.uv_set == 1) as u16) << i;
-            uv_transformed |= ((slot.transform.rows() != identity) as u16) << i;
+            uv1 |= ((slot.uv_set == 1) as u32) << i;
+            uv_transformed |= ((slot.transform.rows() != identity) as u32) << i;
         }
         Self {
             textures,
@@ -156,13 +166,9 @@ impl MaterialVariant {
             anisotropy: m.has_anisotropy(),
             iridescence: m.has_iridescence(),
             sheen: m.has_sheen(),
+            transmission: m.has_transmission(),
         }
     }
-}
-
-/// A texture transform as bits (what [`MaterialKey`] compares; a NaN equals itself).
-fn transform_bits(t: &UvTransform) -> [u32; 5] {
-    [t.offset[0], t.offset[1], t.rotation, t.scale[0], t.scale[1]].map(f32::to_bits)
 }
 
 /// Index of the occlusion slot in [`PbrMaterial::texture_slots`].
@@ -200,7 +206,14 @@ pub fn material_data(m: &PbrMaterial) -> MaterialUniforms {
         iridescence_thickness_max: m.iridescence_thickness_max,
         sheen_roughness: m.sheen_roughness,
         sheen_color: m.sheen_color,
-        _pad0: 0.0,
+        transmission: m.transmission,
+        attenuation_color: m.attenuation_color,
+        thickness: m.thickness,
+        // 0 stands for an infinite distance (no absorption): WGSL has no infinity literal, and
+        // an infinite uniform is undefined in some shading languages.
+        attenuation_distance: if m.attenuation_distance.is_finite() { m.attenuation_distance } else { 0.0 },
+        dispersion: m.dispersion,
+        _pad0: [0.0; 2],
         uv_transforms: slots.map(|slot| {
             let [u, v] = slot.transform.rows();
             UvTransformRows { u, _pad0: 0.0, v, _pad1: 0.0 }
@@ -217,95 +230,6 @@ struct SlotBinding<'a> {
     occlusion: OcclusionRead,
     /// The slots bound (bit i for slot i): the variant's, or for the shadow pass its base colour's.
     slots: u32,
-}
-
-/// The value that identifies a material: every field of [`PbrMaterial`] as bits, so that equal
-/// materials (on however many entities) share one slot and one bind group.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-struct MaterialKey {
-    factors: [u32; FACTORS],
-    slots: [(Option<TextureHandle>, u32, SamplerSettings, [u32; 5]); TEXTURE_SLOTS.len()],
-}
-
-/// How many words [`factor_bits`] gives.
-const FACTORS: usize = 35;
-
-/// Every field of a material but its texture slots, as bits (a NaN equals itself).
-fn factor_bits(m: &PbrMaterial) -> [u32; FACTORS] {
-    let (alpha_mode, cutoff) = match m.alpha_mode {
-        AlphaMode::Opaque => (0, 0.0),
-        AlphaMode::Mask { cutoff } => (1, cutoff),
-        AlphaMode::Blend => (2, 0.0),
-    };
-    let [r, g, b, a] = m.base_color.map(f32::to_bits);
-    let [er, eg, eb] = m.emissive.map(f32::to_bits);
-    let [sr, sg, sb] = m.specular_color.map(f32::to_bits);
-    let bits = f32::to_bits;
-    [
-        r,
-        g,
-        b,
-        a,
-        er,
-        eg,
-        eb,
-        bits(m.emissive_strength),
-        bits(m.metallic),
-        bits(m.roughness),
-        bits(m.normal_scale),
-        bits(m.occlusion_strength),
-        alpha_mode,
-        bits(cutoff),
-        m.double_sided as u32,
-        m.unlit as u32,
-        bits(m.specular),
-        sr,
-        sg,
-        sb,
-        bits(m.transmission),
-        bits(m.ior),
-        bits(m.clearcoat),
-        bits(m.clearcoat_roughness),
-        bits(m.clearcoat_normal_scale),
-        bits(m.anisotropy_strength),
-        bits(m.anisotropy_rotation),
-        bits(m.iridescence),
-        bits(m.iridescence_ior),
-        bits(m.iridescence_thickness_min),
-        bits(m.iridescence_thickness_max),
-        bits(m.sheen_color[0]),
-        bits(m.sheen_color[1]),
-        bits(m.sheen_color[2]),
-        bits(m.sheen_roughness),
-    ]
-}
-
-impl MaterialKey {
-    fn of(m: &PbrMaterial) -> Self {
-        let slots = m.texture_slots().map(|s| (s.texture, s.uv_set, s.sampler, transform_bits(&s.transform)));
-        Self { factors: factor_bits(m), slots }
-    }
-}
-
-/// Whether `a` and `b` are the same bits, so have the same [`MaterialKey`]. The instance sync
-/// asks it of every drawable entity each frame. It combines the fields' differences without
-/// branches: the derived `==` stops at each field and compares floats as floats, so a NaN factor
-/// was never equal to itself and its entity took its material again every frame.
-fn same_bits(a: &PbrMaterial, b: &PbrMaterial) -> bool {
-    let f = |x: f32, y: f32| x.to_bits() ^ y.to_bits();
-    let slot = |x: &TextureSlot, y: &TextureSlot| {
-        ((x.texture != y.texture) as u32)
-            | (x.uv_set ^ y.uv_set)
-            | ((x.sampler != y.sampler) as u32)
-            | f(x.transform.offset[0], y.transform.offset[0])
-            | f(x.transform.offset[1], y.transform.offset[1])
-            | f(x.transform.rotation, y.transform.rotation)
-            | f(x.transform.scale[0], y.transform.scale[0])
-            | f(x.transform.scale[1], y.transform.scale[1])
-    };
-    let factors = factor_bits(a).iter().zip(factor_bits(b)).fold(0, |d, (x, y)| d | (x ^ y));
-    let slots = a.texture_slots().into_iter().zip(b.texture_slots()).fold(0, |d, (x, y)| d | slot(x, y));
-    factors | slots == 0
 }
 
 /// One distinct material: its slot in the shared buffer (its id), its bind group and how many

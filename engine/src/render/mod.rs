@@ -14,6 +14,7 @@ pub mod frame;
 pub mod graph;
 pub mod instances;
 mod lights;
+mod material_key;
 pub mod materials;
 pub mod passes;
 pub mod probe;

@@ -368,10 +368,20 @@ gpu_struct! {
         pub sheen_roughness: f32,
         /// `KHR_materials_sheen`'s linear colour (black: no sheen).
         pub sheen_color: [f32; 3],
+        /// `KHR_materials_transmission`'s factor.
+        pub transmission: f32,
+        /// `KHR_materials_volume`'s attenuation colour (linear).
+        pub attenuation_color: [f32; 3],
+        /// The volume's thickness (0: thin-walled).
+        pub thickness: f32,
+        /// The volume's attenuation distance (0: infinite, no absorption).
+        pub attenuation_distance: f32,
+        /// `KHR_materials_dispersion` (20 / the Abbe number).
+        pub dispersion: f32,
         /// Padding.
-        pub _pad0: f32,
+        pub _pad0: [f32; 2],
         /// Per texture slot ([`crate::ecs::TEXTURE_SLOTS`] order).
-        pub uv_transforms: [UvTransformRows; 15],
+        pub uv_transforms: [UvTransformRows; 17],
     }
 }
 

@@ -41,9 +41,12 @@ pub enum FigureSource {
     IridescenceGrid,
     /// The built-in sheen grid ([`Sweep::Sheen`]): sheen colour by row, sheen roughness by column.
     SheenGrid,
-    /// The built-in glass sphere ([`super::prefab::glass_material`]: clear, smooth, index 1.5). The
-    /// reference renderer refracts through it; the raster path does not read transmission yet
-    /// and draws it as an opaque dielectric.
+    /// The built-in transmission grid ([`Sweep::Transmission`]): index of refraction by row,
+    /// roughness by column, of glass spheres in front of a checkered wall.
+    TransmissionGrid,
+    /// The built-in glass sphere ([`super::prefab::glass_material`]: clear, smooth, index 1.5,
+    /// a volume). The reference renderer refracts through both its sides; the raster path sees
+    /// the scene behind it at the refracted ray's exit (`KHR_materials_volume`'s thickness).
     Glass,
     /// The built-in animated figure ([`crate::assets::samples::tentacle`]): a tube skinned to a
     /// chain of joints, with a morph target and three clips.
@@ -54,7 +57,7 @@ pub enum FigureSource {
 
 impl FigureSource {
     /// The built-in figures, by the names [`FigureSource::parse`] reads, in the viewer's order.
-    pub const BUILT_IN: [FigureSource; 9] = [
+    pub const BUILT_IN: [FigureSource; 10] = [
         Self::Sphere,
         Self::Grid,
         Self::ClearcoatGrid,
@@ -62,12 +65,14 @@ impl FigureSource {
         Self::AnisotropyGrid,
         Self::IridescenceGrid,
         Self::SheenGrid,
+        Self::TransmissionGrid,
         Self::Glass,
         Self::Tentacle,
     ];
 
     /// `sphere`, `grid`, `clearcoat-grid`, `specular-grid`, `anisotropy-grid`,
-    /// `iridescence-grid`, `sheen-grid`, `glass`, `tentacle`, or anything else as a file path.
+    /// `iridescence-grid`, `sheen-grid`, `transmission-grid`, `glass`, `tentacle`, or anything
+    /// else as a file path.
     pub fn parse(text: &str) -> std::result::Result<Self, String> {
         match text {
             "sphere" => Ok(Self::Sphere),
@@ -77,6 +82,7 @@ impl FigureSource {
             "anisotropy-grid" => Ok(Self::AnisotropyGrid),
             "iridescence-grid" => Ok(Self::IridescenceGrid),
             "sheen-grid" => Ok(Self::SheenGrid),
+            "transmission-grid" => Ok(Self::TransmissionGrid),
             "glass" => Ok(Self::Glass),
             "tentacle" => Ok(Self::Tentacle),
             "" => Err("empty model path".into()),
@@ -94,6 +100,7 @@ impl FigureSource {
             Self::AnisotropyGrid => Sweep::Anisotropy.name().into(),
             Self::IridescenceGrid => Sweep::Iridescence.name().into(),
             Self::SheenGrid => Sweep::Sheen.name().into(),
+            Self::TransmissionGrid => Sweep::Transmission.name().into(),
             Self::Glass => "glass".into(),
             Self::Tentacle => "tentacle".into(),
             Self::File(path) => path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
@@ -461,6 +468,7 @@ impl Figures {
             FigureSource::AnisotropyGrid => self.sweep(renderer, Sweep::Anisotropy),
             FigureSource::IridescenceGrid => self.sweep(renderer, Sweep::Iridescence),
             FigureSource::SheenGrid => self.sweep(renderer, Sweep::Sheen),
+            FigureSource::TransmissionGrid => self.sweep(renderer, Sweep::Transmission),
             FigureSource::Glass => sphere_prefab(renderer, super::prefab::glass_material()),
             FigureSource::Tentacle => tentacle_prefab(renderer),
             _ => sphere_prefab(renderer, self.sphere_material),

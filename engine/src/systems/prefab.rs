@@ -7,7 +7,7 @@ use std::sync::Arc;
 use glam::{Mat4, Vec3};
 
 use crate::animation::{AnimationClip, AnimationPlayer, AnimationTargets};
-use crate::assets::shapes::uv_sphere;
+use crate::assets::shapes::{checkerboard, uv_sphere};
 use crate::ecs::{
     Camera, Deform, Light, MaterialVariants, Mesh, MeshHandle, MorphWeights, Name, Parent, PbrMaterial, Skin,
     TextureHandle, Transform,
@@ -239,9 +239,16 @@ pub fn sphere_prefab(renderer: &mut Renderer, material: PbrMaterial) -> Result<P
 
 /// The glass sphere's material: a clear, smooth dielectric of index 1.5 that transmits all the
 /// light its surface does not reflect (`KHR_materials_transmission` 1, `KHR_materials_ior` 1.5).
+/// It bounds a volume (`KHR_materials_volume`, thickness 2: the unit sphere's diameter) with no
+/// absorption.
 pub fn glass_material() -> PbrMaterial {
-    PbrMaterial { transmission: 1.0, ior: 1.5, ..PbrMaterial::with_factors([1.0; 3], 0.0, 0.0) }
+    PbrMaterial { transmission: 1.0, ior: 1.5, thickness: 2.0, ..PbrMaterial::with_factors([1.0; 3], 0.0, 0.0) }
 }
+
+/// Width of the transmission grid's checkered wall, and how far behind the spheres' centres it
+/// stands.
+const BACKDROP_SIZE: f32 = 40.0;
+const BACKDROP_DEPTH: f32 = 4.0;
 
 /// Rows and columns of the sphere grids.
 pub const GRID_SIZE: usize = 7;
@@ -277,6 +284,12 @@ pub enum Sweep {
     /// `KHR_materials_sheen`: the sheen colour's intensity (white, 0 to 1) by row, the sheen's
     /// roughness by column, over a rough dark red dielectric (roughness 0.8), as velvet.
     Sheen,
+    /// `KHR_materials_transmission` and `KHR_materials_volume`: the index of refraction by row
+    /// (1 to 2), the roughness by column, of clear spheres that each bound a volume (thickness
+    /// 2, their diameter) of an amber glass (attenuation colour (0.95, 0.75, 0.5) at distance
+    /// 0.2, a world distance: fitted into the unit sphere, a sphere is about 0.17 across), in
+    /// front of a checkered wall that shows their refraction and blur.
+    Transmission,
 }
 
 impl Sweep {
@@ -289,6 +302,7 @@ impl Sweep {
             Sweep::Anisotropy => "anisotropy-grid",
             Sweep::Iridescence => "iridescence-grid",
             Sweep::Sheen => "sheen-grid",
+            Sweep::Transmission => "transmission-grid",
         }
     }
 
@@ -304,6 +318,7 @@ impl Sweep {
             Sweep::Anisotropy => Some([0.95, 0.93, 0.88]),
             Sweep::Iridescence => Some([0.45, 0.45, 0.45]),
             Sweep::Sheen => Some([0.25, 0.02, 0.04]),
+            Sweep::Transmission => Some([1.0; 3]),
         }
     }
 
@@ -316,6 +331,7 @@ impl Sweep {
             Sweep::Anisotropy => ("anisotropy", "rotation (deg)"),
             Sweep::Iridescence => ("iridescence", "thickness (nm)"),
             Sweep::Sheen => ("sheen", "sheen roughness"),
+            Sweep::Transmission => ("ior", "roughness"),
         }
     }
 
@@ -324,6 +340,7 @@ impl Sweep {
         let step = |i: usize| i as f32 / (GRID_SIZE - 1) as f32;
         match self {
             Sweep::MetallicRoughness | Sweep::Clearcoat | Sweep::Sheen => (step(row), step(column)),
+            Sweep::Transmission => (1.0 + step(row), step(column)),
             Sweep::Specular => (step(row), 1.0 + 1.5 * step(column)),
             Sweep::Anisotropy => (step(row), 180.0 * step(column)),
             Sweep::Iridescence => (step(row), 100.0 + 900.0 * step(column)),
@@ -353,6 +370,14 @@ impl Sweep {
                 sheen_color: [a; 3],
                 sheen_roughness: b,
                 ..PbrMaterial::with_factors(base_color, 0.0, 0.8)
+            },
+            Sweep::Transmission => PbrMaterial {
+                transmission: 1.0,
+                ior: a,
+                thickness: 2.0,
+                attenuation_color: [0.95, 0.75, 0.5],
+                attenuation_distance: 0.2,
+                ..PbrMaterial::with_factors(base_color, 0.0, b)
             },
         }
     }
@@ -397,13 +422,25 @@ pub fn sweep_prefab(renderer: &mut Renderer, sweep: Sweep, base_color: [f32; 3])
     // The axes' names: the column parameter along the top, the row parameter down the left.
     labels.push((at(0, GRID_SIZE / 2) + Vec3::new(0.0, GRID_SPACING * 0.95, 0.0), column_axis.into()));
     labels.push((at(0, 0) + Vec3::new(-GRID_SPACING * 0.7, GRID_SPACING * 0.55, 0.0), row_axis.into()));
+    let mut meshes = vec![mesh];
+    if sweep == Sweep::Transmission {
+        // The wall behind (the figure's bounds stay the grid's, which the camera frames).
+        let wall = renderer.add_mesh(&checkerboard(BACKDROP_SIZE, 32, [0.8; 3], [0.05; 3]))?;
+        meshes.push(wall);
+        nodes.push(PrefabNode {
+            name: Some("checkered wall".into()),
+            draw: Some((wall, PbrMaterial::with_factors([1.0; 3], 0.0, 1.0))),
+            ..PrefabNode::empty(None, Transform::from_translation(Vec3::new(0.0, 0.0, -BACKDROP_DEPTH)))
+        });
+    }
     let extent = Vec3::new(half + 1.0, half + 1.0, 1.0);
+    let gpu_bytes = meshes.iter().map(|&m| renderer.mesh_bytes(m).unwrap_or(0)).sum();
     Ok(Prefab {
         name: sweep.name().into(),
         nodes,
-        meshes: vec![mesh],
+        meshes,
         bounds: Some((-extent, extent)),
-        gpu_bytes: renderer.mesh_bytes(mesh).unwrap_or(0),
+        gpu_bytes,
         labels,
         ..Prefab::default()
     })

@@ -224,6 +224,14 @@ fn parse_pointer(pointer: &str) -> Option<(Target, Property)> {
                 },
                 ["extensions", "KHR_materials_sheen", "sheenColorFactor"] => Property::SheenColor,
                 ["extensions", "KHR_materials_sheen", "sheenRoughnessFactor"] => Property::SheenRoughness,
+                ["extensions", "KHR_materials_transmission", "transmissionFactor"] => Property::Transmission,
+                ["extensions", "KHR_materials_volume", field] => match *field {
+                    "thicknessFactor" => Property::Thickness,
+                    "attenuationDistance" => Property::AttenuationDistance,
+                    "attenuationColor" => Property::AttenuationColor,
+                    _ => return None,
+                },
+                ["extensions", "KHR_materials_dispersion", "dispersion"] => Property::Dispersion,
                 _ => return None,
             };
             (Target::Material(number(m)?), property)
@@ -265,11 +273,17 @@ mod tests {
             ),
             ("/materials/2/extensions/KHR_materials_sheen/sheenColorFactor", Property::SheenColor),
             ("/materials/2/extensions/KHR_materials_sheen/sheenRoughnessFactor", Property::SheenRoughness),
+            ("/materials/2/extensions/KHR_materials_transmission/transmissionFactor", Property::Transmission),
+            ("/materials/2/extensions/KHR_materials_volume/thicknessFactor", Property::Thickness),
+            ("/materials/2/extensions/KHR_materials_volume/attenuationDistance", Property::AttenuationDistance),
+            ("/materials/2/extensions/KHR_materials_volume/attenuationColor", Property::AttenuationColor),
+            ("/materials/2/extensions/KHR_materials_dispersion/dispersion", Property::Dispersion),
         ] {
             assert_eq!(parse_pointer(pointer), Some((Target::Material(2), property)), "{pointer}");
         }
         assert_eq!(Property::SpecularColor.width(), Some(3));
         assert_eq!(Property::SheenColor.width(), Some(3));
-        assert_eq!(parse_pointer("/materials/2/extensions/KHR_materials_volume/thicknessFactor"), None);
+        assert_eq!(Property::AttenuationColor.width(), Some(3));
+        assert_eq!(parse_pointer("/materials/2/extensions/KHR_materials_diffuse_transmission/diffuseTransmissionFactor"), None);
     }
 }

@@ -1,7 +1,8 @@
 //! The material extensions past the core, read from the material's raw JSON (the `gltf` crate
 //! keeps the ones it is not built with in `others`, as Bevy reads them): `KHR_materials_ior`,
 //! `KHR_materials_specular`, `KHR_materials_clearcoat`, `KHR_materials_anisotropy`,
-//! `KHR_materials_iridescence` and `KHR_materials_sheen`, and
+//! `KHR_materials_iridescence`, `KHR_materials_sheen`, `KHR_materials_transmission`,
+//! `KHR_materials_volume` and `KHR_materials_dispersion`, and
 //! `KHR_materials_pbrSpecularGlossiness` converted on load. One mechanism for all of them: a
 //! factor with its specification's default where it is absent, and a texture reference in the
 //! core's `textureInfo` schema (with its `KHR_texture_transform`). A field of the wrong type is
@@ -29,6 +30,8 @@ const IRIDESCENCE: usize = 11;
 const IRIDESCENCE_THICKNESS: usize = 12;
 const SHEEN_COLOR: usize = 13;
 const SHEEN_ROUGHNESS: usize = 14;
+const TRANSMISSION: usize = 15;
+const THICKNESS: usize = 16;
 
 /// One extension object of one material, and where it is in the file.
 struct Extension<'a> {
@@ -129,7 +132,8 @@ fn extension<'a>(
     Ok(Some(Extension { doc, location, fields }))
 }
 
-/// Reads material `index`'s ior, specular, clear-coat, anisotropy, iridescence, sheen and specular-glossiness extensions from its raw extension JSON
+/// Reads material `index`'s ior, specular, clear-coat, anisotropy, iridescence, sheen,
+/// transmission, volume, dispersion and specular-glossiness extensions from its raw extension JSON
 /// `others` into `material` and the extension slots of `textures`.
 pub(super) fn read_material_extensions(
     doc: &Document,
@@ -180,6 +184,22 @@ pub(super) fn read_material_extensions(
         material.sheen_roughness = e.factor("sheenRoughnessFactor", 0.0)?;
         e.texture(uses, "sheenColorTexture", (SHEEN_COLOR, Texels::Srgb), textures)?;
         e.texture(uses, "sheenRoughnessTexture", (SHEEN_ROUGHNESS, Texels::Linear), textures)?;
+    }
+    if let Some(e) = extension(doc, index, others, "KHR_materials_transmission")? {
+        material.transmission = e.factor("transmissionFactor", 0.0)?;
+        e.texture(uses, "transmissionTexture", (TRANSMISSION, Texels::Linear), textures)?;
+    }
+    if let Some(e) = extension(doc, index, others, "KHR_materials_volume")? {
+        // A thickness and a distance are lengths; the distance's default is infinity (no
+        // absorption), and the schema's minimum is exclusive of 0.
+        material.thickness = e.number("thicknessFactor", 0.0)?.max(0.0);
+        let distance = e.number("attenuationDistance", f32::INFINITY)?;
+        material.attenuation_distance = if distance > 0.0 { distance } else { f32::INFINITY };
+        material.attenuation_color = e.numbers("attenuationColor", [1.0; 3])?.map(|c| c.min(1.0));
+        e.texture(uses, "thicknessTexture", (THICKNESS, Texels::Linear), textures)?;
+    }
+    if let Some(e) = extension(doc, index, others, "KHR_materials_dispersion")? {
+        material.dispersion = e.number("dispersion", 0.0)?.max(0.0);
     }
     if let Some(e) = extension(doc, index, others, "KHR_materials_pbrSpecularGlossiness")? {
         specular_glossiness(&e, uses, (material, textures))?;

@@ -7,7 +7,8 @@ use super::{Batch, Draw, InstanceTable, enclose};
 impl InstanceTable {
     /// Builds the frame's draws for the view `view_proj` from `eye`: the instances whose bounds
     /// meet the frustum, grouped by batch into the visible-index buffer (opaque batches in
-    /// pipeline, material and mesh order), then the blended ones back to front, and asks for
+    /// pipeline, material and mesh order), then the blended and transmissive ones back to front
+    /// ([`Self::opaque_draws`] is where they begin), and asks for
     /// their gather into the drawn buffer ([`Self::record_gather`]). With `casters`, every
     /// instance (in view or not: it may shadow what is) is gathered once more after them, by
     /// batch, for the shadow pass ([`Self::shadow_draws`]). Reuses the last frame's draws (and
@@ -53,7 +54,7 @@ impl InstanceTable {
                 continue;
             };
             let distance2 = centre.distance_squared(eye);
-            if placement.blend {
+            if placement.late {
                 self.blended.push((distance2, i as u32));
             } else {
                 self.batches[placement.batch as usize].count += 1;
@@ -91,10 +92,13 @@ impl InstanceTable {
             self.visible[batch.first as usize] = i;
             batch.first += 1;
         }
+        self.opaque_draws = self.draws.len();
+        self.transmits = false;
         for (n, &(_, i)) in self.blended.iter().enumerate() {
             let at = first + n as u32;
             self.visible[at as usize] = i;
             let key = batches[self.placements[i as usize].batch as usize].key;
+            self.transmits |= key.pipeline.transmission;
             self.draws.push(Draw { key: key.pipeline, mesh: key.mesh, material: key.material, instances: at..at + 1 });
         }
         // The casters after them, batch by batch (in the opaque batches' order).

@@ -18,7 +18,7 @@
 use std::collections::HashMap;
 use std::ops::Range;
 
-use glam::{Mat3, Mat4, Vec3};
+use glam::{Mat4, Vec3};
 
 use super::caches::{MeshCache, TextureCache};
 use super::materials::MaterialCache;
@@ -27,9 +27,12 @@ use super::scene::SceneUpload;
 use super::uniforms::InstanceData;
 use crate::ecs::{AlphaMode, GlobalTransform, Mesh, MeshHandle, PbrMaterial};
 
+mod bounds;
 mod buffer;
 mod cull;
 mod gather;
+
+pub(crate) use bounds::{enclose, world_bounds};
 
 use buffer::GrowingBuffer;
 
@@ -88,6 +91,9 @@ struct Placement {
     /// handle names no mesh (never drawn).
     bounds: Option<(Vec3, Vec3)>,
     blend: bool,
+    /// Drawn after the opaque instances, back to front: blended, or transmissive (it sees the
+    /// opaque scene drawn before it: [`super::passes::pbr`]).
+    late: bool,
     /// Its bounds met the frustum when the draws were last built.
     in_view: bool,
 }
@@ -148,6 +154,11 @@ pub struct InstanceTable {
     sort_scratch: Vec<(u16, u32)>,
     /// This frame's draws.
     pub draws: Vec<Draw>,
+    /// How many of [`Self::draws`] are opaque or masked and not transmissive (the rest, the
+    /// blended and transmissive ones, are drawn after the opaque scene's copy).
+    pub opaque_draws: usize,
+    /// Whether a draw after [`Self::opaque_draws`] transmits (the frame copies its opaque scene).
+    pub transmits: bool,
     /// This frame's shadow casters, a draw per batch (empty when no light casts).
     pub shadow_draws: Vec<Draw>,
     /// The world box around every instance's bounds when the draws were last built.
@@ -200,6 +211,8 @@ impl InstanceTable {
             by_depth: Vec::new(),
             sort_scratch: Vec::new(),
             draws: Vec::new(),
+            opaque_draws: 0,
+            transmits: false,
             shadow_draws: Vec::new(),
             bounds: None,
             visible_bounds: None,
@@ -324,6 +337,7 @@ impl InstanceTable {
                 up.materials.release(instance.material, up.textures);
                 self.instances[index].material = id;
                 self.placements[index].blend = material.alpha_mode == AlphaMode::Blend;
+                self.placements[index].late = drawn_late(material);
                 rebatch = true;
             }
             let instance = &mut self.instances[index];
@@ -450,6 +464,7 @@ impl InstanceTable {
             batch: u32::MAX,
             bounds: world_bounds(up.meshes, mesh, matrix),
             blend: material.alpha_mode == AlphaMode::Blend,
+            late: drawn_late(material),
             in_view: false,
         });
         self.data.push(InstanceData::from_world(*matrix));
@@ -482,6 +497,7 @@ impl InstanceTable {
                 anisotropy: variant.anisotropy,
                 iridescence: variant.iridescence,
                 sheen: variant.sheen,
+                transmission: variant.transmission,
             },
             mesh: instance.mesh,
             material: instance.material,
@@ -573,27 +589,12 @@ impl InstanceTable {
 
 /// Whether two world matrices are the same bit for bit (a NaN matrix equals itself, so it is not
 /// rewritten every frame; -0 and +0 differ, which costs one write).
+/// Whether instances of `material` are drawn after the opaque ones, back to front: blended, or
+/// transmissive.
+fn drawn_late(material: &PbrMaterial) -> bool {
+    material.alpha_mode == AlphaMode::Blend || material.has_transmission()
+}
+
 fn same_matrix(a: &Mat4, b: &Mat4) -> bool {
     bytemuck::bytes_of(a) == bytemuck::bytes_of(b)
-}
-
-/// The world box (centre, half-extents) around `mesh`'s bounds placed by `model`.
-pub(crate) fn world_bounds(meshes: &MeshCache, mesh: MeshHandle, model: &Mat4) -> Option<(Vec3, Vec3)> {
-    let (lo, hi) = meshes.get(mesh)?.bounds;
-    let centre = model.transform_point3((lo + hi) * 0.5);
-    let half = (hi - lo) * 0.5;
-    // |M| times the half-extents.
-    let m = Mat3::from_mat4(*model);
-    let extent = m.x_axis.abs() * half.x + m.y_axis.abs() * half.y + m.z_axis.abs() * half.z;
-    Some((centre, extent))
-}
-
-/// `bounds` grown to hold the box (centre, half-extents) `b`, where `b` is finite (a NaN or
-/// infinite box, which culling keeps in view, bounds nothing).
-pub(crate) fn enclose(bounds: Option<(Vec3, Vec3)>, (centre, extent): (Vec3, Vec3)) -> Option<(Vec3, Vec3)> {
-    if !(centre.is_finite() && extent.is_finite()) {
-        return bounds;
-    }
-    let (lo, hi) = (centre - extent, centre + extent);
-    Some(bounds.map_or((lo, hi), |(a, b)| (a.min(lo), b.max(hi))))
 }

@@ -4,11 +4,13 @@
 pub mod pbr;
 pub mod shadow;
 pub mod tonemap;
+pub mod transmission;
 pub mod ui;
 
-pub use pbr::{Draw, PbrPass};
+pub use pbr::{Draw, Draws, PbrPass};
 pub use shadow::ShadowPass;
 pub use tonemap::TonemapPass;
+pub use transmission::TransmissionPass;
 pub use ui::{UiFrame, UiPass};
 
 /// The value of a pipeline variant's constant that means "read it from the uniforms, per pixel"

@@ -19,7 +19,7 @@
 
 use std::collections::HashMap;
 
-use super::super::bindings::{ENVIRONMENT, FRAME, SLOT_BITS, SceneLayouts};
+use super::super::bindings::{ENVIRONMENT, FRAME, SCENE_COPY, SCENE_COPY_MODULE, SLOT_BITS, SceneLayouts};
 use super::super::frame::PassContext;
 #[cfg(doc)]
 use super::super::instances::InstanceTable;
@@ -54,14 +54,14 @@ pub struct PipelineKey {
     ///
     /// [`OCCLUSION_IN_METALLIC_ROUGHNESS`]: super::super::materials::OCCLUSION_IN_METALLIC_ROUGHNESS
     /// [`MaterialCache::variant`]: super::super::materials::MaterialCache::variant
-    pub textures: u16,
+    pub textures: u32,
     /// Of the sampled slots, those that read `TEXCOORD_1` (bit i for slot i) and those with a
     /// `KHR_texture_transform` other than the identity: the shader picks each slot's UV set and
     /// applies its transform only where these say (a per-pixel select and two dot products a
     /// slot were about 8 ms of the helmet's scene pass on lavapipe).
-    pub uv1: u16,
+    pub uv1: u32,
     /// Of the sampled slots, those with a non-identity `KHR_texture_transform` (bit i for slot i).
-    pub uv_transformed: u16,
+    pub uv_transformed: u32,
     /// `KHR_materials_clearcoat` with a coat: the variant with the coat's lobe (`CLEARCOAT`);
     /// without it the coat's code, samples and lookups are compiled out.
     pub clearcoat: bool,
@@ -74,6 +74,10 @@ pub struct PipelineKey {
     /// `KHR_materials_sheen` with a colour: the variant with the sheen's Charlie lobe over the
     /// material, which it scales by what the sheen's albedo leaves (`SHEEN`).
     pub sheen: bool,
+    /// `KHR_materials_transmission` with a factor: the variant that reads the opaque scene behind
+    /// the surface from the frame's copy of it (`TRANSMISSION`, group 3: [`SCENE_COPY`]), drawn
+    /// after that copy is taken.
+    pub transmission: bool,
 }
 
 /// What the PBR pipelines of a frame share: whether the environment lights the scene (when its
@@ -200,7 +204,8 @@ pub struct Draw {
 #[derive(Debug)]
 pub struct PbrPass {
     /// The module and pipeline layout of each set of sampled texture slots
-    /// (`bindings::material::wgsl`, `SceneLayouts::material`), made on first use.
+    /// (`bindings::material::wgsl`, `SceneLayouts::material`), with [`SCENE_COPY_MODULE`] for
+    /// the transmissive variants' (which bind the scene copy as group 3), made on first use.
     modules: HashMap<u32, (wgpu::ShaderModule, wgpu::PipelineLayout)>,
     samples: u32,
     pipelines: HashMap<VariantKey, wgpu::RenderPipeline>,
@@ -230,18 +235,19 @@ impl PbrPass {
             if self.pipelines.contains_key(&(key, frame)) {
                 continue;
             }
-            let slots = u32::from(key.textures) & SLOT_BITS;
-            let (module, layout) = self.modules.entry(slots).or_insert_with(|| {
+            let slots = key.textures & SLOT_BITS;
+            let module_key = if key.transmission { slots | SCENE_COPY_MODULE } else { slots };
+            let (module, layout) = self.modules.entry(module_key).or_insert_with(|| {
+                let material = layouts.material(device, slots);
+                let groups = [&layouts.frame, &layouts.environment, &material, &layouts.scene_copy];
+                let count = if key.transmission { 4 } else { 3 };
+                let bind_group_layouts: Vec<_> = groups[..count].iter().map(|g| Some(*g)).collect();
                 let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                     label: Some("pbr::pipeline_layout"),
-                    bind_group_layouts: &[
-                        Some(&layouts.frame),
-                        Some(&layouts.environment),
-                        Some(&layouts.material(device, slots)),
-                    ],
+                    bind_group_layouts: &bind_group_layouts,
                     immediate_size: 0,
                 });
-                (shaders::PBR.create_for(device, slots), layout)
+                (shaders::PBR.create_for(device, module_key), layout)
             });
             let pipeline = Self::create_pipeline(device, (module, layout), self.samples, key, frame);
             self.pipelines.insert((key, frame), pipeline);
@@ -250,7 +256,7 @@ impl PbrPass {
 
     /// The values of `pbr.wgsl`'s pipeline constants (its WGSL `override`s, by name) in the
     /// variant for `key` in frame variant `frame`; every override is set (`tests/tests/shaders.rs`).
-    pub fn pipeline_constants(key: PipelineKey, frame: FrameVariant) -> [(&'static str, f64); 21] {
+    pub fn pipeline_constants(key: PipelineKey, frame: FrameVariant) -> [(&'static str, f64); 22] {
         let [visibility, mode, diffuse, multiscatter] = frame.shading.map(f64::from);
         let flag = |on: bool| if on { 1.0 } else { 0.0 };
         [
@@ -262,6 +268,7 @@ impl PbrPass {
             ("ANISOTROPY", flag(key.anisotropy)),
             ("IRIDESCENCE", flag(key.iridescence)),
             ("SHEEN", flag(key.sheen)),
+            ("TRANSMISSION", flag(key.transmission)),
             ("TEXTURES", f64::from(key.textures)),
             ("UV1_SLOTS", f64::from(key.uv1)),
             ("UV_TRANSFORMS", f64::from(key.uv_transformed)),
@@ -286,7 +293,7 @@ impl PbrPass {
         frame: FrameVariant,
     ) -> wgpu::RenderPipeline {
         let label = format!(
-            "pbr::pipeline(blend={}, double_sided={}, mirrored={}, masked={}, unlit={}, clearcoat={}, anisotropy={}, iridescence={}, sheen={}, textures={:016b}, uv1={:015b}, uv_transformed={:015b}, environment={}, shading={:?}, lights={:?}, shadows={:?})",
+            "pbr::pipeline(blend={}, double_sided={}, mirrored={}, masked={}, unlit={}, clearcoat={}, anisotropy={}, iridescence={}, sheen={}, transmission={}, textures={:018b}, uv1={:017b}, uv_transformed={:017b}, environment={}, shading={:?}, lights={:?}, shadows={:?})",
             key.blend,
             key.double_sided,
             key.mirrored,
@@ -296,6 +303,7 @@ impl PbrPass {
             key.anisotropy,
             key.iridescence,
             key.sheen,
+            key.transmission,
             key.textures,
             key.uv1,
             key.uv_transformed,
@@ -311,7 +319,8 @@ impl PbrPass {
             vertex: wgpu::VertexState {
                 module,
                 entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
+                // The vertex stage reads TRANSMISSION (the instance's scale for a volume).
+                compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
                 buffers: &[Some(vertex_layout()), Some(instance_layout())],
             },
             primitive: wgpu::PrimitiveState {
@@ -345,16 +354,26 @@ impl PbrPass {
     }
 
     /// Draws the scene's visible instances ([`InstanceTable::prepare_draws`]'s draws) into
-    /// the frame's scene target with the pipelines of `variant` (call [`Self::prepare`] first).
+    /// the frame's scene target with the pipelines of `variant` (call [`Self::prepare`] first):
+    /// `which` of them, [`Draws::All`] in one pass, or in two around the copy of the opaque
+    /// scene that transmissive surfaces read ([`Draws::Opaque`], then [`Draws::Late`], which
+    /// loads what the first left and binds `scene_copy` as group 3).
     pub fn record(
         &self,
         ctx: &PassContext<'_>,
         encoder: &mut wgpu::CommandEncoder,
-        variant: FrameVariant,
+        (variant, which): (FrameVariant, Draws<'_>),
         timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
     ) {
         let (targets, scene) = (ctx.targets, ctx.scene);
         let (meshes, materials, draws) = (&scene.meshes, &scene.materials, &scene.instances.draws);
+        let split = scene.instances.opaque_draws.min(draws.len());
+        let (draws, first, last) = match which {
+            Draws::All => (&draws[..], true, true),
+            Draws::Opaque => (&draws[..split], true, false),
+            Draws::Late(_) => (&draws[split..], false, true),
+        };
+        let load = |clear| if first { wgpu::LoadOp::Clear(clear) } else { wgpu::LoadOp::Load };
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("pbr::pass"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
@@ -362,14 +381,15 @@ impl PbrPass {
                 depth_slice: None,
                 // Only where the tonemap pass cannot resolve (targets::resolve_in_tonemap).
                 resolve_target: targets.resolved.as_ref(),
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                    store: wgpu::StoreOp::Store,
-                },
+                ops: wgpu::Operations { load: load(wgpu::Color::TRANSPARENT), store: wgpu::StoreOp::Store },
             })],
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                 view: &targets.depth,
-                depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Discard }),
+                depth_ops: Some(wgpu::Operations {
+                    load: if first { wgpu::LoadOp::Clear(1.0) } else { wgpu::LoadOp::Load },
+                    // Kept only for the late draws' pass.
+                    store: if last { wgpu::StoreOp::Discard } else { wgpu::StoreOp::Store },
+                }),
                 stencil_ops: None,
             }),
             timestamp_writes: timestamps,
@@ -378,8 +398,12 @@ impl PbrPass {
         });
         pass.set_bind_group(FRAME, ctx.frame, &[]);
         pass.set_bind_group(ENVIRONMENT, &scene.environment_bind_group, &[]);
+        if let Draws::Late(Some(copy)) = which {
+            pass.set_bind_group(SCENE_COPY, copy, &[]);
+        }
         pass.set_vertex_buffer(1, scene.instances.drawn_buffer().slice(..));
-        // Opaque and masked draws come first, blended ones after (InstanceTable::prepare_draws).
+        // Opaque and masked draws come first, blended and transmissive ones after
+        // (InstanceTable::prepare_draws).
         let mut binder = DrawBinder::new();
         for draw in draws {
             let (Some(mesh), Some(material), Some(pipeline)) =
@@ -387,8 +411,24 @@ impl PbrPass {
             else {
                 continue;
             };
+            // A transmissive draw with no copy of the scene to read is not drawn.
+            if draw.key.transmission && !matches!(which, Draws::Late(Some(_))) {
+                continue;
+            }
             let material = Some((draw.material, material));
             binder.draw(&mut pass, (draw.key, pipeline), material, (draw.mesh, mesh), draw.instances.clone());
         }
     }
+}
+
+/// Which of the frame's draws a PBR pass records ([`PbrPass::record`]).
+#[derive(Clone, Copy, Debug)]
+pub enum Draws<'a> {
+    /// Every draw, in one pass (a frame with nothing transmissive).
+    All,
+    /// The opaque and masked draws that do not transmit, into cleared targets.
+    Opaque,
+    /// The blended and transmissive draws over what [`Draws::Opaque`] left, with the scene copy's
+    /// bind group (group 3) the transmissive ones read.
+    Late(Option<&'a wgpu::BindGroup>),
 }

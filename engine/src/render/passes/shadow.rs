@@ -36,11 +36,11 @@ pub struct ShadowKey {
     /// 0 opaque (depth only), 1 masked, 2 blended (`CASTER_ALPHA` in `shadow.wgsl`).
     pub alpha: u8,
     /// The `TEXTURES`, `UV1_SLOTS` and `UV_TRANSFORMS` bits of the base colour slot (0 when opaque).
-    pub textures: u16,
+    pub textures: u32,
     /// Slot 0 reads `TEXCOORD_1`.
-    pub uv1: u16,
+    pub uv1: u32,
     /// Slot 0 has a texture transform.
-    pub uv_transformed: u16,
+    pub uv_transformed: u32,
 }
 
 impl ShadowKey {
@@ -254,7 +254,7 @@ impl ShadowPass {
             ("UV_TRANSFORMS", f64::from(key.uv_transformed)),
         ];
         let alpha = key.alpha != 0;
-        let textured = usize::from(key.textures & 1);
+        let textured = (key.textures & 1) as usize;
         let module = &self.modules[textured];
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some(&label),

@@ -33,6 +33,11 @@ pub struct TonemapPass {
     variants: [Variant; 2],
     /// Per output format, multisampled scene or not, and variant.
     pipelines: HashMap<(wgpu::TextureFormat, bool, TonemapKey), wgpu::RenderPipeline>,
+    /// The scene copy's pipelines (`fs_scene_copy`, into [`HDR_FORMAT`]), by multisampled scene
+    /// or not and background ([`Self::record_scene_copy`]).
+    copy_pipelines: HashMap<(bool, BackgroundKind), wgpu::RenderPipeline>,
+    /// The background [`Self::prepare_scene_copy`] chose for the next copy.
+    copy_background: BackgroundKind,
     /// The variant [`Self::prepare`] chose for the next frame.
     key: TonemapKey,
     uniforms: wgpu::Buffer,
@@ -172,6 +177,38 @@ impl Variant {
     }
 }
 
+impl Variant {
+    /// The pipeline of fragment entry point `entry` into `targets`, with `constants`.
+    fn pipeline(
+        &self,
+        device: &wgpu::Device,
+        (entry, targets): (&str, &[Option<wgpu::ColorTargetState>]),
+        constants: [(&str, f64); 4],
+    ) -> wgpu::RenderPipeline {
+        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some(&format!("tonemap::pipeline({entry})")),
+            layout: Some(&self.layout),
+            vertex: wgpu::VertexState {
+                module: &self.module,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: None,
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &self.module,
+                entry_point: Some(entry),
+                compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
+                targets,
+            }),
+            multiview_mask: None,
+            cache: None,
+        })
+    }
+}
+
 impl TonemapPass {
     /// Creates the shaders, layouts and uniform buffer; pipelines are built on demand by
     /// [`Self::prepare`], and the scene is bound by [`Self::resize`].
@@ -185,6 +222,8 @@ impl TonemapPass {
         Self {
             variants: [Variant::new(device, layouts, false), Variant::new(device, layouts, true)],
             pipelines: HashMap::new(),
+            copy_pipelines: HashMap::new(),
+            copy_background: BackgroundKind::Transparent,
             key: TonemapKey::DYNAMIC,
             uniforms,
             last_uniforms: None,
@@ -238,31 +277,8 @@ impl TonemapPass {
         let key = self.key;
         if !self.pipelines.contains_key(&(format, multisampled, key)) {
             let variant = &self.variants[multisampled as usize];
-            let constants = pipeline_constants(key, format);
-            let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some("tonemap::pipeline"),
-                layout: Some(&variant.layout),
-                vertex: wgpu::VertexState {
-                    module: &variant.module,
-                    entry_point: Some("vs_main"),
-                    compilation_options: Default::default(),
-                    buffers: &[],
-                },
-                primitive: wgpu::PrimitiveState::default(),
-                depth_stencil: None,
-                multisample: wgpu::MultisampleState::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &variant.module,
-                    entry_point: Some("fs_main"),
-                    compilation_options: wgpu::PipelineCompilationOptions {
-                        constants: &constants,
-                        ..Default::default()
-                    },
-                    targets: &[Some(format.into()), Some(HDR_FORMAT.into())],
-                }),
-                multiview_mask: None,
-                cache: None,
-            });
+            let targets = [Some(format.into()), Some(HDR_FORMAT.into())];
+            let pipeline = variant.pipeline(device, ("fs_main", &targets), pipeline_constants(key, format));
             self.pipelines.insert((format, multisampled, key), pipeline);
         }
         let exposure = if exposure_ev.is_finite() { exposure_ev.clamp(-64.0, 64.0).exp2() } else { 1.0 };
@@ -316,6 +332,52 @@ impl TonemapPass {
             color_attachments: &[attachment(output), attachment(&targets.hdr_view)],
             depth_stencil_attachment: None,
             timestamp_writes: timestamps,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(FRAME, ctx.frame, &[]);
+        pass.set_bind_group(ENVIRONMENT, &ctx.scene.environment_bind_group, &[]);
+        pass.set_bind_group(TONEMAP_INPUT, bind_group, &[]);
+        pass.draw(0..3, 0..1);
+    }
+
+    /// Builds the scene copy's pipeline for the radiance background `background` (the one
+    /// behind the figure in the full mode, whatever the frame's mode shows) if needed.
+    pub fn prepare_scene_copy(&mut self, device: &wgpu::Device, background: BackgroundKind) {
+        let multisampled = self.bind_group.as_ref().is_some_and(|(_, m)| *m);
+        let key = (multisampled, background);
+        self.copy_background = background;
+        if !self.copy_pipelines.contains_key(&key) {
+            let variant = &self.variants[multisampled as usize];
+            let targets = [Some(HDR_FORMAT.into())];
+            // The copy holds radiance: no curve, and the format stores linear values.
+            let radiance = Display::Radiance.shader_id() as u8;
+            let copy = TonemapKey { curve: Tonemap::None.shader_id() as u8, display: radiance, background: background as u8 };
+            let constants = pipeline_constants(copy, HDR_FORMAT);
+            let pipeline = variant.pipeline(device, ("fs_scene_copy", &targets), constants);
+            self.copy_pipelines.insert(key, pipeline);
+        }
+    }
+
+    /// Draws the resolved scene over its background in linear HDR into `target` (the scene copy
+    /// transmissive surfaces read; call [`Self::prepare_scene_copy`] first).
+    pub fn record_scene_copy(&self, ctx: &PassContext<'_>, encoder: &mut wgpu::CommandEncoder, target: &wgpu::TextureView) {
+        let Some((bind_group, multisampled)) = &self.bind_group else { return };
+        let Some(pipeline) = self.copy_pipelines.get(&(*multisampled, self.copy_background)) else {
+            log::error!("scene copy recorded before prepare_scene_copy; skipped");
+            return;
+        };
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("tonemap::scene_copy"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: target,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::BLACK), store: wgpu::StoreOp::Store },
+            })],
+            depth_stencil_attachment: None,
+            timestamp_writes: None,
             occlusion_query_set: None,
             multiview_mask: None,
         });
