@@ -173,8 +173,9 @@ fn the_white_furnace_holds_around_concave_geometry_for_every_bounce() {
     assert!((mean - 0.5).abs() <= 4.0 * sigma + 1e-3, "grey sphere: {mean} (standard error {sigma})");
 }
 
-fn glass() -> PbrMaterial {
-    PbrMaterial { transmission: 1.0, ior: 1.5, ..PbrMaterial::with_factors([1.0; 3], 0.0, 0.0) }
+/// A clear glass volume (`KHR_materials_volume`) `thickness` thick.
+fn glass(thickness: f32) -> PbrMaterial {
+    PbrMaterial { transmission: 1.0, ior: 1.5, thickness, ..PbrMaterial::with_factors([1.0; 3], 0.0, 0.0) }
 }
 
 #[test]
@@ -184,12 +185,48 @@ fn a_glass_sphere_returns_the_light_of_a_uniform_environment() {
     // cancels between entering and leaving).
     let cam = camera(Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO, 45.0);
     let mut builder = SceneBuilder::new(SIZE, SIZE, cam, Arc::new(Environment::uniform([0.7; 3])), settings());
-    builder.add_mesh(&flat(&uv_sphere(1.0, 48, 24)), Mat4::IDENTITY, SceneMaterial::untextured(glass()));
+    builder.add_mesh(&flat(&uv_sphere(1.0, 48, 24)), Mat4::IDENTITY, SceneMaterial::untextured(glass(2.0)));
     let image = render(builder.build(), ReferenceOptions::default(), 8, 4);
     for (x, y) in all_pixels() {
         let v = luminance(image.pixel(x, y));
         assert!((v - 0.7).abs() < 1e-3, "pixel ({x},{y}): {v}");
     }
+}
+
+#[test]
+fn a_dispersive_glass_sphere_returns_the_light_of_a_uniform_environment_in_every_channel() {
+    // With KHR_materials_dispersion each path through the sphere carries one channel (three
+    // times it: an unbiased estimate of each), refracted by that channel's index: under a
+    // uniform environment every channel still returns the environment's, on the mean.
+    let cam = camera(Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO, 45.0);
+    let mut builder = SceneBuilder::new(SIZE, SIZE, cam, Arc::new(Environment::uniform([0.7; 3])), settings());
+    let material = PbrMaterial { dispersion: 2.0, ..glass(2.0) };
+    builder.add_mesh(&flat(&uv_sphere(1.0, 48, 24)), Mat4::IDENTITY, SceneMaterial::untextured(material));
+    let image = render(builder.build(), ReferenceOptions::default(), 64, 4);
+    let pixels = all_pixels();
+    for c in 0..3 {
+        let values: Vec<f64> = pixels.iter().map(|&(x, y)| image.pixel(x, y)[c] as f64).collect();
+        let mean = values.iter().sum::<f64>() / values.len() as f64;
+        let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (values.len() - 1) as f64;
+        let sigma = (var / values.len() as f64).sqrt();
+        assert!((mean - 0.7).abs() <= 4.0 * sigma + 2e-3, "channel {c}: {mean} (standard error {sigma})");
+        // Each channel alone is noisy: the paths that carry the others add nothing to it.
+        assert!(sigma > 0.0 || c == 1, "channel {c} has no spread at all");
+    }
+}
+
+#[test]
+fn a_thin_walled_glass_sphere_loses_only_its_single_scattering_in_a_uniform_environment() {
+    // Without a volume the sphere is two thin walls: light passes straight through each (its
+    // specular lobe mirrored), no refraction on the whole, so under a uniform environment it
+    // all but vanishes: at roughness 0 (GGX alpha 0.045^2) each wall's lobes lose nothing
+    // measurable, so every pixel returns the environment's 0.7 within 1%.
+    let cam = camera(Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO, 45.0);
+    let mut builder = SceneBuilder::new(SIZE, SIZE, cam, Arc::new(Environment::uniform([0.7; 3])), settings());
+    builder.add_mesh(&flat(&uv_sphere(1.0, 48, 24)), Mat4::IDENTITY, SceneMaterial::untextured(glass(0.0)));
+    let image = render(builder.build(), ReferenceOptions::default(), 16, 4);
+    let (mean, sigma) = mean_of(&image, &all_pixels());
+    assert!((mean - 0.7).abs() <= 4.0 * sigma + 7e-3, "thin-walled sphere: {mean} (standard error {sigma})");
 }
 
 #[test]
@@ -201,16 +238,27 @@ fn a_glass_slab_transmits_the_fresnel_fraction_at_normal_incidence() {
     let rgba: Vec<f32> = (0..h)
         .flat_map(|_| (0..w).flat_map(|x| if x < w / 2 { [1.0, 1.0, 1.0, 1.0] } else { [0.0, 0.0, 0.0, 1.0] }))
         .collect();
-    let environment = Environment::panorama(&HdrImage { width: w, height: h, layers: 1, rgba });
+    let environment = Arc::new(Environment::panorama(&HdrImage { width: w, height: h, layers: 1, rgba }));
     let cam = camera(Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO, 6.0);
-    let mut builder = SceneBuilder::new(SIZE, SIZE, cam, Arc::new(environment), settings());
+    let mut builder = SceneBuilder::new(SIZE, SIZE, cam, environment.clone(), settings());
     let slab = Mat4::from_scale(Vec3::new(4.0, 4.0, 0.25));
-    builder.add_mesh(&flat(&cube(1.0)), slab, SceneMaterial::untextured(glass()));
+    builder.add_mesh(&flat(&cube(1.0)), slab, SceneMaterial::untextured(glass(0.25)));
     let image = render(builder.build(), ReferenceOptions::default(), 64, 5);
     let r = 0.04f64;
     let expected = (1.0 - r) / (1.0 + r);
     let (mean, sigma) = mean_of(&image, &all_pixels());
     assert!((mean - expected).abs() <= 4.0 * sigma + 1e-3, "{mean} (standard error {sigma}) vs {expected}");
+    // An absorbing slab (KHR_materials_volume: half the light left after its 0.25 thickness,
+    // Beer-Lambert) keeps a = 0.5 a crossing: (1 - R)^2 a (1 + R^2 a^2 + ...) = (1 - R)^2 a /
+    // (1 - R^2 a^2).
+    let mut builder = SceneBuilder::new(SIZE, SIZE, cam, environment.clone(), settings());
+    let absorbing = PbrMaterial { attenuation_distance: 0.25, attenuation_color: [0.5; 3], ..glass(0.25) };
+    builder.add_mesh(&flat(&cube(1.0)), slab, SceneMaterial::untextured(absorbing));
+    let image = render(builder.build(), ReferenceOptions::default(), 64, 5);
+    let a = 0.5f64;
+    let expected = (1.0 - r).powi(2) * a / (1.0 - r * r * a * a);
+    let (mean, sigma) = mean_of(&image, &all_pixels());
+    assert!((mean - expected).abs() <= 4.0 * sigma + 1e-3, "absorbing: {mean} (standard error {sigma}) vs {expected}");
     // One bounce sees only the first interface's transmission into the slab's inside.
     assert!(((1.0 - fresnel(1.0, 1.5)) - 0.96).abs() < 1e-12);
 }
@@ -250,7 +298,7 @@ fn every_bsdf_samples_what_it_evaluates() {
     // Name, metallic, roughness, transmission, multiscatter, N.V, and the clear coat's factor
     // and roughness (0: no coat).
     type Case = (&'static str, f64, f64, f64, bool, f64, (f64, f64));
-    let cases: [Case; 17] = [
+    let cases: [Case; 20] = [
         ("plastic", 0.0, 0.5, 0.0, true, 0.7, (0.0, 0.0)),
         ("rough metal", 1.0, 0.9, 0.0, true, 0.4, (0.0, 0.0)),
         ("rough glass from outside", 0.0, 0.4, 1.0, false, 0.8, (0.0, 0.0)),
@@ -271,6 +319,10 @@ fn every_bsdf_samples_what_it_evaluates() {
         ("sheen over rough metal at grazing", 1.0, 0.8, 0.0, true, 0.2, (0.0, 0.0)),
         ("sheen over rough glass, coated", 0.0, 0.5, 1.0, false, 0.8, (0.6, 0.3)),
         ("sheen under a coat", 0.0, 0.7, 0.0, false, 0.5, (1.0, 0.2)),
+        // Thin walls (no volume): the specular lobe mirrored through the surface.
+        ("thin wall, rough", 0.0, 0.5, 1.0, true, 0.7, (0.0, 0.0)),
+        ("thin wall, half transmissive, glossy, coated", 0.0, 0.2, 0.5, false, 0.6, (0.8, 0.3)),
+        ("thin wall at grazing", 0.0, 0.4, 0.9, false, 0.25, (0.0, 0.0)),
     ];
     for (name, metallic, roughness, transmission, multiscatter, cos_v, (coat, coat_roughness)) in cases {
         let v = DVec3::new((1.0 - cos_v * cos_v).sqrt(), 0.0, cos_v);
@@ -295,6 +347,7 @@ fn every_bsdf_samples_what_it_evaluates() {
             variants: brdf::BrdfVariants::default(),
             multiscatter,
             transmission,
+            thin_walled: name.starts_with("thin"),
             ior: 1.5,
             clearcoat: Clearcoat { factor: coat, roughness: coat_roughness, normal: side },
             // A velvet sheen (0.9, 0.6, 0.8) of roughness 0.5 over the named ones.
@@ -390,6 +443,7 @@ fn a_viewer_below_the_shading_normal_sees_no_reflection() {
         variants: brdf::BrdfVariants::default(),
         multiscatter: true,
         transmission: 0.0,
+        thin_walled: false,
         ior: 1.5,
         clearcoat: Clearcoat::NONE,
         sheen: Sheen::NONE,
@@ -418,6 +472,7 @@ fn white_metal(roughness: f64, multiscatter: bool, clearcoat: Clearcoat) -> Bsdf
         variants: brdf::BrdfVariants::default(),
         multiscatter,
         transmission: 0.0,
+        thin_walled: false,
         ior: 1.5,
         clearcoat,
         sheen: Sheen::NONE,

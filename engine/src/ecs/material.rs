@@ -398,4 +398,3 @@ impl PbrMaterial {
         self.thickness > 0.0
     }
 }
-

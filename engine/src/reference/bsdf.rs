@@ -30,8 +30,8 @@ use super::brdf::{self, BrdfMaterial, BrdfVariants, MIN_ROUGHNESS};
 use super::dielectric::Dielectric;
 use super::multiscatter::MultiscatterLobe;
 use super::sampling::{self, Rng};
-use super::thin_wall::ThinWall;
 pub use super::sheen::Sheen;
+use super::thin_wall::ThinWall;
 
 const PI: f64 = std::f64::consts::PI;
 
@@ -469,7 +469,9 @@ impl Bsdf {
         if self.thin.is_some() {
             let mut value = self.core(l);
             value.diffuse *= 1.0 - self.transmission_factor;
-            value.transmission = self.thin.map_or(DVec3::ZERO, |t| if self.core_visible { t.eval(&self.material, l) } else { DVec3::ZERO });
+            value.transmission = self
+                .thin
+                .map_or(DVec3::ZERO, |t| if self.core_visible { t.eval(&self.material, l) } else { DVec3::ZERO });
             return value;
         }
         let w = self.transmission;
@@ -521,9 +523,9 @@ impl Bsdf {
         let u = rng.next_2d();
         if let Some(thin) = &self.thin {
             if choice < self.p_thin {
-                return Some(Drawn::Direction(thin.sample(u), 1.0));
+                return Some(Drawn::Direction(thin.sample(u)?, 1.0));
             }
-            return Some(Drawn::Direction(self.draw_core(uc, u), 1.0));
+            return Some(Drawn::Direction(self.draw_core(uc, u)?, 1.0));
         }
         let (l, eta) = if choice < self.transmission {
             let s = self.interface.sample(self.v, uc, u)?;
@@ -544,7 +546,7 @@ impl Bsdf {
             }
             (s.l, s.eta)
         } else {
-            (self.draw_core(uc, u), 1.0)
+            (self.draw_core(uc, u)?, 1.0)
         };
         // A direction drawn by the interface but reached by the core lobes too crossed nothing.
         let eta = if self.face.dot(l) < 0.0 { eta } else { 1.0 };
@@ -554,16 +556,18 @@ impl Bsdf {
 
 impl Bsdf {
     /// A direction from the core's lobes: the specular one's (`uc` below its probability) or
-    /// the cosine's.
-    fn draw_core(&self, uc: f64, u: (f64, f64)) -> DVec3 {
+    /// the cosine's; `None` for a specular direction below the shading surface (the core's
+    /// density counts none there, so the other lobes' values there must not be weighted by it).
+    fn draw_core(&self, uc: f64, u: (f64, f64)) -> Option<DVec3> {
         if uc < self.p_specular {
             let h = match &self.anisotropic {
                 Some(lobe) => lobe.sample(self.v, u),
                 None => sampling::sample_ggx_vndf(self.n, self.v, self.alpha, u),
             };
-            (2.0 * self.v.dot(h) * h - self.v).normalize_or_zero()
+            let l = (2.0 * self.v.dot(h) * h - self.v).normalize_or_zero();
+            (self.n.dot(l) > 0.0).then_some(l)
         } else {
-            sampling::sample_cosine(self.n, u)
+            Some(sampling::sample_cosine(self.n, u))
         }
     }
 }

@@ -26,8 +26,8 @@ use glam::{DVec3, Vec3};
 use super::brdf::{self, Lobes, MIN_ROUGHNESS};
 use super::bsdf::{Bsdf, BsdfSample, BsdfValue};
 use super::sampling::{self, Rng};
-use super::thin_wall;
 use super::scene::{ReferenceScene, SurfacePoint};
+use super::thin_wall;
 use crate::modes::{Display, ShadingMode};
 use crate::settings::Background;
 
@@ -423,7 +423,12 @@ impl Tracer<'_> {
             let s = &surface;
             match &path {
                 None => parts.emitted += s.emitted(v) * spectral,
-                Some(p) => parts.emitted += p.total() * s.emitted(v) * spectral,
+                Some(p) => {
+                    // Seen through the first surface, an emitter is the scene behind it.
+                    let emitted = s.emitted(v) * spectral * p.rest;
+                    parts.ibl_transmission += p.first.transmission * emitted;
+                    parts.emitted += (p.first.total() - p.first.transmission) * emitted;
+                }
             }
             // Past the last bounce only what the surface emits counts.
             if s.unlit || depth > bounces {

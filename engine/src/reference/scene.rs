@@ -412,12 +412,14 @@ impl ReferenceScene {
             t = (tr - n * n.dot(tr)).normalize_or(DVec3::X);
             bt = n.cross(t) * t_raw.w as f64;
         }
-        // Back faces of double-sided materials: the whole frame flips (as the raster path).
+        // Back faces of double-sided materials: the whole frame flips (as the raster path). So
+        // does a thin wall's (transmission without a volume): a sheet is the same from either
+        // side, and paths reach its back from inside a closed mesh.
         let mut face_normal = face;
         let mut flipped = false;
         if !hit.front {
             face_normal = -face;
-            if m.double_sided {
+            if m.double_sided || (m.has_transmission() && !m.has_volume()) {
                 flipped = true;
                 n = -n;
                 t = -t;

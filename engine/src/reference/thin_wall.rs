@@ -62,11 +62,13 @@ impl ThinWall {
         sampling::ggx_vndf_pdf(self.n.dot(self.v), self.n.dot(h), self.alpha)
     }
 
-    /// A direction behind the surface: the specular lobe's, mirrored.
-    pub fn sample(&self, u: (f64, f64)) -> DVec3 {
+    /// A direction behind the surface: the specular lobe's, mirrored; `None` where the lobe's
+    /// direction is below the surface (its mirror image would be in front, where
+    /// [`Self::pdf`] counts nothing).
+    pub fn sample(&self, u: (f64, f64)) -> Option<DVec3> {
         let h = sampling::sample_ggx_vndf(self.n, self.v, self.alpha, u);
         let r = (2.0 * self.v.dot(h) * h - self.v).normalize_or_zero();
-        self.mirrored(r)
+        (self.n.dot(r) > 0.0).then(|| self.mirrored(r))
     }
 }
 

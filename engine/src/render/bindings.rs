@@ -187,8 +187,7 @@ pub mod scene_copy {
                  return textureSampleLevel(scene_copy, scene_copy_sampler, uv, lod).rgb;\n}}\n"
             )
         } else {
-            "fn scene_behind(uv: vec2<f32>, roughness: f32) -> vec3<f32> {\n    return vec3<f32>(0.0);\n}\n"
-                .to_string()
+            "fn scene_behind(uv: vec2<f32>, roughness: f32) -> vec3<f32> {\n    return vec3<f32>(0.0);\n}\n".to_string()
         }
     }
 }

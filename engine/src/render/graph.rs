@@ -138,6 +138,7 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
         queue.submit([encoder.finish()]);
         passes.shadow_views = views;
         stats.frames += 1;
+        stats.scene_copies += transmits as u64;
         stats.draws = scene.instances.draws.len() as u32;
         stats.drawn = scene.instances.drawn;
         stats.culled = scene.instances.culled;

@@ -102,4 +102,3 @@ pub(super) fn same_bits(a: &PbrMaterial, b: &PbrMaterial) -> bool {
     let slots = a.texture_slots().into_iter().zip(b.texture_slots()).fold(0, |d, (x, y)| d | slot(x, y));
     factors | slots == 0
 }
-

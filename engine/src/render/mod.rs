@@ -90,6 +90,9 @@ pub struct RenderStats {
     pub cpu_copy_bytes: u64,
     /// Times the renderer was rebuilt on a new device ([`Renderer::recover`]).
     pub recoveries: u32,
+    /// Frames that copied their opaque scene for transmissive draws to see through (none
+    /// without a transmissive material in view).
+    pub scene_copies: u64,
 }
 
 /// A uniform buffer with the last value written, so unchanged values cost no upload.

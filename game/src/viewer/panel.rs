@@ -439,6 +439,7 @@ impl Viewer {
             ui.label(format!("GPU bytes: {:.1} MiB", stats.buffer_bytes as f64 / 1048576.0));
             ui.label(format!("CPU copies: {:.1} MiB", stats.cpu_copy_bytes as f64 / 1048576.0));
             ui.label(format!("frames {}, device recoveries {}", stats.frames, stats.recoveries));
+            ui.label(format!("frames with a scene copy (transmission) {}", stats.scene_copies));
             if ui.button("simulate device loss").clicked() {
                 panel.simulate_device_loss = true;
             }

@@ -284,6 +284,9 @@ mod tests {
         assert_eq!(Property::SpecularColor.width(), Some(3));
         assert_eq!(Property::SheenColor.width(), Some(3));
         assert_eq!(Property::AttenuationColor.width(), Some(3));
-        assert_eq!(parse_pointer("/materials/2/extensions/KHR_materials_diffuse_transmission/diffuseTransmissionFactor"), None);
+        assert_eq!(
+            parse_pointer("/materials/2/extensions/KHR_materials_diffuse_transmission/diffuseTransmissionFactor"),
+            None
+        );
     }
 }

@@ -353,7 +353,8 @@ impl TonemapPass {
             let targets = [Some(HDR_FORMAT.into())];
             // The copy holds radiance: no curve, and the format stores linear values.
             let radiance = Display::Radiance.shader_id() as u8;
-            let copy = TonemapKey { curve: Tonemap::None.shader_id() as u8, display: radiance, background: background as u8 };
+            let copy =
+                TonemapKey { curve: Tonemap::None.shader_id() as u8, display: radiance, background: background as u8 };
             let constants = pipeline_constants(copy, HDR_FORMAT);
             let pipeline = variant.pipeline(device, ("fs_scene_copy", &targets), constants);
             self.copy_pipelines.insert(key, pipeline);
@@ -362,7 +363,12 @@ impl TonemapPass {
 
     /// Draws the resolved scene over its background in linear HDR into `target` (the scene copy
     /// transmissive surfaces read; call [`Self::prepare_scene_copy`] first).
-    pub fn record_scene_copy(&self, ctx: &PassContext<'_>, encoder: &mut wgpu::CommandEncoder, target: &wgpu::TextureView) {
+    pub fn record_scene_copy(
+        &self,
+        ctx: &PassContext<'_>,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &wgpu::TextureView,
+    ) {
         let Some((bind_group, multisampled)) = &self.bind_group else { return };
         let Some(pipeline) = self.copy_pipelines.get(&(*multisampled, self.copy_background)) else {
             log::error!("scene copy recorded before prepare_scene_copy; skipped");

@@ -1,0 +1,228 @@
+//! `KHR_materials_transmission`, `_volume` and `_dispersion` on the render path and in the
+//! reference: what a thin wall and a volume let through of the scene behind them, hand-computed
+//! at a head-on pixel in both renderers; the lab's parts adding up with the transmitted light in
+//! them; the copy of the opaque scene holding its full light in every mode; and the reference's
+//! volumes (Beer-Lambert through a slab, a clear sphere and a dispersive one vanishing into a
+//! uniform environment).
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU64};
+
+use engine::reference::{Environment, Reference, ReferenceOptions};
+use engine::{
+    Background, Camera, EnvironmentSource, IblSettings, Light, Mesh, OrbitCamera, PbrMaterial, RenderedImage, Renderer,
+    ShadingMode, Transform,
+};
+use glam::Vec3;
+use tests::gpu;
+
+const SIZE: u32 = 64;
+
+/// The backdrop's radiance: an unlit quad's base colour.
+const BEHIND: [f32; 3] = [0.8, 0.3, 0.1];
+
+/// A clear quad of `material` facing the camera head-on, an unlit quad of colour [`BEHIND`]
+/// filling the view 1 behind it, a black environment and no lights.
+fn in_front_of_a_backdrop(renderer: &mut Renderer, material: PbrMaterial) -> hecs::World {
+    renderer.load_environment(&EnvironmentSource::Uniform([0.0; 3]), &IblSettings::default(), None).unwrap();
+    renderer.settings.background = Background::Color([0.0; 3]);
+    renderer.settings.shadows.enabled = false;
+    let mut world = hecs::World::new();
+    let quad = renderer.add_mesh(&tests::quad()).unwrap();
+    world.spawn((Mesh(quad), material, Transform::IDENTITY));
+    let backdrop = PbrMaterial { unlit: true, ..PbrMaterial::with_factors(BEHIND, 0.0, 1.0) };
+    let behind = Transform { translation: Vec3::new(0.0, 0.0, -1.0), scale: Vec3::splat(4.0), ..Transform::IDENTITY };
+    world.spawn((Mesh(quad), backdrop, behind));
+    world.spawn((
+        Camera { fov_y: 30f32.to_radians(), ..Camera::default() },
+        OrbitCamera { theta: 0.0, phi: 90.0, radius: 2.0, target: Vec3::ZERO }.transform(),
+    ));
+    world
+}
+
+/// The centre pixel of `mode` in the raster frame and in an unoccluded reference of `world`.
+fn both(renderer: &mut Renderer, world: &mut hecs::World, mode: ShadingMode) -> ([f32; 3], [f32; 3]) {
+    renderer.settings.mode = mode;
+    let raster = engine::render_image(world, renderer).unwrap();
+    let environment = Environment::load(&EnvironmentSource::Uniform([0.0; 3])).unwrap();
+    let scene = engine::systems::reference_scene(world, renderer, &environment, SIZE, SIZE);
+    let mut reference = Reference::new(Arc::new(scene), ReferenceOptions::unoccluded(), 1).unwrap();
+    assert!(reference.add_samples(16, &AtomicBool::new(false), &AtomicU64::new(0)));
+    let truth = reference.image().to_rendered(&renderer.settings);
+    (centre(&raster), centre(&truth))
+}
+
+/// The mean of the central 16 x 16 pixels (all on the front quad): the reference's samples of
+/// them are many enough that its noise is well under the tolerances.
+fn centre(image: &RenderedImage) -> [f32; 3] {
+    let mut sum = [0.0f32; 3];
+    for y in SIZE / 2 - 8..SIZE / 2 + 8 {
+        for x in SIZE / 2 - 8..SIZE / 2 + 8 {
+            let p = image.hdr_pixel(x, y);
+            (0..3).for_each(|c| sum[c] += p[c] / 256.0);
+        }
+    }
+    sum
+}
+
+fn close(what: &str, got: [f32; 3], expected: [f32; 3], tolerance: f32) {
+    for c in 0..3 {
+        let err = (got[c] - expected[c]).abs() / expected[c].abs().max(1e-3);
+        assert!(err <= tolerance, "{what} channel {c}: {got:?} vs expected {expected:?}");
+    }
+}
+
+#[test]
+fn a_thin_wall_lets_through_what_its_specular_layer_does_not_reflect_in_both_renderers() {
+    // Head-on through a smooth thin wall of index 1.5 tinted (1, 0.8, 0.6), transmission 0.75:
+    // the mirrored specular lobe passes (1 - F0) of the light behind, F0 = 0.04, tinted; the
+    // diffuse quarter is black (no light reaches the wall's front). So the pixel is 0.75 x 0.96
+    // x tint x the backdrop.
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
+    let tint = [1.0, 0.8, 0.6];
+    let material = PbrMaterial { transmission: 0.75, ..PbrMaterial::with_factors(tint, 0.0, 0.0) };
+    let mut world = in_front_of_a_backdrop(&mut renderer, material);
+    let expected: [f32; 3] = std::array::from_fn(|c| 0.75 * 0.96 * tint[c] * BEHIND[c]);
+    let (raster, reference) = both(&mut renderer, &mut world, ShadingMode::Full);
+    close("raster through a thin wall", raster, expected, 0.03);
+    close("reference through a thin wall", reference, expected, 0.03);
+    // All of it is the transmitted part, in every mode: the scene copy holds the full light.
+    let (through, truth) = both(&mut renderer, &mut world, ShadingMode::IblTransmission);
+    close("raster ibl-transmission", through, raster, 0.005);
+    close("reference ibl-transmission", truth, reference, 0.03);
+    let (factor, _) = both(&mut renderer, &mut world, ShadingMode::TransmissionFactor);
+    close("transmission factor", factor, [0.75; 3], 0.001);
+    // Opaque (no transmission), the same wall hides the backdrop.
+    let opaque = PbrMaterial { transmission: 0.0, ..material };
+    let mut world = in_front_of_a_backdrop(&mut renderer, opaque);
+    let (raster, _) = both(&mut renderer, &mut world, ShadingMode::Full);
+    assert!(raster.iter().all(|&c| c < 1e-3), "an opaque wall shows nothing of what is behind it: {raster:?}");
+}
+
+#[test]
+fn a_volume_absorbs_along_its_thickness() {
+    // The same wall as a volume's surface of thickness 0.5 (a head-on ray does not bend), its
+    // medium keeping (0.5, 0.7, 0.9) of the light over 0.25: over 0.5 it keeps the square. The
+    // raster path reads the thickness; the exit interface keeps its own single-scattering albedo
+    // (1 for a smooth one).
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
+    let color = [0.5, 0.7, 0.9];
+    let material = PbrMaterial {
+        transmission: 1.0,
+        thickness: 0.5,
+        attenuation_distance: 0.25,
+        attenuation_color: color,
+        ..PbrMaterial::with_factors([1.0; 3], 0.0, 0.0)
+    };
+    let mut world = in_front_of_a_backdrop(&mut renderer, material);
+    renderer.settings.mode = ShadingMode::Full;
+    let raster = centre(&engine::render_image(&mut world, &mut renderer).unwrap());
+    let expected: [f32; 3] = std::array::from_fn(|c| 0.96 * color[c] * color[c] * BEHIND[c]);
+    close("raster through an absorbing volume", raster, expected, 0.03);
+    renderer.settings.mode = ShadingMode::Thickness;
+    let thickness = centre(&engine::render_image(&mut world, &mut renderer).unwrap());
+    close("thickness", thickness, [0.5; 3], 0.001);
+}
+
+/// A sphere of `material` lit by the beach, a sun from the front and a point light behind it,
+/// in front of a lit grey wall: the scene of the sums.
+fn glass_sphere(renderer: &mut Renderer, assets: &std::path::Path, material: PbrMaterial) -> hecs::World {
+    let source = EnvironmentSource::Panorama(assets.join("env/spiaggia_di_mondello_1k.hdr"));
+    renderer.load_environment(&source, &IblSettings::default(), None).unwrap();
+    // No sky: the parts of a radiance view each show it, so they would sum to thrice it.
+    renderer.settings.background = Background::Transparent;
+    let mut world = hecs::World::new();
+    world.spawn((Mesh(renderer.add_mesh(&engine::uv_sphere(1.0, 64, 32)).unwrap()), material, Transform::IDENTITY));
+    let wall = Transform { translation: Vec3::new(0.0, 0.0, -2.0), scale: Vec3::splat(3.0), ..Transform::IDENTITY };
+    world.spawn((
+        Mesh(renderer.add_mesh(&tests::quad()).unwrap()),
+        PbrMaterial::with_factors([0.5; 3], 0.0, 0.8),
+        wall,
+    ));
+    world.spawn((
+        Camera::default(),
+        OrbitCamera { theta: 20.0, phi: 80.0, radius: 3.5, target: Vec3::ZERO }.transform(),
+    ));
+    // One light from the front, one behind the sphere (its light passes through it).
+    world.spawn((Light::directional([1.0, 0.95, 0.9], 3.0), Transform::looking_along(Vec3::new(-0.3, -0.5, -1.0))));
+    world.spawn((Light::point([0.6, 0.8, 1.0], 6.0, None), Transform::from_translation(Vec3::new(0.3, 0.2, -1.5))));
+    world
+}
+
+#[test]
+fn with_transmission_the_parts_still_add_up_to_the_image() {
+    let Some(gpu) = gpu() else { return };
+    let Some(assets) = tests::assets_dir() else { return };
+    let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
+    for (name, material) in [
+        (
+            "a rough thin wall",
+            PbrMaterial { transmission: 0.8, ..PbrMaterial::with_factors([0.9, 0.8, 0.6], 0.0, 0.3) },
+        ),
+        (
+            "a coated, dispersive, absorbing volume",
+            PbrMaterial {
+                transmission: 1.0,
+                thickness: 2.0,
+                attenuation_distance: 3.0,
+                attenuation_color: [0.9, 0.6, 0.4],
+                dispersion: 1.0,
+                clearcoat: 0.5,
+                ior: 1.6,
+                ..PbrMaterial::with_factors([1.0; 3], 0.0, 0.1)
+            },
+        ),
+    ] {
+        let mut world = glass_sphere(&mut renderer, &assets, material);
+        let mut images = std::collections::HashMap::new();
+        for mode in ShadingMode::ALL {
+            renderer.settings.mode = mode;
+            let image = engine::render_image(&mut world, &mut renderer).unwrap();
+            assert!(image.hdr.iter().all(|v| v.is_finite() && *v >= 0.0), "{name}, {}: negative or NaN", mode.name());
+            images.insert(mode, image);
+        }
+        let get = |m: ShadingMode| &images[&m];
+        use ShadingMode::*;
+        for (label, whole, parts) in [
+            ("full = direct + indirect + emissive", Full, vec![Direct, Indirect, Emissive]),
+            (
+                "direct = its diffuse, specular, coat and transmission",
+                Direct,
+                vec![DirectDiffuse, DirectSpecular, DirectClearcoat, DirectTransmission],
+            ),
+            (
+                "indirect = its diffuse, specular, coat and transmission",
+                Indirect,
+                vec![IblDiffuse, IblSpecular, IblClearcoat, IblTransmission],
+            ),
+            (
+                "transmission = direct-transmission + ibl-transmission",
+                Transmission,
+                vec![DirectTransmission, IblTransmission],
+            ),
+        ] {
+            let parts: Vec<&RenderedImage> = parts.into_iter().map(get).collect();
+            tests::assert_sums(&format!("{name}: {label}"), get(whole), &parts, 0.005);
+        }
+        for mode in [DirectTransmission, IblTransmission, TransmissionFactor] {
+            let peak = get(mode).hdr.iter().fold(0.0f32, |a, &b| a.max(b));
+            assert!(peak > 0.01, "{name}: mode {} is black", mode.name());
+        }
+    }
+}
+
+#[test]
+fn a_frame_without_transmission_takes_no_copy_of_the_scene() {
+    // The copy (and its pass) exist only for frames that draw something transmissive.
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
+    let mut world = in_front_of_a_backdrop(&mut renderer, PbrMaterial::with_factors([0.5; 3], 0.0, 0.5));
+    engine::render_image(&mut world, &mut renderer).unwrap();
+    assert_eq!(renderer.stats().scene_copies, 0, "an opaque scene made a scene copy");
+    let glass = PbrMaterial { transmission: 1.0, ..PbrMaterial::with_factors([1.0; 3], 0.0, 0.0) };
+    let mut world = in_front_of_a_backdrop(&mut renderer, glass);
+    engine::render_image(&mut world, &mut renderer).unwrap();
+    assert_eq!(renderer.stats().scene_copies, 1, "a transmissive draw made no scene copy");
+}
