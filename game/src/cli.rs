@@ -293,8 +293,8 @@ pub struct SceneArgs {
     /// grey metal spheres under a thin film of index 1.3: iridescence factor 0 to 1 by row, film
     /// thickness 100 to 1000 nm by column), `sheen-grid` (7x7 spheres of a rough dark red
     /// dielectric under a white sheen: its intensity 0 to 1 by row, its roughness 0 to 1 by
-    /// column), `transmission-grid` (7x7 spheres of amber glass, each a volume, in front of a
-    /// checkered wall: index of refraction 1 to 2 by row, roughness 0 to 1 by column), `glass`
+    /// column), `transmission-grid` (7x7 turned panes of amber glass, each a volume, in front
+    /// of a checkered wall: index of refraction 1.1 to 2 by row, roughness 0 to 1 by column), `glass`
     /// (a clear glass sphere of index 1.5, a volume: the reference refracts through both its
     /// sides, the raster path reads the scene behind it at the refracted ray's exit), `tentacle` (a tube skinned to a chain of
     /// joints, with a morph target and three clips: `sway`, `curl` and `glow`) or a glTF 2.0 file (.gltf or .glb). Every

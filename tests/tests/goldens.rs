@@ -255,3 +255,8 @@ fn golden_iridescence_grid() {
 fn golden_sheen_grid() {
     extension_grid_golden("sheen-grid", engine::FigureSource::SheenGrid);
 }
+
+#[test]
+fn golden_transmission_grid() {
+    extension_grid_golden("transmission-grid", engine::FigureSource::TransmissionGrid);
+}

@@ -31,7 +31,8 @@ use super::thin_wall;
 use crate::modes::{Display, ShadingMode};
 use crate::settings::Background;
 
-/// Surfaces a [`Transport::Unoccluded`] path may pass through (transmission) on its way.
+/// Events a [`Transport::Unoccluded`] path may have past the first surface's (transmission
+/// through a surface, scattering inside a volume).
 pub const MAX_CROSSINGS: u32 = 16;
 
 /// Bounces after which Russian roulette may end a path.
@@ -47,7 +48,8 @@ pub enum Transport {
     /// The raster path's model: light at the first surface only, from the punctual lights and
     /// the environment, nothing occluded, the material's occlusion texture applied to the
     /// environment's light; light transmitted through a surface comes from the surface behind
-    /// it (at most [`MAX_CROSSINGS`] of them), as the raster path's scene copy holds it.
+    /// it, and light inside a volume is followed until it leaves (at most [`MAX_CROSSINGS`]
+    /// such events), as the raster path's scene copy holds what is behind.
     Unoccluded,
     /// Paths of up to `bounces` scattering events, every light behind a shadow ray (the
     /// material's occlusion texture is then not applied: the rays are the occlusion). One bounce
@@ -418,6 +420,8 @@ impl Tracer<'_> {
         // alone (a one-sample estimate of the three: unbiased per channel).
         let mut channel: Option<usize> = None;
         let mut crossings = 0;
+        // Inside a volume: entered through its surface and not yet left.
+        let mut inside = false;
         let mut spectral = DVec3::ONE;
         loop {
             let s = &surface;
@@ -469,18 +473,21 @@ impl Tracer<'_> {
             let Some(sample) = bsdf.sample(rng) else { return parts };
             // Where the sample leads: the environment (with its MIS weight) or the next surface.
             let origin = offset(s, sample.l);
-            // The raster model sees through a transmissive surface to what lies behind.
-            let crossed = !self.transport.occlusion() && s.face_normal.dot(sample.l) < 0.0 && crossings < MAX_CROSSINGS;
+            // Into a volume through its surface, or out of it.
+            let through = s.face_normal.dot(sample.l) < 0.0;
+            if s.volume && through {
+                inside = s.outward_normal.dot(sample.l) < 0.0;
+                absorption = if inside { s.absorption } else { DVec3::ZERO };
+            }
+            // The raster model sees through a transmissive surface to what lies behind, and
+            // follows the light inside a volume until it leaves.
+            let crossed = !self.transport.occlusion() && (through || inside) && crossings < MAX_CROSSINGS;
             let hit = if self.transport.occlusion() || crossed {
                 counts.rays += 1;
                 scene.trace(origin, sample.l.as_vec3(), false, self.blend_u)
             } else {
                 None
             };
-            // Into a volume through its surface, or out of it.
-            if s.volume && s.face_normal.dot(sample.l) < 0.0 {
-                absorption = if s.outward_normal.dot(sample.l) < 0.0 { s.absorption } else { DVec3::ZERO };
-            }
             let Some(hit) = hit else {
                 // A path inside an absorbing volume that escapes it (an open mesh) is absorbed.
                 if absorption != DVec3::ZERO {

@@ -42,7 +42,7 @@ pub enum FigureSource {
     /// The built-in sheen grid ([`Sweep::Sheen`]): sheen colour by row, sheen roughness by column.
     SheenGrid,
     /// The built-in transmission grid ([`Sweep::Transmission`]): index of refraction by row,
-    /// roughness by column, of glass spheres in front of a checkered wall.
+    /// roughness by column, of glass panes in front of a checkered wall.
     TransmissionGrid,
     /// The built-in glass sphere ([`super::prefab::glass_material`]: clear, smooth, index 1.5,
     /// a volume). The reference renderer refracts through both its sides; the raster path sees

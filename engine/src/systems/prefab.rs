@@ -4,10 +4,11 @@
 
 use std::sync::Arc;
 
-use glam::{Mat4, Vec3};
+use glam::{Mat4, Quat, Vec3};
 
 use crate::animation::{AnimationClip, AnimationPlayer, AnimationTargets};
-use crate::assets::shapes::{checkerboard, uv_sphere};
+use crate::assets::MeshData;
+use crate::assets::shapes::{checkerboard, cube, uv_sphere};
 use crate::ecs::{
     Camera, Deform, Light, MaterialVariants, Mesh, MeshHandle, MorphWeights, Name, Parent, PbrMaterial, Skin,
     TextureHandle, Transform,
@@ -245,7 +246,18 @@ pub fn glass_material() -> PbrMaterial {
     PbrMaterial { transmission: 1.0, ior: 1.5, thickness: 2.0, ..PbrMaterial::with_factors([1.0; 3], 0.0, 0.0) }
 }
 
-/// Width of the transmission grid's checkered wall, and how far behind the spheres' centres it
+/// The transmission grid's pane: a box 1.8 wide and high, [`PANE_THICKNESS`] thick, centred.
+pub fn glass_pane() -> MeshData {
+    let mut pane = cube(1.0);
+    let size = Vec3::new(1.8, 1.8, PANE_THICKNESS);
+    pane.vertices.iter_mut().for_each(|v| v.position = (Vec3::from(v.position) * size).into());
+    pane
+}
+
+/// Thickness of the transmission grid's panes ([`glass_pane`]), their volume's.
+pub const PANE_THICKNESS: f32 = 0.4;
+
+/// Width of the transmission grid's checkered wall, and how far behind the grid's centre it
 /// stands.
 const BACKDROP_SIZE: f32 = 40.0;
 const BACKDROP_DEPTH: f32 = 4.0;
@@ -285,10 +297,11 @@ pub enum Sweep {
     /// roughness by column, over a rough dark red dielectric (roughness 0.8), as velvet.
     Sheen,
     /// `KHR_materials_transmission` and `KHR_materials_volume`: the index of refraction by row
-    /// (1 to 2), the roughness by column, of clear spheres that each bound a volume (thickness
-    /// 2, their diameter) of an amber glass (attenuation colour (0.95, 0.75, 0.5) at distance
-    /// 0.2, a world distance: fitted into the unit sphere, a sphere is about 0.17 across), in
-    /// front of a checkered wall that shows their refraction and blur.
+    /// (1.1 to 2), the roughness by column, of panes of amber glass, each a volume ([`glass_pane`]:
+    /// its thickness [`PANE_THICKNESS`] the material's; attenuation colour (0.95, 0.75, 0.5) at
+    /// distance 0.05, a world distance: fitted into the unit sphere, a pane is about 0.033
+    /// thick), turned 35 degrees about the vertical so that they shift what is behind them by
+    /// their index, in front of an unlit checkered wall that shows their refraction and blur.
     Transmission,
 }
 
@@ -340,7 +353,7 @@ impl Sweep {
         let step = |i: usize| i as f32 / (GRID_SIZE - 1) as f32;
         match self {
             Sweep::MetallicRoughness | Sweep::Clearcoat | Sweep::Sheen => (step(row), step(column)),
-            Sweep::Transmission => (1.0 + step(row), step(column)),
+            Sweep::Transmission => (1.1 + 0.9 * step(row), step(column)),
             Sweep::Specular => (step(row), 1.0 + 1.5 * step(column)),
             Sweep::Anisotropy => (step(row), 180.0 * step(column)),
             Sweep::Iridescence => (step(row), 100.0 + 900.0 * step(column)),
@@ -374,9 +387,9 @@ impl Sweep {
             Sweep::Transmission => PbrMaterial {
                 transmission: 1.0,
                 ior: a,
-                thickness: 2.0,
+                thickness: PANE_THICKNESS,
                 attenuation_color: [0.95, 0.75, 0.5],
-                attenuation_distance: 0.2,
+                attenuation_distance: 0.05,
                 ..PbrMaterial::with_factors(base_color, 0.0, b)
             },
         }
@@ -393,8 +406,9 @@ pub fn grid_prefab(renderer: &mut Renderer, base_color: [f32; 3]) -> Result<Pref
 /// `base_color`; one shared mesh. Labelled: each row's value on its left, each column's above
 /// it, and the two axes' names.
 pub fn sweep_prefab(renderer: &mut Renderer, sweep: Sweep, base_color: [f32; 3]) -> Result<Prefab> {
-    let data = uv_sphere(1.0, 64, 32);
+    let data = if sweep == Sweep::Transmission { glass_pane() } else { uv_sphere(1.0, 64, 32) };
     let mesh = renderer.add_mesh(&data)?;
+    let turn = if sweep == Sweep::Transmission { Quat::from_rotation_y(35f32.to_radians()) } else { Quat::IDENTITY };
     let half = (GRID_SIZE - 1) as f32 * GRID_SPACING * 0.5;
     let at = |row: usize, column: usize| {
         Vec3::new(column as f32 * GRID_SPACING - half, half - row as f32 * GRID_SPACING, 0.0)
@@ -408,7 +422,7 @@ pub fn sweep_prefab(renderer: &mut Renderer, sweep: Sweep, base_color: [f32; 3])
             nodes.push(PrefabNode {
                 name: Some(format!("{row_axis} {a:.2}, {column_axis} {b:.2}")),
                 draw: Some((mesh, sweep.material(row, column, base_color))),
-                ..PrefabNode::empty(None, Transform::from_translation(at(row, column)))
+                ..PrefabNode::empty(None, Transform { rotation: turn, ..Transform::from_translation(at(row, column)) })
             });
         }
         labels.push((at(row, 0) - Vec3::new(GRID_SPACING * 0.7, 0.0, 0.0), format!("{:.2}", sweep.values(row, 0).0)));
@@ -425,11 +439,14 @@ pub fn sweep_prefab(renderer: &mut Renderer, sweep: Sweep, base_color: [f32; 3])
     let mut meshes = vec![mesh];
     if sweep == Sweep::Transmission {
         // The wall behind (the figure's bounds stay the grid's, which the camera frames).
+        // Unlit (its colour is its radiance), so that both renderers show it exactly and what
+        // differs through the glass is the glass's doing.
         let wall = renderer.add_mesh(&checkerboard(BACKDROP_SIZE, 32, [0.8; 3], [0.05; 3]))?;
         meshes.push(wall);
+        let unlit = PbrMaterial { unlit: true, ..PbrMaterial::with_factors([1.0; 3], 0.0, 1.0) };
         nodes.push(PrefabNode {
             name: Some("checkered wall".into()),
-            draw: Some((wall, PbrMaterial::with_factors([1.0; 3], 0.0, 1.0))),
+            draw: Some((wall, unlit)),
             ..PrefabNode::empty(None, Transform::from_translation(Vec3::new(0.0, 0.0, -BACKDROP_DEPTH)))
         });
     }
