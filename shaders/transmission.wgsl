@@ -108,9 +108,10 @@ fn transmitted_scene(s: Surface) -> vec3<f32> {
 
 // The environment's share (the light from the scene copy) and the diffuse lobes' shrinking:
 // the transmitted part of the base takes the place of as much of the diffuse. What passes is
-// the BTDF's single-scattering albedo, as the reference's microfacet interfaces have it: for a
-// thin wall the mirrored specular lobe's, E_ss - (F0 A + F90 B) (E_ss = A + B from the split-sum
-// LUT); a volume's exit interface keeps its E_ss once more (taken at the entry's angle).
+// the BTDF's single-scattering albedo, as the reference's microfacet interfaces have it: the
+// mirrored specular lobe's, E_ss - (F0 A + F90 B) (E_ss = A + B from the split-sum LUT). A
+// volume's exit interface takes nothing more: what its single scattering loses, the light's
+// bounces inside the volume mostly return (measured against the reference: docs/fidelity.md).
 fn transmission_lighting(s: Surface, lit: Lighting) -> Lighting {
     var out = lit;
     let t = s.transmission;
@@ -120,9 +121,6 @@ fn transmission_lighting(s: Surface, lit: Lighting) -> Lighting {
     var passes = vec3<f32>(e_ss) - (s.reflect.f0 * lut.r + s.reflect.f90 * lut.g);
     if (IRIDESCENCE) {
         passes = mix(passes, vec3<f32>(e_ss) - s.reflect.film * e_ss, s.reflect.film_weight);
-    }
-    if (s.thickness > 0.0) {
-        passes = passes * e_ss;
     }
     let weight = t * (1.0 - s.metallic);
     out.ibl_transmission = max(passes, vec3<f32>(0.0)) * s.base_color.rgb * transmitted_scene(s) * weight;

@@ -92,7 +92,7 @@ modes! {
     IblSheen = 44, "ibl-sheen", Light, Radiance, "the sheen under the environment, sheen colour x Charlie-prefiltered x E_sheen(N.V) x occlusion";
     Transmission = 48, "transmission", Light, Radiance, "the light through the surface (direct-transmission + ibl-transmission)";
     DirectTransmission = 49, "direct-transmission", Light, Radiance, "punctual lights behind the surface through it, transmission x (1 - F) x base x D x V at the mirrored direction x E x |N.L|, absorbed in a volume";
-    IblTransmission = 50, "ibl-transmission", Light, Radiance, "the scene behind, seen through (whatever lights it): transmission x (A + B - split-sum, a volume's x (A + B) again) x base x the opaque scene at the refracted ray's exit (blurred by roughness), absorbed in a volume";
+    IblTransmission = 50, "ibl-transmission", Light, Radiance, "the scene behind, seen through (whatever lights it): transmission x (A + B - split-sum) x base x the opaque scene at the refracted ray's exit (blurred by roughness), absorbed in a volume";
     Distribution = 8, "d", Term, Radiance, "GGX normal distribution D of the first light (unbounded: tone-mapped)";
     Geometry = 9, "g", Term, Raw, "masking-shadowing G = V x 4 N.L N.V of the first light, in [0, 1]";
     Fresnel = 10, "f", Term, Raw, "Schlick Fresnel F of the first light, at V.H";
