@@ -1,7 +1,8 @@
 //! How far the raster path is from the reference renderer on the same scene: the 7x7 sphere grid
 //! under two panoramas, DamagedHelmet under one and the material extensions' grids (clear coat;
-//! specular and IOR; anisotropy; iridescence) under the beach, small images, each asserting mean FLIP <= 0.05
-//! (the anisotropy grid: its measured 0.074, bounded at 0.085) and printing its numbers. The raster side has multiple-scattering compensation off:
+//! specular and IOR; anisotropy; iridescence; sheen; transmission) under the beach, small images,
+//! each asserting mean FLIP <= 0.05 (the anisotropy grid: its measured 0.074, bounded at 0.085;
+//! the transmission grid: its measured 0.123, bounded at 0.135) and printing its numbers. The raster side has multiple-scattering compensation off:
 //! the reference computes single scattering, which is what the split sum approximates (the
 //! compensation adds energy on purpose; docs/fidelity.md measures it too). The background is a
 //! uniform grey, so the threshold measures the figure's shading under the panorama's light; the
@@ -18,6 +19,9 @@ use glam::Vec3;
 use tests::{assets_dir, gpu, scratch_dir};
 
 const SIZE: u32 = 160;
+/// The transmission grid's bound: its measured mean FLIP at this size and sample count (0.123),
+/// and a margin.
+const TRANSMISSION_BOUND: f32 = 0.135;
 
 /// Mean FLIP of the raster frame against a `spp`-sample reference of `figure` under `panorama`.
 fn fidelity(name: &str, figure: FigureSource, panorama: &str, spp: u32) -> Option<f32> {
@@ -123,5 +127,19 @@ fn sheen_grid_is_close_to_the_reference() {
     // albedo scaling the view's alone (docs/fidelity.md, "Sheen").
     if let Some(flip) = fidelity("sheen-grid", FigureSource::SheenGrid, "spiaggia_di_mondello_1k.hdr", 64) {
         assert!(flip <= 0.05, "mean FLIP {flip}");
+    }
+}
+
+#[test]
+fn transmission_grid_stays_within_its_measured_error() {
+    // Not yet the 0.08: through the panes the raster path reads the opaque scene's copy
+    // at the refracted ray's exit, blurred by a mip as rough as the glass, where the reference
+    // follows the light through both interfaces and its bounces inside (docs/fidelity.md,
+    // "Transmission and volume"). This bounds it where it is measured, so that it can only
+    // improve.
+    if let Some(flip) =
+        fidelity("transmission-grid", FigureSource::TransmissionGrid, "spiaggia_di_mondello_1k.hdr", 64)
+    {
+        assert!(flip <= TRANSMISSION_BOUND, "mean FLIP {flip}");
     }
 }
