@@ -23,7 +23,7 @@ band() { # mean FLIP of a vertical (v) or horizontal (h) band i of 7 over the gr
 echo "| scene | mode | mean FLIP | p99 FLIP | RMSE |"
 echo "|---|---|---|---|---|"
 # SCENES="MODEL PANORAMA;..." measures only those (the built-in figures by name).
-default_scenes="grid spiaggia_di_mondello_1k.hdr;grid chinese_garden_1k.hdr;$assets/models/DamagedHelmet/glTF/DamagedHelmet.gltf spiaggia_di_mondello_1k.hdr;clearcoat-grid spiaggia_di_mondello_1k.hdr;specular-grid spiaggia_di_mondello_1k.hdr;anisotropy-grid spiaggia_di_mondello_1k.hdr;iridescence-grid spiaggia_di_mondello_1k.hdr;sheen-grid spiaggia_di_mondello_1k.hdr"
+default_scenes="grid spiaggia_di_mondello_1k.hdr;grid chinese_garden_1k.hdr;$assets/models/DamagedHelmet/glTF/DamagedHelmet.gltf spiaggia_di_mondello_1k.hdr;clearcoat-grid spiaggia_di_mondello_1k.hdr;specular-grid spiaggia_di_mondello_1k.hdr;anisotropy-grid spiaggia_di_mondello_1k.hdr;iridescence-grid spiaggia_di_mondello_1k.hdr;sheen-grid spiaggia_di_mondello_1k.hdr;transmission-grid spiaggia_di_mondello_1k.hdr"
 IFS=';' read -ra scenes <<< "${SCENES:-$default_scenes}"
 for scene in "${scenes[@]}"; do
   set -- $scene
@@ -32,11 +32,12 @@ for scene in "${scenes[@]}"; do
   modes="full direct indirect"
   [[ $model == clearcoat-grid ]] && modes+=" clearcoat"
   [[ $model == sheen-grid ]] && modes+=" sheen direct-sheen ibl-sheen"
+  [[ $model == transmission-grid ]] && modes+=" transmission direct-transmission ibl-transmission"
   for mode in $modes; do
     for ms in off on; do
       flag=--no-multiscatter; [[ $ms == on ]] && flag=
       args=(--model "$model" --env "$env" --width $size --height $size --mode $mode --background 0.2,0.2,0.2 $flag)
-      [[ $ms == on && ( $mode == direct || $mode == clearcoat || $mode == *sheen ) ]] && continue
+      [[ $ms == on && ( $mode == direct || $mode == clearcoat || $mode == *sheen || $mode == *transmission ) ]] && continue
       # No shadows on the raster side: the unoccluded model has none (fidelity-shadows.sh
       # measures them).
       $game render --out "$out/$name-$mode-$ms.exr" "${args[@]}" --no-shadows >/dev/null
@@ -44,7 +45,7 @@ for scene in "${scenes[@]}"; do
       [[ -f $out/$name-$mode-$ms-ref.exr ]] || $game reference --quiet --unoccluded --spp "$spp" --out "$out/$name-$mode-$ms-ref.exr" "${args[@]}" >/dev/null
       json=$($game compare "$out/$name-$mode-$ms-ref.exr" "$out/$name-$mode-$ms.exr" --diff "$out/$name-$mode-$ms-flip.png")
       read -r mean p99 rmse < <(python3 -c "import json,sys; d=json.loads(sys.argv[1]); print(f\"{d['mean_flip']:.4f} {d['p99_flip']:.4f} {d['rmse']:.4f}\")" "$json")
-      label=$mode; [[ $mode != direct && $mode != clearcoat && $mode != *sheen ]] && label="$mode (multiscatter $ms)"
+      label=$mode; [[ $mode != direct && $mode != clearcoat && $mode != *sheen && $mode != *transmission ]] && label="$mode (multiscatter $ms)"
       echo "| $name | $label | $mean | $p99 | $rmse |"
     done
   done
@@ -55,7 +56,7 @@ echo
 for grid in "grid-spiaggia roughness metallic" "grid-chinese roughness metallic" \
   "clearcoat-grid-spiaggia coat-roughness coat" "specular-grid-spiaggia ior specular" \
   "anisotropy-grid-spiaggia rotation anisotropy" "iridescence-grid-spiaggia thickness iridescence" \
-  "sheen-grid-spiaggia sheen-roughness sheen"; do
+  "sheen-grid-spiaggia sheen-roughness sheen" "transmission-grid-spiaggia roughness ior"; do
   set -- $grid
   name=$1 across=$2 down=$3
   [[ -f $out/$name-full-off-flip.png ]] || continue

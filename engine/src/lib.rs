@@ -50,8 +50,9 @@
 //! scaled into the unit sphere, with an LRU cache of uploaded figures within a byte budget.
 //!
 //! A [`PbrMaterial`] is the glTF metallic-roughness material with the extensions this engine
-//! renders (`KHR_materials_ior`, `_specular`, `_clearcoat`, `_anisotropy`, emissive strength,
-//! unlit, texture transforms; `_pbrSpecularGlossiness` converted on load), shaded alike by the
+//! renders (`KHR_materials_ior`, `_specular`, `_clearcoat`, `_anisotropy`, `_iridescence`,
+//! `_sheen`, `_transmission`, `_volume`, `_dispersion`, emissive strength, unlit, texture
+//! transforms; `_pbrSpecularGlossiness` converted on load), shaded alike by the
 //! raster path and the reference renderer; `KHR_materials_variants` gives a drawn entity its
 //! [`MaterialVariants`], which [`systems::select_variant`] switches between.
 //!

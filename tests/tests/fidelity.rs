@@ -137,8 +137,7 @@ fn transmission_grid_stays_within_its_measured_error() {
     // follows the light through both interfaces and its bounces inside (docs/fidelity.md,
     // "Transmission and volume"). This bounds it where it is measured, so that it can only
     // improve.
-    if let Some(flip) =
-        fidelity("transmission-grid", FigureSource::TransmissionGrid, "spiaggia_di_mondello_1k.hdr", 64)
+    if let Some(flip) = fidelity("transmission-grid", FigureSource::TransmissionGrid, "spiaggia_di_mondello_1k.hdr", 64)
     {
         assert!(flip <= TRANSMISSION_BOUND, "mean FLIP {flip}");
     }

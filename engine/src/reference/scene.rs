@@ -524,7 +524,7 @@ impl ReferenceScene {
 /// through distance d keeps attenuation_color^(d / attenuation_distance) = exp(-sigma d).
 fn absorption(m: &PbrMaterial) -> DVec3 {
     let d = m.attenuation_distance as f64;
-    if !m.has_volume() || !(d > 0.0 && d.is_finite()) {
+    if !(m.has_volume() && d > 0.0 && d.is_finite()) {
         return DVec3::ZERO;
     }
     Vec3::from(m.attenuation_color).as_dvec3().clamp(DVec3::splat(1e-9), DVec3::ONE).map(|c| -c.ln() / d)

@@ -97,13 +97,12 @@ impl OcclusionRead {
     /// occlusion slot's bit traded for [`OCCLUSION_IN_METALLIC_ROUGHNESS`] where it is shared.
     fn variant_flags(self, m: &PbrMaterial) -> u32 {
         let flags = texture_flags(m);
-        let flags = match self {
+        match self {
             Self::Own => flags,
             Self::SameTexture | Self::Packed(..) => {
                 (flags & !(1 << TEXTURE_SLOT_OCCLUSION)) | OCCLUSION_IN_METALLIC_ROUGHNESS
             }
-        };
-        flags
+        }
     }
 }
 
@@ -368,7 +367,7 @@ impl MaterialCache {
             occlusion = OcclusionRead::Own;
         }
         let variant = MaterialVariant::of(material, occlusion, self.slot_budget);
-        let slots = u32::from(variant.textures) & SLOT_BITS;
+        let slots = variant.textures & SLOT_BITS;
         let binding = SlotBinding { slot: id, material, occlusion, slots };
         let (bind_group, shadow_bind_group) = self.create_bind_groups(device, layouts, textures, binding);
         self.write(queue, id, material);
@@ -491,7 +490,7 @@ impl MaterialCache {
                 else {
                     continue;
                 };
-                let slots = u32::from(variant.textures) & SLOT_BITS;
+                let slots = variant.textures & SLOT_BITS;
                 let binding = SlotBinding { slot: id, material: &material, occlusion, slots };
                 let groups = self.create_bind_groups(device, layouts, textures, binding);
                 self.write(queue, id, &material);

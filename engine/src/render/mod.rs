@@ -1,8 +1,8 @@
 //! The renderer, in two halves as rend3 splits its renderer (data managers) from its routines:
 //! the [`GpuScene`] the systems upload into (mesh, texture and material caches, the instance
 //! table, lights, the environment) and the frame's passes that read it (`frame::FramePasses`:
-//! targets, the PBR, tonemap and UI passes, the probe, timing). What a frame does, in order, is
-//! [`graph::render_frame`]. [`Renderer`] is the small facade apps hold: it owns both halves and
+//! targets, the shadow, PBR, scene-copy (transmission), tonemap and UI passes, the probe,
+//! timing). What a frame does, in order, is [`graph::render_frame`]. [`Renderer`] is the small facade apps hold: it owns both halves and
 //! the settings, and its methods forward to them.
 
 pub mod bindings;

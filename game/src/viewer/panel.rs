@@ -539,6 +539,21 @@ fn material_editor(ui: &mut egui::Ui, edit: &mut MaterialEdit) {
         ui.label("sheen colour");
     });
     ui.add(slider(&mut m.sheen_roughness, 0.0..=1.0).text("sheen roughness"));
+    ui.label(egui::RichText::new("KHR_materials_transmission, _volume, _dispersion").weak().size(10.0));
+    ui.add(slider(&mut m.transmission, 0.0..=1.0).text("transmission"));
+    ui.add(slider(&mut m.thickness, 0.0..=4.0).text("thickness (0: thin-walled)"));
+    let mut absorbs = m.attenuation_distance.is_finite();
+    if ui.checkbox(&mut absorbs, "the volume absorbs").changed() {
+        m.attenuation_distance = if absorbs { 1.0 } else { f32::INFINITY };
+    }
+    if absorbs {
+        ui.add(slider(&mut m.attenuation_distance, 0.001..=10.0).logarithmic(true).text("attenuation distance"));
+        ui.horizontal(|ui| {
+            ui.color_edit_button_rgb(&mut m.attenuation_color);
+            ui.label("attenuation colour");
+        });
+    }
+    ui.add(slider(&mut m.dispersion, 0.0..=5.0).text("dispersion (20 / Abbe number)"));
     if ui.add_enabled(*m != edit.original, egui::Button::new("reset to the file's values")).clicked() {
         *m = edit.original;
     }
@@ -561,10 +576,12 @@ fn probe_table(ui: &mut egui::Ui, probe: &engine::Probe, what: Option<&str>) {
             ShadingMode::DirectSpecular,
             ShadingMode::DirectClearcoat,
             ShadingMode::DirectSheen,
+            ShadingMode::DirectTransmission,
             ShadingMode::IblDiffuse,
             ShadingMode::IblSpecular,
             ShadingMode::IblClearcoat,
             ShadingMode::IblSheen,
+            ShadingMode::IblTransmission,
             ShadingMode::Emissive,
         ]
         .iter()
@@ -589,8 +606,9 @@ fn probe_table(ui: &mut egui::Ui, probe: &engine::Probe, what: Option<&str>) {
             ui.label(mono(format!("{v:8.4}")));
             ui.end_row();
         }
-        ui.label(mono("sum of the lobes".into()))
-            .on_hover_text("direct and ibl diffuse, specular, clear coat and sheen, plus emissive: equals full");
+        ui.label(mono("sum of the lobes".into())).on_hover_text(
+            "direct and ibl diffuse, specular, clear coat, sheen and transmission, plus emissive: equals full",
+        );
         ui.label(mono(format!("{:8.4} {:8.4} {:8.4}", sum[0], sum[1], sum[2])));
         ui.end_row();
     });
