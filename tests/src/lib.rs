@@ -185,3 +185,25 @@ pub fn assert_sums(
     assert!(worst.0 <= tolerance, "{label}: {:.3}% at {}", worst.0 * 100.0, worst.1);
     pixels.len()
 }
+
+/// `world` rendered in every shading mode, each checked to hold no negative or undefined value
+/// (`what` names the scene in a failure): what the modes' sums are checked on.
+pub fn every_mode(
+    world: &mut hecs::World,
+    renderer: &mut engine::Renderer,
+    what: &str,
+) -> std::collections::HashMap<engine::ShadingMode, engine::RenderedImage> {
+    let mut images = std::collections::HashMap::new();
+    for mode in engine::ShadingMode::ALL {
+        renderer.settings.mode = mode;
+        let image =
+            engine::render_image(world, renderer).unwrap_or_else(|e| panic!("{what}, mode {}: {e}", mode.name()));
+        assert!(
+            image.hdr.iter().all(|v| v.is_finite() && *v >= 0.0),
+            "{what}, mode {}: a negative or NaN value",
+            mode.name()
+        );
+        images.insert(mode, image);
+    }
+    images
+}

@@ -177,13 +177,7 @@ fn with_a_coat_a_film_and_a_sheen_the_parts_still_add_up_to_the_image() {
     let Some(assets) = tests::assets_dir() else { return };
     let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
     let mut world = coated_sphere(&mut renderer, &assets);
-    let mut images = std::collections::HashMap::new();
-    for mode in ShadingMode::ALL {
-        renderer.settings.mode = mode;
-        let image = engine::render_image(&mut world, &mut renderer).unwrap();
-        assert!(image.hdr.iter().all(|v| v.is_finite() && *v >= 0.0), "mode {}: a negative or NaN value", mode.name());
-        images.insert(mode, image);
-    }
+    let images = tests::every_mode(&mut world, &mut renderer, "the coated sphere");
     let get = |m: ShadingMode| &images[&m];
     use ShadingMode::*;
     for (label, whole, parts) in [

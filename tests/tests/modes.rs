@@ -48,15 +48,8 @@ fn every_mode_renders_and_the_parts_add_up_to_the_image() {
     let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
     let mut world = helmet_scene(&mut renderer, &assets);
 
-    let mut images = std::collections::HashMap::new();
-    for mode in ShadingMode::ALL {
-        renderer.settings.mode = mode;
-        let image =
-            engine::render_image(&mut world, &mut renderer).unwrap_or_else(|e| panic!("mode {}: {e}", mode.name()));
-        // Nothing a mode shows is negative or undefined.
-        assert!(image.hdr.iter().all(|v| v.is_finite() && *v >= 0.0), "mode {}: a negative or NaN value", mode.name());
-        images.insert(mode, image);
-    }
+    // Nothing a mode shows is negative or undefined.
+    let images = tests::every_mode(&mut world, &mut renderer, "the helmet");
     let get = |m: ShadingMode| &images[&m];
     use ShadingMode::*;
     let n = assert_sums(

@@ -175,13 +175,7 @@ fn with_transmission_the_parts_still_add_up_to_the_image() {
         ),
     ] {
         let mut world = glass_sphere(&mut renderer, &assets, material);
-        let mut images = std::collections::HashMap::new();
-        for mode in ShadingMode::ALL {
-            renderer.settings.mode = mode;
-            let image = engine::render_image(&mut world, &mut renderer).unwrap();
-            assert!(image.hdr.iter().all(|v| v.is_finite() && *v >= 0.0), "{name}, {}: negative or NaN", mode.name());
-            images.insert(mode, image);
-        }
+        let images = tests::every_mode(&mut world, &mut renderer, name);
         let get = |m: ShadingMode| &images[&m];
         use ShadingMode::*;
         for (label, whole, parts) in [

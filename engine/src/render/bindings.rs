@@ -322,6 +322,30 @@ pub(crate) fn uniform_entry<T>(
     buffer_entry::<T>(binding, visibility, wgpu::BufferBindingType::Uniform, dynamic)
 }
 
+/// A fragment-stage layout entry for a filterable float texture of `view_dimension`.
+pub(crate) fn texture_entry(binding: u32, view_dimension: wgpu::TextureViewDimension) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable: true },
+            view_dimension,
+            multisampled: false,
+        },
+        count: None,
+    }
+}
+
+/// A fragment-stage layout entry for a filtering sampler.
+pub(crate) fn sampler_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+        count: None,
+    }
+}
+
 /// A layout entry for a buffer of `ty` holding at least one `T`.
 pub(crate) fn buffer_entry<T>(
     binding: u32,
@@ -372,16 +396,7 @@ impl SceneLayouts {
                 },
             ],
         });
-        let texture = |binding, view_dimension| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::FRAGMENT,
-            ty: wgpu::BindingType::Texture {
-                sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                view_dimension,
-                multisampled: false,
-            },
-            count: None,
-        };
+        let texture = texture_entry;
         let environment = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("scene::environment_layout"),
             entries: &[
@@ -389,19 +404,9 @@ impl SceneLayouts {
                 texture(environment::SPECULAR_CUBE, wgpu::TextureViewDimension::Cube),
                 texture(environment::IRRADIANCE_CUBE, wgpu::TextureViewDimension::Cube),
                 texture(environment::BRDF_LUT, wgpu::TextureViewDimension::D2),
-                wgpu::BindGroupLayoutEntry {
-                    binding: environment::ENVIRONMENT_SAMPLER,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                    count: None,
-                },
+                sampler_entry(environment::ENVIRONMENT_SAMPLER),
                 texture(environment::SKY_PANORAMA, wgpu::TextureViewDimension::D2),
-                wgpu::BindGroupLayoutEntry {
-                    binding: environment::PANORAMA_SAMPLER,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                    count: None,
-                },
+                sampler_entry(environment::PANORAMA_SAMPLER),
                 uniform_entry::<EnvironmentUniforms>(
                     environment::ENVIRONMENT_DATA,
                     wgpu::ShaderStages::FRAGMENT,
@@ -414,12 +419,7 @@ impl SceneLayouts {
             label: Some("scene::scene_copy_layout"),
             entries: &[
                 texture(scene_copy::SCENE_COPY, wgpu::TextureViewDimension::D2),
-                wgpu::BindGroupLayoutEntry {
-                    binding: scene_copy::SCENE_COPY_SAMPLER,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                    count: None,
-                },
+                sampler_entry(scene_copy::SCENE_COPY_SAMPLER),
             ],
         });
         Self { frame, environment, materials: Mutex::new(HashMap::new()), scene_copy }
@@ -437,22 +437,8 @@ impl SceneLayouts {
                 let mut entries =
                     vec![uniform_entry::<MaterialUniforms>(material::MATERIAL, wgpu::ShaderStages::FRAGMENT, false)];
                 for slot in (0..MATERIAL_TEXTURE_SLOTS).filter(|i| slots & (1 << i) != 0) {
-                    entries.push(wgpu::BindGroupLayoutEntry {
-                        binding: material::texture(slot),
-                        visibility: wgpu::ShaderStages::FRAGMENT,
-                        ty: wgpu::BindingType::Texture {
-                            sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                            view_dimension: wgpu::TextureViewDimension::D2,
-                            multisampled: false,
-                        },
-                        count: None,
-                    });
-                    entries.push(wgpu::BindGroupLayoutEntry {
-                        binding: material::sampler(slot),
-                        visibility: wgpu::ShaderStages::FRAGMENT,
-                        ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                        count: None,
-                    });
+                    entries.push(texture_entry(material::texture(slot), wgpu::TextureViewDimension::D2));
+                    entries.push(sampler_entry(material::sampler(slot)));
                 }
                 device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                     label: Some(&format!("scene::material_layout({slots:b})")),

@@ -259,7 +259,7 @@ pub const PANE_THICKNESS: f32 = 0.4;
 
 /// Width of the transmission grid's checkered wall, and how far behind the grid's centre it
 /// stands.
-const BACKDROP_SIZE: f32 = 40.0;
+const BACKDROP_SIZE: f32 = 64.0;
 const BACKDROP_DEPTH: f32 = 4.0;
 
 /// Rows and columns of the sphere grids.
@@ -441,7 +441,7 @@ pub fn sweep_prefab(renderer: &mut Renderer, sweep: Sweep, base_color: [f32; 3])
         // The wall behind (the figure's bounds stay the grid's, which the camera frames).
         // Unlit (its colour is its radiance), so that both renderers show it exactly and what
         // differs through the glass is the glass's doing.
-        let wall = renderer.add_mesh(&checkerboard(BACKDROP_SIZE, 32, [0.8; 3], [0.05; 3]))?;
+        let wall = renderer.add_mesh(&checkerboard(BACKDROP_SIZE, 48, [0.8; 3], [0.05; 3]))?;
         meshes.push(wall);
         let unlit = PbrMaterial { unlit: true, ..PbrMaterial::with_factors([1.0; 3], 0.0, 1.0) };
         nodes.push(PrefabNode {

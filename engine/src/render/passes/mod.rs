@@ -62,3 +62,68 @@ impl<K: PartialEq + Copy> DrawBinder<K> {
         pass.draw_indexed(0..mesh.index_count, 0, instances);
     }
 }
+
+/// A fullscreen triangle's pipeline (no vertex buffer, no depth: `common/fullscreen.wgsl`) of
+/// `module`'s `vs_main` and its fragment entry point `entry` into `targets`, with `constants`.
+pub(crate) fn fullscreen_pipeline(
+    device: &wgpu::Device,
+    (label, layout, module): (&str, &wgpu::PipelineLayout, &wgpu::ShaderModule),
+    (entry, targets): (&str, &[Option<wgpu::ColorTargetState>]),
+    constants: &[(&str, f64)],
+) -> wgpu::RenderPipeline {
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(label),
+        layout: Some(layout),
+        vertex: wgpu::VertexState {
+            module,
+            entry_point: Some("vs_main"),
+            compilation_options: Default::default(),
+            buffers: &[],
+        },
+        primitive: wgpu::PrimitiveState::default(),
+        depth_stencil: None,
+        multisample: wgpu::MultisampleState::default(),
+        fragment: Some(wgpu::FragmentState {
+            module,
+            entry_point: Some(entry),
+            compilation_options: wgpu::PipelineCompilationOptions { constants, ..Default::default() },
+            targets,
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}
+
+/// Draws the fullscreen triangle with `pipeline` and `groups` (groups 0, 1, ... in order) into
+/// `targets`, each cleared to `clear` first.
+pub(crate) fn fullscreen_pass(
+    encoder: &mut wgpu::CommandEncoder,
+    (label, targets, clear): (&str, &[&wgpu::TextureView], wgpu::Color),
+    (pipeline, groups): (&wgpu::RenderPipeline, &[&wgpu::BindGroup]),
+    timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
+) {
+    let attachments: Vec<_> = targets
+        .iter()
+        .map(|&view| {
+            Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations { load: wgpu::LoadOp::Clear(clear), store: wgpu::StoreOp::Store },
+            })
+        })
+        .collect();
+    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: &attachments,
+        depth_stencil_attachment: None,
+        timestamp_writes: timestamps,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+    pass.set_pipeline(pipeline);
+    for (i, group) in groups.iter().enumerate() {
+        pass.set_bind_group(i as u32, *group, &[]);
+    }
+    pass.draw(0..3, 0..1);
+}

@@ -20,7 +20,10 @@ use super::super::bindings::{ENVIRONMENT, FRAME, SceneLayouts, TONEMAP_INPUT, st
 use super::super::frame::PassContext;
 use super::super::targets::{FrameTargets, HDR_FORMAT};
 use super::super::uniforms::{EnvironmentUniforms, TonemapUniforms};
-use super::DYNAMIC;
+use super::{DYNAMIC, fullscreen_pass, fullscreen_pipeline};
+
+// `fullscreen_pass` binds its groups in order: the frame's, the environment's, the inputs'.
+const _: () = assert!(FRAME == 0 && ENVIRONMENT == 1 && TONEMAP_INPUT == 2);
 use crate::gpu::shaders;
 use crate::settings::{Display, Tonemap};
 
@@ -185,27 +188,8 @@ impl Variant {
         (entry, targets): (&str, &[Option<wgpu::ColorTargetState>]),
         constants: [(&str, f64); 4],
     ) -> wgpu::RenderPipeline {
-        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some(&format!("tonemap::pipeline({entry})")),
-            layout: Some(&self.layout),
-            vertex: wgpu::VertexState {
-                module: &self.module,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: None,
-            multisample: wgpu::MultisampleState::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &self.module,
-                entry_point: Some(entry),
-                compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
-                targets,
-            }),
-            multiview_mask: None,
-            cache: None,
-        })
+        let label = format!("tonemap::pipeline({entry})");
+        fullscreen_pipeline(device, (&label, &self.layout, &self.module), (entry, targets), &constants)
     }
 }
 
@@ -316,30 +300,14 @@ impl TonemapPass {
             log::error!("tonemap pass recorded before prepare; frame skipped");
             return;
         };
-        let attachment = |view| {
-            Some(wgpu::RenderPassColorAttachment {
-                view,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                    store: wgpu::StoreOp::Store,
-                },
-            })
-        };
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("tonemap::pass"),
-            color_attachments: &[attachment(output), attachment(&targets.hdr_view)],
-            depth_stencil_attachment: None,
-            timestamp_writes: timestamps,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
-        pass.set_pipeline(pipeline);
-        pass.set_bind_group(FRAME, ctx.frame, &[]);
-        pass.set_bind_group(ENVIRONMENT, &ctx.scene.environment_bind_group, &[]);
-        pass.set_bind_group(TONEMAP_INPUT, bind_group, &[]);
-        pass.draw(0..3, 0..1);
+        let groups = [ctx.frame, &ctx.scene.environment_bind_group, bind_group];
+        let outputs = [output, &targets.hdr_view];
+        fullscreen_pass(
+            encoder,
+            ("tonemap::pass", &outputs, wgpu::Color::TRANSPARENT),
+            (pipeline, &groups),
+            timestamps,
+        );
     }
 
     /// Builds the scene copy's pipeline for the radiance background `background` (the one
@@ -374,23 +342,7 @@ impl TonemapPass {
             log::error!("scene copy recorded before prepare_scene_copy; skipped");
             return;
         };
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("tonemap::scene_copy"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: target,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::BLACK), store: wgpu::StoreOp::Store },
-            })],
-            depth_stencil_attachment: None,
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
-        pass.set_pipeline(pipeline);
-        pass.set_bind_group(FRAME, ctx.frame, &[]);
-        pass.set_bind_group(ENVIRONMENT, &ctx.scene.environment_bind_group, &[]);
-        pass.set_bind_group(TONEMAP_INPUT, bind_group, &[]);
-        pass.draw(0..3, 0..1);
+        let groups = [ctx.frame, &ctx.scene.environment_bind_group, bind_group];
+        fullscreen_pass(encoder, ("tonemap::scene_copy", &[target], wgpu::Color::BLACK), (pipeline, &groups), None);
     }
 }

@@ -12,10 +12,10 @@
 
 #[cfg(doc)]
 use super::super::bindings::SCENE_COPY;
-use super::super::bindings::{SceneLayouts, scene_copy};
+use super::super::bindings::{SceneLayouts, sampler_entry, scene_copy, texture_entry};
 use super::super::frame::PassContext;
 use super::super::targets::HDR_FORMAT;
-use super::TonemapPass;
+use super::{TonemapPass, fullscreen_pass, fullscreen_pipeline};
 use crate::gpu::shaders;
 
 /// The copy of one frame size: the texture's mips and what reads them.
@@ -50,24 +50,7 @@ impl TransmissionPass {
     pub fn new(device: &wgpu::Device) -> Self {
         let mips_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("transmission::mips_layout"),
-            entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                    count: None,
-                },
-            ],
+            entries: &[texture_entry(0, wgpu::TextureViewDimension::D2), sampler_entry(1)],
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("transmission::mips_pipeline_layout"),
@@ -75,27 +58,9 @@ impl TransmissionPass {
             immediate_size: 0,
         });
         let module = shaders::SCENE_MIPS.create(device);
-        let mips_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("transmission::mips_pipeline"),
-            layout: Some(&layout),
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: None,
-            multisample: wgpu::MultisampleState::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &[Some(HDR_FORMAT.into())],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+        let targets = [Some(HDR_FORMAT.into())];
+        let mips_pipeline =
+            fullscreen_pipeline(device, ("transmission::mips_pipeline", &layout, &module), ("fs_main", &targets), &[]);
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("transmission::sampler"),
             address_mode_u: wgpu::AddressMode::ClampToEdge,
@@ -162,25 +127,8 @@ impl TransmissionPass {
         let Some(copy) = &self.copy else { return };
         tonemap.record_scene_copy(ctx, encoder, &copy.mips[0]);
         for (target, source) in copy.mips.iter().skip(1).zip(&copy.sources) {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("transmission::mip"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: target,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_pipeline(&self.mips_pipeline);
-            pass.set_bind_group(0, source, &[]);
-            pass.draw(0..3, 0..1);
+            let pass = ("transmission::mip", &[target][..], wgpu::Color::BLACK);
+            fullscreen_pass(encoder, pass, (&self.mips_pipeline, &[source]), None);
         }
     }
 }
