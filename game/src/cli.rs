@@ -118,7 +118,8 @@ pub struct ReferenceArgs {
     /// The raster path's own model instead of light paths: the light at the first surface only,
     /// nothing occluded, the material's occlusion texture applied to the environment's light
     /// (what the split sum approximates: `compare` against this measures the approximation
-    /// alone).
+    /// alone); through a transmissive surface, what lies behind it in the same model (and the
+    /// background past it), as the raster path's copy of the opaque scene holds it.
     #[arg(long)]
     pub unoccluded: bool,
     /// No progress bar.

@@ -196,16 +196,30 @@ override MODE: u32 = 255u;
 override DIFFUSE: u32 = 255u;
 override MULTISCATTER: u32 = 255u;
 
-// The shading settings of the pixel at x: the variant's, or FrameUniforms.shading or shading_b,
-// by the wipe.
+// The shading settings of the pixel at x: each the variant's, or where that is DYNAMIC,
+// FrameUniforms.shading's or shading_b's, by the wipe (the scene copy of a per-pixel frame fixes
+// the mode alone: engine/src/render/graph.rs).
 fn shading_at(x: f32) -> ShadingSwitches {
-    if (MODE != DYNAMIC) {
+    if (VISIBILITY != DYNAMIC && MODE != DYNAMIC && DIFFUSE != DYNAMIC && MULTISCATTER != DYNAMIC) {
         return ShadingSwitches(VISIBILITY, MODE, DIFFUSE, MULTISCATTER);
     }
+    var out = frame.shading;
     if (x >= frame.wipe_split) {
-        return frame.shading_b;
+        out = frame.shading_b;
     }
-    return frame.shading;
+    if (VISIBILITY != DYNAMIC) {
+        out.visibility = VISIBILITY;
+    }
+    if (MODE != DYNAMIC) {
+        out.mode = MODE;
+    }
+    if (DIFFUSE != DYNAMIC) {
+        out.diffuse = DIFFUSE;
+    }
+    if (MULTISCATTER != DYNAMIC) {
+        out.multiscatter = MULTISCATTER;
+    }
+    return out;
 }
 
 // The environment-space direction of world direction d: the environment is turned by the yaw

@@ -2,7 +2,7 @@
 //! under two panoramas, DamagedHelmet under one and the material extensions' grids (clear coat;
 //! specular and IOR; anisotropy; iridescence; sheen; transmission) under the beach, small images,
 //! each asserting mean FLIP <= 0.05 (the anisotropy grid: its measured 0.074, bounded at 0.085;
-//! the transmission grid: its measured 0.133, bounded at 0.145) and printing its numbers. The raster side has multiple-scattering compensation off:
+//! the transmission grid: its measured 0.106, bounded at 0.115) and printing its numbers. The raster side has multiple-scattering compensation off:
 //! the reference computes single scattering, which is what the split sum approximates (the
 //! compensation adds energy on purpose; docs/fidelity.md measures it too). The background is a
 //! uniform grey, so the threshold measures the figure's shading under the panorama's light; the
@@ -19,9 +19,9 @@ use glam::Vec3;
 use tests::{assets_dir, gpu, scratch_dir};
 
 const SIZE: u32 = 160;
-/// The transmission grid's bound: its measured mean FLIP at this size and sample count (0.133),
+/// The transmission grid's bound: its measured mean FLIP at this size and sample count (0.106),
 /// and a margin.
-const TRANSMISSION_BOUND: f32 = 0.145;
+const TRANSMISSION_BOUND: f32 = 0.115;
 
 /// Mean FLIP of the raster frame against a `spp`-sample reference of `figure` under `panorama`.
 fn fidelity(name: &str, figure: FigureSource, panorama: &str, spp: u32) -> Option<f32> {

@@ -219,3 +219,34 @@ fn a_frame_without_transmission_takes_no_copy_of_the_scene() {
     engine::render_image(&mut world, &mut renderer).unwrap();
     assert_eq!(renderer.stats().scene_copies, 1, "a transmissive draw made no scene copy");
 }
+
+#[test]
+fn a_wipe_sees_through_glass_what_a_frame_without_one_sees() {
+    // A wipe's variant reads the shading settings per pixel, and its scene copy fixes the mode
+    // alone (to full): the opaque scene behind the glass keeps the frame's visibility, diffuse
+    // and multiscatter settings. With both sides alike the wiped frame is the plain one, but for
+    // the split's one-pixel line.
+    let Some(gpu) = gpu() else { return };
+    let Some(assets) = tests::assets_dir() else { return };
+    let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
+    let glass = PbrMaterial { transmission: 1.0, ..PbrMaterial::with_factors([0.9, 0.8, 0.6], 0.0, 0.2) };
+    let mut world = glass_sphere(&mut renderer, &assets, glass);
+    renderer.settings.mode = ShadingMode::Full;
+    renderer.settings.diffuse = engine::Diffuse::Burley;
+    renderer.settings.visibility = engine::Visibility::SchlickGgx;
+    renderer.settings.environment.multiscatter = true;
+    let plain = engine::render_image(&mut world, &mut renderer).unwrap();
+    renderer.settings.wipe = Some(engine::Wipe::like(&renderer.settings));
+    let wiped = engine::render_image(&mut world, &mut renderer).unwrap();
+    let split = SIZE / 2;
+    let mut worst = 0.0f32;
+    for y in 0..SIZE {
+        for x in (0..SIZE).filter(|&x| x != split) {
+            let (a, b) = (plain.hdr_pixel(x, y), wiped.hdr_pixel(x, y));
+            for c in 0..3 {
+                worst = worst.max((a[c] - b[c]).abs() / a[c].abs().max(0.02));
+            }
+        }
+    }
+    assert!(worst < 0.01, "the wiped frame departs from the plain one by {worst}");
+}

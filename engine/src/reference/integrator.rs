@@ -49,7 +49,9 @@ pub enum Transport {
     /// the environment, nothing occluded, the material's occlusion texture applied to the
     /// environment's light; light transmitted through a surface comes from the surface behind
     /// it, and light inside a volume is followed until it leaves (at most [`MAX_CROSSINGS`]
-    /// such events), as the raster path's scene copy holds what is behind.
+    /// such events), as the raster path's scene copy holds what is behind: no light reaches the
+    /// inside of a volume, the environment behind a surface is not sampled through it, and a
+    /// path that leaves through it into nothing sees the background.
     Unoccluded,
     /// Paths of up to `bounces` scattering events, every light behind a shadow ray (the
     /// material's occlusion texture is then not applied: the rays are the occlusion). One bounce
@@ -447,10 +449,14 @@ impl Tracer<'_> {
             let bsdf = Bsdf::new(&inputs, v);
             // The occlusion texture stands in for the occlusion rays the raster model has not.
             let ao = if self.transport.occlusion() { 1.0 } else { s.occlusion };
+            // The raster model lights nothing inside a volume, and sees what is behind a surface
+            // (the environment included) only through it, in its scene copy: here, along the
+            // traced sample, not by sampling the environment behind.
+            let raster_model = !self.transport.occlusion();
             if !bsdf.is_delta() {
                 for light in &scene.lights {
                     let (l, irradiance, distance) = light.at(s.position);
-                    if irradiance == DVec3::ZERO {
+                    if irradiance == DVec3::ZERO || (raster_model && inside) {
                         continue;
                     }
                     let value = bsdf.eval(l);
@@ -462,7 +468,7 @@ impl Tracer<'_> {
                     parts.add(Source::Light, value.times(irradiance * spectral), path.as_ref());
                 }
                 let e = env.sample(rng.next_2d());
-                if e.pdf > 0.0 {
+                if e.pdf > 0.0 && !(raster_model && (inside || s.face_normal.dot(e.direction) < 0.0)) {
                     let value = bsdf.eval(e.direction);
                     if value.total().max_element() > 0.0 && self.visible(s, e.direction, f32::INFINITY, counts) {
                         let weight = sampling::power_heuristic(e.pdf, bsdf.pdf(e.direction)) / e.pdf * ao;
@@ -484,7 +490,10 @@ impl Tracer<'_> {
             let crossed = !self.transport.occlusion() && (through || inside) && crossings < MAX_CROSSINGS;
             let hit = if self.transport.occlusion() || crossed {
                 counts.rays += 1;
-                scene.trace(origin, sample.l.as_vec3(), false, self.blend_u)
+                // Seen through a thin wall, single-sided back faces are culled, as the camera's
+                // (and the raster path's) are.
+                let cull = crossed && !inside;
+                scene.trace(origin, sample.l.as_vec3(), cull, self.blend_u)
             } else {
                 None
             };
@@ -493,8 +502,16 @@ impl Tracer<'_> {
                 if absorption != DVec3::ZERO {
                     return parts;
                 }
-                let weight = if sample.delta { 1.0 } else { sampling::power_heuristic(sample.pdf, env.pdf(sample.l)) };
-                let radiance = env.radiance(sample.l) * (weight * ao) * spectral;
+                // Seen through a surface in the raster model: the background behind it, as the
+                // scene copy holds it (and no environment sample competes for the direction).
+                let radiance = if crossed {
+                    let [r, g, b, _] = background(scene, sample.l.as_vec3());
+                    DVec3::new(r, g, b) * spectral
+                } else {
+                    let weight =
+                        if sample.delta { 1.0 } else { sampling::power_heuristic(sample.pdf, env.pdf(sample.l)) };
+                    env.radiance(sample.l) * (weight * ao) * spectral
+                };
                 parts.add(Source::Environment, sample.weight.times(radiance), path.as_ref());
                 return parts;
             };
