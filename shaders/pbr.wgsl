@@ -524,7 +524,9 @@ fn evaluate_lights(s: Surface, shading: ShadingSwitches) -> Lighting {
             out.direct_clearcoat = out.direct_clearcoat + l.irradiance * (coat * visibility);
         }
         if (TRANSMISSION) {
-            let through = transmission_direct(s, l.l, shading.visibility);
+            // Under a sheen, what it leaves the layer below towards the view (sheen_scaling: 1
+            // without one).
+            let through = transmission_direct(s, l.l, shading.visibility) * s.sheen_scaling;
             out.direct_transmission = out.direct_transmission + through * (l.irradiance * visibility);
         }
         if (i == 0u) {

@@ -207,3 +207,12 @@ pub fn every_mode(
     }
     images
 }
+
+/// Asserts each channel of `got` is within `tolerance` of `expected`'s, relatively (with a floor
+/// of 1e-3 for near-black channels); `what` names the value in a failure.
+pub fn close(what: &str, got: [f32; 3], expected: [f32; 3], tolerance: f32) {
+    for c in 0..3 {
+        let err = (got[c] - expected[c]).abs() / expected[c].abs().max(1e-3);
+        assert!(err <= tolerance, "{what} channel {c}: {got:?} vs expected {expected:?}");
+    }
+}

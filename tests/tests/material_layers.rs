@@ -16,7 +16,7 @@ use engine::{
     ShadingMode, TextureSlot, Tonemap, Transform,
 };
 use glam::Vec3;
-use tests::gpu;
+use tests::{close, gpu};
 
 const SIZE: u32 = 64;
 const PI: f32 = std::f32::consts::PI;
@@ -67,13 +67,6 @@ fn both(renderer: &mut Renderer, world: &mut hecs::World, mode: ShadingMode) -> 
         [p[0], p[1], p[2]]
     };
     (centre(&raster), centre(&truth))
-}
-
-fn close(what: &str, got: [f32; 3], expected: [f32; 3], tolerance: f32) {
-    for c in 0..3 {
-        let err = (got[c] - expected[c]).abs() / expected[c].abs().max(1e-3);
-        assert!(err <= tolerance, "{what} channel {c}: {got:?} vs expected {expected:?}");
-    }
 }
 
 #[test]

@@ -14,7 +14,7 @@ use engine::{
     ShadingMode, Transform,
 };
 use glam::Vec3;
-use tests::gpu;
+use tests::{close, gpu};
 
 const SIZE: u32 = 64;
 
@@ -63,13 +63,6 @@ fn centre(image: &RenderedImage) -> [f32; 3] {
         }
     }
     sum
-}
-
-fn close(what: &str, got: [f32; 3], expected: [f32; 3], tolerance: f32) {
-    for c in 0..3 {
-        let err = (got[c] - expected[c]).abs() / expected[c].abs().max(1e-3);
-        assert!(err <= tolerance, "{what} channel {c}: {got:?} vs expected {expected:?}");
-    }
 }
 
 #[test]
