@@ -68,13 +68,12 @@ struct Exit {
 
 fn exit_at(s: Surface, ior: f32) -> Exit {
     var out: Exit;
-    out.uv = frame_position_uv(s.position);
-    if (s.thickness <= 0.0) {
-        return out;
+    var exit = s.position;
+    if (s.thickness > 0.0) {
+        exit = exit + normalize(refract(-s.v, s.n, 1.0 / max(ior, 1.0))) * s.thickness;
+        out.distance = s.thickness;
     }
-    let ray = normalize(refract(-s.v, s.n, 1.0 / max(ior, 1.0))) * s.thickness;
-    out.uv = frame_position_uv(s.position + ray);
-    out.distance = s.thickness;
+    out.uv = frame_position_uv(exit);
     return out;
 }
 

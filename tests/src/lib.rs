@@ -216,3 +216,29 @@ pub fn close(what: &str, got: [f32; 3], expected: [f32; 3], tolerance: f32) {
         assert!(err <= tolerance, "{what} channel {c}: {got:?} vs expected {expected:?}");
     }
 }
+
+/// Asserts, for each (label, whole, parts) of `sums`, that the mode `whole` of `images` is the
+/// sum of the modes `parts` within 0.5% ([`assert_sums`]); `what` names the scene in a failure.
+pub fn assert_mode_sums(
+    images: &std::collections::HashMap<engine::ShadingMode, engine::RenderedImage>,
+    what: &str,
+    sums: &[(&str, engine::ShadingMode, &[engine::ShadingMode])],
+) {
+    for &(label, whole, parts) in sums {
+        let parts: Vec<&engine::RenderedImage> = parts.iter().map(|m| &images[m]).collect();
+        assert_sums(&format!("{what}: {label}"), &images[&whole], &parts, 0.005);
+    }
+}
+
+/// Asserts that each of `modes` shows something in `images` (a channel above 0.01 somewhere):
+/// no sum holds because a part of it is zero.
+pub fn assert_not_black(
+    images: &std::collections::HashMap<engine::ShadingMode, engine::RenderedImage>,
+    what: &str,
+    modes: &[engine::ShadingMode],
+) {
+    for mode in modes {
+        let peak = images[mode].hdr.iter().fold(0.0f32, |a, &b| a.max(b));
+        assert!(peak > 0.01, "{what}: mode {} is black", mode.name());
+    }
+}

@@ -171,55 +171,53 @@ fn with_a_coat_a_film_and_a_sheen_the_parts_still_add_up_to_the_image() {
     let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
     let mut world = coated_sphere(&mut renderer, &assets);
     let images = tests::every_mode(&mut world, &mut renderer, "the coated sphere");
-    let get = |m: ShadingMode| &images[&m];
     use ShadingMode::*;
-    for (label, whole, parts) in [
-        ("full = direct + indirect + emissive", Full, vec![Direct, Indirect, Emissive]),
-        (
-            "direct = its diffuse, specular, coat and sheen",
-            Direct,
-            vec![DirectDiffuse, DirectSpecular, DirectClearcoat, DirectSheen],
-        ),
-        (
-            "indirect = its diffuse, specular, coat and sheen",
-            Indirect,
-            vec![IblDiffuse, IblSpecular, IblClearcoat, IblSheen],
-        ),
-        ("clearcoat = direct-clearcoat + ibl-clearcoat", Clearcoat, vec![DirectClearcoat, IblClearcoat]),
-        ("sheen = direct-sheen + ibl-sheen", Sheen, vec![DirectSheen, IblSheen]),
-        (
-            "full = the eight lobes + emissive",
-            Full,
-            vec![
-                DirectDiffuse,
-                DirectSpecular,
-                DirectClearcoat,
-                DirectSheen,
-                IblDiffuse,
-                IblSpecular,
-                IblClearcoat,
-                IblSheen,
-                Emissive,
-            ],
-        ),
-    ] {
-        let parts: Vec<&RenderedImage> = parts.into_iter().map(get).collect();
-        tests::assert_sums(label, get(whole), &parts, 0.005);
-    }
-    for mode in [
+    let full = [
+        DirectDiffuse,
+        DirectSpecular,
         DirectClearcoat,
-        IblClearcoat,
-        ClearcoatFresnel,
-        ClearcoatFactor,
-        IridescenceFresnel,
-        IridescenceFactor,
         DirectSheen,
+        IblDiffuse,
+        IblSpecular,
+        IblClearcoat,
         IblSheen,
-        SheenColor,
-    ] {
-        let peak = get(mode).hdr.iter().fold(0.0f32, |a, &b| a.max(b));
-        assert!(peak > 0.01, "mode {} is black", mode.name());
-    }
+        Emissive,
+    ];
+    tests::assert_mode_sums(
+        &images,
+        "the coated sphere",
+        &[
+            ("full = direct + indirect + emissive", Full, &[Direct, Indirect, Emissive]),
+            (
+                "direct = its diffuse, specular, coat and sheen",
+                Direct,
+                &[DirectDiffuse, DirectSpecular, DirectClearcoat, DirectSheen],
+            ),
+            (
+                "indirect = its diffuse, specular, coat and sheen",
+                Indirect,
+                &[IblDiffuse, IblSpecular, IblClearcoat, IblSheen],
+            ),
+            ("clearcoat = direct-clearcoat + ibl-clearcoat", Clearcoat, &[DirectClearcoat, IblClearcoat]),
+            ("sheen = direct-sheen + ibl-sheen", Sheen, &[DirectSheen, IblSheen]),
+            ("full = the eight lobes + emissive", Full, &full),
+        ],
+    );
+    tests::assert_not_black(
+        &images,
+        "the coated sphere",
+        &[
+            DirectClearcoat,
+            IblClearcoat,
+            ClearcoatFresnel,
+            ClearcoatFactor,
+            IridescenceFresnel,
+            IridescenceFactor,
+            DirectSheen,
+            IblSheen,
+            SheenColor,
+        ],
+    );
 }
 
 /// A sphere of `material` under a uniform white environment, seen whole, untonemapped, on a

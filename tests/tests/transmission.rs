@@ -169,33 +169,30 @@ fn with_transmission_the_parts_still_add_up_to_the_image() {
     ] {
         let mut world = glass_sphere(&mut renderer, &assets, material);
         let images = tests::every_mode(&mut world, &mut renderer, name);
-        let get = |m: ShadingMode| &images[&m];
         use ShadingMode::*;
-        for (label, whole, parts) in [
-            ("full = direct + indirect + emissive", Full, vec![Direct, Indirect, Emissive]),
-            (
-                "direct = its diffuse, specular, coat and transmission",
-                Direct,
-                vec![DirectDiffuse, DirectSpecular, DirectClearcoat, DirectTransmission],
-            ),
-            (
-                "indirect = its diffuse, specular, coat and transmission",
-                Indirect,
-                vec![IblDiffuse, IblSpecular, IblClearcoat, IblTransmission],
-            ),
-            (
-                "transmission = direct-transmission + ibl-transmission",
-                Transmission,
-                vec![DirectTransmission, IblTransmission],
-            ),
-        ] {
-            let parts: Vec<&RenderedImage> = parts.into_iter().map(get).collect();
-            tests::assert_sums(&format!("{name}: {label}"), get(whole), &parts, 0.005);
-        }
-        for mode in [DirectTransmission, IblTransmission, TransmissionFactor] {
-            let peak = get(mode).hdr.iter().fold(0.0f32, |a, &b| a.max(b));
-            assert!(peak > 0.01, "{name}: mode {} is black", mode.name());
-        }
+        tests::assert_mode_sums(
+            &images,
+            name,
+            &[
+                ("full = direct + indirect + emissive", Full, &[Direct, Indirect, Emissive]),
+                (
+                    "direct = its diffuse, specular, coat and transmission",
+                    Direct,
+                    &[DirectDiffuse, DirectSpecular, DirectClearcoat, DirectTransmission],
+                ),
+                (
+                    "indirect = its diffuse, specular, coat and transmission",
+                    Indirect,
+                    &[IblDiffuse, IblSpecular, IblClearcoat, IblTransmission],
+                ),
+                (
+                    "transmission = direct-transmission + ibl-transmission",
+                    Transmission,
+                    &[DirectTransmission, IblTransmission],
+                ),
+            ],
+        );
+        tests::assert_not_black(&images, name, &[DirectTransmission, IblTransmission, TransmissionFactor]);
     }
 }
 

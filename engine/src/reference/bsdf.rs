@@ -246,6 +246,8 @@ impl Bsdf {
         let glass_roughness = m.perceptual_roughness.clamp(0.0, 1.0);
         let coat_weight = inputs.clearcoat.weight(v);
         let sheen_leaves_v = if inputs.sheen.is_some() { inputs.sheen.leaves(n_dot_v) } else { 1.0 };
+        // w: the dielectric's transmitted fraction (the interface's or the thin wall's weight).
+        let transmission = ((1.0 - m.metallic) * inputs.transmission).clamp(0.0, 1.0);
         let interface = Dielectric {
             n: inputs.outward_normal,
             eta: inputs.ior.max(1.0 + 1e-6),
@@ -266,22 +268,18 @@ impl Bsdf {
                 .map(|a| AnisotropicGgx::new(n, a, roughness * roughness)),
             p_specular,
             interface,
-            transmission: ((1.0 - m.metallic) * inputs.transmission).clamp(0.0, 1.0),
+            transmission,
             transmission_factor: inputs.transmission.clamp(0.0, 1.0),
             thin: inputs.thin_walled.then_some(ThinWall {
                 n,
                 face: inputs.face_normal,
                 v,
                 alpha: roughness * roughness,
-                weight: ((1.0 - m.metallic) * inputs.transmission).clamp(0.0, 1.0),
+                weight: transmission,
                 visibility: inputs.variants.visibility,
             }),
             // What the specular layer leaves, in proportion.
-            p_thin: if inputs.thin_walled {
-                ((1.0 - m.metallic) * inputs.transmission * (1.0 - specular)).clamp(0.0, 0.9)
-            } else {
-                0.0
-            },
+            p_thin: if inputs.thin_walled { (transmission * (1.0 - specular)).clamp(0.0, 0.9) } else { 0.0 },
             core_visible: n.dot(v) > 0.0,
             coat: inputs.clearcoat,
             coat_weight,

@@ -396,29 +396,28 @@ impl SceneLayouts {
                 },
             ],
         });
-        let texture = texture_entry;
         let environment = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("scene::environment_layout"),
             entries: &[
                 storage_entry::<EnvironmentUniforms>(environment::ENVIRONMENT, wgpu::ShaderStages::FRAGMENT, false),
-                texture(environment::SPECULAR_CUBE, wgpu::TextureViewDimension::Cube),
-                texture(environment::IRRADIANCE_CUBE, wgpu::TextureViewDimension::Cube),
-                texture(environment::BRDF_LUT, wgpu::TextureViewDimension::D2),
+                texture_entry(environment::SPECULAR_CUBE, wgpu::TextureViewDimension::Cube),
+                texture_entry(environment::IRRADIANCE_CUBE, wgpu::TextureViewDimension::Cube),
+                texture_entry(environment::BRDF_LUT, wgpu::TextureViewDimension::D2),
                 sampler_entry(environment::ENVIRONMENT_SAMPLER),
-                texture(environment::SKY_PANORAMA, wgpu::TextureViewDimension::D2),
+                texture_entry(environment::SKY_PANORAMA, wgpu::TextureViewDimension::D2),
                 sampler_entry(environment::PANORAMA_SAMPLER),
                 uniform_entry::<EnvironmentUniforms>(
                     environment::ENVIRONMENT_DATA,
                     wgpu::ShaderStages::FRAGMENT,
                     false,
                 ),
-                texture(environment::SHEEN_CUBE, wgpu::TextureViewDimension::Cube),
+                texture_entry(environment::SHEEN_CUBE, wgpu::TextureViewDimension::Cube),
             ],
         });
         let scene_copy = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("scene::scene_copy_layout"),
             entries: &[
-                texture(scene_copy::SCENE_COPY, wgpu::TextureViewDimension::D2),
+                texture_entry(scene_copy::SCENE_COPY, wgpu::TextureViewDimension::D2),
                 sampler_entry(scene_copy::SCENE_COPY_SAMPLER),
             ],
         });
