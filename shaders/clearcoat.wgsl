@@ -75,6 +75,10 @@ fn coat_lighting(s: Surface, lit: Lighting) -> Lighting {
         out.direct_transmission = lit.direct_transmission * under;
         out.ibl_transmission = lit.ibl_transmission * under;
     }
+    if (DIFFUSE_TRANSMISSION) {
+        out.direct_diffuse_transmission = lit.direct_diffuse_transmission * under;
+        out.ibl_diffuse_transmission = lit.ibl_diffuse_transmission * under;
+    }
     out.direct_clearcoat = lit.direct_clearcoat * s.clearcoat_fresnel;
     out.ibl_clearcoat = vec3<f32>(0.0);
     if (ENVIRONMENT) {

@@ -22,7 +22,8 @@ override CLEARCOAT: bool = false;
 override ANISOTROPY: bool = false;
 // KHR_materials_sheen with a colour: the sheen's lobe over the material (sheen.wgsl).
 override SHEEN: bool = false;
-// KHR_materials_transmission: TRANSMISSION, in transmission.wgsl.
+// KHR_materials_transmission: TRANSMISSION, in transmission.wgsl; KHR_materials_diffuse_transmission:
+// DIFFUSE_TRANSMISSION, in diffuse_transmission.wgsl.
 
 // False in the variant for black environment maps (IblMaps::lights): every environment term is
 // zero, and the three environment lookups are compiled out.
@@ -95,6 +96,11 @@ const MODE_DIRECT_TRANSMISSION: u32 = 49u;
 const MODE_IBL_TRANSMISSION: u32 = 50u;
 const MODE_TRANSMISSION_FACTOR: u32 = 51u;
 const MODE_THICKNESS: u32 = 52u;
+const MODE_DIFFUSE_TRANSMISSION: u32 = 53u;
+const MODE_DIRECT_DIFFUSE_TRANSMISSION: u32 = 54u;
+const MODE_IBL_DIFFUSE_TRANSMISSION: u32 = 55u;
+const MODE_DIFFUSE_TRANSMISSION_FACTOR: u32 = 56u;
+const MODE_DIFFUSE_TRANSMISSION_COLOR: u32 = 57u;
 
 
 
@@ -107,7 +113,7 @@ struct VertexOutput {
     @location(4) uv1: vec2<f32>,
     @location(5) color: vec4<f32>,
     // The instance's scale (the mean of its model matrix's column lengths), which a volume's
-    // thickness is in; set in the transmissive variants only.
+    // thickness is in; set in the (diffusely) transmissive variants only.
     @location(6) @interpolate(flat) volume_scale: f32,
 }
 
@@ -126,7 +132,7 @@ fn vs_main(in: VertexInput, object: InstanceInput) -> VertexOutput {
     out.uv0 = in.uv0;
     out.uv1 = in.uv1;
     out.color = in.color;
-    if (TRANSMISSION) {
+    if (TRANSMISSION || DIFFUSE_TRANSMISSION) {
         out.volume_scale = (length(model3[0]) + length(model3[1]) + length(model3[2])) / 3.0;
     }
     return out;
@@ -305,6 +311,9 @@ struct MaterialSamples {
     // KHR_materials_transmission's factor (R) and KHR_materials_volume's thickness (G).
     transmission: f32,
     thickness: f32,
+    // KHR_materials_diffuse_transmission: factor (A) and colour (RGB, sRGB-decoded).
+    diffuse_transmission: f32,
+    diffuse_transmission_color: vec3<f32>,
 }
 
 // Every texture is sampled here, before any discard: implicit-derivative sampling must stay in
@@ -331,6 +340,8 @@ fn sample_material(in: VertexOutput) -> MaterialSamples {
     m.sheen_roughness = sheen_roughness_texel(in.uv0, in.uv1).a;
     m.transmission = transmission_texel(in.uv0, in.uv1).r;
     m.thickness = thickness_texel(in.uv0, in.uv1).g;
+    m.diffuse_transmission = diffuse_transmission_texel(in.uv0, in.uv1).a;
+    m.diffuse_transmission_color = diffuse_transmission_color_texel(in.uv0, in.uv1).rgb;
     return m;
 }
 
@@ -412,9 +423,13 @@ struct Surface {
     sheen_albedo: f32,
     sheen_scaling: f32,
     // KHR_materials_transmission and KHR_materials_volume: the transmitted fraction and the
-    // volume's thickness in world units (0 thin-walled; both 0 in the variant without it).
+    // volume's thickness in world units (0 thin-walled; both 0 in the variants without it).
     transmission: f32,
     thickness: f32,
+    // KHR_materials_diffuse_transmission: the diffusely transmitted fraction and its colour (0
+    // and black in the variant without it).
+    diffuse_transmission: f32,
+    diffuse_transmission_color: vec3<f32>,
 }
 
 fn surface_at(in: VertexOutput, front_facing: bool, m: MaterialSamples, base: vec4<f32>) -> Surface {
@@ -458,6 +473,9 @@ fn surface_at(in: VertexOutput, front_facing: bool, m: MaterialSamples, base: ve
     if (TRANSMISSION) {
         s = transmission_at(m, s, in.volume_scale);
     }
+    if (DIFFUSE_TRANSMISSION) {
+        s = diffuse_transmission_at(m, s, in.volume_scale);
+    }
     return s;
 }
 
@@ -478,6 +496,10 @@ struct Lighting {
     // (the diffuse lobes are scaled by what the transmission leaves them).
     direct_transmission: vec3<f32>,
     ibl_transmission: vec3<f32>,
+    // The light diffusely through the surface, from the lights behind it and from the
+    // environment behind it (the diffuse lobes are scaled by what it leaves them).
+    direct_diffuse_transmission: vec3<f32>,
+    ibl_diffuse_transmission: vec3<f32>,
     // The BRDF's factors for the first light, for the per-light term views.
     first: BrdfLobes,
     // The visibility past its shadow casters of the light MODE_SHADOW shows (the first, but in
@@ -509,7 +531,8 @@ fn evaluate_lights(s: Surface, shading: ShadingSwitches) -> Lighting {
         // Where the light cannot reach the surface its visibility changes nothing, and is not
         // read (llvmpipe skips a branch no pixel of a block takes); but for the shadow mode.
         var visibility = 1.0;
-        if (lobes.n_dot_l > 0.0 || coat > 0.0 || TRANSMISSION || MODE == MODE_SHADOW || MODE == DYNAMIC) {
+        let through = TRANSMISSION || DIFFUSE_TRANSMISSION;
+        if (lobes.n_dot_l > 0.0 || coat > 0.0 || through || MODE == MODE_SHADOW || MODE == DYNAMIC) {
             visibility = light_visibility(i, s.position, s.geometric_normal, l.l);
         }
         var irradiance = l.irradiance * (lobes.n_dot_l * visibility);
@@ -528,6 +551,10 @@ fn evaluate_lights(s: Surface, shading: ShadingSwitches) -> Lighting {
             // without one).
             let through = transmission_direct(s, l.l, shading.visibility) * s.sheen_scaling;
             out.direct_transmission = out.direct_transmission + through * (l.irradiance * visibility);
+        }
+        if (DIFFUSE_TRANSMISSION) {
+            let diffused = diffuse_transmission_direct(s, l.l) * s.sheen_scaling;
+            out.direct_diffuse_transmission = out.direct_diffuse_transmission + diffused * (l.irradiance * visibility);
         }
         if (i == 0u) {
             out.first = lobes;
@@ -570,6 +597,8 @@ fn unlit(s: Surface, lit: Lighting) -> Lighting {
     out.ibl_sheen = vec3<f32>(0.0);
     out.direct_transmission = vec3<f32>(0.0);
     out.ibl_transmission = vec3<f32>(0.0);
+    out.direct_diffuse_transmission = vec3<f32>(0.0);
+    out.ibl_diffuse_transmission = vec3<f32>(0.0);
     out.emitted = s.base_color.rgb;
     return out;
 }
@@ -588,6 +617,9 @@ fn direct_sum(lit: Lighting) -> vec3<f32> {
     if (TRANSMISSION) {
         sum = sum + lit.direct_transmission;
     }
+    if (DIFFUSE_TRANSMISSION) {
+        sum = sum + lit.direct_diffuse_transmission;
+    }
     return sum;
 }
 
@@ -601,6 +633,9 @@ fn indirect_sum(lit: Lighting) -> vec3<f32> {
     }
     if (TRANSMISSION) {
         sum = sum + lit.ibl_transmission;
+    }
+    if (DIFFUSE_TRANSMISSION) {
+        sum = sum + lit.ibl_diffuse_transmission;
     }
     return sum;
 }
@@ -673,6 +708,11 @@ fn extension_mode_radiance(mode: u32, s: Surface, lit: Lighting) -> vec3<f32> {
         case MODE_IBL_TRANSMISSION: { return lit.ibl_transmission; }
         case MODE_TRANSMISSION_FACTOR: { return vec3<f32>(s.transmission); }
         case MODE_THICKNESS: { return vec3<f32>(s.thickness); }
+        case MODE_DIFFUSE_TRANSMISSION: { return lit.direct_diffuse_transmission + lit.ibl_diffuse_transmission; }
+        case MODE_DIRECT_DIFFUSE_TRANSMISSION: { return lit.direct_diffuse_transmission; }
+        case MODE_IBL_DIFFUSE_TRANSMISSION: { return lit.ibl_diffuse_transmission; }
+        case MODE_DIFFUSE_TRANSMISSION_FACTOR: { return vec3<f32>(s.diffuse_transmission); }
+        case MODE_DIFFUSE_TRANSMISSION_COLOR: { return s.diffuse_transmission_color; }
         default: { return vec3<f32>(0.0); }
     }
 }
@@ -689,6 +729,9 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
     let shading = shading_at(in.clip_position.x);
     var lit = evaluate_lights(surface, shading);
     lit.indirect = evaluate_ibl(surface, shading.multiscatter == 1u);
+    if (DIFFUSE_TRANSMISSION) {
+        lit = diffuse_transmission_lighting(surface, lit);
+    }
     if (TRANSMISSION) {
         lit = transmission_lighting(surface, lit);
     }

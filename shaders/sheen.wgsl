@@ -53,6 +53,9 @@ fn sheen_lighting(s: Surface, lit: Lighting) -> Lighting {
     if (TRANSMISSION) {
         out.ibl_transmission = lit.ibl_transmission * s.sheen_scaling;
     }
+    if (DIFFUSE_TRANSMISSION) {
+        out.ibl_diffuse_transmission = lit.ibl_diffuse_transmission * s.sheen_scaling;
+    }
     out.ibl_sheen = vec3<f32>(0.0);
     if (ENVIRONMENT) {
         let r = reflect(-s.v, s.n);

@@ -125,5 +125,11 @@ fn transmission_lighting(s: Surface, lit: Lighting) -> Lighting {
     out.ibl_transmission = max(passes, vec3<f32>(0.0)) * s.base_color.rgb * transmitted_scene(s) * weight;
     out.direct_diffuse = lit.direct_diffuse * (1.0 - t);
     out.indirect.diffuse = lit.indirect.diffuse * (1.0 - t);
+    // The transmission takes precedence over a diffuse transmission, which is part of the
+    // diffuse (KHR_materials_diffuse_transmission, "Combining").
+    if (DIFFUSE_TRANSMISSION) {
+        out.direct_diffuse_transmission = lit.direct_diffuse_transmission * (1.0 - t);
+        out.ibl_diffuse_transmission = lit.ibl_diffuse_transmission * (1.0 - t);
+    }
     return out;
 }

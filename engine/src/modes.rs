@@ -4,9 +4,10 @@
 //! `--list-modes`), the settings file and the viewer.
 //!
 //! The additive terms partition the image: `full = direct + indirect + emissive`,
-//! `direct = direct-diffuse + direct-specular + direct-clearcoat + direct-sheen`,
-//! `indirect = ibl-diffuse + ibl-specular + ibl-clearcoat + ibl-sheen`, `clearcoat =
-//! direct-clearcoat + ibl-clearcoat`, `sheen = direct-sheen + ibl-sheen`. Under a clear coat,
+//! `direct = direct-diffuse + direct-specular + direct-clearcoat + direct-sheen +
+//! direct-transmission + direct-diffuse-transmission`, `indirect` the same of the `ibl-` parts,
+//! and each lobe the sum of its two parts (`clearcoat = direct-clearcoat + ibl-clearcoat`, ...).
+//! Under a clear coat,
 //! every other part is already scaled by what the coat's layering leaves it (1 -
 //! `clearcoat-fresnel`); under a sheen, the diffuse and specular parts by what its albedo leaves
 //! them (`sheen-scaling` for the environment's).
@@ -77,8 +78,8 @@ macro_rules! modes {
 
 modes! {
     Full = 0, "full", Light, Radiance, "direct + indirect + emissive: the image";
-    Direct = 1, "direct", Light, Radiance, "punctual lights only (direct-diffuse + direct-specular + direct-clearcoat + direct-sheen + direct-transmission)";
-    Indirect = 2, "indirect", Light, Radiance, "image-based light only (ibl-diffuse + ibl-specular + ibl-clearcoat + ibl-sheen + ibl-transmission)";
+    Direct = 1, "direct", Light, Radiance, "punctual lights only (direct-diffuse + direct-specular + direct-clearcoat + direct-sheen + direct-transmission + direct-diffuse-transmission)";
+    Indirect = 2, "indirect", Light, Radiance, "image-based light only (ibl-diffuse + ibl-specular + ibl-clearcoat + ibl-sheen + ibl-transmission + ibl-diffuse-transmission)";
     Emissive = 3, "emissive", Light, Radiance, "emitted radiance (emissive factor x strength x texture, under the clear coat)";
     DirectDiffuse = 4, "direct-diffuse", Light, Radiance, "diffuse lobe of the punctual lights, (1 - F)(1 - metallic) base x Fd x E x N.L";
     DirectSpecular = 5, "direct-specular", Light, Radiance, "specular lobe of the punctual lights, D x V x F x E x N.L";
@@ -93,6 +94,9 @@ modes! {
     Transmission = 48, "transmission", Light, Radiance, "the light through the surface (direct-transmission + ibl-transmission)";
     DirectTransmission = 49, "direct-transmission", Light, Radiance, "punctual lights behind the surface through it, transmission x (1 - F) x base x D x V at the mirrored direction x E x |N.L|, absorbed in a volume";
     IblTransmission = 50, "ibl-transmission", Light, Radiance, "the scene behind, seen through (whatever lights it): transmission x (A + B - split-sum) x base x the opaque scene at the refracted ray's exit (blurred by roughness), absorbed in a volume";
+    DiffuseTransmission = 53, "diffuse-transmission", Light, Radiance, "the light diffusely through the surface (direct-diffuse-transmission + ibl-diffuse-transmission)";
+    DirectDiffuseTransmission = 54, "direct-diffuse-transmission", Light, Radiance, "punctual lights behind the surface through its Lambertian BTDF, diffuse transmission x (1 - F) x colour / pi x E x |N.L|, absorbed over a volume's thickness";
+    IblDiffuseTransmission = 55, "ibl-diffuse-transmission", Light, Radiance, "the environment behind through the Lambertian BTDF, diffuse transmission x colour x what specular leaves x the irradiance about -N x occlusion, absorbed over a volume's thickness";
     Distribution = 8, "d", Term, Radiance, "GGX normal distribution D of the first light (unbounded: tone-mapped)";
     Geometry = 9, "g", Term, Raw, "masking-shadowing G = V x 4 N.L N.V of the first light, in [0, 1]";
     Fresnel = 10, "f", Term, Raw, "Schlick Fresnel F of the first light, at V.H";
@@ -129,6 +133,8 @@ modes! {
     IridescenceThickness = 41, "iridescence-thickness", Input, Raw, "the film's thickness, mix(minimum, maximum, texture G), as nm / 1000; 0 without a film";
     TransmissionFactor = 51, "transmission-factor", Input, Raw, "transmission factor (KHR_materials_transmission) x texture (R); 0 opaque";
     Thickness = 52, "thickness", Input, Raw, "the volume's thickness (KHR_materials_volume) factor x texture (G) x the instance's scale, world units; 0 thin-walled";
+    DiffuseTransmissionFactor = 56, "diffuse-transmission-factor", Input, Raw, "diffuse transmission factor (KHR_materials_diffuse_transmission) x texture (A), under what the transmission leaves; 0 opaque";
+    DiffuseTransmissionColor = 57, "diffuse-transmission-color", Input, Color, "the diffusely transmitted light's colour, factor x texture (linear, shown sRGB-encoded)";
 }
 
 impl ShadingMode {

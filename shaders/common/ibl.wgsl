@@ -13,6 +13,9 @@ struct IndirectLight {
     // Multiple-scattering energy as a fraction of single scattering: (Fss Ess + Fms Ems) / (Fss Ess) - 1.
     energy_compensation: vec3<f32>,
     specular_occlusion: f32,
+    // What specular scattering leaves the diffuse lobe, 1 - Fss Ess - Fms Ems (the diffuse light
+    // is diffuse colour x it x irradiance x occlusion).
+    diffuse_weight: vec3<f32>,
 }
 
 fn specular_occlusion(n_dot_v: f32, ao: f32, roughness: f32) -> f32 {
@@ -54,8 +57,9 @@ fn indirect_light(n: vec3<f32>, v: vec3<f32>, base_color: vec3<f32>, metallic: f
     let prefiltered = textureSampleLevel(specular_cube, environment_sampler, environment_direction(r), roughness * environment_data.specular_max_mip).rgb;
     let diffuse_color = base_color * (1.0 - metallic);
     // What single and multiple specular scattering leave goes to the diffuse lobe.
-    let k_d = diffuse_color * (vec3<f32>(1.0) - fss_ess - fms_ems);
     var out: IndirectLight;
+    out.diffuse_weight = vec3<f32>(1.0) - fss_ess - fms_ems;
+    let k_d = diffuse_color * out.diffuse_weight;
     out.specular_occlusion = specular_occlusion(n_dot_v, ao, roughness);
     out.prefiltered = prefiltered * environment_data.ibl_scale;
     out.split_sum = fss_ess;

@@ -8,13 +8,13 @@
 // declares only the slots it samples (the NAME_texel functions below). With
 // OCCLUSION_IN_METALLIC_ROUGHNESS the occlusion bit is clear and occlusion is the
 // metallic-roughness texel's R (one texture holds both: materials.rs, OcclusionRead).
-override TEXTURES: u32 = 131071u;
+override TEXTURES: u32 = 524287u;
 
 // Of the sampled slots (bit i for slot i), those that read TEXCOORD_1, and those with a
 // KHR_texture_transform other than the identity (PipelineKey::uv1, uv_transformed): each slot's
 // UV set and transform are constants of the variant, not a per-pixel select.
 override UV1_SLOTS: u32 = 0u;
-override UV_TRANSFORMS: u32 = 131071u;
+override UV_TRANSFORMS: u32 = 524287u;
 
 const TEXTURE_BASE_COLOR: u32 = 1u;
 const TEXTURE_METALLIC_ROUGHNESS: u32 = 2u;
@@ -33,7 +33,9 @@ const TEXTURE_SHEEN_COLOR: u32 = 8192u;
 const TEXTURE_SHEEN_ROUGHNESS: u32 = 16384u;
 const TEXTURE_TRANSMISSION: u32 = 32768u;
 const TEXTURE_THICKNESS: u32 = 65536u;
-const OCCLUSION_IN_METALLIC_ROUGHNESS: u32 = 131072u;
+const TEXTURE_DIFFUSE_TRANSMISSION: u32 = 131072u;
+const TEXTURE_DIFFUSE_TRANSMISSION_COLOR: u32 = 262144u;
+const OCCLUSION_IN_METALLIC_ROUGHNESS: u32 = 524288u;
 
 // A KHR_texture_transform as the rows of its 2x3 matrix: uv' = (dot(u, (uv, 1)), dot(v, (uv, 1))).
 struct UvTransformRows {
@@ -79,8 +81,11 @@ struct MaterialUniforms {
     attenuation_distance: f32,
     dispersion: f32,
     _pad0: vec2<f32>,
+    // KHR_materials_diffuse_transmission: the transmitted light's linear colour, and the factor.
+    diffuse_transmission_color: vec3<f32>,
+    diffuse_transmission: f32,
     // KHR_texture_transform per slot (TEXTURE_* order).
-    uv_transforms: array<UvTransformRows, 17>,
+    uv_transforms: array<UvTransformRows, 19>,
 }
 
 @group(2) @binding(0) var<uniform> material: MaterialUniforms;

@@ -1,7 +1,7 @@
 //! The material extensions past the core, read from small generated files: every field and
-//! texture of `KHR_materials_ior`, `KHR_materials_specular` and `KHR_materials_clearcoat`, each
-//! default taken from its specification where a field is absent, a file that requires them
-//! loads, and a malformed field is an error that names it.
+//! texture of each extension the engine renders (`KHR_materials_ior`, `_specular`, `_clearcoat`,
+//! ... `_diffuse_transmission`), each default taken from its specification where a field is
+//! absent, a file that requires them loads, and a malformed field is an error that names it.
 
 use engine::assets::gltf::{ModelData, parse_gltf};
 use engine::{PbrMaterial, TEXTURE_SLOTS};
@@ -438,4 +438,45 @@ fn every_field_of_the_transmission_volume_and_dispersion_extensions_is_read() {
     )
     .expect_err("a malformed field is refused");
     assert!(err.contains("KHR_materials_volume.attenuationColor"), "{err}");
+}
+
+#[test]
+fn every_field_of_the_diffuse_transmission_extension_is_read() {
+    let name = "KHR_materials_diffuse_transmission";
+    let material = json!({"extensions": {name: {
+        "diffuseTransmissionFactor": 0.6,
+        "diffuseTransmissionTexture": {"index": 1, "texCoord": 1},
+        "diffuseTransmissionColorFactor": [1.0, 0.5, 0.25],
+        "diffuseTransmissionColorTexture": {"index": 0}
+    }}});
+    let empty = json!({"extensions": {name: {}}});
+    let absurd = json!({"extensions": {name: {
+        "diffuseTransmissionFactor": 1.5, "diffuseTransmissionColorFactor": [2.0, -1.0, 0.5]
+    }}});
+    let mut model = model_with(json!([material, empty, absurd]));
+    model["extensionsUsed"] = json!([name]);
+    model["extensionsRequired"] = json!([name]);
+    let data = load("diffuse-transmission", &model).expect("a file that requires it loads");
+    let m = &data.materials[0];
+    let f = &m.material;
+    assert_eq!((f.diffuse_transmission, f.diffuse_transmission_color), (0.6, [1.0, 0.5, 0.25]));
+    assert!(f.has_diffuse_transmission());
+    let factor = m.textures[slot("diffuse_transmission")].expect("the diffuse transmission texture");
+    let color = m.textures[slot("diffuse_transmission_color")].expect("the diffuse transmission colour texture");
+    assert_eq!((factor.uv_set, color.uv_set), (1, 0));
+    // The factor (A) is data, the colour (RGB) is sRGB-encoded.
+    assert!(!data.images[factor.image].srgb && data.images[color.image].srgb);
+    // The defaults: nothing transmitted, white.
+    let d = &data.materials[1].material;
+    assert_eq!((d.diffuse_transmission, d.diffuse_transmission_color), (0.0, [1.0; 3]));
+    assert!(!d.has_diffuse_transmission());
+    // Clamped into [0, 1].
+    let c = &data.materials[2].material;
+    assert_eq!((c.diffuse_transmission, c.diffuse_transmission_color), (1.0, [1.0, 0.0, 0.5]));
+    let err = load(
+        "diffuse-transmission-bad",
+        &model_with(json!([{"extensions": {name: {"diffuseTransmissionFactor": "half"}}}])),
+    )
+    .expect_err("a malformed field is refused");
+    assert!(err.contains("KHR_materials_diffuse_transmission.diffuseTransmissionFactor"), "{err}");
 }

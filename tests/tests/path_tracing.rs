@@ -1,13 +1,14 @@
 //! The path tracer against closed forms that hold for every bounce: a closed room's radiance
 //! Le / (1 - rho), the white furnace around concave geometry, a glass sphere that returns the
 //! light it lets in, a glass slab's Fresnel transmission; the BSDF's sampling against its own
-//! evaluation; determinism across thread counts and batches. CPU only.
+//! evaluation; the diffuse transmission moving light and adding none; determinism across thread
+//! counts and batches. CPU only.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64};
 
 use engine::reference::anisotropic::Anisotropy;
-use engine::reference::bsdf::{Bsdf, BsdfInputs, Clearcoat, Sheen};
+use engine::reference::bsdf::{Bsdf, BsdfInputs, Clearcoat, DiffuseTransmission, Sheen};
 use engine::reference::dielectric::{Dielectric, fresnel, refract};
 use engine::reference::sampling::Rng;
 use engine::reference::thin_film::ThinFilm;
@@ -298,7 +299,7 @@ fn every_bsdf_samples_what_it_evaluates() {
     // Name, metallic, roughness, transmission, multiscatter, N.V, and the clear coat's factor
     // and roughness (0: no coat).
     type Case = (&'static str, f64, f64, f64, bool, f64, (f64, f64));
-    let cases: [Case; 20] = [
+    let cases: [Case; 23] = [
         ("plastic", 0.0, 0.5, 0.0, true, 0.7, (0.0, 0.0)),
         ("rough metal", 1.0, 0.9, 0.0, true, 0.4, (0.0, 0.0)),
         ("rough glass from outside", 0.0, 0.4, 1.0, false, 0.8, (0.0, 0.0)),
@@ -323,6 +324,10 @@ fn every_bsdf_samples_what_it_evaluates() {
         ("thin wall, rough", 0.0, 0.5, 1.0, true, 0.7, (0.0, 0.0)),
         ("thin wall, half transmissive, glossy, coated", 0.0, 0.2, 0.5, false, 0.6, (0.8, 0.3)),
         ("thin wall at grazing", 0.0, 0.4, 0.9, false, 0.25, (0.0, 0.0)),
+        // A Lambertian BTDF (factor 0.6, colour (0.9, 0.5, 0.2)) beside the diffuse lobe.
+        ("diffuse transmission, plastic", 0.0, 0.5, 0.0, true, 0.7, (0.0, 0.0)),
+        ("diffuse transmission at grazing, coated", 0.0, 0.3, 0.0, false, 0.2, (0.8, 0.2)),
+        ("thin wall with diffuse transmission", 0.0, 0.4, 0.5, false, 0.6, (0.0, 0.0)),
     ];
     for (name, metallic, roughness, transmission, multiscatter, cos_v, (coat, coat_roughness)) in cases {
         let v = DVec3::new((1.0 - cos_v * cos_v).sqrt(), 0.0, cos_v);
@@ -355,6 +360,11 @@ fn every_bsdf_samples_what_it_evaluates() {
                 Sheen { color: DVec3::new(0.9, 0.6, 0.8), roughness: 0.5 }
             } else {
                 Sheen::NONE
+            },
+            diffuse_transmission: if name.contains("diffuse transmission") {
+                DiffuseTransmission { factor: 0.6, color: DVec3::new(0.9, 0.5, 0.2) }
+            } else {
+                DiffuseTransmission::NONE
             },
         };
         let bsdf = Bsdf::new(&inputs, v);
@@ -447,6 +457,7 @@ fn a_viewer_below_the_shading_normal_sees_no_reflection() {
         ior: 1.5,
         clearcoat: Clearcoat::NONE,
         sheen: Sheen::NONE,
+        diffuse_transmission: DiffuseTransmission::NONE,
     };
     let bsdf = Bsdf::new(&inputs, v);
     // Towards the mirror direction about the shading normal, where the clamped lobe peaks.
@@ -476,6 +487,7 @@ fn white_metal(roughness: f64, multiscatter: bool, clearcoat: Clearcoat) -> Bsdf
         ior: 1.5,
         clearcoat,
         sheen: Sheen::NONE,
+        diffuse_transmission: DiffuseTransmission::NONE,
     }
 }
 
@@ -538,5 +550,40 @@ fn a_sheen_reflects_its_albedo_and_over_a_white_metal_gains_nothing() {
         let measured = albedo(&Bsdf::new(&inputs, v), 12);
         eprintln!("white metal under sheen roughness {roughness}, N.V {cos_v}: albedo {measured:.4}");
         assert!(measured <= 1.01 && measured > 0.85, "{measured}");
+    }
+}
+
+#[test]
+fn diffuse_transmission_moves_diffuse_light_to_the_other_side_and_adds_none() {
+    // KHR_materials_diffuse_transmission's mix takes the factor's share of the diffuse BRDF and
+    // gives it to a Lambertian BTDF of the transmission's colour, each under the same Fresnel
+    // weight (the BTDF's at the mirrored light): with the colour the base colour's, the BSDF's
+    // albedo over the whole sphere is the opaque material's for every factor, and what goes
+    // behind is the factor's share of its diffuse albedo (base x what the Fresnel leaves).
+    let base = DVec3::new(0.8, 0.6, 0.4);
+    for (roughness, cos_v) in [(0.3f64, 0.3f64), (0.7, 0.8)] {
+        let v = DVec3::new((1.0 - cos_v * cos_v).sqrt(), 0.0, cos_v);
+        let mut inputs = white_metal(roughness, false, Clearcoat::NONE);
+        inputs.material = brdf::BrdfMaterial::new(base, 0.0, roughness);
+        let opaque = albedo(&Bsdf::new(&inputs, v), 21);
+        for factor in [0.4, 1.0] {
+            inputs.diffuse_transmission = DiffuseTransmission { factor, color: base };
+            let bsdf = Bsdf::new(&inputs, v);
+            let whole = albedo(&bsdf, 23);
+            // What leaves behind: the samples below the surface.
+            let mut rng = Rng::for_sample(24, 0, 0);
+            let count = 200_000;
+            let behind = (0..count)
+                .filter_map(|_| bsdf.sample(&mut rng))
+                .filter(|s| s.l.z < 0.0)
+                .map(|s| s.weight.diffuse_transmission.x)
+                .sum::<f64>()
+                / count as f64;
+            eprintln!(
+                "roughness {roughness}, N.V {cos_v}, factor {factor}: albedo {whole:.4} (opaque {opaque:.4}), behind {behind:.4}"
+            );
+            assert!((whole - opaque).abs() < 0.01, "factor {factor}: {whole} vs opaque {opaque}");
+            assert!(behind > 0.5 * factor * base.x && behind < factor * base.x + 0.01, "{behind}");
+        }
     }
 }

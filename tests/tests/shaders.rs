@@ -303,14 +303,14 @@ fn a_material_over_the_stage_budget_keeps_its_core_slots() {
     let downlevel = wgpu::Limits::downlevel_defaults();
     let budget = material_slot_budget(&downlevel);
     assert_eq!(budget, 9, "16 textures and 16 samplers a stage, less the scene's 7 and 4");
-    // Of the seventeen slots, the nine lowest stay: the core five and the first four extensions'.
+    // Of the nineteen slots, the nine lowest stay: the core five and the first four extensions'.
     assert_eq!(fit_slot_budget(SLOT_BITS, budget), (0x1ff, SLOT_BITS & !0x1ff));
-    assert_eq!(fit_slot_budget(SLOT_BITS, 17), (SLOT_BITS, 0));
+    assert_eq!(fit_slot_budget(SLOT_BITS, 19), (SLOT_BITS, 0));
     assert_eq!(fit_slot_budget(SLOT_BITS, 8), (0xff, SLOT_BITS & !0xff));
     assert_eq!(fit_slot_budget(0b100_0010_0001, 2), (0b10_0001, 0b100_0000_0000));
     assert_eq!(fit_slot_budget(0b11111, 0), (0, 0b11111));
     // Bits past the slots (occlusion read from metallic-roughness) are not slots.
-    assert_eq!(fit_slot_budget(1 << 17 | 1, 1), (1, 0));
+    assert_eq!(fit_slot_budget(1 << 19 | 1, 1), (1, 0));
 }
 
 /// Every `override` of `module` by name.
@@ -336,6 +336,7 @@ fn pipeline_constants_name_the_shaders_overrides() {
         iridescence: false,
         sheen: false,
         transmission: false,
+        diffuse_transmission: false,
     };
     let frame = FrameVariant::new(&engine::RenderSettings::default(), true, LightSet::default(), None, false);
     let set: BTreeSet<String> =

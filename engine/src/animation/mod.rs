@@ -89,6 +89,10 @@ pub enum Property {
     AttenuationColor,
     /// A material's `KHR_materials_dispersion` (1).
     Dispersion,
+    /// A material's `KHR_materials_diffuse_transmission` factor (1).
+    DiffuseTransmission,
+    /// A material's diffuse transmission colour (3).
+    DiffuseTransmissionColor,
     /// A light's colour (3).
     LightColor,
     /// A light's intensity (1).
@@ -106,7 +110,9 @@ impl Property {
     pub fn width(self) -> Option<usize> {
         use Property::*;
         match self {
-            Translation | Scale | Emissive | SpecularColor | SheenColor | AttenuationColor | LightColor => Some(3),
+            Translation | Scale | Emissive | SpecularColor | SheenColor | AttenuationColor | DiffuseTransmissionColor | LightColor => {
+                Some(3)
+            }
             Rotation | BaseColor => Some(4),
             Weights => None,
             _ => Some(1),
@@ -380,6 +386,10 @@ fn write(world: &hecs::World, targets: &AnimationTargets, channel: &Channel, val
                         m.attenuation_color = [value[0], value[1], value[2]].map(|c| c.clamp(0.0, 1.0))
                     }
                     Property::Dispersion => m.dispersion = value[0].max(0.0),
+                    Property::DiffuseTransmission => m.diffuse_transmission = value[0].clamp(0.0, 1.0),
+                    Property::DiffuseTransmissionColor => {
+                        m.diffuse_transmission_color = [value[0], value[1], value[2]].map(|c| c.clamp(0.0, 1.0))
+                    }
                     Property::AlphaCutoff => {
                         if let crate::ecs::AlphaMode::Mask { cutoff } = &mut m.alpha_mode {
                             *cutoff = value[0];

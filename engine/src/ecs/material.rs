@@ -115,7 +115,7 @@ pub struct TextureSlot {
 
 /// A material's texture slots, in binding order ([`PbrMaterial::texture_slots`]), by the name
 /// their WGSL variables have (`NAME_texture`, `NAME_sampler`).
-pub const TEXTURE_SLOTS: [&str; 17] = [
+pub const TEXTURE_SLOTS: [&str; 19] = [
     "base_color",
     "metallic_roughness",
     "normal",
@@ -133,11 +133,13 @@ pub const TEXTURE_SLOTS: [&str; 17] = [
     "sheen_roughness",
     "transmission",
     "thickness",
+    "diffuse_transmission",
+    "diffuse_transmission_color",
 ];
 
 /// The glTF 2.0 metallic-roughness material and the Khronos extensions this engine renders
 /// (`KHR_materials_ior`, `_specular`, `_clearcoat`, `_anisotropy`, `_iridescence`, `_sheen`,
-/// `_transmission`, `_volume`, `_dispersion`).
+/// `_transmission`, `_volume`, `_dispersion`, `_diffuse_transmission`).
 /// Factors multiply their textures.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PbrMaterial {
@@ -172,6 +174,14 @@ pub struct PbrMaterial {
     /// through (the rest is diffuse). Without a volume ([`Self::thickness`] 0) the surface is
     /// thin-walled: light passes straight through, blurred by the roughness.
     pub transmission: f32,
+    /// `KHR_materials_diffuse_transmission`'s `diffuseTransmissionFactor` (0 by default): of the
+    /// dielectric's diffuse light, the fraction a Lambertian BTDF passes to the other side of the
+    /// surface (leaves, paper, wax) instead of reflecting. [`Self::transmission`] takes
+    /// precedence: this shares what it leaves.
+    pub diffuse_transmission: f32,
+    /// Linear RGB of the diffusely transmitted light (`diffuseTransmissionColorFactor`, white by
+    /// default).
+    pub diffuse_transmission_color: [f32; 3],
     /// `KHR_materials_volume`'s `thicknessFactor` (0, thin-walled, by default): above 0 the mesh
     /// bounds a volume that light refracts into, and this is its thickness under the surface
     /// in the mesh's own units (what the raster path's refraction travels).
@@ -253,6 +263,11 @@ pub struct PbrMaterial {
     pub transmission_texture: TextureSlot,
     /// Linear; G = the volume's thickness, times its factor (`thicknessTexture`).
     pub thickness_texture: TextureSlot,
+    /// Linear; A = diffuse transmission (`diffuseTransmissionTexture`).
+    pub diffuse_transmission_texture: TextureSlot,
+    /// sRGB-encoded; RGB = the diffusely transmitted light's colour
+    /// (`diffuseTransmissionColorTexture`).
+    pub diffuse_transmission_color_texture: TextureSlot,
 }
 
 impl Default for PbrMaterial {
@@ -272,6 +287,8 @@ impl Default for PbrMaterial {
             specular: 1.0,
             specular_color: [1.0; 3],
             transmission: 0.0,
+            diffuse_transmission: 0.0,
+            diffuse_transmission_color: [1.0; 3],
             thickness: 0.0,
             attenuation_distance: f32::INFINITY,
             attenuation_color: [1.0; 3],
@@ -305,6 +322,8 @@ impl Default for PbrMaterial {
             sheen_roughness_texture: TextureSlot::default(),
             transmission_texture: TextureSlot::default(),
             thickness_texture: TextureSlot::default(),
+            diffuse_transmission_texture: TextureSlot::default(),
+            diffuse_transmission_color_texture: TextureSlot::default(),
         }
     }
 }
@@ -335,6 +354,8 @@ impl PbrMaterial {
             &self.sheen_roughness_texture,
             &self.transmission_texture,
             &self.thickness_texture,
+            &self.diffuse_transmission_texture,
+            &self.diffuse_transmission_color_texture,
         ]
     }
 
@@ -358,6 +379,8 @@ impl PbrMaterial {
             &mut self.sheen_roughness_texture,
             &mut self.transmission_texture,
             &mut self.thickness_texture,
+            &mut self.diffuse_transmission_texture,
+            &mut self.diffuse_transmission_color_texture,
         ]
     }
 
@@ -390,6 +413,12 @@ impl PbrMaterial {
     /// geometry.
     pub fn has_transmission(&self) -> bool {
         self.transmission > 0.0
+    }
+
+    /// Whether the material transmits diffusely (`KHR_materials_diffuse_transmission` with a
+    /// factor above 0): the PBR pipeline variant with the Lambertian BTDF, lit from behind.
+    pub fn has_diffuse_transmission(&self) -> bool {
+        self.diffuse_transmission > 0.0
     }
 
     /// Whether the material bounds a volume (`KHR_materials_volume` with a thickness above 0):

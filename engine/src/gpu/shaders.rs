@@ -94,6 +94,7 @@ pub const PBR: ShaderModuleSource = ShaderModuleSource {
         shader_file!("iridescence.wgsl"),
         shader_file!("sheen.wgsl"),
         shader_file!("transmission.wgsl"),
+        shader_file!("diffuse_transmission.wgsl"),
         shader_file!("pbr.wgsl"),
     ],
     generated: Some(crate::render::bindings::material::wgsl),

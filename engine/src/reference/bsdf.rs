@@ -8,7 +8,9 @@
 //!
 //! - the core metallic-roughness BRDF ([`brdf::lobes`]: diffuse and GGX specular, exactly as the
 //!   shaders evaluate it), with Kulla and Conty's multiple-scattering lobe beside the specular one
-//!   when the settings ask for multiscatter ([`super::multiscatter`]);
+//!   when the settings ask for multiscatter ([`super::multiscatter`]), and a Lambertian BTDF
+//!   taking its share of the diffuse lobe ([`DiffuseTransmission`],
+//!   `KHR_materials_diffuse_transmission`), sampled by the cosine behind the surface;
 //! - for a volume (`KHR_materials_volume`), a dielectric interface ([`Dielectric`]: refraction,
 //!   total internal reflection) for the transmitted fraction of a dielectric
 //!   (`KHR_materials_transmission`): f = (1 - w) core + w interface, w = (1 - metallic)
@@ -22,12 +24,18 @@
 //! - a clear coat over all of it ([`Clearcoat`], `KHR_materials_clearcoat`), exactly as the
 //!   specification layers it: f = (1 - c) f_sheened + c D_c V_c, c = factor x (0.04 + 0.96 (1 -
 //!   |N_c.V|)^5), the coat's GGX lobe with its own normal and roughness.
+//!
+//! Where the transmission and the diffuse transmission meet, the transmission takes precedence
+//! (`KHR_materials_diffuse_transmission`, "Combining"): the diffuse transmission is part of the
+//! core's diffuse, which the transmission's weight takes from.
 
 use glam::DVec3;
 
 use super::anisotropic::AnisotropicGgx;
 use super::brdf::{self, BrdfMaterial, BrdfVariants, MIN_ROUGHNESS};
+pub use super::clearcoat::Clearcoat;
 use super::dielectric::Dielectric;
+pub use super::diffuse_transmission::DiffuseTransmission;
 use super::multiscatter::MultiscatterLobe;
 use super::sampling::{self, Rng};
 pub use super::sheen::Sheen;
@@ -48,6 +56,8 @@ pub enum LobeKind {
     Clearcoat,
     /// The sheen's reflection.
     Sheen,
+    /// The Lambertian BTDF (`KHR_materials_diffuse_transmission`).
+    DiffuseTransmission,
 }
 
 /// f |N.L| towards a direction, by lobe.
@@ -63,12 +73,14 @@ pub struct BsdfValue {
     pub clearcoat: DVec3,
     /// The sheen.
     pub sheen: DVec3,
+    /// The diffuse transmission.
+    pub diffuse_transmission: DVec3,
 }
 
 impl BsdfValue {
     /// All lobes together.
     pub fn total(&self) -> DVec3 {
-        self.diffuse + self.specular + self.transmission + self.clearcoat + self.sheen
+        self.diffuse + self.specular + self.transmission + self.clearcoat + self.sheen + self.diffuse_transmission
     }
 
     /// Every lobe scaled by `k`.
@@ -84,6 +96,7 @@ impl BsdfValue {
             transmission: self.transmission * light,
             clearcoat: self.clearcoat * light,
             sheen: self.sheen * light,
+            diffuse_transmission: self.diffuse_transmission * light,
         }
     }
 
@@ -96,38 +109,9 @@ impl BsdfValue {
             LobeKind::Transmission => out.transmission = value,
             LobeKind::Clearcoat => out.clearcoat = value,
             LobeKind::Sheen => out.sheen = value,
+            LobeKind::DiffuseTransmission => out.diffuse_transmission = value,
         }
         out
-    }
-}
-
-/// `KHR_materials_clearcoat` at a point: a clear dielectric coat (index 1.5) over the material.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Clearcoat {
-    /// The coat's factor x texture (0: no coat).
-    pub factor: f64,
-    /// Its perceptual roughness (alpha = roughness^2, at least the core's [`MIN_ROUGHNESS`]).
-    pub roughness: f64,
-    /// Its normal: its own normal map, else the geometry's (on the viewer's side).
-    pub normal: DVec3,
-}
-
-impl Clearcoat {
-    /// No coat.
-    pub const NONE: Self = Self { factor: 0.0, roughness: 0.0, normal: DVec3::Z };
-
-    /// The specification's layering weight for light leaving towards `v`: factor x Schlick's
-    /// Fresnel at index 1.5 with |N_c.V| (`fresnel_coat`); what lies under keeps 1 - it, the
-    /// emission included.
-    pub fn weight(&self, v: DVec3) -> f64 {
-        if self.factor <= 0.0 {
-            return 0.0;
-        }
-        self.factor * (0.04 + 0.96 * (1.0 - self.normal.dot(v).abs().min(1.0)).powi(5))
-    }
-
-    fn alpha(&self) -> f64 {
-        self.roughness.clamp(MIN_ROUGHNESS, 1.0).powi(2)
     }
 }
 
@@ -173,6 +157,8 @@ pub struct BsdfInputs {
     pub clearcoat: Clearcoat,
     /// The sheen over the core and the interface, under the coat ([`Sheen::NONE`] without one).
     pub sheen: Sheen,
+    /// The core's Lambertian BTDF ([`DiffuseTransmission::NONE`] without one).
+    pub diffuse_transmission: DiffuseTransmission,
 }
 
 /// The BSDF at one point for one view direction.
@@ -191,6 +177,9 @@ pub struct Bsdf {
     /// Within the core: probability of sampling the specular lobe (else the cosine lobe, which
     /// the diffuse and multiple-scattering lobes share).
     p_specular: f64,
+    /// The core's diffuse transmission, and of its cosine samples the share drawn behind.
+    diffuse_transmission: DiffuseTransmission,
+    p_back: f64,
     interface: Dielectric,
     /// w: the interface's weight, and the probability of sampling it (for a thin wall, the
     /// thin-walled BTDF's weight).
@@ -227,7 +216,9 @@ impl Bsdf {
         let multiscatter =
             if inputs.multiscatter { MultiscatterLobe::new(&m, inputs.variants.visibility, n_dot_v) } else { None };
         let specular = sampling::luminance(m.fresnel(n_dot_v));
-        let diffuse = sampling::luminance(m.base_color * (1.0 - m.metallic)) * (1.0 - specular);
+        let dt = inputs.diffuse_transmission;
+        let diffuse_color = m.base_color * (1.0 - dt.factor) + dt.color * dt.factor;
+        let diffuse = sampling::luminance(diffuse_color * (1.0 - m.metallic)) * (1.0 - specular);
         let cosine = diffuse + multiscatter.map_or(0.0, |ms| sampling::luminance(ms.albedo()));
         // In proportion to the lobes' estimated albedos; a diffuse lobe and the specular lobe
         // each keep at least a tenth (against estimates far off at grazing angles), while the
@@ -267,6 +258,8 @@ impl Bsdf {
                 .filter(|a| a.strength > 0.0)
                 .map(|a| AnisotropicGgx::new(n, a, roughness * roughness)),
             p_specular,
+            diffuse_transmission: dt,
+            p_back: dt.back_probability(m.base_color),
             interface,
             transmission,
             transmission_factor: inputs.transmission.clamp(0.0, 1.0),
@@ -333,47 +326,36 @@ impl Bsdf {
         self.p_sheen * self.sheen_pdf(l) + (1.0 - self.p_sheen) * self.under_pdf(l)
     }
 
-    /// The coat's lobe towards `l`, weighted: c D V |N_c.L| (zero below the coat or the geometry).
-    fn coat_value(&self, l: DVec3) -> DVec3 {
-        let n = self.coat.normal;
-        let (n_dot_l, n_dot_v) = (n.dot(l), n.dot(self.v));
-        if self.coat_weight <= 0.0 || n_dot_l <= 0.0 || n_dot_v <= 0.0 || self.face.dot(l) <= 0.0 {
-            return DVec3::ZERO;
-        }
-        let h = (self.v + l).normalize_or_zero();
-        let alpha = self.coat.alpha();
-        let vis = match self.variants.visibility {
-            crate::settings::Visibility::SmithCorrelated => brdf::v_smith_ggx_correlated(n_dot_v, n_dot_l, alpha),
-            crate::settings::Visibility::SchlickGgx => brdf::v_schlick_ggx(n_dot_v, n_dot_l, alpha.sqrt()),
-        };
-        DVec3::splat(self.coat_weight * brdf::d_ggx(n.dot(h).clamp(0.0, 1.0), alpha) * vis * n_dot_l)
-    }
-
-    fn coat_pdf(&self, l: DVec3) -> f64 {
-        let n = self.coat.normal;
-        if n.dot(l) <= 0.0 || n.dot(self.v) <= 0.0 || self.face.dot(l) <= 0.0 {
-            return 0.0;
-        }
-        let h = (self.v + l).normalize_or_zero();
-        sampling::ggx_vndf_pdf(n.dot(self.v), n.dot(h), self.coat.alpha())
-    }
-
-    /// The core BRDF's value towards `l` (zero below the shading or the geometric surface).
+    /// The core BRDF's value towards `l` (zero below the shading or the geometric surface), and
+    /// its diffuse transmission's behind them.
     fn core(&self, l: DVec3) -> BsdfValue {
-        if self.face.dot(l) <= 0.0 || !self.core_visible {
+        if !self.core_visible {
             return BsdfValue::default();
+        }
+        if self.face.dot(l) <= 0.0 {
+            let frame = (self.n, self.face, self.v);
+            let through = self.diffuse_transmission.eval(&self.material, frame, l);
+            return BsdfValue { diffuse_transmission: through, ..BsdfValue::default() };
         }
         let f = brdf::lobes(self.n, self.v, l, self.material, self.variants);
         if f.n_dot_l <= 0.0 {
             return BsdfValue::default();
         }
         let ms = self.multiscatter.map_or(DVec3::ZERO, |ms| ms.eval(f.n_dot_l));
-        BsdfValue { diffuse: f.diffuse * f.n_dot_l, specular: (f.specular + ms) * f.n_dot_l, ..BsdfValue::default() }
+        // What the diffuse transmission takes of the diffuse lobe.
+        let diffuse = f.diffuse * (f.n_dot_l * (1.0 - self.diffuse_transmission.factor));
+        BsdfValue { diffuse, specular: (f.specular + ms) * f.n_dot_l, ..BsdfValue::default() }
     }
 
     fn core_pdf(&self, l: DVec3) -> f64 {
         let n_dot_l = self.n.dot(l);
-        if n_dot_l <= 0.0 || self.face.dot(l) <= 0.0 || !self.core_visible {
+        if !self.core_visible {
+            return 0.0;
+        }
+        if n_dot_l < 0.0 && self.face.dot(l) < 0.0 {
+            return (1.0 - self.p_specular) * self.p_back * -n_dot_l / PI;
+        }
+        if n_dot_l <= 0.0 || self.face.dot(l) <= 0.0 {
             return 0.0;
         }
         let h = (self.v + l).normalize_or_zero();
@@ -381,7 +363,7 @@ impl Bsdf {
             Some(lobe) => lobe.pdf(self.v, h),
             None => sampling::ggx_vndf_pdf(self.n.dot(self.v), self.n.dot(h), self.alpha),
         };
-        self.p_specular * specular + (1.0 - self.p_specular) * n_dot_l / PI
+        self.p_specular * specular + (1.0 - self.p_specular) * (1.0 - self.p_back) * n_dot_l / PI
     }
 
     /// The interface's value towards `l`, on the side the geometry allows.
@@ -389,11 +371,9 @@ impl Bsdf {
         let value = self.interface.eval(self.v, l);
         let crossed = self.face.dot(l) < 0.0;
         BsdfValue {
-            diffuse: DVec3::ZERO,
             specular: if crossed { DVec3::ZERO } else { value.reflected },
             transmission: if crossed { value.transmitted } else { DVec3::ZERO },
-            clearcoat: DVec3::ZERO,
-            sheen: DVec3::ZERO,
+            ..BsdfValue::default()
         }
     }
 
@@ -409,13 +389,13 @@ impl Bsdf {
     /// f |N.L| towards `l`, by lobe (delta lobes contribute nothing here).
     pub fn eval(&self, l: DVec3) -> BsdfValue {
         let mut value = self.sheened(l).scaled(1.0 - self.coat_weight);
-        value.clearcoat = self.coat_value(l);
+        value.clearcoat = DVec3::splat(self.coat.value((self.v, self.face), l, self.variants.visibility, self.coat_weight));
         value
     }
 
     /// The density [`Bsdf::sample`] draws `l` with, its delta lobes left out.
     pub fn pdf(&self, l: DVec3) -> f64 {
-        let coat = if self.p_coat > 0.0 { self.p_coat * self.coat_pdf(l) } else { 0.0 };
+        let coat = if self.p_coat > 0.0 { self.p_coat * self.coat.pdf((self.v, self.face), l) } else { 0.0 };
         coat + (1.0 - self.p_coat) * self.sheened_pdf(l)
     }
 
@@ -467,6 +447,7 @@ impl Bsdf {
         if self.thin.is_some() {
             let mut value = self.core(l);
             value.diffuse *= 1.0 - self.transmission_factor;
+            value.diffuse_transmission *= 1.0 - self.transmission_factor;
             value.transmission = self
                 .thin
                 .map_or(DVec3::ZERO, |t| if self.core_visible { t.eval(&self.material, l) } else { DVec3::ZERO });
@@ -564,6 +545,9 @@ impl Bsdf {
             };
             let l = (2.0 * self.v.dot(h) * h - self.v).normalize_or_zero();
             (self.n.dot(l) > 0.0).then_some(l)
+        } else if (uc - self.p_specular) < self.p_back * (1.0 - self.p_specular) {
+            // The diffuse transmission's cosine lobe, behind the surface.
+            Some(sampling::sample_cosine(-self.n, u))
         } else {
             Some(sampling::sample_cosine(self.n, u))
         }

@@ -51,7 +51,9 @@ pub enum Transport {
     /// it, and light inside a volume is followed until it leaves (at most [`MAX_CROSSINGS`]
     /// such events), as the raster path's scene copy holds what is behind: no light reaches the
     /// inside of a volume, the environment behind a surface is not sampled through it, and a
-    /// path that leaves through it into nothing sees the background.
+    /// path that leaves through it into nothing sees the background. A surface that transmits
+    /// only diffusely (`KHR_materials_diffuse_transmission`) is lit from behind as from in
+    /// front, by the lights and the unoccluded environment.
     Unoccluded,
     /// Paths of up to `bounces` scattering events, every light behind a shadow ray (the
     /// material's occlusion texture is then not applied: the rays are the occlusion). One bounce
@@ -109,11 +111,13 @@ struct Parts {
     direct_clearcoat: DVec3,
     direct_sheen: DVec3,
     direct_transmission: DVec3,
+    direct_diffuse_transmission: DVec3,
     ibl_diffuse: DVec3,
     ibl_specular: DVec3,
     ibl_clearcoat: DVec3,
     ibl_sheen: DVec3,
     ibl_transmission: DVec3,
+    ibl_diffuse_transmission: DVec3,
     emitted: DVec3,
 }
 
@@ -159,6 +163,7 @@ impl Parts {
                 self.direct_clearcoat += v.clearcoat;
                 self.direct_sheen += v.sheen;
                 self.direct_transmission += v.transmission;
+                self.direct_diffuse_transmission += v.diffuse_transmission;
             }
             Source::Environment => {
                 self.ibl_diffuse += v.diffuse;
@@ -166,6 +171,7 @@ impl Parts {
                 self.ibl_clearcoat += v.clearcoat;
                 self.ibl_sheen += v.sheen;
                 self.ibl_transmission += v.transmission;
+                self.ibl_diffuse_transmission += v.diffuse_transmission;
             }
         }
     }
@@ -311,6 +317,8 @@ impl Tracer<'_> {
             ShadingMode::SheenColor => return s.sheen.color,
             ShadingMode::SheenRoughness => return DVec3::splat(s.sheen.roughness),
             ShadingMode::TransmissionFactor => return DVec3::splat(s.transmission),
+            ShadingMode::DiffuseTransmissionFactor => return DVec3::splat(s.diffuse_transmission.factor),
+            ShadingMode::DiffuseTransmissionColor => return s.diffuse_transmission.color,
             // The raster path's thickness is the material's estimate of the geometry's; the
             // reference has the geometry (see [`super::supports`]).
             ShadingMode::Thickness => return DVec3::ZERO,
@@ -335,11 +343,24 @@ impl Tracer<'_> {
             | ShadingMode::IblSheen
             | ShadingMode::Transmission
             | ShadingMode::DirectTransmission
-            | ShadingMode::IblTransmission => {}
+            | ShadingMode::IblTransmission
+            | ShadingMode::DiffuseTransmission
+            | ShadingMode::DirectDiffuseTransmission
+            | ShadingMode::IblDiffuseTransmission => {}
         }
         let p = self.path(s, v, rng, counts);
-        let direct = p.direct_diffuse + p.direct_specular + p.direct_clearcoat + p.direct_sheen + p.direct_transmission;
-        let indirect = p.ibl_diffuse + p.ibl_specular + p.ibl_clearcoat + p.ibl_sheen + p.ibl_transmission;
+        let direct = p.direct_diffuse
+            + p.direct_specular
+            + p.direct_clearcoat
+            + p.direct_sheen
+            + p.direct_transmission
+            + p.direct_diffuse_transmission;
+        let indirect = p.ibl_diffuse
+            + p.ibl_specular
+            + p.ibl_clearcoat
+            + p.ibl_sheen
+            + p.ibl_transmission
+            + p.ibl_diffuse_transmission;
         let parts = p;
         match mode {
             ShadingMode::Direct => direct,
@@ -353,6 +374,9 @@ impl Tracer<'_> {
             ShadingMode::Transmission => parts.direct_transmission + parts.ibl_transmission,
             ShadingMode::DirectTransmission => parts.direct_transmission,
             ShadingMode::IblTransmission => parts.ibl_transmission,
+            ShadingMode::DiffuseTransmission => parts.direct_diffuse_transmission + parts.ibl_diffuse_transmission,
+            ShadingMode::DirectDiffuseTransmission => parts.direct_diffuse_transmission,
+            ShadingMode::IblDiffuseTransmission => parts.ibl_diffuse_transmission,
             ShadingMode::Emissive => parts.emitted,
             ShadingMode::DirectDiffuse => parts.direct_diffuse,
             ShadingMode::DirectSpecular => parts.direct_specular,
@@ -396,7 +420,9 @@ impl Tracer<'_> {
             | ShadingMode::SheenColor
             | ShadingMode::SheenRoughness
             | ShadingMode::TransmissionFactor
-            | ShadingMode::Thickness => DVec3::ZERO,
+            | ShadingMode::Thickness
+            | ShadingMode::DiffuseTransmissionFactor
+            | ShadingMode::DiffuseTransmissionColor => DVec3::ZERO,
         }
     }
 
@@ -467,8 +493,11 @@ impl Tracer<'_> {
                     }
                     parts.add(Source::Light, value.times(irradiance * spectral), path.as_ref());
                 }
+                // Behind a surface that only transmits diffusely, the raster model's light is the
+                // environment's irradiance about -N: sampled here as in front.
                 let e = env.sample(rng.next_2d());
-                if e.pdf > 0.0 && !(raster_model && (inside || s.face_normal.dot(e.direction) < 0.0)) {
+                let behind = s.face_normal.dot(e.direction) < 0.0 && s.transmission > 0.0;
+                if e.pdf > 0.0 && !(raster_model && (inside || behind)) {
                     let value = bsdf.eval(e.direction);
                     if value.total().max_element() > 0.0 && self.visible(s, e.direction, f32::INFINITY, counts) {
                         let weight = sampling::power_heuristic(e.pdf, bsdf.pdf(e.direction)) / e.pdf * ao;
@@ -479,15 +508,17 @@ impl Tracer<'_> {
             let Some(sample) = bsdf.sample(rng) else { return parts };
             // Where the sample leads: the environment (with its MIS weight) or the next surface.
             let origin = offset(s, sample.l);
-            // Into a volume through its surface, or out of it.
+            // Into a volume through its surface, or out of it. The raster model sees through a
+            // transmissive surface to what lies behind, and follows the light inside a volume
+            // until it leaves; what only transmits diffusely is lit by the environment behind
+            // as in front, and is no way into its volume.
             let through = s.face_normal.dot(sample.l) < 0.0;
-            if s.volume && through {
+            let refracts = through && !(raster_model && s.transmission <= 0.0);
+            if s.volume && refracts {
                 inside = s.outward_normal.dot(sample.l) < 0.0;
                 absorption = if inside { s.absorption } else { DVec3::ZERO };
             }
-            // The raster model sees through a transmissive surface to what lies behind, and
-            // follows the light inside a volume until it leaves.
-            let crossed = !self.transport.occlusion() && (through || inside) && crossings < MAX_CROSSINGS;
+            let crossed = raster_model && (refracts || inside) && crossings < MAX_CROSSINGS;
             let hit = if self.transport.occlusion() || crossed {
                 counts.rays += 1;
                 // Seen through a thin wall, single-sided back faces are culled, as the camera's

@@ -16,7 +16,9 @@ pub mod anisotropic;
 pub mod brdf;
 pub mod bsdf;
 pub mod bvh;
+pub mod clearcoat;
 pub mod dielectric;
+pub mod diffuse_transmission;
 pub mod environment;
 pub mod integrator;
 pub mod multiscatter;
@@ -25,6 +27,7 @@ pub mod sampling;
 pub mod scene;
 pub mod sheen;
 pub mod sky;
+pub mod texture;
 pub mod thin_film;
 pub mod thin_wall;
 

@@ -546,9 +546,10 @@ impl TextureCache {
         if let Some(texture) = handle.and_then(|h| self.get(h)) {
             return texture;
         }
-        // Colour slots (base colour, emissive, specular colour) are sRGB; the two normal maps flat.
+        // Colour slots (base colour, emissive, specular colour, diffuse transmission colour) are
+        // sRGB; the two normal maps flat.
         match slot {
-            0 | 4 | 6 => &self.white_srgb,
+            0 | 4 | 6 | 18 => &self.white_srgb,
             2 | 9 => &self.flat_normal,
             _ => &self.white_linear,
         }

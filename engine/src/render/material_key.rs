@@ -17,7 +17,7 @@ pub(super) struct MaterialKey {
 }
 
 /// How many words [`factor_bits`] gives.
-const FACTORS: usize = 41;
+const FACTORS: usize = 45;
 
 /// Every field of a material but its texture slots, as bits (a NaN equals itself).
 fn factor_bits(m: &PbrMaterial) -> [u32; FACTORS] {
@@ -72,6 +72,10 @@ fn factor_bits(m: &PbrMaterial) -> [u32; FACTORS] {
         bits(m.attenuation_color[1]),
         bits(m.attenuation_color[2]),
         bits(m.dispersion),
+        bits(m.diffuse_transmission),
+        bits(m.diffuse_transmission_color[0]),
+        bits(m.diffuse_transmission_color[1]),
+        bits(m.diffuse_transmission_color[2]),
     ]
 }
 

@@ -13,9 +13,9 @@ use super::material_key::{MaterialKey, same_bits, transform_bits};
 use super::uniforms::{MaterialUniforms, UvTransformRows};
 use crate::ecs::{AlphaMode, PbrMaterial, TEXTURE_SLOTS, TextureHandle, UvTransform};
 
-/// Bytes per material slot: its `MaterialUniforms`, padded to a multiple of 256 (every
-/// device's uniform binding alignment).
-pub const MATERIAL_STRIDE: u64 = 768;
+/// Bytes per material slot: its `MaterialUniforms` (784 bytes), padded to a multiple of 256
+/// (every device's uniform binding alignment).
+pub const MATERIAL_STRIDE: u64 = 1024;
 const _: () = assert!(std::mem::size_of::<MaterialUniforms>() as u64 <= MATERIAL_STRIDE);
 
 /// The clear coat's texture slots (factor, roughness, normal), read only by a coated material.
@@ -26,9 +26,13 @@ const ANISOTROPY_SLOT: u32 = 1 << 10;
 const IRIDESCENCE_SLOTS: u32 = 0b11 << 11;
 /// The sheen's texture slots (colour, roughness), read only by a material with a sheen.
 const SHEEN_SLOTS: u32 = 0b11 << 13;
-/// The transmission's texture slots (factor, the volume's thickness), read only by a
-/// transmissive material.
-const TRANSMISSION_SLOTS: u32 = 0b11 << 15;
+/// The transmission's texture slot, read only by a transmissive material.
+const TRANSMISSION_SLOT: u32 = 1 << 15;
+/// The volume's thickness texture slot, read only by a (diffusely) transmissive material.
+const THICKNESS_SLOT: u32 = 1 << 16;
+/// The diffuse transmission's texture slots (factor, colour), read only by a material that
+/// transmits diffusely.
+const DIFFUSE_TRANSMISSION_SLOTS: u32 = 0b11 << 17;
 
 /// Bit i set when texture slot i ([`PbrMaterial::texture_slots`], [`TEXTURE_SLOTS`]) has a
 /// texture the material reads (the coat's only where it has a coat, the anisotropy's only where
@@ -49,7 +53,13 @@ pub fn texture_flags(m: &PbrMaterial) -> u32 {
         read &= !SHEEN_SLOTS;
     }
     if !m.has_transmission() {
-        read &= !TRANSMISSION_SLOTS;
+        read &= !TRANSMISSION_SLOT;
+    }
+    if !m.has_transmission() && !m.has_diffuse_transmission() {
+        read &= !THICKNESS_SLOT;
+    }
+    if !m.has_diffuse_transmission() {
+        read &= !DIFFUSE_TRANSMISSION_SLOTS;
     }
     let present: u32 =
         m.texture_slots().iter().enumerate().filter(|(_, s)| s.texture.is_some()).map(|(i, _)| 1u32 << i).sum();
@@ -129,6 +139,8 @@ pub struct MaterialVariant {
     /// The transmitted light from the opaque scene behind (`TRANSMISSION`), drawn after the
     /// opaque geometry: [`PbrMaterial::has_transmission`].
     pub transmission: bool,
+    /// The Lambertian BTDF (`DIFFUSE_TRANSMISSION`): [`PbrMaterial::has_diffuse_transmission`].
+    pub diffuse_transmission: bool,
 }
 
 impl MaterialVariant {
@@ -166,6 +178,7 @@ impl MaterialVariant {
             iridescence: m.has_iridescence(),
             sheen: m.has_sheen(),
             transmission: m.has_transmission(),
+            diffuse_transmission: m.has_diffuse_transmission(),
         }
     }
 }
@@ -213,6 +226,8 @@ pub fn material_data(m: &PbrMaterial) -> MaterialUniforms {
         attenuation_distance: if m.attenuation_distance.is_finite() { m.attenuation_distance } else { 0.0 },
         dispersion: m.dispersion,
         _pad0: [0.0; 2],
+        diffuse_transmission_color: m.diffuse_transmission_color,
+        diffuse_transmission: m.diffuse_transmission,
         uv_transforms: slots.map(|slot| {
             let [u, v] = slot.transform.rows();
             UvTransformRows { u, _pad0: 0.0, v, _pad1: 0.0 }

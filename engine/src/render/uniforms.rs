@@ -380,8 +380,12 @@ gpu_struct! {
         pub dispersion: f32,
         /// Padding.
         pub _pad0: [f32; 2],
+        /// `KHR_materials_diffuse_transmission`'s linear colour.
+        pub diffuse_transmission_color: [f32; 3],
+        /// `KHR_materials_diffuse_transmission`'s factor (0: none).
+        pub diffuse_transmission: f32,
         /// Per texture slot ([`crate::ecs::TEXTURE_SLOTS`] order).
-        pub uv_transforms: [UvTransformRows; 17],
+        pub uv_transforms: [UvTransformRows; 19],
     }
 }
 

@@ -44,6 +44,9 @@ pub enum FigureSource {
     /// The built-in transmission grid ([`Sweep::Transmission`]): index of refraction by row,
     /// roughness by column, of glass panes in front of a checkered wall.
     TransmissionGrid,
+    /// The built-in diffuse transmission grid ([`Sweep::DiffuseTransmission`]): factor by row,
+    /// the transmitted light's colour by column, of leaf-green sheets lit from behind.
+    DiffuseTransmissionGrid,
     /// The built-in glass sphere ([`super::prefab::glass_material`]: clear, smooth, index 1.5,
     /// a volume). The reference renderer refracts through both its sides; the raster path sees
     /// the scene behind it at the refracted ray's exit (`KHR_materials_volume`'s thickness).
@@ -57,7 +60,7 @@ pub enum FigureSource {
 
 impl FigureSource {
     /// The built-in figures, by the names [`FigureSource::parse`] reads, in the viewer's order.
-    pub const BUILT_IN: [FigureSource; 10] = [
+    pub const BUILT_IN: [FigureSource; 11] = [
         Self::Sphere,
         Self::Grid,
         Self::ClearcoatGrid,
@@ -66,12 +69,14 @@ impl FigureSource {
         Self::IridescenceGrid,
         Self::SheenGrid,
         Self::TransmissionGrid,
+        Self::DiffuseTransmissionGrid,
         Self::Glass,
         Self::Tentacle,
     ];
 
     /// `sphere`, `grid`, `clearcoat-grid`, `specular-grid`, `anisotropy-grid`,
-    /// `iridescence-grid`, `sheen-grid`, `transmission-grid`, `glass`, `tentacle`, or anything
+    /// `iridescence-grid`, `sheen-grid`, `transmission-grid`, `diffuse-transmission-grid`,
+    /// `glass`, `tentacle`, or anything
     /// else as a file path.
     pub fn parse(text: &str) -> std::result::Result<Self, String> {
         match text {
@@ -83,6 +88,7 @@ impl FigureSource {
             "iridescence-grid" => Ok(Self::IridescenceGrid),
             "sheen-grid" => Ok(Self::SheenGrid),
             "transmission-grid" => Ok(Self::TransmissionGrid),
+            "diffuse-transmission-grid" => Ok(Self::DiffuseTransmissionGrid),
             "glass" => Ok(Self::Glass),
             "tentacle" => Ok(Self::Tentacle),
             "" => Err("empty model path".into()),
@@ -101,6 +107,7 @@ impl FigureSource {
             Self::IridescenceGrid => Sweep::Iridescence.name().into(),
             Self::SheenGrid => Sweep::Sheen.name().into(),
             Self::TransmissionGrid => Sweep::Transmission.name().into(),
+            Self::DiffuseTransmissionGrid => Sweep::DiffuseTransmission.name().into(),
             Self::Glass => "glass".into(),
             Self::Tentacle => "tentacle".into(),
             Self::File(path) => path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
@@ -469,6 +476,7 @@ impl Figures {
             FigureSource::IridescenceGrid => self.sweep(renderer, Sweep::Iridescence),
             FigureSource::SheenGrid => self.sweep(renderer, Sweep::Sheen),
             FigureSource::TransmissionGrid => self.sweep(renderer, Sweep::Transmission),
+            FigureSource::DiffuseTransmissionGrid => self.sweep(renderer, Sweep::DiffuseTransmission),
             FigureSource::Glass => sphere_prefab(renderer, super::prefab::glass_material()),
             FigureSource::Tentacle => tentacle_prefab(renderer),
             _ => sphere_prefab(renderer, self.sphere_material),

@@ -303,6 +303,11 @@ pub enum Sweep {
     /// thick), turned 35 degrees about the vertical so that they shift what is behind them by
     /// their index, in front of an unlit checkered wall that shows their refraction and blur.
     Transmission,
+    /// `KHR_materials_diffuse_transmission`: the factor by row, the transmitted light's colour
+    /// by column (white to amber), of thin double-sided sheets of a leaf-green rough dielectric
+    /// (roughness 0.5) facing the camera, lit from behind by a light the figure carries
+    /// ([`BACKLIGHT_DIRECTION`]) and by the environment behind, as leaves and paper are.
+    DiffuseTransmission,
 }
 
 impl Sweep {
@@ -316,6 +321,7 @@ impl Sweep {
             Sweep::Iridescence => "iridescence-grid",
             Sweep::Sheen => "sheen-grid",
             Sweep::Transmission => "transmission-grid",
+            Sweep::DiffuseTransmission => "diffuse-transmission-grid",
         }
     }
 
@@ -332,6 +338,7 @@ impl Sweep {
             Sweep::Iridescence => Some([0.45, 0.45, 0.45]),
             Sweep::Sheen => Some([0.25, 0.02, 0.04]),
             Sweep::Transmission => Some([1.0; 3]),
+            Sweep::DiffuseTransmission => Some([0.12, 0.35, 0.06]),
         }
     }
 
@@ -345,6 +352,7 @@ impl Sweep {
             Sweep::Iridescence => ("iridescence", "thickness (nm)"),
             Sweep::Sheen => ("sheen", "sheen roughness"),
             Sweep::Transmission => ("ior", "roughness"),
+            Sweep::DiffuseTransmission => ("diffuse transmission", "colour (white to amber)"),
         }
     }
 
@@ -352,7 +360,9 @@ impl Sweep {
     pub fn values(self, row: usize, column: usize) -> (f32, f32) {
         let step = |i: usize| i as f32 / (GRID_SIZE - 1) as f32;
         match self {
-            Sweep::MetallicRoughness | Sweep::Clearcoat | Sweep::Sheen => (step(row), step(column)),
+            Sweep::MetallicRoughness | Sweep::Clearcoat | Sweep::Sheen | Sweep::DiffuseTransmission => {
+                (step(row), step(column))
+            }
             Sweep::Transmission => (1.1 + 0.9 * step(row), step(column)),
             Sweep::Specular => (step(row), 1.0 + 1.5 * step(column)),
             Sweep::Anisotropy => (step(row), 180.0 * step(column)),
@@ -392,9 +402,28 @@ impl Sweep {
                 attenuation_distance: 0.05,
                 ..PbrMaterial::with_factors(base_color, 0.0, b)
             },
+            Sweep::DiffuseTransmission => {
+                let color = Vec3::ONE.lerp(Vec3::from(AMBER), b).to_array();
+                PbrMaterial {
+                    diffuse_transmission: a,
+                    diffuse_transmission_color: color,
+                    double_sided: true,
+                    ..PbrMaterial::with_factors(base_color, 0.0, 0.5)
+                }
+            }
         }
     }
 }
+
+/// The diffuse transmission grid's colour at its right-hand column ([`Sweep::DiffuseTransmission`]).
+const AMBER: [f32; 3] = [1.0, 0.45, 0.08];
+
+/// The direction the diffuse transmission grid's backlight travels: towards the camera (which
+/// looks down -Z), from above and to the left, so that it lights the sheets' far sides.
+pub const BACKLIGHT_DIRECTION: Vec3 = Vec3::new(0.35, -0.45, 0.82);
+
+/// The diffuse transmission grid's backlight: a white sun of 4 lux.
+const BACKLIGHT_ILLUMINANCE: f32 = 4.0;
 
 /// The built-in 7x7 grid of unit spheres in the XY plane, facing +Z: metallic by row, roughness
 /// by column ([`grid_factors`]), all of `base_color`; one shared mesh.
@@ -406,7 +435,12 @@ pub fn grid_prefab(renderer: &mut Renderer, base_color: [f32; 3]) -> Result<Pref
 /// `base_color`; one shared mesh. Labelled: each row's value on its left, each column's above
 /// it, and the two axes' names.
 pub fn sweep_prefab(renderer: &mut Renderer, sweep: Sweep, base_color: [f32; 3]) -> Result<Prefab> {
-    let data = if sweep == Sweep::Transmission { glass_pane() } else { uv_sphere(1.0, 64, 32) };
+    let data = match sweep {
+        Sweep::Transmission => glass_pane(),
+        // A thin sheet: one square (white vertex colours), its material double-sided.
+        Sweep::DiffuseTransmission => checkerboard(1.8, 1, [1.0; 3], [1.0; 3]),
+        _ => uv_sphere(1.0, 64, 32),
+    };
     let mesh = renderer.add_mesh(&data)?;
     let turn = if sweep == Sweep::Transmission { Quat::from_rotation_y(35f32.to_radians()) } else { Quat::IDENTITY };
     let half = (GRID_SIZE - 1) as f32 * GRID_SPACING * 0.5;
@@ -448,6 +482,13 @@ pub fn sweep_prefab(renderer: &mut Renderer, sweep: Sweep, base_color: [f32; 3])
             name: Some("checkered wall".into()),
             draw: Some((wall, unlit)),
             ..PrefabNode::empty(None, Transform::from_translation(Vec3::new(0.0, 0.0, -BACKDROP_DEPTH)))
+        });
+    }
+    if sweep == Sweep::DiffuseTransmission {
+        nodes.push(PrefabNode {
+            name: Some("backlight".into()),
+            light: Some(Light::directional([1.0; 3], BACKLIGHT_ILLUMINANCE)),
+            ..PrefabNode::empty(None, Transform::looking_along(BACKLIGHT_DIRECTION.normalize()))
         });
     }
     let extent = Vec3::new(half + 1.0, half + 1.0, 1.0);

@@ -232,6 +232,11 @@ fn parse_pointer(pointer: &str) -> Option<(Target, Property)> {
                     _ => return None,
                 },
                 ["extensions", "KHR_materials_dispersion", "dispersion"] => Property::Dispersion,
+                ["extensions", "KHR_materials_diffuse_transmission", field] => match *field {
+                    "diffuseTransmissionFactor" => Property::DiffuseTransmission,
+                    "diffuseTransmissionColorFactor" => Property::DiffuseTransmissionColor,
+                    _ => return None,
+                },
                 _ => return None,
             };
             (Target::Material(number(m)?), property)
@@ -278,15 +283,22 @@ mod tests {
             ("/materials/2/extensions/KHR_materials_volume/attenuationDistance", Property::AttenuationDistance),
             ("/materials/2/extensions/KHR_materials_volume/attenuationColor", Property::AttenuationColor),
             ("/materials/2/extensions/KHR_materials_dispersion/dispersion", Property::Dispersion),
+            (
+                "/materials/2/extensions/KHR_materials_diffuse_transmission/diffuseTransmissionFactor",
+                Property::DiffuseTransmission,
+            ),
+            (
+                "/materials/2/extensions/KHR_materials_diffuse_transmission/diffuseTransmissionColorFactor",
+                Property::DiffuseTransmissionColor,
+            ),
         ] {
             assert_eq!(parse_pointer(pointer), Some((Target::Material(2), property)), "{pointer}");
         }
         assert_eq!(Property::SpecularColor.width(), Some(3));
         assert_eq!(Property::SheenColor.width(), Some(3));
         assert_eq!(Property::AttenuationColor.width(), Some(3));
-        assert_eq!(
-            parse_pointer("/materials/2/extensions/KHR_materials_diffuse_transmission/diffuseTransmissionFactor"),
-            None
-        );
+        assert_eq!(Property::DiffuseTransmissionColor.width(), Some(3));
+        // A field no extension has.
+        assert_eq!(parse_pointer("/materials/2/extensions/KHR_materials_diffuse_transmission/thicknessFactor"), None);
     }
 }

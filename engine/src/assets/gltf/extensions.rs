@@ -2,7 +2,8 @@
 //! keeps the ones it is not built with in `others`, as Bevy reads them): `KHR_materials_ior`,
 //! `KHR_materials_specular`, `KHR_materials_clearcoat`, `KHR_materials_anisotropy`,
 //! `KHR_materials_iridescence`, `KHR_materials_sheen`, `KHR_materials_transmission`,
-//! `KHR_materials_volume` and `KHR_materials_dispersion`, and
+//! `KHR_materials_volume`, `KHR_materials_dispersion` and `KHR_materials_diffuse_transmission`,
+//! and
 //! `KHR_materials_pbrSpecularGlossiness` converted on load. One mechanism for all of them: a
 //! factor with its specification's default where it is absent, and a texture reference in the
 //! core's `textureInfo` schema (with its `KHR_texture_transform`). A field of the wrong type is
@@ -32,6 +33,8 @@ const SHEEN_COLOR: usize = 13;
 const SHEEN_ROUGHNESS: usize = 14;
 const TRANSMISSION: usize = 15;
 const THICKNESS: usize = 16;
+const DIFFUSE_TRANSMISSION: usize = 17;
+const DIFFUSE_TRANSMISSION_COLOR: usize = 18;
 
 /// One extension object of one material, and where it is in the file.
 struct Extension<'a> {
@@ -133,7 +136,7 @@ fn extension<'a>(
 }
 
 /// Reads material `index`'s ior, specular, clear-coat, anisotropy, iridescence, sheen,
-/// transmission, volume, dispersion and specular-glossiness extensions from its raw extension JSON
+/// transmission, volume, dispersion, diffuse-transmission and specular-glossiness extensions from its raw extension JSON
 /// `others` into `material` and the extension slots of `textures`.
 pub(super) fn read_material_extensions(
     doc: &Document,
@@ -200,6 +203,12 @@ pub(super) fn read_material_extensions(
     }
     if let Some(e) = extension(doc, index, others, "KHR_materials_dispersion")? {
         material.dispersion = e.number("dispersion", 0.0)?.max(0.0);
+    }
+    if let Some(e) = extension(doc, index, others, "KHR_materials_diffuse_transmission")? {
+        material.diffuse_transmission = e.factor("diffuseTransmissionFactor", 0.0)?;
+        material.diffuse_transmission_color = e.numbers("diffuseTransmissionColorFactor", [1.0; 3])?.map(|c| c.min(1.0));
+        e.texture(uses, "diffuseTransmissionTexture", (DIFFUSE_TRANSMISSION, Texels::Linear), textures)?;
+        e.texture(uses, "diffuseTransmissionColorTexture", (DIFFUSE_TRANSMISSION_COLOR, Texels::Srgb), textures)?;
     }
     if let Some(e) = extension(doc, index, others, "KHR_materials_pbrSpecularGlossiness")? {
         specular_glossiness(&e, uses, (material, textures))?;

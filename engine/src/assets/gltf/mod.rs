@@ -59,6 +59,7 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
     "KHR_materials_transmission",
     "KHR_materials_volume",
     "KHR_materials_dispersion",
+    "KHR_materials_diffuse_transmission",
     "KHR_materials_pbrSpecularGlossiness",
     "KHR_materials_variants",
     "KHR_texture_transform",

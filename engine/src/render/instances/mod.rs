@@ -498,6 +498,7 @@ impl InstanceTable {
                 iridescence: variant.iridescence,
                 sheen: variant.sheen,
                 transmission: variant.transmission,
+                diffuse_transmission: variant.diffuse_transmission,
             },
             mesh: instance.mesh,
             material: instance.material,

@@ -78,6 +78,10 @@ pub struct PipelineKey {
     /// the surface from the frame's copy of it (`TRANSMISSION`, group 3: [`SCENE_COPY`]), drawn
     /// after that copy is taken.
     pub transmission: bool,
+    /// `KHR_materials_diffuse_transmission` with a factor: the variant with the Lambertian BTDF,
+    /// lit from behind by the lights and by the environment's irradiance about -N
+    /// (`DIFFUSE_TRANSMISSION`).
+    pub diffuse_transmission: bool,
 }
 
 /// What the PBR pipelines of a frame share: whether the environment lights the scene (when its
@@ -256,7 +260,7 @@ impl PbrPass {
 
     /// The values of `pbr.wgsl`'s pipeline constants (its WGSL `override`s, by name) in the
     /// variant for `key` in frame variant `frame`; every override is set (`tests/tests/shaders.rs`).
-    pub fn pipeline_constants(key: PipelineKey, frame: FrameVariant) -> [(&'static str, f64); 22] {
+    pub fn pipeline_constants(key: PipelineKey, frame: FrameVariant) -> [(&'static str, f64); 23] {
         let [visibility, mode, diffuse, multiscatter] = frame.shading.map(f64::from);
         let flag = |on: bool| if on { 1.0 } else { 0.0 };
         [
@@ -269,6 +273,7 @@ impl PbrPass {
             ("IRIDESCENCE", flag(key.iridescence)),
             ("SHEEN", flag(key.sheen)),
             ("TRANSMISSION", flag(key.transmission)),
+            ("DIFFUSE_TRANSMISSION", flag(key.diffuse_transmission)),
             ("TEXTURES", f64::from(key.textures)),
             ("UV1_SLOTS", f64::from(key.uv1)),
             ("UV_TRANSFORMS", f64::from(key.uv_transformed)),
@@ -293,7 +298,7 @@ impl PbrPass {
         frame: FrameVariant,
     ) -> wgpu::RenderPipeline {
         let label = format!(
-            "pbr::pipeline(blend={}, double_sided={}, mirrored={}, masked={}, unlit={}, clearcoat={}, anisotropy={}, iridescence={}, sheen={}, transmission={}, textures={:018b}, uv1={:017b}, uv_transformed={:017b}, environment={}, shading={:?}, lights={:?}, shadows={:?})",
+            "pbr::pipeline(blend={}, double_sided={}, mirrored={}, masked={}, unlit={}, clearcoat={}, anisotropy={}, iridescence={}, sheen={}, transmission={}, diffuse_transmission={}, textures={:020b}, uv1={:019b}, uv_transformed={:019b}, environment={}, shading={:?}, lights={:?}, shadows={:?})",
             key.blend,
             key.double_sided,
             key.mirrored,
@@ -304,6 +309,7 @@ impl PbrPass {
             key.iridescence,
             key.sheen,
             key.transmission,
+            key.diffuse_transmission,
             key.textures,
             key.uv1,
             key.uv_transformed,
