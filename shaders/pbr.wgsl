@@ -546,15 +546,8 @@ fn evaluate_lights(s: Surface, shading: ShadingSwitches) -> Lighting {
         if (CLEARCOAT) {
             out.direct_clearcoat = out.direct_clearcoat + l.irradiance * (coat * visibility);
         }
-        if (TRANSMISSION) {
-            // Under a sheen, what it leaves the layer below towards the view (sheen_scaling: 1
-            // without one).
-            let through = transmission_direct(s, l.l, shading.visibility) * s.sheen_scaling;
-            out.direct_transmission = out.direct_transmission + through * (l.irradiance * visibility);
-        }
-        if (DIFFUSE_TRANSMISSION) {
-            let diffused = diffuse_transmission_direct(s, l.l) * s.sheen_scaling;
-            out.direct_diffuse_transmission = out.direct_diffuse_transmission + diffused * (l.irradiance * visibility);
+        if (through) {
+            out = add_light_through(out, s, l, shading.visibility, visibility);
         }
         if (i == 0u) {
             out.first = lobes;
@@ -562,6 +555,22 @@ fn evaluate_lights(s: Surface, shading: ShadingSwitches) -> Lighting {
         if ((MODE == MODE_SHADOW || MODE == DYNAMIC) && i == frame.shadow_light) {
             out.shown_visibility = visibility;
         }
+    }
+    return out;
+}
+
+// What light `l` (past its shadow casters, `visibility`) passes through the surface towards the
+// view: through the specular BTDF (transmission.wgsl) and the Lambertian one
+// (diffuse_transmission.wgsl), each in its variant; under a sheen, what it leaves the layer below
+// towards the view (sheen_scaling: 1 without one).
+fn add_light_through(lit: Lighting, s: Surface, l: LightSample, visibility_variant: u32, visibility: f32) -> Lighting {
+    var out = lit;
+    let light = l.irradiance * (visibility * s.sheen_scaling);
+    if (TRANSMISSION) {
+        out.direct_transmission = out.direct_transmission + transmission_direct(s, l.l, visibility_variant) * light;
+    }
+    if (DIFFUSE_TRANSMISSION) {
+        out.direct_diffuse_transmission = out.direct_diffuse_transmission + diffuse_transmission_direct(s, l.l) * light;
     }
     return out;
 }

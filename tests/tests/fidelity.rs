@@ -142,3 +142,14 @@ fn transmission_grid_stays_within_its_measured_error() {
         assert!(flip <= TRANSMISSION_BOUND, "mean FLIP {flip}");
     }
 }
+
+#[test]
+fn diffuse_transmission_grid_is_close_to_the_reference() {
+    // The lights behind the sheets are exact; the environment behind is its irradiance about -N
+    // under the diffuse lobe's split-sum weight, where the reference weights each direction by
+    // its own Fresnel (docs/fidelity.md, "Diffuse transmission").
+    let figure = FigureSource::DiffuseTransmissionGrid;
+    if let Some(flip) = fidelity("diffuse-transmission-grid", figure, "spiaggia_di_mondello_1k.hdr", 64) {
+        assert!(flip <= 0.05, "mean FLIP {flip}");
+    }
+}

@@ -260,3 +260,8 @@ fn golden_sheen_grid() {
 fn golden_transmission_grid() {
     extension_grid_golden("transmission-grid", engine::FigureSource::TransmissionGrid);
 }
+
+#[test]
+fn golden_diffuse_transmission_grid() {
+    extension_grid_golden("diffuse-transmission-grid", engine::FigureSource::DiffuseTransmissionGrid);
+}

@@ -183,6 +183,12 @@ impl MaterialVariant {
     }
 }
 
+/// Whether instances of `material` are drawn after the opaque ones, back to front: blended, or
+/// transmissive.
+pub(super) fn drawn_late(material: &PbrMaterial) -> bool {
+    material.alpha_mode == AlphaMode::Blend || material.has_transmission()
+}
+
 /// Index of the occlusion slot in [`PbrMaterial::texture_slots`].
 const TEXTURE_SLOT_OCCLUSION: u32 = 3;
 /// Index of the metallic-roughness slot in [`PbrMaterial::texture_slots`].

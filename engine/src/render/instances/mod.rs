@@ -21,7 +21,7 @@ use std::ops::Range;
 use glam::{Mat4, Vec3};
 
 use super::caches::{MeshCache, TextureCache};
-use super::materials::MaterialCache;
+use super::materials::{MaterialCache, drawn_late};
 use super::passes::pbr::{Draw, PipelineKey};
 use super::scene::SceneUpload;
 use super::uniforms::InstanceData;
@@ -590,12 +590,6 @@ impl InstanceTable {
 
 /// Whether two world matrices are the same bit for bit (a NaN matrix equals itself, so it is not
 /// rewritten every frame; -0 and +0 differ, which costs one write).
-/// Whether instances of `material` are drawn after the opaque ones, back to front: blended, or
-/// transmissive.
-fn drawn_late(material: &PbrMaterial) -> bool {
-    material.alpha_mode == AlphaMode::Blend || material.has_transmission()
-}
-
 fn same_matrix(a: &Mat4, b: &Mat4) -> bool {
     bytemuck::bytes_of(a) == bytemuck::bytes_of(b)
 }
