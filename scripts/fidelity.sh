@@ -23,7 +23,7 @@ band() { # mean FLIP of a vertical (v) or horizontal (h) band i of 7 over the gr
 echo "| scene | mode | mean FLIP | p99 FLIP | RMSE |"
 echo "|---|---|---|---|---|"
 # SCENES="MODEL PANORAMA;..." measures only those (the built-in figures by name).
-default_scenes="grid spiaggia_di_mondello_1k.hdr;grid chinese_garden_1k.hdr;$assets/models/DamagedHelmet/glTF/DamagedHelmet.gltf spiaggia_di_mondello_1k.hdr;clearcoat-grid spiaggia_di_mondello_1k.hdr;specular-grid spiaggia_di_mondello_1k.hdr;anisotropy-grid spiaggia_di_mondello_1k.hdr;iridescence-grid spiaggia_di_mondello_1k.hdr;sheen-grid spiaggia_di_mondello_1k.hdr;transmission-grid spiaggia_di_mondello_1k.hdr"
+default_scenes="grid spiaggia_di_mondello_1k.hdr;grid chinese_garden_1k.hdr;$assets/models/DamagedHelmet/glTF/DamagedHelmet.gltf spiaggia_di_mondello_1k.hdr;clearcoat-grid spiaggia_di_mondello_1k.hdr;specular-grid spiaggia_di_mondello_1k.hdr;anisotropy-grid spiaggia_di_mondello_1k.hdr;iridescence-grid spiaggia_di_mondello_1k.hdr;sheen-grid spiaggia_di_mondello_1k.hdr;transmission-grid spiaggia_di_mondello_1k.hdr;diffuse-transmission-grid spiaggia_di_mondello_1k.hdr"
 IFS=';' read -ra scenes <<< "${SCENES:-$default_scenes}"
 for scene in "${scenes[@]}"; do
   set -- $scene
@@ -33,6 +33,7 @@ for scene in "${scenes[@]}"; do
   [[ $model == clearcoat-grid ]] && modes+=" clearcoat"
   [[ $model == sheen-grid ]] && modes+=" sheen direct-sheen ibl-sheen"
   [[ $model == transmission-grid ]] && modes+=" transmission direct-transmission ibl-transmission"
+  [[ $model == diffuse-transmission-grid ]] && modes+=" diffuse-transmission direct-diffuse-transmission ibl-diffuse-transmission"
   for mode in $modes; do
     for ms in off on; do
       flag=--no-multiscatter; [[ $ms == on ]] && flag=
@@ -56,7 +57,8 @@ echo
 for grid in "grid-spiaggia roughness metallic" "grid-chinese roughness metallic" \
   "clearcoat-grid-spiaggia coat-roughness coat" "specular-grid-spiaggia ior specular" \
   "anisotropy-grid-spiaggia rotation anisotropy" "iridescence-grid-spiaggia thickness iridescence" \
-  "sheen-grid-spiaggia sheen-roughness sheen" "transmission-grid-spiaggia roughness ior"; do
+  "sheen-grid-spiaggia sheen-roughness sheen" "transmission-grid-spiaggia roughness ior" \
+  "diffuse-transmission-grid-spiaggia colour diffuse-transmission"; do
   set -- $grid
   name=$1 across=$2 down=$3
   [[ -f $out/$name-full-off-flip.png ]] || continue

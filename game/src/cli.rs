@@ -295,7 +295,9 @@ pub struct SceneArgs {
     /// thickness 100 to 1000 nm by column), `sheen-grid` (7x7 spheres of a rough dark red
     /// dielectric under a white sheen: its intensity 0 to 1 by row, its roughness 0 to 1 by
     /// column), `transmission-grid` (7x7 turned panes of amber glass, each a volume, in front
-    /// of a checkered wall: index of refraction 1.1 to 2 by row, roughness 0 to 1 by column), `glass`
+    /// of a checkered wall: index of refraction 1.1 to 2 by row, roughness 0 to 1 by column),
+    /// `diffuse-transmission-grid` (7x7 thin leaf-green sheets lit from behind by a sun the figure
+    /// carries: diffuse transmission 0 to 1 by row, its colour white to amber by column), `glass`
     /// (a clear glass sphere of index 1.5, a volume: the reference refracts through both its
     /// sides, the raster path reads the scene behind it at the refracted ray's exit), `tentacle` (a tube skinned to a chain of
     /// joints, with a morph target and three clips: `sway`, `curl` and `glow`) or a glTF 2.0 file (.gltf or .glb). Every
@@ -303,7 +305,7 @@ pub struct SceneArgs {
     /// `--fit none`). The viewer takes it several times: each is added to its figure list (after
     /// the built-in figures) and the first is shown; given none, the viewer's
     /// list ends with the FlightHelmet that ships in assets/, shown first.
-    #[arg(long = "model", value_name = "sphere|grid|clearcoat-grid|specular-grid|anisotropy-grid|iridescence-grid|sheen-grid|transmission-grid|glass|tentacle|FILE", default_value = "sphere", value_parser = engine::FigureSource::parse, action = clap::ArgAction::Append)]
+    #[arg(long = "model", value_name = "sphere|grid|clearcoat-grid|specular-grid|anisotropy-grid|iridescence-grid|sheen-grid|transmission-grid|diffuse-transmission-grid|glass|tentacle|FILE", default_value = "sphere", value_parser = engine::FigureSource::parse, action = clap::ArgAction::Append)]
     pub models: Vec<engine::FigureSource>,
     /// The figure's animation clip to pose it with (the viewer plays it): its name, or its index
     /// among the file's animations. Without it a figure that has clips is posed by its first.

@@ -242,3 +242,65 @@ pub fn assert_not_black(
         assert!(peak > 0.01, "{what}: mode {} is black", mode.name());
     }
 }
+
+/// `world` in `mode` from the raster path and from a `spp`-sample reference in the raster path's
+/// own light model (`ReferenceOptions::unoccluded`) under the uniform environment `environment`,
+/// both at the renderer's size: the pair a hand-computed pixel is checked in.
+pub fn raster_and_unoccluded_reference(
+    world: &mut hecs::World,
+    renderer: &mut engine::Renderer,
+    (mode, environment): (engine::ShadingMode, [f32; 3]),
+    spp: u32,
+) -> (engine::RenderedImage, engine::RenderedImage) {
+    use engine::reference::{Environment, Reference, ReferenceOptions};
+    use std::sync::atomic::{AtomicBool, AtomicU64};
+    renderer.settings.mode = mode;
+    let raster = engine::render_image(world, renderer).unwrap();
+    let environment = Environment::load(&engine::EnvironmentSource::Uniform(environment)).unwrap();
+    let (width, height) = renderer.size();
+    let scene = engine::systems::reference_scene(world, renderer, &environment, width, height);
+    let mut reference = Reference::new(std::sync::Arc::new(scene), ReferenceOptions::unoccluded(), 1).unwrap();
+    assert!(reference.add_samples(spp, &AtomicBool::new(false), &AtomicU64::new(0)));
+    (raster, reference.image().to_rendered(&renderer.settings))
+}
+
+/// The mean HDR colour of the central `side` x `side` pixels of `image`.
+pub fn centre_mean(image: &engine::RenderedImage, side: u32) -> [f32; 3] {
+    let (x0, y0) = ((image.width - side) / 2, (image.height - side) / 2);
+    let mut sum = [0.0f32; 3];
+    for y in y0..y0 + side {
+        for x in x0..x0 + side {
+            let p = image.hdr_pixel(x, y);
+            (0..3).for_each(|c| sum[c] += p[c]);
+        }
+    }
+    sum.map(|s| s / (side * side) as f32)
+}
+
+/// A unit sphere of `material` lit by the beach panorama (`assets`' spiaggia), a sun from the
+/// front and a point light behind it (whose light passes through a transmissive sphere), in front
+/// of a lit grey wall, with no sky: the scene the modes' sums are checked in with the
+/// transmitted parts.
+pub fn sphere_before_a_wall(
+    renderer: &mut engine::Renderer,
+    assets: &std::path::Path,
+    material: engine::PbrMaterial,
+) -> hecs::World {
+    use engine::{Camera, Light, Mesh, OrbitCamera, PbrMaterial, Transform};
+    use glam::Vec3;
+    let source = engine::EnvironmentSource::Panorama(assets.join("env/spiaggia_di_mondello_1k.hdr"));
+    renderer.load_environment(&source, &engine::IblSettings::default(), None).unwrap();
+    // No sky: the parts of a radiance view each show it, so they would sum to thrice it.
+    renderer.settings.background = engine::Background::Transparent;
+    let mut world = hecs::World::new();
+    world.spawn((Mesh(renderer.add_mesh(&engine::uv_sphere(1.0, 64, 32)).unwrap()), material, Transform::IDENTITY));
+    let wall = Transform { translation: Vec3::new(0.0, 0.0, -2.0), scale: Vec3::splat(3.0), ..Transform::IDENTITY };
+    world.spawn((Mesh(renderer.add_mesh(&quad()).unwrap()), PbrMaterial::with_factors([0.5; 3], 0.0, 0.8), wall));
+    world.spawn((
+        Camera::default(),
+        OrbitCamera { theta: 20.0, phi: 80.0, radius: 3.5, target: Vec3::ZERO }.transform(),
+    ));
+    world.spawn((Light::directional([1.0, 0.95, 0.9], 3.0), Transform::looking_along(Vec3::new(-0.3, -0.5, -1.0))));
+    world.spawn((Light::point([0.6, 0.8, 1.0], 6.0, None), Transform::from_translation(Vec3::new(0.3, 0.2, -1.5))));
+    world
+}

@@ -4,13 +4,9 @@
 //! a white sheet under a white environment stays white whatever it transmits (no energy gained
 //! or lost beyond the specular layer's own); and the lab's parts add up with it in them.
 
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, AtomicU64};
-
-use engine::reference::{Environment, Reference, ReferenceOptions};
 use engine::{
-    Background, Camera, EnvironmentSource, IblSettings, Light, Mesh, OrbitCamera, PbrMaterial, RenderedImage, Renderer,
-    ShadingMode, Transform,
+    Background, Camera, EnvironmentSource, IblSettings, Light, Mesh, OrbitCamera, PbrMaterial, Renderer, ShadingMode,
+    Transform,
 };
 use glam::Vec3;
 use tests::{close, gpu};
@@ -40,34 +36,16 @@ fn sheet(renderer: &mut Renderer, material: PbrMaterial, environment: [f32; 3], 
     world
 }
 
-/// The centre pixels' mean of `mode` in the raster frame and in an unoccluded reference of
-/// `world` under the uniform `environment`.
+/// The centre pixels' mean (12 x 12, all on the quad) of `mode` in the raster frame and in a
+/// 32-sample unoccluded reference of `world` under the uniform `environment`.
 fn both(
     renderer: &mut Renderer,
     world: &mut hecs::World,
     mode: ShadingMode,
     environment: [f32; 3],
 ) -> ([f32; 3], [f32; 3]) {
-    renderer.settings.mode = mode;
-    let raster = engine::render_image(world, renderer).unwrap();
-    let environment = Environment::load(&EnvironmentSource::Uniform(environment)).unwrap();
-    let scene = engine::systems::reference_scene(world, renderer, &environment, SIZE, SIZE);
-    let mut reference = Reference::new(Arc::new(scene), ReferenceOptions::unoccluded(), 1).unwrap();
-    assert!(reference.add_samples(32, &AtomicBool::new(false), &AtomicU64::new(0)));
-    let truth = reference.image().to_rendered(&renderer.settings);
-    (centre(&raster), centre(&truth))
-}
-
-/// The mean of the central 12 x 12 pixels (all on the quad).
-fn centre(image: &RenderedImage) -> [f32; 3] {
-    let mut sum = [0.0f32; 3];
-    for y in SIZE / 2 - 6..SIZE / 2 + 6 {
-        for x in SIZE / 2 - 6..SIZE / 2 + 6 {
-            let p = image.hdr_pixel(x, y);
-            (0..3).for_each(|c| sum[c] += p[c] / 144.0);
-        }
-    }
-    sum
+    let (raster, truth) = tests::raster_and_unoccluded_reference(world, renderer, (mode, environment), 32);
+    (tests::centre_mean(&raster, 12), tests::centre_mean(&truth, 12))
 }
 
 #[test]
@@ -111,11 +89,10 @@ fn a_sheet_lit_from_behind_passes_its_lambertian_share_in_both_renderers() {
     // A volume absorbs it over its thickness (the raster path's estimate: the material's
     // thickness, 0.5; its medium keeps (0.5, 0.7, 0.9) over 0.25, so the square over 0.5).
     let attenuation = [0.5, 0.7, 0.9];
-    let volume =
-        PbrMaterial { thickness: 0.5, attenuation_distance: 0.25, attenuation_color: attenuation, ..material };
+    let volume = PbrMaterial { thickness: 0.5, attenuation_distance: 0.25, attenuation_color: attenuation, ..material };
     let mut world = sheet(&mut renderer, volume, [0.0; 3], true);
     renderer.settings.mode = ShadingMode::Full;
-    let raster = centre(&engine::render_image(&mut world, &mut renderer).unwrap());
+    let raster = tests::centre_mean(&engine::render_image(&mut world, &mut renderer).unwrap(), 12);
     let absorbed: [f32; 3] = std::array::from_fn(|c| expected[c] * attenuation[c] * attenuation[c]);
     close("raster through an absorbing volume", raster, absorbed, 0.02);
 }
@@ -145,24 +122,6 @@ fn a_white_sheet_under_a_white_sky_stays_white_whatever_it_transmits() {
     eprintln!("{report}");
 }
 
-/// A sphere of `material` lit by the beach, a sun from the front and a point light behind it:
-/// the scene of the sums.
-fn backlit_sphere(renderer: &mut Renderer, assets: &std::path::Path, material: PbrMaterial) -> hecs::World {
-    let source = EnvironmentSource::Panorama(assets.join("env/spiaggia_di_mondello_1k.hdr"));
-    renderer.load_environment(&source, &IblSettings::default(), None).unwrap();
-    // No sky: the parts of a radiance view each show it, so they would sum to thrice it.
-    renderer.settings.background = Background::Transparent;
-    let mut world = hecs::World::new();
-    world.spawn((Mesh(renderer.add_mesh(&engine::uv_sphere(1.0, 48, 24)).unwrap()), material, Transform::IDENTITY));
-    world.spawn((
-        Camera::default(),
-        OrbitCamera { theta: 20.0, phi: 80.0, radius: 3.5, target: Vec3::ZERO }.transform(),
-    ));
-    world.spawn((Light::directional([1.0, 0.95, 0.9], 3.0), Transform::looking_along(Vec3::new(-0.3, -0.5, -1.0))));
-    world.spawn((Light::point([0.6, 0.8, 1.0], 6.0, None), Transform::from_translation(Vec3::new(0.3, 0.2, -1.5))));
-    world
-}
-
 #[test]
 fn with_diffuse_transmission_the_parts_still_add_up_to_the_image() {
     let Some(gpu) = gpu() else { return };
@@ -189,7 +148,7 @@ fn with_diffuse_transmission_the_parts_still_add_up_to_the_image() {
             },
         ),
     ] {
-        let mut world = backlit_sphere(&mut renderer, &assets, material);
+        let mut world = tests::sphere_before_a_wall(&mut renderer, &assets, material);
         let images = tests::every_mode(&mut world, &mut renderer, name);
         use ShadingMode::*;
         tests::assert_mode_sums(

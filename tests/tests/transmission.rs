@@ -1,17 +1,13 @@
 //! `KHR_materials_transmission`, `_volume` and `_dispersion` on the render path and in the
 //! reference: what a thin wall and a volume let through of the scene behind them, hand-computed
 //! at a head-on pixel in both renderers; the lab's parts adding up with the transmitted light in
-//! them; the copy of the opaque scene holding its full light in every mode; and the reference's
-//! volumes (Beer-Lambert through a slab, a clear sphere and a dispersive one vanishing into a
-//! uniform environment).
+//! them; the copy of the opaque scene holding its full light in every mode, and taken only by a
+//! frame with something transmissive; a wipe seeing through glass what a plain frame sees. (The
+//! reference's volumes against closed forms are in `path_tracing.rs`.)
 
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, AtomicU64};
-
-use engine::reference::{Environment, Reference, ReferenceOptions};
 use engine::{
-    Background, Camera, EnvironmentSource, IblSettings, Light, Mesh, OrbitCamera, PbrMaterial, RenderedImage, Renderer,
-    ShadingMode, Transform,
+    Background, Camera, EnvironmentSource, IblSettings, Mesh, OrbitCamera, PbrMaterial, Renderer, ShadingMode,
+    Transform,
 };
 use glam::Vec3;
 use tests::{close, gpu};
@@ -40,29 +36,12 @@ fn in_front_of_a_backdrop(renderer: &mut Renderer, material: PbrMaterial) -> hec
     world
 }
 
-/// The centre pixel of `mode` in the raster frame and in an unoccluded reference of `world`.
+/// The centre pixels' mean (16 x 16, all on the front quad) of `mode` in the raster frame and in
+/// a 16-sample unoccluded reference of `world`: the reference's samples of them are many enough
+/// that its noise is well under the tolerances.
 fn both(renderer: &mut Renderer, world: &mut hecs::World, mode: ShadingMode) -> ([f32; 3], [f32; 3]) {
-    renderer.settings.mode = mode;
-    let raster = engine::render_image(world, renderer).unwrap();
-    let environment = Environment::load(&EnvironmentSource::Uniform([0.0; 3])).unwrap();
-    let scene = engine::systems::reference_scene(world, renderer, &environment, SIZE, SIZE);
-    let mut reference = Reference::new(Arc::new(scene), ReferenceOptions::unoccluded(), 1).unwrap();
-    assert!(reference.add_samples(16, &AtomicBool::new(false), &AtomicU64::new(0)));
-    let truth = reference.image().to_rendered(&renderer.settings);
-    (centre(&raster), centre(&truth))
-}
-
-/// The mean of the central 16 x 16 pixels (all on the front quad): the reference's samples of
-/// them are many enough that its noise is well under the tolerances.
-fn centre(image: &RenderedImage) -> [f32; 3] {
-    let mut sum = [0.0f32; 3];
-    for y in SIZE / 2 - 8..SIZE / 2 + 8 {
-        for x in SIZE / 2 - 8..SIZE / 2 + 8 {
-            let p = image.hdr_pixel(x, y);
-            (0..3).for_each(|c| sum[c] += p[c] / 256.0);
-        }
-    }
-    sum
+    let (raster, truth) = tests::raster_and_unoccluded_reference(world, renderer, (mode, [0.0; 3]), 16);
+    (tests::centre_mean(&raster, 16), tests::centre_mean(&truth, 16))
 }
 
 #[test]
@@ -110,37 +89,12 @@ fn a_volume_absorbs_along_its_thickness() {
     };
     let mut world = in_front_of_a_backdrop(&mut renderer, material);
     renderer.settings.mode = ShadingMode::Full;
-    let raster = centre(&engine::render_image(&mut world, &mut renderer).unwrap());
+    let raster = tests::centre_mean(&engine::render_image(&mut world, &mut renderer).unwrap(), 16);
     let expected: [f32; 3] = std::array::from_fn(|c| 0.96 * color[c] * color[c] * BEHIND[c]);
     close("raster through an absorbing volume", raster, expected, 0.03);
     renderer.settings.mode = ShadingMode::Thickness;
-    let thickness = centre(&engine::render_image(&mut world, &mut renderer).unwrap());
+    let thickness = tests::centre_mean(&engine::render_image(&mut world, &mut renderer).unwrap(), 16);
     close("thickness", thickness, [0.5; 3], 0.001);
-}
-
-/// A sphere of `material` lit by the beach, a sun from the front and a point light behind it,
-/// in front of a lit grey wall: the scene of the sums.
-fn glass_sphere(renderer: &mut Renderer, assets: &std::path::Path, material: PbrMaterial) -> hecs::World {
-    let source = EnvironmentSource::Panorama(assets.join("env/spiaggia_di_mondello_1k.hdr"));
-    renderer.load_environment(&source, &IblSettings::default(), None).unwrap();
-    // No sky: the parts of a radiance view each show it, so they would sum to thrice it.
-    renderer.settings.background = Background::Transparent;
-    let mut world = hecs::World::new();
-    world.spawn((Mesh(renderer.add_mesh(&engine::uv_sphere(1.0, 64, 32)).unwrap()), material, Transform::IDENTITY));
-    let wall = Transform { translation: Vec3::new(0.0, 0.0, -2.0), scale: Vec3::splat(3.0), ..Transform::IDENTITY };
-    world.spawn((
-        Mesh(renderer.add_mesh(&tests::quad()).unwrap()),
-        PbrMaterial::with_factors([0.5; 3], 0.0, 0.8),
-        wall,
-    ));
-    world.spawn((
-        Camera::default(),
-        OrbitCamera { theta: 20.0, phi: 80.0, radius: 3.5, target: Vec3::ZERO }.transform(),
-    ));
-    // One light from the front, one behind the sphere (its light passes through it).
-    world.spawn((Light::directional([1.0, 0.95, 0.9], 3.0), Transform::looking_along(Vec3::new(-0.3, -0.5, -1.0))));
-    world.spawn((Light::point([0.6, 0.8, 1.0], 6.0, None), Transform::from_translation(Vec3::new(0.3, 0.2, -1.5))));
-    world
 }
 
 #[test]
@@ -167,7 +121,7 @@ fn with_transmission_the_parts_still_add_up_to_the_image() {
             },
         ),
     ] {
-        let mut world = glass_sphere(&mut renderer, &assets, material);
+        let mut world = tests::sphere_before_a_wall(&mut renderer, &assets, material);
         let images = tests::every_mode(&mut world, &mut renderer, name);
         use ShadingMode::*;
         tests::assert_mode_sums(
@@ -220,7 +174,7 @@ fn a_wipe_sees_through_glass_what_a_frame_without_one_sees() {
     let Some(assets) = tests::assets_dir() else { return };
     let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
     let glass = PbrMaterial { transmission: 1.0, ..PbrMaterial::with_factors([0.9, 0.8, 0.6], 0.0, 0.2) };
-    let mut world = glass_sphere(&mut renderer, &assets, glass);
+    let mut world = tests::sphere_before_a_wall(&mut renderer, &assets, glass);
     renderer.settings.mode = ShadingMode::Full;
     renderer.settings.diffuse = engine::Diffuse::Burley;
     renderer.settings.visibility = engine::Visibility::SchlickGgx;

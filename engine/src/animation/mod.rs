@@ -110,9 +110,14 @@ impl Property {
     pub fn width(self) -> Option<usize> {
         use Property::*;
         match self {
-            Translation | Scale | Emissive | SpecularColor | SheenColor | AttenuationColor | DiffuseTransmissionColor | LightColor => {
-                Some(3)
-            }
+            Translation
+            | Scale
+            | Emissive
+            | SpecularColor
+            | SheenColor
+            | AttenuationColor
+            | DiffuseTransmissionColor
+            | LightColor => Some(3),
             Rotation | BaseColor => Some(4),
             Weights => None,
             _ => Some(1),

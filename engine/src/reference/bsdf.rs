@@ -389,7 +389,8 @@ impl Bsdf {
     /// f |N.L| towards `l`, by lobe (delta lobes contribute nothing here).
     pub fn eval(&self, l: DVec3) -> BsdfValue {
         let mut value = self.sheened(l).scaled(1.0 - self.coat_weight);
-        value.clearcoat = DVec3::splat(self.coat.value((self.v, self.face), l, self.variants.visibility, self.coat_weight));
+        value.clearcoat =
+            DVec3::splat(self.coat.value((self.v, self.face), l, self.variants.visibility, self.coat_weight));
         value
     }
 

@@ -554,6 +554,12 @@ fn material_editor(ui: &mut egui::Ui, edit: &mut MaterialEdit) {
         });
     }
     ui.add(slider(&mut m.dispersion, 0.0..=5.0).text("dispersion (20 / Abbe number)"));
+    ui.label(egui::RichText::new("KHR_materials_diffuse_transmission").weak().size(10.0));
+    ui.add(slider(&mut m.diffuse_transmission, 0.0..=1.0).text("diffuse transmission"));
+    ui.horizontal(|ui| {
+        ui.color_edit_button_rgb(&mut m.diffuse_transmission_color);
+        ui.label("diffuse transmission colour");
+    });
     if ui.add_enabled(*m != edit.original, egui::Button::new("reset to the file's values")).clicked() {
         *m = edit.original;
     }
@@ -577,11 +583,13 @@ fn probe_table(ui: &mut egui::Ui, probe: &engine::Probe, what: Option<&str>) {
             ShadingMode::DirectClearcoat,
             ShadingMode::DirectSheen,
             ShadingMode::DirectTransmission,
+            ShadingMode::DirectDiffuseTransmission,
             ShadingMode::IblDiffuse,
             ShadingMode::IblSpecular,
             ShadingMode::IblClearcoat,
             ShadingMode::IblSheen,
             ShadingMode::IblTransmission,
+            ShadingMode::IblDiffuseTransmission,
             ShadingMode::Emissive,
         ]
         .iter()
@@ -607,7 +615,7 @@ fn probe_table(ui: &mut egui::Ui, probe: &engine::Probe, what: Option<&str>) {
             ui.end_row();
         }
         ui.label(mono("sum of the lobes".into())).on_hover_text(
-            "direct and ibl diffuse, specular, clear coat, sheen and transmission, plus emissive: equals full",
+            "direct and ibl diffuse, specular, clear coat, sheen, transmission and diffuse transmission, plus emissive: equals full",
         );
         ui.label(mono(format!("{:8.4} {:8.4} {:8.4}", sum[0], sum[1], sum[2])));
         ui.end_row();

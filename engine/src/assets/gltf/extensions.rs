@@ -206,7 +206,8 @@ pub(super) fn read_material_extensions(
     }
     if let Some(e) = extension(doc, index, others, "KHR_materials_diffuse_transmission")? {
         material.diffuse_transmission = e.factor("diffuseTransmissionFactor", 0.0)?;
-        material.diffuse_transmission_color = e.numbers("diffuseTransmissionColorFactor", [1.0; 3])?.map(|c| c.min(1.0));
+        material.diffuse_transmission_color =
+            e.numbers("diffuseTransmissionColorFactor", [1.0; 3])?.map(|c| c.min(1.0));
         e.texture(uses, "diffuseTransmissionTexture", (DIFFUSE_TRANSMISSION, Texels::Linear), textures)?;
         e.texture(uses, "diffuseTransmissionColorTexture", (DIFFUSE_TRANSMISSION_COLOR, Texels::Srgb), textures)?;
     }
