@@ -352,7 +352,7 @@ impl Sweep {
             Sweep::Iridescence => ("iridescence", "thickness (nm)"),
             Sweep::Sheen => ("sheen", "sheen roughness"),
             Sweep::Transmission => ("ior", "roughness"),
-            Sweep::DiffuseTransmission => ("diffuse transmission", "colour (white to amber)"),
+            Sweep::DiffuseTransmission => ("factor", "colour (white to amber)"),
         }
     }
 
