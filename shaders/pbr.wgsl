@@ -561,11 +561,16 @@ fn evaluate_lights(s: Surface, shading: ShadingSwitches) -> Lighting {
 
 // What light `l` (past its shadow casters, `visibility`) passes through the surface towards the
 // view: through the specular BTDF (transmission.wgsl) and the Lambertian one
-// (diffuse_transmission.wgsl), each in its variant; under a sheen, what it leaves the layer below
-// towards the view (sheen_scaling: 1 without one).
+// (diffuse_transmission.wgsl), each in its variant; under a sheen, what it leaves the layer below,
+// the smaller of its values towards the view and towards the light (|N.L|), as for a light in
+// front (sheen_direct).
 fn add_light_through(lit: Lighting, s: Surface, l: LightSample, visibility_variant: u32, visibility: f32) -> Lighting {
     var out = lit;
-    let light = l.irradiance * (visibility * s.sheen_scaling);
+    var scaling = s.sheen_scaling;
+    if (SHEEN) {
+        scaling = min(scaling, 1.0 - max3(s.sheen_color) * sheen_albedo(-dot(s.n, l.l), s.sheen_roughness));
+    }
+    let light = l.irradiance * (visibility * scaling);
     if (TRANSMISSION) {
         out.direct_transmission = out.direct_transmission + transmission_direct(s, l.l, visibility_variant) * light;
     }

@@ -51,9 +51,9 @@
 //!
 //! A [`PbrMaterial`] is the glTF metallic-roughness material with the extensions this engine
 //! renders (`KHR_materials_ior`, `_specular`, `_clearcoat`, `_anisotropy`, `_iridescence`,
-//! `_sheen`, `_transmission`, `_volume`, `_dispersion`, emissive strength, unlit, texture
-//! transforms; `_pbrSpecularGlossiness` converted on load), shaded alike by the
-//! raster path and the reference renderer; `KHR_materials_variants` gives a drawn entity its
+//! `_sheen`, `_transmission`, `_volume`, `_dispersion`, `_diffuse_transmission`, emissive
+//! strength, unlit, texture transforms; `_pbrSpecularGlossiness` converted on load), shaded
+//! alike by the raster path and the reference renderer; `KHR_materials_variants` gives a drawn entity its
 //! [`MaterialVariants`], which [`systems::select_variant`] switches between.
 //!
 //! What the PBR pass outputs is a [`ShadingMode`]: the image, one of the parts it sums (direct and

@@ -7,10 +7,10 @@
 //! `direct = direct-diffuse + direct-specular + direct-clearcoat + direct-sheen +
 //! direct-transmission + direct-diffuse-transmission`, `indirect` the same of the `ibl-` parts,
 //! and each lobe the sum of its two parts (`clearcoat = direct-clearcoat + ibl-clearcoat`, ...).
-//! Under a clear coat,
-//! every other part is already scaled by what the coat's layering leaves it (1 -
-//! `clearcoat-fresnel`); under a sheen, the diffuse and specular parts by what its albedo leaves
-//! them (`sheen-scaling` for the environment's).
+//! Under a clear coat, every other part is already scaled by what the coat's layering leaves it
+//! (1 - `clearcoat-fresnel`); under a sheen, the diffuse, specular and transmitted parts by what
+//! its albedo leaves them (`sheen-scaling` for the environment's); the diffuse parts by what the
+//! transmission and the diffuse transmission leave them (1 - each factor).
 //! The per-light factors (D, G, F, N·L) are those of the first light in the world.
 
 /// How a mode's values are turned into display colours by the tonemap pass.
@@ -81,9 +81,9 @@ modes! {
     Direct = 1, "direct", Light, Radiance, "punctual lights only (direct-diffuse + direct-specular + direct-clearcoat + direct-sheen + direct-transmission + direct-diffuse-transmission)";
     Indirect = 2, "indirect", Light, Radiance, "image-based light only (ibl-diffuse + ibl-specular + ibl-clearcoat + ibl-sheen + ibl-transmission + ibl-diffuse-transmission)";
     Emissive = 3, "emissive", Light, Radiance, "emitted radiance (emissive factor x strength x texture, under the clear coat)";
-    DirectDiffuse = 4, "direct-diffuse", Light, Radiance, "diffuse lobe of the punctual lights, (1 - F)(1 - metallic) base x Fd x E x N.L";
+    DirectDiffuse = 4, "direct-diffuse", Light, Radiance, "diffuse lobe of the punctual lights, (1 - F)(1 - metallic) base x Fd x E x N.L, x (1 - transmission)(1 - diffuse transmission)";
     DirectSpecular = 5, "direct-specular", Light, Radiance, "specular lobe of the punctual lights, D x V x F x E x N.L";
-    IblDiffuse = 6, "ibl-diffuse", Light, Radiance, "irradiance x diffuse colour (what specular leaves) x occlusion";
+    IblDiffuse = 6, "ibl-diffuse", Light, Radiance, "irradiance x diffuse colour (what specular leaves) x occlusion, x (1 - transmission)(1 - diffuse transmission)";
     IblSpecular = 7, "ibl-specular", Light, Radiance, "prefiltered x split-sum x specular occlusion, plus multiple scattering";
     Clearcoat = 27, "clearcoat", Light, Radiance, "the clear coat's reflection (direct-clearcoat + ibl-clearcoat)";
     DirectClearcoat = 28, "direct-clearcoat", Light, Radiance, "the coat's lobe of the punctual lights, clearcoat-fresnel x D x V x E x Nc.L";
@@ -95,8 +95,8 @@ modes! {
     DirectTransmission = 49, "direct-transmission", Light, Radiance, "punctual lights behind the surface through it, transmission x (1 - F) x base x D x V at the mirrored direction x E x |N.L|, absorbed in a volume";
     IblTransmission = 50, "ibl-transmission", Light, Radiance, "the scene behind, seen through (whatever lights it): transmission x (A + B - split-sum) x base x the opaque scene at the refracted ray's exit (blurred by roughness), absorbed in a volume";
     DiffuseTransmission = 53, "diffuse-transmission", Light, Radiance, "the light diffusely through the surface (direct-diffuse-transmission + ibl-diffuse-transmission)";
-    DirectDiffuseTransmission = 54, "direct-diffuse-transmission", Light, Radiance, "punctual lights behind the surface through its Lambertian BTDF, diffuse transmission x (1 - F) x colour / pi x E x |N.L|, absorbed over a volume's thickness";
-    IblDiffuseTransmission = 55, "ibl-diffuse-transmission", Light, Radiance, "the environment behind through the Lambertian BTDF, diffuse transmission x colour x what specular leaves x the irradiance about -N x occlusion, absorbed over a volume's thickness";
+    DirectDiffuseTransmission = 54, "direct-diffuse-transmission", Light, Radiance, "punctual lights behind the surface through its Lambertian BTDF, diffuse transmission x (1 - F)(1 - metallic) x colour / pi x E x |N.L|, absorbed over a volume's thickness";
+    IblDiffuseTransmission = 55, "ibl-diffuse-transmission", Light, Radiance, "the environment behind through the Lambertian BTDF, diffuse transmission x (1 - metallic) x colour x what specular leaves x the irradiance about -N x occlusion, absorbed over a volume's thickness";
     Distribution = 8, "d", Term, Radiance, "GGX normal distribution D of the first light (unbounded: tone-mapped)";
     Geometry = 9, "g", Term, Raw, "masking-shadowing G = V x 4 N.L N.V of the first light, in [0, 1]";
     Fresnel = 10, "f", Term, Raw, "Schlick Fresnel F of the first light, at V.H";
@@ -133,7 +133,7 @@ modes! {
     IridescenceThickness = 41, "iridescence-thickness", Input, Raw, "the film's thickness, mix(minimum, maximum, texture G), as nm / 1000; 0 without a film";
     TransmissionFactor = 51, "transmission-factor", Input, Raw, "transmission factor (KHR_materials_transmission) x texture (R); 0 opaque";
     Thickness = 52, "thickness", Input, Raw, "the volume's thickness (KHR_materials_volume) factor x texture (G) x the instance's scale, world units; 0 thin-walled";
-    DiffuseTransmissionFactor = 56, "diffuse-transmission-factor", Input, Raw, "diffuse transmission factor (KHR_materials_diffuse_transmission) x texture (A), under what the transmission leaves; 0 opaque";
+    DiffuseTransmissionFactor = 56, "diffuse-transmission-factor", Input, Raw, "diffuse transmission factor (KHR_materials_diffuse_transmission) x texture (A); 0 opaque";
     DiffuseTransmissionColor = 57, "diffuse-transmission-color", Input, Color, "the diffusely transmitted light's colour, factor x texture (linear, shown sRGB-encoded)";
 }
 

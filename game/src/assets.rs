@@ -78,12 +78,13 @@ mod tests {
                 FigureSource::IridescenceGrid,
                 FigureSource::SheenGrid,
                 FigureSource::TransmissionGrid,
+                FigureSource::DiffuseTransmissionGrid,
                 FigureSource::Glass,
                 FigureSource::Tentacle,
                 FigureSource::File(helmet.clone())
             ]
         );
-        assert_eq!(first, 10, "the helmet is shown first");
+        assert_eq!(first, 11, "the helmet is shown first");
         assert_eq!(scene.env, EnvironmentSource::Panorama(panorama.clone()));
         // What ships is a whole model and a readable panorama, not a stub.
         let model = engine::assets::gltf::parse_gltf(&helmet, None).expect("the shipped helmet parses");

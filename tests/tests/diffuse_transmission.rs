@@ -187,3 +187,24 @@ fn with_diffuse_transmission_the_parts_still_add_up_to_the_image() {
         );
     }
 }
+
+#[test]
+fn beside_a_transmission_the_environment_behind_lights_the_diffuse_transmission_in_both_renderers() {
+    // Half transmissive (a thin wall seeing the black background behind) and diffusely
+    // transmitting, under a white environment: the diffuse transmission's part is the
+    // environment's irradiance about -N in the raster path, and in the reference's unoccluded
+    // model the environment sampled behind (not the background the transmission sees).
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
+    let material = PbrMaterial {
+        transmission: 0.5,
+        diffuse_transmission: 0.6,
+        diffuse_transmission_color: [1.0, 0.6, 0.2],
+        ..PbrMaterial::with_factors([0.2, 0.5, 0.1], 0.0, 0.5)
+    };
+    let mut world = sheet(&mut renderer, material, [1.0; 3], false);
+    let (raster, reference) = both(&mut renderer, &mut world, ShadingMode::IblDiffuseTransmission, [1.0; 3]);
+    // (1 - transmission) x factor x colour x what the specular leaves (about 0.95 here).
+    assert!(raster[0] > 0.5 * 0.6 * 0.9 && raster[0] < 0.5 * 0.6, "raster {raster:?}");
+    close("the reference's diffuse transmission beside a transmission", reference, raster, 0.05);
+}

@@ -231,6 +231,27 @@ fn a_thin_walled_glass_sphere_loses_only_its_single_scattering_in_a_uniform_envi
 }
 
 #[test]
+fn a_white_diffusely_transmitting_volume_vanishes_into_a_uniform_environment() {
+    // A white Lambertian surface with no specular layer (KHR_materials_specular 0) that passes
+    // half its diffuse light through (KHR_materials_diffuse_transmission, white) absorbs
+    // nothing: light that enters its volume (single-sided, not absorbing) is reflected about
+    // inside and leaves through the same BTDF, so with every bounce the sphere returns the
+    // environment's radiance.
+    let cam = camera(Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO, 45.0);
+    let mut builder = SceneBuilder::new(SIZE, SIZE, cam, Arc::new(Environment::uniform([0.7; 3])), settings());
+    let material = PbrMaterial {
+        specular: 0.0,
+        diffuse_transmission: 0.5,
+        thickness: 2.0,
+        ..PbrMaterial::with_factors([1.0; 3], 0.0, 0.5)
+    };
+    builder.add_mesh(&flat(&uv_sphere(1.0, 48, 24)), Mat4::IDENTITY, SceneMaterial::untextured(material));
+    let image = render(builder.build(), ReferenceOptions::default(), 16, 4);
+    let (mean, sigma) = mean_of(&image, &all_pixels());
+    assert!((mean - 0.7).abs() <= 4.0 * sigma + 5e-3, "diffusely transmitting sphere: {mean} (standard error {sigma})");
+}
+
+#[test]
 fn a_glass_slab_transmits_the_fresnel_fraction_at_normal_incidence() {
     // Light behind the slab (directions towards -Z), darkness in front: the camera sees what the
     // slab transmits, (1 - R)^2 (1 + R^2 + R^4 + ...) = (1 - R) / (1 + R) with R = ((n - 1) /

@@ -535,9 +535,11 @@ impl Bsdf {
 }
 
 impl Bsdf {
-    /// A direction from the core's lobes: the specular one's (`uc` below its probability) or
-    /// the cosine's; `None` for a specular direction below the shading surface (the core's
-    /// density counts none there, so the other lobes' values there must not be weighted by it).
+    /// A direction from the core's lobes: the specular one's (`uc` below its probability), the
+    /// diffuse transmission's cosine behind the surface, or the cosine's; `None` for a specular
+    /// direction below the shading surface or a transmitted one in front of the geometry (the
+    /// core's density counts none there, so the other lobes' values there must not be weighted
+    /// by it).
     fn draw_core(&self, uc: f64, u: (f64, f64)) -> Option<DVec3> {
         if uc < self.p_specular {
             let h = match &self.anisotropic {
@@ -547,8 +549,9 @@ impl Bsdf {
             let l = (2.0 * self.v.dot(h) * h - self.v).normalize_or_zero();
             (self.n.dot(l) > 0.0).then_some(l)
         } else if (uc - self.p_specular) < self.p_back * (1.0 - self.p_specular) {
-            // The diffuse transmission's cosine lobe, behind the surface.
-            Some(sampling::sample_cosine(-self.n, u))
+            // The diffuse transmission's cosine lobe, behind the surface (and the geometry).
+            let l = sampling::sample_cosine(-self.n, u);
+            (self.face.dot(l) < 0.0).then_some(l)
         } else {
             Some(sampling::sample_cosine(self.n, u))
         }

@@ -24,7 +24,8 @@
 use glam::{DVec3, Vec3};
 
 use super::brdf::{self, Lobes, MIN_ROUGHNESS};
-use super::bsdf::{Bsdf, BsdfSample, BsdfValue};
+use super::bsdf::{Bsdf, BsdfSample, BsdfValue, LobeKind};
+use super::parts::{Parts, Source, Throughput};
 use super::sampling::{self, Rng};
 use super::scene::{ReferenceScene, SurfacePoint};
 use super::thin_wall;
@@ -100,80 +101,6 @@ impl std::ops::AddAssign for PathCounts {
         self.rays += other.rays;
         self.vertices += other.vertices;
         self.covered += other.covered;
-    }
-}
-
-/// The parts of the lit image at a pixel sample.
-#[derive(Clone, Copy, Debug, Default)]
-struct Parts {
-    direct_diffuse: DVec3,
-    direct_specular: DVec3,
-    direct_clearcoat: DVec3,
-    direct_sheen: DVec3,
-    direct_transmission: DVec3,
-    direct_diffuse_transmission: DVec3,
-    ibl_diffuse: DVec3,
-    ibl_specular: DVec3,
-    ibl_clearcoat: DVec3,
-    ibl_sheen: DVec3,
-    ibl_transmission: DVec3,
-    ibl_diffuse_transmission: DVec3,
-    emitted: DVec3,
-}
-
-/// Where a contribution's light came from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Source {
-    Light,
-    Environment,
-}
-
-/// A path's weight so far: the first surface's BSDF weight by lobe, times the rest.
-#[derive(Clone, Copy, Debug)]
-struct Throughput {
-    first: BsdfValue,
-    rest: DVec3,
-}
-
-impl Throughput {
-    fn total(&self) -> DVec3 {
-        self.first.total() * self.rest
-    }
-}
-
-impl Parts {
-    /// Adds light `value` (by the current vertex's lobes) reaching the camera through `path`
-    /// (`None` at the first surface, where `value`'s own lobes are the first surface's).
-    fn add(&mut self, source: Source, value: BsdfValue, path: Option<&Throughput>) {
-        let mut v = match path {
-            None => value,
-            Some(p) => p.first.times(value.total() * p.rest),
-        };
-        // What the first surface transmits from farther along its path is the scene behind it,
-        // lit by whatever lights it: the environment's part, as the raster path's copy of that
-        // scene holds it. Only the lights it transmits itself are direct.
-        if path.is_some() && source == Source::Light {
-            self.ibl_transmission += v.transmission;
-            v.transmission = DVec3::ZERO;
-        }
-        match source {
-            Source::Light => {
-                self.direct_diffuse += v.diffuse;
-                self.direct_specular += v.specular;
-                self.direct_clearcoat += v.clearcoat;
-                self.direct_sheen += v.sheen;
-                self.direct_transmission += v.transmission;
-                self.direct_diffuse_transmission += v.diffuse_transmission;
-            }
-            Source::Environment => {
-                self.ibl_diffuse += v.diffuse;
-                self.ibl_specular += v.specular;
-                self.ibl_clearcoat += v.clearcoat;
-                self.ibl_sheen += v.sheen;
-                self.ibl_transmission += v.transmission;
-                self.ibl_diffuse_transmission += v.diffuse_transmission;
-            }
-        }
     }
 }
 
@@ -318,7 +245,11 @@ impl Tracer<'_> {
             ShadingMode::SheenRoughness => return DVec3::splat(s.sheen.roughness),
             ShadingMode::TransmissionFactor => return DVec3::splat(s.transmission),
             ShadingMode::DiffuseTransmissionFactor => return DVec3::splat(s.diffuse_transmission.factor),
-            ShadingMode::DiffuseTransmissionColor => return s.diffuse_transmission.color,
+            // Black without the extension, as the raster path's variant without it shows.
+            ShadingMode::DiffuseTransmissionColor => {
+                let dt = &s.diffuse_transmission;
+                return if dt.is_some() { dt.color } else { DVec3::ZERO };
+            }
             // The raster path's thickness is the material's estimate of the geometry's; the
             // reference has the geometry (see [`super::supports`]).
             ShadingMode::Thickness => return DVec3::ZERO,
@@ -349,18 +280,7 @@ impl Tracer<'_> {
             | ShadingMode::IblDiffuseTransmission => {}
         }
         let p = self.path(s, v, rng, counts);
-        let direct = p.direct_diffuse
-            + p.direct_specular
-            + p.direct_clearcoat
-            + p.direct_sheen
-            + p.direct_transmission
-            + p.direct_diffuse_transmission;
-        let indirect = p.ibl_diffuse
-            + p.ibl_specular
-            + p.ibl_clearcoat
-            + p.ibl_sheen
-            + p.ibl_transmission
-            + p.ibl_diffuse_transmission;
+        let (direct, indirect) = (p.direct(), p.indirect());
         let parts = p;
         match mode {
             ShadingMode::Direct => direct,
@@ -493,19 +413,23 @@ impl Tracer<'_> {
                     }
                     parts.add(Source::Light, value.times(irradiance * spectral), path.as_ref());
                 }
-                // Behind a surface that only transmits diffusely, the raster model's light is the
-                // environment's irradiance about -N: sampled here as in front.
+                // Behind a transmissive surface the raster model sees its scene copy, not the
+                // environment, but for the diffuse transmission's light: the environment's
+                // irradiance about -N, sampled here as in front.
                 let e = env.sample(rng.next_2d());
                 let behind = s.face_normal.dot(e.direction) < 0.0 && s.transmission > 0.0;
-                if e.pdf > 0.0 && !(raster_model && (inside || behind)) {
-                    let value = bsdf.eval(e.direction);
+                if e.pdf > 0.0 && !(raster_model && inside) {
+                    let mut value = bsdf.eval(e.direction);
+                    if raster_model && behind {
+                        value = BsdfValue::only(LobeKind::DiffuseTransmission, value.diffuse_transmission);
+                    }
                     if value.total().max_element() > 0.0 && self.visible(s, e.direction, f32::INFINITY, counts) {
                         let weight = sampling::power_heuristic(e.pdf, bsdf.pdf(e.direction)) / e.pdf * ao;
                         parts.add(Source::Environment, value.times(e.radiance * weight * spectral), path.as_ref());
                     }
                 }
             }
-            let Some(sample) = bsdf.sample(rng) else { return parts };
+            let Some(mut sample) = bsdf.sample(rng) else { return parts };
             // Where the sample leads: the environment (with its MIS weight) or the next surface.
             let origin = offset(s, sample.l);
             // Into a volume through its surface, or out of it. The raster model sees through a
@@ -519,6 +443,16 @@ impl Tracer<'_> {
                 absorption = if inside { s.absorption } else { DVec3::ZERO };
             }
             let crossed = raster_model && (refracts || inside) && crossings < MAX_CROSSINGS;
+            if crossed && sample.weight.diffuse_transmission != DVec3::ZERO {
+                // The diffuse transmission's share of a crossing sample sees the environment, as
+                // the raster model's irradiance about -N does (weighted against the environment's
+                // own sample above); the rest goes on through.
+                let weight = sampling::power_heuristic(sample.pdf, env.pdf(sample.l));
+                let through = BsdfValue::only(LobeKind::DiffuseTransmission, sample.weight.diffuse_transmission);
+                let radiance = env.radiance(sample.l) * (weight * ao) * spectral;
+                parts.add(Source::Environment, through.times(radiance), path.as_ref());
+                sample.weight.diffuse_transmission = DVec3::ZERO;
+            }
             let hit = if self.transport.occlusion() || crossed {
                 counts.rays += 1;
                 // Seen through a thin wall, single-sided back faces are culled, as the camera's

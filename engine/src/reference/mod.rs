@@ -22,6 +22,7 @@ pub mod diffuse_transmission;
 pub mod environment;
 pub mod integrator;
 pub mod multiscatter;
+mod parts;
 pub mod render;
 pub mod sampling;
 pub mod scene;

@@ -416,14 +416,16 @@ impl ReferenceScene {
             bt = n.cross(t) * t_raw.w as f64;
         }
         // Back faces of double-sided materials: the whole frame flips (as the raster path). So
-        // does a thin wall's (transmission or diffuse transmission without a volume): a sheet is
-        // the same from either side, and paths reach its back from inside a closed mesh.
+        // does a thin wall's (transmission without a volume): a sheet is the same from either
+        // side, and paths reach its back from inside a closed mesh; and a diffusely transmitting
+        // surface's, whose Lambertian BTDF lets light out of its volume as into it (its
+        // interface refracts by the outward normal either way).
         let mut face_normal = face;
         let mut flipped = false;
-        let thin_wall = (m.has_transmission() || m.has_diffuse_transmission()) && !m.has_volume();
+        let thin_wall = m.has_transmission() && !m.has_volume();
         if !hit.front {
             face_normal = -face;
-            if m.double_sided || thin_wall {
+            if m.double_sided || thin_wall || m.has_diffuse_transmission() {
                 flipped = true;
                 n = -n;
                 t = -t;
