@@ -2,7 +2,8 @@
 // in the tangent plane, its alpha there mix(alpha, 1, strength^2) and alpha across it, for the
 // lights exactly as the specification's implementation (anisotropic D, height-correlated
 // anisotropic Smith V), and for the environment by taps of the prefiltered map along the
-// stretch (anisotropic_prefiltered). Compiled in only where ANISOTROPY is set (pbr.wgsl).
+// stretch (anisotropic_prefiltered) under the split sum's albedo of the stretched lobe
+// (anisotropic_indirect). Compiled in only where ANISOTROPY is set (pbr.wgsl).
 
 // The anisotropy direction and strength at this pixel: the texture's RG (x 2 - 1) rotated by
 // the material's rotation, or the rotation alone without a texture; its B times the strength.
@@ -62,9 +63,11 @@ fn anisotropic_lobes(isotropic: BrdfLobes, s: Surface, l: vec3<f32>) -> BrdfLobe
 // roughness across the stretch (alpha_b blurs every way), along ANISOTROPIC_TAPS reflections
 // about normals leaning along the stretch direction by the quantiles of GGX's slope
 // distribution along one axis (a Student t of 2 degrees of freedom), scaled by the width the
-// stretch adds, sqrt(alpha_t^2 - alpha_b^2) (widths add in quadrature); the taps below the
-// horizon are left out. A reflection of a small bright source becomes a streak, as the true lobe
-// makes it; one lookup at the isotropic roughness (the Sample Viewer's bent normal) keeps a spot.
+// stretch adds, sqrt(alpha_t^2 - alpha_b^2) (widths add in quadrature); each tap weighted by
+// what the lobe carries through its normal (drawn by D (n.m): G2 (v.m) / (n.m), the height-
+// correlated anisotropic Smith G2), the taps below the horizon left out. A reflection of a small
+// bright source becomes a streak, as the true lobe makes it; one lookup at the isotropic
+// roughness (the Sample Viewer's bent normal) keeps a spot.
 const ANISOTROPIC_TAPS: u32 = 16u;
 
 fn anisotropic_prefiltered(s: Surface) -> vec3<f32> {
@@ -73,30 +76,54 @@ fn anisotropic_prefiltered(s: Surface) -> vec3<f32> {
     let at = mix(ab, 1.0, s.anisotropy * s.anisotropy);
     let extra = sqrt(max(at * at - ab * ab, 0.0));
     let lod = clamp(s.roughness, 0.0, 1.0) * environment_data.specular_max_mip;
+    let n_dot_v = max(dot(s.n, s.v), 1e-4);
+    let t = s.anisotropic_t;
+    let b = s.anisotropic_b;
     var sum = vec3<f32>(0.0);
     var weight = 0.0;
     for (var k = 0u; k < ANISOTROPIC_TAPS; k = k + 1u) {
         let q = 2.0 * (f32(k) + 0.5) / f32(ANISOTROPIC_TAPS) - 1.0;
         let slope = q * inverseSqrt(max(1.0 - q * q, 1e-6));
-        let m = normalize(s.n + s.anisotropic_t * (extra * slope));
+        let m = normalize(s.n + t * (extra * slope));
         let r = reflect(-s.v, m);
-        if (dot(r, s.n) > 0.0) {
-            sum = sum + textureSampleLevel(specular_cube, environment_sampler, environment_direction(r), lod).rgb;
-            weight = weight + 1.0;
+        let n_dot_l = dot(r, s.n);
+        if (n_dot_l > 0.0) {
+            // A normal drawn by D (n.m) carries G2 F (v.m) / (n.v n.m) of the lobe's light.
+            let vis = V_GGX_anisotropic(n_dot_l, n_dot_v, dot(t, s.v), dot(b, s.v), dot(t, r), dot(b, r), at, ab);
+            let w = vis * n_dot_l * max(dot(s.v, m), 0.0) / max(dot(s.n, m), 1e-4);
+            sum = sum + textureSampleLevel(specular_cube, environment_sampler, environment_direction(r), lod).rgb * w;
+            weight = weight + w;
         }
     }
-    if (weight == 0.0) {
+    if (weight <= 0.0) {
         return textureSampleLevel(specular_cube, environment_sampler, environment_direction(reflect(-s.v, s.n)), lod).rgb;
     }
     return sum / weight;
 }
 
-// The environment's light with the anisotropic lobe's prefiltered radiance in place of the
-// isotropic one (the split sum's albedo, its occlusion and the multiple scattering unchanged).
+// The environment's light through the stretched lobe: its prefiltered radiance, under the split
+// sum's single-scattering albedo F0 A + F90 B of the isotropic lobe with its mean squared slope,
+// alpha = sqrt((alpha_t^2 + alpha_b^2) / 2) (a stretched lobe loses more to masking and
+// shadowing than its narrow side's: measured against the reference's anisotropic GGX,
+// docs/fidelity.md); the occlusion, the multiple scattering and the diffuse lobe as the
+// isotropic lobe's.
 fn anisotropic_indirect(ind: IndirectLight, s: Surface) -> IndirectLight {
     var out = ind;
     let prefiltered = anisotropic_prefiltered(s) * environment_data.ibl_scale;
-    out.specular = ind.specular + ind.split_sum * (prefiltered - ind.prefiltered) * ind.specular_occlusion;
+    let roughness = clamp(s.roughness, MIN_ROUGHNESS, 1.0);
+    let ab = roughness * roughness;
+    let at = mix(ab, 1.0, s.anisotropy * s.anisotropy);
+    let r_eff = sqrt(sqrt(0.5 * (at * at + ab * ab)));
+    let n_dot_v = clamp(dot(s.n, s.v), 1e-4, 1.0);
+    let lut = textureSampleLevel(brdf_lut, environment_sampler, vec2<f32>(n_dot_v, r_eff), 0.0).rg;
+    var split_sum = s.reflect.f0 * lut.r + s.reflect.f90 * lut.g;
+    if (IRIDESCENCE) {
+        split_sum = mix(split_sum, s.reflect.film * (lut.r + lut.g), s.reflect.film_weight);
+    }
+    // What multiple scattering adds, as the isotropic lobe's.
+    let multiple = ind.specular - ind.split_sum * ind.prefiltered * ind.specular_occlusion;
+    out.specular = split_sum * prefiltered * ind.specular_occlusion + multiple;
+    out.split_sum = split_sum;
     out.prefiltered = prefiltered;
     return out;
 }

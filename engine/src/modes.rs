@@ -102,7 +102,7 @@ modes! {
     Fresnel = 10, "f", Term, Raw, "Schlick Fresnel F of the first light, at V.H";
     NDotL = 11, "n-dot-l", Term, Raw, "cosine N.L of the first light (0 facing away)";
     Prefiltered = 12, "prefiltered", Term, Radiance, "prefiltered specular sample along the reflected ray, at the roughness's mip";
-    SplitSum = 13, "split-sum", Term, Raw, "split-sum specular albedo F0 x A + B from the BRDF LUT";
+    SplitSum = 13, "split-sum", Term, Raw, "split-sum specular albedo F0 x A + B from the BRDF LUT (for an anisotropic lobe at the roughness of the isotropic one with its mean squared slope)";
     EnergyCompensation = 14, "energy-compensation", Term, Raw, "energy multiple scattering adds, as a fraction of single scattering (factor - 1)";
     SpecularOcclusion = 15, "specular-occlusion", Term, Raw, "specular occlusion from ambient occlusion, N.V and roughness (Lagarde 2014)";
     Shadow = 26, "shadow", Term, Raw, "visibility of the first light: 1 lit, 0 in its shadow (its shadow map; 1 where it casts none)";

@@ -1,8 +1,8 @@
 //! How far the raster path is from the reference renderer on the same scene: the 7x7 sphere grid
 //! under two panoramas, DamagedHelmet under one and the material extensions' grids (clear coat;
-//! specular and IOR; anisotropy; iridescence; sheen; transmission) under the beach, small images,
-//! each asserting mean FLIP <= 0.05 (the anisotropy grid: its measured 0.074, bounded at 0.085;
-//! the transmission grid: its measured 0.106, bounded at 0.115) and printing its numbers. The raster side has multiple-scattering compensation off:
+//! specular and IOR; anisotropy; iridescence; sheen; transmission; diffuse transmission) under the
+//! beach, small images, each asserting mean FLIP <= 0.05 (the transmission grid: its measured
+//! 0.106, bounded at 0.115) and printing its numbers. The raster side has multiple-scattering compensation off:
 //! the reference computes single scattering, which is what the split sum approximates (the
 //! compensation adds energy on purpose; docs/fidelity.md measures it too). The background is a
 //! uniform grey, so the threshold measures the figure's shading under the panorama's light; the
@@ -102,13 +102,12 @@ fn specular_grid_is_close_to_the_reference() {
 }
 
 #[test]
-fn anisotropy_grid_stays_within_its_measured_error() {
-    // Not yet the 0.05 of the other figures: the lights are exact, but the environment's light
-    // through a stretched lobe is taps of the isotropic prefiltered map (docs/fidelity.md,
-    // "Anisotropy"). This bounds it where it is measured (0.074 here), so that it can only
-    // improve.
+fn anisotropy_grid_is_close_to_the_reference() {
+    // The lights are exact; the environment's light through a stretched lobe is taps of the
+    // isotropic prefiltered map along the stretch, under the albedo of the isotropic lobe with
+    // the same mean squared slope (docs/fidelity.md, "Anisotropy"): 0.049 here.
     if let Some(flip) = fidelity("anisotropy-grid", FigureSource::AnisotropyGrid, "spiaggia_di_mondello_1k.hdr", 64) {
-        assert!(flip <= 0.085, "mean FLIP {flip}");
+        assert!(flip <= 0.05, "mean FLIP {flip}");
     }
 }
 

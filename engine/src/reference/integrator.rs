@@ -23,6 +23,7 @@
 
 use glam::{DVec3, Vec3};
 
+use super::anisotropic::AnisotropicGgx;
 use super::brdf::{self, Lobes, MIN_ROUGHNESS};
 use super::bsdf::{Bsdf, BsdfSample, BsdfValue, LobeKind};
 use super::parts::{Parts, Source, Throughput};
@@ -517,12 +518,22 @@ fn lobes(scene: &ReferenceScene, s: &SurfacePoint, v: DVec3, l: DVec3) -> Lobes 
 }
 
 /// The specular lobe's directional albedo (what the split sum's F0 A + B approximates): one
-/// visible-normal sample of the specular lobe under a white environment.
+/// visible-normal sample of the specular lobe (anisotropic where the material is) under a white
+/// environment.
 fn specular_albedo(scene: &ReferenceScene, s: &SurfacePoint, v: DVec3, rng: &mut Rng) -> DVec3 {
     let alpha = s.roughness.clamp(MIN_ROUGHNESS, 1.0).powi(2);
-    let h = sampling::sample_ggx_vndf(s.normal, v, alpha, rng.next_2d());
+    let (h, pdf) = match s.anisotropy.filter(|a| a.strength > 0.0) {
+        Some(a) => {
+            let lobe = AnisotropicGgx::new(s.normal, a, alpha);
+            let h = lobe.sample(v, rng.next_2d());
+            (h, lobe.pdf(v, h))
+        }
+        None => {
+            let h = sampling::sample_ggx_vndf(s.normal, v, alpha, rng.next_2d());
+            (h, sampling::ggx_vndf_pdf(s.normal.dot(v), s.normal.dot(h), alpha))
+        }
+    };
     let l = (2.0 * v.dot(h) * h - v).normalize_or_zero();
-    let pdf = sampling::ggx_vndf_pdf(s.normal.dot(v), s.normal.dot(h), alpha);
     let f = lobes(scene, s, v, l);
     if pdf <= 0.0 || f.n_dot_l <= 0.0 {
         return DVec3::ZERO;
