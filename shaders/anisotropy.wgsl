@@ -17,6 +17,9 @@ fn anisotropy_at(m: MaterialSamples, base: Surface) -> Surface {
         direction = r * select(vec2<f32>(1.0, 0.0), normalize(d), dot(d, d) > 1e-12);
     }
     s.anisotropy = clamp(material.anisotropy_strength * m.anisotropy.z, 0.0, 1.0);
+    let roughness = clamp(s.roughness, MIN_ROUGHNESS, 1.0);
+    let alpha = roughness * roughness;
+    s.anisotropic_alpha = vec2<f32>(mix(alpha, 1.0, s.anisotropy * s.anisotropy), alpha);
     let t = mat3x3<f32>(s.tbn.t, s.tbn.b, s.tbn.n) * vec3<f32>(direction, 0.0);
     s.anisotropic_t = normalize(t);
     s.anisotropic_b = normalize(cross(s.geometric_normal, s.anisotropic_t));
@@ -47,9 +50,8 @@ fn anisotropic_lobes(isotropic: BrdfLobes, s: Surface, l: vec3<f32>) -> BrdfLobe
     }
     let h = normalize(s.v + l);
     let n_dot_v = max(dot(s.n, s.v), 1e-4);
-    let roughness = clamp(s.roughness, MIN_ROUGHNESS, 1.0);
-    let ab = roughness * roughness;
-    let at = mix(ab, 1.0, s.anisotropy * s.anisotropy);
+    let at = s.anisotropic_alpha.x;
+    let ab = s.anisotropic_alpha.y;
     let t = s.anisotropic_t;
     let b = s.anisotropic_b;
     lobes.d = D_GGX_anisotropic(clamp(dot(s.n, h), 0.0, 1.0), dot(t, h), dot(b, h), at, ab);
@@ -71,9 +73,8 @@ fn anisotropic_lobes(isotropic: BrdfLobes, s: Surface, l: vec3<f32>) -> BrdfLobe
 const ANISOTROPIC_TAPS: u32 = 16u;
 
 fn anisotropic_prefiltered(s: Surface) -> vec3<f32> {
-    let roughness = clamp(s.roughness, MIN_ROUGHNESS, 1.0);
-    let ab = roughness * roughness;
-    let at = mix(ab, 1.0, s.anisotropy * s.anisotropy);
+    let at = s.anisotropic_alpha.x;
+    let ab = s.anisotropic_alpha.y;
     let extra = sqrt(max(at * at - ab * ab, 0.0));
     let lod = clamp(s.roughness, 0.0, 1.0) * environment_data.specular_max_mip;
     let n_dot_v = max(dot(s.n, s.v), 1e-4);
@@ -110,9 +111,8 @@ fn anisotropic_prefiltered(s: Surface) -> vec3<f32> {
 fn anisotropic_indirect(ind: IndirectLight, s: Surface) -> IndirectLight {
     var out = ind;
     let prefiltered = anisotropic_prefiltered(s) * environment_data.ibl_scale;
-    let roughness = clamp(s.roughness, MIN_ROUGHNESS, 1.0);
-    let ab = roughness * roughness;
-    let at = mix(ab, 1.0, s.anisotropy * s.anisotropy);
+    let at = s.anisotropic_alpha.x;
+    let ab = s.anisotropic_alpha.y;
     let r_eff = sqrt(sqrt(0.5 * (at * at + ab * ab)));
     let n_dot_v = clamp(dot(s.n, s.v), 1e-4, 1.0);
     let lut = textureSampleLevel(brdf_lut, environment_sampler, vec2<f32>(n_dot_v, r_eff), 0.0).rg;

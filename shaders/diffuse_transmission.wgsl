@@ -12,13 +12,11 @@
 
 override DIFFUSE_TRANSMISSION: bool = false;
 
-// The factor (texture A) and the colour (texture RGB), and the volume's thickness in world units
-// (as transmission_at reads it).
-fn diffuse_transmission_at(m: MaterialSamples, s: Surface, scale: f32) -> Surface {
+// The factor (texture A) and the colour (texture RGB).
+fn diffuse_transmission_at(m: MaterialSamples, s: Surface) -> Surface {
     var out = s;
     out.diffuse_transmission = clamp(material.diffuse_transmission * m.diffuse_transmission, 0.0, 1.0);
     out.diffuse_transmission_color = material.diffuse_transmission_color * m.diffuse_transmission_color;
-    out.thickness = max(material.thickness * m.thickness, 0.0) * scale;
     return out;
 }
 

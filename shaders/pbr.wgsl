@@ -406,9 +406,11 @@ struct Surface {
     clearcoat_roughness: f32,
     clearcoat_normal: vec3<f32>,
     clearcoat_fresnel: f32,
-    // KHR_materials_anisotropy: strength, and the directions along and across which the
-    // specular lobe is stretched (0 in the variant without it).
+    // KHR_materials_anisotropy: strength, the GGX alphas along and across the stretch
+    // (alpha_t = mix(alpha, 1, strength^2), alpha_b = alpha) and the directions they are along
+    // (0 in the variant without it).
     anisotropy: f32,
+    anisotropic_alpha: vec2<f32>,
     anisotropic_t: vec3<f32>,
     anisotropic_b: vec3<f32>,
     // KHR_materials_iridescence: factor and film thickness in nm (0 in the variant without it;
@@ -470,11 +472,14 @@ fn surface_at(in: VertexOutput, front_facing: bool, m: MaterialSamples, base: ve
     if (SHEEN) {
         s = sheen_at(m, s);
     }
+    if (TRANSMISSION || DIFFUSE_TRANSMISSION) {
+        s.thickness = volume_thickness(m, in.volume_scale);
+    }
     if (TRANSMISSION) {
-        s = transmission_at(m, s, in.volume_scale);
+        s = transmission_at(m, s);
     }
     if (DIFFUSE_TRANSMISSION) {
-        s = diffuse_transmission_at(m, s, in.volume_scale);
+        s = diffuse_transmission_at(m, s);
     }
     return s;
 }

@@ -19,13 +19,18 @@
 
 override TRANSMISSION: bool = false;
 
-// The material's transmission factor, its volume's thickness in world units (0: thin-walled),
-// from the factors, the texels (R, G) and the instance's scale.
-fn transmission_at(m: MaterialSamples, s: Surface, scale: f32) -> Surface {
+// The material's transmission factor, from the factor and the texel (R).
+fn transmission_at(m: MaterialSamples, s: Surface) -> Surface {
     var out = s;
     out.transmission = clamp(material.transmission * m.transmission, 0.0, 1.0);
-    out.thickness = max(material.thickness * m.thickness, 0.0) * scale;
     return out;
+}
+
+// The volume's thickness in world units (0: thin-walled), from the factor, the texel (G) and the
+// instance's scale: what the transmission refracts through and both transmissions are absorbed
+// over.
+fn volume_thickness(m: MaterialSamples, scale: f32) -> f32 {
+    return max(material.thickness * m.thickness, 0.0) * scale;
 }
 
 // What the volume leaves of light that travels `distance` through it (1 without absorption).
