@@ -47,3 +47,27 @@ fn fs_main(in: CasterOutput) {
         discard;
     }
 }
+
+// The camera's view of the transmissive volumes' far sides (engine/src/render/passes/
+// transmission.rs): the farthest surface a pixel (drawn with depth test Greater, whichever way
+// it winds) and its world normal, which a refracted ray marches to and leaves through.
+struct VolumeOutput {
+    @builtin(position) clip_position: vec4<f32>,
+    @location(0) normal: vec3<f32>,
+}
+
+@vertex
+fn vs_volume(in: VertexInput, object: InstanceInput) -> VolumeOutput {
+    let model = mat4x4<f32>(object.model_0, object.model_1, object.model_2, object.model_3);
+    let normal_matrix = mat3x3<f32>(object.normal_x.xyz, object.normal_y.xyz, object.normal_z.xyz);
+    var out: VolumeOutput;
+    out.clip_position = caster_view.view_proj * (model * vec4<f32>(in.position, 1.0));
+    out.normal = normal_matrix * in.normal;
+    return out;
+}
+
+// The far side's outward normal (its depth is the depth buffer's).
+@fragment
+fn fs_volume(in: VolumeOutput) -> @location(0) vec4<f32> {
+    return vec4<f32>(normalize(in.normal), 1.0);
+}

@@ -64,50 +64,199 @@ fn transmission_direct(s: Surface, l: vec3<f32>, visibility_variant: u32) -> vec
     return (vec3<f32>(1.0) - f) * s.base_color.rgb * (d * vis * n_dot_l * weight) * volume_attenuation(s.thickness);
 }
 
-// Where the view ray through this pixel leaves the volume for an index `ior`, in the scene copy's
-// texture coordinates (the pixel itself when thin-walled), and how far it went inside.
+// Where the view ray through this pixel leaves the volume for an index `ior`, the direction it
+// leaves in, how far it went inside, and what the exit interface lets through (a thin wall: the
+// pixel's own point, along the view, everything).
 struct Exit {
-    uv: vec2<f32>,
+    position: vec3<f32>,
+    direction: vec3<f32>,
     distance: f32,
+    transmits: vec3<f32>,
 }
 
+// The ray refracts into the volume and is marched to its far side (scene_volumes, the farthest
+// transmissive surface at each pixel), where it refracts out through that side's normal and
+// loses its Fresnel reflection (Schlick's, at the angle outside; on total internal reflection
+// it goes on unbent). Where nothing is drawn behind the surface (an open mesh), the volume is
+// the slab that the thickness describes under the surface (KHR_materials_volume): the ray
+// crosses it and leaves parallel to the view, as through a pane.
 fn exit_at(s: Surface, ior: f32) -> Exit {
-    var out: Exit;
-    var exit = s.position;
-    if (s.thickness > 0.0) {
-        exit = exit + normalize(refract(-s.v, s.n, 1.0 / max(ior, 1.0))) * s.thickness;
-        out.distance = s.thickness;
+    var out = Exit(s.position, -s.v, 0.0, vec3<f32>(1.0));
+    if (s.thickness <= 0.0) {
+        return out;
     }
-    out.uv = frame_position_uv(exit);
+    let eta = max(ior, 1.0);
+    let inside = normalize(refract(-s.v, s.n, 1.0 / eta));
+    let far = march(s.position, inside, true);
+    let reach = distance(far.position, s.position);
+    if (far.found && reach > 1e-3 * s.thickness) {
+        let leaving = refract(inside, -far.normal, eta);
+        let leaves = dot(leaving, leaving) > 0.0;
+        out.position = far.position;
+        out.distance = reach;
+        out.direction = select(inside, normalize(leaving), leaves);
+        let cos_out = select(1.0, abs(dot(out.direction, far.normal)), leaves);
+        out.transmits = vec3<f32>(1.0) - F_Schlick(s.reflect.f0, s.reflect.f90, cos_out);
+        return out;
+    }
+    out.distance = s.thickness / max(-dot(inside, s.n), 0.1);
+    out.position = s.position + inside * out.distance;
+    out.transmits = vec3<f32>(1.0) - F_Schlick(s.reflect.f0, s.reflect.f90, clamp(dot(s.n, s.v), 0.0, 1.0));
     return out;
 }
 
-// A world position's texture coordinates in the frame (and in the scene copy).
-fn frame_position_uv(p: vec3<f32>) -> vec2<f32> {
-    let clip = frame_data.view_proj * vec4<f32>(p, 1.0);
-    let ndc = clip.xy / max(clip.w, 1e-6);
+// Where a ray first passes behind a depth: its world position, the far side's normal there (a
+// march against the volumes), its texture coordinates, and u, where it is on the ray's image
+// from its origin (0) to its vanishing point (1).
+struct March {
+    position: vec3<f32>,
+    normal: vec3<f32>,
+    uv: vec2<f32>,
+    u: f32,
+    found: bool,
+}
+
+// The ray from `origin` along `direction`, marched on its image on the screen (a projective map
+// keeps lines straight, and NDC depth affine along them) from the origin to its vanishing point
+// or the screen's edge: 24 steps, and a bisection of the one that passes behind the volumes' far
+// sides (`far_side`) or the opaque scene's depth (whose background, depth 1, stops every ray at
+// its vanishing point). A ray that turns back towards the camera stops where it starts.
+fn march(origin: vec3<f32>, direction: vec3<f32>, far_side: bool) -> March {
+    let start = frame_data.view_proj * vec4<f32>(origin, 1.0);
+    let toward = frame_data.view_proj * vec4<f32>(direction, 0.0);
+    let a = start.xyz / max(start.w, 1e-6);
+    var out = March(origin, vec3<f32>(0.0), ndc_uv(a.xy), 0.0, false);
+    if (toward.w <= 1e-4 * length(toward)) {
+        return out;
+    }
+    let b = toward.xyz / toward.w;
+    let end = on_screen(a.xy, b.xy);
+    var lo = 0.0;
+    var hi = 0.0;
+    var found = behind(a, far_side);
+    for (var i = 1; i <= 24 && !found; i = i + 1) {
+        hi = end * f32(i) / 24.0;
+        found = behind(mix(a, b, hi), far_side);
+        if (!found) {
+            lo = hi;
+        }
+    }
+    if (found && hi > 0.0) {
+        hi = bisect(a, b, vec2<f32>(lo, hi), far_side);
+    }
+    let p = mix(a, b, hi);
+    out.position = ndc_world(p);
+    out.uv = ndc_uv(p.xy);
+    out.u = hi;
+    out.found = found;
+    if (far_side) {
+        let side = volume_far_side(ndc_pixel(p.xy));
+        out.normal = side.xyz;
+        out.found = found && side.w > 0.0;
+    }
+    return out;
+}
+
+// The first u of [lo, hi] (hi behind, lo not) whose point is behind, to 1/32 of the step.
+fn bisect(a: vec3<f32>, b: vec3<f32>, range: vec2<f32>, far_side: bool) -> f32 {
+    var lo = range.x;
+    var hi = range.y;
+    for (var i = 0; i < 5; i = i + 1) {
+        let u = 0.5 * (lo + hi);
+        if (behind(mix(a, b, u), far_side)) {
+            hi = u;
+        } else {
+            lo = u;
+        }
+    }
+    return hi;
+}
+
+// How far (u) along the segment from `a` to `b` (NDC) it stays on the screen.
+fn on_screen(a: vec2<f32>, b: vec2<f32>) -> f32 {
+    let d = b - a;
+    let safe = select(d, vec2<f32>(1e-6), abs(d) < vec2<f32>(1e-6));
+    let edge = select(vec2<f32>(-1.0), vec2<f32>(1.0), safe > vec2<f32>(0.0));
+    let t = max((edge - a) / safe, vec2<f32>(0.0));
+    return min(1.0, min(t.x, t.y));
+}
+
+// Whether a point (NDC) is at or behind the volumes' far side or the opaque scene at its pixel.
+fn behind(p: vec3<f32>, far_side: bool) -> bool {
+    let pixel = ndc_pixel(p.xy);
+    if (far_side) {
+        return p.z >= volume_far_side(pixel).w;
+    }
+    return p.z >= opaque_depth(pixel);
+}
+
+// An NDC position's texture coordinates in the frame (and in the scene copy), its pixel, and
+// the world position of an NDC point.
+fn ndc_uv(ndc: vec2<f32>) -> vec2<f32> {
     return vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
 }
 
-// The opaque scene behind the surface, through it: at the exit of the refracted ray (per channel
-// with dispersion), blurred by the roughness, absorbed in the volume.
-fn transmitted_scene(s: Surface) -> vec3<f32> {
-    // The Sample Viewer's applyIorToRoughness for a volume; the thin wall's lobe is the
-    // specular one's (KHR_materials_transmission), as wide as its roughness.
-    var roughness = s.roughness;
+fn ndc_pixel(ndc: vec2<f32>) -> vec2<i32> {
+    return vec2<i32>(floor(ndc_uv(ndc) * frame_data.viewport_size));
+}
+
+fn ndc_world(p: vec3<f32>) -> vec3<f32> {
+    let world = frame_data.inv_view_proj * vec4<f32>(p, 1.0);
+    return world.xyz / world.w;
+}
+
+// The opaque scene seen along the ray leaving at `exit`: read where the ray reaches it, at a
+// mip as wide as the roughness spreads the ray by then (a box of TRANSMISSION_BLUR times the
+// spread's pixels). The spread grows by `spread.x` radians a unit inside the volume and by
+// `spread.y` outside; at depth w a world unit is focal / w pixels, so with the march's u the
+// spread's pixels are focal ((1 - u) distance inside spread.x / w0 + u spread.y / w'), w0 the
+// exit's depth and w' the direction's (finite up to the background, u = 1).
+fn seen_through(exit: Exit, spread: vec2<f32>) -> vec3<f32> {
+    let hit = march(exit.position, exit.direction, false);
+    let w0 = max(-(frame_data.view * vec4<f32>(exit.position, 1.0)).z, 1e-4);
+    let w_direction = max(-(frame_data.view * vec4<f32>(exit.direction, 0.0)).z, 1e-4);
+    let focal = frame_data.proj[1][1] * 0.5 * frame_data.viewport_size.y;
+    let pixels = focal * ((1.0 - hit.u) * exit.distance * spread.x / w0 + hit.u * spread.y / w_direction);
+    return scene_behind(hit.uv, log2(max(pixels * TRANSMISSION_BLUR, 1.0)));
+}
+
+// The radians a unit distance a rough interface spreads the transmitted ray by, inside the
+// volume (x) and after it (y): a facet tilted by the GGX slope alpha turns the refracted ray by
+// alpha (1 - 1 / ior) inside, which the exit multiplies by ior, and the exit's own facets turn
+// it by alpha (ior - 1) more (the two added in quadrature); a thin wall's mirrored specular lobe
+// turns it by 2 alpha (KHR_materials_transmission).
+fn transmission_spread(s: Surface, ior: f32) -> vec2<f32> {
+    let roughness = clamp(s.roughness, MIN_ROUGHNESS, 1.0);
+    let alpha = roughness * roughness;
     if (s.thickness > 0.0) {
-        roughness = roughness * clamp(material.ior * 2.0 - 2.0, 0.0, 1.0);
+        let eta = max(ior, 1.0);
+        return vec2<f32>(alpha * (1.0 - 1.0 / eta), alpha * (eta - 1.0) * sqrt(2.0));
     }
+    return vec2<f32>(0.0, 2.0 * alpha);
+}
+
+// The width of the copy's box filter (its mip's texel) for a spread of one pixel: the GGX
+// lobe's heavy tail reaches past its slope alpha (measured against the reference on the
+// transmission grid: docs/fidelity.md).
+const TRANSMISSION_BLUR: f32 = 3.0;
+
+// The light of the opaque scene behind the surface, through it: along the ray that leaves the
+// volume (each channel's with dispersion), blurred by the roughness, through the exit
+// interface, absorbed in the volume along the ray.
+fn transmitted_scene(s: Surface) -> vec3<f32> {
     if (material.dispersion > 0.0 && s.thickness > 0.0) {
         let spread = (material.ior - 1.0) * 0.025 * material.dispersion;
         let r = exit_at(s, material.ior - spread);
         let g = exit_at(s, material.ior);
         let b = exit_at(s, material.ior + spread);
-        let light = vec3<f32>(scene_behind(r.uv, roughness).r, scene_behind(g.uv, roughness).g, scene_behind(b.uv, roughness).b);
-        return light * volume_attenuation(g.distance);
+        let red = seen_through(r, transmission_spread(s, material.ior - spread)).r * r.transmits.r;
+        let green = seen_through(g, transmission_spread(s, material.ior)).g * g.transmits.g;
+        let blue = seen_through(b, transmission_spread(s, material.ior + spread)).b * b.transmits.b;
+        let absorbed = vec3<f32>(volume_attenuation(r.distance).r, volume_attenuation(g.distance).g, volume_attenuation(b.distance).b);
+        return vec3<f32>(red, green, blue) * absorbed;
     }
     let exit = exit_at(s, material.ior);
-    return scene_behind(exit.uv, roughness) * volume_attenuation(exit.distance);
+    return seen_through(exit, transmission_spread(s, material.ior)) * exit.transmits * volume_attenuation(exit.distance);
 }
 
 // The environment's share (the light from the scene copy) and the diffuse lobes' shrinking:

@@ -17,8 +17,9 @@ pub const ENVIRONMENT: u32 = 1;
 pub const MATERIAL: u32 = 2;
 
 /// The opaque scene behind transmissive surfaces, in the PBR pass's transmissive variants only:
-/// the frame's mip-mapped copy of it ([`scene_copy::SCENE_COPY`]) and its trilinear sampler
-/// ([`scene_copy::SCENE_COPY_SAMPLER`]). Other variants' layouts have no group 3.
+/// the frame's mip-mapped copy of it ([`scene_copy::SCENE_COPY`]), its trilinear sampler
+/// ([`scene_copy::SCENE_COPY_SAMPLER`]) and its depth ([`scene_copy::SCENE_DEPTH`]). Other
+/// variants' layouts have no group 3.
 pub const SCENE_COPY: u32 = 3;
 
 /// The bit of the PBR module's generated part (`material::wgsl`) past the slots' that declares
@@ -169,25 +170,51 @@ pub mod scene_copy {
     pub const SCENE_COPY: u32 = 0;
     /// `scene_copy_sampler`: trilinear, clamped to the edges.
     pub const SCENE_COPY_SAMPLER: u32 = 1;
+    /// `scene_depth`: the opaque scene's depth from the camera, a sample a pixel (1 where the
+    /// background shows).
+    pub const SCENE_DEPTH: u32 = 2;
+    /// `scene_volumes`: the transmissive volumes' far sides from the camera, a pixel's farthest
+    /// surface: its outward world normal.
+    pub const SCENE_VOLUMES: u32 = 3;
+    /// `scene_volume_depth`: those far sides' depth (0 where there is none).
+    pub const SCENE_VOLUME_DEPTH: u32 = 4;
     /// Every binding with its WGSL variable's name.
-    pub const ALL: [(&str, u32); 2] = [("scene_copy", SCENE_COPY), ("scene_copy_sampler", SCENE_COPY_SAMPLER)];
+    pub const ALL: [(&str, u32); 5] = [
+        ("scene_copy", SCENE_COPY),
+        ("scene_copy_sampler", SCENE_COPY_SAMPLER),
+        ("scene_depth", SCENE_DEPTH),
+        ("scene_volumes", SCENE_VOLUMES),
+        ("scene_volume_depth", SCENE_VOLUME_DEPTH),
+    ];
 
-    /// The WGSL of the scene copy's reader for a module with group 3 (`bound`) or without:
-    /// `scene_behind(uv, roughness)`, the copy's radiance at `uv` at a mip as blurred as the
-    /// perceptual `roughness` (the Khronos Sample Viewer's log2(size) x roughness), black
-    /// without it.
+    /// The WGSL of the scene copy's readers for a module with group 3 (`bound`) or without:
+    /// `scene_behind(uv, lod)`, the copy's radiance at `uv` and mip `lod` (black without it), and
+    /// `opaque_depth(pixel)`, the opaque scene's depth at a pixel (1, the background, without),
+    /// and `volume_far_side(pixel)`, the volumes' far side there: its normal and depth (0, none,
+    /// without).
     pub fn wgsl(bound: bool) -> String {
         if bound {
             format!(
                 "@group(3) @binding({SCENE_COPY}) var scene_copy: texture_2d<f32>;\n\
                  @group(3) @binding({SCENE_COPY_SAMPLER}) var scene_copy_sampler: sampler;\n\
-                 fn scene_behind(uv: vec2<f32>, roughness: f32) -> vec3<f32> {{\n    \
-                 let size = vec2<f32>(textureDimensions(scene_copy));\n    \
-                 let lod = log2(max(size.x, size.y)) * roughness;\n    \
-                 return textureSampleLevel(scene_copy, scene_copy_sampler, uv, lod).rgb;\n}}\n"
+                 @group(3) @binding({SCENE_DEPTH}) var scene_depth: texture_2d<f32>;\n\
+                 fn scene_behind(uv: vec2<f32>, lod: f32) -> vec3<f32> {{\n    \
+                 return textureSampleLevel(scene_copy, scene_copy_sampler, uv, lod).rgb;\n}}\n\
+                 fn opaque_depth(pixel: vec2<i32>) -> f32 {{\n    \
+                 let last = vec2<i32>(textureDimensions(scene_depth)) - vec2<i32>(1);\n    \
+                 return textureLoad(scene_depth, clamp(pixel, vec2<i32>(0), last), 0).r;\n}}\n\
+                 @group(3) @binding({SCENE_VOLUMES}) var scene_volumes: texture_2d<f32>;\n\
+                 @group(3) @binding({SCENE_VOLUME_DEPTH}) var scene_volume_depth: texture_2d<f32>;\n\
+                 fn volume_far_side(pixel: vec2<i32>) -> vec4<f32> {{\n    \
+                 let at = clamp(pixel, vec2<i32>(0), vec2<i32>(textureDimensions(scene_volumes)) - vec2<i32>(1));\n    \
+                 let normal = textureLoad(scene_volumes, at, 0).xyz;\n    \
+                 return vec4<f32>(normal, textureLoad(scene_volume_depth, at, 0).r);\n}}\n"
             )
         } else {
-            "fn scene_behind(uv: vec2<f32>, roughness: f32) -> vec3<f32> {\n    return vec3<f32>(0.0);\n}\n".to_string()
+            "fn scene_behind(uv: vec2<f32>, lod: f32) -> vec3<f32> {\n    return vec3<f32>(0.0);\n}\n\
+             fn opaque_depth(pixel: vec2<i32>) -> f32 {\n    return 1.0;\n}\n\
+             fn volume_far_side(pixel: vec2<i32>) -> vec4<f32> {\n    return vec4<f32>(0.0);\n}\n"
+                .to_string()
         }
     }
 }
@@ -284,7 +311,7 @@ pub struct SceneLayouts {
     pub environment: wgpu::BindGroupLayout,
     /// Group 2 ([`MATERIAL`]) by the texture slots a variant samples ([`SceneLayouts::material`]).
     materials: Mutex<HashMap<u32, wgpu::BindGroupLayout>>,
-    /// Group 3 ([`SCENE_COPY`]) of the transmissive variants: the scene copy and its sampler.
+    /// Group 3 ([`SCENE_COPY`]) of the transmissive variants: the scene copy, its sampler and depth.
     pub scene_copy: wgpu::BindGroupLayout,
 }
 
@@ -330,6 +357,21 @@ pub(crate) fn texture_entry(binding: u32, view_dimension: wgpu::TextureViewDimen
         ty: wgpu::BindingType::Texture {
             sample_type: wgpu::TextureSampleType::Float { filterable: true },
             view_dimension,
+            multisampled: false,
+        },
+        count: None,
+    }
+}
+
+/// A fragment-stage layout entry for a 2D texture read with `textureLoad` (unfilterable float:
+/// also a depth texture's binding).
+pub(crate) fn unfilterable_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable: false },
+            view_dimension: wgpu::TextureViewDimension::D2,
             multisampled: false,
         },
         count: None,
@@ -419,6 +461,12 @@ impl SceneLayouts {
             entries: &[
                 texture_entry(scene_copy::SCENE_COPY, wgpu::TextureViewDimension::D2),
                 sampler_entry(scene_copy::SCENE_COPY_SAMPLER),
+                // The depths are read with textureLoad as unfilterable float textures: WGSL's
+                // textureLoad of a depth texture does not translate to GLSL (wgpu 30's GL
+                // backend).
+                unfilterable_entry(scene_copy::SCENE_DEPTH),
+                unfilterable_entry(scene_copy::SCENE_VOLUMES),
+                unfilterable_entry(scene_copy::SCENE_VOLUME_DEPTH),
             ],
         });
         Self { frame, environment, materials: Mutex::new(HashMap::new()), scene_copy }

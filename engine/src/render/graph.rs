@@ -86,6 +86,8 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
         if transmits {
             let size = (passes.targets.width, passes.targets.height);
             passes.transmission.prepare(device, &scene.layouts, size);
+            let opaque = &scene.instances.draws[..scene.instances.opaque_draws];
+            passes.shadow.prepare_camera(device, queue, view_proj, opaque);
             let sky = BackgroundKind::of(&scene.environment_uniforms(settings), false);
             passes.tonemap.prepare_scene_copy(device, sky);
             if let Some(copy) = copy_variant {
@@ -104,12 +106,13 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
         // 2. Scene: lit opaque geometry into linear HDR with depth (over transparent black),
         //    blended geometry over it; the visible instances nearest first, one draw a batch.
         //    With transmissive geometry: the opaque first; then (2b) the copy of it over the
-        //    background with its mips; then the transmissive and blended geometry, far first.
+        //    background with its mips, and its depth; then the transmissive and blended
+        //    geometry, far first.
         encoder.push_debug_group("pbr");
         if transmits {
             passes.pbr.record(&ctx, &mut encoder, (copy_variant.unwrap_or(variant), Draws::Opaque), timestamps(1));
             encoder.push_debug_group("scene copy");
-            passes.transmission.record(&ctx, &mut encoder, &passes.tonemap);
+            passes.transmission.record(&ctx, &mut encoder, (&passes.tonemap, &passes.shadow));
             encoder.pop_debug_group();
             if copy_variant.is_some() {
                 passes.pbr.record(&ctx, &mut encoder, (variant, Draws::Opaque), None);

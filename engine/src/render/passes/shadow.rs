@@ -12,6 +12,9 @@
 //! - Opaque casters draw with no fragment stage; masked ones discard below the cutoff, blended
 //!   ones by a hashed alpha test (`shaders/shadow.wgsl`). A frame whose views and casters are the
 //!   last frame's draws nothing: the maps hold.
+//! - The same pipelines draw the opaque scene's depth from the camera, a sample a pixel, for
+//!   the transmissive draws to march refracted rays against ([`ShadowPass::record_camera`]; frames
+//!   with something transmissive only, `passes/transmission.rs`).
 
 use std::collections::HashMap;
 
@@ -25,7 +28,7 @@ use super::super::uniforms::{
     CASTER_VIEW_STRIDE, CasterView, MAX_SHADOW_VIEWS, ShadowUniforms, ShadowView, instance_layout, vertex_layout,
 };
 use super::super::{UniformSlot, passes::pbr::PipelineKey};
-use super::DrawBinder;
+use super::{Draw, DrawBinder};
 use crate::gpu::shaders;
 use crate::settings::ShadowSettings;
 
@@ -63,6 +66,14 @@ impl ShadowKey {
     }
 }
 
+/// The caster-views slot of the camera, past the shadow views': the view
+/// [`ShadowPass::record_camera`] draws from.
+const CAMERA_SLOT: u64 = MAX_SHADOW_VIEWS as u64;
+
+/// The format of the volumes' far sides' normals ([`ShadowPass::record_volumes`]; renderable
+/// on every backend, as a 32-bit float colour format is not on GL).
+pub const VOLUME_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+
 /// The shadow maps: one depth layer a view.
 #[derive(Debug)]
 struct Maps {
@@ -85,6 +96,9 @@ pub struct ShadowPass {
     views_buffer: wgpu::Buffer,
     views_bind_group: wgpu::BindGroup,
     pipelines: HashMap<ShadowKey, wgpu::RenderPipeline>,
+    /// The transmissive volumes' far sides from the camera (`vs_volume`, `fs_volume`), made by
+    /// the first frame with something transmissive.
+    volume_pipeline: Option<wgpu::RenderPipeline>,
     maps: Maps,
     /// The comparison sampler the PBR pass reads the maps with.
     pub(crate) sampler: wgpu::Sampler,
@@ -126,7 +140,7 @@ impl ShadowPass {
         });
         let views_buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("shadow::views"),
-            size: CASTER_VIEW_STRIDE * MAX_SHADOW_VIEWS as u64,
+            size: CASTER_VIEW_STRIDE * (CAMERA_SLOT + 1),
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
@@ -158,6 +172,7 @@ impl ShadowPass {
             views_buffer,
             views_bind_group,
             pipelines: HashMap::new(),
+            volume_pipeline: None,
             maps: Maps::new(device, 1, 2),
             sampler,
             uniforms: UniformSlot::new(device, "shadow::uniforms"),
@@ -193,7 +208,7 @@ impl ShadowPass {
         queue: &wgpu::Queue,
         settings: &ShadowSettings,
         (casters, views): (&[ShadowCaster], &[ShadowView]),
-        draws: &[super::Draw],
+        draws: &[Draw],
     ) -> bool {
         let size = settings.size();
         let layers = map_layers(views.len() as u32);
@@ -232,6 +247,12 @@ impl ShadowPass {
                 queue.write_buffer(&self.views_buffer, 0, bytes);
             }
         }
+        self.build_pipelines(device, draws);
+        remade
+    }
+
+    /// Builds the pipelines of `draws` that are not built yet.
+    fn build_pipelines(&mut self, device: &wgpu::Device, draws: &[Draw]) {
         for draw in draws {
             let key = ShadowKey::of(draw.key);
             if !self.pipelines.contains_key(&key) {
@@ -239,7 +260,6 @@ impl ShadowPass {
                 self.pipelines.insert(key, pipeline);
             }
         }
-        remade
     }
 
     fn create_pipeline(&self, device: &wgpu::Device, key: ShadowKey) -> wgpu::RenderPipeline {
@@ -296,41 +316,153 @@ impl ShadowPass {
         if views.is_empty() || (self.holds(views) && self.drawn.as_ref().is_some_and(|(_, b)| *b == builds)) {
             return;
         }
-        let (meshes, materials, draws) = (&scene.meshes, &scene.materials, &scene.instances.shadow_draws);
         for (i, layer) in self.maps.layers.iter().take(views.len()).enumerate() {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("shadow::pass"),
-                color_attachments: &[],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: layer,
-                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
-                    stencil_ops: None,
-                }),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_bind_group(0, &self.views_bind_group, &[(i as u64 * CASTER_VIEW_STRIDE) as u32]);
-            pass.set_vertex_buffer(1, scene.instances.drawn_buffer().slice(..));
-            let mut binder = DrawBinder::new();
-            for draw in draws {
-                let key = ShadowKey::of(draw.key);
-                let (Some(mesh), Some(pipeline)) = (meshes.get(draw.mesh), self.pipelines.get(&key)) else { continue };
-                // Only masked and blended casters read their material (for the alpha).
-                let material = match key.alpha {
-                    0 => None,
-                    _ => match materials.shadow_bind_group(draw.material) {
-                        Some(group) => Some((draw.material, group)),
-                        None => continue,
-                    },
-                };
-                binder.draw(&mut pass, (key, pipeline), material, (draw.mesh, mesh), draw.instances.clone());
-            }
+            self.draw_depth(scene, encoder, (layer, i as u64), &scene.instances.shadow_draws);
         }
         let (matrices, drawn_builds) = self.drawn.get_or_insert_with(|| (Vec::new(), 0));
         matrices.clear();
         matrices.extend(views.iter().map(|v| v.view_proj));
         *drawn_builds = builds;
+    }
+
+    /// Gets the camera's depth passes ready to draw ([`Self::record_camera`],
+    /// [`Self::record_volumes`]): the camera's view (`view_proj`) written, the pipelines of the
+    /// opaque `draws` and the volumes' pipeline built.
+    pub fn prepare_camera(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, view_proj: Mat4, draws: &[Draw]) {
+        let offset = CAMERA_SLOT * CASTER_VIEW_STRIDE;
+        queue.write_buffer(&self.views_buffer, offset, bytemuck::bytes_of(&CasterView { view_proj }));
+        self.build_pipelines(device, draws);
+        if self.volume_pipeline.is_none() {
+            self.volume_pipeline = Some(self.create_volume_pipeline(device));
+        }
+    }
+
+    /// Draws the depth of `draws` from the camera ([`Self::prepare_camera`]) into `target`,
+    /// cleared to 1 (the background) first: the opaque scene's depth the transmissive draws
+    /// march their refracted rays against (both faces, as a caster's).
+    pub fn record_camera(
+        &self,
+        scene: &GpuScene,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &wgpu::TextureView,
+        draws: &[Draw],
+    ) {
+        self.draw_depth(scene, encoder, (target, CAMERA_SLOT), draws);
+    }
+
+    /// Draws the far side of the transmissive ones of `draws` from the camera into `target` and
+    /// `depth` (each pixel's farthest surface: its outward world normal, [`VOLUME_FORMAT`], and
+    /// its depth; both cleared to 0, none): where the refracted rays leave the volumes.
+    pub fn record_volumes(
+        &self,
+        scene: &GpuScene,
+        encoder: &mut wgpu::CommandEncoder,
+        (target, depth): (&wgpu::TextureView, &wgpu::TextureView),
+        draws: &[Draw],
+    ) {
+        let Some(pipeline) = &self.volume_pipeline else { return };
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("shadow::volumes"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: target,
+                resolve_target: None,
+                depth_slice: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: depth,
+                depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(0.0), store: wgpu::StoreOp::Store }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_bind_group(0, &self.views_bind_group, &[(CAMERA_SLOT * CASTER_VIEW_STRIDE) as u32]);
+        pass.set_vertex_buffer(1, scene.instances.drawn_buffer().slice(..));
+        let mut binder = DrawBinder::new();
+        for draw in draws.iter().filter(|d| d.key.transmission) {
+            let Some(mesh) = scene.meshes.get(draw.mesh) else { continue };
+            binder.draw(&mut pass, ((), pipeline), None, (draw.mesh, mesh), draw.instances.clone());
+        }
+    }
+
+    /// The far sides' pipeline: both faces, the farthest kept (depth test Greater).
+    fn create_volume_pipeline(&self, device: &wgpu::Device) -> wgpu::RenderPipeline {
+        let module = &self.modules[0];
+        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("shadow::volume_pipeline"),
+            layout: Some(&self.opaque_layout),
+            vertex: wgpu::VertexState {
+                module,
+                entry_point: Some("vs_volume"),
+                compilation_options: Default::default(),
+                buffers: &[Some(vertex_layout()), Some(instance_layout())],
+            },
+            primitive: wgpu::PrimitiveState {
+                topology: wgpu::PrimitiveTopology::TriangleList,
+                cull_mode: None,
+                ..Default::default()
+            },
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Greater),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module,
+                entry_point: Some("fs_volume"),
+                compilation_options: Default::default(),
+                targets: &[Some(VOLUME_FORMAT.into())],
+            }),
+            multiview_mask: None,
+            cache: None,
+        })
+    }
+
+    /// One render pass: `draws` from the caster view in `slot` into `target`, cleared to 1.
+    fn draw_depth(
+        &self,
+        scene: &GpuScene,
+        encoder: &mut wgpu::CommandEncoder,
+        (target, slot): (&wgpu::TextureView, u64),
+        draws: &[Draw],
+    ) {
+        let (meshes, materials) = (&scene.meshes, &scene.materials);
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("shadow::pass"),
+            color_attachments: &[],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: target,
+                depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_bind_group(0, &self.views_bind_group, &[(slot * CASTER_VIEW_STRIDE) as u32]);
+        pass.set_vertex_buffer(1, scene.instances.drawn_buffer().slice(..));
+        let mut binder = DrawBinder::new();
+        for draw in draws {
+            let key = ShadowKey::of(draw.key);
+            let (Some(mesh), Some(pipeline)) = (meshes.get(draw.mesh), self.pipelines.get(&key)) else { continue };
+            // Only masked and blended casters read their material (for the alpha).
+            let material = match key.alpha {
+                0 => None,
+                _ => match materials.shadow_bind_group(draw.material) {
+                    Some(group) => Some((draw.material, group)),
+                    None => continue,
+                },
+            };
+            binder.draw(&mut pass, (key, pipeline), material, (draw.mesh, mesh), draw.instances.clone());
+        }
     }
 
     /// Whether the maps were last drawn from `views` (their matrices, in order).

@@ -1,11 +1,15 @@
 //! The opaque scene behind transmissive surfaces (`KHR_materials_transmission`), as the Khronos
-//! Sample Viewer renders it: after the opaque draws, the scene is resolved over its background
-//! into a copy ([`super::TonemapPass::record_scene_copy`]), its mip chain is built (each mip the
-//! 2x2 mean of the one above: `shaders/scene_mips.wgsl`), and the transmissive draws that follow
-//! read it through group 3 ([`SCENE_COPY`]): at the point their refracted ray leaves the volume,
-//! at a mip as blurred as their roughness (`shaders/transmission.wgsl`).
+//! Sample Viewer renders it, with its depth: after the opaque draws, the scene is resolved over
+//! its background into a copy ([`super::TonemapPass::record_scene_copy`]), its mip chain is built
+//! (each mip the 2x2 mean of the one above: `shaders/scene_mips.wgsl`), and the opaque draws'
+//! depth from the camera is drawn again a sample a pixel ([`super::ShadowPass::record_camera`]:
+//! the multisampled depth buffer cannot be read on every backend). The transmissive draws that
+//! follow read both through group 3 ([`SCENE_COPY`]): they march the ray that leaves their volume
+//! against the depth to what it reaches, and read the copy there, at a mip as wide as their
+//! roughness spreads the ray over the distance it went (`shaders/transmission.wgsl`).
 //!
-//! - Inputs: the scene colour the opaque draws left (through the tonemap pass's bind group).
+//! - Inputs: the scene colour the opaque draws left (through the tonemap pass's bind group), the
+//!   opaque draws.
 //! - Output: [`TransmissionPass::bind_group`], group 3 of the transmissive PBR variants.
 //! - Costs nothing in a frame with nothing transmissive: the copy is made on the first frame that
 //!   needs one, and only such frames record it.
@@ -14,8 +18,9 @@
 use super::super::bindings::SCENE_COPY;
 use super::super::bindings::{SceneLayouts, sampler_entry, scene_copy, texture_entry};
 use super::super::frame::PassContext;
-use super::super::targets::HDR_FORMAT;
-use super::{TonemapPass, fullscreen_pass, fullscreen_pipeline};
+use super::super::targets::{DEPTH_FORMAT, HDR_FORMAT};
+use super::shadow::VOLUME_FORMAT;
+use super::{ShadowPass, TonemapPass, fullscreen_pass, fullscreen_pipeline};
 use crate::gpu::shaders;
 
 /// The copy of one frame size: the texture's mips and what reads them.
@@ -27,7 +32,13 @@ struct SceneCopy {
     mips: Vec<wgpu::TextureView>,
     /// Mip i's bind group, read to draw mip i + 1.
     sources: Vec<wgpu::BindGroup>,
-    /// Group 3 of the transmissive variants: every mip and the trilinear sampler.
+    /// The opaque scene's depth from the camera ([`DEPTH_FORMAT`], one sample a pixel).
+    depth: wgpu::TextureView,
+    /// The transmissive volumes' far sides from the camera: their normals ([`VOLUME_FORMAT`])
+    /// and depth ([`DEPTH_FORMAT`]).
+    volumes: wgpu::TextureView,
+    volume_depth: wgpu::TextureView,
+    /// Group 3 of the transmissive variants: every mip, the trilinear sampler and the depth.
     group: wgpu::BindGroup,
 }
 
@@ -38,6 +49,20 @@ pub struct TransmissionPass {
     mips_pipeline: wgpu::RenderPipeline,
     sampler: wgpu::Sampler,
     copy: Option<SceneCopy>,
+}
+
+/// A sampled target of `width` x `height` ([`HDR_FORMAT`], one mip, one sample).
+fn texture_descriptor(width: u32, height: u32) -> wgpu::TextureDescriptor<'static> {
+    wgpu::TextureDescriptor {
+        label: None,
+        size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: HDR_FORMAT,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+        view_formats: &[],
+    }
 }
 
 /// Mips of a `width` x `height` copy: down to 1x1.
@@ -82,13 +107,8 @@ impl TransmissionPass {
         let mip_level_count = mip_count(width, height);
         let texture = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("transmission::scene_copy"),
-            size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
             mip_level_count,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: HDR_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
-            view_formats: &[],
+            ..texture_descriptor(width, height)
         });
         let mips: Vec<_> = (0..mip_level_count)
             .map(|mip| {
@@ -100,20 +120,55 @@ impl TransmissionPass {
                 })
             })
             .collect();
-        let pair = |layout, view: &wgpu::TextureView, first: u32, second: u32| {
-            device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("transmission::bind_group"),
-                layout,
-                entries: &[
-                    wgpu::BindGroupEntry { binding: first, resource: wgpu::BindingResource::TextureView(view) },
-                    wgpu::BindGroupEntry { binding: second, resource: wgpu::BindingResource::Sampler(&self.sampler) },
-                ],
+        let depth = device
+            .create_texture(&wgpu::TextureDescriptor {
+                label: Some("transmission::scene_depth"),
+                mip_level_count: 1,
+                format: DEPTH_FORMAT,
+                ..texture_descriptor(width, height)
             })
-        };
-        let sources = mips.iter().map(|view| pair(&self.mips_layout, view, 0, 1)).collect();
+            .create_view(&Default::default());
+        let volumes = device
+            .create_texture(&wgpu::TextureDescriptor {
+                label: Some("transmission::volumes"),
+                format: VOLUME_FORMAT,
+                ..texture_descriptor(width, height)
+            })
+            .create_view(&Default::default());
+        let volume_depth = device
+            .create_texture(&wgpu::TextureDescriptor {
+                label: Some("transmission::volume_depth"),
+                format: DEPTH_FORMAT,
+                ..texture_descriptor(width, height)
+            })
+            .create_view(&Default::default());
+        let view_entry =
+            |binding, view| wgpu::BindGroupEntry { binding, resource: wgpu::BindingResource::TextureView(view) };
+        let sampler_bind =
+            |binding| wgpu::BindGroupEntry { binding, resource: wgpu::BindingResource::Sampler(&self.sampler) };
+        let sources = mips
+            .iter()
+            .map(|view| {
+                device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("transmission::mip_bind_group"),
+                    layout: &self.mips_layout,
+                    entries: &[view_entry(0, view), sampler_bind(1)],
+                })
+            })
+            .collect();
         let whole = texture.create_view(&Default::default());
-        let group = pair(&layouts.scene_copy, &whole, scene_copy::SCENE_COPY, scene_copy::SCENE_COPY_SAMPLER);
-        self.copy = Some(SceneCopy { width, height, mips, sources, group });
+        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("transmission::bind_group"),
+            layout: &layouts.scene_copy,
+            entries: &[
+                view_entry(scene_copy::SCENE_COPY, &whole),
+                sampler_bind(scene_copy::SCENE_COPY_SAMPLER),
+                view_entry(scene_copy::SCENE_DEPTH, &depth),
+                view_entry(scene_copy::SCENE_VOLUMES, &volumes),
+                view_entry(scene_copy::SCENE_VOLUME_DEPTH, &volume_depth),
+            ],
+        });
+        self.copy = Some(SceneCopy { width, height, mips, sources, depth, volumes, volume_depth, group });
     }
 
     /// Group 3 ([`SCENE_COPY`]) of the transmissive variants, once [`Self::prepare`] made a copy.
@@ -122,9 +177,19 @@ impl TransmissionPass {
     }
 
     /// Copies what the opaque draws left over its background into the copy's mip 0 (through
-    /// `tonemap`, prepared with [`TonemapPass::prepare_scene_copy`]) and builds its mips.
-    pub fn record(&self, ctx: &PassContext<'_>, encoder: &mut wgpu::CommandEncoder, tonemap: &TonemapPass) {
+    /// `tonemap`, prepared with [`TonemapPass::prepare_scene_copy`]), builds its mips and draws
+    /// the opaque draws' depth (through `shadow`, prepared with [`ShadowPass::prepare_camera`]).
+    pub fn record(
+        &self,
+        ctx: &PassContext<'_>,
+        encoder: &mut wgpu::CommandEncoder,
+        (tonemap, shadow): (&TonemapPass, &ShadowPass),
+    ) {
         let Some(copy) = &self.copy else { return };
+        let instances = &ctx.scene.instances;
+        let (opaque, late) = instances.draws.split_at(instances.opaque_draws);
+        shadow.record_camera(ctx.scene, encoder, &copy.depth, opaque);
+        shadow.record_volumes(ctx.scene, encoder, (&copy.volumes, &copy.volume_depth), late);
         tonemap.record_scene_copy(ctx, encoder, &copy.mips[0]);
         for (target, source) in copy.mips.iter().skip(1).zip(&copy.sources) {
             let pass = ("transmission::mip", &[target][..], wgpu::Color::BLACK);
