@@ -48,6 +48,15 @@ fn background_kind(position_x: f32) -> u32 {
     if (select(frame.left_is_data, frame.right_is_data, position_x >= frame.wipe_split) == 1u) {
         return BACKGROUND_KIND_BLACK;
     }
+    return radiance_background_kind();
+}
+
+// The background kind of radiance, whatever the mode shows (as the transmission's copy of the
+// opaque scene holds it: BackgroundKind::of(.., false)).
+fn radiance_background_kind() -> u32 {
+    if (environment.background_mode == BACKGROUND_TRANSPARENT) {
+        return BACKGROUND_KIND_TRANSPARENT;
+    }
     if (environment.background_mode == BACKGROUND_COLOR) {
         return BACKGROUND_KIND_COLOR;
     }
@@ -63,8 +72,12 @@ fn background_kind(position_x: f32) -> u32 {
 // The background at pixel x `position_x`, seen along `ray` (skybox_ray, interpolated), for a
 // pixel spanning `footprint` radians.
 fn skybox_at(position_x: f32, ray: vec3<f32>, footprint: f32) -> vec4<f32> {
-    let d = normalize(ray);
-    switch background_kind(position_x) {
+    return background_along(background_kind(position_x), normalize(ray), footprint);
+}
+
+// The background of kind `kind` along the unit direction `d`, over `footprint` radians.
+fn background_along(kind: u32, d: vec3<f32>, footprint: f32) -> vec4<f32> {
+    switch kind {
         case BACKGROUND_KIND_TRANSPARENT: {
             return vec4<f32>(0.0);
         }

@@ -120,7 +120,8 @@ struct March {
 // keeps lines straight, and NDC depth affine along them) from the origin to its vanishing point
 // or the screen's edge: 24 steps, and a bisection of the one that passes behind the volumes' far
 // sides (`far_side`) or the opaque scene's depth (whose background, depth 1, stops every ray at
-// its vanishing point). A ray that turns back towards the camera stops where it starts.
+// its vanishing point). A ray that turns back towards the camera stops where it starts, not
+// found; so does one that leaves the screen first.
 fn march(origin: vec3<f32>, direction: vec3<f32>, far_side: bool) -> March {
     let start = frame_data.view_proj * vec4<f32>(origin, 1.0);
     let toward = frame_data.view_proj * vec4<f32>(direction, 0.0);
@@ -211,11 +212,17 @@ fn ndc_world(p: vec3<f32>) -> vec3<f32> {
 // `spread.y` outside; at depth w a world unit is focal / w pixels, so with the march's u the
 // spread's pixels are focal ((1 - u) distance inside spread.x / w0 + u spread.y / w'), w0 the
 // exit's depth and w' the direction's (finite up to the background, u = 1).
+// A ray that leaves the screen (or turns back) reaching nothing there sees the background along
+// it, over the lobe's spread, as the reference's unoccluded model does.
 fn seen_through(exit: Exit, spread: vec2<f32>) -> vec3<f32> {
     let hit = march(exit.position, exit.direction, false);
+    let focal = frame_data.proj[1][1] * 0.5 * frame_data.viewport_size.y;
+    if (!hit.found) {
+        let footprint = max(spread.y * TRANSMISSION_BLUR, 1.0 / focal);
+        return background_along(radiance_background_kind(), normalize(exit.direction), footprint).rgb;
+    }
     let w0 = max(-(frame_data.view * vec4<f32>(exit.position, 1.0)).z, 1e-4);
     let w_direction = max(-(frame_data.view * vec4<f32>(exit.direction, 0.0)).z, 1e-4);
-    let focal = frame_data.proj[1][1] * 0.5 * frame_data.viewport_size.y;
     let pixels = focal * ((1.0 - hit.u) * exit.distance * spread.x / w0 + hit.u * spread.y / w_direction);
     return scene_behind(hit.uv, log2(max(pixels * TRANSMISSION_BLUR, 1.0)));
 }

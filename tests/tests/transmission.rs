@@ -76,7 +76,8 @@ fn a_thin_wall_lets_through_what_its_specular_layer_does_not_reflect_in_both_ren
 fn a_volume_absorbs_along_its_thickness() {
     // The same wall as a volume's surface of thickness 0.5 (a head-on ray does not bend), its
     // medium keeping (0.5, 0.7, 0.9) of the light over 0.25: over 0.5 it keeps the square. The
-    // raster path reads the thickness (and weights only the entry interface).
+    // wall is open (no far side is drawn behind it), so the raster path takes the slab its
+    // thickness describes, and both of the slab's interfaces pass 0.96.
     let Some(gpu) = gpu() else { return };
     let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
     let color = [0.5, 0.7, 0.9];
@@ -90,7 +91,7 @@ fn a_volume_absorbs_along_its_thickness() {
     let mut world = in_front_of_a_backdrop(&mut renderer, material);
     renderer.settings.mode = ShadingMode::Full;
     let raster = tests::centre_mean(&engine::render_image(&mut world, &mut renderer).unwrap(), 16);
-    let expected: [f32; 3] = std::array::from_fn(|c| 0.96 * color[c] * color[c] * BEHIND[c]);
+    let expected: [f32; 3] = std::array::from_fn(|c| 0.96 * 0.96 * color[c] * color[c] * BEHIND[c]);
     close("raster through an absorbing volume", raster, expected, 0.03);
     renderer.settings.mode = ShadingMode::Thickness;
     let thickness = tests::centre_mean(&engine::render_image(&mut world, &mut renderer).unwrap(), 16);

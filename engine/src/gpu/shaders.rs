@@ -88,6 +88,8 @@ pub const PBR: ShaderModuleSource = ShaderModuleSource {
         BINDINGS,
         BRDF,
         IBL,
+        SKY,
+        SKYBOX,
         MATERIAL,
         shader_file!("clearcoat.wgsl"),
         shader_file!("anisotropy.wgsl"),
