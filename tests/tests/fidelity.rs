@@ -2,7 +2,7 @@
 //! under two panoramas, DamagedHelmet under one and the material extensions' grids (clear coat;
 //! specular and IOR; anisotropy; iridescence; sheen; transmission; diffuse transmission) under the
 //! beach, small images, each asserting mean FLIP <= 0.05 (the transmission grid: its measured
-//! 0.106, bounded at 0.115) and printing its numbers. The raster side has multiple-scattering compensation off:
+//! 0.100, bounded at 0.105) and printing its numbers. The raster side has multiple-scattering compensation off:
 //! the reference computes single scattering, which is what the split sum approximates (the
 //! compensation adds energy on purpose; docs/fidelity.md measures it too). The background is a
 //! uniform grey, so the threshold measures the figure's shading under the panorama's light; the
@@ -19,9 +19,10 @@ use glam::Vec3;
 use tests::{assets_dir, gpu, scratch_dir};
 
 const SIZE: u32 = 160;
-/// The transmission grid's bound: its measured mean FLIP at this size and sample count (0.106),
-/// and a margin.
-const TRANSMISSION_BOUND: f32 = 0.115;
+/// The transmission grid's bound: its measured mean FLIP at this size and sample count (0.100),
+/// and a margin. (At the issue's 512² it is 0.076, within its 0.08: at this size the checkered
+/// wall's edges, which no transmission crosses, weigh more; docs/fidelity.md.)
+const TRANSMISSION_BOUND: f32 = 0.105;
 
 /// Mean FLIP of the raster frame against a `spp`-sample reference of `figure` under `panorama`.
 fn fidelity(name: &str, figure: FigureSource, panorama: &str, spp: u32) -> Option<f32> {
@@ -131,11 +132,11 @@ fn sheen_grid_is_close_to_the_reference() {
 
 #[test]
 fn transmission_grid_stays_within_its_measured_error() {
-    // Not yet the issue's 0.08: through the panes the raster path reads the opaque scene's copy
-    // at the refracted ray's exit, blurred by a mip as rough as the glass, where the reference
-    // follows the light through both interfaces and its bounces inside (docs/fidelity.md,
-    // "Transmission and volume"). This bounds it where it is measured, so that it can only
-    // improve.
+    // Through the panes the raster path marches the refracted ray to the pane's far side and
+    // on to the wall, and reads the opaque scene's copy there at a mip as wide as the glass's
+    // roughness spreads the ray over that distance, where the reference follows the light
+    // through both rough interfaces and its bounces inside (docs/fidelity.md, "Transmission and
+    // volume"). This bounds it where it is measured, so that it can only improve.
     if let Some(flip) = fidelity("transmission-grid", FigureSource::TransmissionGrid, "spiaggia_di_mondello_1k.hdr", 64)
     {
         assert!(flip <= TRANSMISSION_BOUND, "mean FLIP {flip}");

@@ -2,8 +2,9 @@
 //! reference: what a thin wall and a volume let through of the scene behind them, hand-computed
 //! at a head-on pixel in both renderers; the lab's parts adding up with the transmitted light in
 //! them; the copy of the opaque scene holding its full light in every mode, and taken only by a
-//! frame with something transmissive; a wipe seeing through glass what a plain frame sees. (The
-//! reference's volumes against closed forms are in `path_tracing.rs`.)
+//! frame with something transmissive; a wipe seeing through glass what a plain frame sees; a
+//! glass ball showing what is behind it mirrored, as the reference does. (The reference's volumes
+//! against closed forms are in `path_tracing.rs`.)
 
 use engine::{
     Background, Camera, EnvironmentSource, IblSettings, Mesh, OrbitCamera, PbrMaterial, Renderer, ShadingMode,
@@ -194,4 +195,61 @@ fn a_wipe_sees_through_glass_what_a_frame_without_one_sees() {
         }
     }
     assert!(worst < 0.01, "the wiped frame departs from the plain one by {worst}");
+}
+
+/// The mean HDR colour's luminance (Rec. 709) of the `side` x `side` pixels centred at (x, y).
+fn patch_luminance(image: &engine::RenderedImage, (x, y): (u32, u32), side: u32) -> f32 {
+    let mut sum = 0.0;
+    for py in y - side / 2..y - side / 2 + side {
+        for px in x - side / 2..x - side / 2 + side {
+            let p = image.hdr_pixel(px, py);
+            sum += 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
+        }
+    }
+    sum / (side * side) as f32
+}
+
+#[test]
+fn a_glass_ball_shows_what_is_behind_it_upside_down_in_both_renderers() {
+    // A clear ball of index 1.5 (a closed volume) before a backdrop bright on the left, dark on
+    // the right, two radii behind it: past its focus (1.5 radii from its centre), so the ball
+    // shows it mirrored. The raster path refracts at the ball's far side (drawn from the camera
+    // for the march); a model with one refraction, or the exit read straight behind, shows it
+    // the right way round.
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
+    renderer.load_environment(&EnvironmentSource::Uniform([0.0; 3]), &IblSettings::default(), None).unwrap();
+    renderer.settings.background = Background::Color([0.0; 3]);
+    renderer.settings.shadows.enabled = false;
+    let mut world = hecs::World::new();
+    let ball = renderer.add_mesh(&engine::uv_sphere(1.0, 64, 32)).unwrap();
+    let glass =
+        PbrMaterial { transmission: 1.0, ior: 1.5, thickness: 2.0, ..PbrMaterial::with_factors([1.0; 3], 0.0, 0.0) };
+    world.spawn((Mesh(ball), glass, Transform::IDENTITY));
+    let quad = renderer.add_mesh(&tests::quad()).unwrap();
+    for (x, brightness) in [(-2.0, 1.0), (2.0, 0.02)] {
+        let half =
+            Transform { translation: Vec3::new(x, 0.0, -3.0), scale: Vec3::new(2.0, 4.0, 1.0), ..Transform::IDENTITY };
+        let unlit = PbrMaterial { unlit: true, ..PbrMaterial::with_factors([brightness; 3], 0.0, 1.0) };
+        world.spawn((Mesh(quad), unlit, half));
+    }
+    world.spawn((
+        Camera { fov_y: 30f32.to_radians(), ..Camera::default() },
+        OrbitCamera { theta: 0.0, phi: 90.0, radius: 5.0, target: Vec3::ZERO }.transform(),
+    ));
+    let (raster, reference) =
+        tests::raster_and_unoccluded_reference(&mut world, &mut renderer, (ShadingMode::Full, [0.0; 3]), 16);
+    // Half way from the ball's centre to its rim (its image's radius is about 24 pixels).
+    let (left, right) = ((SIZE / 2 - 12, SIZE / 2), (SIZE / 2 + 12, SIZE / 2));
+    for (name, image) in [("raster", &raster), ("reference", &reference)] {
+        let (l, r) = (patch_luminance(image, left, 6), patch_luminance(image, right, 6));
+        assert!(
+            r > 0.5 && l < 0.2 * r,
+            "{name}: the ball's left shows the dark right half ({l}), its right the bright left ({r})"
+        );
+    }
+    for at in [left, right] {
+        let (a, b) = (patch_luminance(&raster, at, 6), patch_luminance(&reference, at, 6));
+        assert!((a - b).abs() < 0.1, "at {at:?} the raster path sees {a} through the ball, the reference {b}");
+    }
 }
