@@ -6,16 +6,19 @@
 //   mirrored through the surface (KHR_materials_transmission, "Transmission BTDF": H_T =
 //   normalize(V + L - 2 (N.L) N)), and the environment's light through it is the opaque scene
 //   straight behind the pixel.
-// - A volume: the view ray refracts into it (index `ior`) and leaves `thickness` further on
-//   (the thickness in the mesh's units, scaled by the instance), where the opaque scene is read;
-//   absorbed on the way by Beer-Lambert's law, attenuation_color^(distance /
-//   attenuation_distance) (KHR_materials_volume). With dispersion each channel refracts by its
-//   own index (KHR_materials_dispersion: a spread of (ior - 1) / V_d over F to C, V_d = 20 /
-//   dispersion).
+// - A volume: the view ray refracts into it (index `ior`), is marched on the screen to the
+//   volume's far side (drawn from the camera), refracts out through that side's normal and goes
+//   on to what it reaches in the opaque scene (marched against its depth); absorbed on the way
+//   by Beer-Lambert's law, attenuation_color^(distance / attenuation_distance)
+//   (KHR_materials_volume). An open mesh, with no far side drawn behind it, is the slab its
+//   thickness describes (in the mesh's units, scaled by the instance). With dispersion each
+//   channel refracts by its own index (KHR_materials_dispersion: a spread of (ior - 1) / V_d over
+//   F to C, V_d = 20 / dispersion).
 // The opaque scene behind is the frame's copy (scene_behind, group 3: render/passes/
-// transmission.rs), blurred by reading a mip as rough as the surface, as the Khronos Sample
-// Viewer does (its roughness scaled by the index for a volume: applyIorToRoughness). Compiled in
-// by TRANSMISSION (PipelineKey::transmission).
+// transmission.rs), blurred by reading a mip as wide as the roughness spreads the ray over the
+// distance it goes (the Khronos Sample Viewer reads the copy where the refracted ray leaves the
+// thickness, at a mip as rough as the surface). Compiled in by TRANSMISSION
+// (PipelineKey::transmission).
 
 override TRANSMISSION: bool = false;
 
@@ -76,10 +79,12 @@ struct Exit {
 
 // The ray refracts into the volume and is marched to its far side (scene_volumes, the farthest
 // transmissive surface at each pixel), where it refracts out through that side's normal and
-// loses its Fresnel reflection (Schlick's, at the angle outside; on total internal reflection
-// it goes on unbent). Where nothing is drawn behind the surface (an open mesh), the volume is
-// the slab that the thickness describes under the surface (KHR_materials_volume): the ray
-// crosses it and leaves parallel to the view, as through a pane.
+// loses its Fresnel reflection (Schlick's, at the angle outside). On total internal reflection
+// it goes on along its reflection, absorbed over the path so far (through a pane's side the
+// light goes on reflecting along the pane; the far side holds one surface a pixel, so the
+// reflected ray is not followed to another). Where nothing is drawn behind the surface (an open
+// mesh), the volume is the slab that the thickness describes under the surface
+// (KHR_materials_volume): the ray crosses it and leaves parallel to the view, as through a pane.
 fn exit_at(s: Surface, ior: f32) -> Exit {
     var out = Exit(s.position, -s.v, 0.0, vec3<f32>(1.0));
     if (s.thickness <= 0.0) {
@@ -87,21 +92,23 @@ fn exit_at(s: Surface, ior: f32) -> Exit {
     }
     let eta = max(ior, 1.0);
     let inside = normalize(refract(-s.v, s.n, 1.0 / eta));
+    // Through a slab the exit's angle outside is the entry's.
+    out.transmits = vec3<f32>(1.0) - F_Schlick(s.reflect.f0, s.reflect.f90, clamp(dot(s.n, s.v), 0.0, 1.0));
     let far = march(s.position, inside, true);
     let reach = distance(far.position, s.position);
     if (far.found && reach > 1e-3 * s.thickness) {
-        let leaving = refract(inside, -far.normal, eta);
-        let leaves = dot(leaving, leaving) > 0.0;
         out.position = far.position;
         out.distance = reach;
-        out.direction = select(inside, normalize(leaving), leaves);
-        let cos_out = select(1.0, abs(dot(out.direction, far.normal)), leaves);
-        out.transmits = vec3<f32>(1.0) - F_Schlick(s.reflect.f0, s.reflect.f90, cos_out);
+        let leaving = refract(inside, -far.normal, eta);
+        out.direction = reflect(inside, far.normal);
+        if (dot(leaving, leaving) > 0.0) {
+            out.direction = normalize(leaving);
+            out.transmits = vec3<f32>(1.0) - F_Schlick(s.reflect.f0, s.reflect.f90, abs(dot(out.direction, far.normal)));
+        }
         return out;
     }
     out.distance = s.thickness / max(-dot(inside, s.n), 0.1);
     out.position = s.position + inside * out.distance;
-    out.transmits = vec3<f32>(1.0) - F_Schlick(s.reflect.f0, s.reflect.f90, clamp(dot(s.n, s.v), 0.0, 1.0));
     return out;
 }
 
@@ -269,9 +276,10 @@ fn transmitted_scene(s: Surface) -> vec3<f32> {
 // The environment's share (the light from the scene copy) and the diffuse lobes' shrinking:
 // the transmitted part of the base takes the place of as much of the diffuse. What passes is
 // the BTDF's single-scattering albedo, as the reference's microfacet interfaces have it: the
-// mirrored specular lobe's, E_ss - (F0 A + F90 B) (E_ss = A + B from the split-sum LUT). A
-// volume's exit interface takes nothing more: what its single scattering loses, the light's
-// bounces inside the volume mostly return (measured against the reference: docs/fidelity.md).
+// mirrored specular lobe's, E_ss - (F0 A + F90 B) (E_ss = A + B from the split-sum LUT); a
+// volume's exit interface takes its Fresnel reflection (Exit::transmits), not its rough
+// single-scattering loss, which the light's bounces inside the volume mostly return (measured
+// against the reference: docs/fidelity.md).
 fn transmission_lighting(s: Surface, lit: Lighting) -> Lighting {
     var out = lit;
     let t = s.transmission;

@@ -298,8 +298,8 @@ pub struct SceneArgs {
     /// of a checkered wall: index of refraction 1.1 to 2 by row, roughness 0 to 1 by column),
     /// `diffuse-transmission-grid` (7x7 thin leaf-green sheets lit from behind by a sun the figure
     /// carries: diffuse transmission 0 to 1 by row, its colour white to amber by column), `glass`
-    /// (a clear glass sphere of index 1.5, a volume: the reference refracts through both its
-    /// sides, the raster path reads the scene behind it at the refracted ray's exit), `tentacle` (a tube skinned to a chain of
+    /// (a clear glass sphere of index 1.5, a volume: both renderers refract through both its
+    /// sides, so it shows what is behind it upside down), `tentacle` (a tube skinned to a chain of
     /// joints, with a morph target and three clips: `sway`, `curl` and `glow`) or a glTF 2.0 file (.gltf or .glb). Every
     /// figure is scaled into the unit sphere at the origin, so all fill the same view (unless
     /// `--fit none`). The viewer takes it several times: each is added to its figure list (after

@@ -2,7 +2,7 @@
 //! under two panoramas, DamagedHelmet under one and the material extensions' grids (clear coat;
 //! specular and IOR; anisotropy; iridescence; sheen; transmission; diffuse transmission) under the
 //! beach, small images, each asserting mean FLIP <= 0.05 (the transmission grid: its measured
-//! 0.100, bounded at 0.105) and printing its numbers. The raster side has multiple-scattering compensation off:
+//! 0.097, bounded at 0.105) and printing its numbers. The raster side has multiple-scattering compensation off:
 //! the reference computes single scattering, which is what the split sum approximates (the
 //! compensation adds energy on purpose; docs/fidelity.md measures it too). The background is a
 //! uniform grey, so the threshold measures the figure's shading under the panorama's light; the
@@ -19,8 +19,8 @@ use glam::Vec3;
 use tests::{assets_dir, gpu, scratch_dir};
 
 const SIZE: u32 = 160;
-/// The transmission grid's bound: its measured mean FLIP at this size and sample count (0.100),
-/// and a margin. (At the 512² it is 0.076, within its 0.08: at this size the checkered
+/// The transmission grid's bound: its measured mean FLIP at this size and sample count (0.097),
+/// and a margin. (At the 512² it is 0.069, within its 0.08: at this size the checkered
 /// wall's edges, which no transmission crosses, weigh more; docs/fidelity.md.)
 const TRANSMISSION_BOUND: f32 = 0.105;
 

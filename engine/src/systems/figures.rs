@@ -48,8 +48,8 @@ pub enum FigureSource {
     /// the transmitted light's colour by column, of leaf-green sheets lit from behind.
     DiffuseTransmissionGrid,
     /// The built-in glass sphere ([`super::prefab::glass_material`]: clear, smooth, index 1.5,
-    /// a volume). The reference renderer refracts through both its sides; the raster path sees
-    /// the scene behind it at the refracted ray's exit (`KHR_materials_volume`'s thickness).
+    /// a volume). Both renderers refract through both its sides (the raster path at its far
+    /// side as drawn from the camera), so it shows what is behind it upside down.
     Glass,
     /// The built-in animated figure ([`crate::assets::samples::tentacle`]): a tube skinned to a
     /// chain of joints, with a morph target and three clips.
