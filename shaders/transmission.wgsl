@@ -256,7 +256,7 @@ const TRANSMISSION_BLUR: f32 = 3.0;
 
 // The light of the opaque scene behind the surface, through it: along the ray that leaves the
 // volume (each channel's with dispersion), blurred by the roughness, through the exit
-// interface, absorbed in the volume along the ray.
+// interface, absorbed in the volume along the ray; and what the exit interface reflects back.
 fn transmitted_scene(s: Surface) -> vec3<f32> {
     if (material.dispersion > 0.0 && s.thickness > 0.0) {
         let spread = (material.ior - 1.0) * 0.025 * material.dispersion;
@@ -267,10 +267,21 @@ fn transmitted_scene(s: Surface) -> vec3<f32> {
         let green = seen_through(g, transmission_spread(s, material.ior)).g * g.transmits.g;
         let blue = seen_through(b, transmission_spread(s, material.ior + spread)).b * b.transmits.b;
         let absorbed = vec3<f32>(volume_attenuation(r.distance).r, volume_attenuation(g.distance).g, volume_attenuation(b.distance).b);
-        return vec3<f32>(red, green, blue) * absorbed;
+        return vec3<f32>(red, green, blue) * absorbed + reflected_inside(s, g, transmission_spread(s, material.ior));
     }
     let exit = exit_at(s, material.ior);
-    return seen_through(exit, transmission_spread(s, material.ior)) * exit.transmits * volume_attenuation(exit.distance);
+    let spread = transmission_spread(s, material.ior);
+    return seen_through(exit, spread) * exit.transmits * volume_attenuation(exit.distance) + reflected_inside(s, exit, spread);
+}
+
+// What the exit interface reflects is not lost: it crosses the volume back and leaves through
+// the entry (as a slab returns it, along the surface's mirror direction), where it sees the
+// background along that direction, as a ray that turns back does (the copy holds nothing
+// behind the camera). Absorbed over both crossings; nothing for a thin wall.
+fn reflected_inside(s: Surface, exit: Exit, spread: vec2<f32>) -> vec3<f32> {
+    let footprint = max(spread.y * TRANSMISSION_BLUR, 1e-3);
+    let back = background_along(radiance_background_kind(), reflect(-s.v, s.n), footprint).rgb;
+    return (vec3<f32>(1.0) - exit.transmits) * exit.transmits * back * volume_attenuation(2.0 * exit.distance);
 }
 
 // The environment's share (the light from the scene copy) and the diffuse lobes' shrinking:
