@@ -78,13 +78,15 @@ struct Exit {
 }
 
 // The ray refracts into the volume and is marched to its far side (scene_volumes, the farthest
-// transmissive surface at each pixel), where it refracts out through that side's normal and
-// loses its Fresnel reflection (Schlick's, at the angle outside). On total internal reflection
-// it goes on along its reflection, absorbed over the path so far (through a pane's side the
-// light goes on reflecting along the pane; the far side holds one surface a pixel, so the
-// reflected ray is not followed to another). Where nothing is drawn behind the surface (an open
-// mesh), the volume is the slab that the thickness describes under the surface
-// (KHR_materials_volume): the ray crosses it and leaves parallel to the view, as through a pane.
+// volume's surface at each pixel), where it refracts out through that side's normal and loses
+// its Fresnel reflection (Schlick's, at the angle outside). On total internal reflection it
+// goes on along its reflection, absorbed over the path so far (through a pane's side the light
+// goes on reflecting along the pane; the far side holds one surface a pixel, so the reflected
+// ray is not followed to another). Where the far side drawn at this pixel is the surface itself
+// (an open mesh), or faces the ray, the volume is the slab that the thickness describes under
+// the surface (KHR_materials_volume): the ray crosses it and leaves parallel to the view, as
+// through a pane. Where none is drawn at this pixel (a silhouette's pixel that MSAA covers in
+// part), the chord is taken as nothing: the ray leaves where it enters.
 fn exit_at(s: Surface, ior: f32) -> Exit {
     var out = Exit(s.position, -s.v, 0.0, vec3<f32>(1.0));
     if (s.thickness <= 0.0) {
@@ -94,29 +96,58 @@ fn exit_at(s: Surface, ior: f32) -> Exit {
     let inside = normalize(refract(-s.v, s.n, 1.0 / eta));
     // Through a slab the exit's angle outside is the entry's.
     out.transmits = vec3<f32>(1.0) - F_Schlick(s.reflect.f0, s.reflect.f90, clamp(dot(s.n, s.v), 0.0, 1.0));
-    let far = march(s.position, inside, true);
-    let reach = distance(far.position, s.position);
-    if (far.found && reach > 1e-3 * s.thickness) {
-        out.position = far.position;
-        out.distance = reach;
-        let leaving = refract(inside, -far.normal, eta);
-        out.direction = reflect(inside, far.normal);
-        if (dot(leaving, leaving) > 0.0) {
-            out.direction = normalize(leaving);
-            out.transmits = vec3<f32>(1.0) - F_Schlick(s.reflect.f0, s.reflect.f90, abs(dot(out.direction, far.normal)));
-        }
+    let here = far_side_at(s.position);
+    if (here < 0) {
         return out;
+    }
+    if (here > 0) {
+        let far = march(s.position, inside, true);
+        if (far.found && dot(inside, far.normal) > 0.0) {
+            return leave_through(s, far, inside, eta);
+        }
     }
     out.distance = s.thickness / max(-dot(inside, s.n), 0.1);
     out.position = s.position + inside * out.distance;
     return out;
 }
 
-// Where a ray first passes behind a depth: its world position, the far side's normal there (a
-// march against the volumes), its texture coordinates, and u, where it is on the ray's image
-// from its origin (0) to its vanishing point (1).
+// Whether the volumes' far side at the pixel of `p` is behind it (1), is its own surface (0:
+// within a thousandth of its distance) or is not drawn there (-1).
+fn far_side_at(p: vec3<f32>) -> i32 {
+    let clip = frame_data.view_proj * vec4<f32>(p, 1.0);
+    let ndc = clip.xyz / max(clip.w, 1e-6);
+    let depth = volume_far_depth(ndc_pixel(ndc.xy));
+    if (depth <= 0.0) {
+        return -1;
+    }
+    // NDC depth 1 - near / w: (depth - z) / (1 - z) is the relative distance between them.
+    return select(0, 1, depth - ndc.z > 1e-3 * (1.0 - ndc.z));
+}
+
+// The ray `inside` leaving through the far side `far` it reached (see exit_at). An opaque
+// surface in front of the far side (inside the volume, or one that hides it) stops it there:
+// seen through the entry alone.
+fn leave_through(s: Surface, far: March, inside: vec3<f32>, eta: f32) -> Exit {
+    let reach = distance(far.position, s.position);
+    let entry = vec3<f32>(1.0) - F_Schlick(s.reflect.f0, s.reflect.f90, clamp(dot(s.n, s.v), 0.0, 1.0));
+    if (opaque_depth(ndc_pixel(far.ndc.xy)) < far.ndc.z) {
+        return Exit(far.position, inside, reach, vec3<f32>(1.0));
+    }
+    let leaving = refract(inside, -far.normal, eta);
+    if (dot(leaving, leaving) <= 0.0) {
+        return Exit(far.position, reflect(inside, far.normal), reach, entry);
+    }
+    let direction = normalize(leaving);
+    let transmits = vec3<f32>(1.0) - F_Schlick(s.reflect.f0, s.reflect.f90, abs(dot(direction, far.normal)));
+    return Exit(far.position, direction, reach, transmits);
+}
+
+// Where a ray first passes behind a depth: its world and NDC positions, the far side's normal
+// there (a march against the volumes), its texture coordinates, and u, where it is on the ray's
+// image from its origin (0) to its vanishing point (1).
 struct March {
     position: vec3<f32>,
+    ndc: vec3<f32>,
     normal: vec3<f32>,
     uv: vec2<f32>,
     u: f32,
@@ -126,14 +157,15 @@ struct March {
 // The ray from `origin` along `direction`, marched on its image on the screen (a projective map
 // keeps lines straight, and NDC depth affine along them) from the origin to its vanishing point
 // or the screen's edge: 24 steps, and a bisection of the one that passes behind the volumes' far
-// sides (`far_side`) or the opaque scene's depth (whose background, depth 1, stops every ray at
-// its vanishing point). A ray that turns back towards the camera stops where it starts, not
-// found; so does one that leaves the screen first.
+// sides (`far_side`) or the opaque scene's depth (whose background, depth 1, is reached at the
+// vanishing point with an infinite projection, and where the ray crosses the far plane with a
+// finite one). A ray that turns back towards the camera stops where it starts, not found; so
+// does one that leaves the screen first.
 fn march(origin: vec3<f32>, direction: vec3<f32>, far_side: bool) -> March {
     let start = frame_data.view_proj * vec4<f32>(origin, 1.0);
     let toward = frame_data.view_proj * vec4<f32>(direction, 0.0);
     let a = start.xyz / max(start.w, 1e-6);
-    var out = March(origin, vec3<f32>(0.0), ndc_uv(a.xy), 0.0, false);
+    var out = March(origin, a, vec3<f32>(0.0), ndc_uv(a.xy), 0.0, false);
     if (toward.w <= 1e-4 * length(toward)) {
         return out;
     }
@@ -154,13 +186,13 @@ fn march(origin: vec3<f32>, direction: vec3<f32>, far_side: bool) -> March {
     }
     let p = mix(a, b, hi);
     out.position = ndc_world(p);
+    out.ndc = p;
     out.uv = ndc_uv(p.xy);
     out.u = hi;
     out.found = found;
     if (far_side) {
-        let side = volume_far_side(ndc_pixel(p.xy));
-        out.normal = side.xyz;
-        out.found = found && side.w > 0.0;
+        out.normal = volume_far_normal(ndc_pixel(p.xy));
+        out.found = found && volume_far_depth(ndc_pixel(p.xy)) > 0.0;
     }
     return out;
 }
@@ -193,7 +225,7 @@ fn on_screen(a: vec2<f32>, b: vec2<f32>) -> f32 {
 fn behind(p: vec3<f32>, far_side: bool) -> bool {
     let pixel = ndc_pixel(p.xy);
     if (far_side) {
-        return p.z >= volume_far_side(pixel).w;
+        return p.z >= volume_far_depth(pixel);
     }
     return p.z >= opaque_depth(pixel);
 }
@@ -258,6 +290,11 @@ const TRANSMISSION_BLUR: f32 = 3.0;
 // volume (each channel's with dispersion), blurred by the roughness, through the exit
 // interface, absorbed in the volume along the ray; and what the exit interface reflects back.
 fn transmitted_scene(s: Surface) -> vec3<f32> {
+    // A frame of one pixel (the probe's: its view cropped to it) has nothing to march across:
+    // its copy is that pixel, absorbed over the thickness.
+    if (all(frame_data.viewport_size <= vec2<f32>(1.0))) {
+        return scene_behind(vec2<f32>(0.5), 0.0) * volume_attenuation(s.thickness);
+    }
     if (material.dispersion > 0.0 && s.thickness > 0.0) {
         let spread = (material.ior - 1.0) * 0.025 * material.dispersion;
         let r = exit_at(s, material.ior - spread);

@@ -301,16 +301,49 @@ fn each_variant_declares_only_the_texture_slots_it_samples() {
 fn a_material_over_the_stage_budget_keeps_its_core_slots() {
     use engine::render::bindings::{SLOT_BITS, fit_slot_budget, material_slot_budget};
     let downlevel = wgpu::Limits::downlevel_defaults();
-    let budget = material_slot_budget(&downlevel);
-    assert_eq!(budget, 9, "16 textures and 16 samplers a stage, less the scene's 7 and 4");
-    // Of the nineteen slots, the nine lowest stay: the core five and the first four extensions'.
-    assert_eq!(fit_slot_budget(SLOT_BITS, budget), (0x1ff, SLOT_BITS & !0x1ff));
+    assert_eq!(
+        material_slot_budget(&downlevel, false),
+        10,
+        "16 textures and 16 samplers a stage, less the scene's 6 and 3"
+    );
+    let budget = material_slot_budget(&downlevel, true);
+    assert_eq!(budget, 6, "less the scene copy's 4 textures and 1 sampler as well");
+    // Of the nineteen slots, the six lowest stay: the core five and the first extension's.
+    assert_eq!(fit_slot_budget(SLOT_BITS, budget), (0x3f, SLOT_BITS & !0x3f));
     assert_eq!(fit_slot_budget(SLOT_BITS, 19), (SLOT_BITS, 0));
     assert_eq!(fit_slot_budget(SLOT_BITS, 8), (0xff, SLOT_BITS & !0xff));
     assert_eq!(fit_slot_budget(0b100_0010_0001, 2), (0b10_0001, 0b100_0000_0000));
     assert_eq!(fit_slot_budget(0b11111, 0), (0, 0b11111));
     // Bits past the slots (occlusion read from metallic-roughness) are not slots.
     assert_eq!(fit_slot_budget(1 << 19 | 1, 1), (1, 0));
+}
+
+/// The textures and samplers the PBR module binds outside the material group, counted in the
+/// WGSL of an opaque and of a transmissive variant: what the slot budget leaves room for.
+#[test]
+fn the_slot_budget_counts_what_the_scene_binds() {
+    use engine::render::bindings::{
+        self, SCENE_COPY_SAMPLERS, SCENE_COPY_TEXTURES, SCENE_STAGE_SAMPLERS, SCENE_STAGE_TEXTURES,
+    };
+    let count = |module: &naga::Module| {
+        let (mut textures, mut samplers) = (0, 0);
+        for (_, v) in module.global_variables.iter() {
+            if v.binding.as_ref().is_none_or(|b| b.group == bindings::MATERIAL) {
+                continue;
+            }
+            match module.types[v.ty].inner {
+                naga::TypeInner::Image { .. } => textures += 1,
+                naga::TypeInner::Sampler { .. } => samplers += 1,
+                _ => {}
+            }
+        }
+        (textures, samplers)
+    };
+    let (opaque, _) = validate_text(&shaders::PBR, shaders::PBR.source_for(bindings::SLOT_BITS));
+    assert_eq!(count(&opaque), (SCENE_STAGE_TEXTURES, SCENE_STAGE_SAMPLERS), "an opaque variant");
+    let (transmissive, _) = validate(&shaders::PBR);
+    let expected = (SCENE_STAGE_TEXTURES + SCENE_COPY_TEXTURES, SCENE_STAGE_SAMPLERS + SCENE_COPY_SAMPLERS);
+    assert_eq!(count(&transmissive), expected, "a transmissive variant");
 }
 
 /// Every `override` of `module` by name.

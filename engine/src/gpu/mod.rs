@@ -149,7 +149,7 @@ impl Gpu {
 
         // Ask for what the adapter has: the renderer checks limits itself where it matters. Its
         // textures and samplers a shader stage binds bound how many texture slots one material
-        // samples (`render::bindings::material_slot_budget`; 10 at the downlevel 16).
+        // samples (`render::bindings::material_slot_budget`; 10 at the downlevel 16, 6 transmissive).
         let limits = adapter.limits();
         let required_limits = wgpu::Limits {
             max_sampled_textures_per_shader_stage: limits.max_sampled_textures_per_shader_stage,

@@ -89,7 +89,7 @@ pub const PBR: ShaderModuleSource = ShaderModuleSource {
         BRDF,
         IBL,
         SKY,
-        SKYBOX,
+        BACKGROUND,
         MATERIAL,
         shader_file!("clearcoat.wgsl"),
         shader_file!("anisotropy.wgsl"),
@@ -117,20 +117,39 @@ pub const INSTANCES: ShaderModuleSource =
 pub const DEFORM: ShaderModuleSource =
     ShaderModuleSource { name: "deform::pose", files: &[shader_file!("deform.wgsl")], generated: None };
 
+const BACKGROUND: ShaderFile = shader_file!("common/background.wgsl");
 const SKYBOX: ShaderFile = shader_file!("skybox.wgsl");
 const TONEMAP_PASS: ShaderFile = shader_file!("tonemap.wgsl");
 
 /// The tonemap pass (resolve, background, tone curve) reading a multisampled scene.
 pub const TONEMAP_MULTISAMPLED: ShaderModuleSource = ShaderModuleSource {
     name: "tonemap::shader(multisampled)",
-    files: &[BINDINGS, FULLSCREEN, COLOR, SKY, SKYBOX, shader_file!("tonemap/scene_multisampled.wgsl"), TONEMAP_PASS],
+    files: &[
+        BINDINGS,
+        FULLSCREEN,
+        COLOR,
+        SKY,
+        BACKGROUND,
+        SKYBOX,
+        shader_file!("tonemap/scene_multisampled.wgsl"),
+        TONEMAP_PASS,
+    ],
     generated: None,
 };
 
 /// The tonemap pass reading a single-sample scene (MSAA off).
 pub const TONEMAP_SINGLE: ShaderModuleSource = ShaderModuleSource {
     name: "tonemap::shader(single)",
-    files: &[BINDINGS, FULLSCREEN, COLOR, SKY, SKYBOX, shader_file!("tonemap/scene_single.wgsl"), TONEMAP_PASS],
+    files: &[
+        BINDINGS,
+        FULLSCREEN,
+        COLOR,
+        SKY,
+        BACKGROUND,
+        SKYBOX,
+        shader_file!("tonemap/scene_single.wgsl"),
+        TONEMAP_PASS,
+    ],
     generated: None,
 };
 

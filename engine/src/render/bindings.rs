@@ -190,8 +190,8 @@ pub mod scene_copy {
     /// The WGSL of the scene copy's readers for a module with group 3 (`bound`) or without:
     /// `scene_behind(uv, lod)`, the copy's radiance at `uv` and mip `lod` (black without it), and
     /// `opaque_depth(pixel)`, the opaque scene's depth at a pixel (1, the background, without),
-    /// and `volume_far_side(pixel)`, the volumes' far side there: its normal and depth (0, none,
-    /// without).
+    /// and `volume_far_normal(pixel)` and `volume_far_depth(pixel)`, the volumes' far side there
+    /// (depth 0: none; and without group 3).
     pub fn wgsl(bound: bool) -> String {
         if bound {
             format!(
@@ -205,15 +205,18 @@ pub mod scene_copy {
                  return textureLoad(scene_depth, clamp(pixel, vec2<i32>(0), last), 0).r;\n}}\n\
                  @group(3) @binding({SCENE_VOLUMES}) var scene_volumes: texture_2d<f32>;\n\
                  @group(3) @binding({SCENE_VOLUME_DEPTH}) var scene_volume_depth: texture_2d<f32>;\n\
-                 fn volume_far_side(pixel: vec2<i32>) -> vec4<f32> {{\n    \
-                 let at = clamp(pixel, vec2<i32>(0), vec2<i32>(textureDimensions(scene_volumes)) - vec2<i32>(1));\n    \
-                 let normal = textureLoad(scene_volumes, at, 0).xyz;\n    \
-                 return vec4<f32>(normal, textureLoad(scene_volume_depth, at, 0).r);\n}}\n"
+                 fn volume_far_normal(pixel: vec2<i32>) -> vec3<f32> {{\n    \
+                 let last = vec2<i32>(textureDimensions(scene_volumes)) - vec2<i32>(1);\n    \
+                 return textureLoad(scene_volumes, clamp(pixel, vec2<i32>(0), last), 0).xyz;\n}}\n\
+                 fn volume_far_depth(pixel: vec2<i32>) -> f32 {{\n    \
+                 let last = vec2<i32>(textureDimensions(scene_volume_depth)) - vec2<i32>(1);\n    \
+                 return textureLoad(scene_volume_depth, clamp(pixel, vec2<i32>(0), last), 0).r;\n}}\n"
             )
         } else {
             "fn scene_behind(uv: vec2<f32>, lod: f32) -> vec3<f32> {\n    return vec3<f32>(0.0);\n}\n\
              fn opaque_depth(pixel: vec2<i32>) -> f32 {\n    return 1.0;\n}\n\
-             fn volume_far_side(pixel: vec2<i32>) -> vec4<f32> {\n    return vec4<f32>(0.0);\n}\n"
+             fn volume_far_normal(pixel: vec2<i32>) -> vec3<f32> {\n    return vec3<f32>(0.0);\n}\n\
+             fn volume_far_depth(pixel: vec2<i32>) -> f32 {\n    return 0.0;\n}\n"
                 .to_string()
         }
     }
@@ -272,20 +275,29 @@ pub const MATERIAL_TEXTURE_SLOTS: u32 = crate::ecs::TEXTURE_SLOTS.len() as u32;
 /// The bits of a variant's `TEXTURES` that name texture slots (bit i for slot i).
 pub const SLOT_BITS: u32 = (1 << MATERIAL_TEXTURE_SLOTS) - 1;
 
-/// Textures and samplers a PBR variant's fragment stage binds besides the material's: the
-/// shadow maps, the environment's four maps (specular, sheen, irradiance, LUT) and its panorama,
-/// and in a transmissive variant the scene copy; the shadow, environment and panorama samplers
-/// and the scene copy's. A material may sample as many slots as the device's per-stage limits
-/// leave ([`material_slot_budget`]).
-pub const SCENE_STAGE_TEXTURES: u32 = 7;
+/// Textures and samplers every PBR variant's fragment stage binds besides the material's: the
+/// shadow maps, the environment's four maps (specular, sheen, irradiance, LUT) and its panorama;
+/// the shadow, environment and panorama samplers. A material may sample as many slots as the
+/// device's per-stage limits leave ([`material_slot_budget`]).
+pub const SCENE_STAGE_TEXTURES: u32 = 6;
 /// Samplers of the PBR fragment stage outside the material group (see [`SCENE_STAGE_TEXTURES`]).
-pub const SCENE_STAGE_SAMPLERS: u32 = 4;
+pub const SCENE_STAGE_SAMPLERS: u32 = 3;
+/// What a transmissive variant binds besides (group 3, [`SCENE_COPY`]): the scene copy, the
+/// opaque depth and the volumes' far sides (normals and depth); the copy's sampler.
+pub const SCENE_COPY_TEXTURES: u32 = 4;
+/// The transmissive variant's one more sampler (see [`SCENE_COPY_TEXTURES`]).
+pub const SCENE_COPY_SAMPLERS: u32 = 1;
 
 /// How many texture slots one material may sample on a device with `limits`: what the
-/// per-stage texture and sampler limits leave after the scene's own (9 at the downlevel 16).
-pub fn material_slot_budget(limits: &wgpu::Limits) -> u32 {
-    let textures = limits.max_sampled_textures_per_shader_stage.saturating_sub(SCENE_STAGE_TEXTURES);
-    let samplers = limits.max_samplers_per_shader_stage.saturating_sub(SCENE_STAGE_SAMPLERS);
+/// per-stage texture and sampler limits leave after the scene's own, and a transmissive
+/// material's scene copy (10, or 6 transmissive, at the downlevel 16).
+pub fn material_slot_budget(limits: &wgpu::Limits, transmissive: bool) -> u32 {
+    let (textures, samplers) = match transmissive {
+        true => (SCENE_STAGE_TEXTURES + SCENE_COPY_TEXTURES, SCENE_STAGE_SAMPLERS + SCENE_COPY_SAMPLERS),
+        false => (SCENE_STAGE_TEXTURES, SCENE_STAGE_SAMPLERS),
+    };
+    let textures = limits.max_sampled_textures_per_shader_stage.saturating_sub(textures);
+    let samplers = limits.max_samplers_per_shader_stage.saturating_sub(samplers);
     textures.min(samplers)
 }
 
@@ -311,7 +323,8 @@ pub struct SceneLayouts {
     pub environment: wgpu::BindGroupLayout,
     /// Group 2 ([`MATERIAL`]) by the texture slots a variant samples ([`SceneLayouts::material`]).
     materials: Mutex<HashMap<u32, wgpu::BindGroupLayout>>,
-    /// Group 3 ([`SCENE_COPY`]) of the transmissive variants: the scene copy, its sampler and depth.
+    /// Group 3 ([`SCENE_COPY`]) of the transmissive variants: the scene copy, its sampler and
+    /// depth, and the volumes' far sides.
     pub scene_copy: wgpu::BindGroupLayout,
 }
 

@@ -106,8 +106,8 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
         // 2. Scene: lit opaque geometry into linear HDR with depth (over transparent black),
         //    blended geometry over it; the visible instances nearest first, one draw a batch.
         //    With transmissive geometry: the opaque first; then (2b) the copy of it over the
-        //    background with its mips, and its depth; then the transmissive and blended
-        //    geometry, far first.
+        //    background with its mips, its depth and the volumes' far sides; then the
+        //    transmissive and blended geometry, far first.
         encoder.push_debug_group("pbr");
         if transmits {
             passes.pbr.record(&ctx, &mut encoder, (copy_variant.unwrap_or(variant), Draws::Opaque), timestamps(1));

@@ -288,8 +288,9 @@ pub struct MaterialCache {
     /// By id (= slot).
     entries: Vec<Option<MaterialEntry>>,
     by_key: HashMap<MaterialKey, u32>,
-    /// Texture slots one material may sample on this device ([`super::bindings::material_slot_budget`]).
-    slot_budget: u32,
+    /// Texture slots one material may sample on this device, without and with transmission
+    /// ([`super::bindings::material_slot_budget`]).
+    slot_budget: [u32; 2],
     /// Running counters of uniform writes and bind groups created.
     pub stats: MaterialStats,
 }
@@ -305,7 +306,7 @@ impl MaterialCache {
             free: Vec::new(),
             entries: Vec::new(),
             by_key: HashMap::new(),
-            slot_budget: super::bindings::material_slot_budget(&device.limits()),
+            slot_budget: [false, true].map(|t| super::bindings::material_slot_budget(&device.limits(), t)),
             stats: MaterialStats::default(),
         }
     }
@@ -387,7 +388,8 @@ impl MaterialCache {
         {
             occlusion = OcclusionRead::Own;
         }
-        let variant = MaterialVariant::of(material, occlusion, self.slot_budget);
+        let budget = self.slot_budget[material.has_transmission() as usize];
+        let variant = MaterialVariant::of(material, occlusion, budget);
         let slots = variant.textures & SLOT_BITS;
         let binding = SlotBinding { slot: id, material, occlusion, slots };
         let (bind_group, shadow_bind_group) = self.create_bind_groups(device, layouts, textures, binding);

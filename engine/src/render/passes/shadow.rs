@@ -13,8 +13,10 @@
 //!   ones by a hashed alpha test (`shaders/shadow.wgsl`). A frame whose views and casters are the
 //!   last frame's draws nothing: the maps hold.
 //! - The same pipelines draw the opaque scene's depth from the camera, a sample a pixel, for
-//!   the transmissive draws to march refracted rays against ([`ShadowPass::record_camera`]; frames
-//!   with something transmissive only, `passes/transmission.rs`).
+//!   the transmissive draws to march refracted rays against ([`ShadowPass::record_camera`]), and
+//!   a pipeline of its own the volumes' far sides from the camera, their normals and depth
+//!   ([`ShadowPass::record_volumes`]: `vs_volume`, `fs_volume`); in frames with something
+//!   transmissive only (`passes/transmission.rs`).
 
 use std::collections::HashMap;
 
@@ -350,9 +352,10 @@ impl ShadowPass {
         self.draw_depth(scene, encoder, (target, CAMERA_SLOT), draws);
     }
 
-    /// Draws the far side of the transmissive ones of `draws` from the camera into `target` and
-    /// `depth` (each pixel's farthest surface: its outward world normal, [`VOLUME_FORMAT`], and
-    /// its depth; both cleared to 0, none): where the refracted rays leave the volumes.
+    /// Draws the far side of the volumes among `draws` (transmissive, with a thickness: not thin
+    /// walls) from the camera into `target` and `depth` (each pixel's farthest such surface: its
+    /// outward world normal, [`VOLUME_FORMAT`], and its depth; both cleared to 0, none): where
+    /// the refracted rays leave the volumes.
     pub fn record_volumes(
         &self,
         scene: &GpuScene,
@@ -384,7 +387,9 @@ impl ShadowPass {
         pass.set_bind_group(0, &self.views_bind_group, &[(CAMERA_SLOT * CASTER_VIEW_STRIDE) as u32]);
         pass.set_vertex_buffer(1, scene.instances.drawn_buffer().slice(..));
         let mut binder = DrawBinder::new();
-        for draw in draws.iter().filter(|d| d.key.transmission) {
+        let volume =
+            |d: &&Draw| d.key.transmission && scene.materials.material(d.material).is_some_and(|m| m.thickness > 0.0);
+        for draw in draws.iter().filter(volume) {
             let Some(mesh) = scene.meshes.get(draw.mesh) else { continue };
             binder.draw(&mut pass, ((), pipeline), None, (draw.mesh, mesh), draw.instances.clone());
         }

@@ -1,15 +1,18 @@
 //! The opaque scene behind transmissive surfaces (`KHR_materials_transmission`), as the Khronos
-//! Sample Viewer renders it, with its depth: after the opaque draws, the scene is resolved over
-//! its background into a copy ([`super::TonemapPass::record_scene_copy`]), its mip chain is built
-//! (each mip the 2x2 mean of the one above: `shaders/scene_mips.wgsl`), and the opaque draws'
-//! depth from the camera is drawn again a sample a pixel ([`super::ShadowPass::record_camera`]:
-//! the multisampled depth buffer cannot be read on every backend). The transmissive draws that
-//! follow read both through group 3 ([`SCENE_COPY`]): they march the ray that leaves their volume
-//! against the depth to what it reaches, and read the copy there, at a mip as wide as their
-//! roughness spreads the ray over the distance it went (`shaders/transmission.wgsl`).
+//! Sample Viewer renders it, with its depth and the volumes' far sides: after the opaque draws,
+//! the scene is resolved over its background into a copy
+//! ([`super::TonemapPass::record_scene_copy`]), its mip chain is built (each mip the 2x2 mean of
+//! the one above: `shaders/scene_mips.wgsl`), the opaque draws' depth from the camera is drawn
+//! again a sample a pixel ([`super::ShadowPass::record_camera`]: the multisampled depth buffer
+//! cannot be read on every backend), and so are the volumes' far sides, their normals and depth
+//! ([`super::ShadowPass::record_volumes`]). The transmissive draws that follow read all of it
+//! through group 3 ([`SCENE_COPY`]): they march their refracted ray to the volume's far side,
+//! refract it out there, march it against the opaque depth to what it reaches, and read the copy
+//! there, at a mip as wide as their roughness spreads the ray over the distance it went
+//! (`shaders/transmission.wgsl`).
 //!
 //! - Inputs: the scene colour the opaque draws left (through the tonemap pass's bind group), the
-//!   opaque draws.
+//!   opaque draws, the transmissive ones.
 //! - Output: [`TransmissionPass::bind_group`], group 3 of the transmissive PBR variants.
 //! - Costs nothing in a frame with nothing transmissive: the copy is made on the first frame that
 //!   needs one, and only such frames record it.
@@ -38,7 +41,8 @@ struct SceneCopy {
     /// and depth ([`DEPTH_FORMAT`]).
     volumes: wgpu::TextureView,
     volume_depth: wgpu::TextureView,
-    /// Group 3 of the transmissive variants: every mip, the trilinear sampler and the depth.
+    /// Group 3 of the transmissive variants: every mip, the trilinear sampler, the opaque depth
+    /// and the volumes' far sides.
     group: wgpu::BindGroup,
 }
 
@@ -178,7 +182,8 @@ impl TransmissionPass {
 
     /// Copies what the opaque draws left over its background into the copy's mip 0 (through
     /// `tonemap`, prepared with [`TonemapPass::prepare_scene_copy`]), builds its mips and draws
-    /// the opaque draws' depth (through `shadow`, prepared with [`ShadowPass::prepare_camera`]).
+    /// the opaque draws' depth and the volumes' far sides (through `shadow`, prepared with
+    /// [`ShadowPass::prepare_camera`]).
     pub fn record(
         &self,
         ctx: &PassContext<'_>,
