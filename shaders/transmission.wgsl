@@ -38,10 +38,11 @@ fn volume_thickness(m: MaterialSamples, scale: f32) -> f32 {
 
 // What the volume leaves of light that travels `distance` through it (1 without absorption).
 fn volume_attenuation(distance: f32) -> vec3<f32> {
-    if (material.attenuation_distance <= 0.0 || distance <= 0.0) {
-        return vec3<f32>(1.0);
-    }
-    return pow(max(material.attenuation_color, vec3<f32>(1e-6)), vec3<f32>(distance / material.attenuation_distance));
+    // A select, not a branch, on the material's values: lavapipe compiles a shader again for
+    // every pass whose branches read a uniform (bindings.rs, storage_entry).
+    let d = material.attenuation_distance;
+    let ratio = select(0.0, max(distance, 0.0) / max(d, 1e-6), d > 0.0);
+    return pow(max(material.attenuation_color, vec3<f32>(1e-6)), vec3<f32>(ratio));
 }
 
 // The specular BTDF towards a light at `l` behind the surface, times |N.L|, tinted by the base
@@ -292,10 +293,12 @@ const TRANSMISSION_BLUR: f32 = 3.0;
 fn transmitted_scene(s: Surface) -> vec3<f32> {
     // A frame of one pixel (the probe's: its view cropped to it) has nothing to march across:
     // its copy is that pixel, absorbed over the thickness.
-    if (all(frame_data.viewport_size <= vec2<f32>(1.0))) {
+    if (all(frame.viewport_size <= vec2<f32>(1.0))) {
         return scene_behind(vec2<f32>(0.5), 0.0) * volume_attenuation(s.thickness);
     }
-    if (material.dispersion > 0.0 && s.thickness > 0.0) {
+    // The material's dispersion and the surface's thickness in one test: a branch on the
+    // material's uniform alone would have lavapipe compile the shader again for every pass.
+    if (material.dispersion * s.thickness > 0.0) {
         let spread = (material.ior - 1.0) * 0.025 * material.dispersion;
         let r = exit_at(s, material.ior - spread);
         let g = exit_at(s, material.ior);

@@ -26,10 +26,11 @@ use crate::bench::rounded;
 
 #[derive(Debug, Args)]
 pub struct SoakArgs {
-    /// A figure to swap through: `sphere` (the built-in sphere) or a glTF file; repeatable.
+    /// A figure to swap through: `sphere` (the built-in sphere), `glass` (the same sphere of
+    /// clear glass, a volume: its frames take the scene copy) or a glTF file; repeatable.
     /// Default: the sphere and every model of $PBR_ASSETS (or ../shared/assets) that is present
     /// among DamagedHelmet, Avocado, Box, Cube and WaterBottle.
-    #[arg(long = "model", value_name = "sphere|FILE")]
+    #[arg(long = "model", value_name = "sphere|glass|FILE")]
     pub models: Vec<String>,
     /// An environment to swap through (as `game render --env`); repeatable. Default: the
     /// procedural sky and the panoramas in the assets' env folder.
@@ -201,9 +202,12 @@ impl Session {
             Some(Shown::Model(model)) => engine::despawn_model(&mut self.world, &mut self.renderer, &model),
             None => {}
         }
-        let radius = if figure == "sphere" {
+        let radius = if figure == "sphere" || figure == "glass" {
             let mesh = self.renderer.add_mesh(&engine::uv_sphere(1.0, 128, 64))?;
-            let material = PbrMaterial::with_factors([0.8, 0.3, 0.2], 0.5, 0.4);
+            let material = match figure {
+                "glass" => engine::systems::prefab::glass_material(),
+                _ => PbrMaterial::with_factors([0.8, 0.3, 0.2], 0.5, 0.4),
+            };
             let entity = self.world.spawn((engine::Mesh(mesh), material, Transform::IDENTITY));
             self.shown = Some(Shown::Sphere { entity, mesh });
             1.0
@@ -334,7 +338,7 @@ pub fn run(args: &SoakArgs) -> anyhow::Result<bool> {
     fixed_mmap_threshold();
     let figures = if args.models.is_empty() { default_figures() } else { args.models.clone() };
     let envs = if args.envs.is_empty() { default_envs() } else { args.envs.clone() };
-    for figure in figures.iter().filter(|f| *f != "sphere") {
+    for figure in figures.iter().filter(|f| *f != "sphere" && *f != "glass") {
         anyhow::ensure!(std::path::Path::new(figure).is_file(), "{figure}: no such model file");
     }
     let gpu = Gpu::headless()?;

@@ -1,7 +1,9 @@
 //! `game soak` as a user runs it, shortened: figures and environments swapped, then frames of
 //! orbiting, all in one process, must end where they started (renderer counters equal, resident
 //! memory within 5%). This is what caught lavapipe's per-pass leak of shaders that branch on
-//! uniform values (`engine/src/render/bindings.rs`, `storage_entry`): about 1 MB a frame here.
+//! uniform values (`engine/src/render/bindings.rs`, `storage_entry`): about 1 MB a frame here
+//! (and the transmission's march branching on the uniform viewport size, a shader compiled
+//! again for every transmissive draw of every frame).
 //! The full run (1000 swaps, 10000 frames) is in docs/benchmarks.md.
 
 use std::process::Command;
@@ -22,7 +24,9 @@ fn a_session_of_swaps_and_frames_ends_where_it_started() {
         .args(["soak", "--swaps", "60", "--frames", "1500", "--width", "64", "--height", "48", "--check"])
         // A sample every 6 swaps and 150 frames on stderr: where a step happened, if one does.
         .args(["--trace", "6"])
-        .args(["--model", "sphere", "--model", model.to_str().unwrap()])
+        // The glass sphere first, so the orbit's frames are transmissive ones (the scene copy, its
+        // depths and the marches): their shaders must not branch on uniforms either.
+        .args(["--model", "glass", "--model", "sphere", "--model", model.to_str().unwrap()])
         .args(["--env", "sky", "--env", "white", "--env", "0.2,0.3,0.4"])
         .arg("--ibl-cache")
         .arg(dir.join("ibl-cache"))

@@ -597,7 +597,11 @@ fn storage_buffers_are_read_only_for_the_values_branches_read() {
     // for control values; the data comes from `frame_data`, `lights_data`, `environment_data`
     // and `params_data`.
     let control: [(&str, &[&str]); 4] = [
-        ("frame", &["shading", "shading_b", "wipe_split", "left_is_data", "right_is_data", "shadow_light"]),
+        // viewport_size: the transmission's test for the probe's one-pixel frame.
+        (
+            "frame",
+            &["shading", "shading_b", "wipe_split", "left_is_data", "right_is_data", "shadow_light", "viewport_size"],
+        ),
         ("lights", &["count", "lights[].kind", "lights[].range", "lights[].shadow_view", "lights[].shadow_views"]),
         ("environment", &["background_mode", "sun_disc", "skybox_source", "skybox_panorama"]),
         ("params", &["curve", "curve_b", "display", "display_b"]),
