@@ -10,7 +10,7 @@
 //   volume's far side (drawn from the camera), refracts out through that side's normal and goes
 //   on to what it reaches in the opaque scene (marched against its depth); absorbed on the way
 //   by Beer-Lambert's law, attenuation_color^(distance / attenuation_distance)
-//   (KHR_materials_volume). An open mesh, with no far side drawn behind it, is the slab its
+//   (KHR_materials_volume). An open mesh, whose far side is its own surface, is the slab its
 //   thickness describes (in the mesh's units, scaled by the instance). With dispersion each
 //   channel refracts by its own index (KHR_materials_dispersion: a spread of (ior - 1) / V_d over
 //   F to C, V_d = 20 / dispersion).
@@ -113,7 +113,7 @@ fn exit_at(s: Surface, ior: f32) -> Exit {
 }
 
 // Whether the volumes' far side at the pixel of `p` is behind it (1), is its own surface (0:
-// within a thousandth of its distance) or is not drawn there (-1).
+// within a thousandth of its view depth) or is not drawn there (-1).
 fn far_side_at(p: vec3<f32>) -> i32 {
     let clip = frame_data.view_proj * vec4<f32>(p, 1.0);
     let ndc = clip.xyz / max(clip.w, 1e-6);
@@ -121,8 +121,14 @@ fn far_side_at(p: vec3<f32>) -> i32 {
     if (depth <= 0.0) {
         return -1;
     }
-    // NDC depth 1 - near / w: (depth - z) / (1 - z) is the relative distance between them.
-    return select(0, 1, depth - ndc.z > 1e-3 * (1.0 - ndc.z));
+    let far = view_depth(depth);
+    return select(0, 1, far - view_depth(ndc.z) > 1e-3 * far);
+}
+
+// The view depth (distance along the view axis) of NDC depth z: z = proj[3][2] / w - proj[2][2]
+// for a perspective projection, finite or infinite (and cropped to the probe's pixel).
+fn view_depth(z: f32) -> f32 {
+    return frame_data.proj[3][2] / (z + frame_data.proj[2][2]);
 }
 
 // The ray `inside` leaving through the far side `far` it reached (see exit_at). An opaque
@@ -131,7 +137,8 @@ fn far_side_at(p: vec3<f32>) -> i32 {
 fn leave_through(s: Surface, far: March, inside: vec3<f32>, eta: f32) -> Exit {
     let reach = distance(far.position, s.position);
     let entry = vec3<f32>(1.0) - F_Schlick(s.reflect.f0, s.reflect.f90, clamp(dot(s.n, s.v), 0.0, 1.0));
-    if (opaque_depth(ndc_pixel(far.ndc.xy)) < far.ndc.z) {
+    let pixel = ndc_pixel(far.ndc.xy);
+    if (opaque_depth(pixel) < volume_far_depth(pixel)) {
         return Exit(far.position, inside, reach, vec3<f32>(1.0));
     }
     let leaving = refract(inside, -far.normal, eta);
@@ -292,9 +299,13 @@ const TRANSMISSION_BLUR: f32 = 3.0;
 // interface, absorbed in the volume along the ray; and what the exit interface reflects back.
 fn transmitted_scene(s: Surface) -> vec3<f32> {
     // A frame of one pixel (the probe's: its view cropped to it) has nothing to march across:
-    // its copy is that pixel, absorbed over the thickness.
+    // its copy is that pixel, through the slab the thickness describes.
     if (all(frame.viewport_size <= vec2<f32>(1.0))) {
-        return scene_behind(vec2<f32>(0.5), 0.0) * volume_attenuation(s.thickness);
+        let entry = vec3<f32>(1.0) - F_Schlick(s.reflect.f0, s.reflect.f90, clamp(dot(s.n, s.v), 0.0, 1.0));
+        let volume = s.thickness > 0.0;
+        let slab = Exit(s.position, -s.v, s.thickness, select(vec3<f32>(1.0), entry, volume));
+        let through = scene_behind(vec2<f32>(0.5), 0.0) * slab.transmits * volume_attenuation(slab.distance);
+        return through + reflected_inside(s, slab, transmission_spread(s, material.ior));
     }
     // The material's dispersion and the surface's thickness in one test: a branch on the
     // material's uniform alone would have lavapipe compile the shader again for every pass.

@@ -1,6 +1,6 @@
 //! `game soak`: a long session in one process, to show that memory stays flat. Two phases, each
 //! measured after a warm-up that visits every figure and environment `--warm-up` times:
-//! - swaps: the figure (model files, or the built-in sphere) and the environment are replaced
+//! - swaps: the figure (model files, or the built-in sphere, opaque or of glass) and the environment are replaced
 //!   `--swaps` times, cycling through all of them, one frame drawn after each;
 //! - orbit: `--frames` frames with the camera circling the figure.
 //!
@@ -210,6 +210,8 @@ impl Session {
             };
             let entity = self.world.spawn((engine::Mesh(mesh), material, Transform::IDENTITY));
             self.shown = Some(Shown::Sphere { entity, mesh });
+            // At the origin, whatever model was shown before: the orbit keeps it in view.
+            self.orbit.target = Vec3::ZERO;
             1.0
         } else {
             let model = engine::load_model(&mut self.renderer, &mut self.world, std::path::Path::new(figure))?;

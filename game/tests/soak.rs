@@ -2,8 +2,8 @@
 //! orbiting, all in one process, must end where they started (renderer counters equal, resident
 //! memory within 5%). This is what caught lavapipe's per-pass leak of shaders that branch on
 //! uniform values (`engine/src/render/bindings.rs`, `storage_entry`): about 1 MB a frame here
-//! (and the transmission's march branching on the uniform viewport size, a shader compiled
-//! again for every transmissive draw of every frame).
+//! (and the transmission's test for the probe's one-pixel frame branching on the uniform viewport
+//! size, a shader compiled again for every transmissive draw of every frame).
 //! The full run (1000 swaps, 10000 frames) is in docs/benchmarks.md.
 
 use std::process::Command;

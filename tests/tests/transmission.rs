@@ -77,7 +77,7 @@ fn a_thin_wall_lets_through_what_its_specular_layer_does_not_reflect_in_both_ren
 fn a_volume_absorbs_along_its_thickness() {
     // The same wall as a volume's surface of thickness 0.5 (a head-on ray does not bend), its
     // medium keeping (0.5, 0.7, 0.9) of the light over 0.25: over 0.5 it keeps the square. The
-    // wall is open (no far side is drawn behind it), so the raster path takes the slab its
+    // wall is open (its far side is its own surface), so the raster path takes the slab its
     // thickness describes, and both of the slab's interfaces pass 0.96.
     let Some(gpu) = gpu() else { return };
     let mut renderer = Renderer::new(gpu, SIZE, SIZE).unwrap();
