@@ -91,7 +91,6 @@ pub fn render_frame(world: &hecs::World, r: &mut Renderer, output: FrameOutput<'
             let sky = BackgroundKind::of(&scene.environment_uniforms(settings), false);
             passes.tonemap.prepare_scene_copy(device, sky);
             if let Some(copy) = copy_variant {
-                let opaque = &scene.instances.draws[..scene.instances.opaque_draws];
                 passes.pbr.prepare(device, &scene.layouts, opaque.iter().map(|d| d.key), copy);
             }
         }

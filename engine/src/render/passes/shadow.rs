@@ -278,37 +278,14 @@ impl ShadowPass {
         let alpha = key.alpha != 0;
         let textured = (key.textures & 1) as usize;
         let module = &self.modules[textured];
-        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some(&label),
-            layout: Some(if alpha { &self.alpha_layouts[textured] } else { &self.opaque_layout }),
-            vertex: wgpu::VertexState {
-                module,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[Some(vertex_layout()), Some(instance_layout())],
-            },
-            primitive: wgpu::PrimitiveState {
-                topology: wgpu::PrimitiveTopology::TriangleList,
-                cull_mode: None,
-                ..Default::default()
-            },
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: DEPTH_FORMAT,
-                depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::Less),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
-            multisample: Default::default(),
-            fragment: alpha.then(|| wgpu::FragmentState {
-                module,
-                entry_point: Some("fs_main"),
-                compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
-                targets: &[],
-            }),
-            multiview_mask: None,
-            cache: None,
-        })
+        let layout = if alpha { &self.alpha_layouts[textured] } else { &self.opaque_layout };
+        let fragment = alpha.then(|| wgpu::FragmentState {
+            module,
+            entry_point: Some("fs_main"),
+            compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
+            targets: &[],
+        });
+        depth_pipeline(device, (&label, layout), (module, "vs_main"), wgpu::CompareFunction::Less, fragment)
     }
 
     /// Draws every caster into each view's layer, unless the views and the draws are the ones
@@ -398,37 +375,14 @@ impl ShadowPass {
     /// The far sides' pipeline: both faces, the farthest kept (depth test Greater).
     fn create_volume_pipeline(&self, device: &wgpu::Device) -> wgpu::RenderPipeline {
         let module = &self.modules[0];
-        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("shadow::volume_pipeline"),
-            layout: Some(&self.opaque_layout),
-            vertex: wgpu::VertexState {
-                module,
-                entry_point: Some("vs_volume"),
-                compilation_options: Default::default(),
-                buffers: &[Some(vertex_layout()), Some(instance_layout())],
-            },
-            primitive: wgpu::PrimitiveState {
-                topology: wgpu::PrimitiveTopology::TriangleList,
-                cull_mode: None,
-                ..Default::default()
-            },
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: DEPTH_FORMAT,
-                depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::Greater),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module,
-                entry_point: Some("fs_volume"),
-                compilation_options: Default::default(),
-                targets: &[Some(VOLUME_FORMAT.into())],
-            }),
-            multiview_mask: None,
-            cache: None,
-        })
+        let fragment = wgpu::FragmentState {
+            module,
+            entry_point: Some("fs_volume"),
+            compilation_options: Default::default(),
+            targets: &[Some(VOLUME_FORMAT.into())],
+        };
+        let label = ("shadow::volume_pipeline", &self.opaque_layout);
+        depth_pipeline(device, label, (module, "vs_volume"), wgpu::CompareFunction::Greater, Some(fragment))
     }
 
     /// One render pass: `draws` from the caster view in `slot` into `target`, cleared to 1.
@@ -486,6 +440,45 @@ impl ShadowPass {
     pub fn view_count(&self) -> u32 {
         self.views
     }
+}
+
+/// A pipeline that draws depth ([`DEPTH_FORMAT`], written, tested by `compare`) over the PBR
+/// pass's vertex buffers, both faces of every triangle, with the vertex entry point `vertex` of
+/// `module` and `fragment` if any: the casters' (`vs_main`) and the volumes' far sides'
+/// (`vs_volume`).
+fn depth_pipeline(
+    device: &wgpu::Device,
+    (label, layout): (&str, &wgpu::PipelineLayout),
+    (module, vertex): (&wgpu::ShaderModule, &str),
+    compare: wgpu::CompareFunction,
+    fragment: Option<wgpu::FragmentState<'_>>,
+) -> wgpu::RenderPipeline {
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(label),
+        layout: Some(layout),
+        vertex: wgpu::VertexState {
+            module,
+            entry_point: Some(vertex),
+            compilation_options: Default::default(),
+            buffers: &[Some(vertex_layout()), Some(instance_layout())],
+        },
+        primitive: wgpu::PrimitiveState {
+            topology: wgpu::PrimitiveTopology::TriangleList,
+            cull_mode: None,
+            ..Default::default()
+        },
+        depth_stencil: Some(wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(true),
+            depth_compare: Some(compare),
+            stencil: Default::default(),
+            bias: Default::default(),
+        }),
+        multisample: Default::default(),
+        fragment,
+        multiview_mask: None,
+        cache: None,
+    })
 }
 
 /// The layers of a shadow-map array for `views` views. OpenGL (wgpu's GLES backend) makes a

@@ -124,28 +124,14 @@ impl TransmissionPass {
                 })
             })
             .collect();
-        let depth = device
-            .create_texture(&wgpu::TextureDescriptor {
-                label: Some("transmission::scene_depth"),
-                mip_level_count: 1,
-                format: DEPTH_FORMAT,
-                ..texture_descriptor(width, height)
-            })
-            .create_view(&Default::default());
-        let volumes = device
-            .create_texture(&wgpu::TextureDescriptor {
-                label: Some("transmission::volumes"),
-                format: VOLUME_FORMAT,
-                ..texture_descriptor(width, height)
-            })
-            .create_view(&Default::default());
-        let volume_depth = device
-            .create_texture(&wgpu::TextureDescriptor {
-                label: Some("transmission::volume_depth"),
-                format: DEPTH_FORMAT,
-                ..texture_descriptor(width, height)
-            })
-            .create_view(&Default::default());
+        let target = |label, format| {
+            let descriptor =
+                wgpu::TextureDescriptor { label: Some(label), format, ..texture_descriptor(width, height) };
+            device.create_texture(&descriptor).create_view(&Default::default())
+        };
+        let depth = target("transmission::scene_depth", DEPTH_FORMAT);
+        let volumes = target("transmission::volumes", VOLUME_FORMAT);
+        let volume_depth = target("transmission::volume_depth", DEPTH_FORMAT);
         let view_entry =
             |binding, view| wgpu::BindGroupEntry { binding, resource: wgpu::BindingResource::TextureView(view) };
         let sampler_bind =
