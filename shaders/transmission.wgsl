@@ -96,7 +96,7 @@ fn exit_at(s: Surface, ior: f32) -> Exit {
     let eta = max(ior, 1.0);
     let inside = normalize(refract(-s.v, s.n, 1.0 / eta));
     // Through a slab the exit's angle outside is the entry's.
-    out.transmits = vec3<f32>(1.0) - F_Schlick(s.reflect.f0, s.reflect.f90, clamp(dot(s.n, s.v), 0.0, 1.0));
+    out.transmits = fresnel_passes(s, dot(s.n, s.v));
     let here = far_side_at(s.position);
     if (here < 0) {
         return out;
@@ -104,7 +104,7 @@ fn exit_at(s: Surface, ior: f32) -> Exit {
     if (here > 0) {
         let far = march(s.position, inside, true);
         if (far.found && dot(inside, far.normal) > 0.0) {
-            return leave_through(s, far, inside, eta);
+            return leave_through(s, far, inside, eta, out.transmits);
         }
     }
     out.distance = s.thickness / max(-dot(inside, s.n), 0.1);
@@ -115,8 +115,7 @@ fn exit_at(s: Surface, ior: f32) -> Exit {
 // Whether the volumes' far side at the pixel of `p` is behind it (1), is its own surface (0:
 // within a thousandth of its view depth) or is not drawn there (-1).
 fn far_side_at(p: vec3<f32>) -> i32 {
-    let clip = frame_data.view_proj * vec4<f32>(p, 1.0);
-    let ndc = clip.xyz / max(clip.w, 1e-6);
+    let ndc = world_ndc(p);
     let depth = volume_far_depth(ndc_pixel(ndc.xy));
     if (depth <= 0.0) {
         return -1;
@@ -131,12 +130,18 @@ fn view_depth(z: f32) -> f32 {
     return frame_data.proj[3][2] / (z + frame_data.proj[2][2]);
 }
 
-// The ray `inside` leaving through the far side `far` it reached (see exit_at). An opaque
+// What an interface of the surface's dielectric lets through at `cos_theta` outside (1 minus
+// Schlick's Fresnel).
+fn fresnel_passes(s: Surface, cos_theta: f32) -> vec3<f32> {
+    return vec3<f32>(1.0) - F_Schlick(s.reflect.f0, s.reflect.f90, clamp(cos_theta, 0.0, 1.0));
+}
+
+// The ray `inside` leaving through the far side `far` it reached (see exit_at); `entry`, what
+// the entry lets through, is what a ray reflected back towards it leaves with. An opaque
 // surface in front of the far side (inside the volume, or one that hides it) stops it there:
 // seen through the entry alone.
-fn leave_through(s: Surface, far: March, inside: vec3<f32>, eta: f32) -> Exit {
+fn leave_through(s: Surface, far: March, inside: vec3<f32>, eta: f32, entry: vec3<f32>) -> Exit {
     let reach = distance(far.position, s.position);
-    let entry = vec3<f32>(1.0) - F_Schlick(s.reflect.f0, s.reflect.f90, clamp(dot(s.n, s.v), 0.0, 1.0));
     let pixel = ndc_pixel(far.ndc.xy);
     if (opaque_depth(pixel) < volume_far_depth(pixel)) {
         return Exit(far.position, inside, reach, vec3<f32>(1.0));
@@ -146,8 +151,7 @@ fn leave_through(s: Surface, far: March, inside: vec3<f32>, eta: f32) -> Exit {
         return Exit(far.position, reflect(inside, far.normal), reach, entry);
     }
     let direction = normalize(leaving);
-    let transmits = vec3<f32>(1.0) - F_Schlick(s.reflect.f0, s.reflect.f90, abs(dot(direction, far.normal)));
-    return Exit(far.position, direction, reach, transmits);
+    return Exit(far.position, direction, reach, fresnel_passes(s, abs(dot(direction, far.normal))));
 }
 
 // Where a ray first passes behind a depth: its world and NDC positions, the far side's normal
@@ -170,9 +174,8 @@ struct March {
 // finite one). A ray that turns back towards the camera stops where it starts, not found; so
 // does one that leaves the screen first.
 fn march(origin: vec3<f32>, direction: vec3<f32>, far_side: bool) -> March {
-    let start = frame_data.view_proj * vec4<f32>(origin, 1.0);
     let toward = frame_data.view_proj * vec4<f32>(direction, 0.0);
-    let a = start.xyz / max(start.w, 1e-6);
+    let a = world_ndc(origin);
     var out = March(origin, a, vec3<f32>(0.0), ndc_uv(a.xy), 0.0, false);
     if (toward.w <= 1e-4 * length(toward)) {
         return out;
@@ -238,14 +241,19 @@ fn behind(p: vec3<f32>, far_side: bool) -> bool {
     return p.z >= opaque_depth(pixel);
 }
 
-// An NDC position's texture coordinates in the frame (and in the scene copy), its pixel, and
-// the world position of an NDC point.
+// An NDC position's texture coordinates in the frame (and in the scene copy), its pixel; a
+// world position's NDC one, and back.
 fn ndc_uv(ndc: vec2<f32>) -> vec2<f32> {
     return vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
 }
 
 fn ndc_pixel(ndc: vec2<f32>) -> vec2<i32> {
     return vec2<i32>(floor(ndc_uv(ndc) * frame_data.viewport_size));
+}
+
+fn world_ndc(p: vec3<f32>) -> vec3<f32> {
+    let clip = frame_data.view_proj * vec4<f32>(p, 1.0);
+    return clip.xyz / max(clip.w, 1e-6);
 }
 
 fn ndc_world(p: vec3<f32>) -> vec3<f32> {
@@ -301,9 +309,8 @@ fn transmitted_scene(s: Surface) -> vec3<f32> {
     // A frame of one pixel (the probe's: its view cropped to it) has nothing to march across:
     // its copy is that pixel, through the slab the thickness describes.
     if (all(frame.viewport_size <= vec2<f32>(1.0))) {
-        let entry = vec3<f32>(1.0) - F_Schlick(s.reflect.f0, s.reflect.f90, clamp(dot(s.n, s.v), 0.0, 1.0));
         let volume = s.thickness > 0.0;
-        let slab = Exit(s.position, -s.v, s.thickness, select(vec3<f32>(1.0), entry, volume));
+        let slab = Exit(s.position, -s.v, s.thickness, select(vec3<f32>(1.0), fresnel_passes(s, dot(s.n, s.v)), volume));
         let through = scene_behind(vec2<f32>(0.5), 0.0) * slab.transmits * volume_attenuation(slab.distance);
         return through + reflected_inside(s, slab, transmission_spread(s, material.ior));
     }
